@@ -1,0 +1,54 @@
+# HAAC joint drive - top-level Makefile.
+#
+#   make            build the host libraries, unit tests and Linux drive
+#   make test       everything that is tested (bootstraps its dependencies)
+#   make demo       the main job end to end (bootstraps its dependencies)
+#   make unit       C unit tests with $(CC) only
+#   make help       this list and the variables
+#
+# Variables: CC (default gcc), CROSS_COMPILE, BUILD (default build), V=1 for
+# full command lines. Out-of-tree: everything goes to $(BUILD)/<target>/.
+
+.DEFAULT_GOAL := all
+.SUFFIXES:
+.DELETE_ON_ERROR:
+
+ifeq ($(origin CC),default)
+CC = gcc
+endif
+CROSS_COMPILE ?=
+BUILD ?= build
+V ?= 0
+ifeq ($(V),1)
+Q :=
+else
+Q := @
+endif
+
+CCNAME := $(notdir $(firstword $(CC)))
+OUT := $(BUILD)/host-$(CCNAME)
+
+include mk/flags.mk
+include mk/sources.mk
+include mk/host.mk
+
+.PHONY: all help test demo unit deps venv clean
+all: host-all
+
+help:
+	@sed -n '2,12p' Makefile | sed 's/^# \{0,1\}//'
+
+deps:
+	$(Q)bash mk/bootstrap.sh
+
+# The whole suite: unit tests with gcc and clang, then the later stages.
+test: deps
+	$(Q)$(MAKE) --no-print-directory CC=gcc unit
+	$(Q)$(MAKE) --no-print-directory CC=clang unit
+	@echo "make test: all stages passed"
+
+demo: deps
+	$(Q)$(MAKE) --no-print-directory CC=gcc unit
+
+clean:
+	rm -rf $(BUILD) out

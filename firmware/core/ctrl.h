@@ -1,0 +1,138 @@
+/*
+ * ctrl.h - the three controllers as pure step functions.
+ *
+ * Each controller is  err = X_step(cfg, state, in, out):  constant
+ * configuration (ctrl_cfg_t, built once from ctrl_params_t), state owned by
+ * the caller (ctrl_state_t), inputs for this sample, outputs for this sample.
+ * No heap, no globals, no hidden time: the step is one control period.
+ *
+ * Error contract of every *_step:
+ *   HAAC_OK           out holds the torque, state advanced one period
+ *   HAAC_EINVAL       NULL argument or cfg of another controller kind
+ *   HAAC_ENONFINITE   NaN/inf in the input, or a non-finite result
+ *   HAAC_ERANGE       an input beyond its configured limit
+ * On any error out->torque_nm is all zero, out->flags has CTRL_OUT_FAULT and
+ * the state is exactly as before the call.
+ */
+#ifndef HAAC_CTRL_H
+#define HAAC_CTRL_H
+
+#include "num.h"
+#include "model.h"
+#include "ctrl_params.h"
+
+#define N_MAX HAAC_MAX_JOINTS
+#define M_MAX HAAC_MAX_PARAMS
+
+typedef struct {
+    hn_t q[N_MAX];       /* measured position (rad)          */
+    hn_t qdot[N_MAX];    /* measured velocity (rad/s)        */
+    hn_t qd[N_MAX];      /* desired position (rad)           */
+    hn_t qd_dot[N_MAX];  /* desired velocity (rad/s)         */
+    hn_t qd_ddot[N_MAX]; /* desired acceleration (rad/s^2)   */
+} ctrl_in_t;
+
+/* out->flags */
+#define CTRL_OUT_SAT(i) (1u << (i))   /* torque of joint i was clamped     */
+#define CTRL_OUT_K2CAP (1u << 8)      /* a kappa2 was capped               */
+#define CTRL_OUT_AW (1u << 9)         /* anti-windup held the integral     */
+#define CTRL_OUT_PROJ (1u << 10)      /* projection held a parameter       */
+#define CTRL_OUT_FAULT (1u << 15)     /* step failed, torque is zero       */
+
+typedef struct {
+    hn_t torque_nm[N_MAX]; /* tau, eq. (5)                            */
+    hn_t s[N_MAX];         /* sliding variable, eq. (4) (rad/s)        */
+    hn_t kappa2[N_MAX];    /* eq. (29) (HAAC), else 0                  */
+    hn_t p_hat[M_MAX];     /* estimate used in this step               */
+    uint32_t flags;        /* CTRL_OUT_*                               */
+} ctrl_out_t;
+
+typedef struct {
+    const haac_model_t *model;
+    ctrl_kind_t kind;
+    uint8_t n;
+    uint8_t m;
+    uint32_t features;
+    uint32_t period_us;
+    hn_gain_t h;                  /* period (s), as an accumulator gain */
+    hn_gain_t adapt_h[M_MAX];     /* period x adaptation gain          */
+    hn_t lambda[N_MAX];
+    hn_t kf[N_MAX];
+    hn_t kp[N_MAX];
+    hn_t kd[N_MAX];
+    hn_t torque_max[N_MAX];
+    hn_t z_max[N_MAX];
+    hn_gain_t st_hb[N_MAX];       /* h / J_nominal (semi-implicit u_r)  */
+    hn_gain_t st_h2b[N_MAX];      /* h^2 / J_nominal                    */
+    hn_t p_hat0[M_MAX];
+    hn_t p_min[M_MAX];
+    hn_t p_max[M_MAX];
+    hn_t q_limit;
+    hn_t qdot_limit;
+    hn_t qddot_limit;
+    hn_t kappa1;
+    hn_t kappa2_scale;
+    hn_t kappa2_delta;
+    hn_t kappa2_max;
+    uint32_t k2_block_steps;      /* 0: maxima over all time            */
+    uint32_t kappa2_source;
+    hn_t qdd_keep;                /* first-order filter: y = keep*y + gain*dqdot */
+    hn_t qdd_gain;
+    hn_t smac_phi_offset;
+    hn_t smac_zeta[M_MAX];        /* |p-bar_j| + zeta offset             */
+} ctrl_cfg_t;
+
+typedef struct {
+    hw_t p_hat[M_MAX];            /* adaptive estimate (wide)           */
+    hw_t z[N_MAX];                /* super-twisting integral (wide), N m */
+    hn_t qdot_prev[N_MAX];
+    hn_t qddot_f[N_MAX];          /* filtered qddot estimate             */
+    hn_t blk_qdd[N_MAX][HAAC_K2_BLOCKS]; /* window maxima, per block     */
+    hn_t blk_qd[N_MAX][HAAC_K2_BLOCKS];
+    uint32_t blk_steps;
+    uint32_t blk_idx;
+    uint32_t steps;               /* completed steps                    */
+} ctrl_state_t;
+
+/*
+ * Build cfg from params. HAAC_OK; HAAC_EINVAL (NULL, unknown model/kind, a
+ * gain that the backend cannot represent, e.g. period x adapt_gain >= 0.5);
+ * HAAC_ERANGE / HAAC_ENONFINITE from ctrl_params_check.
+ */
+haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *params);
+
+/* Initial state: P-hat = p_hat0, integral 0, estimators empty. */
+haac_err_t ctrl_state_init(const ctrl_cfg_t *cfg, ctrl_state_t *st);
+
+/* Dispatch on cfg->kind. */
+haac_err_t ctrl_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out);
+
+haac_err_t haac_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out);
+haac_err_t pdac_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out);
+haac_err_t smac_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out);
+
+/* ---- shared pieces of the three laws (ctrl_common.c) ---- */
+
+/* Tracking errors of one sample: e (2), edot (3), s (4), qdot_r, qddot_r (9). */
+typedef struct {
+    hn_t e[N_MAX];
+    hn_t edot[N_MAX];
+    hn_t s[N_MAX];
+    hn_t qr_dot[N_MAX];
+    hn_t qr_ddot[N_MAX];
+} ctrl_err_t;
+
+/* Validate in against cfg's limits (HAAC_OK, HAAC_ENONFINITE, HAAC_ERANGE). */
+haac_err_t ctrl_check_input(const ctrl_cfg_t *cfg, const ctrl_in_t *in);
+/* Zero torque, fault flag, err passed through. */
+haac_err_t ctrl_safe_output(ctrl_out_t *out, haac_err_t err);
+void ctrl_errors(const ctrl_cfg_t *cfg, const ctrl_in_t *in, ctrl_err_t *er);
+/* Clamp torques if CTRL_F_TORQUE_SAT; sets CTRL_OUT_SAT flags; returns the
+ * per-joint sign of the clamped excess (+1, -1, 0) in sat_dir. */
+void ctrl_saturate(const ctrl_cfg_t *cfg, ctrl_out_t *out, int8_t *sat_dir);
+/* p_next = p_hat - h*gain .* Phi^T w (eq. 9), projected if enabled.
+ * Returns CTRL_OUT_PROJ if the projection was active. */
+uint32_t ctrl_adapt(const ctrl_cfg_t *cfg, const hw_t *p_hat, const hn_t *phi, const hn_t *w,
+                    hw_t *p_next);
+
+#endif /* HAAC_CTRL_H */

@@ -1,0 +1,103 @@
+/*
+ * ctrl_backend.c - one numeric backend behind ctrl_backend_t. Compiled per
+ * backend (the exported object is ctrl_backend_f32 or ctrl_backend_q16).
+ */
+#include <stddef.h>
+#include <string.h>
+#include "ctrl.h"
+#include "traj.h"
+#include "ctrl_backend.h"
+
+typedef struct {
+    ctrl_cfg_t cfg;
+    ctrl_state_t st;
+    traj_cfg_t traj;
+    uint8_t configured;
+} backend_ctx_t;
+
+HAAC_STATIC_ASSERT(sizeof(backend_ctx_t) <= CTRL_CTX_BYTES, ctx_fits);
+
+static backend_ctx_t *ctx_of(ctrl_ctx_t *ctx) { return (backend_ctx_t *)(void *)ctx->bytes; }
+
+static haac_err_t be_configure(ctrl_ctx_t *ctx, const ctrl_params_t *p, const traj_params_t *t)
+{
+    backend_ctx_t *c;
+    haac_err_t err;
+
+    if (ctx == NULL || p == NULL || t == NULL) {
+        return HAAC_EINVAL;
+    }
+    c = ctx_of(ctx);
+    memset(c, 0, sizeof *c);
+    err = ctrl_cfg_init(&c->cfg, p);
+    if (err == HAAC_OK) {
+        err = traj_init(&c->traj, t, c->cfg.n, c->cfg.period_us);
+    }
+    if (err == HAAC_OK) {
+        err = ctrl_state_init(&c->cfg, &c->st);
+    }
+    c->configured = err == HAAC_OK ? 1u : 0u;
+    return err;
+}
+
+static haac_err_t be_reset(ctrl_ctx_t *ctx)
+{
+    backend_ctx_t *c;
+
+    if (ctx == NULL) {
+        return HAAC_EINVAL;
+    }
+    c = ctx_of(ctx);
+    if (!c->configured) {
+        return HAAC_ESTATE;
+    }
+    return ctrl_state_init(&c->cfg, &c->st);
+}
+
+static haac_err_t be_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in, ctrl_result_t *out)
+{
+    backend_ctx_t *c;
+    ctrl_in_t ci;
+    ctrl_out_t co;
+    haac_err_t err;
+    uint32_t i;
+
+    if (out == NULL) {
+        return HAAC_EINVAL;
+    }
+    memset(out, 0, sizeof *out);
+    if (ctx == NULL || in == NULL) {
+        out->flags = CTRL_OUT_FAULT;
+        return HAAC_EINVAL;
+    }
+    c = ctx_of(ctx);
+    if (!c->configured) {
+        out->flags = CTRL_OUT_FAULT;
+        return HAAC_ESTATE;
+    }
+    memset(&ci, 0, sizeof ci);
+    for (i = 0; i < c->cfg.n; i++) {
+        ci.q[i] = hn_from_q16(in->q_q16[i]);
+        ci.qdot[i] = hn_from_q16(in->qdot_q16[i]);
+    }
+    traj_eval(&c->traj, k, &ci);
+    err = ctrl_step(&c->cfg, &c->st, &ci, &co);
+    for (i = 0; i < c->cfg.n; i++) {
+        out->torque_q16[i] = hn_to_q16(co.torque_nm[i]);
+        out->s[i] = hn_to_float(co.s[i]);
+        out->kappa2[i] = hn_to_float(co.kappa2[i]);
+        out->qd_rad[i] = hn_to_float(ci.qd[i]);
+    }
+    for (i = 0; i < c->cfg.m; i++) {
+        out->p_hat[i] = hn_to_float(co.p_hat[i]);
+    }
+    out->flags = co.flags;
+    return err;
+}
+
+const ctrl_backend_t ctrl_backend = {
+    HN_BACKEND_NAME,
+    be_configure,
+    be_reset,
+    be_step,
+};

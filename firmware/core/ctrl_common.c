@@ -1,0 +1,222 @@
+/*
+ * ctrl_common.c - configuration, state and the pieces shared by the three
+ * control laws (tracking errors, input validation, saturation, adaptation).
+ */
+#include <stddef.h>
+#include <string.h>
+#include "ctrl.h"
+
+static float absf(float x) { return x < 0.0f ? -x : x; }
+
+haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
+{
+    const haac_model_t *mdl;
+    haac_err_t err;
+    float h;
+    float tau;
+    uint32_t i;
+
+    if (cfg == NULL || p == NULL) {
+        return HAAC_EINVAL;
+    }
+    memset(cfg, 0, sizeof *cfg);
+    err = ctrl_params_check(p);
+    if (err != HAAC_OK) {
+        return err;
+    }
+    mdl = model_by_id(p->model);
+    if (mdl == NULL) {
+        return HAAC_EINVAL;
+    }
+    cfg->model = mdl;
+    cfg->kind = p->kind;
+    cfg->n = mdl->n;
+    cfg->m = mdl->m;
+    cfg->features = p->features;
+    cfg->period_us = p->period_us;
+    h = (float)p->period_us * 1.0e-6f;
+    if (hn_gain_make(h, &cfg->h) != HAAC_OK) {
+        return HAAC_EINVAL;
+    }
+    for (i = 0; i < M_MAX; i++) {
+        if (hn_gain_make(h * p->adapt_gain[i], &cfg->adapt_h[i]) != HAAC_OK) {
+            return HAAC_EINVAL;
+        }
+        cfg->p_hat0[i] = hn_from_float(p->p_hat0[i]);
+        cfg->p_min[i] = hn_from_float(p->p_min[i]);
+        cfg->p_max[i] = hn_from_float(p->p_max[i]);
+        cfg->smac_zeta[i] = hn_from_float(absf(p->smac_pbar[i]) + p->smac_zeta_offset);
+    }
+    for (i = 0; i < N_MAX; i++) {
+        float j = p->st_inertia_kgm2[i];
+        cfg->lambda[i] = hn_from_float(p->lambda[i]);
+        cfg->kf[i] = hn_from_float(p->kf[i]);
+        cfg->kp[i] = hn_from_float(p->kp[i]);
+        cfg->kd[i] = hn_from_float(p->kd[i]);
+        cfg->torque_max[i] = hn_from_float(p->torque_max_nm[i]);
+        cfg->z_max[i] = hn_from_float(p->z_max_nm[i]);
+        if (hn_gain_make(h / j, &cfg->st_hb[i]) != HAAC_OK ||
+            hn_gain_make(h * h / j, &cfg->st_h2b[i]) != HAAC_OK) {
+            if ((p->features & CTRL_F_ST_SEMI_IMPLICIT) != 0u) {
+                return HAAC_EINVAL; /* nominal inertia too small for this period */
+            }
+            (void)hn_gain_make(0.0f, &cfg->st_hb[i]);
+            (void)hn_gain_make(0.0f, &cfg->st_h2b[i]);
+        }
+    }
+    cfg->q_limit = hn_from_float(p->q_limit_rad);
+    cfg->qdot_limit = hn_from_float(p->qdot_limit_rad_s);
+    cfg->qddot_limit = hn_from_float(p->qddot_limit_rad_s2);
+    cfg->kappa1 = hn_from_float(p->kappa1);
+    cfg->kappa2_scale = hn_from_float(p->kappa2_scale);
+    cfg->kappa2_delta = hn_from_float(p->kappa2_delta);
+    cfg->kappa2_max = hn_from_float(p->kappa2_max);
+    cfg->kappa2_source = p->kappa2_source;
+    if (p->kappa2_window_s > 0.0f) {
+        float steps = p->kappa2_window_s / h / (float)HAAC_K2_BLOCKS;
+        cfg->k2_block_steps = steps < 1.0f ? 1u : (uint32_t)(steps + 0.5f);
+    }
+    /* first-order low-pass of the difference quotient:
+     * y_k = tau/(tau+h) y_{k-1} + 1/(tau+h) (qdot_k - qdot_{k-1}) */
+    tau = 1.0f / (6.2831853f * p->qddot_filter_hz);
+    cfg->qdd_keep = hn_from_float(tau / (tau + h));
+    cfg->qdd_gain = hn_from_float(1.0f / (tau + h));
+    cfg->smac_phi_offset = hn_from_float(p->smac_phi_offset);
+    return HAAC_OK;
+}
+
+haac_err_t ctrl_state_init(const ctrl_cfg_t *cfg, ctrl_state_t *st)
+{
+    uint32_t j;
+
+    if (cfg == NULL || st == NULL) {
+        return HAAC_EINVAL;
+    }
+    memset(st, 0, sizeof *st);
+    for (j = 0; j < M_MAX; j++) {
+        st->p_hat[j] = hw_from(cfg->p_hat0[j]);
+    }
+    for (j = 0; j < N_MAX; j++) {
+        st->z[j] = hw_from(HN_ZERO);
+    }
+    return HAAC_OK;
+}
+
+haac_err_t ctrl_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out)
+{
+    if (cfg == NULL) {
+        return ctrl_safe_output(out, HAAC_EINVAL);
+    }
+    switch (cfg->kind) {
+    case CTRL_HAAC: return haac_step(cfg, st, in, out);
+    case CTRL_PDAC: return pdac_step(cfg, st, in, out);
+    case CTRL_SMAC: return smac_step(cfg, st, in, out);
+    case CTRL_KIND_COUNT: break;
+    }
+    return ctrl_safe_output(out, HAAC_EINVAL);
+}
+
+static haac_err_t check_value(hn_t x, hn_t limit)
+{
+    if (!hn_finite(x)) {
+        return HAAC_ENONFINITE;
+    }
+    return hn_valid(x, limit) ? HAAC_OK : HAAC_ERANGE;
+}
+
+haac_err_t ctrl_check_input(const ctrl_cfg_t *cfg, const ctrl_in_t *in)
+{
+    haac_err_t worst = HAAC_OK;
+    uint32_t i;
+
+    for (i = 0; i < cfg->n; i++) {
+        haac_err_t e[5];
+        uint32_t k;
+        e[0] = check_value(in->q[i], cfg->q_limit);
+        e[1] = check_value(in->qd[i], cfg->q_limit);
+        e[2] = check_value(in->qdot[i], cfg->qdot_limit);
+        e[3] = check_value(in->qd_dot[i], cfg->qdot_limit);
+        e[4] = check_value(in->qd_ddot[i], cfg->qddot_limit);
+        for (k = 0; k < 5u; k++) {
+            if (e[k] == HAAC_ENONFINITE) {
+                return HAAC_ENONFINITE;
+            }
+            if (e[k] != HAAC_OK) {
+                worst = e[k];
+            }
+        }
+    }
+    return worst;
+}
+
+haac_err_t ctrl_safe_output(ctrl_out_t *out, haac_err_t err)
+{
+    if (out != NULL) {
+        memset(out, 0, sizeof *out);
+        out->flags = CTRL_OUT_FAULT;
+    }
+    return err;
+}
+
+void ctrl_errors(const ctrl_cfg_t *cfg, const ctrl_in_t *in, ctrl_err_t *er)
+{
+    uint32_t i;
+
+    memset(er, 0, sizeof *er);
+    for (i = 0; i < cfg->n; i++) {
+        er->e[i] = hn_sub(in->q[i], in->qd[i]);                                   /* (2) */
+        er->edot[i] = hn_sub(in->qdot[i], in->qd_dot[i]);                         /* (3) */
+        er->s[i] = hn_add(er->edot[i], hn_mul(cfg->lambda[i], er->e[i]));         /* (4) */
+        er->qr_dot[i] = hn_sub(in->qd_dot[i], hn_mul(cfg->lambda[i], er->e[i]));  /* (9) */
+        er->qr_ddot[i] = hn_sub(in->qd_ddot[i], hn_mul(cfg->lambda[i], er->edot[i]));
+    }
+}
+
+void ctrl_saturate(const ctrl_cfg_t *cfg, ctrl_out_t *out, int8_t *sat_dir)
+{
+    uint32_t i;
+
+    for (i = 0; i < cfg->n; i++) {
+        sat_dir[i] = 0;
+        if ((cfg->features & CTRL_F_TORQUE_SAT) == 0u) {
+            continue;
+        }
+        if (out->torque_nm[i] > cfg->torque_max[i]) {
+            out->torque_nm[i] = cfg->torque_max[i];
+            sat_dir[i] = 1;
+        } else if (out->torque_nm[i] < hn_neg(cfg->torque_max[i])) {
+            out->torque_nm[i] = hn_neg(cfg->torque_max[i]);
+            sat_dir[i] = -1;
+        }
+        if (sat_dir[i] != 0) {
+            out->flags |= CTRL_OUT_SAT(i);
+        }
+    }
+}
+
+uint32_t ctrl_adapt(const ctrl_cfg_t *cfg, const hw_t *p_hat, const hn_t *phi, const hn_t *w,
+                    hw_t *p_next)
+{
+    uint32_t flags = 0;
+    uint32_t i;
+    uint32_t j;
+
+    for (j = 0; j < cfg->m; j++) {
+        hw_t acc = hw_from(HN_ZERO);
+        for (i = 0; i < cfg->n; i++) {
+            acc = hw_mac(acc, phi[i * cfg->m + j], w[i]); /* (Phi^T w)_j */
+        }
+        p_next[j] = hw_add(p_hat[j], hw_neg(hw_scale(acc, cfg->adapt_h[j])));
+        if ((cfg->features & CTRL_F_PROJECTION) != 0u) {
+            hw_t c = hw_clamp(p_next[j], cfg->p_min[j], cfg->p_max[j]);
+            if (hw_round(c) != hw_round(p_next[j])) {
+                flags |= CTRL_OUT_PROJ;
+            }
+            p_next[j] = c;
+        }
+    }
+    for (; j < M_MAX; j++) {
+        p_next[j] = p_hat[j];
+    }
+    return flags;
+}

@@ -1,0 +1,232 @@
+/*
+ * ctrl_params.c - presets and the by-identifier parameter table.
+ * Backend-neutral: compiled once, float arithmetic at configuration time only.
+ */
+#include <stddef.h>
+#include <string.h>
+#include "ctrl_params.h"
+
+typedef enum { DIM_SCALAR, DIM_JOINTS, DIM_PARAMS } param_dim_t;
+
+typedef struct {
+    uint8_t id;
+    uint8_t dim;      /* param_dim_t */
+    uint8_t is_u32;   /* stored as uint32_t, set from an integral float */
+    uint16_t offset;  /* offsetof(ctrl_params_t, field) */
+    float lo;
+    float hi;
+} param_desc_t;
+
+#define P_F(id, dim, field, lo, hi) {id, dim, 0, (uint16_t)offsetof(ctrl_params_t, field), lo, hi}
+#define P_U(id, field, lo, hi) {id, DIM_SCALAR, 1, (uint16_t)offsetof(ctrl_params_t, field), lo, hi}
+
+/* Ranges keep every value representable in Q16.16 (|x| < 32768). */
+static const param_desc_t param_table[] = {
+    P_U(PARAM_PERIOD_US, period_us, 100.0f, 1250.0f),
+    P_U(PARAM_FEATURES, features, 0.0f, (float)CTRL_F_ALL),
+    P_F(PARAM_LAMBDA, DIM_JOINTS, lambda, 0.0f, 1000.0f),
+    P_F(PARAM_ADAPT_GAIN, DIM_PARAMS, adapt_gain, 0.0f, 100.0f),
+    P_F(PARAM_P_HAT0, DIM_PARAMS, p_hat0, -10000.0f, 10000.0f),
+    P_F(PARAM_P_MIN, DIM_PARAMS, p_min, -10000.0f, 10000.0f),
+    P_F(PARAM_P_MAX, DIM_PARAMS, p_max, -10000.0f, 10000.0f),
+    P_F(PARAM_TORQUE_MAX_NM, DIM_JOINTS, torque_max_nm, 0.0f, 30000.0f),
+    P_F(PARAM_Q_LIMIT_RAD, DIM_SCALAR, q_limit_rad, 0.0f, 30000.0f),
+    P_F(PARAM_QDOT_LIMIT_RAD_S, DIM_SCALAR, qdot_limit_rad_s, 0.0f, 30000.0f),
+    P_F(PARAM_QDDOT_LIMIT_RAD_S2, DIM_SCALAR, qddot_limit_rad_s2, 0.0f, 30000.0f),
+    P_F(PARAM_KF, DIM_JOINTS, kf, 0.0f, 10000.0f),
+    P_F(PARAM_KAPPA1, DIM_SCALAR, kappa1, 0.0f, 10000.0f),
+    P_F(PARAM_KAPPA2_SCALE, DIM_SCALAR, kappa2_scale, 0.0f, 100.0f),
+    P_F(PARAM_KAPPA2_DELTA, DIM_SCALAR, kappa2_delta, 0.0f, 10000.0f),
+    P_F(PARAM_KAPPA2_WINDOW_S, DIM_SCALAR, kappa2_window_s, 0.0f, 100.0f),
+    P_F(PARAM_KAPPA2_MAX, DIM_SCALAR, kappa2_max, 0.0f, 30000.0f),
+    P_U(PARAM_KAPPA2_SOURCE, kappa2_source, 0.0f, 1.0f),
+    P_F(PARAM_QDDOT_FILTER_HZ, DIM_SCALAR, qddot_filter_hz, 0.1f, 5000.0f),
+    P_F(PARAM_Z_MAX_NM, DIM_JOINTS, z_max_nm, 0.0f, 30000.0f),
+    P_F(PARAM_ST_INERTIA_KGM2, DIM_JOINTS, st_inertia_kgm2, 0.001f, 10000.0f),
+    P_F(PARAM_KP, DIM_JOINTS, kp, 0.0f, 10000.0f),
+    P_F(PARAM_KD, DIM_JOINTS, kd, 0.0f, 10000.0f),
+    P_F(PARAM_SMAC_PBAR, DIM_PARAMS, smac_pbar, 0.0f, 10000.0f),
+    P_F(PARAM_SMAC_PHI_OFFSET, DIM_SCALAR, smac_phi_offset, 0.0f, 1000.0f),
+    P_F(PARAM_SMAC_ZETA_OFFSET, DIM_SCALAR, smac_zeta_offset, 0.0f, 1000.0f),
+};
+
+#define PARAM_TABLE_LEN (sizeof(param_table) / sizeof(param_table[0]))
+HAAC_STATIC_ASSERT(PARAM_TABLE_LEN == PARAM_ID_MAX, param_table_complete);
+
+static const param_desc_t *param_find(uint32_t id)
+{
+    size_t i;
+    for (i = 0; i < PARAM_TABLE_LEN; i++) {
+        if (param_table[i].id == id) {
+            return &param_table[i];
+        }
+    }
+    return NULL;
+}
+
+static uint32_t param_count(const param_desc_t *d)
+{
+    switch ((param_dim_t)d->dim) {
+    case DIM_JOINTS: return HAAC_MAX_JOINTS;
+    case DIM_PARAMS: return HAAC_MAX_PARAMS;
+    case DIM_SCALAR: break;
+    }
+    return 1;
+}
+
+static void *param_ptr(const ctrl_params_t *p, const param_desc_t *d, uint32_t index)
+{
+    const unsigned char *base = (const unsigned char *)p + d->offset;
+    return (void *)(uintptr_t)(base + (size_t)index * 4u);
+}
+
+static haac_err_t param_check_value(const param_desc_t *d, float value)
+{
+    if (!(value == value) || value > 3.0e38f || value < -3.0e38f) {
+        return HAAC_ENONFINITE;
+    }
+    if (value < d->lo || value > d->hi) {
+        return HAAC_ERANGE;
+    }
+    if (d->is_u32 && (float)(uint32_t)value != value) {
+        return HAAC_ERANGE;
+    }
+    return HAAC_OK;
+}
+
+haac_err_t ctrl_params_set(ctrl_params_t *p, uint32_t id, uint32_t index, float value)
+{
+    const param_desc_t *d = param_find(id);
+    haac_err_t err;
+
+    if (p == NULL || d == NULL || index >= param_count(d)) {
+        return HAAC_EINVAL;
+    }
+    err = param_check_value(d, value);
+    if (err != HAAC_OK) {
+        return err;
+    }
+    if (d->is_u32) {
+        uint32_t u = (uint32_t)value;
+        memcpy(param_ptr(p, d, index), &u, sizeof u);
+    } else {
+        memcpy(param_ptr(p, d, index), &value, sizeof value);
+    }
+    return HAAC_OK;
+}
+
+haac_err_t ctrl_params_get(const ctrl_params_t *p, uint32_t id, uint32_t index, float *value)
+{
+    const param_desc_t *d = param_find(id);
+
+    if (p == NULL || value == NULL || d == NULL || index >= param_count(d)) {
+        return HAAC_EINVAL;
+    }
+    if (d->is_u32) {
+        uint32_t u;
+        memcpy(&u, param_ptr(p, d, index), sizeof u);
+        *value = (float)u;
+    } else {
+        memcpy(value, param_ptr(p, d, index), sizeof *value);
+    }
+    return HAAC_OK;
+}
+
+haac_err_t ctrl_params_check(const ctrl_params_t *p)
+{
+    size_t i;
+    uint32_t k;
+    const model_info_t *info;
+
+    if (p == NULL || (unsigned)p->kind >= (unsigned)CTRL_KIND_COUNT) {
+        return HAAC_EINVAL;
+    }
+    info = model_info(p->model);
+    if (info == NULL || info->n > HAAC_MAX_JOINTS || info->m > HAAC_MAX_PARAMS) {
+        return HAAC_EINVAL;
+    }
+    for (i = 0; i < PARAM_TABLE_LEN; i++) {
+        const param_desc_t *d = &param_table[i];
+        for (k = 0; k < param_count(d); k++) {
+            float v;
+            haac_err_t err;
+            (void)ctrl_params_get(p, d->id, k, &v);
+            err = param_check_value(d, v);
+            if (err != HAAC_OK) {
+                return err;
+            }
+        }
+    }
+    for (k = 0; k < info->m; k++) {
+        if (p->p_min[k] > p->p_max[k]) {
+            return HAAC_ERANGE;
+        }
+    }
+    /* the q-ddot filter must sit below the Nyquist frequency */
+    if (p->qddot_filter_hz * 2.0f * (float)p->period_us * 1.0e-6f >= 1.0f) {
+        return HAAC_ERANGE;
+    }
+    return HAAC_OK;
+}
+
+haac_err_t ctrl_params_preset(ctrl_params_t *p, ctrl_kind_t kind, model_id_t model,
+                              ctrl_preset_t preset)
+{
+    const model_info_t *info = model_info(model);
+    uint32_t i;
+
+    if (p == NULL) {
+        return HAAC_EINVAL;
+    }
+    memset(p, 0, sizeof *p);
+    if (info == NULL || (unsigned)kind >= (unsigned)CTRL_KIND_COUNT ||
+        (unsigned)preset >= (unsigned)CTRL_PRESET_COUNT) {
+        return HAAC_EINVAL;
+    }
+    p->kind = kind;
+    p->model = model;
+    p->period_us = 1250u; /* 800 Hz */
+    p->q_limit_rad = 1000.0f;
+    p->qdot_limit_rad_s = 1000.0f;
+    p->qddot_limit_rad_s2 = 20000.0f;
+
+    /* section III: Lambda = diag(5,5), Gamma = diag(5,5,5) read literally as
+     * P-hat' = -Gamma^-1 Phi^T s, gain 1/5 (docs/interpretation.md C1) */
+    for (i = 0; i < HAAC_MAX_JOINTS; i++) {
+        p->lambda[i] = 5.0f;
+        p->kf[i] = 200.0f;
+        p->kp[i] = 150.0f;
+        p->kd[i] = 550.0f;
+        p->torque_max_nm[i] = info->torque_rated_nm[i] > 0.0f ? info->torque_rated_nm[i] : 100.0f;
+        p->z_max_nm[i] = 0.5f * p->torque_max_nm[i];
+        p->st_inertia_kgm2[i] = info->inertia_min_kgm2[i] > 0.0f ? info->inertia_min_kgm2[i] : 1.0f;
+    }
+    for (i = 0; i < HAAC_MAX_PARAMS; i++) {
+        float pn = info->p_nominal[i];
+        p->adapt_gain[i] = kind == CTRL_SMAC ? 0.0f : 0.2f;
+        p->p_hat0[i] = kind == CTRL_SMAC ? 0.95f * pn : 0.0f;
+        p->p_min[i] = pn >= 0.0f ? 0.5f * pn : 2.0f * pn;
+        p->p_max[i] = pn >= 0.0f ? 2.0f * pn : 0.5f * pn;
+        /* p-bar_j read as the bound of the parameter error |p_j - p-hat_j| */
+        p->smac_pbar[i] = 0.05f * (pn >= 0.0f ? pn : -pn);
+    }
+    p->kappa1 = 5.0f;
+    p->kappa2_scale = 3.0f;
+    p->kappa2_delta = 0.1f;
+    p->kappa2_window_s = 1.0f;
+    p->kappa2_max = 500.0f;
+    p->kappa2_source = KAPPA2_SRC_MEASURED;
+    p->qddot_filter_hz = 20.0f;
+    p->smac_phi_offset = 0.1f;
+    p->smac_zeta_offset = 0.5f;
+
+    if (preset == CTRL_PRESET_PRODUCTION) {
+        p->features = kind == CTRL_HAAC ? CTRL_F_ALL : (CTRL_F_TORQUE_SAT | CTRL_F_PROJECTION);
+        if (kind != CTRL_SMAC) {
+            for (i = 0; i < info->m; i++) {
+                p->p_hat0[i] = info->p_nominal[i];
+            }
+        }
+    }
+    return HAAC_OK;
+}

@@ -1,0 +1,105 @@
+/*
+ * model_arm2.c - the paper's two-link arm, eqs. (20)-(22).
+ *
+ * P = [p1 p2 p3] = [(m1+m2) l1^2, m2 l2^2, m2 l1 l2] (kg m^2), g1 = g / l1.
+ * Point masses at the link tips, angles from the horizontal. The gravity row
+ * of eq. (22) is printed as p1 g1 cos q2; the Lagrangian gives cos q1
+ * (docs/interpretation.md, item M1). model_arm2 uses cos q1, model_arm2_printed
+ * keeps the printed form so that the difference can be shown.
+ *
+ * Regressor (derived here from (20)-(22); identity tested in test_model.c):
+ *   row 1: [ a1 + g1 c1,  a1 + a2,  c2 (2 a1 + a2) - s2 (qd2 v1 + (qd1 + qd2) v2) + g1 c12 ]
+ *   row 2: [ 0,           a1 + a2,  c2 a1 + s2 qd1 v1 + g1 c12 ]
+ * with c1 = cos q1 (cos q2 for the printed variant), c2 = cos q2, s2 = sin q2,
+ * c12 = cos(q1 + q2).
+ */
+#include <stddef.h>
+#include "model.h"
+
+#define ARM2_G_MPS2 9.8
+#define ARM2_L1_M 1.3
+#define ARM2_G1 (ARM2_G_MPS2 / ARM2_L1_M)
+
+typedef struct {
+    hn_t c1; /* cosine in the p1 gravity term: cos q1 or (printed) cos q2 */
+    hn_t c2;
+    hn_t s2;
+    hn_t c12;
+} arm2_trig_t;
+
+static void arm2_trig(const haac_model_t *mdl, const hn_t *q, arm2_trig_t *t)
+{
+    hn_t s1;
+    hn_t c1;
+    hn_t s12;
+
+    hn_sincos(q[1], &t->s2, &t->c2);
+    hn_sincos(hn_add(q[0], q[1]), &s12, &t->c12);
+    if (mdl->info == &model_info_table[MODEL_ARM2_PRINTED]) {
+        t->c1 = t->c2;
+    } else {
+        hn_sincos(q[0], &s1, &c1);
+        t->c1 = c1;
+    }
+}
+
+static void arm2_dcg(const haac_model_t *mdl, const hn_t *p, const hn_t *q, const hn_t *qdot,
+                     hn_t *d, hn_t *c, hn_t *g)
+{
+    const hn_t g1 = HN_C(ARM2_G1);
+    arm2_trig_t t;
+    hn_t p3c2;
+    hn_t p3s2;
+
+    arm2_trig(mdl, q, &t);
+    p3c2 = hn_mul(p[2], t.c2);
+    p3s2 = hn_mul(p[2], t.s2);
+    if (d != NULL) {
+        d[0] = hn_add(hn_add(p[0], p[1]), hn_add(p3c2, p3c2));
+        d[1] = hn_add(p[1], p3c2);
+        d[2] = d[1];
+        d[3] = p[1];
+    }
+    if (c != NULL) {
+        c[0] = hn_neg(hn_mul(p3s2, qdot[1]));
+        c[1] = hn_neg(hn_mul(p3s2, hn_add(qdot[0], qdot[1])));
+        c[2] = hn_mul(p3s2, qdot[0]);
+        c[3] = HN_ZERO;
+    }
+    if (g != NULL) {
+        hn_t p3g1c12 = hn_mul(hn_mul(p[2], g1), t.c12);
+        g[0] = hn_add(hn_mul(hn_mul(p[0], g1), t.c1), p3g1c12);
+        g[1] = p3g1c12;
+    }
+}
+
+static void arm2_regressor(const haac_model_t *mdl, const hn_t *q, const hn_t *qdot,
+                           const hn_t *v, const hn_t *a, hn_t *phi)
+{
+    const hn_t g1 = HN_C(ARM2_G1);
+    arm2_trig_t t;
+    hn_t a12;
+    hn_t g1c12;
+    hn_t cor1;
+
+    arm2_trig(mdl, q, &t);
+    a12 = hn_add(a[0], a[1]);
+    g1c12 = hn_mul(g1, t.c12);
+    /* s2 (qd2 v1 + (qd1 + qd2) v2) */
+    cor1 = hn_mul(t.s2, hn_add(hn_mul(qdot[1], v[0]), hn_mul(hn_add(qdot[0], qdot[1]), v[1])));
+
+    phi[0] = hn_add(a[0], hn_mul(g1, t.c1));
+    phi[1] = a12;
+    phi[2] = hn_add(hn_sub(hn_mul(t.c2, hn_add(a[0], a12)), cor1), g1c12);
+    phi[3] = HN_ZERO;
+    phi[4] = a12;
+    phi[5] = hn_add(hn_add(hn_mul(t.c2, a[0]), hn_mul(hn_mul(t.s2, qdot[0]), v[0])), g1c12);
+}
+
+const haac_model_t model_arm2 = {
+    &model_info_table[MODEL_ARM2], 2, 3, arm2_dcg, arm2_regressor,
+};
+
+const haac_model_t model_arm2_printed = {
+    &model_info_table[MODEL_ARM2_PRINTED], 2, 3, arm2_dcg, arm2_regressor,
+};

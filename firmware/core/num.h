@@ -1,0 +1,50 @@
+/*
+ * num.h - the numeric backend of the control core.
+ *
+ * The control law is written once against the types and functions below and
+ * compiled twice: HAAC_NUM_FIXED=0 gives the single-precision float backend
+ * (Cortex-M4F and the host), HAAC_NUM_FIXED=1 the Q16.16 fixed-point backend
+ * (Cortex-M3, no FPU, no libm). docs/numerics.md gives formats, ranges and
+ * error bounds.
+ *
+ *   hn_t       working number       float        | int32 Q16.16, saturating
+ *   hw_t       wide accumulator     float pair   | int64 Q32.32, saturating
+ *              (compensated sum)
+ *   hn_gain_t  small positive gain  float        | mantissa * 2^-shift
+ *              in [0, 0.5), e.g. h*gamma, used to scale an hw_t
+ *
+ * Both backends provide the same function set:
+ *   hn_add hn_sub hn_mul hn_div hn_neg hn_abs hn_sgn hn_sqrt
+ *   hn_sincos (radians) hn_sincos_turns (uint32 phase, 2^32 = one turn)
+ *   hn_valid (finite and within a limit)
+ *   hn_from_float hn_to_float hn_from_q16 hn_to_q16
+ *   hw_from hw_round hw_add hw_mac hw_scale hw_clamp hw_neg
+ *   hn_gain_make
+ *
+ * The exported symbols of the control core carry the backend's suffix
+ * (_f32 or _q16, see names.h) so that both backends can be linked into
+ * one program (the Linux drive selects one at run time).
+ */
+#ifndef HAAC_NUM_H
+#define HAAC_NUM_H
+
+#include <stdint.h>
+#include "haac_config.h"
+#include "haac_err.h"
+#include "names.h"
+
+#if HAAC_NUM_FIXED
+#include "num_q16.h"
+#else
+#include "num_f32.h"
+#endif
+
+#define hn_min(a, b) ((a) < (b) ? (a) : (b))
+#define hn_max(a, b) ((a) > (b) ? (a) : (b))
+
+static inline hn_t hn_clamp(hn_t x, hn_t lo, hn_t hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
+
+#endif /* HAAC_NUM_H */

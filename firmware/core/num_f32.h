@@ -1,0 +1,119 @@
+/*
+ * num_f32.h - single-precision float backend (included by num.h only).
+ *
+ * IEEE-754 binary32; the build uses -ffp-contract=off and -fno-math-errno
+ * so that host and Cortex-M4F produce the same results (no fused
+ * multiply-add on one and not the other; sqrtf is the hardware VSQRT).
+ * sin/cos are the project's polynomials, not libm's, for the same reason.
+ */
+#ifndef HAAC_NUM_F32_H
+#define HAAC_NUM_F32_H
+
+#include <math.h>
+#include <stdint.h>
+
+typedef float hn_t;
+/* Wide accumulator: an unevaluated sum hi + lo with |lo| <= ulp(hi)/2.
+ * Adding an increment far below ulp(hi) (adaptive-law steps of 1e-7 on a
+ * parameter of 11) keeps the part that a plain float would drop. */
+typedef struct {
+    float hi;
+    float lo;
+} hw_t;
+typedef float hn_gain_t;
+
+#define HN_BACKEND_NAME "f32"
+#define HN_C(x) ((float)(x))
+#define HN_ZERO 0.0f
+#define HN_ONE 1.0f
+#define HN_MAX 3.0e38f
+#define HN_EPS 1.1920929e-07f /* relative resolution */
+
+static inline hn_t hn_add(hn_t a, hn_t b) { return a + b; }
+static inline hn_t hn_sub(hn_t a, hn_t b) { return a - b; }
+static inline hn_t hn_mul(hn_t a, hn_t b) { return a * b; }
+static inline hn_t hn_neg(hn_t a) { return -a; }
+static inline hn_t hn_abs(hn_t a) { return a < 0.0f ? -a : a; }
+static inline hn_t hn_sgn(hn_t a) { return a > 0.0f ? 1.0f : (a < 0.0f ? -1.0f : 0.0f); }
+static inline hn_t hn_sqrt(hn_t a) { return a > 0.0f ? sqrtf(a) : 0.0f; }
+
+/* a / b; a zero divisor gives +-HN_MAX (or 0 for 0/0), never inf/NaN. */
+static inline hn_t hn_div(hn_t a, hn_t b)
+{
+    if (b == 0.0f) {
+        return a > 0.0f ? HN_MAX : (a < 0.0f ? -HN_MAX : 0.0f);
+    }
+    return a / b;
+}
+
+/* Finite (not NaN, not infinite). */
+static inline int hn_finite(hn_t x) { return (x == x) && (x <= HN_MAX) && (x >= -HN_MAX); }
+/* Finite and |x| <= limit (NaN and infinities fail). */
+static inline int hn_valid(hn_t x, hn_t limit) { return (x == x) && (x <= limit) && (x >= -limit); }
+
+static inline hn_t hn_from_float(float x) { return x; }
+static inline float hn_to_float(hn_t x) { return x; }
+static inline hn_t hn_from_q16(int32_t x) { return (float)x * (1.0f / 65536.0f); }
+int32_t hn_to_q16(hn_t x);
+
+void hn_sincos_turns(uint32_t phase, hn_t *s, hn_t *c);
+void hn_sincos(hn_t rad, hn_t *s, hn_t *c);
+
+static inline hw_t hw_from(hn_t x)
+{
+    hw_t r;
+    r.hi = x;
+    r.lo = 0.0f;
+    return r;
+}
+static inline hn_t hw_round(hw_t a) { return a.hi + a.lo; }
+static inline hw_t hw_neg(hw_t a)
+{
+    a.hi = -a.hi;
+    a.lo = -a.lo;
+    return a;
+}
+
+/* Compensated addition: TwoSum of the high parts, low parts carried. */
+static inline hw_t hw_add(hw_t a, hw_t b)
+{
+    hw_t r;
+    float s = a.hi + b.hi;
+    float bv = s - a.hi;
+    float err = (a.hi - (s - bv)) + (b.hi - bv);
+    float lo = a.lo + b.lo + err;
+    r.hi = s + lo;
+    r.lo = lo - (r.hi - s);
+    return r;
+}
+static inline hw_t hw_mac(hw_t acc, hn_t a, hn_t b) { return hw_add(acc, hw_from(a * b)); }
+static inline hw_t hw_scale(hw_t a, hn_gain_t g)
+{
+    a.hi *= g;
+    a.lo *= g;
+    return a;
+}
+static inline hw_t hw_clamp(hw_t a, hn_t lo, hn_t hi)
+{
+    hn_t v = hw_round(a);
+    if (v > hi) {
+        return hw_from(hi);
+    }
+    if (v < lo) {
+        return hw_from(lo);
+    }
+    return a;
+}
+
+/* Gain in [0, 0.5); HAAC_EINVAL otherwise (NaN included). */
+static inline haac_err_t hn_gain_make(float g, hn_gain_t *out)
+{
+    if (!(g >= 0.0f && g < 0.5f)) {
+        return HAAC_EINVAL;
+    }
+    *out = g;
+    return HAAC_OK;
+}
+static inline float hn_gain_to_float(hn_gain_t g) { return g; }
+
+#endif /* HAAC_NUM_F32_H */

@@ -1,0 +1,41 @@
+#include <string.h>
+#include "traj_params.h"
+
+void traj_params_paper(traj_params_t *t)
+{
+    memset(t, 0, sizeof *t);
+    t->amp_rad[0] = 1.0f;
+    t->freq_hz[0] = 1.0f;
+#if HAAC_MAX_JOINTS > 1
+    t->amp_rad[1] = 1.0f;
+    t->freq_hz[1] = 1.0f;
+    t->phase_rad[1] = 1.5707963f; /* cos x = sin(x + pi/2) */
+#endif
+}
+
+static int in_range(float x, float lo, float hi) { return x >= lo && x <= hi; }
+
+haac_err_t traj_params_check(const traj_params_t *t)
+{
+    int i;
+    if (t == 0) {
+        return HAAC_EINVAL;
+    }
+    for (i = 0; i < HAAC_MAX_JOINTS; i++) {
+        const float v[5] = {t->amp_rad[i], t->freq_hz[i], t->phase_rad[i], t->offset_rad[i],
+                            t->rate_rad_s[i]};
+        int k;
+        for (k = 0; k < 5; k++) {
+            if (!(v[k] == v[k]) || v[k] > 3.0e38f || v[k] < -3.0e38f) {
+                return HAAC_ENONFINITE;
+            }
+        }
+        if (!in_range(t->amp_rad[i], -1000.0f, 1000.0f) || !in_range(t->freq_hz[i], 0.0f, 100.0f) ||
+            !in_range(t->phase_rad[i], -1000.0f, 1000.0f) ||
+            !in_range(t->offset_rad[i], -1000.0f, 1000.0f) ||
+            !in_range(t->rate_rad_s[i], -1000.0f, 1000.0f)) {
+            return HAAC_ERANGE;
+        }
+    }
+    return HAAC_OK;
+}

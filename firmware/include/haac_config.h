@@ -1,0 +1,49 @@
+/*
+ * haac_config.h - compile-time configuration of the firmware, in one place.
+ *
+ * Every option has a default here and may be overridden with -D on the
+ * compiler command line. Invalid combinations stop the build with #error.
+ *
+ *   HAAC_NUM_FIXED    0: single-precision float backend (Cortex-M4F, host)
+ *                     1: Q16.16 fixed-point backend (Cortex-M3, no FPU)
+ *   HAAC_MAX_JOINTS   upper bound on joints of any model (array sizes)
+ *   HAAC_MAX_PARAMS   upper bound on regressor parameters of any model
+ *   HAAC_K2_BLOCKS    sub-blocks of the sliding window used for the max in
+ *                     eq. (29); the window is exact to one block length
+ */
+#ifndef HAAC_CONFIG_H
+#define HAAC_CONFIG_H
+
+#ifndef HAAC_NUM_FIXED
+#define HAAC_NUM_FIXED 0
+#endif
+
+#ifndef HAAC_MAX_JOINTS
+#define HAAC_MAX_JOINTS 2
+#endif
+
+#ifndef HAAC_MAX_PARAMS
+#define HAAC_MAX_PARAMS 4
+#endif
+
+#ifndef HAAC_K2_BLOCKS
+#define HAAC_K2_BLOCKS 4
+#endif
+
+#if (HAAC_NUM_FIXED != 0) && (HAAC_NUM_FIXED != 1)
+#error "HAAC_NUM_FIXED must be 0 (float) or 1 (Q16.16)"
+#endif
+#if (HAAC_MAX_JOINTS < 1) || (HAAC_MAX_JOINTS > 6)
+#error "HAAC_MAX_JOINTS must be in 1..6"
+#endif
+#if (HAAC_MAX_PARAMS < 1) || (HAAC_MAX_PARAMS > 8)
+#error "HAAC_MAX_PARAMS must be in 1..8"
+#endif
+#if (HAAC_K2_BLOCKS < 1) || (HAAC_K2_BLOCKS > 16)
+#error "HAAC_K2_BLOCKS must be in 1..16"
+#endif
+
+/* Compile-time assertion usable in C99 (a negative array size fails). */
+#define HAAC_STATIC_ASSERT(cond, name) typedef char haac_static_assert_##name[(cond) ? 1 : -1]
+
+#endif /* HAAC_CONFIG_H */

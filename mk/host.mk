@@ -1,0 +1,61 @@
+# Host (PC) build: the control core as static libraries, the C unit tests.
+HOST_CFLAGS := $(FW_CFLAGS) -fPIC
+HOST_LDLIBS := -lm
+
+# object lists: neutral sources once, backend sources with a _f32/_q16 suffix
+core_obj = $(patsubst %.c,$(OUT)/core/%$(2).o,$(1))
+CORE_OBJ_NEUTRAL := $(call core_obj,$(CORE_NEUTRAL),)
+CORE_OBJ_f32 := $(call core_obj,$(CORE_BACKEND) $(CORE_NUM_f32),_f32)
+CORE_OBJ_q16 := $(call core_obj,$(CORE_BACKEND) $(CORE_NUM_q16),_q16)
+CORE_LIB := $(OUT)/libhaac_core.a
+
+$(OUT)/core/%.o: $(CORE_DIR)/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC      $@")
+	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -c $< -o $@
+
+$(OUT)/core/%_f32.o: $(CORE_DIR)/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC f32  $@")
+	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -DHAAC_NUM_FIXED=0 -c $< -o $@
+
+$(OUT)/core/%_q16.o: $(CORE_DIR)/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC q16  $@")
+	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -DHAAC_NUM_FIXED=1 -c $< -o $@
+
+$(CORE_LIB): $(CORE_OBJ_NEUTRAL) $(CORE_OBJ_f32) $(CORE_OBJ_q16)
+	@$(if $(Q),echo "  AR      $@")
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+# ---- C unit tests (cmocka) ----
+# Per-backend tests are built twice (test_x_f32, test_x_q16); neutral tests once.
+UNIT_DIR := tests/unit
+UNIT_BACKEND := test_num test_model test_ctrl
+UNIT_NEUTRAL := test_params test_fixed_vs_float
+UNIT_BINS := $(foreach t,$(UNIT_BACKEND),$(OUT)/tests/$(t)_f32 $(OUT)/tests/$(t)_q16) \
+             $(foreach t,$(UNIT_NEUTRAL),$(OUT)/tests/$(t))
+UNIT_CFLAGS := $(HOST_CFLAGS) -Wno-double-promotion -I$(UNIT_DIR)
+
+$(OUT)/tests/%_f32: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CORE_LIB)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  TEST    $@")
+	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) -DHAAC_NUM_FIXED=0 $< $(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
+
+$(OUT)/tests/%_q16: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CORE_LIB)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  TEST    $@")
+	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) -DHAAC_NUM_FIXED=1 $< $(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
+
+$(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CORE_LIB)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  TEST    $@")
+	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $< $(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
+
+.PHONY: host-all unit
+host-all: $(CORE_LIB) $(UNIT_BINS)
+
+unit: $(UNIT_BINS)
+	$(Q)bash mk/run-unit.sh "$(CCNAME)" $(UNIT_BINS)
+
+-include $(shell find $(OUT) -name '*.d' 2>/dev/null)
