@@ -31,6 +31,8 @@ OUT := $(BUILD)/host-$(CCNAME)
 include mk/flags.mk
 include mk/sources.mk
 include mk/host.mk
+# Cortex-M targets (make TARGET=... , make size, make bench-target, target-test)
+-include mk/target.mk
 
 .PHONY: all help test demo unit deps venv clean
 all: host-all

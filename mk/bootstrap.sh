@@ -44,7 +44,10 @@ if [ ! -x .venv/bin/python ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; th
     .venv/bin/python -m pip install -q --upgrade pip >/dev/null
     .venv/bin/python -m pip install -q -r host/requirements.txt
     if [ -f host/pyproject.toml ]; then
-        .venv/bin/python -m pip install -q --no-deps --no-build-isolation -e host >/dev/null
+        if ! .venv/bin/python -m pip install -q --no-deps --no-build-isolation -e host \
+                >.venv/.haac-install.log 2>&1; then
+            cat .venv/.haac-install.log >&2; exit 1
+        fi
     fi
     echo "$want" > "$stamp"
     say ".venv ready"

@@ -1,0 +1,3 @@
+from haac.cli import main
+
+raise SystemExit(main())
