@@ -31,6 +31,7 @@ OUT := $(BUILD)/host-$(CCNAME)
 include mk/flags.mk
 include mk/sources.mk
 include mk/host.mk
+include mk/proto.mk
 # Cortex-M targets (make TARGET=... , make size, make bench-target, target-test)
 -include mk/target.mk
 
@@ -47,10 +48,13 @@ deps:
 test: deps
 	$(Q)$(MAKE) --no-print-directory CC=gcc unit
 	$(Q)$(MAKE) --no-print-directory CC=clang unit
+	$(Q)$(MAKE) --no-print-directory CC=gcc host-test
 	@echo "make test: all stages passed"
 
+# The main job: the paper reproduction (later: HIL and vibration) into out/.
 demo: deps
-	$(Q)$(MAKE) --no-print-directory CC=gcc unit
+	$(Q)$(MAKE) --no-print-directory CC=gcc paper
+	@echo "make demo: results in out/ (start with out/paper/report.md)"
 
 clean:
 	rm -rf $(BUILD) out

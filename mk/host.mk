@@ -28,6 +28,40 @@ $(CORE_LIB): $(CORE_OBJ_NEUTRAL) $(CORE_OBJ_f32) $(CORE_OBJ_q16)
 	@$(if $(Q),echo "  AR      $@")
 	$(Q)rm -f $@ && ar rcs $@ $^
 
+# ---- drive application, protocol, ports ----
+APP_OBJ := $(patsubst %.c,$(OUT)/app/%.o,$(APP_SRC))
+PROTO_OBJ := $(patsubst %.c,$(OUT)/proto/%.o,$(PROTO_SRC))
+SIL_OBJ := $(OUT)/port/sil/sil.o
+LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c
+LINUX_OBJ := $(patsubst %.c,$(OUT)/port/linux/%.o,$(LINUX_SRC))
+SIL_LIB := $(OUT)/libhaac_sil.so
+DRIVE_BIN := $(OUT)/haac-drive
+
+$(OUT)/app/%.o: firmware/app/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC      $@")
+	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -c $< -o $@
+
+$(OUT)/proto/%.o: firmware/proto/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC      $@")
+	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -c $< -o $@
+
+$(OUT)/port/%.o: firmware/port/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC      $@")
+	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -D_POSIX_C_SOURCE=200809L -c $< -o $@
+
+# the drive as a library for the simulator (ctypes), both backends inside
+$(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) -shared -Wl,-Bsymbolic -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB) $(HOST_LDLIBS)
+
+# the drive as a Linux process on SocketCAN
+$(DRIVE_BIN): $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) -o $@ $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB) $(HOST_LDLIBS)
+
 # ---- C unit tests (cmocka) ----
 # Per-backend tests are built twice (test_x_f32, test_x_q16); neutral tests once.
 UNIT_DIR := tests/unit
@@ -53,9 +87,22 @@ $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CORE_LIB)
 	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $< $(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
 
 .PHONY: host-all unit
-host-all: $(CORE_LIB) $(UNIT_BINS)
+host-all: $(CORE_LIB) $(UNIT_BINS) $(SIL_LIB) $(DRIVE_BIN)
 
 unit: $(UNIT_BINS)
 	$(Q)bash mk/run-unit.sh "$(CCNAME)" $(UNIT_BINS)
 
 -include $(shell find $(OUT) -name '*.d' 2>/dev/null)
+
+# ---- host package tests (pytest) and the paper reproduction ----
+PYTEST := .venv/bin/python -m pytest -q -p no:cacheprovider
+.PHONY: host-test paper results
+host-test: $(SIL_LIB)
+	$(Q)$(PYTEST) tests/host
+
+paper: $(SIL_LIB)
+	$(Q).venv/bin/haac paper --out out/paper
+
+# regenerate docs/results.md (tables only) from a fresh reproduction
+results: $(SIL_LIB)
+	$(Q).venv/bin/haac paper --out out/paper --docs docs/results.md --quiet

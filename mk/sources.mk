@@ -7,3 +7,7 @@ CORE_BACKEND := models.c model_arm2.c ctrl_common.c ctrl_haac.c ctrl_pdac.c ctrl
                 traj.c ctrl_backend.c
 CORE_NUM_f32 := num_f32.c
 CORE_NUM_q16 := num_q16.c
+#   APP_SRC       the drive application (firmware/app), backend-neutral
+#   PROTO_SRC     protocol helpers and the code generated from haac.dbc
+APP_SRC := drive.c sampler.c
+PROTO_SRC := proto.c gen/haac_can.c

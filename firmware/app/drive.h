@@ -3,20 +3,23 @@
  * communication watchdog, frame validation, telemetry, accelerometer batches.
  *
  * Platform-free: it talks to hardware only through the HAL contracts
- * (hal/*.h) and is driven by its port through three entry points:
+ * (hal_can.h, hal_tick.h, hal_accel.h, hal_wdg.h) and is driven by its port
+ * through three entry points:
  *
- *   drive_on_frame(d, f)    every received CAN frame (in the application context)
+ *   drive_on_frame(d, f)    every received CAN frame
  *   drive_on_tick(d)        once per control period (timer)
  *   drive_on_accel_ready(d) accelerometer data-ready (may be an interrupt)
  *
- * drive_on_frame and drive_on_tick must run in one context (they are not
- * re-entrant with each other); drive_on_accel_ready may preempt them: it only
- * touches the sampler's single-producer ring.
+ * drive_on_frame and drive_on_tick run in one context (they are not
+ * re-entrant with each other); drive_on_accel_ready may preempt them: it
+ * only touches the sampler's producer side.
  *
  * State machine (docs/design.md):
- *   BOOT --init ok--> IDLE --enable--> RUN --disable--> IDLE
- *   any --fault--> FAULT (zero torque, latched) --clear fault--> IDLE
- * Only an explicit enable command leaves IDLE; nothing restarts by itself.
+ *   BOOT --configuration ok--> IDLE --Enable--> RUN --Disable--> IDLE
+ *   BOOT --configuration bad--> FAULT(Config)
+ *   RUN --comm timeout / control error / CAN error--> FAULT (zero torque, latched)
+ *   FAULT --ClearFault--> IDLE
+ * Only an explicit Enable leaves IDLE; nothing restarts by itself.
  */
 #ifndef HAAC_DRIVE_H
 #define HAAC_DRIVE_H
@@ -28,14 +31,28 @@
 #include "hal_accel.h"
 #include "hal_wdg.h"
 #include "ctrl_backend.h"
+#include "sampler.h"
 
 typedef enum { DRIVE_BOOT = 0, DRIVE_IDLE = 1, DRIVE_RUN = 2, DRIVE_FAULT = 3 } drive_state_t;
 
+/* Fault codes (value table of DriveFault.FaultCode). */
+typedef enum {
+    DRIVE_FAULT_NONE = 0,
+    DRIVE_FAULT_COMM_TIMEOUT = 1,  /* no valid sensor set for comm_timeout_periods */
+    DRIVE_FAULT_CONTROL = 2,       /* the control step failed                     */
+    DRIVE_FAULT_SENSOR_JUMP = 3,   /* position step beyond the plausible motion   */
+    DRIVE_FAULT_SENSOR_FROZEN = 4, /* sensor values repeated while moving         */
+    DRIVE_FAULT_CAN_TX = 5,        /* transmit path reported an I/O error         */
+    DRIVE_FAULT_CONFIG = 6,        /* the configuration was rejected at boot      */
+    DRIVE_FAULT_HARD = 7,          /* CPU fault (recorded by the MCU port)        */
+    DRIVE_FAULT_WATCHDOG = 8       /* reset by the hardware watchdog              */
+} drive_fault_t;
+
 /* When a control step runs. */
 typedef enum {
-    DRIVE_SYNC_TICK = 0,  /* realtime: every tick, on the latest sensor set   */
-    DRIVE_SYNC_SENSOR = 1 /* lockstep: when the sensor set of the next
-                             sequence number is complete                     */
+    DRIVE_SYNC_TICK = 0,  /* realtime: every tick, on the newest sensor set    */
+    DRIVE_SYNC_SENSOR = 1 /* lockstep: when the sensor set of a new sequence
+                             number is complete                               */
 } drive_sync_t;
 
 typedef struct {
@@ -46,18 +63,97 @@ typedef struct {
 } drive_hal_t;
 
 typedef struct {
-    const ctrl_backend_t *backend; /* numeric backend of the control core */
-    ctrl_params_t params;          /* controller, model, gains, period    */
-    traj_params_t traj;            /* desired trajectory                  */
+    const ctrl_backend_t *backend; /* numeric backend of the control core     */
+    ctrl_params_t params;          /* controller, model, gains, period        */
+    traj_params_t traj;            /* desired trajectory                      */
     drive_sync_t sync;
-    uint32_t comm_timeout_periods; /* watchdog: periods without a valid sensor set */
-    uint32_t telem_decimation;     /* telemetry every N steps while streaming */
+    uint32_t comm_timeout_periods; /* ticks without a valid sensor set -> fault */
     uint32_t heartbeat_period_ms;
     uint32_t accel_odr_hz;
     uint32_t wdg_timeout_ms;
+    uint32_t sensor_jump_rad_q16;  /* |q_k - q_k-1| beyond this -> fault; 0 off */
+    uint32_t sensor_frozen_sets;   /* identical sets while commanded to move -> fault; 0 off */
 } drive_config_t;
 
-/* A drive_config_t with the defaults of docs/protocol.md. */
+/* Counters (all wrap at 2^32). */
+typedef struct {
+    uint32_t rx_frames;
+    uint32_t rx_unknown_id;
+    uint32_t rx_bad_dlc;
+    uint32_t rx_bad_range;
+    uint32_t rx_stale_seq;
+    uint32_t rx_duplicate;
+    uint32_t rx_rejected;   /* well-formed command refused (state, value) */
+    uint32_t rx_ignored;    /* informational frames                        */
+    uint32_t tx_frames;
+    uint32_t tx_dropped;
+    uint32_t steps;
+    uint32_t sensor_late;   /* ticks in RUN without a new sensor set       */
+    uint32_t faults;
+} drive_stats_t;
+
+typedef struct {
+    drive_config_t cfg;
+    drive_hal_t hal;
+    drive_state_t state;
+    drive_fault_t fault;
+    int32_t fault_detail;
+    ctrl_ctx_t ctx;
+    sampler_t sampler;
+    drive_stats_t stats;
+    /* sensor set assembly */
+    int32_t pend_q[HAAC_MAX_JOINTS];
+    int32_t pend_qdot[HAAC_MAX_JOINTS];
+    uint8_t pend_seq;
+    uint8_t pend_mask;
+    uint8_t last_seq;
+    uint8_t have_last;
+    uint8_t joint_mask;
+    uint8_t fresh;           /* a complete set not yet used by a step */
+    ctrl_sample_t sample;    /* newest complete set                    */
+    ctrl_sample_t prev_sample;
+    uint32_t frozen_sets;
+    /* timing */
+    uint32_t k;              /* trajectory step of the next control step */
+    uint32_t ticks;
+    uint32_t ticks_without_sensor;
+    uint32_t hb_ticks;
+    uint32_t hb_every;
+    uint32_t tick_period_us; /* period the tick runs at                */
+    /* telemetry */
+    uint8_t streaming;
+    uint8_t accel_on;
+    uint32_t telem_decimation;
+    uint32_t telem_count;
+    int32_t q_limit_q16;
+    int32_t qdot_limit_q16;
+} drive_t;
+
+/* A configuration with the defaults of docs/protocol.md: HAAC, paper preset,
+ * 2-link arm, 800 Hz, realtime sync, comm timeout 10 periods, heartbeat
+ * 100 ms, accelerometer 800 Hz, watchdog 100 ms, sensor checks off. */
 void drive_config_default(drive_config_t *cfg, const ctrl_backend_t *backend);
+
+/*
+ * Initialise d (caller-owned) and start the tick and the watchdog.
+ *   HAAC_OK        state IDLE
+ *   HAAC_EINVAL    NULL d/cfg/hal/backend/can/tick; d is not usable
+ *   other          the configuration was rejected: state FAULT(Config),
+ *                  the drive still answers on the bus
+ */
+haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *hal);
+
+/* Handle one received frame. Invalid frames are counted and dropped. */
+void drive_on_frame(drive_t *d, const hal_can_frame_t *f);
+
+/* One control period. */
+void drive_on_tick(drive_t *d);
+
+/* The accelerometer signalled data-ready. */
+void drive_on_accel_ready(drive_t *d);
+
+/* Put the outputs in the safe state: zero torque sent, FAULT latched with
+ * code and detail (used by the application and by port fault handlers). */
+void drive_fault(drive_t *d, drive_fault_t code, int32_t detail);
 
 #endif /* HAAC_DRIVE_H */

@@ -32,13 +32,6 @@ typedef struct {
     hn_t qd_ddot[N_MAX]; /* desired acceleration (rad/s^2)   */
 } ctrl_in_t;
 
-/* out->flags */
-#define CTRL_OUT_SAT(i) (1u << (i))   /* torque of joint i was clamped     */
-#define CTRL_OUT_K2CAP (1u << 8)      /* a kappa2 was capped               */
-#define CTRL_OUT_AW (1u << 9)         /* anti-windup held the integral     */
-#define CTRL_OUT_PROJ (1u << 10)      /* projection held a parameter       */
-#define CTRL_OUT_FAULT (1u << 15)     /* step failed, torque is zero       */
-
 typedef struct {
     hn_t torque_nm[N_MAX]; /* tau, eq. (5)                            */
     hn_t s[N_MAX];         /* sliding variable, eq. (4) (rad/s)        */

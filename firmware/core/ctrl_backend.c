@@ -54,6 +54,26 @@ static haac_err_t be_reset(ctrl_ctx_t *ctx)
     return ctrl_state_init(&c->cfg, &c->st);
 }
 
+static haac_err_t be_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
+{
+    backend_ctx_t *c;
+    traj_cfg_t next;
+    haac_err_t err;
+
+    if (ctx == NULL || t == NULL) {
+        return HAAC_EINVAL;
+    }
+    c = ctx_of(ctx);
+    if (!c->configured) {
+        return HAAC_ESTATE;
+    }
+    err = traj_init(&next, t, c->cfg.n, c->cfg.period_us);
+    if (err == HAAC_OK) {
+        c->traj = next;
+    }
+    return err;
+}
+
 static haac_err_t be_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in, ctrl_result_t *out)
 {
     backend_ctx_t *c;
@@ -99,5 +119,6 @@ const ctrl_backend_t ctrl_backend = {
     HN_BACKEND_NAME,
     be_configure,
     be_reset,
+    be_set_traj,
     be_step,
 };

@@ -50,6 +50,9 @@ typedef struct {
     haac_err_t (*configure)(ctrl_ctx_t *ctx, const ctrl_params_t *p, const traj_params_t *t);
     /* Back to the initial state, configuration kept. */
     haac_err_t (*reset)(ctrl_ctx_t *ctx);
+    /* Replace the trajectory, controller state kept (HAAC_OK, or the error of
+     * traj_init; the old trajectory stays on error). */
+    haac_err_t (*set_traj)(ctrl_ctx_t *ctx, const traj_params_t *t);
     /* One control period at step k. */
     haac_err_t (*step)(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in, ctrl_result_t *out);
 } ctrl_backend_t;

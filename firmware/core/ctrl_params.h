@@ -18,7 +18,7 @@
 #include <stdint.h>
 #include "haac_config.h"
 #include "haac_err.h"
-#include "model.h"
+#include "model_info.h"
 
 typedef enum {
     CTRL_HAAC = 0, /* eqs. (4)-(9), (29): super-twisting + adaptive + feedback */
@@ -41,6 +41,13 @@ typedef enum {
 #define CTRL_F_ST_SEMI_IMPLICIT (1u << 3) /* semi-implicit discretisation of u_r (7) */
 #define CTRL_F_KAPPA2_CAP (1u << 4)  /* kappa2 <= kappa2_max                       */
 #define CTRL_F_ALL 0x1Fu
+
+/* Flags of a step's output (ctrl_out_t.flags, ctrl_result_t.flags). */
+#define CTRL_OUT_SAT(i) (1u << (i))   /* torque of joint i was clamped     */
+#define CTRL_OUT_K2CAP (1u << 8)      /* a kappa2 was capped               */
+#define CTRL_OUT_AW (1u << 9)         /* anti-windup held the integral     */
+#define CTRL_OUT_PROJ (1u << 10)      /* projection held a parameter       */
+#define CTRL_OUT_FAULT (1u << 15)     /* step failed, torque is zero       */
 
 /* Where the maxima of eq. (29) come from. */
 typedef enum {

@@ -12,7 +12,7 @@
  * rig1 (section IV): see model_rig1.c and docs/rig.md.
  */
 #include <stddef.h>
-#include "model.h"
+#include "model_info.h"
 
 const model_info_t model_info_table[MODEL_COUNT] = {
     {"arm2", 2, 3, {11.6052f, 3.9570f, 5.1441f}, {4.918f, 0.7540f}, {1500.0f, 600.0f}},

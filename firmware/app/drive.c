@@ -1,0 +1,627 @@
+/*
+ * drive.c - the joint-drive application (see drive.h for the contract).
+ */
+#include <stddef.h>
+#include <string.h>
+#include "drive.h"
+#include "proto.h"
+
+#define ALL_JOINTS(n) ((uint8_t)((1u << (n)) - 1u))
+
+static uint8_t numeric_id(const drive_t *d)
+{
+    return (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0) ? 1u : 0u;
+}
+
+static uint8_t model_joints(const drive_t *d)
+{
+    const model_info_t *info = model_info(d->cfg.params.model);
+    return info != NULL ? info->n : 0u;
+}
+
+static void send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
+{
+    hal_can_frame_t f;
+    haac_err_t err;
+
+    f.id = id;
+    f.dlc = dlc;
+    memset(f.data, 0, sizeof f.data);
+    memcpy(f.data, data, dlc);
+    err = hal_can_send(d->hal.can, &f);
+    if (err == HAAC_OK) {
+        d->stats.tx_frames++;
+        return;
+    }
+    d->stats.tx_dropped++;
+    if (err == HAAC_EIO && d->state == DRIVE_RUN) {
+        drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)err);
+    }
+}
+
+static int32_t q16_of(float x)
+{
+    float v = x * 65536.0f;
+    if (v >= 2147483520.0f) {
+        return INT32_MAX;
+    }
+    return (int32_t)v;
+}
+
+/* ---- outgoing frames ---- */
+
+static void send_torque(drive_t *d, const int32_t *tau_q16, uint32_t flags)
+{
+    struct haac_can_torque_t m;
+    uint8_t buf[HAAC_CAN_TORQUE_LENGTH];
+
+    memset(&m, 0, sizeof m);
+    m.tau1 = proto_torque_raw(tau_q16 != NULL ? tau_q16[0] : 0);
+#if HAAC_MAX_JOINTS > 1
+    m.tau2 = proto_torque_raw(tau_q16 != NULL ? tau_q16[1] : 0);
+#endif
+    m.seq = d->last_seq;
+    m.state = (uint8_t)d->state;
+    m.sat1 = (flags & CTRL_OUT_SAT(0)) != 0u ? 1u : 0u;
+    m.sat2 = (flags & CTRL_OUT_SAT(1)) != 0u ? 1u : 0u;
+    m.ctrl_fault = (flags & CTRL_OUT_FAULT) != 0u ? 1u : 0u;
+    (void)haac_can_torque_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_TORQUE_FRAME_ID, sizeof buf, buf);
+}
+
+static void send_fault_frame(drive_t *d)
+{
+    struct haac_can_drive_fault_t m;
+    uint8_t buf[HAAC_CAN_DRIVE_FAULT_LENGTH];
+
+    m.fault_code = (uint8_t)d->fault;
+    m.state = (uint8_t)d->state;
+    m.fault_count = (uint16_t)d->stats.faults;
+    m.detail = d->fault_detail;
+    (void)haac_can_drive_fault_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_DRIVE_FAULT_FRAME_ID, sizeof buf, buf);
+}
+
+static void send_ack(drive_t *d, uint8_t cmd, haac_err_t result, uint8_t arg, float value)
+{
+    struct haac_can_ack_t m;
+    uint8_t buf[HAAC_CAN_ACK_LENGTH];
+
+    m.cmd = cmd;
+    m.result = (int8_t)result;
+    m.state = (uint8_t)d->state;
+    m.arg = arg;
+    m.value = value;
+    (void)haac_can_ack_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_ACK_FRAME_ID, sizeof buf, buf);
+}
+
+static void send_pair(drive_t *d, uint32_t id, float a, float b)
+{
+    /* TelemS, TelemPhatA/B and TelemKappa2 share the layout: two float32 */
+    struct haac_can_telem_s_t m;
+    uint8_t buf[HAAC_CAN_TELEM_S_LENGTH];
+
+    m.s1 = a;
+    m.s2 = b;
+    (void)haac_can_telem_s_pack(buf, &m, sizeof buf);
+    send(d, id, sizeof buf, buf);
+}
+
+static void send_telemetry(drive_t *d, const ctrl_result_t *r)
+{
+    struct haac_can_telem_status_t st;
+    uint8_t buf[HAAC_CAN_TELEM_STATUS_LENGTH];
+    float s2 = 0.0f;
+    float k2 = 0.0f;
+
+#if HAAC_MAX_JOINTS > 1
+    s2 = r->s[1];
+    k2 = r->kappa2[1];
+#endif
+    send_pair(d, HAAC_CAN_TELEM_S_FRAME_ID, r->s[0], s2);
+    send_pair(d, HAAC_CAN_TELEM_PHAT_A_FRAME_ID, r->p_hat[0], HAAC_MAX_PARAMS > 1 ? r->p_hat[1] : 0.0f);
+    send_pair(d, HAAC_CAN_TELEM_PHAT_B_FRAME_ID, HAAC_MAX_PARAMS > 2 ? r->p_hat[2] : 0.0f,
+              HAAC_MAX_PARAMS > 3 ? r->p_hat[3] : 0.0f);
+    send_pair(d, HAAC_CAN_TELEM_KAPPA2_FRAME_ID, r->kappa2[0], k2);
+    st.seq = d->last_seq;
+    st.state = (uint8_t)d->state;
+    st.fault_code = (uint8_t)d->fault;
+    st.controller = (uint8_t)d->cfg.params.kind;
+    st.numeric = numeric_id(d);
+    st.ctrl_flags = (uint16_t)r->flags;
+    st.rx_bad_count = (uint16_t)(d->stats.rx_unknown_id + d->stats.rx_bad_dlc + d->stats.rx_bad_range +
+                                 d->stats.rx_stale_seq + d->stats.rx_rejected);
+    (void)haac_can_telem_status_pack(buf, &st, sizeof buf);
+    send(d, HAAC_CAN_TELEM_STATUS_FRAME_ID, sizeof buf, buf);
+}
+
+static void send_heartbeat(drive_t *d)
+{
+    struct haac_can_heartbeat_t m;
+    uint8_t buf[HAAC_CAN_HEARTBEAT_LENGTH];
+
+    m.state = (uint8_t)d->state;
+    m.fault_code = (uint8_t)d->fault;
+    m.controller = (uint8_t)d->cfg.params.kind;
+    m.numeric = numeric_id(d);
+    m.sync = (uint8_t)d->cfg.sync;
+    m.uptime_ms = (uint32_t)(hal_tick_now_us(d->hal.tick) / 1000u);
+    (void)haac_can_heartbeat_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_HEARTBEAT_FRAME_ID, sizeof buf, buf);
+    if (d->state == DRIVE_FAULT) {
+        send_fault_frame(d);
+    }
+    if (d->accel_on) {
+        struct haac_can_accel_status_t a;
+        uint8_t abuf[HAAC_CAN_ACCEL_STATUS_LENGTH];
+        a.produced = d->sampler.seen;
+        a.overruns = (uint16_t)d->sampler.overruns;
+        a.pending = (uint16_t)sampler_pending(&d->sampler);
+        (void)haac_can_accel_status_pack(abuf, &a, sizeof abuf);
+        send(d, HAAC_CAN_ACCEL_STATUS_FRAME_ID, sizeof abuf, abuf);
+    }
+}
+
+static void send_accel_batches(drive_t *d, int flush)
+{
+    uint32_t first;
+    int16_t raw[SAMPLER_BATCH];
+
+    while (sampler_next_batch(&d->sampler, flush, &first, raw)) {
+        struct haac_can_accel_batch_t m;
+        uint8_t buf[HAAC_CAN_ACCEL_BATCH_LENGTH];
+        m.seq = (uint16_t)first;
+        m.s0 = raw[0];
+        m.s1 = raw[1];
+        m.s2 = raw[2];
+        (void)haac_can_accel_batch_pack(buf, &m, sizeof buf);
+        send(d, HAAC_CAN_ACCEL_BATCH_FRAME_ID, sizeof buf, buf);
+    }
+}
+
+/* ---- state machine ---- */
+
+void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)
+{
+    if (d == NULL || d->state == DRIVE_FAULT) {
+        return;
+    }
+    d->state = DRIVE_FAULT;
+    d->fault = code;
+    d->fault_detail = detail;
+    d->stats.faults++;
+    d->fresh = 0;
+    send_torque(d, NULL, CTRL_OUT_FAULT);
+    send_fault_frame(d);
+}
+
+static uint32_t heartbeat_ticks(const drive_config_t *cfg);
+
+static void reset_sensor_assembly(drive_t *d)
+{
+    d->pend_mask = 0;
+    d->have_last = 0;
+    d->fresh = 0;
+    d->frozen_sets = 0;
+    d->ticks_without_sensor = 0;
+}
+
+static void control_step(drive_t *d)
+{
+    ctrl_result_t r;
+    haac_err_t err;
+
+    err = d->cfg.backend->step(&d->ctx, d->k, &d->sample, &r);
+    d->fresh = 0;
+    if (err != HAAC_OK) {
+        drive_fault(d, DRIVE_FAULT_CONTROL, (int32_t)err);
+        return;
+    }
+    d->stats.steps++;
+    if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
+        d->k++;
+    }
+    if (d->streaming && d->telem_count++ % d->telem_decimation == 0u) {
+        send_telemetry(d, &r);
+    }
+    send_torque(d, r.torque_q16, r.flags);
+}
+
+/* Plausibility of a new set against the previous one (issue: hardening). */
+static int sensor_plausible(drive_t *d, const ctrl_sample_t *s)
+{
+    uint8_t i;
+    int same = 1;
+
+    if (!d->have_last) {
+        return 1;
+    }
+    for (i = 0; i < model_joints(d); i++) {
+        int64_t dq = (int64_t)s->q_q16[i] - (int64_t)d->sample.q_q16[i];
+        if (d->cfg.sensor_jump_rad_q16 != 0u && (dq > (int64_t)d->cfg.sensor_jump_rad_q16 ||
+                                                 -dq > (int64_t)d->cfg.sensor_jump_rad_q16)) {
+            drive_fault(d, DRIVE_FAULT_SENSOR_JUMP, (int32_t)(dq > INT32_MAX ? INT32_MAX : dq));
+            return 0;
+        }
+        if (s->q_q16[i] != d->sample.q_q16[i] || s->qdot_q16[i] != d->sample.qdot_q16[i]) {
+            same = 0;
+        }
+    }
+    d->frozen_sets = same ? d->frozen_sets + 1u : 0u;
+    if (d->cfg.sensor_frozen_sets != 0u && d->frozen_sets >= d->cfg.sensor_frozen_sets) {
+        drive_fault(d, DRIVE_FAULT_SENSOR_FROZEN, (int32_t)d->frozen_sets);
+        return 0;
+    }
+    return 1;
+}
+
+static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
+{
+    struct haac_can_sensor_j1_t m; /* SensorJ1 and SensorJ2 share the layout */
+    int32_t qdot_q16;
+    ctrl_sample_t s;
+
+    if (joint >= model_joints(d)) {
+        d->stats.rx_unknown_id++;
+        return;
+    }
+    if (f->dlc != HAAC_CAN_SENSOR_J1_LENGTH || haac_can_sensor_j1_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    qdot_q16 = m.qdot * 4;
+    if (!haac_can_sensor_j1_q_is_in_range(m.q) || !haac_can_sensor_j1_qdot_is_in_range(m.qdot) ||
+        m.q > d->q_limit_q16 || m.q < -d->q_limit_q16 || qdot_q16 > d->qdot_limit_q16 ||
+        qdot_q16 < -d->qdot_limit_q16) {
+        d->stats.rx_bad_range++;
+        return;
+    }
+    if (d->state != DRIVE_RUN) {
+        d->stats.rx_ignored++;
+        return;
+    }
+    if (d->have_last && !proto_seq_newer(m.seq, d->last_seq)) {
+        d->stats.rx_stale_seq++;
+        return;
+    }
+    if (d->pend_mask != 0u && m.seq != d->pend_seq) {
+        if (!proto_seq_newer(m.seq, d->pend_seq)) {
+            d->stats.rx_stale_seq++; /* older than the set being assembled */
+            return;
+        }
+        d->pend_mask = 0; /* a newer set started: the incomplete one is dropped */
+    }
+    if ((d->pend_mask & (1u << joint)) != 0u) {
+        d->stats.rx_duplicate++;
+    }
+    d->pend_seq = m.seq;
+    d->pend_q[joint] = m.q;
+    d->pend_qdot[joint] = qdot_q16;
+    d->pend_mask = (uint8_t)(d->pend_mask | (1u << joint));
+    if (d->pend_mask != d->joint_mask) {
+        return;
+    }
+    /* complete set */
+    memset(&s, 0, sizeof s);
+    memcpy(s.q_q16, d->pend_q, sizeof s.q_q16);
+    memcpy(s.qdot_q16, d->pend_qdot, sizeof s.qdot_q16);
+    d->pend_mask = 0;
+    if (!sensor_plausible(d, &s)) {
+        return;
+    }
+    d->prev_sample = d->sample;
+    d->sample = s;
+    d->last_seq = m.seq;
+    d->have_last = 1;
+    d->fresh = 1;
+    d->ticks_without_sensor = 0;
+    if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
+        control_step(d);
+    }
+}
+
+static haac_err_t cmd_enable(drive_t *d)
+{
+    haac_err_t err;
+
+    if (d->state != DRIVE_IDLE) {
+        return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;
+    }
+    err = d->cfg.backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
+    if (err == HAAC_OK && d->cfg.params.period_us != d->tick_period_us) {
+        err = hal_tick_start(d->hal.tick, d->cfg.params.period_us);
+        if (err == HAAC_OK) {
+            d->tick_period_us = d->cfg.params.period_us;
+            d->hb_every = heartbeat_ticks(&d->cfg);
+        }
+    }
+    if (err != HAAC_OK) {
+        return err;
+    }
+    d->q_limit_q16 = q16_of(d->cfg.params.q_limit_rad);
+    d->qdot_limit_q16 = q16_of(d->cfg.params.qdot_limit_rad_s);
+    d->joint_mask = ALL_JOINTS(model_joints(d));
+    reset_sensor_assembly(d);
+    d->k = 0;
+    d->telem_count = 0;
+    d->state = DRIVE_RUN;
+    return HAAC_OK;
+}
+
+static void on_command(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_command_t m;
+    haac_err_t err = HAAC_OK;
+
+    if (f->dlc != HAAC_CAN_COMMAND_LENGTH || haac_can_command_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    switch (m.cmd) {
+    case PROTO_CMD_ENABLE:
+        err = cmd_enable(d);
+        break;
+    case PROTO_CMD_DISABLE:
+        if (d->state == DRIVE_RUN) {
+            d->state = DRIVE_IDLE;
+            send_torque(d, NULL, 0);
+        } else if (d->state != DRIVE_IDLE) {
+            err = HAAC_ESTATE;
+        }
+        break;
+    case PROTO_CMD_CLEAR_FAULT:
+        if (d->state == DRIVE_FAULT && d->fault != DRIVE_FAULT_CONFIG) {
+            d->state = DRIVE_IDLE;
+            d->fault = DRIVE_FAULT_NONE;
+            d->fault_detail = 0;
+        } else if (d->state != DRIVE_IDLE) {
+            err = HAAC_ESTATE;
+        }
+        break;
+    case PROTO_CMD_SELECT_CONTROLLER:
+        if (d->state != DRIVE_IDLE) {
+            err = HAAC_ESTATE;
+        } else {
+            ctrl_params_t p;
+            err = ctrl_params_preset(&p, (ctrl_kind_t)m.arg, d->cfg.params.model,
+                                     (ctrl_preset_t)m.value);
+            if (err == HAAC_OK) {
+                p.period_us = d->cfg.params.period_us;
+                d->cfg.params = p;
+            }
+        }
+        break;
+    case PROTO_CMD_START_STREAM:
+        d->streaming = 1;
+        d->telem_decimation = m.value == 0u ? 1u : m.value;
+        d->telem_count = 0;
+        break;
+    case PROTO_CMD_STOP_STREAM:
+        d->streaming = 0;
+        break;
+    case PROTO_CMD_START_ACCEL:
+        if (d->hal.accel == NULL) {
+            err = HAAC_EUNSUPPORTED;
+        } else {
+            err = hal_accel_start(d->hal.accel, d->cfg.accel_odr_hz);
+            d->accel_on = err == HAAC_OK ? 1u : 0u;
+        }
+        break;
+    case PROTO_CMD_STOP_ACCEL:
+        if (d->hal.accel != NULL) {
+            hal_accel_stop(d->hal.accel);
+        }
+        d->accel_on = 0;
+        send_accel_batches(d, 1);
+        break;
+    default:
+        err = HAAC_EINVAL;
+        break;
+    }
+    if (err != HAAC_OK) {
+        d->stats.rx_rejected++;
+    }
+    send_ack(d, m.cmd, err, m.arg, (float)m.value);
+}
+
+static void on_param_set(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_param_set_t m;
+    haac_err_t err;
+    float readback = 0.0f;
+
+    if (f->dlc != HAAC_CAN_PARAM_SET_LENGTH || haac_can_param_set_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    if (d->state == DRIVE_RUN) {
+        err = HAAC_ESTATE;
+    } else {
+        ctrl_params_t p = d->cfg.params;
+        err = ctrl_params_set(&p, m.param_id, m.index, m.value);
+        if (err == HAAC_OK) {
+            err = ctrl_params_check(&p);
+        }
+        if (err == HAAC_OK) {
+            d->cfg.params = p;
+        }
+    }
+    (void)ctrl_params_get(&d->cfg.params, m.param_id, m.index, &readback);
+    if (err != HAAC_OK) {
+        d->stats.rx_rejected++;
+    }
+    send_ack(d, PROTO_ACK_PARAM_SET, err, m.param_id, readback);
+}
+
+static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_traj_set_t m;
+    traj_params_t t;
+    haac_err_t err = HAAC_OK;
+    float *field = NULL;
+
+    if (f->dlc != HAAC_CAN_TRAJ_SET_LENGTH || haac_can_traj_set_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    t = d->cfg.traj;
+    if (m.joint >= HAAC_MAX_JOINTS) {
+        err = HAAC_EINVAL;
+    } else {
+        switch (m.field) {
+        case PROTO_TRAJ_AMP_RAD: field = &t.amp_rad[m.joint]; break;
+        case PROTO_TRAJ_FREQ_HZ: field = &t.freq_hz[m.joint]; break;
+        case PROTO_TRAJ_PHASE_RAD: field = &t.phase_rad[m.joint]; break;
+        case PROTO_TRAJ_OFFSET_RAD: field = &t.offset_rad[m.joint]; break;
+        case PROTO_TRAJ_RATE_RAD_S: field = &t.rate_rad_s[m.joint]; break;
+        default: err = HAAC_EINVAL; break;
+        }
+    }
+    if (err == HAAC_OK && d->state == DRIVE_RUN && m.field != PROTO_TRAJ_RATE_RAD_S) {
+        err = HAAC_ESTATE; /* only the speed of a ramp may change while running */
+    }
+    if (err == HAAC_OK) {
+        if (!(m.value == m.value)) {
+            err = HAAC_ENONFINITE;
+        }
+    }
+    if (err == HAAC_OK) {
+        if (d->state == DRIVE_RUN) {
+            /* keep q_d continuous: offset' = offset + (rate - rate') k h */
+            float t_s = (float)d->k * (float)d->cfg.params.period_us * 1.0e-6f;
+            t.offset_rad[m.joint] += (t.rate_rad_s[m.joint] - m.value) * t_s;
+        }
+        *field = m.value;
+        err = traj_params_check(&t);
+    }
+    if (err == HAAC_OK && d->state == DRIVE_RUN) {
+        err = d->cfg.backend->set_traj(&d->ctx, &t);
+    }
+    if (err == HAAC_OK) {
+        d->cfg.traj = t;
+    } else {
+        d->stats.rx_rejected++;
+    }
+    send_ack(d, PROTO_ACK_TRAJ_SET, err, m.field, field != NULL ? *field : 0.0f);
+}
+
+/* ---- entry points ---- */
+
+static uint32_t heartbeat_ticks(const drive_config_t *cfg)
+{
+    uint32_t period = cfg->params.period_us != 0u ? cfg->params.period_us : 1u;
+    uint32_t n = cfg->heartbeat_period_ms * 1000u / period;
+    return n == 0u ? 1u : n;
+}
+
+void drive_config_default(drive_config_t *cfg, const ctrl_backend_t *backend)
+{
+    memset(cfg, 0, sizeof *cfg);
+    cfg->backend = backend;
+    (void)ctrl_params_preset(&cfg->params, CTRL_HAAC, MODEL_ARM2, CTRL_PRESET_PAPER);
+    traj_params_paper(&cfg->traj);
+    cfg->sync = DRIVE_SYNC_TICK;
+    cfg->comm_timeout_periods = 10u;
+    cfg->heartbeat_period_ms = 100u;
+    cfg->accel_odr_hz = 800u;
+    cfg->wdg_timeout_ms = 100u;
+}
+
+haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *hal)
+{
+    haac_err_t err;
+
+    if (d == NULL || cfg == NULL || hal == NULL || cfg->backend == NULL || hal->can == NULL ||
+        hal->tick == NULL) {
+        return HAAC_EINVAL;
+    }
+    memset(d, 0, sizeof *d);
+    d->cfg = *cfg;
+    d->hal = *hal;
+    d->state = DRIVE_BOOT;
+    d->telem_decimation = 1u;
+    sampler_init(&d->sampler);
+    d->hb_every = heartbeat_ticks(cfg);
+    if (d->hal.wdg != NULL) {
+        (void)hal_wdg_start(d->hal.wdg, cfg->wdg_timeout_ms);
+    }
+    err = cfg->backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
+    if (err == HAAC_OK) {
+        err = hal_tick_start(d->hal.tick, cfg->params.period_us);
+        d->tick_period_us = cfg->params.period_us;
+    }
+    if (err != HAAC_OK) {
+        drive_fault(d, DRIVE_FAULT_CONFIG, (int32_t)err);
+        return err;
+    }
+    d->state = DRIVE_IDLE;
+    send_heartbeat(d);
+    return HAAC_OK;
+}
+
+void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
+{
+    if (d == NULL || f == NULL) {
+        return;
+    }
+    d->stats.rx_frames++;
+    if (f->dlc > HAL_CAN_MAX_DLC) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    switch (f->id) {
+    case HAAC_CAN_SENSOR_J1_FRAME_ID: on_sensor(d, 0u, f); break;
+    case HAAC_CAN_SENSOR_J2_FRAME_ID: on_sensor(d, 1u, f); break;
+    case HAAC_CAN_COMMAND_FRAME_ID: on_command(d, f); break;
+    case HAAC_CAN_PARAM_SET_FRAME_ID: on_param_set(d, f); break;
+    case HAAC_CAN_TRAJ_SET_FRAME_ID: on_traj_set(d, f); break;
+    case HAAC_CAN_SEGMENT_INFO_FRAME_ID: d->stats.rx_ignored++; break;
+    default: d->stats.rx_unknown_id++; break;
+    }
+}
+
+void drive_on_tick(drive_t *d)
+{
+    if (d == NULL) {
+        return;
+    }
+    d->ticks++;
+    if (d->hal.wdg != NULL) {
+        hal_wdg_kick(d->hal.wdg);
+    }
+    if (d->state == DRIVE_RUN) {
+        if (d->cfg.sync == DRIVE_SYNC_TICK) {
+            if (d->fresh) {
+                control_step(d);
+            } else {
+                d->stats.sensor_late++;
+            }
+            d->k++;
+        }
+        if (d->state == DRIVE_RUN && ++d->ticks_without_sensor > d->cfg.comm_timeout_periods) {
+            drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)d->ticks_without_sensor);
+        }
+    }
+    if (d->accel_on) {
+        send_accel_batches(d, 0);
+    }
+    if (++d->hb_ticks >= d->hb_every) {
+        d->hb_ticks = 0;
+        send_heartbeat(d);
+    }
+}
+
+void drive_on_accel_ready(drive_t *d)
+{
+    hal_accel_sample_t s;
+
+    if (d == NULL || d->hal.accel == NULL) {
+        return;
+    }
+    if (hal_accel_read(d->hal.accel, &s) == HAAC_OK) {
+        sampler_push(&d->sampler, s.circ_ug);
+    } else {
+        sampler_read_error(&d->sampler);
+    }
+}

@@ -1,0 +1,47 @@
+/*
+ * sil.h - the drive as a library for the host simulator (software in the
+ * loop). The same application code as the Linux and MCU ports, with HAL
+ * instances that keep the bus in memory: the simulator hands every frame it
+ * puts on the "bus" to sil_rx(), advances time with sil_tick() and collects
+ * the drive's frames with sil_tx_pop(). Nothing is global: several drives can
+ * live in one process (the float and the fixed-point one side by side).
+ *
+ * Plain C types only, for ctypes (host/haac/drive/sil.py).
+ */
+#ifndef HAAC_SIL_H
+#define HAAC_SIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct sil sil_t;
+
+/* Bytes to allocate for one sil_t (caller-owned, 8-byte aligned). */
+size_t sil_size(void);
+
+/*
+ * Boot a drive into s. numeric "f32" or "q16"; kind, preset, model as in
+ * ctrl_params.h; sync 0 = tick (realtime), 1 = sensor (lockstep).
+ * Returns 0 (haac_err_t) or a negative error; the drive then sits in FAULT.
+ */
+int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int sync,
+             uint32_t period_us, uint32_t comm_timeout_periods);
+
+/* A frame on the bus. AccelIn frames feed the virtual accelerometer (its
+ * data-ready event); every other frame goes to the application. */
+int sil_rx(sil_t *s, uint32_t id, uint32_t dlc, const uint8_t *data);
+
+/* One control period of simulated time. */
+void sil_tick(sil_t *s);
+
+/* Oldest frame the drive sent: 1 and the frame, or 0 when none is left. */
+int sil_tx_pop(sil_t *s, uint32_t *id, uint32_t *dlc, uint8_t *data);
+
+/* Drive state (drive_state_t) and counters (drive_stats_t by index). */
+int sil_state(const sil_t *s);
+int sil_stat_count(void);
+const char *sil_stat_name(int index);
+uint32_t sil_stat(const sil_t *s, int index);
+uint32_t sil_accel_overruns(const sil_t *s);
+
+#endif /* HAAC_SIL_H */

@@ -1,0 +1,68 @@
+"""Argument builders shared by the subcommands (scenario options)."""
+
+import re
+
+from haac.errors import UsageError
+from haac.sim.scenario import ADAPT_READINGS, CONTROLLERS, PARAM, PRESETS, Scenario
+
+
+def positive_float(lo, hi, what):
+    def conv(s):
+        try:
+            v = float(s)
+        except ValueError:
+            raise UsageError(f"{what}: not a number: {s!r}") from None
+        if not (lo <= v <= hi):
+            raise UsageError(f"{what}: {v:g} is outside {lo:g}..{hi:g}")
+        return v
+    conv.__name__ = what
+    return conv
+
+
+def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
+    g = p.add_argument_group("scenario")
+    g.add_argument("--controller", choices=controllers, default="haac", help="control law (default haac)")
+    g.add_argument("--disturbance", type=int, choices=[0, 1, 2, 3], default=1,
+                   help="0 none, 1 eq. (26) (= 25), 2 eq. (27), 3 eq. (28) (default 1)")
+    g.add_argument("--duration", type=str, default="10", metavar="S", help="simulated seconds (default 10)")
+    g.add_argument("--rate", type=str, default="800", metavar="HZ",
+                   help="control rate, 800..10000 Hz (default 800)")
+    g.add_argument("--numeric", choices=["float", "fixed"], default="float",
+                   help="numeric backend of the controller (default float)")
+    g.add_argument("--preset", choices=list(PRESETS), default="paper",
+                   help="paper: the paper's cases; production: + saturation, anti-windup, projection, "
+                        "semi-implicit super-twisting (default paper)")
+    g.add_argument("--adapt", choices=list(ADAPT_READINGS), default="literal",
+                   help="reading of eq. (9): literal = gain Gamma^-1 = 0.2, gamma = gain Gamma = 5 "
+                        "(default literal)")
+    g.add_argument("--substeps", type=str, default="4", metavar="N", help="RK4 substeps per period (default 4)")
+    g.add_argument("--delay", action="store_true", help="one-period measurement delay")
+    g.add_argument("--param", action="append", default=[], metavar="NAME[I]=VALUE",
+                   help="override a controller parameter, e.g. kf[1]=150 (names: " + ", ".join(PARAM) + ")")
+
+
+_PARAM_RE = re.compile(r"^([a-z0-9_]+)(?:\[(\d+)\])?=(.+)$")
+
+
+def scenario_from_args(args):
+    duration = positive_float(1e-3, 3600.0, "--duration")(args.duration)
+    rate = positive_float(800.0, 10000.0, "--rate")(args.rate)
+    try:
+        substeps = int(args.substeps)
+    except ValueError:
+        raise UsageError(f"--substeps: not an integer: {args.substeps!r}") from None
+    if not 1 <= substeps <= 64:
+        raise UsageError(f"--substeps: {substeps} is outside 1..64")
+    params = []
+    for item in args.param:
+        m = _PARAM_RE.match(item)
+        if not m or m.group(1) not in PARAM:
+            raise UsageError(f"--param: expected NAME[I]=VALUE with a known name, got {item!r}")
+        try:
+            value = float(m.group(3))
+        except ValueError:
+            raise UsageError(f"--param {item}: not a number") from None
+        params.append((m.group(1), int(m.group(2) or 0), value))
+    return Scenario(controller=args.controller, disturbance=args.disturbance, duration_s=duration,
+                    rate_hz=rate, numeric=args.numeric, preset=args.preset, adapt=args.adapt,
+                    substeps=substeps, delay=args.delay, params=params)

@@ -1,0 +1,37 @@
+"""haac sim: one software-in-the-loop run of the firmware's controller."""
+
+from haac.commands.common import add_scenario_arguments, scenario_from_args
+from haac.outdir import OutputDir, check_writable_parent
+from haac.sim import metrics as metricsmod
+from haac.sim import output, runner
+from haac.sim.link import SilLink
+
+NAME = "sim"
+HELP = "simulate the 2-link arm with the firmware's controller (in-process, same frames as on CAN)"
+DESCRIPTION = """Run the firmware's control code (built as a library) against the Python plant of
+the paper's 2-link arm, in lockstep, exchanging the same CAN frames as a HIL run.
+Writes DIR/run.csv (t, q, q_d, e, qdot, tau, P-hat, s, kappa2 per step), DIR/metrics.json
+and figures in the style of the paper's Figs. 2-8."""
+
+
+def add_arguments(p):
+    add_scenario_arguments(p)
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created; replaced files only)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args):
+    sc = scenario_from_args(args)
+    check_writable_parent(args.out)
+    with OutputDir(args.out) as out:  # created first: an unwritable DIR fails before the run
+        link = SilLink(sc)
+        data, info = runner.run(sc, link, progress=not args.quiet)
+        m = metricsmod.compute(data, info, sc)
+        m["link"] = "sil"
+        output.write_run(out, data, m, plot=not args.no_plots, title=sc.label())
+    if not args.quiet:
+        print(f"{sc.label()}: rms error {m['rms_error_rad'][0]:.3g}, {m['rms_error_rad'][1]:.3g} rad; "
+              f"peak torque {m['peak_torque_nm'][0]:.0f}, {m['peak_torque_nm'][1]:.0f} N m; "
+              f"{m['real_time_factor']:.1f}x real time -> {args.out}")
+    return 0

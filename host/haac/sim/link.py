@@ -1,0 +1,85 @@
+"""How the host reaches the drive: frames out, frames in.
+
+``SilLink`` wraps the in-process drive (haac.drive.sil); ``CanLink`` (in
+haac.hil) a python-can bus. The loop in haac.sim.runner only uses this
+interface, so SIL and HIL runs execute the same code on the host side.
+"""
+
+import collections
+
+from haac.drive import frames
+from haac.drive.sil import SilDrive, SYNC_SENSOR
+from haac.errors import HaacError
+from haac.sim.scenario import CONTROLLERS, MODELS, NUMERIC_ID, PRESETS
+
+
+class Link:
+    def send(self, frame_id, data):
+        raise NotImplementedError
+
+    def recv(self, timeout_s):
+        """Next frame from the drive as (id, bytes), or None after timeout_s."""
+        raise NotImplementedError
+
+    def advance(self):
+        """One control period has passed (SIL: tick the drive's clock)."""
+
+    def close(self):
+        pass
+
+
+class SilLink(Link):
+    def __init__(self, scenario, sync=SYNC_SENSOR, comm_timeout_periods=10):
+        self.drive = SilDrive(NUMERIC_ID[scenario.numeric], CONTROLLERS[scenario.controller],
+                              PRESETS[scenario.preset], MODELS[scenario.model], sync,
+                              scenario.period_us, comm_timeout_periods)
+        self.queue = collections.deque(self.drive.pop_tx())
+
+    def send(self, frame_id, data):
+        self.drive.rx(frame_id, data)
+        self.queue.extend(self.drive.pop_tx())
+
+    def recv(self, timeout_s):
+        return self.queue.popleft() if self.queue else None
+
+    def advance(self):
+        self.drive.tick()
+        self.queue.extend(self.drive.pop_tx())
+
+
+def command(link, cmd, arg=0, value=0, timeout_s=2.0):
+    """Send Command and wait for its Ack; raise HaacError unless Result is 0."""
+    import struct
+    link.send(frames.COMMAND_ID, struct.pack("<BBI", cmd, arg, value))
+    return _wait_ack(link, cmd, timeout_s, f"command {cmd}")
+
+
+def param_set(link, param_id, index, value, timeout_s=2.0):
+    import struct
+    link.send(frames.PARAM_SET_ID, struct.pack("<BBf", param_id, index, value))
+    return _wait_ack(link, 241, timeout_s, f"parameter {param_id}[{index}] = {value}")
+
+
+def traj_set(link, joint, field_id, value, timeout_s=2.0):
+    import struct
+    link.send(frames.TRAJ_SET_ID, struct.pack("<BBf", joint, field_id, value))
+    return _wait_ack(link, 242, timeout_s, f"trajectory field {field_id}[{joint}] = {value}")
+
+
+def _wait_ack(link, cmd, timeout_s, what):
+    import struct
+    import time
+    deadline = time.monotonic() + timeout_s
+    while True:
+        f = link.recv(max(0.0, deadline - time.monotonic()))
+        if f is None:
+            if time.monotonic() >= deadline:
+                raise HaacError(f"no acknowledgement from the drive for {what}")
+            continue
+        fid, data = f
+        if fid == frames.ACK_ID:
+            c, result, state, arg, value = struct.unpack("<BbBBf", bytes(data[:8]))
+            if c == cmd:
+                if result != 0:
+                    raise HaacError(f"drive refused {what}: error {result}")
+                return value

@@ -1,0 +1,35 @@
+"""Figures of merit of a run (metrics.json), as named in docs/results.md."""
+
+import numpy as np
+
+from haac.sim.runner import COLUMNS
+
+IDX = {c: i for i, c in enumerate(COLUMNS)}
+
+
+def compute(data, info, scenario):
+    t = data[:, IDX["t_s"]]
+    e = data[:, [IDX["e1_rad"], IDX["e2_rad"]]]
+    tau = data[:, [IDX["tau1_nm"], IDX["tau2_nm"]]]
+    half = len(t) // 2
+    h = scenario.h
+    over = np.nonzero(np.any(np.abs(e) > 0.01, axis=1))[0]
+    settle = float(t[over[-1]] + h) if len(over) else 0.0
+    dtau = np.abs(np.diff(tau[half:], axis=0))
+    span = (len(t) - half) * h
+    d2 = np.abs(np.diff(tau[half:], n=2, axis=0))
+    p_final = data[-1, [IDX["phat1"], IDX["phat2"], IDX["phat3"]]]
+    return {
+        "scenario": scenario.as_dict(),
+        "rms_error_rad": [float(x) for x in np.sqrt(np.mean(e[half:] ** 2, axis=0))],
+        "max_abs_error_second_half_rad": [float(x) for x in np.max(np.abs(e[half:]), axis=0)],
+        "settle_time_s": settle,
+        "peak_torque_nm": [float(x) for x in np.max(np.abs(tau), axis=0)],
+        "torque_tv_per_s": [float(x) for x in dtau.sum(axis=0) / span],
+        "torque_chatter_nm": [float(x) for x in d2.mean(axis=0)],
+        "p_hat_final": [float(x) for x in p_final],
+        "p_true": [11.6052, 3.9570, 5.1441],
+        "wall_time_s": float(info["wall_time_s"]),
+        "real_time_factor": float(len(t) * h / info["wall_time_s"]) if info["wall_time_s"] > 0 else None,
+        "steps": int(len(t)),
+    }

@@ -1,0 +1,111 @@
+"""The run loop: plant <-> frames <-> drive, one control period at a time.
+
+Lockstep: every step the host sends the sensor set of step k (SensorJ1/J2
+with Seq = k mod 256) and waits for the Torque frame with that Seq before the
+plant advances, so a run is deterministic and the same over any link.
+"""
+
+import math
+import time
+
+import numpy as np
+
+from haac.drive import frames
+from haac.errors import HaacError
+from haac.plant.arm2 import Arm2Plant
+from haac.progress import Progress
+from haac.sim import link as linkmod
+from haac.sim.scenario import CONTROLLERS, PRESETS
+
+CMD_ENABLE, CMD_DISABLE, CMD_SELECT, CMD_STREAM_ON = 1, 2, 4, 5
+TWO_PI = 2.0 * math.pi
+
+COLUMNS = ["t_s", "q1_rad", "q2_rad", "qd1_rad", "qd2_rad", "e1_rad", "e2_rad", "qdot1_rad_s",
+           "qdot2_rad_s", "tau1_nm", "tau2_nm", "phat1", "phat2", "phat3", "s1", "s2", "kappa2_1",
+           "kappa2_2"]
+
+
+def desired(t):
+    """Eq. (23): the reference the drive tracks, for the errors in run.csv."""
+    return math.sin(TWO_PI * t), math.cos(TWO_PI * t)
+
+
+def configure(link, sc, telem_decimation=1):
+    """Bring the drive from IDLE to RUN with the scenario's settings."""
+    linkmod.command(link, CMD_SELECT, arg=CONTROLLERS[sc.controller], value=PRESETS[sc.preset])
+    for pid, index, value in sc.param_frames():
+        linkmod.param_set(link, pid, index, value)
+    linkmod.command(link, CMD_STREAM_ON, value=telem_decimation)
+    linkmod.command(link, CMD_ENABLE)
+
+
+def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None):
+    """Run scenario sc over link; returns (data array [steps x COLUMNS], info)."""
+    plant = Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps,
+                      gravity="printed" if sc.model == "arm2-printed" else "corrected")
+    h = sc.h
+    n = sc.steps
+    out = np.zeros((n, len(COLUMNS)))
+    configure(link, sc)
+    enc = frames.encode_sensor
+    dec_t = frames.decode_torque
+    dec_p = frames.decode_pair
+    bar = Progress(n, f"{sc.label()}", enabled=progress)
+    prev = (plant.q[0], plant.q[1], plant.qd[0], plant.qd[1])
+    s = (0.0, 0.0)
+    pa = (0.0, 0.0)
+    pb = (0.0, 0.0)
+    k2 = (0.0, 0.0)
+    t0 = time.perf_counter()
+    recv = link.recv
+    send = link.send
+    id1, id2 = frames.SENSOR_IDS
+    for k in range(n):
+        seq = k & 0xFF
+        q1, q2 = plant.q
+        v1, v2 = plant.qd
+        if sc.delay:
+            m = prev
+            prev = (q1, q2, v1, v2)
+        else:
+            m = (q1, q2, v1, v2)
+        send(id1, enc(m[0], m[2], seq))
+        send(id2, enc(m[1], m[3], seq))
+        tau = None
+        while tau is None:
+            f = recv(step_timeout_s)
+            if f is None:
+                raise HaacError(f"step {k}: no torque from the drive within {step_timeout_s} s")
+            fid, data = f
+            if fid == frames.TORQUE_ID:
+                t1, t2, tseq, state, _s1, _s2, cfault = dec_t(data)
+                if state != 2 or cfault:
+                    raise HaacError(f"step {k}: drive left RUN (state {state}, control fault {cfault})")
+                if tseq != seq:
+                    raise HaacError(f"step {k}: torque for sequence {tseq}, expected {seq}")
+                tau = (t1, t2)
+            elif fid == frames.TELEM_S_ID:
+                s = dec_p(data)
+            elif fid == frames.TELEM_PHAT_A_ID:
+                pa = dec_p(data)
+            elif fid == frames.TELEM_PHAT_B_ID:
+                pb = dec_p(data)
+            elif fid == frames.TELEM_KAPPA2_ID:
+                k2 = dec_p(data)
+            elif fid == frames.DRIVE_FAULT_ID:
+                raise HaacError(f"step {k}: the drive reported fault {data[0]} (detail in bus log)")
+        t = k * h
+        d1, d2 = desired(t)
+        out[k] = (t, q1, q2, d1, d2, q1 - d1, q2 - d2, v1, v2, tau[0], tau[1], pa[0], pa[1], pb[0],
+                  s[0], s[1], k2[0], k2[1])
+        if on_step is not None:
+            on_step(k)
+        plant.step(tau, h)
+        link.advance()
+        if (k & 63) == 0:
+            bar.update(k)
+    wall = time.perf_counter() - t0
+    bar.update(n)
+    bar.close()
+    linkmod.command(link, CMD_DISABLE)
+    return out, {"wall_time_s": wall, "steps": n}

@@ -1,0 +1,78 @@
+"""What a run is: controller, disturbance, rate, numeric backend, options."""
+
+from dataclasses import asdict, dataclass, field
+
+CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}
+PRESETS = {"paper": 0, "production": 1}
+NUMERICS = ("float", "fixed")
+NUMERIC_ID = {"float": "f32", "fixed": "q16"}
+MODELS = {"arm2": 0, "arm2-printed": 1, "rig1": 2}
+
+# ParamId values of firmware/proto/haac.dbc (value table of ParamSet.ParamId)
+PARAM = {
+    "period_us": 1, "features": 2, "lambda": 3, "adapt_gain": 4, "p_hat0": 5, "p_min": 6, "p_max": 7,
+    "torque_max_nm": 8, "q_limit_rad": 9, "qdot_limit_rad_s": 10, "qddot_limit_rad_s2": 11, "kf": 12,
+    "kappa1": 13, "kappa2_scale": 14, "kappa2_delta": 15, "kappa2_window_s": 16, "kappa2_max": 17,
+    "kappa2_source": 18, "qddot_filter_hz": 19, "z_max_nm": 20, "st_inertia_kgm2": 21, "kp": 22,
+    "kd": 23, "smac_pbar": 24, "smac_phi_offset": 25, "smac_zeta_offset": 26,
+}
+
+# The two readings of eq. (9): P-hat' = -Gamma^-1 Phi^T s (literal, gain 1/5)
+# or -Gamma Phi^T s (gain 5).
+ADAPT_READINGS = {"literal": 0.2, "gamma": 5.0}
+
+
+@dataclass
+class Scenario:
+    controller: str = "haac"
+    disturbance: int = 1
+    duration_s: float = 10.0
+    rate_hz: float = 800.0
+    numeric: str = "float"
+    preset: str = "paper"
+    model: str = "arm2"
+    adapt: str = "literal"          # reading of eq. (9)
+    substeps: int = 4               # RK4 substeps per control period
+    delay: bool = False             # one-period measurement delay
+    params: list = field(default_factory=list)  # extra (name, index, value)
+
+    def __post_init__(self):
+        if self.controller not in CONTROLLERS:
+            raise ValueError(f"unknown controller {self.controller!r}")
+        if self.numeric not in NUMERICS:
+            raise ValueError(f"unknown numeric backend {self.numeric!r}")
+        if self.preset not in PRESETS:
+            raise ValueError(f"unknown preset {self.preset!r}")
+        if self.adapt not in ADAPT_READINGS:
+            raise ValueError(f"unknown reading of eq. (9) {self.adapt!r}")
+
+    @property
+    def period_us(self):
+        return int(round(1e6 / self.rate_hz))
+
+    @property
+    def h(self):
+        return self.period_us * 1e-6
+
+    @property
+    def steps(self):
+        return int(round(self.duration_s / self.h))
+
+    def param_frames(self):
+        """(param_id, index, value) to send after the preset, in order."""
+        out = [(PARAM["period_us"], 0, float(self.period_us))]
+        if self.controller != "smac":
+            g = ADAPT_READINGS[self.adapt]
+            out += [(PARAM["adapt_gain"], j, g) for j in range(3)]
+        for name, index, value in self.params:
+            out.append((PARAM[name], int(index), float(value)))
+        return out
+
+    def label(self):
+        return f"{self.controller}-d{self.disturbance}-{self.numeric}"
+
+    def as_dict(self):
+        d = asdict(self)
+        d["period_us"] = self.period_us
+        d["adapt_gain"] = ADAPT_READINGS[self.adapt]
+        return d

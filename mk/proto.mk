@@ -1,0 +1,15 @@
+# The CAN message set: firmware/proto/haac.dbc is the source of truth.
+# `make proto` regenerates the C pack/unpack code from it with cantools
+# (integer raw values only: no floating point in the generated code);
+# tests/host/test_protocol.py fails when the committed files differ from a
+# fresh generation, and `make protocol-doc` rewrites docs/protocol.md.
+PROTO_DBC := firmware/proto/haac.dbc
+PROTO_GEN_DIR := firmware/proto/gen
+VENV_PY := .venv/bin/python
+
+.PHONY: proto protocol-doc
+proto:
+	$(Q)$(VENV_PY) -m haac.proto.gen_c $(PROTO_DBC) $(PROTO_GEN_DIR)
+
+protocol-doc:
+	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md

@@ -1,0 +1,158 @@
+"""The CAN message set is defined once (firmware/proto/haac.dbc); the C code,
+the C enums and the Python fast path agree with it."""
+
+import ctypes
+import random
+import re
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from haac.drive import frames
+from haac.drive.sil import library
+from haac.proto import Codec
+from haac.proto.gen_c import generate
+from haac.sim.scenario import PARAM
+
+REPO = Path(__file__).resolve().parents[2]
+GEN = REPO / "firmware" / "proto" / "gen"
+codec = Codec()
+HEADER = (GEN / "haac_can.h").read_text()
+
+
+def test_generated_c_is_up_to_date(tmp_path):
+    """`make proto` output equals the committed files."""
+    for f in generate(REPO / "firmware" / "proto" / "haac.dbc", tmp_path):
+        assert f.read_text() == (GEN / f.name).read_text(), f"{f.name} is stale: run `make proto`"
+
+
+CTYPES = {"uint8_t": ctypes.c_uint8, "int8_t": ctypes.c_int8, "uint16_t": ctypes.c_uint16,
+          "int16_t": ctypes.c_int16, "uint32_t": ctypes.c_uint32, "int32_t": ctypes.c_int32,
+          "uint64_t": ctypes.c_uint64, "int64_t": ctypes.c_int64, "float": ctypes.c_float}
+
+
+def c_struct(cname):
+    body = re.search(r"struct haac_can_%s_t \{(.*?)\};" % cname, HEADER, re.S).group(1)
+    fields = re.findall(r"^\s*(\w+) (\w+);", body, re.M)
+    return type(cname, (ctypes.Structure,), {"_fields_": [(n, CTYPES[t]) for t, n in fields]}), fields
+
+
+def c_name(frame_id):
+    m = re.search(r"#define HAAC_CAN_(\w+)_FRAME_ID \(0x%xu\)" % frame_id, HEADER)
+    return m.group(1).lower()
+
+
+def raw_range(sig):
+    lo = (sig.minimum - sig.offset) / sig.scale
+    hi = (sig.maximum - sig.offset) / sig.scale
+    return lo, hi
+
+
+def random_raw(sig, rnd):
+    lo, hi = raw_range(sig)
+    if sig.is_float:
+        return float(np.float32(rnd.uniform(lo, hi)))
+    return rnd.randint(int(np.ceil(lo - 1e-9)), int(np.floor(hi + 1e-9)))
+
+
+@pytest.mark.parametrize("msg", codec.db.messages, ids=lambda m: m.name)
+def test_c_and_cantools_round_trip(msg):
+    lib = library()
+    cname = c_name(msg.frame_id)
+    St, fields = c_struct(cname)
+    pack = getattr(lib, f"haac_can_{cname}_pack")
+    unpack = getattr(lib, f"haac_can_{cname}_unpack")
+    sigs = msg.signals
+    assert [n for _, n in fields] == [re.sub(r"(?<!^)(?<![_0-9])(?=[A-Z])", "_", s.name).lower() for s in sigs]
+    rnd = random.Random(msg.frame_id)
+    for _ in range(300):
+        raw = {s.name: random_raw(s, rnd) for s in sigs}
+        # Python -> C
+        data = msg.encode(raw, scaling=False, strict=False)
+        st = St()
+        assert unpack(ctypes.byref(st), data, len(data)) == 0
+        for s, (_, n) in zip(sigs, fields):
+            assert getattr(st, n) == pytest.approx(raw[s.name], abs=0), (s.name, getattr(st, n), raw[s.name])
+        # C -> Python
+        st2 = St(**{n: raw[s.name] for s, (_, n) in zip(sigs, fields)})
+        buf = ctypes.create_string_buffer(8)
+        assert pack(buf, ctypes.byref(st2), msg.length) == msg.length
+        back = msg.decode(buf.raw[: msg.length], scaling=False, decode_choices=False)
+        for s in sigs:
+            assert back[s.name] == raw[s.name]
+        # and the physical values agree with the DBC's scaling
+        phys = msg.decode(buf.raw[: msg.length], decode_choices=False)
+        for s in sigs:
+            assert phys[s.name] == pytest.approx(raw[s.name] * s.scale + s.offset, rel=1e-6, abs=1e-9)
+    # too short a payload is refused
+    st = St()
+    assert unpack(ctypes.byref(st), b"\0" * 8, msg.length - 1) < 0
+
+
+def test_fast_sensor_encoding_matches_dbc():
+    rnd = random.Random(1)
+    for _ in range(5000):
+        q = rnd.uniform(-30000, 30000) if rnd.random() < 0.2 else rnd.uniform(-4, 4)
+        v = rnd.uniform(-500, 500)
+        seq = rnd.randint(0, 255)
+        fid, ref = codec.encode("SensorJ1", Q=q, Qdot=v, Seq=seq)
+        assert frames.encode_sensor(q, v, seq) == ref, (q, v, seq)
+    with pytest.raises(ValueError):
+        frames.encode_sensor(0.0, 600.0, 0)
+
+
+def test_fast_torque_and_telemetry_decoding_match_dbc():
+    rnd = random.Random(2)
+    for _ in range(3000):
+        vals = dict(Tau1=rnd.randint(-2 ** 23 + 1, 2 ** 23 - 1) / 256, Tau2=rnd.randint(-2 ** 23 + 1, 2 ** 23 - 1) / 256,
+                    Seq=rnd.randint(0, 255), State=rnd.randint(0, 3), Sat1=rnd.randint(0, 1), Sat2=rnd.randint(0, 1),
+                    CtrlFault=rnd.randint(0, 1))
+        _, data = codec.encode("Torque", **vals)
+        assert frames.decode_torque(data) == (vals["Tau1"], vals["Tau2"], vals["Seq"], vals["State"], vals["Sat1"],
+                                              vals["Sat2"], vals["CtrlFault"])
+        a, b = float(np.float32(rnd.uniform(-1e3, 1e3))), float(np.float32(rnd.uniform(-1e3, 1e3)))
+        _, data = codec.encode("TelemPhatA", Phat1=a, Phat2=b)
+        assert frames.decode_pair(data) == (a, b)
+
+
+def value_table(msg, sig):
+    return {int(k): str(v) for k, v in codec.by_name[msg].get_signal_by_name(sig).choices.items()}
+
+
+def c_enum(path, prefix):
+    text = (REPO / path).read_text()
+    return {int(v): n for n, v in re.findall(r"\b(%s\w+) = (\d+)" % prefix, text) if not n.endswith("_ID_MAX")}
+
+
+def camel(name, prefix):
+    return "".join(p.capitalize() for p in name[len(prefix):].lower().split("_"))
+
+
+def test_c_enums_match_value_tables():
+    params = c_enum("firmware/core/ctrl_params.h", "PARAM_")
+    dbc = value_table("ParamSet", "ParamId")
+    assert {k: camel(v, "PARAM_") for k, v in params.items()} == dbc
+    assert {PARAM[n]: n for n in PARAM} == {k: v.lower()[6:] for k, v in params.items()}
+    cmds = c_enum("firmware/proto/proto.h", "PROTO_CMD_")
+    assert {k: camel(v, "PROTO_CMD_") for k, v in cmds.items()} == value_table("Command", "Cmd")
+    faults = c_enum("firmware/app/drive.h", "DRIVE_FAULT_")
+    names = {k: camel(v, "DRIVE_FAULT_") for k, v in faults.items()}
+    names = {k: {"Control": "ControlError", "CanTx": "CanTx", "Hard": "HardFault"}.get(v, v) for k, v in names.items()}
+    assert names == value_table("DriveFault", "FaultCode")
+    traj = c_enum("firmware/proto/proto.h", "PROTO_TRAJ_")
+    assert {k: camel(v, "PROTO_TRAJ_").replace("Rad", "Rad").replace("RadS", "RadS") for k, v in traj.items()} == \
+        value_table("TrajSet", "Field")
+
+
+def test_frame_ids_match_python_constants():
+    for name, const in [("SensorJ1", frames.SENSOR_IDS[0]), ("SensorJ2", frames.SENSOR_IDS[1]),
+                        ("Torque", frames.TORQUE_ID), ("TelemS", frames.TELEM_S_ID), ("Ack", frames.ACK_ID),
+                        ("Command", frames.COMMAND_ID), ("ParamSet", frames.PARAM_SET_ID),
+                        ("TrajSet", frames.TRAJ_SET_ID), ("Heartbeat", frames.HEARTBEAT_ID),
+                        ("DriveFault", frames.DRIVE_FAULT_ID), ("AccelBatch", frames.ACCEL_BATCH_ID),
+                        ("AccelIn", frames.ACCEL_IN_ID), ("SegmentInfo", frames.SEGMENT_INFO_ID),
+                        ("TelemStatus", frames.TELEM_STATUS_ID), ("TelemKappa2", frames.TELEM_KAPPA2_ID)]:
+        assert codec.id(name) == const, name
+    assert struct.calcsize("<iI") == 8

@@ -1,0 +1,58 @@
+"""Software-in-the-loop: the firmware's controller against the Python plant."""
+
+import numpy as np
+import pytest
+
+from haac.sim import metrics, runner
+from haac.sim.link import SilLink
+from haac.sim.runner import COLUMNS
+from haac.sim.scenario import Scenario
+
+E = [COLUMNS.index("e1_rad"), COLUMNS.index("e2_rad")]
+TAU = [COLUMNS.index("tau1_nm"), COLUMNS.index("tau2_nm")]
+
+
+def sim(**kw):
+    sc = Scenario(**kw)
+    data, info = runner.run(sc, SilLink(sc), progress=False)
+    return data, metrics.compute(data, info, sc)
+
+
+@pytest.mark.parametrize("controller", ["haac", "pdac", "smac"])
+@pytest.mark.parametrize("dist", [0, 1, 2, 3])
+def test_bounded_on_every_disturbance(controller, dist):
+    """Errors and torques stay bounded and the error ends below its start."""
+    data, m = sim(controller=controller, disturbance=dist, duration_s=6.0)
+    assert np.all(np.isfinite(data))
+    assert np.max(np.abs(data[:, E])) < 2.0
+    assert np.max(np.abs(data[:, TAU])) < 5000.0
+    assert max(m["rms_error_rad"]) < 0.6
+
+
+def test_haac_beats_pdac():
+    _, h = sim(controller="haac")
+    _, p = sim(controller="pdac")
+    for j in range(2):
+        assert h["rms_error_rad"][j] < p["rms_error_rad"][j]
+
+
+def test_fixed_agrees_with_float():
+    """The bound of the foundation issue (tests/unit/test_fixed_vs_float.c):
+    |e_q16 - e_f32| <= 1e-3 rad in every sample of case 3."""
+    f, _ = sim(controller="haac", numeric="float")
+    q, _ = sim(controller="haac", numeric="fixed")
+    de = np.max(np.abs(f[:, E] - q[:, E]))
+    assert de <= 1e-3, de
+
+
+def test_sil_is_deterministic():
+    a, _ = sim(controller="haac", duration_s=2.0)
+    b, _ = sim(controller="haac", duration_s=2.0)
+    assert np.array_equal(a, b)
+
+
+def test_measurement_delay_changes_the_run():
+    a, _ = sim(controller="haac", duration_s=2.0)
+    b, _ = sim(controller="haac", duration_s=2.0, delay=True)
+    assert not np.array_equal(a, b)
+    assert np.max(np.abs(b[:, E][-800:])) < 0.1
