@@ -50,7 +50,7 @@ $(OUT)/proto/%.o: firmware/proto/%.c
 $(OUT)/port/%.o: firmware/port/%.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC      $@")
-	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -D_POSIX_C_SOURCE=200809L -c $< -o $@
+	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -D_DEFAULT_SOURCE -c $< -o $@
 
 # the drive as a library for the simulator (ctypes), both backends inside
 $(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB)

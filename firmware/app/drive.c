@@ -321,6 +321,14 @@ static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
     }
 }
 
+/* Input limits and joint set of the configured controller and model. */
+static void apply_limits(drive_t *d)
+{
+    d->q_limit_q16 = q16_of(d->cfg.params.q_limit_rad);
+    d->qdot_limit_q16 = q16_of(d->cfg.params.qdot_limit_rad_s);
+    d->joint_mask = ALL_JOINTS(model_joints(d));
+}
+
 static haac_err_t cmd_enable(drive_t *d)
 {
     haac_err_t err;
@@ -339,9 +347,7 @@ static haac_err_t cmd_enable(drive_t *d)
     if (err != HAAC_OK) {
         return err;
     }
-    d->q_limit_q16 = q16_of(d->cfg.params.q_limit_rad);
-    d->qdot_limit_q16 = q16_of(d->cfg.params.qdot_limit_rad_s);
-    d->joint_mask = ALL_JOINTS(model_joints(d));
+    apply_limits(d);
     reset_sensor_assembly(d);
     d->k = 0;
     d->telem_count = 0;
@@ -508,6 +514,22 @@ static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
 
 /* ---- entry points ---- */
 
+const char *const drive_stat_names[DRIVE_STAT_COUNT] = {
+    "rx_frames", "rx_unknown_id", "rx_bad_dlc", "rx_bad_range", "rx_stale_seq", "rx_duplicate",
+    "rx_rejected", "rx_ignored", "tx_frames", "tx_dropped", "steps", "sensor_late", "faults",
+};
+
+uint32_t drive_stat(const drive_stats_t *st, uint32_t i)
+{
+    uint32_t v[DRIVE_STAT_COUNT];
+
+    if (st == NULL || i >= DRIVE_STAT_COUNT) {
+        return 0;
+    }
+    memcpy(v, st, sizeof v);
+    return v[i];
+}
+
 static uint32_t heartbeat_ticks(const drive_config_t *cfg)
 {
     uint32_t period = cfg->params.period_us != 0u ? cfg->params.period_us : 1u;
@@ -555,6 +577,7 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
         drive_fault(d, DRIVE_FAULT_CONFIG, (int32_t)err);
         return err;
     }
+    apply_limits(d);
     d->state = DRIVE_IDLE;
     send_heartbeat(d);
     return HAAC_OK;
@@ -599,7 +622,7 @@ void drive_on_tick(drive_t *d)
             }
             d->k++;
         }
-        if (d->state == DRIVE_RUN && ++d->ticks_without_sensor > d->cfg.comm_timeout_periods) {
+        if (d->state == DRIVE_RUN && ++d->ticks_without_sensor >= d->cfg.comm_timeout_periods) {
             drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)d->ticks_without_sensor);
         }
     }

@@ -92,6 +92,13 @@ typedef struct {
     uint32_t faults;
 } drive_stats_t;
 
+/* Field names of drive_stats_t, in order (for logs and host tools). */
+#define DRIVE_STAT_COUNT (sizeof(drive_stats_t) / sizeof(uint32_t))
+extern const char *const drive_stat_names[DRIVE_STAT_COUNT];
+
+/* Counter i of st (0 <= i < DRIVE_STAT_COUNT), 0 otherwise. */
+uint32_t drive_stat(const drive_stats_t *st, uint32_t i);
+
 typedef struct {
     drive_config_t cfg;
     drive_hal_t hal;

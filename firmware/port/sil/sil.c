@@ -177,28 +177,16 @@ int sil_tx_pop(sil_t *s, uint32_t *id, uint32_t *dlc, uint8_t *data)
 
 int sil_state(const sil_t *s) { return (int)s->drive.state; }
 
-static const char *const stat_names[] = {
-    "rx_frames", "rx_unknown_id", "rx_bad_dlc", "rx_bad_range", "rx_stale_seq", "rx_duplicate",
-    "rx_rejected", "rx_ignored", "tx_frames", "tx_dropped", "steps", "sensor_late", "faults",
-};
-HAAC_STATIC_ASSERT(sizeof stat_names / sizeof stat_names[0] == sizeof(drive_stats_t) / sizeof(uint32_t),
-                   stat_names_complete);
-
-int sil_stat_count(void) { return (int)(sizeof stat_names / sizeof stat_names[0]); }
+int sil_stat_count(void) { return (int)DRIVE_STAT_COUNT; }
 
 const char *sil_stat_name(int index)
 {
-    return index >= 0 && index < sil_stat_count() ? stat_names[index] : NULL;
+    return index >= 0 && index < sil_stat_count() ? drive_stat_names[index] : NULL;
 }
 
 uint32_t sil_stat(const sil_t *s, int index)
 {
-    uint32_t v[sizeof(drive_stats_t) / sizeof(uint32_t)];
-    if (index < 0 || index >= sil_stat_count()) {
-        return 0;
-    }
-    memcpy(v, &s->drive.stats, sizeof v);
-    return v[index];
+    return index < 0 ? 0u : drive_stat(&s->drive.stats, (uint32_t)index);
 }
 
 uint32_t sil_accel_overruns(const sil_t *s) { return s->drive.sampler.overruns; }

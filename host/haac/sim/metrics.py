@@ -32,4 +32,25 @@ def compute(data, info, scenario):
         "wall_time_s": float(info["wall_time_s"]),
         "real_time_factor": float(len(t) * h / info["wall_time_s"]) if info["wall_time_s"] > 0 else None,
         "steps": int(len(t)),
+        **realtime_figures(info),
+    }
+
+
+def realtime_figures(info):
+    """Round trip, jitter and deadline misses of a realtime run (else {})."""
+    if "latency_s" not in info:
+        return {}
+    lat = info["latency_s"]
+    ok = lat[np.isfinite(lat)] * 1e6
+    late = info["lateness_s"] * 1e6
+    q = (lambda p: float(np.percentile(ok, p))) if len(ok) else (lambda p: None)
+    return {
+        "realtime": {
+            "round_trip_us": {"p50": q(50), "p99": q(99), "p99_9": q(99.9),
+                              "max": float(ok.max()) if len(ok) else None},
+            "start_jitter_us": {"std": float(np.std(late)), "p99": float(np.percentile(late, 99)),
+                                "max": float(late.max())},
+            "deadline_misses": int(info["deadline_misses"]),
+            "late_torques": int(info["late_torques"]),
+        }
     }

@@ -39,8 +39,26 @@ def configure(link, sc, telem_decimation=1):
     linkmod.command(link, CMD_ENABLE)
 
 
-def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None):
-    """Run scenario sc over link; returns (data array [steps x COLUMNS], info)."""
+def _sleep_until(t):
+    """Sleep until perf_counter() >= t; the last 0.3 ms busy-waits."""
+    while True:
+        left = t - time.perf_counter()
+        if left <= 0:
+            return
+        if left > 3e-4:
+            time.sleep(left - 3e-4)
+
+
+def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=False):
+    """Run scenario sc over link; returns (data array [steps x COLUMNS], info).
+
+    Lockstep (default): each step waits for its torque (up to step_timeout_s).
+    realtime: step k starts at t0 + k h on the wall clock; its torque must
+    arrive before t0 + (k+1) h, else the step is a deadline miss and the
+    previous torque is held (a late torque is discarded). info then carries
+    the round-trip latencies (sensor sent -> torque received) and the start
+    lateness of each step.
+    """
     plant = Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps,
                       gravity="printed" if sc.model == "arm2-printed" else "corrected")
     h = sc.h
@@ -60,8 +78,19 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None):
     recv = link.recv
     send = link.send
     id1, id2 = frames.SENSOR_IDS
+    tau_held = (0.0, 0.0)
+    latency = np.full(n, np.nan) if realtime else None
+    lateness = np.zeros(n) if realtime else None
+    misses = 0
+    late_torques = 0
     for k in range(n):
         seq = k & 0xFF
+        if realtime:
+            target = t0 + 0.01 + k * h
+            _sleep_until(target)
+            t_start = time.perf_counter()
+            lateness[k] = t_start - target
+            deadline = target + h
         q1, q2 = plant.q
         v1, v2 = plant.qd
         if sc.delay:
@@ -73,17 +102,30 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None):
         send(id2, enc(m[1], m[3], seq))
         tau = None
         while tau is None:
-            f = recv(step_timeout_s)
-            if f is None:
-                raise HaacError(f"step {k}: no torque from the drive within {step_timeout_s} s")
+            if realtime:
+                left = deadline - time.perf_counter()
+                f = recv(left) if left > 0 else None
+                if f is None:
+                    misses += 1
+                    tau = tau_held
+                    break
+            else:
+                f = recv(step_timeout_s)
+                if f is None:
+                    raise HaacError(f"step {k}: no torque from the drive within {step_timeout_s} s")
             fid, data = f
             if fid == frames.TORQUE_ID:
                 t1, t2, tseq, state, _s1, _s2, cfault = dec_t(data)
                 if state != 2 or cfault:
                     raise HaacError(f"step {k}: drive left RUN (state {state}, control fault {cfault})")
                 if tseq != seq:
+                    if realtime:
+                        late_torques += 1
+                        continue
                     raise HaacError(f"step {k}: torque for sequence {tseq}, expected {seq}")
                 tau = (t1, t2)
+                if realtime:
+                    latency[k] = time.perf_counter() - t_start
             elif fid == frames.TELEM_S_ID:
                 s = dec_p(data)
             elif fid == frames.TELEM_PHAT_A_ID:
@@ -100,6 +142,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None):
                   s[0], s[1], k2[0], k2[1])
         if on_step is not None:
             on_step(k)
+        tau_held = tau
         plant.step(tau, h)
         link.advance()
         if (k & 63) == 0:
@@ -108,4 +151,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None):
     bar.update(n)
     bar.close()
     linkmod.command(link, CMD_DISABLE)
-    return out, {"wall_time_s": wall, "steps": n}
+    info = {"wall_time_s": wall, "steps": n}
+    if realtime:
+        info.update(latency_s=latency, lateness_s=lateness, deadline_misses=misses, late_torques=late_torques)
+    return out, info

@@ -1,0 +1,123 @@
+/* can_socketcan.c - hal_can.h on a raw AF_CAN socket (SocketCAN). */
+#include <errno.h>
+#include <fcntl.h>
+#include <net/if.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include "linux_port.h"
+
+haac_err_t linux_can_open(hal_can_t *can, const char *ifname)
+{
+    struct ifreq ifr;
+    struct sockaddr_can addr;
+    int fd;
+
+    memset(can, 0, sizeof *can);
+    can->fd = -1;
+    if (ifname == NULL || strlen(ifname) >= IFNAMSIZ) {
+        fprintf(stderr, "haac-drive: bad CAN interface name\n");
+        return HAAC_EINVAL;
+    }
+    fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
+    if (fd < 0) {
+        fprintf(stderr, "haac-drive: socket(PF_CAN): %s (does this kernel have CAN support?)\n",
+                strerror(errno));
+        return HAAC_EIO;
+    }
+    memset(&ifr, 0, sizeof ifr);
+    memcpy(ifr.ifr_name, ifname, strlen(ifname));
+    if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
+        fprintf(stderr, "haac-drive: CAN interface %s: %s\n", ifname, strerror(errno));
+        close(fd);
+        return HAAC_EIO;
+    }
+    memset(&addr, 0, sizeof addr);
+    addr.can_family = AF_CAN;
+    addr.can_ifindex = ifr.ifr_ifindex;
+    if (bind(fd, (struct sockaddr *)&addr, sizeof addr) < 0) {
+        fprintf(stderr, "haac-drive: bind %s: %s\n", ifname, strerror(errno));
+        close(fd);
+        return HAAC_EIO;
+    }
+    if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK) < 0) {
+        close(fd);
+        return HAAC_EIO;
+    }
+    can->fd = fd;
+    return HAAC_OK;
+}
+
+void linux_can_close(hal_can_t *can)
+{
+    if (can->fd >= 0) {
+        close(can->fd);
+        can->fd = -1;
+    }
+}
+
+haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
+{
+    struct can_frame cf;
+    ssize_t n;
+
+    if (can == NULL || f == NULL || f->id > HAL_CAN_STD_ID_MAX || f->dlc > HAL_CAN_MAX_DLC) {
+        return HAAC_EINVAL;
+    }
+    memset(&cf, 0, sizeof cf);
+    cf.can_id = f->id;
+    cf.can_dlc = f->dlc;
+    memcpy(cf.data, f->data, f->dlc);
+    n = write(can->fd, &cf, sizeof cf);
+    if (n == (ssize_t)sizeof cf) {
+        return HAAC_OK;
+    }
+    if (n < 0 && (errno == ENOBUFS || errno == EAGAIN)) {
+        can->tx_full++;
+        return HAAC_EOVERFLOW;
+    }
+    can->tx_errors++;
+    return HAAC_EIO;
+}
+
+haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
+{
+    struct can_frame cf;
+    ssize_t n;
+
+    if (can == NULL || f == NULL) {
+        return HAAC_EINVAL;
+    }
+    for (;;) {
+        n = read(can->fd, &cf, sizeof cf);
+        if (n < 0) {
+            if (errno == EAGAIN || errno == EWOULDBLOCK) {
+                return HAAC_EAGAIN;
+            }
+            if (errno == EINTR) {
+                continue;
+            }
+            can->rx_errors++;
+            return HAAC_EIO;
+        }
+        if (n != (ssize_t)sizeof cf) {
+            can->rx_errors++;
+            continue;
+        }
+        if ((cf.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0u) {
+            /* extended, remote or error frames: not part of the protocol;
+             * hand them on as an unknown id so that they are counted */
+            f->id = 0xFFFFFFFFu;
+        } else {
+            f->id = cf.can_id & CAN_SFF_MASK;
+        }
+        f->dlc = cf.can_dlc;
+        memset(f->data, 0, sizeof f->data);
+        memcpy(f->data, cf.data, cf.can_dlc > 8u ? 8u : cf.can_dlc);
+        return HAAC_OK;
+    }
+}

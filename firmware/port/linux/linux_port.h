@@ -1,0 +1,49 @@
+/*
+ * linux_port.h - the HAL instances of the Linux port (one process = one drive).
+ * Only this port includes OS headers (<linux/can.h>, timerfd, signals).
+ */
+#ifndef HAAC_LINUX_PORT_H
+#define HAAC_LINUX_PORT_H
+
+#include <stdint.h>
+#include "hal_can.h"
+#include "hal_tick.h"
+#include "hal_accel.h"
+#include "hal_wdg.h"
+
+struct hal_can {
+    int fd;              /* raw AF_CAN socket bound to one interface */
+    uint32_t tx_full;    /* sends refused with ENOBUFS/EAGAIN        */
+    uint32_t tx_errors;  /* other send errors                        */
+    uint32_t rx_errors;
+};
+
+struct hal_tick {
+    int fd;              /* timerfd, CLOCK_MONOTONIC */
+    uint32_t period_us;
+};
+
+/* The virtual accelerometer: samples arrive from the plant in AccelIn frames;
+ * each one is a data-ready event. */
+struct hal_accel {
+    hal_accel_sample_t pending;
+    int have;
+    int running;
+};
+
+struct hal_wdg {
+    uint32_t timeout_ms;
+    int started;
+};
+
+/* Open a raw CAN socket bound to ifname. HAAC_OK or HAAC_EIO (message on
+ * stderr names the interface and the reason). */
+haac_err_t linux_can_open(hal_can_t *can, const char *ifname);
+void linux_can_close(hal_can_t *can);
+
+haac_err_t linux_tick_open(hal_tick_t *t);
+/* Expirations since the last call (0 if none), for the event loop. */
+uint64_t linux_tick_expirations(hal_tick_t *t);
+void linux_tick_close(hal_tick_t *t);
+
+#endif /* HAAC_LINUX_PORT_H */

@@ -1,0 +1,329 @@
+/*
+ * main.c - the drive as a Linux process on SocketCAN.
+ *
+ * One thread, one poll loop: CAN frames (raw socket), the control tick
+ * (timerfd) and SIGINT/SIGTERM (signalfd). AccelIn frames feed the virtual
+ * accelerometer; every other frame goes to the application. On a signal the
+ * drive disables its output (a zero-torque frame), prints its counters and
+ * exits 0.
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/signalfd.h>
+#include <unistd.h>
+#include "drive.h"
+#include "proto.h"
+#include "linux_port.h"
+
+typedef struct {
+    const char *ifname;
+    const char *numeric;
+    int kind;
+    int preset;
+    int model;
+    int sync;
+    uint32_t rate_hz;
+    uint32_t comm_timeout;
+    uint32_t wdg_ms;
+    int verbose;
+} options_t;
+
+static const char *const state_names[] = {"BOOT", "IDLE", "RUN", "FAULT"};
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: haac-drive --can IFACE [options]\n"
+            "\n"
+            "The HAAC joint drive on a SocketCAN interface (protocol: firmware/proto/haac.dbc).\n"
+            "It boots into IDLE and waits for commands on the bus; nothing moves before an\n"
+            "explicit Enable command.\n"
+            "\n"
+            "  --can IFACE          CAN interface (e.g. vcan0)                    [required]\n"
+            "  --rate HZ            control rate, 800..10000                     [800]\n"
+            "  --controller NAME    haac | pdac | smac                           [haac]\n"
+            "  --preset NAME        paper | production                           [paper]\n"
+            "  --numeric NAME       float | fixed                                [float]\n"
+            "  --model NAME         arm2 | arm2-printed | rig1                   [arm2]\n"
+            "  --sync NAME          tick (realtime) | sensor (lockstep)          [tick]\n"
+            "  --comm-timeout N     periods without sensor data before a fault   [10]\n"
+            "  --watchdog-ms MS     process watchdog                             [1000]\n"
+            "  -v, --verbose        log state changes;  -q, --quiet  no banner\n"
+            "  -h, --help           this text\n");
+}
+
+static int lookup(const char *s, const char *const *names, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        if (strcmp(s, names[i]) == 0) {
+            return i;
+        }
+    }
+    return -1;
+}
+
+static int parse_u32(const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
+{
+    char *end = NULL;
+    unsigned long v;
+
+    errno = 0;
+    v = strtoul(s, &end, 10);
+    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) {
+        return -1;
+    }
+    *out = (uint32_t)v;
+    return 0;
+}
+
+static int parse_args(int argc, char **argv, options_t *o)
+{
+    static const char *const kinds[] = {"haac", "pdac", "smac"};
+    static const char *const presets[] = {"paper", "production"};
+    static const char *const models[] = {"arm2", "arm2-printed", "rig1"};
+    static const char *const syncs[] = {"tick", "sensor"};
+    static const struct option longopts[] = {
+        {"can", required_argument, 0, 'c'},        {"rate", required_argument, 0, 'r'},
+        {"controller", required_argument, 0, 'k'}, {"preset", required_argument, 0, 'p'},
+        {"numeric", required_argument, 0, 'n'},    {"model", required_argument, 0, 'm'},
+        {"sync", required_argument, 0, 's'},       {"comm-timeout", required_argument, 0, 't'},
+        {"watchdog-ms", required_argument, 0, 'w'}, {"verbose", no_argument, 0, 'v'},
+        {"quiet", no_argument, 0, 'q'},            {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0},
+    };
+    int c;
+
+    memset(o, 0, sizeof *o);
+    o->numeric = "f32";
+    o->rate_hz = 800u;
+    o->comm_timeout = 10u;
+    o->wdg_ms = 1000u;
+    o->verbose = 1;
+    while ((c = getopt_long(argc, argv, "vqh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'c': o->ifname = optarg; break;
+        case 'r':
+            if (parse_u32(optarg, 800u, 10000u, &o->rate_hz) != 0) {
+                fprintf(stderr, "haac-drive: --rate: expected 800..10000, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'k':
+            if ((o->kind = lookup(optarg, kinds, 3)) < 0) {
+                fprintf(stderr, "haac-drive: --controller: expected haac, pdac or smac, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'p':
+            if ((o->preset = lookup(optarg, presets, 2)) < 0) {
+                fprintf(stderr, "haac-drive: --preset: expected paper or production, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'n':
+            if (strcmp(optarg, "float") == 0 || strcmp(optarg, "f32") == 0) {
+                o->numeric = "f32";
+            } else if (strcmp(optarg, "fixed") == 0 || strcmp(optarg, "q16") == 0) {
+                o->numeric = "q16";
+            } else {
+                fprintf(stderr, "haac-drive: --numeric: expected float or fixed, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'm':
+            if ((o->model = lookup(optarg, models, 3)) < 0) {
+                fprintf(stderr, "haac-drive: --model: expected arm2, arm2-printed or rig1, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 's':
+            if ((o->sync = lookup(optarg, syncs, 2)) < 0) {
+                fprintf(stderr, "haac-drive: --sync: expected tick or sensor, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 't':
+            if (parse_u32(optarg, 1u, 1000000u, &o->comm_timeout) != 0) {
+                fprintf(stderr, "haac-drive: --comm-timeout: expected 1..1000000 periods, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'w':
+            if (parse_u32(optarg, 1u, 10000u, &o->wdg_ms) != 0) {
+                fprintf(stderr, "haac-drive: --watchdog-ms: expected 1..10000, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'v': o->verbose = 2; break;
+        case 'q': o->verbose = 0; break;
+        case 'h': usage(stdout); exit(0);
+        default: usage(stderr); return -1;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "haac-drive: unexpected argument '%s'\n", argv[optind]);
+        return -1;
+    }
+    if (o->ifname == NULL) {
+        fprintf(stderr, "haac-drive: --can IFACE is required (try --help)\n");
+        return -1;
+    }
+    return 0;
+}
+
+static void handle_frame(drive_t *d, struct hal_accel *accel, const hal_can_frame_t *f)
+{
+    if (f->id == HAAC_CAN_ACCEL_IN_FRAME_ID) {
+        hal_accel_sample_t s;
+        if (proto_accel_in_decode(f, &s) != HAAC_OK) {
+            d->stats.rx_bad_range++;
+            return;
+        }
+        if (accel->running) {
+            accel->pending = s;
+            accel->have = 1;
+            drive_on_accel_ready(d);
+        }
+        return;
+    }
+    drive_on_frame(d, f);
+}
+
+int main(int argc, char **argv)
+{
+    options_t o;
+    static drive_t drive; /* large; static storage instead of the stack */
+    drive_config_t cfg;
+    drive_hal_t hal;
+    struct hal_can can;
+    struct hal_tick tick;
+    struct hal_accel accel;
+    struct hal_wdg wdg;
+    sigset_t mask;
+    struct pollfd pfd[3];
+    int sfd;
+    haac_err_t err;
+    drive_state_t last_state;
+    uint64_t missed = 0;
+    uint32_t i;
+
+    if (parse_args(argc, argv, &o) != 0) {
+        return 2;
+    }
+    if (linux_can_open(&can, o.ifname) != HAAC_OK) {
+        return 1;
+    }
+    if (linux_tick_open(&tick) != HAAC_OK) {
+        fprintf(stderr, "haac-drive: timerfd: %s\n", strerror(errno));
+        return 1;
+    }
+    sigemptyset(&mask);
+    sigaddset(&mask, SIGINT);
+    sigaddset(&mask, SIGTERM);
+    sigprocmask(SIG_BLOCK, &mask, NULL);
+    sfd = signalfd(-1, &mask, SFD_CLOEXEC);
+    memset(&accel, 0, sizeof accel);
+    memset(&wdg, 0, sizeof wdg);
+
+    drive_config_default(&cfg, ctrl_backend_find(o.numeric));
+    if (ctrl_params_preset(&cfg.params, (ctrl_kind_t)o.kind, (model_id_t)o.model, (ctrl_preset_t)o.preset) !=
+        HAAC_OK) {
+        fprintf(stderr, "haac-drive: no preset for this controller and model\n");
+        return 2;
+    }
+    if (o.model == MODEL_RIG1) {
+        cfg.traj.amp_rad[0] = 0.0f; /* the rig runs constant-speed ramps (TrajSet) */
+#if HAAC_MAX_JOINTS > 1
+        cfg.traj.amp_rad[1] = 0.0f;
+#endif
+    }
+    cfg.params.period_us = 1000000u / o.rate_hz;
+    cfg.sync = o.sync ? DRIVE_SYNC_SENSOR : DRIVE_SYNC_TICK;
+    cfg.comm_timeout_periods = o.comm_timeout;
+    cfg.wdg_timeout_ms = o.wdg_ms;
+    hal.can = &can;
+    hal.tick = &tick;
+    hal.accel = &accel;
+    hal.wdg = &wdg;
+    err = drive_init(&drive, &cfg, &hal);
+    if (o.verbose) {
+        fprintf(stderr, "haac-drive: %s, %s %s, %s, %u Hz, sync %s, state %s%s%s\n", o.ifname,
+                (const char *[]){"haac", "pdac", "smac"}[o.kind], (const char *[]){"paper", "production"}[o.preset],
+                o.numeric, (unsigned)o.rate_hz, o.sync ? "sensor" : "tick", state_names[drive.state],
+                err != HAAC_OK ? ": configuration rejected, " : "", err != HAAC_OK ? haac_err_name(err) : "");
+    }
+    if (err == HAAC_EINVAL) {
+        return 1;
+    }
+    last_state = drive.state;
+
+    pfd[0].fd = can.fd;
+    pfd[0].events = POLLIN;
+    pfd[1].fd = tick.fd;
+    pfd[1].events = POLLIN;
+    pfd[2].fd = sfd;
+    pfd[2].events = POLLIN;
+    for (;;) {
+        int n = poll(pfd, 3, 1000);
+        if (n < 0) {
+            if (errno == EINTR) {
+                continue;
+            }
+            fprintf(stderr, "haac-drive: poll: %s\n", strerror(errno));
+            break;
+        }
+        if (pfd[2].revents & POLLIN) {
+            break;
+        }
+        if (pfd[0].revents & (POLLERR | POLLHUP)) {
+            fprintf(stderr, "haac-drive: CAN interface %s went away\n", o.ifname);
+            drive_fault(&drive, DRIVE_FAULT_CAN_TX, HAAC_EIO);
+            break;
+        }
+        if (pfd[0].revents & POLLIN) {
+            hal_can_frame_t f;
+            while (hal_can_recv(&can, &f) == HAAC_OK) {
+                handle_frame(&drive, &accel, &f);
+            }
+        }
+        if (pfd[1].revents & POLLIN) {
+            uint64_t k = linux_tick_expirations(&tick);
+            if (k > 1u) {
+                missed += k - 1u;
+            }
+            /* a late loop runs the missed ticks now: the watchdog counts time */
+            while (k-- > 0u) {
+                drive_on_tick(&drive);
+            }
+        }
+        if (o.verbose > 1 && drive.state != last_state) {
+            fprintf(stderr, "haac-drive: state %s -> %s (fault %d)\n", state_names[last_state],
+                    state_names[drive.state], (int)drive.fault);
+        }
+        last_state = drive.state;
+    }
+    if (drive.state == DRIVE_RUN) {
+        hal_can_frame_t f;
+        memset(&f, 0, sizeof f);
+        f.id = HAAC_CAN_COMMAND_FRAME_ID;
+        f.dlc = HAAC_CAN_COMMAND_LENGTH;
+        f.data[0] = PROTO_CMD_DISABLE;
+        drive_on_frame(&drive, &f); /* zero torque on the bus before leaving */
+    }
+    if (o.verbose) {
+        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %llu\n", state_names[drive.state],
+                (int)drive.fault, (unsigned long long)missed);
+        for (i = 0; i < DRIVE_STAT_COUNT; i++) {
+            fprintf(stderr, "  %-14s %u\n", drive_stat_names[i], (unsigned)drive_stat(&drive.stats, i));
+        }
+    }
+    linux_tick_close(&tick);
+    linux_can_close(&can);
+    return 0;
+}

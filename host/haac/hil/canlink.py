@@ -1,0 +1,70 @@
+"""A Link (haac.sim.link) over a real SocketCAN interface with python-can."""
+
+import time
+
+import can
+
+from haac.errors import HaacError
+from haac.sim.link import Link
+
+
+def interface_exists(iface):
+    import os
+    return os.path.exists(f"/sys/class/net/{iface}")
+
+
+class CanLink(Link):
+    """Frames to and from the drive on ``iface``; every frame seen or sent is
+    written to ``log_path`` (candump log format, python-can's CanutilsLogWriter)."""
+
+    def __init__(self, iface, log_path=None):
+        if not interface_exists(iface):
+            raise HaacError(f"CAN interface {iface} not found (create it with `ip link add dev {iface} type vcan` "
+                            f"or run through hil/run-with-vcan)")
+        try:
+            self.bus = can.Bus(interface="socketcan", channel=iface, receive_own_messages=False)
+        except (OSError, can.CanError) as e:
+            raise HaacError(f"cannot open CAN interface {iface}: {e}") from None
+        self.iface = iface
+        self.log = can.CanutilsLogWriter(str(log_path), channel=iface) if log_path else None
+        self.sent = 0
+        self.received = 0
+
+    def _log(self, msg):
+        if self.log is not None:
+            self.log.on_message_received(msg)
+
+    def send(self, frame_id, data):
+        msg = can.Message(arbitration_id=frame_id, data=data, is_extended_id=False, timestamp=time.time())
+        try:
+            self.bus.send(msg)
+        except can.CanError as e:
+            raise HaacError(f"CAN send on {self.iface} failed: {e}") from None
+        self.sent += 1
+        self._log(msg)
+
+    def recv(self, timeout_s):
+        msg = self.bus.recv(timeout_s)
+        if msg is None:
+            return None
+        self._log(msg)
+        if msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame:
+            return None
+        self.received += 1
+        return msg.arbitration_id, bytes(msg.data)
+
+    def drain(self, seconds):
+        """Receive (and log) whatever arrives for a while."""
+        out = []
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            f = self.recv(max(0.0, end - time.monotonic()))
+            if f is not None:
+                out.append(f)
+        return out
+
+    def close(self):
+        if self.log is not None:
+            self.log.stop()
+            self.log = None
+        self.bus.shutdown()

@@ -1,0 +1,68 @@
+"""Start and stop the drive firmware process (build/host-gcc/haac-drive)."""
+
+import signal
+import struct
+import subprocess
+import time
+
+from haac.drive import frames
+from haac.drive.sil import DRIVE_BIN, build
+from haac.errors import HaacError
+
+
+class FirmwareProcess:
+    """``haac-drive`` on a CAN interface; ``wait_idle`` waits for its heartbeat."""
+
+    def __init__(self, iface, controller="haac", numeric="float", preset="paper", rate_hz=800, sync="sensor",
+                 comm_timeout=10, model="arm2", extra=(), log_path=None):
+        exe = build(DRIVE_BIN)
+        self.cmd = [str(exe), "--can", iface, "--controller", controller, "--numeric", numeric, "--preset",
+                    preset, "--rate", str(int(rate_hz)), "--sync", sync, "--comm-timeout", str(comm_timeout),
+                    "--model", model, "-v", *extra]
+        self.log_path = log_path
+        self._log = open(log_path, "w") if log_path else subprocess.DEVNULL
+        self.proc = subprocess.Popen(self.cmd, stdout=self._log, stderr=subprocess.STDOUT)
+
+    def alive(self):
+        return self.proc.poll() is None
+
+    def wait_idle(self, link, timeout_s=10.0):
+        """Wait for a heartbeat with state IDLE (1)."""
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            if not self.alive():
+                raise HaacError(f"the drive process exited with status {self.proc.returncode}")
+            f = link.recv(0.1)
+            if f and f[0] == frames.HEARTBEAT_ID and f[1][0] == 1:
+                return
+        raise HaacError(f"no heartbeat from the drive within {timeout_s} s")
+
+    def stop(self, timeout_s=5.0):
+        """SIGTERM, then wait; returns the exit status."""
+        if self.alive():
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if self._log is not subprocess.DEVNULL:
+            self._log.close()
+        return self.proc.returncode
+
+    def kill(self):
+        if self.alive():
+            self.proc.kill()
+            self.proc.wait()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+        return False
+
+
+def parse_fault(data):
+    code, state, count, detail = struct.unpack("<BBHi", bytes(data[:8]))
+    return {"code": code, "state": state, "count": count, "detail": detail}

@@ -1,0 +1,159 @@
+"""The drive application's behaviour on the bus, in-process (the same code
+runs in the Linux process of the HIL tests): state machine, watchdog,
+validation of every received frame."""
+
+import math
+import struct
+
+import numpy as np
+import pytest
+
+from haac.drive import frames
+from haac.drive.sil import SYNC_SENSOR, SilDrive
+from haac.sim import runner
+from haac.sim.link import Link, SilLink, command, param_set
+from haac.sim.scenario import Scenario
+from haac.errors import HaacError
+
+IDLE, RUN, FAULT = 1, 2, 3
+
+
+def acks(tx):
+    return [struct.unpack("<BbBBf", d[:8]) for i, d in tx if i == frames.ACK_ID]
+
+
+def cmd(drive, c, arg=0, value=0):
+    drive.rx(frames.COMMAND_ID, struct.pack("<BBI", c, arg, value))
+    return acks(drive.pop_tx())[-1]
+
+
+def sensor_set(drive, seq, q=(1.0, 0.1), qd=(0.0, 0.0)):
+    drive.rx(0x100, frames.encode_sensor(q[0], qd[0], seq))
+    drive.rx(0x101, frames.encode_sensor(q[1], qd[1], seq))
+    return drive.pop_tx()
+
+
+def torques(tx):
+    return [frames.decode_torque(d) for i, d in tx if i == frames.TORQUE_ID]
+
+
+@pytest.fixture
+def drive():
+    d = SilDrive(sync=SYNC_SENSOR, comm_timeout_periods=10)
+    boot = d.pop_tx()
+    assert any(i == frames.HEARTBEAT_ID and data[0] == IDLE for i, data in boot)
+    return d
+
+
+def test_nothing_moves_before_enable(drive):
+    assert torques(sensor_set(drive, 0)) == []
+    assert drive.stats()["rx_ignored"] == 2
+    assert drive.state == IDLE
+
+
+def test_enable_step_disable(drive):
+    assert cmd(drive, 1)[1] == 0 and drive.state == RUN
+    t = torques(sensor_set(drive, 7))
+    assert len(t) == 1 and t[0][2] == 7 and t[0][3] == RUN
+    assert abs(t[0][0]) > 1.0  # HAAC's first torque at q(0) = (1, 0.1)
+    c = cmd(drive, 2)
+    assert c[1] == 0 and c[2] == IDLE
+
+
+def test_watchdog_trips_after_configured_periods(drive):
+    cmd(drive, 1)
+    for k in range(5):
+        drive.tick()
+        sensor_set(drive, k)
+    drive.pop_tx()  # the last valid set arrived just now
+    for n in range(1, 20):
+        drive.tick()
+        tx = drive.pop_tx()
+        if any(i == frames.DRIVE_FAULT_ID for i, _ in tx):
+            break
+    assert n == 10, n  # comm_timeout_periods = 10
+    fault = [d for i, d in tx if i == frames.DRIVE_FAULT_ID][0]
+    assert fault[0] == 1 and fault[1] == FAULT  # CommTimeout
+    t = torques(tx)
+    assert t and t[-1][0] == 0.0 and t[-1][1] == 0.0 and t[-1][6] == 1
+    # latched: sensor data and Enable do nothing until ClearFault
+    assert torques(sensor_set(drive, 6)) == []
+    assert cmd(drive, 1)[1] != 0 and drive.state == FAULT
+    assert cmd(drive, 3)[1] == 0 and drive.state == IDLE
+    assert cmd(drive, 1)[1] == 0 and drive.state == RUN
+
+
+def test_sets_assemble_in_any_order_and_stale_sequences_are_dropped(drive):
+    cmd(drive, 1)
+    drive.rx(0x101, frames.encode_sensor(0.1, 0.0, 3))
+    assert torques(drive.pop_tx()) == []
+    drive.rx(0x100, frames.encode_sensor(1.0, 0.0, 3))
+    assert [t[2] for t in torques(drive.pop_tx())] == [3]
+    # a replay of seq 3, then an older one: dropped
+    assert torques(sensor_set(drive, 3)) == []
+    assert torques(sensor_set(drive, 250)) == []
+    assert drive.stats()["rx_stale_seq"] == 4
+    # a duplicate inside a set is counted, the set still completes once
+    drive.rx(0x100, frames.encode_sensor(1.0, 0.0, 4))
+    drive.rx(0x100, frames.encode_sensor(1.0, 0.0, 4))
+    drive.rx(0x101, frames.encode_sensor(0.1, 0.0, 4))
+    assert [t[2] for t in torques(drive.pop_tx())] == [4]
+    assert drive.stats()["rx_duplicate"] == 1
+
+
+@pytest.mark.parametrize("frame, counter", [
+    ((0x100, frames.encode_sensor(1.0, 0.0, 9)[:7]), "rx_bad_dlc"),          # wrong DLC
+    ((0x100, frames.encode_sensor(1.0, 0.0, 9) + b"\0"), "rx_bad_dlc"),
+    ((0x123, b"\0" * 8), "rx_unknown_id"),                                   # the drive's own telemetry id
+    ((0x555, b"\1\2"), "rx_unknown_id"),                                     # unknown id
+    ((0x100, frames.encode_sensor(2000.0, 0.0, 9)), "rx_bad_range"),        # |q| > q_limit (1000 rad)
+    ((0x100, struct.pack("<iI", -2 ** 31, 9 << 24)), "rx_bad_range"),       # raw outside the DBC range
+    ((frames.PARAM_SET_ID, struct.pack("<BBf", 12, 0, math.nan)), "rx_rejected"),  # NaN
+    ((frames.PARAM_SET_ID, struct.pack("<BBf", 12, 0, 100.0)), "rx_rejected"),     # refused in RUN
+    ((frames.TRAJ_SET_ID, struct.pack("<BBf", 0, 1, 2.0)), "rx_rejected"),         # amplitude in RUN
+    ((frames.COMMAND_ID, struct.pack("<BBI", 99, 0, 0)), "rx_rejected"),           # unknown command
+])
+def test_bad_frames_are_counted_and_change_nothing(frame, counter):
+    """A clean run and a run with the bad frame injected before every sensor
+    set give the same trajectory to the bit."""
+
+    class Inject(Link):
+        def __init__(self, base):
+            self.base = base
+
+        def send(self, fid, data):
+            if fid == 0x100:
+                self.base.send(*frame)
+            self.base.send(fid, data)
+
+        def recv(self, timeout_s):
+            return self.base.recv(timeout_s)
+
+        def advance(self):
+            self.base.advance()
+
+    sc = Scenario(duration_s=0.5)
+    clean, _ = runner.run(sc, SilLink(sc), progress=False)
+    base = SilLink(sc)
+    dirty, _ = runner.run(sc, Inject(base), progress=False)
+    assert np.array_equal(clean, dirty)
+    assert base.drive.stats()[counter] >= sc.steps
+
+
+def test_parameters_are_set_in_idle_and_refused_in_run(drive):
+    link = SilLink(Scenario())
+    assert param_set(link, 12, 1, 150.0) == pytest.approx(150.0)  # kf[1]
+    with pytest.raises(HaacError, match="refused"):
+        param_set(link, 12, 0, -1.0)
+    with pytest.raises(HaacError, match="refused"):
+        param_set(link, 1, 0, 99.0)  # period below 100 us
+    command(link, 1)
+    with pytest.raises(HaacError, match="refused"):
+        param_set(link, 12, 0, 100.0)
+
+
+def test_rate_change_restarts_the_tick():
+    """10 kHz: the ParamSet of the period takes effect at Enable."""
+    sc = Scenario(duration_s=0.2, rate_hz=10000)
+    data, _ = runner.run(sc, SilLink(sc), progress=False)
+    assert len(data) == 2000
