@@ -9,7 +9,7 @@ void traj_params_paper(traj_params_t *t)
 #if HAAC_MAX_JOINTS > 1
     t->amp_rad[1] = 1.0f;
     t->freq_hz[1] = 1.0f;
-    t->phase_rad[1] = 1.5707963f; /* cos x = sin(x + pi/2) */
+    t->phase_rad[1] = (float)(3.14159265358979323846 / 2.0); /* cos x = sin(x + pi/2) */
 #endif
 }
 

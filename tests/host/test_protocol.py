@@ -156,3 +156,16 @@ def test_frame_ids_match_python_constants():
                         ("TelemStatus", frames.TELEM_STATUS_ID), ("TelemKappa2", frames.TELEM_KAPPA2_ID)]:
         assert codec.id(name) == const, name
     assert struct.calcsize("<iI") == 8
+
+
+def test_protocol_doc_is_generated():
+    """docs/protocol.md is `make protocol-doc` output, not hand-edited."""
+    from haac.proto.doc import render
+    assert (REPO / "docs" / "protocol.md").read_text() == render(codec.db), "run `make protocol-doc`"
+
+
+def test_bus_load_under_half():
+    from haac.proto.doc import RATES, load_table
+    for title, rates in RATES.items():
+        _, load, _ = load_table(codec.db, rates)
+        assert load <= 0.5, (title, load)

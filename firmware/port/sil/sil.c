@@ -175,6 +175,41 @@ int sil_tx_pop(sil_t *s, uint32_t *id, uint32_t *dlc, uint8_t *data)
     return 1;
 }
 
+static uint32_t get_u32le(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+static void put_u32le(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 8);
+    p[2] = (uint8_t)(v >> 16);
+    p[3] = (uint8_t)(v >> 24);
+}
+
+int sil_exchange(sil_t *s, int tick, const uint8_t *in, int n_in, uint8_t *out, int max_out)
+{
+    int i;
+    int n = 0;
+    uint32_t id;
+    uint32_t dlc;
+
+    if (tick) {
+        sil_tick(s);
+    }
+    for (i = 0; i < n_in; i++) {
+        const uint8_t *r = in + 16 * i;
+        (void)sil_rx(s, get_u32le(r), get_u32le(r + 4), r + 8);
+    }
+    while (n < max_out && sil_tx_pop(s, &id, &dlc, out + 16 * n + 8)) {
+        put_u32le(out + 16 * n, id);
+        put_u32le(out + 16 * n + 4, dlc);
+        n++;
+    }
+    return n;
+}
+
 int sil_state(const sil_t *s) { return (int)s->drive.state; }
 
 int sil_stat_count(void) { return (int)DRIVE_STAT_COUNT; }

@@ -37,6 +37,14 @@ void sil_tick(sil_t *s);
 /* Oldest frame the drive sent: 1 and the frame, or 0 when none is left. */
 int sil_tx_pop(sil_t *s, uint32_t *id, uint32_t *dlc, uint8_t *data);
 
+/*
+ * The batched form of the three calls above, for speed: optionally one tick,
+ * then n_in frames in, then up to max_out frames out. Frames are 16-byte
+ * records: id (uint32, little-endian), dlc (uint32), data[8]. Returns the
+ * number of records written to out (the rest stays queued).
+ */
+int sil_exchange(sil_t *s, int tick, const uint8_t *in, int n_in, uint8_t *out, int max_out);
+
 /* Drive state (drive_state_t) and counters (drive_stats_t by index). */
 int sil_state(const sil_t *s);
 int sil_stat_count(void);

@@ -7,6 +7,7 @@ control period of simulated time, ``pop_tx`` takes the frames the drive sent.
 """
 
 import ctypes
+import struct
 import subprocess
 from pathlib import Path
 
@@ -18,6 +19,7 @@ LIB_PATH = BUILD_DIR / "libhaac_sil.so"
 DRIVE_BIN = BUILD_DIR / "haac-drive"
 
 _lib = None
+_REC = struct.Struct("<II8s")  # sil_exchange record: id, dlc, data
 
 
 def build(target):
@@ -49,6 +51,8 @@ def library():
         lib.sil_stat.restype = ctypes.c_uint32
         lib.sil_accel_overruns.argtypes = [ctypes.c_void_p]
         lib.sil_accel_overruns.restype = ctypes.c_uint32
+        lib.sil_exchange.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                                     ctypes.c_int]
         _lib = lib
     return _lib
 
@@ -77,6 +81,25 @@ class SilDrive:
         self._tick = self.lib.sil_tick
         self._pid = ctypes.byref(self._id)
         self._pdlc = ctypes.byref(self._dlc)
+        self._exchange = self.lib.sil_exchange
+        self._out = ctypes.create_string_buffer(16 * self.MAX_OUT)
+
+    MAX_OUT = 64
+
+    def exchange(self, tick, frames_in):
+        """Optionally tick, then put frames_in on the bus; returns the frames
+        the drive sent, [(id, bytes)]. One foreign call instead of many."""
+        buf = b"".join(_REC.pack(fid, len(d), bytes(d).ljust(8, b"\0")) for fid, d in frames_in)
+        out = []
+        while True:
+            n = self._exchange(self.ptr, 1 if tick else 0, buf, len(frames_in), self._out, self.MAX_OUT)
+            raw = self._out.raw
+            for i in range(n):
+                fid, dlc, data = _REC.unpack_from(raw, 16 * i)
+                out.append((fid, data[:dlc]))
+            if n < self.MAX_OUT:
+                return out
+            tick, buf, frames_in = False, b"", []
 
     def rx(self, frame_id, data):
         return self._rx(self.ptr, frame_id, len(data), bytes(data))

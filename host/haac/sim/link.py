@@ -29,22 +29,34 @@ class Link:
 
 
 class SilLink(Link):
+    """The drive in-process. Frames sent are delivered, in order, at the next
+    recv (with a pending tick first), in one foreign call per step."""
+
     def __init__(self, scenario, sync=SYNC_SENSOR, comm_timeout_periods=10):
         self.drive = SilDrive(NUMERIC_ID[scenario.numeric], CONTROLLERS[scenario.controller],
                               PRESETS[scenario.preset], MODELS[scenario.model], sync,
                               scenario.period_us, comm_timeout_periods)
         self.queue = collections.deque(self.drive.pop_tx())
+        self.pending = []
+        self.tick_pending = False
 
     def send(self, frame_id, data):
-        self.drive.rx(frame_id, data)
-        self.queue.extend(self.drive.pop_tx())
+        self.pending.append((frame_id, data))
+
+    def _flush(self):
+        if self.pending or self.tick_pending:
+            self.queue.extend(self.drive.exchange(self.tick_pending, self.pending))
+            self.pending = []
+            self.tick_pending = False
 
     def recv(self, timeout_s):
+        if not self.queue:
+            self._flush()
         return self.queue.popleft() if self.queue else None
 
     def advance(self):
-        self.drive.tick()
-        self.queue.extend(self.drive.pop_tx())
+        self._flush()
+        self.tick_pending = True
 
 
 def command(link, cmd, arg=0, value=0, timeout_s=2.0):

@@ -30,11 +30,20 @@ def desired(t):
     return math.sin(TWO_PI * t), math.cos(TWO_PI * t)
 
 
-def configure(link, sc, telem_decimation=1):
-    """Bring the drive from IDLE to RUN with the scenario's settings."""
+# eq. (23) as TrajSet fields (joint, field, value): amp, freq, phase, offset, rate
+PAPER_TRAJ = [(0, 1, 1.0), (0, 2, 1.0), (0, 3, 0.0), (0, 4, 0.0), (0, 5, 0.0),
+              (1, 1, 1.0), (1, 2, 1.0), (1, 3, math.pi / 2), (1, 4, 0.0), (1, 5, 0.0)]
+
+
+def configure(link, sc, telem_decimation=1, traj=PAPER_TRAJ):
+    """Bring the drive from IDLE to RUN with the scenario's settings. Every
+    setting is sent explicitly (controller preset, parameters, the whole
+    trajectory), so the run does not depend on what the drive held before."""
     linkmod.command(link, CMD_SELECT, arg=CONTROLLERS[sc.controller], value=PRESETS[sc.preset])
     for pid, index, value in sc.param_frames():
         linkmod.param_set(link, pid, index, value)
+    for joint, field_id, value in traj:
+        linkmod.traj_set(link, joint, field_id, value)
     linkmod.command(link, CMD_STREAM_ON, value=telem_decimation)
     linkmod.command(link, CMD_ENABLE)
 
@@ -49,7 +58,7 @@ def _sleep_until(t):
             time.sleep(left - 3e-4)
 
 
-def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=False):
+def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=False, telem_decimation=None):
     """Run scenario sc over link; returns (data array [steps x COLUMNS], info).
 
     Lockstep (default): each step waits for its torque (up to step_timeout_s).
@@ -58,13 +67,20 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     previous torque is held (a late torque is discarded). info then carries
     the round-trip latencies (sensor sent -> torque received) and the start
     lateness of each step.
+
+    Telemetry (s, P-hat, kappa2) comes every step in lockstep and every 8th
+    step (100 Hz) in realtime, which keeps a real 1 Mbit/s bus under 50 %
+    (docs/protocol.md); run.csv holds the last received values.
     """
+    if telem_decimation is None:
+        telem_decimation = 8 if realtime else 1
     plant = Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps,
                       gravity="printed" if sc.model == "arm2-printed" else "corrected")
     h = sc.h
     n = sc.steps
-    out = np.zeros((n, len(COLUMNS)))
-    configure(link, sc)
+    rows = []
+    record = rows.append
+    configure(link, sc, telem_decimation)
     enc = frames.encode_sensor
     dec_t = frames.decode_torque
     dec_p = frames.decode_pair
@@ -138,8 +154,8 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
                 raise HaacError(f"step {k}: the drive reported fault {data[0]} (detail in bus log)")
         t = k * h
         d1, d2 = desired(t)
-        out[k] = (t, q1, q2, d1, d2, q1 - d1, q2 - d2, v1, v2, tau[0], tau[1], pa[0], pa[1], pb[0],
-                  s[0], s[1], k2[0], k2[1])
+        record((t, q1, q2, d1, d2, q1 - d1, q2 - d2, v1, v2, tau[0], tau[1], pa[0], pa[1], pb[0],
+                s[0], s[1], k2[0], k2[1]))
         if on_step is not None:
             on_step(k)
         tau_held = tau
@@ -150,6 +166,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     wall = time.perf_counter() - t0
     bar.update(n)
     bar.close()
+    out = np.array(rows, dtype=float).reshape(n, len(COLUMNS))
     linkmod.command(link, CMD_DISABLE)
     info = {"wall_time_s": wall, "steps": n}
     if realtime:

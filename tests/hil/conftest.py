@@ -1,0 +1,38 @@
+"""HIL tests: they need a vcan interface (hil/run-with-vcan provides one, in
+a network namespace of our own or in a QEMU guest); without it they skip,
+and `make hil` / `make test` always run them through the runner."""
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+IFACE = os.environ.get("HAAC_CAN_IFACE", "vcan0")
+IN_VM = os.environ.get("HAAC_VCAN") == "vm"  # set by hil/run-with-vcan
+
+
+def pytest_collection_modifyitems(config, items):
+    if not Path(f"/sys/class/net/{IFACE}").exists():
+        skip = pytest.mark.skip(reason=f"no CAN interface {IFACE}: run through hil/run-with-vcan (make hil)")
+        for item in items:
+            item.add_marker(skip)
+
+
+@pytest.fixture(scope="session")
+def iface():
+    return IFACE
+
+
+@pytest.fixture(scope="session", autouse=True)
+def firmware_built():
+    exe = REPO / "build" / "host-gcc" / "haac-drive"
+    if not exe.exists():
+        subprocess.run(["make", "-s", "-C", str(REPO), "build/host-gcc/haac-drive"], check=True)
+    return exe
+
+
+def have(cmd):
+    return shutil.which(cmd) is not None

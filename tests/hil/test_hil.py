@@ -1,0 +1,172 @@
+"""Hardware-in-the-loop over vcan: the firmware process, python-can, the bus.
+
+Durations are short (the suite also runs inside a TCG guest, ~20x slower than
+the host for Python); `haac hil` and `haac bench hil` run the long versions.
+"""
+
+import struct
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import IN_VM, REPO, have
+from haac.drive import frames
+from haac.hil.canlink import CanLink
+from haac.hil.firmware import FirmwareProcess, parse_fault
+from haac.outdir import OutputDir
+from haac.commands.hil import run_hil
+from haac.sim import runner
+from haac.sim.link import SilLink, command
+from haac.sim.scenario import Scenario
+
+DURATION_S = 1.5
+
+
+def sil(sc):
+    data, _ = runner.run(sc, SilLink(sc), progress=False)
+    return data
+
+
+@pytest.mark.parametrize("numeric", ["float", "fixed"])
+@pytest.mark.parametrize("controller", ["haac", "pdac", "smac"])
+def test_lockstep_equals_sil(iface, tmp_path, controller, numeric):
+    """The CAN path adds nothing: every sample within 1e-9 rad of the SIL run."""
+    sc = Scenario(controller=controller, numeric=numeric, duration_s=DURATION_S)
+    with OutputDir(tmp_path / "hil") as out:
+        data, m = run_hil(sc, iface, out, "lockstep", progress=False)
+    ref = sil(sc)
+    dq = np.max(np.abs(data[:, 1:3] - ref[:, 1:3]))
+    print(f"{controller}/{numeric}: max |q_hil - q_sil| = {dq:.3g} rad over {len(data)} steps, "
+          f"{m['frames_sent']} frames sent, {m['frames_received']} received, {m['wall_time_s']:.2f} s")
+    assert data.shape == ref.shape
+    assert dq <= 1e-9
+    # and the bus log decodes with cantools through the project's DBC
+    if controller == "haac" and numeric == "float":
+        log = (tmp_path / "hil" / "bus.log").read_text()
+        r = subprocess.run([sys.executable, "-m", "cantools", "decode", str(REPO / "firmware/proto/haac.dbc")],
+                           input=log, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.count("Torque(") == len(data) + 1  # + the zero torque of Disable
+        assert "SensorJ1(" in r.stdout and "Heartbeat(" in r.stdout
+
+
+def test_watchdog_on_plant_stop(iface, tmp_path):
+    """Stop sending sensor data mid-run: the drive sends zero torque and its
+    fault frame after the configured number of periods."""
+    n_timeout = 40 if IN_VM else 10
+    link = CanLink(iface, tmp_path / "bus.log")
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=n_timeout, log_path=tmp_path / "fw.log")
+    try:
+        fw.wait_idle(link)
+        sc = Scenario(duration_s=0.1)
+        runner.configure(link, sc)
+        for k in range(40):
+            link.send(0x100, frames.encode_sensor(1.0, 0.0, k))
+            link.send(0x101, frames.encode_sensor(0.1, 0.0, k))
+            while True:
+                f = link.recv(2.0)
+                assert f is not None
+                if f[0] == frames.TORQUE_ID and frames.decode_torque(f[1])[2] == k:
+                    break
+        t_last = time.monotonic()
+        fault = zero = None
+        while fault is None and time.monotonic() - t_last < 5.0:
+            f = link.recv(1.0)
+            if f is None:
+                continue
+            if f[0] == frames.TORQUE_ID:
+                zero = frames.decode_torque(f[1])
+            if f[0] == frames.DRIVE_FAULT_ID:
+                fault = parse_fault(f[1])
+                t_fault = time.monotonic()
+    finally:
+        fw.stop()
+        link.close()
+    assert fault is not None, "no fault frame"
+    dt_ms = (t_fault - t_last) * 1e3
+    print(f"watchdog: fault frame {dt_ms:.1f} ms after the last sensor set "
+          f"(configured {n_timeout} periods = {n_timeout * 1.25:.1f} ms)")
+    assert fault["code"] == 1 and fault["state"] == 3
+    assert zero is not None and zero[0] == 0.0 and zero[1] == 0.0 and zero[6] == 1
+    assert dt_ms >= (n_timeout - 1) * 1.25
+    assert dt_ms <= n_timeout * 1.25 + (400.0 if IN_VM else 20.0)
+
+
+def test_bad_frames_change_nothing(iface, tmp_path):
+    """Wrong DLC, unknown id, NaN, out-of-range and replayed frames on the bus
+    before every sensor set: counted by the drive, trajectory identical to SIL."""
+    bad = [(0x100, frames.encode_sensor(1.0, 0.0, 0)[:7]), (0x555, b"\x01\x02"),
+           (frames.PARAM_SET_ID, struct.pack("<BBf", 12, 0, float("nan"))),
+           (0x100, frames.encode_sensor(5000.0, 0.0, 0))]
+    sc = Scenario(duration_s=0.5)
+
+    class Dirty(CanLink):
+        last = None
+
+        def send(self, fid, data):
+            if fid == 0x100:
+                for b in bad:
+                    super().send(*b)
+                if self.last is not None:  # replay of the previous set
+                    super().send(0x100, self.last)
+                self.last = data
+            super().send(fid, data)
+
+    link = Dirty(iface, tmp_path / "bus.log")
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=2000, log_path=tmp_path / "fw.log")
+    try:
+        fw.wait_idle(link)
+        data, _ = runner.run(sc, link, progress=False)
+    finally:
+        status = fw.stop()
+        link.close()
+    assert status == 0
+    assert np.array_equal(data[:, 1:3], sil(sc)[:, 1:3])
+    stats = dict(line.split() for line in (tmp_path / "fw.log").read_text().splitlines()
+                 if line.startswith("  ") and len(line.split()) == 2)
+    n = sc.steps
+    assert int(stats["rx_bad_dlc"]) >= n and int(stats["rx_unknown_id"]) >= n
+    assert int(stats["rx_rejected"]) >= n and int(stats["rx_bad_range"]) >= n
+    assert int(stats["rx_stale_seq"]) >= n - 1
+
+
+@pytest.mark.skipif(not have("cangen"), reason="can-utils not installed")
+def test_cangen_flood_does_not_crash(iface, tmp_path):
+    """20 000 random frames (ids, lengths, data) as fast as cangen sends:
+    the drive stays alive, answers, and then runs a scenario exactly as SIL."""
+    link = CanLink(iface, None)
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=2000, log_path=tmp_path / "fw.log")
+    try:
+        fw.wait_idle(link)
+        r = subprocess.run(["cangen", iface, "-g", "0", "-I", "r", "-L", "r", "-D", "r", "-n", "20000"],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        link.drain(0.5)
+        assert fw.alive()
+        for c in (3, 2):  # random frames may have enabled or faulted the drive: back to IDLE
+            try:
+                command(link, c)
+            except Exception:  # noqa: BLE001 - refused in the state it is in
+                pass
+        sc = Scenario(duration_s=0.5)
+        data, _ = runner.run(sc, link, progress=False)
+        assert fw.alive()
+    finally:
+        status = fw.stop()
+        link.close()
+    assert status == 0
+    assert np.array_equal(data[:, 1:3], sil(sc)[:, 1:3])
+
+
+@pytest.mark.skipif(IN_VM, reason="wall-clock 800 Hz with a Python plant is not a fair test inside TCG")
+def test_realtime_run(iface, tmp_path):
+    sc = Scenario(duration_s=2.0)
+    with OutputDir(tmp_path / "rt") as out:
+        data, m = run_hil(sc, iface, out, "realtime", progress=False)
+    rt = m["realtime"]
+    print(f"realtime: round trip {rt['round_trip_us']}, misses {rt['deadline_misses']}")
+    assert rt["deadline_misses"] < 0.05 * sc.steps
+    assert max(m["rms_error_rad"]) < 0.05
