@@ -4,6 +4,10 @@
 #   make test       everything that is tested (bootstraps its dependencies)
 #   make demo       the main job end to end (bootstraps its dependencies)
 #   make unit       C unit tests with $(CC) only
+#   make images     Cortex-M images (TARGET=stm32f4 | cortex-m3-fixed for one)
+#   make size | stack | target-test | target-boot | bench-target
+#                   flash/RAM, worst stack, unit tests and boot under QEMU, benchmark
+#   make hil        the HIL suite over vcan (natively or in a QEMU guest)
 #   make help       this list and the variables
 #
 # Variables: CC (default gcc), CROSS_COMPILE, BUILD (default build), V=1 for
@@ -39,7 +43,7 @@ include mk/proto.mk
 all: host-all
 
 help:
-	@sed -n '2,12p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,16p' Makefile | sed 's/^# \{0,1\}//'
 
 deps:
 	$(Q)bash mk/bootstrap.sh
@@ -49,6 +53,7 @@ test: deps
 	$(Q)$(MAKE) --no-print-directory CC=gcc unit
 	$(Q)$(MAKE) --no-print-directory CC=clang unit
 	$(Q)$(MAKE) --no-print-directory CC=gcc host-test
+	$(Q)$(MAKE) --no-print-directory images size stack target-test target-boot
 	@echo "make test: all stages passed"
 
 # The main job: the paper reproduction (later: HIL and vibration) into out/.

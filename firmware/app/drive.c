@@ -8,6 +8,16 @@
 
 #define ALL_JOINTS(n) ((uint8_t)((1u << (n)) - 1u))
 
+/* The command handlers are kept out of drive_on_frame so that their large
+ * locals (a ctrl_params_t copy) are not on the stack of the sensor path,
+ * which continues into the control step (worst-case stack of the control
+ * interrupt, docs/mcu.md). */
+#if defined(__GNUC__)
+#define DRIVE_NOINLINE __attribute__((noinline))
+#else
+#define DRIVE_NOINLINE
+#endif
+
 static uint8_t numeric_id(const drive_t *d)
 {
     return (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0) ? 1u : 0u;
@@ -34,8 +44,8 @@ static void send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
         return;
     }
     d->stats.tx_dropped++;
-    if (err == HAAC_EIO && d->state == DRIVE_RUN) {
-        drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)err);
+    if (err == HAAC_EIO) {
+        d->tx_io_error = 1; /* faulted on the next tick (no recursion from here) */
     }
 }
 
@@ -355,7 +365,7 @@ static haac_err_t cmd_enable(drive_t *d)
     return HAAC_OK;
 }
 
-static void on_command(drive_t *d, const hal_can_frame_t *f)
+DRIVE_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
 {
     struct haac_can_command_t m;
     haac_err_t err = HAAC_OK;
@@ -431,7 +441,7 @@ static void on_command(drive_t *d, const hal_can_frame_t *f)
     send_ack(d, m.cmd, err, m.arg, (float)m.value);
 }
 
-static void on_param_set(drive_t *d, const hal_can_frame_t *f)
+DRIVE_NOINLINE static void on_param_set(drive_t *d, const hal_can_frame_t *f)
 {
     struct haac_can_param_set_t m;
     haac_err_t err;
@@ -460,7 +470,7 @@ static void on_param_set(drive_t *d, const hal_can_frame_t *f)
     send_ack(d, PROTO_ACK_PARAM_SET, err, m.param_id, readback);
 }
 
-static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
+DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
 {
     struct haac_can_traj_set_t m;
     traj_params_t t;
@@ -612,6 +622,12 @@ void drive_on_tick(drive_t *d)
     d->ticks++;
     if (d->hal.wdg != NULL) {
         hal_wdg_kick(d->hal.wdg);
+    }
+    if (d->tx_io_error) {
+        d->tx_io_error = 0;
+        if (d->state == DRIVE_RUN) {
+            drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)HAAC_EIO);
+        }
     }
     if (d->state == DRIVE_RUN) {
         if (d->cfg.sync == DRIVE_SYNC_TICK) {

@@ -117,6 +117,7 @@ typedef struct {
     uint8_t have_last;
     uint8_t joint_mask;
     uint8_t fresh;           /* a complete set not yet used by a step */
+    uint8_t tx_io_error;     /* the HAL reported EIO on a send          */
     ctrl_sample_t sample;    /* newest complete set                    */
     ctrl_sample_t prev_sample;
     uint32_t frozen_sets;

@@ -220,6 +220,16 @@ haac_err_t ctrl_params_preset(ctrl_params_t *p, ctrl_kind_t kind, model_id_t mod
     p->smac_phi_offset = 0.1f;
     p->smac_zeta_offset = 0.5f;
 
+    if (model == MODEL_RIG1) {
+        /* the section IV rig: a commissioned drive starts from the catalogue
+         * estimate, and its constant-speed ramps travel far (docs/rig.md) */
+        p->q_limit_rad = 30000.0f;
+        if (kind != CTRL_SMAC) {
+            for (i = 0; i < info->m; i++) {
+                p->p_hat0[i] = info->p_nominal[i];
+            }
+        }
+    }
     if (preset == CTRL_PRESET_PRODUCTION) {
         p->features = kind == CTRL_HAAC ? CTRL_F_ALL : (CTRL_F_TORQUE_SAT | CTRL_F_PROJECTION);
         if (kind != CTRL_SMAC) {

@@ -9,7 +9,13 @@
  *   Rated torques: the paper's trajectory (eq. 23, 1 rad at 1 Hz) needs about
  *   1100 N m on joint 1 and 400 N m on joint 2 in steady state; the drive is
  *   rated [1500, 600] N m (a choice, docs/interpretation.md).
- * rig1 (section IV): see model_rig1.c and docs/rig.md.
+ * rig1 (section IV, docs/rig.md): output-side rigid model J q'' + b q' + g_r cos q = tau.
+ *   J = 56.65 kg m^2 (Table 1: arm, counterweight) + N^2 J_motor = 121^2 x 1.5e-4
+ *   = 2.20 kg m^2 (reducer ratio 121, a 1 kW servo motor's rotor) -> 58.85 kg m^2;
+ *   b = 20 N m s/rad (reducer and bearing viscous friction, a choice);
+ *   g_r = 18.5 N m (5 % of the arm's gravity moment 58.2 kg x 0.65 m x 9.8 left
+ *   uncompensated by the counterweight, a choice). Rated torque: the RV-20E's
+ *   peak start/stop torque 412 N m.
  */
 #include <stddef.h>
 #include "model_info.h"
@@ -17,7 +23,7 @@
 const model_info_t model_info_table[MODEL_COUNT] = {
     {"arm2", 2, 3, {11.6052f, 3.9570f, 5.1441f}, {4.918f, 0.7540f}, {1500.0f, 600.0f}},
     {"arm2-printed", 2, 3, {11.6052f, 3.9570f, 5.1441f}, {4.918f, 0.7540f}, {1500.0f, 600.0f}},
-    {"rig1", 1, 3, {0.0f, 0.0f, 0.0f}, {1.0f}, {100.0f}},
+    {"rig1", 1, 3, {58.85f, 20.0f, 18.5f}, {58.85f}, {412.0f}},
 };
 
 const model_info_t *model_info(model_id_t id)

@@ -167,6 +167,7 @@ static void test_catalogue(void **state)
     (void)state;
     assert_ptr_equal(model_by_id(MODEL_ARM2), &model_arm2);
     assert_ptr_equal(model_by_id(MODEL_ARM2_PRINTED), &model_arm2_printed);
+    assert_ptr_equal(model_by_id(MODEL_RIG1), &model_rig1);
     assert_null(model_by_id(MODEL_COUNT));
     assert_int_equal(model_arm2.n, model_arm2.info->n);
     assert_int_equal(model_arm2.m, model_arm2.info->m);
@@ -194,6 +195,35 @@ static void test_inertia_min(void **state)
     assert_near(model_arm2.info->inertia_min_kgm2[1], w2, 2e-3);
 }
 
+/* The rig: J a + b v + g_r cos q = Phi P with Phi = [a, v, cos q]. */
+static void test_rig1(void **state)
+{
+    rng_t r = {99};
+    const haac_model_t *m = model_by_id(MODEL_RIG1);
+    int k;
+    (void)state;
+    assert_non_null(m);
+    assert_int_equal(m->n, 1);
+    assert_int_equal(m->m, 3);
+    for (k = 0; k < 2000; k++) {
+        hn_t q = hn_from_float((float)rng_uniform(&r, -30, 30));
+        hn_t qd = hn_from_float((float)rng_uniform(&r, -3, 3));
+        hn_t v = hn_from_float((float)rng_uniform(&r, -3, 3));
+        hn_t a = hn_from_float((float)rng_uniform(&r, -20, 20));
+        hn_t p[3] = {hn_from_float(58.85f), hn_from_float(20.0f), hn_from_float(18.5f)};
+        hn_t d, c, g, phi[3];
+        double want, got = 0;
+        int j;
+        m->dcg(m, p, &q, &qd, &d, &c, &g);
+        m->regressor(m, &q, &qd, &v, &a, phi);
+        want = 58.85 * hn_to_float(a) + 20.0 * hn_to_float(v) + 18.5 * cos(hn_to_float(q));
+        for (j = 0; j < 3; j++) got += (double)hn_to_float(phi[j]) * (double)hn_to_float(p[j]);
+        assert_near(got, want, TOL_ABS * (1.0 + fabs(want)) * 10.0);
+        assert_near(hn_to_float(d) * hn_to_float(a) + hn_to_float(c) * hn_to_float(v) + hn_to_float(g), want,
+                    TOL_ABS * (1.0 + fabs(want)) * 10.0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -203,6 +233,7 @@ int main(void)
         cmocka_unit_test(test_skew_symmetry),
         cmocka_unit_test(test_catalogue),
         cmocka_unit_test(test_inertia_min),
+        cmocka_unit_test(test_rig1),
     };
     return cmocka_run_group_tests_name("model_" HN_BACKEND_NAME, tests, NULL, NULL);
 }

@@ -26,12 +26,28 @@ def add_arguments(p):
     p.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     p.add_argument("--comm-timeout", type=int, default=None, metavar="N",
                    help="drive watchdog, periods without sensor data (default 10 realtime, 2000 lockstep)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--out", metavar="DIR", help="output directory (required)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    sub = p.add_subparsers(dest="hil_what", metavar="rig", parser_class=type(p))
+    r = sub.add_parser("rig", help="the section IV joint test rig at constant motor speeds (a recording)",
+                       description="Run the joint test rig (section IV) with the drive at constant motor-speed "
+                       "segments and write DIR/<controller>.csv (t_s, accel_g, speed_rpm, segment: the input of "
+                       "`haac vib report`), DIR/<controller>.json, DIR/bus.log and DIR/firmware.log.")
+    r.add_argument("--controller", choices=["pdac", "haac", "smac"], required=True)
+    r.add_argument("--speeds", default="300:1600:100", metavar="START:STOP:STEP",
+                   help="motor speeds in rpm, inclusive range or comma list (default 300:1600:100)")
+    r.add_argument("--dwell", type=float, default=10.0, metavar="S", help="seconds per speed (default 10)")
+    r.add_argument("--numeric", choices=["float", "fixed"], default="float")
+    r.add_argument("--link", choices=["can", "sil"], default="can",
+                   help="can: the firmware process on --can (default); sil: the drive in-process")
+    r.add_argument("--seed", type=int, default=1, help="noise seed of the plant (default 1)")
+    r.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
+    r.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True):
+def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, telem_decimation=None):
     """One HIL run writing bus.log / firmware.log into out; returns (data, metrics)."""
     if comm_timeout is None:
         comm_timeout = 10 if mode == "realtime" else 2000
@@ -41,7 +57,8 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True):
                          log_path=out.file("firmware.log"))
     try:
         fw.wait_idle(link)
-        data, info = runner.run(sc, link, progress=progress, realtime=mode == "realtime")
+        data, info = runner.run(sc, link, progress=progress, realtime=mode == "realtime",
+                                telem_decimation=telem_decimation)
         link.drain(0.05)
     finally:
         status = fw.stop()
@@ -53,7 +70,57 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True):
     return data, m
 
 
+def run_rig_cmd(args):
+    from haac.sim import rig
+    from haac.sim.link import SilLink
+    from haac.sim.scenario import Scenario
+    try:
+        speeds = rig.parse_speeds(args.speeds)
+    except ValueError as e:
+        raise UsageError(f"--{e}") from None
+    if not 0.5 <= args.dwell <= 3600:
+        raise UsageError("--dwell: expected 0.5..3600 s")
+    if args.link == "can" and not interface_exists(args.can):
+        raise UsageError(f"--can {args.can}: no such interface (use --link sil, create it, or run through "
+                         f"hil/run-with-vcan)")
+    check_writable_parent(args.out)
+    with OutputDir(args.out) as out:
+        if args.link == "sil":
+            link = SilLink(Scenario(controller=args.controller, model="rig1", numeric=args.numeric))
+            rec, info = rig.run_rig(args.controller, speeds, args.dwell, link, numeric=args.numeric, seed=args.seed,
+                                    progress=not args.quiet)
+        else:
+            link = CanLink(args.can, out.file("bus.log"))
+            fw = FirmwareProcess(args.can, controller=args.controller, numeric=args.numeric, model="rig1",
+                                 sync="sensor", comm_timeout=100000, log_path=out.file("firmware.log"))
+            try:
+                fw.wait_idle(link)
+                rec, info = rig.run_rig(args.controller, speeds, args.dwell, link, numeric=args.numeric,
+                                        seed=args.seed, progress=not args.quiet)
+                link.drain(0.05)
+            finally:
+                status = fw.stop()
+                link.close()
+            if status != 0:
+                raise HaacError(f"the drive process exited with status {status}")
+        info["link"] = args.link
+        rig.write_recording(out.file(f"{args.controller}.csv"), rec)
+        with open(out.file(f"{args.controller}.json"), "w") as f:
+            json.dump(info, f, indent=2)
+    if not args.quiet:
+        print(f"rig {args.controller}: {len(speeds)} speeds x {args.dwell:g} s, {info['samples_received']} samples "
+              f"({info['samples_lost']} lost, {info['samples_duplicated']} duplicated) -> "
+              f"{args.out}/{args.controller}.csv")
+    if info["samples_lost"] or info["samples_duplicated"]:
+        raise HaacError(f"{info['samples_lost']} accelerometer samples lost, {info['samples_duplicated']} duplicated")
+    return 0
+
+
 def run(args):
+    if getattr(args, "hil_what", None) == "rig":
+        return run_rig_cmd(args)
+    if not args.out:
+        raise UsageError("--out DIR is required")
     sc = scenario_from_args(args)
     if not interface_exists(args.can):
         raise UsageError(f"--can {args.can}: no such interface (create it with `ip link add dev {args.can} "

@@ -1,0 +1,286 @@
+/*
+ * accel_adxl345.c - hal_accel.h on an Analog Devices ADXL345 (SPI1 + EXTI4).
+ *
+ * Why this part: a 3-axis MEMS accelerometer with a digital SPI interface,
+ * an 800 Hz output data rate (the paper's MTE-T8 sampling rate, section IV)
+ * and a data-ready interrupt pin; 13-bit full resolution, 3.9 mg/LSB up to
+ * +-16 g. Register facts from the ADXL345 data sheet (Analog Devices, Rev. E,
+ * "Register Map" table 19 and "Register Definitions"; BW_RATE codes table 7):
+ *   0x00 DEVID       reads 0xE5
+ *   0x2C BW_RATE     rate code in D3..D0: 0xD = 800 Hz ODR (400 Hz bandwidth)
+ *   0x2D POWER_CTL   D3 Measure
+ *   0x2E INT_ENABLE  D7 DATA_READY
+ *   0x2F INT_MAP     0 = every source on INT1
+ *   0x31 DATA_FORMAT D3 FULL_RES, D1..D0 range (3 = +-16 g), D6 = 0 4-wire SPI,
+ *                    D5 = 0 interrupts active high, D2 = 0 right-justified
+ *   0x32..0x37       DATAX0, DATAX1, DATAY0 .. DATAZ1, little endian,
+ *                    two's complement; reading them clears DATA_READY
+ *   0x38 FIFO_CTL    0 = bypass
+ * SPI: mode 3 (CPOL = 1, CPHA = 1), at most 5 MHz; the data sheet asks for
+ * >= 2 MHz at 800 Hz ODR. First byte: D7 = read, D6 = multi-byte, D5..D0
+ * address. SPI1 runs at pclk2 / 32 = 2.625 MHz (F405) or / 16 = 3.75 MHz
+ * (F205); one sample read (1 + 6 bytes) takes about 25 us.
+ *
+ * Data ready: INT1 on PC4, EXTI line 4, rising edge, priority
+ * PORT_PRIO_ACCEL. The line stays high until the data are read, so an ISR
+ * that did not read (the application declined) reads and drops the sample
+ * to re-arm the edge, and counts it as lost.
+ * The circumferential (torsional) axis is the sensor's X axis as mounted.
+ */
+#include <stddef.h>
+#include "stm32f4_regs.h"
+#include "board.h"
+#include "port.h"
+
+#define ADXL_DEVID 0x00u
+#define ADXL_DEVID_VALUE 0xE5u
+#define ADXL_BW_RATE 0x2Cu
+#define ADXL_POWER_CTL 0x2Du
+#define ADXL_POWER_MEASURE 0x08u
+#define ADXL_INT_ENABLE 0x2Eu
+#define ADXL_INT_DATA_READY 0x80u
+#define ADXL_INT_MAP 0x2Fu
+#define ADXL_DATA_FORMAT 0x31u
+#define ADXL_FMT_FULLRES_16G 0x0Bu
+#define ADXL_DATAX0 0x32u
+#define ADXL_FIFO_CTL 0x38u
+#define ADXL_READ 0x80u
+#define ADXL_MULTI 0x40u
+#define ADXL_SPI_MAX_HZ 5000000u
+
+#define ACCEL_CS_PIN 4u  /* PA4 */
+#define ACCEL_INT_PIN 4u /* PC4 -> EXTI4 */
+
+struct hal_accel {
+    uint32_t spins; /* bound of one SPI byte wait */
+    volatile uint32_t events;
+    volatile uint32_t lost;
+    volatile uint8_t pending; /* data ready seen, not read yet */
+    uint8_t ready;
+    uint8_t running;
+};
+
+hal_accel_t port_accel;
+
+void EXTI4_IRQHandler(void);
+
+static void cs(int active)
+{
+    GPIO_BSRR(GPIOA_BASE) = active ? (1u << (ACCEL_CS_PIN + 16u)) : (1u << ACCEL_CS_PIN);
+}
+
+/* One full-duplex byte. HAAC_EIO if the SPI does not answer in time. */
+static haac_err_t spi_xfer(const hal_accel_t *a, uint8_t out, uint8_t *in)
+{
+    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_TXE, SPI_SR_TXE, a->spins) != HAAC_OK) {
+        return HAAC_EIO;
+    }
+    SPI_DR(SPI1_BASE) = out;
+    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_RXNE, SPI_SR_RXNE, a->spins) != HAAC_OK) {
+        return HAAC_EIO;
+    }
+    *in = (uint8_t)SPI_DR(SPI1_BASE);
+    return HAAC_OK;
+}
+
+/* Transfer: address byte, then n bytes read into buf (read) or written
+ * from buf (write). */
+static haac_err_t adxl_xfer(const hal_accel_t *a, uint8_t addr, uint8_t *buf, uint32_t n, int read)
+{
+    haac_err_t err;
+    uint8_t dummy;
+    uint32_t i;
+
+    cs(1);
+    err = spi_xfer(a, (uint8_t)(addr | (read ? ADXL_READ : 0u) | (n > 1u ? ADXL_MULTI : 0u)), &dummy);
+    for (i = 0; err == HAAC_OK && i < n; i++) {
+        err = spi_xfer(a, read ? 0u : buf[i], read ? &buf[i] : &dummy);
+    }
+    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_BSY, 0u, a->spins) != HAAC_OK) {
+        err = HAAC_EIO;
+    }
+    cs(0);
+    return err;
+}
+
+static haac_err_t adxl_write(const hal_accel_t *a, uint8_t reg, uint8_t v)
+{
+    return adxl_xfer(a, reg, &v, 1u, 0);
+}
+
+haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
+{
+    uint32_t br = 0u;
+
+    if (a == NULL || clk == NULL) {
+        return HAAC_EINVAL;
+    }
+    /* the slowest divider that keeps SCLK <= 5 MHz: f / 2^(br+1) */
+    while (br < 7u && clk->pclk2_hz / (2u << br) > ADXL_SPI_MAX_HZ) {
+        br++;
+    }
+    a->events = 0u;
+    a->lost = 0u;
+    a->pending = 0u;
+    a->running = 0u;
+    /* one byte is 8 SCLK periods = 2^(br+1) * 8 pclk2 cycles; allow 4x */
+    a->spins = port_spins_us(clk, 4u * ((2u << br) * 8u * 1000000u / clk->pclk2_hz + 1u));
+
+    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOAEN | RCC_AHB1ENR_GPIOCEN;
+    RCC_APB2ENR |= RCC_APB2ENR_SPI1EN | RCC_APB2ENR_SYSCFGEN;
+    (void)RCC_APB2ENR;
+    cs(0);
+    /* PA4 output (CS, idle high); PA5/6/7 AF5; PC4 input with pull-down */
+    GPIO_MODER(GPIOA_BASE) = (GPIO_MODER(GPIOA_BASE) & ~(0xFFu << 8)) | (GPIO_MODE_OUT << 8) |
+                             (GPIO_MODE_AF << 10) | (GPIO_MODE_AF << 12) | (GPIO_MODE_AF << 14);
+    GPIO_AFRL(GPIOA_BASE) = (GPIO_AFRL(GPIOA_BASE) & ~(0xFFFu << 20)) | (5u << 20) | (5u << 24) |
+                            (5u << 28);
+    GPIO_OSPEEDR(GPIOA_BASE) |= (2u << 8) | (2u << 10) | (2u << 14);
+    GPIO_MODER(GPIOC_BASE) &= ~(3u << (2u * ACCEL_INT_PIN));
+    GPIO_PUPDR(GPIOC_BASE) = (GPIO_PUPDR(GPIOC_BASE) & ~(3u << (2u * ACCEL_INT_PIN))) |
+                             (2u << (2u * ACCEL_INT_PIN));
+
+    SPI_CR1(SPI1_BASE) = 0u;
+    SPI_CR1(SPI1_BASE) = SPI_CR1_CPHA | SPI_CR1_CPOL | SPI_CR1_MSTR | (br << SPI_CR1_BR_SHIFT) |
+                         SPI_CR1_SSM | SPI_CR1_SSI;
+    SPI_CR1(SPI1_BASE) |= SPI_CR1_SPE;
+
+    /* EXTI4 <- port C, rising edge; unmasked in hal_accel_start */
+    SYSCFG_EXTICR(1) = (SYSCFG_EXTICR(1) & ~0xFu) | 2u;
+    EXTI_RTSR |= 1u << ACCEL_INT_PIN;
+    EXTI_FTSR &= ~(1u << ACCEL_INT_PIN);
+    a->ready = 1u;
+    return HAAC_OK;
+}
+
+static haac_err_t rate_code(uint32_t odr_hz, uint8_t *code)
+{
+    /* BW_RATE codes 0x8 (25 Hz) .. 0xF (3200 Hz): rate doubles per step */
+    uint32_t hz = 25u;
+    uint8_t c = 0x8u;
+
+    while (c <= 0xFu) {
+        if (hz == odr_hz) {
+            *code = c;
+            return HAAC_OK;
+        }
+        hz *= 2u;
+        c++;
+    }
+    return HAAC_EUNSUPPORTED;
+}
+
+haac_err_t port_accel_probe(hal_accel_t *a)
+{
+    uint8_t id = 0u;
+    haac_err_t err;
+
+    if (a == NULL || !a->ready) {
+        return HAAC_EINVAL;
+    }
+    err = adxl_xfer(a, ADXL_DEVID, &id, 1u, 1);
+    if (err != HAAC_OK) {
+        return err;
+    }
+    return id == ADXL_DEVID_VALUE ? HAAC_OK : HAAC_EIO;
+}
+
+haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
+{
+    uint8_t code = 0u;
+    uint8_t raw[6];
+    haac_err_t err;
+
+    if (a == NULL || !a->ready || odr_hz == 0u) {
+        return HAAC_EINVAL;
+    }
+    err = rate_code(odr_hz, &code);
+    if (err != HAAC_OK) {
+        return err;
+    }
+    err = port_accel_probe(a); /* no sensor, or not this one: EIO */
+    if (err != HAAC_OK) {
+        return err;
+    }
+    if (adxl_write(a, ADXL_POWER_CTL, 0u) != HAAC_OK ||          /* standby while configuring */
+        adxl_write(a, ADXL_DATA_FORMAT, ADXL_FMT_FULLRES_16G) != HAAC_OK ||
+        adxl_write(a, ADXL_BW_RATE, code) != HAAC_OK ||
+        adxl_write(a, ADXL_FIFO_CTL, 0u) != HAAC_OK ||
+        adxl_write(a, ADXL_INT_MAP, 0u) != HAAC_OK ||
+        adxl_write(a, ADXL_INT_ENABLE, ADXL_INT_DATA_READY) != HAAC_OK) {
+        return HAAC_EIO;
+    }
+    a->pending = 0u;
+    EXTI_PR = 1u << ACCEL_INT_PIN;
+    EXTI_IMR |= 1u << ACCEL_INT_PIN;
+    nvic_enable(IRQ_EXTI4, PORT_PRIO_ACCEL);
+    if (adxl_write(a, ADXL_POWER_CTL, ADXL_POWER_MEASURE) != HAAC_OK) {
+        hal_accel_stop(a);
+        return HAAC_EIO;
+    }
+    /* a sample that became ready before the edge detector was armed would
+     * hold INT1 high forever: read it away */
+    if (adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) != HAAC_OK) {
+        hal_accel_stop(a);
+        return HAAC_EIO;
+    }
+    a->running = 1u;
+    return HAAC_OK;
+}
+
+void hal_accel_stop(hal_accel_t *a)
+{
+    EXTI_IMR &= ~(1u << ACCEL_INT_PIN);
+    nvic_disable(IRQ_EXTI4);
+    if (a != NULL && a->ready) {
+        (void)adxl_write(a, ADXL_POWER_CTL, 0u);
+        a->running = 0u;
+        a->pending = 0u;
+    }
+}
+
+haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
+{
+    uint8_t raw[6];
+    int16_t x;
+
+    if (a == NULL || s == NULL) {
+        return HAAC_EINVAL;
+    }
+    if (!a->pending) {
+        return HAAC_EAGAIN;
+    }
+    a->pending = 0u;
+    if (adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) != HAAC_OK) {
+        return HAAC_EIO;
+    }
+    x = (int16_t)(uint16_t)((uint32_t)raw[0] | ((uint32_t)raw[1] << 8));
+    /* full resolution: 1 LSB = 1/256 g = 3906.25 ug; |x| <= 4096 fits */
+    s->circ_ug = (int32_t)x * 15625 / 4;
+    s->seq = (uint16_t)a->events; /* the port's data-ready count: gaps = lost samples */
+    return HAAC_OK;
+}
+
+uint32_t port_accel_events(const hal_accel_t *a) { return a->events; }
+
+void EXTI4_IRQHandler(void)
+{
+    hal_accel_t *a = &port_accel;
+
+    if ((EXTI_PR & (1u << ACCEL_INT_PIN)) == 0u) {
+        return;
+    }
+    EXTI_PR = 1u << ACCEL_INT_PIN;
+    a->events++;
+    if (a->pending) {
+        a->lost++;
+    }
+    a->pending = 1u;
+    port_app_accel_ready();
+    if (a->pending) {
+        uint8_t raw[6];
+        a->pending = 0u;
+        a->lost++;
+        (void)adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1);
+    }
+}

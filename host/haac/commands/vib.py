@@ -1,0 +1,243 @@
+"""``haac vib``: vibration reports from accelerometer recordings (paper section IV)."""
+
+import argparse
+import math
+import os
+import sys
+from pathlib import Path
+
+from haac.errors import UsageError
+
+NAME = "vib"
+HELP = "vibration reports from accelerometer recordings (Table 2 / Fig. 11 of the paper)"
+DESCRIPTION = ("Vibration processing of the RV reducer's torsional acceleration. Sub-commands: "
+               "'report' turns recordings into Table 2 / Fig. 11 style tables and a plot.")
+
+REPORT_DESCRIPTION = """\
+Read accelerometer recordings, split them into constant-speed segments and
+compute per speed the RMS ("effective value") of the acceleration (g) and of
+the displacement (mm) obtained by integration; then, per label, the mean and
+variance of those per-speed RMS values across speeds, as in Table 2 of the
+paper (variances in g^2 and mm^2).
+
+Inputs (format from the extension, or --format):
+  .csv      header, then columns t_s, accel_g, speed_rpm (any order; other
+            columns ignored; t_s may be absent with --fs). Uniform sampling:
+            the rate is inferred from t_s (or --fs, checked against t_s).
+  .log      candump log ('(ts) iface 140#...'): AccelBatch frames decoded
+            through the DBC, speeds from SegmentInfo frames; rate --fs or 800 Hz.
+  .npy      structured array with fields t_s, accel_g, speed_rpm (fast path).
+
+Chain per segment: drop --settle-s; linear detrend; zero-phase Butterworth
+high-pass (--order, --highpass-hz; forward+backward); integrate to velocity
+and displacement (trapezoid, high-pass before each integration and after the
+last; --integration spectral for an exact frequency-domain integrator);
+trim --edge-s at both ends; RMS. Segments at 0 rpm are excluded.
+
+Labels: each file's label is its name without extension, unless
+--label NAME=FILE names it; files with the same --label are pooled (rows per
+speed over all of them). Several labels appear side by side.
+
+Paper comparison (--compare-paper): the paper's Table 2 next to the
+computed numbers and the verdict of claim C7 (HAAC has a smaller variance
+of acceleration and displacement than PD-AC). Which label is PD-AC/HAAC:
+--paper-pdac/--paper-haac LABEL; else the controller named by a candump
+log's SegmentInfo; else a label containing 'pdac' (or 'pd-ac', 'pd_ac') is
+PD-AC and one containing 'haac' is HAAC, e.g. --label pdac=run1.csv
+--label haac=run2.csv.
+
+Outputs in --out DIR: table.md, table.csv (Table 2 per label), speeds.csv
+(per speed), table.json, fig11.png; all or nothing. Bad input gives one line
+'file:line: message' and exit status 2.
+"""
+
+
+def _speed_range(text):
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected LO:HI in rpm, got {text!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo <= hi):
+        raise argparse.ArgumentTypeError(f"expected 0 <= LO <= HI, got {text!r}")
+    return (lo, hi)
+
+
+def _edge(text):
+    if text == "auto":
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds or 'auto', got {text!r}") from None
+    return v
+
+
+def _label(text):
+    name, sep, path = text.partition("=")
+    if not sep or not name.strip() or not path:
+        raise argparse.ArgumentTypeError(f"expected NAME=FILE, got {text!r}")
+    return (name.strip(), path)
+
+
+def add_arguments(parser):
+    sub = parser.add_subparsers(dest="vib_command", metavar="SUBCOMMAND", parser_class=type(parser))
+    p = sub.add_parser("report", help="Table 2 / Fig. 11 style report from recordings",
+                       description=REPORT_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("files", nargs="*", metavar="FILE", help="recordings (.csv, candump .log, .npy)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created; files replaced)")
+    p.add_argument("--label", action="append", default=[], type=_label, metavar="NAME=FILE",
+                   help="label of FILE (default: its name without extension); repeatable; FILE is added if "
+                        "not among FILES")
+    p.add_argument("--format", choices=["auto", "csv", "candump", "npy"], default="auto",
+                   help="input format of all files (default: from the extension / content)")
+    p.add_argument("--fs", type=float, default=None, metavar="HZ",
+                   help="sample rate; CSV/npy: checked against t_s (default: inferred from t_s); "
+                        "candump: default 800 Hz (the DBC's AccelBatch rate)")
+    p.add_argument("--dbc", default=None, metavar="PATH", help="CAN database for candump logs "
+                   "(default: firmware/proto/haac.dbc of this source tree)")
+    g = p.add_argument_group("signal chain")
+    g.add_argument("--highpass-hz", type=float, default=2.0, metavar="HZ",
+                   help="Butterworth high-pass cutoff per pass (default 2 Hz; 300 rpm = 5 Hz)")
+    g.add_argument("--order", type=int, default=4, help="Butterworth order per pass (default 4; zero-phase doubles it)")
+    g.add_argument("--integration", choices=["trapezoid", "spectral"], default="trapezoid",
+                   help="trapezoid (default; gain x/tan(x), x = pi f/fs: -0.4%% at 26.7 Hz) or spectral "
+                        "(divide the spectrum by j 2 pi f, exact)")
+    g.add_argument("--settle-s", type=float, default=1.0, metavar="S",
+                   help="dropped at the start of each segment (default 1 s)")
+    g.add_argument("--edge-s", type=_edge, default=None, metavar="S|auto",
+                   help="filter edge trimmed at both ends of a segment and used as window overlap "
+                        "(default auto = 1.5 * order / highpass = 3 s)")
+    g.add_argument("--min-rms-s", type=float, default=2.0, metavar="S",
+                   help="shortest RMS time a segment must leave after settle and edges (default 2 s)")
+    g.add_argument("--block-s", type=float, default=None, metavar="S",
+                   help="RMS block per processing window (default 524288 samples = 655 s at 800 Hz); "
+                        "bounds the memory")
+    g.add_argument("--check-spectrum", action="store_true",
+                   help="add band-limited RMS from the spectrum (Parseval) per speed as a cross-check")
+    s = p.add_argument_group("speeds and statistics")
+    s.add_argument("--speed-step", type=float, default=0.1, metavar="RPM",
+                   help="speeds are rounded to this step before splitting segments (default 0.1 rpm)")
+    s.add_argument("--speed-range", type=_speed_range, default=None, metavar="LO:HI",
+                   help="only segments with LO <= speed <= HI rpm count (default: all but 0 rpm)")
+    s.add_argument("--short-segments", choices=["error", "skip"], default="error",
+                   help="a segment too short for the filter: reject the file (default) or skip it "
+                        "(listed as excluded)")
+    s.add_argument("--ddof", type=int, choices=[0, 1], default=1,
+                   help="variance across speeds divides by n - ddof (default 1: sample variance, MATLAB var)")
+    c = p.add_argument_group("paper")
+    c.add_argument("--compare-paper", action="store_true",
+                   help="add the paper's Table 2 and the verdict of claim C7")
+    c.add_argument("--paper-pdac", metavar="LABEL", help="the label that is PD-AC (see above)")
+    c.add_argument("--paper-haac", metavar="LABEL", help="the label that is HAAC")
+    p.add_argument("--no-plot", action="store_true", help="do not write fig11.png")
+    p.add_argument("--quiet", action="store_true", help="no progress and no summary on stdout")
+    p.set_defaults(_vib_run=run_report)
+    parser.set_defaults(_vib_parser=parser)
+
+
+def run(args):
+    fn = getattr(args, "_vib_run", None)
+    if fn is None:
+        args._vib_parser.print_help(sys.stderr)
+        return 2
+    return fn(args)
+
+
+def _files_and_labels(args):
+    """[(label, path)] in command-line order; explicit labels may pool files."""
+    order = []
+    seen = {}
+    for f in args.files:
+        key = os.path.realpath(f)
+        if key in seen:
+            raise UsageError(f"{f}: given twice")
+        seen[key] = len(order)
+        order.append([None, f])
+    for name, f in args.label:
+        key = os.path.realpath(f)
+        if key in seen:
+            i = seen[key]
+            if order[i][0] is not None and order[i][0] != name:
+                raise UsageError(f"{f}: two labels ({order[i][0]}, {name})")
+            order[i][0] = name
+        else:
+            seen[key] = len(order)
+            order.append([name, f])
+    if not order:
+        raise UsageError("no input files")
+    explicit = {name for name, _ in args.label}
+    out = []
+    stems = {}
+    for name, f in order:
+        if name is None:
+            name = Path(f).stem
+            if name in explicit:
+                raise UsageError(f"{f}: its default label {name!r} is also given with --label; label it explicitly")
+            if name in stems:
+                raise UsageError(f"{f} and {stems[name]} would both be labelled {name!r}: use --label NAME=FILE")
+            stems[name] = f
+        out.append((name, f))
+    return out
+
+
+def run_report(args):
+    from haac.outdir import OutputDir, check_writable_parent
+    from haac.progress import Progress
+    from haac.vib import report
+    from haac.vib.chain import ChainConfig, tune_allocator
+    from haac.vib.readers import open_reader
+    from haac.vib.segments import analyse
+
+    if not (math.isfinite(args.speed_step) and args.speed_step > 0):
+        raise UsageError(f"--speed-step must be > 0, got {args.speed_step:g}")
+    if args.fs is not None and not (math.isfinite(args.fs) and args.fs > 0):
+        raise UsageError(f"--fs must be > 0, got {args.fs:g}")
+    pairs = _files_and_labels(args)
+    template = ChainConfig(fs_hz=args.fs or 800.0, highpass_hz=args.highpass_hz, order=args.order,
+                           integration=args.integration, edge_s=args.edge_s, settle_s=args.settle_s,
+                           min_rms_s=args.min_rms_s, block_s=args.block_s, check_spectrum=args.check_spectrum)
+    template.validate()
+    if (args.paper_pdac or args.paper_haac) and not args.compare_paper:
+        raise UsageError("--paper-pdac/--paper-haac need --compare-paper")
+    check_writable_parent(args.out)
+    tune_allocator()
+
+    readers = [(label, open_reader(f, args.format, args.fs, args.speed_step, args.dbc)) for label, f in pairs]
+    total = sum(r.size_bytes for _, r in readers)
+    prog = Progress(total, "haac vib report", enabled=not args.quiet)
+    done_before = 0
+    labelled = {}
+    try:
+        for label, r in readers:
+            base = done_before
+            fr = analyse(r, template, speed_range=args.speed_range, short=args.short_segments,
+                         progress=lambda b, base=base: prog.update(base + b))
+            done_before += r.size_bytes
+            labelled.setdefault(label, []).append(fr)
+    finally:
+        prog.close()
+    doc = report.build(labelled, template, ddof=args.ddof, speed_step_rpm=args.speed_step,
+                       speed_range=args.speed_range, compare_paper=args.compare_paper,
+                       paper_pdac=args.paper_pdac, paper_haac=args.paper_haac)
+    with OutputDir(args.out) as out:
+        report.write(out, doc, with_plot=not args.no_plot)
+    if not args.quiet:
+        _summary(doc, args.out)
+    return 0
+
+
+def _summary(doc, out):
+    for lab, v in doc["labels"].items():
+        s = v["summary"]
+        if not s["n_speeds"]:
+            print(f"{lab}: no speed counts")
+            continue
+        va = "n/a" if s["var_accel_g2"] is None else f"{s['var_accel_g2']:.4g}"
+        vd = "n/a" if s["var_disp_mm2"] is None else f"{s['var_disp_mm2']:.4g}"
+        print(f"{lab}: {s['n_speeds']} speeds {s['speed_min_rpm']:g}-{s['speed_max_rpm']:g} rpm, "
+              f"mean accel {s['mean_accel_g']:.4g} g (var {va} g^2), mean disp {s['mean_disp_mm']:.4g} mm "
+              f"(var {vd} mm^2)")
+    if "paper" in doc:
+        c = doc["paper"]["c7"]["computed"]
+        print(f"claim C7: {c['status']}")
+    print(f"report: {out}/table.md")

@@ -1,0 +1,181 @@
+"""Section IV runs: the joint test rig at constant motor-speed segments.
+
+The plant sends the encoder state (SensorJ1) and one accelerometer sample
+(AccelIn, the virtual sensor's data-ready) per control period; the drive's
+sampler returns the samples in AccelBatch frames, which become the recording:
+t_s, accel_g, speed_rpm (the input of `haac vib report`). Each segment starts
+with a TrajSet of the ramp rate (the reference stays continuous) and a
+SegmentInfo frame, so a candump log of the bus is a recording too.
+"""
+
+import math
+import struct
+import time
+
+import numpy as np
+
+from haac.drive import frames
+from haac.errors import HaacError
+from haac.plant.rig import RigPlant
+from haac.progress import Progress
+from haac.sim import link as linkmod
+from haac.sim import runner
+from haac.sim.scenario import CONTROLLERS, Scenario
+
+CMD_START_ACCEL, CMD_STOP_ACCEL = 7, 8
+NO_SAMPLE = -32768
+ACCEL_SCALE_G = 6.25e-5
+
+
+def joint_rate(rpm, ratio):
+    return rpm * 2.0 * math.pi / 60.0 / ratio
+
+
+def parse_speeds(text):
+    """'300:1600:100' (inclusive) or '300,600,900' -> list of rpm."""
+    try:
+        if ":" in text:
+            a, b, s = (float(x) for x in text.split(":"))
+            if s <= 0 or b < a:
+                raise ValueError
+            n = int(math.floor((b - a) / s + 1e-9)) + 1
+            out = [a + i * s for i in range(n)]
+        else:
+            out = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise ValueError(f"speeds: expected START:STOP:STEP or a comma list, got {text!r}") from None
+    if not out or any(not 1.0 <= x <= 6000.0 for x in out):
+        raise ValueError("speeds: each speed must be within 1..6000 rpm")
+    return out
+
+
+class _Collector:
+    """AccelBatch frames -> (index, accel_g) with 16-bit index unwrapping."""
+
+    def __init__(self):
+        self.index = []
+        self.accel = []
+        self.base = 0
+        self.last = None
+
+    def add(self, data):
+        seq, s0, s1, s2 = struct.unpack("<Hhhh", bytes(data[:8]))
+        full = self.base + seq
+        if self.last is not None and full < self.last - 32768:
+            self.base += 65536
+            full += 65536
+        for j, raw in enumerate((s0, s1, s2)):
+            if raw != NO_SAMPLE:
+                self.index.append(full + j)
+                self.accel.append(raw * ACCEL_SCALE_G)
+        self.last = full
+
+
+def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, substeps=4, seed=1,
+            progress=True, plant=None):
+    """Run the segments; returns (recording array [t_s, accel_g, speed_rpm, segment], info)."""
+    if controller not in ("pdac", "haac", "smac"):
+        raise HaacError(f"unknown controller {controller}")
+    plant = plant or RigPlant(substeps=substeps, seed=seed)
+    ratio = plant.p.ratio
+    sc = Scenario(controller=controller, model="rig1", numeric=numeric, rate_hz=rate_hz,
+                  duration_s=len(speeds) * dwell_s)
+    h = sc.h
+    per_seg = int(round(dwell_s / h))
+    traj = [(0, 1, 0.0), (0, 2, 0.0), (0, 3, 0.0), (0, 4, 0.0), (0, 5, joint_rate(speeds[0], ratio)),
+            (1, 1, 0.0), (1, 2, 0.0), (1, 3, 0.0), (1, 4, 0.0), (1, 5, 0.0)]
+    linkmod.command(link, CMD_START_ACCEL)
+    runner.configure(link, sc, telem_decimation=8, traj=traj)
+    col = _Collector()
+    seg_of_step = np.zeros(per_seg * len(speeds), dtype=np.int32)
+    err_sq = np.zeros(len(speeds))
+    tau_abs = np.zeros(len(speeds))
+    bar = Progress(per_seg * len(speeds), f"rig {controller}", enabled=progress)
+    enc = frames.encode_sensor
+    t0 = time.perf_counter()
+    k = 0
+    q_ref = 0.0
+    for seg, rpm in enumerate(speeds):
+        w = joint_rate(rpm, ratio)
+        if seg > 0:
+            link.send(frames.TRAJ_SET_ID, struct.pack("<BBf", 0, 5, w))
+        link.send(frames.SEGMENT_INFO_ID, struct.pack("<HBB", int(round(rpm * 10)), seg & 0xFF,
+                                                      CONTROLLERS[controller]))
+        for _ in range(per_seg):
+            seq = k & 0xFF
+            q, qd = plant.encoder()
+            a_ug = int(round(plant.accel_g() * 1e6))
+            link.send(frames.ACCEL_IN_ID, struct.pack("<Hi", k & 0xFFFF, max(-2047000, min(2047000, a_ug))))
+            link.send(0x100, enc(q, qd, seq))
+            tau = None
+            while tau is None:
+                f = link.recv(2.0)
+                if f is None:
+                    raise HaacError(f"rig step {k}: no torque from the drive")
+                fid, data = f
+                if fid == frames.TORQUE_ID:
+                    t1, _t2, tseq, state, _a, _b, cfault = frames.decode_torque(data)
+                    if state != 2 or cfault:
+                        raise HaacError(f"rig step {k}: the drive left RUN (state {state})")
+                    if tseq == seq:
+                        tau = t1
+                elif fid == frames.ACCEL_BATCH_ID:
+                    col.add(data)
+                elif fid == frames.ACK_ID and data[1] != 0:
+                    raise HaacError(f"rig step {k}: the drive refused a command (ack {data[0]}, error "
+                                    f"{struct.unpack('b', data[1:2])[0]})")
+                elif fid == frames.DRIVE_FAULT_ID:
+                    raise HaacError(f"rig step {k}: the drive reported fault {data[0]}")
+            seg_of_step[k] = seg
+            # tracking error against the continuous ramp the drive follows
+            e = q - q_ref
+            err_sq[seg] += e * e
+            tau_abs[seg] = max(tau_abs[seg], abs(tau))
+            q_ref += w * h
+            plant.step(tau, h)
+            link.advance()
+            k += 1
+            if (k & 255) == 0:
+                bar.update(k)
+    bar.close()
+    wall = time.perf_counter() - t0
+    # stop sampling: the drive flushes its open batch, then acks
+    link.send(frames.COMMAND_ID, struct.pack("<BBI", CMD_STOP_ACCEL, 0, 0))
+    end = time.monotonic() + 5.0
+    while time.monotonic() < end:
+        f = link.recv(0.5)
+        if f is None:
+            continue
+        if f[0] == frames.ACCEL_BATCH_ID:
+            col.add(f[1])
+        elif f[0] == frames.ACK_ID and f[1][0] == CMD_STOP_ACCEL:
+            break
+    linkmod.command(link, runner.CMD_DISABLE)
+    idx = np.asarray(col.index, dtype=np.int64)
+    acc = np.asarray(col.accel)
+    expected = np.arange(k)
+    lost = int(k - len(np.unique(idx)))
+    dup = int(len(idx) - len(np.unique(idx)))
+    if len(idx) and (idx.min() < 0 or idx.max() >= k):
+        raise HaacError("rig: accelerometer sample indices outside the run")
+    order = np.argsort(idx, kind="stable")
+    idx, acc = idx[order], acc[order]
+    keep = np.ones(len(idx), dtype=bool)
+    keep[1:] = idx[1:] != idx[:-1]
+    idx, acc = idx[keep], acc[keep]
+    speeds_arr = np.asarray(speeds)
+    rec = np.column_stack([idx * h, acc, speeds_arr[seg_of_step[idx]], seg_of_step[idx]])
+    info = {
+        "controller": controller, "numeric": numeric, "rate_hz": rate_hz, "dwell_s": dwell_s,
+        "speeds_rpm": list(speeds), "steps": k, "samples_expected": int(len(expected)),
+        "samples_received": int(len(idx)), "samples_lost": lost, "samples_duplicated": dup,
+        "wall_time_s": wall, "plant": plant.p.as_dict(),
+        "rms_tracking_error_rad": [float(math.sqrt(x / per_seg)) for x in err_sq],
+        "peak_torque_nm": [float(x) for x in tau_abs],
+    }
+    return rec, info
+
+
+def write_recording(path, rec):
+    np.savetxt(path, rec, delimiter=",", header="t_s,accel_g,speed_rpm,segment", comments="",
+               fmt=["%.6f", "%.7g", "%.1f", "%d"])

@@ -1,0 +1,622 @@
+"""Chunked readers of accelerometer recordings, with input validation.
+
+Three formats, one interface: ``open_reader(path, ...)`` returns a reader
+whose ``blocks()`` yields ``Samples`` (a few hundred thousand samples at a
+time, never the whole file) and whose ``segments`` maps each segment id to
+its ``SegmentMeta`` (speed, first line, controller).
+
+* ``csv``: a header line (optionally preceded by ``#`` comment lines), then
+  rows with at least the columns ``t_s``, ``accel_g`` and ``speed_rpm`` in any
+  order; other columns are ignored. ``t_s`` may be absent when ``fs_hz`` is
+  given. Parsed in chunks of ``chunk_bytes`` with ``numpy.loadtxt``.
+* ``candump``: a can-utils / python-can log, ``(1700000000.123456) vcan0
+  140#...`` lines. AccelBatch frames (three samples each, Seq = index of the
+  first) are decoded with the bit layout, scale and sign the DBC gives
+  (cantools); SegmentInfo frames (decoded by cantools) give the motor speed
+  of all samples after them. The sample rate is ``fs_hz`` or 800 Hz (the
+  AccelBatch rate of the DBC); frame timestamps are reception times (in
+  lock-step HIL not even real time) and are only checked to be
+  non-decreasing.
+* ``npy``: a structured NumPy array with fields named like the CSV columns,
+  read in blocks of records (the fast path: no text parsing).
+
+Every error is an ``InputError`` naming the file and the line (for ``npy``
+the 1-based record number): missing columns, unparsable or short rows, empty
+lines, NaN/inf, time that does not increase or is not uniform, samples with
+an unknown speed (NaN, negative, or before the first SegmentInfo), lost or
+reordered AccelBatch frames.
+"""
+
+import io
+import math
+import os
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from haac.errors import InputError, UsageError
+
+ACCEL_RATE_HZ = 800.0  # AccelBatch sample rate (DBC comment of message 0x140)
+ACCEL_MSG = "AccelBatch"
+SEGMENT_MSG = "SegmentInfo"
+CONTROLLERS = {0: "HAAC", 1: "PDAC", 2: "SMAC"}  # SegmentInfo.Controller
+REQUIRED_COLUMNS = ("t_s", "accel_g", "speed_rpm")
+CHUNK_BYTES = 8 << 20
+NPY_BLOCK_ROWS = 1 << 18
+TIME_TOL = 0.1        # each step within 10 % of 1/fs
+RATE_TOL = 0.005      # elapsed time within 0.5 % (+2 samples) of n/fs
+SPEED_TOL_RPM_MIN = 1e-9
+
+
+def default_dbc_path():
+    """firmware/proto/haac.dbc of the source tree this package lives in."""
+    return Path(__file__).resolve().parents[3] / "firmware" / "proto" / "haac.dbc"
+
+
+@dataclass
+class SegmentMeta:
+    """One constant-speed segment of one file."""
+
+    seg: int
+    speed_key: int          # speed in units of the speed step
+    speed_rpm: float
+    line: int               # first line (record) of the segment
+    controller: str | None = None
+    segment_no: int | None = None   # SegmentInfo.Segment (candump only)
+
+
+@dataclass
+class Samples:
+    """A block of consecutive samples of one file."""
+
+    accel_g: np.ndarray      # float64
+    seg: np.ndarray          # int64 segment id per sample (non-decreasing)
+    first_line: int          # line of sample 0 (CSV/npy: sample i is on first_line + i)
+    lines: np.ndarray | None = None  # per-sample line (candump: three samples per line)
+
+    def line(self, i):
+        return int(self.lines[i]) if self.lines is not None else self.first_line + int(i)
+
+
+@dataclass
+class _Reader:
+    path: Path
+    fs_hz: float | None = None
+    speed_step_rpm: float = 0.1
+    segments: dict = field(default_factory=dict)
+    bytes_done: int = 0
+    n_samples: int = 0
+    fs_source: str = ""
+    controllers: list = field(default_factory=list)
+    info_extra: dict = field(default_factory=dict)
+
+    @property
+    def size_bytes(self):
+        try:
+            return os.path.getsize(self.path)
+        except OSError:
+            return 0
+
+    def error(self, message, line=None):
+        return InputError(str(self.path), message, line=line)
+
+    def info(self):
+        d = {"format": self.FORMAT, "fs_hz": self.fs_hz, "fs_source": self.fs_source, "n_samples": self.n_samples}
+        d.update(self.info_extra)
+        return d
+
+
+class _StreamValidator:
+    """Checks shared by the CSV and npy readers (time base, NaN, speed), chunk by chunk."""
+
+    def __init__(self, reader, fs_given, has_time):
+        self.r = reader
+        self.fs_given = fs_given
+        self.has_time = has_time
+        self.t_prev = None
+        self.t0 = None
+        self.n = 0
+        self.key_prev = None
+        self.seg = -1
+        self.rate_checked = False
+
+    def check(self, t, a, s, first_line, names):
+        """Validate one block; return the int64 segment id array."""
+        r = self.r
+        n = len(a)
+        bad = []  # (index, message)
+        fin = np.isfinite(a)
+        if not fin.all():
+            i = int(np.argmin(fin))
+            bad.append((i, f"{names['accel_g']} is {float(a[i])!r}: NaN/inf acceleration"))
+        sok = np.isfinite(s) & (s >= 0)
+        if not sok.all():
+            i = int(np.argmin(sok))
+            bad.append((i, f"unknown speed: {names['speed_rpm']} = {float(s[i])!r} (must be a finite number >= 0)"))
+        if self.has_time:
+            tf = np.isfinite(t)
+            if not tf.all():
+                i = int(np.argmin(tf))
+                bad.append((i, f"{names['t_s']} is {float(t[i])!r}: NaN/inf time"))
+            else:
+                self._check_time(t, bad, first_line)
+        if bad:
+            i, msg = min(bad, key=lambda b: b[0])
+            raise r.error(msg, first_line + i)
+        key = np.rint(s / r.speed_step_rpm).astype(np.int64)
+        prev = self.key_prev if self.key_prev is not None else key[0] - 1
+        change = np.empty(n, dtype=bool)
+        change[0] = key[0] != prev
+        np.not_equal(key[1:], key[:-1], out=change[1:])
+        starts = np.flatnonzero(change)
+        for j in starts:
+            self.seg += 1
+            k = int(key[j])
+            r.segments[self.seg] = SegmentMeta(self.seg, k, k * r.speed_step_rpm, first_line + int(j))
+        seg = np.cumsum(change, dtype=np.int64)
+        seg += self.seg - int(seg[-1])
+        self.key_prev = key[-1]
+        self.n += n
+        return seg
+
+    def _check_time(self, t, bad, first_line):
+        r = self.r
+        if self.t_prev is not None:
+            tt = np.concatenate(([self.t_prev], t))
+            off = 1  # d[j] is the step into sample j of this block
+        else:
+            tt = t
+            off = 0
+            self.t0 = float(t[0])
+        d = np.diff(tt)
+        self.t_prev = float(t[-1])
+        if len(d) == 0:
+            return  # a single sample so far
+        nonpos = d <= 0
+        if nonpos.any():
+            j = int(np.argmax(nonpos))
+            bad.append((j + 1 - off, f"time does not increase: t_s = {float(tt[j + 1])!r} after {float(tt[j])!r}"))
+            return
+        if not self.rate_checked:
+            # Rate from the span of the first block (robust to t_s printed with few
+            # decimals, unlike the median step); snapped to a whole number of Hz
+            # when within 1e-4 of it, so 800 Hz is reported as 800, not 800.0064.
+            head = d[:10000]
+            med = float(np.median(head))
+            if np.all(np.abs(head / med - 1.0) <= 0.25):
+                rate = len(head) / float(np.sum(head))
+            else:
+                rate = 1.0 / med  # an outlier step: the check below names it
+            if r.fs_hz is None:
+                whole = round(rate)
+                r.fs_hz = float(whole) if whole > 0 and abs(rate / whole - 1) < 1e-4 else float(f"{rate:.9g}")
+            elif abs(rate / r.fs_hz - 1.0) > 0.01:
+                bad.append((1 - off, f"t_s steps of {1 / rate:.6g} s imply {rate:.6g} Hz, but --fs is {r.fs_hz:g} Hz"))
+                return
+            self.rate_checked = True
+        fs = r.fs_hz
+        dev = np.abs(d * fs - 1.0) > TIME_TOL
+        if dev.any():
+            j = int(np.argmax(dev))
+            bad.append((j + 1 - off, f"non-uniform time: step {d[j]:.6g} s after t_s = {float(tt[j])!r}, "
+                                     f"expected {1 / fs:.6g} s (fs = {fs:.6g} Hz)"))
+            return
+        n_el = self.n + len(t) - 1  # steps since the first sample
+        el = (float(t[-1]) - self.t0) * fs
+        if abs(el - n_el) > RATE_TOL * n_el + 2:
+            bad.append((len(t) - 1, f"sample rate drifts: {n_el} steps span {float(t[-1]) - self.t0:.6g} s, "
+                                    f"expected {n_el / fs:.6g} s at {fs:.6g} Hz"))
+
+
+class CsvReader(_Reader):
+    FORMAT = "csv"
+
+    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, chunk_bytes=CHUNK_BYTES):
+        super().__init__(Path(path), fs_hz, speed_step_rpm)
+        self.chunk_bytes = chunk_bytes
+        self.fs_given = fs_hz is not None
+        self.fs_source = "--fs" if self.fs_given else "t_s"
+
+    def _header(self, f):
+        line_no = 0
+        while True:
+            raw = f.readline()
+            if not raw:
+                raise self.error("empty file: no header line", line_no + 1 if line_no else None)
+            line_no += 1
+            self.bytes_done += len(raw)
+            text = raw.strip()
+            if not text or text.startswith(b"#"):
+                continue
+            try:
+                cols = [c.strip() for c in text.decode("utf-8").split(",")]
+            except UnicodeDecodeError:
+                raise self.error("header is not UTF-8 text", line_no) from None
+            return cols, line_no
+
+    def blocks(self):
+        with open(self.path, "rb") as f:
+            cols, header_line = self._header(f)
+            index = {}
+            for i, c in enumerate(cols):
+                if c in index:
+                    raise self.error(f"duplicate column {c!r} in the header", header_line)
+                index[c] = i
+            need = [c for c in REQUIRED_COLUMNS if c != "t_s" or not self.fs_given]
+            missing = [c for c in need if c not in index]
+            if missing:
+                raise self.error(f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
+                                 f"(header: {','.join(cols)}); need t_s,accel_g,speed_rpm"
+                                 + ("" if self.fs_given else " (t_s may be left out with --fs)"), header_line)
+            has_time = "t_s" in index
+            use = [c for c in REQUIRED_COLUMNS if c in index]
+            usecols = tuple(index[c] for c in use)
+            val = _StreamValidator(self, self.fs_given, has_time)
+            names = {c: c for c in REQUIRED_COLUMNS}
+            line = header_line + 1
+            leftover = b""
+            eof = False
+            while not eof:
+                data = f.read(self.chunk_bytes)
+                self.bytes_done += len(data)
+                if not data:
+                    eof = True
+                    chunk = leftover.rstrip(b"\r\n\t ")
+                    if not chunk:
+                        break
+                    chunk += b"\n"
+                    leftover = b""
+                else:
+                    buf = leftover + data
+                    cut = buf.rfind(b"\n")
+                    if cut < 0:
+                        leftover = buf
+                        continue
+                    chunk, leftover = buf[: cut + 1], buf[cut + 1:]
+                    # Blank lines are allowed only at the very end: hold trailing
+                    # ones back; if data follows, the next chunk starts with them.
+                    body_end = len(chunk.rstrip(b"\r\n\t "))
+                    if body_end == 0:
+                        leftover = chunk + leftover
+                        continue
+                    nl = chunk.find(b"\n", body_end)
+                    chunk, leftover = chunk[: nl + 1], chunk[nl + 1:] + leftover
+                arr = self._parse(chunk, usecols, use, cols, line)
+                nrow = arr.shape[0]
+                if nrow == 0:
+                    continue
+                t = arr[:, use.index("t_s")] if has_time else None
+                a = np.ascontiguousarray(arr[:, use.index("accel_g")])
+                s = arr[:, use.index("speed_rpm")]
+                seg = val.check(t, a, s, line, names)
+                self.n_samples += nrow
+                yield Samples(a, seg, line)
+                line += nrow
+            if self.n_samples == 0:
+                raise self.error("no data rows after the header", header_line)
+            if self.fs_hz is None:
+                raise self.error("too few samples to infer the sample rate from t_s (give --fs)", header_line + 1)
+
+    def _parse(self, chunk, usecols, use, cols, line):
+        if b"\r" in chunk:
+            chunk = chunk.replace(b"\r", b"")
+        expected = chunk.count(b"\n")
+        blank = chunk.startswith(b"\n") or b"\n\n" in chunk
+        arr = None
+        if not blank:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    arr = np.loadtxt(io.BytesIO(chunk), delimiter=",", comments=None, usecols=usecols,
+                                     dtype=np.float64, ndmin=2)
+            except ValueError:
+                arr = None
+        if arr is None or arr.shape[0] != expected:
+            self._find_bad_line(chunk, usecols, use, cols, line)
+            raise self.error("cannot parse this chunk (no single bad line found)", line)
+        return arr
+
+    def _find_bad_line(self, chunk, usecols, use, cols, line):
+        """Slow path after a parse failure: name the first bad line and why."""
+        need = max(usecols) + 1
+        for k, raw in enumerate(chunk.split(b"\n")[:-1]):
+            if not raw.strip():
+                raise self.error("empty line", line + k)
+            fields = raw.split(b",")
+            if len(fields) < need:
+                raise self.error(f"row has {len(fields)} field{'s' if len(fields) != 1 else ''}, "
+                                 f"the header has {len(cols)}", line + k)
+            for name, ci in zip(use, usecols):
+                try:
+                    float(fields[ci])
+                except ValueError:
+                    txt = fields[ci].decode("utf-8", "replace").strip()
+                    if name == "speed_rpm" and not txt:
+                        raise self.error("unknown speed: speed_rpm is empty", line + k) from None
+                    raise self.error(f"cannot parse {txt!r} as a number in column {name}", line + k) from None
+
+
+class NpyReader(_Reader):
+    FORMAT = "npy"
+
+    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, block_rows=NPY_BLOCK_ROWS):
+        super().__init__(Path(path), fs_hz, speed_step_rpm)
+        self.block_rows = block_rows
+        self.fs_given = fs_hz is not None
+        self.fs_source = "--fs" if self.fs_given else "t_s"
+
+    def _open(self):
+        """(file positioned at the data, dtype, record count) from the .npy header (no memory map:
+        mapped pages would count as resident memory for the whole file)."""
+        f = open(self.path, "rb")
+        try:
+            version = np.lib.format.read_magic(f)
+            if version == (1, 0):
+                shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
+            elif version in ((2, 0), (3, 0)):
+                shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
+            else:
+                raise ValueError(f"unsupported .npy version {version}")
+        except ValueError as e:
+            f.close()
+            raise self.error(f"not a readable .npy file: {e}") from None
+        if dtype.names is None or len(shape) != 1 or dtype.hasobject:
+            f.close()
+            raise self.error("expected a 1-D structured array with fields t_s, accel_g, speed_rpm "
+                             f"(got dtype {dtype}, shape {shape})")
+        return f, dtype, shape[0]
+
+    def blocks(self):
+        f, dtype, total = self._open()
+        with f:
+            names = dtype.names
+            need = [c for c in REQUIRED_COLUMNS if c != "t_s" or not self.fs_given]
+            missing = [c for c in need if c not in names]
+            if missing:
+                raise self.error(f"missing field{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
+                                 f"(fields: {','.join(names)})")
+            has_time = "t_s" in names
+            val = _StreamValidator(self, self.fs_given, has_time)
+            if total == 0:
+                raise self.error("no records")
+            start = 0
+            while start < total:
+                k = min(self.block_rows, total - start)
+                part = np.fromfile(f, dtype=dtype, count=k)
+                if len(part) < k:
+                    raise self.error(f"file ends after {start + len(part)} of {total} records", start + len(part) + 1)
+                a = np.ascontiguousarray(part["accel_g"], dtype=np.float64)
+                s = np.asarray(part["speed_rpm"], dtype=np.float64)
+                t = np.asarray(part["t_s"], dtype=np.float64) if has_time else None
+                seg = val.check(t, a, s, start + 1, {c: c for c in REQUIRED_COLUMNS})
+                self.n_samples += k
+                self.bytes_done += k * dtype.itemsize
+                yield Samples(a, seg, start + 1)
+                start += k
+        if self.fs_hz is None:
+            raise self.error("too few samples to infer the sample rate from t_s (give --fs)", 1)
+
+
+_DBC_CACHE = {}
+
+
+def load_dbc(path):
+    import cantools
+
+    key = str(Path(path).resolve())
+    db = _DBC_CACHE.get(key)
+    if db is None:
+        try:
+            db = cantools.database.load_file(str(path))
+        except FileNotFoundError:
+            raise UsageError(f"{path}: DBC file not found (give --dbc)") from None
+        except Exception as e:  # noqa: BLE001 - cantools raises several parse errors
+            raise UsageError(f"{path}: cannot load the DBC: {e}") from None
+        _DBC_CACHE[key] = db
+    return db
+
+
+class BatchDecoder:
+    """Vectorised decoding of AccelBatch payloads with the DBC's bit layout.
+
+    Every signal of the message must be little-endian (Intel) and integer;
+    the layout (start bit, length, sign, scale, offset) comes from the DBC.
+    """
+
+    def __init__(self, db):
+        self.msg = db.get_message_by_name(ACCEL_MSG)
+        self.frame_id = self.msg.frame_id
+        self.length = self.msg.length
+        self.fields = {}
+        for sig in self.msg.signals:
+            if sig.byte_order != "little_endian" or sig.is_float or self.length > 8:
+                raise UsageError(f"{ACCEL_MSG}.{sig.name}: only little-endian integer signals in <= 8 bytes "
+                                 "are supported by the vectorised decoder")
+            self.fields[sig.name] = (sig.start, sig.length, sig.is_signed, float(sig.scale), float(sig.offset))
+        for name in ("Seq", "S0", "S1", "S2"):
+            if name not in self.fields:
+                raise UsageError(f"{ACCEL_MSG} has no signal {name} in the DBC")
+        self.seq_modulo = 1 << self.fields["Seq"][1]
+        self.samples_per_frame = 3
+
+    def raw(self, payload, name):
+        start, length, signed, _, _ = self.fields[name]
+        v = (payload >> np.uint64(start)) & np.uint64((1 << length) - 1)
+        v = v.astype(np.int64)
+        if signed:
+            v = np.where(v >= (1 << (length - 1)), v - (1 << length), v)
+        return v
+
+    def value(self, payload, name):
+        _, _, _, scale, offset = self.fields[name]
+        return self.raw(payload, name) * scale + offset
+
+    def decode(self, hexdata):
+        """hexdata: one ASCII string of concatenated 8-byte payloads -> (seq, samples[n, 3])."""
+        b = bytes.fromhex(hexdata)
+        pad = np.zeros(len(b) // self.length * 8, dtype=np.uint8).reshape(-1, 8)
+        pad[:, : self.length] = np.frombuffer(b, dtype=np.uint8).reshape(-1, self.length)
+        payload = pad.view("<u8").ravel()
+        seq = self.raw(payload, "Seq")
+        s = np.stack([self.value(payload, n) for n in ("S0", "S1", "S2")], axis=1)
+        return seq, s
+
+
+class CandumpReader(_Reader):
+    FORMAT = "candump"
+
+    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, dbc_path=None, chunk_lines=1 << 17):
+        super().__init__(Path(path), fs_hz if fs_hz is not None else ACCEL_RATE_HZ, speed_step_rpm)
+        self.fs_source = "--fs" if fs_hz is not None else "DBC AccelBatch rate"
+        self.db = load_dbc(dbc_path or default_dbc_path())
+        self.dec = BatchDecoder(self.db)
+        self.seg_msg = self.db.get_message_by_name(SEGMENT_MSG)
+        self.chunk_lines = chunk_lines
+
+    def blocks(self):
+        accel_id = self.dec.frame_id
+        seg_id_frame = self.seg_msg.frame_id
+        accel_hex_len = 2 * self.dec.length
+        cur = None          # (speed_key, segment_no)
+        seg = -1
+        controller = None
+        last_seq = None
+        last_ts = None
+        first_ts = None
+        n_frames = 0
+        lineno = 0
+        mod = self.dec.seq_modulo
+        with open(self.path, "rb") as f:
+            while True:
+                lines = f.readlines(self.chunk_lines * 48)
+                if not lines:
+                    break
+                hexes, fl, fseg, fts = [], [], [], []
+                for raw in lines:
+                    lineno += 1
+                    self.bytes_done += len(raw)
+                    parts = raw.split()
+                    if not parts:
+                        continue
+                    if len(parts) < 3 or not (parts[0].startswith(b"(") and parts[0].endswith(b")")):
+                        raise self.error("not a candump log line: expected '(timestamp) interface id#data'", lineno)
+                    ident, sep, data = parts[2].partition(b"#")
+                    if not sep:
+                        raise self.error(f"not a CAN frame: {parts[2].decode('ascii', 'replace')!r}", lineno)
+                    if len(ident) > 3 or data[:1] in (b"R", b"r"):
+                        continue  # extended id or remote frame: not ours
+                    try:
+                        fid = int(ident, 16)
+                    except ValueError:
+                        raise self.error(f"bad CAN id {ident.decode('ascii', 'replace')!r}", lineno) from None
+                    if fid == accel_id:
+                        if data.startswith(b"#"):
+                            raise self.error(f"{ACCEL_MSG} as a CAN FD frame", lineno)
+                        if len(data) != accel_hex_len:
+                            raise self.error(f"{ACCEL_MSG} with {len(data) // 2} data bytes, the DBC says "
+                                             f"{self.dec.length}", lineno)
+                        if cur is None:
+                            raise self.error(f"unknown speed: {ACCEL_MSG} before the first {SEGMENT_MSG}", lineno)
+                        try:
+                            ts = float(parts[0][1:-1])
+                        except ValueError:
+                            raise self.error("bad timestamp", lineno) from None
+                        if last_ts is not None and ts < last_ts:
+                            raise self.error(f"time does not increase: timestamp {ts:.6f} after {last_ts:.6f}", lineno)
+                        last_ts = ts
+                        if first_ts is None:
+                            first_ts = ts
+                        hexes.append(data)
+                        fl.append(lineno)
+                        fseg.append(seg)
+                        fts.append(ts)
+                    elif fid == seg_id_frame and not data.startswith(b"#"):
+                        try:
+                            payload = bytes.fromhex(data.decode("ascii"))
+                            m = self.seg_msg.decode(payload, decode_choices=False)
+                        except Exception as e:  # noqa: BLE001 - cantools/ValueError
+                            raise self.error(f"cannot decode {SEGMENT_MSG}: {e}", lineno) from None
+                        speed = float(m["MotorSpeed"])
+                        if not math.isfinite(speed) or speed < 0:
+                            raise self.error(f"unknown speed: {SEGMENT_MSG}.MotorSpeed = {speed!r}", lineno)
+                        ctrl = CONTROLLERS.get(int(m["Controller"]), str(m["Controller"]))
+                        if controller is None:
+                            controller = ctrl
+                            self.controllers.append(ctrl)
+                        elif ctrl != controller:
+                            raise self.error(f"controller changes from {controller} to {ctrl}: "
+                                             "record one controller per file", lineno)
+                        key = (int(round(speed / self.speed_step_rpm)), int(m["Segment"]))
+                        if key != cur:
+                            cur = key
+                            seg += 1
+                            self.segments[seg] = SegmentMeta(seg, key[0], key[0] * self.speed_step_rpm, lineno + 1,
+                                                             controller=ctrl, segment_no=key[1])
+                if not hexes:
+                    continue
+                seq, s = self.dec.decode(b"".join(hexes).decode("ascii"))
+                fl = np.asarray(fl, dtype=np.int64)
+                exp_prev = np.empty(len(seq), dtype=np.int64)
+                exp_prev[0] = (last_seq + 3) % mod if last_seq is not None else seq[0]
+                exp_prev[1:] = (seq[:-1] + 3) % mod
+                badseq = seq != exp_prev
+                if badseq.any():
+                    j = int(np.argmax(badseq))
+                    raise self.error(f"{ACCEL_MSG} Seq {int(seq[j])}, expected {int(exp_prev[j])}: samples lost "
+                                     "or reordered (the time base would break)", int(fl[j]))
+                last_seq = int(seq[-1])
+                # The first frame of each segment (after a SegmentInfo) starts the segment's samples.
+                fseg = np.asarray(fseg, dtype=np.int64)
+                for j in np.flatnonzero(np.diff(fseg, prepend=fseg[0] - 1)):
+                    meta = self.segments[int(fseg[j])]
+                    if meta.line < int(fl[j]):
+                        meta.line = int(fl[j])
+                n_frames += len(seq)
+                acc = s.ravel()
+                self.n_samples += len(acc)
+                yield Samples(acc, np.repeat(fseg, 3), int(fl[0]), lines=np.repeat(fl, 3))
+        if self.n_samples == 0:
+            raise self.error(f"no {ACCEL_MSG} frames in the log", lineno if lineno else None)
+        if n_frames > 1 and last_ts > first_ts:
+            self.info_extra["timestamps_rate_hz"] = (n_frames - 1) * 3 / (last_ts - first_ts)
+        if self.controllers:
+            self.info_extra["controller"] = self.controllers[0]
+
+
+def detect_format(path):
+    p = Path(path)
+    ext = p.suffix.lower()
+    if ext == ".csv":
+        return "csv"
+    if ext == ".npy":
+        return "npy"
+    if ext in (".log", ".candump", ".asc"):
+        return "candump"
+    try:
+        with open(p, "rb") as f:
+            head = f.read(256)
+    except OSError as e:
+        raise InputError(str(path), f"cannot read: {e.strerror}") from None
+    if head.startswith(b"\x93NUMPY"):
+        return "npy"
+    if head.lstrip().startswith(b"("):
+        return "candump"
+    return "csv"
+
+
+def open_reader(path, fmt="auto", fs_hz=None, speed_step_rpm=0.1, dbc_path=None):
+    if not os.path.isfile(path):
+        raise InputError(str(path), "no such file" if not os.path.exists(path) else "not a regular file")
+    if not os.access(path, os.R_OK):
+        raise InputError(str(path), "not readable")
+    if fmt == "auto":
+        fmt = detect_format(path)
+    if fmt == "csv":
+        return CsvReader(path, fs_hz, speed_step_rpm)
+    if fmt == "npy":
+        return NpyReader(path, fs_hz, speed_step_rpm)
+    if fmt == "candump":
+        return CandumpReader(path, fs_hz, speed_step_rpm, dbc_path)
+    raise UsageError(f"unknown input format {fmt!r} (csv, candump, npy)")

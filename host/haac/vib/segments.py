@@ -1,0 +1,183 @@
+"""Constant-speed segments, processed in bounded-memory windows.
+
+A segment is a run of samples with the same speed (CSV: the ``speed_rpm``
+column, rounded to the speed step; candump: the speed and segment number of
+the last SegmentInfo). Per segment:
+
+* the first ``settle_s`` are dropped (the transient after a speed change);
+* the rest is cut into windows of ``block_n + 2 * edge_n`` samples that
+  overlap by ``2 * edge_n``; each window goes through the chain and adds the
+  sums of squares of its middle ``block_n`` samples, so the RMS blocks tile
+  the segment without gaps or overlap and every RMS sample has at least
+  ``edge_n`` real samples (or the segment edge, trimmed) on both sides;
+* the first and last ``edge_n`` samples of the segment (after settling) are
+  trimmed: they carry the filters' start-up transients;
+* a segment must leave at least ``min_rms_n`` samples, else the file is
+  rejected naming the segment's first line (or, with ``short='skip'``, the
+  segment is listed as excluded).
+
+Memory: one window buffer of ``block_n + 2 * edge_n`` float64 (4.2 MB at the
+defaults) and the chain's temporaries (about six arrays of the window size,
+25 MB), independent of the segment's length.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from haac.vib.chain import N, N_SUMS, SS_ACC, SS_ACC_SPEC, SS_DISP, SS_DISP_SPEC, Chain, ChainConfig
+
+
+@dataclass
+class SegmentResult:
+    meta: object                 # readers.SegmentMeta
+    n_samples: int               # all samples of the segment
+    sums: np.ndarray             # chain sums over the RMS samples
+    excluded: str | None = None  # reason, or None when the segment counts
+
+    @property
+    def n_rms(self):
+        return int(self.sums[N])
+
+    def rms(self, slot):
+        return float(np.sqrt(self.sums[slot] / self.sums[N])) if self.sums[N] > 0 else float("nan")
+
+
+class SegmentProcessor:
+    """Feeds one segment's samples through the chain, window by window."""
+
+    def __init__(self, chain: Chain, meta):
+        cfg = chain.cfg
+        self.chain = chain
+        self.meta = meta
+        self.edge = cfg.edge_n
+        self.settle_left = cfg.settle_n
+        self.buf = np.empty(cfg.block_n + 2 * self.edge)
+        self.fill = 0
+        self.n = 0
+        self.sums = np.zeros(N_SUMS)
+
+    def feed(self, x):
+        self.n += len(x)
+        if self.settle_left:
+            k = min(self.settle_left, len(x))
+            self.settle_left -= k
+            x = x[k:]
+        cap = len(self.buf)
+        while len(x):
+            k = min(cap - self.fill, len(x))
+            self.buf[self.fill:self.fill + k] = x[:k]
+            self.fill += k
+            x = x[k:]
+            if self.fill == cap:
+                self.sums += self.chain.process(self.buf, self.edge, self.edge)
+                keep = 2 * self.edge
+                self.buf[:keep] = self.buf[cap - keep:cap]
+                self.fill = keep
+
+    def finish(self):
+        if self.fill > 2 * self.edge:
+            self.sums += self.chain.process(self.buf[: self.fill], self.edge, self.edge)
+        self.fill = 0
+        return SegmentResult(self.meta, self.n, self.sums)
+
+
+class _Skipper:
+    """An excluded segment: only counted."""
+
+    def __init__(self, meta, reason):
+        self.meta = meta
+        self.reason = reason
+        self.n = 0
+
+    def feed(self, x):
+        self.n += len(x)
+
+    def finish(self):
+        return SegmentResult(self.meta, self.n, np.zeros(N_SUMS), excluded=self.reason)
+
+
+@dataclass
+class FileResult:
+    path: str
+    reader_info: dict
+    cfg: ChainConfig
+    segments: list = field(default_factory=list)
+
+    @property
+    def controller(self):
+        return self.reader_info.get("controller")
+
+
+def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", progress=None):
+    """Run a reader's samples through segmentation and the chain.
+
+    ``cfg_template`` holds everything but the sample rate, which comes from
+    the reader (given, inferred from t_s, or the DBC rate). ``speed_range``
+    (lo, hi) in rpm, inclusive, selects the segments that count; segments at
+    0 rpm are always excluded (standstill). Raises InputError for bad input.
+    """
+    chain = None
+    cfg = None
+    results = []
+    cur_seg = None
+    proc = None
+
+    def close():
+        if proc is None:
+            return
+        res = proc.finish()
+        if res.excluded is None and res.n_rms < cfg.min_rms_n:
+            have = res.n_samples
+            need = cfg.min_segment_n
+            if short == "skip":
+                res = SegmentResult(res.meta, res.n_samples, np.zeros(N_SUMS),
+                                    excluded=f"too short: {have} samples, needs {need}")
+            else:
+                raise reader.error(
+                    f"segment at {res.meta.speed_rpm:g} rpm has {have} samples ({have / cfg.fs_hz:.3g} s), "
+                    f"too few for the filter: needs {need} (settle {cfg.settle_n / cfg.fs_hz:g} s + 2 x edge "
+                    f"{cfg.edge_n / cfg.fs_hz:g} s + min RMS {cfg.min_rms_n / cfg.fs_hz:g} s); "
+                    "see --settle-s, --edge-s, --min-rms-s, --short-segments", res.meta.line)
+        results.append(res)
+
+    for block in reader.blocks():
+        if chain is None:
+            cfg = _with_fs(cfg_template, reader.fs_hz)
+            chain = Chain(cfg)
+        seg = block.seg
+        cuts = np.flatnonzero(seg[1:] != seg[:-1]) + 1
+        bounds = [0, *cuts.tolist(), len(seg)]
+        for i0, i1 in zip(bounds[:-1], bounds[1:]):
+            sid = int(seg[i0])
+            if sid != cur_seg:
+                close()
+                cur_seg = sid
+                meta = reader.segments[sid]
+                reason = _exclusion(meta.speed_rpm, speed_range)
+                proc = _Skipper(meta, reason) if reason else SegmentProcessor(chain, meta)
+            proc.feed(block.accel_g[i0:i1])
+        if progress is not None:
+            progress(reader.bytes_done)
+    close()
+    return FileResult(str(reader.path), reader.info(), cfg, results)
+
+
+def _with_fs(cfg, fs_hz):
+    from dataclasses import replace
+
+    return replace(cfg, fs_hz=float(fs_hz))
+
+
+def _exclusion(speed_rpm, speed_range):
+    if speed_rpm == 0:
+        return "standstill (0 rpm)"
+    if speed_range is not None:
+        lo, hi = speed_range
+        if not (lo - 1e-9 <= speed_rpm <= hi + 1e-9):
+            return f"outside --speed-range {lo:g}:{hi:g} rpm"
+    return None
+
+
+__all__ = ["SegmentProcessor", "SegmentResult", "FileResult", "analyse", "SS_ACC", "SS_DISP", "SS_ACC_SPEC",
+           "SS_DISP_SPEC", "N"]

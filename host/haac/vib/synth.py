@@ -1,0 +1,223 @@
+"""Synthetic recordings of known amplitude, for validation and the benchmark.
+
+A recording is a list of constant-speed segments; in each, the acceleration
+is a sum of sines (frequency as a multiple of the rotation frequency speed/60
+unless given in Hz) plus a slow "thermal" drift common to the whole
+recording (offset + slope * t + step * (1 - exp(-t / tau))) and white noise.
+The analytic RMS values a correct chain must reproduce are known:
+
+    rms_accel_g = sqrt(sum(A_k^2) / 2 + noise_g^2)
+    rms_disp_mm = sqrt(sum(D_k^2) / 2),  D_k = A_k * g0 * 1000 / (2 pi f_k)^2
+
+(the displacement of white noise after the 2 Hz high-pass is neglected; at
+noise_g = 1 % of A it is below 0.3 % of the 26.7 Hz displacement).
+
+Samples are generated block by block (``blocks``), never all at once, so a
+24 h recording can be streamed into a file or straight into the chain.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from haac.vib import G0_M_S2
+
+
+@dataclass
+class Segment:
+    speed_rpm: float
+    duration_s: float
+    tones: list  # [(freq_hz, amp_g, phase_rad)]
+
+
+@dataclass
+class Recording:
+    fs_hz: float = 800.0
+    segments: list = field(default_factory=list)
+    drift_offset_g: float = 0.0
+    drift_slope_g_s: float = 0.0
+    drift_step_g: float = 0.0
+    drift_tau_s: float = 300.0
+    noise_g: float = 0.0
+    seed: int = 0
+    t0_s: float = 0.0
+
+    @property
+    def n_samples(self):
+        return sum(self.seg_n(s) for s in self.segments)
+
+    def seg_n(self, seg):
+        return int(round(seg.duration_s * self.fs_hz))
+
+    def analytic(self):
+        """Per segment: (speed_rpm, rms_accel_g, rms_disp_mm) of the signal without drift."""
+        out = []
+        for s in self.segments:
+            pa = sum(a * a for _, a, _ in s.tones) / 2 + self.noise_g ** 2
+            pd = sum((a * G0_M_S2 * 1000.0 / (2 * math.pi * f) ** 2) ** 2 for f, a, _ in s.tones) / 2
+            out.append((s.speed_rpm, math.sqrt(pa), math.sqrt(pd)))
+        return out
+
+    def blocks(self, block_n=1 << 18):
+        """Yield (t_s, accel_g, speed_rpm) arrays of at most block_n samples."""
+        rng = np.random.default_rng(self.seed)
+        i0 = 0  # absolute sample index
+        fs = self.fs_hz
+        for s in self.segments:
+            n = self.seg_n(s)
+            j = 0
+            while j < n:
+                k = min(block_n, n - j)
+                idx = np.arange(i0 + j, i0 + j + k, dtype=np.float64)
+                t = self.t0_s + idx / fs
+                a = np.zeros(k)
+                ts = (j + np.arange(k)) / fs  # time within the segment: phases restart per segment
+                for f, amp, ph in s.tones:
+                    a += amp * np.sin(2 * math.pi * f * ts + ph)
+                if self.drift_offset_g or self.drift_slope_g_s or self.drift_step_g:
+                    a += self.drift_offset_g + self.drift_slope_g_s * t
+                    if self.drift_step_g:
+                        a += self.drift_step_g * (1.0 - np.exp(-t / self.drift_tau_s))
+                if self.noise_g:
+                    a += rng.normal(0.0, self.noise_g, k)
+                yield t, a, np.full(k, float(s.speed_rpm))
+                j += k
+            i0 += n
+
+
+def sweep(speeds_rpm, duration_s, amp_g=0.02, harmonics=((1, 1.0),), fs_hz=800.0, **kw):
+    """A speed sweep; harmonics: [(multiple of speed/60, relative amplitude)]; amp_g a number or f(speed)."""
+    segs = []
+    for i, sp in enumerate(speeds_rpm):
+        a = amp_g(sp) if callable(amp_g) else amp_g
+        f1 = sp / 60.0
+        tones = [(h * f1, a * rel, 0.37 * (i + 1) * h) for h, rel in harmonics]
+        segs.append(Segment(sp, duration_s, tones))
+    return Recording(fs_hz=fs_hz, segments=segs, **kw)
+
+
+# -- writers -------------------------------------------------------------------
+
+def _digits(out, col, val, n):
+    """Write the n-digit decimal of non-negative integers ``val`` into out[:, col:col+n]."""
+    v = val.astype(np.int32 if n <= 9 else np.int64)
+    for p in range(n - 1, -1, -1):
+        v, r = np.divmod(v, 10)
+        out[:, col + p] = r
+    out[:, col:col + n] += 48
+
+
+def format_csv_fixed(t, a, s):
+    """Fixed-width CSV rows ``TTTTT.TTTTTT,+A.AAAAAAA,SSSS.S\\n`` (31 bytes) as bytes, vectorised.
+
+    t in [0, 1e5) s with 1 us resolution, |a| < 10 g with 1e-7 g, speed in
+    [0, 1e4) rpm with 0.1 rpm. Leading zeros are valid numbers for any CSV
+    reader; this exists because formatting 69 M rows with Python's ``%`` takes
+    minutes.
+    """
+    n = len(t)
+    out = np.empty((n, 31), dtype=np.uint8)
+    tu = np.rint(np.asarray(t) * 1e6).astype(np.int64)
+    _digits(out, 0, tu // 1_000_000, 5)
+    out[:, 5] = ord(".")
+    _digits(out, 6, tu % 1_000_000, 6)
+    out[:, 12] = ord(",")
+    a = np.asarray(a)
+    out[:, 13] = np.where(a < 0, ord("-"), ord("+"))
+    au = np.rint(np.abs(a) * 1e7).astype(np.int64)
+    _digits(out, 14, au // 10_000_000, 1)
+    out[:, 15] = ord(".")
+    _digits(out, 16, au % 10_000_000, 7)
+    out[:, 23] = ord(",")
+    su = np.rint(np.asarray(s) * 10).astype(np.int64)
+    _digits(out, 24, su // 10, 4)
+    out[:, 28] = ord(".")
+    _digits(out, 29, su % 10, 1)
+    out[:, 30] = ord("\n")
+    return out.tobytes()
+
+
+def write_csv(path, rec, fixed=True, block_n=1 << 18, extra_column=False):
+    """Write a recording as CSV; ``fixed=False`` uses ordinary ``%.6f,%.9g,%g`` formatting (slow)."""
+    with open(path, "wb") as f:
+        f.write(b"t_s,accel_g,speed_rpm" + (b",note" if extra_column else b"") + b"\n")
+        for t, a, s in rec.blocks(block_n):
+            if fixed and not extra_column:
+                f.write(format_csv_fixed(t, a, s))
+            else:
+                tail = ",x" if extra_column else ""
+                f.write("".join(f"{ti:.6f},{ai:.9g},{si:g}{tail}\n" for ti, ai, si in zip(t, a, s)).encode())
+
+
+NPY_DTYPE = np.dtype([("t_s", "<f8"), ("accel_g", "<f8"), ("speed_rpm", "<f8")])
+
+
+def write_npy(path, rec, block_n=1 << 18):
+    """Write a recording as a structured .npy, block by block (bounded memory, no memory map)."""
+    with open(path, "wb") as f:
+        np.lib.format.write_array_header_1_0(
+            f, {"descr": np.lib.format.dtype_to_descr(NPY_DTYPE), "fortran_order": False,
+                "shape": (rec.n_samples,)})
+        for t, a, s in rec.blocks(block_n):
+            part = np.empty(len(t), dtype=NPY_DTYPE)
+            part["t_s"] = t
+            part["accel_g"] = a
+            part["speed_rpm"] = s
+            part.tofile(f)
+
+
+def write_candump(path, rec, db, controller=1, iface="vcan0", segment_info_period_s=1.0, seq0=0,
+                  lead_in_frames=0):
+    """Write a recording as a candump log: SegmentInfo at each segment start (and every period), AccelBatch frames.
+
+    Samples are quantised by the DBC's scale (6.25e-5 g). ``lead_in_frames``
+    AccelBatch frames are written before the first SegmentInfo (an
+    unknown-speed error case).
+    """
+    acc = db.get_message_by_name("AccelBatch")
+    seg_msg = db.get_message_by_name("SegmentInfo")
+    scale = next(s.scale for s in acc.signals if s.name == "S0")
+    fs = rec.fs_hz
+    seq = seq0
+    lines = []
+    t_cur = 1700000000.0
+    with open(path, "w", encoding="ascii") as f:
+        for k in range(lead_in_frames):
+            f.write(f"({t_cur:.6f}) {iface} {acc.frame_id:03X}#{acc.encode({'Seq': seq, 'S0': 0, 'S1': 0, 'S2': 0}).hex().upper()}\n")
+            seq = (seq + 3) % 65536
+            t_cur += 3 / fs
+        seg_index = 0
+        for segment, (t, a, s) in _segment_blocks(rec):
+            if segment is not None:
+                seg_index += 1
+            n = len(a) - len(a) % 3
+            q = np.clip(np.rint(a[:n] / scale), -32768, 32767).astype("<i2").reshape(-1, 3)
+            seqs = (seq + 3 * np.arange(len(q))) % 65536
+            payload = np.empty((len(q), 4), dtype="<u2")
+            payload[:, 0] = seqs
+            payload[:, 1:] = q.view("<u2")
+            raw = payload.tobytes().hex().upper()
+            period = max(int(round(segment_info_period_s * fs / 3)), 1)
+            info = seg_msg.encode({"MotorSpeed": float(s[0]), "Segment": seg_index % 256,
+                                   "Controller": controller}).hex().upper()
+            for i in range(len(q)):
+                if i % period == 0:
+                    lines.append(f"({t_cur:.6f}) {iface} {seg_msg.frame_id:03X}#{info}\n")
+                lines.append(f"({t_cur:.6f}) {iface} {acc.frame_id:03X}#{raw[16 * i:16 * i + 16]}\n")
+                t_cur += 3 / fs
+            seq = (seq + 3 * len(q)) % 65536
+            f.writelines(lines)
+            lines.clear()
+
+
+def _segment_blocks(rec):
+    """One (segment, (t, a, s)) per segment (whole segment at once: for short test logs)."""
+    for i, seg in enumerate(rec.segments):
+        one = Recording(rec.fs_hz, [seg], rec.drift_offset_g, rec.drift_slope_g_s, rec.drift_step_g,
+                        rec.drift_tau_s, rec.noise_g, rec.seed + i)
+        parts = list(one.blocks(1 << 30))
+        t = np.concatenate([p[0] for p in parts])
+        a = np.concatenate([p[1] for p in parts])
+        s = np.concatenate([p[2] for p in parts])
+        yield seg, (t, a, s)

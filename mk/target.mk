@@ -1,0 +1,238 @@
+# Cortex-M targets: the servo-drive images, their size and stack reports, the
+# control-core unit tests on emulated Cortex-M3/M4, the boot smoke test and
+# the instruction-count benchmark. Included by the top-level Makefile.
+#
+#   make TARGET=stm32f4            drive image, STM32F405 (Cortex-M4F), float core
+#   make TARGET=cortex-m3-fixed    drive image, STM32F205 (Cortex-M3), Q16.16 core
+#   make images                    both images
+#   make size                      flash/RAM per target against the budgets
+#   make stack                     worst-case stack per interrupt (control ISR <= 1 KiB)
+#   make target-test               unit tests on QEMU mps2-an386 (f32) and mps2-an385 (q16)
+#   make target-boot               both images boot on QEMU netduinoplus2, UART banner checked
+#   make bench-target              instructions per control step (QEMU -icount, callgrind),
+#                                  writes docs/performance.md
+#
+# Output: $(BUILD)/<target>/ (image .elf/.bin/.map, objects with .su files,
+# test and benchmark programs), $(BUILD)/cmocka-cross/ (cross-built cmocka).
+# Variables: CROSS_COMPILE (arm-none-eabi- when empty), QEMU_ARM, V=1.
+
+TARGETS := stm32f4 cortex-m3-fixed
+# The top-level Makefile sets CROSS_COMPILE ?= (empty) for the host build.
+TCROSS := $(if $(strip $(CROSS_COMPILE)),$(CROSS_COMPILE),arm-none-eabi-)
+TCC := $(TCROSS)gcc
+TAR := $(TCROSS)ar
+TOBJCOPY := $(TCROSS)objcopy
+QEMU_ARM ?= qemu-system-arm
+PYTHON3 ?= python3
+CMOCKA_X := $(BUILD)/cmocka-cross
+STM32_DIR := firmware/port/stm32f4
+MPS2_DIR := firmware/port/mps2
+BENCH_DIR := tests/bench
+
+# ---- per-target settings ----
+stm32f4_ARCH := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+stm32f4_FIXED := 0
+stm32f4_BACKEND := f32
+stm32f4_CHIP := 405
+stm32f4_CMOCKA := armv7e-m+fp
+stm32f4_TESTMACHINE := mps2-an386
+
+cortex-m3-fixed_ARCH := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+cortex-m3-fixed_FIXED := 1
+cortex-m3-fixed_BACKEND := q16
+cortex-m3-fixed_CHIP := 205
+cortex-m3-fixed_CMOCKA := armv7-m
+cortex-m3-fixed_TESTMACHINE := mps2-an385
+
+# Sections per function/object so the linker drops what the image never
+# calls; .su files for the stack report.
+TGT_CFLAGS := $(FW_CFLAGS) -ffunction-sections -fdata-sections -fstack-usage -fno-common
+TGT_LDFLAGS := -nostartfiles -Wl,--gc-sections -Wl,--no-warn-rwx-segments
+TGT_TEST_CFLAGS := $(filter-out -Wdouble-promotion,$(TGT_CFLAGS)) -Wno-double-promotion \
+                   -I$(UNIT_DIR) -I$(CMOCKA_X)/include -I$(MPS2_DIR)
+
+# The drive application, once mk/sources.mk lists it.
+TGT_APP_SRC := $(strip $(APP_SRC))
+TGT_PROTO_SRC := $(strip $(PROTO_SRC))
+TGT_DRIVE := $(if $(TGT_APP_SRC),1,0)
+
+# The image's core: backend-neutral sources except the two-backend lookup
+# (an image carries one backend), plus its own backend.
+TGT_CORE_NEUTRAL := $(filter-out ctrl_backend_find.c,$(CORE_NEUTRAL))
+STM32_SRC := $(notdir $(wildcard $(STM32_DIR)/*.c))
+
+TGT_UNIT_NEUTRAL := $(UNIT_NEUTRAL)
+
+ifneq ($(TARGET),)
+ifeq ($(filter $(TARGET),$(TARGETS)),)
+$(error TARGET must be one of: $(TARGETS))
+endif
+.DEFAULT_GOAL := target-image
+endif
+
+.PHONY: images target-image size stack target-test target-boot bench-target target-help \
+        cmocka-cross
+
+target-image: $(if $(TARGET),$(BUILD)/$(TARGET)/haac-drive.elf $(BUILD)/$(TARGET)/haac-drive.bin)
+images: $(foreach t,$(TARGETS),$(BUILD)/$(t)/haac-drive.elf $(BUILD)/$(t)/haac-drive.bin)
+
+$(CMOCKA_X)/.stamp: mk/cmocka-cross.sh
+	$(Q)bash mk/cmocka-cross.sh $(CMOCKA_X) $(TCROSS)
+	@touch $@
+cmocka-cross: $(CMOCKA_X)/.stamp
+
+# ---- rules of one target ($(1)) ----
+define TARGET_RULES
+$(1)_OUT := $(BUILD)/$(1)
+$(1)_CC := $(TCC) $$($(1)_ARCH)
+
+$$($(1)_OUT)/core/%.o: $(CORE_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -c $$< -o $$@
+$$($(1)_OUT)/core/%_f32.o: $(CORE_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=0 -c $$< -o $$@
+$$($(1)_OUT)/core/%_q16.o: $(CORE_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=1 -c $$< -o $$@
+$$($(1)_OUT)/port/%.o: $(STM32_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) \
+		-DSTM32_CHIP=$$($(1)_CHIP) -DHAAC_PORT_DRIVE=$$(TGT_DRIVE) -c $$< -o $$@
+$$($(1)_OUT)/app/%.o: firmware/app/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -c $$< -o $$@
+$$($(1)_OUT)/proto/%.o: firmware/proto/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -c $$< -o $$@
+$$($(1)_OUT)/mps2/%.o: $(MPS2_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) -I$(MPS2_DIR) -c $$< -o $$@
+
+# the whole core, both backends (tests link what they use)
+$(1)_CORE_ALL := $$(patsubst %.c,$$($(1)_OUT)/core/%.o,$(CORE_NEUTRAL)) \
+                 $$(patsubst %.c,$$($(1)_OUT)/core/%_f32.o,$(CORE_BACKEND) $(CORE_NUM_f32)) \
+                 $$(patsubst %.c,$$($(1)_OUT)/core/%_q16.o,$(CORE_BACKEND) $(CORE_NUM_q16))
+$$($(1)_OUT)/libhaac_core.a: $$($(1)_CORE_ALL)
+	@$$(if $$(Q),echo "  AR $(1)  $$@")
+	$$(Q)rm -f $$@ && $(TAR) rcs $$@ $$^
+
+# the application and protocol objects as an archive: a test pulls only
+# the members it uses (test_sampler: sampler.o)
+$(1)_APP_OBJ := $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC)) \
+                $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC))
+$$($(1)_OUT)/libhaac_app.a: $$($(1)_APP_OBJ)
+	@$$(if $$(Q),echo "  AR $(1)  $$@")
+	$$(Q)rm -f $$@ && $(TAR) rcs $$@ $$^
+
+# ---- the drive image ----
+$(1)_IMG_OBJ := $$(patsubst %.c,$$($(1)_OUT)/core/%.o,$(TGT_CORE_NEUTRAL)) \
+    $$(patsubst %.c,$$($(1)_OUT)/core/%_$$($(1)_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_BACKEND))) \
+    $$(patsubst %.c,$$($(1)_OUT)/port/%.o,$(STM32_SRC)) \
+    $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC)) \
+    $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC))
+$$($(1)_OUT)/haac-drive.elf: $$($(1)_IMG_OBJ) $(STM32_DIR)/stm32f4.ld
+	@$$(if $$(Q),echo "  LD $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_LDFLAGS) --specs=nano.specs -T$(STM32_DIR)/stm32f4.ld \
+		-Wl,-Map=$$($(1)_OUT)/haac-drive.map -Wl,--cref $$($(1)_IMG_OBJ) \
+		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $$@
+	$$(Q)if $(TCROSS)nm $$@ | grep -qE ' (malloc|_malloc_r|_sbrk|_sbrk_r)$$$$'; then \
+		echo "error: $$@ links a heap (malloc/_sbrk)" >&2; rm -f $$@; exit 1; fi
+$$($(1)_OUT)/haac-drive.bin: $$($(1)_OUT)/haac-drive.elf
+	$$(Q)$(TOBJCOPY) -O binary $$< $$@
+
+# ---- unit tests on the emulated core ----
+$(1)_TESTS := $$(foreach t,$(UNIT_BACKEND),$$($(1)_OUT)/tests/$$(t)_$$($(1)_BACKEND).elf) \
+              $$(foreach t,$(TGT_UNIT_NEUTRAL),$$($(1)_OUT)/tests/$$(t).elf)
+$(1)_MPS2_OBJ := $$($(1)_OUT)/mps2/mps2_start.o
+$(1)_TLINK = $$($(1)_MPS2_OBJ) $$(if $$($(1)_APP_OBJ),$$($(1)_OUT)/libhaac_app.a) \
+             $$($(1)_OUT)/libhaac_core.a $(CMOCKA_X)/$$($(1)_CMOCKA)/libcmocka.a \
+             -T$(MPS2_DIR)/mps2.ld $$(TGT_LDFLAGS) --specs=rdimon.specs -lm
+
+$$($(1)_OUT)/tests/%_f32.elf: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $$($(1)_OUT)/libhaac_core.a \
+		$$(if $$($(1)_APP_OBJ),$$($(1)_OUT)/libhaac_app.a) \
+		$$($(1)_MPS2_OBJ) $(CMOCKA_X)/.stamp $(MPS2_DIR)/mps2.ld
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  TEST $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_TEST_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=0 $$< $$($(1)_TLINK) -o $$@
+$$($(1)_OUT)/tests/%_q16.elf: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $$($(1)_OUT)/libhaac_core.a \
+		$$(if $$($(1)_APP_OBJ),$$($(1)_OUT)/libhaac_app.a) \
+		$$($(1)_MPS2_OBJ) $(CMOCKA_X)/.stamp $(MPS2_DIR)/mps2.ld
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  TEST $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_TEST_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=1 $$< $$($(1)_TLINK) -o $$@
+$$($(1)_OUT)/tests/%.elf: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $$($(1)_OUT)/libhaac_core.a \
+		$$(if $$($(1)_APP_OBJ),$$($(1)_OUT)/libhaac_app.a) \
+		$$($(1)_MPS2_OBJ) $(CMOCKA_X)/.stamp $(MPS2_DIR)/mps2.ld
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  TEST $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_TEST_CFLAGS) $$(FW_INC) $$< $$($(1)_TLINK) -o $$@
+
+# ---- benchmark program on the emulated core ----
+$$($(1)_OUT)/bench/bench.elf: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock.h $(UNIT_DIR)/arm2_plant.h \
+		$$($(1)_OUT)/libhaac_core.a $$($(1)_MPS2_OBJ) $(MPS2_DIR)/mps2.ld
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  BENCH $(1) $$@")
+	$$(Q)$$($(1)_CC) $$(filter-out -Wdouble-promotion,$$(TGT_CFLAGS)) $$(FW_INC) -I$(UNIT_DIR) \
+		-I$(MPS2_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DBENCH_TARGET_NAME='"$(1)"' $$< \
+		$$($(1)_MPS2_OBJ) $$($(1)_OUT)/libhaac_core.a -T$(MPS2_DIR)/mps2.ld $$(TGT_LDFLAGS) \
+		--specs=rdimon.specs -lm -o $$@
+# the same, HAAC only, 24 steps: for the per-function profile
+$$($(1)_OUT)/bench/bench_prof.elf: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock.h $(UNIT_DIR)/arm2_plant.h \
+		$$($(1)_OUT)/libhaac_core.a $$($(1)_MPS2_OBJ) $(MPS2_DIR)/mps2.ld
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  BENCH $(1) $$@")
+	$$(Q)$$($(1)_CC) $$(filter-out -Wdouble-promotion,$$(TGT_CFLAGS)) $$(FW_INC) -I$(UNIT_DIR) \
+		-I$(MPS2_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DBENCH_TARGET_NAME='"$(1)"' \
+		-DBENCH_STEPS=24 -DBENCH_KINDS=1 -DBENCH_CHECK_CAL=0 $$< \
+		$$($(1)_MPS2_OBJ) $$($(1)_OUT)/libhaac_core.a -T$(MPS2_DIR)/mps2.ld $$(TGT_LDFLAGS) \
+		--specs=rdimon.specs -lm -o $$@
+endef
+$(foreach t,$(TARGETS),$(eval $(call TARGET_RULES,$(t))))
+
+TGT_ALL_TESTS := $(foreach t,$(TARGETS),$($(t)_TESTS))
+TGT_RUN_ARGS := $(foreach t,$(TARGETS),$(foreach e,$($(t)_TESTS),$($(t)_TESTMACHINE):$(e)))
+
+# ---- reports ----
+size: images
+	$(Q)$(PYTHON3) mk/target_size.py --size $(TCROSS)size \
+		$(foreach t,$(TARGETS),$(t)=$(BUILD)/$(t)/haac-drive.elf)
+
+stack: images
+	$(Q)$(PYTHON3) mk/stack_usage.py --objdump $(TCROSS)objdump --nm $(TCROSS)nm \
+		--hints mk/stack_hints.txt \
+		$(foreach t,$(TARGETS),--target $(t)=$(BUILD)/$(t)/haac-drive.elf:$(BUILD)/$(t))
+
+# ---- emulated runs ----
+target-test: $(TGT_ALL_TESTS)
+	$(Q)bash mk/run-target-tests.sh "$(QEMU_ARM)" $(TGT_RUN_ARGS)
+
+target-boot: images
+	$(Q)bash mk/target-boot.sh "$(QEMU_ARM)" \
+		$(foreach t,$(TARGETS),$(t)=$(BUILD)/$(t)/haac-drive.elf)
+
+# Host build of the benchmark, run under callgrind (per-step dumps).
+BENCH_HOST_OUT := $(BUILD)/bench-host
+$(BENCH_HOST_OUT)/bench_%: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock.h $(UNIT_DIR)/arm2_plant.h $(CORE_LIB)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  BENCH host $@")
+	$(Q)$(CC) $(filter-out -Wdouble-promotion,$(HOST_CFLAGS)) $(FW_INC) -I$(UNIT_DIR) \
+		-DHAAC_NUM_FIXED=$(if $(filter q16,$*),1,0) -DBENCH_HOST=1 -DBENCH_TARGET_NAME='"host"' \
+		$< $(CORE_LIB) $(HOST_LDLIBS) -o $@
+
+bench-target: $(foreach t,$(TARGETS),$(BUILD)/$(t)/bench/bench.elf $(BUILD)/$(t)/bench/bench_prof.elf) \
+		$(BENCH_HOST_OUT)/bench_f32 $(BENCH_HOST_OUT)/bench_q16 images
+	$(Q)bash mk/bench-target.sh "$(QEMU_ARM)" "$(BUILD)" "$(TCROSS)" \
+		stm32f4_TESTMACHINE=$(stm32f4_TESTMACHINE) cortex-m3-fixed_TESTMACHINE=$(cortex-m3-fixed_TESTMACHINE)
+
+target-help:
+	@sed -n '1,20p' mk/target.mk | sed 's/^# \{0,1\}//'
+
+-include $(shell find $(foreach t,$(TARGETS),$(BUILD)/$(t)) -name '*.d' 2>/dev/null)
