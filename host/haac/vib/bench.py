@@ -18,7 +18,7 @@ removed afterwards. Target: >= 20 M samples/s processing on one core, peak
 RSS < 500 MB.
 
 Usage: ``haac bench vib [--hours H] [--cases memory,npy,csv] [--out DIR]``
-(or ``python -m haac.vib.bench`` until the ``bench`` command delegates here).
+(``haac.commands.bench`` delegates here; ``python -m haac.vib.bench`` is the same).
 """
 
 import argparse
