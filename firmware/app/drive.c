@@ -238,27 +238,41 @@ static void control_step(drive_t *d)
     send_torque(d, r.torque_q16, r.flags);
 }
 
-/* Plausibility of a new set against the previous one (issue: hardening). */
-static int sensor_plausible(drive_t *d, const ctrl_sample_t *s)
+/*
+ * Plausibility of a new set against the previous one, gap periods later
+ * (gap = 1 without loss). Two rules (docs/design.md, "Sensor plausibility"):
+ *   jump:   |q - q_prev - qdot_prev gap h| > sensor_jump_rad: the position
+ *           moved other than its own velocity says (a step, a corrupted value);
+ *   frozen: sensor_frozen_sets identical sets in a row while the reported
+ *           velocity is not zero (a sensor that stopped updating).
+ * Either latches a fault (zero torque). Returns 0 if the set must not be used.
+ */
+static int sensor_plausible(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
 {
     uint8_t i;
     int same = 1;
+    int moving = 0;
 
     if (!d->have_last) {
         return 1;
     }
     for (i = 0; i < model_joints(d); i++) {
-        int64_t dq = (int64_t)s->q_q16[i] - (int64_t)d->sample.q_q16[i];
-        if (d->cfg.sensor_jump_rad_q16 != 0u && (dq > (int64_t)d->cfg.sensor_jump_rad_q16 ||
-                                                 -dq > (int64_t)d->cfg.sensor_jump_rad_q16)) {
-            drive_fault(d, DRIVE_FAULT_SENSOR_JUMP, (int32_t)(dq > INT32_MAX ? INT32_MAX : dq));
+        /* predicted move in Q16.16 rad: qdot (Q16.16 rad/s) x gap x h */
+        int64_t pred = (int64_t)d->sample.qdot_q16[i] * (int64_t)gap * (int64_t)d->cfg.params.period_us / 1000000;
+        int64_t dev = (int64_t)s->q_q16[i] - (int64_t)d->sample.q_q16[i] - pred;
+        if (d->cfg.sensor_jump_rad_q16 != 0u &&
+            (dev > (int64_t)d->cfg.sensor_jump_rad_q16 || -dev > (int64_t)d->cfg.sensor_jump_rad_q16)) {
+            drive_fault(d, DRIVE_FAULT_SENSOR_JUMP, (int32_t)(dev > INT32_MAX ? INT32_MAX : (dev < -INT32_MAX ? -INT32_MAX : dev)));
             return 0;
         }
         if (s->q_q16[i] != d->sample.q_q16[i] || s->qdot_q16[i] != d->sample.qdot_q16[i]) {
             same = 0;
         }
+        if (s->qdot_q16[i] != 0) {
+            moving = 1;
+        }
     }
-    d->frozen_sets = same ? d->frozen_sets + 1u : 0u;
+    d->frozen_sets = (same && moving) ? d->frozen_sets + 1u : 0u;
     if (d->cfg.sensor_frozen_sets != 0u && d->frozen_sets >= d->cfg.sensor_frozen_sets) {
         drive_fault(d, DRIVE_FAULT_SENSOR_FROZEN, (int32_t)d->frozen_sets);
         return 0;
@@ -271,6 +285,7 @@ static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
     struct haac_can_sensor_j1_t m; /* SensorJ1 and SensorJ2 share the layout */
     int32_t qdot_q16;
     ctrl_sample_t s;
+    uint32_t gap;
 
     if (joint >= model_joints(d)) {
         d->stats.rx_unknown_id++;
@@ -317,10 +332,20 @@ static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
     memcpy(s.q_q16, d->pend_q, sizeof s.q_q16);
     memcpy(s.qdot_q16, d->pend_qdot, sizeof s.qdot_q16);
     d->pend_mask = 0;
-    if (!sensor_plausible(d, &s)) {
+    gap = d->have_last ? (uint8_t)(m.seq - d->last_seq) : 1u;
+    if (d->have_last && gap > d->cfg.comm_timeout_periods) {
+        /* the sequence numbers say that more than the allowed number of
+         * periods passed without data: the same rule as the tick watchdog,
+         * independent of how fast the wall clock runs (lockstep) */
+        drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)gap);
         return;
     }
-    d->prev_sample = d->sample;
+    if (!sensor_plausible(d, &s, gap)) {
+        return;
+    }
+    if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
+        d->k += gap - 1u; /* lost sets: the trajectory keeps the host's time */
+    }
     d->sample = s;
     d->last_seq = m.seq;
     d->have_last = 1;
@@ -524,6 +549,19 @@ DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
 
 /* ---- entry points ---- */
 
+/* Ticks without a sensor set before the watchdog trips. In sensor sync the
+ * sequence numbers already count periods (see on_sensor); the wall-clock
+ * limit may then be longer (comm_timeout_wall_periods), for hosts that run
+ * the plant slower than real time (lockstep). */
+static uint32_t wall_timeout(const drive_t *d)
+{
+    uint32_t n = d->cfg.comm_timeout_periods;
+    if (d->cfg.sync == DRIVE_SYNC_SENSOR && d->cfg.comm_timeout_wall_periods > n) {
+        n = d->cfg.comm_timeout_wall_periods;
+    }
+    return n;
+}
+
 const char *const drive_stat_names[DRIVE_STAT_COUNT] = {
     "rx_frames", "rx_unknown_id", "rx_bad_dlc", "rx_bad_range", "rx_stale_seq", "rx_duplicate",
     "rx_rejected", "rx_ignored", "tx_frames", "tx_dropped", "steps", "sensor_late", "faults",
@@ -555,6 +593,9 @@ void drive_config_default(drive_config_t *cfg, const ctrl_backend_t *backend)
     traj_params_paper(&cfg->traj);
     cfg->sync = DRIVE_SYNC_TICK;
     cfg->comm_timeout_periods = 10u;
+    cfg->comm_timeout_wall_periods = 0u;
+    cfg->sensor_jump_rad_q16 = 6554u; /* 0.1 rad */
+    cfg->sensor_frozen_sets = 20u;
     cfg->heartbeat_period_ms = 100u;
     cfg->accel_odr_hz = 800u;
     cfg->wdg_timeout_ms = 100u;
@@ -638,7 +679,7 @@ void drive_on_tick(drive_t *d)
             }
             d->k++;
         }
-        if (d->state == DRIVE_RUN && ++d->ticks_without_sensor >= d->cfg.comm_timeout_periods) {
+        if (d->state == DRIVE_RUN && ++d->ticks_without_sensor >= wall_timeout(d)) {
             drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)d->ticks_without_sensor);
         }
     }

@@ -67,12 +67,18 @@ typedef struct {
     ctrl_params_t params;          /* controller, model, gains, period        */
     traj_params_t traj;            /* desired trajectory                      */
     drive_sync_t sync;
-    uint32_t comm_timeout_periods; /* ticks without a valid sensor set -> fault */
+    uint32_t comm_timeout_periods; /* periods without a valid sensor set -> fault:
+                                      ticks of the timer, and in sensor sync also
+                                      gaps in the sequence numbers              */
+    uint32_t comm_timeout_wall_periods; /* sensor sync: tick limit if larger
+                                           (slow lockstep hosts); 0 = the same */
     uint32_t heartbeat_period_ms;
     uint32_t accel_odr_hz;
     uint32_t wdg_timeout_ms;
-    uint32_t sensor_jump_rad_q16;  /* |q_k - q_k-1| beyond this -> fault; 0 off */
-    uint32_t sensor_frozen_sets;   /* identical sets while commanded to move -> fault; 0 off */
+    uint32_t sensor_jump_rad_q16;  /* position off its own velocity's prediction
+                                      by more than this (Q16.16 rad) -> fault; 0 off */
+    uint32_t sensor_frozen_sets;   /* this many identical sets in a row with a
+                                      non-zero velocity -> fault; 0 off           */
 } drive_config_t;
 
 /* Counters (all wrap at 2^32). */
@@ -119,7 +125,6 @@ typedef struct {
     uint8_t fresh;           /* a complete set not yet used by a step */
     uint8_t tx_io_error;     /* the HAL reported EIO on a send          */
     ctrl_sample_t sample;    /* newest complete set                    */
-    ctrl_sample_t prev_sample;
     uint32_t frozen_sets;
     /* timing */
     uint32_t k;              /* trajectory step of the next control step */
@@ -139,7 +144,8 @@ typedef struct {
 
 /* A configuration with the defaults of docs/protocol.md: HAAC, paper preset,
  * 2-link arm, 800 Hz, realtime sync, comm timeout 10 periods, heartbeat
- * 100 ms, accelerometer 800 Hz, watchdog 100 ms, sensor checks off. */
+ * 100 ms, accelerometer 800 Hz, watchdog 100 ms, sensor jump 0.1 rad,
+ * frozen sensor 20 sets. */
 void drive_config_default(drive_config_t *cfg, const ctrl_backend_t *backend);
 
 /*

@@ -120,7 +120,7 @@ def test_bad_frames_change_nothing(iface, tmp_path):
             super().send(fid, data)
 
     link = Dirty(iface, tmp_path / "bus.log")
-    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=2000, log_path=tmp_path / "fw.log")
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000, log_path=tmp_path / "fw.log")
     try:
         fw.wait_idle(link)
         data, _ = runner.run(sc, link, progress=False, telem_decimation=TELEM)
@@ -142,7 +142,7 @@ def test_cangen_flood_does_not_crash(iface, tmp_path):
     """20 000 random frames (ids, lengths, data) as fast as cangen sends:
     the drive stays alive, answers, and then runs a scenario exactly as SIL."""
     link = CanLink(iface, None)
-    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=2000, log_path=tmp_path / "fw.log")
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000, log_path=tmp_path / "fw.log")
     try:
         fw.wait_idle(link)
         r = subprocess.run(["cangen", iface, "-g", "0", "-I", "r", "-L", "r", "-D", "r", "-n", "20000"],

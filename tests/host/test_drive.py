@@ -157,3 +157,40 @@ def test_rate_change_restarts_the_tick():
     sc = Scenario(duration_s=0.2, rate_hz=10000)
     data, _ = runner.run(sc, SilLink(sc), progress=False)
     assert len(data) == 2000
+
+
+def test_sequence_gap_beyond_the_timeout_is_a_comm_fault(drive):
+    """Lockstep-proof watchdog: a set arriving more than comm_timeout (10)
+    sequence numbers after the last one means 10 periods passed without data."""
+    cmd(drive, 1)
+    assert torques(sensor_set(drive, 0))
+    assert torques(sensor_set(drive, 10))  # 9 sets lost: tolerated
+    tx = sensor_set(drive, 21)             # 10 lost: fault
+    assert any(i == frames.DRIVE_FAULT_ID and d[0] == 1 for i, d in tx)
+    assert drive.state == FAULT
+
+
+def test_position_jump_is_detected(drive):
+    cmd(drive, 1)
+    sensor_set(drive, 0, q=(1.0, 0.1), qd=(0.5, 0.0))
+    sensor_set(drive, 1, q=(1.0 + 0.5 / 800, 0.1), qd=(0.5, 0.0))  # consistent with its velocity
+    assert drive.state == RUN
+    tx = sensor_set(drive, 2, q=(2.0, 0.1), qd=(0.5, 0.0))           # a step of 1 rad
+    fault = [d for i, d in tx if i == frames.DRIVE_FAULT_ID]
+    assert fault and fault[0][0] == 3 and drive.state == FAULT       # SensorJump
+    t = torques(tx)
+    assert t[-1][0] == 0.0 and t[-1][1] == 0.0
+
+
+def test_frozen_sensor_is_detected_only_while_moving(drive):
+    cmd(drive, 1)
+    for k in range(40):  # standing still: identical sets are legitimate
+        sensor_set(drive, k, q=(1.0, 0.1), qd=(0.0, 0.0))
+    assert drive.state == RUN
+    faults = []
+    for k in range(40, 70):  # a moving sensor that stopped updating
+        faults += [d for i, d in sensor_set(drive, k, q=(1.0, 0.1), qd=(0.3, 0.0)) if i == frames.DRIVE_FAULT_ID]
+        if faults:
+            break
+    assert faults and faults[0][0] == 4 and drive.state == FAULT     # SensorFrozen
+    assert k - 40 == 20

@@ -29,6 +29,9 @@ typedef struct {
     int sync;
     uint32_t rate_hz;
     uint32_t comm_timeout;
+    uint32_t comm_timeout_wall;
+    uint32_t jump_mrad;
+    uint32_t frozen_sets;
     uint32_t wdg_ms;
     int verbose;
 } options_t;
@@ -52,6 +55,10 @@ static void usage(FILE *f)
             "  --model NAME         arm2 | arm2-printed | rig1                   [arm2]\n"
             "  --sync NAME          tick (realtime) | sensor (lockstep)          [tick]\n"
             "  --comm-timeout N     periods without sensor data before a fault   [10]\n"
+            "  --comm-timeout-wall N  sensor sync: timer ticks allowed without data, if\n"
+            "                       larger (a lockstep host slower than real time) [= N]\n"
+            "  --sensor-jump-mrad M position off its velocity's prediction -> fault, 0 off [100]\n"
+            "  --sensor-frozen N    identical moving sets in a row -> fault, 0 off [20]\n"
             "  --watchdog-ms MS     process watchdog                             [1000]\n"
             "  -v, --verbose        log state changes;  -q, --quiet  no banner\n"
             "  -h, --help           this text\n");
@@ -94,6 +101,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         {"numeric", required_argument, 0, 'n'},    {"model", required_argument, 0, 'm'},
         {"sync", required_argument, 0, 's'},       {"comm-timeout", required_argument, 0, 't'},
         {"watchdog-ms", required_argument, 0, 'w'}, {"verbose", no_argument, 0, 'v'},
+        {"comm-timeout-wall", required_argument, 0, 'W'}, {"sensor-jump-mrad", required_argument, 0, 'J'},
+        {"sensor-frozen", required_argument, 0, 'F'},
         {"quiet", no_argument, 0, 'q'},            {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0},
     };
@@ -103,6 +112,8 @@ static int parse_args(int argc, char **argv, options_t *o)
     o->numeric = "f32";
     o->rate_hz = 800u;
     o->comm_timeout = 10u;
+    o->jump_mrad = 100u;
+    o->frozen_sets = 20u;
     o->wdg_ms = 1000u;
     o->verbose = 1;
     while ((c = getopt_long(argc, argv, "vqh", longopts, NULL)) != -1) {
@@ -151,6 +162,24 @@ static int parse_args(int argc, char **argv, options_t *o)
         case 't':
             if (parse_u32(optarg, 1u, 1000000u, &o->comm_timeout) != 0) {
                 fprintf(stderr, "haac-drive: --comm-timeout: expected 1..1000000 periods, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'W':
+            if (parse_u32(optarg, 1u, 1000000u, &o->comm_timeout_wall) != 0) {
+                fprintf(stderr, "haac-drive: --comm-timeout-wall: expected 1..1000000 periods, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'J':
+            if (parse_u32(optarg, 0u, 30000000u, &o->jump_mrad) != 0) {
+                fprintf(stderr, "haac-drive: --sensor-jump-mrad: expected 0..30000000, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'F':
+            if (parse_u32(optarg, 0u, 1000000u, &o->frozen_sets) != 0) {
+                fprintf(stderr, "haac-drive: --sensor-frozen: expected 0..1000000, got '%s'\n", optarg);
                 return -1;
             }
             break;
@@ -246,6 +275,9 @@ int main(int argc, char **argv)
     cfg.params.period_us = 1000000u / o.rate_hz;
     cfg.sync = o.sync ? DRIVE_SYNC_SENSOR : DRIVE_SYNC_TICK;
     cfg.comm_timeout_periods = o.comm_timeout;
+    cfg.comm_timeout_wall_periods = o.comm_timeout_wall;
+    cfg.sensor_jump_rad_q16 = (uint32_t)(((uint64_t)o.jump_mrad * 65536u + 500u) / 1000u);
+    cfg.sensor_frozen_sets = o.frozen_sets;
     cfg.wdg_timeout_ms = o.wdg_ms;
     hal.can = &can;
     hal.tick = &tick;

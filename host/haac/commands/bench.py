@@ -114,7 +114,7 @@ def bench_hil(args):
     with tempfile.TemporaryDirectory() as tmp:
         sc = Scenario(duration_s=args.lockstep_seconds)
         link = CanLink(args.can)
-        fw = FirmwareProcess(args.can, sync="sensor", comm_timeout=100000, log_path=f"{tmp}/fw.log")
+        fw = FirmwareProcess(args.can, sync="sensor", comm_timeout=10, comm_timeout_wall=100000, log_path=f"{tmp}/fw.log")
         try:
             fw.wait_idle(link)
             data, info = runner.run(sc, link, progress=False)

@@ -25,7 +25,8 @@ def add_arguments(p):
     p.add_argument("--mode", choices=["lockstep", "realtime"], default="lockstep", help="default lockstep")
     p.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     p.add_argument("--comm-timeout", type=int, default=None, metavar="N",
-                   help="drive watchdog, periods without sensor data (default 10 realtime, 2000 lockstep)")
+                   help="drive watchdog, periods without sensor data (default 10; in lockstep the wall-clock "
+                        "limit is 4000 periods, the sequence numbers keep the 10)")
     p.add_argument("--out", metavar="DIR", help="output directory (required)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -50,10 +51,13 @@ def add_arguments(p):
 def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, telem_decimation=None):
     """One HIL run writing bus.log / firmware.log into out; returns (data, metrics)."""
     if comm_timeout is None:
-        comm_timeout = 10 if mode == "realtime" else 2000
+        comm_timeout = 10
+    # lockstep: the plant may run slower than real time (a TCG guest); the
+    # sequence-number rule still trips after comm_timeout missing periods
+    wall = None if mode == "realtime" else 4000
     link = CanLink(iface, out.file("bus.log"))
     fw = FirmwareProcess(iface, controller=sc.controller, numeric=sc.numeric, preset=sc.preset,
-                         rate_hz=sc.rate_hz, sync="sensor", comm_timeout=comm_timeout,
+                         rate_hz=sc.rate_hz, sync="sensor", comm_timeout=comm_timeout, comm_timeout_wall=wall,
                          log_path=out.file("firmware.log"))
     try:
         fw.wait_idle(link)
@@ -92,7 +96,8 @@ def run_rig_cmd(args):
         else:
             link = CanLink(args.can, out.file("bus.log"))
             fw = FirmwareProcess(args.can, controller=args.controller, numeric=args.numeric, model="rig1",
-                                 sync="sensor", comm_timeout=100000, log_path=out.file("firmware.log"))
+                                 sync="sensor", comm_timeout=10, comm_timeout_wall=100000,
+                                 log_path=out.file("firmware.log"))
             try:
                 fw.wait_idle(link)
                 rec, info = rig.run_rig(args.controller, speeds, args.dwell, link, numeric=args.numeric,

@@ -1,9 +1,12 @@
 """Start and stop the drive firmware process (build/host-gcc/haac-drive)."""
 
+import os
+import shlex
 import signal
 import struct
 import subprocess
 import time
+from pathlib import Path
 
 from haac.drive import frames
 from haac.drive.sil import DRIVE_BIN, build
@@ -11,14 +14,20 @@ from haac.errors import HaacError
 
 
 class FirmwareProcess:
-    """``haac-drive`` on a CAN interface; ``wait_idle`` waits for its heartbeat."""
+    """``haac-drive`` on a CAN interface; ``wait_idle`` waits for its heartbeat.
+
+    HAAC_DRIVE_BIN selects another build of the drive (e.g. the sanitizer
+    build), HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...)."""
 
     def __init__(self, iface, controller="haac", numeric="float", preset="paper", rate_hz=800, sync="sensor",
-                 comm_timeout=10, model="arm2", extra=(), log_path=None):
-        exe = build(DRIVE_BIN)
-        self.cmd = [str(exe), "--can", iface, "--controller", controller, "--numeric", numeric, "--preset",
-                    preset, "--rate", str(int(rate_hz)), "--sync", sync, "--comm-timeout", str(comm_timeout),
-                    "--model", model, "-v", *extra]
+                 comm_timeout=10, comm_timeout_wall=None, model="arm2", extra=(), log_path=None):
+        exe = Path(os.environ["HAAC_DRIVE_BIN"]) if os.environ.get("HAAC_DRIVE_BIN") else build(DRIVE_BIN)
+        wrapper = shlex.split(os.environ.get("HAAC_DRIVE_WRAPPER", ""))
+        self.cmd = [*wrapper, str(exe), "--can", iface, "--controller", controller, "--numeric", numeric,
+                    "--preset", preset, "--rate", str(int(rate_hz)), "--sync", sync, "--comm-timeout",
+                    str(comm_timeout), "--model", model, "-v", *extra]
+        if comm_timeout_wall:
+            self.cmd[len(wrapper) + 1:len(wrapper) + 1] = ["--comm-timeout-wall", str(int(comm_timeout_wall))]
         self.log_path = log_path
         self._log = open(log_path, "w") if log_path else subprocess.DEVNULL
         self.proc = subprocess.Popen(self.cmd, stdout=self._log, stderr=subprocess.STDOUT)
