@@ -53,13 +53,14 @@ test: deps
 	$(Q)$(MAKE) --no-print-directory CC=gcc unit
 	$(Q)$(MAKE) --no-print-directory CC=clang unit
 	$(Q)$(MAKE) --no-print-directory CC=gcc host-test
+	$(Q)$(MAKE) --no-print-directory CC=gcc hil
 	$(Q)$(MAKE) --no-print-directory images size stack target-test target-boot
 	@echo "make test: all stages passed"
 
-# The main job: the paper reproduction (later: HIL and vibration) into out/.
+# The main job end to end into out/ (mk/demo.sh says what each step makes).
 demo: deps
-	$(Q)$(MAKE) --no-print-directory CC=gcc paper
-	@echo "make demo: results in out/ (start with out/paper/report.md)"
+	$(Q)$(MAKE) --no-print-directory CC=gcc host-all
+	$(Q)bash mk/demo.sh
 
 clean:
 	rm -rf $(BUILD) out

@@ -100,6 +100,12 @@ PYTEST := .venv/bin/python -m pytest -q -p no:cacheprovider
 host-test: $(SIL_LIB)
 	$(Q)$(PYTEST) tests/host
 
+# HIL suite where vcan exists: natively in a network namespace of our own, or
+# in a QEMU guest with Debian's kernel (hil/run-with-vcan, docs/hil-vm.md)
+.PHONY: hil
+hil: $(SIL_LIB) $(DRIVE_BIN)
+	$(Q)hil/run-with-vcan --timeout 2400 -- $(PYTEST) tests/hil
+
 paper: $(SIL_LIB)
 	$(Q).venv/bin/haac paper --out out/paper
 

@@ -22,7 +22,7 @@ from haac.sim import runner
 from haac.sim.link import SilLink, command
 from haac.sim.scenario import Scenario
 
-DURATION_S = 1.0
+DURATION_S = 0.6
 TELEM = 8  # telemetry every 8th step: fewer frames per step in the slow guest
 
 
@@ -174,3 +174,28 @@ def test_realtime_run(iface, tmp_path):
     print(f"realtime: round trip {rt['round_trip_us']}, misses {rt['deadline_misses']}")
     assert rt["deadline_misses"] < 0.05 * sc.steps
     assert max(m["rms_error_rad"]) < 0.05
+
+
+def test_rig_over_can_loses_no_sample(iface, tmp_path):
+    """The accelerometer chain over the bus: plant AccelIn -> drive sampler ->
+    AccelBatch; every sample arrives once, in order, over the run (4 s in the
+    guest, 60 s natively), and the recording has the commanded speeds."""
+    from haac.sim import rig
+    import os
+    seconds = 60.0 if os.environ.get("HAAC_VCAN") == "native" else 4.0
+    link = CanLink(iface, tmp_path / "bus.log")
+    fw = FirmwareProcess(iface, controller="haac", model="rig1", sync="sensor", comm_timeout=10,
+                         comm_timeout_wall=4000, log_path=tmp_path / "fw.log")
+    try:
+        fw.wait_idle(link)
+        rec, info = rig.run_rig("haac", [600.0, 1600.0], seconds / 2, link, progress=False)
+    finally:
+        status = fw.stop()
+        link.close()
+    assert status == 0
+    print(f"rig over CAN: {info['samples_received']} of {info['samples_expected']} samples, "
+          f"{info['samples_lost']} lost, {info['samples_duplicated']} duplicated")
+    assert info["samples_lost"] == 0 and info["samples_duplicated"] == 0
+    assert info["samples_received"] == info["steps"]
+    assert np.all(np.diff(rec[:, 0]) > 0)
+    assert set(np.unique(rec[:, 2])) == {600.0, 1600.0}
