@@ -202,8 +202,8 @@ void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)
     d->fault_detail = detail;
     d->stats.faults++;
     d->fresh = 0;
+    send_fault_frame(d); /* the emergency first (highest priority id) */
     send_torque(d, NULL, CTRL_OUT_FAULT);
-    send_fault_frame(d);
 }
 
 static uint32_t heartbeat_ticks(const drive_config_t *cfg);
@@ -240,9 +240,11 @@ static void control_step(drive_t *d)
 
 /*
  * Plausibility of a new set against the previous one, gap periods later
- * (gap = 1 without loss). Two rules (docs/design.md, "Sensor plausibility"):
+ * (gap = 1 without loss). Rules (docs/design.md, "Sensor plausibility"):
  *   jump:   |q - q_prev - qdot_prev gap h| > sensor_jump_rad: the position
- *           moved other than its own velocity says (a step, a corrupted value);
+ *           moved other than its own velocity says (a step, a corrupted value),
+ *           or |qdot - qdot_prev| > qddot_limit gap h: an impossible
+ *           acceleration;
  *   frozen: sensor_frozen_sets identical sets in a row while the reported
  *           velocity is not zero (a sensor that stopped updating).
  * Either latches a fault (zero torque). Returns 0 if the set must not be used.
@@ -264,6 +266,14 @@ static int sensor_plausible(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
             (dev > (int64_t)d->cfg.sensor_jump_rad_q16 || -dev > (int64_t)d->cfg.sensor_jump_rad_q16)) {
             drive_fault(d, DRIVE_FAULT_SENSOR_JUMP, (int32_t)(dev > INT32_MAX ? INT32_MAX : (dev < -INT32_MAX ? -INT32_MAX : dev)));
             return 0;
+        }
+        if (d->cfg.sensor_jump_rad_q16 != 0u) {
+            int64_t dv = (int64_t)s->qdot_q16[i] - (int64_t)d->sample.qdot_q16[i];
+            int64_t dv_max = (int64_t)d->qddot_limit_q16 * (int64_t)gap * (int64_t)d->cfg.params.period_us / 1000000;
+            if (dv > dv_max || -dv > dv_max) {
+                drive_fault(d, DRIVE_FAULT_SENSOR_JUMP, (int32_t)(dv > INT32_MAX ? INT32_MAX : (dv < -INT32_MAX ? -INT32_MAX : dv)));
+                return 0;
+            }
         }
         if (s->q_q16[i] != d->sample.q_q16[i] || s->qdot_q16[i] != d->sample.qdot_q16[i]) {
             same = 0;
@@ -311,11 +321,11 @@ static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
         return;
     }
     if (d->pend_mask != 0u && m.seq != d->pend_seq) {
-        if (!proto_seq_newer(m.seq, d->pend_seq)) {
-            d->stats.rx_stale_seq++; /* older than the set being assembled */
-            return;
-        }
-        d->pend_mask = 0; /* a newer set started: the incomplete one is dropped */
+        /* another set started (newer), or the set being assembled carries a
+         * sequence number from the future (a corrupted frame): either way the
+         * incomplete set is dropped and assembly restarts with this frame */
+        d->stats.rx_stale_seq++;
+        d->pend_mask = 0;
     }
     if ((d->pend_mask & (1u << joint)) != 0u) {
         d->stats.rx_duplicate++;
@@ -361,6 +371,7 @@ static void apply_limits(drive_t *d)
 {
     d->q_limit_q16 = q16_of(d->cfg.params.q_limit_rad);
     d->qdot_limit_q16 = q16_of(d->cfg.params.qdot_limit_rad_s);
+    d->qddot_limit_q16 = q16_of(d->cfg.params.qddot_limit_rad_s2);
     d->joint_mask = ALL_JOINTS(model_joints(d));
 }
 
@@ -476,7 +487,9 @@ DRIVE_NOINLINE static void on_param_set(drive_t *d, const hal_can_frame_t *f)
         d->stats.rx_bad_dlc++;
         return;
     }
-    if (d->state == DRIVE_RUN) {
+    if (d->state != DRIVE_IDLE) {
+        /* IDLE only (docs/protocol.md): not while running, and not in FAULT,
+         * where the fault must be cleared first */
         err = HAAC_ESTATE;
     } else {
         ctrl_params_t p = d->cfg.params;
@@ -519,8 +532,9 @@ DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
         default: err = HAAC_EINVAL; break;
         }
     }
-    if (err == HAAC_OK && d->state == DRIVE_RUN && m.field != PROTO_TRAJ_RATE_RAD_S) {
-        err = HAAC_ESTATE; /* only the speed of a ramp may change while running */
+    if (err == HAAC_OK && d->state != DRIVE_IDLE &&
+        !(d->state == DRIVE_RUN && m.field == PROTO_TRAJ_RATE_RAD_S)) {
+        err = HAAC_ESTATE; /* IDLE only; while running only the speed of a ramp */
     }
     if (err == HAAC_OK) {
         if (!(m.value == m.value)) {

@@ -140,6 +140,7 @@ typedef struct {
     uint32_t telem_count;
     int32_t q_limit_q16;
     int32_t qdot_limit_q16;
+    int32_t qddot_limit_q16;
 } drive_t;
 
 /* A configuration with the defaults of docs/protocol.md: HAAC, paper preset,

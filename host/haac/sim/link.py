@@ -24,6 +24,12 @@ class Link:
     def advance(self):
         """One control period has passed (SIL: tick the drive's clock)."""
 
+    def torque_expected(self):
+        """Whether the sensor set just sent reached the drive whole: True; False
+        (a fault injector dropped part of it: the step holds the torque); None
+        (it may have been dropped by the drive's validation: wait briefly)."""
+        return True
+
     def close(self):
         pass
 

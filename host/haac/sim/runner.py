@@ -58,7 +58,8 @@ def _sleep_until(t):
             time.sleep(left - 3e-4)
 
 
-def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=False, telem_decimation=None):
+def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=False, telem_decimation=None,
+        maybe_timeout_s=0.5):
     """Run scenario sc over link; returns (data array [steps x COLUMNS], info).
 
     Lockstep (default): each step waits for its torque (up to step_timeout_s).
@@ -116,9 +117,19 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
             m = (q1, q2, v1, v2)
         send(id1, enc(m[0], m[2], seq))
         send(id2, enc(m[1], m[3], seq))
-        tau = None
+        expect = link.torque_expected()
+        tau = None if expect else tau_held
+        if expect is None:  # the set may have been dropped by the drive: wait briefly
+            tau = None
+            maybe_until = time.perf_counter() + maybe_timeout_s
         while tau is None:
-            if realtime:
+            if expect is None:
+                left = maybe_until - time.perf_counter()
+                f = recv(left) if left > 0 else None
+                if f is None:
+                    tau = tau_held
+                    break
+            elif realtime:
                 left = deadline - time.perf_counter()
                 f = recv(left) if left > 0 else None
                 if f is None:
@@ -135,7 +146,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
                 if state != 2 or cfault:
                     raise HaacError(f"step {k}: drive left RUN (state {state}, control fault {cfault})")
                 if tseq != seq:
-                    if realtime:
+                    if ((seq - tseq) & 0xFF) < 128:  # an older step's torque, arriving late
                         late_torques += 1
                         continue
                     raise HaacError(f"step {k}: torque for sequence {tseq}, expected {seq}")
@@ -168,7 +179,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     bar.close()
     out = np.array(rows, dtype=float).reshape(n, len(COLUMNS))
     linkmod.command(link, CMD_DISABLE)
-    info = {"wall_time_s": wall, "steps": n}
+    info = {"wall_time_s": wall, "steps": n, "late_torques": late_torques}
     if realtime:
-        info.update(latency_s=latency, lateness_s=lateness, deadline_misses=misses, late_torques=late_torques)
+        info.update(latency_s=latency, lateness_s=lateness, deadline_misses=misses)
     return out, info

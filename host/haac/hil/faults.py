@@ -1,0 +1,184 @@
+"""Fault injection between the plant and the drive (HIL harness, lockstep).
+
+``FaultLink`` wraps any Link (CanLink for HIL, SilLink for quick checks) and
+corrupts the sensor stream the plant sends, deterministically (seeded): loss,
+bursts, duplicates, reordering, delay, corrupted payloads, a frozen sensor, a
+position jump. It knows what it broke, so a lockstep run does not wait for a
+torque that cannot come (the step holds the previous torque, as a drive's
+output would). ``SCENARIOS`` lists each case with its expected behaviour;
+tests/hil/test_faults.py checks them and writes the table of the note.
+"""
+
+import random
+import struct
+
+from haac.drive import frames
+from haac.sim.link import Link
+
+
+class FaultLink(Link):
+    def __init__(self, base, loss=0.0, burst=None, duplicate=0.0, reorder=0.0, delay=0.0, corrupt=0.0,
+                 freeze_from=None, jump_at=None, seed=1):
+        self.base = base
+        self.rng = random.Random(seed)
+        self.loss, self.burst, self.duplicate = loss, burst, duplicate
+        self.reorder, self.delay, self.corrupt = reorder, delay, corrupt
+        self.freeze_from, self.jump_at = freeze_from, jump_at
+        self.step = -1
+        self.set_frames = []
+        self.held = []
+        self.frozen = {}
+        self.complete = True
+        self.corrupted_now = False
+        self.fault = None
+        self.fault_torque = None
+        self.peak_torque = 0.0
+        self.counts = {"dropped": 0, "duplicated": 0, "reordered": 0, "delayed": 0, "corrupted": 0}
+
+    # the runner sends SensorJ1 then SensorJ2 each step; the set is handled
+    # when its last frame is sent
+    def send(self, fid, data):
+        if fid not in frames.SENSOR_IDS:
+            self.base.send(fid, data)
+            return
+        if fid == frames.SENSOR_IDS[0]:
+            self.step += 1
+        self.set_frames.append((fid, bytes(data)))
+        if fid == frames.SENSOR_IDS[-1]:
+            self._deliver_set()
+
+    def _deliver_set(self):
+        k = self.step
+        out = []
+        for fid, data in self.set_frames:
+            if self.freeze_from is not None and k >= self.freeze_from:
+                # the sensor stopped updating: values of the freeze step, new Seq
+                self.frozen.setdefault(fid, data[:7])
+                data = self.frozen[fid] + data[7:]
+            if self.jump_at is not None and k >= self.jump_at and fid == frames.SENSOR_IDS[0]:
+                q, rest = struct.unpack("<i4s", data)
+                data = struct.pack("<i4s", min(q + 65536, 2 ** 31 - 1), rest)  # +1 rad
+            out.append((fid, data))
+        self.set_frames = []
+        complete = True
+        burst = self.burst is not None and self.burst[0] <= k < self.burst[0] + self.burst[1]
+        sent = []
+        for fid, data in out:
+            if burst or self.rng.random() < self.loss:
+                self.counts["dropped"] += 1
+                complete = False
+                continue
+            if self.rng.random() < self.corrupt:
+                b = bytearray(data)
+                i = self.rng.randrange(7)  # payload bytes (the sequence byte stays)
+                b[i] ^= 1 << self.rng.randrange(8)
+                data = bytes(b)
+                self.counts["corrupted"] += 1
+            sent.append((fid, data))
+            if self.rng.random() < self.duplicate:
+                sent.append((fid, data))
+                self.counts["duplicated"] += 1
+        if len(sent) >= 2 and self.rng.random() < self.reorder:
+            sent[0], sent[1] = sent[1], sent[0]
+            self.counts["reordered"] += 1
+        self.corrupted_now = any(d != o for (_, d), (_, o) in zip(sent, out)) if len(sent) == len(out) else True
+        late, self.held = self.held, []
+        if complete and self.rng.random() < self.delay:
+            # this set arrives after the next one: stale by then, dropped
+            self.held = sent
+            self.counts["delayed"] += 1
+            complete = False
+            sent = []
+        for fid, data in sent + late:
+            self.base.send(fid, data)
+        self.complete = complete
+
+    def torque_expected(self):
+        if self.complete and self.corrupted_now:
+            return None  # the drive may drop a corrupted frame
+        return self.complete
+
+    def recv(self, timeout_s):
+        f = self.base.recv(timeout_s)
+        if f is not None:
+            if f[0] == frames.DRIVE_FAULT_ID and self.fault is None:
+                self.fault = f[1][0]
+            elif f[0] == frames.TORQUE_ID:
+                t = frames.decode_torque(f[1])
+                self.peak_torque = max(self.peak_torque, abs(t[0]), abs(t[1]))
+                if t[3] == 3:
+                    self.fault_torque = (t[0], t[1])
+        return f
+
+    def advance(self):
+        self.base.advance()
+
+    def close(self):
+        self.base.close()
+
+
+# name: (FaultLink kwargs, expected behaviour, checker name)
+SCENARIOS = {
+    "loss 1 %": (dict(loss=0.01), "tracks (RMS e within 1.5x + 1e-3 of the clean run), no fault", "degrades"),
+    "loss 5 %": (dict(loss=0.05), "tracks (RMS e within 1.5x + 1e-3), no fault", "degrades"),
+    "loss 10 %": (dict(loss=0.10), "tracks (RMS e within 1.5x + 1e-3), no fault", "degrades"),
+    "burst 50 ms": (dict(burst=(400, 40)), "40 sets missing > 10-period watchdog: FAULT(CommTimeout), zero torque",
+                    "fault:1"),
+    "burst 10 ms": (dict(burst=(400, 8)), "8 sets missing < 10: no fault, tracking recovers", "degrades"),
+    "duplicates 20 %": (dict(duplicate=0.2), "duplicates dropped: run identical to the clean run", "identical"),
+    "reordered 20 %": (dict(reorder=0.2), "J2 before J1 inside a set: identical to the clean run", "identical"),
+    "delayed 5 %": (dict(delay=0.05), "a late set is stale: counted as lost, tracking degrades gracefully",
+                    "degrades"),
+    "corrupted 2 %": (dict(corrupt=0.02), "dropped (range) or FAULT(SensorJump); torque bounded", "bounded"),
+    "frozen sensor": (dict(freeze_from=400), "FAULT(SensorFrozen) after 20 identical moving sets", "fault:4"),
+    "position jump 1 rad": (dict(jump_at=400), "FAULT(SensorJump) at once, zero torque", "fault:3"),
+}
+
+
+def run_scenario(name, make_link, sc, clean):
+    """Run one scenario; returns (passed, observed text, details).
+
+    make_link() gives a fresh base Link (with a drive in IDLE); clean is the
+    data of the same scenario without faults (for the comparisons)."""
+    import numpy as np
+
+    from haac.errors import HaacError
+    from haac.sim import runner
+
+    kwargs, expected, check = SCENARIOS[name]
+    link = FaultLink(make_link(), **kwargs)
+    error = None
+    data = None
+    try:
+        data, _ = runner.run(sc, link, progress=False, telem_decimation=8)
+    except HaacError as e:
+        error = str(e)
+        while link.recv(0.3) is not None:  # the frames the drive sent on its way to FAULT
+            pass
+    finally:
+        link.close()
+    c = link.counts
+    inj = ", ".join(f"{v} {k}" for k, v in c.items() if v)
+    half = len(clean) // 2
+
+    def rms(d):
+        return float(np.max(np.sqrt(np.mean(d[half:, 5:7] ** 2, axis=0))))
+
+    if check.startswith("fault:"):
+        want = int(check.split(":")[1])
+        ok = error is not None and link.fault == want and link.fault_torque == (0.0, 0.0)
+        obs = (f"FAULT code {link.fault}, torque {link.fault_torque}" if error else "no fault") + f" ({inj})"
+    elif data is None:
+        ok = check == "bounded" and link.fault == 3 and link.fault_torque == (0.0, 0.0)
+        obs = f"stopped: fault {link.fault}, torque {link.fault_torque} ({inj})"
+    elif check == "identical":
+        ok = bool(np.array_equal(data[:, 1:3], clean[:, 1:3]))
+        obs = f"{'identical' if ok else 'differs'} ({inj})"
+    else:
+        r, r0 = rms(data), rms(clean)
+        peak, peak0 = float(np.max(np.abs(data[:, 9:11]))), float(np.max(np.abs(clean[:, 9:11])))
+        ok = r <= 1.5 * r0 + 1e-3 and peak <= 1.5 * peak0
+        if check == "bounded":
+            ok = peak <= 1.5 * peak0
+        obs = f"completed, RMS e {r:.2e} (clean {r0:.2e}), peak tau {peak:.0f} (clean {peak0:.0f}) N m ({inj})"
+    return ok, obs, {"expected": expected, "error": error, "counts": c, "fault": link.fault}

@@ -1,0 +1,191 @@
+"""HIL fault injection over vcan, lockstep, with the firmware process.
+
+Each scenario of haac.hil.faults.SCENARIOS runs over CAN and is judged against
+its expected behaviour; the results are also written to
+build/hil-faults.md (scenario, expected, observed, pass). Process-level faults
+(the plant killed, the firmware killed and restarted) and a frame flood during
+a run are tested here too.
+"""
+
+import multiprocessing
+import os
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import REPO, have
+from haac.drive import frames
+from haac.hil import faults
+from haac.hil.canlink import CanLink
+from haac.hil.firmware import FirmwareProcess
+from haac.sim import runner
+from haac.sim.link import SilLink, command
+from haac.sim.scenario import Scenario
+
+SC = Scenario(duration_s=1.0)
+TABLE = REPO / "build" / "hil-faults.md"
+RESULTS = {}
+
+
+@pytest.fixture(scope="module")
+def clean():
+    data, _ = runner.run(SC, SilLink(SC), progress=False, telem_decimation=8)
+    return data
+
+
+@pytest.fixture(scope="module", autouse=True)
+def table():
+    yield
+    if RESULTS:
+        lines = ["| scenario | expected | observed | pass |", "|---|---|---|---|"]
+        for name, (ok, obs, exp) in RESULTS.items():
+            lines.append(f"| {name} | {exp} | {obs} | {'yes' if ok else 'NO'} |")
+        TABLE.parent.mkdir(parents=True, exist_ok=True)
+        TABLE.write_text("\n".join(lines) + "\n")
+
+
+class _Procs:
+    """The firmware process and the links of one scenario, cleaned up together."""
+
+    def __init__(self, iface, tmp):
+        self.iface, self.tmp, self.items = iface, tmp, []
+
+    def make_link(self):
+        link = CanLink(self.iface, None)
+        fw = FirmwareProcess(self.iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000,
+                             log_path=self.tmp / f"fw{len(self.items)}.log")
+        self.items.append(fw)
+        fw.wait_idle(link)
+        return link
+
+    def stop(self):
+        return [fw.stop() for fw in self.items]
+
+
+@pytest.mark.parametrize("name", list(faults.SCENARIOS))
+def test_fault_scenario_over_can(iface, tmp_path, clean, name):
+    procs = _Procs(iface, tmp_path)
+    try:
+        ok, observed, info = faults.run_scenario(name, procs.make_link, SC, clean)
+    finally:
+        status = procs.stop()
+    RESULTS[name] = (ok, observed, info["expected"])
+    print(f"{name}: {observed}")
+    assert status == [0], f"firmware exit status {status}"
+    assert ok, observed
+
+
+def _plant(iface, seconds, q):
+    link = CanLink(iface, None)
+    try:
+        runner.run(Scenario(duration_s=seconds), link, progress=False, telem_decimation=8,
+                   on_step=lambda k: q.put(k) if k == 200 else None)
+    finally:
+        link.close()
+
+
+def test_plant_killed_mid_run(iface, tmp_path):
+    """The plant process dies: the drive trips its watchdog (wall-clock rule),
+    sends DriveFault and a zero torque, and stays in FAULT."""
+    watch = CanLink(iface, None)
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=40, log_path=tmp_path / "fw.log")
+    try:
+        fw.wait_idle(watch)
+        q = multiprocessing.Queue()
+        p = multiprocessing.get_context("fork").Process(target=_plant, args=(iface, 30.0, q))
+        p.start()
+        q.get(timeout=120)  # 200 steps done
+        p.kill()
+        p.join()
+        t_kill = time.monotonic()
+        fault = zero = None
+        while time.monotonic() - t_kill < 10 and (fault is None or zero is None):
+            f = watch.recv(0.5)
+            if f and f[0] == frames.DRIVE_FAULT_ID:
+                fault = f[1][0]
+            if f and f[0] == frames.TORQUE_ID and frames.decode_torque(f[1])[3] == 3:
+                zero = frames.decode_torque(f[1])[:2]
+        RESULTS["plant process killed"] = (fault == 1 and zero == (0.0, 0.0),
+                                           f"FAULT code {fault}, torque {zero}",
+                                           "watchdog: FAULT(CommTimeout), zero torque, latched")
+        assert fault == 1 and zero == (0.0, 0.0)
+        assert fw.alive()
+    finally:
+        assert fw.stop() == 0
+        watch.close()
+
+
+def test_firmware_killed_and_restarted(iface, tmp_path):
+    """The drive process dies mid-run; a new one comes up in IDLE, ignores the
+    sensor stream (no torque) until an explicit Enable."""
+    link = CanLink(iface, None)
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000, log_path=tmp_path / "a.log")
+    fw.wait_idle(link)
+    runner.configure(link, Scenario(), telem_decimation=8)
+    for k in range(50):
+        link.send(0x100, frames.encode_sensor(1.0, 0.0, k))
+        link.send(0x101, frames.encode_sensor(0.1, 0.0, k))
+        assert link.recv(2.0) is not None
+    fw.kill()
+    link.drain(0.2)
+    fw2 = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000, log_path=tmp_path / "b.log")
+    try:
+        fw2.wait_idle(link)
+        got = []
+        for k in range(50, 80):
+            link.send(0x100, frames.encode_sensor(1.0, 0.0, k))
+            link.send(0x101, frames.encode_sensor(0.1, 0.0, k))
+            got += [f for f in link.drain(0.02) if f[0] == frames.TORQUE_ID]
+        ok_idle = not got
+        command(link, 1)  # explicit Enable
+        link.send(0x100, frames.encode_sensor(1.0, 0.0, 81))
+        link.send(0x101, frames.encode_sensor(0.1, 0.0, 81))
+        t = None
+        while t is None:
+            f = link.recv(2.0)
+            assert f is not None
+            if f[0] == frames.TORQUE_ID:
+                t = frames.decode_torque(f[1])
+        RESULTS["firmware killed and restarted"] = (ok_idle and t[3] == 2, f"after restart: {len(got)} torque frames "
+                                                    f"before Enable, RUN after it", "boots in IDLE, waits for Enable")
+        assert ok_idle and t[3] == 2
+    finally:
+        assert fw2.stop() == 0
+        link.close()
+
+
+@pytest.mark.skipif(not have("cangen"), reason="can-utils not installed")
+def test_flood_during_a_run(iface, tmp_path):
+    """cangen floods the bus with random frames while the plant runs: the drive
+    survives; the run completes or the drive ends safely (a random frame can be
+    a well-formed Disable or ClearFault), never with an unbounded torque."""
+    link = CanLink(iface, None)
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000, log_path=tmp_path / "fw.log")
+    flood = None
+    try:
+        fw.wait_idle(link)
+        flood = subprocess.Popen(["cangen", iface, "-g", "1", "-I", "r", "-L", "r", "-D", "r"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        fl = faults.FaultLink(link)
+        error = None
+        try:
+            data, _ = runner.run(Scenario(duration_s=0.5), fl, progress=False, telem_decimation=8,
+                                 step_timeout_s=1.0)
+        except Exception as e:  # noqa: BLE001 - the drive may have been disabled by a random frame
+            error = str(e)
+        peak = fl.peak_torque
+        alive = fw.alive()
+    finally:
+        if flood is not None:
+            flood.terminate()
+            flood.wait()
+        status = fw.stop()
+        link.close()
+    obs = f"{'completed' if error is None else 'stopped: ' + error[:60]}; peak torque {peak:.0f} N m; alive {alive}"
+    RESULTS["random-frame flood during a run"] = (alive and peak < 5000 and status == 0, obs,
+                                                   "survives, torque bounded, safe state")
+    assert alive and status == 0
+    assert peak < 5000
