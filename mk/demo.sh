@@ -17,14 +17,14 @@ echo "demo 1/4: paper reproduction (section III) -> out/paper"
 $haac paper --out out/paper
 
 echo "demo 2/4: HIL, case 3 over vcan (firmware process + python-can) -> out/hil/case3"
-HAAC_VM_RW="$PWD/out" hil/run-with-vcan --timeout 3000 -- \
+HAAC_VM_RW="$PWD" hil/run-with-vcan --timeout 3000 -- \
     $haac hil --controller haac --disturbance 1 --duration 10 --out out/hil/case3
 
 if hil/run-with-vcan --mode native -- true 2>/dev/null; then link=can; else link=sil; fi
 echo "demo 3/4: test-rig recordings (section IV, link: $link) -> out/rig"
 rig() {
     if [ "$link" = can ]; then
-        HAAC_VM_RW="$PWD/out" hil/run-with-vcan --timeout 7200 -- $haac hil rig --link can "$@"
+        HAAC_VM_RW="$PWD" hil/run-with-vcan --timeout 7200 -- $haac hil rig --link can "$@"
     else
         $haac hil rig --link sil "$@"
     fi

@@ -104,7 +104,7 @@ host-test: $(SIL_LIB)
 # in a QEMU guest with Debian's kernel (hil/run-with-vcan, docs/hil-vm.md)
 .PHONY: hil
 hil: $(SIL_LIB) $(DRIVE_BIN)
-	$(Q)hil/run-with-vcan --timeout 2400 -- $(PYTEST) tests/hil
+	$(Q)HAAC_VM_RW=$(CURDIR) hil/run-with-vcan --timeout 2400 -- $(PYTEST) tests/hil
 
 paper: $(SIL_LIB)
 	$(Q).venv/bin/haac paper --out out/paper
