@@ -52,6 +52,10 @@ def test_lockstep_equals_sil(iface, tmp_path, controller, numeric):
         assert r.returncode == 0, r.stderr
         assert r.stdout.count("Torque(") == len(data) + 1  # + the zero torque of Disable
         assert "SensorJ1(" in r.stdout and "Heartbeat(" in r.stdout
+        if have("canplayer"):  # and can-utils replays it onto the bus
+            r = subprocess.run(["canplayer", "-t", "-I", str(tmp_path / "hil" / "bus.log")],
+                               capture_output=True, text=True, timeout=120)
+            assert r.returncode == 0, r.stderr
 
 
 def test_watchdog_on_plant_stop(iface, tmp_path):
