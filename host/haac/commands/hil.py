@@ -48,6 +48,24 @@ def add_arguments(p):
     r.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def on_firmware(iface, out, job, **fw_options):
+    """Start the drive process on iface (logs into out), wait for it to be
+    IDLE, run job(link), stop the process; returns (job's result, link).
+    A non-zero exit status of the drive is an error."""
+    link = CanLink(iface, out.file("bus.log"))
+    fw = FirmwareProcess(iface, sync="sensor", log_path=out.file("firmware.log"), **fw_options)
+    try:
+        fw.wait_idle(link)
+        result = job(link)
+        link.drain(0.05)
+    finally:
+        status = fw.stop()
+        link.close()
+    if status != 0:
+        raise HaacError(f"the drive process exited with status {status} (see {out.path}/firmware.log)")
+    return result, link
+
+
 def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, telem_decimation=None):
     """One HIL run writing bus.log / firmware.log into out; returns (data, metrics)."""
     if comm_timeout is None:
@@ -55,20 +73,11 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
     # lockstep: the plant may run slower than real time (a TCG guest); the
     # sequence-number rule still trips after comm_timeout missing periods
     wall = None if mode == "realtime" else 4000
-    link = CanLink(iface, out.file("bus.log"))
-    fw = FirmwareProcess(iface, controller=sc.controller, numeric=sc.numeric, preset=sc.preset,
-                         rate_hz=sc.rate_hz, sync="sensor", comm_timeout=comm_timeout, comm_timeout_wall=wall,
-                         log_path=out.file("firmware.log"))
-    try:
-        fw.wait_idle(link)
-        data, info = runner.run(sc, link, progress=progress, realtime=mode == "realtime",
-                                telem_decimation=telem_decimation)
-        link.drain(0.05)
-    finally:
-        status = fw.stop()
-        link.close()
-    if status != 0:
-        raise HaacError(f"the drive process exited with status {status} (see {out.path}/firmware.log)")
+    (data, info), link = on_firmware(
+        iface, out, lambda link: runner.run(sc, link, progress=progress, realtime=mode == "realtime",
+                                            telem_decimation=telem_decimation),
+        controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
+        comm_timeout=comm_timeout, comm_timeout_wall=wall)
     m = metricsmod.compute(data, info, sc)
     m.update(link="can", interface=iface, mode=mode, frames_sent=link.sent, frames_received=link.received)
     return data, m
@@ -94,20 +103,12 @@ def run_rig_cmd(args):
             rec, info = rig.run_rig(args.controller, speeds, args.dwell, link, numeric=args.numeric, seed=args.seed,
                                     progress=not args.quiet)
         else:
-            link = CanLink(args.can, out.file("bus.log"))
-            fw = FirmwareProcess(args.can, controller=args.controller, numeric=args.numeric, model="rig1",
-                                 sync="sensor", comm_timeout=10, comm_timeout_wall=100000,
-                                 log_path=out.file("firmware.log"))
-            try:
-                fw.wait_idle(link)
-                rec, info = rig.run_rig(args.controller, speeds, args.dwell, link, numeric=args.numeric,
-                                        seed=args.seed, progress=not args.quiet)
-                link.drain(0.05)
-            finally:
-                status = fw.stop()
-                link.close()
-            if status != 0:
-                raise HaacError(f"the drive process exited with status {status}")
+            (rec, info), _ = on_firmware(
+                args.can, out, lambda link: rig.run_rig(args.controller, speeds, args.dwell, link,
+                                                        numeric=args.numeric, seed=args.seed,
+                                                        progress=not args.quiet),
+                controller=args.controller, numeric=args.numeric, model="rig1", comm_timeout=10,
+                comm_timeout_wall=100000)
         info["link"] = args.link
         rig.write_recording(out.file(f"{args.controller}.csv"), rec)
         with open(out.file(f"{args.controller}.json"), "w") as f:
