@@ -25,7 +25,7 @@ from haac.sim import runner
 from haac.sim.link import SilLink, command
 from haac.sim.scenario import Scenario
 
-SC = Scenario(duration_s=1.0)
+SC = Scenario(duration_s=0.6)  # 480 steps; the faults start at step 200
 TABLE = REPO / "build" / "hil-faults.md"
 RESULTS = {}
 

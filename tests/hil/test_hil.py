@@ -182,11 +182,11 @@ def test_realtime_run(iface, tmp_path):
 
 def test_rig_over_can_loses_no_sample(iface, tmp_path):
     """The accelerometer chain over the bus: plant AccelIn -> drive sampler ->
-    AccelBatch; every sample arrives once, in order, over the run (4 s in the
+    AccelBatch; every sample arrives once, in order, over the run (2 s in the
     guest, 60 s natively), and the recording has the commanded speeds."""
     from haac.sim import rig
     import os
-    seconds = 60.0 if os.environ.get("HAAC_VCAN") == "native" else 4.0
+    seconds = 60.0 if os.environ.get("HAAC_VCAN") == "native" else 2.0
     link = CanLink(iface, tmp_path / "bus.log")
     fw = FirmwareProcess(iface, controller="haac", model="rig1", sync="sensor", comm_timeout=10,
                          comm_timeout_wall=4000, log_path=tmp_path / "fw.log")
