@@ -41,8 +41,8 @@ kernel has no vcan:
      'depmod -b' on it,
   3. extracts the ELF kernel (vmlinux) from the bzImage when the kernel can
      PVH-boot (saves ~4.5 s of TCG decompression per boot),
-  4. packs an initramfs: busybox-static, hil/vm/init and the modules
-     $(echo $MODULE_ROOTS) (with their dependencies).
+  4. packs an initramfs: busybox-static, hil/vm/init and the virtio, 9p,
+     CAN and vcan modules (MODULE_ROOTS in this script, plus dependencies).
 Output: $out/guest/{vmlinux or vmlinuz,initramfs.cpio,guest.env}; the deb is kept in
 $out/dl. A second run only checks a stamp.
 
@@ -97,6 +97,7 @@ fi
 mkdir -p "$out/dl" "$out/kernel" "$out/guest"
 exec 9>"$out/.lock"
 flock 9    # one build at a time; concurrent runners wait here
+rm -rf "$out"/kernel/.unpack.* "$out"/kernel/*.new "$out"/guest/.stage.* "$out"/guest/*.new   # a killed build's leftovers
 
 guest_env=$out/guest/guest.env
 have_guest=0
@@ -156,8 +157,8 @@ if [ -z "$resolved" ] && [ "$have_guest" = 0 ] && [ "$refresh" = 0 ]; then
     resolved=$(resolve_kernel)
 fi
 if [ -z "$resolved" ]; then
-    if [ "$have_guest" = 1 ]; then
-        say "warning: apt does not know $METAPKG${HAAC_VM_KERNEL_PKG:+ / $HAAC_VM_KERNEL_PKG}; using the cached guest"
+    if [ "$have_guest" = 1 ] && [ -z "${HAAC_VM_KERNEL_PKG:-}" ]; then
+        say "warning: apt does not know $METAPKG (no apt lists? offline?); using the cached guest"
         # shellcheck disable=SC1090
         . "$guest_env"
         [ "$quiet" = 1 ] || say "guest up to date: kernel $HAAC_VM_KVER ($HAAC_VM_KPKG $HAAC_VM_KPKG_VERSION)"
@@ -270,9 +271,13 @@ cp "$kdir"/modules/*.ko "$kdir/load.order" "$stage/lib/modules/"
 (cd "$stage" && find . -mindepth 1 | LC_ALL=C sort | cpio -o -H newc --quiet -R 0:0) > "$out/guest/initramfs.cpio.new"
 boot=vmlinuz
 [ -f "$kdir/vmlinux" ] && boot=vmlinux
-rm -f "$out/guest/vmlinuz" "$out/guest/vmlinux"
-ln "$kdir/$boot" "$out/guest/$boot" 2>/dev/null || cp "$kdir/$boot" "$out/guest/$boot"
-mv "$out/guest/initramfs.cpio.new" "$out/guest/initramfs.cpio"
+# Renames only: a runner that is starting QEMU right now opens either the old
+# or the new file, never a missing one.
+if [ ! "$kdir/$boot" -ef "$out/guest/$boot" ]; then
+    ln -f "$kdir/$boot" "$out/guest/$boot.new" 2>/dev/null || cp "$kdir/$boot" "$out/guest/$boot.new"
+    mv -f "$out/guest/$boot.new" "$out/guest/$boot"
+fi
+mv -f "$out/guest/initramfs.cpio.new" "$out/guest/initramfs.cpio"
 rm -rf "$stage"
 trap - EXIT
 cat > "$guest_env.new" <<EOF

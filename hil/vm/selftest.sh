@@ -17,10 +17,10 @@ frames=1000
 timeout_test=1
 while [ $# -gt 0 ]; do
     case $1 in
-        --mode) mode=$2; shift 2 ;;
-        -n) frames=$2; shift 2 ;;
+        --mode) [ $# -ge 2 ] || { echo "selftest: --mode needs a value" >&2; exit 2; }; mode=$2; shift 2 ;;
+        -n) [ $# -ge 2 ] || { echo "selftest: -n needs a value" >&2; exit 2; }; frames=$2; shift 2 ;;
         --no-timeout-test) timeout_test=0; shift ;;
-        -h|--help) sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *) echo "selftest: unknown argument $1 (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -40,6 +40,11 @@ secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.1f", b - a }'; }
 echo "selftest: runner $runner, --mode $mode"
 
 # ---- 1. everything inside one run ----
+# A C raw-socket timer, built here on the host (gcc), run inside.
+if command -v "${CC:-gcc}" >/dev/null 2>&1; then
+    "${CC:-gcc}" -O2 -Wall -Wextra -o "$out/can_rtt" "$here/can_rtt.c" \
+        || fail "building hil/vm/can_rtt.c"
+fi
 export HAAC_SELFTEST_TOKEN="x y 'z' \"w\" \$v"
 t0=$(now)
 set +e
@@ -85,6 +90,17 @@ set +e
 set -e
 [ $rc -eq 127 ] && pass "missing command: exit 127" || fail "missing command: exit 127" "got $rc"
 
+# ---- 2b. the repository as the writable export (as make hil does) ----
+if [ "$ran" = vm ]; then
+    set +e
+    HAAC_VM_RW=$repo "$runner" --mode vm -- sh -c \
+        'touch build/vm/selftest/rw-repo && rm -f build/vm/selftest/rw-repo && ! touch .venv/.haac-probe 2>/dev/null' \
+        > "$out/rw-repo.log" 2>&1; rc=$?
+    set -e
+    [ $rc -eq 0 ] && pass "HAAC_VM_RW=<repo>: repository writable, .venv read-only (cached)" \
+        || fail "HAAC_VM_RW=<repo>" "exit $rc: $(tail -n 3 "$out/rw-repo.log" | tr '\n' ' ')"
+fi
+
 # ---- 3. a hanging command is killed by --timeout ----
 if [ "$timeout_test" = 1 ]; then
     t0=$(now)
@@ -122,13 +138,20 @@ fi
         python3 - "$out/roundtrip-$ran.json" <<'EOF'
 import json, sys
 r = json.load(open(sys.argv[1]))
-for key, label in (("python-can", "python-can send+receive"), ("raw", "raw AF_CAN send+receive")):
+for key, label in (("python-can", "python-can send+receive"), ("raw", "raw AF_CAN send+receive (Python)")):
     v = r.get(key, {})
     if "median_us" in v:
         print(f"{label}: median {v['median_us']} us, p90 {v['p90_us']} us, max {v['max_us']} us ({v['n']} frames)")
 c = r.get("clocks", {})
 print(f"time.monotonic(): ok={c.get('ok')}, sleep(0.2) measured {c.get('sleep_0.2_monotonic_s')} s, "
       f"{c.get('monotonic_call_us')} us per call")
+EOF
+    fi
+    if [ -f "$out/rtt-c-$ran.json" ]; then
+        python3 - "$out/rtt-c-$ran.json" <<'EOF'
+import json, sys
+v = json.load(open(sys.argv[1]))
+print(f"raw AF_CAN send+receive (C): median {v['median_us']} us, p90 {v['p90_us']} us, max {v['max_us']} us ({v['n']} frames)")
 EOF
     fi
     echo "host load average: $(cut -d' ' -f1-3 /proc/loadavg) ($(nproc) cores)"

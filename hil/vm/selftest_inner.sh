@@ -28,8 +28,11 @@ else
 fi
 chk "vcan1 exists" ip link show vcan1
 chk "/sys/class/net/vcan0 exists" test -e /sys/class/net/vcan0
-links=$(ip -o link show | awk -F': ' '{print $2}' | sort | tr '\n' ' ')
-[ "$links" = "lo vcan0 vcan1 " ] && ok "only lo, vcan0, vcan1 in the namespace" || bad "namespace links" "$links"
+# A kernel with ipip/sit/gre loaded gives every new namespace its fallback
+# tunnel devices (tunl0@NONE, ...): those are no way out either.
+links=$(ip -o link show | awk -F': ' '{print $2}' | sed 's/@.*//' \
+        | { grep -vxE 'lo|vcan0|vcan1|tunl0|sit0|ip6tnl0|gre0|gretap0|erspan0|ip_vti0|ip6_vti0|ip6gre0' || true; } | tr '\n' ' ')
+[ -z "$links" ] && ok "only lo, vcan0, vcan1 in the namespace" || bad "namespace links" "unexpected: $links"
 ip -o link show lo | grep -q 'state UNKNOWN\|UP' && ok "lo up" || bad "lo up" "$(ip -o link show lo)"
 
 # Environment, arguments, working directory.
@@ -85,6 +88,15 @@ if [ -x "$py" ]; then
     fi
 else
     bad ".venv" "$py missing: run bash mk/bootstrap.sh"
+fi
+
+# The same raw round trip from C, without Python's cost (built by selftest.sh).
+if [ -x "$outdir/can_rtt" ]; then
+    if "$outdir/can_rtt" vcan0 "$frames" > "$outdir/rtt-c-$mode.json"; then
+        ok "raw AF_CAN round trip from C: $(cat "$outdir/rtt-c-$mode.json")"
+    else
+        bad "raw AF_CAN round trip from C" "$(cat "$outdir/rtt-c-$mode.json")"
+    fi
 fi
 
 echo "inner: $fails failed"
