@@ -126,3 +126,8 @@ fault-table: $(SIL_LIB) $(DRIVE_BIN)
 	  echo "step is skipped, the trajectory time follows the sequence numbers."; echo; \
 	  cat build/hil-faults.md; } > docs/fault-injection.md
 	@echo "wrote docs/fault-injection.md"
+
+# the vcan runner's own checks (boots the guest five times, ~90 s)
+.PHONY: hil-selftest
+hil-selftest:
+	$(Q)bash hil/vm/selftest.sh
