@@ -61,6 +61,7 @@ def main(argv=None):
     except Exception as e:  # noqa: BLE001 - one line unless --debug
         if args.debug:
             raise
-        print(f"haac {args.command}: internal error: {type(e).__name__}: {e} (run with --debug for the traceback)",
-              file=sys.stderr)
+        from haac.errors import one_line
+        print(f"haac {args.command}: internal error: {one_line(f'{type(e).__name__}: {e}')} "
+              f"(run with --debug for the traceback)", file=sys.stderr)
         return 1

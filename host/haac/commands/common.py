@@ -1,5 +1,6 @@
 """Argument builders shared by the subcommands (scenario options)."""
 
+import math
 import re
 
 from haac.errors import UsageError
@@ -12,6 +13,8 @@ def positive_float(lo, hi, what):
             v = float(s)
         except ValueError:
             raise UsageError(f"{what}: not a number: {s!r}") from None
+        if not math.isfinite(v):
+            raise UsageError(f"{what}: {s!r} is not a finite number (expected {lo:g}..{hi:g})")
         if not (lo <= v <= hi):
             raise UsageError(f"{what}: {v:g} is outside {lo:g}..{hi:g}")
         return v
@@ -44,6 +47,36 @@ def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
 _PARAM_RE = re.compile(r"^([a-z0-9_]+)(?:\[(\d+)\])?=(.+)$")
 
 
+def param_limits():
+    """(max index, min value, max value) of a parameter, from the DBC's ParamSet signals."""
+    from haac.proto.codec import load_db
+
+    msg = load_db().get_message_by_name("ParamSet")
+    index = msg.get_signal_by_name("Index")
+    value = msg.get_signal_by_name("Value")
+    return int(index.maximum), float(value.minimum), float(value.maximum)
+
+
+def parse_param(item, limits):
+    """'NAME[I]=VALUE' -> (name, index, value), checked against the names and the DBC's ranges."""
+    m = _PARAM_RE.match(item)
+    if not m or m.group(1) not in PARAM:
+        raise UsageError(f"--param: expected NAME[I]=VALUE with a known name, got {item!r}")
+    try:
+        value = float(m.group(3))
+    except ValueError:
+        raise UsageError(f"--param {item}: not a number") from None
+    max_index, vmin, vmax = limits
+    index = int(m.group(2) or 0)
+    if index > max_index:
+        raise UsageError(f"--param {item}: index {index} is outside 0..{max_index}")
+    if not math.isfinite(value):
+        raise UsageError(f"--param {item}: not a finite number")
+    if not vmin <= value <= vmax:
+        raise UsageError(f"--param {item}: {value:g} is outside {vmin:g}..{vmax:g} (the ParamSet range of the DBC)")
+    return m.group(1), index, value
+
+
 def scenario_from_args(args):
     duration = positive_float(1e-3, 3600.0, "--duration")(args.duration)
     rate = positive_float(800.0, 10000.0, "--rate")(args.rate)
@@ -53,16 +86,8 @@ def scenario_from_args(args):
         raise UsageError(f"--substeps: not an integer: {args.substeps!r}") from None
     if not 1 <= substeps <= 64:
         raise UsageError(f"--substeps: {substeps} is outside 1..64")
-    params = []
-    for item in args.param:
-        m = _PARAM_RE.match(item)
-        if not m or m.group(1) not in PARAM:
-            raise UsageError(f"--param: expected NAME[I]=VALUE with a known name, got {item!r}")
-        try:
-            value = float(m.group(3))
-        except ValueError:
-            raise UsageError(f"--param {item}: not a number") from None
-        params.append((m.group(1), int(m.group(2) or 0), value))
+    limits = param_limits() if args.param else None
+    params = [parse_param(item, limits) for item in args.param]
     return Scenario(controller=args.controller, disturbance=args.disturbance, duration_s=duration,
                     rate_hz=rate, numeric=args.numeric, preset=args.preset, adapt=args.adapt,
                     substeps=substeps, delay=args.delay, params=params)

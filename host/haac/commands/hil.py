@@ -4,7 +4,7 @@ import json
 
 from haac.commands.common import add_scenario_arguments, scenario_from_args
 from haac.errors import HaacError, UsageError
-from haac.hil.canlink import CanLink, interface_exists
+from haac.hil.canlink import CanLink, check_can_interface
 from haac.hil.firmware import FirmwareProcess
 from haac.outdir import OutputDir, check_writable_parent
 from haac.sim import metrics as metricsmod
@@ -93,9 +93,8 @@ def run_rig_cmd(args):
         raise UsageError(f"--{e}") from None
     if not 0.5 <= args.dwell <= 3600:
         raise UsageError("--dwell: expected 0.5..3600 s")
-    if args.link == "can" and not interface_exists(args.can):
-        raise UsageError(f"--can {args.can}: no such interface (use --link sil, create it, or run through "
-                         f"hil/run-with-vcan)")
+    if args.link == "can":
+        check_can_interface(args.can)
     check_writable_parent(args.out)
     with OutputDir(args.out) as out:
         if args.link == "sil":
@@ -128,9 +127,7 @@ def run(args):
     if not args.out:
         raise UsageError("--out DIR is required")
     sc = scenario_from_args(args)
-    if not interface_exists(args.can):
-        raise UsageError(f"--can {args.can}: no such interface (create it with `ip link add dev {args.can} "
-                         f"type vcan`, or run `hil/run-with-vcan -- haac hil ...`)")
+    check_can_interface(args.can)
     if args.comm_timeout is not None and not 1 <= args.comm_timeout <= 1000000:
         raise UsageError("--comm-timeout: expected 1..1000000")
     check_writable_parent(args.out)

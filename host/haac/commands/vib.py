@@ -6,7 +6,7 @@ import os
 import sys
 from pathlib import Path
 
-from haac.errors import UsageError
+from haac.errors import UsageError, one_line
 
 NAME = "vib"
 HELP = "vibration reports from accelerometer recordings (Table 2 / Fig. 11 of the paper)"
@@ -48,7 +48,18 @@ PD-AC and one containing 'haac' is HAAC, e.g. --label pdac=run1.csv
 
 Outputs in --out DIR: table.md, table.csv (Table 2 per label), speeds.csv
 (per speed), table.json, fig11.png; all or nothing. Bad input gives one line
-'file:line: message' and exit status 2.
+'file:line: message' and exit status 2; a failure to write (disk full) one
+line and exit status 1, and DIR keeps its previous files.
+
+Hostile input: binary files (gzip, zip, PNG, NUL bytes, not UTF-8), a CSV
+whose last line has no line end (cut off mid-row), |accel_g| > 1000 g or
+speed_rpm > 100000 rpm (wrong units, raw counts) are errors. Warnings (on
+stderr after the report is written, and in table.md/table.json): |accel_g|
+beyond the +-2.048 g range of the drive's accelerometer (m/s^2 instead of
+g?) and counted speeds whose rotation frequency rpm/60 is below
+--highpass-hz (rad/s instead of rpm?). An acceleration in m/s^2 that stays
+within +-2.048 is not detectable; nor is a CSV cut exactly at a line end
+(unless its last segment becomes too short).
 """
 
 
@@ -188,8 +199,8 @@ def run_report(args):
     from haac.vib.readers import open_reader
     from haac.vib.segments import analyse
 
-    if not (math.isfinite(args.speed_step) and args.speed_step > 0):
-        raise UsageError(f"--speed-step must be > 0, got {args.speed_step:g}")
+    if not (math.isfinite(args.speed_step) and 1e-6 <= args.speed_step <= 1000):
+        raise UsageError(f"--speed-step must be in 1e-06..1000 rpm, got {args.speed_step:g}")
     if args.fs is not None and not (math.isfinite(args.fs) and args.fs > 0):
         raise UsageError(f"--fs must be > 0, got {args.fs:g}")
     pairs = _files_and_labels(args)
@@ -221,6 +232,8 @@ def run_report(args):
                        paper_pdac=args.paper_pdac, paper_haac=args.paper_haac)
     with OutputDir(args.out) as out:
         report.write(out, doc, with_plot=not args.no_plot)
+    for w in doc.get("warnings", []):  # after the report is written: a failure stays one line
+        print(f"haac vib: warning: {one_line(w)}", file=sys.stderr)
     if not args.quiet:
         _summary(doc, args.out)
     return 0

@@ -8,9 +8,38 @@ from haac.errors import HaacError
 from haac.sim.link import Link
 
 
+ARPHRD_CAN = 280
+
+
 def interface_exists(iface):
+    """True if iface names an existing network interface (any kind)."""
     import os
+    if not iface or len(iface) > 15 or "/" in iface or iface in (".", ".."):
+        return False
     return os.path.exists(f"/sys/class/net/{iface}")
+
+
+def is_can_interface(iface):
+    """True if iface exists and is a CAN interface (ARPHRD_CAN)."""
+    if not interface_exists(iface):
+        return False
+    try:
+        with open(f"/sys/class/net/{iface}/type") as f:
+            return int(f.read().strip()) == ARPHRD_CAN
+    except (OSError, ValueError):
+        return False
+
+
+def check_can_interface(iface):
+    """Raise UsageError unless iface is a usable CAN interface."""
+    from haac.errors import UsageError
+    if not iface or len(iface) > 15 or "/" in iface or iface in (".", ".."):
+        raise UsageError(f"--can {iface!r}: not a valid CAN interface name")
+    if not interface_exists(iface):
+        raise UsageError(f"--can {iface}: no such interface (create it with `ip link add dev vcan0 type vcan`, "
+                         f"or run through hil/run-with-vcan)")
+    if not is_can_interface(iface):
+        raise UsageError(f"--can {iface}: not a CAN interface")
 
 
 class CanLink(Link):

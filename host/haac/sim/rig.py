@@ -33,17 +33,24 @@ def joint_rate(rpm, ratio):
 
 def parse_speeds(text):
     """'300:1600:100' (inclusive) or '300,600,900' -> list of rpm."""
+    max_speeds = 1000
     try:
         if ":" in text:
             a, b, s = (float(x) for x in text.split(":"))
-            if s <= 0 or b < a:
+            if not all(math.isfinite(x) for x in (a, b, s)) or s <= 0 or b < a:
                 raise ValueError
-            n = int(math.floor((b - a) / s + 1e-9)) + 1
-            out = [a + i * s for i in range(n)]
+            n = math.floor((b - a) / s + 1e-9) + 1
+            if n > max_speeds:
+                raise OverflowError(n)
+            out = [a + i * s for i in range(int(n))]
         else:
             out = [float(x) for x in text.split(",")]
+    except OverflowError as e:
+        raise ValueError(f"speeds: {e.args[0]} speeds, at most {max_speeds}") from None
     except ValueError:
         raise ValueError(f"speeds: expected START:STOP:STEP or a comma list, got {text!r}") from None
+    if len(out) > max_speeds:
+        raise ValueError(f"speeds: {len(out)} speeds, at most {max_speeds}")
     if not out or any(not 1.0 <= x <= 6000.0 for x in out):
         raise ValueError("speeds: each speed must be within 1..6000 rpm")
     return out

@@ -59,6 +59,10 @@ from haac.errors import UsageError
 from haac.vib import G0_M_S2
 
 MM_PER_M = 1000.0
+MAX_WINDOW_N = 1 << 23   # block + 2 edges: 64 MB per array, the chain holds about seven (memory bound)
+MAX_SECONDS = 1e6        # --settle-s, --min-rms-s: longer is no segment of a recording
+MIN_HIGHPASS_NYQ = 1e-5  # lowest cutoff / Nyquist the filter design handles accurately
+MAX_FS_HZ = 1e7          # sample rates above are not accelerometer recordings (and overflow sample counts)
 # Slots of the sums a window returns (accumulated per segment).
 N, SS_ACC, SS_DISP, SS_ACC_SPEC, SS_DISP_SPEC = range(5)
 N_SUMS = 5
@@ -81,10 +85,15 @@ class ChainConfig:
     def validate(self):
         if not (math.isfinite(self.fs_hz) and self.fs_hz > 0):
             raise UsageError(f"sample rate must be positive, got {self.fs_hz:g} Hz")
+        if self.fs_hz > MAX_FS_HZ:
+            raise UsageError(f"sample rate {self.fs_hz:g} Hz is above {MAX_FS_HZ:g} Hz")
         nyq = self.fs_hz / 2
         if not (math.isfinite(self.highpass_hz) and 0 < self.highpass_hz < 0.5 * nyq):
             raise UsageError(f"--highpass-hz must be in (0, {0.5 * nyq:g}) Hz at fs = {self.fs_hz:g} Hz, "
                              f"got {self.highpass_hz:g}")
+        if self.highpass_hz < MIN_HIGHPASS_NYQ * nyq:
+            raise UsageError(f"--highpass-hz must be at least {MIN_HIGHPASS_NYQ * nyq:.3g} Hz at fs = "
+                             f"{self.fs_hz:g} Hz (1e-5 of Nyquist), got {self.highpass_hz:g}")
         if not (1 <= self.order <= 10):
             raise UsageError(f"--order must be 1..10, got {self.order}")
         if self.integration not in ("trapezoid", "spectral"):
@@ -95,8 +104,19 @@ class ChainConfig:
                 raise UsageError(f"--{name.replace('_', '-')} must be >= 0, got {v:g}")
         if self.min_rms_s <= 0:
             raise UsageError("--min-rms-s must be > 0")
+        for name in ("settle_s", "min_rms_s", "edge_s", "block_s"):
+            v = getattr(self, name)
+            if v is not None and v > MAX_SECONDS:
+                raise UsageError(f"--{name.replace('_', '-')} must be at most {MAX_SECONDS:g} s, got {v:g}")
         if self.block_s is not None and self.block_s * self.fs_hz < 1024:
             raise UsageError("--block-s must be at least 1024 samples")
+        edge = self.edge_auto_s if self.edge_s is None else self.edge_s
+        window = ((1 << 19) if self.block_s is None else self.block_s * self.fs_hz) + 2 * edge * self.fs_hz
+        if window > MAX_WINDOW_N:
+            raise UsageError(f"processing window of {window:.4g} samples (--block-s + 2 x edge {edge:.4g} s"
+                             f"{', edge = 1.5 x order / --highpass-hz' if self.edge_s is None else ''}) exceeds "
+                             f"{MAX_WINDOW_N} samples at {self.fs_hz:g} Hz (memory bound): use a smaller --block-s, "
+                             "--edge-s or a higher --highpass-hz")
 
     @property
     def edge_auto_s(self):
@@ -159,6 +179,13 @@ class Chain:
     def __init__(self, cfg: ChainConfig):
         cfg.validate()
         self.cfg = cfg
+        try:
+            self._design(cfg)
+        except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as e:
+            raise UsageError(f"cannot design the order-{cfg.order} high-pass at {cfg.highpass_hz:g} Hz for "
+                             f"fs = {cfg.fs_hz:g} Hz: {e}") from None
+
+    def _design(self, cfg):
         fs = cfg.fs_hz
         self.hp = _double_zero_first(
             scipy.signal.butter(cfg.order, cfg.highpass_hz, btype="highpass", fs=fs, output="sos"))

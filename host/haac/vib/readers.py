@@ -25,11 +25,40 @@ the 1-based record number): missing columns, unparsable or short rows, empty
 lines, NaN/inf, time that does not increase or is not uniform, samples with
 an unknown speed (NaN, negative, or before the first SegmentInfo), lost or
 reordered AccelBatch frames.
+
+Hostile input (all errors, exit status 2, one line):
+
+* binary files: gzip/zip/PNG/npy/UTF-16 recognised by their first bytes and
+  named ("gzip-compressed data: decompress it first"), other binary data by
+  NUL bytes or non-UTF-8 text in the header; a first line longer than
+  ``MAX_LINE_BYTES`` (no line end: not a text recording) is rejected before it
+  is read into memory, and so is any longer line;
+* a CSV whose last line has no line end: the file was cut off in the middle of
+  a row (a cut-off number still parses, so this is the only way to see it).
+  A file cut exactly at a line end cannot be told from a shorter recording;
+  it fails only when its last segment is then too short for the filter;
+* implausible magnitudes: ``|accel_g| > ACCEL_LIMIT_G`` (1000 g: raw ADC
+  counts or a unit like mm/s^2, and values whose squares would overflow),
+  ``speed_rpm > SPEED_LIMIT_RPM`` (100000 rpm);
+* a file that is replaced by a FIFO or a device, deleted, or unreadable
+  between the command line check and the reading: opened without blocking and
+  checked to be a regular file; read errors name the file.
+
+Suspicious units are warnings (``Reader.warnings``, printed by ``haac vib
+report`` and written into the report), not errors, because the values are
+possible: acceleration beyond ``ACCEL_RANGE_G`` (+-2.048 g, the range of the
+drive's accelerometer in the DBC's AccelBatch: m/s^2 instead of g gives 9.8
+times larger values) and, in ``haac.vib.segments``, speeds whose rotation
+frequency is below the high-pass cutoff (rad/s instead of rpm gives 9.5 times
+smaller values). An acceleration in m/s^2 whose values stay within +-2.048
+is not detectable (0.2 m/s^2 is as plausible as 0.2 g).
 """
 
+import fcntl
 import io
 import math
 import os
+import stat
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,6 +77,54 @@ NPY_BLOCK_ROWS = 1 << 18
 TIME_TOL = 0.1        # each step within 10 % of 1/fs
 RATE_TOL = 0.005      # elapsed time within 0.5 % (+2 samples) of n/fs
 SPEED_TOL_RPM_MIN = 1e-9
+ACCEL_LIMIT_G = 1000.0      # |accel_g| above: an error (not an acceleration in g)
+ACCEL_RANGE_G = 2.048       # +-32768 x 6.25e-5 g: the drive's accelerometer (AccelBatch S0..S2 in the DBC)
+SPEED_LIMIT_RPM = 100000.0  # speed_rpm above: an error (not a motor speed in rpm)
+MAX_LINE_BYTES = 1 << 20    # a longer line is not a recording
+
+_MAGIC = (
+    (b"\x1f\x8b", "gzip-compressed data (decompress it first, e.g. with gunzip)"),
+    (b"PK\x03\x04", "a ZIP archive (an .xlsx workbook? export it as CSV)"),
+    (b"\x89PNG\r\n\x1a\n", "a PNG image"),
+    (b"\x93NUMPY", "a NumPy .npy file (give it the .npy extension or use --format npy)"),
+    (b"\xff\xfe", "UTF-16 text (save it as UTF-8)"),
+    (b"\xfe\xff", "UTF-16 text (save it as UTF-8)"),
+    (b"%PDF-", "a PDF document"),
+    (b"\x7fELF", "an executable"),
+)
+
+
+def sniff_binary(head):
+    """What a file that starts with ``head`` is, if it is recognisably not text; else None."""
+    for magic, what in _MAGIC:
+        if head.startswith(magic):
+            return what
+    first = head.split(b"\n", 1)[0]
+    if b"\0" in first:
+        return "binary data (NUL bytes in the first line)"
+    return None
+
+
+def open_regular(path):
+    """Open ``path`` for reading without blocking on a FIFO and check it is a regular file.
+
+    The command line check (``open_reader``) and the reading happen at different
+    times; in between the file may be deleted, replaced by a FIFO or a device, or
+    made unreadable: each is an ``InputError`` here, never a hang or a traceback.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as e:
+        raise InputError(str(path), f"cannot read: {e.strerror or e}") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(str(path), "not a regular file")
+        fcntl.fcntl(fd, fcntl.F_SETFL, fcntl.fcntl(fd, fcntl.F_GETFL) & ~os.O_NONBLOCK)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
 
 
 def default_dbc_path():
@@ -91,6 +168,9 @@ class _Reader:
     fs_source: str = ""
     controllers: list = field(default_factory=list)
     info_extra: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+    peak_accel_g: float = 0.0
+    peak_line: int | None = None
 
     @property
     def size_bytes(self):
@@ -101,6 +181,22 @@ class _Reader:
 
     def error(self, message, line=None):
         return InputError(str(self.path), message, line=line)
+
+    def blocks(self):
+        """The samples, block by block; read errors (EIO, a vanished file) become ``InputError``."""
+        try:
+            yield from self._blocks()
+        except OSError as e:
+            raise self.error(f"cannot read: {e.strerror or e}") from None
+
+    def range_warnings(self):
+        """Warnings about the units after a complete read (CSV and npy: the DBC bounds candump values)."""
+        if self.peak_accel_g > ACCEL_RANGE_G:
+            where = f"{self.path}:{self.peak_line}" if self.peak_line is not None else str(self.path)
+            self.warnings.append(
+                f"{where}: |accel_g| reaches {self.peak_accel_g:.4g}, beyond the +-{ACCEL_RANGE_G:g} g range of "
+                "the drive's accelerometer (DBC AccelBatch): is accel_g really in g? (m/s^2 gives 9.8 times "
+                "larger values)")
 
     def info(self):
         d = {"format": self.FORMAT, "fs_hz": self.fs_hz, "fs_source": self.fs_source, "n_samples": self.n_samples}
@@ -131,10 +227,24 @@ class _StreamValidator:
         if not fin.all():
             i = int(np.argmin(fin))
             bad.append((i, f"{names['accel_g']} is {float(a[i])!r}: NaN/inf acceleration"))
+        else:
+            hi, lo = float(a.max()), float(a.min())  # two reductions, no temporary array
+            peak = max(hi, -lo)
+            if peak > ACCEL_LIMIT_G:
+                i = int(np.argmax(np.abs(a) > ACCEL_LIMIT_G))
+                bad.append((i, f"{names['accel_g']} = {float(a[i])!r}: implausible acceleration (|accel_g| > "
+                               f"{ACCEL_LIMIT_G:g} g): not in g? (raw counts, mm/s^2, ...)"))
+            elif peak > r.peak_accel_g:
+                r.peak_accel_g = peak
+                r.peak_line = first_line + int(np.argmax(a) if hi >= -lo else np.argmin(a))
         sok = np.isfinite(s) & (s >= 0)
         if not sok.all():
             i = int(np.argmin(sok))
             bad.append((i, f"unknown speed: {names['speed_rpm']} = {float(s[i])!r} (must be a finite number >= 0)"))
+        elif float(s.max()) > SPEED_LIMIT_RPM:
+            i = int(np.argmax(s > SPEED_LIMIT_RPM))
+            bad.append((i, f"{names['speed_rpm']} = {float(s[i])!r}: implausible motor speed (> "
+                           f"{SPEED_LIMIT_RPM:g} rpm): not in rpm?"))
         if self.has_time:
             tf = np.isfinite(t)
             if not tf.all():
@@ -220,24 +330,41 @@ class CsvReader(_Reader):
         self.fs_source = "--fs" if self.fs_given else "t_s"
 
     def _header(self, f):
+        head = f.read(4096)
+        f.seek(0)
+        what = sniff_binary(head)
+        if what:
+            raise self.error(f"not a CSV text file: {what}", 1)
         line_no = 0
         while True:
-            raw = f.readline()
+            raw = f.readline(MAX_LINE_BYTES + 1)
             if not raw:
                 raise self.error("empty file: no header line", line_no + 1 if line_no else None)
             line_no += 1
             self.bytes_done += len(raw)
+            if b"\r" in raw.rstrip(b"\r\n"):
+                raise self.error("line ends are CR only (old Mac text format): convert them to LF or CRLF", line_no)
+            if len(raw) > MAX_LINE_BYTES:
+                raise self.error(f"line longer than {MAX_LINE_BYTES} bytes: not a CSV recording", line_no)
+            if line_no == 1 and raw.startswith(b"\xef\xbb\xbf"):
+                raw = raw[3:]  # UTF-8 byte order mark (spreadsheet exports)
             text = raw.strip()
             if not text or text.startswith(b"#"):
                 continue
             try:
                 cols = [c.strip() for c in text.decode("utf-8").split(",")]
             except UnicodeDecodeError:
-                raise self.error("header is not UTF-8 text", line_no) from None
+                raise self.error("header is not UTF-8 text (binary data, or another encoding: save it as UTF-8)",
+                                 line_no) from None
             return cols, line_no
 
-    def blocks(self):
-        with open(self.path, "rb") as f:
+    @staticmethod
+    def _show(cols, limit=120):
+        h = ",".join(cols)
+        return h if len(h) <= limit else h[:limit] + "..."
+
+    def _blocks(self):
+        with open_regular(self.path) as f:
             cols, header_line = self._header(f)
             index = {}
             for i, c in enumerate(cols):
@@ -247,9 +374,15 @@ class CsvReader(_Reader):
             need = [c for c in REQUIRED_COLUMNS if c != "t_s" or not self.fs_given]
             missing = [c for c in need if c not in index]
             if missing:
+                hint = ""
+                if len(cols) == 1:
+                    for d, name in ((";", "';'"), ("\t", "tabs"), ("|", "'|'"), (" ", "spaces")):
+                        if d in cols[0]:
+                            hint = f"; the delimiter must be ',', this header is separated by {name}"
+                            break
                 raise self.error(f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
-                                 f"(header: {','.join(cols)}); need t_s,accel_g,speed_rpm"
-                                 + ("" if self.fs_given else " (t_s may be left out with --fs)"), header_line)
+                                 f"(header: {self._show(cols)}); need t_s,accel_g,speed_rpm"
+                                 + ("" if self.fs_given else " (t_s may be left out with --fs)") + hint, header_line)
             has_time = "t_s" in index
             use = [c for c in REQUIRED_COLUMNS if c in index]
             usecols = tuple(index[c] for c in use)
@@ -263,16 +396,21 @@ class CsvReader(_Reader):
                 self.bytes_done += len(data)
                 if not data:
                     eof = True
-                    chunk = leftover.rstrip(b"\r\n\t ")
-                    if not chunk:
+                    if not leftover.strip():
                         break
-                    chunk += b"\n"
+                    if not leftover.lstrip(b" \t").startswith((b"\n", b"\r")):
+                        # By construction the leftover at the end holds no line end after its text.
+                        raise self.error("the last line has no line end: the file is cut off in the middle of a row "
+                                         "(truncated?); if the row is complete, add a newline", line)
+                    chunk = leftover.rstrip(b"\r\n\t ") + b"\n"  # blank lines, then text: named by the parser
                     leftover = b""
                 else:
                     buf = leftover + data
                     cut = buf.rfind(b"\n")
                     if cut < 0:
                         leftover = buf
+                        if len(leftover) > MAX_LINE_BYTES:
+                            raise self.error(f"line longer than {MAX_LINE_BYTES} bytes: not a CSV recording", line)
                         continue
                     chunk, leftover = buf[: cut + 1], buf[cut + 1:]
                     # Blank lines are allowed only at the very end: hold trailing
@@ -298,6 +436,7 @@ class CsvReader(_Reader):
                 raise self.error("no data rows after the header", header_line)
             if self.fs_hz is None:
                 raise self.error("too few samples to infer the sample rate from t_s (give --fs)", header_line + 1)
+            self.range_warnings()
 
     def _parse(self, chunk, usecols, use, cols, line):
         if b"\r" in chunk:
@@ -321,10 +460,13 @@ class CsvReader(_Reader):
     def _find_bad_line(self, chunk, usecols, use, cols, line):
         """Slow path after a parse failure: name the first bad line and why."""
         need = max(usecols) + 1
+        header = [c.encode("utf-8") for c in cols]
         for k, raw in enumerate(chunk.split(b"\n")[:-1]):
             if not raw.strip():
                 raise self.error("empty line", line + k)
             fields = raw.split(b",")
+            if [x.strip() for x in fields] == header:
+                raise self.error("the header line again (files concatenated?)", line + k)
             if len(fields) < need:
                 raise self.error(f"row has {len(fields)} field{'s' if len(fields) != 1 else ''}, "
                                  f"the header has {len(cols)}", line + k)
@@ -335,6 +477,8 @@ class CsvReader(_Reader):
                     txt = fields[ci].decode("utf-8", "replace").strip()
                     if name == "speed_rpm" and not txt:
                         raise self.error("unknown speed: speed_rpm is empty", line + k) from None
+                    if len(txt) > 40:
+                        txt = txt[:40] + "..."
                     raise self.error(f"cannot parse {txt!r} as a number in column {name}", line + k) from None
 
 
@@ -350,25 +494,36 @@ class NpyReader(_Reader):
     def _open(self):
         """(file positioned at the data, dtype, record count) from the .npy header (no memory map:
         mapped pages would count as resident memory for the whole file)."""
-        f = open(self.path, "rb")
+        f = open_regular(self.path)
         try:
-            version = np.lib.format.read_magic(f)
-            if version == (1, 0):
-                shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
-            elif version in ((2, 0), (3, 0)):
-                shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
-            else:
-                raise ValueError(f"unsupported .npy version {version}")
-        except ValueError as e:
+            head = f.read(8)
+            f.seek(0)
+            if not head:
+                raise self.error("empty file")
+            if not head.startswith(b"\x93NUMPY"):
+                what = sniff_binary(head)
+                if what is None and head and all(32 <= b < 127 or b in b"\t\r\n" for b in head):
+                    what = "text (a CSV recording? give it the .csv extension or use --format csv)"
+                raise self.error("not a .npy file" + (f": {what}" if what else " (no NumPy magic string)"))
+            try:
+                version = np.lib.format.read_magic(f)
+                if version == (1, 0):
+                    shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
+                elif version in ((2, 0), (3, 0)):
+                    shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
+                else:
+                    raise ValueError(f"unsupported .npy version {version}")
+            except Exception as e:  # noqa: BLE001 - ValueError, SyntaxError, tokenize errors of a bad header
+                raise self.error(f"not a readable .npy file: {type(e).__name__}: {e}") from None
+            if dtype.names is None or len(shape) != 1 or dtype.hasobject:
+                raise self.error("expected a 1-D structured array with fields t_s, accel_g, speed_rpm "
+                                 f"(got dtype {dtype}, shape {shape})")
+        except BaseException:
             f.close()
-            raise self.error(f"not a readable .npy file: {e}") from None
-        if dtype.names is None or len(shape) != 1 or dtype.hasobject:
-            f.close()
-            raise self.error("expected a 1-D structured array with fields t_s, accel_g, speed_rpm "
-                             f"(got dtype {dtype}, shape {shape})")
+            raise
         return f, dtype, shape[0]
 
-    def blocks(self):
+    def _blocks(self):
         f, dtype, total = self._open()
         with f:
             names = dtype.names
@@ -377,6 +532,11 @@ class NpyReader(_Reader):
             if missing:
                 raise self.error(f"missing field{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
                                  f"(fields: {','.join(names)})")
+            for c in REQUIRED_COLUMNS:
+                if c in names:
+                    ft = dtype.fields[c][0]
+                    if ft.shape != () or ft.kind not in "iuf":
+                        raise self.error(f"field {c} has dtype {ft}: expected a real number (int or float)")
             has_time = "t_s" in names
             val = _StreamValidator(self, self.fs_given, has_time)
             if total == 0:
@@ -397,6 +557,7 @@ class NpyReader(_Reader):
                 start += k
         if self.fs_hz is None:
             raise self.error("too few samples to infer the sample rate from t_s (give --fs)", 1)
+        self.range_warnings()
 
 
 _DBC_CACHE = {}
@@ -475,7 +636,7 @@ class CandumpReader(_Reader):
         self.seg_msg = self.db.get_message_by_name(SEGMENT_MSG)
         self.chunk_lines = chunk_lines
 
-    def blocks(self):
+    def _blocks(self):
         accel_id = self.dec.frame_id
         seg_id_frame = self.seg_msg.frame_id
         accel_hex_len = 2 * self.dec.length
@@ -488,7 +649,14 @@ class CandumpReader(_Reader):
         n_frames = 0
         lineno = 0
         mod = self.dec.seq_modulo
-        with open(self.path, "rb") as f:
+        with open_regular(self.path) as f:
+            what = sniff_binary(f.read(4096))
+            if what:
+                raise self.error(f"not a candump log: {what}", 1)
+            f.seek(0)
+            if len(f.readline(MAX_LINE_BYTES + 1)) > MAX_LINE_BYTES:
+                raise self.error(f"line longer than {MAX_LINE_BYTES} bytes: not a candump log", 1)
+            f.seek(0)
             while True:
                 lines = f.readlines(self.chunk_lines * 48)
                 if not lines:
@@ -505,12 +673,15 @@ class CandumpReader(_Reader):
                     ident, sep, data = parts[2].partition(b"#")
                     if not sep:
                         raise self.error(f"not a CAN frame: {parts[2].decode('ascii', 'replace')!r}", lineno)
-                    if len(ident) > 3 or data[:1] in (b"R", b"r"):
-                        continue  # extended id or remote frame: not ours
+                    if len(ident) not in (3, 8) or ident.strip(b"0123456789abcdefABCDEF"):
+                        raise self.error(f"bad CAN id {ident.decode('ascii', 'replace')!r} (candump: 3 hex digits, "
+                                         "8 for an extended id)", lineno)
                     try:
                         fid = int(ident, 16)
                     except ValueError:
                         raise self.error(f"bad CAN id {ident.decode('ascii', 'replace')!r}", lineno) from None
+                    if len(ident) == 8 or data[:1] in (b"R", b"r"):
+                        continue  # extended id or remote frame: not ours
                     if fid == accel_id:
                         if data.startswith(b"#"):
                             raise self.error(f"{ACCEL_MSG} as a CAN FD frame", lineno)
@@ -522,7 +693,9 @@ class CandumpReader(_Reader):
                         try:
                             ts = float(parts[0][1:-1])
                         except ValueError:
-                            raise self.error("bad timestamp", lineno) from None
+                            ts = math.nan
+                        if not math.isfinite(ts):
+                            raise self.error(f"bad timestamp {parts[0].decode('ascii', 'replace')!r}", lineno)
                         if last_ts is not None and ts < last_ts:
                             raise self.error(f"time does not increase: timestamp {ts:.6f} after {last_ts:.6f}", lineno)
                         last_ts = ts
@@ -535,6 +708,13 @@ class CandumpReader(_Reader):
                     elif fid == seg_id_frame and not data.startswith(b"#"):
                         try:
                             payload = bytes.fromhex(data.decode("ascii"))
+                        except ValueError:
+                            raise self.error(f"{SEGMENT_MSG} data is not hexadecimal: "
+                                             f"{data.decode('ascii', 'replace')!r}", lineno) from None
+                        if len(payload) != self.seg_msg.length:
+                            raise self.error(f"{SEGMENT_MSG} with {len(payload)} data bytes, the DBC says "
+                                             f"{self.seg_msg.length}", lineno)
+                        try:
                             m = self.seg_msg.decode(payload, decode_choices=False)
                         except Exception as e:  # noqa: BLE001 - cantools/ValueError
                             raise self.error(f"cannot decode {SEGMENT_MSG}: {e}", lineno) from None
@@ -556,7 +736,16 @@ class CandumpReader(_Reader):
                                                              controller=ctrl, segment_no=key[1])
                 if not hexes:
                     continue
-                seq, s = self.dec.decode(b"".join(hexes).decode("ascii"))
+                try:
+                    seq, s = self.dec.decode(b"".join(hexes).decode("ascii"))
+                except ValueError:  # non-hex digits somewhere: name the line
+                    for h, ln in zip(hexes, fl):
+                        try:
+                            bytes.fromhex(h.decode("ascii"))
+                        except ValueError:
+                            raise self.error(f"{ACCEL_MSG} data is not hexadecimal: {h.decode('ascii', 'replace')!r}",
+                                             ln) from None
+                    raise
                 fl = np.asarray(fl, dtype=np.int64)
                 exp_prev = np.empty(len(seq), dtype=np.int64)
                 exp_prev[0] = (last_seq + 3) % mod if last_seq is not None else seq[0]
@@ -594,11 +783,8 @@ def detect_format(path):
         return "npy"
     if ext in (".log", ".candump", ".asc"):
         return "candump"
-    try:
-        with open(p, "rb") as f:
-            head = f.read(256)
-    except OSError as e:
-        raise InputError(str(path), f"cannot read: {e.strerror}") from None
+    with open_regular(p) as f:
+        head = f.read(256)
     if head.startswith(b"\x93NUMPY"):
         return "npy"
     if head.lstrip().startswith(b"("):

@@ -130,6 +130,9 @@ def build(labelled, template_cfg, *, ddof=1, speed_step_rpm=0.1, speed_range=Non
                                 "var_disp_mm2": "mm^2", "speed_rpm": "motor rpm"}),
         "labels": labels,
     }
+    warns = [w for frs in labelled.values() for fr in frs for w in getattr(fr, "warnings", [])]
+    if warns:
+        doc["warnings"] = warns
     if compare_paper:
         roles = paper.assign_roles(list(labels), controllers, paper_pdac, paper_haac)
         summaries = {lab: v["summary"] for lab, v in labels.items()}
@@ -200,6 +203,11 @@ def render_md(doc):
     srow("Variance of acceleration (g^2)", "var_accel_g2")
     srow("Variance of displacement (mm^2)", "var_disp_mm2")
     w("\n")
+    if doc.get("warnings"):
+        w("## Warnings\n\n")
+        for line in doc["warnings"]:
+            w(f"- {line}\n")
+        w("\n")
     if "paper" in doc:
         _render_paper(w, doc["paper"])
     w("## Per speed (Fig. 11 data)\n\n")

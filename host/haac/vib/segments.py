@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from haac.errors import UsageError
 from haac.vib.chain import N, N_SUMS, SS_ACC, SS_ACC_SPEC, SS_DISP, SS_DISP_SPEC, Chain, ChainConfig
 
 
@@ -103,6 +104,7 @@ class FileResult:
     reader_info: dict
     cfg: ChainConfig
     segments: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)   # one line each, "file[:line]: ..."
 
     @property
     def controller(self):
@@ -127,6 +129,9 @@ def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", 
         if proc is None:
             return
         res = proc.finish()
+        if res.excluded is None and not np.all(np.isfinite(res.sums)):
+            raise reader.error(f"segment at {res.meta.speed_rpm:g} rpm: the chain overflowed (non-finite sums of "
+                               "squares): values too large", res.meta.line)
         if res.excluded is None and res.n_rms < cfg.min_rms_n:
             have = res.n_samples
             need = cfg.min_segment_n
@@ -144,7 +149,10 @@ def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", 
     for block in reader.blocks():
         if chain is None:
             cfg = _with_fs(cfg_template, reader.fs_hz)
-            chain = Chain(cfg)
+            try:
+                chain = Chain(cfg)
+            except UsageError as e:
+                raise reader.error(f"sample rate {reader.fs_hz:g} Hz (from {reader.fs_source}): {e}") from None
         seg = block.seg
         cuts = np.flatnonzero(seg[1:] != seg[:-1]) + 1
         bounds = [0, *cuts.tolist(), len(seg)]
@@ -160,7 +168,15 @@ def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", 
         if progress is not None:
             progress(reader.bytes_done)
     close()
-    return FileResult(str(reader.path), reader.info(), cfg, results)
+    fr = FileResult(str(reader.path), reader.info(), cfg, results, list(getattr(reader, "warnings", [])))
+    slow = [r.meta.speed_rpm for r in results if r.excluded is None and r.meta.speed_rpm / 60.0 < cfg.highpass_hz]
+    if slow:
+        counted = sum(1 for r in results if r.excluded is None)
+        fr.warnings.append(
+            f"{reader.path}: {len(slow)} of {counted} counted segments ({min(slow):g}-{max(slow):g} rpm) turn slower "
+            f"than the {cfg.highpass_hz:g} Hz high-pass (rpm / 60 < {cfg.highpass_hz:g} Hz): their rotation frequency "
+            "is filtered out; is speed_rpm really in rpm? (rad/s gives 9.5 times smaller values)")
+    return fr
 
 
 def _with_fs(cfg, fs_hz):
