@@ -62,7 +62,13 @@ def on_firmware(iface, out, job, **fw_options):
         status = fw.stop()
         link.close()
     if status != 0:
-        raise HaacError(f"the drive process exited with status {status} (see {out.path}/firmware.log)")
+        # the output directory (and its firmware.log) is discarded on failure:
+        # the drive's last words go into the message
+        try:
+            last = out.file("firmware.log").read_text().strip().splitlines()[-1]
+        except (OSError, IndexError):
+            last = "no output"
+        raise HaacError(f"the drive process exited with status {status}: {last}")
     return result, link
 
 
