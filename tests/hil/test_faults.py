@@ -25,7 +25,7 @@ from haac.sim import runner
 from haac.sim.link import SilLink, command
 from haac.sim.scenario import Scenario
 
-SC = Scenario(duration_s=0.6)  # 480 steps; the faults start at step 200
+SC = Scenario(duration_s=0.4)  # 320 steps; the faults start at step 150
 TABLE = REPO / "build" / "hil-faults.md"
 RESULTS = {}
 

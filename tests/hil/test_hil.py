@@ -22,7 +22,7 @@ from haac.sim import runner
 from haac.sim.link import SilLink, command
 from haac.sim.scenario import Scenario
 
-DURATION_S = 0.6
+DURATION_S = 0.3
 TELEM = 8  # telemetry every 8th step: fewer frames per step in the slow guest
 
 

@@ -7,7 +7,9 @@ HAAC_DRIVE_WRAPPER (a command prefix).
   with a non-zero status (-fno-sanitize-recover=all, halt_on_error).
 - valgrind memcheck: the ordinary gcc build under
   `valgrind --error-exitcode=9`, a short lockstep run (0.3 s simulated) with
-  long timeouts (valgrind inside the TCG guest is slow).
+  long timeouts and the process watchdog at its 10 s maximum (valgrind
+  inside the TCG guest is slow: the first pass over each code path is
+  translated first, so the run starts with a warm-up pass).
 
 Both must exit 0 after SIGTERM and reproduce the SIL trajectory exactly, as
 the uninstrumented drive does (tests/hil/test_hil.py).
@@ -60,14 +62,14 @@ def warm_up(link, timeout_s):
 
 
 def lockstep(iface, tmp_path, sc, link_cls=CanLink, wait_s=10.0, step_timeout_s=2.0, stop_s=5.0, warmup_s=0.0,
-             extra_logs=()):
+             extra_logs=(), extra=()):
     """The firmware process (as the environment selects it) against the plant,
     lockstep; returns (trajectory, exit status, log text, command line). A
     failure of the run carries the tails of the drive's logs."""
     link = link_cls(iface, tmp_path / "bus.log")
     # seq-gap watchdog at 10 periods; wall-clock limit far away (slow hosts)
     fw = FirmwareProcess(iface, controller=sc.controller, numeric=sc.numeric, preset=sc.preset, sync="sensor",
-                         comm_timeout=10, comm_timeout_wall=1000000, log_path=tmp_path / "fw.log")
+                         comm_timeout=10, comm_timeout_wall=1000000, log_path=tmp_path / "fw.log", extra=extra)
     t0 = time.monotonic()
     phase = "wait for IDLE"
     try:
@@ -142,7 +144,10 @@ def test_valgrind_memcheck_drive_lockstep(iface, tmp_path, monkeypatch):
     sc = Scenario(controller="haac", numeric="float", preset="paper", duration_s=0.3)
     slow = 20.0 if IN_VM else 1.0
     data, status, log, cmd = lockstep(iface, tmp_path, sc, wait_s=30.0 * slow, step_timeout_s=5.0 * slow,
-                                      stop_s=30.0 * slow, warmup_s=30.0 * slow, extra_logs=(vg_log,))
+                                      stop_s=30.0 * slow, warmup_s=30.0 * slow, extra_logs=(vg_log,),
+                                      # the process watchdog (1 s by default) would trip while valgrind
+                                      # translates the control path for its first step in the guest
+                                      extra=("--watchdog-ms", "10000"))
     report = vg_log.read_text(errors="replace")
     assert cmd[0] == "valgrind", cmd
     assert "ERROR SUMMARY: 0 errors" in report, report[-3000:]

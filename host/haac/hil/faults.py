@@ -122,16 +122,16 @@ SCENARIOS = {
     "loss 1 %": (dict(loss=0.01), "tracks (RMS e within 1.5x + 1e-3 of the clean run), no fault", "degrades"),
     "loss 5 %": (dict(loss=0.05), "tracks (RMS e within 1.5x + 1e-3), no fault", "degrades"),
     "loss 10 %": (dict(loss=0.10), "tracks (RMS e within 1.5x + 1e-3), no fault", "degrades"),
-    "burst 50 ms": (dict(burst=(200, 40)), "40 sets missing > 10-period watchdog: FAULT(CommTimeout), zero torque",
+    "burst 50 ms": (dict(burst=(150, 40)), "40 sets missing > 10-period watchdog: FAULT(CommTimeout), zero torque",
                     "fault:1"),
-    "burst 10 ms": (dict(burst=(200, 8)), "8 sets missing < 10: no fault, tracking recovers", "degrades"),
+    "burst 10 ms": (dict(burst=(150, 8)), "8 sets missing < 10: no fault, tracking recovers", "degrades"),
     "duplicates 20 %": (dict(duplicate=0.2), "duplicates dropped: run identical to the clean run", "identical"),
     "reordered 20 %": (dict(reorder=0.2), "J2 before J1 inside a set: identical to the clean run", "identical"),
     "delayed 5 %": (dict(delay=0.05), "a late set is stale: counted as lost, tracking degrades gracefully",
                     "degrades"),
     "corrupted 2 %": (dict(corrupt=0.02), "dropped (range) or FAULT(SensorJump); torque bounded", "bounded"),
-    "frozen sensor": (dict(freeze_from=200), "FAULT(SensorFrozen) after 20 identical moving sets", "fault:4"),
-    "position jump 1 rad": (dict(jump_at=200), "FAULT(SensorJump) at once, zero torque", "fault:3"),
+    "frozen sensor": (dict(freeze_from=150), "FAULT(SensorFrozen) after 20 identical moving sets", "fault:4"),
+    "position jump 1 rad": (dict(jump_at=150), "FAULT(SensorJump) at once, zero torque", "fault:3"),
 }
 
 
