@@ -153,8 +153,13 @@ def run_scenario(name, make_link, sc, clean):
         data, _ = runner.run(sc, link, progress=False, telem_decimation=8)
     except HaacError as e:
         error = str(e)
-        while link.recv(0.3) is not None:  # the frames the drive sent on its way to FAULT
-            pass
+        # the frames the drive sent on its way to FAULT (bounded: on a bus
+        # the heartbeat never stops)
+        import time
+        end = time.monotonic() + 2.0
+        while time.monotonic() < end and (link.fault is None or link.fault_torque is None):
+            if link.recv(0.2) is None and not hasattr(link.base, "bus"):
+                break
     finally:
         link.close()
     c = link.counts
