@@ -161,7 +161,8 @@ def test_firmware_killed_and_restarted(iface, tmp_path):
 def test_flood_during_a_run(iface, tmp_path):
     """cangen floods the bus with random frames while the plant runs: the drive
     survives; the run completes or the drive ends safely (a random frame can be
-    a well-formed Disable or ClearFault), never with an unbounded torque."""
+    a well-formed Disable, or a TrajSet of the ramp rate, which the drive obeys),
+    and with the production preset the torque never leaves the rated limits."""
     link = CanLink(iface, None)
     fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000, log_path=tmp_path / "fw.log")
     flood = None
@@ -172,8 +173,8 @@ def test_flood_during_a_run(iface, tmp_path):
         fl = faults.FaultLink(link)
         error = None
         try:
-            data, _ = runner.run(Scenario(duration_s=0.5), fl, progress=False, telem_decimation=8,
-                                 step_timeout_s=1.0)
+            data, _ = runner.run(Scenario(duration_s=0.5, preset="production"), fl, progress=False,
+                                 telem_decimation=8, step_timeout_s=1.0)
         except Exception as e:  # noqa: BLE001 - the drive may have been disabled by a random frame
             error = str(e)
         peak = fl.peak_torque
@@ -185,7 +186,8 @@ def test_flood_during_a_run(iface, tmp_path):
         status = fw.stop()
         link.close()
     obs = f"{'completed' if error is None else 'stopped: ' + error[:60]}; peak torque {peak:.0f} N m; alive {alive}"
-    RESULTS["random-frame flood during a run"] = (alive and peak < 5000 and status == 0, obs,
-                                                   "survives, torque bounded, safe state")
+    limit = 1500.0  # the production preset's rated torque of joint 1 (joint 2: 600)
+    RESULTS["random-frame flood during a run"] = (alive and peak <= limit and status == 0, obs,
+                                                   "survives, torque within the rated limits, safe state")
     assert alive and status == 0
-    assert peak < 5000
+    assert peak <= limit

@@ -78,13 +78,13 @@ def test_watchdog_on_plant_stop(iface, tmp_path):
                     break
         t_last = time.monotonic()
         fault = zero = None
-        while fault is None and time.monotonic() - t_last < 5.0:
+        while (fault is None or zero is None) and time.monotonic() - t_last < 5.0:
             f = link.recv(1.0)
             if f is None:
                 continue
-            if f[0] == frames.TORQUE_ID:
+            if f[0] == frames.TORQUE_ID and frames.decode_torque(f[1])[3] == 3:
                 zero = frames.decode_torque(f[1])
-            if f[0] == frames.DRIVE_FAULT_ID:
+            if f[0] == frames.DRIVE_FAULT_ID and fault is None:
                 fault = parse_fault(f[1])
                 t_fault = time.monotonic()
     finally:
