@@ -57,12 +57,17 @@ typedef struct {
     hn_t z_max[N_MAX];
     hn_gain_t st_hb[N_MAX];       /* h / J_nominal (semi-implicit u_r)  */
     hn_gain_t st_h2b[N_MAX];      /* h^2 / J_nominal                    */
+    hn_t st_hbk1[N_MAX];          /* h kappa1 / J_nominal, and its square */
+    hn_t st_hbk1_sq[N_MAX];
     hn_t p_hat0[M_MAX];
     hn_t p_min[M_MAX];
     hn_t p_max[M_MAX];
     hn_t q_limit;
     hn_t qdot_limit;
     hn_t qddot_limit;
+    hn_range_key_t q_key;         /* the three limits as hn_in_range keys */
+    hn_range_key_t qdot_key;
+    hn_range_key_t qddot_key;
     hn_t kappa1;
     hn_t kappa2_scale;
     hn_t kappa2_delta;
@@ -82,6 +87,8 @@ typedef struct {
     hn_t qddot_f[N_MAX];          /* filtered qddot estimate             */
     hn_t blk_qdd[N_MAX][HAAC_K2_BLOCKS]; /* window maxima, per block     */
     hn_t blk_qd[N_MAX][HAAC_K2_BLOCKS];
+    hn_t win_qdd[N_MAX];          /* max of the completed blocks (all but blk_idx) */
+    hn_t win_qd[N_MAX];
     uint32_t blk_steps;
     uint32_t blk_idx;
     uint32_t steps;               /* completed steps                    */

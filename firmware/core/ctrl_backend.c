@@ -74,42 +74,50 @@ static haac_err_t be_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
     return err;
 }
 
+/* Every field of out is written (no memset per step): joints >= n and
+ * parameters >= m as zero, like the controllers' own outputs. ci is filled
+ * for joints 0..n-1 only, which is all that ctrl_step reads. */
 static haac_err_t be_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in, ctrl_result_t *out)
 {
     backend_ctx_t *c;
     ctrl_in_t ci;
     ctrl_out_t co;
     haac_err_t err;
+    uint32_t n;
+    uint32_t m;
     uint32_t i;
 
     if (out == NULL) {
         return HAAC_EINVAL;
     }
-    memset(out, 0, sizeof *out);
     if (ctx == NULL || in == NULL) {
+        memset(out, 0, sizeof *out);
         out->flags = CTRL_OUT_FAULT;
         return HAAC_EINVAL;
     }
     c = ctx_of(ctx);
     if (!c->configured) {
+        memset(out, 0, sizeof *out);
         out->flags = CTRL_OUT_FAULT;
         return HAAC_ESTATE;
     }
-    memset(&ci, 0, sizeof ci);
-    for (i = 0; i < c->cfg.n; i++) {
+    n = c->cfg.n;
+    m = c->cfg.m;
+    for (i = 0; i < n; i++) {
         ci.q[i] = hn_from_q16(in->q_q16[i]);
         ci.qdot[i] = hn_from_q16(in->qdot_q16[i]);
     }
     traj_eval(&c->traj, k, &ci);
     err = ctrl_step(&c->cfg, &c->st, &ci, &co);
-    for (i = 0; i < c->cfg.n; i++) {
+    for (i = 0; i < N_MAX; i++) {
+        /* co holds zeros for joints >= n (and everywhere on error) */
         out->torque_q16[i] = hn_to_q16(co.torque_nm[i]);
         out->s[i] = hn_to_float(co.s[i]);
         out->kappa2[i] = hn_to_float(co.kappa2[i]);
-        out->qd_rad[i] = hn_to_float(ci.qd[i]);
+        out->qd_rad[i] = i < n ? hn_to_float(ci.qd[i]) : 0.0f;
     }
-    for (i = 0; i < c->cfg.m; i++) {
-        out->p_hat[i] = hn_to_float(co.p_hat[i]);
+    for (i = 0; i < M_MAX; i++) {
+        out->p_hat[i] = i < m ? hn_to_float(co.p_hat[i]) : 0.0f;
     }
     out->flags = co.flags;
     return err;

@@ -35,8 +35,14 @@ typedef struct {
     uint32_t flags; /* CTRL_OUT_* of ctrl.h */
 } ctrl_result_t;
 
-/* Context storage for any backend, owned by the caller. */
+/* Context storage for any backend, owned by the caller: 1 KiB for up to four
+ * joints (the default build of two needs about half), more for five or six
+ * (HAAC_MAX_JOINTS; checked at compile time in ctrl_backend.c). */
+#if HAAC_MAX_JOINTS <= 4
 #define CTRL_CTX_BYTES 1024u
+#else
+#define CTRL_CTX_BYTES 1536u
+#endif
 typedef union {
     uint64_t align_;
     double align_d_;

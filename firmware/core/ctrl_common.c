@@ -4,7 +4,10 @@
  */
 #include <stddef.h>
 #include <string.h>
-#include "ctrl.h"
+#include "ctrl_law.h"
+#define LAW(name) name##_rolled
+#define LAW_UNROLL
+#include "ctrl_law_tmpl.h"
 
 static float absf(float x) { return x < 0.0f ? -x : x; }
 
@@ -63,10 +66,17 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
             (void)hn_gain_make(0.0f, &cfg->st_hb[i]);
             (void)hn_gain_make(0.0f, &cfg->st_h2b[i]);
         }
+        /* per-step constants of the semi-implicit law, rounded as the step
+         * would round them */
+        cfg->st_hbk1[i] = hw_round(hw_scale(hw_from(hn_from_float(p->kappa1)), cfg->st_hb[i]));
+        cfg->st_hbk1_sq[i] = hn_mul(cfg->st_hbk1[i], cfg->st_hbk1[i]);
     }
     cfg->q_limit = hn_from_float(p->q_limit_rad);
     cfg->qdot_limit = hn_from_float(p->qdot_limit_rad_s);
     cfg->qddot_limit = hn_from_float(p->qddot_limit_rad_s2);
+    cfg->q_key = hn_range_key(cfg->q_limit);
+    cfg->qdot_key = hn_range_key(cfg->qdot_limit);
+    cfg->qddot_key = hn_range_key(cfg->qddot_limit);
     cfg->kappa1 = hn_from_float(p->kappa1);
     cfg->kappa2_scale = hn_from_float(p->kappa2_scale);
     cfg->kappa2_delta = hn_from_float(p->kappa2_delta);
@@ -124,7 +134,10 @@ static haac_err_t check_value(hn_t x, hn_t limit)
     return hn_valid(x, limit) ? HAAC_OK : HAAC_ERANGE;
 }
 
-haac_err_t ctrl_check_input(const ctrl_cfg_t *cfg, const ctrl_in_t *in)
+/* Which error an invalid input is (only reached when the fast check failed):
+ * any NaN/inf gives HAAC_ENONFINITE, else a value beyond its limit
+ * HAAC_ERANGE. */
+static haac_err_t check_input_classify(const ctrl_cfg_t *cfg, const ctrl_in_t *in)
 {
     haac_err_t worst = HAAC_OK;
     uint32_t i;
@@ -149,6 +162,11 @@ haac_err_t ctrl_check_input(const ctrl_cfg_t *cfg, const ctrl_in_t *in)
     return worst;
 }
 
+haac_err_t ctrl_check_input(const ctrl_cfg_t *cfg, const ctrl_in_t *in)
+{
+    return ctrl_law_input_ok_rolled(cfg, in, cfg->n) ? HAAC_OK : check_input_classify(cfg, in);
+}
+
 haac_err_t ctrl_safe_output(ctrl_out_t *out, haac_err_t err)
 {
     if (out != NULL) {
@@ -160,16 +178,8 @@ haac_err_t ctrl_safe_output(ctrl_out_t *out, haac_err_t err)
 
 void ctrl_errors(const ctrl_cfg_t *cfg, const ctrl_in_t *in, ctrl_err_t *er)
 {
-    uint32_t i;
-
-    memset(er, 0, sizeof *er);
-    for (i = 0; i < cfg->n; i++) {
-        er->e[i] = hn_sub(in->q[i], in->qd[i]);                                   /* (2) */
-        er->edot[i] = hn_sub(in->qdot[i], in->qd_dot[i]);                         /* (3) */
-        er->s[i] = hn_add(er->edot[i], hn_mul(cfg->lambda[i], er->e[i]));         /* (4) */
-        er->qr_dot[i] = hn_sub(in->qd_dot[i], hn_mul(cfg->lambda[i], er->e[i]));  /* (9) */
-        er->qr_ddot[i] = hn_sub(in->qd_ddot[i], hn_mul(cfg->lambda[i], er->edot[i]));
-    }
+    memset(er, 0, sizeof *er); /* the laws use ctrl_law_errors, which does not clear */
+    ctrl_law_errors_rolled(cfg, in, er, cfg->n);
 }
 
 void ctrl_saturate(const ctrl_cfg_t *cfg, ctrl_out_t *out, int8_t *sat_dir)
@@ -197,26 +207,5 @@ void ctrl_saturate(const ctrl_cfg_t *cfg, ctrl_out_t *out, int8_t *sat_dir)
 uint32_t ctrl_adapt(const ctrl_cfg_t *cfg, const hw_t *p_hat, const hn_t *phi, const hn_t *w,
                     hw_t *p_next)
 {
-    uint32_t flags = 0;
-    uint32_t i;
-    uint32_t j;
-
-    for (j = 0; j < cfg->m; j++) {
-        hw_t acc = hw_from(HN_ZERO);
-        for (i = 0; i < cfg->n; i++) {
-            acc = hw_mac(acc, phi[i * cfg->m + j], w[i]); /* (Phi^T w)_j */
-        }
-        p_next[j] = hw_add(p_hat[j], hw_neg(hw_scale(acc, cfg->adapt_h[j])));
-        if ((cfg->features & CTRL_F_PROJECTION) != 0u) {
-            hw_t c = hw_clamp(p_next[j], cfg->p_min[j], cfg->p_max[j]);
-            if (hw_round(c) != hw_round(p_next[j])) {
-                flags |= CTRL_OUT_PROJ;
-            }
-            p_next[j] = c;
-        }
-    }
-    for (; j < M_MAX; j++) {
-        p_next[j] = p_hat[j];
-    }
-    return flags;
+    return ctrl_law_adapt_rolled(cfg, p_hat, phi, w, p_next, cfg->n, cfg->m);
 }

@@ -7,60 +7,47 @@
  * compensation term fixes their roles: v = qd_dot, a = qd_ddot).
  */
 #include <stddef.h>
-#include <string.h>
-#include "ctrl.h"
+#include "ctrl_law.h"
+
+/* The law twice (ctrl_law.h): unrolled for the arm's dimensions, rolled for
+ * any other model; pdac_step picks one by the configuration's n and m. */
+#if CTRL_HAVE_UNROLLED
+#define LAW(name) name##_unrolled
+#define LAW_UNROLL CTRL_UNROLL
+#include "ctrl_pdac_law.h"
+#undef LAW
+#undef LAW_UNROLL
+#endif
+#define LAW(name) name##_rolled
+#define LAW_UNROLL
+#include "ctrl_pdac_law.h"
+#undef LAW
+#undef LAW_UNROLL
+
+#if CTRL_HAVE_UNROLLED
+CTRL_INLINE haac_err_t pdac_unrolled(const ctrl_cfg_t *cfg, ctrl_state_t *st,
+                                     const ctrl_in_t *in, ctrl_out_t *out)
+{
+    return pdac_law_unrolled(cfg, st, in, out, CTRL_FAST_N, CTRL_FAST_M);
+}
+#endif
+
+CTRL_INLINE haac_err_t pdac_rolled(const ctrl_cfg_t *cfg, ctrl_state_t *st,
+                                   const ctrl_in_t *in, ctrl_out_t *out)
+{
+    return pdac_law_rolled(cfg, st, in, out, ctrl_law_dim(cfg->n, N_MAX),
+                           ctrl_law_dim(cfg->m, M_MAX));
+}
 
 haac_err_t pdac_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out)
 {
-    ctrl_err_t er;
-    hn_t phi[N_MAX * M_MAX];
-    hn_t p_hat[M_MAX];
-    hw_t p_next[M_MAX];
-    int8_t sat_dir[N_MAX];
-    uint32_t flags;
-    haac_err_t err;
-    uint32_t i;
-    uint32_t j;
-
     if (cfg == NULL || st == NULL || in == NULL || out == NULL || cfg->kind != CTRL_PDAC) {
         return ctrl_safe_output(out, HAAC_EINVAL);
     }
-    err = ctrl_check_input(cfg, in);
-    if (err != HAAC_OK) {
-        return ctrl_safe_output(out, err);
+#if CTRL_HAVE_UNROLLED
+    if (CTRL_LIKELY(cfg->n == CTRL_FAST_N && cfg->m == CTRL_FAST_M)) {
+        return pdac_unrolled(cfg, st, in, out);
     }
-    memset(out, 0, sizeof *out);
-    ctrl_errors(cfg, in, &er);
-    for (j = 0; j < M_MAX; j++) {
-        p_hat[j] = hw_round(st->p_hat[j]);
-        out->p_hat[j] = p_hat[j];
-    }
-    cfg->model->regressor(cfg->model, in->q, in->qdot, in->qd_dot, in->qd_ddot, phi);
-    for (i = 0; i < cfg->n; i++) {
-        hw_t ua = hw_from(HN_ZERO);
-        for (j = 0; j < cfg->m; j++) {
-            ua = hw_mac(ua, phi[i * cfg->m + j], p_hat[j]);
-        }
-        out->torque_nm[i] = hn_sub(hn_sub(hw_round(ua), hn_mul(cfg->kp[i], er.e[i])),
-                                   hn_mul(cfg->kd[i], er.edot[i]));
-        out->s[i] = er.s[i];
-    }
-    ctrl_saturate(cfg, out, sat_dir);
-    flags = ctrl_adapt(cfg, st->p_hat, phi, er.edot, p_next);
-    for (i = 0; i < cfg->n; i++) {
-        if (!hn_finite(out->torque_nm[i])) {
-            return ctrl_safe_output(out, HAAC_ENONFINITE);
-        }
-    }
-    for (j = 0; j < cfg->m; j++) {
-        if (!hn_finite(hw_round(p_next[j]))) {
-            return ctrl_safe_output(out, HAAC_ENONFINITE);
-        }
-    }
-    for (j = 0; j < M_MAX; j++) {
-        st->p_hat[j] = p_next[j];
-    }
-    st->steps++;
-    out->flags |= flags;
-    return HAAC_OK;
+#endif
+    return pdac_rolled(cfg, st, in, out);
 }

@@ -27,20 +27,27 @@ typedef struct {
     hn_t c12;
 } arm2_trig_t;
 
+/*
+ * Two sine/cosine evaluations instead of three: cos(q1 + q2) from the angle
+ * sum, c12 = c1 c2 - s1 s2, the two products summed exactly (Q32.32 in the
+ * fixed backend) and rounded once. With e the sin/cos error bound of
+ * docs/numerics.md, |c12 error| <= e (|c2| + |s2| + |c1| + |s1|) + rounding
+ * <= 2 sqrt(2) e + 1/2 LSB (Q16.16) or a few ulp (float); measured over
+ * [-200, 200] rad for both angles: 2.6e-5 (float, dominated by the float
+ * angles themselves, as for sin/cos) and 2.7e-5 (Q16.16), against the 2e-3
+ * and 3e-2 of tests/unit/test_model.c. It also avoids rounding the sum
+ * q1 + q2 itself.
+ */
 static void arm2_trig(const haac_model_t *mdl, const hn_t *q, arm2_trig_t *t)
 {
     hn_t s1;
     hn_t c1;
-    hn_t s12;
 
     hn_sincos(q[1], &t->s2, &t->c2);
-    hn_sincos(hn_add(q[0], q[1]), &s12, &t->c12);
-    if (mdl->info == &model_info_table[MODEL_ARM2_PRINTED]) {
-        t->c1 = t->c2;
-    } else {
-        hn_sincos(q[0], &s1, &c1);
-        t->c1 = c1;
-    }
+    hn_sincos(q[0], &s1, &c1);
+    /* one rounding: the difference of the two exact products (hs_t) */
+    t->c12 = hs_round(hs_mac(hs_mul(c1, t->c2), hn_neg(s1), t->s2));
+    t->c1 = mdl->info == &model_info_table[MODEL_ARM2_PRINTED] ? t->c2 : c1;
 }
 
 static void arm2_dcg(const haac_model_t *mdl, const hn_t *p, const hn_t *q, const hn_t *qdot,
@@ -73,6 +80,10 @@ static void arm2_dcg(const haac_model_t *mdl, const hn_t *p, const hn_t *q, cons
     }
 }
 
+/* The products with a sine or cosine use hn_mul_fits: |sin|, |cos| <= 1
+ * (HN_ONE in Q16.16, num_q16.h), so |x sin| <= |x| <= HN_MAX; g1 c1 and
+ * g1 c12 stay below 7.6 in magnitude (|c12| <= 1 + 3e-5). The velocity
+ * products can saturate and keep hn_mul. */
 static void arm2_regressor(const haac_model_t *mdl, const hn_t *q, const hn_t *qdot,
                            const hn_t *v, const hn_t *a, hn_t *phi)
 {
@@ -84,16 +95,17 @@ static void arm2_regressor(const haac_model_t *mdl, const hn_t *q, const hn_t *q
 
     arm2_trig(mdl, q, &t);
     a12 = hn_add(a[0], a[1]);
-    g1c12 = hn_mul(g1, t.c12);
+    g1c12 = hn_mul_fits(g1, t.c12);
     /* s2 (qd2 v1 + (qd1 + qd2) v2) */
-    cor1 = hn_mul(t.s2, hn_add(hn_mul(qdot[1], v[0]), hn_mul(hn_add(qdot[0], qdot[1]), v[1])));
+    cor1 = hn_mul_fits(hn_add(hn_mul(qdot[1], v[0]), hn_mul(hn_add(qdot[0], qdot[1]), v[1])), t.s2);
 
-    phi[0] = hn_add(a[0], hn_mul(g1, t.c1));
+    phi[0] = hn_add(a[0], hn_mul_fits(g1, t.c1));
     phi[1] = a12;
-    phi[2] = hn_add(hn_sub(hn_mul(t.c2, hn_add(a[0], a12)), cor1), g1c12);
+    phi[2] = hn_add(hn_sub(hn_mul_fits(hn_add(a[0], a12), t.c2), cor1), g1c12);
     phi[3] = HN_ZERO;
     phi[4] = a12;
-    phi[5] = hn_add(hn_add(hn_mul(t.c2, a[0]), hn_mul(hn_mul(t.s2, qdot[0]), v[0])), g1c12);
+    phi[5] = hn_add(hn_add(hn_mul_fits(a[0], t.c2), hn_mul(hn_mul_fits(qdot[0], t.s2), v[0])),
+                    g1c12);
 }
 
 const haac_model_t model_arm2 = {

@@ -24,6 +24,9 @@
 #define hn_from_float HN_SUFFIX(hn_from_float)
 #define hn_to_q16 HN_SUFFIX(hn_to_q16)
 #define hw_scale HN_SUFFIX(hw_scale)
+#define hn_mul_sat HN_SUFFIX(hn_mul_sat)
+#define hw_round_sat HN_SUFFIX(hw_round_sat)
+#define hw_add_sat HN_SUFFIX(hw_add_sat)
 #define hn_gain_make HN_SUFFIX(hn_gain_make)
 #define hn_gain_to_float HN_SUFFIX(hn_gain_to_float)
 

@@ -11,6 +11,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 typedef float hn_t;
 /* Wide accumulator: an unevaluated sum hi + lo with |lo| <= ulp(hi)/2.
@@ -36,6 +37,11 @@ static inline hn_t hn_neg(hn_t a) { return -a; }
 static inline hn_t hn_abs(hn_t a) { return a < 0.0f ? -a : a; }
 static inline hn_t hn_sgn(hn_t a) { return a > 0.0f ? 1.0f : (a < 0.0f ? -1.0f : 0.0f); }
 static inline hn_t hn_sqrt(hn_t a) { return a > 0.0f ? sqrtf(a) : 0.0f; }
+/* hn_mul(a, b) where the caller has proven the product cannot saturate (the
+ * fixed backend skips its overflow test there); here simply a * b. */
+static inline hn_t hn_mul_fits(hn_t a, hn_t b) { return a * b; }
+/* x * sg for sg one of hn_sgn's values (-1, 0, 1): hn_mul(x, sg). */
+static inline hn_t hn_mul_sgn(hn_t x, hn_t sg) { return x * sg; }
 
 /* a / b; a zero divisor gives +-HN_MAX (or 0 for 0/0), never inf/NaN. */
 static inline hn_t hn_div(hn_t a, hn_t b)
@@ -46,8 +52,25 @@ static inline hn_t hn_div(hn_t a, hn_t b)
     return a / b;
 }
 
-/* Finite (not NaN, not infinite). */
-static inline int hn_finite(hn_t x) { return (x == x) && (x <= HN_MAX) && (x >= -HN_MAX); }
+/* Range check in integer arithmetic, for the per-step input validation:
+ * key = hn_range_key(limit) once at configuration time (0 <= limit, finite),
+ * then hn_in_range(x, key) == hn_valid(x, limit) for every x. Why it is
+ * exact: shifting the IEEE-754 bit pattern left by one drops the sign, and
+ * the remaining bits of non-negative floats are ordered like their values;
+ * +-inf and every NaN have an all-ones exponent, above any finite limit. */
+typedef uint32_t hn_range_key_t;
+static inline uint32_t hn_bits2(hn_t x)
+{
+    uint32_t u;
+    memcpy(&u, &x, sizeof u);
+    return u << 1;
+}
+static inline hn_range_key_t hn_range_key(hn_t limit) { return hn_bits2(limit); }
+static inline int hn_in_range(hn_t x, hn_range_key_t key) { return hn_bits2(x) <= key; }
+
+/* Finite (not NaN, not infinite) and |x| <= HN_MAX: (x == x) && (x <= HN_MAX)
+ * && (x >= -HN_MAX), as one integer comparison (see hn_in_range). */
+static inline int hn_finite(hn_t x) { return hn_bits2(x) <= hn_bits2(HN_MAX); }
 /* Finite and |x| <= limit (NaN and infinities fail). */
 static inline int hn_valid(hn_t x, hn_t limit) { return (x == x) && (x <= limit) && (x >= -limit); }
 
@@ -87,6 +110,21 @@ static inline hw_t hw_add(hw_t a, hw_t b)
     return r;
 }
 static inline hw_t hw_mac(hw_t acc, hn_t a, hn_t b) { return hw_add(acc, hw_from(a * b)); }
+/* hw_add; the fixed backend's shortcut for small addends needs none here. */
+static inline hw_t hw_add_small(hw_t a, hw_t b) { return hw_add(a, b); }
+/* a + b for a plain b: hw_add(a, hw_from(b)) without the zero low part (the
+ * same value; at most the sign of a zero low part differs). */
+static inline hw_t hw_add_hn(hw_t a, hn_t b)
+{
+    hw_t r;
+    float s = a.hi + b;
+    float bv = s - a.hi;
+    float err = (a.hi - (s - bv)) + (b - bv);
+    float lo = a.lo + err;
+    r.hi = s + lo;
+    r.lo = lo - (r.hi - s);
+    return r;
+}
 static inline hw_t hw_scale(hw_t a, hn_gain_t g)
 {
     a.hi *= g;
@@ -104,6 +142,19 @@ static inline hw_t hw_clamp(hw_t a, hn_t lo, hn_t hi)
     }
     return a;
 }
+
+/* hs_t: a sum of products used once per step (u_a = Phi P^, Phi^T s, the
+ * integral's increment). Here a plain float: the sum is rounded to hn_t at
+ * once, or is an increment of a wide accumulator whose relative error of a
+ * few ulp does not matter (the accumulator itself stays compensated). */
+typedef float hs_t;
+static inline hs_t hs_zero(void) { return 0.0f; }
+static inline hs_t hs_from(hn_t x) { return x; }
+static inline hs_t hs_mul(hn_t a, hn_t b) { return a * b; }
+static inline hs_t hs_mac(hs_t acc, hn_t a, hn_t b) { return acc + a * b; }
+static inline hn_t hs_round(hs_t acc) { return acc; }
+/* a - g * x into the wide accumulator (the adaptive law, the integral). */
+static inline hw_t hw_sub_scaled(hw_t a, hs_t x, hn_gain_t g) { return hw_add_hn(a, -(x * g)); }
 
 /* Gain in [0, 0.5); HAAC_EINVAL otherwise (NaN included). */
 static inline haac_err_t hn_gain_make(float g, hn_gain_t *out)

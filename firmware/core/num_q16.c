@@ -42,29 +42,54 @@ static unsigned clz32(uint32_t v)
 #endif
 }
 
-/* Round-to-nearest integer square root of a 32-bit value. */
+/* Seeds of isqrt32: round(sqrt((i + 64.5) 2^24)) for the top byte i + 64
+ * (64..255) of a normalised argument, i.e. the root at the bucket's middle
+ * (relative error <= 1/512 over the bucket). */
+static const uint16_t isqrt_seed[192] = {
+    32896, 33150, 33402, 33652, 33900, 34147, 34392, 34635, 34876, 35116, 35354, 35590,
+    35825, 36059, 36291, 36521, 36750, 36978, 37204, 37429, 37652, 37874, 38095, 38315,
+    38533, 38750, 38966, 39181, 39394, 39606, 39818, 40028, 40237, 40445, 40652, 40857,
+    41062, 41266, 41469, 41671, 41871, 42071, 42270, 42468, 42665, 42861, 43057, 43251,
+    43445, 43637, 43829, 44020, 44210, 44400, 44588, 44776, 44963, 45149, 45334, 45519,
+    45703, 45886, 46069, 46250, 46431, 46612, 46791, 46970, 47149, 47326, 47503, 47679,
+    47855, 48030, 48204, 48378, 48551, 48723, 48895, 49067, 49237, 49407, 49577, 49746,
+    49914, 50082, 50249, 50416, 50582, 50747, 50912, 51077, 51241, 51404, 51567, 51730,
+    51892, 52053, 52214, 52374, 52534, 52694, 52853, 53011, 53169, 53327, 53484, 53640,
+    53797, 53952, 54108, 54262, 54417, 54571, 54724, 54877, 55030, 55182, 55334, 55485,
+    55636, 55787, 55937, 56087, 56236, 56385, 56534, 56682, 56830, 56977, 57124, 57271,
+    57417, 57563, 57709, 57854, 57999, 58143, 58287, 58431, 58574, 58717, 58860, 59002,
+    59144, 59286, 59427, 59568, 59709, 59849, 59989, 60129, 60268, 60407, 60546, 60684,
+    60822, 60960, 61098, 61235, 61372, 61508, 61644, 61780, 61916, 62051, 62186, 62321,
+    62456, 62590, 62724, 62857, 62991, 63124, 63256, 63389, 63521, 63653, 63785, 63916,
+    64047, 64178, 64309, 64439, 64569, 64699, 64828, 64957, 65086, 65215, 65344, 65472
+};
+
+/*
+ * Round-to-nearest integer square root of n in [2^30, 2^32) (normalised by
+ * the caller). One Newton step from the table seed, x1 = (x0 + n / x0) / 2,
+ * is never below floor(sqrt(n)) (integer Newton from any x0 > 0) and, from a
+ * seed within 1/512, at most one above it: so one downward correction gives
+ * the floor, and comparing the remainder n - r^2 with r rounds to nearest.
+ * Verified against the former bit-by-bit root for every n in [2^30, 2^32)
+ * (same result everywhere); ~20 instructions instead of ~140.
+ */
 static uint32_t isqrt32(uint32_t n)
 {
-    uint32_t root = 0;
-    uint32_t bit = 1u << 30;
+    uint32_t x = isqrt_seed[(n >> 24) - 64u];
 
-    while (bit > n) {
-        bit >>= 2;
+    x = (x + n / x) >> 1;
+    if (x > 0xFFFFu) {
+        x = 0xFFFFu; /* floor(sqrt(n)) <= 65535 for n < 2^32; keeps x * x in 32 bits */
     }
-    while (bit != 0u) {
-        if (n >= root + bit) {
-            n -= root + bit;
-            root = (root >> 1) + bit;
-        } else {
-            root >>= 1;
-        }
-        bit >>= 2;
+    if (x * x > n) {
+        x--;
     }
-    return n > root ? root + 1u : root;
+    return n - x * x > x ? x + 1u : x;
 }
 
 /* sqrt(a) for a in Q16.16: sqrt(v * 2^sh) * 2^(8 - sh/2) with v = a and an
- * even normalising shift sh, so the integer root keeps 16 significant bits. */
+ * even normalising shift sh (v << sh in [2^30, 2^32)), so the integer root
+ * keeps 16 significant bits. */
 hn_t hn_sqrt(hn_t a)
 {
     uint32_t v;
@@ -90,6 +115,24 @@ static int32_t mul_q30(int32_t a, int32_t b)
     return (int32_t)(((int64_t)a * (int64_t)b + (1 << 29)) >> 30);
 }
 
+/* (a b + k) >> sh in one multiply-accumulate (SMLAL). With k = C 2^30 + 2^29
+ * and sh = 30 this is C + mul_q30(a, b) exactly (C 2^30 is a multiple of
+ * 2^30, so it passes through the floor); with 2^43 added to k and sh = 44 it
+ * also applies the final rounding to Q16.16, (x + 2^13) >> 14, exactly
+ * (floor((floor(y) + k) / n) = floor((y + k) / n) for integers k, n > 0).
+ * No overflow: |a b| < 2^61 and |k| < 2^61 here. */
+static int32_t mac_q30(int32_t a, int32_t b, int64_t k, unsigned sh)
+{
+    HN_OPAQUE(a);
+    HN_OPAQUE(b);
+    return (int32_t)(((int64_t)a * (int64_t)b + k) >> sh);
+}
+#define Q30_K(x) ((int64_t)Q30(x) * 1073741824 + (1 << 29))
+#define Q16_K ((int64_t)1 << 43)
+
+/* Horner in Q30 with the coefficient folded into each multiply-accumulate;
+ * the same value as the plain form u (S1 + u2 (S3 + ...)) with mul_q30 and
+ * a final (x + 2^13) >> 14 (checked for every phase of a quadrant). */
 void hn_sincos_turns(uint32_t phase, hn_t *s, hn_t *c)
 {
     int32_t u = (int32_t)(phase & 0x3FFFFFFFu); /* Q30 position in quadrant */
@@ -100,20 +143,18 @@ void hn_sincos_turns(uint32_t phase, hn_t *s, hn_t *c)
     hn_t cv;
 
     ps = Q30(HN_POLY_S9);
-    ps = Q30(HN_POLY_S7) + mul_q30(ps, u2);
-    ps = Q30(HN_POLY_S5) + mul_q30(ps, u2);
-    ps = Q30(HN_POLY_S3) + mul_q30(ps, u2);
-    ps = Q30(HN_POLY_S1) + mul_q30(ps, u2);
-    ps = mul_q30(ps, u);
+    ps = mac_q30(ps, u2, Q30_K(HN_POLY_S7), 30u);
+    ps = mac_q30(ps, u2, Q30_K(HN_POLY_S5), 30u);
+    ps = mac_q30(ps, u2, Q30_K(HN_POLY_S3), 30u);
+    ps = mac_q30(ps, u2, Q30_K(HN_POLY_S1), 30u);
+    sv = mac_q30(ps, u, Q30_K(0.0) + Q16_K, 44u);
 
     pc = Q30(HN_POLY_C8);
-    pc = Q30(HN_POLY_C6) + mul_q30(pc, u2);
-    pc = Q30(HN_POLY_C4) + mul_q30(pc, u2);
-    pc = Q30(HN_POLY_C2) + mul_q30(pc, u2);
-    pc = Q30(HN_POLY_C0) + mul_q30(pc, u2);
+    pc = mac_q30(pc, u2, Q30_K(HN_POLY_C6), 30u);
+    pc = mac_q30(pc, u2, Q30_K(HN_POLY_C4), 30u);
+    pc = mac_q30(pc, u2, Q30_K(HN_POLY_C2), 30u);
+    cv = mac_q30(pc, u2, Q30_K(HN_POLY_C0) + Q16_K, 44u);
 
-    sv = (ps + (1 << 13)) >> 14;
-    cv = (pc + (1 << 13)) >> 14;
     switch (phase >> 30) {
     case 0u: *s = sv; *c = cv; break;
     case 1u: *s = cv; *c = -sv; break;
@@ -130,6 +171,30 @@ void hn_sincos(hn_t rad, hn_t *s, hn_t *c)
     hn_sincos_turns(phase, s, c);
 }
 
+hn_t hn_mul_sat(hn_t a, hn_t b)
+{
+    return hn_sat64(((int64_t)a * (int64_t)b + 0x8000) >> 16);
+}
+
+hn_t hw_round_sat(hw_t a)
+{
+    if (a > HW_MAX - 0x8000) {
+        return HN_MAX;
+    }
+    return hn_sat64((a + 0x8000) >> 16);
+}
+
+hw_t hw_add_sat(hw_t a, hw_t b)
+{
+    if (b > 0 && a > HW_MAX - b) {
+        return HW_MAX;
+    }
+    if (b < 0 && a < HW_MIN - b) {
+        return HW_MIN;
+    }
+    return a + b;
+}
+
 hn_t hn_from_float(float x)
 {
     float v = x * 65536.0f;
@@ -144,23 +209,6 @@ hn_t hn_from_float(float x)
         return HN_MIN;
     }
     return (hn_t)(v >= 0.0f ? v + 0.5f : v - 0.5f);
-}
-
-hw_t hw_scale(hw_t a, hn_gain_t g)
-{
-    int32_t ah;
-    uint32_t al;
-    int64_t hi;
-    uint64_t lo;
-
-    if (g.mant == 0) {
-        return 0;
-    }
-    ah = (int32_t)(a >> 32);
-    al = (uint32_t)((uint64_t)a & 0xFFFFFFFFu);
-    hi = (int64_t)ah * (int64_t)g.mant;
-    lo = (uint64_t)al * (uint64_t)(uint32_t)g.mant;
-    return (hi >> (g.shift - 32u)) + (int64_t)(lo >> g.shift);
 }
 
 haac_err_t hn_gain_make(float g, hn_gain_t *out)

@@ -167,6 +167,219 @@ static void test_q16_saturates(void **state)
 }
 #endif
 
+
+/* ---- functions added for the per-step cost (hn_in_range, hn_mul_fits,
+ * hn_mul_sgn, hs_*, hw_sub_scaled, and the Q16.16 fast paths): each must give
+ * the value of the plain definition it replaces ---- */
+
+static hn_t draw_hn(rng_t *r)
+{
+    uint64_t x = rng_next(r);
+    switch (x & 3u) {
+    case 0: return hn_from_float((float)rng_uniform(r, -4.0, 4.0));
+    case 1: return hn_from_float((float)rng_uniform(r, -40000.0, 40000.0));
+    default: return hn_from_float((float)(rng_uniform(r, -1.0, 1.0) * pow(10.0, rng_uniform(r, -6.0, 4.6))));
+    }
+}
+
+static void test_in_range_matches_valid(void **state)
+{
+    static const float limits[] = {0.0f, 1.0f, 5.5f, 1000.0f, 20000.0f, 30000.0f, 32767.0f};
+    rng_t r = {31337};
+    size_t k;
+    int i;
+    (void)state;
+    for (k = 0; k < sizeof limits / sizeof limits[0]; k++) {
+        hn_t lim = hn_from_float(limits[k]);
+        hn_range_key_t key = hn_range_key(lim);
+        hn_t edge[8];
+        edge[0] = lim;
+        edge[1] = hn_neg(lim);
+        edge[2] = HN_ZERO;
+        edge[3] = HN_MAX;
+        edge[4] = hn_neg(HN_MAX);
+#if HAAC_NUM_FIXED
+        edge[5] = lim + 1;
+        edge[6] = -lim - 1;
+        edge[7] = INT32_MIN;
+#else
+        edge[5] = nextafterf(lim, INFINITY);
+        edge[6] = -0.0f;
+        edge[7] = NAN;
+#endif
+        for (i = 0; i < 8; i++) {
+            assert_int_equal(hn_in_range(edge[i], key), hn_valid(edge[i], lim));
+        }
+        for (i = 0; i < 20000; i++) {
+            hn_t x = draw_hn(&r);
+            assert_int_equal(hn_in_range(x, key), hn_valid(x, lim));
+        }
+    }
+#if !HAAC_NUM_FIXED
+    assert_false(hn_in_range(INFINITY, hn_range_key(1000.0f)));
+    assert_false(hn_in_range(-INFINITY, hn_range_key(1000.0f)));
+    /* hn_finite keeps its bound: finite and |x| <= HN_MAX */
+    assert_true(hn_finite(HN_MAX) && hn_finite(-HN_MAX) && hn_finite(-0.0f));
+    assert_false(hn_finite(nextafterf(HN_MAX, INFINITY)) || hn_finite(3.3e38f));
+    assert_false(hn_finite(NAN) || hn_finite(-INFINITY));
+#endif
+}
+
+static void test_mul_fits_and_mul_sgn(void **state)
+{
+    rng_t r = {4711};
+    int i;
+    (void)state;
+    for (i = 0; i < 50000; i++) {
+        hn_t a = draw_hn(&r);
+        hn_t t = hn_from_float((float)rng_uniform(&r, -1.0, 1.0));
+        hn_t s;
+        hn_t c;
+        if (i % 7 == 0) {
+            t = (i & 8) ? HN_ONE : hn_neg(HN_ONE);
+        }
+        if (i % 11 == 0) {
+            a = (i & 16) ? HN_MAX : hn_neg(HN_MAX);
+        }
+        assert_true(hn_mul_fits(a, t) == hn_mul(a, t));
+        hn_sincos_turns((uint32_t)rng_next(&r), &s, &c);
+        assert_true(hn_mul_fits(a, s) == hn_mul(a, s));
+        assert_true(hn_mul_fits(a, c) == hn_mul(a, c));
+        assert_true(hn_mul_sgn(a, hn_sgn(t)) == hn_mul(a, hn_sgn(t)));
+    }
+    assert_true(hn_mul_sgn(HN_MAX, hn_neg(HN_ONE)) == hn_neg(HN_MAX));
+    assert_true(hn_mul_sgn(HN_MAX, HN_ZERO) == HN_ZERO);
+}
+
+/* hn_mul_fits relies on |sin|, |cos| <= 1 (HN_ONE) for every phase. */
+static void test_sincos_bounded_by_one(void **state)
+{
+    rng_t r = {2718};
+    int i;
+    (void)state;
+    for (i = 0; i < 200000; i++) {
+        hn_t s;
+        hn_t c;
+        hn_sincos_turns((uint32_t)rng_next(&r), &s, &c);
+        assert_true(hn_abs(s) <= HN_ONE && hn_abs(c) <= HN_ONE);
+    }
+}
+
+static void test_plain_sums(void **state)
+{
+    rng_t r = {99991};
+    int i;
+    (void)state;
+    for (i = 0; i < 20000; i++) {
+        hn_t a = draw_hn(&r), b = draw_hn(&r), c = draw_hn(&r), d = draw_hn(&r);
+        hn_t got = hs_round(hs_mac(hs_mac(hs_zero(), a, b), c, d));
+        hn_t wide = hw_round(hw_mac(hw_mac(hw_from(HN_ZERO), a, b), c, d));
+#if HAAC_NUM_FIXED
+        assert_true(got == wide); /* the same exact Q32.32 sum */
+#else
+        double want = (double)a * (double)b + (double)c * (double)d;
+        double mag = fabs((double)a * (double)b) + fabs((double)c * (double)d);
+        assert_near(got, want, mag * 2.5e-7);
+        assert_near(wide, want, mag * 2.5e-7);
+#endif
+        assert_true(hs_round(hs_from(a)) == a);
+    }
+}
+
+static void test_hw_sub_scaled(void **state)
+{
+    rng_t r = {8080};
+    int i;
+    (void)state;
+    for (i = 0; i < 20000; i++) {
+        hn_gain_t g;
+        hw_t acc = hw_mac(hw_from(draw_hn(&r)), draw_hn(&r), draw_hn(&r));
+        hn_t x = draw_hn(&r);
+        hw_t want;
+        hw_t got;
+        memset(&g, 0, sizeof g);
+        assert_int_equal(hn_gain_make((float)exp(rng_uniform(&r, log(1e-8), log(0.49))), &g), HAAC_OK);
+        want = hw_add(acc, hw_neg(hw_scale(hw_from(x), g)));
+        got = hw_sub_scaled(acc, hs_from(x), g);
+        assert_true(hw_round(got) == hw_round(want));
+#if HAAC_NUM_FIXED
+        assert_true(got == want);
+        {
+            hs_t sum = hs_mac(hs_mac(hs_zero(), x, draw_hn(&r)), draw_hn(&r), x);
+            assert_true(hw_sub_scaled(acc, sum, g) == hw_add(acc, hw_neg(hw_scale(sum, g))));
+        }
+        assert_true(hw_add_hn(acc, x) == hw_add(acc, hw_from(x)));
+#else
+        assert_near(got.hi + got.lo, want.hi + want.lo, 0.0);
+        {
+            /* hw_add_hn is hw_add with a plain addend */
+            hw_t a1 = hw_add_hn(acc, x);
+            hw_t a2 = hw_add(acc, hw_from(x));
+            assert_true(hw_round(a1) == hw_round(a2));
+            assert_true(a1.hi == a2.hi);
+        }
+#endif
+    }
+}
+
+#if HAAC_NUM_FIXED
+/* The fast paths of hn_mul, hw_round, hw_add_small and hn_to_float against
+ * their plain 64-bit / float definitions, edges included. */
+static void test_q16_fast_paths(void **state)
+{
+    static const int64_t wedge[] = {0, 1, -1, INT64_MAX, -INT64_MAX, (int64_t)1 << 46,
+                                    -((int64_t)1 << 46), ((int64_t)1 << 46) - 1,
+                                    ((int64_t)0x7FFF << 32) + 0x7FFF8000ll, (int64_t)1 << 62,
+                                    -((int64_t)1 << 62), INT64_MAX - 0x8000, INT64_MAX - 0x7FFF};
+    static const int32_t nedge[] = {0, 1, -1, INT32_MAX, -INT32_MAX, INT32_MIN, 65536, -65536,
+                                    0x40000000, -0x40000000, 0x00800000, -0x00800000, 0x7FFF8000};
+    rng_t r = {1234567};
+    size_t k;
+    size_t l;
+    int i;
+    (void)state;
+    for (k = 0; k < sizeof wedge / sizeof wedge[0]; k++) {
+        int64_t a = wedge[k];
+        int64_t want = a > HW_MAX - 0x8000 ? HN_MAX : hn_sat64((a + 0x8000) >> 16);
+        assert_true(hw_round(a) == want);
+        assert_true(hw_round_sat(a) == want);
+        assert_true(hw_round(-a) == hw_round_sat(-a));
+        for (l = 0; l < sizeof wedge / sizeof wedge[0]; l++) {
+            int64_t b = wedge[l];
+            int64_t sum = (b > 0 && a > HW_MAX - b) ? HW_MAX : ((b < 0 && a < HW_MIN - b) ? HW_MIN : a + b);
+            assert_true(hw_add(a, b) == sum);
+            if (b < ((int64_t)1 << 62) && b > -((int64_t)1 << 62)) {
+                assert_true(hw_add_small(a, b) == sum);
+            }
+        }
+    }
+    for (k = 0; k < sizeof nedge / sizeof nedge[0]; k++) {
+        for (l = 0; l < sizeof nedge / sizeof nedge[0]; l++) {
+            int32_t a = nedge[k], b = nedge[l];
+            hn_t want = hn_sat64(((int64_t)a * b + 0x8000) >> 16);
+            assert_true(hn_mul(a, b) == want);
+            assert_true(hn_mul_sat(a, b) == want);
+            assert_true(hn_add(a, b) == hn_sat64((int64_t)a + b));
+            assert_true(hn_sub(a, b) == hn_sat64((int64_t)a - b));
+        }
+        assert_true(hn_to_float(nedge[k]) == (float)nedge[k] * (1.0f / 65536.0f));
+    }
+    for (i = 0; i < 200000; i++) {
+        int32_t a = (int32_t)(uint32_t)rng_next(&r) >> (rng_next(&r) % 31u);
+        int32_t b = (int32_t)(uint32_t)rng_next(&r) >> (rng_next(&r) % 31u);
+        int64_t w = (int64_t)rng_next(&r) >> (rng_next(&r) % 63u);
+        int64_t p = (int64_t)a * b;
+        assert_true(hn_mul(a, b) == hn_sat64((p + 0x8000) >> 16));
+        assert_true(hn_add(a, b) == hn_sat64((int64_t)a + b));
+        assert_true(hn_sub(a, b) == hn_sat64((int64_t)a - b));
+        assert_true(hw_round(w) == (w > HW_MAX - 0x8000 ? HN_MAX : hn_sat64((w + 0x8000) >> 16)));
+        assert_true(hw_add_small(w, p) == hw_add_sat(w, p));
+        assert_true(hw_mac(w, a, b) == hw_add_sat(w, p));
+        assert_true(hn_to_float(a) == (float)a * (1.0f / 65536.0f));
+    }
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -180,7 +393,13 @@ int main(void)
         cmocka_unit_test(test_valid),
 #if HAAC_NUM_FIXED
         cmocka_unit_test(test_q16_saturates),
+        cmocka_unit_test(test_q16_fast_paths),
 #endif
+        cmocka_unit_test(test_in_range_matches_valid),
+        cmocka_unit_test(test_mul_fits_and_mul_sgn),
+        cmocka_unit_test(test_sincos_bounded_by_one),
+        cmocka_unit_test(test_plain_sums),
+        cmocka_unit_test(test_hw_sub_scaled),
     };
     return cmocka_run_group_tests_name("num_" HN_BACKEND_NAME, tests, NULL, NULL);
 }

@@ -1,0 +1,60 @@
+/*
+ * ctrl_pdac_law.h - the PD-AC step for n joints and m parameters, as a
+ * template: ctrl_pdac.c includes it twice, with LAW(name) and LAW_UNROLL
+ * set for the unrolled and the rolled instance (see ctrl_law.h). No include
+ * guard, on purpose.
+ */
+#include "ctrl_law_tmpl.h"
+
+/* The step for n joints and m parameters (see ctrl_law.h). */
+CTRL_INLINE haac_err_t LAW(pdac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in,
+                                     ctrl_out_t *out, uint32_t n, uint32_t m)
+{
+    ctrl_err_t er;
+    hn_t phi[N_MAX * M_MAX];
+    hn_t p_hat[M_MAX];
+    hw_t p_next[M_MAX];
+    uint32_t flags;
+    int finite = 1;
+    uint32_t i;
+    uint32_t j;
+
+    if (!LAW(ctrl_law_input_ok)(cfg, in, n)) {
+        return ctrl_safe_output(out, ctrl_check_input(cfg, in));
+    }
+    ctrl_law_out_tail(out, n);
+    LAW(ctrl_law_errors)(cfg, in, &er, n);
+    for (j = 0; j < M_MAX; j++) {
+        p_hat[j] = hw_round(st->p_hat[j]);
+        out->p_hat[j] = p_hat[j];
+    }
+    cfg->model->regressor(cfg->model, in->q, in->qdot, in->qd_dot, in->qd_ddot, phi);
+    for (i = 0; i < n; i++) {
+        out->torque_nm[i] = hn_sub(hn_sub(LAW(ctrl_law_row_dot)(&phi[i * m], p_hat, m),
+                                          hn_mul(cfg->kp[i], er.e[i])),
+                                   hn_mul(cfg->kd[i], er.edot[i]));
+        out->s[i] = er.s[i];
+        out->kappa2[i] = HN_ZERO;
+    }
+    if ((cfg->features & CTRL_F_TORQUE_SAT) != 0u) {
+        int8_t sat_dir[N_MAX];
+        ctrl_saturate(cfg, out, sat_dir);
+    }
+    flags = LAW(ctrl_law_adapt)(cfg, st->p_hat, phi, er.edot, p_next, n, m);
+    for (i = 0; i < n; i++) {
+        finite &= hn_finite(out->torque_nm[i]);
+    }
+    for (j = 0; j < m; j++) {
+        finite &= hn_finite(hw_round(p_next[j]));
+    }
+    if (!finite) {
+        return ctrl_safe_output(out, HAAC_ENONFINITE);
+    }
+    for (j = 0; j < m; j++) {
+        st->p_hat[j] = p_next[j]; /* p_next[j] = p_hat[j] for j >= m */
+    }
+    st->steps++;
+    out->flags |= flags;
+    return HAAC_OK;
+}
+
