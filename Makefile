@@ -8,6 +8,8 @@
 #   make size | stack | target-test | target-boot | bench-target
 #                   flash/RAM, worst stack, unit tests and boot under QEMU, benchmark
 #   make hil        the HIL suite over vcan (natively or in a QEMU guest)
+#   make sanitize | fuzz-smoke | fuzz | cppcheck | misra-report
+#                   ASan/UBSan unit tests, fuzzing (short / FUZZ_SECONDS), static analysis
 #   make help       this list and the variables
 #
 # Variables: CC (default gcc), CROSS_COMPILE, BUILD (default build), V=1 for
@@ -36,6 +38,9 @@ include mk/flags.mk
 include mk/sources.mk
 include mk/host.mk
 include mk/proto.mk
+include mk/fuzz.mk
+include mk/sanitize.mk
+include mk/cppcheck.mk
 # Cortex-M targets (make TARGET=... , make size, make bench-target, target-test)
 -include mk/target.mk
 
@@ -43,7 +48,7 @@ include mk/proto.mk
 all: host-all
 
 help:
-	@sed -n '2,16p' Makefile | sed 's/^# \{0,1\}//'
+	@awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' Makefile
 
 deps:
 	$(Q)bash mk/bootstrap.sh
@@ -52,6 +57,7 @@ deps:
 test: deps
 	$(Q)$(MAKE) --no-print-directory CC=gcc unit
 	$(Q)$(MAKE) --no-print-directory CC=clang unit
+	$(Q)$(MAKE) --no-print-directory sanitize fuzz-smoke cppcheck
 	$(Q)$(MAKE) --no-print-directory CC=gcc host-test
 	$(Q)$(MAKE) --no-print-directory CC=gcc hil
 	$(Q)$(MAKE) --no-print-directory images size stack target-test target-boot

@@ -1,10 +1,20 @@
 #include <stddef.h>
 #include "proto.h"
 
+/* Torque.TauX is int24: beyond +-(2^23 - 1) the packer would keep the low
+ * 24 bits and flip the sign (INT32_MAX rounds to 2^23, which packs as
+ * -2^23): saturate, symmetrically, like the Q16.16 torque itself. */
+#define PROTO_TORQUE_RAW_MAX 8388607
+
 int32_t proto_torque_raw(int32_t torque_q16)
 {
     /* floor((x + 128) / 256) without overflow near INT32_MAX */
     int64_t v = ((int64_t)torque_q16 + 128) >> 8;
+    if (v > PROTO_TORQUE_RAW_MAX) {
+        v = PROTO_TORQUE_RAW_MAX;
+    } else if (v < -PROTO_TORQUE_RAW_MAX) {
+        v = -PROTO_TORQUE_RAW_MAX;
+    }
     return (int32_t)v;
 }
 

@@ -50,7 +50,8 @@ static inline int proto_seq_newer(uint8_t seq, uint8_t last)
     return d >= 1u && d <= 127u;
 }
 
-/* Torque raw (2^-8 N m, int24) from Q16.16 N m, rounded to nearest. */
+/* Torque raw (2^-8 N m, int24) from Q16.16 N m, rounded to nearest and
+ * saturated to +-(2^23 - 1): never a sign flip in the 24-bit field. */
 int32_t proto_torque_raw(int32_t torque_q16);
 
 /* Decode an AccelIn frame into a sensor sample (ports with a virtual

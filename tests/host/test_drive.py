@@ -194,3 +194,25 @@ def test_frozen_sensor_is_detected_only_while_moving(drive):
             break
     assert faults and faults[0][0] == 4 and drive.state == FAULT     # SensorFrozen
     assert k - 40 == 20
+
+
+def test_parameters_refused_in_fault(drive):
+    cmd(drive, 1)
+    for _ in range(12):
+        drive.tick()  # watchdog: FAULT
+    drive.pop_tx()
+    assert drive.state == FAULT
+    drive.rx(frames.PARAM_SET_ID, struct.pack("<BBf", 12, 0, 100.0))
+    a = acks(drive.pop_tx())[-1]
+    assert a[0] == 241 and a[1] != 0
+
+
+def test_saturated_torque_keeps_its_sign_on_the_wire():
+    """PD-AC (paper preset, no torque limit) far from the reference: the
+    Q16.16 torque saturates at +32768 N m and must go out as +32768, not wrap
+    to -32768 in the 24-bit field (found by the fuzzer)."""
+    d = SilDrive(kind=1, sync=SYNC_SENSOR)
+    d.pop_tx()
+    cmd(d, 1)
+    t = torques(sensor_set(d, 0, q=(-500.0, 0.1)))
+    assert t[0][0] > 32000.0

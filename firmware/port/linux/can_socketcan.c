@@ -87,13 +87,12 @@ haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
 haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
 {
     struct can_frame cf;
-    ssize_t n;
 
     if (can == NULL || f == NULL) {
         return HAAC_EINVAL;
     }
     for (;;) {
-        n = read(can->fd, &cf, sizeof cf);
+        ssize_t n = read(can->fd, &cf, sizeof cf);
         if (n < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK) {
                 return HAAC_EAGAIN;

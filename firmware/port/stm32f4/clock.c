@@ -25,7 +25,7 @@
  * least 4 cycles, so 40000 passes >= 10 ms. */
 #define CLK_SPINS_OSC 40000u
 
-haac_err_t port_wait_bits(volatile uint32_t *reg, uint32_t mask, uint32_t want, uint32_t spins)
+haac_err_t port_wait_bits(const volatile uint32_t *reg, uint32_t mask, uint32_t want, uint32_t spins)
 {
     uint32_t i;
 

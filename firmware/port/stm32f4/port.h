@@ -57,7 +57,7 @@ void port_clock_init(port_clocks_t *out);
 
 /* Busy-wait helper used by every driver: spins until (REG & mask) == want
  * or `spins` iterations pass. HAAC_OK or HAAC_ETIMEOUT. */
-haac_err_t port_wait_bits(volatile uint32_t *reg, uint32_t mask, uint32_t want, uint32_t spins);
+haac_err_t port_wait_bits(const volatile uint32_t *reg, uint32_t mask, uint32_t want, uint32_t spins);
 
 /* A spin count of about `us` microseconds at hclk_hz (an upper bound of the
  * loop's speed: 1 iteration >= 4 cycles). */

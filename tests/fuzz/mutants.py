@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Mutation check of the fuzz harness: can its invariants fail?
+
+Each mutant is one deliberate bug in a copy of firmware/app/drive.c, compiled
+like $(BUILD)/fuzz/app/drive.o and linked with the other objects of the fuzz
+build (run `make fuzz-bin` first). The committed corpus is replayed; a
+mutant the corpus does not catch is fuzzed for -seed=1 -runs=30000. Prints
+one line per mutant: CAUGHT (and by which invariant) or SURVIVED. Exit
+status 1 if any survived or no longer applies (its anchor text is gone from
+drive.c). Nothing outside $(BUILD)/fuzz/mutants is written.
+
+usage: tests/fuzz/mutants.py [MUTANT...]
+"""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+BUILD = ROOT / "build" / "fuzz"
+
+# name: (text in drive.c, replacement)
+MUTANTS = {
+    "double-step": ("    d->fresh = 0;\n    if (err != HAAC_OK) {", "    if (err != HAAC_OK) {"),
+    "stale-accepted": ("    if (d->have_last && !proto_seq_newer(m.seq, d->last_seq)) {",
+                       "    if (0 && d->have_last && !proto_seq_newer(m.seq, d->last_seq)) {"),
+    "enable-from-fault": ("    if (d->state != DRIVE_IDLE) {\n        return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;",
+                          "    if (d->state == DRIVE_RUN) {\n        return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;"),
+    "no-q-limit": ("m.q > d->q_limit_q16 || m.q < -d->q_limit_q16 ||", ""),
+    "watchdog-off": ("++d->ticks_without_sensor >= wall_timeout(d)",
+                     "++d->ticks_without_sensor >= wall_timeout(d) + 1000000u"),
+    "config-fault-clearable": ("d->state == DRIVE_FAULT && d->fault != DRIVE_FAULT_CONFIG", "d->state == DRIVE_FAULT"),
+    "torque-in-fault": ("    send_torque(d, NULL, CTRL_OUT_FAULT);", "    send_torque(d, d->sample.q_q16, CTRL_OUT_FAULT);"),
+    "sets-mixed": ("        d->stats.rx_stale_seq++;\n        d->pend_mask = 0;", "        d->stats.rx_stale_seq++;"),
+    "no-seq-gap-rule": ("gap > d->cfg.comm_timeout_periods", "gap > 255u"),
+    "tx-error-ignored": ("            drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)HAAC_EIO);", "            (void)0;"),
+    "param-set-in-fault": ("    if (d->state != DRIVE_IDLE) {\n        /* IDLE only (docs/protocol.md)",
+                           "    if (d->state == DRIVE_RUN) {\n        /* IDLE only (docs/protocol.md)"),
+}
+CFLAGS = ["-std=c99", "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+          "-fsanitize=fuzzer-no-link"]
+INC = [f"-I{ROOT / d}" for d in ("firmware/include", "firmware/core", "firmware/hal", "firmware/proto", "firmware/app")]
+VIOLATION = re.compile(r"invariant violated at op \d+ \((\w+)\): .*\n  (.*)")
+SANITIZER = re.compile(r"(ERROR: AddressSanitizer: [\w-]+|runtime error: .*)")
+
+
+def main():
+    src = (ROOT / "firmware/app/drive.c").read_text()
+    objs = sorted(str(p) for p in BUILD.glob("**/*.o") if p.name != "drive.o" and "mutants" not in p.parts)
+    if not any(p.endswith("fuzz_drive.o") for p in objs):
+        sys.exit("mutants: no fuzz build (make fuzz-bin)")
+    corpus = sorted(str(p) for p in (ROOT / "tests/fuzz/corpus").iterdir())
+    bad = 0
+    for name, (anchor, repl) in MUTANTS.items():
+        if len(sys.argv) > 1 and name not in sys.argv[1:]:
+            continue
+        if src.count(anchor) != 1:
+            print(f"{name:24s} NOT APPLIED (drive.c changed: anchor found {src.count(anchor)} times)")
+            bad += 1
+            continue
+        d = BUILD / "mutants" / name
+        d.mkdir(parents=True, exist_ok=True)
+        (d / "drive.c").write_text(src.replace(anchor, repl))
+        subprocess.run(["clang", *CFLAGS, *INC, "-c", str(d / "drive.c"), "-o", str(d / "drive.o")], check=True)
+        subprocess.run(["clang", "-fsanitize=address,undefined,fuzzer", "-Wl,--wrap=drive_init",
+                        "-Wl,--wrap=hal_can_send", "-o", str(d / "fuzz"), *objs, str(d / "drive.o"), "-lm"], check=True)
+        r = subprocess.run([str(d / "fuzz"), *corpus], capture_output=True, text=True)
+        how = "corpus replay"
+        m = VIOLATION.search(r.stderr) or SANITIZER.search(r.stderr)
+        if not m:
+            (d / "corpus").mkdir(exist_ok=True)
+            r = subprocess.run([str(d / "fuzz"), "-seed=1", "-runs=30000", "-max_len=2048", f"-artifact_prefix={d}/",
+                                str(d / "corpus"), str(ROOT / "tests/fuzz/corpus")],
+                               capture_output=True, text=True, timeout=1200)
+            execs = re.findall(r"^#(\d+)", r.stderr, re.M)
+            how = f"fuzzing, ~{execs[-1] if execs else '?'} executions"
+            m = VIOLATION.search(r.stderr) or SANITIZER.search(r.stderr)
+        if m:
+            print(f"{name:24s} CAUGHT ({how}): {m.group(m.lastindex)}", flush=True)
+        else:
+            print(f"{name:24s} SURVIVED", flush=True)
+            bad += 1
+    sys.exit(1 if bad else 0)
+
+
+if __name__ == "__main__":
+    main()
