@@ -160,9 +160,12 @@ def test_firmware_killed_and_restarted(iface, tmp_path):
 @pytest.mark.skipif(not have("cangen"), reason="can-utils not installed")
 def test_flood_during_a_run(iface, tmp_path):
     """cangen floods the bus with random frames while the plant runs: the drive
-    survives; the run completes or the drive ends safely (a random frame can be
-    a well-formed Disable, or a TrajSet of the ramp rate, which the drive obeys),
-    and with the production preset the torque never leaves the rated limits."""
+    survives and its outputs stay legal: every torque finite and within the
+    wire range, zero in every state but RUN. (Random frames include well-formed
+    commands now and then, which the drive obeys: Disable, then a parameter in
+    IDLE, then Enable can switch the protections of the production preset off,
+    so the rated limits are not an invariant of a flood; see
+    docs/fault-injection.md.)"""
     link = CanLink(iface, None)
     fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000, log_path=tmp_path / "fw.log")
     flood = None
@@ -186,8 +189,9 @@ def test_flood_during_a_run(iface, tmp_path):
         status = fw.stop()
         link.close()
     obs = f"{'completed' if error is None else 'stopped: ' + error[:60]}; peak torque {peak:.0f} N m; alive {alive}"
-    limit = 1500.0  # the production preset's rated torque of joint 1 (joint 2: 600)
-    RESULTS["random-frame flood during a run"] = (alive and peak <= limit and status == 0, obs,
-                                                   "survives, torque within the rated limits, safe state")
+    legal = peak <= 32768.0 and fl.nonzero_outside_run == 0
+    obs += f"; non-zero torque outside RUN: {fl.nonzero_outside_run}"
+    RESULTS["random-frame flood during a run"] = (alive and legal and status == 0, obs,
+                                                   "survives; torque finite, zero outside RUN")
     assert alive and status == 0
-    assert peak <= limit
+    assert legal, obs

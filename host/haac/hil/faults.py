@@ -33,6 +33,7 @@ class FaultLink(Link):
         self.fault = None
         self.fault_torque = None
         self.peak_torque = 0.0
+        self.nonzero_outside_run = 0
         self.counts = {"dropped": 0, "duplicated": 0, "reordered": 0, "delayed": 0, "corrupted": 0}
 
     # the runner sends SensorJ1 then SensorJ2 each step; the set is handled
@@ -106,6 +107,8 @@ class FaultLink(Link):
             elif f[0] == frames.TORQUE_ID:
                 t = frames.decode_torque(f[1])
                 self.peak_torque = max(self.peak_torque, abs(t[0]), abs(t[1]))
+                if t[3] != 2 and (t[0] != 0.0 or t[1] != 0.0):
+                    self.nonzero_outside_run += 1
                 if t[3] == 3:
                     self.fault_torque = (t[0], t[1])
         return f
