@@ -120,6 +120,8 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
                 if f is None:
                     raise HaacError(f"rig step {k}: no torque from the drive")
                 fid, data = f
+                if fid in (frames.TORQUE_ID, frames.ACCEL_BATCH_ID) and len(data) != 8:
+                    continue  # a foreign frame with a protocol id
                 if fid == frames.TORQUE_ID:
                     t1, _t2, tseq, state, _a, _b, cfault = frames.decode_torque(data)
                     if state != 2 or cfault:

@@ -100,6 +100,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     lateness = np.zeros(n) if realtime else None
     misses = 0
     late_torques = 0
+    foreign = 0
     for k in range(n):
         seq = k & 0xFF
         if realtime:
@@ -141,6 +142,9 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
                 if f is None:
                     raise HaacError(f"step {k}: no torque from the drive within {step_timeout_s} s")
             fid, data = f
+            if len(data) != 8:
+                foreign += 1  # not the drive's frame (the drive's have DLC 8): someone else on the bus
+                continue
             if fid == frames.TORQUE_ID:
                 t1, t2, tseq, state, _s1, _s2, cfault = dec_t(data)
                 if state != 2 or cfault:
@@ -179,7 +183,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     bar.close()
     out = np.array(rows, dtype=float).reshape(n, len(COLUMNS))
     linkmod.command(link, CMD_DISABLE)
-    info = {"wall_time_s": wall, "steps": n, "late_torques": late_torques}
+    info = {"wall_time_s": wall, "steps": n, "late_torques": late_torques, "foreign_frames": foreign}
     if realtime:
         info.update(latency_s=latency, lateness_s=lateness, deadline_misses=misses)
     return out, info
