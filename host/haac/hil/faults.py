@@ -101,7 +101,7 @@ class FaultLink(Link):
 
     def recv(self, timeout_s):
         f = self.base.recv(timeout_s)
-        if f is not None:
+        if f is not None and len(f[1]) == 8:  # the drive's frames are 8 bytes; others are foreign
             if f[0] == frames.DRIVE_FAULT_ID and self.fault is None:
                 self.fault = f[1][0]
             elif f[0] == frames.TORQUE_ID:
