@@ -7,10 +7,12 @@ position jump. It knows what it broke, so a lockstep run does not wait for a
 torque that cannot come (the step holds the previous torque, as a drive's
 output would). ``SCENARIOS`` lists each case with its expected behaviour;
 tests/hil/test_faults.py checks them and writes the table of the note.
+``flood`` is the bus-level fault: seeded random frames from a second node.
 """
 
 import random
 import struct
+import time
 
 from haac.drive import frames
 from haac.sim.link import Link
@@ -190,3 +192,37 @@ def run_scenario(name, make_link, sc, clean):
             ok = peak <= 1.5 * peak0
         obs = f"completed, RMS e {r:.2e} (clean {r0:.2e}), peak tau {peak:.0f} (clean {peak0:.0f}) N m ({inj})"
     return ok, obs, {"expected": expected, "error": error, "counts": c, "fault": link.fault}
+
+
+def flood(iface, gap_s=0.001, seed=1, count=None, ids=None, sent_counter=None):
+    """Send random standard frames on ``iface`` (random id, length 0-8, data)
+    every ``gap_s`` until ``count`` frames (forever when None), like cangen's
+    random mode but seeded. The id is drawn from ``ids``, by default every
+    standard id but the drive's own outputs (frames.DRIVE_TX_IDS), so that
+    what the host receives under those ids is the drive's: a node
+    impersonating the drive is a bus-level attack CAN cannot stop, and not
+    what a flood test of the drive measures. ``sent_counter`` (a
+    multiprocessing.Value) counts the frames sent, for a caller in another
+    process."""
+    import can
+    rng = random.Random(seed)
+    if ids is None:
+        ids = [i for i in range(0x800) if i not in frames.DRIVE_TX_IDS]
+    ids = list(ids)
+    sent = 0
+    with can.Bus(interface="socketcan", channel=iface, receive_own_messages=False) as bus:
+        while count is None or sent < count:
+            n = rng.randrange(9)
+            msg = can.Message(arbitration_id=rng.choice(ids), is_extended_id=False,
+                              data=bytes(rng.randrange(256) for _ in range(n)))
+            try:
+                bus.send(msg)
+            except can.CanError:
+                pass  # tx queue full: a flood drops frames
+            else:
+                sent += 1
+                if sent_counter is not None:
+                    sent_counter.value = sent
+            if gap_s > 0:
+                time.sleep(gap_s)
+    return sent
