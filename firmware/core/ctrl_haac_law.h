@@ -62,6 +62,7 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
 {
     const uint32_t features = cfg->features;
     ctrl_err_t er;
+    haac_err_t err;
     k2_next_t k2n;
     hn_t phi[N_MAX * M_MAX];
     hn_t p_hat[M_MAX];
@@ -72,14 +73,9 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     uint32_t i;
     uint32_t j;
 
-    if (!LAW(ctrl_law_input_ok)(cfg, in, n)) {
-        return ctrl_safe_output(out, ctrl_check_input(cfg, in));
-    }
-    ctrl_law_out_tail(out, n);
-    LAW(ctrl_law_errors)(cfg, in, &er, n);
-    for (j = 0; j < M_MAX; j++) {
-        p_hat[j] = hw_round(st->p_hat[j]);
-        out->p_hat[j] = p_hat[j];
+    err = LAW(ctrl_law_begin)(cfg, st, in, out, &er, p_hat, n);
+    if (err != HAAC_OK) {
+        return err;
     }
     cfg->model->regressor(cfg->model, in->q, in->qdot, er.qr_dot, er.qr_ddot, phi);
     flags = LAW(kappa2_update)(cfg, st, in, &k2n, out->kappa2, n);

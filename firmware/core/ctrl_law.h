@@ -3,9 +3,10 @@
  *
  * Each law's step is written once, as an inline body parameterised by n
  * joints and m parameters (ctrl_haac_law.h, ctrl_pdac_law.h, ctrl_smac_law.h,
- * with the shared pieces in ctrl_law_tmpl.h), and instantiated twice in the
- * law's .c file by including the body with two settings of LAW() (the names)
- * and LAW_UNROLL (the loop pragma):
+ * with the shared pieces in ctrl_law_tmpl.h), and instantiated twice, with
+ * the public step that picks one, by ctrl_law_inst.h, which the law's .c file
+ * includes; it includes the body with two settings of LAW() (the names) and
+ * LAW_UNROLL (the loop pragma):
  *   *_unrolled  n = 2, m = 3 (the 2-link arm, the product's model): every
  *               loop unrolled, small arrays kept in registers;
  *   *_rolled    the configuration's n and m (any other model): plain loops,

@@ -51,6 +51,28 @@ CTRL_INLINE void LAW(ctrl_law_errors)(const ctrl_cfg_t *cfg, const ctrl_in_t *in
     }
 }
 
+/* The opening of every law's step: the input checked (on a failure the safe
+ * output and its error code), the fields a step does not write otherwise
+ * cleared, the tracking errors, and P-hat rounded to hn_t into p_hat and
+ * out->p_hat. Returns HAAC_OK when the step may go on. */
+CTRL_INLINE haac_err_t LAW(ctrl_law_begin)(const ctrl_cfg_t *cfg, const ctrl_state_t *st,
+                                           const ctrl_in_t *in, ctrl_out_t *out, ctrl_err_t *er,
+                                           hn_t *p_hat, uint32_t n)
+{
+    uint32_t j;
+
+    if (!LAW(ctrl_law_input_ok)(cfg, in, n)) {
+        return ctrl_safe_output(out, ctrl_check_input(cfg, in));
+    }
+    ctrl_law_out_tail(out, n);
+    LAW(ctrl_law_errors)(cfg, in, er, n);
+    for (j = 0; j < M_MAX; j++) {
+        p_hat[j] = hw_round(st->p_hat[j]);
+        out->p_hat[j] = p_hat[j];
+    }
+    return HAAC_OK;
+}
+
 /*
  * p_next = p_hat - h gain .* Phi^T w (eq. 9), projected if enabled; p_next[j]
  * = p_hat[j] for j >= m. The increment is a plain sum (hs_t); the estimate

@@ -11,6 +11,7 @@ CTRL_INLINE haac_err_t LAW(pdac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
                                      ctrl_out_t *out, uint32_t n, uint32_t m)
 {
     ctrl_err_t er;
+    haac_err_t err;
     hn_t phi[N_MAX * M_MAX];
     hn_t p_hat[M_MAX];
     hw_t p_next[M_MAX];
@@ -19,14 +20,9 @@ CTRL_INLINE haac_err_t LAW(pdac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     uint32_t i;
     uint32_t j;
 
-    if (!LAW(ctrl_law_input_ok)(cfg, in, n)) {
-        return ctrl_safe_output(out, ctrl_check_input(cfg, in));
-    }
-    ctrl_law_out_tail(out, n);
-    LAW(ctrl_law_errors)(cfg, in, &er, n);
-    for (j = 0; j < M_MAX; j++) {
-        p_hat[j] = hw_round(st->p_hat[j]);
-        out->p_hat[j] = p_hat[j];
+    err = LAW(ctrl_law_begin)(cfg, st, in, out, &er, p_hat, n);
+    if (err != HAAC_OK) {
+        return err;
     }
     cfg->model->regressor(cfg->model, in->q, in->qdot, in->qd_dot, in->qd_ddot, phi);
     for (i = 0; i < n; i++) {
