@@ -26,26 +26,37 @@ DESCRIPTION = __doc__
 
 def add_arguments(p):
     sub = p.add_subparsers(dest="bench", metavar="WHAT", required=True, parser_class=type(p))
-    s = sub.add_parser("sim", help="real-time factor of the SIL run")
-    s.add_argument("--duration", type=float, default=10.0, metavar="S")
-    s.add_argument("--rate", type=float, default=800.0, metavar="HZ")
-    s.add_argument("--substeps", type=int, default=4)
+    s = sub.add_parser("sim", help="real-time factor of the SIL run",
+                       description="Real-time factor (simulated s per wall s) of the paper's case 3 SIL run: "
+                                   "HAAC, disturbance (26), the firmware's float core in the loop, the Python "
+                                   "plant. Target 100x on one core. Prints the figure and a cProfile split "
+                                   "(plant, ctypes, frames, loop).")
+    s.add_argument("--duration", type=float, default=10.0, metavar="S", help="simulated seconds (default 10)")
+    s.add_argument("--rate", type=float, default=800.0, metavar="HZ", help="control rate (default 800 Hz)")
+    s.add_argument("--substeps", type=int, default=4, metavar="N", help="RK4 substeps per period (default 4)")
     s.add_argument("--repeat", type=int, default=3, help="runs; the best is reported (default 3)")
     s.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
-    h = sub.add_parser("hil", help="lockstep steps/s and realtime round trip over CAN")
-    h.add_argument("--can", default="vcan0", metavar="IFACE")
+    h = sub.add_parser("hil", help="lockstep steps/s and realtime round trip over CAN",
+                       description="Starts the firmware process on IFACE and measures lockstep steps per second; "
+                                   "then, unless --no-realtime, a realtime run at 800 Hz: round-trip latency "
+                                   "p50/p99/p99.9, jitter and deadline misses. Needs a CAN interface (run "
+                                   "through hil/run-with-vcan where the kernel has none).")
+    h.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     h.add_argument("--lockstep-seconds", type=float, default=5.0, metavar="S",
                    help="simulated seconds of the lockstep run (default 5)")
     h.add_argument("--realtime-seconds", type=float, default=60.0, metavar="S",
                    help="wall-clock seconds of the realtime run at 800 Hz (default 60)")
     h.add_argument("--no-realtime", action="store_true", help="skip the realtime run")
-    h.add_argument("--json", metavar="FILE")
+    h.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     try:
         from haac.vib import bench as vibbench
     except ImportError:
         vibbench = None
     if vibbench is not None:
-        v = sub.add_parser("vib", help="vibration chain: samples/s and peak memory (24 h synthetic recording)")
+        v = sub.add_parser("vib", help="vibration chain: samples/s and peak memory (24 h synthetic recording)",
+                           description="Throughput (samples/s) and peak memory of the vibration chain over a "
+                                       "synthetic 24 h recording at 800 Hz: in memory, from .npy and from CSV. "
+                                       "Target 20 M samples/s.")
         vibbench.add_arguments(v)
         v.set_defaults(_bench_run=vibbench.run)
 

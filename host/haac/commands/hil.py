@@ -35,11 +35,13 @@ def add_arguments(p):
                        description="Run the joint test rig (section IV) with the drive at constant motor-speed "
                        "segments and write DIR/<controller>.csv (t_s, accel_g, speed_rpm, segment: the input of "
                        "`haac vib report`), DIR/<controller>.json, DIR/bus.log and DIR/firmware.log.")
-    r.add_argument("--controller", choices=["pdac", "haac", "smac"], required=True)
+    r.add_argument("--controller", choices=["pdac", "haac", "smac"], required=True,
+                   help="control law on the rig (the paper compares pdac and haac)")
     r.add_argument("--speeds", default="300:1600:100", metavar="START:STOP:STEP",
                    help="motor speeds in rpm, inclusive range or comma list (default 300:1600:100)")
     r.add_argument("--dwell", type=float, default=10.0, metavar="S", help="seconds per speed (default 10)")
-    r.add_argument("--numeric", choices=["float", "fixed"], default="float")
+    r.add_argument("--numeric", choices=["float", "fixed"], default="float",
+                   help="numeric backend of the controller (default float)")
     r.add_argument("--link", choices=["can", "sil"], default="can",
                    help="can: the firmware process on --can (default); sil: the drive in-process")
     r.add_argument("--seed", type=int, default=1, help="noise seed of the plant (default 1)")
