@@ -169,15 +169,26 @@ def test_cangen_flood_does_not_crash(iface, tmp_path):
     assert np.array_equal(data[:, 1:3], sil(sc)[:, 1:3])
 
 
-@pytest.mark.skipif(IN_VM, reason="wall-clock 800 Hz with a Python plant is not a fair test inside TCG")
 def test_realtime_run(iface, tmp_path):
+    """Realtime mode: the plant on the wall clock at 800 Hz, each torque due
+    within its period. Natively: under 5 % deadline misses and the run tracks.
+    In the TCG guest the Python plant cannot keep 800 Hz (lockstep does about
+    250 steps/s there), so only the mechanics are checked, with the drive's
+    comm timeout relaxed to 400 periods: the run completes with the drive in
+    RUN, every step has either a measured round trip or a counted miss, and
+    the figures are in the metrics."""
     sc = Scenario(duration_s=2.0)
     with OutputDir(tmp_path / "rt") as out:
-        data, m = run_hil(sc, iface, out, "realtime", progress=False)
+        data, m = run_hil(sc, iface, out, "realtime", comm_timeout=400 if IN_VM else None, progress=False)
     rt = m["realtime"]
-    print(f"realtime: round trip {rt['round_trip_us']}, misses {rt['deadline_misses']}")
-    assert rt["deadline_misses"] < 0.05 * sc.steps
-    assert max(m["rms_error_rad"]) < 0.05
+    print(f"realtime: round trip {rt['round_trip_us']}, on time {rt['steps_on_time']}, "
+          f"misses {rt['deadline_misses']}, start jitter {rt['start_jitter_us']}")
+    assert rt["steps_on_time"] + rt["deadline_misses"] == sc.steps
+    assert rt["steps_on_time"] > 0 and 0 < rt["round_trip_us"]["p50"] <= rt["round_trip_us"]["max"]
+    assert np.all(np.isfinite(data))
+    if not IN_VM:
+        assert rt["deadline_misses"] < 0.05 * sc.steps
+        assert max(m["rms_error_rad"]) < 0.05
 
 
 def test_rig_over_can_loses_no_sample(iface, tmp_path):

@@ -141,6 +141,13 @@ def test_c_enums_match_value_tables():
     names = {k: camel(v, "DRIVE_FAULT_") for k, v in faults.items()}
     names = {k: {"Control": "ControlError", "CanTx": "CanTx", "Hard": "HardFault"}.get(v, v) for k, v in names.items()}
     assert names == value_table("DriveFault", "FaultCode")
+    errs = {int(v): n for n, v in re.findall(r"\bHAAC_(\w+) = (-?\d+)", (REPO / "firmware/include/haac_err.h").read_text())}
+    assert {k: ("E" + n[1:].capitalize() if n.startswith("E") else n.capitalize()) for k, n in errs.items()} == \
+        value_table("Ack", "Result")
+    from haac.sim import link
+    assert link._ERRORS == value_table("Ack", "Result")
+    assert link._STATES == value_table("Ack", "State")
+    assert link._COMMANDS == value_table("Command", "Cmd")
     traj = c_enum("firmware/proto/proto.h", "PROTO_TRAJ_")
     assert {k: camel(v, "PROTO_TRAJ_").replace("Rad", "Rad").replace("RadS", "RadS") for k, v in traj.items()} == \
         value_table("TrajSet", "Field")

@@ -73,14 +73,18 @@ class CanLink(Link):
         self._log(msg)
 
     def recv(self, timeout_s):
-        msg = self.bus.recv(timeout_s)
-        if msg is None:
-            return None
-        self._log(msg)
-        if msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame:
-            return None
-        self.received += 1
-        return msg.arbitration_id, bytes(msg.data)
+        """The next 11-bit data frame as (id, data) within timeout_s (0: only
+        what is already queued), else None. Other frames (29-bit, remote,
+        error) are logged and skipped: none is of this protocol."""
+        end = time.monotonic() + timeout_s
+        while True:
+            msg = self.bus.recv(max(0.0, end - time.monotonic()))
+            if msg is None:
+                return None
+            self._log(msg)
+            if not (msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame):
+                self.received += 1
+                return msg.arbitration_id, bytes(msg.data)
 
     def drain(self, seconds):
         """Receive (and log) whatever arrives for a while."""

@@ -69,7 +69,7 @@ def command(link, cmd, arg=0, value=0, timeout_s=2.0):
     """Send Command and wait for its Ack; raise HaacError unless Result is 0."""
     import struct
     link.send(frames.COMMAND_ID, struct.pack("<BBI", cmd, arg, value))
-    return _wait_ack(link, cmd, timeout_s, f"command {cmd}")
+    return _wait_ack(link, cmd, timeout_s, f"command {_COMMANDS.get(cmd, cmd)}")
 
 
 def param_set(link, param_id, index, value, timeout_s=2.0):
@@ -82,6 +82,14 @@ def traj_set(link, joint, field_id, value, timeout_s=2.0):
     import struct
     link.send(frames.TRAJ_SET_ID, struct.pack("<BBf", joint, field_id, value))
     return _wait_ack(link, 242, timeout_s, f"trajectory field {field_id}[{joint}] = {value}")
+
+
+# the DBC's value tables of Ack (tests/host/test_protocol.py checks them)
+_COMMANDS = {1: "Enable", 2: "Disable", 3: "ClearFault", 4: "SelectController", 5: "StartStream",
+             6: "StopStream", 7: "StartAccel", 8: "StopAccel"}
+_ERRORS = {0: "Ok", -1: "EInval", -2: "ENonfinite", -3: "ERange", -4: "EState", -5: "ETimeout", -6: "EIo",
+           -7: "EAgain", -8: "EOverflow", -9: "EProto", -10: "EUnsupported"}
+_STATES = {0: "Boot", 1: "Idle", 2: "Run", 3: "Fault"}
 
 
 def _wait_ack(link, cmd, timeout_s, what):
@@ -99,5 +107,6 @@ def _wait_ack(link, cmd, timeout_s, what):
             c, result, state, arg, value = struct.unpack("<BbBBf", bytes(data[:8]))
             if c == cmd:
                 if result != 0:
-                    raise HaacError(f"drive refused {what}: error {result}")
+                    raise HaacError(f"drive refused {what}: {_ERRORS.get(result, 'error')} ({result}) "
+                                    f"in state {_STATES.get(state, state)}")
                 return value

@@ -50,6 +50,7 @@ def realtime_figures(info):
                               "max": float(ok.max()) if len(ok) else None},
             "start_jitter_us": {"std": float(np.std(late)), "p99": float(np.percentile(late, 99)),
                                 "max": float(late.max())},
+            "steps_on_time": int(len(ok)),
             "deadline_misses": int(info["deadline_misses"]),
             "late_torques": int(info["late_torques"]),
         }

@@ -131,8 +131,9 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
                     tau = tau_held
                     break
             elif realtime:
-                left = deadline - time.perf_counter()
-                f = recv(left) if left > 0 else None
+                # past the deadline, still read what is queued: a late host
+                # must notice a fault frame or a torque that did arrive
+                f = recv(max(0.0, deadline - time.perf_counter()))
                 if f is None:
                     misses += 1
                     tau = tau_held
@@ -179,10 +180,13 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
         if (k & 63) == 0:
             bar.update(k)
     wall = time.perf_counter() - t0
+    # Disable before anything else: in realtime sync the drive's timer counts
+    # the periods without a sensor set from here, and its watchdog trips
+    # after comm_timeout of them (12.5 ms by default at 800 Hz)
+    linkmod.command(link, CMD_DISABLE)
     bar.update(n)
     bar.close()
     out = np.array(rows, dtype=float).reshape(n, len(COLUMNS))
-    linkmod.command(link, CMD_DISABLE)
     info = {"wall_time_s": wall, "steps": n, "late_torques": late_torques, "foreign_frames": foreign}
     if realtime:
         info.update(latency_s=latency, lateness_s=lateness, deadline_misses=misses)
