@@ -9,7 +9,6 @@ a run are tested here too.
 
 import multiprocessing
 import os
-import subprocess
 import time
 from pathlib import Path
 
@@ -157,26 +156,19 @@ def test_firmware_killed_and_restarted(iface, tmp_path):
         link.close()
 
 
-# the ids the drive receives (the DBC's messages with a Host sender)
-DRIVE_RX_IDS = (*frames.SENSOR_IDS, frames.ACCEL_IN_ID, frames.COMMAND_ID, frames.PARAM_SET_ID, frames.TRAJ_SET_ID,
-                frames.SEGMENT_INFO_ID)
-
-
 @pytest.mark.parametrize("target", ["any id", "the drive's input ids"])
 def test_flood_during_a_run(iface, tmp_path, target):
-    """A second node floods the bus with random frames (faults.flood: random id,
-    length and data every 1 ms, seeded), on any id or on the drive's input ids
-    only (where random Commands and parameters are well formed now and then), while the
-    plant runs: the drive
-    survives and its outputs stay legal: every torque finite and within the
-    wire range, zero in every state but RUN. The flood spares the drive's own
-    output ids, so every Torque frame the host sees is the drive's (with
-    cangen's fully random ids, a foreign frame under the Torque id came
-    now and then and was counted as the drive's). Random frames include
-    well-formed commands now and then, which the drive obeys: Disable, then a
-    parameter in IDLE, then Enable can switch the protections of the production
-    preset off, so the rated limits are not an invariant of a flood; see
-    docs/fault-injection.md."""
+    """A second node floods the bus with random frames (faults.flood: random
+    id, length and data every 1 ms, seeded), on any id or on the drive's input
+    ids only, while the plant runs: the drive survives and its outputs stay
+    legal: every torque finite and within the wire range, zero in every state
+    but RUN. The flood spares the drive's own output ids, so every Torque
+    frame the host sees is the drive's (with cangen's fully random ids, a
+    foreign frame under the Torque id came now and then and was counted as
+    the drive's). Random frames include well-formed commands now and then,
+    which the drive obeys: Disable, then a parameter in IDLE, then Enable can
+    switch the protections of the production preset off, so the rated limits
+    are not an invariant of a flood; see docs/fault-injection.md."""
     link = CanLink(iface, None)
     fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000, log_path=tmp_path / "fw.log")
     flood = None
@@ -184,7 +176,7 @@ def test_flood_during_a_run(iface, tmp_path, target):
         fw.wait_idle(link)
         ctx = multiprocessing.get_context("fork")
         flooded = ctx.Value("l", 0)
-        ids = DRIVE_RX_IDS if target != "any id" else None
+        ids = frames.DRIVE_RX_IDS if target != "any id" else None
         flood = ctx.Process(target=faults.flood, args=(iface, 0.001, int(os.environ.get("HAAC_FLOOD_SEED", "7"))),
                             kwargs={"ids": ids, "sent_counter": flooded}, daemon=True)
         flood.start()

@@ -103,6 +103,25 @@ def test_watchdog_on_plant_stop(iface, tmp_path):
     assert dt_ms <= n_timeout * 1.25 + (400.0 if IN_VM else 20.0)
 
 
+def test_canlink_skips_frames_of_other_protocols(iface, tmp_path):
+    """29-bit and remote frames are not of this protocol: CanLink.recv logs
+    and skips them and returns the next 11-bit data frame (it used to return
+    None, which a lockstep run took for a missing torque)."""
+    import can
+    link = CanLink(iface, tmp_path / "bus.log")
+    try:
+        with can.Bus(interface="socketcan", channel=iface) as other:
+            other.send(can.Message(arbitration_id=frames.TORQUE_ID, is_extended_id=True, data=bytes(8)))
+            other.send(can.Message(arbitration_id=frames.TORQUE_ID, is_extended_id=False, is_remote_frame=True, dlc=8))
+            other.send(can.Message(arbitration_id=0x123, is_extended_id=False, data=b"\x01\x02"))
+        assert link.recv(2.0) == (0x123, b"\x01\x02")
+        assert link.recv(0.0) is None
+        assert link.received == 1
+    finally:
+        link.close()
+    assert len((tmp_path / "bus.log").read_text().splitlines()) == 3
+
+
 def test_bad_frames_change_nothing(iface, tmp_path):
     """Wrong DLC, unknown id, NaN, out-of-range and replayed frames on the bus
     before every sensor set: counted by the drive, trajectory identical to SIL."""

@@ -165,6 +165,8 @@ def test_frame_ids_match_python_constants():
         assert codec.id(name) == const, name
     drive_tx = sorted(m.frame_id for m in codec.db.messages if m.senders == ["Drive"])
     assert sorted(frames.DRIVE_TX_IDS) == drive_tx
+    host_tx = sorted(m.frame_id for m in codec.db.messages if m.senders == ["Host"])
+    assert sorted(frames.DRIVE_RX_IDS) == host_tx
     assert struct.calcsize("<iI") == 8
 
 
