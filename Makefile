@@ -38,6 +38,7 @@ include mk/flags.mk
 include mk/sources.mk
 include mk/host.mk
 include mk/proto.mk
+include mk/canopen.mk
 include mk/fuzz.mk
 include mk/sanitize.mk
 include mk/cppcheck.mk

@@ -1,0 +1,50 @@
+/*
+ * co_int.h - what the node's services (co_node.c, co_nmt.c, co_sdo.c,
+ * co_pdo.c, co_emcy.c) call of each other. Not for the application.
+ */
+#ifndef HAAC_CO_INT_H
+#define HAAC_CO_INT_H
+
+#include "co_node.h"
+
+#define CO_COB_INVALID 0x80000000u  /* bit 31 of a COB-ID entry: not valid */
+#define CO_COB_NO_RTR 0x40000000u   /* bit 30 (PDO): no remote request       */
+#define CO_COB_GEN 0x40000000u      /* bit 30 (SYNC): this node produces it  */
+#define CO_COB_EXTENDED 0x20000000u /* bit 29: 29-bit identifier             */
+#define CO_COB_ID_MASK 0x7FFu
+
+/* Send one frame through the application (counted). */
+void co_send(co_node_t *n, uint32_t id, uint8_t dlc, const uint8_t *data);
+
+/* 1 if an 11-bit id is reserved by CiA 301 (not usable by PDO, SYNC, EMCY). */
+int co_id_restricted(uint32_t id);
+
+/* NMT and heartbeat (co_nmt.c). */
+/* Returns 0 after a reset node (the application re-initialised the node). */
+int co_nmt_rx(co_node_t *n, const hal_can_frame_t *f);
+void co_nmt_set(co_node_t *n, co_nmt_state_t s);
+int co_hb_rx(co_node_t *n, const hal_can_frame_t *f);
+void co_hb_configure(co_node_t *n);
+void co_hb_tick(co_node_t *n, uint32_t elapsed_us);
+uint32_t co_hb_check(const co_node_t *n, const co_od_entry_t *e, const uint8_t *buf);
+
+/* SDO server (co_sdo.c). */
+void co_sdo_reset(co_node_t *n);
+void co_sdo_rx(co_node_t *n, const hal_can_frame_t *f);
+void co_sdo_tick(co_node_t *n, uint32_t elapsed_us);
+
+/* PDO and SYNC (co_pdo.c). */
+void co_pdo_configure_all(co_node_t *n);
+void co_pdo_after_write(co_node_t *n, const co_od_entry_t *e);
+uint32_t co_pdo_check(co_node_t *n, const co_od_entry_t *e, const uint8_t *buf);
+int co_pdo_rx(co_node_t *n, const hal_can_frame_t *f);
+void co_sync_rx(co_node_t *n, const hal_can_frame_t *f);
+void co_pdo_enter_op(co_node_t *n);
+void co_pdo_tick(co_node_t *n, uint32_t elapsed_us);
+void co_pdo_events(co_node_t *n);
+
+/* EMCY (co_emcy.c). */
+void co_emcy_tick(co_node_t *n, uint32_t elapsed_us);
+void co_emcy_clear_history(co_node_t *n);
+
+#endif /* HAAC_CO_INT_H */

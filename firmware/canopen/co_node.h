@@ -1,0 +1,217 @@
+/*
+ * co_node.h - a CANopen CiA 301 slave node, written for this drive:
+ * NMT slave with boot-up, heartbeat producer and consumer, SDO server
+ * (expedited and segmented), 4 RPDOs and 4 TPDOs with mapping configurable
+ * over SDO, SYNC consumer (with the optional counter), EMCY producer with
+ * the error register and the pre-defined error field. The object dictionary
+ * is the generated one (firmware/proto/gen/haac_od.h). docs/canopen.md
+ * describes the choices; CANopenNode was the design reference.
+ *
+ * Platform-free. The node owns its dictionary's RAM and talks to the world
+ * through co_app_t: frames out (send), the application's objects (read,
+ * write), SYNC (the control step runs there) and events. The caller drives
+ * it with co_node_on_frame (every received frame) and co_node_tick
+ * (elapsed time); the two run in one context.
+ *
+ * Life cycle:
+ *   co_node_init(n, id, app)   dictionary to its defaults (COB-IDs of id)
+ *   ... the caller may load stored values (co_node_restore) ...
+ *   co_node_start(n)           boot-up message, NMT pre-operational
+ * NMT reset communication asks the application to reload 0x1000-0x1FFF
+ * (CO_EV_RESET_COMM) and restarts; reset node is the application's
+ * (CO_EV_RESET_NODE).
+ */
+#ifndef HAAC_CO_NODE_H
+#define HAAC_CO_NODE_H
+
+#include <stdint.h>
+#include "haac_err.h"
+#include "hal_can.h"
+#include "co_od.h"
+#include "gen/haac_od.h"
+
+#define CO_RPDO_COUNT 4u
+#define CO_TPDO_COUNT 4u
+#define CO_HB_CONSUMERS 2u
+#define CO_PDO_MAX_MAPPED 8u
+#define CO_SDO_TIMEOUT_US 1000000u
+
+/* NMT states as the heartbeat carries them. */
+typedef enum {
+    CO_NMT_INITIALISING = 0x00,
+    CO_NMT_STOPPED = 0x04,
+    CO_NMT_OPERATIONAL = 0x05,
+    CO_NMT_PRE_OPERATIONAL = 0x7F
+} co_nmt_state_t;
+
+/* NMT command specifiers (frame 0x000, byte 0). */
+#define CO_NMT_CS_START 0x01u
+#define CO_NMT_CS_STOP 0x02u
+#define CO_NMT_CS_PRE_OP 0x80u
+#define CO_NMT_CS_RESET_NODE 0x81u
+#define CO_NMT_CS_RESET_COMM 0x82u
+
+/* Error register bits (0x1001). */
+#define CO_ERR_REG_GENERIC 0x01u
+#define CO_ERR_REG_COMM 0x10u
+#define CO_ERR_REG_PROFILE 0x20u
+#define CO_ERR_REG_MANUFACTURER 0x80u
+
+/* EMCY error codes the stack itself raises (CiA 301 table 21). */
+#define CO_EMCY_NONE 0x0000u           /* error reset / no error         */
+#define CO_EMCY_HEARTBEAT 0x8130u      /* life guard or heartbeat error  */
+#define CO_EMCY_PDO_LENGTH 0x8210u     /* PDO not processed: too short    */
+#define CO_EMCY_PDO_LONG 0x8220u       /* PDO length exceeded            */
+#define CO_EMCY_SYNC_LENGTH 0x8240u    /* unexpected SYNC data length    */
+
+/* Events to the application. */
+typedef enum {
+    CO_EV_NMT = 1,        /* arg: the new co_nmt_state_t                         */
+    CO_EV_RESET_NODE = 2, /* NMT reset node: the application resets itself and
+                             the node (co_node_init, co_node_start); nothing of
+                             the node is touched after the callback             */
+    CO_EV_RESET_COMM = 3, /* NMT reset communication: reload 0x1000-0x1FFF in the
+                             callback (defaults, stored values); the node then
+                             restarts communication (boot-up)                    */
+    CO_EV_HB_LOST = 4,    /* arg: node-ID whose heartbeat timed out              */
+    CO_EV_HB_BACK = 5,    /* arg: node-ID heard again after a timeout            */
+    CO_EV_RPDO_BAD = 6    /* arg: RPDO number 1..4 with a wrong length          */
+} co_event_t;
+
+typedef struct {
+    void *user;
+    /* Transmit a frame (must not block or call back into the node). */
+    void (*send)(void *user, const hal_can_frame_t *f);
+    /* Read an APP entry into buf (CO_OD_MAX_SIZE bytes): abort code, *len. */
+    uint32_t (*read)(void *user, const co_od_entry_t *e, uint8_t *buf, uint8_t *len);
+    /* A write of an APP entry, or of a CO_F_HOOK entry outside 0x1000-0x1FFF,
+     * after the dictionary's own checks and before it is committed: return
+     * an abort code to refuse it. For APP entries the application stores the
+     * value; RAM entries are stored by the node when 0 is returned. */
+    uint32_t (*write)(void *user, const co_od_entry_t *e, const uint8_t *buf, uint8_t len);
+    /* SYNC in operational, after the synchronous RPDOs were applied and
+     * before the synchronous TPDOs are sampled. cycles = 1 + SYNCs missed
+     * according to the counter (1 without counter); counter = the SYNC's
+     * counter or 0. */
+    void (*sync)(void *user, uint32_t cycles, uint8_t counter);
+    void (*event)(void *user, co_event_t ev, uint32_t arg);
+} co_app_t;
+
+typedef struct {
+    const co_od_entry_t *map[CO_PDO_MAX_MAPPED];
+    uint8_t n_mapped;
+    uint8_t bytes;     /* mapped length                                  */
+    uint8_t valid;     /* COB-ID valid and mapping consistent            */
+    uint8_t buf[8];    /* RPDO: received, not applied (synchronous)      */
+    uint8_t pending;   /* RPDO: buf holds data for the next SYNC         */
+    uint8_t bad;       /* RPDO: a wrong length was reported (until good) */
+    /* TPDO */
+    uint8_t last[8];   /* the data last sent                            */
+    uint8_t sent;      /* last[] is meaningful                           */
+    uint8_t event;     /* a transmission is due (event-driven / type 0)  */
+    uint8_t sync_count;
+    uint8_t started;   /* SYNC start value reached                       */
+    uint32_t since_us; /* time since the last transmission               */
+} co_pdo_t;
+
+typedef struct {
+    uint8_t state;     /* 0 idle, 1 download, 2 upload                  */
+    uint8_t toggle;
+    uint16_t index;
+    uint8_t sub;
+    const co_od_entry_t *entry;
+    uint8_t buf[CO_OD_MAX_SIZE];
+    uint8_t size;      /* indicated / total size                         */
+    uint8_t sized;     /* download: the client indicated the size        */
+    uint8_t done;      /* bytes received / sent                          */
+    uint32_t idle_us;
+} co_sdo_t;
+
+typedef struct {
+    uint8_t state;     /* 0 off, 1 waiting for the first, 2 active, 3 timed out */
+    uint8_t node;
+    uint32_t time_us;
+    uint32_t elapsed_us;
+} co_hb_consumer_t;
+
+typedef struct {
+    uint32_t rx_frames;
+    uint32_t rx_ignored;     /* not for this node / not in this NMT state */
+    uint32_t rx_bad;         /* wrong DLC of NMT, SYNC, SDO, PDO          */
+    uint32_t sdo_aborts;     /* aborts sent                               */
+    uint32_t sync_count;
+    uint32_t sync_lost;      /* SYNCs missed according to the counter     */
+    uint32_t emcy_sent;
+    uint32_t tx_frames;
+} co_stats_t;
+
+typedef struct co_node {
+    haac_od_ram_t ram;
+    co_od_t od;
+    co_app_t app;
+    uint8_t node_id;
+    co_nmt_state_t nmt;
+    co_sdo_t sdo;
+    co_pdo_t rpdo[CO_RPDO_COUNT];
+    co_pdo_t tpdo[CO_TPDO_COUNT];
+    co_hb_consumer_t hb[CO_HB_CONSUMERS];
+    uint32_t hb_elapsed_us;
+    uint8_t sync_last;       /* counter of the last SYNC, 0 none yet       */
+    uint8_t emcy_pending;    /* an EMCY waits for the inhibit time         */
+    uint8_t emcy_buf[8];
+    uint32_t emcy_since_us;
+    uint8_t err_active;      /* error register bits of active conditions  */
+    uint8_t started;
+    co_stats_t stats;
+} co_node_t;
+
+/*
+ * Set the dictionary to its defaults for node_id and keep app.
+ *   HAAC_OK; HAAC_EINVAL for NULL, node_id outside 1..127, or an app without
+ *   send/read/write.
+ */
+haac_err_t co_node_init(co_node_t *n, uint8_t node_id, const co_app_t *app);
+
+/* Boot-up message and NMT pre-operational; PDO and SYNC set up from the
+ * dictionary (an inconsistent PDO configuration leaves that PDO off). */
+void co_node_start(co_node_t *n);
+
+/* One received frame (any id: what is not CANopen's is ignored).
+ * Returns 1 if the frame was for this node's CANopen services. */
+int co_node_on_frame(co_node_t *n, const hal_can_frame_t *f);
+
+/* elapsed_us of time passed (heartbeat, timeouts, inhibit and event timers). */
+void co_node_tick(co_node_t *n, uint32_t elapsed_us);
+
+/*
+ * Read and write an object as the SDO server does (access rights, checks,
+ * hooks): the application's own access path (DBC protocol, tools).
+ * co_node_read: *len gets the length, buf has CO_OD_MAX_SIZE bytes.
+ */
+uint32_t co_node_read(co_node_t *n, uint16_t index, uint8_t sub, uint8_t *buf, uint8_t *len);
+uint32_t co_node_write(co_node_t *n, uint16_t index, uint8_t sub, const uint8_t *buf, uint8_t len);
+
+/*
+ * A stored value, before co_node_start: the entry must be stored
+ * (CO_F_STORE_*); the dictionary's checks apply, the state rules of the
+ * hooks do not (PDO parameters are checked as a whole at start). APP
+ * entries go to the application's write.
+ */
+uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *buf, uint8_t len);
+
+/*
+ * Raise an emergency: error code, error register bits to set (the generic
+ * bit is set with any), 5 bytes of manufacturer data (NULL: zeros). The
+ * code goes into 0x1003; the frame goes out in pre-operational and
+ * operational, after the inhibit time (0x1015).
+ */
+void co_node_emcy(co_node_t *n, uint16_t code, uint8_t reg_bits, const uint8_t *mfr);
+
+/* Clear error register bits; when none is left an EMCY "no error" is sent. */
+void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits);
+
+/* Ask for the event-driven TPDOs that map (index, sub) to be checked now
+ * (they are also checked after every frame and tick). */
+void co_node_tpdo_check(co_node_t *n);
+
+#endif /* HAAC_CO_NODE_H */
