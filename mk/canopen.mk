@@ -29,13 +29,18 @@ $(CANOPEN_LIB): $(CANOPEN_OBJ)
 	@$(if $(Q),echo "  AR      $@")
 	$(Q)rm -f $@ && ar rcs $@ $^
 
-CANOPEN_UNIT := test_canopen test_canopen402
+# the persistent-parameter store (firmware/app/store.c) is tested with them:
+# it stores the dictionary's objects
+CANOPEN_UNIT := test_canopen test_canopen402 test_canopen_store
 CANOPEN_UNIT_BINS := $(patsubst %,$(OUT)/tests/%,$(CANOPEN_UNIT))
+STORE_OBJ := $(OUT)/app/store.o
 
-$(CANOPEN_UNIT_BINS): $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CANOPEN_LIB) $(CORE_LIB)
+$(CANOPEN_UNIT_BINS): $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CANOPEN_LIB) $(STORE_OBJ) \
+		$(CORE_LIB)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  TEST    $@")
-	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $< $(CANOPEN_LIB) $(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
+	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $< $(if $(filter test_canopen_store,$*),$(STORE_OBJ)) $(CANOPEN_LIB) \
+		$(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
 
 UNIT_BINS += $(CANOPEN_UNIT_BINS)
 unit host-all: $(CANOPEN_UNIT_BINS)

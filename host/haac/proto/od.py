@@ -526,7 +526,7 @@ def _eds_access(e: Entry):
 
 def _eds_value(e: Entry, v):
     if isinstance(v, tuple):
-        return f"$NODEID+0x{v[1]:X}" if v[1] else "$NODEID"
+        return f"$NODEID+0x{v[1]:X}" if v[1] else "$NODEID+0"
     if e.type in STRINGS:
         return v
     if e.type == "REAL32":
@@ -611,7 +611,7 @@ def render_doc(od: Dictionary):
             name = o.name if (o.kind == "var" or e.sub == 0 and o.kind != "var") else e.name
             if o.kind != "var" and e.sub == 0:
                 name = f"**{o.name}**: {e.name}"
-            notes = (o.desc if (o.kind == "var" or e.sub == 0) else e.desc) or ""
+            notes = (o.desc if (o.kind == "var" or e.sub == 0) else (e.desc if e.desc != o.desc else "")) or ""
             L.append(f"| 0x{o.index:04X} | {e.sub} | {name} | {e.type} | {e.access} | {(e.pdo or '').upper()} | "
                      f"{e.store or ''} | {e.loc.replace('inline', 'ROM').replace('rom', 'ROM').replace('ram', 'RAM')}"
                      f" | {dv} | {e.unit or ''} | {notes.replace('|', '/')} |")

@@ -1,0 +1,115 @@
+/*
+ * store.h - persistent parameters: the stored objects of the dictionary
+ * (CO_F_STORE_COMM / CO_F_STORE_APP in firmware/proto/haac_od.toml) in two
+ * copies of non-volatile memory, each a record with a format version, a
+ * sequence number and a CRC. Both protocols use it: CANopen's 0x1010/0x1011
+ * and the DBC protocol's Store command. docs/canopen.md, "Persistent
+ * parameters".
+ *
+ * A record (32-bit words):
+ *   0        magic 0x52415048 ("HPAR")
+ *   1        format version (bits 0-15), flags (bits 16-23)
+ *   2        sequence number (the newer record wins, serial arithmetic)
+ *   3        L, words of the entries
+ *   4..3+L   entries: (index << 16 | sub << 8 | length), then the value's
+ *            bytes, little-endian, in ceil(length / 4) words (zero padded)
+ *   4+L      CRC-32 (IEEE 802.3, as zlib.crc32) over the bytes of words
+ *            0..3+L, each little-endian
+ * A store writes the copy that does not hold the newest valid record:
+ * erase, the words in order, the CRC last. A write cut at any word leaves
+ * the CRC unwritten (or wrong) in that copy and the other copy untouched,
+ * so the previous parameters load (tests/unit/test_canopen_store.c cuts
+ * the power at every word). Unknown entries in a record are refused one by
+ * one; the caller decides what a refusal means (the drive: defaults).
+ *
+ * The memory is reached through the NVM contract below (the port's flash
+ * controller, a file, RAM); erase sets every bit, programming only clears
+ * bits, as NOR flash does.
+ */
+#ifndef HAAC_STORE_H
+#define HAAC_STORE_H
+
+#include <stdint.h>
+#include "haac_err.h"
+#include "co_node.h"
+
+/* ---- the NVM contract (implemented by each port) ---- */
+
+typedef struct hal_nvm hal_nvm_t;
+
+/* Words of one copy (the same for both). */
+uint32_t hal_nvm_words(hal_nvm_t *nvm);
+
+/* Every word of copy (0 or 1) to 0xFFFFFFFF. HAAC_OK, HAAC_EIO, HAAC_EINVAL. */
+haac_err_t hal_nvm_erase(hal_nvm_t *nvm, uint8_t copy);
+
+/* Program one word (bits can only go from 1 to 0). HAAC_OK, HAAC_EIO,
+ * HAAC_EINVAL (copy or word out of range). */
+haac_err_t hal_nvm_program(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t value);
+
+/* Read one word. HAAC_OK, HAAC_EIO, HAAC_EINVAL. */
+haac_err_t hal_nvm_read(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t *value);
+
+/* ---- the store ---- */
+
+#define STORE_MAGIC 0x52415048u
+#define STORE_COPIES 2u
+#define STORE_HEADER_WORDS 4u
+
+/* Which stored objects (the CANopen store/restore sub-indices 1, 2, 3). */
+#define STORE_SET_COMM 1u
+#define STORE_SET_APP 2u
+#define STORE_SET_ALL 3u
+
+/* Record flags (word 1, bits 16-23). */
+#define STORE_FLAG_RESTORED 1u /* written by a restore of every set: the defaults */
+
+/* Where the parameters came from (object 0x2002). */
+typedef enum {
+    STORE_SRC_DEFAULTS = 0,    /* nothing stored (both copies erased)          */
+    STORE_SRC_COPY_A = 1,
+    STORE_SRC_COPY_B = 2,
+    STORE_SRC_BAD_CRC = 3,     /* no valid copy: a record with a bad CRC       */
+    STORE_SRC_BAD_VERSION = 4, /* no valid copy: a record of another format    */
+    STORE_SRC_RESTORED = 5,    /* the newest record is a restore of defaults    */
+    STORE_SRC_REFUSED = 6      /* a stored value was refused: defaults          */
+} store_source_t;
+
+typedef struct {
+    uint8_t valid;            /* a valid record was found                     */
+    uint8_t copy;             /* its copy                                     */
+    uint8_t flags;
+    uint32_t seq;
+    uint32_t words;           /* L of that record                              */
+    store_source_t source;    /* the result of the last store_scan             */
+    uint32_t refused;         /* entries store_load could not apply            */
+} store_t;
+
+/*
+ * Find the newest valid record (s->valid, copy, seq) and say what the
+ * memory holds (s->source). HAAC_OK, or the HAL's error.
+ */
+haac_err_t store_scan(store_t *s, hal_nvm_t *nvm);
+
+/*
+ * Apply the record store_scan found to the node's dictionary (co_node_restore
+ * per entry; s->refused counts the entries it refused). Nothing happens
+ * without a valid record. HAAC_OK, HAAC_EIO.
+ */
+haac_err_t store_load(store_t *s, hal_nvm_t *nvm, co_node_t *node);
+
+/*
+ * Write a new record to the other copy: the present values of the objects
+ * of sets, and for the other stored objects what the newest record had.
+ * restore != 0 instead leaves the objects of sets out (their defaults
+ * apply at the next boot), except the node-ID and the protocol (0x2000,
+ * 0x2001), which keep their present values. HAAC_OK (s describes the new
+ * record), HAAC_EIO (a HAL error or the record did not read back),
+ * HAAC_EOVERFLOW (the record does not fit a copy), HAAC_EINVAL.
+ */
+haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets, int restore);
+
+/* CRC-32 of len bytes, continuing crc (start with 0). */
+uint32_t store_crc32(uint32_t crc, const uint8_t *p, uint32_t len);
+
+#endif /* HAAC_STORE_H */
