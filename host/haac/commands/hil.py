@@ -23,6 +23,10 @@ Where the kernel has no CAN, run it through hil/run-with-vcan (a QEMU guest with
 def add_arguments(p):
     add_scenario_arguments(p)
     p.add_argument("--mode", choices=["lockstep", "realtime"], default="lockstep", help="default lockstep")
+    p.add_argument("--protocol", choices=["dbc", "canopen"], default="dbc",
+                   help="dbc: the drive's own protocol (firmware/proto/haac.dbc, default); canopen: CiA 301/402 "
+                        "with the canopen package as master, CSP with SYNC per step (lockstep only)")
+    p.add_argument("--node", type=int, default=1, metavar="N", help="the drive's node-ID, 1..127 (default 1)")
     p.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     p.add_argument("--comm-timeout", type=int, default=None, metavar="N",
                    help="drive watchdog, periods without sensor data (default 10; in lockstep the wall-clock "
@@ -138,9 +142,18 @@ def run(args):
     check_can_interface(args.can)
     if args.comm_timeout is not None and not 1 <= args.comm_timeout <= 1000000:
         raise UsageError("--comm-timeout: expected 1..1000000")
+    if not 1 <= args.node <= 127:
+        raise UsageError("--node: expected 1..127")
+    if args.protocol == "canopen" and args.mode != "lockstep":
+        raise UsageError("--protocol canopen runs in lockstep (the master sends SYNC once per step)")
     check_writable_parent(args.out)
     with OutputDir(args.out) as out:
-        data, m = run_hil(sc, args.can, out, args.mode, args.comm_timeout, progress=not args.quiet)
+        if args.protocol == "canopen":
+            from haac.hil.canopen_master import run_canopen_hil
+            data, m, _ = run_canopen_hil(sc, args.can, out, node_id=args.node,
+                                         comm_timeout=args.comm_timeout or 10, progress=not args.quiet)
+        else:
+            data, m = run_hil(sc, args.can, out, args.mode, args.comm_timeout, progress=not args.quiet)
         output.write_run(out, data, m, plot=not args.no_plots, title=f"{sc.label()} HIL {args.mode}")
     if not args.quiet:
         rt = m.get("realtime")

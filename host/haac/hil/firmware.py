@@ -20,12 +20,17 @@ class FirmwareProcess:
     build), HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...)."""
 
     def __init__(self, iface, controller="haac", numeric="float", preset="paper", rate_hz=800, sync="sensor",
-                 comm_timeout=10, comm_timeout_wall=None, model="arm2", extra=(), log_path=None):
+                 comm_timeout=10, comm_timeout_wall=None, model="arm2", extra=(), log_path=None, protocol=None,
+                 node_id=None, store=None):
         exe = Path(os.environ["HAAC_DRIVE_BIN"]) if os.environ.get("HAAC_DRIVE_BIN") else build(DRIVE_BIN)
         wrapper = shlex.split(os.environ.get("HAAC_DRIVE_WRAPPER", ""))
+        # protocol (dbc | canopen), node_id and store (the parameter file) only when given: without them
+        # the drive takes what its store holds, else its defaults
+        chosen = [*(["--protocol", protocol] if protocol else []), *(["--node-id", str(node_id)] if node_id else []),
+                  *(["--store", str(store)] if store else [])]
         self.cmd = [*wrapper, str(exe), "--can", iface, "--controller", controller, "--numeric", numeric,
                     "--preset", preset, "--rate", str(int(rate_hz)), "--sync", sync, "--comm-timeout",
-                    str(comm_timeout), "--model", model, "-v", *extra]
+                    str(comm_timeout), "--model", model, *chosen, "-v", *extra]
         if comm_timeout_wall:
             self.cmd[len(wrapper) + 1:len(wrapper) + 1] = ["--comm-timeout-wall", str(int(comm_timeout_wall))]
         self.log_path = log_path
