@@ -9,6 +9,8 @@
 #define COPY_VALID 1
 #define COPY_BAD_CRC 2
 #define COPY_BAD_VERSION 3
+#define LEN_MASK 0x7Fu
+#define LEN_NODE_RELATIVE 0x80u
 
 /* CRC-32, reflected polynomial 0xEDB88320, four bits at a time. */
 static const uint32_t crc_nibble[16] = {
@@ -143,8 +145,8 @@ static haac_err_t read_entry(hal_nvm_t *nvm, uint8_t copy, uint32_t *pos, uint32
     if (err != HAAC_OK) {
         return err;
     }
-    n = ((*hdr & 0xFFu) + 3u) / 4u;
-    if ((*hdr & 0xFFu) > CO_OD_MAX_SIZE || *pos + n > end) {
+    n = ((*hdr & LEN_MASK) + 3u) / 4u;
+    if ((*hdr & LEN_MASK) > CO_OD_MAX_SIZE || *pos + n > end) {
         return HAAC_EPROTO;
     }
     for (i = 0u; i < n; i++) {
@@ -185,15 +187,19 @@ haac_err_t store_load(store_t *s, hal_nvm_t *nvm, co_node_t *node)
             return err;
         }
         e = co_od_find(node->od.def, (uint16_t)(hdr >> 16), (uint8_t)(hdr >> 8), NULL);
-        if (e == NULL || co_node_restore(node, e, buf, (uint8_t)hdr) != CO_ABORT_NONE) {
+        if (e != NULL && (hdr & LEN_NODE_RELATIVE) != 0u && (hdr & LEN_MASK) == 4u) {
+            co_put_u32(buf, co_get_u32(buf) + node->node_id);
+        }
+        if (e == NULL || co_node_restore(node, e, buf, (uint8_t)(hdr & LEN_MASK)) != CO_ABORT_NONE) {
             s->refused++;
         }
     }
     return HAAC_OK;
 }
 
-/* The value of (index, sub) in the record s describes: 1 and *len if found. */
-static int old_value(const store_t *s, hal_nvm_t *nvm, uint16_t index, uint8_t sub, uint8_t *buf, uint8_t *len)
+/* The raw entry (index, sub) of the record s describes: 1, *hdr and the
+ * value's bytes if found. */
+static int find_raw(const store_t *s, hal_nvm_t *nvm, uint16_t index, uint8_t sub, uint8_t *buf, uint32_t *hdr_out)
 {
     uint32_t pos = STORE_HEADER_WORDS;
     uint32_t end = STORE_HEADER_WORDS + s->words;
@@ -207,11 +213,22 @@ static int old_value(const store_t *s, hal_nvm_t *nvm, uint16_t index, uint8_t s
             return 0;
         }
         if ((hdr >> 16) == index && (uint8_t)(hdr >> 8) == sub) {
-            *len = (uint8_t)hdr;
+            *hdr_out = hdr;
             return 1;
         }
     }
     return 0;
+}
+
+int store_find(const store_t *s, hal_nvm_t *nvm, uint16_t index, uint8_t sub, uint8_t *buf, uint8_t *len)
+{
+    uint32_t hdr;
+
+    if (s == NULL || nvm == NULL || !find_raw(s, nvm, index, sub, buf, &hdr)) {
+        return 0;
+    }
+    *len = (uint8_t)(hdr & LEN_MASK);
+    return 1;
 }
 
 typedef struct {
@@ -232,11 +249,13 @@ static void put_word(writer_t *w, uint32_t v)
     w->pos++;
 }
 
+/* One entry; len may carry LEN_NODE_RELATIVE. */
 static void put_entry(writer_t *w, const co_od_entry_t *e, const uint8_t *buf, uint8_t len)
 {
     uint8_t i;
 
     put_word(w, ((uint32_t)e->index << 16) | ((uint32_t)e->sub << 8) | len);
+    len = (uint8_t)(len & LEN_MASK);
     for (i = 0u; i < len; i = (uint8_t)(i + 4u)) {
         uint8_t b[4] = {0u, 0u, 0u, 0u};
         memcpy(b, &buf[i], (size_t)((uint32_t)len - i >= 4u ? 4u : (uint32_t)len - i));
@@ -255,6 +274,7 @@ static haac_err_t put_entries(writer_t *w, const store_t *s, co_node_t *node, ui
                                 ((e->flags & CO_F_STORE_APP) != 0u ? STORE_SET_APP : 0u));
         uint8_t buf[CO_OD_MAX_SIZE];
         uint8_t len = 0u;
+        uint32_t hdr;
         int keep = e->index == HAAC_OD_NODE_ID || e->index == HAAC_OD_PROTOCOL;
 
         if (set == 0u) {
@@ -264,7 +284,13 @@ static haac_err_t put_entries(writer_t *w, const store_t *s, co_node_t *node, ui
             if (co_node_read(node, e->index, e->sub, buf, &len) != CO_ABORT_NONE) {
                 return HAAC_EIO;
             }
-        } else if ((set & sets) != 0u || !old_value(s, w->nvm, e->index, e->sub, buf, &len)) {
+            if ((e->flags & CO_F_NODEID) != 0u && len == 4u && (co_get_u32(buf) & 0x7Fu) == node->node_id) {
+                co_put_u32(buf, co_get_u32(buf) - node->node_id);
+                len = (uint8_t)(len | LEN_NODE_RELATIVE);
+            }
+        } else if ((set & sets) == 0u && find_raw(s, w->nvm, e->index, e->sub, buf, &hdr)) {
+            len = (uint8_t)hdr; /* as stored, flag included */
+        } else {
             continue; /* restored to its default, or never stored */
         }
         put_entry(w, e, buf, len);
@@ -314,7 +340,13 @@ haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets,
         err = HAAC_EIO; /* the values changed between the passes */
     }
     if (err == HAAC_OK && w.err == HAAC_OK) {
+        err = hal_nvm_flush(nvm, target); /* the record before its commit */
+    }
+    if (err == HAAC_OK && w.err == HAAC_OK) {
         err = hal_nvm_program(nvm, target, w.pos, w.crc); /* the commit */
+    }
+    if (err == HAAC_OK && w.err == HAAC_OK) {
+        err = hal_nvm_flush(nvm, target);
     }
     if (err == HAAC_OK) {
         err = w.err;

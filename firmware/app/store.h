@@ -12,7 +12,10 @@
  *   2        sequence number (the newer record wins, serial arithmetic)
  *   3        L, words of the entries
  *   4..3+L   entries: (index << 16 | sub << 8 | length), then the value's
- *            bytes, little-endian, in ceil(length / 4) words (zero padded)
+ *            bytes, little-endian, in ceil(length / 4) words (zero padded);
+ *            bit 7 of length: a COB-ID of the predefined connection set,
+ *            stored without its node-ID (added back at load: a stored new
+ *            node-ID moves them)
  *   4+L      CRC-32 (IEEE 802.3, as zlib.crc32) over the bytes of words
  *            0..3+L, each little-endian
  * A store writes the copy that does not hold the newest valid record:
@@ -49,6 +52,10 @@ haac_err_t hal_nvm_program(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t
 
 /* Read one word. HAAC_OK, HAAC_EIO, HAAC_EINVAL. */
 haac_err_t hal_nvm_read(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t *value);
+
+/* Make the words programmed so far durable before anything programmed
+ * after (a file: fsync; flash: nothing to do). HAAC_OK, HAAC_EIO. */
+haac_err_t hal_nvm_flush(hal_nvm_t *nvm, uint8_t copy);
 
 /* ---- the store ---- */
 
@@ -108,6 +115,11 @@ haac_err_t store_load(store_t *s, hal_nvm_t *nvm, co_node_t *node);
  * HAAC_EOVERFLOW (the record does not fit a copy), HAAC_EINVAL.
  */
 haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets, int restore);
+
+/* The stored value of (index, sub) in the record s found: 1, buf and *len
+ * (buf: CO_OD_MAX_SIZE bytes), or 0. For the node-ID before the node is
+ * initialised. */
+int store_find(const store_t *s, hal_nvm_t *nvm, uint16_t index, uint8_t sub, uint8_t *buf, uint8_t *len);
 
 /* CRC-32 of len bytes, continuing crc (start with 0). */
 uint32_t store_crc32(uint32_t crc, const uint8_t *p, uint32_t len);

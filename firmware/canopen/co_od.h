@@ -47,6 +47,7 @@
 #define CO_F_STORE_COMM 0x10u  /* stored by 0x1010 sub 1 and 2              */
 #define CO_F_STORE_APP 0x20u   /* stored by 0x1010 sub 1 and 3              */
 #define CO_F_HOOK 0x40u        /* a write is checked by the owner first     */
+#define CO_F_NODEID 0x80u      /* a COB-ID whose default follows the node-ID */
 
 /* co_od_entry_t.loc */
 #define CO_LOC_RAM 0u

@@ -76,6 +76,13 @@ haac_err_t hal_nvm_program(hal_nvm_t *d, uint8_t copy, uint32_t word, uint32_t v
     return torn ? HAAC_EIO : HAAC_OK;
 }
 
+haac_err_t hal_nvm_flush(hal_nvm_t *d, uint8_t copy)
+{
+    (void)d;
+    (void)copy;
+    return HAAC_OK;
+}
+
 haac_err_t hal_nvm_read(hal_nvm_t *d, uint8_t copy, uint32_t word, uint32_t *value)
 {
     if (copy >= STORE_COPIES || word >= d->words) {
@@ -329,6 +336,33 @@ static void test_sets_and_restore(void **state)
     assert_int_equal(node.ram.node_id, 42);
 }
 
+/* A stored node-ID moves the predefined COB-IDs; a COB-ID set by the master stays. */
+static void test_cob_ids_follow_a_new_node_id(void **state)
+{
+    store_t s;
+    uint8_t buf[CO_OD_MAX_SIZE], len = 0;
+    (void)state;
+    blank_nvm();
+    s = reboot(); /* node 3 */
+    assert_int_equal(node.ram.tpdo_comm[0].cob_id, 0x183u);
+    node.ram.rpdo_comm[2].cob_id = 0x1C0u; /* the encoder's TPDO1: not this node's */
+    node.ram.node_id = 9;                  /* the node-ID after the next reset */
+    assert_int_equal(store_save(&s, &nvm, &node, STORE_SET_ALL, 0), HAAC_OK);
+    assert_int_equal(store_scan(&s, &nvm), HAAC_OK);
+    assert_true(store_find(&s, &nvm, 0x2000, 0, buf, &len));
+    assert_int_equal(len, 1);
+    assert_int_equal(buf[0], 9);
+    memset(app_real, 0, sizeof app_real);
+    assert_int_equal(co_node_init(&node, buf[0], &app), HAAC_OK);
+    assert_int_equal(store_load(&s, &nvm, &node), HAAC_OK);
+    assert_int_equal(s.refused, 0);
+    assert_int_equal(node.ram.tpdo_comm[0].cob_id, 0x189u);
+    assert_int_equal(node.ram.tpdo_comm[3].cob_id, 0x80000489u);
+    assert_int_equal(node.ram.emcy_cob_id, 0x89u);
+    assert_int_equal(node.ram.rpdo_comm[2].cob_id, 0x1C0u);
+    assert_false(store_find(&s, &nvm, 0x6041, 0, buf, &len));
+}
+
 static void test_unknown_entries_and_overflow(void **state)
 {
     store_t s;
@@ -371,6 +405,7 @@ int main(void)
         cmocka_unit_test(test_power_cut_at_every_word),
         cmocka_unit_test(test_bad_crc_and_unknown_version),
         cmocka_unit_test(test_sets_and_restore),
+        cmocka_unit_test(test_cob_ids_follow_a_new_node_id),
         cmocka_unit_test(test_unknown_entries_and_overflow),
     };
     return cmocka_run_group_tests_name("store", tests, NULL, NULL);

@@ -54,7 +54,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1011u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Restore all default parameters */
     {0x1011u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Restore communication default parameters */
     {0x1011u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Restore application default parameters */
-    {0x1014u, 0x00u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, emcy_cob_id)}, /* COB-ID EMCY */
+    {0x1014u, 0x00u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, emcy_cob_id)}, /* COB-ID EMCY */
     {0x1015u, 0x00u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, emcy_inhibit_100us)}, /* Inhibit time EMCY */
     {0x1016u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
     {0x1016u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, hb_consumer.value[0])}, /* Consumer heartbeat time 1 */
@@ -67,19 +67,19 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1018u, 0x04u, 0x07u, CO_F_READ, CO_LOC_APP, 4u, 0u, 0u}, /* Serial number */
     {0x1019u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, sync_overflow)}, /* Synchronous counter overflow value */
     {0x1200u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
-    {0x1200u, 0x01u, 0x07u, CO_F_READ, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, sdo_server.cob_id_rx)}, /* COB-ID client to server */
-    {0x1200u, 0x02u, 0x07u, CO_F_READ, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, sdo_server.cob_id_tx)}, /* COB-ID server to client */
+    {0x1200u, 0x01u, 0x07u, CO_F_READ | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, sdo_server.cob_id_rx)}, /* COB-ID client to server */
+    {0x1200u, 0x02u, 0x07u, CO_F_READ | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, sdo_server.cob_id_tx)}, /* COB-ID server to client */
     {0x1400u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
-    {0x1400u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[0].cob_id)}, /* COB-ID used by RPDO */
+    {0x1400u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[0].cob_id)}, /* COB-ID used by RPDO */
     {0x1400u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[0].type)}, /* Transmission type */
     {0x1401u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
-    {0x1401u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[1].cob_id)}, /* COB-ID used by RPDO */
+    {0x1401u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[1].cob_id)}, /* COB-ID used by RPDO */
     {0x1401u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[1].type)}, /* Transmission type */
     {0x1402u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
-    {0x1402u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[2].cob_id)}, /* COB-ID used by RPDO */
+    {0x1402u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[2].cob_id)}, /* COB-ID used by RPDO */
     {0x1402u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[2].type)}, /* Transmission type */
     {0x1403u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
-    {0x1403u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[3].cob_id)}, /* COB-ID used by RPDO */
+    {0x1403u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[3].cob_id)}, /* COB-ID used by RPDO */
     {0x1403u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[3].type)}, /* Transmission type */
     {0x1600u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].count)}, /* Number of entries */
     {0x1600u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].value[0])}, /* Mapped object 1 */
@@ -118,25 +118,25 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1603u, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[3].value[6])}, /* Mapped object 7 */
     {0x1603u, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[3].value[7])}, /* Mapped object 8 */
     {0x1800u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 6u}, /* Highest sub-index supported */
-    {0x1800u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[0].cob_id)}, /* COB-ID used by TPDO */
+    {0x1800u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[0].cob_id)}, /* COB-ID used by TPDO */
     {0x1800u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[0].type)}, /* Transmission type */
     {0x1800u, 0x03u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[0].inhibit_100us)}, /* Inhibit time */
     {0x1800u, 0x05u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[0].event_ms)}, /* Event timer */
     {0x1800u, 0x06u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[0].sync_start)}, /* SYNC start value */
     {0x1801u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 6u}, /* Highest sub-index supported */
-    {0x1801u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[1].cob_id)}, /* COB-ID used by TPDO */
+    {0x1801u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[1].cob_id)}, /* COB-ID used by TPDO */
     {0x1801u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[1].type)}, /* Transmission type */
     {0x1801u, 0x03u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[1].inhibit_100us)}, /* Inhibit time */
     {0x1801u, 0x05u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[1].event_ms)}, /* Event timer */
     {0x1801u, 0x06u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[1].sync_start)}, /* SYNC start value */
     {0x1802u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 6u}, /* Highest sub-index supported */
-    {0x1802u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[2].cob_id)}, /* COB-ID used by TPDO */
+    {0x1802u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[2].cob_id)}, /* COB-ID used by TPDO */
     {0x1802u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[2].type)}, /* Transmission type */
     {0x1802u, 0x03u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[2].inhibit_100us)}, /* Inhibit time */
     {0x1802u, 0x05u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[2].event_ms)}, /* Event timer */
     {0x1802u, 0x06u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[2].sync_start)}, /* SYNC start value */
     {0x1803u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 6u}, /* Highest sub-index supported */
-    {0x1803u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[3].cob_id)}, /* COB-ID used by TPDO */
+    {0x1803u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[3].cob_id)}, /* COB-ID used by TPDO */
     {0x1803u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[3].type)}, /* Transmission type */
     {0x1803u, 0x03u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[3].inhibit_100us)}, /* Inhibit time */
     {0x1803u, 0x05u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[3].event_ms)}, /* Event timer */

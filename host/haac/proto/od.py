@@ -410,6 +410,8 @@ def _flags(e: Entry):
         f.append("CO_F_STORE_APP")
     if e.hook:
         f.append("CO_F_HOOK")
+    if isinstance(e.default, tuple) and e.index < 0x2000:
+        f.append("CO_F_NODEID")
     return " | ".join(f) if f else "0u"
 
 
