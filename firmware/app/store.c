@@ -160,7 +160,18 @@ static haac_err_t read_entry(hal_nvm_t *nvm, uint8_t copy, uint32_t *pos, uint32
     return HAAC_OK;
 }
 
+static uint8_t set_of(const co_od_entry_t *e)
+{
+    return (uint8_t)(((e->flags & CO_F_STORE_COMM) != 0u ? STORE_SET_COMM : 0u) |
+                     ((e->flags & CO_F_STORE_APP) != 0u ? STORE_SET_APP : 0u));
+}
+
 haac_err_t store_load(store_t *s, hal_nvm_t *nvm, co_node_t *node)
+{
+    return store_load_sets(s, nvm, node, STORE_SET_ALL);
+}
+
+haac_err_t store_load_sets(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets)
 {
     uint32_t pos = STORE_HEADER_WORDS;
     uint32_t end;
@@ -187,6 +198,9 @@ haac_err_t store_load(store_t *s, hal_nvm_t *nvm, co_node_t *node)
             return err;
         }
         e = co_od_find(node->od.def, (uint16_t)(hdr >> 16), (uint8_t)(hdr >> 8), NULL);
+        if (e != NULL && (set_of(e) & sets) == 0u) {
+            continue; /* not asked for (reset communication loads 0x1000-0x1FFF only) */
+        }
         if (e != NULL && (hdr & LEN_NODE_RELATIVE) != 0u && (hdr & LEN_MASK) == 4u) {
             co_put_u32(buf, co_get_u32(buf) + node->node_id);
         }
@@ -270,8 +284,7 @@ static haac_err_t put_entries(writer_t *w, const store_t *s, co_node_t *node, ui
 
     for (i = 0u; i < node->od.def->count; i++) {
         const co_od_entry_t *e = &node->od.def->entries[i];
-        uint8_t set = (uint8_t)(((e->flags & CO_F_STORE_COMM) != 0u ? STORE_SET_COMM : 0u) |
-                                ((e->flags & CO_F_STORE_APP) != 0u ? STORE_SET_APP : 0u));
+        uint8_t set = set_of(e);
         uint8_t buf[CO_OD_MAX_SIZE];
         uint8_t len = 0u;
         uint32_t hdr;

@@ -105,6 +105,9 @@ haac_err_t store_scan(store_t *s, hal_nvm_t *nvm);
  */
 haac_err_t store_load(store_t *s, hal_nvm_t *nvm, co_node_t *node);
 
+/* The same for the stored objects of sets only (STORE_SET_*). */
+haac_err_t store_load_sets(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets);
+
 /*
  * Write a new record to the other copy: the present values of the objects
  * of sets, and for the other stored objects what the newest record had.

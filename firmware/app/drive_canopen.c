@@ -1,0 +1,496 @@
+/*
+ * drive_canopen.c - the drive on CANopen (see drive_canopen.h and
+ * docs/canopen.md): the application side of the node (co_app_t), the CiA
+ * 402 map, the step on SYNC.
+ */
+#include <stddef.h>
+#include <string.h>
+#include "drive_int.h"
+#include "proto.h"
+#include "store.h"
+
+#define MODE_CSP 8
+#define MODE_CST 10
+#define SIG_SAVE 0x65766173u /* "save" */
+#define SIG_LOAD 0x64616F6Cu /* "load" */
+
+static drive_canopen_t *co_of(drive_t *d) { return &d->co; }
+
+/* ---- the drive's errors as SDO abort codes ---- */
+
+static uint32_t abort_of(haac_err_t err)
+{
+    switch (err) {
+    case HAAC_OK: return CO_ABORT_NONE;
+    case HAAC_ESTATE: return CO_ABORT_STATE;
+    case HAAC_EINVAL: return CO_ABORT_VALUE;
+    case HAAC_ERANGE: return CO_ABORT_VALUE;
+    case HAAC_ENONFINITE: return CO_ABORT_VALUE;
+    case HAAC_EUNSUPPORTED: return CO_ABORT_HARDWARE;
+    case HAAC_EIO: return CO_ABORT_HARDWARE;
+    case HAAC_EOVERFLOW: return CO_ABORT_STORE;
+    default: return CO_ABORT_GENERAL;
+    }
+}
+
+/* EMCY code and error register bits of a drive fault (docs/canopen.md). */
+static uint16_t emcy_code(drive_fault_t f, uint8_t *reg)
+{
+    switch (f) {
+    case DRIVE_FAULT_COMM_TIMEOUT:
+    case DRIVE_FAULT_SENSOR_JUMP:
+    case DRIVE_FAULT_SENSOR_FROZEN: *reg = CO_ERR_REG_PROFILE; return 0x7300u;
+    case DRIVE_FAULT_CONTROL: *reg = CO_ERR_REG_PROFILE | CO_ERR_REG_MANUFACTURER; return 0x6100u;
+    case DRIVE_FAULT_CAN_TX: *reg = CO_ERR_REG_COMM; return 0x8140u;
+    case DRIVE_FAULT_CONFIG: *reg = CO_ERR_REG_PROFILE; return 0x6320u;
+    case DRIVE_FAULT_HARD: *reg = CO_ERR_REG_MANUFACTURER; return 0x6000u;
+    case DRIVE_FAULT_WATCHDOG: *reg = CO_ERR_REG_MANUFACTURER; return 0x6010u;
+    case DRIVE_FAULT_MASTER_LOST: *reg = CO_ERR_REG_COMM; return CO_EMCY_HEARTBEAT;
+    default: *reg = CO_ERR_REG_MANUFACTURER; return 0xFF00u;
+    }
+}
+
+/* ---- the statusword ---- */
+
+static void update_status(drive_t *d)
+{
+    drive_canopen_t *c = co_of(d);
+    haac_od_ram_t *ram = &c->node.ram;
+    uint16_t sw = (uint16_t)(co402_statusword(&c->sm) | CO402_SW_REMOTE);
+
+    if (c->warning && c->sm.state != CO402_FAULT) {
+        sw = (uint16_t)(sw | CO402_SW_WARNING);
+    }
+    if (c->sat && co402_enabled(&c->sm)) {
+        sw = (uint16_t)(sw | CO402_SW_INTERNAL_LIMIT);
+    }
+    if (co402_enabled(&c->sm) && ram->mode_display == MODE_CST) {
+        sw = (uint16_t)(sw | CO402_SW_OMS_12); /* CST follows 0x6071; CSP does not use 0x607A */
+    }
+    ram->statusword = sw;
+    ram->drive_status.state = (uint8_t)d->state;
+    ram->drive_status.fault = (uint8_t)d->fault;
+    ram->drive_status.fault_detail = d->fault_detail;
+    ram->drive_status.steps = d->stats.steps;
+}
+
+/* ---- outputs ---- */
+
+static int16_t permille(int32_t torque_q16, uint32_t rated_mnm)
+{
+    int64_t v;
+
+    if (rated_mnm == 0u) {
+        return 0;
+    }
+    /* torque (N m) / rated (N m) * 1000 = q16 * 10^6 / (2^16 * mN m), rounded */
+    v = (int64_t)torque_q16 * 1000000;
+    v = (v >= 0 ? v + (int64_t)rated_mnm * 32768 : v - (int64_t)rated_mnm * 32768) / ((int64_t)rated_mnm * 65536);
+    return (int16_t)(v > 32767 ? 32767 : (v < -32767 ? -32767 : v));
+}
+
+void drive_canopen_output(drive_t *d, const int32_t *torque_q16, const ctrl_result_t *r, uint32_t flags)
+{
+    drive_canopen_t *c = co_of(d);
+    haac_od_ram_t *ram = &c->node.ram;
+    uint8_t i;
+
+    for (i = 0u; i < HAAC_MAX_JOINTS; i++) {
+        int32_t t = torque_q16 != NULL ? torque_q16[i] : 0;
+        ram->torque_demand.value[i] = proto_torque_raw(t);
+        ram->torque_actual[i] = permille(t, ram->rated_torque[i]);
+        if (r != NULL) {
+            ram->telem_s.value[i] = r->s[i];
+            ram->telem_kappa2.value[i] = r->kappa2[i];
+        }
+    }
+    if (r != NULL) {
+        for (i = 0u; i < HAAC_MAX_PARAMS; i++) {
+            ram->telem_p_hat.value[i] = r->p_hat[i];
+        }
+    }
+    c->sat = (uint8_t)((flags & (CTRL_OUT_SAT(0) | CTRL_OUT_SAT(1))) != 0u ? 1u : 0u);
+    update_status(d);
+}
+
+/* ---- the 402 map ---- */
+
+static void controlword(drive_t *d, uint16_t cw)
+{
+    drive_canopen_t *c = co_of(d);
+
+    switch (co402_controlword(&c->sm, cw)) {
+    case CO402_DO_ENABLE:
+        if (drive_enable(d) != HAAC_OK) {
+            co402_enable_failed(&c->sm);
+        } else {
+            c->fresh_q = 0u;
+            c->fresh_qdot = 0u;
+            c->cycles_without_set = 0u;
+            c->first = 1u; /* k = 0 at the next SYNC, whatever the counter did before */
+            c->node.ram.mode_display = c->node.ram.mode;
+        }
+        break;
+    case CO402_DO_DISABLE:
+        drive_disable(d);
+        break;
+    case CO402_DO_FAULT_RESET:
+        if (drive_clear_fault(d) != HAAC_OK) {
+            co402_reset_failed(&c->sm);
+        }
+        break;
+    default:
+        break;
+    }
+    update_status(d);
+}
+
+/* The abort connection option (0x6007): the master's heartbeat lost, or NMT
+ * left operational, while the power stage is on. */
+static void connection_lost(drive_t *d, int32_t why)
+{
+    drive_canopen_t *c = co_of(d);
+
+    if (!co402_enabled(&c->sm) && c->sm.state != CO402_QUICK_STOP_ACTIVE) {
+        return;
+    }
+    switch (c->node.ram.abort_connection) {
+    case 1: drive_fault(d, DRIVE_FAULT_MASTER_LOST, why); break;
+    case 2: co402_disable_voltage(&c->sm); drive_disable(d); break;
+    case 3: co402_quick_stop(&c->sm); drive_disable(d); break;
+    default: break;
+    }
+    update_status(d);
+}
+
+/* ---- the step on SYNC ---- */
+
+static void on_sync(void *user, uint32_t cycles, uint8_t counter)
+{
+    drive_t *d = user;
+    drive_canopen_t *c = co_of(d);
+    haac_od_ram_t *ram = &c->node.ram;
+    uint8_t all = (uint8_t)((1u << drive_joints(d)) - 1u);
+    ctrl_sample_t s;
+    uint8_t i;
+
+    (void)counter;
+    ram->drive_status.sync_lost += cycles - 1u;
+    if (c->first) {
+        c->first = 0u;
+        cycles = 1u;
+    }
+    if (d->state != DRIVE_RUN) {
+        c->fresh_q = 0u;
+        c->fresh_qdot = 0u;
+        return;
+    }
+    if ((c->fresh_q & all) != all || (c->fresh_qdot & all) != all) {
+        /* no complete set this cycle: no step, the time goes on */
+        d->stats.sensor_late++;
+        ram->drive_status.sensor_late++;
+        d->k += cycles;
+        c->cycles_without_set += cycles;
+        if (c->cycles_without_set >= d->cfg.comm_timeout_periods) {
+            drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)c->cycles_without_set);
+        }
+        return;
+    }
+    memset(&s, 0, sizeof s);
+    for (i = 0u; i < HAAC_MAX_JOINTS; i++) {
+        s.q_q16[i] = ram->joint_q.value[i];
+        s.qdot_q16[i] = ram->joint_qdot.value[i];
+    }
+    c->fresh_q = 0u;
+    c->fresh_qdot = 0u;
+    if (!drive_take_set(d, &s, c->cycles_without_set + cycles)) {
+        d->k += cycles;
+        return;
+    }
+    c->cycles_without_set = 0u;
+    d->k += cycles - 1u; /* lost SYNCs: the trajectory keeps the master's time */
+    for (i = 0u; i < HAAC_MAX_JOINTS; i++) {
+        ram->position_actual[i] = s.q_q16[i];
+        ram->velocity_actual[i] = s.qdot_q16[i];
+    }
+    if (ram->mode_display == MODE_CST) {
+        int32_t tau[HAAC_MAX_JOINTS];
+        for (i = 0u; i < HAAC_MAX_JOINTS; i++) {
+            /* per mille of the rated torque (mN m) -> 2^-16 N m, within TorqueMaxNm */
+            int64_t t = (int64_t)ram->target_torque[i] * (int64_t)ram->rated_torque[i] * 65536 / 1000000;
+            float lim = d->cfg.params.torque_max_nm[i] * 65536.0f;
+            int64_t l = lim >= 2147483520.0f ? INT32_MAX : (int64_t)lim;
+            tau[i] = (int32_t)(t > l ? l : (t < -l ? -l : t));
+        }
+        drive_output(d, tau, 0u);
+        d->stats.steps++;
+    } else {
+        drive_step(d);
+    }
+    d->k++;
+    update_status(d);
+}
+
+/* ---- the application's objects ---- */
+
+static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8_t *len)
+{
+    drive_t *d = user;
+    uint32_t v = 0u;
+
+    *len = e->size;
+    switch (e->index) {
+    case HAAC_OD_HARDWARE_VERSION: {
+        const char *hw = d->cfg.hardware != NULL ? d->cfg.hardware : "";
+        uint8_t n = 0u;
+        while (hw[n] != '\0' && n < e->size) {
+            buf[n] = (uint8_t)hw[n];
+            n++;
+        }
+        *len = n;
+        return CO_ABORT_NONE;
+    }
+    case HAAC_OD_STORE_PARAMETERS: v = d->hal.nvm != NULL ? 1u : 0u; break; /* saves on command */
+    case HAAC_OD_RESTORE_DEFAULTS: v = d->hal.nvm != NULL ? 1u : 0u; break;
+    case HAAC_OD_IDENTITY: v = d->cfg.serial; break;
+    case HAAC_OD_CONTROLLER:
+        v = e->sub == 1u   ? (uint32_t)d->cfg.params.kind
+            : e->sub == 2u ? (uint32_t)d->cfg.params.model
+                           : (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0 ? 1u : 0u);
+        break;
+    case HAAC_OD_INTERPOLATION_PERIOD: {
+        /* the control period as value x 10^index s */
+        uint32_t p = d->cfg.params.period_us;
+        int8_t idx = -6;
+        while (p > 255u && p % 10u == 0u && idx < 0) {
+            p /= 10u;
+            idx++;
+        }
+        v = e->sub == 1u ? (p > 255u ? 255u : p) : (uint32_t)(uint8_t)idx;
+        break;
+    }
+    default:
+        if (e->index > 0x2100u && e->index <= 0x2100u + PARAM_ID_MAX) {
+            float f = 0.0f;
+            if (ctrl_params_get(&d->cfg.params, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, &f) !=
+                HAAC_OK) {
+                return CO_ABORT_NO_SUB;
+            }
+            memcpy(&v, &f, sizeof v);
+        } else if (e->index > 0x2200u && e->index <= 0x2205u) {
+            float f = drive_get_traj(d, e->sub - 1u, e->index - 0x2200u);
+            memcpy(&v, &f, sizeof v);
+        } else {
+            return CO_ABORT_NO_OBJECT;
+        }
+        break;
+    }
+    co_put_u32(buf, v);
+    return CO_ABORT_NONE;
+}
+
+static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf, uint8_t len)
+{
+    drive_t *d = user;
+    drive_canopen_t *c = co_of(d);
+    uint32_t v = len >= 4u ? co_get_u32(buf) : (len == 2u ? co_get_u16(buf) : buf[0]);
+    float f;
+
+    memcpy(&f, &v, sizeof f);
+    switch (e->index) {
+    case HAAC_OD_STORE_PARAMETERS:
+    case HAAC_OD_RESTORE_DEFAULTS:
+        if (v != (e->index == HAAC_OD_STORE_PARAMETERS ? SIG_SAVE : SIG_LOAD)) {
+            return CO_ABORT_STORE; /* the signature is part of the command */
+        }
+        return abort_of(drive_store(d, e->sub == 1u ? STORE_SET_ALL : (e->sub == 2u ? STORE_SET_COMM : STORE_SET_APP),
+                                    e->index == HAAC_OD_RESTORE_DEFAULTS));
+    case HAAC_OD_CONTROLLER:
+        return abort_of(e->sub == 1u ? drive_set_kind(d, v) : drive_select(d, d->cfg.params.kind, v));
+    case HAAC_OD_SUPERVISION:
+        if (d->state == DRIVE_RUN) {
+            return CO_ABORT_STATE;
+        }
+        switch (e->sub) {
+        case 1u: d->cfg.comm_timeout_periods = v; break;
+        case 2u: d->cfg.comm_timeout_wall_periods = v; break;
+        case 3u: d->cfg.sensor_jump_rad_q16 = v; break;
+        default: d->cfg.sensor_frozen_sets = v; break;
+        }
+        return CO_ABORT_NONE;
+    case HAAC_OD_REFERENCE_SOURCE:
+        return d->state == DRIVE_RUN ? CO_ABORT_STATE : CO_ABORT_NONE;
+    case HAAC_OD_JOINT_Q:
+        c->fresh_q = (uint8_t)(c->fresh_q | (1u << (e->sub - 1u)));
+        return CO_ABORT_NONE;
+    case HAAC_OD_JOINT_QDOT:
+        c->fresh_qdot = (uint8_t)(c->fresh_qdot | (1u << (e->sub - 1u)));
+        return CO_ABORT_NONE;
+    case HAAC_OD_CONTROLWORD:
+        controlword(d, (uint16_t)v);
+        return CO_ABORT_NONE;
+    case HAAC_OD_MODE:
+        if ((int8_t)buf[0] != MODE_CSP && (int8_t)buf[0] != MODE_CST) {
+            return CO_ABORT_VALUE;
+        }
+        if (co402_enabled(&c->sm)) {
+            return CO_ABORT_STATE;
+        }
+        c->node.ram.mode_display = (int8_t)buf[0];
+        update_status(d);
+        return CO_ABORT_NONE;
+    default:
+        if (e->index > 0x2100u && e->index <= 0x2100u + PARAM_ID_MAX) {
+            return abort_of(drive_set_param(d, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, f));
+        }
+        if (e->index > 0x2200u && e->index <= 0x2205u) {
+            return abort_of(drive_set_traj(d, e->sub - 1u, e->index - 0x2200u, f));
+        }
+        return CO_ABORT_NONE; /* a RAM object without further rules */
+    }
+}
+
+static void app_send(void *user, const hal_can_frame_t *f)
+{
+    (void)drive_send(user, f);
+}
+
+static void app_event(void *user, co_event_t ev, uint32_t arg)
+{
+    drive_t *d = user;
+    drive_canopen_t *c = co_of(d);
+
+    switch (ev) {
+    case CO_EV_NMT:
+        if (arg != (uint32_t)CO_NMT_OPERATIONAL) {
+            connection_lost(d, (int32_t)arg);
+        }
+        break;
+    case CO_EV_HB_LOST:
+        connection_lost(d, -(int32_t)arg);
+        break;
+    case CO_EV_RESET_COMM:
+        connection_lost(d, -0x82);
+        haac_od_defaults(&c->node.ram, c->node.node_id, HAAC_OD_AREA_COMM);
+        if (d->hal.nvm != NULL && d->store.valid) {
+            (void)store_load_sets(&d->store, d->hal.nvm, &c->node, STORE_SET_COMM);
+        }
+        break;
+    case CO_EV_RESET_NODE:
+        drive_reset(d); /* the drive and the node as after power-on */
+        break;
+    case CO_EV_RPDO_BAD:
+        c->warning = 1u;
+        update_status(d);
+        break;
+    default:
+        break;
+    }
+}
+
+/* ---- life cycle ---- */
+
+haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
+{
+    drive_canopen_t *c = co_of(d);
+    co_app_t app;
+    const model_info_t *info = model_info(d->cfg.params.model);
+    haac_err_t err;
+    uint8_t i;
+
+    app.user = d;
+    app.send = app_send;
+    app.read = app_read;
+    app.write = app_write;
+    app.sync = on_sync;
+    app.event = app_event;
+    memset(c, 0, sizeof *c);
+    err = co_node_init(&c->node, node_id, &app);
+    if (err != HAAC_OK) {
+        return err;
+    }
+    co402_init(&c->sm);
+    /* the drive's configuration is the dictionary's default (the store may
+     * then replace it) */
+    c->node.ram.supervision.comm_timeout_periods = d->cfg.comm_timeout_periods;
+    c->node.ram.supervision.comm_timeout_wall_periods = d->cfg.comm_timeout_wall_periods;
+    c->node.ram.supervision.sensor_jump_q16 = d->cfg.sensor_jump_rad_q16;
+    c->node.ram.supervision.sensor_frozen_sets = d->cfg.sensor_frozen_sets;
+    for (i = 0u; i < HAAC_MAX_JOINTS && info != NULL; i++) {
+        if (info->torque_rated_nm[i] > 0.0f) {
+            c->node.ram.rated_torque[i] = (uint32_t)(info->torque_rated_nm[i] * 1000.0f + 0.5f);
+        }
+    }
+    return HAAC_OK;
+}
+
+void drive_canopen_start(drive_t *d)
+{
+    drive_canopen_t *c = co_of(d);
+
+    c->started = 1u;
+    co_node_start(&c->node);
+    if (d->state == DRIVE_FAULT) {
+        (void)co402_fault(&c->sm);
+        co402_period(&c->sm);
+        drive_canopen_on_fault(d);
+    } else {
+        co402_ready(&c->sm);
+    }
+    update_status(d);
+    co_node_tpdo_check(&c->node);
+}
+
+int drive_canopen_on_frame(drive_t *d, const hal_can_frame_t *f)
+{
+    drive_canopen_t *c = co_of(d);
+
+    if (!c->started) {
+        return 0;
+    }
+    return co_node_on_frame(&c->node, f);
+}
+
+void drive_canopen_on_tick(drive_t *d, uint32_t elapsed_us)
+{
+    drive_canopen_t *c = co_of(d);
+
+    if (!c->started) {
+        return;
+    }
+    if (c->sm.state == CO402_QUICK_STOP_ACTIVE || c->sm.state == CO402_FAULT_REACTION_ACTIVE) {
+        co402_period(&c->sm); /* 12, 14: the zero torque went out */
+    }
+    update_status(d);
+    co_node_tick(&c->node, elapsed_us);
+}
+
+void drive_canopen_on_fault(drive_t *d)
+{
+    drive_canopen_t *c = co_of(d);
+    uint8_t reg = 0u;
+    uint16_t code = emcy_code(d->fault, &reg);
+    uint8_t mfr[5];
+
+    (void)co402_fault(&c->sm);
+    c->node.ram.error_code = code;
+    drive_canopen_output(d, NULL, NULL, 0u);
+    if (!c->started) {
+        return;
+    }
+    mfr[0] = (uint8_t)d->fault;
+    co_put_u32(&mfr[1], (uint32_t)d->fault_detail);
+    co_node_emcy(&c->node, code, reg, mfr);
+}
+
+void drive_canopen_on_fault_cleared(drive_t *d)
+{
+    drive_canopen_t *c = co_of(d);
+
+    c->node.ram.error_code = 0u;
+    c->warning = 0u;
+    if (c->started) {
+        co_node_emcy_clear(&c->node, CO_ERR_REG_PROFILE | CO_ERR_REG_MANUFACTURER | CO_ERR_REG_COMM);
+    }
+    update_status(d);
+}

@@ -1,0 +1,56 @@
+/*
+ * drive_canopen.h - the drive on CANopen: the CiA 402 state machine mapped
+ * onto the drive's states, the control step on SYNC, the application's
+ * objects of the dictionary (controller and trajectory parameters, store,
+ * identity), the drive's faults as EMCY. docs/canopen.md.
+ *
+ * The node and its dictionary exist in both protocols (the dictionary holds
+ * what the store keeps); in the DBC protocol the node is never started and
+ * sends nothing.
+ */
+#ifndef HAAC_DRIVE_CANOPEN_H
+#define HAAC_DRIVE_CANOPEN_H
+
+#include <stdint.h>
+#include "co_node.h"
+#include "co402.h"
+#include "ctrl_backend.h"
+
+struct drive;
+
+typedef struct {
+    co_node_t node;
+    co402_t sm;
+    uint8_t started;        /* the CANopen protocol is on                     */
+    uint8_t fresh_q;        /* joints whose position came since the last SYNC */
+    uint8_t fresh_qdot;     /* ... and velocity                               */
+    uint8_t sat;            /* the last step saturated a torque               */
+    uint8_t warning;        /* a PDO of the wrong length since the last good  */
+    uint8_t first;          /* the next SYNC is the first in OPERATION ENABLED */
+    uint32_t cycles_without_set;
+} drive_canopen_t;
+
+/* The node for d's node-ID with d's callbacks; the dictionary's defaults,
+ * then the drive's present configuration written into it. */
+haac_err_t drive_canopen_init(struct drive *d, uint8_t node_id);
+
+/* Start the protocol: boot-up, pre-operational, 402 SWITCH ON DISABLED. */
+void drive_canopen_start(struct drive *d);
+
+/* One received frame (1 if it was the node's). */
+int drive_canopen_on_frame(struct drive *d, const hal_can_frame_t *f);
+
+/* One control period of the drive's timer. */
+void drive_canopen_on_tick(struct drive *d, uint32_t elapsed_us);
+
+/* The drive entered FAULT (drive_fault): fault reaction, EMCY, 0x603F. */
+void drive_canopen_on_fault(struct drive *d);
+
+/* The fault was cleared: EMCY "no error", 0x603F = 0. */
+void drive_canopen_on_fault_cleared(struct drive *d);
+
+/* The torques the drive puts out (NULL: zero), the step's result (NULL
+ * without a step), into the dictionary's output objects. */
+void drive_canopen_output(struct drive *d, const int32_t *torque_q16, const ctrl_result_t *result, uint32_t flags);
+
+#endif /* HAAC_DRIVE_CANOPEN_H */

@@ -1,0 +1,58 @@
+/*
+ * drive_int.h - the drive's core as its protocols use it (drive.c for the
+ * DBC protocol, drive_canopen.c for CANopen). Not for the ports: they use
+ * drive.h. Every function takes a valid drive and runs in the context of
+ * drive_on_frame / drive_on_tick.
+ */
+#ifndef HAAC_DRIVE_INT_H
+#define HAAC_DRIVE_INT_H
+
+#include "drive.h"
+
+/* Send a frame, counted (tx_frames / tx_dropped; an I/O error faults the
+ * drive at the next tick). */
+haac_err_t drive_send(drive_t *d, const hal_can_frame_t *f);
+
+/* IDLE -> RUN: configure the controller, k = 0, the power stage on.
+ * HAAC_OK (also when already running), HAAC_ESTATE (not IDLE), or the
+ * configuration's error (the drive stays IDLE). */
+haac_err_t drive_enable(drive_t *d);
+
+/* RUN -> IDLE with a zero torque; nothing in the other states. */
+void drive_disable(drive_t *d);
+
+/* FAULT -> IDLE; HAAC_ESTATE for FAULT(Config) and outside FAULT (IDLE: HAAC_OK). */
+haac_err_t drive_clear_fault(drive_t *d);
+
+/*
+ * A complete sensor set, gap periods after the last one (1 without loss):
+ * the DBC's range and the configured limits (rx_bad_range), the gap against
+ * the communication timeout and the plausibility rules (faults), then the
+ * drive's newest set. Returns 1 if a step may use it.
+ */
+int drive_take_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap);
+
+/* The control step at d->k on the newest set; the torque goes out through
+ * the protocol. k is not advanced (the protocol's time does that). */
+void drive_step(drive_t *d);
+
+/* Put torque_q16 out through the protocol (not a control step: CST). */
+void drive_output(drive_t *d, const int32_t *torque_q16, uint32_t flags);
+
+/* Parameters as the DBC's ParamSet, TrajSet and SelectController do them
+ * (the same states and checks). */
+haac_err_t drive_set_param(drive_t *d, uint32_t id, uint32_t index, float value);
+haac_err_t drive_set_traj(drive_t *d, uint32_t joint, uint32_t field, float value);
+float drive_get_traj(const drive_t *d, uint32_t joint, uint32_t field);
+haac_err_t drive_select(drive_t *d, uint32_t kind, uint32_t preset);
+haac_err_t drive_set_kind(drive_t *d, uint32_t kind);
+
+/* Store (restore != 0: restore the defaults of) the given sets of stored
+ * objects (STORE_SET_*). HAAC_ESTATE in RUN, HAAC_EUNSUPPORTED without
+ * non-volatile memory, else store_save's result. */
+haac_err_t drive_store(drive_t *d, uint8_t sets, int restore);
+
+/* Joints of the configured model. */
+uint8_t drive_joints(const drive_t *d);
+
+#endif /* HAAC_DRIVE_INT_H */
