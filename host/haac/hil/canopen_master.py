@@ -197,6 +197,11 @@ class CanopenMaster:
         m.add_variable(0x687A)
         m.trans_type = 1
         m.enabled = bool(target_position)
+        m = self.node.tpdo[1]
+        # on change and every 20 ms: BaseNode402 takes a TPDO it has seen
+        # twice for a periodic one and waits for its next frame
+        m.event_timer = 20
+        m.enabled = True
         m = self.node.tpdo[2]
         m.clear()
         m.add_variable(0x2310, 1)
@@ -222,11 +227,20 @@ class CanopenMaster:
             self._hb_task.stop()
             self._hb_task = None
 
-    def operational(self):
-        """NMT start, then the 402 state machine to OPERATION ENABLED in CSP."""
-        self.node.nmt.state = "OPERATIONAL"
+    def operational(self, timeout_s=5.0):
+        """NMT start, then the 402 state machine to OPERATION ENABLED in CSP
+        (BaseNode402 follows the statusword in TPDO1, so it listens before
+        the start, when the drive sends its event-driven TPDOs)."""
         self.node.setup_402_state_machine(read_pdos=False)
-        self.node.op_mode = "CYCLIC SYNCHRONOUS POSITION"
+        self.node.nmt.state = "OPERATIONAL"
+        end = time.monotonic() + timeout_s
+        while not self.node.tpdo_values.get(0x6041):
+            if time.monotonic() > end:
+                raise HaacError(f"node {self.node_id}: no statusword (TPDO1) after NMT start")
+            time.sleep(0.01)
+        self.node.op_mode = "CYCLIC SYNCHRONOUS POSITION"  # BaseNode402 logs, does not raise, on failure
+        if self.node.op_mode != "CYCLIC SYNCHRONOUS POSITION":
+            raise HaacError(f"node {self.node_id} did not take the CSP mode")
         self.node.state = "OPERATION ENABLED"
         self.k = 0
 
