@@ -44,3 +44,49 @@ $(CANOPEN_UNIT_BINS): $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h
 
 UNIT_BINS += $(CANOPEN_UNIT_BINS)
 unit host-all: $(CANOPEN_UNIT_BINS)
+
+# ---- fuzzing the stack's receive paths (tests/fuzz/fuzz_canopen.c) ----
+# The same flags as mk/fuzz.mk (ASan + UBSan, coverage on the stack only);
+# fuzz-smoke replays tests/fuzz/corpus-canopen and runs a fixed-seed pass.
+#   make fuzz-canopen   fuzz for FUZZ_SECONDS
+CO_FUZZ_OUT := $(BUILD)/fuzz
+CO_FUZZ_BIN := $(CO_FUZZ_OUT)/fuzz_canopen
+CO_FUZZ_CORPUS_SEED := tests/fuzz/corpus-canopen
+CO_FUZZ_OBJ := $(patsubst %.c,$(CO_FUZZ_OUT)/canopen/%.o,$(CANOPEN_SRC)) $(CO_FUZZ_OUT)/proto/gen/haac_od.o \
+               $(CO_FUZZ_OUT)/fuzz_canopen.o
+
+$(CO_FUZZ_OUT)/canopen/%.o: $(CANOPEN_DIR)/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  FUZZCC  $@")
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FW_INC) -c $< -o $@
+
+$(CO_FUZZ_OUT)/fuzz_canopen.o: tests/fuzz/fuzz_canopen.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  FUZZCC  $@")
+	$(Q)$(FUZZ_CC) $(filter-out -fsanitize=fuzzer-no-link,$(FUZZ_CFLAGS)) $(FW_INC) -c $< -o $@
+
+$(CO_FUZZ_BIN): $(CO_FUZZ_OBJ)
+	@$(if $(Q),echo "  FUZZLD  $@")
+	$(Q)$(FUZZ_CC) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $(CO_FUZZ_OBJ)
+
+.PHONY: fuzz-canopen fuzz-canopen-smoke fuzz-canopen-corpus
+fuzz-canopen: $(CO_FUZZ_BIN)
+	@mkdir -p $(CO_FUZZ_OUT)/corpus-canopen $(CO_FUZZ_OUT)/artifacts
+	$(Q)$(CO_FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_MAX_LEN) -print_final_stats=1 \
+	    -artifact_prefix=$(CO_FUZZ_OUT)/artifacts/ $(FUZZ_FLAGS) $(CO_FUZZ_OUT)/corpus-canopen $(CO_FUZZ_CORPUS_SEED)
+
+fuzz-canopen-smoke: $(CO_FUZZ_BIN)
+	@rm -rf $(CO_FUZZ_OUT)/smoke-canopen && mkdir -p $(CO_FUZZ_OUT)/smoke-canopen $(CO_FUZZ_OUT)/artifacts
+	$(Q)$(CO_FUZZ_BIN) -artifact_prefix=$(CO_FUZZ_OUT)/artifacts/ $(wildcard $(CO_FUZZ_CORPUS_SEED)/*) \
+	    2>$(CO_FUZZ_OUT)/replay-canopen.log || { tail -40 $(CO_FUZZ_OUT)/replay-canopen.log; exit 1; }
+	@echo "fuzz-smoke: replayed $(words $(wildcard $(CO_FUZZ_CORPUS_SEED)/*)) committed CANopen stack inputs"
+	$(Q)$(CO_FUZZ_BIN) -seed=1 -runs=$(FUZZ_SMOKE_RUNS) -max_len=$(FUZZ_MAX_LEN) -print_final_stats=1 \
+	    -artifact_prefix=$(CO_FUZZ_OUT)/artifacts/ $(CO_FUZZ_OUT)/smoke-canopen $(CO_FUZZ_CORPUS_SEED) \
+	    2>$(CO_FUZZ_OUT)/smoke-canopen.log || { tail -40 $(CO_FUZZ_OUT)/smoke-canopen.log; exit 1; }
+	@grep -E '^(#[0-9]+ +DONE|Done [0-9]+ runs|stat::number_of_executed_units|stat::average_exec_per_sec)' \
+	    $(CO_FUZZ_OUT)/smoke-canopen.log | sed 's/^/fuzz-smoke canopen: /'
+
+fuzz-smoke: fuzz-canopen-smoke
+
+fuzz-canopen-corpus:
+	$(Q)python3 tests/fuzz/gen_corpus_canopen.py $(CO_FUZZ_CORPUS_SEED)

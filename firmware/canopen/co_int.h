@@ -19,6 +19,17 @@ void co_send(co_node_t *n, uint32_t id, uint8_t dlc, const uint8_t *data);
 /* 1 if an 11-bit id is reserved by CiA 301 (not usable by PDO, SYNC, EMCY). */
 int co_id_restricted(uint32_t id);
 
+/* Who uses a COB-ID, for co_cob_taken. */
+#define CO_USER_EMCY 0u
+#define CO_USER_SYNC 1u
+#define CO_USER_RPDO 2u  /* + PDO number 0..3 */
+#define CO_USER_TPDO 6u  /* + PDO number 0..3 */
+
+/* 1 if another valid object of the node of the same direction (sent: EMCY
+ * and TPDOs; received: SYNC and RPDOs) already uses the 11-bit id: two
+ * services on one identifier could not be told apart. */
+int co_cob_taken(const co_node_t *n, uint32_t id, uint8_t user);
+
 /* NMT and heartbeat (co_nmt.c). */
 /* Returns 0 after a reset node (the application re-initialised the node). */
 int co_nmt_rx(co_node_t *n, const hal_can_frame_t *f);

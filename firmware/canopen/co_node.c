@@ -30,6 +30,37 @@ int co_id_restricted(uint32_t id)
            (id >= 0x701u && id <= 0x77Fu) || (id >= 0x780u && id <= 0x7FFu);
 }
 
+int co_cob_taken(const co_node_t *n, uint32_t id, uint8_t user)
+{
+    int sent = user == CO_USER_EMCY || user >= CO_USER_TPDO;
+    uint8_t i;
+
+    id &= CO_COB_ID_MASK;
+    if (sent) {
+        if (user != CO_USER_EMCY && (n->ram.emcy_cob_id & CO_COB_INVALID) == 0u &&
+            (n->ram.emcy_cob_id & CO_COB_ID_MASK) == id) {
+            return 1;
+        }
+        for (i = 0u; i < CO_TPDO_COUNT; i++) {
+            uint32_t c = n->ram.tpdo_comm[i].cob_id;
+            if (user != CO_USER_TPDO + i && (c & CO_COB_INVALID) == 0u && (c & CO_COB_ID_MASK) == id) {
+                return 1;
+            }
+        }
+        return 0;
+    }
+    if (user != CO_USER_SYNC && (n->ram.sync_cob_id & CO_COB_ID_MASK) == id) {
+        return 1;
+    }
+    for (i = 0u; i < CO_RPDO_COUNT; i++) {
+        uint32_t c = n->ram.rpdo_comm[i].cob_id;
+        if (user != CO_USER_RPDO + i && (c & CO_COB_INVALID) == 0u && (c & CO_COB_ID_MASK) == id) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 haac_err_t co_node_init(co_node_t *n, uint8_t node_id, const co_app_t *app)
 {
     if (n == NULL || app == NULL || app->send == NULL || app->read == NULL || app->write == NULL ||
@@ -150,7 +181,7 @@ static uint32_t comm_check(co_node_t *n, const co_od_entry_t *e, const uint8_t *
         return (e->sub == 0u && v == 0u) ? CO_ABORT_NONE : CO_ABORT_VALUE; /* 0 clears */
     case HAAC_OD_SYNC_COB_ID:
         if ((v & (CO_COB_GEN | CO_COB_EXTENDED)) != 0u || co_id_restricted(v & CO_COB_ID_MASK) ||
-            (v & 0x1FFFF800u) != 0u) {
+            (v & 0x1FFFF800u) != 0u || co_cob_taken(n, v, CO_USER_SYNC)) {
             return CO_ABORT_VALUE;
         }
         return CO_ABORT_NONE;
@@ -162,6 +193,9 @@ static uint32_t comm_check(co_node_t *n, const co_od_entry_t *e, const uint8_t *
         if ((v & CO_COB_INVALID) == 0u && (old & CO_COB_INVALID) == 0u &&
             (v & CO_COB_ID_MASK) != (old & CO_COB_ID_MASK)) {
             return CO_ABORT_VALUE; /* the id changes only while invalid */
+        }
+        if ((v & CO_COB_INVALID) == 0u && co_cob_taken(n, v, CO_USER_EMCY)) {
+            return CO_ABORT_VALUE;
         }
         return CO_ABORT_NONE;
     }

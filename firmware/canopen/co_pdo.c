@@ -19,7 +19,9 @@
  * instance): the COB-ID's bits 0-10 change only while the PDO is invalid
  * (bit 31); the mapping only while invalid, sub 0 first to 0, the entries,
  * then sub 0 = count, which checks every entry (exists, mappable this way,
- * its full length, at most 64 bits). Inhibit time and SYNC start value
+ * its full length, at most 64 bits). A valid COB-ID may not be one another
+ * object of the node uses the same way (TPDO, EMCY sent; RPDO, SYNC
+ * received). Inhibit time and SYNC start value
  * change only while invalid. A PDO whose configuration is inconsistent
  * stays off.
  *
@@ -166,7 +168,8 @@ uint32_t co_pdo_check(co_node_t *n, const co_od_entry_t *e, const uint8_t *buf)
             if (!invalid && (v & CO_COB_ID_MASK) != (cob & CO_COB_ID_MASK)) {
                 return CO_ABORT_VALUE; /* the id changes only while invalid */
             }
-            if (co_id_restricted(v & CO_COB_ID_MASK)) {
+            if (co_id_restricted(v & CO_COB_ID_MASK) ||
+                co_cob_taken(n, v, (uint8_t)((tx ? CO_USER_TPDO : CO_USER_RPDO) + i))) {
                 return CO_ABORT_VALUE;
             }
             if (check_mapping(n, tx, i, map_count(n, tx, i)) != CO_ABORT_NONE) {

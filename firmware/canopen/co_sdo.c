@@ -112,14 +112,15 @@ static void download_segment(co_node_t *n, const uint8_t *d)
     uint8_t toggle = (uint8_t)((d[0] >> 4) & 1u);
     uint8_t count = (uint8_t)(7u - ((d[0] >> 1) & 7u));
     uint8_t last = (uint8_t)(d[0] & 1u);
-    uint8_t cap = s->entry->size < CO_OD_MAX_SIZE ? s->entry->size : (uint8_t)CO_OD_MAX_SIZE;
+    uint8_t cap;
     uint32_t abort;
     uint8_t r[8];
 
-    if (s->state != SDO_DOWNLOAD) {
+    if (s->state != SDO_DOWNLOAD || s->entry == NULL) {
         abort_transfer(n, 0u, 0u, CO_ABORT_COMMAND);
         return;
     }
+    cap = s->entry->size < CO_OD_MAX_SIZE ? s->entry->size : (uint8_t)CO_OD_MAX_SIZE;
     if (toggle != s->toggle) {
         abort_transfer(n, s->index, s->sub, CO_ABORT_TOGGLE);
         return;

@@ -513,6 +513,10 @@ static void test_sdo_toggle_timeout_and_unknown_commands(void **state)
     hal_can_frame_t r;
     int i;
     (void)state;
+    /* a segment before any transfer since boot (found by fuzz_canopen: the
+     * server read the entry of a transfer that never was) */
+    r = sdo_request(seg);
+    assert_int_equal(sdo_abort_code(&r), CO_ABORT_COMMAND);
     r = sdo_request(init);
     assert_int_equal(r.data[0], 0x60);
     r = sdo_request(seg);
@@ -599,6 +603,15 @@ static void test_pdo_mapping_rules(void **state)
     assert_int_equal(node.rpdo[0].bytes, 8);
     /* the inhibit time only while invalid */
     assert_int_equal(sdo_write(0x1800, 3, 10, 2), CO_ABORT_VALUE);
+    /* an identifier another object of the node uses (found by fuzz_canopen:
+     * TPDO3 on TPDO1's COB-ID) */
+    assert_int_equal(sdo_write(0x1802, 1, 0x180 + NODE, 4), CO_ABORT_VALUE);
+    assert_int_equal(sdo_write(0x1802, 1, 0x80 + NODE, 4), CO_ABORT_VALUE);   /* the EMCY's */
+    assert_int_equal(sdo_write(0x1401, 1, 0x80000222u, 4), 0);
+    assert_int_equal(sdo_write(0x1401, 1, 0x222, 4), CO_ABORT_VALUE);          /* RPDO1's */
+    assert_int_equal(sdo_write(0x1401, 1, 0x080, 4), CO_ABORT_VALUE);          /* the SYNC's */
+    assert_int_equal(sdo_write(0x1005, 0, 0x222, 4), CO_ABORT_VALUE);
+    assert_int_equal(sdo_write(0x1802, 1, 0x80000390u, 4), 0);                 /* invalid: any id */
 }
 
 static void test_pdo_synchronous_rpdo_applied_at_sync(void **state)

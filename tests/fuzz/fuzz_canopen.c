@@ -1,0 +1,359 @@
+/*
+ * fuzz_canopen.c - libFuzzer harness over the CANopen stack's receive paths
+ * (firmware/canopen: NMT, SDO server, RPDO, SYNC, heartbeat consumer) with
+ * the generated dictionary, behind an application that records what the
+ * node sends. The drive on CANopen is fuzzed through the drive's own
+ * harness (fuzz_drive.c, protocol bit); this one reaches the stack's corners
+ * faster and checks the stack's own invariants after every event:
+ *
+ *   - every frame sent has an 11-bit id and DLC <= 8; SDO answers go to
+ *     0x580 + node-ID with DLC 8, at most one per request, none for a
+ *     client abort and none outside pre-operational / operational; an abort
+ *     carries one of the codes co_od.h names;
+ *   - PDO frames go out in operational only, with the length of their
+ *     mapping; heartbeats carry a valid NMT state; EMCY frames have DLC 8;
+ *   - every RAM entry with limits holds a value within them; the error
+ *     register's generic bit is set exactly when another bit is;
+ *   - a valid PDO's mapping resolves to mappable RAM objects of its
+ *     direction and at most 8 bytes.
+ *
+ * Input: byte 0 node-ID (1 + b % 127), byte 1 bit 0 start operational,
+ * then operations (op = byte % OP_COUNT) with their arguments (missing
+ * bytes read 0):
+ *   OP_FRAME   sel, dlc, data[8]: id = ids[sel % N] (+ raw 11-bit if sel >= 0xF0)
+ *   OP_TICKS   n: 1 + n % 64 periods of 1250 us
+ *   OP_WRITE   entry u16, len, data[4]: an expedited SDO download of an entry
+ *   OP_READ    entry u16, segments: an SDO upload and up to segments % 8 segments
+ *   OP_SEG     len, data[...]: a segmented SDO download of the next entry
+ *   OP_NMT     cs selector, target (0 all, 1 this node, 2 another)
+ *   OP_SYNC    counter
+ */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "co_node.h"
+#include "co_int.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+#define CHECK(cond, ...)                                                                 \
+    do {                                                                                 \
+        if (!(cond)) {                                                                   \
+            fprintf(stderr, "fuzz_canopen: invariant violated: %s\n  ", #cond);          \
+            fprintf(stderr, __VA_ARGS__);                                                \
+            fprintf(stderr, "\n");                                                       \
+            abort();                                                                     \
+        }                                                                                \
+    } while (0)
+
+enum { OP_FRAME, OP_TICKS, OP_WRITE, OP_READ, OP_SEG, OP_NMT, OP_SYNC, OP_COUNT };
+
+static co_node_t g_node;
+static hal_can_frame_t g_tx[256];
+static uint32_t g_n_tx;
+static float g_app_real[0x200][5];
+static uint8_t g_app_u8[0x100];
+static const uint8_t *g_in;
+static size_t g_len;
+static size_t g_pos;
+static int g_trace = -1; /* FUZZ_TRACE=1: print every frame in and out */
+
+static uint8_t next(void) { return g_pos < g_len ? g_in[g_pos++] : 0u; }
+
+static void app_send(void *user, const hal_can_frame_t *f)
+{
+    (void)user;
+    CHECK(f->id <= 0x7FFu && f->dlc <= 8u, "frame id 0x%X dlc %u", (unsigned)f->id, f->dlc);
+    if (g_n_tx < sizeof g_tx / sizeof g_tx[0]) {
+        g_tx[g_n_tx++] = *f;
+    }
+}
+
+static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8_t *len)
+{
+    (void)user;
+    memset(buf, 0, 4);
+    if (e->type == CO_REAL32 && e->index >= 0x2100u && e->index < 0x2300u) {
+        memcpy(buf, &g_app_real[e->index - 0x2100u][e->sub % 5u], 4);
+    } else if (e->type == CO_VISIBLE_STRING) {
+        memcpy(buf, "fuzz", 4);
+        *len = 4;
+        return 0;
+    } else {
+        buf[0] = g_app_u8[e->index & 0xFFu];
+    }
+    *len = e->size;
+    return 0;
+}
+
+static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf, uint8_t len)
+{
+    (void)user;
+    CHECK(len <= CO_OD_MAX_SIZE, "write of %u bytes", len);
+    if (e->type == CO_REAL32 && e->index >= 0x2100u && e->index < 0x2300u && len == 4u) {
+        float f;
+        memcpy(&f, buf, 4);
+        if (!(f == f)) {
+            return CO_ABORT_VALUE; /* as the drive refuses NaN */
+        }
+        g_app_real[e->index - 0x2100u][e->sub % 5u] = f;
+    } else if (e->loc == CO_LOC_APP && len >= 1u) {
+        g_app_u8[e->index & 0xFFu] = buf[0];
+    }
+    return 0;
+}
+
+static const co_app_t app = {NULL, app_send, app_read, app_write, NULL, NULL};
+
+static const uint32_t known_abort[] = {
+    CO_ABORT_TOGGLE, CO_ABORT_TIMEOUT, CO_ABORT_COMMAND, CO_ABORT_ACCESS, CO_ABORT_WRITE_ONLY,
+    CO_ABORT_READ_ONLY, CO_ABORT_NO_OBJECT, CO_ABORT_NO_MAP, CO_ABORT_MAP_LEN, CO_ABORT_INCOMPATIBLE,
+    CO_ABORT_HARDWARE, CO_ABORT_TYPE_LEN, CO_ABORT_LEN_HIGH, CO_ABORT_LEN_LOW, CO_ABORT_NO_SUB, CO_ABORT_VALUE,
+    CO_ABORT_VALUE_HIGH, CO_ABORT_VALUE_LOW, CO_ABORT_GENERAL, CO_ABORT_STORE, CO_ABORT_STATE,
+};
+
+static int pdo_cob(const co_node_t *n, uint32_t id, uint8_t *bytes)
+{
+    uint8_t i;
+    for (i = 0u; i < CO_TPDO_COUNT; i++) {
+        if (n->tpdo[i].valid && (n->ram.tpdo_comm[i].cob_id & CO_COB_ID_MASK) == id) {
+            *bytes = n->tpdo[i].bytes;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* The invariants after an event; sdo_request: 1 if the event was an SDO
+ * request that needs an answer, 0 if none may come, -1 unknown. */
+static void check(co_nmt_state_t nmt_before, int sdo_request)
+{
+    const co_node_t *n = &g_node;
+    uint32_t i;
+    int answers = 0;
+
+    for (i = 0; i < g_n_tx; i++) {
+        const hal_can_frame_t *f = &g_tx[i];
+        uint8_t bytes;
+        if (f->id == 0x580u + n->node_id) {
+            answers++;
+            CHECK(f->dlc == 8u, "SDO answer with DLC %u", f->dlc);
+            if (f->data[0] == 0x80u) {
+                uint32_t code = co_get_u32(&f->data[4]);
+                size_t k;
+                int known = 0;
+                for (k = 0; k < sizeof known_abort / sizeof known_abort[0]; k++) {
+                    known |= code == known_abort[k];
+                }
+                CHECK(known, "SDO abort code 0x%08X", (unsigned)code);
+            }
+        } else if (f->id == 0x700u + n->node_id) {
+            CHECK(f->dlc == 1u && (f->data[0] == 0x00u || f->data[0] == 0x04u || f->data[0] == 0x05u ||
+                                   f->data[0] == 0x7Fu),
+                  "heartbeat DLC %u state 0x%02X", f->dlc, f->data[0]);
+        } else if (f->id == (n->ram.emcy_cob_id & CO_COB_ID_MASK)) {
+            CHECK(f->dlc == 8u, "EMCY with DLC %u", f->dlc);
+        } else if (pdo_cob(n, f->id, &bytes)) {
+            CHECK(nmt_before == CO_NMT_OPERATIONAL || n->nmt == CO_NMT_OPERATIONAL, "TPDO 0x%X outside operational",
+                  (unsigned)f->id);
+            CHECK(f->dlc == bytes, "TPDO 0x%X with DLC %u, mapped %u", (unsigned)f->id, f->dlc, bytes);
+        }
+    }
+    if (sdo_request >= 0) {
+        int serving = nmt_before == CO_NMT_PRE_OPERATIONAL || nmt_before == CO_NMT_OPERATIONAL;
+        CHECK(answers == (serving ? sdo_request : 0), "%d SDO answers to a request (expected %d, NMT 0x%02X)",
+              answers, serving ? sdo_request : 0, nmt_before);
+    }
+    /* the dictionary's values within their limits */
+    for (i = 0; i < n->od.def->count; i++) {
+        const co_od_entry_t *e = &n->od.def->entries[i];
+        if (e->loc == CO_LOC_RAM && e->limit != 0u) {
+            int64_t v = co_od_int(&n->od, e);
+            const co_od_limit_t *l = &n->od.def->limits[e->limit];
+            CHECK(v >= l->min && v <= l->max, "0x%04X:%u = %lld outside [%lld, %lld]", e->index, e->sub,
+                  (long long)v, (long long)l->min, (long long)l->max);
+        }
+    }
+    CHECK(((n->ram.error_register & 0xFEu) != 0u) == ((n->ram.error_register & 1u) != 0u),
+          "error register 0x%02X", n->ram.error_register);
+    for (i = 0; i < CO_RPDO_COUNT + CO_TPDO_COUNT; i++) {
+        int tx = i >= CO_RPDO_COUNT;
+        const co_pdo_t *p = tx ? &n->tpdo[i - CO_RPDO_COUNT] : &n->rpdo[i];
+        uint32_t k, bytes = 0;
+        if (!p->valid) {
+            continue;
+        }
+        for (k = 0; k < p->n_mapped; k++) {
+            CHECK(p->map[k] != NULL && p->map[k]->loc == CO_LOC_RAM &&
+                      (p->map[k]->flags & (tx ? CO_F_TPDO : CO_F_RPDO)) != 0u,
+                  "PDO %u maps an entry that is not mappable", (unsigned)i);
+            bytes += p->map[k]->size;
+        }
+        CHECK(bytes == p->bytes && bytes <= 8u, "PDO %u: %u mapped bytes, %u recorded", (unsigned)i, (unsigned)bytes,
+              p->bytes);
+    }
+}
+
+static void deliver(uint32_t id, uint8_t dlc, const uint8_t *d, int sdo_request)
+{
+    hal_can_frame_t f;
+    co_nmt_state_t before = g_node.nmt;
+
+    memset(&f, 0, sizeof f);
+    f.id = id;
+    f.dlc = dlc;
+    memcpy(f.data, d, dlc > 8u ? 8u : dlc);
+    g_n_tx = 0;
+    (void)co_node_on_frame(&g_node, &f);
+    if (g_trace) {
+        uint32_t i;
+        fprintf(stderr, "rx %03X [%u] %02X %02X %02X %02X %02X %02X %02X %02X ->", (unsigned)id, dlc, f.data[0],
+                f.data[1], f.data[2], f.data[3], f.data[4], f.data[5], f.data[6], f.data[7]);
+        for (i = 0; i < g_n_tx; i++) {
+            fprintf(stderr, " %03X[%u]", (unsigned)g_tx[i].id, g_tx[i].dlc);
+        }
+        fprintf(stderr, "\n");
+    }
+    check(before, sdo_request);
+}
+
+static const co_od_entry_t *entry_sel(uint16_t sel)
+{
+    return &g_node.od.def->entries[sel % g_node.od.def->count];
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    uint8_t node_id;
+    uint8_t d[8];
+    uint32_t guard = 0;
+
+    if (g_trace < 0) {
+        g_trace = getenv("FUZZ_TRACE") != NULL;
+    }
+    g_in = data;
+    g_len = size;
+    g_pos = 0;
+    memset(g_app_real, 0, sizeof g_app_real);
+    memset(g_app_u8, 0, sizeof g_app_u8);
+    node_id = (uint8_t)(1u + next() % 127u);
+    CHECK(co_node_init(&g_node, node_id, &app) == HAAC_OK, "init");
+    g_n_tx = 0;
+    co_node_start(&g_node);
+    check(CO_NMT_PRE_OPERATIONAL, -1);
+    if (next() & 1u) {
+        uint8_t start[2] = {CO_NMT_CS_START, 0};
+        deliver(0x000, 2, start, -1);
+    }
+    while (g_pos < g_len && guard++ < 4096u) {
+        uint8_t op = (uint8_t)(next() % OP_COUNT);
+        uint8_t i;
+        switch (op) {
+        case OP_FRAME: {
+            static const uint16_t ids_base[] = {0x000, 0x080, 0x600, 0x200, 0x300, 0x400, 0x500, 0x700, 0x77F};
+            uint8_t sel = next();
+            uint8_t dlc = (uint8_t)(next() % 10u);
+            uint32_t id;
+            for (i = 0; i < 8u; i++) {
+                d[i] = next();
+            }
+            if (sel >= 0xF0u) {
+                id = ((uint32_t)next() | ((uint32_t)next() << 8)) & 0x7FFu;
+            } else {
+                id = ids_base[sel % (sizeof ids_base / sizeof ids_base[0])];
+                if (id >= 0x200u && id < 0x700u) {
+                    id += node_id;
+                }
+                if (sel % 16u == 15u) {
+                    id = g_node.ram.rpdo_comm[sel % CO_RPDO_COUNT].cob_id & CO_COB_ID_MASK;
+                }
+            }
+            deliver(id, dlc, d, id == 0x600u + node_id && dlc == 8u && (d[0] >> 5) != 4u ? 1 : (id == 0x600u + node_id ? 0 : -1));
+            break;
+        }
+        case OP_TICKS: {
+            uint8_t n = (uint8_t)(1u + next() % 64u);
+            co_nmt_state_t before = g_node.nmt;
+            g_n_tx = 0;
+            for (i = 0; i < n; i++) {
+                co_node_tick(&g_node, 1250u);
+            }
+            check(before, -1);
+            break;
+        }
+        case OP_WRITE: {
+            const co_od_entry_t *e = entry_sel((uint16_t)(next() | (next() << 8)));
+            uint8_t len = (uint8_t)(1u + next() % 4u);
+            memset(d, 0, sizeof d);
+            d[0] = (uint8_t)(0x23u | ((4u - len) << 2));
+            co_put_u16(&d[1], e->index);
+            d[3] = e->sub;
+            for (i = 0; i < 4u; i++) {
+                d[4 + i] = next();
+            }
+            deliver(0x600u + node_id, 8, d, 1);
+            break;
+        }
+        case OP_READ: {
+            const co_od_entry_t *e = entry_sel((uint16_t)(next() | (next() << 8)));
+            uint8_t segs = (uint8_t)(next() % 8u);
+            uint8_t t = 0;
+            memset(d, 0, sizeof d);
+            d[0] = 0x40u;
+            co_put_u16(&d[1], e->index);
+            d[3] = e->sub;
+            deliver(0x600u + node_id, 8, d, 1);
+            for (i = 0; i < segs; i++) {
+                memset(d, 0, sizeof d);
+                d[0] = (uint8_t)(0x60u | ((uint32_t)t << 4));
+                t ^= 1u;
+                deliver(0x600u + node_id, 8, d, 1);
+            }
+            break;
+        }
+        case OP_SEG: {
+            const co_od_entry_t *e = entry_sel((uint16_t)(next() | (next() << 8)));
+            uint8_t len = (uint8_t)(next() % 40u);
+            uint8_t done = 0, t = 0;
+            memset(d, 0, sizeof d);
+            d[0] = 0x21u;
+            co_put_u16(&d[1], e->index);
+            d[3] = e->sub;
+            co_put_u32(&d[4], len);
+            deliver(0x600u + node_id, 8, d, 1);
+            while (done < len) {
+                uint8_t n = (uint8_t)(len - done > 7u ? 7u : len - done);
+                memset(d, 0, sizeof d);
+                d[0] = (uint8_t)(((uint32_t)t << 4) | ((7u - n) << 1) | (done + n >= len ? 1u : 0u));
+                for (i = 0; i < n; i++) {
+                    d[1 + i] = next();
+                }
+                done = (uint8_t)(done + n);
+                t ^= 1u;
+                deliver(0x600u + node_id, 8, d, 1);
+            }
+            break;
+        }
+        case OP_NMT: {
+            static const uint8_t cs[] = {CO_NMT_CS_START, CO_NMT_CS_STOP, CO_NMT_CS_PRE_OP, CO_NMT_CS_RESET_COMM,
+                                         CO_NMT_CS_RESET_NODE, 0x55};
+            uint8_t c = cs[next() % sizeof cs];
+            uint8_t target = next() % 3u;
+            uint8_t m[2];
+            m[0] = c;
+            m[1] = target == 0u ? 0u : (target == 1u ? node_id : (uint8_t)(node_id % 127u + 1u));
+            deliver(0x000, 2, m, -1);
+            break;
+        }
+        case OP_SYNC: {
+            uint8_t c = next();
+            deliver(g_node.ram.sync_cob_id & CO_COB_ID_MASK, g_node.ram.sync_overflow >= 2u ? 1u : 0u, &c, -1);
+            break;
+        }
+        default:
+            break;
+        }
+    }
+    return 0;
+}
