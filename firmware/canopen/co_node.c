@@ -23,9 +23,9 @@ void co_send(co_node_t *n, uint32_t id, uint8_t dlc, const uint8_t *data)
 
 int co_id_restricted(uint32_t id)
 {
-    /* CiA 301 table 29: NMT, the NMT-ish low ids, SYNC-adjacent, SDO,
-     * LSS and NMT error control ranges */
-    return id == 0x000u || (id >= 0x001u && id <= 0x07Fu) || (id >= 0x101u && id <= 0x180u) ||
+    /* CiA 301 table 29: NMT and 0x001-0x07F, 0x101-0x180, SDO, LSS and
+     * NMT error control */
+    return id <= 0x07Fu || (id >= 0x101u && id <= 0x180u) ||
            (id >= 0x581u && id <= 0x5FFu) || (id >= 0x601u && id <= 0x67Fu) || (id >= 0x6E0u && id <= 0x6FFu) ||
            (id >= 0x701u && id <= 0x77Fu) || (id >= 0x780u && id <= 0x7FFu);
 }
