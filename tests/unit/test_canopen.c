@@ -202,7 +202,7 @@ static long sdo_read_segmented(uint16_t index, uint8_t sub, uint8_t *buf, int ma
     for (;;) {
         uint8_t s[8] = {0};
         int n;
-        s[0] = (uint8_t)(0x60u | (toggle << 4));
+        s[0] = (uint8_t)(0x60u | ((uint32_t)toggle << 4));
         r = sdo_request(s);
         if (r.data[0] == 0x80u) {
             return -(long)sdo_abort_code(&r);
