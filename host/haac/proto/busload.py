@@ -1,0 +1,104 @@
+"""Bus load of several drives on one 1 Mbit/s classic CAN bus, both protocols.
+
+The frame sets come from their sources: the DBC for the DBC protocol (its
+messages and lengths), the object dictionary for CANopen (the lengths of the
+default PDO mappings). Worst-case bit stuffing as in docs/protocol.md. Used by
+haac.proto.doc for the section "Several drives on one bus".
+"""
+
+from __future__ import annotations
+
+BITRATE = 1_000_000
+RATES_HZ = (800, 1000, 2000, 4000)
+MAX_DRIVES = 8
+HEARTBEAT_HZ = 10
+TELEMETRY_HZ = 100
+
+
+def frame_bits(dlc: int, worst_stuffing: bool = True) -> int:
+    """Classic CAN 2.0A frame: 47 + 8 n bits, plus one stuff bit per 4 bits of
+    the 34 + 8 n bits from SOF to the end of the CRC (worst case)."""
+    return 47 + 8 * dlc + ((34 + 8 * dlc - 1) // 4 if worst_stuffing else 0)
+
+
+def dbc_sets(db, rate_hz):
+    """{configuration: (per drive bits/s, shared bits/s)} of the DBC protocol
+    (arm2: both sensor frames, Torque; Heartbeat and DriveHealth if the DBC has it)."""
+    def bits(name):
+        return frame_bits(db.get_message_by_name(name).length)
+
+    slow = [m.name for m in db.messages if m.name in ("Heartbeat", "DriveHealth")]
+    cyclic = (bits("SensorJ1") + bits("SensorJ2") + bits("Torque")) * rate_hz
+    status = sum(bits(n) for n in slow) * HEARTBEAT_HZ
+    telem = sum(bits(n) for n in ("TelemS", "TelemPhatA", "TelemPhatB", "TelemKappa2", "TelemStatus"))
+    return {"DBC": (cyclic + status, 0), "DBC + telemetry 100 Hz": (cyclic + status + telem * TELEMETRY_HZ, 0)}
+
+
+def _pdo_bytes(od, base, n):
+    entries = [e for e in od.entries if e.index == base + n - 1]
+    count = entries[0].default
+    return sum((e.default & 0xFF) // 8 for e in entries[1:count + 1])
+
+
+def canopen_sets(od, rate_hz):
+    """{configuration: (per drive bits/s, shared bits/s)} of the CANopen
+    cyclic set: the encoder's two PDOs (the drive's RPDO3/4), the drive's
+    TPDO2, the master's RPDO2 (target positions), the drive's heartbeat; per
+    bus one SYNC per period and the master's heartbeat."""
+    enc = frame_bits(_pdo_bytes(od, 0x1600, 3)) + frame_bits(_pdo_bytes(od, 0x1600, 4))
+    tpdo2 = frame_bits(_pdo_bytes(od, 0x1A00, 2))
+    rpdo2 = frame_bits(_pdo_bytes(od, 0x1600, 2))
+    hb = frame_bits(1) * HEARTBEAT_HZ
+    shared = frame_bits(0) * rate_hz + hb
+    return {
+        "CANopen CSP (encoder PDOs, target PDO)": ((enc + tpdo2 + rpdo2) * rate_hz + hb, shared),
+        "CANopen CSP without target PDO": ((enc + tpdo2) * rate_hz + hb, shared),
+        "CANopen, encoder read by the drive": ((tpdo2 + rpdo2) * rate_hz + hb, shared),
+    }
+
+
+def load(per_drive, shared, n):
+    return (shared + n * per_drive) / BITRATE
+
+
+def largest(per_drive, shared, limit):
+    n = 0
+    while n < 127 and load(per_drive, shared, n + 1) <= limit:
+        n += 1
+    return n
+
+
+def section(db, od):
+    """Markdown lines: the load per number of drives, the largest numbers."""
+    L = ["## Several drives on one bus", "",
+         "Bus load of n arm drives (two joints each) on one 1 Mbit/s bus, worst-case bit stuffing, in % of "
+         "the bit rate; computed from the DBC's message lengths and the CANopen dictionary's default PDO "
+         "mappings (host/haac/proto/busload.py). CANopen shares one SYNC per period and the master's "
+         "heartbeat among the drives; its encoder PDOs are the HIL plant's (a drive that reads its encoder "
+         "itself sends none: last column).", ""]
+    sets_800 = {**dbc_sets(db, 800), **canopen_sets(od, 800)}
+    L += ["### At 800 Hz", "", "| drives | " + " | ".join(sets_800) + " |",
+          "|---:|" + "---:|" * len(sets_800)]
+    for n in range(1, MAX_DRIVES + 1):
+        L.append(f"| {n} | " + " | ".join(f"{load(p, s, n) * 100:.1f} %" for p, s in sets_800.values()) + " |")
+    for name in ("DBC", "CANopen CSP (encoder PDOs, target PDO)"):
+        L += ["", f"### {name} per control rate", "",
+              "| drives | " + " | ".join(f"{r} Hz" for r in RATES_HZ) + " |", "|---:|" + "---:|" * len(RATES_HZ)]
+        for n in range(1, 5):
+            cells = []
+            for r in RATES_HZ:
+                p, sh = {**dbc_sets(db, r), **canopen_sets(od, r)}[name]
+                cells.append(f"{load(p, sh, n) * 100:.1f} %")
+            L.append(f"| {n} | " + " | ".join(cells) + " |")
+    L += ["", "### The largest number of drives at 800 Hz", "",
+          "| configuration | all frames of a period fit the period (load <= 100 %) | within the 50 % target |",
+          "|---|---:|---:|"]
+    for name, (p, s) in sets_800.items():
+        L.append(f"| {name} | {largest(p, s, 1.0)} | {largest(p, s, 0.5)} |")
+    dbc_n = largest(*sets_800["DBC"], 1.0)
+    co_n = largest(*sets_800["CANopen CSP (encoder PDOs, target PDO)"], 1.0)
+    L += ["", f"So at 800 Hz one 1 Mbit/s classic CAN bus carries at most {dbc_n} arm drives with the DBC protocol "
+          f"and {co_n} with CANopen as the HIL tests run it (encoder on the bus); within the 50 % design target, "
+          f"{largest(*sets_800['DBC'], 0.5)} and {largest(*sets_800['CANopen CSP (encoder PDOs, target PDO)'], 0.5)}. "
+          "More drives need a lower rate, the encoders on the drives, several buses or CAN FD.", ""]
+    return L
