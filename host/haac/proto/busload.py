@@ -57,18 +57,20 @@ def canopen_sets(od, rate_hz):
     }
 
 
-def load(per_drive, shared, n):
+def load(per_drive: float, shared: float, n: int) -> float:
+    """The bus load (fraction of BITRATE) of n drives."""
     return (shared + n * per_drive) / BITRATE
 
 
-def largest(per_drive, shared, limit):
+def largest(per_drive: float, shared: float, limit: float) -> int:
+    """The largest n (0..127) whose load is at most limit."""
     n = 0
     while n < 127 and load(per_drive, shared, n + 1) <= limit:
         n += 1
     return n
 
 
-def section(db, od):
+def section(db, od) -> list[str]:
     """Markdown lines: the load per number of drives, the largest numbers."""
     L = ["## Several drives on one bus", "",
          "Bus load of n arm drives (two joints each) on one 1 Mbit/s bus, worst-case bit stuffing, in % of "
@@ -100,5 +102,7 @@ def section(db, od):
     L += ["", f"So at 800 Hz one 1 Mbit/s classic CAN bus carries at most {dbc_n} arm drives with the DBC protocol "
           f"and {co_n} with CANopen as the HIL tests run it (encoder on the bus); within the 50 % design target, "
           f"{largest(*sets_800['DBC'], 0.5)} and {largest(*sets_800['CANopen CSP (encoder PDOs, target PDO)'], 0.5)}. "
-          "More drives need a lower rate, the encoders on the drives, several buses or CAN FD.", ""]
+          "More drives need a lower rate, the encoders on the drives, several buses or CAN FD. The DBC "
+          "columns count the frames only: the DBC still holds the identifiers of one drive, whose layout per node "
+          "(docs/canopen.md) is not in place yet.", ""]
     return L

@@ -6,6 +6,7 @@
 import sys
 from pathlib import Path
 
+from haac.proto import busload, od
 from haac.proto.codec import load_db
 
 BITRATE = 1_000_000
@@ -94,6 +95,7 @@ def render(db):
           f"{5 * 800 * frame_bits(8) / BITRATE * 100:.1f} % at 800 Hz and does not fit a real bus; at 10 kHz "
           f"even the control frames alone need {3 * 10000 * frame_bits(8) / BITRATE * 100:.0f} % of 1 Mbit/s "
           "(the protocol is sized for 800 Hz on classic CAN; faster loops need CAN FD or local sensing).", ""]
+    L += busload.section(db, od.load())
     return "\n".join(L)
 
 
