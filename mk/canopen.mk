@@ -31,15 +31,19 @@ $(CANOPEN_LIB): $(CANOPEN_OBJ)
 
 # the persistent-parameter store (firmware/app/store.c) is tested with them:
 # it stores the dictionary's objects
-CANOPEN_UNIT := test_canopen test_canopen402 test_canopen_store
+# and so is the Linux port's file under it (test_nvm_file)
+CANOPEN_UNIT := test_canopen test_canopen402 test_canopen_store test_nvm_file
 CANOPEN_UNIT_BINS := $(patsubst %,$(OUT)/tests/%,$(CANOPEN_UNIT))
 STORE_OBJ := $(OUT)/app/store.o
+NVM_FILE_OBJ := $(OUT)/port/linux/nvm_file.o
+$(OUT)/tests/test_nvm_file: $(NVM_FILE_OBJ)
 
 $(CANOPEN_UNIT_BINS): $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CANOPEN_LIB) $(STORE_OBJ) \
 		$(CORE_LIB)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  TEST    $@")
-	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $< $(if $(filter test_canopen_store,$*),$(STORE_OBJ)) $(CANOPEN_LIB) \
+	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $(if $(filter test_nvm_file,$*),-Ifirmware/port/linux) $< \
+		$(if $(filter test_canopen_store test_nvm_file,$*),$(STORE_OBJ)) $(if $(filter test_nvm_file,$*),$(NVM_FILE_OBJ)) $(CANOPEN_LIB) \
 		$(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
 
 UNIT_BINS += $(CANOPEN_UNIT_BINS)
@@ -90,3 +94,27 @@ fuzz-smoke: fuzz-canopen-smoke
 
 fuzz-canopen-corpus:
 	$(Q)python3 tests/fuzz/gen_corpus_canopen.py $(CO_FUZZ_CORPUS_SEED)
+
+# ---- what the stack adds to a Cortex-M4F image (docs/canopen.md, "Sizes") ----
+#   make canopen-size   the stack, its dictionary and the store compiled with the
+#                       stm32f4 image's flags: flash per object file, RAM of the
+#                       caller-owned structs
+CO_SIZE_OUT := $(BUILD)/canopen-size
+CO_SIZE_SRC := $(addprefix $(CANOPEN_DIR)/,$(CANOPEN_SRC)) firmware/proto/gen/haac_od.c firmware/app/store.c
+CO_SIZE_FLAGS := $(FW_CFLAGS) -ffunction-sections -fdata-sections -fno-common -mcpu=cortex-m4 -mthumb \
+                 -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+
+.PHONY: canopen-size
+canopen-size:
+	@mkdir -p $(CO_SIZE_OUT)
+	$(Q)for f in $(CO_SIZE_SRC); do \
+	    $(TCROSS)gcc $(CO_SIZE_FLAGS) $(FW_INC) -c $$f -o $(CO_SIZE_OUT)/$$(basename $$f .c).o || exit 1; done
+	$(Q)printf '%s\n' '#include "co_node.h"' '#include "co402.h"' '#include "store.h"' \
+	    'co_node_t size_co_node_t; co402_t size_co402_t; store_t size_store_t;' > $(CO_SIZE_OUT)/ram.c
+	$(Q)$(TCROSS)gcc $(CO_SIZE_FLAGS) $(FW_INC) -c $(CO_SIZE_OUT)/ram.c -o $(CO_SIZE_OUT)/ram.o
+	@echo "| object | flash B (text + data) |"; echo "|---|---:|"
+	@$(TCROSS)size $(patsubst %.c,$(CO_SIZE_OUT)/%.o,$(notdir $(CO_SIZE_SRC))) | \
+	    awk 'NR > 1 { n = split($$6, p, "/"); s += $$1 + $$2; printf "| %s | %d |\n", p[n], $$1 + $$2 } \
+	         END { printf "| **total** | **%d** |\n", s }'
+	@echo; echo "| struct (caller-owned RAM) | B |"; echo "|---|---:|"
+	@$(TCROSS)nm -S -t d $(CO_SIZE_OUT)/ram.o | awk '{ sub("size_", "", $$4); printf "| %s | %d |\n", $$4, $$2 }'

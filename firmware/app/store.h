@@ -25,9 +25,9 @@
  * the power at every word). Unknown entries in a record are refused one by
  * one; the caller decides what a refusal means (the drive: defaults).
  *
- * The memory is reached through the NVM contract below (the port's flash
- * controller, a file, RAM); erase sets every bit, programming only clears
- * bits, as NOR flash does.
+ * The memory is reached through the NVM contract of hal_nvm.h (the port's
+ * flash controller, a file, RAM); erase sets every bit, programming only
+ * clears bits, as NOR flash does.
  */
 #ifndef HAAC_STORE_H
 #define HAAC_STORE_H
@@ -35,27 +35,7 @@
 #include <stdint.h>
 #include "haac_err.h"
 #include "co_node.h"
-
-/* ---- the NVM contract (implemented by each port) ---- */
-
-typedef struct hal_nvm hal_nvm_t;
-
-/* Words of one copy (the same for both). */
-uint32_t hal_nvm_words(hal_nvm_t *nvm);
-
-/* Every word of copy (0 or 1) to 0xFFFFFFFF. HAAC_OK, HAAC_EIO, HAAC_EINVAL. */
-haac_err_t hal_nvm_erase(hal_nvm_t *nvm, uint8_t copy);
-
-/* Program one word (bits can only go from 1 to 0). HAAC_OK, HAAC_EIO,
- * HAAC_EINVAL (copy or word out of range). */
-haac_err_t hal_nvm_program(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t value);
-
-/* Read one word. HAAC_OK, HAAC_EIO, HAAC_EINVAL. */
-haac_err_t hal_nvm_read(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t *value);
-
-/* Make the words programmed so far durable before anything programmed
- * after (a file: fsync; flash: nothing to do). HAAC_OK, HAAC_EIO. */
-haac_err_t hal_nvm_flush(hal_nvm_t *nvm, uint8_t copy);
+#include "hal_nvm.h"
 
 /* ---- the store ---- */
 

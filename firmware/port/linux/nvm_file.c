@@ -1,9 +1,9 @@
 /*
- * nvm_file.c - the NVM contract of store.h on a file: the two copies one
+ * nvm_file.c - the NVM contract (hal_nvm.h) on a file: the two copies one
  * after the other, each NVM_FILE_WORDS 32-bit words, little-endian, the
  * record format of the MCU's flash. A word is written with pwrite; the file
- * is synced after an erase and
- * an erase, so a killed process leaves at most the copy being written
+ * is synced after an erase and on hal_nvm_flush (around the record's CRC
+ * word), so a killed process leaves at most the copy being written
  * unfinished, as a power cut does on the MCU.
  */
 #include <errno.h>
@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include "nvm_file.h"
+#include "store.h"
 
 static off_t where(uint8_t copy, uint32_t word)
 {

@@ -1,13 +1,13 @@
 /*
- * nvm_file.h - the Linux port's non-volatile memory: the NVM contract of
- * store.h on a file (--store FILE), the same record format as the MCU's
+ * nvm_file.h - the Linux port's non-volatile memory: the NVM contract
+ * (hal_nvm.h) on a file (--store FILE), the same record format as the MCU's
  * flash copies.
  */
 #ifndef HAAC_NVM_FILE_H
 #define HAAC_NVM_FILE_H
 
 #include <stdint.h>
-#include "store.h"
+#include "hal_nvm.h"
 
 /* Words of one copy: 16 KiB, as the smallest flash sector of the MCU. */
 #define NVM_FILE_WORDS 4096u
