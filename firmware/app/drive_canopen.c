@@ -243,7 +243,7 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
     case HAAC_OD_HARDWARE_VERSION: {
         const char *hw = d->cfg.hardware != NULL ? d->cfg.hardware : "";
         uint8_t n = 0u;
-        while (hw[n] != '\0' && n < e->size) {
+        while (n < e->size && hw[n] != '\0') {
             buf[n] = (uint8_t)hw[n];
             n++;
         }
