@@ -34,7 +34,8 @@ def test_dbc_set_follows_the_dbc():
     assert per == 3 * 135 * 800 + status and shared == 0
 
 
-@pytest.mark.parametrize("name", ["DBC", "CANopen CSP (encoder PDOs, target PDO)", "CANopen, encoder read by the drive"])
+@pytest.mark.parametrize("name", ["DBC", "CANopen CSP (encoder PDOs, target PDO)",
+                                  "CANopen, encoder read by the drive"])
 @pytest.mark.parametrize("limit", [0.5, 1.0])
 def test_largest_is_the_last_that_fits(name, limit):
     per, shared = {**busload.dbc_sets(DB, 800), **busload.canopen_sets(OD, 800)}[name]

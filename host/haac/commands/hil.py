@@ -26,7 +26,8 @@ def add_arguments(p):
     p.add_argument("--protocol", choices=["dbc", "canopen"], default="dbc",
                    help="dbc: the drive's own protocol (firmware/proto/haac.dbc, default); canopen: CiA 301/402 "
                         "with the canopen package as master, CSP with SYNC per step (lockstep only)")
-    p.add_argument("--node", type=int, default=1, metavar="N", help="the drive's node-ID, 1..127 (default 1)")
+    p.add_argument("--node", type=int, default=1, metavar="N",
+                   help="the drive's node-ID, 1..127 (default 1; CANopen only: the DBC protocol is node 1's)")
     p.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     p.add_argument("--comm-timeout", type=int, default=None, metavar="N",
                    help="drive watchdog, periods without sensor data (default 10; in lockstep the wall-clock "
@@ -139,13 +140,16 @@ def run(args):
     if not args.out:
         raise UsageError("--out DIR is required")
     sc = scenario_from_args(args)
-    check_can_interface(args.can)
     if args.comm_timeout is not None and not 1 <= args.comm_timeout <= 1000000:
         raise UsageError("--comm-timeout: expected 1..1000000")
     if not 1 <= args.node <= 127:
         raise UsageError("--node: expected 1..127")
+    if args.protocol == "dbc" and args.node != 1:
+        raise UsageError("--node: the DBC protocol's identifiers are node 1's (one drive per bus); "
+                         "use --protocol canopen")
     if args.protocol == "canopen" and args.mode != "lockstep":
         raise UsageError("--protocol canopen runs in lockstep (the master sends SYNC once per step)")
+    check_can_interface(args.can)
     check_writable_parent(args.out)
     with OutputDir(args.out) as out:
         if args.protocol == "canopen":
