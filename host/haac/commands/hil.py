@@ -77,6 +77,15 @@ def on_firmware(iface, out, job, **fw_options):
     return result, link
 
 
+def lockstep_step_timeout_s(wall_periods, rate_hz):
+    """How long the plant waits for one torque: twice the drive's wall-clock
+    watchdog (the drive faults first, and its fault is what the run reports),
+    at least 2 s. A TCG guest on a loaded host stalls for seconds."""
+    if wall_periods is None:
+        return 2.0
+    return max(2.0, 2.0 * wall_periods / rate_hz)
+
+
 def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, telem_decimation=None):
     """One HIL run writing bus.log / firmware.log into out; returns (data, metrics)."""
     if comm_timeout is None:
@@ -84,9 +93,10 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
     # lockstep: the plant may run slower than real time (a TCG guest); the
     # sequence-number rule still trips after comm_timeout missing periods
     wall = None if mode == "realtime" else 4000
+    step_timeout_s = lockstep_step_timeout_s(wall, sc.rate_hz)
     (data, info), link = on_firmware(
         iface, out, lambda link: runner.run(sc, link, progress=progress, realtime=mode == "realtime",
-                                            telem_decimation=telem_decimation),
+                                            telem_decimation=telem_decimation, step_timeout_s=step_timeout_s),
         controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
         comm_timeout=comm_timeout, comm_timeout_wall=wall)
     m = metricsmod.compute(data, info, sc)
