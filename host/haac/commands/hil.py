@@ -52,6 +52,9 @@ def add_arguments(p):
     r.add_argument("--seed", type=int, default=1, help="noise seed of the plant (default 1)")
     r.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     r.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    r.add_argument("--format", choices=["csv", "mf4", "parquet"], default="csv",
+                   help="recording format: csv (default), mf4 (MDF4 channels accel_g, speed_rpm, segment) or "
+                        "parquet (columns t_s, accel_g, speed_rpm, segment); all read by `haac vib report`")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -79,6 +82,15 @@ def on_firmware(iface, out, job, **fw_options):
     return result, link
 
 
+def lockstep_step_timeout_s(wall_periods, rate_hz):
+    """How long the plant waits for one torque: twice the drive's wall-clock
+    watchdog (the drive faults first, and its fault is what the run reports),
+    at least 2 s. A TCG guest on a loaded host stalls for seconds."""
+    if wall_periods is None:
+        return 2.0
+    return max(2.0, 2.0 * wall_periods / rate_hz)
+
+
 def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, telem_decimation=None):
     """One HIL run writing bus.log / firmware.log into out; returns (data, metrics)."""
     if comm_timeout is None:
@@ -86,9 +98,10 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
     # lockstep: the plant may run slower than real time (a TCG guest); the
     # sequence-number rule still trips after comm_timeout missing periods
     wall = None if mode == "realtime" else 4000
+    step_timeout_s = lockstep_step_timeout_s(wall, sc.rate_hz)
     (data, info), link = on_firmware(
         iface, out, lambda link: runner.run(sc, link, progress=progress, realtime=mode == "realtime",
-                                            telem_decimation=telem_decimation),
+                                            telem_decimation=telem_decimation, step_timeout_s=step_timeout_s),
         controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
         comm_timeout=comm_timeout, comm_timeout_wall=wall)
     m = metricsmod.compute(data, info, sc)
@@ -122,13 +135,18 @@ def run_rig_cmd(args):
                 controller=args.controller, numeric=args.numeric, model="rig1", comm_timeout=10,
                 comm_timeout_wall=100000)
         info["link"] = args.link
-        rig.write_recording(out.file(f"{args.controller}.csv"), rec)
+        name = f"{args.controller}.{args.format}"
+        if args.format == "csv":
+            rig.write_recording(out.file(name), rec)
+        else:
+            from haac.vib import writers
+            writers.write_recording(out.file(name), rec, args.format)
         with open(out.file(f"{args.controller}.json"), "w") as f:
             json.dump(info, f, indent=2)
     if not args.quiet:
         print(f"rig {args.controller}: {len(speeds)} speeds x {args.dwell:g} s, {info['samples_received']} samples "
               f"({info['samples_lost']} lost, {info['samples_duplicated']} duplicated) -> "
-              f"{args.out}/{args.controller}.csv")
+              f"{args.out}/{name}")
     if info["samples_lost"] or info["samples_duplicated"]:
         raise HaacError(f"{info['samples_lost']} accelerometer samples lost, {info['samples_duplicated']} duplicated")
     return 0
