@@ -88,7 +88,7 @@ def main():
     w("The paper's case 3 run (eq. 23 trajectory, eq. 24 initial state, eq. 26 disturbance, "
       "800 Hz, 10 s = 8000 steps, paper presets) in closed loop with the double-precision "
       "2-link plant of `tests/unit/arm2_plant.h` (2 RK4 substeps), per controller. "
-      "`ctrl_step` is the control law alone (eqs. 4-9, 29, with input checks); `be_step` is "
+      "`ctrl_step` is the control law alone (eqs. 4-9, 29, with input checks); `backend_step` is "
       "what the drive calls every tick: Q16.16 wire samples in, trajectory at step k, "
       "`ctrl_step`, Q16.16 torque and float telemetry out. Every step is measured on the "
       "emulated targets; the host measures every 8th step (1000 per controller).")
@@ -98,7 +98,7 @@ def main():
     order = [("stm32f4", "f32"), ("cortex-m3-fixed", "q16"), ("host", "f32"), ("host", "q16")]
     for ctrl in ("haac", "pdac", "smac"):
         for tgt, be in order:
-            for region in ("ctrl_step", "be_step"):
+            for region in ("ctrl_step", "backend_step"):
                 r = rows.get((tgt, be, ctrl, region))
                 if not r:
                     continue
@@ -122,7 +122,7 @@ def main():
         w("")
     if runs:
         w("Closed-loop sanity of the same runs (errors and torque mismatches between "
-          "`be_step` and `ctrl_step` must be 0; tracking error at 10 s):")
+          "`backend_step` and `ctrl_step` must be 0; tracking error at 10 s):")
         w("")
         w("| target | backend | controller | steps | errors | mismatches | e(10 s) rad |")
         w("|---|---|---|---:|---:|---:|---|")
@@ -138,12 +138,12 @@ def main():
       "instructions. The per-target goals are 1,000 (M4, float) and 1,500 (M3, fixed).")
     w("")
     for t in ("stm32f4", "cortex-m3-fixed"):
-        r = rows.get((t, "f32" if t == "stm32f4" else "q16", "haac", "be_step"))
+        r = rows.get((t, "f32" if t == "stm32f4" else "q16", "haac", "backend_step"))
         c = rows.get((t, "f32" if t == "stm32f4" else "q16", "haac", "ctrl_step"))
         if r and c:
             mhz = 168 if t == "stm32f4" else 120
             w("- %s: HAAC `ctrl_step` median %s instructions = %.1f %% of a 10 kHz period at "
-              "%d MHz x 1.2 CPI; the whole `be_step` %s = %.1f %%; at the paper's 800 Hz, "
+              "%d MHz x 1.2 CPI; the whole `backend_step` %s = %.1f %%; at the paper's 800 Hz, "
               "%.2f %%." % (TARGET_LABEL[t], c[6], 100.0 * int(c[6]) * 1.2 / (mhz * 100.0), mhz,
                              r[6], 100.0 * int(r[6]) * 1.2 / (mhz * 100.0),
                              100.0 * int(r[6]) * 1.2 / (mhz * 1e6 / 800)))

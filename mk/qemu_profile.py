@@ -3,7 +3,7 @@
 emulated Cortex-M, by function.
 
     qemu_profile.py --qemu Q --machine M --elf bench_prof.elf --entry ctrl_step_f32
-                    [--caller main,run_kind,be_step] [--skip 4] [--json out.json]
+                    [--caller main,run_kind,backend_step] [--skip 4] [--json out.json]
 
 Runs the profiling build of the benchmark (HAAC only, a few steps) under
 QEMU with `-d in_asm,exec,nochain`: in_asm gives every translation block's
@@ -35,7 +35,7 @@ def main():
     ap.add_argument("--machine", required=True)
     ap.add_argument("--elf", required=True)
     ap.add_argument("--entry", required=True)
-    ap.add_argument("--caller", default="main,run_kind,be_step",
+    ap.add_argument("--caller", default="main,run_kind,backend_step",
                     help="comma-separated functions that end a step when reached")
     ap.add_argument("--skip", type=int, default=4)
     ap.add_argument("--json")

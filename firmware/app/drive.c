@@ -210,7 +210,7 @@ static uint32_t heartbeat_ticks(const drive_config_t *cfg);
 
 static void reset_sensor_assembly(drive_t *d)
 {
-    d->pend_mask = 0;
+    d->incoming_mask = 0;
     d->have_last = 0;
     d->fresh = 0;
     d->frozen_sets = 0;
@@ -320,28 +320,28 @@ static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
         d->stats.rx_stale_seq++;
         return;
     }
-    if (d->pend_mask != 0u && m.seq != d->pend_seq) {
+    if (d->incoming_mask != 0u && m.seq != d->incoming_seq) {
         /* another set started (newer), or the set being assembled carries a
          * sequence number from the future (a corrupted frame): either way the
          * incomplete set is dropped and assembly restarts with this frame */
         d->stats.rx_stale_seq++;
-        d->pend_mask = 0;
+        d->incoming_mask = 0;
     }
-    if ((d->pend_mask & (1u << joint)) != 0u) {
+    if ((d->incoming_mask & (1u << joint)) != 0u) {
         d->stats.rx_duplicate++;
     }
-    d->pend_seq = m.seq;
-    d->pend_q[joint] = m.q;
-    d->pend_qdot[joint] = qdot_q16;
-    d->pend_mask = (uint8_t)(d->pend_mask | (1u << joint));
-    if (d->pend_mask != d->joint_mask) {
+    d->incoming_seq = m.seq;
+    d->incoming_q[joint] = m.q;
+    d->incoming_qdot[joint] = qdot_q16;
+    d->incoming_mask = (uint8_t)(d->incoming_mask | (1u << joint));
+    if (d->incoming_mask != d->joint_mask) {
         return;
     }
     /* complete set */
     memset(&s, 0, sizeof s);
-    memcpy(s.q_q16, d->pend_q, sizeof s.q_q16);
-    memcpy(s.qdot_q16, d->pend_qdot, sizeof s.qdot_q16);
-    d->pend_mask = 0;
+    memcpy(s.q_q16, d->incoming_q, sizeof s.q_q16);
+    memcpy(s.qdot_q16, d->incoming_qdot, sizeof s.qdot_q16);
+    d->incoming_mask = 0;
     gap = d->have_last ? (uint8_t)(m.seq - d->last_seq) : 1u;
     if (d->have_last && gap > d->cfg.comm_timeout_periods) {
         /* the sequence numbers say that more than the allowed number of

@@ -115,10 +115,10 @@ typedef struct {
     sampler_t sampler;
     drive_stats_t stats;
     /* sensor set assembly */
-    int32_t pend_q[HAAC_MAX_JOINTS];
-    int32_t pend_qdot[HAAC_MAX_JOINTS];
-    uint8_t pend_seq;
-    uint8_t pend_mask;
+    int32_t incoming_q[HAAC_MAX_JOINTS];
+    int32_t incoming_qdot[HAAC_MAX_JOINTS];
+    uint8_t incoming_seq;
+    uint8_t incoming_mask;
     uint8_t last_seq;
     uint8_t have_last;
     uint8_t joint_mask;

@@ -25,18 +25,18 @@
 #define M_MAX HAAC_MAX_PARAMS
 
 typedef struct {
-    hn_t q[N_MAX];       /* measured position (rad)          */
-    hn_t qdot[N_MAX];    /* measured velocity (rad/s)        */
-    hn_t qd[N_MAX];      /* desired position (rad)           */
-    hn_t qd_dot[N_MAX];  /* desired velocity (rad/s)         */
-    hn_t qd_ddot[N_MAX]; /* desired acceleration (rad/s^2)   */
+    num_t q[N_MAX];       /* measured position (rad)          */
+    num_t qdot[N_MAX];    /* measured velocity (rad/s)        */
+    num_t qd[N_MAX];      /* desired position (rad)           */
+    num_t qd_dot[N_MAX];  /* desired velocity (rad/s)         */
+    num_t qd_ddot[N_MAX]; /* desired acceleration (rad/s^2)   */
 } ctrl_in_t;
 
 typedef struct {
-    hn_t torque_nm[N_MAX]; /* tau, eq. (5)                            */
-    hn_t s[N_MAX];         /* sliding variable, eq. (4) (rad/s)        */
-    hn_t kappa2[N_MAX];    /* eq. (29) (HAAC), else 0                  */
-    hn_t p_hat[M_MAX];     /* estimate used in this step               */
+    num_t torque_nm[N_MAX]; /* tau, eq. (5)                            */
+    num_t s[N_MAX];         /* sliding variable, eq. (4) (rad/s)        */
+    num_t kappa2[N_MAX];    /* eq. (29) (HAAC), else 0                  */
+    num_t p_hat[M_MAX];     /* estimate used in this step               */
     uint32_t flags;        /* CTRL_OUT_*                               */
 } ctrl_out_t;
 
@@ -47,48 +47,48 @@ typedef struct {
     uint8_t m;
     uint32_t features;
     uint32_t period_us;
-    hn_gain_t h;                  /* period (s), as an accumulator gain */
-    hn_gain_t adapt_h[M_MAX];     /* period x adaptation gain          */
-    hn_t lambda[N_MAX];
-    hn_t kf[N_MAX];
-    hn_t kp[N_MAX];
-    hn_t kd[N_MAX];
-    hn_t torque_max[N_MAX];
-    hn_t z_max[N_MAX];
-    hn_gain_t st_hb[N_MAX];       /* h / J_nominal (semi-implicit u_r)  */
-    hn_gain_t st_h2b[N_MAX];      /* h^2 / J_nominal                    */
-    hn_t st_hbk1[N_MAX];          /* h kappa1 / J_nominal, and its square */
-    hn_t st_hbk1_sq[N_MAX];
-    hn_t p_hat0[M_MAX];
-    hn_t p_min[M_MAX];
-    hn_t p_max[M_MAX];
-    hn_t q_limit;
-    hn_t qdot_limit;
-    hn_t qddot_limit;
+    num_gain_t h;                  /* period (s), as an accumulator gain */
+    num_gain_t adapt_h[M_MAX];     /* period x adaptation gain          */
+    num_t lambda[N_MAX];
+    num_t kf[N_MAX];
+    num_t kp[N_MAX];
+    num_t kd[N_MAX];
+    num_t torque_max[N_MAX];
+    num_t z_max[N_MAX];
+    num_gain_t st_hb[N_MAX];       /* h / J_nominal (semi-implicit u_r)  */
+    num_gain_t st_h2b[N_MAX];      /* h^2 / J_nominal                    */
+    num_t st_hbk1[N_MAX];          /* h kappa1 / J_nominal, and its square */
+    num_t st_hbk1_sq[N_MAX];
+    num_t p_hat0[M_MAX];
+    num_t p_min[M_MAX];
+    num_t p_max[M_MAX];
+    num_t q_limit;
+    num_t qdot_limit;
+    num_t qddot_limit;
     hn_range_key_t q_key;         /* the three limits as hn_in_range keys */
     hn_range_key_t qdot_key;
     hn_range_key_t qddot_key;
-    hn_t kappa1;
-    hn_t kappa2_scale;
-    hn_t kappa2_delta;
-    hn_t kappa2_max;
+    num_t kappa1;
+    num_t kappa2_scale;
+    num_t kappa2_delta;
+    num_t kappa2_max;
     uint32_t k2_block_steps;      /* 0: maxima over all time            */
     uint32_t kappa2_source;
-    hn_t qdd_keep;                /* first-order filter: y = keep*y + gain*dqdot */
-    hn_t qdd_gain;
-    hn_t smac_phi_offset;
-    hn_t smac_zeta[M_MAX];        /* |p-bar_j| + zeta offset             */
+    num_t qdd_keep;                /* first-order filter: y = keep*y + gain*dqdot */
+    num_t qdd_gain;
+    num_t smac_phi_offset;
+    num_t smac_zeta[M_MAX];        /* |p-bar_j| + zeta offset             */
 } ctrl_cfg_t;
 
 typedef struct {
-    hw_t p_hat[M_MAX];            /* adaptive estimate (wide)           */
-    hw_t z[N_MAX];                /* super-twisting integral (wide), N m */
-    hn_t qdot_prev[N_MAX];
-    hn_t qddot_f[N_MAX];          /* filtered qddot estimate             */
-    hn_t blk_qdd[N_MAX][HAAC_K2_BLOCKS]; /* window maxima, per block     */
-    hn_t blk_qd[N_MAX][HAAC_K2_BLOCKS];
-    hn_t win_qdd[N_MAX];          /* max of the completed blocks (all but blk_idx) */
-    hn_t win_qd[N_MAX];
+    num_acc_t p_hat[M_MAX];            /* adaptive estimate (wide)           */
+    num_acc_t z[N_MAX];                /* super-twisting integral (wide), N m */
+    num_t qdot_prev[N_MAX];
+    num_t qddot_f[N_MAX];          /* filtered qddot estimate             */
+    num_t blk_qdd[N_MAX][HAAC_K2_BLOCKS]; /* window maxima, per block     */
+    num_t blk_qd[N_MAX][HAAC_K2_BLOCKS];
+    num_t win_qdd[N_MAX];          /* max of the completed blocks (all but blk_idx) */
+    num_t win_qd[N_MAX];
     uint32_t blk_steps;
     uint32_t blk_idx;
     uint32_t steps;               /* completed steps                    */
@@ -115,11 +115,11 @@ haac_err_t smac_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *i
 
 /* Tracking errors of one sample: e (2), edot (3), s (4), qdot_r, qddot_r (9). */
 typedef struct {
-    hn_t e[N_MAX];
-    hn_t edot[N_MAX];
-    hn_t s[N_MAX];
-    hn_t qr_dot[N_MAX];
-    hn_t qr_ddot[N_MAX];
+    num_t e[N_MAX];
+    num_t edot[N_MAX];
+    num_t s[N_MAX];
+    num_t qr_dot[N_MAX];
+    num_t qr_ddot[N_MAX];
 } ctrl_err_t;
 
 /* Validate in against cfg's limits (HAAC_OK, HAAC_ENONFINITE, HAAC_ERANGE). */
@@ -132,7 +132,7 @@ void ctrl_errors(const ctrl_cfg_t *cfg, const ctrl_in_t *in, ctrl_err_t *er);
 void ctrl_saturate(const ctrl_cfg_t *cfg, ctrl_out_t *out, int8_t *sat_dir);
 /* p_next = p_hat - h*gain .* Phi^T w (eq. 9), projected if enabled.
  * Returns CTRL_OUT_PROJ if the projection was active. */
-uint32_t ctrl_adapt(const ctrl_cfg_t *cfg, const hw_t *p_hat, const hn_t *phi, const hn_t *w,
-                    hw_t *p_next);
+uint32_t ctrl_adapt(const ctrl_cfg_t *cfg, const num_acc_t *p_hat, const num_t *phi, const num_t *w,
+                    num_acc_t *p_next);
 
 #endif /* HAAC_CTRL_H */

@@ -19,7 +19,7 @@ HAAC_STATIC_ASSERT(sizeof(backend_ctx_t) <= CTRL_CTX_BYTES, ctx_fits);
 
 static backend_ctx_t *ctx_of(ctrl_ctx_t *ctx) { return (backend_ctx_t *)(void *)ctx->bytes; }
 
-static haac_err_t be_configure(ctrl_ctx_t *ctx, const ctrl_params_t *p, const traj_params_t *t)
+static haac_err_t backend_configure(ctrl_ctx_t *ctx, const ctrl_params_t *p, const traj_params_t *t)
 {
     backend_ctx_t *c;
     haac_err_t err;
@@ -40,7 +40,7 @@ static haac_err_t be_configure(ctrl_ctx_t *ctx, const ctrl_params_t *p, const tr
     return err;
 }
 
-static haac_err_t be_reset(ctrl_ctx_t *ctx)
+static haac_err_t backend_reset(ctrl_ctx_t *ctx)
 {
     backend_ctx_t *c;
 
@@ -54,7 +54,7 @@ static haac_err_t be_reset(ctrl_ctx_t *ctx)
     return ctrl_state_init(&c->cfg, &c->st);
 }
 
-static haac_err_t be_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
+static haac_err_t backend_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
 {
     backend_ctx_t *c;
     traj_cfg_t next;
@@ -77,7 +77,7 @@ static haac_err_t be_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
 /* Every field of out is written (no memset per step): joints >= n and
  * parameters >= m as zero, like the controllers' own outputs. ci is filled
  * for joints 0..n-1 only, which is all that ctrl_step reads. */
-static haac_err_t be_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in, ctrl_result_t *out)
+static haac_err_t backend_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in, ctrl_result_t *out)
 {
     backend_ctx_t *c;
     ctrl_in_t ci;
@@ -125,8 +125,8 @@ static haac_err_t be_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in, 
 
 const ctrl_backend_t ctrl_backend = {
     HN_BACKEND_NAME,
-    be_configure,
-    be_reset,
-    be_set_traj,
-    be_step,
+    backend_configure,
+    backend_reset,
+    backend_set_traj,
+    backend_step,
 };

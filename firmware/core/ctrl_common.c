@@ -126,7 +126,7 @@ haac_err_t ctrl_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *i
     return ctrl_safe_output(out, HAAC_EINVAL);
 }
 
-static haac_err_t check_value(hn_t x, hn_t limit)
+static haac_err_t check_value(num_t x, num_t limit)
 {
     if (!hn_finite(x)) {
         return HAAC_ENONFINITE;
@@ -204,8 +204,8 @@ void ctrl_saturate(const ctrl_cfg_t *cfg, ctrl_out_t *out, int8_t *sat_dir)
     }
 }
 
-uint32_t ctrl_adapt(const ctrl_cfg_t *cfg, const hw_t *p_hat, const hn_t *phi, const hn_t *w,
-                    hw_t *p_next)
+uint32_t ctrl_adapt(const ctrl_cfg_t *cfg, const num_acc_t *p_hat, const num_t *phi, const num_t *w,
+                    num_acc_t *p_next)
 {
     return ctrl_law_adapt_rolled(cfg, p_hat, phi, w, p_next, cfg->n, cfg->m);
 }

@@ -23,15 +23,15 @@
 #include "ctrl_law.h"
 
 typedef struct {
-    hn_t qdd_f[N_MAX];  /* next filtered qddot          */
-    hn_t blk_qdd[N_MAX]; /* next max of the current block */
-    hn_t blk_qd[N_MAX];
+    num_t qdd_f[N_MAX];  /* next filtered qddot          */
+    num_t blk_qdd[N_MAX]; /* next max of the current block */
+    num_t blk_qd[N_MAX];
 } k2_next_t;
 
 /* The largest of the blocks (all values are >= 0). */
-static hn_t max_blocks(const hn_t *blk)
+static num_t max_blocks(const num_t *blk)
 {
-    hn_t m = blk[0];
+    num_t m = blk[0];
     uint32_t b;
 
     CTRL_UNROLL
@@ -89,17 +89,17 @@ CTRL_INLINE void kappa2_commit(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ct
  * h b kappa1 and its square are constants of the configuration (cfg->st_hbk1,
  * st_hbk1_sq).
  */
-static void st_semi_implicit(const ctrl_cfg_t *cfg, uint32_t i, hn_t s, hn_t kappa2, hn_t *sigma,
-                             hn_t *r)
+static void st_semi_implicit(const ctrl_cfg_t *cfg, uint32_t i, num_t s, num_t kappa2, num_t *sigma,
+                             num_t *r)
 {
-    hn_t layer = hw_round(hw_scale(hw_from(kappa2), cfg->st_h2b[i]));
-    hn_t abs_s = hn_abs(s);
+    num_t layer = hw_round(hw_scale(hw_from(kappa2), cfg->st_h2b[i]));
+    num_t abs_s = hn_abs(s);
 
     if (abs_s <= layer) {
         *sigma = layer > HN_ZERO ? hn_div(s, layer) : HN_ZERO;
         *r = HN_ZERO;
     } else {
-        hn_t disc = hn_add(cfg->st_hbk1_sq[i], hn_mul(HN_C(4.0), hn_sub(abs_s, layer)));
+        num_t disc = hn_add(cfg->st_hbk1_sq[i], hn_mul(HN_C(4.0), hn_sub(abs_s, layer)));
         *sigma = hn_sgn(s);
         *r = hn_mul(HN_C(0.5), hn_sub(hn_sqrt(disc), cfg->st_hbk1[i]));
     }

@@ -15,7 +15,7 @@
  * values), so the result is the former scan's exactly.
  */
 CTRL_INLINE uint32_t LAW(kappa2_update)(const ctrl_cfg_t *cfg, const ctrl_state_t *st,
-                                        const ctrl_in_t *in, k2_next_t *nx, hn_t *kappa2,
+                                        const ctrl_in_t *in, k2_next_t *nx, num_t *kappa2,
                                         uint32_t n)
 {
     const int desired = cfg->kappa2_source == (uint32_t)KAPPA2_SRC_DESIRED;
@@ -26,10 +26,10 @@ CTRL_INLINE uint32_t LAW(kappa2_update)(const ctrl_cfg_t *cfg, const ctrl_state_
 
     LAW_UNROLL
     for (i = 0; i < n; i++) {
-        hn_t dqd = first ? HN_ZERO : hn_sub(in->qdot[i], st->qdot_prev[i]);
-        hn_t a_qdd;
-        hn_t a_qd;
-        hn_t k2;
+        num_t dqd = first ? HN_ZERO : hn_sub(in->qdot[i], st->qdot_prev[i]);
+        num_t a_qdd;
+        num_t a_qd;
+        num_t k2;
 
         /* keep = tau / (tau + h) < 1: keep y cannot saturate */
         nx->qdd_f[i] = hn_add(hn_mul_fits(st->qddot_f[i], cfg->qdd_keep),
@@ -64,10 +64,10 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     ctrl_err_t er;
     haac_err_t err;
     k2_next_t k2n;
-    hn_t phi[N_MAX * M_MAX];
-    hn_t p_hat[M_MAX];
-    hw_t p_next[M_MAX];
-    hw_t z_next[N_MAX];
+    num_t phi[N_MAX * M_MAX];
+    num_t p_hat[M_MAX];
+    num_acc_t p_next[M_MAX];
+    num_acc_t z_next[N_MAX];
     uint32_t flags;
     int finite = 1;
     uint32_t i;
@@ -82,14 +82,14 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
 
     LAW_UNROLL
     for (i = 0; i < n; i++) {
-        hn_t s = er.s[i];
-        hn_t kappa2 = out->kappa2[i];
-        hn_t sigma;
-        hn_t ur;
-        hn_t ua;
+        num_t s = er.s[i];
+        num_t kappa2 = out->kappa2[i];
+        num_t sigma;
+        num_t ur;
+        num_t ua;
 
         if ((features & CTRL_F_ST_SEMI_IMPLICIT) != 0u) {
-            hn_t r;
+            num_t r;
             st_semi_implicit(cfg, i, s, kappa2, &sigma, &r);
             z_next[i] = hw_sub_scaled(st->z[i], hs_from(hn_mul(kappa2, sigma)), cfg->h);
             if ((features & CTRL_F_ANTIWINDUP) != 0u) {
@@ -119,7 +119,7 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
         if ((features & CTRL_F_ANTIWINDUP) != 0u) {
             for (i = 0; i < n; i++) {
                 /* conditional integration: do not wind further into saturation */
-                hn_t dz = hw_round(hw_add(z_next[i], hw_neg(st->z[i])));
+                num_t dz = hw_round(hw_add(z_next[i], hw_neg(st->z[i])));
                 if ((sat_dir[i] > 0 && dz > HN_ZERO) || (sat_dir[i] < 0 && dz < HN_ZERO)) {
                     z_next[i] = st->z[i];
                     flags |= CTRL_OUT_AW;

@@ -41,7 +41,7 @@ CTRL_INLINE void LAW(ctrl_law_errors)(const ctrl_cfg_t *cfg, const ctrl_in_t *in
 
     LAW_UNROLL
     for (i = 0; i < n; i++) {
-        hn_t le;
+        num_t le;
         er->e[i] = hn_sub(in->q[i], in->qd[i]);                        /* (2) */
         er->edot[i] = hn_sub(in->qdot[i], in->qd_dot[i]);              /* (3) */
         le = hn_mul(cfg->lambda[i], er->e[i]);
@@ -53,11 +53,11 @@ CTRL_INLINE void LAW(ctrl_law_errors)(const ctrl_cfg_t *cfg, const ctrl_in_t *in
 
 /* The opening of every law's step: the input checked (on a failure the safe
  * output and its error code), the fields a step does not write otherwise
- * cleared, the tracking errors, and P-hat rounded to hn_t into p_hat and
+ * cleared, the tracking errors, and P-hat rounded to num_t into p_hat and
  * out->p_hat. Returns HAAC_OK when the step may go on. */
 CTRL_INLINE haac_err_t LAW(ctrl_law_begin)(const ctrl_cfg_t *cfg, const ctrl_state_t *st,
                                            const ctrl_in_t *in, ctrl_out_t *out, ctrl_err_t *er,
-                                           hn_t *p_hat, uint32_t n)
+                                           num_t *p_hat, uint32_t n)
 {
     uint32_t j;
 
@@ -75,13 +75,13 @@ CTRL_INLINE haac_err_t LAW(ctrl_law_begin)(const ctrl_cfg_t *cfg, const ctrl_sta
 
 /*
  * p_next = p_hat - h gain .* Phi^T w (eq. 9), projected if enabled; p_next[j]
- * = p_hat[j] for j >= m. The increment is a plain sum (hs_t); the estimate
- * accumulates in the wide hw_t, since the increment is far below the
- * resolution of hn_t (docs/numerics.md). Returns CTRL_OUT_PROJ if the
+ * = p_hat[j] for j >= m. The increment is a plain sum (num_dot_t); the estimate
+ * accumulates in the wide num_acc_t, since the increment is far below the
+ * resolution of num_t (docs/numerics.md). Returns CTRL_OUT_PROJ if the
  * projection was active.
  */
-CTRL_INLINE uint32_t LAW(ctrl_law_adapt)(const ctrl_cfg_t *cfg, const hw_t *p_hat, const hn_t *phi,
-                                         const hn_t *w, hw_t *p_next, uint32_t n, uint32_t m)
+CTRL_INLINE uint32_t LAW(ctrl_law_adapt)(const ctrl_cfg_t *cfg, const num_acc_t *p_hat, const num_t *phi,
+                                         const num_t *w, num_acc_t *p_next, uint32_t n, uint32_t m)
 {
     const int project = (cfg->features & CTRL_F_PROJECTION) != 0u;
     uint32_t flags = 0;
@@ -90,14 +90,14 @@ CTRL_INLINE uint32_t LAW(ctrl_law_adapt)(const ctrl_cfg_t *cfg, const hw_t *p_ha
 
     LAW_UNROLL
     for (j = 0; j < m; j++) {
-        hs_t acc = hs_mul(phi[j], w[0]); /* (Phi^T w)_j; n >= 1 */
+        num_dot_t acc = hs_mul(phi[j], w[0]); /* (Phi^T w)_j; n >= 1 */
         LAW_UNROLL
         for (i = 1; i < n; i++) {
             acc = hs_mac(acc, phi[i * m + j], w[i]);
         }
         p_next[j] = hw_sub_scaled(p_hat[j], acc, cfg->adapt_h[j]);
         if (project) {
-            hw_t c = hw_clamp(p_next[j], cfg->p_min[j], cfg->p_max[j]);
+            num_acc_t c = hw_clamp(p_next[j], cfg->p_min[j], cfg->p_max[j]);
             if (hw_round(c) != hw_round(p_next[j])) {
                 flags |= CTRL_OUT_PROJ;
             }
@@ -111,9 +111,9 @@ CTRL_INLINE uint32_t LAW(ctrl_law_adapt)(const ctrl_cfg_t *cfg, const hw_t *p_ha
 }
 
 /* Row i of Phi times P^ (u_a of eq. 6, the model term of PD-AC and SM-AC). */
-CTRL_INLINE hn_t LAW(ctrl_law_row_dot)(const hn_t *phi_i, const hn_t *p_hat, uint32_t m)
+CTRL_INLINE num_t LAW(ctrl_law_row_dot)(const num_t *phi_i, const num_t *p_hat, uint32_t m)
 {
-    hs_t acc = hs_mul(phi_i[0], p_hat[0]); /* m >= 1 */
+    num_dot_t acc = hs_mul(phi_i[0], p_hat[0]); /* m >= 1 */
     uint32_t j;
 
     LAW_UNROLL

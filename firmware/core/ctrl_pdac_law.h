@@ -12,9 +12,9 @@ CTRL_INLINE haac_err_t LAW(pdac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
 {
     ctrl_err_t er;
     haac_err_t err;
-    hn_t phi[N_MAX * M_MAX];
-    hn_t p_hat[M_MAX];
-    hw_t p_next[M_MAX];
+    num_t phi[N_MAX * M_MAX];
+    num_t p_hat[M_MAX];
+    num_acc_t p_next[M_MAX];
     uint32_t flags;
     int finite = 1;
     uint32_t i;

@@ -12,8 +12,8 @@ CTRL_INLINE haac_err_t LAW(smac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
 {
     ctrl_err_t er;
     haac_err_t err;
-    hn_t phi[N_MAX * M_MAX];
-    hn_t p_hat[M_MAX];
+    num_t phi[N_MAX * M_MAX];
+    num_t p_hat[M_MAX];
     int finite = 1;
     uint32_t i;
     uint32_t j;
@@ -25,8 +25,8 @@ CTRL_INLINE haac_err_t LAW(smac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     cfg->model->regressor(cfg->model, in->q, in->qdot, er.qr_dot, er.qr_ddot, phi);
     LAW_UNROLL
     for (i = 0; i < n; i++) {
-        const hn_t *phi_i = &phi[i * m];
-        hs_t ks = hs_mul(hn_add(hn_abs(phi_i[0]), cfg->smac_phi_offset), cfg->smac_zeta[0]);
+        const num_t *phi_i = &phi[i * m];
+        num_dot_t ks = hs_mul(hn_add(hn_abs(phi_i[0]), cfg->smac_phi_offset), cfg->smac_zeta[0]);
         for (j = 1; j < m; j++) {
             ks = hs_mac(ks, hn_add(hn_abs(phi_i[j]), cfg->smac_phi_offset), cfg->smac_zeta[j]);
         }

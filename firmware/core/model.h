@@ -8,7 +8,7 @@
  *
  * The controllers only see this interface, so a new mechanism (the section IV
  * test rig, model_rig1) plugs in without touching the control law.
- * Matrices are row-major: d and c are n*n, phi is n*m, all of hn_t.
+ * Matrices are row-major: d and c are n*n, phi is n*m, all of num_t.
  */
 #ifndef HAAC_MODEL_H
 #define HAAC_MODEL_H
@@ -23,11 +23,11 @@ struct haac_model {
     uint8_t n;                /* joints (= info->n), <= HAAC_MAX_JOINTS    */
     uint8_t m;                /* parameters (= info->m), <= HAAC_MAX_PARAMS */
     /* D(q), C(q, qdot), G(q) for parameters p. Any of d, c, g may be NULL. */
-    void (*dcg)(const haac_model_t *mdl, const hn_t *p, const hn_t *q, const hn_t *qdot,
-                hn_t *d, hn_t *c, hn_t *g);
+    void (*dcg)(const haac_model_t *mdl, const num_t *p, const num_t *q, const num_t *qdot,
+                num_t *d, num_t *c, num_t *g);
     /* Phi(q, qdot, v, a), n x m. */
-    void (*regressor)(const haac_model_t *mdl, const hn_t *q, const hn_t *qdot, const hn_t *v,
-                      const hn_t *a, hn_t *phi);
+    void (*regressor)(const haac_model_t *mdl, const num_t *q, const num_t *qdot, const num_t *v,
+                      const num_t *a, num_t *phi);
 };
 
 extern const haac_model_t model_arm2;

@@ -21,10 +21,10 @@
 #define ARM2_G1 (ARM2_G_MPS2 / ARM2_L1_M)
 
 typedef struct {
-    hn_t c1; /* cosine in the p1 gravity term: cos q1 or (printed) cos q2 */
-    hn_t c2;
-    hn_t s2;
-    hn_t c12;
+    num_t c1; /* cosine in the p1 gravity term: cos q1 or (printed) cos q2 */
+    num_t c2;
+    num_t s2;
+    num_t c12;
 } arm2_trig_t;
 
 /*
@@ -38,25 +38,25 @@ typedef struct {
  * and 3e-2 of tests/unit/test_model.c. It also avoids rounding the sum
  * q1 + q2 itself.
  */
-static void arm2_trig(const haac_model_t *mdl, const hn_t *q, arm2_trig_t *t)
+static void arm2_trig(const haac_model_t *mdl, const num_t *q, arm2_trig_t *t)
 {
-    hn_t s1;
-    hn_t c1;
+    num_t s1;
+    num_t c1;
 
     hn_sincos(q[1], &t->s2, &t->c2);
     hn_sincos(q[0], &s1, &c1);
-    /* one rounding: the difference of the two exact products (hs_t) */
+    /* one rounding: the difference of the two exact products (num_dot_t) */
     t->c12 = hs_round(hs_mac(hs_mul(c1, t->c2), hn_neg(s1), t->s2));
     t->c1 = mdl->info == &model_info_table[MODEL_ARM2_PRINTED] ? t->c2 : c1;
 }
 
-static void arm2_dcg(const haac_model_t *mdl, const hn_t *p, const hn_t *q, const hn_t *qdot,
-                     hn_t *d, hn_t *c, hn_t *g)
+static void arm2_dcg(const haac_model_t *mdl, const num_t *p, const num_t *q, const num_t *qdot,
+                     num_t *d, num_t *c, num_t *g)
 {
-    const hn_t g1 = HN_C(ARM2_G1);
+    const num_t g1 = HN_C(ARM2_G1);
     arm2_trig_t t;
-    hn_t p3c2;
-    hn_t p3s2;
+    num_t p3c2;
+    num_t p3s2;
 
     arm2_trig(mdl, q, &t);
     p3c2 = hn_mul(p[2], t.c2);
@@ -74,7 +74,7 @@ static void arm2_dcg(const haac_model_t *mdl, const hn_t *p, const hn_t *q, cons
         c[3] = HN_ZERO;
     }
     if (g != NULL) {
-        hn_t p3g1c12 = hn_mul(hn_mul(p[2], g1), t.c12);
+        num_t p3g1c12 = hn_mul(hn_mul(p[2], g1), t.c12);
         g[0] = hn_add(hn_mul(hn_mul(p[0], g1), t.c1), p3g1c12);
         g[1] = p3g1c12;
     }
@@ -84,14 +84,14 @@ static void arm2_dcg(const haac_model_t *mdl, const hn_t *p, const hn_t *q, cons
  * (HN_ONE in Q16.16, num_q16.h), so |x sin| <= |x| <= HN_MAX; g1 c1 and
  * g1 c12 stay below 7.6 in magnitude (|c12| <= 1 + 3e-5). The velocity
  * products can saturate and keep hn_mul. */
-static void arm2_regressor(const haac_model_t *mdl, const hn_t *q, const hn_t *qdot,
-                           const hn_t *v, const hn_t *a, hn_t *phi)
+static void arm2_regressor(const haac_model_t *mdl, const num_t *q, const num_t *qdot,
+                           const num_t *v, const num_t *a, num_t *phi)
 {
-    const hn_t g1 = HN_C(ARM2_G1);
+    const num_t g1 = HN_C(ARM2_G1);
     arm2_trig_t t;
-    hn_t a12;
-    hn_t g1c12;
-    hn_t cor1;
+    num_t a12;
+    num_t g1c12;
+    num_t cor1;
 
     arm2_trig(mdl, q, &t);
     a12 = hn_add(a[0], a[1]);

@@ -17,11 +17,11 @@
 #include <stddef.h>
 #include "model.h"
 
-static void rig1_dcg(const haac_model_t *mdl, const hn_t *p, const hn_t *q, const hn_t *qdot,
-                     hn_t *d, hn_t *c, hn_t *g)
+static void rig1_dcg(const haac_model_t *mdl, const num_t *p, const num_t *q, const num_t *qdot,
+                     num_t *d, num_t *c, num_t *g)
 {
-    hn_t s;
-    hn_t co;
+    num_t s;
+    num_t co;
 
     (void)mdl;
     (void)qdot;
@@ -37,11 +37,11 @@ static void rig1_dcg(const haac_model_t *mdl, const hn_t *p, const hn_t *q, cons
     }
 }
 
-static void rig1_regressor(const haac_model_t *mdl, const hn_t *q, const hn_t *qdot, const hn_t *v,
-                           const hn_t *a, hn_t *phi)
+static void rig1_regressor(const haac_model_t *mdl, const num_t *q, const num_t *qdot, const num_t *v,
+                           const num_t *a, num_t *phi)
 {
-    hn_t s;
-    hn_t co;
+    num_t s;
+    num_t co;
 
     (void)mdl;
     (void)qdot;

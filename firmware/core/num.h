@@ -7,14 +7,17 @@
  * (Cortex-M3, no FPU, no libm). docs/numerics.md gives formats, ranges and
  * error bounds.
  *
- *   hn_t       working number       float        | int32 Q16.16, saturating
- *   hw_t       wide accumulator     float pair   | int64 Q32.32, saturating
- *              (compensated sum)
- *   hn_gain_t  small positive gain  float        | mantissa * 2^-shift
- *              in [0, 0.5), e.g. h*gamma, used to scale an hw_t
+ *   num_t       working number       float        | int32 Q16.16, saturating
+ *   num_acc_t   wide accumulator     float pair   | int64 Q32.32, saturating
+ *               (compensated sum)
+ *   num_gain_t  small positive gain  float        | mantissa * 2^-shift
+ *               in [0, 0.5), e.g. h*gamma, used to scale a num_acc_t
  *
- *   hs_t       sum of products      float        | int64 Q32.32, exact
- *              used once per step (u_a = Phi P^, Phi^T s, increments)
+ *   num_dot_t   sum of products      float        | int64 Q32.32, exact
+ *               used once per step (u_a = Phi P^, Phi^T s, increments)
+ *
+ * (The operations keep the short prefixes hn_ on num_t, hw_ on num_acc_t
+ * and hs_ on num_dot_t.)
  *
  * Both backends provide the same function set:
  *   hn_add hn_sub hn_mul hn_div hn_neg hn_abs hn_sgn hn_sqrt
@@ -54,7 +57,7 @@
 #define hn_min(a, b) ((a) < (b) ? (a) : (b))
 #define hn_max(a, b) ((a) > (b) ? (a) : (b))
 
-static inline hn_t hn_clamp(hn_t x, hn_t lo, hn_t hi)
+static inline num_t hn_clamp(num_t x, num_t lo, num_t hi)
 {
     return x < lo ? lo : (x > hi ? hi : x);
 }

@@ -6,7 +6,7 @@
 #include "num.h"
 #include "num_poly.h"
 
-int32_t hn_to_q16(hn_t x)
+int32_t hn_to_q16(num_t x)
 {
     float v = x * 65536.0f;
 
@@ -22,7 +22,7 @@ int32_t hn_to_q16(hn_t x)
     return (int32_t)(v >= 0.0f ? v + 0.5f : v - 0.5f);
 }
 
-void hn_sincos_turns(uint32_t phase, hn_t *s, hn_t *c)
+void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c)
 {
     float u = (float)(phase & 0x3FFFFFFFu) * (1.0f / 1073741824.0f);
     float u2 = u * u;
@@ -41,7 +41,7 @@ void hn_sincos_turns(uint32_t phase, hn_t *s, hn_t *c)
     }
 }
 
-void hn_sincos(hn_t rad, hn_t *s, hn_t *c)
+void hn_sincos(num_t rad, num_t *s, num_t *c)
 {
     float tr = rad * (float)(1.0 / 6.283185307179586);
     int32_t k;

@@ -13,15 +13,15 @@
 #include <stdint.h>
 #include <string.h>
 
-typedef float hn_t;
+typedef float num_t;
 /* Wide accumulator: an unevaluated sum hi + lo with |lo| <= ulp(hi)/2.
  * Adding an increment far below ulp(hi) (adaptive-law steps of 1e-7 on a
  * parameter of 11) keeps the part that a plain float would drop. */
 typedef struct {
     float hi;
     float lo;
-} hw_t;
-typedef float hn_gain_t;
+} num_acc_t;
+typedef float num_gain_t;
 
 #define HN_BACKEND_NAME "f32"
 #define HN_C(x) ((float)(x))
@@ -30,21 +30,21 @@ typedef float hn_gain_t;
 #define HN_MAX 3.0e38f
 #define HN_EPS 1.1920929e-07f /* relative resolution */
 
-static inline hn_t hn_add(hn_t a, hn_t b) { return a + b; }
-static inline hn_t hn_sub(hn_t a, hn_t b) { return a - b; }
-static inline hn_t hn_mul(hn_t a, hn_t b) { return a * b; }
-static inline hn_t hn_neg(hn_t a) { return -a; }
-static inline hn_t hn_abs(hn_t a) { return a < 0.0f ? -a : a; }
-static inline hn_t hn_sgn(hn_t a) { return a > 0.0f ? 1.0f : (a < 0.0f ? -1.0f : 0.0f); }
-static inline hn_t hn_sqrt(hn_t a) { return a > 0.0f ? sqrtf(a) : 0.0f; }
+static inline num_t hn_add(num_t a, num_t b) { return a + b; }
+static inline num_t hn_sub(num_t a, num_t b) { return a - b; }
+static inline num_t hn_mul(num_t a, num_t b) { return a * b; }
+static inline num_t hn_neg(num_t a) { return -a; }
+static inline num_t hn_abs(num_t a) { return a < 0.0f ? -a : a; }
+static inline num_t hn_sgn(num_t a) { return a > 0.0f ? 1.0f : (a < 0.0f ? -1.0f : 0.0f); }
+static inline num_t hn_sqrt(num_t a) { return a > 0.0f ? sqrtf(a) : 0.0f; }
 /* hn_mul(a, b) where the caller has proven the product cannot saturate (the
  * fixed backend skips its overflow test there); here simply a * b. */
-static inline hn_t hn_mul_fits(hn_t a, hn_t b) { return a * b; }
+static inline num_t hn_mul_fits(num_t a, num_t b) { return a * b; }
 /* x * sg for sg one of hn_sgn's values (-1, 0, 1): hn_mul(x, sg). */
-static inline hn_t hn_mul_sgn(hn_t x, hn_t sg) { return x * sg; }
+static inline num_t hn_mul_sgn(num_t x, num_t sg) { return x * sg; }
 
 /* a / b; a zero divisor gives +-HN_MAX (or 0 for 0/0), never inf/NaN. */
-static inline hn_t hn_div(hn_t a, hn_t b)
+static inline num_t hn_div(num_t a, num_t b)
 {
     if (b == 0.0f) {
         return a > 0.0f ? HN_MAX : (a < 0.0f ? -HN_MAX : 0.0f);
@@ -59,38 +59,38 @@ static inline hn_t hn_div(hn_t a, hn_t b)
  * the remaining bits of non-negative floats are ordered like their values;
  * +-inf and every NaN have an all-ones exponent, above any finite limit. */
 typedef uint32_t hn_range_key_t;
-static inline uint32_t hn_bits2(hn_t x)
+static inline uint32_t hn_bits2(num_t x)
 {
     uint32_t u;
     memcpy(&u, &x, sizeof u);
     return u << 1;
 }
-static inline hn_range_key_t hn_range_key(hn_t limit) { return hn_bits2(limit); }
-static inline int hn_in_range(hn_t x, hn_range_key_t key) { return hn_bits2(x) <= key; }
+static inline hn_range_key_t hn_range_key(num_t limit) { return hn_bits2(limit); }
+static inline int hn_in_range(num_t x, hn_range_key_t key) { return hn_bits2(x) <= key; }
 
 /* Finite (not NaN, not infinite) and |x| <= HN_MAX: (x == x) && (x <= HN_MAX)
  * && (x >= -HN_MAX), as one integer comparison (see hn_in_range). */
-static inline int hn_finite(hn_t x) { return hn_bits2(x) <= hn_bits2(HN_MAX); }
+static inline int hn_finite(num_t x) { return hn_bits2(x) <= hn_bits2(HN_MAX); }
 /* Finite and |x| <= limit (NaN and infinities fail). */
-static inline int hn_valid(hn_t x, hn_t limit) { return (x == x) && (x <= limit) && (x >= -limit); }
+static inline int hn_valid(num_t x, num_t limit) { return (x == x) && (x <= limit) && (x >= -limit); }
 
-static inline hn_t hn_from_float(float x) { return x; }
-static inline float hn_to_float(hn_t x) { return x; }
-static inline hn_t hn_from_q16(int32_t x) { return (float)x * (1.0f / 65536.0f); }
-int32_t hn_to_q16(hn_t x);
+static inline num_t hn_from_float(float x) { return x; }
+static inline float hn_to_float(num_t x) { return x; }
+static inline num_t hn_from_q16(int32_t x) { return (float)x * (1.0f / 65536.0f); }
+int32_t hn_to_q16(num_t x);
 
-void hn_sincos_turns(uint32_t phase, hn_t *s, hn_t *c);
-void hn_sincos(hn_t rad, hn_t *s, hn_t *c);
+void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c);
+void hn_sincos(num_t rad, num_t *s, num_t *c);
 
-static inline hw_t hw_from(hn_t x)
+static inline num_acc_t hw_from(num_t x)
 {
-    hw_t r;
+    num_acc_t r;
     r.hi = x;
     r.lo = 0.0f;
     return r;
 }
-static inline hn_t hw_round(hw_t a) { return a.hi + a.lo; }
-static inline hw_t hw_neg(hw_t a)
+static inline num_t hw_round(num_acc_t a) { return a.hi + a.lo; }
+static inline num_acc_t hw_neg(num_acc_t a)
 {
     a.hi = -a.hi;
     a.lo = -a.lo;
@@ -98,9 +98,9 @@ static inline hw_t hw_neg(hw_t a)
 }
 
 /* Compensated addition: TwoSum of the high parts, low parts carried. */
-static inline hw_t hw_add(hw_t a, hw_t b)
+static inline num_acc_t hw_add(num_acc_t a, num_acc_t b)
 {
-    hw_t r;
+    num_acc_t r;
     float s = a.hi + b.hi;
     float bv = s - a.hi;
     float err = (a.hi - (s - bv)) + (b.hi - bv);
@@ -109,14 +109,14 @@ static inline hw_t hw_add(hw_t a, hw_t b)
     r.lo = lo - (r.hi - s);
     return r;
 }
-static inline hw_t hw_mac(hw_t acc, hn_t a, hn_t b) { return hw_add(acc, hw_from(a * b)); }
+static inline num_acc_t hw_mac(num_acc_t acc, num_t a, num_t b) { return hw_add(acc, hw_from(a * b)); }
 /* hw_add; the fixed backend's shortcut for small addends needs none here. */
-static inline hw_t hw_add_small(hw_t a, hw_t b) { return hw_add(a, b); }
+static inline num_acc_t hw_add_small(num_acc_t a, num_acc_t b) { return hw_add(a, b); }
 /* a + b for a plain b: hw_add(a, hw_from(b)) without the zero low part (the
  * same value; at most the sign of a zero low part differs). */
-static inline hw_t hw_add_hn(hw_t a, hn_t b)
+static inline num_acc_t hw_add_hn(num_acc_t a, num_t b)
 {
-    hw_t r;
+    num_acc_t r;
     float s = a.hi + b;
     float bv = s - a.hi;
     float err = (a.hi - (s - bv)) + (b - bv);
@@ -125,15 +125,15 @@ static inline hw_t hw_add_hn(hw_t a, hn_t b)
     r.lo = lo - (r.hi - s);
     return r;
 }
-static inline hw_t hw_scale(hw_t a, hn_gain_t g)
+static inline num_acc_t hw_scale(num_acc_t a, num_gain_t g)
 {
     a.hi *= g;
     a.lo *= g;
     return a;
 }
-static inline hw_t hw_clamp(hw_t a, hn_t lo, hn_t hi)
+static inline num_acc_t hw_clamp(num_acc_t a, num_t lo, num_t hi)
 {
-    hn_t v = hw_round(a);
+    num_t v = hw_round(a);
     if (v > hi) {
         return hw_from(hi);
     }
@@ -143,21 +143,24 @@ static inline hw_t hw_clamp(hw_t a, hn_t lo, hn_t hi)
     return a;
 }
 
-/* hs_t: a sum of products used once per step (u_a = Phi P^, Phi^T s, the
- * integral's increment). Here a plain float: the sum is rounded to hn_t at
+/* num_dot_t: a sum of products used once per step (u_a = Phi P^, Phi^T s, the
+ * integral's increment). Here a plain float: the sum is rounded to num_t at
  * once, or is an increment of a wide accumulator whose relative error of a
  * few ulp does not matter (the accumulator itself stays compensated). */
-typedef float hs_t;
-static inline hs_t hs_zero(void) { return 0.0f; }
-static inline hs_t hs_from(hn_t x) { return x; }
-static inline hs_t hs_mul(hn_t a, hn_t b) { return a * b; }
-static inline hs_t hs_mac(hs_t acc, hn_t a, hn_t b) { return acc + a * b; }
-static inline hn_t hs_round(hs_t acc) { return acc; }
+typedef float num_dot_t;
+static inline num_dot_t hs_zero(void) { return 0.0f; }
+static inline num_dot_t hs_from(num_t x) { return x; }
+static inline num_dot_t hs_mul(num_t a, num_t b) { return a * b; }
+static inline num_dot_t hs_mac(num_dot_t acc, num_t a, num_t b) { return acc + a * b; }
+static inline num_t hs_round(num_dot_t acc) { return acc; }
 /* a - g * x into the wide accumulator (the adaptive law, the integral). */
-static inline hw_t hw_sub_scaled(hw_t a, hs_t x, hn_gain_t g) { return hw_add_hn(a, -(x * g)); }
+static inline num_acc_t hw_sub_scaled(num_acc_t a, num_dot_t x, num_gain_t g)
+{
+    return hw_add_hn(a, -(x * g));
+}
 
 /* Gain in [0, 0.5); HAAC_EINVAL otherwise (NaN included). */
-static inline haac_err_t hn_gain_make(float g, hn_gain_t *out)
+static inline haac_err_t hn_gain_make(float g, num_gain_t *out)
 {
     if (!(g >= 0.0f && g < 0.5f)) {
         return HAAC_EINVAL;
@@ -165,6 +168,6 @@ static inline haac_err_t hn_gain_make(float g, hn_gain_t *out)
     *out = g;
     return HAAC_OK;
 }
-static inline float hn_gain_to_float(hn_gain_t g) { return g; }
+static inline float hn_gain_to_float(num_gain_t g) { return g; }
 
 #endif /* HAAC_NUM_F32_H */

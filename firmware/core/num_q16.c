@@ -7,7 +7,7 @@
 
 #define Q30(x) ((int32_t)((x) * 1073741824.0 + ((x) >= 0 ? 0.5 : -0.5)))
 
-hn_t hn_div(hn_t a, hn_t b)
+num_t hn_div(num_t a, num_t b)
 {
     int64_t n;
     int64_t q;
@@ -90,7 +90,7 @@ static uint32_t isqrt32(uint32_t n)
 /* sqrt(a) for a in Q16.16: sqrt(v * 2^sh) * 2^(8 - sh/2) with v = a and an
  * even normalising shift sh (v << sh in [2^30, 2^32)), so the integer root
  * keeps 16 significant bits. */
-hn_t hn_sqrt(hn_t a)
+num_t hn_sqrt(num_t a)
 {
     uint32_t v;
     unsigned sh;
@@ -105,9 +105,9 @@ hn_t hn_sqrt(hn_t a)
     r = isqrt32(v << sh);
     half = sh / 2u;
     if (half <= 8u) {
-        return (hn_t)(r << (8u - half));
+        return (num_t)(r << (8u - half));
     }
-    return (hn_t)((r + (1u << (half - 9u))) >> (half - 8u));
+    return (num_t)((r + (1u << (half - 9u))) >> (half - 8u));
 }
 
 static int32_t mul_q30(int32_t a, int32_t b)
@@ -133,14 +133,14 @@ static int32_t mac_q30(int32_t a, int32_t b, int64_t k, unsigned sh)
 /* Horner in Q30 with the coefficient folded into each multiply-accumulate;
  * the same value as the plain form u (S1 + u2 (S3 + ...)) with mul_q30 and
  * a final (x + 2^13) >> 14 (checked for every phase of a quadrant). */
-void hn_sincos_turns(uint32_t phase, hn_t *s, hn_t *c)
+void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c)
 {
     int32_t u = (int32_t)(phase & 0x3FFFFFFFu); /* Q30 position in quadrant */
     int32_t u2 = mul_q30(u, u);
     int32_t ps;
     int32_t pc;
-    hn_t sv;
-    hn_t cv;
+    num_t sv;
+    num_t cv;
 
     ps = Q30(HN_POLY_S9);
     ps = mac_q30(ps, u2, Q30_K(HN_POLY_S7), 30u);
@@ -163,7 +163,7 @@ void hn_sincos_turns(uint32_t phase, hn_t *s, hn_t *c)
     }
 }
 
-void hn_sincos(hn_t rad, hn_t *s, hn_t *c)
+void hn_sincos(num_t rad, num_t *s, num_t *c)
 {
     /* radians (Q16.16) * 2^32/(2 pi) / 2^16 = turns * 2^32, wrapped mod 2^32 */
     const int64_t k = (int64_t)(HN_TURNS_PER_RAD_Q32 + 0.5);
@@ -171,12 +171,12 @@ void hn_sincos(hn_t rad, hn_t *s, hn_t *c)
     hn_sincos_turns(phase, s, c);
 }
 
-hn_t hn_mul_sat(hn_t a, hn_t b)
+num_t hn_mul_sat(num_t a, num_t b)
 {
     return hn_sat64(((int64_t)a * (int64_t)b + 0x8000) >> 16);
 }
 
-hn_t hw_round_sat(hw_t a)
+num_t hw_round_sat(num_acc_t a)
 {
     if (a > HW_MAX - 0x8000) {
         return HN_MAX;
@@ -184,7 +184,7 @@ hn_t hw_round_sat(hw_t a)
     return hn_sat64((a + 0x8000) >> 16);
 }
 
-hw_t hw_add_sat(hw_t a, hw_t b)
+num_acc_t hw_add_sat(num_acc_t a, num_acc_t b)
 {
     if (b > 0 && a > HW_MAX - b) {
         return HW_MAX;
@@ -195,7 +195,7 @@ hw_t hw_add_sat(hw_t a, hw_t b)
     return a + b;
 }
 
-hn_t hn_from_float(float x)
+num_t hn_from_float(float x)
 {
     float v = x * 65536.0f;
 
@@ -208,10 +208,10 @@ hn_t hn_from_float(float x)
     if (v <= -2147483520.0f) {
         return HN_MIN;
     }
-    return (hn_t)(v >= 0.0f ? v + 0.5f : v - 0.5f);
+    return (num_t)(v >= 0.0f ? v + 0.5f : v - 0.5f);
 }
 
-haac_err_t hn_gain_make(float g, hn_gain_t *out)
+haac_err_t hn_gain_make(float g, num_gain_t *out)
 {
     float m = g;
     unsigned sh = 0;
@@ -236,7 +236,7 @@ haac_err_t hn_gain_make(float g, hn_gain_t *out)
     return HAAC_OK;
 }
 
-float hn_gain_to_float(hn_gain_t g)
+float hn_gain_to_float(num_gain_t g)
 {
     return (float)g.mant / (float)((uint64_t)1 << g.shift);
 }

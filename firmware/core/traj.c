@@ -54,9 +54,9 @@ void traj_eval(const traj_cfg_t *cfg, uint32_t k, ctrl_in_t *in)
 
     for (i = 0; i < cfg->n; i++) {
         uint32_t phase = cfg->phase0[i] + k * cfg->phase_inc[i]; /* wraps mod one turn */
-        hn_t s;
-        hn_t c;
-        hn_t qd;
+        num_t s;
+        num_t c;
+        num_t qd;
 
         hn_sincos_turns(phase, &s, &c);
         qd = hn_add(cfg->offset[i], hn_mul(cfg->amp[i], s));

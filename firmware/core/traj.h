@@ -14,11 +14,11 @@ typedef struct {
     uint8_t n;
     uint32_t phase0[N_MAX];   /* turns * 2^32 */
     uint32_t phase_inc[N_MAX]; /* per step     */
-    hn_t amp[N_MAX];
-    hn_t amp_w[N_MAX];        /* amp * omega   */
-    hn_t amp_w2[N_MAX];       /* amp * omega^2 */
-    hn_t offset[N_MAX];
-    hn_t rate[N_MAX];
+    num_t amp[N_MAX];
+    num_t amp_w[N_MAX];        /* amp * omega   */
+    num_t amp_w2[N_MAX];       /* amp * omega^2 */
+    num_t offset[N_MAX];
+    num_t rate[N_MAX];
     float rate_h[N_MAX];      /* rate * h, for the ramp position (see traj.c) */
 } traj_cfg_t;
 

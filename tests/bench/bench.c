@@ -8,7 +8,7 @@
  * Two regions are measured at every step k:
  *   ctrl_step   the controller alone (eqs. 4-9, 29): what the targets
  *               (<= 1000 instructions float/M4, <= 1500 fixed/M3) are about
- *   be_step     the backend step the drive calls each tick: Q16.16 wire
+ *   backend_step     the backend step the drive calls each tick: Q16.16 wire
  *               samples in, trajectory at step k, ctrl_step, Q16.16 out
  * Both run on identical state (the bench keeps its own cfg/state next to the
  * backend context) and the torques are checked to agree.
@@ -145,7 +145,7 @@ static int run_kind(ctrl_kind_t kind)
     uint32_t mismatches = 0;
     uint32_t errors = 0;
     char label_ctrl[32];
-    char label_be[32];
+    char label_backend[32];
 
     if (ctrl_params_preset(&p, kind, MODEL_ARM2, CTRL_PRESET_PAPER) != HAAC_OK) {
         return 1;
@@ -157,7 +157,7 @@ static int run_kind(ctrl_kind_t kind)
         return 1;
     }
     snprintf(label_ctrl, sizeof label_ctrl, "ctrl_step %s", kind_name[kind]);
-    snprintf(label_be, sizeof label_be, "be_step %s", kind_name[kind]);
+    snprintf(label_backend, sizeof label_backend, "backend_step %s", kind_name[kind]);
     h = (double)p.period_us * 1e-6;
     arm2_plant_init(&plant);
     for (k = 0; k < BENCH_STEPS; k++) {
@@ -186,7 +186,7 @@ static int run_kind(ctrl_kind_t kind)
         if (k % BENCH_STRIDE == 0u) {
             BENCH_BEGIN(m);
             e1 = BENCH_BACKEND.step(&ctx, k, &in, &res);
-            c_be = BENCH_END(m, label_be);
+            c_be = BENCH_END(m, label_backend);
             BENCH_BEGIN(m);
             e2 = ctrl_step(&cfg, &st, &ci, &co);
             c_ctrl = BENCH_END(m, label_ctrl);
@@ -221,7 +221,7 @@ static int run_kind(ctrl_kind_t kind)
            plant.q[1] - cos(6.283185307179586 * BENCH_STEPS / BENCH_RATE_HZ));
 #if !defined(BENCH_HOST)
     report(kind_name[kind], "ctrl_step", counts_ctrl, BENCH_STEPS);
-    report(kind_name[kind], "be_step", counts_be, BENCH_STEPS);
+    report(kind_name[kind], "backend_step", counts_be, BENCH_STEPS);
 #endif
     return (errors != 0u || mismatches != 0u) ? 1 : 0;
 }

@@ -353,7 +353,7 @@ static harness_t g_h;
 /* Before a sensor frame: the shadow of what the drive would take from it,
  * written tentatively (in sensor sync the step runs inside the delivery) and
  * undone afterwards unless the drive took the frame: it is then either in
- * the set being assembled (pend_*), or it completed a set that became the
+ * the set being assembled (incoming_*), or it completed a set that became the
  * newest one (last_seq moved to its seq). Read from drive_t, not from the
  * drop counters: which counter a dropped or restarting frame bumps is the
  * application's choice, where the frame went is not. */
@@ -861,8 +861,8 @@ static void shadow_after(const shadow_undo_t *u)
         return;
     }
     completed = completes(u);
-    pending = (d->pend_mask & (1u << u->joint)) != 0u && d->pend_seq == u->seq && d->pend_q[u->joint] == u->new_q &&
-              d->pend_qdot[u->joint] == u->new_qdot;
+    pending = (d->incoming_mask & (1u << u->joint)) != 0u && d->incoming_seq == u->seq && d->incoming_q[u->joint] == u->new_q &&
+              d->incoming_qdot[u->joint] == u->new_qdot;
     if (g_trace) {
         fprintf(stderr, "fuzz_drive: op %u (%s): sensor J%u seq %u -> %s (last_seq %u)\n", (unsigned)g_op_index,
                 g_op_name, u->joint + 1u, u->seq, completed ? "set complete" : pending ? "pending" : "dropped",

@@ -32,7 +32,7 @@ MUTANTS = {
                      "++d->ticks_without_sensor >= wall_timeout(d) + 1000000u"),
     "config-fault-clearable": ("d->state == DRIVE_FAULT && d->fault != DRIVE_FAULT_CONFIG", "d->state == DRIVE_FAULT"),
     "torque-in-fault": ("    send_torque(d, NULL, CTRL_OUT_FAULT);", "    send_torque(d, d->sample.q_q16, CTRL_OUT_FAULT);"),
-    "sets-mixed": ("        d->stats.rx_stale_seq++;\n        d->pend_mask = 0;", "        d->stats.rx_stale_seq++;"),
+    "sets-mixed": ("        d->stats.rx_stale_seq++;\n        d->incoming_mask = 0;", "        d->stats.rx_stale_seq++;"),
     "no-seq-gap-rule": ("gap > d->cfg.comm_timeout_periods", "gap > 255u"),
     "tx-error-ignored": ("            drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)HAAC_EIO);", "            (void)0;"),
     "param-set-in-fault": ("    if (d->state != DRIVE_IDLE) {\n        /* IDLE only (docs/protocol.md)",

@@ -248,7 +248,7 @@ static void test_projection(void **state)
         assert_int_equal(haac_step(&cfg, &st, &in, &o), HAAC_OK);
         proj |= o.flags & CTRL_OUT_PROJ;
         for (j = 0; j < 3; j++) {
-            hn_t pj = hw_round(st.p_hat[j]);
+            num_t pj = hw_round(st.p_hat[j]);
             assert_true(pj >= cfg.p_min[j] && pj <= cfg.p_max[j]);
         }
     }

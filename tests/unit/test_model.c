@@ -36,7 +36,7 @@ static void ref_dcg(const double *p, const double *q, const double *qd, int prin
 }
 
 typedef struct {
-    hn_t q[2], qd[2], v[2], a[2], p[3];
+    num_t q[2], qd[2], v[2], a[2], p[3];
     double qr[2], qdr[2], vr[2], ar[2], pr[3];
 } sample_t;
 
@@ -65,7 +65,7 @@ static void check_model(const haac_model_t *mdl, int printed)
     int k;
     for (k = 0; k < 5000; k++) {
         sample_t s;
-        hn_t d[4], c[4], g[2], phi[6];
+        num_t d[4], c[4], g[2], phi[6];
         double dr[4], cr[4], gr[2];
         int i, j;
         draw(&r, &s);
@@ -106,14 +106,14 @@ static void test_regressor_identity_printed(void **state)
 static void test_inertia_spd(void **state)
 {
     rng_t r = {42};
-    hn_t p[3];
+    num_t p[3];
     int k;
     (void)state;
     for (k = 0; k < 3; k++) p[k] = hn_from_float((float)P_TRUE[k]);
     for (k = 0; k < 5000; k++) {
-        hn_t q[2] = {hn_from_float((float)rng_uniform(&r, -7, 7)), hn_from_float((float)rng_uniform(&r, -7, 7))};
-        hn_t qd[2] = {0, 0};
-        hn_t d[4];
+        num_t q[2] = {hn_from_float((float)rng_uniform(&r, -7, 7)), hn_from_float((float)rng_uniform(&r, -7, 7))};
+        num_t qd[2] = {0, 0};
+        num_t d[4];
         double d0, d1, d3, det;
         model_arm2.dcg(&model_arm2, p, q, qd, d, NULL, NULL);
         assert_true(d[1] == d[2]);
@@ -131,12 +131,12 @@ static void test_inertia_spd(void **state)
 static void test_skew_symmetry(void **state)
 {
     rng_t r = {4242};
-    hn_t p[3];
+    num_t p[3];
     int k;
     (void)state;
     for (k = 0; k < 3; k++) p[k] = hn_from_float((float)P_TRUE[k]);
     for (k = 0; k < 5000; k++) {
-        hn_t q[2], qd[2], c[4];
+        num_t q[2], qd[2], c[4];
         double qr[2], qdr[2], x[2], dd[4], n[4], quad, s2, tol;
         int i;
         for (i = 0; i < 2; i++) {
@@ -206,12 +206,12 @@ static void test_rig1(void **state)
     assert_int_equal(m->n, 1);
     assert_int_equal(m->m, 3);
     for (k = 0; k < 2000; k++) {
-        hn_t q = hn_from_float((float)rng_uniform(&r, -30, 30));
-        hn_t qd = hn_from_float((float)rng_uniform(&r, -3, 3));
-        hn_t v = hn_from_float((float)rng_uniform(&r, -3, 3));
-        hn_t a = hn_from_float((float)rng_uniform(&r, -20, 20));
-        hn_t p[3] = {hn_from_float(58.85f), hn_from_float(20.0f), hn_from_float(18.5f)};
-        hn_t d, c, g, phi[3];
+        num_t q = hn_from_float((float)rng_uniform(&r, -30, 30));
+        num_t qd = hn_from_float((float)rng_uniform(&r, -3, 3));
+        num_t v = hn_from_float((float)rng_uniform(&r, -3, 3));
+        num_t a = hn_from_float((float)rng_uniform(&r, -20, 20));
+        num_t p[3] = {hn_from_float(58.85f), hn_from_float(20.0f), hn_from_float(18.5f)};
+        num_t d, c, g, phi[3];
         double want, got = 0;
         int j;
         m->dcg(m, p, &q, &qd, &d, &c, &g);

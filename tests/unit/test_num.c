@@ -24,9 +24,9 @@ static void test_sincos_accuracy(void **state)
     (void)state;
     for (i = 0; i < 200000; i++) {
         double x = rng_uniform(&r, -200.0, 200.0);
-        hn_t xs = hn_from_float((float)x);
+        num_t xs = hn_from_float((float)x);
         double xr = (double)hn_to_float(xs); /* the angle actually represented */
-        hn_t s, c;
+        num_t s, c;
         double es, ec;
         hn_sincos(xs, &s, &c);
         es = fabs((double)hn_to_float(s) - sin(xr));
@@ -51,7 +51,7 @@ static void test_sincos_turns_quadrants(void **state)
     size_t i;
     (void)state;
     for (i = 0; i < sizeof v / sizeof v[0]; i++) {
-        hn_t s, c;
+        num_t s, c;
         hn_sincos_turns(v[i].phase, &s, &c);
         assert_near(hn_to_float(s), v[i].s, TOL_SINCOS);
         assert_near(hn_to_float(c), v[i].c, TOL_SINCOS);
@@ -68,7 +68,7 @@ static void test_sqrt(void **state)
     assert_near(hn_to_float(hn_sqrt(hn_from_float(4.0f))), 2.0, 1e-6);
     for (i = 0; i < 100000; i++) {
         double x = exp(rng_uniform(&r, log(1e-4), log(30000.0)));
-        hn_t xs = hn_from_float((float)x);
+        num_t xs = hn_from_float((float)x);
         double xr = (double)hn_to_float(xs);
         double got = (double)hn_to_float(hn_sqrt(xs));
         double want = sqrt(xr);
@@ -86,12 +86,12 @@ static void test_div(void **state)
     assert_true(hn_div(HN_ZERO, HN_ZERO) == HN_ZERO);
 }
 
-/* The point of hw_t: 10^6 increments of 1e-7 onto 11.6 must not vanish. */
+/* The point of num_acc_t: 10^6 increments of 1e-7 onto 11.6 must not vanish. */
 static void test_wide_accumulator_keeps_small_increments(void **state)
 {
-    hw_t acc = hw_from(hn_from_float(11.6052f));
-    hn_gain_t g;
-    hw_t inc;
+    num_acc_t acc = hw_from(hn_from_float(11.6052f));
+    num_gain_t g;
+    num_acc_t inc;
     int i;
     (void)state;
     /* increment = 0.0008 * 1.25e-4 = 1e-7, formed as in the adaptive law */
@@ -114,7 +114,7 @@ static void test_hw_scale_matches_double(void **state)
     for (i = 0; i < 20000; i++) {
         double a = rng_uniform(&r, -20000.0, 20000.0);
         double gv = exp(rng_uniform(&r, log(1e-8), log(0.49)));
-        hn_gain_t g;
+        num_gain_t g;
         double got;
         memset(&g, 0, sizeof g);
         assert_int_equal(hn_gain_make((float)gv, &g), HAAC_OK);
@@ -126,7 +126,7 @@ static void test_hw_scale_matches_double(void **state)
 
 static void test_gain_make_rejects(void **state)
 {
-    hn_gain_t g;
+    num_gain_t g;
     (void)state;
     assert_int_equal(hn_gain_make(0.5f, &g), HAAC_EINVAL);
     assert_int_equal(hn_gain_make(-1e-3f, &g), HAAC_EINVAL);
@@ -172,7 +172,7 @@ static void test_q16_saturates(void **state)
  * hn_mul_sgn, hs_*, hw_sub_scaled, and the Q16.16 fast paths): each must give
  * the value of the plain definition it replaces ---- */
 
-static hn_t draw_hn(rng_t *r)
+static num_t draw_hn(rng_t *r)
 {
     uint64_t x = rng_next(r);
     switch (x & 3u) {
@@ -190,9 +190,9 @@ static void test_in_range_matches_valid(void **state)
     int i;
     (void)state;
     for (k = 0; k < sizeof limits / sizeof limits[0]; k++) {
-        hn_t lim = hn_from_float(limits[k]);
+        num_t lim = hn_from_float(limits[k]);
         hn_range_key_t key = hn_range_key(lim);
-        hn_t edge[8];
+        num_t edge[8];
         edge[0] = lim;
         edge[1] = hn_neg(lim);
         edge[2] = HN_ZERO;
@@ -211,7 +211,7 @@ static void test_in_range_matches_valid(void **state)
             assert_int_equal(hn_in_range(edge[i], key), hn_valid(edge[i], lim));
         }
         for (i = 0; i < 20000; i++) {
-            hn_t x = draw_hn(&r);
+            num_t x = draw_hn(&r);
             assert_int_equal(hn_in_range(x, key), hn_valid(x, lim));
         }
     }
@@ -231,10 +231,10 @@ static void test_mul_fits_and_mul_sgn(void **state)
     int i;
     (void)state;
     for (i = 0; i < 50000; i++) {
-        hn_t a = draw_hn(&r);
-        hn_t t = hn_from_float((float)rng_uniform(&r, -1.0, 1.0));
-        hn_t s;
-        hn_t c;
+        num_t a = draw_hn(&r);
+        num_t t = hn_from_float((float)rng_uniform(&r, -1.0, 1.0));
+        num_t s;
+        num_t c;
         if (i % 7 == 0) {
             t = (i & 8) ? HN_ONE : hn_neg(HN_ONE);
         }
@@ -258,8 +258,8 @@ static void test_sincos_bounded_by_one(void **state)
     int i;
     (void)state;
     for (i = 0; i < 200000; i++) {
-        hn_t s;
-        hn_t c;
+        num_t s;
+        num_t c;
         hn_sincos_turns((uint32_t)rng_next(&r), &s, &c);
         assert_true(hn_abs(s) <= HN_ONE && hn_abs(c) <= HN_ONE);
     }
@@ -271,9 +271,9 @@ static void test_plain_sums(void **state)
     int i;
     (void)state;
     for (i = 0; i < 20000; i++) {
-        hn_t a = draw_hn(&r), b = draw_hn(&r), c = draw_hn(&r), d = draw_hn(&r);
-        hn_t got = hs_round(hs_mac(hs_mac(hs_zero(), a, b), c, d));
-        hn_t wide = hw_round(hw_mac(hw_mac(hw_from(HN_ZERO), a, b), c, d));
+        num_t a = draw_hn(&r), b = draw_hn(&r), c = draw_hn(&r), d = draw_hn(&r);
+        num_t got = hs_round(hs_mac(hs_mac(hs_zero(), a, b), c, d));
+        num_t wide = hw_round(hw_mac(hw_mac(hw_from(HN_ZERO), a, b), c, d));
 #if HAAC_NUM_FIXED
         assert_true(got == wide); /* the same exact Q32.32 sum */
 #else
@@ -292,11 +292,11 @@ static void test_hw_sub_scaled(void **state)
     int i;
     (void)state;
     for (i = 0; i < 20000; i++) {
-        hn_gain_t g;
-        hw_t acc = hw_mac(hw_from(draw_hn(&r)), draw_hn(&r), draw_hn(&r));
-        hn_t x = draw_hn(&r);
-        hw_t want;
-        hw_t got;
+        num_gain_t g;
+        num_acc_t acc = hw_mac(hw_from(draw_hn(&r)), draw_hn(&r), draw_hn(&r));
+        num_t x = draw_hn(&r);
+        num_acc_t want;
+        num_acc_t got;
         memset(&g, 0, sizeof g);
         assert_int_equal(hn_gain_make((float)exp(rng_uniform(&r, log(1e-8), log(0.49))), &g), HAAC_OK);
         want = hw_add(acc, hw_neg(hw_scale(hw_from(x), g)));
@@ -305,7 +305,7 @@ static void test_hw_sub_scaled(void **state)
 #if HAAC_NUM_FIXED
         assert_true(got == want);
         {
-            hs_t sum = hs_mac(hs_mac(hs_zero(), x, draw_hn(&r)), draw_hn(&r), x);
+            num_dot_t sum = hs_mac(hs_mac(hs_zero(), x, draw_hn(&r)), draw_hn(&r), x);
             assert_true(hw_sub_scaled(acc, sum, g) == hw_add(acc, hw_neg(hw_scale(sum, g))));
         }
         assert_true(hw_add_hn(acc, x) == hw_add(acc, hw_from(x)));
@@ -313,8 +313,8 @@ static void test_hw_sub_scaled(void **state)
         assert_near(got.hi + got.lo, want.hi + want.lo, 0.0);
         {
             /* hw_add_hn is hw_add with a plain addend */
-            hw_t a1 = hw_add_hn(acc, x);
-            hw_t a2 = hw_add(acc, hw_from(x));
+            num_acc_t a1 = hw_add_hn(acc, x);
+            num_acc_t a2 = hw_add(acc, hw_from(x));
             assert_true(hw_round(a1) == hw_round(a2));
             assert_true(a1.hi == a2.hi);
         }
@@ -356,7 +356,7 @@ static void test_q16_fast_paths(void **state)
     for (k = 0; k < sizeof nedge / sizeof nedge[0]; k++) {
         for (l = 0; l < sizeof nedge / sizeof nedge[0]; l++) {
             int32_t a = nedge[k], b = nedge[l];
-            hn_t want = hn_sat64(((int64_t)a * b + 0x8000) >> 16);
+            num_t want = hn_sat64(((int64_t)a * b + 0x8000) >> 16);
             assert_true(hn_mul(a, b) == want);
             assert_true(hn_mul_sat(a, b) == want);
             assert_true(hn_add(a, b) == hn_sat64((int64_t)a + b));
