@@ -33,7 +33,7 @@ CPPCHECK_SRC_linux := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/linux/*.c)
 CPPCHECK_OPT_linux := --platform=unix64 --library=posix -D__GNUC__ -D__linux__ -D_DEFAULT_SOURCE \
                       -Ifirmware/port/linux
 CPPCHECK_SRC_stm32 := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/stm32f4/*.c)
-CPPCHECK_OPT_stm32 := --platform=arm32-wchar_t4 -D__GNUC__ -D__arm__ -DHAAC_PORT_DRIVE=1 -Ifirmware/port/stm32f4
+CPPCHECK_OPT_stm32 := --platform=arm32-wchar_t4 -D__GNUC__ -D__arm__ -Ifirmware/port/stm32f4
 CPPCHECK_SRC_mps2 := $(CPPCHECK_CORE_SRC) $(wildcard firmware/port/mps2/*.c)
 CPPCHECK_OPT_mps2 := --platform=arm32-wchar_t4 -D__GNUC__ -D__arm__ -Ifirmware/port/mps2
 

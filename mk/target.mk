@@ -51,10 +51,9 @@ TGT_LDFLAGS := -nostartfiles -Wl,--gc-sections -Wl,--no-warn-rwx-segments
 TGT_TEST_CFLAGS := $(filter-out -Wdouble-promotion,$(TGT_CFLAGS)) -Wno-double-promotion \
                    -I$(UNIT_DIR) -I$(CMOCKA_X)/include -I$(MPS2_DIR)
 
-# The drive application, once mk/sources.mk lists it.
+# The drive application and its protocol code.
 TGT_APP_SRC := $(strip $(APP_SRC))
 TGT_PROTO_SRC := $(strip $(PROTO_SRC))
-TGT_DRIVE := $(if $(TGT_APP_SRC),1,0)
 
 # The image's core: backend-neutral sources except the two-backend lookup
 # (an image carries one backend), plus its own backend.
@@ -102,7 +101,7 @@ $$($(1)_OUT)/port/%.o: $(STM32_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) \
-		-DSTM32_CHIP=$$($(1)_CHIP) -DHAAC_PORT_DRIVE=$$(TGT_DRIVE) -c $$< -o $$@
+		-DSTM32_CHIP=$$($(1)_CHIP) -c $$< -o $$@
 $$($(1)_OUT)/app/%.o: firmware/app/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")

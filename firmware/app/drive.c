@@ -706,6 +706,15 @@ void drive_on_tick(drive_t *d)
     }
 }
 
+void drive_status(const drive_t *d, drive_status_t *out)
+{
+    out->state = d->state;
+    out->fault = d->fault;
+    out->fault_detail = d->fault_detail;
+    out->ticks = d->ticks;
+    out->stats = d->stats;
+}
+
 void drive_on_accel_ready(drive_t *d)
 {
     hal_accel_sample_t s;

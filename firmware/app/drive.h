@@ -167,6 +167,19 @@ void drive_on_tick(drive_t *d);
 /* The accelerometer signalled data-ready. */
 void drive_on_accel_ready(drive_t *d);
 
+/* What a port reports about its drive (status line, host tools), without
+ * reading drive_t's fields. */
+typedef struct {
+    drive_state_t state;
+    drive_fault_t fault;
+    int32_t fault_detail;
+    uint32_t ticks;
+    drive_stats_t stats;
+} drive_status_t;
+
+/* Fill *out from d (both non-NULL). */
+void drive_status(const drive_t *d, drive_status_t *out);
+
 /* Put the outputs in the safe state: zero torque sent, FAULT latched with
  * code and detail (used by the application and by port fault handlers). */
 void drive_fault(drive_t *d, drive_fault_t code, int32_t detail);

@@ -30,7 +30,8 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_accel.h"
+#include "port_irq.h"
 
 #define ADXL_DEVID 0x00u
 #define ADXL_DEVID_VALUE 0xE5u
@@ -66,20 +67,20 @@ void EXTI4_IRQHandler(void);
 
 static void cs(int active)
 {
-    GPIO_BSRR(GPIOA_BASE) = active ? (1u << (ACCEL_CS_PIN + 16u)) : (1u << ACCEL_CS_PIN);
+    reg_write(GPIO_BSRR(GPIOA_BASE), active ? (1u << (ACCEL_CS_PIN + 16u)) : (1u << ACCEL_CS_PIN));
 }
 
 /* One full-duplex byte. HAAC_EIO if the SPI does not answer in time. */
 static haac_err_t spi_xfer(const hal_accel_t *a, uint8_t out, uint8_t *in)
 {
-    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_TXE, SPI_SR_TXE, a->spins) != HAAC_OK) {
+    if (port_wait_bits(SPI_SR(SPI1_BASE), SPI_SR_TXE, SPI_SR_TXE, a->spins) != HAAC_OK) {
         return HAAC_EIO;
     }
-    SPI_DR(SPI1_BASE) = out;
-    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_RXNE, SPI_SR_RXNE, a->spins) != HAAC_OK) {
+    reg_write(SPI_DR(SPI1_BASE), out);
+    if (port_wait_bits(SPI_SR(SPI1_BASE), SPI_SR_RXNE, SPI_SR_RXNE, a->spins) != HAAC_OK) {
         return HAAC_EIO;
     }
-    *in = (uint8_t)SPI_DR(SPI1_BASE);
+    *in = (uint8_t)reg_read(SPI_DR(SPI1_BASE));
     return HAAC_OK;
 }
 
@@ -96,7 +97,7 @@ static haac_err_t adxl_xfer(const hal_accel_t *a, uint8_t addr, uint8_t *buf, ui
     for (i = 0; err == HAAC_OK && i < n; i++) {
         err = spi_xfer(a, read ? 0u : buf[i], read ? &buf[i] : &dummy);
     }
-    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_BSY, 0u, a->spins) != HAAC_OK) {
+    if (port_wait_bits(SPI_SR(SPI1_BASE), SPI_SR_BSY, 0u, a->spins) != HAAC_OK) {
         err = HAAC_EIO;
     }
     cs(0);
@@ -126,29 +127,27 @@ haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
     /* one byte is 8 SCLK periods = 2^(br+1) * 8 pclk2 cycles; allow 4x */
     a->spins = port_spins_us(clk, 4u * ((2u << br) * 8u * 1000000u / clk->pclk2_hz + 1u));
 
-    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOAEN | RCC_AHB1ENR_GPIOCEN;
-    RCC_APB2ENR |= RCC_APB2ENR_SPI1EN | RCC_APB2ENR_SYSCFGEN;
-    (void)RCC_APB2ENR;
+    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOAEN | RCC_AHB1ENR_GPIOCEN);
+    reg_set(RCC_APB2ENR, RCC_APB2ENR_SPI1EN | RCC_APB2ENR_SYSCFGEN);
+    (void)reg_read(RCC_APB2ENR);
     cs(0);
     /* PA4 output (CS, idle high); PA5/6/7 AF5; PC4 input with pull-down */
-    GPIO_MODER(GPIOA_BASE) = (GPIO_MODER(GPIOA_BASE) & ~(0xFFu << 8)) | (GPIO_MODE_OUT << 8) |
-                             (GPIO_MODE_AF << 10) | (GPIO_MODE_AF << 12) | (GPIO_MODE_AF << 14);
-    GPIO_AFRL(GPIOA_BASE) = (GPIO_AFRL(GPIOA_BASE) & ~(0xFFFu << 20)) | (5u << 20) | (5u << 24) |
-                            (5u << 28);
-    GPIO_OSPEEDR(GPIOA_BASE) |= (2u << 8) | (2u << 10) | (2u << 14);
-    GPIO_MODER(GPIOC_BASE) &= ~(3u << (2u * ACCEL_INT_PIN));
-    GPIO_PUPDR(GPIOC_BASE) = (GPIO_PUPDR(GPIOC_BASE) & ~(3u << (2u * ACCEL_INT_PIN))) |
-                             (2u << (2u * ACCEL_INT_PIN));
+    reg_modify(GPIO_MODER(GPIOA_BASE), 0xFFu << 8,
+               (GPIO_MODE_OUT << 8) | (GPIO_MODE_AF << 10) | (GPIO_MODE_AF << 12) | (GPIO_MODE_AF << 14));
+    reg_modify(GPIO_AFRL(GPIOA_BASE), 0xFFFu << 20, (5u << 20) | (5u << 24) | (5u << 28));
+    reg_set(GPIO_OSPEEDR(GPIOA_BASE), (2u << 8) | (2u << 10) | (2u << 14));
+    reg_clear(GPIO_MODER(GPIOC_BASE), 3u << (2u * ACCEL_INT_PIN));
+    reg_modify(GPIO_PUPDR(GPIOC_BASE), 3u << (2u * ACCEL_INT_PIN), 2u << (2u * ACCEL_INT_PIN));
 
-    SPI_CR1(SPI1_BASE) = 0u;
-    SPI_CR1(SPI1_BASE) = SPI_CR1_CPHA | SPI_CR1_CPOL | SPI_CR1_MSTR | (br << SPI_CR1_BR_SHIFT) |
-                         SPI_CR1_SSM | SPI_CR1_SSI;
-    SPI_CR1(SPI1_BASE) |= SPI_CR1_SPE;
+    reg_write(SPI_CR1(SPI1_BASE), 0u);
+    reg_write(SPI_CR1(SPI1_BASE), SPI_CR1_CPHA | SPI_CR1_CPOL | SPI_CR1_MSTR | (br << SPI_CR1_BR_SHIFT) |
+                                      SPI_CR1_SSM | SPI_CR1_SSI);
+    reg_set(SPI_CR1(SPI1_BASE), SPI_CR1_SPE);
 
     /* EXTI4 <- port C, rising edge; unmasked in hal_accel_start */
-    SYSCFG_EXTICR(1) = (SYSCFG_EXTICR(1) & ~0xFu) | 2u;
-    EXTI_RTSR |= 1u << ACCEL_INT_PIN;
-    EXTI_FTSR &= ~(1u << ACCEL_INT_PIN);
+    reg_modify(SYSCFG_EXTICR(1), 0xFu, 2u);
+    reg_set(EXTI_RTSR, 1u << ACCEL_INT_PIN);
+    reg_clear(EXTI_FTSR, 1u << ACCEL_INT_PIN);
     a->ready = 1u;
     return HAAC_OK;
 }
@@ -211,8 +210,8 @@ haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
         return HAAC_EIO;
     }
     a->pending = 0u;
-    EXTI_PR = 1u << ACCEL_INT_PIN;
-    EXTI_IMR |= 1u << ACCEL_INT_PIN;
+    reg_write(EXTI_PR, 1u << ACCEL_INT_PIN);
+    reg_set(EXTI_IMR, 1u << ACCEL_INT_PIN);
     nvic_enable(IRQ_EXTI4, PORT_PRIO_ACCEL);
     if (adxl_write(a, ADXL_POWER_CTL, ADXL_POWER_MEASURE) != HAAC_OK) {
         hal_accel_stop(a);
@@ -230,7 +229,7 @@ haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
 
 void hal_accel_stop(hal_accel_t *a)
 {
-    EXTI_IMR &= ~(1u << ACCEL_INT_PIN);
+    reg_clear(EXTI_IMR, 1u << ACCEL_INT_PIN);
     nvic_disable(IRQ_EXTI4);
     if (a != NULL && a->ready) {
         (void)adxl_write(a, ADXL_POWER_CTL, 0u);
@@ -267,10 +266,10 @@ void EXTI4_IRQHandler(void)
 {
     hal_accel_t *a = &port_accel;
 
-    if ((EXTI_PR & (1u << ACCEL_INT_PIN)) == 0u) {
+    if ((reg_read(EXTI_PR) & (1u << ACCEL_INT_PIN)) == 0u) {
         return;
     }
-    EXTI_PR = 1u << ACCEL_INT_PIN;
+    reg_write(EXTI_PR, 1u << ACCEL_INT_PIN);
     a->events++;
     if (a->pending) {
         a->lost++;

@@ -23,7 +23,8 @@
 #include <string.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_can.h"
+#include "port_irq.h"
 
 #define CAN_RING_LEN 32u /* power of two */
 
@@ -122,51 +123,50 @@ haac_err_t port_can_init(hal_can_t *can, const port_clocks_t *clk, const port_ca
         return err;
     }
 
-    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOBEN;
-    RCC_APB1ENR |= RCC_APB1ENR_CAN1EN;
-    (void)RCC_APB1ENR;
+    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOBEN);
+    reg_set(RCC_APB1ENR, RCC_APB1ENR_CAN1EN);
+    (void)reg_read(RCC_APB1ENR);
     /* PB8 (RX), PB9 (TX): alternate function 9 */
-    GPIO_MODER(GPIOB_BASE) = (GPIO_MODER(GPIOB_BASE) & ~((3u << 16) | (3u << 18))) |
-                             (GPIO_MODE_AF << 16) | (GPIO_MODE_AF << 18);
-    GPIO_AFRH(GPIOB_BASE) = (GPIO_AFRH(GPIOB_BASE) & ~0xFFu) | (9u << 0) | (9u << 4);
-    GPIO_OSPEEDR(GPIOB_BASE) |= (2u << 18);
+    reg_modify(GPIO_MODER(GPIOB_BASE), (3u << 16) | (3u << 18), (GPIO_MODE_AF << 16) | (GPIO_MODE_AF << 18));
+    reg_modify(GPIO_AFRH(GPIOB_BASE), 0xFFu, (9u << 0) | (9u << 4));
+    reg_set(GPIO_OSPEEDR(GPIOB_BASE), 2u << 18);
 
     /* initialisation mode: leave sleep, request init, wait for INAK.
      * Entering it takes one bit time once the bus is idle (11 recessive
      * bits); allow 10 ms. */
     spins = port_spins_us(clk, 10000u);
-    CAN_MCR = (CAN_MCR & ~CAN_MCR_SLEEP) | CAN_MCR_INRQ;
-    if (port_wait_bits(&CAN_MSR, CAN_MSR_INAK | CAN_MSR_SLAK, CAN_MSR_INAK, spins) != HAAC_OK) {
+    reg_modify(CAN_MCR, CAN_MCR_SLEEP, CAN_MCR_INRQ);
+    if (port_wait_bits(CAN_MSR, CAN_MSR_INAK | CAN_MSR_SLAK, CAN_MSR_INAK, spins) != HAAC_OK) {
         return HAAC_ETIMEOUT;
     }
-    CAN_MCR = CAN_MCR_INRQ | CAN_MCR_ABOM | CAN_MCR_TXFP | CAN_MCR_DBF;
-    CAN_BTR = ((t.brp - 1u) << CAN_BTR_BRP_SHIFT) | ((t.bs1 - 1u) << CAN_BTR_TS1_SHIFT) |
-              ((t.bs2 - 1u) << CAN_BTR_TS2_SHIFT) | (0u << CAN_BTR_SJW_SHIFT);
+    reg_write(CAN_MCR, CAN_MCR_INRQ | CAN_MCR_ABOM | CAN_MCR_TXFP | CAN_MCR_DBF);
+    reg_write(CAN_BTR, ((t.brp - 1u) << CAN_BTR_BRP_SHIFT) | ((t.bs1 - 1u) << CAN_BTR_TS1_SHIFT) |
+                           ((t.bs2 - 1u) << CAN_BTR_TS2_SHIFT) | (0u << CAN_BTR_SJW_SHIFT));
 
     /* filters: two id/mask pairs per bank, 16-bit scale, mask mode, FIFO 0.
      * The mask also requires RTR = 0 and IDE = 0: only standard data frames.
      * An odd count repeats the last pair. */
     banks = (cfg->n_filters + 1u) / 2u;
-    CAN_FMR |= CAN_FMR_FINIT;
+    reg_set(CAN_FMR, CAN_FMR_FINIT);
     for (bank = 0; bank < banks; bank++) {
         const port_can_filter_t *a = &cfg->filter[2u * bank];
         const port_can_filter_t *b = (2u * bank + 1u < cfg->n_filters) ? a + 1 : a;
         uint32_t bit = 1u << bank;
-        CAN_FA1R &= ~bit;
-        CAN_FM1R &= ~bit;
-        CAN_FS1R &= ~bit;
-        CAN_FFA1R &= ~bit;
-        CAN_FR1(bank) = filt16(a->id, 0u, 0u) | (filt16(a->mask, 1u, 1u) << 16);
-        CAN_FR2(bank) = filt16(b->id, 0u, 0u) | (filt16(b->mask, 1u, 1u) << 16);
-        CAN_FA1R |= bit;
+        reg_clear(CAN_FA1R, bit);
+        reg_clear(CAN_FM1R, bit);
+        reg_clear(CAN_FS1R, bit);
+        reg_clear(CAN_FFA1R, bit);
+        reg_write(CAN_FR1(bank), filt16(a->id, 0u, 0u) | (filt16(a->mask, 1u, 1u) << 16));
+        reg_write(CAN_FR2(bank), filt16(b->id, 0u, 0u) | (filt16(b->mask, 1u, 1u) << 16));
+        reg_set(CAN_FA1R, bit);
     }
-    CAN_FMR &= ~CAN_FMR_FINIT;
+    reg_clear(CAN_FMR, CAN_FMR_FINIT);
 
-    CAN_IER = CAN_IER_FMPIE0 | CAN_IER_FOVIE0 | CAN_IER_BOFIE | CAN_IER_ERRIE;
+    reg_write(CAN_IER, CAN_IER_FMPIE0 | CAN_IER_FOVIE0 | CAN_IER_BOFIE | CAN_IER_ERRIE);
     /* normal mode: the controller joins the bus after 11 recessive bits */
-    CAN_MCR &= ~CAN_MCR_INRQ;
-    if (port_wait_bits(&CAN_MSR, CAN_MSR_INAK, 0u, spins) != HAAC_OK) {
-        CAN_IER = 0u;
+    reg_clear(CAN_MCR, CAN_MCR_INRQ);
+    if (port_wait_bits(CAN_MSR, CAN_MSR_INAK, 0u, spins) != HAAC_OK) {
+        reg_write(CAN_IER, 0u);
         return HAAC_ETIMEOUT;
     }
     can->ready = 1u;
@@ -177,7 +177,7 @@ haac_err_t port_can_init(hal_can_t *can, const port_clocks_t *clk, const port_ca
 
 static int can_bus_off(const hal_can_t *can)
 {
-    return !can->ready || (CAN_ESR & CAN_ESR_BOFF) != 0u;
+    return !can->ready || (reg_read(CAN_ESR) & CAN_ESR_BOFF) != 0u;
 }
 
 haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
@@ -194,7 +194,7 @@ haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
     if (can_bus_off(can)) {
         return HAAC_EIO;
     }
-    tsr = CAN_TSR;
+    tsr = reg_read(CAN_TSR);
     if ((tsr & CAN_TSR_TME_MASK) == 0u) {
         can->tx_dropped++;
         return HAAC_EOVERFLOW;
@@ -206,10 +206,10 @@ haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
     for (i = 4u; i < f->dlc; i++) {
         hi |= (uint32_t)f->data[i] << (8u * (i - 4u));
     }
-    CAN_TDTR(mb) = f->dlc;
-    CAN_TDLR(mb) = lo;
-    CAN_TDHR(mb) = hi;
-    CAN_TIR(mb) = (f->id << CAN_TIR_STID_SHIFT) | CAN_TIR_TXRQ;
+    reg_write(CAN_TDTR(mb), f->dlc);
+    reg_write(CAN_TDLR(mb), lo);
+    reg_write(CAN_TDHR(mb), hi);
+    reg_write(CAN_TIR(mb), (f->id << CAN_TIR_STID_SHIFT) | CAN_TIR_TXRQ);
     can->tx_frames++;
     return HAAC_OK;
 }
@@ -227,7 +227,7 @@ haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
     }
     *f = can->ring[tail & (CAN_RING_LEN - 1u)];
     /* the copy completes before the slot is given back */
-    __asm volatile("dmb" ::: "memory");
+    cpu_dmb();
     can->tail = tail + 1u;
     return HAAC_OK;
 }
@@ -240,7 +240,7 @@ void port_can_stats(const hal_can_t *can, port_can_stats_t *out)
     out->tx_frames = can->tx_frames;
     out->tx_dropped = can->tx_dropped;
     out->bus_off_events = can->bus_off_events;
-    out->esr = can->ready ? CAN_ESR : 0u;
+    out->esr = can->ready ? reg_read(CAN_ESR) : 0u;
 }
 
 void CAN1_RX0_IRQHandler(void);
@@ -252,19 +252,19 @@ void CAN1_RX0_IRQHandler(void)
     hal_can_t *can = &port_can;
     uint32_t guard;
 
-    if ((CAN_RF0R & CAN_RF0R_FOVR0) != 0u) {
+    if ((reg_read(CAN_RF0R) & CAN_RF0R_FOVR0) != 0u) {
         can->rx_fifo_overrun++;
-        CAN_RF0R = CAN_RF0R_FOVR0; /* rc_w1 */
+        reg_write(CAN_RF0R, CAN_RF0R_FOVR0); /* rc_w1 */
     }
     /* at most the 3 FIFO entries per call, so a stuck FMP cannot hang here */
-    for (guard = 0; guard < 3u && (CAN_RF0R & CAN_RF0R_FMP0_MASK) != 0u; guard++) {
-        uint32_t rir = CAN_RI0R;
-        uint32_t rdtr = CAN_RDT0R;
-        uint32_t lo = CAN_RDL0R;
-        uint32_t hi = CAN_RDH0R;
+    for (guard = 0; guard < 3u && (reg_read(CAN_RF0R) & CAN_RF0R_FMP0_MASK) != 0u; guard++) {
+        uint32_t rir = reg_read(CAN_RI0R);
+        uint32_t rdtr = reg_read(CAN_RDT0R);
+        uint32_t lo = reg_read(CAN_RDL0R);
+        uint32_t hi = reg_read(CAN_RDH0R);
         uint32_t head = can->head;
 
-        CAN_RF0R = CAN_RF0R_RFOM0; /* release the output mailbox */
+        reg_write(CAN_RF0R, CAN_RF0R_RFOM0); /* release the output mailbox */
         if ((rir & (CAN_RIR_IDE | CAN_RIR_RTR)) != 0u) {
             continue; /* the filters admit neither; defensive */
         }
@@ -282,7 +282,7 @@ void CAN1_RX0_IRQHandler(void)
                 f->data[4u + i] = (uint8_t)(hi >> (8u * i));
             }
         }
-        __asm volatile("dmb" ::: "memory"); /* the frame is stored before it is published */
+        cpu_dmb(); /* the frame is stored before it is published */
         can->head = head + 1u;
         can->rx_frames++;
     }
@@ -291,11 +291,11 @@ void CAN1_RX0_IRQHandler(void)
 /* Status change / error: count bus-off, keep the last error status. */
 void CAN1_SCE_IRQHandler(void)
 {
-    uint32_t esr = CAN_ESR;
+    uint32_t esr = reg_read(CAN_ESR);
 
     port_can.esr = esr;
     if ((esr & CAN_ESR_BOFF) != 0u) {
         port_can.bus_off_events++;
     }
-    CAN_MSR = CAN_MSR_ERRI; /* rc_w1 */
+    reg_write(CAN_MSR, CAN_MSR_ERRI); /* rc_w1 */
 }

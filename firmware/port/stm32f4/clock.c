@@ -18,23 +18,23 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_clock.h"
 
 /* Spin budget of the oscillator waits. HSE start-up is 2 ms max for a
  * crystal (datasheet), PLL lock 100..300 us; at 16 MHz HSI a loop pass is at
  * least 4 cycles, so 40000 passes >= 10 ms. */
 #define CLK_SPINS_OSC 40000u
 
-haac_err_t port_wait_bits(const volatile uint32_t *reg, uint32_t mask, uint32_t want, uint32_t spins)
+haac_err_t port_wait_bits(uint32_t reg, uint32_t mask, uint32_t want, uint32_t spins)
 {
     uint32_t i;
 
     for (i = 0; i < spins; i++) {
-        if ((*reg & mask) == want) {
+        if ((reg_read(reg) & mask) == want) {
             return HAAC_OK;
         }
     }
-    return (*reg & mask) == want ? HAAC_OK : HAAC_ETIMEOUT;
+    return (reg_read(reg) & mask) == want ? HAAC_OK : HAAC_ETIMEOUT;
 }
 
 uint32_t port_spins_us(const port_clocks_t *clk, uint32_t us)
@@ -68,21 +68,21 @@ static void fill(port_clocks_t *out, port_clk_source_t src, uint32_t sysclk, uin
 static haac_err_t set_flash_ws(uint32_t hclk_hz)
 {
     uint32_t ws = CHIP_FLASH_WS(hclk_hz);
-    FLASH_ACR = FLASH_ACR_PRFTEN | FLASH_ACR_ICEN | FLASH_ACR_DCEN | ws;
+    reg_write(FLASH_ACR, FLASH_ACR_PRFTEN | FLASH_ACR_ICEN | FLASH_ACR_DCEN | ws);
     /* RM0090 3.5.1: check the new latency is taken into account */
-    return port_wait_bits(&FLASH_ACR, FLASH_ACR_LATENCY_MASK, ws, 16u);
+    return port_wait_bits(FLASH_ACR, FLASH_ACR_LATENCY_MASK, ws, 16u);
 }
 
 /* Stay on (or return to) the HSI with undivided buses. */
 static void use_hsi(port_clocks_t *out)
 {
-    RCC_CR |= RCC_CR_HSION;
-    if (port_wait_bits(&RCC_CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY, CLK_SPINS_OSC) != HAAC_OK) {
+    reg_set(RCC_CR, RCC_CR_HSION);
+    if (port_wait_bits(RCC_CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY, CLK_SPINS_OSC) != HAAC_OK) {
         out->timeouts |= CLK_TO_HSI;
     }
-    RCC_CFGR = (RCC_CFGR & ~RCC_CFGR_SW_MASK) | RCC_CFGR_SW_HSI;
-    RCC_CFGR &= ~((7u << RCC_CFGR_PPRE1_SHIFT) | (7u << RCC_CFGR_PPRE2_SHIFT) |
-                  (0xFu << RCC_CFGR_HPRE_SHIFT));
+    reg_modify(RCC_CFGR, RCC_CFGR_SW_MASK, RCC_CFGR_SW_HSI);
+    reg_clear(RCC_CFGR, (7u << RCC_CFGR_PPRE1_SHIFT) | (7u << RCC_CFGR_PPRE2_SHIFT) |
+                            (0xFu << RCC_CFGR_HPRE_SHIFT));
     fill(out, PORT_CLK_HSI, BOARD_HSI_HZ, 1u, 1u);
 }
 
@@ -97,14 +97,14 @@ void port_clock_init(port_clocks_t *out)
     fill(out, PORT_CLK_HSI, BOARD_HSI_HZ, 1u, 1u); /* the reset state */
 
     /* 1. the crystal, else the HSI as PLL source */
-    RCC_CR |= RCC_CR_HSEON;
-    if (port_wait_bits(&RCC_CR, RCC_CR_HSERDY, RCC_CR_HSERDY, CLK_SPINS_OSC) != HAAC_OK) {
+    reg_set(RCC_CR, RCC_CR_HSEON);
+    if (port_wait_bits(RCC_CR, RCC_CR_HSERDY, RCC_CR_HSERDY, CLK_SPINS_OSC) != HAAC_OK) {
         out->timeouts |= CLK_TO_HSE;
-        RCC_CR &= ~RCC_CR_HSEON;
+        reg_clear(RCC_CR, RCC_CR_HSEON);
         src_hz = BOARD_HSI_HZ;
         pllsrc = 0u;
         src = PORT_CLK_PLL_HSI;
-        if (port_wait_bits(&RCC_CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY, CLK_SPINS_OSC) != HAAC_OK) {
+        if (port_wait_bits(RCC_CR, RCC_CR_HSIRDY, RCC_CR_HSIRDY, CLK_SPINS_OSC) != HAAC_OK) {
             out->timeouts |= CLK_TO_HSI;
             use_hsi(out);
             return;
@@ -113,39 +113,39 @@ void port_clock_init(port_clocks_t *out)
 
 #if CHIP_HAS_VOS
     /* regulator scale 1: needed above 144 MHz on the F405 */
-    RCC_APB1ENR |= RCC_APB1ENR_PWREN;
-    (void)RCC_APB1ENR; /* read back: the enable takes effect before the access */
-    PWR_CR |= PWR_CR_VOS;
+    reg_set(RCC_APB1ENR, RCC_APB1ENR_PWREN);
+    (void)reg_read(RCC_APB1ENR); /* read back: the enable takes effect before the access */
+    reg_set(PWR_CR, PWR_CR_VOS);
 #endif
 
     /* 2. the PLL (must be off while configured) */
-    RCC_CR &= ~RCC_CR_PLLON;
+    reg_clear(RCC_CR, RCC_CR_PLLON);
     pllm = src_hz / CHIP_PLL_IN_HZ;
-    RCC_PLLCFGR = (pllm << RCC_PLLCFGR_PLLM_SHIFT) | (CHIP_PLLN << RCC_PLLCFGR_PLLN_SHIFT) |
-                  (0u << RCC_PLLCFGR_PLLP_SHIFT) /* /2 */ | pllsrc |
-                  (CHIP_PLLQ << RCC_PLLCFGR_PLLQ_SHIFT);
-    RCC_CR |= RCC_CR_PLLON;
-    if (port_wait_bits(&RCC_CR, RCC_CR_PLLRDY, RCC_CR_PLLRDY, CLK_SPINS_OSC) != HAAC_OK) {
+    reg_write(RCC_PLLCFGR, (pllm << RCC_PLLCFGR_PLLM_SHIFT) | (CHIP_PLLN << RCC_PLLCFGR_PLLN_SHIFT) |
+                               (0u << RCC_PLLCFGR_PLLP_SHIFT) /* /2 */ | pllsrc |
+                               (CHIP_PLLQ << RCC_PLLCFGR_PLLQ_SHIFT));
+    reg_set(RCC_CR, RCC_CR_PLLON);
+    if (port_wait_bits(RCC_CR, RCC_CR_PLLRDY, RCC_CR_PLLRDY, CLK_SPINS_OSC) != HAAC_OK) {
         out->timeouts |= CLK_TO_PLL;
-        RCC_CR &= ~RCC_CR_PLLON;
+        reg_clear(RCC_CR, RCC_CR_PLLON);
         use_hsi(out);
         return;
     }
 
     /* 3. bus dividers first, then flash latency, then the switch */
-    RCC_CFGR = (RCC_CFGR & ~((7u << RCC_CFGR_PPRE1_SHIFT) | (7u << RCC_CFGR_PPRE2_SHIFT) |
-                             (0xFu << RCC_CFGR_HPRE_SHIFT))) |
+    reg_modify(RCC_CFGR,
+               (7u << RCC_CFGR_PPRE1_SHIFT) | (7u << RCC_CFGR_PPRE2_SHIFT) | (0xFu << RCC_CFGR_HPRE_SHIFT),
                (ppre_bits(CHIP_APB1_DIV) << RCC_CFGR_PPRE1_SHIFT) |
-               (ppre_bits(CHIP_APB2_DIV) << RCC_CFGR_PPRE2_SHIFT);
+                   (ppre_bits(CHIP_APB2_DIV) << RCC_CFGR_PPRE2_SHIFT));
     if (set_flash_ws(CHIP_SYSCLK_HZ) != HAAC_OK) {
         out->timeouts |= CLK_TO_FLASH;
         (void)set_flash_ws(BOARD_HSI_HZ);
-        RCC_CR &= ~RCC_CR_PLLON;
+        reg_clear(RCC_CR, RCC_CR_PLLON);
         use_hsi(out);
         return;
     }
-    RCC_CFGR = (RCC_CFGR & ~RCC_CFGR_SW_MASK) | RCC_CFGR_SW_PLL;
-    if (port_wait_bits(&RCC_CFGR, 3u << RCC_CFGR_SWS_SHIFT, RCC_CFGR_SW_PLL << RCC_CFGR_SWS_SHIFT,
+    reg_modify(RCC_CFGR, RCC_CFGR_SW_MASK, RCC_CFGR_SW_PLL);
+    if (port_wait_bits(RCC_CFGR, 3u << RCC_CFGR_SWS_SHIFT, RCC_CFGR_SW_PLL << RCC_CFGR_SWS_SHIFT,
                        CLK_SPINS_OSC) != HAAC_OK) {
         out->timeouts |= CLK_TO_SWITCH;
         use_hsi(out);

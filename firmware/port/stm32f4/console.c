@@ -8,29 +8,27 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_console.h"
 
 static uint32_t console_spins;
 static uint8_t console_ok;
 
 void console_init(const port_clocks_t *clk, uint32_t baud)
 {
-    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOAEN;
-    RCC_APB2ENR |= RCC_APB2ENR_USART1EN;
-    (void)RCC_APB2ENR;
+    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOAEN);
+    reg_set(RCC_APB2ENR, RCC_APB2ENR_USART1EN);
+    (void)reg_read(RCC_APB2ENR);
     /* PA9 (TX), PA10 (RX): alternate function 7 */
-    GPIO_MODER(GPIOA_BASE) = (GPIO_MODER(GPIOA_BASE) & ~((3u << 18) | (3u << 20))) |
-                             (GPIO_MODE_AF << 18) | (GPIO_MODE_AF << 20);
-    GPIO_AFRH(GPIOA_BASE) = (GPIO_AFRH(GPIOA_BASE) & ~((0xFu << 4) | (0xFu << 8))) |
-                            (7u << 4) | (7u << 8);
-    GPIO_PUPDR(GPIOA_BASE) = (GPIO_PUPDR(GPIOA_BASE) & ~(3u << 20)) | (1u << 20);
+    reg_modify(GPIO_MODER(GPIOA_BASE), (3u << 18) | (3u << 20), (GPIO_MODE_AF << 18) | (GPIO_MODE_AF << 20));
+    reg_modify(GPIO_AFRH(GPIOA_BASE), (0xFu << 4) | (0xFu << 8), (7u << 4) | (7u << 8));
+    reg_modify(GPIO_PUPDR(GPIOA_BASE), 3u << 20, 1u << 20);
 
-    USART_CR1(USART1_BASE) = 0u;
+    reg_write(USART_CR1(USART1_BASE), 0u);
     /* oversampling by 16: BRR = round(f_pclk2 / baud) in 12.4 fixed point */
-    USART_BRR(USART1_BASE) = (clk->pclk2_hz + baud / 2u) / baud;
-    USART_CR2(USART1_BASE) = 0u;
-    USART_CR3(USART1_BASE) = 0u;
-    USART_CR1(USART1_BASE) = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE;
+    reg_write(USART_BRR(USART1_BASE), (clk->pclk2_hz + baud / 2u) / baud);
+    reg_write(USART_CR2(USART1_BASE), 0u);
+    reg_write(USART_CR3(USART1_BASE), 0u);
+    reg_write(USART_CR1(USART1_BASE), USART_CR1_UE | USART_CR1_TE | USART_CR1_RE);
     /* one character at 115200 is 87 us; allow 4 */
     console_spins = port_spins_us(clk, 4u * (10000000u / baud + 1u));
     console_ok = 1u;
@@ -41,12 +39,11 @@ static void console_putc(char c)
     if (!console_ok) {
         return;
     }
-    if (port_wait_bits(&USART_SR(USART1_BASE), USART_SR_TXE, USART_SR_TXE, console_spins) !=
-        HAAC_OK) {
+    if (port_wait_bits(USART_SR(USART1_BASE), USART_SR_TXE, USART_SR_TXE, console_spins) != HAAC_OK) {
         console_ok = 0u; /* stop trying: the rest of the run is silent */
         return;
     }
-    USART_DR(USART1_BASE) = (uint32_t)(unsigned char)c;
+    reg_write(USART_DR(USART1_BASE), (uint32_t)(unsigned char)c);
 }
 
 void console_puts(const char *s)

@@ -12,37 +12,19 @@
  * resumes control by itself. The record survives a reset, not a power loss;
  * a checksum tells a record from RAM noise.
  *
- * The entry stub is naked so that it finds the exception frame on whichever
- * stack was active (EXC_RETURN bit 2) before any C code moves SP.
+ * The entry stub (fault_entry.c) is naked so that it finds the exception
+ * frame on whichever stack was active before any C code moves SP.
  */
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_fault.h"
+#include "port_power.h"
+#include "port_console.h"
 
 extern port_fault_record_t port_fault_record; /* placed by the linker script */
 
-void port_fault_entry(void);
 void port_fault_c(const uint32_t *frame, uint32_t exc_return);
-
-void port_outputs_init(void)
-{
-    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOBEN;
-    (void)RCC_AHB1ENR;
-    port_outputs_safe();
-    GPIO_MODER(BOARD_EN_GATE_PORT) =
-        (GPIO_MODER(BOARD_EN_GATE_PORT) & ~(3u << (2u * BOARD_EN_GATE_PIN))) |
-        (GPIO_MODE_OUT << (2u * BOARD_EN_GATE_PIN));
-    /* pull-down too, so the pin stays low if the output driver is ever off */
-    GPIO_PUPDR(BOARD_EN_GATE_PORT) =
-        (GPIO_PUPDR(BOARD_EN_GATE_PORT) & ~(3u << (2u * BOARD_EN_GATE_PIN))) |
-        (2u << (2u * BOARD_EN_GATE_PIN));
-}
-
-void port_outputs_safe(void)
-{
-    GPIO_BSRR(BOARD_EN_GATE_PORT) = 1u << (BOARD_EN_GATE_PIN + 16u);
-}
 
 static uint32_t record_check(const port_fault_record_t *r)
 {
@@ -68,23 +50,13 @@ void port_fault_clear(void)
 
 void port_reset(void)
 {
-    __asm volatile("dsb" ::: "memory");
-    SCB_AIRCR = SCB_AIRCR_SYSRESETREQ | (SCB_AIRCR & (7u << SCB_AIRCR_PRIGROUP_SHIFT));
-    __asm volatile("dsb" ::: "memory");
+    cpu_dsb();
+    reg_write(SCB_AIRCR, SCB_AIRCR_VECTKEY | SCB_AIRCR_SYSRESETREQ |
+                             (reg_read(SCB_AIRCR) & (7u << SCB_AIRCR_PRIGROUP_SHIFT)));
+    cpu_dsb();
     for (;;) {
         /* the reset takes a few cycles */
     }
-}
-
-__attribute__((naked)) void port_fault_entry(void)
-{
-    __asm volatile(
-        "tst lr, #4\n\t"
-        "ite eq\n\t"
-        "mrseq r0, msp\n\t"
-        "mrsne r0, psp\n\t"
-        "mov r1, lr\n\t"
-        "b port_fault_c\n\t");
 }
 
 static const char *fault_name(uint32_t exc)
@@ -106,15 +78,15 @@ void port_fault_c(const uint32_t *frame, uint32_t exc_return)
     uint32_t count;
 
     port_outputs_safe();
-    __asm volatile("mrs %0, ipsr" : "=r"(ipsr));
+    ipsr = cpu_ipsr();
     count = port_fault_previous() != NULL ? r->count + 1u : 1u;
     r->magic = PORT_FAULT_MAGIC;
     r->count = count;
     r->exception = ipsr & 0x1FFu;
-    r->cfsr = SCB_CFSR;
-    r->hfsr = SCB_HFSR;
-    r->mmfar = SCB_MMFAR;
-    r->bfar = SCB_BFAR;
+    r->cfsr = reg_read(SCB_CFSR);
+    r->hfsr = reg_read(SCB_HFSR);
+    r->mmfar = reg_read(SCB_MMFAR);
+    r->bfar = reg_read(SCB_BFAR);
     /* a corrupt SP would fault again on these reads: only use it if it
      * points into SRAM */
     if ((uintptr_t)frame >= 0x20000000u && (uintptr_t)frame < 0x20020000u - 32u) {
@@ -137,4 +109,11 @@ void port_fault_c(const uint32_t *frame, uint32_t exc_return)
     console_put_hex32(r->hfsr);
     console_puts("; outputs safe, resetting\n");
     port_reset();
+}
+
+uint32_t port_reset_flags(void)
+{
+    uint32_t f = reg_read(RCC_CSR) & 0xFE000000u;
+    reg_set(RCC_CSR, RCC_CSR_RMVF);
+    return f;
 }

@@ -14,7 +14,7 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_wdg.h"
 
 #define LSI_NOMINAL_HZ 32000u
 
@@ -56,25 +56,25 @@ haac_err_t hal_wdg_start(hal_wdg_t *w, uint32_t timeout_ms)
     if (reload > 0xFFFu) {
         reload = 0xFFFu;
     }
-    DBGMCU_APB1_FZ |= DBGMCU_APB1_FZ_IWDG_STOP;
-    IWDG_KR = IWDG_KEY_START; /* also starts the LSI */
-    IWDG_KR = IWDG_KEY_ACCESS;
-    IWDG_PR = pr;
-    IWDG_RLR = reload;
+    reg_set(DBGMCU_APB1_FZ, DBGMCU_APB1_FZ_IWDG_STOP);
+    reg_write(IWDG_KR, IWDG_KEY_START); /* also starts the LSI */
+    reg_write(IWDG_KR, IWDG_KEY_ACCESS);
+    reg_write(IWDG_PR, pr);
+    reg_write(IWDG_RLR, reload);
     w->started = 1u;
-    if (port_wait_bits(&IWDG_SR, IWDG_SR_PVU | IWDG_SR_RVU, 0u, w->spins) != HAAC_OK) {
+    if (port_wait_bits(IWDG_SR, IWDG_SR_PVU | IWDG_SR_RVU, 0u, w->spins) != HAAC_OK) {
         /* running, but perhaps with the reset-default timeout (~512 ms at
          * /4, 0xFFF): the caller reports it */
-        IWDG_KR = IWDG_KEY_RELOAD;
+        reg_write(IWDG_KR, IWDG_KEY_RELOAD);
         return HAAC_ETIMEOUT;
     }
-    IWDG_KR = IWDG_KEY_RELOAD;
+    reg_write(IWDG_KR, IWDG_KEY_RELOAD);
     return HAAC_OK;
 }
 
 void hal_wdg_kick(hal_wdg_t *w)
 {
     if (w != NULL && w->started) {
-        IWDG_KR = IWDG_KEY_RELOAD;
+        reg_write(IWDG_KR, IWDG_KEY_RELOAD);
     }
 }

@@ -11,7 +11,9 @@
  */
 #include <stdint.h>
 #include "stm32f4_regs.h"
-#include "port.h"
+#include "port_fault.h"
+#include "port_irq.h"
+#include "haac_config.h"
 
 extern uint32_t __data_load;
 extern uint32_t __data_start;
@@ -43,22 +45,23 @@ void Reset_Handler(void)
 #if defined(__ARM_FP)
     /* CP10/CP11 full access; lazy stacking of the FP context stays on
      * (reset default), so ISRs that use no FP register pay nothing */
-    SCB_CPACR |= 0xFu << 20;
-    __asm volatile("dsb\n\tisb" ::: "memory");
+    reg_set(SCB_CPACR, 0xFu << 20);
+    cpu_dsb();
+    cpu_isb();
 #endif
-    SCB_SHCSR |= SCB_SHCSR_FAULTS_EN;
-    SCB_CCR |= SCB_CCR_DIV_0_TRP;
+    reg_set(SCB_SHCSR, SCB_SHCSR_FAULTS_EN);
+    reg_set(SCB_CCR, SCB_CCR_DIV_0_TRP);
     (void)main();
     port_reset(); /* main never returns; if it did, start again safely */
 }
 
-typedef void (*vector_t)(void);
-
 #define V_FAULT port_fault_entry
 
+HAAC_STATIC_ASSERT(PORT_VECTORS == 16u + IRQ_COUNT, vector_count);
+
 /* 16 system exceptions, then IRQ 0..81 in order (RM0090 table 61). */
-__attribute__((section(".vectors"), used)) static const vector_t port_vectors[16u + IRQ_COUNT] = {
-    (vector_t)(uintptr_t)&__stack_top,
+__attribute__((section(".vectors"), used)) const port_vector_t port_vectors[PORT_VECTORS] = {
+    (port_vector_t)(uintptr_t)&__stack_top,
     Reset_Handler,
     V_FAULT, /* NMI */
     V_FAULT, /* HardFault */

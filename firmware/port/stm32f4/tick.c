@@ -13,7 +13,8 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_tick.h"
+#include "port_irq.h"
 
 struct hal_tick {
     uint32_t tim_hz;
@@ -37,17 +38,17 @@ haac_err_t port_tick_init(hal_tick_t *t, const port_clocks_t *clk)
     t->period_us = 0u;
     t->ticks = 0u;
     t->wraps = 0u;
-    RCC_APB1ENR |= RCC_APB1ENR_TIM2EN | RCC_APB1ENR_TIM5EN;
-    (void)RCC_APB1ENR;
+    reg_set(RCC_APB1ENR, RCC_APB1ENR_TIM2EN | RCC_APB1ENR_TIM5EN);
+    (void)reg_read(RCC_APB1ENR);
 
     /* time base: 1 MHz, full 32-bit range, update on overflow only */
-    TIM_CR1(TIM5_BASE) = 0u;
-    TIM_PSC(TIM5_BASE) = t->tim_hz / 1000000u - 1u;
-    TIM_ARR(TIM5_BASE) = 0xFFFFFFFFu;
-    TIM_EGR(TIM5_BASE) = TIM_EGR_UG; /* load the prescaler now */
-    TIM_SR(TIM5_BASE) = 0u;
-    TIM_DIER(TIM5_BASE) = TIM_DIER_UIE;
-    TIM_CR1(TIM5_BASE) = TIM_CR1_URS | TIM_CR1_CEN;
+    reg_write(TIM_CR1(TIM5_BASE), 0u);
+    reg_write(TIM_PSC(TIM5_BASE), t->tim_hz / 1000000u - 1u);
+    reg_write(TIM_ARR(TIM5_BASE), 0xFFFFFFFFu);
+    reg_write(TIM_EGR(TIM5_BASE), TIM_EGR_UG); /* load the prescaler now */
+    reg_write(TIM_SR(TIM5_BASE), 0u);
+    reg_write(TIM_DIER(TIM5_BASE), TIM_DIER_UIE);
+    reg_write(TIM_CR1(TIM5_BASE), TIM_CR1_URS | TIM_CR1_CEN);
     nvic_enable(IRQ_TIM5, PORT_PRIO_TIMEBASE);
     t->ready = 1u;
     return HAAC_OK;
@@ -65,16 +66,16 @@ haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
         return HAAC_EUNSUPPORTED;
     }
     nvic_disable(IRQ_TIM2);
-    TIM_CR1(TIM2_BASE) = 0u;
-    TIM_PSC(TIM2_BASE) = 0u;
-    TIM_ARR(TIM2_BASE) = (uint32_t)(clocks / 1000000u) - 1u;
-    TIM_CNT(TIM2_BASE) = 0u;
-    TIM_EGR(TIM2_BASE) = TIM_EGR_UG;
-    TIM_SR(TIM2_BASE) = 0u;
-    TIM_DIER(TIM2_BASE) = TIM_DIER_UIE;
+    reg_write(TIM_CR1(TIM2_BASE), 0u);
+    reg_write(TIM_PSC(TIM2_BASE), 0u);
+    reg_write(TIM_ARR(TIM2_BASE), (uint32_t)(clocks / 1000000u) - 1u);
+    reg_write(TIM_CNT(TIM2_BASE), 0u);
+    reg_write(TIM_EGR(TIM2_BASE), TIM_EGR_UG);
+    reg_write(TIM_SR(TIM2_BASE), 0u);
+    reg_write(TIM_DIER(TIM2_BASE), TIM_DIER_UIE);
     t->period_us = period_us;
     t->ticks = 0u;
-    TIM_CR1(TIM2_BASE) = TIM_CR1_ARPE | TIM_CR1_URS | TIM_CR1_CEN;
+    reg_write(TIM_CR1(TIM2_BASE), TIM_CR1_ARPE | TIM_CR1_URS | TIM_CR1_CEN);
     nvic_enable(IRQ_TIM2, PORT_PRIO_TICK);
     return HAAC_OK;
 }
@@ -82,8 +83,8 @@ haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
 void hal_tick_stop(hal_tick_t *t)
 {
     (void)t;
-    TIM_CR1(TIM2_BASE) = 0u;
-    TIM_DIER(TIM2_BASE) = 0u;
+    reg_write(TIM_CR1(TIM2_BASE), 0u);
+    reg_write(TIM_DIER(TIM2_BASE), 0u);
     nvic_disable(IRQ_TIM2);
 }
 
@@ -101,10 +102,10 @@ uint64_t hal_tick_now_us(hal_tick_t *t)
      * interrupts off), count it here */
     do {
         hi = t->wraps;
-        lo = TIM_CNT(TIM5_BASE);
+        lo = reg_read(TIM_CNT(TIM5_BASE));
         hi2 = t->wraps;
     } while (hi != hi2);
-    if ((TIM_SR(TIM5_BASE) & TIM_SR_UIF) != 0u && lo < 0x80000000u) {
+    if ((reg_read(TIM_SR(TIM5_BASE)) & TIM_SR_UIF) != 0u && lo < 0x80000000u) {
         hi++;
     }
     return ((uint64_t)hi << 32) | lo;
@@ -114,18 +115,18 @@ uint32_t port_tick_count(const hal_tick_t *t) { return t->ticks; }
 
 void TIM5_IRQHandler(void)
 {
-    if ((TIM_SR(TIM5_BASE) & TIM_SR_UIF) != 0u) {
-        TIM_SR(TIM5_BASE) = ~TIM_SR_UIF; /* rc_w0 */
+    if ((reg_read(TIM_SR(TIM5_BASE)) & TIM_SR_UIF) != 0u) {
+        reg_write(TIM_SR(TIM5_BASE), ~TIM_SR_UIF); /* rc_w0 */
         port_tick.wraps++;
     }
 }
 
 void TIM2_IRQHandler(void)
 {
-    if ((TIM_SR(TIM2_BASE) & TIM_SR_UIF) == 0u) {
+    if ((reg_read(TIM_SR(TIM2_BASE)) & TIM_SR_UIF) == 0u) {
         return;
     }
-    TIM_SR(TIM2_BASE) = ~TIM_SR_UIF;
+    reg_write(TIM_SR(TIM2_BASE), ~TIM_SR_UIF);
     port_tick.ticks++;
     port_app_tick();
 }

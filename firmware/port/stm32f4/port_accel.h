@@ -1,0 +1,22 @@
+/*
+ * port_accel.h - the ADXL345 on SPI1 + EXTI4 (accel_adxl345.c); the
+ * application sees hal_accel.h.
+ */
+#ifndef HAAC_PORT_ACCEL_H
+#define HAAC_PORT_ACCEL_H
+
+#include <stdint.h>
+#include "haac_err.h"
+#include "hal_accel.h"
+#include "port_clock.h"
+
+extern hal_accel_t port_accel;
+
+/* SPI1 + EXTI4 set-up for the ADXL345. HAAC_OK, HAAC_EINVAL. */
+haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk);
+/* Is an ADXL345 answering (DEVID)? HAAC_OK, HAAC_EIO, HAAC_EINVAL. */
+haac_err_t port_accel_probe(hal_accel_t *a);
+/* Data-ready events seen. */
+uint32_t port_accel_events(const hal_accel_t *a);
+
+#endif /* HAAC_PORT_ACCEL_H */

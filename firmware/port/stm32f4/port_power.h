@@ -1,0 +1,15 @@
+/*
+ * port_power.h - the safe output of the board (power.c): EN_GATE, the gate
+ * driver's enable (low = power stage off).
+ */
+#ifndef HAAC_PORT_POWER_H
+#define HAAC_PORT_POWER_H
+
+/* Drive the enable pin as an output, low (called first in main). */
+void port_outputs_init(void);
+
+/* Outputs to the safe state: gate driver off. Callable from any context,
+ * including a fault handler (touches one GPIO register). */
+void port_outputs_safe(void);
+
+#endif /* HAAC_PORT_POWER_H */
