@@ -8,6 +8,8 @@
 #   make size | stack | target-test | target-boot | bench-target
 #                   flash/RAM, worst stack, unit tests and boot under QEMU, benchmark
 #   make hil        the HIL suite over vcan (natively or in a QEMU guest)
+#   make port-test  the MCU port on the PC against peripheral models, and its
+#                   fault scenario under QEMU (build/port/scenarios.json)
 #   make sanitize | fuzz-smoke | fuzz | cppcheck | misra-report
 #                   ASan/UBSan unit tests, fuzzing (short / FUZZ_SECONDS), static analysis
 #   make help       this list and the variables
@@ -43,6 +45,8 @@ include mk/sanitize.mk
 include mk/cppcheck.mk
 # Cortex-M targets (make TARGET=... , make size, make bench-target, target-test)
 -include mk/target.mk
+# The port bench: the MCU port against peripheral models (make port-test)
+include mk/port.mk
 
 .PHONY: all help test demo unit deps venv clean
 all: host-all

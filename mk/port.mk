@@ -1,0 +1,87 @@
+# The port bench (tests/port, docs/port-bench.md): the stm32f4 port's own
+# sources, the drive application and the control core compiled for the PC
+# against register-level models of the MCU's peripherals, one build per chip
+# (STM32F405 with the float core, STM32F205 with Q16.16), plus the fault
+# scenario on the emulated MCU (QEMU).
+#
+#   make port-test   both benches, then the stack-overflow scenario under QEMU;
+#                    writes $(BUILD)/port/scenarios.json
+#
+# The firmware objects are linked into one relocatable object (tests/port/fw.ld)
+# whose .data/.bss the modelled resets re-initialise (startup.c's __data_start
+# etc. renamed fw_*, the C library has its own __data_start); main becomes fw_main
+# (the test program has its own), config.c's port_config_load becomes
+# board_config_load (the bench supplies the configuration source).
+
+PORT_OUT := $(BUILD)/port
+PORT_DIR := tests/port
+PORT_FW_SRC := $(filter-out fault_entry.c,$(notdir $(wildcard $(STM32_DIR)/*.c)))
+PORT_BENCH_SRC := bench.c models.c model_rcc.c model_flash.c model_gpio.c model_usart.c model_tim.c \
+                  model_exti.c model_spi_adxl.c model_iwdg.c model_bxcan.c canbus.c nodes.c bench_config.c \
+                  test_port.c
+PORT_FW_CFLAGS := $(filter-out -fPIC,$(FW_CFLAGS)) -fno-pie -DHAAC_PORT_BENCH=1 -Dmain=fw_main
+PORT_BENCH_CFLAGS := -std=c99 -D_GNU_SOURCE -Wall -Wextra -Werror -Wno-unused-parameter -O2 -g -fno-pie -MMD -MP \
+                     $(FW_INC) -I$(STM32_DIR) -I$(PORT_DIR) -I$(UNIT_DIR)
+PORT_CHIPS := f405 f205
+f405_PORT_CHIP := 405
+f405_PORT_FIXED := 0
+f405_PORT_BACKEND := f32
+f205_PORT_CHIP := 205
+f205_PORT_FIXED := 1
+f205_PORT_BACKEND := q16
+
+define PORT_RULES
+$(1)_POUT := $(PORT_OUT)/$(1)
+$(1)_PDEFS := -DSTM32_CHIP=$$($(1)_PORT_CHIP) -DHAAC_NUM_FIXED=$$($(1)_PORT_FIXED)
+$(1)_FW_OBJ := $$(patsubst %.c,$$($(1)_POUT)/fw/core/%.o,$(filter-out ctrl_backend_find.c,$(CORE_NEUTRAL))) \
+    $$(patsubst %.c,$$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_PORT_BACKEND))) \
+    $$(patsubst %.c,$$($(1)_POUT)/fw/app/%.o,$(APP_SRC)) \
+    $$(patsubst %.c,$$($(1)_POUT)/fw/proto/%.o,$(PROTO_SRC)) \
+    $$(patsubst %.c,$$($(1)_POUT)/fw/port/%.o,$(PORT_FW_SRC))
+$(1)_BENCH_OBJ := $$(patsubst %.c,$$($(1)_POUT)/bench/%.o,$(PORT_BENCH_SRC))
+
+$$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o: $(CORE_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
+$$($(1)_POUT)/fw/core/%.o: $(CORE_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
+$$($(1)_POUT)/fw/app/%.o: firmware/app/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
+$$($(1)_POUT)/fw/proto/%.o: firmware/proto/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
+$$($(1)_POUT)/fw/port/%.o: $(STM32_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) -I$(STM32_DIR) $$($(1)_PDEFS) \
+		$$(if $$(filter main.c,$$(<F)),-Wno-missing-prototypes) \
+		$$(if $$(filter config.c,$$(<F)),-Dport_config_load=board_config_load) -c $$< -o $$@
+$$($(1)_POUT)/fw.o: $$($(1)_FW_OBJ) $(PORT_DIR)/fw.ld
+	@$$(if $$(Q),echo "  LD -r bench $$@")
+	$$(Q)ld -r -T $(PORT_DIR)/fw.ld -o $$@.r $$($(1)_FW_OBJ)
+	$$(Q)objcopy $$(foreach s,data_start data_end bss_start bss_end data_load,--redefine-sym __$$(s)=fw_$$(s)) $$@.r $$@
+	$$(Q)rm -f $$@.r
+$$($(1)_POUT)/bench/%.o: $(PORT_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_BENCH_CFLAGS) $$($(1)_PDEFS) -c $$< -o $$@
+$$($(1)_POUT)/test_port: $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o
+	@$$(if $$(Q),echo "  LD bench $$@")
+	$$(Q)$$(CC) -no-pie -o $$@ $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o -Wl,--defsym=fw_data_load=bench_data_load \
+		-lcmocka -lm
+endef
+$(foreach c,$(PORT_CHIPS),$(eval $(call PORT_RULES,$(c))))
+
+.PHONY: port-bench port-test
+port-bench: $(foreach c,$(PORT_CHIPS),$(PORT_OUT)/$(c)/test_port)
+
+port-test: port-bench
+	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port)
+
+-include $(shell find $(PORT_OUT) -name '*.d' 2>/dev/null)

@@ -1,0 +1,879 @@
+/*
+ * test_port.c - the drive image on the modelled MCU (cmocka): one test per
+ * scenario of docs/port-bench.md, each also a row of scenarios.json
+ * (name, expected, observed, pass), plus the model and table tests.
+ *
+ * Every scenario boots the real image (startup, main, the drivers, the
+ * drive application, the control core) from Reset_Handler on a fresh world:
+ * the CAN bus with the host node (the plant, the protocol's commands) and,
+ * where a scenario says so, a node that loads the bus.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+#include "bench.h"
+#include "bench_config.h"
+#include "models.h"
+#include "canbus.h"
+#include "nodes.h"
+#include "gen/haac_can.h"
+#include "drive.h"
+#include "hal_tick.h"
+#include "port_tick.h"
+
+#ifndef STM32_CHIP
+#error "define STM32_CHIP"
+#endif
+
+#define PERIOD_NS BENCH_US(1250)
+#define CMD_ENABLE 1u
+#define CMD_DISABLE 2u
+#define CMD_CLEAR_FAULT 3u
+#define CMD_START_STREAM 5u
+#define CMD_START_ACCEL 7u
+#define STATE_IDLE 1
+#define STATE_RUN 2
+#define STATE_FAULT 3
+
+static host_node_t host;
+static load_node_t load;
+static rx_log_t host_log[400000];
+static char observed[1024];
+
+/* ------------------------------------------------------------ helpers */
+
+static void run_for(bench_ns_t dt) { bench_run_until(bench_now() + dt); }
+
+/* A fresh world: the bus with the drive, the host and (share > 0) a load
+ * node, the board's oscillators, then power on. */
+static void world(double load_share, const rcc_world_t *rw)
+{
+    static const rcc_world_t nominal = {1, 20e-6, 0.0, 32000.0};
+
+    bench_new_world();
+    canbus_reset();
+    rcc_set_world(rw != NULL ? rw : &nominal);
+    canbus_attach(bxcan_node());
+    host_init(&host, host_log, sizeof host_log / sizeof host_log[0]);
+    if (load_share > 0.0) {
+        /* another joint's traffic: one id above the drive's Torque, one
+         * between its telemetry and its accelerometer frames */
+        load_init(&load, load_share, 0x105u, 0x12Au);
+    }
+    bench_power_on();
+}
+
+static int frame_state(const can_frame_t *f)
+{
+    switch (f->id) {
+    case HAAC_CAN_HEARTBEAT_FRAME_ID: return f->data[0];
+    case HAAC_CAN_TORQUE_FRAME_ID: return f->data[7] & 3u;
+    case HAAC_CAN_DRIVE_FAULT_FRAME_ID: return f->data[1];
+    default: return -1;
+    }
+}
+
+static int last_heartbeat_state(void)
+{
+    const rx_log_t *r = host_last(&host, HAAC_CAN_HEARTBEAT_FRAME_ID);
+    return r != NULL ? r->f.data[0] : -1;
+}
+
+static int last_heartbeat_fault(void)
+{
+    const rx_log_t *r = host_last(&host, HAAC_CAN_HEARTBEAT_FRAME_ID);
+    return r != NULL ? r->f.data[1] : -1;
+}
+
+/* Run until the drive's heartbeat says `state` (or the timeout passes). */
+static int wait_state(int state, bench_ns_t timeout)
+{
+    bench_ns_t end = bench_now() + timeout;
+
+    while (bench_now() < end) {
+        run_for(BENCH_MS(5));
+        if (last_heartbeat_state() == state) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* The last value of `key` in the status lines the image printed. */
+static long status_value(const char *key)
+{
+    const char *c = bench_console();
+    const char *line = NULL;
+    const char *p;
+    char pat[64];
+
+    for (p = strstr(c, "status:"); p != NULL; p = strstr(p + 1, "status:")) {
+        line = p;
+    }
+    if (line == NULL) {
+        return -1;
+    }
+    snprintf(pat, sizeof pat, " %s ", key);
+    p = strstr(line, pat);
+    return p != NULL ? strtol(p + strlen(pat), NULL, 10) : -1;
+}
+
+/* When the host starts its sensor stream: the drive's heartbeat goes out at
+ * its tick, so half a period after a heartbeat's arrival the sets arrive
+ * well between two ticks (the host's own clock then drifts against the
+ * drive's crystal, as a real host's would). */
+static bench_ns_t stream_phase(void)
+{
+    const rx_log_t *hb = host_last(&host, HAAC_CAN_HEARTBEAT_FRAME_ID);
+    bench_ns_t t = hb != NULL ? hb->t + PERIOD_NS / 2u : bench_now();
+
+    while (t < bench_now() + BENCH_US(200)) {
+        t += PERIOD_NS;
+    }
+    return t;
+}
+
+/* Enable the drive with sensors streaming (telemetry every `decimation`
+ * steps, 0: none); returns when the first RUN torque arrived. */
+static int start_run(uint32_t decimation)
+{
+    if (decimation > 0u) {
+        host_command(&host, CMD_START_STREAM, 0u, decimation);
+    }
+    host_command(&host, CMD_ENABLE, 0u, 0u);
+    host_stream(&host, stream_phase(), PERIOD_NS);
+    run_for(BENCH_MS(20));
+    return host.torque_run > 0u;
+}
+
+static void finish(const char *name, const char *expected, int pass)
+{
+    if (bench_violations() != 0u) {
+        size_t n = strlen(observed);
+        snprintf(observed + n, sizeof observed - n, "; bench violations: %s", bench_violation_text());
+        pass = 0;
+    }
+    bench_result(name, expected, observed, pass);
+    bench_config_edit(NULL);
+    bench_set_idle_hook(NULL, NULL);
+    canbus_set_corrupt(NULL, NULL);
+    assert_true(pass);
+}
+
+/* -------------------------------------------- telemetry and torque loss */
+
+static void telemetry_run(const char *name, uint32_t decimation)
+{
+    uint32_t torque0;
+    long steps;
+    long dropped;
+    double busload;
+    bench_ns_t t0;
+    int ok;
+
+    world(0.30, NULL);
+    ok = wait_state(STATE_IDLE, BENCH_MS(500)) && start_run(decimation);
+    torque0 = host.torque_run;
+    t0 = bench_now();
+    run_for(BENCH_S(10));
+    busload = canbus_load(t0, bench_now());
+    host_stop(&host);
+    host_command(&host, CMD_DISABLE, 0u, 0u);
+    run_for(BENCH_MS(1200)); /* one status line after the run */
+    steps = status_value("steps");
+    dropped = status_value("dropped");
+    snprintf(observed, sizeof observed,
+             "%ld torque frames lost of %ld steps (%u torque frames in RUN received); frames dropped by the "
+             "drive %ld; bus load %.0f %% (load node offered 30 %%, sent %u of %u); faults %u",
+             steps - (long)host.torque_run, steps, host.torque_run, dropped, busload * 100.0, load.sent,
+             load.offered, host_count(&host, HAAC_CAN_DRIVE_FAULT_FRAME_ID, 0, bench_now()));
+    (void)torque0;
+    finish(name, "0 torque frames lost in 10 s of case 3 at 800 Hz (telemetry at the stated rate, 30 % of the "
+                 "bus taken by another node); the drive stays in RUN",
+           ok && steps >= 7900 && steps == (long)host.torque_run &&
+               host_count(&host, HAAC_CAN_DRIVE_FAULT_FRAME_ID, 0, bench_now()) == 0u);
+}
+
+static void test_telemetry_800hz(void **state)
+{
+    (void)state;
+    telemetry_run("telemetry-800hz-no-torque-loss", 1u);
+}
+
+static void test_telemetry_100hz(void **state)
+{
+    (void)state;
+    telemetry_run("telemetry-100hz-no-torque-loss", 8u);
+}
+
+/* ------------------------------------------------------------ bus-off */
+
+static bench_ns_t corrupt_from, corrupt_to;
+
+static int corrupt_drive(const can_node_t *tx, const can_frame_t *f, void *ctx)
+{
+    (void)f;
+    (void)ctx;
+    return tx == bxcan_node() && bench_now() >= corrupt_from && bench_now() < corrupt_to;
+}
+
+static void test_bus_off(void **state)
+{
+    uint32_t i;
+    uint32_t stale = 0;
+    uint32_t zero_fault = 0;
+    uint32_t hb_after = 0;
+    uint32_t health = 0;
+    uint32_t health_busoff = 0;
+    int gate_high = 0;
+    int ok;
+    bench_ns_t t_off;
+    const pin_change_t *h;
+    uint32_t nh;
+    uint32_t run_again;
+
+    (void)state;
+    world(0.20, NULL);
+    ok = wait_state(STATE_IDLE, BENCH_MS(500)) && start_run(8u);
+    run_for(BENCH_MS(500));
+    /* the drive's transmitter is disturbed for 10 ms: every frame it sends
+     * ends in an error (TEC +8 each): bus-off after 32 */
+    corrupt_from = bench_now();
+    corrupt_to = corrupt_from + BENCH_MS(10);
+    canbus_set_corrupt(corrupt_drive, NULL);
+    t_off = corrupt_from;
+    run_for(BENCH_MS(500));
+    for (i = 0; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t < t_off) {
+            continue;
+        }
+        if (r->f.id == HAAC_CAN_TORQUE_FRAME_ID && frame_state(&r->f) == STATE_RUN) {
+            stale++; /* sent after the disturbance began: computed before, or from stale sensors */
+        }
+        if (r->f.id == HAAC_CAN_TORQUE_FRAME_ID && frame_state(&r->f) == STATE_FAULT &&
+            (r->f.data[0] | r->f.data[1] | r->f.data[2] | r->f.data[3] | r->f.data[4] | r->f.data[5]) == 0u) {
+            zero_fault++;
+        }
+        if (r->f.id == HAAC_CAN_HEARTBEAT_FRAME_ID) {
+            hb_after++;
+        }
+#ifdef HAAC_CAN_DRIVE_HEALTH_FRAME_ID
+        if (r->f.id == HAAC_CAN_DRIVE_HEALTH_FRAME_ID) {
+            struct haac_can_drive_health_t m;
+            health++;
+            if (haac_can_drive_health_unpack(&m, r->f.data, 8u) == 0 && m.bus_off_count > 0u) {
+                health_busoff++;
+            }
+        }
+#endif
+    }
+    nh = gpio_en_gate_history(&h);
+    for (i = 0; i < nh; i++) {
+        if (h[i].t > t_off && h[i].level) gate_high = 1;
+    }
+    if (gpio_pin_level(GPIO_B, 12u)) gate_high = 1;
+    /* recovery by the rule: ClearFault, then Enable runs again */
+    host_stop(&host);
+    host_command(&host, CMD_CLEAR_FAULT, 0u, 0u);
+    run_for(BENCH_MS(50));
+    host_reset_plant(&host); /* the arm brought back to its start */
+    run_again = host.torque_run;
+    ok = ok && start_run(0u);
+    run_for(BENCH_MS(100));
+    run_again = host.torque_run - run_again;
+    snprintf(observed, sizeof observed,
+             "bus-off events %u; after the disturbance: %u RUN torque frames, %u zero torque frames in FAULT, "
+             "%u heartbeats, %u health frames (%u reporting bus-off), heartbeat state %d fault %d, EN_GATE high "
+             "after bus-off: %s; after ClearFault + Enable: %u RUN torques",
+             bxcan_node()->bus_off_events, stale, zero_fault, hb_after, health, health_busoff,
+             last_heartbeat_state(), last_heartbeat_fault(), gate_high ? "yes" : "no", run_again);
+    finish("bus-off-recovery",
+           "bus-off reported (health frame BusOffCount, FAULT CanTx); automatic recovery after 128 x 11 "
+           "recessive bits; no RUN torque after the bus-off began, zero torque repeated in FAULT, EN_GATE low; "
+           "ClearFault + Enable runs again",
+           ok && bxcan_node()->bus_off_events >= 1u && stale == 0u && zero_fault >= 3u && health_busoff >= 1u &&
+               !gate_high && run_again > 50u);
+}
+
+/* ------------------------------------------------------------ HSE absent */
+
+static void test_hse_absent(void **state)
+{
+    static const rcc_world_t no_crystal = {0, 0.0, 0.02, 32000.0}; /* HSI 2 % fast (warm cabinet) */
+    uint32_t err0;
+    const char *can_line;
+    char line[160] = "";
+
+    (void)state;
+    world(0.20, &no_crystal);
+    err0 = canbus_error_frames();
+    run_for(BENCH_S(1));
+    can_line = strstr(bench_console(), "can: ");
+    if (can_line != NULL) {
+        size_t n = strcspn(can_line, "\r\n");
+        snprintf(line, sizeof line, "%.*s", (int)(n < 150u ? n : 150u), can_line);
+    }
+    snprintf(observed, sizeof observed,
+             "drive sent %u frames, acknowledged %u, sent %u error flags; error frames on the bus %u; other "
+             "nodes' TEC %u/%u; console: \"%s\"",
+             bxcan_frames_sent(), bxcan_acks(), bxcan_node()->error_flags_sent, canbus_error_frames() - err0,
+             host.node.tec, load.node.tec, line);
+    finish("hse-absent-stays-off-bus",
+           "without the crystal the drive stays off the bus (no frame, no ACK, no error frame) and its console "
+           "says why",
+           bxcan_frames_sent() == 0u && bxcan_acks() == 0u && bxcan_node()->error_flags_sent == 0u &&
+               canbus_error_frames() == err0 && strstr(line, "HSI") != NULL);
+}
+
+/* --------------------------------------------------- rejected configuration */
+
+static void bad_period(drive_config_t *cfg) { cfg->params.period_us = 99u; }
+
+static void test_config_fault(void **state)
+{
+    uint32_t hb;
+    uint32_t faults;
+    int fault_code;
+    const rx_log_t *df;
+
+    (void)state;
+    bench_config_edit(bad_period);
+    world(0.0, NULL);
+    run_for(BENCH_S(2));
+    hb = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID, 0, bench_now());
+    faults = host_count(&host, HAAC_CAN_DRIVE_FAULT_FRAME_ID, 0, bench_now());
+    df = host_last(&host, HAAC_CAN_DRIVE_FAULT_FRAME_ID);
+    fault_code = df != NULL ? df->f.data[0] : -1;
+    snprintf(observed, sizeof observed,
+             "in 2 s: %u watchdog resets, %u heartbeats (last state %d), %u DriveFault frames (code %d)",
+             bench_reset_count(BENCH_RESET_WATCHDOG), hb, last_heartbeat_state(), faults, fault_code);
+    finish("config-fault-no-reset-loop",
+           "a rejected configuration: FAULT(Config), no watchdog reset, heartbeat every 100 ms with DriveFault "
+           "repeated",
+           bench_reset_count(BENCH_RESET_WATCHDOG) == 0u && hb >= 15u && last_heartbeat_state() == STATE_FAULT &&
+               fault_code == 6 && faults >= 15u);
+}
+
+/* ---------------------------------------------------- SPI read failure */
+
+static uint32_t batches_between(bench_ns_t a, bench_ns_t b)
+{
+    return host_count(&host, HAAC_CAN_ACCEL_BATCH_FRAME_ID, a, b);
+}
+
+/* AccelBatch raw value (62.5 ug) of a sensor sample (3.9 mg LSB), as the
+ * drive converts it (x 15625 / 4 ug, then round(ug / 62.5)). */
+static int16_t batch_raw(int16_t x)
+{
+    int32_t ug = (int32_t)x * 15625 / 4;
+    return (int16_t)((ug * 2 + (ug >= 0 ? 62 : -62)) / 125);
+}
+
+/* AccelBatch samples since `from` that the sensor never produced. */
+static uint32_t wrong_samples(bench_ns_t from)
+{
+    static uint8_t valid[65536];
+    uint32_t i;
+    uint32_t k;
+    uint32_t wrong = 0;
+
+    memset(valid, 0, sizeof valid);
+    for (k = 0; k < adxl_samples_produced(); k++) {
+        valid[(uint16_t)batch_raw(adxl_sample_x(k))] = 1;
+    }
+    for (i = 0; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        struct haac_can_accel_batch_t m;
+        uint32_t j;
+        if (r->t < from || r->f.id != HAAC_CAN_ACCEL_BATCH_FRAME_ID ||
+            haac_can_accel_batch_unpack(&m, r->f.data, 8u) != 0) {
+            continue;
+        }
+        for (j = 0; j < 3u; j++) {
+            int16_t raw = j == 0u ? m.s0 : (j == 1u ? m.s1 : m.s2);
+            if (raw != INT16_MIN && !valid[(uint16_t)raw]) {
+                wrong++;
+            }
+        }
+    }
+    return wrong;
+}
+
+static void test_spi_failure(void **state)
+{
+    bench_ns_t t1;
+    bench_ns_t t2;
+    uint32_t before;
+    uint32_t after1;
+    uint32_t after2;
+    uint32_t wrong;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    host_command(&host, CMD_START_ACCEL, 0u, 0u);
+    run_for(BENCH_MS(500));
+    before = batches_between(bench_now() - BENCH_MS(250), bench_now());
+    /* failure 1: the serial clock stalls for 200 us from a data ready on,
+     * so the read fails at its address byte, before any data was read */
+    t1 = bench_now() + BENCH_MS(1);
+    adxl_set_next_sample(t1);
+    spi_stall(t1, BENCH_US(200));
+    run_for(BENCH_MS(500));
+    after1 = batches_between(bench_now() - BENCH_MS(250), bench_now());
+    /* failure 2: the stall hits the middle of a read */
+    t2 = bench_now() + BENCH_MS(1);
+    adxl_set_next_sample(t2);
+    spi_stall(t2 + BENCH_US(8), BENCH_US(200));
+    run_for(BENCH_MS(500));
+    after2 = batches_between(bench_now() - BENCH_MS(250), bench_now());
+    wrong = wrong_samples(t2 + BENCH_MS(10));
+    snprintf(observed, sizeof observed,
+             "AccelBatch frames per 250 ms: %u before; %u after a read failed at its address byte; %u after one "
+             "failed in the middle; samples that differ from the sensor's after both: %u; sensor produced %u",
+             before, after1, after2, wrong, adxl_samples_produced());
+    finish("spi-read-failure-recovers",
+           "after a failed SPI read (at its first byte, or in the middle) the stream goes on, about 67 batches per "
+           "250 ms, with the sensor's values",
+           before >= 60u && after1 >= 60u && after2 >= 60u && wrong == 0u);
+}
+
+/* ------------------------------------------------- START_ACCEL while sampling */
+
+static void test_spi_start_while_sampling(void **state)
+{
+    uint32_t attempt;
+    uint32_t acks_ok = 0;
+    uint32_t acks_err = 0;
+    uint32_t misconfigured = 0;
+    uint32_t corrupted0;
+    uint32_t after;
+    uint32_t wrong;
+    bench_ns_t t0;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    host_command(&host, CMD_START_ACCEL, 0u, 0u);
+    run_for(BENCH_MS(100));
+    corrupted0 = adxl_corrupted_transfers();
+    t0 = bench_now();
+    for (attempt = 0; attempt < 250u; attempt++) {
+        uint32_t acks0 = host_count(&host, HAAC_CAN_ACK_FRAME_ID, 0, bench_now());
+        const rx_log_t *ack;
+        /* move the sensor's data ready against the drive's tick: 5 us steps
+         * over one 1250 us period */
+        adxl_set_next_sample(bench_now() + BENCH_US(5) * attempt);
+        host_command(&host, CMD_START_ACCEL, 0u, 0u);
+        run_for(BENCH_MS(10));
+        ack = host_last(&host, HAAC_CAN_ACK_FRAME_ID);
+        if (host_count(&host, HAAC_CAN_ACK_FRAME_ID, 0, bench_now()) > acks0 && ack != NULL &&
+            ack->f.data[0] == CMD_START_ACCEL) {
+            if (ack->f.data[1] == 0u) {
+                acks_ok++;
+                if (!(adxl_reg(0x2Cu) == 0x0Du && adxl_reg(0x31u) == 0x0Bu && adxl_reg(0x2Eu) == 0x80u &&
+                      adxl_reg(0x2Fu) == 0x00u && adxl_reg(0x38u) == 0x00u && adxl_reg(0x2Du) == 0x08u)) {
+                    misconfigured++;
+                }
+            } else {
+                acks_err++;
+            }
+        }
+    }
+    run_for(BENCH_MS(300));
+    after = batches_between(bench_now() - BENCH_MS(250), bench_now());
+    wrong = wrong_samples(t0);
+    snprintf(observed, sizeof observed,
+             "250 START_ACCEL while sampling, the sensor's data ready at 250 phases of the tick: %u acked OK (%u "
+             "of them with the sensor misconfigured), %u refused; transfers the sensor saw corrupted: %u; samples "
+             "sent that the sensor did not produce: %u; stream afterwards %u batches per 250 ms",
+             acks_ok, misconfigured, acks_err, adxl_corrupted_transfers() - corrupted0, wrong, after);
+    finish("spi-start-while-sampling",
+           "every START_ACCEL while sampling acked OK with the sensor configured; no transfer corrupted by the "
+           "data-ready interrupt, no invented sample; the stream goes on",
+           acks_ok == 250u && misconfigured == 0u && adxl_corrupted_transfers() == corrupted0 && wrong == 0u &&
+               after >= 60u);
+}
+
+/* ------------------------------------------------ watchdog reset reported */
+
+static void test_watchdog_reset(void **state)
+{
+    bench_ns_t t_stop;
+    uint32_t df_wdg = 0;
+    uint32_t i;
+    int st_after_reset;
+    int fault_after_reset;
+    int st_after_pin;
+    int fault_after_pin;
+    int st_cleared;
+    int st_after_pin2;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    t_stop = bench_now();
+    tim_freeze(TIM_2, 1); /* the control tick stops: nothing kicks the watchdog */
+    run_for(BENCH_MS(600));
+    for (i = 0; i < host.log_n; i++) {
+        if (host.log[i].t > t_stop && host.log[i].f.id == HAAC_CAN_DRIVE_FAULT_FRAME_ID &&
+            host.log[i].f.data[0] == 8u) {
+            df_wdg++;
+        }
+    }
+    st_after_reset = last_heartbeat_state();
+    fault_after_reset = last_heartbeat_fault();
+    /* the record survives a further reset until the host clears it */
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(400));
+    st_after_pin = last_heartbeat_state();
+    fault_after_pin = last_heartbeat_fault();
+    host_command(&host, CMD_CLEAR_FAULT, 0u, 0u);
+    run_for(BENCH_MS(300));
+    st_cleared = last_heartbeat_state();
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(400));
+    st_after_pin2 = last_heartbeat_state();
+    snprintf(observed, sizeof observed,
+             "watchdog resets %u; after it: heartbeat state %d fault %d, %u DriveFault(Watchdog); after a further "
+             "pin reset: state %d fault %d; after ClearFault: state %d; after another reset: state %d",
+             bench_reset_count(BENCH_RESET_WATCHDOG), st_after_reset, fault_after_reset, df_wdg, st_after_pin,
+             fault_after_pin, st_cleared, st_after_pin2);
+    finish("reset-cause-reported-after-watchdog",
+           "after an IWDG reset the drive boots into a latched FAULT(Watchdog), reported on the bus, kept over "
+           "further resets until ClearFault",
+           bench_reset_count(BENCH_RESET_WATCHDOG) == 1u && st_after_reset == STATE_FAULT && fault_after_reset == 8 &&
+               df_wdg >= 1u && st_after_pin == STATE_FAULT && fault_after_pin == 8 && st_cleared == STATE_IDLE &&
+               st_after_pin2 == STATE_IDLE);
+}
+
+/* ------------------------------------------------------- tick wrap */
+
+static int wrap_done;
+static uint32_t wrap_backward;
+static int64_t wrap_worst;
+static uint32_t wrap_reads;
+
+/* In the main context: around 200 wraps of TIM5, each approached at another
+ * phase (2 CPU cycles apart), read the time base as main would. */
+static void wrap_hook(void *ctx)
+{
+    uint32_t phase;
+
+    (void)ctx;
+    if (wrap_done) {
+        return;
+    }
+    wrap_done = 1;
+    for (phase = 0; phase < 200u; phase++) {
+        uint64_t prev;
+        uint32_t i;
+        tim_set_counter(TIM_5, 0xFFFFFFFFu - 2u);
+        bench_cpu_cycles(2u * phase);
+        prev = hal_tick_now_us(&port_tick);
+        for (i = 0; i < 60u; i++) {
+            uint64_t t = hal_tick_now_us(&port_tick);
+            wrap_reads++;
+            if (t < prev) {
+                wrap_backward++;
+                if ((int64_t)(t - prev) < wrap_worst) wrap_worst = (int64_t)(t - prev);
+            }
+            prev = t;
+        }
+    }
+}
+
+static void test_tick_wrap(void **state)
+{
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    wrap_done = 0;
+    wrap_backward = 0;
+    wrap_worst = 0;
+    wrap_reads = 0;
+    bench_set_idle_hook(wrap_hook, NULL);
+    run_for(BENCH_MS(50));
+    snprintf(observed, sizeof observed,
+             "%u reads of hal_tick_now_us across 200 wraps of TIM5 at 200 phases: %u went backwards (worst %lld us)",
+             wrap_reads, wrap_backward, (long long)wrap_worst);
+    finish("tick-wrap-monotonic", "hal_tick_now_us never goes backwards across the 32-bit wrap",
+           wrap_done && wrap_reads == 200u * 60u && wrap_backward == 0u);
+}
+
+/* ------------------------------------------------ zero torque in FAULT */
+
+static void test_fault_zero_torque(void **state)
+{
+    bench_ns_t t_stop;
+    uint32_t zero = 0;
+    uint32_t i;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    (void)start_run(8u);
+    run_for(BENCH_MS(200));
+    host_stop(&host); /* the sensors stop: FAULT(CommTimeout) */
+    t_stop = bench_now();
+    run_for(BENCH_S(1));
+    for (i = 0; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t > t_stop && r->f.id == HAAC_CAN_TORQUE_FRAME_ID && frame_state(&r->f) == STATE_FAULT &&
+            (r->f.data[0] | r->f.data[1] | r->f.data[2] | r->f.data[3] | r->f.data[4] | r->f.data[5]) == 0u) {
+            zero++;
+        }
+    }
+    snprintf(observed, sizeof observed, "zero-torque frames in FAULT in the second after the fault: %u (heartbeat state %d)",
+             zero, last_heartbeat_state());
+    finish("fault-zero-torque-repeated", "the zero torque is repeated with every heartbeat (10 per second) while in FAULT",
+           zero >= 10u && last_heartbeat_state() == STATE_FAULT);
+}
+
+/* ------------------------------------------------- CAN init timeout */
+
+static void test_can_init_timeout(void **state)
+{
+    const char *c;
+    char line[160] = "";
+
+    (void)state;
+    bench_new_world();
+    canbus_reset();
+    rcc_set_world(&(rcc_world_t){1, 20e-6, 0.0, 32000.0});
+    canbus_attach(bxcan_node());
+    host_init(&host, host_log, sizeof host_log / sizeof host_log[0]);
+    load_init(&load, 0.20, 0x105u, 0x12Au);
+    canbus_stuck_dominant(bench_now(), BENCH_MS(60)); /* the bus held dominant while the drive boots */
+    bench_power_on();
+    run_for(BENCH_S(1));
+    c = strstr(bench_console(), "can: ");
+    if (c != NULL) {
+        size_t n = strcspn(c, "\r\n");
+        snprintf(line, sizeof line, "%.*s", (int)(n < 150u ? n : 150u), c);
+    }
+    snprintf(observed, sizeof observed,
+             "the controller joined the bus: %s; frames it acknowledged after the bus recovered: %u; console: \"%s\"",
+             bxcan_joined_ns() != 0u ? "yes" : "no", bxcan_acks(), line);
+    finish("can-init-timeout-safe",
+           "after the initialisation timeout the controller stays in initialisation: it never joins the bus and "
+           "acknowledges nothing",
+           bxcan_joined_ns() == 0u && bxcan_acks() == 0u && strstr(line, "ETIMEOUT") != NULL);
+}
+
+/* ------------------------------------------------- EN_GATE follows state */
+
+static void test_en_gate(void **state)
+{
+    uint32_t i;
+    uint32_t checked = 0;
+    uint32_t wrong = 0;
+    const pin_change_t *h;
+    uint32_t nh;
+    uint32_t hist_i = 0;
+    int level = 0;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    (void)start_run(8u);
+    run_for(BENCH_MS(300));
+    host_stop(&host);
+    host_command(&host, CMD_DISABLE, 0u, 0u);
+    run_for(BENCH_MS(300));
+    host_reset_plant(&host);
+    (void)start_run(8u);
+    run_for(BENCH_MS(300));
+    host_stop(&host); /* FAULT(CommTimeout) */
+    run_for(BENCH_MS(300));
+    host_command(&host, CMD_CLEAR_FAULT, 0u, 0u);
+    run_for(BENCH_MS(300));
+    /* EN_GATE when each frame with a State arrived must be high exactly
+     * for State = Run */
+    nh = gpio_en_gate_history(&h);
+    for (i = 0; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        int st = frame_state(&r->f);
+        while (hist_i < nh && h[hist_i].t <= r->t) {
+            level = h[hist_i].level;
+            hist_i++;
+        }
+        if (st < 0) {
+            continue;
+        }
+        checked++;
+        if (level != (st == STATE_RUN)) {
+            wrong++;
+        }
+    }
+    snprintf(observed, sizeof observed,
+             "%u frames carrying the drive's state (RUN, IDLE, FAULT; two RUN periods): EN_GATE disagreed with %u; "
+             "EN_GATE changes %u; level now %d",
+             checked, wrong, nh, gpio_pin_level(GPIO_B, 12u));
+    finish("en-gate-follows-state", "EN_GATE high exactly while the drive is in RUN: low at boot, in IDLE and in FAULT",
+           checked > 500u && wrong == 0u && nh >= 4u && gpio_pin_level(GPIO_B, 12u) == 0);
+}
+
+/* ------------------------------------------------- clock tree (table) */
+
+#if STM32_CHIP == 405
+#define CHIP_NAME "STM32F405"
+#else
+#define CHIP_NAME "STM32F205"
+#endif
+
+static void test_clock_tree(void **state)
+{
+    static const rcc_world_t worlds[2] = {{1, 20e-6, 0.0, 32000.0}, {0, 0.0, 0.0, 32000.0}};
+    char rows[2][400];
+    int pass = 1;
+    unsigned w;
+
+    (void)state;
+    for (w = 0; w < 2u; w++) {
+        rcc_clocks_t c;
+        world(0.0, &worlds[w]);
+        rcc_clear_limit_violations();
+        run_for(BENCH_MS(30));
+        rcc_clocks(&c);
+        snprintf(rows[w], sizeof rows[w],
+                 "%s: M %u N %u P %u Q %u, VCO in %.2f out %.1f MHz, SYSCLK %.1f, APB1 %.1f, APB2 %.1f, 48 MHz clock "
+                 "%.2f, flash %u WS: %s",
+                 worlds[w].hse_present ? "HSE" : "HSI fallback", c.pllm, c.plln, c.pllp, c.pllq, c.vco_in_hz * 1e-6,
+                 c.vco_out_hz * 1e-6, c.sysclk_hz * 1e-6, c.pclk1_hz * 1e-6, c.pclk2_hz * 1e-6, c.pll_q_hz * 1e-6,
+                 c.flash_ws, rcc_limit_violations()[0] != '\0' ? rcc_limit_violations() : "within the limits");
+        printf("clock %s %s\n", CHIP_NAME, rows[w]);
+        if (rcc_limit_violations()[0] != '\0' || c.sws != 2u) {
+            pass = 0;
+        }
+    }
+    snprintf(observed, sizeof observed, "%s; %s", rows[0], rows[1]);
+    finish("clock-tree-within-limits",
+           "with the crystal and on the HSI fallback, every PLL factor and bus clock within the reference manual's "
+           "limits (" CHIP_NAME ")",
+           pass);
+}
+
+/* ------------------------------------------------- bit timing tolerance */
+
+static void test_bit_timing(void **state)
+{
+    uint32_t btr;
+    uint32_t bs1, bs2, sjw, brp;
+    double tol;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    btr = bench_mmio_peek(0x4000641Cu);
+    brp = (btr & 0x3FFu) + 1u;
+    bs1 = ((btr >> 16) & 0xFu) + 1u;
+    bs2 = ((btr >> 20) & 7u) + 1u;
+    sjw = ((btr >> 24) & 3u) + 1u;
+    tol = can_tolerance(bs1, bs2, sjw) / 2.0;
+    snprintf(observed, sizeof observed,
+             "BTR 0x%08x: prescaler %u, %u tq = 1 + %u + %u, sample point %.1f %%, SJW %u: oscillator tolerance "
+             "%.3f %% (conditions %.3f %% and %.3f %%)",
+             btr, brp, 1u + bs1 + bs2, bs1, bs2, 100.0 * (1.0 + bs1) / (1.0 + bs1 + bs2), sjw, tol * 100.0,
+             100.0 * (double)(bs1 < bs2 ? bs1 : bs2) / (2.0 * (13.0 * (1.0 + bs1 + bs2) - bs2)),
+             100.0 * sjw / (20.0 * (1.0 + bs1 + bs2)));
+    finish("bit-timing-tolerance",
+           "1 Mbit/s with the sample point near 87.5 % and SJW 2: oscillator tolerance >= 0.5 % (each node)",
+           tol >= 0.005 && sjw == 2u);
+}
+
+/* ------------------------------------------------- flash controller */
+
+static void flash_wr(uint32_t addr, uint32_t v) { bench_mmio_poke(addr, v); }
+static uint32_t flash_rd(uint32_t addr) { return bench_mmio_peek(addr); }
+
+static void test_flash_model(void **state)
+{
+    const uint32_t sector11 = 0x080E0000u;
+    uint32_t sr;
+    int ok = 1;
+    bench_ns_t t0;
+
+    (void)state;
+    world(0.0, NULL);
+    run_for(BENCH_MS(5));
+    /* locked after reset: a program attempt is a sequence error */
+    ok &= (flash_rd(0x40023C10u) & 0x80000000u) != 0u;
+    flash_wr(0x40023C04u, 0x45670123u);
+    flash_wr(0x40023C04u, 0xCDEF89ABu);
+    ok &= (flash_rd(0x40023C10u) & 0x80000000u) == 0u;
+    /* erase sector 11: BSY for the erase time, then every byte 0xFF */
+    flash_wr(0x40023C10u, (2u << 8) | (11u << 3) | (1u << 1));
+    flash_wr(0x40023C10u, (2u << 8) | (11u << 3) | (1u << 1) | (1u << 16));
+    t0 = bench_now();
+    ok &= (flash_rd(0x40023C0Cu) & (1u << 16)) != 0u;
+    while ((bench_mmio_peek(0x40023C0Cu) & (1u << 16)) != 0u && bench_now() - t0 < BENCH_S(3)) {
+        run_for(BENCH_MS(10));
+    }
+    ok &= bench_now() - t0 >= BENCH_MS(900) && flash_erase_count(11) == 1u;
+    ok &= flash_rd(sector11) == 0xFFFFFFFFu;
+    /* program a word (x32): AND with the old contents, 0 -> 1 impossible */
+    flash_wr(0x40023C10u, (2u << 8) | 1u);
+    flash_wr(sector11, 0x12345678u);
+    run_for(BENCH_US(50));
+    ok &= flash_rd(sector11) == 0x12345678u;
+    flash_wr(sector11, 0xFFFF00FFu);
+    run_for(BENCH_US(50));
+    ok &= flash_rd(sector11) == (0x12345678u & 0xFFFF00FFu);
+    /* a byte write with PSIZE x32 is a parallelism error; a write without
+     * PG a sequence error */
+    bench_mmio_poke8(sector11 + 4u, 0x00u);
+    sr = flash_rd(0x40023C0Cu);
+    ok &= (sr & (1u << 6)) != 0u && flash_rd(sector11 + 4u) == 0xFFFFFFFFu;
+    flash_wr(0x40023C0Cu, 0xF3u);
+    flash_wr(0x40023C10u, 2u << 8);
+    flash_wr(sector11 + 8u, 0u);
+    ok &= (flash_rd(0x40023C0Cu) & (1u << 7)) != 0u && flash_rd(sector11 + 8u) == 0xFFFFFFFFu;
+    flash_wr(0x40023C10u, 0x80000000u); /* lock */
+    snprintf(observed, sizeof observed,
+             "unlock sequence, sector 11 erase in %.0f ms, word program as AND, PGPERR on a byte write with x32, "
+             "PGSERR without PG: %s",
+             (double)(bench_now() - t0) * 1e-6, ok ? "as RM0090 section 3.6" : "NOT as the manual");
+    finish("flash-controller-model", "erase/program semantics of RM0090 section 3.6 (for parameter storage)", ok);
+}
+
+/* ------------------------------------------------------- the tests */
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_telemetry_800hz),
+        cmocka_unit_test(test_telemetry_100hz),
+        cmocka_unit_test(test_bus_off),
+        cmocka_unit_test(test_hse_absent),
+        cmocka_unit_test(test_config_fault),
+        cmocka_unit_test(test_spi_failure),
+        cmocka_unit_test(test_spi_start_while_sampling),
+        cmocka_unit_test(test_watchdog_reset),
+        cmocka_unit_test(test_tick_wrap),
+        cmocka_unit_test(test_fault_zero_torque),
+        cmocka_unit_test(test_can_init_timeout),
+        cmocka_unit_test(test_en_gate),
+        cmocka_unit_test(test_clock_tree),
+        cmocka_unit_test(test_bit_timing),
+        cmocka_unit_test(test_flash_model),
+    };
+    const char *out = getenv("PORT_SCENARIOS_JSON");
+    const char *only = getenv("PORT_TEST_FILTER");
+    int failed;
+
+    if (only != NULL) {
+        cmocka_set_test_filter(only);
+    }
+    bench_init();
+    failed = cmocka_run_group_tests(tests, NULL, NULL);
+    if (out != NULL && bench_write_results(out) != 0) {
+        return 1;
+    }
+    return failed;
+}
