@@ -32,7 +32,7 @@ $(CORE_LIB): $(CORE_OBJ_NEUTRAL) $(CORE_OBJ_f32) $(CORE_OBJ_q16)
 APP_OBJ := $(patsubst %.c,$(OUT)/app/%.o,$(APP_SRC))
 PROTO_OBJ := $(patsubst %.c,$(OUT)/proto/%.o,$(PROTO_SRC))
 SIL_OBJ := $(OUT)/port/sil/sil.o
-LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c
+LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c power_flag.c
 LINUX_OBJ := $(patsubst %.c,$(OUT)/port/linux/%.o,$(LINUX_SRC))
 SIL_LIB := $(OUT)/libhaac_sil.so
 DRIVE_BIN := $(OUT)/haac-drive

@@ -40,6 +40,7 @@ SYM_REF = re.compile(r"\b([0-9a-f]+) <([^>+]+)(?:\+0x[0-9a-f]+)?>")
 # interrupt -> preemption level (port.h); handlers not listed are faults
 PRIORITY = {
     "TIM5_IRQHandler": 0,
+    "CAN1_TX_IRQHandler": 1,
     "CAN1_RX0_IRQHandler": 1,
     "CAN1_SCE_IRQHandler": 1,
     "EXTI4_IRQHandler": 2,

@@ -29,7 +29,7 @@ static uint8_t model_joints(const drive_t *d)
     return info != NULL ? info->n : 0u;
 }
 
-static void send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
+static haac_err_t send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
 {
     hal_can_frame_t f;
     haac_err_t err;
@@ -41,11 +41,21 @@ static void send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
     err = hal_can_send(d->hal.can, &f);
     if (err == HAAC_OK) {
         d->stats.tx_frames++;
-        return;
+        return HAAC_OK;
     }
     d->stats.tx_dropped++;
     if (err == HAAC_EIO) {
         d->tx_io_error = 1; /* faulted on the next tick (no recursion from here) */
+    }
+    return err;
+}
+
+/* The state, and with it the power stage: on exactly in RUN. */
+static void set_state(drive_t *d, drive_state_t st)
+{
+    d->state = st;
+    if (d->hal.power != NULL) {
+        (void)hal_power_set(d->hal.power, st == DRIVE_RUN);
     }
 }
 
@@ -76,7 +86,9 @@ static void send_torque(drive_t *d, const int32_t *tau_q16, uint32_t flags)
     m.sat2 = (flags & CTRL_OUT_SAT(1)) != 0u ? 1u : 0u;
     m.ctrl_fault = (flags & CTRL_OUT_FAULT) != 0u ? 1u : 0u;
     (void)haac_can_torque_pack(buf, &m, sizeof buf);
-    send(d, HAAC_CAN_TORQUE_FRAME_ID, sizeof buf, buf);
+    if (send(d, HAAC_CAN_TORQUE_FRAME_ID, sizeof buf, buf) != HAAC_OK) {
+        d->stats.tx_torque_dropped++; /* reported in DriveHealth.TorqueDrops */
+    }
 }
 
 static void send_fault_frame(drive_t *d)
@@ -146,6 +158,25 @@ static void send_telemetry(drive_t *d, const ctrl_result_t *r)
     send(d, HAAC_CAN_TELEM_STATUS_FRAME_ID, sizeof buf, buf);
 }
 
+static void send_health(drive_t *d)
+{
+    struct haac_can_drive_health_t m;
+    uint8_t buf[HAAC_CAN_DRIVE_HEALTH_LENGTH];
+    hal_can_health_t h;
+
+    hal_can_health(d->hal.can, &h);
+    m.tec = h.tec;
+    m.rec = h.rec;
+    m.can_state = (uint8_t)h.state;
+    m.err_passive_count = (uint8_t)(h.error_passive_events & 0x3Fu);
+    m.bus_off_count = (uint8_t)h.bus_off_events;
+    m.tx_drops = (uint16_t)(h.tx_dropped > d->stats.tx_dropped ? h.tx_dropped : d->stats.tx_dropped);
+    m.torque_drops = (uint8_t)d->stats.tx_torque_dropped;
+    m.ctrl_overruns = (uint8_t)hal_tick_overruns(d->hal.tick);
+    (void)haac_can_drive_health_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_DRIVE_HEALTH_FRAME_ID, sizeof buf, buf);
+}
+
 static void send_heartbeat(drive_t *d)
 {
     struct haac_can_heartbeat_t m;
@@ -171,6 +202,7 @@ static void send_heartbeat(drive_t *d)
         (void)haac_can_accel_status_pack(abuf, &a, sizeof abuf);
         send(d, HAAC_CAN_ACCEL_STATUS_FRAME_ID, sizeof abuf, abuf);
     }
+    send_health(d);
 }
 
 static void send_accel_batches(drive_t *d, int flush)
@@ -197,7 +229,7 @@ void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)
     if (d == NULL || d->state == DRIVE_FAULT) {
         return;
     }
-    d->state = DRIVE_FAULT;
+    set_state(d, DRIVE_FAULT); /* power stage off first */
     d->fault = code;
     d->fault_detail = detail;
     d->stats.faults++;
@@ -206,7 +238,7 @@ void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)
     send_torque(d, NULL, CTRL_OUT_FAULT);
 }
 
-static uint32_t heartbeat_ticks(const drive_config_t *cfg);
+static uint32_t heartbeat_ticks(const drive_t *d);
 
 static void reset_sensor_assembly(drive_t *d)
 {
@@ -387,17 +419,21 @@ static haac_err_t cmd_enable(drive_t *d)
         err = hal_tick_start(d->hal.tick, d->cfg.params.period_us);
         if (err == HAAC_OK) {
             d->tick_period_us = d->cfg.params.period_us;
-            d->hb_every = heartbeat_ticks(&d->cfg);
+            d->hb_every = heartbeat_ticks(d);
         }
     }
     if (err != HAAC_OK) {
         return err;
     }
+    if (d->hal.power != NULL && hal_power_set(d->hal.power, 1) != HAAC_OK) {
+        (void)hal_power_set(d->hal.power, 0);
+        return HAAC_EIO;
+    }
     apply_limits(d);
     reset_sensor_assembly(d);
     d->k = 0;
     d->telem_count = 0;
-    d->state = DRIVE_RUN;
+    set_state(d, DRIVE_RUN);
     return HAAC_OK;
 }
 
@@ -416,7 +452,7 @@ DRIVE_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
         break;
     case PROTO_CMD_DISABLE:
         if (d->state == DRIVE_RUN) {
-            d->state = DRIVE_IDLE;
+            set_state(d, DRIVE_IDLE);
             send_torque(d, NULL, 0);
         } else if (d->state != DRIVE_IDLE) {
             err = HAAC_ESTATE;
@@ -424,7 +460,7 @@ DRIVE_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
         break;
     case PROTO_CMD_CLEAR_FAULT:
         if (d->state == DRIVE_FAULT && d->fault != DRIVE_FAULT_CONFIG) {
-            d->state = DRIVE_IDLE;
+            set_state(d, DRIVE_IDLE);
             d->fault = DRIVE_FAULT_NONE;
             d->fault_detail = 0;
         } else if (d->state != DRIVE_IDLE) {
@@ -578,7 +614,7 @@ static uint32_t wall_timeout(const drive_t *d)
 
 const char *const drive_stat_names[DRIVE_STAT_COUNT] = {
     "rx_frames", "rx_unknown_id", "rx_bad_dlc", "rx_bad_range", "rx_stale_seq", "rx_duplicate",
-    "rx_rejected", "rx_ignored", "tx_frames", "tx_dropped", "steps", "sensor_late", "faults",
+    "rx_rejected", "rx_ignored", "tx_frames", "tx_dropped", "tx_torque_dropped", "steps", "sensor_late", "faults",
 };
 
 uint32_t drive_stat(const drive_stats_t *st, uint32_t i)
@@ -592,10 +628,10 @@ uint32_t drive_stat(const drive_stats_t *st, uint32_t i)
     return v[i];
 }
 
-static uint32_t heartbeat_ticks(const drive_config_t *cfg)
+static uint32_t heartbeat_ticks(const drive_t *d)
 {
-    uint32_t period = cfg->params.period_us != 0u ? cfg->params.period_us : 1u;
-    uint32_t n = cfg->heartbeat_period_ms * 1000u / period;
+    uint32_t period = d->tick_period_us != 0u ? d->tick_period_us : 1u;
+    uint32_t n = d->cfg.heartbeat_period_ms * 1000u / period;
     return n == 0u ? 1u : n;
 }
 
@@ -626,24 +662,34 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
     memset(d, 0, sizeof *d);
     d->cfg = *cfg;
     d->hal = *hal;
-    d->state = DRIVE_BOOT;
+    set_state(d, DRIVE_BOOT);
     d->telem_decimation = 1u;
     sampler_init(&d->sampler);
-    d->hb_every = heartbeat_ticks(cfg);
-    if (d->hal.wdg != NULL) {
-        (void)hal_wdg_start(d->hal.wdg, cfg->wdg_timeout_ms);
-    }
+    /* the configuration first, then the tick, then the watchdog: whatever
+     * is rejected, the tick runs and kicks it */
     err = cfg->backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
     if (err == HAAC_OK) {
         err = hal_tick_start(d->hal.tick, cfg->params.period_us);
         d->tick_period_us = cfg->params.period_us;
     }
     if (err != HAAC_OK) {
+        d->tick_period_us = hal_tick_start(d->hal.tick, DRIVE_SAFE_PERIOD_US) == HAAC_OK ? DRIVE_SAFE_PERIOD_US : 0u;
+    }
+    d->hb_every = heartbeat_ticks(d);
+    if (d->hal.wdg != NULL) {
+        (void)hal_wdg_start(d->hal.wdg, cfg->wdg_timeout_ms);
+    }
+    {
+        hal_can_health_t h;
+        hal_can_health(d->hal.can, &h);
+        d->can_bus_offs = h.bus_off_events;
+    }
+    if (err != HAAC_OK) {
         drive_fault(d, DRIVE_FAULT_CONFIG, (int32_t)err);
         return err;
     }
     apply_limits(d);
-    d->state = DRIVE_IDLE;
+    set_state(d, DRIVE_IDLE);
     send_heartbeat(d);
     return HAAC_OK;
 }
@@ -682,6 +728,18 @@ void drive_on_tick(drive_t *d)
         d->tx_io_error = 0;
         if (d->state == DRIVE_RUN) {
             drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)HAAC_EIO);
+        }
+    }
+    {
+        /* a bus-off in RUN is a fault even if no send saw it: the drive
+         * could neither hear the sensors nor send its torque */
+        hal_can_health_t h;
+        hal_can_health(d->hal.can, &h);
+        if (h.bus_off_events != d->can_bus_offs) {
+            d->can_bus_offs = h.bus_off_events;
+            if (d->state == DRIVE_RUN) {
+                drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)HAAC_EIO);
+            }
         }
     }
     if (d->state == DRIVE_RUN) {

@@ -17,9 +17,10 @@
  * State machine (docs/design.md):
  *   BOOT --configuration ok--> IDLE --Enable--> RUN --Disable--> IDLE
  *   BOOT --configuration bad--> FAULT(Config)
- *   RUN --comm timeout / control error / CAN error--> FAULT (zero torque, latched)
+ *   RUN --comm timeout / control error / CAN error or bus-off--> FAULT (zero torque, latched)
  *   FAULT --ClearFault--> IDLE
- * Only an explicit Enable leaves IDLE; nothing restarts by itself.
+ * Only an explicit Enable leaves IDLE; nothing restarts by itself. The power
+ * stage (hal_power.h) is on exactly while the state is RUN.
  */
 #ifndef HAAC_DRIVE_H
 #define HAAC_DRIVE_H
@@ -30,6 +31,7 @@
 #include "hal_tick.h"
 #include "hal_accel.h"
 #include "hal_wdg.h"
+#include "hal_power.h"
 #include "ctrl_backend.h"
 #include "sampler.h"
 
@@ -42,7 +44,7 @@ typedef enum {
     DRIVE_FAULT_CONTROL = 2,       /* the control step failed                     */
     DRIVE_FAULT_SENSOR_JUMP = 3,   /* position step beyond the plausible motion   */
     DRIVE_FAULT_SENSOR_FROZEN = 4, /* sensor values repeated while moving         */
-    DRIVE_FAULT_CAN_TX = 5,        /* transmit path reported an I/O error         */
+    DRIVE_FAULT_CAN_TX = 5,        /* transmit path reported an I/O error, or bus-off */
     DRIVE_FAULT_CONFIG = 6,        /* the configuration was rejected at boot      */
     DRIVE_FAULT_HARD = 7,          /* CPU fault (recorded by the MCU port)        */
     DRIVE_FAULT_WATCHDOG = 8       /* reset by the hardware watchdog              */
@@ -60,6 +62,7 @@ typedef struct {
     hal_tick_t *tick;
     hal_accel_t *accel; /* may be NULL: no vibration sampling */
     hal_wdg_t *wdg;     /* may be NULL: no hardware watchdog   */
+    hal_power_t *power; /* may be NULL: no power stage         */
 } drive_hal_t;
 
 typedef struct {
@@ -93,6 +96,7 @@ typedef struct {
     uint32_t rx_ignored;    /* informational frames                        */
     uint32_t tx_frames;
     uint32_t tx_dropped;
+    uint32_t tx_torque_dropped; /* Torque frames among them: steps the host did not hear */
     uint32_t steps;
     uint32_t sensor_late;   /* ticks in RUN without a new sensor set       */
     uint32_t faults;
@@ -124,6 +128,7 @@ typedef struct {
     uint8_t joint_mask;
     uint8_t fresh;           /* a complete set not yet used by a step */
     uint8_t tx_io_error;     /* the HAL reported EIO on a send          */
+    uint32_t can_bus_offs;   /* bus-off entries already seen (hal_can_health) */
     ctrl_sample_t sample;    /* newest complete set                    */
     uint32_t frozen_sets;
     /* timing */
@@ -150,12 +155,17 @@ typedef struct {
 void drive_config_default(drive_config_t *cfg, const ctrl_backend_t *backend);
 
 /*
- * Initialise d (caller-owned) and start the tick and the watchdog.
+ * Initialise d (caller-owned): check the configuration, start the tick,
+ * then the watchdog (so that a rejected configuration cannot stop the
+ * kicks), power stage off.
  *   HAAC_OK        state IDLE
  *   HAAC_EINVAL    NULL d/cfg/hal/backend/can/tick; d is not usable
- *   other          the configuration was rejected: state FAULT(Config),
- *                  the drive still answers on the bus
+ *   other          the configuration was rejected: state FAULT(Config); the
+ *                  tick runs at DRIVE_SAFE_PERIOD_US, so the drive still
+ *                  answers on the bus (heartbeat, DriveFault, commands) and
+ *                  kicks the watchdog
  */
+#define DRIVE_SAFE_PERIOD_US 10000u
 haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *hal);
 
 /* Handle one received frame. Invalid frames are counted and dropped. */

@@ -27,4 +27,9 @@ void hal_tick_stop(hal_tick_t *t);
  * practice: 2^64 us). */
 uint64_t hal_tick_now_us(hal_tick_t *t);
 
+/* Control-period overruns since hal_tick_start: periods that ended while
+ * the previous one was still being handled (the tick came late or was
+ * lost). Wraps at 2^32. */
+uint32_t hal_tick_overruns(hal_tick_t *t);
+
 #endif /* HAAC_HAL_TICK_H */

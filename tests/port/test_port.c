@@ -235,6 +235,8 @@ static void test_bus_off(void **state)
     const pin_change_t *h;
     uint32_t nh;
     uint32_t run_again;
+    int hb_state;
+    int hb_fault;
 
     (void)state;
     world(0.20, NULL);
@@ -277,6 +279,8 @@ static void test_bus_off(void **state)
         if (h[i].t > t_off && h[i].level) gate_high = 1;
     }
     if (gpio_pin_level(GPIO_B, 12u)) gate_high = 1;
+    hb_state = last_heartbeat_state();
+    hb_fault = last_heartbeat_fault();
     /* recovery by the rule: ClearFault, then Enable runs again */
     host_stop(&host);
     host_command(&host, CMD_CLEAR_FAULT, 0u, 0u);
@@ -290,14 +294,14 @@ static void test_bus_off(void **state)
              "bus-off events %u; after the disturbance: %u RUN torque frames, %u zero torque frames in FAULT, "
              "%u heartbeats, %u health frames (%u reporting bus-off), heartbeat state %d fault %d, EN_GATE high "
              "after bus-off: %s; after ClearFault + Enable: %u RUN torques",
-             bxcan_node()->bus_off_events, stale, zero_fault, hb_after, health, health_busoff,
-             last_heartbeat_state(), last_heartbeat_fault(), gate_high ? "yes" : "no", run_again);
+             bxcan_node()->bus_off_events, stale, zero_fault, hb_after, health, health_busoff, hb_state, hb_fault,
+             gate_high ? "yes" : "no", run_again);
     finish("bus-off-recovery",
            "bus-off reported (health frame BusOffCount, FAULT CanTx); automatic recovery after 128 x 11 "
            "recessive bits; no RUN torque after the bus-off began, zero torque repeated in FAULT, EN_GATE low; "
            "ClearFault + Enable runs again",
            ok && bxcan_node()->bus_off_events >= 1u && stale == 0u && zero_fault >= 3u && health_busoff >= 1u &&
-               !gate_high && run_again > 50u);
+               hb_state == STATE_FAULT && hb_fault == 5 && !gate_high && run_again > 50u);
 }
 
 /* ------------------------------------------------------------ HSE absent */

@@ -10,6 +10,7 @@
 #include "hal_tick.h"
 #include "hal_accel.h"
 #include "hal_wdg.h"
+#include "hal_power.h"
 
 struct hal_can {
     int fd;              /* raw AF_CAN socket bound to one interface */
@@ -21,6 +22,7 @@ struct hal_can {
 struct hal_tick {
     int fd;              /* timerfd, CLOCK_MONOTONIC */
     uint32_t period_us;
+    uint32_t overruns;   /* expirations beyond the first per read */
 };
 
 /* The virtual accelerometer: samples arrive from the plant in AccelIn frames;
@@ -34,6 +36,12 @@ struct hal_accel {
 struct hal_wdg {
     uint32_t timeout_ms;
     int started;
+};
+
+/* No power stage behind a process: the state is kept (and logged with -v). */
+struct hal_power {
+    int on;
+    int verbose;
 };
 
 /* Open a raw CAN socket bound to ifname. HAAC_OK or HAAC_EIO (message on

@@ -234,12 +234,12 @@ int main(int argc, char **argv)
     struct hal_tick tick;
     struct hal_accel accel;
     struct hal_wdg wdg;
+    struct hal_power power;
     sigset_t mask;
     struct pollfd pfd[3];
     int sfd;
     haac_err_t err;
     drive_state_t last_state;
-    uint64_t missed = 0;
     uint32_t i;
 
     if (parse_args(argc, argv, &o) != 0) {
@@ -259,6 +259,8 @@ int main(int argc, char **argv)
     sfd = signalfd(-1, &mask, SFD_CLOEXEC);
     memset(&accel, 0, sizeof accel);
     memset(&wdg, 0, sizeof wdg);
+    memset(&power, 0, sizeof power);
+    power.verbose = o.verbose > 1;
 
     drive_config_default(&cfg, ctrl_backend_find(o.numeric));
     if (ctrl_params_preset(&cfg.params, (ctrl_kind_t)o.kind, (model_id_t)o.model, (ctrl_preset_t)o.preset) !=
@@ -283,6 +285,7 @@ int main(int argc, char **argv)
     hal.tick = &tick;
     hal.accel = &accel;
     hal.wdg = &wdg;
+    hal.power = &power;
     err = drive_init(&drive, &cfg, &hal);
     if (o.verbose) {
         fprintf(stderr, "haac-drive: %s, %s %s, %s, %u Hz, sync %s, state %s%s%s\n", o.ifname,
@@ -326,9 +329,6 @@ int main(int argc, char **argv)
         }
         if (pfd[1].revents & POLLIN) {
             uint64_t k = linux_tick_expirations(&tick);
-            if (k > 1u) {
-                missed += k - 1u;
-            }
             /* a late loop runs the missed ticks now: the watchdog counts time */
             while (k-- > 0u) {
                 drive_on_tick(&drive);
@@ -349,8 +349,8 @@ int main(int argc, char **argv)
         drive_on_frame(&drive, &f); /* zero torque on the bus before leaving */
     }
     if (o.verbose) {
-        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %llu\n", state_names[drive.state],
-                (int)drive.fault, (unsigned long long)missed);
+        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %u\n", state_names[drive.state],
+                (int)drive.fault, (unsigned)hal_tick_overruns(&tick));
         for (i = 0; i < DRIVE_STAT_COUNT; i++) {
             fprintf(stderr, "  %-14s %u\n", drive_stat_names[i], (unsigned)drive_stat(&drive.stats, i));
         }

@@ -10,6 +10,7 @@
 haac_err_t linux_tick_open(hal_tick_t *t)
 {
     t->period_us = 0;
+    t->overruns = 0;
     t->fd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
     return t->fd >= 0 ? HAAC_OK : HAAC_EIO;
 }
@@ -37,6 +38,7 @@ haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
         return HAAC_EIO;
     }
     t->period_us = period_us;
+    t->overruns = 0;
     return HAAC_OK;
 }
 
@@ -62,5 +64,14 @@ uint64_t linux_tick_expirations(hal_tick_t *t)
 {
     uint64_t n = 0;
     ssize_t r = read(t->fd, &n, sizeof n);
-    return r == (ssize_t)sizeof n ? n : 0u;
+
+    if (r != (ssize_t)sizeof n) {
+        return 0u;
+    }
+    if (n > 1u) {
+        t->overruns += (uint32_t)(n - 1u); /* periods that passed while the loop was busy */
+    }
+    return n;
 }
+
+uint32_t hal_tick_overruns(hal_tick_t *t) { return t->overruns; }

@@ -13,6 +13,7 @@ struct hal_can {
     hal_can_frame_t q[SIL_TXQ_LEN];
     uint32_t head;
     uint32_t tail;
+    uint32_t tx_dropped;
 };
 
 struct hal_tick {
@@ -26,11 +27,16 @@ struct hal_accel {
     uint8_t running;
 };
 
+struct hal_power {
+    int on;
+};
+
 struct sil {
     drive_t drive;
     struct hal_can can;
     struct hal_tick tick;
     struct hal_accel accel;
+    struct hal_power power;
 };
 
 haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
@@ -39,11 +45,20 @@ haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
         return HAAC_EINVAL;
     }
     if (can->head - can->tail >= SIL_TXQ_LEN) {
+        can->tx_dropped++;
         return HAAC_EOVERFLOW;
     }
     can->q[can->head % SIL_TXQ_LEN] = *f;
     can->head++;
     return HAAC_OK;
+}
+
+/* An in-memory bus has no errors: error active, counters 0. */
+void hal_can_health(hal_can_t *can, hal_can_health_t *out)
+{
+    memset(out, 0, sizeof *out);
+    out->state = HAL_CAN_ERROR_ACTIVE;
+    out->tx_dropped = can->tx_dropped;
 }
 
 haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
@@ -65,6 +80,20 @@ haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
 void hal_tick_stop(hal_tick_t *t) { t->period_us = 0; }
 
 uint64_t hal_tick_now_us(hal_tick_t *t) { return t->now_us; }
+
+/* Simulated time never runs late. */
+uint32_t hal_tick_overruns(hal_tick_t *t)
+{
+    (void)t;
+    return 0u;
+}
+
+/* The simulator's plant applies the torque; the power stage is a flag. */
+haac_err_t hal_power_set(hal_power_t *p, int on)
+{
+    p->on = on != 0;
+    return HAAC_OK;
+}
 
 haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
 {
@@ -123,6 +152,7 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
     hal.tick = &s->tick;
     hal.accel = &s->accel;
     hal.wdg = NULL;
+    hal.power = &s->power;
     return drive_init(&s->drive, &cfg, &hal);
 }
 

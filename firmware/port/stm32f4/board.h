@@ -28,13 +28,22 @@
  * oscillator when it does not start (docs/mcu.md, clock tree). */
 #define BOARD_HSE_HZ 8000000u
 #define BOARD_HSI_HZ 16000000u
+/* Worst-case frequency error: the crystal's tolerance, temperature drift
+ * and ageing (+-30, +-30, +-5 ppm/year over the drive's life: 100 ppm);
+ * the HSI's over -40..105 C (datasheet: -8 % .. +4.5 %). */
+#define BOARD_HSE_PPM 100u
+#define BOARD_HSI_PPM 80000u
 
 #if STM32_CHIP == 405
 #define CHIP_NAME "STM32F405"
 #define CHIP_SYSCLK_HZ 168000000u
-/* VCO input 2 MHz (M = source / 2 MHz), VCO 336 MHz, SYSCLK = VCO / 2,
- * USB/SDIO = VCO / 7 = 48 MHz. */
+/* VCO input 2 MHz (M = source / 2 MHz, the manual's choice for the least
+ * jitter), VCO 336 MHz (RM0090: 100..432 MHz, 50 <= N <= 432), SYSCLK =
+ * VCO / 2, USB/SDIO = VCO / 7 = 48 MHz. */
+#define CHIP_PLL_IN_HZ 2000000u
 #define CHIP_PLLN 168u
+#define CHIP_PLLN_MIN 50u
+#define CHIP_VCO_MIN_HZ 100000000u
 #define CHIP_PLLQ 7u
 #define CHIP_APB1_DIV 4u /* 42 MHz (max 42) */
 #define CHIP_APB2_DIV 2u /* 84 MHz (max 84) */
@@ -42,8 +51,13 @@
 #elif STM32_CHIP == 205
 #define CHIP_NAME "STM32F205"
 #define CHIP_SYSCLK_HZ 120000000u
-/* VCO 240 MHz, SYSCLK = VCO / 2, USB = VCO / 5 = 48 MHz. */
-#define CHIP_PLLN 120u
+/* VCO input 1 MHz (M = source / 1 MHz), VCO 240 MHz (RM0033: 192..432 MHz,
+ * 192 <= N <= 432: 120 MHz needs the 1 MHz input), SYSCLK = VCO / 2,
+ * USB = VCO / 5 = 48 MHz. */
+#define CHIP_PLL_IN_HZ 1000000u
+#define CHIP_PLLN 240u
+#define CHIP_PLLN_MIN 192u
+#define CHIP_VCO_MIN_HZ 192000000u
 #define CHIP_PLLQ 5u
 #define CHIP_APB1_DIV 4u /* 30 MHz (max 30) */
 #define CHIP_APB2_DIV 2u /* 60 MHz (max 60) */
@@ -51,7 +65,6 @@
 #else
 #error "STM32_CHIP must be 405 or 205"
 #endif
-#define CHIP_PLL_IN_HZ 2000000u
 
 /* Flash wait states at 2.7..3.6 V: one per 30 MHz of HCLK on both families
  * (RM0090 table 10, RM0033 table 3). */

@@ -3,8 +3,8 @@
  *
  * Design point (STM32F405): HSE 8 MHz -> /M=4 -> 2 MHz -> xN=168 -> VCO 336 MHz
  * -> /P=2 -> SYSCLK = HCLK 168 MHz; APB1 /4 = 42 MHz (CAN, TIM2/5 x2 = 84 MHz),
- * APB2 /2 = 84 MHz (USART1, SPI1). STM32F205: the same chain to 120 MHz,
- * APB1 30 MHz, APB2 60 MHz (board.h).
+ * APB2 /2 = 84 MHz (USART1, SPI1). STM32F205: /M=8 -> 1 MHz -> xN=240 -> VCO
+ * 240 MHz -> 120 MHz, APB1 30 MHz, APB2 60 MHz (board.h).
  *
  * Every hardware wait is bounded and has a fallback, in this order:
  *   HSE does not become ready  -> PLL from HSI (same SYSCLK)
@@ -19,11 +19,22 @@
 #include "stm32f4_regs.h"
 #include "board.h"
 #include "port_clock.h"
+#include "haac_config.h"
 
 /* Spin budget of the oscillator waits. HSE start-up is 2 ms max for a
  * crystal (datasheet), PLL lock 100..300 us; at 16 MHz HSI a loop pass is at
  * least 4 cycles, so 40000 passes >= 10 ms. */
 #define CLK_SPINS_OSC 40000u
+
+/* The PLL within the manual's ranges for both sources (8 MHz HSE, 16 MHz
+ * HSI; tests/port checks the running tree against the same limits). */
+HAAC_STATIC_ASSERT(BOARD_HSE_HZ % CHIP_PLL_IN_HZ == 0u && BOARD_HSI_HZ % CHIP_PLL_IN_HZ == 0u, pll_m_exact);
+HAAC_STATIC_ASSERT(CHIP_PLL_IN_HZ >= 1000000u && CHIP_PLL_IN_HZ <= 2000000u, pll_input_range);
+HAAC_STATIC_ASSERT(CHIP_PLLN >= CHIP_PLLN_MIN && CHIP_PLLN <= 432u, pll_n_range);
+HAAC_STATIC_ASSERT((uint64_t)CHIP_PLL_IN_HZ * CHIP_PLLN >= CHIP_VCO_MIN_HZ &&
+                       (uint64_t)CHIP_PLL_IN_HZ * CHIP_PLLN <= 432000000u, pll_vco_range);
+HAAC_STATIC_ASSERT((uint64_t)CHIP_PLL_IN_HZ * CHIP_PLLN / 2u == CHIP_SYSCLK_HZ, pll_sysclk);
+HAAC_STATIC_ASSERT((uint64_t)CHIP_PLL_IN_HZ * CHIP_PLLN / CHIP_PLLQ == 48000000u, pll_48mhz);
 
 haac_err_t port_wait_bits(uint32_t reg, uint32_t mask, uint32_t want, uint32_t spins)
 {
@@ -63,6 +74,7 @@ static void fill(port_clocks_t *out, port_clk_source_t src, uint32_t sysclk, uin
     out->pclk1_hz = sysclk / apb1_div;
     out->pclk2_hz = sysclk / apb2_div;
     out->tim_apb1_hz = apb1_div == 1u ? out->pclk1_hz : 2u * out->pclk1_hz;
+    out->accuracy_ppm = src == PORT_CLK_PLL_HSE ? BOARD_HSE_PPM : BOARD_HSI_PPM;
 }
 
 static haac_err_t set_flash_ws(uint32_t hclk_hz)

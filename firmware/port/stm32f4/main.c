@@ -42,7 +42,7 @@ static drive_t port_drive;
 static volatile uint32_t tick_cyc_max;
 static volatile uint32_t tick_cyc_last;
 static volatile uint8_t tick_cyc_reset;
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg};
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power};
 
 void port_app_tick(void)
 {
@@ -120,6 +120,48 @@ static void report(const char *what, haac_err_t err, const char *if_failed)
     console_puts("\n");
 }
 
+/* ppm as a percentage with two decimals */
+static void put_ppm_percent(uint32_t ppm)
+{
+    uint32_t hundredths = (ppm + 50u) / 100u;
+
+    console_put_u32(hundredths / 100u);
+    console_puts(hundredths % 100u < 10u ? ".0" : ".");
+    console_put_u32(hundredths % 100u);
+    console_puts(" %");
+}
+
+static void report_can(const port_clocks_t *clk, haac_err_t err)
+{
+    port_can_timing_t t;
+
+    port_can_timing(&port_can, &t);
+    console_puts("can: ");
+    console_put_err(err);
+    if (t.tolerance_ppm != 0u) {
+        console_puts(", ");
+        console_put_u32(1u + t.bs1 + t.bs2);
+        console_puts(" tq, sample point ");
+        console_put_u32(t.sample_point_permille / 10u);
+        console_puts(".");
+        console_put_u32(t.sample_point_permille % 10u);
+        console_puts(" %, SJW ");
+        console_put_u32(t.sjw);
+        console_puts(", oscillator tolerance +-");
+        put_ppm_percent(t.tolerance_ppm);
+    }
+    if (err == HAAC_EUNSUPPORTED && t.tolerance_ppm != 0u) {
+        console_puts(" - the clock runs from the HSI (+-");
+        put_ppm_percent(clk->accuracy_ppm);
+        console_puts("), more than the bit timing tolerates: the drive stays off the bus");
+    } else if (err == HAAC_ETIMEOUT) {
+        console_puts(" - the controller did not join the bus (no clock, or the bus held dominant): it stays off");
+    } else if (err != HAAC_OK) {
+        console_puts(" - no CAN: the drive stays off the bus");
+    }
+    console_puts("\n");
+}
+
 static void report_boot(const port_clocks_t *clk, uint32_t rst)
 {
     static const char *const src_name[] = {"PLL from HSE", "PLL from HSI (HSE fallback)",
@@ -187,7 +229,7 @@ int main(void)
 
     (void)port_wdg_init(&port_wdg, &clk);
     err = port_can_init(&port_can, &clk, &port_can_cfg);
-    report("can", err, "no CAN controller answering; the drive stays off the bus");
+    report_can(&clk, err);
     (void)port_accel_init(&port_accel, &clk);
     err = port_accel_probe(&port_accel);
     report("accel", err, "ADXL345 not answering; vibration sampling unavailable");

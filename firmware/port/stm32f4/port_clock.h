@@ -21,6 +21,7 @@ typedef struct {
     uint32_t pclk1_hz;
     uint32_t pclk2_hz;
     uint32_t tim_apb1_hz; /* TIM2..5 kernel clock: pclk1, x2 if APB1 is divided */
+    uint32_t accuracy_ppm; /* worst-case frequency error of the source (board.h) */
     uint32_t timeouts;    /* CLK_TO_* bits: which hardware waits expired      */
 } port_clocks_t;
 

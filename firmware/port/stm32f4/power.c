@@ -1,11 +1,19 @@
 /*
- * power.c - EN_GATE (PB12), the gate driver's enable: low = power stage off.
- * Driven low first thing at boot; the pull-down keeps it low while the pin
- * is still an input.
+ * power.c - hal_power.h on EN_GATE (PB12), the gate driver's enable: low =
+ * power stage off. Driven low first thing at boot (the pull-down keeps it
+ * low while the pin is still an input), by the fault entry before anything
+ * else, and set by the application only while it is in RUN.
  */
+#include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
 #include "port_power.h"
+
+struct hal_power {
+    uint8_t on;
+};
+
+hal_power_t port_power;
 
 void port_outputs_init(void)
 {
@@ -21,4 +29,17 @@ void port_outputs_init(void)
 void port_outputs_safe(void)
 {
     reg_write(GPIO_BSRR(BOARD_EN_GATE_PORT), 1u << (BOARD_EN_GATE_PIN + 16u));
+}
+
+haac_err_t hal_power_set(hal_power_t *p, int on)
+{
+    if (on) {
+        reg_write(GPIO_BSRR(BOARD_EN_GATE_PORT), 1u << BOARD_EN_GATE_PIN);
+    } else {
+        port_outputs_safe();
+    }
+    if (p != NULL) {
+        p->on = on != 0;
+    }
+    return HAAC_OK;
 }

@@ -25,6 +25,7 @@ extern uint32_t __stack_top;
 int main(void);
 void Reset_Handler(void);
 void port_fault_entry(void);
+void CAN1_TX_IRQHandler(void);
 void CAN1_RX0_IRQHandler(void);
 void CAN1_SCE_IRQHandler(void);
 void TIM2_IRQHandler(void);
@@ -81,7 +82,7 @@ __attribute__((section(".vectors"), used)) const port_vector_t port_vectors[PORT
     V_FAULT, V_FAULT,
     EXTI4_IRQHandler, /* IRQ 10 */
     V_FAULT, V_FAULT, V_FAULT, V_FAULT, V_FAULT, V_FAULT, V_FAULT, V_FAULT, /* .. IRQ 18 */
-    V_FAULT,
+    CAN1_TX_IRQHandler, /* IRQ 19 */
     CAN1_RX0_IRQHandler, /* IRQ 20 */
     V_FAULT,
     CAN1_SCE_IRQHandler, /* IRQ 22 */

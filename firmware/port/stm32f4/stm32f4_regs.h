@@ -164,7 +164,7 @@
 #define CAN_MCR (CAN1_BASE + 0x000u)
 #define CAN_MCR_INRQ (1u << 0)
 #define CAN_MCR_SLEEP (1u << 1)
-#define CAN_MCR_TXFP (1u << 2) /* transmit in request order */
+#define CAN_MCR_TXFP (1u << 2) /* 1: transmit in request order, 0: by identifier */
 #define CAN_MCR_RFLM (1u << 3)
 #define CAN_MCR_NART (1u << 4)
 #define CAN_MCR_AWUM (1u << 5)
@@ -177,8 +177,10 @@
 #define CAN_MSR_SLAK (1u << 1)
 #define CAN_MSR_ERRI (1u << 2)
 #define CAN_TSR (CAN1_BASE + 0x008u)
-#define CAN_TSR_CODE_SHIFT 24u /* next empty mailbox */
-#define CAN_TSR_TME0 (1u << 26)
+#define CAN_TSR_RQCP(n) (1u << (8u * (n)))        /* request completed (rc_w1, with TXOK/ALST/TERR) */
+#define CAN_TSR_TXOK(n) (1u << (8u * (n) + 1u))   /* ... and it was sent */
+#define CAN_TSR_ABRQ(n) (1u << (8u * (n) + 7u))   /* abort request */
+#define CAN_TSR_TME(n) (1u << (26u + (n)))        /* mailbox empty */
 #define CAN_TSR_TME_MASK (7u << 26)
 #define CAN_RF0R (CAN1_BASE + 0x00Cu)
 #define CAN_RF0R_FMP0_MASK 0x3u
@@ -186,6 +188,7 @@
 #define CAN_RF0R_FOVR0 (1u << 4)
 #define CAN_RF0R_RFOM0 (1u << 5)
 #define CAN_IER (CAN1_BASE + 0x014u)
+#define CAN_IER_TMEIE (1u << 0)
 #define CAN_IER_FMPIE0 (1u << 1)
 #define CAN_IER_FOVIE0 (1u << 3)
 #define CAN_IER_EPVIE (1u << 9)
@@ -248,6 +251,7 @@
 /* interrupt numbers (RM0090 table 61; the same on STM32F2, RM0033 table 25) */
 #define IRQ_EXTI0 6u
 #define IRQ_EXTI4 10u
+#define IRQ_CAN1_TX 19u
 #define IRQ_CAN1_RX0 20u
 #define IRQ_CAN1_SCE 22u
 #define IRQ_EXTI9_5 23u

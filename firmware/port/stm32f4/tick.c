@@ -4,7 +4,8 @@
  * TIM2 (32-bit, kernel clock tim_apb1_hz = 84 MHz on the F405) runs with no
  * prescaler and auto-reload = period x 84 - 1, so every period of 100 us ..
  * 1 s is exact; its update interrupt (priority PORT_PRIO_TICK) calls
- * port_app_tick(). A period that is not a whole number of timer clocks is
+ * port_app_tick(); a period that ends before that returns is counted as an
+ * overrun (hal_tick_overruns). A period that is not a whole number of timer clocks is
  * HAAC_EUNSUPPORTED rather than silently rounded.
  * TIM5 (32-bit) counts microseconds (prescaler tim_apb1_hz / 1 MHz) and its
  * wrap interrupt (priority PORT_PRIO_TIMEBASE, above everything that reads
@@ -21,6 +22,7 @@ struct hal_tick {
     uint32_t period_us;
     volatile uint32_t ticks;
     volatile uint32_t wraps; /* TIM5 overflows: the upper 32 bits of now_us */
+    volatile uint32_t overruns;
     uint8_t ready;
 };
 
@@ -75,6 +77,7 @@ haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
     reg_write(TIM_DIER(TIM2_BASE), TIM_DIER_UIE);
     t->period_us = period_us;
     t->ticks = 0u;
+    t->overruns = 0u;
     reg_write(TIM_CR1(TIM2_BASE), TIM_CR1_ARPE | TIM_CR1_URS | TIM_CR1_CEN);
     nvic_enable(IRQ_TIM2, PORT_PRIO_TICK);
     return HAAC_OK;
@@ -92,26 +95,34 @@ uint64_t hal_tick_now_us(hal_tick_t *t)
 {
     uint32_t hi;
     uint32_t lo;
+    uint32_t sr;
     uint32_t hi2;
 
     if (t == NULL || !t->ready) {
         return 0u;
     }
-    /* consistent pair: re-read if the wrap interrupt ran in between; if the
-     * wrap is pending but masked (caller above PORT_PRIO_TIMEBASE or with
-     * interrupts off), count it here */
+    /* A consistent triple: the wrap count, the counter and the wrap flag,
+     * read again if the wrap interrupt ran in between (the flag is read
+     * before the second count: read after the loop, the interrupt could
+     * clear it after a wrapped counter was read, and the time would jump
+     * back by 2^32 us). A wrap that is flagged but not yet counted (pending,
+     * or the caller masks the interrupt) is counted here if the counter was
+     * read after it. */
     do {
         hi = t->wraps;
         lo = reg_read(TIM_CNT(TIM5_BASE));
+        sr = reg_read(TIM_SR(TIM5_BASE));
         hi2 = t->wraps;
     } while (hi != hi2);
-    if ((reg_read(TIM_SR(TIM5_BASE)) & TIM_SR_UIF) != 0u && lo < 0x80000000u) {
+    if ((sr & TIM_SR_UIF) != 0u && lo < 0x80000000u) {
         hi++;
     }
     return ((uint64_t)hi << 32) | lo;
 }
 
 uint32_t port_tick_count(const hal_tick_t *t) { return t->ticks; }
+
+uint32_t hal_tick_overruns(hal_tick_t *t) { return t != NULL ? t->overruns : 0u; }
 
 void TIM5_IRQHandler(void)
 {
@@ -129,4 +140,9 @@ void TIM2_IRQHandler(void)
     reg_write(TIM_SR(TIM2_BASE), ~TIM_SR_UIF);
     port_tick.ticks++;
     port_app_tick();
+    /* the next period already ended: this one overran (the update flag
+     * holds one period; more are lost and counted as one) */
+    if ((reg_read(TIM_SR(TIM2_BASE)) & TIM_SR_UIF) != 0u) {
+        port_tick.overruns++;
+    }
 }

@@ -1874,3 +1874,150 @@ bool haac_can_heartbeat_uptime_ms_is_in_phys_range(double value)
 {
     return ((value >= 0.0) && (value <= 4294967295.0));
 }
+
+int haac_can_drive_health_pack(
+    uint8_t *dst_p,
+    const struct haac_can_drive_health_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->tec, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->rec, 0u, 0xffu);
+    dst_p[2] |= pack_left_shift_u8(src_p->can_state, 0u, 0x03u);
+    dst_p[2] |= pack_left_shift_u8(src_p->err_passive_count, 2u, 0xfcu);
+    dst_p[3] |= pack_left_shift_u8(src_p->bus_off_count, 0u, 0xffu);
+    dst_p[4] |= pack_left_shift_u16(src_p->tx_drops, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u16(src_p->tx_drops, 8u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->torque_drops, 0u, 0xffu);
+    dst_p[7] |= pack_left_shift_u8(src_p->ctrl_overruns, 0u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_drive_health_unpack(
+    struct haac_can_drive_health_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->tec = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->rec = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+    dst_p->can_state = unpack_right_shift_u8(src_p[2], 0u, 0x03u);
+    dst_p->err_passive_count = unpack_right_shift_u8(src_p[2], 2u, 0xfcu);
+    dst_p->bus_off_count = unpack_right_shift_u8(src_p[3], 0u, 0xffu);
+    dst_p->tx_drops = unpack_right_shift_u16(src_p[4], 0u, 0xffu);
+    dst_p->tx_drops |= unpack_left_shift_u16(src_p[5], 8u, 0xffu);
+    dst_p->torque_drops = unpack_right_shift_u8(src_p[6], 0u, 0xffu);
+    dst_p->ctrl_overruns = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_drive_health_init(struct haac_can_drive_health_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_drive_health_t));
+
+    return 0;
+}
+
+bool haac_can_drive_health_tec_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_drive_health_tec_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_drive_health_rec_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_drive_health_rec_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_drive_health_can_state_is_in_range(uint8_t value)
+{
+    return (value <= 3u);
+}
+
+bool haac_can_drive_health_can_state_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 3.0));
+}
+
+bool haac_can_drive_health_err_passive_count_is_in_range(uint8_t value)
+{
+    return (value <= 63u);
+}
+
+bool haac_can_drive_health_err_passive_count_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 63.0));
+}
+
+bool haac_can_drive_health_bus_off_count_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_drive_health_bus_off_count_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_drive_health_tx_drops_is_in_range(uint16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_drive_health_tx_drops_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 65535.0));
+}
+
+bool haac_can_drive_health_torque_drops_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_drive_health_torque_drops_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_drive_health_ctrl_overruns_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_drive_health_ctrl_overruns_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}

@@ -63,6 +63,7 @@ extern "C" {
 #define HAAC_CAN_ACK_FRAME_ID (0x210u)
 #define HAAC_CAN_SEGMENT_INFO_FRAME_ID (0x300u)
 #define HAAC_CAN_HEARTBEAT_FRAME_ID (0x701u)
+#define HAAC_CAN_DRIVE_HEALTH_FRAME_ID (0x702u)
 
 /* Frame lengths in bytes. */
 #define HAAC_CAN_DRIVE_FAULT_LENGTH (8u)
@@ -83,6 +84,7 @@ extern "C" {
 #define HAAC_CAN_ACK_LENGTH (8u)
 #define HAAC_CAN_SEGMENT_INFO_LENGTH (4u)
 #define HAAC_CAN_HEARTBEAT_LENGTH (8u)
+#define HAAC_CAN_DRIVE_HEALTH_LENGTH (8u)
 
 /* Extended or standard frame types. */
 #define HAAC_CAN_DRIVE_FAULT_IS_EXTENDED (0)
@@ -103,6 +105,7 @@ extern "C" {
 #define HAAC_CAN_ACK_IS_EXTENDED (0)
 #define HAAC_CAN_SEGMENT_INFO_IS_EXTENDED (0)
 #define HAAC_CAN_HEARTBEAT_IS_EXTENDED (0)
+#define HAAC_CAN_DRIVE_HEALTH_IS_EXTENDED (0)
 
 /* Frame cycle times in milliseconds. */
 
@@ -235,6 +238,11 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_SYNC_TICK_CHOICE (0u)
 #define HAAC_CAN_HEARTBEAT_SYNC_SENSOR_CHOICE (1u)
 
+#define HAAC_CAN_DRIVE_HEALTH_CAN_STATE_ERROR_ACTIVE_CHOICE (0u)
+#define HAAC_CAN_DRIVE_HEALTH_CAN_STATE_ERROR_PASSIVE_CHOICE (1u)
+#define HAAC_CAN_DRIVE_HEALTH_CAN_STATE_BUS_OFF_CHOICE (2u)
+#define HAAC_CAN_DRIVE_HEALTH_CAN_STATE_OFF_CHOICE (3u)
+
 /* Frame Names. */
 #define HAAC_CAN_DRIVE_FAULT_NAME "DriveFault"
 #define HAAC_CAN_SENSOR_J1_NAME "SensorJ1"
@@ -254,6 +262,7 @@ extern "C" {
 #define HAAC_CAN_ACK_NAME "Ack"
 #define HAAC_CAN_SEGMENT_INFO_NAME "SegmentInfo"
 #define HAAC_CAN_HEARTBEAT_NAME "Heartbeat"
+#define HAAC_CAN_DRIVE_HEALTH_NAME "DriveHealth"
 
 /* Signal Names. */
 #define HAAC_CAN_DRIVE_FAULT_FAULT_CODE_NAME "FaultCode"
@@ -320,6 +329,14 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_NUMERIC_NAME "Numeric"
 #define HAAC_CAN_HEARTBEAT_SYNC_NAME "Sync"
 #define HAAC_CAN_HEARTBEAT_UPTIME_MS_NAME "UptimeMs"
+#define HAAC_CAN_DRIVE_HEALTH_TEC_NAME "Tec"
+#define HAAC_CAN_DRIVE_HEALTH_REC_NAME "Rec"
+#define HAAC_CAN_DRIVE_HEALTH_CAN_STATE_NAME "CanState"
+#define HAAC_CAN_DRIVE_HEALTH_ERR_PASSIVE_COUNT_NAME "ErrPassiveCount"
+#define HAAC_CAN_DRIVE_HEALTH_BUS_OFF_COUNT_NAME "BusOffCount"
+#define HAAC_CAN_DRIVE_HEALTH_TX_DROPS_NAME "TxDrops"
+#define HAAC_CAN_DRIVE_HEALTH_TORQUE_DROPS_NAME "TorqueDrops"
+#define HAAC_CAN_DRIVE_HEALTH_CTRL_OVERRUNS_NAME "CtrlOverruns"
 
 /**
  * Signals in message DriveFault.
@@ -483,7 +500,7 @@ struct haac_can_torque_t {
 /**
  * Signals in message TelemS.
  *
- * Telemetry: sliding variable s of eq. (4). Sent before Torque, every TelemDecimation steps while streaming.
+ * Telemetry: sliding variable s of eq. (4). Queued before Torque, every TelemDecimation steps while streaming; a controller that sends its queue by identifier (the MCU's bxCAN) lets Torque overtake it on the bus.
  *
  * All signal values are as on the CAN bus.
  */
@@ -941,6 +958,87 @@ struct haac_can_heartbeat_t {
      * Offset: 0
      */
     uint32_t uptime_ms;
+};
+
+/**
+ * Signals in message DriveHealth.
+ *
+ * CAN and control health, sent with every Heartbeat. Counters count since boot and wrap at their width (the host takes differences).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_drive_health_t {
+    /**
+     * Transmit error counter of the drive's controller (255 in bus-off; 0 where the port has none, e.g. SocketCAN on vcan).
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t tec;
+
+    /**
+     * Receive error counter.
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t rec;
+
+    /**
+     * Fault confinement state when the frame was queued.
+     *
+     * Range: 0..3 (0..3 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t can_state;
+
+    /**
+     * Entries into error passive (mod 64).
+     *
+     * Range: 0..63 (0..63 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t err_passive_count;
+
+    /**
+     * Entries into bus-off (mod 256).
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t bus_off_count;
+
+    /**
+     * Frames the drive queued or offered that never went out: transmit queue full, aborted at bus-off (mod 65536).
+     *
+     * Range: 0..65535 (0..65535 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint16_t tx_drops;
+
+    /**
+     * Torque frames among them, or refused (mod 256): each one is a control step whose torque the host did not get.
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t torque_drops;
+
+    /**
+     * Control periods that ended while the previous one was still being handled (mod 256).
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t ctrl_overruns;
 };
 
 /**
@@ -3016,6 +3114,219 @@ bool haac_can_heartbeat_uptime_ms_is_in_range(uint32_t value);
  * @return true if in range, false otherwise.
  */
 bool haac_can_heartbeat_uptime_ms_is_in_phys_range(double value);
+
+/**
+ * Pack message DriveHealth.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_drive_health_pack(
+    uint8_t *dst_p,
+    const struct haac_can_drive_health_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message DriveHealth.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_drive_health_unpack(
+    struct haac_can_drive_health_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from DriveHealth.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_drive_health_init(struct haac_can_drive_health_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_tec_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_tec_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_rec_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_rec_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_can_state_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_can_state_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_err_passive_count_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_err_passive_count_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_bus_off_count_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_bus_off_count_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_tx_drops_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_tx_drops_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_torque_drops_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_torque_drops_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_ctrl_overruns_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_drive_health_ctrl_overruns_is_in_phys_range(double value);
 
 
 #ifdef __cplusplus

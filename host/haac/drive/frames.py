@@ -26,12 +26,13 @@ TRAJ_SET_ID = 0x202
 ACK_ID = 0x210
 SEGMENT_INFO_ID = 0x300
 HEARTBEAT_ID = 0x701
+DRIVE_HEALTH_ID = 0x702
 DRIVE_FAULT_ID = 0x080
 # every frame the drive sends / receives (the DBC's messages with sender Drive
 # / Host; tests/host/test_protocol.py checks both)
 DRIVE_RX_IDS = (*SENSOR_IDS, ACCEL_IN_ID, COMMAND_ID, PARAM_SET_ID, TRAJ_SET_ID, SEGMENT_INFO_ID)
 DRIVE_TX_IDS = (DRIVE_FAULT_ID, TORQUE_ID, TELEM_S_ID, TELEM_PHAT_A_ID, TELEM_PHAT_B_ID, TELEM_KAPPA2_ID,
-                TELEM_STATUS_ID, ACCEL_BATCH_ID, ACCEL_STATUS_ID, ACK_ID, HEARTBEAT_ID)
+                TELEM_STATUS_ID, ACCEL_BATCH_ID, ACCEL_STATUS_ID, ACK_ID, HEARTBEAT_ID, DRIVE_HEALTH_ID)
 
 Q_SCALE = 65536.0          # SensorJx.Q raw per rad
 QDOT_SCALE = 16384.0       # SensorJx.Qdot raw per rad/s

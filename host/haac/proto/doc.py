@@ -14,11 +14,11 @@ BITRATE = 1_000_000
 RATES = {
     "arm2, 800 Hz control, telemetry at 100 Hz": {
         "SensorJ1": 800, "SensorJ2": 800, "Torque": 800, "TelemS": 100, "TelemPhatA": 100,
-        "TelemPhatB": 100, "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10,
+        "TelemPhatB": 100, "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10, "DriveHealth": 10,
     },
     "rig1, 800 Hz control, accelerometer on, telemetry at 100 Hz": {
         "SensorJ1": 800, "Torque": 800, "TelemS": 100, "TelemPhatA": 100, "TelemPhatB": 100,
-        "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10, "AccelBatch": 800 / 3,
+        "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10, "DriveHealth": 10, "AccelBatch": 800 / 3,
         "AccelStatus": 10, "SegmentInfo": 10,
     },
 }
@@ -78,8 +78,11 @@ def render(db):
           "- Watchdog: `comm_timeout_periods` ticks of the drive's timer without a complete, valid, new "
           "sensor set put the drive in FAULT(CommTimeout): a zero Torque frame and DriveFault are sent at "
           "once, the fault is latched until ClearFault.",
-          "- Heartbeat every 100 ms; DriveFault repeats with it while in FAULT; AccelStatus with it while "
-          "sampling.", "",
+          "- Heartbeat every 100 ms, DriveHealth with it; DriveFault repeats with it while in FAULT; "
+          "AccelStatus with it while sampling.",
+          "- Transmit order: a drive whose controller sends its queue by identifier (the MCU port's bxCAN) "
+          "puts Torque on the bus before the telemetry queued ahead of it; frames of one identifier keep their "
+          "order. SocketCAN and SIL keep the order queued (telemetry, then Torque).", "",
           "## Bus load on a 1 Mbit/s bus", "",
           "Worst-case bit stuffing (one stuff bit per 4 bits of the stuffed region); target at most 50 %.", ""]
     for title, rates in RATES.items():
