@@ -82,6 +82,25 @@ $(foreach c,$(PORT_CHIPS),$(eval $(call PORT_RULES,$(c))))
 port-bench: $(foreach c,$(PORT_CHIPS),$(PORT_OUT)/$(c)/test_port)
 
 port-test: port-bench
-	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port)
+	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
+		"stm32f4-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_OUT)/haac-drive-overflow.elf"
 
 -include $(shell find $(PORT_OUT) -name '*.d' 2>/dev/null)
+
+# ---- the stack-overflow scenario on the emulated MCU ----
+# The stm32f4 image with tests/port/qemu_overflow.c for config.c, booted on
+# QEMU's netduinoplus2 (mk/port-qemu-overflow.sh).
+PORT_QEMU_OUT := $(PORT_OUT)/qemu-overflow
+PORT_QEMU_IMG_OBJ := $(filter-out %/port/config.o,$(stm32f4_IMG_OBJ)) $(PORT_QEMU_OUT)/qemu_overflow.o
+
+$(PORT_QEMU_OUT)/qemu_overflow.o: $(PORT_DIR)/qemu_overflow.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC stm32f4  $@")
+	$(Q)$(stm32f4_CC) $(TGT_CFLAGS) -Wno-infinite-recursion $(FW_INC) -I$(STM32_DIR) -DHAAC_NUM_FIXED=0 \
+		-DSTM32_CHIP=405 -c $< -o $@
+$(PORT_QEMU_OUT)/haac-drive-overflow.elf: $(PORT_QEMU_IMG_OBJ) $(STM32_DIR)/stm32f4.ld
+	@$(if $(Q),echo "  LD stm32f4  $@")
+	$(Q)$(stm32f4_CC) $(TGT_LDFLAGS) --specs=nano.specs -T$(STM32_DIR)/stm32f4.ld $(PORT_QEMU_IMG_OBJ) \
+		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $@
+
+port-test: $(PORT_QEMU_OUT)/haac-drive-overflow.elf

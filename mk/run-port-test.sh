@@ -18,7 +18,7 @@ for spec in "$@"; do
     json="$out/scenarios-$name.json"
     rm -f "$json"
     echo "---- port bench $name ($prog)"
-    if ! PORT_SCENARIOS_JSON="$json" "$prog" >"$out/test_port-$name.log" 2>&1; then
+    if ! PORT_SCENARIOS_JSON="$json" $prog >"$out/test_port-$name.log" 2>&1; then
         fail=1
     fi
     grep -E '^scenario |^\[  (PASSED|FAILED)' "$out/test_port-$name.log"

@@ -20,8 +20,9 @@ exception frame the core pushes on entry: 32 bytes (+4 alignment), or 104
 (+4) on a core with an FPU, whose lazily-stacked floating-point context is
 reserved on every entry from a context that used the FPU. The main-stack
 total adds the deepest chain of Reset_Handler (start-up and main) and one
-handler per preemption level (the levels of firmware/port/stm32f4/port.h,
-plus the fault handler, which preempts all of them).
+handler per preemption level (the levels of firmware/port/stm32f4/port_irq.h,
+plus the fault's exception frame: the fault entry moves to a stack of its
+own, .fault_stack, whose size is checked against the fault chain).
 """
 import argparse
 import collections
@@ -258,9 +259,13 @@ def analyse(name, elf, objdir, objdump, hints, reentry, has_fpu):
     main_d, main_chain = worst("Reset_Handler", [])
     levels = collections.defaultdict(int)
     for r in isr:
-        lvl = r["priority"] if r["priority"] is not None else ("fault" if r["handler"] == FAULT_HANDLER else None)
-        if lvl is not None:
-            levels[lvl] = max(levels[lvl], r["total"])
+        if r["handler"] == FAULT_HANDLER:
+            # the entry stub moves MSP to the fault stack before any call: only
+            # the hardware's exception frame lands on the main stack
+            levels["fault"] = max(levels["fault"], r["exception_frame"])
+            continue
+        if r["priority"] is not None:
+            levels[r["priority"]] = max(levels[r["priority"]], r["total"])
     total = main_d + sum(levels.values())
     return {"target": name, "isr": isr,
             "main": {"bytes": main_d, "chain": [(c, frame[c], source[c]) for c in main_chain]},
@@ -268,15 +273,15 @@ def analyse(name, elf, objdir, objdump, hints, reentry, has_fpu):
             "address_taken": taken, "problems": problems}
 
 
-def stack_reserved(nm, elf):
+def stack_reserved(nm, elf, name="__stack"):
     out = run([nm, elf])
     syms = {}
     for line in out.splitlines():
         f = line.split()
         if len(f) == 3:
             syms[f[2]] = int(f[0], 16)
-    if "__stack_top" in syms and "__stack_bottom" in syms:
-        return syms["__stack_top"] - syms["__stack_bottom"]
+    if name + "_top" in syms and name + "_bottom" in syms:
+        return syms[name + "_top"] - syms[name + "_bottom"]
     return None
 
 
@@ -307,6 +312,7 @@ def main():
             failed = True
             continue
         r["stack_reserved"] = stack_reserved(a.nm, elf)
+        r["fault_stack_reserved"] = stack_reserved(a.nm, elf, "__fault_stack")
         results.append(r)
         print("== %s: worst-case stack per exception entry (bytes; frame %d = hardware "
               "exception frame%s)" % (name, r["isr"][0]["exception_frame"] if r["isr"] else 0,
@@ -332,6 +338,13 @@ def main():
         if r["stack_reserved"] is not None and r["main_stack_total"] > r["stack_reserved"]:
             print("  OVER: the reserved stack is too small")
             failed = True
+        fault = [i for i in r["isr"] if i["handler"] == FAULT_HANDLER]
+        if fault:
+            need = fault[0]["chain_bytes"]
+            have = r["fault_stack_reserved"]
+            print("  fault handler on its own stack: chain %d bytes of %s reserved%s"
+                  % (need, have, "" if have is not None and need <= have else "  OVER"))
+            failed |= have is None or need > have
         for p in r["problems"]:
             print("  note: " + p)
     if a.json:

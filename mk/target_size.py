@@ -5,7 +5,7 @@
 
 Flash = every allocated section stored in flash (.vectors, .text with
 .rodata, .ARM.exidx, and .data's initial values). RAM = .data + .bss +
-.stack (the stack is a reserved section, so it counts). Budgets (issue 6):
+.stack + .fault_stack + .noinit (reserved sections: they count). Budgets (issue 6):
 flash < 64 KiB, RAM < 16 KiB; the exit status is 1 if an image exceeds one.
 """
 import argparse
@@ -16,7 +16,7 @@ import sys
 FLASH_BUDGET = 64 * 1024
 RAM_BUDGET = 16 * 1024
 FLASH_SECTIONS = (".vectors", ".text", ".rodata", ".ARM.exidx", ".data")
-RAM_SECTIONS = (".data", ".bss", ".stack")
+RAM_SECTIONS = (".data", ".bss", ".stack", ".fault_stack", ".noinit")
 
 
 def sections(size_tool, elf):

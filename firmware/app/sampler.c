@@ -39,6 +39,7 @@ void sampler_push(sampler_t *s, int32_t circ_ug)
 
 void sampler_read_error(sampler_t *s)
 {
+    s->seen = s->seen + 1u; /* the sample existed: its index is skipped, a gap the host sees */
     s->read_errors = s->read_errors + 1u;
 }
 

@@ -4,8 +4,9 @@
  * interrupt) and the application (consumer), a sample index, overrun
  * counting, and batching into AccelBatch frames (three samples each).
  *
- * Every sample the sensor signals gets the next index, whether it is stored
- * or dropped because the ring is full (an overrun); the consumer therefore
+ * Every sample the sensor signals gets the next index, whether it is stored,
+ * dropped because the ring is full (an overrun) or lost to a failed read;
+ * the consumer therefore
  * sees a gap in the indices exactly where samples were lost, and the host
  * sees it in AccelBatch.Seq. Batches are of three consecutive indices; a gap
  * or a stop closes the batch early and the missing slots carry
@@ -49,7 +50,8 @@ void sampler_init(sampler_t *s);
 /* Producer: one sample signalled by the sensor. Never blocks. */
 void sampler_push(sampler_t *s, int32_t circ_ug);
 
-/* Producer: the sensor signalled data-ready but the read failed. */
+/* Producer: the sensor signalled data-ready but the read failed. The
+ * sample's index is used up, like an overrun's: the batches show the gap. */
 void sampler_read_error(sampler_t *s);
 
 /* Consumer: samples waiting in the ring. */

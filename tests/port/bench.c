@@ -487,7 +487,8 @@ extern uint8_t __noinit_end;
 /* the initial values of the firmware's .data, copied by Reset_Handler
  * (bound to its __data_load at link time, mk/port.mk) */
 uint32_t bench_data_load[16384];
-uint32_t __stack_top; /* the vector table's first word; never used as a stack here */
+uint32_t __stack_bottom; /* the image's main stack bounds (the vector table's first word, */
+uint32_t __stack_top;    /* the fault handler's frame check): never used as a stack here */
 
 /* Every fault and unused vector of the image: on the bench, the firmware
  * took an exception nobody enabled. */

@@ -23,8 +23,6 @@ SECTIONS
     .fw_noinit : {
         __noinit_start = .;
         *(.noinit .noinit.*)
-        PROVIDE(port_fault_record = .);
-        . += 64;
         . = ALIGN(8);
         __noinit_end = .;
     }

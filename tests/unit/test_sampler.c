@@ -69,6 +69,28 @@ static void test_overrun_is_counted_and_visible(void **state)
     assert_int_equal(got, SAMPLER_RING_LEN / SAMPLER_BATCH); /* 21 full batches */
 }
 
+/* A failed read loses its sample like an overrun: its index is skipped, so
+ * the batches show the gap (it was invisible when the index stayed). */
+static void test_read_error_is_a_gap(void **state)
+{
+    sampler_t s;
+    uint32_t first;
+    int16_t raw[SAMPLER_BATCH];
+    (void)state;
+    sampler_init(&s);
+    sampler_push(&s, 625);        /* index 0 */
+    sampler_read_error(&s);       /* index 1: lost */
+    sampler_push(&s, 625);        /* index 2 */
+    sampler_push(&s, 625);        /* index 3 */
+    sampler_push(&s, 625);        /* index 4 */
+    assert_int_equal(s.read_errors, 1);
+    assert_true(sampler_next_batch(&s, 0, &first, raw)); /* closed by the gap */
+    assert_int_equal(first, 0);
+    assert_int_equal(raw[1], SAMPLER_NO_SAMPLE);
+    assert_true(sampler_next_batch(&s, 0, &first, raw));
+    assert_int_equal(first, 2);
+}
+
 /* A partial batch is closed by a flush; missing slots carry NO_SAMPLE. */
 static void test_flush_pads(void **state)
 {
@@ -102,6 +124,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_batches_are_consecutive),
         cmocka_unit_test(test_overrun_is_counted_and_visible),
+        cmocka_unit_test(test_read_error_is_a_gap),
         cmocka_unit_test(test_flush_pads),
         cmocka_unit_test(test_raw_scaling),
     };

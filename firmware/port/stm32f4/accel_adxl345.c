@@ -22,9 +22,21 @@
  * (F205); one sample read (1 + 6 bytes) takes about 25 us.
  *
  * Data ready: INT1 on PC4, EXTI line 4, rising edge, priority
- * PORT_PRIO_ACCEL. The line stays high until the data are read, so an ISR
- * that did not read (the application declined) reads and drops the sample
- * to re-arm the edge, and counts it as lost.
+ * PORT_PRIO_ACCEL. INT1 is a level that stays high until the data are read,
+ * and EXTI only sees its rising edge: an ISR that did not read (the
+ * application declined) reads and drops the sample, counted as lost; if the
+ * line is still high when the ISR ends (a new sample already, or a read
+ * that failed), the line is pended again through EXTI_SWIER (at once after
+ * a good read, from the tick's port_accel_poll after a failed one, so that a
+ * dead sensor costs one attempt per tick, not an interrupt storm).
+ * Every transfer first waits for the SPI to be idle and drops a byte left in
+ * its receive register: a byte that completed after a timed-out transfer
+ * would otherwise shift every later read by one.
+ * Reconfiguration (hal_accel_start while sampling) runs with the data-ready
+ * interrupt masked: its SPI transfers run in the tick's context, and the
+ * interrupt, at a higher priority, would interleave its own transfer and
+ * toggle the chip select in the middle of them. The configuration is read
+ * back before it is reported OK.
  * The circumferential (torsional) axis is the sensor's X axis as mounted.
  */
 #include <stddef.h>
@@ -56,9 +68,11 @@ struct hal_accel {
     uint32_t spins; /* bound of one SPI byte wait */
     volatile uint32_t events;
     volatile uint32_t lost;
+    volatile uint32_t read_failures;
     volatile uint8_t pending; /* data ready seen, not read yet */
+    volatile uint8_t last_read_ok;
     uint8_t ready;
-    uint8_t running;
+    volatile uint8_t running;
 };
 
 hal_accel_t port_accel;
@@ -92,6 +106,14 @@ static haac_err_t adxl_xfer(const hal_accel_t *a, uint8_t addr, uint8_t *buf, ui
     uint8_t dummy;
     uint32_t i;
 
+    /* idle line, empty receive register (DR then SR also clears OVR) */
+    if (port_wait_bits(SPI_SR(SPI1_BASE), SPI_SR_BSY, 0u, a->spins) != HAAC_OK) {
+        return HAAC_EIO;
+    }
+    if ((reg_read(SPI_SR(SPI1_BASE)) & SPI_SR_RXNE) != 0u) {
+        (void)reg_read(SPI_DR(SPI1_BASE));
+    }
+    (void)reg_read(SPI_SR(SPI1_BASE));
     cs(1);
     err = spi_xfer(a, (uint8_t)(addr | (read ? ADXL_READ : 0u) | (n > 1u ? ADXL_MULTI : 0u)), &dummy);
     for (i = 0; err == HAAC_OK && i < n; i++) {
@@ -109,6 +131,26 @@ static haac_err_t adxl_write(const hal_accel_t *a, uint8_t reg, uint8_t v)
     return adxl_xfer(a, reg, &v, 1u, 0);
 }
 
+/* Write reg and read it back. */
+static haac_err_t adxl_set(const hal_accel_t *a, uint8_t reg, uint8_t v)
+{
+    uint8_t back = 0u;
+    haac_err_t err = adxl_write(a, reg, v);
+
+    if (err == HAAC_OK) {
+        err = adxl_xfer(a, reg, &back, 1u, 1);
+    }
+    return err == HAAC_OK && back != v ? HAAC_EIO : err;
+}
+
+static int int1_high(void) { return (reg_read(GPIO_IDR(GPIOC_BASE)) & (1u << ACCEL_INT_PIN)) != 0u; }
+
+static void exti_mask(void)
+{
+    reg_clear(EXTI_IMR, 1u << ACCEL_INT_PIN);
+    nvic_disable(IRQ_EXTI4);
+}
+
 haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
 {
     uint32_t br = 0u;
@@ -122,7 +164,9 @@ haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
     }
     a->events = 0u;
     a->lost = 0u;
+    a->read_failures = 0u;
     a->pending = 0u;
+    a->last_read_ok = 1u;
     a->running = 0u;
     /* one byte is 8 SCLK periods = 2^(br+1) * 8 pclk2 cycles; allow 4x */
     a->spins = port_spins_us(clk, 4u * ((2u << br) * 8u * 1000000u / clk->pclk2_hz + 1u));
@@ -197,44 +241,51 @@ haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
     if (err != HAAC_OK) {
         return err;
     }
+    /* no data-ready interrupt may interleave with the transfers below */
+    exti_mask();
+    a->running = 0u;
+    a->pending = 0u;
     err = port_accel_probe(a); /* no sensor, or not this one: EIO */
     if (err != HAAC_OK) {
         return err;
     }
-    if (adxl_write(a, ADXL_POWER_CTL, 0u) != HAAC_OK ||          /* standby while configuring */
-        adxl_write(a, ADXL_DATA_FORMAT, ADXL_FMT_FULLRES_16G) != HAAC_OK ||
-        adxl_write(a, ADXL_BW_RATE, code) != HAAC_OK ||
-        adxl_write(a, ADXL_FIFO_CTL, 0u) != HAAC_OK ||
-        adxl_write(a, ADXL_INT_MAP, 0u) != HAAC_OK ||
-        adxl_write(a, ADXL_INT_ENABLE, ADXL_INT_DATA_READY) != HAAC_OK) {
-        return HAAC_EIO;
-    }
-    a->pending = 0u;
-    reg_write(EXTI_PR, 1u << ACCEL_INT_PIN);
-    reg_set(EXTI_IMR, 1u << ACCEL_INT_PIN);
-    nvic_enable(IRQ_EXTI4, PORT_PRIO_ACCEL);
-    if (adxl_write(a, ADXL_POWER_CTL, ADXL_POWER_MEASURE) != HAAC_OK) {
-        hal_accel_stop(a);
+    if (adxl_write(a, ADXL_POWER_CTL, 0u) != HAAC_OK || /* standby while configuring */
+        adxl_set(a, ADXL_DATA_FORMAT, ADXL_FMT_FULLRES_16G) != HAAC_OK ||
+        adxl_set(a, ADXL_BW_RATE, code) != HAAC_OK || adxl_set(a, ADXL_FIFO_CTL, 0u) != HAAC_OK ||
+        adxl_set(a, ADXL_INT_MAP, 0u) != HAAC_OK || adxl_set(a, ADXL_INT_ENABLE, ADXL_INT_DATA_READY) != HAAC_OK ||
+        adxl_set(a, ADXL_POWER_CTL, ADXL_POWER_MEASURE) != HAAC_OK) {
+        (void)adxl_write(a, ADXL_POWER_CTL, 0u);
         return HAAC_EIO;
     }
     /* a sample that became ready before the edge detector was armed would
-     * hold INT1 high forever: read it away */
+     * hold INT1 high: read it away (the tick's poll catches one that comes
+     * between this read and the unmasking) */
     if (adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) != HAAC_OK) {
-        hal_accel_stop(a);
+        (void)adxl_write(a, ADXL_POWER_CTL, 0u);
         return HAAC_EIO;
     }
+    a->last_read_ok = 1u;
     a->running = 1u;
+    reg_write(EXTI_PR, 1u << ACCEL_INT_PIN);
+    reg_set(EXTI_IMR, 1u << ACCEL_INT_PIN);
+    nvic_enable(IRQ_EXTI4, PORT_PRIO_ACCEL);
     return HAAC_OK;
 }
 
 void hal_accel_stop(hal_accel_t *a)
 {
-    reg_clear(EXTI_IMR, 1u << ACCEL_INT_PIN);
-    nvic_disable(IRQ_EXTI4);
+    exti_mask();
     if (a != NULL && a->ready) {
         (void)adxl_write(a, ADXL_POWER_CTL, 0u);
         a->running = 0u;
         a->pending = 0u;
+    }
+}
+
+void port_accel_poll(hal_accel_t *a)
+{
+    if (a->running && int1_high() && (reg_read(EXTI_PR) & (1u << ACCEL_INT_PIN)) == 0u) {
+        reg_write(EXTI_SWIER, 1u << ACCEL_INT_PIN); /* missed edge: handle the level */
     }
 }
 
@@ -251,8 +302,11 @@ haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
     }
     a->pending = 0u;
     if (adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) != HAAC_OK) {
+        a->last_read_ok = 0u;
+        a->read_failures++;
         return HAAC_EIO;
     }
+    a->last_read_ok = 1u;
     x = (int16_t)(uint16_t)((uint32_t)raw[0] | ((uint32_t)raw[1] << 8));
     /* full resolution: 1 LSB = 1/256 g = 3906.25 ug; |x| <= 4096 fits */
     s->circ_ug = (int32_t)x * 15625 / 4;
@@ -280,6 +334,10 @@ void EXTI4_IRQHandler(void)
         uint8_t raw[6];
         a->pending = 0u;
         a->lost++;
-        (void)adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1);
+        a->last_read_ok = adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) == HAAC_OK ? 1u : 0u;
+    }
+    /* the level still high: a new sample, or a read that failed */
+    if (a->running && a->last_read_ok && int1_high()) {
+        reg_write(EXTI_SWIER, 1u << ACCEL_INT_PIN);
     }
 }

@@ -10,6 +10,9 @@
  *                   a second, with the SysTick cycles of the tick ISR's work
  *                   (last, max per second): on hardware, the measured cycles
  *                   per control period
+ * A CPU fault or a watchdog reset of a previous run (fault.c's no-init
+ * records) boots the drive into a latched FAULT (HardFault, Watchdog),
+ * reported on the bus; ClearFault ends it and the records are forgotten.
  */
 #include <stddef.h>
 #include "stm32f4_regs.h"
@@ -57,6 +60,7 @@ void port_app_tick(void)
         drive_on_frame(&port_drive, &f);
     }
     drive_on_tick(&port_drive);
+    port_accel_poll(&port_accel);
     cyc = port_cycles_between(c0, port_cycles_now());
     if (tick_cyc_reset || cyc > tick_cyc_max) {
         tick_cyc_reset = 0u;
@@ -208,8 +212,49 @@ static void report_boot(const port_clocks_t *clk, uint32_t rst)
         console_put_hex32(fr->hfsr);
         console_puts(" count ");
         console_put_u32(fr->count);
+        if ((fr->flags & PORT_FAULT_STACK_OVERFLOW) != 0u) {
+            console_puts(" (main stack overflow)");
+        }
         console_puts("\n");
-        port_fault_clear();
+    }
+}
+
+/* The fault a previous run left (a CPU fault record, a watchdog reset),
+ * latched in the drive until the host clears it: 1 if there is one. */
+static drive_fault_t boot_fault;
+
+static void latch_boot_fault(void)
+{
+    uint32_t wdg_resets = 0u;
+    uint32_t cause = port_boot_cause(&wdg_resets);
+    const port_fault_record_t *fr = port_fault_previous();
+
+    if ((cause & PORT_BOOT_HARD_FAULT) != 0u && fr != NULL) {
+        boot_fault = DRIVE_FAULT_HARD;
+        drive_fault(&port_drive, DRIVE_FAULT_HARD, (int32_t)fr->pc);
+    } else if ((cause & PORT_BOOT_WATCHDOG) != 0u) {
+        boot_fault = DRIVE_FAULT_WATCHDOG;
+        drive_fault(&port_drive, DRIVE_FAULT_WATCHDOG, (int32_t)wdg_resets);
+    } else {
+        return;
+    }
+    console_puts("app: latched FAULT from the previous run (");
+    console_puts(boot_fault == DRIVE_FAULT_HARD ? "HardFault" : "Watchdog");
+    console_puts("), until ClearFault\n");
+}
+
+/* After ClearFault (the drive left that fault), forget the records. */
+static void release_boot_fault(void)
+{
+    drive_status_t st;
+
+    if (boot_fault == DRIVE_FAULT_NONE) {
+        return;
+    }
+    drive_status(&port_drive, &st);
+    if (st.state != DRIVE_FAULT || st.fault != boot_fault) {
+        port_boot_cause_clear();
+        boot_fault = DRIVE_FAULT_NONE;
     }
 }
 
@@ -236,12 +281,16 @@ int main(void)
     (void)port_tick_init(&port_tick, &clk);
     err = app_start();
     report("app", err, "control not running (outputs stay off)");
+    if (err != HAAC_EINVAL) {
+        latch_boot_fault();
+    }
 
     console_puts("main loop\n");
     last_status_us = hal_tick_now_us(&port_tick);
     for (;;) {
         uint64_t now_us = hal_tick_now_us(&port_tick);
 
+        release_boot_fault();
         if (now_us - last_status_us >= 1000000u) {
             last_status_us = now_us;
             app_status();

@@ -18,5 +18,8 @@ haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk);
 haac_err_t port_accel_probe(hal_accel_t *a);
 /* Data-ready events seen. */
 uint32_t port_accel_events(const hal_accel_t *a);
+/* From the tick: if INT1 is high while no data-ready is pending (an edge
+ * missed while masked, or a failed read), pend the line again. */
+void port_accel_poll(hal_accel_t *a);
 
 #endif /* HAAC_PORT_ACCEL_H */

@@ -21,8 +21,11 @@ typedef struct {
     uint32_t lr;
     uint32_t xpsr;
     uint32_t exc_return;
+    uint32_t flags;      /* PORT_FAULT_* */
     uint32_t check;      /* ~(sum of the words above)         */
 } port_fault_record_t;
+
+#define PORT_FAULT_STACK_OVERFLOW (1u << 0) /* the frame lay outside the main stack: not read */
 
 /* The fault record left by the previous run, or NULL if there is none
  * valid; port_fault_clear() forgets it. Survives a reset, not a power cycle. */
@@ -33,7 +36,17 @@ void port_fault_clear(void);
 void port_reset(void) __attribute__((noreturn));
 
 /* Reset cause from RCC_CSR (RCC_CSR_*RSTF bits), read once at boot and
- * cleared. */
+ * cleared; a watchdog reset is also latched in no-init RAM (a power-on
+ * starts the latch anew). */
 uint32_t port_reset_flags(void);
+
+/* What the previous runs left to report, until port_boot_cause_clear():
+ * PORT_BOOT_HARD_FAULT (a fault record), PORT_BOOT_WATCHDOG (a watchdog
+ * reset since the last clear; *watchdog_resets of them, may be NULL). */
+#define PORT_BOOT_HARD_FAULT (1u << 0)
+#define PORT_BOOT_WATCHDOG (1u << 1)
+uint32_t port_boot_cause(uint32_t *watchdog_resets);
+/* The host has seen it: forget the fault record and the latched flags. */
+void port_boot_cause_clear(void);
 
 #endif /* HAAC_PORT_FAULT_H */

@@ -4,25 +4,30 @@
  *   0x08000000  flash   1 MiB (STM32F405RG / STM32F205RG); the image budget
  *                       is 64 KiB (checked by `make size`, not here)
  *   0x20000000  SRAM    128 KiB (SRAM1 112 KiB + SRAM2 16 KiB, contiguous);
- *                       budget 16 KiB including the stack
- *   0x2001FFC0  the last 64 bytes: the fault record, outside every section
- *                       so that neither start-up code nor a loader clears it
+ *                       budget 16 KiB including the stacks
+ *   0x2001FF00  the last 256 bytes: .noinit, the fault and reset records
+ *                       (fault.c), at a fixed address outside every loaded or
+ *                       zeroed section, so that neither start-up code nor a
+ *                       loader clears them and a new image finds them
  * The F405's 64 KiB CCM RAM at 0x10000000 is left unused: the F205 has none
  * and the image fits SRAM.
  * .data is stored in flash after the code and copied by Reset_Handler.
  * The main stack is a NOLOAD section at the bottom of SRAM; its size is
- * checked against the worst case of the stack report (`make stack`).
+ * checked against the worst case of the stack report (`make stack`). The
+ * fault handler runs on a stack of its own (.fault_stack), whatever became
+ * of the main one.
  */
 ENTRY(Reset_Handler)
 
 MEMORY
 {
     FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
-    RAM   (rw)  : ORIGIN = 0x20000000, LENGTH = 128K - 64
+    RAM   (rw)  : ORIGIN = 0x20000000, LENGTH = 128K - 256
+    NOINIT (rw) : ORIGIN = 0x2001FF00, LENGTH = 256
 }
 
 STACK_BYTES = DEFINED(STACK_BYTES) ? STACK_BYTES : 3K;
-port_fault_record = ORIGIN(RAM) + LENGTH(RAM);
+FAULT_STACK_BYTES = 512;
 
 SECTIONS
 {
@@ -59,6 +64,16 @@ SECTIONS
         . = ALIGN(4);
         __bss_end = .;
     } > RAM
+
+    .fault_stack (NOLOAD) : ALIGN(8) {
+        __fault_stack_bottom = .;
+        . += FAULT_STACK_BYTES;
+        __fault_stack_top = .;
+    } > RAM
+
+    .noinit (NOLOAD) : {
+        *(.noinit .noinit.*)
+    } > NOINIT
 
     /* no heap: nothing may pull in malloc or _sbrk (the link fails if it does) */
     /DISCARD/ : { *(.init) *(.fini) *(.init_array*) *(.fini_array*) *(.preinit_array*) }
