@@ -4,7 +4,8 @@
 # (STM32F405 with the float core, STM32F205 with Q16.16), plus the fault
 # scenario on the emulated MCU (QEMU).
 #
-#   make port-test   both benches, then the stack-overflow scenario under QEMU;
+#   make port-test   both benches, the stack-overflow scenario under QEMU and
+#                    the receive ring's barriers in the images' machine code;
 #                    writes $(BUILD)/port/scenarios.json
 #
 # The firmware objects are linked into one relocatable object (tests/port/fw.ld)
@@ -81,9 +82,13 @@ $(foreach c,$(PORT_CHIPS),$(eval $(call PORT_RULES,$(c))))
 .PHONY: port-bench port-test
 port-bench: $(foreach c,$(PORT_CHIPS),$(PORT_OUT)/$(c)/test_port)
 
-port-test: port-bench
+PORT_BARRIER_OBJ := $(BUILD)/stm32f4/port/can_bxcan.o $(BUILD)/cortex-m3-fixed/port/can_bxcan.o
+
+port-test: port-bench $(PORT_BARRIER_OBJ)
 	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
-		"stm32f4-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_OUT)/haac-drive-overflow.elf"
+		"stm32f4-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
+		"images=$(PYTHON3) $(PORT_DIR)/check_barriers.py --objdump $(TCROSS)objdump \
+		stm32f4=$(BUILD)/stm32f4/port/can_bxcan.o cortex-m3-fixed=$(BUILD)/cortex-m3-fixed/port/can_bxcan.o"
 
 -include $(shell find $(PORT_OUT) -name '*.d' 2>/dev/null)
 

@@ -723,6 +723,45 @@ static void test_en_gate(void **state)
            checked > 500u && wrong == 0u && nh >= 4u && gpio_pin_level(GPIO_B, 12u) == 0);
 }
 
+/* ------------------------------------------------- control overruns */
+
+static void test_control_overrun(void **state)
+{
+    const rx_log_t *h;
+    int counted = -1;
+    uint32_t faults;
+    int i;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    (void)start_run(8u);
+    run_for(BENCH_MS(100));
+    /* three control ticks, 50 ms apart, start 1.5 periods late (a long
+     * burst of higher-priority work): the next period's update merges into
+     * each */
+    for (i = 0; i < 3; i++) {
+        bench_stall_irq(28u, PERIOD_NS * 3u / 2u, 1u);
+        run_for(BENCH_MS(50));
+    }
+    run_for(BENCH_MS(200));
+    h = host_last(&host, 0x702u);
+#ifdef HAAC_CAN_DRIVE_HEALTH_FRAME_ID
+    if (h != NULL) {
+        struct haac_can_drive_health_t m;
+        if (haac_can_drive_health_unpack(&m, h->f.data, 8u) == 0) {
+            counted = m.ctrl_overruns;
+        }
+    }
+#endif
+    faults = host_count(&host, HAAC_CAN_DRIVE_FAULT_FRAME_ID, 0, bench_now());
+    snprintf(observed, sizeof observed, "3 control ticks held back by 1.5 periods: DriveHealth.CtrlOverruns %d; "
+             "heartbeat state %d; DriveFault frames %u", counted, last_heartbeat_state(), faults);
+    finish("control-overrun-counted", "each control period that overran is counted and reported (DriveHealth)",
+           counted == 3 && last_heartbeat_state() == STATE_RUN && faults == 0u);
+    (void)h;
+}
+
 /* ------------------------------------------------- clock tree (table) */
 
 #if STM32_CHIP == 405
@@ -863,6 +902,7 @@ int main(void)
         cmocka_unit_test(test_fault_zero_torque),
         cmocka_unit_test(test_can_init_timeout),
         cmocka_unit_test(test_en_gate),
+        cmocka_unit_test(test_control_overrun),
         cmocka_unit_test(test_clock_tree),
         cmocka_unit_test(test_bit_timing),
         cmocka_unit_test(test_flash_model),

@@ -4,8 +4,10 @@
  * TIM2 (32-bit, kernel clock tim_apb1_hz = 84 MHz on the F405) runs with no
  * prescaler and auto-reload = period x 84 - 1, so every period of 100 us ..
  * 1 s is exact; its update interrupt (priority PORT_PRIO_TICK) calls
- * port_app_tick(); a period that ends before that returns is counted as an
- * overrun (hal_tick_overruns). A period that is not a whole number of timer clocks is
+ * port_app_tick(). Overruns (hal_tick_overruns): a period that ends while its
+ * predecessor's tick still runs (the flag is set again at the end), and
+ * periods whose update merged into a later tick, counted from the time base
+ * (the flag holds one period only). A period that is not a whole number of timer clocks is
  * HAAC_EUNSUPPORTED rather than silently rounded.
  * TIM5 (32-bit) counts microseconds (prescaler tim_apb1_hz / 1 MHz) and its
  * wrap interrupt (priority PORT_PRIO_TIMEBASE, above everything that reads
@@ -22,7 +24,9 @@ struct hal_tick {
     uint32_t period_us;
     volatile uint32_t ticks;
     volatile uint32_t wraps; /* TIM5 overflows: the upper 32 bits of now_us */
-    volatile uint32_t overruns;
+    uint64_t first_us;       /* time of the first tick since hal_tick_start */
+    volatile uint32_t lost;  /* periods whose update merged into a later tick */
+    volatile uint32_t late;  /* ticks that were still running when the next period ended */
     uint8_t ready;
 };
 
@@ -77,7 +81,8 @@ haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
     reg_write(TIM_DIER(TIM2_BASE), TIM_DIER_UIE);
     t->period_us = period_us;
     t->ticks = 0u;
-    t->overruns = 0u;
+    t->lost = 0u;
+    t->late = 0u;
     reg_write(TIM_CR1(TIM2_BASE), TIM_CR1_ARPE | TIM_CR1_URS | TIM_CR1_CEN);
     nvic_enable(IRQ_TIM2, PORT_PRIO_TICK);
     return HAAC_OK;
@@ -122,7 +127,7 @@ uint64_t hal_tick_now_us(hal_tick_t *t)
 
 uint32_t port_tick_count(const hal_tick_t *t) { return t->ticks; }
 
-uint32_t hal_tick_overruns(hal_tick_t *t) { return t != NULL ? t->overruns : 0u; }
+uint32_t hal_tick_overruns(hal_tick_t *t) { return t != NULL ? t->lost + t->late : 0u; }
 
 void TIM5_IRQHandler(void)
 {
@@ -134,15 +139,27 @@ void TIM5_IRQHandler(void)
 
 void TIM2_IRQHandler(void)
 {
+    hal_tick_t *t = &port_tick;
+    uint64_t now_us;
+    uint32_t happened;
+
     if ((reg_read(TIM_SR(TIM2_BASE)) & TIM_SR_UIF) == 0u) {
         return;
     }
     reg_write(TIM_SR(TIM2_BASE), ~TIM_SR_UIF);
-    port_tick.ticks++;
+    /* the update flag holds one period: periods that ended before this
+     * entry merged into it; the time base says how many */
+    now_us = hal_tick_now_us(t);
+    if (t->ticks == 0u) {
+        t->first_us = now_us;
+    }
+    t->ticks++;
+    happened = (uint32_t)((now_us - t->first_us) / t->period_us) + 1u;
+    if (happened > t->ticks + t->lost) {
+        t->lost = happened - t->ticks;
+    }
     port_app_tick();
-    /* the next period already ended: this one overran (the update flag
-     * holds one period; more are lost and counted as one) */
     if ((reg_read(TIM_SR(TIM2_BASE)) & TIM_SR_UIF) != 0u) {
-        port_tick.overruns++;
+        t->late++; /* the next period ended while this one ran */
     }
 }
