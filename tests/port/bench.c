@@ -224,6 +224,8 @@ int bench_irq_enabled(unsigned irq) { return irq < N_IRQ && irqs[irq].enabled; }
 
 uint32_t bench_active_exception(void) { return n_active > 0u ? active_exc[n_active - 1u] : 0u; }
 
+int bench_primask(void) { return (int)primask; }
+
 static uint32_t exec_prio(void) { return n_active > 0u ? active_prio[n_active - 1u] : 0x100u; }
 
 extern const port_vector_t port_vectors[PORT_VECTORS];

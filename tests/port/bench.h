@@ -77,6 +77,8 @@ void bench_irq_line(unsigned irq, int asserted);
 int bench_irq_enabled(unsigned irq);
 /* The exception number currently being handled (0: thread mode). */
 uint32_t bench_active_exception(void);
+/* PRIMASK: 1 while the firmware masks the interrupts (irq_save). */
+int bench_primask(void);
 
 /* Fault injection: the next `times` entries of irq's handler start
  * `stall_ns` late (as after a long higher-priority burst), so that it can

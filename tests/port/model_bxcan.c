@@ -545,6 +545,12 @@ static void can_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
     if (off >= 0x180u && off < 0x1B0u) {
         int i = (int)((off - 0x180u) / 0x10u);
         mailbox_t *b = &can.mb[i];
+        if ((can.ier & IER_TMEIE) && !bench_primask() && bench_active_exception() != 16u + IRQ_TX) {
+            /* the mailbox-empty interrupt also loads mailboxes: a load that it
+             * can preempt may interleave with its own (a lock checker's rule,
+             * independent of whether the race happens in this run) */
+            bench_violation("bxCAN: mailbox %d written outside the TX interrupt with interrupts enabled", i);
+        }
         if (b->state != MB_EMPTY) {
             bench_violation("bxCAN: write to mailbox %d while it is pending", i);
             return;

@@ -24,11 +24,11 @@
  * Data ready: INT1 on PC4, EXTI line 4, rising edge, priority
  * PORT_PRIO_ACCEL. INT1 is a level that stays high until the data are read,
  * and EXTI only sees its rising edge: an ISR that did not read (the
- * application declined) reads and drops the sample, counted as lost; if the
- * line is still high when the ISR ends (a new sample already, or a read
- * that failed), the line is pended again through EXTI_SWIER (at once after
- * a good read, from the tick's port_accel_poll after a failed one, so that a
- * dead sensor costs one attempt per tick, not an interrupt storm).
+ * application declined) reads and drops the sample, counted as lost. A line
+ * that stays high (a read that failed, a sample that came as the last one
+ * was read, an edge while masked) is found by port_accel_poll from the tick,
+ * which pends the line again through EXTI_SWIER: one attempt per tick, so
+ * that a line stuck high costs a read per tick, not an interrupt storm.
  * Every transfer first waits for the SPI to be idle and drops a byte left in
  * its receive register: a byte that completed after a timed-out transfer
  * would otherwise shift every later read by one.
@@ -68,9 +68,7 @@ struct hal_accel {
     uint32_t spins; /* bound of one SPI byte wait */
     volatile uint32_t events;
     volatile uint32_t lost;
-    volatile uint32_t read_failures;
     volatile uint8_t pending; /* data ready seen, not read yet */
-    volatile uint8_t last_read_ok;
     uint8_t ready;
     volatile uint8_t running;
 };
@@ -164,9 +162,7 @@ haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
     }
     a->events = 0u;
     a->lost = 0u;
-    a->read_failures = 0u;
     a->pending = 0u;
-    a->last_read_ok = 1u;
     a->running = 0u;
     /* one byte is 8 SCLK periods = 2^(br+1) * 8 pclk2 cycles; allow 4x */
     a->spins = port_spins_us(clk, 4u * ((2u << br) * 8u * 1000000u / clk->pclk2_hz + 1u));
@@ -264,7 +260,6 @@ haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
         (void)adxl_write(a, ADXL_POWER_CTL, 0u);
         return HAAC_EIO;
     }
-    a->last_read_ok = 1u;
     a->running = 1u;
     reg_write(EXTI_PR, 1u << ACCEL_INT_PIN);
     reg_set(EXTI_IMR, 1u << ACCEL_INT_PIN);
@@ -302,11 +297,8 @@ haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
     }
     a->pending = 0u;
     if (adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) != HAAC_OK) {
-        a->last_read_ok = 0u;
-        a->read_failures++;
-        return HAAC_EIO;
+        return HAAC_EIO; /* the level stays high: port_accel_poll retries */
     }
-    a->last_read_ok = 1u;
     x = (int16_t)(uint16_t)((uint32_t)raw[0] | ((uint32_t)raw[1] << 8));
     /* full resolution: 1 LSB = 1/256 g = 3906.25 ug; |x| <= 4096 fits */
     s->circ_ug = (int32_t)x * 15625 / 4;
@@ -334,10 +326,6 @@ void EXTI4_IRQHandler(void)
         uint8_t raw[6];
         a->pending = 0u;
         a->lost++;
-        a->last_read_ok = adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) == HAAC_OK ? 1u : 0u;
-    }
-    /* the level still high: a new sample, or a read that failed */
-    if (a->running && a->last_read_ok && int1_high()) {
-        reg_write(EXTI_SWIER, 1u << ACCEL_INT_PIN);
+        (void)adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1);
     }
 }
