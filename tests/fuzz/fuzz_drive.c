@@ -452,8 +452,9 @@ static void read_stats(uint32_t *st)
 
 enum {
     S_RX_FRAMES, S_RX_UNKNOWN, S_RX_BAD_DLC, S_RX_BAD_RANGE, S_RX_STALE, S_RX_DUP, S_RX_REJECTED,
-    S_RX_IGNORED, S_TX_FRAMES, S_TX_DROPPED, S_STEPS, S_SENSOR_LATE, S_FAULTS
+    S_RX_IGNORED, S_TX_FRAMES, S_TX_DROPPED, S_TX_TORQUE_DROPPED, S_STEPS, S_SENSOR_LATE, S_FAULTS
 };
+HAAC_STATIC_ASSERT(S_FAULTS + 1 == DRIVE_STAT_COUNT, stat_indices);
 
 typedef struct {
     drive_state_t trace[64];
@@ -677,6 +678,16 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
         CHECK(m.overruns <= m.produced, "AccelStatus overruns %u > produced %u", m.overruns, (unsigned)m.produced);
         break;
     }
+    case HAAC_CAN_DRIVE_HEALTH_FRAME_ID: {
+        struct haac_can_drive_health_t m;
+        CHECK(haac_can_drive_health_unpack(&m, data, dlc) == 0, "DriveHealth does not unpack");
+        /* the SIL bus has no errors and simulated time never overruns */
+        CHECK(m.can_state == 0u && m.tec == 0u && m.rec == 0u && m.bus_off_count == 0u && m.err_passive_count == 0u,
+              "DriveHealth reports CAN errors on an error-free bus (state %u tec %u rec %u)", m.can_state, m.tec,
+              m.rec);
+        CHECK(m.ctrl_overruns == 0u, "DriveHealth reports %u control overruns in simulated time", m.ctrl_overruns);
+        break;
+    }
     default: CHECK(0, "the drive sent an unknown id %#x", (unsigned)id);
     }
 }
@@ -748,6 +759,8 @@ static void end_event(event_t *ev, out_summary_t *o)
           (unsigned)g_h.popped);
     CHECK(st[S_TX_DROPPED] == g_tx_injected, "%u frames dropped, %u sends failed on purpose",
           (unsigned)st[S_TX_DROPPED], (unsigned)g_tx_injected);
+    CHECK(st[S_TX_TORQUE_DROPPED] == 0u, "%u torque frames dropped (only Heartbeats fail on purpose)",
+          (unsigned)st[S_TX_TORQUE_DROPPED]);
     CHECK(st[S_STEPS] - g_h.stats[S_STEPS] == o->run_torques, "steps +%u, %u RUN torques",
           (unsigned)(st[S_STEPS] - g_h.stats[S_STEPS]), (unsigned)o->run_torques);
     CHECK(g_chk.steps_ok - g_h.steps_ok == o->run_torques, "%u successful steps, %u RUN torques",
