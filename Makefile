@@ -65,6 +65,7 @@ test: deps
 	$(Q)$(MAKE) --no-print-directory CC=gcc host-test
 	$(Q)$(MAKE) --no-print-directory CC=gcc hil
 	$(Q)$(MAKE) --no-print-directory images size stack target-test target-boot
+	$(Q)$(MAKE) --no-print-directory CC=gcc port-test
 	@echo "make test: all stages passed"
 
 # The main job end to end into out/ (mk/demo.sh says what each step makes).

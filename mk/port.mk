@@ -7,6 +7,7 @@
 #   make port-test   both benches, the stack-overflow scenario under QEMU and
 #                    the receive ring's barriers in the images' machine code;
 #                    writes $(BUILD)/port/scenarios.json
+#   make port-doc    the results table of docs/port-bench.md from it
 #
 # The firmware objects are linked into one relocatable object (tests/port/fw.ld)
 # whose .data/.bss the modelled resets re-initialise (startup.c's __data_start
@@ -109,3 +110,8 @@ $(PORT_QEMU_OUT)/haac-drive-overflow.elf: $(PORT_QEMU_IMG_OBJ) $(STM32_DIR)/stm3
 		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $@
 
 port-test: $(PORT_QEMU_OUT)/haac-drive-overflow.elf
+
+# the results table of docs/port-bench.md from the last port-test
+.PHONY: port-doc
+port-doc:
+	$(Q)$(PYTHON3) $(PORT_DIR)/scenario_table.py $(PORT_OUT)/scenarios.json docs/port-bench.md

@@ -45,6 +45,26 @@ def drive():
     return d
 
 
+def test_health_frame_with_every_heartbeat():
+    """DriveHealth follows each Heartbeat and decodes with the DBC (no CAN
+    errors on the SIL bus; the drive counts what it could not send)."""
+    from haac.proto import Codec
+    codec = Codec()
+    d = SilDrive(sync=SYNC_SENSOR, comm_timeout_periods=10)
+    tx = d.pop_tx()
+    for _ in range(200):  # 250 ms at 800 Hz: two more heartbeats
+        d.tick()
+        tx += d.pop_tx()
+    ids = [i for i, _ in tx]
+    assert ids.count(frames.HEARTBEAT_ID) == 3 and ids.count(frames.DRIVE_HEALTH_ID) == 3
+    for k, i in enumerate(ids):
+        if i == frames.HEARTBEAT_ID:
+            assert ids[k + 1] == frames.DRIVE_HEALTH_ID
+    health = [codec.decode(i, data) for i, data in tx if i == frames.DRIVE_HEALTH_ID]
+    assert health[-1] == ("DriveHealth", {"Tec": 0, "Rec": 0, "CanState": 0, "ErrPassiveCount": 0,
+                                          "BusOffCount": 0, "TxDrops": 0, "TorqueDrops": 0, "CtrlOverruns": 0})
+
+
 def test_nothing_moves_before_enable(drive):
     assert torques(sensor_set(drive, 0)) == []
     assert drive.stats()["rx_ignored"] == 2

@@ -161,7 +161,7 @@ def test_frame_ids_match_python_constants():
                         ("DriveFault", frames.DRIVE_FAULT_ID), ("AccelBatch", frames.ACCEL_BATCH_ID),
                         ("AccelIn", frames.ACCEL_IN_ID), ("SegmentInfo", frames.SEGMENT_INFO_ID),
                         ("TelemStatus", frames.TELEM_STATUS_ID), ("TelemKappa2", frames.TELEM_KAPPA2_ID),
-                        ("AccelStatus", frames.ACCEL_STATUS_ID)]:
+                        ("AccelStatus", frames.ACCEL_STATUS_ID), ("DriveHealth", frames.DRIVE_HEALTH_ID)]:
         assert codec.id(name) == const, name
     drive_tx = sorted(m.frame_id for m in codec.db.messages if m.senders == ["Drive"])
     assert sorted(frames.DRIVE_TX_IDS) == drive_tx
