@@ -170,7 +170,7 @@ static void send_health(drive_t *d)
     m.can_state = (uint8_t)h.state;
     m.err_passive_count = (uint8_t)(h.error_passive_events & 0x3Fu);
     m.bus_off_count = (uint8_t)h.bus_off_events;
-    m.tx_drops = (uint16_t)(h.tx_dropped > d->stats.tx_dropped ? h.tx_dropped : d->stats.tx_dropped);
+    m.tx_drops = (uint16_t)(h.tx_dropped + d->stats.tx_dropped); /* dropped by the port + refused */
     m.torque_drops = (uint8_t)d->stats.tx_torque_dropped;
     m.ctrl_overruns = (uint8_t)hal_tick_overruns(d->hal.tick);
     (void)haac_can_drive_health_pack(buf, &m, sizeof buf);

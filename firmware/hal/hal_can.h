@@ -12,8 +12,8 @@
  * can overtake one of lower priority (the Torque frame overtakes the
  * telemetry queued before it); a host port (SocketCAN, SIL) may keep the
  * order queued. A port with a bounded queue that is full drops its
- * lowest-priority frame to take a more important one; what it drops it
- * counts (hal_can_health).
+ * lowest-priority frame to take a more important one; frames it accepted
+ * and dropped it counts (hal_can_health).
  */
 #ifndef HAAC_HAL_CAN_H
 #define HAAC_HAL_CAN_H
@@ -70,7 +70,9 @@ typedef struct {
     uint8_t rec;                   /* receive error counter                   */
     uint32_t error_passive_events; /* entries into error passive              */
     uint32_t bus_off_events;       /* entries into bus-off                    */
-    uint32_t tx_dropped;           /* frames queued or offered, never sent    */
+    uint32_t tx_dropped;           /* frames accepted (HAAC_OK) that never went out: displaced from a
+                                      full queue, aborted at bus-off (refused sends are the
+                                      caller's to count) */
     uint32_t rx_dropped;           /* frames received, lost before recv       */
 } hal_can_health_t;
 

@@ -85,13 +85,12 @@ haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
 }
 
 /* SocketCAN keeps the error counters in the kernel (netlink, and only for
- * real controllers: vcan has none), so this port reports what it sees:
- * sends refused or failed, receive errors. */
+ * real controllers: vcan has none), and a frame the socket accepted is the
+ * kernel's to send; this port reports its receive errors. */
 void hal_can_health(hal_can_t *can, hal_can_health_t *out)
 {
     memset(out, 0, sizeof *out);
     out->state = can->fd >= 0 ? HAL_CAN_ERROR_ACTIVE : HAL_CAN_OFF;
-    out->tx_dropped = can->tx_full + can->tx_errors;
     out->rx_dropped = can->rx_errors;
 }
 

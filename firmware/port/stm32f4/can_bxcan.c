@@ -322,9 +322,10 @@ haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
                 slot = i;
             }
         }
-        can->tx_dropped++;
         if (can->txq[slot].id <= f->id) {
-            err = HAAC_EOVERFLOW; /* f is the least important */
+            err = HAAC_EOVERFLOW; /* f is the least important: refused (the caller counts it) */
+        } else {
+            can->tx_dropped++; /* the displaced frame */
         }
     } else {
         can->txq_n++;

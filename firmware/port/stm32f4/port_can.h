@@ -60,7 +60,7 @@ typedef struct {
     uint32_t rx_ring_overflow; /* dropped: software ring full    */
     uint32_t rx_fifo_overrun;  /* dropped: hardware FIFO overran */
     uint32_t tx_frames;        /* sent (mailbox completed)      */
-    uint32_t tx_dropped;       /* never sent: queue full, aborted at bus-off */
+    uint32_t tx_dropped;       /* accepted, never sent: displaced, aborted at bus-off */
     uint32_t bus_off_events;
     uint32_t esr;              /* last error status register     */
 } port_can_stats_t;

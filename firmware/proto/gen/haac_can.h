@@ -1014,7 +1014,7 @@ struct haac_can_drive_health_t {
     uint8_t bus_off_count;
 
     /**
-     * Frames the drive queued or offered that never went out: transmit queue full, aborted at bus-off (mod 65536).
+     * Frames the drive offered that never went out: refused (queue full of more important frames, bus-off), displaced from a full queue, aborted at bus-off (mod 65536).
      *
      * Range: 0..65535 (0..65535 -)
      * Scale: 1
