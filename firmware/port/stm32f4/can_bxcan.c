@@ -64,7 +64,6 @@ struct hal_can {
     volatile uint32_t tx_dropped;
     volatile uint32_t bus_off_events;
     volatile uint32_t error_passive_events;
-    volatile uint32_t esr;
     volatile uint8_t in_bus_off;  /* set by the status interrupt, cleared once BOFF is gone */
     volatile uint8_t in_passive;
     port_can_timing_t timing;
@@ -479,7 +478,6 @@ void CAN1_SCE_IRQHandler(void)
     hal_can_t *can = &port_can;
     uint32_t esr = reg_read(CAN_ESR);
 
-    can->esr = esr;
     error_states_seen(can, esr);
     if ((esr & CAN_ESR_EPVF) != 0u && !can->in_passive) {
         can->in_passive = 1u;
