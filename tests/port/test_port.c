@@ -509,6 +509,7 @@ static void test_spi_start_while_sampling(void **state)
 static void test_watchdog_reset(void **state)
 {
     bench_ns_t t_stop;
+    double wdg_ms;
     uint32_t df_wdg = 0;
     uint32_t i;
     int st_after_reset;
@@ -524,6 +525,8 @@ static void test_watchdog_reset(void **state)
     t_stop = bench_now();
     tim_freeze(TIM_2, 1); /* the control tick stops: nothing kicks the watchdog */
     run_for(BENCH_MS(600));
+    /* the last kick came at most one tick before the stop: 100 ms at the nominal LSI */
+    wdg_ms = (double)(bench_last_reset_ns() - t_stop) / 1e6;
     for (i = 0; i < host.log_n; i++) {
         if (host.log[i].t > t_stop && host.log[i].f.id == HAAC_CAN_DRIVE_FAULT_FRAME_ID &&
             host.log[i].f.data[0] == 8u) {
@@ -544,14 +547,15 @@ static void test_watchdog_reset(void **state)
     run_for(BENCH_MS(400));
     st_after_pin2 = last_heartbeat_state();
     snprintf(observed, sizeof observed,
-             "watchdog resets %u; after it: heartbeat state %d fault %d, %u DriveFault(Watchdog); after a further "
-             "pin reset: state %d fault %d; after ClearFault: state %d; after another reset: state %d",
-             bench_reset_count(BENCH_RESET_WATCHDOG), st_after_reset, fault_after_reset, df_wdg, st_after_pin,
+             "watchdog resets %u, %.2f ms after the tick stopped (timeout 100 ms, LSI 32 kHz); after it: heartbeat "
+             "state %d fault %d, %u DriveFault(Watchdog); after a further pin reset: state %d fault %d; after "
+             "ClearFault: state %d; after another reset: state %d",
+             bench_reset_count(BENCH_RESET_WATCHDOG), wdg_ms, st_after_reset, fault_after_reset, df_wdg, st_after_pin,
              fault_after_pin, st_cleared, st_after_pin2);
     finish("reset-cause-reported-after-watchdog",
-           "after an IWDG reset the drive boots into a latched FAULT(Watchdog), reported on the bus, kept over "
-           "further resets until ClearFault",
-           bench_reset_count(BENCH_RESET_WATCHDOG) == 1u && st_after_reset == STATE_FAULT && fault_after_reset == 8 &&
+           "the IWDG resets 100 ms (less one tick) after the tick stops; the drive boots into a latched "
+           "FAULT(Watchdog), reported on the bus, kept over further resets until ClearFault",
+           bench_reset_count(BENCH_RESET_WATCHDOG) == 1u && wdg_ms > 95.0 && wdg_ms <= 100.5 && st_after_reset == STATE_FAULT && fault_after_reset == 8 &&
                df_wdg >= 1u && st_after_pin == STATE_FAULT && fault_after_pin == 8 && st_cleared == STATE_IDLE &&
                st_after_pin2 == STATE_IDLE);
 }
