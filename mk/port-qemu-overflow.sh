@@ -44,7 +44,7 @@ boots = len(re.findall(r"^haac-drive STM32F405", uart, re.M))
 prev = re.search(r"^previous fault: .*$", uart, re.M)
 latched = re.search(r"^app: latched FAULT from the previous run \(HardFault\)", uart, re.M)
 status = re.search(r"^status: state (\w+)", uart, re.M)
-observed = ("%s; EN_GATE off first in the fault entry: %s; %s; boots %d; %s; %s; status state %s" % (
+observed = ("%s; EN_GATE off in the first GPIOB access after the exception: %s; %s; boots %d; %s; %s; status state %s" % (
     "QEMU LOCKUP (a fault inside the HardFault handler)" if lockup else "no lockup",
     "yes" if gate_first else "no", fault_line.group(0) if fault_line else "no fault report", boots,
     prev.group(0) if prev else "no fault record after the reset",

@@ -5,7 +5,8 @@
 # scenario on the emulated MCU (QEMU).
 #
 #   make port-test   both benches, the stack-overflow scenario under QEMU and
-#                    the receive ring's barriers in the images' machine code;
+#                    the receive ring's barriers and the fault entry's order
+#                    in the images' machine code;
 #                    writes $(BUILD)/port/scenarios.json
 #   make port-doc    the results table of docs/port-bench.md from it
 #
@@ -84,12 +85,15 @@ $(foreach c,$(PORT_CHIPS),$(eval $(call PORT_RULES,$(c))))
 port-bench: $(foreach c,$(PORT_CHIPS),$(PORT_OUT)/$(c)/test_port)
 
 PORT_BARRIER_OBJ := $(BUILD)/stm32f4/port/can_bxcan.o $(BUILD)/cortex-m3-fixed/port/can_bxcan.o
+PORT_ENTRY_OBJ := $(BUILD)/stm32f4/port/fault_entry.o $(BUILD)/cortex-m3-fixed/port/fault_entry.o
 
-port-test: port-bench $(PORT_BARRIER_OBJ)
+port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
 	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
 		"stm32f4-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
 		"images=$(PYTHON3) $(PORT_DIR)/check_barriers.py --objdump $(TCROSS)objdump \
-		stm32f4=$(BUILD)/stm32f4/port/can_bxcan.o cortex-m3-fixed=$(BUILD)/cortex-m3-fixed/port/can_bxcan.o"
+		stm32f4=$(BUILD)/stm32f4/port/can_bxcan.o cortex-m3-fixed=$(BUILD)/cortex-m3-fixed/port/can_bxcan.o" \
+		"fault-entry=$(PYTHON3) $(PORT_DIR)/check_fault_entry.py --objdump $(TCROSS)objdump \
+		stm32f4=$(BUILD)/stm32f4/port/fault_entry.o cortex-m3-fixed=$(BUILD)/cortex-m3-fixed/port/fault_entry.o"
 
 -include $(shell find $(PORT_OUT) -name '*.d' 2>/dev/null)
 

@@ -229,6 +229,8 @@ static void test_bus_off(void **state)
     uint32_t hb_after = 0;
     uint32_t health = 0;
     uint32_t health_busoff = 0;
+    uint32_t tx_drops = 0;
+    uint32_t torque_drops = 0;
     int gate_high = 0;
     int ok;
     bench_ns_t t_off;
@@ -270,6 +272,8 @@ static void test_bus_off(void **state)
             health++;
             if (haac_can_drive_health_unpack(&m, r->f.data, 8u) == 0 && m.bus_off_count > 0u) {
                 health_busoff++;
+                tx_drops = m.tx_drops;
+                torque_drops = m.torque_drops;
             }
         }
 #endif
@@ -292,15 +296,17 @@ static void test_bus_off(void **state)
     run_again = host.torque_run - run_again;
     snprintf(observed, sizeof observed,
              "bus-off events %u; after the disturbance: %u RUN torque frames, %u zero torque frames in FAULT, "
-             "%u heartbeats, %u health frames (%u reporting bus-off), heartbeat state %d fault %d, EN_GATE high "
-             "after bus-off: %s; after ClearFault + Enable: %u RUN torques",
-             bxcan_node()->bus_off_events, stale, zero_fault, hb_after, health, health_busoff, hb_state, hb_fault,
+             "%u heartbeats, %u health frames (%u reporting bus-off; TxDrops %u, TorqueDrops %u), heartbeat state "
+             "%d fault %d, EN_GATE high after bus-off: %s; after ClearFault + Enable: %u RUN torques",
+             bxcan_node()->bus_off_events, stale, zero_fault, hb_after, health, health_busoff, tx_drops,
+             torque_drops, hb_state, hb_fault,
              gate_high ? "yes" : "no", run_again);
     finish("bus-off-recovery",
            "bus-off reported (health frame BusOffCount, FAULT CanTx); automatic recovery after 128 x 11 "
-           "recessive bits; no RUN torque after the bus-off began, zero torque repeated in FAULT, EN_GATE low; "
-           "ClearFault + Enable runs again",
+           "recessive bits; no RUN torque after the bus-off began, the frames lost in it reported (TxDrops, "
+           "TorqueDrops), zero torque repeated in FAULT, EN_GATE low; ClearFault + Enable runs again",
            ok && bxcan_node()->bus_off_events >= 1u && stale == 0u && zero_fault >= 3u && health_busoff >= 1u &&
+               torque_drops >= 1u && tx_drops >= torque_drops &&
                hb_state == STATE_FAULT && hb_fault == 5 && !gate_high && run_again > 50u);
 }
 
