@@ -7,12 +7,12 @@
 #
 # Each program's exit status comes from SYS_EXIT_EXTENDED (mps2_start.c):
 # cmocka's failure count, or 3 for a fault. A program still running after
-# TARGET_TEST_TIMEOUT seconds (default 300: the closed-loop test takes 40 s
-# on an idle core, three times that on a loaded one) counts as failed. The output of
+# TARGET_TEST_TIMEOUT seconds (default 900: the closed-loop test takes 40 s
+# on an idle core, 370 s on a loaded one; the limit catches hangs) counts as failed. The output of
 # each program is printed whole, in the order given, then one summary line.
 set -u
 qemu=$1; shift
-timeout_s=${TARGET_TEST_TIMEOUT:-300}
+timeout_s=${TARGET_TEST_TIMEOUT:-900}
 jobs=${TARGET_TEST_JOBS:-2}
 logdir=$(mktemp -d "${TMPDIR:-/tmp}/haac-target-test.XXXXXX")
 trap 'rm -rf "$logdir"' EXIT
