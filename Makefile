@@ -8,6 +8,8 @@
 #   make size | stack | target-test | target-boot | bench-target
 #                   flash/RAM, worst stack, unit tests and boot under QEMU, benchmark
 #   make hil        the HIL suite over vcan (natively or in a QEMU guest)
+#   make port-test  the MCU port on the PC against peripheral models, and its
+#                   fault scenario under QEMU (build/port/scenarios.json)
 #   make sanitize | fuzz-smoke | fuzz | cppcheck | misra-report
 #                   ASan/UBSan unit tests, fuzzing (short / FUZZ_SECONDS), static analysis
 #   make help       this list and the variables
@@ -44,6 +46,8 @@ include mk/sanitize.mk
 include mk/cppcheck.mk
 # Cortex-M targets (make TARGET=... , make size, make bench-target, target-test)
 -include mk/target.mk
+# The port bench: the MCU port against peripheral models (make port-test)
+include mk/port.mk
 
 .PHONY: all help test demo unit deps venv clean
 all: host-all
@@ -62,6 +66,7 @@ test: deps
 	$(Q)$(MAKE) --no-print-directory CC=gcc host-test
 	$(Q)$(MAKE) --no-print-directory CC=gcc hil
 	$(Q)$(MAKE) --no-print-directory images size stack target-test target-boot
+	$(Q)$(MAKE) --no-print-directory CC=gcc port-test
 	@echo "make test: all stages passed"
 
 # The main job end to end into out/ (mk/demo.sh says what each step makes).

@@ -1,54 +1,55 @@
 /*
  * fault.c - what happens when the core faults (HardFault, MemManage,
- * BusFault, UsageFault, NMI), and the record of why.
+ * BusFault, UsageFault, NMI), and what of it and of the reset cause
+ * survives the reset.
  *
- * Order matters: first the outputs go to the safe state (gate driver
- * disabled: one GPIO write, no stack beyond the exception frame needed),
- * then the fault registers and the stacked PC/LR/xPSR are written to a
- * record at a fixed RAM address outside every loaded or zeroed section
- * (linker symbol port_fault_record), then a best-effort report goes out of
- * the console, then the core resets. The next boot reports the record
- * (main.c) and starts in BOOT -> IDLE with the outputs off: a fault never
- * resumes control by itself. The record survives a reset, not a power loss;
- * a checksum tells a record from RAM noise.
+ * Order matters: the entry stub (fault_entry.c) has switched the power stage
+ * off and moved MSP to the fault stack before any C runs; port_fault_c then
+ * writes the fault registers and, if the stacked frame lies inside the main
+ * stack, the stacked PC/LR/xPSR to a record in no-init RAM (.noinit, a fixed
+ * address outside every loaded or zeroed section), sends a best-effort line
+ * to the console and resets the core. A frame outside the main stack (an
+ * overflow: the stack ran off the bottom of SRAM) is recorded as such and
+ * not read.
  *
- * The entry stub is naked so that it finds the exception frame on whichever
- * stack was active (EXC_RETURN bit 2) before any C code moves SP.
+ * The reset record latches the watchdog reset flags of RCC_CSR: the flags
+ * are cleared at every boot, the record keeps them until the host has seen
+ * the fault. Both records survive resets, not a power loss; a checksum tells
+ * a record from RAM noise. main.c turns them into a latched FAULT
+ * (HardFault, Watchdog) that ClearFault ends (port_boot_cause_clear).
  */
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_fault.h"
+#include "port_power.h"
+#include "port_console.h"
 
-extern port_fault_record_t port_fault_record; /* placed by the linker script */
+#define PORT_RESET_MAGIC 0x52535452u /* "RSTR" */
+#define MAIN_STACK_FRAME_BYTES 32u
 
-void port_fault_entry(void);
+typedef struct {
+    uint32_t magic;
+    uint32_t flags; /* RCC_CSR watchdog flags latched since the record was cleared */
+    uint32_t count; /* watchdog resets among them */
+    uint32_t check;
+} port_reset_record_t;
+
+__attribute__((section(".noinit"))) port_fault_record_t port_fault_record;
+__attribute__((section(".noinit"))) static port_reset_record_t port_reset_record;
+
+extern uint32_t __stack_bottom;
+extern uint32_t __stack_top;
+
 void port_fault_c(const uint32_t *frame, uint32_t exc_return);
-
-void port_outputs_init(void)
-{
-    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOBEN;
-    (void)RCC_AHB1ENR;
-    port_outputs_safe();
-    GPIO_MODER(BOARD_EN_GATE_PORT) =
-        (GPIO_MODER(BOARD_EN_GATE_PORT) & ~(3u << (2u * BOARD_EN_GATE_PIN))) |
-        (GPIO_MODE_OUT << (2u * BOARD_EN_GATE_PIN));
-    /* pull-down too, so the pin stays low if the output driver is ever off */
-    GPIO_PUPDR(BOARD_EN_GATE_PORT) =
-        (GPIO_PUPDR(BOARD_EN_GATE_PORT) & ~(3u << (2u * BOARD_EN_GATE_PIN))) |
-        (2u << (2u * BOARD_EN_GATE_PIN));
-}
-
-void port_outputs_safe(void)
-{
-    GPIO_BSRR(BOARD_EN_GATE_PORT) = 1u << (BOARD_EN_GATE_PIN + 16u);
-}
 
 static uint32_t record_check(const port_fault_record_t *r)
 {
     return ~(r->magic + r->count + r->exception + r->cfsr + r->hfsr + r->mmfar + r->bfar + r->pc +
-             r->lr + r->xpsr + r->exc_return);
+             r->lr + r->xpsr + r->exc_return + r->flags);
 }
+
+static uint32_t reset_check(const port_reset_record_t *r) { return ~(r->magic + r->flags + r->count); }
 
 const port_fault_record_t *port_fault_previous(void)
 {
@@ -68,23 +69,13 @@ void port_fault_clear(void)
 
 void port_reset(void)
 {
-    __asm volatile("dsb" ::: "memory");
-    SCB_AIRCR = SCB_AIRCR_SYSRESETREQ | (SCB_AIRCR & (7u << SCB_AIRCR_PRIGROUP_SHIFT));
-    __asm volatile("dsb" ::: "memory");
+    cpu_dsb();
+    reg_write(SCB_AIRCR, SCB_AIRCR_VECTKEY | SCB_AIRCR_SYSRESETREQ |
+                             (reg_read(SCB_AIRCR) & (7u << SCB_AIRCR_PRIGROUP_SHIFT)));
+    cpu_dsb();
     for (;;) {
         /* the reset takes a few cycles */
     }
-}
-
-__attribute__((naked)) void port_fault_entry(void)
-{
-    __asm volatile(
-        "tst lr, #4\n\t"
-        "ite eq\n\t"
-        "mrseq r0, msp\n\t"
-        "mrsne r0, psp\n\t"
-        "mov r1, lr\n\t"
-        "b port_fault_c\n\t");
 }
 
 static const char *fault_name(uint32_t exc)
@@ -99,36 +90,42 @@ static const char *fault_name(uint32_t exc)
     }
 }
 
+/* On the fault stack, with the power stage off (fault_entry.c). */
 void port_fault_c(const uint32_t *frame, uint32_t exc_return)
 {
     port_fault_record_t *r = &port_fault_record;
-    uint32_t ipsr;
+    uintptr_t lo = (uintptr_t)&__stack_bottom;
+    uintptr_t hi = (uintptr_t)&__stack_top;
     uint32_t count;
 
-    port_outputs_safe();
-    __asm volatile("mrs %0, ipsr" : "=r"(ipsr));
+    port_outputs_safe(); /* again: cheap, and the stub may be bypassed by a debugger */
     count = port_fault_previous() != NULL ? r->count + 1u : 1u;
     r->magic = PORT_FAULT_MAGIC;
     r->count = count;
-    r->exception = ipsr & 0x1FFu;
-    r->cfsr = SCB_CFSR;
-    r->hfsr = SCB_HFSR;
-    r->mmfar = SCB_MMFAR;
-    r->bfar = SCB_BFAR;
-    /* a corrupt SP would fault again on these reads: only use it if it
-     * points into SRAM */
-    if ((uintptr_t)frame >= 0x20000000u && (uintptr_t)frame < 0x20020000u - 32u) {
+    r->exception = cpu_ipsr() & 0x1FFu;
+    r->cfsr = reg_read(SCB_CFSR);
+    r->hfsr = reg_read(SCB_HFSR);
+    r->mmfar = reg_read(SCB_MMFAR);
+    r->bfar = reg_read(SCB_BFAR);
+    r->flags = 0u;
+    /* read the stacked frame only if it lies inside the main stack (or the
+     * process stack is in use): an overflowed frame is below SRAM */
+    if ((exc_return & 4u) == 0u && ((uintptr_t)frame < lo || (uintptr_t)frame > hi - MAIN_STACK_FRAME_BYTES)) {
+        r->flags |= PORT_FAULT_STACK_OVERFLOW;
+        r->lr = r->pc = r->xpsr = 0u;
+    } else {
         r->lr = frame[5];
         r->pc = frame[6];
         r->xpsr = frame[7];
-    } else {
-        r->lr = r->pc = r->xpsr = 0u;
     }
     r->exc_return = exc_return;
     r->check = record_check(r);
 
     console_puts("\nFAULT: ");
     console_puts(fault_name(r->exception));
+    if ((r->flags & PORT_FAULT_STACK_OVERFLOW) != 0u) {
+        console_puts(" (main stack overflow)");
+    }
     console_puts(" pc ");
     console_put_hex32(r->pc);
     console_puts(" cfsr ");
@@ -137,4 +134,47 @@ void port_fault_c(const uint32_t *frame, uint32_t exc_return)
     console_put_hex32(r->hfsr);
     console_puts("; outputs safe, resetting\n");
     port_reset();
+}
+
+uint32_t port_reset_flags(void)
+{
+    port_reset_record_t *rr = &port_reset_record;
+    uint32_t f = reg_read(RCC_CSR) & 0xFE000000u;
+    uint32_t wdg = f & (RCC_CSR_IWDGRSTF | RCC_CSR_WWDGRSTF);
+
+    reg_set(RCC_CSR, RCC_CSR_RMVF);
+    if (rr->magic != PORT_RESET_MAGIC || rr->check != reset_check(rr) || (f & RCC_CSR_PORRSTF) != 0u) {
+        rr->magic = PORT_RESET_MAGIC; /* power-on, or noise: a new record */
+        rr->flags = 0u;
+        rr->count = 0u;
+    }
+    if (wdg != 0u) {
+        rr->flags |= wdg;
+        rr->count++;
+    }
+    rr->check = reset_check(rr);
+    return f;
+}
+
+uint32_t port_boot_cause(uint32_t *watchdog_resets)
+{
+    const port_reset_record_t *rr = &port_reset_record;
+    int valid = rr->magic == PORT_RESET_MAGIC && rr->check == reset_check(rr);
+
+    if (watchdog_resets != NULL) {
+        *watchdog_resets = valid ? rr->count : 0u;
+    }
+    return (port_fault_previous() != NULL ? PORT_BOOT_HARD_FAULT : 0u) |
+           (valid && rr->flags != 0u ? PORT_BOOT_WATCHDOG : 0u);
+}
+
+void port_boot_cause_clear(void)
+{
+    port_reset_record_t *rr = &port_reset_record;
+
+    port_fault_clear();
+    rr->magic = PORT_RESET_MAGIC;
+    rr->flags = 0u;
+    rr->count = 0u;
+    rr->check = reset_check(rr);
 }
