@@ -4,34 +4,29 @@ a shared library (firmware/port/sil) and called through ctypes.
 The simulator talks to it in CAN frames, exactly as it talks to the firmware
 process over vcan: ``rx`` puts a frame on the bus, ``tick`` advances one
 control period of simulated time, ``pop_tx`` takes the frames the drive sent.
+
+The library is found as haac.drive.native says: ``HAAC_SIL_LIB`` (read at
+import), the copy in the installed wheel, or the checkout's build.
 """
 
 import ctypes
 import struct
-import subprocess
 from pathlib import Path
 
+from haac.drive import native
 from haac.errors import HaacError
 
-REPO = Path(__file__).resolve().parents[3]
-BUILD_DIR = REPO / "build" / "host-gcc"
-LIB_PATH = BUILD_DIR / "libhaac_sil.so"
-DRIVE_BIN = BUILD_DIR / "haac-drive"
+LIB_PATH = native.locate(native.SIL_LIB)
+DRIVE_BIN = native.locate(native.DRIVE_BIN)
 
 _lib = None
 _REC = struct.Struct("<II8s")  # sil_exchange record: id, dlc, data
 
 
 def build(target):
-    """Build a firmware artefact with the project's Makefile if it is missing."""
+    """The firmware artefact at ``target`` (LIB_PATH or DRIVE_BIN), built if it is a missing checkout build."""
     target = Path(target)
-    if target.exists():
-        return target
-    rel = target.relative_to(REPO)
-    r = subprocess.run(["make", "-s", "-C", str(REPO), str(rel)], capture_output=True, text=True)
-    if r.returncode != 0 or not target.exists():
-        raise HaacError(f"cannot build {rel}: {r.stderr.strip().splitlines()[-1] if r.stderr.strip() else 'make failed'}")
-    return target
+    return native.ensure(native.DRIVE_BIN if target == DRIVE_BIN else native.SIL_LIB, target)
 
 
 def library():

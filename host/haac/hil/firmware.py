@@ -6,10 +6,8 @@ import signal
 import struct
 import subprocess
 import time
-from pathlib import Path
 
-from haac.drive import frames
-from haac.drive.sil import DRIVE_BIN, build
+from haac.drive import frames, native
 from haac.errors import HaacError
 
 
@@ -17,11 +15,12 @@ class FirmwareProcess:
     """``haac-drive`` on a CAN interface; ``wait_idle`` waits for its heartbeat.
 
     HAAC_DRIVE_BIN selects another build of the drive (e.g. the sanitizer
-    build), HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...)."""
+    build; haac.drive.native says where it is found otherwise),
+    HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...)."""
 
     def __init__(self, iface, controller="haac", numeric="float", preset="paper", rate_hz=800, sync="sensor",
                  comm_timeout=10, comm_timeout_wall=None, model="arm2", extra=(), log_path=None):
-        exe = Path(os.environ["HAAC_DRIVE_BIN"]) if os.environ.get("HAAC_DRIVE_BIN") else build(DRIVE_BIN)
+        exe = native.ensure(native.DRIVE_BIN)
         wrapper = shlex.split(os.environ.get("HAAC_DRIVE_WRAPPER", ""))
         self.cmd = [*wrapper, str(exe), "--can", iface, "--controller", controller, "--numeric", numeric,
                     "--preset", preset, "--rate", str(int(rate_hz)), "--sync", sync, "--comm-timeout",

@@ -1,24 +1,60 @@
-"""Encode and decode the drive's CAN frames through the DBC (cantools)."""
+"""Encode and decode the drive's CAN frames through the DBC (cantools).
 
+The DBC is package data (``haac/proto/haac.dbc``, in a checkout a link to
+firmware/proto/haac.dbc, the one source), read through importlib.resources;
+`load_db` is the one loader of it in the package.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import cantools
+import cantools.database
+from cantools.database.can import Database, Message
 
 from haac.errors import HaacError
 
-REPO = Path(__file__).resolve().parents[3]
-DBC_PATH = REPO / "firmware" / "proto" / "haac.dbc"
+DBC_RESOURCE = resources.files("haac.proto") / "haac.dbc"
+DBC_PATH = Path(str(DBC_RESOURCE))
 
-_db_cache = {}
+_db_cache: dict[Path | None, Database] = {}
 
 
-def load_db(path=DBC_PATH):
-    path = Path(path)
-    if path not in _db_cache:
-        if not path.exists():
-            raise HaacError(f"{path}: CAN database not found (is this a checkout of the project?)")
-        _db_cache[path] = cantools.database.load_file(str(path))
-    return _db_cache[path]
+def load_db(path: str | Path | None = None) -> Database:
+    """The CAN database, loaded once per path.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path, optional
+        Another DBC file; by default the package's own.
+
+    Returns
+    -------
+    cantools.database.can.Database
+        The messages, signals and value tables (``signal.choices``).
+
+    Raises
+    ------
+    haac.errors.HaacError
+        The file is missing or is not a DBC cantools can read (one line).
+    """
+    key = None if path is None else Path(path)
+    db = _db_cache.get(key)
+    if db is None:
+        where = "the package's haac.dbc" if key is None else str(key)
+        try:
+            text = DBC_RESOURCE.read_text(encoding="ascii") if key is None else key.read_text(encoding="cp1252")
+            loaded = cantools.database.load_string(text, database_format="dbc")
+        except FileNotFoundError:
+            raise HaacError(f"{where}: CAN database not found") from None
+        except Exception as e:  # noqa: BLE001 - cantools raises several parse errors
+            raise HaacError(f"{where}: cannot load the CAN database: {e}") from None
+        assert isinstance(loaded, Database)
+        db = _db_cache[key] = loaded
+    return db
 
 
 class Codec:
@@ -27,26 +63,63 @@ class Codec:
     ``encode(name, **signals) -> (frame_id, bytes)`` and
     ``decode(frame_id, data) -> (name, dict)`` with scaling applied, as the DBC
     says. Values are checked against the DBC ranges (cantools strict mode).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path, optional
+        Another DBC file; by default the package's own.
     """
 
-    def __init__(self, path=DBC_PATH):
+    def __init__(self, path: str | Path | None = None) -> None:
         self.db = load_db(path)
-        self.by_name = {m.name: m for m in self.db.messages}
-        self.by_id = {m.frame_id: m for m in self.db.messages}
+        self.by_name: dict[str, Message] = {m.name: m for m in self.db.messages}
+        self.by_id: dict[int, Message] = {m.frame_id: m for m in self.db.messages}
 
-    def id(self, name):
-        return self.by_name[name].frame_id
+    def id(self, name: str) -> int:
+        """The frame identifier of message `name`."""
+        return int(self.by_name[name].frame_id)
 
-    def encode(self, name, **signals):
+    def encode(self, name: str, **signals: Any) -> tuple[int, bytes]:
+        """Frame of message `name` from physical signal values (range-checked).
+
+        Parameters
+        ----------
+        name : str
+            A message of the DBC.
+        **signals
+            Every signal's physical value (or a choice name).
+
+        Returns
+        -------
+        tuple of (int, bytes)
+            Frame identifier and payload.
+        """
         m = self.by_name[name]
-        return m.frame_id, m.encode(signals, scaling=True, strict=True)
+        return m.frame_id, bytes(m.encode(signals, scaling=True, strict=True))
 
-    def encode_raw(self, name, **raw):
+    def encode_raw(self, name: str, **raw: int | float) -> tuple[int, bytes]:
+        """Frame of message `name` from raw signal values, unchecked (for fault injection)."""
         m = self.by_name[name]
-        return m.frame_id, m.encode(raw, scaling=False, strict=False)
+        return m.frame_id, bytes(m.encode(raw, scaling=False, strict=False))
 
-    def decode(self, frame_id, data, scaling=True):
+    def decode(self, frame_id: int, data: bytes, scaling: bool = True) -> tuple[str | None, dict[str, Any] | None]:
+        """``(name, signals)`` of a frame, or ``(None, None)`` for an identifier the DBC lacks.
+
+        Parameters
+        ----------
+        frame_id : int
+            The frame's identifier.
+        data : bytes
+            Its payload.
+        scaling : bool, default True
+            Physical values (True) or raw ones.
+
+        Returns
+        -------
+        tuple
+            Message name and ``{signal: value}`` (numbers, no choice names).
+        """
         m = self.by_id.get(frame_id)
         if m is None:
             return None, None
-        return m.name, m.decode(bytes(data), decode_choices=False, scaling=scaling)
+        return m.name, dict(m.decode(bytes(data), decode_choices=False, scaling=scaling))
