@@ -137,3 +137,8 @@ fault-table: $(SIL_LIB) $(DRIVE_BIN)
 .PHONY: hil-selftest
 hil-selftest:
 	$(Q)bash hil/vm/selftest.sh
+
+# start-up time of the haac command (`haac --help`, target < 0.3 s): prints numbers
+.PHONY: bench-startup
+bench-startup:
+	$(Q).venv/bin/python mk/bench_startup.py

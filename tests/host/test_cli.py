@@ -68,3 +68,53 @@ def test_sim_writes_outputs(cli, tmp_path):
     lines = (out / "run.csv").read_text().splitlines()
     assert lines[0].startswith("t_s,q1_rad,q2_rad")
     assert len(lines) == 801
+
+
+def test_version_is_the_package_version(cli):
+    from importlib.metadata import version
+    code, out, _ = cli("--version")
+    assert code == 0 and out.strip() == f"haac {version('haac')}"
+
+
+def test_top_level_help_imports_no_command_and_no_heavy_module():
+    """`haac --help` lists every command without importing one (docs/performance.md: its time is
+    measured by mk/bench_startup.py, not here)."""
+    import subprocess
+    import sys
+    probe = ("import sys, contextlib, io\nfrom haac.cli import main\n"
+             "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
+             "    try:\n        main(['--help'])\n    except SystemExit:\n        pass\n"
+             "print(sorted(m for m in sys.modules if m.split('.')[0] in ('numpy', 'matplotlib', 'can', 'cantools', "
+             "'scipy') or m.startswith('haac.commands.')))\n"
+             "from haac.commands import COMMANDS\nprint(all(f'    {n}' in out.getvalue() for n in COMMANDS))\n")
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split("\n")[:2] == ["[]", "True"], r.stdout
+
+
+def test_every_command_module_imports_and_defines_its_arguments():
+    import argparse
+    from haac.cli import build_parser
+    from haac.commands import COMMANDS
+    for name in COMMANDS:
+        parser = build_parser([name])
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        assert callable(sub.choices[name].get_default("_run")), name
+        assert all(sub.choices[other].get_default("_run") is None for other in COMMANDS if other != name)
+
+
+def test_a_command_that_fails_to_import_fails_loudly(monkeypatch, capsys):
+    """A broken command is an error naming it, not a command missing from the help."""
+    import sys
+    from haac.cli import main
+    monkeypatch.setitem(sys.modules, "haac.commands.bench", None)  # its import now raises ImportError
+    assert main(["bench", "sim"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("haac bench: error: cannot load the command: ModuleNotFoundError") and err.count("\n") == 1
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert "    bench " in capsys.readouterr().out
+    from haac.cli import CommandImportError
+    with pytest.raises(CommandImportError) as e:
+        main(["--debug", "bench", "sim"])
+    assert isinstance(e.value.__cause__, ModuleNotFoundError)

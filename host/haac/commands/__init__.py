@@ -1,0 +1,16 @@
+"""The subcommands of ``haac``, one module each, and their one-line summaries.
+
+The table below is what ``haac --help`` shows; it imports no command module,
+so the help is quick. A module is imported when its command runs (or shows its
+own help): it has ``add_arguments(parser)``, ``run(args) -> int`` and
+optionally ``DESCRIPTION`` (the command's help text).
+"""
+
+COMMANDS: dict[str, str] = {
+    "sim": "simulate the 2-link arm with the firmware's controller (in-process, same frames as on CAN)",
+    "paper": "reproduce the paper's section III (cases 1-4, claims C1-C6) into a report",
+    "hil": "run the firmware process against the plant over a CAN interface (lockstep or realtime)",
+    "vib": "vibration reports from accelerometer recordings (Table 2 / Fig. 11 of the paper)",
+    "rig": "the section IV test rig: its parameters, and their calibration against Table 2",
+    "bench": "benchmarks that print numbers: sim (real-time factor), hil (CAN round trip), vib (throughput)",
+}
