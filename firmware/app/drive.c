@@ -509,6 +509,24 @@ DRIVE_NOINLINE static void on_param_set(drive_t *d, const hal_can_frame_t *f)
     send_ack(d, PROTO_ACK_PARAM_SET, err, m.param_id, readback);
 }
 
+/* Read-back in any state; an unknown id or index is refused (EINVAL). */
+DRIVE_NOINLINE static void on_param_get(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_param_get_t m;
+    haac_err_t err;
+    float value = 0.0f;
+
+    if (f->dlc != HAAC_CAN_PARAM_GET_LENGTH || haac_can_param_get_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    err = ctrl_params_get(&d->cfg.params, m.param_id, m.index, &value);
+    if (err != HAAC_OK) {
+        d->stats.rx_rejected++;
+    }
+    send_ack(d, PROTO_ACK_PARAM_GET, err, m.param_id, value);
+}
+
 DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
 {
     struct haac_can_traj_set_t m;
@@ -665,6 +683,7 @@ void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
     case HAAC_CAN_COMMAND_FRAME_ID: on_command(d, f); break;
     case HAAC_CAN_PARAM_SET_FRAME_ID: on_param_set(d, f); break;
     case HAAC_CAN_TRAJ_SET_FRAME_ID: on_traj_set(d, f); break;
+    case HAAC_CAN_PARAM_GET_FRAME_ID: on_param_get(d, f); break;
     case HAAC_CAN_SEGMENT_INFO_FRAME_ID: d->stats.rx_ignored++; break;
     default: d->stats.rx_unknown_id++; break;
     }

@@ -21,6 +21,7 @@
 /* Ack.Cmd values for parameter replies (value table of Ack.Cmd). */
 #define PROTO_ACK_PARAM_SET 241u
 #define PROTO_ACK_TRAJ_SET 242u
+#define PROTO_ACK_PARAM_GET 243u
 
 /* Command.Cmd values (value table of Command.Cmd). */
 typedef enum {

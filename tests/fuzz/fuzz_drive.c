@@ -419,8 +419,8 @@ static void step_uses_new_set(uint8_t seq)
 
 static const uint32_t known_ids[] = {
     HAAC_CAN_SENSOR_J1_FRAME_ID, HAAC_CAN_SENSOR_J2_FRAME_ID, HAAC_CAN_COMMAND_FRAME_ID,
-    HAAC_CAN_PARAM_SET_FRAME_ID, HAAC_CAN_TRAJ_SET_FRAME_ID, HAAC_CAN_ACCEL_IN_FRAME_ID,
-    HAAC_CAN_SEGMENT_INFO_FRAME_ID, HAAC_CAN_TORQUE_FRAME_ID, HAAC_CAN_HEARTBEAT_FRAME_ID,
+    HAAC_CAN_PARAM_SET_FRAME_ID, HAAC_CAN_TRAJ_SET_FRAME_ID, HAAC_CAN_PARAM_GET_FRAME_ID,
+    HAAC_CAN_ACCEL_IN_FRAME_ID, HAAC_CAN_SEGMENT_INFO_FRAME_ID, HAAC_CAN_TORQUE_FRAME_ID, HAAC_CAN_HEARTBEAT_FRAME_ID,
     HAAC_CAN_ACK_FRAME_ID, HAAC_CAN_DRIVE_FAULT_FRAME_ID, 0x000u, 0x7FFu,
 };
 #define N_KNOWN_IDS (sizeof known_ids / sizeof known_ids[0])
@@ -815,6 +815,10 @@ static int note_frame(event_t *ev, uint32_t id, uint32_t dlc, const uint8_t *dat
         ev->ack_cmd[ev->n_ack] = PROTO_ACK_TRAJ_SET;
         ev->ack_arg[ev->n_ack] = data[1];
         ev->ack_field[ev->n_ack] = data[1];
+        ev->n_ack++;
+    } else if (id == HAAC_CAN_PARAM_GET_FRAME_ID && dlc == HAAC_CAN_PARAM_GET_LENGTH && ev->n_ack < 8u) {
+        ev->ack_cmd[ev->n_ack] = PROTO_ACK_PARAM_GET; /* in any state */
+        ev->ack_arg[ev->n_ack] = data[0];
         ev->n_ack++;
     }
     return 1;

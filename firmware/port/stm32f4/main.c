@@ -54,13 +54,14 @@ static const port_can_config_t port_can_cfg = {
     3u,
     {
         {HAAC_CAN_SENSOR_J1_FRAME_ID, 0x7FEu},     /* 0x100, 0x101 SensorJ1/J2           */
-        {HAAC_CAN_COMMAND_FRAME_ID, 0x7FCu},       /* 0x200..0x203 Command/ParamSet/TrajSet */
+        {HAAC_CAN_COMMAND_FRAME_ID, 0x7FCu},       /* 0x200..0x203 Command/ParamSet/TrajSet/ParamGet */
         {HAAC_CAN_SEGMENT_INFO_FRAME_ID, 0x7FFu},  /* 0x300 SegmentInfo                  */
     },
 };
 HAAC_STATIC_ASSERT(HAAC_CAN_SENSOR_J2_FRAME_ID == (HAAC_CAN_SENSOR_J1_FRAME_ID | 1u), sensor_pair);
 HAAC_STATIC_ASSERT((HAAC_CAN_PARAM_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
-                       (HAAC_CAN_TRAJ_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID,
+                       (HAAC_CAN_TRAJ_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
+                       (HAAC_CAN_PARAM_GET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID,
                    command_block);
 
 static drive_t port_drive;

@@ -1560,6 +1560,67 @@ bool haac_can_traj_set_value_is_in_phys_range(double value)
     return ((value >= -1000000.0) && (value <= 1000000.0));
 }
 
+int haac_can_param_get_pack(
+    uint8_t *dst_p,
+    const struct haac_can_param_get_t *src_p,
+    size_t size)
+{
+    if (size < 2u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 2);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->param_id, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->index, 0u, 0xffu);
+
+    return (2);
+}
+
+int haac_can_param_get_unpack(
+    struct haac_can_param_get_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 2u) {
+        return (-EINVAL);
+    }
+
+    dst_p->param_id = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->index = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_param_get_init(struct haac_can_param_get_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_param_get_t));
+
+    return 0;
+}
+
+bool haac_can_param_get_param_id_is_in_range(uint8_t value)
+{
+    return ((value >= 1u) && (value <= 26u));
+}
+
+bool haac_can_param_get_param_id_is_in_phys_range(double value)
+{
+    return ((value >= 1.0) && (value <= 26.0));
+}
+
+bool haac_can_param_get_index_is_in_range(uint8_t value)
+{
+    return (value <= 7u);
+}
+
+bool haac_can_param_get_index_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 7.0));
+}
+
 int haac_can_ack_pack(
     uint8_t *dst_p,
     const struct haac_can_ack_t *src_p,

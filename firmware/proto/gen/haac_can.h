@@ -60,6 +60,7 @@ extern "C" {
 #define HAAC_CAN_COMMAND_FRAME_ID (0x200u)
 #define HAAC_CAN_PARAM_SET_FRAME_ID (0x201u)
 #define HAAC_CAN_TRAJ_SET_FRAME_ID (0x202u)
+#define HAAC_CAN_PARAM_GET_FRAME_ID (0x203u)
 #define HAAC_CAN_ACK_FRAME_ID (0x210u)
 #define HAAC_CAN_SEGMENT_INFO_FRAME_ID (0x300u)
 #define HAAC_CAN_HEARTBEAT_FRAME_ID (0x701u)
@@ -80,6 +81,7 @@ extern "C" {
 #define HAAC_CAN_COMMAND_LENGTH (6u)
 #define HAAC_CAN_PARAM_SET_LENGTH (6u)
 #define HAAC_CAN_TRAJ_SET_LENGTH (6u)
+#define HAAC_CAN_PARAM_GET_LENGTH (2u)
 #define HAAC_CAN_ACK_LENGTH (8u)
 #define HAAC_CAN_SEGMENT_INFO_LENGTH (4u)
 #define HAAC_CAN_HEARTBEAT_LENGTH (8u)
@@ -100,6 +102,7 @@ extern "C" {
 #define HAAC_CAN_COMMAND_IS_EXTENDED (0)
 #define HAAC_CAN_PARAM_SET_IS_EXTENDED (0)
 #define HAAC_CAN_TRAJ_SET_IS_EXTENDED (0)
+#define HAAC_CAN_PARAM_GET_IS_EXTENDED (0)
 #define HAAC_CAN_ACK_IS_EXTENDED (0)
 #define HAAC_CAN_SEGMENT_INFO_IS_EXTENDED (0)
 #define HAAC_CAN_HEARTBEAT_IS_EXTENDED (0)
@@ -182,6 +185,33 @@ extern "C" {
 #define HAAC_CAN_TRAJ_SET_FIELD_OFFSET_RAD_CHOICE (4u)
 #define HAAC_CAN_TRAJ_SET_FIELD_RATE_RAD_S_CHOICE (5u)
 
+#define HAAC_CAN_PARAM_GET_PARAM_ID_PERIOD_US_CHOICE (1u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_FEATURES_CHOICE (2u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_LAMBDA_CHOICE (3u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_ADAPT_GAIN_CHOICE (4u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_P_HAT0_CHOICE (5u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_P_MIN_CHOICE (6u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_P_MAX_CHOICE (7u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_TORQUE_MAX_NM_CHOICE (8u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_Q_LIMIT_RAD_CHOICE (9u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_QDOT_LIMIT_RAD_S_CHOICE (10u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_QDDOT_LIMIT_RAD_S2_CHOICE (11u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KF_CHOICE (12u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KAPPA1_CHOICE (13u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KAPPA2_SCALE_CHOICE (14u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KAPPA2_DELTA_CHOICE (15u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KAPPA2_WINDOW_S_CHOICE (16u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KAPPA2_MAX_CHOICE (17u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KAPPA2_SOURCE_CHOICE (18u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_QDDOT_FILTER_HZ_CHOICE (19u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_Z_MAX_NM_CHOICE (20u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_ST_INERTIA_KGM2_CHOICE (21u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KP_CHOICE (22u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_KD_CHOICE (23u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_SMAC_PBAR_CHOICE (24u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_SMAC_PHI_OFFSET_CHOICE (25u)
+#define HAAC_CAN_PARAM_GET_PARAM_ID_SMAC_ZETA_OFFSET_CHOICE (26u)
+
 #define HAAC_CAN_ACK_CMD_ENABLE_CHOICE (1u)
 #define HAAC_CAN_ACK_CMD_DISABLE_CHOICE (2u)
 #define HAAC_CAN_ACK_CMD_CLEAR_FAULT_CHOICE (3u)
@@ -192,6 +222,7 @@ extern "C" {
 #define HAAC_CAN_ACK_CMD_STOP_ACCEL_CHOICE (8u)
 #define HAAC_CAN_ACK_CMD_PARAM_SET_CHOICE (241u)
 #define HAAC_CAN_ACK_CMD_TRAJ_SET_CHOICE (242u)
+#define HAAC_CAN_ACK_CMD_PARAM_GET_CHOICE (243u)
 
 #define HAAC_CAN_ACK_RESULT_E_UNSUPPORTED_CHOICE (-10)
 #define HAAC_CAN_ACK_RESULT_E_PROTO_CHOICE (-9)
@@ -251,6 +282,7 @@ extern "C" {
 #define HAAC_CAN_COMMAND_NAME "Command"
 #define HAAC_CAN_PARAM_SET_NAME "ParamSet"
 #define HAAC_CAN_TRAJ_SET_NAME "TrajSet"
+#define HAAC_CAN_PARAM_GET_NAME "ParamGet"
 #define HAAC_CAN_ACK_NAME "Ack"
 #define HAAC_CAN_SEGMENT_INFO_NAME "SegmentInfo"
 #define HAAC_CAN_HEARTBEAT_NAME "Heartbeat"
@@ -306,6 +338,8 @@ extern "C" {
 #define HAAC_CAN_TRAJ_SET_JOINT_NAME "Joint"
 #define HAAC_CAN_TRAJ_SET_FIELD_NAME "Field"
 #define HAAC_CAN_TRAJ_SET_VALUE_NAME "Value"
+#define HAAC_CAN_PARAM_GET_PARAM_ID_NAME "ParamId"
+#define HAAC_CAN_PARAM_GET_INDEX_NAME "Index"
 #define HAAC_CAN_ACK_CMD_NAME "Cmd"
 #define HAAC_CAN_ACK_RESULT_NAME "Result"
 #define HAAC_CAN_ACK_STATE_NAME "State"
@@ -819,9 +853,32 @@ struct haac_can_traj_set_t {
 };
 
 /**
+ * Signals in message ParamGet.
+ *
+ * Read one controller parameter, in any state; acked with Ack(Cmd = 243, Arg = ParamId, Value = the parameter).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_param_get_t {
+    /**
+     * Range: 1..26 (1..26 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t param_id;
+
+    /**
+     * Range: 0..7 (0..7 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t index;
+};
+
+/**
  * Signals in message Ack.
  *
- * Reply to Command, ParamSet or TrajSet. Result is a haac_err_t (0 = OK).
+ * Reply to Command, ParamSet, TrajSet or ParamGet. Result is a haac_err_t (0 = OK).
  *
  * All signal values are as on the CAN bus.
  */
@@ -2597,6 +2654,87 @@ bool haac_can_traj_set_value_is_in_range(float value);
  * @return true if in range, false otherwise.
  */
 bool haac_can_traj_set_value_is_in_phys_range(double value);
+
+/**
+ * Pack message ParamGet.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_param_get_pack(
+    uint8_t *dst_p,
+    const struct haac_can_param_get_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message ParamGet.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_param_get_unpack(
+    struct haac_can_param_get_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from ParamGet.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_param_get_init(struct haac_can_param_get_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_param_get_param_id_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_param_get_param_id_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_param_get_index_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_param_get_index_is_in_phys_range(double value);
 
 /**
  * Pack message Ack.
