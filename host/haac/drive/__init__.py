@@ -1,3 +1,26 @@
-"""The firmware as the host sees it: in-process (ctypes, ``sil``) or as a
-process on a CAN interface (``can``), behind one link interface, plus the
-frame codec of the hot path (``frames``)."""
+"""The firmware as the host sees it.
+
+``Drive`` (haac.drive.device): one drive on a python-can bus as a Python object
+(docs/python-api.md); ``silbus.SilBus``: the in-process drive behind a python-can
+bus; ``sil``: the in-process drive (ctypes) the simulator's loop drives directly;
+``frames``: the codec of the control loop's frames; ``native``: where the
+firmware's native parts are.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from haac.drive.device import Drive, DriveError
+
+__all__ = ["Drive", "DriveError"]
+
+
+def __getattr__(name: str) -> Any:
+    # imported on first use: python-can and cantools take a second to import, and
+    # the simulator's loop (haac.drive.frames, haac.drive.sil) needs neither
+    if name in __all__:
+        from haac.drive import device
+        return getattr(device, name)
+    raise AttributeError(f"module 'haac.drive' has no attribute {name!r}")
