@@ -172,3 +172,21 @@ def test_health_is_the_drivehealth_frame(bus):
 def test_only_node_1_until_the_protocol_addresses_others(bus):
     with pytest.raises(ValueError, match="node 2"):
         Drive(bus, node=2)
+
+
+def test_the_documented_example_runs_in_process(monkeypatch, capsys):
+    """docs/python-api.md's script, on the in-process drive instead of vcan0 (the HIL suite runs it on vcan)."""
+    import re
+    from pathlib import Path
+
+    import can
+    text = (Path(__file__).resolve().parents[2] / "docs" / "python-api.md").read_text()
+    script = re.search(r"## Example.*?```python\n(.*?)```", text, re.S).group(1)
+    monkeypatch.setattr(can, "Bus", lambda **kw: SilBus())
+    exec(compile(script, "python-api.md", "exec"), {"__name__": "__main__"})
+    out = capsys.readouterr().out
+    assert "Kf[1] = 150.0 read back 150.0" in out and "refused: ERange in Idle" in out
+    assert "telemetry: 100 records" in out and "accelerometer: 800 samples, last index 799" in out
+    assert "state: Idle" in out
+    rms = float(re.search(r"rms error joint 1 over the last 0.5 s: (\S+) rad", out).group(1))
+    assert rms < 0.2  # from 1 rad at t = 0 (haac sim: 0.144 rad over the same span)

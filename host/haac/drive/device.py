@@ -14,7 +14,7 @@ from __future__ import annotations
 import collections
 import re
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from types import TracebackType
 from typing import Any
@@ -29,6 +29,7 @@ from haac.sim.scenario import PRESETS
 
 ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = 241, 242, 243
 _QUEUE_MAX = 100_000  # records kept for the iterators (the oldest are dropped beyond)
+_LATE_FRAMES_MAX = 10_000  # frames already queued that a wait still reads after its timeout
 
 
 class DriveError(HaacError):
@@ -236,6 +237,20 @@ class Drive:
             if self._file(msg.arbitration_id, bytes(msg.data)):
                 return True
 
+    def _until(self, done: Callable[[], bool], timeout_s: float) -> bool:
+        """Read frames until ``done()``; False if it still does not hold when the bus has nothing more
+        queued and `timeout_s` has passed (what is already queued is always read: timeout 0 drains)."""
+        end = time.monotonic() + timeout_s
+        late = 0  # frames read past the deadline: bounded, a busy bus never goes quiet
+        while not done():
+            if time.monotonic() >= end:
+                late += 1
+                if late > _LATE_FRAMES_MAX:
+                    return False
+            if not self._receive(max(0.0, end - time.monotonic())) and time.monotonic() >= end:
+                return done()
+        return True
+
     def _file(self, fid: int, data: bytes) -> bool:
         m = self._by_id.get(fid)
         if m is None or len(data) != m.length or "Drive" not in m.senders:
@@ -298,23 +313,26 @@ class Drive:
     def _request(self, name: str, data: bytes, ack_cmd: int, what: str, arg: int | None = None) -> float:
         self._ack = None
         self._send(name, data)
-        deadline = time.monotonic() + self.timeout_s
-        while True:
+
+        def answered() -> bool:
             ack = self._ack
             if ack is not None and int(ack["Cmd"]) == ack_cmd and (arg is None or int(ack["Arg"]) == arg):
-                result = int(ack["Result"])
-                state = self._name("Ack", "State", int(ack["State"]))
-                if result != 0:
-                    refusal = self._name("Ack", "Result", result)
-                    raise DriveError(f"drive refused {what}: {refusal} ({result}) in state {state}", request=what,
-                                     result=refusal, state=state)
-                return float(ack["Value"])
-            self._ack = None
-            left = deadline - time.monotonic()
-            if left <= 0:
-                raise DriveError(f"no acknowledgement from the drive for {what} within {self.timeout_s:g} s",
-                                 request=what)
-            self._receive(left)
+                return True
+            self._ack = None  # another request's
+            return False
+
+        if not self._until(answered, self.timeout_s):
+            raise DriveError(f"no acknowledgement from the drive for {what} within {self.timeout_s:g} s",
+                             request=what)
+        ack = self._ack
+        assert ack is not None
+        result = int(ack["Result"])
+        state = self._name("Ack", "State", int(ack["State"]))
+        if result != 0:
+            refusal = self._name("Ack", "Result", result)
+            raise DriveError(f"drive refused {what}: {refusal} ({result}) in state {state}", request=what,
+                             result=refusal, state=state)
+        return float(ack["Value"])
 
     def command(self, name: str, arg: int = 0, value: int = 0) -> None:
         """Send Command `name` (Command.Cmd's value table) and wait for its Ack.
@@ -490,20 +508,22 @@ class Drive:
             No torque in time, or the drive left RUN (a DriveFault: ``last_fault`` says which).
         """
         seq = self.send_sensors(q_rad, qdot_rad_s)
-        deadline = time.monotonic() + (self.timeout_s if timeout_s is None else timeout_s)
-        while True:
-            while self._torques:
+        mine: list[Torque] = []
+
+        def arrived() -> bool:
+            while self._torques and not mine:
                 t = self._torques.popleft()
                 if t.state != "Run" or t.ctrl_fault:
                     fault = self.last_fault.code if self.last_fault else "none reported"
                     raise DriveError(f"the drive left RUN (state {t.state}, fault {fault})", request="step",
                                      state=t.state)
                 if t.seq == seq:
-                    return t
-            left = deadline - time.monotonic()
-            if left <= 0:
-                raise DriveError(f"no torque from the drive for sensor set {seq}", request="step")
-            self._receive(left)
+                    mine.append(t)
+            return bool(mine)
+
+        if not self._until(arrived, self.timeout_s if timeout_s is None else timeout_s):
+            raise DriveError(f"no torque from the drive for sensor set {seq}", request="step")
+        return mine[0]
 
     def start_telemetry(self, decimation: int = 1) -> None:
         """Stream telemetry every `decimation` control steps (StartStream)."""
@@ -555,24 +575,16 @@ class Drive:
         while True:
             while queue:
                 yield queue.popleft()
-            end = time.monotonic() + timeout_s
-            while not queue:
-                left = end - time.monotonic()
-                if left <= 0:
-                    return
-                self._receive(left)
+            if not self._until(lambda: bool(queue), timeout_s):
+                return
 
     # ---- status --------------------------------------------------------------------------
 
     def _wait_for(self, attr: str, what: str, timeout_s: float | None) -> Any:
         setattr(self, attr, None)
         wait = 1.0 if timeout_s is None else timeout_s  # heartbeats come every 100 ms
-        deadline = time.monotonic() + wait
-        while getattr(self, attr) is None:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                raise DriveError(f"no {what} from the drive within {wait:g} s", request=what)
-            self._receive(left)
+        if not self._until(lambda: getattr(self, attr) is not None, wait):
+            raise DriveError(f"no {what} from the drive within {wait:g} s", request=what)
         return getattr(self, attr)
 
     def status(self, timeout_s: float | None = None) -> Status:

@@ -5,7 +5,8 @@ sends is received from it, so code written for a real bus (`haac.drive.Drive`, a
 ``can.Notifier``, a logger) runs against the firmware without any CAN interface.
 Its clock is simulated: while a receive waits, the drive's control timer ticks (one
 period of simulated time per tick), so heartbeats come and the watchdog trips as on
-a real bus, at any speed of the host.
+a real bus, at any speed of the host; in sensor sync each control step takes one
+period too (the bus ticks after a step's Torque, as haac.sim.link.SilLink does).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Any
 
 import can
 
+from haac.drive import frames
 from haac.drive.sil import SYNC_SENSOR, SYNC_TICK, SilDrive
 from haac.sim.scenario import CONTROLLERS, MODELS, NUMERIC_ID, PRESETS
 
@@ -51,6 +53,7 @@ class SilBus(can.BusABC):
         if sync not in ("sensor", "tick"):
             raise ValueError(f"sync: expected 'sensor' or 'tick', got {sync!r}")
         self.period_us = int(round(1e6 / rate_hz))
+        self.sensor_sync = sync == "sensor"
         self.drive = SilDrive(NUMERIC_ID[numeric], CONTROLLERS[controller], PRESETS[preset], MODELS[model],
                               SYNC_SENSOR if sync == "sensor" else SYNC_TICK, self.period_us, comm_timeout_periods)
         self.time_s = 0.0
@@ -63,7 +66,10 @@ class SilBus(can.BusABC):
         if msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame:
             return  # the drive's controller accepts 11-bit data frames only
         self.drive.rx(msg.arbitration_id, bytes(msg.data))
-        self._queue.extend(self.drive.pop_tx())
+        out = self.drive.pop_tx()
+        self._queue.extend(out)
+        if self.sensor_sync and any(fid == frames.TORQUE_ID for fid, _ in out):
+            self.tick()
 
     def tick(self, periods: int = 1) -> None:
         """Advance the drive's clock by `periods` control periods."""

@@ -1,0 +1,38 @@
+"""docs/python-api.md's example script, run as written against the Linux drive on vcan."""
+
+import re
+import subprocess
+import sys
+
+from conftest import REPO
+from haac.hil.canlink import CanLink
+from haac.hil.firmware import FirmwareProcess
+
+
+def test_the_documented_example_runs_against_the_linux_drive(iface, tmp_path):
+    text = (REPO / "docs" / "python-api.md").read_text()
+    script = re.search(r"## Example.*?```python\n(.*?)```", text, re.S).group(1)
+    assert 'channel="vcan0"' in script
+    (tmp_path / "example.py").write_text(script.replace('channel="vcan0"', f'channel="{iface}"'))
+    # as the page says: lockstep, the wall-clock watchdog relaxed for a slow host (the TCG guest)
+    fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=4000,
+                         log_path=tmp_path / "firmware.log")
+    try:
+        link = CanLink(iface)
+        try:
+            fw.wait_idle(link)
+        finally:
+            link.close()
+        r = subprocess.run([sys.executable, "example.py"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    finally:
+        status = fw.stop()
+    print(r.stdout)
+    assert r.returncode == 0, r.stderr
+    assert status == 0, (tmp_path / "firmware.log").read_text()
+    assert "status: Status(state='Idle'" in r.stdout
+    assert "Kf[1] = 150.0 read back 150.0" in r.stdout and "refused: ERange in Idle" in r.stdout
+    assert "telemetry: 100 records" in r.stdout
+    assert "accelerometer: 800 samples, last index 799" in r.stdout
+    assert "fault: None state: Idle" in r.stdout
+    rms = float(re.search(r"rms error joint 1 over the last 0.5 s: (\S+) rad", r.stdout).group(1))
+    assert rms < 0.2
