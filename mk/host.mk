@@ -97,8 +97,14 @@ unit: $(UNIT_BINS)
 # ---- host package tests (pytest) and the paper reproduction ----
 PYTEST := .venv/bin/python -m pytest -q -p no:cacheprovider
 .PHONY: host-test paper results
-host-test: $(SIL_LIB)
+host-test: $(SIL_LIB) mypy
 	$(Q)$(PYTEST) tests/host
+
+# static types (host/pyproject.toml [tool.mypy]): strict on haac.drive and haac.proto, the
+# default level on the rest of the package
+.PHONY: mypy
+mypy:
+	$(Q)cd host && ../.venv/bin/python -m mypy --cache-dir ../$(BUILD)/mypy-cache
 
 # HIL suite where vcan exists: natively in a network namespace of our own, or
 # in a QEMU guest with Debian's kernel (hil/run-with-vcan, docs/hil-vm.md)

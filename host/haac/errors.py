@@ -8,12 +8,14 @@ escaped as ``\\n``, ``\\x00``, ..., so a hostile input can never print a
 second line or drive the terminal.
 """
 
+from __future__ import annotations
+
 import unicodedata
 
 _ESCAPE_CATEGORIES = {"Cc", "Cs", "Zl", "Zp"}  # controls, lone surrogates (undecodable file names), line separators
 
 
-def one_line(text):
+def one_line(text: object) -> str:
     """``text`` with line breaks and control characters backslash-escaped."""
     text = str(text)
     if text.isprintable():
@@ -27,7 +29,7 @@ class HaacError(Exception):
 
     exit_code = 1
 
-    def __init__(self, message=""):
+    def __init__(self, message: object = "") -> None:
         super().__init__(one_line(message))
 
 
@@ -40,7 +42,7 @@ class UsageError(HaacError):
 class InputError(UsageError):
     """An input file that cannot be used; the message names file and line."""
 
-    def __init__(self, path, message, line=None):
+    def __init__(self, path: object, message: str, line: int | None = None) -> None:
         where = f"{path}:{line}" if line is not None else f"{path}"
         super().__init__(f"{where}: {message}")
         self.path = path

@@ -24,7 +24,7 @@ from cantools.database.can import Database, Message
 
 from haac.drive import frames
 from haac.errors import HaacError
-from haac.proto.codec import load_db
+from haac.proto.codec import decode, load_db
 from haac.sim.scenario import PRESETS
 
 ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = 241, 242, 243
@@ -193,11 +193,11 @@ class Drive:
     # ---- value tables --------------------------------------------------------------------
 
     def _table(self, message: str, signal: str) -> dict[str, int]:
-        choices = self._msgs[message].get_signal_by_name(signal).choices or {}
+        choices: Mapping[int, object] = self._msgs[message].get_signal_by_name(signal).choices or {}
         return {str(name): int(value) for value, name in choices.items()}
 
     def _name(self, message: str, signal: str, value: int) -> str:
-        choices = self._msgs[message].get_signal_by_name(signal).choices or {}
+        choices: Mapping[int, object] = self._msgs[message].get_signal_by_name(signal).choices or {}
         return str(choices.get(value, value))
 
     def parameter_names(self) -> list[str]:
@@ -264,7 +264,7 @@ class Drive:
         if name in ("TelemS", "TelemPhatA", "TelemPhatB", "TelemKappa2"):
             self._partial[name] = frames.decode_pair(data)
             return True
-        v = m.decode(data, decode_choices=False, scaling=True)
+        v = decode(m, data)
         if name == "TelemStatus":
             p = self._partial
             zero = (0.0, 0.0)
@@ -276,11 +276,11 @@ class Drive:
                 int(v["CtrlFlags"]), int(v["RxBadCount"])))
             self._partial = {}
         elif name == "AccelBatch":
-            raw = m.decode(data, decode_choices=False, scaling=False)
+            raw = decode(m, data, scaling=False)
             samples = []
             for sig in ("S0", "S1", "S2"):
                 s = m.get_signal_by_name(sig)
-                if raw[sig] * s.scale >= s.minimum:  # a raw value below the range: no sample (a short last batch)
+                if s.minimum is None or raw[sig] * s.scale >= s.minimum:  # a raw value below the range: no sample (a short last batch)
                     samples.append(float(v[sig]))
             self._file_accel(int(v["Seq"]), samples)
         elif name == "Ack":

@@ -8,6 +8,8 @@ bit-for-bit against cantools on random values. Everything else uses
 haac.proto.Codec (cantools).
 """
 
+from __future__ import annotations
+
 import struct
 
 SENSOR_IDS = (0x100, 0x101)
@@ -45,12 +47,12 @@ _unpack_torque = struct.Struct("<II").unpack
 _ff = struct.Struct("<ff")
 
 
-def _round(x):
+def _round(x: float) -> int:
     """Round half away from zero (the DBC encoders' rounding)."""
     return int(x + 0.5) if x >= 0 else -int(-x + 0.5)
 
 
-def encode_sensor(q_rad, qdot_rad_s, seq):
+def encode_sensor(q_rad: float, qdot_rad_s: float, seq: int) -> bytes:
     """SensorJx payload; raises ValueError outside the DBC range."""
     q = _round(q_rad * Q_SCALE)
     v = _round(qdot_rad_s * QDOT_SCALE)
@@ -59,16 +61,16 @@ def encode_sensor(q_rad, qdot_rad_s, seq):
     return _pack_sensor(q, (v & 0xFFFFFF) | ((seq & 0xFF) << 24))
 
 
-def sensor_wire_values(q_rad, qdot_rad_s):
+def sensor_wire_values(q_rad: float, qdot_rad_s: float) -> tuple[float, float]:
     """The values the drive receives after the wire quantisation."""
     return _round(q_rad * Q_SCALE) / Q_SCALE, _round(qdot_rad_s * QDOT_SCALE) / QDOT_SCALE
 
 
-def _s24(x):
+def _s24(x: int) -> int:
     return x - (1 << 24) if x & 0x800000 else x
 
 
-def decode_torque(data):
+def decode_torque(data: bytes) -> tuple[float, float, int, int, int, int, int]:
     """Torque payload -> (tau1_nm, tau2_nm, seq, state, sat1, sat2, ctrl_fault)."""
     lo, hi = _unpack_torque(bytes(data[:8]))
     word = lo | (hi << 32)
@@ -80,12 +82,14 @@ def decode_torque(data):
             (st >> 4) & 1)
 
 
-def decode_pair(data):
+def decode_pair(data: bytes) -> tuple[float, float]:
     """TelemS / TelemPhatA / TelemPhatB / TelemKappa2: two float32."""
-    return _ff.unpack(bytes(data[:8]))
+    a, b = _ff.unpack(bytes(data[:8]))
+    return float(a), float(b)
 
 
-def decode_telem_status(data):
+def decode_telem_status(data: bytes) -> dict[str, int]:
+    """TelemStatus payload -> its fields (controller and numeric split)."""
     seq, state, fault, ctrl_num, flags, rxbad = struct.unpack("<BBBBHH", bytes(data[:8]))
     return {"seq": seq, "state": state, "fault": fault, "controller": ctrl_num & 0xF,
             "numeric": ctrl_num >> 4, "flags": flags, "rx_bad": rxbad}

@@ -9,6 +9,8 @@ The library is found as haac.drive.native says: ``HAAC_SIL_LIB`` (read at
 import), the copy in the installed wheel, or the checkout's build.
 """
 
+from __future__ import annotations
+
 import ctypes
 import struct
 from pathlib import Path
@@ -19,17 +21,18 @@ from haac.errors import HaacError
 LIB_PATH = native.locate(native.SIL_LIB)
 DRIVE_BIN = native.locate(native.DRIVE_BIN)
 
-_lib = None
+_lib: ctypes.CDLL | None = None
 _REC = struct.Struct("<II8s")  # sil_exchange record: id, dlc, data
 
 
-def build(target):
+def build(target: str | Path) -> Path:
     """The firmware artefact at ``target`` (LIB_PATH or DRIVE_BIN), built if it is a missing checkout build."""
     target = Path(target)
     return native.ensure(native.DRIVE_BIN if target == DRIVE_BIN else native.SIL_LIB, target)
 
 
-def library():
+def library() -> ctypes.CDLL:
+    """The in-process drive library, loaded once (built first in a checkout if missing)."""
     global _lib
     if _lib is None:
         lib = ctypes.CDLL(str(build(LIB_PATH)))
@@ -58,8 +61,8 @@ SYNC_TICK, SYNC_SENSOR = 0, 1
 class SilDrive:
     """One drive in this process."""
 
-    def __init__(self, numeric="f32", kind=0, preset=0, model=0, sync=SYNC_SENSOR, period_us=1250,
-                 comm_timeout_periods=10):
+    def __init__(self, numeric: str = "f32", kind: int = 0, preset: int = 0, model: int = 0, sync: int = SYNC_SENSOR,
+                 period_us: int = 1250, comm_timeout_periods: int = 10) -> None:
         self.lib = library()
         self.mem = ctypes.create_string_buffer(self.lib.sil_size() + 16)
         addr = ctypes.addressof(self.mem)
@@ -81,11 +84,11 @@ class SilDrive:
 
     MAX_OUT = 64
 
-    def exchange(self, tick, frames_in):
+    def exchange(self, tick: bool, frames_in: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
         """Optionally tick, then put frames_in on the bus; returns the frames
         the drive sent, [(id, bytes)]. One foreign call instead of many."""
         buf = b"".join(_REC.pack(fid, len(d), bytes(d).ljust(8, b"\0")) for fid, d in frames_in)
-        out = []
+        out: list[tuple[int, bytes]] = []
         while True:
             n = self._exchange(self.ptr, 1 if tick else 0, buf, len(frames_in), self._out, self.MAX_OUT)
             raw = self._out.raw
@@ -96,23 +99,27 @@ class SilDrive:
                 return out
             tick, buf, frames_in = False, b"", []
 
-    def rx(self, frame_id, data):
-        return self._rx(self.ptr, frame_id, len(data), bytes(data))
+    def rx(self, frame_id: int, data: bytes) -> int:
+        """Put one frame on the drive's bus; returns sil_rx's status."""
+        return int(self._rx(self.ptr, frame_id, len(data), bytes(data)))
 
-    def tick(self):
+    def tick(self) -> None:
+        """Advance the drive's clock by one control period."""
         self._tick(self.ptr)
 
-    def pop_tx(self):
+    def pop_tx(self) -> list[tuple[int, bytes]]:
         """All frames the drive has sent since the last call: [(id, bytes)]."""
-        out = []
+        out: list[tuple[int, bytes]] = []
         while self._pop(self.ptr, self._pid, self._pdlc, self._buf):
             out.append((self._id.value, self._buf.raw[: self._dlc.value]))
         return out
 
     @property
-    def state(self):
-        return self.lib.sil_state(self.ptr)
+    def state(self) -> int:
+        """DriveState: 0 Boot, 1 Idle, 2 Run, 3 Fault."""
+        return int(self.lib.sil_state(self.ptr))
 
-    def stats(self):
+    def stats(self) -> dict[str, int]:
+        """The drive's counters (drive_stat_names of firmware/app/drive.c) by name."""
         lib = self.lib
-        return {lib.sil_stat_name(i).decode(): lib.sil_stat(self.ptr, i) for i in range(lib.sil_stat_count())}
+        return {lib.sil_stat_name(i).decode(): int(lib.sil_stat(self.ptr, i)) for i in range(lib.sil_stat_count())}

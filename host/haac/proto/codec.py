@@ -57,6 +57,28 @@ def load_db(path: str | Path | None = None) -> Database:
     return db
 
 
+def decode(message: Message, data: bytes, scaling: bool = True) -> dict[str, float]:
+    """``{signal: value}`` of one frame of `message`: numbers (no choice names), physical or raw.
+
+    Parameters
+    ----------
+    message : cantools.database.can.Message
+        The frame's message.
+    data : bytes
+        Its payload.
+    scaling : bool, default True
+        Physical values (True) or raw ones.
+
+    Returns
+    -------
+    dict
+        Every signal's value as a float (an exact integer for an integer raw value).
+    """
+    out = message.decode(bytes(data), decode_choices=False, scaling=scaling)
+    assert isinstance(out, dict)
+    return {k: float(v) for k, v in out.items() if isinstance(v, (int, float))}
+
+
 class Codec:
     """Message-level helpers around a cantools database.
 
@@ -102,7 +124,7 @@ class Codec:
         m = self.by_name[name]
         return m.frame_id, bytes(m.encode(raw, scaling=False, strict=False))
 
-    def decode(self, frame_id: int, data: bytes, scaling: bool = True) -> tuple[str | None, dict[str, Any] | None]:
+    def decode(self, frame_id: int, data: bytes, scaling: bool = True) -> tuple[str | None, dict[str, float] | None]:
         """``(name, signals)`` of a frame, or ``(None, None)`` for an identifier the DBC lacks.
 
         Parameters
@@ -122,4 +144,4 @@ class Codec:
         m = self.by_id.get(frame_id)
         if m is None:
             return None, None
-        return m.name, dict(m.decode(bytes(data), decode_choices=False, scaling=scaling))
+        return m.name, decode(m, data, scaling)

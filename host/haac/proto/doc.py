@@ -3,15 +3,19 @@
     python -m haac.proto.doc firmware/proto/haac.dbc docs/protocol.md   (make protocol-doc)
 """
 
+from __future__ import annotations
+
 import sys
 from pathlib import Path
+
+from cantools.database.can import Database
 
 from haac.proto.codec import load_db
 
 BITRATE = 1_000_000
 
 # Default rates (frames per second) in two configurations of the drive.
-RATES = {
+RATES: dict[str, dict[str, float]] = {
     "arm2, 800 Hz control, telemetry at 100 Hz": {
         "SensorJ1": 800, "SensorJ2": 800, "Torque": 800, "TelemS": 100, "TelemPhatA": 100,
         "TelemPhatB": 100, "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10,
@@ -22,17 +26,18 @@ RATES = {
         "AccelStatus": 10, "SegmentInfo": 10,
     },
 }
-HIL_ONLY = {"AccelIn": 800}  # the virtual sensor of the Linux/SIL ports; a real drive reads SPI
+HIL_ONLY: dict[str, float] = {"AccelIn": 800}  # the virtual sensor of the Linux/SIL ports; a real drive reads SPI
 
 
-def frame_bits(dlc, worst_stuffing=True):
+def frame_bits(dlc: int, worst_stuffing: bool = True) -> int:
     """Classic CAN 2.0A frame: 47 + 8 n bits, plus stuff bits (worst case one
     per 4 bits over the 34 + 8 n bits from SOF to the end of the CRC)."""
     base = 47 + 8 * dlc
     return base + ((34 + 8 * dlc - 1) // 4 if worst_stuffing else 0)
 
 
-def load_table(db, rates):
+def load_table(db: Database, rates: dict[str, float]) -> tuple[list[tuple[str, int, int, float, int, float]], float, float]:
+    """Per message (name, id, DLC, frames/s, bits/frame, load) and the total load with and without stuffing."""
     rows = []
     total = total_nostuff = 0.0
     for name, fps in rates.items():
@@ -44,7 +49,8 @@ def load_table(db, rates):
     return rows, total / BITRATE, total_nostuff / BITRATE
 
 
-def render(db):
+def render(db: Database) -> str:
+    """docs/protocol.md from the database."""
     L = ["# CAN protocol", "",
          "Generated from `firmware/proto/haac.dbc` by `make protocol-doc`; do not edit by hand. "
          "The DBC is the single source: the firmware's pack/unpack code is generated from it "
@@ -97,7 +103,8 @@ def render(db):
     return "\n".join(L)
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> int:
+    """``python -m haac.proto.doc DBC OUT.md``; returns the exit status."""
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2:
         print("usage: python -m haac.proto.doc DBC OUT.md", file=sys.stderr)

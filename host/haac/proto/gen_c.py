@@ -6,6 +6,8 @@ The output is committed; tests/host/test_protocol.py regenerates it into a
 temporary directory and fails if it differs from the committed files.
 """
 
+from __future__ import annotations
+
 import re
 import subprocess
 import sys
@@ -14,7 +16,8 @@ from pathlib import Path
 DATABASE_NAME = "haac_can"
 
 
-def generate(dbc, out_dir):
+def generate(dbc: str | Path, out_dir: str | Path) -> list[Path]:
+    """Write haac_can.h and haac_can.c for `dbc` into `out_dir` (reproducibly); returns their paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     subprocess.run(
@@ -28,7 +31,8 @@ def generate(dbc, out_dir):
     return files
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> int:
+    """``python -m haac.proto.gen_c DBC OUT_DIR``; returns the exit status."""
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2:
         print("usage: python -m haac.proto.gen_c DBC OUT_DIR", file=sys.stderr)
