@@ -145,16 +145,19 @@ def report_doc(recordings):
 
 
 def row_of(doc, label):
+    """The four Table 2 quantities of `label` in a vibration report `doc`."""
     s = doc["labels"][label]["summary"]
     return {k: s[k] for k in QUANTITIES}
 
 
 def ratios(row, role="pdac"):
+    """Each quantity of `row` divided by the paper's value for `role` (None where `row` has none)."""
     paper = vpaper.PAPER_TABLE2[role]
     return {k: (row[k] / paper[k] if row.get(k) is not None else None) for k in QUANTITIES}
 
 
 def within(row, role="pdac", tol=TOLERANCE):
+    """Whether every quantity of `row` is within `tol` (relative) of the paper's row for `role`."""
     r = ratios(row, role)
     return all(v is not None and abs(v - 1.0) <= tol for v in r.values())
 
@@ -215,6 +218,7 @@ class Basis:
         return cls([c.name for c in CANDIDATES], speeds, sig0, resp)
 
     def vector(self, theta):
+        """The coefficient vector (1, amplitudes...) of the amplitudes `theta` ({name: value})."""
         v = np.zeros(len(self.names) + 1)
         v[0] = 1.0
         for name, val in theta.items():
@@ -229,6 +233,7 @@ class Basis:
         return np.sqrt(np.maximum(ms_a, 0.0)), np.sqrt(np.maximum(ms_d, 0.0))
 
     def row(self, theta, ddof=1):
+        """The Table 2 row (means and variances over the speeds) for the amplitudes `theta`."""
         a, d = self.rms(theta)
         return {"mean_accel_g": float(a.mean()), "var_accel_g2": float(a.var(ddof=ddof)),
                 "mean_disp_mm": float(d.mean()), "var_disp_mm2": float(d.var(ddof=ddof))}
@@ -499,10 +504,12 @@ def rows_table(ev):
 
 
 def verdict_lines(ev):
+    """The Markdown lines of claim C7's three verdicts of an evaluation `ev`."""
     return vpaper.render_c7_md(ev["c7"])
 
 
 def sensitivity_table(sens, nominal):
+    """The Markdown table of the parameter sweep `sens` next to the `nominal` calibration."""
     out = ["| parameter | factor | value | PD-AC within 25 % | C7 paper ranges | C7 common speeds | C7 per speed | "
            + NUMBER_HEADS + " |", "|---|---:|---:|---|---|---|---|---|---|---|---|",
            f"| (calibration) | 1 | | yes | {_verdict_cells(nominal['verdicts'])} | {_numbers(nominal['per_speed'])} |"]
@@ -515,6 +522,7 @@ def sensitivity_table(sens, nominal):
 
 
 def ensemble_table(ens):
+    """The Markdown table of the ensemble of sensible calibrations `ens`."""
     out = ["| calibration (fitted amplitudes) | largest / bound | PD-AC within 25 % (full run) | C7 paper ranges | "
            "C7 common speeds | C7 per speed | " + NUMBER_HEADS + " |", "|---|---:|---|---|---|---|---|---|---|---|"]
     for e in ens:
@@ -524,6 +532,7 @@ def ensemble_table(ens):
 
 
 def render_md(doc):
+    """calibration.md: the whole calibration document `doc` as Markdown."""
     ev = doc["evaluation"]
     s = doc["setup"]
     w = []
@@ -578,6 +587,7 @@ def render_md(doc):
 
 
 def deciding_text(dec):
+    """One line naming the parameters that decide C7, per way of judging it (`dec`)."""
     parts = []
     for way, title in (("paper_ranges", "over the paper's ranges"), ("common_speeds", "over the common speeds"),
                        ("per_speed", "per speed")):

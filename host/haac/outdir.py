@@ -46,6 +46,7 @@ def _strerror(e):
 
 
 class OutputDir:
+    """An output directory that appears whole or not at all (see the module); a context manager."""
     def __init__(self, path):
         if str(path) == "":
             raise UsageError("the output directory is an empty path")

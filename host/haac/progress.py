@@ -9,6 +9,7 @@ import time
 
 
 class Progress:
+    """A progress bar for `total` units of work, labelled `label`, on `stream` (stderr)."""
     def __init__(self, total, label="", enabled=True, delay_s=1.5, stream=None):
         self.total = max(int(total), 1)
         self.label = label
@@ -22,6 +23,7 @@ class Progress:
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
 
     def update(self, done):
+        """Show that `done` of the total units are done (rate-limited)."""
         if not self.enabled:
             return
         now = time.monotonic()
@@ -46,6 +48,7 @@ class Progress:
                 self.stream.flush()
 
     def close(self):
+        """End the bar's line (terminal only)."""
         if self.enabled and self.shown and self.tty:
             self.stream.write("\n")
             self.stream.flush()

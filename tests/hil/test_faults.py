@@ -1,8 +1,10 @@
 """HIL fault injection over vcan, lockstep, with the firmware process.
 
 Each scenario of haac.hil.faults.SCENARIOS runs over CAN and is judged against
-its expected behaviour; the results are also written to
-build/hil-faults.md (scenario, expected, observed, pass). Process-level faults
+its expected behaviour; the results are also written as a table (scenario,
+expected, observed, pass) to the file HAAC_FAULT_TABLE names (`make
+fault-table` sets it), else into the test's temporary directory: a test run
+changes nothing in the checkout. Process-level faults
 (the plant killed, the firmware killed and restarted) and a frame flood during
 a run are tested here too.
 """
@@ -15,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REPO, have, recv_matching
+from conftest import have, recv_matching
 from haac.drive import frames
 from haac.hil import faults
 from haac.hil.canlink import CanLink
@@ -25,7 +27,6 @@ from haac.sim.link import SilLink, command
 from haac.sim.scenario import Scenario
 
 SC = Scenario(duration_s=0.4)  # 320 steps; the faults start at step 150
-TABLE = REPO / "build" / "hil-faults.md"
 RESULTS = {}
 
 
@@ -36,14 +37,17 @@ def clean():
 
 
 @pytest.fixture(scope="module", autouse=True)
-def table():
+def table(tmp_path_factory):
     yield
     if RESULTS:
         lines = ["| scenario | expected | observed | pass |", "|---|---|---|---|"]
         for name, (ok, obs, exp) in RESULTS.items():
             lines.append(f"| {name} | {exp} | {obs} | {'yes' if ok else 'NO'} |")
-        TABLE.parent.mkdir(parents=True, exist_ok=True)
-        TABLE.write_text("\n".join(lines) + "\n")
+        named = os.environ.get("HAAC_FAULT_TABLE")
+        path = Path(named) if named else tmp_path_factory.mktemp("faults") / "hil-faults.md"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("\n".join(lines) + "\n")
+        print(f"fault table: {path}")
 
 
 class _Procs:

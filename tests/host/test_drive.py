@@ -3,7 +3,6 @@ runs in the Linux process of the HIL tests): state machine, watchdog,
 validation of every received frame."""
 
 import math
-import struct
 
 import numpy as np
 import pytest
@@ -14,16 +13,23 @@ from haac.sim import runner
 from haac.sim.link import Link, SilLink, command, param_set
 from haac.sim.scenario import Scenario
 from haac.errors import HaacError
+from haac.proto import Codec
 
 IDLE, RUN, FAULT = 1, 2, 3
+codec = Codec()  # every frame below is the DBC's encoding (raw where a bad value is the point)
 
 
 def acks(tx):
-    return [struct.unpack("<BbBBf", d[:8]) for i, d in tx if i == frames.ACK_ID]
+    out = []
+    for i, d in tx:
+        if i == frames.ACK_ID:
+            a = codec.decode(i, d)[1]
+            out.append((int(a["Cmd"]), int(a["Result"]), int(a["State"]), int(a["Arg"]), a["Value"]))
+    return out
 
 
 def cmd(drive, c, arg=0, value=0):
-    drive.rx(frames.COMMAND_ID, struct.pack("<BBI", c, arg, value))
+    drive.rx(*codec.encode("Command", Cmd=c, Arg=arg, Value=value))
     return acks(drive.pop_tx())[-1]
 
 
@@ -126,11 +132,11 @@ def test_sets_assemble_in_any_order_and_stale_sequences_are_dropped(drive):
     ((0x123, b"\0" * 8), "rx_unknown_id"),                                   # the drive's own telemetry id
     ((0x555, b"\1\2"), "rx_unknown_id"),                                     # unknown id
     ((0x100, frames.encode_sensor(2000.0, 0.0, 9)), "rx_bad_range"),        # |q| > q_limit (1000 rad)
-    ((0x100, struct.pack("<iI", -2 ** 31, 9 << 24)), "rx_bad_range"),       # raw outside the DBC range
-    ((frames.PARAM_SET_ID, struct.pack("<BBf", 12, 0, math.nan)), "rx_rejected"),  # NaN
-    ((frames.PARAM_SET_ID, struct.pack("<BBf", 12, 0, 100.0)), "rx_rejected"),     # refused in RUN
-    ((frames.TRAJ_SET_ID, struct.pack("<BBf", 0, 1, 2.0)), "rx_rejected"),         # amplitude in RUN
-    ((frames.COMMAND_ID, struct.pack("<BBI", 99, 0, 0)), "rx_rejected"),           # unknown command
+    (codec.encode_raw("SensorJ1", Q=-2 ** 31, Qdot=0, Seq=9), "rx_bad_range"),   # raw outside the DBC range
+    (codec.encode_raw("ParamSet", ParamId=12, Index=0, Value=math.nan), "rx_rejected"),  # NaN
+    (codec.encode("ParamSet", ParamId=12, Index=0, Value=100.0), "rx_rejected"),     # refused in RUN
+    (codec.encode("TrajSet", Joint=0, Field=1, Value=2.0), "rx_rejected"),           # amplitude in RUN
+    (codec.encode_raw("Command", Cmd=99, Arg=0, Value=0), "rx_rejected"),            # unknown command
 ])
 def test_bad_frames_are_counted_and_change_nothing(frame, counter):
     """A clean run and a run with the bad frame injected before every sensor
@@ -172,10 +178,40 @@ def test_parameters_are_set_in_idle_and_refused_in_run(drive):
 
 
 def test_rate_change_restarts_the_tick():
-    """10 kHz: the ParamSet of the period takes effect at Enable."""
+    """10 kHz on a drive booted at 800 Hz: the ParamSet of the period takes effect at Enable, for
+    the control law (the torques of a drive booted at 10 kHz, to the bit; the drive's own s of eq. (4)
+    follows q_d at t = k * 100 us) and for the tick (heartbeats every 1000 ticks, uptime 100 ms each)."""
+
+    class Heartbeats(Link):
+        def __init__(self, base):
+            self.base, self.beats = base, []
+
+        def send(self, fid, data):
+            self.base.send(fid, data)
+
+        def recv(self, timeout_s):
+            f = self.base.recv(timeout_s)
+            if f is not None and f[0] == frames.HEARTBEAT_ID:
+                self.beats.append(int(codec.decode(*f)[1]["UptimeMs"]))
+            return f
+
+        def advance(self):
+            self.base.advance()
+
     sc = Scenario(duration_s=0.2, rate_hz=10000)
-    data, _ = runner.run(sc, SilLink(sc), progress=False)
+    booted_800 = Heartbeats(SilLink(Scenario(rate_hz=800)))
+    booted_800.base.queue.clear()  # the boot heartbeat
+    data, _ = runner.run(sc, booted_800, progress=False)
+    ref, _ = runner.run(sc, SilLink(sc), progress=False)
     assert len(data) == 2000
+    assert np.array_equal(data[:, 9:11], ref[:, 9:11])
+    t = data[:, 0]
+    w = 2 * np.pi
+    qd_dot = np.stack([w * np.cos(w * t), -w * np.sin(w * t)], axis=1)
+    lam = 5.0  # Lambda = diag(5, 5), the paper's
+    s_host = (data[:, 7:9] - qd_dot) + lam * (data[:, 1:3] - data[:, 3:5])
+    assert np.max(np.abs(data[:, 14:16] - s_host)) < 1e-3  # wire quantisation and float32
+    assert booted_800.beats == [100, 200]
 
 
 def test_sequence_gap_beyond_the_timeout_is_a_comm_fault(drive):
@@ -221,7 +257,7 @@ def test_parameters_refused_in_fault(drive):
         drive.tick()  # watchdog: FAULT
     drive.pop_tx()
     assert drive.state == FAULT
-    drive.rx(frames.PARAM_SET_ID, struct.pack("<BBf", 12, 0, 100.0))
+    drive.rx(*codec.encode("ParamSet", ParamId=12, Index=0, Value=100.0))
     a = acks(drive.pop_tx())[-1]
     assert a[0] == 241 and a[1] != 0
 

@@ -4,7 +4,6 @@ the C enums and the Python fast path agree with it."""
 import ctypes
 import random
 import re
-import struct
 from pathlib import Path
 
 import numpy as np
@@ -167,7 +166,6 @@ def test_frame_ids_match_python_constants():
     assert sorted(frames.DRIVE_TX_IDS) == drive_tx
     host_tx = sorted(m.frame_id for m in codec.db.messages if m.senders == ["Host"])
     assert sorted(frames.DRIVE_RX_IDS) == host_tx
-    assert struct.calcsize("<iI") == 8
 
 
 def test_protocol_doc_is_generated():

@@ -23,15 +23,24 @@ def sim(**kw):
     return data, metrics.compute(data, info, sc)
 
 
+# Per controller: RMS error and max |e| over the second half (3..6 s), peak torque. The values
+# measured on every disturbance 0-3 (paper preset, float, 800 Hz) were at most
+#   haac 0.0145 rad, 0.0376 rad, 1385 N m;  pdac 0.243, 0.352, 3306;  smac 0.0045, 0.0072, 1248;
+# the bounds are 1.3 x those (the runs are deterministic: the margin is for legitimate changes
+# of the arithmetic, not noise). HAAC at PD-AC's level, or SM-AC at HAAC's, fails.
+BOUNDS = {"haac": (0.019, 0.049, 1800.0), "pdac": (0.32, 0.46, 4300.0), "smac": (0.0059, 0.0094, 1650.0)}
+
+
 @pytest.mark.parametrize("controller", ["haac", "pdac", "smac"])
 @pytest.mark.parametrize("dist", [0, 1, 2, 3])
 def test_bounded_on_every_disturbance(controller, dist):
-    """Errors and torques stay bounded and the error ends below its start."""
+    """Errors and torques stay within their controller's measured level on every disturbance."""
     data, m = sim(controller=controller, disturbance=dist, duration_s=6.0)
+    rms_max, late_max, tau_max = BOUNDS[controller]
     assert np.all(np.isfinite(data))
-    assert np.max(np.abs(data[:, E])) < 2.0
-    assert np.max(np.abs(data[:, TAU])) < 5000.0
-    assert max(m["rms_error_rad"]) < 0.6
+    assert max(m["rms_error_rad"]) < rms_max
+    assert max(m["max_abs_error_second_half_rad"]) < late_max
+    assert np.max(np.abs(data[:, TAU])) < tau_max
 
 
 def test_haac_beats_pdac():

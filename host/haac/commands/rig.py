@@ -31,6 +31,7 @@ PD-AC's full run is not within the tolerance."""
 
 
 def add_arguments(p):
+    """The arguments of ``haac rig`` (params, calibrate) on parser `p`."""
     sub = p.add_subparsers(dest="rig_what", metavar="{params,calibrate}", parser_class=type(p))
     pp = sub.add_parser("params", help="print the rig's parameters, units and sources",
                         description="Print the rig's parameters (RigParams) with units and sources: a Markdown "
@@ -48,6 +49,7 @@ def add_arguments(p):
 
 
 def run(args):
+    """Run ``haac rig`` with the parsed `args`; returns the exit status."""
     what = getattr(args, "rig_what", None)
     if what == "params":
         return _params(args)

@@ -35,6 +35,13 @@ _LATE_FRAMES_MAX = 10_000  # frames already queued that a wait still reads after
 class DriveError(HaacError):
     """The drive refused a request, did not answer it, or reported a fault.
 
+    Parameters
+    ----------
+    message : str
+        The one-line message.
+    request, result, state
+        As the attributes.
+
     Attributes
     ----------
     request : str
@@ -568,7 +575,15 @@ class Drive:
         yield from self._drain(self._accel, timeout_s)
 
     def send_accel_in(self, index: int, accel_g: float) -> None:
-        """Feed the virtual accelerometer of the Linux and in-process drives (AccelIn; HIL only)."""
+        """Feed the virtual accelerometer of the Linux and in-process drives (AccelIn; HIL only).
+
+        Parameters
+        ----------
+        index : int
+            The sample's index (sent mod 65536).
+        accel_g : float
+            The acceleration, g (the DBC's range of AccelIn.Accel).
+        """
         self._send("AccelIn", self._encode("AccelIn", Seq=index & 0xFFFF, Accel=accel_g))
 
     def _drain(self, queue: collections.deque[Any], timeout_s: float) -> Iterator[Any]:

@@ -53,7 +53,15 @@ def _round(x: float) -> int:
 
 
 def encode_sensor(q_rad: float, qdot_rad_s: float, seq: int) -> bytes:
-    """SensorJx payload; raises ValueError outside the DBC range."""
+    """SensorJx payload; raises ValueError outside the DBC range.
+
+    Parameters
+    ----------
+    q_rad, qdot_rad_s : float
+        Position and velocity of the joint.
+    seq : int
+        Sequence number of the set (sent mod 256).
+    """
     q = _round(q_rad * Q_SCALE)
     v = _round(qdot_rad_s * QDOT_SCALE)
     if not -Q_RAW_MAX <= q <= Q_RAW_MAX or not -QDOT_RAW_MAX <= v <= QDOT_RAW_MAX:
@@ -62,7 +70,13 @@ def encode_sensor(q_rad: float, qdot_rad_s: float, seq: int) -> bytes:
 
 
 def sensor_wire_values(q_rad: float, qdot_rad_s: float) -> tuple[float, float]:
-    """The values the drive receives after the wire quantisation."""
+    """The values the drive receives after the wire quantisation.
+
+    Parameters
+    ----------
+    q_rad, qdot_rad_s : float
+        Position and velocity of the joint.
+    """
     return _round(q_rad * Q_SCALE) / Q_SCALE, _round(qdot_rad_s * QDOT_SCALE) / QDOT_SCALE
 
 

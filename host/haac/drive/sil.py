@@ -59,7 +59,20 @@ SYNC_TICK, SYNC_SENSOR = 0, 1
 
 
 class SilDrive:
-    """One drive in this process."""
+    """One drive in this process.
+
+    Parameters
+    ----------
+    numeric : {"f32", "q16"}
+        The controller's numeric backend.
+    kind, preset, model, sync : int
+        Controller kind, parameter preset, plant model and sync (SYNC_SENSOR or SYNC_TICK), as in
+        firmware/port/sil/sil.h.
+    period_us : int
+        Control period at boot.
+    comm_timeout_periods : int
+        Watchdog: periods without a sensor set before FAULT(CommTimeout).
+    """
 
     def __init__(self, numeric: str = "f32", kind: int = 0, preset: int = 0, model: int = 0, sync: int = SYNC_SENSOR,
                  period_us: int = 1250, comm_timeout_periods: int = 10) -> None:
@@ -85,8 +98,17 @@ class SilDrive:
     MAX_OUT = 64
 
     def exchange(self, tick: bool, frames_in: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
-        """Optionally tick, then put frames_in on the bus; returns the frames
-        the drive sent, [(id, bytes)]. One foreign call instead of many."""
+        """Optionally tick, then put frames on the bus; returns the frames the drive sent.
+
+        One foreign call instead of many.
+
+        Parameters
+        ----------
+        tick : bool
+            Advance the clock by one period first.
+        frames_in : list of (int, bytes)
+            Frames for the drive, in order.
+        """
         buf = b"".join(_REC.pack(fid, len(d), bytes(d).ljust(8, b"\0")) for fid, d in frames_in)
         out: list[tuple[int, bytes]] = []
         while True:
@@ -100,7 +122,15 @@ class SilDrive:
             tick, buf, frames_in = False, b"", []
 
     def rx(self, frame_id: int, data: bytes) -> int:
-        """Put one frame on the drive's bus; returns sil_rx's status."""
+        """Put one frame on the drive's bus; returns sil_rx's status.
+
+        Parameters
+        ----------
+        frame_id : int
+            The frame's identifier.
+        data : bytes
+            Its payload.
+        """
         return int(self._rx(self.ptr, frame_id, len(data), bytes(data)))
 
     def tick(self) -> None:

@@ -62,7 +62,15 @@ class SilBus(can.BusABC):
         super().__init__(channel=channel, **kwargs)
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        """Deliver `msg` to the drive at once (what it answers is received next)."""
+        """Deliver a frame to the drive at once (what it answers is received next).
+
+        Parameters
+        ----------
+        msg : can.Message
+            The frame; extended, remote and error frames do not reach the drive.
+        timeout : float, optional
+            Unused: the in-process bus never blocks a send.
+        """
         if msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame:
             return  # the drive's controller accepts 11-bit data frames only
         self.drive.rx(msg.arbitration_id, bytes(msg.data))

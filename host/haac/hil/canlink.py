@@ -64,6 +64,7 @@ class CanLink(Link):
             self.log.on_message_received(msg)
 
     def send(self, frame_id, data):
+        """Send one 11-bit data frame (and log it); a failed send is a HaacError."""
         msg = can.Message(arbitration_id=frame_id, data=data, is_extended_id=False, timestamp=time.time())
         try:
             self.bus.send(msg)
@@ -97,6 +98,7 @@ class CanLink(Link):
         return out
 
     def close(self):
+        """Stop the log and shut the bus down."""
         if self.log is not None:
             self.log.stop()
             self.log = None

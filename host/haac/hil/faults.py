@@ -19,6 +19,7 @@ from haac.sim.link import Link
 
 
 class FaultLink(Link):
+    """A Link that corrupts the sensor stream to the drive, deterministically (see the module)."""
     def __init__(self, base, loss=0.0, burst=None, duplicate=0.0, reorder=0.0, delay=0.0, corrupt=0.0,
                  freeze_from=None, jump_at=None, seed=1):
         self.base = base
@@ -41,6 +42,7 @@ class FaultLink(Link):
     # the runner sends SensorJ1 then SensorJ2 each step; the set is handled
     # when its last frame is sent
     def send(self, fid, data):
+        """Pass a frame on; a sensor set is collected and delivered faulted when complete."""
         if fid not in frames.SENSOR_IDS:
             self.base.send(fid, data)
             return
@@ -97,11 +99,13 @@ class FaultLink(Link):
         self.complete = complete
 
     def torque_expected(self):
+        """Whether the set just sent reached the drive whole (see Link.torque_expected)."""
         if self.complete and self.corrupted_now:
             return None  # the drive may drop a corrupted frame
         return self.complete
 
     def recv(self, timeout_s):
+        """The next frame, noting the drive's fault code, fault torque and peak torque."""
         f = self.base.recv(timeout_s)
         if f is not None and len(f[1]) == 8:  # the drive's frames are 8 bytes; others are foreign
             if f[0] == frames.DRIVE_FAULT_ID and self.fault is None:
@@ -116,9 +120,11 @@ class FaultLink(Link):
         return f
 
     def advance(self):
+        """One control period has passed (passed on to the wrapped link)."""
         self.base.advance()
 
     def close(self):
+        """Close the wrapped link."""
         self.base.close()
 
 

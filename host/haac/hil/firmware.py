@@ -32,6 +32,7 @@ class FirmwareProcess:
         self.proc = subprocess.Popen(self.cmd, stdout=self._log, stderr=subprocess.STDOUT)
 
     def alive(self):
+        """Whether the drive process is still running."""
         return self.proc.poll() is None
 
     def wait_idle(self, link, timeout_s=10.0):
@@ -59,6 +60,7 @@ class FirmwareProcess:
         return self.proc.returncode
 
     def kill(self):
+        """SIGKILL the drive process (a crash, for the process-level fault tests)."""
         if self.alive():
             self.proc.kill()
             self.proc.wait()
@@ -72,5 +74,6 @@ class FirmwareProcess:
 
 
 def parse_fault(data):
+    """DriveFault payload -> {code, state, count, detail}."""
     code, state, count, detail = struct.unpack("<BBHi", bytes(data[:8]))
     return {"code": code, "state": state, "count": count, "detail": detail}

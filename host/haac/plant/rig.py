@@ -127,10 +127,12 @@ class RigParams:
 
     @property
     def mu(self):
+        """Reduced inertia of the torsional mode, motor against arm (kg m^2)."""
         return self.j1 * self.j_arm_kgm2 / (self.j1 + self.j_arm_kgm2)
 
     @property
     def c_nms(self):
+        """Damping of the torsional spring from the damping ratio (N m s/rad)."""
         return 2.0 * self.damping_ratio * math.sqrt(self.k_nm_per_rad * self.mu)
 
     @property
@@ -145,9 +147,11 @@ class RigParams:
                 "electrical": 2.0 * self.pole_pairs}
 
     def with_(self, **kw):
+        """A copy with the fields in `kw` replaced."""
         return replace(self, **kw)
 
     def as_dict(self):
+        """The parameters and the derived j1, c and torsional frequency, as a dict."""
         d = asdict(self)
         d.update(j1_kgm2=self.j1, c_nms=self.c_nms, torsional_hz=self.torsional_hz)
         return d
@@ -372,4 +376,5 @@ class RigPlant:
         return a + drift + p.noise_g * float(self.rng.standard_normal())
 
     def motor_rpm(self):
+        """The motor's speed now (rpm)."""
         return float(self.state[2]) * self.p.ratio * 60.0 / (2 * math.pi)

@@ -120,7 +120,15 @@ class Codec:
         return m.frame_id, bytes(m.encode(signals, scaling=True, strict=True))
 
     def encode_raw(self, name: str, **raw: int | float) -> tuple[int, bytes]:
-        """Frame of message `name` from raw signal values, unchecked (for fault injection)."""
+        """Frame of message `name` from raw signal values, unchecked (for fault injection).
+
+        Parameters
+        ----------
+        name : str
+            A message of the DBC.
+        **raw
+            Every signal's raw value (outside its range too).
+        """
         m = self.by_name[name]
         return m.frame_id, bytes(m.encode(raw, scaling=False, strict=False))
 

@@ -30,14 +30,30 @@ HIL_ONLY: dict[str, float] = {"AccelIn": 800}  # the virtual sensor of the Linux
 
 
 def frame_bits(dlc: int, worst_stuffing: bool = True) -> int:
-    """Classic CAN 2.0A frame: 47 + 8 n bits, plus stuff bits (worst case one
-    per 4 bits over the 34 + 8 n bits from SOF to the end of the CRC)."""
+    """Bits of a classic CAN 2.0A frame: 47 + 8 n, plus stuff bits (worst case one
+    per 4 bits over the 34 + 8 n bits from SOF to the end of the CRC).
+
+    Parameters
+    ----------
+    dlc : int
+        Payload bytes.
+    worst_stuffing : bool, default True
+        Count the worst case of stuff bits.
+    """
     base = 47 + 8 * dlc
     return base + ((34 + 8 * dlc - 1) // 4 if worst_stuffing else 0)
 
 
 def load_table(db: Database, rates: dict[str, float]) -> tuple[list[tuple[str, int, int, float, int, float]], float, float]:
-    """Per message (name, id, DLC, frames/s, bits/frame, load) and the total load with and without stuffing."""
+    """Per message (name, id, DLC, frames/s, bits/frame, load) and the total load with and without stuffing.
+
+    Parameters
+    ----------
+    db : cantools.database.can.Database
+        The CAN database.
+    rates : dict
+        Frames per second by message name.
+    """
     rows = []
     total = total_nostuff = 0.0
     for name, fps in rates.items():

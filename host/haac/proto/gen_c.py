@@ -17,7 +17,15 @@ DATABASE_NAME = "haac_can"
 
 
 def generate(dbc: str | Path, out_dir: str | Path) -> list[Path]:
-    """Write haac_can.h and haac_can.c for `dbc` into `out_dir` (reproducibly); returns their paths."""
+    """Write haac_can.h and haac_can.c for a DBC (reproducibly); returns their paths.
+
+    Parameters
+    ----------
+    dbc : str or pathlib.Path
+        The DBC file.
+    out_dir : str or pathlib.Path
+        Where to write them (created).
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     subprocess.run(
