@@ -30,6 +30,8 @@ class BuildWithNative(build_py):
     """build_py, then the Makefile's native parts copied into the package."""
 
     def run(self):
+        if not self.editable_mode:
+            shutil.rmtree(self.build_lib, ignore_errors=True)  # a wheel never carries a stale file
         super().run()
         if self.editable_mode or not in_checkout():
             return
@@ -50,6 +52,13 @@ class NativeDistribution(Distribution):
         return in_checkout()
 
 
-# in a checkout, setuptools' intermediate files go to the project's build/ as well (out of tree)
-options = {"build": {"build_base": str(CHECKOUT / "build" / "host-package")}} if in_checkout() else {}
+# in a checkout, setuptools' intermediate files go to the project's build/ as well (out of tree),
+# its egg-info made anew each time (setuptools would re-read an old SOURCES.txt: a file no longer
+# declared would stay in the wheel)
+options = {}
+if in_checkout():
+    base = CHECKOUT / "build" / "host-package"
+    shutil.rmtree(base / "haac.egg-info", ignore_errors=True)
+    base.mkdir(parents=True, exist_ok=True)
+    options = {"build": {"build_base": str(base)}, "egg_info": {"egg_base": str(base)}}
 setup(cmdclass={"build_py": BuildWithNative}, distclass=NativeDistribution, options=options)
