@@ -100,10 +100,3 @@ def decode_pair(data: bytes) -> tuple[float, float]:
     """TelemS / TelemPhatA / TelemPhatB / TelemKappa2: two float32."""
     a, b = _ff.unpack(bytes(data[:8]))
     return float(a), float(b)
-
-
-def decode_telem_status(data: bytes) -> dict[str, int]:
-    """TelemStatus payload -> its fields (controller and numeric split)."""
-    seq, state, fault, ctrl_num, flags, rxbad = struct.unpack("<BBBBHH", bytes(data[:8]))
-    return {"seq": seq, "state": state, "fault": fault, "controller": ctrl_num & 0xF,
-            "numeric": ctrl_num >> 4, "flags": flags, "rx_bad": rxbad}

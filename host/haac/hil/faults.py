@@ -11,10 +11,10 @@ tests/hil/test_faults.py checks them and writes the table of the note.
 """
 
 import random
-import struct
 import time
 
 from haac.drive import frames
+from haac.proto import Codec
 from haac.sim.link import Link
 
 
@@ -38,6 +38,7 @@ class FaultLink(Link):
         self.peak_torque = 0.0
         self.nonzero_outside_run = 0
         self.counts = {"dropped": 0, "duplicated": 0, "reordered": 0, "delayed": 0, "corrupted": 0}
+        self.codec = Codec() if jump_at is not None else None
 
     # the runner sends SensorJ1 then SensorJ2 each step; the set is handled
     # when its last frame is sent
@@ -61,8 +62,11 @@ class FaultLink(Link):
                 self.frozen.setdefault(fid, data[:7])
                 data = self.frozen[fid] + data[7:]
             if self.jump_at is not None and k >= self.jump_at and fid == frames.SENSOR_IDS[0]:
-                q, rest = struct.unpack("<i4s", data)
-                data = struct.pack("<i4s", min(q + 65536, 2 ** 31 - 1), rest)  # +1 rad
+                msg = self.codec.by_id[fid]
+                q = msg.get_signal_by_name("Q")
+                raw = {name: int(v) for name, v in self.codec.decode(fid, data, scaling=False)[1].items()}
+                raw["Q"] = min(raw["Q"] + round(1.0 / q.scale), round(q.maximum / q.scale))  # +1 rad
+                data = self.codec.encode_raw(msg.name, **raw)[1]
             out.append((fid, data))
         self.set_frames = []
         complete = True

@@ -3,7 +3,6 @@
 import os
 import shlex
 import signal
-import struct
 import subprocess
 import time
 
@@ -74,6 +73,8 @@ class FirmwareProcess:
 
 
 def parse_fault(data):
-    """DriveFault payload -> {code, state, count, detail}."""
-    code, state, count, detail = struct.unpack("<BBHi", bytes(data[:8]))
-    return {"code": code, "state": state, "count": count, "detail": detail}
+    """DriveFault payload -> {code, state, count, detail}, decoded with the DBC."""
+    from haac.proto.codec import decode, load_db
+    v = decode(load_db().get_message_by_name("DriveFault"), data)
+    return {"code": int(v["FaultCode"]), "state": int(v["State"]), "count": int(v["FaultCount"]),
+            "detail": int(v["Detail"])}
