@@ -1,0 +1,51 @@
+"""A Link (haac.sim.link: frames as ``(id, bytes)``) seen as a python-can bus.
+
+The simulator's and the HIL runner's links carry the control loop's frames;
+`LinkBus` lets `haac.drive.Drive` speak over the same link (and so into its bus
+log), which is how ``haac sim`` and ``haac hil`` configure the drive.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Protocol
+
+import can
+
+
+class FrameLink(Protocol):
+    """What LinkBus needs of a link: frames out and in as ``(id, bytes)``."""
+
+    def send(self, frame_id: int, data: bytes) -> None:
+        """Send one frame."""
+
+    def recv(self, timeout_s: float) -> tuple[int, bytes] | None:
+        """The next frame within `timeout_s`, or None."""
+
+
+class LinkBus(can.BusABC):
+    """A python-can bus over a link; it does not own the link.
+
+    Parameters
+    ----------
+    link : FrameLink
+        haac.sim.link.SilLink, haac.hil.canlink.CanLink, a fault injector, ...
+    **kwargs
+        Passed to ``can.BusABC``.
+    """
+
+    def __init__(self, link: FrameLink, **kwargs: Any) -> None:
+        self.link = link
+        self.channel_info = f"link {type(link).__name__}"
+        super().__init__(channel="link", **kwargs)
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        """Send a standard data frame on the link (others are not this protocol's)."""
+        if not (msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame):
+            self.link.send(msg.arbitration_id, bytes(msg.data))
+
+    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        f = self.link.recv(60.0 if timeout is None else timeout)
+        if f is None:
+            return None, False
+        return can.Message(arbitration_id=f[0], data=f[1], is_extended_id=False, timestamp=time.time()), False
