@@ -17,7 +17,15 @@ class FrameLink(Protocol):
     """What LinkBus needs of a link: frames out and in as ``(id, bytes)``."""
 
     def send(self, frame_id: int, data: bytes) -> None:
-        """Send one frame."""
+        """Send one frame.
+
+        Parameters
+        ----------
+        frame_id : int
+            Its identifier.
+        data : bytes
+            Its payload.
+        """
 
     def recv(self, timeout_s: float) -> tuple[int, bytes] | None:
         """The next frame within `timeout_s`, or None."""
@@ -40,7 +48,15 @@ class LinkBus(can.BusABC):
         super().__init__(channel="link", **kwargs)
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        """Send a standard data frame on the link (others are not this protocol's)."""
+        """Send a standard data frame on the link (others are not this protocol's).
+
+        Parameters
+        ----------
+        msg : can.Message
+            The frame.
+        timeout : float, optional
+            Unused (the link's send does not block).
+        """
         if not (msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame):
             self.link.send(msg.arbitration_id, bytes(msg.data))
 
