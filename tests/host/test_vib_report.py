@@ -57,7 +57,8 @@ def test_report_outputs_and_c7_reproduced(tmp_path, pair, capsys):
     assert vib(pd, ha, "--out", out, "--compare-paper") == 0
     stdout = capsys.readouterr().out
     assert "claim C7: reproduced" in stdout
-    assert sorted(os.listdir(out)) == ["fig11.png", "speeds.csv", "table.csv", "table.json", "table.md"]
+    assert sorted(os.listdir(out)) == ["fig-campbell.png", "fig-psd.png", "fig-severity.png", "fig11.png", "peaks.csv",
+                                       "psd.csv", "report.html", "speeds.csv", "table.csv", "table.json", "table.md"]
     assert (out / "fig11.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     doc = json.loads((out / "table.json").read_text())
     assert list(doc["labels"]) == ["run_pdac", "run_haac"]
@@ -140,7 +141,7 @@ def test_spectrum_columns_and_pooled_label(tmp_path):
         assert r["rms_accel_g"] == pytest.approx(r["rms_accel_g_spectrum"], rel=0.005)
         assert r["rms_disp_mm"] == pytest.approx(r["rms_disp_mm_spectrum"], rel=0.02)
     assert "rms_disp_mm_spectrum" in (out / "speeds.csv").read_text().splitlines()[0]
-    assert not (out / "fig11.png").exists()
+    assert not [n for n in os.listdir(out) if n.endswith(".png")]
 
 
 def test_speed_selection_standstill_and_short_segments(tmp_path):
@@ -273,3 +274,18 @@ def test_help_documents_labels_units_and_reading(capsys):
     h = capsys.readouterr().out
     for s in ("--label NAME=FILE", "pdac", "haac", "g^2", "mm^2", "per-speed RMS", "C7"):
         assert s in h, s
+
+
+def test_document_labels_are_plain_json(tmp_path):
+    """The document's labels (rows, peaks, summaries) are plain JSON for other tools (haac rig calibrate
+    embeds them): the spectra live apart, under '_spectra'."""
+    from haac.vib import report
+    from haac.vib.chain import ChainConfig
+    from haac.vib.readers import open_reader
+    from haac.vib.segments import analyse
+
+    p = _valid(tmp_path)
+    doc = report.build({"x": [analyse(open_reader(str(p)), ChainConfig())]}, ChainConfig())
+    json.dumps(doc["labels"], allow_nan=False)
+    assert [q.frames > 0 for q in doc["_spectra"]["x"]] == [True, True]
+    assert "_spectra" not in json.loads(report.render_json(doc))
