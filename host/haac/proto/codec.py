@@ -9,13 +9,12 @@ from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import cantools
-import cantools.database
-from cantools.database.can import Database, Message
+from haac.errors import HaacError, UsageError
 
-from haac.errors import HaacError
+if TYPE_CHECKING:  # cantools itself is imported by the first load (it takes ~0.3 s)
+    from cantools.database.can import Database, Message
 
 DBC_RESOURCE = resources.files("haac.proto") / "haac.dbc"
 DBC_PATH = Path(str(DBC_RESOURCE))
@@ -38,20 +37,26 @@ def load_db(path: str | Path | None = None) -> Database:
 
     Raises
     ------
+    haac.errors.UsageError
+        A given file is missing or is not a DBC cantools can read (one line; bad input).
     haac.errors.HaacError
-        The file is missing or is not a DBC cantools can read (one line).
+        The package's own DBC is (a broken installation).
     """
-    key = None if path is None else Path(path)
+    key = None if path is None else Path(path).resolve()
     db = _db_cache.get(key)
     if db is None:
-        where = "the package's haac.dbc" if key is None else str(key)
+        where = "the package's haac.dbc" if key is None else str(path)
+        error = HaacError if key is None else UsageError
+        import cantools.database
+        from cantools.database.can import Database
+
         try:
             text = DBC_RESOURCE.read_text(encoding="ascii") if key is None else key.read_text(encoding="cp1252")
             loaded = cantools.database.load_string(text, database_format="dbc")
         except FileNotFoundError:
-            raise HaacError(f"{where}: CAN database not found") from None
-        except Exception as e:  # noqa: BLE001 - cantools raises several parse errors
-            raise HaacError(f"{where}: cannot load the CAN database: {e}") from None
+            raise error(f"{where}: CAN database (DBC) not found") from None
+        except Exception as e:  # noqa: BLE001 - cantools raises several parse errors, OSError
+            raise error(f"{where}: cannot load the CAN database (DBC): {e}") from None
         assert isinstance(loaded, Database)
         db = _db_cache[key] = loaded
     return db

@@ -26,8 +26,9 @@ from pathlib import Path
 import numpy as np
 
 from haac.errors import InputError
+from haac.proto.codec import load_db
 from haac.vib.readers import (ACCEL_RATE_HZ, NPY_BLOCK_ROWS, REQUIRED_COLUMNS, FrameDecoder, Samples, _Reader,
-                              _StreamValidator, default_dbc_path, load_dbc, open_regular)
+                              _StreamValidator, open_regular)
 
 CANLOG_EXTENSIONS = (".asc", ".blf", ".trc")
 FRAME_CHUNK = 1 << 17       # frames decoded at once
@@ -44,7 +45,7 @@ class CanLogReader(_Reader):
     def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, dbc_path=None):
         super().__init__(Path(path), fs_hz if fs_hz is not None else ACCEL_RATE_HZ, speed_step_rpm)
         self.fs_source = "--fs" if fs_hz is not None else "DBC AccelBatch rate"
-        self.db = load_dbc(dbc_path or default_dbc_path())
+        self.db = load_db(dbc_path)
         self.kind = self.path.suffix.lower().lstrip(".")
 
     def info(self):
@@ -204,7 +205,7 @@ class MdfReader(_Reader):
         if self.fs_hz is None:
             self.fs_hz = ACCEL_RATE_HZ
             self.fs_source = "DBC AccelBatch rate"
-        fd = FrameDecoder(self, load_dbc(self.dbc_path or default_dbc_path()))
+        fd = FrameDecoder(self, load_db(self.dbc_path))
         if not nonempty:
             fd.finish(None)
             return

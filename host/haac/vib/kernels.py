@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-_LOADED = {}
+_LOADED: dict[int, object] = {}
 
 
 def _section(coef, state, indent):

@@ -69,6 +69,7 @@ from pathlib import Path
 import numpy as np
 
 from haac.errors import InputError, UsageError
+from haac.proto.codec import DBC_PATH, load_db
 
 ACCEL_RATE_HZ = 800.0  # AccelBatch sample rate (DBC comment of message 0x140)
 ACCEL_MSG = "AccelBatch"
@@ -134,8 +135,8 @@ def open_regular(path):
 
 
 def default_dbc_path():
-    """firmware/proto/haac.dbc of the source tree this package lives in."""
-    return Path(__file__).resolve().parents[3] / "firmware" / "proto" / "haac.dbc"
+    """The package's DBC (haac.proto.DBC_PATH: firmware/proto/haac.dbc, as package data)."""
+    return DBC_PATH
 
 
 @dataclass
@@ -566,25 +567,6 @@ class NpyReader(_Reader):
         self.range_warnings()
 
 
-_DBC_CACHE = {}
-
-
-def load_dbc(path):
-    import cantools
-
-    key = str(Path(path).resolve())
-    db = _DBC_CACHE.get(key)
-    if db is None:
-        try:
-            db = cantools.database.load_file(str(path))
-        except FileNotFoundError:
-            raise UsageError(f"{path}: DBC file not found (give --dbc)") from None
-        except Exception as e:  # noqa: BLE001 - cantools raises several parse errors
-            raise UsageError(f"{path}: cannot load the DBC: {e}") from None
-        _DBC_CACHE[key] = db
-    return db
-
-
 class BatchDecoder:
     """Vectorised decoding of AccelBatch payloads with the DBC's bit layout.
 
@@ -770,7 +752,7 @@ class CandumpReader(_Reader):
     def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, dbc_path=None, chunk_lines=1 << 17):
         super().__init__(Path(path), fs_hz if fs_hz is not None else ACCEL_RATE_HZ, speed_step_rpm)
         self.fs_source = "--fs" if fs_hz is not None else "DBC AccelBatch rate"
-        self.db = load_dbc(dbc_path or default_dbc_path())
+        self.db = load_db(dbc_path)
         self.chunk_lines = chunk_lines
 
     def _blocks(self):

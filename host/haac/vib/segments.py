@@ -25,7 +25,10 @@ defaults), the chain's three work arrays of the window size (13 MB) and the
 spectrum's sums (nperseg / 2 + 1 bins), independent of the segment's length.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,10 +37,13 @@ from haac.vib import spectrum
 from haac.vib.chain import (N, N_SUMS, SS_ACC, SS_ACC_SPEC, SS_DISP, SS_DISP_SPEC, SS_VEL, SS_VEL_SPEC, Chain,
                             ChainConfig)
 
+if TYPE_CHECKING:
+    from haac.vib.readers import SegmentMeta
+
 
 @dataclass
 class SegmentResult:
-    meta: object                 # readers.SegmentMeta
+    meta: SegmentMeta
     n_samples: int               # all samples of the segment
     sums: np.ndarray             # chain sums over the RMS samples
     excluded: str | None = None  # reason, or None when the segment counts
@@ -136,14 +142,15 @@ def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", 
     0 rpm are always excluded (standstill). Raises InputError for bad input.
     """
     chain = None
-    cfg = None
-    results = []
+    cfg: ChainConfig | None = None
+    results: list[SegmentResult] = []
     cur_seg = None
-    proc = None
+    proc: _Skipper | SegmentProcessor | None = None
 
     def close():
         if proc is None:
             return
+        assert cfg is not None  # set with the first block, before any segment
         res = proc.finish()
         if res.excluded is None and not np.all(np.isfinite(res.sums)):
             raise reader.error(f"segment at {res.meta.speed_rpm:g} rpm: the chain overflowed (non-finite sums of "
@@ -180,14 +187,17 @@ def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", 
                 meta = reader.segments[sid]
                 reason = _exclusion(meta.speed_rpm, speed_range)
                 proc = _Skipper(meta, reason) if reason else SegmentProcessor(chain, meta)
+            assert proc is not None
             proc.feed(block.accel_g[i0:i1])
         if progress is not None:
             progress(reader.bytes_done)
     close()
+    if cfg is None:
+        raise reader.error("no samples", 1)
     fr = FileResult(str(reader.path), reader.info(), cfg, results, list(getattr(reader, "warnings", [])))
     slow = [r.meta.speed_rpm for r in results if r.excluded is None and r.meta.speed_rpm / 60.0 < cfg.highpass_hz]
     if slow:
-        counted = sum(1 for r in results if r.excluded is None)
+        counted = len([r for r in results if r.excluded is None])
         fr.warnings.append(
             f"{reader.path}: {len(slow)} of {counted} counted segments ({min(slow):g}-{max(slow):g} rpm) turn slower "
             f"than the {cfg.highpass_hz:g} Hz high-pass (rpm / 60 < {cfg.highpass_hz:g} Hz): their rotation frequency "
