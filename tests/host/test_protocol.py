@@ -116,6 +116,59 @@ def test_fast_torque_and_telemetry_decoding_match_dbc():
         assert frames.decode_pair(data) == (a, b)
 
 
+def test_fast_configuration_and_rig_frames_match_dbc():
+    """Command, ParamSet, TrajSet, AccelIn, SegmentInfo as the host packs them, Ack as it reads
+    it: equal to cantools' encoding of the DBC on random values."""
+    rnd = random.Random(3)
+    for _ in range(2000):
+        cmd, arg, value = rnd.randint(1, 8), rnd.randint(0, 255), rnd.randint(0, 2 ** 32 - 1)
+        assert frames.encode_command(cmd, arg, value) == codec.encode("Command", Cmd=cmd, Arg=arg, Value=value)[1]
+        pid, index, x = rnd.randint(1, 26), rnd.randint(0, 7), float(np.float32(rnd.uniform(-1e6, 1e6)))
+        assert frames.encode_param_set(pid, index, x) == codec.encode("ParamSet", ParamId=pid, Index=index,
+                                                                      Value=x)[1]
+        joint, field = rnd.randint(0, 1), rnd.randint(1, 5)
+        assert frames.encode_traj_set(joint, field, x) == codec.encode("TrajSet", Joint=joint, Field=field,
+                                                                       Value=x)[1]
+        seq, a_g = rnd.randint(0, 2 ** 20), rnd.uniform(-2.047, 2.047)
+        assert frames.encode_accel_in(seq, a_g) == codec.encode("AccelIn", Seq=seq % 65536, Accel=a_g)[1], a_g
+        rpm, seg, ctrl = rnd.randint(0, 65535) / 10 + rnd.uniform(-0.04, 0.04), rnd.randint(0, 1000), rnd.randint(0, 2)
+        rpm = min(max(rpm, 0.0), 6553.5)
+        assert frames.encode_segment_info(rpm, seg, ctrl) == codec.encode("SegmentInfo", MotorSpeed=rpm,
+                                                                          Segment=seg % 256, Controller=ctrl)[1], rpm
+        ack = dict(Cmd=rnd.choice([*range(1, 9), 241, 242, 243]), Result=rnd.randint(-10, 0), State=rnd.randint(0, 3),
+                   Arg=rnd.randint(0, 255), Value=x)
+        assert frames.decode_ack(codec.encode("Ack", **ack)[1]) == (ack["Cmd"], ack["Result"], ack["State"],
+                                                                   ack["Arg"], ack["Value"])
+    # AccelIn clamps to the DBC's range; an empty AccelBatch slot is outside it
+    assert frames.encode_accel_in(0, 9.0) == codec.encode("AccelIn", Seq=0, Accel=2.047)[1]
+    assert frames.encode_accel_in(0, -9.0) == codec.encode("AccelIn", Seq=0, Accel=-2.047)[1]
+    s0 = codec.by_name["AccelBatch"].get_signal_by_name("S0")
+    assert frames.ACCEL_NO_SAMPLE * s0.scale < s0.minimum
+
+
+def test_python_constants_match_value_tables():
+    """The host's numbers of Command.Cmd, Ack.Cmd, TrajSet.Field and the state are the DBC's."""
+    cmd = {v: k for k, v in value_table("Command", "Cmd").items()}
+    assert (frames.CMD_ENABLE, frames.CMD_DISABLE, frames.CMD_CLEAR_FAULT, frames.CMD_SELECT_CONTROLLER,
+            frames.CMD_START_STREAM, frames.CMD_STOP_STREAM, frames.CMD_START_ACCEL, frames.CMD_STOP_ACCEL) == \
+        tuple(cmd[n] for n in ("Enable", "Disable", "ClearFault", "SelectController", "StartStream", "StopStream",
+                               "StartAccel", "StopAccel"))
+    ack = {v: k for k, v in value_table("Ack", "Cmd").items()}
+    assert (frames.ACK_PARAM_SET, frames.ACK_TRAJ_SET, frames.ACK_PARAM_GET) == \
+        (ack["ParamSet"], ack["TrajSet"], ack["ParamGet"])
+    field = {v: k for k, v in value_table("TrajSet", "Field").items()}
+    assert (frames.TRAJ_AMP, frames.TRAJ_FREQ, frames.TRAJ_PHASE, frames.TRAJ_OFFSET, frames.TRAJ_RATE) == \
+        tuple(field[n] for n in ("AmpRad", "FreqHz", "PhaseRad", "OffsetRad", "RateRadS"))
+    assert value_table("Ack", "State")[frames.STATE_RUN] == "Run"
+
+
+def test_refusals_name_the_dbc_value_tables():
+    from haac.sim.link import ack_text
+    assert ack_text(1, -4, 2) == "command Enable: EState (-4) in state Run"
+    assert ack_text(241, -3, 1, what="parameter 3[0] = 1e9") == "parameter 3[0] = 1e9: ERange (-3) in state Idle"
+    assert ack_text(99) == "command 99"
+
+
 def value_table(msg, sig):
     return {int(k): str(v) for k, v in codec.by_name[msg].get_signal_by_name(sig).choices.items()}
 
@@ -143,10 +196,6 @@ def test_c_enums_match_value_tables():
     errs = {int(v): n for n, v in re.findall(r"\bHAAC_(\w+) = (-?\d+)", (REPO / "firmware/include/haac_err.h").read_text())}
     assert {k: ("E" + n[1:].capitalize() if n.startswith("E") else n.capitalize()) for k, n in errs.items()} == \
         value_table("Ack", "Result")
-    from haac.sim import link
-    assert link._ERRORS == value_table("Ack", "Result")
-    assert link._STATES == value_table("Ack", "State")
-    assert link._COMMANDS == value_table("Command", "Cmd")
     traj = c_enum("firmware/proto/proto.h", "PROTO_TRAJ_")
     assert {k: camel(v, "PROTO_TRAJ_").replace("Rad", "Rad").replace("RadS", "RadS") for k, v in traj.items()} == \
         value_table("TrajSet", "Field")

@@ -27,7 +27,7 @@ from haac.errors import HaacError
 from haac.proto.codec import decode, load_db
 from haac.sim.scenario import PRESETS
 
-ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = 241, 242, 243
+ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = frames.ACK_PARAM_SET, frames.ACK_TRAJ_SET, frames.ACK_PARAM_GET
 _QUEUE_MAX = 100_000  # records kept for the iterators (the oldest are dropped beyond)
 _LATE_FRAMES_MAX = 10_000  # frames already queued that a wait still reads after its timeout
 

@@ -100,3 +100,105 @@ def decode_pair(data: bytes) -> tuple[float, float]:
     """TelemS / TelemPhatA / TelemPhatB / TelemKappa2: two float32."""
     a, b = _ff.unpack(bytes(data[:8]))
     return float(a), float(b)
+
+
+# ---- the configuration and rig frames (Command, ParamSet, TrajSet, Ack, AccelIn, SegmentInfo),
+# checked against cantools by tests/host/test_protocol.py like the loop's frames ----
+
+# Command.Cmd and Ack.Cmd: the numbers of the DBC's value tables (their names, for messages, come
+# from the DBC itself: haac.proto.choice_name)
+CMD_ENABLE, CMD_DISABLE, CMD_CLEAR_FAULT, CMD_SELECT_CONTROLLER = 1, 2, 3, 4
+CMD_START_STREAM, CMD_STOP_STREAM, CMD_START_ACCEL, CMD_STOP_ACCEL = 5, 6, 7, 8
+ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = 241, 242, 243
+TRAJ_AMP, TRAJ_FREQ, TRAJ_PHASE, TRAJ_OFFSET, TRAJ_RATE = 1, 2, 3, 4, 5  # TrajSet.Field
+STATE_RUN = 2  # Torque.State / Ack.State / Heartbeat.State
+
+ACCEL_IN_SCALE_G = 1e-6         # AccelIn.Accel g per raw
+ACCEL_IN_RAW_MAX = 2047000      # AccelIn.Accel range, raw
+ACCEL_NO_SAMPLE = -32768        # AccelBatch.Sx raw of a slot without a sample (outside the DBC range)
+SPEED_SCALE_RPM = 0.1           # SegmentInfo.MotorSpeed rpm per raw
+
+_cmd = struct.Struct("<BBI")      # Command: Cmd, Arg, Value
+_set = struct.Struct("<BBf")      # ParamSet / TrajSet: id, index, Value (float32)
+_ack = struct.Struct("<BbBBf")    # Ack: Cmd, Result, State, Arg, Value (float32)
+_accel_in = struct.Struct("<Hi")  # AccelIn: Seq, Accel
+_segment = struct.Struct("<HBB")  # SegmentInfo: MotorSpeed, Segment, Controller
+
+
+def encode_command(cmd: int, arg: int = 0, value: int = 0) -> bytes:
+    """Command payload (6 bytes).
+
+    Parameters
+    ----------
+    cmd : int
+        Command.Cmd (``CMD_*``).
+    arg, value : int
+        Command.Arg (0..255) and Command.Value (0..2^32 - 1).
+    """
+    return _cmd.pack(cmd, arg, value)
+
+
+def encode_param_set(param_id: int, index: int, value: float) -> bytes:
+    """ParamSet payload (6 bytes).
+
+    Parameters
+    ----------
+    param_id : int
+        ParamSet.ParamId (the DBC's value table).
+    index : int
+        Element of a vector parameter.
+    value : float
+        The value in SI units (sent as float32).
+    """
+    return _set.pack(param_id, index, value)
+
+
+def encode_traj_set(joint: int, field_id: int, value: float) -> bytes:
+    """TrajSet payload (6 bytes).
+
+    Parameters
+    ----------
+    joint : int
+        TrajSet.Joint (0 or 1).
+    field_id : int
+        TrajSet.Field (the DBC's value table).
+    value : float
+        The value in SI units (sent as float32).
+    """
+    return _set.pack(joint, field_id, value)
+
+
+def decode_ack(data: bytes) -> tuple[int, int, int, int, float]:
+    """Ack payload -> (cmd, result, state, arg, value)."""
+    c, result, state, arg, value = _ack.unpack(bytes(data[:8]))
+    return c, result, state, arg, float(value)
+
+
+def encode_accel_in(seq: int, accel_g: float) -> bytes:
+    """AccelIn payload (6 bytes): one accelerometer sample, clamped to the DBC's range.
+
+    Parameters
+    ----------
+    seq : int
+        Sample number (sent mod 65536).
+    accel_g : float
+        Acceleration in g.
+    """
+    raw = round(accel_g / ACCEL_IN_SCALE_G)  # as cantools encodes it: value / scale, half to even
+    return _accel_in.pack(seq & 0xFFFF, max(-ACCEL_IN_RAW_MAX, min(ACCEL_IN_RAW_MAX, raw)))
+
+
+def encode_segment_info(speed_rpm: float, segment: int, controller: int) -> bytes:
+    """SegmentInfo payload (4 bytes).
+
+    Parameters
+    ----------
+    speed_rpm : float
+        Motor speed of the segment, 0..6553.5 rpm.
+    segment : int
+        Segment number (sent mod 256).
+    controller : int
+        SegmentInfo.Controller (0 HAAC, 1 PDAC, 2 SMAC).
+    """
+    return _segment.pack(round(speed_rpm / SPEED_SCALE_RPM), segment & 0xFF, controller)
+

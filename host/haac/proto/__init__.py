@@ -2,6 +2,6 @@
 with cantools, frame encoding/decoding for the plant and the tools, the C code
 generation wrapper and the protocol documentation generator."""
 
-from haac.proto.codec import DBC_PATH, Codec, decode, load_db
+from haac.proto.codec import DBC_PATH, Codec, choice_name, decode, load_db
 
-__all__ = ["DBC_PATH", "Codec", "decode", "load_db"]
+__all__ = ["DBC_PATH", "Codec", "choice_name", "decode", "load_db"]

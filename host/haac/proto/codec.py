@@ -7,6 +7,7 @@ firmware/proto/haac.dbc, the one source), read through importlib.resources;
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -61,6 +62,25 @@ def load_db(path: str | Path | None = None) -> Database:
         db = _db_cache[key] = loaded
     return db
 
+
+
+def choice_name(message: str, signal: str, value: int) -> str:
+    """The name of `value` in the value table of `message`.`signal` in the package's DBC.
+
+    Parameters
+    ----------
+    message, signal : str
+        A message of the DBC and one of its signals.
+    value : int
+        A raw value.
+
+    Returns
+    -------
+    str
+        Its name in the value table, or the number itself when the table lacks it.
+    """
+    choices: Mapping[int, object] = load_db().get_message_by_name(message).get_signal_by_name(signal).choices or {}
+    return str(choices.get(value, value))
 
 def decode(message: Message, data: bytes, scaling: bool = True) -> dict[str, float]:
     """``{signal: value}`` of one frame of `message`: numbers (no choice names), physical or raw.

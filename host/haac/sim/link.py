@@ -67,46 +67,50 @@ class SilLink(Link):
 
 def command(link, cmd, arg=0, value=0, timeout_s=2.0):
     """Send Command and wait for its Ack; raise HaacError unless Result is 0."""
-    import struct
-    link.send(frames.COMMAND_ID, struct.pack("<BBI", cmd, arg, value))
-    return _wait_ack(link, cmd, timeout_s, f"command {_COMMANDS.get(cmd, cmd)}")
+    link.send(frames.COMMAND_ID, frames.encode_command(cmd, arg, value))
+    return _wait_ack(link, cmd, timeout_s, None)
 
 
 def param_set(link, param_id, index, value, timeout_s=2.0):
-    import struct
-    link.send(frames.PARAM_SET_ID, struct.pack("<BBf", param_id, index, value))
-    return _wait_ack(link, 241, timeout_s, f"parameter {param_id}[{index}] = {value}")
+    """Send ParamSet and wait for its Ack; returns the value the drive took."""
+    link.send(frames.PARAM_SET_ID, frames.encode_param_set(param_id, index, value))
+    return _wait_ack(link, frames.ACK_PARAM_SET, timeout_s, f"parameter {param_id}[{index}] = {value}")
 
 
 def traj_set(link, joint, field_id, value, timeout_s=2.0):
-    import struct
-    link.send(frames.TRAJ_SET_ID, struct.pack("<BBf", joint, field_id, value))
-    return _wait_ack(link, 242, timeout_s, f"trajectory field {field_id}[{joint}] = {value}")
+    """Send TrajSet and wait for its Ack; returns the value the drive took."""
+    link.send(frames.TRAJ_SET_ID, frames.encode_traj_set(joint, field_id, value))
+    return _wait_ack(link, frames.ACK_TRAJ_SET, timeout_s, f"trajectory field {field_id}[{joint}] = {value}")
 
 
-# the DBC's value tables of Ack (tests/host/test_protocol.py checks them)
-_COMMANDS = {1: "Enable", 2: "Disable", 3: "ClearFault", 4: "SelectController", 5: "StartStream",
-             6: "StopStream", 7: "StartAccel", 8: "StopAccel"}
-_ERRORS = {0: "Ok", -1: "EInval", -2: "ENonfinite", -3: "ERange", -4: "EState", -5: "ETimeout", -6: "EIo",
-           -7: "EAgain", -8: "EOverflow", -9: "EProto", -10: "EUnsupported"}
-_STATES = {0: "Boot", 1: "Idle", 2: "Run", 3: "Fault"}
+def ack_text(cmd, result=None, state=None, what=None):
+    """A request and the drive's answer in the names of the DBC's value tables.
+
+    `what` names the request (default: Ack.Cmd's name of `cmd`, "command Enable"); with `result`
+    and `state` the refusal follows ("...: EState (-4) in state Run"). The DBC is loaded here, on
+    the first refusal or timeout only: cantools takes over a second to import.
+    """
+    from haac.proto import choice_name
+    what = what or f"command {choice_name('Ack', 'Cmd', cmd)}"
+    if result is None:
+        return what
+    return f"{what}: {choice_name('Ack', 'Result', result)} ({result}) in state {choice_name('Ack', 'State', state)}"
 
 
 def _wait_ack(link, cmd, timeout_s, what):
-    import struct
+    """The Value of the Ack of `cmd` (Ack.Cmd); `what` names the request, None for a Command."""
     import time
     deadline = time.monotonic() + timeout_s
     while True:
         f = link.recv(max(0.0, deadline - time.monotonic()))
         if f is None:
             if time.monotonic() >= deadline:
-                raise HaacError(f"no acknowledgement from the drive for {what}")
+                raise HaacError(f"no acknowledgement from the drive for {ack_text(cmd, what=what)}")
             continue
         fid, data = f
         if fid == frames.ACK_ID:
-            c, result, state, arg, value = struct.unpack("<BbBBf", bytes(data[:8]))
+            c, result, state, _arg, value = frames.decode_ack(data)
             if c == cmd:
                 if result != 0:
-                    raise HaacError(f"drive refused {what}: {_ERRORS.get(result, 'error')} ({result}) "
-                                    f"in state {_STATES.get(state, state)}")
+                    raise HaacError(f"drive refused {ack_text(cmd, result, state, what)}")
                 return value

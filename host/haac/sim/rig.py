@@ -9,7 +9,6 @@ SegmentInfo frame, so a candump log of the bus is a recording too.
 """
 
 import math
-import struct
 import time
 
 import numpy as np
@@ -21,11 +20,6 @@ from haac.progress import Progress
 from haac.sim import link as linkmod
 from haac.sim import runner
 from haac.sim.scenario import CONTROLLERS, Scenario
-
-CMD_START_ACCEL, CMD_STOP_ACCEL = 7, 8
-NO_SAMPLE = -32768
-ACCEL_SCALE_G = 6.25e-5
-
 
 def joint_rate(rpm, ratio):
     return rpm * 2.0 * math.pi / 60.0 / ratio
@@ -57,25 +51,30 @@ def parse_speeds(text):
 
 
 class _Collector:
-    """AccelBatch frames -> (index, accel_g) with 16-bit index unwrapping."""
+    """AccelBatch payloads -> (index, accel_g), decoded at the end with the vib readers' decoder
+    (haac.vib.readers.BatchDecoder, the DBC's layout); the 16-bit Seq unwrapped."""
 
     def __init__(self):
-        self.index = []
-        self.accel = []
-        self.base = 0
-        self.last = None
+        self.payloads = []
 
     def add(self, data):
-        seq, s0, s1, s2 = struct.unpack("<Hhhh", bytes(data[:8]))
-        full = self.base + seq
-        if self.last is not None and full < self.last - 32768:
-            self.base += 65536
-            full += 65536
-        for j, raw in enumerate((s0, s1, s2)):
-            if raw != NO_SAMPLE:
-                self.index.append(full + j)
-                self.accel.append(raw * ACCEL_SCALE_G)
-        self.last = full
+        self.payloads.append(bytes(data))
+
+    def samples(self):
+        """(index int64[n], accel_g[n]) of the samples received, in order of arrival."""
+        from haac.proto import load_db
+        from haac.vib.readers import BatchDecoder
+
+        if not self.payloads:
+            return np.zeros(0, dtype=np.int64), np.zeros(0)
+        dec = BatchDecoder(load_db())
+        seq, raw = dec.decode_bytes(b"".join(self.payloads), raw=True)
+        wraps = np.concatenate([[0], np.cumsum(np.diff(seq) < -dec.seq_modulo // 2)])
+        first = seq + wraps * dec.seq_modulo
+        index = (first[:, None] + np.arange(raw.shape[1])).ravel()
+        raw = raw.ravel()
+        keep = raw != frames.ACCEL_NO_SAMPLE
+        return index[keep].astype(np.int64), raw[keep] * dec.fields["S0"][3]
 
 
 def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, substeps=4, seed=1,
@@ -97,7 +96,7 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
     per_seg = int(round(dwell_s / h))
     traj = [(0, 1, 0.0), (0, 2, 0.0), (0, 3, 0.0), (0, 4, 0.0), (0, 5, joint_rate(speeds[0], ratio)),
             (1, 1, 0.0), (1, 2, 0.0), (1, 3, 0.0), (1, 4, 0.0), (1, 5, 0.0)]
-    linkmod.command(link, CMD_START_ACCEL)
+    linkmod.command(link, frames.CMD_START_ACCEL)
     runner.configure(link, sc, telem_decimation=8, traj=traj)
     col = _Collector()
     seg_of_step = np.zeros(per_seg * len(speeds), dtype=np.int32)
@@ -111,14 +110,12 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
     for seg, rpm in enumerate(speeds):
         w = joint_rate(rpm, ratio)
         if seg > 0:
-            link.send(frames.TRAJ_SET_ID, struct.pack("<BBf", 0, 5, w))
-        link.send(frames.SEGMENT_INFO_ID, struct.pack("<HBB", int(round(rpm * 10)), seg & 0xFF,
-                                                      CONTROLLERS[controller]))
+            link.send(frames.TRAJ_SET_ID, frames.encode_traj_set(0, frames.TRAJ_RATE, w))
+        link.send(frames.SEGMENT_INFO_ID, frames.encode_segment_info(rpm, seg, CONTROLLERS[controller]))
         for _ in range(per_seg):
             seq = k & 0xFF
             q, qd = plant.encoder()
-            a_ug = int(round(plant.accel_g() * 1e6))
-            link.send(frames.ACCEL_IN_ID, struct.pack("<Hi", k & 0xFFFF, max(-2047000, min(2047000, a_ug))))
+            link.send(frames.ACCEL_IN_ID, frames.encode_accel_in(k, plant.accel_g()))
             link.send(0x100, enc(q, qd, seq))
             tau = None
             while tau is None:
@@ -130,15 +127,14 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
                     continue  # a foreign frame with a protocol id
                 if fid == frames.TORQUE_ID:
                     t1, _t2, tseq, state, _a, _b, cfault = frames.decode_torque(data)
-                    if state != 2 or cfault:
+                    if state != frames.STATE_RUN or cfault:
                         raise HaacError(f"rig step {k}: the drive left RUN (state {state})")
                     if tseq == seq:
                         tau = t1
                 elif fid == frames.ACCEL_BATCH_ID:
                     col.add(data)
-                elif fid == frames.ACK_ID and data[1] != 0:
-                    raise HaacError(f"rig step {k}: the drive refused a command (ack {data[0]}, error "
-                                    f"{struct.unpack('b', data[1:2])[0]})")
+                elif fid == frames.ACK_ID and frames.decode_ack(data)[1] != 0:
+                    raise HaacError(f"rig step {k}: the drive refused {linkmod.ack_text(*frames.decode_ack(data)[:3])}")
                 elif fid == frames.DRIVE_FAULT_ID:
                     raise HaacError(f"rig step {k}: the drive reported fault {data[0]}")
             seg_of_step[k] = seg
@@ -155,7 +151,7 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
     bar.close()
     wall = time.perf_counter() - t0
     # stop sampling: the drive flushes its open batch, then acks
-    link.send(frames.COMMAND_ID, struct.pack("<BBI", CMD_STOP_ACCEL, 0, 0))
+    link.send(frames.COMMAND_ID, frames.encode_command(frames.CMD_STOP_ACCEL))
     end = time.monotonic() + 5.0
     while time.monotonic() < end:
         f = link.recv(0.5)
@@ -163,11 +159,10 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
             continue
         if f[0] == frames.ACCEL_BATCH_ID:
             col.add(f[1])
-        elif f[0] == frames.ACK_ID and f[1][0] == CMD_STOP_ACCEL:
+        elif f[0] == frames.ACK_ID and frames.decode_ack(f[1])[0] == frames.CMD_STOP_ACCEL:
             break
-    linkmod.command(link, runner.CMD_DISABLE)
-    idx = np.asarray(col.index, dtype=np.int64)
-    acc = np.asarray(col.accel)
+    linkmod.command(link, frames.CMD_DISABLE)
+    idx, acc = col.samples()
     expected = np.arange(k)
     lost = int(k - len(np.unique(idx)))
     dup = int(len(idx) - len(np.unique(idx)))

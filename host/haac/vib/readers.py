@@ -606,13 +606,15 @@ class BatchDecoder:
         """hexdata: one ASCII string of concatenated 8-byte payloads -> (seq, samples[n, 3])."""
         return self.decode_bytes(bytes.fromhex(hexdata))
 
-    def decode_bytes(self, b):
-        """b: concatenated payloads of the message's length -> (seq, samples[n, 3])."""
+    def decode_bytes(self, b, raw=False):
+        """b: concatenated payloads of the message's length -> (seq, samples[n, 3]), the samples
+        in g (raw=False) or raw (int64)."""
         pad = np.zeros(len(b) // self.length * 8, dtype=np.uint8).reshape(-1, 8)
         pad[:, : self.length] = np.frombuffer(b, dtype=np.uint8).reshape(-1, self.length)
         payload = pad.view("<u8").ravel()
         seq = self.raw(payload, "Seq")
-        s = np.stack([self.value(payload, n) for n in ("S0", "S1", "S2")], axis=1)
+        get = self.raw if raw else self.value
+        s = np.stack([get(payload, n) for n in ("S0", "S1", "S2")], axis=1)
         return seq, s
 
 
