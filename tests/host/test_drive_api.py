@@ -192,30 +192,10 @@ def test_the_documented_example_runs_in_process(monkeypatch, capsys):
     assert rms < 0.2  # from 1 rad at t = 0 (haac sim: 0.144 rad over the same span)
 
 
-def test_drive_over_a_link_configures_as_the_runner_does(monkeypatch):
+def test_drive_over_a_link_configures_as_the_runner_does():
     """Through LinkBus, Drive configures the drive of a SIL link with the same frames: the run is
-    `haac sim`'s to the bit (how the runner can configure with it)."""
-    from haac.drive.linkbus import LinkBus
-
-    names = {k: str(v) for k, v in DB.get_message_by_name("ParamSet").get_signal_by_name("ParamId").choices.items()}
-    fields = {k: str(v) for k, v in DB.get_message_by_name("TrajSet").get_signal_by_name("Field").choices.items()}
-
-    def configure(link, sc, telem_decimation=1, traj=runner.PAPER_TRAJ):
-        bus = LinkBus(link)
-        d = Drive(bus)
-        d.select_controller(sc.controller, sc.preset)
-        for pid, index, value in sc.param_frames():
-            d.set(names[pid], value, index)
-        joints = [{}, {}]
-        for joint, fid, value in traj:
-            joints[joint][fields[fid]] = value
-        d.load_trajectory(joints)
-        d.start_telemetry(telem_decimation)
-        d.enable()
-        bus.shutdown()
-
-    sc = Scenario(controller="smac", duration_s=0.3, params=[("kf", 1, 150.0)])
+    `haac sim`'s to the bit (runner.configure_with_drive, what `haac hil` configures with)."""
+    sc = Scenario(controller="haac", duration_s=0.3, params=[("kf", 1, 150.0)])
     ref, _ = runner.run(sc, SilLink(sc), progress=False)
-    monkeypatch.setattr(runner, "configure", configure)
-    data, _ = runner.run(sc, SilLink(sc), progress=False)
+    data, _ = runner.run(sc, SilLink(sc), progress=False, configure_fn=runner.configure_with_drive)
     assert np.array_equal(data, ref)

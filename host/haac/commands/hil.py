@@ -86,7 +86,8 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
     wall = None if mode == "realtime" else 4000
     (data, info), link = on_firmware(
         iface, out, lambda link: runner.run(sc, link, progress=progress, realtime=mode == "realtime",
-                                            telem_decimation=telem_decimation),
+                                            telem_decimation=telem_decimation,
+                                            configure_fn=runner.configure_with_drive),
         controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
         comm_timeout=comm_timeout, comm_timeout_wall=wall)
     m = metricsmod.compute(data, info, sc)

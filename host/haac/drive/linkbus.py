@@ -2,7 +2,8 @@
 
 The simulator's and the HIL runner's links carry the control loop's frames;
 `LinkBus` lets `haac.drive.Drive` speak over the same link (and so into its bus
-log), which is how ``haac sim`` and ``haac hil`` configure the drive.
+log), which is how ``haac hil`` configures the drive (haac.sim.runner.configure_with_drive;
+``haac sim`` packs the same frames itself, without importing python-can and cantools).
 """
 
 from __future__ import annotations

@@ -17,7 +17,9 @@ from haac.progress import Progress
 from haac.sim import link as linkmod
 from haac.sim.scenario import CONTROLLERS, PRESETS
 
-CMD_ENABLE, CMD_DISABLE, CMD_SELECT, CMD_STREAM_ON = 1, 2, 4, 5
+# Command.Cmd numbers: haac.drive.frames, checked against the DBC's value table
+CMD_ENABLE, CMD_DISABLE = frames.CMD_ENABLE, frames.CMD_DISABLE
+CMD_SELECT, CMD_STREAM_ON = frames.CMD_SELECT_CONTROLLER, frames.CMD_START_STREAM
 TWO_PI = 2.0 * math.pi
 
 COLUMNS = ["t_s", "q1_rad", "q2_rad", "qd1_rad", "qd2_rad", "e1_rad", "e2_rad", "qdot1_rad_s",
@@ -48,6 +50,33 @@ def configure(link, sc, telem_decimation=1, traj=PAPER_TRAJ):
     linkmod.command(link, CMD_ENABLE)
 
 
+def configure_with_drive(link, sc, telem_decimation=1, traj=PAPER_TRAJ, timeout_s=2.0):
+    """`configure` through the public API (haac.drive.Drive over the link as a python-can bus):
+    the same frames, by the DBC's names (``haac hil`` configures so; python-can and cantools load
+    on the first call)."""
+    from haac.drive import Drive
+    from haac.drive.linkbus import LinkBus
+    from haac.proto import load_db
+
+    db = load_db()
+    params = db.get_message_by_name("ParamSet").get_signal_by_name("ParamId").choices or {}
+    fields = db.get_message_by_name("TrajSet").get_signal_by_name("Field").choices or {}
+    bus = LinkBus(link)
+    try:
+        d = Drive(bus, timeout_s=timeout_s, db=db)
+        d.select_controller(sc.controller, sc.preset)
+        for pid, index, value in sc.param_frames():
+            d.set(str(params[pid]), value, index)
+        joints = [{}, {}]
+        for joint, field_id, value in traj:
+            joints[joint][str(fields[field_id])] = value
+        d.load_trajectory(joints)
+        d.start_telemetry(telem_decimation)
+        d.enable()
+    finally:
+        bus.shutdown()
+
+
 def _sleep_until(t):
     """Sleep until perf_counter() >= t; the last 0.3 ms busy-waits."""
     while True:
@@ -59,7 +88,7 @@ def _sleep_until(t):
 
 
 def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=False, telem_decimation=None,
-        maybe_timeout_s=0.5):
+        maybe_timeout_s=0.5, configure_fn=None):
     """Run scenario sc over link; returns (data array [steps x COLUMNS], info).
 
     Lockstep (default): each step waits for its torque (up to step_timeout_s).
@@ -81,7 +110,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     n = sc.steps
     rows = []
     record = rows.append
-    configure(link, sc, telem_decimation)
+    (configure_fn or configure)(link, sc, telem_decimation)
     enc = frames.encode_sensor
     dec_t = frames.decode_torque
     dec_p = frames.decode_pair
