@@ -74,7 +74,7 @@ def test_every_speed_through_csv_matches_npy(tmp_path):
     rec = sweep_with_drift(seg_s=12.0)
     rows_npy, _ = run(rec, tmp_path, "npy")
     rows_csv, _ = run(rec, tmp_path, "csv")
-    for a, b in zip(rows_npy, rows_csv):
+    for a, b in zip(rows_npy, rows_csv, strict=True):
         assert a["speed_rpm"] == b["speed_rpm"]
         assert b["rms_accel_g"] == pytest.approx(a["rms_accel_g"], rel=1e-5)
         assert b["rms_disp_mm"] == pytest.approx(a["rms_disp_mm"], rel=1e-5)

@@ -216,7 +216,7 @@ def test_hil_rig_writes_mf4_and_parquet_directly(tmp_path):
         assert sorted(p.name for p in out.iterdir()) == sorted([f"haac.{fmt}", "haac.json"])
         labs[fmt] = report(out / f"haac.{fmt}", tmp_path)
     for fmt in ("mf4", "parquet"):
-        for r, q in zip(labs[fmt]["rows"], labs["csv"]["rows"]):
+        for r, q in zip(labs[fmt]["rows"], labs["csv"]["rows"], strict=True):
             assert r["speed_rpm"] == q["speed_rpm"] and r["n_rms_samples"] == q["n_rms_samples"]
             for m in METRICS:
                 assert r[m] == pytest.approx(q[m], rel=1e-6), (fmt, m)  # the CSV prints 7 significant digits

@@ -130,7 +130,7 @@ def test_csv_time_resolution_of_4_decimals_is_accepted(tmp_path):
     p = write(tmp_path / "coarse.csv", "t_s,accel_g,speed_rpm\n" + body)
     r = CsvReader(p, chunk_bytes=8192)
     collect(r)
-    assert r.fs_hz == pytest.approx(800.0, rel=0.1)
+    assert r.fs_hz == 800.0  # the estimate within 1e-4 of a whole rate is that rate
 
 
 # -- npy -------------------------------------------------------------------------

@@ -1,26 +1,27 @@
-"""Figures in the style of the paper's Figs. 2-9 (matplotlib, Agg backend)."""
+"""Figures in the style of the paper's Figs. 2-9 (matplotlib Figure objects, no pyplot state)."""
 
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from haac.sim.runner import COLUMNS  # noqa: E402
+from haac.plant.arm2 import P_TRUE
+from haac.sim.runner import COLUMNS
 
 I = {c: i for i, c in enumerate(COLUMNS)}
-P_TRUE = (11.6052, 3.9570, 5.1441)
+
+
+def _subplots(nrows, ncols, figsize):
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, sharex=True)
 
 
 def _save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def tracking(data, path, title=""):
     """Figs. 2-3: position and velocity tracking of both links."""
     t = data[:, I["t_s"]]
-    fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    fig, ax = _subplots(2, 2, (10, 6))
     for j in range(2):
         ax[0, j].plot(t, data[:, I[f"qd{j + 1}_rad"]], "k--", lw=1, label="desired")
         ax[0, j].plot(t, data[:, I[f"q{j + 1}_rad"]], lw=1, label="actual")
@@ -37,7 +38,7 @@ def tracking(data, path, title=""):
 
 def errors(runs, path, title="Position tracking errors"):
     """Fig. 4 / Fig. 9: e1, e2 of one or several runs ({label: data})."""
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    fig, ax = _subplots(2, 1, (9, 6))
     for label, data in runs.items():
         t = data[:, I["t_s"]]
         for j in range(2):
@@ -54,7 +55,7 @@ def errors(runs, path, title="Position tracking errors"):
 
 def params(runs, path, title="Parameter estimates"):
     """Fig. 5: P-hat of one or several runs against the true P."""
-    fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    fig, ax = _subplots(3, 1, (9, 7))
     for label, data in runs.items():
         t = data[:, I["t_s"]]
         for j in range(3):
@@ -71,7 +72,7 @@ def params(runs, path, title="Parameter estimates"):
 def torques(data, path, title="Control torques"):
     """Figs. 6-8: torque of both joints."""
     t = data[:, I["t_s"]]
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    fig, ax = _subplots(2, 1, (9, 6))
     for j in range(2):
         ax[j].plot(t, data[:, I[f"tau{j + 1}_nm"]], lw=0.8)
         ax[j].set_ylabel(f"tau{j + 1} (N m)")
