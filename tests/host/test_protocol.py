@@ -160,6 +160,13 @@ def test_python_constants_match_value_tables():
     assert (frames.TRAJ_AMP, frames.TRAJ_FREQ, frames.TRAJ_PHASE, frames.TRAJ_OFFSET, frames.TRAJ_RATE) == \
         tuple(field[n] for n in ("AmpRad", "FreqHz", "PhaseRad", "OffsetRad", "RateRadS"))
     assert value_table("Ack", "State")[frames.STATE_RUN] == "Run"
+    # the controllers' numbers (Heartbeat.Controller; SegmentInfo.Controller and SelectController's Arg
+    # use the same) as the simulator and the vib readers name them
+    from haac.sim.scenario import CONTROLLERS
+    from haac.vib import readers
+    assert {k.upper(): v for k, v in CONTROLLERS.items()} == {v: k for k, v in value_table("Heartbeat",
+                                                                                           "Controller").items()}
+    assert readers.CONTROLLERS == value_table("Heartbeat", "Controller")
 
 
 def test_refusals_name_the_dbc_value_tables():

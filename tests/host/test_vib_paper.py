@@ -1,6 +1,8 @@
 """The paper's Table 2 and the C7 verdict (haac.vib.paper)."""
 
 import math
+import re
+from pathlib import Path
 
 import pytest
 
@@ -8,13 +10,17 @@ from haac.errors import UsageError
 from haac.vib.paper import PAPER_TABLE2, assign_roles, c7_verdict, compare, role_of_label
 
 
-def test_paper_numbers_as_printed():
-    pd, ha = PAPER_TABLE2["pdac"], PAPER_TABLE2["haac"]
-    assert (pd["speed_min_rpm"], pd["speed_max_rpm"], ha["speed_min_rpm"], ha["speed_max_rpm"]) == (300, 1600, 600, 1600)
-    assert (pd["mean_accel_g"], pd["mean_disp_mm"], pd["var_accel_g2"], pd["var_disp_mm2"]) == \
-        (0.0149, 0.0413, 2.0019e-5, 2.2591e-4)
-    assert (ha["mean_accel_g"], ha["mean_disp_mm"], ha["var_accel_g2"], ha["var_disp_mm2"]) == \
-        (0.0162, 0.0471, 1.7118e-5, 1.1835e-4)
+def test_paper_numbers_as_docs_vibration_md_quotes_them():
+    """PAPER_TABLE2 against the paper's Table 2 as docs/vibration.md quotes it (the repository's
+    transcription of the paper): a typo in either fails."""
+    text = " ".join((Path(__file__).resolve().parents[2] / "docs" / "vibration.md").read_text().split())
+    quote = re.search(r"The paper's Table 2 \(PD-AC (.*?); HAAC (.*?)\) is shown", text)
+    assert quote, "docs/vibration.md no longer quotes Table 2"
+    for role, part in zip(("pdac", "haac"), quote.groups(), strict=True):
+        numbers = [float(x) for x in re.findall(r"\d+(?:\.\d+)?(?:e-?\d+)?", part)]
+        p = PAPER_TABLE2[role]
+        assert numbers == [p["speed_min_rpm"], p["speed_max_rpm"], p["mean_accel_g"], p["mean_disp_mm"],
+                           p["var_accel_g2"], p["var_disp_mm2"]], role
 
 
 def test_paper_variances_plausible_in_g2_and_mm2():

@@ -4,6 +4,7 @@ import cantools
 import numpy as np
 import pytest
 
+from haac.drive import frames
 from haac.errors import InputError
 from haac.vib import synth
 from haac.vib.readers import (ACCEL_RATE_HZ, BatchDecoder, CandumpReader, CsvReader, NpyReader, default_dbc_path,
@@ -236,6 +237,28 @@ def test_candump_errors(tmp_path, db):
             collect(CandumpReader(_log(tmp_path, lines), dbc_path=DBC))
         assert e.value.line == line, (msg, str(e.value))
         assert msg in str(e.value)
+
+
+def _acc_raw(db, seq, raw, ts=1.0):
+    m = db.get_message_by_name("AccelBatch")
+    data = m.encode({"Seq": seq, "S0": raw[0], "S1": raw[1], "S2": raw[2]}, scaling=False, strict=False)
+    return f"({ts:.6f}) vcan0 140#{data.hex().upper()}"
+
+
+@pytest.mark.parametrize("chunk", [2, 997])
+def test_candump_last_batch_flushed_with_empty_slots(tmp_path, db, chunk):
+    """StopAccel flushes the open batch: its empty slots (raw -32768, outside the DBC range) are no
+    samples; an empty slot anywhere else is a gap and an error."""
+    empty = frames.ACCEL_NO_SAMPLE
+    lines = [_seg(db, 300), _acc_raw(db, 0, (1, 2, 3)), _acc_raw(db, 3, (4, 5, 6)), _acc_raw(db, 6, (7, empty, empty))]
+    a, seg, _ = collect(CandumpReader(_log(tmp_path, lines), dbc_path=DBC, chunk_lines=chunk))
+    assert a.tolist() == [k * 6.25e-5 for k in range(1, 8)] and seg.tolist() == [0] * 7
+    for bad, line in [([_seg(db, 300), _acc_raw(db, 0, (1, empty, 3))], 2),
+                      ([_seg(db, 300), _acc_raw(db, 0, (1, empty, empty)), _acc_raw(db, 3, (4, 5, 6))], 3),
+                      ([_seg(db, 300), _acc_raw(db, 0, (1, empty, empty)), _acc_raw(db, 1, (4, 5, 6))], 3)]:
+        with pytest.raises(InputError) as e:
+            collect(CandumpReader(_log(tmp_path, bad), dbc_path=DBC, chunk_lines=chunk))
+        assert e.value.line == line, str(e.value)
 
 
 def test_candump_ignores_other_frames_and_repeated_segment_info(tmp_path, db):

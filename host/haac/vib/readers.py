@@ -68,6 +68,7 @@ from pathlib import Path
 
 import numpy as np
 
+from haac.drive.frames import ACCEL_NO_SAMPLE  # an AccelBatch slot without a sample
 from haac.errors import InputError, UsageError
 from haac.proto.codec import DBC_PATH, load_db
 
@@ -640,6 +641,7 @@ class FrameDecoder:
         self.seg = -1
         self.controller = None
         self.last_seq = None
+        self.partial_line = None  # the line of a batch with empty slots: the stream must end there
         self.last_ts = None
         self.first_ts = None
         self.n_frames = 0
@@ -715,8 +717,25 @@ class FrameDecoder:
                 raise
         else:
             payload = b"".join(bytes(d) for d in data)
-        seq, s = self.dec.decode_bytes(payload)
+        seq, raw = self.dec.decode_bytes(payload, raw=True)
         fl = np.asarray(fl, dtype=np.int64)
+        if self.partial_line is not None:
+            raise self._err(f"{ACCEL_MSG} after the partial batch of line {self.partial_line}: samples lost",
+                            int(fl[0]))
+        # empty slots only at the end of the last batch (the drive flushes an open batch when sampling stops)
+        full = raw != ACCEL_NO_SAMPLE
+        gap = (full[:, 1:] & ~full[:, :-1]).any(axis=1)
+        if gap.any():
+            raise self._err(f"{ACCEL_MSG} with a sample after an empty slot (raw {ACCEL_NO_SAMPLE})",
+                            int(fl[int(np.argmax(gap))]))
+        partial = ~full[:-1].all(axis=1)
+        if partial.any():
+            j = int(np.argmax(partial))
+            raise self._err(f"{ACCEL_MSG} after the partial batch of line {int(fl[j])}: samples lost", int(fl[j + 1]))
+        if not full[-1].all():
+            self.partial_line = int(fl[-1])
+        scale = [(self.dec.fields[n][3], self.dec.fields[n][4]) for n in ("S0", "S1", "S2")]
+        s = np.stack([raw[:, j] * k + off for j, (k, off) in enumerate(scale)], axis=1)  # as BatchDecoder.value
         mod = self.dec.seq_modulo
         exp_prev = np.empty(len(seq), dtype=np.int64)
         exp_prev[0] = (self.last_seq + 3) % mod if self.last_seq is not None else seq[0]
@@ -734,9 +753,10 @@ class FrameDecoder:
             if meta.line < int(fl[j]):
                 meta.line = int(fl[j])
         self.n_frames += len(seq)
-        acc = s.ravel()
+        keep = full.ravel()
+        acc = s.ravel()[keep]
         self.r.n_samples += len(acc)
-        return Samples(acc, np.repeat(fseg, 3), int(fl[0]), lines=np.repeat(fl, 3))
+        return Samples(acc, np.repeat(fseg, 3)[keep], int(fl[0]), lines=np.repeat(fl, 3)[keep])
 
     def finish(self, last_line=None):
         r = self.r
