@@ -14,6 +14,7 @@ import random
 import time
 
 from haac.drive import frames
+from haac.hil.firmware import parse_fault
 from haac.proto import Codec
 from haac.sim.link import Link
 
@@ -113,7 +114,7 @@ class FaultLink(Link):
         f = self.base.recv(timeout_s)
         if f is not None and len(f[1]) == 8:  # the drive's frames are 8 bytes; others are foreign
             if f[0] == frames.DRIVE_FAULT_ID and self.fault is None:
-                self.fault = f[1][0]
+                self.fault = parse_fault(f[1])["code"]
             elif f[0] == frames.TORQUE_ID:
                 t = frames.decode_torque(f[1])
                 self.peak_torque = max(self.peak_torque, abs(t[0]), abs(t[1]))

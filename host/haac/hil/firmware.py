@@ -35,13 +35,17 @@ class FirmwareProcess:
         return self.proc.poll() is None
 
     def wait_idle(self, link, timeout_s=10.0):
-        """Wait for a heartbeat with state IDLE (1)."""
+        """Wait for a heartbeat with state Idle (decoded with the DBC)."""
+        from haac.proto.codec import decode, load_db
+        heartbeat = load_db().get_message_by_name("Heartbeat")
+        idle = {str(name): int(value) for value, name in heartbeat.get_signal_by_name("State").choices.items()}["Idle"]
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             if not self.alive():
                 raise HaacError(f"the drive process exited with status {self.proc.returncode}")
             f = link.recv(0.1)
-            if f and f[0] == frames.HEARTBEAT_ID and f[1][0] == 1:
+            if f and f[0] == frames.HEARTBEAT_ID and len(f[1]) == heartbeat.length and \
+                    decode(heartbeat, f[1])["State"] == idle:
                 return
         raise HaacError(f"no heartbeat from the drive within {timeout_s} s")
 
