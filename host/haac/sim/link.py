@@ -14,7 +14,10 @@ from haac.sim.scenario import CONTROLLERS, MODELS, NUMERIC_ID, PRESETS
 
 
 class Link:
+    """Frames to and from one drive, as ``(frame_id, bytes)``; the run loop's only view of it."""
+
     def send(self, frame_id, data):
+        """Send one frame to the drive."""
         raise NotImplementedError
 
     def recv(self, timeout_s):
@@ -31,7 +34,7 @@ class Link:
         return True
 
     def close(self):
-        pass
+        """Release what the link holds (a bus, a log)."""
 
 
 class SilLink(Link):
@@ -47,6 +50,7 @@ class SilLink(Link):
         self.tick_pending = False
 
     def send(self, frame_id, data):
+        """Queue a frame; it reaches the drive at the next recv or advance."""
         self.pending.append((frame_id, data))
 
     def _flush(self):
@@ -56,11 +60,13 @@ class SilLink(Link):
             self.tick_pending = False
 
     def recv(self, timeout_s):
+        """The next frame from the drive, or None (the in-process drive never makes one wait)."""
         if not self.queue:
             self._flush()
         return self.queue.popleft() if self.queue else None
 
     def advance(self):
+        """One control period has passed: the drive's tick comes with the next exchange."""
         self._flush()
         self.tick_pending = True
 

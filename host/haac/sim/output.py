@@ -9,10 +9,12 @@ from haac.sim.runner import COLUMNS
 
 
 def write_csv(path, data):
+    """run.csv: one row per step, the runner's COLUMNS, 9 significant digits."""
     np.savetxt(path, data, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.9g")
 
 
 def write_json(path, obj):
+    """`obj` as indented JSON with sorted keys and a final newline."""
     with open(path, "w") as f:
         json.dump(obj, f, indent=2, sort_keys=True)
         f.write("\n")

@@ -22,6 +22,7 @@ from haac.sim import runner
 from haac.sim.scenario import CONTROLLERS, Scenario
 
 def joint_rate(rpm, ratio):
+    """The joint's rate (rad/s) at motor speed `rpm` through a reducer of `ratio`."""
     return rpm * 2.0 * math.pi / 60.0 / ratio
 
 
@@ -187,5 +188,6 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
 
 
 def write_recording(path, rec):
+    """The recording as CSV (t_s, accel_g, speed_rpm, segment), the input of `haac vib report`."""
     np.savetxt(path, rec, delimiter=",", header="t_s,accel_g,speed_rpm,segment", comments="",
                fmt=["%.6f", "%.7g", "%.1f", "%d"])
