@@ -22,15 +22,28 @@
  * (F205); one sample read (1 + 6 bytes) takes about 25 us.
  *
  * Data ready: INT1 on PC4, EXTI line 4, rising edge, priority
- * PORT_PRIO_ACCEL. The line stays high until the data are read, so an ISR
- * that did not read (the application declined) reads and drops the sample
- * to re-arm the edge, and counts it as lost.
+ * PORT_PRIO_ACCEL. INT1 is a level that stays high until the data are read,
+ * and EXTI only sees its rising edge: an ISR that did not read (the
+ * application declined) reads and drops the sample, counted as lost. A line
+ * that stays high (a read that failed, a sample that came as the last one
+ * was read, an edge while masked) is found by port_accel_poll from the tick,
+ * which pends the line again through EXTI_SWIER: one attempt per tick, so
+ * that a line stuck high costs a read per tick, not an interrupt storm.
+ * Every transfer first waits for the SPI to be idle and drops a byte left in
+ * its receive register: a byte that completed after a timed-out transfer
+ * would otherwise shift every later read by one.
+ * Reconfiguration (hal_accel_start while sampling) runs with the data-ready
+ * interrupt masked: its SPI transfers run in the tick's context, and the
+ * interrupt, at a higher priority, would interleave its own transfer and
+ * toggle the chip select in the middle of them. The configuration is read
+ * back before it is reported OK.
  * The circumferential (torsional) axis is the sensor's X axis as mounted.
  */
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
+#include "port_accel.h"
+#include "port_irq.h"
 
 #define ADXL_DEVID 0x00u
 #define ADXL_DEVID_VALUE 0xE5u
@@ -57,7 +70,7 @@ struct hal_accel {
     volatile uint32_t lost;
     volatile uint8_t pending; /* data ready seen, not read yet */
     uint8_t ready;
-    uint8_t running;
+    volatile uint8_t running;
 };
 
 hal_accel_t port_accel;
@@ -66,20 +79,20 @@ void EXTI4_IRQHandler(void);
 
 static void cs(int active)
 {
-    GPIO_BSRR(GPIOA_BASE) = active ? (1u << (ACCEL_CS_PIN + 16u)) : (1u << ACCEL_CS_PIN);
+    reg_write(GPIO_BSRR(GPIOA_BASE), active ? (1u << (ACCEL_CS_PIN + 16u)) : (1u << ACCEL_CS_PIN));
 }
 
 /* One full-duplex byte. HAAC_EIO if the SPI does not answer in time. */
 static haac_err_t spi_xfer(const hal_accel_t *a, uint8_t out, uint8_t *in)
 {
-    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_TXE, SPI_SR_TXE, a->spins) != HAAC_OK) {
+    if (port_wait_bits(SPI_SR(SPI1_BASE), SPI_SR_TXE, SPI_SR_TXE, a->spins) != HAAC_OK) {
         return HAAC_EIO;
     }
-    SPI_DR(SPI1_BASE) = out;
-    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_RXNE, SPI_SR_RXNE, a->spins) != HAAC_OK) {
+    reg_write(SPI_DR(SPI1_BASE), out);
+    if (port_wait_bits(SPI_SR(SPI1_BASE), SPI_SR_RXNE, SPI_SR_RXNE, a->spins) != HAAC_OK) {
         return HAAC_EIO;
     }
-    *in = (uint8_t)SPI_DR(SPI1_BASE);
+    *in = (uint8_t)reg_read(SPI_DR(SPI1_BASE));
     return HAAC_OK;
 }
 
@@ -91,12 +104,20 @@ static haac_err_t adxl_xfer(const hal_accel_t *a, uint8_t addr, uint8_t *buf, ui
     uint8_t dummy;
     uint32_t i;
 
+    /* idle line, empty receive register (DR then SR also clears OVR) */
+    if (port_wait_bits(SPI_SR(SPI1_BASE), SPI_SR_BSY, 0u, a->spins) != HAAC_OK) {
+        return HAAC_EIO;
+    }
+    if ((reg_read(SPI_SR(SPI1_BASE)) & SPI_SR_RXNE) != 0u) {
+        (void)reg_read(SPI_DR(SPI1_BASE));
+    }
+    (void)reg_read(SPI_SR(SPI1_BASE));
     cs(1);
     err = spi_xfer(a, (uint8_t)(addr | (read ? ADXL_READ : 0u) | (n > 1u ? ADXL_MULTI : 0u)), &dummy);
     for (i = 0; err == HAAC_OK && i < n; i++) {
         err = spi_xfer(a, read ? 0u : buf[i], read ? &buf[i] : &dummy);
     }
-    if (port_wait_bits(&SPI_SR(SPI1_BASE), SPI_SR_BSY, 0u, a->spins) != HAAC_OK) {
+    if (port_wait_bits(SPI_SR(SPI1_BASE), SPI_SR_BSY, 0u, a->spins) != HAAC_OK) {
         err = HAAC_EIO;
     }
     cs(0);
@@ -106,6 +127,26 @@ static haac_err_t adxl_xfer(const hal_accel_t *a, uint8_t addr, uint8_t *buf, ui
 static haac_err_t adxl_write(const hal_accel_t *a, uint8_t reg, uint8_t v)
 {
     return adxl_xfer(a, reg, &v, 1u, 0);
+}
+
+/* Write reg and read it back. */
+static haac_err_t adxl_set(const hal_accel_t *a, uint8_t reg, uint8_t v)
+{
+    uint8_t back = 0u;
+    haac_err_t err = adxl_write(a, reg, v);
+
+    if (err == HAAC_OK) {
+        err = adxl_xfer(a, reg, &back, 1u, 1);
+    }
+    return err == HAAC_OK && back != v ? HAAC_EIO : err;
+}
+
+static int int1_high(void) { return (reg_read(GPIO_IDR(GPIOC_BASE)) & (1u << ACCEL_INT_PIN)) != 0u; }
+
+static void exti_mask(void)
+{
+    reg_clear(EXTI_IMR, 1u << ACCEL_INT_PIN);
+    nvic_disable(IRQ_EXTI4);
 }
 
 haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
@@ -126,29 +167,27 @@ haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
     /* one byte is 8 SCLK periods = 2^(br+1) * 8 pclk2 cycles; allow 4x */
     a->spins = port_spins_us(clk, 4u * ((2u << br) * 8u * 1000000u / clk->pclk2_hz + 1u));
 
-    RCC_AHB1ENR |= RCC_AHB1ENR_GPIOAEN | RCC_AHB1ENR_GPIOCEN;
-    RCC_APB2ENR |= RCC_APB2ENR_SPI1EN | RCC_APB2ENR_SYSCFGEN;
-    (void)RCC_APB2ENR;
+    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOAEN | RCC_AHB1ENR_GPIOCEN);
+    reg_set(RCC_APB2ENR, RCC_APB2ENR_SPI1EN | RCC_APB2ENR_SYSCFGEN);
+    (void)reg_read(RCC_APB2ENR);
     cs(0);
     /* PA4 output (CS, idle high); PA5/6/7 AF5; PC4 input with pull-down */
-    GPIO_MODER(GPIOA_BASE) = (GPIO_MODER(GPIOA_BASE) & ~(0xFFu << 8)) | (GPIO_MODE_OUT << 8) |
-                             (GPIO_MODE_AF << 10) | (GPIO_MODE_AF << 12) | (GPIO_MODE_AF << 14);
-    GPIO_AFRL(GPIOA_BASE) = (GPIO_AFRL(GPIOA_BASE) & ~(0xFFFu << 20)) | (5u << 20) | (5u << 24) |
-                            (5u << 28);
-    GPIO_OSPEEDR(GPIOA_BASE) |= (2u << 8) | (2u << 10) | (2u << 14);
-    GPIO_MODER(GPIOC_BASE) &= ~(3u << (2u * ACCEL_INT_PIN));
-    GPIO_PUPDR(GPIOC_BASE) = (GPIO_PUPDR(GPIOC_BASE) & ~(3u << (2u * ACCEL_INT_PIN))) |
-                             (2u << (2u * ACCEL_INT_PIN));
+    reg_modify(GPIO_MODER(GPIOA_BASE), 0xFFu << 8,
+               (GPIO_MODE_OUT << 8) | (GPIO_MODE_AF << 10) | (GPIO_MODE_AF << 12) | (GPIO_MODE_AF << 14));
+    reg_modify(GPIO_AFRL(GPIOA_BASE), 0xFFFu << 20, (5u << 20) | (5u << 24) | (5u << 28));
+    reg_set(GPIO_OSPEEDR(GPIOA_BASE), (2u << 8) | (2u << 10) | (2u << 14));
+    reg_clear(GPIO_MODER(GPIOC_BASE), 3u << (2u * ACCEL_INT_PIN));
+    reg_modify(GPIO_PUPDR(GPIOC_BASE), 3u << (2u * ACCEL_INT_PIN), 2u << (2u * ACCEL_INT_PIN));
 
-    SPI_CR1(SPI1_BASE) = 0u;
-    SPI_CR1(SPI1_BASE) = SPI_CR1_CPHA | SPI_CR1_CPOL | SPI_CR1_MSTR | (br << SPI_CR1_BR_SHIFT) |
-                         SPI_CR1_SSM | SPI_CR1_SSI;
-    SPI_CR1(SPI1_BASE) |= SPI_CR1_SPE;
+    reg_write(SPI_CR1(SPI1_BASE), 0u);
+    reg_write(SPI_CR1(SPI1_BASE), SPI_CR1_CPHA | SPI_CR1_CPOL | SPI_CR1_MSTR | (br << SPI_CR1_BR_SHIFT) |
+                                      SPI_CR1_SSM | SPI_CR1_SSI);
+    reg_set(SPI_CR1(SPI1_BASE), SPI_CR1_SPE);
 
     /* EXTI4 <- port C, rising edge; unmasked in hal_accel_start */
-    SYSCFG_EXTICR(1) = (SYSCFG_EXTICR(1) & ~0xFu) | 2u;
-    EXTI_RTSR |= 1u << ACCEL_INT_PIN;
-    EXTI_FTSR &= ~(1u << ACCEL_INT_PIN);
+    reg_modify(SYSCFG_EXTICR(1), 0xFu, 2u);
+    reg_set(EXTI_RTSR, 1u << ACCEL_INT_PIN);
+    reg_clear(EXTI_FTSR, 1u << ACCEL_INT_PIN);
     a->ready = 1u;
     return HAAC_OK;
 }
@@ -198,44 +237,50 @@ haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
     if (err != HAAC_OK) {
         return err;
     }
+    /* no data-ready interrupt may interleave with the transfers below */
+    exti_mask();
+    a->running = 0u;
+    a->pending = 0u;
     err = port_accel_probe(a); /* no sensor, or not this one: EIO */
     if (err != HAAC_OK) {
         return err;
     }
-    if (adxl_write(a, ADXL_POWER_CTL, 0u) != HAAC_OK ||          /* standby while configuring */
-        adxl_write(a, ADXL_DATA_FORMAT, ADXL_FMT_FULLRES_16G) != HAAC_OK ||
-        adxl_write(a, ADXL_BW_RATE, code) != HAAC_OK ||
-        adxl_write(a, ADXL_FIFO_CTL, 0u) != HAAC_OK ||
-        adxl_write(a, ADXL_INT_MAP, 0u) != HAAC_OK ||
-        adxl_write(a, ADXL_INT_ENABLE, ADXL_INT_DATA_READY) != HAAC_OK) {
-        return HAAC_EIO;
-    }
-    a->pending = 0u;
-    EXTI_PR = 1u << ACCEL_INT_PIN;
-    EXTI_IMR |= 1u << ACCEL_INT_PIN;
-    nvic_enable(IRQ_EXTI4, PORT_PRIO_ACCEL);
-    if (adxl_write(a, ADXL_POWER_CTL, ADXL_POWER_MEASURE) != HAAC_OK) {
-        hal_accel_stop(a);
+    if (adxl_write(a, ADXL_POWER_CTL, 0u) != HAAC_OK || /* standby while configuring */
+        adxl_set(a, ADXL_DATA_FORMAT, ADXL_FMT_FULLRES_16G) != HAAC_OK ||
+        adxl_set(a, ADXL_BW_RATE, code) != HAAC_OK || adxl_set(a, ADXL_FIFO_CTL, 0u) != HAAC_OK ||
+        adxl_set(a, ADXL_INT_MAP, 0u) != HAAC_OK || adxl_set(a, ADXL_INT_ENABLE, ADXL_INT_DATA_READY) != HAAC_OK ||
+        adxl_set(a, ADXL_POWER_CTL, ADXL_POWER_MEASURE) != HAAC_OK) {
+        (void)adxl_write(a, ADXL_POWER_CTL, 0u);
         return HAAC_EIO;
     }
     /* a sample that became ready before the edge detector was armed would
-     * hold INT1 high forever: read it away */
+     * hold INT1 high: read it away (the tick's poll catches one that comes
+     * between this read and the unmasking) */
     if (adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) != HAAC_OK) {
-        hal_accel_stop(a);
+        (void)adxl_write(a, ADXL_POWER_CTL, 0u);
         return HAAC_EIO;
     }
     a->running = 1u;
+    reg_write(EXTI_PR, 1u << ACCEL_INT_PIN);
+    reg_set(EXTI_IMR, 1u << ACCEL_INT_PIN);
+    nvic_enable(IRQ_EXTI4, PORT_PRIO_ACCEL);
     return HAAC_OK;
 }
 
 void hal_accel_stop(hal_accel_t *a)
 {
-    EXTI_IMR &= ~(1u << ACCEL_INT_PIN);
-    nvic_disable(IRQ_EXTI4);
+    exti_mask();
     if (a != NULL && a->ready) {
         (void)adxl_write(a, ADXL_POWER_CTL, 0u);
         a->running = 0u;
         a->pending = 0u;
+    }
+}
+
+void port_accel_poll(hal_accel_t *a)
+{
+    if (a->running && int1_high() && (reg_read(EXTI_PR) & (1u << ACCEL_INT_PIN)) == 0u) {
+        reg_write(EXTI_SWIER, 1u << ACCEL_INT_PIN); /* missed edge: handle the level */
     }
 }
 
@@ -252,7 +297,7 @@ haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
     }
     a->pending = 0u;
     if (adxl_xfer(a, ADXL_DATAX0, raw, sizeof raw, 1) != HAAC_OK) {
-        return HAAC_EIO;
+        return HAAC_EIO; /* the level stays high: port_accel_poll retries */
     }
     x = (int16_t)(uint16_t)((uint32_t)raw[0] | ((uint32_t)raw[1] << 8));
     /* full resolution: 1 LSB = 1/256 g = 3906.25 ug; |x| <= 4096 fits */
@@ -267,10 +312,10 @@ void EXTI4_IRQHandler(void)
 {
     hal_accel_t *a = &port_accel;
 
-    if ((EXTI_PR & (1u << ACCEL_INT_PIN)) == 0u) {
+    if ((reg_read(EXTI_PR) & (1u << ACCEL_INT_PIN)) == 0u) {
         return;
     }
-    EXTI_PR = 1u << ACCEL_INT_PIN;
+    reg_write(EXTI_PR, 1u << ACCEL_INT_PIN);
     a->events++;
     if (a->pending) {
         a->lost++;
