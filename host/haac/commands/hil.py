@@ -96,7 +96,8 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
     step_timeout_s = lockstep_step_timeout_s(wall, sc.rate_hz)
     (data, info), link = on_firmware(
         iface, out, lambda link: runner.run(sc, link, progress=progress, realtime=mode == "realtime",
-                                            telem_decimation=telem_decimation, step_timeout_s=step_timeout_s),
+                                            telem_decimation=telem_decimation, step_timeout_s=step_timeout_s,
+                                            configure_fn=runner.configure_with_drive),
         controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
         comm_timeout=comm_timeout, comm_timeout_wall=wall)
     m = metricsmod.compute(data, info, sc)
