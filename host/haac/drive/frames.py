@@ -8,6 +8,8 @@ bit-for-bit against cantools on random values. Everything else uses
 haac.proto.Codec (cantools).
 """
 
+from __future__ import annotations
+
 import struct
 
 SENSOR_IDS = (0x100, 0x101)
@@ -23,6 +25,7 @@ ACCEL_STATUS_ID = 0x142
 COMMAND_ID = 0x200
 PARAM_SET_ID = 0x201
 TRAJ_SET_ID = 0x202
+PARAM_GET_ID = 0x203
 ACK_ID = 0x210
 SEGMENT_INFO_ID = 0x300
 HEARTBEAT_ID = 0x701
@@ -30,7 +33,7 @@ DRIVE_HEALTH_ID = 0x702
 DRIVE_FAULT_ID = 0x080
 # every frame the drive sends / receives (the DBC's messages with sender Drive
 # / Host; tests/host/test_protocol.py checks both)
-DRIVE_RX_IDS = (*SENSOR_IDS, ACCEL_IN_ID, COMMAND_ID, PARAM_SET_ID, TRAJ_SET_ID, SEGMENT_INFO_ID)
+DRIVE_RX_IDS = (*SENSOR_IDS, ACCEL_IN_ID, COMMAND_ID, PARAM_SET_ID, TRAJ_SET_ID, PARAM_GET_ID, SEGMENT_INFO_ID)
 DRIVE_TX_IDS = (DRIVE_FAULT_ID, TORQUE_ID, TELEM_S_ID, TELEM_PHAT_A_ID, TELEM_PHAT_B_ID, TELEM_KAPPA2_ID,
                 TELEM_STATUS_ID, ACCEL_BATCH_ID, ACCEL_STATUS_ID, ACK_ID, HEARTBEAT_ID, DRIVE_HEALTH_ID)
 
@@ -45,13 +48,21 @@ _unpack_torque = struct.Struct("<II").unpack
 _ff = struct.Struct("<ff")
 
 
-def _round(x):
+def _round(x: float) -> int:
     """Round half away from zero (the DBC encoders' rounding)."""
     return int(x + 0.5) if x >= 0 else -int(-x + 0.5)
 
 
-def encode_sensor(q_rad, qdot_rad_s, seq):
-    """SensorJx payload; raises ValueError outside the DBC range."""
+def encode_sensor(q_rad: float, qdot_rad_s: float, seq: int) -> bytes:
+    """SensorJx payload; raises ValueError outside the DBC range.
+
+    Parameters
+    ----------
+    q_rad, qdot_rad_s : float
+        Position and velocity of the joint.
+    seq : int
+        Sequence number of the set (sent mod 256).
+    """
     q = _round(q_rad * Q_SCALE)
     v = _round(qdot_rad_s * QDOT_SCALE)
     if not -Q_RAW_MAX <= q <= Q_RAW_MAX or not -QDOT_RAW_MAX <= v <= QDOT_RAW_MAX:
@@ -59,16 +70,22 @@ def encode_sensor(q_rad, qdot_rad_s, seq):
     return _pack_sensor(q, (v & 0xFFFFFF) | ((seq & 0xFF) << 24))
 
 
-def sensor_wire_values(q_rad, qdot_rad_s):
-    """The values the drive receives after the wire quantisation."""
+def sensor_wire_values(q_rad: float, qdot_rad_s: float) -> tuple[float, float]:
+    """The values the drive receives after the wire quantisation.
+
+    Parameters
+    ----------
+    q_rad, qdot_rad_s : float
+        Position and velocity of the joint.
+    """
     return _round(q_rad * Q_SCALE) / Q_SCALE, _round(qdot_rad_s * QDOT_SCALE) / QDOT_SCALE
 
 
-def _s24(x):
+def _s24(x: int) -> int:
     return x - (1 << 24) if x & 0x800000 else x
 
 
-def decode_torque(data):
+def decode_torque(data: bytes) -> tuple[float, float, int, int, int, int, int]:
     """Torque payload -> (tau1_nm, tau2_nm, seq, state, sat1, sat2, ctrl_fault)."""
     lo, hi = _unpack_torque(bytes(data[:8]))
     word = lo | (hi << 32)
@@ -80,12 +97,109 @@ def decode_torque(data):
             (st >> 4) & 1)
 
 
-def decode_pair(data):
+def decode_pair(data: bytes) -> tuple[float, float]:
     """TelemS / TelemPhatA / TelemPhatB / TelemKappa2: two float32."""
-    return _ff.unpack(bytes(data[:8]))
+    a, b = _ff.unpack(bytes(data[:8]))
+    return float(a), float(b)
 
 
-def decode_telem_status(data):
-    seq, state, fault, ctrl_num, flags, rxbad = struct.unpack("<BBBBHH", bytes(data[:8]))
-    return {"seq": seq, "state": state, "fault": fault, "controller": ctrl_num & 0xF,
-            "numeric": ctrl_num >> 4, "flags": flags, "rx_bad": rxbad}
+# ---- the configuration and rig frames (Command, ParamSet, TrajSet, Ack, AccelIn, SegmentInfo),
+# checked against cantools by tests/host/test_protocol.py like the loop's frames ----
+
+# Command.Cmd and Ack.Cmd: the numbers of the DBC's value tables (their names, for messages, come
+# from the DBC itself: haac.proto.choice_name)
+CMD_ENABLE, CMD_DISABLE, CMD_CLEAR_FAULT, CMD_SELECT_CONTROLLER = 1, 2, 3, 4
+CMD_START_STREAM, CMD_STOP_STREAM, CMD_START_ACCEL, CMD_STOP_ACCEL = 5, 6, 7, 8
+ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = 241, 242, 243
+TRAJ_AMP, TRAJ_FREQ, TRAJ_PHASE, TRAJ_OFFSET, TRAJ_RATE = 1, 2, 3, 4, 5  # TrajSet.Field
+STATE_RUN = 2  # Torque.State / Ack.State / Heartbeat.State
+
+ACCEL_IN_SCALE_G = 1e-6         # AccelIn.Accel g per raw
+ACCEL_IN_RAW_MAX = 2047000      # AccelIn.Accel range, raw
+ACCEL_NO_SAMPLE = -32768        # AccelBatch.Sx raw of a slot without a sample (outside the DBC range)
+SPEED_SCALE_RPM = 0.1           # SegmentInfo.MotorSpeed rpm per raw
+
+_cmd = struct.Struct("<BBI")      # Command: Cmd, Arg, Value
+_set = struct.Struct("<BBf")      # ParamSet / TrajSet: id, index, Value (float32)
+_ack = struct.Struct("<BbBBf")    # Ack: Cmd, Result, State, Arg, Value (float32)
+_accel_in = struct.Struct("<Hi")  # AccelIn: Seq, Accel
+_segment = struct.Struct("<HBB")  # SegmentInfo: MotorSpeed, Segment, Controller
+
+
+def encode_command(cmd: int, arg: int = 0, value: int = 0) -> bytes:
+    """Command payload (6 bytes).
+
+    Parameters
+    ----------
+    cmd : int
+        Command.Cmd (``CMD_*``).
+    arg, value : int
+        Command.Arg (0..255) and Command.Value (0..2^32 - 1).
+    """
+    return _cmd.pack(cmd, arg, value)
+
+
+def encode_param_set(param_id: int, index: int, value: float) -> bytes:
+    """ParamSet payload (6 bytes).
+
+    Parameters
+    ----------
+    param_id : int
+        ParamSet.ParamId (the DBC's value table).
+    index : int
+        Element of a vector parameter.
+    value : float
+        The value in SI units (sent as float32).
+    """
+    return _set.pack(param_id, index, value)
+
+
+def encode_traj_set(joint: int, field_id: int, value: float) -> bytes:
+    """TrajSet payload (6 bytes).
+
+    Parameters
+    ----------
+    joint : int
+        TrajSet.Joint (0 or 1).
+    field_id : int
+        TrajSet.Field (the DBC's value table).
+    value : float
+        The value in SI units (sent as float32).
+    """
+    return _set.pack(joint, field_id, value)
+
+
+def decode_ack(data: bytes) -> tuple[int, int, int, int, float]:
+    """Ack payload -> (cmd, result, state, arg, value)."""
+    c, result, state, arg, value = _ack.unpack(bytes(data[:8]))
+    return c, result, state, arg, float(value)
+
+
+def encode_accel_in(seq: int, accel_g: float) -> bytes:
+    """AccelIn payload (6 bytes): one accelerometer sample, clamped to the DBC's range.
+
+    Parameters
+    ----------
+    seq : int
+        Sample number (sent mod 65536).
+    accel_g : float
+        Acceleration in g.
+    """
+    raw = round(accel_g / ACCEL_IN_SCALE_G)  # as cantools encodes it: value / scale, half to even
+    return _accel_in.pack(seq & 0xFFFF, max(-ACCEL_IN_RAW_MAX, min(ACCEL_IN_RAW_MAX, raw)))
+
+
+def encode_segment_info(speed_rpm: float, segment: int, controller: int) -> bytes:
+    """SegmentInfo payload (4 bytes).
+
+    Parameters
+    ----------
+    speed_rpm : float
+        Motor speed of the segment, 0..6553.5 rpm.
+    segment : int
+        Segment number (sent mod 256).
+    controller : int
+        SegmentInfo.Controller (0 HAAC, 1 PDAC, 2 SMAC).
+    """
+    return _segment.pack(round(speed_rpm / SPEED_SCALE_RPM), segment & 0xFF, controller)
+

@@ -11,14 +11,16 @@ tests/hil/test_faults.py checks them and writes the table of the note.
 """
 
 import random
-import struct
 import time
 
 from haac.drive import frames
+from haac.hil.firmware import parse_fault
+from haac.proto import Codec
 from haac.sim.link import Link
 
 
 class FaultLink(Link):
+    """A Link that corrupts the sensor stream to the drive, deterministically (see the module)."""
     def __init__(self, base, loss=0.0, burst=None, duplicate=0.0, reorder=0.0, delay=0.0, corrupt=0.0,
                  freeze_from=None, jump_at=None, seed=1):
         self.base = base
@@ -37,10 +39,12 @@ class FaultLink(Link):
         self.peak_torque = 0.0
         self.nonzero_outside_run = 0
         self.counts = {"dropped": 0, "duplicated": 0, "reordered": 0, "delayed": 0, "corrupted": 0}
+        self.codec = Codec() if jump_at is not None else None
 
     # the runner sends SensorJ1 then SensorJ2 each step; the set is handled
     # when its last frame is sent
     def send(self, fid, data):
+        """Pass a frame on; a sensor set is collected and delivered faulted when complete."""
         if fid not in frames.SENSOR_IDS:
             self.base.send(fid, data)
             return
@@ -59,8 +63,11 @@ class FaultLink(Link):
                 self.frozen.setdefault(fid, data[:7])
                 data = self.frozen[fid] + data[7:]
             if self.jump_at is not None and k >= self.jump_at and fid == frames.SENSOR_IDS[0]:
-                q, rest = struct.unpack("<i4s", data)
-                data = struct.pack("<i4s", min(q + 65536, 2 ** 31 - 1), rest)  # +1 rad
+                msg = self.codec.by_id[fid]
+                q = msg.get_signal_by_name("Q")
+                raw = {name: int(v) for name, v in self.codec.decode(fid, data, scaling=False)[1].items()}
+                raw["Q"] = min(raw["Q"] + round(1.0 / q.scale), round(q.maximum / q.scale))  # +1 rad
+                data = self.codec.encode_raw(msg.name, **raw)[1]
             out.append((fid, data))
         self.set_frames = []
         complete = True
@@ -97,15 +104,17 @@ class FaultLink(Link):
         self.complete = complete
 
     def torque_expected(self):
+        """Whether the set just sent reached the drive whole (see Link.torque_expected)."""
         if self.complete and self.corrupted_now:
             return None  # the drive may drop a corrupted frame
         return self.complete
 
     def recv(self, timeout_s):
+        """The next frame, noting the drive's fault code, fault torque and peak torque."""
         f = self.base.recv(timeout_s)
         if f is not None and len(f[1]) == 8:  # the drive's frames are 8 bytes; others are foreign
             if f[0] == frames.DRIVE_FAULT_ID and self.fault is None:
-                self.fault = f[1][0]
+                self.fault = parse_fault(f[1])["code"]
             elif f[0] == frames.TORQUE_ID:
                 t = frames.decode_torque(f[1])
                 self.peak_torque = max(self.peak_torque, abs(t[0]), abs(t[1]))
@@ -116,9 +125,11 @@ class FaultLink(Link):
         return f
 
     def advance(self):
+        """One control period has passed (passed on to the wrapped link)."""
         self.base.advance()
 
     def close(self):
+        """Close the wrapped link."""
         self.base.close()
 
 

@@ -3,13 +3,10 @@
 import os
 import shlex
 import signal
-import struct
 import subprocess
 import time
-from pathlib import Path
 
-from haac.drive import frames
-from haac.drive.sil import DRIVE_BIN, build
+from haac.drive import frames, native
 from haac.errors import HaacError
 
 
@@ -17,12 +14,13 @@ class FirmwareProcess:
     """``haac-drive`` on a CAN interface; ``wait_idle`` waits for its heartbeat.
 
     HAAC_DRIVE_BIN selects another build of the drive (e.g. the sanitizer
-    build), HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...)."""
+    build; haac.drive.native says where it is found otherwise),
+    HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...)."""
 
     def __init__(self, iface, controller="haac", numeric="float", preset="paper", rate_hz=800, sync="sensor",
                  comm_timeout=10, comm_timeout_wall=None, model="arm2", extra=(), log_path=None, protocol=None,
                  node_id=None, store=None):
-        exe = Path(os.environ["HAAC_DRIVE_BIN"]) if os.environ.get("HAAC_DRIVE_BIN") else build(DRIVE_BIN)
+        exe = native.ensure(native.DRIVE_BIN)
         wrapper = shlex.split(os.environ.get("HAAC_DRIVE_WRAPPER", ""))
         # protocol (dbc | canopen), node_id and store (the parameter file) only when given: without them
         # the drive takes what its store holds, else its defaults
@@ -38,16 +36,21 @@ class FirmwareProcess:
         self.proc = subprocess.Popen(self.cmd, stdout=self._log, stderr=subprocess.STDOUT)
 
     def alive(self):
+        """Whether the drive process is still running."""
         return self.proc.poll() is None
 
     def wait_idle(self, link, timeout_s=10.0):
-        """Wait for a heartbeat with state IDLE (1)."""
+        """Wait for a heartbeat with state Idle (decoded with the DBC)."""
+        from haac.proto.codec import decode, load_db
+        heartbeat = load_db().get_message_by_name("Heartbeat")
+        idle = {str(name): int(value) for value, name in heartbeat.get_signal_by_name("State").choices.items()}["Idle"]
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             if not self.alive():
                 raise HaacError(f"the drive process exited with status {self.proc.returncode}")
             f = link.recv(0.1)
-            if f and f[0] == frames.HEARTBEAT_ID and f[1][0] == 1:
+            if f and f[0] == frames.HEARTBEAT_ID and len(f[1]) == heartbeat.length and \
+                    decode(heartbeat, f[1])["State"] == idle:
                 return
         raise HaacError(f"no heartbeat from the drive within {timeout_s} s")
 
@@ -65,6 +68,7 @@ class FirmwareProcess:
         return self.proc.returncode
 
     def kill(self):
+        """SIGKILL the drive process (a crash, for the process-level fault tests)."""
         if self.alive():
             self.proc.kill()
             self.proc.wait()
@@ -78,5 +82,8 @@ class FirmwareProcess:
 
 
 def parse_fault(data):
-    code, state, count, detail = struct.unpack("<BBHi", bytes(data[:8]))
-    return {"code": code, "state": state, "count": count, "detail": detail}
+    """DriveFault payload -> {code, state, count, detail}, decoded with the DBC."""
+    from haac.proto.codec import decode, load_db
+    v = decode(load_db().get_message_by_name("DriveFault"), data)
+    return {"code": int(v["FaultCode"]), "state": int(v["State"]), "count": int(v["FaultCount"]),
+            "detail": int(v["Detail"])}

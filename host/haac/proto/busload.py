@@ -8,6 +8,10 @@ haac.proto.doc for the section "Several drives on one bus".
 
 from __future__ import annotations
 
+from cantools.database.can import Database
+
+from haac.proto.od import Dictionary
+
 BITRATE = 1_000_000
 RATES_HZ = (800, 1000, 2000, 4000)
 MAX_DRIVES = 8
@@ -21,10 +25,10 @@ def frame_bits(dlc: int, worst_stuffing: bool = True) -> int:
     return 47 + 8 * dlc + ((34 + 8 * dlc - 1) // 4 if worst_stuffing else 0)
 
 
-def dbc_sets(db, rate_hz):
+def dbc_sets(db: Database, rate_hz: float) -> dict[str, tuple[float, float]]:
     """{configuration: (per drive bits/s, shared bits/s)} of the DBC protocol
     (arm2: both sensor frames, Torque; Heartbeat and DriveHealth if the DBC has it)."""
-    def bits(name):
+    def bits(name: str) -> int:
         return frame_bits(db.get_message_by_name(name).length)
 
     slow = [m.name for m in db.messages if m.name in ("Heartbeat", "DriveHealth")]
@@ -34,13 +38,13 @@ def dbc_sets(db, rate_hz):
     return {"DBC": (cyclic + status, 0), "DBC + telemetry 100 Hz": (cyclic + status + telem * TELEMETRY_HZ, 0)}
 
 
-def _pdo_bytes(od, base, n):
+def _pdo_bytes(od: Dictionary, base: int, n: int) -> int:
     entries = [e for e in od.entries if e.index == base + n - 1]
     count = entries[0].default
     return sum((e.default & 0xFF) // 8 for e in entries[1:count + 1])
 
 
-def canopen_sets(od, rate_hz):
+def canopen_sets(od: Dictionary, rate_hz: float) -> dict[str, tuple[float, float]]:
     """{configuration: (per drive bits/s, shared bits/s)} of the CANopen
     cyclic set: the encoder's two PDOs (the drive's RPDO3/4), the drive's
     TPDO2, the master's RPDO2 (target positions), the drive's heartbeat; per
@@ -70,7 +74,7 @@ def largest(per_drive: float, shared: float, limit: float) -> int:
     return n
 
 
-def section(db, od) -> list[str]:
+def section(db: Database, od: Dictionary) -> list[str]:
     """Markdown lines: the load per number of drives, the largest numbers."""
     L = ["## Several drives on one bus", "",
          "Bus load of n arm drives (two joints each) on one 1 Mbit/s bus, worst-case bit stuffing, in % of "

@@ -15,6 +15,9 @@ import argparse
 import sys
 from pathlib import Path
 
+import cantools
+from cantools.database.can import Database
+
 from haac.proto.codec import DBC_PATH, load_db
 
 REPO = Path(__file__).resolve().parents[3]
@@ -25,7 +28,7 @@ class LayoutError(ValueError):
     """The DBC does not describe a per-node layout."""
 
 
-def node_bits(db=None) -> int:
+def node_bits(db: Database | None = None) -> int:
     db = db or load_db()
     attrs = getattr(db.dbc, "attributes", {}) if db.dbc is not None else {}
     if "NodeIdBits" not in attrs:
@@ -33,11 +36,11 @@ def node_bits(db=None) -> int:
     return int(attrs["NodeIdBits"].value)
 
 
-def node_max(db=None) -> int:
+def node_max(db: Database | None = None) -> int:
     return (1 << node_bits(db)) - 1
 
 
-def bases(db=None) -> dict:
+def bases(db: Database | None = None) -> dict[str, int]:
     """{message name: base identifier}; checks the layout (every DBC id is of
     node 1, bases distinct)."""
     db = db or load_db()
@@ -53,7 +56,7 @@ def bases(db=None) -> dict:
     return out
 
 
-def frame_id(name_or_id, node: int, db=None) -> int:
+def frame_id(name_or_id: str | int, node: int, db: Database | None = None) -> int:
     """The identifier of a message (name, or its node-1 id) for node N."""
     db = db or load_db()
     if not 1 <= node <= node_max(db):
@@ -67,17 +70,17 @@ def to_node(fid: int, node: int, bits: int) -> int:
     return (fid & ~((1 << bits) - 1)) | node
 
 
-def from_node(fid: int, node: int, bits: int):
+def from_node(fid: int, node: int, bits: int) -> int | None:
     """The node-1 identifier of a frame of node N, or None for another node's."""
     mask = (1 << bits) - 1
     return (fid & ~mask) | 1 if fid & mask == node else None
 
 
-def dbc_for_node(node: int, path=DBC_PATH) -> str:
+def dbc_for_node(node: int, path: str | Path = DBC_PATH) -> str:
     """haac.dbc with every identifier of node N (for cantools decode)."""
-    import cantools
-
     db = cantools.database.load_file(str(path))
+    if not isinstance(db, Database):
+        raise LayoutError(f"{path} is not a CAN database")
     bits = node_bits(db)
     if not 1 <= node <= (1 << bits) - 1:
         raise LayoutError(f"node {node} outside 1..{(1 << bits) - 1}")
@@ -86,7 +89,7 @@ def dbc_for_node(node: int, path=DBC_PATH) -> str:
     return db.as_dbc_string()
 
 
-def render_header(db=None) -> str:
+def render_header(db: Database | None = None) -> str:
     db = db or load_db()
     bits = node_bits(db)
     b = bases(db)
@@ -117,7 +120,7 @@ def _c(name: str) -> str:
     return out
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m haac.proto.layout", description=__doc__.split("\n\n")[0])
     ap.add_argument("--node", type=int, help="write the DBC of this node instead of the C header")
     ap.add_argument("-o", "--out", help="output file (default: firmware/proto/gen/haac_layout.h, or stdout)")

@@ -16,7 +16,7 @@ import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 REPO = Path(__file__).resolve().parents[3]
 OD_SOURCE = REPO / "firmware" / "proto" / "haac_od.toml"
@@ -71,11 +71,11 @@ class Entry:
     desc: str | None = None
 
     @property
-    def code(self):
+    def code(self) -> int:
         return TYPES[self.type][0]
 
     @property
-    def ctype(self):
+    def ctype(self) -> str:
         return TYPES[self.type][2]
 
 
@@ -91,8 +91,8 @@ class Object:
 
 @dataclass
 class Dictionary:
-    device: dict
-    store: dict
+    device: dict[str, Any]
+    store: dict[str, Any]
     objects: list[Object]
     ram_decls: list[str]          # C declarations of haac_od_ram_t's fields
     ram_types: list[str]          # struct types the fields use
@@ -102,17 +102,17 @@ class Dictionary:
     first_app: str | None         # first field of haac_od_ram_t outside 0x1000-0x1FFF
 
     @property
-    def entries(self):
+    def entries(self) -> list[Entry]:
         return [e for o in self.objects for e in o.entries]
 
 
-def _num(v, where):
+def _num(v: Any, where: str) -> int | float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise OdError(f"{where}: expected a number, got {v!r}")
     return v
 
 
-def _default(v, where):
+def _default(v: Any, where: str) -> Any:
     """A default as stored: int/float/str, or ("nodeid", offset) for $NODEID+x."""
     if isinstance(v, str) and v.startswith("$NODEID"):
         rest = v[len("$NODEID"):].replace(" ", "")
@@ -124,7 +124,7 @@ def _default(v, where):
     return v
 
 
-def _pick(v, i, n, where):
+def _pick(v: Any, i: int, n: int, where: str) -> Any:
     """Instance i of n of a value given once or as a list of n."""
     if isinstance(v, list):
         if len(v) != n:
@@ -133,7 +133,7 @@ def _pick(v, i, n, where):
     return v
 
 
-def _length(v, joints, params, where):
+def _length(v: Any, joints: int, params: int, where: str) -> int:
     if v == "joints":
         return joints
     if v == "params":
@@ -143,7 +143,7 @@ def _length(v, joints, params, where):
     raise OdError(f"{where}: length must be 1..254, 'joints' or 'params', got {v!r}")
 
 
-def _check_value(e: Entry, v, where):
+def _check_value(e: Entry, v: Any, where: str) -> None:
     if e.type in STRINGS:
         if not isinstance(v, str):
             raise OdError(f"{where}: a string object needs a string value")
@@ -165,7 +165,8 @@ def _check_value(e: Entry, v, where):
         raise OdError(f"{where}: {v} does not fit {e.type}")
 
 
-def _entry(index, sub, spec, defaults, where, device):
+def _entry(index: int, sub: int, spec: dict[str, Any], defaults: dict[str, Any], where: str,
+           device: dict[str, Any]) -> Entry:
     """An Entry from a spec dict (object or sub) with inherited defaults."""
     s = {**defaults, **spec}
     t = s.get("type")
@@ -224,7 +225,7 @@ def _entry(index, sub, spec, defaults, where, device):
     return e
 
 
-def load(path=OD_SOURCE) -> Dictionary:
+def load(path: str | Path = OD_SOURCE) -> Dictionary:
     """Parse and check the OD source; entries sorted by (index, sub)."""
     with open(path, "rb") as f:
         src = tomllib.load(f)
@@ -250,11 +251,11 @@ def load(path=OD_SOURCE) -> Dictionary:
                       "length": joints, "type": "REAL32", "access": "rw", "loc": "app", "store": "app",
                       "hook": True, "unit": t.get("unit"), "desc": f"TrajSet.Field {t['field']} per joint"})
 
-    def c_literal(e: Entry, v):
+    def c_literal(e: Entry, v: Any) -> str:
         if e.type == "REAL32":
             return f"{float(v)!r}f"
         if e.type in STRINGS:
-            return '"' + v.replace('"', '\\"') + '"'
+            return '"' + str(v).replace('"', '\\"') + '"'
         if e.type in SIGNED:
             return f"{v}"
         return f"0x{v:X}u" if v > 9 else f"{v}u"
@@ -394,7 +395,7 @@ HEADER_NOTE = ("Generated from firmware/proto/haac_od.toml by `make od` (host/ha
                " * do not edit: tests/host/test_canopen_od.py fails when it is stale.")
 
 
-def _flags(e: Entry):
+def _flags(e: Entry) -> str:
     f = []
     if e.access in ("const", "ro", "rw"):
         f.append("CO_F_READ")
@@ -415,11 +416,11 @@ def _flags(e: Entry):
     return " | ".join(f) if f else "0u"
 
 
-def _macro(o: Object):
+def _macro(o: Object) -> str:
     return "HAAC_OD_" + o.c.upper()
 
 
-def _c_default(e: Entry):
+def _c_default(e: Entry) -> str:
     v = e.default
     if isinstance(v, tuple):
         return f"(uint32_t)node_id + 0x{v[1]:X}u" if v[1] else "node_id"
@@ -430,7 +431,7 @@ def _c_default(e: Entry):
     return f"0x{v:X}u" if v >= 0x10000 else f"{v}u"
 
 
-def render_c(od: Dictionary):
+def render_c(od: Dictionary) -> tuple[str, str]:
     entries = od.entries
     limits: list[tuple[int, int]] = []
     for e in entries:
@@ -494,10 +495,11 @@ def render_c(od: Dictionary):
           "const co_od_def_t haac_od = {entries, HAAC_OD_ENTRY_COUNT, limits, &rom, sizeof(haac_od_ram_t)};", "",
           "void haac_od_defaults(haac_od_ram_t *ram, uint8_t node_id, unsigned areas)", "{"]
     split = f"offsetof(haac_od_ram_t, {od.first_app})"
-    for area, test, clear in (
-            ("HAAC_OD_AREA_COMM", lambda e: e.index < 0x2000, f"memset(ram, 0, {split});"),
-            ("HAAC_OD_AREA_APP", lambda e: e.index >= 0x2000,
-             f"memset((uint8_t *)ram + {split}, 0, sizeof *ram - {split});")):
+    areas: list[tuple[str, Callable[[Entry], bool], str]] = [
+        ("HAAC_OD_AREA_COMM", lambda e: e.index < 0x2000, f"memset(ram, 0, {split});"),
+        ("HAAC_OD_AREA_APP", lambda e: e.index >= 0x2000,
+         f"memset((uint8_t *)ram + {split}, 0, sizeof *ram - {split});")]
+    for area, test, clear in areas:
         c += [f"    if ((areas & {area}) != 0u) {{", f"        {clear}"]
         for e in entries:
             if e.loc != "ram" or not test(e):
@@ -518,7 +520,7 @@ def render_c(od: Dictionary):
 
 # ------------------------------------------------------------------- the EDS
 
-def _eds_access(e: Entry):
+def _eds_access(e: Entry) -> str:
     if e.access == "rw" and e.pdo == "r":
         return "rww"
     if e.access == "rw" and e.pdo == "t":
@@ -526,11 +528,11 @@ def _eds_access(e: Entry):
     return e.access
 
 
-def _eds_value(e: Entry, v):
+def _eds_value(e: Entry, v: Any) -> str:
     if isinstance(v, tuple):
         return f"$NODEID+0x{v[1]:X}" if v[1] else "$NODEID+0"
     if e.type in STRINGS:
-        return v
+        return str(v)
     if e.type == "REAL32":
         return repr(float(v))
     if e.type in SIGNED or v < 10:
@@ -538,7 +540,7 @@ def _eds_value(e: Entry, v):
     return f"0x{v:0{TYPES[e.type][1] * 2}X}"
 
 
-def render_eds(od: Dictionary):
+def render_eds(od: Dictionary) -> str:
     d = od.device
     mandatory = [o for o in od.objects if o.index in (0x1000, 0x1001, 0x1018)]
     optional = [o for o in od.objects if o not in mandatory and (o.index < 0x2000 or o.index >= 0x6000)]
@@ -580,7 +582,7 @@ def render_eds(od: Dictionary):
     return "\n".join(L)
 
 
-def _eds_var(e: Entry, name):
+def _eds_var(e: Entry, name: str) -> list[str]:
     out = [f"ParameterName={name}", "ObjectType=0x7", f"DataType=0x{e.code:04X}", f"AccessType={_eds_access(e)}"]
     if e.access == "const" or e.loc == "inline":
         out.append(f"DefaultValue={_eds_value(e, e.value)}")
@@ -596,7 +598,7 @@ def _eds_var(e: Entry, name):
 
 # --------------------------------------------------------------- the reference
 
-def render_doc(od: Dictionary):
+def render_doc(od: Dictionary) -> str:
     L = ["# CANopen object dictionary", "",
          "Generated from `firmware/proto/haac_od.toml` by `make od`; do not edit by hand. The same source "
          "makes the firmware's tables (`firmware/proto/gen/haac_od.{h,c}`) and the EDS "
@@ -620,7 +622,8 @@ def render_doc(od: Dictionary):
     return "\n".join(L) + "\n"
 
 
-def generate(out_gen=GEN_DIR, out_eds=EDS_PATH, out_doc=DOC_PATH, source=OD_SOURCE):
+def generate(out_gen: str | Path = GEN_DIR, out_eds: str | Path = EDS_PATH, out_doc: str | Path = DOC_PATH,
+             source: str | Path = OD_SOURCE) -> list[Path]:
     """Write the four outputs; returns their paths."""
     od = load(source)
     hdr, src = render_c(od)
@@ -635,7 +638,7 @@ def generate(out_gen=GEN_DIR, out_eds=EDS_PATH, out_doc=DOC_PATH, source=OD_SOUR
     return [p for p, _ in files]
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv:
         print("usage: python -m haac.proto.od   (writes the tables, the EDS and docs/canopen-od.md)",
