@@ -223,6 +223,7 @@ class CanopenMaster:
             can.Message(arbitration_id=0x700 + self.master_id, data=[0x05], is_extended_id=False), period_s)
 
     def stop_heartbeat(self):
+        """Stop the master's heartbeat (the drive's consumer then times out)."""
         if self._hb_task is not None:
             self._hb_task.stop()
             self._hb_task = None
@@ -279,9 +280,11 @@ class CanopenMaster:
         self.node.controlword = value
 
     def statusword(self):
+        """The drive's statusword 0x6041, read by SDO."""
         return self.node.sdo[0x6041].raw
 
     def close(self):
+        """Stop the heartbeat, leave the bus (the log is closed)."""
         self.stop_heartbeat()
         self.net.close()
 

@@ -20,14 +20,30 @@ TELEMETRY_HZ = 100
 
 
 def frame_bits(dlc: int, worst_stuffing: bool = True) -> int:
-    """Classic CAN 2.0A frame: 47 + 8 n bits, plus one stuff bit per 4 bits of
-    the 34 + 8 n bits from SOF to the end of the CRC (worst case)."""
+    """Bits of a classic CAN 2.0A frame: 47 + 8 n, plus one stuff bit per 4
+    bits of the 34 + 8 n bits from SOF to the end of the CRC (worst case).
+
+    Parameters
+    ----------
+    dlc : int
+        Data bytes, 0..8.
+    worst_stuffing : bool
+        Count the worst-case stuff bits.
+    """
     return 47 + 8 * dlc + ((34 + 8 * dlc - 1) // 4 if worst_stuffing else 0)
 
 
 def dbc_sets(db: Database, rate_hz: float) -> dict[str, tuple[float, float]]:
     """{configuration: (per drive bits/s, shared bits/s)} of the DBC protocol
-    (arm2: both sensor frames, Torque; Heartbeat and DriveHealth if the DBC has it)."""
+    (arm2: both sensor frames, Torque; Heartbeat and DriveHealth if the DBC has it).
+
+    Parameters
+    ----------
+    db : Database
+        The DBC (its message lengths).
+    rate_hz : float
+        Control rate.
+    """
     def bits(name: str) -> int:
         return frame_bits(db.get_message_by_name(name).length)
 
@@ -48,7 +64,15 @@ def canopen_sets(od: Dictionary, rate_hz: float) -> dict[str, tuple[float, float
     """{configuration: (per drive bits/s, shared bits/s)} of the CANopen
     cyclic set: the encoder's two PDOs (the drive's RPDO3/4), the drive's
     TPDO2, the master's RPDO2 (target positions), the drive's heartbeat; per
-    bus one SYNC per period and the master's heartbeat."""
+    bus one SYNC per period and the master's heartbeat.
+
+    Parameters
+    ----------
+    od : Dictionary
+        The object dictionary (its default PDO mappings).
+    rate_hz : float
+        Control rate (SYNC rate).
+    """
     enc = frame_bits(_pdo_bytes(od, 0x1600, 3)) + frame_bits(_pdo_bytes(od, 0x1600, 4))
     tpdo2 = frame_bits(_pdo_bytes(od, 0x1A00, 2))
     rpdo2 = frame_bits(_pdo_bytes(od, 0x1600, 2))
@@ -62,12 +86,32 @@ def canopen_sets(od: Dictionary, rate_hz: float) -> dict[str, tuple[float, float
 
 
 def load(per_drive: float, shared: float, n: int) -> float:
-    """The bus load (fraction of BITRATE) of n drives."""
+    """The bus load (fraction of BITRATE) of n drives.
+
+    Parameters
+    ----------
+    per_drive : float
+        Bits per second of one drive.
+    shared : float
+        Bits per second shared by all drives (SYNC, the master's heartbeat).
+    n : int
+        Number of drives.
+    """
     return (shared + n * per_drive) / BITRATE
 
 
 def largest(per_drive: float, shared: float, limit: float) -> int:
-    """The largest n (0..127) whose load is at most limit."""
+    """The largest n (0..127) whose load is at most limit.
+
+    Parameters
+    ----------
+    per_drive : float
+        Bits per second of one drive.
+    shared : float
+        Bits per second shared by all drives.
+    limit : float
+        The largest load, a fraction of BITRATE.
+    """
     n = 0
     while n < 127 and load(per_drive, shared, n + 1) <= limit:
         n += 1
@@ -75,7 +119,16 @@ def largest(per_drive: float, shared: float, limit: float) -> int:
 
 
 def section(db: Database, od: Dictionary) -> list[str]:
-    """Markdown lines: the load per number of drives, the largest numbers."""
+    """Markdown lines of docs/protocol.md: the load per number of drives, the
+    largest numbers.
+
+    Parameters
+    ----------
+    db : Database
+        The DBC.
+    od : Dictionary
+        The object dictionary.
+    """
     L = ["## Several drives on one bus", "",
          "Bus load of n arm drives (two joints each) on one 1 Mbit/s bus, worst-case bit stuffing, in % of "
          "the bit rate; computed from the DBC's message lengths and the CANopen dictionary's default PDO "

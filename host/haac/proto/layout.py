@@ -29,6 +29,7 @@ class LayoutError(ValueError):
 
 
 def node_bits(db: Database | None = None) -> int:
+    """Low bits of an identifier that are the node-ID (NodeIdBits); LayoutError without it."""
     db = db or load_db()
     attrs = getattr(db.dbc, "attributes", {}) if db.dbc is not None else {}
     if "NodeIdBits" not in attrs:
@@ -37,6 +38,7 @@ def node_bits(db: Database | None = None) -> int:
 
 
 def node_max(db: Database | None = None) -> int:
+    """The largest node-ID of the layout."""
     return (1 << node_bits(db)) - 1
 
 
@@ -57,7 +59,17 @@ def bases(db: Database | None = None) -> dict[str, int]:
 
 
 def frame_id(name_or_id: str | int, node: int, db: Database | None = None) -> int:
-    """The identifier of a message (name, or its node-1 id) for node N."""
+    """The identifier of a message for node N.
+
+    Parameters
+    ----------
+    name_or_id : str or int
+        The message's name, or its node-1 identifier.
+    node : int
+        Node-ID, 1..node_max.
+    db : Database, optional
+        The DBC (default haac.dbc).
+    """
     db = db or load_db()
     if not 1 <= node <= node_max(db):
         raise LayoutError(f"node {node} outside 1..{node_max(db)}")
@@ -66,18 +78,46 @@ def frame_id(name_or_id: str | int, node: int, db: Database | None = None) -> in
 
 
 def to_node(fid: int, node: int, bits: int) -> int:
-    """A node-1 identifier moved to node N (the wire's)."""
+    """A node-1 identifier moved to node N (the wire's).
+
+    Parameters
+    ----------
+    fid : int
+        Node-1 identifier.
+    node : int
+        Node-ID.
+    bits : int
+        NodeIdBits.
+    """
     return (fid & ~((1 << bits) - 1)) | node
 
 
 def from_node(fid: int, node: int, bits: int) -> int | None:
-    """The node-1 identifier of a frame of node N, or None for another node's."""
+    """The node-1 identifier of a frame of node N, or None for another node's.
+
+    Parameters
+    ----------
+    fid : int
+        Identifier on the wire.
+    node : int
+        Node-ID.
+    bits : int
+        NodeIdBits.
+    """
     mask = (1 << bits) - 1
     return (fid & ~mask) | 1 if fid & mask == node else None
 
 
 def dbc_for_node(node: int, path: str | Path = DBC_PATH) -> str:
-    """haac.dbc with every identifier of node N (for cantools decode)."""
+    """A DBC with every identifier of node N (for decoding its bus logs).
+
+    Parameters
+    ----------
+    node : int
+        Node-ID.
+    path : str or Path
+        The node-1 DBC (default haac.dbc).
+    """
     db = cantools.database.load_file(str(path))
     if not isinstance(db, Database):
         raise LayoutError(f"{path} is not a CAN database")
@@ -90,6 +130,7 @@ def dbc_for_node(node: int, path: str | Path = DBC_PATH) -> str:
 
 
 def render_header(db: Database | None = None) -> str:
+    """firmware/proto/gen/haac_layout.h: the node bits, the ID macros, the bases."""
     db = db or load_db()
     bits = node_bits(db)
     b = bases(db)
@@ -121,6 +162,7 @@ def _c(name: str) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """python -m haac.proto.layout: the C header, or with --node a DBC of that node."""
     ap = argparse.ArgumentParser(prog="python -m haac.proto.layout", description=__doc__.split("\n\n")[0])
     ap.add_argument("--node", type=int, help="write the DBC of this node instead of the C header")
     ap.add_argument("-o", "--out", help="output file (default: firmware/proto/gen/haac_layout.h, or stdout)")

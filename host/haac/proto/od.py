@@ -72,15 +72,19 @@ class Entry:
 
     @property
     def code(self) -> int:
+        """The CiA 301 data type code (0x0007 UNSIGNED32, ...)."""
         return TYPES[self.type][0]
 
     @property
     def ctype(self) -> str:
+        """The C type of the value."""
         return TYPES[self.type][2]
 
 
 @dataclass
 class Object:
+    """One object (index): a var, an array or a record, and its sub-indices."""
+
     index: int
     name: str
     kind: str                     # var | array | record
@@ -91,6 +95,8 @@ class Object:
 
 @dataclass
 class Dictionary:
+    """The whole dictionary as haac_od.toml gives it, ready for the generators."""
+
     device: dict[str, Any]
     store: dict[str, Any]
     objects: list[Object]
@@ -103,6 +109,7 @@ class Dictionary:
 
     @property
     def entries(self) -> list[Entry]:
+        """Every sub-index of every object, in order."""
         return [e for o in self.objects for e in o.entries]
 
 
@@ -432,6 +439,7 @@ def _c_default(e: Entry) -> str:
 
 
 def render_c(od: Dictionary) -> tuple[str, str]:
+    """firmware/proto/gen/haac_od.h and haac_od.c: (header, source)."""
     entries = od.entries
     limits: list[tuple[int, int]] = []
     for e in entries:
@@ -541,6 +549,7 @@ def _eds_value(e: Entry, v: Any) -> str:
 
 
 def render_eds(od: Dictionary) -> str:
+    """firmware/proto/haac_drive.eds (CiA 306)."""
     d = od.device
     mandatory = [o for o in od.objects if o.index in (0x1000, 0x1001, 0x1018)]
     optional = [o for o in od.objects if o not in mandatory and (o.index < 0x2000 or o.index >= 0x6000)]
@@ -599,6 +608,7 @@ def _eds_var(e: Entry, name: str) -> list[str]:
 # --------------------------------------------------------------- the reference
 
 def render_doc(od: Dictionary) -> str:
+    """docs/canopen-od.md."""
     L = ["# CANopen object dictionary", "",
          "Generated from `firmware/proto/haac_od.toml` by `make od`; do not edit by hand. The same source "
          "makes the firmware's tables (`firmware/proto/gen/haac_od.{h,c}`) and the EDS "
@@ -624,7 +634,19 @@ def render_doc(od: Dictionary) -> str:
 
 def generate(out_gen: str | Path = GEN_DIR, out_eds: str | Path = EDS_PATH, out_doc: str | Path = DOC_PATH,
              source: str | Path = OD_SOURCE) -> list[Path]:
-    """Write the four outputs; returns their paths."""
+    """Write the four outputs (atomically); returns their paths.
+
+    Parameters
+    ----------
+    out_gen : str or Path
+        Directory of haac_od.h and haac_od.c.
+    out_eds : str or Path
+        The EDS.
+    out_doc : str or Path
+        The object reference (Markdown).
+    source : str or Path
+        The dictionary's source (haac_od.toml).
+    """
     od = load(source)
     hdr, src = render_c(od)
     out_gen = Path(out_gen)
@@ -639,6 +661,7 @@ def generate(out_gen: str | Path = GEN_DIR, out_eds: str | Path = EDS_PATH, out_
 
 
 def main(argv: list[str] | None = None) -> int:
+    """python -m haac.proto.od (make od): write every generated file."""
     argv = sys.argv[1:] if argv is None else argv
     if argv:
         print("usage: python -m haac.proto.od   (writes the tables, the EDS and docs/canopen-od.md)",
