@@ -6,19 +6,13 @@
 #                  haac_od.{h,c}), the EDS (firmware/proto/haac_drive.eds) and
 #                  docs/canopen-od.md; tests/host/test_canopen_od.py checks
 #                  that the committed files are fresh
-CANOPEN_DIR := firmware/canopen
-CANOPEN_SRC := co_od.c co_node.c co_nmt.c co_sdo.c co_pdo.c co_emcy.c co402.c
-CANOPEN_GEN_SRC := gen/haac_od.c
-FW_INC += -I$(CANOPEN_DIR)
+# (the source lists are in mk/sources.mk, the library's name in mk/host.mk)
 
 .PHONY: od
 od:
 	$(Q)$(VENV_PY) -m haac.proto.od
 
 # ---- host build: the stack as a static library, its unit tests ----
-CANOPEN_OBJ := $(patsubst %.c,$(OUT)/canopen/%.o,$(CANOPEN_SRC)) \
-               $(patsubst %.c,$(OUT)/proto/%.o,$(CANOPEN_GEN_SRC))
-CANOPEN_LIB := $(OUT)/libhaac_canopen.a
 
 $(OUT)/canopen/%.o: $(CANOPEN_DIR)/%.c
 	@mkdir -p $(@D)

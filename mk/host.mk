@@ -29,10 +29,15 @@ $(CORE_LIB): $(CORE_OBJ_NEUTRAL) $(CORE_OBJ_f32) $(CORE_OBJ_q16)
 	$(Q)rm -f $@ && ar rcs $@ $^
 
 # ---- drive application, protocol, ports ----
-APP_OBJ := $(patsubst %.c,$(OUT)/app/%.o,$(APP_SRC))
+# the host drive carries both protocols: the CANopen stack (mk/canopen.mk
+# builds the library) and the store
+CANOPEN_OBJ := $(patsubst %.c,$(OUT)/canopen/%.o,$(CANOPEN_SRC)) \
+               $(patsubst %.c,$(OUT)/proto/%.o,$(CANOPEN_GEN_SRC))
+CANOPEN_LIB := $(OUT)/libhaac_canopen.a
+APP_OBJ := $(patsubst %.c,$(OUT)/app/%.o,$(APP_SRC) $(APP_CANOPEN_SRC))
 PROTO_OBJ := $(patsubst %.c,$(OUT)/proto/%.o,$(PROTO_SRC))
 SIL_OBJ := $(OUT)/port/sil/sil.o
-LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c power_flag.c
+LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c power_flag.c nvm_file.c
 LINUX_OBJ := $(patsubst %.c,$(OUT)/port/linux/%.o,$(LINUX_SRC))
 SIL_LIB := $(OUT)/libhaac_sil.so
 DRIVE_BIN := $(OUT)/haac-drive
@@ -53,14 +58,14 @@ $(OUT)/port/%.o: firmware/port/%.c
 	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -D_DEFAULT_SOURCE -c $< -o $@
 
 # the drive as a library for the simulator (ctypes), both backends inside
-$(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB)
+$(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CANOPEN_LIB) $(CORE_LIB)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) -shared -Wl,-Bsymbolic -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB) $(HOST_LDLIBS)
+	$(Q)$(CC) -shared -Wl,-Bsymbolic -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CANOPEN_LIB) $(CORE_LIB) $(HOST_LDLIBS)
 
 # the drive as a Linux process on SocketCAN
-$(DRIVE_BIN): $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB)
+$(DRIVE_BIN): $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CANOPEN_LIB) $(CORE_LIB)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) -o $@ $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CORE_LIB) $(HOST_LDLIBS)
+	$(Q)$(CC) -o $@ $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CANOPEN_LIB) $(CORE_LIB) $(HOST_LDLIBS)
 
 # ---- C unit tests (cmocka) ----
 # Per-backend tests are built twice (test_x_f32, test_x_q16); neutral tests once.

@@ -3,10 +3,17 @@
  */
 #include <stddef.h>
 #include <string.h>
-#include "drive.h"
+#include "drive_int.h"
 #include "proto.h"
 
 #define ALL_JOINTS(n) ((uint8_t)((1u << (n)) - 1u))
+
+/* The protocol in force: CANopen's paths exist only with the stack. */
+#if HAAC_CANOPEN
+#define IS_CANOPEN(d) ((d)->protocol == DRIVE_PROTOCOL_CANOPEN)
+#else
+#define IS_CANOPEN(d) 0
+#endif
 
 /* The command handlers are kept out of drive_on_frame so that their large
  * locals (a ctrl_params_t copy) are not on the stack of the sensor path,
@@ -29,16 +36,10 @@ static uint8_t model_joints(const drive_t *d)
     return info != NULL ? info->n : 0u;
 }
 
-static haac_err_t send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
+haac_err_t drive_send(drive_t *d, const hal_can_frame_t *f)
 {
-    hal_can_frame_t f;
-    haac_err_t err;
+    haac_err_t err = hal_can_send(d->hal.can, f);
 
-    f.id = id;
-    f.dlc = dlc;
-    memset(f.data, 0, sizeof f.data);
-    memcpy(f.data, data, dlc);
-    err = hal_can_send(d->hal.can, &f);
     if (err == HAAC_OK) {
         d->stats.tx_frames++;
         return HAAC_OK;
@@ -48,6 +49,17 @@ static haac_err_t send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data
         d->tx_io_error = 1; /* faulted on the next tick (no recursion from here) */
     }
     return err;
+}
+
+static haac_err_t send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
+{
+    hal_can_frame_t f;
+
+    f.id = id;
+    f.dlc = dlc;
+    memset(f.data, 0, sizeof f.data);
+    memcpy(f.data, data, dlc);
+    return drive_send(d, &f);
 }
 
 /* The state, and with it the power stage: on exactly in RUN. */
@@ -89,6 +101,25 @@ static void send_torque(drive_t *d, const int32_t *tau_q16, uint32_t flags)
     if (send(d, HAAC_CAN_TORQUE_FRAME_ID, sizeof buf, buf) != HAAC_OK) {
         d->stats.tx_torque_dropped++; /* reported in DriveHealth.TorqueDrops */
     }
+}
+
+/* The torque out through the protocol: the DBC's Torque frame now, or
+ * CANopen's torque demand (TPDO2 at the SYNC). r: the step's result or NULL. */
+static void put_torque(drive_t *d, const int32_t *tau_q16, const ctrl_result_t *r, uint32_t flags)
+{
+#if HAAC_CANOPEN
+    if (IS_CANOPEN(d)) {
+        drive_canopen_output(d, tau_q16, r, flags);
+        return;
+    }
+#endif
+    (void)r;
+    send_torque(d, tau_q16, flags);
+}
+
+void drive_output(drive_t *d, const int32_t *torque_q16, uint32_t flags)
+{
+    put_torque(d, torque_q16, NULL, flags);
 }
 
 static void send_fault_frame(drive_t *d)
@@ -235,6 +266,12 @@ void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)
     d->fault_detail = detail;
     d->stats.faults++;
     d->fresh = 0;
+#if HAAC_CANOPEN
+    if (IS_CANOPEN(d)) {
+        drive_canopen_on_fault(d); /* fault reaction, zero torque, EMCY */
+        return;
+    }
+#endif
     send_fault_frame(d); /* the emergency first (highest priority id) */
     send_torque(d, NULL, CTRL_OUT_FAULT);
 }
@@ -250,7 +287,8 @@ static void reset_sensor_assembly(drive_t *d)
     d->ticks_without_sensor = 0;
 }
 
-static void control_step(drive_t *d)
+/* The control step at k on the newest set; 1 if it ran. */
+static int run_step(drive_t *d)
 {
     ctrl_result_t r;
     haac_err_t err;
@@ -259,16 +297,26 @@ static void control_step(drive_t *d)
     d->fresh = 0;
     if (err != HAAC_OK) {
         drive_fault(d, DRIVE_FAULT_CONTROL, (int32_t)err);
-        return;
+        return 0;
     }
     d->stats.steps++;
-    if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
-        d->k++;
-    }
     if (d->streaming && d->telem_count++ % d->telem_decimation == 0u) {
         send_telemetry(d, &r);
     }
-    send_torque(d, r.torque_q16, r.flags);
+    put_torque(d, r.torque_q16, &r, r.flags);
+    return 1;
+}
+
+static void control_step(drive_t *d)
+{
+    if (run_step(d) && d->cfg.sync == DRIVE_SYNC_SENSOR) {
+        d->k++;
+    }
+}
+
+void drive_step(drive_t *d)
+{
+    (void)run_step(d);
 }
 
 /*
@@ -320,6 +368,30 @@ static int sensor_plausible(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
         drive_fault(d, DRIVE_FAULT_SENSOR_FROZEN, (int32_t)d->frozen_sets);
         return 0;
     }
+    return 1;
+}
+
+/*
+ * A complete set, gap periods after the last one: the gap against the
+ * communication timeout, the plausibility rules, then the newest set.
+ * Returns 0 if it must not be used (a fault may have latched).
+ */
+static int accept_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
+{
+    if (d->have_last && gap > d->cfg.comm_timeout_periods) {
+        /* the sequence numbers say that more than the allowed number of
+         * periods passed without data: the same rule as the tick watchdog,
+         * independent of how fast the wall clock runs (lockstep) */
+        drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)gap);
+        return 0;
+    }
+    if (!sensor_plausible(d, s, gap)) {
+        return 0;
+    }
+    d->sample = *s;
+    d->have_last = 1;
+    d->fresh = 1;
+    d->ticks_without_sensor = 0;
     return 1;
 }
 
@@ -376,27 +448,32 @@ static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
     memcpy(s.qdot_q16, d->incoming_qdot, sizeof s.qdot_q16);
     d->incoming_mask = 0;
     gap = d->have_last ? (uint8_t)(m.seq - d->last_seq) : 1u;
-    if (d->have_last && gap > d->cfg.comm_timeout_periods) {
-        /* the sequence numbers say that more than the allowed number of
-         * periods passed without data: the same rule as the tick watchdog,
-         * independent of how fast the wall clock runs (lockstep) */
-        drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)gap);
-        return;
-    }
-    if (!sensor_plausible(d, &s, gap)) {
+    if (!accept_set(d, &s, gap)) {
         return;
     }
     if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
         d->k += gap - 1u; /* lost sets: the trajectory keeps the host's time */
     }
-    d->sample = s;
     d->last_seq = m.seq;
-    d->have_last = 1;
-    d->fresh = 1;
-    d->ticks_without_sensor = 0;
     if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
         control_step(d);
     }
+}
+
+int drive_take_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
+{
+    uint8_t i;
+
+    for (i = 0; i < model_joints(d); i++) {
+        int32_t q = s->q_q16[i];
+        int32_t qdot = s->qdot_q16[i];
+        if (!haac_can_sensor_j1_q_is_in_range(q) || !haac_can_sensor_j1_qdot_is_in_range(qdot / 4) ||
+            q > d->q_limit_q16 || q < -d->q_limit_q16 || qdot > d->qdot_limit_q16 || qdot < -d->qdot_limit_q16) {
+            d->stats.rx_bad_range++;
+            return 0;
+        }
+    }
+    return accept_set(d, s, gap);
 }
 
 /* Input limits and joint set of the configured controller and model. */
@@ -408,7 +485,13 @@ static void apply_limits(drive_t *d)
     d->joint_mask = ALL_JOINTS(model_joints(d));
 }
 
-static haac_err_t cmd_enable(drive_t *d)
+/* Parameters change in IDLE only (and while drive_init loads the store). */
+static int params_writable(const drive_t *d)
+{
+    return d->state == DRIVE_IDLE || d->state == DRIVE_BOOT;
+}
+
+haac_err_t drive_enable(drive_t *d)
 {
     haac_err_t err;
 
@@ -438,6 +521,85 @@ static haac_err_t cmd_enable(drive_t *d)
     return HAAC_OK;
 }
 
+void drive_disable(drive_t *d)
+{
+    if (d->state == DRIVE_RUN) {
+        set_state(d, DRIVE_IDLE);
+        put_torque(d, NULL, NULL, 0);
+    }
+}
+
+void drive_shutdown(drive_t *d)
+{
+    if (d != NULL) {
+        drive_disable(d);
+    }
+}
+
+haac_err_t drive_clear_fault(drive_t *d)
+{
+    if (d->state == DRIVE_FAULT && d->fault != DRIVE_FAULT_CONFIG) {
+        set_state(d, DRIVE_IDLE);
+        d->fault = DRIVE_FAULT_NONE;
+        d->fault_detail = 0;
+#if HAAC_CANOPEN
+        if (IS_CANOPEN(d)) {
+            drive_canopen_on_fault_cleared(d);
+        }
+#endif
+        return HAAC_OK;
+    }
+    return d->state == DRIVE_IDLE ? HAAC_OK : HAAC_ESTATE;
+}
+
+DRIVE_NOINLINE haac_err_t drive_select(drive_t *d, uint32_t kind, uint32_t preset)
+{
+    ctrl_params_t p;
+    haac_err_t err;
+
+    if (!params_writable(d)) {
+        return HAAC_ESTATE;
+    }
+    err = ctrl_params_preset(&p, (ctrl_kind_t)kind, d->cfg.params.model, (ctrl_preset_t)preset);
+    if (err == HAAC_OK) {
+        p.period_us = d->cfg.params.period_us;
+        d->cfg.params = p;
+    }
+    return err;
+}
+
+/* The kind with its paper preset (a preset follows by 0x2010 sub 3). */
+haac_err_t drive_set_kind(drive_t *d, uint32_t kind)
+{
+    return drive_select(d, kind, CTRL_PRESET_PAPER);
+}
+
+DRIVE_NOINLINE haac_err_t drive_set_param(drive_t *d, uint32_t id, uint32_t index, float value)
+{
+    ctrl_params_t p;
+    haac_err_t err;
+
+    if (!params_writable(d)) {
+        /* IDLE only (docs/protocol.md): not while running, and not in FAULT,
+         * where the fault must be cleared first */
+        return HAAC_ESTATE;
+    }
+    p = d->cfg.params;
+    err = ctrl_params_set(&p, id, index, value);
+    if (err == HAAC_OK) {
+        err = ctrl_params_check(&p);
+    }
+    if (err == HAAC_OK) {
+        d->cfg.params = p;
+    }
+    return err;
+}
+
+uint8_t drive_joints(const drive_t *d)
+{
+    return model_joints(d);
+}
+
 DRIVE_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
 {
     struct haac_can_command_t m;
@@ -449,37 +611,20 @@ DRIVE_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
     }
     switch (m.cmd) {
     case PROTO_CMD_ENABLE:
-        err = cmd_enable(d);
+        err = drive_enable(d);
         break;
     case PROTO_CMD_DISABLE:
         if (d->state == DRIVE_RUN) {
-            set_state(d, DRIVE_IDLE);
-            send_torque(d, NULL, 0);
+            drive_disable(d);
         } else if (d->state != DRIVE_IDLE) {
             err = HAAC_ESTATE;
         }
         break;
     case PROTO_CMD_CLEAR_FAULT:
-        if (d->state == DRIVE_FAULT && d->fault != DRIVE_FAULT_CONFIG) {
-            set_state(d, DRIVE_IDLE);
-            d->fault = DRIVE_FAULT_NONE;
-            d->fault_detail = 0;
-        } else if (d->state != DRIVE_IDLE) {
-            err = HAAC_ESTATE;
-        }
+        err = drive_clear_fault(d);
         break;
     case PROTO_CMD_SELECT_CONTROLLER:
-        if (d->state != DRIVE_IDLE) {
-            err = HAAC_ESTATE;
-        } else {
-            ctrl_params_t p;
-            err = ctrl_params_preset(&p, (ctrl_kind_t)m.arg, d->cfg.params.model,
-                                     (ctrl_preset_t)m.value);
-            if (err == HAAC_OK) {
-                p.period_us = d->cfg.params.period_us;
-                d->cfg.params = p;
-            }
-        }
+        err = drive_select(d, m.arg, m.value);
         break;
     case PROTO_CMD_START_STREAM:
         d->streaming = 1;
@@ -524,20 +669,7 @@ DRIVE_NOINLINE static void on_param_set(drive_t *d, const hal_can_frame_t *f)
         d->stats.rx_bad_dlc++;
         return;
     }
-    if (d->state != DRIVE_IDLE) {
-        /* IDLE only (docs/protocol.md): not while running, and not in FAULT,
-         * where the fault must be cleared first */
-        err = HAAC_ESTATE;
-    } else {
-        ctrl_params_t p = d->cfg.params;
-        err = ctrl_params_set(&p, m.param_id, m.index, m.value);
-        if (err == HAAC_OK) {
-            err = ctrl_params_check(&p);
-        }
-        if (err == HAAC_OK) {
-            d->cfg.params = p;
-        }
-    }
+    err = drive_set_param(d, m.param_id, m.index, m.value);
     (void)ctrl_params_get(&d->cfg.params, m.param_id, m.index, &readback);
     if (err != HAAC_OK) {
         d->stats.rx_rejected++;
@@ -563,36 +695,33 @@ DRIVE_NOINLINE static void on_param_get(drive_t *d, const hal_can_frame_t *f)
     send_ack(d, PROTO_ACK_PARAM_GET, err, m.param_id, value);
 }
 
-DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
+/* TrajSet's field of joint to value (the DBC's field numbers, 0x2201-0x2205
+ * less 0x2200); *shown: the value the Ack reports. */
+DRIVE_NOINLINE static haac_err_t set_traj(drive_t *d, uint32_t joint, uint32_t field_id, float value, float *shown)
 {
-    struct haac_can_traj_set_t m;
     traj_params_t t;
     haac_err_t err = HAAC_OK;
     float *field = NULL;
 
-    if (f->dlc != HAAC_CAN_TRAJ_SET_LENGTH || haac_can_traj_set_unpack(&m, f->data, f->dlc) != 0) {
-        d->stats.rx_bad_dlc++;
-        return;
-    }
     t = d->cfg.traj;
-    if (m.joint >= HAAC_MAX_JOINTS) {
+    if (joint >= HAAC_MAX_JOINTS) {
         err = HAAC_EINVAL;
     } else {
-        switch (m.field) {
-        case PROTO_TRAJ_AMP_RAD: field = &t.amp_rad[m.joint]; break;
-        case PROTO_TRAJ_FREQ_HZ: field = &t.freq_hz[m.joint]; break;
-        case PROTO_TRAJ_PHASE_RAD: field = &t.phase_rad[m.joint]; break;
-        case PROTO_TRAJ_OFFSET_RAD: field = &t.offset_rad[m.joint]; break;
-        case PROTO_TRAJ_RATE_RAD_S: field = &t.rate_rad_s[m.joint]; break;
+        switch (field_id) {
+        case PROTO_TRAJ_AMP_RAD: field = &t.amp_rad[joint]; break;
+        case PROTO_TRAJ_FREQ_HZ: field = &t.freq_hz[joint]; break;
+        case PROTO_TRAJ_PHASE_RAD: field = &t.phase_rad[joint]; break;
+        case PROTO_TRAJ_OFFSET_RAD: field = &t.offset_rad[joint]; break;
+        case PROTO_TRAJ_RATE_RAD_S: field = &t.rate_rad_s[joint]; break;
         default: err = HAAC_EINVAL; break;
         }
     }
-    if (err == HAAC_OK && d->state != DRIVE_IDLE &&
-        !(d->state == DRIVE_RUN && m.field == PROTO_TRAJ_RATE_RAD_S)) {
+    if (err == HAAC_OK && !params_writable(d) &&
+        !(d->state == DRIVE_RUN && field_id == PROTO_TRAJ_RATE_RAD_S)) {
         err = HAAC_ESTATE; /* IDLE only; while running only the speed of a ramp */
     }
     if (err == HAAC_OK) {
-        if (!(m.value == m.value)) {
+        if (!(value == value)) {
             err = HAAC_ENONFINITE;
         }
     }
@@ -600,9 +729,9 @@ DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
         if (d->state == DRIVE_RUN) {
             /* keep q_d continuous: offset' = offset + (rate - rate') k h */
             float t_s = (float)d->k * (float)d->cfg.params.period_us * 1.0e-6f;
-            t.offset_rad[m.joint] += (t.rate_rad_s[m.joint] - m.value) * t_s;
+            t.offset_rad[joint] += (t.rate_rad_s[joint] - value) * t_s;
         }
-        *field = m.value;
+        *field = value;
         err = traj_params_check(&t);
     }
     if (err == HAAC_OK && d->state == DRIVE_RUN) {
@@ -610,10 +739,49 @@ DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
     }
     if (err == HAAC_OK) {
         d->cfg.traj = t;
-    } else {
+    }
+    *shown = field != NULL ? *field : 0.0f;
+    return err;
+}
+
+haac_err_t drive_set_traj(drive_t *d, uint32_t joint, uint32_t field, float value)
+{
+    float shown;
+    return set_traj(d, joint, field, value, &shown);
+}
+
+float drive_get_traj(const drive_t *d, uint32_t joint, uint32_t field)
+{
+    const traj_params_t *t = &d->cfg.traj;
+
+    if (joint >= HAAC_MAX_JOINTS) {
+        return 0.0f;
+    }
+    switch (field) {
+    case PROTO_TRAJ_AMP_RAD: return t->amp_rad[joint];
+    case PROTO_TRAJ_FREQ_HZ: return t->freq_hz[joint];
+    case PROTO_TRAJ_PHASE_RAD: return t->phase_rad[joint];
+    case PROTO_TRAJ_OFFSET_RAD: return t->offset_rad[joint];
+    case PROTO_TRAJ_RATE_RAD_S: return t->rate_rad_s[joint];
+    default: return 0.0f;
+    }
+}
+
+DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_traj_set_t m;
+    haac_err_t err;
+    float shown;
+
+    if (f->dlc != HAAC_CAN_TRAJ_SET_LENGTH || haac_can_traj_set_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    err = set_traj(d, m.joint, m.field, m.value, &shown);
+    if (err != HAAC_OK) {
         d->stats.rx_rejected++;
     }
-    send_ack(d, PROTO_ACK_TRAJ_SET, err, m.field, field != NULL ? *field : 0.0f);
+    send_ack(d, PROTO_ACK_TRAJ_SET, err, m.field, shown);
 }
 
 /* ---- entry points ---- */
@@ -668,6 +836,95 @@ void drive_config_default(drive_config_t *cfg, const ctrl_backend_t *backend)
     cfg->heartbeat_period_ms = 100u;
     cfg->accel_odr_hz = 800u;
     cfg->wdg_timeout_ms = 100u;
+    cfg->protocol = DRIVE_PROTOCOL_STORED;
+}
+
+#if HAAC_CANOPEN
+/* A stored byte of (index, 0), or -1. */
+static int stored_u8(drive_t *d, uint16_t index)
+{
+    uint8_t buf[CO_OD_MAX_SIZE];
+    uint8_t len = 0u;
+
+    if (d->hal.nvm == NULL || !d->store.valid || !store_find(&d->store, d->hal.nvm, index, 0u, buf, &len) ||
+        len != 1u) {
+        return -1;
+    }
+    return buf[0];
+}
+
+/* The store, the node-ID and the protocol, the node, the stored parameters
+ * (all or none: a refused value means the defaults). */
+static void boot_node(drive_t *d)
+{
+    int v;
+    uint8_t node_id = d->cfg.node_id;
+
+    if (d->hal.nvm != NULL) {
+        (void)store_scan(&d->store, d->hal.nvm);
+    }
+    if (node_id == 0u) {
+        v = stored_u8(d, HAAC_OD_NODE_ID);
+        node_id = v >= 1 && v <= 127 ? (uint8_t)v : 1u;
+    }
+    if (d->cfg.protocol == DRIVE_PROTOCOL_STORED) {
+        d->protocol = stored_u8(d, HAAC_OD_PROTOCOL) == 1 ? DRIVE_PROTOCOL_CANOPEN : DRIVE_PROTOCOL_DBC;
+    } else {
+        d->protocol = d->cfg.protocol;
+    }
+    (void)drive_canopen_init(d, node_id);
+    if (d->hal.nvm != NULL && d->store.valid) {
+        if (store_load(&d->store, d->hal.nvm, &d->co.node) != HAAC_OK || d->store.refused != 0u) {
+            d->cfg = d->boot_cfg;
+            (void)drive_canopen_init(d, node_id);
+            d->store.source = STORE_SRC_REFUSED;
+        }
+    }
+    d->co.node.ram.node_id = node_id;
+    d->co.node.ram.protocol = (uint8_t)d->protocol;
+    d->co.node.ram.param_source = (uint8_t)d->store.source;
+}
+#endif
+
+haac_err_t drive_store(drive_t *d, uint8_t sets, int restore)
+{
+#if HAAC_CANOPEN
+    if (d->state == DRIVE_RUN) {
+        return HAAC_ESTATE;
+    }
+    if (d->hal.nvm == NULL) {
+        return HAAC_EUNSUPPORTED;
+    }
+    return store_save(&d->store, d->hal.nvm, &d->co.node, sets, restore);
+#else
+    (void)d;
+    (void)sets;
+    (void)restore;
+    return HAAC_EUNSUPPORTED;
+#endif
+}
+
+void drive_reset(drive_t *d)
+{
+#if HAAC_CANOPEN
+    drive_config_t cfg = d->boot_cfg; /* drive_init clears d */
+    drive_hal_t hal = d->hal;
+    (void)drive_init(d, &cfg, &hal);
+#else
+    (void)d;
+#endif
+}
+
+/* The protocol's start: CANopen's boot-up, or the DBC's first heartbeat. */
+static void start_protocol(drive_t *d)
+{
+#if HAAC_CANOPEN
+    if (IS_CANOPEN(d)) {
+        drive_canopen_start(d);
+        return;
+    }
+#endif
+    send_heartbeat(d);
 }
 
 haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *hal)
@@ -684,19 +941,24 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
     set_state(d, DRIVE_BOOT);
     d->telem_decimation = 1u;
     sampler_init(&d->sampler);
+    d->protocol = DRIVE_PROTOCOL_DBC;
+#if HAAC_CANOPEN
+    d->boot_cfg = *cfg;
+    boot_node(d);
+#endif
     /* the configuration first, then the tick, then the watchdog: whatever
      * is rejected, the tick runs and kicks it */
-    err = cfg->backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
+    err = d->cfg.backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
     if (err == HAAC_OK) {
-        err = hal_tick_start(d->hal.tick, cfg->params.period_us);
-        d->tick_period_us = cfg->params.period_us;
+        err = hal_tick_start(d->hal.tick, d->cfg.params.period_us);
+        d->tick_period_us = d->cfg.params.period_us;
     }
     if (err != HAAC_OK) {
         d->tick_period_us = hal_tick_start(d->hal.tick, DRIVE_SAFE_PERIOD_US) == HAAC_OK ? DRIVE_SAFE_PERIOD_US : 0u;
     }
     d->hb_every = heartbeat_ticks(d);
     if (d->hal.wdg != NULL) {
-        (void)hal_wdg_start(d->hal.wdg, cfg->wdg_timeout_ms);
+        (void)hal_wdg_start(d->hal.wdg, d->cfg.wdg_timeout_ms);
     }
     {
         hal_can_health_t h;
@@ -705,11 +967,16 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
     }
     if (err != HAAC_OK) {
         drive_fault(d, DRIVE_FAULT_CONFIG, (int32_t)err);
+#if HAAC_CANOPEN
+        if (IS_CANOPEN(d)) {
+            drive_canopen_start(d); /* the node answers in FAULT(Config) */
+        }
+#endif
         return err;
     }
     apply_limits(d);
     set_state(d, DRIVE_IDLE);
-    send_heartbeat(d);
+    start_protocol(d);
     return HAAC_OK;
 }
 
@@ -723,6 +990,14 @@ void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
         d->stats.rx_bad_dlc++;
         return;
     }
+#if HAAC_CANOPEN
+    if (IS_CANOPEN(d)) {
+        if (!drive_canopen_on_frame(d, f)) {
+            d->stats.rx_ignored++; /* another node's, or not CANopen */
+        }
+        return;
+    }
+#endif
     switch (f->id) {
     case HAAC_CAN_SENSOR_J1_FRAME_ID: on_sensor(d, 0u, f); break;
     case HAAC_CAN_SENSOR_J2_FRAME_ID: on_sensor(d, 1u, f); break;
@@ -762,6 +1037,16 @@ void drive_on_tick(drive_t *d)
             }
         }
     }
+#if HAAC_CANOPEN
+    if (IS_CANOPEN(d)) {
+        /* the step runs on SYNC; the timer watches the sensor PDOs */
+        if (d->state == DRIVE_RUN && ++d->ticks_without_sensor >= wall_timeout(d)) {
+            drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)d->ticks_without_sensor);
+        }
+        drive_canopen_on_tick(d, d->tick_period_us);
+        return;
+    }
+#endif
     if (d->state == DRIVE_RUN) {
         if (d->cfg.sync == DRIVE_SYNC_TICK) {
             if (d->fresh) {

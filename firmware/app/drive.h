@@ -34,6 +34,12 @@
 #include "hal_power.h"
 #include "ctrl_backend.h"
 #include "sampler.h"
+#include "haac_config.h"
+#if HAAC_CANOPEN
+#include "hal_nvm.h"
+#include "drive_canopen.h"
+#include "store.h"
+#endif
 
 typedef enum { DRIVE_BOOT = 0, DRIVE_IDLE = 1, DRIVE_RUN = 2, DRIVE_FAULT = 3 } drive_state_t;
 
@@ -47,8 +53,18 @@ typedef enum {
     DRIVE_FAULT_CAN_TX = 5,        /* transmit path reported an I/O error, or bus-off */
     DRIVE_FAULT_CONFIG = 6,        /* the configuration was rejected at boot      */
     DRIVE_FAULT_HARD = 7,          /* CPU fault (recorded by the MCU port)        */
-    DRIVE_FAULT_WATCHDOG = 8       /* reset by the hardware watchdog              */
+    DRIVE_FAULT_WATCHDOG = 8,      /* reset by the hardware watchdog              */
+    DRIVE_FAULT_MASTER_LOST = 9    /* CANopen: the master's heartbeat lost, or NMT
+                                      left operational, while enabled (0x6007)  */
 } drive_fault_t;
+
+/* The protocol on the bus (object 0x2001; STORED: what the store holds,
+ * else the DBC protocol). */
+typedef enum {
+    DRIVE_PROTOCOL_DBC = 0,     /* firmware/proto/haac.dbc                   */
+    DRIVE_PROTOCOL_CANOPEN = 1, /* CiA 301 + CiA 402 (docs/canopen.md)       */
+    DRIVE_PROTOCOL_STORED = 2
+} drive_protocol_t;
 
 /* When a control step runs. */
 typedef enum {
@@ -63,6 +79,9 @@ typedef struct {
     hal_accel_t *accel; /* may be NULL: no vibration sampling */
     hal_wdg_t *wdg;     /* may be NULL: no hardware watchdog   */
     hal_power_t *power; /* may be NULL: no power stage         */
+#if HAAC_CANOPEN
+    hal_nvm_t *nvm;     /* may be NULL: no stored parameters   */
+#endif
 } drive_hal_t;
 
 typedef struct {
@@ -82,6 +101,10 @@ typedef struct {
                                       by more than this (Q16.16 rad) -> fault; 0 off */
     uint32_t sensor_frozen_sets;   /* this many identical sets in a row with a
                                       non-zero velocity -> fault; 0 off           */
+    drive_protocol_t protocol;     /* DRIVE_PROTOCOL_STORED unless the port says */
+    uint8_t node_id;               /* 1..127; 0: the stored one, else 1          */
+    const char *hardware;          /* the port's name (0x1009); may be NULL      */
+    uint32_t serial;               /* serial number (0x1018 sub 4)               */
 } drive_config_t;
 
 /* Counters (all wrap at 2^32). */
@@ -109,7 +132,7 @@ extern const char *const drive_stat_names[DRIVE_STAT_COUNT];
 /* Counter i of st (0 <= i < DRIVE_STAT_COUNT), 0 otherwise. */
 uint32_t drive_stat(const drive_stats_t *st, uint32_t i);
 
-typedef struct {
+typedef struct drive {
     drive_config_t cfg;
     drive_hal_t hal;
     drive_state_t state;
@@ -146,6 +169,12 @@ typedef struct {
     int32_t q_limit_q16;
     int32_t qdot_limit_q16;
     int32_t qddot_limit_q16;
+    drive_protocol_t protocol; /* in force (DBC or CANOPEN)              */
+#if HAAC_CANOPEN
+    drive_config_t boot_cfg;   /* the port's configuration (NMT reset node) */
+    drive_canopen_t co;        /* the node (both protocols: the dictionary) */
+    store_t store;
+#endif
 } drive_t;
 
 /* A configuration with the defaults of docs/protocol.md: HAAC, paper preset,
@@ -186,6 +215,10 @@ typedef struct {
     uint32_t ticks;
     drive_stats_t stats;
 } drive_status_t;
+
+/* The port is leaving: RUN -> IDLE with a zero torque put out (both
+ * protocols; the DBC protocol's Ack is not sent). */
+void drive_shutdown(drive_t *d);
 
 /* Fill *out from d (both non-NULL). */
 void drive_status(const drive_t *d, drive_status_t *out);

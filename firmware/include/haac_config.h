@@ -8,6 +8,8 @@
  *                     1: Q16.16 fixed-point backend (Cortex-M3, no FPU)
  *   HAAC_MAX_JOINTS   upper bound on joints of any model (array sizes)
  *   HAAC_MAX_PARAMS   upper bound on regressor parameters of any model
+ *   HAAC_CANOPEN      1: the drive carries the CANopen stack and the store
+ *                     (both protocols), 0: the DBC protocol only
  *   HAAC_K2_BLOCKS    sub-blocks of the sliding window used for the max in
  *                     eq. (29); the window is exact to one block length
  */
@@ -26,12 +28,19 @@
 #define HAAC_MAX_PARAMS 4
 #endif
 
+#ifndef HAAC_CANOPEN
+#define HAAC_CANOPEN 1
+#endif
+
 #ifndef HAAC_K2_BLOCKS
 #define HAAC_K2_BLOCKS 4
 #endif
 
 #if (HAAC_NUM_FIXED != 0) && (HAAC_NUM_FIXED != 1)
 #error "HAAC_NUM_FIXED must be 0 (float) or 1 (Q16.16)"
+#endif
+#if (HAAC_CANOPEN != 0) && (HAAC_CANOPEN != 1)
+#error "HAAC_CANOPEN must be 0 or 1"
 #endif
 #if (HAAC_MAX_JOINTS < 1) || (HAAC_MAX_JOINTS > 6)
 #error "HAAC_MAX_JOINTS must be in 1..6"

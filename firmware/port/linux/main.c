@@ -19,6 +19,7 @@
 #include "drive.h"
 #include "proto.h"
 #include "linux_port.h"
+#include "nvm_file.h"
 
 typedef struct {
     const char *ifname;
@@ -33,6 +34,10 @@ typedef struct {
     uint32_t jump_mrad;
     uint32_t frozen_sets;
     uint32_t wdg_ms;
+    int protocol;        /* DRIVE_PROTOCOL_*: STORED unless --protocol */
+    uint32_t node_id;    /* 0: the stored one                          */
+    uint32_t serial;
+    const char *store;   /* parameter file, or NULL                    */
     int verbose;
 } options_t;
 
@@ -43,9 +48,10 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: haac-drive --can IFACE [options]\n"
             "\n"
-            "The HAAC joint drive on a SocketCAN interface (protocol: firmware/proto/haac.dbc).\n"
+            "The HAAC joint drive on a SocketCAN interface: the protocol of\n"
+            "firmware/proto/haac.dbc, or CANopen (CiA 301 + CiA 402, docs/canopen.md).\n"
             "It boots into IDLE and waits for commands on the bus; nothing moves before an\n"
-            "explicit Enable command.\n"
+            "explicit Enable command (CANopen: the controlword to OPERATION ENABLED).\n"
             "\n"
             "  --can IFACE          CAN interface (e.g. vcan0)                    [required]\n"
             "  --rate HZ            control rate, 800..10000                     [800]\n"
@@ -60,6 +66,10 @@ static void usage(FILE *f)
             "  --sensor-jump-mrad M position off its velocity's prediction -> fault, 0 off [100]\n"
             "  --sensor-frozen N    identical moving sets in a row -> fault, 0 off [20]\n"
             "  --watchdog-ms MS     process watchdog                             [1000]\n"
+            "  --protocol NAME      dbc | canopen                     [the stored one, else dbc]\n"
+            "  --node-id N          CANopen node-ID, 1..127             [the stored one, else 1]\n"
+            "  --store FILE         stored parameters (created if missing)       [none]\n"
+            "  --serial N           serial number, object 0x1018 sub 4           [0]\n"
             "  -v, --verbose        log state changes;  -q, --quiet  no banner\n"
             "  -h, --help           this text\n");
 }
@@ -103,6 +113,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         {"watchdog-ms", required_argument, 0, 'w'}, {"verbose", no_argument, 0, 'v'},
         {"comm-timeout-wall", required_argument, 0, 'W'}, {"sensor-jump-mrad", required_argument, 0, 'J'},
         {"sensor-frozen", required_argument, 0, 'F'},
+        {"protocol", required_argument, 0, 'P'},   {"node-id", required_argument, 0, 'N'},
+        {"store", required_argument, 0, 'S'},      {"serial", required_argument, 0, 'X'},
         {"quiet", no_argument, 0, 'q'},            {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0},
     };
@@ -116,6 +128,7 @@ static int parse_args(int argc, char **argv, options_t *o)
     o->frozen_sets = 20u;
     o->wdg_ms = 1000u;
     o->verbose = 1;
+    o->protocol = DRIVE_PROTOCOL_STORED;
     while ((c = getopt_long(argc, argv, "vqh", longopts, NULL)) != -1) {
         switch (c) {
         case 'c': o->ifname = optarg; break;
@@ -189,6 +202,29 @@ static int parse_args(int argc, char **argv, options_t *o)
                 return -1;
             }
             break;
+        case 'P':
+            if (strcmp(optarg, "dbc") == 0) {
+                o->protocol = DRIVE_PROTOCOL_DBC;
+            } else if (strcmp(optarg, "canopen") == 0) {
+                o->protocol = DRIVE_PROTOCOL_CANOPEN;
+            } else {
+                fprintf(stderr, "haac-drive: --protocol: expected dbc or canopen, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'N':
+            if (parse_u32(optarg, 1u, 127u, &o->node_id) != 0) {
+                fprintf(stderr, "haac-drive: --node-id: expected 1..127, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'S': o->store = optarg; break;
+        case 'X':
+            if (parse_u32(optarg, 0u, 0xFFFFFFFFu, &o->serial) != 0) {
+                fprintf(stderr, "haac-drive: --serial: expected 0..4294967295, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
         case 'v': o->verbose = 2; break;
         case 'q': o->verbose = 0; break;
         case 'h': usage(stdout); exit(0);
@@ -235,6 +271,7 @@ int main(int argc, char **argv)
     struct hal_accel accel;
     struct hal_wdg wdg;
     struct hal_power power;
+    struct hal_nvm nvm;
     sigset_t mask;
     struct pollfd pfd[3];
     int sfd;
@@ -246,6 +283,9 @@ int main(int argc, char **argv)
         return 2;
     }
     if (linux_can_open(&can, o.ifname) != HAAC_OK) {
+        return 1;
+    }
+    if (o.store != NULL && linux_nvm_open(&nvm, o.store) != HAAC_OK) {
         return 1;
     }
     if (linux_tick_open(&tick) != HAAC_OK) {
@@ -281,6 +321,11 @@ int main(int argc, char **argv)
     cfg.sensor_jump_rad_q16 = (uint32_t)(((uint64_t)o.jump_mrad * 65536u + 500u) / 1000u);
     cfg.sensor_frozen_sets = o.frozen_sets;
     cfg.wdg_timeout_ms = o.wdg_ms;
+    cfg.protocol = (drive_protocol_t)o.protocol;
+    cfg.node_id = (uint8_t)o.node_id;
+    cfg.hardware = "linux-socketcan";
+    cfg.serial = o.serial;
+    hal.nvm = o.store != NULL ? &nvm : NULL;
     hal.can = &can;
     hal.tick = &tick;
     hal.accel = &accel;
@@ -292,6 +337,11 @@ int main(int argc, char **argv)
                 (const char *[]){"haac", "pdac", "smac"}[o.kind], (const char *[]){"paper", "production"}[o.preset],
                 o.numeric, (unsigned)o.rate_hz, o.sync ? "sensor" : "tick", state_names[drive.state],
                 err != HAAC_OK ? ": configuration rejected, " : "", err != HAAC_OK ? haac_err_name(err) : "");
+        fprintf(stderr, "haac-drive: protocol %s, node-ID %u, parameters: %s\n",
+                drive.protocol == DRIVE_PROTOCOL_CANOPEN ? "canopen" : "dbc", (unsigned)drive.co.node.node_id,
+                (const char *[]){"defaults (nothing stored)", "copy A", "copy B", "defaults (bad CRC)",
+                                 "defaults (unknown format version)", "defaults (restored)",
+                                 "defaults (a stored value was refused)"}[drive.store.source]);
     }
     if (err == HAAC_EINVAL) {
         return 1;
@@ -340,7 +390,9 @@ int main(int argc, char **argv)
         }
         last_state = drive.state;
     }
-    if (drive.state == DRIVE_RUN) {
+    if (drive.state == DRIVE_RUN && drive.protocol == DRIVE_PROTOCOL_CANOPEN) {
+        drive_shutdown(&drive);
+    } else if (drive.state == DRIVE_RUN) {
         hal_can_frame_t f;
         memset(&f, 0, sizeof f);
         f.id = HAAC_CAN_COMMAND_FRAME_ID;
@@ -357,5 +409,8 @@ int main(int argc, char **argv)
     }
     linux_tick_close(&tick);
     linux_can_close(&can);
+    if (o.store != NULL) {
+        linux_nvm_close(&nvm);
+    }
     return 0;
 }
