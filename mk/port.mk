@@ -35,7 +35,8 @@ f205_PORT_BACKEND := q16
 
 define PORT_RULES
 $(1)_POUT := $(PORT_OUT)/$(1)
-$(1)_PDEFS := -DSTM32_CHIP=$$($(1)_PORT_CHIP) -DHAAC_NUM_FIXED=$$($(1)_PORT_FIXED)
+# the bench runs the DBC protocol's drive (HAAC_CANOPEN=0: the stack is not in its objects)
+$(1)_PDEFS := -DSTM32_CHIP=$$($(1)_PORT_CHIP) -DHAAC_NUM_FIXED=$$($(1)_PORT_FIXED) -DHAAC_CANOPEN=0
 $(1)_FW_OBJ := $$(patsubst %.c,$$($(1)_POUT)/fw/core/%.o,$(filter-out ctrl_backend_find.c,$(CORE_NEUTRAL))) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_PORT_BACKEND))) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/app/%.o,$(APP_SRC)) \

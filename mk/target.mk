@@ -36,6 +36,7 @@ stm32f4_BACKEND := f32
 stm32f4_CHIP := 405
 stm32f4_CMOCKA := armv7e-m+fp
 stm32f4_TESTMACHINE := mps2-an386
+stm32f4_CANOPEN := 1
 
 cortex-m3-fixed_ARCH := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
 cortex-m3-fixed_FIXED := 1
@@ -43,6 +44,9 @@ cortex-m3-fixed_BACKEND := q16
 cortex-m3-fixed_CHIP := 205
 cortex-m3-fixed_CMOCKA := armv7-m
 cortex-m3-fixed_TESTMACHINE := mps2-an385
+# the DBC protocol only: the stack (~14 KiB) would leave the 64 KiB part
+# almost full (docs/canopen.md, "Sizes")
+cortex-m3-fixed_CANOPEN := 0
 
 # Sections per function/object so the linker drops what the image never
 # calls; .su files for the stack report.
@@ -101,11 +105,16 @@ $$($(1)_OUT)/port/%.o: $(STM32_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) \
-		-DSTM32_CHIP=$$($(1)_CHIP) -c $$< -o $$@
+		-DHAAC_CANOPEN=$$($(1)_CANOPEN) -DSTM32_CHIP=$$($(1)_CHIP) -c $$< -o $$@
 $$($(1)_OUT)/app/%.o: firmware/app/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
-	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -c $$< -o $$@
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) \
+		-c $$< -o $$@
+$$($(1)_OUT)/canopen/%.o: $(CANOPEN_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -c $$< -o $$@
 $$($(1)_OUT)/proto/%.o: firmware/proto/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
@@ -136,7 +145,10 @@ $(1)_IMG_OBJ := $$(patsubst %.c,$$($(1)_OUT)/core/%.o,$(TGT_CORE_NEUTRAL)) \
     $$(patsubst %.c,$$($(1)_OUT)/core/%_$$($(1)_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_BACKEND))) \
     $$(patsubst %.c,$$($(1)_OUT)/port/%.o,$(STM32_SRC)) \
     $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC)) \
-    $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC))
+    $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC)) \
+    $$(if $$(filter 1,$$($(1)_CANOPEN)),$$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(APP_CANOPEN_SRC)) \
+        $$(patsubst %.c,$$($(1)_OUT)/canopen/%.o,$(CANOPEN_SRC)) \
+        $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(CANOPEN_GEN_SRC)))
 $$($(1)_OUT)/haac-drive.elf: $$($(1)_IMG_OBJ) $(STM32_DIR)/stm32f4.ld
 	@$$(if $$(Q),echo "  LD $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_LDFLAGS) --specs=nano.specs -T$(STM32_DIR)/stm32f4.ld \

@@ -907,9 +907,7 @@ haac_err_t drive_store(drive_t *d, uint8_t sets, int restore)
 void drive_reset(drive_t *d)
 {
 #if HAAC_CANOPEN
-    drive_config_t cfg = d->boot_cfg; /* drive_init clears d */
-    drive_hal_t hal = d->hal;
-    (void)drive_init(d, &cfg, &hal);
+    d->reset_pending = 1u; /* at the next tick, outside the node's frame handling */
 #else
     (void)d;
 #endif
@@ -930,20 +928,32 @@ static void start_protocol(drive_t *d)
 haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *hal)
 {
     haac_err_t err;
+    drive_hal_t hal_copy;
 
     if (d == NULL || cfg == NULL || hal == NULL || cfg->backend == NULL || hal->can == NULL ||
         hal->tick == NULL) {
         return HAAC_EINVAL;
     }
+    hal_copy = *hal; /* hal may be &d->hal (drive_reset) */
+#if HAAC_CANOPEN
+    /* everything but the port's configuration, which cfg may be (drive_reset) */
+    if (cfg != &d->boot_cfg) {
+        d->boot_cfg = *cfg;
+    }
+    memset(d, 0, offsetof(drive_t, boot_cfg));
+    memset((uint8_t *)d + offsetof(drive_t, boot_cfg) + sizeof d->boot_cfg, 0,
+           sizeof *d - offsetof(drive_t, boot_cfg) - sizeof d->boot_cfg);
+    d->cfg = d->boot_cfg;
+#else
     memset(d, 0, sizeof *d);
     d->cfg = *cfg;
-    d->hal = *hal;
+#endif
+    d->hal = hal_copy;
     set_state(d, DRIVE_BOOT);
     d->telem_decimation = 1u;
     sampler_init(&d->sampler);
     d->protocol = DRIVE_PROTOCOL_DBC;
 #if HAAC_CANOPEN
-    d->boot_cfg = *cfg;
     boot_node(d);
 #endif
     /* the configuration first, then the tick, then the watchdog: whatever
@@ -1015,6 +1025,11 @@ void drive_on_tick(drive_t *d)
     if (d == NULL) {
         return;
     }
+#if HAAC_CANOPEN
+    if (d->reset_pending) {
+        (void)drive_init(d, &d->boot_cfg, &d->hal); /* NMT reset node */
+    }
+#endif
     d->ticks++;
     if (d->hal.wdg != NULL) {
         hal_wdg_kick(d->hal.wdg);

@@ -171,7 +171,8 @@ typedef struct drive {
     int32_t qddot_limit_q16;
     drive_protocol_t protocol; /* in force (DBC or CANOPEN)              */
 #if HAAC_CANOPEN
-    drive_config_t boot_cfg;   /* the port's configuration (NMT reset node) */
+    uint8_t reset_pending;     /* NMT reset node: drive_init at the next tick */
+    drive_config_t boot_cfg;   /* the port's configuration (drive_init keeps it) */
     drive_canopen_t co;        /* the node (both protocols: the dictionary) */
     store_t store;
 #endif

@@ -53,7 +53,7 @@ haac_err_t drive_set_kind(drive_t *d, uint32_t kind);
 haac_err_t drive_store(drive_t *d, uint8_t sets, int restore);
 
 /* NMT reset node: the drive as after power-on (drive_init with the port's
- * configuration and HAL: the stored parameters, the node). */
+ * configuration and HAL: the stored parameters, the node), at the next tick. */
 void drive_reset(drive_t *d);
 
 /* Joints of the configured model. */

@@ -46,7 +46,12 @@ static drive_t port_drive;
 static volatile uint32_t tick_cyc_max;
 static volatile uint32_t tick_cyc_last;
 static volatile uint8_t tick_cyc_reset;
+#if HAAC_CANOPEN
+/* no NVM yet (flash sectors 10 and 11, docs/canopen.md): nothing is stored */
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, NULL};
+#else
 static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power};
+#endif
 
 void port_app_tick(void)
 {
