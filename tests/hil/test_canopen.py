@@ -22,12 +22,6 @@ from haac.sim.scenario import Scenario
 DURATION_S = 0.3
 NODE = 5
 
-# The drive process does not run the CANopen stack yet (drive.c implements
-# none of drive_int.h; the Linux drive has no --protocol, --node-id, --store):
-# these tests start it with those options. docs/canopen.md, "Where it stands".
-needs_canopen_drive = pytest.mark.skip(reason="the drive does not run the CANopen stack yet "
-                                       "(docs/canopen.md, Where it stands)")
-
 
 def start(iface, tmp_path, name, node_id=NODE, **kw):
     """A master listening, then the drive: (master, process)."""
@@ -39,7 +33,6 @@ def start(iface, tmp_path, name, node_id=NODE, **kw):
     return master, fw
 
 
-@needs_canopen_drive
 def test_identity_pdo_nmt_and_402_transitions(iface, tmp_path):
     """Load the EDS, read the identity by SDO (the name by segmented upload),
     configure the PDOs by SDO, NMT start, the 402 path to OPERATION ENABLED
@@ -74,7 +67,6 @@ def test_identity_pdo_nmt_and_402_transitions(iface, tmp_path):
     assert status == 0
 
 
-@needs_canopen_drive
 def test_csp_case3_torques_equal_the_dbc_run_to_the_bit(iface, tmp_path):
     """Case 3 (HAAC, eq. 26) in CSP with SYNC per step: every torque, raw
     2^-8 N m, equals the DBC protocol's HIL run, and so every position."""
@@ -95,7 +87,6 @@ def test_csp_case3_torques_equal_the_dbc_run_to_the_bit(iface, tmp_path):
     assert m["emergencies"] == []
 
 
-@needs_canopen_drive
 def test_lost_master_heartbeat_faults_and_needs_a_fault_reset(iface, tmp_path):
     """Stop the master's heartbeat while the drive runs: EMCY 0x8130, fault
     reaction, FAULT with zero torque; the heartbeat coming back does not
@@ -142,7 +133,6 @@ def test_lost_master_heartbeat_faults_and_needs_a_fault_reset(iface, tmp_path):
     assert status == 0
 
 
-@needs_canopen_drive
 def test_store_kill_restart_keeps_parameters_and_node_id(iface, tmp_path):
     """Set a parameter and a new node-ID, store (0x1010), kill the process,
     start it again with the same store file and no --node-id: it boots at
@@ -181,7 +171,6 @@ def test_store_kill_restart_keeps_parameters_and_node_id(iface, tmp_path):
         fw.stop()
 
 
-@needs_canopen_drive
 def test_nmt_reset_node_reboots_and_stopped_silences_sdo(iface, tmp_path):
     master, fw = start(iface, tmp_path, "nmt")
     try:
@@ -198,7 +187,6 @@ def test_nmt_reset_node_reboots_and_stopped_silences_sdo(iface, tmp_path):
         fw.stop()
 
 
-@needs_canopen_drive
 def test_two_nodes_on_one_bus_do_not_disturb_each_other(iface, tmp_path):
     """Two CANopen drives (nodes 5 and 6), one master each, the same bus:
     each answers its own SDO and NMT only."""

@@ -319,7 +319,9 @@ def run_canopen(sc, master, progress=True, step_timeout_s=2.0):
         if (k & 63) == 0:
             bar.update(k)
     wall = time.perf_counter() - t0
-    master.controlword(0x07)  # disable operation: zero torque, SWITCHED ON
+    # disable operation (0x07): zero torque, SWITCHED ON; through BaseNode402, which waits
+    # for the statusword to say so (its cached statusword must not stay OPERATION ENABLED)
+    master.node.state = "SWITCHED ON"
     bar.update(n)
     bar.close()
     data = np.array(rows, dtype=float).reshape(n, len(COLUMNS))
