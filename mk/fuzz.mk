@@ -29,9 +29,12 @@ FUZZ_INC := $(FW_INC) -Ifirmware/port/sil
 FUZZ_CORE_OBJ := $(patsubst %.c,$(FUZZ_OUT)/core/%.o,$(CORE_NEUTRAL)) \
                  $(patsubst %.c,$(FUZZ_OUT)/core/%_f32.o,$(CORE_BACKEND) $(CORE_NUM_f32)) \
                  $(patsubst %.c,$(FUZZ_OUT)/core/%_q16.o,$(CORE_BACKEND) $(CORE_NUM_q16))
-FUZZ_OBJ := $(FUZZ_CORE_OBJ) $(patsubst %.c,$(FUZZ_OUT)/app/%.o,$(APP_SRC)) \
-            $(patsubst %.c,$(FUZZ_OUT)/proto/%.o,$(PROTO_SRC)) $(FUZZ_OUT)/port/sil/sil.o \
-            $(FUZZ_OUT)/fuzz_drive.o
+# the drive as the SIL library has it: with the CANopen stack and the store
+# (the DBC protocol runs; mk/canopen.mk compiles the stack's objects here)
+FUZZ_OBJ := $(FUZZ_CORE_OBJ) $(patsubst %.c,$(FUZZ_OUT)/app/%.o,$(APP_SRC) $(APP_CANOPEN_SRC)) \
+            $(patsubst %.c,$(FUZZ_OUT)/proto/%.o,$(PROTO_SRC) $(CANOPEN_GEN_SRC)) \
+            $(patsubst %.c,$(FUZZ_OUT)/canopen/%.o,$(CANOPEN_SRC)) $(FUZZ_OUT)/port/linux/nvm_file.o \
+            $(FUZZ_OUT)/port/sil/sil.o $(FUZZ_OUT)/fuzz_drive.o
 
 $(FUZZ_OUT)/core/%_f32.o: $(CORE_DIR)/%.c
 	@mkdir -p $(@D)
@@ -62,6 +65,11 @@ $(FUZZ_OUT)/port/sil/sil.o: firmware/port/sil/sil.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  FUZZCC  $@")
 	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_INC) -c $< -o $@
+
+$(FUZZ_OUT)/port/linux/nvm_file.o: firmware/port/linux/nvm_file.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  FUZZCC  $@")
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FW_INC) -D_DEFAULT_SOURCE -c $< -o $@
 
 # The harness itself: sanitizers, but no coverage instrumentation, so that
 # libFuzzer's cov/ft count the firmware's edges, not the invariant checks.
@@ -106,8 +114,9 @@ fuzz-corpus:
 # ---- coverage of a corpus (the same sources, the replay main instead of libFuzzer's)
 FUZZ_COV_OUT := $(BUILD)/fuzz-cov
 FUZZ_COV_CFLAGS := -std=c99 $(FPFLAGS) -O0 -g -fprofile-instr-generate -fcoverage-mapping
-FUZZ_COV_SRC := $(addprefix $(CORE_DIR)/,$(CORE_NEUTRAL)) $(addprefix firmware/app/,$(APP_SRC)) \
-                $(addprefix firmware/proto/,$(PROTO_SRC)) firmware/port/sil/sil.c tests/fuzz/fuzz_drive.c \
+FUZZ_COV_SRC := $(addprefix $(CORE_DIR)/,$(CORE_NEUTRAL)) $(addprefix firmware/app/,$(APP_SRC) $(APP_CANOPEN_SRC)) \
+                $(addprefix firmware/proto/,$(PROTO_SRC) $(CANOPEN_GEN_SRC)) $(addprefix $(CANOPEN_DIR)/,$(CANOPEN_SRC)) \
+                firmware/port/linux/nvm_file.c firmware/port/sil/sil.c tests/fuzz/fuzz_drive.c \
                 tests/fuzz/replay_main.c
 FUZZ_COV_BACKEND_SRC := $(addprefix $(CORE_DIR)/,$(CORE_BACKEND))
 LLVM_PROFDATA ?= llvm-profdata

@@ -857,14 +857,13 @@ static int stored_u8(drive_t *d, uint16_t index)
  * (all or none: a refused value means the defaults). */
 static void boot_node(drive_t *d)
 {
-    int v;
     uint8_t node_id = d->cfg.node_id;
 
     if (d->hal.nvm != NULL) {
         (void)store_scan(&d->store, d->hal.nvm);
     }
     if (node_id == 0u) {
-        v = stored_u8(d, HAAC_OD_NODE_ID);
+        int v = stored_u8(d, HAAC_OD_NODE_ID);
         node_id = v >= 1 && v <= 127 ? (uint8_t)v : 1u;
     }
     if (d->cfg.protocol == DRIVE_PROTOCOL_STORED) {
