@@ -58,11 +58,10 @@ $(OUT)/port/%.o: firmware/port/%.c
 	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -D_DEFAULT_SOURCE -c $< -o $@
 
 # the drive as a library for the simulator (ctypes), both backends inside
-# (with the Linux port's NVM on a file for the store; -z defs: no symbol left
-# for the loader to miss)
+# (with the Linux port's NVM on a file for the store)
 $(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) -shared -Wl,-Bsymbolic -Wl,-z,defs -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) \
+	$(Q)$(CC) -shared -Wl,-Bsymbolic -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) \
 		$(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB) $(HOST_LDLIBS)
 
 # the drive as a Linux process on SocketCAN
