@@ -42,6 +42,15 @@ def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
     g.add_argument("--delay", action="store_true", help="one-period measurement delay")
     g.add_argument("--param", action="append", default=[], metavar="NAME[I]=VALUE",
                    help="override a controller parameter, e.g. kf[1]=150 (names: " + ", ".join(PARAM) + ")")
+    w = p.add_argument_group("departures of the simulated world from the nominal one")
+    w.add_argument("--plant-error", default="0,0,0", metavar="E1,E2,E3",
+                   help="errors of the plant's p1, p2, p3 in %%: the simulated arm has P (1 + E/100), the "
+                        "controller is not told (default 0,0,0)")
+    w.add_argument("--q-noise", default="0", metavar="RAD",
+                   help="standard deviation of white Gaussian noise on each measured q (default 0)")
+    w.add_argument("--qdot-noise", default="0", metavar="RAD_S",
+                   help="standard deviation of white Gaussian noise on each measured qdot (default 0)")
+    w.add_argument("--seed", default="0", metavar="N", help="seed of the sensor noise (default 0)")
 
 
 _PARAM_RE = re.compile(r"^([a-z0-9_]+)(?:\[(\d+)\])?=(.+)$")
@@ -88,6 +97,19 @@ def scenario_from_args(args):
         raise UsageError(f"--substeps: {substeps} is outside 1..64")
     limits = param_limits() if args.param else None
     params = [parse_param(item, limits) for item in args.param]
+    parts = args.plant_error.split(",")
+    if len(parts) != 3:
+        raise UsageError(f"--plant-error: expected three percentages E1,E2,E3, got {args.plant_error!r}")
+    plant_error = tuple(positive_float(-90.0, 900.0, "--plant-error")(x) for x in parts)
+    q_noise = positive_float(0.0, 1.0, "--q-noise")(args.q_noise)
+    qdot_noise = positive_float(0.0, 100.0, "--qdot-noise")(args.qdot_noise)
+    try:
+        seed = int(args.seed)
+    except ValueError:
+        raise UsageError(f"--seed: not an integer: {args.seed!r}") from None
+    if not 0 <= seed < 2**63:
+        raise UsageError(f"--seed: {seed} is outside 0..2^63-1")
     return Scenario(controller=args.controller, disturbance=args.disturbance, duration_s=duration,
                     rate_hz=rate, numeric=args.numeric, preset=args.preset, adapt=args.adapt,
-                    substeps=substeps, delay=args.delay, params=params)
+                    substeps=substeps, delay=args.delay, params=params, plant_error_pct=plant_error,
+                    q_noise_rad=q_noise, qdot_noise_rad_s=qdot_noise, seed=seed)

@@ -19,6 +19,9 @@ def add_arguments(p):
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created; replaced files only)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--loop", choices=runner.LOOPS, default="auto",
+                   help="the host loop: compiled (numba, the fast one), python (the reference; the same run "
+                        "to the bit) or auto (compiled where numba is installed; default)")
 
 
 def run(args):
@@ -26,12 +29,13 @@ def run(args):
     check_writable_parent(args.out)
     with OutputDir(args.out) as out:  # created first: an unwritable DIR fails before the run
         link = SilLink(sc)
-        data, info = runner.run(sc, link, progress=not args.quiet)
+        data, info = runner.run(sc, link, progress=not args.quiet, loop=args.loop)
         m = metricsmod.compute(data, info, sc)
         m["link"] = "sil"
+        m["loop"] = info["loop"]
         output.write_run(out, data, m, plot=not args.no_plots, title=sc.label())
     if not args.quiet:
         print(f"{sc.label()}: rms error {m['rms_error_rad'][0]:.3g}, {m['rms_error_rad'][1]:.3g} rad; "
               f"peak torque {m['peak_torque_nm'][0]:.0f}, {m['peak_torque_nm'][1]:.0f} N m; "
-              f"{m['real_time_factor']:.1f}x real time -> {args.out}")
+              f"{m['real_time_factor']:.1f}x real time ({info['loop']} loop) -> {args.out}")
     return 0

@@ -6,9 +6,16 @@ functions do the few messages of the control loop with struct and the
 scalings of firmware/proto/haac.dbc; tests/host/test_protocol.py checks them
 bit-for-bit against cantools on random values. Everything else uses
 haac.proto.Codec (cantools).
+
+The codec works on the payload as two little-endian 32-bit words
+(``sensor_words``, ``torque_fields``); these ``@jitable`` functions are also
+what the compiled loop of haac.sim.fast inlines, on integer views of its frame
+buffers, so both loops encode and decode with this code.
 """
 
 import struct
+
+from haac.jitable import jitable
 
 SENSOR_IDS = (0x100, 0x101)
 TORQUE_ID = 0x110
@@ -39,23 +46,39 @@ TORQUE_SCALE = 256.0       # Torque.TauX raw per N m
 Q_RAW_MAX = 2147483647
 QDOT_RAW_MAX = (1 << 23) - 1
 
-_pack_sensor = struct.Struct("<iI").pack
-_unpack_torque = struct.Struct("<II").unpack
+_pack_words = struct.Struct("<II").pack
+_unpack_words = struct.Struct("<II").unpack
 _ff = struct.Struct("<ff")
+# |x| below these, in raw units, rounds into the signal's range (rounding half away from zero)
+_Q_FIT = Q_RAW_MAX + 0.5
+_QDOT_FIT = QDOT_RAW_MAX + 0.5
 
 
+@jitable
 def _round(x):
-    """Round half away from zero (the DBC encoders' rounding)."""
+    """Round half away from zero (the DBC encoders' rounding); |x| < 2^62."""
     return int(x + 0.5) if x >= 0 else -int(-x + 0.5)
+
+
+@jitable
+def sensor_words(q_rad, qdot_rad_s, seq):
+    """SensorJx payload as (word0, word1, ok); ok is False (words 0) outside the DBC range or
+    for a value that is not finite."""
+    x = q_rad * Q_SCALE
+    y = qdot_rad_s * QDOT_SCALE
+    if not (abs(x) < _Q_FIT and abs(y) < _QDOT_FIT):
+        return 0, 0, False
+    q = _round(x)
+    v = _round(y)
+    return q & 0xFFFFFFFF, (v & 0xFFFFFF) | ((seq & 0xFF) << 24), True
 
 
 def encode_sensor(q_rad, qdot_rad_s, seq):
     """SensorJx payload; raises ValueError outside the DBC range."""
-    q = _round(q_rad * Q_SCALE)
-    v = _round(qdot_rad_s * QDOT_SCALE)
-    if not -Q_RAW_MAX <= q <= Q_RAW_MAX or not -QDOT_RAW_MAX <= v <= QDOT_RAW_MAX:
+    w0, w1, ok = sensor_words(q_rad, qdot_rad_s, seq)
+    if not ok:
         raise ValueError(f"sensor value out of range: q={q_rad} rad, qdot={qdot_rad_s} rad/s")
-    return _pack_sensor(q, (v & 0xFFFFFF) | ((seq & 0xFF) << 24))
+    return _pack_words(w0, w1)
 
 
 def sensor_wire_values(q_rad, qdot_rad_s):
@@ -63,20 +86,24 @@ def sensor_wire_values(q_rad, qdot_rad_s):
     return _round(q_rad * Q_SCALE) / Q_SCALE, _round(qdot_rad_s * QDOT_SCALE) / QDOT_SCALE
 
 
+@jitable
 def _s24(x):
     return x - (1 << 24) if x & 0x800000 else x
 
 
+@jitable
+def torque_fields(lo, hi):
+    """Torque payload words (non-negative ints) -> (tau1_nm, tau2_nm, seq, state, sat1, sat2, ctrl_fault)."""
+    t1 = _s24(lo & 0xFFFFFF)
+    t2 = _s24(((lo >> 24) | (hi << 8)) & 0xFFFFFF)
+    st = (hi >> 24) & 0xFF
+    return (t1 / TORQUE_SCALE, t2 / TORQUE_SCALE, (hi >> 16) & 0xFF, st & 0x3, (st >> 2) & 1, (st >> 3) & 1,
+            (st >> 4) & 1)
+
+
 def decode_torque(data):
     """Torque payload -> (tau1_nm, tau2_nm, seq, state, sat1, sat2, ctrl_fault)."""
-    lo, hi = _unpack_torque(bytes(data[:8]))
-    word = lo | (hi << 32)
-    t1 = _s24(word & 0xFFFFFF)
-    t2 = _s24((word >> 24) & 0xFFFFFF)
-    seq = (word >> 48) & 0xFF
-    st = (word >> 56) & 0xFF
-    return (t1 / TORQUE_SCALE, t2 / TORQUE_SCALE, seq, st & 0x3, (st >> 2) & 1, (st >> 3) & 1,
-            (st >> 4) & 1)
+    return torque_fields(*_unpack_words(bytes(data[:8])))
 
 
 def decode_pair(data):

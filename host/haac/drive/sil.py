@@ -57,6 +57,21 @@ def library():
     return _lib
 
 
+_EXCHANGE = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, ctypes.c_int,
+                             ctypes.c_void_p, ctypes.c_int)
+_exchange_ptr = None
+
+
+def exchange_pointer():
+    """``sil_exchange`` as a ctypes function pointer with plain pointer arguments, which numba
+    can call in nopython mode (haac.sim.fast): (sil_t *s, int tick, const void *in, int n_in,
+    void *out, int max_out) -> int, records as in firmware/port/sil/sil.h."""
+    global _exchange_ptr
+    if _exchange_ptr is None:
+        _exchange_ptr = _EXCHANGE(ctypes.cast(library().sil_exchange, ctypes.c_void_p).value)
+    return _exchange_ptr
+
+
 SYNC_TICK, SYNC_SENSOR = 0, 1
 
 

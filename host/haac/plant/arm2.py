@@ -6,11 +6,14 @@ D, C from eqs. (20)-(21); G with cos q1 in the first row (the Lagrangian of
 the point-mass model; eq. (22) prints cos q2, see docs/interpretation.md) or,
 with ``gravity="printed"``, as printed. Fixed-step RK4 with ``substeps`` per
 control period and the torque held constant over the period (zero-order
-hold). Written with scalar math for speed: a 2x2 system does not profit from
-numpy.
+hold). Written with scalar math: a 2x2 system does not profit from numpy, and
+the module-level functions (``@jitable``) are what haac.sim.fast compiles into
+its loop; ``Arm2Plant`` calls the same functions from Python.
 """
 
 import math
+
+from haac.jitable import jitable
 
 P_TRUE = (11.6052, 3.9570, 5.1441)  # (m1+m2) l1^2, m2 l2^2, m2 l1 l2 (kg m^2)
 G_MPS2 = 9.8
@@ -18,29 +21,89 @@ L1_M = 1.3
 G1 = G_MPS2 / L1_M
 
 
-def _d0(t, q1, q2, v1, v2):
+DISTURBANCES = {
+    0: "none",
+    1: "eq. (26): [3 qd1 sin t, 3 qd2 cos t]",
+    2: "eq. (27): [10 sin t, 10 sin t]",
+    3: "eq. (28): [qd1 + 2 sin q1, 0.7 qd2 + 0.5 sin q2]",
+}
+
+
+@jitable
+def time_terms(kind, t):
+    """(sin t, cos t) as far as disturbance ``kind`` needs them (else 0)."""
+    if kind == 1:
+        return math.sin(t), math.cos(t)
+    if kind == 2:
+        return math.sin(t), 0.0
     return 0.0, 0.0
 
 
-def _d1(t, q1, q2, v1, v2):  # eq. (26) = (25)
-    return 3.0 * v1 * math.sin(t), 3.0 * v2 * math.cos(t)
+@jitable
+def disturbance(kind, st, ct, q1, q2, v1, v2):
+    """tau_d of disturbance ``kind`` (a key of DISTURBANCES), N m; st, ct = time_terms(kind, t)."""
+    if kind == 1:  # eq. (26) = (25)
+        return 3.0 * v1 * st, 3.0 * v2 * ct
+    if kind == 2:  # eq. (27)
+        s = 10.0 * st
+        return s, s
+    if kind == 3:  # eq. (28)
+        return v1 + 2.0 * math.sin(q1), 0.7 * v2 + 0.5 * math.sin(q2)
+    return 0.0, 0.0
 
 
-def _d2(t, q1, q2, v1, v2):  # eq. (27)
-    s = 10.0 * math.sin(t)
-    return s, s
+@jitable
+def accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2):
+    """qdd from eq. (1) for parameters P = (p1, p2, p3), G as printed or not; st, ct =
+    time_terms(kind, t)."""
+    c2 = math.cos(q2)
+    s2 = math.sin(q2)
+    c12 = math.cos(q1 + q2)
+    d11 = p1 + p2 + 2.0 * p3 * c2
+    d12 = p2 + p3 * c2
+    d22 = p2
+    # C(q, qd) qd
+    cv1 = -p3 * s2 * (v2 * v1 + (v1 + v2) * v2)
+    cv2 = p3 * s2 * v1 * v1
+    g1 = p1 * G1 * (c2 if printed else math.cos(q1)) + p3 * G1 * c12
+    g2 = p3 * G1 * c12
+    td1, td2 = disturbance(kind, st, ct, q1, q2, v1, v2)
+    r1 = tau1 - cv1 - g1 - td1
+    r2 = tau2 - cv2 - g2 - td2
+    det = d11 * d22 - d12 * d12
+    return (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
 
 
-def _d3(t, q1, q2, v1, v2):  # eq. (28)
-    return v1 + 2.0 * math.sin(q1), 0.7 * v2 + 0.5 * math.sin(q2)
-
-
-DISTURBANCES = {
-    0: ("none", _d0),
-    1: ("eq. (26): [3 qd1 sin t, 3 qd2 cos t]", _d1),
-    2: ("eq. (27): [10 sin t, 10 sin t]", _d2),
-    3: ("eq. (28): [qd1 + 2 sin q1, 0.7 qd2 + 0.5 sin q2]", _d3),
-}
+@jitable
+def rk4(p1, p2, p3, printed, kind, substeps, t, q1, q2, v1, v2, tau1, tau2, h):
+    """``substeps`` RK4 steps over h seconds with the torque held; returns (t, q1, q2, v1, v2).
+    The disturbance's sin t, cos t are computed once per distinct t (the end of one substep
+    is the start of the next)."""
+    dt = h / substeps
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    st, ct = time_terms(kind, t)
+    for _ in range(substeps):
+        th = t + half
+        te = t + dt
+        sh, ch = time_terms(kind, th)
+        se, ce = time_terms(kind, te)
+        a1, a2 = accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2)
+        b1, b2 = accel(p1, p2, p3, printed, kind, sh, ch, q1 + half * v1, q2 + half * v2, v1 + half * a1,
+                       v2 + half * a2, tau1, tau2)
+        w1, w2 = v1 + half * a1, v2 + half * a2
+        c1, c2 = accel(p1, p2, p3, printed, kind, sh, ch, q1 + half * w1, q2 + half * w2, v1 + half * b1,
+                       v2 + half * b2, tau1, tau2)
+        x1, x2 = v1 + half * b1, v2 + half * b2
+        y1, y2 = v1 + dt * c1, v2 + dt * c2
+        d1, d2 = accel(p1, p2, p3, printed, kind, se, ce, q1 + dt * x1, q2 + dt * x2, y1, y2, tau1, tau2)
+        q1 += sixth * (v1 + 2.0 * w1 + 2.0 * x1 + y1)
+        q2 += sixth * (v2 + 2.0 * w2 + 2.0 * x2 + y2)
+        v1 += sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+        v2 += sixth * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+        t = te
+        st, ct = se, ce
+    return t, q1, q2, v1, v2
 
 
 class Arm2Plant:
@@ -54,7 +117,7 @@ class Arm2Plant:
             raise ValueError(f"unknown gravity variant {gravity}")
         if substeps < 1:
             raise ValueError("substeps must be >= 1")
-        self.dist = DISTURBANCES[disturbance][1]
+        self.kind = int(disturbance)
         self.substeps = int(substeps)
         self.printed = gravity == "printed"
         self.p1, self.p2, self.p3 = (float(x) for x in p)
@@ -65,23 +128,8 @@ class Arm2Plant:
     # -- dynamics -----------------------------------------------------------
     def accel(self, t, q1, q2, v1, v2, tau1, tau2):
         """qdd from eq. (1)."""
-        p1, p2, p3 = self.p1, self.p2, self.p3
-        c2 = math.cos(q2)
-        s2 = math.sin(q2)
-        c12 = math.cos(q1 + q2)
-        d11 = p1 + p2 + 2.0 * p3 * c2
-        d12 = p2 + p3 * c2
-        d22 = p2
-        # C(q, qd) qd
-        cv1 = -p3 * s2 * (v2 * v1 + (v1 + v2) * v2)
-        cv2 = p3 * s2 * v1 * v1
-        g1 = p1 * G1 * (c2 if self.printed else math.cos(q1)) + p3 * G1 * c12
-        g2 = p3 * G1 * c12
-        td1, td2 = self.dist(t, q1, q2, v1, v2)
-        r1 = tau1 - cv1 - g1 - td1
-        r2 = tau2 - cv2 - g2 - td2
-        det = d11 * d22 - d12 * d12
-        return (d22 * r1 - d12 * r2) / det, (d11 * r2 - d12 * r1) / det
+        st, ct = time_terms(self.kind, t)
+        return accel(self.p1, self.p2, self.p3, self.printed, self.kind, st, ct, q1, q2, v1, v2, tau1, tau2)
 
     def energy(self):
         """Kinetic + potential energy (J) of the arm (for tests)."""
@@ -100,31 +148,10 @@ class Arm2Plant:
 
     def step(self, tau, h):
         """Advance by h seconds with constant torque tau (zero-order hold)."""
-        tau1, tau2 = float(tau[0]), float(tau[1])
-        n = self.substeps
-        dt = h / n
-        half = 0.5 * dt
-        sixth = dt / 6.0
-        acc = self.accel
-        q1, q2 = self.q
-        v1, v2 = self.qd
-        t = self.t
-        for _ in range(n):
-            a1, a2 = acc(t, q1, q2, v1, v2, tau1, tau2)
-            b1, b2 = acc(t + half, q1 + half * v1, q2 + half * v2, v1 + half * a1, v2 + half * a2, tau1, tau2)
-            w1, w2 = v1 + half * a1, v2 + half * a2
-            c1, c2 = acc(t + half, q1 + half * w1, q2 + half * w2, v1 + half * b1, v2 + half * b2, tau1, tau2)
-            x1, x2 = v1 + half * b1, v2 + half * b2
-            y1, y2 = v1 + dt * c1, v2 + dt * c2
-            d1, d2 = acc(t + dt, q1 + dt * x1, q2 + dt * x2, y1, y2, tau1, tau2)
-            q1 += sixth * (v1 + 2.0 * w1 + 2.0 * x1 + y1)
-            q2 += sixth * (v2 + 2.0 * w2 + 2.0 * x2 + y2)
-            v1 += sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
-            v2 += sixth * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
-            t += dt
+        self.t, q1, q2, v1, v2 = rk4(self.p1, self.p2, self.p3, self.printed, self.kind, self.substeps, self.t,
+                                     self.q[0], self.q[1], self.qd[0], self.qd[1], float(tau[0]), float(tau[1]), h)
         self.q = [q1, q2]
         self.qd = [v1, v2]
-        self.t = t
 
     def rhs(self, t, y, tau):
         """State derivative for scipy.integrate (tests)."""

@@ -5,6 +5,7 @@ import numpy as np
 from haac.sim.runner import COLUMNS
 
 IDX = {c: i for i, c in enumerate(COLUMNS)}
+TAIL_S = 2.0  # the end of a run for max_abs_error_last_2s_rad (claim C6)
 
 
 def compute(data, info, scenario):
@@ -18,7 +19,10 @@ def compute(data, info, scenario):
     dtau = np.abs(np.diff(tau[half:], axis=0))
     span = (len(t) - half) * h
     d2 = np.abs(np.diff(tau[half:], n=2, axis=0))
-    p_final = data[-1, [IDX["phat1"], IDX["phat2"], IDX["phat3"]]]
+    p_hat = data[:, [IDX["phat1"], IDX["phat2"], IDX["phat3"]]]
+    p_final = p_hat[-1]
+    p_true = np.array(scenario.plant_p)
+    tail = int(round(TAIL_S / h))
     return {
         "scenario": scenario.as_dict(),
         "rms_error_rad": [float(x) for x in np.sqrt(np.mean(e[half:] ** 2, axis=0))],
@@ -28,7 +32,9 @@ def compute(data, info, scenario):
         "torque_tv_per_s": [float(x) for x in dtau.sum(axis=0) / span],
         "torque_chatter_nm": [float(x) for x in d2.mean(axis=0)],
         "p_hat_final": [float(x) for x in p_final],
-        "p_true": [11.6052, 3.9570, 5.1441],
+        "p_hat_abs_error_second_half": [float(np.mean(np.abs(p_hat[half:, j] - p_true[j]))) for j in range(3)],
+        "max_abs_error_last_2s_rad": [float(x) for x in np.max(np.abs(e[-tail:]), axis=0)],
+        "p_true": [float(x) for x in p_true],
         "wall_time_s": float(info["wall_time_s"]),
         "real_time_factor": float(len(t) * h / info["wall_time_s"]) if info["wall_time_s"] > 0 else None,
         "steps": int(len(t)),

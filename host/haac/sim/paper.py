@@ -9,18 +9,13 @@ metrics.json, with the thresholds written next to each claim.
 import json
 import math
 
-import numpy as np
-
 from haac.sim import metrics as metricsmod
 from haac.sim import output, plots, runner
 from haac.sim.link import SilLink
-from haac.sim.runner import COLUMNS
 from haac.sim.scenario import Scenario
 
-I = {c: i for i, c in enumerate(COLUMNS)}
 READINGS = ("literal", "gamma")
 NUMERICS = ("float", "fixed")
-P1_TRUE = 11.6052
 
 CLAIMS = {
     "C1": "HAAC has smaller tracking errors than PD-AC and SM-AC",
@@ -59,21 +54,17 @@ def scenarios(duration_s=10.0, rate_hz=800.0):
     return out
 
 
-def _p1_err(data):
-    half = len(data) // 2
-    return float(np.mean(np.abs(data[half:, I["phat1"]] - P1_TRUE)))
-
-
-def _tail_max(data, h, seconds=2.0):
-    n = int(round(seconds / h))
-    return float(np.max(np.abs(data[-n:, [I["e1_rad"], I["e2_rad"]]])))
-
-
 def judge(runs, num, rd):
     """Claims C1-C6 for one backend and one reading: {claim: (ok, evidence)}."""
     m = {k: v["metrics"] for k, v in runs.items()}
-    hk, pk, sk = f"haac-d1-{num}-{rd}", f"pdac-d1-{num}-{rd}", f"smac-d1-{num}"
-    H, P, S = m[hk], m[pk], m[sk]
+    hk = f"haac-d1-{num}-{rd}"
+    return judge_metrics(m[hk], m[f"pdac-d1-{num}-{rd}"], m[f"smac-d1-{num}"], m[f"haac-d2-{num}-{rd}"],
+                         m[f"haac-d3-{num}-{rd}"])
+
+
+def judge_metrics(H, P, S, H2, H3):
+    """Claims C1-C6 from the metrics (haac.sim.metrics) of HAAC, PD-AC and SM-AC under (26)
+    and of HAAC under (27) and (28): {claim: (ok, evidence)}."""
     res = {}
     rh, rp, rs = H["rms_error_rad"], P["rms_error_rad"], S["rms_error_rad"]
     ok = all(rh[j] < rp[j] and rh[j] < rs[j] for j in range(2))
@@ -86,15 +77,13 @@ def judge(runs, num, rd):
     res["C3"] = (1.5 <= ratio <= 2.5, f"peak |tau| PD-AC {pp:.0f} N m / HAAC {ph:.0f} N m = {ratio:.2f}")
     ch, cp, cs = (sum(x["torque_chatter_nm"]) for x in (H, P, S))
     res["C4"] = (cs >= 10 * ch and ch <= 2 * cp,
-                 f"chatter (N m) SM-AC {cs:.3g}, HAAC {ch:.3g}, PD-AC {cp:.3g} (SM-AC/HAAC {cs / ch:.0f}x); "
+                 f"chatter (N m) SM-AC {cs:.3g}, HAAC {ch:.3g}, PD-AC {cp:.3g} (SM-AC/HAAC "
+                 f"{cs / ch if ch > 0 else math.inf:.0f}x); "
                  f"TV/s SM-AC {sum(S['torque_tv_per_s']):.0f}, HAAC {sum(H['torque_tv_per_s']):.0f}")
-    eh, ep = _p1_err(runs[hk]["data"]), _p1_err(runs[pk]["data"])
+    eh, ep = H["p_hat_abs_error_second_half"][0], P["p_hat_abs_error_second_half"][0]
     res["C5"] = (eh < ep, f"mean |p1-hat - p1| HAAC {eh:.3f}, PD-AC {ep:.3f} (final HAAC "
-                          f"{H['p_hat_final'][0]:.3f}, PD-AC {P['p_hat_final'][0]:.3f}, true {P1_TRUE})")
-    tails = []
-    for d in (1, 2, 3):
-        key = hk if d == 1 else f"haac-d{d}-{num}-{rd}"
-        tails.append(_tail_max(runs[key]["data"], runs[key]["scenario"].h))
+                          f"{H['p_hat_final'][0]:.3f}, PD-AC {P['p_hat_final'][0]:.3f}, true {H['p_true'][0]:g})")
+    tails = [max(x["max_abs_error_last_2s_rad"]) for x in (H, H2, H3)]
     res["C6"] = (all(x < 0.01 for x in tails),
                  "max |e| last 2 s (rad): " + ", ".join(f"({25 + d}) {x:.2e}" for d, x in zip((1, 2, 3), tails)))
     return res

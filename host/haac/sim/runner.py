@@ -3,6 +3,13 @@
 Lockstep: every step the host sends the sensor set of step k (SensorJ1/J2
 with Seq = k mod 256) and waits for the Torque frame with that Seq before the
 plant advances, so a run is deterministic and the same over any link.
+
+Two implementations of the loop give the same run to the bit
+(tests/host/test_fast_sil.py): the Python loop below, the reference, which
+serves every link, the realtime mode and ``on_step`` callbacks (fault
+injection, HIL); and the compiled loop of haac.sim.fast (numba), which serves
+the lockstep run over a plain ``SilLink`` when numba is installed, about 50
+times faster. ``loop="auto"`` picks the compiled one where it applies.
 """
 
 import math
@@ -11,7 +18,8 @@ import time
 import numpy as np
 
 from haac.drive import frames
-from haac.errors import HaacError
+from haac.errors import HaacError, UsageError
+from haac.jitable import jitable
 from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
 from haac.sim import link as linkmod
@@ -25,9 +33,36 @@ COLUMNS = ["t_s", "q1_rad", "q2_rad", "qd1_rad", "qd2_rad", "e1_rad", "e2_rad", 
            "kappa2_2"]
 
 
+LOOPS = ("auto", "compiled", "python")
+CHUNK = 4096  # steps per block of sensor noise (and per call of the compiled loop)
+
+
+@jitable
 def desired(t):
     """Eq. (23): the reference the drive tracks, for the errors in run.csv."""
     return math.sin(TWO_PI * t), math.cos(TWO_PI * t)
+
+
+class SensorNoise:
+    """White Gaussian noise on the measured (q1, q2, qdot1, qdot2), in blocks of CHUNK steps
+    from the scenario's seed, so that both loops add the same numbers."""
+
+    def __init__(self, sc):
+        self.rng = np.random.default_rng(sc.seed)
+        self.std = np.array([sc.q_noise_rad, sc.q_noise_rad, sc.qdot_noise_rad_s, sc.qdot_noise_rad_s])
+
+    def block(self, n):
+        return self.rng.standard_normal((n, 4)) * self.std
+
+
+def make_plant(sc):
+    return Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps, p=sc.plant_p,
+                     gravity="printed" if sc.model == "arm2-printed" else "corrected")
+
+
+def compiled_applies(link, on_step=None, realtime=False):
+    """Whether the compiled loop can run this: a plain SilLink in lockstep, no callback."""
+    return type(link) is linkmod.SilLink and on_step is None and not realtime
 
 
 # eq. (23) as TrajSet fields (joint, field, value): amp, freq, phase, offset, rate
@@ -59,8 +94,12 @@ def _sleep_until(t):
 
 
 def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=False, telem_decimation=None,
-        maybe_timeout_s=0.5):
+        maybe_timeout_s=0.5, loop="auto"):
     """Run scenario sc over link; returns (data array [steps x COLUMNS], info).
+
+    loop: "python" (the reference), "compiled" (haac.sim.fast; UsageError where it does not
+    apply or numba is missing) or "auto" (compiled where it applies, else Python);
+    info["loop"] says which ran.
 
     Lockstep (default): each step waits for its torque (up to step_timeout_s).
     realtime: step k starts at t0 + k h on the wall clock; its torque must
@@ -73,15 +112,37 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     step (100 Hz) in realtime, which keeps a real 1 Mbit/s bus under 50 %
     (docs/protocol.md); run.csv holds the last received values.
     """
+    if loop not in LOOPS:
+        raise UsageError(f"loop: {loop!r} is not one of {', '.join(LOOPS)}")
+    fast = None
+    if loop != "python" and compiled_applies(link, on_step, realtime):
+        try:
+            from haac.sim import fast
+        except ImportError:
+            if loop == "compiled":
+                raise UsageError("loop compiled: numba is not installed") from None
+    elif loop == "compiled":
+        raise UsageError("loop compiled: only for a lockstep run over SilLink without on_step")
     if telem_decimation is None:
         telem_decimation = 8 if realtime else 1
-    plant = Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps,
-                      gravity="printed" if sc.model == "arm2-printed" else "corrected")
+    plant = make_plant(sc)
+    noise = SensorNoise(sc) if sc.noisy else None
+    configure(link, sc, telem_decimation)
+    if fast is not None:
+        bar = Progress(sc.steps, f"{sc.label()}", enabled=progress)
+        out, info = fast.run_loop(sc, link, plant, noise, bar, step_timeout_s)
+        linkmod.command(link, CMD_DISABLE)
+        bar.update(sc.steps)
+        bar.close()
+        return out, info
+    return _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, realtime, maybe_timeout_s)
+
+
+def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, realtime, maybe_timeout_s):
     h = sc.h
     n = sc.steps
     rows = []
     record = rows.append
-    configure(link, sc, telem_decimation)
     enc = frames.encode_sensor
     dec_t = frames.decode_torque
     dec_p = frames.decode_pair
@@ -116,6 +177,11 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
             prev = (q1, q2, v1, v2)
         else:
             m = (q1, q2, v1, v2)
+        if noise is not None:
+            if k % CHUNK == 0:
+                nz = noise.block(min(CHUNK, n - k)).tolist()
+            z = nz[k % CHUNK]
+            m = (m[0] + z[0], m[1] + z[1], m[2] + z[2], m[3] + z[3])
         send(id1, enc(m[0], m[2], seq))
         send(id2, enc(m[1], m[3], seq))
         expect = link.torque_expected()
@@ -187,7 +253,8 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     bar.update(n)
     bar.close()
     out = np.array(rows, dtype=float).reshape(n, len(COLUMNS))
-    info = {"wall_time_s": wall, "steps": n, "late_torques": late_torques, "foreign_frames": foreign}
+    info = {"wall_time_s": wall, "steps": n, "late_torques": late_torques, "foreign_frames": foreign,
+            "loop": "python"}
     if realtime:
         info.update(latency_s=latency, lateness_s=lateness, deadline_misses=misses)
     return out, info

@@ -1,6 +1,11 @@
-"""What a run is: controller, disturbance, rate, numeric backend, options."""
+"""What a run is: controller, disturbance, rate, numeric backend, options,
+and the departures of the simulated world from the nominal one (plant
+parameter errors, sensor noise, measurement delay)."""
 
+import math
 from dataclasses import asdict, dataclass, field
+
+from haac.plant.arm2 import P_TRUE
 
 CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}
 PRESETS = {"paper": 0, "production": 1}
@@ -35,6 +40,12 @@ class Scenario:
     substeps: int = 4               # RK4 substeps per control period
     delay: bool = False             # one-period measurement delay
     params: list = field(default_factory=list)  # extra (name, index, value)
+    # the plant's P = (p1, p2, p3) is P_TRUE * (1 + error / 100); the controller is not told
+    plant_error_pct: tuple = (0.0, 0.0, 0.0)
+    # white Gaussian noise added to each measured sample (standard deviations), drawn from seed
+    q_noise_rad: float = 0.0
+    qdot_noise_rad_s: float = 0.0
+    seed: int = 0
 
     def __post_init__(self):
         if self.controller not in CONTROLLERS:
@@ -45,6 +56,24 @@ class Scenario:
             raise ValueError(f"unknown preset {self.preset!r}")
         if self.adapt not in ADAPT_READINGS:
             raise ValueError(f"unknown reading of eq. (9) {self.adapt!r}")
+        self.plant_error_pct = tuple(float(x) for x in self.plant_error_pct)
+        if len(self.plant_error_pct) != 3 or not all(-90.0 <= x <= 900.0 for x in self.plant_error_pct):
+            raise ValueError(f"plant_error_pct: three errors in -90..900 %, got {self.plant_error_pct!r}")
+        for name in ("q_noise_rad", "qdot_noise_rad_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"{name}: a standard deviation >= 0, got {v!r}")
+        if not 0 <= self.seed < 2**63:
+            raise ValueError(f"seed: 0..2^63-1, got {self.seed!r}")
+
+    @property
+    def plant_p(self):
+        """The simulated plant's (p1, p2, p3), kg m^2."""
+        return tuple(p * (1.0 + e / 100.0) for p, e in zip(P_TRUE, self.plant_error_pct))
+
+    @property
+    def noisy(self):
+        return self.q_noise_rad > 0.0 or self.qdot_noise_rad_s > 0.0
 
     @property
     def period_us(self):
@@ -75,4 +104,5 @@ class Scenario:
         d = asdict(self)
         d["period_us"] = self.period_us
         d["adapt_gain"] = ADAPT_READINGS[self.adapt]
+        d["plant_error_pct"] = list(self.plant_error_pct)
         return d

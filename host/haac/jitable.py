@@ -1,0 +1,22 @@
+"""Pure-Python functions that the compiled simulation loop also inlines.
+
+``@jitable`` marks a function of scalars that numba can compile (no objects,
+no dicts). It returns the function unchanged, so every Python caller runs the
+Python code; haac.sim.fast registers the marked functions with numba when it
+is imported, and its compiled loop then inlines the same source. One source
+for the reference loop and the compiled loop is what makes the two agree to
+the bit (tests/host/test_fast_sil.py).
+"""
+
+from collections.abc import Callable
+from typing import TypeVar
+
+F = TypeVar("F", bound=Callable)
+
+MARKED: list[Callable] = []
+
+
+def jitable(fn: F) -> F:
+    """Mark ``fn`` for inlining into compiled code; returns ``fn`` itself."""
+    MARKED.append(fn)
+    return fn
