@@ -13,7 +13,7 @@ import sys
 from haac import __version__
 from haac.errors import HaacError
 
-COMMANDS = ["sim", "paper", "hil", "vib", "bench"]
+COMMANDS = ["sim", "sweep", "paper", "hil", "vib", "bench"]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -6,9 +6,11 @@ raised yields its exception object instead of a result, so one bad task does
 not end the others. The same ``fn`` serves every engine:
 
 * ``scheduler=None`` (default): a process pool of ``workers`` processes
-  (default: the machine's cores). A worker process that dies (killed, out of
-  memory, a crash in C) breaks the pool; the pool is started again and the
-  tasks that were in flight are run again, up to ``MAX_ATTEMPTS`` times each.
+  (default: the machine's cores), forked from a server process that has
+  imported ``fn``'s module once (multiprocessing's forkserver), so a new pool
+  starts in milliseconds. A worker process that dies (killed, out of memory,
+  a crash in C) breaks the pool; the pool is started again and the tasks that
+  were in flight are run again, up to ``MAX_ATTEMPTS`` times each.
 * ``scheduler="local"``: a ``dask.distributed.LocalCluster`` of ``workers``
   single-threaded worker processes on this machine.
 * ``scheduler="HOST:PORT"`` (or ``tcp://HOST:PORT``): a running Dask
@@ -111,7 +113,9 @@ def _run_pool(fn: Callable[[Any], Any], tasks: Iterable[Any],
     retry: list[tuple[int, Any]] = []      # (index, task) whose worker died, to run again
     attempts: dict[int, int] = {}
     limit = workers * IN_FLIGHT_PER_WORKER
-    ctx = multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    if fn.__module__ != "__main__":
+        ctx.set_forkserver_preload([fn.__module__])  # heeded when the server starts (once per process)
     exhausted = False
     while True:
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)

@@ -1,16 +1,16 @@
 """haac bench: benchmarks that print numbers (no pass/fail; docs/performance.md).
 
   haac bench sim   real-time factor of the 10 s case 3 SIL run (800 Hz, 4 RK4
-                   substeps), and where the time goes (cProfile)
+                   substeps), where the time goes (each part timed alone) and
+                   the compile time of the compiled loop
+  haac bench sweep runs per minute of 10 s case 3 runs with 1 and 2 workers
   haac bench hil   lockstep steps per second over CAN; where vcan is native,
                    realtime round trip p50/p99/p99.9 and deadline misses
   haac bench vib   vibration chain throughput and peak memory (haac.vib.bench)
 """
 
-import cProfile
-import io
 import json
-import pstats
+import os
 import time
 
 from haac.errors import UsageError
@@ -20,22 +20,34 @@ from haac.sim.link import SilLink
 from haac.sim.scenario import Scenario
 
 NAME = "bench"
-HELP = "benchmarks that print numbers: sim (real-time factor), hil (CAN round trip), vib (throughput)"
+HELP = "benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), vib"
 DESCRIPTION = __doc__
 
 
 def add_arguments(p):
     sub = p.add_subparsers(dest="bench", metavar="WHAT", required=True, parser_class=type(p))
-    s = sub.add_parser("sim", help="real-time factor of the SIL run",
+    s = sub.add_parser("sim", help="real-time factor of the SIL run, where the time goes, compile time",
                        description="Real-time factor (simulated s per wall s) of the paper's case 3 SIL run: "
-                                   "HAAC, disturbance (26), the firmware's float core in the loop, the Python "
-                                   "plant. Target 100x on one core. Prints the figure and a cProfile split "
-                                   "(plant, ctypes, frames, loop).")
+                                   "HAAC, disturbance (26), the firmware's float core in the loop, the plant, "
+                                   "compiled (haac.sim.fast), on one thread. Goal 500x, stretch 1000x. Prints "
+                                   "the figure, the Python loop's for comparison, the time of each part of the "
+                                   "loop (plant, drive, frames, loop, setup), each timed alone over the run's "
+                                   "own inputs, and the first-call compile time with and without the cache.")
     s.add_argument("--duration", type=float, default=10.0, metavar="S", help="simulated seconds (default 10)")
     s.add_argument("--rate", type=float, default=800.0, metavar="HZ", help="control rate (default 800 Hz)")
     s.add_argument("--substeps", type=int, default=4, metavar="N", help="RK4 substeps per period (default 4)")
-    s.add_argument("--repeat", type=int, default=3, help="runs; the best is reported (default 3)")
+    s.add_argument("--repeat", type=int, default=5, help="runs; the best is reported (default 5)")
+    s.add_argument("--no-compile", action="store_true", help="skip the compile-time measurement (two processes)")
     s.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    w = sub.add_parser("sweep", help="runs/min of 10 s case-3 runs with 1 and 2 workers",
+                       description="Runs per minute of a sweep of 10 s case-3 SIL runs (haac.engine with the "
+                                   "sweep's run function) with 1 and with 2 workers: steady (after each worker's "
+                                   "start-up) and end to end. Goals: >= 1000 runs/min on 2 cores, scaling 1 -> 2 "
+                                   "workers >= 1.8x.")
+    w.add_argument("--runs", type=int, default=400, help="runs per worker count (default 400)")
+    w.add_argument("--workers", default="1,2", metavar="N,M", help="worker counts (default 1,2)")
+    w.add_argument("--scheduler", default=None, metavar="ADDRESS|local", help="Dask instead of the process pool")
+    w.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     h = sub.add_parser("hil", help="lockstep steps/s and realtime round trip over CAN",
                        description="Starts the firmware process on IFACE and measures lockstep steps per second; "
                                    "then, unless --no-realtime, a realtime run at 800 Hz: round-trip latency "
@@ -61,11 +73,28 @@ def add_arguments(p):
         v.set_defaults(_bench_run=vibbench.run)
 
 
+def _load_note():
+    """The load average against the cores, and a warning when others use the machine."""
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        return None, ""
+    cores = os.cpu_count() or 1
+    note = (f"load average {load:.2f} on {cores} cores" +
+            (": the machine is busy, the numbers are pessimistic and noisy (measure when `uptime` is quiet)"
+             if load > 0.5 else ": quiet"))
+    return load, note
+
+
 def bench_sim(args):
     if not 0.1 <= args.duration <= 600 or not 1 <= args.substeps <= 64 or args.repeat < 1:
         raise UsageError("duration 0.1..600 s, substeps 1..64, repeat >= 1")
+    from haac.sim import perf
+
     sc = Scenario(controller="haac", disturbance=1, duration_s=args.duration, rate_hz=args.rate,
                   substeps=args.substeps)
+    load0, note = _load_note()
+    runner.run(sc, SilLink(sc), progress=False)  # compiled or loaded from the cache
     best = None
     for _ in range(args.repeat):
         link = SilLink(sc)
@@ -74,39 +103,90 @@ def bench_sim(args):
         wall = time.perf_counter() - t0
         best = wall if best is None else min(best, wall)
     rtf = sc.duration_s / best
-    prof = cProfile.Profile()
-    link = SilLink(sc)
-    prof.enable()
-    runner.run(sc, link, progress=False)
-    prof.disable()
-    st = pstats.Stats(prof)
-    total = sum(v[2] for v in st.stats.values())
-    groups = {"plant (RK4, haac.plant)": 0.0, "drive (ctypes call into the firmware)": 0.0,
-              "frame encode/decode (haac.drive.frames)": 0.0, "loop, recording, rest": 0.0}
-    for (fn, _line, name), v in st.stats.items():
-        tt = v[2]
-        if "plant" in fn:
-            groups["plant (RK4, haac.plant)"] += tt
-        elif "drive/sil.py" in fn or name in ("exchange",):
-            groups["drive (ctypes call into the firmware)"] += tt
-        elif "frames.py" in fn:
-            groups["frame encode/decode (haac.drive.frames)"] += tt
-        else:
-            groups["loop, recording, rest"] += tt
-    out = io.StringIO()
-    st.stream = out
-    st.sort_stats("tottime").print_stats(8)
-    res = {"real_time_factor": rtf, "wall_time_s": best, "simulated_s": sc.duration_s, "steps": sc.steps,
-           "rate_hz": sc.rate_hz, "substeps": sc.substeps, "target": 100.0,
-           "profile_share": {k: v / total for k, v in groups.items()}}
-    print(f"bench sim: case 3 (HAAC, disturbance 26), {sc.duration_s:g} s at {sc.rate_hz:g} Hz, "
-          f"{sc.substeps} RK4 substeps, best of {args.repeat}")
-    print(f"  wall {best:.3f} s -> real-time factor {rtf:.1f}x  (target >= 100x: "
-          f"{'met' if rtf >= 100 else 'MISSED'})")
-    print(f"  per step {best / sc.steps * 1e6:.1f} us")
-    print("  where the time goes (cProfile, self time):")
-    for k, v in res["profile_share"].items():
-        print(f"    {v * 100:5.1f} %  {k}")
+    t0 = time.perf_counter()
+    runner.run(sc, SilLink(sc), progress=False, loop="python")
+    py_rtf = sc.duration_s / (time.perf_counter() - t0)
+    parts = perf.time_parts(sc, repeat=args.repeat)
+    steps = sc.steps
+    named = {"plant: RK4, 4 evaluations of eq. (1) per substep (numba)": parts["plant"],
+             "drive: sil_exchange, the firmware's step with its frame handling (C)": parts["drive"],
+             "frames: encode 2 sensor frames, decode torque and telemetry (numba)": parts["frames"]}
+    named["loop: queue, recording, the rest (loop total minus the parts)"] = max(
+        0.0, parts["loop_total"] - sum(named.values()))
+    named["setup: boot the SIL drive, configure it over frames, disable (Python)"] = parts["setup"]
+    total = sum(named.values())
+    comp = perf.compile_times() if not args.no_compile else None
+    load1, note1 = _load_note()
+    res = {"real_time_factor": rtf, "wall_time_s": best, "simulated_s": sc.duration_s, "steps": steps,
+           "rate_hz": sc.rate_hz, "substeps": sc.substeps, "loop": info["loop"], "goal": 500.0, "stretch": 1000.0,
+           "python_loop_real_time_factor": py_rtf, "parts_s": named, "compile": comp,
+           "load_average": [load0, load1], "frames_from_drive_per_step": parts["frames_out_per_step"]}
+    print(f"bench sim: case 3 (HAAC, disturbance 26, float core), {sc.duration_s:g} s at {sc.rate_hz:g} Hz, "
+          f"{sc.substeps} RK4 substeps, one thread, {info['loop']} loop, best of {args.repeat}")
+    print(f"  {note1 or note}")
+    print(f"  wall {best * 1e3:.1f} ms -> real-time factor {rtf:.0f}x  (goal >= 500x: "
+          f"{'met' if rtf >= 500 else 'MISSED'}; stretch 1000x: {'met' if rtf >= 1000 else 'missed'})")
+    print(f"  per step {best / steps * 1e6:.2f} us; the Python loop (the reference): {py_rtf:.1f}x")
+    print(f"  where the time goes (each part timed alone over this run's own inputs, best of {args.repeat}; "
+          f"{parts['frames_out_per_step']:.1f} frames from the drive per step):")
+    for k, v in named.items():
+        print(f"    {v / total * 100:5.1f} %  {v / steps * 1e6:6.3f} us/step  {k}")
+    if comp:
+        e, c = comp["empty"], comp["cached"]
+        print(f"  first call in a fresh process: compile {e['first_run_s']:.2f} s (empty cache), "
+              f"{c['first_run_s']:.2f} s with the cache; import of the compiled loop (numba) "
+              f"{c['import_s']:.2f} s")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(res, f, indent=2)
+    return 0
+
+
+def bench_sweep(args):
+    from haac import engine
+    from haac.sweep.worker import run_one
+    from haac.sweep.spec import parse
+
+    if args.runs < 10:
+        raise UsageError("--runs: at least 10")
+    try:
+        counts = [int(x) for x in args.workers.split(",")]
+    except ValueError:
+        raise UsageError(f"--workers: a list of counts like 1,2, got {args.workers!r}") from None
+    if not counts or any(c < 1 for c in counts):
+        raise UsageError("--workers: counts >= 1")
+    # 10 s case-3 runs, each with its own sensor-noise seed so that no two are the same
+    spec = parse({"base": {"controller": "haac", "disturbance": 1, "duration_s": 10.0, "sensor.q_noise_rad": 1e-6},
+                  "grid": {"seed": list(range(args.runs))}}, "bench")
+    tasks = list(spec.runs())
+    load0, note = _load_note()
+    res = {"runs": args.runs, "duration_s": 10.0, "engine": args.scheduler or "process pool", "by_workers": {}}
+    print(f"bench sweep: {args.runs} runs of case 3 (10 s, 800 Hz) per worker count, "
+          f"engine {res['engine']}, runs/min")
+    print(f"  {note}")
+    for w in counts:
+        t0 = time.perf_counter()
+        stamps = []
+        failed = 0
+        for _i, r in engine.run_tasks(run_one, tasks, workers=w, scheduler=args.scheduler):
+            stamps.append(time.perf_counter() - t0)
+            failed += isinstance(r, BaseException) or r["row"]["error"] is not None
+        total = stamps[-1]
+        warm = min(len(stamps) - 1, 4 * w)  # after each worker's start-up (spawn, imports, cache load)
+        steady = (len(stamps) - warm) / (stamps[-1] - stamps[warm - 1]) * 60 if warm else len(stamps) / total * 60
+        res["by_workers"][w] = {"runs_per_min": steady, "end_to_end_runs_per_min": len(stamps) / total * 60,
+                                "start_up_s": stamps[warm - 1] if warm else 0.0, "wall_s": total, "failed": failed}
+        print(f"  {w} worker{'s' if w > 1 else ' '}: {steady:7.0f} runs/min steady "
+              f"({len(stamps) / total * 60:.0f} end to end over {total:.1f} s, first {warm} runs "
+              f"incl. start-up {res['by_workers'][w]['start_up_s']:.1f} s)" + (f", {failed} failed" if failed else ""))
+    if 1 in res["by_workers"] and 2 in res["by_workers"]:
+        r1, r2 = res["by_workers"][1]["runs_per_min"], res["by_workers"][2]["runs_per_min"]
+        res["scaling_1_to_2"] = r2 / r1
+        print(f"  2 workers: {r2:.0f} runs/min (goal >= 1000: {'met' if r2 >= 1000 else 'MISSED'}); "
+              f"scaling 1 -> 2: {r2 / r1:.2f}x (goal >= 1.8x: {'met' if r2 / r1 >= 1.8 else 'MISSED'})")
+    load1, note1 = _load_note()
+    res["load_average"] = [load0, load1]
+    print(f"  after: {note1}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(res, f, indent=2)
@@ -165,6 +245,8 @@ def bench_hil(args):
 def run(args):
     if args.bench == "sim":
         return bench_sim(args)
+    if args.bench == "sweep":
+        return bench_sweep(args)
     if args.bench == "hil":
         return bench_hil(args)
     return args._bench_run(args)

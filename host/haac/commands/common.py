@@ -4,7 +4,8 @@ import math
 import re
 
 from haac.errors import UsageError
-from haac.sim.scenario import ADAPT_READINGS, CONTROLLERS, PARAM, PRESETS, Scenario
+from haac.plant.arm2 import P_TRUE
+from haac.sim.scenario import ADAPT_READINGS, CONTROLLERS, PARAM, PRESETS, Scenario, is_arm
 
 
 def positive_float(lo, hi, what):
@@ -45,7 +46,8 @@ def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
     w = p.add_argument_group("departures of the simulated world from the nominal one")
     w.add_argument("--plant-error", default="0,0,0", metavar="E1,E2,E3",
                    help="errors of the plant's p1, p2, p3 in %%: the simulated arm has P (1 + E/100), the "
-                        "controller is not told (default 0,0,0)")
+                        "controller is not told; write a negative first error as --plant-error=-10,0,0 "
+                        "(default 0,0,0)")
     w.add_argument("--q-noise", default="0", metavar="RAD",
                    help="standard deviation of white Gaussian noise on each measured q (default 0)")
     w.add_argument("--qdot-noise", default="0", metavar="RAD_S",
@@ -109,6 +111,9 @@ def scenario_from_args(args):
         raise UsageError(f"--seed: not an integer: {args.seed!r}") from None
     if not 0 <= seed < 2**63:
         raise UsageError(f"--seed: {seed} is outside 0..2^63-1")
+    if not is_arm(tuple(p * (1 + e / 100) for p, e in zip(P_TRUE, plant_error))):
+        raise UsageError(f"--plant-error {args.plant_error}: p3^2 >= p1 p2, no arm has these parameters "
+                         "(D(q) would not be positive definite)")
     return Scenario(controller=args.controller, disturbance=args.disturbance, duration_s=duration,
                     rate_hz=rate, numeric=args.numeric, preset=args.preset, adapt=args.adapt,
                     substeps=substeps, delay=args.delay, params=params, plant_error_pct=plant_error,

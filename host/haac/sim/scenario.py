@@ -27,6 +27,12 @@ PARAM = {
 ADAPT_READINGS = {"literal": 0.2, "gamma": 5.0}
 
 
+def is_arm(p):
+    """Whether P = (p1, p2, p3) is an arm's: D(q) positive definite for every q, i.e.
+    det D = p1 p2 - p3^2 cos^2 q2 > 0 (point masses give p3^2 / (p1 p2) = m2 / (m1 + m2) < 1)."""
+    return p[0] > 0 and p[1] > 0 and p[2] * p[2] < p[0] * p[1]
+
+
 @dataclass
 class Scenario:
     controller: str = "haac"
@@ -59,6 +65,9 @@ class Scenario:
         self.plant_error_pct = tuple(float(x) for x in self.plant_error_pct)
         if len(self.plant_error_pct) != 3 or not all(-90.0 <= x <= 900.0 for x in self.plant_error_pct):
             raise ValueError(f"plant_error_pct: three errors in -90..900 %, got {self.plant_error_pct!r}")
+        if not is_arm(self.plant_p):
+            raise ValueError(f"plant_error_pct {self.plant_error_pct!r}: p3^2 >= p1 p2, so D(q) is not positive "
+                             "definite at q2 = 0: no arm has these parameters")
         for name in ("q_noise_rad", "qdot_noise_rad_s"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0.0):

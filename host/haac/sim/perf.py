@@ -1,0 +1,190 @@
+"""Where the time of a compiled SIL run goes (haac bench sim).
+
+A profiler misattributes a loop of many tiny calls, so each part of the
+compiled loop is timed alone, as a compiled replay over the inputs it saw in
+a real run: the plant over the run's torques, the drive (``sil_exchange``)
+over the run's sensor frames, the frame codec over the run's frames. The loop's
+own work (queue, recording, branches) is the total minus the parts. The
+Python setup of a run (boot the SIL drive, configure it over frames, disable
+it) is timed apart. And the first call's compile time, with an empty and with
+a filled cache, in fresh processes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+from numba import njit
+
+from haac.drive import frames
+from haac.drive.sil import exchange_pointer
+from haac.plant.arm2 import rk4
+from haac.sim import fast, runner
+from haac.sim.link import SilLink
+from haac.sim.runner import COLUMNS, configure
+
+_C = {c: i for i, c in enumerate(COLUMNS)}
+
+
+@njit(cache=True)
+def _plant(p1, p2, p3, printed, kind, substeps, h, x0, tau):
+    t, q1, q2, v1, v2 = x0[0], x0[1], x0[2], x0[3], x0[4]
+    for k in range(tau.shape[0]):
+        t, q1, q2, v1, v2 = rk4(p1, p2, p3, printed, kind, substeps, t, q1, q2, v1, v2, tau[k, 0], tau[k, 1], h)
+    return q1 + q2
+
+
+@njit(cache=True)
+def _codec_encode(meas, words):
+    for k in range(meas.shape[0]):
+        w0, w1, ok = frames.sensor_words(meas[k, 0], meas[k, 2], k & 0xFF)
+        words[k, 0], words[k, 1] = w0, w1
+        w0, w1, ok = frames.sensor_words(meas[k, 1], meas[k, 3], k & 0xFF)
+        words[k, 2], words[k, 3] = w0, w1
+
+
+@njit(cache=True)
+def _codec_decode(recs):
+    qf = recs.view(np.float32)
+    acc = 0.0
+    for i in range(recs.shape[0] // 4):
+        r = 4 * i
+        if recs[r] == fast.TORQUE_ID:
+            t1, t2, _seq, _st, _a, _b, _f = frames.torque_fields(np.int64(recs[r + 2]), np.int64(recs[r + 3]))
+            acc += t1 + t2
+        else:
+            acc += qf[r + 2] + qf[r + 3]
+    return acc
+
+
+@njit(cache=True)
+def _drive(fn, drive, words, out, keep, n_keep):
+    """The run's exchanges: tick (from step 1), SensorJ1/J2, all frames out. keep: copy
+    the output records there (n_keep[0] of them) unless it is empty."""
+    inbuf = np.zeros(8, dtype=np.uint32)
+    in_addr = inbuf.ctypes.data
+    out_addr = out.ctypes.data
+    m = 0
+    for k in range(words.shape[0]):
+        inbuf[0], inbuf[1], inbuf[2], inbuf[3] = fast.SENSOR_J1, 8, words[k, 0], words[k, 1]
+        inbuf[4], inbuf[5], inbuf[6], inbuf[7] = fast.SENSOR_J2, 8, words[k, 2], words[k, 3]
+        n = fn(drive, 1 if k > 0 else 0, in_addr, 2, out_addr, fast.MAX_OUT)
+        while True:
+            if keep.shape[0] > 0:
+                for j in range(4 * n):
+                    keep[4 * m + j] = out[j]
+                m += n
+            if n < fast.MAX_OUT:
+                break
+            n = fn(drive, 0, in_addr, 0, out_addr, fast.MAX_OUT)
+    n_keep[0] = m
+
+
+def _best(fn, repeat):
+    best = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        dt = time.perf_counter() - t0
+        best = dt if best is None else min(best, dt)
+    return best
+
+
+def time_parts(sc, repeat=5):
+    """{part: seconds for the whole run} (best of repeat) and the run's loop time."""
+    link = SilLink(sc)
+    data, _ = runner.run(sc, link, progress=False, loop="compiled")
+    n = len(data)
+    plant = runner.make_plant(sc)
+    x0 = np.array([0.0, *plant.q, *plant.qd])
+    tau = np.ascontiguousarray(data[:, [_C["tau1_nm"], _C["tau2_nm"]]])
+    meas = np.ascontiguousarray(data[:, [_C["q1_rad"], _C["q2_rad"], _C["qdot1_rad_s"], _C["qdot2_rad_s"]]])
+    words = np.zeros((n, 4), dtype=np.uint32)
+    out = np.zeros(4 * fast.MAX_OUT, dtype=np.uint32)
+    n_keep = np.zeros(1, dtype=np.int64)
+    fn = exchange_pointer()
+
+    def fresh_drive():
+        lk = SilLink(sc)
+        configure(lk, sc, 1)
+        return lk
+
+    # the frames the drive sends in this run, for the decoder
+    _codec_encode(meas, words)
+    lk = fresh_drive()
+    keep = np.zeros(4 * 16 * n, dtype=np.uint32)
+    _drive(fn, lk.drive.ptr.value, words, out, keep, n_keep)
+    recs = keep[:4 * int(n_keep[0])].copy()
+    none = np.zeros(0, dtype=np.uint32)
+
+    res = {"plant": _best(lambda: _plant(plant.p1, plant.p2, plant.p3, plant.printed, plant.kind, plant.substeps,
+                                         sc.h, x0, tau), repeat)}
+    drive_times = []
+    for _ in range(repeat):
+        lk = fresh_drive()
+        ptr = lk.drive.ptr.value
+        t0 = time.perf_counter()
+        _drive(fn, ptr, words, out, none, n_keep)
+        drive_times.append(time.perf_counter() - t0)
+        lk.drive = None
+    res["drive"] = min(drive_times)
+    res["frames"] = _best(lambda: (_codec_encode(meas, words), _codec_decode(recs)), repeat)
+
+    def loop_only():
+        lk = SilLink(sc)
+        configure(lk, sc, 1)
+        t0 = time.perf_counter()
+        fast.run_loop(sc, lk, runner.make_plant(sc), None, _NoBar())
+        loop_only.t = time.perf_counter() - t0
+    loops = []
+    for _ in range(repeat):
+        loop_only()
+        loops.append(loop_only.t)
+    res["loop_total"] = min(loops)
+
+    def setup():
+        lk = SilLink(sc)
+        configure(lk, sc, 1)
+        runner.linkmod.command(lk, runner.CMD_DISABLE)
+    res["setup"] = _best(setup, repeat)
+    res["frames_out_per_step"] = len(recs) / 4 / n
+    return res
+
+
+class _NoBar:
+    def update(self, k):
+        pass
+
+
+_COMPILE_PROBE = r"""
+import json, time
+t0 = time.perf_counter()
+from haac.sim import fast, runner
+from haac.sim.link import SilLink
+from haac.sim.scenario import Scenario
+t1 = time.perf_counter()
+sc = Scenario(duration_s=0.01)
+runner.run(sc, SilLink(sc), progress=False, loop="compiled")
+t2 = time.perf_counter()
+print(json.dumps({"import_s": t1 - t0, "first_run_s": t2 - t1}))
+"""
+
+
+def compile_times():
+    """First-call times in fresh processes: with an empty numba cache (compiles) and again
+    with the cache it filled; {"empty": {...}, "cached": {...}}."""
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="haac-numba-") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for what in ("empty", "cached"):
+            r = subprocess.run([sys.executable, "-c", _COMPILE_PROBE], capture_output=True, text=True, env=env)
+            if r.returncode != 0:
+                raise RuntimeError(r.stderr.strip().splitlines()[-1] if r.stderr.strip() else "probe failed")
+            out[what] = json.loads(r.stdout.strip().splitlines()[-1])
+    return out
