@@ -250,6 +250,11 @@ def main():
     w("make size && make stack       # the two reports alone")
     w("```")
     w("")
+    # the sections `haac bench sim|sweep --docs` wrote stay (they are not made from these outputs)
+    old = load(a.out)
+    if "<!-- begin: haac bench" in old:
+        i = old.rfind("\n## ", 0, old.index("<!-- begin: haac bench"))
+        o += ["", old[i + 1 if i >= 0 else old.index("<!-- begin: haac bench"):].rstrip("\n"), ""]
     with open(a.out, "w") as f:
         f.write("\n".join(o))
 

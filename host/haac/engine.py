@@ -31,7 +31,7 @@ import multiprocessing
 import os
 import signal
 import uuid
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Generator, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
@@ -85,6 +85,7 @@ def run_tasks(fn: Callable[[Any], Any], tasks: Iterable[Any], *, workers: int | 
         total = len(tasks)  # type: ignore[arg-type]
     except TypeError:
         total = None
+    it: Generator[tuple[int, object | BaseException], None, None]
     if scheduler is None:
         it = _run_pool(fn, tasks, workers or os.cpu_count() or 1)
     else:
@@ -108,7 +109,7 @@ def _ignore_sigint() -> None:
 
 
 def _run_pool(fn: Callable[[Any], Any], tasks: Iterable[Any],
-              workers: int) -> Iterator[tuple[int, object | BaseException]]:
+              workers: int) -> Generator[tuple[int, object | BaseException], None, None]:
     source = enumerate(tasks)
     retry: list[tuple[int, Any]] = []      # (index, task) whose worker died, to run again
     attempts: dict[int, int] = {}
@@ -162,7 +163,7 @@ def _run_pool(fn: Callable[[Any], Any], tasks: Iterable[Any],
 
 
 def _run_dask(fn: Callable[[Any], Any], tasks: Iterable[Any], workers: int | None,
-              scheduler: str) -> Iterator[tuple[int, object | BaseException]]:
+              scheduler: str) -> Generator[tuple[int, object | BaseException], None, None]:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError as e:

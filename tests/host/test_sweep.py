@@ -3,6 +3,7 @@
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -196,8 +197,7 @@ def test_ctrl_c_leaves_a_valid_table_and_the_rerun_completes_it(tmp_path):
     spec.write_text("[base]\nduration_s = 1.0\n[grid]\nseed = [" + ", ".join(map(str, range(600))) + "]\n"
                     "[base.sensor]\nq_noise_rad = 1e-5\n")
     table = tmp_path / "sw" / "runs.parquet"
-    cmd = [sys.executable, "-m", "haac", "sweep", str(spec), "--out", str(tmp_path / "sw"), "--workers", "2",
-           "--quiet"]
+    cmd = [sys.executable, "-m", "haac", "sweep", str(spec), "--out", str(tmp_path / "sw"), "--workers", "2"]
     p = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 300
     while not table.exists() and time.monotonic() < deadline and p.poll() is None:
@@ -206,8 +206,9 @@ def test_ctrl_c_leaves_a_valid_table_and_the_rerun_completes_it(tmp_path):
     out, err = p.communicate(timeout=120)
     assert p.returncode == 130, err
     assert "interrupted" in err
+    m = re.search(r"sweep: interrupted; (\d+) runs in", out)
     part = rows(table)
-    assert 0 < len(part) < 600
+    assert m and int(m.group(1)) == len(part) and 0 < len(part) < 600  # every run it had is on disk
     subprocess.run(cmd, cwd=REPO, check=True, capture_output=True)
     full = rows(table)
     assert len(full) == 600

@@ -30,6 +30,8 @@ def add_arguments(p):
     r = p.add_argument_group("robustness beyond the paper")
     r.add_argument("--robustness", nargs="?", const="", default=None, metavar="SPEC",
                    help="judge C1-C6 over the Monte-Carlo sweep SPEC (default sweeps/robustness.toml)")
+    r.add_argument("--samples", type=int, default=None, metavar="N",
+                   help="Monte-Carlo samples instead of the SPEC's [random] runs (the first N: the same draws)")
     r.add_argument("--workers", default=None, metavar="N", help="worker processes (default: the cores)")
     r.add_argument("--scheduler", default=None, metavar="ADDRESS|local", help="run the sweep on Dask (haac sweep)")
 
@@ -41,6 +43,10 @@ def run_robustness(args):
 
     path = args.robustness or str(robustness.SPEC)
     spec = sweep.load(path)
+    if args.samples is not None:
+        if not spec.random_runs or not 1 <= args.samples <= 10**6:
+            raise UsageError(f"--samples: {args.samples}: 1..10^6, and the spec needs a [random] table")
+        spec.random_runs = args.samples
     log = (lambda s: None) if args.quiet else print
     check_writable_parent(args.out)
     Path(args.out).mkdir(parents=True, exist_ok=True)
@@ -53,8 +59,12 @@ def run_robustness(args):
             raise UsageError(f"{path}: a robustness spec needs [random] and a grid over controller and "
                              f"disturbance (missing {key})")
     res = robustness.judge_table(rows)
-    cmd = "haac paper --robustness" + (f" {args.robustness}" if args.robustness else "")
-    md = robustness.markdown(res, robustness.spec_description(spec), spec.random_runs, "sweep/runs.parquet", cmd)
+    fails = robustness.failures(rows)
+    cmd = "haac paper --robustness" + (f" {args.robustness}" if args.robustness else "") + \
+        (f" --samples {args.samples}" if args.samples is not None else "")
+    md = robustness.markdown(res, robustness.spec_description(spec), spec.random_runs, "sweep/runs.parquet", cmd,
+                             fails)
+    res = {"claims": res, "failures": fails, "samples": spec.random_runs, "spec": path}
     with OutputDir(args.out) as out:
         robustness.write(out, res, md)
     if args.docs:

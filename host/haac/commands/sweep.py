@@ -41,7 +41,11 @@ def workers_arg(text):
 
 
 def run(args):
-    from haac import sweep
+    try:
+        from haac import sweep
+    except ImportError as e:
+        from haac.errors import HaacError
+        raise HaacError(f"haac sweep needs pyarrow and pandas (pip install 'haac[sweep]'): {e}") from None
 
     workers = workers_arg(args.workers)
     if workers is not None and args.scheduler not in (None, "local"):

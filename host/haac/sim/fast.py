@@ -84,8 +84,8 @@ def _make_steps(sources):
             else:
                 n1, n2, n3, n4 = q1, q2, v1, v2
             if noise.shape[0] > 0:
-                z = noise[k - k0]
-                n1, n2, n3, n4 = n1 + z[0], n2 + z[1], n3 + z[2], n4 + z[3]
+                i = k - k0
+                n1, n2, n3, n4 = n1 + noise[i, 0], n2 + noise[i, 1], n3 + noise[i, 2], n4 + noise[i, 3]
             for j in range(2):
                 qv, vv = (n1, n3) if j == 0 else (n2, n4)
                 w0, w1, ok = frames.sensor_words(qv, vv, seq)
@@ -148,11 +148,11 @@ def _make_steps(sources):
                     return
             tk = k * h
             d1, d2 = desired(tk)
-            row = rows[k - k0]
-            row[0], row[1], row[2], row[3], row[4] = tk, q1, q2, d1, d2
-            row[5], row[6], row[7], row[8], row[9], row[10] = q1 - d1, q2 - d2, v1, v2, tau1, tau2
-            row[11], row[12], row[13] = tele[2], tele[3], tele[4]
-            row[14], row[15], row[16], row[17] = tele[0], tele[1], tele[6], tele[7]
+            i = k - k0  # one store per column: no array view per step
+            rows[i, 0], rows[i, 1], rows[i, 2], rows[i, 3], rows[i, 4] = tk, q1, q2, d1, d2
+            rows[i, 5], rows[i, 6], rows[i, 7], rows[i, 8] = q1 - d1, q2 - d2, v1, v2
+            rows[i, 9], rows[i, 10], rows[i, 11], rows[i, 12], rows[i, 13] = tau1, tau2, tele[2], tele[3], tele[4]
+            rows[i, 14], rows[i, 15], rows[i, 16], rows[i, 17] = tele[0], tele[1], tele[6], tele[7]
             t, q1, q2, v1, v2 = rk4(p1, p2, p3, printed, kind, substeps, t, q1, q2, v1, v2, tau1, tau2, h)
             tick = 1  # SilLink.advance: the pending frames went out with the last exchange
         x[0], x[1], x[2], x[3], x[4] = t, q1, q2, v1, v2

@@ -86,20 +86,24 @@ def _drive(fn, drive, words, out, keep, n_keep):
     n_keep[0] = m
 
 
-def _best(fn, repeat):
-    best = None
+def _measure(work, repeat, setup=lambda: None):
+    """Best (wall, CPU) seconds of work(setup()) over repeat tries; setup is not timed. CPU time
+    (of this thread) leaves out the time other processes held the core."""
+    wall = cpu = None
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        dt = time.perf_counter() - t0
-        best = dt if best is None else min(best, dt)
-    return best
+        arg = setup()
+        w0, c0 = time.perf_counter(), time.thread_time()
+        work(arg)
+        w, c = time.perf_counter() - w0, time.thread_time() - c0
+        wall = w if wall is None else min(wall, w)
+        cpu = c if cpu is None else min(cpu, c)
+    return wall, cpu
 
 
 def time_parts(sc, repeat=5):
-    """{part: seconds for the whole run} (best of repeat) and the run's loop time."""
-    link = SilLink(sc)
-    data, _ = runner.run(sc, link, progress=False, loop="compiled")
+    """{part: (wall s, CPU s)} for the whole run, best of repeat: plant, drive, frames, the
+    compiled loop in total (loop_total) and the Python setup."""
+    data, _ = runner.run(sc, SilLink(sc), progress=False, loop="compiled")
     n = len(data)
     plant = runner.make_plant(sc)
     x0 = np.array([0.0, *plant.q, *plant.qd])
@@ -110,50 +114,28 @@ def time_parts(sc, repeat=5):
     n_keep = np.zeros(1, dtype=np.int64)
     fn = exchange_pointer()
 
-    def fresh_drive():
+    def configured():
         lk = SilLink(sc)
         configure(lk, sc, 1)
         return lk
 
     # the frames the drive sends in this run, for the decoder
     _codec_encode(meas, words)
-    lk = fresh_drive()
+    lk = configured()
     keep = np.zeros(4 * 16 * n, dtype=np.uint32)
     _drive(fn, lk.drive.ptr.value, words, out, keep, n_keep)
     recs = keep[:4 * int(n_keep[0])].copy()
     none = np.zeros(0, dtype=np.uint32)
-
-    res = {"plant": _best(lambda: _plant(plant.p1, plant.p2, plant.p3, plant.printed, plant.kind, plant.substeps,
-                                         sc.h, x0, tau), repeat)}
-    drive_times = []
-    for _ in range(repeat):
-        lk = fresh_drive()
-        ptr = lk.drive.ptr.value
-        t0 = time.perf_counter()
-        _drive(fn, ptr, words, out, none, n_keep)
-        drive_times.append(time.perf_counter() - t0)
-        lk.drive = None
-    res["drive"] = min(drive_times)
-    res["frames"] = _best(lambda: (_codec_encode(meas, words), _codec_decode(recs)), repeat)
-
-    def loop_only():
-        lk = SilLink(sc)
-        configure(lk, sc, 1)
-        t0 = time.perf_counter()
-        fast.run_loop(sc, lk, runner.make_plant(sc), None, _NoBar())
-        loop_only.t = time.perf_counter() - t0
-    loops = []
-    for _ in range(repeat):
-        loop_only()
-        loops.append(loop_only.t)
-    res["loop_total"] = min(loops)
-
-    def setup():
-        lk = SilLink(sc)
-        configure(lk, sc, 1)
-        runner.linkmod.command(lk, runner.CMD_DISABLE)
-    res["setup"] = _best(setup, repeat)
-    res["frames_out_per_step"] = len(recs) / 4 / n
+    res = {
+        "plant": _measure(lambda _: _plant(plant.p1, plant.p2, plant.p3, plant.printed, plant.kind, plant.substeps,
+                                           sc.h, x0, tau), repeat),
+        "drive": _measure(lambda lk: _drive(fn, lk.drive.ptr.value, words, out, none, n_keep), repeat, configured),
+        "frames": _measure(lambda _: (_codec_encode(meas, words), _codec_decode(recs)), repeat),
+        "loop_total": _measure(lambda lk: fast.run_loop(sc, lk, runner.make_plant(sc), None, _NoBar()), repeat,
+                               configured),
+        "setup": _measure(lambda _: runner.linkmod.command(configured(), runner.CMD_DISABLE), repeat),
+        "frames_out_per_step": len(recs) / 4 / n,
+    }
     return res
 
 

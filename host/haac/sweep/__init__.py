@@ -140,6 +140,7 @@ def sweep(spec: Spec, out: str | Path, *, workers: int | None = None, scheduler:
             if isinstance(res, BaseException):
                 lost.append(one_line(f"{type(res).__name__}: {res}"))
                 continue
+            assert isinstance(res, dict)
             if res["fingerprint"] != mine:
                 raise HaacError(f"worker {res['worker']}: its SIL library or haac sources differ from this "
                                 "machine's: give every worker the same checkout built with `make` "
@@ -153,6 +154,11 @@ def sweep(spec: Spec, out: str | Path, *, workers: int | None = None, scheduler:
             bar.update(len(walls), failed)
             if on_row is not None:
                 on_row(row)
+    except KeyboardInterrupt:
+        bar.close()
+        table.write()
+        log(f"sweep: interrupted; {len(table)} runs in {out / 'runs.parquet'}: the same command goes on from there")
+        raise
     finally:
         bar.close()
         table.write()

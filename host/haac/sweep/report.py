@@ -101,7 +101,7 @@ def _random_doc(spec: Spec) -> dict:
     if not spec.random_runs:
         return {}
     return {"runs": spec.random_runs, "seed": spec.random_seed,
-            "draws": {k: f"{d.kind} {list(d.args)}" for k, d in sorted(spec.random.items())}}
+            "draws": {k: f"{d.kind} {json.dumps(list(d.args))}" for k, d in sorted(spec.random.items())}}
 
 
 def _markdown(spec: Spec, s: dict, keys: list[str], random: bool, figs: list[str]) -> str:

@@ -28,13 +28,12 @@ def metric_columns() -> list[str]:
 
 def flatten_metrics(m: dict | None) -> dict:
     """metrics.json entries as columns (NaN for a run that failed)."""
-    out = {}
+    out: dict[str, float] = {}
     for name, n in METRICS.items():
-        v = m[name] if m is not None else ([math.nan] * n if n > 1 else math.nan)
         if n == 1:
-            out[name] = float(v)
+            out[name] = float(m[name]) if m is not None else math.nan
         else:
-            out.update({f"{name}_{j + 1}": float(v[j]) for j in range(n)})
+            out.update({f"{name}_{j + 1}": float(m[name][j]) if m is not None else math.nan for j in range(n)})
     return out
 
 
