@@ -56,16 +56,18 @@ def disturbance(kind, st, ct, q1, q2, v1, v2):
 def accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2):
     """qdd from eq. (1) for parameters P = (p1, p2, p3), G as printed or not; st, ct =
     time_terms(kind, t)."""
+    c1 = math.cos(q1)
+    s1 = math.sin(q1)
     c2 = math.cos(q2)
     s2 = math.sin(q2)
-    c12 = math.cos(q1 + q2)
+    c12 = c1 * c2 - s1 * s2  # cos(q1 + q2): two sin/cos pairs (one libm call each) instead of three calls
     d11 = p1 + p2 + 2.0 * p3 * c2
     d12 = p2 + p3 * c2
     d22 = p2
     # C(q, qd) qd
     cv1 = -p3 * s2 * (v2 * v1 + (v1 + v2) * v2)
     cv2 = p3 * s2 * v1 * v1
-    g1 = p1 * G1 * (c2 if printed else math.cos(q1)) + p3 * G1 * c12
+    g1 = p1 * G1 * (c2 if printed else c1) + p3 * G1 * c12
     g2 = p3 * G1 * c12
     td1, td2 = disturbance(kind, st, ct, q1, q2, v1, v2)
     r1 = tau1 - cv1 - g1 - td1
