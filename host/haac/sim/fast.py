@@ -163,6 +163,19 @@ def _make_steps(sources):
 
 
 _steps = _make_steps(_sources_hash())
+_loaded = False
+
+
+def load():
+    """Compile the loop, or load it from the cache (the first call's cost), with a call of no
+    steps; later calls return at once."""
+    global _loaded
+    if not _loaded:
+        u32 = np.zeros(8, dtype=np.uint32)
+        _steps(exchange_pointer(), 0, 0, 0, 1e-3, False, 1.0, 1.0, 0.0, False, 0, 1, np.zeros(9), np.zeros(8),
+               np.zeros((0, 4)), u32, np.zeros(5, dtype=np.int64), u32, np.zeros((0, NCOL)),
+               np.zeros(4, dtype=np.int64), np.zeros(2))
+        _loaded = True
 
 
 def _to_records(frames_in, queue):

@@ -129,6 +129,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     noise = SensorNoise(sc) if sc.noisy else None
     configure(link, sc, telem_decimation)
     if fast is not None:
+        fast.load()  # before the progress bar: its delay is for the run, not for the compiler
         bar = Progress(sc.steps, f"{sc.label()}", enabled=progress)
         out, info = fast.run_loop(sc, link, plant, noise, bar, step_timeout_s)
         linkmod.command(link, CMD_DISABLE)
