@@ -190,6 +190,7 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
         if expect is None:  # the set may have been dropped by the drive: wait briefly
             tau = None
             maybe_until = time.perf_counter() + maybe_timeout_s
+        step_until = time.perf_counter() + step_timeout_s  # for the step, not per frame: heartbeats keep coming
         while tau is None:
             if expect is None:
                 left = maybe_until - time.perf_counter()
@@ -206,7 +207,7 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
                     tau = tau_held
                     break
             else:
-                f = recv(step_timeout_s)
+                f = recv(max(0.0, step_until - time.perf_counter()))
                 if f is None:
                     raise HaacError(f"step {k}: no torque from the drive within {step_timeout_s} s")
             fid, data = f
