@@ -192,6 +192,15 @@ def test_a_worker_with_other_sources_is_refused(tmp_path, monkeypatch):
     assert pq.read_table(tmp_path / "sw" / "runs.parquet").num_rows == 0  # a valid, empty table
 
 
+def test_a_table_of_another_build_is_not_resumed(tmp_path):
+    spec = parse({"base": {"duration_s": 0.1}}, "x")
+    sweep.sweep(spec, tmp_path, workers=1, progress=False, log=lambda s: None)
+    t = pq.read_table(tmp_path / "runs.parquet")
+    pq.write_table(t.replace_schema_metadata({"haac_fingerprint": "f" * 16}), tmp_path / "runs.parquet")
+    with pytest.raises(UsageError, match="made by another build .*fingerprint f{16}, now "):
+        sweep.sweep(spec, tmp_path, workers=1, progress=False, log=lambda s: None)
+
+
 def test_ctrl_c_leaves_a_valid_table_and_the_rerun_completes_it(tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text("[base]\nduration_s = 1.0\n[grid]\nseed = [" + ", ".join(map(str, range(600))) + "]\n"

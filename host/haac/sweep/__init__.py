@@ -112,7 +112,8 @@ def sweep(spec: Spec, out: str | Path, *, workers: int | None = None, scheduler:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise UsageError(f"{out}: cannot create the output directory: {e.strerror}") from None
-    table = RunTable(out / "runs.parquet", schema(spec), min_interval_s=checkpoint_s)
+    mine = fingerprint()
+    table = RunTable(out / "runs.parquet", schema(spec), min_interval_s=checkpoint_s, fingerprint=mine)
     runs = list(spec.runs())
     ids = {r["run_id"] for r in runs}
     stray = len(table.done - ids)
@@ -128,7 +129,6 @@ def sweep(spec: Spec, out: str | Path, *, workers: int | None = None, scheduler:
     if table.done:
         log(f"sweep: {len(table.done)} of {len(ids)} runs already in {out / 'runs.parquet'}; {len(todo)} to go")
     varying = spec.varying
-    mine = fingerprint()
     bar = SweepProgress(len(todo), enabled=progress)
     failed = 0
     lost: list[str] = []

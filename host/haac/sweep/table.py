@@ -1,5 +1,8 @@
 """DIR/runs.parquet: the rows of a sweep, always a whole table on disk.
 
+The table's metadata holds the fingerprint of the code that made its rows
+(haac.sweep.run.fingerprint); a rerun with other code does not add to it.
+
 Rows are collected in memory and the table is rewritten every few seconds (and
 at the end, on Ctrl-C too) into a temporary file that replaces runs.parquet in
 one rename, so the file on disk is always a valid table: a crash loses at most
@@ -25,9 +28,9 @@ ARROW_TYPES = {str: pa.string(), int: pa.int64(), float: pa.float64(), bool: pa.
 class RunTable:
     """The table at ``path`` with the given schema; ``done`` holds the run_ids it has."""
 
-    def __init__(self, path: Path, schema: pa.Schema, min_interval_s: float = 2.0):
+    def __init__(self, path: Path, schema: pa.Schema, min_interval_s: float = 2.0, fingerprint: str = ""):
         self.path = Path(path)
-        self.schema = schema
+        self.schema = schema.with_metadata({"haac_fingerprint": fingerprint})
         self.min_interval_s = min_interval_s
         self.parts: list[pa.Table] = []
         self.new: list[dict] = []
@@ -45,7 +48,12 @@ class RunTable:
                 extra = sorted(set(old.schema.names) - set(schema.names))
                 raise UsageError(f"{self.path}: holds a sweep with other columns (missing {missing}, extra {extra}):"
                                  " another spec? use another --out")
-            self.parts.append(old.cast(schema))
+            made_by = (old.schema.metadata or {}).get(b"haac_fingerprint", b"").decode()
+            if made_by != fingerprint:
+                raise UsageError(f"{self.path}: made by another build of the SIL library or of the simulation "
+                                 f"sources (fingerprint {made_by or 'none'}, now {fingerprint}): its rows could "
+                                 "differ from new ones; use another --out, or move the table away")
+            self.parts.append(old.cast(self.schema))
             self.done = set(old.column("run_id").to_pylist())
 
     def __len__(self) -> int:
