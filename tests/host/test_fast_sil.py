@@ -96,3 +96,20 @@ def test_where_the_compiled_loop_does_not_apply():
     assert info["loop"] == "compiled"
     with pytest.raises(UsageError, match="loop"):
         runner.run(sc, SilLink(sc), progress=False, loop="jit")
+
+
+def test_without_numba_the_python_loop_runs(tmp_path):
+    """The fallback: where numba cannot be imported, auto runs the Python loop and compiled is
+    a clear error."""
+    import subprocess
+    import sys
+    code = ("import sys; sys.modules['numba'] = None\n"
+            "from haac.sim import runner\nfrom haac.sim.link import SilLink\nfrom haac.sim.scenario import Scenario\n"
+            "from haac.errors import UsageError\n"
+            "sc = Scenario(duration_s=0.05)\n"
+            "data, info = runner.run(sc, SilLink(sc), progress=False)\n"
+            "print(info['loop'], len(data))\n"
+            "try:\n    runner.run(sc, SilLink(sc), progress=False, loop='compiled')\n"
+            "except UsageError as e:\n    print(e)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.splitlines() == ["python 40", "loop compiled: numba is not installed"]

@@ -8,8 +8,9 @@ Two implementations of the loop give the same run to the bit
 (tests/host/test_fast_sil.py): the Python loop below, the reference, which
 serves every link, the realtime mode and ``on_step`` callbacks (fault
 injection, HIL); and the compiled loop of haac.sim.fast (numba), which serves
-the lockstep run over a plain ``SilLink`` when numba is installed, about 50
-times faster. ``loop="auto"`` picks the compiled one where it applies.
+the lockstep run over a plain ``SilLink`` when numba is installed, some 25
+times faster (docs/performance.md). ``loop="auto"`` picks the compiled one
+where it applies.
 """
 
 import math
@@ -118,7 +119,9 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     if loop != "python" and compiled_applies(link, on_step, realtime):
         try:
             from haac.sim import fast
-        except ImportError:
+        except ImportError as e:
+            if not (e.name or "").startswith(("numba", "llvmlite")):
+                raise
             if loop == "compiled":
                 raise UsageError("loop compiled: numba is not installed") from None
     elif loop == "compiled":
