@@ -134,6 +134,7 @@ def sweep(spec: Spec, out: str | Path, *, workers: int | None = None, scheduler:
     lost: list[str] = []
     walls: list[float] = []
     t0 = time.monotonic()
+    interrupted = False
     try:
         from haac.sweep.worker import run_one  # loads the compiled loop (see there)
         for i, res in engine.run_tasks(run_one, todo, workers=workers, scheduler=scheduler):
@@ -155,13 +156,13 @@ def sweep(spec: Spec, out: str | Path, *, workers: int | None = None, scheduler:
             if on_row is not None:
                 on_row(row)
     except KeyboardInterrupt:
-        bar.close()
-        table.write()
-        log(f"sweep: interrupted; {len(table)} runs in {out / 'runs.parquet'}: the same command goes on from there")
+        interrupted = True
         raise
     finally:
         bar.close()
         table.write()
+        if interrupted:
+            log(f"sweep: interrupted; {len(table)} runs in {out / 'runs.parquet'}: the same command goes on")
     wall = time.monotonic() - t0
     if lost:
         raise HaacError(f"{len(lost)} runs were lost by the engine (first: {lost[0]}); "
