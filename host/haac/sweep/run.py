@@ -58,7 +58,8 @@ def fingerprint() -> str:
         h.update(Path(sil.build(sil.LIB_PATH)).read_bytes())
         pkg = Path(__file__).resolve().parents[1]
         for rel in ("plant/arm2.py", "drive/frames.py", "drive/sil.py", "sim/runner.py", "sim/fast.py",
-                    "sim/link.py", "sim/metrics.py", "sim/scenario.py", "jitable.py", "sweep/worker.py", "sweep/spec.py"):
+                    "sim/link.py", "sim/metrics.py", "sim/scenario.py", "jitable.py", "sweep/worker.py",
+                    "sweep/spec.py"):
             h.update((pkg / rel).read_bytes())
         _fingerprint = h.hexdigest()[:16]
     return _fingerprint

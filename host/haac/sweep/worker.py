@@ -25,10 +25,11 @@ from haac.sweep.spec import scenario
 
 
 def run_one(task: dict) -> dict:
-    """Run one task ({"run_id", "sample", "inputs"}); returns {"row", "fingerprint", "worker"}.
+    """Run one task ({"run_id", "sample", "inputs"}); returns {"row", "fingerprint", "worker",
+    "cpu_s"} (cpu_s: the CPU time of the run, for haac bench sweep).
     A run that fails (the drive faults, a value leaves the protocol's range) is a row with
     its error and NaN metrics, not an exception."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     sc = scenario(task["inputs"])
     error = None
     m = None
@@ -39,7 +40,7 @@ def run_one(task: dict) -> dict:
         error = one_line(f"{type(e).__name__}: {e}")
     row = {"run_id": task["run_id"], "sample": task["sample"], **flatten_metrics(m),
            "wall_time_s": time.perf_counter() - t0, "error": error}
-    return {"row": row, "fingerprint": fingerprint(), "worker": worker_name()}
+    return {"row": row, "fingerprint": fingerprint(), "worker": worker_name(), "cpu_s": time.thread_time() - c0}
 
 
 def _warm_up() -> None:
