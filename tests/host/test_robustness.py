@@ -83,3 +83,12 @@ plant.p_error_pct = 5
     rc, out, err = cli("paper", "--robustness", spec, "--samples", "5", "--out", tmp_path / "o", "--quiet")
     assert rc == 0, err
     assert "Fraction of the 5 samples" in (tmp_path / "o" / "robustness.md").read_text()
+    # a table made by other code is kept aside and the study runs again
+    import pyarrow.parquet as pq
+    t = tmp_path / "o" / "sweep" / "runs.parquet"
+    pq.write_table(pq.read_table(t).replace_schema_metadata({"haac_fingerprint": "e" * 16}), t)
+    rc, out, err = cli("paper", "--robustness", spec, "--samples", "5", "--out", tmp_path / "o")
+    assert rc == 0, err
+    assert "kept as runs-eeeeeeeeeeeeeeee.parquet" in out
+    assert (tmp_path / "o" / "sweep" / "runs-eeeeeeeeeeeeeeee.parquet").exists()
+    assert pq.read_table(t).num_rows == 5 * 9

@@ -40,6 +40,8 @@ def run_robustness(args):
     from haac import sweep
     from haac.commands.sweep import workers_arg
     from haac.sim import robustness
+    from haac.sweep.run import fingerprint
+    from haac.sweep.table import made_by
 
     path = args.robustness or str(robustness.SPEC)
     spec = sweep.load(path)
@@ -50,6 +52,13 @@ def run_robustness(args):
     log = (lambda s: None) if args.quiet else print
     check_writable_parent(args.out)
     Path(args.out).mkdir(parents=True, exist_ok=True)
+    table = Path(args.out) / "sweep" / "runs.parquet"
+    old = made_by(table)
+    if old is not None and old != fingerprint():
+        # made by other code (its rows could differ): kept aside, the study starts again
+        aside = table.with_name(f"runs-{old or 'unknown'}.parquet")
+        table.rename(aside)
+        log(f"robustness: {table} was made by other code; kept as {aside.name}, running the study again")
     sweep.sweep(spec, Path(args.out) / "sweep", workers=workers_arg(args.workers), scheduler=args.scheduler,
                 progress=not args.quiet, log=log)
     import pyarrow.parquet as pq

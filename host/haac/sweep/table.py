@@ -25,6 +25,15 @@ from haac.outdir import DISK_FULL
 ARROW_TYPES = {str: pa.string(), int: pa.int64(), float: pa.float64(), bool: pa.bool_()}
 
 
+def made_by(path: Path) -> str | None:
+    """The fingerprint in the metadata of the table at path ("" if none), None without a table."""
+    try:
+        meta = pq.read_schema(path).metadata or {}
+    except (OSError, pa.ArrowException):
+        return None
+    return meta.get(b"haac_fingerprint", b"").decode()
+
+
 class RunTable:
     """The table at ``path`` with the given schema; ``done`` holds the run_ids it has."""
 
