@@ -1,5 +1,7 @@
 """The compiled loop (haac.sim.fast) gives the Python loop's run to the bit."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -112,4 +114,29 @@ def test_without_numba_the_python_loop_runs(tmp_path):
             "try:\n    runner.run(sc, SilLink(sc), progress=False, loop='compiled')\n"
             "except UsageError as e:\n    print(e)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert r.stdout.splitlines() == ["python 40", "loop compiled: numba is not installed"]
+    assert r.stdout.splitlines() == ["python 40", "loop compiled: numba is not installed or has no writable "
+                                     "cache directory (NUMBA_CACHE_DIR)"]
+    # no place for numba's cache (the read-only tree of the HIL guest): the Python loop, numba not imported
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    mounted = False
+    if os.geteuid() == 0:  # root writes anywhere but on a read-only file system
+        mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=4k", "tmpfs", str(ro)],
+                                 capture_output=True).returncode == 0
+        if not mounted:
+            pytest.skip("cannot mount a read-only tmpfs here")
+    else:
+        ro.chmod(0o555)
+    code = ("import sys\nfrom haac.sim import runner\nfrom haac.sim.link import SilLink\n"
+            "from haac.sim.scenario import Scenario\n"
+            "sc = Scenario(duration_s=0.05)\ndata, info = runner.run(sc, SilLink(sc), progress=False)\n"
+            "print(info['loop'], 'numba' in sys.modules)\n")
+    try:
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(ro / "cache"))
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    finally:
+        if mounted:
+            subprocess.run(["umount", str(ro)], capture_output=True)
+        else:
+            ro.chmod(0o755)
+    assert r.stdout.split() == ["python", "False"]

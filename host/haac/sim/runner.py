@@ -8,12 +8,14 @@ Two implementations of the loop give the same run to the bit
 (tests/host/test_fast_sil.py): the Python loop below, the reference, which
 serves every link, the realtime mode and ``on_step`` callbacks (fault
 injection, HIL); and the compiled loop of haac.sim.fast (numba), which serves
-the lockstep run over a plain ``SilLink`` when numba is installed, some 25
-times faster (docs/performance.md). ``loop="auto"`` picks the compiled one
-where it applies.
+the lockstep run over a plain ``SilLink`` when numba is installed and can
+keep its cache, some 25 times faster (docs/performance.md). ``loop="auto"``
+picks the compiled one where it applies.
 """
 
+import importlib.util
 import math
+import os
 import time
 
 import numpy as np
@@ -59,6 +61,32 @@ class SensorNoise:
 def make_plant(sc):
     return Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps, p=sc.plant_p,
                      gravity="printed" if sc.model == "arm2-printed" else "corrected")
+
+
+_compiled_ok = None
+
+
+def _writable(d):
+    """Whether d, or the nearest directory above it that exists, is writable."""
+    d = os.path.abspath(d)
+    while not os.path.isdir(d):
+        parent = os.path.dirname(d)
+        if parent == d:
+            return False
+        d = parent
+    return os.access(d, os.W_OK)
+
+
+def compiled_available():
+    """numba is installed and has a place for its cache (NUMBA_CACHE_DIR, or the __pycache__
+    next to haac.sim.fast). Without a cache every process would compile the loop again
+    (seconds; minutes in the emulated HIL guest, whose tree is read-only): the Python loop,
+    which gives the same run, is used instead. Checked without importing numba."""
+    global _compiled_ok
+    if _compiled_ok is None:
+        cache = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(__file__), "__pycache__")
+        _compiled_ok = importlib.util.find_spec("numba") is not None and _writable(cache)
+    return _compiled_ok
 
 
 def compiled_applies(link, on_step=None, realtime=False):
@@ -117,13 +145,18 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
         raise UsageError(f"loop: {loop!r} is not one of {', '.join(LOOPS)}")
     fast = None
     if loop != "python" and compiled_applies(link, on_step, realtime):
-        try:
-            from haac.sim import fast
-        except ImportError as e:
-            if not (e.name or "").startswith(("numba", "llvmlite")):
-                raise
+        if not compiled_available():
             if loop == "compiled":
-                raise UsageError("loop compiled: numba is not installed") from None
+                raise UsageError("loop compiled: numba is not installed or has no writable cache directory "
+                                 "(NUMBA_CACHE_DIR)")
+        else:
+            try:
+                from haac.sim import fast
+            except ImportError as e:
+                if not (e.name or "").startswith(("numba", "llvmlite")):
+                    raise
+                if loop == "compiled":
+                    raise UsageError("loop compiled: numba is not installed") from None
     elif loop == "compiled":
         raise UsageError("loop compiled: only for a lockstep run over SilLink without on_step")
     if telem_decimation is None:
