@@ -9,43 +9,24 @@ from scipy.integrate import solve_ivp
 from haac.plant.arm2 import Arm2Plant
 
 
-def _rk4_compensated(p, h, substeps=4):
-    """One period of RK4 with tau = G(q) at every evaluation (not held over the period)."""
-    def f(q1, q2, v1, v2):
-        g1, g2 = p.gravity(q1, q2)
-        return p.accel(0.0, q1, q2, v1, v2, g1, g2)
-
-    (q1, q2), (v1, v2) = p.q, p.qd
-    dt = h / substeps
-    for _ in range(substeps):
-        a = f(q1, q2, v1, v2)
-        b = f(q1 + dt / 2 * v1, q2 + dt / 2 * v2, v1 + dt / 2 * a[0], v2 + dt / 2 * a[1])
-        w = (v1 + dt / 2 * a[0], v2 + dt / 2 * a[1])
-        c = f(q1 + dt / 2 * w[0], q2 + dt / 2 * w[1], v1 + dt / 2 * b[0], v2 + dt / 2 * b[1])
-        x = (v1 + dt / 2 * b[0], v2 + dt / 2 * b[1])
-        y = (v1 + dt * c[0], v2 + dt * c[1])
-        d = f(q1 + dt * x[0], q2 + dt * x[1], y[0], y[1])
-        q1 += dt / 6 * (v1 + 2 * w[0] + 2 * x[0] + y[0])
-        q2 += dt / 6 * (v2 + 2 * w[1] + 2 * x[1] + y[1])
-        v1 += dt / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
-        v2 += dt / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
-    p.q, p.qd = [q1, q2], [v1, v2]
-
-
 def test_kinetic_energy_conserved_under_gravity_compensation():
-    """tau = G(q), no disturbance: D qdd + C qd = 0 conserves kinetic energy
-    (Property 2). RK4, 800 Hz x 4 substeps, 10 s: drift below 1e-8 relative."""
-    p = Arm2Plant(disturbance=0, substeps=4, q0=(0.3, -0.7), qd0=(2.0, -3.0))
+    """tau = G(q) at every instant, no disturbance: D qdd + C qd = 0 conserves the kinetic
+    energy (Property 2, D' - 2C skew-symmetric), a check of C(q, qd) of eq. (21) against
+    D(q) of eq. (20) in the plant's eq. (1). scipy's DOP853 at rtol = atol = 1e-12 over
+    10 s: drift below 1e-9 relative."""
+    p = Arm2Plant(disturbance=0)
 
-    def kinetic():
-        return p.energy() - (p.p1 * 9.8 / 1.3 * math.sin(p.q[0]) + p.p3 * 9.8 / 1.3 * math.sin(p.q[0] + p.q[1]))
+    def kinetic(q2, v1, v2):
+        c2 = np.cos(q2)
+        return 0.5 * ((p.p1 + p.p2 + 2 * p.p3 * c2) * v1 * v1 + 2 * (p.p2 + p.p3 * c2) * v1 * v2 + p.p2 * v2 * v2)
 
-    e0 = kinetic()
-    worst = 0.0
-    for _ in range(8000):
-        _rk4_compensated(p, 1 / 800)
-        worst = max(worst, abs(kinetic() - e0) / e0)
-    assert worst < 1e-8, worst
+    sol = solve_ivp(lambda t, y: p.rhs(t, y, p.gravity(y[0], y[1])), (0.0, 10.0), [0.3, -0.7, 2.0, -3.0],
+                    method="DOP853", rtol=1e-12, atol=1e-12, t_eval=np.linspace(0.0, 10.0, 2001))
+    assert sol.success
+    e = kinetic(sol.y[1], sol.y[2], sol.y[3])
+    assert np.ptp(sol.y[1]) > 1.0  # the arm moves: D(q) and C(q, qd) change along the way
+    worst = np.max(np.abs(e - e[0])) / e[0]
+    assert worst < 1e-9, worst
 
 
 def test_total_energy_conserved_unforced():

@@ -264,3 +264,70 @@ def test_a_worker_killed_mid_sweep_loses_no_row_and_its_runs_are_redone(tmp_path
     for k, v in list(on_disk.items()) + list(seen.items()):
         assert final[k] == v  # no finished row lost or changed
     same(final, pool_table)  # and every run is there: those of the dead worker were redone
+
+
+DASK_SPEC_TOML = """[base]
+duration_s = 1.0
+[grid]
+controller = ["haac", "smac"]
+disturbance = [1, 3]
+[random]
+runs = 6
+seed = 2
+"plant.p_error_pct" = 10
+delay = {choice = [false, true]}
+"""
+
+
+def test_dask_scheduler_and_workers_started_as_documented(tmp_path, cli, pool_table):
+    """Beyond one machine: a `dask scheduler` and a `dask worker --nworkers 2 --nthreads 1`
+    process (the commands of docs/sweeps.md, here on loopback, started elsewhere than the
+    checkout) and `haac sweep --scheduler tcp://...` give the pool's table, computed there."""
+    distributed = pytest.importorskip("distributed")
+    dask = Path(sys.executable).with_name("dask")
+    info = tmp_path / "scheduler.json"
+    spec = tmp_path / "d.toml"
+    spec.write_text(DASK_SPEC_TOML)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("DASK_")}
+    procs = []
+
+    def start(*args):
+        with open(tmp_path / f"{args[0]}.log", "w") as log:
+            procs.append(subprocess.Popen([str(dask), *args], cwd=tmp_path, env=env, start_new_session=True,
+                                          stdout=subprocess.DEVNULL, stderr=log))
+
+    try:
+        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(info))
+        deadline = time.monotonic() + 120
+        while not info.exists() and time.monotonic() < deadline and procs[0].poll() is None:
+            time.sleep(0.1)
+        assert info.exists(), (tmp_path / "scheduler.log").read_text()
+        address = json.loads(info.read_text())["address"]
+        start("worker", address, "--nworkers", "2", "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard")
+        with distributed.Client(address, timeout=30, set_as_default=False) as client:
+            client.wait_for_workers(2, timeout=120)
+            rc, out, err = cli("sweep", spec, "--out", tmp_path / "sw", "--scheduler", address, "--quiet")
+            assert rc == 0, err
+            done = client.run_on_scheduler(  # tasks of the sweep (keys haac-...) finished on that cluster
+                lambda dask_scheduler: dask_scheduler.task_prefixes["haac"].state_counts["memory"]
+                if "haac" in dask_scheduler.task_prefixes else 0)
+        assert done >= len(pool_table)
+        same(rows(tmp_path / "sw" / "runs.parquet"), pool_table)
+    finally:
+        for p in reversed(procs):
+            _end_group(p)
+
+
+def _end_group(p, grace_s=30.0):
+    """End the process group p leads (a process this test started, and its children)."""
+    try:
+        os.killpg(p.pid, signal.SIGTERM)
+        deadline = time.monotonic() + grace_s
+        while time.monotonic() < deadline:
+            p.poll()
+            os.killpg(p.pid, 0)  # ProcessLookupError once no process of the group is left
+            time.sleep(0.1)
+        os.killpg(p.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    p.wait()
