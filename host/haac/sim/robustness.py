@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 from haac.errors import UsageError
 from haac.plant.arm2 import P_TRUE
@@ -85,7 +86,7 @@ def failures(rows: list[dict]) -> list[dict]:
 
 
 def _count(samples: dict, rd: str, split, value) -> dict:
-    counts = {c: {"holds": 0, "n": 0, "failed": 0, "incomplete": 0} for c in CLAIMS}
+    counts: dict[str, dict[str, Any]] = {c: {"holds": 0, "n": 0, "failed": 0, "incomplete": 0} for c in CLAIMS}
     for runs in samples.values():
         pick = {}
         for role, (ctrl, dist) in ROLES.items():
@@ -102,6 +103,7 @@ def _count(samples: dict, rd: str, split, value) -> dict:
             elif any(m[x] is None for x in NEEDS[c]):
                 counts[c]["failed"] += 1
             else:
+                assert verdict is not None  # every claim needs H's run
                 counts[c]["n"] += 1
                 counts[c]["holds"] += bool(verdict[c][0])
     for c, v in counts.items():
