@@ -299,18 +299,25 @@ def test_dask_scheduler_and_workers_started_as_documented(tmp_path, cli, pool_ta
     try:
         start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(info))
         deadline = time.monotonic() + 120
-        while not info.exists() and time.monotonic() < deadline and procs[0].poll() is None:
+        address = None
+        while address is None and time.monotonic() < deadline and procs[0].poll() is None:
             time.sleep(0.1)
-        assert info.exists(), (tmp_path / "scheduler.log").read_text()
-        address = json.loads(info.read_text())["address"]
+            try:
+                address = json.loads(info.read_text())["address"]
+            except (OSError, ValueError, KeyError):
+                pass  # not written yet, or not whole yet
+        assert address, (tmp_path / "scheduler.log").read_text()
         start("worker", address, "--nworkers", "2", "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard")
         with distributed.Client(address, timeout=30, set_as_default=False) as client:
             client.wait_for_workers(2, timeout=120)
             rc, out, err = cli("sweep", spec, "--out", tmp_path / "sw", "--scheduler", address, "--quiet")
             assert rc == 0, err
-            done = client.run_on_scheduler(  # tasks of the sweep (keys haac-...) finished on that cluster
-                lambda dask_scheduler: dask_scheduler.task_prefixes["haac"].state_counts["memory"]
-                if "haac" in dask_scheduler.task_prefixes else 0)
+
+            def finished(dask_scheduler):  # tasks of sweeps (keys haac-...) done on that cluster
+                return sum(tp.state_counts["memory"] for name, tp in dask_scheduler.task_prefixes.items()
+                           if name.startswith("haac"))
+
+            done = client.run_on_scheduler(finished)
         assert done >= len(pool_table)
         same(rows(tmp_path / "sw" / "runs.parquet"), pool_table)
     finally:
