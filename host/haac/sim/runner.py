@@ -9,7 +9,7 @@ Two implementations of the loop give the same run to the bit
 serves every link, the realtime mode and ``on_step`` callbacks (fault
 injection, HIL); and the compiled loop of haac.sim.fast (numba), which serves
 the lockstep run over a plain ``SilLink`` when numba is installed and can
-keep its cache, some 25 times faster (docs/performance.md). ``loop="auto"``
+keep its cache, some 40 times faster (docs/performance.md). ``loop="auto"``
 picks the compiled one where it applies.
 """
 
