@@ -23,7 +23,8 @@ from haac.sim.link import SilLink
 from haac.sim.scenario import Scenario
 
 NAME = "bench"
-HELP = "benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), vib"
+HELP = ("benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), "
+        "vib (throughput)")
 DESCRIPTION = __doc__
 
 

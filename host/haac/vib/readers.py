@@ -68,7 +68,9 @@ from pathlib import Path
 
 import numpy as np
 
+from haac.drive.frames import ACCEL_NO_SAMPLE  # an AccelBatch slot without a sample
 from haac.errors import InputError, UsageError
+from haac.proto.codec import DBC_PATH, load_db
 
 ACCEL_RATE_HZ = 800.0  # AccelBatch sample rate (DBC comment of message 0x140)
 ACCEL_MSG = "AccelBatch"
@@ -134,8 +136,8 @@ def open_regular(path):
 
 
 def default_dbc_path():
-    """firmware/proto/haac.dbc of the source tree this package lives in."""
-    return Path(__file__).resolve().parents[3] / "firmware" / "proto" / "haac.dbc"
+    """The package's DBC (haac.proto.DBC_PATH: firmware/proto/haac.dbc, as package data)."""
+    return DBC_PATH
 
 
 @dataclass
@@ -566,25 +568,6 @@ class NpyReader(_Reader):
         self.range_warnings()
 
 
-_DBC_CACHE = {}
-
-
-def load_dbc(path):
-    import cantools
-
-    key = str(Path(path).resolve())
-    db = _DBC_CACHE.get(key)
-    if db is None:
-        try:
-            db = cantools.database.load_file(str(path))
-        except FileNotFoundError:
-            raise UsageError(f"{path}: DBC file not found (give --dbc)") from None
-        except Exception as e:  # noqa: BLE001 - cantools raises several parse errors
-            raise UsageError(f"{path}: cannot load the DBC: {e}") from None
-        _DBC_CACHE[key] = db
-    return db
-
-
 class BatchDecoder:
     """Vectorised decoding of AccelBatch payloads with the DBC's bit layout.
 
@@ -624,13 +607,15 @@ class BatchDecoder:
         """hexdata: one ASCII string of concatenated 8-byte payloads -> (seq, samples[n, 3])."""
         return self.decode_bytes(bytes.fromhex(hexdata))
 
-    def decode_bytes(self, b):
-        """b: concatenated payloads of the message's length -> (seq, samples[n, 3])."""
+    def decode_bytes(self, b, raw=False):
+        """b: concatenated payloads of the message's length -> (seq, samples[n, 3]), the samples
+        in g (raw=False) or raw (int64)."""
         pad = np.zeros(len(b) // self.length * 8, dtype=np.uint8).reshape(-1, 8)
         pad[:, : self.length] = np.frombuffer(b, dtype=np.uint8).reshape(-1, self.length)
         payload = pad.view("<u8").ravel()
         seq = self.raw(payload, "Seq")
-        s = np.stack([self.value(payload, n) for n in ("S0", "S1", "S2")], axis=1)
+        get = self.raw if raw else self.value
+        s = np.stack([get(payload, n) for n in ("S0", "S1", "S2")], axis=1)
         return seq, s
 
 
@@ -656,6 +641,7 @@ class FrameDecoder:
         self.seg = -1
         self.controller = None
         self.last_seq = None
+        self.partial_line = None  # the line of a batch with empty slots: the stream must end there
         self.last_ts = None
         self.first_ts = None
         self.n_frames = 0
@@ -731,8 +717,25 @@ class FrameDecoder:
                 raise
         else:
             payload = b"".join(bytes(d) for d in data)
-        seq, s = self.dec.decode_bytes(payload)
+        seq, raw = self.dec.decode_bytes(payload, raw=True)
         fl = np.asarray(fl, dtype=np.int64)
+        if self.partial_line is not None:
+            raise self._err(f"{ACCEL_MSG} after the partial batch of line {self.partial_line}: samples lost",
+                            int(fl[0]))
+        # empty slots only at the end of the last batch (the drive flushes an open batch when sampling stops)
+        full = raw != ACCEL_NO_SAMPLE
+        gap = (full[:, 1:] & ~full[:, :-1]).any(axis=1)
+        if gap.any():
+            raise self._err(f"{ACCEL_MSG} with a sample after an empty slot (raw {ACCEL_NO_SAMPLE})",
+                            int(fl[int(np.argmax(gap))]))
+        partial = ~full[:-1].all(axis=1)
+        if partial.any():
+            j = int(np.argmax(partial))
+            raise self._err(f"{ACCEL_MSG} after the partial batch of line {int(fl[j])}: samples lost", int(fl[j + 1]))
+        if not full[-1].all():
+            self.partial_line = int(fl[-1])
+        scale = [(self.dec.fields[n][3], self.dec.fields[n][4]) for n in ("S0", "S1", "S2")]
+        s = np.stack([raw[:, j] * k + off for j, (k, off) in enumerate(scale)], axis=1)  # as BatchDecoder.value
         mod = self.dec.seq_modulo
         exp_prev = np.empty(len(seq), dtype=np.int64)
         exp_prev[0] = (self.last_seq + 3) % mod if self.last_seq is not None else seq[0]
@@ -750,9 +753,10 @@ class FrameDecoder:
             if meta.line < int(fl[j]):
                 meta.line = int(fl[j])
         self.n_frames += len(seq)
-        acc = s.ravel()
+        keep = full.ravel()
+        acc = s.ravel()[keep]
         self.r.n_samples += len(acc)
-        return Samples(acc, np.repeat(fseg, 3), int(fl[0]), lines=np.repeat(fl, 3))
+        return Samples(acc, np.repeat(fseg, 3)[keep], int(fl[0]), lines=np.repeat(fl, 3)[keep])
 
     def finish(self, last_line=None):
         r = self.r
@@ -770,7 +774,7 @@ class CandumpReader(_Reader):
     def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, dbc_path=None, chunk_lines=1 << 17):
         super().__init__(Path(path), fs_hz if fs_hz is not None else ACCEL_RATE_HZ, speed_step_rpm)
         self.fs_source = "--fs" if fs_hz is not None else "DBC AccelBatch rate"
-        self.db = load_dbc(dbc_path or default_dbc_path())
+        self.db = load_db(dbc_path)
         self.chunk_lines = chunk_lines
 
     def _blocks(self):
