@@ -17,6 +17,7 @@ docs/sweeps.md has the details and how to run Dask workers on other machines."""
 
 
 def add_arguments(p):
+    """The arguments of `haac sweep` on parser p."""
     p.add_argument("spec", metavar="SPEC.toml", help="the sweep specification")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (resumed if it holds runs.parquet)")
     p.add_argument("--workers", type=str, default=None, metavar="N",
@@ -29,6 +30,7 @@ def add_arguments(p):
 
 
 def workers_arg(text):
+    """--workers as an int (None when not given); UsageError outside 1..1024."""
     if text is None:
         return None
     try:
@@ -41,6 +43,7 @@ def workers_arg(text):
 
 
 def run(args):
+    """Run the sweep the arguments describe; returns the exit status."""
     try:
         from haac import sweep
     except ImportError as e:

@@ -67,7 +67,15 @@ def _round(x: float) -> int:
 @jitable
 def sensor_words(q_rad: float, qdot_rad_s: float, seq: int) -> tuple[int, int, bool]:
     """SensorJx payload as (word0, word1, ok); ok is False (words 0) outside the DBC range or
-    for a value that is not finite."""
+    for a value that is not finite. The compiled loop (haac.sim.fast) inlines it.
+
+    Parameters
+    ----------
+    q_rad, qdot_rad_s : float
+        Position and velocity of the joint.
+    seq : int
+        Sequence number of the set (sent mod 256).
+    """
     x = q_rad * Q_SCALE
     y = qdot_rad_s * QDOT_SCALE
     if not (abs(x) < _Q_FIT and abs(y) < _QDOT_FIT):
@@ -111,7 +119,14 @@ def _s24(x: int) -> int:
 
 @jitable
 def torque_fields(lo: int, hi: int) -> tuple[float, float, int, int, int, int, int]:
-    """Torque payload words (non-negative ints) -> (tau1_nm, tau2_nm, seq, state, sat1, sat2, ctrl_fault)."""
+    """Torque payload words -> (tau1_nm, tau2_nm, seq, state, sat1, sat2, ctrl_fault). The
+    compiled loop (haac.sim.fast) inlines it.
+
+    Parameters
+    ----------
+    lo, hi : int
+        The payload's bytes 0-3 and 4-7 as little-endian unsigned 32-bit words.
+    """
     t1 = _s24(lo & 0xFFFFFF)
     t2 = _s24(((lo >> 24) | (hi << 8)) & 0xFFFFFF)
     st = (hi >> 24) & 0xFF

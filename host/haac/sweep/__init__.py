@@ -58,6 +58,7 @@ class SweepProgress:
         self.decile = -1
 
     def update(self, done: int, failed: int) -> None:
+        """Show ``done`` of the runs finished, ``failed`` of them failed."""
         if not self.enabled:
             return
         now = time.monotonic()
@@ -75,6 +76,7 @@ class SweepProgress:
         self.stream.flush()
 
     def close(self) -> None:
+        """End the progress line."""
         if self.enabled and self.tty:
             self.stream.write("\n")
             self.stream.flush()

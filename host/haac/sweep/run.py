@@ -20,6 +20,7 @@ METRICS = {
 
 
 def metric_columns() -> list[str]:
+    """The metric columns of runs.parquet, in order (``name`` or ``name_1``, ``name_2``, ...)."""
     out = []
     for name, n in METRICS.items():
         out += [name] if n == 1 else [f"{name}_{j + 1}" for j in range(n)]
@@ -66,6 +67,7 @@ def fingerprint() -> str:
 
 
 def worker_name() -> str:
+    """The Dask worker's address, or host and pid of a pool worker (for error messages)."""
     try:
         from distributed import get_worker
         return get_worker().address

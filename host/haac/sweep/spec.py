@@ -31,6 +31,8 @@ MAX_RUNS = 10**6  # more than this needs --yes
 
 @dataclass(frozen=True)
 class Option:
+    """An input key: its type, allowed values or range, and what it is."""
+
     kind: type            # str, int, float or bool
     choices: tuple = ()
     lo: float = -math.inf
@@ -130,6 +132,8 @@ def _is_distribution(key: str, d: dict) -> bool:
 
 @dataclass
 class Distribution:
+    """A [random] distribution: ``uniform`` (args lo, hi) or ``choice`` (args the values)."""
+
     kind: str        # uniform or choice
     args: tuple
     integer: bool = False  # uniform over the integers lo..hi
@@ -150,14 +154,17 @@ class Spec:
     # -- what the runs are ---------------------------------------------------
     @property
     def grid_points(self) -> int:
+        """Points of the grids (1 without a grid)."""
         return sum(math.prod(len(v) for v in g.values()) for g in self.grids) if self.grids else 1
 
     @property
     def n_runs(self) -> int:
+        """Runs: grid points x random samples."""
         return self.grid_points * max(1, self.random_runs)
 
     @property
     def grid_keys(self) -> list[str]:
+        """Keys of the grids, in the order they first appear."""
         keys: list[str] = []
         for g in self.grids:
             keys += [k for k in g if k not in keys]
@@ -165,6 +172,7 @@ class Spec:
 
     @property
     def random_keys(self) -> list[str]:
+        """Keys drawn per sample: ``seed`` (with [random]) and the distributions' keys."""
         keys = sorted(self.random)
         return (["seed"] if self.random_runs else []) + keys
 
@@ -178,6 +186,7 @@ class Spec:
         return out
 
     def points(self) -> Iterator[dict]:
+        """Every grid point as {key: value}, grid after grid."""
         if not self.grids:
             yield {}
             return
@@ -255,6 +264,8 @@ def load(path: str | Path) -> Spec:
 
 
 def parse(doc: dict, name: str = "SPEC") -> Spec:
+    """Check a spec's TOML document (``name`` for the messages); UsageError (one line, naming
+    the key) if anything is wrong."""
     spec = Spec(path=name)
     for table in doc:
         if table not in ("base", "grid", "random", "title"):

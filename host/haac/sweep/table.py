@@ -69,12 +69,14 @@ class RunTable:
         return sum(t.num_rows for t in self.parts) + len(self.new)
 
     def add(self, row: dict) -> None:
+        """Add a finished run's row; the file is rewritten when the last write is old enough."""
         self.new.append(row)
         self.done.add(row["run_id"])
         if time.monotonic() - self.last_write >= max(self.min_interval_s, 20 * self.write_cost_s):
             self.write()
 
     def table(self) -> pa.Table:
+        """All rows, the old table's and the new ones, as one table."""
         if self.new:
             self.parts.append(pa.Table.from_pylist(self.new, schema=self.schema))
             self.new = []
