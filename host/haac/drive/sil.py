@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ctypes
 import struct
+from _ctypes import CFuncPtr
 from pathlib import Path
 
 from haac.drive import native
@@ -53,6 +54,23 @@ def library() -> ctypes.CDLL:
                                      ctypes.c_int]
         _lib = lib
     return _lib
+
+
+_EXCHANGE = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, ctypes.c_int,
+                             ctypes.c_void_p, ctypes.c_int)
+_exchange_ptr: CFuncPtr | None = None
+
+
+def exchange_pointer() -> CFuncPtr:
+    """``sil_exchange`` as a ctypes function pointer with plain pointer arguments, which numba
+    can call in nopython mode (haac.sim.fast): (sil_t *s, int tick, const void *in, int n_in,
+    void *out, int max_out) -> int, records as in firmware/port/sil/sil.h."""
+    global _exchange_ptr
+    if _exchange_ptr is None:
+        addr = ctypes.cast(library().sil_exchange, ctypes.c_void_p).value
+        assert addr is not None  # a symbol of a loaded library
+        _exchange_ptr = _EXCHANGE(addr)
+    return _exchange_ptr
 
 
 SYNC_TICK, SYNC_SENSOR = 0, 1
