@@ -56,13 +56,15 @@ def venv(tmp_path_factory):
 def test_the_installed_package_is_the_wheel_with_its_data(venv):
     bin_dir, env, work = venv
     out = run([bin_dir / "python", "-c", "import importlib.metadata as m, haac, haac.drive.native as n, "
-               "haac.proto as p; print(m.version('haac')); print(haac.__file__); "
-               "print(n.locate(n.SIL_LIB)); print(n.locate(n.DRIVE_BIN)); print(len(p.load_db().messages))"],
+               "haac.proto as p, haac.sim.robustness as r; print(m.version('haac')); print(haac.__file__); "
+               "print(n.locate(n.SIL_LIB)); print(n.locate(n.DRIVE_BIN)); print(len(p.load_db().messages)); "
+               "print(r.SPEC); import haac.sweep as s; print(s.load(r.SPEC).random_runs)"],
               cwd=work, env=env).splitlines()
-    version, init, lib, drive, n_messages = out
+    version, init, lib, drive, n_messages, spec, spec_runs = out
     prefix = str(bin_dir.parent)
     assert init.startswith(prefix) and lib.startswith(prefix) and drive.startswith(prefix), out
     assert int(n_messages) >= 18
+    assert spec.startswith(prefix) and int(spec_runs) > 0, out
     assert run([bin_dir / "haac", "--version"], cwd=work, env=env).strip() == f"haac {version}"
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,7 @@ from haac.plant.arm2 import P_TRUE
 from haac.sim.paper import CLAIMS, READINGS, THRESHOLDS, judge_metrics
 from haac.sweep.run import unflatten_metrics
 
-SPEC = Path(__file__).resolve().parents[3] / "sweeps" / "robustness.toml"
+SPEC = Path(str(resources.files("haac.sim") / "robustness.toml")).resolve()  # sweeps/robustness.toml in a checkout
 Z95 = 1.959963984540054
 # the runs a claim needs: H = HAAC (26), P = PD-AC (26), S = SM-AC (26), H2/H3 = HAAC (27)/(28)
 NEEDS = {"C1": ("H", "P", "S"), "C2": ("H", "P", "S"), "C3": ("H", "P"), "C4": ("H", "P", "S"), "C5": ("H", "P"),
