@@ -118,3 +118,14 @@ def test_a_command_that_fails_to_import_fails_loudly(monkeypatch, capsys):
     with pytest.raises(CommandImportError) as e:
         main(["--debug", "bench", "sim"])
     assert isinstance(e.value.__cause__, ModuleNotFoundError)
+
+
+@pytest.mark.parametrize("bad", [
+    ["sim", "--rate", "0"], ["sim", "--rate", "1e9"], ["sim", "--rate", "nan"],
+    ["vib", "--fs", "0"], ["vib", "--fs", "1e12"],
+])
+def test_bench_bad_rates_exit_2_one_line(cli, bad):
+    code, _, err = cli("bench", *bad, "--repeat", "1") if bad[0] == "sim" else cli("bench", *bad, "--hours", "0.01")
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "internal error" not in err

@@ -38,7 +38,7 @@ def add_arguments(p):
                                    "loop (plant, drive, frames, loop, setup), each timed alone over the run's "
                                    "own inputs, and the first-call compile time with and without the cache.")
     s.add_argument("--duration", type=float, default=10.0, metavar="S", help="simulated seconds (default 10)")
-    s.add_argument("--rate", type=float, default=800.0, metavar="HZ", help="control rate (default 800 Hz)")
+    s.add_argument("--rate", type=float, default=800.0, metavar="HZ", help="control rate, 800..10000 Hz (default 800)")
     s.add_argument("--substeps", type=int, default=4, metavar="N", help="RK4 substeps per period (default 4)")
     s.add_argument("--repeat", type=int, default=5, help="runs; the best is reported (default 5)")
     s.add_argument("--no-compile", action="store_true", help="skip the compile-time measurement (two processes)")
@@ -134,8 +134,9 @@ def _load_note():
 
 
 def bench_sim(args):
-    if not 0.1 <= args.duration <= 600 or not 1 <= args.substeps <= 64 or args.repeat < 1:
-        raise UsageError("duration 0.1..600 s, substeps 1..64, repeat >= 1")
+    if (not 0.1 <= args.duration <= 600 or not 800 <= args.rate <= 10000 or not 1 <= args.substeps <= 64
+            or args.repeat < 1):
+        raise UsageError("--duration 0.1..600 s, --rate 800..10000 Hz, --substeps 1..64, --repeat >= 1")
     from haac.sim import perf
 
     sc = Scenario(controller="haac", disturbance=1, duration_s=args.duration, rate_hz=args.rate,

@@ -227,6 +227,7 @@ def _run_child(case, path, args):
 def run(args):
     from haac.errors import UsageError
     from haac.vib import synth
+    from haac.vib.chain import ChainConfig
 
     if args.child:
         return _child(args.child, args.path, args.hours, args.fs)
@@ -238,6 +239,7 @@ def run(args):
         raise UsageError(f"--cases: unknown {', '.join(bad) or '(none)'}; choose from {', '.join(CASES)}")
     if not (args.hours > 0):
         raise UsageError("--hours must be > 0")
+    ChainConfig(fs_hz=args.fs).validate()  # a bad --fs is the chain's one-line error, before any child runs
     if args.out:
         from haac.outdir import check_writable_parent
 
