@@ -254,7 +254,7 @@ def main():
     old = load(a.out)
     if "<!-- begin: haac bench" in old:
         i = old.rfind("\n## ", 0, old.index("<!-- begin: haac bench"))
-        o += ["", old[i + 1 if i >= 0 else old.index("<!-- begin: haac bench"):].rstrip("\n"), ""]
+        o += [old[i + 1 if i >= 0 else old.index("<!-- begin: haac bench"):].rstrip("\n"), ""]
     with open(a.out, "w") as f:
         f.write("\n".join(o))
 
