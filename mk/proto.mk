@@ -3,13 +3,23 @@
 # (integer raw values only: no floating point in the generated code);
 # tests/host/test_protocol.py fails when the committed files differ from a
 # fresh generation, and `make protocol-doc` rewrites docs/protocol.md.
+# The controller parameters are one table, firmware/proto/haac_params.toml:
+# `make params` writes firmware/proto/gen/ctrl_params_{gen.h,table.inc} and
+# the DBC's ParamId lines; `make proto` runs it first, then everything the
+# DBC and the table feed (the C code, the CANopen dictionary, protocol.md);
+# tests/host/test_params.py fails when any of them is stale.
 PROTO_DBC := firmware/proto/haac.dbc
 PROTO_GEN_DIR := firmware/proto/gen
 VENV_PY := .venv/bin/python
 
-.PHONY: proto protocol-doc
-proto:
+.PHONY: proto params protocol-doc
+proto: params
 	$(Q)$(VENV_PY) -m haac.proto.gen_c $(PROTO_DBC) $(PROTO_GEN_DIR)
+	$(Q)$(VENV_PY) -m haac.proto.od
+	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md
+
+params:
+	$(Q)$(VENV_PY) -m haac.proto.params
 
 protocol-doc:
 	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md

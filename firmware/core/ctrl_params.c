@@ -15,39 +15,12 @@ typedef struct {
     uint16_t offset;  /* offsetof(ctrl_params_t, field) */
     float lo;
     float hi;
+    float dflt;       /* where every preset starts */
 } param_desc_t;
 
-#define P_F(id, dim, field, lo, hi) {id, dim, 0, (uint16_t)offsetof(ctrl_params_t, field), lo, hi}
-#define P_U(id, field, lo, hi) {id, DIM_SCALAR, 1, (uint16_t)offsetof(ctrl_params_t, field), lo, hi}
-
-/* Ranges keep every value representable in Q16.16 (|x| < 32768). */
+/* Rows generated from firmware/proto/haac_params.toml (`make params`). */
 static const param_desc_t param_table[] = {
-    P_U(PARAM_PERIOD_US, period_us, 100.0f, 1250.0f),
-    P_U(PARAM_FEATURES, features, 0.0f, (float)CTRL_F_ALL),
-    P_F(PARAM_LAMBDA, DIM_JOINTS, lambda, 0.0f, 1000.0f),
-    P_F(PARAM_ADAPT_GAIN, DIM_PARAMS, adapt_gain, 0.0f, 100.0f),
-    P_F(PARAM_P_HAT0, DIM_PARAMS, p_hat0, -10000.0f, 10000.0f),
-    P_F(PARAM_P_MIN, DIM_PARAMS, p_min, -10000.0f, 10000.0f),
-    P_F(PARAM_P_MAX, DIM_PARAMS, p_max, -10000.0f, 10000.0f),
-    P_F(PARAM_TORQUE_MAX_NM, DIM_JOINTS, torque_max_nm, 0.0f, 30000.0f),
-    P_F(PARAM_Q_LIMIT_RAD, DIM_SCALAR, q_limit_rad, 0.0f, 30000.0f),
-    P_F(PARAM_QDOT_LIMIT_RAD_S, DIM_SCALAR, qdot_limit_rad_s, 0.0f, 30000.0f),
-    P_F(PARAM_QDDOT_LIMIT_RAD_S2, DIM_SCALAR, qddot_limit_rad_s2, 0.0f, 30000.0f),
-    P_F(PARAM_KF, DIM_JOINTS, kf, 0.0f, 10000.0f),
-    P_F(PARAM_KAPPA1, DIM_SCALAR, kappa1, 0.0f, 10000.0f),
-    P_F(PARAM_KAPPA2_SCALE, DIM_SCALAR, kappa2_scale, 0.0f, 100.0f),
-    P_F(PARAM_KAPPA2_DELTA, DIM_SCALAR, kappa2_delta, 0.0f, 10000.0f),
-    P_F(PARAM_KAPPA2_WINDOW_S, DIM_SCALAR, kappa2_window_s, 0.0f, 100.0f),
-    P_F(PARAM_KAPPA2_MAX, DIM_SCALAR, kappa2_max, 0.0f, 30000.0f),
-    P_U(PARAM_KAPPA2_SOURCE, kappa2_source, 0.0f, 1.0f),
-    P_F(PARAM_QDDOT_FILTER_HZ, DIM_SCALAR, qddot_filter_hz, 0.1f, 5000.0f),
-    P_F(PARAM_Z_MAX_NM, DIM_JOINTS, z_max_nm, 0.0f, 30000.0f),
-    P_F(PARAM_ST_INERTIA_KGM2, DIM_JOINTS, st_inertia_kgm2, 0.001f, 10000.0f),
-    P_F(PARAM_KP, DIM_JOINTS, kp, 0.0f, 10000.0f),
-    P_F(PARAM_KD, DIM_JOINTS, kd, 0.0f, 10000.0f),
-    P_F(PARAM_SMAC_PBAR, DIM_PARAMS, smac_pbar, 0.0f, 10000.0f),
-    P_F(PARAM_SMAC_PHI_OFFSET, DIM_SCALAR, smac_phi_offset, 0.0f, 1000.0f),
-    P_F(PARAM_SMAC_ZETA_OFFSET, DIM_SCALAR, smac_zeta_offset, 0.0f, 1000.0f),
+#include "gen/ctrl_params_table.inc"
 };
 
 #define PARAM_TABLE_LEN (sizeof(param_table) / sizeof(param_table[0]))
@@ -80,6 +53,16 @@ static void *param_ptr(const ctrl_params_t *p, const param_desc_t *d, uint32_t i
     return (void *)(uintptr_t)(base + (size_t)index * 4u);
 }
 
+static void param_write(ctrl_params_t *p, const param_desc_t *d, uint32_t index, float value)
+{
+    if (d->is_u32) {
+        uint32_t u = (uint32_t)value;
+        memcpy(param_ptr(p, d, index), &u, sizeof u);
+    } else {
+        memcpy(param_ptr(p, d, index), &value, sizeof value);
+    }
+}
+
 static haac_err_t param_check_value(const param_desc_t *d, float value)
 {
     if (!(value == value) || value > 3.0e38f || value < -3.0e38f) {
@@ -106,12 +89,7 @@ haac_err_t ctrl_params_set(ctrl_params_t *p, uint32_t id, uint32_t index, float 
     if (err != HAAC_OK) {
         return err;
     }
-    if (d->is_u32) {
-        uint32_t u = (uint32_t)value;
-        memcpy(param_ptr(p, d, index), &u, sizeof u);
-    } else {
-        memcpy(param_ptr(p, d, index), &value, sizeof value);
-    }
+    param_write(p, d, index, value);
     return HAAC_OK;
 }
 
@@ -185,22 +163,22 @@ haac_err_t ctrl_params_preset(ctrl_params_t *p, ctrl_kind_t kind, model_id_t mod
     }
     p->kind = kind;
     p->model = model;
-    p->period_us = 1250u; /* 800 Hz */
-    p->q_limit_rad = 1000.0f;
-    p->qdot_limit_rad_s = 1000.0f;
-    p->qddot_limit_rad_s2 = 20000.0f;
+    /* the table's defaults (period 1250 us = 800 Hz, gains, limits), then
+     * what depends on the controller and the model */
+    for (i = 0; i < PARAM_TABLE_LEN; i++) {
+        uint32_t k;
+        for (k = 0; k < param_count(&param_table[i]); k++) {
+            param_write(p, &param_table[i], k, param_table[i].dflt);
+        }
+    }
 
-    /* section III: Lambda = diag(5,5), Gamma = diag(5,5,5) read literally as
-     * P-hat' = -Gamma^-1 Phi^T s, gain 1/5 (docs/interpretation.md C1) */
     for (i = 0; i < HAAC_MAX_JOINTS; i++) {
-        p->lambda[i] = 5.0f;
-        p->kf[i] = 200.0f;
-        p->kp[i] = 150.0f;
-        p->kd[i] = 550.0f;
         p->torque_max_nm[i] = info->torque_rated_nm[i] > 0.0f ? info->torque_rated_nm[i] : 100.0f;
         p->z_max_nm[i] = 0.5f * p->torque_max_nm[i];
         p->st_inertia_kgm2[i] = info->inertia_min_kgm2[i] > 0.0f ? info->inertia_min_kgm2[i] : 1.0f;
     }
+    /* section III: Lambda = diag(5,5) (the table), Gamma = diag(5,5,5) read
+     * literally as P-hat' = -Gamma^-1 Phi^T s, gain 1/5 (docs/interpretation.md C1) */
     for (i = 0; i < HAAC_MAX_PARAMS; i++) {
         float pn = info->p_nominal[i];
         p->adapt_gain[i] = kind == CTRL_SMAC ? 0.0f : 0.2f;
@@ -210,15 +188,6 @@ haac_err_t ctrl_params_preset(ctrl_params_t *p, ctrl_kind_t kind, model_id_t mod
         /* p-bar_j read as the bound of the parameter error |p_j - p-hat_j| */
         p->smac_pbar[i] = 0.05f * (pn >= 0.0f ? pn : -pn);
     }
-    p->kappa1 = 5.0f;
-    p->kappa2_scale = 3.0f;
-    p->kappa2_delta = 0.1f;
-    p->kappa2_window_s = 1.0f;
-    p->kappa2_max = 500.0f;
-    p->kappa2_source = KAPPA2_SRC_MEASURED;
-    p->qddot_filter_hz = 20.0f;
-    p->smac_phi_offset = 0.1f;
-    p->smac_zeta_offset = 0.5f;
 
     if (model == MODEL_RIG1) {
         /* the section IV rig: a commissioned drive starts from the catalogue

@@ -1,16 +1,18 @@
 /*
  * ctrl_params.h - controller parameters, backend-neutral (SI units, float).
  *
- * This is the one place where every tunable of the three controllers is
- * named, with its unit and default. The presets reproduce the paper
- * (section III, cases 1-3) or add the production protections. Each numeric
- * backend converts a ctrl_params_t into its own ctrl_cfg_t (ctrl.h) at
- * configuration time; the control path never sees floats in the fixed build.
+ * Every tunable of the three controllers is a row of one table,
+ * firmware/proto/haac_params.toml (id, name, dimension, type, range,
+ * default, unit): `make params` generates from it ctrl_param_id_t and
+ * ctrl_params_t (gen/ctrl_params_gen.h), the ranges and defaults of
+ * ctrl_params.c, the DBC's ParamId tables and the host's checks. The presets
+ * reproduce the paper (section III, cases 1-3) or add the production
+ * protections. Each numeric backend converts a ctrl_params_t into its own
+ * ctrl_cfg_t (ctrl.h) at configuration time; the control path never sees
+ * floats in the fixed build.
  *
  * Parameters can also be set one at a time by identifier (ctrl_params_set),
- * which is what the CAN "set parameter" command and the host tools use. The
- * identifiers are part of the protocol: firmware/proto/haac.dbc lists them
- * in the value table of ParamId, and a test checks the two agree.
+ * which is what the CAN "set parameter" command and the host tools use.
  */
 #ifndef HAAC_CTRL_PARAMS_H
 #define HAAC_CTRL_PARAMS_H
@@ -55,76 +57,8 @@ typedef enum {
     KAPPA2_SRC_DESIRED = 1   /* desired trajectory qd_dot, qd_ddot            */
 } kappa2_src_t;
 
-typedef struct {
-    ctrl_kind_t kind;
-    model_id_t model;
-    uint32_t period_us; /* control period, 100..1250 us (10 kHz..800 Hz) */
-    uint32_t features;  /* CTRL_F_* */
-
-    /* common */
-    float lambda[HAAC_MAX_JOINTS];       /* Lambda, sliding surface (1/s)     */
-    float adapt_gain[HAAC_MAX_PARAMS];   /* P-hat' = -adapt_gain .* Phi^T s;
-                                            paper (literal eq. 9): 1/5       */
-    float p_hat0[HAAC_MAX_PARAMS];       /* initial (SM-AC: fixed) estimate   */
-    float p_min[HAAC_MAX_PARAMS];        /* projection box                    */
-    float p_max[HAAC_MAX_PARAMS];
-    float torque_max_nm[HAAC_MAX_JOINTS];
-    float q_limit_rad;          /* |q|, |q_d| beyond this: input rejected   */
-    float qdot_limit_rad_s;     /* |qdot|, |qd_dot|                         */
-    float qddot_limit_rad_s2;   /* |qd_ddot|                                */
-
-    /* HAAC */
-    float kf[HAAC_MAX_JOINTS];  /* K_f, feedback gain (N m s/rad)           */
-    float kappa1;               /* super-twisting proportional gain          */
-    float kappa2_scale;         /* the 3 of eq. (29)                         */
-    float kappa2_delta;         /* delta of eq. (29)                         */
-    float kappa2_window_s;      /* max over the last window; 0 = all time    */
-    float kappa2_max;           /* cap (CTRL_F_KAPPA2_CAP)                   */
-    uint32_t kappa2_source;     /* kappa2_src_t                              */
-    float qddot_filter_hz;      /* cut-off of the qddot estimate             */
-    float z_max_nm[HAAC_MAX_JOINTS];        /* anti-windup bound of the integral */
-    float st_inertia_kgm2[HAAC_MAX_JOINTS]; /* nominal inertia, semi-implicit u_r */
-
-    /* PD-AC */
-    float kp[HAAC_MAX_JOINTS]; /* N m/rad   */
-    float kd[HAAC_MAX_JOINTS]; /* N m s/rad */
-
-    /* SM-AC */
-    float smac_pbar[HAAC_MAX_PARAMS]; /* p-bar of zeta_j = |p-bar_j| + 0.5 */
-    float smac_phi_offset;            /* the 0.1 of phi-bar = |phi| + 0.1   */
-    float smac_zeta_offset;           /* the 0.5 of zeta                    */
-} ctrl_params_t;
-
-/* Parameter identifiers for ctrl_params_set/get (protocol values). */
-typedef enum {
-    PARAM_PERIOD_US = 1,
-    PARAM_FEATURES = 2,
-    PARAM_LAMBDA = 3,
-    PARAM_ADAPT_GAIN = 4,
-    PARAM_P_HAT0 = 5,
-    PARAM_P_MIN = 6,
-    PARAM_P_MAX = 7,
-    PARAM_TORQUE_MAX_NM = 8,
-    PARAM_Q_LIMIT_RAD = 9,
-    PARAM_QDOT_LIMIT_RAD_S = 10,
-    PARAM_QDDOT_LIMIT_RAD_S2 = 11,
-    PARAM_KF = 12,
-    PARAM_KAPPA1 = 13,
-    PARAM_KAPPA2_SCALE = 14,
-    PARAM_KAPPA2_DELTA = 15,
-    PARAM_KAPPA2_WINDOW_S = 16,
-    PARAM_KAPPA2_MAX = 17,
-    PARAM_KAPPA2_SOURCE = 18,
-    PARAM_QDDOT_FILTER_HZ = 19,
-    PARAM_Z_MAX_NM = 20,
-    PARAM_ST_INERTIA_KGM2 = 21,
-    PARAM_KP = 22,
-    PARAM_KD = 23,
-    PARAM_SMAC_PBAR = 24,
-    PARAM_SMAC_PHI_OFFSET = 25,
-    PARAM_SMAC_ZETA_OFFSET = 26,
-    PARAM_ID_MAX = 26
-} ctrl_param_id_t;
+/* ctrl_param_id_t (PARAM_*) and ctrl_params_t, generated from the table */
+#include "gen/ctrl_params_gen.h"
 
 /*
  * Fill p with a preset for (kind, model).

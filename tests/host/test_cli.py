@@ -41,12 +41,13 @@ def test_unwritable_output_fails_before_the_run(cli, tmp_path):
 
 
 def test_failed_run_leaves_nothing_partial(cli, tmp_path):
-    """The drive refuses a parameter (kf must be >= 0): exit 1, the existing
-    output directory keeps exactly its old content, no temporary left."""
+    """The drive refuses the configuration (a q-ddot filter above Nyquist, which only the drive's
+    cross-check sees): exit 1, the existing output directory keeps exactly its old content,
+    no temporary left."""
     out = tmp_path / "o"
     out.mkdir()
     (out / "keep.txt").write_text("old")
-    code, _, err = cli("sim", "--out", out, "--duration", "0.5", "--param", "kf=-5", "--quiet")
+    code, _, err = cli("sim", "--out", out, "--duration", "0.5", "--param", "qddot_filter_hz=1000", "--quiet")
     assert code == 1
     assert "refused" in err and len(err.strip().splitlines()) == 1
     assert sorted(os.listdir(out)) == ["keep.txt"]

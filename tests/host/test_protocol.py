@@ -190,7 +190,7 @@ def camel(name, prefix):
 
 
 def test_c_enums_match_value_tables():
-    params = c_enum("firmware/core/ctrl_params.h", "PARAM_")
+    params = c_enum("firmware/proto/gen/ctrl_params_gen.h", "PARAM_")
     dbc = value_table("ParamSet", "ParamId")
     assert {k: camel(v, "PARAM_") for k, v in params.items()} == dbc
     assert {PARAM[n]: n for n in PARAM} == {k: v.lower()[6:] for k, v in params.items()}

@@ -81,7 +81,7 @@ def test_several_grid_tables_are_concatenated():
 @pytest.mark.parametrize("doc, match", [
     ({"grid": {"controler": ["haac"]}}, r"\[grid\] controler: unknown option"),
     ({"grid": {"param.kff": [1.0]}}, r"\[grid\] param.kff: unknown parameter 'kff'"),
-    ({"grid": {"param.kf[9]": [1.0]}}, r"\[grid\] param.kf\[9\]: index 9 is outside 0..7"),
+    ({"grid": {"param.kf[9]": [1.0]}}, r"\[grid\] param.kf\[9\]: index 9 is outside 0..1"),
     ({"grid": {}}, r"\[grid\]: empty grid"),
     ({"grid": {"disturbance": []}}, r"\[grid\] disturbance: empty list"),
     ({"grid": {"disturbance": 1}}, r"\[grid\] disturbance: expected a list of values"),

@@ -58,18 +58,11 @@ def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
 _PARAM_RE = re.compile(r"^([a-z0-9_]+)(?:\[(\d+)\])?=(.+)$")
 
 
-def param_limits():
-    """(max index, min value, max value) of a parameter, from the DBC's ParamSet signals."""
-    from haac.proto.codec import load_db
+def parse_param(item):
+    """'NAME[I]=VALUE' -> (name, index, value), checked against the parameter table
+    (firmware/proto/haac_params.toml: names, elements, ranges) as the drive checks it."""
+    from haac.proto.params import check
 
-    msg = load_db().get_message_by_name("ParamSet")
-    index = msg.get_signal_by_name("Index")
-    value = msg.get_signal_by_name("Value")
-    return int(index.maximum), float(value.minimum), float(value.maximum)
-
-
-def parse_param(item, limits):
-    """'NAME[I]=VALUE' -> (name, index, value), checked against the names and the DBC's ranges."""
     m = _PARAM_RE.match(item)
     if not m or m.group(1) not in PARAM:
         raise UsageError(f"--param: expected NAME[I]=VALUE with a known name, got {item!r}")
@@ -77,14 +70,11 @@ def parse_param(item, limits):
         value = float(m.group(3))
     except ValueError:
         raise UsageError(f"--param {item}: not a number") from None
-    max_index, vmin, vmax = limits
     index = int(m.group(2) or 0)
-    if index > max_index:
-        raise UsageError(f"--param {item}: index {index} is outside 0..{max_index}")
-    if not math.isfinite(value):
-        raise UsageError(f"--param {item}: not a finite number")
-    if not vmin <= value <= vmax:
-        raise UsageError(f"--param {item}: {value:g} is outside {vmin:g}..{vmax:g} (the ParamSet range of the DBC)")
+    try:
+        check(m.group(1), index, value)
+    except ValueError as e:
+        raise UsageError(f"--param {e}") from None
     return m.group(1), index, value
 
 
@@ -97,8 +87,7 @@ def scenario_from_args(args):
         raise UsageError(f"--substeps: not an integer: {args.substeps!r}") from None
     if not 1 <= substeps <= 64:
         raise UsageError(f"--substeps: {substeps} is outside 1..64")
-    limits = param_limits() if args.param else None
-    params = [parse_param(item, limits) for item in args.param]
+    params = [parse_param(item) for item in args.param]
     parts = args.plant_error.split(",")
     if len(parts) != 3:
         raise UsageError(f"--plant-error: expected three percentages E1,E2,E3, got {args.plant_error!r}")

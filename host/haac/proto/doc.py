@@ -10,7 +10,7 @@ from pathlib import Path
 
 from cantools.database.can import Database
 
-from haac.proto import busload, od
+from haac.proto import busload, od, params
 from haac.proto.codec import load_db
 
 BITRATE = 1_000_000
@@ -91,6 +91,7 @@ def render(db: Database) -> str:
             if s.comment:
                 L.append(f"| | | | | | | | {s.comment} |")
         L.append("")
+    L += params.doc_section()
     L += ["## Timing", "",
           "- Lockstep (HIL `--mode lockstep`, SIL): the host sends SensorJ1/J2 with Seq = k mod 256; the "
           "drive steps when the set is complete and answers with the telemetry frames (if streaming) and then "

@@ -1,4 +1,5 @@
-"""The CANopen object dictionary from its one source, firmware/proto/haac_od.toml.
+"""The CANopen object dictionary from its one source, firmware/proto/haac_od.toml
+(and the controller parameters' table, firmware/proto/haac_params.toml: objects 0x2100 + ParamId).
 
     python -m haac.proto.od            (make od) writes
         firmware/proto/gen/haac_od.h, firmware/proto/gen/haac_od.c   the firmware's tables
@@ -17,6 +18,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
+
+from haac.proto import params as params_table
 
 REPO = Path(__file__).resolve().parents[3]
 OD_SOURCE = REPO / "firmware" / "proto" / "haac_od.toml"
@@ -245,13 +248,18 @@ def load(path: str | Path = OD_SOURCE) -> Dictionary:
 
     specs = list(src.get("object", []))
     first_app = None
-    for p in src.get("param", []):
-        n = _length(p.get("len", 1), joints, params, f"param {p['name']}")
-        spec = {"index": 0x2100 + p["id"], "name": p["name"], "c": "param_" + p["c"], "type": "REAL32",
-                "access": "rw", "loc": "app", "store": "app", "hook": True, "unit": p.get("unit"),
-                "desc": f"ParamId {p['id']} ({p['name']}), as ParamSet"}
-        if n > 1:
-            spec.update(kind="array", length=n)
+    if "param" in src:
+        raise OdError("the controller parameters come from haac_params.toml, not [[param]] here")
+    table = params_table.load()
+    if (table.joints, table.n_params) != (joints, params):
+        raise OdError(f"device.joints, params ({joints}, {params}) differ from haac_params.toml's [sizes] "
+                      f"({table.joints}, {table.n_params})")
+    for prm in table.params:
+        spec = {"index": 0x2100 + prm.id, "name": prm.dbc_name, "c": "param_" + prm.name, "type": "REAL32",
+                "access": "rw", "loc": "app", "store": "app", "hook": True, "unit": prm.unit or None,
+                "desc": f"ParamId {prm.id} ({prm.dbc_name}), as ParamSet"}
+        if prm.count > 1:
+            spec.update(kind="array", length=prm.dim)
         specs.append(spec)
     for t in src.get("traj", []):
         specs.append({"index": 0x2200 + t["field"], "name": "Trajectory " + t["name"], "c": t["c"], "kind": "array",

@@ -10,6 +10,7 @@ import collections
 from haac.drive import frames
 from haac.drive.sil import SilDrive, SYNC_SENSOR
 from haac.errors import HaacError
+from haac.proto.params import label as param_label
 from haac.sim.scenario import CONTROLLERS, MODELS, NUMERIC_ID, PRESETS
 
 
@@ -80,7 +81,7 @@ def command(link, cmd, arg=0, value=0, timeout_s=2.0):
 def param_set(link, param_id, index, value, timeout_s=2.0):
     """Send ParamSet and wait for its Ack; returns the value the drive took."""
     link.send(frames.PARAM_SET_ID, frames.encode_param_set(param_id, index, value))
-    return _wait_ack(link, frames.ACK_PARAM_SET, timeout_s, f"parameter {param_id}[{index}] = {value}")
+    return _wait_ack(link, frames.ACK_PARAM_SET, timeout_s, f"parameter {param_label(param_id, index)} = {value:g}")
 
 
 def traj_set(link, joint, field_id, value, timeout_s=2.0):

@@ -6,6 +6,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from haac.plant.arm2 import P_TRUE
+from haac.proto.params import table as param_table
 
 CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}
 PRESETS = {"paper": 0, "production": 1}
@@ -13,14 +14,8 @@ NUMERICS = ("float", "fixed")
 NUMERIC_ID = {"float": "f32", "fixed": "q16"}
 MODELS = {"arm2": 0, "arm2-printed": 1, "rig1": 2}
 
-# ParamId values of firmware/proto/haac.dbc (value table of ParamSet.ParamId)
-PARAM = {
-    "period_us": 1, "features": 2, "lambda": 3, "adapt_gain": 4, "p_hat0": 5, "p_min": 6, "p_max": 7,
-    "torque_max_nm": 8, "q_limit_rad": 9, "qdot_limit_rad_s": 10, "qddot_limit_rad_s2": 11, "kf": 12,
-    "kappa1": 13, "kappa2_scale": 14, "kappa2_delta": 15, "kappa2_window_s": 16, "kappa2_max": 17,
-    "kappa2_source": 18, "qddot_filter_hz": 19, "z_max_nm": 20, "st_inertia_kgm2": 21, "kp": 22,
-    "kd": 23, "smac_pbar": 24, "smac_phi_offset": 25, "smac_zeta_offset": 26,
-}
+# ParamId by name, from the parameter table (firmware/proto/haac_params.toml)
+PARAM = {p.name: p.id for p in param_table().params}
 
 # The two readings of eq. (9): P-hat' = -Gamma^-1 Phi^T s (literal, gain 1/5)
 # or -Gamma Phi^T s (gain 5).

@@ -24,6 +24,7 @@ import numpy as np
 
 from haac.errors import UsageError
 from haac.plant.arm2 import P_TRUE
+from haac.proto.params import table as param_table
 from haac.sim.scenario import ADAPT_READINGS, CONTROLLERS, NUMERICS, PARAM, PRESETS, Scenario, is_arm
 
 MAX_RUNS = 10**6  # more than this needs --yes
@@ -67,11 +68,6 @@ _PLANT_ERRORS = ("plant.p1_error_pct", "plant.p2_error_pct", "plant.p3_error_pct
 _DISTRIBUTIONS = ("uniform", "choice")
 
 
-def _param_limits():
-    from haac.commands.common import param_limits
-    return param_limits()
-
-
 def option(key: str, where: str) -> Option:
     """The Option of an input key; UsageError naming ``where`` and the key if it is unknown."""
     if key in OPTIONS:
@@ -80,10 +76,10 @@ def option(key: str, where: str) -> Option:
     if m:
         if m.group(1) not in PARAM:
             raise UsageError(f"{where} {key}: unknown parameter {m.group(1)!r} (names: {', '.join(PARAM)})")
-        max_index, vmin, vmax = _param_limits()
-        if int(m.group(2) or 0) > max_index:
-            raise UsageError(f"{where} {key}: index {m.group(2)} is outside 0..{max_index}")
-        return Option(float, lo=vmin, hi=vmax, help="controller parameter")
+        prm = param_table().by_name(m.group(1))
+        if int(m.group(2) or 0) >= prm.count:
+            raise UsageError(f"{where} {key}: index {m.group(2)} is outside 0..{prm.count - 1}")
+        return Option(float, lo=prm.min, hi=prm.max, help=f"controller parameter {prm.name}")
     raise UsageError(f"{where} {key}: unknown option (options: {', '.join(OPTIONS)}, param.NAME[I])")
 
 

@@ -1,0 +1,346 @@
+"""The controller parameters from their one table, firmware/proto/haac_params.toml.
+
+    python -m haac.proto.params        (make params) writes
+        firmware/proto/gen/ctrl_params_gen.h       the ParamId enum and ctrl_params_t
+        firmware/proto/gen/ctrl_params_table.inc   ctrl_params.c's table (dimension, type, range, default)
+        firmware/proto/haac.dbc                    its ParamId value tables and ranges (only those lines)
+
+``load()`` gives the table as Python objects; the host checks ``--param`` with ``check()``
+and names a parameter in errors with ``label()``. docs/protocol.md takes its parameter section
+from ``doc_section()`` (make protocol-doc) and the CANopen dictionary (haac.proto.od) its
+objects 0x2100 + id. tests/host/test_params.py regenerates everything and fails if a committed
+file differs. The table is package data (``haac/proto/haac_params.toml``, in a checkout a link
+to the firmware's file), read through importlib.resources.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import sys
+import tomllib
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+PARAMS_RESOURCE = resources.files("haac.proto") / "haac_params.toml"
+PARAMS_PATH = Path(str(PARAMS_RESOURCE))
+REPO = Path(__file__).resolve().parents[3]
+GEN_DIR = REPO / "firmware" / "proto" / "gen"
+DBC_PATH = REPO / "firmware" / "proto" / "haac.dbc"
+HEADER = "ctrl_params_gen.h"
+TABLE = "ctrl_params_table.inc"
+
+DIMS = ("scalar", "joints", "params")
+TYPES = {"f32": "float", "u32": "uint32_t"}
+Q16_MAX = 32768.0  # every value must be representable in Q16.16
+NOTE = ("Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);\n"
+        " * do not edit: tests/host/test_params.py fails when it is stale.")
+
+
+class ParamsError(ValueError):
+    """The parameter table is inconsistent (the message says where)."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One controller parameter, as one row of the table."""
+
+    id: int
+    name: str          # ctrl_params_t field, `--param` name
+    dim: str           # scalar | joints | params
+    type: str          # f32 | u32
+    min: float
+    max: float
+    default: float
+    unit: str
+    desc: str
+    count: int         # elements (1, joints or params)
+
+    @property
+    def enum(self) -> str:
+        """The C enumerator (PARAM_PERIOD_US)."""
+        return "PARAM_" + self.name.upper()
+
+    @property
+    def dbc_name(self) -> str:
+        """The value of the DBC's ParamId table (PeriodUs)."""
+        return "".join(p.capitalize() for p in self.name.split("_"))
+
+
+@dataclass(frozen=True)
+class Table:
+    """The whole table: the parameters in id order and the array sizes they are made for."""
+
+    params: tuple[Param, ...]
+    joints: int
+    n_params: int
+
+    def by_name(self, name: str) -> Param:
+        """The parameter called ``name``; KeyError if there is none."""
+        for p in self.params:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    def by_id(self, pid: int) -> Param:
+        """The parameter with ParamId ``pid``; KeyError if there is none."""
+        for p in self.params:
+            if p.id == pid:
+                return p
+        raise KeyError(pid)
+
+    @property
+    def names(self) -> list[str]:
+        """The names in id order."""
+        return [p.name for p in self.params]
+
+
+def _number(v: object, where: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ParamsError(f"{where}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def load(path: str | Path | None = None) -> Table:
+    """Parse and check the table.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path, optional
+        Another table; by default the package's own.
+
+    Raises
+    ------
+    ParamsError
+        A row is incomplete or inconsistent (ids not 1..N in order, a duplicate name, a range
+        outside Q16.16, a default outside its range, ...).
+    """
+    text = Path(path).read_bytes() if path is not None else PARAMS_RESOURCE.read_bytes()
+    src = tomllib.loads(text.decode())
+    sizes = src.get("sizes", {})
+    joints, n_params = int(sizes.get("joints", 0)), int(sizes.get("params", 0))
+    if joints < 1 or n_params < 1:
+        raise ParamsError("[sizes]: joints and params (HAAC_MAX_JOINTS, HAAC_MAX_PARAMS) are needed")
+    out: list[Param] = []
+    for k, row in enumerate(src.get("param", [])):
+        where = f"param {row.get('name', k + 1)!r}"
+        unknown = set(row) - {"id", "name", "dim", "type", "min", "max", "default", "unit", "desc"}
+        if unknown:
+            raise ParamsError(f"{where}: unknown keys {sorted(unknown)}")
+        name = row.get("name")
+        if not isinstance(name, str) or not re.fullmatch(r"[a-z][a-z0-9_]*", name):
+            raise ParamsError(f"{where}: name must be a C identifier in lower case")
+        if row.get("id") != k + 1:
+            raise ParamsError(f"{where}: ids are 1, 2, ... in order; expected {k + 1}, got {row.get('id')!r}")
+        dim = row.get("dim", "scalar")
+        if dim not in DIMS:
+            raise ParamsError(f"{where}: dim must be one of {DIMS}")
+        typ = row.get("type", "f32")
+        if typ not in TYPES:
+            raise ParamsError(f"{where}: type must be one of {tuple(TYPES)}")
+        lo, hi = _number(row.get("min"), f"{where} min"), _number(row.get("max"), f"{where} max")
+        dflt = _number(row.get("default", 0), f"{where} default")
+        if not -Q16_MAX < lo <= hi < Q16_MAX:
+            raise ParamsError(f"{where}: need -32768 < min <= max < 32768 (Q16.16), got {lo:g}..{hi:g}")
+        if not lo <= dflt <= hi:
+            raise ParamsError(f"{where}: default {dflt:g} is outside {lo:g}..{hi:g}")
+        if typ == "u32" and not (lo >= 0 and all(float(v).is_integer() for v in (lo, hi, dflt))):
+            raise ParamsError(f"{where}: a u32 parameter needs integral, non-negative min, max and default")
+        if any(p.name == name for p in out):
+            raise ParamsError(f"{where}: defined twice")
+        count = {"scalar": 1, "joints": joints, "params": n_params}[dim]
+        out.append(Param(id=k + 1, name=name, dim=dim, type=typ, min=lo, max=hi, default=dflt,
+                         unit=str(row.get("unit", "")), desc=str(row.get("desc", "")), count=count))
+    if not out:
+        raise ParamsError("no [[param]] rows")
+    return Table(params=tuple(out), joints=joints, n_params=n_params)
+
+
+@lru_cache(maxsize=1)
+def table() -> Table:
+    """The package's table, loaded once."""
+    return load()
+
+
+def label(pid: int, index: int) -> str:
+    """How errors name a parameter element: ``kf[1]`` (``parameter 99`` if the id is unknown)."""
+    try:
+        return f"{table().by_id(pid).name}[{index}]"
+    except KeyError:
+        return f"{pid}[{index}]"
+
+
+def check(name: str, index: int, value: float) -> Param:
+    """The parameter of a host-side override, checked as ctrl_params_set checks it.
+
+    Raises
+    ------
+    ValueError
+        Unknown name, index outside the parameter's elements, a value that is not finite,
+        outside the parameter's range or (u32) not integral. The message names the parameter
+        and its range: ``kappa2_source[0] = 2: outside 0..1``.
+    """
+    t = table()
+    try:
+        p = t.by_name(name)
+    except KeyError:
+        raise ValueError(f"unknown parameter {name!r} (names: {', '.join(t.names)})") from None
+    what = f"{name}[{index}] = {value:g}"
+    if not 0 <= index < p.count:
+        raise ValueError(f"{what}: index outside 0..{p.count - 1} ({p.name} has {p.count} "
+                         f"{'element' if p.count == 1 else 'elements'})")
+    if not math.isfinite(value):
+        raise ValueError(f"{what}: not a finite number")
+    if not p.min <= value <= p.max:
+        raise ValueError(f"{what}: outside {p.min:g}..{p.max:g}{' ' + p.unit if p.unit else ''}")
+    if p.type == "u32" and not float(value).is_integer():
+        raise ValueError(f"{what}: {p.name} is an integer")
+    return p
+
+
+# ------------------------------------------------------------------ the C side
+
+def _c_float(v: float) -> str:
+    return f"{float(v)!r}f"
+
+
+def render_header(t: Table) -> str:
+    """firmware/proto/gen/ctrl_params_gen.h: the ParamId enum and ctrl_params_t."""
+    width = max(len(f"{TYPES[p.type]} {p.name}{_c_dim(p)};") for p in t.params)
+    L = ["/*", " * ctrl_params_gen.h - the controller parameters: their identifiers and ctrl_params_t.",
+         f" * {NOTE}", " * Included by ctrl_params.h, which defines ctrl_kind_t and includes model_info.h.", " */",
+         "#ifndef HAAC_CTRL_PARAMS_GEN_H", "#define HAAC_CTRL_PARAMS_GEN_H", "",
+         "/* Parameter identifiers for ctrl_params_set/get (protocol values: ParamSet.ParamId). */",
+         "typedef enum {"]
+    L += [f"    {p.enum} = {p.id}," for p in t.params]
+    L += [f"    PARAM_ID_MAX = {t.params[-1].id}", "} ctrl_param_id_t;", "",
+          "/* A controller's whole configuration, in SI units (the unit ends each name). */",
+          "typedef struct {", "    ctrl_kind_t kind;", "    model_id_t model;"]
+    for p in t.params:
+        decl = f"{TYPES[p.type]} {p.name}{_c_dim(p)};"
+        note = f"{p.desc} [{p.unit}]" if p.unit else p.desc
+        L.append(f"    {decl:<{width}} /* {note.replace('*/', '* /')} */")
+    L += ["} ctrl_params_t;", "", "#endif /* HAAC_CTRL_PARAMS_GEN_H */", ""]
+    return "\n".join(L)
+
+
+def _c_dim(p: Param) -> str:
+    return {"scalar": "", "joints": "[HAAC_MAX_JOINTS]", "params": "[HAAC_MAX_PARAMS]"}[p.dim]
+
+
+def render_table(t: Table) -> str:
+    """firmware/proto/gen/ctrl_params_table.inc: the rows of ctrl_params.c's param_table."""
+    L = ["/*", " * ctrl_params_table.inc - rows of param_table in ctrl_params.c:",
+         " * {id, dimension, stored as uint32_t, offset, min, max, default}.", f" * {NOTE}", " */"]
+    for p in t.params:
+        L.append(f"{{{p.enum}, DIM_{p.dim.upper()}, {1 if p.type == 'u32' else 0}u, "
+                 f"(uint16_t)offsetof(ctrl_params_t, {p.name}), {_c_float(p.min)}, {_c_float(p.max)}, "
+                 f"{_c_float(p.default)}}},")
+    return "\n".join(L) + "\n"
+
+
+# ------------------------------------------------------------------- the DBC
+
+_SG_PARAM_ID = re.compile(r"^( SG_ ParamId : \S+ \(1,0\) \[)-?\d+\|-?\d+(\] .*)$", re.M)
+_VAL_PARAM_ID = re.compile(r"^(VAL_ \d+ ParamId) .*;$", re.M)
+
+
+def render_dbc(t: Table, dbc: str) -> str:
+    """The DBC text with its ParamId ranges and value tables from the table; nothing else changes.
+
+    Raises
+    ------
+    ParamsError
+        The DBC has no ParamId signal or no ParamId value table to rewrite.
+    """
+    lo, hi = t.params[0].id, t.params[-1].id
+    out, n_sig = _SG_PARAM_ID.subn(lambda m: f"{m.group(1)}{lo}|{hi}{m.group(2)}", dbc)
+    values = " ".join(f'{p.id} "{p.dbc_name}"' for p in t.params)
+    out, n_val = _VAL_PARAM_ID.subn(lambda m: f"{m.group(1)} {values} ;", out)
+    if n_sig == 0 or n_val != n_sig:
+        raise ParamsError(f"the DBC has {n_sig} ParamId signals and {n_val} ParamId value tables")
+    return out
+
+
+# ------------------------------------------------------------------- the docs
+
+def doc_section(t: Table | None = None) -> list[str]:
+    """The "Controller parameters" section of docs/protocol.md (Markdown lines)."""
+    t = t or table()
+    L = ["## Controller parameters", "",
+         "ParamSet and ParamGet address a parameter by ParamId and an element by Index (joint or "
+         "model parameter; scalars take 0). Generated from `firmware/proto/haac_params.toml`, the one table "
+         "of them: it also makes the C enum and `ctrl_params_t` (`firmware/proto/gen/ctrl_params_gen.h`), "
+         "the firmware's range checks, the ParamId value tables above, the host's `--param` checks and the "
+         "CANopen objects 0x2100 + ParamId. A value outside its range is refused with ERange; "
+         "`ctrl_params_check` adds cross-checks (p_min <= p_max, the q-ddot filter below Nyquist). "
+         "Defaults marked \"preset\" depend on the controller or the model (`ctrl_params_preset`).", "",
+         "| ParamId | DBC | `--param` | elements | type | range | default | unit | what |",
+         "|---|---|---|---|---|---|---|---|---|"]
+    for p in t.params:
+        elems = {"scalar": "1", "joints": f"joints ({p.count})", "params": f"model parameters ({p.count})"}[p.dim]
+        dflt = "preset" if "preset:" in p.desc else f"{p.default:g}"
+        desc = p.desc.replace("|", "\\|")
+        L.append(f"| {p.id} | {p.dbc_name} | {p.name} | {elems} | {p.type} | {p.min:g} .. {p.max:g} | {dflt} | "
+                 f"{p.unit} | {desc} |")
+    return L + [""]
+
+
+# ------------------------------------------------------------------ writing
+
+def outputs(t: Table, dbc_text: str) -> dict[str, str]:
+    """Every generated text by its path relative to the repository."""
+    gen = GEN_DIR.relative_to(REPO)
+    return {str(gen / HEADER): render_header(t), str(gen / TABLE): render_table(t),
+            str(DBC_PATH.relative_to(REPO)): render_dbc(t, dbc_text)}
+
+
+def generate(root: str | Path = REPO, source: str | Path | None = None) -> list[Path]:
+    """Write the generated files under ``root`` (atomically); returns the paths written.
+
+    Parameters
+    ----------
+    root : str or pathlib.Path
+        The repository (the DBC is read from, and rewritten in, its firmware/proto).
+    source : str or pathlib.Path, optional
+        The table; by default the package's own.
+    """
+    root = Path(root)
+    t = load(source)
+    dbc = root / DBC_PATH.relative_to(REPO)
+    written = []
+    for rel, text in outputs(t, dbc.read_text()).items():
+        p = root / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        if p.exists() and p.read_text() == text:
+            continue
+        tmp = p.with_name(p.name + ".tmp")
+        tmp.write_text(text)
+        tmp.replace(p)
+        written.append(p)
+    return written
+
+
+def main(argv: list[str] | None = None) -> int:
+    """python -m haac.proto.params (make params): write every generated file."""
+    argv = sys.argv[1:] if argv is None else argv
+    if argv:
+        print("usage: python -m haac.proto.params   (writes ctrl_params_gen.h, ctrl_params_table.inc and the "
+              "DBC's ParamId part)", file=sys.stderr)
+        return 2
+    try:
+        paths = generate()
+    except ParamsError as e:
+        print(f"haac_params.toml: {e}", file=sys.stderr)
+        return 1
+    for p in paths:
+        print(f"generated {p.relative_to(REPO)}")
+    if not paths:
+        print("params: generated files are up to date")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
