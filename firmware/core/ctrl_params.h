@@ -5,7 +5,8 @@
  * firmware/proto/haac_params.toml (id, name, dimension, type, range,
  * default, unit): `make params` generates from it ctrl_param_id_t and
  * ctrl_params_t (gen/ctrl_params_gen.h), the ranges and defaults of
- * ctrl_params.c, the DBC's ParamId tables and the host's checks. The presets
+ * ctrl_params.c and the DBC's ParamId tables; the host checks against the
+ * same file. The presets
  * reproduce the paper (section III, cases 1-3) or add the production
  * protections. Each numeric backend converts a ctrl_params_t into its own
  * ctrl_cfg_t (ctrl.h) at configuration time; the control path never sees

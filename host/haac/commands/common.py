@@ -42,7 +42,8 @@ def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
     g.add_argument("--substeps", type=str, default="4", metavar="N", help="RK4 substeps per period (default 4)")
     g.add_argument("--delay", action="store_true", help="one-period measurement delay")
     g.add_argument("--param", action="append", default=[], metavar="NAME[I]=VALUE",
-                   help="override a controller parameter, e.g. kf[1]=150 (names: " + ", ".join(PARAM) + ")")
+                   help="override a controller parameter, e.g. kf[1]=150 (names: " + ", ".join(PARAM) +
+                        "; elements and ranges: docs/protocol.md, Controller parameters)")
     w = p.add_argument_group("departures of the simulated world from the nominal one")
     w.add_argument("--plant-error", default="0,0,0", metavar="E1,E2,E3",
                    help="errors of the plant's p1, p2, p3 in %%: the simulated arm has P (1 + E/100), the "
