@@ -13,3 +13,12 @@ proto:
 
 protocol-doc:
 	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md
+
+# The telemetry table: firmware/proto/haac_telemetry.toml (frames, signal
+# sources, run.csv columns; layouts from the DBC). `make telemetry` writes the
+# drive's send list (firmware/proto/gen/haac_telem.{h,c}) and the host's
+# table (host/haac/proto/telemetry_table.py); tests/host/test_telemetry.py
+# fails when they are stale.
+.PHONY: telemetry
+telemetry:
+	$(Q)$(VENV_PY) -m haac.proto.telemetry

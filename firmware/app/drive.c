@@ -5,6 +5,7 @@
 #include <string.h>
 #include "drive_int.h"
 #include "proto.h"
+#include "gen/haac_telem.h"
 
 #define ALL_JOINTS(n) ((uint8_t)((1u << (n)) - 1u))
 
@@ -149,44 +150,25 @@ static void send_ack(drive_t *d, uint8_t cmd, haac_err_t result, uint8_t arg, fl
     send(d, HAAC_CAN_ACK_FRAME_ID, sizeof buf, buf);
 }
 
-static void send_pair(drive_t *d, uint32_t id, float a, float b)
-{
-    /* TelemS, TelemPhatA/B and TelemKappa2 share the layout: two float32 */
-    struct haac_can_telem_s_t m;
-    uint8_t buf[HAAC_CAN_TELEM_S_LENGTH];
-
-    m.s1 = a;
-    m.s2 = b;
-    (void)haac_can_telem_s_pack(buf, &m, sizeof buf);
-    send(d, id, sizeof buf, buf);
-}
-
+/* The telemetry of one step: the frames of the generated send list
+ * (firmware/proto/haac_telemetry.toml), in its order, queued before the
+ * step's torque. */
 static void send_telemetry(drive_t *d, const ctrl_result_t *r)
 {
-    struct haac_can_telem_status_t st;
-    uint8_t buf[HAAC_CAN_TELEM_STATUS_LENGTH];
-    float s2 = 0.0f;
-    float k2 = 0.0f;
+    haac_telem_drive_t drv;
+    uint8_t buf[HAAC_TELEM_MAX_LENGTH];
+    uint32_t i;
 
-#if HAAC_MAX_JOINTS > 1
-    s2 = r->s[1];
-    k2 = r->kappa2[1];
-#endif
-    send_pair(d, HAAC_CAN_TELEM_S_FRAME_ID, r->s[0], s2);
-    send_pair(d, HAAC_CAN_TELEM_PHAT_A_FRAME_ID, r->p_hat[0], HAAC_MAX_PARAMS > 1 ? r->p_hat[1] : 0.0f);
-    send_pair(d, HAAC_CAN_TELEM_PHAT_B_FRAME_ID, HAAC_MAX_PARAMS > 2 ? r->p_hat[2] : 0.0f,
-              HAAC_MAX_PARAMS > 3 ? r->p_hat[3] : 0.0f);
-    send_pair(d, HAAC_CAN_TELEM_KAPPA2_FRAME_ID, r->kappa2[0], k2);
-    st.seq = d->last_seq;
-    st.state = (uint8_t)d->state;
-    st.fault_code = (uint8_t)d->fault;
-    st.controller = (uint8_t)d->cfg.params.kind;
-    st.numeric = numeric_id(d);
-    st.ctrl_flags = (uint16_t)r->flags;
-    st.rx_bad_count = (uint16_t)(d->stats.rx_unknown_id + d->stats.rx_bad_dlc + d->stats.rx_bad_range +
-                                 d->stats.rx_stale_seq + d->stats.rx_rejected);
-    (void)haac_can_telem_status_pack(buf, &st, sizeof buf);
-    send(d, HAAC_CAN_TELEM_STATUS_FRAME_ID, sizeof buf, buf);
+    drv.seq = d->last_seq;
+    drv.state = (uint8_t)d->state;
+    drv.fault_code = (uint8_t)d->fault;
+    drv.controller = (uint8_t)d->cfg.params.kind;
+    drv.numeric = numeric_id(d);
+    drv.rx_bad_count = (uint16_t)(d->stats.rx_unknown_id + d->stats.rx_bad_dlc + d->stats.rx_bad_range +
+                                  d->stats.rx_stale_seq + d->stats.rx_rejected);
+    for (i = 0; i < HAAC_TELEM_FRAME_COUNT; i++) {
+        (void)send(d, haac_telem_frames[i].frame_id, haac_telem_pack(i, r, &drv, buf), buf);
+    }
 }
 
 static void send_health(drive_t *d)

@@ -60,6 +60,7 @@
 #include <string.h>
 #include "drive.h"
 #include "proto.h"
+#include "gen/haac_telem.h"
 #include "sil.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -464,7 +465,8 @@ typedef struct {
     uint32_t acks;
     uint32_t acks_bad;
     uint32_t to_fault;
-    uint8_t telem_pending; /* telemetry frames seen since the last torque */
+    uint8_t telem_pending;   /* telemetry frames seen since the last torque */
+    haac_telem_drive_t telem; /* their drive fields, gathered over the step's frames */
     drive_state_t start;   /* state before the event */
 } out_summary_t;
 
@@ -476,7 +478,6 @@ static void trace_state(out_summary_t *o, uint32_t st)
     }
 }
 
-static int same_float(float a, float b) { return memcmp(&a, &b, sizeof a) == 0; }
 
 /* Torque raw of a Q16.16 torque, computed independently of proto.c: the
  * nearest multiple of 2^-8 N m (halves up), clamped to the symmetric int24
@@ -523,6 +524,48 @@ static void check_accel_batch(const struct haac_can_accel_batch_t *m)
     }
 }
 
+/*
+ * A telemetry frame (1), or 0 if id is none of the send list's. It must be the
+ * next frame of the generated send list (haac_telem_frames: the table's order,
+ * not the ids'), for a step whose torque follows; packed again from that
+ * step's result as the checking backend logged it, with the drive's fields as
+ * received, it must give the same bytes (every signal the table takes from
+ * the result equals the step's, bit for bit), and its floats are finite.
+ */
+static int check_telemetry(out_summary_t *o, uint32_t id, uint32_t dlc, const uint8_t *data)
+{
+    uint32_t i = o->telem_pending;
+    uint32_t j;
+    ctrl_result_t got;
+    uint8_t want[HAAC_TELEM_MAX_LENGTH];
+    const ctrl_result_t *r = o->run_torques < 8u ? &g_chk.log[o->run_torques] : NULL;
+
+    for (j = 0; j < HAAC_TELEM_FRAME_COUNT && haac_telem_frames[j].frame_id != id; j++) {
+    }
+    if (j == HAAC_TELEM_FRAME_COUNT) {
+        return 0;
+    }
+    CHECK(j == i, "telemetry frame %#x out of order: frame %u of the send list, %u expected", (unsigned)id,
+          (unsigned)j, (unsigned)i);
+    CHECK(o->run_torques < g_chk.n_log, "telemetry without a step");
+    memset(&got, 0, sizeof got);
+    CHECK(haac_telem_unpack(i, data, (uint8_t)dlc, &got, &o->telem) == 0, "telemetry %#x does not unpack",
+          (unsigned)id);
+    o->telem_pending++;
+    for (j = 0; j < HAAC_MAX_JOINTS; j++) {
+        CHECK(finitef(got.s[j]) && finitef(got.kappa2[j]) && finitef(got.qd_rad[j]),
+              "telemetry %#x not finite (joint %u)", (unsigned)id, (unsigned)j);
+    }
+    for (j = 0; j < HAAC_MAX_PARAMS; j++) {
+        CHECK(finitef(got.p_hat[j]), "telemetry %#x not finite (P-hat %u)", (unsigned)id, (unsigned)j);
+    }
+    if (r != NULL) {
+        CHECK(haac_telem_pack(i, r, &o->telem, want) == dlc && memcmp(want, data, dlc) == 0,
+              "telemetry %#x differs from the step", (unsigned)id);
+    }
+    return 1;
+}
+
 /* One frame the drive sent. */
 static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, const uint8_t *data)
 {
@@ -567,45 +610,17 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
             CHECK(fabs((double)t.tau2) <= (double)g_chk.params.torque_max_nm[1] * 256.0 + 1.0,
                   "Torque tau2 %g N m beyond the limit %g", t.tau2 / 256.0, (double)g_chk.params.torque_max_nm[1]);
         }
-        CHECK(o->telem_pending == 0u || o->telem_pending == 5u, "%u telemetry frames before a torque",
-              o->telem_pending);
+        CHECK(o->telem_pending == 0u || o->telem_pending == HAAC_TELEM_FRAME_COUNT,
+              "%u telemetry frames before a torque (the send list has %u)", o->telem_pending,
+              (unsigned)HAAC_TELEM_FRAME_COUNT);
+        if (o->telem_pending != 0u) {
+            /* the drive's fields of the step's telemetry, whichever frames carry them */
+            trace_state(o, o->telem.state);
+            CHECK(o->telem.state == ST_RUN, "telemetry in state %u", o->telem.state);
+            CHECK(o->telem.numeric == g_h.numeric, "telemetry numeric %u", o->telem.numeric);
+            CHECK(r == NULL || o->telem.seq == t.seq, "telemetry seq %u, torque seq %u", o->telem.seq, t.seq);
+        }
         o->telem_pending = 0;
-        break;
-    }
-    case HAAC_CAN_TELEM_S_FRAME_ID:
-    case HAAC_CAN_TELEM_PHAT_A_FRAME_ID:
-    case HAAC_CAN_TELEM_PHAT_B_FRAME_ID:
-    case HAAC_CAN_TELEM_KAPPA2_FRAME_ID: {
-        struct haac_can_telem_s_t m;
-        float want[2];
-        const ctrl_result_t *r = o->run_torques < 8u ? &g_chk.log[o->run_torques] : NULL;
-        uint32_t k = id - HAAC_CAN_TELEM_S_FRAME_ID;
-        CHECK(haac_can_telem_s_unpack(&m, data, dlc) == 0, "telemetry does not unpack");
-        CHECK(o->telem_pending == k, "telemetry frame %#x out of order", (unsigned)id);
-        CHECK(o->run_torques < g_chk.n_log, "telemetry without a step");
-        o->telem_pending++;
-        CHECK(finitef(m.s1) && finitef(m.s2), "telemetry %#x not finite: %g %g", (unsigned)id, (double)m.s1,
-              (double)m.s2);
-        if (r != NULL) {
-            want[0] = k == 0 ? r->s[0] : k == 1 ? r->p_hat[0] : k == 2 ? r->p_hat[2] : r->kappa2[0];
-            want[1] = k == 0 ? r->s[1] : k == 1 ? r->p_hat[1] : k == 2 ? r->p_hat[3] : r->kappa2[1];
-            CHECK(same_float(m.s1, want[0]) && same_float(m.s2, want[1]), "telemetry %#x differs from the step",
-                  (unsigned)id);
-        }
-        break;
-    }
-    case HAAC_CAN_TELEM_STATUS_FRAME_ID: {
-        struct haac_can_telem_status_t m;
-        CHECK(haac_can_telem_status_unpack(&m, data, dlc) == 0, "TelemStatus does not unpack");
-        CHECK(o->telem_pending == 4u, "TelemStatus out of order");
-        o->telem_pending++;
-        trace_state(o, m.state);
-        CHECK(m.state == ST_RUN, "TelemStatus in state %u", m.state);
-        CHECK(m.numeric == g_h.numeric, "TelemStatus numeric %u", m.numeric);
-        if (o->run_torques < 8u) {
-            CHECK(m.ctrl_flags == (uint16_t)g_chk.log[o->run_torques].flags, "TelemStatus flags");
-            CHECK(m.seq == g_chk.log_seq[o->run_torques], "TelemStatus seq");
-        }
         break;
     }
     case HAAC_CAN_DRIVE_FAULT_FRAME_ID: {
@@ -688,7 +703,7 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
         CHECK(m.ctrl_overruns == 0u, "DriveHealth reports %u control overruns in simulated time", m.ctrl_overruns);
         break;
     }
-    default: CHECK(0, "the drive sent an unknown id %#x", (unsigned)id);
+    default: CHECK(check_telemetry(o, id, dlc, data), "the drive sent an unknown id %#x", (unsigned)id);
     }
 }
 

@@ -210,12 +210,11 @@ def test_c_enums_match_value_tables():
 
 def test_frame_ids_match_python_constants():
     for name, const in [("SensorJ1", frames.SENSOR_IDS[0]), ("SensorJ2", frames.SENSOR_IDS[1]),
-                        ("Torque", frames.TORQUE_ID), ("TelemS", frames.TELEM_S_ID), ("Ack", frames.ACK_ID),
+                        ("Torque", frames.TORQUE_ID), ("Ack", frames.ACK_ID),
                         ("Command", frames.COMMAND_ID), ("ParamSet", frames.PARAM_SET_ID),
                         ("TrajSet", frames.TRAJ_SET_ID), ("Heartbeat", frames.HEARTBEAT_ID),
                         ("DriveFault", frames.DRIVE_FAULT_ID), ("AccelBatch", frames.ACCEL_BATCH_ID),
                         ("AccelIn", frames.ACCEL_IN_ID), ("SegmentInfo", frames.SEGMENT_INFO_ID),
-                        ("TelemStatus", frames.TELEM_STATUS_ID), ("TelemKappa2", frames.TELEM_KAPPA2_ID),
                         ("AccelStatus", frames.ACCEL_STATUS_ID), ("DriveHealth", frames.DRIVE_HEALTH_ID)]:
         assert codec.id(name) == const, name
     drive_tx = sorted(m.frame_id for m in codec.db.messages if m.senders == ["Drive"])

@@ -18,14 +18,10 @@ from __future__ import annotations
 import struct
 
 from haac.jitable import jitable
+from haac.proto.telemetry_table import FRAME_IDS as TELEMETRY_IDS
 
 SENSOR_IDS = (0x100, 0x101)
 TORQUE_ID = 0x110
-TELEM_S_ID = 0x120
-TELEM_PHAT_A_ID = 0x121
-TELEM_PHAT_B_ID = 0x122
-TELEM_KAPPA2_ID = 0x123
-TELEM_STATUS_ID = 0x124
 ACCEL_BATCH_ID = 0x140
 ACCEL_IN_ID = 0x141
 ACCEL_STATUS_ID = 0x142
@@ -39,10 +35,11 @@ HEARTBEAT_ID = 0x701
 DRIVE_HEALTH_ID = 0x702
 DRIVE_FAULT_ID = 0x080
 # every frame the drive sends / receives (the DBC's messages with sender Drive
-# / Host; tests/host/test_protocol.py checks both)
+# / Host; tests/host/test_protocol.py checks both); the telemetry frames are
+# the table's (haac.proto.telemetry_table, from firmware/proto/haac_telemetry.toml)
 DRIVE_RX_IDS = (*SENSOR_IDS, ACCEL_IN_ID, COMMAND_ID, PARAM_SET_ID, TRAJ_SET_ID, PARAM_GET_ID, SEGMENT_INFO_ID)
-DRIVE_TX_IDS = (DRIVE_FAULT_ID, TORQUE_ID, TELEM_S_ID, TELEM_PHAT_A_ID, TELEM_PHAT_B_ID, TELEM_KAPPA2_ID,
-                TELEM_STATUS_ID, ACCEL_BATCH_ID, ACCEL_STATUS_ID, ACK_ID, HEARTBEAT_ID, DRIVE_HEALTH_ID)
+DRIVE_TX_IDS = (DRIVE_FAULT_ID, TORQUE_ID, *TELEMETRY_IDS, ACCEL_BATCH_ID, ACCEL_STATUS_ID, ACK_ID, HEARTBEAT_ID,
+                DRIVE_HEALTH_ID)
 
 Q_SCALE = 65536.0          # SensorJx.Q raw per rad
 QDOT_SCALE = 16384.0       # SensorJx.Qdot raw per rad/s
@@ -140,7 +137,8 @@ def decode_torque(data: bytes) -> tuple[float, float, int, int, int, int, int]:
 
 
 def decode_pair(data: bytes) -> tuple[float, float]:
-    """TelemS / TelemPhatA / TelemPhatB / TelemKappa2: two float32."""
+    """A payload's two little-endian 32-bit words as float32 (TelemS, TelemPhatA/B, TelemKappa2; the
+    run.csv telemetry columns)."""
     a, b = _ff.unpack(bytes(data[:8]))
     return float(a), float(b)
 

@@ -40,7 +40,7 @@ from haac.errors import HaacError
 from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
 from haac.proto import od as odmod
-from haac.sim.runner import COLUMNS, PAPER_TRAJ, desired
+from haac.sim.runner import COLUMNS, PAPER_TRAJ, TELEMETRY_COLUMNS, desired
 from haac.sim.scenario import CONTROLLERS, PRESETS
 
 EDS_PATH = odmod.EDS_PATH
@@ -296,6 +296,7 @@ def run_canopen(sc, master, progress=True, step_timeout_s=2.0):
                       gravity="printed" if sc.model == "arm2-printed" else "corrected")
     h, n = sc.h, sc.steps
     rows = []
+    no_telemetry = (0.0,) * len(TELEMETRY_COLUMNS)
     bar = Progress(n, f"{sc.label()} canopen", enabled=progress)
     prev = (plant.q[0], plant.q[1], plant.qd[0], plant.qd[1])
     t0 = time.perf_counter()
@@ -313,8 +314,7 @@ def run_canopen(sc, master, progress=True, step_timeout_s=2.0):
         if sw & SW_STATE_MASK != SW_OPERATION_ENABLED:
             raise HaacError(f"step {k}: the drive left OPERATION ENABLED (statusword 0x{sw:04X})")
         tau = (t1 / frames.TORQUE_SCALE, t2 / frames.TORQUE_SCALE)
-        rows.append((t, q1, q2, d1, d2, q1 - d1, q2 - d2, v1, v2, tau[0], tau[1], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                     0.0))
+        rows.append((t, q1, q2, d1, d2, q1 - d1, q2 - d2, v1, v2, tau[0], tau[1], *no_telemetry))
         plant.step(tau, h)
         if (k & 63) == 0:
             bar.update(k)

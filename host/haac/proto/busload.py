@@ -10,13 +10,13 @@ from __future__ import annotations
 
 from cantools.database.can import Database
 
+from haac.proto import telemetry_table
 from haac.proto.od import Dictionary
 
 BITRATE = 1_000_000
 RATES_HZ = (800, 1000, 2000, 4000)
 MAX_DRIVES = 8
 HEARTBEAT_HZ = 10
-TELEMETRY_HZ = 100
 
 
 def frame_bits(dlc: int, worst_stuffing: bool = True) -> int:
@@ -35,7 +35,8 @@ def frame_bits(dlc: int, worst_stuffing: bool = True) -> int:
 
 def dbc_sets(db: Database, rate_hz: float) -> dict[str, tuple[float, float]]:
     """{configuration: (per drive bits/s, shared bits/s)} of the DBC protocol
-    (arm2: both sensor frames, Torque; Heartbeat and DriveHealth if the DBC has it).
+    (arm2: both sensor frames, Torque; Heartbeat and DriveHealth if the DBC has it), without and
+    with the telemetry frames (haac.proto.telemetry_table) at their bus-load decimation.
 
     Parameters
     ----------
@@ -50,8 +51,9 @@ def dbc_sets(db: Database, rate_hz: float) -> dict[str, tuple[float, float]]:
     slow = [m.name for m in db.messages if m.name in ("Heartbeat", "DriveHealth")]
     cyclic = (bits("SensorJ1") + bits("SensorJ2") + bits("Torque")) * rate_hz
     status = sum(bits(n) for n in slow) * HEARTBEAT_HZ
-    telem = sum(bits(n) for n in ("TelemS", "TelemPhatA", "TelemPhatB", "TelemKappa2", "TelemStatus"))
-    return {"DBC": (cyclic + status, 0), "DBC + telemetry 100 Hz": (cyclic + status + telem * TELEMETRY_HZ, 0)}
+    telem = sum(bits(name) for name, _fid, _length in telemetry_table.FRAMES)
+    telem_hz = rate_hz / telemetry_table.DECIMATION_BUS_LOAD
+    return {"DBC": (cyclic + status, 0), f"DBC + telemetry {telem_hz:g} Hz": (cyclic + status + telem * telem_hz, 0)}
 
 
 def _pdo_bytes(od: Dictionary, base: int, n: int) -> int:

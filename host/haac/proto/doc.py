@@ -10,20 +10,22 @@ from pathlib import Path
 
 from cantools.database.can import Database
 
-from haac.proto import busload, od
+from haac.proto import busload, od, telemetry_table
 from haac.proto.codec import load_db
 
 BITRATE = 1_000_000
 
+# The telemetry frames (haac.proto.telemetry_table, from firmware/proto/haac_telemetry.toml) at its
+# bus-load decimation of 800 Hz control.
+TELEMETRY_HZ = 800 / telemetry_table.DECIMATION_BUS_LOAD
+TELEMETRY = {name: TELEMETRY_HZ for name, _fid, _length in telemetry_table.FRAMES}
 # Default rates (frames per second) in two configurations of the drive.
 RATES: dict[str, dict[str, float]] = {
-    "arm2, 800 Hz control, telemetry at 100 Hz": {
-        "SensorJ1": 800, "SensorJ2": 800, "Torque": 800, "TelemS": 100, "TelemPhatA": 100,
-        "TelemPhatB": 100, "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10, "DriveHealth": 10,
+    f"arm2, 800 Hz control, telemetry at {TELEMETRY_HZ:g} Hz": {
+        "SensorJ1": 800, "SensorJ2": 800, "Torque": 800, **TELEMETRY, "Heartbeat": 10, "DriveHealth": 10,
     },
-    "rig1, 800 Hz control, accelerometer on, telemetry at 100 Hz": {
-        "SensorJ1": 800, "Torque": 800, "TelemS": 100, "TelemPhatA": 100, "TelemPhatB": 100,
-        "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10, "DriveHealth": 10, "AccelBatch": 800 / 3,
+    f"rig1, 800 Hz control, accelerometer on, telemetry at {TELEMETRY_HZ:g} Hz": {
+        "SensorJ1": 800, "Torque": 800, **TELEMETRY, "Heartbeat": 10, "DriveHealth": 10, "AccelBatch": 800 / 3,
         "AccelStatus": 10, "SegmentInfo": 10,
     },
 }
@@ -117,7 +119,7 @@ def render(db: Database) -> str:
     hil = sum(fps * frame_bits(db.get_message_by_name(n).length) for n, fps in HIL_ONLY.items()) / BITRATE
     L += [f"In HIL runs the plant also sends AccelIn (the virtual accelerometer, 800/s): +{hil * 100:.1f} %. "
           "Per-step telemetry (decimation 1, as lockstep runs use on vcan) would add "
-          f"{5 * 800 * frame_bits(8) / BITRATE * 100:.1f} % at 800 Hz and does not fit a real bus; at 10 kHz "
+          f"{sum(frame_bits(n) for _, _, n in telemetry_table.FRAMES) * 800 / BITRATE * 100:.1f} % at 800 Hz and does not fit a real bus; at 10 kHz "
           f"even the control frames alone need {3 * 10000 * frame_bits(8) / BITRATE * 100:.0f} % of 1 Mbit/s "
           "(the protocol is sized for 800 Hz on classic CAN; faster loops need CAN FD or local sensing).", ""]
     L += busload.section(db, od.load())

@@ -31,7 +31,7 @@ from haac.errors import HaacError
 from haac.plant import arm2
 from haac.plant.arm2 import rk4
 from haac.sim import runner
-from haac.sim.runner import CHUNK, COLUMNS, desired
+from haac.sim.runner import CHUNK, COLUMNS, HOST_COLUMNS, TELEMETRY_COLUMNS, desired, telemetry_words
 
 for _fn in jitable.MARKED:
     register_jitable(_fn)
@@ -41,11 +41,14 @@ OK, E_RANGE, E_NO_TORQUE, E_LEFT_RUN, E_SEQ, E_FAULT, E_QUEUE = range(7)
 QUEUE_RECORDS = 2048          # frames from the drive not yet read (SilLink's deque)
 MAX_OUT = SilDrive.MAX_OUT    # records per sil_exchange call, as SilDrive.exchange
 NCOL = len(COLUMNS)
+NHOST, NTEL = len(HOST_COLUMNS), len(TELEMETRY_COLUMNS)
 
 SENSOR_J1, SENSOR_J2 = frames.SENSOR_IDS
 TORQUE_ID, DRIVE_FAULT_ID = frames.TORQUE_ID, frames.DRIVE_FAULT_ID
-TELEM_S_ID, TELEM_PHAT_A_ID = frames.TELEM_S_ID, frames.TELEM_PHAT_A_ID
-TELEM_PHAT_B_ID, TELEM_KAPPA2_ID = frames.TELEM_PHAT_B_ID, frames.TELEM_KAPPA2_ID
+# the telemetry columns (haac.proto.telemetry_table): per column its frame id and float32 word
+TEL_FID = np.array([fid for fid, cols in telemetry_words().items() for _ in cols], dtype=np.int64)
+TEL_COL = np.array([c for cols in telemetry_words().values() for c, _ in cols], dtype=np.int64)
+TEL_WORD = np.array([w for cols in telemetry_words().values() for _, w in cols], dtype=np.int64)
 
 
 def _sources_hash():
@@ -57,10 +60,11 @@ def _sources_hash():
 
 def _make_steps(sources):
     @njit(cache=True, nogil=True)
-    def steps(fn, drive, k0, k1, h, delay, p1, p2, p3, printed, kind, substeps, x, tele, noise, queue, qs,
-              inbuf, rows, status, bad):
+    def steps(fn, drive, k0, k1, h, delay, p1, p2, p3, printed, kind, substeps, x, tele, tel_fid, tel_col,
+              tel_word, noise, queue, qs, inbuf, rows, status, bad):
         """Steps k0..k1-1. In/out state: x = (t, q1, q2, v1, v2, delayed q1, q2, v1, v2),
-        tele = (s1, s2, phat1..4, kappa2_1, kappa2_2), queue (records id, dlc, word0, word1)
+        tele = the telemetry columns' last values (the frame id, column and float32 word of each
+        entry of tel_fid, tel_col, tel_word write them), queue (records id, dlc, word0, word1)
         with qs = (head, tail, tick pending, late torques, foreign frames). noise: (k1-k0, 4)
         or (0, 4). rows: (k1-k0, NCOL). status = (outcome, step, detail, detail); bad = the
         values that did not fit a sensor frame."""
@@ -135,24 +139,21 @@ def _make_steps(sources):
                         return
                     tau1, tau2 = t1, t2
                     got = True
-                elif fid == TELEM_S_ID:
-                    tele[0], tele[1] = qf[r + 2], qf[r + 3]
-                elif fid == TELEM_PHAT_A_ID:
-                    tele[2], tele[3] = qf[r + 2], qf[r + 3]
-                elif fid == TELEM_PHAT_B_ID:
-                    tele[4], tele[5] = qf[r + 2], qf[r + 3]
-                elif fid == TELEM_KAPPA2_ID:
-                    tele[6], tele[7] = qf[r + 2], qf[r + 3]
                 elif fid == DRIVE_FAULT_ID:
                     status[0], status[1], status[2] = E_FAULT, k, queue[r + 2] & 0xFF
                     return
+                else:
+                    for c in range(tel_fid.shape[0]):
+                        if tel_fid[c] == fid:
+                            tele[tel_col[c]] = qf[r + 2 + tel_word[c]]
             tk = k * h
             d1, d2 = desired(tk)
             i = k - k0  # one store per column: no array view per step
             rows[i, 0], rows[i, 1], rows[i, 2], rows[i, 3], rows[i, 4] = tk, q1, q2, d1, d2
             rows[i, 5], rows[i, 6], rows[i, 7], rows[i, 8] = q1 - d1, q2 - d2, v1, v2
-            rows[i, 9], rows[i, 10], rows[i, 11], rows[i, 12], rows[i, 13] = tau1, tau2, tele[2], tele[3], tele[4]
-            rows[i, 14], rows[i, 15], rows[i, 16], rows[i, 17] = tele[0], tele[1], tele[6], tele[7]
+            rows[i, 9], rows[i, 10] = tau1, tau2
+            for c in range(tele.shape[0]):
+                rows[i, NHOST + c] = tele[c]
             t, q1, q2, v1, v2 = rk4(p1, p2, p3, printed, kind, substeps, t, q1, q2, v1, v2, tau1, tau2, h)
             tick = 1  # SilLink.advance: the pending frames went out with the last exchange
         x[0], x[1], x[2], x[3], x[4] = t, q1, q2, v1, v2
@@ -172,8 +173,8 @@ def load():
     global _loaded
     if not _loaded:
         u32 = np.zeros(8, dtype=np.uint32)
-        _steps(exchange_pointer(), 0, 0, 0, 1e-3, False, 1.0, 1.0, 0.0, False, 0, 1, np.zeros(9), np.zeros(8),
-               np.zeros((0, 4)), u32, np.zeros(5, dtype=np.int64), u32, np.zeros((0, NCOL)),
+        _steps(exchange_pointer(), 0, 0, 0, 1e-3, False, 1.0, 1.0, 0.0, False, 0, 1, np.zeros(9), np.zeros(NTEL),
+               TEL_FID, TEL_COL, TEL_WORD, np.zeros((0, 4)), u32, np.zeros(5, dtype=np.int64), u32, np.zeros((0, NCOL)),
                np.zeros(4, dtype=np.int64), np.zeros(2))
         _loaded = True
 
@@ -199,7 +200,7 @@ def run_loop(sc, link, plant, noise, bar, step_timeout_s=2.0):
     h = sc.h
     out = np.empty((n, NCOL))
     x = np.array([plant.t, *plant.q, *plant.qd, *plant.q, *plant.qd], dtype=np.float64)
-    tele = np.zeros(8)
+    tele = np.zeros(NTEL)
     queue = np.zeros(4 * QUEUE_RECORDS, dtype=np.uint32)
     qs = np.zeros(5, dtype=np.int64)
     qs[1] = _to_records(link.queue, queue)
@@ -215,7 +216,7 @@ def run_loop(sc, link, plant, noise, bar, step_timeout_s=2.0):
         k1 = min(n, k0 + CHUNK)
         nz = noise.block(k1 - k0) if noise is not None else no_noise
         _steps(fn, drive, k0, k1, h, sc.delay, plant.p1, plant.p2, plant.p3, plant.printed, plant.kind,
-               plant.substeps, x, tele, nz, queue, qs, inbuf, out[k0:k1], status, bad)
+               plant.substeps, x, tele, TEL_FID, TEL_COL, TEL_WORD, nz, queue, qs, inbuf, out[k0:k1], status, bad)
         if status[0] != OK:
             _raise(status, bad, step_timeout_s)
         bar.update(k1)

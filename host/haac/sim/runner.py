@@ -25,6 +25,7 @@ from haac.errors import HaacError, UsageError
 from haac.jitable import jitable
 from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
+from haac.proto import telemetry_table
 from haac.sim import link as linkmod
 from haac.sim.scenario import CONTROLLERS, PRESETS
 
@@ -33,9 +34,19 @@ CMD_ENABLE, CMD_DISABLE = frames.CMD_ENABLE, frames.CMD_DISABLE
 CMD_SELECT, CMD_STREAM_ON = frames.CMD_SELECT_CONTROLLER, frames.CMD_START_STREAM
 TWO_PI = 2.0 * math.pi
 
-COLUMNS = ["t_s", "q1_rad", "q2_rad", "qd1_rad", "qd2_rad", "e1_rad", "e2_rad", "qdot1_rad_s",
-           "qdot2_rad_s", "tau1_nm", "tau2_nm", "phat1", "phat2", "phat3", "s1", "s2", "kappa2_1",
-           "kappa2_2"]
+# run.csv: the host's own columns, then the telemetry's (firmware/proto/haac_telemetry.toml)
+HOST_COLUMNS = ["t_s", "q1_rad", "q2_rad", "qd1_rad", "qd2_rad", "e1_rad", "e2_rad", "qdot1_rad_s",
+                "qdot2_rad_s", "tau1_nm", "tau2_nm"]
+TELEMETRY_COLUMNS = [name for name, _fid, _word in telemetry_table.COLUMNS]
+COLUMNS = HOST_COLUMNS + TELEMETRY_COLUMNS
+
+
+def telemetry_words():
+    """{frame id: ((telemetry column, float32 word of the payload), ...)} of the table."""
+    out = {}
+    for c, (_name, fid, word) in enumerate(telemetry_table.COLUMNS):
+        out.setdefault(fid, []).append((c, word))
+    return {fid: tuple(v) for fid, v in out.items()}
 
 
 LOOPS = ("auto", "compiled", "python")
@@ -215,10 +226,8 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
     dec_p = frames.decode_pair
     bar = Progress(n, f"{sc.label()}", enabled=progress)
     prev = (plant.q[0], plant.q[1], plant.qd[0], plant.qd[1])
-    s = (0.0, 0.0)
-    pa = (0.0, 0.0)
-    pb = (0.0, 0.0)
-    k2 = (0.0, 0.0)
+    tele = [0.0] * len(TELEMETRY_COLUMNS)
+    tel_words = telemetry_words()
     t0 = time.perf_counter()
     recv = link.recv
     send = link.send
@@ -292,20 +301,15 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
                 tau = (t1, t2)
                 if realtime:
                     latency[k] = time.perf_counter() - t_start
-            elif fid == frames.TELEM_S_ID:
-                s = dec_p(data)
-            elif fid == frames.TELEM_PHAT_A_ID:
-                pa = dec_p(data)
-            elif fid == frames.TELEM_PHAT_B_ID:
-                pb = dec_p(data)
-            elif fid == frames.TELEM_KAPPA2_ID:
-                k2 = dec_p(data)
+            elif fid in tel_words:
+                w = dec_p(data)
+                for c, j in tel_words[fid]:
+                    tele[c] = w[j]
             elif fid == frames.DRIVE_FAULT_ID:
                 raise HaacError(f"step {k}: the drive reported fault {data[0]} (detail in bus log)")
         t = k * h
         d1, d2 = desired(t)
-        record((t, q1, q2, d1, d2, q1 - d1, q2 - d2, v1, v2, tau[0], tau[1], pa[0], pa[1], pb[0],
-                s[0], s[1], k2[0], k2[1]))
+        record((t, q1, q2, d1, d2, q1 - d1, q2 - d2, v1, v2, tau[0], tau[1], *tele))
         if on_step is not None:
             on_step(k)
         tau_held = tau
