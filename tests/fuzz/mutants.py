@@ -35,19 +35,26 @@ MUTANTS = {
     "sets-mixed": ("        d->stats.rx_stale_seq++;\n        d->incoming_mask = 0;", "        d->stats.rx_stale_seq++;"),
     "no-seq-gap-rule": ("gap > d->cfg.comm_timeout_periods", "gap > 255u"),
     "tx-error-ignored": ("            drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)HAAC_EIO);", "            (void)0;"),
+    "telemetry-reordered": ("haac_telem_frames[i].frame_id, haac_telem_pack(i, r, &drv, buf)",
+                            "haac_telem_frames[HAAC_TELEM_FRAME_COUNT - 1u - i].frame_id, "
+                            "haac_telem_pack(HAAC_TELEM_FRAME_COUNT - 1u - i, r, &drv, buf)"),
+    "telemetry-frame-missing": ("i < HAAC_TELEM_FRAME_COUNT; i++", "i + 1u < HAAC_TELEM_FRAME_COUNT; i++"),
+    "telemetry-seq-wrong": ("    drv.seq = d->last_seq;", "    drv.seq = (uint8_t)(d->last_seq + 1u);"),
     "param-set-in-fault": ("    if (d->state != DRIVE_IDLE) {\n        /* IDLE only (docs/protocol.md)",
                            "    if (d->state == DRIVE_RUN) {\n        /* IDLE only (docs/protocol.md)"),
 }
 CFLAGS = ["-std=c99", "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
           "-fsanitize=fuzzer-no-link"]
-INC = [f"-I{ROOT / d}" for d in ("firmware/include", "firmware/core", "firmware/hal", "firmware/proto", "firmware/app")]
+INC = [f"-I{ROOT / d}" for d in ("firmware/include", "firmware/core", "firmware/hal", "firmware/proto", "firmware/app",
+                                 "firmware/canopen")]
 VIOLATION = re.compile(r"invariant violated at op \d+ \((\w+)\): .*\n  (.*)")
 SANITIZER = re.compile(r"(ERROR: AddressSanitizer: [\w-]+|runtime error: .*)")
 
 
 def main():
     src = (ROOT / "firmware/app/drive.c").read_text()
-    objs = sorted(str(p) for p in BUILD.glob("**/*.o") if p.name != "drive.o" and "mutants" not in p.parts)
+    objs = sorted(str(p) for p in BUILD.glob("**/*.o")
+                  if p.name not in ("drive.o", "fuzz_canopen.o") and "mutants" not in p.parts)
     if not any(p.endswith("fuzz_drive.o") for p in objs):
         sys.exit("mutants: no fuzz build (make fuzz-bin)")
     corpus = sorted(str(p) for p in (ROOT / "tests/fuzz/corpus").iterdir())
