@@ -10,7 +10,7 @@ from pathlib import Path
 
 from cantools.database.can import Database
 
-from haac.proto import busload, od, telemetry_table
+from haac.proto import busload, od, telemetry, telemetry_table
 from haac.proto.codec import load_db
 
 BITRATE = 1_000_000
@@ -68,6 +68,25 @@ def load_table(db: Database, rates: dict[str, float]) -> tuple[list[tuple[str, i
     return rows, total / BITRATE, total_nostuff / BITRATE
 
 
+def telemetry_section() -> list[str]:
+    """Markdown lines of the telemetry table (firmware/proto/haac_telemetry.toml)."""
+    t = telemetry.load()
+    column = {(c.message, c.signal): c.name for c in t.columns}
+    L = ["## Telemetry", "",
+         "Defined once in `firmware/proto/haac_telemetry.toml` (`make telemetry` generates the drive's send "
+         "list, firmware/proto/gen/haac_telem.{h,c}, and the host's table, host/haac/proto/telemetry_table.py). "
+         "Every TelemDecimation control steps (StartStream's Value) the drive sends these frames, in this order, "
+         "queued before the step's Torque. `result.*` is the step's result (ctrl_result_t), `drive.*` the drive's "
+         "state; run.csv records the signals that have a column, after the host's own columns.", "",
+         "| # | message | id | signal | from | run.csv |", "|---|---|---|---|---|---|"]
+    for i, fr in enumerate(t.frames):
+        for j, sig in enumerate(fr.signals):
+            src = f"{sig.source}.{sig.field}" + ("" if sig.index is None else f"[{sig.index}]")
+            head = f"| {i + 1} | {fr.message} | 0x{fr.frame_id:03X}" if j == 0 else "| | |"
+            L.append(f"{head} | {sig.name} | `{src}` | {column.get((fr.message, sig.name), '')} |")
+    return L + [""]
+
+
 def render(db: Database) -> str:
     """docs/protocol.md from the database."""
     L = ["# CAN protocol", "",
@@ -93,6 +112,7 @@ def render(db: Database) -> str:
             if s.comment:
                 L.append(f"| | | | | | | | {s.comment} |")
         L.append("")
+    L += telemetry_section()
     L += ["## Timing", "",
           "- Lockstep (HIL `--mode lockstep`, SIL): the host sends SensorJ1/J2 with Seq = k mod 256; the "
           "drive steps when the set is complete and answers with the telemetry frames (if streaming) and then "

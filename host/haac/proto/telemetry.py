@@ -110,12 +110,13 @@ def load(path: str | Path = SOURCE, dbc: str | Path = DBC) -> Table:
         table does not allow, a drive field of two types, a run.csv column that is not a
         float32 on a 32-bit word.
     """
-    import cantools
     from cantools.database.can.c_source import camel_to_snake_case
+
+    from haac.proto.codec import load_db
 
     with open(path, "rb") as f:
         src = tomllib.load(f)
-    db = cantools.database.load_file(str(dbc))
+    db = load_db(dbc)
     where = Path(path).name
     decimation = src.get("rate", {}).get("decimation")
     if not isinstance(decimation, int) or decimation < 1:
@@ -170,7 +171,7 @@ def load(path: str | Path = SOURCE, dbc: str | Path = DBC) -> Table:
         msg_name, _, sig_name = str(ref).partition(".")
         fr = by_name.get(msg_name)
         sig = next((s for s in fr.signals if s.name == sig_name), None) if fr is not None else None
-        if sig is None:
+        if fr is None or sig is None:
             raise TelemetryError(f"{where}: run_csv.{col}: {ref!r} is not a signal of a telemetry frame")
         if not (sig.is_float and sig.c_type == "float" and sig.start % 32 == 0):
             raise TelemetryError(f"{where}: run_csv.{col}: {ref} is not a float32 on bit 0 or 32 "
