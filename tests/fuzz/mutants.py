@@ -28,20 +28,24 @@ MUTANTS = {
     "enable-from-fault": ("    if (d->state != DRIVE_IDLE) {\n        return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;",
                           "    if (d->state == DRIVE_RUN) {\n        return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;"),
     "no-q-limit": ("m.q > d->q_limit_q16 || m.q < -d->q_limit_q16 ||", ""),
-    "watchdog-off": ("++d->ticks_without_sensor >= wall_timeout(d)",
-                     "++d->ticks_without_sensor >= wall_timeout(d) + 1000000u"),
+    "watchdog-off": ("            d->k++;\n        }\n        if (d->state == DRIVE_RUN && "
+                     "++d->ticks_without_sensor >= wall_timeout(d))",
+                     "            d->k++;\n        }\n        if (d->state == DRIVE_RUN && "
+                     "++d->ticks_without_sensor >= wall_timeout(d) + 1000000u)"),
     "config-fault-clearable": ("d->state == DRIVE_FAULT && d->fault != DRIVE_FAULT_CONFIG", "d->state == DRIVE_FAULT"),
-    "torque-in-fault": ("    send_torque(d, NULL, CTRL_OUT_FAULT);", "    send_torque(d, d->sample.q_q16, CTRL_OUT_FAULT);"),
+    "torque-in-fault": ("    send_fault_frame(d); /* the emergency first (highest priority id) */\n    send_torque(d, NULL, ",
+                        "    send_fault_frame(d); /* the emergency first (highest priority id) */\n"
+                        "    send_torque(d, d->sample.q_q16, "),
     "sets-mixed": ("        d->stats.rx_stale_seq++;\n        d->incoming_mask = 0;", "        d->stats.rx_stale_seq++;"),
     "no-seq-gap-rule": ("gap > d->cfg.comm_timeout_periods", "gap > 255u"),
-    "tx-error-ignored": ("            drive_fault(d, DRIVE_FAULT_CAN_TX, (int32_t)HAAC_EIO);", "            (void)0;"),
+    "tx-error-ignored": ("        d->tx_io_error = 0;\n        if (d->state == DRIVE_RUN) {\n            drive_fault(",
+                         "        d->tx_io_error = 0;\n        if (0) {\n            drive_fault("),
     "telemetry-reordered": ("haac_telem_frames[i].frame_id, haac_telem_pack(i, r, &drv, buf)",
                             "haac_telem_frames[HAAC_TELEM_FRAME_COUNT - 1u - i].frame_id, "
                             "haac_telem_pack(HAAC_TELEM_FRAME_COUNT - 1u - i, r, &drv, buf)"),
     "telemetry-frame-missing": ("i < HAAC_TELEM_FRAME_COUNT; i++", "i + 1u < HAAC_TELEM_FRAME_COUNT; i++"),
     "telemetry-seq-wrong": ("    drv.seq = d->last_seq;", "    drv.seq = (uint8_t)(d->last_seq + 1u);"),
-    "param-set-in-fault": ("    if (d->state != DRIVE_IDLE) {\n        /* IDLE only (docs/protocol.md)",
-                           "    if (d->state == DRIVE_RUN) {\n        /* IDLE only (docs/protocol.md)"),
+    "param-set-in-fault": ("    return d->state == DRIVE_IDLE || d->state == DRIVE_BOOT;", "    return d->state != DRIVE_RUN;"),
 }
 CFLAGS = ["-std=c99", "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
           "-fsanitize=fuzzer-no-link"]
