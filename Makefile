@@ -4,7 +4,8 @@
 #   make test       everything that is tested (bootstraps its dependencies)
 #   make demo       the main job end to end (bootstraps its dependencies)
 #   make unit       C unit tests with $(CC) only
-#   make images     Cortex-M images (TARGET=stm32f4 | cortex-m3-fixed for one)
+#   make images     Cortex-M images (TARGET=stm32f405-f32 | stm32f205-q16 for one;
+#                   one file per target in mk/targets/)
 #   make size | stack | target-test | target-boot | bench-target
 #                   flash/RAM, worst stack, unit tests and boot under QEMU, benchmark
 #   make hil        the HIL suite over vcan (natively or in a QEMU guest)
@@ -43,6 +44,7 @@ include mk/proto.mk
 include mk/canopen.mk
 include mk/fuzz.mk
 include mk/sanitize.mk
+include mk/targets.mk
 include mk/cppcheck.mk
 # Cortex-M targets (make TARGET=... , make size, make bench-target, target-test)
 -include mk/target.mk

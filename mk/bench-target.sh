@@ -12,40 +12,45 @@ out="$build/bench"
 mkdir -p "$out"
 shift=7 # see tests/bench/bench_clock.h: 3.2 SysTick counts per instruction
 
+# the targets, their backends and QEMU machines: mk/targets/<name>.mk
+mapfile -t specs < <(python3 mk/targets.py list BACKEND TEST_MACHINE)
 bench_qemu() { # target machine
     "$qemu" -M "$2" -nographic -monitor none -serial none \
         -semihosting-config enable=on,target=native -icount shift=$shift \
         -kernel "$build/$1/bench/bench.elf" >"$out/$1.txt" 2>&1
 }
 echo "bench: emulated targets (QEMU -icount shift=$shift), host (callgrind)"
-bench_qemu stm32f4 mps2-an386 & p1=$!
-bench_qemu cortex-m3-fixed mps2-an385 & p2=$!
+pids=() names=()
+for spec in "${specs[@]}"; do
+    read -r name backend machine <<<"$spec"
+    bench_qemu "$name" "$machine" & pids+=($!)
+    names+=("$name")
+done
 python3 mk/bench_callgrind.py --json "$out/host.json" \
     "$build/bench-host/bench_f32" "$build/bench-host/bench_q16" >"$out/host.txt"
 rc=0
-wait $p1 || rc=1
-wait $p2 || rc=1
-cat "$out/stm32f4.txt" "$out/cortex-m3-fixed.txt" "$out/host.txt" | grep -E '^BENCH' || true
+for p in "${pids[@]}"; do wait "$p" || rc=1; done
+for n in "${names[@]}"; do cat "$out/$n.txt"; done | grep -E '^BENCH' || true
+grep -E '^BENCH' "$out/host.txt" || true
 if [ $rc -ne 0 ]; then
     echo "bench: an emulated run failed:" >&2
-    cat "$out/stm32f4.txt" "$out/cortex-m3-fixed.txt" >&2
+    for n in "${names[@]}"; do cat "$out/$n.txt" >&2; done
     exit 1
 fi
-python3 mk/qemu_profile.py --qemu "$qemu" --machine mps2-an386 \
-    --elf "$build/stm32f4/bench/bench_prof.elf" --entry ctrl_step_f32 \
-    --json "$out/profile-stm32f4.json" >"$out/profile-stm32f4.txt"
-python3 mk/qemu_profile.py --qemu "$qemu" --machine mps2-an385 \
-    --elf "$build/cortex-m3-fixed/bench/bench_prof.elf" --entry ctrl_step_q16 \
-    --json "$out/profile-cortex-m3-fixed.json" >"$out/profile-cortex-m3-fixed.txt"
-cat "$out/profile-stm32f4.txt" "$out/profile-cortex-m3-fixed.txt"
-python3 mk/target_size.py --size "${cross}size" --json "$out/size.json" \
-    stm32f4="$build/stm32f4/haac-drive.elf" cortex-m3-fixed="$build/cortex-m3-fixed/haac-drive.elf" \
+sizes=() stacks=()
+for spec in "${specs[@]}"; do
+    read -r name backend machine <<<"$spec"
+    python3 mk/qemu_profile.py --qemu "$qemu" --machine "$machine" \
+        --elf "$build/$name/bench/bench_prof.elf" --entry "ctrl_step_$backend" \
+        --json "$out/profile-$name.json" >"$out/profile-$name.txt"
+    cat "$out/profile-$name.txt"
+    sizes+=("$name=$build/$name/haac-drive.elf")
+    stacks+=(--target "$name=$build/$name/haac-drive.elf:$build/$name")
+done
+python3 mk/target_size.py --size "${cross}size" --json "$out/size.json" "${sizes[@]}" \
     >"$out/size.txt" || true
 python3 mk/stack_usage.py --objdump "${cross}objdump" --nm "${cross}nm" --hints mk/stack_hints.txt \
-    --json "$out/stack.json" \
-    --target stm32f4="$build/stm32f4/haac-drive.elf:$build/stm32f4" \
-    --target cortex-m3-fixed="$build/cortex-m3-fixed/haac-drive.elf:$build/cortex-m3-fixed" \
-    >"$out/stack.txt" || true
+    --json "$out/stack.json" "${stacks[@]}" >"$out/stack.txt" || true
 python3 mk/perf_report.py --dir "$out" --out docs/performance.md \
     --qemu-version "$("$qemu" --version | head -n1)" \
     --cc-version "$("${cross}gcc" --version | head -n1)" \

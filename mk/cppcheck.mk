@@ -6,9 +6,10 @@
 #                       HAAC_NUM_FIXED=0 and 1:
 #                         sil    core, app, proto, port/sil      (unix64)
 #                         linux  core, app, proto, port/linux    (unix64, POSIX)
-#                         stm32  core, app, proto, port/stm32f4  (arm32; STM32F405
-#                                with the float backend, STM32F205 with Q16.16)
 #                         mps2   core, port/mps2 (the QEMU unit-test runner, arm32)
+#                       and one per Cortex-M target (mk/targets/<name>.mk) with its
+#                       own defines: core, app, proto, port/cortex-m, its drivers
+#                       and its board (arm32)
 #                       Exit status 1 on any finding that
 #                       mk/cppcheck-suppressions.txt does not justify.
 #   make misra-report   the MISRA C:2012 addon over the same configurations,
@@ -32,20 +33,26 @@ CPPCHECK_OPT_sil := --platform=unix64 -D__GNUC__ -Ifirmware/port/sil
 CPPCHECK_SRC_linux := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/linux/*.c)
 CPPCHECK_OPT_linux := --platform=unix64 --library=posix -D__GNUC__ -D__linux__ -D_DEFAULT_SOURCE \
                       -Ifirmware/port/linux
-CPPCHECK_SRC_stm32 := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/stm32f4/*.c)
-CPPCHECK_OPT_stm32 := --platform=arm32-wchar_t4 -D__GNUC__ -D__arm__ -Ifirmware/port/stm32f4
 CPPCHECK_SRC_mps2 := $(CPPCHECK_CORE_SRC) $(wildcard firmware/port/mps2/*.c)
 CPPCHECK_OPT_mps2 := --platform=arm32-wchar_t4 -D__GNUC__ -D__arm__ -Ifirmware/port/mps2
 
-CPPCHECK_KINDS := sil linux stm32 mps2
-CPPCHECK_CONFIGS := $(foreach k,$(CPPCHECK_KINDS),$(k)-0 $(k)-1)
-cppcheck_kind = $(word 1,$(subst -, ,$(1)))
-cppcheck_fixed = $(word 2,$(subst -, ,$(1)))
+CPPCHECK_KINDS := sil linux mps2
+CPPCHECK_CONFIGS := $(foreach k,$(CPPCHECK_KINDS),$(k)-0 $(k)-1) $(TARGETS)
 cppcheck_num = $(CORE_DIR)/$(if $(filter 0,$(1)),$(CORE_NUM_f32),$(CORE_NUM_q16))
-# everything cppcheck needs for configuration $(1) = kind-fixed, sources last
-cppcheck_args = $(CPPCHECK_OPT_$(call cppcheck_kind,$(1))) -DHAAC_NUM_FIXED=$(call cppcheck_fixed,$(1)) \
-    $(if $(filter stm32,$(call cppcheck_kind,$(1))),-DSTM32_CHIP=$(if $(filter 0,$(call cppcheck_fixed,$(1))),405,205)) \
-    $(CPPCHECK_INC)
+# a target's configuration: its port sources and defines (mk/targets.mk)
+$(foreach t,$(TARGETS),$(eval CPPCHECK_SRC_$(t) := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/cortex-m/*.c) \
+    $(patsubst %,firmware/drivers/%.c,$($(t)_DRIVERS)) $(wildcard firmware/boards/$($(t)_BOARD)/*.c)))
+$(foreach t,$(TARGETS),$(eval CPPCHECK_NUM_$(t) := $(call cppcheck_num,$($(t)_FIXED))))
+$(foreach t,$(TARGETS),$(eval CPPCHECK_ARGS_$(t) := --platform=arm32-wchar_t4 -D__GNUC__ -D__arm__ \
+    -Ifirmware/port/cortex-m $(addprefix -Ifirmware/drivers/,$(sort $(patsubst %/,%,$(filter-out ./,$(dir $($(t)_DRIVERS)))))) \
+    -Ifirmware/boards/$($(t)_BOARD) $($(t)_DEFS) $(CPPCHECK_INC)))
+# a host kind's configuration kind-fixed
+$(foreach k,$(CPPCHECK_KINDS),$(foreach f,0 1,$(eval CPPCHECK_SRC_$(k)-$(f) := $(CPPCHECK_SRC_$(k)))))
+$(foreach k,$(CPPCHECK_KINDS),$(foreach f,0 1,$(eval CPPCHECK_NUM_$(k)-$(f) := $(call cppcheck_num,$(f)))))
+$(foreach k,$(CPPCHECK_KINDS),$(foreach f,0 1,$(eval CPPCHECK_ARGS_$(k)-$(f) := $(CPPCHECK_OPT_$(k)) \
+    -DHAAC_NUM_FIXED=$(f) $(CPPCHECK_INC))))
+# everything cppcheck needs for configuration $(1), sources last
+cppcheck_args = $(CPPCHECK_ARGS_$(1))
 
 .PHONY: cppcheck misra-report $(addprefix cppcheck-,$(CPPCHECK_CONFIGS))
 cppcheck: $(addprefix cppcheck-,$(CPPCHECK_CONFIGS))
@@ -56,8 +63,8 @@ $(addprefix cppcheck-,$(CPPCHECK_CONFIGS)): cppcheck-%:
 	@mkdir -p $(CPPCHECK_OUT)/$*
 	@echo "  CPPCHECK $*"
 	$(Q)$(CPPCHECK) $(CPPCHECK_FLAGS) $(call cppcheck_args,$*) --cppcheck-build-dir=$(CPPCHECK_OUT)/$* \
-	    $(CPPCHECK_SRC_$(call cppcheck_kind,$*)) $(call cppcheck_num,$(call cppcheck_fixed,$*))
+	    $(CPPCHECK_SRC_$*) $(CPPCHECK_NUM_$*)
 
 misra-report:
 	$(Q)python3 mk/misra_report.py --cppcheck $(CPPCHECK) --out $(CPPCHECK_OUT)/misra --doc docs/static-analysis.md \
-	    $(foreach c,$(CPPCHECK_CONFIGS),--config "$(c)|$(call cppcheck_args,$(c))|$(CPPCHECK_SRC_$(call cppcheck_kind,$(c))) $(call cppcheck_num,$(call cppcheck_fixed,$(c)))")
+	    $(foreach c,$(CPPCHECK_CONFIGS),--config "$(c)|$(call cppcheck_args,$(c))|$(CPPCHECK_SRC_$(c)) $(CPPCHECK_NUM_$(c))")

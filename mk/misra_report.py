@@ -61,7 +61,8 @@ TOPICS = {
     "21.10": "time.h", "21.15": "memcpy of compatible types", "21.16": "memcmp operands", "22.10": "errno tested",
 }
 
-AREAS = ["core", "app", "proto", "hal/include", "port/sil", "port/linux", "port/stm32f4", "port/mps2", "proto/gen"]
+AREAS = ["core", "app", "proto", "hal/include", "port/sil", "port/linux", "port/cortex-m", "drivers", "boards",
+         "port/mps2", "proto/gen"]
 
 
 def area_of(path):
@@ -70,7 +71,8 @@ def area_of(path):
         return "proto/gen"
     for a, key in [("core", "/core/"), ("app", "/app/"), ("proto", "/proto/"), ("hal/include", "/hal/"),
                    ("hal/include", "/include/"), ("port/sil", "/port/sil/"), ("port/linux", "/port/linux/"),
-                   ("port/stm32f4", "/port/stm32f4/"), ("port/mps2", "/port/mps2/")]:
+                   ("port/cortex-m", "/port/cortex-m/"), ("drivers", "/drivers/"), ("boards", "/boards/"),
+                   ("port/mps2", "/port/mps2/")]:
         if key in "/" + p:
             return a
     return "other"

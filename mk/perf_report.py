@@ -12,18 +12,20 @@ import json
 import os
 import re
 
+import targets
+
 BENCH = re.compile(r"^BENCH target=(\S+) backend=(\S+) ctrl=(\S+) region=(\S+) steps=(\d+) "
                    r"min=(\d+) median=(\d+) max=(\d+) mean=(\d+)")
 CAL = re.compile(r"^BENCH-CAL target=(\S+) .* measured=(\d+) instructions")
 RUN = re.compile(r"^BENCH-RUN target=(\S+) backend=(\S+) ctrl=(\S+) steps=(\d+) errors=(\d+) "
                  r"mismatches=(\d+) final_e=\[(\S+) (\S+)\]")
 
-TARGET_LABEL = {
-    "stm32f4": "Cortex-M4F (mps2-an386), float",
-    "cortex-m3-fixed": "Cortex-M3 (mps2-an385), Q16.16",
-    "host": "host x86-64 (callgrind)",
-}
-GOAL = {("stm32f4", "haac"): 1000, ("cortex-m3-fixed", "haac"): 1500}
+# the emulated targets from their files (mk/targets/<name>.mk), float first
+TARGETS = targets.load()
+EMULATED = sorted(TARGETS, key=lambda t: (TARGETS[t]["BACKEND"] != "f32", t))
+TARGET_LABEL = {t: "%s (%s)" % (k["LABEL"], k["TEST_MACHINE"]) for t, k in TARGETS.items()}
+TARGET_LABEL["host"] = "host x86-64 (callgrind)"
+GOAL = {(t, "haac"): int(k["STEP_GOAL"]) for t, k in TARGETS.items() if k.get("STEP_GOAL")}
 CTRL_LABEL = {"haac": "HAAC", "pdac": "PD-AC", "smac": "SM-AC"}
 
 
@@ -55,7 +57,7 @@ def main():
     rows = {}
     cal = {}
     runs = []
-    for t in ("stm32f4", "cortex-m3-fixed"):
+    for t in EMULATED:
         for line in load(os.path.join(d, t + ".txt")).splitlines():
             m = BENCH.match(line)
             if m:
@@ -73,7 +75,7 @@ def main():
             str(r["median"]), str(r["max"]), str(r["mean"]))
     size = jload(os.path.join(d, "size.json")) or []
     stack = jload(os.path.join(d, "stack.json")) or []
-    prof = {t: jload(os.path.join(d, "profile-%s.json" % t)) for t in ("stm32f4", "cortex-m3-fixed")}
+    prof = {t: jload(os.path.join(d, "profile-%s.json" % t)) for t in EMULATED}
 
     o = []
     w = o.append
@@ -95,7 +97,7 @@ def main():
     w("")
     w("| controller | target | region | min | median | max | mean | goal |")
     w("|---|---|---|---:|---:|---:|---:|---|")
-    order = [("stm32f4", "f32"), ("cortex-m3-fixed", "q16"), ("host", "f32"), ("host", "q16")]
+    order = [(t, TARGETS[t]["BACKEND"]) for t in EMULATED] + [("host", "f32"), ("host", "q16")]
     for ctrl in ("haac", "pdac", "smac"):
         for tgt, be in order:
             for region in ("ctrl_step", "backend_step"):
@@ -137,11 +139,11 @@ def main():
       "168 MHz core has 16,800 cycles per period; 8 % of it is 1,344 cycles = 1,120 "
       "instructions. The per-target goals are 1,000 (M4, float) and 1,500 (M3, fixed).")
     w("")
-    for t in ("stm32f4", "cortex-m3-fixed"):
-        r = rows.get((t, "f32" if t == "stm32f4" else "q16", "haac", "backend_step"))
-        c = rows.get((t, "f32" if t == "stm32f4" else "q16", "haac", "ctrl_step"))
+    for t in EMULATED:
+        r = rows.get((t, TARGETS[t]["BACKEND"], "haac", "backend_step"))
+        c = rows.get((t, TARGETS[t]["BACKEND"], "haac", "ctrl_step"))
         if r and c:
-            mhz = 168 if t == "stm32f4" else 120
+            mhz = int(TARGETS[t]["CLOCK_MHZ"])
             w("- %s: HAAC `ctrl_step` median %s instructions = %.1f %% of a 10 kHz period at "
               "%d MHz x 1.2 CPI; the whole `backend_step` %s = %.1f %%; at the paper's 800 Hz, "
               "%.2f %%." % (TARGET_LABEL[t], c[6], 100.0 * int(c[6]) * 1.2 / (mhz * 100.0), mhz,
@@ -158,7 +160,7 @@ def main():
       "%s blocks), the super-twisting law (7) and the compensated (two-float) accumulators of "
       "the float backend." % "HAAC_K2_BLOCKS = 4")
     w("")
-    for t in ("stm32f4", "cortex-m3-fixed"):
+    for t in EMULATED:
         p = prof.get(t)
         if not p:
             continue

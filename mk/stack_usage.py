@@ -20,8 +20,9 @@ exception frame the core pushes on entry: 32 bytes (+4 alignment), or 104
 (+4) on a core with an FPU, whose lazily-stacked floating-point context is
 reserved on every entry from a context that used the FPU. The main-stack
 total adds the deepest chain of Reset_Handler (start-up and main) and one
-handler per preemption level (the levels of firmware/port/stm32f4/port_irq.h,
-plus the fault's exception frame: the fault entry moves to a stack of its
+handler per preemption level (the levels of the target file,
+mk/targets/<name>.mk: IRQ_PRIO and IRQ_HANDLERS, which the firmware's
+priorities come from too; plus the fault's exception frame: the fault entry moves to a stack of its
 own, .fault_stack, whose size is checked against the fault chain).
 """
 import argparse
@@ -33,20 +34,13 @@ import re
 import subprocess
 import sys
 
+import targets
+
 FUNC = re.compile(r"^([0-9a-f]{8}) <([^>]+)>:$")
 INSN = re.compile(r"^\s*([0-9a-f]+):\s+(\S+)(?:\s+(.*))?$")
 BRANCH = re.compile(r"^b(eq|ne|cs|cc|mi|pl|vs|vc|hi|ls|ge|lt|gt|le|al|hs|lo)?(\.[nw])?$")
 SYM_REF = re.compile(r"\b([0-9a-f]+) <([^>+]+)(?:\+0x[0-9a-f]+)?>")
 
-# interrupt -> preemption level (port.h); handlers not listed are faults
-PRIORITY = {
-    "TIM5_IRQHandler": 0,
-    "CAN1_TX_IRQHandler": 1,
-    "CAN1_RX0_IRQHandler": 1,
-    "CAN1_SCE_IRQHandler": 1,
-    "EXTI4_IRQHandler": 2,
-    "TIM2_IRQHandler": 3,
-}
 FAULT_HANDLER = "port_fault_entry"
 
 
@@ -172,7 +166,8 @@ def read_hints(path):
     return hints, reentry
 
 
-def analyse(name, elf, objdir, objdump, hints, reentry, has_fpu):
+def analyse(name, elf, objdir, objdump, hints, reentry, has_fpu, priority):
+    """priority: interrupt handler -> preemption level; handlers not listed are faults."""
     su = read_su(objdir)
     funcs = disassemble(objdump, elf)
     addr_to_name = {f["addr"]: n for n, f in funcs.items()}
@@ -255,7 +250,7 @@ def analyse(name, elf, objdir, objdump, hints, reentry, has_fpu):
         d, chain = worst(h, [])
         isr.append({"handler": h, "vectors": vecs, "chain_bytes": d,
                     "exception_frame": exc_frame, "total": d + exc_frame,
-                    "priority": PRIORITY.get(h), "chain": [(c, frame[c], source[c]) for c in chain]})
+                    "priority": priority.get(h), "chain": [(c, frame[c], source[c]) for c in chain]})
     main_d, main_chain = worst("Reset_Handler", [])
     levels = collections.defaultdict(int)
     for r in isr:
@@ -299,6 +294,7 @@ def main():
     budget = int(budget)
     results = []
     failed = False
+    known = targets.load()
     for spec in a.target:
         name, rest = spec.split("=", 1)
         elf, objdir = rest.split(":", 1)
@@ -306,7 +302,8 @@ def main():
         readelf = a.objdump.replace("objdump", "readelf")
         has_fpu = "Tag_FP_arch" in run([readelf, "-A", elf])
         try:
-            r = analyse(name, elf, objdir, a.objdump, hints, reentry, has_fpu)
+            priority = targets.irq_levels(known[targets.resolve(name, known)])
+            r = analyse(name, elf, objdir, a.objdump, hints, reentry, has_fpu, priority)
         except RuntimeError as e:
             print("%s: %s" % (name, e))
             failed = True

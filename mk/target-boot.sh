@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# target-boot.sh - boot smoke test of the drive images on QEMU's STM32F405
-# board (netduinoplus2): each image must print its banner on USART1, report
+# target-boot.sh - boot smoke test of the drive images on a QEMU board (each
+# target file's BOOT_MACHINE; netduinoplus2, an STM32F405, for both targets
+# today): each image must print its banner on USART1, report
 # the clock tree and its peripherals, reach the main loop and print a status
 # line from it (which needs the tick and time-base timers running).
 #
-#   bash mk/target-boot.sh QEMU NAME=ELF...
+#   bash mk/target-boot.sh QEMU NAME=MACHINE=ELF...
 #
-# The cortex-m3-fixed image (built for an STM32F205: same peripherals at the
+# The stm32f205-q16 image (built for an STM32F205: same peripherals at the
 # same addresses, Cortex-M3 code) runs on the F405 model's Cortex-M4, which
 # executes the M3 instruction set; this checks start-up, vectors and the
 # port, not M3-only behaviour. QEMU lacks RCC, bxCAN, IWDG and GPIO models,
@@ -17,9 +18,11 @@ qemu=$1; shift
 fail=0
 for spec in "$@"; do
     name=${spec%%=*}
-    elf=${spec#*=}
+    rest=${spec#*=}
+    machine=${rest%%=*}
+    elf=${rest#*=}
     log=$(mktemp "${TMPDIR:-/tmp}/haac-boot.XXXXXX")
-    "$qemu" -M netduinoplus2 -nographic -monitor none -serial "file:$log" -kernel "$elf" \
+    "$qemu" -M "$machine" -nographic -monitor none -serial "file:$log" -kernel "$elf" \
         </dev/null >/dev/null 2>&1 &
     pid=$!
     for _ in $(seq 1 200); do
@@ -30,7 +33,7 @@ for spec in "$@"; do
     kill "$pid" 2>/dev/null
     wait "$pid" 2>/dev/null
     tr -d '\r' <"$log" >"$log.txt"
-    echo "---- $name on netduinoplus2 (USART1):"
+    echo "---- $name on $machine (USART1):"
     sed -n '1,12p' "$log.txt"
     missing=()
     grep -q '^haac-drive STM32F[24]05 \(f32\|q16\) build' "$log.txt" || missing+=("banner")

@@ -2,13 +2,15 @@
 # control-core unit tests on emulated Cortex-M3/M4, the boot smoke test and
 # the instruction-count benchmark. Included by the top-level Makefile.
 #
-#   make TARGET=stm32f4            drive image, STM32F405 (Cortex-M4F), float core
-#   make TARGET=cortex-m3-fixed    drive image, STM32F205 (Cortex-M3), Q16.16 core
-#   make images                    both images
+#   make TARGET=stm32f405-f32      drive image, STM32F405 (Cortex-M4F), float core
+#   make TARGET=stm32f205-q16      drive image, STM32F205 (Cortex-M3), Q16.16 core
+#                                  (or `make stm32f405-f32`; the old names stm32f4 and
+#                                  cortex-m3-fixed still work)
+#   make images                    every target's image (mk/targets/*.mk)
 #   make size                      flash/RAM per target against the budgets
 #   make stack                     worst-case stack per interrupt (control ISR <= 1 KiB)
-#   make target-test               unit tests on QEMU mps2-an386 (f32) and mps2-an385 (q16)
-#   make target-boot               both images boot on QEMU netduinoplus2, UART banner checked
+#   make target-test               unit tests on each target's TEST_MACHINE (QEMU mps2-an386/385)
+#   make target-boot               the images boot on their BOOT_MACHINE (netduinoplus2), banner checked
 #   make bench-target              instructions per control step (QEMU -icount, callgrind),
 #                                  writes docs/performance.md
 #
@@ -16,7 +18,6 @@
 # test and benchmark programs), $(BUILD)/cmocka-cross/ (cross-built cmocka).
 # Variables: CROSS_COMPILE (arm-none-eabi- when empty), QEMU_ARM, V=1.
 
-TARGETS := stm32f4 cortex-m3-fixed
 # The top-level Makefile sets CROSS_COMPILE ?= (empty) for the host build.
 TCROSS := $(if $(strip $(CROSS_COMPILE)),$(CROSS_COMPILE),arm-none-eabi-)
 TCC := $(TCROSS)gcc
@@ -25,28 +26,21 @@ TOBJCOPY := $(TCROSS)objcopy
 QEMU_ARM ?= qemu-system-arm
 PYTHON3 ?= python3
 CMOCKA_X := $(BUILD)/cmocka-cross
-STM32_DIR := firmware/port/stm32f4
 MPS2_DIR := firmware/port/mps2
 BENCH_DIR := tests/bench
 
-# ---- per-target settings ----
-stm32f4_ARCH := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
-stm32f4_FIXED := 0
-stm32f4_BACKEND := f32
-stm32f4_CHIP := 405
-stm32f4_CMOCKA := armv7e-m+fp
-stm32f4_TESTMACHINE := mps2-an386
-stm32f4_CANOPEN := 1
-
-cortex-m3-fixed_ARCH := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
-cortex-m3-fixed_FIXED := 1
-cortex-m3-fixed_BACKEND := q16
-cortex-m3-fixed_CHIP := 205
-cortex-m3-fixed_CMOCKA := armv7-m
-cortex-m3-fixed_TESTMACHINE := mps2-an385
-# the DBC protocol only: the stack (~14 KiB) would leave the 64 KiB part
-# almost full (docs/canopen.md, "Sizes")
-cortex-m3-fixed_CANOPEN := 0
+# ---- per-target settings: mk/targets/<name>.mk (loaded by mk/targets.mk) ----
+# The port's sources of target $(1): the Cortex-M core code, the drivers the
+# target file lists, the board's folder.
+CORTEXM_DIR := firmware/port/cortex-m
+DRIVERS_DIR := firmware/drivers
+BOARDS_DIR := firmware/boards
+CORTEXM_SRC := $(notdir $(wildcard $(CORTEXM_DIR)/*.c))
+board_dir = $(BOARDS_DIR)/$($(1)_BOARD)
+board_src = $(notdir $(wildcard $(call board_dir,$(1))/*.c))
+port_inc = -I$(CORTEXM_DIR) $(addprefix -I$(DRIVERS_DIR)/,$(sort $(patsubst %/,%,$(filter-out ./,$(dir $($(1)_DRIVERS)))))) \
+           -I$(call board_dir,$(1))
+board_ld = $(call board_dir,$(1))/$($(1)_BOARD).ld
 
 # Sections per function/object so the linker drops what the image never
 # calls; .su files for the stack report.
@@ -62,22 +56,24 @@ TGT_PROTO_SRC := $(strip $(PROTO_SRC))
 # The image's core: backend-neutral sources except the two-backend lookup
 # (an image carries one backend), plus its own backend.
 TGT_CORE_NEUTRAL := $(filter-out ctrl_backend_find.c,$(CORE_NEUTRAL))
-STM32_SRC := $(notdir $(wildcard $(STM32_DIR)/*.c))
 
 TGT_UNIT_NEUTRAL := $(UNIT_NEUTRAL)
 
 ifneq ($(TARGET),)
+override TARGET := $(call target_of,$(TARGET))
 ifeq ($(filter $(TARGET),$(TARGETS)),)
-$(error TARGET must be one of: $(TARGETS))
+$(error TARGET must be one of: $(TARGETS) (or the old names $(TARGET_ALIASES)))
 endif
 .DEFAULT_GOAL := target-image
 endif
 
 .PHONY: images target-image size stack target-test target-boot bench-target target-help \
-        cmocka-cross
+        cmocka-cross $(TARGETS) $(TARGET_ALIASES)
 
 target-image: $(if $(TARGET),$(BUILD)/$(TARGET)/haac-drive.elf $(BUILD)/$(TARGET)/haac-drive.bin)
 images: $(foreach t,$(TARGETS),$(BUILD)/$(t)/haac-drive.elf $(BUILD)/$(t)/haac-drive.bin)
+# `make stm32f405-f32` (or an old name, `make stm32f4`): one image
+$(foreach t,$(TARGETS),$(eval $(t) $($(t)_ALIASES): $(BUILD)/$(t)/haac-drive.elf $(BUILD)/$(t)/haac-drive.bin))
 
 $(CMOCKA_X)/.stamp: mk/cmocka-cross.sh
 	$(Q)bash mk/cmocka-cross.sh $(CMOCKA_X) $(TCROSS)
@@ -101,11 +97,22 @@ $$($(1)_OUT)/core/%_q16.o: $(CORE_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=1 -c $$< -o $$@
-$$($(1)_OUT)/port/%.o: $(STM32_DIR)/%.c
+$(1)_PORT_INC := $$(call port_inc,$(1))
+$(1)_PORT_OBJ := $$(patsubst %.c,$$($(1)_OUT)/cortex-m/%.o,$(CORTEXM_SRC)) \
+    $$(patsubst %,$$($(1)_OUT)/drivers/%.o,$$($(1)_DRIVERS)) \
+    $$(patsubst %.c,$$($(1)_OUT)/board/%.o,$$(call board_src,$(1)))
+$$($(1)_OUT)/cortex-m/%.o: $(CORTEXM_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
-	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) \
-		-DHAAC_CANOPEN=$$($(1)_CANOPEN) -DSTM32_CHIP=$$($(1)_CHIP) -c $$< -o $$@
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
+$$($(1)_OUT)/drivers/%.o: $(DRIVERS_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
+$$($(1)_OUT)/board/%.o: $$(call board_dir,$(1))/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
 $$($(1)_OUT)/app/%.o: firmware/app/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
@@ -143,15 +150,15 @@ $$($(1)_OUT)/libhaac_app.a: $$($(1)_APP_OBJ)
 # ---- the drive image ----
 $(1)_IMG_OBJ := $$(patsubst %.c,$$($(1)_OUT)/core/%.o,$(TGT_CORE_NEUTRAL)) \
     $$(patsubst %.c,$$($(1)_OUT)/core/%_$$($(1)_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_BACKEND))) \
-    $$(patsubst %.c,$$($(1)_OUT)/port/%.o,$(STM32_SRC)) \
+    $$($(1)_PORT_OBJ) \
     $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC)) \
     $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC)) \
     $$(if $$(filter 1,$$($(1)_CANOPEN)),$$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(APP_CANOPEN_SRC)) \
         $$(patsubst %.c,$$($(1)_OUT)/canopen/%.o,$(CANOPEN_SRC)) \
         $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(CANOPEN_GEN_SRC)))
-$$($(1)_OUT)/haac-drive.elf: $$($(1)_IMG_OBJ) $(STM32_DIR)/stm32f4.ld
+$$($(1)_OUT)/haac-drive.elf: $$($(1)_IMG_OBJ) $$(call board_ld,$(1))
 	@$$(if $$(Q),echo "  LD $(1)  $$@")
-	$$(Q)$$($(1)_CC) $$(TGT_LDFLAGS) --specs=nano.specs -T$(STM32_DIR)/stm32f4.ld \
+	$$(Q)$$($(1)_CC) $$(TGT_LDFLAGS) --specs=nano.specs -T$$(call board_ld,$(1)) \
 		-Wl,-Map=$$($(1)_OUT)/haac-drive.map -Wl,--cref $$($(1)_IMG_OBJ) \
 		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $$@
 	$$(Q)if $(TCROSS)nm $$@ | grep -qE ' (malloc|_malloc_r|_sbrk|_sbrk_r)$$$$'; then \
@@ -209,7 +216,7 @@ endef
 $(foreach t,$(TARGETS),$(eval $(call TARGET_RULES,$(t))))
 
 TGT_ALL_TESTS := $(foreach t,$(TARGETS),$($(t)_TESTS))
-TGT_RUN_ARGS := $(foreach t,$(TARGETS),$(foreach e,$($(t)_TESTS),$($(t)_TESTMACHINE):$(e)))
+TGT_RUN_ARGS := $(foreach t,$(TARGETS),$(foreach e,$($(t)_TESTS),$($(t)_TEST_MACHINE):$(e)))
 
 # ---- reports ----
 size: images
@@ -227,7 +234,7 @@ target-test: $(TGT_ALL_TESTS)
 
 target-boot: images
 	$(Q)bash mk/target-boot.sh "$(QEMU_ARM)" \
-		$(foreach t,$(TARGETS),$(t)=$(BUILD)/$(t)/haac-drive.elf)
+		$(foreach t,$(TARGETS),$(if $(filter-out none,$($(t)_BOOT_MACHINE)),$(t)=$($(t)_BOOT_MACHINE)=$(BUILD)/$(t)/haac-drive.elf))
 
 # Host build of the benchmark, run under callgrind (per-step dumps).
 BENCH_HOST_OUT := $(BUILD)/bench-host
@@ -240,8 +247,7 @@ $(BENCH_HOST_OUT)/bench_%: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock.h $(UNI
 
 bench-target: $(foreach t,$(TARGETS),$(BUILD)/$(t)/bench/bench.elf $(BUILD)/$(t)/bench/bench_prof.elf) \
 		$(BENCH_HOST_OUT)/bench_f32 $(BENCH_HOST_OUT)/bench_q16 images
-	$(Q)bash mk/bench-target.sh "$(QEMU_ARM)" "$(BUILD)" "$(TCROSS)" \
-		stm32f4_TESTMACHINE=$(stm32f4_TESTMACHINE) cortex-m3-fixed_TESTMACHINE=$(cortex-m3-fixed_TESTMACHINE)
+	$(Q)bash mk/bench-target.sh "$(QEMU_ARM)" "$(BUILD)" "$(TCROSS)"
 
 target-help:
 	@sed -n '1,20p' mk/target.mk | sed 's/^# \{0,1\}//'

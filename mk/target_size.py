@@ -5,13 +5,16 @@
 
 Flash = every allocated section stored in flash (.vectors, .text with
 .rodata, .ARM.exidx, and .data's initial values). RAM = .data + .bss +
-.stack + .fault_stack + .noinit (reserved sections: they count). Budgets (issue 6):
-flash < 64 KiB, RAM < 16 KiB; the exit status is 1 if an image exceeds one.
+.stack + .fault_stack + .noinit (reserved sections: they count). Budgets: the
+target file's FLASH_BUDGET_KIB and RAM_BUDGET_KIB (mk/targets/<name>.mk; 64 and
+16 KiB when a name is no target); the exit status is 1 if an image exceeds one.
 """
 import argparse
 import json
 import subprocess
 import sys
+
+import targets
 
 FLASH_BUDGET = 64 * 1024
 RAM_BUDGET = 16 * 1024
@@ -38,22 +41,30 @@ def main():
     a = ap.parse_args()
     rows = []
     bad = False
-    print("%-16s %10s %10s %8s %8s %8s %10s" % ("target", "flash B", "of 64 KiB", ".data",
+    known = targets.load()
+    print("%-16s %10s %10s %8s %8s %8s %10s" % ("target", "flash B", "of budget", ".data",
                                                   ".bss", ".stack", "RAM B"))
     for spec in a.images:
         name, elf = spec.split("=", 1)
+        try:
+            keys = known[targets.resolve(name, known)]
+        except KeyError:
+            keys = {}
+        flash_budget = int(keys.get("FLASH_BUDGET_KIB", FLASH_BUDGET // 1024)) * 1024
+        ram_budget = int(keys.get("RAM_BUDGET_KIB", RAM_BUDGET // 1024)) * 1024
         s = sections(a.size, elf)
         flash = sum(s.get(k, 0) for k in FLASH_SECTIONS)
         ram = sum(s.get(k, 0) for k in RAM_SECTIONS)
-        ok = flash < FLASH_BUDGET and ram < RAM_BUDGET
+        ok = flash < flash_budget and ram < ram_budget
         bad |= not ok
         rows.append({"target": name, "flash": flash, "ram": ram, "data": s.get(".data", 0),
                      "bss": s.get(".bss", 0), "stack": s.get(".stack", 0),
-                     "text": s.get(".text", 0), "flash_budget": FLASH_BUDGET,
-                     "ram_budget": RAM_BUDGET, "ok": ok})
-        print("%-16s %10d %9.1f%% %8d %8d %8d %10d  (%.1f%% of 16 KiB)%s"
-              % (name, flash, 100.0 * flash / FLASH_BUDGET, s.get(".data", 0), s.get(".bss", 0),
-                 s.get(".stack", 0), ram, 100.0 * ram / RAM_BUDGET, "" if ok else "  OVER BUDGET"))
+                     "text": s.get(".text", 0), "flash_budget": flash_budget,
+                     "ram_budget": ram_budget, "ok": ok})
+        print("%-16s %10d %9.1f%% %8d %8d %8d %10d  (%.1f%% of %d KiB)%s"
+              % (name, flash, 100.0 * flash / flash_budget, s.get(".data", 0), s.get(".bss", 0),
+                 s.get(".stack", 0), ram, 100.0 * ram / ram_budget, ram_budget // 1024,
+                 "" if ok else "  OVER BUDGET"))
     if a.json:
         with open(a.json, "w") as f:
             json.dump(rows, f, indent=1)

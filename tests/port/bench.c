@@ -9,7 +9,7 @@
 #include <ucontext.h>
 #include "bench.h"
 #include "models.h"
-#include "port_irq.h"
+#include "irq.h"
 
 /* ---------------------------------------------------------------- time */
 

@@ -4,7 +4,7 @@
  * changes in it.
  */
 #include <stddef.h>
-#include "port_config.h"
+#include "config.h"
 #include "bench_config.h"
 
 void board_config_load(drive_config_t *cfg);

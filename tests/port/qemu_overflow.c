@@ -5,8 +5,8 @@
  * fault (a fault record exists) it loads the board's configuration.
  * Linked instead of config.c; the rest of the image is the drive's.
  */
-#include "port_config.h"
-#include "port_fault.h"
+#include "config.h"
+#include "fault.h"
 
 static int deep(volatile int n)
 {

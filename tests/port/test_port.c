@@ -23,7 +23,7 @@
 #include "gen/haac_can.h"
 #include "drive.h"
 #include "hal_tick.h"
-#include "port_tick.h"
+#include "tim.h"
 
 #ifndef STM32_CHIP
 #error "define STM32_CHIP"

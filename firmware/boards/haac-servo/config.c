@@ -3,7 +3,7 @@
  * (HAAC, paper preset, 2-link arm, 800 Hz, tick sync) with this board's
  * accelerometer rate and watchdog timeout.
  */
-#include "port_config.h"
+#include "config.h"
 
 #define PORT_WDG_TIMEOUT_MS 100u
 #define PORT_ACCEL_ODR_HZ 800u

@@ -1,5 +1,5 @@
 /*
- * port_config.h - where the drive's configuration comes from at boot
+ * config.h - where the drive's configuration comes from at boot
  * (config.c): the defaults of drive.h with this board's settings. The bench
  * (tests/port) links its own, to boot the image with other configurations.
  */

@@ -1,7 +1,7 @@
 /*
  * main.c - the drive image: bring-up, boot report, main loop.
  *
- * Contexts (port_irq.h for the priorities):
+ * Contexts (irq.h for the priorities):
  *   TIM2 tick ISR   port_app_tick(): drain the CAN RX ring into the
  *                   application, then one control period (the drive kicks
  *                   the watchdog from it)
@@ -17,8 +17,17 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port.h"
-#include "port_config.h"
+#include "rcc.h"
+#include "usart.h"
+#include "bxcan.h"
+#include "tim.h"
+#include "spi_adxl345.h"
+#include "iwdg.h"
+#include "gpio_power.h"
+#include "fault.h"
+#include "cycles.h"
+#include "irq.h"
+#include "config.h"
 #include "drive.h"
 #include "gen/haac_can.h"
 

@@ -39,8 +39,8 @@
 #include <string.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port_can.h"
-#include "port_irq.h"
+#include "bxcan.h"
+#include "irq.h"
 
 #define CAN_RING_LEN 32u /* power of two */
 #define CAN_TXQ_LEN 16u

@@ -1,5 +1,5 @@
 /*
- * port_can.h - the bxCAN driver's port-only face (can_bxcan.c): its
+ * bxcan.h - the bxCAN driver's port-only face (can_bxcan.c): its
  * configuration, initialisation and counters. The application sees only
  * hal_can.h.
  */
@@ -9,7 +9,7 @@
 #include <stdint.h>
 #include "haac_err.h"
 #include "hal_can.h"
-#include "port_clock.h"
+#include "rcc.h"
 
 extern hal_can_t port_can; /* CAN1, the drive's bus */
 

@@ -7,7 +7,7 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port_power.h"
+#include "gpio_power.h"
 
 struct hal_power {
     uint8_t on;

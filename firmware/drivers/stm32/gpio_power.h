@@ -1,5 +1,5 @@
 /*
- * port_power.h - the power stage of the board (power.c): EN_GATE, the gate
+ * gpio_power.h - the power stage of the board (power.c): EN_GATE, the gate
  * driver's enable (low = power stage off), as hal_power.h and as the safe
  * output of the fault handler.
  */

@@ -14,7 +14,7 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port_wdg.h"
+#include "iwdg.h"
 
 #define LSI_NOMINAL_HZ 32000u
 

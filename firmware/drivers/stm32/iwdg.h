@@ -1,5 +1,5 @@
 /*
- * port_wdg.h - the independent watchdog (iwdg.c); the application sees
+ * iwdg.h - the independent watchdog (iwdg.c); the application sees
  * hal_wdg.h and starts it.
  */
 #ifndef HAAC_PORT_WDG_H
@@ -7,7 +7,7 @@
 
 #include "haac_err.h"
 #include "hal_wdg.h"
-#include "port_clock.h"
+#include "rcc.h"
 
 extern hal_wdg_t port_wdg;
 

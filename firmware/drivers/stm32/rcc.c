@@ -18,7 +18,7 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port_clock.h"
+#include "rcc.h"
 #include "haac_config.h"
 
 /* Spin budget of the oscillator waits. HSE start-up is 2 ms max for a
@@ -28,13 +28,13 @@
 
 /* The PLL within the manual's ranges for both sources (8 MHz HSE, 16 MHz
  * HSI; tests/port checks the running tree against the same limits). */
-HAAC_STATIC_ASSERT(BOARD_HSE_HZ % CHIP_PLL_IN_HZ == 0u && BOARD_HSI_HZ % CHIP_PLL_IN_HZ == 0u, pll_m_exact);
-HAAC_STATIC_ASSERT(CHIP_PLL_IN_HZ >= 1000000u && CHIP_PLL_IN_HZ <= 2000000u, pll_input_range);
-HAAC_STATIC_ASSERT(CHIP_PLLN >= CHIP_PLLN_MIN && CHIP_PLLN <= 432u, pll_n_range);
-HAAC_STATIC_ASSERT((uint64_t)CHIP_PLL_IN_HZ * CHIP_PLLN >= CHIP_VCO_MIN_HZ &&
-                       (uint64_t)CHIP_PLL_IN_HZ * CHIP_PLLN <= 432000000u, pll_vco_range);
-HAAC_STATIC_ASSERT((uint64_t)CHIP_PLL_IN_HZ * CHIP_PLLN / 2u == CHIP_SYSCLK_HZ, pll_sysclk);
-HAAC_STATIC_ASSERT((uint64_t)CHIP_PLL_IN_HZ * CHIP_PLLN / CHIP_PLLQ == 48000000u, pll_48mhz);
+HAAC_STATIC_ASSERT(BOARD_HSE_HZ % BOARD_PLL_IN_HZ == 0u && BOARD_HSI_HZ % BOARD_PLL_IN_HZ == 0u, pll_m_exact);
+HAAC_STATIC_ASSERT(BOARD_PLL_IN_HZ >= 1000000u && BOARD_PLL_IN_HZ <= 2000000u, pll_input_range);
+HAAC_STATIC_ASSERT(BOARD_PLLN >= CHIP_PLLN_MIN && BOARD_PLLN <= 432u, pll_n_range);
+HAAC_STATIC_ASSERT((uint64_t)BOARD_PLL_IN_HZ * BOARD_PLLN >= CHIP_VCO_MIN_HZ &&
+                       (uint64_t)BOARD_PLL_IN_HZ * BOARD_PLLN <= 432000000u, pll_vco_range);
+HAAC_STATIC_ASSERT((uint64_t)BOARD_PLL_IN_HZ * BOARD_PLLN / 2u == BOARD_SYSCLK_HZ, pll_sysclk);
+HAAC_STATIC_ASSERT((uint64_t)BOARD_PLL_IN_HZ * BOARD_PLLN / BOARD_PLLQ == 48000000u, pll_48mhz);
 
 haac_err_t port_wait_bits(uint32_t reg, uint32_t mask, uint32_t want, uint32_t spins)
 {
@@ -132,10 +132,10 @@ void port_clock_init(port_clocks_t *out)
 
     /* 2. the PLL (must be off while configured) */
     reg_clear(RCC_CR, RCC_CR_PLLON);
-    pllm = src_hz / CHIP_PLL_IN_HZ;
-    reg_write(RCC_PLLCFGR, (pllm << RCC_PLLCFGR_PLLM_SHIFT) | (CHIP_PLLN << RCC_PLLCFGR_PLLN_SHIFT) |
+    pllm = src_hz / BOARD_PLL_IN_HZ;
+    reg_write(RCC_PLLCFGR, (pllm << RCC_PLLCFGR_PLLM_SHIFT) | (BOARD_PLLN << RCC_PLLCFGR_PLLN_SHIFT) |
                                (0u << RCC_PLLCFGR_PLLP_SHIFT) /* /2 */ | pllsrc |
-                               (CHIP_PLLQ << RCC_PLLCFGR_PLLQ_SHIFT));
+                               (BOARD_PLLQ << RCC_PLLCFGR_PLLQ_SHIFT));
     reg_set(RCC_CR, RCC_CR_PLLON);
     if (port_wait_bits(RCC_CR, RCC_CR_PLLRDY, RCC_CR_PLLRDY, CLK_SPINS_OSC) != HAAC_OK) {
         out->timeouts |= CLK_TO_PLL;
@@ -147,9 +147,9 @@ void port_clock_init(port_clocks_t *out)
     /* 3. bus dividers first, then flash latency, then the switch */
     reg_modify(RCC_CFGR,
                (7u << RCC_CFGR_PPRE1_SHIFT) | (7u << RCC_CFGR_PPRE2_SHIFT) | (0xFu << RCC_CFGR_HPRE_SHIFT),
-               (ppre_bits(CHIP_APB1_DIV) << RCC_CFGR_PPRE1_SHIFT) |
-                   (ppre_bits(CHIP_APB2_DIV) << RCC_CFGR_PPRE2_SHIFT));
-    if (set_flash_ws(CHIP_SYSCLK_HZ) != HAAC_OK) {
+               (ppre_bits(BOARD_APB1_DIV) << RCC_CFGR_PPRE1_SHIFT) |
+                   (ppre_bits(BOARD_APB2_DIV) << RCC_CFGR_PPRE2_SHIFT));
+    if (set_flash_ws(BOARD_SYSCLK_HZ) != HAAC_OK) {
         out->timeouts |= CLK_TO_FLASH;
         (void)set_flash_ws(BOARD_HSI_HZ);
         reg_clear(RCC_CR, RCC_CR_PLLON);
@@ -163,5 +163,5 @@ void port_clock_init(port_clocks_t *out)
         use_hsi(out);
         return;
     }
-    fill(out, src, CHIP_SYSCLK_HZ, CHIP_APB1_DIV, CHIP_APB2_DIV);
+    fill(out, src, BOARD_SYSCLK_HZ, BOARD_APB1_DIV, BOARD_APB2_DIV);
 }

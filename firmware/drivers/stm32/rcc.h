@@ -1,5 +1,5 @@
 /*
- * port_clock.h - the clock tree as reached at boot (clock.c), and the
+ * rcc.h - the clock tree as reached at boot (clock.c), and the
  * bounded register wait every driver uses.
  */
 #ifndef HAAC_PORT_CLOCK_H

@@ -42,8 +42,8 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port_accel.h"
-#include "port_irq.h"
+#include "spi_adxl345.h"
+#include "irq.h"
 
 #define ADXL_DEVID 0x00u
 #define ADXL_DEVID_VALUE 0xE5u

@@ -1,5 +1,5 @@
 /*
- * port_accel.h - the ADXL345 on SPI1 + EXTI4 (accel_adxl345.c); the
+ * spi_adxl345.h - the ADXL345 on SPI1 + EXTI4 (accel_adxl345.c); the
  * application sees hal_accel.h.
  */
 #ifndef HAAC_PORT_ACCEL_H
@@ -8,7 +8,7 @@
 #include <stdint.h>
 #include "haac_err.h"
 #include "hal_accel.h"
-#include "port_clock.h"
+#include "rcc.h"
 
 extern hal_accel_t port_accel;
 

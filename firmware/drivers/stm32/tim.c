@@ -16,8 +16,8 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port_tick.h"
-#include "port_irq.h"
+#include "tim.h"
+#include "irq.h"
 
 struct hal_tick {
     uint32_t tim_hz;

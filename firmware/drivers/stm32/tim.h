@@ -1,5 +1,5 @@
 /*
- * port_tick.h - TIM2 (control tick) and TIM5 (time base) set-up (tick.c);
+ * tim.h - TIM2 (control tick) and TIM5 (time base) set-up (tick.c);
  * the application sees hal_tick.h.
  */
 #ifndef HAAC_PORT_TICK_H
@@ -8,7 +8,7 @@
 #include <stdint.h>
 #include "haac_err.h"
 #include "hal_tick.h"
-#include "port_clock.h"
+#include "rcc.h"
 
 extern hal_tick_t port_tick;
 

@@ -8,7 +8,7 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port_console.h"
+#include "usart.h"
 
 static uint32_t console_spins;
 static uint8_t console_ok;

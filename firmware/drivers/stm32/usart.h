@@ -1,5 +1,5 @@
 /*
- * port_console.h - the text console on USART1 (console.c): boot report and
+ * usart.h - the text console on USART1 (console.c): boot report and
  * status line, main context only; the interrupt handlers never print.
  */
 #ifndef HAAC_PORT_CONSOLE_H
@@ -7,7 +7,7 @@
 
 #include <stdint.h>
 #include "haac_err.h"
-#include "port_clock.h"
+#include "rcc.h"
 
 void console_init(const port_clocks_t *clk, uint32_t baud);
 void console_puts(const char *s);

@@ -1,6 +1,6 @@
-/* cycles.c - SysTick as a free-running cycle counter (port_cycles.h). */
+/* cycles.c - SysTick as a free-running cycle counter (cycles.h). */
 #include "cortex_m.h"
-#include "port_cycles.h"
+#include "cycles.h"
 
 void port_cycles_init(void)
 {

@@ -1,5 +1,5 @@
 /*
- * port_cycles.h - the cycle counter for step timing: SysTick free-running at
+ * cycles.h - the cycle counter for step timing: SysTick free-running at
  * HCLK, 24 bits, interrupt off (cycles.c).
  */
 #ifndef HAAC_PORT_CYCLES_H

@@ -21,9 +21,9 @@
 #include <stddef.h>
 #include "stm32f4_regs.h"
 #include "board.h"
-#include "port_fault.h"
-#include "port_power.h"
-#include "port_console.h"
+#include "fault.h"
+#include "gpio_power.h"
+#include "usart.h"
 
 #define PORT_RESET_MAGIC 0x52535452u /* "RSTR" */
 #define MAIN_STACK_FRAME_BYTES 32u

@@ -1,5 +1,5 @@
 /*
- * port_fault.h - the fault record and the reset (fault.c): what survives a
+ * fault.h - the fault record and the reset (fault.c): what survives a
  * reset, and how the drive resets itself.
  */
 #ifndef HAAC_PORT_FAULT_H

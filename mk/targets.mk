@@ -1,0 +1,50 @@
+# The Cortex-M targets, one file each: mk/targets/<name>.mk, plain
+# `KEY := value` lines (mk/targets.py reads the same files for the scripts).
+#
+#   ALIASES       old names accepted for TARGET= and as make goals
+#   LABEL         one line for reports
+#   CHIP, CHIP_DEFS   the MCU and the defines that select it in the drivers
+#   BOARD         firmware/boards/<BOARD>/: main.c, vectors, linker script
+#   CORE, FPU     -mcpu, -mfpu (empty: soft float)
+#   BACKEND       numeric backend of the control core: f32 or q16
+#   CLOCK_MHZ     SYSCLK (the board's clock choice; for the reports)
+#   DRIVERS       firmware/drivers/<x>.c linked into the image
+#   CANOPEN       1: the image carries the CANopen stack
+#   CMOCKA        the cross-built cmocka library (mk/cmocka-cross.sh)
+#   TEST_MACHINE  QEMU machine of the unit tests and the benchmark
+#   BOOT_MACHINE  QEMU machine of the boot test, or none
+#   BOOT_MACHINE_EXACT  1: that machine models this very chip (the port bench's
+#                 stack-overflow scenario runs there), 0: a relative of it
+#   PORT_BENCH    name of the port bench build (tests/port), or none
+#   IRQ_PRIO      preemption levels: NAME=n, as -DPORT_PRIO_NAME=nu
+#   IRQ_HANDLERS  handler=level name, for the stack report
+#   STEP_GOAL     instructions per HAAC control step (docs/performance.md)
+#   FLASH_BUDGET_KIB, RAM_BUDGET_KIB  the size report's budgets
+#
+# Defines TARGETS, <t>_<KEY> for every key, and per target <t>_FIXED,
+# <t>_ARCH, <t>_DEFS, <t>_IRQ_LEVELS; target_of = the name of an alias.
+
+TARGET_KEYS := ALIASES LABEL CHIP CHIP_DEFS BOARD CORE FPU BACKEND CLOCK_MHZ DRIVERS CANOPEN CMOCKA \
+               TEST_MACHINE BOOT_MACHINE BOOT_MACHINE_EXACT PORT_BENCH IRQ_PRIO IRQ_HANDLERS STEP_GOAL FLASH_BUDGET_KIB \
+               RAM_BUDGET_KIB
+TARGETS := $(sort $(basename $(notdir $(wildcard mk/targets/*.mk))))
+
+define LOAD_TARGET
+$(foreach k,$(TARGET_KEYS),$(k) :=
+)
+include mk/targets/$(1).mk
+$(foreach k,$(TARGET_KEYS),$(1)_$(k) := $$($(k))
+)
+$(1)_FIXED := $$(if $$(filter q16,$$($(1)_BACKEND)),1,0)
+$(1)_ARCH := -mcpu=$$($(1)_CORE) -mthumb $$(if $$($(1)_FPU),-mfpu=$$($(1)_FPU) -mfloat-abi=hard,-mfloat-abi=soft)
+$(1)_DEFS := $$($(1)_CHIP_DEFS) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) \
+    $$(foreach p,$$($(1)_IRQ_PRIO),-DPORT_PRIO_$$(word 1,$$(subst =, ,$$(p)))=$$(word 2,$$(subst =, ,$$(p)))u)
+$(1)_IRQ_LEVELS := $$(foreach h,$$($(1)_IRQ_HANDLERS),$$(word 1,$$(subst =, ,$$(h)))=$$(patsubst \
+    $$(word 2,$$(subst =, ,$$(h)))=%,%,$$(filter $$(word 2,$$(subst =, ,$$(h)))=%,$$($(1)_IRQ_PRIO))))
+$$(foreach a,$$($(1)_ALIASES),$$(eval TARGET_ALIAS_$$(a) := $(1)))
+endef
+$(foreach t,$(TARGETS),$(eval $(call LOAD_TARGET,$(t))))
+$(foreach k,$(TARGET_KEYS),$(eval undefine $(k)))
+
+TARGET_ALIASES := $(foreach t,$(TARGETS),$($(t)_ALIASES))
+target_of = $(or $(TARGET_ALIAS_$(1)),$(1))

@@ -1,0 +1,24 @@
+# STM32F205RG (Cortex-M3, no FPU, 120 MHz) on the haac-servo board, Q16.16
+# core; the DBC protocol only (the CANopen stack, ~14 KiB, would leave the
+# 64 KiB budget almost full: docs/canopen.md, "Sizes").
+ALIASES := cortex-m3-fixed
+LABEL := STM32F205 Cortex-M3, Q16.16
+CHIP := stm32f205
+CHIP_DEFS := -DSTM32_CHIP=205
+BOARD := haac-servo
+CORE := cortex-m3
+FPU :=
+BACKEND := q16
+CLOCK_MHZ := 120
+DRIVERS := stm32/rcc stm32/usart stm32/bxcan stm32/tim stm32/spi_adxl345 stm32/iwdg stm32/gpio_power nvm_none
+CANOPEN := 0
+CMOCKA := armv7-m
+TEST_MACHINE := mps2-an385
+BOOT_MACHINE := netduinoplus2
+BOOT_MACHINE_EXACT := 0
+PORT_BENCH := f205
+IRQ_PRIO := TIMEBASE=0 CAN=1 ACCEL=2 TICK=3
+IRQ_HANDLERS := TIM5_IRQHandler=TIMEBASE CAN1_TX_IRQHandler=CAN CAN1_RX0_IRQHandler=CAN CAN1_SCE_IRQHandler=CAN EXTI4_IRQHandler=ACCEL TIM2_IRQHandler=TICK
+STEP_GOAL := 1500
+FLASH_BUDGET_KIB := 64
+RAM_BUDGET_KIB := 16
