@@ -20,9 +20,9 @@ CAL = re.compile(r"^BENCH-CAL target=(\S+) .* measured=(\d+) instructions")
 RUN = re.compile(r"^BENCH-RUN target=(\S+) backend=(\S+) ctrl=(\S+) steps=(\d+) errors=(\d+) "
                  r"mismatches=(\d+) final_e=\[(\S+) (\S+)\]")
 
-# the emulated targets from their files (mk/targets/<name>.mk), float first
+# the emulated targets from their files (mk/targets/<name>.mk), in their order
 TARGETS = targets.load()
-EMULATED = sorted(TARGETS, key=lambda t: (TARGETS[t]["BACKEND"] != "f32", t))
+EMULATED = list(TARGETS)
 TARGET_LABEL = {t: "%s (%s)" % (k["LABEL"], k["TEST_MACHINE"]) for t, k in TARGETS.items()}
 TARGET_LABEL["host"] = "host x86-64 (callgrind)"
 GOAL = {(t, "haac"): int(k["STEP_GOAL"]) for t, k in TARGETS.items() if k.get("STEP_GOAL")}

@@ -96,8 +96,10 @@ $(foreach c,$(PORT_CHIPS),$(eval $(call PORT_RULES,$(c))))
 .PHONY: port-bench port-test
 port-bench: $(foreach c,$(PORT_CHIPS),$(PORT_OUT)/$(c)/test_port)
 
-# the machine-code checks run on every target's image objects
-PORT_BARRIER_OBJ := $(foreach t,$(TARGETS),$(BUILD)/$(t)/drivers/stm32/bxcan.o)
+# the machine-code checks run on the image objects: the bxCAN receive ring of
+# every target that links it, the fault entry of every target
+PORT_BXCAN_TARGETS := $(foreach t,$(TARGETS),$(if $(filter stm32/bxcan,$($(t)_DRIVERS)),$(t)))
+PORT_BARRIER_OBJ := $(foreach t,$(PORT_BXCAN_TARGETS),$(BUILD)/$(t)/drivers/stm32/bxcan.o)
 PORT_ENTRY_OBJ := $(foreach t,$(TARGETS),$(BUILD)/$(t)/cortex-m/fault_entry.o)
 # the overflow scenario boots the first benched target's image on a machine
 # that models its very chip (BOOT_MACHINE_EXACT)
@@ -107,7 +109,7 @@ port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
 	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
 		"$(PORT_QEMU_TARGET)-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
 		"images=$(PYTHON3) $(PORT_DIR)/check_barriers.py --objdump $(TCROSS)objdump \
-		$(foreach t,$(TARGETS),$(t)=$(BUILD)/$(t)/drivers/stm32/bxcan.o)" \
+		$(foreach t,$(PORT_BXCAN_TARGETS),$(t)=$(BUILD)/$(t)/drivers/stm32/bxcan.o)" \
 		"fault-entry=$(PYTHON3) $(PORT_DIR)/check_fault_entry.py --objdump $(TCROSS)objdump \
 		$(foreach t,$(TARGETS),$(t)=$(BUILD)/$(t)/cortex-m/fault_entry.o)"
 

@@ -45,6 +45,9 @@ $$(foreach a,$$($(1)_ALIASES),$$(eval TARGET_ALIAS_$$(a) := $(1)))
 endef
 $(foreach t,$(TARGETS),$(eval $(call LOAD_TARGET,$(t))))
 $(foreach k,$(TARGET_KEYS),$(eval undefine $(k)))
+# float targets first, then by name (the order of every report; mk/targets.py agrees)
+TARGETS := $(strip $(foreach t,$(TARGETS),$(if $(filter f32,$($(t)_BACKEND)),$(t))) \
+           $(foreach t,$(TARGETS),$(if $(filter f32,$($(t)_BACKEND)),,$(t))))
 
 TARGET_ALIASES := $(foreach t,$(TARGETS),$($(t)_ALIASES))
 target_of = $(or $(TARGET_ALIAS_$(1)),$(1))

@@ -18,7 +18,7 @@ LINE = re.compile(r"^([A-Z0-9_]+)\s*:=\s*(.*)$")
 
 
 def load(directory=TARGET_DIR):
-    """Every target file of `directory`, sorted by name."""
+    """Every target file of `directory`: float targets first, then by name (as mk/targets.mk)."""
     res = {}
     for fn in sorted(os.listdir(directory)):
         if not fn.endswith(".mk"):
@@ -34,7 +34,7 @@ def load(directory=TARGET_DIR):
                     raise ValueError("%s:%d: not a `KEY := value` line" % (fn, n))
                 keys[m.group(1)] = m.group(2).strip()
         res[fn[:-3]] = keys
-    return res
+    return dict(sorted(res.items(), key=lambda kv: (kv[1].get("BACKEND") != "f32", kv[0])))
 
 
 def resolve(name, targets=None):
