@@ -50,6 +50,10 @@
 
 #define BOARD_EN_GATE_PORT GPIOB_BASE
 #define BOARD_EN_GATE_PIN 12u
+/* the same as literals for the fault entry stub's assembly (fault_entry.c
+ * checks them): GPIOB_BSRR, the reset bit of pin 12 */
+#define BOARD_EN_GATE_BSRR_LIT 0x40020418
+#define BOARD_EN_GATE_OFF_LIT 0x10000000
 
 #define BOARD_CONSOLE_BAUD 115200u
 

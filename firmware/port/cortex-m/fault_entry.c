@@ -7,7 +7,7 @@
  * exception frame could not be pushed there, and any push by C code would
  * fault again inside the HardFault handler, which locks the core up (only
  * the IWDG would recover it, ~190 ms later). So the stub
- *   1. switches the gate driver off (one store to GPIOB_BSRR),
+ *   1. switches the gate driver off (one store to the board's EN_GATE BSRR),
  *   2. finds the exception frame (MSP or PSP by EXC_RETURN bit 2) and keeps
  *      its address in r0 and EXC_RETURN in r1, without reading it,
  *   3. loads MSP with the top of the fault stack (.fault_stack),
@@ -21,9 +21,10 @@
 
 void port_fault_entry(void);
 
-/* literal forms for the assembly, checked against the register map */
-#define EN_GATE_BSRR 0x40020418
-#define EN_GATE_OFF 0x10000000
+/* the board's literal forms for the assembly (board.h), checked against the
+ * register map */
+#define EN_GATE_BSRR BOARD_EN_GATE_BSRR_LIT
+#define EN_GATE_OFF BOARD_EN_GATE_OFF_LIT
 HAAC_STATIC_ASSERT(GPIO_BSRR(BOARD_EN_GATE_PORT) == (uint32_t)EN_GATE_BSRR, en_gate_bsrr);
 HAAC_STATIC_ASSERT((1u << (BOARD_EN_GATE_PIN + 16u)) == (uint32_t)EN_GATE_OFF, en_gate_off);
 #define STR_(x) #x
