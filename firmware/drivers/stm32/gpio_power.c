@@ -1,8 +1,9 @@
 /*
- * power.c - hal_power.h on EN_GATE (PB12), the gate driver's enable: low =
- * power stage off. Driven low first thing at boot (the pull-down keeps it
- * low while the pin is still an input), by the fault entry before anything
- * else, and set by the application only while it is in RUN.
+ * gpio_power.c - hal_power.h on the board's EN_GATE pin (board.h), the gate
+ * driver's enable: low = power stage off. Driven low first thing at boot
+ * (the pull-down keeps it low while the pin is still an input), by the fault
+ * entry before anything else, and set by the application only while it is
+ * in RUN.
  */
 #include <stddef.h>
 #include "stm32f4_regs.h"
@@ -17,7 +18,7 @@ hal_power_t port_power;
 
 void port_outputs_init(void)
 {
-    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOBEN);
+    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOEN(BOARD_EN_GATE_PORT));
     (void)reg_read(RCC_AHB1ENR);
     port_outputs_safe();
     reg_modify(GPIO_MODER(BOARD_EN_GATE_PORT), 3u << (2u * BOARD_EN_GATE_PIN),

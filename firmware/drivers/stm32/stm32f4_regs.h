@@ -52,6 +52,8 @@
 #define RCC_AHB1ENR_GPIOAEN (1u << 0)
 #define RCC_AHB1ENR_GPIOBEN (1u << 1)
 #define RCC_AHB1ENR_GPIOCEN (1u << 2)
+/* the clock enable of the GPIO port at base address b (ports 0x400 apart) */
+#define RCC_AHB1ENR_GPIOEN(b) (1u << (((b) - GPIOA_BASE) / 0x400u))
 #define RCC_APB1ENR (RCC_BASE + 0x40u)
 #define RCC_APB1ENR_TIM2EN (1u << 0)
 #define RCC_APB1ENR_TIM5EN (1u << 3)
