@@ -1,13 +1,13 @@
 /*
- * stm32f4_regs.h - the registers this port touches, written from the
+ * stm32f4_regs.h - the STM32F4/F2 registers the drivers touch, written from the
  * reference manuals (RM0090 rev 19 for STM32F405/407; RM0033 for the
  * STM32F205/207, whose peripherals used here have the same addresses and bit
  * positions) and the ARMv7-M Architecture Reference Manual for the core
  * peripherals. No vendor header is used. Only what the port needs is named;
  * addresses are byte addresses, bit positions are given as shifts/masks.
  *
- * Access through (addr) (a volatile uint32_t lvalue). Register code
- * stays inside firmware/port/stm32f4.
+ * Access through mmio.h. Register code stays inside firmware/drivers/stm32,
+ * firmware/boards and firmware/port/cortex-m.
  */
 #ifndef HAAC_STM32F4_REGS_H
 #define HAAC_STM32F4_REGS_H
