@@ -1,16 +1,14 @@
 #!/usr/bin/env bash
 # target-boot.sh - boot smoke test of the drive images on a QEMU board (each
-# target file's BOOT_MACHINE; netduinoplus2, an STM32F405, for both targets
-# today): each image must print its banner on USART1, report
+# target file's BOOT_MACHINE: netduinoplus2, an STM32F405, for stm32f405-f32;
+# netduino2, an STM32F205 with its Cortex-M3, for stm32f205-q16): each image
+# must print its banner on USART1, report
 # the clock tree and its peripherals, reach the main loop and print a status
 # line from it (which needs the tick and time-base timers running).
 #
 #   bash mk/target-boot.sh QEMU NAME=MACHINE=ELF...
 #
-# The stm32f205-q16 image (built for an STM32F205: same peripherals at the
-# same addresses, Cortex-M3 code) runs on the F405 model's Cortex-M4, which
-# executes the M3 instruction set; this checks start-up, vectors and the
-# port, not M3-only behaviour. QEMU lacks RCC, bxCAN, IWDG and GPIO models,
+# QEMU lacks RCC, bxCAN, IWDG and GPIO models on both boards,
 # so the expected report shows the clock fallback and the CAN timeout
 # (docs/mcu.md). Each run is stopped after the status line or 20 s.
 set -u

@@ -10,7 +10,7 @@
 #   make size                      flash/RAM per target against the budgets
 #   make stack                     worst-case stack per interrupt (control ISR <= 1 KiB)
 #   make target-test               unit tests on each target's TEST_MACHINE (QEMU mps2-an386/385)
-#   make target-boot               the images boot on their BOOT_MACHINE (netduinoplus2), banner checked
+#   make target-boot               the images boot on their BOOT_MACHINE (netduinoplus2/netduino2)
 #   make bench-target              instructions per control step (QEMU -icount, callgrind),
 #                                  writes docs/performance.md
 #
