@@ -26,8 +26,8 @@ CPPCHECK_INC := $(FW_INC)
 
 # num_f32.c / num_q16.c: each only with its own backend, as mk/sources.mk builds them
 CPPCHECK_CORE_SRC := $(filter-out %/num_f32.c %/num_q16.c,$(wildcard firmware/core/*.c))
-CPPCHECK_DRIVE_SRC := $(CPPCHECK_CORE_SRC) $(wildcard firmware/app/*.c) firmware/proto/proto.c \
-                      firmware/proto/gen/haac_can.c
+CPPCHECK_DRIVE_SRC := $(CPPCHECK_CORE_SRC) $(wildcard firmware/app/*.c) \
+                      $(addprefix firmware/proto/,$(PROTO_SRC))
 CPPCHECK_SRC_sil := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/sil/*.c)
 CPPCHECK_OPT_sil := --platform=unix64 -D__GNUC__ -Ifirmware/port/sil
 CPPCHECK_SRC_linux := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/linux/*.c)

@@ -10,7 +10,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
 # reworked on other branches now; their docstrings come when those land
 PENDING = {"commands/bench.py", "commands/common.py", "commands/hil.py", "commands/paper.py", "commands/sim.py",
-           "commands/vib.py", "sim/metrics.py", "sim/paper.py", "sim/runner.py", "sim/scenario.py", "vib",
+           "commands/vib.py", "sim/metrics.py", "sim/paper.py", "run/runner.py", "run/scenario.py", "vib",
            "plant/arm2.py", "engine.py"}
 NUMPYDOC = ("drive", "proto")
 
