@@ -10,20 +10,22 @@ from pathlib import Path
 
 from cantools.database.can import Database
 
-from haac.proto import busload, od, params
+from haac.proto import busload, od, params, telemetry, telemetry_table
 from haac.proto.codec import load_db
 
 BITRATE = 1_000_000
 
+# The telemetry frames (haac.proto.telemetry_table, from firmware/proto/haac_telemetry.toml) at its
+# bus-load decimation of 800 Hz control.
+TELEMETRY_HZ = 800 / telemetry_table.DECIMATION_BUS_LOAD
+TELEMETRY = {name: TELEMETRY_HZ for name, _fid, _length in telemetry_table.FRAMES}
 # Default rates (frames per second) in two configurations of the drive.
 RATES: dict[str, dict[str, float]] = {
-    "arm2, 800 Hz control, telemetry at 100 Hz": {
-        "SensorJ1": 800, "SensorJ2": 800, "Torque": 800, "TelemS": 100, "TelemPhatA": 100,
-        "TelemPhatB": 100, "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10, "DriveHealth": 10,
+    f"arm2, 800 Hz control, telemetry at {TELEMETRY_HZ:g} Hz": {
+        "SensorJ1": 800, "SensorJ2": 800, "Torque": 800, **TELEMETRY, "Heartbeat": 10, "DriveHealth": 10,
     },
-    "rig1, 800 Hz control, accelerometer on, telemetry at 100 Hz": {
-        "SensorJ1": 800, "Torque": 800, "TelemS": 100, "TelemPhatA": 100, "TelemPhatB": 100,
-        "TelemKappa2": 100, "TelemStatus": 100, "Heartbeat": 10, "DriveHealth": 10, "AccelBatch": 800 / 3,
+    f"rig1, 800 Hz control, accelerometer on, telemetry at {TELEMETRY_HZ:g} Hz": {
+        "SensorJ1": 800, "Torque": 800, **TELEMETRY, "Heartbeat": 10, "DriveHealth": 10, "AccelBatch": 800 / 3,
         "AccelStatus": 10, "SegmentInfo": 10,
     },
 }
@@ -66,6 +68,25 @@ def load_table(db: Database, rates: dict[str, float]) -> tuple[list[tuple[str, i
     return rows, total / BITRATE, total_nostuff / BITRATE
 
 
+def telemetry_section() -> list[str]:
+    """Markdown lines of the telemetry table (firmware/proto/haac_telemetry.toml)."""
+    t = telemetry.load()
+    column = {(c.message, c.signal): c.name for c in t.columns}
+    L = ["## Telemetry", "",
+         "Defined once in `firmware/proto/haac_telemetry.toml` (`make telemetry` generates the drive's send "
+         "list, firmware/proto/gen/haac_telem.{h,c}, and the host's table, host/haac/proto/telemetry_table.py). "
+         "Every TelemDecimation control steps (StartStream's Value) the drive sends these frames, in this order, "
+         "queued before the step's Torque. `result.*` is the step's result (ctrl_result_t), `drive.*` the drive's "
+         "state; run.csv records the signals that have a column, after the host's own columns.", "",
+         "| # | message | id | signal | from | run.csv |", "|---|---|---|---|---|---|"]
+    for i, fr in enumerate(t.frames):
+        for j, sig in enumerate(fr.signals):
+            src = f"{sig.source}.{sig.field}" + ("" if sig.index is None else f"[{sig.index}]")
+            head = f"| {i + 1} | {fr.message} | 0x{fr.frame_id:03X}" if j == 0 else "| | |"
+            L.append(f"{head} | {sig.name} | `{src}` | {column.get((fr.message, sig.name), '')} |")
+    return L + [""]
+
+
 def render(db: Database) -> str:
     """docs/protocol.md from the database."""
     L = ["# CAN protocol", "",
@@ -92,6 +113,7 @@ def render(db: Database) -> str:
                 L.append(f"| | | | | | | | {s.comment} |")
         L.append("")
     L += params.doc_section()
+    L += telemetry_section()
     L += ["## Timing", "",
           "- Lockstep (HIL `--mode lockstep`, SIL): the host sends SensorJ1/J2 with Seq = k mod 256; the "
           "drive steps when the set is complete and answers with the telemetry frames (if streaming) and then "
@@ -118,7 +140,7 @@ def render(db: Database) -> str:
     hil = sum(fps * frame_bits(db.get_message_by_name(n).length) for n, fps in HIL_ONLY.items()) / BITRATE
     L += [f"In HIL runs the plant also sends AccelIn (the virtual accelerometer, 800/s): +{hil * 100:.1f} %. "
           "Per-step telemetry (decimation 1, as lockstep runs use on vcan) would add "
-          f"{5 * 800 * frame_bits(8) / BITRATE * 100:.1f} % at 800 Hz and does not fit a real bus; at 10 kHz "
+          f"{sum(frame_bits(n) for _, _, n in telemetry_table.FRAMES) * 800 / BITRATE * 100:.1f} % at 800 Hz and does not fit a real bus; at 10 kHz "
           f"even the control frames alone need {3 * 10000 * frame_bits(8) / BITRATE * 100:.0f} % of 1 Mbit/s "
           "(the protocol is sized for 800 Hz on classic CAN; faster loops need CAN FD or local sensing).", ""]
     L += busload.section(db, od.load())
