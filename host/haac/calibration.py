@@ -92,8 +92,8 @@ def zeroed(params):
 def record(controller, params, speeds, dwell_s=DWELL_S, seed=SEED, numeric="float", ctrl_params=()):
     """One SIL rig run with the given plant parameters: the recording array."""
     from haac.sim import rig
-    from haac.sim.link import SilLink
-    from haac.sim.scenario import Scenario
+    from haac.link import SilLink
+    from haac.run.scenario import Scenario
 
     link = SilLink(Scenario(controller=controller, model="rig1", numeric=numeric))
     h = Scenario(controller=controller, model="rig1").h

@@ -2,7 +2,7 @@
 
 ``@jitable`` marks a function of scalars that numba can compile (no objects,
 no dicts). It returns the function unchanged, so every Python caller runs the
-Python code; haac.sim.fast registers the marked functions with numba when it
+Python code; haac.run.fast registers the marked functions with numba when it
 is imported, and its compiled loop then inlines the same source. One source
 for the reference loop and the compiled loop is what makes the two agree to
 the bit (tests/host/test_fast_sil.py).

@@ -3,7 +3,7 @@
 
 `make sanitize` runs this with LD_PRELOAD of the ASan runtime and the path of
 $(BUILD)/host-asan/libhaac_sil.so: the host's own simulation loop
-(haac.sim.runner over SilLink, i.e. sil_exchange with the frames the host
+(haac.run.runner over SilLink, i.e. sil_exchange with the frames the host
 encodes) drives every controller on both numeric backends and both models,
 then a burst of random frames goes through sil_rx. An ASan or UBSan report
 ends the process with a non-zero status (halt_on_error); the runs must also
@@ -28,9 +28,9 @@ def main():
     if not lib.exists():
         sys.exit(f"sil_sanitized: {lib} missing (make sanitize-build)")
     silmod.LIB_PATH = lib  # before the first SilDrive: library() loads LIB_PATH once
-    from haac.sim import runner
-    from haac.sim.link import SilLink
-    from haac.sim.scenario import Scenario
+    from haac.run import runner
+    from haac.link import SilLink
+    from haac.run.scenario import Scenario
 
     t0 = time.monotonic()
     runs = 0

@@ -17,7 +17,7 @@ from haac.hil.firmware import FirmwareProcess
 from haac.commands.hil import run_hil
 from haac.outdir import OutputDir
 from haac.proto import od as odmod
-from haac.sim.scenario import Scenario
+from haac.run.scenario import Scenario
 
 DURATION_S = 0.3
 NODE = 5

@@ -1,6 +1,6 @@
 """HIL fault injection over vcan, lockstep, with the firmware process.
 
-Each scenario of haac.hil.faults.SCENARIOS runs over CAN and is judged against
+Each scenario of haac.link.faults.SCENARIOS runs over CAN and is judged against
 its expected behaviour; the results are also written as a table (scenario,
 expected, observed, pass) to the file HAAC_FAULT_TABLE names (`make
 fault-table` sets it), else into the test's temporary directory: a test run
@@ -18,13 +18,13 @@ import numpy as np
 import pytest
 
 from conftest import have, recv_matching
-from haac.drive import frames
-from haac.hil import faults
-from haac.hil.canlink import CanLink
+from haac.proto import frames
+from haac.link import faults
+from haac.link.can import CanLink
 from haac.hil.firmware import FirmwareProcess
-from haac.sim import runner
-from haac.sim.link import SilLink, command
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.link import SilLink, command
+from haac.run.scenario import Scenario
 
 SC = Scenario(duration_s=0.4)  # 320 steps; the faults start at step 150
 RESULTS = {}

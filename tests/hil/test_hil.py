@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 
 from conftest import IN_VM, REPO, have, recv_matching
-from haac.drive import frames
-from haac.hil.canlink import CanLink
+from haac.proto import frames
+from haac.link.can import CanLink
 from haac.hil.firmware import FirmwareProcess, parse_fault
 from haac.outdir import OutputDir
 from haac.commands.hil import run_hil
-from haac.sim import runner
-from haac.sim.link import SilLink, command
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.link import SilLink, command
+from haac.run.scenario import Scenario
 
 DURATION_S = 0.3
 TELEM = 8  # telemetry every 8th step: fewer frames per step in the slow guest

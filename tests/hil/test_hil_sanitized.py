@@ -25,12 +25,12 @@ import numpy as np
 import pytest
 
 from conftest import IN_VM, REPO, recv_matching
-from haac.drive import frames
-from haac.hil.canlink import CanLink
+from haac.proto import frames
+from haac.link.can import CanLink
 from haac.hil.firmware import FirmwareProcess
-from haac.sim import runner
-from haac.sim.link import SilLink, command, param_set, traj_set
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.link import SilLink, command, param_set, traj_set
+from haac.run.scenario import Scenario
 
 ASAN_BIN = REPO / "build" / "host-asan" / "haac-drive"
 TELEM = 8

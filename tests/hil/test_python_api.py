@@ -5,7 +5,7 @@ import subprocess
 import sys
 
 from conftest import REPO
-from haac.hil.canlink import CanLink
+from haac.link.can import CanLink
 from haac.hil.firmware import FirmwareProcess
 
 

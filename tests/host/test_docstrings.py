@@ -1,5 +1,5 @@
 """Docstrings on the public API: every public module, class and function of the
-package has one; in the modules users script against (haac.drive, haac.proto)
+package has one; in the modules users script against (haac.drive, haac.proto, haac.link)
 they are numpydoc-style: a function of two or more parameters has a Parameters
 section, and a Parameters section names exactly the function's parameters."""
 
@@ -8,11 +8,7 @@ import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
-# reworked on other branches now; their docstrings come when those land
-PENDING = {"commands/bench.py", "commands/common.py", "commands/hil.py", "commands/paper.py", "commands/sim.py",
-           "commands/vib.py", "sim/metrics.py", "sim/paper.py", "sim/runner.py", "sim/scenario.py", "vib",
-           "plant/arm2.py", "engine.py"}
-NUMPYDOC = ("drive", "proto")
+NUMPYDOC = ("drive", "proto", "link")
 
 
 def public_definitions(tree):
@@ -30,8 +26,6 @@ def public_definitions(tree):
 def modules():
     for f in sorted(PACKAGE.rglob("*.py")):
         rel = f.relative_to(PACKAGE).as_posix()
-        if rel in PENDING or rel.split("/")[0] in PENDING:
-            continue
         yield rel, ast.parse(f.read_text())
 
 

@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.drive.sil import SYNC_SENSOR, SilDrive
-from haac.sim import runner
-from haac.sim.link import Link, SilLink, command, param_set
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.link import Link, SilLink, command, param_set
+from haac.run.scenario import Scenario
 from haac.errors import HaacError
 from haac.proto import Codec
 

@@ -1,4 +1,4 @@
-"""The compiled loop (haac.sim.fast) gives the Python loop's run to the bit."""
+"""The compiled loop (haac.run.fast) gives the Python loop's run to the bit."""
 
 import os
 
@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from haac.errors import HaacError, UsageError
-from haac.hil.faults import FaultLink
-from haac.sim import runner
-from haac.sim.link import SilLink
-from haac.sim.scenario import Scenario
+from haac.link.faults import FaultLink
+from haac.run import runner
+from haac.link import SilLink
+from haac.run.scenario import Scenario
 
 pytest.importorskip("numba")
 
@@ -106,7 +106,7 @@ def test_without_numba_the_python_loop_runs(tmp_path):
     import subprocess
     import sys
     code = ("import sys; sys.modules['numba'] = None\n"
-            "from haac.sim import runner\nfrom haac.sim.link import SilLink\nfrom haac.sim.scenario import Scenario\n"
+            "from haac.run import runner\nfrom haac.link import SilLink\nfrom haac.run.scenario import Scenario\n"
             "from haac.errors import UsageError\n"
             "sc = Scenario(duration_s=0.05)\n"
             "data, info = runner.run(sc, SilLink(sc), progress=False)\n"
@@ -127,8 +127,8 @@ def test_without_numba_the_python_loop_runs(tmp_path):
             pytest.skip("cannot mount a read-only tmpfs here")
     else:
         ro.chmod(0o555)
-    code = ("import sys\nfrom haac.sim import runner\nfrom haac.sim.link import SilLink\n"
-            "from haac.sim.scenario import Scenario\n"
+    code = ("import sys\nfrom haac.run import runner\nfrom haac.link import SilLink\n"
+            "from haac.run.scenario import Scenario\n"
             "sc = Scenario(duration_s=0.05)\ndata, info = runner.run(sc, SilLink(sc), progress=False)\n"
             "print(info['loop'], 'numba' in sys.modules)\n")
     try:

@@ -3,10 +3,10 @@ scenarios run over CAN with the firmware process in tests/hil/test_faults.py."""
 
 import pytest
 
-from haac.hil import faults
-from haac.sim import runner
-from haac.sim.link import SilLink
-from haac.sim.scenario import Scenario
+from haac.link import faults
+from haac.run import runner
+from haac.link import SilLink
+from haac.run.scenario import Scenario
 
 SC = Scenario(duration_s=1.0)
 

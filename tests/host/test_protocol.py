@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.drive.sil import library
 from haac.proto import Codec
 from haac.proto.gen_c import generate
-from haac.sim.scenario import PARAM
+from haac.proto.frames import PARAM
 
 REPO = Path(__file__).resolve().parents[2]
 GEN = REPO / "firmware" / "proto" / "gen"
@@ -162,7 +162,7 @@ def test_python_constants_match_value_tables():
     assert value_table("Ack", "State")[frames.STATE_RUN] == "Run"
     # the controllers' numbers (Heartbeat.Controller; SegmentInfo.Controller and SelectController's Arg
     # use the same) as the simulator and the vib readers name them
-    from haac.sim.scenario import CONTROLLERS
+    from haac.proto.frames import CONTROLLERS
     from haac.vib import readers
     assert {k.upper(): v for k, v in CONTROLLERS.items()} == {v: k for k, v in value_table("Heartbeat",
                                                                                            "Controller").items()}
@@ -170,7 +170,7 @@ def test_python_constants_match_value_tables():
 
 
 def test_refusals_name_the_dbc_value_tables():
-    from haac.sim.link import ack_text
+    from haac.link import ack_text
     assert ack_text(1, -4, 2) == "command Enable: EState (-4) in state Run"
     assert ack_text(241, -3, 1, what="parameter 3[0] = 1e9") == "parameter 3[0] = 1e9: ERange (-3) in state Idle"
     assert ack_text(99) == "command 99"

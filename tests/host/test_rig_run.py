@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.proto import Codec
 from haac.sim import rig
-from haac.sim.link import SilLink
-from haac.sim.scenario import Scenario
+from haac.link import SilLink
+from haac.run.scenario import Scenario
 
 codec = Codec()
 

@@ -6,12 +6,13 @@ import time
 import numpy as np
 import pytest
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.errors import HaacError
-from haac.sim import metrics, runner
-from haac.sim.link import Link, SilLink
-from haac.sim.runner import COLUMNS
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.sim import metrics
+from haac.link import Link, SilLink
+from haac.run.runner import COLUMNS
+from haac.run.scenario import Scenario
 
 E = [COLUMNS.index("e1_rad"), COLUMNS.index("e2_rad")]
 TAU = [COLUMNS.index("tau1_nm"), COLUMNS.index("tau2_nm")]

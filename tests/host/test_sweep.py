@@ -61,7 +61,7 @@ def test_runs_are_the_grid_times_the_samples_with_shared_draws():
 def test_plant_draws_are_always_an_arm():
     """+-20 % on each of p1, p2, p3 can give p3^2 >= p1 p2 (about 2 % of the draws): those are
     drawn again, since no arm has them."""
-    from haac.sim.scenario import is_arm
+    from haac.run.scenario import is_arm
     s = parse({"random": {"runs": 2000, "seed": 3, "plant.p_error_pct": 20}})
     worst = 0.0
     for i in range(s.random_runs):

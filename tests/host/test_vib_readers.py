@@ -4,7 +4,7 @@ import cantools
 import numpy as np
 import pytest
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.errors import InputError
 from haac.vib import synth
 from haac.vib.readers import (ACCEL_RATE_HZ, BatchDecoder, CandumpReader, CsvReader, NpyReader, default_dbc_path,

@@ -18,9 +18,9 @@ import numpy as np
 
 from haac.errors import UsageError
 from haac.sim import metrics as metricsmod
-from haac.sim import runner
-from haac.sim.link import SilLink
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.link import SilLink
+from haac.run.scenario import Scenario
 
 NAME = "bench"
 HELP = ("benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), "
@@ -29,11 +29,18 @@ DESCRIPTION = __doc__
 
 
 def add_arguments(p):
+    """The options of ``haac bench`` (sim, sweep, hil, vib).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     sub = p.add_subparsers(dest="bench", metavar="WHAT", required=True, parser_class=type(p))
     s = sub.add_parser("sim", help="real-time factor of the SIL run, where the time goes, compile time",
                        description="Real-time factor (simulated s per wall s) of the paper's case 3 SIL run: "
                                    "HAAC, disturbance (26), the firmware's float core in the loop, the plant, "
-                                   "compiled (haac.sim.fast), on one thread. Goal 500x, stretch 1000x. Prints "
+                                   "compiled (haac.run.fast), on one thread. Goal 500x, stretch 1000x. Prints "
                                    "the figure, the Python loop's for comparison, the time of each part of the "
                                    "loop (plant, drive, frames, loop, setup), each timed alone over the run's "
                                    "own inputs, and the first-call compile time with and without the cache.")
@@ -96,7 +103,7 @@ class _Report:
 
 
 DOC_INTRO = {
-    "sim": "The compiled SIL loop (host/haac/sim/fast.py) on the paper's case 3. Each part is timed alone "
+    "sim": "The compiled SIL loop (host/haac/run/fast.py) on the paper's case 3. Each part is timed alone "
            "as a compiled replay over the run's own inputs (host/haac/sim/perf.py); the loop's own work is the "
            "rest. The machine is shared: the load average is printed with the figures.",
     "sweep": "Runs per minute of 10 s case-3 runs through haac.engine with the sweep's run function "
@@ -134,6 +141,18 @@ def _load_note():
 
 
 def bench_sim(args):
+    """``haac bench sim``: the real-time factor of both loops, where the time goes, compile time.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     if (not 0.1 <= args.duration <= 600 or not 800 <= args.rate <= 10000 or not 1 <= args.substeps <= 64
             or args.repeat < 1):
         raise UsageError("--duration 0.1..600 s, --rate 800..10000 Hz, --substeps 1..64, --repeat >= 1")
@@ -193,6 +212,18 @@ def bench_sim(args):
 
 
 def bench_sweep(args):
+    """``haac bench sweep``: runs per second of a sweep on the local pool or a Dask cluster.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from haac import engine
     from haac.sweep.worker import run_one
     from haac.sweep.spec import parse
@@ -266,7 +297,19 @@ def bench_sweep(args):
 
 
 def bench_hil(args):
-    from haac.hil.canlink import CanLink, interface_exists
+    """``haac bench hil``: the realtime HIL run's latencies and deadline misses over a CAN interface.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
+    from haac.link.can import CanLink, interface_exists
     from haac.hil.firmware import FirmwareProcess
     import os
     import tempfile
@@ -315,6 +358,18 @@ def bench_hil(args):
 
 
 def run(args):
+    """Run the benchmark the command line names.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     if args.bench == "sim":
         return bench_sim(args)
     if args.bench == "sweep":

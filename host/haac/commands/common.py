@@ -5,10 +5,19 @@ import re
 
 from haac.errors import UsageError
 from haac.plant.arm2 import P_TRUE
-from haac.sim.scenario import ADAPT_READINGS, CONTROLLERS, PARAM, PRESETS, Scenario, is_arm
+from haac.run.scenario import ADAPT_READINGS, CONTROLLERS, PARAM, PRESETS, Scenario, is_arm
 
 
 def positive_float(lo, hi, what):
+    """An argparse type: a float in [lo, hi], else a UsageError naming the option.
+
+    Parameters
+    ----------
+    lo, hi : float
+        The accepted range.
+    what : str
+        The option's name for the message.
+    """
     def conv(s):
         try:
             v = float(s)
@@ -24,6 +33,15 @@ def positive_float(lo, hi, what):
 
 
 def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
+    """The options that make a Scenario (controller, disturbance, rate, numeric backend, ...).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    controllers : tuple of str
+        The controllers the subcommand offers.
+    """
     g = p.add_argument_group("scenario")
     g.add_argument("--controller", choices=controllers, default="haac", help="control law (default haac)")
     g.add_argument("--disturbance", type=int, choices=[0, 1, 2, 3], default=1,
@@ -89,6 +107,17 @@ def parse_param(item, limits):
 
 
 def scenario_from_args(args):
+    """The Scenario of the parsed options; a bad value is a UsageError naming the option.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    haac.run.scenario.Scenario
+    """
     duration = positive_float(1e-3, 3600.0, "--duration")(args.duration)
     rate = positive_float(800.0, 10000.0, "--rate")(args.rate)
     try:

@@ -4,11 +4,12 @@ import json
 
 from haac.commands.common import add_scenario_arguments, scenario_from_args
 from haac.errors import HaacError, UsageError
-from haac.hil.canlink import CanLink, check_can_interface
+from haac.link.can import CanLink, check_can_interface
 from haac.hil.firmware import FirmwareProcess
 from haac.outdir import OutputDir, check_writable_parent
 from haac.sim import metrics as metricsmod
-from haac.sim import output, runner
+from haac.run import runner
+from haac.sim import output
 
 NAME = "hil"
 HELP = "run the firmware process against the plant over a CAN interface (lockstep or realtime)"
@@ -21,6 +22,13 @@ Where the kernel has no CAN, run it through hil/run-with-vcan (a QEMU guest with
 
 
 def add_arguments(p):
+    """The options of ``haac hil`` (and of ``haac hil rig``).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     add_scenario_arguments(p)
     p.add_argument("--mode", choices=["lockstep", "realtime"], default="lockstep", help="default lockstep")
     p.add_argument("--protocol", choices=["dbc", "canopen"], default="dbc",
@@ -111,9 +119,21 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
 
 
 def run_rig_cmd(args):
+    """``haac hil rig``: the section IV rig run (in-process drive), its recording and summary.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from haac.sim import rig
-    from haac.sim.link import SilLink
-    from haac.sim.scenario import Scenario
+    from haac.link import SilLink
+    from haac.run.scenario import Scenario
     try:
         speeds = rig.parse_speeds(args.speeds)
     except ValueError as e:
@@ -154,6 +174,18 @@ def run_rig_cmd(args):
 
 
 def run(args):
+    """``haac hil``: a run of the drive process over a SocketCAN interface (or ``haac hil rig``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     if getattr(args, "hil_what", None) == "rig":
         return run_rig_cmd(args)
     if not args.out:
@@ -188,4 +220,11 @@ def run(args):
 
 
 def dumps(m):
+    """The metrics as indented JSON text.
+
+    Parameters
+    ----------
+    m : dict
+        The metrics.
+    """
     return json.dumps(m, indent=2)

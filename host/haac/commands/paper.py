@@ -21,6 +21,13 @@ of samples in which the claim holds, with a 95 % confidence interval."""
 
 
 def add_arguments(p):
+    """The options of ``haac paper``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--duration", type=float, default=10.0, metavar="S", help="seconds per run (default 10)")
     p.add_argument("--docs", metavar="FILE", help="also write the report (without figures) to FILE, "
@@ -37,6 +44,18 @@ def add_arguments(p):
 
 
 def run_robustness(args):
+    """``haac paper --robustness``: the robustness sweep of the paper's claims and its report.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from haac import sweep
     from haac.commands.sweep import workers_arg
     from haac.sim import robustness
@@ -86,6 +105,18 @@ def run_robustness(args):
 
 
 def run(args):
+    """``haac paper``: every run of the paper's section III, the tables and figures.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     if args.robustness is not None:
         return run_robustness(args)
     if not 1.0 <= args.duration <= 600.0:

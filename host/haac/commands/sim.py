@@ -3,8 +3,9 @@
 from haac.commands.common import add_scenario_arguments, scenario_from_args
 from haac.outdir import OutputDir, check_writable_parent
 from haac.sim import metrics as metricsmod
-from haac.sim import output, runner
-from haac.sim.link import SilLink
+from haac.run import runner
+from haac.sim import output
+from haac.link import SilLink
 
 NAME = "sim"
 HELP = "simulate the 2-link arm with the firmware's controller (in-process, same frames as on CAN)"
@@ -15,6 +16,13 @@ and figures in the style of the paper's Figs. 2-8."""
 
 
 def add_arguments(p):
+    """The options of ``haac sim``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     add_scenario_arguments(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created; replaced files only)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
@@ -25,6 +33,18 @@ def add_arguments(p):
 
 
 def run(args):
+    """``haac sim``: one run against the in-process drive into run.csv, metrics and plots.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     sc = scenario_from_args(args)
     check_writable_parent(args.out)
     with OutputDir(args.out) as out:  # created first: an unwritable DIR fails before the run

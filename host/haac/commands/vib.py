@@ -193,6 +193,13 @@ def _chain_options(p):
 
 
 def add_arguments(parser):
+    """The subcommands of ``haac vib`` (report, fleet, validate) and their options.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     sub = parser.add_subparsers(dest="vib_command", metavar="SUBCOMMAND", parser_class=type(parser))
     p = sub.add_parser("report", help="Table 2 / Fig. 11 style report from recordings",
                        description=REPORT_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -243,6 +250,18 @@ def add_arguments(parser):
 
 
 def run(args):
+    """Run the ``haac vib`` subcommand the command line names (its help without one).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     fn = getattr(args, "_vib_run", None)
     if fn is None:
         args._vib_parser.print_help(sys.stderr)
@@ -303,6 +322,18 @@ def _template(args):
 
 
 def run_report(args):
+    """``haac vib report``: Table 2 / Fig. 11 style report of recordings.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from haac.outdir import OutputDir, check_writable_parent
     from haac.progress import Progress
     from haac.vib import kernels, report
@@ -346,6 +377,18 @@ def run_report(args):
 
 
 def run_fleet(args):
+    """``haac vib fleet``: many recordings, one summary per joint and trend plots.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from haac.outdir import OutputDir, check_writable_parent
     from haac.progress import Progress
     from haac.vib import fleet
@@ -389,6 +432,18 @@ def run_fleet(args):
 
 
 def run_validate(args):
+    """``haac vib validate``: the chain against synthetic recordings of known RMS.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from haac.outdir import OutputDir, check_writable_parent
     from haac.vib import kernels, validate
 

@@ -1,10 +1,9 @@
 """The firmware as the host sees it.
 
 ``Drive`` (haac.drive.device): one drive on a python-can bus as a Python object
-(docs/python-api.md); ``silbus.SilBus``: the in-process drive behind a python-can
-bus; ``sil``: the in-process drive (ctypes) the simulator's loop drives directly;
-``frames``: the codec of the control loop's frames; ``native``: where the
-firmware's native parts are.
+(docs/python-api.md); ``sil``: the in-process drive (ctypes) the simulator's loop
+drives directly; ``native``: where the firmware's native parts are. The ways to
+reach a drive are haac.link (``silbus.SilBus`` here is haac.link.silbus.SilBus).
 """
 
 from __future__ import annotations
@@ -19,7 +18,7 @@ __all__ = ["Drive", "DriveError"]
 
 def __getattr__(name: str) -> Any:
     # imported on first use: python-can and cantools take a second to import, and
-    # the simulator's loop (haac.drive.frames, haac.drive.sil) needs neither
+    # the simulator's loop (haac.proto.frames, haac.drive.sil) needs neither
     if name in __all__:
         from haac.drive import device
         return getattr(device, name)

@@ -22,10 +22,10 @@ from typing import Any
 import can
 from cantools.database.can import Database, Message
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.errors import HaacError
 from haac.proto.codec import decode, load_db
-from haac.sim.scenario import PRESETS
+from haac.proto.frames import PRESETS
 
 ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = frames.ACK_PARAM_SET, frames.ACK_TRAJ_SET, frames.ACK_PARAM_GET
 _QUEUE_MAX = 100_000  # records kept for the iterators (the oldest are dropped beyond)
@@ -147,7 +147,7 @@ class Drive:
     ----------
     bus : can.BusABC
         Any python-can bus the drive is on (``can.Bus(interface="socketcan", channel="vcan0")``,
-        `haac.drive.silbus.SilBus` for the in-process drive). The Drive does not own it.
+        `haac.link.silbus.SilBus` for the in-process drive). The Drive does not own it.
     node : int, default 1
         The drive's node number. The protocol of this haac.dbc addresses node 1.
     timeout_s : float, default 1.0

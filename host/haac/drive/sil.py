@@ -63,7 +63,7 @@ _exchange_ptr: CFuncPtr | None = None
 
 def exchange_pointer() -> CFuncPtr:
     """``sil_exchange`` as a ctypes function pointer with plain pointer arguments, which numba
-    can call in nopython mode (haac.sim.fast): (sil_t *s, int tick, const void *in, int n_in,
+    can call in nopython mode (haac.run.fast): (sil_t *s, int tick, const void *in, int n_in,
     void *out, int max_out) -> int, records as in firmware/port/sil/sil.h."""
     global _exchange_ptr
     if _exchange_ptr is None:

@@ -21,7 +21,7 @@ One control period in lockstep (``CanopenMaster.step``):
                            DBC's Torque.TauX) and the statusword
 
 ``run_canopen`` runs a scenario that way and returns the same data array as
-haac.sim.runner.run (the telemetry columns stay 0: s, P-hat and kappa2 are
+haac.run.runner.run (the telemetry columns stay 0: s, P-hat and kappa2 are
 dictionary objects 0x2320-0x2322 that a master may map, this run does not).
 """
 
@@ -35,13 +35,13 @@ import can
 import canopen
 import numpy as np
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.errors import HaacError
 from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
 from haac.proto import od as odmod
-from haac.sim.runner import COLUMNS, PAPER_TRAJ, desired
-from haac.sim.scenario import CONTROLLERS, PRESETS
+from haac.run.runner import COLUMNS, PAPER_TRAJ, desired
+from haac.proto.frames import CONTROLLERS, PRESETS
 
 EDS_PATH = odmod.EDS_PATH
 MASTER_NODE = 0x7F
@@ -163,7 +163,7 @@ class CanopenMaster:
 
     def configure(self, sc, comm_timeout=10, comm_timeout_wall=4000, traj=PAPER_TRAJ):
         """Controller preset, parameters, trajectory, supervision by SDO (every
-        setting explicit, as haac.sim.runner.configure does over the DBC)."""
+        setting explicit, as haac.run.runner.configure does over the DBC)."""
         sdo = self.node.sdo
         sdo[0x2010][1].raw = CONTROLLERS[sc.controller]
         sdo[0x2010][3].raw = PRESETS[sc.preset]

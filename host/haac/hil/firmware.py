@@ -6,7 +6,8 @@ import signal
 import subprocess
 import time
 
-from haac.drive import frames, native
+from haac.drive import native
+from haac.proto import frames
 from haac.errors import HaacError
 
 

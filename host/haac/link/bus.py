@@ -1,35 +1,19 @@
-"""A Link (haac.sim.link: frames as ``(id, bytes)``) seen as a python-can bus.
+"""A Link (haac.link.base: frames as ``(id, bytes)``) seen as a python-can bus.
 
 The simulator's and the HIL runner's links carry the control loop's frames;
 `LinkBus` lets `haac.drive.Drive` speak over the same link (and so into its bus
-log), which is how ``haac hil`` configures the drive (haac.sim.runner.configure_with_drive;
+log), which is how ``haac hil`` configures the drive (haac.run.runner.configure_with_drive;
 ``haac sim`` packs the same frames itself, without importing python-can and cantools).
 """
 
 from __future__ import annotations
 
 import time
-from typing import Any, Protocol
+from typing import Any
 
 import can
 
-
-class FrameLink(Protocol):
-    """What LinkBus needs of a link: frames out and in as ``(id, bytes)``."""
-
-    def send(self, frame_id: int, data: bytes) -> None:
-        """Send one frame.
-
-        Parameters
-        ----------
-        frame_id : int
-            Its identifier.
-        data : bytes
-            Its payload.
-        """
-
-    def recv(self, timeout_s: float) -> tuple[int, bytes] | None:
-        """The next frame within `timeout_s`, or None."""
+from haac.link.base import Link
 
 
 class LinkBus(can.BusABC):
@@ -37,13 +21,13 @@ class LinkBus(can.BusABC):
 
     Parameters
     ----------
-    link : FrameLink
-        haac.sim.link.SilLink, haac.hil.canlink.CanLink, a fault injector, ...
+    link : haac.link.Link
+        haac.link.SilLink, haac.link.can.CanLink, haac.link.faults.FaultLink, ...
     **kwargs
         Passed to ``can.BusABC``.
     """
 
-    def __init__(self, link: FrameLink, **kwargs: Any) -> None:
+    def __init__(self, link: Link, **kwargs: Any) -> None:
         self.link = link
         self.channel_info = f"link {type(link).__name__}"
         super().__init__(channel="link", **kwargs)

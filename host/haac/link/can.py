@@ -1,17 +1,20 @@
-"""A Link (haac.sim.link) over a real SocketCAN interface with python-can."""
+"""A Link (haac.link.base) over a real SocketCAN interface with python-can."""
+
+from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import can
 
 from haac.errors import HaacError
-from haac.sim.link import Link
+from haac.link.base import Frame, Link
 
 
 ARPHRD_CAN = 280
 
 
-def interface_exists(iface):
+def interface_exists(iface: str) -> bool:
     """True if iface names an existing network interface (any kind)."""
     import os
     if not iface or len(iface) > 15 or "/" in iface or iface in (".", ".."):
@@ -19,7 +22,7 @@ def interface_exists(iface):
     return os.path.exists(f"/sys/class/net/{iface}")
 
 
-def is_can_interface(iface):
+def is_can_interface(iface: str) -> bool:
     """True if iface exists and is a CAN interface (ARPHRD_CAN)."""
     if not interface_exists(iface):
         return False
@@ -30,7 +33,7 @@ def is_can_interface(iface):
         return False
 
 
-def check_can_interface(iface):
+def check_can_interface(iface: str) -> None:
     """Raise UsageError unless iface is a usable CAN interface."""
     from haac.errors import UsageError
     if not iface or len(iface) > 15 or "/" in iface or iface in (".", ".."):
@@ -44,9 +47,17 @@ def check_can_interface(iface):
 
 class CanLink(Link):
     """Frames to and from the drive on ``iface``; every frame seen or sent is
-    written to ``log_path`` (candump log format, python-can's CanutilsLogWriter)."""
+    written to ``log_path`` (candump log format, python-can's CanutilsLogWriter).
 
-    def __init__(self, iface, log_path=None):
+    Parameters
+    ----------
+    iface : str
+        The SocketCAN interface (``vcan0``).
+    log_path : str or pathlib.Path, optional
+        The bus log; none by default.
+    """
+
+    def __init__(self, iface: str, log_path: str | Path | None = None) -> None:
         if not interface_exists(iface):
             raise HaacError(f"CAN interface {iface} not found (create it with `ip link add dev {iface} type vcan` "
                             f"or run through hil/run-with-vcan)")
@@ -55,16 +66,24 @@ class CanLink(Link):
         except (OSError, can.CanError) as e:
             raise HaacError(f"cannot open CAN interface {iface}: {e}") from None
         self.iface = iface
-        self.log = can.CanutilsLogWriter(str(log_path), channel=iface) if log_path else None
+        self.log: can.CanutilsLogWriter | None = can.CanutilsLogWriter(str(log_path), channel=iface) if log_path else None
         self.sent = 0
         self.received = 0
 
-    def _log(self, msg):
+    def _log(self, msg: can.Message) -> None:
         if self.log is not None:
             self.log.on_message_received(msg)
 
-    def send(self, frame_id, data):
-        """Send one 11-bit data frame (and log it); a failed send is a HaacError."""
+    def send(self, frame_id: int, data: bytes) -> None:
+        """Send one 11-bit data frame (and log it); a failed send is a HaacError.
+
+        Parameters
+        ----------
+        frame_id : int
+            The frame's identifier.
+        data : bytes
+            Its payload.
+        """
         msg = can.Message(arbitration_id=frame_id, data=data, is_extended_id=False, timestamp=time.time())
         try:
             self.bus.send(msg)
@@ -73,7 +92,7 @@ class CanLink(Link):
         self.sent += 1
         self._log(msg)
 
-    def recv(self, timeout_s):
+    def recv(self, timeout_s: float) -> Frame | None:
         """The next 11-bit data frame as (id, data) within timeout_s (0: only
         what is already queued), else None. Other frames (29-bit, remote,
         error) are logged and skipped: none is of this protocol."""
@@ -87,9 +106,9 @@ class CanLink(Link):
                 self.received += 1
                 return msg.arbitration_id, bytes(msg.data)
 
-    def drain(self, seconds):
+    def drain(self, seconds: float) -> list[Frame]:
         """Receive (and log) whatever arrives for a while."""
-        out = []
+        out: list[Frame] = []
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             f = self.recv(max(0.0, end - time.monotonic()))
@@ -97,7 +116,7 @@ class CanLink(Link):
                 out.append(f)
         return out
 
-    def close(self):
+    def close(self) -> None:
         """Stop the log and shut the bus down."""
         if self.log is not None:
             self.log.stop()

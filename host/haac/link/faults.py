@@ -13,14 +13,32 @@ tests/hil/test_faults.py checks them and writes the table of the note.
 import random
 import time
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.hil.firmware import parse_fault
 from haac.proto import Codec
-from haac.sim.link import Link
+from haac.link.base import Link
 
 
 class FaultLink(Link):
-    """A Link that corrupts the sensor stream to the drive, deterministically (see the module)."""
+    """A Link that corrupts the sensor stream to the drive, deterministically (see the module).
+
+    Parameters
+    ----------
+    base : haac.link.Link
+        The link the frames go on to.
+    loss, duplicate, corrupt : float
+        Probability per sensor frame of its loss, a duplicate, one flipped payload bit.
+    reorder, delay : float
+        Probability per sensor set of its two frames swapped, of its arrival after the next set.
+    burst : tuple of int, optional
+        (first step, length) of a burst of lost sets.
+    freeze_from : int, optional
+        From this step on, the sensor values stay those of this step (the sequence goes on).
+    jump_at : int, optional
+        At this step, the position jumps by 1 rad.
+    seed : int
+        Seed of the faults.
+    """
     def __init__(self, base, loss=0.0, burst=None, duplicate=0.0, reorder=0.0, delay=0.0, corrupt=0.0,
                  freeze_from=None, jump_at=None, seed=1):
         self.base = base
@@ -44,7 +62,15 @@ class FaultLink(Link):
     # the runner sends SensorJ1 then SensorJ2 each step; the set is handled
     # when its last frame is sent
     def send(self, fid, data):
-        """Pass a frame on; a sensor set is collected and delivered faulted when complete."""
+        """Pass a frame on; a sensor set is collected and delivered faulted when complete.
+
+        Parameters
+        ----------
+        fid : int
+            The frame's identifier.
+        data : bytes
+            Its payload.
+        """
         if fid not in frames.SENSOR_IDS:
             self.base.send(fid, data)
             return
@@ -154,12 +180,21 @@ SCENARIOS = {
 def run_scenario(name, make_link, sc, clean):
     """Run one scenario; returns (passed, observed text, details).
 
-    make_link() gives a fresh base Link (with a drive in IDLE); clean is the
-    data of the same scenario without faults (for the comparisons)."""
+    Parameters
+    ----------
+    name : str
+        A key of SCENARIOS.
+    make_link : callable
+        Gives a fresh base Link (with a drive in IDLE).
+    sc : haac.run.scenario.Scenario
+        The run.
+    clean : numpy.ndarray
+        The data of the same scenario without faults (for the comparisons).
+    """
     import numpy as np
 
     from haac.errors import HaacError
-    from haac.sim import runner
+    from haac.run import runner
 
     kwargs, expected, check = SCENARIOS[name]
     link = FaultLink(make_link(), **kwargs)
@@ -206,15 +241,28 @@ def run_scenario(name, make_link, sc, clean):
 
 
 def flood(iface, gap_s=0.001, seed=1, count=None, ids=None, sent_counter=None):
-    """Send random standard frames on ``iface`` (random id, length 0-8, data)
-    every ``gap_s`` until ``count`` frames (forever when None), like cangen's
-    random mode but seeded. The id is drawn from ``ids``, by default every
-    standard id but the drive's own outputs (frames.DRIVE_TX_IDS), so that
-    what the host receives under those ids is the drive's: a node
-    impersonating the drive is a bus-level attack CAN cannot stop, and not
-    what a flood test of the drive measures. ``sent_counter`` (a
-    multiprocessing.Value) counts the frames sent, for a caller in another
-    process."""
+    """Send random standard frames on ``iface`` (random id, length 0-8, data), like cangen's
+    random mode but seeded.
+
+    A node impersonating the drive is a bus-level attack CAN cannot stop, and not what a flood
+    test of the drive measures: by default no id of the drive's own outputs is drawn, so that
+    what the host receives under those ids is the drive's.
+
+    Parameters
+    ----------
+    iface : str
+        The SocketCAN interface.
+    gap_s : float
+        Seconds between frames.
+    seed : int
+        Seed of ids, lengths and data.
+    count : int, optional
+        Frames to send (forever when None).
+    ids : iterable of int, optional
+        The ids drawn from (default every standard id but frames.DRIVE_TX_IDS).
+    sent_counter : multiprocessing.Value, optional
+        Counts the frames sent, for a caller in another process.
+    """
     import can
     rng = random.Random(seed)
     if ids is None:

@@ -6,7 +6,7 @@ sends is received from it, so code written for a real bus (`haac.drive.Drive`, a
 Its clock is simulated: while a receive waits, the drive's control timer ticks (one
 period of simulated time per tick), so heartbeats come and the watchdog trips as on
 a real bus, at any speed of the host; in sensor sync each control step takes one
-period too (the bus ticks after a step's Torque, as haac.sim.link.SilLink does).
+period too (the bus ticks after a step's Torque, as haac.link.SilLink does).
 """
 
 from __future__ import annotations
@@ -17,9 +17,10 @@ from typing import Any
 
 import can
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.drive.sil import SYNC_SENSOR, SYNC_TICK, SilDrive
-from haac.sim.scenario import CONTROLLERS, MODELS, NUMERIC_ID, PRESETS
+from haac.proto.frames import CONTROLLERS, PRESETS
+from haac.run.scenario import MODELS, NUMERIC_ID
 
 
 class SilBus(can.BusABC):

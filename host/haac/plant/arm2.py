@@ -7,7 +7,7 @@ the point-mass model; eq. (22) prints cos q2, see docs/interpretation.md) or,
 with ``gravity="printed"``, as printed. Fixed-step RK4 with ``substeps`` per
 control period and the torque held constant over the period (zero-order
 hold). Written with scalar math: a 2x2 system does not profit from numpy, and
-the module-level functions (``@jitable``) are what haac.sim.fast compiles into
+the module-level functions (``@jitable``) are what haac.run.fast compiles into
 its loop; ``Arm2Plant`` calls the same functions from Python.
 """
 
@@ -109,6 +109,21 @@ def rk4(p1, p2, p3, printed, kind, substeps, t, q1, q2, v1, v2, tau1, tau2, h):
 
 
 class Arm2Plant:
+    """The 2-link arm of eq. (1), stepped once per control period with the drive's torque.
+
+    Parameters
+    ----------
+    disturbance : int
+        A key of DISTURBANCES (0 none, 1-3 eqs. (26)-(28)).
+    substeps : int
+        RK4 steps per control period.
+    gravity : {"corrected", "printed"}
+        G(q) with cos q1 in the first row, or as eq. (22) prints it.
+    p : tuple of float
+        (p1, p2, p3), kg m^2.
+    q0, qd0 : tuple of float
+        Initial joint positions (rad) and velocities (rad/s).
+    """
     n = 2
 
     def __init__(self, disturbance=1, substeps=4, gravity="corrected", p=P_TRUE,
@@ -144,6 +159,13 @@ class Arm2Plant:
         return kin + pot
 
     def gravity(self, q1, q2):
+        """G(q), N m, as this plant computes it.
+
+        Parameters
+        ----------
+        q1, q2 : float
+            Joint positions, rad.
+        """
         c12 = math.cos(q1 + q2)
         c1 = math.cos(q2) if self.printed else math.cos(q1)
         return self.p1 * G1 * c1 + self.p3 * G1 * c12, self.p3 * G1 * c12

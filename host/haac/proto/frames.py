@@ -9,7 +9,7 @@ haac.proto.Codec (cantools).
 
 The codec works on the payload as two little-endian 32-bit words
 (``sensor_words``, ``torque_fields``); these ``@jitable`` functions are also
-what the compiled loop of haac.sim.fast inlines, on integer views of its frame
+what the compiled loop of haac.run.fast inlines, on integer views of its frame
 buffers, so both loops encode and decode with this code.
 """
 
@@ -67,7 +67,7 @@ def _round(x: float) -> int:
 @jitable
 def sensor_words(q_rad: float, qdot_rad_s: float, seq: int) -> tuple[int, int, bool]:
     """SensorJx payload as (word0, word1, ok); ok is False (words 0) outside the DBC range or
-    for a value that is not finite. The compiled loop (haac.sim.fast) inlines it.
+    for a value that is not finite. The compiled loop (haac.run.fast) inlines it.
 
     Parameters
     ----------
@@ -120,7 +120,7 @@ def _s24(x: int) -> int:
 @jitable
 def torque_fields(lo: int, hi: int) -> tuple[float, float, int, int, int, int, int]:
     """Torque payload words -> (tau1_nm, tau2_nm, seq, state, sat1, sat2, ctrl_fault). The
-    compiled loop (haac.sim.fast) inlines it.
+    compiled loop (haac.run.fast) inlines it.
 
     Parameters
     ----------
@@ -155,6 +155,17 @@ CMD_START_STREAM, CMD_STOP_STREAM, CMD_START_ACCEL, CMD_STOP_ACCEL = 5, 6, 7, 8
 ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = 241, 242, 243
 TRAJ_AMP, TRAJ_FREQ, TRAJ_PHASE, TRAJ_OFFSET, TRAJ_RATE = 1, 2, 3, 4, 5  # TrajSet.Field
 STATE_RUN = 2  # Torque.State / Ack.State / Heartbeat.State
+# Command SelectController: Arg (Heartbeat.Controller, SegmentInfo.Controller) and Value
+CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}
+PRESETS = {"paper": 0, "production": 1}
+# ParamSet.ParamId / ParamGet.ParamId, by haac sim's --param names
+PARAM = {
+    "period_us": 1, "features": 2, "lambda": 3, "adapt_gain": 4, "p_hat0": 5, "p_min": 6, "p_max": 7,
+    "torque_max_nm": 8, "q_limit_rad": 9, "qdot_limit_rad_s": 10, "qddot_limit_rad_s2": 11, "kf": 12,
+    "kappa1": 13, "kappa2_scale": 14, "kappa2_delta": 15, "kappa2_window_s": 16, "kappa2_max": 17,
+    "kappa2_source": 18, "qddot_filter_hz": 19, "z_max_nm": 20, "st_inertia_kgm2": 21, "kp": 22,
+    "kd": 23, "smac_pbar": 24, "smac_phi_offset": 25, "smac_zeta_offset": 26,
+}
 
 ACCEL_IN_SCALE_G = 1e-6         # AccelIn.Accel g per raw
 ACCEL_IN_RAW_MAX = 2047000      # AccelIn.Accel range, raw

@@ -1,8 +1,8 @@
 """The compiled lockstep loop: plant, frames and the drive's C step in one
 numba function.
 
-It is the loop of haac.sim.runner for a plain ``SilLink``, step for step: the
-same plant functions (haac.plant.arm2), the same frame codec (haac.drive.frames,
+It is the loop of haac.run.runner for a plain ``SilLink``, step for step: the
+same plant functions (haac.plant.arm2), the same frame codec (haac.proto.frames,
 on integer views of the frame buffers), the same queue discipline as SilLink,
 and the drive called through a ctypes function pointer to ``sil_exchange``
 (haac.drive.sil.exchange_pointer) in nopython mode. It therefore produces the
@@ -25,13 +25,13 @@ from numba import njit
 from numba.extending import register_jitable
 
 from haac import jitable
-from haac.drive import frames
+from haac.proto import frames
 from haac.drive.sil import SilDrive, exchange_pointer
 from haac.errors import HaacError
 from haac.plant import arm2
 from haac.plant.arm2 import rk4
-from haac.sim import runner
-from haac.sim.runner import CHUNK, COLUMNS, desired
+from haac.run import runner
+from haac.run.runner import CHUNK, COLUMNS, desired
 
 for _fn in jitable.MARKED:
     register_jitable(_fn)

@@ -7,7 +7,7 @@ plant advances, so a run is deterministic and the same over any link.
 Two implementations of the loop give the same run to the bit
 (tests/host/test_fast_sil.py): the Python loop below, the reference, which
 serves every link, the realtime mode and ``on_step`` callbacks (fault
-injection, HIL); and the compiled loop of haac.sim.fast (numba), which serves
+injection, HIL); and the compiled loop of haac.run.fast (numba), which serves
 the lockstep run over a plain ``SilLink`` when numba is installed and can
 keep its cache, some 40 times faster (docs/performance.md). ``loop="auto"``
 picks the compiled one where it applies.
@@ -20,15 +20,15 @@ import time
 
 import numpy as np
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.errors import HaacError, UsageError
 from haac.jitable import jitable
 from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
-from haac.sim import link as linkmod
-from haac.sim.scenario import CONTROLLERS, PRESETS
+from haac import link as linkmod
+from haac.proto.frames import CONTROLLERS, PRESETS
 
-# Command.Cmd numbers: haac.drive.frames, checked against the DBC's value table
+# Command.Cmd numbers: haac.proto.frames, checked against the DBC's value table
 CMD_ENABLE, CMD_DISABLE = frames.CMD_ENABLE, frames.CMD_DISABLE
 CMD_SELECT, CMD_STREAM_ON = frames.CMD_SELECT_CONTROLLER, frames.CMD_START_STREAM
 TWO_PI = 2.0 * math.pi
@@ -57,10 +57,24 @@ class SensorNoise:
         self.std = np.array([sc.q_noise_rad, sc.q_noise_rad, sc.qdot_noise_rad_s, sc.qdot_noise_rad_s])
 
     def block(self, n):
+        """The next `n` rows of (q1, q2, qdot1, qdot2) noise.
+
+        Parameters
+        ----------
+        n : int
+            Steps.
+        """
         return self.rng.standard_normal((n, 4)) * self.std
 
 
 def make_plant(sc):
+    """The simulated arm of scenario `sc` (disturbance, substeps, plant parameters, gravity).
+
+    Parameters
+    ----------
+    sc : haac.run.scenario.Scenario
+        The run.
+    """
     return Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps, p=sc.plant_p,
                      gravity="printed" if sc.model == "arm2-printed" else "corrected")
 
@@ -81,7 +95,7 @@ def _writable(d):
 
 def compiled_available():
     """numba is installed and has a place for its cache (NUMBA_CACHE_DIR, or the __pycache__
-    next to haac.sim.fast). Without a cache every process would compile the loop again
+    next to haac.run.fast). Without a cache every process would compile the loop again
     (seconds; minutes in the emulated HIL guest, whose tree is read-only): the Python loop,
     which gives the same run, is used instead. Checked without importing numba."""
     global _compiled_ok
@@ -97,8 +111,9 @@ def compiled_applies(link, on_step=None, realtime=False):
 
 
 # eq. (23) as TrajSet fields (joint, field, value): amp, freq, phase, offset, rate
-PAPER_TRAJ = [(0, 1, 1.0), (0, 2, 1.0), (0, 3, 0.0), (0, 4, 0.0), (0, 5, 0.0),
-              (1, 1, 1.0), (1, 2, 1.0), (1, 3, math.pi / 2), (1, 4, 0.0), (1, 5, 0.0)]
+PAPER_TRAJ = [(j, field_id, value) for j, phase in ((0, 0.0), (1, math.pi / 2))
+              for field_id, value in ((frames.TRAJ_AMP, 1.0), (frames.TRAJ_FREQ, 1.0), (frames.TRAJ_PHASE, phase),
+                                      (frames.TRAJ_OFFSET, 0.0), (frames.TRAJ_RATE, 0.0))]
 
 
 def configure(link, sc, telem_decimation=1, traj=PAPER_TRAJ):
@@ -119,7 +134,7 @@ def configure_with_drive(link, sc, telem_decimation=1, traj=PAPER_TRAJ, timeout_
     the same frames, by the DBC's names (``haac hil`` configures so; python-can and cantools load
     on the first call)."""
     from haac.drive import Drive
-    from haac.drive.linkbus import LinkBus
+    from haac.link.bus import LinkBus
     from haac.proto import load_db
 
     db = load_db()
@@ -155,7 +170,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
         maybe_timeout_s=0.5, loop="auto", configure_fn=None):
     """Run scenario sc over link; returns (data array [steps x COLUMNS], info).
 
-    loop: "python" (the reference), "compiled" (haac.sim.fast; UsageError where it does not
+    loop: "python" (the reference), "compiled" (haac.run.fast; UsageError where it does not
     apply or numba is missing) or "auto" (compiled where it applies, else Python);
     info["loop"] says which ran. configure_fn: what brings the drive to RUN (default
     ``configure``; ``configure_with_drive`` for the public API), for either loop.
@@ -181,7 +196,7 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
                                  "(NUMBA_CACHE_DIR)")
         else:
             try:
-                from haac.sim import fast
+                from haac.run import fast
             except ImportError as e:
                 if not (e.name or "").startswith(("numba", "llvmlite")):
                     raise
@@ -223,6 +238,7 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
     recv = link.recv
     send = link.send
     id1, id2 = frames.SENSOR_IDS
+    run_state = frames.STATE_RUN
     tau_held = (0.0, 0.0)
     latency = np.full(n, np.nan) if realtime else None
     lateness = np.zeros(n) if realtime else None
@@ -282,7 +298,7 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
                 continue
             if fid == frames.TORQUE_ID:
                 t1, t2, tseq, state, _s1, _s2, cfault = dec_t(data)
-                if state != 2 or cfault:
+                if state != run_state or cfault:
                     raise HaacError(f"step {k}: drive left RUN (state {state}, control fault {cfault})")
                 if tseq != seq:
                     if ((seq - tseq) & 0xFF) < 128:  # an older step's torque, arriving late

@@ -6,21 +6,11 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from haac.plant.arm2 import P_TRUE
+from haac.proto.frames import CONTROLLERS, PARAM, PRESETS
 
-CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}
-PRESETS = {"paper": 0, "production": 1}
 NUMERICS = ("float", "fixed")
 NUMERIC_ID = {"float": "f32", "fixed": "q16"}
 MODELS = {"arm2": 0, "arm2-printed": 1, "rig1": 2}
-
-# ParamId values of firmware/proto/haac.dbc (value table of ParamSet.ParamId)
-PARAM = {
-    "period_us": 1, "features": 2, "lambda": 3, "adapt_gain": 4, "p_hat0": 5, "p_min": 6, "p_max": 7,
-    "torque_max_nm": 8, "q_limit_rad": 9, "qdot_limit_rad_s": 10, "qddot_limit_rad_s2": 11, "kf": 12,
-    "kappa1": 13, "kappa2_scale": 14, "kappa2_delta": 15, "kappa2_window_s": 16, "kappa2_max": 17,
-    "kappa2_source": 18, "qddot_filter_hz": 19, "z_max_nm": 20, "st_inertia_kgm2": 21, "kp": 22,
-    "kd": 23, "smac_pbar": 24, "smac_phi_offset": 25, "smac_zeta_offset": 26,
-}
 
 # The two readings of eq. (9): P-hat' = -Gamma^-1 Phi^T s (literal, gain 1/5)
 # or -Gamma Phi^T s (gain 5).
@@ -35,6 +25,37 @@ def is_arm(p):
 
 @dataclass
 class Scenario:
+    """One run: what the drive runs and the world it runs in; bad values raise ValueError.
+
+    Parameters
+    ----------
+    controller : {"haac", "pdac", "smac"}
+        The control law.
+    disturbance : int
+        0 none, 1-3 eqs. (26)-(28).
+    duration_s, rate_hz : float
+        Length of the run and control rate.
+    numeric : {"float", "fixed"}
+        The drive's numeric backend.
+    preset : {"paper", "production"}
+        The controller's parameter preset.
+    model : {"arm2", "arm2-printed", "rig1"}
+        The plant model.
+    adapt : {"literal", "gamma"}
+        The reading of eq. (9).
+    substeps : int
+        RK4 substeps per control period.
+    delay : bool
+        One period of measurement delay.
+    params : list of (str, int, float)
+        Extra parameters (name as ``haac sim --param``, index, value).
+    plant_error_pct : tuple of float
+        The plant's P is P_TRUE * (1 + error / 100); the controller is not told.
+    q_noise_rad, qdot_noise_rad_s : float
+        Standard deviations of white Gaussian noise on each measured sample.
+    seed : int
+        Seed of the noise.
+    """
     controller: str = "haac"
     disturbance: int = 1
     duration_s: float = 10.0
@@ -82,18 +103,22 @@ class Scenario:
 
     @property
     def noisy(self):
+        """Whether the measured samples get noise."""
         return self.q_noise_rad > 0.0 or self.qdot_noise_rad_s > 0.0
 
     @property
     def period_us(self):
+        """The control period, microseconds (as the drive takes it)."""
         return int(round(1e6 / self.rate_hz))
 
     @property
     def h(self):
+        """The control period, seconds."""
         return self.period_us * 1e-6
 
     @property
     def steps(self):
+        """Control steps of the run."""
         return int(round(self.duration_s / self.h))
 
     def param_frames(self):
@@ -107,9 +132,11 @@ class Scenario:
         return out
 
     def label(self):
+        """A short name of the run (controller, disturbance, backend)."""
         return f"{self.controller}-d{self.disturbance}-{self.numeric}"
 
     def as_dict(self):
+        """The scenario as JSON-ready values, with the derived period and adaptation gain."""
         d = asdict(self)
         d["period_us"] = self.period_us
         d["adapt_gain"] = ADAPT_READINGS[self.adapt]

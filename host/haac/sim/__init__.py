@@ -1,3 +1,3 @@
-"""Runs of the drive against the simulated plant: scenario, loop, metrics,
-outputs. The same loop serves software-in-the-loop (the drive in-process) and
-hardware-in-the-loop (the drive as a process on CAN)."""
+"""What is made of runs (haac.run) of the drive against the simulated plant: metrics,
+outputs and plots, the paper's reproduction, the robustness of its claims, the
+section IV rig, the loop's performance."""

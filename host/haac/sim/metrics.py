@@ -2,13 +2,28 @@
 
 import numpy as np
 
-from haac.sim.runner import COLUMNS
+from haac.run.runner import COLUMNS
 
 IDX = {c: i for i, c in enumerate(COLUMNS)}
 TAIL_S = 2.0  # the end of a run for max_abs_error_last_2s_rad (claim C6)
 
 
 def compute(data, info, scenario):
+    """The metrics of a run: tracking errors, torques, P-hat, timing.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        The run's rows, columns haac.run.runner.COLUMNS.
+    info : dict
+        What haac.run.runner.run returned with it.
+    scenario : haac.run.scenario.Scenario
+        The run.
+
+    Returns
+    -------
+    dict
+    """
     t = data[:, IDX["t_s"]]
     e = data[:, [IDX["e1_rad"], IDX["e2_rad"]]]
     tau = data[:, [IDX["tau1_nm"], IDX["tau2_nm"]]]

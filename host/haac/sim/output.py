@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 from haac.sim import plots
-from haac.sim.runner import COLUMNS
+from haac.run.runner import COLUMNS
 
 
 def write_csv(path, data):

@@ -10,9 +10,10 @@ import json
 import math
 
 from haac.sim import metrics as metricsmod
-from haac.sim import output, plots, runner
-from haac.sim.link import SilLink
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.sim import output, plots
+from haac.link import SilLink
+from haac.run.scenario import Scenario
 
 READINGS = ("literal", "gamma")
 NUMERICS = ("float", "fixed")
@@ -90,6 +91,22 @@ def judge_metrics(H, P, S, H2, H3):
 
 
 def run_all(duration_s=10.0, rate_hz=800.0, progress=True, log=print):
+    """Every run of the paper's section III (each case and controller), in order.
+
+    Parameters
+    ----------
+    duration_s, rate_hz : float
+        Length of each run and control rate.
+    progress : bool
+        Show a progress bar per run.
+    log : callable
+        Where the one line per run goes.
+
+    Returns
+    -------
+    dict
+        The runs by case and controller.
+    """
     runs = {}
     todo = scenarios(duration_s, rate_hz)
     for i, (case, key, sc) in enumerate(todo):
@@ -190,4 +207,11 @@ def _markdown(runs, verdicts, score, figs):
 
 
 def dumps(summary):
+    """The summary as sorted, indented JSON text.
+
+    Parameters
+    ----------
+    summary : dict
+        The paper's summary.
+    """
     return json.dumps(summary, indent=2, sort_keys=True)

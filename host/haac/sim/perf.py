@@ -22,12 +22,12 @@ import time
 import numpy as np
 from numba import njit
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.drive.sil import exchange_pointer
 from haac.plant.arm2 import rk4
-from haac.sim import fast, runner
-from haac.sim.link import SilLink
-from haac.sim.runner import COLUMNS, configure
+from haac.run import fast, runner
+from haac.link import SilLink
+from haac.run.runner import COLUMNS, configure
 
 _C = {c: i for i, c in enumerate(COLUMNS)}
 
@@ -147,9 +147,9 @@ class _NoBar:
 _COMPILE_PROBE = r"""
 import json, time
 t0 = time.perf_counter()
-from haac.sim import fast, runner
-from haac.sim.link import SilLink
-from haac.sim.scenario import Scenario
+from haac.run import fast, runner
+from haac.link import SilLink
+from haac.run.scenario import Scenario
 t1 = time.perf_counter()
 sc = Scenario(duration_s=0.01)
 runner.run(sc, SilLink(sc), progress=False, loop="compiled")

@@ -3,7 +3,7 @@
 from matplotlib.figure import Figure
 
 from haac.plant.arm2 import P_TRUE
-from haac.sim.runner import COLUMNS
+from haac.run.runner import COLUMNS
 
 I = {c: i for i, c in enumerate(COLUMNS)}
 

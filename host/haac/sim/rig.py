@@ -13,13 +13,14 @@ import time
 
 import numpy as np
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.errors import HaacError
 from haac.plant.rig import RigPlant
 from haac.progress import Progress
-from haac.sim import link as linkmod
-from haac.sim import runner
-from haac.sim.scenario import CONTROLLERS, Scenario
+from haac import link as linkmod
+from haac.run import runner
+from haac.proto.frames import CONTROLLERS
+from haac.run.scenario import Scenario
 
 def joint_rate(rpm, ratio):
     """The joint's rate (rad/s) at motor speed `rpm` through a reducer of `ratio`."""
@@ -117,7 +118,7 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
             seq = k & 0xFF
             q, qd = plant.encoder()
             link.send(frames.ACCEL_IN_ID, frames.encode_accel_in(k, plant.accel_g()))
-            link.send(0x100, enc(q, qd, seq))
+            link.send(frames.SENSOR_IDS[0], enc(q, qd, seq))
             tau = None
             while tau is None:
                 f = link.recv(2.0)

@@ -58,9 +58,9 @@ def fingerprint() -> str:
         h = hashlib.sha256()
         h.update(Path(sil.build(sil.LIB_PATH)).read_bytes())
         pkg = Path(__file__).resolve().parents[1]
-        for rel in ("plant/arm2.py", "drive/frames.py", "drive/sil.py", "sim/runner.py", "sim/fast.py",
-                    "sim/link.py", "sim/metrics.py", "sim/scenario.py", "jitable.py", "sweep/worker.py",
-                    "sweep/spec.py"):
+        for rel in ("plant/arm2.py", "proto/frames.py", "drive/sil.py", "run/runner.py", "run/fast.py",
+                    "link/base.py", "link/sil.py", "sim/metrics.py", "run/scenario.py", "jitable.py",
+                    "sweep/worker.py", "sweep/spec.py"):
             h.update((pkg / rel).read_bytes())
         _fingerprint = h.hexdigest()[:16]
     return _fingerprint

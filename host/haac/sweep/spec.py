@@ -24,7 +24,7 @@ import numpy as np
 
 from haac.errors import UsageError
 from haac.plant.arm2 import P_TRUE
-from haac.sim.scenario import ADAPT_READINGS, CONTROLLERS, NUMERICS, PARAM, PRESETS, Scenario, is_arm
+from haac.run.scenario import ADAPT_READINGS, CONTROLLERS, NUMERICS, PARAM, PRESETS, Scenario, is_arm
 
 MAX_RUNS = 10**6  # more than this needs --yes
 

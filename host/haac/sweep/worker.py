@@ -17,9 +17,9 @@ import time
 
 from haac.errors import HaacError, one_line
 from haac.sim import metrics as metricsmod
-from haac.sim import runner
-from haac.sim.link import SilLink
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.link import SilLink
+from haac.run.scenario import Scenario
 from haac.sweep.run import fingerprint, flatten_metrics, worker_name
 from haac.sweep.spec import scenario
 

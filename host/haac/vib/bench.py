@@ -56,6 +56,13 @@ GOAL_FLEET_SCALING = 1.8
 
 
 def add_arguments(parser):
+    """The options of ``haac bench vib``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     parser.add_argument("--hours", type=float, default=24.0, help="recording length (default 24 h)")
     parser.add_argument("--cases", default=",".join(CASES),
                         help="comma-separated subset of memory,npy,csv (default all)")
@@ -77,6 +84,15 @@ def add_arguments(parser):
 
 
 def recording(hours, fs_hz):
+    """A synthetic recording of `hours` over the benchmark's speeds.
+
+    Parameters
+    ----------
+    hours : float
+        Its length.
+    fs_hz : float
+        Its sample rate.
+    """
     from haac.vib import synth
 
     seg_s = hours * 3600.0 / len(SPEEDS)
@@ -225,6 +241,18 @@ def _run_child(case, path, args):
 
 
 def run(args):
+    """Run the benchmark cases and print their throughput.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from haac.errors import UsageError
     from haac.vib import synth
     from haac.vib.chain import ChainConfig
@@ -399,6 +427,18 @@ def _print(res):
 
 
 def main(argv=None):
+    """``haac bench vib`` as a program of its own.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: sys.argv).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from haac.errors import HaacError
 
     p = argparse.ArgumentParser(prog="haac bench vib", description=__doc__.split("\n\n")[0])

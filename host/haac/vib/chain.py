@@ -96,6 +96,7 @@ class ChainConfig:
     psd_resolution_hz: float = 0.5  # Welch segments: the shortest power of two with fs / n below this
 
     def validate(self):
+        """Raise UsageError on a setting no chain can use (one line naming it)."""
         if not (math.isfinite(self.fs_hz) and self.fs_hz > 0):
             raise UsageError(f"sample rate must be positive, got {self.fs_hz:g} Hz")
         if self.fs_hz > MAX_FS_HZ:
@@ -137,23 +138,28 @@ class ChainConfig:
 
     @property
     def edge_auto_s(self):
+        """The filter's settling edge when not set: 1.5 order / high-pass frequency, seconds."""
         return 1.5 * self.order / self.highpass_hz
 
     @property
     def edge_n(self):
+        """Samples dropped at each edge of a segment."""
         s = self.edge_auto_s if self.edge_s is None else self.edge_s
         return int(math.ceil(s * self.fs_hz - 1e-6))
 
     @property
     def settle_n(self):
+        """Samples skipped after a speed change."""
         return int(math.ceil(self.settle_s * self.fs_hz - 1e-6))
 
     @property
     def min_rms_n(self):
+        """The fewest samples an RMS is computed over."""
         return max(int(math.ceil(self.min_rms_s * self.fs_hz - 1e-6)), 1)
 
     @property
     def block_n(self):
+        """Samples per processing block."""
         if self.block_s is None:
             return 1 << 19
         return int(round(self.block_s * self.fs_hz))
@@ -182,6 +188,7 @@ class ChainConfig:
         }
 
     def as_dict(self):
+        """The settings as JSON-ready values."""
         return {
             "fs_hz": self.fs_hz,
             "highpass_hz": self.highpass_hz,

@@ -191,6 +191,15 @@ def _fmt(x, d=4):
 
 
 def render_summary(results, settings):
+    """The fleet summary as Markdown.
+
+    Parameters
+    ----------
+    results : list of dict
+        One per recording.
+    settings : dict
+        The chain and severity settings.
+    """
     from haac.vib import report
 
     joints = ordered(results)
@@ -288,6 +297,15 @@ def table(results):
 
 
 def trend_figure(results, settings):
+    """The trend of each joint's worst velocity RMS as a PNG (bytes).
+
+    Parameters
+    ----------
+    results : list of dict
+        One per recording.
+    settings : dict
+        The chain and severity settings.
+    """
     from haac.vib.figures import ZONE_COLORS, _figure, _png
 
     joints = {j: [r for r in rs if not r["error"] and r["summary"]["max_velocity_mm_s"] is not None]
@@ -320,6 +338,17 @@ def trend_figure(results, settings):
 
 
 def settings_of(cfg, machine_class, zone_limits):
+    """The settings that go into the fleet's outputs.
+
+    Parameters
+    ----------
+    cfg : haac.vib.chain.ChainConfig
+        The chain.
+    machine_class : str
+        The severity class.
+    zone_limits : str or None
+        Zone limits given instead of the class's.
+    """
     from haac.vib import severity
 
     sev = severity.limits_for(machine_class, zone_limits)
@@ -328,6 +357,17 @@ def settings_of(cfg, machine_class, zone_limits):
 
 
 def write(out, results, settings):
+    """Write the fleet's table (Parquet, CSV), summary and plots into `out`.
+
+    Parameters
+    ----------
+    out : haac.outdir.OutputDir
+        The output directory.
+    results : list of dict
+        One per recording.
+    settings : dict
+        The chain and severity settings.
+    """
     import pyarrow.parquet as pq
 
     pq.write_table(table(results), str(out.file("fleet.parquet")), compression="zstd")
@@ -340,6 +380,13 @@ def write(out, results, settings):
 
 
 def compile_pattern(text):
+    """The regular expression of `text`; a bad one is a UsageError.
+
+    Parameters
+    ----------
+    text : str
+        The pattern.
+    """
     try:
         p = re.compile(text)
     except re.error as e:

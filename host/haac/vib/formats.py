@@ -49,6 +49,7 @@ class CanLogReader(_Reader):
         self.kind = self.path.suffix.lower().lstrip(".")
 
     def info(self):
+        """What the reader knows of the file, with its container."""
         d = super().info()
         d["container"] = self.kind
         return d
@@ -132,6 +133,7 @@ class MdfReader(_Reader):
         self.layout = None
 
     def info(self):
+        """What the reader knows of the file, with its channel layout."""
         d = super().info()
         d["layout"] = self.layout
         return d

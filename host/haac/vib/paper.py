@@ -45,6 +45,13 @@ _CONTROLLER_ROLE = {"PDAC": "pdac", "HAAC": "haac"}
 
 
 def role_of_label(label):
+    """The controller a recording's label names ("haac", "pdac", ...), or None.
+
+    Parameters
+    ----------
+    label : str
+        The label.
+    """
     low = label.lower()
     if any(k in low for k in ("pdac", "pd-ac", "pd_ac")):
         return "pdac"

@@ -68,7 +68,7 @@ from pathlib import Path
 
 import numpy as np
 
-from haac.drive.frames import ACCEL_NO_SAMPLE  # an AccelBatch slot without a sample
+from haac.proto.frames import ACCEL_NO_SAMPLE  # an AccelBatch slot without a sample
 from haac.errors import InputError, UsageError
 from haac.proto.codec import DBC_PATH, load_db
 
@@ -162,6 +162,13 @@ class Samples:
     lines: np.ndarray | None = None  # per-sample line (candump: three samples per line)
 
     def line(self, i):
+        """The file line of sample `i`.
+
+        Parameters
+        ----------
+        i : int
+            Index in the block.
+        """
         return int(self.lines[i]) if self.lines is not None else self.first_line + int(i)
 
 
@@ -329,6 +336,19 @@ class _StreamValidator:
 
 
 class CsvReader(_Reader):
+    """Samples from a CSV file (accel_g, optional speed), read in chunks.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    fs_hz : float, optional
+        The sample rate when the file has no time column.
+    speed_step_rpm : float
+        Resolution of the speed.
+    chunk_bytes : int
+        Bytes per read.
+    """
     FORMAT = "csv"
 
     def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, chunk_bytes=CHUNK_BYTES):
@@ -491,6 +511,19 @@ class CsvReader(_Reader):
 
 
 class NpyReader(_Reader):
+    """Samples from a .npy array, read in blocks of rows.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    fs_hz : float, optional
+        The sample rate.
+    speed_step_rpm : float
+        Resolution of the speed.
+    block_rows : int
+        Rows per read.
+    """
     FORMAT = "npy"
 
     def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, block_rows=NPY_BLOCK_ROWS):
@@ -592,6 +625,15 @@ class BatchDecoder:
         self.samples_per_frame = 3
 
     def raw(self, payload, name):
+        """The raw values of signal `name` in 64-bit payloads.
+
+        Parameters
+        ----------
+        payload : numpy.ndarray
+            uint64 payloads.
+        name : str
+            The signal.
+        """
         start, length, signed, _, _ = self.fields[name]
         v = (payload >> np.uint64(start)) & np.uint64((1 << length) - 1)
         v = v.astype(np.int64)
@@ -600,6 +642,15 @@ class BatchDecoder:
         return v
 
     def value(self, payload, name):
+        """The physical values of signal `name` (raw * scale + offset).
+
+        Parameters
+        ----------
+        payload : numpy.ndarray
+            uint64 payloads.
+        name : str
+            The signal.
+        """
         _, _, _, scale, offset = self.fields[name]
         return self.raw(payload, name) * scale + offset
 
@@ -759,6 +810,13 @@ class FrameDecoder:
         return Samples(acc, np.repeat(fseg, 3)[keep], int(fl[0]), lines=np.repeat(fl, 3)[keep])
 
     def finish(self, last_line=None):
+        """End of the log: the last block; no accelerometer frame at all is an error.
+
+        Parameters
+        ----------
+        last_line : int, optional
+            The log's last line, for the message.
+        """
         r = self.r
         if r.n_samples == 0:
             raise r.error(f"no {ACCEL_MSG} frames in the log", last_line if last_line else None)
@@ -769,6 +827,21 @@ class FrameDecoder:
 
 
 class CandumpReader(_Reader):
+    """Samples from a candump log of AccelBatch and SegmentInfo frames (decoded by the DBC).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The log.
+    fs_hz : float, optional
+        The sample rate (default the drive's).
+    speed_step_rpm : float
+        Resolution of the speed.
+    dbc_path : str or pathlib.Path, optional
+        Another DBC.
+    chunk_lines : int
+        Lines per read.
+    """
     FORMAT = "candump"
 
     def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, dbc_path=None, chunk_lines=1 << 17):
@@ -840,6 +913,13 @@ _EXTENSIONS = {".csv": "csv", ".npy": "npy", ".log": "candump", ".candump": "can
 
 
 def detect_format(path):
+    """The format of `path` from its extension, else from its first bytes.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    """
     p = Path(path)
     fmt = _EXTENSIONS.get(p.suffix.lower())
     if fmt:
@@ -858,6 +938,21 @@ def detect_format(path):
 
 
 def open_reader(path, fmt="auto", fs_hz=None, speed_step_rpm=0.1, dbc_path=None):
+    """A reader of the recording `path`; a missing or unreadable file is an InputError.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The recording.
+    fmt : str
+        Its format, or "auto".
+    fs_hz : float, optional
+        The sample rate where the file has none.
+    speed_step_rpm : float
+        Resolution of the speed.
+    dbc_path : str or pathlib.Path, optional
+        Another DBC for candump logs.
+    """
     if not os.path.isfile(path):
         raise InputError(str(path), "no such file" if not os.path.exists(path) else "not a regular file")
     if not os.access(path, os.R_OK):

@@ -102,6 +102,15 @@ def speed_rows(file_results, check_spectrum=False, limits=None, n_peaks=spectrum
 
 
 def summarize(rows, ddof=1):
+    """Table 2's columns over the speeds of one recording.
+
+    Parameters
+    ----------
+    rows : list of dict
+        One per speed.
+    ddof : int
+        Delta degrees of freedom of the variances.
+    """
     n = len(rows)
     out = {"n_speeds": n, "speed_min_rpm": None, "speed_max_rpm": None, "mean_accel_g": None,
            "var_accel_g2": None, "mean_disp_mm": None, "var_disp_mm2": None, "variance_ddof": ddof,
@@ -255,6 +264,13 @@ def _pct(a, b):
 
 
 def integration_text(name):
+    """The sentence of the report that names integration `name`.
+
+    Parameters
+    ----------
+    name : str
+        "trapezoid" or "corrected".
+    """
     return {"trapezoid": "trapezoid integration",
             "corrected": "trapezoid integration, corrected (its loss x/tan(x), x = pi f / fs, removed per segment with the "
                          "exact-to-trapezoid power ratio over the segment's spectrum)",
@@ -262,6 +278,13 @@ def integration_text(name):
 
 
 def severity_text(s):
+    """The report's sentence on the severity zones.
+
+    Parameters
+    ----------
+    s : dict
+        The report's settings.
+    """
     sev = s["severity"]
     lim = sev["limits_mm_s"]
     return (f"Severity: zones A-D of the velocity RMS in the manner of ISO 10816-1 / ISO 20816-1, machine class "
@@ -272,6 +295,13 @@ def severity_text(s):
 
 
 def psd_text(s):
+    """The report's sentence on the spectra.
+
+    Parameters
+    ----------
+    s : dict
+        The report's settings.
+    """
     p = s["psd"]
     return (f"Spectra: Welch PSD per speed segment (after settling), Hann window, {p['nperseg']} samples "
             f"({p['resolution_hz']:.3g} Hz resolution, ENBW {p['enbw_hz']:.3g} Hz), 50 % overlap, mean removed per "
@@ -281,6 +311,13 @@ def psd_text(s):
 
 
 def peak_kind(pk):
+    """What a spectral peak is ("order 3", "fractional order 2.5", ...).
+
+    Parameters
+    ----------
+    pk : dict
+        The peak.
+    """
     if pk["integer_order"] is not None:
         return f"order {pk['integer_order']}"
     if pk.get("fractional_order") is not None:
@@ -291,6 +328,13 @@ def peak_kind(pk):
 
 
 def render_md(doc):
+    """The report as Markdown.
+
+    Parameters
+    ----------
+    doc : dict
+        The report.
+    """
     s = doc["settings"]
     b = s["band"]
     out = io.StringIO()
@@ -459,6 +503,13 @@ def _num(x):
 
 
 def render_table_csv(doc):
+    """Table 2 as CSV.
+
+    Parameters
+    ----------
+    doc : dict
+        The report.
+    """
     out = io.StringIO()
     wr = csv.writer(out, lineterminator="\n")
     cols = ["label", "controller", "n_speeds", "speed_min_rpm", "speed_max_rpm", "mean_accel_g", "var_accel_g2",
@@ -472,6 +523,13 @@ def render_table_csv(doc):
 
 
 def speed_columns(doc):
+    """The columns of speeds.csv for the report's settings.
+
+    Parameters
+    ----------
+    doc : dict
+        The report.
+    """
     cols = ["speed_rpm", "rms_accel_g", "rms_velocity_mm_s", "zone", "rms_disp_mm", "n_rms_samples", "rms_duration_s",
             "segments"]
     if doc["settings"]["integration"] == "corrected":
@@ -482,6 +540,13 @@ def speed_columns(doc):
 
 
 def render_speeds_csv(doc):
+    """The per-speed rows as CSV.
+
+    Parameters
+    ----------
+    doc : dict
+        The report.
+    """
     out = io.StringIO()
     wr = csv.writer(out, lineterminator="\n")
     cols = speed_columns(doc)
@@ -497,6 +562,13 @@ PEAK_COLUMNS = ["f_hz", "amp_g", "rms_g", "rms_vel_mm_s", "order", "integer_orde
 
 
 def render_peaks_csv(doc):
+    """The spectral peaks as CSV.
+
+    Parameters
+    ----------
+    doc : dict
+        The report.
+    """
     out = io.StringIO()
     wr = csv.writer(out, lineterminator="\n")
     wr.writerow(["label", "speed_rpm", "rank", *PEAK_COLUMNS])
@@ -536,6 +608,13 @@ def public(o):
 
 
 def render_json(doc):
+    """The report as JSON text.
+
+    Parameters
+    ----------
+    doc : dict
+        The report.
+    """
     return json.dumps(public(doc), indent=2, sort_keys=False, allow_nan=False) + "\n"
 
 

@@ -43,6 +43,7 @@ if TYPE_CHECKING:
 
 @dataclass
 class SegmentResult:
+    """The chain's sums over one speed segment of a recording."""
     meta: SegmentMeta
     n_samples: int               # all samples of the segment
     sums: np.ndarray             # chain sums over the RMS samples
@@ -53,9 +54,17 @@ class SegmentResult:
 
     @property
     def n_rms(self):
+        """The samples the RMS values are over."""
         return int(self.sums[N])
 
     def rms(self, slot):
+        """The RMS of chain output `slot` (nan without samples).
+
+        Parameters
+        ----------
+        slot : int
+            The output (acceleration, velocity, displacement).
+        """
         return float(np.sqrt(self.sums[slot] / self.sums[N])) if self.sums[N] > 0 else float("nan")
 
 
@@ -75,6 +84,13 @@ class SegmentProcessor:
         self.welch = spectrum.Welch(cfg.fs_hz, cfg.psd_nperseg)
 
     def feed(self, x):
+        """Process the next samples of the segment.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            Acceleration samples, g.
+        """
         self.n += len(x)
         if self.settle_left:
             k = min(self.settle_left, len(x))
@@ -95,6 +111,7 @@ class SegmentProcessor:
                 self.fill = keep
 
     def finish(self):
+        """Process what is buffered; returns the segment's result."""
         if self.fill > 2 * self.edge:
             self.sums += self.chain.process(self.buf[: self.fill], self.edge, self.edge)
         self.fill = 0
@@ -122,6 +139,7 @@ class _Skipper:
 
 @dataclass
 class FileResult:
+    """The results of one recording: its segments, reader information and chain settings."""
     path: str
     reader_info: dict
     cfg: ChainConfig
@@ -130,6 +148,7 @@ class FileResult:
 
     @property
     def controller(self):
+        """The controller the recording names, or None."""
         return self.reader_info.get("controller")
 
 

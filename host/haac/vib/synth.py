@@ -34,6 +34,7 @@ from haac.vib import G0_M_S2
 
 @dataclass
 class Segment:
+    """One speed of a synthetic recording: speed, length and tones (frequency, amplitude, phase)."""
     speed_rpm: float
     duration_s: float
     tones: list  # [(freq_hz, amp_g, phase_rad)]
@@ -41,6 +42,7 @@ class Segment:
 
 @dataclass
 class Recording:
+    """A synthetic accelerometer recording: sample rate, segments, drift and noise."""
     fs_hz: float = 800.0
     segments: list = field(default_factory=list)
     drift_offset_g: float = 0.0
@@ -54,9 +56,17 @@ class Recording:
 
     @property
     def n_samples(self):
+        """Samples of the whole recording."""
         return sum(self.seg_n(s) for s in self.segments)
 
     def seg_n(self, seg):
+        """Samples of segment `seg`.
+
+        Parameters
+        ----------
+        seg : Segment
+            The segment.
+        """
         return int(round(seg.duration_s * self.fs_hz))
 
     def analytic(self):
