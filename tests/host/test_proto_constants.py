@@ -1,6 +1,6 @@
 """Protocol constants come only from haac.proto: outside it, no module of the package writes
 a frame identifier of the DBC as a hexadecimal literal, or a table of a DBC value table's
-numbers by name (``{"haac": 0, "pdac": 1}``, ``{"kf": 12, ...}``); they import haac.proto.frames
+numbers by name (``{"haac": 0, "pdac": 1}``, ``{0: "HAAC", ...}``, ``{"kf": 12, ...}``); they import haac.proto.frames
 (whose tables tests/host/test_protocol.py checks against the DBC)."""
 
 import ast
@@ -34,9 +34,13 @@ def violations(rel, text, ids, tables):
             if src.lower().startswith("0x"):
                 out.append(f"{rel}:{node.lineno}: frame id {src} (use haac.proto.frames)")
         elif isinstance(node, ast.Dict) and len(node.keys) >= 2:
-            pairs = {(_norm(k.value), v.value) for k, v in zip(node.keys, node.values, strict=True)
-                     if isinstance(k, ast.Constant) and isinstance(k.value, str)
-                     and isinstance(v, ast.Constant) and type(v.value) is int}
+            pairs = set()
+            for k, v in zip(node.keys, node.values, strict=True):
+                if isinstance(k, ast.Constant) and isinstance(v, ast.Constant):
+                    if type(k.value) is int and isinstance(v.value, str):
+                        k, v = v, k  # {0: "HAAC", ...}
+                    if isinstance(k.value, str) and type(v.value) is int:
+                        pairs.add((_norm(k.value), v.value))
             if any(len(pairs & t) >= 2 for t in tables):
                 out.append(f"{rel}:{node.lineno}: a DBC value table retyped (use haac.proto.frames)")
     return out
@@ -62,4 +66,5 @@ def test_the_check_sees_a_retyped_constant():
     assert violations("x.py", "TORQUE_ID = 0x110\n", ids, tables)
     assert violations("x.py", 'CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}\n', ids, tables)
     assert violations("x.py", 'PARAM = {"period_us": 1, "kf": 12}\n', ids, tables)
+    assert violations("x.py", 'NAMES = {0: "HAAC", 1: "PDAC", 2: "SMAC"}\n', ids, tables)
     assert not violations("x.py", 'MODELS = {"arm2": 0, "arm2-printed": 1, "rig1": 2}\nN = 256\n', ids, tables)

@@ -163,10 +163,10 @@ def test_python_constants_match_value_tables():
     # the controllers' numbers (Heartbeat.Controller; SegmentInfo.Controller and SelectController's Arg
     # use the same) as the simulator and the vib readers name them
     from haac.proto.frames import CONTROLLERS
-    from haac.vib import readers
     assert {k.upper(): v for k, v in CONTROLLERS.items()} == {v: k for k, v in value_table("Heartbeat",
                                                                                            "Controller").items()}
-    assert readers.CONTROLLERS == value_table("Heartbeat", "Controller")
+    assert value_table("SegmentInfo", "Controller") == value_table("Heartbeat", "Controller")
+    assert value_table("TelemStatus", "Controller") == value_table("Heartbeat", "Controller")
 
 
 def test_refusals_name_the_dbc_value_tables():

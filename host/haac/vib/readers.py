@@ -75,7 +75,6 @@ from haac.proto.codec import DBC_PATH, load_db
 ACCEL_RATE_HZ = 800.0  # AccelBatch sample rate (DBC comment of message 0x140)
 ACCEL_MSG = "AccelBatch"
 SEGMENT_MSG = "SegmentInfo"
-CONTROLLERS = {0: "HAAC", 1: "PDAC", 2: "SMAC"}  # SegmentInfo.Controller
 REQUIRED_COLUMNS = ("t_s", "accel_g", "speed_rpm")
 CHUNK_BYTES = 8 << 20
 NPY_BLOCK_ROWS = 1 << 18
@@ -685,6 +684,7 @@ class FrameDecoder:
         self.r = reader
         self.dec = BatchDecoder(db)
         self.seg_msg = db.get_message_by_name(SEGMENT_MSG)
+        self.controller_names = self.seg_msg.get_signal_by_name("Controller").choices or {}
         self.accel_id = self.dec.frame_id
         self.segment_id = self.seg_msg.frame_id
         self.hex = hex_payloads  # candump: payloads as ASCII hex, decoded in one go
@@ -734,7 +734,7 @@ class FrameDecoder:
         speed = float(m["MotorSpeed"])
         if not math.isfinite(speed) or speed < 0:
             raise self._err(f"unknown speed: {SEGMENT_MSG}.MotorSpeed = {speed!r}", line)
-        ctrl = CONTROLLERS.get(int(m["Controller"]), str(m["Controller"]))
+        ctrl = str(self.controller_names.get(int(m["Controller"]), m["Controller"]))  # the DBC's value table
         if self.controller is None:
             self.controller = ctrl
             self.r.controllers.append(ctrl)
