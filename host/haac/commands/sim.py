@@ -2,10 +2,7 @@
 
 from haac.commands.common import add_scenario_arguments, scenario_from_args
 from haac.outdir import OutputDir, check_writable_parent
-from haac.sim import metrics as metricsmod
-from haac.run import runner
-from haac.sim import output
-from haac.link import SilLink
+from haac.run import LOOPS
 
 NAME = "sim"
 HELP = "simulate the 2-link arm with the firmware's controller (in-process, same frames as on CAN)"
@@ -27,7 +24,7 @@ def add_arguments(p):
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created; replaced files only)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--loop", choices=runner.LOOPS, default="auto",
+    p.add_argument("--loop", choices=LOOPS, default="auto",
                    help="the host loop: compiled (numba, the fast one), python (the reference; the same run "
                         "to the bit) or auto (compiled where numba is installed; default)")
 
@@ -45,6 +42,12 @@ def run(args):
     int
         The exit status.
     """
+    # imported here, not for --help: numpy, the drive library and matplotlib take seconds
+    from haac.link import SilLink
+    from haac.run import runner
+    from haac.sim import metrics as metricsmod
+    from haac.sim import output
+
     sc = scenario_from_args(args)
     check_writable_parent(args.out)
     with OutputDir(args.out) as out:  # created first: an unwritable DIR fails before the run

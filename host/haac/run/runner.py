@@ -25,6 +25,7 @@ from haac.errors import HaacError, UsageError
 from haac.jitable import jitable
 from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
+from haac.run import LOOPS
 from haac import link as linkmod
 from haac.proto.frames import CONTROLLERS, PRESETS
 
@@ -38,7 +39,6 @@ COLUMNS = ["t_s", "q1_rad", "q2_rad", "qd1_rad", "qd2_rad", "e1_rad", "e2_rad", 
            "kappa2_2"]
 
 
-LOOPS = ("auto", "compiled", "python")
 CHUNK = 4096  # steps per block of sensor noise (and per call of the compiled loop)
 
 
