@@ -14,9 +14,20 @@ from typing import TypeVar
 F = TypeVar("F", bound=Callable)
 
 MARKED: list[Callable] = []
+_registered: set[Callable] = set()
 
 
 def jitable(fn: F) -> F:
     """Mark ``fn`` for inlining into compiled code; returns ``fn`` itself."""
     MARKED.append(fn)
     return fn
+
+
+def register() -> None:
+    """Register every marked function with numba (once each), before compiling what calls them."""
+    from numba.extending import register_jitable
+
+    for fn in MARKED:
+        if fn not in _registered:
+            register_jitable(fn)
+            _registered.add(fn)

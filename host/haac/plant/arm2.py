@@ -14,6 +14,7 @@ its loop; ``Arm2Plant`` calls the same functions from Python.
 import math
 
 from haac.jitable import jitable
+from haac.plant.rk4 import rk4_step
 
 P_TRUE = (11.6052, 3.9570, 5.1441)  # (m1+m2) l1^2, m2 l2^2, m2 l1 l2 (kg m^2)
 G_MPS2 = 9.8
@@ -77,32 +78,32 @@ def accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2):
 
 
 @jitable
+def _stage_accel(args, stage, q1, q2, v1, v2):
+    """accel for rk4_step: args = (p1, p2, p3, printed, kind, tau1, tau2, st, ct, sh, ch, se, ce), the
+    time terms at the start, the midpoint and the end of the step."""
+    p1, p2, p3, printed, kind, tau1, tau2, st, ct, sh, ch, se, ce = args
+    if stage == 0:
+        return accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2)
+    if stage == 3:
+        return accel(p1, p2, p3, printed, kind, se, ce, q1, q2, v1, v2, tau1, tau2)
+    return accel(p1, p2, p3, printed, kind, sh, ch, q1, q2, v1, v2, tau1, tau2)
+
+
+@jitable
 def rk4(p1, p2, p3, printed, kind, substeps, t, q1, q2, v1, v2, tau1, tau2, h):
-    """``substeps`` RK4 steps over h seconds with the torque held; returns (t, q1, q2, v1, v2).
-    The disturbance's sin t, cos t are computed once per distinct t (the end of one substep
-    is the start of the next)."""
+    """``substeps`` RK4 steps (haac.plant.rk4) over h seconds with the torque held; returns
+    (t, q1, q2, v1, v2). The disturbance's sin t, cos t are computed once per distinct t (the end
+    of one substep is the start of the next)."""
     dt = h / substeps
     half = 0.5 * dt
-    sixth = dt / 6.0
     st, ct = time_terms(kind, t)
     for _ in range(substeps):
         th = t + half
         te = t + dt
         sh, ch = time_terms(kind, th)
         se, ce = time_terms(kind, te)
-        a1, a2 = accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2)
-        b1, b2 = accel(p1, p2, p3, printed, kind, sh, ch, q1 + half * v1, q2 + half * v2, v1 + half * a1,
-                       v2 + half * a2, tau1, tau2)
-        w1, w2 = v1 + half * a1, v2 + half * a2
-        c1, c2 = accel(p1, p2, p3, printed, kind, sh, ch, q1 + half * w1, q2 + half * w2, v1 + half * b1,
-                       v2 + half * b2, tau1, tau2)
-        x1, x2 = v1 + half * b1, v2 + half * b2
-        y1, y2 = v1 + dt * c1, v2 + dt * c2
-        d1, d2 = accel(p1, p2, p3, printed, kind, se, ce, q1 + dt * x1, q2 + dt * x2, y1, y2, tau1, tau2)
-        q1 += sixth * (v1 + 2.0 * w1 + 2.0 * x1 + y1)
-        q2 += sixth * (v2 + 2.0 * w2 + 2.0 * x2 + y2)
-        v1 += sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
-        v2 += sixth * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+        q1, q2, v1, v2 = rk4_step(_stage_accel, (p1, p2, p3, printed, kind, tau1, tau2, st, ct, sh, ch, se, ce),
+                                  q1, q2, v1, v2, dt)
         t = te
         st, ct = se, ce
     return t, q1, q2, v1, v2

@@ -29,11 +29,17 @@ quantised position. The accelerometer measures the circumferential
 acceleration r_s th2'' of the arm, plus white noise and a slow zero drift.
 """
 
+import hashlib
 import math
 import os
 from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
 
 import numpy as np
+
+from haac import jitable
+from haac.plant import rk4 as rk4mod
+from haac.plant.rk4 import rk4_step
 
 G_MPS2 = 9.80665
 ARCSEC_RAD = math.pi / (180.0 * 3600.0)
@@ -161,87 +167,70 @@ class RigParams:
 _K, _C, _J1, _J2, _B1, _GR, _FC, _FS, _VS, _FPOS, _PINS, _B2, _WC = range(13)
 
 
-def _rk4_period(x, prm, te, rip, tau_q, h, n):
-    """Advance x = [th1, th2, w1, w2, tau_m] by h seconds in n RK4 steps
-    with the quantised command tau_q held; returns th2'' at the end.
+@jitable.jitable
+def _accel(args, stage, q1, q2, v1, v2):
+    """The rig's (th1'', th2'') for rk4_step: args = (prm, te, rip, t_start, t_mid, t_end), the
+    shaft torque at the start, the midpoint and the end of the step.
 
     te, rip: rows (amplitude, order per th1 radian, phase) of the
-    transmission error (rad) and the motor ripple (N m). The shaft torque
-    tau_m follows tau_q through the current loop (exact first-order
-    response at each stage's time). Plain arithmetic on indexable
-    sequences: numba compiles it for float64 arrays, the interpreter runs
-    the same code on lists (Python floats are faster there than numpy's).
+    transmission error (rad) and the motor ripple (N m). Plain arithmetic on
+    indexable sequences: numba compiles it for float64 arrays, the
+    interpreter runs the same code on lists (Python floats are faster there
+    than numpy's).
     """
+    prm, te, rip, t_start, t_mid, t_end = args
     k, c, j1, j2 = prm[_K], prm[_C], prm[_J1], prm[_J2]
     b1, gr, fc, fs, vs = prm[_B1], prm[_GR], prm[_FC], prm[_FS], prm[_VS]
-    fpos, pins, b2, wc = prm[_FPOS], prm[_PINS], prm[_B2], prm[_WC]
+    fpos, pins, b2 = prm[_FPOS], prm[_PINS], prm[_B2]
+    tq = t_start if stage == 0 else (t_end if stage == 3 else t_mid)
+    e = 0.0
+    e_d = 0.0
+    for i in range(len(te)):
+        row = te[i]
+        arg = row[1] * q1 + row[2]
+        e += row[0] * math.sin(arg)
+        e_d += row[0] * row[1] * math.cos(arg)
+    r = 0.0
+    for i in range(len(rip)):
+        row = rip[i]
+        r += row[0] * math.sin(row[1] * q1 + row[2])
+    ts = k * (q1 - q2 - e) + c * (v1 - v2 - e_d * v1)
+    u = v2 / vs
+    level = fc
+    if u * u < 50.0:
+        level += (fs - fc) * math.exp(-u * u)
+    level *= 1.0 + fpos * math.cos(pins * q1 + 0.5)
+    u *= 20.0  # the sign, smoothed over 1/20 of the Stribeck velocity
+    if u > 20.0:
+        sgn = 1.0
+    elif u < -20.0:
+        sgn = -1.0
+    else:
+        sgn = math.tanh(u)
+    a1 = (tq + r - ts - b1 * v1) / j1
+    a2 = (ts - level * sgn - b2 * v2 - gr * math.cos(q2)) / j2
+    return a1, a2
+
+
+@jitable.jitable
+def _rk4_period(x, prm, te, rip, tau_q, h, n):
+    """Advance x = [th1, th2, w1, w2, tau_m] by h seconds in n RK4 steps (haac.plant.rk4)
+    with the quantised command tau_q held; returns th2'' at the end.
+
+    The shaft torque tau_m follows tau_q through the current loop (exact
+    first-order response at each stage's time).
+    """
+    wc = prm[_WC]
     th1, th2, w1, w2, tm = x[0], x[1], x[2], x[3], x[4]
     dt = h / n
     decay = math.exp(-wc * dt)
     half = math.exp(-0.5 * wc * dt)
-    a2 = 0.0
-    for _ in range(n + 1):
-        t_start = tm
-        t_mid = tau_q + (tm - tau_q) * half
+    for _ in range(n):
         t_end = tau_q + (tm - tau_q) * decay
-        s_v1 = 0.0
-        s_v2 = 0.0
-        s_a1 = 0.0
-        s_a2 = 0.0
-        a1 = 0.0
-        a2 = 0.0
-        v1 = w1
-        v2 = w2
-        # the last pass (stage 0 only) evaluates th2'' at the end state
-        stages = 4 if _ < n else 1
-        for st in range(stages):
-            if st == 0:
-                q1, q2, v1, v2, tq = th1, th2, w1, w2, t_start
-            elif st == 1:
-                q1, q2, v1, v2, tq = th1 + 0.5 * dt * w1, th2 + 0.5 * dt * w2, w1 + 0.5 * dt * a1, w2 + 0.5 * dt * a2, t_mid
-            elif st == 2:
-                q1, q2, v1n, v2n, tq = th1 + 0.5 * dt * v1, th2 + 0.5 * dt * v2, w1 + 0.5 * dt * a1, w2 + 0.5 * dt * a2, t_mid
-                v1, v2 = v1n, v2n
-            else:
-                q1, q2, v1n, v2n, tq = th1 + dt * v1, th2 + dt * v2, w1 + dt * a1, w2 + dt * a2, t_end
-                v1, v2 = v1n, v2n
-            e = 0.0
-            e_d = 0.0
-            for i in range(len(te)):
-                row = te[i]
-                arg = row[1] * q1 + row[2]
-                e += row[0] * math.sin(arg)
-                e_d += row[0] * row[1] * math.cos(arg)
-            r = 0.0
-            for i in range(len(rip)):
-                row = rip[i]
-                r += row[0] * math.sin(row[1] * q1 + row[2])
-            ts = k * (q1 - q2 - e) + c * (v1 - v2 - e_d * v1)
-            u = v2 / vs
-            level = fc
-            if u * u < 50.0:
-                level += (fs - fc) * math.exp(-u * u)
-            level *= 1.0 + fpos * math.cos(pins * q1 + 0.5)
-            u *= 20.0  # the sign, smoothed over 1/20 of the Stribeck velocity
-            if u > 20.0:
-                sgn = 1.0
-            elif u < -20.0:
-                sgn = -1.0
-            else:
-                sgn = math.tanh(u)
-            a1 = (tq + r - ts - b1 * v1) / j1
-            a2 = (ts - level * sgn - b2 * v2 - gr * math.cos(q2)) / j2
-            wgt = 1.0 if (st == 0 or st == 3) else 2.0
-            s_v1 += wgt * v1
-            s_v2 += wgt * v2
-            s_a1 += wgt * a1
-            s_a2 += wgt * a2
-        if _ < n:
-            th1 += dt / 6.0 * s_v1
-            th2 += dt / 6.0 * s_v2
-            w1 += dt / 6.0 * s_a1
-            w2 += dt / 6.0 * s_a2
-            tm = t_end
+        th1, th2, w1, w2 = rk4_step(_accel, (prm, te, rip, tm, tau_q + (tm - tau_q) * half, t_end),
+                                    th1, th2, w1, w2, dt)
+        tm = t_end
+    _, a2 = _accel((prm, te, rip, tm, tm, tm), 0, th1, th2, w1, w2)
     x[0] = th1
     x[1] = th2
     x[2] = w1
@@ -264,12 +253,22 @@ def _cache_writable():
 
 
 def _compiled(f):
-    """f compiled by numba with an on-disk cache, or None where it cannot be."""
+    """f compiled by numba with an on-disk cache, or None where it cannot be. numba checks only
+    this file for changes: the compiled function closes over a hash of haac.plant.rk4, which it
+    inlines, so editing that compiles it again."""
     if not _cache_writable():
         return None
     try:
         import numba
-        return numba.njit(cache=True, nogil=True)(f)
+        jitable.register()
+        sources = hashlib.sha256(Path(rk4mod.__file__).read_bytes()).hexdigest()
+
+        def kernel(x, prm, te, rip, tau_q, h, n):
+            if len(sources) == 0:  # the hash is part of the cache key
+                return 0.0
+            return f(x, prm, te, rip, tau_q, h, n)
+
+        return numba.njit(cache=True, nogil=True)(kernel)
     except Exception:  # noqa: BLE001 - no numba, or no cache location (read-only tree)
         return None
 

@@ -22,19 +22,18 @@ from pathlib import Path
 
 import numpy as np
 from numba import njit
-from numba.extending import register_jitable
 
 from haac import jitable
 from haac.proto import frames
 from haac.drive.sil import SilDrive, exchange_pointer
 from haac.errors import HaacError
 from haac.plant import arm2
+from haac.plant import rk4 as rk4mod
 from haac.plant.arm2 import rk4
 from haac.run import runner
 from haac.run.runner import CHUNK, COLUMNS, desired
 
-for _fn in jitable.MARKED:
-    register_jitable(_fn)
+jitable.register()
 
 # outcome of a block of steps (status[0]); status[1] is the step
 OK, E_RANGE, E_NO_TORQUE, E_LEFT_RUN, E_SEQ, E_FAULT, E_QUEUE = range(7)
@@ -50,7 +49,7 @@ TELEM_PHAT_B_ID, TELEM_KAPPA2_ID = frames.TELEM_PHAT_B_ID, frames.TELEM_KAPPA2_I
 
 def _sources_hash():
     h = hashlib.sha256()
-    for mod in (arm2, frames, runner, jitable):
+    for mod in (arm2, rk4mod, frames, runner, jitable):
         h.update(Path(mod.__file__).read_bytes())
     return h.hexdigest()
 

@@ -58,7 +58,7 @@ def fingerprint() -> str:
         h = hashlib.sha256()
         h.update(Path(sil.build(sil.LIB_PATH)).read_bytes())
         pkg = Path(__file__).resolve().parents[1]
-        for rel in ("plant/arm2.py", "proto/frames.py", "drive/sil.py", "run/runner.py", "run/fast.py",
+        for rel in ("plant/arm2.py", "plant/rk4.py", "proto/frames.py", "drive/sil.py", "run/runner.py", "run/fast.py",
                     "link/base.py", "link/sil.py", "sim/metrics.py", "run/scenario.py", "jitable.py",
                     "sweep/worker.py", "sweep/spec.py"):
             h.update((pkg / rel).read_bytes())
