@@ -54,9 +54,12 @@ def disturbance(kind, st, ct, q1, q2, v1, v2):
 
 
 @jitable
-def accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2):
-    """qdd from eq. (1) for parameters P = (p1, p2, p3), G as printed or not; st, ct =
-    time_terms(kind, t)."""
+def accel(args, tt, q1, q2, v1, v2):
+    """qdd from eq. (1); args = (p1, p2, p3, printed, kind, tau1, tau2): parameters P, G as
+    printed or not, the disturbance, the torque; tt = (st, ct) = time_terms(kind, t). The
+    signature is rk4_step's."""
+    p1, p2, p3, printed, kind, tau1, tau2 = args
+    st, ct = tt
     c1 = math.cos(q1)
     s1 = math.sin(q1)
     c2 = math.cos(q2)
@@ -78,34 +81,22 @@ def accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2):
 
 
 @jitable
-def _stage_accel(args, stage, q1, q2, v1, v2):
-    """accel for rk4_step: args = (p1, p2, p3, printed, kind, tau1, tau2, st, ct, sh, ch, se, ce), the
-    time terms at the start, the midpoint and the end of the step."""
-    p1, p2, p3, printed, kind, tau1, tau2, st, ct, sh, ch, se, ce = args
-    if stage == 0:
-        return accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2)
-    if stage == 3:
-        return accel(p1, p2, p3, printed, kind, se, ce, q1, q2, v1, v2, tau1, tau2)
-    return accel(p1, p2, p3, printed, kind, sh, ch, q1, q2, v1, v2, tau1, tau2)
-
-
-@jitable
 def rk4(p1, p2, p3, printed, kind, substeps, t, q1, q2, v1, v2, tau1, tau2, h):
     """``substeps`` RK4 steps (haac.plant.rk4) over h seconds with the torque held; returns
     (t, q1, q2, v1, v2). The disturbance's sin t, cos t are computed once per distinct t (the end
     of one substep is the start of the next)."""
     dt = h / substeps
     half = 0.5 * dt
-    st, ct = time_terms(kind, t)
+    args = (p1, p2, p3, printed, kind, tau1, tau2)
+    t0 = time_terms(kind, t)
     for _ in range(substeps):
         th = t + half
         te = t + dt
-        sh, ch = time_terms(kind, th)
-        se, ce = time_terms(kind, te)
-        q1, q2, v1, v2 = rk4_step(_stage_accel, (p1, p2, p3, printed, kind, tau1, tau2, st, ct, sh, ch, se, ce),
-                                  q1, q2, v1, v2, dt)
+        tm = time_terms(kind, th)
+        t1 = time_terms(kind, te)
+        q1, q2, v1, v2 = rk4_step(accel, args, t0, tm, t1, q1, q2, v1, v2, dt)
         t = te
-        st, ct = se, ce
+        t0 = t1
     return t, q1, q2, v1, v2
 
 
@@ -146,8 +137,8 @@ class Arm2Plant:
     # -- dynamics -----------------------------------------------------------
     def accel(self, t, q1, q2, v1, v2, tau1, tau2):
         """qdd from eq. (1)."""
-        st, ct = time_terms(self.kind, t)
-        return accel(self.p1, self.p2, self.p3, self.printed, self.kind, st, ct, q1, q2, v1, v2, tau1, tau2)
+        return accel((self.p1, self.p2, self.p3, self.printed, self.kind, tau1, tau2), time_terms(self.kind, t),
+                     q1, q2, v1, v2)
 
     def energy(self):
         """Kinetic + potential energy (J) of the arm (for tests)."""

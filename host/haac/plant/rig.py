@@ -168,9 +168,8 @@ _K, _C, _J1, _J2, _B1, _GR, _FC, _FS, _VS, _FPOS, _PINS, _B2, _WC = range(13)
 
 
 @jitable.jitable
-def _accel(args, stage, q1, q2, v1, v2):
-    """The rig's (th1'', th2'') for rk4_step: args = (prm, te, rip, t_start, t_mid, t_end), the
-    shaft torque at the start, the midpoint and the end of the step.
+def _accel(args, tq, q1, q2, v1, v2):
+    """The rig's (th1'', th2'') for rk4_step: args = (prm, te, rip), tq the shaft torque.
 
     te, rip: rows (amplitude, order per th1 radian, phase) of the
     transmission error (rad) and the motor ripple (N m). Plain arithmetic on
@@ -178,11 +177,10 @@ def _accel(args, stage, q1, q2, v1, v2):
     interpreter runs the same code on lists (Python floats are faster there
     than numpy's).
     """
-    prm, te, rip, t_start, t_mid, t_end = args
+    prm, te, rip = args
     k, c, j1, j2 = prm[_K], prm[_C], prm[_J1], prm[_J2]
     b1, gr, fc, fs, vs = prm[_B1], prm[_GR], prm[_FC], prm[_FS], prm[_VS]
     fpos, pins, b2 = prm[_FPOS], prm[_PINS], prm[_B2]
-    tq = t_start if stage == 0 else (t_end if stage == 3 else t_mid)
     e = 0.0
     e_d = 0.0
     for i in range(len(te)):
@@ -225,12 +223,12 @@ def _rk4_period(x, prm, te, rip, tau_q, h, n):
     dt = h / n
     decay = math.exp(-wc * dt)
     half = math.exp(-0.5 * wc * dt)
+    args = (prm, te, rip)
     for _ in range(n):
         t_end = tau_q + (tm - tau_q) * decay
-        th1, th2, w1, w2 = rk4_step(_accel, (prm, te, rip, tm, tau_q + (tm - tau_q) * half, t_end),
-                                    th1, th2, w1, w2, dt)
+        th1, th2, w1, w2 = rk4_step(_accel, args, tm, tau_q + (tm - tau_q) * half, t_end, th1, th2, w1, w2, dt)
         tm = t_end
-    _, a2 = _accel((prm, te, rip, tm, tm, tm), 0, th1, th2, w1, w2)
+    _, a2 = _accel(args, tm, th1, th2, w1, w2)
     x[0] = th1
     x[1] = th2
     x[2] = w1
