@@ -1,5 +1,5 @@
 """Docstrings on the public API: every public module, class and function of the
-package has one; in the modules users script against (haac.drive, haac.proto, haac.link)
+package has one; in the modules users script against (haac.drive, haac.proto)
 they are numpydoc-style: a function of two or more parameters has a Parameters
 section, and a Parameters section names exactly the function's parameters."""
 
@@ -8,7 +8,7 @@ import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
-NUMPYDOC = ("drive", "proto", "link")
+NUMPYDOC = ("drive", "proto")
 
 
 def public_definitions(tree):

@@ -1,4 +1,4 @@
-"""haac.drive.Drive against the firmware in-process (haac.link.silbus.SilBus,
+"""haac.drive.Drive against the firmware in-process (haac.drive.silbus.SilBus,
 a python-can bus): requests and refusals by the DBC's names, a lockstep run
 equal to the simulator's, telemetry, the accelerometer, faults, and the
 context manager that disables. tests/hil/test_python_api.py runs the same
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from haac.drive import Drive, DriveError
-from haac.link.silbus import SilBus
+from haac.drive.silbus import SilBus
 from haac.plant.arm2 import Arm2Plant
 from haac.proto import load_db
 from haac.run import runner

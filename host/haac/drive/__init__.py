@@ -1,9 +1,10 @@
 """The firmware as the host sees it.
 
 ``Drive`` (haac.drive.device): one drive on a python-can bus as a Python object
-(docs/python-api.md); ``sil``: the in-process drive (ctypes) the simulator's loop
-drives directly; ``native``: where the firmware's native parts are. The ways to
-reach a drive are haac.link (``silbus.SilBus`` here is haac.link.silbus.SilBus).
+(docs/python-api.md); ``silbus.SilBus``: the in-process drive behind a python-can
+bus; ``sil``: the in-process drive (ctypes) the simulator's loop drives directly;
+``native``: where the firmware's native parts are. The host's links to a drive
+(frames as ``(id, bytes)``) are haac.link.
 """
 
 from __future__ import annotations

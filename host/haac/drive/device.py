@@ -147,7 +147,7 @@ class Drive:
     ----------
     bus : can.BusABC
         Any python-can bus the drive is on (``can.Bus(interface="socketcan", channel="vcan0")``,
-        `haac.link.silbus.SilBus` for the in-process drive). The Drive does not own it.
+        `haac.drive.silbus.SilBus` for the in-process drive). The Drive does not own it.
     node : int, default 1
         The drive's node number. The protocol of this haac.dbc addresses node 1.
     timeout_s : float, default 1.0

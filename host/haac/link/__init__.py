@@ -7,8 +7,9 @@
 - ``can``: `CanLink`, the drive on a SocketCAN interface (python-can), bus log;
 - ``faults``: `FaultLink`, seeded faults on the sensor stream of another link,
   the fault scenarios, and ``flood`` (a second node on the bus);
-- ``bus``: `LinkBus`, any link seen as a python-can bus (for haac.drive.Drive);
-- ``silbus``: `SilBus`, the in-process drive as a python-can bus on a simulated clock.
+- ``bus``: `LinkBus`, any link seen as a python-can bus (for haac.drive.Drive).
+
+The in-process drive as a python-can bus of its own is haac.drive.silbus.SilBus.
 
 Only ``base`` and ``sil`` are imported here: python-can takes about a second to import.
 """

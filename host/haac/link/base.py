@@ -28,19 +28,11 @@ class Link(abc.ABC):
 
     @abc.abstractmethod
     def send(self, frame_id: int, data: bytes) -> None:
-        """Send one frame to the drive.
-
-        Parameters
-        ----------
-        frame_id : int
-            The frame's 11-bit identifier.
-        data : bytes
-            Its payload.
-        """
+        """Send one frame to the drive."""
 
     @abc.abstractmethod
     def recv(self, timeout_s: float) -> Frame | None:
-        """Next frame from the drive as (id, bytes), or None after timeout_s (0: only what is queued)."""
+        """Next frame from the drive as (id, bytes), or None after timeout_s."""
 
     def advance(self) -> None:
         """One control period has passed (SIL: tick the drive's clock)."""
@@ -56,64 +48,19 @@ class Link(abc.ABC):
 
 
 def command(link: Link, cmd: int, arg: int = 0, value: int = 0, timeout_s: float = 2.0) -> float:
-    """Send Command and wait for its Ack; raise HaacError unless Result is 0.
-
-    Parameters
-    ----------
-    link : Link
-        The drive.
-    cmd : int
-        Command.Cmd (``haac.proto.frames.CMD_*``).
-    arg, value : int
-        Command.Arg and Command.Value.
-    timeout_s : float
-        How long to wait for the Ack.
-
-    Returns
-    -------
-    float
-        The Ack's Value.
-    """
+    """Send Command and wait for its Ack; raise HaacError unless Result is 0."""
     link.send(frames.COMMAND_ID, frames.encode_command(cmd, arg, value))
     return _wait_ack(link, cmd, timeout_s, None)
 
 
 def param_set(link: Link, param_id: int, index: int, value: float, timeout_s: float = 2.0) -> float:
-    """Send ParamSet and wait for its Ack; returns the value the drive took.
-
-    Parameters
-    ----------
-    link : Link
-        The drive.
-    param_id : int
-        ParamSet.ParamId (``haac.proto.frames.PARAM``).
-    index : int
-        Element of a vector parameter.
-    value : float
-        The value in SI units.
-    timeout_s : float
-        How long to wait for the Ack.
-    """
+    """Send ParamSet and wait for its Ack; returns the value the drive took."""
     link.send(frames.PARAM_SET_ID, frames.encode_param_set(param_id, index, value))
     return _wait_ack(link, frames.ACK_PARAM_SET, timeout_s, f"parameter {param_id}[{index}] = {value}")
 
 
 def traj_set(link: Link, joint: int, field_id: int, value: float, timeout_s: float = 2.0) -> float:
-    """Send TrajSet and wait for its Ack; returns the value the drive took.
-
-    Parameters
-    ----------
-    link : Link
-        The drive.
-    joint : int
-        TrajSet.Joint (0 or 1).
-    field_id : int
-        TrajSet.Field (``haac.proto.frames.TRAJ_*``).
-    value : float
-        The value in SI units.
-    timeout_s : float
-        How long to wait for the Ack.
-    """
+    """Send TrajSet and wait for its Ack; returns the value the drive took."""
     link.send(frames.TRAJ_SET_ID, frames.encode_traj_set(joint, field_id, value))
     return _wait_ack(link, frames.ACK_TRAJ_SET, timeout_s, f"trajectory field {field_id}[{joint}] = {value}")
 
@@ -121,24 +68,9 @@ def traj_set(link: Link, joint: int, field_id: int, value: float, timeout_s: flo
 def ack_text(cmd: int, result: int | None = None, state: int | None = None, what: str | None = None) -> str:
     """A request and the drive's answer in the names of the DBC's value tables.
 
-    The DBC is loaded here, on the first refusal or timeout only: cantools takes over a second
-    to import.
-
-    Parameters
-    ----------
-    cmd : int
-        Ack.Cmd of the request.
-    result : int, optional
-        Ack.Result of the answer; without it, only the request is named.
-    state : int, optional
-        Ack.State of the answer.
-    what : str, optional
-        The request's name (default: Ack.Cmd's name of `cmd`, "command Enable").
-
-    Returns
-    -------
-    str
-        "command Enable", or with `result` "...: EState (-4) in state Run".
+    `what` names the request (default: Ack.Cmd's name of `cmd`, "command Enable"); with `result`
+    and `state` the refusal follows ("...: EState (-4) in state Run"). The DBC is loaded here, on
+    the first refusal or timeout only: cantools takes over a second to import.
     """
     from haac.proto import choice_name
     what = what or f"command {choice_name('Ack', 'Cmd', cmd)}"
