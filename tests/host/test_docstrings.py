@@ -8,10 +8,6 @@ import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
-# reworked on other branches now; their docstrings come when those land
-PENDING = {"commands/bench.py", "commands/common.py", "commands/hil.py", "commands/paper.py", "commands/sim.py",
-           "commands/vib.py", "sim/metrics.py", "sim/paper.py", "run/runner.py", "run/scenario.py", "vib",
-           "plant/arm2.py", "engine.py"}
 NUMPYDOC = ("drive", "proto")
 
 
@@ -30,8 +26,6 @@ def public_definitions(tree):
 def modules():
     for f in sorted(PACKAGE.rglob("*.py")):
         rel = f.relative_to(PACKAGE).as_posix()
-        if rel in PENDING or rel.split("/")[0] in PENDING:
-            continue
         yield rel, ast.parse(f.read_text())
 
 

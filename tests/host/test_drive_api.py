@@ -11,9 +11,9 @@ from haac.drive import Drive, DriveError
 from haac.drive.silbus import SilBus
 from haac.plant.arm2 import Arm2Plant
 from haac.proto import load_db
-from haac.sim import runner
-from haac.sim.link import SilLink
-from haac.sim.scenario import Scenario
+from haac.run import runner
+from haac.link import SilLink
+from haac.run.scenario import Scenario
 
 DB = load_db()
 

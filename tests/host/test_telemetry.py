@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.drive.sil import SilDrive, library
 from haac.proto import Codec, telemetry, telemetry_table
-from haac.sim import runner
+from haac.run import runner
 
 REPO = Path(__file__).resolve().parents[2]
 TABLE = telemetry.load()
@@ -43,8 +43,8 @@ def test_table_is_the_dbc_telemetry():
 def test_drive_sends_the_table_in_its_order():
     """Streaming at decimation 1, each step's frames are the send list, in the table's order, then
     Torque (SIL: the order queued)."""
-    from haac.sim.link import SilLink
-    from haac.sim.scenario import Scenario
+    from haac.link import SilLink
+    from haac.run.scenario import Scenario
 
     sc = Scenario(duration_s=0.01)
     link = SilLink(sc)

@@ -22,10 +22,10 @@ from typing import Any
 import can
 from cantools.database.can import Database, Message
 
-from haac.drive import frames
+from haac.proto import frames
 from haac.errors import HaacError
 from haac.proto.codec import decode, load_db
-from haac.sim.scenario import PRESETS
+from haac.proto.frames import PRESETS
 
 ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = frames.ACK_PARAM_SET, frames.ACK_TRAJ_SET, frames.ACK_PARAM_GET
 _QUEUE_MAX = 100_000  # records kept for the iterators (the oldest are dropped beyond)

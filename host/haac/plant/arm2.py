@@ -7,13 +7,14 @@ the point-mass model; eq. (22) prints cos q2, see docs/interpretation.md) or,
 with ``gravity="printed"``, as printed. Fixed-step RK4 with ``substeps`` per
 control period and the torque held constant over the period (zero-order
 hold). Written with scalar math: a 2x2 system does not profit from numpy, and
-the module-level functions (``@jitable``) are what haac.sim.fast compiles into
+the module-level functions (``@jitable``) are what haac.run.fast compiles into
 its loop; ``Arm2Plant`` calls the same functions from Python.
 """
 
 import math
 
 from haac.jitable import jitable
+from haac.plant.rk4 import rk4_step
 
 P_TRUE = (11.6052, 3.9570, 5.1441)  # (m1+m2) l1^2, m2 l2^2, m2 l1 l2 (kg m^2)
 G_MPS2 = 9.8
@@ -53,9 +54,12 @@ def disturbance(kind, st, ct, q1, q2, v1, v2):
 
 
 @jitable
-def accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2):
-    """qdd from eq. (1) for parameters P = (p1, p2, p3), G as printed or not; st, ct =
-    time_terms(kind, t)."""
+def accel(args, tt, q1, q2, v1, v2):
+    """qdd from eq. (1); args = (p1, p2, p3, printed, kind, tau1, tau2): parameters P, G as
+    printed or not, the disturbance, the torque; tt = (st, ct) = time_terms(kind, t). The
+    signature is rk4_step's."""
+    p1, p2, p3, printed, kind, tau1, tau2 = args
+    st, ct = tt
     c1 = math.cos(q1)
     s1 = math.sin(q1)
     c2 = math.cos(q2)
@@ -78,37 +82,40 @@ def accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2):
 
 @jitable
 def rk4(p1, p2, p3, printed, kind, substeps, t, q1, q2, v1, v2, tau1, tau2, h):
-    """``substeps`` RK4 steps over h seconds with the torque held; returns (t, q1, q2, v1, v2).
-    The disturbance's sin t, cos t are computed once per distinct t (the end of one substep
-    is the start of the next)."""
+    """``substeps`` RK4 steps (haac.plant.rk4) over h seconds with the torque held; returns
+    (t, q1, q2, v1, v2). The disturbance's sin t, cos t are computed once per distinct t (the end
+    of one substep is the start of the next)."""
     dt = h / substeps
     half = 0.5 * dt
-    sixth = dt / 6.0
-    st, ct = time_terms(kind, t)
+    args = (p1, p2, p3, printed, kind, tau1, tau2)
+    t0 = time_terms(kind, t)
     for _ in range(substeps):
         th = t + half
         te = t + dt
-        sh, ch = time_terms(kind, th)
-        se, ce = time_terms(kind, te)
-        a1, a2 = accel(p1, p2, p3, printed, kind, st, ct, q1, q2, v1, v2, tau1, tau2)
-        b1, b2 = accel(p1, p2, p3, printed, kind, sh, ch, q1 + half * v1, q2 + half * v2, v1 + half * a1,
-                       v2 + half * a2, tau1, tau2)
-        w1, w2 = v1 + half * a1, v2 + half * a2
-        c1, c2 = accel(p1, p2, p3, printed, kind, sh, ch, q1 + half * w1, q2 + half * w2, v1 + half * b1,
-                       v2 + half * b2, tau1, tau2)
-        x1, x2 = v1 + half * b1, v2 + half * b2
-        y1, y2 = v1 + dt * c1, v2 + dt * c2
-        d1, d2 = accel(p1, p2, p3, printed, kind, se, ce, q1 + dt * x1, q2 + dt * x2, y1, y2, tau1, tau2)
-        q1 += sixth * (v1 + 2.0 * w1 + 2.0 * x1 + y1)
-        q2 += sixth * (v2 + 2.0 * w2 + 2.0 * x2 + y2)
-        v1 += sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
-        v2 += sixth * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+        tm = time_terms(kind, th)
+        t1 = time_terms(kind, te)
+        q1, q2, v1, v2 = rk4_step(accel, args, t0, tm, t1, q1, q2, v1, v2, dt)
         t = te
-        st, ct = se, ce
+        t0 = t1
     return t, q1, q2, v1, v2
 
 
 class Arm2Plant:
+    """The 2-link arm of eq. (1), stepped once per control period with the drive's torque.
+
+    Parameters
+    ----------
+    disturbance : int
+        A key of DISTURBANCES (0 none, 1-3 eqs. (26)-(28)).
+    substeps : int
+        RK4 steps per control period.
+    gravity : {"corrected", "printed"}
+        G(q) with cos q1 in the first row, or as eq. (22) prints it.
+    p : tuple of float
+        (p1, p2, p3), kg m^2.
+    q0, qd0 : tuple of float
+        Initial joint positions (rad) and velocities (rad/s).
+    """
     n = 2
 
     def __init__(self, disturbance=1, substeps=4, gravity="corrected", p=P_TRUE,
@@ -130,8 +137,8 @@ class Arm2Plant:
     # -- dynamics -----------------------------------------------------------
     def accel(self, t, q1, q2, v1, v2, tau1, tau2):
         """qdd from eq. (1)."""
-        st, ct = time_terms(self.kind, t)
-        return accel(self.p1, self.p2, self.p3, self.printed, self.kind, st, ct, q1, q2, v1, v2, tau1, tau2)
+        return accel((self.p1, self.p2, self.p3, self.printed, self.kind, tau1, tau2), time_terms(self.kind, t),
+                     q1, q2, v1, v2)
 
     def energy(self):
         """Kinetic + potential energy (J) of the arm (for tests)."""
@@ -144,6 +151,13 @@ class Arm2Plant:
         return kin + pot
 
     def gravity(self, q1, q2):
+        """G(q), N m, as this plant computes it.
+
+        Parameters
+        ----------
+        q1, q2 : float
+            Joint positions, rad.
+        """
         c12 = math.cos(q1 + q2)
         c1 = math.cos(q2) if self.printed else math.cos(q1)
         return self.p1 * G1 * c1 + self.p3 * G1 * c12, self.p3 * G1 * c12

@@ -165,7 +165,15 @@ def table() -> Table:
 
 
 def label(pid: int, index: int) -> str:
-    """How errors name a parameter element: ``kf[1]`` (``parameter 99`` if the id is unknown)."""
+    """How errors name a parameter element: ``kf[1]`` (``99[1]`` if the id is unknown).
+
+    Parameters
+    ----------
+    pid : int
+        The ParamId.
+    index : int
+        The element (joint or model parameter; 0 for a scalar).
+    """
     try:
         return f"{table().by_id(pid).name}[{index}]"
     except KeyError:
@@ -174,6 +182,15 @@ def label(pid: int, index: int) -> str:
 
 def check(name: str, index: int, value: float) -> Param:
     """The parameter of a host-side override, checked as ctrl_params_set checks it.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name (the table's ``name``, as ``--param`` takes it).
+    index : int
+        The element.
+    value : float
+        The value to set.
 
     Raises
     ------
@@ -250,6 +267,13 @@ _VAL_PARAM_ID = re.compile(r"^(VAL_ \d+ ParamId) .*;$", re.M)
 def render_dbc(t: Table, dbc: str) -> str:
     """The DBC text with its ParamId ranges and value tables from the table; nothing else changes.
 
+    Parameters
+    ----------
+    t : Table
+        The parameter table.
+    dbc : str
+        The DBC's current text.
+
     Raises
     ------
     ParamsError
@@ -291,7 +315,15 @@ def doc_section(t: Table | None = None) -> list[str]:
 # ------------------------------------------------------------------ writing
 
 def outputs(t: Table, dbc_text: str) -> dict[str, str]:
-    """Every generated text by its path relative to the repository."""
+    """Every generated text by its path relative to the repository.
+
+    Parameters
+    ----------
+    t : Table
+        The parameter table.
+    dbc_text : str
+        The DBC's current text (its ParamId lines are rewritten).
+    """
     gen = GEN_DIR.relative_to(REPO)
     return {str(gen / HEADER): render_header(t), str(gen / TABLE): render_table(t),
             str(DBC_PATH.relative_to(REPO)): render_dbc(t, dbc_text)}

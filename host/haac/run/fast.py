@@ -1,8 +1,8 @@
 """The compiled lockstep loop: plant, frames and the drive's C step in one
 numba function.
 
-It is the loop of haac.sim.runner for a plain ``SilLink``, step for step: the
-same plant functions (haac.plant.arm2), the same frame codec (haac.drive.frames,
+It is the loop of haac.run.runner for a plain ``SilLink``, step for step: the
+same plant functions (haac.plant.arm2), the same frame codec (haac.proto.frames,
 on integer views of the frame buffers), the same queue discipline as SilLink,
 and the drive called through a ctypes function pointer to ``sil_exchange``
 (haac.drive.sil.exchange_pointer) in nopython mode. It therefore produces the
@@ -22,19 +22,18 @@ from pathlib import Path
 
 import numpy as np
 from numba import njit
-from numba.extending import register_jitable
 
 from haac import jitable
-from haac.drive import frames
+from haac.proto import frames
 from haac.drive.sil import SilDrive, exchange_pointer
 from haac.errors import HaacError
 from haac.plant import arm2
+from haac.plant import rk4 as rk4mod
 from haac.plant.arm2 import rk4
-from haac.sim import runner
-from haac.sim.runner import CHUNK, COLUMNS, HOST_COLUMNS, TELEMETRY_COLUMNS, desired, telemetry_words
+from haac.run import runner
+from haac.run.runner import CHUNK, COLUMNS, HOST_COLUMNS, TELEMETRY_COLUMNS, desired, telemetry_words
 
-for _fn in jitable.MARKED:
-    register_jitable(_fn)
+jitable.register()
 
 # outcome of a block of steps (status[0]); status[1] is the step
 OK, E_RANGE, E_NO_TORQUE, E_LEFT_RUN, E_SEQ, E_FAULT, E_QUEUE = range(7)
@@ -53,7 +52,7 @@ TEL_WORD = np.array([w for cols in telemetry_words().values() for _, w in cols],
 
 def _sources_hash():
     h = hashlib.sha256()
-    for mod in (arm2, frames, runner, jitable):
+    for mod in (arm2, rk4mod, frames, runner, jitable):
         h.update(Path(mod.__file__).read_bytes())
     return h.hexdigest()
 
