@@ -22,10 +22,12 @@ Mounting a tmpfs (the full-disk cases) needs root; without it those cases are
 skipped, saying so.
 """
 
+import dataclasses
 import errno
 import gzip
 import json
 import os
+import re
 import select
 import signal
 import struct
@@ -253,10 +255,23 @@ def temporaries(*dirs):
     return found
 
 
+PROGRESS_LINE = re.compile(r"^[^\n]*: \d{1,3}%\n", re.M)
+
+
+def without_progress(err):
+    """stderr without the progress lines a run prints (off a terminal) once it has taken 1.5 s."""
+    return PROGRESS_LINE.sub("", err)
+
+
 def assert_fails(r, code, *mentions, where=None):
-    """Exit ``code``, one line on stderr starting with ``haac CMD: error: [where: ]``, nothing on stdout."""
+    """Exit ``code``, one line on stderr starting with ``haac CMD: error: [where: ]``, nothing on stdout.
+
+    Progress lines before the error are allowed: on a loaded machine a run may pass the
+    progress bar's delay before it fails.
+    """
     assert not r.timed_out, "the command hung"
     assert r.code == code, f"exit {r.code}, expected {code}; stderr: {r.err!r}"
+    r = dataclasses.replace(r, err=without_progress(r.err))
     assert r.err.endswith("\n") and r.err.count("\n") == 1, f"stderr is not one line: {r.err!r}"
     assert not any(unicodedata.category(c) in ("Cc", "Zl", "Zp") for c in r.err[:-1]), f"control characters: {r.err!r}"
     assert r.err.startswith(ERROR_PREFIX), r.err
@@ -950,4 +965,5 @@ def test_fork_server_equals_python_m_haac(haac, base, tmp_path):
     for argv in (["vib", "report", "bad.csv", "--out", "out"], ["sim", "--duration", "nan", "--out", "out"]):
         forked = haac(*argv, cwd=tmp_path)
         r = subprocess.run([sys.executable, "-m", "haac", *argv], capture_output=True, text=True, cwd=tmp_path)
-        assert (forked.code, forked.out, forked.err) == (r.returncode, r.stdout, r.stderr)
+        assert (forked.code, forked.out, without_progress(forked.err)) == \
+            (r.returncode, r.stdout, without_progress(r.stderr))
