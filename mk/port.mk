@@ -24,7 +24,7 @@ PORT_BENCH_SRC := bench.c models.c model_rcc.c model_flash.c model_gpio.c model_
                   test_port.c
 PORT_FW_CFLAGS := $(filter-out -fPIC,$(FW_CFLAGS)) -fno-pie -DHAAC_PORT_BENCH=1 -Dmain=fw_main
 PORT_BENCH_CFLAGS := -std=c99 -D_GNU_SOURCE -Wall -Wextra -Werror -Wno-unused-parameter -O2 -g -fno-pie -MMD -MP \
-                     $(FW_INC) -I$(STM32_DIR) -I$(PORT_DIR) -I$(UNIT_DIR)
+                     $(FW_INC) -I$(STM32_DIR) -I$(STM32_DRV_DIR) -I$(PORT_DIR) -I$(UNIT_DIR) -Ifirmware/canopen
 PORT_CHIPS := f405 f205
 f405_PORT_CHIP := 405
 f405_PORT_FIXED := 0
@@ -41,7 +41,8 @@ $(1)_FW_OBJ := $$(patsubst %.c,$$($(1)_POUT)/fw/core/%.o,$(filter-out ctrl_backe
     $$(patsubst %.c,$$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_PORT_BACKEND))) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/app/%.o,$(APP_SRC)) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/proto/%.o,$(PROTO_SRC)) \
-    $$(patsubst %.c,$$($(1)_POUT)/fw/port/%.o,$(PORT_FW_SRC))
+    $$(patsubst %.c,$$($(1)_POUT)/fw/port/%.o,$(PORT_FW_SRC)) \
+    $$(patsubst %.c,$$($(1)_POUT)/fw/drivers/%.o,$(STM32_DRV_SRC))
 $(1)_BENCH_OBJ := $$(patsubst %.c,$$($(1)_POUT)/bench/%.o,$(PORT_BENCH_SRC))
 
 $$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o: $(CORE_DIR)/%.c
@@ -63,9 +64,13 @@ $$($(1)_POUT)/fw/proto/%.o: firmware/proto/%.c
 $$($(1)_POUT)/fw/port/%.o: $(STM32_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
-	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) -I$(STM32_DIR) $$($(1)_PDEFS) \
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -I$(STM32_DRV_DIR) $$($(1)_PDEFS) \
 		$$(if $$(filter main.c,$$(<F)),-Wno-missing-prototypes) \
 		$$(if $$(filter config.c,$$(<F)),-Dport_config_load=board_config_load) -c $$< -o $$@
+$$($(1)_POUT)/fw/drivers/%.o: $(STM32_DRV_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -I$(STM32_DRV_DIR) $$($(1)_PDEFS) -c $$< -o $$@
 $$($(1)_POUT)/fw.o: $$($(1)_FW_OBJ) $(PORT_DIR)/fw.ld
 	@$$(if $$(Q),echo "  LD -r bench $$@")
 	$$(Q)ld -r -T $(PORT_DIR)/fw.ld -o $$@.r $$($(1)_FW_OBJ)
@@ -75,10 +80,11 @@ $$($(1)_POUT)/bench/%.o: $(PORT_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_BENCH_CFLAGS) $$($(1)_PDEFS) -c $$< -o $$@
-$$($(1)_POUT)/test_port: $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o
+# the store and the dictionary (host objects) for the power-cut scenario on flash_nvm.c
+$$($(1)_POUT)/test_port: $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o $(STORE_OBJ) $(CANOPEN_LIB)
 	@$$(if $$(Q),echo "  LD bench $$@")
-	$$(Q)$$(CC) -no-pie -o $$@ $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o -Wl,--defsym=fw_data_load=bench_data_load \
-		-lcmocka -lm
+	$$(Q)$$(CC) -no-pie -o $$@ $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o $(STORE_OBJ) $(CANOPEN_LIB) \
+		-Wl,--defsym=fw_data_load=bench_data_load -lcmocka -lm
 endef
 $(foreach c,$(PORT_CHIPS),$(eval $(call PORT_RULES,$(c))))
 

@@ -63,6 +63,9 @@ TGT_PROTO_SRC := $(strip $(PROTO_SRC))
 # (an image carries one backend), plus its own backend.
 TGT_CORE_NEUTRAL := $(filter-out ctrl_backend_find.c,$(CORE_NEUTRAL))
 STM32_SRC := $(notdir $(wildcard $(STM32_DIR)/*.c))
+# drivers of the STM32 images outside the port directory (flash_nvm.c)
+STM32_DRV_DIR := firmware/drivers/stm32
+STM32_DRV_SRC := $(notdir $(wildcard $(STM32_DRV_DIR)/*.c))
 
 TGT_UNIT_NEUTRAL := $(UNIT_NEUTRAL)
 
@@ -104,7 +107,12 @@ $$($(1)_OUT)/core/%_q16.o: $(CORE_DIR)/%.c
 $$($(1)_OUT)/port/%.o: $(STM32_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
-	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) \
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -I$(STM32_DRV_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) \
+		-DHAAC_CANOPEN=$$($(1)_CANOPEN) -DSTM32_CHIP=$$($(1)_CHIP) -c $$< -o $$@
+$$($(1)_OUT)/drivers/%.o: $(STM32_DRV_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -I$(STM32_DIR) -I$(STM32_DRV_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) \
 		-DHAAC_CANOPEN=$$($(1)_CANOPEN) -DSTM32_CHIP=$$($(1)_CHIP) -c $$< -o $$@
 $$($(1)_OUT)/app/%.o: firmware/app/%.c
 	@mkdir -p $$(@D)
@@ -144,6 +152,7 @@ $$($(1)_OUT)/libhaac_app.a: $$($(1)_APP_OBJ)
 $(1)_IMG_OBJ := $$(patsubst %.c,$$($(1)_OUT)/core/%.o,$(TGT_CORE_NEUTRAL)) \
     $$(patsubst %.c,$$($(1)_OUT)/core/%_$$($(1)_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_BACKEND))) \
     $$(patsubst %.c,$$($(1)_OUT)/port/%.o,$(STM32_SRC)) \
+    $$(patsubst %.c,$$($(1)_OUT)/drivers/%.o,$(STM32_DRV_SRC)) \
     $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC)) \
     $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC)) \
     $$(if $$(filter 1,$$($(1)_CANOPEN)),$$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(APP_CANOPEN_SRC)) \

@@ -51,6 +51,12 @@ typedef struct {
 
 static flash_t fl;
 static uint8_t mem[FLASH_MODEL_SIZE];
+/* the power-cut scenario (flash_model_cut): operations to go before the cut
+ * (-1: none), then every operation is refused (the chip is off) */
+static long cut_ops = -1;
+static int cut_off;
+static uint32_t cut_rng = 0x2545F491u;
+static unsigned time_div = 1u;
 static uint32_t erases[12];
 static int mem_init;
 
@@ -95,6 +101,32 @@ static void op_done(void *ctx)
     uint32_t size;
 
     (void)ctx;
+    if (cut_ops == 0) { /* the power goes during this operation: part of it is done */
+        uint32_t i, keep;
+        cut_rng = cut_rng * 1664525u + 1013904223u;
+        keep = cut_rng;
+        cut_ops = -1;
+        cut_off = 1;
+        if (fl.op_sector >= 0) {
+            uint32_t start = 0u, size = 0u;
+            static const uint32_t first_cut[12] = {0x0u, 0x4000u, 0x8000u, 0xC000u, 0x10000u, 0x20000u,
+                                                   0x40000u, 0x60000u, 0x80000u, 0xA0000u, 0xC0000u, 0xE0000u};
+            (void)flash_sector_of(FLASH_MODEL_BASE + first_cut[fl.op_sector], &start, &size);
+            memset(&mem[start - FLASH_MODEL_BASE], 0xFF, keep % size); /* erased part-way */
+        } else if (fl.op_sector == -1) {
+            for (i = 0; i < fl.prog_bytes; i++) { /* some of the bits programmed */
+                mem[fl.prog_addr - FLASH_MODEL_BASE + i] &= (uint8_t)((fl.prog_value | keep) >> (8u * i));
+            }
+        }
+        fl.sr &= ~SR_BSY;
+        fl.sr |= SR_PGSERR;
+        fl.cr &= ~CR_STRT;
+        update_irq();
+        return;
+    }
+    if (cut_ops > 0) {
+        cut_ops--;
+    }
     if (fl.op_sector == -2) {
         memset(mem, 0xFF, sizeof mem);
         memset(erases, 0, sizeof erases);
@@ -135,8 +167,13 @@ static void start_erase(void)
         fl.op_sector = (int)snb;
         t = snb < 4u ? BENCH_MS(250) : (snb == 4u ? BENCH_MS(550) : BENCH_MS(1000));
     }
+    if (cut_off) {
+        fl.sr |= SR_PGSERR;
+        fl.cr &= ~CR_STRT;
+        return;
+    }
     fl.sr |= SR_BSY;
-    bench_schedule(&fl.ev_done, bench_now() + t);
+    bench_schedule(&fl.ev_done, bench_now() + t / time_div);
 }
 
 static uint32_t regs_read(void *m, uint32_t off)
@@ -222,6 +259,10 @@ static void mem_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
         fl.sr |= SR_PGAERR;
         return;
     }
+    if (cut_off) {
+        fl.sr |= SR_PGSERR;
+        return;
+    }
     fl.op_sector = -1;
     fl.prog_addr = FLASH_MODEL_BASE + off;
     fl.prog_value = bytes == 4u ? v : (v >> (8u * (off & 3u)));
@@ -229,6 +270,15 @@ static void mem_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
     fl.sr |= SR_BSY;
     bench_schedule(&fl.ev_done, bench_now() + BENCH_US(16)); /* word program, x32: 16 us typical */
 }
+
+void flash_model_cut(long ops, unsigned erase_time_div)
+{
+    cut_ops = ops;
+    cut_off = 0;
+    time_div = erase_time_div != 0u ? erase_time_div : 1u;
+}
+
+int flash_model_cut_done(void) { return cut_off; }
 
 void flash_model_reset(void);
 void flash_model_reset(void)

@@ -51,6 +51,13 @@ void rcc_clear_limit_violations(void);
 int flash_sector_of(uint32_t addr, uint32_t *start, uint32_t *size);
 const uint8_t *flash_contents(void);
 uint32_t flash_erase_count(int sector);
+/* The power-cut scenario: the power goes during the operation (erase or
+ * word program) after ops more complete ones (-1: never), leaving it part
+ * done; then every operation fails (PGSERR) until the next cut(-1). Erases
+ * take 1/erase_time_div of their time (a cut is at an operation, not at a
+ * time). A power cycle is flash_model_reset's, which keeps the contents. */
+void flash_model_cut(long ops, unsigned erase_time_div);
+int flash_model_cut_done(void);
 
 /* ---- GPIO (model_gpio.c) ---- */
 typedef enum { GPIO_A = 0, GPIO_B = 1, GPIO_C = 2 } gpio_port_t;

@@ -24,6 +24,8 @@
 #include "drive.h"
 #include "hal_tick.h"
 #include "port_tick.h"
+#include "flash_nvm.h"
+#include "store.h"
 
 #ifndef STM32_CHIP
 #error "define STM32_CHIP"
@@ -895,6 +897,113 @@ static void test_flash_model(void **state)
     finish("flash-controller-model", "erase/program semantics of RM0090 section 3.6 (for parameter storage)", ok);
 }
 
+/* ------------------------------ stored parameters: a power cut at every word */
+
+void flash_model_reset(void);
+
+static float cut_real[0x200][5];
+static co_node_t cut_node;
+
+static void cut_send(void *user, const hal_can_frame_t *f) { (void)user; (void)f; }
+
+static uint32_t cut_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8_t *len)
+{
+    (void)user;
+    memset(buf, 0, 4);
+    if (e->type == CO_REAL32 && e->index >= 0x2100 && e->index < 0x2300) {
+        memcpy(buf, &cut_real[e->index - 0x2100][e->sub], 4);
+        *len = 4;
+        return 0;
+    }
+    *len = e->size;
+    return 0;
+}
+
+static uint32_t cut_write(void *user, const co_od_entry_t *e, const uint8_t *buf, uint8_t len)
+{
+    (void)user;
+    (void)len;
+    if (e->type == CO_REAL32 && e->index >= 0x2100 && e->index < 0x2300) {
+        memcpy(&cut_real[e->index - 0x2100][e->sub], buf, 4);
+    }
+    return 0;
+}
+
+static const co_app_t cut_app = {NULL, cut_send, cut_read, cut_write, NULL, NULL};
+
+/* a node with the parameter set of v (v = 0: the defaults) */
+static void cut_node_with(uint32_t v)
+{
+    memset(cut_real, 0, sizeof cut_real);
+    assert_int_equal(co_node_init(&cut_node, 3, &cut_app), HAAC_OK);
+    if (v != 0u) {
+        cut_node.ram.hb_producer_ms = (uint16_t)(100u + v);
+        cut_real[0x0C][1] = 200.0f + (float)v; /* Kf[0], 0x210C sub 1 */
+        cut_real[0x101][2] = -1.5f * (float)v; /* trajectory amplitude of joint 2 */
+    }
+}
+
+static int cut_has(uint32_t v)
+{
+    return cut_node.ram.hb_producer_ms == (uint16_t)(100u + v) && cut_real[0x0C][1] == 200.0f + (float)v &&
+           cut_real[0x101][2] == -1.5f * (float)v;
+}
+
+/* power on after a cut: a fresh node, the store scanned and loaded through flash_nvm.c */
+static store_t cut_boot(void)
+{
+    store_t st;
+
+    flash_model_reset(); /* a power cycle: the controller locked, the contents kept */
+    cut_node_with(0u);
+    assert_int_equal(store_scan(&st, &port_nvm), HAAC_OK);
+    assert_int_equal(store_load(&st, &port_nvm, &cut_node), HAAC_OK);
+    return st;
+}
+
+static void test_flash_power_cut(void **state)
+{
+    static uint8_t copy_a[FLASH_NVM_WORDS * 4u];
+    const uint8_t *a = flash_contents() + (0x080C0000u - FLASH_MODEL_BASE);
+    store_t st;
+    long k;
+    long cuts = 0, previous = 0, other_whole = 0;
+    int ok = 1;
+    int done = 0;
+
+    (void)state;
+    world(0.0, NULL); /* the image is not run: the test calls the driver, as the drive does at a store */
+    flash_model_cut(-1, 1000u);
+    ok &= hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK;
+    ok &= flash_erase_count(10) >= 1u && flash_erase_count(11) >= 1u;
+    cut_node_with(1u);
+    ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK && st.copy == 0u;
+    memcpy(copy_a, a, sizeof copy_a);
+    /* the store of set 2 goes to copy B: cut it at its k-th operation (0: the erase, then each word) */
+    for (k = 0; !done && k < 100000; k++) {
+        cut_node_with(2u);
+        flash_model_cut(k, 1000u);
+        (void)store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0);
+        done = !flash_model_cut_done();
+        flash_model_cut(-1, 1000u);
+        st = cut_boot();
+        if (!done) {
+            cuts++;
+            previous += st.valid && st.copy == 0u && cut_has(1u);
+            other_whole += memcmp(a, copy_a, sizeof copy_a) == 0;
+        } else {
+            ok &= st.valid && st.copy == 1u && st.source == STORE_SRC_COPY_B && cut_has(2u);
+        }
+    }
+    ok &= done && cuts > 0 && previous == cuts && other_whole == cuts;
+    snprintf(observed, sizeof observed,
+             "flash_nvm.c on the flash model, a store cut at each of its %ld operations (the erase of sector 11, "
+             "then every word, the cut one part done): copy A untouched in %ld, the previous set loaded whole "
+             "in %ld; the completed store loads from copy B: %s",
+             cuts, other_whole, previous, ok ? "yes" : "NO");
+    finish("flash-nvm-power-cut", "a store cut at any word leaves the other copy valid and boot loads it", ok);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -916,6 +1025,7 @@ int main(void)
         cmocka_unit_test(test_clock_tree),
         cmocka_unit_test(test_bit_timing),
         cmocka_unit_test(test_flash_model),
+        cmocka_unit_test(test_flash_power_cut),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");

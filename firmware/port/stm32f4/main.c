@@ -20,6 +20,7 @@
 #include "port.h"
 #include "port_config.h"
 #include "drive.h"
+#include "flash_nvm.h"
 #include "gen/haac_can.h"
 
 #define PORT_CAN_DRAIN_MAX 16u /* frames per tick: bounds the tick ISR */
@@ -47,8 +48,8 @@ static volatile uint32_t tick_cyc_max;
 static volatile uint32_t tick_cyc_last;
 static volatile uint8_t tick_cyc_reset;
 #if HAAC_CANOPEN
-/* no NVM yet (flash sectors 10 and 11, docs/canopen.md): nothing is stored */
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, NULL};
+/* the stored parameters in flash sectors 10 and 11 (flash_nvm.c) */
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, &port_nvm};
 #else
 static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power};
 #endif

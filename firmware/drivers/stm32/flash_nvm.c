@@ -1,0 +1,148 @@
+/*
+ * flash_nvm.c - the stored parameters' two copies in the STM32F4's flash
+ * (RM0090 section 3.6): sectors 10 and 11, 128 KiB each at 0x080C0000 and
+ * 0x080E0000, the last two of the 1 MiB part, far above the image (< 64 KiB
+ * from 0x08000000) and never erased by it; each is erased on its own, so a
+ * store rewrites one copy while the other stays whole (store.h).
+ * Every operation unlocks FLASH_CR (KEY1, KEY2), runs with PSIZE x32, waits
+ * for BSY to clear, checks the error flags and locks it again.
+ * A sector erase takes about 1 s (2 s at most): the core stalls on every
+ * fetch from flash meanwhile, interrupts included, so the wait runs from RAM
+ * (.data) with interrupts masked and reloads the independent watchdog, whose
+ * period is 100 ms. A word program (16 us) is waited for from flash.
+ */
+#include <stddef.h>
+#include "cortex_m.h"
+#include "flash_nvm.h"
+#include "stm32f4_regs.h"
+
+#define FLASH_KEYR (FLASH_R_BASE + 0x04u)
+#define FLASH_SR (FLASH_R_BASE + 0x0Cu)
+#define FLASH_CR (FLASH_R_BASE + 0x10u)
+#define FLASH_KEY1 0x45670123u
+#define FLASH_KEY2 0xCDEF89ABu
+#define FLASH_CR_PG (1u << 0)
+#define FLASH_CR_SER (1u << 1)
+#define FLASH_CR_SNB_SHIFT 3u
+#define FLASH_CR_PSIZE_X32 (2u << 8)
+#define FLASH_CR_STRT (1u << 16)
+#define FLASH_CR_LOCK (1u << 31)
+#define FLASH_SR_EOP (1u << 0)
+#define FLASH_SR_ERRORS 0xF2u /* OPERR, WRPERR, PGAERR, PGPERR, PGSERR */
+#define FLASH_SR_BSY (1u << 16)
+/* polls of SR: beyond the data sheet's worst case at 168 MHz (2 s erase, 100 us program) */
+#define FLASH_ERASE_POLLS 200000000u
+#define FLASH_PROGRAM_POLLS 100000u
+
+#if defined(HAAC_PORT_BENCH) && HAAC_PORT_BENCH
+/* the bench runs the code from the PC's memory, which an erase does not stall */
+#define FLASH_RAMFUNC __attribute__((noinline))
+#define FLASH_RD(a) reg_read(a)
+#define FLASH_WR(a, v) reg_write((a), (v))
+#else
+/* in .data, copied to SRAM by Reset_Handler; called through a register (SRAM is out of BL's range) */
+#define FLASH_RAMFUNC __attribute__((section(".data.flash_nvm_ram"), noinline, long_call))
+#define FLASH_RD(a) (*(volatile const uint32_t *)(uintptr_t)(a))
+#define FLASH_WR(a, v) (*(volatile uint32_t *)(uintptr_t)(a) = (v))
+#endif
+
+hal_nvm_t port_nvm = {{0x080C0000u, 0x080E0000u}, {10u, 11u}, 0u};
+
+/* Start the erase set up in FLASH_CR and wait for it, reloading the
+ * watchdog; no flash access inside. SR at the end, or 0 on a timeout. */
+FLASH_RAMFUNC static uint32_t flash_erase_wait(uint32_t cr)
+{
+    uint32_t n;
+    uint32_t sr;
+
+    FLASH_WR(FLASH_CR, cr | FLASH_CR_STRT);
+    for (n = 0u; n < FLASH_ERASE_POLLS; n++) {
+        sr = FLASH_RD(FLASH_SR);
+        if ((sr & FLASH_SR_BSY) == 0u) {
+            return sr | FLASH_SR_EOP; /* EOP is set only with EOPIE; a cleared BSY is the end */
+        }
+        FLASH_WR(IWDG_KR, IWDG_KEY_RELOAD);
+    }
+    return 0u;
+}
+
+static void flash_unlock(void)
+{
+    if ((reg_read(FLASH_CR) & FLASH_CR_LOCK) != 0u) {
+        reg_write(FLASH_KEYR, FLASH_KEY1);
+        reg_write(FLASH_KEYR, FLASH_KEY2);
+    }
+}
+
+/* The end of an operation: HAAC_OK, or HAAC_EIO on an error flag (cleared) or a timeout. */
+static haac_err_t flash_finish(hal_nvm_t *nvm, uint32_t sr)
+{
+    reg_write(FLASH_CR, FLASH_CR_LOCK);
+    if (sr == 0u || (sr & FLASH_SR_ERRORS) != 0u) {
+        reg_write(FLASH_SR, FLASH_SR_ERRORS | FLASH_SR_EOP);
+        nvm->errors++;
+        return HAAC_EIO;
+    }
+    return HAAC_OK;
+}
+
+uint32_t hal_nvm_words(hal_nvm_t *nvm) { return nvm != NULL ? FLASH_NVM_WORDS : 0u; }
+
+haac_err_t hal_nvm_erase(hal_nvm_t *nvm, uint8_t copy)
+{
+    uint32_t cr;
+    uint32_t sr;
+    uint32_t primask;
+
+    if (nvm == NULL || copy > 1u) {
+        return HAAC_EINVAL;
+    }
+    flash_unlock();
+    reg_write(FLASH_SR, FLASH_SR_ERRORS | FLASH_SR_EOP);
+    cr = FLASH_CR_PSIZE_X32 | FLASH_CR_SER | ((uint32_t)nvm->sector[copy] << FLASH_CR_SNB_SHIFT);
+    reg_write(FLASH_CR, cr);
+    primask = irq_save(); /* no vector fetch from flash while it is erased */
+    sr = flash_erase_wait(cr);
+    irq_restore(primask);
+    return flash_finish(nvm, sr);
+}
+
+haac_err_t hal_nvm_program(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t value)
+{
+    uint32_t n;
+    uint32_t sr = 0u;
+
+    if (nvm == NULL || copy > 1u || word >= FLASH_NVM_WORDS) {
+        return HAAC_EINVAL;
+    }
+    flash_unlock();
+    reg_write(FLASH_SR, FLASH_SR_ERRORS | FLASH_SR_EOP);
+    reg_write(FLASH_CR, FLASH_CR_PSIZE_X32 | FLASH_CR_PG);
+    reg_write(nvm->base[copy] + 4u * word, value);
+    for (n = 0u; n < FLASH_PROGRAM_POLLS; n++) {
+        sr = reg_read(FLASH_SR);
+        if ((sr & FLASH_SR_BSY) == 0u) {
+            sr |= FLASH_SR_EOP;
+            break;
+        }
+    }
+    if (n == FLASH_PROGRAM_POLLS) {
+        sr = 0u;
+    }
+    return flash_finish(nvm, sr);
+}
+
+haac_err_t hal_nvm_read(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t *value)
+{
+    if (nvm == NULL || copy > 1u || word >= FLASH_NVM_WORDS || value == NULL) {
+        return HAAC_EINVAL;
+    }
+    *value = reg_read(nvm->base[copy] + 4u * word);
+    return HAAC_OK;
+}
+
+haac_err_t hal_nvm_flush(hal_nvm_t *nvm, uint8_t copy)
+{
+    (void)copy;
+    return nvm != NULL ? HAAC_OK : HAAC_EINVAL; /* a programmed word is in the flash when BSY clears */
+}
