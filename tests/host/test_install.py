@@ -58,13 +58,16 @@ def test_the_installed_package_is_the_wheel_with_its_data(venv):
     out = run([bin_dir / "python", "-c", "import importlib.metadata as m, haac, haac.drive.native as n, "
                "haac.proto as p, haac.sim.robustness as r; print(m.version('haac')); print(haac.__file__); "
                "print(n.locate(n.SIL_LIB)); print(n.locate(n.DRIVE_BIN)); print(len(p.load_db().messages)); "
-               "print(r.SPEC); import haac.sweep as s; print(s.load(r.SPEC).random_runs)"],
+               "print(r.SPEC); import haac.sweep as s; print(s.load(r.SPEC).random_runs); "
+               "import canopen, haac.hil.canopen_master as cm; print(cm.EDS_PATH); "
+               "print(hex(canopen.import_od(str(cm.EDS_PATH)).device_information.product_number))"],
               cwd=work, env=env).splitlines()
-    version, init, lib, drive, n_messages, spec, spec_runs = out
+    version, init, lib, drive, n_messages, spec, spec_runs, eds, product = out
     prefix = str(bin_dir.parent)
     assert init.startswith(prefix) and lib.startswith(prefix) and drive.startswith(prefix), out
     assert int(n_messages) >= 18
     assert spec.startswith(prefix) and int(spec_runs) > 0, out
+    assert eds.startswith(prefix) and not Path(eds).is_symlink() and product == "0x48414143", out  # 'HAAC'
     assert run([bin_dir / "haac", "--version"], cwd=work, env=env).strip() == f"haac {version}"
 
 

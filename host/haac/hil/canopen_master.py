@@ -1,6 +1,8 @@
 """The drive as a CANopen slave on SocketCAN, with the canopen package as master.
 
-The master loads the drive's EDS (firmware/proto/haac_drive.eds), reads the
+The master loads the drive's EDS (package data haac/proto/haac_drive.eds, read
+through importlib.resources; in a checkout a link to firmware/proto/haac_drive.eds,
+which `make od` writes), reads the
 identity by SDO, configures the controller, the trajectory and the PDOs by
 SDO, starts the node by NMT, produces its own heartbeat (the drive's
 communication watchdog, 0x1016) and drives the CiA 402 state machine with
@@ -30,6 +32,8 @@ from __future__ import annotations
 import queue
 import struct
 import time
+from importlib import resources
+from pathlib import Path
 
 import can
 import canopen
@@ -39,11 +43,11 @@ from haac.drive import frames
 from haac.errors import HaacError
 from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
-from haac.proto import od as odmod
 from haac.sim.runner import COLUMNS, PAPER_TRAJ, desired
 from haac.sim.scenario import CONTROLLERS, PRESETS
 
-EDS_PATH = odmod.EDS_PATH
+EDS_RESOURCE = resources.files("haac.proto") / "haac_drive.eds"
+EDS_PATH = Path(str(EDS_RESOURCE))  # a file in the installed package (canopen's importer takes a path)
 MASTER_NODE = 0x7F
 ENCODER_NODE = 0x40
 SW_STATE_MASK = 0x6F
