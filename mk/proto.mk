@@ -10,6 +10,7 @@ VENV_PY := .venv/bin/python
 .PHONY: proto protocol-doc
 proto:
 	$(Q)$(VENV_PY) -m haac.proto.gen_c $(PROTO_DBC) $(PROTO_GEN_DIR)
+	$(Q)$(VENV_PY) -m haac.proto.layout
 
 protocol-doc:
 	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md

@@ -5,6 +5,7 @@
 #include <string.h>
 #include "drive_int.h"
 #include "proto.h"
+#include "gen/haac_layout.h"
 
 #define ALL_JOINTS(n) ((uint8_t)((1u << (n)) - 1u))
 
@@ -55,7 +56,7 @@ static haac_err_t send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data
 {
     hal_can_frame_t f;
 
-    f.id = id;
+    f.id = id + d->id_offset;
     f.dlc = dlc;
     memset(f.data, 0, sizeof f.data);
     memcpy(f.data, data, dlc);
@@ -206,6 +207,38 @@ static void send_health(drive_t *d)
     m.ctrl_overruns = (uint8_t)hal_tick_overruns(d->hal.tick);
     (void)haac_can_drive_health_pack(buf, &m, sizeof buf);
     send(d, HAAC_CAN_DRIVE_HEALTH_FRAME_ID, sizeof buf, buf);
+}
+
+/* The sequence number of the newest stored record, 0 without one. */
+static uint32_t store_seq(const drive_t *d)
+{
+#if HAAC_CANOPEN
+    return d->store.valid ? d->store.seq : 0u;
+#else
+    (void)d;
+    return 0u;
+#endif
+}
+
+/* BootInfo (DBC protocol, once at boot): node, protocol, where the
+ * parameters came from (BootInfo.ParamSource = store_source_t, 7: no NVM). */
+static void send_boot_info(drive_t *d)
+{
+    struct haac_can_boot_info_t m;
+    uint8_t buf[HAAC_CAN_BOOT_INFO_LENGTH];
+
+    m.node_id = d->node_id;
+    m.protocol = (uint8_t)d->protocol;
+#if HAAC_CANOPEN
+    m.param_source = d->hal.nvm != NULL ? (uint8_t)d->store.source : 7u;
+    m.store_format = (uint8_t)HAAC_OD_STORE_FORMAT;
+#else
+    m.param_source = 7u;
+    m.store_format = 0u;
+#endif
+    m.store_seq = store_seq(d);
+    (void)haac_can_boot_info_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_BOOT_INFO_FRAME_ID, sizeof buf, buf);
 }
 
 static void send_heartbeat(drive_t *d)
@@ -642,6 +675,11 @@ DRIVE_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
             d->accel_on = err == HAAC_OK ? 1u : 0u;
         }
         break;
+    case PROTO_CMD_STORE:
+    case PROTO_CMD_RESTORE_DEFAULTS:
+        err = drive_store(d, 3u /* STORE_SET_ALL */, m.cmd == PROTO_CMD_RESTORE_DEFAULTS);
+        m.value = store_seq(d);
+        break;
     case PROTO_CMD_STOP_ACCEL:
         if (d->hal.accel != NULL) {
             hal_accel_stop(d->hal.accel);
@@ -954,10 +992,21 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
     d->protocol = DRIVE_PROTOCOL_DBC;
 #if HAAC_CANOPEN
     boot_node(d);
+    d->node_id = d->co.node.ram.node_id;
+#else
+    d->node_id = d->cfg.node_id != 0u ? d->cfg.node_id : 1u;
 #endif
+    /* the DBC protocol's node: one of the layout's, else node 1's ids and FAULT(Config) */
+    d->id_offset = d->node_id <= HAAC_CAN_NODE_MAX ? HAAC_CAN_NODE_OFFSET(d->node_id) : 0u;
+    if (!IS_CANOPEN(d)) {
+        send_boot_info(d);
+    }
     /* the configuration first, then the tick, then the watchdog: whatever
      * is rejected, the tick runs and kicks it */
     err = d->cfg.backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
+    if (err == HAAC_OK && !IS_CANOPEN(d) && d->node_id > HAAC_CAN_NODE_MAX) {
+        err = HAAC_ERANGE;
+    }
     if (err == HAAC_OK) {
         err = hal_tick_start(d->hal.tick, d->cfg.params.period_us);
         d->tick_period_us = d->cfg.params.period_us;
@@ -1007,7 +1056,7 @@ void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
         return;
     }
 #endif
-    switch (f->id) {
+    switch (f->id - d->id_offset) { /* node 1's identifier; another node's frames fall to default */
     case HAAC_CAN_SENSOR_J1_FRAME_ID: on_sensor(d, 0u, f); break;
     case HAAC_CAN_SENSOR_J2_FRAME_ID: on_sensor(d, 1u, f); break;
     case HAAC_CAN_COMMAND_FRAME_ID: on_command(d, f); break;
@@ -1015,7 +1064,13 @@ void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
     case HAAC_CAN_TRAJ_SET_FRAME_ID: on_traj_set(d, f); break;
     case HAAC_CAN_PARAM_GET_FRAME_ID: on_param_get(d, f); break;
     case HAAC_CAN_SEGMENT_INFO_FRAME_ID: d->stats.rx_ignored++; break;
-    default: d->stats.rx_unknown_id++; break;
+    default:
+        if (haac_can_node_of(f->id) != 0u && haac_can_node_of(f->id) != d->node_id) {
+            d->stats.rx_ignored++; /* another drive's frame on a shared bus */
+        } else {
+            d->stats.rx_unknown_id++;
+        }
+        break;
     }
 }
 
@@ -1082,6 +1137,8 @@ void drive_on_tick(drive_t *d)
         send_heartbeat(d);
     }
 }
+
+uint32_t drive_can_id(const drive_t *d, uint32_t node1_id) { return node1_id + d->id_offset; }
 
 void drive_status(const drive_t *d, drive_status_t *out)
 {

@@ -170,6 +170,8 @@ typedef struct drive {
     int32_t qdot_limit_q16;
     int32_t qddot_limit_q16;
     drive_protocol_t protocol; /* in force (DBC or CANOPEN)              */
+    uint8_t node_id;           /* in force, 1..127                        */
+    uint32_t id_offset;        /* DBC ids: node 1's + this (drive_can_id) */
 #if HAAC_CANOPEN
     uint8_t reset_pending;     /* NMT reset node: drive_init at the next tick */
     drive_config_t boot_cfg;   /* the port's configuration (drive_init keeps it) */
@@ -220,6 +222,10 @@ typedef struct {
 /* The port is leaving: RUN -> IDLE with a zero torque put out (both
  * protocols; the DBC protocol's Ack is not sent). */
 void drive_shutdown(drive_t *d);
+
+/* The identifier of a DBC message (its node-1 HAAC_CAN_*_FRAME_ID) on
+ * d's node: base + node * NodeIdStride (docs/protocol.md). */
+uint32_t drive_can_id(const drive_t *d, uint32_t node1_id);
 
 /* Fill *out from d (both non-NULL). */
 void drive_status(const drive_t *d, drive_status_t *out);

@@ -32,7 +32,9 @@ typedef enum {
     PROTO_CMD_START_STREAM = 5,
     PROTO_CMD_STOP_STREAM = 6,
     PROTO_CMD_START_ACCEL = 7,
-    PROTO_CMD_STOP_ACCEL = 8
+    PROTO_CMD_STOP_ACCEL = 8,
+    PROTO_CMD_STORE = 9,
+    PROTO_CMD_RESTORE_DEFAULTS = 10
 } proto_cmd_t;
 
 /* TrajSet.Field values. */

@@ -688,6 +688,12 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
         CHECK(m.ctrl_overruns == 0u, "DriveHealth reports %u control overruns in simulated time", m.ctrl_overruns);
         break;
     }
+    case HAAC_CAN_BOOT_INFO_FRAME_ID: {
+        struct haac_can_boot_info_t m;
+        CHECK(haac_can_boot_info_unpack(&m, data, dlc) == 0, "BootInfo does not unpack");
+        CHECK(m.node_id == 1u && m.protocol == 0u, "BootInfo node %u protocol %u", m.node_id, m.protocol);
+        break;
+    }
     default: CHECK(0, "the drive sent an unknown id %#x", (unsigned)id);
     }
 }

@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 
 OP_FRAME, OP_TICKS, OP_SENSOR, OP_COMMAND, OP_PARAM, OP_TRAJ, OP_ACCEL, OP_RUN, OP_EXCHANGE, OP_TXFAIL = range(10)
-ENABLE, DISABLE, CLEAR, SELECT, START_STREAM, STOP_STREAM, START_ACCEL, STOP_ACCEL = range(1, 9)
+ENABLE, DISABLE, CLEAR, SELECT, START_STREAM, STOP_STREAM, START_ACCEL, STOP_ACCEL, STORE, RESTORE = range(1, 11)
+NODE_STRIDE = 0x2C  # haac.dbc's NodeIdStride: node 2's identifiers are node 1's + this
 HAAC, PDAC, SMAC = 0, 1, 2
 ARM2, ARM2P, RIG1 = 0, 1, 2
 PERIODS = [1250, 1000, 625, 500, 250, 100, 99, 1251]
@@ -150,6 +151,12 @@ SEEDS = {
     "raw-frames": header() + frame(0, 7, b"\1\2\3\4\5\6\7") + frame(0, 9, b"\0" * 8) + frame(2, 5, b"\1")
     + frame(2, 15, b"\1") + frame(6, 4, b"\1\2\3\4") + frame(7, 8) + frame(8, 8) + frame(0xE0, 8, b"\1", 0x555)
     + frame(0xE1, 6, b"\1", 0xFFFF) + frame(5, 5, b"\0") + frame(5, 6, b"\0\0\xff\xff\xff\x7f"),
+    # Store and RestoreDefaults (no NVM in the harness: refused), in IDLE and in RUN; frames of node 2
+    # (its sensors, its command, its torque) and the drive's own BootInfo id: ignored
+    "store-other-node": header(sensor_sync=True) + cmd(STORE) + cmd(RESTORE) + cmd(ENABLE) + run(8) + cmd(STORE)
+    + frame(0xE0, 8, sensor_data(65536, 0, 9), 0x100 + NODE_STRIDE) + frame(0xE0, 8, sensor_data(6553, 0, 9), 0x101 + NODE_STRIDE)
+    + frame(0xE0, 6, bytes([DISABLE, 0, 0, 0, 0, 0]), 0x200 + NODE_STRIDE) + frame(0xE0, 8, b"\1", 0x110 + NODE_STRIDE)
+    + frame(0xE0, 8, b"\1", 0x703) + run(8) + cmd(DISABLE) + cmd(STORE),
     # sil_exchange: batched frames with and without a tick, partial output
     "exchange": header(sensor_sync=True) + exchange(False, [(0x200, bytes([ENABLE, 0, 0, 0, 0, 0]))])
     + exchange(True, [(0x100, sensor_data(65536, 0, 1)), (0x101, sensor_data(6553, 0, 1))], max_out=1)

@@ -9,7 +9,7 @@ from haac.cli import main
 @pytest.mark.parametrize("argv, message", [
     (["--node", "0", "--protocol", "canopen"], "--node: expected 1..127"),
     (["--node", "128", "--protocol", "canopen"], "--node: expected 1..127"),
-    (["--node", "5"], "the DBC protocol's identifiers are node 1's"),
+    (["--node", "6"], "the DBC protocol addresses nodes 1..5"),
     (["--protocol", "canopen", "--mode", "realtime"], "--protocol canopen runs in lockstep"),
 ])
 def test_bad_arguments_are_one_line(argv, message, tmp_path, capsys):

@@ -169,9 +169,23 @@ def test_health_is_the_drivehealth_frame(bus):
         assert h["CanState"] == "ErrorActive" and h["TxDrops"] == 0
 
 
-def test_only_node_1_until_the_protocol_addresses_others(bus):
-    with pytest.raises(ValueError, match="node 2"):
-        Drive(bus, node=2)
+def test_nodes_of_the_layout_only(bus):
+    with pytest.raises(ValueError, match="node 6"):
+        Drive(bus, node=6)
+
+
+def test_another_node_is_not_this_drive(bus):
+    """The in-process drive is node 1: a Drive of node 2 sends on node 2's
+    identifiers and hears nothing back."""
+    with pytest.raises(DriveError, match="no acknowledgement"):
+        Drive(bus, node=2, timeout_s=0.05).get("Kf")
+    assert Drive(bus).get("Kf") == pytest.approx(Drive(bus).get("Kf"))
+
+
+def test_store_without_a_store_is_refused(bus):
+    """The in-process drive has no non-volatile memory: Store answers EUnsupported."""
+    with pytest.raises(DriveError, match="EUnsupported"):
+        Drive(bus).store()
 
 
 def test_the_documented_example_runs_in_process(monkeypatch, capsys):

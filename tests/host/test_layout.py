@@ -1,11 +1,13 @@
-"""The DBC protocol's identifiers per node (haac.proto.layout): base + node
-from the DBC's NodeIdBits, on a DBC laid out that way, and the refusal of
-one that is not (the present haac.dbc, docs/canopen.md)."""
+"""The DBC protocol's identifiers per node (haac.proto.layout): base + node x
+NodeIdStride from haac.dbc, node 1 being the identifiers the drive has always
+had, every identifier of every node distinct; the generated C header fresh."""
 
 import cantools
 import pytest
 
+from haac.drive import frames
 from haac.proto import layout
+from haac.proto.codec import DBC_PATH, load_db
 
 DBC = '''VERSION ""
 
@@ -15,67 +17,84 @@ BS_:
 
 BU_: Drive Host
 
-BO_ 257 SensorJ1: 8 Host
+BO_ 256 SensorJ1: 8 Host
  SG_ Q : 0|32@1- (1,0) [0|0] "" Drive
 
-BO_ 321 Torque: 8 Drive
+BO_ 272 Torque: 8 Drive
  SG_ TauA : 0|24@1- (1,0) [0|0] "" Host
 
 BO_ 1793 Heartbeat: 8 Drive
  SG_ State : 0|8@1+ (1,0) [0|0] "" Host
 
-BA_DEF_ "NodeIdBits" INT 1 7;
-BA_DEF_DEF_ "NodeIdBits" 6;
-BA_ "NodeIdBits" 6;
+BA_DEF_ "NodeIdStride" INT 1 2047;
+BA_DEF_ "NodeIdMax" INT 1 127;
+BA_DEF_DEF_ "NodeIdStride" 8;
+BA_DEF_DEF_ "NodeIdMax" 4;
+BA_ "NodeIdStride" 8;
+BA_ "NodeIdMax" 4;
 '''
 
 
-@pytest.fixture()
-def dbc(tmp_path):
-    p = tmp_path / "node1.dbc"
-    p.write_text(DBC)
-    return p, cantools.database.load_file(str(p))
+def test_haac_dbc_layout():
+    db = load_db()
+    assert layout.node_stride(db) == 0x2C and layout.node_max(db) == 5
+    b = layout.bases(db)  # raises on any collision or an id past 0x7FF
+    assert b["Torque"] == 0x110 - 0x2C
+    ids = [layout.frame_id(m.name, n, db) for m in db.messages for n in range(1, 6)]
+    assert len(set(ids)) == len(ids) and max(ids) <= 0x7FF
 
 
-def test_bases_and_identifiers_of_a_node(dbc):
-    _, db = dbc
-    assert layout.node_bits(db) == 6 and layout.node_max(db) == 63
-    assert layout.bases(db) == {"SensorJ1": 0x100, "Torque": 0x140, "Heartbeat": 0x700}
-    assert layout.frame_id("Torque", 5, db) == 0x145
-    assert layout.frame_id(0x701, 63, db) == 0x73F
-    with pytest.raises(layout.LayoutError):
-        layout.frame_id("Torque", 64, db)
-    with pytest.raises(layout.LayoutError):
-        layout.frame_id("Torque", 0, db)
+def test_node_1_keeps_the_identifiers_of_the_drive():
+    """Node 1's identifiers are haac.dbc's, which recorded logs and the
+    host's hot path (haac.drive.frames) use."""
+    db = load_db()
+    for name, fid in [("SensorJ1", frames.SENSOR_IDS[0]), ("SensorJ2", frames.SENSOR_IDS[1]),
+                      ("Torque", frames.TORQUE_ID), ("Heartbeat", frames.HEARTBEAT_ID),
+                      ("DriveFault", frames.DRIVE_FAULT_ID), ("Command", frames.COMMAND_ID), ("Ack", frames.ACK_ID)]:
+        assert layout.frame_id(name, 1, db) == fid == db.get_message_by_name(name).frame_id
 
 
-def test_to_and_from_a_node():
-    assert layout.to_node(0x101, 9, 6) == 0x109
-    assert layout.from_node(0x109, 9, 6) == 0x101
-    assert layout.from_node(0x109, 8, 6) is None  # another node's frame
+def test_identifiers_of_other_nodes():
+    db = load_db()
+    assert layout.frame_id("Torque", 2, db) == 0x13C
+    assert layout.frame_id("Heartbeat", 5, db) == 0x701 + 4 * 0x2C
+    assert layout.frame_id(0x200, 3, db) == 0x258
+    for bad in (0, 6):
+        with pytest.raises(layout.LayoutError, match="outside 1..5"):
+            layout.frame_id("Torque", bad, db)
+    own, others = layout.node_maps(2, db)
+    assert own[0x13C] == 0x110 and 0x110 in others and 0x13C not in others
 
 
-def test_dbc_of_another_node_decodes_its_frames(dbc):
-    path, _ = dbc
-    db5 = cantools.database.load_string(layout.dbc_for_node(5, path))
-    assert sorted(m.frame_id for m in db5.messages) == [0x105, 0x145, 0x705]
-    assert db5.decode_message(0x145, bytes([0xFF, 0xFF, 0xFF, 0, 0, 0, 0, 0]))["TauA"] == -1
+def test_receive_blocks_stay_aligned():
+    """The stride keeps each receive block aligned, so an MCU filters the
+    sensor pair and Command..ParamGet of any node with one mask each."""
+    db = load_db()
+    for n in range(1, layout.node_max(db) + 1):
+        assert layout.frame_id("SensorJ1", n, db) % 2 == 0
+        assert layout.frame_id("Command", n, db) % 4 == 0
 
 
-def test_header_has_every_base(dbc):
-    _, db = dbc
-    h = layout.render_header(db)
-    assert "#define HAAC_CAN_NODE_BITS 6u" in h
-    assert "#define HAAC_CAN_SENSOR_J1_BASE 0x100u" in h
-    assert "#define HAAC_CAN_HEARTBEAT_BASE 0x700u" in h
+def test_dbc_of_another_node_decodes_its_frames():
+    db3 = cantools.database.load_string(layout.dbc_for_node(3, DBC_PATH))
+    assert db3.get_message_by_name("Torque").frame_id == 0x110 + 2 * 0x2C
+    data = bytes([0x00, 0x01, 0, 0, 0, 0, 7, 0])
+    assert db3.decode_message(0x168, data)["Tau1"] == 1.0
 
 
-def test_a_dbc_not_laid_out_per_node_is_refused(tmp_path):
-    """An identifier whose node bits are not 1, or no NodeIdBits at all (the
-    present haac.dbc), is refused with a message."""
+def test_generated_header_is_fresh():
+    assert layout.LAYOUT_H.read_text() == layout.render_header(), "run `make proto`"
+    h = layout.render_header()
+    assert "#define HAAC_CAN_NODE_STRIDE 0x2Cu" in h and "#define HAAC_CAN_NODE_MAX 5u" in h
+
+
+def test_a_layout_with_colliding_identifiers_is_refused(tmp_path):
+    """Stride 8 puts node 3's SensorJ1 on node 1's Torque (0x110)."""
     p = tmp_path / "bad.dbc"
-    p.write_text(DBC.replace("BO_ 321 Torque", "BO_ 320 Torque"))
-    with pytest.raises(layout.LayoutError, match="Torque"):
+    p.write_text(DBC)
+    with pytest.raises(layout.LayoutError, match="share 0x110"):
         layout.bases(cantools.database.load_file(str(p)))
-    with pytest.raises(layout.LayoutError, match="NodeIdBits"):
-        layout.node_bits()
+    p.write_text(DBC.replace("BA_ \"NodeIdStride\" 8;\n", "").replace("BA_DEF_DEF_ \"NodeIdStride\" 8;\n", "")
+                 .replace("BA_DEF_ \"NodeIdStride\" INT 1 2047;\n", ""))
+    with pytest.raises(layout.LayoutError, match="NodeIdStride"):
+        layout.node_stride(cantools.database.load_file(str(p)))

@@ -67,7 +67,7 @@ static void usage(FILE *f)
             "  --sensor-frozen N    identical moving sets in a row -> fault, 0 off [20]\n"
             "  --watchdog-ms MS     process watchdog                             [1000]\n"
             "  --protocol NAME      dbc | canopen                     [the stored one, else dbc]\n"
-            "  --node-id N          CANopen node-ID, 1..127             [the stored one, else 1]\n"
+            "  --node-id N          node-ID: 1..127 (CANopen), 1..5 (DBC) [the stored one, else 1]\n"
             "  --store FILE         stored parameters (created if missing)       [none]\n"
             "  --serial N           serial number, object 0x1018 sub 4           [0]\n"
             "  -v, --verbose        log state changes;  -q, --quiet  no banner\n"
@@ -244,7 +244,7 @@ static int parse_args(int argc, char **argv, options_t *o)
 
 static void handle_frame(drive_t *d, struct hal_accel *accel, const hal_can_frame_t *f)
 {
-    if (f->id == HAAC_CAN_ACCEL_IN_FRAME_ID) {
+    if (f->id == drive_can_id(d, HAAC_CAN_ACCEL_IN_FRAME_ID)) {
         hal_accel_sample_t s;
         if (proto_accel_in_decode(f, &s) != HAAC_OK) {
             d->stats.rx_bad_range++;
@@ -395,7 +395,7 @@ int main(int argc, char **argv)
     } else if (drive.state == DRIVE_RUN) {
         hal_can_frame_t f;
         memset(&f, 0, sizeof f);
-        f.id = HAAC_CAN_COMMAND_FRAME_ID;
+        f.id = drive_can_id(&drive, HAAC_CAN_COMMAND_FRAME_ID);
         f.dlc = HAAC_CAN_COMMAND_LENGTH;
         f.data[0] = PROTO_CMD_DISABLE;
         drive_on_frame(&drive, &f); /* zero torque on the bus before leaving */

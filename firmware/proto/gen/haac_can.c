@@ -1358,12 +1358,12 @@ int haac_can_command_init(struct haac_can_command_t *msg_p)
 
 bool haac_can_command_cmd_is_in_range(uint8_t value)
 {
-    return ((value >= 1u) && (value <= 8u));
+    return ((value >= 1u) && (value <= 10u));
 }
 
 bool haac_can_command_cmd_is_in_phys_range(double value)
 {
-    return ((value >= 1.0) && (value <= 8.0));
+    return ((value >= 1.0) && (value <= 10.0));
 }
 
 bool haac_can_command_arg_is_in_range(uint8_t value)
@@ -2081,4 +2081,111 @@ bool haac_can_drive_health_ctrl_overruns_is_in_range(uint8_t value)
 bool haac_can_drive_health_ctrl_overruns_is_in_phys_range(double value)
 {
     return ((value >= 0.0) && (value <= 255.0));
+}
+
+int haac_can_boot_info_pack(
+    uint8_t *dst_p,
+    const struct haac_can_boot_info_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->node_id, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->protocol, 0u, 0xffu);
+    dst_p[2] |= pack_left_shift_u8(src_p->param_source, 0u, 0xffu);
+    dst_p[3] |= pack_left_shift_u8(src_p->store_format, 0u, 0xffu);
+    dst_p[4] |= pack_left_shift_u32(src_p->store_seq, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u32(src_p->store_seq, 8u, 0xffu);
+    dst_p[6] |= pack_right_shift_u32(src_p->store_seq, 16u, 0xffu);
+    dst_p[7] |= pack_right_shift_u32(src_p->store_seq, 24u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_boot_info_unpack(
+    struct haac_can_boot_info_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->node_id = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->protocol = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+    dst_p->param_source = unpack_right_shift_u8(src_p[2], 0u, 0xffu);
+    dst_p->store_format = unpack_right_shift_u8(src_p[3], 0u, 0xffu);
+    dst_p->store_seq = unpack_right_shift_u32(src_p[4], 0u, 0xffu);
+    dst_p->store_seq |= unpack_left_shift_u32(src_p[5], 8u, 0xffu);
+    dst_p->store_seq |= unpack_left_shift_u32(src_p[6], 16u, 0xffu);
+    dst_p->store_seq |= unpack_left_shift_u32(src_p[7], 24u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_boot_info_init(struct haac_can_boot_info_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_boot_info_t));
+
+    return 0;
+}
+
+bool haac_can_boot_info_node_id_is_in_range(uint8_t value)
+{
+    return ((value >= 1u) && (value <= 127u));
+}
+
+bool haac_can_boot_info_node_id_is_in_phys_range(double value)
+{
+    return ((value >= 1.0) && (value <= 127.0));
+}
+
+bool haac_can_boot_info_protocol_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool haac_can_boot_info_protocol_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 1.0));
+}
+
+bool haac_can_boot_info_param_source_is_in_range(uint8_t value)
+{
+    return (value <= 7u);
+}
+
+bool haac_can_boot_info_param_source_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 7.0));
+}
+
+bool haac_can_boot_info_store_format_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_boot_info_store_format_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_boot_info_store_seq_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_boot_info_store_seq_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
 }

@@ -65,6 +65,7 @@ extern "C" {
 #define HAAC_CAN_SEGMENT_INFO_FRAME_ID (0x300u)
 #define HAAC_CAN_HEARTBEAT_FRAME_ID (0x701u)
 #define HAAC_CAN_DRIVE_HEALTH_FRAME_ID (0x702u)
+#define HAAC_CAN_BOOT_INFO_FRAME_ID (0x703u)
 
 /* Frame lengths in bytes. */
 #define HAAC_CAN_DRIVE_FAULT_LENGTH (8u)
@@ -87,6 +88,7 @@ extern "C" {
 #define HAAC_CAN_SEGMENT_INFO_LENGTH (4u)
 #define HAAC_CAN_HEARTBEAT_LENGTH (8u)
 #define HAAC_CAN_DRIVE_HEALTH_LENGTH (8u)
+#define HAAC_CAN_BOOT_INFO_LENGTH (8u)
 
 /* Extended or standard frame types. */
 #define HAAC_CAN_DRIVE_FAULT_IS_EXTENDED (0)
@@ -109,6 +111,7 @@ extern "C" {
 #define HAAC_CAN_SEGMENT_INFO_IS_EXTENDED (0)
 #define HAAC_CAN_HEARTBEAT_IS_EXTENDED (0)
 #define HAAC_CAN_DRIVE_HEALTH_IS_EXTENDED (0)
+#define HAAC_CAN_BOOT_INFO_IS_EXTENDED (0)
 
 /* Frame cycle times in milliseconds. */
 
@@ -155,6 +158,8 @@ extern "C" {
 #define HAAC_CAN_COMMAND_CMD_STOP_STREAM_CHOICE (6u)
 #define HAAC_CAN_COMMAND_CMD_START_ACCEL_CHOICE (7u)
 #define HAAC_CAN_COMMAND_CMD_STOP_ACCEL_CHOICE (8u)
+#define HAAC_CAN_COMMAND_CMD_STORE_CHOICE (9u)
+#define HAAC_CAN_COMMAND_CMD_RESTORE_DEFAULTS_CHOICE (10u)
 
 #define HAAC_CAN_PARAM_SET_PARAM_ID_PERIOD_US_CHOICE (1u)
 #define HAAC_CAN_PARAM_SET_PARAM_ID_FEATURES_CHOICE (2u)
@@ -224,6 +229,8 @@ extern "C" {
 #define HAAC_CAN_ACK_CMD_STOP_STREAM_CHOICE (6u)
 #define HAAC_CAN_ACK_CMD_START_ACCEL_CHOICE (7u)
 #define HAAC_CAN_ACK_CMD_STOP_ACCEL_CHOICE (8u)
+#define HAAC_CAN_ACK_CMD_STORE_CHOICE (9u)
+#define HAAC_CAN_ACK_CMD_RESTORE_DEFAULTS_CHOICE (10u)
 #define HAAC_CAN_ACK_CMD_PARAM_SET_CHOICE (241u)
 #define HAAC_CAN_ACK_CMD_TRAJ_SET_CHOICE (242u)
 #define HAAC_CAN_ACK_CMD_PARAM_GET_CHOICE (243u)
@@ -276,6 +283,18 @@ extern "C" {
 #define HAAC_CAN_DRIVE_HEALTH_CAN_STATE_BUS_OFF_CHOICE (2u)
 #define HAAC_CAN_DRIVE_HEALTH_CAN_STATE_OFF_CHOICE (3u)
 
+#define HAAC_CAN_BOOT_INFO_PROTOCOL_DBC_CHOICE (0u)
+#define HAAC_CAN_BOOT_INFO_PROTOCOL_CA_NOPEN_CHOICE (1u)
+
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NOTHING_STORED_CHOICE (0u)
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_COPY_A_CHOICE (1u)
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_COPY_B_CHOICE (2u)
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_BAD_CRC_CHOICE (3u)
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_UNKNOWN_VERSION_CHOICE (4u)
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_RESTORED_CHOICE (5u)
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_REFUSED_CHOICE (6u)
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NO_STORE_CHOICE (7u)
+
 /* Frame Names. */
 #define HAAC_CAN_DRIVE_FAULT_NAME "DriveFault"
 #define HAAC_CAN_SENSOR_J1_NAME "SensorJ1"
@@ -297,6 +316,7 @@ extern "C" {
 #define HAAC_CAN_SEGMENT_INFO_NAME "SegmentInfo"
 #define HAAC_CAN_HEARTBEAT_NAME "Heartbeat"
 #define HAAC_CAN_DRIVE_HEALTH_NAME "DriveHealth"
+#define HAAC_CAN_BOOT_INFO_NAME "BootInfo"
 
 /* Signal Names. */
 #define HAAC_CAN_DRIVE_FAULT_FAULT_CODE_NAME "FaultCode"
@@ -373,6 +393,11 @@ extern "C" {
 #define HAAC_CAN_DRIVE_HEALTH_TX_DROPS_NAME "TxDrops"
 #define HAAC_CAN_DRIVE_HEALTH_TORQUE_DROPS_NAME "TorqueDrops"
 #define HAAC_CAN_DRIVE_HEALTH_CTRL_OVERRUNS_NAME "CtrlOverruns"
+#define HAAC_CAN_BOOT_INFO_NODE_ID_NAME "NodeId"
+#define HAAC_CAN_BOOT_INFO_PROTOCOL_NAME "Protocol"
+#define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NAME "ParamSource"
+#define HAAC_CAN_BOOT_INFO_STORE_FORMAT_NAME "StoreFormat"
+#define HAAC_CAN_BOOT_INFO_STORE_SEQ_NAME "StoreSeq"
 
 /**
  * Signals in message DriveFault.
@@ -786,7 +811,9 @@ struct haac_can_accel_status_t {
  */
 struct haac_can_command_t {
     /**
-     * Range: 1..8 (1..8 -)
+     * Store: the parameters, the node-ID and the protocol in force to non-volatile memory (not in Run; EUnsupported without one); RestoreDefaults: the defaults at the next boot, node-ID and protocol kept. Their Ack carries the record's sequence number in Value.
+     *
+     * Range: 1..10 (1..10 -)
      * Scale: 1
      * Offset: 0
      */
@@ -971,7 +998,7 @@ struct haac_can_segment_info_t {
 /**
  * Signals in message Heartbeat.
  *
- * Heartbeat of node 1, every HeartbeatPeriod (100 ms).
+ * Heartbeat of the node, every HeartbeatPeriod (100 ms).
  *
  * All signal values are as on the CAN bus.
  */
@@ -1098,6 +1125,56 @@ struct haac_can_drive_health_t {
      * Offset: 0
      */
     uint8_t ctrl_overruns;
+};
+
+/**
+ * Signals in message BootInfo.
+ *
+ * Sent once at boot, before the first Heartbeat: the node, the protocol and where the parameters came from.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_boot_info_t {
+    /**
+     * Range: 1..127 (1..127 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t node_id;
+
+    /**
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t protocol;
+
+    /**
+     * The stored copy loaded, or why the defaults are in force.
+     *
+     * Range: 0..7 (0..7 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t param_source;
+
+    /**
+     * The record format version this firmware loads (a stored record of another is UnknownVersion).
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t store_format;
+
+    /**
+     * Sequence number of the loaded record; 0 with the defaults.
+     *
+     * Range: 0..4294967295 (0..4294967295 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t store_seq;
 };
 
 /**
@@ -3467,6 +3544,153 @@ bool haac_can_drive_health_ctrl_overruns_is_in_range(uint8_t value);
  * @return true if in range, false otherwise.
  */
 bool haac_can_drive_health_ctrl_overruns_is_in_phys_range(double value);
+
+/**
+ * Pack message BootInfo.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_boot_info_pack(
+    uint8_t *dst_p,
+    const struct haac_can_boot_info_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message BootInfo.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_boot_info_unpack(
+    struct haac_can_boot_info_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from BootInfo.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_boot_info_init(struct haac_can_boot_info_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_node_id_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_node_id_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_protocol_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_protocol_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_param_source_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_param_source_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_store_format_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_store_format_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_store_seq_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_boot_info_store_seq_is_in_phys_range(double value);
 
 
 #ifdef __cplusplus

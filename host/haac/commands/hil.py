@@ -27,7 +27,8 @@ def add_arguments(p):
                    help="dbc: the drive's own protocol (firmware/proto/haac.dbc, default); canopen: CiA 301/402 "
                         "with the canopen package as master, CSP with SYNC per step (lockstep only)")
     p.add_argument("--node", type=int, default=1, metavar="N",
-                   help="the drive's node-ID, 1..127 (default 1; CANopen only: the DBC protocol is node 1's)")
+                   help="the drive's node-ID (default 1): 1..127 with CANopen, 1..5 with the DBC protocol, whose "
+                        "identifiers are node 1's plus (N-1) x 0x2C (docs/protocol.md)")
     p.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     p.add_argument("--comm-timeout", type=int, default=None, metavar="N",
                    help="drive watchdog, periods without sensor data (default 10; in lockstep the wall-clock "
@@ -62,7 +63,7 @@ def on_firmware(iface, out, job, **fw_options):
     """Start the drive process on iface (logs into out), wait for it to be
     IDLE, run job(link), stop the process; returns (job's result, link).
     A non-zero exit status of the drive is an error."""
-    link = CanLink(iface, out.file("bus.log"))
+    link = CanLink(iface, out.file("bus.log"), node=fw_options.get("node_id") or 1)
     fw = FirmwareProcess(iface, sync="sensor", log_path=out.file("firmware.log"), **fw_options)
     try:
         fw.wait_idle(link)
@@ -91,8 +92,9 @@ def lockstep_step_timeout_s(wall_periods, rate_hz):
     return max(2.0, 2.0 * wall_periods / rate_hz)
 
 
-def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, telem_decimation=None):
-    """One HIL run writing bus.log / firmware.log into out; returns (data, metrics)."""
+def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, telem_decimation=None, node=1):
+    """One HIL run writing bus.log / firmware.log into out; returns (data, metrics). node: the
+    drive's node-ID (the DBC protocol's layout; 1 leaves the drive's default)."""
     if comm_timeout is None:
         comm_timeout = 10
     # lockstep: the plant may run slower than real time (a TCG guest); the
@@ -104,7 +106,7 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
                                             telem_decimation=telem_decimation, step_timeout_s=step_timeout_s,
                                             configure_fn=runner.configure_with_drive),
         controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
-        comm_timeout=comm_timeout, comm_timeout_wall=wall)
+        comm_timeout=comm_timeout, comm_timeout_wall=wall, **({"node_id": node} if node != 1 else {}))
     m = metricsmod.compute(data, info, sc)
     m.update(link="can", interface=iface, mode=mode, frames_sent=link.sent, frames_received=link.received)
     return data, m
@@ -163,9 +165,11 @@ def run(args):
         raise UsageError("--comm-timeout: expected 1..1000000")
     if not 1 <= args.node <= 127:
         raise UsageError("--node: expected 1..127")
-    if args.protocol == "dbc" and args.node != 1:
-        raise UsageError("--node: the DBC protocol's identifiers are node 1's (one drive per bus); "
-                         "use --protocol canopen")
+    if args.protocol == "dbc":
+        from haac.proto import layout
+        if args.node > layout.node_max():
+            raise UsageError(f"--node: the DBC protocol addresses nodes 1..{layout.node_max()} "
+                             f"(haac.dbc's NodeIdMax); use --protocol canopen for more")
     if args.protocol == "canopen" and args.mode != "lockstep":
         raise UsageError("--protocol canopen runs in lockstep (the master sends SYNC once per step)")
     check_can_interface(args.can)
@@ -176,7 +180,8 @@ def run(args):
             data, m, _ = run_canopen_hil(sc, args.can, out, node_id=args.node,
                                          comm_timeout=args.comm_timeout or 10, progress=not args.quiet)
         else:
-            data, m = run_hil(sc, args.can, out, args.mode, args.comm_timeout, progress=not args.quiet)
+            data, m = run_hil(sc, args.can, out, args.mode, args.comm_timeout, progress=not args.quiet,
+                              node=args.node)
         output.write_run(out, data, m, plot=not args.no_plots, title=f"{sc.label()} HIL {args.mode}")
     if not args.quiet:
         rt = m.get("realtime")

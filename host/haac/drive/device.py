@@ -24,6 +24,7 @@ from cantools.database.can import Database, Message
 
 from haac.drive import frames
 from haac.errors import HaacError
+from haac.proto import layout
 from haac.proto.codec import decode, load_db
 from haac.sim.scenario import PRESETS
 
@@ -149,7 +150,8 @@ class Drive:
         Any python-can bus the drive is on (``can.Bus(interface="socketcan", channel="vcan0")``,
         `haac.drive.silbus.SilBus` for the in-process drive). The Drive does not own it.
     node : int, default 1
-        The drive's node number. The protocol of this haac.dbc addresses node 1.
+        The drive's node-ID, 1..NodeIdMax of haac.dbc (5): its identifiers are node 1's plus
+        (node - 1) x NodeIdStride (docs/protocol.md); frames of the other nodes are skipped.
     timeout_s : float, default 1.0
         How long a request waits for the drive's answer.
     db : cantools.database.can.Database, optional
@@ -168,14 +170,19 @@ class Drive:
     """
 
     def __init__(self, bus: can.BusABC, node: int = 1, timeout_s: float = 1.0, db: Database | None = None) -> None:
-        if node != 1:
-            raise ValueError(f"node {node}: the protocol of this haac.dbc addresses node 1 only")
+        self.db = db if db is not None else load_db()
+        try:  # node 1 is haac.dbc's identifiers as they are (any DBC)
+            stride = 0 if node == 1 else layout.node_stride(self.db)
+            if node != 1:
+                layout.check_node(node, self.db)
+        except layout.LayoutError as e:
+            raise ValueError(f"node {node}: {e}") from None
         self.bus = bus
         self.node = node
         self.timeout_s = timeout_s
-        self.db = db if db is not None else load_db()
         self._msgs: dict[str, Message] = {m.name: m for m in self.db.messages}
-        self._by_id: dict[int, Message] = {m.frame_id: m for m in self.db.messages}
+        self._ids: dict[str, int] = {m.name: layout.to_node(m.frame_id, node, stride) for m in self.db.messages}
+        self._by_id: dict[int, Message] = {self._ids[m.name]: m for m in self.db.messages}
         self._params = self._table("ParamSet", "ParamId")
         self._fields = self._table("TrajSet", "Field")
         self._commands = self._table("Command", "Cmd")
@@ -220,7 +227,7 @@ class Drive:
     # ---- bus -----------------------------------------------------------------------------
 
     def _send(self, name: str, data: bytes) -> None:
-        msg = can.Message(arbitration_id=self._msgs[name].frame_id, data=data, is_extended_id=False)
+        msg = can.Message(arbitration_id=self._ids[name], data=data, is_extended_id=False)
         try:
             self.bus.send(msg)
         except can.CanError as e:
@@ -372,6 +379,30 @@ class Drive:
     def clear_fault(self) -> None:
         """FAULT -> IDLE (not for a Config fault, which needs a restart)."""
         self.command("ClearFault")
+
+    def store(self, restore_defaults: bool = False) -> int:
+        """Write the parameters, the node-ID and the protocol in force to the drive's non-volatile
+        memory (not in RUN); they are loaded at its next boot.
+
+        Parameters
+        ----------
+        restore_defaults : bool, default False
+            Instead, write a record that brings the defaults back at the next boot (the node-ID
+            and the protocol are kept).
+
+        Returns
+        -------
+        int
+            The sequence number of the record written.
+
+        Raises
+        ------
+        DriveError
+            Refused (EState in RUN, EUnsupported without a store, EIo) or not answered.
+        """
+        name = "RestoreDefaults" if restore_defaults else "Store"
+        cmd = self._commands[name]
+        return int(self._request("Command", self._encode("Command", Cmd=cmd, Arg=0, Value=0), cmd, name))
 
     def select_controller(self, controller: str, preset: str = "paper") -> None:
         """Select a control law and its parameter preset (IDLE only).

@@ -43,10 +43,16 @@ def check_can_interface(iface):
 
 
 class CanLink(Link):
-    """Frames to and from the drive on ``iface``; every frame seen or sent is
-    written to ``log_path`` (candump log format, python-can's CanutilsLogWriter)."""
+    """Frames to and from the drive of node ``node`` on ``iface``; every frame
+    seen or sent is written to ``log_path`` (candump log format, python-can's
+    CanutilsLogWriter), with the identifiers of the wire.
 
-    def __init__(self, iface, log_path=None):
+    The caller speaks node 1's identifiers (haac.dbc's): the link moves them
+    to the node's (haac.proto.layout) and back, and skips the frames of the
+    other nodes of the DBC protocol, so several drives share one bus. Node 1
+    is the identity."""
+
+    def __init__(self, iface, log_path=None, node=1):
         if not interface_exists(iface):
             raise HaacError(f"CAN interface {iface} not found (create it with `ip link add dev {iface} type vcan` "
                             f"or run through hil/run-with-vcan)")
@@ -55,6 +61,11 @@ class CanLink(Link):
         except (OSError, can.CanError) as e:
             raise HaacError(f"cannot open CAN interface {iface}: {e}") from None
         self.iface = iface
+        self.node = node
+        from haac.proto import layout
+        own, self._others = layout.node_maps(node)
+        self._from_wire = own if node != 1 else {}
+        self._to_wire = {v: k for k, v in self._from_wire.items()}
         self.log = can.CanutilsLogWriter(str(log_path), channel=iface) if log_path else None
         self.sent = 0
         self.received = 0
@@ -65,7 +76,7 @@ class CanLink(Link):
 
     def send(self, frame_id, data):
         """Send one 11-bit data frame (and log it); a failed send is a HaacError."""
-        msg = can.Message(arbitration_id=frame_id, data=data, is_extended_id=False, timestamp=time.time())
+        msg = can.Message(arbitration_id=self._to_wire.get(frame_id, frame_id), data=data, is_extended_id=False, timestamp=time.time())
         try:
             self.bus.send(msg)
         except can.CanError as e:
@@ -84,8 +95,11 @@ class CanLink(Link):
                 return None
             self._log(msg)
             if not (msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame):
+                fid = msg.arbitration_id
+                if fid in self._others:
+                    continue  # another drive's
                 self.received += 1
-                return msg.arbitration_id, bytes(msg.data)
+                return self._from_wire.get(fid, fid), bytes(msg.data)
 
     def drain(self, seconds):
         """Receive (and log) whatever arrives for a while."""

@@ -48,7 +48,7 @@ class FirmwareProcess:
         while time.monotonic() < end:
             if not self.alive():
                 raise HaacError(f"the drive process exited with status {self.proc.returncode}")
-            f = link.recv(0.1)
+            f = link.recv(0.1)  # node 1's identifiers (CanLink)
             if f and f[0] == frames.HEARTBEAT_ID and len(f[1]) == heartbeat.length and \
                     decode(heartbeat, f[1])["State"] == idle:
                 return

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from cantools.database.can import Database
 
+from haac.proto import layout
 from haac.proto.od import Dictionary
 
 BITRATE = 1_000_000
@@ -160,6 +161,38 @@ def section(db: Database, od: Dictionary) -> list[str]:
           f"and {co_n} with CANopen as the HIL tests run it (encoder on the bus); within the 50 % design target, "
           f"{largest(*sets_800['DBC'], 0.5)} and {largest(*sets_800['CANopen CSP (encoder PDOs, target PDO)'], 0.5)}. "
           "More drives need a lower rate, the encoders on the drives, several buses or CAN FD. The DBC "
-          "columns count the frames only: the DBC still holds the identifiers of one drive, whose layout per node "
-          "(docs/canopen.md) is not in place yet.", ""]
-    return L
+          f"protocol addresses {layout.node_max(db)} nodes (next section), more than fit at 800 Hz; "
+          "tests/hil/test_nodes.py runs two drives with their plants on one bus, each run's torques equal to "
+          "its run alone to the bit.", ""]
+    return L + layout_section(db)
+
+
+def layout_section(db: Database) -> list[str]:
+    """Markdown lines of docs/protocol.md: the DBC protocol's identifiers per node.
+
+    Parameters
+    ----------
+    db : Database
+        The DBC.
+    """
+    stride, top = layout.node_stride(db), layout.node_max(db)
+    layout.bases(db)  # refuses a layout whose identifiers collide
+    L = ["## Identifiers per node", "",
+         f"A drive of the DBC protocol has a node-ID 1..{top} (haac.dbc's NodeIdMax; `haac-drive --node-id N`, "
+         "stored with the parameters, reported in BootInfo). The identifiers above are node 1's, unchanged "
+         "since the protocol had one drive, so node 1's frames and recorded logs read as before; node N's are "
+         f"node 1's + (N - 1) x NodeIdStride (0x{stride:X}), i.e. base + N x stride. The stride is the multiple of "
+         "4 that keeps every identifier of every node distinct and within 11 bits for the most nodes: low bits "
+         "as node field cannot keep node 1's identifiers (0x100 and 0x101 differ in bit 0, and only bit 3 is "
+         "free in all of them), and a multiple of 4 keeps the receive blocks aligned (the sensor pair on 2, "
+         "Command..ParamGet on 4: one mask filter each on an MCU). host/haac/proto/layout.py derives "
+         "firmware/proto/gen/haac_layout.h and a DBC of node N (`python -m haac.proto.layout --node N`, to "
+         "decode that node's bus log) from the two attributes; the host tools take `--node` "
+         "(`haac hil --node N`, `haac.drive.Drive(bus, node=N)`). A drive ignores the other nodes' frames "
+         "(counted as rx_ignored, not as bad frames).", "",
+         "| message | " + " | ".join(f"node {n}" for n in range(1, top + 1)) + " |",
+         "|---|" + "---:|" * top]
+    for m in sorted(db.messages, key=lambda m: m.frame_id):
+        L.append(f"| {m.name} | " + " | ".join(f"0x{layout.to_node(m.frame_id, n, stride):03X}"
+                                               for n in range(1, top + 1)) + " |")
+    return L + [""]

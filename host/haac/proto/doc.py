@@ -73,7 +73,8 @@ def render(db: Database) -> str:
          "The DBC is the single source: the firmware's pack/unpack code is generated from it "
          "(`make proto`, cantools), the host decodes with cantools, and tests/host/test_protocol.py "
          "checks C, Python and the DBC against each other.", "",
-         "Classic CAN 2.0A, 11-bit identifiers, 1 Mbit/s, little-endian signals. One drive (node 1).", "",
+         "Classic CAN 2.0A, 11-bit identifiers, 1 Mbit/s, little-endian signals. The identifiers are node 1's; "
+         "other nodes' follow \"Identifiers per node\" below.", "",
          "## Messages", "",
          "| id | name | from | DLC | what |", "|---|---|---|---|---|"]
     for m in sorted(db.messages, key=lambda m: m.frame_id):

@@ -1,9 +1,18 @@
 """The DBC protocol's identifiers per node: a base plus the node-ID.
 
-haac.dbc describes node 1 and says how many low bits of an identifier are
-the node-ID (the global attribute NodeIdBits): a message of node N has the
-identifier base + N, base = the DBC's identifier - 1. Everything here is
-derived from that, so the layout has one source:
+haac.dbc holds node 1's identifiers (the drive's since its first release, so
+node 1's frames and recorded logs stay as they were) and two global
+attributes: NodeIdStride and NodeIdMax. A message of node N has the
+identifier
+
+    base + N * NodeIdStride,   base = node 1's identifier - NodeIdStride,
+
+for N = 1..NodeIdMax. The stride is the smallest multiple of 4 that keeps
+every identifier of every node distinct and inside 11 bits for the most
+nodes (5 at 0x2C); a multiple of 4 keeps the receive blocks aligned (the
+sensor pair on 2, Command..ParamGet on 4), so an MCU filters each block of
+any node with one mask. docs/protocol.md gives the table. Everything here is
+derived from the DBC, so the layout has one source:
 
     python -m haac.proto.layout                 writes firmware/proto/gen/haac_layout.h (make proto)
     python -m haac.proto.layout --node N -o F   a DBC of node N (to decode its bus logs)
@@ -22,40 +31,62 @@ from haac.proto.codec import DBC_PATH, load_db
 
 REPO = Path(__file__).resolve().parents[3]
 LAYOUT_H = REPO / "firmware" / "proto" / "gen" / "haac_layout.h"
+ID_MAX = 0x7FF
 
 
 class LayoutError(ValueError):
-    """The DBC does not describe a per-node layout."""
+    """The DBC does not describe a per-node layout, or a node outside it."""
 
 
-def node_bits(db: Database | None = None) -> int:
-    """Low bits of an identifier that are the node-ID (NodeIdBits); LayoutError without it."""
-    db = db or load_db()
+def _attr(db: Database, name: str) -> int:
     attrs = getattr(db.dbc, "attributes", {}) if db.dbc is not None else {}
-    if "NodeIdBits" not in attrs:
-        raise LayoutError("haac.dbc has no NodeIdBits attribute")
-    return int(attrs["NodeIdBits"].value)
+    if name not in attrs:
+        raise LayoutError(f"haac.dbc has no {name} attribute")
+    return int(attrs[name].value)
+
+
+def node_stride(db: Database | None = None) -> int:
+    """Identifier distance between two consecutive nodes (NodeIdStride)."""
+    return _attr(db or load_db(), "NodeIdStride")
 
 
 def node_max(db: Database | None = None) -> int:
-    """The largest node-ID of the layout."""
-    return (1 << node_bits(db)) - 1
+    """The largest node-ID of the layout (NodeIdMax)."""
+    return _attr(db or load_db(), "NodeIdMax")
+
+
+def check_node(node: int, db: Database | None = None) -> int:
+    """node if it is a node of the layout, else LayoutError.
+
+    Parameters
+    ----------
+    node : int
+        Node-ID.
+    db : Database, optional
+        The DBC (default haac.dbc).
+    """
+    top = node_max(db)
+    if not 1 <= int(node) <= top:
+        raise LayoutError(f"node {node} outside 1..{top} (the DBC protocol's nodes, NodeIdMax)")
+    return int(node)
 
 
 def bases(db: Database | None = None) -> dict[str, int]:
-    """{message name: base identifier}; checks the layout (every DBC id is of
-    node 1, bases distinct)."""
+    """{message name: base identifier}; checks the layout: every identifier of
+    every node 1..NodeIdMax distinct and at most 0x7FF."""
     db = db or load_db()
-    bits = node_bits(db)
-    mask = (1 << bits) - 1
-    out = {}
+    stride, top = node_stride(db), node_max(db)
+    seen: dict[int, tuple[str, int]] = {}
     for m in db.messages:
-        if m.frame_id & mask != 1:
-            raise LayoutError(f"{m.name} (0x{m.frame_id:03X}) is not an identifier of node 1")
-        out[m.name] = m.frame_id - 1
-    if len(set(out.values())) != len(out):
-        raise LayoutError("two messages share a base")
-    return out
+        for n in range(1, top + 1):
+            fid = m.frame_id + (n - 1) * stride
+            if fid > ID_MAX:
+                raise LayoutError(f"{m.name} of node {n} (0x{fid:X}) is not an 11-bit identifier")
+            if fid in seen:
+                other = seen[fid]
+                raise LayoutError(f"{m.name} of node {n} and {other[0]} of node {other[1]} share 0x{fid:03X}")
+            seen[fid] = (m.name, n)
+    return {m.name: m.frame_id - stride for m in db.messages}
 
 
 def frame_id(name_or_id: str | int, node: int, db: Database | None = None) -> int:
@@ -66,18 +97,17 @@ def frame_id(name_or_id: str | int, node: int, db: Database | None = None) -> in
     name_or_id : str or int
         The message's name, or its node-1 identifier.
     node : int
-        Node-ID, 1..node_max.
+        Node-ID, 1..NodeIdMax.
     db : Database, optional
         The DBC (default haac.dbc).
     """
     db = db or load_db()
-    if not 1 <= node <= node_max(db):
-        raise LayoutError(f"node {node} outside 1..{node_max(db)}")
+    check_node(node, db)
     fid = db.get_message_by_name(name_or_id).frame_id if isinstance(name_or_id, str) else int(name_or_id)
-    return fid - 1 + node
+    return to_node(fid, node, node_stride(db))
 
 
-def to_node(fid: int, node: int, bits: int) -> int:
+def to_node(fid: int, node: int, stride: int) -> int:
     """A node-1 identifier moved to node N (the wire's).
 
     Parameters
@@ -86,26 +116,30 @@ def to_node(fid: int, node: int, bits: int) -> int:
         Node-1 identifier.
     node : int
         Node-ID.
-    bits : int
-        NodeIdBits.
+    stride : int
+        NodeIdStride.
     """
-    return (fid & ~((1 << bits) - 1)) | node
+    return fid + (node - 1) * stride
 
 
-def from_node(fid: int, node: int, bits: int) -> int | None:
-    """The node-1 identifier of a frame of node N, or None for another node's.
+def node_maps(node: int, db: Database | None = None) -> tuple[dict[int, int], frozenset[int]]:
+    """For a host talking to node N: {wire identifier: node-1 identifier} of
+    node N's messages, and the identifiers of every other node's messages.
 
     Parameters
     ----------
-    fid : int
-        Identifier on the wire.
     node : int
         Node-ID.
-    bits : int
-        NodeIdBits.
+    db : Database, optional
+        The DBC (default haac.dbc).
     """
-    mask = (1 << bits) - 1
-    return (fid & ~mask) | 1 if fid & mask == node else None
+    db = db or load_db()
+    check_node(node, db)
+    stride, top = node_stride(db), node_max(db)
+    ids = [m.frame_id for m in db.messages]
+    own = {to_node(i, node, stride): i for i in ids}
+    others = frozenset(to_node(i, n, stride) for i in ids for n in range(1, top + 1) if n != node)
+    return own, others
 
 
 def dbc_for_node(node: int, path: str | Path = DBC_PATH) -> str:
@@ -121,34 +155,35 @@ def dbc_for_node(node: int, path: str | Path = DBC_PATH) -> str:
     db = cantools.database.load_file(str(path))
     if not isinstance(db, Database):
         raise LayoutError(f"{path} is not a CAN database")
-    bits = node_bits(db)
-    if not 1 <= node <= (1 << bits) - 1:
-        raise LayoutError(f"node {node} outside 1..{(1 << bits) - 1}")
+    check_node(node, db)
+    stride = node_stride(db)
     for m in db.messages:
-        m.frame_id = to_node(m.frame_id, node, bits)
+        m.frame_id = to_node(m.frame_id, node, stride)
     return db.as_dbc_string()
 
 
 def render_header(db: Database | None = None) -> str:
-    """firmware/proto/gen/haac_layout.h: the node bits, the ID macros, the bases."""
+    """firmware/proto/gen/haac_layout.h: the stride, the largest node, the ID macro, the bases."""
     db = db or load_db()
-    bits = node_bits(db)
     b = bases(db)
-    L = ["/*", " * haac_layout.h - the DBC protocol's identifiers per node: base + node-ID.",
-         " * Generated from firmware/proto/haac.dbc (attribute NodeIdBits) by `make proto`",
-         " * (host/haac/proto/layout.py); do not edit. The DBC's identifiers are node 1's.", " */",
+    L = ["/*", " * haac_layout.h - the DBC protocol's identifiers per node: base + node * stride.",
+         " * Generated from firmware/proto/haac.dbc (attributes NodeIdStride, NodeIdMax) by",
+         " * `make proto` (host/haac/proto/layout.py); do not edit. The DBC's identifiers are node 1's.", " */",
          "#ifndef HAAC_LAYOUT_H", "#define HAAC_LAYOUT_H", "",
-         f"#define HAAC_CAN_NODE_BITS {bits}u", f"#define HAAC_CAN_NODE_MAX {(1 << bits) - 1}u",
-         f"#define HAAC_CAN_NODE_MASK 0x{(1 << bits) - 1:02X}u", "",
-         "/* The identifier of a message (its HAAC_CAN_*_FRAME_ID, node 1's) for node n. */",
-         "#define HAAC_CAN_ID(frame_id, n) (((frame_id) & ~HAAC_CAN_NODE_MASK) | (uint32_t)(n))", "",
-         "/* The node-1 identifier of id (0 if id is not of node n). */",
-         "#define HAAC_CAN_NODE1_ID(id, n) \\",
-         "    ((((id) & HAAC_CAN_NODE_MASK) == (uint32_t)(n)) ? (((id) & ~HAAC_CAN_NODE_MASK) | 1u) : 0u)", "",
+         "#include <stdint.h>", "",
+         f"#define HAAC_CAN_NODE_STRIDE 0x{node_stride(db):02X}u",
+         f"#define HAAC_CAN_NODE_MAX {node_max(db)}u", "",
+         "/* The offset of node n's identifiers from node 1's (HAAC_CAN_*_FRAME_ID). */",
+         "#define HAAC_CAN_NODE_OFFSET(n) (((uint32_t)(n) - 1u) * HAAC_CAN_NODE_STRIDE)", "",
          "/* bases */"]
     for name, base in sorted(b.items(), key=lambda kv: kv[1]):
         L.append(f"#define HAAC_CAN_{_c(name)}_BASE 0x{base:03X}u")
-    L += ["", "#endif /* HAAC_LAYOUT_H */", ""]
+    L += ["", "/* The node (1..HAAC_CAN_NODE_MAX) whose message id is, or 0 for an id of no node. */",
+          "static inline uint32_t haac_can_node_of(uint32_t id)", "{", "    uint32_t n;", "",
+          "    for (n = 1u; n <= HAAC_CAN_NODE_MAX; n++) {", "        switch (id - HAAC_CAN_NODE_OFFSET(n)) {"]
+    L += [f"        case 0x{m.frame_id:03X}u: /* {m.name} */" for m in sorted(db.messages, key=lambda m: m.frame_id)]
+    L += ["            return n;", "        default: break;", "        }", "    }", "    return 0u;", "}", "",
+          "#endif /* HAAC_LAYOUT_H */", ""]
     return "\n".join(L)
 
 

@@ -1,0 +1,75 @@
+/*
+ * haac_layout.h - the DBC protocol's identifiers per node: base + node * stride.
+ * Generated from firmware/proto/haac.dbc (attributes NodeIdStride, NodeIdMax) by
+ * `make proto` (host/haac/proto/layout.py); do not edit. The DBC's identifiers are node 1's.
+ */
+#ifndef HAAC_LAYOUT_H
+#define HAAC_LAYOUT_H
+
+#include <stdint.h>
+
+#define HAAC_CAN_NODE_STRIDE 0x2Cu
+#define HAAC_CAN_NODE_MAX 5u
+
+/* The offset of node n's identifiers from node 1's (HAAC_CAN_*_FRAME_ID). */
+#define HAAC_CAN_NODE_OFFSET(n) (((uint32_t)(n) - 1u) * HAAC_CAN_NODE_STRIDE)
+
+/* bases */
+#define HAAC_CAN_DRIVE_FAULT_BASE 0x054u
+#define HAAC_CAN_SENSOR_J1_BASE 0x0D4u
+#define HAAC_CAN_SENSOR_J2_BASE 0x0D5u
+#define HAAC_CAN_TORQUE_BASE 0x0E4u
+#define HAAC_CAN_TELEM_S_BASE 0x0F4u
+#define HAAC_CAN_TELEM_PHAT_A_BASE 0x0F5u
+#define HAAC_CAN_TELEM_PHAT_B_BASE 0x0F6u
+#define HAAC_CAN_TELEM_KAPPA2_BASE 0x0F7u
+#define HAAC_CAN_TELEM_STATUS_BASE 0x0F8u
+#define HAAC_CAN_ACCEL_BATCH_BASE 0x114u
+#define HAAC_CAN_ACCEL_IN_BASE 0x115u
+#define HAAC_CAN_ACCEL_STATUS_BASE 0x116u
+#define HAAC_CAN_COMMAND_BASE 0x1D4u
+#define HAAC_CAN_PARAM_SET_BASE 0x1D5u
+#define HAAC_CAN_TRAJ_SET_BASE 0x1D6u
+#define HAAC_CAN_PARAM_GET_BASE 0x1D7u
+#define HAAC_CAN_ACK_BASE 0x1E4u
+#define HAAC_CAN_SEGMENT_INFO_BASE 0x2D4u
+#define HAAC_CAN_HEARTBEAT_BASE 0x6D5u
+#define HAAC_CAN_DRIVE_HEALTH_BASE 0x6D6u
+#define HAAC_CAN_BOOT_INFO_BASE 0x6D7u
+
+/* The node (1..HAAC_CAN_NODE_MAX) whose message id is, or 0 for an id of no node. */
+static inline uint32_t haac_can_node_of(uint32_t id)
+{
+    uint32_t n;
+
+    for (n = 1u; n <= HAAC_CAN_NODE_MAX; n++) {
+        switch (id - HAAC_CAN_NODE_OFFSET(n)) {
+        case 0x080u: /* DriveFault */
+        case 0x100u: /* SensorJ1 */
+        case 0x101u: /* SensorJ2 */
+        case 0x110u: /* Torque */
+        case 0x120u: /* TelemS */
+        case 0x121u: /* TelemPhatA */
+        case 0x122u: /* TelemPhatB */
+        case 0x123u: /* TelemKappa2 */
+        case 0x124u: /* TelemStatus */
+        case 0x140u: /* AccelBatch */
+        case 0x141u: /* AccelIn */
+        case 0x142u: /* AccelStatus */
+        case 0x200u: /* Command */
+        case 0x201u: /* ParamSet */
+        case 0x202u: /* TrajSet */
+        case 0x203u: /* ParamGet */
+        case 0x210u: /* Ack */
+        case 0x300u: /* SegmentInfo */
+        case 0x701u: /* Heartbeat */
+        case 0x702u: /* DriveHealth */
+        case 0x703u: /* BootInfo */
+            return n;
+        default: break;
+        }
+    }
+    return 0u;
+}
+
+#endif /* HAAC_LAYOUT_H */
