@@ -8,7 +8,7 @@
  * for BSY to clear, checks the error flags and locks it again.
  * A sector erase takes about 1 s (2 s at most): the core stalls on every
  * fetch from flash meanwhile, interrupts included, so the wait runs from RAM
- * (.data) with interrupts masked and reloads the independent watchdog, whose
+ * (.ramfunc) with interrupts masked and reloads the independent watchdog, whose
  * period is 100 ms. A word program (16 us) is waited for from flash.
  */
 #include <stddef.h>
@@ -40,8 +40,9 @@
 #define FLASH_RD(a) reg_read(a)
 #define FLASH_WR(a, v) reg_write((a), (v))
 #else
-/* in .data, copied to SRAM by Reset_Handler; called through a register (SRAM is out of BL's range) */
-#define FLASH_RAMFUNC __attribute__((section(".data.flash_nvm_ram"), noinline, long_call))
+/* .ramfunc: in the RAM image of .data (stm32f4.ld), copied by Reset_Handler; called through a
+ * register (SRAM is out of BL's range) */
+#define FLASH_RAMFUNC __attribute__((section(".ramfunc.flash_nvm"), noinline, long_call))
 #define FLASH_RD(a) (*(volatile const uint32_t *)(uintptr_t)(a))
 #define FLASH_WR(a, v) (*(volatile uint32_t *)(uintptr_t)(a) = (v))
 #endif

@@ -52,6 +52,7 @@ SECTIONS
     .data : ALIGN(4) {
         __data_start = .;
         *(.data .data.*)
+        *(.ramfunc .ramfunc.*) /* code that runs while the flash is erased (flash_nvm.c) */
         . = ALIGN(4);
         __data_end = .;
     } > RAM AT > FLASH
