@@ -48,6 +48,12 @@ struct hal_power {
  * stderr names the interface and the reason). */
 haac_err_t linux_can_open(hal_can_t *can, const char *ifname);
 void linux_can_close(hal_can_t *can);
+/* Have the kernel drop the standard data frames of these n identifiers
+ * (other drives' on a shared bus, as an MCU's acceptance filters do);
+ * every other frame still arrives. HAAC_OK, HAAC_EINVAL (n > LINUX_CAN_DROP_MAX),
+ * HAAC_EIO (the socket refused the filters). */
+#define LINUX_CAN_DROP_MAX 256u
+haac_err_t linux_can_drop_ids(hal_can_t *can, const uint32_t *ids, uint32_t n);
 
 haac_err_t linux_tick_open(hal_tick_t *t);
 /* Expirations since the last call (0 if none), for the event loop. */

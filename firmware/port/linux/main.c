@@ -20,6 +20,7 @@
 #include "proto.h"
 #include "linux_port.h"
 #include "nvm_file.h"
+#include "gen/haac_layout.h"
 
 typedef struct {
     const char *ifname;
@@ -242,6 +243,27 @@ static int parse_args(int argc, char **argv, options_t *o)
     return 0;
 }
 
+/* The DBC protocol's frames of every other node are dropped by the kernel, so
+ * that a shared bus cannot fill this drive's receive queue with them (an MCU's
+ * acceptance filters; several drives on one vcan). */
+static void drop_other_nodes(hal_can_t *can, uint32_t node)
+{
+    static const uint32_t ids[] = HAAC_CAN_MESSAGE_IDS;
+    uint32_t drop[LINUX_CAN_DROP_MAX];
+    uint32_t n = 0u;
+    uint32_t k;
+    uint32_t i;
+
+    for (k = 1u; k <= HAAC_CAN_NODE_MAX; k++) {
+        for (i = 0u; k != node && i < HAAC_CAN_MESSAGE_COUNT && n < LINUX_CAN_DROP_MAX; i++) {
+            drop[n++] = ids[i] + HAAC_CAN_NODE_OFFSET(k);
+        }
+    }
+    if (linux_can_drop_ids(can, drop, n) != HAAC_OK) {
+        fprintf(stderr, "haac-drive: the kernel refused the CAN filters; other nodes' frames reach the drive\n");
+    }
+}
+
 static void handle_frame(drive_t *d, struct hal_accel *accel, const hal_can_frame_t *f)
 {
     if (f->id == drive_can_id(d, HAAC_CAN_ACCEL_IN_FRAME_ID)) {
@@ -332,6 +354,9 @@ int main(int argc, char **argv)
     hal.wdg = &wdg;
     hal.power = &power;
     err = drive_init(&drive, &cfg, &hal);
+    if (drive.protocol == DRIVE_PROTOCOL_DBC) {
+        drop_other_nodes(&can, drive.node_id);
+    }
     if (o.verbose) {
         fprintf(stderr, "haac-drive: %s, %s %s, %s, %u Hz, sync %s, state %s%s%s\n", o.ifname,
                 (const char *[]){"haac", "pdac", "smac"}[o.kind], (const char *[]){"paper", "production"}[o.preset],

@@ -37,6 +37,10 @@
 #define HAAC_CAN_DRIVE_HEALTH_BASE 0x6D6u
 #define HAAC_CAN_BOOT_INFO_BASE 0x6D7u
 
+/* node 1's identifiers of every message */
+#define HAAC_CAN_MESSAGE_COUNT 21u
+#define HAAC_CAN_MESSAGE_IDS {0x080u, 0x100u, 0x101u, 0x110u, 0x120u, 0x121u, 0x122u, 0x123u, 0x124u, 0x140u, 0x141u, 0x142u, 0x200u, 0x201u, 0x202u, 0x203u, 0x210u, 0x300u, 0x701u, 0x702u, 0x703u}
+
 /* The node (1..HAAC_CAN_NODE_MAX) whose message id is, or 0 for an id of no node. */
 static inline uint32_t haac_can_node_of(uint32_t id)
 {

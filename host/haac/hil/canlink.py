@@ -1,5 +1,7 @@
 """A Link (haac.sim.link) over a real SocketCAN interface with python-can."""
 
+import socket
+import struct
 import time
 
 import can
@@ -9,6 +11,7 @@ from haac.sim.link import Link
 
 
 ARPHRD_CAN = 280
+CAN_INV_FILTER = 0x20000000  # linux/can.h
 
 
 def interface_exists(iface):
@@ -48,9 +51,9 @@ class CanLink(Link):
     CanutilsLogWriter), with the identifiers of the wire.
 
     The caller speaks node 1's identifiers (haac.dbc's): the link moves them
-    to the node's (haac.proto.layout) and back, and skips the frames of the
-    other nodes of the DBC protocol, so several drives share one bus. Node 1
-    is the identity."""
+    to the node's (haac.proto.layout) and back; the kernel drops the frames
+    of the other nodes of the DBC protocol (they are not logged), so several
+    drives share one bus. Node 1 is the identity."""
 
     def __init__(self, iface, log_path=None, node=1):
         if not interface_exists(iface):
@@ -66,9 +69,25 @@ class CanLink(Link):
         own, self._others = layout.node_maps(node)
         self._from_wire = own if node != 1 else {}
         self._to_wire = {v: k for k, v in self._from_wire.items()}
+        self._drop_in_kernel(self._others)
         self.log = can.CanutilsLogWriter(str(log_path), channel=iface) if log_path else None
         self.sent = 0
         self.received = 0
+
+    def _drop_in_kernel(self, ids):
+        """Have the kernel drop the standard data frames of ``ids`` (the other nodes'), so that
+        drives and plants sharing the bus cannot fill this socket's queue; everything else still
+        arrives (joined inverted filters, as the Linux drive sets them)."""
+        sock = getattr(self.bus, "socket", None)
+        if sock is None or not ids:
+            return
+        mask = 0x7FF | socket.CAN_EFF_FLAG | socket.CAN_RTR_FLAG
+        flt = b"".join(struct.pack("=II", fid | CAN_INV_FILTER, mask) for fid in sorted(ids))
+        try:
+            sock.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_JOIN_FILTERS, 1)
+            sock.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FILTER, flt)
+        except OSError as e:
+            raise HaacError(f"cannot set the CAN filters on {self.iface}: {e}") from None
 
     def _log(self, msg):
         if self.log is not None:

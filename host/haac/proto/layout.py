@@ -178,6 +178,9 @@ def render_header(db: Database | None = None) -> str:
          "/* bases */"]
     for name, base in sorted(b.items(), key=lambda kv: kv[1]):
         L.append(f"#define HAAC_CAN_{_c(name)}_BASE 0x{base:03X}u")
+    ids = sorted(m.frame_id for m in db.messages)
+    L += ["", "/* node 1's identifiers of every message */", f"#define HAAC_CAN_MESSAGE_COUNT {len(ids)}u",
+          "#define HAAC_CAN_MESSAGE_IDS {" + ", ".join(f"0x{i:03X}u" for i in ids) + "}"]
     L += ["", "/* The node (1..HAAC_CAN_NODE_MAX) whose message id is, or 0 for an id of no node. */",
           "static inline uint32_t haac_can_node_of(uint32_t id)", "{", "    uint32_t n;", "",
           "    for (n = 1u; n <= HAAC_CAN_NODE_MAX; n++) {", "        switch (id - HAAC_CAN_NODE_OFFSET(n)) {"]
