@@ -23,7 +23,7 @@
 #include "gen/haac_can.h"
 #include "drive.h"
 #include "hal_tick.h"
-#include "port_tick.h"
+#include "tim.h"
 #include "flash_nvm.h"
 #include "store.h"
 

@@ -1,0 +1,316 @@
+/*
+ * main.c - the drive image: bring-up, boot report, main loop.
+ *
+ * Contexts (irq.h for the priorities):
+ *   TIM2 tick ISR   port_app_tick(): drain the CAN RX ring into the
+ *                   application, then one control period (the drive kicks
+ *                   the watchdog from it)
+ *   EXTI4 ISR       port_app_accel_ready(): hand the data-ready event on
+ *   main            boot, then WFI; on each wake-up print a status line once
+ *                   a second, with the SysTick cycles of the tick ISR's work
+ *                   (last, max per second): on hardware, the measured cycles
+ *                   per control period
+ * A CPU fault or a watchdog reset of a previous run (fault.c's no-init
+ * records) boots the drive into a latched FAULT (HardFault, Watchdog),
+ * reported on the bus; ClearFault ends it and the records are forgotten.
+ */
+#include <stddef.h>
+#include "stm32f4_regs.h"
+#include "board.h"
+#include "rcc.h"
+#include "usart.h"
+#include "bxcan.h"
+#include "tim.h"
+#include "spi_adxl345.h"
+#include "iwdg.h"
+#include "gpio_power.h"
+#include "fault.h"
+#include "cycles.h"
+#include "irq.h"
+#include "config.h"
+#include "drive.h"
+#include "flash_nvm.h"
+#include "gen/haac_can.h"
+
+#define PORT_CAN_DRAIN_MAX 16u /* frames per tick: bounds the tick ISR */
+
+/* Acceptance filters: exactly the host-to-drive frames of haac.dbc that
+ * this port handles (AccelIn is for ports without a local sensor). */
+static const port_can_config_t port_can_cfg = {
+    1000000u,
+    3u,
+    {
+        {HAAC_CAN_SENSOR_J1_FRAME_ID, 0x7FEu},     /* 0x100, 0x101 SensorJ1/J2           */
+        {HAAC_CAN_COMMAND_FRAME_ID, 0x7FCu},       /* 0x200..0x203 Command/ParamSet/TrajSet/ParamGet */
+        {HAAC_CAN_SEGMENT_INFO_FRAME_ID, 0x7FFu},  /* 0x300 SegmentInfo                  */
+    },
+};
+HAAC_STATIC_ASSERT(HAAC_CAN_SENSOR_J2_FRAME_ID == (HAAC_CAN_SENSOR_J1_FRAME_ID | 1u), sensor_pair);
+HAAC_STATIC_ASSERT((HAAC_CAN_PARAM_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
+                       (HAAC_CAN_TRAJ_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
+                       (HAAC_CAN_PARAM_GET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID,
+                   command_block);
+
+static drive_t port_drive;
+/* cycles of the tick ISR's work (CAN drain + drive_on_tick), SysTick */
+static volatile uint32_t tick_cyc_max;
+static volatile uint32_t tick_cyc_last;
+static volatile uint8_t tick_cyc_reset;
+#if HAAC_CANOPEN
+/* the stored parameters in flash sectors 10 and 11 (flash_nvm.c) */
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, &port_nvm};
+#else
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power};
+#endif
+
+void port_app_tick(void)
+{
+    /* static: this ISR never nests with itself, and the frame buffer stays
+     * off the stack of the control path */
+    static hal_can_frame_t f;
+    uint32_t c0 = port_cycles_now();
+    uint32_t cyc;
+    uint32_t n;
+
+    for (n = 0; n < PORT_CAN_DRAIN_MAX && hal_can_recv(&port_can, &f) == HAAC_OK; n++) {
+        drive_on_frame(&port_drive, &f);
+    }
+    drive_on_tick(&port_drive);
+    port_accel_poll(&port_accel);
+    cyc = port_cycles_between(c0, port_cycles_now());
+    if (tick_cyc_reset || cyc > tick_cyc_max) {
+        tick_cyc_reset = 0u;
+        tick_cyc_max = cyc;
+    }
+    tick_cyc_last = cyc;
+}
+
+void port_app_accel_ready(void) { drive_on_accel_ready(&port_drive); }
+
+static haac_err_t app_start(void)
+{
+    drive_config_t cfg;
+
+    port_config_load(&cfg);
+    console_puts("app: drive application on the ");
+    console_puts(cfg.backend != NULL ? cfg.backend->name : "?");
+    console_puts(" core (starts the tick and the watchdog)\n");
+    return drive_init(&port_drive, &cfg, &port_drive_hal);
+}
+
+static void app_status(void)
+{
+    static const char *const state_name[] = {"BOOT", "IDLE", "RUN", "FAULT"};
+    drive_status_t st;
+    port_can_stats_t cs;
+
+    drive_status(&port_drive, &st);
+    port_can_stats(&port_can, &cs);
+    console_puts("status: state ");
+    console_puts((unsigned)st.state < 4u ? state_name[st.state] : "?");
+    console_puts(" ticks ");
+    console_put_u32(st.ticks);
+    console_puts(" steps ");
+    console_put_u32(st.stats.steps);
+    console_puts(" rx ");
+    console_put_u32(cs.rx_frames);
+    console_puts(" tx ");
+    console_put_u32(cs.tx_frames);
+    console_puts(" tx dropped ");
+    console_put_u32(cs.tx_dropped);
+    console_puts(" faults ");
+    console_put_u32(st.stats.faults);
+    console_puts(" tick cycles last ");
+    console_put_u32(tick_cyc_last);
+    console_puts(" max ");
+    console_put_u32(tick_cyc_max);
+    console_puts("\n");
+    tick_cyc_reset = 1u;
+}
+
+static void report(const char *what, haac_err_t err, const char *if_failed)
+{
+    console_puts(what);
+    console_puts(": ");
+    console_put_err(err);
+    if (err != HAAC_OK && if_failed != NULL) {
+        console_puts(" - ");
+        console_puts(if_failed);
+    }
+    console_puts("\n");
+}
+
+/* ppm as a percentage with two decimals */
+static void put_ppm_percent(uint32_t ppm)
+{
+    uint32_t hundredths = (ppm + 50u) / 100u;
+
+    console_put_u32(hundredths / 100u);
+    console_puts(hundredths % 100u < 10u ? ".0" : ".");
+    console_put_u32(hundredths % 100u);
+    console_puts(" %");
+}
+
+static void report_can(const port_clocks_t *clk, haac_err_t err)
+{
+    port_can_timing_t t;
+
+    port_can_timing(&port_can, &t);
+    console_puts("can: ");
+    console_put_err(err);
+    if (t.tolerance_ppm != 0u) {
+        console_puts(", ");
+        console_put_u32(1u + t.bs1 + t.bs2);
+        console_puts(" tq, sample point ");
+        console_put_u32(t.sample_point_permille / 10u);
+        console_puts(".");
+        console_put_u32(t.sample_point_permille % 10u);
+        console_puts(" %, SJW ");
+        console_put_u32(t.sjw);
+        console_puts(", oscillator tolerance +-");
+        put_ppm_percent(t.tolerance_ppm);
+    }
+    if (err == HAAC_EUNSUPPORTED && t.tolerance_ppm != 0u) {
+        console_puts(" - the clock runs from the HSI (+-");
+        put_ppm_percent(clk->accuracy_ppm);
+        console_puts("), more than the bit timing tolerates: the drive stays off the bus");
+    } else if (err == HAAC_ETIMEOUT) {
+        console_puts(" - the controller did not join the bus (no clock, or the bus held dominant): it stays off");
+    } else if (err != HAAC_OK) {
+        console_puts(" - no CAN: the drive stays off the bus");
+    }
+    console_puts("\n");
+}
+
+static void report_boot(const port_clocks_t *clk, uint32_t rst)
+{
+    static const char *const src_name[] = {"PLL from HSE", "PLL from HSI (HSE fallback)",
+                                           "HSI 16 MHz (PLL fallback)"};
+    const port_fault_record_t *fr = port_fault_previous();
+
+    console_puts("\nhaac-drive " CHIP_NAME " ");
+    console_puts(PORT_BACKEND.name);
+    console_puts(" build " __DATE__ " " __TIME__ "\n");
+    console_puts("clock: ");
+    console_puts(src_name[clk->source]);
+    console_puts(", sysclk ");
+    console_put_u32(clk->sysclk_hz);
+    console_puts(" Hz, pclk1 ");
+    console_put_u32(clk->pclk1_hz);
+    console_puts(", pclk2 ");
+    console_put_u32(clk->pclk2_hz);
+    if (clk->timeouts != 0u) {
+        console_puts(", timeouts");
+        if (clk->timeouts & CLK_TO_HSE) console_puts(" HSE");
+        if (clk->timeouts & CLK_TO_HSI) console_puts(" HSI");
+        if (clk->timeouts & CLK_TO_PLL) console_puts(" PLL");
+        if (clk->timeouts & CLK_TO_FLASH) console_puts(" flash-latency");
+        if (clk->timeouts & CLK_TO_SWITCH) console_puts(" switch");
+    }
+    console_puts("\nreset:");
+    if (rst == 0u) console_puts(" (no flag)");
+    if (rst & RCC_CSR_IWDGRSTF) console_puts(" watchdog");
+    if (rst & RCC_CSR_WWDGRSTF) console_puts(" window-watchdog");
+    if (rst & RCC_CSR_SFTRSTF) console_puts(" software");
+    if (rst & RCC_CSR_PORRSTF) console_puts(" power-on");
+    if (rst & RCC_CSR_PINRSTF) console_puts(" pin");
+    if (rst & RCC_CSR_BORRSTF) console_puts(" brown-out");
+    if (rst & RCC_CSR_LPWRRSTF) console_puts(" low-power");
+    console_puts("\n");
+    if (fr != NULL) {
+        console_puts("previous fault: exception ");
+        console_put_u32(fr->exception);
+        console_puts(" pc ");
+        console_put_hex32(fr->pc);
+        console_puts(" cfsr ");
+        console_put_hex32(fr->cfsr);
+        console_puts(" hfsr ");
+        console_put_hex32(fr->hfsr);
+        console_puts(" count ");
+        console_put_u32(fr->count);
+        if ((fr->flags & PORT_FAULT_STACK_OVERFLOW) != 0u) {
+            console_puts(" (main stack overflow)");
+        }
+        console_puts("\n");
+    }
+}
+
+/* The fault a previous run left (a CPU fault record, a watchdog reset),
+ * latched in the drive until the host clears it: 1 if there is one. */
+static drive_fault_t boot_fault;
+
+static void latch_boot_fault(void)
+{
+    uint32_t wdg_resets = 0u;
+    uint32_t cause = port_boot_cause(&wdg_resets);
+    const port_fault_record_t *fr = port_fault_previous();
+
+    if ((cause & PORT_BOOT_HARD_FAULT) != 0u && fr != NULL) {
+        boot_fault = DRIVE_FAULT_HARD;
+        drive_fault(&port_drive, DRIVE_FAULT_HARD, (int32_t)fr->pc);
+    } else if ((cause & PORT_BOOT_WATCHDOG) != 0u) {
+        boot_fault = DRIVE_FAULT_WATCHDOG;
+        drive_fault(&port_drive, DRIVE_FAULT_WATCHDOG, (int32_t)wdg_resets);
+    } else {
+        return;
+    }
+    console_puts("app: latched FAULT from the previous run (");
+    console_puts(boot_fault == DRIVE_FAULT_HARD ? "HardFault" : "Watchdog");
+    console_puts("), until ClearFault\n");
+}
+
+/* After ClearFault (the drive left that fault), forget the records. */
+static void release_boot_fault(void)
+{
+    drive_status_t st;
+
+    if (boot_fault == DRIVE_FAULT_NONE) {
+        return;
+    }
+    drive_status(&port_drive, &st);
+    if (st.state != DRIVE_FAULT || st.fault != boot_fault) {
+        port_boot_cause_clear();
+        boot_fault = DRIVE_FAULT_NONE;
+    }
+}
+
+int main(void)
+{
+    port_clocks_t clk;
+    uint32_t rst;
+    uint64_t last_status_us;
+    haac_err_t err;
+
+    port_outputs_init(); /* gate driver off before anything else */
+    rst = port_reset_flags();
+    port_clock_init(&clk);
+    port_cycles_init();
+    console_init(&clk, BOARD_CONSOLE_BAUD);
+    report_boot(&clk, rst);
+
+    (void)port_wdg_init(&port_wdg, &clk);
+    err = port_can_init(&port_can, &clk, &port_can_cfg);
+    report_can(&clk, err);
+    (void)port_accel_init(&port_accel, &clk);
+    err = port_accel_probe(&port_accel);
+    report("accel", err, "ADXL345 not answering; vibration sampling unavailable");
+    (void)port_tick_init(&port_tick, &clk);
+    err = app_start();
+    report("app", err, "control not running (outputs stay off)");
+    if (err != HAAC_EINVAL) {
+        latch_boot_fault();
+    }
+
+    console_puts("main loop\n");
+    last_status_us = hal_tick_now_us(&port_tick);
+    for (;;) {
+        uint64_t now_us = hal_tick_now_us(&port_tick);
+
+        release_boot_fault();
+        if (now_us - last_status_us >= 1000000u) {
+            last_status_us = now_us;
+            app_status();
+        }
+        cpu_wfi();
+    }
+}
