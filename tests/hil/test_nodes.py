@@ -5,26 +5,30 @@ Lockstep and short, like test_hil.py (the suite also runs in a TCG guest).
 """
 
 import multiprocessing
+import os
+import signal
+import time
 
 import can
 import numpy as np
 import pytest
 
-from haac.commands.hil import run_hil
+from haac.commands.hil import lockstep_step_timeout_s, run_hil
+from haac.hil.canlink import CanLink
 from haac.drive import Drive
 from haac.hil.canopen_master import torque_raw
 from haac.hil.firmware import FirmwareProcess
 from haac.outdir import OutputDir
 from haac.proto import layout
 from haac.proto.codec import load_db
+from haac.sim import runner
+from haac.sim.link import SilLink
 from haac.sim.scenario import Scenario
 
 DURATION_S = 0.3
 TELEM = 8
 
 
-@pytest.mark.xfail(strict=False, reason="intermittent in the TCG guest: a torque of the second drive (node 4) "
-                   "does not come within 10 s (2 of 4 runs; no fault reported, cause not found yet)")
 def test_two_drives_on_one_bus_do_not_disturb_each_other(iface, tmp_path):
     """Node 1 runs case 3 (HAAC), node 4 PDAC, each drive process with its
     own plant, at the same time on one vcan: each run's torques and positions
@@ -58,6 +62,38 @@ def test_two_drives_on_one_bus_do_not_disturb_each_other(iface, tmp_path):
         assert np.array_equal(together[node][:, 1:3], alone[node][:, 1:3])
         assert np.max(np.abs(b)) > 0
     assert not np.array_equal(torque_raw(alone[1]), torque_raw(alone[4]))  # two different runs
+
+
+def test_lockstep_run_outlives_a_stall_of_the_drive_process(iface, tmp_path):
+    """A TCG guest on a loaded host stops a process for a second and more (what ended the drive of
+    the two-drive run now and then: its 1 s process watchdog). The drive process of node 4 stopped
+    for 1.5 s (SIGSTOP, SIGCONT) after step 50 of a lockstep run: the run goes on to the SIL run's
+    positions, and the drive exits 0."""
+    sc = Scenario(controller="pdac", duration_s=DURATION_S)
+    wall = 4000  # as run_hil's lockstep
+    link = CanLink(iface, tmp_path / "bus.log", node=4)
+    fw = FirmwareProcess(iface, controller=sc.controller, rate_hz=sc.rate_hz, comm_timeout=10,
+                         comm_timeout_wall=wall, node_id=4, log_path=tmp_path / "fw.log")
+
+    def stall(k):
+        if k == 50:
+            os.kill(fw.proc.pid, signal.SIGSTOP)
+            time.sleep(1.5)
+            os.kill(fw.proc.pid, signal.SIGCONT)
+
+    try:
+        fw.wait_idle(link)
+        data, _ = runner.run(sc, link, progress=False, on_step=stall, telem_decimation=TELEM,
+                             step_timeout_s=lockstep_step_timeout_s(wall, sc.rate_hz),
+                             configure_fn=runner.configure_with_drive)
+    except Exception as e:
+        raise AssertionError(f"{e}; {fw.exit_text()}; {(tmp_path / 'fw.log').read_text()[-400:]}") from None
+    finally:
+        status = fw.stop()
+        link.close()
+    assert status == 0, (tmp_path / "fw.log").read_text()
+    ref, _ = runner.run(sc, SilLink(sc), progress=False, loop="python", telem_decimation=TELEM)
+    assert np.array_equal(data[:, 1:3], ref[:, 1:3])
 
 
 def _boot_info(bus, node, timeout_s=10.0):

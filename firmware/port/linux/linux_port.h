@@ -23,6 +23,7 @@ struct hal_tick {
     int fd;              /* timerfd, CLOCK_MONOTONIC */
     uint32_t period_us;
     uint32_t overruns;   /* expirations beyond the first per read */
+    uint32_t longest;    /* most expirations in one read: the loop's longest stall, in periods */
 };
 
 /* The virtual accelerometer: samples arrive from the plant in AccelIn frames;

@@ -426,8 +426,8 @@ int main(int argc, char **argv)
         drive_on_frame(&drive, &f); /* zero torque on the bus before leaving */
     }
     if (o.verbose) {
-        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %u\n", state_names[drive.state],
-                (int)drive.fault, (unsigned)hal_tick_overruns(&tick));
+        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %u, longest stall %u ticks\n",
+                state_names[drive.state], (int)drive.fault, (unsigned)hal_tick_overruns(&tick), (unsigned)tick.longest);
         for (i = 0; i < DRIVE_STAT_COUNT; i++) {
             fprintf(stderr, "  %-14s %u\n", drive_stat_names[i], (unsigned)drive_stat(&drive.stats, i));
         }

@@ -11,6 +11,7 @@ haac_err_t linux_tick_open(hal_tick_t *t)
 {
     t->period_us = 0;
     t->overruns = 0;
+    t->longest = 0;
     t->fd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
     return t->fd >= 0 ? HAAC_OK : HAAC_EIO;
 }
@@ -39,6 +40,7 @@ haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
     }
     t->period_us = period_us;
     t->overruns = 0;
+    t->longest = 0;
     return HAAC_OK;
 }
 
@@ -70,6 +72,9 @@ uint64_t linux_tick_expirations(hal_tick_t *t)
     }
     if (n > 1u) {
         t->overruns += (uint32_t)(n - 1u); /* periods that passed while the loop was busy */
+    }
+    if (n > t->longest) {
+        t->longest = (uint32_t)(n > UINT32_MAX ? UINT32_MAX : n);
     }
     return n;
 }

@@ -67,7 +67,13 @@ def on_firmware(iface, out, job, **fw_options):
     fw = FirmwareProcess(iface, sync="sensor", log_path=out.file("firmware.log"), **fw_options)
     try:
         fw.wait_idle(link)
-        result = job(link)
+        try:
+            result = job(link)
+        except HaacError as e:
+            gone = fw.exit_text()  # a drive that ended sends neither torque nor fault: say why
+            if gone is None:
+                raise
+            raise HaacError(f"{e}: {gone}") from None
         link.drain(0.05)
     finally:
         status = fw.stop()

@@ -10,6 +10,17 @@ from haac.drive import frames, native
 from haac.errors import HaacError
 
 
+WATCHDOG_MS_MAX = 10000  # haac-drive --watchdog-ms: 1..10000
+
+
+def lockstep_watchdog_ms(comm_timeout_wall, rate_hz):
+    """The process watchdog for a drive whose wall-clock communication limit is comm_timeout_wall
+    periods (lockstep): the same time, at least the drive's default 1 s, at most 10 s. With the
+    default 1 s, a stall of the process that the lockstep limit allows (a TCG guest on a loaded
+    host stops a process for a second or more) ends the drive at once: no torque, no fault frame."""
+    return int(min(WATCHDOG_MS_MAX, max(1000, round(1000.0 * comm_timeout_wall / rate_hz))))
+
+
 class FirmwareProcess:
     """``haac-drive`` on a CAN interface; ``wait_idle`` waits for its heartbeat.
 
@@ -30,7 +41,9 @@ class FirmwareProcess:
                     "--preset", preset, "--rate", str(int(rate_hz)), "--sync", sync, "--comm-timeout",
                     str(comm_timeout), "--model", model, *chosen, "-v", *extra]
         if comm_timeout_wall:
-            self.cmd[len(wrapper) + 1:len(wrapper) + 1] = ["--comm-timeout-wall", str(int(comm_timeout_wall))]
+            self.cmd[len(wrapper) + 1:len(wrapper) + 1] = ["--comm-timeout-wall", str(int(comm_timeout_wall)),
+                                                           "--watchdog-ms", str(lockstep_watchdog_ms(comm_timeout_wall,
+                                                                                                     rate_hz))]
         self.log_path = log_path
         self._log = open(log_path, "w") if log_path else subprocess.DEVNULL
         self.proc = subprocess.Popen(self.cmd, stdout=self._log, stderr=subprocess.STDOUT)
@@ -53,6 +66,18 @@ class FirmwareProcess:
                     decode(heartbeat, f[1])["State"] == idle:
                 return
         raise HaacError(f"no heartbeat from the drive within {timeout_s} s")
+
+    def exit_text(self):
+        """None while the process runs, else its exit status and the last line of its log."""
+        if self.alive():
+            return None
+        last = "no output"
+        if self.log_path:
+            try:
+                last = open(self.log_path, errors="replace").read().strip().splitlines()[-1]
+            except (OSError, IndexError):
+                pass
+        return f"the drive process exited with status {self.proc.returncode}: {last}"
 
     def stop(self, timeout_s=5.0):
         """SIGTERM, then wait; returns the exit status."""
