@@ -25,7 +25,7 @@ PORT_BENCH_SRC := bench.c models.c model_rcc.c model_flash.c model_gpio.c model_
                   test_port.c
 PORT_FW_CFLAGS := $(filter-out -fPIC,$(FW_CFLAGS)) -fno-pie -DHAAC_PORT_BENCH=1 -Dmain=fw_main
 PORT_BENCH_CFLAGS := -std=c99 -D_GNU_SOURCE -Wall -Wextra -Werror -Wno-unused-parameter -O2 -g -fno-pie -MMD -MP \
-                     $(FW_INC) -I$(PORT_DIR) -I$(UNIT_DIR)
+                     $(FW_INC) -I$(PORT_DIR) -I$(UNIT_DIR) -Ifirmware/canopen
 # bench name -> target (the target file's PORT_BENCH)
 PORT_TARGETS := $(foreach t,$(TARGETS),$(if $(filter-out none,$($(t)_PORT_BENCH)),$(t)))
 PORT_CHIPS := $(foreach t,$(PORT_TARGETS),$($(t)_PORT_BENCH))
@@ -86,10 +86,11 @@ $$($(1)_POUT)/bench/%.o: $(PORT_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_BENCH_CFLAGS) $$($(1)_PINC) $$($(1)_PDEFS) -c $$< -o $$@
-$$($(1)_POUT)/test_port: $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o
+# the store and the dictionary (host objects) for the power-cut scenario on flash_nvm.c
+$$($(1)_POUT)/test_port: $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o $(STORE_OBJ) $(CANOPEN_LIB)
 	@$$(if $$(Q),echo "  LD bench $$@")
-	$$(Q)$$(CC) -no-pie -o $$@ $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o -Wl,--defsym=fw_data_load=bench_data_load \
-		-lcmocka -lm
+	$$(Q)$$(CC) -no-pie -o $$@ $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o $(STORE_OBJ) $(CANOPEN_LIB) \
+		-Wl,--defsym=fw_data_load=bench_data_load -lcmocka -lm
 endef
 $(foreach c,$(PORT_CHIPS),$(eval $(call PORT_RULES,$(c))))
 

@@ -15,6 +15,7 @@ VENV_PY := .venv/bin/python
 .PHONY: proto params protocol-doc
 proto: params
 	$(Q)$(VENV_PY) -m haac.proto.gen_c $(PROTO_DBC) $(PROTO_GEN_DIR)
+	$(Q)$(VENV_PY) -m haac.proto.layout
 	$(Q)$(VENV_PY) -m haac.proto.od
 	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md
 

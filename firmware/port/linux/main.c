@@ -20,6 +20,7 @@
 #include "proto.h"
 #include "linux_port.h"
 #include "nvm_file.h"
+#include "gen/haac_layout.h"
 
 typedef struct {
     const char *ifname;
@@ -67,7 +68,7 @@ static void usage(FILE *f)
             "  --sensor-frozen N    identical moving sets in a row -> fault, 0 off [20]\n"
             "  --watchdog-ms MS     process watchdog                             [1000]\n"
             "  --protocol NAME      dbc | canopen                     [the stored one, else dbc]\n"
-            "  --node-id N          CANopen node-ID, 1..127             [the stored one, else 1]\n"
+            "  --node-id N          node-ID: 1..127 (CANopen), 1..5 (DBC) [the stored one, else 1]\n"
             "  --store FILE         stored parameters (created if missing)       [none]\n"
             "  --serial N           serial number, object 0x1018 sub 4           [0]\n"
             "  -v, --verbose        log state changes;  -q, --quiet  no banner\n"
@@ -242,9 +243,30 @@ static int parse_args(int argc, char **argv, options_t *o)
     return 0;
 }
 
+/* The DBC protocol's frames of every other node are dropped by the kernel, so
+ * that a shared bus cannot fill this drive's receive queue with them (an MCU's
+ * acceptance filters; several drives on one vcan). */
+static void drop_other_nodes(hal_can_t *can, uint32_t node)
+{
+    static const uint32_t ids[] = HAAC_CAN_MESSAGE_IDS;
+    uint32_t drop[LINUX_CAN_DROP_MAX];
+    uint32_t n = 0u;
+    uint32_t k;
+    uint32_t i;
+
+    for (k = 1u; k <= HAAC_CAN_NODE_MAX; k++) {
+        for (i = 0u; k != node && i < HAAC_CAN_MESSAGE_COUNT && n < LINUX_CAN_DROP_MAX; i++) {
+            drop[n++] = ids[i] + HAAC_CAN_NODE_OFFSET(k);
+        }
+    }
+    if (linux_can_drop_ids(can, drop, n) != HAAC_OK) {
+        fprintf(stderr, "haac-drive: the kernel refused the CAN filters; other nodes' frames reach the drive\n");
+    }
+}
+
 static void handle_frame(drive_t *d, struct hal_accel *accel, const hal_can_frame_t *f)
 {
-    if (f->id == HAAC_CAN_ACCEL_IN_FRAME_ID) {
+    if (f->id == drive_can_id(d, HAAC_CAN_ACCEL_IN_FRAME_ID)) {
         hal_accel_sample_t s;
         if (proto_accel_in_decode(f, &s) != HAAC_OK) {
             d->stats.rx_bad_range++;
@@ -332,6 +354,9 @@ int main(int argc, char **argv)
     hal.wdg = &wdg;
     hal.power = &power;
     err = drive_init(&drive, &cfg, &hal);
+    if (drive.protocol == DRIVE_PROTOCOL_DBC) {
+        drop_other_nodes(&can, drive.node_id);
+    }
     if (o.verbose) {
         fprintf(stderr, "haac-drive: %s, %s %s, %s, %u Hz, sync %s, state %s%s%s\n", o.ifname,
                 (const char *[]){"haac", "pdac", "smac"}[o.kind], (const char *[]){"paper", "production"}[o.preset],
@@ -395,14 +420,14 @@ int main(int argc, char **argv)
     } else if (drive.state == DRIVE_RUN) {
         hal_can_frame_t f;
         memset(&f, 0, sizeof f);
-        f.id = HAAC_CAN_COMMAND_FRAME_ID;
+        f.id = drive_can_id(&drive, HAAC_CAN_COMMAND_FRAME_ID);
         f.dlc = HAAC_CAN_COMMAND_LENGTH;
         f.data[0] = PROTO_CMD_DISABLE;
         drive_on_frame(&drive, &f); /* zero torque on the bus before leaving */
     }
     if (o.verbose) {
-        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %u\n", state_names[drive.state],
-                (int)drive.fault, (unsigned)hal_tick_overruns(&tick));
+        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %u, longest stall %u ticks\n",
+                state_names[drive.state], (int)drive.fault, (unsigned)hal_tick_overruns(&tick), (unsigned)tick.longest);
         for (i = 0; i < DRIVE_STAT_COUNT; i++) {
             fprintf(stderr, "  %-14s %u\n", drive_stat_names[i], (unsigned)drive_stat(&drive.stats, i));
         }

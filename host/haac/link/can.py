@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import socket
+import struct
 import time
 from pathlib import Path
 
@@ -12,6 +14,7 @@ from haac.link.base import Frame, Link
 
 
 ARPHRD_CAN = 280
+CAN_INV_FILTER = 0x20000000  # linux/can.h
 
 
 def interface_exists(iface: str) -> bool:
@@ -46,8 +49,14 @@ def check_can_interface(iface: str) -> None:
 
 
 class CanLink(Link):
-    """Frames to and from the drive on ``iface``; every frame seen or sent is
-    written to ``log_path`` (candump log format, python-can's CanutilsLogWriter).
+    """Frames to and from the drive of node ``node`` on ``iface``; every frame
+    seen or sent is written to ``log_path`` (candump log format, python-can's
+    CanutilsLogWriter), with the identifiers of the wire.
+
+    The caller speaks node 1's identifiers (haac.dbc's): the link moves them
+    to the node's (haac.proto.layout) and back; the kernel drops the frames
+    of the other nodes of the DBC protocol (they are not logged), so several
+    drives share one bus. Node 1 is the identity.
 
     Parameters
     ----------
@@ -55,9 +64,11 @@ class CanLink(Link):
         The SocketCAN interface (``vcan0``).
     log_path : str or pathlib.Path, optional
         The bus log; none by default.
+    node : int
+        The drive's node-ID (DBC protocol), 1 by default.
     """
 
-    def __init__(self, iface: str, log_path: str | Path | None = None) -> None:
+    def __init__(self, iface: str, log_path: str | Path | None = None, node: int = 1) -> None:
         if not interface_exists(iface):
             raise HaacError(f"CAN interface {iface} not found (create it with `ip link add dev {iface} type vcan` "
                             f"or run through hil/run-with-vcan)")
@@ -66,9 +77,30 @@ class CanLink(Link):
         except (OSError, can.CanError) as e:
             raise HaacError(f"cannot open CAN interface {iface}: {e}") from None
         self.iface = iface
+        self.node = node
+        from haac.proto import layout
+        own, self._others = layout.node_maps(node)
+        self._from_wire = own if node != 1 else {}
+        self._to_wire = {v: k for k, v in self._from_wire.items()}
+        self._drop_in_kernel(self._others)
         self.log: can.CanutilsLogWriter | None = can.CanutilsLogWriter(str(log_path), channel=iface) if log_path else None
         self.sent = 0
         self.received = 0
+
+    def _drop_in_kernel(self, ids: set[int] | frozenset[int]) -> None:
+        """Have the kernel drop the standard data frames of ``ids`` (the other nodes'), so that
+        drives and plants sharing the bus cannot fill this socket's queue; everything else still
+        arrives (joined inverted filters, as the Linux drive sets them)."""
+        sock = getattr(self.bus, "socket", None)
+        if sock is None or not ids:
+            return
+        mask = 0x7FF | socket.CAN_EFF_FLAG | socket.CAN_RTR_FLAG
+        flt = b"".join(struct.pack("=II", fid | CAN_INV_FILTER, mask) for fid in sorted(ids))
+        try:
+            sock.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_JOIN_FILTERS, 1)
+            sock.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FILTER, flt)
+        except OSError as e:
+            raise HaacError(f"cannot set the CAN filters on {self.iface}: {e}") from None
 
     def _log(self, msg: can.Message) -> None:
         if self.log is not None:
@@ -80,11 +112,12 @@ class CanLink(Link):
         Parameters
         ----------
         frame_id : int
-            The frame's identifier.
+            The frame's identifier (node 1's; the link moves it to the node's).
         data : bytes
             Its payload.
         """
-        msg = can.Message(arbitration_id=frame_id, data=data, is_extended_id=False, timestamp=time.time())
+        msg = can.Message(arbitration_id=self._to_wire.get(frame_id, frame_id), data=data, is_extended_id=False,
+                          timestamp=time.time())
         try:
             self.bus.send(msg)
         except can.CanError as e:
@@ -103,8 +136,11 @@ class CanLink(Link):
                 return None
             self._log(msg)
             if not (msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame):
+                fid = msg.arbitration_id
+                if fid in self._others:
+                    continue  # another drive's
                 self.received += 1
-                return msg.arbitration_id, bytes(msg.data)
+                return self._from_wire.get(fid, fid), bytes(msg.data)
 
     def drain(self, seconds: float) -> list[Frame]:
         """Receive (and log) whatever arrives for a while."""
