@@ -1122,6 +1122,10 @@ void drive_on_tick(drive_t *d)
 
 uint32_t drive_can_id(const drive_t *d, uint32_t node1_id) { return node1_id + d->id_offset; }
 
+drive_protocol_t drive_protocol(const drive_t *d) { return d->protocol; }
+
+uint8_t drive_node_id(const drive_t *d) { return d->node_id; }
+
 void drive_status(const drive_t *d, drive_status_t *out)
 {
     out->state = d->state;

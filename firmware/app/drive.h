@@ -227,6 +227,11 @@ void drive_shutdown(drive_t *d);
  * d's node: base + node * NodeIdStride (docs/protocol.md). */
 uint32_t drive_can_id(const drive_t *d, uint32_t node1_id);
 
+/* The protocol and the node-ID in force (drive_init chose them: the
+ * configuration's, else the stored ones), for the port's receive filters. */
+drive_protocol_t drive_protocol(const drive_t *d);
+uint8_t drive_node_id(const drive_t *d);
+
 /* Fill *out from d (both non-NULL). */
 void drive_status(const drive_t *d, drive_status_t *out);
 

@@ -21,6 +21,7 @@
 #include "canbus.h"
 #include "nodes.h"
 #include "gen/haac_can.h"
+#include "gen/haac_layout.h"
 #include "drive.h"
 #include "hal_tick.h"
 #include "tim.h"
@@ -1004,6 +1005,68 @@ static void test_flash_power_cut(void **state)
     finish("flash-nvm-power-cut", "a store cut at any word leaves the other copy valid and boot loads it", ok);
 }
 
+/* ------------------------------------------- filters of the node in force */
+
+static void node_3(drive_config_t *cfg) { cfg->node_id = 3u; }
+
+/* A Command (Disable: acknowledged in IDLE) on node `node`'s identifier. */
+static void command_on(uint32_t node)
+{
+    struct haac_can_command_t m;
+    uint8_t buf[HAAC_CAN_COMMAND_LENGTH];
+
+    m.cmd = CMD_DISABLE;
+    m.arg = 0u;
+    m.value = 0u;
+    (void)haac_can_command_pack(buf, &m, sizeof buf);
+    host_send(&host, HAAC_CAN_COMMAND_FRAME_ID + HAAC_CAN_NODE_OFFSET(node), sizeof buf, buf);
+}
+
+static void test_node_filters(void **state)
+{
+    const uint32_t off3 = HAAC_CAN_NODE_OFFSET(3u);
+    uint32_t ack1_at1;
+    uint32_t hb3 = 0u;
+    uint32_t ack3 = 0u;
+    uint32_t ack_other = 0u;
+    long rx = -1;
+    bench_ns_t t;
+    int i;
+
+    (void)state;
+    world(0.0, NULL);
+    run_for(BENCH_MS(300));
+    command_on(1u);
+    run_for(BENCH_MS(50));
+    ack1_at1 = host_count(&host, HAAC_CAN_ACK_FRAME_ID, 0, bench_now());
+    /* reboot with node 3: the configuration's node-ID (this bench's drive
+     * has no store: HAAC_CANOPEN=0) */
+    bench_config_edit(node_3);
+    bench_reset(BENCH_RESET_PIN);
+    t = bench_now();
+    run_for(BENCH_MS(300));
+    hb3 = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID + off3, t, bench_now());
+    for (i = 0; i < 3; i++) {
+        command_on(3u);
+        command_on(1u);
+        run_for(BENCH_MS(20));
+    }
+    run_for(BENCH_MS(1200)); /* a status line after the frames */
+    ack3 = host_count(&host, HAAC_CAN_ACK_FRAME_ID + off3, t, bench_now());
+    ack_other = host_count(&host, HAAC_CAN_ACK_FRAME_ID, t, bench_now());
+    rx = status_value("rx");
+    snprintf(observed, sizeof observed,
+             "node 1: %u Ack to its Command; rebooted as node 3: %u heartbeats on 0x%03X, 3 Commands on 0x%03X "
+             "and 3 on node 1's 0x%03X: %u Acks on 0x%03X, %u on node 1's, %ld frames received by the controller",
+             ack1_at1, hb3, (unsigned)(HAAC_CAN_HEARTBEAT_FRAME_ID + off3),
+             (unsigned)(HAAC_CAN_COMMAND_FRAME_ID + off3), (unsigned)HAAC_CAN_COMMAND_FRAME_ID, ack3,
+             (unsigned)(HAAC_CAN_ACK_FRAME_ID + off3), ack_other, rx);
+    finish("filters-follow-node",
+           "rebooted as node 3, the drive answers node 3's Commands (Ack on its id) and its acceptance filters "
+           "reject node 1's frames",
+           ack1_at1 == 1u && hb3 >= 2u && ack3 == 3u && ack_other == 0u && rx == 3);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -1026,6 +1089,7 @@ int main(void)
         cmocka_unit_test(test_bit_timing),
         cmocka_unit_test(test_flash_model),
         cmocka_unit_test(test_flash_power_cut),
+        cmocka_unit_test(test_node_filters),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");

@@ -6,7 +6,8 @@
  *                   application, then one control period (the drive kicks
  *                   the watchdog from it)
  *   EXTI4 ISR       port_app_accel_ready(): hand the data-ready event on
- *   main            boot, then WFI; on each wake-up print a status line once
+ *   main            boot, then WFI; on each wake-up set the CAN filters if
+ *                   the drive's node or protocol changed, print a status line once
  *                   a second, with the SysTick cycles of the tick ISR's work
  *                   (last, max per second): on hardware, the measured cycles
  *                   per control period
@@ -31,25 +32,20 @@
 #include "drive.h"
 #include "flash_nvm.h"
 #include "gen/haac_can.h"
+#include "gen/haac_layout.h"
 
 #define PORT_CAN_DRAIN_MAX 16u /* frames per tick: bounds the tick ISR */
 
-/* Acceptance filters: exactly the host-to-drive frames of haac.dbc that
- * this port handles (AccelIn is for ports without a local sensor). */
-static const port_can_config_t port_can_cfg = {
-    1000000u,
-    3u,
-    {
-        {HAAC_CAN_SENSOR_J1_FRAME_ID, 0x7FEu},     /* 0x100, 0x101 SensorJ1/J2           */
-        {HAAC_CAN_COMMAND_FRAME_ID, 0x7FCu},       /* 0x200..0x203 Command/ParamSet/TrajSet/ParamGet */
-        {HAAC_CAN_SEGMENT_INFO_FRAME_ID, 0x7FFu},  /* 0x300 SegmentInfo                  */
-    },
-};
+/* No acceptance filter until the drive chose its node and protocol
+ * (follow_node): the bus is up for the boot report, nothing is received. */
+static const port_can_config_t port_can_cfg = {1000000u, 0u, {{0u, 0u}}};
 HAAC_STATIC_ASSERT(HAAC_CAN_SENSOR_J2_FRAME_ID == (HAAC_CAN_SENSOR_J1_FRAME_ID | 1u), sensor_pair);
 HAAC_STATIC_ASSERT((HAAC_CAN_PARAM_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
                        (HAAC_CAN_TRAJ_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
                        (HAAC_CAN_PARAM_GET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID,
                    command_block);
+/* every node's blocks stay aligned for the masks */
+HAAC_STATIC_ASSERT(HAAC_CAN_NODE_STRIDE % 4u == 0u, stride_keeps_blocks);
 
 static drive_t port_drive;
 /* cycles of the tick ISR's work (CAN drain + drive_on_tick), SysTick */
@@ -86,6 +82,69 @@ void port_app_tick(void)
 }
 
 void port_app_accel_ready(void) { drive_on_accel_ready(&port_drive); }
+
+static port_can_filter_t filter_of(uint32_t id, uint32_t mask)
+{
+    port_can_filter_t f;
+
+    f.id = (uint16_t)id;
+    f.mask = (uint16_t)mask;
+    return f;
+}
+
+/* The receive filters of the drive's node and protocol into f: the
+ * host-to-drive frames of haac.dbc that this port handles, on its node's
+ * identifiers (AccelIn is for ports without a local sensor), or CANopen's
+ * (docs/mcu.md, "Receive filters"); returns their count. */
+static uint32_t node_filters(port_can_filter_t *f)
+{
+    uint32_t n = 0u;
+
+#if HAAC_CANOPEN
+    if (drive_protocol(&port_drive) == DRIVE_PROTOCOL_CANOPEN) {
+        uint32_t node_id = drive_node_id(&port_drive);
+
+        f[n++] = filter_of(0x000u, 0x7FFu);           /* NMT                           */
+        f[n++] = filter_of(0x080u, 0x7FFu);           /* SYNC                          */
+        f[n++] = filter_of(0x200u + node_id, 0x7FFu); /* RPDO1                         */
+        f[n++] = filter_of(0x300u + node_id, 0x7FFu); /* RPDO2                         */
+        f[n++] = filter_of(0x600u + node_id, 0x7FFu); /* SDO request                   */
+        f[n++] = filter_of(0x180u, 0x780u);           /* TPDO1 of any node: RPDO3      */
+        f[n++] = filter_of(0x280u, 0x780u);           /* TPDO2 of any node: RPDO4      */
+        f[n++] = filter_of(0x700u, 0x780u);           /* heartbeats: the consumer 0x1016 */
+        return n;
+    }
+#endif
+    /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo */
+    f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SENSOR_J1_FRAME_ID), 0x7FEu);
+    f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_COMMAND_FRAME_ID), 0x7FCu);
+    f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SEGMENT_INFO_FRAME_ID), 0x7FFu);
+    return n;
+}
+
+/* The filters follow the drive's node and protocol: after drive_init, and
+ * after a CANopen reset that brought others from the store. */
+static void follow_node(void)
+{
+    static uint8_t loaded_node_id; /* 0: none loaded yet */
+    static drive_protocol_t loaded_protocol;
+    port_can_filter_t f[PORT_CAN_MAX_FILTERS];
+    uint8_t node_id = drive_node_id(&port_drive);
+    drive_protocol_t protocol = drive_protocol(&port_drive);
+    haac_err_t err;
+
+    if (node_id == loaded_node_id && protocol == loaded_protocol) {
+        return;
+    }
+    loaded_node_id = node_id;
+    loaded_protocol = protocol;
+    err = port_can_set_filters(&port_can, f, node_filters(f));
+    console_puts("can: filters of node ");
+    console_put_u32(node_id);
+    console_puts(protocol == DRIVE_PROTOCOL_CANOPEN ? ", CANopen: " : ", DBC: ");
+    console_put_err(err);
+    console_puts("\n");
+}
 
 static haac_err_t app_start(void)
 {
@@ -300,6 +359,7 @@ int main(void)
     if (err != HAAC_EINVAL) {
         latch_boot_fault();
     }
+    follow_node();
 
     console_puts("main loop\n");
     last_status_us = hal_tick_now_us(&port_tick);
@@ -307,6 +367,7 @@ int main(void)
         uint64_t now_us = hal_tick_now_us(&port_tick);
 
         release_boot_fault();
+        follow_node();
         if (now_us - last_status_us >= 1000000u) {
             last_status_us = now_us;
             app_status();

@@ -131,6 +131,61 @@ static uint32_t filt16(uint32_t id, uint32_t rtr, uint32_t ide)
     return (id << 5) | (rtr << 4) | (ide << 3);
 }
 
+/* At most PORT_CAN_MAX_FILTERS pairs of 11-bit values. */
+static int filters_ok(const port_can_filter_t *filter, uint32_t n_filters)
+{
+    uint32_t i;
+
+    if (n_filters > PORT_CAN_MAX_FILTERS || (n_filters != 0u && filter == NULL)) {
+        return 0;
+    }
+    for (i = 0; i < n_filters; i++) {
+        if (filter[i].id > HAL_CAN_STD_ID_MAX || filter[i].mask > HAL_CAN_STD_ID_MAX) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* In filter initialisation mode (reception off meanwhile): two id/mask
+ * pairs per bank, 16-bit scale, mask mode, FIFO 0; the mask also requires
+ * RTR = 0 and IDE = 0: only standard data frames. An odd count repeats the
+ * last pair; the banks after the list are deactivated. */
+static void load_filters(const port_can_filter_t *filter, uint32_t n_filters)
+{
+    uint32_t banks = (n_filters + 1u) / 2u;
+    uint32_t bank;
+
+    reg_set(CAN_FMR, CAN_FMR_FINIT);
+    for (bank = 0; bank < PORT_CAN_MAX_FILTERS / 2u; bank++) {
+        uint32_t bit = 1u << bank;
+        reg_clear(CAN_FA1R, bit);
+        if (bank < banks) {
+            const port_can_filter_t *a = &filter[2u * bank];
+            const port_can_filter_t *b = (2u * bank + 1u < n_filters) ? a + 1 : a;
+            reg_clear(CAN_FM1R, bit);
+            reg_clear(CAN_FS1R, bit);
+            reg_clear(CAN_FFA1R, bit);
+            reg_write(CAN_FR1(bank), filt16(a->id, 0u, 0u) | (filt16(a->mask, 1u, 1u) << 16));
+            reg_write(CAN_FR2(bank), filt16(b->id, 0u, 0u) | (filt16(b->mask, 1u, 1u) << 16));
+            reg_set(CAN_FA1R, bit);
+        }
+    }
+    reg_clear(CAN_FMR, CAN_FMR_FINIT);
+}
+
+haac_err_t port_can_set_filters(hal_can_t *can, const port_can_filter_t *filter, uint32_t n_filters)
+{
+    if (can == NULL || !filters_ok(filter, n_filters)) {
+        return HAAC_EINVAL;
+    }
+    if (!can->ready) {
+        return HAAC_EIO;
+    }
+    load_filters(filter, n_filters);
+    return HAAC_OK;
+}
+
 /* Back to initialisation mode, interrupts off: the controller neither
  * sends nor acknowledges anything. */
 static void can_stay_off(void)
@@ -143,20 +198,11 @@ haac_err_t port_can_init(hal_can_t *can, const port_clocks_t *clk, const port_ca
 {
     port_can_timing_t t;
     uint32_t spins;
-    uint32_t bank;
-    uint32_t banks;
     haac_err_t err;
-    uint32_t i;
 
-    if (can == NULL || clk == NULL || cfg == NULL || cfg->n_filters == 0u ||
-        cfg->n_filters > PORT_CAN_MAX_FILTERS || cfg->bitrate_bps < 125000u ||
-        cfg->bitrate_bps > 1000000u) {
+    if (can == NULL || clk == NULL || cfg == NULL || !filters_ok(cfg->filter, cfg->n_filters) ||
+        cfg->bitrate_bps < 125000u || cfg->bitrate_bps > 1000000u) {
         return HAAC_EINVAL;
-    }
-    for (i = 0; i < cfg->n_filters; i++) {
-        if (cfg->filter[i].id > HAL_CAN_STD_ID_MAX || cfg->filter[i].mask > HAL_CAN_STD_ID_MAX) {
-            return HAAC_EINVAL;
-        }
     }
     memset(can, 0, sizeof *can);
     memset(&t, 0, sizeof t);
@@ -191,24 +237,7 @@ haac_err_t port_can_init(hal_can_t *can, const port_clocks_t *clk, const port_ca
     reg_write(CAN_BTR, ((t.brp - 1u) << CAN_BTR_BRP_SHIFT) | ((t.bs1 - 1u) << CAN_BTR_TS1_SHIFT) |
                            ((t.bs2 - 1u) << CAN_BTR_TS2_SHIFT) | ((t.sjw - 1u) << CAN_BTR_SJW_SHIFT));
 
-    /* filters: two id/mask pairs per bank, 16-bit scale, mask mode, FIFO 0.
-     * The mask also requires RTR = 0 and IDE = 0: only standard data frames.
-     * An odd count repeats the last pair. */
-    banks = (cfg->n_filters + 1u) / 2u;
-    reg_set(CAN_FMR, CAN_FMR_FINIT);
-    for (bank = 0; bank < banks; bank++) {
-        const port_can_filter_t *a = &cfg->filter[2u * bank];
-        const port_can_filter_t *b = (2u * bank + 1u < cfg->n_filters) ? a + 1 : a;
-        uint32_t bit = 1u << bank;
-        reg_clear(CAN_FA1R, bit);
-        reg_clear(CAN_FM1R, bit);
-        reg_clear(CAN_FS1R, bit);
-        reg_clear(CAN_FFA1R, bit);
-        reg_write(CAN_FR1(bank), filt16(a->id, 0u, 0u) | (filt16(a->mask, 1u, 1u) << 16));
-        reg_write(CAN_FR2(bank), filt16(b->id, 0u, 0u) | (filt16(b->mask, 1u, 1u) << 16));
-        reg_set(CAN_FA1R, bit);
-    }
-    reg_clear(CAN_FMR, CAN_FMR_FINIT);
+    load_filters(cfg->filter, cfg->n_filters);
 
     reg_write(CAN_IER, CAN_IER_TMEIE | CAN_IER_FMPIE0 | CAN_IER_FOVIE0 | CAN_IER_EPVIE | CAN_IER_BOFIE |
                            CAN_IER_ERRIE);

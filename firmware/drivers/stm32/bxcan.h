@@ -22,7 +22,8 @@ typedef struct {
 
 typedef struct {
     uint32_t bitrate_bps; /* 1000000 for the drive; 125 k..1 M */
-    uint8_t n_filters;    /* 1..PORT_CAN_MAX_FILTERS           */
+    uint8_t n_filters;    /* 0..PORT_CAN_MAX_FILTERS; 0: nothing is
+                             received until port_can_set_filters */
     port_can_filter_t filter[PORT_CAN_MAX_FILTERS];
 } port_can_config_t;
 
@@ -50,6 +51,14 @@ typedef struct {
  *                     into initialisation, off the bus
  * After an error the HAL functions return HAAC_EIO. */
 haac_err_t port_can_init(hal_can_t *can, const port_clocks_t *clk, const port_can_config_t *cfg);
+
+/* Replace the acceptance filters (n_filters 0..PORT_CAN_MAX_FILTERS) in
+ * filter initialisation mode, the controller staying on the bus; frames
+ * already received stay in the ring.
+ *   HAAC_OK
+ *   HAAC_EINVAL  bad list
+ *   HAAC_EIO     the controller is not on the bus (port_can_init failed) */
+haac_err_t port_can_set_filters(hal_can_t *can, const port_can_filter_t *filter, uint32_t n_filters);
 
 /* The timing port_can_init computed (also when it refused the clock). */
 void port_can_timing(const hal_can_t *can, port_can_timing_t *out);
