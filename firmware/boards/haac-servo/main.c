@@ -92,18 +92,16 @@ static port_can_filter_t filter_of(uint32_t id, uint32_t mask)
     return f;
 }
 
-/* The receive filters of the drive's node and protocol into f: the
+/* The receive filters of node_id and protocol (the drive's) into f: the
  * host-to-drive frames of haac.dbc that this port handles, on its node's
  * identifiers (AccelIn is for ports without a local sensor), or CANopen's
  * (docs/mcu.md, "Receive filters"); returns their count. */
-static uint32_t node_filters(port_can_filter_t *f)
+static uint32_t node_filters(uint32_t node_id, drive_protocol_t protocol, port_can_filter_t *f)
 {
     uint32_t n = 0u;
 
 #if HAAC_CANOPEN
-    if (drive_protocol(&port_drive) == DRIVE_PROTOCOL_CANOPEN) {
-        uint32_t node_id = drive_node_id(&port_drive);
-
+    if (protocol == DRIVE_PROTOCOL_CANOPEN) {
         f[n++] = filter_of(0x000u, 0x7FFu);           /* NMT                           */
         f[n++] = filter_of(0x080u, 0x7FFu);           /* SYNC                          */
         f[n++] = filter_of(0x200u + node_id, 0x7FFu); /* RPDO1                         */
@@ -114,6 +112,9 @@ static uint32_t node_filters(port_can_filter_t *f)
         f[n++] = filter_of(0x700u, 0x780u);           /* heartbeats: the consumer 0x1016 */
         return n;
     }
+#else
+    (void)node_id;
+    (void)protocol;
 #endif
     /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo */
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SENSOR_J1_FRAME_ID), 0x7FEu);
@@ -138,7 +139,7 @@ static void follow_node(void)
     }
     loaded_node_id = node_id;
     loaded_protocol = protocol;
-    err = port_can_set_filters(&port_can, f, node_filters(f));
+    err = port_can_set_filters(&port_can, f, node_filters(node_id, protocol, f));
     console_puts("can: filters of node ");
     console_put_u32(node_id);
     console_puts(protocol == DRIVE_PROTOCOL_CANOPEN ? ", CANopen: " : ", DBC: ");
