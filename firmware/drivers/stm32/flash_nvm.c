@@ -54,11 +54,10 @@ hal_nvm_t port_nvm = {{0x080C0000u, 0x080E0000u}, {10u, 11u}, 0u};
 FLASH_RAMFUNC static uint32_t flash_erase_wait(uint32_t cr)
 {
     uint32_t n;
-    uint32_t sr;
 
     FLASH_WR(FLASH_CR, cr | FLASH_CR_STRT);
     for (n = 0u; n < FLASH_ERASE_POLLS; n++) {
-        sr = FLASH_RD(FLASH_SR);
+        uint32_t sr = FLASH_RD(FLASH_SR);
         if ((sr & FLASH_SR_BSY) == 0u) {
             return sr | FLASH_SR_EOP; /* EOP is set only with EOPIE; a cleared BSY is the end */
         }
