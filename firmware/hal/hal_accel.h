@@ -5,7 +5,7 @@
  * each with a data-ready event; the port then calls drive_on_accel_ready()
  * (app/drive.h), in interrupt context on an MCU, which reads the sample with
  * hal_accel_read() and pushes it into the sampler's SPSC ring.
- *   port/stm32f4: an SPI part with a data-ready line (docs/mcu.md)
+ *   drivers/stm32/spi_adxl345.c: an SPI part with a data-ready line (docs/mcu.md)
  *   port/linux, port/sil: samples arrive from the plant over CAN
  */
 #ifndef HAAC_HAL_ACCEL_H

@@ -1,8 +1,8 @@
 /*
  * hal_can.h - contract of the CAN controller (classic CAN 2.0, 11-bit ids).
  *
- * Implemented by each port (port/linux: raw AF_CAN socket; port/stm32f4:
- * bxCAN; port/sil: in-memory queues for the host simulator). The instance
+ * Implemented by each port or driver (port/linux: raw AF_CAN socket;
+ * drivers/stm32/bxcan.c; port/sil: in-memory queues for the host simulator). The instance
  * type hal_can_t is defined by the port; the application only holds a
  * pointer to it. No function blocks.
  *

@@ -2,8 +2,9 @@
  * hal_nvm.h - contract of the non-volatile memory that holds the stored
  * parameters (firmware/app/store.h): two copies of equal size, in 32-bit
  * words, with NOR flash's rules: an erase sets every bit of a copy,
- * programming only clears bits. Ports: stm32f4 flash sectors (not yet), a
- * file on Linux (port/linux/nvm_file.c), a test's flash model.
+ * programming only clears bits. Implemented by drivers/stm32/flash_nvm.c
+ * (two flash sectors), port/linux/nvm_file.c (a file) and the port bench's
+ * flash model; drivers/nvm_none.c is the target without storage.
  */
 #ifndef HAAC_HAL_NVM_H
 #define HAAC_HAL_NVM_H

@@ -3,7 +3,7 @@
  *
  * The application switches the power stage on when it enters RUN and off
  * whenever it leaves RUN (Disable, any FAULT); at boot it is off. Only the
- * MCU port has one (port/stm32f4: EN_GATE); the Linux and SIL ports keep a
+ * MCU boards have one (drivers/stm32/gpio_power.c: the board's EN_GATE); the Linux and SIL ports keep a
  * flag, so the same application runs everywhere.
  */
 #ifndef HAAC_HAL_POWER_H
