@@ -4,6 +4,7 @@
 #include <stddef.h>
 #include <string.h>
 #include "store.h"
+#include "ctrl_params.h"
 
 #define COPY_EMPTY 0
 #define COPY_VALID 1
@@ -11,6 +12,9 @@
 #define COPY_BAD_VERSION 3
 #define LEN_MASK 0x7Fu
 #define LEN_NODE_RELATIVE 0x80u
+/* word 1 without its flags: the format version and the parameter table's layout */
+#define FORMAT_WORD ((uint32_t)HAAC_OD_STORE_FORMAT | ((uint32_t)CTRL_PARAMS_LAYOUT_ID << 24))
+#define FORMAT_MASK 0xFF00FFFFu
 
 /* CRC-32, reflected polynomial 0xEDB88320, four bits at a time. */
 static const uint32_t crc_nibble[16] = {
@@ -84,7 +88,7 @@ static int check_copy(hal_nvm_t *nvm, uint8_t copy, uint32_t *seq, uint8_t *flag
     if (stored != crc) {
         return COPY_BAD_CRC;
     }
-    if ((head[1] & 0xFFFFu) != HAAC_OD_STORE_FORMAT) {
+    if ((head[1] & FORMAT_MASK) != FORMAT_WORD) {
         return COPY_BAD_VERSION;
     }
     *seq = head[2];
@@ -345,7 +349,7 @@ haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets,
     w.copy = target;
     w.write = 1;
     put_word(&w, STORE_MAGIC);
-    put_word(&w, (uint32_t)HAAC_OD_STORE_FORMAT | ((uint32_t)flags << 16));
+    put_word(&w, FORMAT_WORD | ((uint32_t)flags << 16));
     put_word(&w, seq);
     put_word(&w, words);
     err = put_entries(&w, s, node, sets, restore);

@@ -8,7 +8,8 @@
  *
  * A record (32-bit words):
  *   0        magic 0x52415048 ("HPAR")
- *   1        format version (bits 0-15), flags (bits 16-23)
+ *   1        format version (bits 0-15), flags (bits 16-23), the parameters'
+ *            layout (bits 24-31, CTRL_PARAMS_LAYOUT_ID of haac_params.toml)
  *   2        sequence number (the newer record wins, serial arithmetic)
  *   3        L, words of the entries
  *   4..3+L   entries: (index << 16 | sub << 8 | length), then the value's

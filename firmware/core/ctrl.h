@@ -2,7 +2,8 @@
  * ctrl.h - the three controllers as pure step functions.
  *
  * Each controller is  err = X_step(cfg, state, in, out):  constant
- * configuration (ctrl_cfg_t, built once from ctrl_params_t), state owned by
+ * configuration (ctrl_cfg_t, built once from ctrl_params_t: the one-to-one
+ * fields generated from haac_params.toml, the derived ones by hand), state owned by
  * the caller (ctrl_state_t), inputs for this sample, outputs for this sample.
  * No heap, no globals, no hidden time: the step is one control period.
  *
@@ -20,6 +21,7 @@
 #include "num.h"
 #include "model.h"
 #include "ctrl_params.h"
+#include "gen/ctrl_cfg_fields.h"
 
 #define N_MAX HAAC_MAX_JOINTS
 #define M_MAX HAAC_MAX_PARAMS
@@ -45,38 +47,20 @@ typedef struct {
     ctrl_kind_t kind;
     uint8_t n;
     uint8_t m;
-    uint32_t features;
-    uint32_t period_us;
+    /* the parameters converted one to one (haac_params.toml: to, cfg) */
+    CTRL_CFG_PARAM_FIELDS
+    /* derived by hand in ctrl_cfg_init */
     num_gain_t h;                  /* period (s), as an accumulator gain */
-    num_gain_t adapt_h[M_MAX];     /* period x adaptation gain          */
-    num_t lambda[N_MAX];
-    num_t kf[N_MAX];
-    num_t kp[N_MAX];
-    num_t kd[N_MAX];
-    num_t torque_max[N_MAX];
-    num_t z_max[N_MAX];
     num_gain_t st_hb[N_MAX];       /* h / J_nominal (semi-implicit u_r)  */
     num_gain_t st_h2b[N_MAX];      /* h^2 / J_nominal                    */
     num_t st_hbk1[N_MAX];          /* h kappa1 / J_nominal, and its square */
     num_t st_hbk1_sq[N_MAX];
-    num_t p_hat0[M_MAX];
-    num_t p_min[M_MAX];
-    num_t p_max[M_MAX];
-    num_t q_limit;
-    num_t qdot_limit;
-    num_t qddot_limit;
     hn_range_key_t q_key;         /* the three limits as hn_in_range keys */
     hn_range_key_t qdot_key;
     hn_range_key_t qddot_key;
-    num_t kappa1;
-    num_t kappa2_scale;
-    num_t kappa2_delta;
-    num_t kappa2_max;
     uint32_t k2_block_steps;      /* 0: maxima over all time            */
-    uint32_t kappa2_source;
     num_t qdd_keep;                /* first-order filter: y = keep*y + gain*dqdot */
     num_t qdd_gain;
-    num_t smac_phi_offset;
     num_t smac_zeta[M_MAX];        /* |p-bar_j| + zeta offset             */
 } ctrl_cfg_t;
 

@@ -8,6 +8,7 @@
 #define LAW(name) name##_rolled
 #define LAW_UNROLL
 #include "ctrl_law_tmpl.h"
+#include "gen/ctrl_cfg_convert.h"
 
 static float absf(float x) { return x < 0.0f ? -x : x; }
 
@@ -35,29 +36,16 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
     cfg->kind = p->kind;
     cfg->n = mdl->n;
     cfg->m = mdl->m;
-    cfg->features = p->features;
-    cfg->period_us = p->period_us;
     h = (float)p->period_us * 1.0e-6f;
-    if (hn_gain_make(h, &cfg->h) != HAAC_OK) {
+    if (hn_gain_make(h, &cfg->h) != HAAC_OK || ctrl_cfg_convert(cfg, p, h) != HAAC_OK) {
         return HAAC_EINVAL;
     }
+    /* what is not one parameter converted on its own (haac_params.toml: to = "none") */
     for (i = 0; i < M_MAX; i++) {
-        if (hn_gain_make(h * p->adapt_gain[i], &cfg->adapt_h[i]) != HAAC_OK) {
-            return HAAC_EINVAL;
-        }
-        cfg->p_hat0[i] = hn_from_float(p->p_hat0[i]);
-        cfg->p_min[i] = hn_from_float(p->p_min[i]);
-        cfg->p_max[i] = hn_from_float(p->p_max[i]);
         cfg->smac_zeta[i] = hn_from_float(absf(p->smac_pbar[i]) + p->smac_zeta_offset);
     }
     for (i = 0; i < N_MAX; i++) {
         float j = p->st_inertia_kgm2[i];
-        cfg->lambda[i] = hn_from_float(p->lambda[i]);
-        cfg->kf[i] = hn_from_float(p->kf[i]);
-        cfg->kp[i] = hn_from_float(p->kp[i]);
-        cfg->kd[i] = hn_from_float(p->kd[i]);
-        cfg->torque_max[i] = hn_from_float(p->torque_max_nm[i]);
-        cfg->z_max[i] = hn_from_float(p->z_max_nm[i]);
         if (hn_gain_make(h / j, &cfg->st_hb[i]) != HAAC_OK ||
             hn_gain_make(h * h / j, &cfg->st_h2b[i]) != HAAC_OK) {
             if ((p->features & CTRL_F_ST_SEMI_IMPLICIT) != 0u) {
@@ -68,20 +56,12 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
         }
         /* per-step constants of the semi-implicit law, rounded as the step
          * would round them */
-        cfg->st_hbk1[i] = hw_round(hw_scale(hw_from(hn_from_float(p->kappa1)), cfg->st_hb[i]));
+        cfg->st_hbk1[i] = hw_round(hw_scale(hw_from(cfg->kappa1), cfg->st_hb[i]));
         cfg->st_hbk1_sq[i] = hn_mul(cfg->st_hbk1[i], cfg->st_hbk1[i]);
     }
-    cfg->q_limit = hn_from_float(p->q_limit_rad);
-    cfg->qdot_limit = hn_from_float(p->qdot_limit_rad_s);
-    cfg->qddot_limit = hn_from_float(p->qddot_limit_rad_s2);
     cfg->q_key = hn_range_key(cfg->q_limit);
     cfg->qdot_key = hn_range_key(cfg->qdot_limit);
     cfg->qddot_key = hn_range_key(cfg->qddot_limit);
-    cfg->kappa1 = hn_from_float(p->kappa1);
-    cfg->kappa2_scale = hn_from_float(p->kappa2_scale);
-    cfg->kappa2_delta = hn_from_float(p->kappa2_delta);
-    cfg->kappa2_max = hn_from_float(p->kappa2_max);
-    cfg->kappa2_source = p->kappa2_source;
     if (p->kappa2_window_s > 0.0f) {
         float steps = p->kappa2_window_s / h / (float)HAAC_K2_BLOCKS;
         cfg->k2_block_steps = steps < 1.0f ? 1u : (uint32_t)(steps + 0.5f);
@@ -91,7 +71,6 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
     tau = 1.0f / (6.2831853f * p->qddot_filter_hz);
     cfg->qdd_keep = hn_from_float(tau / (tau + h));
     cfg->qdd_gain = hn_from_float(1.0f / (tau + h));
-    cfg->smac_phi_offset = hn_from_float(p->smac_phi_offset);
     return HAAC_OK;
 }
 

@@ -104,3 +104,124 @@ def test_bad_tables_are_refused(tmp_path, edit, message):
 def test_package_table_is_the_firmware_one():
     """The host reads the same file the firmware is generated from (a link in a checkout)."""
     assert params.PARAMS_PATH.resolve() == (REPO / "firmware/proto/haac_params.toml").resolve()
+
+
+# ---- ctrl_cfg_t and its conversion, the store's layout id (gen/ctrl_cfg_*.h, CTRL_PARAMS_LAYOUT_ID)
+
+CONVERT = (REPO / "firmware/proto/gen/ctrl_cfg_convert.h").read_text()
+FIELDS = (REPO / "firmware/proto/gen/ctrl_cfg_fields.h").read_text()
+
+
+def _cfg_init_body():
+    src = (REPO / "firmware/core/ctrl_common.c").read_text()
+    start = src.index("haac_err_t ctrl_cfg_init(")
+    return src[start:src.index("\n}\n", start)]
+
+
+def test_each_row_is_converted_as_its_to_says():
+    """The generated conversion of every row, statement by statement, is what `to` promises
+    (num: hn_from_float, copy: the integer, per_step: hn_gain_make of period x value), and a
+    row marked none has no generated field or conversion."""
+    for p in TABLE.params:
+        ix = "[i]" if p.dim != "scalar" else ""
+        want = {"num": f"cfg->{p.cfg}{ix} = hn_from_float(p->{p.name}{ix});",
+                "copy": f"cfg->{p.cfg}{ix} = p->{p.name}{ix};",
+                "per_step": f"if (hn_gain_make(h * p->{p.name}{ix}, &cfg->{p.cfg}{ix}) != HAAC_OK) {{",
+                "none": None}[p.to]
+        if want is None:
+            assert f"p->{p.name}" not in CONVERT and f"/* {p.name} */" not in FIELDS, p.name
+            continue
+        assert CONVERT.count(want) == 1, f"{p.name}: {want!r} not in ctrl_cfg_convert.h"
+        ctype = params.CONVERSIONS[p.to]
+        assert re.search(rf"^    {ctype} {p.cfg}{re.escape(params._c_dim(p))};", FIELDS, re.M), p.name
+
+
+def test_rows_not_converted_are_derived_by_hand():
+    """A row with to = "none" has no generated conversion: the hand-written part of ctrl_cfg_init
+    must read it, or setting it would change nothing. The generated fields are not set again by hand."""
+    body = _cfg_init_body()
+    for p in TABLE.params:
+        if p.to == "none":
+            assert f"p->{p.name}" in body, f"{p.name} (to = none) is not read by ctrl_cfg_init"
+        else:
+            assert not re.search(rf"cfg->{p.cfg}(\[i\])? =", body), f"cfg->{p.cfg} is generated and set by hand"
+    assert "ctrl_cfg_convert(cfg, p, h)" in body
+
+
+def test_conversion_rows_are_checked(tmp_path):
+    src = (REPO / "firmware/proto/haac_params.toml").read_text()
+    for edit, message in [
+        (lambda s: s.replace('name = "kf"', 'name = "kf"\nto = "copy"'), "does not fit type"),
+        (lambda s: s.replace('name = "features"', 'name = "features"\nto = "num"'), "does not fit type"),
+        (lambda s: s.replace('name = "kf"', 'name = "kf"\nto = "int"'), "to must be one of"),
+        (lambda s: s.replace('name = "kf"', 'name = "kf"\ncfg = "lambda"'), "field 'kf'|field 'lambda'"),
+        (lambda s: s.replace('to = "none"', 'to = "none"\ncfg = "x"', 1), "no ctrl_cfg_t field"),
+    ]:
+        bad = edit(src)
+        assert bad != src
+        (tmp_path / "p.toml").write_text(bad)
+        with pytest.raises(params.ParamsError, match=message):
+            params.load(tmp_path / "p.toml")
+
+
+def _with(tmp_path, edit):
+    src = (REPO / "firmware/proto/haac_params.toml").read_text()
+    out = edit(src)
+    assert out != src
+    (tmp_path / "p.toml").write_text(out)
+    return params.load(tmp_path / "p.toml")
+
+
+NEW_ROW = ('\n[[param]]\nid = 27\nname = "s_deadzone"\ndim = "joints"\nmin = 0\nmax = 10\n'
+           'unit = "rad/s"\ndesc = "deadzone on s"\n')
+
+
+def test_a_new_row_is_all_the_c_side_needs(tmp_path):
+    """A row added to the table alone gives its enum, ctrl_params_t field, range row, ctrl_cfg_t
+    field and conversion, and a new layout id."""
+    t = _with(tmp_path, lambda s: s + NEW_ROW)
+    out = params.outputs(t, (REPO / "firmware/proto/haac.dbc").read_text())
+    gen = "firmware/proto/gen/"
+    assert "PARAM_S_DEADZONE = 27," in out[gen + "ctrl_params_gen.h"]
+    assert "float s_deadzone[HAAC_MAX_JOINTS];" in out[gen + "ctrl_params_gen.h"]
+    assert "offsetof(ctrl_params_t, s_deadzone), 0.0f, 10.0f, 0.0f}" in out[gen + "ctrl_params_table.inc"]
+    assert "num_t s_deadzone[HAAC_MAX_JOINTS];" in out[gen + "ctrl_cfg_fields.h"]
+    assert "cfg->s_deadzone[i] = hn_from_float(p->s_deadzone[i]);" in out[gen + "ctrl_cfg_convert.h"]
+    assert '27 "SDeadzone"' in out["firmware/proto/haac.dbc"]
+    assert t.layout_id != TABLE.layout_id
+
+
+@pytest.mark.parametrize("edit, changes", [
+    (lambda s: s + NEW_ROW, True),                                                  # a row added
+    (lambda s: s.replace('name = "kappa1"', 'name = "kappa_one"'), True),           # renamed
+    (lambda s: s.replace('name = "kappa1"', 'name = "kappa1"\ndim = "joints"'), True),  # dimension
+    (lambda s: s.replace('name = "smac_pbar"\ndim = "params"', 'name = "smac_pbar"\ndim = "joints"'), True),
+    (lambda s: s.replace("joints = 2", "joints = 3"), True),                        # sizes
+    (lambda s: s.replace('name = "kappa2_max"\nmin = 0\nmax = 30000', 'name = "kappa2_max"\nmin = 0\nmax = 20000'),
+     False),                                                                        # a range
+    (lambda s: s.replace("default = 200", "default = 210"), False),                 # a default
+    (lambda s: s.replace('cfg = "torque_max"', 'cfg = "torque_lim"'), False),       # a ctrl_cfg_t name
+    (lambda s: s.replace('desc = "super-twisting', 'desc = "the super-twisting'), False),
+])
+def test_layout_id_follows_what_a_stored_record_depends_on(tmp_path, edit, changes):
+    """The layout id (word 1 of a stored record) changes with ids, names, dimensions, types and
+    sizes, and not with ranges, defaults, conversions or documentation."""
+    t = _with(tmp_path, edit)
+    assert (t.layout_id != TABLE.layout_id) == changes
+    assert 1 <= t.layout_id <= 255
+
+
+def test_type_change_changes_the_layout_id(tmp_path):
+    t = _with(tmp_path, lambda s: s.replace('name = "kappa2_source"\ntype = "u32"', 'name = "kappa2_source"'))
+    assert t.layout_id != TABLE.layout_id
+
+
+def test_the_store_writes_and_checks_the_layout_id():
+    """store.c puts CTRL_PARAMS_LAYOUT_ID into word 1 of the record it writes and compares it when
+    loading (tests/unit/test_canopen_store.c shows a record of another layout refused)."""
+    hdr = (REPO / "firmware/proto/gen/ctrl_params_gen.h").read_text()
+    assert f"#define CTRL_PARAMS_LAYOUT_ID 0x{TABLE.layout_id:02X}u" in hdr
+    store = (REPO / "firmware/app/store.c").read_text()
+    assert re.search(r"#define FORMAT_WORD .*CTRL_PARAMS_LAYOUT_ID << 24", store)
+    assert "(head[1] & FORMAT_MASK) != FORMAT_WORD" in store
+    assert "put_word(&w, FORMAT_WORD | ((uint32_t)flags << 16));" in store

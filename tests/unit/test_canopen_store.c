@@ -9,6 +9,7 @@
 #include <string.h>
 #include "test_support.h"
 #include "store.h"
+#include "ctrl_params.h"
 
 #define WORDS 512u
 
@@ -309,6 +310,46 @@ static void test_bad_crc_and_unknown_version(void **state)
     assert_true(has_values(2));
 }
 
+/* Word 1 of copy 0 set to w, the CRC made to match. */
+static void set_word1(uint32_t w)
+{
+    uint32_t crc = 0, i, L = nvm.mem[0][3];
+    nvm.mem[0][1] = w;
+    for (i = 0; i < STORE_HEADER_WORDS + L; i++) {
+        uint8_t b[4];
+        co_put_u32(b, nvm.mem[0][i]);
+        crc = store_crc32(crc, b, 4);
+    }
+    nvm.mem[0][STORE_HEADER_WORDS + L] = crc;
+}
+
+static void test_a_record_of_another_parameter_layout_is_refused(void **state)
+{
+    store_t s;
+    uint32_t w;
+    (void)state;
+    blank_nvm();
+    s = reboot();
+    set_values(1);
+    assert_int_equal(store_save(&s, &nvm, &node, STORE_SET_ALL, 0), HAAC_OK);
+    w = nvm.mem[0][1];
+    assert_int_equal(w & 0xFFFFu, HAAC_OD_STORE_FORMAT);
+    assert_int_equal(w >> 24, CTRL_PARAMS_LAYOUT_ID);
+    /* the same format version, the layout byte of another table, or none (older records) */
+    set_word1((w & 0x00FFFFFFu) | ((uint32_t)(CTRL_PARAMS_LAYOUT_ID ^ 0x01u) << 24));
+    s = reboot();
+    assert_int_equal(s.source, STORE_SRC_BAD_VERSION);
+    assert_false(s.valid);
+    assert_int_equal(node.ram.hb_producer_ms, 100);
+    set_word1(w & 0x00FFFFFFu);
+    s = reboot();
+    assert_int_equal(s.source, STORE_SRC_BAD_VERSION);
+    set_word1(w);
+    s = reboot();
+    assert_int_equal(s.source, STORE_SRC_COPY_A);
+    assert_true(has_values(1));
+}
+
 static void test_sets_and_restore(void **state)
 {
     store_t s;
@@ -404,6 +445,7 @@ int main(void)
         cmocka_unit_test(test_save_load_and_alternate_copies),
         cmocka_unit_test(test_power_cut_at_every_word),
         cmocka_unit_test(test_bad_crc_and_unknown_version),
+        cmocka_unit_test(test_a_record_of_another_parameter_layout_is_refused),
         cmocka_unit_test(test_sets_and_restore),
         cmocka_unit_test(test_cob_ids_follow_a_new_node_id),
         cmocka_unit_test(test_unknown_entries_and_overflow),

@@ -38,6 +38,10 @@ typedef enum {
     PARAM_ID_MAX = 26
 } ctrl_param_id_t;
 
+/* The layout of the parameters (sizes; id, name, dimension and type of each) as one byte,
+ * 1..255: the store keeps it in its record and loads no record of another layout. */
+#define CTRL_PARAMS_LAYOUT_ID 0xD7u
+
 /* A controller's whole configuration, in SI units (the unit ends each name). */
 typedef struct {
     ctrl_kind_t kind;

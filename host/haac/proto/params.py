@@ -3,6 +3,8 @@
     python -m haac.proto.params        (make params) writes
         firmware/proto/gen/ctrl_params_gen.h       the ParamId enum and ctrl_params_t
         firmware/proto/gen/ctrl_params_table.inc   ctrl_params.c's table (dimension, type, range, default)
+        firmware/proto/gen/ctrl_cfg_fields.h       the converted parameters' fields of ctrl_cfg_t
+        firmware/proto/gen/ctrl_cfg_convert.h      their conversion (ctrl_cfg_init, once per backend)
         firmware/proto/haac.dbc                    its ParamId value tables and ranges (only those lines)
 
 ``load()`` gives the table as Python objects; the host checks ``--param`` with ``check()``
@@ -19,6 +21,7 @@ import math
 import re
 import sys
 import tomllib
+import zlib
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -31,9 +34,13 @@ GEN_DIR = REPO / "firmware" / "proto" / "gen"
 DBC_PATH = REPO / "firmware" / "proto" / "haac.dbc"
 HEADER = "ctrl_params_gen.h"
 TABLE = "ctrl_params_table.inc"
+CFG_FIELDS = "ctrl_cfg_fields.h"
+CFG_CONVERT = "ctrl_cfg_convert.h"
 
 DIMS = ("scalar", "joints", "params")
 TYPES = {"f32": "float", "u32": "uint32_t"}
+# how ctrl_cfg_init converts a parameter into the backend's ctrl_cfg_t: the field's C type
+CONVERSIONS = {"num": "num_t", "copy": "uint32_t", "per_step": "num_gain_t", "none": ""}
 Q16_MAX = 32768.0  # every value must be representable in Q16.16
 NOTE = ("Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);\n"
         " * do not edit: tests/host/test_params.py fails when it is stale.")
@@ -57,6 +64,8 @@ class Param:
     unit: str
     desc: str
     count: int         # elements (1, joints or params)
+    to: str            # num | copy | per_step | none: the conversion into ctrl_cfg_t
+    cfg: str           # the ctrl_cfg_t field ("" for to = none)
 
     @property
     def enum(self) -> str:
@@ -96,6 +105,18 @@ class Table:
         """The names in id order."""
         return [p.name for p in self.params]
 
+    @property
+    def layout_id(self) -> int:
+        """The layout as one byte, 1..255: CRC-32 of the sizes and each row's id, name, dim and type.
+
+        What a stored record of the parameters depends on; ranges, defaults, conversions and
+        documentation are left out (a stored value is checked against the range when loaded).
+        0 never occurs: records written before the id existed hold 0 there.
+        """
+        text = f"joints {self.joints} params {self.n_params}\n" + "".join(
+            f"{p.id} {p.name} {p.dim} {p.type}\n" for p in self.params)
+        return zlib.crc32(text.encode()) % 255 + 1
+
 
 def _number(v: object, where: str) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
@@ -126,7 +147,7 @@ def load(path: str | Path | None = None) -> Table:
     out: list[Param] = []
     for k, row in enumerate(src.get("param", [])):
         where = f"param {row.get('name', k + 1)!r}"
-        unknown = set(row) - {"id", "name", "dim", "type", "min", "max", "default", "unit", "desc"}
+        unknown = set(row) - {"id", "name", "dim", "type", "min", "max", "default", "unit", "desc", "to", "cfg"}
         if unknown:
             raise ParamsError(f"{where}: unknown keys {sorted(unknown)}")
         name = row.get("name")
@@ -150,9 +171,22 @@ def load(path: str | Path | None = None) -> Table:
             raise ParamsError(f"{where}: a u32 parameter needs integral, non-negative min, max and default")
         if any(p.name == name for p in out):
             raise ParamsError(f"{where}: defined twice")
+        to = row.get("to", "copy" if typ == "u32" else "num")
+        if to not in CONVERSIONS:
+            raise ParamsError(f"{where}: to must be one of {tuple(CONVERSIONS)}")
+        if (to == "copy") != (typ == "u32") and to != "none":
+            raise ParamsError(f"{where}: to = {to!r} does not fit type {typ!r} (u32: copy; f32: num or per_step)")
+        cfg = row.get("cfg", name if to != "none" else "")
+        if to == "none" and cfg:
+            raise ParamsError(f"{where}: to = 'none' has no ctrl_cfg_t field (cfg)")
+        if to != "none" and (not isinstance(cfg, str) or not re.fullmatch(r"[a-z][a-z0-9_]*", cfg)):
+            raise ParamsError(f"{where}: cfg must be a C identifier in lower case")
+        if cfg and any(p.cfg == cfg for p in out):
+            raise ParamsError(f"{where}: ctrl_cfg_t field {cfg!r} defined twice")
         count = {"scalar": 1, "joints": joints, "params": n_params}[dim]
         out.append(Param(id=k + 1, name=name, dim=dim, type=typ, min=lo, max=hi, default=dflt,
-                         unit=str(row.get("unit", "")), desc=str(row.get("desc", "")), count=count))
+                         unit=str(row.get("unit", "")), desc=str(row.get("desc", "")), count=count,
+                         to=to, cfg=cfg))
     if not out:
         raise ParamsError("no [[param]] rows")
     return Table(params=tuple(out), joints=joints, n_params=n_params)
@@ -233,6 +267,9 @@ def render_header(t: Table) -> str:
          "typedef enum {"]
     L += [f"    {p.enum} = {p.id}," for p in t.params]
     L += [f"    PARAM_ID_MAX = {t.params[-1].id}", "} ctrl_param_id_t;", "",
+          "/* The layout of the parameters (sizes; id, name, dimension and type of each) as one byte,",
+          " * 1..255: the store keeps it in its record and loads no record of another layout. */",
+          f"#define CTRL_PARAMS_LAYOUT_ID 0x{t.layout_id:02X}u", "",
           "/* A controller's whole configuration, in SI units (the unit ends each name). */",
           "typedef struct {", "    ctrl_kind_t kind;", "    model_id_t model;"]
     for p in t.params:
@@ -256,6 +293,63 @@ def render_table(t: Table) -> str:
                  f"(uint16_t)offsetof(ctrl_params_t, {p.name}), {_c_float(p.min)}, {_c_float(p.max)}, "
                  f"{_c_float(p.default)}}},")
     return "\n".join(L) + "\n"
+
+
+def render_cfg_fields(t: Table) -> str:
+    """firmware/proto/gen/ctrl_cfg_fields.h: the fields of ctrl_cfg_t converted from the table."""
+    rows = [p for p in t.params if p.to != "none"]
+    width = max(len(f"{CONVERSIONS[p.to]} {p.cfg}{_c_dim(p)};") for p in rows)
+    L = ["/*", " * ctrl_cfg_fields.h - the fields of ctrl_cfg_t (ctrl.h) converted one to one from",
+         " * ctrl_params_t by ctrl_cfg_convert (ctrl_cfg_convert.h), in the backend's types.",
+         f" * {NOTE}", " */", "#ifndef HAAC_CTRL_CFG_FIELDS_H", "#define HAAC_CTRL_CFG_FIELDS_H", "",
+         "/* Expanded inside ctrl_cfg_t, where num.h has defined num_t and num_gain_t. */",
+         "#define CTRL_CFG_PARAM_FIELDS \\"]
+    for p in rows:
+        decl = f"{CONVERSIONS[p.to]} {p.cfg}{_c_dim(p)};"
+        what = {"num": p.name, "copy": p.name, "per_step": f"period x {p.name}"}[p.to]
+        L.append(f"    {decl:<{width}} /* {what} */ \\")
+    L[-1] = L[-1][:-2]
+    L += ["", "#endif /* HAAC_CTRL_CFG_FIELDS_H */", ""]
+    return "\n".join(L)
+
+
+def _convert(p: Param, ix: str) -> list[str]:
+    src, dst = f"p->{p.name}{ix}", f"cfg->{p.cfg}{ix}"
+    if p.to == "num":
+        return [f"{dst} = hn_from_float({src});"]
+    if p.to == "copy":
+        return [f"{dst} = {src};"]
+    return [f"if (hn_gain_make(h * {src}, &{dst}) != HAAC_OK) {{", "    return HAAC_EINVAL;", "}"]
+
+
+def render_cfg_convert(t: Table) -> str:
+    """firmware/proto/gen/ctrl_cfg_convert.h: ctrl_cfg_convert, the one-to-one conversions."""
+    rows = [p for p in t.params if p.to != "none"]
+    L = ["/*", " * ctrl_cfg_convert.h - the parameters of ctrl_params_t converted one to one into",
+         " * ctrl_cfg_t; included by ctrl_common.c, whose ctrl_cfg_init calls it (once per backend).",
+         f" * {NOTE}",
+         " * to = \"num\": hn_from_float; \"copy\": the integer; \"per_step\": hn_gain_make(h x value),",
+         " * HAAC_EINVAL where the backend cannot represent it. What no row converts one to one",
+         " * (to = \"none\") ctrl_cfg_init derives by hand.", " */",
+         "#ifndef HAAC_CTRL_CFG_CONVERT_H", "#define HAAC_CTRL_CFG_CONVERT_H", "",
+         "/* h: the period (s). HAAC_OK, or HAAC_EINVAL (a per-step gain out of the backend's range). */",
+         "static haac_err_t ctrl_cfg_convert(ctrl_cfg_t *cfg, const ctrl_params_t *p, float h)", "{"]
+    loops = {d: [p for p in rows if p.dim == d] for d in ("joints", "params")}
+    if loops["joints"] or loops["params"]:
+        L += ["    uint32_t i;", ""]
+    if not any(p.to == "per_step" for p in rows):
+        L.append("    (void)h;")
+    for p in rows:
+        if p.dim == "scalar":
+            L += [f"    {line}" for line in _convert(p, "")]
+    for dim, bound in (("joints", "HAAC_MAX_JOINTS"), ("params", "HAAC_MAX_PARAMS")):
+        if loops[dim]:
+            L.append(f"    for (i = 0u; i < {bound}; i++) {{")
+            for p in loops[dim]:
+                L += [f"        {line}" for line in _convert(p, "[i]")]
+            L.append("    }")
+    L += ["    return HAAC_OK;", "}", "", "#endif /* HAAC_CTRL_CFG_CONVERT_H */", ""]
+    return "\n".join(L)
 
 
 # ------------------------------------------------------------------- the DBC
@@ -326,6 +420,7 @@ def outputs(t: Table, dbc_text: str) -> dict[str, str]:
     """
     gen = GEN_DIR.relative_to(REPO)
     return {str(gen / HEADER): render_header(t), str(gen / TABLE): render_table(t),
+            str(gen / CFG_FIELDS): render_cfg_fields(t), str(gen / CFG_CONVERT): render_cfg_convert(t),
             str(DBC_PATH.relative_to(REPO)): render_dbc(t, dbc_text)}
 
 
@@ -359,8 +454,8 @@ def main(argv: list[str] | None = None) -> int:
     """python -m haac.proto.params (make params): write every generated file."""
     argv = sys.argv[1:] if argv is None else argv
     if argv:
-        print("usage: python -m haac.proto.params   (writes ctrl_params_gen.h, ctrl_params_table.inc and the "
-              "DBC's ParamId part)", file=sys.stderr)
+        print("usage: python -m haac.proto.params   (writes ctrl_params_gen.h, ctrl_params_table.inc, "
+              "ctrl_cfg_fields.h, ctrl_cfg_convert.h and the DBC's ParamId part)", file=sys.stderr)
         return 2
     try:
         paths = generate()
