@@ -4,8 +4,8 @@
 # tests/host/test_protocol.py fails when the committed files differ from a
 # fresh generation, and `make protocol-doc` rewrites docs/protocol.md.
 # The controller parameters are one table, firmware/proto/haac_params.toml:
-# `make params` writes firmware/proto/gen/ctrl_params_{gen.h,table.inc} and
-# the DBC's ParamId lines; `make proto` runs it first, then everything the
+# `make params` writes firmware/proto/gen/ctrl_params_{gen.h,table.inc},
+# gen/ctrl_cfg_{fields,convert}.h and the DBC's ParamId lines; `make proto` runs it first, then everything the
 # DBC and the table feed (the C code, the CANopen dictionary, protocol.md);
 # tests/host/test_params.py fails when any of them is stale.
 PROTO_DBC := firmware/proto/haac.dbc

@@ -37,15 +37,22 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
     cfg->n = mdl->n;
     cfg->m = mdl->m;
     h = (float)p->period_us * 1.0e-6f;
-    if (hn_gain_make(h, &cfg->h) != HAAC_OK || ctrl_cfg_convert(cfg, p, h) != HAAC_OK) {
+    if (hn_gain_make(h, &cfg->h) != HAAC_OK) {
         return HAAC_EINVAL;
     }
-    /* what is not one parameter converted on its own (haac_params.toml: to = "none") */
+    /* the rows converted one to one (gen/ctrl_cfg_convert.h) and, by hand,
+     * what is derived (haac_params.toml: to = "none") */
     for (i = 0; i < M_MAX; i++) {
+        if (ctrl_cfg_convert_param(cfg, p, h, i) != HAAC_OK) {
+            return HAAC_EINVAL;
+        }
         cfg->smac_zeta[i] = hn_from_float(absf(p->smac_pbar[i]) + p->smac_zeta_offset);
     }
     for (i = 0; i < N_MAX; i++) {
         float j = p->st_inertia_kgm2[i];
+        if (ctrl_cfg_convert_joint(cfg, p, h, i) != HAAC_OK) {
+            return HAAC_EINVAL;
+        }
         if (hn_gain_make(h / j, &cfg->st_hb[i]) != HAAC_OK ||
             hn_gain_make(h * h / j, &cfg->st_h2b[i]) != HAAC_OK) {
             if ((p->features & CTRL_F_ST_SEMI_IMPLICIT) != 0u) {
@@ -56,8 +63,11 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
         }
         /* per-step constants of the semi-implicit law, rounded as the step
          * would round them */
-        cfg->st_hbk1[i] = hw_round(hw_scale(hw_from(cfg->kappa1), cfg->st_hb[i]));
+        cfg->st_hbk1[i] = hw_round(hw_scale(hw_from(hn_from_float(p->kappa1)), cfg->st_hb[i]));
         cfg->st_hbk1_sq[i] = hn_mul(cfg->st_hbk1[i], cfg->st_hbk1[i]);
+    }
+    if (ctrl_cfg_convert_scalars(cfg, p, h) != HAAC_OK) {
+        return HAAC_EINVAL;
     }
     cfg->q_key = hn_range_key(cfg->q_limit);
     cfg->qdot_key = hn_range_key(cfg->qdot_limit);

@@ -9,8 +9,9 @@
  * same file. The presets
  * reproduce the paper (section III, cases 1-3) or add the production
  * protections. Each numeric backend converts a ctrl_params_t into its own
- * ctrl_cfg_t (ctrl.h) at configuration time; the control path never sees
- * floats in the fixed build.
+ * ctrl_cfg_t (ctrl.h) at configuration time, as the table's `to` says
+ * (gen/ctrl_cfg_convert.h; derived quantities by hand in ctrl_cfg_init);
+ * the control path never sees floats in the fixed build.
  *
  * Parameters can also be set one at a time by identifier (ctrl_params_set),
  * which is what the CAN "set parameter" command and the host tools use.

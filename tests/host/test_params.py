@@ -145,7 +145,9 @@ def test_rows_not_converted_are_derived_by_hand():
             assert f"p->{p.name}" in body, f"{p.name} (to = none) is not read by ctrl_cfg_init"
         else:
             assert not re.search(rf"cfg->{p.cfg}(\[i\])? =", body), f"cfg->{p.cfg} is generated and set by hand"
-    assert "ctrl_cfg_convert(cfg, p, h)" in body
+    for call in ("ctrl_cfg_convert_scalars(cfg, p, h)", "ctrl_cfg_convert_joint(cfg, p, h, i)",
+                 "ctrl_cfg_convert_param(cfg, p, h, i)"):
+        assert call in body, call
 
 
 def test_conversion_rows_are_checked(tmp_path):

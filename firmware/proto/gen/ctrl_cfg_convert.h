@@ -1,20 +1,20 @@
 /*
  * ctrl_cfg_convert.h - the parameters of ctrl_params_t converted one to one into
- * ctrl_cfg_t; included by ctrl_common.c, whose ctrl_cfg_init calls it (once per backend).
+ * ctrl_cfg_t; included by ctrl_common.c, whose ctrl_cfg_init calls them (once per backend:
+ * the scalars, and in its loops over the joints and the model parameters, element i).
  * Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);
  * do not edit: tests/host/test_params.py fails when it is stale.
  * to = "num": hn_from_float; "copy": the integer; "per_step": hn_gain_make(h x value),
  * HAAC_EINVAL where the backend cannot represent it. What no row converts one to one
- * (to = "none") ctrl_cfg_init derives by hand.
+ * (to = "none") ctrl_cfg_init derives by hand. h: the period (s).
  */
 #ifndef HAAC_CTRL_CFG_CONVERT_H
 #define HAAC_CTRL_CFG_CONVERT_H
 
-/* h: the period (s). HAAC_OK, or HAAC_EINVAL (a per-step gain out of the backend's range). */
-static haac_err_t ctrl_cfg_convert(ctrl_cfg_t *cfg, const ctrl_params_t *p, float h)
+/* The scalars: HAAC_OK, or HAAC_EINVAL (a per-step gain out of range). */
+static haac_err_t ctrl_cfg_convert_scalars(ctrl_cfg_t *cfg, const ctrl_params_t *p, float h)
 {
-    uint32_t i;
-
+    (void)h;
     cfg->period_us = p->period_us;
     cfg->features = p->features;
     cfg->q_limit = hn_from_float(p->q_limit_rad);
@@ -26,22 +26,31 @@ static haac_err_t ctrl_cfg_convert(ctrl_cfg_t *cfg, const ctrl_params_t *p, floa
     cfg->kappa2_max = hn_from_float(p->kappa2_max);
     cfg->kappa2_source = p->kappa2_source;
     cfg->smac_phi_offset = hn_from_float(p->smac_phi_offset);
-    for (i = 0u; i < HAAC_MAX_JOINTS; i++) {
-        cfg->lambda[i] = hn_from_float(p->lambda[i]);
-        cfg->torque_max[i] = hn_from_float(p->torque_max_nm[i]);
-        cfg->kf[i] = hn_from_float(p->kf[i]);
-        cfg->z_max[i] = hn_from_float(p->z_max_nm[i]);
-        cfg->kp[i] = hn_from_float(p->kp[i]);
-        cfg->kd[i] = hn_from_float(p->kd[i]);
+    return HAAC_OK;
+}
+
+/* Element i of the per-joint rows: HAAC_OK, or HAAC_EINVAL (a per-step gain out of range). */
+static haac_err_t ctrl_cfg_convert_joint(ctrl_cfg_t *cfg, const ctrl_params_t *p, float h, uint32_t i)
+{
+    (void)h;
+    cfg->lambda[i] = hn_from_float(p->lambda[i]);
+    cfg->torque_max[i] = hn_from_float(p->torque_max_nm[i]);
+    cfg->kf[i] = hn_from_float(p->kf[i]);
+    cfg->z_max[i] = hn_from_float(p->z_max_nm[i]);
+    cfg->kp[i] = hn_from_float(p->kp[i]);
+    cfg->kd[i] = hn_from_float(p->kd[i]);
+    return HAAC_OK;
+}
+
+/* Element i of the per-model-parameter rows: HAAC_OK, or HAAC_EINVAL (a per-step gain out of range). */
+static haac_err_t ctrl_cfg_convert_param(ctrl_cfg_t *cfg, const ctrl_params_t *p, float h, uint32_t i)
+{
+    if (hn_gain_make(h * p->adapt_gain[i], &cfg->adapt_h[i]) != HAAC_OK) {
+        return HAAC_EINVAL;
     }
-    for (i = 0u; i < HAAC_MAX_PARAMS; i++) {
-        if (hn_gain_make(h * p->adapt_gain[i], &cfg->adapt_h[i]) != HAAC_OK) {
-            return HAAC_EINVAL;
-        }
-        cfg->p_hat0[i] = hn_from_float(p->p_hat0[i]);
-        cfg->p_min[i] = hn_from_float(p->p_min[i]);
-        cfg->p_max[i] = hn_from_float(p->p_max[i]);
-    }
+    cfg->p_hat0[i] = hn_from_float(p->p_hat0[i]);
+    cfg->p_min[i] = hn_from_float(p->p_min[i]);
+    cfg->p_max[i] = hn_from_float(p->p_max[i]);
     return HAAC_OK;
 }
 

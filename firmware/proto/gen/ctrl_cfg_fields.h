@@ -1,6 +1,6 @@
 /*
  * ctrl_cfg_fields.h - the fields of ctrl_cfg_t (ctrl.h) converted one to one from
- * ctrl_params_t by ctrl_cfg_convert (ctrl_cfg_convert.h), in the backend's types.
+ * ctrl_params_t by ctrl_cfg_convert.h, in the backend's types.
  * Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);
  * do not edit: tests/host/test_params.py fails when it is stale.
  */

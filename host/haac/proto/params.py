@@ -300,7 +300,7 @@ def render_cfg_fields(t: Table) -> str:
     rows = [p for p in t.params if p.to != "none"]
     width = max(len(f"{CONVERSIONS[p.to]} {p.cfg}{_c_dim(p)};") for p in rows)
     L = ["/*", " * ctrl_cfg_fields.h - the fields of ctrl_cfg_t (ctrl.h) converted one to one from",
-         " * ctrl_params_t by ctrl_cfg_convert (ctrl_cfg_convert.h), in the backend's types.",
+         " * ctrl_params_t by ctrl_cfg_convert.h, in the backend's types.",
          f" * {NOTE}", " */", "#ifndef HAAC_CTRL_CFG_FIELDS_H", "#define HAAC_CTRL_CFG_FIELDS_H", "",
          "/* Expanded inside ctrl_cfg_t, where num.h has defined num_t and num_gain_t. */",
          "#define CTRL_CFG_PARAM_FIELDS \\"]
@@ -322,33 +322,35 @@ def _convert(p: Param, ix: str) -> list[str]:
     return [f"if (hn_gain_make(h * {src}, &{dst}) != HAAC_OK) {{", "    return HAAC_EINVAL;", "}"]
 
 
+CONVERT_FUNCS = (("scalar", "ctrl_cfg_convert_scalars", "the scalars"),
+                 ("joints", "ctrl_cfg_convert_joint", "element i of the per-joint rows"),
+                 ("params", "ctrl_cfg_convert_param", "element i of the per-model-parameter rows"))
+
+
 def render_cfg_convert(t: Table) -> str:
-    """firmware/proto/gen/ctrl_cfg_convert.h: ctrl_cfg_convert, the one-to-one conversions."""
+    """firmware/proto/gen/ctrl_cfg_convert.h: the one-to-one conversions, per dimension."""
     rows = [p for p in t.params if p.to != "none"]
     L = ["/*", " * ctrl_cfg_convert.h - the parameters of ctrl_params_t converted one to one into",
-         " * ctrl_cfg_t; included by ctrl_common.c, whose ctrl_cfg_init calls it (once per backend).",
+         " * ctrl_cfg_t; included by ctrl_common.c, whose ctrl_cfg_init calls them (once per backend:",
+         " * the scalars, and in its loops over the joints and the model parameters, element i).",
          f" * {NOTE}",
          " * to = \"num\": hn_from_float; \"copy\": the integer; \"per_step\": hn_gain_make(h x value),",
          " * HAAC_EINVAL where the backend cannot represent it. What no row converts one to one",
-         " * (to = \"none\") ctrl_cfg_init derives by hand.", " */",
-         "#ifndef HAAC_CTRL_CFG_CONVERT_H", "#define HAAC_CTRL_CFG_CONVERT_H", "",
-         "/* h: the period (s). HAAC_OK, or HAAC_EINVAL (a per-step gain out of the backend's range). */",
-         "static haac_err_t ctrl_cfg_convert(ctrl_cfg_t *cfg, const ctrl_params_t *p, float h)", "{"]
-    loops = {d: [p for p in rows if p.dim == d] for d in ("joints", "params")}
-    if loops["joints"] or loops["params"]:
-        L += ["    uint32_t i;", ""]
-    if not any(p.to == "per_step" for p in rows):
-        L.append("    (void)h;")
-    for p in rows:
-        if p.dim == "scalar":
-            L += [f"    {line}" for line in _convert(p, "")]
-    for dim, bound in (("joints", "HAAC_MAX_JOINTS"), ("params", "HAAC_MAX_PARAMS")):
-        if loops[dim]:
-            L.append(f"    for (i = 0u; i < {bound}; i++) {{")
-            for p in loops[dim]:
-                L += [f"        {line}" for line in _convert(p, "[i]")]
-            L.append("    }")
-    L += ["    return HAAC_OK;", "}", "", "#endif /* HAAC_CTRL_CFG_CONVERT_H */", ""]
+         " * (to = \"none\") ctrl_cfg_init derives by hand. h: the period (s).", " */",
+         "#ifndef HAAC_CTRL_CFG_CONVERT_H", "#define HAAC_CTRL_CFG_CONVERT_H"]
+    for dim, func, what in CONVERT_FUNCS:
+        mine = [p for p in rows if p.dim == dim]
+        ix = "" if dim == "scalar" else ", uint32_t i"
+        L += ["", f"/* {what[0].upper() + what[1:]}: HAAC_OK, or HAAC_EINVAL (a per-step gain out of range). */",
+              f"static haac_err_t {func}(ctrl_cfg_t *cfg, const ctrl_params_t *p, float h{ix})", "{"]
+        if not any(p.to == "per_step" for p in mine):
+            L.append("    (void)h;")
+        if not mine:
+            L += ["    (void)cfg;", "    (void)p;"] + (["    (void)i;"] if ix else [])
+        for p in mine:
+            L += [f"    {line}" for line in _convert(p, "" if dim == "scalar" else "[i]")]
+        L += ["    return HAAC_OK;", "}"]
+    L += ["", "#endif /* HAAC_CTRL_CFG_CONVERT_H */", ""]
     return "\n".join(L)
 
 
@@ -391,7 +393,8 @@ def doc_section(t: Table | None = None) -> list[str]:
          "ParamSet and ParamGet address a parameter by ParamId and an element by Index (joint or "
          "model parameter; scalars take 0). Generated from `firmware/proto/haac_params.toml`, the one table "
          "of them: it also makes the C enum and `ctrl_params_t` (`firmware/proto/gen/ctrl_params_gen.h`), "
-         "the firmware's range checks, the ParamId value tables above, the host's `--param` checks and the "
+         "the firmware's range checks, the conversion into each numeric backend's `ctrl_cfg_t`, the layout id "
+         "of the stored record, the ParamId value tables above, the host's `--param` checks and the "
          "CANopen objects 0x2100 + ParamId. A value outside its range is refused with ERange; "
          "`ctrl_params_check` adds cross-checks (p_min <= p_max, the q-ddot filter below Nyquist). "
          "Defaults marked \"preset\" depend on the controller or the model (`ctrl_params_preset`).", "",
