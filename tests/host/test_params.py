@@ -174,8 +174,9 @@ def _with(tmp_path, edit):
     return params.load(tmp_path / "p.toml")
 
 
-NEW_ROW = ('\n[[param]]\nid = 27\nname = "s_deadzone"\ndim = "joints"\nmin = 0\nmax = 10\n'
-           'unit = "rad/s"\ndesc = "deadzone on s"\n')
+NEW_ID = len(TABLE.params) + 1
+NEW_ROW = (f'\n[[param]]\nid = {NEW_ID}\nname = "new_gain"\ndim = "joints"\nmin = 0\nmax = 10\n'
+           'unit = "rad/s"\ndesc = "a row added after the last"\n')
 
 
 def test_a_new_row_is_all_the_c_side_needs(tmp_path):
@@ -184,12 +185,12 @@ def test_a_new_row_is_all_the_c_side_needs(tmp_path):
     t = _with(tmp_path, lambda s: s + NEW_ROW)
     out = params.outputs(t, (REPO / "firmware/proto/haac.dbc").read_text())
     gen = "firmware/proto/gen/"
-    assert "PARAM_S_DEADZONE = 27," in out[gen + "ctrl_params_gen.h"]
-    assert "float s_deadzone[HAAC_MAX_JOINTS];" in out[gen + "ctrl_params_gen.h"]
-    assert "offsetof(ctrl_params_t, s_deadzone), 0.0f, 10.0f, 0.0f}" in out[gen + "ctrl_params_table.inc"]
-    assert "num_t s_deadzone[HAAC_MAX_JOINTS];" in out[gen + "ctrl_cfg_fields.h"]
-    assert "cfg->s_deadzone[i] = hn_from_float(p->s_deadzone[i]);" in out[gen + "ctrl_cfg_convert.h"]
-    assert '27 "SDeadzone"' in out["firmware/proto/haac.dbc"]
+    assert f"PARAM_NEW_GAIN = {NEW_ID}," in out[gen + "ctrl_params_gen.h"]
+    assert "float new_gain[HAAC_MAX_JOINTS];" in out[gen + "ctrl_params_gen.h"]
+    assert "offsetof(ctrl_params_t, new_gain), 0.0f, 10.0f, 0.0f}" in out[gen + "ctrl_params_table.inc"]
+    assert "num_t new_gain[HAAC_MAX_JOINTS];" in out[gen + "ctrl_cfg_fields.h"]
+    assert "cfg->new_gain[i] = hn_from_float(p->new_gain[i]);" in out[gen + "ctrl_cfg_convert.h"]
+    assert f'{NEW_ID} "NewGain"' in out["firmware/proto/haac.dbc"]
     assert t.layout_id != TABLE.layout_id
 
 
