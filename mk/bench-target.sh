@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # bench-target.sh - `make bench-target`: instructions per control step on the
-# emulated targets (QEMU -icount) and on the host (callgrind), the per-function
+# emulated targets (QEMU -icount) and on the host (callgrind), per SYNC cycle
+# of the drive on CANopen (targets with CANOPEN := 1), the per-function
 # profile of HAAC, the size and stack reports, then docs/performance.md.
 #
 #   bash mk/bench-target.sh QEMU BUILD CROSS_COMPILE
@@ -13,18 +14,24 @@ mkdir -p "$out"
 shift=7 # see tests/bench/bench_clock.h: 3.2 SysTick counts per instruction
 
 # the targets, their backends and QEMU machines: mk/targets/<name>.mk
-mapfile -t specs < <(python3 mk/targets.py list BACKEND TEST_MACHINE)
-bench_qemu() { # target machine
+mapfile -t specs < <(python3 mk/targets.py list BACKEND TEST_MACHINE CANOPEN)
+bench_qemu() { # target machine [program: bench, bench_sync]
+    local prog=${3:-bench} txt="$out/$1.txt"
+    [ "$prog" = bench ] || txt="$out/$1-${prog#bench_}.txt"
     "$qemu" -M "$2" -nographic -monitor none -serial none \
         -semihosting-config enable=on,target=native -icount shift=$shift \
-        -kernel "$build/$1/bench/bench.elf" >"$out/$1.txt" 2>&1
+        -kernel "$build/$1/bench/$prog.elf" >"$txt" 2>&1
 }
 echo "bench: emulated targets (QEMU -icount shift=$shift), host (callgrind)"
 pids=() names=()
 for spec in "${specs[@]}"; do
-    read -r name backend machine <<<"$spec"
+    read -r name backend machine canopen <<<"$spec"
     bench_qemu "$name" "$machine" & pids+=($!)
     names+=("$name")
+    if [ "$canopen" = 1 ]; then
+        bench_qemu "$name" "$machine" bench_sync & pids+=($!)
+        names+=("$name-sync")
+    fi
 done
 python3 mk/bench_callgrind.py --json "$out/host.json" \
     "$build/bench-host/bench_f32" "$build/bench-host/bench_q16" >"$out/host.txt"
@@ -39,7 +46,7 @@ if [ $rc -ne 0 ]; then
 fi
 sizes=() stacks=()
 for spec in "${specs[@]}"; do
-    read -r name backend machine <<<"$spec"
+    read -r name backend machine canopen <<<"$spec"
     python3 mk/qemu_profile.py --qemu "$qemu" --machine "$machine" \
         --elf "$build/$name/bench/bench_prof.elf" --entry "ctrl_step_$backend" \
         --json "$out/profile-$name.json" >"$out/profile-$name.txt"

@@ -19,6 +19,10 @@ BENCH = re.compile(r"^BENCH target=(\S+) backend=(\S+) ctrl=(\S+) region=(\S+) s
 CAL = re.compile(r"^BENCH-CAL target=(\S+) .* measured=(\d+) instructions")
 RUN = re.compile(r"^BENCH-RUN target=(\S+) backend=(\S+) ctrl=(\S+) steps=(\d+) errors=(\d+) "
                  r"mismatches=(\d+) final_e=\[(\S+) (\S+)\]")
+SYNC = re.compile(r"^BENCH-SYNC target=(\S+) cycles=(\d+) steps=(\d+) tpdo2=(\d+) errors=(\d+) "
+                  r"final_e=\[(\S+) (\S+)\]")
+CPI = 1.2  # the budget's assumed cycles per instruction (see "Cycle budget")
+SYNC_PERIOD_US = 1250.0  # 800 Hz
 
 # the emulated targets from their files (mk/targets/<name>.mk), in their order
 TARGETS = targets.load()
@@ -68,6 +72,17 @@ def main():
             m = RUN.match(line)
             if m:
                 runs.append(m.groups())
+    sync_runs = {}
+    for t in EMULATED:
+        if TARGETS[t].get("CANOPEN") != "1":
+            continue
+        for line in load(os.path.join(d, t + "-sync.txt")).splitlines():
+            m = BENCH.match(line)
+            if m:
+                rows[(m.group(1), m.group(2), m.group(3), m.group(4))] = m.groups()
+            m = SYNC.match(line)
+            if m:
+                sync_runs[m.group(1)] = m.groups()
     host = jload(os.path.join(d, "host.json")) or {"results": [], "profiles": []}
     for r in host["results"]:
         rows[("host", r["backend"], r["ctrl"], r["region"])] = (
@@ -150,6 +165,41 @@ def main():
                              r[6], 100.0 * int(r[6]) * 1.2 / (mhz * 100.0),
                              100.0 * int(r[6]) * 1.2 / (mhz * 1e6 / 800)))
     w("")
+    w("## CPU time per SYNC cycle (CANopen)")
+    w("")
+    w("The drive on CANopen (tests/bench/bench_sync.c: the image's application and stack "
+      "objects, node 1, CSP, HAAC with the paper preset) runs case 3 for 10 s at 800 Hz in "
+      "closed loop with the same plant. Each cycle the encoder's two PDOs (RPDO3/RPDO4) and "
+      "the master's RPDO2 arrive, then SYNC; the region is `drive_on_frame` of the SYNC: the "
+      "synchronous RPDOs applied, the control step (`drive_take_set`, the backend's step, the "
+      "outputs into the dictionary), the synchronous TPDOs sampled and queued. The receive "
+      "ISR and ring, and bxCAN's mailbox writes, are outside (the HAL is in memory). "
+      "QEMU counts instructions (-icount), not cycles: the cycles and microseconds below "
+      "are the instructions at %.1f CPI (the assumption of the cycle budget above) at the "
+      "target's clock, and the share is of the 1250 us SYNC period." % CPI)
+    w("")
+    w("| target | instructions min | median | max | mean | cycles (median, max) | us (median, max) "
+      "| of 1250 us (max) |")
+    w("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for t in EMULATED:
+        r = rows.get((t, TARGETS[t]["BACKEND"], "haac", "sync_cycle"))
+        if not r:
+            continue
+        mhz = float(TARGETS[t]["CLOCK_MHZ"])
+        med, mx = int(r[6]), int(r[7])
+        w("| %s | %s | %s | %s | %s | %.0f, %.0f | %.1f, %.1f | %.2f %% |" % (
+            TARGET_LABEL[t], r[5], r[6], r[7], r[8], med * CPI, mx * CPI, med * CPI / mhz,
+            mx * CPI / mhz, 100.0 * mx * CPI / mhz / SYNC_PERIOD_US))
+    w("")
+    for t, r in sync_runs.items():
+        w("- %s: %s SYNC cycles, %s control steps, %s TPDO2 queued within the region, %s "
+          "cycles without one; tracking error at 10 s [%s, %s] rad." % (
+              TARGET_LABEL.get(t, t), r[1], r[2], r[3], r[4], r[5], r[6]))
+    if sync_runs:
+        w("")
+    else:
+        w("(no target with CANOPEN := 1 was measured)")
+        w("")
     w("## Where the instructions go (HAAC `ctrl_step`)")
     w("")
     w("Per function, callees counted separately, averaged over the steps of a short profiling "

@@ -30,13 +30,24 @@ PORT_BENCH_CFLAGS := -std=c99 -D_GNU_SOURCE -Wall -Wextra -Werror -Wno-unused-pa
 PORT_TARGETS := $(foreach t,$(TARGETS),$(if $(filter-out none,$($(t)_PORT_BENCH)),$(t)))
 PORT_CHIPS := $(foreach t,$(PORT_TARGETS),$($(t)_PORT_BENCH))
 $(foreach t,$(PORT_TARGETS),$(eval $($(t)_PORT_BENCH)_PORT_TARGET := $(t)))
+# the CANopen bench (<bench>-canopen): the first benched target with CANOPEN := 1, its
+# image built with the stack and the store (HAAC_CANOPEN=1), for the CANopen rows
+PORT_CO_TARGET := $(firstword $(foreach t,$(PORT_TARGETS),$(if $(filter 1,$($(t)_CANOPEN)),$(t))))
+PORT_CO_CHIP := $(if $(PORT_CO_TARGET),$($(PORT_CO_TARGET)_PORT_BENCH)-canopen)
+ifneq ($(PORT_CO_CHIP),)
+$(PORT_CO_CHIP)_PORT_TARGET := $(PORT_CO_TARGET)
+$(PORT_CO_CHIP)_PORT_CANOPEN := 1
+PORT_CHIPS += $(PORT_CO_CHIP)
+endif
 
 define PORT_RULES
 $(1)_POUT := $(PORT_OUT)/$(1)
 $(1)_PT := $$($(1)_PORT_TARGET)
 $(1)_PORT_BACKEND := $$($$($(1)_PT)_BACKEND)
-# the bench runs the DBC protocol's drive (HAAC_CANOPEN=0: the stack is not in its objects)
-$(1)_PDEFS := $$(filter-out -DHAAC_CANOPEN=%,$$($$($(1)_PT)_DEFS)) -DHAAC_CANOPEN=0
+# the bench runs the DBC protocol's drive (HAAC_CANOPEN=0: the stack is not in its
+# objects), the CANopen bench the image with the stack
+$(1)_PCO := $$(if $$($(1)_PORT_CANOPEN),1,0)
+$(1)_PDEFS := $$(filter-out -DHAAC_CANOPEN=%,$$($$($(1)_PT)_DEFS)) -DHAAC_CANOPEN=$$($(1)_PCO)
 $(1)_PINC := $$(call port_inc,$$($(1)_PT))
 $(1)_FW_OBJ := $$(patsubst %.c,$$($(1)_POUT)/fw/core/%.o,$(filter-out ctrl_backend_find.c,$(CORE_NEUTRAL))) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_PORT_BACKEND))) \
@@ -44,7 +55,12 @@ $(1)_FW_OBJ := $$(patsubst %.c,$$($(1)_POUT)/fw/core/%.o,$(filter-out ctrl_backe
     $$(patsubst %.c,$$($(1)_POUT)/fw/proto/%.o,$(PROTO_SRC)) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/cortex-m/%.o,$(filter-out fault_entry.c,$(CORTEXM_SRC))) \
     $$(patsubst %,$$($(1)_POUT)/fw/drivers/%.o,$$($$($(1)_PT)_DRIVERS)) \
-    $$(patsubst %.c,$$($(1)_POUT)/fw/board/%.o,$$(call board_src,$$($(1)_PT)))
+    $$(patsubst %.c,$$($(1)_POUT)/fw/board/%.o,$$(call board_src,$$($(1)_PT))) \
+    $$(if $$(filter 1,$$($(1)_PCO)),$$(patsubst %.c,$$($(1)_POUT)/fw/app/%.o,$(APP_CANOPEN_SRC)) \
+        $$(patsubst %.c,$$($(1)_POUT)/fw/canopen/%.o,$(CANOPEN_SRC)) \
+        $$(patsubst %.c,$$($(1)_POUT)/fw/proto/%.o,$(CANOPEN_GEN_SRC)))
+# the DBC benches take the store and the dictionary as host objects (the power-cut row)
+$(1)_HOST_CO := $$(if $$(filter 1,$$($(1)_PCO)),,$(STORE_OBJ) $(CANOPEN_LIB))
 $(1)_BENCH_OBJ := $$(patsubst %.c,$$($(1)_POUT)/bench/%.o,$(PORT_BENCH_SRC))
 
 $$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o: $(CORE_DIR)/%.c
@@ -56,6 +72,10 @@ $$($(1)_POUT)/fw/core/%.o: $(CORE_DIR)/%.c
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
 $$($(1)_POUT)/fw/app/%.o: firmware/app/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
+$$($(1)_POUT)/fw/canopen/%.o: $(CANOPEN_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
@@ -87,9 +107,9 @@ $$($(1)_POUT)/bench/%.o: $(PORT_DIR)/%.c
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_BENCH_CFLAGS) $$($(1)_PINC) $$($(1)_PDEFS) -c $$< -o $$@
 # the store and the dictionary (host objects) for the power-cut scenario on flash_nvm.c
-$$($(1)_POUT)/test_port: $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o $(STORE_OBJ) $(CANOPEN_LIB)
+$$($(1)_POUT)/test_port: $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o $$($(1)_HOST_CO)
 	@$$(if $$(Q),echo "  LD bench $$@")
-	$$(Q)$$(CC) -no-pie -o $$@ $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o $(STORE_OBJ) $(CANOPEN_LIB) \
+	$$(Q)$$(CC) -no-pie -o $$@ $$($(1)_BENCH_OBJ) $$($(1)_POUT)/fw.o $$($(1)_HOST_CO) \
 		-Wl,--defsym=fw_data_load=bench_data_load -lcmocka -lm
 endef
 $(foreach c,$(PORT_CHIPS),$(eval $(call PORT_RULES,$(c))))

@@ -212,6 +212,19 @@ $$($(1)_OUT)/bench/bench_prof.elf: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock
 		-DBENCH_STEPS=24 -DBENCH_KINDS=1 -DBENCH_CHECK_CAL=0 $$< \
 		$$($(1)_MPS2_OBJ) $$($(1)_OUT)/libhaac_core.a -T$(MPS2_DIR)/mps2.ld $$(TGT_LDFLAGS) \
 		--specs=rdimon.specs -lm -o $$@
+# the SYNC cycle of the drive on CANopen (targets with CANOPEN := 1): the
+# image's application and stack objects, the HAL in memory
+$(1)_SYNC_OBJ := $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC) $(APP_CANOPEN_SRC)) \
+    $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC) $(CANOPEN_GEN_SRC)) \
+    $$(patsubst %.c,$$($(1)_OUT)/canopen/%.o,$(CANOPEN_SRC)) $$($(1)_OUT)/drivers/nvm_none.o
+$$($(1)_OUT)/bench/bench_sync.elf: $(BENCH_DIR)/bench_sync.c $(BENCH_DIR)/bench_clock.h $(UNIT_DIR)/arm2_plant.h \
+		$$($(1)_SYNC_OBJ) $$($(1)_OUT)/libhaac_core.a $$($(1)_MPS2_OBJ) $(MPS2_DIR)/mps2.ld
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  BENCH $(1) $$@")
+	$$(Q)$$($(1)_CC) $$(filter-out -Wdouble-promotion,$$(TGT_CFLAGS)) $$(FW_INC) -I$(UNIT_DIR) \
+		-I$(MPS2_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=1 -DBENCH_TARGET_NAME='"$(1)"' $$< \
+		$$($(1)_SYNC_OBJ) $$($(1)_MPS2_OBJ) $$($(1)_OUT)/libhaac_core.a -T$(MPS2_DIR)/mps2.ld $$(TGT_LDFLAGS) \
+		--specs=rdimon.specs -lm -o $$@
 endef
 $(foreach t,$(TARGETS),$(eval $(call TARGET_RULES,$(t))))
 
@@ -245,7 +258,8 @@ $(BENCH_HOST_OUT)/bench_%: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock.h $(UNI
 		-DHAAC_NUM_FIXED=$(if $(filter q16,$*),1,0) -DBENCH_HOST=1 -DBENCH_TARGET_NAME='"host"' \
 		$< $(CORE_LIB) $(HOST_LDLIBS) -o $@
 
-bench-target: $(foreach t,$(TARGETS),$(BUILD)/$(t)/bench/bench.elf $(BUILD)/$(t)/bench/bench_prof.elf) \
+bench-target: $(foreach t,$(TARGETS),$(BUILD)/$(t)/bench/bench.elf $(BUILD)/$(t)/bench/bench_prof.elf \
+		$(if $(filter 1,$($(t)_CANOPEN)),$(BUILD)/$(t)/bench/bench_sync.elf)) \
 		$(BENCH_HOST_OUT)/bench_f32 $(BENCH_HOST_OUT)/bench_q16 images
 	$(Q)bash mk/bench-target.sh "$(QEMU_ARM)" "$(BUILD)" "$(TCROSS)"
 

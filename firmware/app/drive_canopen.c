@@ -494,3 +494,8 @@ void drive_canopen_on_fault_cleared(drive_t *d)
     }
     update_status(d);
 }
+
+uint32_t drive_canopen_rx_ids(const drive_t *d, uint16_t *id, uint32_t max)
+{
+    return co_node_rx_ids(&d->co.node, id, max);
+}

@@ -49,6 +49,10 @@ void drive_canopen_on_fault(struct drive *d);
 /* The fault was cleared: EMCY "no error", 0x603F = 0. */
 void drive_canopen_on_fault_cleared(struct drive *d);
 
+/* The identifiers the node receives now (co_node_rx_ids): the port's
+ * acceptance filters in the CANopen protocol. */
+uint32_t drive_canopen_rx_ids(const struct drive *d, uint16_t *id, uint32_t max);
+
 /* The torques the drive puts out (NULL: zero), the step's result (NULL
  * without a step), into the dictionary's output objects. */
 void drive_canopen_output(struct drive *d, const int32_t *torque_q16, const ctrl_result_t *result, uint32_t flags);

@@ -140,6 +140,34 @@ void co_node_tick(co_node_t *n, uint32_t elapsed_us)
     co_pdo_events(n);
 }
 
+uint32_t co_node_rx_ids(const co_node_t *n, uint16_t *id, uint32_t max)
+{
+    uint16_t all[CO_RX_IDS_MAX];
+    uint32_t k = 0u;
+    uint32_t i;
+
+    all[k++] = 0x000u;
+    all[k++] = (uint16_t)(n->ram.sync_cob_id & CO_COB_ID_MASK);
+    all[k++] = (uint16_t)(0x600u + n->node_id);
+    for (i = 0u; i < CO_RPDO_COUNT; i++) {
+        if (n->rpdo[i].valid) {
+            all[k++] = (uint16_t)(n->ram.rpdo_comm[i].cob_id & CO_COB_ID_MASK);
+        }
+    }
+    for (i = 0u; i < CO_HB_CONSUMERS; i++) {
+        if (n->hb[i].state != 0u) {
+            all[k++] = (uint16_t)(0x700u + n->hb[i].node);
+        }
+    }
+    if (k > max) {
+        k = max;
+    }
+    for (i = 0u; i < k; i++) {
+        id[i] = all[i];
+    }
+    return k;
+}
+
 void co_node_tpdo_check(co_node_t *n)
 {
     if (n != NULL && n->started) {

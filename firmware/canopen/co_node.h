@@ -210,6 +210,13 @@ void co_node_emcy(co_node_t *n, uint16_t code, uint8_t reg_bits, const uint8_t *
 /* Clear error register bits; when none is left an EMCY "no error" is sent. */
 void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits);
 
+/* The 11-bit identifiers the node takes in with the dictionary in force
+ * (NMT, SYNC 0x1005, SDO request, the valid RPDOs 0x1400-0x1403, the
+ * heartbeats of 0x1016), at most max of them into id: the port's receive
+ * filters follow them. Returns their count (CO_RX_IDS_MAX at most). */
+#define CO_RX_IDS_MAX (3u + CO_RPDO_COUNT + CO_HB_CONSUMERS)
+uint32_t co_node_rx_ids(const co_node_t *n, uint16_t *id, uint32_t max);
+
 /* Ask for the event-driven TPDOs that map (index, sub) to be checked now
  * (they are also checked after every frame and tick). */
 void co_node_tpdo_check(co_node_t *n);

@@ -1067,6 +1067,236 @@ static void test_node_filters(void **state)
            ack1_at1 == 1u && hb3 >= 2u && ack3 == 3u && ack_other == 0u && rx == 3);
 }
 
+/* ------------------- CANopen: the stored node, its filters (CANopen bench) */
+
+#define CO_NODE 5u
+#define CO_OTHER 6u
+
+static void co_boot_node_1(drive_config_t *cfg)
+{
+    cfg->protocol = DRIVE_PROTOCOL_CANOPEN;
+    cfg->node_id = 1u;
+}
+
+/* The first SDO answer of node since t within `wait`: its command byte
+ * (0x60 download done, 0x4x upload, 0x80 abort), 0 without one. */
+static int co_sdo_answer(uint32_t node, bench_ns_t t, bench_ns_t wait, const rx_log_t **out)
+{
+    bench_ns_t end = bench_now() + wait;
+
+    while (bench_now() < end) {
+        const rx_log_t *r;
+        run_for(BENCH_MS(5));
+        r = host_last(&host, 0x580u + node);
+        if (r != NULL && r->t >= t) {
+            *out = r;
+            return r->f.data[0];
+        }
+    }
+    return 0;
+}
+
+/* An expedited SDO download of `len` bytes to node `node`: the answer's
+ * command byte within `wait`. */
+static int co_sdo_write(uint32_t node, uint16_t index, uint8_t sub, uint32_t v, uint8_t len, bench_ns_t wait)
+{
+    uint8_t d[8] = {(uint8_t)(0x23u | ((4u - len) << 2)), (uint8_t)index, (uint8_t)(index >> 8), sub,
+                    (uint8_t)v, (uint8_t)(v >> 8), (uint8_t)(v >> 16), (uint8_t)(v >> 24)};
+    const rx_log_t *r;
+
+    host_send(&host, 0x600u + node, 8u, d);
+    return co_sdo_answer(node, bench_now(), wait, &r);
+}
+
+/* Boot-up messages (0x700 + node, data 0x00) since t. */
+static uint32_t co_bootups(uint32_t node, bench_ns_t t)
+{
+    uint32_t n = 0u;
+    uint32_t i;
+
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        n += r->t >= t && r->f.id == 0x700u + node && r->f.dlc == 1u && r->f.data[0] == 0u;
+    }
+    return n;
+}
+
+/* An expedited SDO upload: 1 and *v if node answered it. */
+static int co_sdo_read(uint32_t node, uint16_t index, uint8_t sub, uint32_t *v)
+{
+    uint8_t d[8] = {0x40u, (uint8_t)index, (uint8_t)(index >> 8), sub, 0u, 0u, 0u, 0u};
+    const rx_log_t *r = NULL;
+
+    host_send(&host, 0x600u + node, 8u, d);
+    if ((co_sdo_answer(node, bench_now(), BENCH_MS(20), &r) & 0xE0) != 0x40) {
+        return 0;
+    }
+    *v = (uint32_t)r->f.data[4] | ((uint32_t)r->f.data[5] << 8) | ((uint32_t)r->f.data[6] << 16) |
+         ((uint32_t)r->f.data[7] << 24);
+    return 1;
+}
+
+static void co_nmt(uint8_t cs, uint32_t node)
+{
+    uint8_t d[2] = {cs, (uint8_t)node};
+
+    host_send(&host, 0x000u, 2u, d);
+    run_for(BENCH_MS(10));
+}
+
+/* A SYNC on id, and whether node's TPDO2 (sent every SYNC) answered it. */
+static int co_sync_heard(uint32_t id, uint32_t node)
+{
+    bench_ns_t t = bench_now();
+
+    host_send(&host, id, 0u, NULL);
+    run_for(BENCH_MS(10));
+    return host_count(&host, 0x280u + node, t, bench_now()) > 0u;
+}
+
+/* Boot node 1 on CANopen, make it node 5 and store (0x2000, 0x1010.1);
+ * reset with the board's configuration (the stored node and protocol):
+ * 1 when node 5 sent its boot-up. The world is fresh. */
+static int co_store_node_5(char *what, size_t size)
+{
+    bench_ns_t t;
+    int w_node;
+    int w_store;
+    uint32_t bootups;
+
+    world(0.0, NULL);
+    bench_config_edit(co_boot_node_1);
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    w_node = co_sdo_write(1u, 0x2000u, 0u, CO_NODE, 1u, BENCH_MS(20));
+    /* the erase of a copy takes about 1 s (the answer comes after the store) */
+    w_store = co_sdo_write(1u, 0x1010u, 1u, 0x65766173u /* "save" */, 4u, BENCH_S(3));
+    bench_config_edit(NULL);
+    t = bench_now();
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    bootups = co_bootups(CO_NODE, t);
+    snprintf(what, size, "node 1: 0x2000 := 5 answered 0x%02X, 0x1010.1 \"save\" 0x%02X; after a pin reset with "
+             "the board's configuration (node and protocol: the stored ones) %u boot-up on 0x%03X",
+             w_node, w_store, bootups, 0x700u + CO_NODE);
+    return w_node == 0x60 && w_store == 0x60 && bootups == 1u;
+}
+
+/* The stored node-ID and protocol are back after a reset: boot reads them
+ * from the flash copies, the filters are the CANopen set of that node. */
+static void test_co_stored_node(void **state)
+{
+    char what[400];
+    uint32_t v5 = 0u;
+    uint32_t v1 = 0u;
+    int ok5;
+    int ok1;
+    int stored;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what);
+    ok5 = co_sdo_read(CO_NODE, 0x2000u, 0u, &v5);
+    ok1 = co_sdo_read(1u, 0x2000u, 0u, &v1);
+    snprintf(observed, sizeof observed, "%s; SDO upload of 0x2000 at node 5: %s (%lu), at node 1: %s; console: %s",
+             what, ok5 ? "answered" : "no answer", (unsigned long)v5, ok1 ? "answered" : "no answer",
+             strstr(bench_console(), "can: filters of node 5, CANopen: OK") != NULL ? "\"filters of node 5, CANopen\""
+                                                                                    : "no filters of node 5");
+    finish("canopen-stored-node",
+           "node-ID 5 and CANopen, stored in the flash copies, are back after a reset: the node answers SDO as 5, "
+           "its filters are node 5's and node 1's requests are not received",
+           stored && ok5 && v5 == CO_NODE && !ok1 &&
+               strstr(bench_console(), "can: filters of node 5, CANopen: OK") != NULL);
+}
+
+/* The CANopen set of node 5 accepts NMT, SYNC, its RPDOs and its SDO
+ * requests, and no other node's frames. */
+static void test_co_filter_set(void **state)
+{
+    /* others': RPDO1/2 and SDO of nodes 1 and 6, TPDOs, EMCY, a heartbeat, SDO answers */
+    static const uint32_t others[] = {0x201u, 0x301u, 0x601u, 0x206u, 0x306u, 0x606u, 0x185u,
+                                      0x286u, 0x086u, 0x706u, 0x585u, 0x405u, 0x505u};
+    static const uint8_t pdo[8] = {0u};
+    char what[400];
+    long rx0;
+    long rx;
+    uint32_t i;
+    int stored;
+    int op;
+    int sync;
+    int sdo;
+    uint32_t v = 0u;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what);
+    run_for(BENCH_MS(1100));
+    rx0 = status_value("rx");
+    co_nmt(0x01u, CO_NODE); /* NMT start: operational */
+    run_for(BENCH_MS(150));  /* a heartbeat */
+    op = host_last(&host, 0x700u + CO_NODE) != NULL && host_last(&host, 0x700u + CO_NODE)->f.data[0] == 0x05u;
+    sync = co_sync_heard(0x080u, CO_NODE);
+    host_send(&host, 0x200u + CO_NODE, 3u, pdo); /* controlword 0, CSP */
+    host_send(&host, 0x300u + CO_NODE, 8u, pdo);
+    sdo = co_sdo_read(CO_NODE, 0x1000u, 0u, &v);
+    for (i = 0u; i < sizeof others / sizeof others[0]; i++) {
+        host_send(&host, others[i], 8u, pdo);
+    }
+    run_for(BENCH_MS(1200)); /* a status line after the frames */
+    rx = status_value("rx") - rx0;
+    /* received: NMT, SYNC, RPDO1, RPDO2, the SDO request (no heartbeat: 0x1016 is off) */
+    snprintf(observed, sizeof observed,
+             "%s; NMT start: heartbeat state 0x%02X; SYNC answered by TPDO2: %s; SDO upload of 0x1000: %s; NMT, "
+             "SYNC, RPDO1, RPDO2, SDO request of node 5 and %u frames of other nodes/services sent: %ld received by "
+             "the controller",
+             what, host_last(&host, 0x700u + CO_NODE) != NULL ? host_last(&host, 0x700u + CO_NODE)->f.data[0] : 0u,
+             sync ? "yes" : "no", sdo ? "answered" : "no answer", (unsigned)(sizeof others / sizeof others[0]), rx);
+    finish("canopen-filter-set",
+           "node 5's CANopen filters accept NMT, SYNC, its RPDO1/RPDO2 and SDO requests, and reject other nodes' "
+           "frames (RPDOs, SDO, TPDOs, EMCY, heartbeats)",
+           stored && op && sync && sdo && rx == 5);
+}
+
+/* The filters follow the SYNC COB-ID (0x1005) and an RPDO's (0x1402)
+ * changed over SDO. */
+static void test_co_filters_follow_cob(void **state)
+{
+    static const uint8_t q_in[8] = {0x34u, 0x12u, 0u, 0u, 0u, 0u, 0u, 0u}; /* q1 = 0x1234, qdot1 = 0 */
+    char what[400];
+    int stored;
+    int before;
+    int w_sync;
+    int after;
+    int old_sync;
+    int w_rpdo;
+    int w_rpdo2;
+    int got;
+    uint32_t q = 0u;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what);
+    co_nmt(0x01u, CO_NODE);
+    before = co_sync_heard(0x0A0u, CO_NODE);
+    w_sync = co_sdo_write(CO_NODE, 0x1005u, 0u, 0x0A0u, 4u, BENCH_MS(20));
+    after = co_sync_heard(0x0A0u, CO_NODE);
+    old_sync = co_sync_heard(0x080u, CO_NODE);
+    /* RPDO3 (joint 1 position, velocity) on 0x3A0: invalid, then valid */
+    w_rpdo = co_sdo_write(CO_NODE, 0x1402u, 1u, 0x800003A0u, 4u, BENCH_MS(20));
+    w_rpdo2 = co_sdo_write(CO_NODE, 0x1402u, 1u, 0x000003A0u, 4u, BENCH_MS(20));
+    host_send(&host, 0x3A0u, 8u, q_in);
+    run_for(BENCH_MS(5));
+    (void)co_sync_heard(0x0A0u, CO_NODE); /* a synchronous RPDO is applied at the SYNC */
+    got = co_sdo_read(CO_NODE, 0x2300u, 1u, &q);
+    snprintf(observed, sizeof observed,
+             "%s; SYNC on 0x0A0 answered before 0x1005 := 0x0A0: %s; the write 0x%02X; then 0x0A0 answered: %s, "
+             "0x080: %s; 0x1402.1 := 0x3A0 (0x%02X, 0x%02X), an RPDO on 0x3A0 then SYNC: 0x2300.1 = 0x%lX%s",
+             what, before ? "yes" : "no", w_sync, after ? "yes" : "no", old_sync ? "yes" : "no", w_rpdo, w_rpdo2,
+             (unsigned long)q, got ? "" : " (no answer)");
+    finish("canopen-filters-follow-cob",
+           "SYNC COB-ID and RPDO COB-ID changed over SDO: the filters follow (the new SYNC id steps the node, the old "
+           "one is not heard, the RPDO on its new id is applied)",
+           stored && !before && w_sync == 0x60 && after && !old_sync && w_rpdo == 0x60 && w_rpdo2 == 0x60 && got &&
+               q == 0x1234u);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -1091,6 +1321,12 @@ int main(void)
         cmocka_unit_test(test_flash_power_cut),
         cmocka_unit_test(test_node_filters),
     };
+    /* the CANopen bench (HAAC_CANOPEN=1: the image with the stack and the store) */
+    const struct CMUnitTest co_tests[] = {
+        cmocka_unit_test(test_co_stored_node),
+        cmocka_unit_test(test_co_filter_set),
+        cmocka_unit_test(test_co_filters_follow_cob),
+    };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");
     int failed;
@@ -1099,7 +1335,11 @@ int main(void)
         cmocka_set_test_filter(only);
     }
     bench_init();
-    failed = cmocka_run_group_tests(tests, NULL, NULL);
+    if (HAAC_CANOPEN) {
+        failed = cmocka_run_group_tests(co_tests, NULL, NULL);
+    } else {
+        failed = cmocka_run_group_tests(tests, NULL, NULL);
+    }
     if (out != NULL && bench_write_results(out) != 0) {
         return 1;
     }

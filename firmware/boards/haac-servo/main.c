@@ -16,6 +16,7 @@
  * reported on the bus; ClearFault ends it and the records are forgotten.
  */
 #include <stddef.h>
+#include <string.h>
 #include "stm32f4_regs.h"
 #include "board.h"
 #include "rcc.h"
@@ -100,20 +101,18 @@ static uint32_t node_filters(uint32_t node_id, drive_protocol_t protocol, port_c
 {
     uint32_t n = 0u;
 
+    (void)node_id; /* the drive's: its identifiers come from the drive */
 #if HAAC_CANOPEN
     if (protocol == DRIVE_PROTOCOL_CANOPEN) {
-        f[n++] = filter_of(0x000u, 0x7FFu);           /* NMT                           */
-        f[n++] = filter_of(0x080u, 0x7FFu);           /* SYNC                          */
-        f[n++] = filter_of(0x200u + node_id, 0x7FFu); /* RPDO1                         */
-        f[n++] = filter_of(0x300u + node_id, 0x7FFu); /* RPDO2                         */
-        f[n++] = filter_of(0x600u + node_id, 0x7FFu); /* SDO request                   */
-        f[n++] = filter_of(0x180u, 0x780u);           /* TPDO1 of any node: RPDO3      */
-        f[n++] = filter_of(0x280u, 0x780u);           /* TPDO2 of any node: RPDO4      */
-        f[n++] = filter_of(0x700u, 0x780u);           /* heartbeats: the consumer 0x1016 */
+        /* NMT, SYNC, SDO request, the valid RPDOs, the consumed heartbeats */
+        uint16_t id[PORT_CAN_MAX_FILTERS];
+        uint32_t k = drive_canopen_rx_ids(&port_drive, id, PORT_CAN_MAX_FILTERS);
+        for (n = 0u; n < k; n++) {
+            f[n] = filter_of(id[n], 0x7FFu);
+        }
         return n;
     }
 #else
-    (void)node_id;
     (void)protocol;
 #endif
     /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo */
@@ -123,23 +122,25 @@ static uint32_t node_filters(uint32_t node_id, drive_protocol_t protocol, port_c
     return n;
 }
 
-/* The filters follow the drive's node and protocol: after drive_init, and
- * after a CANopen reset that brought others from the store. */
+/* The filters follow the drive's node and protocol (after drive_init, after
+ * a CANopen reset that brought others from the store) and the COB-IDs its
+ * CANopen node receives (changed over SDO). */
 static void follow_node(void)
 {
-    static uint8_t loaded_node_id; /* 0: none loaded yet */
-    static drive_protocol_t loaded_protocol;
+    static port_can_filter_t loaded[PORT_CAN_MAX_FILTERS];
+    static uint32_t n_loaded = PORT_CAN_MAX_FILTERS + 1u; /* none loaded yet */
     port_can_filter_t f[PORT_CAN_MAX_FILTERS];
     uint8_t node_id = drive_node_id(&port_drive);
     drive_protocol_t protocol = drive_protocol(&port_drive);
+    uint32_t n = node_filters(node_id, protocol, f);
     haac_err_t err;
 
-    if (node_id == loaded_node_id && protocol == loaded_protocol) {
+    if (n == n_loaded && memcmp(f, loaded, n * sizeof f[0]) == 0) {
         return;
     }
-    loaded_node_id = node_id;
-    loaded_protocol = protocol;
-    err = port_can_set_filters(&port_can, f, node_filters(node_id, protocol, f));
+    memcpy(loaded, f, n * sizeof f[0]);
+    n_loaded = n;
+    err = port_can_set_filters(&port_can, f, n);
     console_puts("can: filters of node ");
     console_put_u32(node_id);
     console_puts(protocol == DRIVE_PROTOCOL_CANOPEN ? ", CANopen: " : ", DBC: ");

@@ -18,7 +18,7 @@ typedef struct {
     uint16_t mask; /* ... on the bits set here (0x7FF: exact id) */
 } port_can_filter_t;
 
-#define PORT_CAN_MAX_FILTERS 8u
+#define PORT_CAN_MAX_FILTERS 12u /* 6 of CAN1's 14 banks */
 
 typedef struct {
     uint32_t bitrate_bps; /* 1000000 for the drive; 125 k..1 M */
