@@ -30,15 +30,12 @@ PORT_BENCH_CFLAGS := -std=c99 -D_GNU_SOURCE -Wall -Wextra -Werror -Wno-unused-pa
 PORT_TARGETS := $(foreach t,$(TARGETS),$(if $(filter-out none,$($(t)_PORT_BENCH)),$(t)))
 PORT_CHIPS := $(foreach t,$(PORT_TARGETS),$($(t)_PORT_BENCH))
 $(foreach t,$(PORT_TARGETS),$(eval $($(t)_PORT_BENCH)_PORT_TARGET := $(t)))
-# the CANopen bench (<bench>-canopen): the first benched target with CANOPEN := 1, its
+# the CANopen benches (<bench>-canopen): every benched target with CANOPEN := 1, its
 # image built with the stack and the store (HAAC_CANOPEN=1), for the CANopen rows
-PORT_CO_TARGET := $(firstword $(foreach t,$(PORT_TARGETS),$(if $(filter 1,$($(t)_CANOPEN)),$(t))))
-PORT_CO_CHIP := $(if $(PORT_CO_TARGET),$($(PORT_CO_TARGET)_PORT_BENCH)-canopen)
-ifneq ($(PORT_CO_CHIP),)
-$(PORT_CO_CHIP)_PORT_TARGET := $(PORT_CO_TARGET)
-$(PORT_CO_CHIP)_PORT_CANOPEN := 1
-PORT_CHIPS += $(PORT_CO_CHIP)
-endif
+PORT_CO_TARGETS := $(foreach t,$(PORT_TARGETS),$(if $(filter 1,$($(t)_CANOPEN)),$(t)))
+$(foreach t,$(PORT_CO_TARGETS),$(eval $($(t)_PORT_BENCH)-canopen_PORT_TARGET := $(t)) \
+    $(eval $($(t)_PORT_BENCH)-canopen_PORT_CANOPEN := 1))
+PORT_CHIPS += $(foreach t,$(PORT_CO_TARGETS),$($(t)_PORT_BENCH)-canopen)
 
 define PORT_RULES
 $(1)_POUT := $(PORT_OUT)/$(1)

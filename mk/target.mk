@@ -117,11 +117,11 @@ $$($(1)_OUT)/app/%.o: firmware/app/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) \
-		-c $$< -o $$@
+		$$(if $$(filter $$(<F),$(APP_CANOPEN_SRC)),$$($(1)_CANOPEN_CFLAGS)) -c $$< -o $$@
 $$($(1)_OUT)/canopen/%.o: $(CANOPEN_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
-	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -c $$< -o $$@
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$($(1)_CANOPEN_CFLAGS) $$(FW_INC) -c $$< -o $$@
 $$($(1)_OUT)/proto/%.o: firmware/proto/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")

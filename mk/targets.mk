@@ -10,6 +10,8 @@
 #   CLOCK_MHZ     SYSCLK (the board's clock choice; for the reports)
 #   DRIVERS       firmware/drivers/<x>.c linked into the image
 #   CANOPEN       1: the image carries the CANopen stack
+#   CANOPEN_CFLAGS  extra flags of the CANopen objects (the stack, drive_canopen.c, store.c),
+#                 e.g. -Os where the flash budget is tight; the control core keeps -O2
 #   CMOCKA        the cross-built cmocka library (mk/cmocka-cross.sh)
 #   TEST_MACHINE  QEMU machine of the unit tests and the benchmark
 #   BOOT_MACHINE  QEMU machine of the boot test, or none
@@ -24,7 +26,7 @@
 # Defines TARGETS, <t>_<KEY> for every key, and per target <t>_FIXED,
 # <t>_ARCH, <t>_DEFS, <t>_IRQ_LEVELS; target_of = the name of an alias.
 
-TARGET_KEYS := ALIASES LABEL CHIP CHIP_DEFS BOARD CORE FPU BACKEND CLOCK_MHZ DRIVERS CANOPEN CMOCKA \
+TARGET_KEYS := ALIASES LABEL CHIP CHIP_DEFS BOARD CORE FPU BACKEND CLOCK_MHZ DRIVERS CANOPEN CANOPEN_CFLAGS CMOCKA \
                TEST_MACHINE BOOT_MACHINE BOOT_MACHINE_EXACT PORT_BENCH IRQ_PRIO IRQ_HANDLERS STEP_GOAL FLASH_BUDGET_KIB \
                RAM_BUDGET_KIB
 TARGETS := $(sort $(basename $(notdir $(wildcard mk/targets/*.mk))))

@@ -1,6 +1,7 @@
-# STM32F205RG (Cortex-M3, no FPU, 120 MHz) on the haac-servo board, Q16.16
-# core; the DBC protocol only (the CANopen stack, ~14 KiB, would leave the
-# 64 KiB budget almost full: docs/canopen.md, "Sizes").
+# STM32F205RG (Cortex-M3, no FPU, 1 MiB flash, 120 MHz) on the haac-servo
+# board, Q16.16 core; both protocols and the stored parameters in flash
+# sectors 10/11 (the F405's layout): the CANopen objects at -Os keep the
+# image within 64 KiB (at -O2 it is 56 B over: docs/canopen.md, "Sizes").
 ALIASES := cortex-m3-fixed
 LABEL := STM32F205 Cortex-M3, Q16.16
 CHIP := stm32f205
@@ -11,7 +12,8 @@ FPU :=
 BACKEND := q16
 CLOCK_MHZ := 120
 DRIVERS := stm32/rcc stm32/usart stm32/bxcan stm32/tim stm32/spi_adxl345 stm32/iwdg stm32/gpio_power stm32/flash_nvm
-CANOPEN := 0
+CANOPEN := 1
+CANOPEN_CFLAGS := -Os
 CMOCKA := armv7-m
 TEST_MACHINE := mps2-an385
 BOOT_MACHINE := netduino2

@@ -1,6 +1,8 @@
 /*
- * flash_nvm.c - the stored parameters' two copies in the STM32F4's flash
- * (RM0090 section 3.6): sectors 10 and 11, 128 KiB each at 0x080C0000 and
+ * flash_nvm.c - the stored parameters' two copies in the flash of the
+ * STM32F405 (RM0090 section 3.6) and of the STM32F205 (RM0033 section 2.3:
+ * the same interface and, on the 1 MiB parts, the same sectors): sectors 10
+ * and 11, 128 KiB each at 0x080C0000 and
  * 0x080E0000, the last two of the 1 MiB part, far above the image (< 64 KiB
  * from 0x08000000) and never erased by it; each is erased on its own, so a
  * store rewrites one copy while the other stays whole (store.h).
