@@ -11,7 +11,8 @@
 #   make stack                     worst-case stack per interrupt (control ISR <= 1 KiB)
 #   make target-test               unit tests on each target's TEST_MACHINE (QEMU mps2-an386/385)
 #   make target-boot               the images boot on their BOOT_MACHINE (netduinoplus2/netduino2)
-#   make bench-target              instructions per control step (QEMU -icount, callgrind),
+#   make bench-target              instructions per control step (QEMU -icount, callgrind) and per
+#                                  CANopen SYNC cycle (tests/bench/bench_sync.c),
 #                                  writes docs/performance.md
 #
 # Output: $(BUILD)/<target>/ (image .elf/.bin/.map, objects with .su files,
