@@ -1156,15 +1156,20 @@ static int co_sync_heard(uint32_t id, uint32_t node)
 
 /* Boot node 1 on CANopen, make it node 5 and store (0x2000, 0x1010.1);
  * reset with the board's configuration (the stored node and protocol):
- * 1 when node 5 sent its boot-up. The world is fresh. */
+ * 1 when node 5 sent its boot-up. The world is fresh, both parameter
+ * sectors erased (the flash model keeps its contents across worlds). */
 static int co_store_node_5(char *what, size_t size)
 {
     bench_ns_t t;
+    int erased;
     int w_node;
     int w_store;
     uint32_t bootups;
 
     world(0.0, NULL);
+    flash_model_cut(-1, 1000u); /* the test's own erase, fast; the image's store erases at the real time */
+    erased = hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK;
+    flash_model_cut(-1, 1u);
     bench_config_edit(co_boot_node_1);
     bench_reset(BENCH_RESET_PIN);
     run_for(BENCH_MS(300));
@@ -1176,10 +1181,10 @@ static int co_store_node_5(char *what, size_t size)
     bench_reset(BENCH_RESET_PIN);
     run_for(BENCH_MS(300));
     bootups = co_bootups(CO_NODE, t);
-    snprintf(what, size, "node 1: 0x2000 := 5 answered 0x%02X, 0x1010.1 \"save\" 0x%02X; after a pin reset with "
-             "the board's configuration (node and protocol: the stored ones) %u boot-up on 0x%03X",
-             w_node, w_store, bootups, 0x700u + CO_NODE);
-    return w_node == 0x60 && w_store == 0x60 && bootups == 1u;
+    snprintf(what, size, "sectors 10/11 erased%s; node 1: 0x2000 := 5 answered 0x%02X, 0x1010.1 \"save\" 0x%02X; "
+             "after a pin reset with the board's configuration (node and protocol: the stored ones) %u boot-up on 0x%03X",
+             erased ? "" : " (FAILED)", w_node, w_store, bootups, 0x700u + CO_NODE);
+    return erased && w_node == 0x60 && w_store == 0x60 && bootups == 1u;
 }
 
 /* The stored node-ID and protocol are back after a reset: boot reads them
