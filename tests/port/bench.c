@@ -637,10 +637,30 @@ uint32_t bench_mmio_read(uint32_t addr)
     return r->read(r->model, addr - r->base);
 }
 
+/* HAAC_BENCH_MMIO_TRACE=FILE: every firmware register write, one line each
+ * (to compare two builds' register traces) */
+static FILE *mmio_trace_file(void)
+{
+    static FILE *f;
+    static int opened;
+    const char *path;
+
+    if (!opened) {
+        opened = 1;
+        path = getenv("HAAC_BENCH_MMIO_TRACE");
+        f = path != NULL && path[0] != '\0' ? fopen(path, "w") : NULL;
+    }
+    return f;
+}
+
 static void mmio_write(uint32_t addr, uint32_t value, uint32_t bytes)
 {
     const bench_region_t *r;
+    FILE *trace = mmio_trace_file();
 
+    if (trace != NULL) {
+        fprintf(trace, "%08x %08x %u\n", addr, value, bytes);
+    }
     cpu_step(ACCESS_CYCLES);
     r = region_of(addr);
     if (r == NULL) {
