@@ -41,11 +41,11 @@ CPPCHECK_CONFIGS := $(foreach k,$(CPPCHECK_KINDS),$(k)-0 $(k)-1) $(TARGETS)
 cppcheck_num = $(CORE_DIR)/$(if $(filter 0,$(1)),$(CORE_NUM_f32),$(CORE_NUM_q16))
 # a target's configuration: its port sources and defines (mk/targets.mk)
 $(foreach t,$(TARGETS),$(eval CPPCHECK_SRC_$(t) := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/cortex-m/*.c) \
-    $(patsubst %,firmware/drivers/%.c,$($(t)_DRIVERS)) $(wildcard firmware/boards/$($(t)_BOARD)/*.c)))
+    $(patsubst %,firmware/drivers/%.c,$($(t)_DRIVERS)) $(call board_paths,$(t))))
 $(foreach t,$(TARGETS),$(eval CPPCHECK_NUM_$(t) := $(call cppcheck_num,$($(t)_FIXED))))
 $(foreach t,$(TARGETS),$(eval CPPCHECK_ARGS_$(t) := --platform=arm32-wchar_t4 -D__GNUC__ -D__arm__ \
     -Ifirmware/port/cortex-m $(addprefix -Ifirmware/drivers/,$(sort $(patsubst %/,%,$(filter-out ./,$(dir $($(t)_DRIVERS)))))) \
-    -Ifirmware/boards/$($(t)_BOARD) $($(t)_DEFS) $(CPPCHECK_INC)))
+    -Ifirmware/boards/$($(t)_BOARD) -I$(BOARD_COMMON_DIR) $($(t)_DEFS) $(CPPCHECK_INC)))
 # a host kind's configuration kind-fixed
 $(foreach k,$(CPPCHECK_KINDS),$(foreach f,0 1,$(eval CPPCHECK_SRC_$(k)-$(f) := $(CPPCHECK_SRC_$(k)))))
 $(foreach k,$(CPPCHECK_KINDS),$(foreach f,0 1,$(eval CPPCHECK_NUM_$(k)-$(f) := $(call cppcheck_num,$(f)))))

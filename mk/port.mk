@@ -77,6 +77,12 @@ $$($(1)_POUT)/fw/board/%.o: $$(call board_dir,$$($(1)_PT))/%.c
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PINC) $$($(1)_PDEFS) \
 		$$(if $$(filter main.c,$$(<F)),-Wno-missing-prototypes) \
 		$$(if $$(filter config.c,$$(<F)),-Dport_config_load=board_config_load) -c $$< -o $$@
+$$($(1)_POUT)/fw/board/%.o: $(BOARD_COMMON_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PINC) $$($(1)_PDEFS) \
+		$$(if $$(filter main.c,$$(<F)),-Wno-missing-prototypes) \
+		$$(if $$(filter config.c,$$(<F)),-Dport_config_load=board_config_load) -c $$< -o $$@
 $$($(1)_POUT)/fw.o: $$($(1)_FW_OBJ) $(PORT_DIR)/fw.ld
 	@$$(if $$(Q),echo "  LD -r bench $$@")
 	$$(Q)ld -r -T $(PORT_DIR)/fw.ld -o $$@.r $$($(1)_FW_OBJ)

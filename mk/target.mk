@@ -31,16 +31,13 @@ BENCH_DIR := tests/bench
 
 # ---- per-target settings: mk/targets/<name>.mk (loaded by mk/targets.mk) ----
 # The port's sources of target $(1): the Cortex-M core code, the drivers the
-# target file lists, the board's folder.
+# target file lists, the board's folder over the boards' common folder
+# (board_src etc., mk/targets.mk).
 CORTEXM_DIR := firmware/port/cortex-m
 DRIVERS_DIR := firmware/drivers
-BOARDS_DIR := firmware/boards
 CORTEXM_SRC := $(notdir $(wildcard $(CORTEXM_DIR)/*.c))
-board_dir = $(BOARDS_DIR)/$($(1)_BOARD)
-board_src = $(notdir $(wildcard $(call board_dir,$(1))/*.c))
 port_inc = -I$(CORTEXM_DIR) $(addprefix -I$(DRIVERS_DIR)/,$(sort $(patsubst %/,%,$(filter-out ./,$(dir $($(1)_DRIVERS)))))) \
-           -I$(call board_dir,$(1))
-board_ld = $(call board_dir,$(1))/$($(1)_BOARD).ld
+           -I$(call board_dir,$(1)) -I$(BOARD_COMMON_DIR)
 
 # Sections per function/object so the linker drops what the image never
 # calls; .su files for the stack report.
@@ -110,6 +107,10 @@ $$($(1)_OUT)/drivers/%.o: $(DRIVERS_DIR)/%.c
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
 $$($(1)_OUT)/board/%.o: $$(call board_dir,$(1))/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
+$$($(1)_OUT)/board/%.o: $(BOARD_COMMON_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@

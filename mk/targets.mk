@@ -4,7 +4,8 @@
 #   ALIASES       old names accepted for TARGET= and as make goals
 #   LABEL         one line for reports
 #   CHIP, CHIP_DEFS   the MCU and the defines that select it in the drivers
-#   BOARD         firmware/boards/<BOARD>/: main.c, vectors, linker script
+#   BOARD         firmware/boards/<BOARD>/: board.h (pins, clock), over the boards'
+#                 common folder (main.c, vectors, config, linker script)
 #   CORE, FPU     -mcpu, -mfpu (empty: soft float)
 #   BACKEND       numeric backend of the control core: f32 or q16
 #   CLOCK_MHZ     SYSCLK (the board's clock choice; for the reports)
@@ -51,3 +52,15 @@ TARGETS := $(strip $(foreach t,$(TARGETS),$(if $(filter f32,$($(t)_BACKEND)),$(t
 
 TARGET_ALIASES := $(foreach t,$(TARGETS),$($(t)_ALIASES))
 target_of = $(or $(TARGET_ALIAS_$(1)),$(1))
+
+# A board's sources: its folder (board.h: its facts) over the boards' common
+# folder (main.c, vectors.c, irq.h, config, stm32f4.ld): a file of the
+# board's own replaces the common one of that name, <board>.ld the linker
+# script. board_src: file names; board_paths: where each comes from.
+BOARDS_DIR := firmware/boards
+BOARD_COMMON_DIR := $(BOARDS_DIR)/common
+board_dir = $(BOARDS_DIR)/$($(1)_BOARD)
+board_src = $(sort $(notdir $(wildcard $(call board_dir,$(1))/*.c $(BOARD_COMMON_DIR)/*.c)))
+board_paths = $(foreach f,$(call board_src,$(1)),$(firstword $(wildcard $(call board_dir,$(1))/$(f)) \
+              $(BOARD_COMMON_DIR)/$(f)))
+board_ld = $(firstword $(wildcard $(call board_dir,$(1))/$($(1)_BOARD).ld) $(BOARD_COMMON_DIR)/stm32f4.ld)

@@ -4,7 +4,8 @@
  * pin-compatible STM32F205RG (target stm32f205-q16); the chip's own limits
  * are in drivers/stm32/stm32_chip.h.
  *
- * Pins follow the common open servo-drive layout (docs/mcu.md):
+ * Pins follow the common open servo-drive layout (docs/mcu.md); the drivers
+ * take them from the BOARD_* pin facts below:
  *   USART1 console  PA9 TX, PA10 RX (AF7), 115200 8N1
  *   CAN1            PB8 RX, PB9 TX (AF9), 1 Mbit/s
  *   SPI1 accel      PA5 SCK, PA6 MISO, PA7 MOSI (AF5), PA4 chip select
@@ -48,6 +49,33 @@
 #define BOARD_APB2_DIV 2u /* 60 MHz (max 60) */
 #endif
 
+/* USART1 console (usart.c): TX and RX on one port, their alternate function */
+#define BOARD_CONSOLE_PORT GPIOA_BASE
+#define BOARD_CONSOLE_TX_PIN 9u
+#define BOARD_CONSOLE_RX_PIN 10u
+#define BOARD_CONSOLE_AF 7u
+
+/* CAN1 (bxcan.c): RX and TX on one port */
+#define BOARD_CAN_PORT GPIOB_BASE
+#define BOARD_CAN_RX_PIN 8u
+#define BOARD_CAN_TX_PIN 9u
+#define BOARD_CAN_AF 9u
+
+/* SPI1 to the ADXL345 (spi_adxl345.c): SCK, MISO, MOSI on one port; the chip
+ * select, a GPIO output; INT1 (data ready) on EXTI line BOARD_ACCEL_INT_PIN,
+ * 0..4 (the lines with an interrupt of their own), a plain number: it names
+ * the line's handler (EXTI4_IRQHandler) */
+#define BOARD_ACCEL_SPI_PORT GPIOA_BASE
+#define BOARD_ACCEL_SCK_PIN 5u
+#define BOARD_ACCEL_MISO_PIN 6u
+#define BOARD_ACCEL_MOSI_PIN 7u
+#define BOARD_ACCEL_SPI_AF 5u
+#define BOARD_ACCEL_CS_PORT GPIOA_BASE
+#define BOARD_ACCEL_CS_PIN 4u
+#define BOARD_ACCEL_INT_PORT GPIOC_BASE
+#define BOARD_ACCEL_INT_PIN 4
+
+/* EN_GATE (gpio_power.c, fault_entry.c) */
 #define BOARD_EN_GATE_PORT GPIOB_BASE
 #define BOARD_EN_GATE_PIN 12u
 /* the same as literals for the fault entry stub's assembly (fault_entry.c

@@ -41,6 +41,9 @@
 #include "board.h"
 #include "bxcan.h"
 #include "irq.h"
+#include "gpio.h"
+
+#define CAN_PINS (GPIO_PIN(BOARD_CAN_RX_PIN) | GPIO_PIN(BOARD_CAN_TX_PIN))
 
 #define CAN_RING_LEN 32u /* power of two */
 #define CAN_TXQ_LEN 16u
@@ -216,13 +219,13 @@ haac_err_t port_can_init(hal_can_t *can, const port_clocks_t *clk, const port_ca
         return HAAC_EUNSUPPORTED;
     }
 
-    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOBEN);
+    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOEN(BOARD_CAN_PORT));
     reg_set(RCC_APB1ENR, RCC_APB1ENR_CAN1EN);
     (void)reg_read(RCC_APB1ENR);
-    /* PB8 (RX), PB9 (TX): alternate function 9 */
-    reg_modify(GPIO_MODER(GPIOB_BASE), (3u << 16) | (3u << 18), (GPIO_MODE_AF << 16) | (GPIO_MODE_AF << 18));
-    reg_modify(GPIO_AFRH(GPIOB_BASE), 0xFFu, (9u << 0) | (9u << 4));
-    reg_set(GPIO_OSPEEDR(GPIOB_BASE), 2u << 18);
+    /* RX, TX (board.h): the board's alternate function; TX fast */
+    gpio_set_mode(BOARD_CAN_PORT, CAN_PINS, GPIO_MODE_AF);
+    gpio_set_af(BOARD_CAN_PORT, CAN_PINS, BOARD_CAN_AF);
+    reg_set(GPIO_OSPEEDR(BOARD_CAN_PORT), GPIO_F2(GPIO_PIN(BOARD_CAN_TX_PIN), 2u));
 
     /* initialisation mode: leave sleep, request init, wait for INAK.
      * Entering it takes one bit time once the bus is idle (11 recessive

@@ -9,6 +9,12 @@
 #include "stm32f4_regs.h"
 #include "board.h"
 #include "gpio_power.h"
+#include "haac_config.h"
+
+/* the board's literal forms for the fault entry's assembly (fault_entry.c)
+ * against the register map */
+HAAC_STATIC_ASSERT(GPIO_BSRR(BOARD_EN_GATE_PORT) == (uint32_t)BOARD_EN_GATE_BSRR_LIT, en_gate_bsrr);
+HAAC_STATIC_ASSERT((1u << (BOARD_EN_GATE_PIN + 16u)) == (uint32_t)BOARD_EN_GATE_OFF_LIT, en_gate_off);
 
 struct hal_power {
     uint8_t on;

@@ -19,6 +19,7 @@
 #include "stm32f4_regs.h"
 #include "board.h"
 #include "rcc.h"
+#include "fault.h"
 #include "haac_config.h"
 
 /* Spin budget of the oscillator waits. HSE start-up is 2 ms max for a
@@ -164,4 +165,24 @@ void port_clock_init(port_clocks_t *out)
         return;
     }
     fill(out, src, BOARD_SYSCLK_HZ, BOARD_APB1_DIV, BOARD_APB2_DIV);
+}
+
+uint32_t port_reset_cause(void)
+{
+    static const uint32_t flag[] = {RCC_CSR_IWDGRSTF, RCC_CSR_WWDGRSTF, RCC_CSR_SFTRSTF, RCC_CSR_PORRSTF,
+                                    RCC_CSR_PINRSTF,  RCC_CSR_BORRSTF,  RCC_CSR_LPWRRSTF};
+    static const uint32_t cause[] = {PORT_RESET_WATCHDOG, PORT_RESET_WINDOW_WATCHDOG, PORT_RESET_SOFTWARE,
+                                     PORT_RESET_POWER_ON, PORT_RESET_PIN,             PORT_RESET_BROWN_OUT,
+                                     PORT_RESET_LOW_POWER};
+    uint32_t csr = reg_read(RCC_CSR);
+    uint32_t res = 0u;
+    uint32_t i;
+
+    reg_set(RCC_CSR, RCC_CSR_RMVF);
+    for (i = 0u; i < sizeof flag / sizeof flag[0]; i++) {
+        if ((csr & flag[i]) != 0u) {
+            res |= cause[i];
+        }
+    }
+    return res;
 }

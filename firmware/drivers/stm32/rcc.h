@@ -35,6 +35,10 @@ typedef struct {
  * fallback, and *out says what was reached. Call first, with interrupts off. */
 void port_clock_init(port_clocks_t *out);
 
+/* The causes of the last reset from RCC_CSR, as PORT_RESET_* bits
+ * (port/cortex-m/fault.h), and the chip's flags cleared (RMVF): once at boot. */
+uint32_t port_reset_cause(void);
+
 /* Spin until (register & mask) == want or `spins` reads pass. HAAC_OK or
  * HAAC_ETIMEOUT. */
 haac_err_t port_wait_bits(uint32_t reg, uint32_t mask, uint32_t want, uint32_t spins);

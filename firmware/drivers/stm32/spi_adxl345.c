@@ -1,5 +1,6 @@
 /*
- * accel_adxl345.c - hal_accel.h on an Analog Devices ADXL345 (SPI1 + EXTI4).
+ * spi_adxl345.c - hal_accel.h on an Analog Devices ADXL345 (SPI1 + an EXTI
+ * line; the pins and the line: board.h).
  *
  * Why this part: a 3-axis MEMS accelerometer with a digital SPI interface,
  * an 800 Hz output data rate (the paper's MTE-T8 sampling rate, section IV)
@@ -21,7 +22,7 @@
  * address. SPI1 runs at pclk2 / 32 = 2.625 MHz (F405) or / 16 = 3.75 MHz
  * (F205); one sample read (1 + 6 bytes) takes about 25 us.
  *
- * Data ready: INT1 on PC4, EXTI line 4, rising edge, priority
+ * Data ready: INT1 on the board's pin (PC4 on haac-servo), its EXTI line, rising edge, priority
  * PORT_PRIO_ACCEL. INT1 is a level that stays high until the data are read,
  * and EXTI only sees its rising edge: an ISR that did not read (the
  * application declined) reads and drops the sample, counted as lost. A line
@@ -44,6 +45,8 @@
 #include "board.h"
 #include "spi_adxl345.h"
 #include "irq.h"
+#include "gpio.h"
+#include "haac_config.h"
 
 #define ADXL_DEVID 0x00u
 #define ADXL_DEVID_VALUE 0xE5u
@@ -61,8 +64,15 @@
 #define ADXL_MULTI 0x40u
 #define ADXL_SPI_MAX_HZ 5000000u
 
-#define ACCEL_CS_PIN 4u  /* PA4 */
-#define ACCEL_INT_PIN 4u /* PC4 -> EXTI4 */
+#define ACCEL_CS_PIN BOARD_ACCEL_CS_PIN
+#define ACCEL_INT_PIN BOARD_ACCEL_INT_PIN
+#define ACCEL_SPI_PINS (GPIO_PIN(BOARD_ACCEL_SCK_PIN) | GPIO_PIN(BOARD_ACCEL_MISO_PIN) | GPIO_PIN(BOARD_ACCEL_MOSI_PIN))
+/* EXTI lines 0..4 have an interrupt each (IRQ 6..10), named after the line */
+#define ACCEL_IRQ (IRQ_EXTI0 + (uint32_t)ACCEL_INT_PIN)
+#define ACCEL_HANDLER_(n) EXTI##n##_IRQHandler
+#define ACCEL_HANDLER(n) ACCEL_HANDLER_(n)
+#define ACCEL_IRQHandler ACCEL_HANDLER(BOARD_ACCEL_INT_PIN)
+HAAC_STATIC_ASSERT(ACCEL_INT_PIN >= 0 && ACCEL_INT_PIN <= 4, accel_line_has_its_own_irq);
 
 struct hal_accel {
     uint32_t spins; /* bound of one SPI byte wait */
@@ -75,11 +85,11 @@ struct hal_accel {
 
 hal_accel_t port_accel;
 
-void EXTI4_IRQHandler(void);
+void ACCEL_IRQHandler(void);
 
 static void cs(int active)
 {
-    reg_write(GPIO_BSRR(GPIOA_BASE), active ? (1u << (ACCEL_CS_PIN + 16u)) : (1u << ACCEL_CS_PIN));
+    reg_write(GPIO_BSRR(BOARD_ACCEL_CS_PORT), active ? (1u << (ACCEL_CS_PIN + 16u)) : (1u << ACCEL_CS_PIN));
 }
 
 /* One full-duplex byte. HAAC_EIO if the SPI does not answer in time. */
@@ -141,12 +151,12 @@ static haac_err_t adxl_set(const hal_accel_t *a, uint8_t reg, uint8_t v)
     return err == HAAC_OK && back != v ? HAAC_EIO : err;
 }
 
-static int int1_high(void) { return (reg_read(GPIO_IDR(GPIOC_BASE)) & (1u << ACCEL_INT_PIN)) != 0u; }
+static int int1_high(void) { return (reg_read(GPIO_IDR(BOARD_ACCEL_INT_PORT)) & (1u << ACCEL_INT_PIN)) != 0u; }
 
 static void exti_mask(void)
 {
     reg_clear(EXTI_IMR, 1u << ACCEL_INT_PIN);
-    nvic_disable(IRQ_EXTI4);
+    nvic_disable(ACCEL_IRQ);
 }
 
 haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
@@ -167,25 +177,40 @@ haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk)
     /* one byte is 8 SCLK periods = 2^(br+1) * 8 pclk2 cycles; allow 4x */
     a->spins = port_spins_us(clk, 4u * ((2u << br) * 8u * 1000000u / clk->pclk2_hz + 1u));
 
-    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOAEN | RCC_AHB1ENR_GPIOCEN);
+    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOEN(BOARD_ACCEL_SPI_PORT) | RCC_AHB1ENR_GPIOEN(BOARD_ACCEL_CS_PORT) |
+                             RCC_AHB1ENR_GPIOEN(BOARD_ACCEL_INT_PORT));
     reg_set(RCC_APB2ENR, RCC_APB2ENR_SPI1EN | RCC_APB2ENR_SYSCFGEN);
     (void)reg_read(RCC_APB2ENR);
     cs(0);
-    /* PA4 output (CS, idle high); PA5/6/7 AF5; PC4 input with pull-down */
-    reg_modify(GPIO_MODER(GPIOA_BASE), 0xFFu << 8,
-               (GPIO_MODE_OUT << 8) | (GPIO_MODE_AF << 10) | (GPIO_MODE_AF << 12) | (GPIO_MODE_AF << 14));
-    reg_modify(GPIO_AFRL(GPIOA_BASE), 0xFFFu << 20, (5u << 20) | (5u << 24) | (5u << 28));
-    reg_set(GPIO_OSPEEDR(GPIOA_BASE), (2u << 8) | (2u << 10) | (2u << 14));
-    reg_clear(GPIO_MODER(GPIOC_BASE), 3u << (2u * ACCEL_INT_PIN));
-    reg_modify(GPIO_PUPDR(GPIOC_BASE), 3u << (2u * ACCEL_INT_PIN), 2u << (2u * ACCEL_INT_PIN));
+    /* CS output (idle high), SCK/MISO/MOSI the board's alternate function
+     * (one MODER write when CS shares their port); INT1 input, pulled down */
+    if (BOARD_ACCEL_CS_PORT == BOARD_ACCEL_SPI_PORT) {
+        reg_modify(GPIO_MODER(BOARD_ACCEL_SPI_PORT), GPIO_F2(ACCEL_SPI_PINS | GPIO_PIN(ACCEL_CS_PIN), 3u),
+                   GPIO_F2(GPIO_PIN(ACCEL_CS_PIN), GPIO_MODE_OUT) | GPIO_F2(ACCEL_SPI_PINS, GPIO_MODE_AF));
+    } else {
+        gpio_set_mode(BOARD_ACCEL_CS_PORT, GPIO_PIN(ACCEL_CS_PIN), GPIO_MODE_OUT);
+        gpio_set_mode(BOARD_ACCEL_SPI_PORT, ACCEL_SPI_PINS, GPIO_MODE_AF);
+    }
+    gpio_set_af(BOARD_ACCEL_SPI_PORT, ACCEL_SPI_PINS, BOARD_ACCEL_SPI_AF);
+    if (BOARD_ACCEL_CS_PORT == BOARD_ACCEL_SPI_PORT) {
+        reg_set(GPIO_OSPEEDR(BOARD_ACCEL_SPI_PORT),
+                GPIO_F2(GPIO_PIN(ACCEL_CS_PIN) | GPIO_PIN(BOARD_ACCEL_SCK_PIN) | GPIO_PIN(BOARD_ACCEL_MOSI_PIN), 2u));
+    } else {
+        reg_set(GPIO_OSPEEDR(BOARD_ACCEL_CS_PORT), GPIO_F2(GPIO_PIN(ACCEL_CS_PIN), 2u));
+        reg_set(GPIO_OSPEEDR(BOARD_ACCEL_SPI_PORT),
+                GPIO_F2(GPIO_PIN(BOARD_ACCEL_SCK_PIN) | GPIO_PIN(BOARD_ACCEL_MOSI_PIN), 2u));
+    }
+    reg_clear(GPIO_MODER(BOARD_ACCEL_INT_PORT), 3u << (2u * ACCEL_INT_PIN));
+    reg_modify(GPIO_PUPDR(BOARD_ACCEL_INT_PORT), 3u << (2u * ACCEL_INT_PIN), 2u << (2u * ACCEL_INT_PIN));
 
     reg_write(SPI_CR1(SPI1_BASE), 0u);
     reg_write(SPI_CR1(SPI1_BASE), SPI_CR1_CPHA | SPI_CR1_CPOL | SPI_CR1_MSTR | (br << SPI_CR1_BR_SHIFT) |
                                       SPI_CR1_SSM | SPI_CR1_SSI);
     reg_set(SPI_CR1(SPI1_BASE), SPI_CR1_SPE);
 
-    /* EXTI4 <- port C, rising edge; unmasked in hal_accel_start */
-    reg_modify(SYSCFG_EXTICR(1), 0xFu, 2u);
+    /* the line <- INT1's port, rising edge; unmasked in hal_accel_start */
+    reg_modify(SYSCFG_EXTICR(ACCEL_INT_PIN / 4u), 0xFu << (4u * (ACCEL_INT_PIN % 4u)),
+               GPIO_INDEX(BOARD_ACCEL_INT_PORT) << (4u * (ACCEL_INT_PIN % 4u)));
     reg_set(EXTI_RTSR, 1u << ACCEL_INT_PIN);
     reg_clear(EXTI_FTSR, 1u << ACCEL_INT_PIN);
     a->ready = 1u;
@@ -263,7 +288,7 @@ haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
     a->running = 1u;
     reg_write(EXTI_PR, 1u << ACCEL_INT_PIN);
     reg_set(EXTI_IMR, 1u << ACCEL_INT_PIN);
-    nvic_enable(IRQ_EXTI4, PORT_PRIO_ACCEL);
+    nvic_enable(ACCEL_IRQ, PORT_PRIO_ACCEL);
     return HAAC_OK;
 }
 
@@ -308,7 +333,7 @@ haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
 
 uint32_t port_accel_events(const hal_accel_t *a) { return a->events; }
 
-void EXTI4_IRQHandler(void)
+void ACCEL_IRQHandler(void)
 {
     hal_accel_t *a = &port_accel;
 

@@ -1,5 +1,5 @@
 /*
- * spi_adxl345.h - the ADXL345 on SPI1 + EXTI4 (accel_adxl345.c); the
+ * spi_adxl345.h - the ADXL345 on SPI1 + an EXTI line (spi_adxl345.c; pins: board.h); the
  * application sees hal_accel.h.
  */
 #ifndef HAAC_PORT_ACCEL_H
@@ -12,7 +12,7 @@
 
 extern hal_accel_t port_accel;
 
-/* SPI1 + EXTI4 set-up for the ADXL345. HAAC_OK, HAAC_EINVAL. */
+/* SPI1 + EXTI set-up for the ADXL345. HAAC_OK, HAAC_EINVAL. */
 haac_err_t port_accel_init(hal_accel_t *a, const port_clocks_t *clk);
 /* Is an ADXL345 answering (DEVID)? HAAC_OK, HAAC_EIO, HAAC_EINVAL. */
 haac_err_t port_accel_probe(hal_accel_t *a);

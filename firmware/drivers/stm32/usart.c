@@ -1,5 +1,5 @@
 /*
- * console.c - USART1 text console (115200 8N1, transmit only), for the boot
+ * usart.c - USART1 text console (pins: board.h) (115200 8N1, transmit only), for the boot
  * report and the once-a-second status line. Main context only: the
  * interrupt handlers never print. Polled with a bounded wait per character,
  * so a dead UART can slow the main loop by at most a few ms, never hang it.
@@ -9,19 +9,23 @@
 #include "stm32f4_regs.h"
 #include "board.h"
 #include "usart.h"
+#include "gpio.h"
+
+#define CONSOLE_PINS (GPIO_PIN(BOARD_CONSOLE_TX_PIN) | GPIO_PIN(BOARD_CONSOLE_RX_PIN))
 
 static uint32_t console_spins;
 static uint8_t console_ok;
 
 void console_init(const port_clocks_t *clk, uint32_t baud)
 {
-    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOAEN);
+    reg_set(RCC_AHB1ENR, RCC_AHB1ENR_GPIOEN(BOARD_CONSOLE_PORT));
     reg_set(RCC_APB2ENR, RCC_APB2ENR_USART1EN);
     (void)reg_read(RCC_APB2ENR);
-    /* PA9 (TX), PA10 (RX): alternate function 7 */
-    reg_modify(GPIO_MODER(GPIOA_BASE), (3u << 18) | (3u << 20), (GPIO_MODE_AF << 18) | (GPIO_MODE_AF << 20));
-    reg_modify(GPIO_AFRH(GPIOA_BASE), (0xFu << 4) | (0xFu << 8), (7u << 4) | (7u << 8));
-    reg_modify(GPIO_PUPDR(GPIOA_BASE), 3u << 20, 1u << 20);
+    /* TX, RX: the board's alternate function; RX pulled up */
+    gpio_set_mode(BOARD_CONSOLE_PORT, CONSOLE_PINS, GPIO_MODE_AF);
+    gpio_set_af(BOARD_CONSOLE_PORT, CONSOLE_PINS, BOARD_CONSOLE_AF);
+    reg_modify(GPIO_PUPDR(BOARD_CONSOLE_PORT), GPIO_F2(GPIO_PIN(BOARD_CONSOLE_RX_PIN), 3u),
+               GPIO_F2(GPIO_PIN(BOARD_CONSOLE_RX_PIN), 1u));
 
     reg_write(USART_CR1(USART1_BASE), 0u);
     /* oversampling by 16: BRR = round(f_pclk2 / baud) in 12.4 fixed point */

@@ -12,15 +12,15 @@
  * overflow: the stack ran off the bottom of SRAM) is recorded as such and
  * not read.
  *
- * The reset record latches the watchdog reset flags of RCC_CSR: the flags
- * are cleared at every boot, the record keeps them until the host has seen
- * the fault. Both records survive resets, not a power loss; a checksum tells
+ * The reset record latches the watchdog resets among the reset causes the
+ * chip's driver read (PORT_RESET_*, rcc.c reads and clears RCC_CSR): the
+ * chip's flags are cleared at every boot, the record keeps them until the
+ * host has seen the fault. Both records survive resets, not a power loss; a checksum tells
  * a record from RAM noise. main.c turns them into a latched FAULT
  * (HardFault, Watchdog) that ClearFault ends (port_boot_cause_clear).
  */
 #include <stddef.h>
-#include "stm32f4_regs.h"
-#include "board.h"
+#include "cortex_m.h"
 #include "fault.h"
 #include "gpio_power.h"
 #include "usart.h"
@@ -30,7 +30,7 @@
 
 typedef struct {
     uint32_t magic;
-    uint32_t flags; /* RCC_CSR watchdog flags latched since the record was cleared */
+    uint32_t flags; /* PORT_RESET_*WATCHDOG causes latched since the record was cleared */
     uint32_t count; /* watchdog resets among them */
     uint32_t check;
 } port_reset_record_t;
@@ -136,14 +136,12 @@ void port_fault_c(const uint32_t *frame, uint32_t exc_return)
     port_reset();
 }
 
-uint32_t port_reset_flags(void)
+uint32_t port_reset_latch(uint32_t cause)
 {
     port_reset_record_t *rr = &port_reset_record;
-    uint32_t f = reg_read(RCC_CSR) & 0xFE000000u;
-    uint32_t wdg = f & (RCC_CSR_IWDGRSTF | RCC_CSR_WWDGRSTF);
+    uint32_t wdg = cause & (PORT_RESET_WATCHDOG | PORT_RESET_WINDOW_WATCHDOG);
 
-    reg_set(RCC_CSR, RCC_CSR_RMVF);
-    if (rr->magic != PORT_RESET_MAGIC || rr->check != reset_check(rr) || (f & RCC_CSR_PORRSTF) != 0u) {
+    if (rr->magic != PORT_RESET_MAGIC || rr->check != reset_check(rr) || (cause & PORT_RESET_POWER_ON) != 0u) {
         rr->magic = PORT_RESET_MAGIC; /* power-on, or noise: a new record */
         rr->flags = 0u;
         rr->count = 0u;
@@ -153,7 +151,7 @@ uint32_t port_reset_flags(void)
         rr->count++;
     }
     rr->check = reset_check(rr);
-    return f;
+    return cause;
 }
 
 uint32_t port_boot_cause(uint32_t *watchdog_resets)

@@ -35,10 +35,19 @@ void port_fault_clear(void);
 /* Software reset (the drive restarts in BOOT, outputs off). */
 void port_reset(void) __attribute__((noreturn));
 
-/* Reset cause from RCC_CSR (RCC_CSR_*RSTF bits), read once at boot and
- * cleared; a watchdog reset is also latched in no-init RAM (a power-on
- * starts the latch anew). */
-uint32_t port_reset_flags(void);
+/* Causes of the last reset, as the chip's driver reports them (rcc.h,
+ * port_reset_cause); 0: the chip recorded none. */
+#define PORT_RESET_WATCHDOG (1u << 0)        /* independent watchdog */
+#define PORT_RESET_WINDOW_WATCHDOG (1u << 1)
+#define PORT_RESET_SOFTWARE (1u << 2)
+#define PORT_RESET_POWER_ON (1u << 3)
+#define PORT_RESET_PIN (1u << 4)
+#define PORT_RESET_BROWN_OUT (1u << 5)
+#define PORT_RESET_LOW_POWER (1u << 6)
+
+/* Latch a watchdog reset among cause (PORT_RESET_*) in no-init RAM (a
+ * power-on starts the latch anew), once at boot; returns cause. */
+uint32_t port_reset_latch(uint32_t cause);
 
 /* What the previous runs left to report, until port_boot_cause_clear():
  * PORT_BOOT_HARD_FAULT (a fault record), PORT_BOOT_WATCHDOG (a watchdog

@@ -15,18 +15,14 @@
  * before it reads it.
  */
 #include <stdint.h>
-#include "stm32f4_regs.h"
 #include "board.h"
-#include "haac_config.h"
 
 void port_fault_entry(void);
 
-/* the board's literal forms for the assembly (board.h), checked against the
- * register map */
+/* the board's literal forms for the assembly (board.h; the power driver,
+ * gpio_power.c, checks them against the register map) */
 #define EN_GATE_BSRR BOARD_EN_GATE_BSRR_LIT
 #define EN_GATE_OFF BOARD_EN_GATE_OFF_LIT
-HAAC_STATIC_ASSERT(GPIO_BSRR(BOARD_EN_GATE_PORT) == (uint32_t)EN_GATE_BSRR, en_gate_bsrr);
-HAAC_STATIC_ASSERT((1u << (BOARD_EN_GATE_PIN + 16u)) == (uint32_t)EN_GATE_OFF, en_gate_off);
 #define STR_(x) #x
 #define STR(x) STR_(x)
 

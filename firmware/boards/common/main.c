@@ -269,13 +269,13 @@ static void report_boot(const port_clocks_t *clk, uint32_t rst)
     }
     console_puts("\nreset:");
     if (rst == 0u) console_puts(" (no flag)");
-    if (rst & RCC_CSR_IWDGRSTF) console_puts(" watchdog");
-    if (rst & RCC_CSR_WWDGRSTF) console_puts(" window-watchdog");
-    if (rst & RCC_CSR_SFTRSTF) console_puts(" software");
-    if (rst & RCC_CSR_PORRSTF) console_puts(" power-on");
-    if (rst & RCC_CSR_PINRSTF) console_puts(" pin");
-    if (rst & RCC_CSR_BORRSTF) console_puts(" brown-out");
-    if (rst & RCC_CSR_LPWRRSTF) console_puts(" low-power");
+    if (rst & PORT_RESET_WATCHDOG) console_puts(" watchdog");
+    if (rst & PORT_RESET_WINDOW_WATCHDOG) console_puts(" window-watchdog");
+    if (rst & PORT_RESET_SOFTWARE) console_puts(" software");
+    if (rst & PORT_RESET_POWER_ON) console_puts(" power-on");
+    if (rst & PORT_RESET_PIN) console_puts(" pin");
+    if (rst & PORT_RESET_BROWN_OUT) console_puts(" brown-out");
+    if (rst & PORT_RESET_LOW_POWER) console_puts(" low-power");
     console_puts("\n");
     if (fr != NULL) {
         console_puts("previous fault: exception ");
@@ -342,7 +342,7 @@ int main(void)
     haac_err_t err;
 
     port_outputs_init(); /* gate driver off before anything else */
-    rst = port_reset_flags();
+    rst = port_reset_latch(port_reset_cause());
     port_clock_init(&clk);
     port_cycles_init();
     console_init(&clk, BOARD_CONSOLE_BAUD);
