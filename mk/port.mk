@@ -114,7 +114,7 @@ PORT_QEMU_TARGET := $(firstword $(foreach t,$(PORT_TARGETS),$(if $(filter 1,$($(
 
 port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
 	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
-		"$(PORT_QEMU_TARGET)-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
+		"$(PORT_QEMU_TARGET)-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_TARGET) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
 		"images=$(PYTHON3) $(PORT_DIR)/check_barriers.py --objdump $(TCROSS)objdump \
 		$(foreach t,$(PORT_BXCAN_TARGETS),$(t)=$(BUILD)/$(t)/drivers/stm32/bxcan.o)" \
 		"fault-entry=$(PYTHON3) $(PORT_DIR)/check_fault_entry.py --objdump $(TCROSS)objdump \
@@ -123,8 +123,8 @@ port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
 -include $(shell find $(PORT_OUT) -name '*.d' 2>/dev/null)
 
 # ---- the stack-overflow scenario on the emulated MCU ----
-# The F405 image with tests/port/qemu_overflow.c for config.c, booted on
-# QEMU's netduinoplus2 (mk/port-qemu-overflow.sh).
+# The image of PORT_QEMU_TARGET (stm32f405-f32) with tests/port/qemu_overflow.c
+# for config.c, booted on its BOOT_MACHINE (mk/port-qemu-overflow.sh).
 PORT_QEMU_OUT := $(PORT_OUT)/qemu-overflow
 PT_Q := $(PORT_QEMU_TARGET)
 PORT_QEMU_IMG_OBJ := $(filter-out %/board/config.o,$($(PT_Q)_IMG_OBJ)) $(PORT_QEMU_OUT)/qemu_overflow.o
