@@ -3,7 +3,8 @@
 # target file's BOOT_MACHINE: netduinoplus2, an STM32F405, for stm32f405-f32;
 # netduino2, an STM32F205 with its Cortex-M3, for stm32f205-q16): each image
 # must print its banner on USART1, report
-# the clock tree and its peripherals, reach the main loop and print a status
+# the clock tree and its peripherals, its node, protocol and parameters' source
+# (BootInfo), reach the main loop and print a status
 # line from it (which needs the tick and time-base timers running).
 #
 #   bash mk/target-boot.sh QEMU NAME=MACHINE=ELF...
@@ -39,6 +40,7 @@ for spec in "$@"; do
     grep -q '^can: ' "$log.txt" || missing+=("CAN report")
     grep -q '^accel: ' "$log.txt" || missing+=("accelerometer report")
     grep -q '^app: OK' "$log.txt" || missing+=("application start")
+    grep -q '^boot: node [0-9]*, \(DBC\|CANopen\), parameters: ' "$log.txt" || missing+=("boot info (node, protocol, parameters)")
     grep -q '^main loop' "$log.txt" || missing+=("main loop")
     grep -q '^status: ' "$log.txt" || missing+=("status line from the main loop")
     grep -q '^FAULT' "$log.txt" && missing+=("no fault")

@@ -1067,6 +1067,37 @@ static void test_node_filters(void **state)
            ack1_at1 == 1u && hb3 >= 2u && ack3 == 3u && ack_other == 0u && rx == 3);
 }
 
+/* ----------------------------------------- BootInfo on the console */
+
+/* The boot report names the node, the protocol and the parameters' source,
+ * as BootInfo does on the bus: booted as node 3. */
+static void test_boot_info_console(void **state)
+{
+    const char *line;
+    char got[128] = "no boot line";
+    size_t n;
+    int ok;
+
+    (void)state;
+    world(0.0, NULL);
+    bench_config_edit(node_3);
+    bench_console_clear();
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    line = strstr(bench_console(), "boot: node ");
+    if (line != NULL) {
+        n = strcspn(line, "\r\n");
+        n = n < sizeof got - 1u ? n : sizeof got - 1u;
+        memcpy(got, line, n);
+        got[n] = '\0';
+    }
+    ok = strcmp(got, "boot: node 3, DBC, parameters: defaults (this image has no store)") == 0;
+    snprintf(observed, sizeof observed, "console: \"%s\"", got);
+    finish("boot-info-console",
+           "the boot report prints BootInfo's facts: node 3, the DBC protocol, where the parameters came from",
+           ok);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -1090,6 +1121,7 @@ int main(void)
         cmocka_unit_test(test_flash_model),
         cmocka_unit_test(test_flash_power_cut),
         cmocka_unit_test(test_node_filters),
+        cmocka_unit_test(test_boot_info_console),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");

@@ -158,6 +158,37 @@ static haac_err_t app_start(void)
     return drive_init(&port_drive, &cfg, &port_drive_hal);
 }
 
+/* What BootInfo tells the host, on the console too: the node, the protocol
+ * and where the parameters came from (the store's copies, docs/canopen.md). */
+static void report_boot_info(void)
+{
+#if HAAC_CANOPEN
+    static const char *const src_name[] = {"defaults (nothing stored)", "copy A", "copy B", "defaults (bad CRC)",
+                                           "defaults (unknown format version)", "defaults (restored)",
+                                           "defaults (a stored value was refused)"};
+    const store_t *st = &port_drive.store;
+#endif
+
+    console_puts("boot: node ");
+    console_put_u32(drive_node_id(&port_drive));
+    console_puts(drive_protocol(&port_drive) == DRIVE_PROTOCOL_CANOPEN ? ", CANopen" : ", DBC");
+    console_puts(", parameters: ");
+#if HAAC_CANOPEN
+    if (port_drive.hal.nvm == NULL) {
+        console_puts("defaults (no store)");
+    } else {
+        console_puts((unsigned)st->source < sizeof src_name / sizeof src_name[0] ? src_name[st->source] : "?");
+        if (st->valid) {
+            console_puts(", record ");
+            console_put_u32(st->seq);
+        }
+    }
+#else
+    console_puts("defaults (this image has no store)");
+#endif
+    console_puts("\n");
+}
+
 static void app_status(void)
 {
     static const char *const state_name[] = {"BOOT", "IDLE", "RUN", "FAULT"};
@@ -357,6 +388,9 @@ int main(void)
     (void)port_tick_init(&port_tick, &clk);
     err = app_start();
     report("app", err, "control not running (outputs stay off)");
+    if (err != HAAC_EINVAL) {
+        report_boot_info();
+    }
     if (err != HAAC_EINVAL) {
         latch_boot_fault();
     }
