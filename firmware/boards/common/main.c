@@ -1,5 +1,6 @@
 /*
- * main.c - the drive image: bring-up, boot report, main loop.
+ * main.c - the drive image of every board on the STM32 drivers (the board's
+ * facts: board.h): bring-up, boot report, main loop.
  *
  * Contexts (irq.h for the priorities):
  *   TIM2 tick ISR   port_app_tick(): drain the CAN RX ring into the

@@ -1,6 +1,6 @@
 /*
  * startup.c - the reset handler of a Cortex-M3/M4 image (the vector table
- * is the board's, boards/<board>/vectors.c).
+ * is the boards', boards/common/vectors.c, or a board's own).
  *
  * Reset: copy .data from flash, zero .bss, enable the FPU (float build),
  * enable the separate fault exceptions and divide-by-zero trapping, then
