@@ -390,12 +390,12 @@ int main(void)
     err = app_start();
     report("app", err, "control not running (outputs stay off)");
     if (err != HAAC_EINVAL) {
-        report_boot_info();
-    }
-    if (err != HAAC_EINVAL) {
         latch_boot_fault();
     }
     follow_node();
+    if (err != HAAC_EINVAL) {
+        report_boot_info(); /* after the filters: frames are received meanwhile */
+    }
 
     console_puts("main loop\n");
     last_status_us = hal_tick_now_us(&port_tick);
