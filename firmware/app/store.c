@@ -311,6 +311,35 @@ static haac_err_t put_entries(writer_t *w, const store_t *s, co_node_t *node, ui
     return HAAC_OK;
 }
 
+/* Every word of copy erased (reads 0xFFFFFFFF). */
+static int copy_blank(hal_nvm_t *nvm, uint8_t copy)
+{
+    uint32_t n = hal_nvm_words(nvm);
+    uint32_t i;
+    uint32_t w = 0u;
+
+    for (i = 0u; i < n; i++) {
+        if (hal_nvm_read(nvm, copy, i, &w) != HAAC_OK || w != 0xFFFFFFFFu) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+haac_err_t store_prepare(store_t *s, hal_nvm_t *nvm)
+{
+    uint8_t target;
+
+    if (s == NULL || nvm == NULL) {
+        return HAAC_EINVAL;
+    }
+    if (!s->valid) {
+        return HAAC_OK; /* no record the other copy would keep: the store erases */
+    }
+    target = s->copy == 0u ? 1u : 0u;
+    return copy_blank(nvm, target) ? HAAC_OK : hal_nvm_erase(nvm, target);
+}
+
 haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets, int restore)
 {
     writer_t w;
@@ -336,7 +365,7 @@ haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets,
     }
     target = (s->valid && s->copy == 0u) ? 1u : 0u;
     seq = s->valid ? s->seq + 1u : 1u;
-    err = hal_nvm_erase(nvm, target);
+    err = copy_blank(nvm, target) ? HAAC_OK : hal_nvm_erase(nvm, target); /* store_prepare erased it */
     if (err != HAAC_OK) {
         return err;
     }

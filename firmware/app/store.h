@@ -89,7 +89,8 @@ haac_err_t store_load(store_t *s, hal_nvm_t *nvm, co_node_t *node);
 haac_err_t store_load_sets(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets);
 
 /*
- * Write a new record to the other copy: the present values of the objects
+ * Write a new record to the other copy (erased first unless it is blank:
+ * store_prepare): the present values of the objects
  * of sets, and for the other stored objects what the newest record had.
  * restore != 0 instead leaves the objects of sets out (their defaults
  * apply at the next boot), except the node-ID and the protocol (0x2000,
@@ -98,6 +99,18 @@ haac_err_t store_load_sets(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t 
  * HAAC_EOVERFLOW (the record does not fit a copy), HAAC_EINVAL.
  */
 haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets, int restore);
+
+/*
+ * Erase the copy the next store_save writes (the one without the newest
+ * valid record) unless it is blank, so that the store programs only and
+ * skips its erase: for a port whose erase stops the bus (the F405's single
+ * flash bank: about 1 s with interrupts masked), called where that costs
+ * nothing (at boot, before any frame is received). Nothing without a valid
+ * record (the other copy would keep none). The older record stops being a
+ * fallback; the newest, just checked by its CRC, stays. HAAC_OK, HAAC_EINVAL,
+ * or the HAL's error.
+ */
+haac_err_t store_prepare(store_t *s, hal_nvm_t *nvm);
 
 /* The stored value of (index, sub) in the record s found: 1, buf and *len
  * (buf: CO_OD_MAX_SIZE bytes), or 0. For the node-ID before the node is

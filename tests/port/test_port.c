@@ -1005,6 +1005,56 @@ static void test_flash_power_cut(void **state)
     finish("flash-nvm-power-cut", "a store cut at any word leaves the other copy valid and boot loads it", ok);
 }
 
+/* ------------------------- a store after boot's store_prepare: no erase */
+
+/* Three stores (copy A, B, A), a boot that prepares the store (store_prepare
+ * erases copy B, the one the next store writes), then a store at full erase
+ * time: it must program only, no erase, in a few ms instead of the ~1 s
+ * during which the F405 masks every interrupt and the bus's frames are lost. */
+static void test_store_prepared(void **state)
+{
+    store_t st;
+    uint32_t erases_b;
+    bench_ns_t t0;
+    bench_ns_t prep_ns;
+    bench_ns_t store_ns;
+    int ok = 1;
+    uint32_t v;
+
+    (void)state;
+    world(0.0, NULL); /* the image is not run: the test calls the store on flash_nvm.c, as main.c does */
+    flash_model_cut(-1, 1000u);
+    ok &= hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK;
+    memset(&st, 0, sizeof st);
+    for (v = 1u; v <= 3u; v++) {
+        cut_node_with(v);
+        ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK;
+    }
+    flash_model_cut(-1, 1u); /* erases at the data sheet's time from here */
+    st = cut_boot();
+    ok &= st.valid && st.copy == 0u && cut_has(3u);
+    erases_b = flash_erase_count(11);
+    t0 = bench_now();
+    ok &= store_prepare(&st, &port_nvm) == HAAC_OK;
+    prep_ns = bench_now() - t0;
+    ok &= flash_erase_count(11) == erases_b + 1u;
+    cut_node_with(4u);
+    t0 = bench_now();
+    ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK && st.copy == 1u;
+    store_ns = bench_now() - t0;
+    ok &= flash_erase_count(11) == erases_b + 1u && store_ns < BENCH_MS(50);
+    st = cut_boot();
+    ok &= st.valid && st.copy == 1u && cut_has(4u);
+    snprintf(observed, sizeof observed,
+             "boot with the newest record in copy A: store_prepare erased copy B in %.0f ms; the store that followed "
+             "took %.1f ms with %u erases of sector 11 and loads back from copy B: %s",
+             (double)prep_ns * 1e-6, (double)store_ns * 1e-6, (unsigned)(flash_erase_count(11) - erases_b - 1u),
+             ok ? "yes" : "NO");
+    finish("store-prepared-no-erase",
+           "after boot's store_prepare, a store programs only: no erase (no ~1 s with interrupts masked), < 50 ms",
+           ok);
+}
+
 /* ------------------------------------------- filters of the node in force */
 
 static void node_3(drive_config_t *cfg) { cfg->node_id = 3u; }
@@ -1122,6 +1172,7 @@ int main(void)
         cmocka_unit_test(test_flash_power_cut),
         cmocka_unit_test(test_node_filters),
         cmocka_unit_test(test_boot_info_console),
+        cmocka_unit_test(test_store_prepared),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");

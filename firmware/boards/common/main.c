@@ -232,6 +232,25 @@ static void report(const char *what, haac_err_t err, const char *if_failed)
     console_puts("\n");
 }
 
+/* The copy the next store writes erased now, while no frame is received:
+ * a store then programs only (~6 ms) instead of stopping every interrupt for
+ * the ~1 s erase, in which the bus's frames are lost (docs/mcu.md, "A store
+ * and the bus"). */
+static void prepare_store(void)
+{
+#if HAAC_CANOPEN
+    haac_err_t err;
+
+    if (port_drive.hal.nvm == NULL) {
+        return;
+    }
+    err = store_prepare(&port_drive.store, port_drive.hal.nvm);
+    if (err != HAAC_OK) {
+        report("store: erasing the next copy", err, "the next store erases it");
+    }
+#endif
+}
+
 /* ppm as a percentage with two decimals */
 static void put_ppm_percent(uint32_t ppm)
 {
@@ -391,6 +410,9 @@ int main(void)
     report("app", err, "control not running (outputs stay off)");
     if (err != HAAC_EINVAL) {
         latch_boot_fault();
+    }
+    if (err != HAAC_EINVAL) {
+        prepare_store(); /* before the filters: nothing is received yet */
     }
     follow_node();
     if (err != HAAC_EINVAL) {
