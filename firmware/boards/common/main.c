@@ -392,6 +392,7 @@ int main(void)
     uint32_t rst;
     uint64_t last_status_us;
     haac_err_t err;
+    int app_ok;
 
     port_outputs_init(); /* gate driver off before anything else */
     rst = port_reset_latch(port_reset_cause());
@@ -409,14 +410,13 @@ int main(void)
     (void)port_tick_init(&port_tick, &clk);
     err = app_start();
     report("app", err, "control not running (outputs stay off)");
-    if (err != HAAC_EINVAL) {
+    app_ok = err != HAAC_EINVAL; /* the drive is usable (its configuration may be refused) */
+    if (app_ok) {
         latch_boot_fault();
-    }
-    if (err != HAAC_EINVAL) {
         prepare_store(); /* before the filters: nothing is received yet */
     }
     follow_node();
-    if (err != HAAC_EINVAL) {
+    if (app_ok) {
         report_boot_info(); /* after the filters: frames are received meanwhile */
     }
 
