@@ -165,9 +165,9 @@ static haac_err_t app_start(void)
 static void report_boot_info(void)
 {
 #if HAAC_CANOPEN
-    static const char *const src_name[] = {"defaults (nothing stored)", "copy A", "copy B", "defaults (bad CRC)",
-                                           "defaults (unknown format version)", "defaults (restored)",
-                                           "defaults (a stored value was refused)"};
+    /* BootInfo's ParamSource (store_source_t) */
+    static const char *const src_name[] = {"defaults",          "copy A",   "copy B", "defaults (bad CRC)",
+                                           "defaults (version)", "restored", "defaults (refused)"};
     const store_t *st = &port_drive.store;
 #endif
 
