@@ -1005,6 +1005,56 @@ static void test_flash_power_cut(void **state)
     finish("flash-nvm-power-cut", "a store cut at any word leaves the other copy valid and boot loads it", ok);
 }
 
+/* ------------------------- a store after boot's store_prepare: no erase */
+
+/* Three stores (copy A, B, A), a boot that prepares the store (store_prepare
+ * erases copy B, the one the next store writes), then a store at full erase
+ * time: it must program only, no erase, in a few ms instead of the ~1 s
+ * during which the F405 masks every interrupt and the bus's frames are lost. */
+static void test_store_prepared(void **state)
+{
+    store_t st;
+    uint32_t erases_b;
+    bench_ns_t t0;
+    bench_ns_t prep_ns;
+    bench_ns_t store_ns;
+    int ok = 1;
+    uint32_t v;
+
+    (void)state;
+    world(0.0, NULL); /* the image is not run: the test calls the store on flash_nvm.c, as main.c does */
+    flash_model_cut(-1, 1000u);
+    ok &= hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK;
+    memset(&st, 0, sizeof st);
+    for (v = 1u; v <= 3u; v++) {
+        cut_node_with(v);
+        ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK;
+    }
+    flash_model_cut(-1, 1u); /* erases at the data sheet's time from here */
+    st = cut_boot();
+    ok &= st.valid && st.copy == 0u && cut_has(3u);
+    erases_b = flash_erase_count(11);
+    t0 = bench_now();
+    ok &= store_prepare(&st, &port_nvm) == HAAC_OK;
+    prep_ns = bench_now() - t0;
+    ok &= flash_erase_count(11) == erases_b + 1u;
+    cut_node_with(4u);
+    t0 = bench_now();
+    ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK && st.copy == 1u;
+    store_ns = bench_now() - t0;
+    ok &= flash_erase_count(11) == erases_b + 1u && store_ns < BENCH_MS(50);
+    st = cut_boot();
+    ok &= st.valid && st.copy == 1u && cut_has(4u);
+    snprintf(observed, sizeof observed,
+             "boot with the newest record in copy A: store_prepare erased copy B in %.0f ms; the store that followed "
+             "took %.1f ms with %u erases of sector 11 and loads back from copy B: %s",
+             (double)prep_ns * 1e-6, (double)store_ns * 1e-6, (unsigned)(flash_erase_count(11) - erases_b - 1u),
+             ok ? "yes" : "NO");
+    finish("store-prepared-no-erase",
+           "after boot's store_prepare, a store programs only: no erase (no ~1 s with interrupts masked), < 50 ms",
+           ok);
+}
+
 /* ------------------------------------------- filters of the node in force */
 
 static void node_3(drive_config_t *cfg) { cfg->node_id = 3u; }
@@ -1065,6 +1115,37 @@ static void test_node_filters(void **state)
            "rebooted as node 3, the drive answers node 3's Commands (Ack on its id) and its acceptance filters "
            "reject node 1's frames",
            ack1_at1 == 1u && hb3 >= 2u && ack3 == 3u && ack_other == 0u && rx == 3);
+}
+
+/* ----------------------------------------- BootInfo on the console */
+
+/* The boot report names the node, the protocol and the parameters' source,
+ * as BootInfo does on the bus: booted as node 3. */
+static void test_boot_info_console(void **state)
+{
+    const char *line;
+    char got[128] = "no boot line";
+    size_t n;
+    int ok;
+
+    (void)state;
+    world(0.0, NULL);
+    bench_config_edit(node_3);
+    bench_console_clear();
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    line = strstr(bench_console(), "boot: node ");
+    if (line != NULL) {
+        n = strcspn(line, "\r\n");
+        n = n < sizeof got - 1u ? n : sizeof got - 1u;
+        memcpy(got, line, n);
+        got[n] = '\0';
+    }
+    ok = strcmp(got, "boot: node 3, DBC, parameters: defaults (this image has no store)") == 0;
+    snprintf(observed, sizeof observed, "console: \"%s\"", got);
+    finish("boot-info-console",
+           "the boot report prints BootInfo's facts: node 3, the DBC protocol, where the parameters came from",
+           ok);
 }
 
 /* ------------------- CANopen: the stored node, its filters (CANopen bench) */
@@ -1302,6 +1383,66 @@ static void test_co_filters_follow_cob(void **state)
                q == 0x1234u);
 }
 
+/* A CANopen store (0x1010.1 "save") at node: its SDO answer's code and
+ * latency (10 s: none in 3 s). */
+static int co_store_timed(uint32_t node, bench_ns_t *latency)
+{
+    const uint8_t d[8] = {0x23u, 0x10u, 0x10u, 1u, 0x73u, 0x61u, 0x76u, 0x65u};
+    const rx_log_t *r = NULL;
+    bench_ns_t t = bench_now();
+    int code;
+
+    host_send(&host, 0x600u + node, 8u, d);
+    code = co_sdo_answer(node, t, BENCH_S(3), &r);
+    *latency = r != NULL ? r->t - t : BENCH_S(10);
+    return code;
+}
+
+/* The image prepares the next store at boot: after a reset with a record in
+ * each copy, main.c erases the older copy before its receive filters, and a
+ * store then programs only, answered in ms, not after the ~1 s erase in
+ * which the F405 masks every interrupt. */
+static void test_co_store_prepared(void **state)
+{
+    char what[400];
+    bench_ns_t lat2 = 0u;
+    bench_ns_t lat3 = 0u;
+    bench_ns_t t;
+    uint32_t e10;
+    uint32_t e10_boot;
+    uint32_t e10_store;
+    uint32_t bootups;
+    int stored;
+    int w2;
+    int w3;
+    const char *boot_line;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what); /* node 5's record in copy A, copy B erased */
+    w2 = co_store_timed(CO_NODE, &lat2);          /* to copy B, which is blank */
+    e10 = flash_erase_count(10);
+    t = bench_now();
+    bench_reset(BENCH_RESET_PIN); /* newest in B: boot erases A */
+    run_for(BENCH_MS(1500));
+    e10_boot = flash_erase_count(10) - e10;
+    bootups = co_bootups(CO_NODE, t);
+    boot_line = strstr(bench_console(), "boot: node 5, CANopen, parameters: copy B");
+    e10 = flash_erase_count(10);
+    w3 = co_store_timed(CO_NODE, &lat3); /* to copy A: prepared at boot */
+    e10_store = flash_erase_count(10) - e10;
+    snprintf(observed, sizeof observed,
+             "%s; a store to the blank copy B answered 0x%02X in %.1f ms; reset: %u erase of sector 10 at boot, "
+             "%u boot-up, console %s; the store after it (to copy A) answered 0x%02X in %.1f ms with %u erases",
+             what, w2, (double)lat2 * 1e-6, (unsigned)e10_boot, (unsigned)bootups,
+             boot_line != NULL ? "\"boot: node 5, CANopen, parameters: copy B\"" : "without the boot line", w3,
+             (double)lat3 * 1e-6, (unsigned)e10_store);
+    finish("canopen-store-prepared-at-boot",
+           "a reset after stores erases the copy the next store writes before the filters; that store (0x1010) then "
+           "programs only and answers in < 50 ms (no ~1 s with interrupts masked)",
+           stored && w2 == 0x60 && w3 == 0x60 && e10_boot == 1u && bootups == 1u && boot_line != NULL &&
+               e10_store == 0u && lat3 < BENCH_MS(50));
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -1325,12 +1466,15 @@ int main(void)
         cmocka_unit_test(test_flash_model),
         cmocka_unit_test(test_flash_power_cut),
         cmocka_unit_test(test_node_filters),
+        cmocka_unit_test(test_boot_info_console),
+        cmocka_unit_test(test_store_prepared),
     };
     /* the CANopen bench (HAAC_CANOPEN=1: the image with the stack and the store) */
     const struct CMUnitTest co_tests[] = {
         cmocka_unit_test(test_co_stored_node),
         cmocka_unit_test(test_co_filter_set),
         cmocka_unit_test(test_co_filters_follow_cob),
+        cmocka_unit_test(test_co_store_prepared),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");
