@@ -111,6 +111,9 @@ void drive_canopen_output(drive_t *d, const int32_t *torque_q16, const ctrl_resu
     }
     c->sat = (uint8_t)((flags & (CTRL_OUT_SAT(0) | CTRL_OUT_SAT(1))) != 0u ? 1u : 0u);
     update_status(d);
+    if (torque_q16 == NULL && c->started) {
+        co_node_tpdo_send(&c->node, HAAC_OD_TORQUE_DEMAND); /* an exit's zero torque: now, not at the SYNC */
+    }
 }
 
 /* ---- the 402 map ---- */
@@ -146,7 +149,8 @@ static void controlword(drive_t *d, uint16_t cw)
 }
 
 /* The abort connection option (0x6007): the master's heartbeat lost, or NMT
- * left operational, while the power stage is on. */
+ * left operational, while the power stage is on. why: the new NMT state,
+ * -node-ID of a lost heartbeat, -0x82 reset communication. */
 static void connection_lost(drive_t *d, int32_t why)
 {
     drive_canopen_t *c = co_of(d);
@@ -477,6 +481,9 @@ void drive_canopen_on_fault(drive_t *d)
     drive_canopen_output(d, NULL, NULL, 0u);
     if (!c->started) {
         return;
+    }
+    if (d->fault == DRIVE_FAULT_MASTER_LOST && d->fault_detail <= -1 && d->fault_detail >= -127) {
+        return; /* the heartbeat consumer raised this EMCY (0x8130, that node) already */
     }
     mfr[0] = (uint8_t)d->fault;
     co_put_u32(&mfr[1], (uint32_t)d->fault_detail);

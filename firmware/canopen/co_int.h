@@ -53,6 +53,8 @@ void co_sync_rx(co_node_t *n, const hal_can_frame_t *f);
 void co_pdo_enter_op(co_node_t *n);
 void co_pdo_tick(co_node_t *n, uint32_t elapsed_us);
 void co_pdo_events(co_node_t *n);
+/* Every valid TPDO that maps an object of index, now (operational only). */
+void co_pdo_send_now(co_node_t *n, uint16_t index);
 
 /* EMCY (co_emcy.c). */
 void co_emcy_tick(co_node_t *n, uint32_t elapsed_us);

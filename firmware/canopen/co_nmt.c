@@ -20,11 +20,17 @@ void co_nmt_set(co_node_t *n, co_nmt_state_t s)
 {
     co_nmt_state_t old = n->nmt;
 
+    if (s == old) {
+        return;
+    }
+    if (old == CO_NMT_OPERATIONAL && n->app.event != NULL) {
+        n->app.event(n->app.user, CO_EV_NMT, (uint32_t)s); /* still operational: its zero torque goes out */
+    }
     n->nmt = s;
-    if (s == CO_NMT_OPERATIONAL && old != CO_NMT_OPERATIONAL) {
+    if (s == CO_NMT_OPERATIONAL) {
         co_pdo_enter_op(n);
     }
-    if (s != old && n->app.event != NULL) {
+    if (old != CO_NMT_OPERATIONAL && n->app.event != NULL) {
         n->app.event(n->app.user, CO_EV_NMT, (uint32_t)s);
     }
 }

@@ -147,6 +147,13 @@ void co_node_tpdo_check(co_node_t *n)
     }
 }
 
+void co_node_tpdo_send(co_node_t *n, uint16_t index)
+{
+    if (n != NULL && n->started) {
+        co_pdo_send_now(n, index);
+    }
+}
+
 uint32_t co_node_read(co_node_t *n, uint16_t index, uint8_t sub, uint8_t *buf, uint8_t *len)
 {
     uint32_t abort;

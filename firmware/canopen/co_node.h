@@ -66,7 +66,9 @@ typedef enum {
 
 /* Events to the application. */
 typedef enum {
-    CO_EV_NMT = 1,        /* arg: the new co_nmt_state_t                         */
+    CO_EV_NMT = 1,        /* arg: the new co_nmt_state_t; on leaving operational
+                             the callback runs before the change, so that
+                             the application's last PDOs still go out    */
     CO_EV_RESET_NODE = 2, /* NMT reset node: the application resets itself and
                              the node (co_node_init, co_node_start); nothing of
                              the node is touched after the callback             */
@@ -213,5 +215,11 @@ void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits);
 /* Ask for the event-driven TPDOs that map (index, sub) to be checked now
  * (they are also checked after every frame and tick). */
 void co_node_tpdo_check(co_node_t *n);
+
+/* Send now, whatever their transmission type and inhibit time, the TPDOs
+ * that map an object of index: an output that must not wait for the next
+ * SYNC (the zero torque of an exit). Operational only; the SYNC schedule
+ * goes on as before. */
+void co_node_tpdo_send(co_node_t *n, uint16_t index);
 
 #endif /* HAAC_CO_NODE_H */

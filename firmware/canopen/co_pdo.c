@@ -417,3 +417,24 @@ void co_pdo_events(co_node_t *n)
         transmit(n, i, data);
     }
 }
+
+void co_pdo_send_now(co_node_t *n, uint16_t index)
+{
+    uint8_t i;
+    uint8_t k;
+
+    if (n->nmt != CO_NMT_OPERATIONAL) {
+        return;
+    }
+    for (i = 0u; i < CO_TPDO_COUNT; i++) {
+        co_pdo_t *p = &n->tpdo[i];
+        uint8_t data[8];
+
+        for (k = 0u; p->valid && k < p->n_mapped && p->map[k]->index != index; k++) {
+        }
+        if (p->valid && k < p->n_mapped) {
+            sample(n, p, data);
+            transmit(n, i, data);
+        }
+    }
+}

@@ -1,0 +1,362 @@
+/*
+ * test_drive_canopen.c - the drive on CANopen (firmware/app/drive_canopen.c
+ * over firmware/canopen), frames in and frames out as a master sees them,
+ * on an in-memory HAL: the exits from OPERATION ENABLED and what goes out
+ * at once (before any further SYNC or tick), and the EMCY of a lost
+ * master heartbeat.
+ */
+#include <string.h>
+#include "test_support.h"
+#include "drive.h"
+#include "co_int.h"
+
+#define NODE 5u
+#define MASTER 0x7Fu
+#define TPDO2 (0x280u + NODE)
+#define EMCY (0x080u + NODE)
+#define MAX_TX 256
+
+/* ---- the in-memory HAL (a test bench: frames into an array) ---- */
+struct hal_can {
+    hal_can_frame_t tx[MAX_TX];
+    int n;
+};
+struct hal_tick {
+    uint64_t now_us;
+    uint32_t period_us;
+};
+struct hal_accel {
+    int running;
+};
+struct hal_power {
+    int on;
+};
+
+haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
+{
+    if (can->n >= MAX_TX) {
+        return HAAC_EOVERFLOW;
+    }
+    can->tx[can->n++] = *f;
+    return HAAC_OK;
+}
+void hal_can_health(hal_can_t *can, hal_can_health_t *out)
+{
+    (void)can;
+    memset(out, 0, sizeof *out);
+    out->state = HAL_CAN_ERROR_ACTIVE;
+}
+haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
+{
+    (void)can;
+    (void)f;
+    return HAAC_EAGAIN;
+}
+haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
+{
+    t->period_us = period_us;
+    return HAAC_OK;
+}
+void hal_tick_stop(hal_tick_t *t) { t->period_us = 0u; }
+uint64_t hal_tick_now_us(hal_tick_t *t) { return t->now_us; }
+uint32_t hal_tick_overruns(hal_tick_t *t)
+{
+    (void)t;
+    return 0u;
+}
+haac_err_t hal_power_set(hal_power_t *p, int on)
+{
+    p->on = on != 0;
+    return HAAC_OK;
+}
+haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
+{
+    (void)odr_hz;
+    a->running = 1;
+    return HAAC_OK;
+}
+void hal_accel_stop(hal_accel_t *a) { a->running = 0; }
+haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
+{
+    (void)a;
+    (void)s;
+    return HAAC_EAGAIN;
+}
+haac_err_t hal_wdg_start(hal_wdg_t *w, uint32_t timeout_ms)
+{
+    (void)w;
+    (void)timeout_ms;
+    return HAAC_OK;
+}
+void hal_wdg_kick(hal_wdg_t *w) { (void)w; }
+
+static drive_t drv;
+static struct hal_can can;
+static struct hal_tick tick;
+static struct hal_accel accel;
+static struct hal_power power;
+
+/* ---- the master's side ---- */
+
+static void rx(uint32_t id, uint8_t dlc, const uint8_t *data)
+{
+    hal_can_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = id;
+    f.dlc = dlc;
+    if (dlc > 0u) {
+        memcpy(f.data, data, dlc);
+    }
+    drive_on_frame(&drv, &f);
+}
+
+static void nmt(uint8_t cs)
+{
+    uint8_t m[2] = {cs, (uint8_t)NODE};
+    rx(0x000u, 2u, m);
+}
+
+/* An expedited SDO download; the answer must be a success. */
+static void sdo_write(uint16_t index, uint8_t sub, uint32_t value, uint8_t size)
+{
+    uint8_t m[8];
+    int before = can.n;
+    int i;
+    m[0] = (uint8_t)(0x23u | ((4u - size) << 2));
+    co_put_u16(&m[1], index);
+    m[3] = sub;
+    co_put_u32(&m[4], value);
+    rx(0x600u + NODE, 8u, m);
+    for (i = before; i < can.n; i++) {
+        if (can.tx[i].id == 0x580u + NODE) {
+            if (can.tx[i].data[0] != 0x60u) {
+                fail_msg("SDO write 0x%04X:%u = 0x%X: abort 0x%08X", index, sub, (unsigned)value,
+                         (unsigned)co_get_u32(&can.tx[i].data[4]));
+            }
+            return;
+        }
+    }
+    fail_msg("no SDO answer to 0x%04X:%u", index, sub);
+}
+
+static void ticks(int n)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        tick.now_us += tick.period_us;
+        drive_on_tick(&drv);
+    }
+}
+
+static void heartbeat(void)
+{
+    uint8_t s = 0x05u;
+    rx(0x700u + MASTER, 1u, &s);
+}
+
+static int32_t int24(const uint8_t *p)
+{
+    uint32_t v = (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16);
+    return (int32_t)(v ^ 0x800000u) - 0x800000;
+}
+
+/* The last TPDO2 among frames [from, can.n): 1 and its torques, statusword. */
+static int last_tpdo2(int from, int32_t *t1, int32_t *t2, uint16_t *sw)
+{
+    int i;
+    for (i = can.n - 1; i >= from; i--) {
+        if (can.tx[i].id == TPDO2) {
+            *t1 = int24(&can.tx[i].data[0]);
+            *t2 = int24(&can.tx[i].data[3]);
+            *sw = co_get_u16(&can.tx[i].data[6]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int count_id(int from, uint32_t id, uint16_t code)
+{
+    int i, n = 0;
+    for (i = from; i < can.n; i++) {
+        n += can.tx[i].id == id && co_get_u16(can.tx[i].data) == code;
+    }
+    return n;
+}
+
+/* One period as the lockstep master runs it: the joint states (off the
+ * trajectory, so that the law has work to do), then SYNC. */
+static void step(void)
+{
+    uint8_t j;
+    for (j = 1u; j <= 2u; j++) {
+        sdo_write(0x2300u, j, (uint32_t)(int32_t)(0.3 * 65536.0 * j), 4u);
+        sdo_write(0x2301u, j, 0u, 4u);
+    }
+    rx(0x080u, 0u, NULL);
+}
+
+/* The drive operational, OPERATION ENABLED in CSP, the master's heartbeat
+ * monitored (10 ms), torques flowing. */
+static int setup(void **state)
+{
+    drive_config_t cfg;
+    drive_hal_t hal;
+    int32_t t1, t2;
+    uint16_t sw;
+    int i, from;
+    (void)state;
+    memset(&drv, 0, sizeof drv);
+    memset(&can, 0, sizeof can);
+    memset(&tick, 0, sizeof tick);
+    memset(&accel, 0, sizeof accel);
+    memset(&power, 0, sizeof power);
+    drive_config_default(&cfg, ctrl_backend_find("f32"));
+    cfg.protocol = DRIVE_PROTOCOL_CANOPEN;
+    cfg.node_id = (uint8_t)NODE;
+    cfg.sync = DRIVE_SYNC_SENSOR;
+    cfg.comm_timeout_wall_periods = 4000u;
+    memset(&hal, 0, sizeof hal);
+    hal.can = &can;
+    hal.tick = &tick;
+    hal.accel = &accel;
+    hal.power = &power;
+    assert_int_equal(drive_init(&drv, &cfg, &hal), HAAC_OK);
+    assert_int_equal(drive_protocol(&drv), DRIVE_PROTOCOL_CANOPEN);
+    sdo_write(HAAC_OD_HB_CONSUMER, 1u, (MASTER << 16) | 10u, 4u);
+    heartbeat();
+    nmt(CO_NMT_CS_START);
+    sdo_write(HAAC_OD_MODE, 0u, 8u, 1u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x06u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x07u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x0Fu, 2u);
+    for (i = 0; i < 5; i++) {
+        from = can.n;
+        step();
+        heartbeat();
+        ticks(1);
+        assert_true(last_tpdo2(from, &t1, &t2, &sw));
+    }
+    assert_int_equal(sw & 0x6Fu, 0x27u); /* OPERATION ENABLED */
+    assert_true(t1 != 0 || t2 != 0);
+    assert_true(power.on);
+    return 0;
+}
+
+/* After the exit (no SYNC, no tick since): a TPDO2 with zero torques and a
+ * statusword no longer OPERATION ENABLED went out, and the power is off. */
+static void assert_zero_now(int from, const char *exit)
+{
+    int32_t t1, t2;
+    uint16_t sw;
+    if (!last_tpdo2(from, &t1, &t2, &sw)) {
+        fail_msg("%s: no torque frame (TPDO2) at once: the zero torque waits for the next SYNC", exit);
+    }
+    if (t1 != 0 || t2 != 0 || (sw & 0x6Fu) == 0x27u) {
+        fail_msg("%s: TPDO2 torques %d, %d, statusword 0x%04X", exit, (int)t1, (int)t2, sw);
+    }
+    assert_false(power.on);
+}
+
+static void test_controlword_exits_send_zero_torque_at_once(void **state)
+{
+    static const struct {
+        uint16_t cw;
+        const char *name;
+    } exits[] = {
+        {0x06u, "shutdown (transition 8)"},
+        {0x07u, "disable operation (5)"},
+        {0x02u, "quick stop (11)"},
+        {0x00u, "disable voltage (9)"},
+    };
+    size_t i;
+    for (i = 0; i < sizeof exits / sizeof exits[0]; i++) {
+        int from;
+        if (i > 0u) {
+            setup(state);
+        }
+        from = can.n;
+        sdo_write(HAAC_OD_CONTROLWORD, 0u, exits[i].cw, 2u);
+        assert_zero_now(from, exits[i].name);
+    }
+}
+
+static void test_nmt_exits_send_zero_torque_at_once(void **state)
+{
+    static const struct {
+        uint8_t cs;
+        const char *name;
+    } exits[] = {
+        {CO_NMT_CS_STOP, "NMT stop"},
+        {CO_NMT_CS_PRE_OP, "NMT enter pre-operational"},
+        {CO_NMT_CS_RESET_COMM, "NMT reset communication"},
+    };
+    size_t i;
+    for (i = 0; i < sizeof exits / sizeof exits[0]; i++) {
+        int from;
+        if (i > 0u) {
+            setup(state);
+        }
+        from = can.n;
+        nmt(exits[i].cs);
+        assert_zero_now(from, exits[i].name);
+        assert_int_equal(drv.state, DRIVE_FAULT); /* 0x6007 = 1: fault */
+    }
+}
+
+static void test_fault_sends_zero_torque_at_once(void **state)
+{
+    int from = can.n;
+    (void)state;
+    drive_fault(&drv, DRIVE_FAULT_HARD, 1);
+    assert_zero_now(from, "drive fault");
+    assert_int_equal(count_id(from, EMCY, 0x6000u), 1);
+}
+
+/* The master's heartbeat stops: the zero torque within the tick that saw
+ * the timeout, and one EMCY 0x8130 with one entry in 0x1003. */
+static void test_lost_heartbeat_zero_torque_at_once_and_one_emcy(void **state)
+{
+    uint8_t buf[CO_OD_MAX_SIZE], len;
+    int from, i;
+    uint32_t entries;
+    (void)state;
+    sdo_write(HAAC_OD_ERROR_FIELD, 0u, 0u, 1u); /* an empty history */
+    from = can.n;
+    for (i = 0; i < 20 && drv.state != DRIVE_FAULT; i++) {
+        ticks(1);
+    }
+    assert_int_equal(drv.state, DRIVE_FAULT);
+    assert_int_equal(drv.fault, DRIVE_FAULT_MASTER_LOST);
+    assert_zero_now(from, "heartbeat lost");
+    assert_int_equal(count_id(from, EMCY, CO_EMCY_HEARTBEAT), 1);
+    assert_int_equal(co_node_read(&drv.co.node, HAAC_OD_ERROR_FIELD, 0u, buf, &len), 0u);
+    entries = buf[0];
+    assert_int_equal(entries, 1u);
+    assert_int_equal(co_node_read(&drv.co.node, HAAC_OD_ERROR_FIELD, 1u, buf, &len), 0u);
+    assert_int_equal(co_get_u32(buf) & 0xFFFFu, CO_EMCY_HEARTBEAT);
+    assert_int_equal(drv.co.node.ram.error_code, CO_EMCY_HEARTBEAT); /* 0x603F */
+    assert_int_equal(drv.co.node.ram.error_register & CO_ERR_REG_COMM, CO_ERR_REG_COMM);
+}
+
+/* An NMT stop while enabled is a fault by 0x6007 too: its EMCY is the
+ * drive's (the heartbeat consumer saw nothing), exactly one. */
+static void test_nmt_stop_raises_one_emcy(void **state)
+{
+    int from = can.n;
+    (void)state;
+    nmt(CO_NMT_CS_STOP);
+    assert_int_equal(count_id(from, EMCY, CO_EMCY_HEARTBEAT), 1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_controlword_exits_send_zero_torque_at_once, setup),
+        cmocka_unit_test_setup(test_nmt_exits_send_zero_torque_at_once, setup),
+        cmocka_unit_test_setup(test_fault_sends_zero_torque_at_once, setup),
+        cmocka_unit_test_setup(test_lost_heartbeat_zero_torque_at_once_and_one_emcy, setup),
+        cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
