@@ -88,9 +88,10 @@ def test_csp_case3_torques_equal_the_dbc_run_to_the_bit(iface, tmp_path):
 
 
 def test_lost_master_heartbeat_faults_and_needs_a_fault_reset(iface, tmp_path):
-    """Stop the master's heartbeat while the drive runs: EMCY 0x8130, fault
-    reaction, FAULT with zero torque; the heartbeat coming back does not
-    clear it, an explicit fault reset (controlword bit 7) does."""
+    """Stop the master's heartbeat (and the SYNC) while the drive runs: one
+    EMCY 0x8130 (one entry in 0x1003), fault reaction, the zero torque at once
+    (no SYNC comes after the master is gone), FAULT; the heartbeat coming back
+    does not clear it, an explicit fault reset (controlword bit 7) does."""
     sc = Scenario(duration_s=0.1)
     master, fw = start(iface, tmp_path, "hb")
     try:
@@ -102,21 +103,24 @@ def test_lost_master_heartbeat_faults_and_needs_a_fault_reset(iface, tmp_path):
         master.node.state = "OPERATION ENABLED"  # run_canopen ended with disable operation
         for _ in range(20):
             t1, t2, sw = master.step((1.0, 0.1), (0.0, 0.0))
-        assert sw & 0x6F == 0x27
+        assert sw & 0x6F == 0x27 and (t1, t2) != (0, 0)
+        master.node.sdo[0x1003][0].raw = 0  # an empty error history
+        master.emergencies()
         master.stop_heartbeat()
         t_stop = time.monotonic()
-        fault_seen = None
-        while time.monotonic() - t_stop < 5.0:
-            t1, t2, sw = master.step((1.0, 0.1), (0.0, 0.0))
-            if sw & 0x4F == 0x08:
-                fault_seen = time.monotonic() - t_stop
-                break
-        assert fault_seen is not None, f"no FAULT after the heartbeat stopped (statusword 0x{sw:04X})"
-        assert (t1, t2) == (0, 0)
+        out = master.wait_torque(timeout_s=5.0)
+        assert out is not None, "no torque frame after the heartbeat stopped: the zero torque waits for a SYNC"
+        fault_seen = time.monotonic() - t_stop
+        t1, t2, sw = out
+        assert (t1, t2) == (0, 0) and sw & 0x4F in (0x0F, 0x08), f"{out}"  # FAULT REACTION ACTIVE or FAULT
+        time.sleep(0.1)
         codes = [c for c, _, _ in master.emergencies()]
-        assert 0x8130 in codes
-        assert master.node.sdo[0x603F].raw in (0x8130,)
-        print(f"heartbeat lost: FAULT {fault_seen * 1e3:.0f} ms after the last heartbeat; EMCY {codes}")
+        assert codes == [0x8130]
+        assert master.node.sdo[0x1003][0].raw == 1
+        assert master.node.sdo[0x1003][1].raw & 0xFFFF == 0x8130
+        assert master.node.sdo[0x603F].raw == 0x8130
+        assert master.statusword() & 0x4F == 0x08
+        print(f"heartbeat lost: zero torque {fault_seen * 1e3:.0f} ms after the heartbeat stopped; EMCY {codes}")
         master.start_heartbeat(period_s=0.05, consumer_ms=300)
         time.sleep(0.3)
         t1, t2, sw = master.step((1.0, 0.1), (0.0, 0.0))

@@ -271,6 +271,14 @@ class CanopenMaster:
         self.k += 1
         return decode_torque_pdo(data)
 
+    def wait_torque(self, timeout_s=5.0):
+        """The drive's next TPDO2 without sending a SYNC (an exit's zero
+        torque goes out at once) as (raw1, raw2, statusword), or None."""
+        try:
+            return decode_torque_pdo(self._tpdo2.get(timeout=timeout_s))
+        except queue.Empty:
+            return None
+
     def emergencies(self):
         """EMCY frames received so far, as (code, register, manufacturer bytes)."""
         out = []
