@@ -92,6 +92,32 @@ fuzz-smoke: fuzz-canopen-smoke
 fuzz-canopen-corpus:
 	$(Q)python3 tests/fuzz/gen_corpus_canopen.py $(CO_FUZZ_CORPUS_SEED)
 
+# Line/branch coverage of the stack by the committed corpus (and the
+# generated one in $(CO_FUZZ_OUT)/corpus-canopen if any): clang source-based
+# coverage, no sanitizers, the replay main (tests/fuzz/replay_main.c). The
+# 402 state machine (co402.c) is the application's, not a receive path of the
+# stack: left out (tests/unit/test_canopen402.c checks every cell of it).
+#   make fuzz-canopen-coverage   $(CO_FUZZ_COV_OUT)/report.txt, functions.txt
+CO_FUZZ_COV_OUT := $(BUILD)/fuzz-cov-canopen
+CO_FUZZ_COV_SRC := $(addprefix $(CANOPEN_DIR)/,$(CANOPEN_SRC)) $(addprefix firmware/proto/,$(CANOPEN_GEN_SRC)) \
+                   tests/fuzz/fuzz_canopen.c tests/fuzz/replay_main.c
+.PHONY: fuzz-canopen-coverage
+fuzz-canopen-coverage:
+	@rm -rf $(CO_FUZZ_COV_OUT) && mkdir -p $(CO_FUZZ_COV_OUT)/o
+	$(Q)cd $(CO_FUZZ_COV_OUT)/o && $(FUZZ_CC) $(FUZZ_COV_CFLAGS) $(addprefix -I$(CURDIR)/,$(subst -I,,$(FW_INC))) \
+	    -c $(addprefix $(CURDIR)/,$(CO_FUZZ_COV_SRC))
+	$(Q)$(FUZZ_CC) -fprofile-instr-generate -o $(CO_FUZZ_COV_OUT)/replay $(CO_FUZZ_COV_OUT)/o/*.o
+	$(Q)LLVM_PROFILE_FILE=$(CO_FUZZ_COV_OUT)/replay.profraw $(CO_FUZZ_COV_OUT)/replay $(CO_FUZZ_CORPUS_SEED) \
+	    $(wildcard $(CO_FUZZ_OUT)/corpus-canopen) >/dev/null 2>$(CO_FUZZ_COV_OUT)/replay.log || \
+	    { tail -20 $(CO_FUZZ_COV_OUT)/replay.log; exit 1; }
+	$(Q)$(LLVM_PROFDATA) merge -sparse $(CO_FUZZ_COV_OUT)/replay.profraw -o $(CO_FUZZ_COV_OUT)/replay.profdata
+	$(Q)$(LLVM_COV) report $(CO_FUZZ_COV_OUT)/replay -instr-profile=$(CO_FUZZ_COV_OUT)/replay.profdata \
+	    -ignore-filename-regex='tests/fuzz/|co402' > $(CO_FUZZ_COV_OUT)/report.txt
+	$(Q)$(LLVM_COV) report $(CO_FUZZ_COV_OUT)/replay -instr-profile=$(CO_FUZZ_COV_OUT)/replay.profdata \
+	    -show-functions $(addprefix $(CURDIR)/$(CANOPEN_DIR)/,$(CANOPEN_SRC)) > $(CO_FUZZ_COV_OUT)/functions.txt
+	@sed -e 's|$(CURDIR)/||' $(CO_FUZZ_COV_OUT)/report.txt | cut -c1-200
+	@echo "fuzz-canopen-coverage: $(words $(wildcard $(CO_FUZZ_CORPUS_SEED)/* $(CO_FUZZ_OUT)/corpus-canopen/*)) inputs, $(CO_FUZZ_COV_OUT)/report.txt, functions.txt"
+
 # ---- what the stack adds to a Cortex-M4F image (docs/canopen.md, "Sizes") ----
 #   make canopen-size   the stack, its dictionary and the store compiled with the
 #                       stm32f4 image's flags: flash per object file, RAM of the

@@ -2,7 +2,8 @@
  * fuzz_canopen.c - libFuzzer harness over the CANopen stack's receive paths
  * (firmware/canopen: NMT, SDO server, RPDO, SYNC, heartbeat consumer) with
  * the generated dictionary, behind an application that records what the
- * node sends. The drive on CANopen is fuzzed through the drive's own
+ * node sends and reacts to the node's events as the drive does (an exit's
+ * TPDOs at once, reset communication). The drive on CANopen is fuzzed through the drive's own
  * harness (fuzz_drive.c, protocol bit); this one reaches the stack's corners
  * faster and checks the stack's own invariants after every event:
  *
@@ -104,7 +105,29 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
     return 0;
 }
 
-static const co_app_t app = {NULL, app_send, app_read, app_write, NULL, NULL};
+static void app_sync(void *user, uint32_t cycles, uint8_t counter)
+{
+    (void)user;
+    (void)counter;
+    CHECK(g_node.nmt == CO_NMT_OPERATIONAL && cycles >= 1u && cycles <= 240u, "SYNC to the application: %u cycles",
+          (unsigned)cycles);
+}
+
+/* As the drive reacts: leaving operational or the master's heartbeat lost
+ * sends the torque demand's TPDOs at once; reset communication reloads the
+ * communication area. */
+static void app_event(void *user, co_event_t ev, uint32_t arg)
+{
+    (void)user;
+    if ((ev == CO_EV_NMT && arg != (uint32_t)CO_NMT_OPERATIONAL) || ev == CO_EV_HB_LOST) {
+        co_node_tpdo_send(&g_node, HAAC_OD_TORQUE_DEMAND);
+    } else if (ev == CO_EV_RESET_COMM) {
+        co_node_tpdo_send(&g_node, HAAC_OD_TORQUE_DEMAND);
+        haac_od_defaults(&g_node.ram, g_node.node_id, HAAC_OD_AREA_COMM);
+    }
+}
+
+static const co_app_t app = {NULL, app_send, app_read, app_write, app_sync, app_event};
 
 static const uint32_t known_abort[] = {
     CO_ABORT_TOGGLE, CO_ABORT_TIMEOUT, CO_ABORT_COMMAND, CO_ABORT_ACCESS, CO_ABORT_WRITE_ONLY,
