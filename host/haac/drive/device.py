@@ -15,7 +15,7 @@ import collections
 import re
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import TracebackType
 from typing import Any
 
@@ -24,7 +24,7 @@ from cantools.database.can import Database, Message
 
 from haac.proto import frames
 from haac.errors import HaacError
-from haac.proto import layout
+from haac.proto import layout, telemetry_table
 from haac.proto.codec import decode, load_db
 from haac.proto.frames import PRESETS
 
@@ -97,7 +97,7 @@ class Torque:
 
 @dataclass(frozen=True)
 class Telemetry:
-    """One step's telemetry (TelemS, TelemPhatA/B, TelemKappa2, TelemStatus), decoded.
+    """One step's telemetry: the frames of haac.proto.telemetry_table.FRAMES, decoded.
 
     Attributes
     ----------
@@ -115,6 +115,9 @@ class Telemetry:
         CTRL_OUT_* flags of firmware/core/ctrl.h.
     rx_bad_count : int
         Frames the drive dropped by validation since boot (wraps at 65536).
+    signals : Mapping of str to float
+        Every signal of every frame of the step by its haac.dbc name (the physical value; 0 for a
+        frame that did not arrive): also those of a frame the table gained after this class.
     """
 
     seq: int
@@ -127,6 +130,7 @@ class Telemetry:
     numeric: str
     ctrl_flags: int
     rx_bad_count: int
+    signals: Mapping[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -200,7 +204,9 @@ class Drive:
         self._telemetry: collections.deque[Telemetry] = collections.deque(maxlen=_QUEUE_MAX)
         self._torques: collections.deque[Torque] = collections.deque(maxlen=_QUEUE_MAX)
         self._accel: collections.deque[AccelSample] = collections.deque(maxlen=_QUEUE_MAX)
-        self._partial: dict[str, tuple[float, float]] = {}
+        # the frames of one telemetry step, in send order (the table's); the last one closes it
+        self._telem = tuple(name for name, _, _ in telemetry_table.FRAMES if name in self._msgs)
+        self._partial: dict[str, float] = {}
         self._accel_next: int | None = None
         self._ack: dict[str, Any] | None = None
 
@@ -275,20 +281,12 @@ class Drive:
             self._torques.append(Torque(seq, (t1, t2), self._name("Torque", "State", st), (bool(s1), bool(s2)),
                                         bool(cf)))
             return True
-        if name in ("TelemS", "TelemPhatA", "TelemPhatB", "TelemKappa2"):
-            self._partial[name] = frames.decode_pair(data)
-            return True
         v = decode(m, data)
-        if name == "TelemStatus":
-            p = self._partial
-            zero = (0.0, 0.0)
-            pa, pb = p.get("TelemPhatA", zero), p.get("TelemPhatB", zero)
-            self._telemetry.append(Telemetry(
-                int(v["Seq"]), p.get("TelemS", zero), (pa[0], pa[1], pb[0], pb[1]), p.get("TelemKappa2", zero),
-                self._name(name, "State", int(v["State"])), self._name("DriveFault", "FaultCode", int(v["FaultCode"])),
-                self._name(name, "Controller", int(v["Controller"])), self._name(name, "Numeric", int(v["Numeric"])),
-                int(v["CtrlFlags"]), int(v["RxBadCount"])))
-            self._partial = {}
+        if name in self._telem:
+            self._partial.update(v)
+            if name == self._telem[-1]:
+                self._telemetry.append(self._telemetry_record(self._partial))
+                self._partial = {}
         elif name == "AccelBatch":
             raw = decode(m, data, scaling=False)
             samples = []
@@ -616,6 +614,24 @@ class Drive:
             The acceleration, g (the DBC's range of AccelIn.Accel).
         """
         self._send("AccelIn", self._encode("AccelIn", Seq=index & 0xFFFF, Accel=accel_g))
+
+    def _telemetry_record(self, got: Mapping[str, float]) -> Telemetry:
+        """A step's record from its signals: every signal of the table's frames (0 if missing)."""
+        owner = {sg.name: f for f in self._telem for sg in self._msgs[f].signals}
+        sig = {name: float(got.get(name, 0.0)) for name in owner}
+        g = sig.get
+
+        def choice(signal: str, table: str | None = None) -> str:  # a value table's name
+            message = table or owner.get(signal)
+            value = int(g(signal, 0.0))
+            return self._name(message, signal, value) if message is not None else str(value)
+
+        return Telemetry(
+            seq=int(g("Seq", 0)), s=(g("S1", 0.0), g("S2", 0.0)),
+            p_hat=(g("Phat1", 0.0), g("Phat2", 0.0), g("Phat3", 0.0), g("Phat4", 0.0)),
+            kappa2=(g("Kappa2_1", 0.0), g("Kappa2_2", 0.0)), state=choice("State"),
+            fault=choice("FaultCode", "DriveFault"), controller=choice("Controller"), numeric=choice("Numeric"),
+            ctrl_flags=int(g("CtrlFlags", 0)), rx_bad_count=int(g("RxBadCount", 0)), signals=sig)
 
     def _drain(self, queue: collections.deque[Any], timeout_s: float) -> Iterator[Any]:
         while True:
