@@ -43,7 +43,7 @@ from haac.proto import frames
 from haac.errors import HaacError
 from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
-from haac.run.runner import COLUMNS, PAPER_TRAJ, TELEMETRY_COLUMNS, desired
+from haac.run.runner import COLUMNS, PAPER_TRAJ, TELEMETRY_COLUMNS, Measurement, desired
 from haac.proto.frames import CONTROLLERS, PRESETS
 
 EDS_RESOURCE = resources.files("haac.proto") / "haac_drive.eds"
@@ -310,16 +310,10 @@ def run_canopen(sc, master, progress=True, step_timeout_s=2.0):
     rows = []
     no_telemetry = (0.0,) * len(TELEMETRY_COLUMNS)
     bar = Progress(n, f"{sc.label()} canopen", enabled=progress)
-    prev = (plant.q[0], plant.q[1], plant.qd[0], plant.qd[1])
+    measure = Measurement(plant, sc.delay).read
     t0 = time.perf_counter()
     for k in range(n):
-        q1, q2 = plant.q
-        v1, v2 = plant.qd
-        if sc.delay:
-            m = prev
-            prev = (q1, q2, v1, v2)
-        else:
-            m = (q1, q2, v1, v2)
+        (q1, q2, v1, v2), m = measure()
         t = k * h
         d1, d2 = desired(t)
         t1, t2, sw = master.step((m[0], m[1]), (m[2], m[3]), (d1, d2), timeout_s=step_timeout_s)

@@ -59,6 +59,37 @@ def desired(t):
     return math.sin(TWO_PI * t), math.cos(TWO_PI * t)
 
 
+class Measurement:
+    """The plant's joint states as the sensors report them each step: now, or with the
+    scenario's one-period measurement delay those of the step before (the first step reports
+    the initial state). Both HIL protocols and the Python loop read it; run.fast has its twin.
+
+    Parameters
+    ----------
+    plant : haac.plant.arm2.Arm2Plant
+        The plant, read at every `read`.
+    delay : bool
+        One period of measurement delay (Scenario.delay).
+    """
+
+    __slots__ = ("_plant", "_delay", "_prev")
+
+    def __init__(self, plant, delay):
+        self._plant = plant
+        self._delay = bool(delay)
+        self._prev = (plant.q[0], plant.q[1], plant.qd[0], plant.qd[1])
+
+    def read(self):
+        """``(now, measured)``: (q1, q2, qdot1, qdot2) of the plant now, and what is reported."""
+        q1, q2 = self._plant.q
+        v1, v2 = self._plant.qd
+        now = (q1, q2, v1, v2)
+        if not self._delay:
+            return now, now
+        m, self._prev = self._prev, now
+        return now, m
+
+
 class SensorNoise:
     """White Gaussian noise on the measured (q1, q2, qdot1, qdot2), in blocks of CHUNK steps
     from the scenario's seed, so that both loops add the same numbers."""
@@ -240,7 +271,7 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
     dec_t = frames.decode_torque
     dec_p = frames.decode_pair
     bar = Progress(n, f"{sc.label()}", enabled=progress)
-    prev = (plant.q[0], plant.q[1], plant.qd[0], plant.qd[1])
+    measure = Measurement(plant, sc.delay).read
     tele = [0.0] * len(TELEMETRY_COLUMNS)
     tel_words = telemetry_words()
     t0 = time.perf_counter()
@@ -262,13 +293,7 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
             t_start = time.perf_counter()
             lateness[k] = t_start - target
             deadline = target + h
-        q1, q2 = plant.q
-        v1, v2 = plant.qd
-        if sc.delay:
-            m = prev
-            prev = (q1, q2, v1, v2)
-        else:
-            m = (q1, q2, v1, v2)
+        (q1, q2, v1, v2), m = measure()
         if noise is not None:
             if k % CHUNK == 0:
                 nz = noise.block(min(CHUNK, n - k)).tolist()
