@@ -16,7 +16,9 @@
  *   - every RAM entry with limits holds a value within them; the error
  *     register's generic bit is set exactly when another bit is;
  *   - a valid PDO's mapping resolves to mappable RAM objects of its
- *     direction and at most 8 bytes.
+ *     direction and at most 8 bytes;
+ *   - the receive filters' list (co_node_rx_ids) holds the SYNC COB-ID
+ *     and every valid RPDO's.
  *
  * Input: byte 0 node-ID (1 + b % 127), byte 1 bit 0 start operational,
  * then operations (op = byte % OP_COUNT) with their arguments (missing
@@ -196,6 +198,21 @@ static void check(co_nmt_state_t nmt_before, int sdo_request)
             const co_od_limit_t *l = &n->od.def->limits[e->limit];
             CHECK(v >= l->min && v <= l->max, "0x%04X:%u = %lld outside [%lld, %lld]", e->index, e->sub,
                   (long long)v, (long long)l->min, (long long)l->max);
+        }
+    }
+    { /* the receive filters' list holds SYNC and every valid RPDO's identifier */
+        uint16_t ids[CO_RX_IDS_MAX];
+        uint32_t k, count = co_node_rx_ids(n, ids, CO_RX_IDS_MAX);
+        for (i = 0; i < 1u + CO_RPDO_COUNT; i++) {
+            uint32_t want = (i == 0u ? n->ram.sync_cob_id : n->ram.rpdo_comm[i - 1u].cob_id) & CO_COB_ID_MASK;
+            int found = 0;
+            if (i > 0u && !n->rpdo[i - 1u].valid) {
+                continue;
+            }
+            for (k = 0; k < count; k++) {
+                found |= ids[k] == want;
+            }
+            CHECK(found, "receive filter list (%u ids) without 0x%03X", (unsigned)count, (unsigned)want);
         }
     }
     CHECK(((n->ram.error_register & 0xFEu) != 0u) == ((n->ram.error_register & 1u) != 0u),
