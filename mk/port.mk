@@ -94,6 +94,12 @@ $$($(1)_POUT)/fw/board/%.o: $$(call board_dir,$$($(1)_PT))/%.c
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PINC) $$($(1)_PDEFS) \
 		$$(if $$(filter main.c,$$(<F)),-Wno-missing-prototypes) \
 		$$(if $$(filter config.c,$$(<F)),-Dport_config_load=board_config_load) -c $$< -o $$@
+$$($(1)_POUT)/fw/board/%.o: $(BOARD_COMMON_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC bench $$@")
+	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PINC) $$($(1)_PDEFS) \
+		$$(if $$(filter main.c,$$(<F)),-Wno-missing-prototypes) \
+		$$(if $$(filter config.c,$$(<F)),-Dport_config_load=board_config_load) -c $$< -o $$@
 $$($(1)_POUT)/fw.o: $$($(1)_FW_OBJ) $(PORT_DIR)/fw.ld
 	@$$(if $$(Q),echo "  LD -r bench $$@")
 	$$(Q)ld -r -T $(PORT_DIR)/fw.ld -o $$@.r $$($(1)_FW_OBJ)
@@ -125,7 +131,7 @@ PORT_QEMU_TARGET := $(firstword $(foreach t,$(PORT_TARGETS),$(if $(filter 1,$($(
 
 port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
 	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
-		"$(PORT_QEMU_TARGET)-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
+		"$(PORT_QEMU_TARGET)-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_TARGET) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
 		"images=$(PYTHON3) $(PORT_DIR)/check_barriers.py --objdump $(TCROSS)objdump \
 		$(foreach t,$(PORT_BXCAN_TARGETS),$(t)=$(BUILD)/$(t)/drivers/stm32/bxcan.o)" \
 		"fault-entry=$(PYTHON3) $(PORT_DIR)/check_fault_entry.py --objdump $(TCROSS)objdump \
@@ -134,8 +140,8 @@ port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
 -include $(shell find $(PORT_OUT) -name '*.d' 2>/dev/null)
 
 # ---- the stack-overflow scenario on the emulated MCU ----
-# The F405 image with tests/port/qemu_overflow.c for config.c, booted on
-# QEMU's netduinoplus2 (mk/port-qemu-overflow.sh).
+# The image of PORT_QEMU_TARGET (stm32f405-f32) with tests/port/qemu_overflow.c
+# for config.c, booted on its BOOT_MACHINE (mk/port-qemu-overflow.sh).
 PORT_QEMU_OUT := $(PORT_OUT)/qemu-overflow
 PT_Q := $(PORT_QEMU_TARGET)
 PORT_QEMU_IMG_OBJ := $(filter-out %/board/config.o,$($(PT_Q)_IMG_OBJ)) $(PORT_QEMU_OUT)/qemu_overflow.o

@@ -1,5 +1,6 @@
 /*
- * main.c - the drive image: bring-up, boot report, main loop.
+ * main.c - the drive image of every board on the STM32 drivers (the board's
+ * facts: board.h): bring-up, boot report, main loop.
  *
  * Contexts (irq.h for the priorities):
  *   TIM2 tick ISR   port_app_tick(): drain the CAN RX ring into the
@@ -159,6 +160,37 @@ static haac_err_t app_start(void)
     return drive_init(&port_drive, &cfg, &port_drive_hal);
 }
 
+/* What BootInfo tells the host, on the console too: the node, the protocol
+ * and where the parameters came from (the store's copies, docs/canopen.md). */
+static void report_boot_info(void)
+{
+#if HAAC_CANOPEN
+    /* BootInfo's ParamSource (store_source_t) */
+    static const char *const src_name[] = {"defaults",          "copy A",   "copy B", "defaults (bad CRC)",
+                                           "defaults (version)", "restored", "defaults (refused)"};
+    const store_t *st = &port_drive.store;
+#endif
+
+    console_puts("boot: node ");
+    console_put_u32(drive_node_id(&port_drive));
+    console_puts(drive_protocol(&port_drive) == DRIVE_PROTOCOL_CANOPEN ? ", CANopen" : ", DBC");
+    console_puts(", parameters: ");
+#if HAAC_CANOPEN
+    if (port_drive.hal.nvm == NULL) {
+        console_puts("defaults (no store)");
+    } else {
+        console_puts((unsigned)st->source < sizeof src_name / sizeof src_name[0] ? src_name[st->source] : "?");
+        if (st->valid) {
+            console_puts(", record ");
+            console_put_u32(st->seq);
+        }
+    }
+#else
+    console_puts("defaults (this image has no store)");
+#endif
+    console_puts("\n");
+}
+
 static void app_status(void)
 {
     static const char *const state_name[] = {"BOOT", "IDLE", "RUN", "FAULT"};
@@ -199,6 +231,25 @@ static void report(const char *what, haac_err_t err, const char *if_failed)
         console_puts(if_failed);
     }
     console_puts("\n");
+}
+
+/* The copy the next store writes erased now, while no frame is received:
+ * a store then programs only (~6 ms) instead of stopping every interrupt for
+ * the ~1 s erase, in which the bus's frames are lost (docs/mcu.md, "A store
+ * and the bus"). */
+static void prepare_store(void)
+{
+#if HAAC_CANOPEN
+    haac_err_t err;
+
+    if (port_drive.hal.nvm == NULL) {
+        return;
+    }
+    err = store_prepare(&port_drive.store, port_drive.hal.nvm);
+    if (err != HAAC_OK) {
+        report("store: erasing the next copy", err, "the next store erases it");
+    }
+#endif
 }
 
 /* ppm as a percentage with two decimals */
@@ -270,13 +321,13 @@ static void report_boot(const port_clocks_t *clk, uint32_t rst)
     }
     console_puts("\nreset:");
     if (rst == 0u) console_puts(" (no flag)");
-    if (rst & RCC_CSR_IWDGRSTF) console_puts(" watchdog");
-    if (rst & RCC_CSR_WWDGRSTF) console_puts(" window-watchdog");
-    if (rst & RCC_CSR_SFTRSTF) console_puts(" software");
-    if (rst & RCC_CSR_PORRSTF) console_puts(" power-on");
-    if (rst & RCC_CSR_PINRSTF) console_puts(" pin");
-    if (rst & RCC_CSR_BORRSTF) console_puts(" brown-out");
-    if (rst & RCC_CSR_LPWRRSTF) console_puts(" low-power");
+    if (rst & PORT_RESET_WATCHDOG) console_puts(" watchdog");
+    if (rst & PORT_RESET_WINDOW_WATCHDOG) console_puts(" window-watchdog");
+    if (rst & PORT_RESET_SOFTWARE) console_puts(" software");
+    if (rst & PORT_RESET_POWER_ON) console_puts(" power-on");
+    if (rst & PORT_RESET_PIN) console_puts(" pin");
+    if (rst & PORT_RESET_BROWN_OUT) console_puts(" brown-out");
+    if (rst & PORT_RESET_LOW_POWER) console_puts(" low-power");
     console_puts("\n");
     if (fr != NULL) {
         console_puts("previous fault: exception ");
@@ -341,9 +392,10 @@ int main(void)
     uint32_t rst;
     uint64_t last_status_us;
     haac_err_t err;
+    int app_ok;
 
     port_outputs_init(); /* gate driver off before anything else */
-    rst = port_reset_flags();
+    rst = port_reset_latch(port_reset_cause());
     port_clock_init(&clk);
     port_cycles_init();
     console_init(&clk, BOARD_CONSOLE_BAUD);
@@ -358,10 +410,15 @@ int main(void)
     (void)port_tick_init(&port_tick, &clk);
     err = app_start();
     report("app", err, "control not running (outputs stay off)");
-    if (err != HAAC_EINVAL) {
+    app_ok = err != HAAC_EINVAL; /* the drive is usable (its configuration may be refused) */
+    if (app_ok) {
         latch_boot_fault();
+        prepare_store(); /* before the filters: nothing is received yet */
     }
     follow_node();
+    if (app_ok) {
+        report_boot_info(); /* after the filters: frames are received meanwhile */
+    }
 
     console_puts("main loop\n");
     last_status_us = hal_tick_now_us(&port_tick);
