@@ -2,7 +2,8 @@
  * fuzz_canopen.c - libFuzzer harness over the CANopen stack's receive paths
  * (firmware/canopen: NMT, SDO server, RPDO, SYNC, heartbeat consumer) with
  * the generated dictionary, behind an application that records what the
- * node sends. The drive on CANopen is fuzzed through the drive's own
+ * node sends and reacts to the node's events as the drive does (an exit's
+ * TPDOs at once, reset communication). The drive on CANopen is fuzzed through the drive's own
  * harness (fuzz_drive.c, protocol bit); this one reaches the stack's corners
  * faster and checks the stack's own invariants after every event:
  *
@@ -15,7 +16,9 @@
  *   - every RAM entry with limits holds a value within them; the error
  *     register's generic bit is set exactly when another bit is;
  *   - a valid PDO's mapping resolves to mappable RAM objects of its
- *     direction and at most 8 bytes.
+ *     direction and at most 8 bytes;
+ *   - the receive filters' list (co_node_rx_ids) holds the SYNC COB-ID
+ *     and every valid RPDO's.
  *
  * Input: byte 0 node-ID (1 + b % 127), byte 1 bit 0 start operational,
  * then operations (op = byte % OP_COUNT) with their arguments (missing
@@ -104,7 +107,29 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
     return 0;
 }
 
-static const co_app_t app = {NULL, app_send, app_read, app_write, NULL, NULL};
+static void app_sync(void *user, uint32_t cycles, uint8_t counter)
+{
+    (void)user;
+    (void)counter;
+    CHECK(g_node.nmt == CO_NMT_OPERATIONAL && cycles >= 1u && cycles <= 240u, "SYNC to the application: %u cycles",
+          (unsigned)cycles);
+}
+
+/* As the drive reacts: leaving operational or the master's heartbeat lost
+ * sends the torque demand's TPDOs at once; reset communication reloads the
+ * communication area. */
+static void app_event(void *user, co_event_t ev, uint32_t arg)
+{
+    (void)user;
+    if ((ev == CO_EV_NMT && arg != (uint32_t)CO_NMT_OPERATIONAL) || ev == CO_EV_HB_LOST) {
+        co_node_tpdo_send(&g_node, HAAC_OD_TORQUE_DEMAND);
+    } else if (ev == CO_EV_RESET_COMM) {
+        co_node_tpdo_send(&g_node, HAAC_OD_TORQUE_DEMAND);
+        haac_od_defaults(&g_node.ram, g_node.node_id, HAAC_OD_AREA_COMM);
+    }
+}
+
+static const co_app_t app = {NULL, app_send, app_read, app_write, app_sync, app_event};
 
 static const uint32_t known_abort[] = {
     CO_ABORT_TOGGLE, CO_ABORT_TIMEOUT, CO_ABORT_COMMAND, CO_ABORT_ACCESS, CO_ABORT_WRITE_ONLY,
@@ -173,6 +198,21 @@ static void check(co_nmt_state_t nmt_before, int sdo_request)
             const co_od_limit_t *l = &n->od.def->limits[e->limit];
             CHECK(v >= l->min && v <= l->max, "0x%04X:%u = %lld outside [%lld, %lld]", e->index, e->sub,
                   (long long)v, (long long)l->min, (long long)l->max);
+        }
+    }
+    { /* the receive filters' list holds SYNC and every valid RPDO's identifier */
+        uint16_t ids[CO_RX_IDS_MAX];
+        uint32_t k, count = co_node_rx_ids(n, ids, CO_RX_IDS_MAX);
+        for (i = 0; i < 1u + CO_RPDO_COUNT; i++) {
+            uint32_t want = (i == 0u ? n->ram.sync_cob_id : n->ram.rpdo_comm[i - 1u].cob_id) & CO_COB_ID_MASK;
+            int found = 0;
+            if (i > 0u && !n->rpdo[i - 1u].valid) {
+                continue;
+            }
+            for (k = 0; k < count; k++) {
+                found |= ids[k] == want;
+            }
+            CHECK(found, "receive filter list (%u ids) without 0x%03X", (unsigned)count, (unsigned)want);
         }
     }
     CHECK(((n->ram.error_register & 0xFEu) != 0u) == ((n->ram.error_register & 1u) != 0u),
