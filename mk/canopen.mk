@@ -32,15 +32,16 @@ CANOPEN_UNIT_BINS := $(patsubst %,$(OUT)/tests/%,$(CANOPEN_UNIT))
 STORE_OBJ := $(OUT)/app/store.o
 NVM_FILE_OBJ := $(OUT)/port/linux/nvm_file.o
 $(OUT)/tests/test_nvm_file: $(NVM_FILE_OBJ)
-$(OUT)/tests/test_drive_canopen: $(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ)
+$(OUT)/tests/test_drive_canopen: $(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ) $(HAL_MEM_OBJ)
 
 $(CANOPEN_UNIT_BINS): $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CANOPEN_LIB) $(STORE_OBJ) \
 		$(CORE_LIB)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  TEST    $@")
-	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $(if $(filter test_nvm_file,$*),-Ifirmware/port/linux) $< \
+	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $(if $(filter test_nvm_file,$*),-Ifirmware/port/linux) \
+		$(if $(filter test_drive_canopen,$*),-Ifirmware/port/sil) $< \
 		$(if $(filter test_canopen_store test_nvm_file,$*),$(STORE_OBJ)) $(if $(filter test_nvm_file,$*),$(NVM_FILE_OBJ)) \
-		$(if $(filter test_drive_canopen,$*),$(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ)) $(CANOPEN_LIB) \
+		$(if $(filter test_drive_canopen,$*),$(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ) $(HAL_MEM_OBJ)) $(CANOPEN_LIB) \
 		$(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
 
 UNIT_BINS += $(CANOPEN_UNIT_BINS)

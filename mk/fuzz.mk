@@ -34,7 +34,7 @@ FUZZ_CORE_OBJ := $(patsubst %.c,$(FUZZ_OUT)/core/%.o,$(CORE_NEUTRAL)) \
 FUZZ_OBJ := $(FUZZ_CORE_OBJ) $(patsubst %.c,$(FUZZ_OUT)/app/%.o,$(APP_SRC) $(APP_CANOPEN_SRC)) \
             $(patsubst %.c,$(FUZZ_OUT)/proto/%.o,$(PROTO_SRC) $(CANOPEN_GEN_SRC)) \
             $(patsubst %.c,$(FUZZ_OUT)/canopen/%.o,$(CANOPEN_SRC)) $(FUZZ_OUT)/port/linux/nvm_file.o \
-            $(FUZZ_OUT)/port/sil/sil.o $(FUZZ_OUT)/fuzz_drive.o
+            $(FUZZ_OUT)/port/sil/sil.o $(FUZZ_OUT)/port/sil/hal_mem.o $(FUZZ_OUT)/fuzz_drive.o
 
 $(FUZZ_OUT)/core/%_f32.o: $(CORE_DIR)/%.c
 	@mkdir -p $(@D)
@@ -61,7 +61,7 @@ $(FUZZ_OUT)/proto/%.o: firmware/proto/%.c
 	@$(if $(Q),echo "  FUZZCC  $@")
 	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FW_INC) -c $< -o $@
 
-$(FUZZ_OUT)/port/sil/sil.o: firmware/port/sil/sil.c
+$(FUZZ_OUT)/port/sil/%.o: firmware/port/sil/%.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  FUZZCC  $@")
 	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_INC) -c $< -o $@
@@ -116,7 +116,8 @@ FUZZ_COV_OUT := $(BUILD)/fuzz-cov
 FUZZ_COV_CFLAGS := -std=c99 $(FPFLAGS) -O0 -g -fprofile-instr-generate -fcoverage-mapping
 FUZZ_COV_SRC := $(addprefix $(CORE_DIR)/,$(CORE_NEUTRAL)) $(addprefix firmware/app/,$(APP_SRC) $(APP_CANOPEN_SRC)) \
                 $(addprefix firmware/proto/,$(PROTO_SRC) $(CANOPEN_GEN_SRC)) $(addprefix $(CANOPEN_DIR)/,$(CANOPEN_SRC)) \
-                firmware/port/linux/nvm_file.c firmware/port/sil/sil.c tests/fuzz/fuzz_drive.c \
+                firmware/port/linux/nvm_file.c firmware/port/sil/sil.c \
+                firmware/port/sil/hal_mem.c tests/fuzz/fuzz_drive.c \
                 tests/fuzz/replay_main.c
 FUZZ_COV_BACKEND_SRC := $(addprefix $(CORE_DIR)/,$(CORE_BACKEND))
 LLVM_PROFDATA ?= llvm-profdata

@@ -29,6 +29,7 @@ PYTHON3 ?= python3
 CMOCKA_X := $(BUILD)/cmocka-cross
 MPS2_DIR := firmware/port/mps2
 BENCH_DIR := tests/bench
+SIL_DIR := firmware/port/sil
 
 # ---- per-target settings: mk/targets/<name>.mk (loaded by mk/targets.mk) ----
 # The port's sources of target $(1): the Cortex-M core code, the drivers the
@@ -215,16 +216,21 @@ $$($(1)_OUT)/bench/bench_prof.elf: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock
 		$$($(1)_MPS2_OBJ) $$($(1)_OUT)/libhaac_core.a -T$(MPS2_DIR)/mps2.ld $$(TGT_LDFLAGS) \
 		--specs=rdimon.specs -lm -o $$@
 # the SYNC cycle of the drive on CANopen (targets with CANOPEN := 1): the
-# image's application and stack objects, the HAL in memory
+# image's application and stack objects, the HAL in memory (the SIL port's)
+$$($(1)_OUT)/sil/%.o: $(SIL_DIR)/%.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -c $$< -o $$@
 $(1)_SYNC_OBJ := $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC) $(APP_CANOPEN_SRC)) \
     $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC) $(CANOPEN_GEN_SRC)) \
-    $$(patsubst %.c,$$($(1)_OUT)/canopen/%.o,$(CANOPEN_SRC)) $$($(1)_OUT)/drivers/nvm_none.o
+    $$(patsubst %.c,$$($(1)_OUT)/canopen/%.o,$(CANOPEN_SRC)) $$($(1)_OUT)/drivers/nvm_none.o \
+    $$($(1)_OUT)/sil/hal_mem.o
 $$($(1)_OUT)/bench/bench_sync.elf: $(BENCH_DIR)/bench_sync.c $(BENCH_DIR)/bench_clock.h $(UNIT_DIR)/arm2_plant.h \
 		$$($(1)_SYNC_OBJ) $$($(1)_OUT)/libhaac_core.a $$($(1)_MPS2_OBJ) $(MPS2_DIR)/mps2.ld
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  BENCH $(1) $$@")
 	$$(Q)$$($(1)_CC) $$(filter-out -Wdouble-promotion,$$(TGT_CFLAGS)) $$(FW_INC) -I$(UNIT_DIR) \
-		-I$(MPS2_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=1 -DBENCH_TARGET_NAME='"$(1)"' $$< \
+		-I$(MPS2_DIR) -I$(SIL_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=1 -DBENCH_TARGET_NAME='"$(1)"' $$< \
 		$$($(1)_SYNC_OBJ) $$($(1)_MPS2_OBJ) $$($(1)_OUT)/libhaac_core.a -T$(MPS2_DIR)/mps2.ld $$(TGT_LDFLAGS) \
 		--specs=rdimon.specs -lm -o $$@
 endef

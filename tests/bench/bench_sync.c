@@ -9,9 +9,10 @@
  * The region is drive_on_frame() of the SYNC frame: the synchronous RPDOs
  * applied, the 402 checks, the control step (drive_take_set, the backend's
  * step, the outputs into the dictionary), the synchronous TPDOs sampled and
- * queued (TPDO2: torques and statusword). The HAL is in memory here: the
- * frames are queued into an array, not into bxCAN's mailboxes, and the
- * receive path (the bxCAN ISR, the ring) is outside. Output:
+ * queued (TPDO2: torques and statusword). The HAL is in memory here
+ * (firmware/port/sil/hal_mem.h): the frames are queued into an array, not
+ * into bxCAN's mailboxes, and the receive path (the bxCAN ISR, the ring) is
+ * outside. Output:
  *   BENCH target=T backend=B ctrl=haac region=sync_cycle steps=N min=.. median=.. max=.. mean=..
  *   BENCH-SYNC target=T cycles=N steps=S tpdo2=P errors=E final_e=[..] rad
  */
@@ -19,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "drive.h"
+#include "hal_mem.h"
 #include "ctrl_backend.h"
 #include "arm2_plant.h"
 #include "bench_clock.h"
@@ -38,83 +40,7 @@
 #define ENCODER 0x10u
 #define TXQ_LEN 64u
 
-/* ---- the HAL in memory ---- */
-
-struct hal_can {
-    hal_can_frame_t q[TXQ_LEN];
-    uint32_t n;
-    uint32_t overflow;
-};
-struct hal_tick {
-    uint64_t now_us;
-    uint32_t period_us;
-};
-struct hal_accel {
-    uint8_t running;
-};
-struct hal_power {
-    int on;
-};
-
-haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
-{
-    if (can->n >= TXQ_LEN) {
-        can->overflow++;
-        return HAAC_EOVERFLOW;
-    }
-    can->q[can->n++] = *f;
-    return HAAC_OK;
-}
-haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
-{
-    (void)can;
-    (void)f;
-    return HAAC_EAGAIN;
-}
-void hal_can_health(hal_can_t *can, hal_can_health_t *out)
-{
-    (void)can;
-    memset(out, 0, sizeof *out);
-    out->state = HAL_CAN_ERROR_ACTIVE;
-}
-haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
-{
-    t->period_us = period_us;
-    return HAAC_OK;
-}
-void hal_tick_stop(hal_tick_t *t) { t->period_us = 0u; }
-uint64_t hal_tick_now_us(hal_tick_t *t) { return t->now_us; }
-uint32_t hal_tick_overruns(hal_tick_t *t)
-{
-    (void)t;
-    return 0u;
-}
-haac_err_t hal_power_set(hal_power_t *p, int on)
-{
-    p->on = on;
-    return HAAC_OK;
-}
-haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
-{
-    (void)odr_hz;
-    a->running = 1u;
-    return HAAC_OK;
-}
-void hal_accel_stop(hal_accel_t *a) { a->running = 0u; }
-haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
-{
-    (void)a;
-    (void)s;
-    return HAAC_EAGAIN;
-}
-haac_err_t hal_wdg_start(hal_wdg_t *w, uint32_t timeout_ms)
-{
-    (void)w;
-    (void)timeout_ms;
-    return HAAC_OK;
-}
-void hal_wdg_kick(hal_wdg_t *w) { (void)w; }
-
+static hal_can_frame_t txq[TXQ_LEN];
 static struct hal_can can;
 static struct hal_tick tick;
 static struct hal_accel accel;
@@ -192,6 +118,7 @@ static int set_up(void)
     int bad = 0;
     uint32_t i;
 
+    hal_mem_can_init(&can, txq, TXQ_LEN);
     drive_config_default(&cfg, &BENCH_BACKEND);
     cfg.protocol = DRIVE_PROTOCOL_CANOPEN;
     cfg.node_id = NODE;
@@ -239,12 +166,12 @@ int main(void)
         hal_can_frame_t s;
         uint32_t c;
 
-        tick.now_us += tick.period_us;
+        hal_mem_tick(&tick);
         drive_on_tick(&drive);
         pdo_pair(0x180u + ENCODER, q16(plant.q[0]), q16(plant.qd[0]));
         pdo_pair(0x280u + ENCODER, q16(plant.q[1]), q16(plant.qd[1]));
         pdo_pair(0x300u + NODE, q16(plant.q[0]), q16(plant.q[1]));
-        can.n = 0u;
+        hal_mem_can_init(&can, txq, TXQ_LEN); /* the cycle's frames from txq[0] */
         memset(&s, 0, sizeof s);
         s.id = 0x080u;
         s.dlc = 0u;
@@ -252,15 +179,15 @@ int main(void)
         drive_on_frame(&drive, &s);
         c = BENCH_END(m, "sync_cycle");
         counts[k] = bench_counts_to_insn(c > empty_counts ? c - empty_counts : 0u);
-        for (i = 0u; i < can.n; i++) {
-            if (can.q[i].id == 0x280u + NODE && can.q[i].dlc == 8u) {
-                tau[0] = torque_of(&can.q[i].data[0]);
-                tau[1] = torque_of(&can.q[i].data[3]);
+        for (i = 0u; i < can.head; i++) {
+            if (txq[i].id == 0x280u + NODE && txq[i].dlc == 8u) {
+                tau[0] = torque_of(&txq[i].data[0]);
+                tau[1] = torque_of(&txq[i].data[3]);
                 tpdo2++;
                 break;
             }
         }
-        if (i == can.n) {
+        if (i == can.head) {
             errors++;
         }
         arm2_plant_step(&plant, tau, 1.25e-3, 2);

@@ -1,14 +1,15 @@
 /*
  * test_drive_canopen.c - the drive on CANopen (firmware/app/drive_canopen.c
  * over firmware/canopen), frames in and frames out as a master sees them,
- * on an in-memory HAL: the exits from OPERATION ENABLED and what goes out
- * at once (before any further SYNC or tick), and the EMCY of a lost
- * master heartbeat.
+ * on the HAL in memory (firmware/port/sil/hal_mem.h): the exits from
+ * OPERATION ENABLED and what goes out at once (before any further SYNC or
+ * tick), and the EMCY of a lost master heartbeat.
  */
 #include <string.h>
 #include "test_support.h"
 #include "drive.h"
 #include "co_int.h"
+#include "hal_mem.h"
 
 #define NODE 5u
 #define MASTER 0x7Fu
@@ -16,85 +17,15 @@
 #define EMCY (0x080u + NODE)
 #define MAX_TX 256
 
-/* ---- the in-memory HAL (a test bench: frames into an array) ---- */
-struct hal_can {
-    hal_can_frame_t tx[MAX_TX];
-    int n;
-};
-struct hal_tick {
-    uint64_t now_us;
-    uint32_t period_us;
-};
-struct hal_accel {
-    int running;
-};
-struct hal_power {
-    int on;
-};
-
-haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
-{
-    if (can->n >= MAX_TX) {
-        return HAAC_EOVERFLOW;
-    }
-    can->tx[can->n++] = *f;
-    return HAAC_OK;
-}
-void hal_can_health(hal_can_t *can, hal_can_health_t *out)
-{
-    (void)can;
-    memset(out, 0, sizeof *out);
-    out->state = HAL_CAN_ERROR_ACTIVE;
-}
-haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
-{
-    (void)can;
-    (void)f;
-    return HAAC_EAGAIN;
-}
-haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
-{
-    t->period_us = period_us;
-    return HAAC_OK;
-}
-void hal_tick_stop(hal_tick_t *t) { t->period_us = 0u; }
-uint64_t hal_tick_now_us(hal_tick_t *t) { return t->now_us; }
-uint32_t hal_tick_overruns(hal_tick_t *t)
-{
-    (void)t;
-    return 0u;
-}
-haac_err_t hal_power_set(hal_power_t *p, int on)
-{
-    p->on = on != 0;
-    return HAAC_OK;
-}
-haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
-{
-    (void)odr_hz;
-    a->running = 1;
-    return HAAC_OK;
-}
-void hal_accel_stop(hal_accel_t *a) { a->running = 0; }
-haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
-{
-    (void)a;
-    (void)s;
-    return HAAC_EAGAIN;
-}
-haac_err_t hal_wdg_start(hal_wdg_t *w, uint32_t timeout_ms)
-{
-    (void)w;
-    (void)timeout_ms;
-    return HAAC_OK;
-}
-void hal_wdg_kick(hal_wdg_t *w) { (void)w; }
-
 static drive_t drv;
+static hal_can_frame_t sent[MAX_TX]; /* never popped: every frame of a test */
 static struct hal_can can;
 static struct hal_tick tick;
 static struct hal_accel accel;
 static struct hal_power power;
+
+/* Frames the drive sent since setup: sent[0 .. n_sent()). */
+static int n_sent(void) { return (int)can.head; }
 
 /* ---- the master's side ---- */
 
@@ -120,18 +51,18 @@ static void nmt(uint8_t cs)
 static void sdo_write(uint16_t index, uint8_t sub, uint32_t value, uint8_t size)
 {
     uint8_t m[8];
-    int before = can.n;
+    int before = n_sent();
     int i;
     m[0] = (uint8_t)(0x23u | ((4u - size) << 2));
     co_put_u16(&m[1], index);
     m[3] = sub;
     co_put_u32(&m[4], value);
     rx(0x600u + NODE, 8u, m);
-    for (i = before; i < can.n; i++) {
-        if (can.tx[i].id == 0x580u + NODE) {
-            if (can.tx[i].data[0] != 0x60u) {
+    for (i = before; i < n_sent(); i++) {
+        if (sent[i].id == 0x580u + NODE) {
+            if (sent[i].data[0] != 0x60u) {
                 fail_msg("SDO write 0x%04X:%u = 0x%X: abort 0x%08X", index, sub, (unsigned)value,
-                         (unsigned)co_get_u32(&can.tx[i].data[4]));
+                         (unsigned)co_get_u32(&sent[i].data[4]));
             }
             return;
         }
@@ -143,7 +74,7 @@ static void ticks(int n)
 {
     int i;
     for (i = 0; i < n; i++) {
-        tick.now_us += tick.period_us;
+        hal_mem_tick(&tick);
         drive_on_tick(&drv);
     }
 }
@@ -160,15 +91,15 @@ static int32_t int24(const uint8_t *p)
     return (int32_t)(v ^ 0x800000u) - 0x800000;
 }
 
-/* The last TPDO2 among frames [from, can.n): 1 and its torques, statusword. */
+/* The last TPDO2 among frames [from, n_sent()): 1 and its torques, statusword. */
 static int last_tpdo2(int from, int32_t *t1, int32_t *t2, uint16_t *sw)
 {
     int i;
-    for (i = can.n - 1; i >= from; i--) {
-        if (can.tx[i].id == TPDO2) {
-            *t1 = int24(&can.tx[i].data[0]);
-            *t2 = int24(&can.tx[i].data[3]);
-            *sw = co_get_u16(&can.tx[i].data[6]);
+    for (i = n_sent() - 1; i >= from; i--) {
+        if (sent[i].id == TPDO2) {
+            *t1 = int24(&sent[i].data[0]);
+            *t2 = int24(&sent[i].data[3]);
+            *sw = co_get_u16(&sent[i].data[6]);
             return 1;
         }
     }
@@ -178,8 +109,8 @@ static int last_tpdo2(int from, int32_t *t1, int32_t *t2, uint16_t *sw)
 static int count_id(int from, uint32_t id, uint16_t code)
 {
     int i, n = 0;
-    for (i = from; i < can.n; i++) {
-        n += can.tx[i].id == id && co_get_u16(can.tx[i].data) == code;
+    for (i = from; i < n_sent(); i++) {
+        n += sent[i].id == id && co_get_u16(sent[i].data) == code;
     }
     return n;
 }
@@ -207,7 +138,7 @@ static int setup(void **state)
     int i, from;
     (void)state;
     memset(&drv, 0, sizeof drv);
-    memset(&can, 0, sizeof can);
+    hal_mem_can_init(&can, sent, MAX_TX);
     memset(&tick, 0, sizeof tick);
     memset(&accel, 0, sizeof accel);
     memset(&power, 0, sizeof power);
@@ -231,7 +162,7 @@ static int setup(void **state)
     sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x07u, 2u);
     sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x0Fu, 2u);
     for (i = 0; i < 5; i++) {
-        from = can.n;
+        from = n_sent();
         step();
         heartbeat();
         ticks(1);
@@ -275,7 +206,7 @@ static void test_controlword_exits_send_zero_torque_at_once(void **state)
         if (i > 0u) {
             setup(state);
         }
-        from = can.n;
+        from = n_sent();
         sdo_write(HAAC_OD_CONTROLWORD, 0u, exits[i].cw, 2u);
         assert_zero_now(from, exits[i].name);
     }
@@ -297,7 +228,7 @@ static void test_nmt_exits_send_zero_torque_at_once(void **state)
         if (i > 0u) {
             setup(state);
         }
-        from = can.n;
+        from = n_sent();
         nmt(exits[i].cs);
         assert_zero_now(from, exits[i].name);
         assert_int_equal(drv.state, DRIVE_FAULT); /* 0x6007 = 1: fault */
@@ -306,7 +237,7 @@ static void test_nmt_exits_send_zero_torque_at_once(void **state)
 
 static void test_fault_sends_zero_torque_at_once(void **state)
 {
-    int from = can.n;
+    int from = n_sent();
     (void)state;
     drive_fault(&drv, DRIVE_FAULT_HARD, 1);
     assert_zero_now(from, "drive fault");
@@ -322,7 +253,7 @@ static void test_lost_heartbeat_zero_torque_at_once_and_one_emcy(void **state)
     uint32_t entries;
     (void)state;
     sdo_write(HAAC_OD_ERROR_FIELD, 0u, 0u, 1u); /* an empty history */
-    from = can.n;
+    from = n_sent();
     for (i = 0; i < 20 && drv.state != DRIVE_FAULT; i++) {
         ticks(1);
     }
@@ -343,7 +274,7 @@ static void test_lost_heartbeat_zero_torque_at_once_and_one_emcy(void **state)
  * drive's (the heartbeat consumer saw nothing), exactly one. */
 static void test_nmt_stop_raises_one_emcy(void **state)
 {
-    int from = can.n;
+    int from = n_sent();
     (void)state;
     nmt(CO_NMT_CS_STOP);
     assert_int_equal(count_id(from, EMCY, CO_EMCY_HEARTBEAT), 1);

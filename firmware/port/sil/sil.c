@@ -1,34 +1,14 @@
 /*
- * sil.c - in-memory HAL instances and the library face of the drive.
+ * sil.c - the library face of the drive, on the HAL in memory (hal_mem.h).
  */
 #include <stddef.h>
 #include <string.h>
 #include "sil.h"
 #include "drive.h"
+#include "hal_mem.h"
 #include "proto.h"
 
 #define SIL_TXQ_LEN 512u
-
-struct hal_can {
-    hal_can_frame_t q[SIL_TXQ_LEN];
-    uint32_t head;
-    uint32_t tail;
-};
-
-struct hal_tick {
-    uint64_t now_us;
-    uint32_t period_us;
-};
-
-struct hal_accel {
-    hal_accel_sample_t pending;
-    uint8_t have;
-    uint8_t running;
-};
-
-struct hal_power {
-    int on;
-};
 
 struct sil {
     drive_t drive;
@@ -36,94 +16,8 @@ struct sil {
     struct hal_tick tick;
     struct hal_accel accel;
     struct hal_power power;
+    hal_can_frame_t txq[SIL_TXQ_LEN];
 };
-
-haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
-{
-    if (can == NULL || f == NULL || f->id > HAL_CAN_STD_ID_MAX || f->dlc > HAL_CAN_MAX_DLC) {
-        return HAAC_EINVAL;
-    }
-    if (can->head - can->tail >= SIL_TXQ_LEN) {
-        return HAAC_EOVERFLOW;
-    }
-    can->q[can->head % SIL_TXQ_LEN] = *f;
-    can->head++;
-    return HAAC_OK;
-}
-
-/* An in-memory bus has no errors, and a queued frame always goes out:
- * error active, counters 0. */
-void hal_can_health(hal_can_t *can, hal_can_health_t *out)
-{
-    (void)can;
-    memset(out, 0, sizeof *out);
-    out->state = HAL_CAN_ERROR_ACTIVE;
-}
-
-haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
-{
-    (void)can;
-    (void)f;
-    return HAAC_EAGAIN; /* frames are pushed with sil_rx() */
-}
-
-haac_err_t hal_tick_start(hal_tick_t *t, uint32_t period_us)
-{
-    if (period_us < 100u || period_us > 1000000u) {
-        return HAAC_EINVAL;
-    }
-    t->period_us = period_us;
-    return HAAC_OK;
-}
-
-void hal_tick_stop(hal_tick_t *t) { t->period_us = 0; }
-
-uint64_t hal_tick_now_us(hal_tick_t *t) { return t->now_us; }
-
-/* Simulated time never runs late. */
-uint32_t hal_tick_overruns(hal_tick_t *t)
-{
-    (void)t;
-    return 0u;
-}
-
-/* The simulator's plant applies the torque; the power stage is a flag. */
-haac_err_t hal_power_set(hal_power_t *p, int on)
-{
-    p->on = on != 0;
-    return HAAC_OK;
-}
-
-haac_err_t hal_accel_start(hal_accel_t *a, uint32_t odr_hz)
-{
-    if (odr_hz != 800u) {
-        return HAAC_EUNSUPPORTED; /* the plant samples at 800 Hz */
-    }
-    a->running = 1;
-    return HAAC_OK;
-}
-
-void hal_accel_stop(hal_accel_t *a) { a->running = 0; }
-
-haac_err_t hal_accel_read(hal_accel_t *a, hal_accel_sample_t *s)
-{
-    if (!a->have) {
-        return HAAC_EAGAIN;
-    }
-    *s = a->pending;
-    a->have = 0;
-    return HAAC_OK;
-}
-
-/* No hardware watchdog in the simulator: the drive is given none (NULL), the
- * contract is still linked. */
-haac_err_t hal_wdg_start(hal_wdg_t *w, uint32_t timeout_ms)
-{
-    (void)w;
-    return timeout_ms >= 1u && timeout_ms <= 10000u ? HAAC_OK : HAAC_EINVAL;
-}
-
-void hal_wdg_kick(hal_wdg_t *w) { (void)w; }
 
 size_t sil_size(void) { return sizeof(sil_t); }
 
@@ -139,6 +33,7 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
         return HAAC_EINVAL;
     }
     memset(s, 0, sizeof *s);
+    hal_mem_can_init(&s->can, s->txq, SIL_TXQ_LEN);
     drive_config_default(&cfg, be);
     err = ctrl_params_preset(&cfg.params, (ctrl_kind_t)kind, (model_id_t)model, (ctrl_preset_t)preset);
     if (err != HAAC_OK) {
@@ -173,9 +68,7 @@ int sil_rx(sil_t *s, uint32_t id, uint32_t dlc, const uint8_t *data)
         if (err != HAAC_OK) {
             return err;
         }
-        if (s->accel.running) {
-            s->accel.pending = a;
-            s->accel.have = 1;
+        if (hal_mem_accel_push(&s->accel, &a)) {
             drive_on_accel_ready(&s->drive);
         }
         return HAAC_OK;
@@ -186,22 +79,20 @@ int sil_rx(sil_t *s, uint32_t id, uint32_t dlc, const uint8_t *data)
 
 void sil_tick(sil_t *s)
 {
-    s->tick.now_us += s->tick.period_us;
+    hal_mem_tick(&s->tick);
     drive_on_tick(&s->drive);
 }
 
 int sil_tx_pop(sil_t *s, uint32_t *id, uint32_t *dlc, uint8_t *data)
 {
-    const hal_can_frame_t *f;
+    hal_can_frame_t f;
 
-    if (s->can.tail == s->can.head) {
+    if (!hal_mem_can_pop(&s->can, &f)) {
         return 0;
     }
-    f = &s->can.q[s->can.tail % SIL_TXQ_LEN];
-    *id = f->id;
-    *dlc = f->dlc;
-    memcpy(data, f->data, HAL_CAN_MAX_DLC);
-    s->can.tail++;
+    *id = f.id;
+    *dlc = f.dlc;
+    memcpy(data, f.data, HAL_CAN_MAX_DLC);
     return 1;
 }
 
