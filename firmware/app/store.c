@@ -14,7 +14,7 @@
 #define LEN_NODE_RELATIVE 0x80u
 /* word 1 without its flags: the format version and the parameter table's layout */
 #define FORMAT_WORD ((uint32_t)HAAC_OD_STORE_FORMAT | ((uint32_t)CTRL_PARAMS_LAYOUT_ID << 24))
-#define FORMAT_MASK 0xFF00FFFFu
+#define VERSION_MASK 0x0000FFFFu
 
 /* CRC-32, reflected polynomial 0xEDB88320, four bits at a time. */
 static const uint32_t crc_nibble[16] = {
@@ -46,8 +46,11 @@ static int newer(uint32_t a, uint32_t b)
     return (int32_t)(a - b) > 0;
 }
 
-/* What one copy holds; for a valid record its header into *seq, *flags, *words. */
-static int check_copy(hal_nvm_t *nvm, uint8_t copy, uint32_t *seq, uint8_t *flags, uint32_t *words, haac_err_t *err)
+/* What one copy holds; for a valid record its header into *seq, *flags,
+ * *words, and into *sets what of it applies (the communication set only when
+ * it was written for another parameter table). */
+static int check_copy(hal_nvm_t *nvm, uint8_t copy, uint32_t *seq, uint8_t *flags, uint32_t *words, uint8_t *sets,
+                      haac_err_t *err)
 {
     uint32_t head[STORE_HEADER_WORDS];
     uint32_t capacity = hal_nvm_words(nvm);
@@ -88,9 +91,10 @@ static int check_copy(hal_nvm_t *nvm, uint8_t copy, uint32_t *seq, uint8_t *flag
     if (stored != crc) {
         return COPY_BAD_CRC;
     }
-    if ((head[1] & FORMAT_MASK) != FORMAT_WORD) {
+    if ((head[1] & VERSION_MASK) != (FORMAT_WORD & VERSION_MASK)) {
         return COPY_BAD_VERSION;
     }
+    *sets = (head[1] >> 24) == (FORMAT_WORD >> 24) ? (uint8_t)STORE_SET_ALL : (uint8_t)STORE_SET_COMM;
     *seq = head[2];
     *flags = (uint8_t)(head[1] >> 16);
     *words = head[3];
@@ -110,8 +114,9 @@ haac_err_t store_scan(store_t *s, hal_nvm_t *nvm)
         uint32_t seq = 0u;
         uint32_t words = 0u;
         uint8_t flags = 0u;
+        uint8_t sets = 0u;
         haac_err_t err;
-        what[c] = check_copy(nvm, c, &seq, &flags, &words, &err);
+        what[c] = check_copy(nvm, c, &seq, &flags, &words, &sets, &err);
         if (err != HAAC_OK) {
             return err;
         }
@@ -121,9 +126,12 @@ haac_err_t store_scan(store_t *s, hal_nvm_t *nvm)
             s->seq = seq;
             s->flags = flags;
             s->words = words;
+            s->sets = sets;
         }
     }
-    if (s->valid) {
+    if (s->valid && s->sets != STORE_SET_ALL) {
+        s->source = STORE_SRC_BAD_VERSION;
+    } else if (s->valid) {
         s->source = (s->flags & STORE_FLAG_RESTORED) != 0u ? STORE_SRC_RESTORED
                     : s->copy == 0u                        ? STORE_SRC_COPY_A
                                                            : STORE_SRC_COPY_B;
@@ -187,6 +195,7 @@ haac_err_t store_load_sets(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t 
     if (!s->valid) {
         return HAAC_OK;
     }
+    sets = (uint8_t)(sets & s->sets);
     end = STORE_HEADER_WORDS + s->words;
     while (pos < end) {
         uint8_t buf[CO_OD_MAX_SIZE];
@@ -202,6 +211,9 @@ haac_err_t store_load_sets(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t 
             return err;
         }
         e = co_od_find(node->od.def, (uint16_t)(hdr >> 16), (uint8_t)(hdr >> 8), NULL);
+        if (e == NULL && s->sets != STORE_SET_ALL) {
+            continue; /* a parameter of the other table */
+        }
         if (e != NULL && (set_of(e) & sets) == 0u) {
             continue; /* not asked for (reset communication loads 0x1000-0x1FFF only) */
         }
@@ -305,7 +317,7 @@ static haac_err_t put_entries(writer_t *w, const store_t *s, co_node_t *node, ui
                 co_put_u32(buf, co_get_u32(buf) - node->node_id);
                 len = (uint8_t)(len | LEN_NODE_RELATIVE);
             }
-        } else if ((set & sets) == 0u && find_raw(s, w->nvm, e->index, e->sub, buf, &hdr)) {
+        } else if ((set & sets) == 0u && (set & s->sets) != 0u && find_raw(s, w->nvm, e->index, e->sub, buf, &hdr)) {
             len = (uint8_t)hdr; /* as stored, flag included */
         } else {
             continue; /* restored to its default, or never stored */
@@ -404,7 +416,9 @@ haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets,
         uint32_t cseq = 0u;
         uint32_t cwords = 0u;
         uint8_t cflags = 0u;
-        if (check_copy(nvm, target, &cseq, &cflags, &cwords, &err) != COPY_VALID || cseq != seq) {
+        uint8_t csets = 0u;
+        if (check_copy(nvm, target, &cseq, &cflags, &cwords, &csets, &err) != COPY_VALID || cseq != seq ||
+            csets != STORE_SET_ALL) {
             return HAAC_EIO;
         }
     }
@@ -414,6 +428,7 @@ haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets,
     check.seq = seq;
     check.flags = flags;
     check.words = words;
+    check.sets = STORE_SET_ALL;
     *s = check;
     return HAAC_OK;
 }

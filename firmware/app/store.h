@@ -58,7 +58,9 @@ typedef enum {
     STORE_SRC_COPY_A = 1,
     STORE_SRC_COPY_B = 2,
     STORE_SRC_BAD_CRC = 3,     /* no valid copy: a record with a bad CRC       */
-    STORE_SRC_BAD_VERSION = 4, /* no valid copy: a record of another format    */
+    STORE_SRC_BAD_VERSION = 4, /* a record of another format: defaults, or of
+                                  another parameter table: its communication
+                                  set (node-ID, protocol, 0x1000-0x1FFF) only */
     STORE_SRC_RESTORED = 5,    /* the newest record is a restore of defaults    */
     STORE_SRC_REFUSED = 6      /* a stored value was refused: defaults          */
 } store_source_t;
@@ -69,6 +71,7 @@ typedef struct {
     uint8_t flags;
     uint32_t seq;
     uint32_t words;           /* L of that record                              */
+    uint8_t sets;             /* what of it applies (STORE_SET_*)              */
     store_source_t source;    /* the result of the last store_scan             */
     uint32_t refused;         /* entries store_load could not apply            */
 } store_t;

@@ -221,10 +221,11 @@ def test_type_change_changes_the_layout_id(tmp_path):
 
 def test_the_store_writes_and_checks_the_layout_id():
     """store.c puts CTRL_PARAMS_LAYOUT_ID into word 1 of the record it writes and compares it when
-    loading (tests/unit/test_canopen_store.c shows a record of another layout refused)."""
+    loading (tests/unit/test_canopen_store.c shows that of a record of another layout only the
+    communication set is loaded)."""
     hdr = (REPO / "firmware/proto/gen/ctrl_params_gen.h").read_text()
     assert f"#define CTRL_PARAMS_LAYOUT_ID 0x{TABLE.layout_id:02X}u" in hdr
     store = (REPO / "firmware/app/store.c").read_text()
     assert re.search(r"#define FORMAT_WORD .*CTRL_PARAMS_LAYOUT_ID << 24", store)
-    assert "(head[1] & FORMAT_MASK) != FORMAT_WORD" in store
+    assert "(head[1] >> 24) == (FORMAT_WORD >> 24) ? (uint8_t)STORE_SET_ALL : (uint8_t)STORE_SET_COMM" in store
     assert "put_word(&w, FORMAT_WORD | ((uint32_t)flags << 16));" in store

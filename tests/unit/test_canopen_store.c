@@ -323,7 +323,34 @@ static void set_word1(uint32_t w)
     nvm.mem[0][STORE_HEADER_WORDS + L] = crc;
 }
 
-static void test_a_record_of_another_parameter_layout_is_refused(void **state)
+/* Give entry (index, sub) of copy 0 another index (a parameter the table no longer has). */
+static void move_entry(uint16_t index, uint8_t sub, uint16_t to)
+{
+    uint32_t pos = STORE_HEADER_WORDS, end = STORE_HEADER_WORDS + nvm.mem[0][3];
+    while (pos < end) {
+        uint32_t hdr = nvm.mem[0][pos];
+        if ((hdr >> 16) == index && (uint8_t)(hdr >> 8) == sub) {
+            nvm.mem[0][pos] = ((uint32_t)to << 16) | (hdr & 0xFFFFu);
+            set_word1(nvm.mem[0][1]);
+            return;
+        }
+        pos += 1u + ((hdr & 0x7Fu) + 3u) / 4u;
+    }
+    fail_msg("no entry 0x%04X sub %u", index, sub);
+}
+
+/* Of a record of another parameter table only the communication set is loaded. */
+static void app_defaults_comm_kept(uint32_t v)
+{
+    assert_int_equal(node.ram.hb_producer_ms, 100 + v);       /* comm */
+    assert_int_equal(node.ram.tpdo_comm[3].event_ms, 7 * v); /* comm */
+    assert_int_equal(node.ram.node_id, 42);                  /* comm */
+    assert_int_equal(node.ram.rated_torque[1], 600000u);     /* app: the default */
+    assert_true(app_real[0x0C][1] == 0.0f);                  /* a parameter: the default */
+    assert_int_equal(app_kind, 0);
+}
+
+static void test_a_record_of_another_parameter_layout_keeps_only_its_comm_set(void **state)
 {
     store_t s;
     uint32_t w;
@@ -331,6 +358,7 @@ static void test_a_record_of_another_parameter_layout_is_refused(void **state)
     blank_nvm();
     s = reboot();
     set_values(1);
+    node.ram.node_id = 42;
     assert_int_equal(store_save(&s, &nvm, &node, STORE_SET_ALL, 0), HAAC_OK);
     w = nvm.mem[0][1];
     assert_int_equal(w & 0xFFFFu, HAAC_OD_STORE_FORMAT);
@@ -339,12 +367,32 @@ static void test_a_record_of_another_parameter_layout_is_refused(void **state)
     set_word1((w & 0x00FFFFFFu) | ((uint32_t)(CTRL_PARAMS_LAYOUT_ID ^ 0x01u) << 24));
     s = reboot();
     assert_int_equal(s.source, STORE_SRC_BAD_VERSION);
-    assert_false(s.valid);
-    assert_int_equal(node.ram.hb_producer_ms, 100);
+    assert_true(s.valid);
+    assert_int_equal(s.refused, 0);
+    app_defaults_comm_kept(1);
     set_word1(w & 0x00FFFFFFu);
     s = reboot();
     assert_int_equal(s.source, STORE_SRC_BAD_VERSION);
-    set_word1(w);
+    app_defaults_comm_kept(1);
+    /* a parameter the other table had and this one has not is no refusal */
+    move_entry(0x210C, 1, 0x21FE);
+    s = reboot();
+    assert_int_equal(s.refused, 0);
+    app_defaults_comm_kept(1);
+    /* a store of the communication set carries no application value of the other table over */
+    node.ram.hb_producer_ms = 103;
+    assert_int_equal(store_save(&s, &nvm, &node, STORE_SET_COMM, 0), HAAC_OK);
+    assert_int_equal(nvm.mem[1][1] >> 24, CTRL_PARAMS_LAYOUT_ID);
+    s = reboot();
+    assert_int_equal(s.source, STORE_SRC_COPY_B);
+    assert_int_equal(node.ram.hb_producer_ms, 103);
+    assert_int_equal(node.ram.rated_torque[1], 600000u);
+    assert_true(app_real[0x0C][1] == 0.0f);
+    /* the record of this table: everything */
+    blank_nvm();
+    s = reboot();
+    set_values(1);
+    assert_int_equal(store_save(&s, &nvm, &node, STORE_SET_ALL, 0), HAAC_OK);
     s = reboot();
     assert_int_equal(s.source, STORE_SRC_COPY_A);
     assert_true(has_values(1));
@@ -445,7 +493,7 @@ int main(void)
         cmocka_unit_test(test_save_load_and_alternate_copies),
         cmocka_unit_test(test_power_cut_at_every_word),
         cmocka_unit_test(test_bad_crc_and_unknown_version),
-        cmocka_unit_test(test_a_record_of_another_parameter_layout_is_refused),
+        cmocka_unit_test(test_a_record_of_another_parameter_layout_keeps_only_its_comm_set),
         cmocka_unit_test(test_sets_and_restore),
         cmocka_unit_test(test_cob_ids_follow_a_new_node_id),
         cmocka_unit_test(test_unknown_entries_and_overflow),
