@@ -55,9 +55,9 @@ typedef struct {
     num_gain_t st_h2b[N_MAX];      /* h^2 / J_nominal                    */
     num_t st_hbk1[N_MAX];          /* h kappa1 / J_nominal, and its square */
     num_t st_hbk1_sq[N_MAX];
-    hn_range_key_t q_key;         /* the three limits as hn_in_range keys */
-    hn_range_key_t qdot_key;
-    hn_range_key_t qddot_key;
+    num_range_key_t q_key;         /* the three limits as num_in_range keys */
+    num_range_key_t qdot_key;
+    num_range_key_t qddot_key;
     uint32_t k2_block_steps;      /* 0: maxima over all time            */
     num_t qdd_keep;                /* first-order filter: y = keep*y + gain*dqdot */
     num_t qdd_gain;

@@ -104,27 +104,27 @@ static haac_err_t backend_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t 
     n = c->cfg.n;
     m = c->cfg.m;
     for (i = 0; i < n; i++) {
-        ci.q[i] = hn_from_q16(in->q_q16[i]);
-        ci.qdot[i] = hn_from_q16(in->qdot_q16[i]);
+        ci.q[i] = num_from_q16(in->q_q16[i]);
+        ci.qdot[i] = num_from_q16(in->qdot_q16[i]);
     }
     traj_eval(&c->traj, k, &ci);
     err = ctrl_step(&c->cfg, &c->st, &ci, &co);
     for (i = 0; i < N_MAX; i++) {
         /* co holds zeros for joints >= n (and everywhere on error) */
-        out->torque_q16[i] = hn_to_q16(co.torque_nm[i]);
-        out->s[i] = hn_to_float(co.s[i]);
-        out->kappa2[i] = hn_to_float(co.kappa2[i]);
-        out->qd_rad[i] = i < n ? hn_to_float(ci.qd[i]) : 0.0f;
+        out->torque_q16[i] = num_to_q16(co.torque_nm[i]);
+        out->s[i] = num_to_float(co.s[i]);
+        out->kappa2[i] = num_to_float(co.kappa2[i]);
+        out->qd_rad[i] = i < n ? num_to_float(ci.qd[i]) : 0.0f;
     }
     for (i = 0; i < M_MAX; i++) {
-        out->p_hat[i] = i < m ? hn_to_float(co.p_hat[i]) : 0.0f;
+        out->p_hat[i] = i < m ? num_to_float(co.p_hat[i]) : 0.0f;
     }
     out->flags = co.flags;
     return err;
 }
 
 const ctrl_backend_t ctrl_backend = {
-    HN_BACKEND_NAME,
+    NUM_BACKEND_NAME,
     backend_configure,
     backend_reset,
     backend_set_traj,

@@ -37,7 +37,7 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
     cfg->n = mdl->n;
     cfg->m = mdl->m;
     h = (float)p->period_us * 1.0e-6f;
-    if (hn_gain_make(h, &cfg->h) != HAAC_OK) {
+    if (num_gain_make(h, &cfg->h) != HAAC_OK) {
         return HAAC_EINVAL;
     }
     /* the rows converted one to one (gen/ctrl_cfg_convert.h) and, by hand,
@@ -46,32 +46,32 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
         if (ctrl_cfg_convert_param(cfg, p, h, i) != HAAC_OK) {
             return HAAC_EINVAL;
         }
-        cfg->smac_zeta[i] = hn_from_float(absf(p->smac_pbar[i]) + p->smac_zeta_offset);
+        cfg->smac_zeta[i] = num_from_float(absf(p->smac_pbar[i]) + p->smac_zeta_offset);
     }
     for (i = 0; i < N_MAX; i++) {
         float j = p->st_inertia_kgm2[i];
         if (ctrl_cfg_convert_joint(cfg, p, h, i) != HAAC_OK) {
             return HAAC_EINVAL;
         }
-        if (hn_gain_make(h / j, &cfg->st_hb[i]) != HAAC_OK ||
-            hn_gain_make(h * h / j, &cfg->st_h2b[i]) != HAAC_OK) {
+        if (num_gain_make(h / j, &cfg->st_hb[i]) != HAAC_OK ||
+            num_gain_make(h * h / j, &cfg->st_h2b[i]) != HAAC_OK) {
             if ((p->features & CTRL_F_ST_SEMI_IMPLICIT) != 0u) {
                 return HAAC_EINVAL; /* nominal inertia too small for this period */
             }
-            (void)hn_gain_make(0.0f, &cfg->st_hb[i]);
-            (void)hn_gain_make(0.0f, &cfg->st_h2b[i]);
+            (void)num_gain_make(0.0f, &cfg->st_hb[i]);
+            (void)num_gain_make(0.0f, &cfg->st_h2b[i]);
         }
         /* per-step constants of the semi-implicit law, rounded as the step
          * would round them */
-        cfg->st_hbk1[i] = hw_round(hw_scale(hw_from(hn_from_float(p->kappa1)), cfg->st_hb[i]));
-        cfg->st_hbk1_sq[i] = hn_mul(cfg->st_hbk1[i], cfg->st_hbk1[i]);
+        cfg->st_hbk1[i] = num_acc_round(num_acc_scale(num_acc_from(num_from_float(p->kappa1)), cfg->st_hb[i]));
+        cfg->st_hbk1_sq[i] = num_mul(cfg->st_hbk1[i], cfg->st_hbk1[i]);
     }
     if (ctrl_cfg_convert_scalars(cfg, p, h) != HAAC_OK) {
         return HAAC_EINVAL;
     }
-    cfg->q_key = hn_range_key(cfg->q_limit);
-    cfg->qdot_key = hn_range_key(cfg->qdot_limit);
-    cfg->qddot_key = hn_range_key(cfg->qddot_limit);
+    cfg->q_key = num_range_key(cfg->q_limit);
+    cfg->qdot_key = num_range_key(cfg->qdot_limit);
+    cfg->qddot_key = num_range_key(cfg->qddot_limit);
     if (p->kappa2_window_s > 0.0f) {
         float steps = p->kappa2_window_s / h / (float)HAAC_K2_BLOCKS;
         cfg->k2_block_steps = steps < 1.0f ? 1u : (uint32_t)(steps + 0.5f);
@@ -79,8 +79,8 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
     /* first-order low-pass of the difference quotient:
      * y_k = tau/(tau+h) y_{k-1} + 1/(tau+h) (qdot_k - qdot_{k-1}) */
     tau = 1.0f / (6.2831853f * p->qddot_filter_hz);
-    cfg->qdd_keep = hn_from_float(tau / (tau + h));
-    cfg->qdd_gain = hn_from_float(1.0f / (tau + h));
+    cfg->qdd_keep = num_from_float(tau / (tau + h));
+    cfg->qdd_gain = num_from_float(1.0f / (tau + h));
     return HAAC_OK;
 }
 
@@ -93,10 +93,10 @@ haac_err_t ctrl_state_init(const ctrl_cfg_t *cfg, ctrl_state_t *st)
     }
     memset(st, 0, sizeof *st);
     for (j = 0; j < M_MAX; j++) {
-        st->p_hat[j] = hw_from(cfg->p_hat0[j]);
+        st->p_hat[j] = num_acc_from(cfg->p_hat0[j]);
     }
     for (j = 0; j < N_MAX; j++) {
-        st->z[j] = hw_from(HN_ZERO);
+        st->z[j] = num_acc_from(NUM_ZERO);
     }
     return HAAC_OK;
 }
@@ -117,10 +117,10 @@ haac_err_t ctrl_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *i
 
 static haac_err_t check_value(num_t x, num_t limit)
 {
-    if (!hn_finite(x)) {
+    if (!num_finite(x)) {
         return HAAC_ENONFINITE;
     }
-    return hn_valid(x, limit) ? HAAC_OK : HAAC_ERANGE;
+    return num_valid(x, limit) ? HAAC_OK : HAAC_ERANGE;
 }
 
 /* Which error an invalid input is (only reached when the fast check failed):
@@ -183,8 +183,8 @@ void ctrl_saturate(const ctrl_cfg_t *cfg, ctrl_out_t *out, int8_t *sat_dir)
         if (out->torque_nm[i] > cfg->torque_max[i]) {
             out->torque_nm[i] = cfg->torque_max[i];
             sat_dir[i] = 1;
-        } else if (out->torque_nm[i] < hn_neg(cfg->torque_max[i])) {
-            out->torque_nm[i] = hn_neg(cfg->torque_max[i]);
+        } else if (out->torque_nm[i] < num_neg(cfg->torque_max[i])) {
+            out->torque_nm[i] = num_neg(cfg->torque_max[i]);
             sat_dir[i] = -1;
         }
         if (sat_dir[i] != 0) {

@@ -36,7 +36,7 @@ static num_t max_blocks(const num_t *blk)
 
     CTRL_UNROLL
     for (b = 1; b < HAAC_K2_BLOCKS; b++) {
-        m = hn_max(m, blk[b]);
+        m = num_max(m, blk[b]);
     }
     return m;
 }
@@ -53,8 +53,8 @@ static void kappa2_next_block(ctrl_state_t *st)
     st->blk_idx = (st->blk_idx + 1u) % HAAC_K2_BLOCKS;
     CTRL_UNROLL
     for (i = 0; i < N_MAX; i++) {
-        st->blk_qdd[i][st->blk_idx] = HN_ZERO;
-        st->blk_qd[i][st->blk_idx] = HN_ZERO;
+        st->blk_qdd[i][st->blk_idx] = NUM_ZERO;
+        st->blk_qd[i][st->blk_idx] = NUM_ZERO;
         st->win_qdd[i] = max_blocks(st->blk_qdd[i]);
         st->win_qd[i] = max_blocks(st->blk_qd[i]);
     }
@@ -92,16 +92,16 @@ CTRL_INLINE void kappa2_commit(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ct
 static void st_semi_implicit(const ctrl_cfg_t *cfg, uint32_t i, num_t s, num_t kappa2, num_t *sigma,
                              num_t *r)
 {
-    num_t layer = hw_round(hw_scale(hw_from(kappa2), cfg->st_h2b[i]));
-    num_t abs_s = hn_abs(s);
+    num_t layer = num_acc_round(num_acc_scale(num_acc_from(kappa2), cfg->st_h2b[i]));
+    num_t abs_s = num_abs(s);
 
     if (abs_s <= layer) {
-        *sigma = layer > HN_ZERO ? hn_div(s, layer) : HN_ZERO;
-        *r = HN_ZERO;
+        *sigma = layer > NUM_ZERO ? num_div(s, layer) : NUM_ZERO;
+        *r = NUM_ZERO;
     } else {
-        num_t disc = hn_add(cfg->st_hbk1_sq[i], hn_mul(HN_C(4.0), hn_sub(abs_s, layer)));
-        *sigma = hn_sgn(s);
-        *r = hn_mul(HN_C(0.5), hn_sub(hn_sqrt(disc), cfg->st_hbk1[i]));
+        num_t disc = num_add(cfg->st_hbk1_sq[i], num_mul(NUM_C(4.0), num_sub(abs_s, layer)));
+        *sigma = num_sgn(s);
+        *r = num_mul(NUM_C(0.5), num_sub(num_sqrt(disc), cfg->st_hbk1[i]));
     }
 }
 

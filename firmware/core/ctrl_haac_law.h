@@ -26,25 +26,25 @@ CTRL_INLINE uint32_t LAW(kappa2_update)(const ctrl_cfg_t *cfg, const ctrl_state_
 
     LAW_UNROLL
     for (i = 0; i < n; i++) {
-        num_t dqd = first ? HN_ZERO : hn_sub(in->qdot[i], st->qdot_prev[i]);
+        num_t dqd = first ? NUM_ZERO : num_sub(in->qdot[i], st->qdot_prev[i]);
         num_t a_qdd;
         num_t a_qd;
         num_t k2;
 
         /* keep = tau / (tau + h) < 1: keep y cannot saturate */
-        nx->qdd_f[i] = hn_add(hn_mul_fits(st->qddot_f[i], cfg->qdd_keep),
-                              hn_mul(cfg->qdd_gain, dqd));
+        nx->qdd_f[i] = num_add(num_mul_fits(st->qddot_f[i], cfg->qdd_keep),
+                              num_mul(cfg->qdd_gain, dqd));
         if (desired) {
-            a_qdd = hn_abs(in->qd_ddot[i]);
-            a_qd = hn_abs(in->qd_dot[i]);
+            a_qdd = num_abs(in->qd_ddot[i]);
+            a_qd = num_abs(in->qd_dot[i]);
         } else {
-            a_qdd = hn_abs(nx->qdd_f[i]);
-            a_qd = hn_abs(in->qdot[i]);
+            a_qdd = num_abs(nx->qdd_f[i]);
+            a_qd = num_abs(in->qdot[i]);
         }
-        nx->blk_qdd[i] = hn_max(st->blk_qdd[i][b], a_qdd);
-        nx->blk_qd[i] = hn_max(st->blk_qd[i][b], a_qd);
-        k2 = hn_add(hn_mul(cfg->kappa2_scale, hn_add(hn_max(st->win_qdd[i], nx->blk_qdd[i]),
-                                                     hn_max(st->win_qd[i], nx->blk_qd[i]))),
+        nx->blk_qdd[i] = num_max(st->blk_qdd[i][b], a_qdd);
+        nx->blk_qd[i] = num_max(st->blk_qd[i][b], a_qd);
+        k2 = num_add(num_mul(cfg->kappa2_scale, num_add(num_max(st->win_qdd[i], nx->blk_qdd[i]),
+                                                     num_max(st->win_qd[i], nx->blk_qd[i]))),
                     cfg->kappa2_delta);
         if ((cfg->features & CTRL_F_KAPPA2_CAP) != 0u && k2 > cfg->kappa2_max) {
             k2 = cfg->kappa2_max;
@@ -91,26 +91,26 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
         if ((features & CTRL_F_ST_SEMI_IMPLICIT) != 0u) {
             num_t r;
             st_semi_implicit(cfg, i, s, kappa2, &sigma, &r);
-            z_next[i] = hw_sub_scaled(st->z[i], hs_from(hn_mul(kappa2, sigma)), cfg->h);
+            z_next[i] = num_acc_sub_scaled(st->z[i], hs_from(num_mul(kappa2, sigma)), cfg->h);
             if ((features & CTRL_F_ANTIWINDUP) != 0u) {
-                z_next[i] = hw_clamp(z_next[i], hn_neg(cfg->z_max[i]), cfg->z_max[i]);
+                z_next[i] = num_acc_clamp(z_next[i], num_neg(cfg->z_max[i]), cfg->z_max[i]);
             }
             /* the semi-implicit scheme uses z_{k+1} by construction */
-            ur = hn_sub(hw_round(z_next[i]), hn_mul(hn_mul(cfg->kappa1, r), sigma)); /* (7) */
+            ur = num_sub(num_acc_round(z_next[i]), num_mul(num_mul(cfg->kappa1, r), sigma)); /* (7) */
         } else {
             /* explicit Euler: sgn and root at s_k, the integral up to t_k */
-            sigma = hn_sgn(s);
-            z_next[i] = hw_sub_scaled(st->z[i], hs_from(hn_mul_sgn(kappa2, sigma)), cfg->h);
+            sigma = num_sgn(s);
+            z_next[i] = num_acc_sub_scaled(st->z[i], hs_from(num_mul_sgn(kappa2, sigma)), cfg->h);
             if ((features & CTRL_F_ANTIWINDUP) != 0u) {
-                z_next[i] = hw_clamp(z_next[i], hn_neg(cfg->z_max[i]), cfg->z_max[i]);
+                z_next[i] = num_acc_clamp(z_next[i], num_neg(cfg->z_max[i]), cfg->z_max[i]);
             }
-            ur = hn_sub(hw_round(st->z[i]),
-                        hn_mul_sgn(hn_mul(cfg->kappa1, hn_sqrt(hn_abs(s))), sigma)); /* (7) */
+            ur = num_sub(num_acc_round(st->z[i]),
+                        num_mul_sgn(num_mul(cfg->kappa1, num_sqrt(num_abs(s))), sigma)); /* (7) */
         }
-        /* tau = u_a + u_r - K_f s; x - y is exactly x + (-y), since hn_mul
+        /* tau = u_a + u_r - K_f s; x - y is exactly x + (-y), since num_mul
          * never returns the one value whose negation saturates */
         ua = LAW(ctrl_law_row_dot)(&phi[i * m], p_hat, m);                       /* (6) */
-        out->torque_nm[i] = hn_sub(hn_add(ua, ur), hn_mul(cfg->kf[i], s));       /* (5), (8) */
+        out->torque_nm[i] = num_sub(num_add(ua, ur), num_mul(cfg->kf[i], s));       /* (5), (8) */
         out->s[i] = s;
     }
     if ((features & (CTRL_F_TORQUE_SAT | CTRL_F_ANTIWINDUP)) != 0u) {
@@ -119,8 +119,8 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
         if ((features & CTRL_F_ANTIWINDUP) != 0u) {
             for (i = 0; i < n; i++) {
                 /* conditional integration: do not wind further into saturation */
-                num_t dz = hw_round(hw_add(z_next[i], hw_neg(st->z[i])));
-                if ((sat_dir[i] > 0 && dz > HN_ZERO) || (sat_dir[i] < 0 && dz < HN_ZERO)) {
+                num_t dz = num_acc_round(num_acc_add(z_next[i], num_acc_neg(st->z[i])));
+                if ((sat_dir[i] > 0 && dz > NUM_ZERO) || (sat_dir[i] < 0 && dz < NUM_ZERO)) {
                     z_next[i] = st->z[i];
                     flags |= CTRL_OUT_AW;
                 }
@@ -130,10 +130,10 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     flags |= LAW(ctrl_law_adapt)(cfg, st->p_hat, phi, er.s, p_next, n, m);               /* (9) */
     /* the results after saturation and anti-windup, as they would be committed */
     for (i = 0; i < n; i++) {
-        finite &= hn_finite(out->torque_nm[i]) & hn_finite(hw_round(z_next[i]));
+        finite &= num_finite(out->torque_nm[i]) & num_finite(num_acc_round(z_next[i]));
     }
     for (j = 0; j < m; j++) {
-        finite &= hn_finite(hw_round(p_next[j]));
+        finite &= num_finite(num_acc_round(p_next[j]));
     }
     if (!finite) {
         return ctrl_safe_output(out, HAAC_ENONFINITE);

@@ -56,9 +56,9 @@ CTRL_INLINE void ctrl_law_out_tail(ctrl_out_t *out, uint32_t n)
 
     out->flags = 0;
     for (i = n; i < N_MAX; i++) {
-        out->torque_nm[i] = HN_ZERO;
-        out->s[i] = HN_ZERO;
-        out->kappa2[i] = HN_ZERO;
+        out->torque_nm[i] = NUM_ZERO;
+        out->s[i] = NUM_ZERO;
+        out->kappa2[i] = NUM_ZERO;
     }
 }
 

@@ -10,22 +10,22 @@
 #error "define LAW(name) and LAW_UNROLL before including ctrl_law_tmpl.h"
 #endif
 
-/* Every value within its limit: one integer comparison per value (hn_in_range
+/* Every value within its limit: one integer comparison per value (num_in_range
  * is exact, see num_f32.h / num_q16.h). The desired trajectory is checked like
  * the measurement, since the public step takes it from the caller. On a
  * failure ctrl_check_input classifies (HAAC_ENONFINITE before HAAC_ERANGE). */
 CTRL_INLINE int LAW(ctrl_law_input_ok)(const ctrl_cfg_t *cfg, const ctrl_in_t *in, uint32_t n)
 {
-    const hn_range_key_t kq = cfg->q_key;
-    const hn_range_key_t kv = cfg->qdot_key;
-    const hn_range_key_t ka = cfg->qddot_key;
+    const num_range_key_t kq = cfg->q_key;
+    const num_range_key_t kv = cfg->qdot_key;
+    const num_range_key_t ka = cfg->qddot_key;
     uint32_t i;
 
     LAW_UNROLL
     for (i = 0; i < n; i++) {
-        if (!(hn_in_range(in->q[i], kq) && hn_in_range(in->qdot[i], kv) &&
-              hn_in_range(in->qd[i], kq) && hn_in_range(in->qd_dot[i], kv) &&
-              hn_in_range(in->qd_ddot[i], ka))) {
+        if (!(num_in_range(in->q[i], kq) && num_in_range(in->qdot[i], kv) &&
+              num_in_range(in->qd[i], kq) && num_in_range(in->qd_dot[i], kv) &&
+              num_in_range(in->qd_ddot[i], ka))) {
             return 0;
         }
     }
@@ -42,12 +42,12 @@ CTRL_INLINE void LAW(ctrl_law_errors)(const ctrl_cfg_t *cfg, const ctrl_in_t *in
     LAW_UNROLL
     for (i = 0; i < n; i++) {
         num_t le;
-        er->e[i] = hn_sub(in->q[i], in->qd[i]);                        /* (2) */
-        er->edot[i] = hn_sub(in->qdot[i], in->qd_dot[i]);              /* (3) */
-        le = hn_mul(cfg->lambda[i], er->e[i]);
-        er->s[i] = hn_add(er->edot[i], le);                            /* (4) */
-        er->qr_dot[i] = hn_sub(in->qd_dot[i], le);                     /* (9) */
-        er->qr_ddot[i] = hn_sub(in->qd_ddot[i], hn_mul(cfg->lambda[i], er->edot[i]));
+        er->e[i] = num_sub(in->q[i], in->qd[i]);                        /* (2) */
+        er->edot[i] = num_sub(in->qdot[i], in->qd_dot[i]);              /* (3) */
+        le = num_mul(cfg->lambda[i], er->e[i]);
+        er->s[i] = num_add(er->edot[i], le);                            /* (4) */
+        er->qr_dot[i] = num_sub(in->qd_dot[i], le);                     /* (9) */
+        er->qr_ddot[i] = num_sub(in->qd_ddot[i], num_mul(cfg->lambda[i], er->edot[i]));
     }
 }
 
@@ -67,7 +67,7 @@ CTRL_INLINE haac_err_t LAW(ctrl_law_begin)(const ctrl_cfg_t *cfg, const ctrl_sta
     ctrl_law_out_tail(out, n);
     LAW(ctrl_law_errors)(cfg, in, er, n);
     for (j = 0; j < M_MAX; j++) {
-        p_hat[j] = hw_round(st->p_hat[j]);
+        p_hat[j] = num_acc_round(st->p_hat[j]);
         out->p_hat[j] = p_hat[j];
     }
     return HAAC_OK;
@@ -95,10 +95,10 @@ CTRL_INLINE uint32_t LAW(ctrl_law_adapt)(const ctrl_cfg_t *cfg, const num_acc_t 
         for (i = 1; i < n; i++) {
             acc = hs_mac(acc, phi[i * m + j], w[i]);
         }
-        p_next[j] = hw_sub_scaled(p_hat[j], acc, cfg->adapt_h[j]);
+        p_next[j] = num_acc_sub_scaled(p_hat[j], acc, cfg->adapt_h[j]);
         if (project) {
-            num_acc_t c = hw_clamp(p_next[j], cfg->p_min[j], cfg->p_max[j]);
-            if (hw_round(c) != hw_round(p_next[j])) {
+            num_acc_t c = num_acc_clamp(p_next[j], cfg->p_min[j], cfg->p_max[j]);
+            if (num_acc_round(c) != num_acc_round(p_next[j])) {
                 flags |= CTRL_OUT_PROJ;
             }
             p_next[j] = c;

@@ -26,11 +26,11 @@ CTRL_INLINE haac_err_t LAW(pdac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     }
     cfg->model->regressor(cfg->model, in->q, in->qdot, in->qd_dot, in->qd_ddot, phi);
     for (i = 0; i < n; i++) {
-        out->torque_nm[i] = hn_sub(hn_sub(LAW(ctrl_law_row_dot)(&phi[i * m], p_hat, m),
-                                          hn_mul(cfg->kp[i], er.e[i])),
-                                   hn_mul(cfg->kd[i], er.edot[i]));
+        out->torque_nm[i] = num_sub(num_sub(LAW(ctrl_law_row_dot)(&phi[i * m], p_hat, m),
+                                          num_mul(cfg->kp[i], er.e[i])),
+                                   num_mul(cfg->kd[i], er.edot[i]));
         out->s[i] = er.s[i];
-        out->kappa2[i] = HN_ZERO;
+        out->kappa2[i] = NUM_ZERO;
     }
     if ((cfg->features & CTRL_F_TORQUE_SAT) != 0u) {
         int8_t sat_dir[N_MAX];
@@ -38,10 +38,10 @@ CTRL_INLINE haac_err_t LAW(pdac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     }
     flags = LAW(ctrl_law_adapt)(cfg, st->p_hat, phi, er.edot, p_next, n, m);
     for (i = 0; i < n; i++) {
-        finite &= hn_finite(out->torque_nm[i]);
+        finite &= num_finite(out->torque_nm[i]);
     }
     for (j = 0; j < m; j++) {
-        finite &= hn_finite(hw_round(p_next[j]));
+        finite &= num_finite(num_acc_round(p_next[j]));
     }
     if (!finite) {
         return ctrl_safe_output(out, HAAC_ENONFINITE);

@@ -26,22 +26,22 @@ CTRL_INLINE haac_err_t LAW(smac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     LAW_UNROLL
     for (i = 0; i < n; i++) {
         const num_t *phi_i = &phi[i * m];
-        num_dot_t ks = hs_mul(hn_add(hn_abs(phi_i[0]), cfg->smac_phi_offset), cfg->smac_zeta[0]);
+        num_dot_t ks = hs_mul(num_add(num_abs(phi_i[0]), cfg->smac_phi_offset), cfg->smac_zeta[0]);
         for (j = 1; j < m; j++) {
-            ks = hs_mac(ks, hn_add(hn_abs(phi_i[j]), cfg->smac_phi_offset), cfg->smac_zeta[j]);
+            ks = hs_mac(ks, num_add(num_abs(phi_i[j]), cfg->smac_phi_offset), cfg->smac_zeta[j]);
         }
-        out->torque_nm[i] = hn_sub(hn_sub(LAW(ctrl_law_row_dot)(phi_i, p_hat, m),
-                                          hn_mul_sgn(hs_round(ks), hn_sgn(er.s[i]))),
+        out->torque_nm[i] = num_sub(num_sub(LAW(ctrl_law_row_dot)(phi_i, p_hat, m),
+                                          num_mul_sgn(hs_round(ks), num_sgn(er.s[i]))),
                                    er.s[i]);
         out->s[i] = er.s[i];
-        out->kappa2[i] = HN_ZERO;
+        out->kappa2[i] = NUM_ZERO;
     }
     if ((cfg->features & CTRL_F_TORQUE_SAT) != 0u) {
         int8_t sat_dir[N_MAX];
         ctrl_saturate(cfg, out, sat_dir);
     }
     for (i = 0; i < n; i++) {
-        finite &= hn_finite(out->torque_nm[i]);
+        finite &= num_finite(out->torque_nm[i]);
     }
     if (!finite) {
         return ctrl_safe_output(out, HAAC_ENONFINITE);

@@ -43,68 +43,68 @@ static void arm2_trig(const haac_model_t *mdl, const num_t *q, arm2_trig_t *t)
     num_t s1;
     num_t c1;
 
-    hn_sincos(q[1], &t->s2, &t->c2);
-    hn_sincos(q[0], &s1, &c1);
+    num_sincos(q[1], &t->s2, &t->c2);
+    num_sincos(q[0], &s1, &c1);
     /* one rounding: the difference of the two exact products (num_dot_t) */
-    t->c12 = hs_round(hs_mac(hs_mul(c1, t->c2), hn_neg(s1), t->s2));
+    t->c12 = hs_round(hs_mac(hs_mul(c1, t->c2), num_neg(s1), t->s2));
     t->c1 = mdl->info == &model_info_table[MODEL_ARM2_PRINTED] ? t->c2 : c1;
 }
 
 static void arm2_dcg(const haac_model_t *mdl, const num_t *p, const num_t *q, const num_t *qdot,
                      num_t *d, num_t *c, num_t *g)
 {
-    const num_t g1 = HN_C(ARM2_G1);
+    const num_t g1 = NUM_C(ARM2_G1);
     arm2_trig_t t;
     num_t p3c2;
     num_t p3s2;
 
     arm2_trig(mdl, q, &t);
-    p3c2 = hn_mul(p[2], t.c2);
-    p3s2 = hn_mul(p[2], t.s2);
+    p3c2 = num_mul(p[2], t.c2);
+    p3s2 = num_mul(p[2], t.s2);
     if (d != NULL) {
-        d[0] = hn_add(hn_add(p[0], p[1]), hn_add(p3c2, p3c2));
-        d[1] = hn_add(p[1], p3c2);
+        d[0] = num_add(num_add(p[0], p[1]), num_add(p3c2, p3c2));
+        d[1] = num_add(p[1], p3c2);
         d[2] = d[1];
         d[3] = p[1];
     }
     if (c != NULL) {
-        c[0] = hn_neg(hn_mul(p3s2, qdot[1]));
-        c[1] = hn_neg(hn_mul(p3s2, hn_add(qdot[0], qdot[1])));
-        c[2] = hn_mul(p3s2, qdot[0]);
-        c[3] = HN_ZERO;
+        c[0] = num_neg(num_mul(p3s2, qdot[1]));
+        c[1] = num_neg(num_mul(p3s2, num_add(qdot[0], qdot[1])));
+        c[2] = num_mul(p3s2, qdot[0]);
+        c[3] = NUM_ZERO;
     }
     if (g != NULL) {
-        num_t p3g1c12 = hn_mul(hn_mul(p[2], g1), t.c12);
-        g[0] = hn_add(hn_mul(hn_mul(p[0], g1), t.c1), p3g1c12);
+        num_t p3g1c12 = num_mul(num_mul(p[2], g1), t.c12);
+        g[0] = num_add(num_mul(num_mul(p[0], g1), t.c1), p3g1c12);
         g[1] = p3g1c12;
     }
 }
 
-/* The products with a sine or cosine use hn_mul_fits: |sin|, |cos| <= 1
- * (HN_ONE in Q16.16, num_q16.h), so |x sin| <= |x| <= HN_MAX; g1 c1 and
+/* The products with a sine or cosine use num_mul_fits: |sin|, |cos| <= 1
+ * (NUM_ONE in Q16.16, num_q16.h), so |x sin| <= |x| <= NUM_MAX; g1 c1 and
  * g1 c12 stay below 7.6 in magnitude (|c12| <= 1 + 3e-5). The velocity
- * products can saturate and keep hn_mul. */
+ * products can saturate and keep num_mul. */
 static void arm2_regressor(const haac_model_t *mdl, const num_t *q, const num_t *qdot,
                            const num_t *v, const num_t *a, num_t *phi)
 {
-    const num_t g1 = HN_C(ARM2_G1);
+    const num_t g1 = NUM_C(ARM2_G1);
     arm2_trig_t t;
     num_t a12;
     num_t g1c12;
     num_t cor1;
 
     arm2_trig(mdl, q, &t);
-    a12 = hn_add(a[0], a[1]);
-    g1c12 = hn_mul_fits(g1, t.c12);
+    a12 = num_add(a[0], a[1]);
+    g1c12 = num_mul_fits(g1, t.c12);
     /* s2 (qd2 v1 + (qd1 + qd2) v2) */
-    cor1 = hn_mul_fits(hn_add(hn_mul(qdot[1], v[0]), hn_mul(hn_add(qdot[0], qdot[1]), v[1])), t.s2);
+    cor1 = num_mul_fits(num_add(num_mul(qdot[1], v[0]), num_mul(num_add(qdot[0], qdot[1]), v[1])), t.s2);
 
-    phi[0] = hn_add(a[0], hn_mul_fits(g1, t.c1));
+    phi[0] = num_add(a[0], num_mul_fits(g1, t.c1));
     phi[1] = a12;
-    phi[2] = hn_add(hn_sub(hn_mul_fits(hn_add(a[0], a12), t.c2), cor1), g1c12);
-    phi[3] = HN_ZERO;
+    phi[2] = num_add(num_sub(num_mul_fits(num_add(a[0], a12), t.c2), cor1), g1c12);
+    phi[3] = NUM_ZERO;
     phi[4] = a12;
-    phi[5] = hn_add(hn_add(hn_mul_fits(a[0], t.c2), hn_mul(hn_mul_fits(qdot[0], t.s2), v[0])),
+    phi[5] = num_add(num_add(num_mul_fits(a[0], t.c2), num_mul(num_mul_fits(qdot[0], t.s2), v[0])),
                     g1c12);
 }
 

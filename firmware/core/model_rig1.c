@@ -32,8 +32,8 @@ static void rig1_dcg(const haac_model_t *mdl, const num_t *p, const num_t *q, co
         c[0] = p[1];
     }
     if (g != NULL) {
-        hn_sincos(q[0], &s, &co);
-        g[0] = hn_mul(p[2], co);
+        num_sincos(q[0], &s, &co);
+        g[0] = num_mul(p[2], co);
     }
 }
 
@@ -45,7 +45,7 @@ static void rig1_regressor(const haac_model_t *mdl, const num_t *q, const num_t 
 
     (void)mdl;
     (void)qdot;
-    hn_sincos(q[0], &s, &co);
+    num_sincos(q[0], &s, &co);
     phi[0] = a[0];
     phi[1] = v[0];
     phi[2] = co;

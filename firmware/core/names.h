@@ -11,49 +11,49 @@
 #define HAAC_NAMES_H
 
 #if HAAC_NUM_FIXED
-#define HN_SUFFIX(x) x##_q16
+#define NUM_SUFFIX(x) x##_q16
 #else
-#define HN_SUFFIX(x) x##_f32
+#define NUM_SUFFIX(x) x##_f32
 #endif
 
 /* numeric backend */
-#define hn_div HN_SUFFIX(hn_div)
-#define hn_sqrt HN_SUFFIX(hn_sqrt)
-#define hn_sincos HN_SUFFIX(hn_sincos)
-#define hn_sincos_turns HN_SUFFIX(hn_sincos_turns)
-#define hn_from_float HN_SUFFIX(hn_from_float)
-#define hn_to_q16 HN_SUFFIX(hn_to_q16)
-#define hw_scale HN_SUFFIX(hw_scale)
-#define hn_mul_sat HN_SUFFIX(hn_mul_sat)
-#define hw_round_sat HN_SUFFIX(hw_round_sat)
-#define hw_add_sat HN_SUFFIX(hw_add_sat)
-#define hn_gain_make HN_SUFFIX(hn_gain_make)
-#define hn_gain_to_float HN_SUFFIX(hn_gain_to_float)
+#define num_div NUM_SUFFIX(num_div)
+#define num_sqrt NUM_SUFFIX(num_sqrt)
+#define num_sincos NUM_SUFFIX(num_sincos)
+#define num_sincos_turns NUM_SUFFIX(num_sincos_turns)
+#define num_from_float NUM_SUFFIX(num_from_float)
+#define num_to_q16 NUM_SUFFIX(num_to_q16)
+#define num_acc_scale NUM_SUFFIX(num_acc_scale)
+#define num_mul_sat NUM_SUFFIX(num_mul_sat)
+#define num_acc_round_sat NUM_SUFFIX(num_acc_round_sat)
+#define num_acc_add_sat NUM_SUFFIX(num_acc_add_sat)
+#define num_gain_make NUM_SUFFIX(num_gain_make)
+#define num_gain_to_float NUM_SUFFIX(num_gain_to_float)
 
 /* models */
-#define model_arm2 HN_SUFFIX(model_arm2)
-#define model_arm2_printed HN_SUFFIX(model_arm2_printed)
-#define model_rig1 HN_SUFFIX(model_rig1)
-#define model_by_id HN_SUFFIX(model_by_id)
+#define model_arm2 NUM_SUFFIX(model_arm2)
+#define model_arm2_printed NUM_SUFFIX(model_arm2_printed)
+#define model_rig1 NUM_SUFFIX(model_rig1)
+#define model_by_id NUM_SUFFIX(model_by_id)
 
 /* trajectory */
-#define traj_init HN_SUFFIX(traj_init)
-#define traj_eval HN_SUFFIX(traj_eval)
+#define traj_init NUM_SUFFIX(traj_init)
+#define traj_eval NUM_SUFFIX(traj_eval)
 
 /* controllers */
-#define ctrl_cfg_init HN_SUFFIX(ctrl_cfg_init)
-#define ctrl_state_init HN_SUFFIX(ctrl_state_init)
-#define ctrl_step HN_SUFFIX(ctrl_step)
-#define ctrl_check_input HN_SUFFIX(ctrl_check_input)
-#define ctrl_safe_output HN_SUFFIX(ctrl_safe_output)
-#define ctrl_errors HN_SUFFIX(ctrl_errors)
-#define ctrl_saturate HN_SUFFIX(ctrl_saturate)
-#define ctrl_adapt HN_SUFFIX(ctrl_adapt)
-#define haac_step HN_SUFFIX(haac_step)
-#define pdac_step HN_SUFFIX(pdac_step)
-#define smac_step HN_SUFFIX(smac_step)
+#define ctrl_cfg_init NUM_SUFFIX(ctrl_cfg_init)
+#define ctrl_state_init NUM_SUFFIX(ctrl_state_init)
+#define ctrl_step NUM_SUFFIX(ctrl_step)
+#define ctrl_check_input NUM_SUFFIX(ctrl_check_input)
+#define ctrl_safe_output NUM_SUFFIX(ctrl_safe_output)
+#define ctrl_errors NUM_SUFFIX(ctrl_errors)
+#define ctrl_saturate NUM_SUFFIX(ctrl_saturate)
+#define ctrl_adapt NUM_SUFFIX(ctrl_adapt)
+#define haac_step NUM_SUFFIX(haac_step)
+#define pdac_step NUM_SUFFIX(pdac_step)
+#define smac_step NUM_SUFFIX(smac_step)
 
 /* backend adapter */
-#define ctrl_backend HN_SUFFIX(ctrl_backend)
+#define ctrl_backend NUM_SUFFIX(ctrl_backend)
 
 #endif /* HAAC_NAMES_H */

@@ -16,23 +16,23 @@
  *   num_dot_t   sum of products      float        | int64 Q32.32, exact
  *               used once per step (u_a = Phi P^, Phi^T s, increments)
  *
- * (The operations keep the short prefixes hn_ on num_t, hw_ on num_acc_t
+ * (The operations keep the short prefixes num_ on num_t, num_acc_ on num_acc_t
  * and hs_ on num_dot_t.)
  *
  * Both backends provide the same function set:
- *   hn_add hn_sub hn_mul hn_div hn_neg hn_abs hn_sgn hn_sqrt
- *   hn_mul_fits (hn_mul where the caller proved no saturation)
- *   hn_mul_sgn (hn_mul by a value of hn_sgn)
- *   hn_sincos (radians) hn_sincos_turns (uint32 phase, 2^32 = one turn)
- *   hn_valid (finite and within a limit), hn_finite
- *   hn_range_key hn_in_range (hn_valid as one integer compare, key made once)
- *   hn_from_float hn_to_float hn_from_q16 hn_to_q16
- *   hw_from hw_round hw_add hw_mac hw_scale hw_clamp hw_neg
- *   hw_add_hn (a plain addend) hw_add_small (an addend below 2^62 in Q32.32)
- *   hw_sub_scaled (a - g x, the adaptive law's and the integral's update)
+ *   num_add num_sub num_mul num_div num_neg num_abs num_sgn num_sqrt
+ *   num_mul_fits (num_mul where the caller proved no saturation)
+ *   num_mul_sgn (num_mul by a value of num_sgn)
+ *   num_sincos (radians) num_sincos_turns (uint32 phase, 2^32 = one turn)
+ *   num_valid (finite and within a limit), num_finite
+ *   num_range_key num_in_range (num_valid as one integer compare, key made once)
+ *   num_from_float num_to_float num_from_q16 num_to_q16
+ *   num_acc_from num_acc_round num_acc_add num_acc_mac num_acc_scale num_acc_clamp num_acc_neg
+ *   num_acc_add_num (a plain addend) num_acc_add_small (an addend below 2^62 in Q32.32)
+ *   num_acc_sub_scaled (a - g x, the adaptive law's and the integral's update)
  *   hs_zero hs_from hs_mul hs_mac hs_round
- *   hn_gain_make
- * The fast forms (hn_mul_fits, hn_in_range, hw_add_small, hs_*, ...) give
+ *   num_gain_make
+ * The fast forms (num_mul_fits, num_in_range, num_acc_add_small, hs_*, ...) give
  * the values of the plain definitions they stand for; docs/numerics.md
  * lists which results of a step changed and why.
  *
@@ -54,10 +54,10 @@
 #include "num_f32.h"
 #endif
 
-#define hn_min(a, b) ((a) < (b) ? (a) : (b))
-#define hn_max(a, b) ((a) > (b) ? (a) : (b))
+#define num_min(a, b) ((a) < (b) ? (a) : (b))
+#define num_max(a, b) ((a) > (b) ? (a) : (b))
 
-static inline num_t hn_clamp(num_t x, num_t lo, num_t hi)
+static inline num_t num_clamp(num_t x, num_t lo, num_t hi)
 {
     return x < lo ? lo : (x > hi ? hi : x);
 }

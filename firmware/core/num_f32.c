@@ -6,7 +6,7 @@
 #include "num.h"
 #include "num_poly.h"
 
-int32_t hn_to_q16(num_t x)
+int32_t num_to_q16(num_t x)
 {
     float v = x * 65536.0f;
 
@@ -22,16 +22,16 @@ int32_t hn_to_q16(num_t x)
     return (int32_t)(v >= 0.0f ? v + 0.5f : v - 0.5f);
 }
 
-void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c)
+void num_sincos_turns(uint32_t phase, num_t *s, num_t *c)
 {
     float u = (float)(phase & 0x3FFFFFFFu) * (1.0f / 1073741824.0f);
     float u2 = u * u;
-    float sv = u * (HN_C(HN_POLY_S1) +
-                    u2 * (HN_C(HN_POLY_S3) +
-                          u2 * (HN_C(HN_POLY_S5) + u2 * (HN_C(HN_POLY_S7) + u2 * HN_C(HN_POLY_S9)))));
-    float cv = HN_C(HN_POLY_C0) +
-               u2 * (HN_C(HN_POLY_C2) +
-                     u2 * (HN_C(HN_POLY_C4) + u2 * (HN_C(HN_POLY_C6) + u2 * HN_C(HN_POLY_C8))));
+    float sv = u * (NUM_C(NUM_POLY_S1) +
+                    u2 * (NUM_C(NUM_POLY_S3) +
+                          u2 * (NUM_C(NUM_POLY_S5) + u2 * (NUM_C(NUM_POLY_S7) + u2 * NUM_C(NUM_POLY_S9)))));
+    float cv = NUM_C(NUM_POLY_C0) +
+               u2 * (NUM_C(NUM_POLY_C2) +
+                     u2 * (NUM_C(NUM_POLY_C4) + u2 * (NUM_C(NUM_POLY_C6) + u2 * NUM_C(NUM_POLY_C8))));
 
     switch (phase >> 30) {
     case 0u: *s = sv; *c = cv; break;
@@ -41,7 +41,7 @@ void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c)
     }
 }
 
-void hn_sincos(num_t rad, num_t *s, num_t *c)
+void num_sincos(num_t rad, num_t *s, num_t *c)
 {
     float tr = rad * (float)(1.0 / 6.283185307179586);
     int32_t k;
@@ -54,5 +54,5 @@ void hn_sincos(num_t rad, num_t *s, num_t *c)
     k = (int32_t)(tr >= 0.0f ? tr + 0.5f : tr - 0.5f);
     p = (tr - (float)k) * 4294967296.0f; /* in [-2^31, 2^31] */
     ip = p >= 2147483648.0f ? INT32_MIN : (int32_t)p;
-    hn_sincos_turns((uint32_t)ip, s, c);
+    num_sincos_turns((uint32_t)ip, s, c);
 }

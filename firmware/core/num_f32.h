@@ -23,74 +23,74 @@ typedef struct {
 } num_acc_t;
 typedef float num_gain_t;
 
-#define HN_BACKEND_NAME "f32"
-#define HN_C(x) ((float)(x))
-#define HN_ZERO 0.0f
-#define HN_ONE 1.0f
-#define HN_MAX 3.0e38f
-#define HN_EPS 1.1920929e-07f /* relative resolution */
+#define NUM_BACKEND_NAME "f32"
+#define NUM_C(x) ((float)(x))
+#define NUM_ZERO 0.0f
+#define NUM_ONE 1.0f
+#define NUM_MAX 3.0e38f
+#define NUM_EPS 1.1920929e-07f /* relative resolution */
 
-static inline num_t hn_add(num_t a, num_t b) { return a + b; }
-static inline num_t hn_sub(num_t a, num_t b) { return a - b; }
-static inline num_t hn_mul(num_t a, num_t b) { return a * b; }
-static inline num_t hn_neg(num_t a) { return -a; }
-static inline num_t hn_abs(num_t a) { return a < 0.0f ? -a : a; }
-static inline num_t hn_sgn(num_t a) { return a > 0.0f ? 1.0f : (a < 0.0f ? -1.0f : 0.0f); }
-static inline num_t hn_sqrt(num_t a) { return a > 0.0f ? sqrtf(a) : 0.0f; }
-/* hn_mul(a, b) where the caller has proven the product cannot saturate (the
+static inline num_t num_add(num_t a, num_t b) { return a + b; }
+static inline num_t num_sub(num_t a, num_t b) { return a - b; }
+static inline num_t num_mul(num_t a, num_t b) { return a * b; }
+static inline num_t num_neg(num_t a) { return -a; }
+static inline num_t num_abs(num_t a) { return a < 0.0f ? -a : a; }
+static inline num_t num_sgn(num_t a) { return a > 0.0f ? 1.0f : (a < 0.0f ? -1.0f : 0.0f); }
+static inline num_t num_sqrt(num_t a) { return a > 0.0f ? sqrtf(a) : 0.0f; }
+/* num_mul(a, b) where the caller has proven the product cannot saturate (the
  * fixed backend skips its overflow test there); here simply a * b. */
-static inline num_t hn_mul_fits(num_t a, num_t b) { return a * b; }
-/* x * sg for sg one of hn_sgn's values (-1, 0, 1): hn_mul(x, sg). */
-static inline num_t hn_mul_sgn(num_t x, num_t sg) { return x * sg; }
+static inline num_t num_mul_fits(num_t a, num_t b) { return a * b; }
+/* x * sg for sg one of num_sgn's values (-1, 0, 1): num_mul(x, sg). */
+static inline num_t num_mul_sgn(num_t x, num_t sg) { return x * sg; }
 
-/* a / b; a zero divisor gives +-HN_MAX (or 0 for 0/0), never inf/NaN. */
-static inline num_t hn_div(num_t a, num_t b)
+/* a / b; a zero divisor gives +-NUM_MAX (or 0 for 0/0), never inf/NaN. */
+static inline num_t num_div(num_t a, num_t b)
 {
     if (b == 0.0f) {
-        return a > 0.0f ? HN_MAX : (a < 0.0f ? -HN_MAX : 0.0f);
+        return a > 0.0f ? NUM_MAX : (a < 0.0f ? -NUM_MAX : 0.0f);
     }
     return a / b;
 }
 
 /* Range check in integer arithmetic, for the per-step input validation:
- * key = hn_range_key(limit) once at configuration time (0 <= limit, finite),
- * then hn_in_range(x, key) == hn_valid(x, limit) for every x. Why it is
+ * key = num_range_key(limit) once at configuration time (0 <= limit, finite),
+ * then num_in_range(x, key) == num_valid(x, limit) for every x. Why it is
  * exact: shifting the IEEE-754 bit pattern left by one drops the sign, and
  * the remaining bits of non-negative floats are ordered like their values;
  * +-inf and every NaN have an all-ones exponent, above any finite limit. */
-typedef uint32_t hn_range_key_t;
-static inline uint32_t hn_bits2(num_t x)
+typedef uint32_t num_range_key_t;
+static inline uint32_t num_bits2(num_t x)
 {
     uint32_t u;
     memcpy(&u, &x, sizeof u);
     return u << 1;
 }
-static inline hn_range_key_t hn_range_key(num_t limit) { return hn_bits2(limit); }
-static inline int hn_in_range(num_t x, hn_range_key_t key) { return hn_bits2(x) <= key; }
+static inline num_range_key_t num_range_key(num_t limit) { return num_bits2(limit); }
+static inline int num_in_range(num_t x, num_range_key_t key) { return num_bits2(x) <= key; }
 
-/* Finite (not NaN, not infinite) and |x| <= HN_MAX: (x == x) && (x <= HN_MAX)
- * && (x >= -HN_MAX), as one integer comparison (see hn_in_range). */
-static inline int hn_finite(num_t x) { return hn_bits2(x) <= hn_bits2(HN_MAX); }
+/* Finite (not NaN, not infinite) and |x| <= NUM_MAX: (x == x) && (x <= NUM_MAX)
+ * && (x >= -NUM_MAX), as one integer comparison (see num_in_range). */
+static inline int num_finite(num_t x) { return num_bits2(x) <= num_bits2(NUM_MAX); }
 /* Finite and |x| <= limit (NaN and infinities fail). */
-static inline int hn_valid(num_t x, num_t limit) { return (x == x) && (x <= limit) && (x >= -limit); }
+static inline int num_valid(num_t x, num_t limit) { return (x == x) && (x <= limit) && (x >= -limit); }
 
-static inline num_t hn_from_float(float x) { return x; }
-static inline float hn_to_float(num_t x) { return x; }
-static inline num_t hn_from_q16(int32_t x) { return (float)x * (1.0f / 65536.0f); }
-int32_t hn_to_q16(num_t x);
+static inline num_t num_from_float(float x) { return x; }
+static inline float num_to_float(num_t x) { return x; }
+static inline num_t num_from_q16(int32_t x) { return (float)x * (1.0f / 65536.0f); }
+int32_t num_to_q16(num_t x);
 
-void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c);
-void hn_sincos(num_t rad, num_t *s, num_t *c);
+void num_sincos_turns(uint32_t phase, num_t *s, num_t *c);
+void num_sincos(num_t rad, num_t *s, num_t *c);
 
-static inline num_acc_t hw_from(num_t x)
+static inline num_acc_t num_acc_from(num_t x)
 {
     num_acc_t r;
     r.hi = x;
     r.lo = 0.0f;
     return r;
 }
-static inline num_t hw_round(num_acc_t a) { return a.hi + a.lo; }
-static inline num_acc_t hw_neg(num_acc_t a)
+static inline num_t num_acc_round(num_acc_t a) { return a.hi + a.lo; }
+static inline num_acc_t num_acc_neg(num_acc_t a)
 {
     a.hi = -a.hi;
     a.lo = -a.lo;
@@ -98,7 +98,7 @@ static inline num_acc_t hw_neg(num_acc_t a)
 }
 
 /* Compensated addition: TwoSum of the high parts, low parts carried. */
-static inline num_acc_t hw_add(num_acc_t a, num_acc_t b)
+static inline num_acc_t num_acc_add(num_acc_t a, num_acc_t b)
 {
     num_acc_t r;
     float s = a.hi + b.hi;
@@ -109,12 +109,12 @@ static inline num_acc_t hw_add(num_acc_t a, num_acc_t b)
     r.lo = lo - (r.hi - s);
     return r;
 }
-static inline num_acc_t hw_mac(num_acc_t acc, num_t a, num_t b) { return hw_add(acc, hw_from(a * b)); }
-/* hw_add; the fixed backend's shortcut for small addends needs none here. */
-static inline num_acc_t hw_add_small(num_acc_t a, num_acc_t b) { return hw_add(a, b); }
-/* a + b for a plain b: hw_add(a, hw_from(b)) without the zero low part (the
+static inline num_acc_t num_acc_mac(num_acc_t acc, num_t a, num_t b) { return num_acc_add(acc, num_acc_from(a * b)); }
+/* num_acc_add; the fixed backend's shortcut for small addends needs none here. */
+static inline num_acc_t num_acc_add_small(num_acc_t a, num_acc_t b) { return num_acc_add(a, b); }
+/* a + b for a plain b: num_acc_add(a, num_acc_from(b)) without the zero low part (the
  * same value; at most the sign of a zero low part differs). */
-static inline num_acc_t hw_add_hn(num_acc_t a, num_t b)
+static inline num_acc_t num_acc_add_num(num_acc_t a, num_t b)
 {
     num_acc_t r;
     float s = a.hi + b;
@@ -125,20 +125,20 @@ static inline num_acc_t hw_add_hn(num_acc_t a, num_t b)
     r.lo = lo - (r.hi - s);
     return r;
 }
-static inline num_acc_t hw_scale(num_acc_t a, num_gain_t g)
+static inline num_acc_t num_acc_scale(num_acc_t a, num_gain_t g)
 {
     a.hi *= g;
     a.lo *= g;
     return a;
 }
-static inline num_acc_t hw_clamp(num_acc_t a, num_t lo, num_t hi)
+static inline num_acc_t num_acc_clamp(num_acc_t a, num_t lo, num_t hi)
 {
-    num_t v = hw_round(a);
+    num_t v = num_acc_round(a);
     if (v > hi) {
-        return hw_from(hi);
+        return num_acc_from(hi);
     }
     if (v < lo) {
-        return hw_from(lo);
+        return num_acc_from(lo);
     }
     return a;
 }
@@ -154,13 +154,13 @@ static inline num_dot_t hs_mul(num_t a, num_t b) { return a * b; }
 static inline num_dot_t hs_mac(num_dot_t acc, num_t a, num_t b) { return acc + a * b; }
 static inline num_t hs_round(num_dot_t acc) { return acc; }
 /* a - g * x into the wide accumulator (the adaptive law, the integral). */
-static inline num_acc_t hw_sub_scaled(num_acc_t a, num_dot_t x, num_gain_t g)
+static inline num_acc_t num_acc_sub_scaled(num_acc_t a, num_dot_t x, num_gain_t g)
 {
-    return hw_add_hn(a, -(x * g));
+    return num_acc_add_num(a, -(x * g));
 }
 
 /* Gain in [0, 0.5); HAAC_EINVAL otherwise (NaN included). */
-static inline haac_err_t hn_gain_make(float g, num_gain_t *out)
+static inline haac_err_t num_gain_make(float g, num_gain_t *out)
 {
     if (!(g >= 0.0f && g < 0.5f)) {
         return HAAC_EINVAL;
@@ -168,6 +168,6 @@ static inline haac_err_t hn_gain_make(float g, num_gain_t *out)
     *out = g;
     return HAAC_OK;
 }
-static inline float hn_gain_to_float(num_gain_t g) { return g; }
+static inline float num_gain_to_float(num_gain_t g) { return g; }
 
 #endif /* HAAC_NUM_F32_H */

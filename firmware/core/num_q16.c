@@ -7,14 +7,14 @@
 
 #define Q30(x) ((int32_t)((x) * 1073741824.0 + ((x) >= 0 ? 0.5 : -0.5)))
 
-num_t hn_div(num_t a, num_t b)
+num_t num_div(num_t a, num_t b)
 {
     int64_t n;
     int64_t q;
     int64_t r;
 
     if (b == 0) {
-        return a > 0 ? HN_MAX : (a < 0 ? HN_MIN : 0);
+        return a > 0 ? NUM_MAX : (a < 0 ? NUM_MIN : 0);
     }
     n = (int64_t)a * 65536;
     q = n / b;
@@ -25,7 +25,7 @@ num_t hn_div(num_t a, num_t b)
     if (2 * r >= (b < 0 ? -(int64_t)b : (int64_t)b)) {
         q += ((n < 0) != (b < 0)) ? -1 : 1;
     }
-    return hn_sat64(q);
+    return num_sat64(q);
 }
 
 static unsigned clz32(uint32_t v)
@@ -90,7 +90,7 @@ static uint32_t isqrt32(uint32_t n)
 /* sqrt(a) for a in Q16.16: sqrt(v * 2^sh) * 2^(8 - sh/2) with v = a and an
  * even normalising shift sh (v << sh in [2^30, 2^32)), so the integer root
  * keeps 16 significant bits. */
-num_t hn_sqrt(num_t a)
+num_t num_sqrt(num_t a)
 {
     uint32_t v;
     unsigned sh;
@@ -123,8 +123,8 @@ static int32_t mul_q30(int32_t a, int32_t b)
  * No overflow: |a b| < 2^61 and |k| < 2^61 here. */
 static int32_t mac_q30(int32_t a, int32_t b, int64_t k, unsigned sh)
 {
-    HN_OPAQUE(a);
-    HN_OPAQUE(b);
+    NUM_OPAQUE(a);
+    NUM_OPAQUE(b);
     return (int32_t)(((int64_t)a * (int64_t)b + k) >> sh);
 }
 #define Q30_K(x) ((int64_t)Q30(x) * 1073741824 + (1 << 29))
@@ -133,7 +133,7 @@ static int32_t mac_q30(int32_t a, int32_t b, int64_t k, unsigned sh)
 /* Horner in Q30 with the coefficient folded into each multiply-accumulate;
  * the same value as the plain form u (S1 + u2 (S3 + ...)) with mul_q30 and
  * a final (x + 2^13) >> 14 (checked for every phase of a quadrant). */
-void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c)
+void num_sincos_turns(uint32_t phase, num_t *s, num_t *c)
 {
     int32_t u = (int32_t)(phase & 0x3FFFFFFFu); /* Q30 position in quadrant */
     int32_t u2 = mul_q30(u, u);
@@ -142,18 +142,18 @@ void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c)
     num_t sv;
     num_t cv;
 
-    ps = Q30(HN_POLY_S9);
-    ps = mac_q30(ps, u2, Q30_K(HN_POLY_S7), 30u);
-    ps = mac_q30(ps, u2, Q30_K(HN_POLY_S5), 30u);
-    ps = mac_q30(ps, u2, Q30_K(HN_POLY_S3), 30u);
-    ps = mac_q30(ps, u2, Q30_K(HN_POLY_S1), 30u);
+    ps = Q30(NUM_POLY_S9);
+    ps = mac_q30(ps, u2, Q30_K(NUM_POLY_S7), 30u);
+    ps = mac_q30(ps, u2, Q30_K(NUM_POLY_S5), 30u);
+    ps = mac_q30(ps, u2, Q30_K(NUM_POLY_S3), 30u);
+    ps = mac_q30(ps, u2, Q30_K(NUM_POLY_S1), 30u);
     sv = mac_q30(ps, u, Q30_K(0.0) + Q16_K, 44u);
 
-    pc = Q30(HN_POLY_C8);
-    pc = mac_q30(pc, u2, Q30_K(HN_POLY_C6), 30u);
-    pc = mac_q30(pc, u2, Q30_K(HN_POLY_C4), 30u);
-    pc = mac_q30(pc, u2, Q30_K(HN_POLY_C2), 30u);
-    cv = mac_q30(pc, u2, Q30_K(HN_POLY_C0) + Q16_K, 44u);
+    pc = Q30(NUM_POLY_C8);
+    pc = mac_q30(pc, u2, Q30_K(NUM_POLY_C6), 30u);
+    pc = mac_q30(pc, u2, Q30_K(NUM_POLY_C4), 30u);
+    pc = mac_q30(pc, u2, Q30_K(NUM_POLY_C2), 30u);
+    cv = mac_q30(pc, u2, Q30_K(NUM_POLY_C0) + Q16_K, 44u);
 
     switch (phase >> 30) {
     case 0u: *s = sv; *c = cv; break;
@@ -163,28 +163,28 @@ void hn_sincos_turns(uint32_t phase, num_t *s, num_t *c)
     }
 }
 
-void hn_sincos(num_t rad, num_t *s, num_t *c)
+void num_sincos(num_t rad, num_t *s, num_t *c)
 {
     /* radians (Q16.16) * 2^32/(2 pi) / 2^16 = turns * 2^32, wrapped mod 2^32 */
-    const int64_t k = (int64_t)(HN_TURNS_PER_RAD_Q32 + 0.5);
+    const int64_t k = (int64_t)(NUM_TURNS_PER_RAD_Q32 + 0.5);
     uint32_t phase = (uint32_t)(((int64_t)rad * k + 0x8000) >> 16);
-    hn_sincos_turns(phase, s, c);
+    num_sincos_turns(phase, s, c);
 }
 
-num_t hn_mul_sat(num_t a, num_t b)
+num_t num_mul_sat(num_t a, num_t b)
 {
-    return hn_sat64(((int64_t)a * (int64_t)b + 0x8000) >> 16);
+    return num_sat64(((int64_t)a * (int64_t)b + 0x8000) >> 16);
 }
 
-num_t hw_round_sat(num_acc_t a)
+num_t num_acc_round_sat(num_acc_t a)
 {
     if (a > HW_MAX - 0x8000) {
-        return HN_MAX;
+        return NUM_MAX;
     }
-    return hn_sat64((a + 0x8000) >> 16);
+    return num_sat64((a + 0x8000) >> 16);
 }
 
-num_acc_t hw_add_sat(num_acc_t a, num_acc_t b)
+num_acc_t num_acc_add_sat(num_acc_t a, num_acc_t b)
 {
     if (b > 0 && a > HW_MAX - b) {
         return HW_MAX;
@@ -195,7 +195,7 @@ num_acc_t hw_add_sat(num_acc_t a, num_acc_t b)
     return a + b;
 }
 
-num_t hn_from_float(float x)
+num_t num_from_float(float x)
 {
     float v = x * 65536.0f;
 
@@ -203,15 +203,15 @@ num_t hn_from_float(float x)
         return 0;
     }
     if (v >= 2147483520.0f) {
-        return HN_MAX;
+        return NUM_MAX;
     }
     if (v <= -2147483520.0f) {
-        return HN_MIN;
+        return NUM_MIN;
     }
     return (num_t)(v >= 0.0f ? v + 0.5f : v - 0.5f);
 }
 
-haac_err_t hn_gain_make(float g, num_gain_t *out)
+haac_err_t num_gain_make(float g, num_gain_t *out)
 {
     float m = g;
     unsigned sh = 0;
@@ -236,7 +236,7 @@ haac_err_t hn_gain_make(float g, num_gain_t *out)
     return HAAC_OK;
 }
 
-float hn_gain_to_float(num_gain_t g)
+float num_gain_to_float(num_gain_t g)
 {
     return (float)g.mant / (float)((uint64_t)1 << g.shift);
 }

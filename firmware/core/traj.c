@@ -38,11 +38,11 @@ haac_err_t traj_init(traj_cfg_t *cfg, const traj_params_t *p, uint8_t n, uint32_
         double h = (double)period_us * 1.0e-6;
         cfg->phase0[i] = turns_q32((double)p->phase_rad[i] / 6.283185307179586);
         cfg->phase_inc[i] = turns_q32((double)p->freq_hz[i] * h);
-        cfg->amp[i] = hn_from_float(p->amp_rad[i]);
-        cfg->amp_w[i] = hn_from_float((float)((double)p->amp_rad[i] * w));
-        cfg->amp_w2[i] = hn_from_float((float)((double)p->amp_rad[i] * w * w));
-        cfg->offset[i] = hn_from_float(p->offset_rad[i]);
-        cfg->rate[i] = hn_from_float(p->rate_rad_s[i]);
+        cfg->amp[i] = num_from_float(p->amp_rad[i]);
+        cfg->amp_w[i] = num_from_float((float)((double)p->amp_rad[i] * w));
+        cfg->amp_w2[i] = num_from_float((float)((double)p->amp_rad[i] * w * w));
+        cfg->offset[i] = num_from_float(p->offset_rad[i]);
+        cfg->rate[i] = num_from_float(p->rate_rad_s[i]);
         cfg->rate_h[i] = (float)((double)p->rate_rad_s[i] * h);
     }
     return HAAC_OK;
@@ -58,13 +58,13 @@ void traj_eval(const traj_cfg_t *cfg, uint32_t k, ctrl_in_t *in)
         num_t c;
         num_t qd;
 
-        hn_sincos_turns(phase, &s, &c);
-        qd = hn_add(cfg->offset[i], hn_mul(cfg->amp[i], s));
+        num_sincos_turns(phase, &s, &c);
+        qd = num_add(cfg->offset[i], num_mul(cfg->amp[i], s));
         if (cfg->rate_h[i] != 0.0f) {
-            qd = hn_add(qd, hn_from_float(cfg->rate_h[i] * (float)k));
+            qd = num_add(qd, num_from_float(cfg->rate_h[i] * (float)k));
         }
         in->qd[i] = qd;
-        in->qd_dot[i] = hn_add(hn_mul(cfg->amp_w[i], c), cfg->rate[i]);
-        in->qd_ddot[i] = hn_neg(hn_mul(cfg->amp_w2[i], s));
+        in->qd_dot[i] = num_add(num_mul(cfg->amp_w[i], c), cfg->rate[i]);
+        in->qd_ddot[i] = num_neg(num_mul(cfg->amp_w2[i], s));
     }
 }

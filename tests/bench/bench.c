@@ -178,8 +178,8 @@ static int run_kind(ctrl_kind_t kind)
         for (i = 0; i < 2; i++) {
             in.q_q16[i] = arm2_to_q16(plant.q[i]);
             in.qdot_q16[i] = arm2_to_q16(plant.qd[i]);
-            ci.q[i] = hn_from_q16(in.q_q16[i]);
-            ci.qdot[i] = hn_from_q16(in.qdot_q16[i]);
+            ci.q[i] = num_from_q16(in.q_q16[i]);
+            ci.qdot[i] = num_from_q16(in.qdot_q16[i]);
         }
         traj_eval(&tc, k, &ci);
 
@@ -206,7 +206,7 @@ static int run_kind(ctrl_kind_t kind)
             errors++;
         }
         for (i = 0; i < 2; i++) {
-            if (hn_to_q16(co.torque_nm[i]) != res.torque_q16[i]) {
+            if (num_to_q16(co.torque_nm[i]) != res.torque_q16[i]) {
                 mismatches++;
             }
             tau[i] = res.torque_q16[i] / 65536.0;

@@ -120,13 +120,13 @@ def _cfg_init_body():
 
 def test_each_row_is_converted_as_its_to_says():
     """The generated conversion of every row, statement by statement, is what `to` promises
-    (num: hn_from_float, copy: the integer, per_step: hn_gain_make of period x value), and a
+    (num: num_from_float, copy: the integer, per_step: num_gain_make of period x value), and a
     row marked none has no generated field or conversion."""
     for p in TABLE.params:
         ix = "[i]" if p.dim != "scalar" else ""
-        want = {"num": f"cfg->{p.cfg}{ix} = hn_from_float(p->{p.name}{ix});",
+        want = {"num": f"cfg->{p.cfg}{ix} = num_from_float(p->{p.name}{ix});",
                 "copy": f"cfg->{p.cfg}{ix} = p->{p.name}{ix};",
-                "per_step": f"if (hn_gain_make(h * p->{p.name}{ix}, &cfg->{p.cfg}{ix}) != HAAC_OK) {{",
+                "per_step": f"if (num_gain_make(h * p->{p.name}{ix}, &cfg->{p.cfg}{ix}) != HAAC_OK) {{",
                 "none": None}[p.to]
         if want is None:
             assert f"p->{p.name}" not in CONVERT and f"/* {p.name} */" not in FIELDS, p.name
@@ -189,7 +189,7 @@ def test_a_new_row_is_all_the_c_side_needs(tmp_path):
     assert "float new_gain[HAAC_MAX_JOINTS];" in out[gen + "ctrl_params_gen.h"]
     assert "offsetof(ctrl_params_t, new_gain), 0.0f, 10.0f, 0.0f}" in out[gen + "ctrl_params_table.inc"]
     assert "num_t new_gain[HAAC_MAX_JOINTS];" in out[gen + "ctrl_cfg_fields.h"]
-    assert "cfg->new_gain[i] = hn_from_float(p->new_gain[i]);" in out[gen + "ctrl_cfg_convert.h"]
+    assert "cfg->new_gain[i] = num_from_float(p->new_gain[i]);" in out[gen + "ctrl_cfg_convert.h"]
     assert f'{NEW_ID} "NewGain"' in out["firmware/proto/haac.dbc"]
     assert t.layout_id != TABLE.layout_id
 

@@ -36,14 +36,14 @@ static void setup(ctrl_cfg_t *cfg, ctrl_state_t *st, ctrl_kind_t kind, ctrl_pres
 static void input(ctrl_in_t *in, double q0, double q1, double qd0, double qd1)
 {
     memset(in, 0, sizeof *in);
-    in->q[0] = hn_from_float((float)q0);
-    in->q[1] = hn_from_float((float)q1);
-    in->qdot[0] = hn_from_float((float)qd0);
-    in->qdot[1] = hn_from_float((float)qd1);
+    in->q[0] = num_from_float((float)q0);
+    in->q[1] = num_from_float((float)q1);
+    in->qdot[0] = num_from_float((float)qd0);
+    in->qdot[1] = num_from_float((float)qd1);
 }
 
 #define assert_torque(out, i, want) \
-    assert_near(hn_to_float((out).torque_nm[i]), (want), fabs(want) * REL + ABS)
+    assert_near(num_to_float((out).torque_nm[i]), (want), fabs(want) * REL + ABS)
 
 /*
  * HAAC, q = [0, pi/2], qdot = [1, 0], q_d = qd_dot = qd_ddot = 0, P^(0) = 0.
@@ -72,15 +72,15 @@ static void test_haac_vectors(void **state)
     assert_int_equal(haac_step(&cfg, &st, &in, &o1), HAAC_OK);
     assert_torque(o1, 0, -205.0);
     assert_torque(o1, 1, -1584.808805);
-    assert_near(hn_to_float(o1.kappa2[0]), 3.1, 1e-4);
-    assert_near(hn_to_float(o1.kappa2[1]), 0.1, 1e-4);
-    assert_near(hn_to_float(o1.s[1]), 7.853981634, 1e-4);
+    assert_near(num_to_float(o1.kappa2[0]), 3.1, 1e-4);
+    assert_near(num_to_float(o1.kappa2[1]), 0.1, 1e-4);
+    assert_near(num_to_float(o1.s[1]), 7.853981634, 1e-4);
     assert_int_equal(ctrl_step(&cfg, &st, &in, &o2), HAAC_OK);
-    assert_near(hn_to_float(o2.p_hat[0]), -0.000634615, PTOL);
-    assert_near(hn_to_float(o2.p_hat[1]), 0.011067477, PTOL);
-    assert_near(hn_to_float(o2.p_hat[2]), -0.001963495, PTOL);
-    assert_near(hn_to_float(o2.torque_nm[0]) - hn_to_float(o1.torque_nm[0]), -0.076244589, DABS);
-    assert_near(hn_to_float(o2.torque_nm[1]) - hn_to_float(o1.torque_nm[1]), -0.055462385, DABS);
+    assert_near(num_to_float(o2.p_hat[0]), -0.000634615, PTOL);
+    assert_near(num_to_float(o2.p_hat[1]), 0.011067477, PTOL);
+    assert_near(num_to_float(o2.p_hat[2]), -0.001963495, PTOL);
+    assert_near(num_to_float(o2.torque_nm[0]) - num_to_float(o1.torque_nm[0]), -0.076244589, DABS);
+    assert_near(num_to_float(o2.torque_nm[1]) - num_to_float(o1.torque_nm[1]), -0.055462385, DABS);
     assert_int_equal(st.steps, 2);
 }
 
@@ -104,9 +104,9 @@ static void test_pdac_vectors(void **state)
     assert_torque(o1, 0, -550.0);
     assert_torque(o1, 1, -235.619449);
     assert_int_equal(pdac_step(&cfg, &st, &in, &o2), HAAC_OK);
-    assert_near(hn_to_float(o2.p_hat[0]), -0.001884615, PTOL);
-    assert_near(hn_to_float(o2.torque_nm[0]) - hn_to_float(o1.torque_nm[0]), -0.014207101, DABS);
-    assert_near(hn_to_float(o2.torque_nm[1]) - hn_to_float(o1.torque_nm[1]), 0.0, DABS);
+    assert_near(num_to_float(o2.p_hat[0]), -0.001884615, PTOL);
+    assert_near(num_to_float(o2.torque_nm[0]) - num_to_float(o1.torque_nm[0]), -0.014207101, DABS);
+    assert_near(num_to_float(o2.torque_nm[1]) - num_to_float(o1.torque_nm[1]), 0.0, DABS);
 }
 
 /*
@@ -133,7 +133,7 @@ static void test_smac_vectors(void **state)
     assert_torque(o, 1, -8.107513134);
     /* SM-AC does not adapt */
     assert_int_equal(smac_step(&cfg, &st, &in, &o), HAAC_OK);
-    assert_near(hn_to_float(o.p_hat[0]), 0.95 * 11.6052, 1e-4);
+    assert_near(num_to_float(o.p_hat[0]), 0.95 * 11.6052, 1e-4);
 }
 
 static void assert_state_unchanged_after_error(ctrl_kind_t kind, const ctrl_in_t *bad,
@@ -149,7 +149,7 @@ static void assert_state_unchanged_after_error(ctrl_kind_t kind, const ctrl_in_t
     memcpy(&before, &st, sizeof st);
     assert_int_equal(ctrl_step(&cfg, &st, bad, &o), want);
     assert_memory_equal(&before, &st, sizeof st);
-    assert_true(o.torque_nm[0] == HN_ZERO && o.torque_nm[1] == HN_ZERO);
+    assert_true(o.torque_nm[0] == NUM_ZERO && o.torque_nm[1] == NUM_ZERO);
     assert_true((o.flags & CTRL_OUT_FAULT) != 0u);
 }
 
@@ -225,9 +225,9 @@ static void test_saturation(void **state)
         setup(&cfg, &st, (ctrl_kind_t)k, CTRL_PRESET_PRODUCTION);
         input(&in, 0.0, PI_2, 1.0, 300.0); /* s_2 = 307.9 rad/s: every law saturates */
         assert_int_equal(ctrl_step(&cfg, &st, &in, &o), HAAC_OK);
-        assert_true(hn_abs(o.torque_nm[0]) <= cfg.torque_max[0]);
-        assert_true(hn_abs(o.torque_nm[1]) <= cfg.torque_max[1]);
-        assert_true(o.torque_nm[1] == hn_neg(cfg.torque_max[1]));
+        assert_true(num_abs(o.torque_nm[0]) <= cfg.torque_max[0]);
+        assert_true(num_abs(o.torque_nm[1]) <= cfg.torque_max[1]);
+        assert_true(o.torque_nm[1] == num_neg(cfg.torque_max[1]));
         assert_true((o.flags & CTRL_OUT_SAT(1)) != 0u);
     }
 }
@@ -248,7 +248,7 @@ static void test_projection(void **state)
         assert_int_equal(haac_step(&cfg, &st, &in, &o), HAAC_OK);
         proj |= o.flags & CTRL_OUT_PROJ;
         for (j = 0; j < 3; j++) {
-            num_t pj = hw_round(st.p_hat[j]);
+            num_t pj = num_acc_round(st.p_hat[j]);
             assert_true(pj >= cfg.p_min[j] && pj <= cfg.p_max[j]);
         }
     }
@@ -258,10 +258,10 @@ static void test_projection(void **state)
     for (k = 0; k < 20000; k++) {
         assert_int_equal(haac_step(&cfg, &st, &in, &o), HAAC_OK);
     }
-    assert_true(hw_round(st.p_hat[0]) < hn_from_float(0.5f * 11.6052f) ||
-                hw_round(st.p_hat[0]) > hn_from_float(2.0f * 11.6052f) ||
-                hw_round(st.p_hat[1]) < hn_from_float(0.5f * 3.957f) ||
-                hw_round(st.p_hat[1]) > hn_from_float(2.0f * 3.957f));
+    assert_true(num_acc_round(st.p_hat[0]) < num_from_float(0.5f * 11.6052f) ||
+                num_acc_round(st.p_hat[0]) > num_from_float(2.0f * 11.6052f) ||
+                num_acc_round(st.p_hat[1]) < num_from_float(0.5f * 3.957f) ||
+                num_acc_round(st.p_hat[1]) > num_from_float(2.0f * 3.957f));
 }
 
 /* Anti-windup: the integral is bounded by z_max and frozen in saturation. */
@@ -283,9 +283,9 @@ static void test_antiwindup(void **state)
     input(&in, 0.2, 0.2, 0.5, 0.5); /* constant positive s: integral runs down */
     for (k = 0; k < 4000; k++) {
         assert_int_equal(haac_step(&cfg, &st, &in, &o), HAAC_OK);
-        assert_true(hw_round(st.z[0]) >= hn_from_float(-2.0f));
+        assert_true(num_acc_round(st.z[0]) >= num_from_float(-2.0f));
     }
-    assert_near(hn_to_float(hw_round(st.z[0])), -2.0, 1e-4);
+    assert_near(num_to_float(num_acc_round(st.z[0])), -2.0, 1e-4);
     /* conditional integration: saturated low, s > 0 would wind further down */
     p.features = CTRL_F_ANTIWINDUP | CTRL_F_TORQUE_SAT;
     p.z_max_nm[0] = 200.0f;
@@ -296,7 +296,7 @@ static void test_antiwindup(void **state)
         assert_int_equal(haac_step(&cfg, &st, &in, &o), HAAC_OK);
         assert_true((o.flags & CTRL_OUT_AW) != 0u);
     }
-    assert_true(hw_round(st.z[0]) == HN_ZERO);
+    assert_true(num_acc_round(st.z[0]) == NUM_ZERO);
     /* the explicit law without protection keeps integrating */
     p.features = 0;
     assert_int_equal(ctrl_cfg_init(&cfg, &p), HAAC_OK);
@@ -304,7 +304,7 @@ static void test_antiwindup(void **state)
     for (k = 0; k < 4000; k++) {
         assert_int_equal(haac_step(&cfg, &st, &in, &o), HAAC_OK);
     }
-    assert_true(hw_round(st.z[0]) < hn_from_float(-2.0f));
+    assert_true(num_acc_round(st.z[0]) < num_from_float(-2.0f));
 }
 
 /* kappa2 window: a burst of velocity raises kappa2, which falls back once the
@@ -325,15 +325,15 @@ static void test_kappa2_window(void **state)
         assert_int_equal(ctrl_state_init(&cfg, &st), HAAC_OK);
         input(&in, 0.0, 0.0, 2.0, 0.0);
         assert_int_equal(haac_step(&cfg, &st, &in, &o), HAAC_OK);
-        assert_near(hn_to_float(o.kappa2[0]), 3.0 * 2.0 + 0.1, 1e-3);
+        assert_near(num_to_float(o.kappa2[0]), 3.0 * 2.0 + 0.1, 1e-3);
         input(&in, 0.0, 0.0, 0.0, 0.0);
         for (k = 0; k < 1100; k++) { /* 1.375 s */
             assert_int_equal(haac_step(&cfg, &st, &in, &o), HAAC_OK);
         }
         if (w == 0) {
-            assert_near(hn_to_float(o.kappa2[0]), 0.1, 1e-3);
+            assert_near(num_to_float(o.kappa2[0]), 0.1, 1e-3);
         } else {
-            assert_true(hn_to_float(o.kappa2[0]) > 6.0f);
+            assert_true(num_to_float(o.kappa2[0]) > 6.0f);
         }
     }
 }
@@ -354,5 +354,5 @@ int main(void)
         cmocka_unit_test(test_antiwindup),
         cmocka_unit_test(test_kappa2_window),
     };
-    return cmocka_run_group_tests_name("ctrl_" HN_BACKEND_NAME, tests, NULL, NULL);
+    return cmocka_run_group_tests_name("ctrl_" NUM_BACKEND_NAME, tests, NULL, NULL);
 }

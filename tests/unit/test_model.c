@@ -44,18 +44,18 @@ static void draw(rng_t *r, sample_t *s)
 {
     int i;
     for (i = 0; i < 2; i++) {
-        s->q[i] = hn_from_float((float)rng_uniform(r, -7.0, 7.0));
-        s->qd[i] = hn_from_float((float)rng_uniform(r, -8.0, 8.0));
-        s->v[i] = hn_from_float((float)rng_uniform(r, -8.0, 8.0));
-        s->a[i] = hn_from_float((float)rng_uniform(r, -40.0, 40.0));
-        s->qr[i] = hn_to_float(s->q[i]);
-        s->qdr[i] = hn_to_float(s->qd[i]);
-        s->vr[i] = hn_to_float(s->v[i]);
-        s->ar[i] = hn_to_float(s->a[i]);
+        s->q[i] = num_from_float((float)rng_uniform(r, -7.0, 7.0));
+        s->qd[i] = num_from_float((float)rng_uniform(r, -8.0, 8.0));
+        s->v[i] = num_from_float((float)rng_uniform(r, -8.0, 8.0));
+        s->a[i] = num_from_float((float)rng_uniform(r, -40.0, 40.0));
+        s->qr[i] = num_to_float(s->q[i]);
+        s->qdr[i] = num_to_float(s->qd[i]);
+        s->vr[i] = num_to_float(s->v[i]);
+        s->ar[i] = num_to_float(s->a[i]);
     }
     for (i = 0; i < 3; i++) {
-        s->p[i] = hn_from_float((float)(P_TRUE[i] * rng_uniform(r, 0.0, 2.0)));
-        s->pr[i] = hn_to_float(s->p[i]);
+        s->p[i] = num_from_float((float)(P_TRUE[i] * rng_uniform(r, 0.0, 2.0)));
+        s->pr[i] = num_to_float(s->p[i]);
     }
 }
 
@@ -73,16 +73,16 @@ static void check_model(const haac_model_t *mdl, int printed)
         mdl->regressor(mdl, s.q, s.qd, s.v, s.a, phi);
         ref_dcg(s.pr, s.qr, s.qdr, printed, dr, cr, gr);
         for (i = 0; i < 4; i++) {
-            assert_near(hn_to_float(d[i]), dr[i], TOL_ABS * 10.0);
-            assert_near(hn_to_float(c[i]), cr[i], TOL_ABS * 10.0);
+            assert_near(num_to_float(d[i]), dr[i], TOL_ABS * 10.0);
+            assert_near(num_to_float(c[i]), cr[i], TOL_ABS * 10.0);
         }
         for (i = 0; i < 2; i++) {
             double lhs = dr[2 * i] * s.ar[0] + dr[2 * i + 1] * s.ar[1] + cr[2 * i] * s.vr[0] +
                          cr[2 * i + 1] * s.vr[1] + gr[i];
             double rhs = 0.0;
-            assert_near(hn_to_float(g[i]), gr[i], TOL_ABS * 10.0);
+            assert_near(num_to_float(g[i]), gr[i], TOL_ABS * 10.0);
             for (j = 0; j < 3; j++) {
-                rhs += (double)hn_to_float(phi[3 * i + j]) * s.pr[j];
+                rhs += (double)num_to_float(phi[3 * i + j]) * s.pr[j];
             }
             /* D a + C v + G = Phi P (eq. 14), relative to the magnitude */
             assert_near(rhs, lhs, TOL_ABS * (1.0 + fabs(lhs)) * 10.0);
@@ -109,17 +109,17 @@ static void test_inertia_spd(void **state)
     num_t p[3];
     int k;
     (void)state;
-    for (k = 0; k < 3; k++) p[k] = hn_from_float((float)P_TRUE[k]);
+    for (k = 0; k < 3; k++) p[k] = num_from_float((float)P_TRUE[k]);
     for (k = 0; k < 5000; k++) {
-        num_t q[2] = {hn_from_float((float)rng_uniform(&r, -7, 7)), hn_from_float((float)rng_uniform(&r, -7, 7))};
+        num_t q[2] = {num_from_float((float)rng_uniform(&r, -7, 7)), num_from_float((float)rng_uniform(&r, -7, 7))};
         num_t qd[2] = {0, 0};
         num_t d[4];
         double d0, d1, d3, det;
         model_arm2.dcg(&model_arm2, p, q, qd, d, NULL, NULL);
         assert_true(d[1] == d[2]);
-        d0 = hn_to_float(d[0]);
-        d1 = hn_to_float(d[1]);
-        d3 = hn_to_float(d[3]);
+        d0 = num_to_float(d[0]);
+        d1 = num_to_float(d[1]);
+        d3 = num_to_float(d[3]);
         det = d0 * d3 - d1 * d1;
         assert_true(d0 > 0.0 && d3 > 0.0);
         assert_true(det >= P_TRUE[0] * P_TRUE[1] - P_TRUE[2] * P_TRUE[2] - 1e-2);
@@ -134,16 +134,16 @@ static void test_skew_symmetry(void **state)
     num_t p[3];
     int k;
     (void)state;
-    for (k = 0; k < 3; k++) p[k] = hn_from_float((float)P_TRUE[k]);
+    for (k = 0; k < 3; k++) p[k] = num_from_float((float)P_TRUE[k]);
     for (k = 0; k < 5000; k++) {
         num_t q[2], qd[2], c[4];
         double qr[2], qdr[2], x[2], dd[4], n[4], quad, s2, tol;
         int i;
         for (i = 0; i < 2; i++) {
-            q[i] = hn_from_float((float)rng_uniform(&r, -7, 7));
-            qd[i] = hn_from_float((float)rng_uniform(&r, -8, 8));
-            qr[i] = hn_to_float(q[i]);
-            qdr[i] = hn_to_float(qd[i]);
+            q[i] = num_from_float((float)rng_uniform(&r, -7, 7));
+            qd[i] = num_from_float((float)rng_uniform(&r, -8, 8));
+            qr[i] = num_to_float(q[i]);
+            qdr[i] = num_to_float(qd[i]);
             x[i] = rng_uniform(&r, -2, 2);
         }
         model_arm2.dcg(&model_arm2, p, q, qd, NULL, c, NULL);
@@ -152,7 +152,7 @@ static void test_skew_symmetry(void **state)
         dd[1] = -P_TRUE[2] * s2 * qdr[1];
         dd[2] = dd[1];
         dd[3] = 0.0;
-        for (i = 0; i < 4; i++) n[i] = dd[i] - 2.0 * (double)hn_to_float(c[i]);
+        for (i = 0; i < 4; i++) n[i] = dd[i] - 2.0 * (double)num_to_float(c[i]);
         quad = x[0] * (n[0] * x[0] + n[1] * x[1]) + x[1] * (n[2] * x[0] + n[3] * x[1]);
         tol = TOL_SKEW * (1.0 + fabs(qdr[0]) + fabs(qdr[1]));
         assert_near(quad, 0.0, tol * (1.0 + x[0] * x[0] + x[1] * x[1]));
@@ -206,20 +206,20 @@ static void test_rig1(void **state)
     assert_int_equal(m->n, 1);
     assert_int_equal(m->m, 3);
     for (k = 0; k < 2000; k++) {
-        num_t q = hn_from_float((float)rng_uniform(&r, -30, 30));
-        num_t qd = hn_from_float((float)rng_uniform(&r, -3, 3));
-        num_t v = hn_from_float((float)rng_uniform(&r, -3, 3));
-        num_t a = hn_from_float((float)rng_uniform(&r, -20, 20));
-        num_t p[3] = {hn_from_float(58.85f), hn_from_float(20.0f), hn_from_float(18.5f)};
+        num_t q = num_from_float((float)rng_uniform(&r, -30, 30));
+        num_t qd = num_from_float((float)rng_uniform(&r, -3, 3));
+        num_t v = num_from_float((float)rng_uniform(&r, -3, 3));
+        num_t a = num_from_float((float)rng_uniform(&r, -20, 20));
+        num_t p[3] = {num_from_float(58.85f), num_from_float(20.0f), num_from_float(18.5f)};
         num_t d, c, g, phi[3];
         double want, got = 0;
         int j;
         m->dcg(m, p, &q, &qd, &d, &c, &g);
         m->regressor(m, &q, &qd, &v, &a, phi);
-        want = 58.85 * hn_to_float(a) + 20.0 * hn_to_float(v) + 18.5 * cos(hn_to_float(q));
-        for (j = 0; j < 3; j++) got += (double)hn_to_float(phi[j]) * (double)hn_to_float(p[j]);
+        want = 58.85 * num_to_float(a) + 20.0 * num_to_float(v) + 18.5 * cos(num_to_float(q));
+        for (j = 0; j < 3; j++) got += (double)num_to_float(phi[j]) * (double)num_to_float(p[j]);
         assert_near(got, want, TOL_ABS * (1.0 + fabs(want)) * 10.0);
-        assert_near(hn_to_float(d) * hn_to_float(a) + hn_to_float(c) * hn_to_float(v) + hn_to_float(g), want,
+        assert_near(num_to_float(d) * num_to_float(a) + num_to_float(c) * num_to_float(v) + num_to_float(g), want,
                     TOL_ABS * (1.0 + fabs(want)) * 10.0);
     }
 }
@@ -235,5 +235,5 @@ int main(void)
         cmocka_unit_test(test_inertia_min),
         cmocka_unit_test(test_rig1),
     };
-    return cmocka_run_group_tests_name("model_" HN_BACKEND_NAME, tests, NULL, NULL);
+    return cmocka_run_group_tests_name("model_" NUM_BACKEND_NAME, tests, NULL, NULL);
 }

@@ -316,10 +316,10 @@ def render_cfg_fields(t: Table) -> str:
 def _convert(p: Param, ix: str) -> list[str]:
     src, dst = f"p->{p.name}{ix}", f"cfg->{p.cfg}{ix}"
     if p.to == "num":
-        return [f"{dst} = hn_from_float({src});"]
+        return [f"{dst} = num_from_float({src});"]
     if p.to == "copy":
         return [f"{dst} = {src};"]
-    return [f"if (hn_gain_make(h * {src}, &{dst}) != HAAC_OK) {{", "    return HAAC_EINVAL;", "}"]
+    return [f"if (num_gain_make(h * {src}, &{dst}) != HAAC_OK) {{", "    return HAAC_EINVAL;", "}"]
 
 
 CONVERT_FUNCS = (("scalar", "ctrl_cfg_convert_scalars", "the scalars"),
@@ -334,7 +334,7 @@ def render_cfg_convert(t: Table) -> str:
          " * ctrl_cfg_t; included by ctrl_common.c, whose ctrl_cfg_init calls them (once per backend:",
          " * the scalars, and in its loops over the joints and the model parameters, element i).",
          f" * {NOTE}",
-         " * to = \"num\": hn_from_float; \"copy\": the integer; \"per_step\": hn_gain_make(h x value),",
+         " * to = \"num\": num_from_float; \"copy\": the integer; \"per_step\": num_gain_make(h x value),",
          " * HAAC_EINVAL where the backend cannot represent it. What no row converts one to one",
          " * (to = \"none\") ctrl_cfg_init derives by hand. h: the period (s).", " */",
          "#ifndef HAAC_CTRL_CFG_CONVERT_H", "#define HAAC_CTRL_CFG_CONVERT_H"]
