@@ -113,7 +113,7 @@ fuzz-corpus:
 
 # ---- coverage of a corpus (the same sources, the replay main instead of libFuzzer's)
 FUZZ_COV_OUT := $(BUILD)/fuzz-cov
-FUZZ_COV_CFLAGS := -std=c99 $(FPFLAGS) -O0 -g -fprofile-instr-generate -fcoverage-mapping
+FUZZ_COV_CFLAGS := -std=c99 $(FPFLAGS) -O0 -g -fprofile-instr-generate -fcoverage-mapping -D_DEFAULT_SOURCE
 FUZZ_COV_SRC := $(addprefix $(CORE_DIR)/,$(CORE_NEUTRAL)) $(addprefix firmware/app/,$(APP_SRC) $(APP_CANOPEN_SRC)) \
                 $(addprefix firmware/proto/,$(PROTO_SRC) $(CANOPEN_GEN_SRC)) $(addprefix $(CANOPEN_DIR)/,$(CANOPEN_SRC)) \
                 firmware/port/linux/nvm_file.c firmware/port/sil/sil.c \

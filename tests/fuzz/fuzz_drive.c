@@ -130,7 +130,7 @@ static int g_in_exchange;       /* frames delivered in a batch: no per-frame sha
 
 static ctrl_ctx_t g_ctx_snap;
 
-static int finitef(float x) { return isfinite(x) ? 1 : 0; }
+static int is_finite_f32(float x) { return isfinite(x) ? 1 : 0; }
 
 static uint8_t model_n(model_id_t m) { return model_info(m) != NULL ? model_info(m)->n : 0u; }
 
@@ -222,7 +222,7 @@ static haac_err_t chk_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in,
             CHECK(out->torque_q16[i] == 0, "torque %d on joint %u the model does not have", (int)out->torque_q16[i], i);
             continue;
         }
-        CHECK(finitef(out->s[i]) && finitef(out->kappa2[i]) && finitef(out->qd_rad[i]),
+        CHECK(is_finite_f32(out->s[i]) && is_finite_f32(out->kappa2[i]) && is_finite_f32(out->qd_rad[i]),
               "joint %u: non-finite s %g / kappa2 %g / qd %g", i, (double)out->s[i], (double)out->kappa2[i],
               (double)out->qd_rad[i]);
         CHECK(out->kappa2[i] >= 0.0f, "joint %u: negative kappa2 %g", i, (double)out->kappa2[i]);
@@ -243,7 +243,7 @@ static haac_err_t chk_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t *in,
         }
     }
     for (i = 0; i < m; i++) {
-        CHECK(finitef(out->p_hat[i]), "non-finite p_hat[%u] %g", i, (double)out->p_hat[i]);
+        CHECK(is_finite_f32(out->p_hat[i]), "non-finite p_hat[%u] %g", i, (double)out->p_hat[i]);
         if ((p->features & CTRL_F_PROJECTION) != 0u && p->kind != CTRL_SMAC) {
             /* the estimate used in a step stays in the projection box
              * (Q16.16 / compensated-float rounding of the bounds allowed) */
@@ -553,11 +553,11 @@ static int check_telemetry(out_summary_t *o, uint32_t id, uint32_t dlc, const ui
           (unsigned)id);
     o->telem_pending++;
     for (j = 0; j < HAAC_MAX_JOINTS; j++) {
-        CHECK(finitef(got.s[j]) && finitef(got.kappa2[j]) && finitef(got.qd_rad[j]),
+        CHECK(is_finite_f32(got.s[j]) && is_finite_f32(got.kappa2[j]) && is_finite_f32(got.qd_rad[j]),
               "telemetry %#x not finite (joint %u)", (unsigned)id, (unsigned)j);
     }
     for (j = 0; j < HAAC_MAX_PARAMS; j++) {
-        CHECK(finitef(got.p_hat[j]), "telemetry %#x not finite (P-hat %u)", (unsigned)id, (unsigned)j);
+        CHECK(is_finite_f32(got.p_hat[j]), "telemetry %#x not finite (P-hat %u)", (unsigned)id, (unsigned)j);
     }
     if (r != NULL) {
         CHECK(haac_telem_pack(i, r, &o->telem, want) == dlc && memcmp(want, data, dlc) == 0,
