@@ -35,6 +35,36 @@ class CommandImportError(HaacError):
     """A command's module failed to import (a missing dependency, a broken install)."""
 
 
+#: Imports that an extra of host/pyproject.toml provides, and the extra's name.
+OPTIONAL_PACKAGES = {"dask": "dask", "distributed": "dask", "asammdf": "mdf"}
+
+
+def missing_extra(error: BaseException) -> str | None:
+    """The install line for an optional package that `error` (or an error it came from) did not find.
+
+    Parameters
+    ----------
+    error : BaseException
+        Any error; its ``__cause__`` and ``__context__`` chain is searched.
+
+    Returns
+    -------
+    str or None
+        ``"needs the optional package 'asammdf': pip install 'haac[mdf]'"``, or None when no
+        error of the chain is a ModuleNotFoundError of a package in ``OPTIONAL_PACKAGES``.
+    """
+    seen: set[int] = set()
+    e: BaseException | None = error
+    while e is not None and id(e) not in seen:
+        seen.add(id(e))
+        if isinstance(e, ModuleNotFoundError) and e.name:
+            top = e.name.split(".")[0]
+            if top in OPTIONAL_PACKAGES:
+                return f"needs the optional package {top!r}: pip install 'haac[{OPTIONAL_PACKAGES[top]}]'"
+        e = e.__cause__ or e.__context__
+    return None
+
+
 def load_command(name: str) -> ModuleType:
     """The module of command `name`.
 
@@ -56,7 +86,7 @@ def load_command(name: str) -> ModuleType:
     try:
         return importlib.import_module(f"haac.commands.{name}")
     except Exception as e:  # noqa: BLE001 - any import failure of a command is reported the same way
-        raise CommandImportError(f"cannot load the command: {type(e).__name__}: {e}") from e
+        raise CommandImportError(missing_extra(e) or f"cannot load the command: {type(e).__name__}: {e}") from e
 
 
 def _selected(argv: Sequence[str]) -> str | None:
@@ -129,6 +159,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as e:  # noqa: BLE001 - one line unless --debug
         if args.debug:
             raise
+        hint = missing_extra(e)
+        if hint is not None:
+            print(f"haac {args.command}: error: {hint}", file=sys.stderr)
+            return 1
         print(f"haac {args.command}: internal error: {one_line(f'{type(e).__name__}: {e}')} "
               f"(run with --debug for the traceback)", file=sys.stderr)
         return 1

@@ -164,10 +164,7 @@ def _run_pool(fn: Callable[[Any], Any], tasks: Iterable[Any],
 
 def _run_dask(fn: Callable[[Any], Any], tasks: Iterable[Any], workers: int | None,
               scheduler: str) -> Generator[tuple[int, object | BaseException], None, None]:
-    try:
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError as e:
-        raise HaacError(f"--scheduler needs dask.distributed: {e}") from None
+    from distributed import Client, LocalCluster, as_completed
     cluster = None
     if scheduler == "local":
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,

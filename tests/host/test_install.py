@@ -3,14 +3,17 @@ installed into a fresh virtual environment in a temporary directory, run from
 outside the tree (no source tree, no build/ to fall back on).
 
 The fresh environment gets its third-party packages from this checkout's
-.venv through a .pth file (a directory of links to them, without haac): no
-network, and pip still checks the wheel's pinned requirements against them.
+.venv through a .pth file: a directory of links to the distributions that the
+wheel's requirements pull in (without extras), nothing else. So a command that
+imports a package the wheel does not declare fails here as it would for a user;
+no network, and pip still checks the wheel's pinned requirements against them.
 """
 
 import os
 import subprocess
 import sys
 import sysconfig
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -26,20 +29,58 @@ def run(cmd, **kw):
     return r.stdout
 
 
+def declared_closure(requirements):
+    """The installed distributions that `requirements` (Requires-Dist lines) pull in, transitively,
+    without extras: what `pip install haac` installs."""
+    from importlib import metadata
+
+    from packaging.requirements import Requirement
+
+    todo, found = list(requirements), {}
+    while todo:
+        req = Requirement(todo.pop())
+        if req.marker is not None and not req.marker.evaluate({"extra": ""}):
+            continue
+        key = req.name.lower().replace("_", "-")
+        if key in found:
+            continue
+        found[key] = dist = metadata.distribution(req.name)
+        todo += dist.requires or []
+    return found
+
+
+def link_distributions(dists, deps):
+    """Links in `deps` to the top-level files and directories of `dists` (their .dist-info too)."""
+    site = Path(sysconfig.get_paths()["purelib"]).resolve()
+    for dist in dists.values():
+        for f in dist.files or []:
+            path = Path(dist.locate_file(f)).resolve()
+            if not path.is_relative_to(site):
+                continue  # scripts in bin/
+            top = path.relative_to(site).parts[0]
+            if top.endswith(".pth") or top == "__pycache__":
+                continue
+            if not (deps / top).exists():
+                (deps / top).symlink_to(site / top)
+
+
 @pytest.fixture(scope="module")
 def venv(tmp_path_factory):
-    """A fresh venv with the wheel installed: (its bin directory, a clean environment, a work dir)."""
+    """A fresh venv with the wheel installed and only what the wheel declares:
+    (its bin directory, a clean environment, a work dir)."""
+    from importlib import metadata
+
     tmp = tmp_path_factory.mktemp("install")
     wheels = tmp / "wheels"
     run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "--no-index",
          REPO / "host", "-w", wheels])
     (wheel,) = wheels.glob("haac-*.whl")
+    with zipfile.ZipFile(wheel) as z:
+        (meta,) = [n for n in z.namelist() if n.endswith(".dist-info/METADATA")]
+        requires = metadata.PathDistribution(zipfile.Path(z, meta.rsplit("/", 1)[0] + "/")).requires or []
     deps = tmp / "deps"
     deps.mkdir()
-    site = Path(sysconfig.get_paths()["purelib"])
-    for entry in site.iterdir():
-        if not entry.name.startswith(("haac", "__editable__")) and entry.suffix != ".pth":
-            (deps / entry.name).symlink_to(entry)
+    link_distributions(declared_closure(requires), deps)
     env_dir = tmp / "venv"
     run([sys.executable, "-m", "venv", "--without-pip", env_dir])
     target_site = Path(run([env_dir / "bin" / "python", "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).strip())
@@ -90,3 +131,22 @@ def test_a_missing_library_is_one_line_naming_the_variable(venv):
     assert r.returncode == 1
     assert r.stderr.strip() == f"haac sim: error: HAAC_SIL_LIB={work / 'nosuch.so'}: no such file (the in-process " \
                                "drive library it should name)"
+
+
+def test_every_command_loads_from_the_wheel(venv):
+    from haac.commands import COMMANDS
+
+    bin_dir, env, work = venv
+    for name in COMMANDS:
+        assert "usage: haac " in run([bin_dir / "haac", name, "--help"], cwd=work, env=env), name
+
+
+def test_an_optional_package_not_installed_is_named_in_one_line(venv, tmp_path):
+    from haac.vib import writers
+
+    bin_dir, env, work = venv
+    writers.write_mf4(tmp_path / "rec.mf4", synth.sweep([600], 3.0, amp_g=0.02, noise_g=1e-4).blocks())
+    r = subprocess.run([bin_dir / "haac", "vib", "report", tmp_path / "rec.mf4", "--out", work / "mdf"], cwd=work,
+                       env=env, capture_output=True, text=True)
+    assert (r.returncode, r.stderr) == (1, "haac vib: error: needs the optional package 'asammdf': "
+                                           "pip install 'haac[mdf]'\n"), r

@@ -44,11 +44,7 @@ def workers_arg(text):
 
 def run(args):
     """Run the sweep the arguments describe; returns the exit status."""
-    try:
-        from haac import sweep
-    except ImportError as e:
-        from haac.errors import HaacError
-        raise HaacError(f"haac sweep needs pyarrow and pandas (pip install 'haac[sweep]'): {e}") from None
+    from haac import sweep
 
     workers = workers_arg(args.workers)
     if workers is not None and args.scheduler not in (None, "local"):
