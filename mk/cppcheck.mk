@@ -29,7 +29,7 @@ CPPCHECK_CORE_SRC := $(filter-out %/num_f32.c %/num_q16.c,$(wildcard firmware/co
 CPPCHECK_DRIVE_SRC := $(CPPCHECK_CORE_SRC) $(wildcard firmware/app/*.c) \
                       $(addprefix firmware/proto/,$(PROTO_SRC))
 CPPCHECK_SRC_sil := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/sil/*.c)
-CPPCHECK_OPT_sil := --platform=unix64 -D__GNUC__ -Ifirmware/port/sil
+CPPCHECK_OPT_sil := --platform=unix64 -D__GNUC__ -Ifirmware/port/sil -Ifirmware/port/linux
 CPPCHECK_SRC_linux := $(CPPCHECK_DRIVE_SRC) $(wildcard firmware/port/linux/*.c)
 CPPCHECK_OPT_linux := --platform=unix64 --library=posix -D__GNUC__ -D__linux__ -D_DEFAULT_SOURCE \
                       -Ifirmware/port/linux

@@ -24,7 +24,7 @@ FUZZ_CORPUS := $(FUZZ_OUT)/corpus
 
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS := -std=c99 $(WARNINGS) $(FPFLAGS) -O1 -g -MMD -MP $(FUZZ_SAN) -fsanitize=fuzzer-no-link
-FUZZ_INC := $(FW_INC) -Ifirmware/port/sil
+FUZZ_INC := $(FW_INC) -Ifirmware/port/sil -Ifirmware/port/linux
 
 FUZZ_CORE_OBJ := $(patsubst %.c,$(FUZZ_OUT)/core/%.o,$(CORE_NEUTRAL)) \
                  $(patsubst %.c,$(FUZZ_OUT)/core/%_f32.o,$(CORE_BACKEND) $(CORE_NUM_f32)) \

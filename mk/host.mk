@@ -60,6 +60,7 @@ $(OUT)/port/%.o: firmware/port/%.c
 
 # the drive as a library for the simulator (ctypes), both backends inside
 # (with the Linux port's NVM on a file for the store)
+$(OUT)/port/sil/sil.o: FW_INC += -Ifirmware/port/linux
 $(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) -shared -Wl,-Bsymbolic -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) \

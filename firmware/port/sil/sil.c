@@ -7,6 +7,7 @@
 #include "drive.h"
 #include "hal_mem.h"
 #include "proto.h"
+#include "nvm_file.h"
 
 #define SIL_TXQ_LEN 512u
 
@@ -16,6 +17,10 @@ struct sil {
     struct hal_tick tick;
     struct hal_accel accel;
     struct hal_power power;
+    struct hal_nvm nvm;
+    int nvm_open;
+    char store[256];
+    drive_config_t cfg;
     hal_can_frame_t txq[SIL_TXQ_LEN];
 };
 
@@ -49,6 +54,70 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
     hal.power = &s->power;
     hal.nvm = NULL;
     return drive_init(&s->drive, &cfg, &hal);
+}
+
+int sil_init_node(sil_t *s, const char *numeric, int protocol, int node_id, const char *store,
+                  uint32_t period_us, uint32_t comm_timeout_periods)
+{
+    const ctrl_backend_t *be = ctrl_backend_find(numeric);
+
+    if (s == NULL || be == NULL || protocol < 0 || protocol > 2 || node_id < 0 || node_id > 127 ||
+        (store != NULL && strlen(store) >= sizeof s->store)) {
+        return HAAC_EINVAL;
+    }
+    memset(s, 0, sizeof *s);
+    drive_config_default(&s->cfg, be);
+    s->cfg.params.period_us = period_us;
+    s->cfg.sync = DRIVE_SYNC_SENSOR;
+    s->cfg.comm_timeout_periods = comm_timeout_periods;
+    s->cfg.protocol = protocol == 0 ? DRIVE_PROTOCOL_DBC
+                      : protocol == 1 ? DRIVE_PROTOCOL_CANOPEN
+                                      : DRIVE_PROTOCOL_STORED;
+    s->cfg.node_id = (uint8_t)node_id;
+    s->cfg.hardware = "sil";
+    if (store != NULL) {
+        memcpy(s->store, store, strlen(store) + 1u);
+    }
+    return sil_power_cycle(s);
+}
+
+int sil_power_cycle(sil_t *s)
+{
+    drive_hal_t hal;
+
+    if (s == NULL) {
+        return HAAC_EINVAL;
+    }
+    if (s->nvm_open) {
+        linux_nvm_close(&s->nvm);
+        s->nvm_open = 0;
+    }
+    memset(&s->drive, 0, sizeof s->drive);
+    hal_mem_can_init(&s->can, s->txq, SIL_TXQ_LEN);
+    memset(&s->tick, 0, sizeof s->tick);
+    memset(&s->accel, 0, sizeof s->accel);
+    memset(&s->power, 0, sizeof s->power);
+    if (s->store[0] != '\0') {
+        if (linux_nvm_open(&s->nvm, s->store) != HAAC_OK) {
+            return HAAC_EIO;
+        }
+        s->nvm_open = 1;
+    }
+    hal.can = &s->can;
+    hal.tick = &s->tick;
+    hal.accel = &s->accel;
+    hal.wdg = NULL;
+    hal.power = &s->power;
+    hal.nvm = s->nvm_open ? &s->nvm : NULL;
+    return drive_init(&s->drive, &s->cfg, &hal);
+}
+
+void sil_close(sil_t *s)
+{
+    if (s != NULL && s->nvm_open) {
+        linux_nvm_close(&s->nvm);
+        s->nvm_open = 0;
+    }
 }
 
 int sil_rx(sil_t *s, uint32_t id, uint32_t dlc, const uint8_t *data)

@@ -27,6 +27,24 @@ size_t sil_size(void);
 int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int sync,
              uint32_t period_us, uint32_t comm_timeout_periods);
 
+/*
+ * Boot a drive on a protocol (0 DBC, 1 CANopen, 2 the stored one) at
+ * node_id (0: the stored one), its parameters in the file store (NULL: no
+ * store), as the Linux drive's --protocol, --node-id and --store: paper
+ * preset of HAAC on the arm, sensor sync, the given period and timeout.
+ * The store stays open until sil_close. Returns 0 or a negative error (the
+ * drive then sits in FAULT, answering on the bus).
+ */
+int sil_init_node(sil_t *s, const char *numeric, int protocol, int node_id, const char *store,
+                  uint32_t period_us, uint32_t comm_timeout_periods);
+
+/* Power off and on: drive_init again with the configuration and the store of
+ * the last init (whatever was stored since is loaded). Returns as sil_init. */
+int sil_power_cycle(sil_t *s);
+
+/* Close the store (sil_init_node); the drive must not be used after. */
+void sil_close(sil_t *s);
+
 /* A frame on the bus. AccelIn frames feed the virtual accelerometer (its
  * data-ready event); every other frame goes to the application. */
 int sil_rx(sil_t *s, uint32_t id, uint32_t dlc, const uint8_t *data);

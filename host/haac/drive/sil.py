@@ -40,6 +40,10 @@ def library() -> ctypes.CDLL:
         lib.sil_size.restype = ctypes.c_size_t
         lib.sil_init.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int, ctypes.c_int,
                                  ctypes.c_int, ctypes.c_uint32, ctypes.c_uint32]
+        lib.sil_init_node.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int, ctypes.c_char_p,
+                                      ctypes.c_uint32, ctypes.c_uint32]
+        lib.sil_power_cycle.argtypes = [ctypes.c_void_p]
+        lib.sil_close.argtypes = [ctypes.c_void_p]
         lib.sil_rx.argtypes = [ctypes.c_void_p, ctypes.c_uint32, ctypes.c_uint32, ctypes.c_char_p]
         lib.sil_tick.argtypes = [ctypes.c_void_p]
         lib.sil_tx_pop.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint32),
@@ -74,6 +78,7 @@ def exchange_pointer() -> CFuncPtr:
 
 
 SYNC_TICK, SYNC_SENSOR = 0, 1
+PROTOCOLS = {"dbc": 0, "canopen": 1, "stored": 2}
 
 
 class SilDrive:
@@ -90,18 +95,37 @@ class SilDrive:
         Control period at boot.
     comm_timeout_periods : int
         Watchdog: periods without a sensor set before FAULT(CommTimeout).
+    protocol : {"dbc", "canopen", "stored"}, optional
+        Boot as the Linux drive does with ``--protocol`` (and ``node_id``, ``store``): the paper
+        preset of HAAC on the arm, sensor sync (kind, preset, model and sync are then not used).
+        None (the default): the DBC protocol with the arguments above, no store.
+    node_id : int, default 0
+        The node-ID (0: the stored one, else 1).
+    store : str or Path, optional
+        The file of the stored parameters (created if missing), kept open until ``close``.
     """
 
     def __init__(self, numeric: str = "f32", kind: int = 0, preset: int = 0, model: int = 0, sync: int = SYNC_SENSOR,
-                 period_us: int = 1250, comm_timeout_periods: int = 10) -> None:
+                 period_us: int = 1250, comm_timeout_periods: int = 10, protocol: str | None = None,
+                 node_id: int = 0, store: str | Path | None = None) -> None:
         self.lib = library()
         self.mem = ctypes.create_string_buffer(self.lib.sil_size() + 16)
         addr = ctypes.addressof(self.mem)
         self.ptr = ctypes.c_void_p((addr + 15) & ~15)
-        err = self.lib.sil_init(self.ptr, numeric.encode(), kind, preset, model, sync, period_us,
-                                comm_timeout_periods)
-        if err != 0:
+        if protocol is None:
+            err = self.lib.sil_init(self.ptr, numeric.encode(), kind, preset, model, sync, period_us,
+                                    comm_timeout_periods)
+        elif protocol not in PROTOCOLS:
+            raise HaacError(f"protocol: expected one of {', '.join(PROTOCOLS)}, got {protocol!r}")
+        else:
+            err = self.lib.sil_init_node(self.ptr, numeric.encode(), PROTOCOLS[protocol], node_id,
+                                         None if store is None else str(store).encode(), period_us,
+                                         comm_timeout_periods)
+            if err == -6:  # HAAC_EIO: the store file
+                raise HaacError(f"SIL drive: cannot open the store {store}")
+        if err != 0 and protocol is None:
             raise HaacError(f"SIL drive did not boot (error {err})")
+        self.boot_error = int(err)
         self._id = ctypes.c_uint32()
         self._dlc = ctypes.c_uint32()
         self._buf = ctypes.create_string_buffer(8)
@@ -138,6 +162,15 @@ class SilDrive:
             if n < self.MAX_OUT:
                 return out
             tick, buf, frames_in = False, b"", []
+
+    def power_cycle(self) -> int:
+        """Power off and on: the drive boots again from its store; returns drive_init's error (0)."""
+        self.boot_error = int(self.lib.sil_power_cycle(self.ptr))
+        return self.boot_error
+
+    def close(self) -> None:
+        """Close the store file (the drive must not be used after)."""
+        self.lib.sil_close(self.ptr)
 
     def rx(self, frame_id: int, data: bytes) -> int:
         """Put one frame on the drive's bus; returns sil_rx's status.

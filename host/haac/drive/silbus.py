@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import collections
 import math
+import threading
+import time
 from typing import Any
 
 import can
@@ -102,3 +104,98 @@ class SilBus(can.BusABC):
     def shutdown(self) -> None:
         """Release the drive."""
         super().shutdown()
+
+
+class SilNode:
+    """The in-process drive as one node of a python-can bus, on the wall clock.
+
+    Where `SilBus` *is* the bus and runs the drive on simulated time, `SilNode` puts the
+    drive on a bus shared with other participants (python-can's virtual bus: every
+    ``can.Bus(interface="virtual", channel=...)`` of the same channel sees the frames the
+    others send), as the Linux drive sits on vcan: a thread takes each frame off its own
+    bus instance to the drive, ticks the drive's control timer when a period of wall-clock
+    time has passed (late ticks are caught up at once) and sends what the drive sends.
+    Masters then run against it with their own timeouts (the `canopen` package's SDO
+    client, heartbeat supervision, SYNC producer).
+
+    Parameters
+    ----------
+    bus : can.BusABC
+        The drive's own connection to the bus (closed by `close`).
+    protocol : {"canopen", "dbc", "stored"}, default "canopen"
+        As the Linux drive's ``--protocol`` ("stored": the stored one, else DBC).
+    node_id : int, default 0
+        As ``--node-id`` (0: the stored one, else 1).
+    store : str or Path, optional
+        As ``--store``: the file of the stored parameters (created if missing).
+    numeric : {"float", "fixed"}, default "float"
+        The controller's numeric backend.
+    rate_hz : float, default 800
+        The control rate at boot (the timer's period).
+    comm_timeout_periods : int, default 10
+        Watchdog: periods without a sensor set before FAULT(CommTimeout).
+    """
+
+    def __init__(self, bus: can.BusABC, protocol: str = "canopen", node_id: int = 0, store: Any = None,
+                 numeric: str = "float", rate_hz: float = 800.0, comm_timeout_periods: int = 10) -> None:
+        self.bus = bus
+        self.period_s = round(1e6 / rate_hz) * 1e-6
+        self.drive = SilDrive(NUMERIC_ID[numeric], period_us=int(round(1e6 / rate_hz)),
+                              comm_timeout_periods=comm_timeout_periods, protocol=protocol, node_id=node_id,
+                              store=store)
+        self.ticks = 0
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._off = threading.Event()
+        self._next = 0.0
+        self._thread = threading.Thread(target=self._run, name="sil-node", daemon=True)
+        self._started = False
+
+    def start(self) -> "SilNode":
+        """Send the drive's first frames (its boot-up) and run it; returns self."""
+        self._next = time.monotonic() + self.period_s
+        self._flush()
+        self._thread.start()
+        self._started = True
+        return self
+
+    def _flush(self) -> None:
+        for fid, data in self.drive.pop_tx():
+            self.bus.send(can.Message(arbitration_id=fid, data=data, is_extended_id=False))
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            msg = self.bus.recv(timeout=max(0.0, self._next - time.monotonic()))
+            with self._lock:
+                if self._off.is_set():
+                    continue
+                if msg is not None and not (msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame):
+                    self.drive.rx(msg.arbitration_id, bytes(msg.data))
+                now = time.monotonic()
+                while now >= self._next:
+                    self.drive.tick()
+                    self.ticks += 1
+                    self._next += self.period_s
+                self._flush()
+
+    def power_cycle(self, off_s: float = 0.0) -> None:
+        """Power off (for `off_s` seconds: the node is silent and deaf) and on: the drive
+        boots again from its store and sends its boot-up."""
+        with self._lock:
+            self._off.set()
+        time.sleep(off_s)
+        with self._lock:
+            while self.bus.recv(timeout=0) is not None:
+                pass  # frames sent while it was off are lost
+            self.drive.power_cycle()
+            self._next = time.monotonic() + self.period_s
+            self._off.clear()
+            self._flush()
+
+    def close(self) -> None:
+        """Stop the node, close its store and its bus connection."""
+        self._stop.set()
+        if self._started:
+            self._thread.join(timeout=5.0)
+        self.drive.close()
+        self.bus.shutdown()
