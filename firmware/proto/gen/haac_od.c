@@ -81,7 +81,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1403u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
     {0x1403u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK | CO_F_NODEID, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[3].cob_id)}, /* COB-ID used by RPDO */
     {0x1403u, 0x02u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_comm[3].type)}, /* Transmission type */
-    {0x1600u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].count)}, /* Number of entries */
+    {0x1600u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].count)}, /* Number of mapped objects */
     {0x1600u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].value[0])}, /* Mapped object 1 */
     {0x1600u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].value[1])}, /* Mapped object 2 */
     {0x1600u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].value[2])}, /* Mapped object 3 */
@@ -90,7 +90,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1600u, 0x06u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].value[5])}, /* Mapped object 6 */
     {0x1600u, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].value[6])}, /* Mapped object 7 */
     {0x1600u, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[0].value[7])}, /* Mapped object 8 */
-    {0x1601u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[1].count)}, /* Number of entries */
+    {0x1601u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[1].count)}, /* Number of mapped objects */
     {0x1601u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[1].value[0])}, /* Mapped object 1 */
     {0x1601u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[1].value[1])}, /* Mapped object 2 */
     {0x1601u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[1].value[2])}, /* Mapped object 3 */
@@ -99,7 +99,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1601u, 0x06u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[1].value[5])}, /* Mapped object 6 */
     {0x1601u, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[1].value[6])}, /* Mapped object 7 */
     {0x1601u, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[1].value[7])}, /* Mapped object 8 */
-    {0x1602u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[2].count)}, /* Number of entries */
+    {0x1602u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[2].count)}, /* Number of mapped objects */
     {0x1602u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[2].value[0])}, /* Mapped object 1 */
     {0x1602u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[2].value[1])}, /* Mapped object 2 */
     {0x1602u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[2].value[2])}, /* Mapped object 3 */
@@ -108,7 +108,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1602u, 0x06u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[2].value[5])}, /* Mapped object 6 */
     {0x1602u, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[2].value[6])}, /* Mapped object 7 */
     {0x1602u, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[2].value[7])}, /* Mapped object 8 */
-    {0x1603u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[3].count)}, /* Number of entries */
+    {0x1603u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[3].count)}, /* Number of mapped objects */
     {0x1603u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[3].value[0])}, /* Mapped object 1 */
     {0x1603u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[3].value[1])}, /* Mapped object 2 */
     {0x1603u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, rpdo_map[3].value[2])}, /* Mapped object 3 */
@@ -141,7 +141,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1803u, 0x03u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[3].inhibit_100us)}, /* Inhibit time */
     {0x1803u, 0x05u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[3].event_ms)}, /* Event timer */
     {0x1803u, 0x06u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_comm[3].sync_start)}, /* SYNC start value */
-    {0x1A00u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[0].count)}, /* Number of entries */
+    {0x1A00u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[0].count)}, /* Number of mapped objects */
     {0x1A00u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[0].value[0])}, /* Mapped object 1 */
     {0x1A00u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[0].value[1])}, /* Mapped object 2 */
     {0x1A00u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[0].value[2])}, /* Mapped object 3 */
@@ -150,7 +150,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1A00u, 0x06u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[0].value[5])}, /* Mapped object 6 */
     {0x1A00u, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[0].value[6])}, /* Mapped object 7 */
     {0x1A00u, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[0].value[7])}, /* Mapped object 8 */
-    {0x1A01u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[1].count)}, /* Number of entries */
+    {0x1A01u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[1].count)}, /* Number of mapped objects */
     {0x1A01u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[1].value[0])}, /* Mapped object 1 */
     {0x1A01u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[1].value[1])}, /* Mapped object 2 */
     {0x1A01u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[1].value[2])}, /* Mapped object 3 */
@@ -159,7 +159,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1A01u, 0x06u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[1].value[5])}, /* Mapped object 6 */
     {0x1A01u, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[1].value[6])}, /* Mapped object 7 */
     {0x1A01u, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[1].value[7])}, /* Mapped object 8 */
-    {0x1A02u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[2].count)}, /* Number of entries */
+    {0x1A02u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[2].count)}, /* Number of mapped objects */
     {0x1A02u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[2].value[0])}, /* Mapped object 1 */
     {0x1A02u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[2].value[1])}, /* Mapped object 2 */
     {0x1A02u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[2].value[2])}, /* Mapped object 3 */
@@ -168,7 +168,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1A02u, 0x06u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[2].value[5])}, /* Mapped object 6 */
     {0x1A02u, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[2].value[6])}, /* Mapped object 7 */
     {0x1A02u, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[2].value[7])}, /* Mapped object 8 */
-    {0x1A03u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[3].count)}, /* Number of entries */
+    {0x1A03u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 1u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[3].count)}, /* Number of mapped objects */
     {0x1A03u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[3].value[0])}, /* Mapped object 1 */
     {0x1A03u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[3].value[1])}, /* Mapped object 2 */
     {0x1A03u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[3].value[2])}, /* Mapped object 3 */

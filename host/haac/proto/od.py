@@ -311,12 +311,14 @@ def load(path: str | Path = OD_SOURCE) -> Dictionary:
                     strsz = f"[{e.size + 1}]" if e.type in STRINGS else ""
                     rom_decls.append((f"{e.ctype} {obj.c}{strsz};", c_literal(e, e.value)))
                 obj.entries.append(e)
-            elif kind == "array":
+            elif kind == "array" or (kind == "record" and "length" in spec):
+                # an array, or a record of `length` entries of one type (a PDO mapping: CiA 301
+                # defines it as a RECORD, sub 0 the number of mapped objects)
                 n = _length(spec.get("length"), joints, params, where)
                 sub0_access = spec.get("sub0_access", "const")
                 sub_names = spec.get("sub_names", [])
                 sub0 = Entry(index=index, sub=0, name="Highest sub-index supported" if sub0_access == "const"
-                             else "Number of entries", type="UNSIGNED8",
+                             else spec.get("sub0_name", "Number of entries"), type="UNSIGNED8",
                              access=sub0_access, loc="inline" if sub0_access == "const" else "ram",
                              store=spec.get("store") if sub0_access == "rw" else None,
                              hook=sub0_access == "rw" and bool(spec.get("hook")), value=n, size=1,
@@ -472,7 +474,7 @@ def render_c(od: Dictionary) -> tuple[str, str]:
          f"#define HAAC_OD_REVISION 0x{od.device['revision_number']:08X}u", "",
          "/* object indices */"]
     for o in od.objects:
-        h.append(f"#define {_macro(o)} 0x{o.index:04X}u")
+        h.append(f"#define {_macro(o)} 0x{o.index:04X}u /* {o.kind.upper()} */")
     h += ["", *od.ram_types, "", "/* The dictionary's variables (caller-owned: one per node). */",
           "typedef struct {", *[f"    {d}" for d in od.ram_decls], "} haac_od_ram_t;", "",
           "/* Its constants. */", "typedef struct {", *[f"    {d}" for d, _ in od.rom_decls], "} haac_od_rom_t;",
