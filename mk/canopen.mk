@@ -39,7 +39,7 @@ $(CANOPEN_UNIT_BINS): $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  TEST    $@")
 	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $(if $(filter test_nvm_file,$*),-Ifirmware/port/linux) \
-		$(if $(filter test_drive_canopen,$*),-Ifirmware/port/sil) $< \
+		$(if $(filter test_drive_canopen,$*),-Ifirmware/port/sil -Ifirmware/port/linux) $< \
 		$(if $(filter test_canopen_store test_nvm_file,$*),$(STORE_OBJ)) $(if $(filter test_nvm_file,$*),$(NVM_FILE_OBJ)) \
 		$(if $(filter test_drive_canopen,$*),$(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ) $(HAL_MEM_OBJ)) $(CANOPEN_LIB) \
 		$(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@

@@ -306,6 +306,12 @@ uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *bu
     if (e->loc == CO_LOC_APP) {
         return n->app.write(n->app.user, e, buf, len);
     }
+    if ((e->flags & CO_F_HOOK) != 0u && (e->index < 0x1000u || e->index > 0x1FFFu)) {
+        abort = n->app.write(n->app.user, e, buf, len); /* the application takes the value in force */
+        if (abort != CO_ABORT_NONE) {
+            return abort;
+        }
+    }
     co_od_put(&n->od, e, buf, len);
     return CO_ABORT_NONE;
 }

@@ -196,8 +196,10 @@ uint32_t co_node_write(co_node_t *n, uint16_t index, uint8_t sub, const uint8_t 
 /*
  * A stored value, before co_node_start: the entry must be stored
  * (CO_F_STORE_*); the dictionary's checks apply, the state rules of the
- * hooks do not (PDO parameters are checked as a whole at start). APP
- * entries go to the application's write.
+ * stack's hooks (0x1000-0x1FFF) do not (PDO parameters are checked as a
+ * whole at start). APP entries, and RAM entries with a hook outside
+ * 0x1000-0x1FFF, go to the application's write, as a write over SDO does:
+ * the value is in force, not only in the dictionary.
  */
 uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *buf, uint8_t len);
 

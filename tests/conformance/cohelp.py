@@ -171,3 +171,32 @@ def tpdo2_torques(data: bytes) -> tuple[int, int, int]:
     t1 = int.from_bytes(data[0:3], "little", signed=True)
     t2 = int.from_bytes(data[3:6], "little", signed=True)
     return t1, t2, data[6] | (data[7] << 8)
+
+
+def enable(target, mode: int = CSP, encoder: Encoder | None = None) -> Encoder:
+    """The drive to OPERATION ENABLED in mode by SDO (0x6060, the controlword 0x06, 0x07, 0x0F),
+    NMT operational, the encoder's PDOs mapped; returns the encoder."""
+    enc = encoder or Encoder(target)
+    no_watchdog_trip(target)
+    target.node.sdo[0x6060].raw = mode
+    operational(target)
+    for cw in (0x06, 0x07, 0x0F):
+        controlword(target, cw)
+    assert state(target) == "OPERATION ENABLED", f"statusword 0x{statusword(target):04X}"
+    return enc
+
+
+def step(target, enc: Encoder, q=(0.0, 0.0), qdot=(0.0, 0.0), timeout_s: float = 1.0):
+    """One cyclic period: the encoder's PDOs, SYNC; the drive's TPDO2 as (torque 1, torque 2,
+    statusword) in 2^-8 N m, or None if none came."""
+    mark = target.frames.mark()
+    if enc is not None:
+        enc.send(q, qdot)
+    sync(target)
+    got = target.frames.wait(lambda m: m.arbitration_id == 0x280 + target.node_id, timeout_s, mark)
+    return None if got is None else tpdo2_torques(bytes(got.data))
+
+
+def store(target, sub: int = 1) -> None:
+    """0x1010 sub (1 all, 2 communication, 3 application) = "save"."""
+    target.node.sdo[0x1010][sub].raw = SAVE

@@ -5,11 +5,16 @@
  * OPERATION ENABLED and what goes out at once (before any further SYNC or
  * tick), and the EMCY of a lost master heartbeat.
  */
+#define _DEFAULT_SOURCE /* mkstemp */
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "test_support.h"
 #include "drive.h"
 #include "co_int.h"
 #include "hal_mem.h"
+#include "nvm_file.h"
+#include "proto.h"
 
 #define NODE 5u
 #define MASTER 0x7Fu
@@ -280,6 +285,105 @@ static void test_nmt_stop_raises_one_emcy(void **state)
     assert_int_equal(count_id(from, EMCY, CO_EMCY_HEARTBEAT), 1);
 }
 
+/* ---- the store: what a reboot puts in force ---- */
+
+static char store_path[64];
+static struct hal_nvm nvm;
+
+static void boot(drive_protocol_t protocol, uint8_t node)
+{
+    drive_config_t cfg;
+    drive_hal_t hal;
+
+    memset(&drv, 0, sizeof drv);
+    hal_mem_can_init(&can, sent, MAX_TX);
+    drive_config_default(&cfg, ctrl_backend_find("f32"));
+    cfg.protocol = protocol;
+    cfg.node_id = node;
+    cfg.sync = DRIVE_SYNC_SENSOR;
+    memset(&hal, 0, sizeof hal);
+    hal.can = &can;
+    hal.tick = &tick;
+    hal.accel = &accel;
+    hal.power = &power;
+    hal.nvm = &nvm;
+    assert_int_equal(drive_init(&drv, &cfg, &hal), HAAC_OK);
+}
+
+static int store_setup(void **state)
+{
+    int fd;
+    (void)state;
+    strcpy(store_path, "/tmp/haac-test-drive-storeXXXXXX");
+    fd = mkstemp(store_path);
+    assert_true(fd >= 0);
+    close(fd);
+    unlink(store_path); /* linux_nvm_open creates it erased */
+    assert_int_equal(linux_nvm_open(&nvm, store_path), HAAC_OK);
+    return 0;
+}
+
+static int store_teardown(void **state)
+{
+    (void)state;
+    linux_nvm_close(&nvm);
+    unlink(store_path);
+    return 0;
+}
+
+static void dbc_rx(uint32_t id, const uint8_t *data, uint8_t dlc)
+{
+    rx(id, dlc, data);
+}
+
+static void dbc_sensor_set(uint8_t seq)
+{
+    struct haac_can_sensor_j1_t m;
+    uint8_t d[8];
+    memset(&m, 0, sizeof m);
+    m.seq = seq;
+    assert_true(haac_can_sensor_j1_pack(d, &m, sizeof d) > 0);
+    dbc_rx(HAAC_CAN_SENSOR_J1_FRAME_ID, d, HAAC_CAN_SENSOR_J1_LENGTH);
+    dbc_rx(HAAC_CAN_SENSOR_J2_FRAME_ID, d, HAAC_CAN_SENSOR_J2_LENGTH);
+}
+
+/* 0x2020 sub 1, 3, 4 stored over CANopen are the drive's supervision after
+ * a reboot, on CANopen and on the DBC protocol (whose Store keeps the same
+ * record): the communication timeout of 3 periods trips on a gap of 4 sets. */
+static void test_stored_supervision_in_force_in_both_protocols(void **state)
+{
+    struct haac_can_command_t cmd;
+    uint8_t d[8];
+    (void)state;
+    boot(DRIVE_PROTOCOL_CANOPEN, (uint8_t)NODE);
+    sdo_write(HAAC_OD_SUPERVISION, 1u, 3u, 4u);
+    sdo_write(HAAC_OD_SUPERVISION, 3u, 100u, 4u);
+    sdo_write(HAAC_OD_SUPERVISION, 4u, 2u, 4u);
+    sdo_write(HAAC_OD_STORE_PARAMETERS, 1u, 0x65766173u, 4u);
+    boot(DRIVE_PROTOCOL_CANOPEN, (uint8_t)NODE);
+    assert_int_equal(drv.co.node.ram.param_source, STORE_SRC_COPY_A);
+    assert_int_equal(drv.cfg.comm_timeout_periods, 3u);
+    assert_int_equal(drv.cfg.sensor_jump_rad_q16, 100u);
+    assert_int_equal(drv.cfg.sensor_frozen_sets, 2u);
+    sdo_write(HAAC_OD_PROTOCOL, 0u, 0u, 1u); /* the DBC protocol after the next reset */
+    sdo_write(HAAC_OD_STORE_PARAMETERS, 1u, 0x65766173u, 4u);
+    boot(DRIVE_PROTOCOL_STORED, 1u);
+    assert_int_equal(drive_protocol(&drv), DRIVE_PROTOCOL_DBC);
+    assert_int_equal(drv.cfg.comm_timeout_periods, 3u);
+    assert_int_equal(drv.cfg.sensor_jump_rad_q16, 100u);
+    assert_int_equal(drv.cfg.sensor_frozen_sets, 2u);
+    memset(&cmd, 0, sizeof cmd);
+    cmd.cmd = PROTO_CMD_ENABLE;
+    assert_true(haac_can_command_pack(d, &cmd, sizeof d) > 0);
+    dbc_rx(HAAC_CAN_COMMAND_FRAME_ID, d, HAAC_CAN_COMMAND_LENGTH);
+    assert_int_equal(drv.state, DRIVE_RUN);
+    dbc_sensor_set(1u);
+    assert_int_equal(drv.state, DRIVE_RUN);
+    dbc_sensor_set(5u); /* 4 periods later: more than 3 */
+    assert_int_equal(drv.state, DRIVE_FAULT);
+    assert_int_equal(drv.fault, DRIVE_FAULT_COMM_TIMEOUT);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -288,6 +392,8 @@ int main(void)
         cmocka_unit_test_setup(test_fault_sends_zero_torque_at_once, setup),
         cmocka_unit_test_setup(test_lost_heartbeat_zero_torque_at_once_and_one_emcy, setup),
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
+        cmocka_unit_test_setup_teardown(test_stored_supervision_in_force_in_both_protocols, store_setup,
+                                        store_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
