@@ -601,8 +601,8 @@ DRIVE_NOINLINE haac_err_t drive_set_param(drive_t *d, uint32_t id, uint32_t inde
     }
     p = d->cfg.params;
     err = ctrl_params_set(&p, id, index, value);
-    if (err == HAAC_OK) {
-        err = ctrl_params_check(&p);
+    if (err == HAAC_OK && d->state != DRIVE_BOOT) {
+        err = ctrl_params_check(&p); /* a stored set is checked whole once it is loaded (boot_node) */
     }
     if (err == HAAC_OK) {
         d->cfg.params = p;
@@ -873,8 +873,19 @@ static int stored_u8(drive_t *d, uint16_t index)
     return buf[0];
 }
 
-/* The store, the node-ID and the protocol, the node, the stored parameters
- * (all or none: a refused value means the defaults). */
+/* The stored objects of sets into the node and the drive, value by value,
+ * then the controller parameters as a whole (their cross-checks): 1 if
+ * every value was taken. */
+static int load_stored(drive_t *d, uint8_t sets)
+{
+    return store_load_sets(&d->store, d->hal.nvm, &d->co.node, sets) == HAAC_OK && d->store.refused == 0u &&
+           ctrl_params_check(&d->cfg.params) == HAAC_OK;
+}
+
+/* The store, the node-ID and the protocol, the node, the stored parameters:
+ * a refused value means the defaults of the application's objects, with the
+ * communication set as stored (else every default), so that the drive stays
+ * on its bus as configured. */
 static void boot_node(drive_t *d)
 {
     uint8_t node_id = d->cfg.node_id;
@@ -892,12 +903,14 @@ static void boot_node(drive_t *d)
         d->protocol = d->cfg.protocol;
     }
     (void)drive_canopen_init(d, node_id);
-    if (d->hal.nvm != NULL && d->store.valid) {
-        if (store_load(&d->store, d->hal.nvm, &d->co.node) != HAAC_OK || d->store.refused != 0u) {
+    if (d->hal.nvm != NULL && d->store.valid && !load_stored(d, STORE_SET_ALL)) {
+        d->cfg = d->boot_cfg;
+        (void)drive_canopen_init(d, node_id);
+        if (!load_stored(d, STORE_SET_COMM)) {
             d->cfg = d->boot_cfg;
             (void)drive_canopen_init(d, node_id);
-            d->store.source = STORE_SRC_REFUSED;
         }
+        d->store.source = STORE_SRC_REFUSED;
     }
     d->co.node.ram.node_id = node_id;
     d->co.node.ram.protocol = (uint8_t)d->protocol;

@@ -62,7 +62,8 @@ typedef enum {
                                   another parameter table: its communication
                                   set (node-ID, protocol, 0x1000-0x1FFF) only */
     STORE_SRC_RESTORED = 5,    /* the newest record is a restore of defaults    */
-    STORE_SRC_REFUSED = 6      /* a stored value was refused: defaults          */
+    STORE_SRC_REFUSED = 6      /* a stored value was refused: the application's
+                                  defaults, the communication set as stored    */
 } store_source_t;
 
 typedef struct {

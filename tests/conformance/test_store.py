@@ -57,3 +57,22 @@ def test_stored_frozen_sensor_limit_in_force_after_reboot(target):
     for _ in range(3):
         step(target, enc, q=(0.0, 0.0), qdot=(0.001, 0.0))
     assert wait_emcy(target, 0x7300, mark, timeout_s=1.0) is not None
+
+
+def test_consistent_stored_set_is_restored_whole(target, case):
+    """A set that is consistent as a whole but not entry by entry in table order (PMin above the
+    preset's PMax, PMax raised first) is stored and comes back whole after a power cycle, with
+    the communication parameters stored with it (0x2002 says copy A or B)."""
+    sdo = target.node.sdo
+    p_min, p_max = sdo[0x2106], sdo[0x2107]
+    k = next(k for k in range(1, 5) if p_min[k].raw > 0)
+    hi = p_max[k].raw
+    p_max[k].raw = 4 * hi
+    p_min[k].raw = 2 * hi
+    sdo[0x1017].raw = 250
+    store(target)
+    sdo = _reboot(target)
+    case.detail(f"PMin[{k}] = {2 * hi:g} above the preset's PMax {hi:g}; 0x2002 = {sdo[0x2002].raw}")
+    assert sdo[0x2002].raw in (1, 2)
+    assert sdo[0x2106][k].raw == pytest.approx(2 * hi) and sdo[0x2107][k].raw == pytest.approx(4 * hi)
+    assert sdo[0x1017].raw == 250

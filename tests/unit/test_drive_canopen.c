@@ -12,6 +12,7 @@
 #include "test_support.h"
 #include "drive.h"
 #include "co_int.h"
+#include "drive_int.h"
 #include "hal_mem.h"
 #include "nvm_file.h"
 #include "proto.h"
@@ -384,6 +385,47 @@ static void test_stored_supervision_in_force_in_both_protocols(void **state)
     assert_int_equal(drv.fault, DRIVE_FAULT_COMM_TIMEOUT);
 }
 
+/* A record with a value the drive refuses (written here behind the
+ * dictionary's checks, as another firmware's ranges would make it): the
+ * application's objects are their defaults, the communication set is as
+ * stored, and 0x2002 says so. */
+static void test_refused_value_keeps_the_stored_communication_set(void **state)
+{
+    (void)state;
+    boot(DRIVE_PROTOCOL_CANOPEN, (uint8_t)NODE);
+    sdo_write(HAAC_OD_HB_PRODUCER_MS, 0u, 250u, 2u);
+    sdo_write(HAAC_OD_SUPERVISION, 3u, 100u, 4u);
+    drv.co.node.ram.supervision.comm_timeout_periods = 0u; /* below its limit of 1 */
+    assert_int_equal(drive_store(&drv, STORE_SET_ALL, 0), HAAC_OK);
+    boot(DRIVE_PROTOCOL_CANOPEN, (uint8_t)NODE);
+    assert_int_equal(drv.co.node.ram.param_source, STORE_SRC_REFUSED);
+    assert_int_equal(drv.co.node.ram.hb_producer_ms, 250u);
+    assert_int_equal(drv.co.node.ram.supervision.sensor_jump_q16, 6554u);
+    assert_int_equal(drv.cfg.comm_timeout_periods, 10u);
+}
+
+/* PMin above the preset's PMax, raised PMax first: consistent as a whole,
+ * not entry by entry in the record's order; it loads whole. */
+static void test_consistent_set_loads_whole(void **state)
+{
+    float lo, hi;
+    uint32_t v;
+    (void)state;
+    boot(DRIVE_PROTOCOL_CANOPEN, (uint8_t)NODE);
+    hi = drv.cfg.params.p_max[0];
+    assert_true(hi > 0.0f);
+    lo = 2.0f * hi;
+    hi = 4.0f * hi;
+    memcpy(&v, &hi, sizeof v);
+    sdo_write(0x2100u + PARAM_P_MAX, 1u, v, 4u);
+    memcpy(&v, &lo, sizeof v);
+    sdo_write(0x2100u + PARAM_P_MIN, 1u, v, 4u);
+    sdo_write(HAAC_OD_STORE_PARAMETERS, 1u, 0x65766173u, 4u);
+    boot(DRIVE_PROTOCOL_CANOPEN, (uint8_t)NODE);
+    assert_int_equal(drv.co.node.ram.param_source, STORE_SRC_COPY_A);
+    assert_true(drv.cfg.params.p_min[0] == lo && drv.cfg.params.p_max[0] == hi);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -394,6 +436,9 @@ int main(void)
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
         cmocka_unit_test_setup_teardown(test_stored_supervision_in_force_in_both_protocols, store_setup,
                                         store_teardown),
+        cmocka_unit_test_setup_teardown(test_refused_value_keeps_the_stored_communication_set, store_setup,
+                                        store_teardown),
+        cmocka_unit_test_setup_teardown(test_consistent_set_loads_whole, store_setup, store_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -366,7 +366,7 @@ int main(int argc, char **argv)
                 drive.protocol == DRIVE_PROTOCOL_CANOPEN ? "canopen" : "dbc", (unsigned)drive.co.node.node_id,
                 (const char *[]){"defaults (nothing stored)", "copy A", "copy B", "defaults (bad CRC)",
                                  "defaults (unknown format version)", "defaults (restored)",
-                                 "defaults (a stored value was refused)"}[drive.store.source]);
+                                 "defaults (a stored value was refused; communication set loaded)"}[drive.store.source]);
     }
     if (err == HAAC_EINVAL) {
         return 1;
