@@ -381,7 +381,12 @@ static void app_event(void *user, co_event_t ev, uint32_t arg)
         }
         break;
     case CO_EV_RESET_NODE:
-        drive_reset(d); /* the drive and the node as after power-on */
+        if (co402_enabled(&c->sm) || c->sm.state == CO402_QUICK_STOP_ACTIVE) {
+            co402_disable_voltage(&c->sm);
+            drive_disable(d); /* the zero torque goes out now, still operational */
+            update_status(d);
+        }
+        drive_reset(d); /* the drive and the node as after power-on, at the next tick */
         break;
     case CO_EV_RPDO_BAD:
         c->warning = 1u;

@@ -241,6 +241,18 @@ static void test_nmt_exits_send_zero_torque_at_once(void **state)
     }
 }
 
+/* NMT reset node: the zero torque before the node reboots (at the next
+ * tick), then the boot-up. */
+static void test_reset_node_sends_zero_torque_at_once(void **state)
+{
+    int from = n_sent();
+    (void)state;
+    nmt(CO_NMT_CS_RESET_NODE);
+    assert_zero_now(from, "NMT reset node");
+    ticks(1);
+    assert_int_equal(sent[n_sent() - 1].id, 0x700u + NODE); /* the boot-up, after the zero torque */
+}
+
 static void test_fault_sends_zero_torque_at_once(void **state)
 {
     int from = n_sent();
@@ -431,6 +443,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_controlword_exits_send_zero_torque_at_once, setup),
         cmocka_unit_test_setup(test_nmt_exits_send_zero_torque_at_once, setup),
+        cmocka_unit_test_setup(test_reset_node_sends_zero_torque_at_once, setup),
         cmocka_unit_test_setup(test_fault_sends_zero_torque_at_once, setup),
         cmocka_unit_test_setup(test_lost_heartbeat_zero_torque_at_once_and_one_emcy, setup),
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
