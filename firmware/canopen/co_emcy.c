@@ -96,3 +96,8 @@ void co_emcy_clear_history(co_node_t *n)
     memset(n->ram.error_field.value, 0, sizeof n->ram.error_field.value);
     n->ram.error_field.count = 0u;
 }
+
+void co_emcy_restart(co_node_t *n)
+{
+    update_register(n);
+}

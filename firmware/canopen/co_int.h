@@ -59,5 +59,7 @@ void co_pdo_send_now(co_node_t *n, uint16_t index);
 /* EMCY (co_emcy.c). */
 void co_emcy_tick(co_node_t *n, uint32_t elapsed_us);
 void co_emcy_clear_history(co_node_t *n);
+/* Communication (re)starts: 0x1001 from the errors still active. */
+void co_emcy_restart(co_node_t *n);
 
 #endif /* HAAC_CO_INT_H */

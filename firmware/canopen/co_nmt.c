@@ -57,12 +57,15 @@ int co_nmt_rx(co_node_t *n, const hal_can_frame_t *f)
             n->app.event(n->app.user, CO_EV_RESET_NODE, 0u);
         }
         return 0;
-    case CO_NMT_CS_RESET_COMM:
+    case CO_NMT_CS_RESET_COMM: {
+        haac_od_error_field_t history = n->ram.error_field;
         if (n->app.event != NULL) {
             n->app.event(n->app.user, CO_EV_RESET_COMM, 0u);
         }
+        n->ram.error_field = history; /* the errors outlive the reset: 0x1003 (0x1001 at the start) */
         co_node_start(n);
         break;
+    }
     default: n->stats.rx_bad++; break;
     }
     return 1;

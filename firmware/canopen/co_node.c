@@ -91,6 +91,7 @@ void co_node_start(co_node_t *n)
     n->sync_last = 0u;
     n->emcy_pending = 0u;
     n->emcy_since_us = UINT32_MAX / 2u;
+    co_emcy_restart(n);
     n->started = 1u;
     n->nmt = CO_NMT_INITIALISING;
     co_send(n, 0x700u + n->node_id, 1u, &boot); /* boot-up */

@@ -119,3 +119,25 @@ def test_reset_node_from_operation_enabled_sends_zero_torque_first(target, case)
     torques = [tpdo2_torques(bytes(m.data)) for m in frames[:boot] if m.arbitration_id == 0x280 + target.node_id]
     case.detail(f"before the boot-up: TPDO2 {torques}")
     assert torques and torques[-1][:2] == (0, 0) and torques[-1][2] & 0x6F != 0x27
+
+
+def test_reset_communication_keeps_error_register_and_history_while_faulted(target, case):
+    """Reset communication while the drive is in FAULT: 0x1001, 0x1003 and 0x603F still say what
+    is wrong; the fault stays latched (issue 22 defect 9)."""
+    enable(target)
+    mark = target.frames.mark()
+    for _ in range(12):
+        sync(target)  # no sensor set: the communication timeout (10 periods)
+    time.sleep(0.1)
+    assert state(target) == "FAULT"
+    sdo = target.node.sdo
+    before = (sdo[0x1001].raw, sdo[0x1003][0].raw, sdo[0x1003][1].raw, sdo[0x603F].raw)
+    assert before[0] != 0 and before[3] == 0x7300, before
+    mark = target.frames.mark()
+    target.node.nmt.state = "RESET COMMUNICATION"
+    target.wait_bootup(mark)
+    after = (sdo[0x1001].raw, sdo[0x1003][0].raw, sdo[0x1003][1].raw, sdo[0x603F].raw)
+    case.detail(f"0x1001, 0x1003 count, 0x1003:1, 0x603F before {before}, after {after}")
+    assert after == before
+    assert state(target) == "FAULT"
+    assert emcys(target, mark) == []
