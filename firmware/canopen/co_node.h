@@ -159,6 +159,7 @@ typedef struct co_node {
     co_hb_consumer_t hb[CO_HB_CONSUMERS];
     uint32_t hb_elapsed_us;
     uint8_t sync_last;       /* counter of the last SYNC, 0 none yet       */
+    uint8_t sync_bad;        /* the last SYNC had the wrong length         */
     uint8_t emcy_pending;    /* an EMCY waits for the inhibit time         */
     uint8_t emcy_buf[8];
     uint32_t emcy_since_us;

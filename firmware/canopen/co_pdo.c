@@ -26,7 +26,8 @@
  * stays off.
  *
  * SYNC: on COB-ID 0x1005, DLC 0, or 1 with the counter when 0x1019 > 1
- * (else EMCY 0x8240 and ignored); processed in operational only.
+ * (else ignored, and one EMCY 0x8240 until a SYNC of the right length);
+ * processed in operational only.
  */
 #include <string.h>
 #include "co_int.h"
@@ -307,9 +308,13 @@ void co_sync_rx(co_node_t *n, const hal_can_frame_t *f)
     }
     if (f->dlc != (overflow >= 2u ? 1u : 0u)) {
         n->stats.rx_bad++;
-        co_node_emcy(n, CO_EMCY_SYNC_LENGTH, CO_ERR_REG_COMM, NULL);
+        if (!n->sync_bad) { /* one EMCY until a SYNC of the right length */
+            n->sync_bad = 1u;
+            co_node_emcy(n, CO_EMCY_SYNC_LENGTH, CO_ERR_REG_COMM, NULL);
+        }
         return;
     }
+    n->sync_bad = 0u;
     if (overflow >= 2u) {
         counter = f->data[0];
         if (counter < 1u || counter > overflow) {
