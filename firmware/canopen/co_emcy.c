@@ -1,6 +1,8 @@
 /*
  * co_emcy.c - EMCY producer (CiA 301 section 7.2.7): the error register
- * (0x1001), the pre-defined error field (0x1003, newest first), the frame
+ * (0x1001: the application's active bits, and the communication bit while
+ * one of the stack's own errors is active), the pre-defined error field
+ * (0x1003, newest first), the frame
  * on COB-ID 0x1014 with the inhibit time 0x1015 (one frame waits; a newer
  * one replaces it: the error field keeps every code).
  *
@@ -9,9 +11,32 @@
 #include <string.h>
 #include "co_int.h"
 
+/* The stack's own communication errors: 1 if one is active. */
+static int comm_errors(const co_node_t *n)
+{
+    uint8_t i;
+
+    if (n->sync_bad) {
+        return 1;
+    }
+    for (i = 0u; i < CO_RPDO_COUNT; i++) {
+        if (n->rpdo[i].bad) {
+            return 1;
+        }
+    }
+    for (i = 0u; i < CO_HB_CONSUMERS; i++) {
+        if (n->hb[i].state == CO_HB_TIMED_OUT) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 static void update_register(co_node_t *n)
 {
-    n->ram.error_register = n->err_active != 0u ? (uint8_t)(n->err_active | CO_ERR_REG_GENERIC) : 0u;
+    uint8_t bits = (uint8_t)(n->err_app | (comm_errors(n) ? CO_ERR_REG_COMM : 0u));
+
+    n->ram.error_register = bits != 0u ? (uint8_t)(bits | CO_ERR_REG_GENERIC) : 0u;
 }
 
 static int may_send(const co_node_t *n)
@@ -52,16 +77,12 @@ void co_emcy_tick(co_node_t *n, uint32_t elapsed_us)
     }
 }
 
-void co_node_emcy(co_node_t *n, uint16_t code, uint8_t reg_bits, const uint8_t *mfr)
+/* The code into 0x1003 and the frame on its way. */
+static void record(co_node_t *n, uint16_t code, const uint8_t *mfr)
 {
-    haac_od_error_field_t *h;
+    haac_od_error_field_t *h = &n->ram.error_field;
     uint8_t i;
 
-    if (n == NULL) {
-        return;
-    }
-    h = &n->ram.error_field;
-    n->err_active = (uint8_t)(n->err_active | reg_bits | CO_ERR_REG_GENERIC);
     update_register(n);
     for (i = (uint8_t)(sizeof h->value / sizeof h->value[0] - 1u); i > 0u; i--) {
         h->value[i] = h->value[i - 1u];
@@ -73,22 +94,40 @@ void co_node_emcy(co_node_t *n, uint16_t code, uint8_t reg_bits, const uint8_t *
     emit(n, code, mfr);
 }
 
-void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits)
+void co_node_emcy(co_node_t *n, uint16_t code, uint8_t reg_bits, const uint8_t *mfr)
 {
-    uint8_t before;
-
     if (n == NULL) {
         return;
     }
-    before = n->err_active;
-    n->err_active = (uint8_t)(n->err_active & (uint8_t)~reg_bits);
-    if ((n->err_active & (uint8_t)~CO_ERR_REG_GENERIC) == 0u) {
-        n->err_active = 0u;
-    }
+    n->err_app = (uint8_t)(n->err_app | reg_bits | CO_ERR_REG_GENERIC);
+    record(n, code, mfr);
+}
+
+void co_emcy_raise(co_node_t *n, uint16_t code, const uint8_t *mfr)
+{
+    record(n, code, mfr);
+}
+
+void co_emcy_update(co_node_t *n)
+{
+    uint8_t before = n->ram.error_register;
+
     update_register(n);
-    if (before != 0u && n->err_active == 0u) {
+    if (before != 0u && n->ram.error_register == 0u) {
         emit(n, CO_EMCY_NONE, NULL);
     }
+}
+
+void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits)
+{
+    if (n == NULL) {
+        return;
+    }
+    n->err_app = (uint8_t)(n->err_app & (uint8_t)~reg_bits);
+    if ((n->err_app & (uint8_t)~CO_ERR_REG_GENERIC) == 0u) {
+        n->err_app = 0u;
+    }
+    co_emcy_update(n);
 }
 
 void co_emcy_clear_history(co_node_t *n)
@@ -99,5 +138,6 @@ void co_emcy_clear_history(co_node_t *n)
 
 void co_emcy_restart(co_node_t *n)
 {
+    n->sync_bad = 0u; /* ends with the restart, as the RPDOs' and consumers' errors with their configuration */
     update_register(n);
 }

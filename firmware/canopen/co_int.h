@@ -56,7 +56,12 @@ void co_pdo_events(co_node_t *n);
 /* Every valid TPDO that maps an object of index, now (operational only). */
 void co_pdo_send_now(co_node_t *n, uint16_t index);
 
-/* EMCY (co_emcy.c). */
+/* EMCY (co_emcy.c). An error of the stack's own (a heartbeat timed out, an
+ * RPDO or SYNC of the wrong length) is its state in the node (hb[].state,
+ * rpdo[].bad, sync_bad): co_emcy_raise after it became active, with the
+ * EMCY; co_emcy_update after it ended (EMCY 0x0000 when nothing is left). */
+void co_emcy_raise(co_node_t *n, uint16_t code, const uint8_t *mfr);
+void co_emcy_update(co_node_t *n);
 void co_emcy_tick(co_node_t *n, uint32_t elapsed_us);
 void co_emcy_clear_history(co_node_t *n);
 /* Communication (re)starts: 0x1001 from the errors still active. */

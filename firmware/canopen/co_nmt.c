@@ -14,7 +14,7 @@
 #define HB_OFF 0u
 #define HB_WAITING 1u
 #define HB_ACTIVE 2u
-#define HB_TIMEOUT 3u
+#define HB_TIMEOUT CO_HB_TIMED_OUT
 
 void co_nmt_set(co_node_t *n, co_nmt_state_t s)
 {
@@ -123,17 +123,6 @@ void co_hb_configure(co_node_t *n)
     }
 }
 
-static int any_timeout(const co_node_t *n)
-{
-    uint8_t i;
-    for (i = 0u; i < CO_HB_CONSUMERS; i++) {
-        if (n->hb[i].state == HB_TIMEOUT) {
-            return 1;
-        }
-    }
-    return 0;
-}
-
 int co_hb_rx(co_node_t *n, const hal_can_frame_t *f)
 {
     uint8_t i;
@@ -155,9 +144,7 @@ int co_hb_rx(co_node_t *n, const hal_can_frame_t *f)
         c->elapsed_us = 0u;
         if (c->state == HB_TIMEOUT) {
             c->state = HB_ACTIVE;
-            if (!any_timeout(n)) {
-                co_node_emcy_clear(n, CO_ERR_REG_COMM);
-            }
+            co_emcy_update(n);
             if (n->app.event != NULL) {
                 n->app.event(n->app.user, CO_EV_HB_BACK, c->node);
             }
@@ -191,7 +178,7 @@ void co_hb_tick(co_node_t *n, uint32_t elapsed_us)
             uint8_t mfr[5] = {0u, 0u, 0u, 0u, 0u};
             c->state = HB_TIMEOUT;
             mfr[0] = c->node;
-            co_node_emcy(n, CO_EMCY_HEARTBEAT, CO_ERR_REG_COMM, mfr);
+            co_emcy_raise(n, CO_EMCY_HEARTBEAT, mfr);
             if (n->app.event != NULL) {
                 n->app.event(n->app.user, CO_EV_HB_LOST, c->node);
             }

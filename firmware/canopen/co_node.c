@@ -260,6 +260,7 @@ static void comm_after_write(co_node_t *n, const co_od_entry_t *e)
     } else if (e->index >= 0x1400u && e->index <= 0x1BFFu) {
         co_pdo_after_write(n, e);
     }
+    co_emcy_update(n); /* a reconfigured consumer or RPDO ends its error */
 }
 
 uint32_t co_node_write(co_node_t *n, uint16_t index, uint8_t sub, const uint8_t *buf, uint8_t len)

@@ -129,6 +129,8 @@ typedef struct {
     uint32_t idle_us;
 } co_sdo_t;
 
+#define CO_HB_TIMED_OUT 3u /* co_hb_consumer_t.state of a consumer whose node went silent */
+
 typedef struct {
     uint8_t state;     /* 0 off, 1 waiting for the first, 2 active, 3 timed out */
     uint8_t node;
@@ -163,7 +165,7 @@ typedef struct co_node {
     uint8_t emcy_pending;    /* an EMCY waits for the inhibit time         */
     uint8_t emcy_buf[8];
     uint32_t emcy_since_us;
-    uint8_t err_active;      /* error register bits of active conditions  */
+    uint8_t err_app;         /* error register bits the application raised  */
     uint8_t started;
     co_stats_t stats;
 } co_node_t;
@@ -208,11 +210,15 @@ uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *bu
  * Raise an emergency: error code, error register bits to set (the generic
  * bit is set with any), 5 bytes of manufacturer data (NULL: zeros). The
  * code goes into 0x1003; the frame goes out in pre-operational and
- * operational, after the inhibit time (0x1015).
+ * operational, after the inhibit time (0x1015). The register 0x1001 is the
+ * bits the application raised and not cleared, with the communication bit
+ * also while an error of the stack's own is active.
  */
 void co_node_emcy(co_node_t *n, uint16_t code, uint8_t reg_bits, const uint8_t *mfr);
 
-/* Clear error register bits; when none is left an EMCY "no error" is sent. */
+/* Clear error register bits the application raised; when no error is left
+ * (the stack's own communication errors included: a lost heartbeat, an RPDO
+ * or a SYNC of the wrong length) an EMCY "no error" is sent. */
 void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits);
 
 /* The 11-bit identifiers the node takes in with the dictionary in force

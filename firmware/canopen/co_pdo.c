@@ -245,7 +245,7 @@ int co_pdo_rx(co_node_t *n, const hal_can_frame_t *f)
                 mfr[0] = (uint8_t)(i + 1u);
                 mfr[1] = f->dlc;
                 p->bad = 1u;
-                co_node_emcy(n, f->dlc < p->bytes ? CO_EMCY_PDO_LENGTH : CO_EMCY_PDO_LONG, CO_ERR_REG_COMM, mfr);
+                co_emcy_raise(n, f->dlc < p->bytes ? CO_EMCY_PDO_LENGTH : CO_EMCY_PDO_LONG, mfr);
                 if (n->app.event != NULL) {
                     n->app.event(n->app.user, CO_EV_RPDO_BAD, (uint32_t)i + 1u);
                 }
@@ -256,7 +256,7 @@ int co_pdo_rx(co_node_t *n, const hal_can_frame_t *f)
             }
         } else if (p->bad) {
             p->bad = 0u;
-            co_node_emcy_clear(n, CO_ERR_REG_COMM);
+            co_emcy_update(n);
         }
         if (n->ram.rpdo_comm[i].type <= TYPE_SYNC_MAX) {
             memcpy(p->buf, f->data, p->bytes);
@@ -310,11 +310,14 @@ void co_sync_rx(co_node_t *n, const hal_can_frame_t *f)
         n->stats.rx_bad++;
         if (!n->sync_bad) { /* one EMCY until a SYNC of the right length */
             n->sync_bad = 1u;
-            co_node_emcy(n, CO_EMCY_SYNC_LENGTH, CO_ERR_REG_COMM, NULL);
+            co_emcy_raise(n, CO_EMCY_SYNC_LENGTH, NULL);
         }
         return;
     }
-    n->sync_bad = 0u;
+    if (n->sync_bad) {
+        n->sync_bad = 0u;
+        co_emcy_update(n);
+    }
     if (overflow >= 2u) {
         counter = f->data[0];
         if (counter < 1u || counter > overflow) {

@@ -200,3 +200,30 @@ def step(target, enc: Encoder, q=(0.0, 0.0), qdot=(0.0, 0.0), timeout_s: float =
 def store(target, sub: int = 1) -> None:
     """0x1010 sub (1 all, 2 communication, 3 application) = "save"."""
     target.node.sdo[0x1010][sub].raw = SAVE
+
+
+def master_heartbeat(target, period_s: float = 0.02, consumer_ms: int | None = 100, master_id: int = MASTER_ID):
+    """The master's heartbeat (python-can's cyclic send) and, with consumer_ms, the drive's consumer
+    of it (0x1016 sub 1); returns the task (``.stop()`` ends the heartbeat)."""
+    import can
+
+    if consumer_ms is not None:
+        target.node.sdo[0x1016][1].raw = (master_id << 16) | consumer_ms
+    return target.network.bus.send_periodic(
+        can.Message(arbitration_id=0x700 + master_id, data=[0x05], is_extended_id=False), period_s)
+
+
+def fault_reset(target) -> None:
+    """Controlword 0x00 then 0x80: the rising edge of bit 7."""
+    controlword(target, 0x00)
+    controlword(target, 0x80)
+
+
+def wait_state(target, name: str, timeout_s: float = 2.0) -> str:
+    """Poll the statusword by SDO until the 402 state is name (or the time is up); the last state."""
+    end = time.monotonic() + timeout_s
+    while True:
+        s = state(target)
+        if s == name or time.monotonic() > end:
+            return s
+        time.sleep(0.02)

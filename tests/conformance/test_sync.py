@@ -23,6 +23,19 @@ def test_wrong_length_raises_one_emcy(target, case):
     assert target.frames.since(mark, 0x280 + target.node_id) == []
 
 
+def test_length_error_ends_with_a_correct_sync(target):
+    """The communication bit of 0x1001 set by a SYNC of the wrong length is cleared by the next
+    correct SYNC, with EMCY 0x0000 (issue 22 defect 6)."""
+    operational(target)
+    mark = target.frames.mark()
+    target.network.send_message(0x080, b"\x01")
+    assert wait_emcy(target, 0x8240, mark, 1.0) is not None
+    assert target.node.sdo[0x1001].raw & 0x10
+    sync(target)
+    assert wait_emcy(target, 0x0000, mark, 1.0) is not None
+    assert target.node.sdo[0x1001].raw == 0
+
+
 def test_cob_id_and_producer_bit(target):
     """0x1005: a new identifier is consumed at once; bit 30 (this node produces SYNC) and reserved
     identifiers are refused (0x06090030)."""

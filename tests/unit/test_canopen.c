@@ -845,6 +845,50 @@ static void test_emcy_history_and_clear(void **state)
     assert_int_equal(sdo_write(0x1014, 0, 0x91, 4), CO_ABORT_VALUE);
 }
 
+/* the communication bit is set while any of the stack's own errors is
+ * active, and EMCY 0x0000 goes out only when none is left (issue 22 defect 6) */
+static void test_emcy_comm_bit_from_active_errors(void **state)
+{
+    uint8_t op = 0x05;
+    uint8_t d[3] = {0x06, 0x00, 8};
+    uint8_t c = 1;
+    hal_can_frame_t f;
+    int i;
+    (void)state;
+    assert_int_equal(sdo_write(0x1016, 1, (0x7Fu << 16) | 50u, 4), 0);
+    nmt(CO_NMT_CS_START, NODE);
+    rx(0x77F, 1, &op);
+    for (i = 0; i < 50; i++) {
+        co_node_tick(&node, 1000);
+    }
+    assert_int_equal(rec.events[CO_EV_HB_LOST], 1);
+    rx(0x200 + NODE, 1, d); /* RPDO1 too short */
+    assert_int_equal(node.ram.error_register, 0x11);
+    clear_tx();
+    rx(0x200 + NODE, 3, d); /* its error ends; the heartbeat's does not */
+    assert_int_equal(node.ram.error_register, 0x11);
+    assert_int_equal(sent(0x80 + NODE, NULL), 0);
+    rx(0x77F, 1, &op);
+    assert_int_equal(sent(0x80 + NODE, &f), 1);
+    assert_int_equal(co_get_u16(f.data), CO_EMCY_NONE);
+    assert_int_equal(node.ram.error_register, 0);
+    /* a SYNC of the wrong length, then a right one */
+    clear_tx();
+    rx(0x080, 1, &c);
+    assert_int_equal(node.ram.error_register, 0x11);
+    rx(0x080, 0, NULL);
+    assert_int_equal(node.ram.error_register, 0);
+    assert_int_equal(sent(0x80 + NODE, &f), 2);
+    assert_int_equal(co_get_u16(f.data), CO_EMCY_NONE);
+    /* an application's error outlives the stack's */
+    co_node_emcy(&node, 0x7300, CO_ERR_REG_PROFILE, NULL);
+    rx(0x080, 1, &c);
+    rx(0x080, 0, NULL);
+    assert_int_equal(node.ram.error_register, 0x21);
+    co_node_emcy_clear(&node, CO_ERR_REG_PROFILE);
+    assert_int_equal(node.ram.error_register, 0);
+}
+
 static void test_restore_respects_store_flags(void **state)
 {
     const co_od_entry_t *hb = co_od_find(&haac_od, 0x1017, 0, NULL);
@@ -878,6 +922,7 @@ int main(void)
         cmocka_unit_test_setup(test_pdo_event_driven_tpdo, setup),
         cmocka_unit_test_setup(test_sync_counter_and_lost_cycles, setup),
         cmocka_unit_test_setup(test_emcy_history_and_clear, setup),
+        cmocka_unit_test_setup(test_emcy_comm_bit_from_active_errors, setup),
         cmocka_unit_test_setup(test_restore_respects_store_flags, setup),
     };
     return cmocka_run_group_tests_name("canopen", tests, NULL, NULL);
