@@ -131,6 +131,7 @@ static void controlword(drive_t *d, uint16_t cw)
             c->fresh_qdot = 0u;
             c->cycles_without_set = 0u;
             c->first = 1u; /* k = 0 at the next SYNC, whatever the counter did before */
+            co_node_hb_rearm(&c->node); /* a master still lost faults it again */
             c->node.ram.mode_display = c->node.ram.mode;
         }
         break;

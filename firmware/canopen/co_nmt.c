@@ -7,6 +7,8 @@
  * came (so that a master that is not up yet is no error); after that, no
  * heartbeat within the entry's time is an EMCY 0x8130, the communication
  * bit of the error register and CO_EV_HB_LOST; the next heartbeat ends it.
+ * While it lasts the consumer does not time; co_node_hb_rearm (the drive
+ * enabled again) starts its time over, to a new loss.
  */
 #include <string.h>
 #include "co_int.h"
@@ -113,12 +115,14 @@ void co_hb_configure(co_node_t *n)
             if (c->node != node || c->time_us != ms * 1000u || c->state == HB_OFF) {
                 c->state = HB_WAITING;
                 c->elapsed_us = 0u;
+                c->rearmed = 0u;
             }
             c->node = node;
             c->time_us = ms * 1000u;
         } else {
             c->state = HB_OFF;
             c->node = 0u;
+            c->rearmed = 0u;
         }
     }
 }
@@ -142,6 +146,7 @@ int co_hb_rx(co_node_t *n, const hal_can_frame_t *f)
             continue;
         }
         c->elapsed_us = 0u;
+        c->rearmed = 0u;
         if (c->state == HB_TIMEOUT) {
             c->state = HB_ACTIVE;
             co_emcy_update(n);
@@ -170,18 +175,35 @@ void co_hb_tick(co_node_t *n, uint32_t elapsed_us)
     }
     for (i = 0u; i < CO_HB_CONSUMERS; i++) {
         co_hb_consumer_t *c = &n->hb[i];
-        if (c->state != HB_ACTIVE) {
+        if (c->state != HB_ACTIVE && !(c->state == HB_TIMEOUT && c->rearmed)) {
             continue;
         }
         c->elapsed_us += elapsed_us;
         if (c->elapsed_us >= c->time_us) {
             uint8_t mfr[5] = {0u, 0u, 0u, 0u, 0u};
             c->state = HB_TIMEOUT;
+            c->rearmed = 0u;
             mfr[0] = c->node;
             co_emcy_raise(n, CO_EMCY_HEARTBEAT, mfr);
             if (n->app.event != NULL) {
                 n->app.event(n->app.user, CO_EV_HB_LOST, c->node);
             }
+        }
+    }
+}
+
+void co_node_hb_rearm(co_node_t *n)
+{
+    uint8_t i;
+
+    if (n == NULL) {
+        return;
+    }
+    for (i = 0u; i < CO_HB_CONSUMERS; i++) {
+        co_hb_consumer_t *c = &n->hb[i];
+        if (c->state == HB_TIMEOUT) {
+            c->rearmed = 1u;
+            c->elapsed_us = 0u;
         }
     }
 }

@@ -134,6 +134,7 @@ typedef struct {
 typedef struct {
     uint8_t state;     /* 0 off, 1 waiting for the first, 2 active, 3 timed out */
     uint8_t node;
+    uint8_t rearmed;   /* timed out, timing again from co_node_hb_rearm */
     uint32_t time_us;
     uint32_t elapsed_us;
 } co_hb_consumer_t;
@@ -237,5 +238,10 @@ void co_node_tpdo_check(co_node_t *n);
  * SYNC (the zero torque of an exit). Operational only; the SYNC schedule
  * goes on as before. */
 void co_node_tpdo_send(co_node_t *n, uint16_t index);
+
+/* The application's watchdog in force again (at an enable): a consumer whose
+ * node is still silent times again from now, and another consumer time of
+ * silence is a new EMCY 0x8130 and CO_EV_HB_LOST. */
+void co_node_hb_rearm(co_node_t *n);
 
 #endif /* HAAC_CO_NODE_H */

@@ -288,6 +288,53 @@ static void test_lost_heartbeat_zero_torque_at_once_and_one_emcy(void **state)
     assert_int_equal(drv.co.node.ram.error_register & CO_ERR_REG_COMM, CO_ERR_REG_COMM);
 }
 
+/* Master lost, the fault reset and the drive enabled again without its
+ * heartbeat: the consumer times again and faults it, with a new EMCY 0x8130
+ * (issue 22 defect 5); a heartbeat in time keeps it enabled. */
+static void test_watchdog_rearmed_at_enable_after_master_lost(void **state)
+{
+    int from, i;
+    (void)state;
+    for (i = 0; i < 20 && drv.state != DRIVE_FAULT; i++) {
+        ticks(1);
+    }
+    assert_int_equal(drv.fault, DRIVE_FAULT_MASTER_LOST);
+    ticks(1); /* FAULT REACTION ACTIVE to FAULT */
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x00u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x80u, 2u);
+    assert_int_equal(drv.state, DRIVE_IDLE);
+    for (i = 0; i < 40; i++) {
+        ticks(1); /* not enabled: no reaction, whatever the time */
+    }
+    assert_int_equal(drv.state, DRIVE_IDLE);
+    from = n_sent();
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x06u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x07u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x0Fu, 2u);
+    assert_true(power.on);
+    for (i = 0; i < 20 && drv.state != DRIVE_FAULT; i++) {
+        ticks(1);
+    }
+    assert_int_equal(drv.state, DRIVE_FAULT);
+    assert_int_equal(drv.fault, DRIVE_FAULT_MASTER_LOST);
+    assert_false(power.on);
+    assert_int_equal(count_id(from, EMCY, CO_EMCY_HEARTBEAT), 1);
+    /* the master back: enabled, it stays so */
+    ticks(1);
+    heartbeat();
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x00u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x80u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x06u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x07u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x0Fu, 2u);
+    for (i = 0; i < 12; i++) { /* beyond the consumer time (10 ms) */
+        step();
+        heartbeat();
+        ticks(1);
+    }
+    assert_true(power.on);
+}
+
 /* An NMT stop while enabled is a fault by 0x6007 too: its EMCY is the
  * drive's (the heartbeat consumer saw nothing), exactly one. */
 static void test_nmt_stop_raises_one_emcy(void **state)
@@ -447,6 +494,7 @@ int main(void)
         cmocka_unit_test_setup(test_fault_sends_zero_torque_at_once, setup),
         cmocka_unit_test_setup(test_lost_heartbeat_zero_torque_at_once_and_one_emcy, setup),
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
+        cmocka_unit_test_setup(test_watchdog_rearmed_at_enable_after_master_lost, setup),
         cmocka_unit_test_setup_teardown(test_stored_supervision_in_force_in_both_protocols, store_setup,
                                         store_teardown),
         cmocka_unit_test_setup_teardown(test_refused_value_keeps_the_stored_communication_set, store_setup,
