@@ -3,8 +3,9 @@
  * (0x1001: the application's active bits, and the communication bit while
  * one of the stack's own errors is active), the pre-defined error field
  * (0x1003, newest first), the frame
- * on COB-ID 0x1014 with the inhibit time 0x1015 (one frame waits; a newer
- * one replaces it: the error field keeps every code).
+ * on COB-ID 0x1014 with the inhibit time 0x1015 (up to CO_EMCY_QUEUE
+ * frames wait, in order; when full the newest replaces the last one waiting,
+ * so the last state always goes out; the error field keeps every code).
  *
  * Frame: error code (2 bytes), error register, 5 bytes manufacturer data.
  */
@@ -47,18 +48,25 @@ static int may_send(const co_node_t *n)
 
 static void emit(co_node_t *n, uint16_t code, const uint8_t *mfr)
 {
-    n->emcy_buf[0] = (uint8_t)code;
-    n->emcy_buf[1] = (uint8_t)(code >> 8);
-    n->emcy_buf[2] = n->ram.error_register;
-    if (mfr != NULL) {
-        memcpy(&n->emcy_buf[3], mfr, 5u);
-    } else {
-        memset(&n->emcy_buf[3], 0, 5u);
-    }
+    uint8_t *b;
+
     if (!may_send(n)) {
         return;
     }
-    n->emcy_pending = 1u;
+    if (n->emcy_queued < CO_EMCY_QUEUE) {
+        n->emcy_queued++;
+    } else {
+        n->stats.emcy_merged++;
+    }
+    b = n->emcy_buf[n->emcy_queued - 1u];
+    b[0] = (uint8_t)code;
+    b[1] = (uint8_t)(code >> 8);
+    b[2] = n->ram.error_register;
+    if (mfr != NULL) {
+        memcpy(&b[3], mfr, 5u);
+    } else {
+        memset(&b[3], 0, 5u);
+    }
     co_emcy_tick(n, 0u);
 }
 
@@ -69,11 +77,14 @@ void co_emcy_tick(co_node_t *n, uint32_t elapsed_us)
     if (n->emcy_since_us < UINT32_MAX - elapsed_us) {
         n->emcy_since_us += elapsed_us;
     }
-    if (n->emcy_pending && n->emcy_since_us >= inhibit_us && may_send(n)) {
-        n->emcy_pending = 0u;
+    if (n->emcy_queued != 0u && n->emcy_since_us >= inhibit_us && may_send(n)) {
+        uint8_t frame[8];
+        memcpy(frame, n->emcy_buf[0], sizeof frame);
+        n->emcy_queued--;
+        memmove(n->emcy_buf[0], n->emcy_buf[1], (size_t)n->emcy_queued * sizeof n->emcy_buf[0]);
         n->emcy_since_us = 0u;
         n->stats.emcy_sent++;
-        co_send(n, n->ram.emcy_cob_id, 8u, n->emcy_buf);
+        co_send(n, n->ram.emcy_cob_id, 8u, frame);
     }
 }
 

@@ -89,7 +89,7 @@ void co_node_start(co_node_t *n)
     co_pdo_configure_all(n);
     n->hb_elapsed_us = 0u;
     n->sync_last = 0u;
-    n->emcy_pending = 0u;
+    n->emcy_queued = 0u;
     n->emcy_since_us = UINT32_MAX / 2u;
     co_emcy_restart(n);
     n->started = 1u;

@@ -129,6 +129,7 @@ typedef struct {
     uint32_t idle_us;
 } co_sdo_t;
 
+#define CO_EMCY_QUEUE 4u /* EMCYs that wait out the inhibit time in order; a fifth replaces the last */
 #define CO_HB_TIMED_OUT 3u /* co_hb_consumer_t.state of a consumer whose node went silent */
 
 typedef struct {
@@ -147,6 +148,7 @@ typedef struct {
     uint32_t sync_count;
     uint32_t sync_lost;      /* SYNCs missed according to the counter     */
     uint32_t emcy_sent;
+    uint32_t emcy_merged;    /* EMCYs that replaced the last one waiting (queue full) */
     uint32_t tx_frames;
 } co_stats_t;
 
@@ -163,8 +165,8 @@ typedef struct co_node {
     uint32_t hb_elapsed_us;
     uint8_t sync_last;       /* counter of the last SYNC, 0 none yet       */
     uint8_t sync_bad;        /* the last SYNC had the wrong length         */
-    uint8_t emcy_pending;    /* an EMCY waits for the inhibit time         */
-    uint8_t emcy_buf[8];
+    uint8_t emcy_queued;     /* EMCYs waiting for the inhibit time         */
+    uint8_t emcy_buf[CO_EMCY_QUEUE][8]; /* oldest first                    */
     uint32_t emcy_since_us;
     uint8_t err_app;         /* error register bits the application raised  */
     uint8_t started;

@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from cohelp import ABORT_VALUE, emcys, master_heartbeat, operational, wait_emcy, write_abort
+from cohelp import (ABORT_VALUE, MASTER_ID, emcys, master_heartbeat, operational, sync, wait_emcy, write_abort)
 
 pytestmark = pytest.mark.area("EMCY")
 
@@ -56,3 +56,21 @@ def test_comm_bit_stays_while_a_heartbeat_is_lost(target, case):
         assert target.node.sdo[0x1001].raw == 0
     finally:
         hb.stop()
+
+
+def test_emcys_wait_out_the_inhibit_time_in_order(target, case):
+    """0x1015 = 50 ms: three EMCYs raised together all go out, in order, at least 50 ms apart
+    (issue 22 defect 8)."""
+    target.node.sdo[0x1015].raw = 500
+    operational(target)
+    mark = target.frames.mark()
+    _short_rpdo(target, 1)
+    _short_rpdo(target, 2)
+    target.network.send_message(0x080, b"\x01")  # SYNC with a counter while 0x1019 = 0
+    time.sleep(0.5)
+    got = target.frames.since(mark, 0x80 + target.node_id)
+    codes = [(m.data[0] | m.data[1] << 8, m.data[3]) for m in got]
+    gaps = [round((b.timestamp - a.timestamp) * 1e3, 1) for a, b in zip(got, got[1:])]
+    case.detail(f"EMCYs (code, byte 3) {[(hex(c), b) for c, b in codes]}, gaps {gaps} ms")
+    assert codes == [(0x8210, 1), (0x8210, 2), (0x8240, 0)]
+    assert min(gaps) >= 45.0

@@ -825,7 +825,8 @@ static void test_emcy_history_and_clear(void **state)
     assert_int_equal(sent(0x80 + NODE, &f), 1);
     assert_int_equal(co_get_u16(f.data), 0);
     assert_int_equal(f.data[2], 0);
-    /* the inhibit time holds the next one back */
+    /* the inhibit time holds the next ones back, in order, none lost
+     * (issue 22 defect 8); a full queue keeps the newest in its last place */
     assert_int_equal(sdo_write(0x1015, 0, 50, 2), 0); /* 5 ms */
     clear_tx();
     co_node_emcy(&node, 0x1000, 0, NULL);
@@ -833,7 +834,31 @@ static void test_emcy_history_and_clear(void **state)
     assert_int_equal(sent(0x80 + NODE, NULL), 0);
     co_node_tick(&node, 5000);
     assert_int_equal(sent(0x80 + NODE, &f), 1);
+    assert_int_equal(co_get_u16(f.data), 0x1000);
+    co_node_tick(&node, 4900);
+    assert_int_equal(sent(0x80 + NODE, NULL), 1);
+    co_node_tick(&node, 100);
+    assert_int_equal(sent(0x80 + NODE, &f), 2);
     assert_int_equal(co_get_u16(f.data), 0x2000);
+    clear_tx();
+    {
+        static const uint16_t raised[6] = {0x3001, 0x3002, 0x3003, 0x3004, 0x3005, 0x3006};
+        static const uint16_t want[CO_EMCY_QUEUE] = {0x3001, 0x3002, 0x3003, 0x3006};
+        int k, e = 0;
+        for (k = 0; k < 6; k++) {
+            co_node_emcy(&node, raised[k], 0, NULL);
+        }
+        assert_int_equal(node.stats.emcy_merged, 2);
+        for (k = 0; k < 10; k++) {
+            co_node_tick(&node, 5000);
+        }
+        assert_int_equal(sent(0x80 + NODE, NULL), CO_EMCY_QUEUE);
+        for (k = 0; k < rec.n_tx; k++) {
+            if (rec.tx[k].id == 0x80 + NODE) {
+                assert_int_equal(co_get_u16(rec.tx[k].data), want[e++]);
+            }
+        }
+    }
     /* an invalid COB-ID: none */
     assert_int_equal(sdo_write(0x1014, 0, 0x80000085u, 4), 0);
     clear_tx();
