@@ -230,8 +230,10 @@ static uint32_t comm_check(co_node_t *n, const co_od_entry_t *e, const uint8_t *
             (v & CO_COB_ID_MASK) != (old & CO_COB_ID_MASK)) {
             return CO_ABORT_VALUE; /* the id changes only while invalid */
         }
-        if ((v & CO_COB_INVALID) == 0u && co_cob_taken(n, v, CO_USER_EMCY)) {
-            return CO_ABORT_VALUE;
+        if ((v & CO_COB_INVALID) == 0u &&
+            (co_id_restricted(v & CO_COB_ID_MASK) || co_cob_taken(n, v, CO_USER_EMCY) ||
+             (v & CO_COB_ID_MASK) == (n->ram.sync_cob_id & CO_COB_ID_MASK))) {
+            return CO_ABORT_VALUE; /* CiA 301's reserved ids; the SYNC's would be a SYNC to every node */
         }
         return CO_ABORT_NONE;
     }

@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from cohelp import (ABORT_VALUE, MASTER_ID, emcys, master_heartbeat, operational, sync, wait_emcy, write_abort)
+from cohelp import ABORT_VALUE, emcys, master_heartbeat, operational, wait_emcy, write_abort
 
 pytestmark = pytest.mark.area("EMCY")
 
@@ -74,3 +74,24 @@ def test_emcys_wait_out_the_inhibit_time_in_order(target, case):
     case.detail(f"EMCYs (code, byte 3) {[(hex(c), b) for c, b in codes]}, gaps {gaps} ms")
     assert codes == [(0x8210, 1), (0x8210, 2), (0x8240, 0)]
     assert min(gaps) >= 45.0
+
+
+def test_emcy_cob_id_rules(target):
+    """0x1014: a reserved identifier refused (0x000, 0x701, 0x080: 0x06090030), the identifier
+    changes only while invalid, bit 31 stops the EMCY (issue 22 defect 12)."""
+    sdo = target.node.sdo
+    cob = sdo[0x1014].raw
+    assert cob == 0x80 + target.node_id
+    assert write_abort(sdo[0x1014], 0x0A0) == ABORT_VALUE  # valid: no new id
+    sdo[0x1014].raw = 0x80000000 | cob
+    got = {v: write_abort(sdo[0x1014], v) for v in (0x000, 0x701, 0x080, 0x7FF, 0x601)}
+    assert got == {0x000: ABORT_VALUE, 0x701: ABORT_VALUE, 0x080: ABORT_VALUE, 0x7FF: ABORT_VALUE,
+                   0x601: ABORT_VALUE}, {hex(k): v and hex(v) for k, v in got.items()}
+    operational(target)
+    mark = target.frames.mark()
+    _short_rpdo(target, 1)
+    time.sleep(0.1)
+    assert emcys(target, mark) == [] and target.node.sdo[0x1003][0].raw == 1
+    sdo[0x1014].raw = 0x0A0
+    _short_rpdo(target, 2)
+    assert target.frames.wait(lambda m: m.arbitration_id == 0x0A0, 1.0, mark) is not None

@@ -868,6 +868,17 @@ static void test_emcy_history_and_clear(void **state)
     /* the EMCY COB-ID changes only while invalid */
     assert_int_equal(sdo_write(0x1014, 0, 0x90, 4), 0);
     assert_int_equal(sdo_write(0x1014, 0, 0x91, 4), CO_ABORT_VALUE);
+    /* reserved identifiers and the SYNC's refused (issue 22 defect 12) */
+    assert_int_equal(sdo_write(0x1014, 0, 0x80000090u, 4), 0);
+    {
+        static const uint32_t reserved[] = {0x000, 0x001, 0x07F, 0x080, 0x101, 0x180, 0x581, 0x601, 0x6E0,
+                                            0x701, 0x7FF};
+        size_t k;
+        for (k = 0; k < sizeof reserved / sizeof reserved[0]; k++) {
+            assert_int_equal(sdo_write(0x1014, 0, reserved[k], 4), CO_ABORT_VALUE);
+        }
+    }
+    assert_int_equal(sdo_write(0x1014, 0, 0x0A0, 4), 0);
 }
 
 /* the communication bit is set while any of the stack's own errors is
