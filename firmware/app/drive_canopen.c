@@ -58,7 +58,7 @@ static void update_status(drive_t *d)
     haac_od_ram_t *ram = &c->node.ram;
     uint16_t sw = (uint16_t)(co402_statusword(&c->sm) | CO402_SW_REMOTE);
 
-    if (c->warning && c->sm.state != CO402_FAULT) {
+    if (co_node_rpdo_errors(&c->node) != 0u && c->sm.state != CO402_FAULT) {
         sw = (uint16_t)(sw | CO402_SW_WARNING);
     }
     if (c->sat && co402_enabled(&c->sm)) {
@@ -390,7 +390,6 @@ static void app_event(void *user, co_event_t ev, uint32_t arg)
         drive_reset(d); /* the drive and the node as after power-on, at the next tick */
         break;
     case CO_EV_RPDO_BAD:
-        c->warning = 1u;
         update_status(d);
         break;
     default:
@@ -501,7 +500,6 @@ void drive_canopen_on_fault_cleared(drive_t *d)
     drive_canopen_t *c = co_of(d);
 
     c->node.ram.error_code = 0u;
-    c->warning = 0u;
     if (c->started) {
         co_node_emcy_clear(&c->node, CO_ERR_REG_PROFILE | CO_ERR_REG_MANUFACTURER | CO_ERR_REG_COMM);
     }

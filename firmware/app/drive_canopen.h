@@ -25,7 +25,6 @@ typedef struct {
     uint8_t fresh_q;        /* joints whose position came since the last SYNC */
     uint8_t fresh_qdot;     /* ... and velocity                               */
     uint8_t sat;            /* the last step saturated a torque               */
-    uint8_t warning;        /* a PDO of the wrong length since the last good  */
     uint8_t first;          /* the next SYNC is the first in OPERATION ENABLED */
     uint32_t cycles_without_set;
 } drive_canopen_t;

@@ -231,6 +231,9 @@ void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits);
 #define CO_RX_IDS_MAX (3u + CO_RPDO_COUNT + CO_HB_CONSUMERS)
 uint32_t co_node_rx_ids(const co_node_t *n, uint16_t *id, uint32_t max);
 
+/* The RPDOs whose last frame had the wrong length (bit i: RPDO i + 1). */
+uint8_t co_node_rpdo_errors(const co_node_t *n);
+
 /* Ask for the event-driven TPDOs that map (index, sub) to be checked now
  * (they are also checked after every frame and tick). */
 void co_node_tpdo_check(co_node_t *n);

@@ -269,6 +269,19 @@ int co_pdo_rx(co_node_t *n, const hal_can_frame_t *f)
     return 0;
 }
 
+uint8_t co_node_rpdo_errors(const co_node_t *n)
+{
+    uint8_t bits = 0u;
+    uint8_t i;
+
+    for (i = 0u; i < CO_RPDO_COUNT; i++) {
+        if (n->rpdo[i].bad) {
+            bits = (uint8_t)(bits | (1u << i));
+        }
+    }
+    return bits;
+}
+
 /* Build a TPDO's frame data from the mapped objects. */
 static void sample(co_node_t *n, const co_pdo_t *p, uint8_t *data)
 {

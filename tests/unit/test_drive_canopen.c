@@ -335,6 +335,21 @@ static void test_watchdog_rearmed_at_enable_after_master_lost(void **state)
     assert_true(power.on);
 }
 
+/* An RPDO of the wrong length sets the warning bit 7 of the statusword,
+ * the next one of the right length clears it (issue 22 defect 11). */
+static void test_warning_bit_follows_the_rpdo_length(void **state)
+{
+    const uint8_t cw[3] = {0x0Fu, 0x00u, 8u};
+    (void)state;
+    rx(0x200u + NODE, 2u, cw);
+    ticks(1);
+    assert_int_equal(drv.co.node.ram.statusword & 0x80u, 0x80u);
+    rx(0x200u + NODE, 3u, cw);
+    ticks(1);
+    assert_int_equal(drv.co.node.ram.statusword & 0x80u, 0u);
+    assert_int_equal(drv.co.node.ram.statusword & 0x6Fu, 0x27u);
+}
+
 /* An NMT stop while enabled is a fault by 0x6007 too: its EMCY is the
  * drive's (the heartbeat consumer saw nothing), exactly one. */
 static void test_nmt_stop_raises_one_emcy(void **state)
@@ -494,6 +509,7 @@ int main(void)
         cmocka_unit_test_setup(test_fault_sends_zero_torque_at_once, setup),
         cmocka_unit_test_setup(test_lost_heartbeat_zero_torque_at_once_and_one_emcy, setup),
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
+        cmocka_unit_test_setup(test_warning_bit_follows_the_rpdo_length, setup),
         cmocka_unit_test_setup(test_watchdog_rearmed_at_enable_after_master_lost, setup),
         cmocka_unit_test_setup_teardown(test_stored_supervision_in_force_in_both_protocols, store_setup,
                                         store_teardown),

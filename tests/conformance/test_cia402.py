@@ -1,0 +1,35 @@
+"""CiA 402 drive profile: the statusword's bits beside the state, the modes of operation, the
+actual values and the interpolation time period, through BaseNode402 and SDO."""
+
+import time
+
+import pytest
+
+from cohelp import enable, operational, statusword
+
+pytestmark = pytest.mark.area("CiA 402")
+
+
+def test_warning_bit_clears_with_a_correct_rpdo(target):
+    """An RPDO1 of the wrong length sets the statusword's warning bit 7; the next RPDO1 of the
+    right length clears it (issue 22 defect 11)."""
+    operational(target)
+    target.network.send_message(0x200 + target.node_id, b"\x06")
+    time.sleep(0.05)
+    assert statusword(target) & 0x80
+    target.network.send_message(0x200 + target.node_id, bytes([0x06, 0x00, 0x08]))
+    time.sleep(0.05)
+    assert statusword(target) & 0x80 == 0
+
+
+def test_warning_bit_clears_while_enabled(target):
+    """The same in OPERATION ENABLED: a short RPDO1 warns, the right one (enable operation, CSP)
+    ends the warning and the drive stays enabled."""
+    enable(target)
+    target.network.send_message(0x200 + target.node_id, b"\x0F")
+    time.sleep(0.05)
+    assert statusword(target) & 0x80
+    target.network.send_message(0x200 + target.node_id, bytes([0x0F, 0x00, 0x08]))
+    time.sleep(0.05)
+    sw = statusword(target)
+    assert sw & 0x80 == 0 and sw & 0x6F == 0x27, hex(sw)
