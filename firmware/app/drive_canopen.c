@@ -213,6 +213,14 @@ static void on_sync(void *user, uint32_t cycles, uint8_t counter)
         cycles = 1u;
     }
     if (d->state != DRIVE_RUN) {
+        for (i = 0u; i < HAAC_MAX_JOINTS; i++) { /* the actual values follow the sensors in every state */
+            if ((c->fresh_q & (1u << i)) != 0u) {
+                ram->position_actual[i] = ram->joint_q.value[i];
+            }
+            if ((c->fresh_qdot & (1u << i)) != 0u) {
+                ram->velocity_actual[i] = ram->joint_qdot.value[i];
+            }
+        }
         c->fresh_q = 0u;
         c->fresh_qdot = 0u;
         return;

@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from cohelp import enable, operational, statusword
+from cohelp import Encoder, controlword, enable, no_watchdog_trip, operational, state, statusword, step
 
 pytestmark = pytest.mark.area("CiA 402")
 
@@ -47,3 +47,22 @@ def test_interpolation_period_is_writable(target, case):
     case.detail(f"0x60C2 {before} -> {got}, 0x2101 = {period}")
     assert got == (1, -3) and period == 1000
     enable(target)
+
+
+@pytest.mark.parametrize("name,cws", [("SWITCH ON DISABLED", ()), ("READY TO SWITCH ON", (0x06,)),
+                                      ("SWITCHED ON", (0x06, 0x07)), ("OPERATION ENABLED", (0x06, 0x07, 0x0F))])
+def test_actual_values_in_every_state(target, name, cws):
+    """0x6064/0x6864 (position actual) and 0x606C/0x686C (velocity actual) follow the encoder's
+    PDOs at each SYNC in every state of the drive, not only in OPERATION ENABLED (issue 22
+    defect 16)."""
+    enc = Encoder(target)
+    no_watchdog_trip(target)
+    operational(target)
+    for cw in cws:
+        controlword(target, cw)
+    assert state(target) == name
+    for q, qdot in (((0.5, -0.25), (0.02, -0.02)), ((0.5005, -0.2505), (0.01, -0.03))):  # a plausible set
+        step(target, enc, q=q, qdot=qdot)
+        time.sleep(0.02)
+        got = [target.node.sdo[i].raw for i in (0x6064, 0x6864, 0x606C, 0x686C)]
+        assert got == [round(v * 65536) for v in q + qdot], got

@@ -378,6 +378,23 @@ static void test_interpolation_period_written_by_the_master(void **state)
     sdo_write(0x60C2u, 2u, 0xFDu, 1u); /* unchanged: accepted while enabled */
 }
 
+/* 0x6064/0x606C follow the sensor set at each SYNC in any state, not only
+ * in OPERATION ENABLED (issue 22 defect 16). */
+static void test_actual_values_current_when_disabled(void **state)
+{
+    (void)state;
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x06u, 2u); /* READY TO SWITCH ON */
+    sdo_write(0x2300u, 1u, 0x12345u, 4u);
+    sdo_write(0x2300u, 2u, (uint32_t)-0x2345, 4u);
+    sdo_write(0x2301u, 1u, 0x777u, 4u);
+    sdo_write(0x2301u, 2u, 0x888u, 4u);
+    rx(0x080u, 0u, NULL);
+    assert_int_equal(drv.co.node.ram.position_actual[0], 0x12345);
+    assert_int_equal(drv.co.node.ram.position_actual[1], -0x2345);
+    assert_int_equal(drv.co.node.ram.velocity_actual[0], 0x777);
+    assert_int_equal(drv.co.node.ram.velocity_actual[1], 0x888);
+}
+
 /* An NMT stop while enabled is a fault by 0x6007 too: its EMCY is the
  * drive's (the heartbeat consumer saw nothing), exactly one. */
 static void test_nmt_stop_raises_one_emcy(void **state)
@@ -537,6 +554,7 @@ int main(void)
         cmocka_unit_test_setup(test_fault_sends_zero_torque_at_once, setup),
         cmocka_unit_test_setup(test_lost_heartbeat_zero_torque_at_once_and_one_emcy, setup),
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
+        cmocka_unit_test_setup(test_actual_values_current_when_disabled, setup),
         cmocka_unit_test_setup(test_interpolation_period_written_by_the_master, setup),
         cmocka_unit_test_setup(test_warning_bit_follows_the_rpdo_length, setup),
         cmocka_unit_test_setup(test_watchdog_rearmed_at_enable_after_master_lost, setup),
