@@ -200,6 +200,9 @@ void co_pdo_after_write(co_node_t *n, const co_od_entry_t *e)
     int tx = e->index >= 0x1800u;
     uint8_t i = (uint8_t)(e->index & 0x1FFu);
 
+    if (tx && e->sub == 1u) {
+        n->ram.tpdo_comm[i].cob_id |= CO_COB_NO_RTR; /* no remote frame is served */
+    }
     configure(n, tx, i);
     if (tx && n->nmt == CO_NMT_OPERATIONAL) {
         n->tpdo[i].sent = 0u; /* a new configuration goes out once (event-driven) */

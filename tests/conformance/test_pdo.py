@@ -144,3 +144,17 @@ def test_mapping_procedure_refusals(target, case):
             "96 bits": ABORT_MAP_LEN, "sub 0 = 9": ABORT_VALUE_HIGH}
     case.detail(", ".join(f"{k}: 0x{(v or 0):08X}" for k, v in got.items()))
     assert got == want
+
+
+def test_tpdo_cob_ids_say_no_rtr(target):
+    """Remote frames are not served, and every TPDO's COB-ID says so (bit 30 = 1: canopen's
+    PdoMap reads rtr_allowed False); a save through PdoMap keeps it, and a COB-ID written without
+    bit 30 reads back with it (issue 22 defect 13)."""
+    tpdo = target.node.tpdo
+    tpdo.read()
+    assert [tpdo[n].rtr_allowed for n in (1, 2, 3, 4)] == [False] * 4
+    tpdo[3].enabled = True
+    tpdo[3].save()
+    assert target.node.sdo[0x1802][1].raw == 0x40000380 + target.node_id
+    target.node.sdo[0x1802][1].raw = 0x80000380 + target.node_id
+    assert target.node.sdo[0x1802][1].raw == 0xC0000380 + target.node_id

@@ -747,6 +747,25 @@ static void test_pdo_event_driven_tpdo(void **state)
     assert_int_equal(sent(0x180 + NODE, NULL), 5);
 }
 
+/* remote frames are not served, and every TPDO COB-ID says so: bit 30 in
+ * the defaults and in whatever a master writes (issue 22 defect 13) */
+static void test_tpdo_cob_ids_say_no_rtr(void **state)
+{
+    uint32_t v;
+    uint16_t i;
+    (void)state;
+    for (i = 0; i < 4; i++) {
+        assert_int_equal(sdo_read((uint16_t)(0x1800u + i), 1, &v), 0);
+        assert_int_equal(v & 0x40000000u, 0x40000000u);
+    }
+    assert_int_equal(sdo_write(0x1800, 1, 0x80000185u, 4), 0);
+    assert_int_equal(sdo_read(0x1800, 1, &v), 0);
+    assert_int_equal(v, 0xC0000185u);
+    assert_int_equal(sdo_write(0x1800, 1, 0x185u, 4), 0);
+    assert_int_equal(sdo_read(0x1800, 1, &v), 0);
+    assert_int_equal(v, 0x40000185u);
+}
+
 /* ---------------------------------------------------------------- SYNC */
 
 static void test_sync_counter_and_lost_cycles(void **state)
@@ -956,6 +975,7 @@ int main(void)
         cmocka_unit_test_setup(test_pdo_wrong_lengths, setup),
         cmocka_unit_test_setup(test_pdo_synchronous_tpdo_every_nth_sync, setup),
         cmocka_unit_test_setup(test_pdo_event_driven_tpdo, setup),
+        cmocka_unit_test_setup(test_tpdo_cob_ids_say_no_rtr, setup),
         cmocka_unit_test_setup(test_sync_counter_and_lost_cycles, setup),
         cmocka_unit_test_setup(test_emcy_history_and_clear, setup),
         cmocka_unit_test_setup(test_emcy_comm_bit_from_active_errors, setup),

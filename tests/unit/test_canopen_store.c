@@ -433,7 +433,7 @@ static void test_cob_ids_follow_a_new_node_id(void **state)
     (void)state;
     blank_nvm();
     s = reboot(); /* node 3 */
-    assert_int_equal(node.ram.tpdo_comm[0].cob_id, 0x183u);
+    assert_int_equal(node.ram.tpdo_comm[0].cob_id, 0x40000183u);
     node.ram.rpdo_comm[2].cob_id = 0x1C0u; /* the encoder's TPDO1: not this node's */
     node.ram.node_id = 9;                  /* the node-ID after the next reset */
     assert_int_equal(store_save(&s, &nvm, &node, STORE_SET_ALL, 0), HAAC_OK);
@@ -445,8 +445,8 @@ static void test_cob_ids_follow_a_new_node_id(void **state)
     assert_int_equal(co_node_init(&node, buf[0], &app), HAAC_OK);
     assert_int_equal(store_load(&s, &nvm, &node), HAAC_OK);
     assert_int_equal(s.refused, 0);
-    assert_int_equal(node.ram.tpdo_comm[0].cob_id, 0x189u);
-    assert_int_equal(node.ram.tpdo_comm[3].cob_id, 0x80000489u);
+    assert_int_equal(node.ram.tpdo_comm[0].cob_id, 0x40000189u);
+    assert_int_equal(node.ram.tpdo_comm[3].cob_id, 0xC0000489u);
     assert_int_equal(node.ram.emcy_cob_id, 0x89u);
     assert_int_equal(node.ram.rpdo_comm[2].cob_id, 0x1C0u);
     assert_false(store_find(&s, &nvm, 0x6041, 0, buf, &len));

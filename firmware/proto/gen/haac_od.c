@@ -351,13 +351,13 @@ void haac_od_defaults(haac_od_ram_t *ram, uint8_t node_id, unsigned areas)
         ram->rpdo_map[3].count = 2u;
         ram->rpdo_map[3].value[0] = 0x23000220u;
         ram->rpdo_map[3].value[1] = 0x23010220u;
-        ram->tpdo_comm[0].cob_id = (uint32_t)node_id + 0x180u;
+        ram->tpdo_comm[0].cob_id = (uint32_t)node_id + 0x40000180u;
         ram->tpdo_comm[0].type = 255u;
-        ram->tpdo_comm[1].cob_id = (uint32_t)node_id + 0x280u;
+        ram->tpdo_comm[1].cob_id = (uint32_t)node_id + 0x40000280u;
         ram->tpdo_comm[1].type = 1u;
-        ram->tpdo_comm[2].cob_id = (uint32_t)node_id + 0x80000380u;
+        ram->tpdo_comm[2].cob_id = (uint32_t)node_id + 0xC0000380u;
         ram->tpdo_comm[2].type = 1u;
-        ram->tpdo_comm[3].cob_id = (uint32_t)node_id + 0x80000480u;
+        ram->tpdo_comm[3].cob_id = (uint32_t)node_id + 0xC0000480u;
         ram->tpdo_comm[3].type = 1u;
         ram->tpdo_map[0].count = 3u;
         ram->tpdo_map[0].value[0] = 0x60410010u;
