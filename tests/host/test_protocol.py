@@ -167,6 +167,8 @@ def test_python_constants_match_value_tables():
                                                                                            "Controller").items()}
     assert value_table("SegmentInfo", "Controller") == value_table("Heartbeat", "Controller")
     assert value_table("TelemStatus", "Controller") == value_table("Heartbeat", "Controller")
+    assert {k.upper(): v for k, v in frames.PROTOCOLS.items()} == {v.upper(): k for k, v in value_table(
+        "BootInfo", "Protocol").items()}
 
 
 def test_refusals_name_the_dbc_value_tables():

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from haac.drive import native
 from haac.errors import HaacError
+from haac.proto import frames
 
 LIB_PATH = native.locate(native.SIL_LIB)
 DRIVE_BIN = native.locate(native.DRIVE_BIN)
@@ -78,7 +79,7 @@ def exchange_pointer() -> CFuncPtr:
 
 
 SYNC_TICK, SYNC_SENSOR = 0, 1
-PROTOCOLS = {"dbc": 0, "canopen": 1, "stored": 2}
+PROTOCOLS = {**frames.PROTOCOLS, "stored": 2}  # sil_init_node's protocol: 2 the stored one
 
 
 class SilDrive:

@@ -158,6 +158,7 @@ STATE_RUN = 2  # Torque.State / Ack.State / Heartbeat.State
 # Command SelectController: Arg (Heartbeat.Controller, SegmentInfo.Controller) and Value
 CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}
 PRESETS = {"paper": 0, "production": 1}
+PROTOCOLS = {"dbc": 0, "canopen": 1}  # BootInfo.Protocol (the drive's --protocol)
 # ParamSet.ParamId / ParamGet.ParamId, by haac sim's --param names
 # ParamId by name, from the parameter table (firmware/proto/haac_params.toml)
 PARAM = {p.name: p.id for p in _param_table().params}
