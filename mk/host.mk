@@ -108,6 +108,26 @@ PYTEST := .venv/bin/python -m pytest -q -p no:cacheprovider
 .PHONY: host-test paper results
 host-test: $(SIL_LIB) mypy
 	$(Q)$(PYTEST) tests/host
+	$(Q)$(PYTEST) tests/conformance
+
+# the CANopen conformance suite (tests/conformance) on its targets (CONF_TARGETS): sil the in-process
+# drive on python-can's virtual bus, vcan the Linux drive over vcan (hil/run-with-vcan: a QEMU guest
+# where the kernel has no vcan, ~1 min a case under TCG); merged into build/conformance/results.json,
+# docs/conformance.md generated from it; fails if a case failed. make conformance CONF_TARGETS=sil
+CONF_DIR := $(BUILD)/conformance
+CONF_TARGETS ?= sil vcan
+.PHONY: conformance
+conformance: $(SIL_LIB) $(DRIVE_BIN)
+	$(Q)mkdir -p $(CONF_DIR) && rm -f $(CONF_DIR)/results-*.json
+	$(Q)st=0; \
+	if echo " $(CONF_TARGETS) " | grep -q " sil "; then \
+	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-sil.json $(PYTEST) tests/conformance || st=1; fi; \
+	if echo " $(CONF_TARGETS) " | grep -q " vcan "; then \
+	    hil/run-with-vcan --timeout 3600 -- env HAAC_CONFORMANCE_TARGET=vcan \
+	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/conformance || st=1; fi; \
+	$(VENV_PY) mk/conformance_report.py --dir $(CONF_DIR) --json $(CONF_DIR)/results.json \
+	    --docs docs/conformance.md || st=1; \
+	exit $$st
 
 # static types (host/pyproject.toml [tool.mypy]): strict on haac.drive, haac.proto and the links, the
 # default level on the rest of the package
