@@ -225,6 +225,10 @@ static void on_sync(void *user, uint32_t cycles, uint8_t counter)
         c->fresh_qdot = 0u;
         return;
     }
+    if (ram->mode_display != ram->mode) {
+        ram->mode_display = ram->mode; /* a mode change while enabled (CSP to CST) at the SYNC */
+        update_status(d);
+    }
     if ((c->fresh_q & all) != all || (c->fresh_qdot & all) != all) {
         /* no complete set this cycle: no step, the time goes on */
         d->stats.sensor_late++;
@@ -398,7 +402,10 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
             return CO_ABORT_VALUE;
         }
         if (co402_enabled(&c->sm)) {
-            return CO_ABORT_STATE;
+            /* the same mode, or CSP to CST (in force at the next SYNC); CST to CSP would start the
+             * trajectory where the joint is not: refused */
+            return (int8_t)buf[0] == c->node.ram.mode_display || (int8_t)buf[0] == MODE_CST ? CO_ABORT_NONE
+                                                                                           : CO_ABORT_STATE;
         }
         c->node.ram.mode_display = (int8_t)buf[0];
         update_status(d);

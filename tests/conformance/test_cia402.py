@@ -5,7 +5,8 @@ import time
 
 import pytest
 
-from cohelp import Encoder, controlword, enable, no_watchdog_trip, operational, state, statusword, step
+from cohelp import (ABORT_STATE, CSP, CST, Encoder, controlword, enable, no_watchdog_trip, operational, state,
+                    statusword, step, store, write_abort)
 
 pytestmark = pytest.mark.area("CiA 402")
 
@@ -66,3 +67,41 @@ def test_actual_values_in_every_state(target, name, cws):
         time.sleep(0.02)
         got = [target.node.sdo[i].raw for i in (0x6064, 0x6864, 0x606C, 0x686C)]
         assert got == [round(v * 65536) for v in q + qdot], got
+
+
+def test_mode_unchanged_accepted_while_enabled(target):
+    """0x6060 written with the mode in force while OPERATION ENABLED is accepted (issue 22
+    defect 10)."""
+    enable(target, mode=CSP)
+    target.node.sdo[0x6060].raw = CSP
+    assert target.node.sdo[0x6061].raw == CSP and state(target) == "OPERATION ENABLED"
+
+
+def test_rpdo_enable_with_mode_cst(target, case):
+    """RPDO1 carrying {controlword enable operation, mode CST} from SWITCHED ON: the drive is
+    enabled and in CST from the next SYNC (0x6061 = 10), not in the old mode with the new one
+    dropped; CST to CSP while enabled is refused (0x08000022) (issue 22 defect 10)."""
+    enc = Encoder(target)
+    no_watchdog_trip(target)
+    target.node.sdo[0x6060].raw = CSP
+    operational(target)
+    for cw in (0x06, 0x07):
+        controlword(target, cw)
+    target.network.send_message(0x200 + target.node_id, bytes([0x0F, 0x00, CST]))
+    time.sleep(0.05)
+    step(target, enc)
+    time.sleep(0.02)
+    shown = target.node.sdo[0x6061].raw
+    case.detail(f"0x6061 = {shown}, {state(target)}")
+    assert shown == CST and state(target) == "OPERATION ENABLED"
+    assert write_abort(target.node.sdo[0x6060], CSP) == ABORT_STATE
+
+
+def test_stored_mode_shown_at_boot(target):
+    """0x6060 = CST stored: after a power cycle 0x6061 shows CST before any enable (issue 22
+    defect 10; the restore through the write hook of defect 2 made it so)."""
+    target.node.sdo[0x6060].raw = CST
+    store(target)
+    target.power_cycle()
+    target.new_node()
+    assert target.node.sdo[0x6060].raw == CST and target.node.sdo[0x6061].raw == CST

@@ -395,6 +395,26 @@ static void test_actual_values_current_when_disabled(void **state)
     assert_int_equal(drv.co.node.ram.velocity_actual[1], 0x888);
 }
 
+/* 0x6060 in OPERATION ENABLED: the same mode accepted, CSP to CST (by
+ * RPDO1 with the controlword) in force at the next SYNC, CST to CSP refused
+ * (issue 22 defect 10). */
+static void test_mode_change_while_enabled(void **state)
+{
+    const uint8_t cst[3] = {0x0Fu, 0x00u, 10u};
+    uint8_t m[8] = {0x2Fu, 0x60u, 0x60u, 0u, 8u, 0, 0, 0};
+    (void)state;
+    sdo_write(HAAC_OD_MODE, 0u, 8u, 1u);
+    rx(0x200u + NODE, 3u, cst);
+    assert_int_equal(drv.co.node.ram.mode, 10);
+    step();
+    assert_int_equal(drv.co.node.ram.mode_display, 10);
+    assert_int_equal(drv.co.node.ram.statusword & 0x6Fu, 0x27u);
+    rx(0x600u + NODE, 8u, m);
+    assert_int_equal(sent[n_sent() - 1].data[0], 0x80u);
+    assert_int_equal(co_get_u32(&sent[n_sent() - 1].data[4]), CO_ABORT_STATE);
+    assert_int_equal(drv.co.node.ram.mode_display, 10);
+}
+
 /* An NMT stop while enabled is a fault by 0x6007 too: its EMCY is the
  * drive's (the heartbeat consumer saw nothing), exactly one. */
 static void test_nmt_stop_raises_one_emcy(void **state)
@@ -554,6 +574,7 @@ int main(void)
         cmocka_unit_test_setup(test_fault_sends_zero_torque_at_once, setup),
         cmocka_unit_test_setup(test_lost_heartbeat_zero_torque_at_once_and_one_emcy, setup),
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
+        cmocka_unit_test_setup(test_mode_change_while_enabled, setup),
         cmocka_unit_test_setup(test_actual_values_current_when_disabled, setup),
         cmocka_unit_test_setup(test_interpolation_period_written_by_the_master, setup),
         cmocka_unit_test_setup(test_warning_bit_follows_the_rpdo_length, setup),
