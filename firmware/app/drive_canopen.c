@@ -58,7 +58,7 @@ static void update_status(drive_t *d)
     haac_od_ram_t *ram = &c->node.ram;
     uint16_t sw = (uint16_t)(co402_statusword(&c->sm) | CO402_SW_REMOTE);
 
-    if (c->warning && c->sm.state != CO402_FAULT) {
+    if (co_node_rpdo_errors(&c->node) != 0u && c->sm.state != CO402_FAULT) {
         sw = (uint16_t)(sw | CO402_SW_WARNING);
     }
     if (c->sat && co402_enabled(&c->sm)) {
@@ -118,19 +118,47 @@ void drive_canopen_output(drive_t *d, const int32_t *torque_q16, const ctrl_resu
 
 /* ---- the 402 map ---- */
 
+/* 0x60C2's pair as microseconds; 0 if it is none a period can be. */
+static uint32_t ip_period_us(uint8_t value, int8_t index)
+{
+    uint64_t us = value;
+    int8_t i;
+
+    if (index < -6 || index > 0) {
+        return 0u;
+    }
+    for (i = -6; i < index; i++) {
+        us *= 10u;
+    }
+    return us <= 1000000u ? (uint32_t)us : 0u;
+}
+
+/* The master's 0x60C2 into the controller's period (0x2101) if it differs. */
+static haac_err_t ip_apply(drive_t *d)
+{
+    drive_canopen_t *c = co_of(d);
+    uint32_t us = ip_period_us(c->ip_value, c->ip_index);
+
+    if (!c->ip_set || us == d->cfg.params.period_us) {
+        return HAAC_OK;
+    }
+    return us == 0u ? HAAC_ERANGE : drive_set_param(d, PARAM_PERIOD_US, 0u, (float)us);
+}
+
 static void controlword(drive_t *d, uint16_t cw)
 {
     drive_canopen_t *c = co_of(d);
 
     switch (co402_controlword(&c->sm, cw)) {
     case CO402_DO_ENABLE:
-        if (drive_enable(d) != HAAC_OK) {
+        if (ip_apply(d) != HAAC_OK || drive_enable(d) != HAAC_OK) { /* a 0x60C2 not in force: no enable */
             co402_enable_failed(&c->sm);
         } else {
             c->fresh_q = 0u;
             c->fresh_qdot = 0u;
             c->cycles_without_set = 0u;
             c->first = 1u; /* k = 0 at the next SYNC, whatever the counter did before */
+            co_node_hb_rearm(&c->node); /* a master still lost faults it again */
             c->node.ram.mode_display = c->node.ram.mode;
         }
         break;
@@ -185,9 +213,21 @@ static void on_sync(void *user, uint32_t cycles, uint8_t counter)
         cycles = 1u;
     }
     if (d->state != DRIVE_RUN) {
+        for (i = 0u; i < HAAC_MAX_JOINTS; i++) { /* the actual values follow the sensors in every state */
+            if ((c->fresh_q & (1u << i)) != 0u) {
+                ram->position_actual[i] = ram->joint_q.value[i];
+            }
+            if ((c->fresh_qdot & (1u << i)) != 0u) {
+                ram->velocity_actual[i] = ram->joint_qdot.value[i];
+            }
+        }
         c->fresh_q = 0u;
         c->fresh_qdot = 0u;
         return;
+    }
+    if (ram->mode_display != ram->mode) {
+        ram->mode_display = ram->mode; /* a mode change while enabled (CSP to CST) at the SYNC */
+        update_status(d);
     }
     if ((c->fresh_q & all) != all || (c->fresh_qdot & all) != all) {
         /* no complete set this cycle: no step, the time goes on */
@@ -263,8 +303,12 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
                            : (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0 ? 1u : 0u);
         break;
     case HAAC_OD_INTERPOLATION_PERIOD: {
-        /* the control period as value x 10^index s */
+        /* the control period as value x 10^index s, or the master's pair */
         uint32_t p = d->cfg.params.period_us;
+        if (d->co.ip_set) {
+            v = e->sub == 1u ? d->co.ip_value : (uint32_t)(uint8_t)d->co.ip_index;
+            break;
+        }
         int8_t idx = -6;
         while (p > 255u && p % 10u == 0u && idx < 0) {
             p /= 10u;
@@ -322,6 +366,26 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         default: d->cfg.sensor_frozen_sets = v; break;
         }
         return CO_ABORT_NONE;
+    case HAAC_OD_INTERPOLATION_PERIOD: {
+        uint8_t len1 = 0u;
+        uint8_t cur[4];
+        uint8_t value;
+        int8_t index;
+        const co_od_entry_t *other = co_od_find(&haac_od, e->index, e->sub == 1u ? 2u : 1u, NULL);
+        if (other == NULL || app_read(d, other, cur, &len1) != CO_ABORT_NONE) {
+            return CO_ABORT_GENERAL;
+        }
+        value = e->sub == 1u ? buf[0] : cur[0];
+        index = (int8_t)(e->sub == 2u ? buf[0] : cur[0]);
+        if (d->state == DRIVE_RUN) {
+            return ip_period_us(value, index) == d->cfg.params.period_us ? CO_ABORT_NONE : CO_ABORT_STATE;
+        }
+        c->ip_set = 1u;
+        c->ip_value = value;
+        c->ip_index = index;
+        (void)ip_apply(d); /* a pair half written (not a period yet) waits for the other sub or the enable */
+        return CO_ABORT_NONE;
+    }
     case HAAC_OD_REFERENCE_SOURCE:
         return d->state == DRIVE_RUN ? CO_ABORT_STATE : CO_ABORT_NONE;
     case HAAC_OD_JOINT_Q:
@@ -338,14 +402,21 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
             return CO_ABORT_VALUE;
         }
         if (co402_enabled(&c->sm)) {
-            return CO_ABORT_STATE;
+            /* the same mode, or CSP to CST (in force at the next SYNC); CST to CSP would start the
+             * trajectory where the joint is not: refused */
+            return (int8_t)buf[0] == c->node.ram.mode_display || (int8_t)buf[0] == MODE_CST ? CO_ABORT_NONE
+                                                                                           : CO_ABORT_STATE;
         }
         c->node.ram.mode_display = (int8_t)buf[0];
         update_status(d);
         return CO_ABORT_NONE;
     default:
         if (e->index > 0x2100u && e->index <= 0x2100u + PARAM_ID_MAX) {
-            return abort_of(drive_set_param(d, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, f));
+            uint32_t abort = abort_of(drive_set_param(d, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, f));
+            if (abort == CO_ABORT_NONE && e->index == HAAC_OD_PARAM_PERIOD_US) {
+                c->ip_set = 0u; /* 0x60C2 shows the new period */
+            }
+            return abort;
         }
         if (e->index > 0x2200u && e->index <= 0x2205u) {
             return abort_of(drive_set_traj(d, e->sub - 1u, e->index - 0x2200u, f));
@@ -381,10 +452,14 @@ static void app_event(void *user, co_event_t ev, uint32_t arg)
         }
         break;
     case CO_EV_RESET_NODE:
-        drive_reset(d); /* the drive and the node as after power-on */
+        if (co402_enabled(&c->sm) || c->sm.state == CO402_QUICK_STOP_ACTIVE) {
+            co402_disable_voltage(&c->sm);
+            drive_disable(d); /* the zero torque goes out now, still operational */
+            update_status(d);
+        }
+        drive_reset(d); /* the drive and the node as after power-on, at the next tick */
         break;
     case CO_EV_RPDO_BAD:
-        c->warning = 1u;
         update_status(d);
         break;
     default:
@@ -495,7 +570,6 @@ void drive_canopen_on_fault_cleared(drive_t *d)
     drive_canopen_t *c = co_of(d);
 
     c->node.ram.error_code = 0u;
-    c->warning = 0u;
     if (c->started) {
         co_node_emcy_clear(&c->node, CO_ERR_REG_PROFILE | CO_ERR_REG_MANUFACTURER | CO_ERR_REG_COMM);
     }

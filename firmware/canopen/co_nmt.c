@@ -7,6 +7,8 @@
  * came (so that a master that is not up yet is no error); after that, no
  * heartbeat within the entry's time is an EMCY 0x8130, the communication
  * bit of the error register and CO_EV_HB_LOST; the next heartbeat ends it.
+ * While it lasts the consumer does not time; co_node_hb_rearm (the drive
+ * enabled again) starts its time over, to a new loss.
  */
 #include <string.h>
 #include "co_int.h"
@@ -14,7 +16,7 @@
 #define HB_OFF 0u
 #define HB_WAITING 1u
 #define HB_ACTIVE 2u
-#define HB_TIMEOUT 3u
+#define HB_TIMEOUT CO_HB_TIMED_OUT
 
 void co_nmt_set(co_node_t *n, co_nmt_state_t s)
 {
@@ -57,12 +59,15 @@ int co_nmt_rx(co_node_t *n, const hal_can_frame_t *f)
             n->app.event(n->app.user, CO_EV_RESET_NODE, 0u);
         }
         return 0;
-    case CO_NMT_CS_RESET_COMM:
+    case CO_NMT_CS_RESET_COMM: {
+        haac_od_error_field_t history = n->ram.error_field;
         if (n->app.event != NULL) {
             n->app.event(n->app.user, CO_EV_RESET_COMM, 0u);
         }
+        n->ram.error_field = history; /* the errors outlive the reset: 0x1003 (0x1001 at the start) */
         co_node_start(n);
         break;
+    }
     default: n->stats.rx_bad++; break;
     }
     return 1;
@@ -110,25 +115,16 @@ void co_hb_configure(co_node_t *n)
             if (c->node != node || c->time_us != ms * 1000u || c->state == HB_OFF) {
                 c->state = HB_WAITING;
                 c->elapsed_us = 0u;
+                c->rearmed = 0u;
             }
             c->node = node;
             c->time_us = ms * 1000u;
         } else {
             c->state = HB_OFF;
             c->node = 0u;
+            c->rearmed = 0u;
         }
     }
-}
-
-static int any_timeout(const co_node_t *n)
-{
-    uint8_t i;
-    for (i = 0u; i < CO_HB_CONSUMERS; i++) {
-        if (n->hb[i].state == HB_TIMEOUT) {
-            return 1;
-        }
-    }
-    return 0;
 }
 
 int co_hb_rx(co_node_t *n, const hal_can_frame_t *f)
@@ -150,11 +146,10 @@ int co_hb_rx(co_node_t *n, const hal_can_frame_t *f)
             continue;
         }
         c->elapsed_us = 0u;
+        c->rearmed = 0u;
         if (c->state == HB_TIMEOUT) {
             c->state = HB_ACTIVE;
-            if (!any_timeout(n)) {
-                co_node_emcy_clear(n, CO_ERR_REG_COMM);
-            }
+            co_emcy_update(n);
             if (n->app.event != NULL) {
                 n->app.event(n->app.user, CO_EV_HB_BACK, c->node);
             }
@@ -180,18 +175,35 @@ void co_hb_tick(co_node_t *n, uint32_t elapsed_us)
     }
     for (i = 0u; i < CO_HB_CONSUMERS; i++) {
         co_hb_consumer_t *c = &n->hb[i];
-        if (c->state != HB_ACTIVE) {
+        if (c->state != HB_ACTIVE && !(c->state == HB_TIMEOUT && c->rearmed)) {
             continue;
         }
         c->elapsed_us += elapsed_us;
         if (c->elapsed_us >= c->time_us) {
             uint8_t mfr[5] = {0u, 0u, 0u, 0u, 0u};
             c->state = HB_TIMEOUT;
+            c->rearmed = 0u;
             mfr[0] = c->node;
-            co_node_emcy(n, CO_EMCY_HEARTBEAT, CO_ERR_REG_COMM, mfr);
+            co_emcy_raise(n, CO_EMCY_HEARTBEAT, mfr);
             if (n->app.event != NULL) {
                 n->app.event(n->app.user, CO_EV_HB_LOST, c->node);
             }
+        }
+    }
+}
+
+void co_node_hb_rearm(co_node_t *n)
+{
+    uint8_t i;
+
+    if (n == NULL) {
+        return;
+    }
+    for (i = 0u; i < CO_HB_CONSUMERS; i++) {
+        co_hb_consumer_t *c = &n->hb[i];
+        if (c->state == HB_TIMEOUT) {
+            c->rearmed = 1u;
+            c->elapsed_us = 0u;
         }
     }
 }

@@ -89,8 +89,9 @@ void co_node_start(co_node_t *n)
     co_pdo_configure_all(n);
     n->hb_elapsed_us = 0u;
     n->sync_last = 0u;
-    n->emcy_pending = 0u;
+    n->emcy_queued = 0u;
     n->emcy_since_us = UINT32_MAX / 2u;
+    co_emcy_restart(n);
     n->started = 1u;
     n->nmt = CO_NMT_INITIALISING;
     co_send(n, 0x700u + n->node_id, 1u, &boot); /* boot-up */
@@ -229,8 +230,10 @@ static uint32_t comm_check(co_node_t *n, const co_od_entry_t *e, const uint8_t *
             (v & CO_COB_ID_MASK) != (old & CO_COB_ID_MASK)) {
             return CO_ABORT_VALUE; /* the id changes only while invalid */
         }
-        if ((v & CO_COB_INVALID) == 0u && co_cob_taken(n, v, CO_USER_EMCY)) {
-            return CO_ABORT_VALUE;
+        if ((v & CO_COB_INVALID) == 0u &&
+            (co_id_restricted(v & CO_COB_ID_MASK) || co_cob_taken(n, v, CO_USER_EMCY) ||
+             (v & CO_COB_ID_MASK) == (n->ram.sync_cob_id & CO_COB_ID_MASK))) {
+            return CO_ABORT_VALUE; /* CiA 301's reserved ids; the SYNC's would be a SYNC to every node */
         }
         return CO_ABORT_NONE;
     }
@@ -259,6 +262,7 @@ static void comm_after_write(co_node_t *n, const co_od_entry_t *e)
     } else if (e->index >= 0x1400u && e->index <= 0x1BFFu) {
         co_pdo_after_write(n, e);
     }
+    co_emcy_update(n); /* a reconfigured consumer or RPDO ends its error */
 }
 
 uint32_t co_node_write(co_node_t *n, uint16_t index, uint8_t sub, const uint8_t *buf, uint8_t len)
@@ -305,6 +309,12 @@ uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *bu
     }
     if (e->loc == CO_LOC_APP) {
         return n->app.write(n->app.user, e, buf, len);
+    }
+    if ((e->flags & CO_F_HOOK) != 0u && (e->index < 0x1000u || e->index > 0x1FFFu)) {
+        abort = n->app.write(n->app.user, e, buf, len); /* the application takes the value in force */
+        if (abort != CO_ABORT_NONE) {
+            return abort;
+        }
     }
     co_od_put(&n->od, e, buf, len);
     return CO_ABORT_NONE;

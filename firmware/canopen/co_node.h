@@ -129,9 +129,13 @@ typedef struct {
     uint32_t idle_us;
 } co_sdo_t;
 
+#define CO_EMCY_QUEUE 4u /* EMCYs that wait out the inhibit time in order; a fifth replaces the last */
+#define CO_HB_TIMED_OUT 3u /* co_hb_consumer_t.state of a consumer whose node went silent */
+
 typedef struct {
     uint8_t state;     /* 0 off, 1 waiting for the first, 2 active, 3 timed out */
     uint8_t node;
+    uint8_t rearmed;   /* timed out, timing again from co_node_hb_rearm */
     uint32_t time_us;
     uint32_t elapsed_us;
 } co_hb_consumer_t;
@@ -144,6 +148,7 @@ typedef struct {
     uint32_t sync_count;
     uint32_t sync_lost;      /* SYNCs missed according to the counter     */
     uint32_t emcy_sent;
+    uint32_t emcy_merged;    /* EMCYs that replaced the last one waiting (queue full) */
     uint32_t tx_frames;
 } co_stats_t;
 
@@ -159,10 +164,11 @@ typedef struct co_node {
     co_hb_consumer_t hb[CO_HB_CONSUMERS];
     uint32_t hb_elapsed_us;
     uint8_t sync_last;       /* counter of the last SYNC, 0 none yet       */
-    uint8_t emcy_pending;    /* an EMCY waits for the inhibit time         */
-    uint8_t emcy_buf[8];
+    uint8_t sync_bad;        /* the last SYNC had the wrong length         */
+    uint8_t emcy_queued;     /* EMCYs waiting for the inhibit time         */
+    uint8_t emcy_buf[CO_EMCY_QUEUE][8]; /* oldest first                    */
     uint32_t emcy_since_us;
-    uint8_t err_active;      /* error register bits of active conditions  */
+    uint8_t err_app;         /* error register bits the application raised  */
     uint8_t started;
     co_stats_t stats;
 } co_node_t;
@@ -196,8 +202,10 @@ uint32_t co_node_write(co_node_t *n, uint16_t index, uint8_t sub, const uint8_t 
 /*
  * A stored value, before co_node_start: the entry must be stored
  * (CO_F_STORE_*); the dictionary's checks apply, the state rules of the
- * hooks do not (PDO parameters are checked as a whole at start). APP
- * entries go to the application's write.
+ * stack's hooks (0x1000-0x1FFF) do not (PDO parameters are checked as a
+ * whole at start). APP entries, and RAM entries with a hook outside
+ * 0x1000-0x1FFF, go to the application's write, as a write over SDO does:
+ * the value is in force, not only in the dictionary.
  */
 uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *buf, uint8_t len);
 
@@ -205,11 +213,15 @@ uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *bu
  * Raise an emergency: error code, error register bits to set (the generic
  * bit is set with any), 5 bytes of manufacturer data (NULL: zeros). The
  * code goes into 0x1003; the frame goes out in pre-operational and
- * operational, after the inhibit time (0x1015).
+ * operational, after the inhibit time (0x1015). The register 0x1001 is the
+ * bits the application raised and not cleared, with the communication bit
+ * also while an error of the stack's own is active.
  */
 void co_node_emcy(co_node_t *n, uint16_t code, uint8_t reg_bits, const uint8_t *mfr);
 
-/* Clear error register bits; when none is left an EMCY "no error" is sent. */
+/* Clear error register bits the application raised; when no error is left
+ * (the stack's own communication errors included: a lost heartbeat, an RPDO
+ * or a SYNC of the wrong length) an EMCY "no error" is sent. */
 void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits);
 
 /* The 11-bit identifiers the node takes in with the dictionary in force
@@ -218,6 +230,9 @@ void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits);
  * filters follow them. Returns their count (CO_RX_IDS_MAX at most). */
 #define CO_RX_IDS_MAX (3u + CO_RPDO_COUNT + CO_HB_CONSUMERS)
 uint32_t co_node_rx_ids(const co_node_t *n, uint16_t *id, uint32_t max);
+
+/* The RPDOs whose last frame had the wrong length (bit i: RPDO i + 1). */
+uint8_t co_node_rpdo_errors(const co_node_t *n);
 
 /* Ask for the event-driven TPDOs that map (index, sub) to be checked now
  * (they are also checked after every frame and tick). */
@@ -228,5 +243,10 @@ void co_node_tpdo_check(co_node_t *n);
  * SYNC (the zero torque of an exit). Operational only; the SYNC schedule
  * goes on as before. */
 void co_node_tpdo_send(co_node_t *n, uint16_t index);
+
+/* The application's watchdog in force again (at an enable): a consumer whose
+ * node is still silent times again from now, and another consumer time of
+ * silence is a new EMCY 0x8130 and CO_EV_HB_LOST. */
+void co_node_hb_rearm(co_node_t *n);
 
 #endif /* HAAC_CO_NODE_H */

@@ -26,7 +26,8 @@
  * stays off.
  *
  * SYNC: on COB-ID 0x1005, DLC 0, or 1 with the counter when 0x1019 > 1
- * (else EMCY 0x8240 and ignored); processed in operational only.
+ * (else ignored, and one EMCY 0x8240 until a SYNC of the right length);
+ * processed in operational only.
  */
 #include <string.h>
 #include "co_int.h"
@@ -199,6 +200,9 @@ void co_pdo_after_write(co_node_t *n, const co_od_entry_t *e)
     int tx = e->index >= 0x1800u;
     uint8_t i = (uint8_t)(e->index & 0x1FFu);
 
+    if (tx && e->sub == 1u) {
+        n->ram.tpdo_comm[i].cob_id |= CO_COB_NO_RTR; /* no remote frame is served */
+    }
     configure(n, tx, i);
     if (tx && n->nmt == CO_NMT_OPERATIONAL) {
         n->tpdo[i].sent = 0u; /* a new configuration goes out once (event-driven) */
@@ -244,7 +248,7 @@ int co_pdo_rx(co_node_t *n, const hal_can_frame_t *f)
                 mfr[0] = (uint8_t)(i + 1u);
                 mfr[1] = f->dlc;
                 p->bad = 1u;
-                co_node_emcy(n, f->dlc < p->bytes ? CO_EMCY_PDO_LENGTH : CO_EMCY_PDO_LONG, CO_ERR_REG_COMM, mfr);
+                co_emcy_raise(n, f->dlc < p->bytes ? CO_EMCY_PDO_LENGTH : CO_EMCY_PDO_LONG, mfr);
                 if (n->app.event != NULL) {
                     n->app.event(n->app.user, CO_EV_RPDO_BAD, (uint32_t)i + 1u);
                 }
@@ -255,7 +259,7 @@ int co_pdo_rx(co_node_t *n, const hal_can_frame_t *f)
             }
         } else if (p->bad) {
             p->bad = 0u;
-            co_node_emcy_clear(n, CO_ERR_REG_COMM);
+            co_emcy_update(n);
         }
         if (n->ram.rpdo_comm[i].type <= TYPE_SYNC_MAX) {
             memcpy(p->buf, f->data, p->bytes);
@@ -266,6 +270,19 @@ int co_pdo_rx(co_node_t *n, const hal_can_frame_t *f)
         return 1;
     }
     return 0;
+}
+
+uint8_t co_node_rpdo_errors(const co_node_t *n)
+{
+    uint8_t bits = 0u;
+    uint8_t i;
+
+    for (i = 0u; i < CO_RPDO_COUNT; i++) {
+        if (n->rpdo[i].bad) {
+            bits = (uint8_t)(bits | (1u << i));
+        }
+    }
+    return bits;
 }
 
 /* Build a TPDO's frame data from the mapped objects. */
@@ -307,8 +324,15 @@ void co_sync_rx(co_node_t *n, const hal_can_frame_t *f)
     }
     if (f->dlc != (overflow >= 2u ? 1u : 0u)) {
         n->stats.rx_bad++;
-        co_node_emcy(n, CO_EMCY_SYNC_LENGTH, CO_ERR_REG_COMM, NULL);
+        if (!n->sync_bad) { /* one EMCY until a SYNC of the right length */
+            n->sync_bad = 1u;
+            co_emcy_raise(n, CO_EMCY_SYNC_LENGTH, NULL);
+        }
         return;
+    }
+    if (n->sync_bad) {
+        n->sync_bad = 0u;
+        co_emcy_update(n);
     }
     if (overflow >= 2u) {
         counter = f->data[0];

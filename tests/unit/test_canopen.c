@@ -747,6 +747,25 @@ static void test_pdo_event_driven_tpdo(void **state)
     assert_int_equal(sent(0x180 + NODE, NULL), 5);
 }
 
+/* remote frames are not served, and every TPDO COB-ID says so: bit 30 in
+ * the defaults and in whatever a master writes (issue 22 defect 13) */
+static void test_tpdo_cob_ids_say_no_rtr(void **state)
+{
+    uint32_t v;
+    uint16_t i;
+    (void)state;
+    for (i = 0; i < 4; i++) {
+        assert_int_equal(sdo_read((uint16_t)(0x1800u + i), 1, &v), 0);
+        assert_int_equal(v & 0x40000000u, 0x40000000u);
+    }
+    assert_int_equal(sdo_write(0x1800, 1, 0x80000185u, 4), 0);
+    assert_int_equal(sdo_read(0x1800, 1, &v), 0);
+    assert_int_equal(v, 0xC0000185u);
+    assert_int_equal(sdo_write(0x1800, 1, 0x185u, 4), 0);
+    assert_int_equal(sdo_read(0x1800, 1, &v), 0);
+    assert_int_equal(v, 0x40000185u);
+}
+
 /* ---------------------------------------------------------------- SYNC */
 
 static void test_sync_counter_and_lost_cycles(void **state)
@@ -825,7 +844,8 @@ static void test_emcy_history_and_clear(void **state)
     assert_int_equal(sent(0x80 + NODE, &f), 1);
     assert_int_equal(co_get_u16(f.data), 0);
     assert_int_equal(f.data[2], 0);
-    /* the inhibit time holds the next one back */
+    /* the inhibit time holds the next ones back, in order, none lost
+     * (issue 22 defect 8); a full queue keeps the newest in its last place */
     assert_int_equal(sdo_write(0x1015, 0, 50, 2), 0); /* 5 ms */
     clear_tx();
     co_node_emcy(&node, 0x1000, 0, NULL);
@@ -833,7 +853,31 @@ static void test_emcy_history_and_clear(void **state)
     assert_int_equal(sent(0x80 + NODE, NULL), 0);
     co_node_tick(&node, 5000);
     assert_int_equal(sent(0x80 + NODE, &f), 1);
+    assert_int_equal(co_get_u16(f.data), 0x1000);
+    co_node_tick(&node, 4900);
+    assert_int_equal(sent(0x80 + NODE, NULL), 1);
+    co_node_tick(&node, 100);
+    assert_int_equal(sent(0x80 + NODE, &f), 2);
     assert_int_equal(co_get_u16(f.data), 0x2000);
+    clear_tx();
+    {
+        static const uint16_t raised[6] = {0x3001, 0x3002, 0x3003, 0x3004, 0x3005, 0x3006};
+        static const uint16_t want[CO_EMCY_QUEUE] = {0x3001, 0x3002, 0x3003, 0x3006};
+        int k, e = 0;
+        for (k = 0; k < 6; k++) {
+            co_node_emcy(&node, raised[k], 0, NULL);
+        }
+        assert_int_equal(node.stats.emcy_merged, 2);
+        for (k = 0; k < 10; k++) {
+            co_node_tick(&node, 5000);
+        }
+        assert_int_equal(sent(0x80 + NODE, NULL), CO_EMCY_QUEUE);
+        for (k = 0; k < rec.n_tx; k++) {
+            if (rec.tx[k].id == 0x80 + NODE) {
+                assert_int_equal(co_get_u16(rec.tx[k].data), want[e++]);
+            }
+        }
+    }
     /* an invalid COB-ID: none */
     assert_int_equal(sdo_write(0x1014, 0, 0x80000085u, 4), 0);
     clear_tx();
@@ -843,6 +887,61 @@ static void test_emcy_history_and_clear(void **state)
     /* the EMCY COB-ID changes only while invalid */
     assert_int_equal(sdo_write(0x1014, 0, 0x90, 4), 0);
     assert_int_equal(sdo_write(0x1014, 0, 0x91, 4), CO_ABORT_VALUE);
+    /* reserved identifiers and the SYNC's refused (issue 22 defect 12) */
+    assert_int_equal(sdo_write(0x1014, 0, 0x80000090u, 4), 0);
+    {
+        static const uint32_t reserved[] = {0x000, 0x001, 0x07F, 0x080, 0x101, 0x180, 0x581, 0x601, 0x6E0,
+                                            0x701, 0x7FF};
+        size_t k;
+        for (k = 0; k < sizeof reserved / sizeof reserved[0]; k++) {
+            assert_int_equal(sdo_write(0x1014, 0, reserved[k], 4), CO_ABORT_VALUE);
+        }
+    }
+    assert_int_equal(sdo_write(0x1014, 0, 0x0A0, 4), 0);
+}
+
+/* the communication bit is set while any of the stack's own errors is
+ * active, and EMCY 0x0000 goes out only when none is left (issue 22 defect 6) */
+static void test_emcy_comm_bit_from_active_errors(void **state)
+{
+    uint8_t op = 0x05;
+    uint8_t d[3] = {0x06, 0x00, 8};
+    uint8_t c = 1;
+    hal_can_frame_t f;
+    int i;
+    (void)state;
+    assert_int_equal(sdo_write(0x1016, 1, (0x7Fu << 16) | 50u, 4), 0);
+    nmt(CO_NMT_CS_START, NODE);
+    rx(0x77F, 1, &op);
+    for (i = 0; i < 50; i++) {
+        co_node_tick(&node, 1000);
+    }
+    assert_int_equal(rec.events[CO_EV_HB_LOST], 1);
+    rx(0x200 + NODE, 1, d); /* RPDO1 too short */
+    assert_int_equal(node.ram.error_register, 0x11);
+    clear_tx();
+    rx(0x200 + NODE, 3, d); /* its error ends; the heartbeat's does not */
+    assert_int_equal(node.ram.error_register, 0x11);
+    assert_int_equal(sent(0x80 + NODE, NULL), 0);
+    rx(0x77F, 1, &op);
+    assert_int_equal(sent(0x80 + NODE, &f), 1);
+    assert_int_equal(co_get_u16(f.data), CO_EMCY_NONE);
+    assert_int_equal(node.ram.error_register, 0);
+    /* a SYNC of the wrong length, then a right one */
+    clear_tx();
+    rx(0x080, 1, &c);
+    assert_int_equal(node.ram.error_register, 0x11);
+    rx(0x080, 0, NULL);
+    assert_int_equal(node.ram.error_register, 0);
+    assert_int_equal(sent(0x80 + NODE, &f), 2);
+    assert_int_equal(co_get_u16(f.data), CO_EMCY_NONE);
+    /* an application's error outlives the stack's */
+    co_node_emcy(&node, 0x7300, CO_ERR_REG_PROFILE, NULL);
+    rx(0x080, 1, &c);
+    rx(0x080, 0, NULL);
+    assert_int_equal(node.ram.error_register, 0x21);
+    co_node_emcy_clear(&node, CO_ERR_REG_PROFILE);
+    assert_int_equal(node.ram.error_register, 0);
 }
 
 static void test_restore_respects_store_flags(void **state)
@@ -876,8 +975,10 @@ int main(void)
         cmocka_unit_test_setup(test_pdo_wrong_lengths, setup),
         cmocka_unit_test_setup(test_pdo_synchronous_tpdo_every_nth_sync, setup),
         cmocka_unit_test_setup(test_pdo_event_driven_tpdo, setup),
+        cmocka_unit_test_setup(test_tpdo_cob_ids_say_no_rtr, setup),
         cmocka_unit_test_setup(test_sync_counter_and_lost_cycles, setup),
         cmocka_unit_test_setup(test_emcy_history_and_clear, setup),
+        cmocka_unit_test_setup(test_emcy_comm_bit_from_active_errors, setup),
         cmocka_unit_test_setup(test_restore_respects_store_flags, setup),
     };
     return cmocka_run_group_tests_name("canopen", tests, NULL, NULL);
