@@ -27,7 +27,8 @@ $(CANOPEN_LIB): $(CANOPEN_OBJ)
 # it stores the dictionary's objects
 # and so is the Linux port's file under it (test_nvm_file)
 # and the drive on CANopen (test_drive_canopen: the application over the stack)
-CANOPEN_UNIT := test_canopen test_canopen402 test_canopen_store test_nvm_file test_drive_canopen
+CANOPEN_UNIT := test_canopen test_canopen402 test_canopen_block test_canopen_lss test_canopen_store test_nvm_file \
+                test_drive_canopen
 CANOPEN_UNIT_BINS := $(patsubst %,$(OUT)/tests/%,$(CANOPEN_UNIT))
 STORE_OBJ := $(OUT)/app/store.o
 NVM_FILE_OBJ := $(OUT)/port/linux/nvm_file.o

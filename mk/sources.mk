@@ -15,7 +15,7 @@ APP_SRC := drive.c sampler.c
 #                 dictionary, generated from firmware/proto/haac_od.toml (make od)
 APP_CANOPEN_SRC := drive_canopen.c store.c
 CANOPEN_DIR := firmware/canopen
-CANOPEN_SRC := co_od.c co_node.c co_nmt.c co_sdo.c co_pdo.c co_emcy.c co402.c
+CANOPEN_SRC := co_od.c co_node.c co_nmt.c co_sdo.c co_lss.c co_pdo.c co_emcy.c co402.c
 CANOPEN_GEN_SRC := gen/haac_od.c
 FW_INC += -I$(CANOPEN_DIR)
 PROTO_SRC := proto.c gen/haac_can.c gen/haac_telem.c

@@ -1,6 +1,6 @@
 /*
  * co_int.h - what the node's services (co_node.c, co_nmt.c, co_sdo.c,
- * co_pdo.c, co_emcy.c) call of each other. Not for the application.
+ * co_lss.c, co_pdo.c, co_emcy.c) call of each other. Not for the application.
  */
 #ifndef HAAC_CO_INT_H
 #define HAAC_CO_INT_H
@@ -55,6 +55,14 @@ void co_pdo_tick(co_node_t *n, uint32_t elapsed_us);
 void co_pdo_events(co_node_t *n);
 /* Every valid TPDO that maps an object of index, now (operational only). */
 void co_pdo_send_now(co_node_t *n, uint16_t index);
+
+/* LSS (co_lss.c). */
+#define CO_LSS_REQUEST_ID 0x7E5u  /* master -> slaves */
+#define CO_LSS_RESPONSE_ID 0x7E4u /* slave -> master  */
+void co_lss_init(co_node_t *n);
+void co_lss_rx(co_node_t *n, const hal_can_frame_t *f);
+/* A node-ID configured by LSS becomes the node's (NMT reset communication). */
+void co_lss_apply_pending(co_node_t *n);
 
 /* EMCY (co_emcy.c). */
 void co_emcy_tick(co_node_t *n, uint32_t elapsed_us);

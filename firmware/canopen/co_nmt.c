@@ -58,6 +58,7 @@ int co_nmt_rx(co_node_t *n, const hal_can_frame_t *f)
         }
         return 0;
     case CO_NMT_CS_RESET_COMM:
+        co_lss_apply_pending(n); /* a node-ID LSS configured is in force from here */
         if (n->app.event != NULL) {
             n->app.event(n->app.user, CO_EV_RESET_COMM, 0u);
         }

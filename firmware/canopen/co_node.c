@@ -64,7 +64,7 @@ int co_cob_taken(const co_node_t *n, uint32_t id, uint8_t user)
 haac_err_t co_node_init(co_node_t *n, uint8_t node_id, const co_app_t *app)
 {
     if (n == NULL || app == NULL || app->send == NULL || app->read == NULL || app->write == NULL ||
-        node_id < 1u || node_id > 127u) {
+        ((node_id < 1u || node_id > 127u) && node_id != CO_NODE_ID_UNCONFIGURED)) {
         return HAAC_EINVAL;
     }
     memset(n, 0, sizeof *n);
@@ -74,6 +74,7 @@ haac_err_t co_node_init(co_node_t *n, uint8_t node_id, const co_app_t *app)
     n->od.ram = &n->ram;
     haac_od_defaults(&n->ram, node_id, HAAC_OD_AREA_COMM | HAAC_OD_AREA_APP);
     n->nmt = CO_NMT_INITIALISING;
+    co_lss_init(n);
     return HAAC_OK;
 }
 
@@ -93,6 +94,9 @@ void co_node_start(co_node_t *n)
     n->emcy_since_us = UINT32_MAX / 2u;
     n->started = 1u;
     n->nmt = CO_NMT_INITIALISING;
+    if (n->node_id == CO_NODE_ID_UNCONFIGURED) {
+        return; /* LSS only, until LSS gives the node its node-ID */
+    }
     co_send(n, 0x700u + n->node_id, 1u, &boot); /* boot-up */
     co_nmt_set(n, CO_NMT_PRE_OPERATIONAL);
 }
@@ -106,6 +110,14 @@ int co_node_on_frame(co_node_t *n, const hal_can_frame_t *f)
         return 0;
     }
     id = f->id;
+    if (id == CO_LSS_REQUEST_ID) {
+        n->stats.rx_frames++;
+        co_lss_rx(n, f);
+        return 1;
+    }
+    if (n->node_id == CO_NODE_ID_UNCONFIGURED) {
+        return 0; /* LSS only */
+    }
     if (id == 0x000u) {
         n->stats.rx_frames++;
         if (co_nmt_rx(n, f)) {
@@ -130,7 +142,7 @@ int co_node_on_frame(co_node_t *n, const hal_can_frame_t *f)
 
 void co_node_tick(co_node_t *n, uint32_t elapsed_us)
 {
-    if (n == NULL || !n->started) {
+    if (n == NULL || !n->started || n->node_id == CO_NODE_ID_UNCONFIGURED) {
         return;
     }
     co_hb_tick(n, elapsed_us);
@@ -146,17 +158,20 @@ uint32_t co_node_rx_ids(const co_node_t *n, uint16_t *id, uint32_t max)
     uint32_t k = 0u;
     uint32_t i;
 
-    all[k++] = 0x000u;
-    all[k++] = (uint16_t)(n->ram.sync_cob_id & CO_COB_ID_MASK);
-    all[k++] = (uint16_t)(0x600u + n->node_id);
-    for (i = 0u; i < CO_RPDO_COUNT; i++) {
-        if (n->rpdo[i].valid) {
-            all[k++] = (uint16_t)(n->ram.rpdo_comm[i].cob_id & CO_COB_ID_MASK);
+    all[k++] = (uint16_t)CO_LSS_REQUEST_ID;
+    if (n->node_id != CO_NODE_ID_UNCONFIGURED) { /* else LSS only */
+        all[k++] = 0x000u;
+        all[k++] = (uint16_t)(n->ram.sync_cob_id & CO_COB_ID_MASK);
+        all[k++] = (uint16_t)(0x600u + n->node_id);
+        for (i = 0u; i < CO_RPDO_COUNT; i++) {
+            if (n->rpdo[i].valid) {
+                all[k++] = (uint16_t)(n->ram.rpdo_comm[i].cob_id & CO_COB_ID_MASK);
+            }
         }
-    }
-    for (i = 0u; i < CO_HB_CONSUMERS; i++) {
-        if (n->hb[i].state != 0u) {
-            all[k++] = (uint16_t)(0x700u + n->hb[i].node);
+        for (i = 0u; i < CO_HB_CONSUMERS; i++) {
+            if (n->hb[i].state != 0u) {
+                all[k++] = (uint16_t)(0x700u + n->hb[i].node);
+            }
         }
     }
     if (k > max) {
@@ -194,6 +209,9 @@ uint32_t co_node_read(co_node_t *n, uint16_t index, uint8_t sub, uint8_t *buf, u
     }
     if ((e->flags & CO_F_READ) == 0u) {
         return CO_ABORT_WRITE_ONLY;
+    }
+    if (e->type == CO_DOMAIN) {
+        return CO_ABORT_ACCESS; /* streamed by SDO only (co_sdo.c) */
     }
     if (e->loc == CO_LOC_APP) {
         abort = n->app.read(n->app.user, e, buf, len);
@@ -272,6 +290,9 @@ uint32_t co_node_write(co_node_t *n, uint16_t index, uint8_t sub, const uint8_t 
     }
     if ((e->flags & CO_F_WRITE) == 0u) {
         return CO_ABORT_READ_ONLY;
+    }
+    if (e->type == CO_DOMAIN) {
+        return CO_ABORT_ACCESS; /* streamed by SDO only (co_sdo.c) */
     }
     abort = co_od_check(n->od.def, e, buf, len);
     if (abort != CO_ABORT_NONE) {

@@ -1,7 +1,8 @@
 /*
  * co_node.h - a CANopen CiA 301 slave node, written for this drive:
  * NMT slave with boot-up, heartbeat producer and consumer, SDO server
- * (expedited and segmented), 4 RPDOs and 4 TPDOs with mapping configurable
+ * (expedited, segmented and block, with DOMAIN objects streamed through
+ * the application), LSS slave (CiA 305), 4 RPDOs and 4 TPDOs with mapping configurable
  * over SDO, SYNC consumer (with the optional counter), EMCY producer with
  * the error register and the pre-defined error field. The object dictionary
  * is the generated one (firmware/proto/gen/haac_od.h). docs/canopen.md
@@ -35,6 +36,10 @@
 #define CO_HB_CONSUMERS 2u
 #define CO_PDO_MAX_MAPPED 8u
 #define CO_SDO_TIMEOUT_US 1000000u
+#define CO_SDO_BLOCK_SIZE 127u    /* segments per block the server asks for (download) */
+#define CO_SDO_BLOCK_BURST 4u     /* block upload: segments sent per tick (the bus stays shared) */
+#define CO_DOMAINS_MAX 4u         /* DOMAIN objects with a provider (co_node_domain) */
+#define CO_NODE_ID_UNCONFIGURED 0xFFu /* no node-ID: an LSS-only node until LSS gives it one */
 
 /* NMT states as the heartbeat carries them. */
 typedef enum {
@@ -80,6 +85,58 @@ typedef enum {
     CO_EV_RPDO_BAD = 6    /* arg: RPDO number 1..4 with a wrong length          */
 } co_event_t;
 
+/*
+ * A DOMAIN object's data (type CO_DOMAIN: firmware images, records, traces)
+ * stream through its provider, in chunks, by SDO (expedited, segmented,
+ * block): nothing of it is held in the node. Registered per object with
+ * co_node_domain; the entry's access right (CO_F_READ, CO_F_WRITE) decides
+ * which direction an SDO client may use. Each returns 0 or an SDO abort code
+ * (which the server sends; an abort ends the transfer).
+ *   size   upload: the domain's present length in bytes
+ *   read   upload: len bytes from offset (offset + len <= size) into buf
+ *   begin  download: a transfer begins; size = the indicated length, or
+ *          CO_DOMAIN_SIZE_UNKNOWN
+ *   write  download: len bytes at offset; the chunks come in order, without gaps
+ *   end    download: complete = 1 after the last chunk with the whole length
+ *          (CRC checked by the block transfer): the commit, whose abort the
+ *          client gets; complete = 0 when the transfer was aborted (by the
+ *          client, a timeout, a CRC error, a refused chunk): drop what came
+ * Any of them may be NULL: the direction is then refused (read/size: upload;
+ * begin/write/end: download).
+ */
+#define CO_DOMAIN_SIZE_UNKNOWN 0xFFFFFFFFu
+typedef struct {
+    uint32_t (*size)(void *user, uint32_t *size);
+    uint32_t (*read)(void *user, uint32_t offset, uint8_t *buf, uint32_t len);
+    uint32_t (*begin)(void *user, uint32_t size);
+    uint32_t (*write)(void *user, uint32_t offset, const uint8_t *buf, uint32_t len);
+    uint32_t (*end)(void *user, uint32_t size, int complete);
+} co_domain_ops_t;
+
+typedef struct {
+    uint16_t index;
+    uint8_t sub;
+    const co_domain_ops_t *ops; /* NULL: free slot */
+    void *user;
+} co_domain_t;
+
+/*
+ * LSS (CiA 305) configuration the application keeps: the bit rates its
+ * port supports, the pending values, their store. NULL (co_node_lss not
+ * called): bit timing and store are refused.
+ *   bit_rate_ok  1 if kbit (1000, 800, 500, 250, 125, 50, 20, 10) can be used
+ *   pending      LSS configured node_id (1..127, CO_NODE_ID_UNCONFIGURED)
+ *                and kbit (0: none configured): what a store keeps
+ *   store        persist node_id and kbit (0: keep the stored rate):
+ *                0 done, 1 not supported, 2 storage media access error
+ *                (the LSS store configuration's error codes)
+ */
+typedef struct {
+    int (*bit_rate_ok)(void *user, uint16_t kbit);
+    void (*pending)(void *user, uint8_t node_id, uint16_t kbit);
+    uint8_t (*store)(void *user, uint8_t node_id, uint16_t kbit);
+} co_lss_ops_t;
+
 typedef struct {
     void *user;
     /* Transmit a frame (must not block or call back into the node). */
@@ -117,17 +174,37 @@ typedef struct {
 } co_pdo_t;
 
 typedef struct {
-    uint8_t state;     /* 0 idle, 1 download, 2 upload                  */
+    uint8_t state;     /* SDO_* of co_sdo.c                              */
     uint8_t toggle;
     uint16_t index;
     uint8_t sub;
-    const co_od_entry_t *entry;
-    uint8_t buf[CO_OD_MAX_SIZE];
-    uint8_t size;      /* indicated / total size                         */
     uint8_t sized;     /* download: the client indicated the size        */
-    uint8_t done;      /* bytes received / sent                          */
+    uint8_t crc_on;    /* block: both sides use the CRC                  */
+    uint8_t blksize;   /* block: segments per block                      */
+    uint8_t seq;       /* block download: last good segment; upload: sent */
+    uint8_t last_len;  /* block download: bytes of the held last segment */
+    uint16_t crc;      /* block: CRC-16 of the data so far               */
+    const co_od_entry_t *entry;
+    const co_domain_t *domain; /* the object streams (NULL: buf holds it)  */
+    uint8_t buf[CO_OD_MAX_SIZE];
+    uint8_t last[7];   /* block download: the segment with c = 1         */
+    uint32_t size;     /* indicated / total size                         */
+    uint32_t done;     /* bytes received / sent (upload block: acked)    */
+    uint32_t crc_upto; /* block upload: bytes in crc (a repeat is not)   */
     uint32_t idle_us;
 } co_sdo_t;
+
+typedef struct {
+    uint8_t state;     /* 0 waiting, 1 configuration                     */
+    uint8_t selected;  /* switch state selective: parts matched (0..3)   */
+    uint8_t remote;    /* identify remote slave: parts matched (0..5)    */
+    uint8_t fs_pos;    /* fastscan: the LSSSub this node compares next   */
+    uint8_t pending;   /* configured node-ID (CO_NODE_ID_UNCONFIGURED: none) */
+    uint16_t kbit;     /* configured bit rate, 0: none                   */
+    uint32_t remote_low; /* identify remote slave: the low bound received */
+    const co_lss_ops_t *ops;
+    void *user;
+} co_lss_t;
 
 typedef struct {
     uint8_t state;     /* 0 off, 1 waiting for the first, 2 active, 3 timed out */
@@ -141,6 +218,7 @@ typedef struct {
     uint32_t rx_ignored;     /* not for this node / not in this NMT state */
     uint32_t rx_bad;         /* wrong DLC of NMT, SYNC, SDO, PDO          */
     uint32_t sdo_aborts;     /* aborts sent                               */
+    uint32_t lss_frames;     /* LSS requests taken                        */
     uint32_t sync_count;
     uint32_t sync_lost;      /* SYNCs missed according to the counter     */
     uint32_t emcy_sent;
@@ -154,6 +232,8 @@ typedef struct co_node {
     uint8_t node_id;
     co_nmt_state_t nmt;
     co_sdo_t sdo;
+    co_lss_t lss;
+    co_domain_t domain[CO_DOMAINS_MAX];
     co_pdo_t rpdo[CO_RPDO_COUNT];
     co_pdo_t tpdo[CO_TPDO_COUNT];
     co_hb_consumer_t hb[CO_HB_CONSUMERS];
@@ -169,14 +249,27 @@ typedef struct co_node {
 
 /*
  * Set the dictionary to its defaults for node_id and keep app.
- *   HAAC_OK; HAAC_EINVAL for NULL, node_id outside 1..127, or an app without
- *   send/read/write.
+ *   HAAC_OK; HAAC_EINVAL for NULL, node_id outside 1..127 and not
+ *   CO_NODE_ID_UNCONFIGURED, or an app without send/read/write.
+ * A node without a node-ID starts LSS-only: no boot-up, no NMT, SDO, PDO,
+ * heartbeat or EMCY, only LSS, until LSS configures a node-ID and the
+ * master switches it back to waiting: then it resets communication with
+ * that node-ID (boot-up) as CiA 305 says.
  */
 haac_err_t co_node_init(co_node_t *n, uint8_t node_id, const co_app_t *app);
 
 /* Boot-up message and NMT pre-operational; PDO and SYNC set up from the
- * dictionary (an inconsistent PDO configuration leaves that PDO off). */
+ * dictionary (an inconsistent PDO configuration leaves that PDO off).
+ * Without a node-ID: the LSS-only state. */
 void co_node_start(co_node_t *n);
+
+/* The provider of a DOMAIN object (index, sub), after co_node_init (which
+ * forgets every provider). HAAC_OK; HAAC_EINVAL: no such entry, not a
+ * DOMAIN, or ops NULL; HAAC_EOVERFLOW: CO_DOMAINS_MAX providers already. */
+haac_err_t co_node_domain(co_node_t *n, uint16_t index, uint8_t sub, const co_domain_ops_t *ops, void *user);
+
+/* The LSS configuration of the application (after co_node_init). */
+void co_node_lss(co_node_t *n, const co_lss_ops_t *ops, void *user);
 
 /* One received frame (any id: what is not CANopen's is ignored).
  * Returns 1 if the frame was for this node's CANopen services. */
@@ -213,11 +306,15 @@ void co_node_emcy(co_node_t *n, uint16_t code, uint8_t reg_bits, const uint8_t *
 void co_node_emcy_clear(co_node_t *n, uint8_t reg_bits);
 
 /* The 11-bit identifiers the node takes in with the dictionary in force
- * (NMT, SYNC 0x1005, SDO request, the valid RPDOs 0x1400-0x1403, the
- * heartbeats of 0x1016), at most max of them into id: the port's receive
+ * (LSS 0x7E5, NMT, SYNC 0x1005, SDO request, the valid RPDOs 0x1400-0x1403,
+ * the heartbeats of 0x1016; LSS alone without a node-ID), at most max of them into id: the port's receive
  * filters follow them. Returns their count (CO_RX_IDS_MAX at most). */
-#define CO_RX_IDS_MAX (3u + CO_RPDO_COUNT + CO_HB_CONSUMERS)
+#define CO_RX_IDS_MAX (4u + CO_RPDO_COUNT + CO_HB_CONSUMERS)
 uint32_t co_node_rx_ids(const co_node_t *n, uint16_t *id, uint32_t max);
+
+/* The CRC of the SDO block transfer (CiA 301: x^16 + x^12 + x^5 + 1,
+ * initial value 0), continued over len more bytes. */
+uint16_t co_crc16(uint16_t crc, const uint8_t *p, uint32_t len);
 
 /* Ask for the event-driven TPDOs that map (index, sub) to be checked now
  * (they are also checked after every frame and tick). */

@@ -36,6 +36,7 @@
 #define CO_REAL32 0x08u
 #define CO_VISIBLE_STRING 0x09u
 #define CO_OCTET_STRING 0x0Au
+#define CO_DOMAIN 0x0Fu /* data of any length, streamed through the application (co_node.h) */
 #define CO_INTEGER24 0x10u
 #define CO_UNSIGNED24 0x16u
 
@@ -63,6 +64,9 @@
 #define CO_ABORT_TOGGLE 0x05030000u        /* toggle bit not alternated           */
 #define CO_ABORT_TIMEOUT 0x05040000u       /* SDO protocol timed out              */
 #define CO_ABORT_COMMAND 0x05040001u       /* command specifier not valid         */
+#define CO_ABORT_BLOCK_SIZE 0x05040002u    /* invalid block size (block mode)     */
+#define CO_ABORT_SEQUENCE 0x05040003u      /* invalid sequence number (block mode) */
+#define CO_ABORT_CRC 0x05040004u           /* CRC error (block mode)              */
 #define CO_ABORT_ACCESS 0x06010000u        /* unsupported access to an object     */
 #define CO_ABORT_WRITE_ONLY 0x06010001u    /* attempt to read a write-only object */
 #define CO_ABORT_READ_ONLY 0x06010002u     /* attempt to write a read-only object */
@@ -81,6 +85,7 @@
 #define CO_ABORT_GENERAL 0x08000000u       /* general error                       */
 #define CO_ABORT_STORE 0x08000020u         /* data cannot be transferred or stored */
 #define CO_ABORT_STATE 0x08000022u         /* ... because of the present device state */
+#define CO_ABORT_NO_DATA 0x08000024u       /* no data available                   */
 
 typedef struct {
     uint16_t index;

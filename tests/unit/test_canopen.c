@@ -525,9 +525,10 @@ static void test_sdo_toggle_timeout_and_unknown_commands(void **state)
     seg[0] = 0x00;
     r = sdo_request(seg);
     assert_int_equal(sdo_abort_code(&r), CO_ABORT_COMMAND);
-    /* block upload: not implemented */
+    /* a block download of a constant: refused as any download of it
+     * (block transfer: tests/unit/test_canopen_block.c) */
     r = sdo_request(block);
-    assert_int_equal(sdo_abort_code(&r), CO_ABORT_COMMAND);
+    assert_int_equal(sdo_abort_code(&r), CO_ABORT_READ_ONLY);
     /* a transfer left alone times out after 1 s */
     r = sdo_request(init);
     clear_tx();
