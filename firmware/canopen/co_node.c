@@ -92,6 +92,7 @@ void co_node_start(co_node_t *n)
     n->sync_last = 0u;
     n->emcy_pending = 0u;
     n->emcy_since_us = UINT32_MAX / 2u;
+    co_emcy_restart(n);
     n->started = 1u;
     n->nmt = CO_NMT_INITIALISING;
     if (n->node_id == CO_NODE_ID_UNCONFIGURED) {
@@ -326,6 +327,12 @@ uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *bu
     }
     if (e->loc == CO_LOC_APP) {
         return n->app.write(n->app.user, e, buf, len);
+    }
+    if ((e->flags & CO_F_HOOK) != 0u && (e->index < 0x1000u || e->index > 0x1FFFu)) {
+        abort = n->app.write(n->app.user, e, buf, len); /* the application takes the value in force */
+        if (abort != CO_ABORT_NONE) {
+            return abort;
+        }
     }
     co_od_put(&n->od, e, buf, len);
     return CO_ABORT_NONE;

@@ -239,6 +239,7 @@ typedef struct co_node {
     co_hb_consumer_t hb[CO_HB_CONSUMERS];
     uint32_t hb_elapsed_us;
     uint8_t sync_last;       /* counter of the last SYNC, 0 none yet       */
+    uint8_t sync_bad;        /* the last SYNC had the wrong length         */
     uint8_t emcy_pending;    /* an EMCY waits for the inhibit time         */
     uint8_t emcy_buf[8];
     uint32_t emcy_since_us;
@@ -289,8 +290,10 @@ uint32_t co_node_write(co_node_t *n, uint16_t index, uint8_t sub, const uint8_t 
 /*
  * A stored value, before co_node_start: the entry must be stored
  * (CO_F_STORE_*); the dictionary's checks apply, the state rules of the
- * hooks do not (PDO parameters are checked as a whole at start). APP
- * entries go to the application's write.
+ * stack's hooks (0x1000-0x1FFF) do not (PDO parameters are checked as a
+ * whole at start). APP entries, and RAM entries with a hook outside
+ * 0x1000-0x1FFF, go to the application's write, as a write over SDO does:
+ * the value is in force, not only in the dictionary.
  */
 uint32_t co_node_restore(co_node_t *n, const co_od_entry_t *e, const uint8_t *buf, uint8_t len);
 
