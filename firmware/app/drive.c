@@ -895,7 +895,7 @@ static void boot_node(drive_t *d)
     }
     if (node_id == 0u) {
         int v = stored_u8(d, HAAC_OD_NODE_ID);
-        node_id = v >= 1 && v <= 127 ? (uint8_t)v : 1u;
+        node_id = (v >= 1 && v <= 127) || v == CO_NODE_ID_UNCONFIGURED ? (uint8_t)v : 1u;
     }
     if (d->cfg.protocol == DRIVE_PROTOCOL_STORED) {
         d->protocol = stored_u8(d, HAAC_OD_PROTOCOL) == 1 ? DRIVE_PROTOCOL_CANOPEN : DRIVE_PROTOCOL_DBC;
@@ -926,6 +926,9 @@ haac_err_t drive_store(drive_t *d, uint8_t sets, int restore)
     }
     if (d->hal.nvm == NULL) {
         return HAAC_EUNSUPPORTED;
+    }
+    if (d->import.active) {
+        return HAAC_ESTATE; /* a record is coming in over 0x2006 into the same copy */
     }
     return store_save(&d->store, d->hal.nvm, &d->co.node, sets, restore);
 #else
@@ -1137,7 +1140,15 @@ uint32_t drive_can_id(const drive_t *d, uint32_t node1_id) { return node1_id + d
 
 drive_protocol_t drive_protocol(const drive_t *d) { return d->protocol; }
 
-uint8_t drive_node_id(const drive_t *d) { return d->node_id; }
+uint8_t drive_node_id(const drive_t *d)
+{
+#if HAAC_CANOPEN
+    if (IS_CANOPEN(d)) {
+        return d->co.node.node_id; /* LSS may have given it another */
+    }
+#endif
+    return d->node_id;
+}
 
 void drive_status(const drive_t *d, drive_status_t *out)
 {

@@ -177,6 +177,7 @@ typedef struct drive {
     drive_config_t boot_cfg;   /* the port's configuration (drive_init keeps it) */
     drive_canopen_t co;        /* the node (both protocols: the dictionary) */
     store_t store;
+    store_import_t import;     /* a record coming in over 0x2006 */
 #endif
 } drive_t;
 

@@ -324,6 +324,10 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         return CO_ABORT_NONE;
     case HAAC_OD_REFERENCE_SOURCE:
         return d->state == DRIVE_RUN ? CO_ABORT_STATE : CO_ABORT_NONE;
+    case HAAC_OD_NODE_ID:
+        return v <= 127u || v == CO_NODE_ID_UNCONFIGURED ? CO_ABORT_NONE : CO_ABORT_VALUE;
+    case HAAC_OD_BIT_RATE_KBIT:
+        return drive_canopen_bit_rate_ok((uint16_t)v) ? CO_ABORT_NONE : CO_ABORT_VALUE;
     case HAAC_OD_JOINT_Q:
         c->fresh_q = (uint8_t)(c->fresh_q | (1u << (e->sub - 1u)));
         return CO_ABORT_NONE;
@@ -397,6 +401,113 @@ static void app_event(void *user, co_event_t ev, uint32_t arg)
     }
 }
 
+/* ---- LSS (CiA 305): the pending node-ID and bit rate are 0x2000 and 0x2005 ---- */
+
+int drive_canopen_bit_rate_ok(uint16_t kbit)
+{
+    static const uint16_t rates[HAAC_OD_BIT_RATE_COUNT] = HAAC_OD_BIT_RATES_KBIT;
+    uint32_t i;
+
+    for (i = 0u; i < HAAC_OD_BIT_RATE_COUNT; i++) {
+        if (rates[i] == kbit) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int lss_rate_ok(void *user, uint16_t kbit)
+{
+    (void)user;
+    return drive_canopen_bit_rate_ok(kbit);
+}
+
+static void lss_pending(void *user, uint8_t node_id, uint16_t kbit)
+{
+    drive_t *d = user;
+
+    d->co.node.ram.node_id = node_id;
+    if (kbit != 0u) {
+        d->co.node.ram.bit_rate_kbit = kbit;
+    }
+}
+
+static uint8_t lss_store(void *user, uint8_t node_id, uint16_t kbit)
+{
+    drive_t *d = user;
+    haac_err_t err;
+
+    if (d->hal.nvm == NULL) {
+        return 1u; /* storing not supported */
+    }
+    lss_pending(d, node_id, kbit);
+    d->co.node.ram.protocol = (uint8_t)DRIVE_PROTOCOL_CANOPEN; /* LSS is heard in CANopen only */
+    err = drive_store(d, STORE_SET_LSS, 0);
+    return err == HAAC_OK ? 0u : (err == HAAC_EUNSUPPORTED ? 1u : 2u);
+}
+
+static const co_lss_ops_t lss_ops = {lss_rate_ok, lss_pending, lss_store};
+
+/* ---- 0x2006: the stored record as a whole (a backup out, a record in) ---- */
+
+static uint32_t record_size(void *user, uint32_t *size)
+{
+    drive_t *d = user;
+
+    *size = store_record_size(&d->store);
+    return d->hal.nvm == NULL || *size == 0u ? CO_ABORT_NO_DATA : CO_ABORT_NONE;
+}
+
+static uint32_t record_read(void *user, uint32_t offset, uint8_t *buf, uint32_t len)
+{
+    drive_t *d = user;
+
+    return store_record_read(&d->store, d->hal.nvm, offset, buf, len) == HAAC_OK ? CO_ABORT_NONE
+                                                                                : CO_ABORT_HARDWARE;
+}
+
+static uint32_t record_abort(haac_err_t err)
+{
+    switch (err) {
+    case HAAC_OK: return CO_ABORT_NONE;
+    case HAAC_EINVAL: return CO_ABORT_VALUE;      /* not a record of this drive's format */
+    case HAAC_EOVERFLOW: return CO_ABORT_LEN_HIGH;
+    case HAAC_EPROTO: return CO_ABORT_STORE;      /* its CRC or its length is wrong */
+    case HAAC_ESTATE: return CO_ABORT_STATE;
+    default: return CO_ABORT_HARDWARE;
+    }
+}
+
+static uint32_t record_begin(void *user, uint32_t size)
+{
+    drive_t *d = user;
+
+    if (d->hal.nvm == NULL) {
+        return CO_ABORT_NO_DATA;
+    }
+    if (d->state == DRIVE_RUN) {
+        return CO_ABORT_STATE; /* as a store: flash work, not while the power stage is on */
+    }
+    return record_abort(store_import_begin(&d->import, &d->store, d->hal.nvm, size));
+}
+
+static uint32_t record_write(void *user, uint32_t offset, const uint8_t *buf, uint32_t len)
+{
+    drive_t *d = user;
+
+    return record_abort(store_import_write(&d->import, d->hal.nvm, offset, buf, len));
+}
+
+static uint32_t record_end(void *user, uint32_t size, int complete)
+{
+    drive_t *d = user;
+
+    (void)size;
+    return record_abort(store_import_end(&d->import, &d->store, d->hal.nvm, complete));
+}
+
+static const co_domain_ops_t record_ops = {record_size, record_read, record_begin, record_write, record_end};
+
 /* ---- life cycle ---- */
 
 haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
@@ -418,6 +529,8 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
     if (err != HAAC_OK) {
         return err;
     }
+    co_node_lss(&c->node, &lss_ops, d);
+    (void)co_node_domain(&c->node, HAAC_OD_PARAM_RECORD, 0u, &record_ops, d);
     co402_init(&c->sm);
     /* the drive's configuration is the dictionary's default (the store may
      * then replace it) */

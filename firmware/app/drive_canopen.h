@@ -53,6 +53,9 @@ void drive_canopen_on_fault_cleared(struct drive *d);
  * acceptance filters in the CANopen protocol. */
 uint32_t drive_canopen_rx_ids(const struct drive *d, uint16_t *id, uint32_t max);
 
+/* 1 if kbit is one of the bit rates the drive takes (the EDS's BaudRate_*). */
+int drive_canopen_bit_rate_ok(uint16_t kbit);
+
 /* The torques the drive puts out (NULL: zero), the step's result (NULL
  * without a step), into the dictionary's output objects. */
 void drive_canopen_output(struct drive *d, const int32_t *torque_q16, const ctrl_result_t *result, uint32_t flags);

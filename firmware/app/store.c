@@ -304,10 +304,13 @@ static haac_err_t put_entries(writer_t *w, const store_t *s, co_node_t *node, ui
         uint8_t buf[CO_OD_MAX_SIZE];
         uint8_t len = 0u;
         uint32_t hdr;
-        int keep = e->index == HAAC_OD_NODE_ID || e->index == HAAC_OD_PROTOCOL;
+        int keep = e->index == HAAC_OD_NODE_ID || e->index == HAAC_OD_PROTOCOL || e->index == HAAC_OD_BIT_RATE_KBIT;
 
         if (set == 0u) {
             continue;
+        }
+        if ((sets & STORE_SET_LSS) != 0u && keep) {
+            set = STORE_SET_LSS; /* LSS store configuration: its objects now, the rest as stored */
         }
         if ((set & sets) != 0u && (!restore || keep)) {
             if (co_node_read(node, e->index, e->sub, buf, &len) != CO_ABORT_NONE) {
@@ -366,7 +369,7 @@ haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets,
     haac_err_t err;
     store_t check;
 
-    if (s == NULL || nvm == NULL || node == NULL || sets == 0u || (sets & ~STORE_SET_ALL) != 0u) {
+    if (s == NULL || nvm == NULL || node == NULL || sets == 0u || (sets & ~(STORE_SET_ALL | STORE_SET_LSS)) != 0u) {
         return HAAC_EINVAL;
     }
     memset(&w, 0, sizeof w);
@@ -430,5 +433,162 @@ haac_err_t store_save(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t sets,
     check.words = words;
     check.sets = STORE_SET_ALL;
     *s = check;
+    return HAAC_OK;
+}
+
+/* ---- the record as a whole ---- */
+
+uint32_t store_record_size(const store_t *s)
+{
+    return s != NULL && s->valid ? 4u * (STORE_HEADER_WORDS + s->words + 1u) : 0u;
+}
+
+haac_err_t store_record_read(const store_t *s, hal_nvm_t *nvm, uint32_t offset, uint8_t *buf, uint32_t len)
+{
+    uint32_t i;
+
+    if (s == NULL || nvm == NULL || buf == NULL || offset > store_record_size(s) ||
+        len > store_record_size(s) - offset) {
+        return HAAC_EINVAL;
+    }
+    for (i = 0u; i < len;) {
+        uint32_t w = 0u;
+        uint8_t b[4];
+        uint32_t at = offset + i;
+        haac_err_t err = hal_nvm_read(nvm, s->copy, at / 4u, &w);
+        if (err != HAAC_OK) {
+            return err;
+        }
+        co_put_u32(b, w);
+        for (; i < len && (offset + i) / 4u == at / 4u; i++) {
+            buf[i] = b[(offset + i) % 4u];
+        }
+    }
+    return HAAC_OK;
+}
+
+haac_err_t store_import_begin(store_import_t *im, const store_t *s, hal_nvm_t *nvm, uint32_t size)
+{
+    uint32_t capacity = hal_nvm_words(nvm);
+
+    if (im == NULL || s == NULL || nvm == NULL) {
+        return HAAC_EINVAL;
+    }
+    memset(im, 0, sizeof *im);
+    if (size != 0xFFFFFFFFu && (size % 4u != 0u || size < 4u * (STORE_HEADER_WORDS + 1u))) {
+        return HAAC_EINVAL;
+    }
+    if (size != 0xFFFFFFFFu && size / 4u > capacity) {
+        return HAAC_EOVERFLOW;
+    }
+    im->size = size;
+    im->copy = (s->valid && s->copy == 0u) ? 1u : 0u;
+    im->seq = s->valid ? s->seq + 1u : 1u;
+    if (!copy_blank(nvm, im->copy)) {
+        haac_err_t err = hal_nvm_erase(nvm, im->copy);
+        if (err != HAAC_OK) {
+            return err;
+        }
+    }
+    im->active = 1u;
+    return HAAC_OK;
+}
+
+/* One whole word of the record: checked, programmed (the CRC kept). */
+static haac_err_t import_word(store_import_t *im, hal_nvm_t *nvm, uint32_t w)
+{
+    uint32_t i = im->words;
+    uint32_t out = w;
+    haac_err_t err;
+
+    if ((i == 0u && w != STORE_MAGIC) || (i == 1u && (w & VERSION_MASK) != (FORMAT_WORD & VERSION_MASK))) {
+        return HAAC_EINVAL;
+    }
+    if (i == 3u) {
+        if (w > hal_nvm_words(nvm) - STORE_HEADER_WORDS - 1u ||
+            (im->size != 0xFFFFFFFFu && 4u * (STORE_HEADER_WORDS + w + 1u) != im->size)) {
+            return HAAC_EINVAL;
+        }
+        im->length = w;
+    }
+    if (i > 3u && i > STORE_HEADER_WORDS + im->length) {
+        return HAAC_EOVERFLOW;
+    }
+    im->words++;
+    if (i >= STORE_HEADER_WORDS && i == STORE_HEADER_WORDS + im->length) {
+        im->crc_rx = w; /* the record's CRC: programmed at the commit, recomputed */
+        return HAAC_OK;
+    }
+    if (i == 2u) {
+        out = im->seq; /* this drive's next record */
+    }
+    im->crc_in = crc_word(im->crc_in, w);
+    im->crc_out = crc_word(im->crc_out, out);
+    err = hal_nvm_program(nvm, im->copy, i, out);
+    return err;
+}
+
+haac_err_t store_import_write(store_import_t *im, hal_nvm_t *nvm, uint32_t offset, const uint8_t *p, uint32_t len)
+{
+    uint32_t i;
+
+    if (im == NULL || nvm == NULL || !im->active || offset != 4u * im->words + im->fill) {
+        return HAAC_EINVAL;
+    }
+    for (i = 0u; i < len; i++) {
+        im->word |= (uint32_t)p[i] << (8u * im->fill);
+        if (++im->fill == 4u) {
+            haac_err_t err = import_word(im, nvm, im->word);
+            im->fill = 0u;
+            im->word = 0u;
+            if (err != HAAC_OK) {
+                im->active = 0u;
+                return err;
+            }
+        }
+    }
+    return HAAC_OK;
+}
+
+haac_err_t store_import_end(store_import_t *im, store_t *s, hal_nvm_t *nvm, int complete)
+{
+    uint32_t seq = 0u;
+    uint32_t words = 0u;
+    uint8_t flags = 0u;
+    uint8_t sets = 0u;
+    haac_err_t err;
+    int active;
+
+    if (im == NULL || s == NULL || nvm == NULL) {
+        return HAAC_EINVAL;
+    }
+    active = im->active;
+    im->active = 0u;
+    if (!complete || !active) {
+        return HAAC_OK; /* dropped: the copy stays uncommitted */
+    }
+    if (im->fill != 0u || im->words < STORE_HEADER_WORDS + 1u || im->words != STORE_HEADER_WORDS + im->length + 1u ||
+        im->crc_rx != im->crc_in) {
+        return HAAC_EPROTO;
+    }
+    err = hal_nvm_flush(nvm, im->copy);
+    if (err == HAAC_OK) {
+        err = hal_nvm_program(nvm, im->copy, STORE_HEADER_WORDS + im->length, im->crc_out); /* the commit */
+    }
+    if (err == HAAC_OK) {
+        err = hal_nvm_flush(nvm, im->copy);
+    }
+    if (err != HAAC_OK) {
+        return err;
+    }
+    if (check_copy(nvm, im->copy, &seq, &flags, &words, &sets, &err) != COPY_VALID || seq != im->seq) {
+        return HAAC_EIO;
+    }
+    s->valid = 1u;
+    s->copy = im->copy;
+    s->seq = seq;
+    s->flags = flags;
+    s->words = words;
+    s->sets = sets;
     return HAAC_OK;
 }

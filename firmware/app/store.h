@@ -48,6 +48,10 @@
 #define STORE_SET_COMM 1u
 #define STORE_SET_APP 2u
 #define STORE_SET_ALL 3u
+/* LSS store configuration: the node-ID, the protocol and the bit rate
+ * (0x2000, 0x2001, 0x2005) with their present values, every other object as
+ * the newest record has it. */
+#define STORE_SET_LSS 4u
 
 /* Record flags (word 1, bits 16-23). */
 #define STORE_FLAG_RESTORED 1u /* written by a restore of every set: the defaults */
@@ -98,8 +102,8 @@ haac_err_t store_load_sets(store_t *s, hal_nvm_t *nvm, co_node_t *node, uint8_t 
  * store_prepare): the present values of the objects
  * of sets, and for the other stored objects what the newest record had.
  * restore != 0 instead leaves the objects of sets out (their defaults
- * apply at the next boot), except the node-ID and the protocol (0x2000,
- * 0x2001), which keep their present values. HAAC_OK (s describes the new
+ * apply at the next boot), except the node-ID, the protocol and the bit
+ * rate (0x2000, 0x2001, 0x2005), which keep their present values. HAAC_OK (s describes the new
  * record), HAAC_EIO (a HAL error or the record did not read back),
  * HAAC_EOVERFLOW (the record does not fit a copy), HAAC_EINVAL.
  */
@@ -121,6 +125,48 @@ haac_err_t store_prepare(store_t *s, hal_nvm_t *nvm);
  * (buf: CO_OD_MAX_SIZE bytes), or 0. For the node-ID before the node is
  * initialised. */
 int store_find(const store_t *s, hal_nvm_t *nvm, uint16_t index, uint8_t sub, uint8_t *buf, uint8_t *len);
+
+/* ---- the record as a whole: a backup out, a record in (object 0x2006) ---- */
+
+/* Bytes of the newest valid record (its words, little-endian: magic to
+ * CRC), 0 without one. */
+uint32_t store_record_size(const store_t *s);
+
+/* len bytes of it from offset. HAAC_OK, HAAC_EINVAL (beyond it), the HAL's error. */
+haac_err_t store_record_read(const store_t *s, hal_nvm_t *nvm, uint32_t offset, uint8_t *buf, uint32_t len);
+
+/* A record written in from outside (another drive's backup), in chunks:
+ * each word is programmed into the copy the next store writes as it
+ * comes, with this drive's next sequence number instead of the record's;
+ * the record's own CRC is checked at the end and only then is the copy
+ * committed (its CRC programmed last, as a store does). A record cut
+ * short, refused or with a bad CRC leaves the copy uncommitted: the
+ * newest record stays in force. */
+typedef struct {
+    uint8_t active;   /* between begin and end                           */
+    uint8_t copy;     /* the copy it is programmed into                  */
+    uint8_t fill;     /* bytes of word held                              */
+    uint32_t word;    /* the word being assembled                        */
+    uint32_t words;   /* words taken                                     */
+    uint32_t length;  /* L of the record (0 before word 3)               */
+    uint32_t size;    /* the bytes announced, 0xFFFFFFFF: not            */
+    uint32_t seq;     /* the sequence number it gets                     */
+    uint32_t crc_in;  /* CRC-32 of the words as received                 */
+    uint32_t crc_out; /* ... as programmed                               */
+    uint32_t crc_rx;  /* the record's own CRC                            */
+} store_import_t;
+
+/* size: the record's bytes, or 0xFFFFFFFF when not announced.
+ * HAAC_OK; HAAC_EOVERFLOW (larger than a copy); HAAC_EINVAL (not a multiple
+ * of 4, shorter than an empty record); the HAL's error (the erase). */
+haac_err_t store_import_begin(store_import_t *im, const store_t *s, hal_nvm_t *nvm, uint32_t size);
+/* The next len bytes (at offset, which must follow the last chunk).
+ * HAAC_OK; HAAC_EINVAL (not a record of this drive's format: magic, format
+ * version, length); HAAC_EOVERFLOW (beyond the record); the HAL's error. */
+haac_err_t store_import_write(store_import_t *im, hal_nvm_t *nvm, uint32_t offset, const uint8_t *p, uint32_t len);
+/* complete: commit (HAAC_OK: s describes the new record; HAAC_EPROTO: the
+ * CRC or the length is wrong; HAAC_EIO); 0: drop it. */
+haac_err_t store_import_end(store_import_t *im, store_t *s, hal_nvm_t *nvm, int complete);
 
 /* CRC-32 of len bytes, continuing crc (start with 0). */
 uint32_t store_crc32(uint32_t crc, const uint8_t *p, uint32_t len);

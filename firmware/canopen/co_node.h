@@ -31,8 +31,8 @@
 #include "co_od.h"
 #include "gen/haac_od.h"
 
-#define CO_RPDO_COUNT 4u
-#define CO_TPDO_COUNT 4u
+#define CO_RPDO_COUNT HAAC_OD_RPDO_COUNT /* the dictionary's 0x1400.. and 0x1800.. objects */
+#define CO_TPDO_COUNT HAAC_OD_TPDO_COUNT
 #define CO_HB_CONSUMERS 2u
 #define CO_PDO_MAX_MAPPED 8u
 #define CO_SDO_TIMEOUT_US 1000000u

@@ -268,7 +268,7 @@ static void test_od_table_sorted_and_findable(void **state)
     for (i = 0; i < haac_od.count; i++) {
         const co_od_entry_t *e = &haac_od.entries[i];
         assert_ptr_equal(co_od_find(&haac_od, e->index, e->sub, NULL), e);
-        assert_true(e->size >= 1 && e->size <= CO_OD_MAX_SIZE);
+        assert_true((e->size >= 1 && e->size <= CO_OD_MAX_SIZE) || (e->type == CO_DOMAIN && e->size == 0));
         if (e->loc == CO_LOC_RAM) {
             assert_true((uint32_t)e->offset + co_od_storage_size(e) <= haac_od.ram_size);
         }
@@ -300,7 +300,7 @@ static void test_od_limits_and_access(void **state)
     uint32_t v;
     (void)state;
     assert_int_equal(sdo_write(0x2000, 0, 0, 1), CO_ABORT_VALUE_LOW);
-    assert_int_equal(sdo_write(0x2000, 0, 128, 1), CO_ABORT_VALUE_HIGH);
+    /* 128..254 pass the table's limits (1..255) and are the drive's to refuse (test_drive_canopen.c) */
     assert_int_equal(sdo_write(0x2000, 0, 42, 1), 0);
     assert_int_equal(node.ram.node_id, 42);
     assert_int_equal(sdo_write(0x1000, 0, 1, 4), CO_ABORT_READ_ONLY);

@@ -68,7 +68,8 @@ static void usage(FILE *f)
             "  --sensor-frozen N    identical moving sets in a row -> fault, 0 off [20]\n"
             "  --watchdog-ms MS     process watchdog                             [1000]\n"
             "  --protocol NAME      dbc | canopen                     [the stored one, else dbc]\n"
-            "  --node-id N          node-ID: 1..127 (CANopen), 1..5 (DBC) [the stored one, else 1]\n"
+            "  --node-id N          node-ID: 1..127 (CANopen), 1..5 (DBC); lss: none, the CANopen\n"
+            "                       node waits for LSS (CiA 305) to give it one [the stored one, else 1]\n"
             "  --store FILE         stored parameters (created if missing)       [none]\n"
             "  --serial N           serial number, object 0x1018 sub 4           [0]\n"
             "  -v, --verbose        log state changes;  -q, --quiet  no banner\n"
@@ -214,8 +215,10 @@ static int parse_args(int argc, char **argv, options_t *o)
             }
             break;
         case 'N':
-            if (parse_u32(optarg, 1u, 127u, &o->node_id) != 0) {
-                fprintf(stderr, "haac-drive: --node-id: expected 1..127, got '%s'\n", optarg);
+            if (strcmp(optarg, "lss") == 0) {
+                o->node_id = CO_NODE_ID_UNCONFIGURED;
+            } else if (parse_u32(optarg, 1u, 127u, &o->node_id) != 0) {
+                fprintf(stderr, "haac-drive: --node-id: expected 1..127 or lss, got '%s'\n", optarg);
                 return -1;
             }
             break;
@@ -362,8 +365,10 @@ int main(int argc, char **argv)
                 (const char *[]){"haac", "pdac", "smac"}[o.kind], (const char *[]){"paper", "production"}[o.preset],
                 o.numeric, (unsigned)o.rate_hz, o.sync ? "sensor" : "tick", state_names[drive.state],
                 err != HAAC_OK ? ": configuration rejected, " : "", err != HAAC_OK ? haac_err_name(err) : "");
-        fprintf(stderr, "haac-drive: protocol %s, node-ID %u, parameters: %s\n",
+        fprintf(stderr, "haac-drive: protocol %s, node-ID %u%s, bit rate %u kbit/s (stored; vcan has none), parameters: %s\n",
                 drive.protocol == DRIVE_PROTOCOL_CANOPEN ? "canopen" : "dbc", (unsigned)drive.co.node.node_id,
+                drive.co.node.node_id == CO_NODE_ID_UNCONFIGURED ? " (none: LSS only)" : "",
+                (unsigned)drive.co.node.ram.bit_rate_kbit,
                 (const char *[]){"defaults (nothing stored)", "copy A", "copy B", "defaults (bad CRC)",
                                  "defaults (unknown format version)", "defaults (restored)",
                                  "defaults (a stored value was refused; communication set loaded)"}[drive.store.source]);

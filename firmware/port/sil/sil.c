@@ -61,7 +61,7 @@ int sil_init_node(sil_t *s, const char *numeric, int protocol, int node_id, cons
 {
     const ctrl_backend_t *be = ctrl_backend_find(numeric);
 
-    if (s == NULL || be == NULL || protocol < 0 || protocol > 2 || node_id < 0 || node_id > 127 ||
+    if (s == NULL || be == NULL || protocol < 0 || protocol > 2 || node_id < 0 || (node_id > 127 && node_id != 255) ||
         (store != NULL && strlen(store) >= sizeof s->store)) {
         return HAAC_EINVAL;
     }
@@ -78,6 +78,15 @@ int sil_init_node(sil_t *s, const char *numeric, int protocol, int node_id, cons
     if (store != NULL) {
         memcpy(s->store, store, strlen(store) + 1u);
     }
+    return sil_power_cycle(s);
+}
+
+int sil_set_serial(sil_t *s, uint32_t serial)
+{
+    if (s == NULL) {
+        return HAAC_EINVAL;
+    }
+    s->cfg.serial = serial;
     return sil_power_cycle(s);
 }
 

@@ -38,6 +38,10 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
 int sil_init_node(sil_t *s, const char *numeric, int protocol, int node_id, const char *store,
                   uint32_t period_us, uint32_t comm_timeout_periods);
 
+/* The serial number (0x1018 sub 4, the LSS address's last part) of the
+ * drive, in force from a power cycle that it does at once. Returns as sil_init. */
+int sil_set_serial(sil_t *s, uint32_t serial);
+
 /* Power off and on: drive_init again with the configuration and the store of
  * the last init (whatever was stored since is loaded). Returns as sil_init. */
 int sil_power_cycle(sil_t *s);

@@ -21,7 +21,7 @@ static const haac_od_rom_t rom = {
 static const co_od_limit_t limits[] = {
     {0, 0}, /* 0: no limit */
     {0LL, 8LL},
-    {1LL, 127LL},
+    {1LL, 255LL},
     {0LL, 1LL},
     {0LL, 0LL},
     {1LL, 1000000LL},
@@ -188,6 +188,8 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x2004u, 0x04u, 0x07u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, drive_status.steps)}, /* Control steps */
     {0x2004u, 0x05u, 0x07u, CO_F_READ, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, drive_status.sensor_late)}, /* Cycles without a sensor set */
     {0x2004u, 0x06u, 0x07u, CO_F_READ, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, drive_status.sync_lost)}, /* Lost SYNC cycles */
+    {0x2005u, 0x00u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, bit_rate_kbit)}, /* CAN bit rate */
+    {0x2006u, 0x00u, 0x0Fu, CO_F_READ | CO_F_WRITE, CO_LOC_APP, 0u, 0u, 0u}, /* Parameter record */
     {0x2010u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 4u}, /* Highest sub-index supported */
     {0x2010u, 0x01u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 1u, 0u, 0u}, /* Controller kind */
     {0x2010u, 0x02u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Model */
@@ -377,6 +379,7 @@ void haac_od_defaults(haac_od_ram_t *ram, uint8_t node_id, unsigned areas)
     if ((areas & HAAC_OD_AREA_APP) != 0u) {
         memset((uint8_t *)ram + offsetof(haac_od_ram_t, node_id), 0, sizeof *ram - offsetof(haac_od_ram_t, node_id));
         ram->node_id = (uint8_t)(node_id);
+        ram->bit_rate_kbit = 1000u;
         ram->supervision.comm_timeout_periods = 10u;
         ram->supervision.sensor_jump_q16 = 6554u;
         ram->supervision.sensor_frozen_sets = 20u;

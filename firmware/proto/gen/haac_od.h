@@ -14,12 +14,17 @@
 #error "haac_od.toml is made for 2 joints and 4 parameters (device.joints, params)"
 #endif
 
-#define HAAC_OD_ENTRY_COUNT 287u
-#define HAAC_OD_STORED_COUNT 178u
+#define HAAC_OD_ENTRY_COUNT 289u
+#define HAAC_OD_STORED_COUNT 179u
 #define HAAC_OD_STORE_FORMAT 1u
 #define HAAC_OD_VENDOR_ID 0x00000000u
 #define HAAC_OD_PRODUCT_CODE 0x48414143u
 #define HAAC_OD_REVISION 0x00010000u
+/* the bit rates (kbit/s) the drive takes (LSS, 0x2005): [DeviceInfo] BaudRate_* of the EDS */
+#define HAAC_OD_BIT_RATES_KBIT {1000u, 500u, 250u, 125u}
+#define HAAC_OD_BIT_RATE_COUNT 4u
+#define HAAC_OD_RPDO_COUNT 4u
+#define HAAC_OD_TPDO_COUNT 4u
 
 /* object indices */
 #define HAAC_OD_DEVICE_TYPE 0x1000u /* VAR */
@@ -59,6 +64,8 @@
 #define HAAC_OD_PARAM_SOURCE 0x2002u /* VAR */
 #define HAAC_OD_LABEL 0x2003u /* VAR */
 #define HAAC_OD_DRIVE_STATUS 0x2004u /* RECORD */
+#define HAAC_OD_BIT_RATE_KBIT 0x2005u /* VAR */
+#define HAAC_OD_PARAM_RECORD 0x2006u /* VAR */
 #define HAAC_OD_CONTROLLER 0x2010u /* RECORD */
 #define HAAC_OD_REFERENCE_SOURCE 0x2011u /* VAR */
 #define HAAC_OD_SUPERVISION 0x2020u /* RECORD */
@@ -202,6 +209,7 @@ typedef struct {
     haac_od_tpdo_map_t tpdo_map[4];
     uint8_t node_id;
     uint8_t protocol;
+    uint16_t bit_rate_kbit;
     uint8_t param_source;
     char label[24];
     haac_od_drive_status_t drive_status;

@@ -43,6 +43,7 @@ def library() -> ctypes.CDLL:
         lib.sil_init_node.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int, ctypes.c_char_p,
                                       ctypes.c_uint32, ctypes.c_uint32]
         lib.sil_power_cycle.argtypes = [ctypes.c_void_p]
+        lib.sil_set_serial.argtypes = [ctypes.c_void_p, ctypes.c_uint32]
         lib.sil_close.argtypes = [ctypes.c_void_p]
         lib.sil_rx.argtypes = [ctypes.c_void_p, ctypes.c_uint32, ctypes.c_uint32, ctypes.c_char_p]
         lib.sil_tick.argtypes = [ctypes.c_void_p]
@@ -100,14 +101,16 @@ class SilDrive:
         preset of HAAC on the arm, sensor sync (kind, preset, model and sync are then not used).
         None (the default): the DBC protocol with the arguments above, no store.
     node_id : int, default 0
-        The node-ID (0: the stored one, else 1).
+        The node-ID (0: the stored one, else 1; 255: none, an LSS-only CANopen node).
     store : str or Path, optional
         The file of the stored parameters (created if missing), kept open until ``close``.
+    serial : int, default 0
+        The serial number (0x1018 sub 4: the last part of the LSS address).
     """
 
     def __init__(self, numeric: str = "f32", kind: int = 0, preset: int = 0, model: int = 0, sync: int = SYNC_SENSOR,
                  period_us: int = 1250, comm_timeout_periods: int = 10, protocol: str | None = None,
-                 node_id: int = 0, store: str | Path | None = None) -> None:
+                 node_id: int = 0, store: str | Path | None = None, serial: int = 0) -> None:
         self.lib = library()
         self.mem = ctypes.create_string_buffer(self.lib.sil_size() + 16)
         addr = ctypes.addressof(self.mem)
@@ -123,6 +126,8 @@ class SilDrive:
                                          comm_timeout_periods)
             if err == -6:  # HAAC_EIO: the store file
                 raise HaacError(f"SIL drive: cannot open the store {store}")
+            if serial:
+                err = self.lib.sil_set_serial(self.ptr, serial)
         if err != 0 and protocol is None:
             raise HaacError(f"SIL drive did not boot (error {err})")
         self.boot_error = int(err)

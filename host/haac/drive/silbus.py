@@ -125,7 +125,7 @@ class SilNode:
     protocol : {"canopen", "dbc", "stored"}, default "canopen"
         As the Linux drive's ``--protocol`` ("stored": the stored one, else DBC).
     node_id : int, default 0
-        As ``--node-id`` (0: the stored one, else 1).
+        As ``--node-id`` (0: the stored one, else 1; 255 as ``--node-id lss``: none, LSS-only).
     store : str or Path, optional
         As ``--store``: the file of the stored parameters (created if missing).
     numeric : {"float", "fixed"}, default "float"
@@ -134,15 +134,18 @@ class SilNode:
         The control rate at boot (the timer's period).
     comm_timeout_periods : int, default 10
         Watchdog: periods without a sensor set before FAULT(CommTimeout).
+    serial : int, default 0
+        As ``--serial``: 0x1018 sub 4, the last part of the LSS address.
     """
 
     def __init__(self, bus: can.BusABC, protocol: str = "canopen", node_id: int = 0, store: Any = None,
-                 numeric: str = "float", rate_hz: float = 800.0, comm_timeout_periods: int = 10) -> None:
+                 numeric: str = "float", rate_hz: float = 800.0, comm_timeout_periods: int = 10,
+                 serial: int = 0) -> None:
         self.bus = bus
         self.period_s = round(1e6 / rate_hz) * 1e-6
         self.drive = SilDrive(NUMERIC_ID[numeric], period_us=int(round(1e6 / rate_hz)),
                               comm_timeout_periods=comm_timeout_periods, protocol=protocol, node_id=node_id,
-                              store=store)
+                              store=store, serial=serial)
         self.ticks = 0
         self._lock = threading.Lock()
         self._stop = threading.Event()

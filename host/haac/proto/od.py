@@ -41,10 +41,16 @@ TYPES = {
     "OCTET_STRING": (0x0A, 0, "uint8_t"),
     "INTEGER24": (0x10, 3, "int32_t"),
     "UNSIGNED24": (0x16, 3, "uint32_t"),
+    "DOMAIN": (0x0F, 0, "uint8_t"),     # streamed through the application (co_node_domain)
 }
 SIGNED = {"INTEGER8", "INTEGER16", "INTEGER24", "INTEGER32"}
 STRINGS = {"VISIBLE_STRING", "OCTET_STRING"}
 ACCESS = ("const", "ro", "wo", "rw")
+# the node-ID, the protocol and the bit rate: stored with the communication set, kept by a restore,
+# loaded from a record of another parameter table, written by LSS store configuration
+LSS_OBJECTS = (0x2000, 0x2001, 0x2005)
+# bit rates (kbit/s) of CiA 305's table, in its order, and the EDS's [DeviceInfo] keys
+LSS_BIT_RATES = (1000, 800, 500, 250, 125, 50, 20, 10)
 
 
 class OdError(ValueError):
@@ -193,6 +199,9 @@ def _entry(index: int, sub: int, spec: dict[str, Any], defaults: dict[str, Any],
     if access != "const" and loc == "rom":
         raise OdError(f"{where}: only const objects live in ROM")
     size = TYPES[t][1]
+    if t == "DOMAIN" and (loc != "app" or s.get("pdo") or s.get("store") or "default" in s):
+        raise OdError(f"{where}: a DOMAIN lives in the application (loc app), is neither mapped, stored nor "
+                      "given a default")
     if t in STRINGS:
         size = s.get("size") or (len(str(s.get("value", "")).encode()) if access == "const" else 0)
         if not 1 <= size <= 64:
@@ -210,8 +219,8 @@ def _entry(index: int, sub: int, spec: dict[str, Any], defaults: dict[str, Any],
         raise OdError(f"{where}: store must be comm or app")
     if e.store and access != "rw":
         raise OdError(f"{where}: only read-write objects are stored")
-    if e.store == "comm" and not 0x1000 <= index <= 0x1FFF and index not in (0x2000, 0x2001):
-        raise OdError(f"{where}: communication parameters are 0x1000-0x1FFF (and the node-ID, protocol)")
+    if e.store == "comm" and not 0x1000 <= index <= 0x1FFF and index not in LSS_OBJECTS:
+        raise OdError(f"{where}: communication parameters are 0x1000-0x1FFF (and the node-ID, protocol, bit rate)")
     if access == "const":
         v = s.get("value")
         if isinstance(v, str) and v.startswith("device."):
@@ -448,6 +457,31 @@ def _c_default(e: Entry) -> str:
     return f"0x{v:X}u" if v >= 0x10000 else f"{v}u"
 
 
+def bit_rates(od: Dictionary) -> list[int]:
+    """The bit rates (kbit/s) of ``[device] baud_rates_kbit``, fastest first; each one of CiA 305's table."""
+    rates = sorted(set(od.device["baud_rates_kbit"]), reverse=True)
+    bad = [r for r in rates if r not in LSS_BIT_RATES]
+    if bad or not rates:
+        raise OdError(f"device.baud_rates_kbit: {bad or 'none'} (CiA 305's rates: {LSS_BIT_RATES})")
+    return rates
+
+
+def pdo_counts(od: Dictionary) -> tuple[int, int]:
+    """(RPDOs, TPDOs): the communication parameter objects 0x1400-0x15FF and 0x1800-0x19FF, each with its
+    mapping object; checked against ``[device] nr_of_rx_pdo, nr_of_tx_pdo``."""
+    idx = {o.index for o in od.objects}
+    rx = [i for i in idx if 0x1400 <= i <= 0x15FF]
+    tx = [i for i in idx if 0x1800 <= i <= 0x19FF]
+    for comm in rx + tx:
+        if comm + 0x200 not in idx:
+            raise OdError(f"object 0x{comm:04X}: a PDO communication parameter without its mapping 0x{comm + 0x200:04X}")
+    counts = (len(rx), len(tx))
+    if counts != (od.device["nr_of_rx_pdo"], od.device["nr_of_tx_pdo"]):
+        raise OdError(f"device.nr_of_rx_pdo, nr_of_tx_pdo {od.device['nr_of_rx_pdo'], od.device['nr_of_tx_pdo']} "
+                      f"differ from the dictionary's PDOs {counts}")
+    return counts
+
+
 def render_c(od: Dictionary) -> tuple[str, str]:
     """firmware/proto/gen/haac_od.h and haac_od.c: (header, source)."""
     entries = od.entries
@@ -471,7 +505,12 @@ def render_c(od: Dictionary) -> tuple[str, str]:
          f"#define HAAC_OD_STORE_FORMAT {int(od.store.get('format_version', 1))}u",
          f"#define HAAC_OD_VENDOR_ID 0x{od.device['vendor_number']:08X}u",
          f"#define HAAC_OD_PRODUCT_CODE 0x{od.device['product_number']:08X}u",
-         f"#define HAAC_OD_REVISION 0x{od.device['revision_number']:08X}u", "",
+         f"#define HAAC_OD_REVISION 0x{od.device['revision_number']:08X}u",
+         "/* the bit rates (kbit/s) the drive takes (LSS, 0x2005): [DeviceInfo] BaudRate_* of the EDS */",
+         f"#define HAAC_OD_BIT_RATES_KBIT {{{', '.join(f'{r}u' for r in bit_rates(od))}}}",
+         f"#define HAAC_OD_BIT_RATE_COUNT {len(bit_rates(od))}u",
+         f"#define HAAC_OD_RPDO_COUNT {pdo_counts(od)[0]}u",
+         f"#define HAAC_OD_TPDO_COUNT {pdo_counts(od)[1]}u", "",
          "/* object indices */"]
     for o in od.objects:
         h.append(f"#define {_macro(o)} 0x{o.index:04X}u /* {o.kind.upper()} */")
@@ -573,17 +612,19 @@ def render_eds(od: Dictionary) -> str:
          "[DeviceInfo]", f"VendorName={d['vendor_name']}", f"VendorNumber=0x{d['vendor_number']:08X}",
          f"ProductName={d['product_name']}", f"ProductNumber=0x{d['product_number']:08X}",
          f"RevisionNumber=0x{d['revision_number']:08X}", f"OrderCode={d['order_code']}"]
-    for rate in (10, 20, 50, 125, 250, 500, 800, 1000):
-        L.append(f"BaudRate_{rate}={1 if rate in d['baud_rates_kbit'] else 0}")
+    for rate in sorted(LSS_BIT_RATES):
+        L.append(f"BaudRate_{rate}={1 if rate in bit_rates(od) else 0}")
     L += ["SimpleBootUpMaster=0", "SimpleBootUpSlave=1", "Granularity=8", "DynamicChannelsSupported=0",
-          "GroupMessaging=0", f"NrOfRXPDO={d['nr_of_rx_pdo']}", f"NrOfTXPDO={d['nr_of_tx_pdo']}",
-          "LSS_Supported=0", "", "[DummyUsage]"]
+          "GroupMessaging=0", f"NrOfRXPDO={pdo_counts(od)[0]}", f"NrOfTXPDO={pdo_counts(od)[1]}",
+          f"LSS_Supported={1 if d.get('lss') else 0}", "", "[DummyUsage]"]
     for t in range(1, 8):
         L.append(f"Dummy{t:04X}=0")
-    L += ["", "[Comments]", "Lines=3",
+    L += ["", "[Comments]", "Lines=4",
           "Line1=Position unit 2^-16 rad, velocity unit 2^-16 rad/s, torque 0x6071/0x6077 per mille of 0x6076.",
           "Line2=Axis 2 at +0x800; one state machine (0x6040/0x6041) for both axes: HAAC couples the joints.",
-          "Line3=docs/canopen.md describes the state map, the PDO set and the choices.", ""]
+          "Line3=SDO server: expedited, segmented and block transfer (CRC), both directions; LSS slave with "
+          "fastscan; a bit rate set by LSS or 0x2005 applies at the next reset.",
+          "Line4=docs/canopen.md describes the state map, the PDO set and the choices.", ""]
     for title, objs in (("MandatoryObjects", mandatory), ("OptionalObjects", optional),
                         ("ManufacturerObjects", manufacturer)):
         L += [f"[{title}]", f"SupportedObjects={len(objs)}"]
@@ -603,6 +644,8 @@ def render_eds(od: Dictionary) -> str:
 
 def _eds_var(e: Entry, name: str) -> list[str]:
     out = [f"ParameterName={name}", "ObjectType=0x7", f"DataType=0x{e.code:04X}", f"AccessType={_eds_access(e)}"]
+    if e.type == "DOMAIN":
+        return [*out, "PDOMapping=0"]  # a DOMAIN has no default value (CiA 306)
     if e.access == "const" or e.loc == "inline":
         out.append(f"DefaultValue={_eds_value(e, e.value)}")
     elif e.default is not None:
