@@ -39,8 +39,9 @@
 #define PORT_CAN_DRAIN_MAX 16u /* frames per tick: bounds the tick ISR */
 
 /* No acceptance filter until the drive chose its node and protocol
- * (follow_node): the bus is up for the boot report, nothing is received. */
-static const port_can_config_t port_can_cfg = {1000000u, 0u, {{0u, 0u}}};
+ * (follow_node): the bus is up for the boot report, nothing is received.
+ * The bit rate: the stored 0x2005 (can_bit_rate), else 1 Mbit/s. */
+static port_can_config_t port_can_cfg = {1000000u, 0u, {{0u, 0u}}};
 HAAC_STATIC_ASSERT(HAAC_CAN_SENSOR_J2_FRAME_ID == (HAAC_CAN_SENSOR_J1_FRAME_ID | 1u), sensor_pair);
 HAAC_STATIC_ASSERT((HAAC_CAN_PARAM_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
                        (HAAC_CAN_TRAJ_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
@@ -147,6 +148,25 @@ static void follow_node(void)
     console_puts(protocol == DRIVE_PROTOCOL_CANOPEN ? ", CANopen: " : ", DBC: ");
     console_put_err(err);
     console_puts("\n");
+}
+
+/* The bit rate stored in 0x2005 (set by SDO or LSS, in force from this
+ * reset on) if it is one the drive takes, else 1 Mbit/s: the CAN controller
+ * starts before the drive (its boot-up goes out at that rate). */
+static void can_bit_rate(void)
+{
+#if HAAC_CANOPEN
+    store_t st;
+    uint8_t buf[CO_OD_MAX_SIZE];
+    uint8_t len = 0u;
+
+    memset(&st, 0, sizeof st);
+    if (store_scan(&st, &port_nvm) == HAAC_OK && st.valid &&
+        store_find(&st, &port_nvm, HAAC_OD_BIT_RATE_KBIT, 0u, buf, &len) && len == 2u &&
+        drive_canopen_bit_rate_ok(co_get_u16(buf))) {
+        port_can_cfg.bitrate_bps = 1000u * co_get_u16(buf);
+    }
+#endif
 }
 
 static haac_err_t app_start(void)
@@ -270,6 +290,9 @@ static void report_can(const port_clocks_t *clk, haac_err_t err)
     port_can_timing(&port_can, &t);
     console_puts("can: ");
     console_put_err(err);
+    console_puts(", ");
+    console_put_u32(port_can_cfg.bitrate_bps / 1000u);
+    console_puts(" kbit/s");
     if (t.tolerance_ppm != 0u) {
         console_puts(", ");
         console_put_u32(1u + t.bs1 + t.bs2);
@@ -402,6 +425,7 @@ int main(void)
     report_boot(&clk, rst);
 
     (void)port_wdg_init(&port_wdg, &clk);
+    can_bit_rate();
     err = port_can_init(&port_can, &clk, &port_can_cfg);
     report_can(&clk, err);
     (void)port_accel_init(&port_accel, &clk);
