@@ -12,12 +12,52 @@ from pathlib import Path
 
 OD_C = Path(__file__).resolve().parents[2] / "firmware" / "proto" / "gen" / "haac_od.c"
 
-OP_FRAME, OP_TICKS, OP_WRITE, OP_READ, OP_SEG, OP_NMT, OP_SYNC = range(7)
+OP_FRAME, OP_TICKS, OP_WRITE, OP_READ, OP_SEG, OP_NMT, OP_SYNC, OP_LSS, OP_BLKDN, OP_BLKUP = range(10)
 NODE = 5
 
 
-def header(node=NODE, operational=False):
-    return bytes([(node - 1) % 127, 1 if operational else 0])
+DOMAIN = 0xFFFF  # OP_BLKDN/OP_BLKUP's selector of the DOMAIN 0x2006 (the harness's buffer)
+LSS_CS = [0x04, 0x11, 0x13, 0x15, 0x17, 0x40, 0x41, 0x42, 0x43, 0x46, 0x47, 0x48, 0x49, 0x4A, 0x4B, 0x4C, 0x51,
+          0x5A, 0x5B, 0x5C, 0x5D, 0x5E]  # the harness's LSS command selectors, in its order
+# the LSS address the harness's node has: vendor, product, revision from the dictionary, serial 0
+ADDRESS = (0x00000000, 0x48414143, 0x00010000, 0x00000000)
+
+
+def header(node=NODE, operational=False, lss_only=False, store_fails=False, domain_len=0):
+    """Byte 0 the node-ID, byte 1 the flags and the DOMAIN's length (a multiple of 13, < 416)."""
+    assert domain_len % 13 == 0 and domain_len // 13 < 32
+    flags = (1 if operational else 0) | (2 if lss_only else 0) | (4 if store_fails else 0) | (domain_len // 13) << 3
+    return bytes([(node - 1) % 127, flags])
+
+
+def lss(cs, data=b""):
+    """An LSS request (0x7E5, 8 bytes): the command specifier cs and up to 7 data bytes."""
+    return bytes([OP_LSS, LSS_CS.index(cs), 0]) + (bytes(data) + bytes(7))[:7]
+
+
+def fastscan(address=ADDRESS):
+    """The master's side of CiA 305 fastscan for one node of this address (as canopen's
+    LssMaster.fast_scan sends it: the bits found so far, each bit from 31 down, then the
+    part confirmed and the next part named)."""
+    out = lss(0x51, struct.pack("<IBBB", 0, 0x80, 0, 0))
+    for sub, part in enumerate(address):
+        for bit in range(31, -1, -1):
+            out += lss(0x51, struct.pack("<IBBB", part & (0xFFFFFFFF << (bit + 1)) & 0xFFFFFFFF, bit, sub, sub))
+        out += lss(0x51, struct.pack("<IBBB", part, 0, sub, (sub + 1) & 3))
+    return out
+
+
+def block_download(sel, payload, crc=True, size=True, bad_crc=False, skip=False, bad_unused=False):
+    """OP_BLKDN of payload (< 256 bytes) into the entry at table position sel."""
+    flags = (1 if crc else 0) | (2 if size else 0) | (4 if bad_crc else 0) | (8 if skip else 0) \
+        | (16 if bad_unused else 0)
+    return bytes([OP_BLKDN]) + struct.pack("<H", sel) + bytes([len(payload), flags]) + payload
+
+
+def block_upload(sel, blksize, crc=True, pst=False, low_ack=False):
+    """OP_BLKUP of the entry at table position sel (every block of blksize segments)."""
+    flags = (1 if crc else 0) | (2 if pst else 0) | (4 if low_ack else 0)
+    return bytes([OP_BLKUP]) + struct.pack("<H", sel) + bytes([blksize, flags])
 
 
 def frame(sel, dlc, data=b"", raw_id=None):
@@ -143,6 +183,41 @@ SEEDS = {
     "tpdo-params": header() + sdo_write(0x1800, 1, 0x80000185, 4) + sdo_write(0x1800, 3, 50, 2)
     + sdo_write(0x1800, 5, 5, 2) + sdo_write(0x1800, 6, 3, 1) + sdo_write(0x1800, 1, 0x185, 4)
     + sdo_write(0x1015, 0, 20, 2) + sdo_write(0x1003, 0, 0, 1) + nmt(0) + ticks(30),
+    # LSS: three identify requests, fastscan of the LSS-only node, its node-ID, store, back to
+    # waiting (reset communication: boot-up on 7); then SDO to it
+    "lss-fastscan": header(lss_only=True) + lss(0x4C) + sdo_write(0x1017, 0, 100, 2) + ticks(10) + fastscan()
+    + lss(0x11, b"\x07") + lss(0x13, b"\x00\x02") + lss(0x17) + lss(0x04, b"\x00") + ticks(4)
+    + bytes([OP_READ]) + struct.pack("<H", entry(0x1018, 4)) + bytes([0]) + lss(0x4C),
+    # LSS on a configured node: requests out of state (configure in waiting), selective switch by the
+    # address (and by a wrong one), inquire all, bit timing taken (500), refused (800, table 1),
+    # activate, node-IDs 0, 128 and 0xFF, a store that fails, identify remote slave by ranges
+    "lss-configure": header(store_fails=True) + lss(0x11, b"\x09") + lss(0x5E)
+    + lss(0x40, struct.pack("<I", ADDRESS[0])) + lss(0x41, struct.pack("<I", ADDRESS[1]))
+    + lss(0x42, struct.pack("<I", ADDRESS[2])) + lss(0x43, struct.pack("<I", 1))
+    + lss(0x40, struct.pack("<I", ADDRESS[0])) + lss(0x41, struct.pack("<I", ADDRESS[1]))
+    + lss(0x42, struct.pack("<I", ADDRESS[2])) + lss(0x43, struct.pack("<I", ADDRESS[3]))
+    + lss(0x5A) + lss(0x5B) + lss(0x5C) + lss(0x5D) + lss(0x5E) + lss(0x13, b"\x00\x02") + lss(0x13, b"\x00\x01")
+    + lss(0x13, b"\x01\x00") + lss(0x15, b"\x64\x00") + lss(0x11, b"\x00") + lss(0x11, b"\x80")
+    + lss(0x11, b"\xff") + lss(0x17) + lss(0x11, b"\x05") + lss(0x04, b"\x00")
+    + lss(0x46, struct.pack("<I", ADDRESS[0])) + lss(0x47, struct.pack("<I", ADDRESS[1]))
+    + lss(0x48, struct.pack("<I", 0)) + lss(0x49, struct.pack("<I", 0xFFFFFFFF)) + lss(0x4A, struct.pack("<I", 0))
+    + lss(0x4B, struct.pack("<I", 0xFFFFFFFF)) + lss(0x04, b"\x01") + lss(0x04, b"\x02") + lss(0x04, b"\x00"),
+    # SDO block download: the label (CRC, size), the DOMAIN (200 bytes over two blocks of the server's
+    # size, without a size), a sequence number skipped, a wrong CRC, a wrong unused-byte count, a
+    # value too long for its entry, a 4-byte value
+    "block-download": header(domain_len=13 * 4) + block_download(entry(0x2003, 0), b"shoulder joint, left")
+    + block_download(DOMAIN, bytes(range(200)), size=False) + block_download(DOMAIN, bytes(range(30)), skip=True)
+    + block_download(DOMAIN, bytes(range(40)), bad_crc=True) + block_download(DOMAIN, bytes(range(15)), bad_unused=True)
+    + block_download(entry(0x2003, 0), b"a label far too long for the entry", crc=False)
+    + block_download(entry(0x1017, 0), b"\x64\x00") + block_download(entry(0x1008, 0), b"read-only")
+    + ticks(64) * 17,
+    # SDO block upload: the DOMAIN (260 bytes; in blocks of 127, of 5 with one lower acknowledgement),
+    # the device name, a size of 0 and of 128 (refused), the protocol switch (a 4-byte object)
+    "block-upload": header(domain_len=13 * 20) + block_upload(DOMAIN, 127)
+    + block_upload(DOMAIN, 5, low_ack=True)
+    + block_upload(entry(0x1008, 0), 3, crc=False) + block_upload(entry(0x1008, 0), 0)
+    + block_upload(entry(0x1008, 0), 128) + block_upload(entry(0x1000, 0), 10, pst=True)
+    + block_upload(DOMAIN, 2) + ticks(64) * 17,
 }
 
 
