@@ -268,7 +268,7 @@ static void test_od_table_sorted_and_findable(void **state)
     for (i = 0; i < haac_od.count; i++) {
         const co_od_entry_t *e = &haac_od.entries[i];
         assert_ptr_equal(co_od_find(&haac_od, e->index, e->sub, NULL), e);
-        assert_true(e->size >= 1 && e->size <= CO_OD_MAX_SIZE);
+        assert_true((e->size >= 1 && e->size <= CO_OD_MAX_SIZE) || (e->type == CO_DOMAIN && e->size == 0));
         if (e->loc == CO_LOC_RAM) {
             assert_true((uint32_t)e->offset + co_od_storage_size(e) <= haac_od.ram_size);
         }
@@ -300,7 +300,7 @@ static void test_od_limits_and_access(void **state)
     uint32_t v;
     (void)state;
     assert_int_equal(sdo_write(0x2000, 0, 0, 1), CO_ABORT_VALUE_LOW);
-    assert_int_equal(sdo_write(0x2000, 0, 128, 1), CO_ABORT_VALUE_HIGH);
+    /* 128..254 pass the table's limits (1..255) and are the drive's to refuse (test_drive_canopen.c) */
     assert_int_equal(sdo_write(0x2000, 0, 42, 1), 0);
     assert_int_equal(node.ram.node_id, 42);
     assert_int_equal(sdo_write(0x1000, 0, 1, 4), CO_ABORT_READ_ONLY);
@@ -525,9 +525,10 @@ static void test_sdo_toggle_timeout_and_unknown_commands(void **state)
     seg[0] = 0x00;
     r = sdo_request(seg);
     assert_int_equal(sdo_abort_code(&r), CO_ABORT_COMMAND);
-    /* block upload: not implemented */
+    /* a block download of a constant: refused as any download of it
+     * (block transfer: tests/unit/test_canopen_block.c) */
     r = sdo_request(block);
-    assert_int_equal(sdo_abort_code(&r), CO_ABORT_COMMAND);
+    assert_int_equal(sdo_abort_code(&r), CO_ABORT_READ_ONLY);
     /* a transfer left alone times out after 1 s */
     r = sdo_request(init);
     clear_tx();
