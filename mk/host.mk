@@ -24,9 +24,12 @@ $(OUT)/core/%_q16.o: $(CORE_DIR)/%.c
 	@$(if $(Q),echo "  CC q16  $@")
 	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -DHAAC_NUM_FIXED=1 -c $< -o $@
 
-$(CORE_LIB): $(CORE_OBJ_NEUTRAL) $(CORE_OBJ_f32) $(CORE_OBJ_q16)
+# the archive holds both backends: each backend object must define only
+# names with its suffix (names.h), or one backend would link the other's
+$(CORE_LIB): $(CORE_OBJ_NEUTRAL) $(CORE_OBJ_f32) $(CORE_OBJ_q16) mk/check_backend_symbols.sh
 	@$(if $(Q),echo "  AR      $@")
-	$(Q)rm -f $@ && ar rcs $@ $^
+	$(Q)sh mk/check_backend_symbols.sh nm $(CORE_OBJ_f32) $(CORE_OBJ_q16)
+	$(Q)rm -f $@ && ar rcs $@ $(filter %.o,$^)
 
 # ---- drive application, protocol, ports ----
 # the host drive carries both protocols: the CANopen stack (mk/canopen.mk

@@ -3,8 +3,10 @@
 #   CORE_BACKEND  compiled once per numeric backend (f32, q16)
 CORE_DIR := firmware/core
 CORE_NEUTRAL := haac_err.c ctrl_params.c model_info.c traj_params.c ctrl_backend_find.c
-CORE_BACKEND := models.c model_arm2.c model_rig1.c ctrl_common.c ctrl_haac.c ctrl_pdac.c ctrl_smac.c \
-                traj.c ctrl_backend.c
+#   the laws' and the models' sources are the registry's (firmware/proto/haac_registry.toml,
+#   `make gen`: REGISTRY_LAW_SRC, REGISTRY_MODEL_SRC)
+include firmware/proto/gen/registry.mk
+CORE_BACKEND := models.c $(REGISTRY_MODEL_SRC) ctrl_common.c $(REGISTRY_LAW_SRC) traj.c ctrl_backend.c
 CORE_NUM_f32 := num_f32.c
 CORE_NUM_q16 := num_q16.c
 #   APP_SRC       the drive application (firmware/app), backend-neutral

@@ -138,9 +138,10 @@ $$($(1)_OUT)/mps2/%.o: $(MPS2_DIR)/%.c
 $(1)_CORE_ALL := $$(patsubst %.c,$$($(1)_OUT)/core/%.o,$(CORE_NEUTRAL)) \
                  $$(patsubst %.c,$$($(1)_OUT)/core/%_f32.o,$(CORE_BACKEND) $(CORE_NUM_f32)) \
                  $$(patsubst %.c,$$($(1)_OUT)/core/%_q16.o,$(CORE_BACKEND) $(CORE_NUM_q16))
-$$($(1)_OUT)/libhaac_core.a: $$($(1)_CORE_ALL)
+$$($(1)_OUT)/libhaac_core.a: $$($(1)_CORE_ALL) mk/check_backend_symbols.sh
 	@$$(if $$(Q),echo "  AR $(1)  $$@")
-	$$(Q)rm -f $$@ && $(TAR) rcs $$@ $$^
+	$$(Q)sh mk/check_backend_symbols.sh $(TCROSS)nm $$(filter %_f32.o %_q16.o,$$^)
+	$$(Q)rm -f $$@ && $(TAR) rcs $$@ $$(filter %.o,$$^)
 
 # the application and protocol objects as an archive: a test pulls only
 # the members it uses (test_sampler: sampler.o)

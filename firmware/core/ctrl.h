@@ -91,9 +91,9 @@ haac_err_t ctrl_state_init(const ctrl_cfg_t *cfg, ctrl_state_t *st);
 /* Dispatch on cfg->kind. */
 haac_err_t ctrl_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out);
 
-haac_err_t haac_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out);
-haac_err_t pdac_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out);
-haac_err_t smac_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *in, ctrl_out_t *out);
+/* The laws' steps, X_step of each [[law]] row of firmware/proto/haac_registry.toml
+ * (ctrl_X.c). */
+#include "gen/registry_laws.h"
 
 /* ---- shared pieces of the three laws (ctrl_common.c) ---- */
 

@@ -107,9 +107,7 @@ haac_err_t ctrl_step(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ctrl_in_t *i
         return ctrl_safe_output(out, HAAC_EINVAL);
     }
     switch (cfg->kind) {
-    case CTRL_HAAC: return haac_step(cfg, st, in, out);
-    case CTRL_PDAC: return pdac_step(cfg, st, in, out);
-    case CTRL_SMAC: return smac_step(cfg, st, in, out);
+#include "gen/registry_law_cases.inc"
     case CTRL_KIND_COUNT: break;
     }
     return ctrl_safe_output(out, HAAC_EINVAL);

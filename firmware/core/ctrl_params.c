@@ -26,6 +26,25 @@ static const param_desc_t param_table[] = {
 #define PARAM_TABLE_LEN (sizeof(param_table) / sizeof(param_table[0]))
 HAAC_STATIC_ASSERT(PARAM_TABLE_LEN == PARAM_ID_MAX, param_table_complete);
 
+/* A value a preset sets: every element of parameter id (or, with
+ * PRESET_NOMINAL, value x the model's p_nominal[element]), for the law, model
+ * and preset given (PRESET_ANY: every one). */
+typedef struct {
+    uint8_t law;    /* ctrl_kind_t or PRESET_ANY */
+    uint8_t model;  /* model_id_t or PRESET_ANY */
+    uint8_t preset; /* ctrl_preset_t or PRESET_ANY */
+    uint8_t id;     /* ctrl_param_id_t, | PRESET_NOMINAL */
+    float value;
+} preset_value_t;
+
+#define PRESET_ANY 0xFFu
+#define PRESET_NOMINAL 0x80u
+HAAC_STATIC_ASSERT(PARAM_ID_MAX < PRESET_NOMINAL, preset_id_fits);
+
+/* law_presets and preset_values, from firmware/proto/haac_registry.toml (`make gen`) */
+#include "gen/registry_presets.inc"
+#define PRESET_VALUES_LEN (sizeof(preset_values) / sizeof(preset_values[0]))
+
 static const param_desc_t *param_find(uint32_t id)
 {
     size_t i;
@@ -158,8 +177,8 @@ haac_err_t ctrl_params_preset(ctrl_params_t *p, ctrl_kind_t kind, model_id_t mod
     }
     memset(p, 0, sizeof *p);
     if (info == NULL || (unsigned)kind >= (unsigned)CTRL_KIND_COUNT ||
-        (unsigned)preset >= (unsigned)CTRL_PRESET_COUNT) {
-        return HAAC_EINVAL;
+        (unsigned)preset >= (unsigned)CTRL_PRESET_COUNT || (law_presets[kind] & (1u << preset)) == 0u) {
+        return HAAC_EINVAL; /* a law without this preset in the registry is refused */
     }
     p->kind = kind;
     p->model = model;
@@ -181,30 +200,24 @@ haac_err_t ctrl_params_preset(ctrl_params_t *p, ctrl_kind_t kind, model_id_t mod
      * literally as P-hat' = -Gamma^-1 Phi^T s, gain 1/5 (docs/interpretation.md C1) */
     for (i = 0; i < HAAC_MAX_PARAMS; i++) {
         float pn = info->p_nominal[i];
-        p->adapt_gain[i] = kind == CTRL_SMAC ? 0.0f : 0.2f;
-        p->p_hat0[i] = kind == CTRL_SMAC ? 0.95f * pn : 0.0f;
         p->p_min[i] = pn >= 0.0f ? 0.5f * pn : 2.0f * pn;
         p->p_max[i] = pn >= 0.0f ? 2.0f * pn : 0.5f * pn;
         /* p-bar_j read as the bound of the parameter error |p_j - p-hat_j| */
         p->smac_pbar[i] = 0.05f * (pn >= 0.0f ? pn : -pn);
     }
-
-    if (model == MODEL_RIG1) {
-        /* the section IV rig: a commissioned drive starts from the catalogue
-         * estimate, and its constant-speed ramps travel far (docs/rig.md) */
-        p->q_limit_rad = 30000.0f;
-        if (kind != CTRL_SMAC) {
-            for (i = 0; i < info->m; i++) {
-                p->p_hat0[i] = info->p_nominal[i];
-            }
+    /* the registry's values: the model's overrides, then the law's preset */
+    for (i = 0; i < PRESET_VALUES_LEN; i++) {
+        const preset_value_t *v = &preset_values[i];
+        const param_desc_t *d = param_find(v->id & ~PRESET_NOMINAL);
+        uint32_t k;
+        if (d == NULL || (v->law != PRESET_ANY && v->law != (unsigned)kind) ||
+            (v->model != PRESET_ANY && v->model != (unsigned)model) ||
+            (v->preset != PRESET_ANY && v->preset != (unsigned)preset)) {
+            continue;
         }
-    }
-    if (preset == CTRL_PRESET_PRODUCTION) {
-        p->features = kind == CTRL_HAAC ? CTRL_F_ALL : (CTRL_F_TORQUE_SAT | CTRL_F_PROJECTION);
-        if (kind != CTRL_SMAC) {
-            for (i = 0; i < info->m; i++) {
-                p->p_hat0[i] = info->p_nominal[i];
-            }
+        for (k = 0; k < param_count(d); k++) {
+            int nominal = (v->id & PRESET_NOMINAL) != 0u && d->dim == (uint8_t)DIM_PARAMS;
+            param_write(p, d, k, nominal ? v->value * info->p_nominal[k] : v->value);
         }
     }
     return HAAC_OK;

@@ -24,19 +24,8 @@
 #include "haac_err.h"
 #include "model_info.h"
 
-typedef enum {
-    CTRL_HAAC = 0, /* eqs. (4)-(9), (29): super-twisting + adaptive + feedback */
-    CTRL_PDAC = 1, /* case 1: PD + adaptive model compensation              */
-    CTRL_SMAC = 2, /* case 2: sliding mode + fixed model compensation       */
-    CTRL_KIND_COUNT = 3
-} ctrl_kind_t;
-
-typedef enum {
-    CTRL_PRESET_PAPER = 0,      /* the paper's cases, nothing added          */
-    CTRL_PRESET_PRODUCTION = 1, /* + saturation, anti-windup, projection,
-                                   semi-implicit super-twisting, kappa2 cap  */
-    CTRL_PRESET_COUNT = 2
-} ctrl_preset_t;
+/* ctrl_kind_t (the laws), ctrl_preset_t and model_id_t come from the registry,
+ * firmware/proto/haac_registry.toml (gen/registry.h, through model_info.h). */
 
 /* Feature flags: protections beyond the paper (all 0 in the paper preset). */
 #define CTRL_F_TORQUE_SAT (1u << 0)  /* clamp |tau_i| <= torque_max_nm[i]          */
@@ -63,9 +52,10 @@ typedef enum {
 #include "gen/ctrl_params_gen.h"
 
 /*
- * Fill p with a preset for (kind, model).
- * Returns HAAC_OK, or HAAC_EINVAL for an unknown kind, model or preset
- * (p is then left zeroed).
+ * Fill p with a preset for (kind, model): the table's defaults, the model's
+ * catalogue values, the model's overrides, then the law's preset
+ * (haac_registry.toml). Returns HAAC_OK, or HAAC_EINVAL for an unknown kind,
+ * model or preset, or a preset the law does not have (p is then left zeroed).
  */
 haac_err_t ctrl_params_preset(ctrl_params_t *p, ctrl_kind_t kind, model_id_t model,
                               ctrl_preset_t preset);

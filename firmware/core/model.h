@@ -7,7 +7,10 @@
  *     D(q) a + C(q, qdot) v + G(q) = Phi(q, qdot, v, a) P          (eq. 14)
  *
  * The controllers only see this interface, so a new mechanism (the section IV
- * test rig, model_rig1) plugs in without touching the control law.
+ * test rig, model_rig1) plugs in without touching the control law: a new
+ * model is its file (model_<x>.c, defining model_<name> over
+ * &model_info_table[MODEL_<NAME>]) and its row of
+ * firmware/proto/haac_registry.toml, then `make gen` (docs/design.md).
  * Matrices are row-major: d and c are n*n, phi is n*m, all of num_t.
  */
 #ifndef HAAC_MODEL_H
@@ -30,9 +33,9 @@ struct haac_model {
                       const num_t *a, num_t *phi);
 };
 
-extern const haac_model_t model_arm2;
-extern const haac_model_t model_arm2_printed;
-extern const haac_model_t model_rig1;
+/* The model objects: model_<name> of each [[model]] row of
+ * firmware/proto/haac_registry.toml, defined in its source file. */
+#include "gen/registry_models.h"
 
 /* The model with this id, or NULL for an unknown id. */
 const haac_model_t *model_by_id(model_id_t id);

@@ -7,14 +7,8 @@
 
 #include <stdint.h>
 #include "haac_config.h"
-
-/* Model identifiers, shared by the configuration and the host tools. */
-typedef enum {
-    MODEL_ARM2 = 0,         /* paper 2-link arm, gravity row with cos q1  */
-    MODEL_ARM2_PRINTED = 1, /* the same with the printed cos q2 (eq. 22)  */
-    MODEL_RIG1 = 2,         /* section IV single-joint test rig           */
-    MODEL_COUNT = 3
-} model_id_t;
+/* model_id_t (and ctrl_kind_t, ctrl_preset_t), from the registry */
+#include "gen/registry.h"
 
 /* What is known of a model without choosing a numeric backend. */
 typedef struct {
@@ -32,7 +26,8 @@ typedef struct {
     float torque_rated_nm[HAAC_MAX_JOINTS];
 } model_info_t;
 
-/* Backend-neutral catalogue, indexed by model_id_t (model_info.c). */
+/* Backend-neutral catalogue, indexed by model_id_t (model_info.c; the values
+ * are the [[model]] rows of firmware/proto/haac_registry.toml). */
 extern const model_info_t model_info_table[MODEL_COUNT];
 
 /* Catalogue entry for id, or NULL for an unknown id. */

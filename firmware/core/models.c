@@ -1,12 +1,14 @@
+/*
+ * models.c - the model objects by identifier (the registry's [[model]] rows,
+ * firmware/proto/haac_registry.toml: gen/registry_model_cases.inc).
+ */
 #include <stddef.h>
 #include "model.h"
 
 const haac_model_t *model_by_id(model_id_t id)
 {
     switch (id) {
-    case MODEL_ARM2: return &model_arm2;
-    case MODEL_ARM2_PRINTED: return &model_arm2_printed;
-    case MODEL_RIG1: return &model_rig1;
+#include "gen/registry_model_cases.inc"
     case MODEL_COUNT: break;
     }
     return NULL;

@@ -3,9 +3,13 @@
  *
  * The core is compiled once per numeric backend. Mapping each external name
  * to name_f32 or name_q16 here (the zlib Z_PREFIX technique) lets the sources
- * use plain names while both backends link into one program. A symbol that
- * is added to the core and not listed here shows up as a duplicate-symbol
- * link error in the Linux drive, which links both.
+ * use plain names while both backends link into one program. The laws' steps
+ * and the model objects are the registry's (gen/registry_names.h); any other
+ * external symbol of a backend source is listed here. The build checks that
+ * every backend object defines only names with its suffix
+ * (mk/check_backend_symbols.sh): a symbol missing here is a build error, not
+ * a silent link of one backend's definition into the other (an archive
+ * supplies the first definition it has).
  */
 #ifndef HAAC_NAMES_H
 #define HAAC_NAMES_H
@@ -30,10 +34,7 @@
 #define num_gain_make NUM_SUFFIX(num_gain_make)
 #define num_gain_to_float NUM_SUFFIX(num_gain_to_float)
 
-/* models */
-#define model_arm2 NUM_SUFFIX(model_arm2)
-#define model_arm2_printed NUM_SUFFIX(model_arm2_printed)
-#define model_rig1 NUM_SUFFIX(model_rig1)
+/* models (the model objects: the registry's, below) */
 #define model_by_id NUM_SUFFIX(model_by_id)
 
 /* trajectory */
@@ -49,11 +50,12 @@
 #define ctrl_errors NUM_SUFFIX(ctrl_errors)
 #define ctrl_saturate NUM_SUFFIX(ctrl_saturate)
 #define ctrl_adapt NUM_SUFFIX(ctrl_adapt)
-#define haac_step NUM_SUFFIX(haac_step)
-#define pdac_step NUM_SUFFIX(pdac_step)
-#define smac_step NUM_SUFFIX(smac_step)
 
 /* backend adapter */
 #define ctrl_backend NUM_SUFFIX(ctrl_backend)
+
+/* the laws' steps (X_step) and the model objects (model_X) of
+ * firmware/proto/haac_registry.toml */
+#include "gen/registry_names.h"
 
 #endif /* HAAC_NAMES_H */
