@@ -2,15 +2,12 @@
 # dictionary generated from firmware/proto/haac_od.toml. Included by the
 # top-level Makefile after mk/sources.mk.
 #
-#   make od        regenerate the dictionary's tables (firmware/proto/gen/
+#   make gen       (mk/proto.mk; `make od` is the same) regenerates, with
+#                  the rest, the dictionary's tables (firmware/proto/gen/
 #                  haac_od.{h,c}), the EDS (firmware/proto/haac_drive.eds) and
 #                  docs/canopen-od.md; tests/host/test_canopen_od.py checks
 #                  that the committed files are fresh
 # (the source lists are in mk/sources.mk, the library's name in mk/host.mk)
-
-.PHONY: od
-od:
-	$(Q)$(VENV_PY) -m haac.proto.od
 
 # ---- host build: the stack as a static library, its unit tests ----
 

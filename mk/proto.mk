@@ -1,35 +1,25 @@
-# The CAN message set: firmware/proto/haac.dbc is the source of truth.
-# `make proto` regenerates the C pack/unpack code from it with cantools
-# (integer raw values only: no floating point in the generated code);
-# tests/host/test_protocol.py fails when the committed files differ from a
-# fresh generation, and `make protocol-doc` rewrites docs/protocol.md.
-# The controller parameters are one table, firmware/proto/haac_params.toml:
-# `make params` writes firmware/proto/gen/ctrl_params_{gen.h,table.inc},
-# gen/ctrl_cfg_{fields,convert}.h and the DBC's ParamId lines; `make proto` runs it first, then everything the
-# DBC and the table feed (the C code, the CANopen dictionary, protocol.md);
-# tests/host/test_params.py fails when any of them is stale.
+# The generated sources. `make gen` runs every generator, in the order their
+# inputs need (host/haac/proto/gen.py says which and why): from
+#   firmware/proto/haac.dbc            the message set (the source of truth)
+#   firmware/proto/haac_params.toml    the controller parameters
+#   firmware/proto/haac_registry.toml  the control laws, their presets, the plant models
+#   firmware/proto/haac_telemetry.toml the telemetry frames
+#   firmware/proto/haac_od.toml        the CANopen dictionary
+# it writes firmware/proto/gen/ (the C, the build's law and model sources,
+# the stack hints), the DBC's ParamId and Controller lines, the EDS,
+# host/haac/proto/telemetry_table.py, docs/protocol.md and docs/canopen-od.md.
+# `make gen-check` writes nothing and fails naming every stale file;
+# tests/host/test_gen.py does the same. The older names (proto, params,
+# telemetry, od, protocol-doc) run all of it too, so that no step is left out.
 PROTO_DBC := firmware/proto/haac.dbc
 PROTO_GEN_DIR := firmware/proto/gen
 VENV_PY := .venv/bin/python
 
-.PHONY: proto params protocol-doc
-proto: params
-	$(Q)$(VENV_PY) -m haac.proto.gen_c $(PROTO_DBC) $(PROTO_GEN_DIR)
-	$(Q)$(VENV_PY) -m haac.proto.layout
-	$(Q)$(VENV_PY) -m haac.proto.od
-	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md
+.PHONY: gen gen-check proto params telemetry od protocol-doc
+gen:
+	$(Q)$(VENV_PY) -m haac.proto.gen
 
-params:
-	$(Q)$(VENV_PY) -m haac.proto.params
+gen-check:
+	$(Q)$(VENV_PY) -m haac.proto.gen --check
 
-protocol-doc:
-	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md
-
-# The telemetry table: firmware/proto/haac_telemetry.toml (frames, signal
-# sources, run.csv columns; layouts from the DBC). `make telemetry` writes the
-# drive's send list (firmware/proto/gen/haac_telem.{h,c}) and the host's
-# table (host/haac/proto/telemetry_table.py); tests/host/test_telemetry.py
-# fails when they are stale.
-.PHONY: telemetry
-telemetry:
-	$(Q)$(VENV_PY) -m haac.proto.telemetry
+proto params telemetry od protocol-doc: gen

@@ -14,7 +14,7 @@ CORE_NUM_q16 := num_q16.c
 APP_SRC := drive.c sampler.c
 #   APP_CANOPEN_SRC  the drive on CANopen and the parameter store (HAAC_CANOPEN=1)
 #   CANOPEN_SRC   the CiA 301 / 402 stack (firmware/canopen); CANOPEN_GEN_SRC its
-#                 dictionary, generated from firmware/proto/haac_od.toml (make od)
+#                 dictionary, generated from firmware/proto/haac_od.toml (make gen)
 APP_CANOPEN_SRC := drive_canopen.c store.c
 CANOPEN_DIR := firmware/canopen
 CANOPEN_SRC := co_od.c co_node.c co_nmt.c co_sdo.c co_pdo.c co_emcy.c co402.c

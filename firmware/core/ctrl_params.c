@@ -18,7 +18,7 @@ typedef struct {
     float dflt;       /* where every preset starts */
 } param_desc_t;
 
-/* Rows generated from firmware/proto/haac_params.toml (`make params`). */
+/* Rows generated from firmware/proto/haac_params.toml (`make gen`). */
 static const param_desc_t param_table[] = {
 #include "gen/ctrl_params_table.inc"
 };

@@ -3,7 +3,7 @@
  *
  * Every tunable of the three controllers is a row of one table,
  * firmware/proto/haac_params.toml (id, name, dimension, type, range,
- * default, unit): `make params` generates from it ctrl_param_id_t and
+ * default, unit): `make gen` generates from it ctrl_param_id_t and
  * ctrl_params_t (gen/ctrl_params_gen.h), the ranges and defaults of
  * ctrl_params.c and the DBC's ParamId tables; the host checks against the
  * same file. The presets

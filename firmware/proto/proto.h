@@ -1,6 +1,6 @@
 /*
  * proto.h - the drive protocol on top of the code generated from haac.dbc
- * (gen/haac_can.h, regenerated with `make proto`).
+ * (gen/haac_can.h, regenerated with `make gen`).
  *
  * Conventions shared by the application and the ports:
  *   - a frame is valid only with its exact DLC (the DBC length);

@@ -52,7 +52,7 @@
 #ifndef BENCH_STEPS
 #define BENCH_STEPS (BENCH_SECONDS * BENCH_RATE_HZ)
 #endif
-/* controllers measured: the first BENCH_KINDS of HAAC, PD-AC, SM-AC (the
+/* controllers measured: the first BENCH_KINDS of the registry's laws (the
  * profiling build runs HAAC only, for a few steps) */
 #ifndef BENCH_KINDS
 #define BENCH_KINDS CTRL_KIND_COUNT
@@ -64,7 +64,8 @@
 #define BENCH_BACKEND ctrl_backend_f32
 #endif
 
-static const char *const kind_name[CTRL_KIND_COUNT] = {"haac", "pdac", "smac"};
+/* the registry's names (firmware/proto/haac_registry.toml) */
+static const char *const kind_name[CTRL_KIND_COUNT] = CTRL_KIND_NAMES;
 
 #if !defined(BENCH_HOST)
 static uint32_t counts_ctrl[BENCH_STEPS];

@@ -16,11 +16,11 @@ OD = odmod.load()
 
 
 def test_generated_files_are_up_to_date(tmp_path):
-    """`make od` output equals the committed files."""
+    """`make gen` output equals the committed files."""
     paths = odmod.generate(tmp_path / "gen", tmp_path / "haac_drive.eds", tmp_path / "canopen-od.md")
     committed = [odmod.GEN_DIR / "haac_od.h", odmod.GEN_DIR / "haac_od.c", odmod.EDS_PATH, odmod.DOC_PATH]
     for new, old in zip(paths, committed):
-        assert new.read_text() == old.read_text(), f"{old.relative_to(REPO)} is stale: run `make od`"
+        assert new.read_text() == old.read_text(), f"{old.relative_to(REPO)} is stale: run `make gen`"
 
 
 @pytest.mark.parametrize("node_id", [1, 42, 127])

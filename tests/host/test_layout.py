@@ -83,7 +83,7 @@ def test_dbc_of_another_node_decodes_its_frames():
 
 
 def test_generated_header_is_fresh():
-    assert layout.LAYOUT_H.read_text() == layout.render_header(), "run `make proto`"
+    assert layout.LAYOUT_H.read_text() == layout.render_header(), "run `make gen`"
     h = layout.render_header()
     assert "#define HAAC_CAN_NODE_STRIDE 0x2Cu" in h and "#define HAAC_CAN_NODE_MAX 5u" in h
 

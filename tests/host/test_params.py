@@ -17,9 +17,9 @@ TABLE = params.load()
 
 @pytest.mark.parametrize("rel", sorted(params.outputs(TABLE, (REPO / "firmware/proto/haac.dbc").read_text())))
 def test_generated_files_are_fresh(rel):
-    """Every file made by `make params` is what the table makes now (the DBC: its ParamId lines)."""
+    """Every file made by `make gen` is what the table makes now (the DBC: its ParamId lines)."""
     want = params.outputs(TABLE, (REPO / "firmware/proto/haac.dbc").read_text())[rel]
-    assert (REPO / rel).read_text() == want, f"{rel} is stale: run `make proto`"
+    assert (REPO / rel).read_text() == want, f"{rel} is stale: run `make gen`"
 
 
 def test_dbc_param_id_follows_the_table():

@@ -22,9 +22,9 @@ HEADER = (GEN / "haac_can.h").read_text()
 
 
 def test_generated_c_is_up_to_date(tmp_path):
-    """`make proto` output equals the committed files."""
+    """`make gen` output equals the committed files."""
     for f in generate(REPO / "firmware" / "proto" / "haac.dbc", tmp_path):
-        assert f.read_text() == (GEN / f.name).read_text(), f"{f.name} is stale: run `make proto`"
+        assert f.read_text() == (GEN / f.name).read_text(), f"{f.name} is stale: run `make gen`"
 
 
 CTYPES = {"uint8_t": ctypes.c_uint8, "int8_t": ctypes.c_int8, "uint16_t": ctypes.c_uint16,
@@ -162,11 +162,45 @@ def test_python_constants_match_value_tables():
     assert value_table("Ack", "State")[frames.STATE_RUN] == "Run"
     # the controllers' numbers (Heartbeat.Controller; SegmentInfo.Controller and SelectController's Arg
     # use the same) as the simulator and the vib readers name them
+    from haac.proto import registry
     from haac.proto.frames import CONTROLLERS
-    assert {k.upper(): v for k, v in CONTROLLERS.items()} == {v: k for k, v in value_table("Heartbeat",
-                                                                                           "Controller").items()}
+    dbc_name = {law.name: law.dbc for law in registry.table().laws}
+    assert {dbc_name[k]: v for k, v in CONTROLLERS.items()} == {v: k for k, v in value_table("Heartbeat",
+                                                                                             "Controller").items()}
     assert value_table("SegmentInfo", "Controller") == value_table("Heartbeat", "Controller")
     assert value_table("TelemStatus", "Controller") == value_table("Heartbeat", "Controller")
+
+
+def range_gaps(db):
+    """Every (message, signal, value) of a DBC value table outside its signal's range, or beyond
+    what the signal's bits carry."""
+    out = []
+    for m in db.messages:
+        for s in m.signals:
+            if not s.choices:
+                continue
+            raw_lo, raw_hi = (-(1 << (s.length - 1)), (1 << (s.length - 1)) - 1) if s.is_signed else (0, (1 << s.length) - 1)
+            for v in s.choices:
+                if not (s.minimum <= int(v) <= s.maximum and raw_lo <= int(v) <= raw_hi):
+                    out.append((m.name, s.name, int(v)))
+    return out
+
+
+def test_signal_ranges_cover_their_value_tables():
+    """No DBC signal refuses a value of its own value table: the drive and cantools check the range
+    (an encoder refuses a value outside it), so a table that outgrew its range would fail on the bus."""
+    assert range_gaps(codec.db) == []
+
+
+def test_a_range_left_behind_its_value_table_is_found(tmp_path):
+    """The mutant the test above guards against: a fourth value with the range left at [0|2]."""
+    import cantools
+    text = (REPO / "firmware/proto/haac.dbc").read_text()
+    grown = text.replace('VAL_ 1793 Controller 0 "HAAC" 1 "PDAC" 2 "SMAC" ;',
+                         'VAL_ 1793 Controller 0 "HAAC" 1 "PDAC" 2 "SMAC" 3 "CTC" ;')
+    assert grown != text
+    (tmp_path / "x.dbc").write_text(grown)
+    assert range_gaps(cantools.database.load_file(str(tmp_path / "x.dbc"))) == [("Heartbeat", "Controller", 3)]
 
 
 def test_refusals_name_the_dbc_value_tables():
@@ -224,9 +258,9 @@ def test_frame_ids_match_python_constants():
 
 
 def test_protocol_doc_is_generated():
-    """docs/protocol.md is `make protocol-doc` output, not hand-edited."""
+    """docs/protocol.md is `make gen` output, not hand-edited."""
     from haac.proto.doc import render
-    assert (REPO / "docs" / "protocol.md").read_text() == render(codec.db), "run `make protocol-doc`"
+    assert (REPO / "docs" / "protocol.md").read_text() == render(codec.db), "run `make gen`"
 
 
 def test_bus_load_under_half():

@@ -22,10 +22,10 @@ codec = Codec()
 
 
 def test_generated_files_are_fresh(tmp_path):
-    """`make telemetry` output equals the committed files."""
+    """`make gen` output equals the committed files."""
     committed = [telemetry.GEN_DIR / "haac_telem.h", telemetry.GEN_DIR / "haac_telem.c", telemetry.PY_PATH]
     for new, old in zip(telemetry.generate(tmp_path, tmp_path / "telemetry_table.py"), committed):
-        assert new.read_text() == old.read_text(), f"{old.name} is stale: run `make telemetry`"
+        assert new.read_text() == old.read_text(), f"{old.name} is stale: run `make gen`"
 
 
 def test_table_is_the_dbc_telemetry():

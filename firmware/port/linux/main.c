@@ -43,6 +43,10 @@ typedef struct {
 } options_t;
 
 static const char *const state_names[] = {"BOOT", "IDLE", "RUN", "FAULT"};
+/* the registry's names (firmware/proto/haac_registry.toml), by identifier */
+static const char *const kinds[CTRL_KIND_COUNT] = CTRL_KIND_NAMES;
+static const char *const presets[CTRL_PRESET_COUNT] = CTRL_PRESET_NAMES;
+static const char *const models[MODEL_COUNT] = MODEL_NAMES;
 
 static void usage(FILE *f)
 {
@@ -55,11 +59,12 @@ static void usage(FILE *f)
             "explicit Enable command (CANopen: the controlword to OPERATION ENABLED).\n"
             "\n"
             "  --can IFACE          CAN interface (e.g. vcan0)                    [required]\n"
-            "  --rate HZ            control rate, 800..10000                     [800]\n"
-            "  --controller NAME    haac | pdac | smac                           [haac]\n"
-            "  --preset NAME        paper | production                           [paper]\n"
-            "  --numeric NAME       float | fixed                                [float]\n"
-            "  --model NAME         arm2 | arm2-printed | rig1                   [arm2]\n"
+            "  --rate HZ            control rate, 800..10000                     [800]\n");
+    fprintf(f, "  --controller NAME    %-44s [%s]\n", CTRL_KIND_NAMES_HELP, kinds[0]);
+    fprintf(f, "  --preset NAME        %-44s [%s]\n", CTRL_PRESET_NAMES_HELP, presets[0]);
+    fprintf(f, "  --numeric NAME       float | fixed                                [float]\n");
+    fprintf(f, "  --model NAME         %-44s [%s]\n", MODEL_NAMES_HELP, models[0]);
+    fprintf(f,
             "  --sync NAME          tick (realtime) | sensor (lockstep)          [tick]\n"
             "  --comm-timeout N     periods without sensor data before a fault   [10]\n"
             "  --comm-timeout-wall N  sensor sync: timer ticks allowed without data, if\n"
@@ -102,9 +107,6 @@ static int parse_u32(const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
 
 static int parse_args(int argc, char **argv, options_t *o)
 {
-    static const char *const kinds[] = {"haac", "pdac", "smac"};
-    static const char *const presets[] = {"paper", "production"};
-    static const char *const models[] = {"arm2", "arm2-printed", "rig1"};
     static const char *const syncs[] = {"tick", "sensor"};
     static const struct option longopts[] = {
         {"can", required_argument, 0, 'c'},        {"rate", required_argument, 0, 'r'},
@@ -140,14 +142,14 @@ static int parse_args(int argc, char **argv, options_t *o)
             }
             break;
         case 'k':
-            if ((o->kind = lookup(optarg, kinds, 3)) < 0) {
-                fprintf(stderr, "haac-drive: --controller: expected haac, pdac or smac, got '%s'\n", optarg);
+            if ((o->kind = lookup(optarg, kinds, CTRL_KIND_COUNT)) < 0) {
+                fprintf(stderr, "haac-drive: --controller: expected " CTRL_KIND_NAMES_TEXT ", got '%s'\n", optarg);
                 return -1;
             }
             break;
         case 'p':
-            if ((o->preset = lookup(optarg, presets, 2)) < 0) {
-                fprintf(stderr, "haac-drive: --preset: expected paper or production, got '%s'\n", optarg);
+            if ((o->preset = lookup(optarg, presets, CTRL_PRESET_COUNT)) < 0) {
+                fprintf(stderr, "haac-drive: --preset: expected " CTRL_PRESET_NAMES_TEXT ", got '%s'\n", optarg);
                 return -1;
             }
             break;
@@ -162,8 +164,8 @@ static int parse_args(int argc, char **argv, options_t *o)
             }
             break;
         case 'm':
-            if ((o->model = lookup(optarg, models, 3)) < 0) {
-                fprintf(stderr, "haac-drive: --model: expected arm2, arm2-printed or rig1, got '%s'\n", optarg);
+            if ((o->model = lookup(optarg, models, MODEL_COUNT)) < 0) {
+                fprintf(stderr, "haac-drive: --model: expected " MODEL_NAMES_TEXT ", got '%s'\n", optarg);
                 return -1;
             }
             break;
@@ -359,7 +361,7 @@ int main(int argc, char **argv)
     }
     if (o.verbose) {
         fprintf(stderr, "haac-drive: %s, %s %s, %s, %u Hz, sync %s, state %s%s%s\n", o.ifname,
-                (const char *[]){"haac", "pdac", "smac"}[o.kind], (const char *[]){"paper", "production"}[o.preset],
+                kinds[o.kind], presets[o.preset],
                 o.numeric, (unsigned)o.rate_hz, o.sync ? "sensor" : "tick", state_names[drive.state],
                 err != HAAC_OK ? ": configuration rejected, " : "", err != HAAC_OK ? haac_err_name(err) : "");
         fprintf(stderr, "haac-drive: protocol %s, node-ID %u, parameters: %s\n",

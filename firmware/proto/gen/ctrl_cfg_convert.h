@@ -2,7 +2,7 @@
  * ctrl_cfg_convert.h - the parameters of ctrl_params_t converted one to one into
  * ctrl_cfg_t; included by ctrl_common.c, whose ctrl_cfg_init calls them (once per backend:
  * the scalars, and in its loops over the joints and the model parameters, element i).
- * Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);
+ * Generated from firmware/proto/haac_params.toml by `make gen` (host/haac/proto/params.py);
  * do not edit: tests/host/test_params.py fails when it is stale.
  * to = "num": num_from_float; "copy": the integer; "per_step": num_gain_make(h x value),
  * HAAC_EINVAL where the backend cannot represent it. What no row converts one to one

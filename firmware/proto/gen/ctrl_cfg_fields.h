@@ -1,7 +1,7 @@
 /*
  * ctrl_cfg_fields.h - the fields of ctrl_cfg_t (ctrl.h) converted one to one from
  * ctrl_params_t by ctrl_cfg_convert.h, in the backend's types.
- * Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);
+ * Generated from firmware/proto/haac_params.toml by `make gen` (host/haac/proto/params.py);
  * do not edit: tests/host/test_params.py fails when it is stale.
  */
 #ifndef HAAC_CTRL_CFG_FIELDS_H

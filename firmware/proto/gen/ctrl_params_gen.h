@@ -1,6 +1,6 @@
 /*
  * ctrl_params_gen.h - the controller parameters: their identifiers and ctrl_params_t.
- * Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);
+ * Generated from firmware/proto/haac_params.toml by `make gen` (host/haac/proto/params.py);
  * do not edit: tests/host/test_params.py fails when it is stale.
  * Included by ctrl_params.h, which defines ctrl_kind_t and includes model_info.h.
  */

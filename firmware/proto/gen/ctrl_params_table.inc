@@ -1,7 +1,7 @@
 /*
  * ctrl_params_table.inc - rows of param_table in ctrl_params.c:
  * {id, dimension, stored as uint32_t, offset, min, max, default}.
- * Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);
+ * Generated from firmware/proto/haac_params.toml by `make gen` (host/haac/proto/params.py);
  * do not edit: tests/host/test_params.py fails when it is stale.
  */
 {PARAM_PERIOD_US, DIM_SCALAR, 1u, (uint16_t)offsetof(ctrl_params_t, period_us), 100.0f, 1250.0f, 1250.0f},

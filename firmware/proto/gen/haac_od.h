@@ -1,6 +1,6 @@
 /*
  * haac_od.h - the drive's CANopen object dictionary.
- * Generated from firmware/proto/haac_od.toml by `make od` (host/haac/proto/od.py);
+ * Generated from firmware/proto/haac_od.toml by `make gen` (host/haac/proto/od.py);
  * do not edit: tests/host/test_canopen_od.py fails when it is stale.
  */
 #ifndef HAAC_OD_H

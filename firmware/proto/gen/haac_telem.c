@@ -2,7 +2,7 @@
  * haac_telem.c - the telemetry send list (see haac_telem.h).
  *
  * Generated from firmware/proto/haac_telemetry.toml and firmware/proto/haac.dbc by
- * `make telemetry` (host/haac/proto/telemetry.py); do not edit.
+ * `make gen` (host/haac/proto/telemetry.py); do not edit.
  */
 #include <string.h>
 #include "haac_telem.h"

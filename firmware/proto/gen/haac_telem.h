@@ -2,7 +2,7 @@
  * haac_telem.h - the telemetry the drive sends per streamed control step.
  *
  * Generated from firmware/proto/haac_telemetry.toml and firmware/proto/haac.dbc by
- * `make telemetry` (host/haac/proto/telemetry.py); do not edit.
+ * `make gen` (host/haac/proto/telemetry.py); do not edit.
  *
  * Every TelemDecimation steps the drive sends frame 0 .. HAAC_TELEM_FRAME_COUNT - 1,
  * in this order, before the step's Torque. Each signal comes from the step's

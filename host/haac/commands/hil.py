@@ -7,6 +7,7 @@ from haac.errors import HaacError, UsageError
 from haac.link.can import CanLink, check_can_interface
 from haac.hil.firmware import FirmwareProcess
 from haac.outdir import OutputDir, check_writable_parent
+from haac.proto.frames import CONTROLLERS
 from haac.sim import metrics as metricsmod
 from haac.run import runner
 from haac.sim import output
@@ -49,7 +50,7 @@ def add_arguments(p):
                        description="Run the joint test rig (section IV) with the drive at constant motor-speed "
                        "segments and write DIR/<controller>.csv (t_s, accel_g, speed_rpm, segment: the input of "
                        "`haac vib report`), DIR/<controller>.json, DIR/bus.log and DIR/firmware.log.")
-    r.add_argument("--controller", choices=["pdac", "haac", "smac"], required=True,
+    r.add_argument("--controller", choices=list(CONTROLLERS), required=True,
                    help="control law on the rig (the paper compares pdac and haac)")
     r.add_argument("--speeds", default="300:1600:100", metavar="START:STOP:STEP",
                    help="motor speeds in rpm, inclusive range or comma list (default 300:1600:100)")

@@ -19,8 +19,8 @@ import can
 
 from haac.proto import frames
 from haac.drive.sil import SYNC_SENSOR, SYNC_TICK, SilDrive
-from haac.proto.frames import CONTROLLERS, PRESETS
-from haac.run.scenario import MODELS, NUMERIC_ID
+from haac.proto.frames import CONTROLLERS, MODELS, PRESETS
+from haac.run.scenario import NUMERIC_ID
 
 
 class SilBus(can.BusABC):

@@ -6,8 +6,8 @@ import collections
 
 from haac.drive.sil import SYNC_SENSOR, SilDrive
 from haac.link.base import Frame, Link
-from haac.proto.frames import CONTROLLERS, PRESETS
-from haac.run.scenario import MODELS, NUMERIC_ID, Scenario
+from haac.proto.frames import CONTROLLERS, MODELS, PRESETS
+from haac.run.scenario import NUMERIC_ID, Scenario
 
 
 class SilLink(Link):

@@ -1,6 +1,6 @@
 """Write docs/protocol.md from the DBC: message table, signals, bus load.
 
-    python -m haac.proto.doc firmware/proto/haac.dbc docs/protocol.md   (make protocol-doc)
+    python -m haac.proto.doc firmware/proto/haac.dbc docs/protocol.md   (make gen)
 """
 
 from __future__ import annotations
@@ -73,7 +73,7 @@ def telemetry_section() -> list[str]:
     t = telemetry.load()
     column = {(c.message, c.signal): c.name for c in t.columns}
     L = ["## Telemetry", "",
-         "Defined once in `firmware/proto/haac_telemetry.toml` (`make telemetry` generates the drive's send "
+         "Defined once in `firmware/proto/haac_telemetry.toml` (`make gen` generates the drive's send "
          "list, firmware/proto/gen/haac_telem.{h,c}, and the host's table, host/haac/proto/telemetry_table.py). "
          "Every TelemDecimation control steps (StartStream's Value) the drive sends these frames, in this order, "
          "queued before the step's Torque. `result.*` is the step's result (ctrl_result_t), `drive.*` the drive's "
@@ -90,9 +90,9 @@ def telemetry_section() -> list[str]:
 def render(db: Database) -> str:
     """docs/protocol.md from the database."""
     L = ["# CAN protocol", "",
-         "Generated from `firmware/proto/haac.dbc` by `make protocol-doc`; do not edit by hand. "
+         "Generated from `firmware/proto/haac.dbc` by `make gen`; do not edit by hand. "
          "The DBC is the single source: the firmware's pack/unpack code is generated from it "
-         "(`make proto`, cantools), the host decodes with cantools, and tests/host/test_protocol.py "
+         "(`make gen`, cantools), the host decodes with cantools, and tests/host/test_protocol.py "
          "checks C, Python and the DBC against each other.", "",
          "Classic CAN 2.0A, 11-bit identifiers, 1 Mbit/s, little-endian signals. The identifiers are node 1's; "
          "other nodes' follow \"Identifiers per node\" below.", "",

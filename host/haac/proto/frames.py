@@ -18,6 +18,7 @@ from __future__ import annotations
 import struct
 
 from haac.jitable import jitable
+from haac.proto import registry as _registry
 from haac.proto.params import table as _param_table
 from haac.proto.telemetry_table import FRAME_IDS as TELEMETRY_IDS
 
@@ -155,9 +156,12 @@ CMD_START_STREAM, CMD_STOP_STREAM, CMD_START_ACCEL, CMD_STOP_ACCEL = 5, 6, 7, 8
 ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = 241, 242, 243
 TRAJ_AMP, TRAJ_FREQ, TRAJ_PHASE, TRAJ_OFFSET, TRAJ_RATE = 1, 2, 3, 4, 5  # TrajSet.Field
 STATE_RUN = 2  # Torque.State / Ack.State / Heartbeat.State
-# Command SelectController: Arg (Heartbeat.Controller, SegmentInfo.Controller) and Value
-CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}
-PRESETS = {"paper": 0, "production": 1}
+# Command SelectController: Arg (Heartbeat.Controller, SegmentInfo.Controller) and Value, the
+# models (0x2010 sub 2, the in-process drive's and haac-drive's --model): name -> number, from the
+# registry of laws and models (firmware/proto/haac_registry.toml)
+CONTROLLERS = _registry.controllers()
+PRESETS = _registry.presets()
+MODELS = _registry.models()
 # ParamSet.ParamId / ParamGet.ParamId, by haac sim's --param names
 # ParamId by name, from the parameter table (firmware/proto/haac_params.toml)
 PARAM = {p.name: p.id for p in _param_table().params}
@@ -247,7 +251,7 @@ def encode_segment_info(speed_rpm: float, segment: int, controller: int) -> byte
     segment : int
         Segment number (sent mod 256).
     controller : int
-        SegmentInfo.Controller (0 HAAC, 1 PDAC, 2 SMAC).
+        SegmentInfo.Controller (`CONTROLLERS`).
     """
     return _segment.pack(round(speed_rpm / SPEED_SCALE_RPM), segment & 0xFF, controller)
 

@@ -168,7 +168,7 @@ def render_header(db: Database | None = None) -> str:
     b = bases(db)
     L = ["/*", " * haac_layout.h - the DBC protocol's identifiers per node: base + node * stride.",
          " * Generated from firmware/proto/haac.dbc (attributes NodeIdStride, NodeIdMax) by",
-         " * `make proto` (host/haac/proto/layout.py); do not edit. The DBC's identifiers are node 1's.", " */",
+         " * `make gen` (host/haac/proto/layout.py); do not edit. The DBC's identifiers are node 1's.", " */",
          "#ifndef HAAC_LAYOUT_H", "#define HAAC_LAYOUT_H", "",
          "#include <stdint.h>", "",
          f"#define HAAC_CAN_NODE_STRIDE 0x{node_stride(db):02X}u",

@@ -1,7 +1,7 @@
 """The CANopen object dictionary from its one source, firmware/proto/haac_od.toml
 (and the controller parameters' table, firmware/proto/haac_params.toml: objects 0x2100 + ParamId).
 
-    python -m haac.proto.od            (make od) writes
+    python -m haac.proto.od            (make gen) writes
         firmware/proto/gen/haac_od.h, firmware/proto/gen/haac_od.c   the firmware's tables
         firmware/proto/haac_drive.eds                                 the EDS (CiA 306)
         docs/canopen-od.md                                            the object reference
@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from haac.proto import params as params_table
+from haac.proto import registry
 
 REPO = Path(__file__).resolve().parents[3]
 OD_SOURCE = REPO / "firmware" / "proto" / "haac_od.toml"
@@ -199,7 +200,7 @@ def _entry(index: int, sub: int, spec: dict[str, Any], defaults: dict[str, Any],
             raise OdError(f"{where}: a string needs a size of 1..64 bytes")
     e = Entry(index=index, sub=sub, name=s["name"], type=t, access=access, loc=loc, pdo=s.get("pdo"),
               store=s.get("store"), hook=bool(s.get("hook", False)), min=s.get("min"), max=s.get("max"),
-              size=size, unit=s.get("unit"), desc=s.get("desc"))
+              size=size, unit=s.get("unit"), desc=_registry_lists(s.get("desc")))
     if e.pdo not in (None, "t", "r"):
         raise OdError(f"{where}: pdo must be 't' or 'r'")
     if e.pdo == "r" and "w" not in access:
@@ -406,7 +407,7 @@ def load(path: str | Path = OD_SOURCE) -> Dictionary:
 
 # ------------------------------------------------------------------ C tables
 
-HEADER_NOTE = ("Generated from firmware/proto/haac_od.toml by `make od` (host/haac/proto/od.py);\n"
+HEADER_NOTE = ("Generated from firmware/proto/haac_od.toml by `make gen` (host/haac/proto/od.py);\n"
                " * do not edit: tests/host/test_canopen_od.py fails when it is stale.")
 
 
@@ -563,7 +564,7 @@ def render_eds(od: Dictionary) -> str:
     optional = [o for o in od.objects if o not in mandatory and (o.index < 0x2000 or o.index >= 0x6000)]
     manufacturer = [o for o in od.objects if 0x2000 <= o.index < 0x6000]
     L = ["; EDS of the HAAC joint drive (CiA 306 v1.3 format).",
-         "; Generated from firmware/proto/haac_od.toml by `make od`; do not edit.", "",
+         "; Generated from firmware/proto/haac_od.toml by `make gen`; do not edit.", "",
          "[FileInfo]", "FileName=haac_drive.eds", f"FileVersion={d['eds_file_version']}", "FileRevision=0",
          "EDSVersion=4.0", "Description=HAAC joint drive: CiA 301 slave with CiA 402 (CSP, CST), two axes",
          "CreationTime=12:00PM", "CreationDate=12-17-2026", "CreatedBy=host/haac/proto/od.py",
@@ -599,6 +600,20 @@ def render_eds(od: Dictionary) -> str:
     return "\n".join(L)
 
 
+def _registry_lists(desc: str | None) -> str | None:
+    """A description with {laws}, {models} and {presets} replaced by the registry's lists
+    (firmware/proto/haac_registry.toml): "0 HAAC, 1 PD-AC, 2 SM-AC"."""
+    if desc is None:
+        return None
+    r = registry.table()
+    lists = {"{laws}": ", ".join(f"{x.id} {x.label}" for x in r.laws),
+             "{models}": ", ".join(f"{x.id} {x.name}" for x in r.models),
+             "{presets}": ", ".join(f"{x.id} {x.name}" for x in r.presets)}
+    for key, text in lists.items():
+        desc = desc.replace(key, text)
+    return desc
+
+
 def _eds_var(e: Entry, name: str) -> list[str]:
     out = [f"ParameterName={name}", "ObjectType=0x7", f"DataType=0x{e.code:04X}", f"AccessType={_eds_access(e)}"]
     if e.access == "const" or e.loc == "inline":
@@ -618,7 +633,7 @@ def _eds_var(e: Entry, name: str) -> list[str]:
 def render_doc(od: Dictionary) -> str:
     """docs/canopen-od.md."""
     L = ["# CANopen object dictionary", "",
-         "Generated from `firmware/proto/haac_od.toml` by `make od`; do not edit by hand. The same source "
+         "Generated from `firmware/proto/haac_od.toml` by `make gen`; do not edit by hand. The same source "
          "makes the firmware's tables (`firmware/proto/gen/haac_od.{h,c}`) and the EDS "
          "(`firmware/proto/haac_drive.eds`); docs/canopen.md explains the choices.", "",
          "Access: const, ro, wo, rw. PDO: T mappable into a TPDO, R into an RPDO. Stored: by 0x1010 "
@@ -669,7 +684,7 @@ def generate(out_gen: str | Path = GEN_DIR, out_eds: str | Path = EDS_PATH, out_
 
 
 def main(argv: list[str] | None = None) -> int:
-    """python -m haac.proto.od (make od): write every generated file."""
+    """python -m haac.proto.od (make gen): write every generated file."""
     argv = sys.argv[1:] if argv is None else argv
     if argv:
         print("usage: python -m haac.proto.od   (writes the tables, the EDS and docs/canopen-od.md)",

@@ -1,6 +1,6 @@
 """The controller parameters from their one table, firmware/proto/haac_params.toml.
 
-    python -m haac.proto.params        (make params) writes
+    python -m haac.proto.params        (make gen) writes
         firmware/proto/gen/ctrl_params_gen.h       the ParamId enum and ctrl_params_t
         firmware/proto/gen/ctrl_params_table.inc   ctrl_params.c's table (dimension, type, range, default)
         firmware/proto/gen/ctrl_cfg_fields.h       the converted parameters' fields of ctrl_cfg_t
@@ -9,7 +9,7 @@
 
 ``load()`` gives the table as Python objects; the host checks ``--param`` with ``check()``
 and names a parameter in errors with ``label()``. docs/protocol.md takes its parameter section
-from ``doc_section()`` (make protocol-doc) and the CANopen dictionary (haac.proto.od) its
+from ``doc_section()`` (make gen) and the CANopen dictionary (haac.proto.od) its
 objects 0x2100 + id. tests/host/test_params.py regenerates everything and fails if a committed
 file differs. The table is package data (``haac/proto/haac_params.toml``, in a checkout a link
 to the firmware's file), read through importlib.resources.
@@ -42,7 +42,7 @@ TYPES = {"f32": "float", "u32": "uint32_t"}
 # how ctrl_cfg_init converts a parameter into the backend's ctrl_cfg_t: the field's C type
 CONVERSIONS = {"num": "num_t", "copy": "uint32_t", "per_step": "num_gain_t", "none": ""}
 Q16_MAX = 32768.0  # every value must be representable in Q16.16
-NOTE = ("Generated from firmware/proto/haac_params.toml by `make params` (host/haac/proto/params.py);\n"
+NOTE = ("Generated from firmware/proto/haac_params.toml by `make gen` (host/haac/proto/params.py);\n"
         " * do not edit: tests/host/test_params.py fails when it is stale.")
 
 
@@ -454,7 +454,7 @@ def generate(root: str | Path = REPO, source: str | Path | None = None) -> list[
 
 
 def main(argv: list[str] | None = None) -> int:
-    """python -m haac.proto.params (make params): write every generated file."""
+    """python -m haac.proto.params (make gen): write every generated file."""
     argv = sys.argv[1:] if argv is None else argv
     if argv:
         print("usage: python -m haac.proto.params   (writes ctrl_params_gen.h, ctrl_params_table.inc, "

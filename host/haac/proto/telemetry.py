@@ -184,7 +184,7 @@ PACK = "uint8_t haac_telem_pack(uint32_t i, const ctrl_result_t *r, const haac_t
 UNPACK = ("int haac_telem_unpack(uint32_t i, const uint8_t *data, uint8_t len, ctrl_result_t *r, "
           "haac_telem_drive_t *drv)")
 HEADER_NOTE = ("Generated from firmware/proto/haac_telemetry.toml and firmware/proto/haac.dbc by\n"
-               " * `make telemetry` (host/haac/proto/telemetry.py); do not edit.")
+               " * `make gen` (host/haac/proto/telemetry.py); do not edit.")
 
 
 def _guarded(sig: Signal, line: str) -> list[str]:
@@ -258,7 +258,7 @@ def render_c(t: Table) -> tuple[str, str]:
 def render_py(t: Table) -> str:
     """host/haac/proto/telemetry_table.py of the table."""
     L = ['"""The telemetry frames and run.csv\'s telemetry columns.', "",
-         "Generated from firmware/proto/haac_telemetry.toml and firmware/proto/haac.dbc by `make telemetry`",
+         "Generated from firmware/proto/haac_telemetry.toml and firmware/proto/haac.dbc by `make gen`",
          '(haac.proto.telemetry); do not edit. Plain data: the run loops import it without cantools."""', "",
          "# the frames of one telemetry step, in send order: (message, frame id, length)", "FRAMES = ("]
     L += [f'    ("{fr.message}", 0x{fr.frame_id:03X}, {fr.length}),' for fr in t.frames]

@@ -1,6 +1,6 @@
 """The telemetry frames and run.csv's telemetry columns.
 
-Generated from firmware/proto/haac_telemetry.toml and firmware/proto/haac.dbc by `make telemetry`
+Generated from firmware/proto/haac_telemetry.toml and firmware/proto/haac.dbc by `make gen`
 (haac.proto.telemetry); do not edit. Plain data: the run loops import it without cantools."""
 
 # the frames of one telemetry step, in send order: (message, frame id, length)

@@ -6,11 +6,10 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from haac.plant.arm2 import P_TRUE
-from haac.proto.frames import CONTROLLERS, PARAM, PRESETS
+from haac.proto.frames import CONTROLLERS, MODELS, PARAM, PRESETS
 
 NUMERICS = ("float", "fixed")
 NUMERIC_ID = {"float": "f32", "fixed": "q16"}
-MODELS = {"arm2": 0, "arm2-printed": 1, "rig1": 2}
 
 # The two readings of eq. (9): P-hat' = -Gamma^-1 Phi^T s (literal, gain 1/5)
 # or -Gamma Phi^T s (gain 5).

@@ -86,7 +86,7 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
     ``plant``: a RigPlant (default: the shipped parameters); ``ctrl_params``:
     (name, index, value) controller parameters sent after the preset.
     """
-    if controller not in ("pdac", "haac", "smac"):
+    if controller not in CONTROLLERS:
         raise HaacError(f"unknown controller {controller}")
     sc = Scenario(controller=controller, model="rig1", numeric=numeric, rate_hz=rate_hz,
                   duration_s=len(speeds) * dwell_s, params=list(ctrl_params))
