@@ -3,7 +3,7 @@
 images, and of the whole main stack, from GCC's -fstack-usage files and the
 image's call graph.
 
-    stack_usage.py [--objdump X] [--nm X] [--hints FILE] [--json out.json]
+    stack_usage.py [--objdump X] [--nm X] [--hints FILE]... [--json out.json]
                    [--budget-isr TIM2_IRQHandler=1024] --target NAME=ELF:OBJDIR ...
 
 Frames: each function's .su entry (exact, from the compiler; a "dynamic"
@@ -11,7 +11,7 @@ entry is an error). Functions without one (newlib, libgcc, assembly) get
 their frame from the prologue in the disassembly (push/vpush/sub sp).
 Edges: direct calls and tail branches (bl/b.w to another function's start)
 from the disassembly of the linked image. Indirect calls (blx/bx rN): the
-targets listed in the hints file for that caller (checked to be
+targets listed in the hints files for that caller (checked to be
 address-taken functions), else every function whose address appears in a
 literal pool or table of the image (conservative). Recursion is an error.
 
@@ -146,12 +146,18 @@ def vector_handlers(objdump, elf, addr_to_name):
     return handlers
 
 
-def read_hints(path):
-    """-> ({caller: [callees]}, {function: re-entries allowed})"""
+def read_hints(paths):
+    """-> ({caller: [callees]}, {function: re-entries allowed}) of every hints file (a caller
+    named twice is an error)"""
     hints = {}
     reentry = {}
-    if not path or not os.path.exists(path):
-        return hints, reentry
+    for path in paths or []:
+        if os.path.exists(path):
+            _read_hints(path, hints, reentry)
+    return hints, reentry
+
+
+def _read_hints(path, hints, reentry):
     with open(path) as f:
         for line in f:
             line = line.split("#", 1)[0].strip()
@@ -162,8 +168,9 @@ def read_hints(path):
                 reentry[fn] = int(n)
                 continue
             caller, callees = line.split(":", 1)
+            if caller.strip() in hints:
+                raise SystemExit("%s: the hint of %s is given twice" % (path, caller.strip()))
             hints[caller.strip()] = callees.split()
-    return hints, reentry
 
 
 def analyse(name, elf, objdir, objdump, hints, reentry, has_fpu, priority):
@@ -284,7 +291,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--objdump", default="arm-none-eabi-objdump")
     ap.add_argument("--nm", default="arm-none-eabi-nm")
-    ap.add_argument("--hints")
+    ap.add_argument("--hints", action="append")
     ap.add_argument("--json")
     ap.add_argument("--budget-isr", default="TIM2_IRQHandler=1024")
     ap.add_argument("--target", action="append", required=True)

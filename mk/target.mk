@@ -247,7 +247,7 @@ size: images
 
 stack: images
 	$(Q)$(PYTHON3) mk/stack_usage.py --objdump $(TCROSS)objdump --nm $(TCROSS)nm \
-		--hints mk/stack_hints.txt \
+		--hints mk/stack_hints.txt --hints firmware/proto/gen/registry_stack_hints.txt \
 		$(foreach t,$(TARGETS),--target $(t)=$(BUILD)/$(t)/haac-drive.elf:$(BUILD)/$(t))
 
 # ---- emulated runs ----

@@ -32,7 +32,7 @@ static uint8_t numeric_id(const drive_t *d)
     return (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0) ? 1u : 0u;
 }
 
-static uint8_t model_joints(const drive_t *d)
+uint8_t drive_joints(const drive_t *d)
 {
     const model_info_t *info = model_info(d->cfg.params.model);
     return info != NULL ? info->n : 0u;
@@ -302,8 +302,8 @@ static void reset_sensor_assembly(drive_t *d)
     d->ticks_without_sensor = 0;
 }
 
-/* The control step at k on the newest set; 1 if it ran. */
-static int run_step(drive_t *d)
+/* The backend's indirect call stays in this function (its stack hint). */
+DRIVE_NOINLINE int drive_step(drive_t *d)
 {
     ctrl_result_t r;
     haac_err_t err;
@@ -320,18 +320,6 @@ static int run_step(drive_t *d)
     }
     put_torque(d, r.torque_q16, &r, r.flags);
     return 1;
-}
-
-static void control_step(drive_t *d)
-{
-    if (run_step(d) && d->cfg.sync == DRIVE_SYNC_SENSOR) {
-        d->k++;
-    }
-}
-
-void drive_step(drive_t *d)
-{
-    (void)run_step(d);
 }
 
 /*
@@ -354,7 +342,7 @@ static int sensor_plausible(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
     if (!d->have_last) {
         return 1;
     }
-    for (i = 0; i < model_joints(d); i++) {
+    for (i = 0; i < drive_joints(d); i++) {
         /* predicted move in Q16.16 rad: qdot (Q16.16 rad/s) x gap x h */
         int64_t pred = (int64_t)d->sample.qdot_q16[i] * (int64_t)gap * (int64_t)d->cfg.params.period_us / 1000000;
         int64_t dev = (int64_t)s->q_q16[i] - (int64_t)d->sample.q_q16[i] - pred;
@@ -417,7 +405,7 @@ static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
     ctrl_sample_t s;
     uint32_t gap;
 
-    if (joint >= model_joints(d)) {
+    if (joint >= drive_joints(d)) {
         d->stats.rx_unknown_id++;
         return;
     }
@@ -470,8 +458,8 @@ static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
         d->k += gap - 1u; /* lost sets: the trajectory keeps the host's time */
     }
     d->last_seq = m.seq;
-    if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
-        control_step(d);
+    if (d->cfg.sync == DRIVE_SYNC_SENSOR && drive_step(d)) {
+        d->k++; /* the host's time: the next set's step */
     }
 }
 
@@ -479,7 +467,7 @@ int drive_take_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
 {
     uint8_t i;
 
-    for (i = 0; i < model_joints(d); i++) {
+    for (i = 0; i < drive_joints(d); i++) {
         int32_t q = s->q_q16[i];
         int32_t qdot = s->qdot_q16[i];
         if (!haac_can_sensor_j1_q_is_in_range(q) || !haac_can_sensor_j1_qdot_is_in_range(qdot / 4) ||
@@ -497,7 +485,7 @@ static void apply_limits(drive_t *d)
     d->q_limit_q16 = q16_of(d->cfg.params.q_limit_rad);
     d->qdot_limit_q16 = q16_of(d->cfg.params.qdot_limit_rad_s);
     d->qddot_limit_q16 = q16_of(d->cfg.params.qddot_limit_rad_s2);
-    d->joint_mask = ALL_JOINTS(model_joints(d));
+    d->joint_mask = ALL_JOINTS(drive_joints(d));
 }
 
 /* Parameters change in IDLE only (and while drive_init loads the store). */
@@ -608,11 +596,6 @@ DRIVE_NOINLINE haac_err_t drive_set_param(drive_t *d, uint32_t id, uint32_t inde
         d->cfg.params = p;
     }
     return err;
-}
-
-uint8_t drive_joints(const drive_t *d)
-{
-    return model_joints(d);
 }
 
 DRIVE_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
@@ -1101,7 +1084,7 @@ void drive_on_tick(drive_t *d)
     if (d->state == DRIVE_RUN) {
         if (d->cfg.sync == DRIVE_SYNC_TICK) {
             if (d->fresh) {
-                control_step(d);
+                (void)drive_step(d);
             } else {
                 d->stats.sensor_late++;
             }

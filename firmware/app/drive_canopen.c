@@ -229,7 +229,7 @@ static void on_sync(void *user, uint32_t cycles, uint8_t counter)
         drive_output(d, tau, 0u);
         d->stats.steps++;
     } else {
-        drive_step(d);
+        (void)drive_step(d);
     }
     d->k++;
     update_status(d);

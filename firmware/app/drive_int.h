@@ -33,8 +33,9 @@ haac_err_t drive_clear_fault(drive_t *d);
 int drive_take_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap);
 
 /* The control step at d->k on the newest set; the torque goes out through
- * the protocol. k is not advanced (the protocol's time does that). */
-void drive_step(drive_t *d);
+ * the protocol. 1 if it ran, 0 if it failed (the drive is then in FAULT).
+ * k is not advanced (the protocol's time does that). */
+int drive_step(drive_t *d);
 
 /* Put torque_q16 out through the protocol (not a control step: CST). */
 void drive_output(drive_t *d, const int32_t *torque_q16, uint32_t flags);

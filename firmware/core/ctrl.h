@@ -50,18 +50,19 @@ typedef struct {
     /* the parameters converted one to one (haac_params.toml: to, cfg) */
     CTRL_CFG_PARAM_FIELDS
     /* derived by hand in ctrl_cfg_init */
-    num_gain_t h;                  /* period (s), as an accumulator gain */
-    num_gain_t st_hb[N_MAX];       /* h / J_nominal (semi-implicit u_r)  */
-    num_gain_t st_h2b[N_MAX];      /* h^2 / J_nominal                    */
-    num_t st_hbk1[N_MAX];          /* h kappa1 / J_nominal, and its square */
-    num_t st_hbk1_sq[N_MAX];
-    num_range_key_t q_key;         /* the three limits as num_in_range keys */
+    num_gain_t h;                               /* period (s), as an accumulator gain */
+    /* the semi-implicit u_r (7), per joint, with J the nominal inertia st_inertia_kgm2 */
+    num_gain_t st_h_over_inertia[N_MAX];        /* h / J                              */
+    num_gain_t st_h2_over_inertia[N_MAX];       /* h^2 / J                            */
+    num_t st_h_kappa1_over_inertia[N_MAX];      /* h kappa1 / J                       */
+    num_t st_h_kappa1_over_inertia_sq[N_MAX];   /* its square                         */
+    num_range_key_t q_key;                      /* the three limits as num_in_range keys */
     num_range_key_t qdot_key;
     num_range_key_t qddot_key;
-    uint32_t k2_block_steps;      /* 0: maxima over all time            */
-    num_t qdd_keep;                /* first-order filter: y = keep*y + gain*dqdot */
-    num_t qdd_gain;
-    num_t smac_zeta[M_MAX];        /* |p-bar_j| + zeta offset             */
+    uint32_t kappa2_block_steps;                /* eq. (29)'s window, steps per block; 0: all time */
+    num_t qddot_filter_keep;                    /* the qddot estimate's first-order filter: */
+    num_t qddot_filter_gain;                    /*   y = keep y + gain (qdot_k - qdot_{k-1}) */
+    num_t smac_zeta[M_MAX];                     /* |p-bar_j| + zeta offset             */
 } ctrl_cfg_t;
 
 typedef struct {

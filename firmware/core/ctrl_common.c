@@ -53,18 +53,20 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
         if (ctrl_cfg_convert_joint(cfg, p, h, i) != HAAC_OK) {
             return HAAC_EINVAL;
         }
-        if (num_gain_make(h / j, &cfg->st_hb[i]) != HAAC_OK ||
-            num_gain_make(h * h / j, &cfg->st_h2b[i]) != HAAC_OK) {
+        if (num_gain_make(h / j, &cfg->st_h_over_inertia[i]) != HAAC_OK ||
+            num_gain_make(h * h / j, &cfg->st_h2_over_inertia[i]) != HAAC_OK) {
             if ((p->features & CTRL_F_ST_SEMI_IMPLICIT) != 0u) {
                 return HAAC_EINVAL; /* nominal inertia too small for this period */
             }
-            (void)num_gain_make(0.0f, &cfg->st_hb[i]);
-            (void)num_gain_make(0.0f, &cfg->st_h2b[i]);
+            (void)num_gain_make(0.0f, &cfg->st_h_over_inertia[i]);
+            (void)num_gain_make(0.0f, &cfg->st_h2_over_inertia[i]);
         }
         /* per-step constants of the semi-implicit law, rounded as the step
          * would round them */
-        cfg->st_hbk1[i] = num_acc_round(num_acc_scale(num_acc_from(num_from_float(p->kappa1)), cfg->st_hb[i]));
-        cfg->st_hbk1_sq[i] = num_mul(cfg->st_hbk1[i], cfg->st_hbk1[i]);
+        cfg->st_h_kappa1_over_inertia[i] =
+            num_acc_round(num_acc_scale(num_acc_from(num_from_float(p->kappa1)), cfg->st_h_over_inertia[i]));
+        cfg->st_h_kappa1_over_inertia_sq[i] =
+            num_mul(cfg->st_h_kappa1_over_inertia[i], cfg->st_h_kappa1_over_inertia[i]);
     }
     if (ctrl_cfg_convert_scalars(cfg, p, h) != HAAC_OK) {
         return HAAC_EINVAL;
@@ -74,13 +76,13 @@ haac_err_t ctrl_cfg_init(ctrl_cfg_t *cfg, const ctrl_params_t *p)
     cfg->qddot_key = num_range_key(cfg->qddot_limit);
     if (p->kappa2_window_s > 0.0f) {
         float steps = p->kappa2_window_s / h / (float)HAAC_K2_BLOCKS;
-        cfg->k2_block_steps = steps < 1.0f ? 1u : (uint32_t)(steps + 0.5f);
+        cfg->kappa2_block_steps = steps < 1.0f ? 1u : (uint32_t)(steps + 0.5f);
     }
     /* first-order low-pass of the difference quotient:
      * y_k = tau/(tau+h) y_{k-1} + 1/(tau+h) (qdot_k - qdot_{k-1}) */
     tau = 1.0f / (6.2831853f * p->qddot_filter_hz);
-    cfg->qdd_keep = num_from_float(tau / (tau + h));
-    cfg->qdd_gain = num_from_float(1.0f / (tau + h));
+    cfg->qddot_filter_keep = num_from_float(tau / (tau + h));
+    cfg->qddot_filter_gain = num_from_float(1.0f / (tau + h));
     return HAAC_OK;
 }
 

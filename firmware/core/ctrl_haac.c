@@ -23,7 +23,7 @@
 #include "ctrl_law.h"
 
 typedef struct {
-    num_t qdd_f[N_MAX];  /* next filtered qddot          */
+    num_t qddot_f[N_MAX];  /* next filtered qddot          */
     num_t blk_qdd[N_MAX]; /* next max of the current block */
     num_t blk_qd[N_MAX];
 } k2_next_t;
@@ -41,7 +41,7 @@ static num_t max_blocks(const num_t *blk)
     return m;
 }
 
-/* Block completion (once per k2_block_steps): the oldest block leaves the
+/* Block completion (once per kappa2_block_steps): the oldest block leaves the
  * window and becomes the (empty) current one; the maximum of the completed
  * blocks is then the maximum of all, since the cleared one is 0 and every
  * value is >= 0. */
@@ -66,12 +66,12 @@ CTRL_INLINE void kappa2_commit(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ct
     uint32_t i;
 
     for (i = 0; i < n; i++) {
-        st->qddot_f[i] = nx->qdd_f[i];
+        st->qddot_f[i] = nx->qddot_f[i];
         st->qdot_prev[i] = in->qdot[i];
         st->blk_qdd[i][st->blk_idx] = nx->blk_qdd[i];
         st->blk_qd[i][st->blk_idx] = nx->blk_qd[i];
     }
-    if (cfg->k2_block_steps != 0u && ++st->blk_steps >= cfg->k2_block_steps) {
+    if (cfg->kappa2_block_steps != 0u && ++st->blk_steps >= cfg->kappa2_block_steps) {
         kappa2_next_block(st);
     }
 }
@@ -86,22 +86,22 @@ CTRL_INLINE void kappa2_commit(const ctrl_cfg_t *cfg, ctrl_state_t *st, const ct
  *                           r^2 + h b kappa1 r - (|s_k| - h^2 b kappa2) = 0.
  * (The fully implicit scheme predicts from s_k + h b z_k; here z_k balances the
  * drift it compensates, and that term left an O(h b z) offset in s.)
- * h b kappa1 and its square are constants of the configuration (cfg->st_hbk1,
- * st_hbk1_sq).
+ * h b kappa1 and its square are constants of the configuration
+ * (cfg->st_h_kappa1_over_inertia, st_h_kappa1_over_inertia_sq).
  */
 static void st_semi_implicit(const ctrl_cfg_t *cfg, uint32_t i, num_t s, num_t kappa2, num_t *sigma,
                              num_t *r)
 {
-    num_t layer = num_acc_round(num_acc_scale(num_acc_from(kappa2), cfg->st_h2b[i]));
+    num_t layer = num_acc_round(num_acc_scale(num_acc_from(kappa2), cfg->st_h2_over_inertia[i]));
     num_t abs_s = num_abs(s);
 
     if (abs_s <= layer) {
         *sigma = layer > NUM_ZERO ? num_div(s, layer) : NUM_ZERO;
         *r = NUM_ZERO;
     } else {
-        num_t disc = num_add(cfg->st_hbk1_sq[i], num_mul(NUM_C(4.0), num_sub(abs_s, layer)));
+        num_t disc = num_add(cfg->st_h_kappa1_over_inertia_sq[i], num_mul(NUM_C(4.0), num_sub(abs_s, layer)));
         *sigma = num_sgn(s);
-        *r = num_mul(NUM_C(0.5), num_sub(num_sqrt(disc), cfg->st_hbk1[i]));
+        *r = num_mul(NUM_C(0.5), num_sub(num_sqrt(disc), cfg->st_h_kappa1_over_inertia[i]));
     }
 }
 

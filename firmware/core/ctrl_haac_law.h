@@ -32,13 +32,13 @@ CTRL_INLINE uint32_t LAW(kappa2_update)(const ctrl_cfg_t *cfg, const ctrl_state_
         num_t k2;
 
         /* keep = tau / (tau + h) < 1: keep y cannot saturate */
-        nx->qdd_f[i] = num_add(num_mul_fits(st->qddot_f[i], cfg->qdd_keep),
-                              num_mul(cfg->qdd_gain, dqd));
+        nx->qddot_f[i] = num_add(num_mul_fits(st->qddot_f[i], cfg->qddot_filter_keep),
+                              num_mul(cfg->qddot_filter_gain, dqd));
         if (desired) {
             a_qdd = num_abs(in->qd_ddot[i]);
             a_qd = num_abs(in->qd_dot[i]);
         } else {
-            a_qdd = num_abs(nx->qdd_f[i]);
+            a_qdd = num_abs(nx->qddot_f[i]);
             a_qd = num_abs(in->qdot[i]);
         }
         nx->blk_qdd[i] = num_max(st->blk_qdd[i][b], a_qdd);
@@ -91,7 +91,7 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
         if ((features & CTRL_F_ST_SEMI_IMPLICIT) != 0u) {
             num_t r;
             st_semi_implicit(cfg, i, s, kappa2, &sigma, &r);
-            z_next[i] = num_acc_sub_scaled(st->z[i], hs_from(num_mul(kappa2, sigma)), cfg->h);
+            z_next[i] = num_acc_sub_scaled(st->z[i], num_dot_from(num_mul(kappa2, sigma)), cfg->h);
             if ((features & CTRL_F_ANTIWINDUP) != 0u) {
                 z_next[i] = num_acc_clamp(z_next[i], num_neg(cfg->z_max[i]), cfg->z_max[i]);
             }
@@ -100,7 +100,7 @@ CTRL_INLINE haac_err_t LAW(haac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
         } else {
             /* explicit Euler: sgn and root at s_k, the integral up to t_k */
             sigma = num_sgn(s);
-            z_next[i] = num_acc_sub_scaled(st->z[i], hs_from(num_mul_sgn(kappa2, sigma)), cfg->h);
+            z_next[i] = num_acc_sub_scaled(st->z[i], num_dot_from(num_mul_sgn(kappa2, sigma)), cfg->h);
             if ((features & CTRL_F_ANTIWINDUP) != 0u) {
                 z_next[i] = num_acc_clamp(z_next[i], num_neg(cfg->z_max[i]), cfg->z_max[i]);
             }

@@ -90,10 +90,10 @@ CTRL_INLINE uint32_t LAW(ctrl_law_adapt)(const ctrl_cfg_t *cfg, const num_acc_t 
 
     LAW_UNROLL
     for (j = 0; j < m; j++) {
-        num_dot_t acc = hs_mul(phi[j], w[0]); /* (Phi^T w)_j; n >= 1 */
+        num_dot_t acc = num_dot_mul(phi[j], w[0]); /* (Phi^T w)_j; n >= 1 */
         LAW_UNROLL
         for (i = 1; i < n; i++) {
-            acc = hs_mac(acc, phi[i * m + j], w[i]);
+            acc = num_dot_mac(acc, phi[i * m + j], w[i]);
         }
         p_next[j] = num_acc_sub_scaled(p_hat[j], acc, cfg->adapt_h[j]);
         if (project) {
@@ -113,13 +113,13 @@ CTRL_INLINE uint32_t LAW(ctrl_law_adapt)(const ctrl_cfg_t *cfg, const num_acc_t 
 /* Row i of Phi times P^ (u_a of eq. 6, the model term of PD-AC and SM-AC). */
 CTRL_INLINE num_t LAW(ctrl_law_row_dot)(const num_t *phi_i, const num_t *p_hat, uint32_t m)
 {
-    num_dot_t acc = hs_mul(phi_i[0], p_hat[0]); /* m >= 1 */
+    num_dot_t acc = num_dot_mul(phi_i[0], p_hat[0]); /* m >= 1 */
     uint32_t j;
 
     LAW_UNROLL
     for (j = 1; j < m; j++) {
-        acc = hs_mac(acc, phi_i[j], p_hat[j]);
+        acc = num_dot_mac(acc, phi_i[j], p_hat[j]);
     }
-    return hs_round(acc);
+    return num_dot_round(acc);
 }
 

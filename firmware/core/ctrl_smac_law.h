@@ -26,12 +26,12 @@ CTRL_INLINE haac_err_t LAW(smac_law)(const ctrl_cfg_t *cfg, ctrl_state_t *st, co
     LAW_UNROLL
     for (i = 0; i < n; i++) {
         const num_t *phi_i = &phi[i * m];
-        num_dot_t ks = hs_mul(num_add(num_abs(phi_i[0]), cfg->smac_phi_offset), cfg->smac_zeta[0]);
+        num_dot_t ks = num_dot_mul(num_add(num_abs(phi_i[0]), cfg->smac_phi_offset), cfg->smac_zeta[0]);
         for (j = 1; j < m; j++) {
-            ks = hs_mac(ks, num_add(num_abs(phi_i[j]), cfg->smac_phi_offset), cfg->smac_zeta[j]);
+            ks = num_dot_mac(ks, num_add(num_abs(phi_i[j]), cfg->smac_phi_offset), cfg->smac_zeta[j]);
         }
         out->torque_nm[i] = num_sub(num_sub(LAW(ctrl_law_row_dot)(phi_i, p_hat, m),
-                                          num_mul_sgn(hs_round(ks), num_sgn(er.s[i]))),
+                                          num_mul_sgn(num_dot_round(ks), num_sgn(er.s[i]))),
                                    er.s[i]);
         out->s[i] = er.s[i];
         out->kappa2[i] = NUM_ZERO;

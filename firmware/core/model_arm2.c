@@ -46,7 +46,7 @@ static void arm2_trig(const haac_model_t *mdl, const num_t *q, arm2_trig_t *t)
     num_sincos(q[1], &t->s2, &t->c2);
     num_sincos(q[0], &s1, &c1);
     /* one rounding: the difference of the two exact products (num_dot_t) */
-    t->c12 = hs_round(hs_mac(hs_mul(c1, t->c2), num_neg(s1), t->s2));
+    t->c12 = num_dot_round(num_dot_mac(num_dot_mul(c1, t->c2), num_neg(s1), t->s2));
     t->c1 = mdl->info == &model_info_table[MODEL_ARM2_PRINTED] ? t->c2 : c1;
 }
 

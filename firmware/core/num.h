@@ -16,8 +16,8 @@
  *   num_dot_t   sum of products      float        | int64 Q32.32, exact
  *               used once per step (u_a = Phi P^, Phi^T s, increments)
  *
- * (The operations keep the short prefixes num_ on num_t, num_acc_ on num_acc_t
- * and hs_ on num_dot_t.)
+ * (Each operation is named for its type: num_ on num_t, num_acc_ on num_acc_t,
+ * num_dot_ on num_dot_t.)
  *
  * Both backends provide the same function set:
  *   num_add num_sub num_mul num_div num_neg num_abs num_sgn num_sqrt
@@ -30,9 +30,9 @@
  *   num_acc_from num_acc_round num_acc_add num_acc_mac num_acc_scale num_acc_clamp num_acc_neg
  *   num_acc_add_num (a plain addend) num_acc_add_small (an addend below 2^62 in Q32.32)
  *   num_acc_sub_scaled (a - g x, the adaptive law's and the integral's update)
- *   hs_zero hs_from hs_mul hs_mac hs_round
+ *   num_dot_zero num_dot_from num_dot_mul num_dot_mac num_dot_round
  *   num_gain_make
- * The fast forms (num_mul_fits, num_in_range, num_acc_add_small, hs_*, ...) give
+ * The fast forms (num_mul_fits, num_in_range, num_acc_add_small, num_dot_*, ...) give
  * the values of the plain definitions they stand for; docs/numerics.md
  * lists which results of a step changed and why.
  *

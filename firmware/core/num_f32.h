@@ -148,11 +148,11 @@ static inline num_acc_t num_acc_clamp(num_acc_t a, num_t lo, num_t hi)
  * once, or is an increment of a wide accumulator whose relative error of a
  * few ulp does not matter (the accumulator itself stays compensated). */
 typedef float num_dot_t;
-static inline num_dot_t hs_zero(void) { return 0.0f; }
-static inline num_dot_t hs_from(num_t x) { return x; }
-static inline num_dot_t hs_mul(num_t a, num_t b) { return a * b; }
-static inline num_dot_t hs_mac(num_dot_t acc, num_t a, num_t b) { return acc + a * b; }
-static inline num_t hs_round(num_dot_t acc) { return acc; }
+static inline num_dot_t num_dot_zero(void) { return 0.0f; }
+static inline num_dot_t num_dot_from(num_t x) { return x; }
+static inline num_dot_t num_dot_mul(num_t a, num_t b) { return a * b; }
+static inline num_dot_t num_dot_mac(num_dot_t acc, num_t a, num_t b) { return acc + a * b; }
+static inline num_t num_dot_round(num_dot_t acc) { return acc; }
 /* a - g * x into the wide accumulator (the adaptive law, the integral). */
 static inline num_acc_t num_acc_sub_scaled(num_acc_t a, num_dot_t x, num_gain_t g)
 {

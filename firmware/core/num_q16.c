@@ -178,7 +178,7 @@ num_t num_mul_sat(num_t a, num_t b)
 
 num_t num_acc_round_sat(num_acc_t a)
 {
-    if (a > HW_MAX - 0x8000) {
+    if (a > NUM_ACC_MAX - 0x8000) {
         return NUM_MAX;
     }
     return num_sat64((a + 0x8000) >> 16);
@@ -186,11 +186,11 @@ num_t num_acc_round_sat(num_acc_t a)
 
 num_acc_t num_acc_add_sat(num_acc_t a, num_acc_t b)
 {
-    if (b > 0 && a > HW_MAX - b) {
-        return HW_MAX;
+    if (b > 0 && a > NUM_ACC_MAX - b) {
+        return NUM_ACC_MAX;
     }
-    if (b < 0 && a < HW_MIN - b) {
-        return HW_MIN;
+    if (b < 0 && a < NUM_ACC_MIN - b) {
+        return NUM_ACC_MIN;
     }
     return a + b;
 }

@@ -32,8 +32,8 @@ typedef struct {
 #define NUM_MAX ((num_t)INT32_MAX)
 #define NUM_MIN ((num_t)(-INT32_MAX))
 #define NUM_EPS ((num_t)1) /* absolute resolution, one LSB */
-#define HW_MAX INT64_MAX
-#define HW_MIN (-INT64_MAX)
+#define NUM_ACC_MAX INT64_MAX
+#define NUM_ACC_MIN (-INT64_MAX)
 
 /* The backend relies on arithmetic right shift of negative values (true of
  * every compiler and target this project supports). */
@@ -181,13 +181,13 @@ static inline num_t num_acc_round(num_acc_t a)
     }
     return num_acc_round_sat(a);
 }
-static inline num_acc_t num_acc_neg(num_acc_t a) { return a < HW_MIN ? HW_MAX : -a; }
+static inline num_acc_t num_acc_neg(num_acc_t a) { return a < NUM_ACC_MIN ? NUM_ACC_MAX : -a; }
 /* True when the high word of a puts a in [-2^62, 2^62). */
 static inline int num_acc_small(num_acc_t a)
 {
     return (uint32_t)((uint64_t)a >> 32) + 0x40000000u < 0x80000000u;
 }
-/* a + b saturated to [HW_MIN, HW_MAX] (a sum of exactly -2^63 included).
+/* a + b saturated to [NUM_ACC_MIN, NUM_ACC_MAX] (a sum of exactly -2^63 included).
  * Not on the per-step path of the laws, which know more about their operands
  * and use num_acc_add_small. */
 static inline num_acc_t num_acc_add(num_acc_t a, num_acc_t b) { return num_acc_add_sat(a, b); }
@@ -245,16 +245,16 @@ static inline num_acc_t num_acc_clamp(num_acc_t a, num_t lo, num_t hi)
  * numbers are exact in Q32.32), saturating, rounded once: as cheap as
  * rounding every product, and exact. */
 typedef int64_t num_dot_t;
-static inline num_dot_t hs_zero(void) { return 0; }
-static inline num_dot_t hs_from(num_t x) { return num_acc_from(x); }
-static inline num_dot_t hs_mul(num_t a, num_t b)
+static inline num_dot_t num_dot_zero(void) { return 0; }
+static inline num_dot_t num_dot_from(num_t x) { return num_acc_from(x); }
+static inline num_dot_t num_dot_mul(num_t a, num_t b)
 {
     NUM_OPAQUE(a);
     NUM_OPAQUE(b);
     return (int64_t)a * (int64_t)b; /* num_acc_mac(0, a, b): exact, no sum to saturate */
 }
-static inline num_dot_t hs_mac(num_dot_t acc, num_t a, num_t b) { return num_acc_mac(acc, a, b); }
-static inline num_t hs_round(num_dot_t acc) { return num_acc_round(acc); }
+static inline num_dot_t num_dot_mac(num_dot_t acc, num_t a, num_t b) { return num_acc_mac(acc, a, b); }
+static inline num_t num_dot_round(num_dot_t acc) { return num_acc_round(acc); }
 /* a - g x into the wide accumulator (the adaptive law, the integral):
  * num_acc_add(a, num_acc_neg(num_acc_scale(x, g))), the same value: |num_acc_scale(x, g)| < 2^62,
  * so its negation is exact and num_acc_add_small applies. */

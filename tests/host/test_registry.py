@@ -95,10 +95,13 @@ def test_linux_drive_names_every_law_and_model():
 # ---- each law reads the parameters its row lists ----
 
 # ctrl_cfg_t fields that ctrl_cfg_init derives by hand (ctrl.h), and the parameters they come from
-DERIVED = {"h": {"period_us"}, "st_hb": {"st_inertia_kgm2"}, "st_h2b": {"st_inertia_kgm2"},
-           "st_hbk1": {"st_inertia_kgm2", "kappa1"}, "st_hbk1_sq": {"st_inertia_kgm2", "kappa1"},
+DERIVED = {"h": {"period_us"},
+           "st_h_over_inertia": {"st_inertia_kgm2"}, "st_h2_over_inertia": {"st_inertia_kgm2"},
+           "st_h_kappa1_over_inertia": {"st_inertia_kgm2", "kappa1"},
+           "st_h_kappa1_over_inertia_sq": {"st_inertia_kgm2", "kappa1"},
            "q_key": {"q_limit_rad"}, "qdot_key": {"qdot_limit_rad_s"}, "qddot_key": {"qddot_limit_rad_s2"},
-           "k2_block_steps": {"kappa2_window_s"}, "qdd_keep": {"qddot_filter_hz"}, "qdd_gain": {"qddot_filter_hz"},
+           "kappa2_block_steps": {"kappa2_window_s"},
+           "qddot_filter_keep": {"qddot_filter_hz"}, "qddot_filter_gain": {"qddot_filter_hz"},
            "smac_zeta": {"smac_pbar", "smac_zeta_offset"}}
 NOT_PARAMS = {"model", "kind", "n", "m"}
 
@@ -107,6 +110,7 @@ def test_derived_fields_are_known():
     """Every field ctrl.h derives by hand is in DERIVED (so that the next test sees what it reads)."""
     text = (CORE / "ctrl.h").read_text()
     block = text[text.index("/* derived by hand in ctrl_cfg_init */"):text.index("} ctrl_cfg_t;")]
+    block = re.sub(r"/\*.*?\*/", "", block, flags=re.S)
     fields = set(re.findall(r"\b(\w+)(?:\[\w+\])?;", block))
     assert fields == set(DERIVED)
 

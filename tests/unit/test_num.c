@@ -169,7 +169,7 @@ static void test_q16_saturates(void **state)
 
 
 /* ---- functions added for the per-step cost (num_in_range, num_mul_fits,
- * num_mul_sgn, hs_*, num_acc_sub_scaled, and the Q16.16 fast paths): each must give
+ * num_mul_sgn, num_dot_*, num_acc_sub_scaled, and the Q16.16 fast paths): each must give
  * the value of the plain definition it replaces ---- */
 
 static num_t draw_hn(rng_t *r)
@@ -272,7 +272,7 @@ static void test_plain_sums(void **state)
     (void)state;
     for (i = 0; i < 20000; i++) {
         num_t a = draw_hn(&r), b = draw_hn(&r), c = draw_hn(&r), d = draw_hn(&r);
-        num_t got = hs_round(hs_mac(hs_mac(hs_zero(), a, b), c, d));
+        num_t got = num_dot_round(num_dot_mac(num_dot_mac(num_dot_zero(), a, b), c, d));
         num_t wide = num_acc_round(num_acc_mac(num_acc_mac(num_acc_from(NUM_ZERO), a, b), c, d));
 #if HAAC_NUM_FIXED
         assert_true(got == wide); /* the same exact Q32.32 sum */
@@ -282,7 +282,7 @@ static void test_plain_sums(void **state)
         assert_near(got, want, mag * 2.5e-7);
         assert_near(wide, want, mag * 2.5e-7);
 #endif
-        assert_true(hs_round(hs_from(a)) == a);
+        assert_true(num_dot_round(num_dot_from(a)) == a);
     }
 }
 
@@ -300,12 +300,12 @@ static void test_hw_sub_scaled(void **state)
         memset(&g, 0, sizeof g);
         assert_int_equal(num_gain_make((float)exp(rng_uniform(&r, log(1e-8), log(0.49))), &g), HAAC_OK);
         want = num_acc_add(acc, num_acc_neg(num_acc_scale(num_acc_from(x), g)));
-        got = num_acc_sub_scaled(acc, hs_from(x), g);
+        got = num_acc_sub_scaled(acc, num_dot_from(x), g);
         assert_true(num_acc_round(got) == num_acc_round(want));
 #if HAAC_NUM_FIXED
         assert_true(got == want);
         {
-            num_dot_t sum = hs_mac(hs_mac(hs_zero(), x, draw_hn(&r)), draw_hn(&r), x);
+            num_dot_t sum = num_dot_mac(num_dot_mac(num_dot_zero(), x, draw_hn(&r)), draw_hn(&r), x);
             assert_true(num_acc_sub_scaled(acc, sum, g) == num_acc_add(acc, num_acc_neg(num_acc_scale(sum, g))));
         }
         assert_true(num_acc_add_num(acc, x) == num_acc_add(acc, num_acc_from(x)));
@@ -340,13 +340,13 @@ static void test_q16_fast_paths(void **state)
     (void)state;
     for (k = 0; k < sizeof wedge / sizeof wedge[0]; k++) {
         int64_t a = wedge[k];
-        int64_t want = a > HW_MAX - 0x8000 ? NUM_MAX : num_sat64((a + 0x8000) >> 16);
+        int64_t want = a > NUM_ACC_MAX - 0x8000 ? NUM_MAX : num_sat64((a + 0x8000) >> 16);
         assert_true(num_acc_round(a) == want);
         assert_true(num_acc_round_sat(a) == want);
         assert_true(num_acc_round(-a) == num_acc_round_sat(-a));
         for (l = 0; l < sizeof wedge / sizeof wedge[0]; l++) {
             int64_t b = wedge[l];
-            int64_t sum = (b > 0 && a > HW_MAX - b) ? HW_MAX : ((b < 0 && a < HW_MIN - b) ? HW_MIN : a + b);
+            int64_t sum = (b > 0 && a > NUM_ACC_MAX - b) ? NUM_ACC_MAX : ((b < 0 && a < NUM_ACC_MIN - b) ? NUM_ACC_MIN : a + b);
             assert_true(num_acc_add(a, b) == sum);
             if (b < ((int64_t)1 << 62) && b > -((int64_t)1 << 62)) {
                 assert_true(num_acc_add_small(a, b) == sum);
@@ -372,7 +372,7 @@ static void test_q16_fast_paths(void **state)
         assert_true(num_mul(a, b) == num_sat64((p + 0x8000) >> 16));
         assert_true(num_add(a, b) == num_sat64((int64_t)a + b));
         assert_true(num_sub(a, b) == num_sat64((int64_t)a - b));
-        assert_true(num_acc_round(w) == (w > HW_MAX - 0x8000 ? NUM_MAX : num_sat64((w + 0x8000) >> 16)));
+        assert_true(num_acc_round(w) == (w > NUM_ACC_MAX - 0x8000 ? NUM_MAX : num_sat64((w + 0x8000) >> 16)));
         assert_true(num_acc_add_small(w, p) == num_acc_add_sat(w, p));
         assert_true(num_acc_mac(w, a, b) == num_acc_add_sat(w, p));
         assert_true(num_to_float(a) == (float)a * (1.0f / 65536.0f));
