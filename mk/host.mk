@@ -44,6 +44,7 @@ SIL_OBJ := $(OUT)/port/sil/sil.o $(HAL_MEM_OBJ)
 LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c power_flag.c nvm_file.c
 LINUX_OBJ := $(patsubst %.c,$(OUT)/port/linux/%.o,$(LINUX_SRC))
 SIL_LIB := $(OUT)/libhaac_sil.so
+SIL_LDFLAGS ?=
 DRIVE_BIN := $(OUT)/haac-drive
 
 $(OUT)/app/%.o: firmware/app/%.c
@@ -62,10 +63,12 @@ $(OUT)/port/%.o: firmware/port/%.c
 	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -D_DEFAULT_SOURCE -c $< -o $@
 
 # the drive as a library for the simulator (ctypes), both backends inside
-# (with the Linux port's NVM on a file for the store)
+# (with the Linux port's NVM on a file for the store); -z defs: a symbol
+# the library needs and does not have is a link error here, not an
+# "undefined symbol" when Python loads it
 $(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) -shared -Wl,-Bsymbolic -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) \
+	$(Q)$(CC) -shared -Wl,-Bsymbolic -Wl,-z,defs $(SIL_LDFLAGS) -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) \
 		$(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB) $(HOST_LDLIBS)
 
 # the drive as a Linux process on SocketCAN

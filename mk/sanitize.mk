@@ -20,9 +20,12 @@ SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-fr
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1 \
            UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 SAN_MAKE = $(SAN_ENV) $(MAKE) --no-print-directory CC=$(SAN_CC) CCNAME=$(SAN_CC)-asan-ubsan OUT=$(SAN_OUT) \
-           HOST_CFLAGS="$(FW_CFLAGS) -fPIC $(SAN_FLAGS)" HOST_LDLIBS="-lm $(SAN_FLAGS)"
+           HOST_CFLAGS="$(FW_CFLAGS) -fPIC $(SAN_FLAGS)" HOST_LDLIBS="-lm $(SAN_FLAGS)" \
+           SIL_LDFLAGS=-shared-libsan
 # the sanitized shared library is loaded into an uninstrumented python: the
-# ASan runtime has to be preloaded; python's own allocations are not ours
+# ASan runtime has to be preloaded; python's own allocations are not ours.
+# The library links the shared runtime (-shared-libsan), so that -z defs
+# finds the sanitizers' symbols at link time
 SAN_RT = $(shell $(SAN_CC) -print-file-name=libclang_rt.asan-x86_64.so)
 
 .PHONY: sanitize sanitize-build
