@@ -6,6 +6,15 @@ CORE_NEUTRAL := haac_err.c ctrl_params.c model_info.c traj_params.c ctrl_backend
 #   the laws' and the models' sources are the registry's (firmware/proto/haac_registry.toml,
 #   `make gen`: REGISTRY_LAW_SRC, REGISTRY_MODEL_SRC)
 include firmware/proto/gen/registry.mk
+#   before any build: every row has its files, every law template and model file its row, and the
+#   registry is the one gen/ was made from (not for the goals that regenerate it)
+REGISTRY_CHECK_SKIP := gen gen-check proto params telemetry od protocol-doc deps venv clean help
+ifeq ($(filter $(REGISTRY_CHECK_SKIP),$(MAKECMDGOALS)),)
+ifneq ($(shell sh mk/check_registry.sh $(CORE_DIR) firmware/proto/haac_registry.toml "$(REGISTRY_SHA256)" \
+               "$(REGISTRY_LAWS)" "$(REGISTRY_MODELS)" && echo ok),ok)
+$(error the registry (firmware/proto/haac_registry.toml) and firmware/core disagree: see the errors above)
+endif
+endif
 CORE_BACKEND := models.c $(REGISTRY_MODEL_SRC) ctrl_common.c $(REGISTRY_LAW_SRC) traj.c ctrl_backend.c
 CORE_NUM_f32 := num_f32.c
 CORE_NUM_q16 := num_q16.c

@@ -235,3 +235,78 @@ def test_backend_symbol_check(tmp_path):
     r = subprocess.run(["sh", script, "nm", bad], capture_output=True, text=True)
     assert r.returncode == 1
     assert "defines 'ctc_step' without the suffix _f32" in r.stderr
+
+
+def test_an_unlisted_template_or_model_file_is_named(tmp_path):
+    """A law template or a model file that no row names (never compiled) is refused by make gen."""
+    core = tmp_path / "core"
+    shutil.copytree(CORE, core)
+    (core / "ctrl_ctc_law.h").write_text("")
+    with pytest.raises(registry.RegistryError, match=r"firmware/core/ctrl_ctc_law.h has no \[\[law\]\] row"):
+        registry.check_sources(REG, core)
+    (core / "ctrl_ctc_law.h").unlink()
+    (core / "model_pendulum.c").write_text("")
+    with pytest.raises(registry.RegistryError, match=r"firmware/core/model_pendulum.c has no \[\[model\]\] row"):
+        registry.check_sources(REG, core)
+
+
+# ---- the build's check of the registry (mk/check_registry.sh, run by mk/sources.mk) ----
+
+def _mk_vars():
+    text = (REPO / "firmware/proto/gen/registry.mk").read_text()
+    return dict(re.findall(r"^(REGISTRY_\w+) := (.*)$", text, re.M))
+
+
+def _check_registry(core, toml):
+    v = _mk_vars()
+    return subprocess.run(["sh", REPO / "mk/check_registry.sh", core, toml, v["REGISTRY_SHA256"],
+                           v["REGISTRY_LAWS"], v["REGISTRY_MODELS"]], capture_output=True, text=True)
+
+
+def test_build_check_passes_on_the_tree():
+    r = _check_registry(CORE, REPO / "firmware/proto/haac_registry.toml")
+    assert r.returncode == 0, r.stderr
+    assert _mk_vars()["REGISTRY_SHA256"] == REG.sha256
+
+
+def _edit(path, old, new):
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+
+
+@pytest.mark.parametrize("mutant, message", [
+    ("toml edited", "{toml} changed since firmware/proto/gen was made from it: run `make gen`"),
+    ("template missing", "law 'pdac' ({toml}): {core}/ctrl_pdac_law.h is missing"),
+    ("source missing", "law 'haac' ({toml}): {core}/ctrl_haac.c is missing"),
+    ("step renamed", "law 'smac' ({toml}): {core}/ctrl_smac.c does not define haac_err_t smac_step("),
+    ("model file missing", "model object 'model_rig1' ({toml}): {core}/model_rig1.c is missing"),
+    ("model object renamed", "model object 'model_arm2_printed' ({toml}): {core}/model_arm2.c does not define"),
+    ("template unlisted", "{core}/ctrl_ctc_law.h has no [[law]] row in {toml} (name = \"ctc\")"),
+    ("model file unlisted", "{core}/model_pendulum.c has no [[model]] row in {toml} (source = \"model_pendulum.c\")"),
+])
+def test_build_check_names_the_missing_piece(tmp_path, mutant, message):
+    """Each piece of a row missing, or a piece without its row, stops the build with a message naming it."""
+    core = tmp_path / "core"
+    shutil.copytree(CORE, core)
+    toml = tmp_path / "r.toml"
+    shutil.copy(REPO / "firmware/proto/haac_registry.toml", toml)
+    if mutant == "toml edited":
+        toml.write_text(toml.read_text() + "# a comment\n")
+    elif mutant == "template missing":
+        (core / "ctrl_pdac_law.h").unlink()
+    elif mutant == "source missing":
+        (core / "ctrl_haac.c").unlink()
+    elif mutant == "step renamed":
+        _edit(core / "ctrl_smac.c", "haac_err_t smac_step(", "haac_err_t smac_step_x(")
+    elif mutant == "model file missing":
+        (core / "model_rig1.c").unlink()
+    elif mutant == "model object renamed":
+        _edit(core / "model_arm2.c", "const haac_model_t model_arm2_printed = ", "const haac_model_t model_arm2p = ")
+    elif mutant == "template unlisted":
+        (core / "ctrl_ctc_law.h").write_text("")
+    elif mutant == "model file unlisted":
+        (core / "model_pendulum.c").write_text("")
+    r = _check_registry(core, toml)
+    assert r.returncode == 1
+    assert message.format(core=core, toml=toml) in r.stderr, r.stderr

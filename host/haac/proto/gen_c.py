@@ -30,6 +30,8 @@ def render(dbc: str | Path) -> dict[str, str]:
         The DBC file.
     """
     db = cantools.database.load_file(str(dbc), prune_choices=False, strict=True)
+    if not isinstance(db, cantools.database.can.Database):
+        raise TypeError(f"{dbc} is not a CAN database")
     names = [f"{DATABASE_NAME}.h", f"{DATABASE_NAME}.c"]
     header, source, _fuzzer, _mk = c_source.generate(db, DATABASE_NAME, names[0], names[1],
                                                      f"{DATABASE_NAME}_fuzzer.c", False, False, False, None, False)

@@ -24,6 +24,7 @@ regenerates everything and fails if a committed file differs.
 
 from __future__ import annotations
 
+import hashlib
 import re
 import sys
 import tomllib
@@ -154,6 +155,7 @@ class Registry:
     presets: tuple[Preset, ...]
     laws: tuple[Law, ...]
     models: tuple[Model, ...]
+    sha256: str = ""  # of the registry's text: the build compares it with the file's (registry.mk)
 
     def law(self, name: str) -> Law:
         """The law called ``name``; KeyError if there is none."""
@@ -321,7 +323,8 @@ def load(path: str | Path | None = None, params: params_table.Table | None = Non
                             inertia_min_kgm2=_floats(row.get("inertia_min_kgm2"), n, f"{where} inertia_min_kgm2"),
                             torque_rated_nm=_floats(row.get("torque_rated_nm"), n, f"{where} torque_rated_nm"),
                             overrides=overrides))
-    return Registry(presets=tuple(presets), laws=tuple(laws), models=tuple(models))
+    return Registry(presets=tuple(presets), laws=tuple(laws), models=tuple(models),
+                    sha256=hashlib.sha256(text).hexdigest())
 
 
 @lru_cache(maxsize=1)
@@ -485,14 +488,20 @@ def render_presets(r: Registry, pt: params_table.Table | None = None) -> str:
 
 
 def render_mk(r: Registry) -> str:
-    """gen/registry.mk: the law and model sources of firmware/core, compiled per backend."""
+    """gen/registry.mk: the law and model sources of firmware/core, compiled per backend, and what
+    mk/check_registry.sh checks before a build (the registry's digest, each row's pieces)."""
     sources = list(dict.fromkeys(m.source for m in r.models))
     return "\n".join([
         "# registry.mk - the laws' and the models' sources (firmware/core), compiled once per backend.",
         "# Generated from firmware/proto/haac_registry.toml by `make gen` (host/haac/proto/registry.py);",
-        "# do not edit: tests/host/test_registry.py fails when it is stale. mk/sources.mk includes it.",
+        "# do not edit: tests/host/test_registry.py fails when it is stale. mk/sources.mk includes it",
+        "# and checks with mk/check_registry.sh that the registry is still this one (its SHA-256) and that",
+        "# every row has its files and every law template or model file its row.",
+        f"REGISTRY_SHA256 := {r.sha256}",
         f"REGISTRY_MODEL_SRC := {' '.join(sources)}",
-        f"REGISTRY_LAW_SRC := {' '.join(law.source for law in r.laws)}", ""])
+        f"REGISTRY_LAW_SRC := {' '.join(law.source for law in r.laws)}",
+        f"REGISTRY_LAWS := {' '.join(law.name for law in r.laws)}",
+        f"REGISTRY_MODELS := {' '.join(f'{m.object}={m.source}' for m in r.models)}", ""])
 
 
 def render_stack_hints(r: Registry) -> str:
@@ -573,7 +582,8 @@ def outputs(r: Registry, dbc_text: str, pt: params_table.Table | None = None) ->
 
 
 def check_sources(r: Registry, core: Path = CORE_DIR) -> None:
-    """Raise RegistryError naming the first law or model whose source file is missing.
+    """Raise RegistryError naming the first law or model whose source file is missing, or the first
+    law template or model file that no row names.
 
     Parameters
     ----------
@@ -589,6 +599,13 @@ def check_sources(r: Registry, core: Path = CORE_DIR) -> None:
     for m in r.models:
         if not (core / m.source).is_file():
             raise RegistryError(f"model {m.name!r}: firmware/core/{m.source} is missing")
+    # the other way: a template or a model file without its row would never be compiled
+    for path in sorted(core.glob("ctrl_*_law.h")):
+        if path.name[len("ctrl_"):-len("_law.h")] not in {law.name for law in r.laws}:
+            raise RegistryError(f"firmware/core/{path.name} has no [[law]] row")
+    for path in sorted(core.glob("model_*.c")):
+        if path.name != "model_info.c" and path.name not in {m.source for m in r.models}:
+            raise RegistryError(f"firmware/core/{path.name} has no [[model]] row")
 
 
 def generate(root: str | Path = REPO, source: str | Path | None = None) -> list[Path]:
