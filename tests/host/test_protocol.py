@@ -193,14 +193,14 @@ def test_signal_ranges_cover_their_value_tables():
 
 
 def test_a_range_left_behind_its_value_table_is_found(tmp_path):
-    """The mutant the test above guards against: a fourth value with the range left at [0|2]."""
+    """The mutant the test above guards against: one more law in a value table, its range left behind."""
     import cantools
     text = (REPO / "firmware/proto/haac.dbc").read_text()
-    grown = text.replace('VAL_ 1793 Controller 0 "HAAC" 1 "PDAC" 2 "SMAC" ;',
-                         'VAL_ 1793 Controller 0 "HAAC" 1 "PDAC" 2 "SMAC" 3 "CTC" ;')
+    extra = len(frames.CONTROLLERS)
+    grown = re.sub(r"^(VAL_ 1793 Controller .*) ;$", rf'\g<1> {extra} "EXTRA" ;', text, count=1, flags=re.M)
     assert grown != text
     (tmp_path / "x.dbc").write_text(grown)
-    assert range_gaps(cantools.database.load_file(str(tmp_path / "x.dbc"))) == [("Heartbeat", "Controller", 3)]
+    assert range_gaps(cantools.database.load_file(str(tmp_path / "x.dbc"))) == [("Heartbeat", "Controller", extra)]
 
 
 def test_refusals_name_the_dbc_value_tables():

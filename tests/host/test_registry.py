@@ -43,7 +43,7 @@ def test_dbc_controller_tables_follow_the_laws():
 def test_a_stale_dbc_range_is_rewritten():
     """A Controller range left at [0|1] (as after adding a law by hand) is what the generator rewrites."""
     hi = REG.laws[-1].id
-    stale = DBC.replace(f"[0|{hi}]", f"[0|{hi - 1}]")
+    stale = re.sub(rf"^( SG_ Controller : .*)\[0\|{hi}\]", rf"\g<1>[0|{hi - 1}]", DBC, flags=re.M)
     assert stale != DBC
     assert registry.render_dbc(REG, stale) == DBC
 
@@ -241,10 +241,10 @@ def test_an_unlisted_template_or_model_file_is_named(tmp_path):
     """A law template or a model file that no row names (never compiled) is refused by make gen."""
     core = tmp_path / "core"
     shutil.copytree(CORE, core)
-    (core / "ctrl_ctc_law.h").write_text("")
-    with pytest.raises(registry.RegistryError, match=r"firmware/core/ctrl_ctc_law.h has no \[\[law\]\] row"):
+    (core / "ctrl_unlisted_law.h").write_text("")
+    with pytest.raises(registry.RegistryError, match=r"firmware/core/ctrl_unlisted_law.h has no \[\[law\]\] row"):
         registry.check_sources(REG, core)
-    (core / "ctrl_ctc_law.h").unlink()
+    (core / "ctrl_unlisted_law.h").unlink()
     (core / "model_pendulum.c").write_text("")
     with pytest.raises(registry.RegistryError, match=r"firmware/core/model_pendulum.c has no \[\[model\]\] row"):
         registry.check_sources(REG, core)
@@ -282,7 +282,7 @@ def _edit(path, old, new):
     ("step renamed", "law 'smac' ({toml}): {core}/ctrl_smac.c does not define haac_err_t smac_step("),
     ("model file missing", "model object 'model_rig1' ({toml}): {core}/model_rig1.c is missing"),
     ("model object renamed", "model object 'model_arm2_printed' ({toml}): {core}/model_arm2.c does not define"),
-    ("template unlisted", "{core}/ctrl_ctc_law.h has no [[law]] row in {toml} (name = \"ctc\")"),
+    ("template unlisted", "{core}/ctrl_unlisted_law.h has no [[law]] row in {toml} (name = \"unlisted\")"),
     ("model file unlisted", "{core}/model_pendulum.c has no [[model]] row in {toml} (source = \"model_pendulum.c\")"),
 ])
 def test_build_check_names_the_missing_piece(tmp_path, mutant, message):
@@ -304,7 +304,7 @@ def test_build_check_names_the_missing_piece(tmp_path, mutant, message):
     elif mutant == "model object renamed":
         _edit(core / "model_arm2.c", "const haac_model_t model_arm2_printed = ", "const haac_model_t model_arm2p = ")
     elif mutant == "template unlisted":
-        (core / "ctrl_ctc_law.h").write_text("")
+        (core / "ctrl_unlisted_law.h").write_text("")
     elif mutant == "model file unlisted":
         (core / "model_pendulum.c").write_text("")
     r = _check_registry(core, toml)
