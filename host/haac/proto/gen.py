@@ -43,14 +43,13 @@ def _rel(p: Path) -> str:
 
 def expected(doc: bool = True) -> dict[str, str]:
     """Every generated file's text as the sources make it now, by path relative to the repository.
+    Nothing is written in the tree (the steps after the DBC's read it from a temporary copy).
 
     Parameters
     ----------
     doc : bool
         Include docs/protocol.md (made with the telemetry table this process imported: after a
         change of the table, `generate` makes it again in a fresh process).
-
-    Nothing is written in the tree (the steps after the DBC's read it from a temporary copy).
     """
     out: dict[str, str] = {}
     dbc_path = _rel(DBC)

@@ -456,7 +456,15 @@ def render_model_info(r: Registry) -> str:
 
 def render_presets(r: Registry, pt: params_table.Table | None = None) -> str:
     """gen/registry_presets.inc: which presets each law has and the values the presets set
-    (ctrl_params.c)."""
+    (ctrl_params.c).
+
+    Parameters
+    ----------
+    r : Registry
+        The registry.
+    pt : haac.proto.params.Table, optional
+        The parameter table (default: the package's).
+    """
     pt = pt or params_table.table()
     L = _head("registry_presets.inc", "the presets: which ones each law has, and what they set",
               "(ctrl_params.c, which defines preset_value_t and PRESET_ANY).")
