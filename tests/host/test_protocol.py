@@ -219,6 +219,17 @@ def c_enum(path, prefix):
     return {int(v): n for n, v in re.findall(r"\b(%s\w+) = (\d+)" % prefix, text) if not n.endswith("_ID_MAX")}
 
 
+def c_choices(path, prefix, choice):
+    """The enumerators `prefix`X = `choice`X_CHOICE of a C header (the DBC's value, through cantools'
+    macro) as {X: X}; an enumerator given another way fails."""
+    text = (REPO / path).read_text()
+    pairs = re.findall(r"\b%s(\w+) = (\S+?),?$" % prefix, text, re.M)
+    assert pairs
+    for name, value in pairs:
+        assert value == f"{choice}{name}_CHOICE", f"{prefix}{name} = {value}: not its DBC value {choice}{name}_CHOICE"
+    return [name for name, _ in pairs]
+
+
 def camel(name, prefix):
     return "".join(p.capitalize() for p in name[len(prefix):].lower().split("_"))
 
@@ -228,8 +239,8 @@ def test_c_enums_match_value_tables():
     dbc = value_table("ParamSet", "ParamId")
     assert {k: camel(v, "PARAM_") for k, v in params.items()} == dbc
     assert {PARAM[n]: n for n in PARAM} == {k: v.lower()[6:] for k, v in params.items()}
-    cmds = c_enum("firmware/proto/proto.h", "PROTO_CMD_")
-    assert {k: camel(v, "PROTO_CMD_") for k, v in cmds.items()} == value_table("Command", "Cmd")
+    cmds = c_choices("firmware/proto/proto.h", "PROTO_CMD_", "HAAC_CAN_COMMAND_CMD_")
+    assert sorted(camel(v, "") for v in cmds) == sorted(value_table("Command", "Cmd").values())
     faults = c_enum("firmware/app/drive.h", "DRIVE_FAULT_")
     names = {k: camel(v, "DRIVE_FAULT_") for k, v in faults.items()}
     names = {k: {"Control": "ControlError", "CanTx": "CanTx", "Hard": "HardFault"}.get(v, v) for k, v in names.items()}
@@ -237,9 +248,8 @@ def test_c_enums_match_value_tables():
     errs = {int(v): n for n, v in re.findall(r"\bHAAC_(\w+) = (-?\d+)", (REPO / "firmware/include/haac_err.h").read_text())}
     assert {k: ("E" + n[1:].capitalize() if n.startswith("E") else n.capitalize()) for k, n in errs.items()} == \
         value_table("Ack", "Result")
-    traj = c_enum("firmware/proto/proto.h", "PROTO_TRAJ_")
-    assert {k: camel(v, "PROTO_TRAJ_").replace("Rad", "Rad").replace("RadS", "RadS") for k, v in traj.items()} == \
-        value_table("TrajSet", "Field")
+    traj = c_choices("firmware/proto/proto.h", "PROTO_TRAJ_", "HAAC_CAN_TRAJ_SET_FIELD_")
+    assert sorted(camel(v, "") for v in traj) == sorted(value_table("TrajSet", "Field").values())
 
 
 def test_frame_ids_match_python_constants():
