@@ -32,6 +32,9 @@
  *      haac_params.toml; `make gen` makes the enum, the prototype, the
  *      dispatch, the backend names, the build's source list, the DBC's value
  *      tables and every name list (the CLI, haac-drive, the bench).
+ *   Every build first runs mk/check_registry.sh: a row without its files, a
+ *   template without its row, or a registry changed since `make gen` stops
+ *   it, naming the file (docs/extending.md lists what catches what).
  * The pitfall of the template: -Wmaybe-uninitialized (an error here) sees
  * each instance separately and, in the unrolled one, every element of a local
  * array by itself. An array that a loop over n fills and a loop over another
@@ -40,7 +43,9 @@
  * (GCC at -O2 for the MCU, not the host's clang) and not in the other. Write
  * every element a later loop reads in the same loop bounds, or all of them
  * (as ctrl_law_adapt writes p_next up to M_MAX), and build both compilers
- * and the images (make unit CC=gcc, CC=clang; make images).
+ * and the images (make unit CC=gcc, CC=clang; make images). A loop over n
+ * that reads er.e/er.edot into an array the model's regressor takes was
+ * flagged too (GCC 12, the f32 instance); the same values from in-> were not.
  */
 #ifndef HAAC_CTRL_LAW_H
 #define HAAC_CTRL_LAW_H
