@@ -24,9 +24,12 @@ $(OUT)/core/%_q16.o: $(CORE_DIR)/%.c
 	@$(if $(Q),echo "  CC q16  $@")
 	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -DHAAC_NUM_FIXED=1 -c $< -o $@
 
-$(CORE_LIB): $(CORE_OBJ_NEUTRAL) $(CORE_OBJ_f32) $(CORE_OBJ_q16)
+# the archive holds both backends: each backend object must define only
+# names with its suffix (names.h), or one backend would link the other's
+$(CORE_LIB): $(CORE_OBJ_NEUTRAL) $(CORE_OBJ_f32) $(CORE_OBJ_q16) mk/check_backend_symbols.sh
 	@$(if $(Q),echo "  AR      $@")
-	$(Q)rm -f $@ && ar rcs $@ $^
+	$(Q)sh mk/check_backend_symbols.sh nm $(CORE_OBJ_f32) $(CORE_OBJ_q16)
+	$(Q)rm -f $@ && ar rcs $@ $(filter %.o,$^)
 
 # ---- drive application, protocol, ports ----
 # the host drive carries both protocols: the CANopen stack (mk/canopen.mk
@@ -41,6 +44,7 @@ SIL_OBJ := $(OUT)/port/sil/sil.o $(HAL_MEM_OBJ)
 LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c power_flag.c nvm_file.c
 LINUX_OBJ := $(patsubst %.c,$(OUT)/port/linux/%.o,$(LINUX_SRC))
 SIL_LIB := $(OUT)/libhaac_sil.so
+SIL_LDFLAGS ?=
 DRIVE_BIN := $(OUT)/haac-drive
 
 $(OUT)/app/%.o: firmware/app/%.c
@@ -59,11 +63,13 @@ $(OUT)/port/%.o: firmware/port/%.c
 	$(Q)$(CC) $(HOST_CFLAGS) $(FW_INC) -D_DEFAULT_SOURCE -c $< -o $@
 
 # the drive as a library for the simulator (ctypes), both backends inside
-# (with the Linux port's NVM on a file for the store)
+# (with the Linux port's NVM on a file for the store); -z defs: a symbol
+# the library needs and does not have is a link error here, not an
+# "undefined symbol" when Python loads it
 $(OUT)/port/sil/sil.o: FW_INC += -Ifirmware/port/linux
 $(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) -shared -Wl,-Bsymbolic -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) \
+	$(Q)$(CC) -shared -Wl,-Bsymbolic -Wl,-z,defs $(SIL_LDFLAGS) -o $@ $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) \
 		$(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB) $(HOST_LDLIBS)
 
 # the drive as a Linux process on SocketCAN

@@ -3,8 +3,19 @@
 #   CORE_BACKEND  compiled once per numeric backend (f32, q16)
 CORE_DIR := firmware/core
 CORE_NEUTRAL := haac_err.c ctrl_params.c model_info.c traj_params.c ctrl_backend_find.c
-CORE_BACKEND := models.c model_arm2.c model_rig1.c ctrl_common.c ctrl_haac.c ctrl_pdac.c ctrl_smac.c \
-                traj.c ctrl_backend.c
+#   the laws' and the models' sources are the registry's (firmware/proto/haac_registry.toml,
+#   `make gen`: REGISTRY_LAW_SRC, REGISTRY_MODEL_SRC)
+include firmware/proto/gen/registry.mk
+#   before any build: every row has its files, every law template and model file its row, and the
+#   registry is the one gen/ was made from (not for the goals that regenerate it)
+REGISTRY_CHECK_SKIP := gen gen-check proto params telemetry od protocol-doc deps venv clean help
+ifeq ($(filter $(REGISTRY_CHECK_SKIP),$(MAKECMDGOALS)),)
+ifneq ($(shell sh mk/check_registry.sh $(CORE_DIR) firmware/proto/haac_registry.toml "$(REGISTRY_SHA256)" \
+               "$(REGISTRY_LAWS)" "$(REGISTRY_MODELS)" && echo ok),ok)
+$(error the registry (firmware/proto/haac_registry.toml) and firmware/core disagree: see the errors above)
+endif
+endif
+CORE_BACKEND := models.c $(REGISTRY_MODEL_SRC) ctrl_common.c $(REGISTRY_LAW_SRC) traj.c ctrl_backend.c
 CORE_NUM_f32 := num_f32.c
 CORE_NUM_q16 := num_q16.c
 #   APP_SRC       the drive application (firmware/app), backend-neutral
@@ -12,7 +23,7 @@ CORE_NUM_q16 := num_q16.c
 APP_SRC := drive.c sampler.c
 #   APP_CANOPEN_SRC  the drive on CANopen and the parameter store (HAAC_CANOPEN=1)
 #   CANOPEN_SRC   the CiA 301 / 402 stack (firmware/canopen); CANOPEN_GEN_SRC its
-#                 dictionary, generated from firmware/proto/haac_od.toml (make od)
+#                 dictionary, generated from firmware/proto/haac_od.toml (make gen)
 APP_CANOPEN_SRC := drive_canopen.c store.c
 CANOPEN_DIR := firmware/canopen
 CANOPEN_SRC := co_od.c co_node.c co_nmt.c co_sdo.c co_lss.c co_pdo.c co_emcy.c co402.c

@@ -1,6 +1,6 @@
 /*
  * proto.h - the drive protocol on top of the code generated from haac.dbc
- * (gen/haac_can.h, regenerated with `make proto`).
+ * (gen/haac_can.h, regenerated with `make gen`).
  *
  * Conventions shared by the application and the ports:
  *   - a frame is valid only with its exact DLC (the DBC length);
@@ -18,32 +18,32 @@
 #include "hal_accel.h"
 #include "gen/haac_can.h"
 
-/* Ack.Cmd values for parameter replies (value table of Ack.Cmd). */
-#define PROTO_ACK_PARAM_SET 241u
-#define PROTO_ACK_TRAJ_SET 242u
-#define PROTO_ACK_PARAM_GET 243u
+/* Ack.Cmd values for parameter replies (value table of Ack.Cmd, from the DBC). */
+#define PROTO_ACK_PARAM_SET HAAC_CAN_ACK_CMD_PARAM_SET_CHOICE
+#define PROTO_ACK_TRAJ_SET HAAC_CAN_ACK_CMD_TRAJ_SET_CHOICE
+#define PROTO_ACK_PARAM_GET HAAC_CAN_ACK_CMD_PARAM_GET_CHOICE
 
-/* Command.Cmd values (value table of Command.Cmd). */
+/* Command.Cmd values (value table of Command.Cmd, from the DBC). */
 typedef enum {
-    PROTO_CMD_ENABLE = 1,
-    PROTO_CMD_DISABLE = 2,
-    PROTO_CMD_CLEAR_FAULT = 3,
-    PROTO_CMD_SELECT_CONTROLLER = 4,
-    PROTO_CMD_START_STREAM = 5,
-    PROTO_CMD_STOP_STREAM = 6,
-    PROTO_CMD_START_ACCEL = 7,
-    PROTO_CMD_STOP_ACCEL = 8,
-    PROTO_CMD_STORE = 9,
-    PROTO_CMD_RESTORE_DEFAULTS = 10
+    PROTO_CMD_ENABLE = HAAC_CAN_COMMAND_CMD_ENABLE_CHOICE,
+    PROTO_CMD_DISABLE = HAAC_CAN_COMMAND_CMD_DISABLE_CHOICE,
+    PROTO_CMD_CLEAR_FAULT = HAAC_CAN_COMMAND_CMD_CLEAR_FAULT_CHOICE,
+    PROTO_CMD_SELECT_CONTROLLER = HAAC_CAN_COMMAND_CMD_SELECT_CONTROLLER_CHOICE,
+    PROTO_CMD_START_STREAM = HAAC_CAN_COMMAND_CMD_START_STREAM_CHOICE,
+    PROTO_CMD_STOP_STREAM = HAAC_CAN_COMMAND_CMD_STOP_STREAM_CHOICE,
+    PROTO_CMD_START_ACCEL = HAAC_CAN_COMMAND_CMD_START_ACCEL_CHOICE,
+    PROTO_CMD_STOP_ACCEL = HAAC_CAN_COMMAND_CMD_STOP_ACCEL_CHOICE,
+    PROTO_CMD_STORE = HAAC_CAN_COMMAND_CMD_STORE_CHOICE,
+    PROTO_CMD_RESTORE_DEFAULTS = HAAC_CAN_COMMAND_CMD_RESTORE_DEFAULTS_CHOICE
 } proto_cmd_t;
 
-/* TrajSet.Field values. */
+/* TrajSet.Field values (value table of TrajSet.Field, from the DBC). */
 typedef enum {
-    PROTO_TRAJ_AMP_RAD = 1,
-    PROTO_TRAJ_FREQ_HZ = 2,
-    PROTO_TRAJ_PHASE_RAD = 3,
-    PROTO_TRAJ_OFFSET_RAD = 4,
-    PROTO_TRAJ_RATE_RAD_S = 5
+    PROTO_TRAJ_AMP_RAD = HAAC_CAN_TRAJ_SET_FIELD_AMP_RAD_CHOICE,
+    PROTO_TRAJ_FREQ_HZ = HAAC_CAN_TRAJ_SET_FIELD_FREQ_HZ_CHOICE,
+    PROTO_TRAJ_PHASE_RAD = HAAC_CAN_TRAJ_SET_FIELD_PHASE_RAD_CHOICE,
+    PROTO_TRAJ_OFFSET_RAD = HAAC_CAN_TRAJ_SET_FIELD_OFFSET_RAD_CHOICE,
+    PROTO_TRAJ_RATE_RAD_S = HAAC_CAN_TRAJ_SET_FIELD_RATE_RAD_S_CHOICE
 } proto_traj_field_t;
 
 /* 1 if seq is newer than last (modulo 256, within half the range). */

@@ -22,9 +22,9 @@ HEADER = (GEN / "haac_can.h").read_text()
 
 
 def test_generated_c_is_up_to_date(tmp_path):
-    """`make proto` output equals the committed files."""
+    """`make gen` output equals the committed files."""
     for f in generate(REPO / "firmware" / "proto" / "haac.dbc", tmp_path):
-        assert f.read_text() == (GEN / f.name).read_text(), f"{f.name} is stale: run `make proto`"
+        assert f.read_text() == (GEN / f.name).read_text(), f"{f.name} is stale: run `make gen`"
 
 
 CTYPES = {"uint8_t": ctypes.c_uint8, "int8_t": ctypes.c_int8, "uint16_t": ctypes.c_uint16,
@@ -162,13 +162,47 @@ def test_python_constants_match_value_tables():
     assert value_table("Ack", "State")[frames.STATE_RUN] == "Run"
     # the controllers' numbers (Heartbeat.Controller; SegmentInfo.Controller and SelectController's Arg
     # use the same) as the simulator and the vib readers name them
+    from haac.proto import registry
     from haac.proto.frames import CONTROLLERS
-    assert {k.upper(): v for k, v in CONTROLLERS.items()} == {v: k for k, v in value_table("Heartbeat",
-                                                                                           "Controller").items()}
+    dbc_name = {law.name: law.dbc for law in registry.table().laws}
+    assert {dbc_name[k]: v for k, v in CONTROLLERS.items()} == {v: k for k, v in value_table("Heartbeat",
+                                                                                             "Controller").items()}
     assert value_table("SegmentInfo", "Controller") == value_table("Heartbeat", "Controller")
     assert value_table("TelemStatus", "Controller") == value_table("Heartbeat", "Controller")
     assert {k.upper(): v for k, v in frames.PROTOCOLS.items()} == {v.upper(): k for k, v in value_table(
         "BootInfo", "Protocol").items()}
+
+
+def range_gaps(db):
+    """Every (message, signal, value) of a DBC value table outside its signal's range, or beyond
+    what the signal's bits carry."""
+    out = []
+    for m in db.messages:
+        for s in m.signals:
+            if not s.choices:
+                continue
+            raw_lo, raw_hi = (-(1 << (s.length - 1)), (1 << (s.length - 1)) - 1) if s.is_signed else (0, (1 << s.length) - 1)
+            for v in s.choices:
+                if not (s.minimum <= int(v) <= s.maximum and raw_lo <= int(v) <= raw_hi):
+                    out.append((m.name, s.name, int(v)))
+    return out
+
+
+def test_signal_ranges_cover_their_value_tables():
+    """No DBC signal refuses a value of its own value table: the drive and cantools check the range
+    (an encoder refuses a value outside it), so a table that outgrew its range would fail on the bus."""
+    assert range_gaps(codec.db) == []
+
+
+def test_a_range_left_behind_its_value_table_is_found(tmp_path):
+    """The mutant the test above guards against: one more law in a value table, its range left behind."""
+    import cantools
+    text = (REPO / "firmware/proto/haac.dbc").read_text()
+    extra = len(frames.CONTROLLERS)
+    grown = re.sub(r"^(VAL_ 1793 Controller .*) ;$", rf'\g<1> {extra} "EXTRA" ;', text, count=1, flags=re.M)
+    assert grown != text
+    (tmp_path / "x.dbc").write_text(grown)
+    assert range_gaps(cantools.database.load_file(str(tmp_path / "x.dbc"))) == [("Heartbeat", "Controller", extra)]
 
 
 def test_refusals_name_the_dbc_value_tables():
@@ -187,6 +221,17 @@ def c_enum(path, prefix):
     return {int(v): n for n, v in re.findall(r"\b(%s\w+) = (\d+)" % prefix, text) if not n.endswith("_ID_MAX")}
 
 
+def c_choices(path, prefix, choice):
+    """The enumerators `prefix`X = `choice`X_CHOICE of a C header (the DBC's value, through cantools'
+    macro) as {X: X}; an enumerator given another way fails."""
+    text = (REPO / path).read_text()
+    pairs = re.findall(r"\b%s(\w+) = (\S+?),?$" % prefix, text, re.M)
+    assert pairs
+    for name, value in pairs:
+        assert value == f"{choice}{name}_CHOICE", f"{prefix}{name} = {value}: not its DBC value {choice}{name}_CHOICE"
+    return [name for name, _ in pairs]
+
+
 def camel(name, prefix):
     return "".join(p.capitalize() for p in name[len(prefix):].lower().split("_"))
 
@@ -196,8 +241,8 @@ def test_c_enums_match_value_tables():
     dbc = value_table("ParamSet", "ParamId")
     assert {k: camel(v, "PARAM_") for k, v in params.items()} == dbc
     assert {PARAM[n]: n for n in PARAM} == {k: v.lower()[6:] for k, v in params.items()}
-    cmds = c_enum("firmware/proto/proto.h", "PROTO_CMD_")
-    assert {k: camel(v, "PROTO_CMD_") for k, v in cmds.items()} == value_table("Command", "Cmd")
+    cmds = c_choices("firmware/proto/proto.h", "PROTO_CMD_", "HAAC_CAN_COMMAND_CMD_")
+    assert sorted(camel(v, "") for v in cmds) == sorted(value_table("Command", "Cmd").values())
     faults = c_enum("firmware/app/drive.h", "DRIVE_FAULT_")
     names = {k: camel(v, "DRIVE_FAULT_") for k, v in faults.items()}
     names = {k: {"Control": "ControlError", "CanTx": "CanTx", "Hard": "HardFault"}.get(v, v) for k, v in names.items()}
@@ -205,9 +250,8 @@ def test_c_enums_match_value_tables():
     errs = {int(v): n for n, v in re.findall(r"\bHAAC_(\w+) = (-?\d+)", (REPO / "firmware/include/haac_err.h").read_text())}
     assert {k: ("E" + n[1:].capitalize() if n.startswith("E") else n.capitalize()) for k, n in errs.items()} == \
         value_table("Ack", "Result")
-    traj = c_enum("firmware/proto/proto.h", "PROTO_TRAJ_")
-    assert {k: camel(v, "PROTO_TRAJ_").replace("Rad", "Rad").replace("RadS", "RadS") for k, v in traj.items()} == \
-        value_table("TrajSet", "Field")
+    traj = c_choices("firmware/proto/proto.h", "PROTO_TRAJ_", "HAAC_CAN_TRAJ_SET_FIELD_")
+    assert sorted(camel(v, "") for v in traj) == sorted(value_table("TrajSet", "Field").values())
 
 
 def test_frame_ids_match_python_constants():
@@ -226,9 +270,9 @@ def test_frame_ids_match_python_constants():
 
 
 def test_protocol_doc_is_generated():
-    """docs/protocol.md is `make protocol-doc` output, not hand-edited."""
+    """docs/protocol.md is `make gen` output, not hand-edited."""
     from haac.proto.doc import render
-    assert (REPO / "docs" / "protocol.md").read_text() == render(codec.db), "run `make protocol-doc`"
+    assert (REPO / "docs" / "protocol.md").read_text() == render(codec.db), "run `make gen`"
 
 
 def test_bus_load_under_half():
