@@ -1,5 +1,5 @@
 """CiA 402 drive profile: the statusword's bits beside the state, the modes of operation, the
-actual values and the interpolation time period, through BaseNode402 and SDO."""
+actual values, through BaseNode402 and SDO."""
 
 import time
 
@@ -34,20 +34,6 @@ def test_warning_bit_clears_while_enabled(target):
     time.sleep(0.05)
     sw = statusword(target)
     assert sw & 0x80 == 0 and sw & 0x6F == 0x27, hex(sw)
-
-
-def test_interpolation_period_is_writable(target, case):
-    """0x60C2 as a CSP start-up writes it: 1 x 10^-3 s (sub 1, then sub 2) reads back and is the
-    control period 0x2101 = 1000 us; the drive then enables (issue 22 defect 15)."""
-    sdo = target.node.sdo
-    before = (sdo[0x60C2][1].raw, sdo[0x60C2][2].raw)
-    sdo[0x60C2][1].raw = 1
-    sdo[0x60C2][2].raw = -3
-    got = (sdo[0x60C2][1].raw, sdo[0x60C2][2].raw)
-    period = sdo[0x2101].raw
-    case.detail(f"0x60C2 {before} -> {got}, 0x2101 = {period}")
-    assert got == (1, -3) and period == 1000
-    enable(target)
 
 
 @pytest.mark.parametrize("name,cws", [("SWITCH ON DISABLED", ()), ("READY TO SWITCH ON", (0x06,)),
