@@ -74,7 +74,7 @@ $(DRIVE_BIN): $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CANOPEN_LIB) $(CORE_LIB)
 # Per-backend tests are built twice (test_x_f32, test_x_q16); neutral tests once.
 UNIT_DIR := tests/unit
 UNIT_BACKEND := test_num test_model test_ctrl
-UNIT_NEUTRAL := test_params test_fixed_vs_float test_sampler
+UNIT_NEUTRAL := test_params test_fixed_vs_float test_sampler test_trace
 UNIT_BINS := $(foreach t,$(UNIT_BACKEND),$(OUT)/tests/$(t)_f32 $(OUT)/tests/$(t)_q16) \
              $(foreach t,$(UNIT_NEUTRAL),$(OUT)/tests/$(t))
 UNIT_CFLAGS := $(HOST_CFLAGS) -Wno-double-promotion -I$(UNIT_DIR)
@@ -92,7 +92,7 @@ $(OUT)/tests/%_q16: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CORE_LIB)
 $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CORE_LIB) $(APP_OBJ)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  TEST    $@")
-	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $< $(CORE_LIB) $(OUT)/app/sampler.o -lcmocka $(HOST_LDLIBS) -o $@
+	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $< $(CORE_LIB) $(OUT)/app/sampler.o $(OUT)/app/trace.o -lcmocka $(HOST_LDLIBS) -o $@
 
 .PHONY: host-all unit
 host-all: $(CORE_LIB) $(UNIT_BINS) $(SIL_LIB) $(DRIVE_BIN)

@@ -12,6 +12,10 @@
  *                     (both protocols), 0: the DBC protocol only
  *   HAAC_K2_BLOCKS    sub-blocks of the sliding window used for the max in
  *                     eq. (29); the window is exact to one block length
+ *   HAAC_TRACE_WORDS  the trace buffer, 32-bit words (firmware/app/trace.h):
+ *                     8 channels x 1024 samples on the host; each MCU target
+ *                     sets what its RAM budget leaves (mk/targets/, TRACE_WORDS)
+ *   HAAC_TRACE_PM_SLOTS  periods kept by the post-mortem record (no-init RAM)
  */
 #ifndef HAAC_CONFIG_H
 #define HAAC_CONFIG_H
@@ -36,6 +40,14 @@
 #define HAAC_K2_BLOCKS 4
 #endif
 
+#ifndef HAAC_TRACE_WORDS
+#define HAAC_TRACE_WORDS 8192
+#endif
+
+#ifndef HAAC_TRACE_PM_SLOTS
+#define HAAC_TRACE_PM_SLOTS 256
+#endif
+
 #if (HAAC_NUM_FIXED != 0) && (HAAC_NUM_FIXED != 1)
 #error "HAAC_NUM_FIXED must be 0 (float) or 1 (Q16.16)"
 #endif
@@ -50,6 +62,12 @@
 #endif
 #if (HAAC_K2_BLOCKS < 1) || (HAAC_K2_BLOCKS > 16)
 #error "HAAC_K2_BLOCKS must be in 1..16"
+#endif
+#if (HAAC_TRACE_WORDS < 64) || (HAAC_TRACE_WORDS > 65536)
+#error "HAAC_TRACE_WORDS must be in 64..65536"
+#endif
+#if (HAAC_TRACE_PM_SLOTS < 4) || (HAAC_TRACE_PM_SLOTS > 256)
+#error "HAAC_TRACE_PM_SLOTS must be in 4..256"
 #endif
 
 /* Compile-time assertion usable in C99 (a negative array size fails). */
