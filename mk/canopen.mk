@@ -27,21 +27,21 @@ $(CANOPEN_LIB): $(CANOPEN_OBJ)
 # it stores the dictionary's objects
 # and so is the Linux port's file under it (test_nvm_file)
 # and the drive on CANopen (test_drive_canopen: the application over the stack)
-CANOPEN_UNIT := test_canopen test_canopen402 test_canopen_store test_nvm_file test_drive_canopen
+CANOPEN_UNIT := test_canopen test_canopen402 test_canopen_store test_nvm_file test_drive_canopen test_drive_trace
 CANOPEN_UNIT_BINS := $(patsubst %,$(OUT)/tests/%,$(CANOPEN_UNIT))
 STORE_OBJ := $(OUT)/app/store.o
 NVM_FILE_OBJ := $(OUT)/port/linux/nvm_file.o
 $(OUT)/tests/test_nvm_file: $(NVM_FILE_OBJ)
-$(OUT)/tests/test_drive_canopen: $(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ) $(HAL_MEM_OBJ)
+$(OUT)/tests/test_drive_canopen $(OUT)/tests/test_drive_trace: $(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ) $(HAL_MEM_OBJ)
 
 $(CANOPEN_UNIT_BINS): $(OUT)/tests/%: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $(CANOPEN_LIB) $(STORE_OBJ) \
 		$(CORE_LIB)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  TEST    $@")
 	$(Q)$(CC) $(UNIT_CFLAGS) $(FW_INC) $(if $(filter test_nvm_file,$*),-Ifirmware/port/linux) \
-		$(if $(filter test_drive_canopen,$*),-Ifirmware/port/sil) $< \
+		$(if $(filter test_drive_canopen test_drive_trace,$*),-Ifirmware/port/sil) $< \
 		$(if $(filter test_canopen_store test_nvm_file,$*),$(STORE_OBJ)) $(if $(filter test_nvm_file,$*),$(NVM_FILE_OBJ)) \
-		$(if $(filter test_drive_canopen,$*),$(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ) $(HAL_MEM_OBJ)) $(CANOPEN_LIB) \
+		$(if $(filter test_drive_canopen test_drive_trace,$*),$(APP_OBJ) $(PROTO_OBJ) $(NVM_FILE_OBJ) $(HAL_MEM_OBJ)) $(CANOPEN_LIB) \
 		$(CORE_LIB) -lcmocka $(HOST_LDLIBS) -o $@
 
 UNIT_BINS += $(CANOPEN_UNIT_BINS)

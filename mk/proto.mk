@@ -17,6 +17,7 @@ proto: params
 	$(Q)$(VENV_PY) -m haac.proto.gen_c $(PROTO_DBC) $(PROTO_GEN_DIR)
 	$(Q)$(VENV_PY) -m haac.proto.layout
 	$(Q)$(VENV_PY) -m haac.proto.od
+	$(Q)$(VENV_PY) -m haac.proto.trace
 	$(Q)$(VENV_PY) -m haac.proto.doc $(PROTO_DBC) docs/protocol.md
 
 params:
@@ -33,3 +34,11 @@ protocol-doc:
 .PHONY: telemetry
 telemetry:
 	$(Q)$(VENV_PY) -m haac.proto.telemetry
+
+# What the trace samples (docs/trace.md): the telemetry table's signals and
+# the dictionary's scales. `make trace` writes firmware/proto/gen/haac_trace.{h,c}
+# (host/haac/proto/trace.py; also run by make proto); tests/host/test_trace_gen.py
+# fails when they are stale.
+.PHONY: trace
+trace:
+	$(Q)$(VENV_PY) -m haac.proto.trace

@@ -9,7 +9,7 @@ CORE_NUM_f32 := num_f32.c
 CORE_NUM_q16 := num_q16.c
 #   APP_SRC       the drive application (firmware/app), backend-neutral
 #   PROTO_SRC     protocol helpers and the code generated from haac.dbc
-APP_SRC := drive.c sampler.c trace.c
+APP_SRC := drive.c sampler.c trace.c drive_trace.c
 #   APP_CANOPEN_SRC  the drive on CANopen and the parameter store (HAAC_CANOPEN=1)
 #   CANOPEN_SRC   the CiA 301 / 402 stack (firmware/canopen); CANOPEN_GEN_SRC its
 #                 dictionary, generated from firmware/proto/haac_od.toml (make od)
@@ -18,4 +18,4 @@ CANOPEN_DIR := firmware/canopen
 CANOPEN_SRC := co_od.c co_node.c co_nmt.c co_sdo.c co_pdo.c co_emcy.c co402.c
 CANOPEN_GEN_SRC := gen/haac_od.c
 FW_INC += -I$(CANOPEN_DIR)
-PROTO_SRC := proto.c gen/haac_can.c gen/haac_telem.c
+PROTO_SRC := proto.c gen/haac_can.c gen/haac_telem.c gen/haac_trace.c

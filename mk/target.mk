@@ -120,7 +120,7 @@ $$($(1)_OUT)/app/%.o: firmware/app/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) \
-		$$(if $$(filter $$(<F),$(APP_CANOPEN_SRC)),$$($(1)_CANOPEN_CFLAGS)) -c $$< -o $$@
+		$$($(1)_TRACE_DEFS) $$(if $$(filter $$(<F),$(APP_CANOPEN_SRC)),$$($(1)_CANOPEN_CFLAGS)) -c $$< -o $$@
 $$($(1)_OUT)/canopen/%.o: $(CANOPEN_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
@@ -194,7 +194,7 @@ $$($(1)_OUT)/tests/%.elf: $(UNIT_DIR)/%.c $(UNIT_DIR)/test_support.h $$($(1)_OUT
 		$$($(1)_MPS2_OBJ) $(CMOCKA_X)/.stamp $(MPS2_DIR)/mps2.ld
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  TEST $(1)  $$@")
-	$$(Q)$$($(1)_CC) $$(TGT_TEST_CFLAGS) $$(FW_INC) $$< $$($(1)_TLINK) -o $$@
+	$$(Q)$$($(1)_CC) $$(TGT_TEST_CFLAGS) $$(FW_INC) $$($(1)_TRACE_DEFS) $$< $$($(1)_TLINK) -o $$@
 
 # ---- benchmark program on the emulated core ----
 $$($(1)_OUT)/bench/bench.elf: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock.h $(UNIT_DIR)/arm2_plant.h \
@@ -230,7 +230,8 @@ $$($(1)_OUT)/bench/bench_sync.elf: $(BENCH_DIR)/bench_sync.c $(BENCH_DIR)/bench_
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  BENCH $(1) $$@")
 	$$(Q)$$($(1)_CC) $$(filter-out -Wdouble-promotion,$$(TGT_CFLAGS)) $$(FW_INC) -I$(UNIT_DIR) \
-		-I$(MPS2_DIR) -I$(SIL_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=1 -DBENCH_TARGET_NAME='"$(1)"' $$< \
+		-I$(MPS2_DIR) -I$(SIL_DIR) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=1 $$($(1)_TRACE_DEFS) \
+		-DBENCH_TARGET_NAME='"$(1)"' $$< \
 		$$($(1)_SYNC_OBJ) $$($(1)_MPS2_OBJ) $$($(1)_OUT)/libhaac_core.a -T$(MPS2_DIR)/mps2.ld $$(TGT_LDFLAGS) \
 		--specs=rdimon.specs -lm -o $$@
 endef

@@ -21,6 +21,9 @@
 #   PORT_BENCH    name of the port bench build (tests/port), or none
 #   IRQ_PRIO      preemption levels: NAME=n, as -DPORT_PRIO_NAME=nu
 #   IRQ_HANDLERS  handler=level name, for the stack report
+#   TRACE         1: the trace in the image (HAAC_TRACE), 0: not (what the flash budget forbids)
+#   TRACE_WORDS, TRACE_PM_SLOTS  the trace buffer (32-bit words) and the post-mortem record's
+#                 periods (HAAC_TRACE_WORDS, HAAC_TRACE_PM_SLOTS): what the RAM budget leaves
 #   STEP_GOAL     instructions per HAAC control step (docs/performance.md)
 #   FLASH_BUDGET_KIB, RAM_BUDGET_KIB  the size report's budgets
 #
@@ -29,7 +32,7 @@
 
 TARGET_KEYS := ALIASES LABEL CHIP CHIP_DEFS BOARD CORE FPU BACKEND CLOCK_MHZ DRIVERS CANOPEN CANOPEN_CFLAGS CMOCKA \
                TEST_MACHINE BOOT_MACHINE BOOT_MACHINE_EXACT PORT_BENCH IRQ_PRIO IRQ_HANDLERS STEP_GOAL FLASH_BUDGET_KIB \
-               RAM_BUDGET_KIB
+               RAM_BUDGET_KIB TRACE TRACE_WORDS TRACE_PM_SLOTS
 TARGETS := $(sort $(basename $(notdir $(wildcard mk/targets/*.mk))))
 
 define LOAD_TARGET
@@ -40,7 +43,9 @@ $(foreach k,$(TARGET_KEYS),$(1)_$(k) := $$($(k))
 )
 $(1)_FIXED := $$(if $$(filter q16,$$($(1)_BACKEND)),1,0)
 $(1)_ARCH := -mcpu=$$($(1)_CORE) -mthumb $$(if $$($(1)_FPU),-mfpu=$$($(1)_FPU) -mfloat-abi=hard,-mfloat-abi=soft)
-$(1)_DEFS := $$($(1)_CHIP_DEFS) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) \
+$(1)_TRACE_DEFS := $$(if $$(filter 1,$$($(1)_TRACE)),-DHAAC_TRACE=1 -DHAAC_TRACE_WORDS=$$($(1)_TRACE_WORDS) \
+    -DHAAC_TRACE_PM_SLOTS=$$($(1)_TRACE_PM_SLOTS),-DHAAC_TRACE=0)
+$(1)_DEFS := $$($(1)_CHIP_DEFS) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) $$($(1)_TRACE_DEFS) \
     $$(foreach p,$$($(1)_IRQ_PRIO),-DPORT_PRIO_$$(word 1,$$(subst =, ,$$(p)))=$$(word 2,$$(subst =, ,$$(p)))u)
 $(1)_IRQ_LEVELS := $$(foreach h,$$($(1)_IRQ_HANDLERS),$$(word 1,$$(subst =, ,$$(h)))=$$(patsubst \
     $$(word 2,$$(subst =, ,$$(h)))=%,%,$$(filter $$(word 2,$$(subst =, ,$$(h)))=%,$$($(1)_IRQ_PRIO))))

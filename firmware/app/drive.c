@@ -10,12 +10,7 @@
 
 #define ALL_JOINTS(n) ((uint8_t)((1u << (n)) - 1u))
 
-/* The protocol in force: CANopen's paths exist only with the stack. */
-#if HAAC_CANOPEN
-#define IS_CANOPEN(d) ((d)->protocol == DRIVE_PROTOCOL_CANOPEN)
-#else
-#define IS_CANOPEN(d) 0
-#endif
+#define IS_CANOPEN(d) DRIVE_IS_CANOPEN(d)
 
 /* The command handlers are kept out of drive_on_frame so that their large
  * locals (a ctrl_params_t copy) are not on the stack of the sensor path,
@@ -44,6 +39,7 @@ haac_err_t drive_send(drive_t *d, const hal_can_frame_t *f)
 
     if (err == HAAC_OK) {
         d->stats.tx_frames++;
+        drive_trace_sent(d, f);
         return HAAC_OK;
     }
     d->stats.tx_dropped++;
@@ -106,12 +102,14 @@ static void send_torque(drive_t *d, const int32_t *tau_q16, uint32_t flags)
 }
 
 /* The torque out through the protocol: the DBC's Torque frame now, or
- * CANopen's torque demand (TPDO2 at the SYNC). r: the step's result or NULL. */
+ * CANopen's torque demand (TPDO2 at the SYNC). r: the step's result or NULL.
+ * The dictionary's process objects follow in both protocols (the trace
+ * samples them, docs/trace.md). */
 static void put_torque(drive_t *d, const int32_t *tau_q16, const ctrl_result_t *r, uint32_t flags)
 {
 #if HAAC_CANOPEN
+    drive_canopen_output(d, tau_q16, r, flags);
     if (IS_CANOPEN(d)) {
-        drive_canopen_output(d, tau_q16, r, flags);
         return;
     }
 #endif
@@ -154,19 +152,24 @@ static void send_ack(drive_t *d, uint8_t cmd, haac_err_t result, uint8_t arg, fl
 /* The telemetry of one step: the frames of the generated send list
  * (firmware/proto/haac_telemetry.toml), in its order, queued before the
  * step's torque. */
+void drive_telem_fields(const drive_t *d, haac_telem_drive_t *drv)
+{
+    drv->seq = d->last_seq;
+    drv->state = (uint8_t)d->state;
+    drv->fault_code = (uint8_t)d->fault;
+    drv->controller = (uint8_t)d->cfg.params.kind;
+    drv->numeric = numeric_id(d);
+    drv->rx_bad_count = (uint16_t)(d->stats.rx_unknown_id + d->stats.rx_bad_dlc + d->stats.rx_bad_range +
+                                   d->stats.rx_stale_seq + d->stats.rx_rejected);
+}
+
 static void send_telemetry(drive_t *d, const ctrl_result_t *r)
 {
     haac_telem_drive_t drv;
     uint8_t buf[HAAC_TELEM_MAX_LENGTH];
     uint32_t i;
 
-    drv.seq = d->last_seq;
-    drv.state = (uint8_t)d->state;
-    drv.fault_code = (uint8_t)d->fault;
-    drv.controller = (uint8_t)d->cfg.params.kind;
-    drv.numeric = numeric_id(d);
-    drv.rx_bad_count = (uint16_t)(d->stats.rx_unknown_id + d->stats.rx_bad_dlc + d->stats.rx_bad_range +
-                                  d->stats.rx_stale_seq + d->stats.rx_rejected);
+    drive_telem_fields(d, &drv);
     for (i = 0; i < HAAC_TELEM_FRAME_COUNT; i++) {
         (void)send(d, haac_telem_frames[i].frame_id, haac_telem_pack(i, r, &drv, buf), buf);
     }
@@ -281,6 +284,7 @@ void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)
     d->fault_detail = detail;
     d->stats.faults++;
     d->fresh = 0;
+    drive_trace_fault(d);
 #if HAAC_CANOPEN
     if (IS_CANOPEN(d)) {
         drive_canopen_on_fault(d); /* fault reaction, zero torque, EMCY */
@@ -319,6 +323,7 @@ static int run_step(drive_t *d)
         send_telemetry(d, &r);
     }
     put_torque(d, r.torque_q16, &r, r.flags);
+    drive_trace_step(d, &r);
     return 1;
 }
 
@@ -983,6 +988,7 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
     if (!IS_CANOPEN(d)) {
         send_boot_info(d);
     }
+    drive_trace_init(d); /* after BootInfo: a post-mortem record is announced next */
     /* the configuration first, then the tick, then the watchdog: whatever
      * is rejected, the tick runs and kicks it */
     err = d->cfg.backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
@@ -1047,6 +1053,9 @@ void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
     case HAAC_CAN_PARAM_GET_FRAME_ID: on_param_get(d, f); break;
     case HAAC_CAN_SEGMENT_INFO_FRAME_ID: d->stats.rx_ignored++; break;
     default:
+        if (drive_trace_on_frame(d, f->id - d->id_offset, f)) {
+            break; /* TraceChannel .. TraceRead */
+        }
         if (haac_can_node_of(f->id) != 0u && haac_can_node_of(f->id) != d->node_id) {
             d->stats.rx_ignored++; /* another drive's frame on a shared bus */
         } else {
@@ -1095,6 +1104,7 @@ void drive_on_tick(drive_t *d)
             drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)d->ticks_without_sensor);
         }
         drive_canopen_on_tick(d, d->tick_period_us);
+        drive_trace_tick(d);
         return;
     }
 #endif
@@ -1118,6 +1128,7 @@ void drive_on_tick(drive_t *d)
         d->hb_ticks = 0;
         send_heartbeat(d);
     }
+    drive_trace_tick(d); /* after the step's torque: the readout's frames queue behind it */
 }
 
 uint32_t drive_can_id(const drive_t *d, uint32_t node1_id) { return node1_id + d->id_offset; }

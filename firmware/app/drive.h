@@ -34,6 +34,7 @@
 #include "hal_power.h"
 #include "ctrl_backend.h"
 #include "sampler.h"
+#include "drive_trace.h"
 #include "haac_config.h"
 #if HAAC_CANOPEN
 #include "hal_nvm.h"
@@ -79,6 +80,8 @@ typedef struct {
     hal_accel_t *accel; /* may be NULL: no vibration sampling */
     hal_wdg_t *wdg;     /* may be NULL: no hardware watchdog   */
     hal_power_t *power; /* may be NULL: no power stage         */
+    trace_pm_t *pm;     /* may be NULL: no post-mortem record (memory
+                           that survives a reset, docs/trace.md) */
 #if HAAC_CANOPEN
     hal_nvm_t *nvm;     /* may be NULL: no stored parameters   */
 #endif
@@ -172,6 +175,7 @@ typedef struct drive {
     drive_protocol_t protocol; /* in force (DBC or CANOPEN)              */
     uint8_t node_id;           /* in force, 1..127                        */
     uint32_t id_offset;        /* DBC ids: node 1's + this (drive_can_id) */
+    drive_trace_t trace;       /* the oscilloscope and the post-mortem record */
 #if HAAC_CANOPEN
     uint8_t reset_pending;     /* NMT reset node: drive_init at the next tick */
     drive_config_t boot_cfg;   /* the port's configuration (drive_init keeps it) */

@@ -102,6 +102,8 @@ void drive_canopen_output(drive_t *d, const int32_t *torque_q16, const ctrl_resu
         if (r != NULL) {
             ram->telem_s.value[i] = r->s[i];
             ram->telem_kappa2.value[i] = r->kappa2[i];
+            ram->position_actual[i] = d->sample.q_q16[i]; /* the step's set (both protocols) */
+            ram->velocity_actual[i] = d->sample.qdot_q16[i];
         }
     }
     if (r != NULL) {

@@ -8,6 +8,14 @@
 #define HAAC_DRIVE_INT_H
 
 #include "drive.h"
+#include "gen/haac_telem.h"
+
+/* The protocol in force: CANopen's paths exist only with the stack. */
+#if HAAC_CANOPEN
+#define DRIVE_IS_CANOPEN(d) ((d)->protocol == DRIVE_PROTOCOL_CANOPEN)
+#else
+#define DRIVE_IS_CANOPEN(d) 0
+#endif
 
 /* Send a frame, counted (tx_frames / tx_dropped; an I/O error faults the
  * drive at the next tick). */
@@ -55,6 +63,10 @@ haac_err_t drive_store(drive_t *d, uint8_t sets, int restore);
 /* NMT reset node: the drive as after power-on (drive_init with the port's
  * configuration and HAL: the stored parameters, the node), at the next tick. */
 void drive_reset(drive_t *d);
+
+/* The telemetry's values of the drive's state (haac_telemetry.toml's
+ * drive.* fields) as the step's telemetry frames carry them. */
+void drive_telem_fields(const drive_t *d, haac_telem_drive_t *drv);
 
 /* Joints of the configured model. */
 uint8_t drive_joints(const drive_t *d);

@@ -12,6 +12,7 @@
  *                     (both protocols), 0: the DBC protocol only
  *   HAAC_K2_BLOCKS    sub-blocks of the sliding window used for the max in
  *                     eq. (29); the window is exact to one block length
+ *   HAAC_TRACE        1: the trace in the drive (firmware/app/drive_trace.c), 0: not
  *   HAAC_TRACE_WORDS  the trace buffer, 32-bit words (firmware/app/trace.h):
  *                     8 channels x 1024 samples on the host; each MCU target
  *                     sets what its RAM budget leaves (mk/targets/, TRACE_WORDS)
@@ -40,6 +41,10 @@
 #define HAAC_K2_BLOCKS 4
 #endif
 
+#ifndef HAAC_TRACE
+#define HAAC_TRACE 1
+#endif
+
 #ifndef HAAC_TRACE_WORDS
 #define HAAC_TRACE_WORDS 8192
 #endif
@@ -62,6 +67,9 @@
 #endif
 #if (HAAC_K2_BLOCKS < 1) || (HAAC_K2_BLOCKS > 16)
 #error "HAAC_K2_BLOCKS must be in 1..16"
+#endif
+#if (HAAC_TRACE != 0) && (HAAC_TRACE != 1)
+#error "HAAC_TRACE must be 0 or 1"
 #endif
 #if (HAAC_TRACE_WORDS < 64) || (HAAC_TRACE_WORDS > 65536)
 #error "HAAC_TRACE_WORDS must be in 64..65536"

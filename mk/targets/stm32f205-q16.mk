@@ -24,3 +24,5 @@ IRQ_HANDLERS := TIM5_IRQHandler=TIMEBASE CAN1_TX_IRQHandler=CAN CAN1_RX0_IRQHand
 STEP_GOAL := 1500
 FLASH_BUDGET_KIB := 64
 RAM_BUDGET_KIB := 16
+# no trace: with it the image is 71 KiB, over the 64 KiB budget (docs/trace.md, "Sizes")
+TRACE := 0

@@ -22,3 +22,8 @@ IRQ_HANDLERS := TIM5_IRQHandler=TIMEBASE CAN1_TX_IRQHandler=CAN CAN1_RX0_IRQHand
 STEP_GOAL := 1000
 FLASH_BUDGET_KIB := 64
 RAM_BUDGET_KIB := 16
+# the trace: 4 KiB (8 channels x 128 samples), the post-mortem record's last 32 periods
+# in no-init RAM (1.4 KiB): docs/trace.md, "Sizes"
+TRACE := 1
+TRACE_WORDS := 1024
+TRACE_PM_SLOTS := 32

@@ -54,11 +54,20 @@ static drive_t port_drive;
 static volatile uint32_t tick_cyc_max;
 static volatile uint32_t tick_cyc_last;
 static volatile uint8_t tick_cyc_reset;
+/* the post-mortem record: the last periods before a fault, a HardFault or a
+ * watchdog reset, in no-init RAM (docs/trace.md) */
+#if HAAC_TRACE
+__attribute__((section(".noinit"))) static trace_pm_t port_pm;
+#define PORT_PM (&port_pm)
+#else
+#define PORT_PM NULL
+#endif
 #if HAAC_CANOPEN
 /* the stored parameters in flash sectors 10 and 11 (flash_nvm.c) */
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, &port_nvm};
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM,
+                                           &port_nvm};
 #else
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power};
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM};
 #endif
 
 void port_app_tick(void)
@@ -164,6 +173,8 @@ static haac_err_t app_start(void)
  * and where the parameters came from (the store's copies, docs/canopen.md). */
 static void report_boot_info(void)
 {
+    uint32_t pm_periods;
+    uint32_t pm_fault;
 #if HAAC_CANOPEN
     /* BootInfo's ParamSource (store_source_t) */
     static const char *const src_name[] = {"defaults",          "copy A",   "copy B", "defaults (bad CRC)",
@@ -189,6 +200,14 @@ static void report_boot_info(void)
     console_puts("defaults (this image has no store)");
 #endif
     console_puts("\n");
+    pm_fault = drive_trace_pm_reason(&port_drive, &pm_periods);
+    if (pm_fault != 0u) {
+        console_puts("boot: post-mortem record of fault ");
+        console_put_u32(pm_fault);
+        console_puts(", ");
+        console_put_u32(pm_periods);
+        console_puts(" periods\n");
+    }
 }
 
 static void app_status(void)

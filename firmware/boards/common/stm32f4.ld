@@ -5,9 +5,10 @@
  *                       is 64 KiB (checked by `make size`, not here)
  *   0x20000000  SRAM    128 KiB (SRAM1 112 KiB + SRAM2 16 KiB, contiguous);
  *                       budget 16 KiB including the stacks
- *   0x2001FF00  the last 256 bytes: .noinit, the fault and reset records
- *                       (fault.c), at a fixed address outside every loaded or
- *                       zeroed section, so that neither start-up code nor a
+ *   0x2001F800  the last 2 KiB: .noinit, the fault and reset records
+ *                       (fault.c) and the post-mortem record (main.c,
+ *                       docs/trace.md), at a fixed address outside every loaded
+ *                       or zeroed section, so that neither start-up code nor a
  *                       loader clears them and a new image finds them
  * The F405's 64 KiB CCM RAM at 0x10000000 is left unused: the F205 has none
  * and the image fits SRAM.
@@ -22,8 +23,8 @@ ENTRY(Reset_Handler)
 MEMORY
 {
     FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
-    RAM   (rw)  : ORIGIN = 0x20000000, LENGTH = 128K - 256
-    NOINIT (rw) : ORIGIN = 0x2001FF00, LENGTH = 256
+    RAM   (rw)  : ORIGIN = 0x20000000, LENGTH = 128K - 2K
+    NOINIT (rw) : ORIGIN = 0x2001F800, LENGTH = 2K
 }
 
 STACK_BYTES = DEFINED(STACK_BYTES) ? STACK_BYTES : 3K;

@@ -348,6 +348,7 @@ int main(int argc, char **argv)
     cfg.hardware = "linux-socketcan";
     cfg.serial = o.serial;
     hal.nvm = o.store != NULL ? &nvm : NULL;
+    hal.pm = NULL;
     hal.can = &can;
     hal.tick = &tick;
     hal.accel = &accel;

@@ -47,6 +47,7 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
     hal.accel = &s->accel;
     hal.wdg = NULL;
     hal.power = &s->power;
+    hal.pm = NULL;
     hal.nvm = NULL;
     return drive_init(&s->drive, &cfg, &hal);
 }

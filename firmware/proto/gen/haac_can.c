@@ -57,6 +57,14 @@ static inline uint8_t pack_left_shift_u32(
     return (uint8_t)((uint8_t)(value << shift) & mask);
 }
 
+static inline uint8_t pack_left_shift_u64(
+    uint64_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint8_t)((uint8_t)(value << shift) & mask);
+}
+
 static inline uint8_t pack_right_shift_u16(
     uint16_t value,
     uint8_t shift,
@@ -67,6 +75,14 @@ static inline uint8_t pack_right_shift_u16(
 
 static inline uint8_t pack_right_shift_u32(
     uint32_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint8_t)((uint8_t)(value >> shift) & mask);
+}
+
+static inline uint8_t pack_right_shift_u64(
+    uint64_t value,
     uint8_t shift,
     uint8_t mask)
 {
@@ -87,6 +103,14 @@ static inline uint32_t unpack_left_shift_u32(
     uint8_t mask)
 {
     return (uint32_t)((uint32_t)(value & mask) << shift);
+}
+
+static inline uint64_t unpack_left_shift_u64(
+    uint8_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint64_t)((uint64_t)(value & mask) << shift);
 }
 
 static inline uint8_t unpack_right_shift_u8(
@@ -111,6 +135,14 @@ static inline uint32_t unpack_right_shift_u32(
     uint8_t mask)
 {
     return (uint32_t)((uint32_t)(value & mask) >> shift);
+}
+
+static inline uint64_t unpack_right_shift_u64(
+    uint8_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint64_t)((uint64_t)(value & mask) >> shift);
 }
 
 int haac_can_drive_fault_pack(
@@ -2188,4 +2220,534 @@ bool haac_can_boot_info_store_seq_is_in_range(uint32_t value)
 bool haac_can_boot_info_store_seq_is_in_phys_range(double value)
 {
     return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+int haac_can_trace_channel_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_channel_t *src_p,
+    size_t size)
+{
+    if (size < 5u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 5);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->slot, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u32(src_p->source, 0u, 0xffu);
+    dst_p[2] |= pack_right_shift_u32(src_p->source, 8u, 0xffu);
+    dst_p[3] |= pack_right_shift_u32(src_p->source, 16u, 0xffu);
+    dst_p[4] |= pack_right_shift_u32(src_p->source, 24u, 0xffu);
+
+    return (5);
+}
+
+int haac_can_trace_channel_unpack(
+    struct haac_can_trace_channel_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 5u) {
+        return (-EINVAL);
+    }
+
+    dst_p->slot = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->source = unpack_right_shift_u32(src_p[1], 0u, 0xffu);
+    dst_p->source |= unpack_left_shift_u32(src_p[2], 8u, 0xffu);
+    dst_p->source |= unpack_left_shift_u32(src_p[3], 16u, 0xffu);
+    dst_p->source |= unpack_left_shift_u32(src_p[4], 24u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_trace_channel_init(struct haac_can_trace_channel_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_trace_channel_t));
+
+    return 0;
+}
+
+bool haac_can_trace_channel_slot_is_in_range(uint8_t value)
+{
+    return (value <= 7u);
+}
+
+bool haac_can_trace_channel_slot_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 7.0));
+}
+
+bool haac_can_trace_channel_source_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_trace_channel_source_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+int haac_can_trace_trigger_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_trigger_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->kind, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->channel, 0u, 0xffu);
+    dst_p[2] |= pack_left_shift_u8(src_p->direction, 0u, 0xffu);
+    dst_p[4] |= pack_left_shift_u32(src_p->level, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u32(src_p->level, 8u, 0xffu);
+    dst_p[6] |= pack_right_shift_u32(src_p->level, 16u, 0xffu);
+    dst_p[7] |= pack_right_shift_u32(src_p->level, 24u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_trace_trigger_unpack(
+    struct haac_can_trace_trigger_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->kind = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->channel = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+    dst_p->direction = unpack_right_shift_u8(src_p[2], 0u, 0xffu);
+    dst_p->level = unpack_right_shift_u32(src_p[4], 0u, 0xffu);
+    dst_p->level |= unpack_left_shift_u32(src_p[5], 8u, 0xffu);
+    dst_p->level |= unpack_left_shift_u32(src_p[6], 16u, 0xffu);
+    dst_p->level |= unpack_left_shift_u32(src_p[7], 24u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_trace_trigger_init(struct haac_can_trace_trigger_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_trace_trigger_t));
+
+    return 0;
+}
+
+bool haac_can_trace_trigger_kind_is_in_range(uint8_t value)
+{
+    return (value <= 5u);
+}
+
+bool haac_can_trace_trigger_kind_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 5.0));
+}
+
+bool haac_can_trace_trigger_channel_is_in_range(uint8_t value)
+{
+    return (value <= 7u);
+}
+
+bool haac_can_trace_trigger_channel_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 7.0));
+}
+
+bool haac_can_trace_trigger_direction_is_in_range(uint8_t value)
+{
+    return (value <= 2u);
+}
+
+bool haac_can_trace_trigger_direction_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 2.0));
+}
+
+bool haac_can_trace_trigger_level_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_trace_trigger_level_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+int haac_can_trace_arm_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_arm_t *src_p,
+    size_t size)
+{
+    if (size < 6u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 6);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->cmd, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->channels, 0u, 0xffu);
+    dst_p[2] |= pack_left_shift_u8(src_p->mode, 0u, 0xffu);
+    dst_p[3] |= pack_left_shift_u8(src_p->pre_pct, 0u, 0xffu);
+    dst_p[4] |= pack_left_shift_u16(src_p->decimation, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u16(src_p->decimation, 8u, 0xffu);
+
+    return (6);
+}
+
+int haac_can_trace_arm_unpack(
+    struct haac_can_trace_arm_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 6u) {
+        return (-EINVAL);
+    }
+
+    dst_p->cmd = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->channels = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+    dst_p->mode = unpack_right_shift_u8(src_p[2], 0u, 0xffu);
+    dst_p->pre_pct = unpack_right_shift_u8(src_p[3], 0u, 0xffu);
+    dst_p->decimation = unpack_right_shift_u16(src_p[4], 0u, 0xffu);
+    dst_p->decimation |= unpack_left_shift_u16(src_p[5], 8u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_trace_arm_init(struct haac_can_trace_arm_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_trace_arm_t));
+
+    return 0;
+}
+
+bool haac_can_trace_arm_cmd_is_in_range(uint8_t value)
+{
+    return ((value >= 1u) && (value <= 4u));
+}
+
+bool haac_can_trace_arm_cmd_is_in_phys_range(double value)
+{
+    return ((value >= 1.0) && (value <= 4.0));
+}
+
+bool haac_can_trace_arm_channels_is_in_range(uint8_t value)
+{
+    return (value <= 8u);
+}
+
+bool haac_can_trace_arm_channels_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 8.0));
+}
+
+bool haac_can_trace_arm_mode_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool haac_can_trace_arm_mode_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 1.0));
+}
+
+bool haac_can_trace_arm_pre_pct_is_in_range(uint8_t value)
+{
+    return (value <= 100u);
+}
+
+bool haac_can_trace_arm_pre_pct_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 100.0));
+}
+
+bool haac_can_trace_arm_decimation_is_in_range(uint16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_trace_arm_decimation_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 65535.0));
+}
+
+int haac_can_trace_read_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_read_t *src_p,
+    size_t size)
+{
+    if (size < 6u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 6);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->buffer, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->frames, 0u, 0xffu);
+    dst_p[2] |= pack_left_shift_u32(src_p->offset, 0u, 0xffu);
+    dst_p[3] |= pack_right_shift_u32(src_p->offset, 8u, 0xffu);
+    dst_p[4] |= pack_right_shift_u32(src_p->offset, 16u, 0xffu);
+    dst_p[5] |= pack_right_shift_u32(src_p->offset, 24u, 0xffu);
+
+    return (6);
+}
+
+int haac_can_trace_read_unpack(
+    struct haac_can_trace_read_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 6u) {
+        return (-EINVAL);
+    }
+
+    dst_p->buffer = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->frames = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+    dst_p->offset = unpack_right_shift_u32(src_p[2], 0u, 0xffu);
+    dst_p->offset |= unpack_left_shift_u32(src_p[3], 8u, 0xffu);
+    dst_p->offset |= unpack_left_shift_u32(src_p[4], 16u, 0xffu);
+    dst_p->offset |= unpack_left_shift_u32(src_p[5], 24u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_trace_read_init(struct haac_can_trace_read_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_trace_read_t));
+
+    return 0;
+}
+
+bool haac_can_trace_read_buffer_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool haac_can_trace_read_buffer_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 1.0));
+}
+
+bool haac_can_trace_read_frames_is_in_range(uint8_t value)
+{
+    return (value >= 1u);
+}
+
+bool haac_can_trace_read_frames_is_in_phys_range(double value)
+{
+    return ((value >= 1.0) && (value <= 255.0));
+}
+
+bool haac_can_trace_read_offset_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_trace_read_offset_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+int haac_can_trace_ack_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_ack_t *src_p,
+    size_t size)
+{
+    uint8_t result;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->request, 0u, 0xffu);
+    result = (uint8_t)src_p->result;
+    dst_p[1] |= pack_left_shift_u8(result, 0u, 0xffu);
+    dst_p[2] |= pack_left_shift_u8(src_p->state, 0u, 0xffu);
+    dst_p[3] |= pack_left_shift_u8(src_p->post_mortem, 0u, 0xffu);
+    dst_p[4] |= pack_left_shift_u32(src_p->value, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u32(src_p->value, 8u, 0xffu);
+    dst_p[6] |= pack_right_shift_u32(src_p->value, 16u, 0xffu);
+    dst_p[7] |= pack_right_shift_u32(src_p->value, 24u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_trace_ack_unpack(
+    struct haac_can_trace_ack_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint8_t result;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->request = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    result = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+    dst_p->result = (int8_t)result;
+    dst_p->state = unpack_right_shift_u8(src_p[2], 0u, 0xffu);
+    dst_p->post_mortem = unpack_right_shift_u8(src_p[3], 0u, 0xffu);
+    dst_p->value = unpack_right_shift_u32(src_p[4], 0u, 0xffu);
+    dst_p->value |= unpack_left_shift_u32(src_p[5], 8u, 0xffu);
+    dst_p->value |= unpack_left_shift_u32(src_p[6], 16u, 0xffu);
+    dst_p->value |= unpack_left_shift_u32(src_p[7], 24u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_trace_ack_init(struct haac_can_trace_ack_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_trace_ack_t));
+
+    return 0;
+}
+
+bool haac_can_trace_ack_request_is_in_range(uint8_t value)
+{
+    return (value <= 8u);
+}
+
+bool haac_can_trace_ack_request_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 8.0));
+}
+
+bool haac_can_trace_ack_result_is_in_range(int8_t value)
+{
+    return (value <= 0);
+}
+
+bool haac_can_trace_ack_result_is_in_phys_range(double value)
+{
+    return ((value >= -128.0) && (value <= 0.0));
+}
+
+bool haac_can_trace_ack_state_is_in_range(uint8_t value)
+{
+    return (value <= 3u);
+}
+
+bool haac_can_trace_ack_state_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 3.0));
+}
+
+bool haac_can_trace_ack_post_mortem_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_trace_ack_post_mortem_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_trace_ack_value_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_trace_ack_value_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+int haac_can_trace_data_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_data_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->index, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u64(src_p->data, 0u, 0xffu);
+    dst_p[2] |= pack_right_shift_u64(src_p->data, 8u, 0xffu);
+    dst_p[3] |= pack_right_shift_u64(src_p->data, 16u, 0xffu);
+    dst_p[4] |= pack_right_shift_u64(src_p->data, 24u, 0xffu);
+    dst_p[5] |= pack_right_shift_u64(src_p->data, 32u, 0xffu);
+    dst_p[6] |= pack_right_shift_u64(src_p->data, 40u, 0xffu);
+    dst_p[7] |= pack_right_shift_u64(src_p->data, 48u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_trace_data_unpack(
+    struct haac_can_trace_data_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->index = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->data = unpack_right_shift_u64(src_p[1], 0u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[2], 8u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[3], 16u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[4], 24u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[5], 32u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[6], 40u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[7], 48u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_trace_data_init(struct haac_can_trace_data_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_trace_data_t));
+
+    return 0;
+}
+
+bool haac_can_trace_data_index_is_in_range(uint8_t value)
+{
+    return (value <= 254u);
+}
+
+bool haac_can_trace_data_index_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 254.0));
+}
+
+bool haac_can_trace_data_data_is_in_range(uint64_t value)
+{
+    return (value <= 72057594037927935ull);
+}
+
+bool haac_can_trace_data_data_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 7.205759403792794e+16));
 }

@@ -66,6 +66,12 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_FRAME_ID (0x701u)
 #define HAAC_CAN_DRIVE_HEALTH_FRAME_ID (0x702u)
 #define HAAC_CAN_BOOT_INFO_FRAME_ID (0x703u)
+#define HAAC_CAN_TRACE_CHANNEL_FRAME_ID (0x218u)
+#define HAAC_CAN_TRACE_TRIGGER_FRAME_ID (0x219u)
+#define HAAC_CAN_TRACE_ARM_FRAME_ID (0x21au)
+#define HAAC_CAN_TRACE_READ_FRAME_ID (0x21bu)
+#define HAAC_CAN_TRACE_ACK_FRAME_ID (0x6c0u)
+#define HAAC_CAN_TRACE_DATA_FRAME_ID (0x6c1u)
 
 /* Frame lengths in bytes. */
 #define HAAC_CAN_DRIVE_FAULT_LENGTH (8u)
@@ -89,6 +95,12 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_LENGTH (8u)
 #define HAAC_CAN_DRIVE_HEALTH_LENGTH (8u)
 #define HAAC_CAN_BOOT_INFO_LENGTH (8u)
+#define HAAC_CAN_TRACE_CHANNEL_LENGTH (5u)
+#define HAAC_CAN_TRACE_TRIGGER_LENGTH (8u)
+#define HAAC_CAN_TRACE_ARM_LENGTH (6u)
+#define HAAC_CAN_TRACE_READ_LENGTH (6u)
+#define HAAC_CAN_TRACE_ACK_LENGTH (8u)
+#define HAAC_CAN_TRACE_DATA_LENGTH (8u)
 
 /* Extended or standard frame types. */
 #define HAAC_CAN_DRIVE_FAULT_IS_EXTENDED (0)
@@ -112,6 +124,12 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_IS_EXTENDED (0)
 #define HAAC_CAN_DRIVE_HEALTH_IS_EXTENDED (0)
 #define HAAC_CAN_BOOT_INFO_IS_EXTENDED (0)
+#define HAAC_CAN_TRACE_CHANNEL_IS_EXTENDED (0)
+#define HAAC_CAN_TRACE_TRIGGER_IS_EXTENDED (0)
+#define HAAC_CAN_TRACE_ARM_IS_EXTENDED (0)
+#define HAAC_CAN_TRACE_READ_IS_EXTENDED (0)
+#define HAAC_CAN_TRACE_ACK_IS_EXTENDED (0)
+#define HAAC_CAN_TRACE_DATA_IS_EXTENDED (0)
 
 /* Frame cycle times in milliseconds. */
 
@@ -299,6 +317,65 @@ extern "C" {
 #define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_REFUSED_CHOICE (6u)
 #define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NO_STORE_CHOICE (7u)
 
+#define HAAC_CAN_TRACE_TRIGGER_KIND_IMMEDIATE_CHOICE (0u)
+#define HAAC_CAN_TRACE_TRIGGER_KIND_LEVEL_CHOICE (1u)
+#define HAAC_CAN_TRACE_TRIGGER_KIND_EDGE_CHOICE (2u)
+#define HAAC_CAN_TRACE_TRIGGER_KIND_FAULT_CHOICE (3u)
+#define HAAC_CAN_TRACE_TRIGGER_KIND_EMCY_CHOICE (4u)
+#define HAAC_CAN_TRACE_TRIGGER_KIND_SYNC_CHOICE (5u)
+
+#define HAAC_CAN_TRACE_TRIGGER_DIRECTION_RISING_CHOICE (0u)
+#define HAAC_CAN_TRACE_TRIGGER_DIRECTION_FALLING_CHOICE (1u)
+#define HAAC_CAN_TRACE_TRIGGER_DIRECTION_EITHER_CHOICE (2u)
+
+#define HAAC_CAN_TRACE_ARM_CMD_ARM_CHOICE (1u)
+#define HAAC_CAN_TRACE_ARM_CMD_STOP_CHOICE (2u)
+#define HAAC_CAN_TRACE_ARM_CMD_STATUS_CHOICE (3u)
+#define HAAC_CAN_TRACE_ARM_CMD_CLEAR_POST_MORTEM_CHOICE (4u)
+
+#define HAAC_CAN_TRACE_ARM_MODE_SAMPLE_CHOICE (0u)
+#define HAAC_CAN_TRACE_ARM_MODE_MIN_MAX_CHOICE (1u)
+
+#define HAAC_CAN_TRACE_READ_BUFFER_CAPTURE_CHOICE (0u)
+#define HAAC_CAN_TRACE_READ_BUFFER_POST_MORTEM_CHOICE (1u)
+
+#define HAAC_CAN_TRACE_ACK_REQUEST_CHANNEL_CHOICE (1u)
+#define HAAC_CAN_TRACE_ACK_REQUEST_TRIGGER_CHOICE (2u)
+#define HAAC_CAN_TRACE_ACK_REQUEST_ARM_CHOICE (3u)
+#define HAAC_CAN_TRACE_ACK_REQUEST_STOP_CHOICE (4u)
+#define HAAC_CAN_TRACE_ACK_REQUEST_STATUS_CHOICE (5u)
+#define HAAC_CAN_TRACE_ACK_REQUEST_CLEAR_POST_MORTEM_CHOICE (6u)
+#define HAAC_CAN_TRACE_ACK_REQUEST_READ_CHOICE (7u)
+#define HAAC_CAN_TRACE_ACK_REQUEST_BOOT_CHOICE (8u)
+
+#define HAAC_CAN_TRACE_ACK_RESULT_E_UNSUPPORTED_CHOICE (-10)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_PROTO_CHOICE (-9)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_OVERFLOW_CHOICE (-8)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_AGAIN_CHOICE (-7)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_IO_CHOICE (-6)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_TIMEOUT_CHOICE (-5)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_STATE_CHOICE (-4)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_RANGE_CHOICE (-3)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_NONFINITE_CHOICE (-2)
+#define HAAC_CAN_TRACE_ACK_RESULT_E_INVAL_CHOICE (-1)
+#define HAAC_CAN_TRACE_ACK_RESULT_OK_CHOICE (0)
+
+#define HAAC_CAN_TRACE_ACK_STATE_IDLE_CHOICE (0u)
+#define HAAC_CAN_TRACE_ACK_STATE_ARMED_CHOICE (1u)
+#define HAAC_CAN_TRACE_ACK_STATE_TRIGGERED_CHOICE (2u)
+#define HAAC_CAN_TRACE_ACK_STATE_DONE_CHOICE (3u)
+
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_NONE_CHOICE (0u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_COMM_TIMEOUT_CHOICE (1u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_CONTROL_ERROR_CHOICE (2u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_SENSOR_JUMP_CHOICE (3u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_SENSOR_FROZEN_CHOICE (4u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_CAN_TX_CHOICE (5u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_CONFIG_CHOICE (6u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_HARD_FAULT_CHOICE (7u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_WATCHDOG_CHOICE (8u)
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_MASTER_LOST_CHOICE (9u)
+
 /* Frame Names. */
 #define HAAC_CAN_DRIVE_FAULT_NAME "DriveFault"
 #define HAAC_CAN_SENSOR_J1_NAME "SensorJ1"
@@ -321,6 +398,12 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_NAME "Heartbeat"
 #define HAAC_CAN_DRIVE_HEALTH_NAME "DriveHealth"
 #define HAAC_CAN_BOOT_INFO_NAME "BootInfo"
+#define HAAC_CAN_TRACE_CHANNEL_NAME "TraceChannel"
+#define HAAC_CAN_TRACE_TRIGGER_NAME "TraceTrigger"
+#define HAAC_CAN_TRACE_ARM_NAME "TraceArm"
+#define HAAC_CAN_TRACE_READ_NAME "TraceRead"
+#define HAAC_CAN_TRACE_ACK_NAME "TraceAck"
+#define HAAC_CAN_TRACE_DATA_NAME "TraceData"
 
 /* Signal Names. */
 #define HAAC_CAN_DRIVE_FAULT_FAULT_CODE_NAME "FaultCode"
@@ -402,6 +485,27 @@ extern "C" {
 #define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NAME "ParamSource"
 #define HAAC_CAN_BOOT_INFO_STORE_FORMAT_NAME "StoreFormat"
 #define HAAC_CAN_BOOT_INFO_STORE_SEQ_NAME "StoreSeq"
+#define HAAC_CAN_TRACE_CHANNEL_SLOT_NAME "Slot"
+#define HAAC_CAN_TRACE_CHANNEL_SOURCE_NAME "Source"
+#define HAAC_CAN_TRACE_TRIGGER_KIND_NAME "Kind"
+#define HAAC_CAN_TRACE_TRIGGER_CHANNEL_NAME "Channel"
+#define HAAC_CAN_TRACE_TRIGGER_DIRECTION_NAME "Direction"
+#define HAAC_CAN_TRACE_TRIGGER_LEVEL_NAME "Level"
+#define HAAC_CAN_TRACE_ARM_CMD_NAME "Cmd"
+#define HAAC_CAN_TRACE_ARM_CHANNELS_NAME "Channels"
+#define HAAC_CAN_TRACE_ARM_MODE_NAME "Mode"
+#define HAAC_CAN_TRACE_ARM_PRE_PCT_NAME "PrePct"
+#define HAAC_CAN_TRACE_ARM_DECIMATION_NAME "Decimation"
+#define HAAC_CAN_TRACE_READ_BUFFER_NAME "Buffer"
+#define HAAC_CAN_TRACE_READ_FRAMES_NAME "Frames"
+#define HAAC_CAN_TRACE_READ_OFFSET_NAME "Offset"
+#define HAAC_CAN_TRACE_ACK_REQUEST_NAME "Request"
+#define HAAC_CAN_TRACE_ACK_RESULT_NAME "Result"
+#define HAAC_CAN_TRACE_ACK_STATE_NAME "State"
+#define HAAC_CAN_TRACE_ACK_POST_MORTEM_NAME "PostMortem"
+#define HAAC_CAN_TRACE_ACK_VALUE_NAME "Value"
+#define HAAC_CAN_TRACE_DATA_INDEX_NAME "Index"
+#define HAAC_CAN_TRACE_DATA_DATA_NAME "Data"
 
 /**
  * Signals in message DriveFault.
@@ -1179,6 +1283,207 @@ struct haac_can_boot_info_t {
      * Offset: 0
      */
     uint32_t store_seq;
+};
+
+/**
+ * Signals in message TraceChannel.
+ *
+ * Trace: the source of channel Slot (docs/trace.md: a telemetry signal's number, a dictionary object (index << 8 | sub), or 0xFFFF0001 for the step k). Not while a capture runs; acked with TraceAck(Request = Channel, Value = Source).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_trace_channel_t {
+    /**
+     * Range: 0..7 (0..7 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t slot;
+
+    /**
+     * Range: 0..4294967295 (0..4294967295 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t source;
+};
+
+/**
+ * Signals in message TraceTrigger.
+ *
+ * Trace: the trigger of the next capture. Level is the raw value in the channel's type (float32 bits, two's complement or unsigned); Sync: the SYNC counter (CANopen) or the sensor set's Seq (DBC). Acked with TraceAck(Request = Trigger).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_trace_trigger_t {
+    /**
+     * Range: 0..5 (0..5 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t kind;
+
+    /**
+     * Range: 0..7 (0..7 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t channel;
+
+    /**
+     * Range: 0..2 (0..2 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t direction;
+
+    /**
+     * Range: 0..4294967295 (0..4294967295 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t level;
+};
+
+/**
+ * Signals in message TraceArm.
+ *
+ * Trace: Arm (Channels, Mode, PrePct, Decimation: the capture starts), Stop, Status, ClearPostMortem. Acked with TraceAck(Request = Cmd + 2, Value = the capture's records).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_trace_arm_t {
+    /**
+     * Range: 1..4 (1..4 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t cmd;
+
+    /**
+     * Range: 0..8 (0..8 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t channels;
+
+    /**
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t mode;
+
+    /**
+     * Range: 0..100 (0..100 %)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t pre_pct;
+
+    /**
+     * Range: 0..65535 (0..65535 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint16_t decimation;
+};
+
+/**
+ * Signals in message TraceRead.
+ *
+ * Trace readout: Frames TraceData frames of Buffer from byte Offset (header, then records: docs/trace.md). Refused while a capture runs (EState). The drive sends the window paced by its control period, TraceAck(Request = Read, Value = the buffer's size in bytes) first.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_trace_read_t {
+    /**
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t buffer;
+
+    /**
+     * Range: 1..255 (1..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t frames;
+
+    /**
+     * Range: 0..4294967295 (0..4294967295 B)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t offset;
+};
+
+/**
+ * Signals in message TraceAck.
+ *
+ * Trace: the answer to TraceChannel, TraceTrigger, TraceArm and TraceRead, and once at boot (Request = Boot) when a post-mortem record is held. Result is a haac_err_t (0 = OK); PostMortem the fault that froze the record held (0: none).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_trace_ack_t {
+    /**
+     * Range: 0..8 (0..8 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t request;
+
+    /**
+     * Range: -128..0 (-128..0 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    int8_t result;
+
+    /**
+     * Range: 0..3 (0..3 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t state;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t post_mortem;
+
+    /**
+     * Range: 0..4294967295 (0..4294967295 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t value;
+};
+
+/**
+ * Signals in message TraceData.
+ *
+ * Trace readout: bytes Offset + 7 * Index .. + 6 of the window TraceRead asked for (the last frame of a buffer is zero-padded).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_trace_data_t {
+    /**
+     * Range: 0..254 (0..254 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t index;
+
+    /**
+     * Range: 0..72057594037927935 (0..72057594037927935 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint64_t data;
 };
 
 /**
@@ -3695,6 +4000,690 @@ bool haac_can_boot_info_store_seq_is_in_range(uint32_t value);
  * @return true if in range, false otherwise.
  */
 bool haac_can_boot_info_store_seq_is_in_phys_range(double value);
+
+/**
+ * Pack message TraceChannel.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_trace_channel_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_channel_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message TraceChannel.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_trace_channel_unpack(
+    struct haac_can_trace_channel_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from TraceChannel.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_trace_channel_init(struct haac_can_trace_channel_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_channel_slot_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_channel_slot_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_channel_source_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_channel_source_is_in_phys_range(double value);
+
+/**
+ * Pack message TraceTrigger.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_trace_trigger_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_trigger_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message TraceTrigger.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_trace_trigger_unpack(
+    struct haac_can_trace_trigger_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from TraceTrigger.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_trace_trigger_init(struct haac_can_trace_trigger_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_trigger_kind_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_trigger_kind_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_trigger_channel_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_trigger_channel_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_trigger_direction_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_trigger_direction_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_trigger_level_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_trigger_level_is_in_phys_range(double value);
+
+/**
+ * Pack message TraceArm.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_trace_arm_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_arm_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message TraceArm.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_trace_arm_unpack(
+    struct haac_can_trace_arm_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from TraceArm.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_trace_arm_init(struct haac_can_trace_arm_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_cmd_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_cmd_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_channels_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_channels_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_mode_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_mode_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_pre_pct_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_pre_pct_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_decimation_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_arm_decimation_is_in_phys_range(double value);
+
+/**
+ * Pack message TraceRead.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_trace_read_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_read_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message TraceRead.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_trace_read_unpack(
+    struct haac_can_trace_read_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from TraceRead.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_trace_read_init(struct haac_can_trace_read_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_read_buffer_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_read_buffer_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_read_frames_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_read_frames_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_read_offset_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_read_offset_is_in_phys_range(double value);
+
+/**
+ * Pack message TraceAck.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_trace_ack_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_ack_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message TraceAck.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_trace_ack_unpack(
+    struct haac_can_trace_ack_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from TraceAck.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_trace_ack_init(struct haac_can_trace_ack_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_request_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_request_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_result_is_in_range(int8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_result_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_state_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_state_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_post_mortem_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_post_mortem_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_value_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_ack_value_is_in_phys_range(double value);
+
+/**
+ * Pack message TraceData.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_trace_data_pack(
+    uint8_t *dst_p,
+    const struct haac_can_trace_data_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message TraceData.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_trace_data_unpack(
+    struct haac_can_trace_data_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from TraceData.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_trace_data_init(struct haac_can_trace_data_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_data_index_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_data_index_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_data_data_is_in_range(uint64_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_trace_data_data_is_in_phys_range(double value);
 
 
 #ifdef __cplusplus

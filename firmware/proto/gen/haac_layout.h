@@ -32,14 +32,20 @@
 #define HAAC_CAN_TRAJ_SET_BASE 0x1D6u
 #define HAAC_CAN_PARAM_GET_BASE 0x1D7u
 #define HAAC_CAN_ACK_BASE 0x1E4u
+#define HAAC_CAN_TRACE_CHANNEL_BASE 0x1ECu
+#define HAAC_CAN_TRACE_TRIGGER_BASE 0x1EDu
+#define HAAC_CAN_TRACE_ARM_BASE 0x1EEu
+#define HAAC_CAN_TRACE_READ_BASE 0x1EFu
 #define HAAC_CAN_SEGMENT_INFO_BASE 0x2D4u
+#define HAAC_CAN_TRACE_ACK_BASE 0x694u
+#define HAAC_CAN_TRACE_DATA_BASE 0x695u
 #define HAAC_CAN_HEARTBEAT_BASE 0x6D5u
 #define HAAC_CAN_DRIVE_HEALTH_BASE 0x6D6u
 #define HAAC_CAN_BOOT_INFO_BASE 0x6D7u
 
 /* node 1's identifiers of every message */
-#define HAAC_CAN_MESSAGE_COUNT 21u
-#define HAAC_CAN_MESSAGE_IDS {0x080u, 0x100u, 0x101u, 0x110u, 0x120u, 0x121u, 0x122u, 0x123u, 0x124u, 0x140u, 0x141u, 0x142u, 0x200u, 0x201u, 0x202u, 0x203u, 0x210u, 0x300u, 0x701u, 0x702u, 0x703u}
+#define HAAC_CAN_MESSAGE_COUNT 27u
+#define HAAC_CAN_MESSAGE_IDS {0x080u, 0x100u, 0x101u, 0x110u, 0x120u, 0x121u, 0x122u, 0x123u, 0x124u, 0x140u, 0x141u, 0x142u, 0x200u, 0x201u, 0x202u, 0x203u, 0x210u, 0x218u, 0x219u, 0x21Au, 0x21Bu, 0x300u, 0x6C0u, 0x6C1u, 0x701u, 0x702u, 0x703u}
 
 /* The node (1..HAAC_CAN_NODE_MAX) whose message id is, or 0 for an id of no node. */
 static inline uint32_t haac_can_node_of(uint32_t id)
@@ -65,7 +71,13 @@ static inline uint32_t haac_can_node_of(uint32_t id)
         case 0x202u: /* TrajSet */
         case 0x203u: /* ParamGet */
         case 0x210u: /* Ack */
+        case 0x218u: /* TraceChannel */
+        case 0x219u: /* TraceTrigger */
+        case 0x21Au: /* TraceArm */
+        case 0x21Bu: /* TraceRead */
         case 0x300u: /* SegmentInfo */
+        case 0x6C0u: /* TraceAck */
+        case 0x6C1u: /* TraceData */
         case 0x701u: /* Heartbeat */
         case 0x702u: /* DriveHealth */
         case 0x703u: /* BootInfo */

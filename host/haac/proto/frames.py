@@ -36,12 +36,16 @@ HEARTBEAT_ID = 0x701
 DRIVE_HEALTH_ID = 0x702
 BOOT_INFO_ID = 0x703
 DRIVE_FAULT_ID = 0x080
+# the trace (docs/trace.md): requests, then the drive's answer and readout frames
+TRACE_CHANNEL_ID, TRACE_TRIGGER_ID, TRACE_ARM_ID, TRACE_READ_ID = 0x218, 0x219, 0x21A, 0x21B
+TRACE_ACK_ID, TRACE_DATA_ID = 0x6C0, 0x6C1
 # every frame the drive sends / receives (the DBC's messages with sender Drive
 # / Host; tests/host/test_protocol.py checks both); the telemetry frames are
 # the table's (haac.proto.telemetry_table, from firmware/proto/haac_telemetry.toml)
-DRIVE_RX_IDS = (*SENSOR_IDS, ACCEL_IN_ID, COMMAND_ID, PARAM_SET_ID, TRAJ_SET_ID, PARAM_GET_ID, SEGMENT_INFO_ID)
-DRIVE_TX_IDS = (DRIVE_FAULT_ID, TORQUE_ID, *TELEMETRY_IDS, ACCEL_BATCH_ID, ACCEL_STATUS_ID, ACK_ID, HEARTBEAT_ID,
-                DRIVE_HEALTH_ID, BOOT_INFO_ID)
+DRIVE_RX_IDS = (*SENSOR_IDS, ACCEL_IN_ID, COMMAND_ID, PARAM_SET_ID, TRAJ_SET_ID, PARAM_GET_ID, SEGMENT_INFO_ID,
+                TRACE_CHANNEL_ID, TRACE_TRIGGER_ID, TRACE_ARM_ID, TRACE_READ_ID)
+DRIVE_TX_IDS = (DRIVE_FAULT_ID, TORQUE_ID, *TELEMETRY_IDS, ACCEL_BATCH_ID, ACCEL_STATUS_ID, ACK_ID, TRACE_ACK_ID,
+                TRACE_DATA_ID, HEARTBEAT_ID, DRIVE_HEALTH_ID, BOOT_INFO_ID)
 
 Q_SCALE = 65536.0          # SensorJx.Q raw per rad
 QDOT_SCALE = 16384.0       # SensorJx.Qdot raw per rad/s
