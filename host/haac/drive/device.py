@@ -209,6 +209,8 @@ class Drive:
         self._partial: dict[str, float] = {}
         self._accel_next: int | None = None
         self._ack: dict[str, Any] | None = None
+        # TraceAck (decoded) and TraceData (raw) frames, for haac.drive.trace
+        self._trace_in: collections.deque[tuple[str, Any]] = collections.deque(maxlen=_QUEUE_MAX)
 
     # ---- value tables --------------------------------------------------------------------
 
@@ -281,8 +283,13 @@ class Drive:
             self._torques.append(Torque(seq, (t1, t2), self._name("Torque", "State", st), (bool(s1), bool(s2)),
                                         bool(cf)))
             return True
+        if name == "TraceData":
+            self._trace_in.append((name, data))
+            return True
         v = decode(m, data)
-        if name in self._telem:
+        if name == "TraceAck":
+            self._trace_in.append((name, dict(v)))
+        elif name in self._telem:
             self._partial.update(v)
             if name == self._telem[-1]:
                 self._telemetry.append(self._telemetry_record(self._partial))
@@ -560,6 +567,37 @@ class Drive:
         if not self._until(arrived, self.timeout_s if timeout_s is None else timeout_s):
             raise DriveError(f"no torque from the drive for sensor set {seq}", request="step")
         return mine[0]
+
+    def trace(self, channels: Sequence[str], trigger: str = "immediate", pre_pct: int = 0, decimation: int = 1,
+              minmax: bool = False, step: Callable[[], None] | None = None) -> Any:
+        """Capture `channels` in the drive at the control rate and read the capture out.
+
+        Parameters
+        ----------
+        channels : sequence of str
+            1..8 names: telemetry signals (``S1``), dictionary objects (``0x6064.1``), ``k``.
+        trigger : str, default "immediate"
+            haac.drive.trace.parse_trigger's form (``edge:S1:rising:0.01``, ``fault``, ``sync:40``).
+        pre_pct : int, default 0
+            Records kept before the trigger, % of the buffer.
+        decimation : int, default 1
+            One record per `decimation` steps.
+        minmax : bool, default False
+            Min and max per bin instead of one sample.
+        step : callable, optional
+            Called between status polls, e.g. one lockstep control step (``lambda: d.step(q, qd)``).
+
+        Returns
+        -------
+        haac.drive.trace.Trace
+            The decoded capture (``.write(dir)`` writes CSV, JSON, Parquet and PNG).
+        """
+        from haac.drive import trace as tr
+
+        client = tr.TraceClient(self)
+        client.setup(channels, tr.parse_trigger(trigger), pre_pct, decimation, minmax)
+        client.wait_done(step)
+        return tr.decode(client.read("capture"))
 
     def start_telemetry(self, decimation: int = 1) -> None:
         """Stream telemetry every `decimation` control steps (StartStream)."""

@@ -1,0 +1,94 @@
+"""haac scope: a capture of the drive's trace buffer, or its post-mortem record, into files."""
+
+NAME = "scope"
+HELP = "capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, Parquet and PNG"
+DESCRIPTION = """Set up the drive's trace (channels by name: telemetry signals such as S1, dictionary
+objects such as 0x6064.1, k), arm it, wait until the capture is done and read it out over the
+DBC protocol (docs/trace.md). With --sil the in-process drive runs, enabled and stepped by this
+command (sensors at rest); with --can IFACE the drive on that bus steps on its own sensors.
+Writes DIR/trace.csv, trace.json, trace.parquet and trace.png. Names are checked against the DBC
+and the dictionary before anything is sent; a refusal is one line and exit status 2."""
+
+
+def add_arguments(p):
+    """The options of ``haac scope``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--sil", action="store_true", help="the in-process drive (the default)")
+    where.add_argument("--can", metavar="IFACE", help="a SocketCAN interface (vcan0)")
+    p.add_argument("--node", type=int, default=1, help="the drive's node-ID (default 1)")
+    p.add_argument("--channels", default="k,S1,S2", help="comma-separated names, 1..8 (default k,S1,S2)")
+    p.add_argument("--trigger", default="immediate",
+                   help="immediate | fault | emcy | sync:N | level|edge:CHANNEL:rising|falling|either:LEVEL")
+    p.add_argument("--pre", type=int, default=0, metavar="PCT", help="pre-trigger part, 0..100 %% (default 0)")
+    p.add_argument("--decimation", type=int, default=1, help="one record per N control steps (default 1)")
+    p.add_argument("--minmax", action="store_true", help="min and max of each bin instead of one sample")
+    p.add_argument("--post-mortem", action="store_true", help="read the post-mortem record instead of a capture")
+    p.add_argument("--timeout", type=float, default=1.0, metavar="S", help="answer timeout (default 1 s)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--no-plot", action="store_true", help="skip trace.png")
+
+
+def run(args):
+    """``haac scope``: capture (or the post-mortem record) into DIR.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
+    import time
+
+    from haac.drive import Drive
+    from haac.drive import trace as tr
+    from haac.outdir import OutputDir, check_writable_parent
+
+    channels = [c.strip() for c in args.channels.split(",") if c.strip()]
+    trigger = tr.parse_trigger(args.trigger)
+    check_writable_parent(args.out)
+    if args.can:
+        import can
+
+        bus = can.Bus(interface="socketcan", channel=args.can)
+    else:
+        from haac.drive.silbus import SilBus
+
+        bus = SilBus()
+    try:
+        drive = Drive(bus, node=args.node, timeout_s=args.timeout)
+        client = tr.TraceClient(drive)
+        t0 = time.monotonic()
+        if args.post_mortem:
+            buf = client.read("post-mortem")
+        else:
+            step = None
+            if not args.can:
+                drive.enable()
+                q, qd = [0.0, 0.0], [0.0, 0.0]
+
+                def step():
+                    drive.step(q, qd)
+            client.setup(channels, trigger, args.pre, args.decimation, args.minmax)
+            client.wait_done(step)
+            t0 = time.monotonic()
+            buf = client.read("capture")
+        read_s = time.monotonic() - t0
+        trace = tr.decode(buf)
+    finally:
+        bus.shutdown()
+    with OutputDir(args.out) as out:
+        trace.write(out.file("trace.csv").parent, plot=not args.no_plot)
+    print(f"{'post-mortem record' if args.post_mortem else 'trace'}: {len(trace.t_s)} records x "
+          f"{len(trace.columns)} columns, trigger at {trace.trigger_index}; {len(buf)} bytes read in {read_s:.2f} s "
+          f"-> {args.out}")
+    return 0
