@@ -95,3 +95,37 @@ def test_readout_while_capturing_is_refused(drive):
 def test_decode_refuses_what_is_no_trace():
     with pytest.raises(tr.TraceError, match="magic"):
         tr.decode(bytes(64))
+
+
+def test_post_mortem_frozen_by_a_fault_survives_a_reboot():
+    bus = SilBus()
+    try:
+        d = Drive(bus)
+        client = tr.TraceClient(d)
+        d.enable()
+        for _ in range(300):
+            d.step(REST, REST)
+        assert client.status() == ("Idle", 0, 0)  # no capture, no record held
+        deadline = 200
+        while (d.last_fault is None or d.last_fault.code != "CommTimeout") and deadline:
+            d._receive(0.01)  # the bus ticks while it waits: no sensor set comes
+            deadline -= 1
+        assert d.last_fault is not None and d.last_fault.code == "CommTimeout"
+        assert client.status()[2] == 1
+        first = client.read("post-mortem")
+        rec = tr.decode(first)
+        k = rec.values[:, 0]
+        assert rec.header["post_mortem"] and rec.header["fault"] == 1 and rec.trigger_index == len(k) - 1
+        assert len(k) == 256 and np.all(np.diff(k) == 1)
+        assert np.all(np.abs(rec.values[:, 1:5]) < 1e-9)  # q, qdot of both joints: at rest
+        bus.reboot()
+        d2 = Drive(bus)
+        c2 = tr.TraceClient(d2)
+        assert c2.status()[2] == 1  # held across the reset
+        assert c2.read("post-mortem") == first
+        c2.clear_post_mortem()
+        assert c2.status()[2] == 0
+        with pytest.raises(tr.TraceError, match="EInval"):
+            c2.read("post-mortem")
+    finally:
+        bus.shutdown()

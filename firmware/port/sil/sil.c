@@ -17,6 +17,7 @@ struct sil {
     struct hal_accel accel;
     struct hal_power power;
     hal_can_frame_t txq[SIL_TXQ_LEN];
+    trace_pm_t pm; /* last: sil_init keeps it (the post-mortem record across a reboot) */
 };
 
 size_t sil_size(void) { return sizeof(sil_t); }
@@ -32,7 +33,7 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
     if (s == NULL || be == NULL) {
         return HAAC_EINVAL;
     }
-    memset(s, 0, sizeof *s);
+    memset(s, 0, offsetof(sil_t, pm));
     hal_mem_can_init(&s->can, s->txq, SIL_TXQ_LEN);
     drive_config_default(&cfg, be);
     err = ctrl_params_preset(&cfg.params, (ctrl_kind_t)kind, (model_id_t)model, (ctrl_preset_t)preset);
@@ -47,7 +48,7 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
     hal.accel = &s->accel;
     hal.wdg = NULL;
     hal.power = &s->power;
-    hal.pm = NULL;
+    hal.pm = &s->pm;
     hal.nvm = NULL;
     return drive_init(&s->drive, &cfg, &hal);
 }

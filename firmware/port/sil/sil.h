@@ -23,6 +23,8 @@ size_t sil_size(void);
  * Boot a drive into s. numeric "f32" or "q16"; kind, preset, model as in
  * ctrl_params.h; sync 0 = tick (realtime), 1 = sensor (lockstep).
  * Returns 0 (haac_err_t) or a negative error; the drive then sits in FAULT.
+ * Everything in s is new except the post-mortem record (docs/trace.md): a
+ * second sil_init on the same s is a reboot that finds it.
  */
 int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int sync,
              uint32_t period_us, uint32_t comm_timeout_periods);

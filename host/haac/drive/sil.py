@@ -98,8 +98,8 @@ class SilDrive:
         self.mem = ctypes.create_string_buffer(self.lib.sil_size() + 16)
         addr = ctypes.addressof(self.mem)
         self.ptr = ctypes.c_void_p((addr + 15) & ~15)
-        err = self.lib.sil_init(self.ptr, numeric.encode(), kind, preset, model, sync, period_us,
-                                comm_timeout_periods)
+        self._boot_args = (numeric.encode(), kind, preset, model, sync, period_us, comm_timeout_periods)
+        err = self.lib.sil_init(self.ptr, *self._boot_args)
         if err != 0:
             raise HaacError(f"SIL drive did not boot (error {err})")
         self._id = ctypes.c_uint32()
@@ -114,6 +114,19 @@ class SilDrive:
         self._out = ctypes.create_string_buffer(16 * self.MAX_OUT)
 
     MAX_OUT = 64
+
+    def reboot(self) -> None:
+        """Reset the drive as a watchdog would: everything new but the post-mortem record
+        (docs/trace.md), which the new boot finds and announces.
+
+        Raises
+        ------
+        HaacError
+            The drive did not boot.
+        """
+        err = self.lib.sil_init(self.ptr, *self._boot_args)
+        if err != 0:
+            raise HaacError(f"SIL drive did not boot (error {err})")
 
     def exchange(self, tick: bool, frames_in: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
         """Optionally tick, then put frames on the bus; returns the frames the drive sent.

@@ -80,6 +80,11 @@ class SilBus(can.BusABC):
         if self.sensor_sync and any(fid == frames.TORQUE_ID for fid, _ in out):
             self.tick()
 
+    def reboot(self) -> None:
+        """Reset the drive (its post-mortem record survives); what it sends at boot is received next."""
+        self.drive.reboot()
+        self._queue.extend(self.drive.pop_tx())
+
     def tick(self, periods: int = 1) -> None:
         """Advance the drive's clock by `periods` control periods."""
         for _ in range(periods):
