@@ -103,8 +103,8 @@ def test_post_mortem_frozen_by_a_fault_survives_a_reboot():
         d = Drive(bus)
         client = tr.TraceClient(d)
         d.enable()
-        for _ in range(300):
-            d.step(REST, REST)
+        for i in range(300):
+            d.step([0.1 * i / 800, -0.2 * i / 800], [0.1, -0.2])  # moving: the record carries q and qdot
         assert client.status() == ("Idle", 0, 0)  # no capture, no record held
         deadline = 200
         while (d.last_fault is None or d.last_fault.code != "CommTimeout") and deadline:
@@ -117,7 +117,9 @@ def test_post_mortem_frozen_by_a_fault_survives_a_reboot():
         k = rec.values[:, 0]
         assert rec.header["post_mortem"] and rec.header["fault"] == 1 and rec.trigger_index == len(k) - 1
         assert len(k) == 256 and np.all(np.diff(k) == 1)
-        assert np.all(np.abs(rec.values[:, 1:5]) < 1e-9)  # q, qdot of both joints: at rest
+        assert rec.values[-1, 1] == pytest.approx(0.1 * 299 / 800, abs=1e-4)  # q of the last set
+        assert rec.values[-1, 2] == pytest.approx(-0.2 * 299 / 800, abs=1e-4)
+        assert np.allclose(rec.values[-200:, 3:5], [0.1, -0.2], atol=1e-3)  # qdot of the last sets
         bus.reboot()
         d2 = Drive(bus)
         c2 = tr.TraceClient(d2)
