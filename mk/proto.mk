@@ -15,11 +15,11 @@ PROTO_DBC := firmware/proto/haac.dbc
 PROTO_GEN_DIR := firmware/proto/gen
 VENV_PY := .venv/bin/python
 
-.PHONY: gen gen-check proto params telemetry od protocol-doc
+.PHONY: gen gen-check proto params telemetry od trace protocol-doc
 gen:
 	$(Q)$(VENV_PY) -m haac.proto.gen
 
 gen-check:
 	$(Q)$(VENV_PY) -m haac.proto.gen --check
 
-proto params telemetry od protocol-doc: gen
+proto params telemetry od trace protocol-doc: gen

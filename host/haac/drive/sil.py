@@ -116,9 +116,10 @@ class SilDrive:
         self.mem = ctypes.create_string_buffer(self.lib.sil_size() + 16)
         addr = ctypes.addressof(self.mem)
         self.ptr = ctypes.c_void_p((addr + 15) & ~15)
+        self._boot_args: tuple | None = None
         if protocol is None:
-            err = self.lib.sil_init(self.ptr, numeric.encode(), kind, preset, model, sync, period_us,
-                                    comm_timeout_periods)
+            self._boot_args = (numeric.encode(), kind, preset, model, sync, period_us, comm_timeout_periods)
+            err = self.lib.sil_init(self.ptr, *self._boot_args)
         elif protocol not in PROTOCOLS:
             raise HaacError(f"protocol: expected one of {', '.join(PROTOCOLS)}, got {protocol!r}")
         else:
@@ -144,6 +145,21 @@ class SilDrive:
         self._out = ctypes.create_string_buffer(16 * self.MAX_OUT)
 
     MAX_OUT = 64
+
+    def reboot(self) -> None:
+        """Reset the drive as a watchdog would: everything new but the post-mortem record
+        (docs/trace.md), which the new boot finds and announces.
+
+        Raises
+        ------
+        HaacError
+            The drive did not boot.
+        """
+        if self._boot_args is None:
+            raise HaacError("reboot: a drive booted on a protocol restarts with power_cycle()")
+        err = self.lib.sil_init(self.ptr, *self._boot_args)
+        if err != 0:
+            raise HaacError(f"SIL drive did not boot (error {err})")
 
     def exchange(self, tick: bool, frames_in: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
         """Optionally tick, then put frames on the bus; returns the frames the drive sent.

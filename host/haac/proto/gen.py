@@ -15,7 +15,8 @@ CANopen dictionary (haac_od.toml). The order:
 4. layout     the per-node identifiers (haac.proto.layout)
 5. od         the CANopen dictionary's C, the EDS and docs/canopen-od.md (haac.proto.od)
 6. telemetry  the drive's send list and the host's telemetry table (haac.proto.telemetry)
-7. doc        docs/protocol.md (haac.proto.doc), which counts the telemetry frames
+7. trace      what the drive's trace samples: its sources and scales (haac.proto.trace)
+8. doc        docs/protocol.md (haac.proto.doc), which counts the telemetry frames
 
 The DBC is both a source and (its ParamId and Controller lines) an output of steps 1-2; the
 later steps read it as those steps leave it. tests/host/test_gen.py runs ``--check``.
@@ -28,7 +29,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from haac.proto import gen_c, layout, od, params, registry, telemetry
+from haac.proto import gen_c, layout, od, params, registry, telemetry, trace
 from haac.proto.codec import load_db
 
 REPO = Path(__file__).resolve().parents[3]
@@ -76,6 +77,9 @@ def expected(doc: bool = True) -> dict[str, str]:
     out[_rel(telemetry.GEN_DIR / f"{telemetry.C_NAME}.h")] = h
     out[_rel(telemetry.GEN_DIR / f"{telemetry.C_NAME}.c")] = c
     out[_rel(telemetry.PY_PATH)] = telemetry.render_py(t)
+    th, tc = trace.render_c()
+    out[_rel(trace.GEN_DIR / f"{trace.C_NAME}.h")] = th
+    out[_rel(trace.GEN_DIR / f"{trace.C_NAME}.c")] = tc
     if doc:
         from haac.proto import doc as protocol_doc  # imports the telemetry table it counts
         out[PROTOCOL_DOC] = protocol_doc.render(db)
