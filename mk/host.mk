@@ -73,7 +73,7 @@ $(DRIVE_BIN): $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CANOPEN_LIB) $(CORE_LIB)
 # ---- C unit tests (cmocka) ----
 # Per-backend tests are built twice (test_x_f32, test_x_q16); neutral tests once.
 UNIT_DIR := tests/unit
-UNIT_BACKEND := test_num test_model test_ctrl
+UNIT_BACKEND := test_num test_model test_ctrl test_traj
 UNIT_NEUTRAL := test_params test_fixed_vs_float test_sampler
 UNIT_BINS := $(foreach t,$(UNIT_BACKEND),$(OUT)/tests/$(t)_f32 $(OUT)/tests/$(t)_q16) \
              $(foreach t,$(UNIT_NEUTRAL),$(OUT)/tests/$(t))

@@ -3,7 +3,7 @@
 #   CORE_BACKEND  compiled once per numeric backend (f32, q16)
 CORE_DIR := firmware/core
 CORE_NEUTRAL := haac_err.c ctrl_params.c model_info.c traj_params.c ctrl_backend_find.c
-CORE_BACKEND := models.c model_arm2.c model_rig1.c ctrl_common.c ctrl_haac.c ctrl_pdac.c ctrl_smac.c \
+CORE_BACKEND := models.c model_arm2.c model_rig1.c model_eval.c ctrl_common.c ctrl_haac.c ctrl_pdac.c ctrl_smac.c \
                 traj.c ctrl_backend.c
 CORE_NUM_f32 := num_f32.c
 CORE_NUM_q16 := num_q16.c

@@ -715,7 +715,33 @@ DRIVE_NOINLINE static void on_param_get(drive_t *d, const hal_can_frame_t *f)
     send_ack(d, PROTO_ACK_PARAM_GET, err, m.param_id, value);
 }
 
-/* TrajSet's field of joint to value (the DBC's field numbers, 0x2201-0x2205
+/* The field of t that TrajSet.Field field_id of joint (< HAAC_MAX_JOINTS)
+ * names, or NULL. */
+HAAC_STATIC_ASSERT(PROTO_TRAJ_FOURIER_B1 == PROTO_TRAJ_FOURIER_A1 + TRAJ_HARMONICS &&
+                       PROTO_TRAJ_FIELD_MAX == PROTO_TRAJ_FOURIER_B1 + TRAJ_HARMONICS - 1,
+                   traj_fields_match_harmonics);
+
+static const float *traj_field(const traj_params_t *t, uint32_t joint, uint32_t field_id)
+{
+    switch (field_id) {
+    case PROTO_TRAJ_AMP_RAD: return &t->amp_rad[joint];
+    case PROTO_TRAJ_FREQ_HZ: return &t->freq_hz[joint];
+    case PROTO_TRAJ_PHASE_RAD: return &t->phase_rad[joint];
+    case PROTO_TRAJ_OFFSET_RAD: return &t->offset_rad[joint];
+    case PROTO_TRAJ_RATE_RAD_S: return &t->rate_rad_s[joint];
+    case PROTO_TRAJ_FOURIER_HZ: return &t->fourier_hz[joint];
+    default: break;
+    }
+    if (field_id >= PROTO_TRAJ_FOURIER_A1 && field_id < PROTO_TRAJ_FOURIER_A1 + TRAJ_HARMONICS) {
+        return &t->fourier_a[joint][field_id - PROTO_TRAJ_FOURIER_A1];
+    }
+    if (field_id >= PROTO_TRAJ_FOURIER_B1 && field_id < PROTO_TRAJ_FOURIER_B1 + TRAJ_HARMONICS) {
+        return &t->fourier_b[joint][field_id - PROTO_TRAJ_FOURIER_B1];
+    }
+    return NULL;
+}
+
+/* TrajSet's field of joint to value (the DBC's field numbers, 0x2201-0x2210
  * less 0x2200); *shown: the value the Ack reports. */
 DRIVE_NOINLINE static haac_err_t set_traj(drive_t *d, uint32_t joint, uint32_t field_id, float value, float *shown)
 {
@@ -727,13 +753,9 @@ DRIVE_NOINLINE static haac_err_t set_traj(drive_t *d, uint32_t joint, uint32_t f
     if (joint >= HAAC_MAX_JOINTS) {
         err = HAAC_EINVAL;
     } else {
-        switch (field_id) {
-        case PROTO_TRAJ_AMP_RAD: field = &t.amp_rad[joint]; break;
-        case PROTO_TRAJ_FREQ_HZ: field = &t.freq_hz[joint]; break;
-        case PROTO_TRAJ_PHASE_RAD: field = &t.phase_rad[joint]; break;
-        case PROTO_TRAJ_OFFSET_RAD: field = &t.offset_rad[joint]; break;
-        case PROTO_TRAJ_RATE_RAD_S: field = &t.rate_rad_s[joint]; break;
-        default: err = HAAC_EINVAL; break;
+        field = (float *)traj_field(&t, joint, field_id); /* a field of the local copy t */
+        if (field == NULL) {
+            err = HAAC_EINVAL;
         }
     }
     if (err == HAAC_OK && !params_writable(d) &&
@@ -772,19 +794,9 @@ haac_err_t drive_set_traj(drive_t *d, uint32_t joint, uint32_t field, float valu
 
 float drive_get_traj(const drive_t *d, uint32_t joint, uint32_t field)
 {
-    const traj_params_t *t = &d->cfg.traj;
+    const float *f = joint < HAAC_MAX_JOINTS ? traj_field(&d->cfg.traj, joint, field) : NULL;
 
-    if (joint >= HAAC_MAX_JOINTS) {
-        return 0.0f;
-    }
-    switch (field) {
-    case PROTO_TRAJ_AMP_RAD: return t->amp_rad[joint];
-    case PROTO_TRAJ_FREQ_HZ: return t->freq_hz[joint];
-    case PROTO_TRAJ_PHASE_RAD: return t->phase_rad[joint];
-    case PROTO_TRAJ_OFFSET_RAD: return t->offset_rad[joint];
-    case PROTO_TRAJ_RATE_RAD_S: return t->rate_rad_s[joint];
-    default: return 0.0f;
-    }
+    return f != NULL ? *f : 0.0f;
 }
 
 DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)

@@ -281,7 +281,7 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
                 return CO_ABORT_NO_SUB;
             }
             memcpy(&v, &f, sizeof v);
-        } else if (e->index > 0x2200u && e->index <= 0x2205u) {
+        } else if (e->index > 0x2200u && e->index <= 0x2200u + PROTO_TRAJ_FIELD_MAX) {
             float f = drive_get_traj(d, e->sub - 1u, e->index - 0x2200u);
             memcpy(&v, &f, sizeof v);
         } else {
@@ -347,7 +347,7 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         if (e->index > 0x2100u && e->index <= 0x2100u + PARAM_ID_MAX) {
             return abort_of(drive_set_param(d, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, f));
         }
-        if (e->index > 0x2200u && e->index <= 0x2205u) {
+        if (e->index > 0x2200u && e->index <= 0x2200u + PROTO_TRAJ_FIELD_MAX) {
             return abort_of(drive_set_traj(d, e->sub - 1u, e->index - 0x2200u, f));
         }
         return CO_ABORT_NONE; /* a RAM object without further rules */

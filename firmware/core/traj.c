@@ -6,6 +6,11 @@
  * 6e-8 relative (1e-5 rad after 200 rad of travel); in the fixed backend the
  * product is converted once per step (soft-float on an M3, a few dozen
  * instructions, outside the controller step that the benchmark measures).
+ *
+ * The Fourier series (traj_params.h): harmonic l's phase is l times the
+ * fundamental's, both 32-bit turn counters that wrap exactly, so every
+ * harmonic stays locked to the fundamental over any run length. Only the
+ * harmonics up to the last non-zero one are evaluated (none without a series).
  */
 #include <string.h>
 #include "traj.h"
@@ -17,6 +22,31 @@ static uint32_t turns_q32(double turns)
         f += 1.0;
     }
     return (uint32_t)(int64_t)(f * 4294967296.0);
+}
+
+/* Joint i's series: sin and cos coefficients of q_d (a/(w l), -b/(w l)),
+ * q_d' (b, a) and q_d'' (-a w l, b w l). */
+static void fourier_init(traj_cfg_t *cfg, const traj_params_t *p, uint8_t i, double h)
+{
+    double w = 6.283185307179586 * (double)p->fourier_hz[i];
+    uint8_t l;
+
+    cfg->f_inc[i] = turns_q32((double)p->fourier_hz[i] * h);
+    for (l = 0; l < TRAJ_HARMONICS; l++) {
+        double a = (double)p->fourier_a[i][l];
+        double b = (double)p->fourier_b[i][l];
+        double wl = w * (double)(l + 1);
+        if (a == 0.0 && b == 0.0) {
+            continue;
+        }
+        cfg->nh[i] = (uint8_t)(l + 1);
+        cfg->f_q[i][l][0] = num_from_float((float)(a / wl));
+        cfg->f_q[i][l][1] = num_from_float((float)(-b / wl));
+        cfg->f_qd[i][l][0] = num_from_float((float)b);
+        cfg->f_qd[i][l][1] = num_from_float((float)a);
+        cfg->f_qdd[i][l][0] = num_from_float((float)(-a * wl));
+        cfg->f_qdd[i][l][1] = num_from_float((float)(b * wl));
+    }
 }
 
 haac_err_t traj_init(traj_cfg_t *cfg, const traj_params_t *p, uint8_t n, uint32_t period_us)
@@ -44,8 +74,26 @@ haac_err_t traj_init(traj_cfg_t *cfg, const traj_params_t *p, uint8_t n, uint32_
         cfg->offset[i] = num_from_float(p->offset_rad[i]);
         cfg->rate[i] = num_from_float(p->rate_rad_s[i]);
         cfg->rate_h[i] = (float)((double)p->rate_rad_s[i] * h);
+        fourier_init(cfg, p, i, h);
     }
     return HAAC_OK;
+}
+
+static void fourier_eval(const traj_cfg_t *cfg, uint8_t i, uint32_t k, ctrl_in_t *in)
+{
+    uint32_t phase1 = k * cfg->f_inc[i]; /* wraps mod one turn */
+    uint8_t l;
+
+    for (l = 0; l < cfg->nh[i]; l++) {
+        num_t s;
+        num_t c;
+        num_sincos_turns((uint32_t)(l + 1u) * phase1, &s, &c);
+        in->qd[i] = num_add(in->qd[i], num_add(num_mul(cfg->f_q[i][l][0], s), num_mul(cfg->f_q[i][l][1], c)));
+        in->qd_dot[i] = num_add(in->qd_dot[i],
+                                num_add(num_mul(cfg->f_qd[i][l][0], s), num_mul(cfg->f_qd[i][l][1], c)));
+        in->qd_ddot[i] = num_add(in->qd_ddot[i],
+                                 num_add(num_mul(cfg->f_qdd[i][l][0], s), num_mul(cfg->f_qdd[i][l][1], c)));
+    }
 }
 
 void traj_eval(const traj_cfg_t *cfg, uint32_t k, ctrl_in_t *in)
@@ -66,5 +114,8 @@ void traj_eval(const traj_cfg_t *cfg, uint32_t k, ctrl_in_t *in)
         in->qd[i] = qd;
         in->qd_dot[i] = num_add(num_mul(cfg->amp_w[i], c), cfg->rate[i]);
         in->qd_ddot[i] = num_neg(num_mul(cfg->amp_w2[i], s));
+        if (cfg->nh[i] != 0u) {
+            fourier_eval(cfg, i, k, in);
+        }
     }
 }

@@ -20,6 +20,13 @@ typedef struct {
     num_t offset[N_MAX];
     num_t rate[N_MAX];
     float rate_h[N_MAX];      /* rate * h, for the ramp position (see traj.c) */
+    /* the Fourier series: harmonics in use, the fundamental's phase per step,
+     * per harmonic the coefficients of sin and cos in q_d, q_d' and q_d'' */
+    uint8_t nh[N_MAX];
+    uint32_t f_inc[N_MAX];
+    num_t f_q[N_MAX][TRAJ_HARMONICS][2];
+    num_t f_qd[N_MAX][TRAJ_HARMONICS][2];
+    num_t f_qdd[N_MAX][TRAJ_HARMONICS][2];
 } traj_cfg_t;
 
 /* HAAC_OK, or the error of traj_params_check; HAAC_EINVAL for NULL. */

@@ -15,8 +15,41 @@ void traj_params_paper(traj_params_t *t)
 
 static int in_range(float x, float lo, float hi) { return x >= lo && x <= hi; }
 
+static int finite(float x) { return x == x && x <= 3.0e38f && x >= -3.0e38f; }
+
+/* The Fourier series of joint i: finite, within range, each harmonic's
+ * position amplitude |c| / (w l) <= 1000 rad (so no coefficient without a
+ * fundamental). */
+static haac_err_t fourier_check(const traj_params_t *t, int i)
+{
+    double w = 6.283185307179586 * (double)t->fourier_hz[i];
+    int l;
+
+    if (!finite(t->fourier_hz[i])) {
+        return HAAC_ENONFINITE;
+    }
+    if (!in_range(t->fourier_hz[i], 0.0f, 100.0f)) {
+        return HAAC_ERANGE;
+    }
+    for (l = 0; l < TRAJ_HARMONICS; l++) {
+        const float c[2] = {t->fourier_a[i][l], t->fourier_b[i][l]};
+        int j;
+        for (j = 0; j < 2; j++) {
+            if (!finite(c[j])) {
+                return HAAC_ENONFINITE;
+            }
+            if (!in_range(c[j], -1000.0f, 1000.0f) ||
+                (c[j] != 0.0f && !((double)(c[j] < 0.0f ? -c[j] : c[j]) <= 1000.0 * w * (double)(l + 1)))) {
+                return HAAC_ERANGE;
+            }
+        }
+    }
+    return HAAC_OK;
+}
+
 haac_err_t traj_params_check(const traj_params_t *t)
 {
+    haac_err_t err;
     int i;
     if (t == 0) {
         return HAAC_EINVAL;
@@ -35,6 +68,10 @@ haac_err_t traj_params_check(const traj_params_t *t)
             !in_range(t->offset_rad[i], -1000.0f, 1000.0f) ||
             !in_range(t->rate_rad_s[i], -1000.0f, 1000.0f)) {
             return HAAC_ERANGE;
+        }
+        err = fourier_check(t, i);
+        if (err != HAAC_OK) {
+            return err;
         }
     }
     return HAAC_OK;

@@ -37,14 +37,28 @@ typedef enum {
     PROTO_CMD_RESTORE_DEFAULTS = 10
 } proto_cmd_t;
 
-/* TrajSet.Field values. */
+/* TrajSet.Field values: the sine and ramp (1-5), the Fourier series'
+ * fundamental (6) and its coefficients a_l (7..) and b_l (after them),
+ * l = 1..TRAJ_HARMONICS (traj_params.h). */
 typedef enum {
     PROTO_TRAJ_AMP_RAD = 1,
     PROTO_TRAJ_FREQ_HZ = 2,
     PROTO_TRAJ_PHASE_RAD = 3,
     PROTO_TRAJ_OFFSET_RAD = 4,
-    PROTO_TRAJ_RATE_RAD_S = 5
+    PROTO_TRAJ_RATE_RAD_S = 5,
+    PROTO_TRAJ_FOURIER_HZ = 6,
+    PROTO_TRAJ_FOURIER_A1 = 7,
+    PROTO_TRAJ_FOURIER_A2 = 8,
+    PROTO_TRAJ_FOURIER_A3 = 9,
+    PROTO_TRAJ_FOURIER_A4 = 10,
+    PROTO_TRAJ_FOURIER_A5 = 11,
+    PROTO_TRAJ_FOURIER_B1 = 12,
+    PROTO_TRAJ_FOURIER_B2 = 13,
+    PROTO_TRAJ_FOURIER_B3 = 14,
+    PROTO_TRAJ_FOURIER_B4 = 15,
+    PROTO_TRAJ_FOURIER_B5 = 16
 } proto_traj_field_t;
+#define PROTO_TRAJ_FIELD_MAX 16u
 
 /* 1 if seq is newer than last (modulo 256, within half the range). */
 static inline int proto_seq_newer(uint8_t seq, uint8_t last)

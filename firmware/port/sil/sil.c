@@ -6,6 +6,7 @@
 #include "sil.h"
 #include "drive.h"
 #include "hal_mem.h"
+#include "model_eval.h"
 #include "proto.h"
 
 #define SIL_TXQ_LEN 512u
@@ -146,3 +147,34 @@ uint32_t sil_stat(const sil_t *s, int index)
 }
 
 uint32_t sil_accel_overruns(const sil_t *s) { return s->drive.sampler.overruns; }
+
+/* 1 for "q16", 0 for "f32", -1 otherwise. */
+static int is_fixed(const char *numeric)
+{
+    if (numeric != NULL && strcmp(numeric, "q16") == 0) {
+        return 1;
+    }
+    return numeric != NULL && strcmp(numeric, "f32") == 0 ? 0 : -1;
+}
+
+int sil_model_regressor(const char *numeric, int model, const float *q, const float *qdot, const float *v,
+                        const float *a, float *phi)
+{
+    int fixed = is_fixed(numeric);
+    if (fixed < 0 || model < 0) {
+        return HAAC_EINVAL;
+    }
+    return fixed ? model_eval_regressor_q16((model_id_t)model, q, qdot, v, a, phi)
+                 : model_eval_regressor_f32((model_id_t)model, q, qdot, v, a, phi);
+}
+
+int sil_model_dcg(const char *numeric, int model, const float *p, const float *q, const float *qdot, float *d,
+                  float *c, float *g)
+{
+    int fixed = is_fixed(numeric);
+    if (fixed < 0 || model < 0) {
+        return HAAC_EINVAL;
+    }
+    return fixed ? model_eval_dcg_q16((model_id_t)model, p, q, qdot, d, c, g)
+                 : model_eval_dcg_f32((model_id_t)model, p, q, qdot, d, c, g);
+}

@@ -52,4 +52,14 @@ const char *sil_stat_name(int index);
 uint32_t sil_stat(const sil_t *s, int index);
 uint32_t sil_accel_overruns(const sil_t *s);
 
+/*
+ * The firmware's model (model_eval.h) in backend numeric ("f32" or "q16"):
+ * Phi(q, qdot, v, a), n x m row-major; D, C (n x n), G (n) for parameters p.
+ * Returns 0 or a negative error (unknown backend or model).
+ */
+int sil_model_regressor(const char *numeric, int model, const float *q, const float *qdot, const float *v,
+                        const float *a, float *phi);
+int sil_model_dcg(const char *numeric, int model, const float *p, const float *q, const float *qdot, float *d,
+                  float *c, float *g);
+
 #endif /* HAAC_SIL_H */

@@ -193,6 +193,17 @@ extern "C" {
 #define HAAC_CAN_TRAJ_SET_FIELD_PHASE_RAD_CHOICE (3u)
 #define HAAC_CAN_TRAJ_SET_FIELD_OFFSET_RAD_CHOICE (4u)
 #define HAAC_CAN_TRAJ_SET_FIELD_RATE_RAD_S_CHOICE (5u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_HZ_CHOICE (6u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_A1_CHOICE (7u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_A2_CHOICE (8u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_A3_CHOICE (9u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_A4_CHOICE (10u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_A5_CHOICE (11u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B1_CHOICE (12u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B2_CHOICE (13u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B3_CHOICE (14u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B4_CHOICE (15u)
+#define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B5_CHOICE (16u)
 
 #define HAAC_CAN_PARAM_GET_PARAM_ID_PERIOD_US_CHOICE (1u)
 #define HAAC_CAN_PARAM_GET_PARAM_ID_FEATURES_CHOICE (2u)
@@ -888,7 +899,9 @@ struct haac_can_traj_set_t {
     uint8_t joint;
 
     /**
-     * Range: 1..5 (1..5 -)
+     * 1-5: q_d = offset + amp sin(2 pi freq t + phase) + rate t; 6-16: the Fourier series of the identification excitation, fundamental FourierHz, coefficients FourierAl, FourierBl (rad/s) of harmonic l (docs/identification.md).
+     *
+     * Range: 1..16 (1..16 -)
      * Scale: 1
      * Offset: 0
      */

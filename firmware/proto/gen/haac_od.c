@@ -274,6 +274,39 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x2205u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
     {0x2205u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory RateRadS 1 */
     {0x2205u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory RateRadS 2 */
+    {0x2206u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2206u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierHz 1 */
+    {0x2206u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierHz 2 */
+    {0x2207u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2207u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA1 1 */
+    {0x2207u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA1 2 */
+    {0x2208u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2208u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA2 1 */
+    {0x2208u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA2 2 */
+    {0x2209u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2209u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA3 1 */
+    {0x2209u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA3 2 */
+    {0x220Au, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x220Au, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA4 1 */
+    {0x220Au, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA4 2 */
+    {0x220Bu, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x220Bu, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA5 1 */
+    {0x220Bu, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierA5 2 */
+    {0x220Cu, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x220Cu, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB1 1 */
+    {0x220Cu, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB1 2 */
+    {0x220Du, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x220Du, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB2 1 */
+    {0x220Du, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB2 2 */
+    {0x220Eu, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x220Eu, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB3 1 */
+    {0x220Eu, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB3 2 */
+    {0x220Fu, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x220Fu, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB4 1 */
+    {0x220Fu, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB4 2 */
+    {0x2210u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2210u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB5 1 */
+    {0x2210u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB5 2 */
     {0x2300u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
     {0x2300u, 0x01u, 0x04u, CO_F_READ | CO_F_WRITE | CO_F_RPDO | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, joint_q.value[0])}, /* Joint position input 1 */
     {0x2300u, 0x02u, 0x04u, CO_F_READ | CO_F_WRITE | CO_F_RPDO | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, joint_q.value[1])}, /* Joint position input 2 */
