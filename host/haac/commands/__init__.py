@@ -13,6 +13,7 @@ COMMANDS: dict[str, str] = {
     "hil": "run the firmware process against the plant over a CAN interface (lockstep or realtime)",
     "vib": "vibration reports from accelerometer recordings (Table 2 / Fig. 11 of the paper)",
     "rig": "the section IV test rig: its parameters, and their calibration against Table 2",
+    "ident": "identify the joint: dynamic parameters for HAAC's P-hat(0), the rig's frequency response",
     "bench": "benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), "
              "vib (throughput)",
 }
