@@ -104,7 +104,7 @@ def test_paper_parameters_recovered_within_2_percent(nominal, planned):
 
 def test_wrong_regressor_or_misaligned_data_misses(nominal):
     # the checks can fail: the printed paper's gravity (cos q2 for cos q1) on the arm's data misses P,
-    # the torque recorded 4 periods late shows in the residual
+    # the torque recorded 4 control periods (5 ms) late shows in the residual
     sc, rec, est = nominal
     s = estimate.Settings()
     wrong = estimate.identify(rec, "arm2-printed", s)
