@@ -54,7 +54,7 @@ done
 for f in "$core"/model_*.c; do
     [ -f "$f" ] || continue
     src=${f##*/}
-    [ "$src" = model_info.c ] && continue
+    case $src in model_info.c|model_eval.c) continue ;; esac
     case " $models " in
     *"=$src "*) ;;
     *) err "$f has no [[model]] row in $toml (source = \"$src\")" ;;

@@ -15,6 +15,7 @@ COMMANDS: dict[str, str] = {
     "rig": "the section IV test rig: its parameters, and their calibration against Table 2",
     "scope": "capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, "
              "Parquet and PNG",
+    "ident": "identify the joint: dynamic parameters for HAAC's P-hat(0), the rig's frequency response",
     "bench": "benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), "
              "vib (throughput)",
 }

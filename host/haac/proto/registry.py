@@ -612,7 +612,7 @@ def check_sources(r: Registry, core: Path = CORE_DIR) -> None:
         if path.name[len("ctrl_"):-len("_law.h")] not in {law.name for law in r.laws}:
             raise RegistryError(f"firmware/core/{path.name} has no [[law]] row")
     for path in sorted(core.glob("model_*.c")):
-        if path.name != "model_info.c" and path.name not in {m.source for m in r.models}:
+        if path.name not in {"model_info.c", "model_eval.c"} and path.name not in {m.source for m in r.models}:
             raise RegistryError(f"firmware/core/{path.name} has no [[model]] row")
 
 
