@@ -15,7 +15,8 @@ import pytest
 from conftest import IN_VM, REPO, have, recv_matching
 from haac.proto import frames
 from haac.link.can import CanLink
-from haac.hil.firmware import FirmwareProcess, parse_fault
+from haac.hil.firmware import FirmwareProcess
+from haac.proto import parse_fault
 from haac.outdir import OutputDir
 from haac.commands.hil import run_hil
 from haac.run import runner

@@ -9,7 +9,7 @@ import pytest
 
 from haac.drive import Drive, DriveError
 from haac.drive.silbus import SilBus
-from haac.plant.arm2 import Arm2Plant
+from haac.plant.arm2 import PAPER_TRAJ, Arm2Plant
 from haac.proto import load_db
 from haac.run import runner
 from haac.link import SilLink
@@ -76,7 +76,7 @@ def test_a_lockstep_run_through_drive_equals_the_simulator_s():
     for pid, index, value in sc.param_frames():
         d.set(names[pid], value, index)
     traj = [{}, {}]
-    for joint, fid, value in runner.PAPER_TRAJ:
+    for joint, fid, value in PAPER_TRAJ:
         traj[joint][fields[fid]] = value
     d.load_trajectory(traj)
     d.start_telemetry()

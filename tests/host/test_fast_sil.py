@@ -49,7 +49,7 @@ def test_bit_identical(controller, numeric, dist):
     {"rate_hz": 2000.0, "params": [("kf", 1, 150.0)], "controller": "pdac"},
 ], ids=["delay", "noise", "plant-error", "printed-production", "rate-param"])
 def test_bit_identical_options(kw):
-    # 1.5 s at 800 Hz spans two blocks of runner.CHUNK steps (the noise is drawn per block)
+    # 1.5 s at 800 Hz spans two blocks of haac.run.base.CHUNK steps (the noise is drawn per block)
     assert_same(both(Scenario(duration_s=1.5 if kw.get("rate_hz", 800) == 800 else 2.5, **kw)))
 
 

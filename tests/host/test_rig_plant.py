@@ -61,7 +61,7 @@ def _worst_error(p, substeps, taus, ref):
     plant = RigPlant(p, substeps=substeps, period_s=H)
     worst = np.zeros(5)
     for tau, y in zip(taus, ref):
-        plant.step(tau, H)
+        plant.step([tau], H)
         worst = np.maximum(worst, np.abs(plant.state - y))
     assert plant.x[2] > 0.2
     return worst
@@ -96,8 +96,8 @@ def test_compiled_kernel_equals_interpreted(monkeypatch):
     b = RigPlant(p)
     assert b._step is rigmod._rk4_period and isinstance(b.state, list)
     for tau in _torques(500):
-        a.step(tau, H)
-        b.step(tau, H)
+        a.step([tau], H)
+        b.step([tau], H)
     np.testing.assert_allclose(a.state, b.state, rtol=1e-12, atol=1e-12)
     assert a.last_acc2 == pytest.approx(b.last_acc2, rel=1e-10, abs=1e-10)
     assert a.encoder() == b.encoder() and a.accel_g() == b.accel_g()
@@ -117,7 +117,7 @@ def _energy_drift(substeps):
     e0 = energy()
     worst = 0.0
     for _ in range(4000):
-        plant.step(0.0, H)
+        plant.step([0.0], H)
         worst = max(worst, abs(energy() - e0) / e0)
     return worst
 
@@ -134,7 +134,7 @@ def test_current_loop_is_an_exact_first_order_lag():
     """Shaft torque after one period of a step command: 1 - exp(-w_c h) of it."""
     p = RigParams()
     plant = RigPlant(p)
-    plant.step(100.0, H)
+    plant.step([100.0], H)
     assert plant.tau_m == pytest.approx(100.0 * (1 - math.exp(-2 * math.pi * p.current_bw_hz * H)), rel=1e-12)
 
 
@@ -142,7 +142,7 @@ def test_current_loop_is_an_exact_first_order_lag():
 def test_torque_command_is_quantised(tau, held):
     plant = RigPlant(RigParams())
     for _ in range(20):
-        plant.step(tau, H)
+        plant.step([tau], H)
     assert plant.tau_m == pytest.approx(held, abs=1e-9)
 
 
@@ -158,7 +158,7 @@ def test_encoder_counts_and_difference_velocity():
         q, v = plant.encoder()
         qs.append(q)
         vs.append(v)
-        plant.step(p.b1_nms + p.b2_nms + p.fc_nm, H)
+        plant.step([p.b1_nms + p.b2_nms + p.fc_nm], H)
     qs = np.array(qs)
     assert np.allclose(qs / lsb, np.round(qs / lsb), atol=1e-6)
     assert np.allclose(np.diff(qs) / H, vs[1:], rtol=0, atol=1e-9)

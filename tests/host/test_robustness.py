@@ -5,7 +5,7 @@ import math
 import pytest
 
 from haac.sim import robustness
-from haac.sweep.run import metric_columns
+from haac.sim.metrics import metric_columns
 
 
 def test_wilson_interval():

@@ -11,9 +11,10 @@ from haac.errors import HaacError
 from haac.run import runner
 from haac.sim import metrics
 from haac.link import Link, SilLink
-from haac.run.runner import COLUMNS
+from haac.run.base import columns
 from haac.run.scenario import Scenario
 
+COLUMNS = columns(2)
 E = [COLUMNS.index("e1_rad"), COLUMNS.index("e2_rad")]
 TAU = [COLUMNS.index("tau1_nm"), COLUMNS.index("tau2_nm")]
 

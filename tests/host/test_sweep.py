@@ -18,7 +18,7 @@ import pytest
 import haac.sweep as sweepmod
 from haac import sweep
 from haac.errors import HaacError, UsageError
-from haac.sweep.run import metric_columns
+from haac.sim.metrics import metric_columns
 from haac.sweep.spec import load, parse
 
 from conftest import REPO
@@ -61,7 +61,7 @@ def test_runs_are_the_grid_times_the_samples_with_shared_draws():
 def test_plant_draws_are_always_an_arm():
     """+-20 % on each of p1, p2, p3 can give p3^2 >= p1 p2 (about 2 % of the draws): those are
     drawn again, since no arm has them."""
-    from haac.run.scenario import is_arm
+    from haac.plant.arm2 import is_arm
     s = parse({"random": {"runs": 2000, "seed": 3, "plant.p_error_pct": 20}})
     worst = 0.0
     for i in range(s.random_runs):

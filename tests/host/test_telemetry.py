@@ -14,6 +14,7 @@ import pytest
 from haac.proto import frames
 from haac.drive.sil import SilDrive, library
 from haac.proto import Codec, telemetry, telemetry_table
+from haac.run import base as runbase
 from haac.run import runner
 
 REPO = Path(__file__).resolve().parents[2]
@@ -36,8 +37,9 @@ def test_table_is_the_dbc_telemetry():
     for name, fid, length in telemetry_table.FRAMES:
         assert (codec.by_name[name].frame_id, codec.by_name[name].length) == (fid, length), name
         assert fid in frames.DRIVE_TX_IDS
-    assert runner.COLUMNS == runner.HOST_COLUMNS + [c.name for c in TABLE.columns]
-    assert len(set(runner.COLUMNS)) == len(runner.COLUMNS)
+    for n in (1, 2):
+        assert runbase.columns(n) == runbase.host_columns(n) + [c.name for c in TABLE.columns]
+        assert len(set(runbase.columns(n))) == len(runbase.columns(n))
 
 
 def test_drive_sends_the_table_in_its_order():
@@ -122,7 +124,7 @@ def test_c_packs_what_the_table_says():
     frames; the C unpack gives the values back."""
     lib = _c()
     rnd = random.Random(16)
-    words = runner.telemetry_words()
+    words = runbase.telemetry_words()
     for _ in range(200):
         r, d = _random(rnd)
         cols = {}
@@ -136,7 +138,7 @@ def test_c_packs_what_the_table_says():
                 assert values[sig.name] == want, (fr.message, sig.name)
             w = frames.decode_pair(data)
             for c, j in words.get(fr.frame_id, ()):
-                cols[runner.TELEMETRY_COLUMNS[c]] = w[j]
+                cols[runbase.TELEMETRY_COLUMNS[c]] = w[j]
             r2, d2 = Result(), Drive()
             assert lib.haac_telem_unpack(i, data, fr.length, ctypes.byref(r2), ctypes.byref(d2)) == 0
             for sig in fr.signals:

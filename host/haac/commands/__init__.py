@@ -7,7 +7,8 @@ optionally ``DESCRIPTION`` (the command's help text).
 """
 
 COMMANDS: dict[str, str] = {
-    "sim": "simulate the 2-link arm with the firmware's controller (in-process, same frames as on CAN)",
+    "sim": "simulate a plant (the 2-link arm, the section IV rig) with the firmware's controller (in-process, "
+           "same frames as on CAN)",
     "sweep": "many SIL runs from SPEC.toml (grid, Monte-Carlo) into a Parquet table, locally or on Dask",
     "paper": "reproduce the paper's section III (cases 1-4, claims C1-C6) into a report",
     "hil": "run the firmware process against the plant over a CAN interface (lockstep or realtime)",

@@ -22,9 +22,6 @@ from haac.run import runner
 from haac.link import SilLink
 from haac.run.scenario import Scenario
 
-NAME = "bench"
-HELP = ("benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), "
-        "vib (throughput)")
 DESCRIPTION = __doc__
 
 

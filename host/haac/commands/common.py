@@ -1,14 +1,18 @@
 """Argument builders shared by the subcommands (scenario options)."""
 
+from __future__ import annotations
+
+import argparse
 import math
 import re
+from collections.abc import Callable, Sequence
 
 from haac.errors import UsageError
-from haac.plant.arm2 import P_TRUE
-from haac.run.scenario import ADAPT_READINGS, CONTROLLERS, PARAM, PRESETS, Scenario, is_arm
+from haac.plant import PLANTS
+from haac.run.scenario import ADAPT_READINGS, CONTROLLERS, NUMERICS, PARAM, PRESETS, Scenario
 
 
-def positive_float(lo, hi, what):
+def positive_float(lo: float, hi: float, what: str) -> Callable[[str], float]:
     """An argparse type: a float in [lo, hi], else a UsageError naming the option.
 
     Parameters
@@ -18,7 +22,7 @@ def positive_float(lo, hi, what):
     what : str
         The option's name for the message.
     """
-    def conv(s):
+    def conv(s: str) -> float:
         try:
             v = float(s)
         except ValueError:
@@ -32,7 +36,7 @@ def positive_float(lo, hi, what):
     return conv
 
 
-def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
+def add_scenario_arguments(p: argparse.ArgumentParser, controllers: Sequence[str] = tuple(CONTROLLERS)) -> None:
     """The options that make a Scenario (controller, disturbance, rate, numeric backend, ...).
 
     Parameters
@@ -44,12 +48,16 @@ def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
     """
     g = p.add_argument_group("scenario")
     g.add_argument("--controller", choices=controllers, default="haac", help="control law (default haac)")
-    g.add_argument("--disturbance", type=int, choices=[0, 1, 2, 3], default=1,
-                   help="0 none, 1 eq. (26) (= 25), 2 eq. (27), 3 eq. (28) (default 1)")
+    g.add_argument("--model", choices=list(PLANTS), default="arm2",
+                   help="the drive's plant model and the simulated plant: " +
+                        "; ".join(f"{m.name}: {m.summary}" for m in PLANTS.values()) + " (default arm2)")
+    g.add_argument("--disturbance", type=int, choices=sorted({k for m in PLANTS.values() for k in m.disturbances}),
+                   default=None, help="the arm: 0 none, 1 eq. (26) (= 25), 2 eq. (27), 3 eq. (28) (default 1); "
+                                      "the rig: 0, its own (default)")
     g.add_argument("--duration", type=str, default="10", metavar="S", help="simulated seconds (default 10)")
     g.add_argument("--rate", type=str, default="800", metavar="HZ",
                    help="control rate, 800..10000 Hz (default 800)")
-    g.add_argument("--numeric", choices=["float", "fixed"], default="float",
+    g.add_argument("--numeric", choices=list(NUMERICS), default="float",
                    help="numeric backend of the controller (default float)")
     g.add_argument("--preset", choices=list(PRESETS), default="paper",
                    help="paper: the paper's cases; production: + saturation, anti-windup, projection, "
@@ -77,7 +85,7 @@ def add_scenario_arguments(p, controllers=tuple(CONTROLLERS)):
 _PARAM_RE = re.compile(r"^([a-z0-9_]+)(?:\[(\d+)\])?=(.+)$")
 
 
-def parse_param(item):
+def parse_param(item: str) -> tuple[str, int, float]:
     """'NAME[I]=VALUE' -> (name, index, value), checked against the parameter table
     (firmware/proto/haac_params.toml: names, elements, ranges) as the drive checks it."""
     from haac.proto.params import check
@@ -97,7 +105,7 @@ def parse_param(item):
     return m.group(1), index, value
 
 
-def scenario_from_args(args):
+def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """The Scenario of the parsed options; a bad value is a UsageError naming the option.
 
     Parameters
@@ -130,10 +138,18 @@ def scenario_from_args(args):
         raise UsageError(f"--seed: not an integer: {args.seed!r}") from None
     if not 0 <= seed < 2**63:
         raise UsageError(f"--seed: {seed} is outside 0..2^63-1")
-    if not is_arm(tuple(p * (1 + e / 100) for p, e in zip(P_TRUE, plant_error))):
-        raise UsageError(f"--plant-error {args.plant_error}: p3^2 >= p1 p2, no arm has these parameters "
-                         "(D(q) would not be positive definite)")
-    return Scenario(controller=args.controller, disturbance=args.disturbance, duration_s=duration,
-                    rate_hz=rate, numeric=args.numeric, preset=args.preset, adapt=args.adapt,
-                    substeps=substeps, delay=args.delay, params=params, plant_error_pct=plant_error,
-                    q_noise_rad=q_noise, qdot_noise_rad_s=qdot_noise, seed=seed)
+    try:
+        return Scenario(controller=args.controller, disturbance=args.disturbance, duration_s=duration,
+                        rate_hz=rate, numeric=args.numeric, preset=args.preset, model=args.model, adapt=args.adapt,
+                        substeps=substeps, delay=args.delay, params=params, plant_error_pct=plant_error,
+                        q_noise_rad=q_noise, qdot_noise_rad_s=qdot_noise, seed=seed)
+    except ValueError as e:
+        raise UsageError(_option_message(str(e))) from None
+
+
+def _option_message(text: str) -> str:
+    """A Scenario's refusal in the command line's words (plant_error_pct: --plant-error, ...)."""
+    for field_name, option in (("plant_error_pct", "--plant-error"), ("disturbance", "--disturbance")):
+        if text.startswith(field_name):
+            return option + text[len(field_name):]
+    return text

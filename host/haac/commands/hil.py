@@ -11,8 +11,6 @@ from haac.sim import metrics as metricsmod
 from haac.run import runner
 from haac.sim import output
 
-NAME = "hil"
-HELP = "run the firmware process against the plant over a CAN interface (lockstep or realtime)"
 DESCRIPTION = """Start the drive firmware (build/host-gcc/haac-drive) on a SocketCAN interface, run the
 plant against it with python-can and stop both. Writes the same run.csv / metrics.json / figures
 as `haac sim`, plus DIR/bus.log (the whole bus, candump log format) and DIR/firmware.log.
@@ -119,7 +117,7 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
         iface, out, lambda link: runner.run(sc, link, progress=progress, realtime=mode == "realtime",
                                             telem_decimation=telem_decimation, step_timeout_s=step_timeout_s,
                                             configure_fn=runner.configure_with_drive),
-        controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
+        controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz, model=sc.model,
         comm_timeout=comm_timeout, comm_timeout_wall=wall, **({"node_id": node} if node != 1 else {}))
     m = metricsmod.compute(data, info, sc)
     m.update(link="can", interface=iface, mode=mode, frames_sent=link.sent, frames_received=link.received)

@@ -7,8 +7,6 @@ from haac.errors import UsageError
 from haac.outdir import OutputDir, check_writable_parent
 from haac.sim import paper
 
-NAME = "paper"
-HELP = "reproduce the paper's section III (cases 1-4, claims C1-C6) into a report"
 DESCRIPTION = """Run cases 1-4 of the paper (PD-AC, SM-AC, HAAC under disturbance (25)/(26), then
 HAAC under (26)-(28)) with the float and the fixed-point controller, under both readings of
 eq. (9), and write DIR/report.md (metrics and claims tables, figures), DIR/summary.json and

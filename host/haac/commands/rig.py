@@ -7,8 +7,6 @@ from pathlib import Path
 from haac.errors import HaacError, UsageError
 from haac.outdir import OutputDir, check_writable_parent
 
-NAME = "rig"
-HELP = "the section IV test rig: its parameters, and their calibration against Table 2"
 DESCRIPTION = ("The simulated joint test rig of section IV (docs/rig.md). 'params' prints its parameters with "
                "units and sources (the table of docs/rig.md); 'calibrate' fits the free excitation amplitudes to "
                "PD-AC's row of Table 2, checks that the shipped defaults are that fit, predicts HAAC's row and "

@@ -4,12 +4,11 @@ from haac.commands.common import add_scenario_arguments, scenario_from_args
 from haac.outdir import OutputDir, check_writable_parent
 from haac.run import LOOPS
 
-NAME = "sim"
-HELP = "simulate the 2-link arm with the firmware's controller (in-process, same frames as on CAN)"
-DESCRIPTION = """Run the firmware's control code (built as a library) against the Python plant of
-the paper's 2-link arm, in lockstep, exchanging the same CAN frames as a HIL run.
-Writes DIR/run.csv (t, q, q_d, e, qdot, tau, P-hat, s, kappa2 per step), DIR/metrics.json
-and figures in the style of the paper's Figs. 2-8."""
+DESCRIPTION = """Run the firmware's control code (built as a library) against a Python plant, in
+lockstep, exchanging the same CAN frames as a HIL run: --model names the drive's model and the
+simulated plant (arm2: the paper's 2-link arm; rig1: the section IV test rig, one joint on a ramp).
+Writes DIR/run.csv (t, then q, q_d, e, qdot, tau of each joint, P-hat, s, kappa2 per step),
+DIR/metrics.json and figures in the style of the paper's Figs. 2-8."""
 
 
 def add_arguments(p):

@@ -2,8 +2,6 @@
 
 from haac.errors import UsageError
 
-NAME = "sweep"
-HELP = "many SIL runs from SPEC.toml (grid, Monte-Carlo) into a Parquet table, locally or on Dask"
 DESCRIPTION = """Run the `haac sim` runs that SPEC.toml describes and write DIR/runs.parquet (one row
 per run: the inputs that vary, run_id, seed, the metrics of metrics.json, wall time, error),
 DIR/summary.md, DIR/summary.json and figures (metric against value for a 1-D grid, heatmaps for

@@ -8,8 +8,6 @@ from pathlib import Path
 
 from haac.errors import UsageError, one_line
 
-NAME = "vib"
-HELP = "vibration reports from accelerometer recordings (Table 2 / Fig. 11 of the paper)"
 DESCRIPTION = ("Vibration processing of the RV reducer's torsional acceleration. Sub-commands: "
                "'report' turns recordings into Table 2 / Fig. 11 style tables and a plot.")
 

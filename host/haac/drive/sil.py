@@ -74,6 +74,8 @@ def exchange_pointer() -> CFuncPtr:
 
 
 SYNC_TICK, SYNC_SENSOR = 0, 1
+# the numeric backends by their CLI names: the library's names (``numeric`` of SilDrive, --numeric of the drive)
+NUMERIC_ID = {"float": "f32", "fixed": "q16"}
 
 
 class SilDrive:

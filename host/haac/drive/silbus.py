@@ -18,9 +18,8 @@ from typing import Any
 import can
 
 from haac.proto import frames
-from haac.drive.sil import SYNC_SENSOR, SYNC_TICK, SilDrive
-from haac.proto.frames import CONTROLLERS, PRESETS
-from haac.run.scenario import MODELS, NUMERIC_ID
+from haac.drive.sil import NUMERIC_ID, SYNC_SENSOR, SYNC_TICK, SilDrive
+from haac.proto.frames import CONTROLLERS, MODELS, PRESETS
 
 
 class SilBus(can.BusABC):

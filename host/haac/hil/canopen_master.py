@@ -41,9 +41,9 @@ import numpy as np
 
 from haac.proto import frames
 from haac.errors import HaacError
-from haac.plant.arm2 import Arm2Plant
 from haac.progress import Progress
-from haac.run.runner import COLUMNS, PAPER_TRAJ, TELEMETRY_COLUMNS, Measurement, desired
+from haac.run.base import TELEMETRY_COLUMNS, Measurement, columns
+from haac.run.runner import make_plant, make_reference
 from haac.proto.frames import CONTROLLERS, PRESETS
 
 EDS_RESOURCE = resources.files("haac.proto") / "haac_drive.eds"
@@ -165,15 +165,16 @@ class CanopenMaster:
             raise HaacError(f"parameter {param_id} has no index {index}")
         var.raw = float(value)
 
-    def configure(self, sc, comm_timeout=10, comm_timeout_wall=4000, traj=PAPER_TRAJ):
-        """Controller preset, parameters, trajectory, supervision by SDO (every
-        setting explicit, as haac.run.runner.configure does over the DBC)."""
+    def configure(self, sc, comm_timeout=10, comm_timeout_wall=4000, traj=None):
+        """Controller preset, parameters, trajectory (default the model's reference's),
+        supervision by SDO (every setting explicit, as haac.run.runner.configure does over the
+        DBC)."""
         sdo = self.node.sdo
         sdo[0x2010][1].raw = CONTROLLERS[sc.controller]
         sdo[0x2010][3].raw = PRESETS[sc.preset]
         for pid, index, value in sc.param_frames():
             self.set_param(pid, index, value)
-        for joint, field_id, value in traj:
+        for joint, field_id, value in (make_reference(sc).traj if traj is None else traj):
             sdo[0x2200 + field_id][joint + 1].raw = float(value)
         sdo[0x2020][1].raw = int(comm_timeout)
         sdo[0x2020][2].raw = int(comm_timeout_wall or 0)
@@ -303,9 +304,11 @@ class CanopenMaster:
 
 def run_canopen(sc, master, progress=True, step_timeout_s=2.0):
     """Scenario sc in lockstep over an operational master (``operational``
-    done); returns (data array [steps x COLUMNS], info) as runner.run."""
-    plant = Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps,
-                      gravity="printed" if sc.model == "arm2-printed" else "corrected")
+    done); returns (data array [steps x columns(2)], info) as runner.run."""
+    plant = make_plant(sc)
+    if plant.n != 2:
+        raise HaacError(f"CANopen runs drive the two joints of an arm model, not {sc.model} ({plant.n} joint)")
+    at = make_reference(sc).at
     h, n = sc.h, sc.steps
     rows = []
     no_telemetry = (0.0,) * len(TELEMETRY_COLUMNS)
@@ -315,7 +318,7 @@ def run_canopen(sc, master, progress=True, step_timeout_s=2.0):
     for k in range(n):
         (q1, q2, v1, v2), m = measure()
         t = k * h
-        d1, d2 = desired(t)
+        d1, d2 = at(k, h)
         t1, t2, sw = master.step((m[0], m[1]), (m[2], m[3]), (d1, d2), timeout_s=step_timeout_s)
         if sw & SW_STATE_MASK != SW_OPERATION_ENABLED:
             raise HaacError(f"step {k}: the drive left OPERATION ENABLED (statusword 0x{sw:04X})")
@@ -330,7 +333,7 @@ def run_canopen(sc, master, progress=True, step_timeout_s=2.0):
     master.node.state = "SWITCHED ON"
     bar.update(n)
     bar.close()
-    data = np.array(rows, dtype=float).reshape(n, len(COLUMNS))
+    data = np.array(rows, dtype=float).reshape(n, len(columns(2)))
     return data, {"wall_time_s": wall, "steps": n, "late_torques": 0, "foreign_frames": 0,
                   "protocol": "canopen"}
 

@@ -105,11 +105,3 @@ class FirmwareProcess:
     def __exit__(self, *exc):
         self.stop()
         return False
-
-
-def parse_fault(data):
-    """DriveFault payload -> {code, state, count, detail}, decoded with the DBC."""
-    from haac.proto.codec import decode, load_db
-    v = decode(load_db().get_message_by_name("DriveFault"), data)
-    return {"code": int(v["FaultCode"]), "state": int(v["State"]), "count": int(v["FaultCount"]),
-            "detail": int(v["Detail"])}

@@ -14,8 +14,7 @@ import random
 import time
 
 from haac.proto import frames
-from haac.hil.firmware import parse_fault
-from haac.proto import Codec
+from haac.proto import Codec, parse_fault
 from haac.link.base import Link
 
 

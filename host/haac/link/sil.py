@@ -3,11 +3,35 @@
 from __future__ import annotations
 
 import collections
+from typing import Protocol
 
-from haac.drive.sil import SYNC_SENSOR, SilDrive
+from haac.drive.sil import NUMERIC_ID, SYNC_SENSOR, SilDrive
 from haac.link.base import Frame, Link
-from haac.proto.frames import CONTROLLERS, PRESETS
-from haac.run.scenario import MODELS, NUMERIC_ID, Scenario
+from haac.proto.frames import CONTROLLERS, MODELS, PRESETS
+
+
+class DriveSetup(Protocol):
+    """What the in-process drive boots with (haac.run.scenario.Scenario is one)."""
+
+    @property
+    def numeric(self) -> str:
+        """The numeric backend: "float" or "fixed"."""
+
+    @property
+    def controller(self) -> str:
+        """A key of haac.proto.frames.CONTROLLERS."""
+
+    @property
+    def preset(self) -> str:
+        """A key of haac.proto.frames.PRESETS."""
+
+    @property
+    def model(self) -> str:
+        """A key of haac.proto.frames.MODELS."""
+
+    @property
+    def period_us(self) -> int:
+        """The control period, microseconds."""
 
 
 class SilLink(Link):
@@ -16,15 +40,16 @@ class SilLink(Link):
 
     Parameters
     ----------
-    scenario : haac.run.scenario.Scenario
-        Numeric backend, controller, preset, model and rate the drive boots with.
+    scenario : DriveSetup
+        Numeric backend, controller, preset, model and rate the drive boots with (a
+        haac.run.scenario.Scenario).
     sync : int
         haac.drive.sil.SYNC_SENSOR (lockstep) or SYNC_TICK.
     comm_timeout_periods : int
         Watchdog: periods without a sensor set before FAULT(CommTimeout).
     """
 
-    def __init__(self, scenario: Scenario, sync: int = SYNC_SENSOR, comm_timeout_periods: int = 10) -> None:
+    def __init__(self, scenario: DriveSetup, sync: int = SYNC_SENSOR, comm_timeout_periods: int = 10) -> None:
         self.drive = SilDrive(NUMERIC_ID[scenario.numeric], CONTROLLERS[scenario.controller],
                               PRESETS[scenario.preset], MODELS[scenario.model], sync,
                               scenario.period_us, comm_timeout_periods)

@@ -27,19 +27,30 @@ over each period; the encoder is on the motor (counts per motor turn, with
 noise), the velocity the drive gets is the backward difference of the
 quantised position. The accelerometer measures the circumferential
 acceleration r_s th2'' of the arm, plus white noise and a slow zero drift.
+
+The drive runs the firmware model rig1 against it (a rigid joint J q'' + b q' + g_r cos q =
+tau, one joint) and tracks a ramp of the motor angle, `Ramp`: constant motor speeds in
+segments.
 """
 
+from __future__ import annotations
+
+import bisect
 import hashlib
 import math
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from haac import jitable
 from haac.plant import rk4 as rk4mod
+from haac.plant.base import PlantModel, PlantSetup, Scheduled, TrajField
 from haac.plant.rk4 import rk4_step
+from haac.proto import frames
 
 G_MPS2 = 9.80665
 ARCSEC_RAD = math.pi / (180.0 * 3600.0)
@@ -48,7 +59,7 @@ MOTOR_RATED_NM = 3.2  # the motor's rated torque (a 1 kW servo motor at 3000 rpm
 CALIBRATED = "calibrated (haac rig calibrate)"
 
 
-def _p(default, unit, source, what):
+def _p(default: Any, unit: str, source: str, what: str) -> Any:
     return field(default=default, metadata={"unit": unit, "source": source, "what": what})
 
 
@@ -112,7 +123,7 @@ class RigParams:
     drift_tau_s: float = _p(300.0, "s", "chosen", "zero drift time constant")
     drift_rate_g_per_s: float = _p(1e-3 / 600.0, "g/s", "chosen", "zero drift, linear part")
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
             if not math.isfinite(v):
@@ -127,36 +138,36 @@ class RigParams:
                 raise ValueError(f"rig parameter {f.name} must be >= 0, got {getattr(self, f.name)}")
 
     @property
-    def j1(self):
+    def j1(self) -> float:
         """Motor side inertia referred to the output (kg m^2)."""
         return self.ratio ** 2 * self.j_motor_kgm2
 
     @property
-    def mu(self):
+    def mu(self) -> float:
         """Reduced inertia of the torsional mode, motor against arm (kg m^2)."""
         return self.j1 * self.j_arm_kgm2 / (self.j1 + self.j_arm_kgm2)
 
     @property
-    def c_nms(self):
+    def c_nms(self) -> float:
         """Damping of the torsional spring from the damping ratio (N m s/rad)."""
         return 2.0 * self.damping_ratio * math.sqrt(self.k_nm_per_rad * self.mu)
 
     @property
-    def torsional_hz(self):
+    def torsional_hz(self) -> float:
         """The free-free torsional mode (motor against arm)."""
         return math.sqrt(self.k_nm_per_rad / self.mu) / (2 * math.pi)
 
-    def orders(self):
+    def orders(self) -> dict[str, float]:
         """Excitation orders per motor turn: name -> order."""
         n, z = self.ratio, self.pins
         return {"output": 1.0 / n, "crank": z / n, "mesh": z * (z - 1) / n, "motor": 1.0,
                 "electrical": 2.0 * self.pole_pairs}
 
-    def with_(self, **kw):
+    def with_(self, **kw: Any) -> RigParams:
         """A copy with the fields in `kw` replaced."""
         return replace(self, **kw)
 
-    def as_dict(self):
+    def as_dict(self) -> dict[str, Any]:
         """The parameters and the derived j1, c and torsional frequency, as a dict."""
         d = asdict(self)
         d.update(j1_kgm2=self.j1, c_nms=self.c_nms, torsional_hz=self.torsional_hz)
@@ -168,7 +179,7 @@ _K, _C, _J1, _J2, _B1, _GR, _FC, _FS, _VS, _FPOS, _PINS, _B2, _WC = range(13)
 
 
 @jitable.jitable
-def _accel(args, tq, q1, q2, v1, v2):
+def _accel(args: tuple[Any, Any, Any], tq: float, q1: float, q2: float, v1: float, v2: float) -> tuple[float, float]:
     """The rig's (th1'', th2'') for rk4_step: args = (prm, te, rip), tq the shaft torque.
 
     te, rip: rows (amplitude, order per th1 radian, phase) of the
@@ -211,7 +222,7 @@ def _accel(args, tq, q1, q2, v1, v2):
 
 
 @jitable.jitable
-def _rk4_period(x, prm, te, rip, tau_q, h, n):
+def _rk4_period(x: Any, prm: Any, te: Any, rip: Any, tau_q: float, h: float, n: int) -> float:
     """Advance x = [th1, th2, w1, w2, tau_m] by h seconds in n RK4 steps (haac.plant.rk4)
     with the quantised command tau_q held; returns th2'' at the end.
 
@@ -237,7 +248,7 @@ def _rk4_period(x, prm, te, rip, tau_q, h, n):
     return a2
 
 
-def _cache_writable():
+def _cache_writable() -> bool:
     """Whether numba could keep its cache: NUMBA_CACHE_DIR, or the __pycache__
     next to this file. Checked before importing numba, whose import alone
     takes a minute in an emulated guest."""
@@ -250,7 +261,7 @@ def _cache_writable():
     return os.access(d, os.W_OK)
 
 
-def _compiled(f):
+def _compiled(f: Callable[..., float]) -> Callable[..., float] | None:
     """f compiled by numba with an on-disk cache, or None where it cannot be. numba checks only
     this file for changes: the compiled function closes over a hash of haac.plant.rk4, which it
     inlines, so editing that compiles it again."""
@@ -261,20 +272,21 @@ def _compiled(f):
         jitable.register()
         sources = hashlib.sha256(Path(rk4mod.__file__).read_bytes()).hexdigest()
 
-        def kernel(x, prm, te, rip, tau_q, h, n):
+        def kernel(x: Any, prm: Any, te: Any, rip: Any, tau_q: float, h: float, n: int) -> float:
             if len(sources) == 0:  # the hash is part of the cache key
                 return 0.0
             return f(x, prm, te, rip, tau_q, h, n)
 
-        return numba.njit(cache=True, nogil=True)(kernel)
+        compiled: Callable[..., float] = numba.njit(cache=True, nogil=True)(kernel)
+        return compiled
     except Exception:  # noqa: BLE001 - no numba, or no cache location (read-only tree)
         return None
 
 
-_KERNEL = None
+_KERNEL: Callable[..., float] | None = None
 
 
-def _kernel():
+def _kernel() -> Callable[..., float]:
     """The period kernel: compiled once per process when numba can cache it,
     else interpreted (a read-only checkout, as in the QEMU guest, runs the
     same code, slower)."""
@@ -292,36 +304,40 @@ def _kernel():
 
 
 class RigPlant:
-    """The rig, stepped once per control period with the drive's torque.
+    """The rig, stepped once per control period with the drive's torque (a
+    haac.plant.base.Plant of one joint, the motor angle over N, with the accelerometer on
+    the arm: haac.plant.base.Accelerometer).
 
     ``period_s`` is the control period (the encoder's velocity difference
     divides by it); ``substeps`` RK4 steps per period.
     """
 
     n = 1
+    model = "rig1"
 
-    def __init__(self, params=None, substeps=4, seed=1, period_s=1.25e-3):
+    def __init__(self, params: RigParams | None = None, substeps: int = 4, seed: int = 1,
+                 period_s: float = 1.25e-3) -> None:
         self.p = params or RigParams()
         self.substeps = int(substeps)
         self.period_s = float(period_s)
         if self.substeps < 1 or not self.period_s > 0:
             raise ValueError("substeps >= 1 and period_s > 0 required")
-        self.state = np.zeros(5)  # th1, th2, w1, w2 (rad, rad/s, output side), tau_m (N m)
+        self.state: Any = np.zeros(5)  # th1, th2, w1, w2 (rad, rad/s, output side), tau_m (N m)
         self.t = 0.0
         self.rng = np.random.default_rng(seed)
         self.last_acc2 = 0.0
-        self._q_prev = None
+        self._q_prev: float | None = None
         p = self.p
-        self._prm = np.zeros(13)
+        self._prm: Any = np.zeros(13)
         self._prm[[_K, _C, _J1, _J2, _B1, _GR, _FC, _FS, _VS, _FPOS, _PINS, _B2, _WC]] = [
             p.k_nm_per_rad, p.c_nms, p.j1, p.j_arm_kgm2, p.b1_nms, p.g_r_nm, p.fc_nm, p.fs_nm, p.stribeck_rad_s,
             p.friction_pos, p.pins, p.b2_nms, 2 * math.pi * p.current_bw_hz]
         z = float(p.pins)
-        self._te = np.array([(a * ARCSEC_RAD, o, ph) for a, o, ph in (
+        self._te: Any = np.array([(a * ARCSEC_RAD, o, ph) for a, o, ph in (
             (p.te_out_arcsec, 1.0, 0.3), (p.te_crank_arcsec, z, 1.1), (p.te_mesh_arcsec, z * (z - 1), 2.3),
             (p.te_input_arcsec, p.ratio, 0.4))
             if a > 0], dtype=np.float64).reshape(-1, 3)
-        self._rip = np.array([(a, o * p.ratio, ph) for a, o, ph in (
+        self._rip: Any = np.array([(a, o * p.ratio, ph) for a, o, ph in (
             (p.ripple_1_nm, 1.0, 0.7), (p.ripple_2_nm, 2.0, 2.9), (p.ripple_elec_nm, 2.0 * p.pole_pairs, 1.9)) if a > 0],
             dtype=np.float64).reshape(-1, 3)
         self._counts_per_rad = 2.0 ** p.encoder_bits / (2 * math.pi)
@@ -333,26 +349,36 @@ class RigPlant:
             self._rip = self._rip.tolist()
 
     @property
-    def x(self):
+    def x(self) -> list[float]:
         """[th1, th2, w1, w2] (rad, rad/s, output side)."""
         return [float(v) for v in self.state[:4]]
 
     @property
-    def tau_m(self):
+    def q(self) -> tuple[float]:
+        """The joint's position the drive controls: th1, the motor angle over N (rad)."""
+        return (float(self.state[0]),)
+
+    @property
+    def qd(self) -> tuple[float]:
+        """Its velocity th1' (rad/s)."""
+        return (float(self.state[2]),)
+
+    @property
+    def tau_m(self) -> float:
         """Torque at the shaft after the current loop (N m, output side)."""
         return float(self.state[4])
 
-    def step(self, tau, h):
-        """Apply the drive's torque command ``tau`` (N m) for ``h`` seconds."""
+    def step(self, tau: Sequence[float], h: float) -> None:
+        """Apply the drive's torque command ``tau[0]`` (N m) for ``h`` seconds."""
         lsb = self.p.torque_lsb_nm
-        tau_q = round(float(tau) / lsb) * lsb if lsb > 0 else float(tau)
+        tau_q = round(float(tau[0]) / lsb) * lsb if lsb > 0 else float(tau[0])
         self.last_acc2 = float(self._step(self.state, self._prm, self._te, self._rip, tau_q, float(h),
                                           self.substeps))
         self.t += h
 
     # -- measurements ----------------------------------------------------------
 
-    def encoder(self):
+    def encoder(self) -> tuple[float, float]:
         """(position, velocity) the drive receives, output side (rad, rad/s):
         the motor encoder's count (with noise) over N, and the backward
         difference of that over the control period."""
@@ -365,13 +391,97 @@ class RigPlant:
         self._q_prev = q
         return q, qd
 
-    def accel_g(self):
+    def sense(self) -> tuple[tuple[float], tuple[float]]:
+        """The encoder's reading as (positions, velocities) of the one joint."""
+        q, qd = self.encoder()
+        return (q,), (qd,)
+
+    def accel_g(self) -> float:
         """Circumferential acceleration at the sensor (g), with noise and drift."""
         p = self.p
         a = p.sensor_radius_m * self.last_acc2 / G_MPS2
         drift = p.drift_g * (1.0 - math.exp(-self.t / p.drift_tau_s)) + p.drift_rate_g_per_s * self.t
         return a + drift + p.noise_g * float(self.rng.standard_normal())
 
-    def motor_rpm(self):
+    def motor_rpm(self) -> float:
         """The motor's speed now (rpm)."""
         return float(self.state[2]) * self.p.ratio * 60.0 / (2 * math.pi)
+
+
+# ---- what the drive tracks on the rig -------------------------------------------------------
+
+def joint_rate(rpm: float, ratio: float) -> float:
+    """The joint's rate (rad/s) at motor speed `rpm` through a reducer of `ratio`."""
+    return rpm * 2.0 * math.pi / 60.0 / ratio
+
+
+class Ramp:
+    """The joint at constant rates in segments (a haac.plant.base.Reference): the drive's
+    trajectory is a ramp (amplitude 0) whose rate a TrajSet changes at each segment's first
+    step, so the reference stays continuous; the host's copy is q_d = q_s + w_s (k - k_s) h in
+    segment s.
+
+    Parameters
+    ----------
+    rates_rad_s : sequence of float
+        The joint's rate in each segment.
+    starts : sequence of int
+        The first step of each segment (the first is 0).
+    """
+
+    def __init__(self, rates_rad_s: Sequence[float], starts: Sequence[int]) -> None:
+        if len(rates_rad_s) != len(starts) or not starts or starts[0] != 0 or list(starts) != sorted(set(starts)):
+            raise ValueError("Ramp: one increasing start step per rate, the first 0")
+        self.rates = [float(w) for w in rates_rad_s]
+        self.starts = [int(k) for k in starts]
+        self.traj: list[TrajField] = [(0, frames.TRAJ_AMP, 0.0), (0, frames.TRAJ_FREQ, 0.0),
+                                      (0, frames.TRAJ_PHASE, 0.0), (0, frames.TRAJ_OFFSET, 0.0),
+                                      (0, frames.TRAJ_RATE, self.rates[0])]
+        self.traj += [(1, field_id, 0.0) for field_id in (frames.TRAJ_AMP, frames.TRAJ_FREQ, frames.TRAJ_PHASE,
+                                                          frames.TRAJ_OFFSET, frames.TRAJ_RATE)]
+
+    def at(self, k: int, h: float) -> tuple[float]:
+        """q_d at step k of period h."""
+        s = bisect.bisect_right(self.starts, k) - 1
+        q = 0.0
+        for i in range(s):
+            q += self.rates[i] * (self.starts[i + 1] - self.starts[i]) * h
+        return (q + self.rates[s] * (k - self.starts[s]) * h,)
+
+    def frames(self) -> list[Scheduled]:
+        """The TrajSet of each later segment's rate, at its first step."""
+        return [(k, frames.TRAJ_SET_ID, frames.encode_traj_set(0, frames.TRAJ_RATE, w))
+                for k, w in zip(self.starts[1:], self.rates[1:])]
+
+
+# ---- the firmware model rig1 -------------------------------------------------------------------
+
+DISTURBANCES = {0: "the rig's own: transmission error, torque ripple, friction, residual gravity (docs/rig.md)"}
+SIM_SPEED_RPM = 600.0  # haac sim --model rig1: the motor speed of the ramp (Table 2's lowest common speed)
+
+
+def rigid_p(p: RigParams) -> tuple[float, float, float]:
+    """The rig's parameters in the firmware model's terms (J q'' + b q' + g_r cos q = tau):
+    J = J1 + J2, b = b1 + b2, g_r (the flexible rig seen as one rigid body)."""
+    return p.j1 + p.j_arm_kgm2, p.b1_nms + p.b2_nms, p.g_r_nm
+
+
+def _check(sc: PlantSetup) -> None:
+    if any(e != 0.0 for e in sc.plant_error_pct):
+        raise ValueError("plant_error_pct: the rig1 model takes no plant errors (its parameters: haac rig params)")
+
+
+def _make(sc: PlantSetup) -> RigPlant:
+    return RigPlant(substeps=sc.substeps, seed=sc.seed, period_s=sc.h)
+
+
+def _reference(sc: PlantSetup) -> Ramp:
+    return Ramp([joint_rate(SIM_SPEED_RPM, RigParams().ratio)], [0])
+
+
+def _p_true(sc: PlantSetup) -> tuple[float, ...]:
+    return rigid_p(RigParams())
+
+
+RIG1 = PlantModel("rig1", 1, f"the section IV test rig (one joint; haac sim: a ramp at {SIM_SPEED_RPM:g} rpm)",
+                  DISTURBANCES, 0, _make, _reference, _p_true, _check)

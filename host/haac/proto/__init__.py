@@ -3,6 +3,6 @@ with cantools, frame encoding/decoding for the plant and the tools, the C code
 generation wrapper, the controller parameters' table (params) and the protocol documentation
 generator."""
 
-from haac.proto.codec import DBC_PATH, Codec, choice_name, decode, load_db
+from haac.proto.codec import DBC_PATH, Codec, choice_name, decode, load_db, parse_fault
 
-__all__ = ["DBC_PATH", "Codec", "choice_name", "decode", "load_db"]
+__all__ = ["DBC_PATH", "Codec", "choice_name", "decode", "load_db", "parse_fault"]

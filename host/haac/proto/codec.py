@@ -104,6 +104,19 @@ def decode(message: Message, data: bytes, scaling: bool = True) -> dict[str, flo
     return {k: float(v) for k, v in out.items() if isinstance(v, (int, float))}
 
 
+def parse_fault(data: bytes) -> dict[str, int]:
+    """A DriveFault payload as ``{code, state, count, detail}``, decoded with the DBC.
+
+    Parameters
+    ----------
+    data : bytes
+        The frame's payload.
+    """
+    v = decode(load_db().get_message_by_name("DriveFault"), data)
+    return {"code": int(v["FaultCode"]), "state": int(v["State"]), "count": int(v["FaultCount"]),
+            "detail": int(v["Detail"])}
+
+
 class Codec:
     """Message-level helpers around a cantools database.
 

@@ -158,6 +158,9 @@ STATE_RUN = 2  # Torque.State / Ack.State / Heartbeat.State
 # Command SelectController: Arg (Heartbeat.Controller, SegmentInfo.Controller) and Value
 CONTROLLERS = {"haac": 0, "pdac": 1, "smac": 2}
 PRESETS = {"paper": 0, "production": 1}
+# the drive's plant models (model_id_t of firmware/core/model.h, the order of model_info.c's table):
+# SilDrive's and the Linux drive's model id; haac.plant has a simulated plant for each
+MODELS = {"arm2": 0, "arm2-printed": 1, "rig1": 2}
 # ParamSet.ParamId / ParamGet.ParamId, by haac sim's --param names
 # ParamId by name, from the parameter table (firmware/proto/haac_params.toml)
 PARAM = {p.name: p.id for p in _param_table().params}

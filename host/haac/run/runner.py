@@ -1,130 +1,84 @@
 """The run loop: plant <-> frames <-> drive, one control period at a time.
 
-Lockstep: every step the host sends the sensor set of step k (SensorJ1/J2
+Lockstep: every step the host sends the sensor set of step k (SensorJ1..n
 with Seq = k mod 256) and waits for the Torque frame with that Seq before the
 plant advances, so a run is deterministic and the same over any link.
 
+The loop knows the mechanism only as a haac.plant.base.Plant (joints, state,
+sensors, step) and what it tracks as a haac.plant.base.Reference; the scenario's
+model names both (haac.plant.PLANTS), a caller may pass its own (the section IV
+rig's segments, haac.sim.rig).
+
 Two implementations of the loop give the same run to the bit
 (tests/host/test_fast_sil.py): the Python loop below, the reference, which
-serves every link, the realtime mode and ``on_step`` callbacks (fault
-injection, HIL); and the compiled loop of haac.run.fast (numba), which serves
-the lockstep run over a plain ``SilLink`` when numba is installed and can
+serves every link, plant and reference, the realtime mode, ``on_step`` callbacks
+(fault injection, HIL), scheduled frames and ``on_frame``; and the compiled loop
+of haac.run.fast (numba), which serves the lockstep run over a plain ``SilLink``
+of a plant and reference with compiled kernels when numba is installed and can
 keep its cache, some 40 times faster (docs/performance.md). ``loop="auto"``
 picks the compiled one where it applies.
 """
 
+from __future__ import annotations
+
 import importlib.util
-import math
 import os
 import time
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
-from haac.proto import frames
-from haac.errors import HaacError, UsageError
-from haac.jitable import jitable
-from haac.plant.arm2 import Arm2Plant
-from haac.progress import Progress
-from haac.run import LOOPS
 from haac import link as linkmod
-from haac.proto import telemetry_table
+from haac.errors import HaacError, UsageError
+from haac.link.base import Link
+from haac.plant import plant_model
+from haac.plant.base import (Accelerometer, CompiledPlant, CompiledReference, Plant, Reference, Scheduled,
+                             TrajField)
+from haac.progress import Progress
+from haac.proto import frames
 from haac.proto.frames import CONTROLLERS, PRESETS
+from haac.run import LOOPS
+from haac.run.base import (CHUNK, TELEMETRY_COLUMNS, Measurement, SensorNoise, columns, merge_schedule,
+                           telemetry_words)
+from haac.run.scenario import Scenario
 
 # Command.Cmd numbers: haac.proto.frames, checked against the DBC's value table
 CMD_ENABLE, CMD_DISABLE = frames.CMD_ENABLE, frames.CMD_DISABLE
 CMD_SELECT, CMD_STREAM_ON = frames.CMD_SELECT_CONTROLLER, frames.CMD_START_STREAM
-TWO_PI = 2.0 * math.pi
 
-# run.csv: the host's own columns, then the telemetry's (firmware/proto/haac_telemetry.toml)
-HOST_COLUMNS = ["t_s", "q1_rad", "q2_rad", "qd1_rad", "qd2_rad", "e1_rad", "e2_rad", "qdot1_rad_s",
-                "qdot2_rad_s", "tau1_nm", "tau2_nm"]
-TELEMETRY_COLUMNS = [name for name, _fid, _word in telemetry_table.COLUMNS]
-COLUMNS = HOST_COLUMNS + TELEMETRY_COLUMNS
+# what brings the drive to RUN: (link, scenario, telemetry decimation, the reference's TrajSet fields)
+ConfigureFn = Callable[[Link, Scenario, int, Sequence[TrajField]], None]
 
 
-def telemetry_words():
-    """{frame id: ((telemetry column, float32 word of the payload), ...)} of the table."""
-    out = {}
-    for c, (_name, fid, word) in enumerate(telemetry_table.COLUMNS):
-        out.setdefault(fid, []).append((c, word))
-    return {fid: tuple(v) for fid, v in out.items()}
-
-
-CHUNK = 4096  # steps per block of sensor noise (and per call of the compiled loop)
-
-
-@jitable
-def desired(t):
-    """Eq. (23): the reference the drive tracks, for the errors in run.csv."""
-    return math.sin(TWO_PI * t), math.cos(TWO_PI * t)
-
-
-class Measurement:
-    """The plant's joint states as the sensors report them each step: now, or with the
-    scenario's one-period measurement delay those of the step before (the first step reports
-    the initial state). Both HIL protocols and the Python loop read it; run.fast has its twin.
-
-    Parameters
-    ----------
-    plant : haac.plant.arm2.Arm2Plant
-        The plant, read at every `read`.
-    delay : bool
-        One period of measurement delay (Scenario.delay).
-    """
-
-    __slots__ = ("_plant", "_delay", "_prev")
-
-    def __init__(self, plant, delay):
-        self._plant = plant
-        self._delay = bool(delay)
-        self._prev = (plant.q[0], plant.q[1], plant.qd[0], plant.qd[1])
-
-    def read(self):
-        """``(now, measured)``: (q1, q2, qdot1, qdot2) of the plant now, and what is reported."""
-        q1, q2 = self._plant.q
-        v1, v2 = self._plant.qd
-        now = (q1, q2, v1, v2)
-        if not self._delay:
-            return now, now
-        m, self._prev = self._prev, now
-        return now, m
-
-
-class SensorNoise:
-    """White Gaussian noise on the measured (q1, q2, qdot1, qdot2), in blocks of CHUNK steps
-    from the scenario's seed, so that both loops add the same numbers."""
-
-    def __init__(self, sc):
-        self.rng = np.random.default_rng(sc.seed)
-        self.std = np.array([sc.q_noise_rad, sc.q_noise_rad, sc.qdot_noise_rad_s, sc.qdot_noise_rad_s])
-
-    def block(self, n):
-        """The next `n` rows of (q1, q2, qdot1, qdot2) noise.
-
-        Parameters
-        ----------
-        n : int
-            Steps.
-        """
-        return self.rng.standard_normal((n, 4)) * self.std
-
-
-def make_plant(sc):
-    """The simulated arm of scenario `sc` (disturbance, substeps, plant parameters, gravity).
+def make_plant(sc: Scenario) -> Plant:
+    """The simulated plant of scenario `sc`: its model's (haac.plant.PLANTS) with the scenario's
+    disturbance, substeps, plant errors and seed.
 
     Parameters
     ----------
     sc : haac.run.scenario.Scenario
         The run.
     """
-    return Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps, p=sc.plant_p,
-                     gravity="printed" if sc.model == "arm2-printed" else "corrected")
+    return plant_model(sc.model).make(sc)
 
 
-_compiled_ok = None
+def make_reference(sc: Scenario) -> Reference:
+    """What the drive tracks in scenario `sc` unless the run says otherwise: its model's
+    default reference (eq. (23) on the arm).
+
+    Parameters
+    ----------
+    sc : haac.run.scenario.Scenario
+        The run.
+    """
+    return plant_model(sc.model).reference(sc)
 
 
-def _writable(d):
+_compiled_ok: bool | None = None
+
+
+def _writable(d: str) -> bool:
     """Whether d, or the nearest directory above it that exists, is writable."""
     d = os.path.abspath(d)
     while not os.path.isdir(d):
@@ -135,7 +89,7 @@ def _writable(d):
     return os.access(d, os.W_OK)
 
 
-def compiled_available():
+def compiled_available() -> bool:
     """numba is installed and has a place for its cache (NUMBA_CACHE_DIR, or the __pycache__
     next to haac.run.fast). Without a cache every process would compile the loop again
     (seconds; minutes in the emulated HIL guest, whose tree is read-only): the Python loop,
@@ -147,31 +101,32 @@ def compiled_available():
     return _compiled_ok
 
 
-def compiled_applies(link, on_step=None, realtime=False):
-    """Whether the compiled loop can run this: a plain SilLink in lockstep, no callback."""
-    return type(link) is linkmod.SilLink and on_step is None and not realtime
+def compiled_applies(link: Link, on_step: Callable[[int], None] | None = None, realtime: bool = False,
+                     plant: Plant | None = None, reference: Reference | None = None,
+                     schedule: Sequence[Scheduled] = (), on_frame: Callable[[int, bytes], None] | None = None) -> bool:
+    """Whether the compiled loop can run this: a plain SilLink in lockstep, no callback, no
+    scheduled frames, a plant and a reference with compiled kernels (haac.plant.base)."""
+    return (type(link) is linkmod.SilLink and on_step is None and not realtime and not schedule
+            and on_frame is None and (plant is None or isinstance(plant, CompiledPlant))
+            and (reference is None or isinstance(reference, CompiledReference)))
 
 
-# eq. (23) as TrajSet fields (joint, field, value): amp, freq, phase, offset, rate
-PAPER_TRAJ = [(j, field_id, value) for j, phase in ((0, 0.0), (1, math.pi / 2))
-              for field_id, value in ((frames.TRAJ_AMP, 1.0), (frames.TRAJ_FREQ, 1.0), (frames.TRAJ_PHASE, phase),
-                                      (frames.TRAJ_OFFSET, 0.0), (frames.TRAJ_RATE, 0.0))]
-
-
-def configure(link, sc, telem_decimation=1, traj=PAPER_TRAJ):
+def configure(link: Link, sc: Scenario, telem_decimation: int = 1, traj: Sequence[TrajField] | None = None) -> None:
     """Bring the drive from IDLE to RUN with the scenario's settings. Every
     setting is sent explicitly (controller preset, parameters, the whole
-    trajectory), so the run does not depend on what the drive held before."""
+    trajectory: `traj`, by default the model's reference's), so the run does not
+    depend on what the drive held before."""
     linkmod.command(link, CMD_SELECT, arg=CONTROLLERS[sc.controller], value=PRESETS[sc.preset])
     for pid, index, value in sc.param_frames():
         linkmod.param_set(link, pid, index, value)
-    for joint, field_id, value in traj:
+    for joint, field_id, value in (make_reference(sc).traj if traj is None else traj):
         linkmod.traj_set(link, joint, field_id, value)
     linkmod.command(link, CMD_STREAM_ON, value=telem_decimation)
     linkmod.command(link, CMD_ENABLE)
 
 
-def configure_with_drive(link, sc, telem_decimation=1, traj=PAPER_TRAJ, timeout_s=2.0):
+def configure_with_drive(link: Link, sc: Scenario, telem_decimation: int = 1, traj: Sequence[TrajField] | None = None,
+                         timeout_s: float = 2.0) -> None:
     """`configure` through the public API (haac.drive.Drive over the link as a python-can bus):
     the same frames, by the DBC's names (``haac hil`` configures so; python-can and cantools load
     on the first call)."""
@@ -188,8 +143,8 @@ def configure_with_drive(link, sc, telem_decimation=1, traj=PAPER_TRAJ, timeout_
         d.select_controller(sc.controller, sc.preset)
         for pid, index, value in sc.param_frames():
             d.set(str(params[pid]), value, index)
-        joints = [{}, {}]
-        for joint, field_id, value in traj:
+        joints: list[dict[str, float]] = [{}, {}]
+        for joint, field_id, value in (make_reference(sc).traj if traj is None else traj):
             joints[joint][str(fields[field_id])] = value
         d.load_trajectory(joints)
         d.start_telemetry(telem_decimation)
@@ -198,7 +153,7 @@ def configure_with_drive(link, sc, telem_decimation=1, traj=PAPER_TRAJ, timeout_
         bus.shutdown()
 
 
-def _sleep_until(t):
+def _sleep_until(t: float) -> None:
     """Sleep until perf_counter() >= t; the last 0.3 ms busy-waits."""
     while True:
         left = t - time.perf_counter()
@@ -208,14 +163,25 @@ def _sleep_until(t):
             time.sleep(left - 3e-4)
 
 
-def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=False, telem_decimation=None,
-        maybe_timeout_s=0.5, loop="auto", configure_fn=None):
-    """Run scenario sc over link; returns (data array [steps x COLUMNS], info).
+def run(sc: Scenario, link: Link, progress: bool = True, step_timeout_s: float = 2.0,
+        on_step: Callable[[int], None] | None = None, realtime: bool = False, telem_decimation: int | None = None,
+        maybe_timeout_s: float = 0.5, loop: str = "auto", configure_fn: ConfigureFn | None = None,
+        plant: Plant | None = None, reference: Reference | None = None, schedule: Sequence[Scheduled] = (),
+        on_frame: Callable[[int, bytes], None] | None = None,
+        finish: Callable[[Link], None] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    """Run scenario sc over link; returns (data array [steps x columns(plant.n)], info).
 
     loop: "python" (the reference), "compiled" (haac.run.fast; UsageError where it does not
     apply or numba is missing) or "auto" (compiled where it applies, else Python);
     info["loop"] says which ran. configure_fn: what brings the drive to RUN (default
     ``configure``; ``configure_with_drive`` for the public API), for either loop.
+
+    plant, reference: the mechanism and what the drive tracks on it (default: the scenario's
+    model's, `make_plant` and `make_reference`); the plant must be of the drive's model.
+    schedule: (step, frame id, payload) sent before the sensor frames of that step, after the
+    reference's own (its changes of the trajectory). on_frame(frame id, payload): each frame
+    from the drive the loop does not read itself (AccelBatch, heartbeats, ...). finish(link):
+    after the last step, before the drive is disabled.
 
     Lockstep (default): each step waits for its torque (up to step_timeout_s).
     realtime: step k starts at t0 + k h on the wall clock; its torque must
@@ -230,8 +196,15 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
     """
     if loop not in LOOPS:
         raise UsageError(f"loop: {loop!r} is not one of {', '.join(LOOPS)}")
+    plant = make_plant(sc) if plant is None else plant
+    reference = make_reference(sc) if reference is None else reference
+    if plant.model != sc.model:
+        raise UsageError(f"the plant is of model {plant.model}, the drive runs {sc.model}")
+    if not 1 <= plant.n <= len(frames.SENSOR_IDS):
+        raise UsageError(f"a plant of {plant.n} joints: the protocol carries 1..{len(frames.SENSOR_IDS)}")
+    scheduled = merge_schedule(reference.frames(), schedule)
     fast = None
-    if loop != "python" and compiled_applies(link, on_step, realtime):
+    if loop != "python" and compiled_applies(link, on_step, realtime, plant, reference, scheduled, on_frame):
         if not compiled_available():
             if loop == "compiled":
                 raise UsageError("loop compiled: numba is not installed or has no writable cache directory "
@@ -245,26 +218,35 @@ def run(sc, link, progress=True, step_timeout_s=2.0, on_step=None, realtime=Fals
                 if loop == "compiled":
                     raise UsageError("loop compiled: numba is not installed") from None
     elif loop == "compiled":
-        raise UsageError("loop compiled: only for a lockstep run over SilLink without on_step")
+        raise UsageError("loop compiled: only for a lockstep run over SilLink without on_step, schedule or "
+                         "on_frame, of a plant and a reference with compiled kernels")
     if telem_decimation is None:
         telem_decimation = 8 if realtime else 1
-    plant = make_plant(sc)
-    noise = SensorNoise(sc) if sc.noisy else None
-    (configure_fn or configure)(link, sc, telem_decimation)
+    noise = SensorNoise(sc, plant.n) if sc.noisy else None
+    (configure_fn or configure)(link, sc, telem_decimation, reference.traj)
     if fast is not None:
-        fast.load()  # before the progress bar: its delay is for the run, not for the compiler
+        assert isinstance(plant, CompiledPlant) and isinstance(reference, CompiledReference)
+        steps = fast.load(plant, reference)  # before the progress bar: its delay is for the run, not the compiler
         bar = Progress(sc.steps, f"{sc.label()}", enabled=progress)
-        out, info = fast.run_loop(sc, link, plant, noise, bar, step_timeout_s)
+        out, info = fast.run_loop(steps, sc, link, plant, reference, noise, bar, step_timeout_s)
+        if finish is not None:
+            finish(link)
         linkmod.command(link, CMD_DISABLE)
         bar.update(sc.steps)
         bar.close()
         return out, info
-    return _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, realtime, maybe_timeout_s)
+    return _python_loop(sc, link, plant, reference, noise, progress, step_timeout_s, on_step, realtime,
+                        maybe_timeout_s, scheduled, on_frame, finish)
 
 
-def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, realtime, maybe_timeout_s):
+def _python_loop(sc: Scenario, link: Link, plant: Plant, reference: Reference, noise: SensorNoise | None,
+                 progress: bool, step_timeout_s: float, on_step: Callable[[int], None] | None, realtime: bool,
+                 maybe_timeout_s: float, scheduled: Sequence[Scheduled], on_frame: Callable[[int, bytes], None] | None,
+                 finish: Callable[[Link], None] | None) -> tuple[np.ndarray, dict[str, Any]]:
     h = sc.h
     n = sc.steps
+    nj = plant.n
+    joints = range(nj)
     rows = []
     record = rows.append
     enc = frames.encode_sensor
@@ -272,35 +254,49 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
     dec_p = frames.decode_pair
     bar = Progress(n, f"{sc.label()}", enabled=progress)
     measure = Measurement(plant, sc.delay).read
+    at = reference.at
+    accel = plant.accel_g if isinstance(plant, Accelerometer) else None
     tele = [0.0] * len(TELEMETRY_COLUMNS)
     tel_words = telemetry_words()
+    sensor_ids = frames.SENSOR_IDS[:nj]
+    sched = list(scheduled)
+    next_sched = sched[0][0] if sched else n
+    si = 0
     t0 = time.perf_counter()
     recv = link.recv
     send = link.send
-    id1, id2 = frames.SENSOR_IDS
     run_state = frames.STATE_RUN
-    tau_held = (0.0, 0.0)
+    tau_held: tuple[float, ...] = (0.0,) * nj
     latency = np.full(n, np.nan) if realtime else None
     lateness = np.zeros(n) if realtime else None
     misses = 0
     late_torques = 0
     foreign = 0
+    nz: list[list[float]] = []
+    t_start = deadline = maybe_until = 0.0
     for k in range(n):
         seq = k & 0xFF
         if realtime:
+            assert lateness is not None
             target = t0 + 0.01 + k * h
             _sleep_until(target)
             t_start = time.perf_counter()
             lateness[k] = t_start - target
             deadline = target + h
-        (q1, q2, v1, v2), m = measure()
+        while next_sched == k:
+            send(sched[si][1], sched[si][2])
+            si += 1
+            next_sched = sched[si][0] if si < len(sched) else n
+        now, m = measure()
         if noise is not None:
             if k % CHUNK == 0:
                 nz = noise.block(min(CHUNK, n - k)).tolist()
             z = nz[k % CHUNK]
-            m = (m[0] + z[0], m[1] + z[1], m[2] + z[2], m[3] + z[3])
-        send(id1, enc(m[0], m[2], seq))
-        send(id2, enc(m[1], m[3], seq))
+            m = tuple(m[j] + z[j] for j in range(2 * nj))
+        if accel is not None:
+            send(frames.ACCEL_IN_ID, frames.encode_accel_in(k, accel()))
+        for j in joints:
+            send(sensor_ids[j], enc(m[j], m[nj + j], seq))
         expect = link.torque_expected()
         tau = None if expect else tau_held
         if expect is None:  # the set may have been dropped by the drive: wait briefly
@@ -339,18 +335,24 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
                         late_torques += 1
                         continue
                     raise HaacError(f"step {k}: torque for sequence {tseq}, expected {seq}")
-                tau = (t1, t2)
+                tau = (t1, t2) if nj == 2 else (t1,)
                 if realtime:
+                    assert latency is not None
                     latency[k] = time.perf_counter() - t_start
             elif fid in tel_words:
                 w = dec_p(data)
-                for c, j in tel_words[fid]:
-                    tele[c] = w[j]
+                for c, i in tel_words[fid]:
+                    tele[c] = w[i]
             elif fid == frames.DRIVE_FAULT_ID:
                 raise HaacError(f"step {k}: the drive reported fault {data[0]} (detail in bus log)")
+            elif fid == frames.ACK_ID and data[1] != 0:
+                raise HaacError(f"step {k}: the drive refused {linkmod.ack_text(*frames.decode_ack(data)[:3])}")
+            elif on_frame is not None:
+                on_frame(fid, data)
         t = k * h
-        d1, d2 = desired(t)
-        record((t, q1, q2, d1, d2, q1 - d1, q2 - d2, v1, v2, tau[0], tau[1], *tele))
+        d = at(k, h)
+        q = now[:nj]
+        record((t, *q, *d, *[q[j] - d[j] for j in joints], *now[nj:], *tau, *tele))
         if on_step is not None:
             on_step(k)
         tau_held = tau
@@ -359,15 +361,17 @@ def _python_loop(sc, link, plant, noise, progress, step_timeout_s, on_step, real
         if (k & 63) == 0:
             bar.update(k)
     wall = time.perf_counter() - t0
+    if finish is not None:
+        finish(link)
     # Disable before anything else: in realtime sync the drive's timer counts
     # the periods without a sensor set from here, and its watchdog trips
     # after comm_timeout of them (12.5 ms by default at 800 Hz)
     linkmod.command(link, CMD_DISABLE)
     bar.update(n)
     bar.close()
-    out = np.array(rows, dtype=float).reshape(n, len(COLUMNS))
-    info = {"wall_time_s": wall, "steps": n, "late_torques": late_torques, "foreign_frames": foreign,
-            "loop": "python"}
+    out = np.array(rows, dtype=float).reshape(n, len(columns(nj)))
+    info: dict[str, Any] = {"wall_time_s": wall, "steps": n, "late_torques": late_torques, "foreign_frames": foreign,
+                            "loop": "python"}
     if realtime:
         info.update(latency_s=latency, lateness_s=lateness, deadline_misses=misses)
     return out, info

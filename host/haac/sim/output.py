@@ -1,31 +1,39 @@
 """Writing a run: run.csv, metrics.json, figures."""
 
+from __future__ import annotations
+
 import json
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from haac.sim import plots
-from haac.run.runner import COLUMNS
+from haac.outdir import OutputDir
+from haac.run.base import columns, joints
 
 
-def write_csv(path, data):
-    """run.csv: one row per step, the runner's COLUMNS, 9 significant digits."""
-    np.savetxt(path, data, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.9g")
+def write_csv(path: str | Path, data: np.ndarray) -> None:
+    """run.csv: one row per step, the columns of the run's joints (haac.run.base.columns), 9
+    significant digits."""
+    np.savetxt(path, data, delimiter=",", header=",".join(columns(joints(data.shape[1]))), comments="", fmt="%.9g")
 
 
-def write_json(path, obj):
+def write_json(path: str | Path, obj: Any) -> None:
     """`obj` as indented JSON with sorted keys and a final newline."""
     with open(path, "w") as f:
         json.dump(obj, f, indent=2, sort_keys=True)
         f.write("\n")
 
 
-def write_run(out, data, metrics, plot=True, title=""):
-    """Write one run into an haac.outdir.OutputDir."""
+def write_run(out: OutputDir, data: np.ndarray, metrics: dict[str, Any], plot: bool = True, title: str = "") -> None:
+    """Write one run into an haac.outdir.OutputDir (figures with matplotlib, imported here)."""
     write_csv(out.file("run.csv"), data)
     write_json(out.file("metrics.json"), metrics)
     if plot:
+        from haac.sim import plots
+
+        p_true = metrics.get("p_true")
         plots.tracking(data, out.file("tracking.png"), title)
         plots.errors({title or "run": data}, out.file("errors.png"), f"Position errors {title}")
-        plots.params({title or "run": data}, out.file("params.png"), f"Parameter estimates {title}")
+        plots.params({title or "run": data}, out.file("params.png"), f"Parameter estimates {title}", p_true=p_true)
         plots.torques(data, out.file("torques.png"), f"Control torques {title}")

@@ -22,14 +22,16 @@ import time
 import numpy as np
 from numba import njit
 
+from haac.progress import Progress
 from haac.proto import frames
 from haac.drive.sil import exchange_pointer
 from haac.plant.arm2 import rk4
 from haac.run import fast, runner
 from haac.link import SilLink
-from haac.run.runner import COLUMNS, configure
+from haac.run.base import columns
+from haac.run.runner import configure
 
-_C = {c: i for i, c in enumerate(COLUMNS)}
+_C = {c: i for i, c in enumerate(columns(2))}  # the arm's run (the benchmark is case 3)
 
 
 @njit(cache=True)
@@ -131,17 +133,17 @@ def time_parts(sc, repeat=5):
                                            sc.h, x0, tau), repeat),
         "drive": _measure(lambda lk: _drive(fn, lk.drive.ptr.value, words, out, none, n_keep), repeat, configured),
         "frames": _measure(lambda _: (_codec_encode(meas, words), _codec_decode(recs)), repeat),
-        "loop_total": _measure(lambda lk: fast.run_loop(sc, lk, runner.make_plant(sc), None, _NoBar()), repeat,
-                               configured),
+        "loop_total": _measure(lambda lk: _compiled_run(sc, lk), repeat, configured),
         "setup": _measure(lambda _: runner.linkmod.command(configured(), runner.CMD_DISABLE), repeat),
         "frames_out_per_step": len(recs) / 4 / n,
     }
     return res
 
 
-class _NoBar:
-    def update(self, k):
-        pass
+def _compiled_run(sc, link):
+    """The compiled loop alone over a configured link (no configuration, no disable)."""
+    p, ref = runner.make_plant(sc), runner.make_reference(sc)
+    return fast.run_loop(fast.load(p, ref), sc, link, p, ref, None, Progress(sc.steps, enabled=False))
 
 
 _COMPILE_PROBE = r"""

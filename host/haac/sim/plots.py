@@ -1,33 +1,46 @@
-"""Figures in the style of the paper's Figs. 2-9 (matplotlib Figure objects, no pyplot state)."""
+"""Figures in the style of the paper's Figs. 2-9 (matplotlib Figure objects, no pyplot state), for
+a run of any plant: one panel per joint (run.csv's columns, haac.run.base.columns)."""
 
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
 from matplotlib.figure import Figure
 
 from haac.plant.arm2 import P_TRUE
-from haac.run.runner import COLUMNS
-
-I = {c: i for i, c in enumerate(COLUMNS)}
+from haac.run.base import columns, joints
 
 
-def _subplots(nrows, ncols, figsize):
+def _index(data: np.ndarray) -> tuple[int, dict[str, int]]:
+    n = joints(data.shape[1])
+    return n, {c: i for i, c in enumerate(columns(n))}
+
+
+def _subplots(nrows: int, ncols: int, figsize: tuple[float, float]) -> tuple[Figure, Any]:
     fig = Figure(figsize=figsize)
-    return fig, fig.subplots(nrows, ncols, sharex=True)
+    ax = fig.subplots(nrows, ncols, sharex=True, squeeze=False)
+    return fig, ax
 
 
-def _save(fig, path):
+def _save(fig: Figure, path: str | Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
 
-def tracking(data, path, title=""):
-    """Figs. 2-3: position and velocity tracking of both links."""
-    t = data[:, I["t_s"]]
-    fig, ax = _subplots(2, 2, (10, 6))
-    for j in range(2):
-        ax[0, j].plot(t, data[:, I[f"qd{j + 1}_rad"]], "k--", lw=1, label="desired")
-        ax[0, j].plot(t, data[:, I[f"q{j + 1}_rad"]], lw=1, label="actual")
+def tracking(data: np.ndarray, path: str | Path, title: str = "") -> None:
+    """Figs. 2-3: position and velocity tracking of every joint."""
+    n, i = _index(data)
+    t = data[:, i["t_s"]]
+    fig, ax = _subplots(2, n, (5 * n, 6))
+    for j in range(n):
+        ax[0, j].plot(t, data[:, i[f"qd{j + 1}_rad"]], "k--", lw=1, label="desired")
+        ax[0, j].plot(t, data[:, i[f"q{j + 1}_rad"]], lw=1, label="actual")
         ax[0, j].set_ylabel(f"q{j + 1} (rad)")
         ax[0, j].set_title(f"link {j + 1} position")
-        ax[1, j].plot(t, data[:, I[f"qdot{j + 1}_rad_s"]], lw=1)
+        ax[1, j].plot(t, data[:, i[f"qdot{j + 1}_rad_s"]], lw=1)
         ax[1, j].set_ylabel(f"q{j + 1}' (rad/s)")
         ax[1, j].set_xlabel("t (s)")
         ax[1, j].set_title(f"link {j + 1} velocity")
@@ -36,47 +49,54 @@ def tracking(data, path, title=""):
     _save(fig, path)
 
 
-def errors(runs, path, title="Position tracking errors"):
-    """Fig. 4 / Fig. 9: e1, e2 of one or several runs ({label: data})."""
-    fig, ax = _subplots(2, 1, (9, 6))
+def errors(runs: Mapping[str, np.ndarray], path: str | Path, title: str = "Position tracking errors") -> None:
+    """Fig. 4 / Fig. 9: the joints' errors of one or several runs ({label: data}, the same plant)."""
+    n = joints(next(iter(runs.values())).shape[1])
+    fig, ax = _subplots(n, 1, (9, 3 * n))
     for label, data in runs.items():
-        t = data[:, I["t_s"]]
-        for j in range(2):
-            ax[j].plot(t, data[:, I[f"e{j + 1}_rad"]], lw=1, label=label)
-    for j in range(2):
-        ax[j].set_ylabel(f"e{j + 1} (rad)")
-        ax[j].axhline(0, color="k", lw=0.5)
-        ax[j].grid(alpha=0.3)
-    ax[1].set_xlabel("t (s)")
-    ax[0].legend(fontsize=8)
+        _, i = _index(data)
+        t = data[:, i["t_s"]]
+        for j in range(n):
+            ax[j, 0].plot(t, data[:, i[f"e{j + 1}_rad"]], lw=1, label=label)
+    for j in range(n):
+        ax[j, 0].set_ylabel(f"e{j + 1} (rad)")
+        ax[j, 0].axhline(0, color="k", lw=0.5)
+        ax[j, 0].grid(alpha=0.3)
+    ax[n - 1, 0].set_xlabel("t (s)")
+    ax[0, 0].legend(fontsize=8)
     fig.suptitle(title)
     _save(fig, path)
 
 
-def params(runs, path, title="Parameter estimates"):
-    """Fig. 5: P-hat of one or several runs against the true P."""
-    fig, ax = _subplots(3, 1, (9, 7))
+def params(runs: Mapping[str, np.ndarray], path: str | Path, title: str = "Parameter estimates",
+           p_true: Sequence[float] | None = None) -> None:
+    """Fig. 5: P-hat of one or several runs against the true P (default the arm's P_TRUE)."""
+    truth = list(P_TRUE if p_true is None else p_true)
+    m = len(truth)
+    fig, ax = _subplots(m, 1, (9, 7 * m / 3))
     for label, data in runs.items():
-        t = data[:, I["t_s"]]
-        for j in range(3):
-            ax[j].plot(t, data[:, I[f"phat{j + 1}"]], lw=1, label=label)
-    for j in range(3):
-        ax[j].axhline(P_TRUE[j], color="k", ls="--", lw=1, label="true" if j == 0 else None)
-        ax[j].set_ylabel(f"p{j + 1} (kg m^2)")
-    ax[2].set_xlabel("t (s)")
-    ax[0].legend(fontsize=8)
+        _, i = _index(data)
+        t = data[:, i["t_s"]]
+        for j in range(m):
+            ax[j, 0].plot(t, data[:, i[f"phat{j + 1}"]], lw=1, label=label)
+    for j in range(m):
+        ax[j, 0].axhline(truth[j], color="k", ls="--", lw=1, label="true" if j == 0 else None)
+        ax[j, 0].set_ylabel(f"p{j + 1}")
+    ax[m - 1, 0].set_xlabel("t (s)")
+    ax[0, 0].legend(fontsize=8)
     fig.suptitle(title)
     _save(fig, path)
 
 
-def torques(data, path, title="Control torques"):
-    """Figs. 6-8: torque of both joints."""
-    t = data[:, I["t_s"]]
-    fig, ax = _subplots(2, 1, (9, 6))
-    for j in range(2):
-        ax[j].plot(t, data[:, I[f"tau{j + 1}_nm"]], lw=0.8)
-        ax[j].set_ylabel(f"tau{j + 1} (N m)")
-        ax[j].grid(alpha=0.3)
-    ax[1].set_xlabel("t (s)")
+def torques(data: np.ndarray, path: str | Path, title: str = "Control torques") -> None:
+    """Figs. 6-8: the torque of every joint."""
+    n, i = _index(data)
+    t = data[:, i["t_s"]]
+    fig, ax = _subplots(n, 1, (9, 3 * n))
+    for j in range(n):
+        ax[j, 0].plot(t, data[:, i[f"tau{j + 1}_nm"]], lw=0.8)
+        ax[j, 0].set_ylabel(f"tau{j + 1} (N m)")
+        ax[j, 0].grid(alpha=0.3)
+    ax[n - 1, 0].set_xlabel("t (s)")
     fig.suptitle(title)
     _save(fig, path)

@@ -8,26 +8,29 @@ with a TrajSet of the ramp rate (the reference stays continuous) and a
 SegmentInfo frame, so a candump log of the bus is a recording too.
 """
 
+from __future__ import annotations
+
 import math
-import time
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-from haac.proto import frames
-from haac.errors import HaacError
-from haac.plant.rig import RigPlant
-from haac.progress import Progress
 from haac import link as linkmod
-from haac.run import runner
+from haac.errors import HaacError
+from haac.link.base import Link
+from haac.plant.base import TrajField
+from haac.plant.rig import Ramp, RigPlant, joint_rate
+from haac.proto import frames
 from haac.proto.frames import CONTROLLERS
+from haac.run import runner
+from haac.run.base import columns
 from haac.run.scenario import Scenario
 
-def joint_rate(rpm, ratio):
-    """The joint's rate (rad/s) at motor speed `rpm` through a reducer of `ratio`."""
-    return rpm * 2.0 * math.pi / 60.0 / ratio
+__all__ = ["joint_rate", "parse_speeds", "run_rig", "write_recording"]
 
 
-def parse_speeds(text):
+def parse_speeds(text: str) -> list[float]:
     """'300:1600:100' (inclusive) or '300,600,900' -> list of rpm."""
     max_speeds = 1000
     try:
@@ -56,13 +59,13 @@ class _Collector:
     """AccelBatch payloads -> (index, accel_g), decoded at the end with the vib readers' decoder
     (haac.vib.readers.BatchDecoder, the DBC's layout); the 16-bit Seq unwrapped."""
 
-    def __init__(self):
-        self.payloads = []
+    def __init__(self) -> None:
+        self.payloads: list[bytes] = []
 
-    def add(self, data):
+    def add(self, data: bytes) -> None:
         self.payloads.append(bytes(data))
 
-    def samples(self):
+    def samples(self) -> tuple[np.ndarray, np.ndarray]:
         """(index int64[n], accel_g[n]) of the samples received, in order of arrival."""
         from haac.proto import load_db
         from haac.vib.readers import BatchDecoder
@@ -79,91 +82,45 @@ class _Collector:
         return index[keep].astype(np.int64), raw[keep] * dec.fields["S0"][3]
 
 
-def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, substeps=4, seed=1,
-            progress=True, plant=None, ctrl_params=()):
+def run_rig(controller: str, speeds: Sequence[float], dwell_s: float, link: Link, numeric: str = "float",
+            rate_hz: float = 800.0, substeps: int = 4, seed: int = 1, progress: bool = True,
+            plant: RigPlant | None = None,
+            ctrl_params: Sequence[tuple[str, int, float]] = ()) -> tuple[np.ndarray, dict[str, Any]]:
     """Run the segments; returns (recording array [t_s, accel_g, speed_rpm, segment], info).
 
+    The run loop of haac.run.runner with the rig's plant, a `Ramp` reference of one segment
+    per speed, a SegmentInfo frame at each segment's start and the AccelBatch frames
+    collected; after the last step the sampler is stopped and its open batch read.
     ``plant``: a RigPlant (default: the shipped parameters); ``ctrl_params``:
     (name, index, value) controller parameters sent after the preset.
     """
-    if controller not in ("pdac", "haac", "smac"):
+    if controller not in CONTROLLERS:
         raise HaacError(f"unknown controller {controller}")
-    sc = Scenario(controller=controller, model="rig1", numeric=numeric, rate_hz=rate_hz,
-                  duration_s=len(speeds) * dwell_s, params=list(ctrl_params))
-    h = sc.h
+    h = Scenario(rate_hz=rate_hz).h
+    per_seg = int(round(dwell_s / h))
+    sc = Scenario(controller=controller, model="rig1", numeric=numeric, rate_hz=rate_hz, substeps=substeps,
+                  duration_s=per_seg * len(speeds) * h, params=list(ctrl_params))
     plant = plant or RigPlant(substeps=substeps, seed=seed, period_s=h)
     if abs(plant.period_s - h) > 1e-12:
         raise HaacError(f"rig: the plant's period {plant.period_s} s differs from the drive's {h} s")
     ratio = plant.p.ratio
-    per_seg = int(round(dwell_s / h))
-    traj = [(0, 1, 0.0), (0, 2, 0.0), (0, 3, 0.0), (0, 4, 0.0), (0, 5, joint_rate(speeds[0], ratio)),
-            (1, 1, 0.0), (1, 2, 0.0), (1, 3, 0.0), (1, 4, 0.0), (1, 5, 0.0)]
-    linkmod.command(link, frames.CMD_START_ACCEL)
-    runner.configure(link, sc, telem_decimation=8, traj=traj)
+    starts = [s * per_seg for s in range(len(speeds))]
+    reference = Ramp([joint_rate(rpm, ratio) for rpm in speeds], starts)
+    segment_info = [(k, frames.SEGMENT_INFO_ID, frames.encode_segment_info(rpm, s, CONTROLLERS[controller]))
+                    for s, (k, rpm) in enumerate(zip(starts, speeds))]
     col = _Collector()
-    seg_of_step = np.zeros(per_seg * len(speeds), dtype=np.int32)
-    err_sq = np.zeros(len(speeds))
-    tau_abs = np.zeros(len(speeds))
-    bar = Progress(per_seg * len(speeds), f"rig {controller}", enabled=progress)
-    enc = frames.encode_sensor
-    t0 = time.perf_counter()
-    k = 0
-    q_ref = 0.0
-    for seg, rpm in enumerate(speeds):
-        w = joint_rate(rpm, ratio)
-        if seg > 0:
-            link.send(frames.TRAJ_SET_ID, frames.encode_traj_set(0, frames.TRAJ_RATE, w))
-        link.send(frames.SEGMENT_INFO_ID, frames.encode_segment_info(rpm, seg, CONTROLLERS[controller]))
-        for _ in range(per_seg):
-            seq = k & 0xFF
-            q, qd = plant.encoder()
-            link.send(frames.ACCEL_IN_ID, frames.encode_accel_in(k, plant.accel_g()))
-            link.send(frames.SENSOR_IDS[0], enc(q, qd, seq))
-            tau = None
-            while tau is None:
-                f = link.recv(2.0)
-                if f is None:
-                    raise HaacError(f"rig step {k}: no torque from the drive")
-                fid, data = f
-                if fid in (frames.TORQUE_ID, frames.ACCEL_BATCH_ID) and len(data) != 8:
-                    continue  # a foreign frame with a protocol id
-                if fid == frames.TORQUE_ID:
-                    t1, _t2, tseq, state, _a, _b, cfault = frames.decode_torque(data)
-                    if state != frames.STATE_RUN or cfault:
-                        raise HaacError(f"rig step {k}: the drive left RUN (state {state})")
-                    if tseq == seq:
-                        tau = t1
-                elif fid == frames.ACCEL_BATCH_ID:
-                    col.add(data)
-                elif fid == frames.ACK_ID and frames.decode_ack(data)[1] != 0:
-                    raise HaacError(f"rig step {k}: the drive refused {linkmod.ack_text(*frames.decode_ack(data)[:3])}")
-                elif fid == frames.DRIVE_FAULT_ID:
-                    raise HaacError(f"rig step {k}: the drive reported fault {data[0]}")
-            seg_of_step[k] = seg
-            # tracking error against the continuous ramp the drive follows
-            e = q - q_ref
-            err_sq[seg] += e * e
-            tau_abs[seg] = max(tau_abs[seg], abs(tau))
-            q_ref += w * h
-            plant.step(tau, h)
-            link.advance()
-            k += 1
-            if (k & 255) == 0:
-                bar.update(k)
-    bar.close()
-    wall = time.perf_counter() - t0
-    # stop sampling: the drive flushes its open batch, then acks
-    link.send(frames.COMMAND_ID, frames.encode_command(frames.CMD_STOP_ACCEL))
-    end = time.monotonic() + 5.0
-    while time.monotonic() < end:
-        f = link.recv(0.5)
-        if f is None:
-            continue
-        if f[0] == frames.ACCEL_BATCH_ID:
-            col.add(f[1])
-        elif f[0] == frames.ACK_ID and frames.decode_ack(f[1])[0] == frames.CMD_STOP_ACCEL:
-            break
-    linkmod.command(link, frames.CMD_DISABLE)
+
+    def on_frame(fid: int, data: bytes) -> None:
+        if fid == frames.ACCEL_BATCH_ID:
+            col.add(data)
+
+    def configure(link: Link, sc: Scenario, telem_decimation: int, traj: Sequence[TrajField]) -> None:
+        linkmod.command(link, frames.CMD_START_ACCEL)
+        runner.configure(link, sc, telem_decimation, traj)
+
+    data, run_info = runner.run(sc, link, progress=progress, telem_decimation=8, configure_fn=configure, plant=plant,
+                                reference=reference, schedule=segment_info, on_frame=on_frame, finish=_stop_sampler(col))
+    k = len(data)
     idx, acc = col.samples()
     expected = np.arange(k)
     lost = int(k - len(np.unique(idx)))
@@ -175,20 +132,42 @@ def run_rig(controller, speeds, dwell_s, link, numeric="float", rate_hz=800.0, s
     keep = np.ones(len(idx), dtype=bool)
     keep[1:] = idx[1:] != idx[:-1]
     idx, acc = idx[keep], acc[keep]
+    seg_of_step = np.repeat(np.arange(len(speeds), dtype=np.int32), per_seg)
     speeds_arr = np.asarray(speeds)
     rec = np.column_stack([idx * h, acc, speeds_arr[seg_of_step[idx]], seg_of_step[idx]])
+    c = {name: i for i, name in enumerate(columns(1))}
+    e = data[:, c["e1_rad"]].reshape(len(speeds), per_seg)
+    tau = data[:, c["tau1_nm"]].reshape(len(speeds), per_seg)
     info = {
         "controller": controller, "numeric": numeric, "rate_hz": rate_hz, "dwell_s": dwell_s,
         "speeds_rpm": list(speeds), "steps": k, "samples_expected": int(len(expected)),
         "samples_received": int(len(idx)), "samples_lost": lost, "samples_duplicated": dup,
-        "wall_time_s": wall, "plant": plant.p.as_dict(),
-        "rms_tracking_error_rad": [float(math.sqrt(x / per_seg)) for x in err_sq],
-        "peak_torque_nm": [float(x) for x in tau_abs],
+        "wall_time_s": run_info["wall_time_s"], "loop": run_info["loop"], "plant": plant.p.as_dict(),
+        "rms_tracking_error_rad": [float(x) for x in np.sqrt(np.mean(e * e, axis=1))],
+        "peak_torque_nm": [float(x) for x in np.max(np.abs(tau), axis=1)],
     }
     return rec, info
 
 
-def write_recording(path, rec):
+def _stop_sampler(col: _Collector) -> Any:
+    """After the last step: stop sampling; the drive flushes its open batch, then acks."""
+    def finish(link: Link) -> None:
+        import time
+
+        link.send(frames.COMMAND_ID, frames.encode_command(frames.CMD_STOP_ACCEL))
+        end = time.monotonic() + 5.0
+        while time.monotonic() < end:
+            f = link.recv(0.5)
+            if f is None:
+                continue
+            if f[0] == frames.ACCEL_BATCH_ID:
+                col.add(f[1])
+            elif f[0] == frames.ACK_ID and frames.decode_ack(f[1])[0] == frames.CMD_STOP_ACCEL:
+                break
+    return finish
+
+
+def write_recording(path: Any, rec: np.ndarray) -> None:
     """The recording as CSV (t_s, accel_g, speed_rpm, segment), the input of `haac vib report`."""
     np.savetxt(path, rec, delimiter=",", header="t_s,accel_g,speed_rpm,segment", comments="",
                fmt=["%.6f", "%.7g", "%.1f", "%d"])

@@ -21,7 +21,7 @@ from typing import Any
 from haac.errors import UsageError
 from haac.plant.arm2 import P_TRUE
 from haac.sim.paper import CLAIMS, READINGS, THRESHOLDS, judge_metrics
-from haac.sweep.run import unflatten_metrics
+from haac.sim.metrics import unflatten_metrics
 
 SPEC = Path(str(resources.files("haac.sim") / "robustness.toml")).resolve()  # sweeps/robustness.toml in a checkout
 Z95 = 1.959963984540054

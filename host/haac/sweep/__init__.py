@@ -24,7 +24,8 @@ from haac import engine
 from haac.errors import HaacError, UsageError, one_line
 from haac.outdir import OutputDir
 from haac.sweep import report
-from haac.sweep.run import fingerprint, metric_columns
+from haac.sim.metrics import metric_columns
+from haac.sweep.run import fingerprint
 from haac.sweep.spec import MAX_RUNS, Spec, load, option
 from haac.sweep.table import ARROW_TYPES, RunTable
 

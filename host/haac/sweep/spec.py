@@ -23,9 +23,9 @@ from typing import Any, Iterator
 import numpy as np
 
 from haac.errors import UsageError
-from haac.plant.arm2 import P_TRUE
+from haac.plant.arm2 import P_TRUE, is_arm
 from haac.proto.params import table as param_table
-from haac.run.scenario import ADAPT_READINGS, CONTROLLERS, NUMERICS, PARAM, PRESETS, Scenario, is_arm
+from haac.run.scenario import ADAPT_READINGS, CONTROLLERS, NUMERICS, PARAM, PRESETS, Scenario
 
 MAX_RUNS = 10**6  # more than this needs --yes
 

@@ -20,7 +20,8 @@ from haac.sim import metrics as metricsmod
 from haac.run import runner
 from haac.link import SilLink
 from haac.run.scenario import Scenario
-from haac.sweep.run import fingerprint, flatten_metrics, worker_name
+from haac.sim.metrics import flatten_metrics
+from haac.sweep.run import fingerprint, worker_name
 from haac.sweep.spec import scenario
 
 
