@@ -130,7 +130,7 @@ def report_doc(recordings):
     from haac.sim import rig
     from haac.vib import report
     from haac.vib.chain import ChainConfig
-    from haac.vib.readers import open_reader
+    from haac.vib.recording import open_reader
     from haac.vib.segments import analyse
 
     cfg = ChainConfig(fs_hz=800.0)

@@ -1,6 +1,6 @@
 """HIL fault injection over vcan, lockstep, with the firmware process.
 
-Each scenario of haac.link.faults.SCENARIOS runs over CAN and is judged against
+Each scenario of haac.sim.faults.SCENARIOS runs over CAN and is judged against
 its expected behaviour; the results are also written as a table (scenario,
 expected, observed, pass) to the file HAAC_FAULT_TABLE names (`make
 fault-table` sets it), else into the test's temporary directory: a test run
@@ -20,6 +20,7 @@ import pytest
 from conftest import have, recv_matching
 from haac.proto import frames
 from haac.link import faults
+from haac.sim import faults as cases
 from haac.link.can import CanLink
 from haac.hil.firmware import FirmwareProcess
 from haac.run import runner
@@ -68,11 +69,11 @@ class _Procs:
         return [fw.stop() for fw in self.items]
 
 
-@pytest.mark.parametrize("name", list(faults.SCENARIOS))
+@pytest.mark.parametrize("name", list(cases.SCENARIOS))
 def test_fault_scenario_over_can(iface, tmp_path, clean, name):
     procs = _Procs(iface, tmp_path)
     try:
-        ok, observed, info = faults.run_scenario(name, procs.make_link, SC, clean)
+        ok, observed, info = cases.run_scenario(name, procs.make_link, SC, clean)
     finally:
         status = procs.stop()
     RESULTS[name] = (ok, observed, info["expected"])

@@ -3,7 +3,7 @@ scenarios run over CAN with the firmware process in tests/hil/test_faults.py."""
 
 import pytest
 
-from haac.link import faults
+from haac.sim import faults
 from haac.run import runner
 from haac.link import SilLink
 from haac.run.scenario import Scenario

@@ -609,15 +609,15 @@ def test_missing_file(haac, tmp_path):
 
 _VANISH = r"""
 import os
-import haac.vib.readers as readers
-_open_reader = readers.open_reader
+import haac.vib.recording as recording
+_open_reader = recording.open_reader
 def open_reader(path, *a, **kw):
     r = _open_reader(path, *a, **kw)
     if os.path.basename(str(path)) == "second.csv":
         os.unlink(path)          # after the command-line check, before the file is read
         {then}
     return r
-readers.open_reader = open_reader
+recording.open_reader = open_reader
 """
 
 

@@ -16,7 +16,8 @@ import pytest
 from haac.vib import G0_M_S2, synth
 from haac.vib.chain import (N, SS_ACC, SS_DISP, Chain, ChainConfig, butter_gain, reference_chain,
                             trapezoid_gain)
-from haac.vib.readers import NpyReader, open_reader
+from haac.vib.readers import NpyReader
+from haac.vib.recording import open_reader
 from haac.vib.report import speed_rows
 from haac.vib.segments import analyse
 

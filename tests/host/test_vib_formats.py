@@ -16,7 +16,8 @@ import pytest
 
 from haac.cli import main
 from haac.vib import synth, writers
-from haac.vib.readers import default_dbc_path, detect_format
+from haac.vib.readers import default_dbc_path
+from haac.vib.recording import detect_format
 
 FS = 800.0
 SPEEDS = [300, 700, 1100, 1600]

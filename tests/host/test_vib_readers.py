@@ -7,8 +7,8 @@ import pytest
 from haac.proto import frames
 from haac.errors import InputError
 from haac.vib import synth
-from haac.vib.readers import (ACCEL_RATE_HZ, BatchDecoder, CandumpReader, CsvReader, NpyReader, default_dbc_path,
-                              detect_format, open_reader)
+from haac.vib.readers import ACCEL_RATE_HZ, BatchDecoder, CandumpReader, CsvReader, NpyReader, default_dbc_path
+from haac.vib.recording import detect_format, open_reader
 
 DBC = default_dbc_path()
 

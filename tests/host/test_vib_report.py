@@ -281,7 +281,7 @@ def test_document_labels_are_plain_json(tmp_path):
     embeds them): the spectra live apart, under '_spectra'."""
     from haac.vib import report
     from haac.vib.chain import ChainConfig
-    from haac.vib.readers import open_reader
+    from haac.vib.recording import open_reader
     from haac.vib.segments import analyse
 
     p = _valid(tmp_path)

@@ -16,7 +16,7 @@ import pytest
 from haac.cli import main
 from haac.vib import severity, synth
 from haac.vib.chain import Chain, ChainConfig, reference_chain, trapezoid_gain
-from haac.vib.readers import open_reader
+from haac.vib.recording import open_reader
 from haac.vib.report import speed_rows
 from haac.vib.segments import analyse
 

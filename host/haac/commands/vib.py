@@ -336,7 +336,7 @@ def run_report(args):
     from haac.progress import Progress
     from haac.vib import kernels, report
     from haac.vib.chain import tune_allocator
-    from haac.vib.readers import open_reader
+    from haac.vib.recording import open_reader
     from haac.vib.segments import analyse
 
     pairs = _files_and_labels(args)
@@ -366,7 +366,9 @@ def run_report(args):
                        paper_pdac=args.paper_pdac, paper_haac=args.paper_haac,
                        machine_class=args.machine_class, zone_limits=args.zone_limits)
     with OutputDir(args.out) as out:
-        report.write(out, doc, with_plot=not args.no_plot)
+        from haac.vib import output
+
+        output.write(out, doc, with_plot=not args.no_plot)
     for w in doc.get("warnings", []):  # after the report is written: a failure stays one line
         print(f"haac vib: warning: {one_line(w)}", file=sys.stderr)
     if not args.quiet:

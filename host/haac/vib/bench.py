@@ -185,7 +185,7 @@ def _child(case, path, hours, fs_hz):
     """Run one case in this (child) process; print one JSON line."""
     from haac.vib import report
     from haac.vib.chain import ChainConfig, tune_allocator
-    from haac.vib.readers import open_reader
+    from haac.vib.recording import open_reader
     from haac.vib.segments import analyse
 
     import scipy.fft  # noqa: F401 - imports before the baseline RSS

@@ -63,7 +63,7 @@ class Task:
 def analyse_one(task):
     """Worker: one recording -> a small, picklable result dict (never raises for bad input)."""
     from haac.vib import kernels, report
-    from haac.vib.readers import open_reader
+    from haac.vib.recording import open_reader
     from haac.vib.segments import analyse
 
     res = {"path": task.path, "joint": task.joint, "date": task.date, "error": None}

@@ -27,8 +27,8 @@ import numpy as np
 
 from haac.errors import InputError
 from haac.proto.codec import load_db
-from haac.vib.readers import (ACCEL_RATE_HZ, NPY_BLOCK_ROWS, REQUIRED_COLUMNS, FrameDecoder, Samples, _Reader,
-                              _StreamValidator, open_regular)
+from haac.vib.readers import (ACCEL_RATE_HZ, NPY_BLOCK_ROWS, REQUIRED_COLUMNS, FrameDecoder, Reader, Samples,
+                              StreamValidator, open_regular)
 
 CANLOG_EXTENSIONS = (".asc", ".blf", ".trc")
 FRAME_CHUNK = 1 << 17       # frames decoded at once
@@ -37,7 +37,7 @@ MDF_DECODED = ("accel_g", "speed_rpm")
 MDF_RAW = "CAN_DataFrame"
 
 
-class CanLogReader(_Reader):
+class CanLogReader(Reader):
     """A python-can log (``can.LogReader``: .asc, .blf, .trc) of the drive's bus."""
 
     FORMAT = "canlog"
@@ -119,7 +119,7 @@ def _open_mdf(reader):
         raise reader.error(f"not a readable MDF file: {type(e).__name__}: {e}") from None
 
 
-class MdfReader(_Reader):
+class MdfReader(Reader):
     """An MDF4 measurement (asammdf): decoded channels accel_g / speed_rpm, or raw CAN bus logging."""
 
     FORMAT = "mf4"
@@ -174,7 +174,7 @@ class MdfReader(_Reader):
         total = int(mdf.groups[ga].channel_group.cycles_nr)
         if total == 0:
             raise self.error("no records")
-        val = _StreamValidator(self, self.fs_given, True)
+        val = StreamValidator(self, self.fs_given, True)
         names = {"t_s": "master time", "accel_g": "accel_g", "speed_rpm": "speed_rpm"}
         start = 0
         while start < total:
@@ -267,7 +267,7 @@ def _numbers(reader, arr, name, start):
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
-class ParquetReader(_Reader):
+class ParquetReader(Reader):
     """A Parquet table with t_s, accel_g, speed_rpm (pyarrow, record batches)."""
 
     FORMAT = "parquet"
@@ -306,7 +306,7 @@ class ParquetReader(_Reader):
             total = pf.metadata.num_rows
             if total == 0:
                 raise self.error("no records")
-            val = _StreamValidator(self, self.fs_given, "t_s" in use)
+            val = StreamValidator(self, self.fs_given, "t_s" in use)
             start = 0
             try:
                 batches = pf.iter_batches(batch_size=self.batch_rows, columns=use)

@@ -59,7 +59,7 @@ def _img(figs, name, alt):
 
 def render(doc, figs):
     """The page as a string; ``figs``: {file name: PNG bytes} (may be empty: no figures)."""
-    g = report._g
+    g = report.fmt_g
     s = doc["settings"]
     sev = s["severity"]
     labels = doc["labels"]
@@ -125,7 +125,7 @@ def render(doc, figs):
             row = [g(r["speed_rpm"], 6), g(r["rms_accel_g"]), g(r["rms_velocity_mm_s"]), _zone_cell(r["zone"]),
                    g(r["rms_disp_mm"])]
             if corrected:
-                row += [g(r["rms_disp_mm_trapezoid"]), report._pct(r["rms_disp_mm_trapezoid"], r["rms_disp_mm"])]
+                row += [g(r["rms_disp_mm_trapezoid"]), report.fmt_pct(r["rms_disp_mm_trapezoid"], r["rms_disp_mm"])]
             row += [f"{r['rms_duration_s']:.1f}", r["segments"]]
             body.append(row)
         h.append(_table(head, body, left=0))

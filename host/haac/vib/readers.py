@@ -1,7 +1,7 @@
 """Chunked readers of accelerometer recordings, with input validation.
 
-One interface for every format: ``open_reader(path, ...)`` returns a reader
-whose ``blocks()`` yields ``Samples`` (a few hundred thousand samples at a
+One interface for every format: ``haac.vib.recording.open_reader(path, ...)``
+returns a reader (a ``Reader``) whose ``blocks()`` yields ``Samples`` (a few hundred thousand samples at a
 time, never the whole file) and whose ``segments`` maps each segment id to
 its ``SegmentMeta`` (speed, first line, controller). This module has the
 text and NumPy formats and the CAN frame decoder (``FrameDecoder``) that
@@ -115,7 +115,7 @@ def sniff_binary(head):
 def open_regular(path):
     """Open ``path`` for reading without blocking on a FIFO and check it is a regular file.
 
-    The command line check (``open_reader``) and the reading happen at different
+    The command line check (``haac.vib.recording.open_reader``) and the reading happen at different
     times; in between the file may be deleted, replaced by a FIFO or a device, or
     made unreadable: each is an ``InputError`` here, never a hang or a traceback.
     """
@@ -172,7 +172,10 @@ class Samples:
 
 
 @dataclass
-class _Reader:
+class Reader:
+    """A recording being read: its segments, sample rate and warnings, filled in as `blocks` reads
+    (the base of each format's reader; haac.vib.recording.open_reader gives the right one)."""
+
     path: Path
     fs_hz: float | None = None
     speed_step_rpm: float = 0.1
@@ -188,12 +191,22 @@ class _Reader:
 
     @property
     def size_bytes(self):
+        """The file's size now (0 if it is gone): the progress bar's total."""
         try:
             return os.path.getsize(self.path)
         except OSError:
             return 0
 
     def error(self, message, line=None):
+        """The InputError of this file, for the caller to raise.
+
+        Parameters
+        ----------
+        message : str
+            What is wrong.
+        line : int, optional
+            The file's line (record) it is on.
+        """
         return InputError(str(self.path), message, line=line)
 
     def blocks(self):
@@ -213,12 +226,13 @@ class _Reader:
                 "larger values)")
 
     def info(self):
+        """The file's entry in the report: format, sample rate and its source, samples, the format's extras."""
         d = {"format": self.FORMAT, "fs_hz": self.fs_hz, "fs_source": self.fs_source, "n_samples": self.n_samples}
         d.update(self.info_extra)
         return d
 
 
-class _StreamValidator:
+class StreamValidator:
     """Checks shared by the CSV and npy readers (time base, NaN, speed), chunk by chunk."""
 
     def __init__(self, reader, fs_given, has_time):
@@ -334,7 +348,7 @@ class _StreamValidator:
                                     f"expected {n_el / fs:.6g} s at {fs:.6g} Hz"))
 
 
-class CsvReader(_Reader):
+class CsvReader(Reader):
     """Samples from a CSV file (accel_g, optional speed), read in chunks.
 
     Parameters
@@ -413,7 +427,7 @@ class CsvReader(_Reader):
             has_time = "t_s" in index
             use = [c for c in REQUIRED_COLUMNS if c in index]
             usecols = tuple(index[c] for c in use)
-            val = _StreamValidator(self, self.fs_given, has_time)
+            val = StreamValidator(self, self.fs_given, has_time)
             names = {c: c for c in REQUIRED_COLUMNS}
             line = header_line + 1
             leftover = b""
@@ -509,7 +523,7 @@ class CsvReader(_Reader):
                     raise self.error(f"cannot parse {txt!r} as a number in column {name}", line + k) from None
 
 
-class NpyReader(_Reader):
+class NpyReader(Reader):
     """Samples from a .npy array, read in blocks of rows.
 
     Parameters
@@ -578,7 +592,7 @@ class NpyReader(_Reader):
                     if ft.shape != () or ft.kind not in "iuf":
                         raise self.error(f"field {c} has dtype {ft}: expected a real number (int or float)")
             has_time = "t_s" in names
-            val = _StreamValidator(self, self.fs_given, has_time)
+            val = StreamValidator(self, self.fs_given, has_time)
             if total == 0:
                 raise self.error("no records")
             start = 0
@@ -826,7 +840,7 @@ class FrameDecoder:
             r.info_extra["controller"] = r.controllers[0]
 
 
-class CandumpReader(_Reader):
+class CandumpReader(Reader):
     """Samples from a candump log of AccelBatch and SegmentInfo frames (decoded by the DBC).
 
     Parameters
@@ -904,73 +918,3 @@ class CandumpReader(_Reader):
                 if block is not None:
                     yield block
         fd.finish(lineno)
-
-
-FORMATS = ("csv", "candump", "npy", "canlog", "mf4", "parquet")
-_EXTENSIONS = {".csv": "csv", ".npy": "npy", ".log": "candump", ".candump": "candump", ".asc": "canlog",
-               ".blf": "canlog", ".trc": "canlog", ".mf4": "mf4", ".mdf": "mf4", ".parquet": "parquet",
-               ".pq": "parquet"}
-
-
-def detect_format(path):
-    """The format of `path` from its extension, else from its first bytes.
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        The file.
-    """
-    p = Path(path)
-    fmt = _EXTENSIONS.get(p.suffix.lower())
-    if fmt:
-        return fmt
-    with open_regular(p) as f:
-        head = f.read(256)
-    if head.startswith(b"\x93NUMPY"):
-        return "npy"
-    if head.startswith(b"MDF"):
-        return "mf4"
-    if head.startswith(b"PAR1"):
-        return "parquet"
-    if head.lstrip().startswith(b"("):
-        return "candump"
-    return "csv"
-
-
-def open_reader(path, fmt="auto", fs_hz=None, speed_step_rpm=0.1, dbc_path=None):
-    """A reader of the recording `path`; a missing or unreadable file is an InputError.
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        The recording.
-    fmt : str
-        Its format, or "auto".
-    fs_hz : float, optional
-        The sample rate where the file has none.
-    speed_step_rpm : float
-        Resolution of the speed.
-    dbc_path : str or pathlib.Path, optional
-        Another DBC for candump logs.
-    """
-    if not os.path.isfile(path):
-        raise InputError(str(path), "no such file" if not os.path.exists(path) else "not a regular file")
-    if not os.access(path, os.R_OK):
-        raise InputError(str(path), "not readable")
-    if fmt == "auto":
-        fmt = detect_format(path)
-    if fmt == "csv":
-        return CsvReader(path, fs_hz, speed_step_rpm)
-    if fmt == "npy":
-        return NpyReader(path, fs_hz, speed_step_rpm)
-    if fmt == "candump":
-        return CandumpReader(path, fs_hz, speed_step_rpm, dbc_path)
-    if fmt in ("canlog", "mf4", "parquet"):
-        from haac.vib import formats
-
-        if fmt == "canlog":
-            return formats.CanLogReader(path, fs_hz, speed_step_rpm, dbc_path)
-        if fmt == "mf4":
-            return formats.MdfReader(path, fs_hz, speed_step_rpm, dbc_path)
-        return formats.ParquetReader(path, fs_hz, speed_step_rpm)
-    raise UsageError(f"unknown input format {fmt!r} ({', '.join(FORMATS)})")

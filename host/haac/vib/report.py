@@ -249,7 +249,8 @@ def build(labelled, template_cfg, *, ddof=1, speed_step_rpm=0.1, speed_range=Non
 
 # -- rendering ---------------------------------------------------------------
 
-def _g(x, digits=4):
+def fmt_g(x: float | None, digits: int = 4) -> str:
+    """`x` to `digits` significant digits for the tables; "n/a" for None."""
     if x is None:
         return "n/a"
     if x == 0:
@@ -257,7 +258,8 @@ def _g(x, digits=4):
     return f"{x:.{digits}g}"
 
 
-def _pct(a, b):
+def fmt_pct(a: float | None, b: float | None) -> str:
+    """a relative to b as a signed percentage ("+1.23 %"); "n/a" without both."""
     if a is None or b is None or b == 0:
         return "n/a"
     return f"{(a / b - 1) * 100:+.2f} %"
@@ -361,13 +363,13 @@ def render_md(doc):
         vals = []
         for n in names:
             v = labels[n]["summary"][key]
-            vals.append(_g(v) + unit if v is not None else "n/a")
+            vals.append(fmt_g(v) + unit if v is not None else "n/a")
         w(f"| {title} | " + " | ".join(vals) + " |\n")
 
     spd = []
     for n in names:
         sm = labels[n]["summary"]
-        spd.append(f"{_g(sm['speed_min_rpm'])}-{_g(sm['speed_max_rpm'])} rpm ({sm['n_speeds']} speeds)"
+        spd.append(f"{fmt_g(sm['speed_min_rpm'])}-{fmt_g(sm['speed_max_rpm'])} rpm ({sm['n_speeds']} speeds)"
                    if sm["n_speeds"] else "no speeds")
     w("| Speed of motor | " + " | ".join(spd) + " |\n")
     ctl = [labels[n]["controller"] or "-" for n in names]
@@ -380,7 +382,7 @@ def render_md(doc):
     mx = []
     for n in names:
         sm = labels[n]["summary"]
-        mx.append(f"{_g(sm['max_velocity_mm_s'])} at {_g(sm['max_velocity_speed_rpm'])} rpm"
+        mx.append(f"{fmt_g(sm['max_velocity_mm_s'])} at {fmt_g(sm['max_velocity_speed_rpm'])} rpm"
                   if sm["max_velocity_mm_s"] is not None else "n/a")
     w("| Largest velocity (mm/s, band-limited) | " + " | ".join(mx) + " |\n")
     w(f"| Worst zone (class {s['severity']['class']}) | "
@@ -399,7 +401,7 @@ def render_md(doc):
     for n in names:
         lab = labels[n]
         w(f"### {n}\n\n")
-        w("Files: " + ", ".join(f"`{f['path']}` ({f['format']}, {_g(f['fs_hz'], 6)} Hz)" for f in lab["files"]) + "\n\n")
+        w("Files: " + ", ".join(f"`{f['path']}` ({f['format']}, {fmt_g(f['fs_hz'], 6)} Hz)" for f in lab["files"]) + "\n\n")
         if not lab["rows"]:
             w("No segment counts (see excluded).\n\n")
         else:
@@ -415,23 +417,23 @@ def render_md(doc):
                 sep += "---:|---:|---:|---:|---:|---:|"
             w(head + "\n" + sep + "\n")
             for r in lab["rows"]:
-                line = (f"| {_g(r['speed_rpm'], 6)} | {_g(r['rms_accel_g'])} | {_g(r['rms_velocity_mm_s'])} | "
-                        f"{r['zone']} | {_g(r['rms_disp_mm'])} |")
+                line = (f"| {fmt_g(r['speed_rpm'], 6)} | {fmt_g(r['rms_accel_g'])} | {fmt_g(r['rms_velocity_mm_s'])} | "
+                        f"{r['zone']} | {fmt_g(r['rms_disp_mm'])} |")
                 if corrected:
-                    line += f" {_g(r['rms_disp_mm_trapezoid'])} | {_pct(r['rms_disp_mm_trapezoid'], r['rms_disp_mm'])} |"
+                    line += f" {fmt_g(r['rms_disp_mm_trapezoid'])} | {fmt_pct(r['rms_disp_mm_trapezoid'], r['rms_disp_mm'])} |"
                 line += f" {r['rms_duration_s']:.1f} | {r['segments']} |"
                 if spec:
-                    line += (f" {_g(r['rms_accel_g_spectrum'])} | {_pct(r['rms_accel_g'], r['rms_accel_g_spectrum'])} |"
-                             f" {_g(r['rms_velocity_mm_s_spectrum'])} |"
-                             f" {_pct(r['rms_velocity_mm_s'], r['rms_velocity_mm_s_spectrum'])} |"
-                             f" {_g(r['rms_disp_mm_spectrum'])} | {_pct(r['rms_disp_mm'], r['rms_disp_mm_spectrum'])} |")
+                    line += (f" {fmt_g(r['rms_accel_g_spectrum'])} | {fmt_pct(r['rms_accel_g'], r['rms_accel_g_spectrum'])} |"
+                             f" {fmt_g(r['rms_velocity_mm_s_spectrum'])} |"
+                             f" {fmt_pct(r['rms_velocity_mm_s'], r['rms_velocity_mm_s_spectrum'])} |"
+                             f" {fmt_g(r['rms_disp_mm_spectrum'])} | {fmt_pct(r['rms_disp_mm'], r['rms_disp_mm_spectrum'])} |")
                 w(line + "\n")
             w("\n")
             _render_peaks(w, lab)
         if lab["excluded"]:
             w("Excluded segments:\n\n")
             for e in lab["excluded"]:
-                w(f"- `{e['path']}` line {e['line']}: {_g(e['speed_rpm'], 6)} rpm, {e['n_samples']} samples: "
+                w(f"- `{e['path']}` line {e['line']}: {fmt_g(e['speed_rpm'], 6)} rpm, {e['n_samples']} samples: "
                   f"{e['reason']}\n")
             w("\n")
     if corrected:
@@ -449,7 +451,7 @@ def _render_peaks(w, lab):
     w("| speed (rpm) | f (Hz) | amplitude (g) | velocity (mm/s RMS) | order | kind |\n|---:|---:|---:|---:|---:|:---|\n")
     for r in lab["rows"]:
         for pk in r["peaks"][:N_PEAKS_MD]:
-            w(f"| {_g(r['speed_rpm'], 6)} | {pk['f_hz']:.2f} | {_g(pk['amp_g'])} | {_g(pk['rms_vel_mm_s'])} | "
+            w(f"| {fmt_g(r['speed_rpm'], 6)} | {pk['f_hz']:.2f} | {fmt_g(pk['amp_g'])} | {fmt_g(pk['rms_vel_mm_s'])} | "
               f"{pk['order']:.2f} | {peak_kind(pk)} |\n")
     w("\n")
     if lab.get("fractional_orders"):
@@ -475,20 +477,20 @@ def _render_paper(w, p):
     for r in p["rows"]:
         pp = r["paper"]
         c = r["computed"]
-        cells.append((f"{_g(pp['speed_min_rpm'])}-{_g(pp['speed_max_rpm'])} rpm",
-                      f"{_g(c['speed_min_rpm'])}-{_g(c['speed_max_rpm'])} rpm" if c and c["n_speeds"] else "n/a"))
+        cells.append((f"{fmt_g(pp['speed_min_rpm'])}-{fmt_g(pp['speed_max_rpm'])} rpm",
+                      f"{fmt_g(c['speed_min_rpm'])}-{fmt_g(c['speed_max_rpm'])} rpm" if c and c["n_speeds"] else "n/a"))
     w("| Speed of motor | " + " | ".join(f"{a} | {b}" for a, b in cells) + " |\n")
     for key in ("mean_accel_g", "mean_disp_mm", "var_accel_g2", "var_disp_mm2"):
         vals = []
         for r in p["rows"]:
             c = r["computed"]
-            vals.append(f"{_g(r['paper'][key], 5)} | " + (_g(c[key], 5) if c else "n/a"))
+            vals.append(f"{fmt_g(r['paper'][key], 5)} | " + (fmt_g(c[key], 5) if c else "n/a"))
         w(f"| {titles[key]} | " + " | ".join(vals) + " |\n")
     w("\n")
     for r in p["rows"]:
         if r["computed"] is not None and not r.get("speed_range_matches_paper", True):
             w(f"Note: {r['controller']} computed over a different speed range than the paper's "
-              f"{_g(r['paper']['speed_min_rpm'])}-{_g(r['paper']['speed_max_rpm'])} rpm.\n\n")
+              f"{fmt_g(r['paper']['speed_min_rpm'])}-{fmt_g(r['paper']['speed_max_rpm'])} rpm.\n\n")
     w(paper.render_c7_md(p["c7"]))
     m = p["means_statement"]
     if m["computed_pdac_smaller_accel"] is not None:
@@ -616,19 +618,3 @@ def render_json(doc):
         The report.
     """
     return json.dumps(public(doc), indent=2, sort_keys=False, allow_nan=False) + "\n"
-
-
-def write(out, doc, with_plot=True):
-    """Write every report file into an ``OutputDir``."""
-    from haac.vib import figures, html
-
-    out.file("table.md").write_text(render_md(doc), encoding="utf-8")
-    out.file("table.csv").write_text(render_table_csv(doc), encoding="utf-8")
-    out.file("speeds.csv").write_text(render_speeds_csv(doc), encoding="utf-8")
-    out.file("peaks.csv").write_text(render_peaks_csv(doc), encoding="utf-8")
-    out.file("psd.csv").write_text(render_psd_csv(doc), encoding="utf-8")
-    out.file("table.json").write_text(render_json(doc), encoding="utf-8")
-    figs = figures.render_all(doc) if with_plot else {}
-    for name, png in figs.items():
-        out.file(name).write_bytes(png)
-    out.file("report.html").write_text(html.render(doc, figs), encoding="utf-8")

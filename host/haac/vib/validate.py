@@ -19,7 +19,7 @@ import tempfile
 
 from haac.vib import synth
 from haac.vib.chain import ChainConfig
-from haac.vib.readers import open_reader
+from haac.vib.recording import open_reader
 from haac.vib.report import speed_rows
 from haac.vib.segments import analyse
 
