@@ -104,3 +104,15 @@ def test_a_step_times_out_although_other_frames_keep_coming():
     with pytest.raises(HaacError, match="no torque from the drive within 0.2 s"):
         runner.run(Scenario(duration_s=0.1), link, progress=False, step_timeout_s=0.2)
     assert 0 < link.heartbeats < 2000
+
+
+def test_refusal_of_a_scheduled_frame_stops_the_run():
+    """A ParamSet in RUN is refused (its Ack's result): the run stops with the drive's reason;
+    a frame the drive takes in RUN (a TrajSet of a ramp's rate) lets it finish."""
+    sc = Scenario(duration_s=0.05)
+    bad = (10, frames.PARAM_SET_ID, frames.encode_param_set(12, 0, 100.0))
+    with pytest.raises(HaacError, match=r"^step 10: the drive refused command ParamSet: EState"):
+        runner.run(sc, SilLink(sc), progress=False, schedule=[bad])
+    good = (10, frames.TRAJ_SET_ID, frames.encode_traj_set(0, frames.TRAJ_RATE, 0.5))
+    data, _ = runner.run(sc, SilLink(sc), progress=False, schedule=[good])
+    assert data.shape[0] == sc.steps

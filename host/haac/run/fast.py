@@ -36,7 +36,7 @@ from numba import njit
 from haac import jitable
 from haac.drive.sil import SilDrive, exchange_pointer
 from haac.errors import HaacError
-from haac.link import SilLink, ack_text
+from haac.link import SilLink
 from haac.plant import rk4 as rk4mod
 from haac.plant.base import CompiledPlant, CompiledReference
 from haac.progress import Progress
@@ -48,14 +48,14 @@ from haac.run.scenario import Scenario
 jitable.register()
 
 # outcome of a block of steps (status[0]); status[1] is the step
-OK, E_RANGE, E_NO_TORQUE, E_LEFT_RUN, E_SEQ, E_FAULT, E_QUEUE, E_REFUSED = range(8)
+OK, E_RANGE, E_NO_TORQUE, E_LEFT_RUN, E_SEQ, E_FAULT, E_QUEUE = range(7)
 QUEUE_RECORDS = 2048          # frames from the drive not yet read (SilLink's deque)
 MAX_OUT = SilDrive.MAX_OUT    # records per sil_exchange call, as SilDrive.exchange
 NTEL = len(TELEMETRY_COLUMNS)
 
 SENSOR_IDS = np.array(frames.SENSOR_IDS, dtype=np.int64)
 SENSOR_J1, SENSOR_J2 = frames.SENSOR_IDS
-TORQUE_ID, DRIVE_FAULT_ID, ACK_ID = frames.TORQUE_ID, frames.DRIVE_FAULT_ID, frames.ACK_ID
+TORQUE_ID, DRIVE_FAULT_ID = frames.TORQUE_ID, frames.DRIVE_FAULT_ID
 # the telemetry columns (haac.proto.telemetry_table): per column its frame id and float32 word
 TEL_FID = np.array([fid for fid, cols in telemetry_words().items() for _ in cols], dtype=np.int64)
 TEL_COL = np.array([c for cols in telemetry_words().values() for c, _ in cols], dtype=np.int64)
@@ -154,9 +154,6 @@ def _make_steps(nj: int, advance: Callable[..., None], reference: Callable[..., 
                     got = True
                 elif fid == DRIVE_FAULT_ID:
                     status[0], status[1], status[2] = E_FAULT, k, queue[r + 2] & 0xFF
-                    return
-                elif fid == ACK_ID and (queue[r + 2] >> 8) & 0xFF != 0:
-                    status[0], status[1], status[2] = E_REFUSED, k, queue[r + 2]
                     return
                 else:
                     for c in range(tel_fid.shape[0]):
@@ -273,8 +270,4 @@ def _raise(status: np.ndarray, bad: np.ndarray, step_timeout_s: float) -> None:
         raise HaacError(f"step {k}: torque for sequence {int(status[2])}, expected {k & 0xFF}")
     if code == E_FAULT:
         raise HaacError(f"step {k}: the drive reported fault {int(status[2])} (detail in bus log)")
-    if code == E_REFUSED:
-        w = int(status[2])
-        result = (w >> 8) & 0xFF
-        raise HaacError(f"step {k}: the drive refused {ack_text(w & 0xFF, result - 256 if result > 127 else result, (w >> 16) & 0xFF)}")
     raise HaacError(f"step {k}: more than {QUEUE_RECORDS} frames from the drive in one step")

@@ -153,6 +153,14 @@ def configure_with_drive(link: Link, sc: Scenario, telem_decimation: int = 1, tr
         bus.shutdown()
 
 
+def _ack_of(fid: int, data: bytes) -> int | None:
+    """The Ack.Cmd that answers frame (fid, data), or None for a frame the drive does not ack."""
+    if fid == frames.COMMAND_ID:
+        return data[0]
+    return {frames.PARAM_SET_ID: frames.ACK_PARAM_SET, frames.TRAJ_SET_ID: frames.ACK_TRAJ_SET,
+            frames.PARAM_GET_ID: frames.ACK_PARAM_GET}.get(fid)
+
+
 def _sleep_until(t: float) -> None:
     """Sleep until perf_counter() >= t; the last 0.3 ms busy-waits."""
     while True:
@@ -179,9 +187,10 @@ def run(sc: Scenario, link: Link, progress: bool = True, step_timeout_s: float =
     plant, reference: the mechanism and what the drive tracks on it (default: the scenario's
     model's, `make_plant` and `make_reference`); the plant must be of the drive's model.
     schedule: (step, frame id, payload) sent before the sensor frames of that step, after the
-    reference's own (its changes of the trajectory). on_frame(frame id, payload): each frame
-    from the drive the loop does not read itself (AccelBatch, heartbeats, ...). finish(link):
-    after the last step, before the drive is disabled.
+    reference's own (its changes of the trajectory); the drive refusing one (its Ack) stops the
+    run. on_frame(frame id, payload): each frame from the drive the loop does not read itself
+    (AccelBatch, heartbeats, the Acks of frames on_step sent, ...). finish(link): after the last
+    step, before the drive is disabled.
 
     Lockstep (default): each step waits for its torque (up to step_timeout_s).
     realtime: step k starts at t0 + k h on the wall clock; its torque must
@@ -262,6 +271,7 @@ def _python_loop(sc: Scenario, link: Link, plant: Plant, reference: Reference, n
     sched = list(scheduled)
     next_sched = sched[0][0] if sched else n
     si = 0
+    acks: dict[int, int] = {}  # Ack.Cmd of the scheduled frames not answered yet: how many
     t0 = time.perf_counter()
     recv = link.recv
     send = link.send
@@ -284,7 +294,11 @@ def _python_loop(sc: Scenario, link: Link, plant: Plant, reference: Reference, n
             lateness[k] = t_start - target
             deadline = target + h
         while next_sched == k:
-            send(sched[si][1], sched[si][2])
+            _, fid, data = sched[si]
+            send(fid, data)
+            ack = _ack_of(fid, data)
+            if ack is not None:
+                acks[ack] = acks.get(ack, 0) + 1
             si += 1
             next_sched = sched[si][0] if si < len(sched) else n
         now, m = measure()
@@ -345,8 +359,10 @@ def _python_loop(sc: Scenario, link: Link, plant: Plant, reference: Reference, n
                     tele[c] = w[i]
             elif fid == frames.DRIVE_FAULT_ID:
                 raise HaacError(f"step {k}: the drive reported fault {data[0]} (detail in bus log)")
-            elif fid == frames.ACK_ID and data[1] != 0:
-                raise HaacError(f"step {k}: the drive refused {linkmod.ack_text(*frames.decode_ack(data)[:3])}")
+            elif fid == frames.ACK_ID and acks.get(data[0]):  # the answer to a scheduled frame
+                acks[data[0]] -= 1
+                if data[1] != 0:
+                    raise HaacError(f"step {k}: the drive refused {linkmod.ack_text(*frames.decode_ack(data)[:3])}")
             elif on_frame is not None:
                 on_frame(fid, data)
         t = k * h
