@@ -434,19 +434,24 @@ class Ramp:
             raise ValueError("Ramp: one increasing start step per rate, the first 0")
         self.rates = [float(w) for w in rates_rad_s]
         self.starts = [int(k) for k in starts]
-        self.traj: list[TrajField] = [(0, frames.TRAJ_AMP, 0.0), (0, frames.TRAJ_FREQ, 0.0),
-                                      (0, frames.TRAJ_PHASE, 0.0), (0, frames.TRAJ_OFFSET, 0.0),
-                                      (0, frames.TRAJ_RATE, self.rates[0])]
-        self.traj += [(1, field_id, 0.0) for field_id in (frames.TRAJ_AMP, frames.TRAJ_FREQ, frames.TRAJ_PHASE,
-                                                          frames.TRAJ_OFFSET, frames.TRAJ_RATE)]
+        traj: list[TrajField] = [(0, frames.TRAJ_AMP, 0.0), (0, frames.TRAJ_FREQ, 0.0),
+                                 (0, frames.TRAJ_PHASE, 0.0), (0, frames.TRAJ_OFFSET, 0.0),
+                                 (0, frames.TRAJ_RATE, self.rates[0])]
+        traj += [(1, field_id, 0.0) for field_id in (frames.TRAJ_AMP, frames.TRAJ_FREQ, frames.TRAJ_PHASE,
+                                                     frames.TRAJ_OFFSET, frames.TRAJ_RATE)]
+        self.traj: Sequence[TrajField] = traj
+        self._h = math.nan  # the period the segments' start positions _q0 are for
+        self._q0: list[float] = []
 
     def at(self, k: int, h: float) -> tuple[float]:
         """q_d at step k of period h."""
+        if h != self._h:
+            self._h = h
+            self._q0 = [0.0]
+            for i in range(len(self.rates) - 1):
+                self._q0.append(self._q0[-1] + self.rates[i] * (self.starts[i + 1] - self.starts[i]) * h)
         s = bisect.bisect_right(self.starts, k) - 1
-        q = 0.0
-        for i in range(s):
-            q += self.rates[i] * (self.starts[i + 1] - self.starts[i]) * h
-        return (q + self.rates[s] * (k - self.starts[s]) * h,)
+        return (self._q0[s] + self.rates[s] * (k - self.starts[s]) * h,)
 
     def frames(self) -> list[Scheduled]:
         """The TrajSet of each later segment's rate, at its first step."""
