@@ -24,7 +24,9 @@ from __future__ import annotations
 import importlib.util
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from operator import sub
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -135,8 +137,8 @@ def configure_with_drive(link: Link, sc: Scenario, telem_decimation: int = 1, tr
     from haac.proto import load_db
 
     db = load_db()
-    params = db.get_message_by_name("ParamSet").get_signal_by_name("ParamId").choices or {}
-    fields = db.get_message_by_name("TrajSet").get_signal_by_name("Field").choices or {}
+    params: Mapping[int, object] = db.get_message_by_name("ParamSet").get_signal_by_name("ParamId").choices or {}
+    fields: Mapping[int, object] = db.get_message_by_name("TrajSet").get_signal_by_name("Field").choices or {}
     bus = LinkBus(link)
     try:
         d = Drive(bus, timeout_s=timeout_s, db=db)
@@ -214,18 +216,7 @@ def run(sc: Scenario, link: Link, progress: bool = True, step_timeout_s: float =
     scheduled = merge_schedule(reference.frames(), schedule)
     fast = None
     if loop != "python" and compiled_applies(link, on_step, realtime, plant, reference, scheduled, on_frame):
-        if not compiled_available():
-            if loop == "compiled":
-                raise UsageError("loop compiled: numba is not installed or has no writable cache directory "
-                                 "(NUMBA_CACHE_DIR)")
-        else:
-            try:
-                from haac.run import fast
-            except ImportError as e:
-                if not (e.name or "").startswith(("numba", "llvmlite")):
-                    raise
-                if loop == "compiled":
-                    raise UsageError("loop compiled: numba is not installed") from None
+        fast = _compiled_loop(loop)
     elif loop == "compiled":
         raise UsageError("loop compiled: only for a lockstep run over SilLink without on_step, schedule or "
                          "on_frame, of a plant and a reference with compiled kernels")
@@ -248,6 +239,24 @@ def run(sc: Scenario, link: Link, progress: bool = True, step_timeout_s: float =
                         maybe_timeout_s, scheduled, on_frame, finish)
 
 
+def _compiled_loop(loop: str) -> ModuleType | None:
+    """haac.run.fast, or None where numba is missing or has no cache and `loop` is "auto"."""
+    if not compiled_available():
+        if loop == "compiled":
+            raise UsageError("loop compiled: numba is not installed or has no writable cache directory "
+                             "(NUMBA_CACHE_DIR)")
+        return None
+    try:
+        from haac.run import fast
+    except ImportError as e:
+        if not (e.name or "").startswith(("numba", "llvmlite")):
+            raise
+        if loop == "compiled":
+            raise UsageError("loop compiled: numba is not installed") from None
+        return None
+    return fast
+
+
 def _python_loop(sc: Scenario, link: Link, plant: Plant, reference: Reference, noise: SensorNoise | None,
                  progress: bool, step_timeout_s: float, on_step: Callable[[int], None] | None, realtime: bool,
                  maybe_timeout_s: float, scheduled: Sequence[Scheduled], on_frame: Callable[[int, bytes], None] | None,
@@ -256,7 +265,7 @@ def _python_loop(sc: Scenario, link: Link, plant: Plant, reference: Reference, n
     n = sc.steps
     nj = plant.n
     joints = range(nj)
-    rows = []
+    rows: list[tuple[float, ...]] = []
     record = rows.append
     enc = frames.encode_sensor
     dec_t = frames.decode_torque
@@ -368,7 +377,7 @@ def _python_loop(sc: Scenario, link: Link, plant: Plant, reference: Reference, n
         t = k * h
         d = at(k, h)
         q = now[:nj]
-        record((t, *q, *d, *[q[j] - d[j] for j in joints], *now[nj:], *tau, *tele))
+        record((t, *q, *d, *map(sub, q, d), *now[nj:], *tau, *tele))
         if on_step is not None:
             on_step(k)
         tau_held = tau
@@ -385,7 +394,7 @@ def _python_loop(sc: Scenario, link: Link, plant: Plant, reference: Reference, n
     linkmod.command(link, CMD_DISABLE)
     bar.update(n)
     bar.close()
-    out = np.array(rows, dtype=float).reshape(n, len(columns(nj)))
+    out = np.array(rows, dtype=np.float64).reshape(n, len(columns(nj)))
     info: dict[str, Any] = {"wall_time_s": wall, "steps": n, "late_torques": late_torques, "foreign_frames": foreign,
                             "loop": "python"}
     if realtime:
