@@ -42,7 +42,7 @@ import numpy as np
 from haac.proto import frames
 from haac.errors import HaacError
 from haac.progress import Progress
-from haac.run.base import TELEMETRY_COLUMNS, Measurement, columns
+from haac.run.base import TELEMETRY_COLUMNS, Measurement, columns, joints
 from haac.run.runner import make_plant, make_reference
 from haac.proto.frames import CONTROLLERS, PRESETS
 
@@ -377,7 +377,8 @@ def run_canopen_hil(sc, iface, out, node_id=1, comm_timeout=10, progress=True, t
 
 def torque_raw(data):
     """The torques of a run array as the raw 2^-8 N m integers both protocols carry."""
-    return np.rint(data[:, 9:11] * frames.TORQUE_SCALE).astype(np.int64)
+    tau = [i for i, name in enumerate(columns(joints(data.shape[1]))) if name.startswith("tau")]
+    return np.rint(data[:, tau] * frames.TORQUE_SCALE).astype(np.int64)
 
 
 __all__ = ["CanopenMaster", "run_canopen", "run_canopen_hil", "encode_joint", "decode_torque_pdo", "torque_raw",

@@ -60,6 +60,27 @@ class Plant(Protocol):
         """Advance by `h` seconds with the joint torques `tau` (N m, `n` of them) held."""
 
 
+def lacks(obj: object, protocol: type) -> list[str]:
+    """The members of `protocol` (a Protocol class: its attributes, properties and methods, its
+    protocol bases' too) that `obj` does not have, sorted: [] for an object that is one.
+
+    Parameters
+    ----------
+    obj : object
+        A plant, a reference, ...
+    protocol : type
+        Plant, Reference, ...
+    """
+    names: set[str] = set()
+    for c in protocol.__mro__:
+        if not getattr(c, "_is_protocol", False) or c is Protocol:
+            continue
+        names.update(k for k in getattr(c, "__annotations__", {}) if not k.startswith("_"))
+        names.update(k for k, v in vars(c).items()
+                     if not k.startswith("_") and (callable(v) or isinstance(v, property)))
+    return sorted(k for k in names if not hasattr(obj, k))
+
+
 class PlantKernel(NamedTuple):
     """A plant as the compiled loop runs it.
 

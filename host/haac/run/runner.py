@@ -36,7 +36,7 @@ from haac.errors import HaacError, UsageError
 from haac.link.base import Link
 from haac.plant import plant_model
 from haac.plant.base import (Accelerometer, CompiledPlant, CompiledReference, Plant, Reference, Scheduled,
-                             TrajField)
+                             TrajField, lacks)
 from haac.progress import Progress
 from haac.proto import frames
 from haac.proto.frames import CONTROLLERS, PRESETS
@@ -209,6 +209,10 @@ def run(sc: Scenario, link: Link, progress: bool = True, step_timeout_s: float =
         raise UsageError(f"loop: {loop!r} is not one of {', '.join(LOOPS)}")
     plant = make_plant(sc) if plant is None else plant
     reference = make_reference(sc) if reference is None else reference
+    for obj, protocol in ((plant, Plant), (reference, Reference)):
+        if gone := lacks(obj, protocol):
+            raise UsageError(f"{type(obj).__name__} is not a haac.plant.base.{protocol.__name__}: it has no "
+                             + ", ".join(gone))
     if plant.model != sc.model:
         raise UsageError(f"the plant is of model {plant.model}, the drive runs {sc.model}")
     if not 1 <= plant.n <= len(frames.SENSOR_IDS):
