@@ -3,7 +3,11 @@
 dependency) but not those under ``if TYPE_CHECKING:`` (annotations only)."""
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
 
@@ -136,3 +140,22 @@ def test_the_check_sees_a_cycle(tmp_path):
     assert cycles(g) == [["haac.run.fast", "haac.run.runner"]]
     assert cycles(subpackage_graph(g)) == [["haac.link", "haac.run"]]
     assert "haac.run.runner" not in g["haac.plant.rig"] and "haac.plant" not in g["haac.plant.rig"]
+
+
+HELP_PROBE = """
+import runpy, sys
+sys.argv = ["haac", *sys.argv[1:], "--help"]
+try:
+    runpy.run_module("haac", run_name="__main__")
+except SystemExit:
+    pass
+print(" ".join(sorted({m.split(".")[0] for m in sys.modules} & {"matplotlib", "numba", "scipy"})))
+"""
+
+
+@pytest.mark.parametrize("command", ["sim", "paper", "sweep", "rig", "hil", "bench", "vib"])
+def test_help_loads_no_plotting_or_compiler(command):
+    """``haac X --help`` imports neither matplotlib nor numba nor scipy (the commands import them
+    where they run)."""
+    r = subprocess.run([sys.executable, "-c", HELP_PROBE, command], capture_output=True, text=True, check=True)
+    assert r.stdout.splitlines()[-1] == ""

@@ -9,10 +9,13 @@
   haac bench vib   vibration chain throughput and peak memory (haac.vib.bench)
 """
 
+import argparse
 import json
 import os
 import time
 from pathlib import Path
+from types import ModuleType
+from typing import Any, cast
 
 import numpy as np
 
@@ -25,7 +28,7 @@ from haac.run.scenario import Scenario
 DESCRIPTION = __doc__
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``haac bench`` (sim, sweep, hil, vib).
 
     Parameters
@@ -74,10 +77,7 @@ def add_arguments(p):
                    help="wall-clock seconds of the realtime run at 800 Hz (default 60)")
     h.add_argument("--no-realtime", action="store_true", help="skip the realtime run")
     h.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
-    try:
-        from haac.vib import bench as vibbench
-    except ImportError:
-        vibbench = None
+    vibbench = _vib_bench()
     if vibbench is not None:
         v = sub.add_parser("vib", help="vibration chain: samples/s and peak memory (24 h synthetic recording)",
                            description="Throughput (samples/s) and peak memory of the vibration chain over a "
@@ -106,6 +106,15 @@ DOC_INTRO = {
     "sweep": "Runs per minute of 10 s case-3 runs through haac.engine with the sweep's run function "
              "(docs/sweeps.md); steady = after each worker's start-up.",
 }
+
+
+def _vib_bench() -> ModuleType | None:
+    """haac.vib.bench, or None where its dependencies are missing."""
+    try:
+        from haac.vib import bench
+    except ImportError:
+        return None
+    return bench
 
 
 def write_doc_section(path, name, lines):
@@ -137,7 +146,7 @@ def _load_note():
     return load, note
 
 
-def bench_sim(args):
+def bench_sim(args: argparse.Namespace) -> int:
     """``haac bench sim``: the real-time factor of both loops, where the time goes, compile time.
 
     Parameters
@@ -208,7 +217,7 @@ def bench_sim(args):
     return 0
 
 
-def bench_sweep(args):
+def bench_sweep(args: argparse.Namespace) -> int:
     """``haac bench sweep``: runs per second of a sweep on the local pool or a Dask cluster.
 
     Parameters
@@ -253,10 +262,12 @@ def bench_sweep(args):
             failed = 0
             for _i, r in engine.run_tasks(run_one, tasks, workers=w, scheduler=args.scheduler):
                 stamps.append(time.perf_counter() - t0)
-                ok = not isinstance(r, BaseException)
-                failed += not ok or r["row"]["error"] is not None
-                if ok:
-                    cpu.append(r["cpu_s"])
+                if isinstance(r, BaseException):
+                    failed += 1
+                    continue
+                done = cast(dict[str, Any], r)
+                failed += done["row"]["error"] is not None
+                cpu.append(done["cpu_s"])
             total = stamps[-1]
             warm = min(len(stamps) - 1, 4 * w)  # after each worker's start-up (fork, cache load)
             steady = (len(stamps) - warm) / (stamps[-1] - stamps[warm - 1]) * 60 if warm else len(stamps) / total * 60
@@ -293,7 +304,7 @@ def bench_sweep(args):
     return 0
 
 
-def bench_hil(args):
+def bench_hil(args: argparse.Namespace) -> int:
     """``haac bench hil``: the realtime HIL run's latencies and deadline misses over a CAN interface.
 
     Parameters
@@ -354,7 +365,7 @@ def bench_hil(args):
     return 0
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """Run the benchmark the command line names.
 
     Parameters

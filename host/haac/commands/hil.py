@@ -1,5 +1,6 @@
 """haac hil: a hardware-in-the-loop run over a SocketCAN interface."""
 
+import argparse
 import json
 
 from haac.commands.common import add_scenario_arguments, scenario_from_args
@@ -19,7 +20,7 @@ realtime: the plant runs on the wall clock, the metrics carry round trip, jitter
 Where the kernel has no CAN, run it through hil/run-with-vcan (a QEMU guest with vcan)."""
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``haac hil`` (and of ``haac hil rig``).
 
     Parameters
@@ -124,7 +125,7 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
     return data, m
 
 
-def run_rig_cmd(args):
+def run_rig_cmd(args: argparse.Namespace) -> int:
     """``haac hil rig``: the section IV rig run (in-process drive), its recording and summary.
 
     Parameters
@@ -179,7 +180,7 @@ def run_rig_cmd(args):
     return 0
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """``haac hil``: a run of the drive process over a SocketCAN interface (or ``haac hil rig``).
 
     Parameters

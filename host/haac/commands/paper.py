@@ -1,11 +1,11 @@
 """haac paper: reproduce section III (cases 1-4) and judge claims C1-C6."""
 
+import argparse
 import re
 from pathlib import Path
 
 from haac.errors import UsageError
 from haac.outdir import OutputDir, check_writable_parent
-from haac.sim import paper
 
 DESCRIPTION = """Run cases 1-4 of the paper (PD-AC, SM-AC, HAAC under disturbance (25)/(26), then
 HAAC under (26)-(28)) with the float and the fixed-point controller, under both readings of
@@ -18,7 +18,7 @@ DIR/robustness.md and DIR/robustness.json: for each claim and reading of eq. (9)
 of samples in which the claim holds, with a 95 % confidence interval."""
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``haac paper``.
 
     Parameters
@@ -41,7 +41,7 @@ def add_arguments(p):
     r.add_argument("--scheduler", default=None, metavar="ADDRESS|local", help="run the sweep on Dask (haac sweep)")
 
 
-def run_robustness(args):
+def run_robustness(args: argparse.Namespace) -> int:
     """``haac paper --robustness``: the robustness sweep of the paper's claims and its report.
 
     Parameters
@@ -102,7 +102,7 @@ def run_robustness(args):
     return 0
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """``haac paper``: every run of the paper's section III, the tables and figures.
 
     Parameters
@@ -115,6 +115,8 @@ def run(args):
     int
         The exit status.
     """
+    from haac.sim import paper  # the runs and matplotlib: not for --help
+
     if args.robustness is not None:
         return run_robustness(args)
     if not 1.0 <= args.duration <= 600.0:

@@ -28,7 +28,7 @@ FILE (docs/results.md). Exit status 1 with --check when the shipped defaults are
 PD-AC's full run is not within the tolerance."""
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``haac rig`` (params, calibrate) on parser `p`."""
     sub = p.add_subparsers(dest="rig_what", metavar="{params,calibrate}", parser_class=type(p))
     pp = sub.add_parser("params", help="print the rig's parameters, units and sources",
@@ -46,7 +46,7 @@ def add_arguments(p):
     c.add_argument("--quiet", action="store_true", help="no progress output")
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """Run ``haac rig`` with the parsed `args`; returns the exit status."""
     what = getattr(args, "rig_what", None)
     if what == "params":
@@ -56,7 +56,7 @@ def run(args):
     raise UsageError("expected a sub-command: params or calibrate (see haac rig --help)")
 
 
-def _params(args):
+def _params(args: argparse.Namespace) -> int:
     from dataclasses import fields
 
     from haac import calibration
@@ -70,7 +70,7 @@ def _params(args):
     return 0
 
 
-def _calibrate(args):
+def _calibrate(args: argparse.Namespace) -> int:
     from haac import calibration
     from haac.progress import Progress
 

@@ -1,5 +1,6 @@
 """haac sim: one software-in-the-loop run of the firmware's controller."""
 
+import argparse
 from haac.commands.common import add_scenario_arguments, scenario_from_args
 from haac.outdir import OutputDir, check_writable_parent
 from haac.run import LOOPS
@@ -11,7 +12,7 @@ Writes DIR/run.csv (t, then q, q_d, e, qdot, tau of each joint, P-hat, s, kappa2
 DIR/metrics.json and figures in the style of the paper's Figs. 2-8."""
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``haac sim``.
 
     Parameters
@@ -28,7 +29,7 @@ def add_arguments(p):
                         "to the bit) or auto (compiled where numba is installed; default)")
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """``haac sim``: one run against the in-process drive into run.csv, metrics and plots.
 
     Parameters

@@ -1,5 +1,6 @@
 """haac sweep: many SIL runs from a specification, on the local cores or a Dask cluster."""
 
+import argparse
 from haac.errors import UsageError
 
 DESCRIPTION = """Run the `haac sim` runs that SPEC.toml describes and write DIR/runs.parquet (one row
@@ -14,7 +15,7 @@ Resumable: a rerun skips the runs already in the table; Ctrl-C leaves a valid ta
 docs/sweeps.md has the details and how to run Dask workers on other machines."""
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of `haac sweep` on parser p."""
     p.add_argument("spec", metavar="SPEC.toml", help="the sweep specification")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (resumed if it holds runs.parquet)")
@@ -40,7 +41,7 @@ def workers_arg(text):
     return n
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """Run the sweep the arguments describe; returns the exit status."""
     try:
         from haac import sweep

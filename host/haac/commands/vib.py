@@ -5,6 +5,7 @@ import math
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 from haac.errors import UsageError, one_line
 
@@ -190,7 +191,7 @@ def _chain_options(p):
     return s
 
 
-def add_arguments(parser):
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The subcommands of ``haac vib`` (report, fleet, validate) and their options.
 
     Parameters
@@ -247,7 +248,7 @@ def add_arguments(parser):
     parser.set_defaults(_vib_parser=parser)
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """Run the ``haac vib`` subcommand the command line names (its help without one).
 
     Parameters
@@ -319,7 +320,7 @@ def _template(args):
     return template
 
 
-def run_report(args):
+def run_report(args: argparse.Namespace) -> int:
     """``haac vib report``: Table 2 / Fig. 11 style report of recordings.
 
     Parameters
@@ -351,7 +352,7 @@ def run_report(args):
     total = sum(r.size_bytes for _, r in readers)
     prog = Progress(total, "haac vib report", enabled=not args.quiet)
     done_before = 0
-    labelled = {}
+    labelled: dict[str, list[Any]] = {}
     try:
         for label, r in readers:
             base = done_before
@@ -376,7 +377,7 @@ def run_report(args):
     return 0
 
 
-def run_fleet(args):
+def run_fleet(args: argparse.Namespace) -> int:
     """``haac vib fleet``: many recordings, one summary per joint and trend plots.
 
     Parameters
@@ -431,7 +432,7 @@ def run_fleet(args):
     return 0
 
 
-def run_validate(args):
+def run_validate(args: argparse.Namespace) -> int:
     """``haac vib validate``: the chain against synthetic recordings of known RMS.
 
     Parameters
