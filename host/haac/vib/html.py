@@ -6,8 +6,12 @@ it opens offline and can be mailed as it is. The zone of every speed is a
 coloured cell (the colours of ``figures.ZONE_COLORS``).
 """
 
+from __future__ import annotations
+
 import base64
+from collections.abc import Iterable, Mapping, Sequence
 from html import escape
+from typing import Any
 
 from haac.vib import report, severity
 from haac.vib.figures import ZONE_COLORS
@@ -26,13 +30,13 @@ img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
 """
 
 
-def _zone_cell(z):
+def _zone_cell(z: str | None) -> str:
     if not z:
         return '<td class="zone">n/a</td>'
     return f'<td class="zone zone-{z}" style="background:{ZONE_COLORS[z]}" title="{escape(severity.ZONE_MEANING[z])}">{z}</td>'
 
 
-def _table(head, rows, left=1):
+def _table(head: Sequence[str], rows: Iterable[Sequence[object]], left: int = 1) -> str:
     out = ["<table><thead><tr>"]
     out += [f'<th class="l">{escape(h)}</th>' if i < left else f"<th>{escape(h)}</th>" for i, h in enumerate(head)]
     out.append("</tr></thead><tbody>")
@@ -49,7 +53,7 @@ def _table(head, rows, left=1):
     return "".join(out)
 
 
-def _img(figs, name, alt):
+def _img(figs: Mapping[str, bytes], name: str, alt: str) -> str:
     png = figs.get(name)
     if not png:
         return ""
@@ -57,7 +61,7 @@ def _img(figs, name, alt):
     return f'<figure><img src="data:image/png;base64,{data}" alt="{escape(alt)}" id="{escape(name)}"></figure>'
 
 
-def render(doc, figs):
+def render(doc: Mapping[str, Any], figs: Mapping[str, bytes]) -> str:
     """The page as a string; ``figs``: {file name: PNG bytes} (may be empty: no figures)."""
     g = report.fmt_g
     s = doc["settings"]

@@ -20,10 +20,14 @@ figures ``fig11.png``, ``fig-severity.png``, ``fig-psd.png``,
 same bytes.
 """
 
+from __future__ import annotations
+
 import csv
 import io
 import json
 import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any, SupportsFloat
 
 import numpy as np
 
@@ -36,7 +40,7 @@ READING = ("Table 2 reading: RMS (effective value) of acceleration (g) and displ
 N_PEAKS_MD = 3  # peaks per speed in table.md (table.json and peaks.csv have spectrum.N_PEAKS)
 
 
-def _f(x):
+def _f(x: SupportsFloat | None) -> float | None:
     """JSON-able float: None for NaN/inf."""
     if x is None:
         return None
@@ -44,11 +48,12 @@ def _f(x):
     return x if math.isfinite(x) else None
 
 
-def speed_rows(file_results, check_spectrum=False, limits=None, n_peaks=spectrum.N_PEAKS, psds=None):
+def speed_rows(file_results: Iterable[Any], check_spectrum: bool = False, limits: Sequence[float] | None = None,
+               n_peaks: int = spectrum.N_PEAKS, psds: list[Any] | None = None) -> list[dict[str, Any]]:
     """Per-speed rows of one label (sorted by speed), plain JSON-able dicts; with a list ``psds``, each
     row's pooled PSD (``spectrum.Psd`` or None) is appended to it, in the rows' order."""
     limits = limits or severity.limits_for()["limits_mm_s"]
-    groups = {}
+    groups: dict[Any, dict[str, Any]] = {}
     for fr in file_results:
         for seg in fr.segments:
             if seg.excluded is not None:
@@ -101,7 +106,7 @@ def speed_rows(file_results, check_spectrum=False, limits=None, n_peaks=spectrum
     return rows
 
 
-def summarize(rows, ddof=1):
+def summarize(rows: Sequence[Mapping[str, Any]], ddof: int = 1) -> dict[str, Any]:
     """Table 2's columns over the speeds of one recording.
 
     Parameters
@@ -112,9 +117,10 @@ def summarize(rows, ddof=1):
         Delta degrees of freedom of the variances.
     """
     n = len(rows)
-    out = {"n_speeds": n, "speed_min_rpm": None, "speed_max_rpm": None, "mean_accel_g": None,
-           "var_accel_g2": None, "mean_disp_mm": None, "var_disp_mm2": None, "variance_ddof": ddof,
-           "mean_velocity_mm_s": None, "max_velocity_mm_s": None, "max_velocity_speed_rpm": None, "worst_zone": None}
+    out: dict[str, Any] = {
+        "n_speeds": n, "speed_min_rpm": None, "speed_max_rpm": None, "mean_accel_g": None, "var_accel_g2": None,
+        "mean_disp_mm": None, "var_disp_mm2": None, "variance_ddof": ddof, "mean_velocity_mm_s": None,
+        "max_velocity_mm_s": None, "max_velocity_speed_rpm": None, "worst_zone": None}
     if n == 0:
         return out
     a = np.array([r["rms_accel_g"] for r in rows])
@@ -135,7 +141,8 @@ def summarize(rows, ddof=1):
     return out
 
 
-def _tag_lines(rows, lines, locked=()):
+def _tag_lines(rows: Iterable[Mapping[str, Any]], lines: Sequence[Mapping[str, Any]],
+               locked: Sequence[Mapping[str, Any]] = ()) -> None:
     """Mark each peak that is not an integer order but a recurring fractional order or on a fixed line."""
     for r in rows:
         res = r["psd_resolution_hz"] or 0.0
@@ -155,8 +162,10 @@ def _tag_lines(rows, lines, locked=()):
                         break
 
 
-def build(labelled, template_cfg, *, ddof=1, speed_step_rpm=0.1, speed_range=None, compare_paper=False,
-          paper_pdac=None, paper_haac=None, machine_class=severity.DEFAULT_CLASS, zone_limits=None):
+def build(labelled: Mapping[str, Sequence[Any]], template_cfg: Any, *, ddof: int = 1, speed_step_rpm: float = 0.1,
+          speed_range: tuple[float, float] | None = None, compare_paper: bool = False,
+          paper_pdac: Sequence[float] | None = None, paper_haac: Sequence[float] | None = None,
+          machine_class: str = severity.DEFAULT_CLASS, zone_limits: Sequence[float] | None = None) -> dict[str, Any]:
     """The report document (what table.json holds; ``_spectra`` holds the PSDs, not written to it).
 
     ``labelled``: dict label -> list of FileResult, in command-line order.
@@ -166,7 +175,7 @@ def build(labelled, template_cfg, *, ddof=1, speed_step_rpm=0.1, speed_range=Non
     spectra = {}
     controllers = {}
     for label, frs in labelled.items():
-        psds = []
+        psds: list[Any] = []
         rows = speed_rows(frs, template_cfg.check_spectrum, sev["limits_mm_s"], psds=psds)
         spectra[label] = psds
         files = []
@@ -265,7 +274,7 @@ def fmt_pct(a: float | None, b: float | None) -> str:
     return f"{(a / b - 1) * 100:+.2f} %"
 
 
-def integration_text(name):
+def integration_text(name: str) -> str:
     """The sentence of the report that names integration `name`.
 
     Parameters
@@ -279,7 +288,7 @@ def integration_text(name):
             "spectral": "frequency-domain integration (exact 1/(j 2 pi f))"}[name]
 
 
-def severity_text(s):
+def severity_text(s: Mapping[str, Any]) -> str:
     """The report's sentence on the severity zones.
 
     Parameters
@@ -296,7 +305,7 @@ def severity_text(s):
             "joint's accelerometer, not on a bearing housing.")
 
 
-def psd_text(s):
+def psd_text(s: Mapping[str, Any]) -> str:
     """The report's sentence on the spectra.
 
     Parameters
@@ -312,7 +321,7 @@ def psd_text(s):
             "those bins, order = f / (rpm / 60).")
 
 
-def peak_kind(pk):
+def peak_kind(pk: Mapping[str, Any]) -> str:
     """What a spectral peak is ("order 3", "fractional order 2.5", ...).
 
     Parameters
@@ -329,7 +338,7 @@ def peak_kind(pk):
     return "-"
 
 
-def render_md(doc):
+def render_md(doc: Mapping[str, Any]) -> str:
     """The report as Markdown.
 
     Parameters
@@ -359,7 +368,7 @@ def render_md(doc):
     w("| | " + " | ".join(names) + " |\n")
     w("|---|" + "---|" * len(names) + "\n")
 
-    def srow(title, key, unit=""):
+    def srow(title: str, key: str, unit: str = "") -> None:
         vals = []
         for n in names:
             v = labels[n]["summary"][key]
@@ -446,7 +455,7 @@ def render_md(doc):
     return out.getvalue()
 
 
-def _render_peaks(w, lab):
+def _render_peaks(w: Callable[[str], object], lab: Mapping[str, Any]) -> None:
     w(f"Largest peaks per speed (of {spectrum.N_PEAKS} in table.json / peaks.csv):\n\n")
     w("| speed (rpm) | f (Hz) | amplitude (g) | velocity (mm/s RMS) | order | kind |\n|---:|---:|---:|---:|---:|:---|\n")
     for r in lab["rows"]:
@@ -465,7 +474,7 @@ def _render_peaks(w, lab):
         w("\n")
     else:
         w("Fixed-frequency lines: none found (every line that stands out of the spectra follows an order).\n\n")
-def _render_paper(w, p):
+def _render_paper(w: Callable[[str], object], p: Mapping[str, Any]) -> None:
     w("## Paper comparison (Table 2, claim C7)\n\n")
     w(f"Reading: {p['reading']}.\n\n")
     w("| | " + " | ".join(f"{r['controller']} paper | {r['controller']} computed ({r['label'] or 'no label'})"
@@ -500,11 +509,11 @@ def _render_paper(w, p):
     w("\n")
 
 
-def _num(x):
+def _num(x: object) -> str:
     return "" if x is None else repr(float(x)) if isinstance(x, float) else str(x)
 
 
-def render_table_csv(doc):
+def render_table_csv(doc: Mapping[str, Any]) -> str:
     """Table 2 as CSV.
 
     Parameters
@@ -524,7 +533,7 @@ def render_table_csv(doc):
     return out.getvalue()
 
 
-def speed_columns(doc):
+def speed_columns(doc: Mapping[str, Any]) -> list[str]:
     """The columns of speeds.csv for the report's settings.
 
     Parameters
@@ -541,7 +550,7 @@ def speed_columns(doc):
     return cols
 
 
-def render_speeds_csv(doc):
+def render_speeds_csv(doc: Mapping[str, Any]) -> str:
     """The per-speed rows as CSV.
 
     Parameters
@@ -563,7 +572,7 @@ PEAK_COLUMNS = ["f_hz", "amp_g", "rms_g", "rms_vel_mm_s", "order", "integer_orde
                 "density_g2_hz"]
 
 
-def render_peaks_csv(doc):
+def render_peaks_csv(doc: Mapping[str, Any]) -> str:
     """The spectral peaks as CSV.
 
     Parameters
@@ -581,7 +590,7 @@ def render_peaks_csv(doc):
     return out.getvalue()
 
 
-def render_psd_csv(doc):
+def render_psd_csv(doc: Mapping[str, Any]) -> str:
     """Long format: label, speed_rpm, f_hz, psd_g2_hz (the Campbell diagram's data)."""
     out = io.StringIO()
     out.write("label,speed_rpm,f_hz,psd_g2_hz\n")
@@ -596,7 +605,7 @@ def render_psd_csv(doc):
     return out.getvalue()
 
 
-def public(o):
+def public(o: object) -> Any:
     """The document without the private ('_') keys, with JSON-able numbers."""
     if isinstance(o, dict):
         return {k: public(v) for k, v in o.items() if not (isinstance(k, str) and k.startswith("_"))}
@@ -609,7 +618,7 @@ def public(o):
     return o
 
 
-def render_json(doc):
+def render_json(doc: Mapping[str, Any]) -> str:
     """The report as JSON text.
 
     Parameters

@@ -23,6 +23,11 @@ from 2 Hz so that 300 rpm (5 Hz) counts. Reports say "band-limited" and give
 the band. docs/vibration.md has the table with its sources.
 """
 
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
 from haac.errors import UsageError
 
 ZONES = ("A", "B", "C", "D")
@@ -47,7 +52,7 @@ SOURCE = "ISO 10816-1:1995, Annex B (informative), typical zone boundaries; valu
 DEFAULT_CLASS = "I"  # the joint's servo motor is about 1 kW
 
 
-def limits_for(machine_class=DEFAULT_CLASS, zone_limits=None):
+def limits_for(machine_class: str = DEFAULT_CLASS, zone_limits: Sequence[float] | None = None) -> dict[str, Any]:
     """(limits (A/B, B/C, C/D) in mm/s, description) for a class, or for explicit limits."""
     if zone_limits is not None:
         lim = tuple(float(v) for v in zone_limits)
@@ -62,7 +67,7 @@ def limits_for(machine_class=DEFAULT_CLASS, zone_limits=None):
     return {"class": machine_class, "limits_mm_s": list(lim), "source": SOURCE, "description": desc}
 
 
-def zone(v_mm_s, limits):
+def zone(v_mm_s: float | None, limits: Sequence[float]) -> str | None:
     """Zone letter of a velocity RMS: A below the first boundary, D at or above the last; None for None."""
     if v_mm_s is None or v_mm_s != v_mm_s:
         return None
@@ -72,7 +77,7 @@ def zone(v_mm_s, limits):
     return "D"
 
 
-def worst(zones):
+def worst(zones: Iterable[str | None]) -> str | None:
     """The worst of several zone letters (None if there are none)."""
     zs = [z for z in zones if z]
     return max(zs) if zs else None
