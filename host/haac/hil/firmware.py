@@ -1,20 +1,28 @@
 """Start and stop the drive firmware process (build/host-gcc/haac-drive)."""
 
+from __future__ import annotations
+
 import os
 import shlex
 import signal
 import subprocess
 import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import IO, TYPE_CHECKING, Literal
 
 from haac.drive import native
 from haac.proto import frames
 from haac.errors import HaacError
 
+if TYPE_CHECKING:
+    from haac.link.base import Link
+
 
 WATCHDOG_MS_MAX = 10000  # haac-drive --watchdog-ms: 1..10000
 
 
-def lockstep_watchdog_ms(comm_timeout_wall, rate_hz):
+def lockstep_watchdog_ms(comm_timeout_wall: float, rate_hz: float) -> int:
     """The process watchdog for a drive whose wall-clock communication limit is comm_timeout_wall
     periods (lockstep): the same time, at least the drive's default 1 s, at most 10 s. With the
     default 1 s, a stall of the process that the lockstep limit allows (a TCG guest on a loaded
@@ -29,9 +37,11 @@ class FirmwareProcess:
     build; haac.drive.native says where it is found otherwise),
     HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...)."""
 
-    def __init__(self, iface, controller="haac", numeric="float", preset="paper", rate_hz=800, sync="sensor",
-                 comm_timeout=10, comm_timeout_wall=None, model="arm2", extra=(), log_path=None, protocol=None,
-                 node_id=None, store=None):
+    def __init__(self, iface: str, controller: str = "haac", numeric: str = "float", preset: str = "paper",
+                 rate_hz: float = 800, sync: str = "sensor", comm_timeout: int = 10,
+                 comm_timeout_wall: int | None = None, model: str = "arm2", extra: Sequence[str] = (),
+                 log_path: str | Path | None = None, protocol: str | None = None, node_id: int | None = None,
+                 store: str | Path | None = None) -> None:
         exe = native.ensure(native.DRIVE_BIN)
         wrapper = shlex.split(os.environ.get("HAAC_DRIVE_WRAPPER", ""))
         # protocol (dbc | canopen), node_id and store (the parameter file) only when given: without them
@@ -46,18 +56,19 @@ class FirmwareProcess:
                                                            "--watchdog-ms", str(lockstep_watchdog_ms(comm_timeout_wall,
                                                                                                      rate_hz))]
         self.log_path = log_path
-        self._log = open(log_path, "w") if log_path else subprocess.DEVNULL
+        self._log: IO[str] | int = open(log_path, "w") if log_path else subprocess.DEVNULL
         self.proc = subprocess.Popen(self.cmd, stdout=self._log, stderr=subprocess.STDOUT)
 
-    def alive(self):
+    def alive(self) -> bool:
         """Whether the drive process is still running."""
         return self.proc.poll() is None
 
-    def wait_idle(self, link, timeout_s=10.0):
+    def wait_idle(self, link: Link, timeout_s: float = 10.0) -> None:
         """Wait for a heartbeat with state Idle (decoded with the DBC)."""
         from haac.proto.codec import decode, load_db
         heartbeat = load_db().get_message_by_name("Heartbeat")
-        idle = {str(name): int(value) for value, name in heartbeat.get_signal_by_name("State").choices.items()}["Idle"]
+        states: Mapping[int, object] = heartbeat.get_signal_by_name("State").choices or {}
+        idle = {str(name): int(value) for value, name in states.items()}["Idle"]
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             if not self.alive():
@@ -68,7 +79,7 @@ class FirmwareProcess:
                 return
         raise HaacError(f"no heartbeat from the drive within {timeout_s} s")
 
-    def exit_text(self):
+    def exit_text(self) -> str | None:
         """None while the process runs, else its exit status and the last line of its log."""
         if self.alive():
             return None
@@ -80,7 +91,7 @@ class FirmwareProcess:
                 pass
         return f"the drive process exited with status {self.proc.returncode}: {last}"
 
-    def stop(self, timeout_s=5.0):
+    def stop(self, timeout_s: float = 5.0) -> int:
         """SIGTERM, then wait; returns the exit status."""
         if self.alive():
             self.proc.send_signal(signal.SIGTERM)
@@ -89,19 +100,19 @@ class FirmwareProcess:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait()
-        if self._log is not subprocess.DEVNULL:
+        if not isinstance(self._log, int):
             self._log.close()
         return self.proc.returncode
 
-    def kill(self):
+    def kill(self) -> None:
         """SIGKILL the drive process (a crash, for the process-level fault tests)."""
         if self.alive():
             self.proc.kill()
             self.proc.wait()
 
-    def __enter__(self):
+    def __enter__(self) -> FirmwareProcess:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> Literal[False]:
         self.stop()
         return False
