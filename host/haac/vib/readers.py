@@ -63,8 +63,10 @@ import math
 import os
 import stat
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, BinaryIO, ClassVar
 
 import numpy as np
 
@@ -101,7 +103,7 @@ _MAGIC = (
 )
 
 
-def sniff_binary(head):
+def sniff_binary(head: bytes) -> str | None:
     """What a file that starts with ``head`` is, if it is recognisably not text; else None."""
     for magic, what in _MAGIC:
         if head.startswith(magic):
@@ -112,7 +114,7 @@ def sniff_binary(head):
     return None
 
 
-def open_regular(path):
+def open_regular(path: str | os.PathLike[str]) -> BinaryIO:
     """Open ``path`` for reading without blocking on a FIFO and check it is a regular file.
 
     The command line check (``haac.vib.recording.open_reader``) and the reading happen at different
@@ -134,7 +136,7 @@ def open_regular(path):
         raise
 
 
-def default_dbc_path():
+def default_dbc_path() -> Path:
     """The package's DBC (haac.proto.DBC_PATH: firmware/proto/haac.dbc, as package data)."""
     return DBC_PATH
 
@@ -160,7 +162,7 @@ class Samples:
     first_line: int          # line of sample 0 (CSV/npy: sample i is on first_line + i)
     lines: np.ndarray | None = None  # per-sample line (candump: three samples per line)
 
-    def line(self, i):
+    def line(self, i: int) -> int:
         """The file line of sample `i`.
 
         Parameters
@@ -176,6 +178,7 @@ class Reader:
     """A recording being read: its segments, sample rate and warnings, filled in as `blocks` reads
     (the base of each format's reader; haac.vib.recording.open_reader gives the right one)."""
 
+    FORMAT: ClassVar[str]  # the format's name (haac.vib.recording.FORMATS)
     path: Path
     fs_hz: float | None = None
     speed_step_rpm: float = 0.1
@@ -190,14 +193,14 @@ class Reader:
     peak_line: int | None = None
 
     @property
-    def size_bytes(self):
+    def size_bytes(self) -> int:
         """The file's size now (0 if it is gone): the progress bar's total."""
         try:
             return os.path.getsize(self.path)
         except OSError:
             return 0
 
-    def error(self, message, line=None):
+    def error(self, message: str, line: int | None = None) -> InputError:
         """The InputError of this file, for the caller to raise.
 
         Parameters
@@ -209,14 +212,18 @@ class Reader:
         """
         return InputError(str(self.path), message, line=line)
 
-    def blocks(self):
+    def blocks(self) -> Iterator[Samples]:
         """The samples, block by block; read errors (EIO, a vanished file) become ``InputError``."""
         try:
             yield from self._blocks()
         except OSError as e:
             raise self.error(f"cannot read: {e.strerror or e}") from None
 
-    def range_warnings(self):
+    def _blocks(self) -> Iterator[Samples]:
+        """The format's reading (each reader's own)."""
+        raise NotImplementedError
+
+    def range_warnings(self) -> None:
         """Warnings about the units after a complete read (CSV and npy: the DBC bounds candump values)."""
         if self.peak_accel_g > ACCEL_RANGE_G:
             where = f"{self.path}:{self.peak_line}" if self.peak_line is not None else str(self.path)
@@ -225,7 +232,7 @@ class Reader:
                 "the drive's accelerometer (DBC AccelBatch): is accel_g really in g? (m/s^2 gives 9.8 times "
                 "larger values)")
 
-    def info(self):
+    def info(self) -> dict[str, Any]:
         """The file's entry in the report: format, sample rate and its source, samples, the format's extras."""
         d = {"format": self.FORMAT, "fs_hz": self.fs_hz, "fs_source": self.fs_source, "n_samples": self.n_samples}
         d.update(self.info_extra)
