@@ -1,5 +1,6 @@
 """haac hil: a hardware-in-the-loop run over a SocketCAN interface."""
 
+import argparse
 import json
 
 from haac.commands.common import add_scenario_arguments, scenario_from_args
@@ -12,8 +13,6 @@ from haac.sim import metrics as metricsmod
 from haac.run import runner
 from haac.sim import output
 
-NAME = "hil"
-HELP = "run the firmware process against the plant over a CAN interface (lockstep or realtime)"
 DESCRIPTION = """Start the drive firmware (build/host-gcc/haac-drive) on a SocketCAN interface, run the
 plant against it with python-can and stop both. Writes the same run.csv / metrics.json / figures
 as `haac sim`, plus DIR/bus.log (the whole bus, candump log format) and DIR/firmware.log.
@@ -22,7 +21,7 @@ realtime: the plant runs on the wall clock, the metrics carry round trip, jitter
 Where the kernel has no CAN, run it through hil/run-with-vcan (a QEMU guest with vcan)."""
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``haac hil`` (and of ``haac hil rig``).
 
     Parameters
@@ -120,14 +119,14 @@ def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, t
         iface, out, lambda link: runner.run(sc, link, progress=progress, realtime=mode == "realtime",
                                             telem_decimation=telem_decimation, step_timeout_s=step_timeout_s,
                                             configure_fn=runner.configure_with_drive),
-        controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
+        controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz, model=sc.model,
         comm_timeout=comm_timeout, comm_timeout_wall=wall, **({"node_id": node} if node != 1 else {}))
     m = metricsmod.compute(data, info, sc)
     m.update(link="can", interface=iface, mode=mode, frames_sent=link.sent, frames_received=link.received)
     return data, m
 
 
-def run_rig_cmd(args):
+def run_rig_cmd(args: argparse.Namespace) -> int:
     """``haac hil rig``: the section IV rig run (in-process drive), its recording and summary.
 
     Parameters
@@ -182,7 +181,7 @@ def run_rig_cmd(args):
     return 0
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """``haac hil``: a run of the drive process over a SocketCAN interface (or ``haac hil rig``).
 
     Parameters

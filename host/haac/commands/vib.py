@@ -5,11 +5,10 @@ import math
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 from haac.errors import UsageError, one_line
 
-NAME = "vib"
-HELP = "vibration reports from accelerometer recordings (Table 2 / Fig. 11 of the paper)"
 DESCRIPTION = ("Vibration processing of the RV reducer's torsional acceleration. Sub-commands: "
                "'report' turns recordings into Table 2 / Fig. 11 style tables and a plot.")
 
@@ -192,7 +191,7 @@ def _chain_options(p):
     return s
 
 
-def add_arguments(parser):
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The subcommands of ``haac vib`` (report, fleet, validate) and their options.
 
     Parameters
@@ -249,7 +248,7 @@ def add_arguments(parser):
     parser.set_defaults(_vib_parser=parser)
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """Run the ``haac vib`` subcommand the command line names (its help without one).
 
     Parameters
@@ -321,7 +320,7 @@ def _template(args):
     return template
 
 
-def run_report(args):
+def run_report(args: argparse.Namespace) -> int:
     """``haac vib report``: Table 2 / Fig. 11 style report of recordings.
 
     Parameters
@@ -338,7 +337,7 @@ def run_report(args):
     from haac.progress import Progress
     from haac.vib import kernels, report
     from haac.vib.chain import tune_allocator
-    from haac.vib.readers import open_reader
+    from haac.vib.recording import open_reader
     from haac.vib.segments import analyse
 
     pairs = _files_and_labels(args)
@@ -353,7 +352,7 @@ def run_report(args):
     total = sum(r.size_bytes for _, r in readers)
     prog = Progress(total, "haac vib report", enabled=not args.quiet)
     done_before = 0
-    labelled = {}
+    labelled: dict[str, list[Any]] = {}
     try:
         for label, r in readers:
             base = done_before
@@ -368,7 +367,9 @@ def run_report(args):
                        paper_pdac=args.paper_pdac, paper_haac=args.paper_haac,
                        machine_class=args.machine_class, zone_limits=args.zone_limits)
     with OutputDir(args.out) as out:
-        report.write(out, doc, with_plot=not args.no_plot)
+        from haac.vib import output
+
+        output.write(out, doc, with_plot=not args.no_plot)
     for w in doc.get("warnings", []):  # after the report is written: a failure stays one line
         print(f"haac vib: warning: {one_line(w)}", file=sys.stderr)
     if not args.quiet:
@@ -376,7 +377,7 @@ def run_report(args):
     return 0
 
 
-def run_fleet(args):
+def run_fleet(args: argparse.Namespace) -> int:
     """``haac vib fleet``: many recordings, one summary per joint and trend plots.
 
     Parameters
@@ -431,7 +432,7 @@ def run_fleet(args):
     return 0
 
 
-def run_validate(args):
+def run_validate(args: argparse.Namespace) -> int:
     """``haac vib validate``: the chain against synthetic recordings of known RMS.
 
     Parameters

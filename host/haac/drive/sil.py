@@ -81,6 +81,8 @@ def exchange_pointer() -> CFuncPtr:
 
 SYNC_TICK, SYNC_SENSOR = 0, 1
 PROTOCOLS = {**frames.PROTOCOLS, "stored": 2}  # sil_init_node's protocol: 2 the stored one
+# the numeric backends by their CLI names: the library's names (``numeric`` of SilDrive, --numeric of the drive)
+NUMERIC_ID = {"float": "f32", "fixed": "q16"}
 
 
 class SilDrive:

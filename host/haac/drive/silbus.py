@@ -20,9 +20,8 @@ from typing import Any
 import can
 
 from haac.proto import frames
-from haac.drive.sil import SYNC_SENSOR, SYNC_TICK, SilDrive
+from haac.drive.sil import NUMERIC_ID, SYNC_SENSOR, SYNC_TICK, SilDrive
 from haac.proto.frames import CONTROLLERS, MODELS, PRESETS
-from haac.run.scenario import NUMERIC_ID
 
 
 class SilBus(can.BusABC):

@@ -20,10 +20,14 @@ figures ``fig11.png``, ``fig-severity.png``, ``fig-psd.png``,
 same bytes.
 """
 
+from __future__ import annotations
+
 import csv
 import io
 import json
 import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any, SupportsFloat
 
 import numpy as np
 
@@ -36,7 +40,7 @@ READING = ("Table 2 reading: RMS (effective value) of acceleration (g) and displ
 N_PEAKS_MD = 3  # peaks per speed in table.md (table.json and peaks.csv have spectrum.N_PEAKS)
 
 
-def _f(x):
+def _f(x: SupportsFloat | None) -> float | None:
     """JSON-able float: None for NaN/inf."""
     if x is None:
         return None
@@ -44,11 +48,12 @@ def _f(x):
     return x if math.isfinite(x) else None
 
 
-def speed_rows(file_results, check_spectrum=False, limits=None, n_peaks=spectrum.N_PEAKS, psds=None):
+def speed_rows(file_results: Iterable[Any], check_spectrum: bool = False, limits: Sequence[float] | None = None,
+               n_peaks: int = spectrum.N_PEAKS, psds: list[Any] | None = None) -> list[dict[str, Any]]:
     """Per-speed rows of one label (sorted by speed), plain JSON-able dicts; with a list ``psds``, each
     row's pooled PSD (``spectrum.Psd`` or None) is appended to it, in the rows' order."""
     limits = limits or severity.limits_for()["limits_mm_s"]
-    groups = {}
+    groups: dict[Any, dict[str, Any]] = {}
     for fr in file_results:
         for seg in fr.segments:
             if seg.excluded is not None:
@@ -101,7 +106,7 @@ def speed_rows(file_results, check_spectrum=False, limits=None, n_peaks=spectrum
     return rows
 
 
-def summarize(rows, ddof=1):
+def summarize(rows: Sequence[Mapping[str, Any]], ddof: int = 1) -> dict[str, Any]:
     """Table 2's columns over the speeds of one recording.
 
     Parameters
@@ -112,9 +117,10 @@ def summarize(rows, ddof=1):
         Delta degrees of freedom of the variances.
     """
     n = len(rows)
-    out = {"n_speeds": n, "speed_min_rpm": None, "speed_max_rpm": None, "mean_accel_g": None,
-           "var_accel_g2": None, "mean_disp_mm": None, "var_disp_mm2": None, "variance_ddof": ddof,
-           "mean_velocity_mm_s": None, "max_velocity_mm_s": None, "max_velocity_speed_rpm": None, "worst_zone": None}
+    out: dict[str, Any] = {
+        "n_speeds": n, "speed_min_rpm": None, "speed_max_rpm": None, "mean_accel_g": None, "var_accel_g2": None,
+        "mean_disp_mm": None, "var_disp_mm2": None, "variance_ddof": ddof, "mean_velocity_mm_s": None,
+        "max_velocity_mm_s": None, "max_velocity_speed_rpm": None, "worst_zone": None}
     if n == 0:
         return out
     a = np.array([r["rms_accel_g"] for r in rows])
@@ -135,7 +141,8 @@ def summarize(rows, ddof=1):
     return out
 
 
-def _tag_lines(rows, lines, locked=()):
+def _tag_lines(rows: Iterable[Mapping[str, Any]], lines: Sequence[Mapping[str, Any]],
+               locked: Sequence[Mapping[str, Any]] = ()) -> None:
     """Mark each peak that is not an integer order but a recurring fractional order or on a fixed line."""
     for r in rows:
         res = r["psd_resolution_hz"] or 0.0
@@ -155,8 +162,10 @@ def _tag_lines(rows, lines, locked=()):
                         break
 
 
-def build(labelled, template_cfg, *, ddof=1, speed_step_rpm=0.1, speed_range=None, compare_paper=False,
-          paper_pdac=None, paper_haac=None, machine_class=severity.DEFAULT_CLASS, zone_limits=None):
+def build(labelled: Mapping[str, Sequence[Any]], template_cfg: Any, *, ddof: int = 1, speed_step_rpm: float = 0.1,
+          speed_range: tuple[float, float] | None = None, compare_paper: bool = False,
+          paper_pdac: Sequence[float] | None = None, paper_haac: Sequence[float] | None = None,
+          machine_class: str = severity.DEFAULT_CLASS, zone_limits: Sequence[float] | None = None) -> dict[str, Any]:
     """The report document (what table.json holds; ``_spectra`` holds the PSDs, not written to it).
 
     ``labelled``: dict label -> list of FileResult, in command-line order.
@@ -166,7 +175,7 @@ def build(labelled, template_cfg, *, ddof=1, speed_step_rpm=0.1, speed_range=Non
     spectra = {}
     controllers = {}
     for label, frs in labelled.items():
-        psds = []
+        psds: list[Any] = []
         rows = speed_rows(frs, template_cfg.check_spectrum, sev["limits_mm_s"], psds=psds)
         spectra[label] = psds
         files = []
@@ -249,7 +258,8 @@ def build(labelled, template_cfg, *, ddof=1, speed_step_rpm=0.1, speed_range=Non
 
 # -- rendering ---------------------------------------------------------------
 
-def _g(x, digits=4):
+def fmt_g(x: float | None, digits: int = 4) -> str:
+    """`x` to `digits` significant digits for the tables; "n/a" for None."""
     if x is None:
         return "n/a"
     if x == 0:
@@ -257,13 +267,14 @@ def _g(x, digits=4):
     return f"{x:.{digits}g}"
 
 
-def _pct(a, b):
+def fmt_pct(a: float | None, b: float | None) -> str:
+    """a relative to b as a signed percentage ("+1.23 %"); "n/a" without both."""
     if a is None or b is None or b == 0:
         return "n/a"
     return f"{(a / b - 1) * 100:+.2f} %"
 
 
-def integration_text(name):
+def integration_text(name: str) -> str:
     """The sentence of the report that names integration `name`.
 
     Parameters
@@ -277,7 +288,7 @@ def integration_text(name):
             "spectral": "frequency-domain integration (exact 1/(j 2 pi f))"}[name]
 
 
-def severity_text(s):
+def severity_text(s: Mapping[str, Any]) -> str:
     """The report's sentence on the severity zones.
 
     Parameters
@@ -294,7 +305,7 @@ def severity_text(s):
             "joint's accelerometer, not on a bearing housing.")
 
 
-def psd_text(s):
+def psd_text(s: Mapping[str, Any]) -> str:
     """The report's sentence on the spectra.
 
     Parameters
@@ -310,7 +321,7 @@ def psd_text(s):
             "those bins, order = f / (rpm / 60).")
 
 
-def peak_kind(pk):
+def peak_kind(pk: Mapping[str, Any]) -> str:
     """What a spectral peak is ("order 3", "fractional order 2.5", ...).
 
     Parameters
@@ -327,7 +338,7 @@ def peak_kind(pk):
     return "-"
 
 
-def render_md(doc):
+def render_md(doc: Mapping[str, Any]) -> str:
     """The report as Markdown.
 
     Parameters
@@ -357,17 +368,17 @@ def render_md(doc):
     w("| | " + " | ".join(names) + " |\n")
     w("|---|" + "---|" * len(names) + "\n")
 
-    def srow(title, key, unit=""):
+    def srow(title: str, key: str, unit: str = "") -> None:
         vals = []
         for n in names:
             v = labels[n]["summary"][key]
-            vals.append(_g(v) + unit if v is not None else "n/a")
+            vals.append(fmt_g(v) + unit if v is not None else "n/a")
         w(f"| {title} | " + " | ".join(vals) + " |\n")
 
     spd = []
     for n in names:
         sm = labels[n]["summary"]
-        spd.append(f"{_g(sm['speed_min_rpm'])}-{_g(sm['speed_max_rpm'])} rpm ({sm['n_speeds']} speeds)"
+        spd.append(f"{fmt_g(sm['speed_min_rpm'])}-{fmt_g(sm['speed_max_rpm'])} rpm ({sm['n_speeds']} speeds)"
                    if sm["n_speeds"] else "no speeds")
     w("| Speed of motor | " + " | ".join(spd) + " |\n")
     ctl = [labels[n]["controller"] or "-" for n in names]
@@ -380,7 +391,7 @@ def render_md(doc):
     mx = []
     for n in names:
         sm = labels[n]["summary"]
-        mx.append(f"{_g(sm['max_velocity_mm_s'])} at {_g(sm['max_velocity_speed_rpm'])} rpm"
+        mx.append(f"{fmt_g(sm['max_velocity_mm_s'])} at {fmt_g(sm['max_velocity_speed_rpm'])} rpm"
                   if sm["max_velocity_mm_s"] is not None else "n/a")
     w("| Largest velocity (mm/s, band-limited) | " + " | ".join(mx) + " |\n")
     w(f"| Worst zone (class {s['severity']['class']}) | "
@@ -399,7 +410,7 @@ def render_md(doc):
     for n in names:
         lab = labels[n]
         w(f"### {n}\n\n")
-        w("Files: " + ", ".join(f"`{f['path']}` ({f['format']}, {_g(f['fs_hz'], 6)} Hz)" for f in lab["files"]) + "\n\n")
+        w("Files: " + ", ".join(f"`{f['path']}` ({f['format']}, {fmt_g(f['fs_hz'], 6)} Hz)" for f in lab["files"]) + "\n\n")
         if not lab["rows"]:
             w("No segment counts (see excluded).\n\n")
         else:
@@ -415,23 +426,23 @@ def render_md(doc):
                 sep += "---:|---:|---:|---:|---:|---:|"
             w(head + "\n" + sep + "\n")
             for r in lab["rows"]:
-                line = (f"| {_g(r['speed_rpm'], 6)} | {_g(r['rms_accel_g'])} | {_g(r['rms_velocity_mm_s'])} | "
-                        f"{r['zone']} | {_g(r['rms_disp_mm'])} |")
+                line = (f"| {fmt_g(r['speed_rpm'], 6)} | {fmt_g(r['rms_accel_g'])} | {fmt_g(r['rms_velocity_mm_s'])} | "
+                        f"{r['zone']} | {fmt_g(r['rms_disp_mm'])} |")
                 if corrected:
-                    line += f" {_g(r['rms_disp_mm_trapezoid'])} | {_pct(r['rms_disp_mm_trapezoid'], r['rms_disp_mm'])} |"
+                    line += f" {fmt_g(r['rms_disp_mm_trapezoid'])} | {fmt_pct(r['rms_disp_mm_trapezoid'], r['rms_disp_mm'])} |"
                 line += f" {r['rms_duration_s']:.1f} | {r['segments']} |"
                 if spec:
-                    line += (f" {_g(r['rms_accel_g_spectrum'])} | {_pct(r['rms_accel_g'], r['rms_accel_g_spectrum'])} |"
-                             f" {_g(r['rms_velocity_mm_s_spectrum'])} |"
-                             f" {_pct(r['rms_velocity_mm_s'], r['rms_velocity_mm_s_spectrum'])} |"
-                             f" {_g(r['rms_disp_mm_spectrum'])} | {_pct(r['rms_disp_mm'], r['rms_disp_mm_spectrum'])} |")
+                    line += (f" {fmt_g(r['rms_accel_g_spectrum'])} | {fmt_pct(r['rms_accel_g'], r['rms_accel_g_spectrum'])} |"
+                             f" {fmt_g(r['rms_velocity_mm_s_spectrum'])} |"
+                             f" {fmt_pct(r['rms_velocity_mm_s'], r['rms_velocity_mm_s_spectrum'])} |"
+                             f" {fmt_g(r['rms_disp_mm_spectrum'])} | {fmt_pct(r['rms_disp_mm'], r['rms_disp_mm_spectrum'])} |")
                 w(line + "\n")
             w("\n")
             _render_peaks(w, lab)
         if lab["excluded"]:
             w("Excluded segments:\n\n")
             for e in lab["excluded"]:
-                w(f"- `{e['path']}` line {e['line']}: {_g(e['speed_rpm'], 6)} rpm, {e['n_samples']} samples: "
+                w(f"- `{e['path']}` line {e['line']}: {fmt_g(e['speed_rpm'], 6)} rpm, {e['n_samples']} samples: "
                   f"{e['reason']}\n")
             w("\n")
     if corrected:
@@ -444,12 +455,12 @@ def render_md(doc):
     return out.getvalue()
 
 
-def _render_peaks(w, lab):
+def _render_peaks(w: Callable[[str], object], lab: Mapping[str, Any]) -> None:
     w(f"Largest peaks per speed (of {spectrum.N_PEAKS} in table.json / peaks.csv):\n\n")
     w("| speed (rpm) | f (Hz) | amplitude (g) | velocity (mm/s RMS) | order | kind |\n|---:|---:|---:|---:|---:|:---|\n")
     for r in lab["rows"]:
         for pk in r["peaks"][:N_PEAKS_MD]:
-            w(f"| {_g(r['speed_rpm'], 6)} | {pk['f_hz']:.2f} | {_g(pk['amp_g'])} | {_g(pk['rms_vel_mm_s'])} | "
+            w(f"| {fmt_g(r['speed_rpm'], 6)} | {pk['f_hz']:.2f} | {fmt_g(pk['amp_g'])} | {fmt_g(pk['rms_vel_mm_s'])} | "
               f"{pk['order']:.2f} | {peak_kind(pk)} |\n")
     w("\n")
     if lab.get("fractional_orders"):
@@ -463,7 +474,7 @@ def _render_peaks(w, lab):
         w("\n")
     else:
         w("Fixed-frequency lines: none found (every line that stands out of the spectra follows an order).\n\n")
-def _render_paper(w, p):
+def _render_paper(w: Callable[[str], object], p: Mapping[str, Any]) -> None:
     w("## Paper comparison (Table 2, claim C7)\n\n")
     w(f"Reading: {p['reading']}.\n\n")
     w("| | " + " | ".join(f"{r['controller']} paper | {r['controller']} computed ({r['label'] or 'no label'})"
@@ -475,20 +486,20 @@ def _render_paper(w, p):
     for r in p["rows"]:
         pp = r["paper"]
         c = r["computed"]
-        cells.append((f"{_g(pp['speed_min_rpm'])}-{_g(pp['speed_max_rpm'])} rpm",
-                      f"{_g(c['speed_min_rpm'])}-{_g(c['speed_max_rpm'])} rpm" if c and c["n_speeds"] else "n/a"))
+        cells.append((f"{fmt_g(pp['speed_min_rpm'])}-{fmt_g(pp['speed_max_rpm'])} rpm",
+                      f"{fmt_g(c['speed_min_rpm'])}-{fmt_g(c['speed_max_rpm'])} rpm" if c and c["n_speeds"] else "n/a"))
     w("| Speed of motor | " + " | ".join(f"{a} | {b}" for a, b in cells) + " |\n")
     for key in ("mean_accel_g", "mean_disp_mm", "var_accel_g2", "var_disp_mm2"):
         vals = []
         for r in p["rows"]:
             c = r["computed"]
-            vals.append(f"{_g(r['paper'][key], 5)} | " + (_g(c[key], 5) if c else "n/a"))
+            vals.append(f"{fmt_g(r['paper'][key], 5)} | " + (fmt_g(c[key], 5) if c else "n/a"))
         w(f"| {titles[key]} | " + " | ".join(vals) + " |\n")
     w("\n")
     for r in p["rows"]:
         if r["computed"] is not None and not r.get("speed_range_matches_paper", True):
             w(f"Note: {r['controller']} computed over a different speed range than the paper's "
-              f"{_g(r['paper']['speed_min_rpm'])}-{_g(r['paper']['speed_max_rpm'])} rpm.\n\n")
+              f"{fmt_g(r['paper']['speed_min_rpm'])}-{fmt_g(r['paper']['speed_max_rpm'])} rpm.\n\n")
     w(paper.render_c7_md(p["c7"]))
     m = p["means_statement"]
     if m["computed_pdac_smaller_accel"] is not None:
@@ -498,11 +509,11 @@ def _render_paper(w, p):
     w("\n")
 
 
-def _num(x):
+def _num(x: object) -> str:
     return "" if x is None else repr(float(x)) if isinstance(x, float) else str(x)
 
 
-def render_table_csv(doc):
+def render_table_csv(doc: Mapping[str, Any]) -> str:
     """Table 2 as CSV.
 
     Parameters
@@ -522,7 +533,7 @@ def render_table_csv(doc):
     return out.getvalue()
 
 
-def speed_columns(doc):
+def speed_columns(doc: Mapping[str, Any]) -> list[str]:
     """The columns of speeds.csv for the report's settings.
 
     Parameters
@@ -539,7 +550,7 @@ def speed_columns(doc):
     return cols
 
 
-def render_speeds_csv(doc):
+def render_speeds_csv(doc: Mapping[str, Any]) -> str:
     """The per-speed rows as CSV.
 
     Parameters
@@ -561,7 +572,7 @@ PEAK_COLUMNS = ["f_hz", "amp_g", "rms_g", "rms_vel_mm_s", "order", "integer_orde
                 "density_g2_hz"]
 
 
-def render_peaks_csv(doc):
+def render_peaks_csv(doc: Mapping[str, Any]) -> str:
     """The spectral peaks as CSV.
 
     Parameters
@@ -579,7 +590,7 @@ def render_peaks_csv(doc):
     return out.getvalue()
 
 
-def render_psd_csv(doc):
+def render_psd_csv(doc: Mapping[str, Any]) -> str:
     """Long format: label, speed_rpm, f_hz, psd_g2_hz (the Campbell diagram's data)."""
     out = io.StringIO()
     out.write("label,speed_rpm,f_hz,psd_g2_hz\n")
@@ -594,7 +605,7 @@ def render_psd_csv(doc):
     return out.getvalue()
 
 
-def public(o):
+def public(o: object) -> Any:
     """The document without the private ('_') keys, with JSON-able numbers."""
     if isinstance(o, dict):
         return {k: public(v) for k, v in o.items() if not (isinstance(k, str) and k.startswith("_"))}
@@ -607,7 +618,7 @@ def public(o):
     return o
 
 
-def render_json(doc):
+def render_json(doc: Mapping[str, Any]) -> str:
     """The report as JSON text.
 
     Parameters
@@ -616,19 +627,3 @@ def render_json(doc):
         The report.
     """
     return json.dumps(public(doc), indent=2, sort_keys=False, allow_nan=False) + "\n"
-
-
-def write(out, doc, with_plot=True):
-    """Write every report file into an ``OutputDir``."""
-    from haac.vib import figures, html
-
-    out.file("table.md").write_text(render_md(doc), encoding="utf-8")
-    out.file("table.csv").write_text(render_table_csv(doc), encoding="utf-8")
-    out.file("speeds.csv").write_text(render_speeds_csv(doc), encoding="utf-8")
-    out.file("peaks.csv").write_text(render_peaks_csv(doc), encoding="utf-8")
-    out.file("psd.csv").write_text(render_psd_csv(doc), encoding="utf-8")
-    out.file("table.json").write_text(render_json(doc), encoding="utf-8")
-    figs = figures.render_all(doc) if with_plot else {}
-    for name, png in figs.items():
-        out.file(name).write_bytes(png)
-    out.file("report.html").write_text(html.render(doc, figs), encoding="utf-8")
