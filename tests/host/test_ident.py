@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from haac.ident import dynamics, estimate, excitation as exmod, model as modelmod, record
-from haac.plant.arm2 import P_TRUE, Arm2Plant
+from haac.plant.arm2 import P_TRUE, Arm2Plant, plant_p
 
 # the robustness sweep's sensor noise at the top of its ranges (sweeps/robustness.toml)
 Q_NOISE, QDOT_NOISE = 1e-4, 2e-2
@@ -120,7 +120,7 @@ def test_estimate_follows_the_perturbed_plant(planned):
     exc, lim = planned
     pe = (15.0, -12.0, 10.0)
     sc, _, est = _ident(exc, lim, pe, seed=8)
-    plant = np.array(sc.plant_p)
+    plant = np.array(plant_p(sc.plant_error_pct))
     assert np.all(np.abs(est.p_hat - plant) / plant < 0.02)
     assert np.all(np.abs(est.p_hat - np.array(P_TRUE)) / np.array(P_TRUE) > 0.08)
 

@@ -15,6 +15,7 @@ import ctypes
 import struct
 from _ctypes import CFuncPtr
 from pathlib import Path
+from typing import Any
 
 from haac.drive import native
 from haac.errors import HaacError
@@ -118,7 +119,7 @@ class SilDrive:
         self.mem = ctypes.create_string_buffer(self.lib.sil_size() + 16)
         addr = ctypes.addressof(self.mem)
         self.ptr = ctypes.c_void_p((addr + 15) & ~15)
-        self._boot_args: tuple | None = None
+        self._boot_args: tuple[Any, ...] | None = None
         if protocol is None:
             self._boot_args = (numeric.encode(), kind, preset, model, sync, period_us, comm_timeout_periods)
             err = self.lib.sil_init(self.ptr, *self._boot_args)

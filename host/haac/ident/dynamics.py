@@ -18,6 +18,7 @@ from haac.ident import estimate as estmod
 from haac.ident import excitation as exmod
 from haac.ident import model as modelmod
 from haac.ident import record
+from haac.plant.arm2 import plant_p
 from haac.proto import frames
 from haac.run.scenario import Scenario
 
@@ -147,10 +148,10 @@ def result(model: str, exc, limits, sc, rec, est, s: estmod.Settings) -> dict:
                 "link": rec.info.get("link")},
         "world": {"plant_error_pct": list(sc.plant_error_pct), "q_noise_rad": sc.q_noise_rad,
                   "qdot_noise_rad_s": sc.qdot_noise_rad_s, "seed": sc.seed, "delay": sc.delay,
-                  "p_plant": list(sc.plant_p)},
+                  "p_plant": list(plant_p(sc.plant_error_pct))},
     }
-    out["plant_within_ci95"] = estmod.within(est, sc.plant_p)
-    out["error_vs_plant_pct"] = estmod.relative_error_pct(est.p_hat, sc.plant_p)
+    out["plant_within_ci95"] = estmod.within(est, plant_p(sc.plant_error_pct))
+    out["error_vs_plant_pct"] = estmod.relative_error_pct(est.p_hat, plant_p(sc.plant_error_pct))
     err = rec.q_true_rad - exc.as_float32().evaluate(rec.t_s)[0]
     out["tracking_rms_rad"] = None if np.isnan(err).any() else [float(x) for x in np.sqrt(np.mean(err ** 2, axis=0))]
     return out

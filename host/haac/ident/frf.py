@@ -78,7 +78,7 @@ class RigSource:
         """The drive's torque plus this step's injection, for h seconds."""
         u = float(tau) + float(self.r[self.k % len(self.r)])
         self.u[self.k] = u
-        self.plant.step(u, h)
+        self.plant.step((u,), h)
         self.k += 1
 
     def extra_frames(self, k: int) -> list:

@@ -17,7 +17,7 @@ import numpy as np
 
 from haac import link as linkmod
 from haac.errors import HaacError
-from haac.plant.arm2 import Arm2Plant
+from haac.plant.arm2 import Arm2Plant, plant_p
 from haac.progress import Progress
 from haac.proto import frames
 from haac.run.runner import Measurement, SensorNoise
@@ -70,13 +70,13 @@ class ArmSource:
     n = 2
 
     def __init__(self, sc: Scenario, q0) -> None:
-        self.plant = Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps, p=sc.plant_p,
+        self.plant = Arm2Plant(disturbance=sc.disturbance, substeps=sc.substeps, p=plant_p(sc.plant_error_pct),
                                gravity="printed" if sc.model == "arm2-printed" else "corrected",
                                q0=(float(q0[0]), float(q0[1])), qd0=(0.0, 0.0))
         self._measure = Measurement(self.plant, sc.delay).read
-        self._noise = SensorNoise(sc) if sc.noisy else None
+        self._noise = SensorNoise(sc, self.n) if sc.noisy else None
         self._block: list = []
-        self._now = (0.0,) * 4
+        self._now: tuple[float, ...] = (0.0,) * 4
 
     def read(self, k: int) -> tuple[tuple, tuple]:
         """(q, q') the sensors report at step k."""
