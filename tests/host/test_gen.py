@@ -30,7 +30,7 @@ def test_every_make_name_runs_every_generator():
     (no target runs one generator alone and leaves the rest stale)."""
     mk = (REPO / "mk" / "proto.mk").read_text()
     assert re.search(r"^gen:\n\t\$\(Q\)\$\(VENV_PY\) -m haac\.proto\.gen$", mk, re.M)
-    assert re.search(r"^proto params telemetry od protocol-doc: gen$", mk, re.M)
+    assert re.search(r"^proto params telemetry od trace protocol-doc: gen$", mk, re.M)
     makefiles = "".join(p.read_text() for p in [REPO / "Makefile", *(REPO / "mk").glob("*.mk")])
     runs = set(re.findall(r"-m (haac\.proto\.\w+)", makefiles))
     assert runs == {"haac.proto.gen"}, runs

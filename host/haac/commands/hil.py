@@ -6,7 +6,7 @@ import json
 from haac.commands.common import add_scenario_arguments, scenario_from_args
 from haac.errors import HaacError, UsageError
 from haac.link.can import CanLink, check_can_interface
-from haac.hil.firmware import FirmwareProcess
+from haac.hil.firmware import FirmwareProcess, on_firmware
 from haac.outdir import OutputDir, check_writable_parent
 from haac.proto.frames import CONTROLLERS
 from haac.sim import metrics as metricsmod
@@ -65,36 +65,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="recording format: csv (default), mf4 (MDF4 channels accel_g, speed_rpm, segment) or "
                         "parquet (columns t_s, accel_g, speed_rpm, segment); all read by `haac vib report`")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
-
-
-def on_firmware(iface, out, job, **fw_options):
-    """Start the drive process on iface (logs into out), wait for it to be
-    IDLE, run job(link), stop the process; returns (job's result, link).
-    A non-zero exit status of the drive is an error."""
-    link = CanLink(iface, out.file("bus.log"), node=fw_options.get("node_id") or 1)
-    fw = FirmwareProcess(iface, sync="sensor", log_path=out.file("firmware.log"), **fw_options)
-    try:
-        fw.wait_idle(link)
-        try:
-            result = job(link)
-        except HaacError as e:
-            gone = fw.exit_text()  # a drive that ended sends neither torque nor fault: say why
-            if gone is None:
-                raise
-            raise HaacError(f"{e}: {gone}") from None
-        link.drain(0.05)
-    finally:
-        status = fw.stop()
-        link.close()
-    if status != 0:
-        # the output directory (and its firmware.log) is discarded on failure:
-        # the drive's last words go into the message
-        try:
-            last = out.file("firmware.log").read_text().strip().splitlines()[-1]
-        except (OSError, IndexError):
-            last = "no output"
-        raise HaacError(f"the drive process exited with status {status}: {last}")
-    return result, link
 
 
 def lockstep_step_timeout_s(wall_periods, rate_hz):

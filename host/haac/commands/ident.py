@@ -318,6 +318,55 @@ def run_apply(args) -> int:
     return 0
 
 
+def run_frf(args) -> int:
+    """``haac ident frf``."""
+    from haac.ident.frf import identify, rig_params, write
+    from haac.outdir import OutputDir, check_writable_parent
+
+    if args.model != "rig1":
+        from haac.ident.model import model_info
+        model_info(args.model, ("rig1",))
+    p = rig_params(args.rig_param)
+    band = args.band.split(":")
+    if len(band) != 2:
+        raise UsageError(f"--band: expected LO:HI in Hz, got {args.band!r}")
+    lo, hi = (positive_float(0.01, 399.0, "--band")(x) for x in band)
+    if not lo < hi:
+        raise UsageError("--band: LO must be below HI")
+    peak = positive_float(0.1, 400.0, "--peak-nm")(args.peak_nm)
+    period = positive_float(0.5, 60.0, "--period-s")(args.period_s)
+    periods = int(positive_float(1, 1000, "--periods")(args.periods))
+    rpm = positive_float(1.0, 6000.0, "--rpm")(args.rpm)
+    if args.link == "can":
+        from haac.link.can import check_can_interface
+        check_can_interface(args.can)
+    check_writable_parent(args.out)
+    log = (lambda s: None) if args.quiet else print
+    with OutputDir(args.out) as out:
+        if args.link == "sil":
+            from haac.link import SilLink
+            res, est = identify(p, SilLink, args.controller, rpm, period, periods, (lo, hi), peak,
+                                progress=not args.quiet)
+        else:
+            from haac.hil.firmware import on_firmware
+
+            def go(link):
+                return identify(p, lambda sc: link, args.controller, rpm, period, periods, (lo, hi), peak,
+                                progress=not args.quiet)
+            (res, est), _ = on_firmware(args.can, out, go, controller=args.controller, numeric="float",
+                                        preset="paper", rate_hz=800.0, model="rig1", comm_timeout=10,
+                                        comm_timeout_wall=4000)
+        res["run"]["link"] = args.link
+        write(out, res, est, plots=not args.no_plots)
+    ft, tr = res["fit"], res["rig"]
+    log(f"  torsional mode {ft['mode_hz']:.3f} Hz (rig model {tr['mode_hz']:.3f}, {res['error_pct']['mode_hz']:+.2f} %), "
+        f"antiresonance {ft['antimode_hz']:.3f} Hz ({tr['antimode_hz']:.3f}), damping {ft['damping_ratio']:.4f} "
+        f"({tr['damping_ratio']:.4f})")
+    log(f"  fit: J1 {ft['j1_kgm2']:.4g}, J2 {ft['j2_kgm2']:.4g} kg m^2, k {ft['k_nm_per_rad']:.4g} N m/rad -> "
+        f"{Path(args.out) / 'frf.json'}")
+    return 0
+
+
 def run(args) -> int:
     """``haac ident``.
 
@@ -337,6 +386,5 @@ def run(args) -> int:
     if what == "apply":
         return run_apply(args)
     if what == "frf":
-        from haac.ident import frf
-        return frf.run_cli(args)
+        return run_frf(args)
     raise UsageError("expected a subcommand: dynamics, apply or frf (haac ident --help)")

@@ -19,6 +19,7 @@ import numpy as np
 
 from haac.errors import HaacError, UsageError
 from haac.proto import trace as sources
+from haac.proto.codec import value_table
 
 if TYPE_CHECKING:
     from haac.drive.device import Drive
@@ -26,13 +27,14 @@ if TYPE_CHECKING:
 MAGIC = 0x43525448
 HEADER_WORDS = 10
 MAX_CHANNELS = 8
-REQUEST = {"Channel": 1, "Trigger": 2, "Arm": 3, "Stop": 4, "Status": 5, "ClearPostMortem": 6, "Read": 7,
-           "Boot": 8}
-CMD = {"Arm": 1, "Stop": 2, "Status": 3, "ClearPostMortem": 4}
-KINDS = {"immediate": 0, "level": 1, "edge": 2, "fault": 3, "emcy": 4, "sync": 5}
-DIRECTIONS = {"rising": 0, "falling": 1, "either": 2}
-STATES = ("Idle", "Armed", "Triggered", "Done")
-BUFFERS = {"capture": 0, "post-mortem": 1}
+# the value tables of the trace messages (firmware/proto/haac.dbc)
+REQUEST = value_table("TraceAck", "Request")
+CMD = value_table("TraceArm", "Cmd")
+KINDS = {name.lower(): v for name, v in value_table("TraceTrigger", "Kind").items()}
+DIRECTIONS = {name.lower(): v for name, v in value_table("TraceTrigger", "Direction").items()}
+STATES = tuple(name for name, _ in sorted(value_table("TraceAck", "State").items(), key=lambda kv: kv[1]))
+BUFFERS = {"capture": value_table("TraceRead", "Buffer")["Capture"],
+           "post-mortem": value_table("TraceRead", "Buffer")["PostMortem"]}
 _TYPES = ("f32", "i32", "u32")
 _WINDOW_FRAMES = 255
 _DATA_BYTES = 7

@@ -116,3 +116,34 @@ class FirmwareProcess:
     def __exit__(self, *exc: object) -> Literal[False]:
         self.stop()
         return False
+
+
+def on_firmware(iface, out, job, **fw_options):
+    """Start the drive process on iface (logs into out), wait for it to be
+    IDLE, run job(link), stop the process; returns (job's result, link).
+    A non-zero exit status of the drive is an error."""
+    from haac.link.can import CanLink
+    link = CanLink(iface, out.file("bus.log"), node=fw_options.get("node_id") or 1)
+    fw = FirmwareProcess(iface, sync="sensor", log_path=out.file("firmware.log"), **fw_options)
+    try:
+        fw.wait_idle(link)
+        try:
+            result = job(link)
+        except HaacError as e:
+            gone = fw.exit_text()  # a drive that ended sends neither torque nor fault: say why
+            if gone is None:
+                raise
+            raise HaacError(f"{e}: {gone}") from None
+        link.drain(0.05)
+    finally:
+        status = fw.stop()
+        link.close()
+    if status != 0:
+        # the output directory (and its firmware.log) is discarded on failure:
+        # the drive's last words go into the message
+        try:
+            last = out.file("firmware.log").read_text().strip().splitlines()[-1]
+        except (OSError, IndexError):
+            last = "no output"
+        raise HaacError(f"the drive process exited with status {status}: {last}")
+    return result, link

@@ -111,7 +111,7 @@ def run_sil(exc, sc, limits, progress=True):
 def run_can(exc, sc, limits, iface, out, progress=True):
     """`run` on the drive process (build/host-gcc/haac-drive) over the CAN interface `iface`;
     DIR/bus.log and DIR/firmware.log."""
-    from haac.commands.hil import on_firmware
+    from haac.hil.firmware import on_firmware
     rec, link = on_firmware(iface, out, lambda link: run(exc, sc, limits, link, progress),
                             controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
                             model=sc.model, comm_timeout=10, comm_timeout_wall=4000)

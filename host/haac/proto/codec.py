@@ -82,6 +82,23 @@ def choice_name(message: str, signal: str, value: int) -> str:
     choices: Mapping[int, object] = load_db().get_message_by_name(message).get_signal_by_name(signal).choices or {}
     return str(choices.get(value, value))
 
+def value_table(message: str, signal: str) -> dict[str, int]:
+    """A signal's value table from the DBC, ``{name: raw value}``.
+
+    Parameters
+    ----------
+    message, signal : str
+        A message of the DBC and one of its signals.
+
+    Returns
+    -------
+    dict of str to int
+        Every named value, in the DBC's order (empty when the signal has no table).
+    """
+    choices: Mapping[int, object] = load_db().get_message_by_name(message).get_signal_by_name(signal).choices or {}
+    return {str(name): int(value) for value, name in choices.items()}
+
+
 def decode(message: Message, data: bytes, scaling: bool = True) -> dict[str, float]:
     """``{signal: value}`` of one frame of `message`: numbers (no choice names), physical or raw.
 
