@@ -30,7 +30,7 @@ IN_VM = os.environ.get("HAAC_VCAN") == "vm"  # as conftest.py
 SERIALS = (0x00A1B2C3, 0x00000042, 0x1234ABCD)  # fastscan finds the lowest LSS address first
 NEWCOMER = 0x00000007
 LSS_ONLY = 255
-RESPONSE_TIMEOUT_S = 0.3 if IN_VM else 0.08
+RESPONSE_TIMEOUT_S = 0.3 if IN_VM else 0.2  # a late answer reads as none: fastscan then goes wrong, so slack for a loaded host
 
 
 def suite_conftest(config: pytest.Config):
@@ -80,7 +80,19 @@ class Bus:
             d = FirmwareProcess(self.iface, protocol="canopen", node_id="lss" if lss_only else None, store=store,
                                 extra=("--serial", str(serial)),
                                 log_path=self.tmp_path / f"drive-{serial:08x}-{time.monotonic_ns()}.log")
+            self._wait_banner(d, "(none: LSS only)" if lss_only else "haac-drive: protocol canopen")
         self.drives[serial] = d
+
+    @staticmethod
+    def _wait_banner(fw, text: str, timeout_s: float = 30.0) -> None:
+        """Wait for the drive process's banner (an LSS-only node sends nothing that says it is up)."""
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            if text in Path(fw.log_path).read_text(errors="replace"):
+                return
+            assert fw.alive(), Path(fw.log_path).read_text(errors="replace")
+            time.sleep(0.05)
+        raise AssertionError(f"{text!r} not in {fw.log_path}")
 
     def stop(self, serial: int) -> None:
         d = self.drives.pop(serial)
