@@ -42,6 +42,7 @@ include mk/sources.mk
 include mk/host.mk
 include mk/proto.mk
 include mk/canopen.mk
+include mk/update.mk
 include mk/fuzz.mk
 include mk/sanitize.mk
 include mk/targets.mk
