@@ -38,7 +38,7 @@ APP_OBJ := $(patsubst %.c,$(OUT)/app/%.o,$(APP_SRC) $(APP_CANOPEN_SRC))
 PROTO_OBJ := $(patsubst %.c,$(OUT)/proto/%.o,$(PROTO_SRC))
 HAL_MEM_OBJ := $(OUT)/port/sil/hal_mem.o
 SIL_OBJ := $(OUT)/port/sil/sil.o $(HAL_MEM_OBJ)
-LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c power_flag.c nvm_file.c
+LINUX_SRC := main.c can_socketcan.c tick_timerfd.c accel_can.c wdg_alarm.c power_flag.c nvm_file.c slot_file.c
 LINUX_OBJ := $(patsubst %.c,$(OUT)/port/linux/%.o,$(LINUX_SRC))
 SIL_LIB := $(OUT)/libhaac_sil.so
 DRIVE_BIN := $(OUT)/haac-drive
@@ -66,9 +66,11 @@ $(SIL_LIB): $(SIL_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(OUT)/port/linux/nvm_file.o $(CA
 		$(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB) $(HOST_LDLIBS)
 
 # the drive as a Linux process on SocketCAN
-$(DRIVE_BIN): $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CANOPEN_LIB) $(CORE_LIB)
+# (with the update: firmware/app/update.c and the boot library, mk/update.mk)
+$(DRIVE_BIN): $(LINUX_OBJ) $(APP_OBJ) $(OUT)/app/update.o $(PROTO_OBJ) $(CANOPEN_LIB) $(BOOT_LIB) $(CORE_LIB)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) -o $@ $(LINUX_OBJ) $(APP_OBJ) $(PROTO_OBJ) $(CANOPEN_LIB) $(CORE_LIB) $(HOST_LDLIBS)
+	$(Q)$(CC) -o $@ $(LINUX_OBJ) $(APP_OBJ) $(OUT)/app/update.o $(PROTO_OBJ) $(CANOPEN_LIB) $(BOOT_LIB) $(CORE_LIB) \
+		$(HOST_LDLIBS)
 
 # ---- C unit tests (cmocka) ----
 # Per-backend tests are built twice (test_x_f32, test_x_q16); neutral tests once.

@@ -513,6 +513,9 @@ haac_err_t drive_enable(drive_t *d)
     if (d->state != DRIVE_IDLE) {
         return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;
     }
+    if (d->hal.update != NULL && d->hal.update->busy(d->hal.update->ctx)) {
+        return HAAC_ESTATE; /* an image is being received: control and power stage stay off */
+    }
     err = d->cfg.backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
     if (err == HAAC_OK && d->cfg.params.period_us != d->tick_period_us) {
         err = hal_tick_start(d->hal.tick, d->cfg.params.period_us);
@@ -1047,6 +1050,9 @@ void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
     case HAAC_CAN_PARAM_GET_FRAME_ID: on_param_get(d, f); break;
     case HAAC_CAN_SEGMENT_INFO_FRAME_ID: d->stats.rx_ignored++; break;
     default:
+        if (d->hal.update != NULL && d->hal.update->on_frame(d->hal.update->ctx, d, f)) {
+            break;
+        }
         if (haac_can_node_of(f->id) != 0u && haac_can_node_of(f->id) != d->node_id) {
             d->stats.rx_ignored++; /* another drive's frame on a shared bus */
         } else {

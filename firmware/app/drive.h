@@ -73,6 +73,18 @@ typedef enum {
                              number is complete                               */
 } drive_sync_t;
 
+struct drive;
+
+/* A port's firmware update (firmware/app/update.h), reached through these
+ * so that a build without it links nothing of it. */
+typedef struct drive_update_ops {
+    /* 1 if f is an update frame (handled), else 0 */
+    int (*on_frame)(void *ctx, struct drive *d, const hal_can_frame_t *f);
+    /* 1 while an image is being received or checked: no Enable */
+    int (*busy)(void *ctx);
+    void *ctx;
+} drive_update_ops_t;
+
 typedef struct {
     hal_can_t *can;
     hal_tick_t *tick;
@@ -82,6 +94,7 @@ typedef struct {
 #if HAAC_CANOPEN
     hal_nvm_t *nvm;     /* may be NULL: no stored parameters   */
 #endif
+    const drive_update_ops_t *update; /* may be NULL: no update over the bus */
 } drive_hal_t;
 
 typedef struct {

@@ -56,9 +56,9 @@ static volatile uint32_t tick_cyc_last;
 static volatile uint8_t tick_cyc_reset;
 #if HAAC_CANOPEN
 /* the stored parameters in flash sectors 10 and 11 (flash_nvm.c) */
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, &port_nvm};
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, &port_nvm, NULL};
 #else
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power};
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, NULL};
 #endif
 
 void port_app_tick(void)

@@ -23,7 +23,7 @@ haac_err_t linux_can_open(hal_can_t *can, const char *ifname)
         fprintf(stderr, "haac-drive: bad CAN interface name\n");
         return HAAC_EINVAL;
     }
-    fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
+    fd = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
     if (fd < 0) {
         fprintf(stderr, "haac-drive: socket(PF_CAN): %s (does this kernel have CAN support?)\n",
                 strerror(errno));

@@ -20,6 +20,8 @@
 #include "proto.h"
 #include "linux_port.h"
 #include "nvm_file.h"
+#include "slot_file.h"
+#include "update.h"
 #include "gen/haac_layout.h"
 
 typedef struct {
@@ -39,6 +41,9 @@ typedef struct {
     uint32_t node_id;    /* 0: the stored one                          */
     uint32_t serial;
     const char *store;   /* parameter file, or NULL                    */
+    const char *slots;   /* firmware slot files' folder, or NULL        */
+    uint32_t board_id;   /* the board whose images it accepts          */
+    int no_confirm;      /* the image never confirms itself (tests)    */
     int verbose;
 } options_t;
 
@@ -71,6 +76,11 @@ static void usage(FILE *f)
             "  --node-id N          node-ID: 1..127 (CANopen), 1..5 (DBC) [the stored one, else 1]\n"
             "  --store FILE         stored parameters (created if missing)       [none]\n"
             "  --serial N           serial number, object 0x1018 sub 4           [0]\n"
+            "  --slots DIR          firmware slots in DIR/slot-a.bin, slot-b.bin (created\n"
+            "                       erased): updates over the bus (docs/update.md); the\n"
+            "                       drive verifies and reports the MCU image, it does not run it\n"
+            "  --board-id N         the board whose images it accepts   [0x04050001, the F405]\n"
+            "  --no-confirm         a new image never confirms itself (tests the revert)\n"
             "  -v, --verbose        log state changes;  -q, --quiet  no banner\n"
             "  -h, --help           this text\n");
 }
@@ -117,6 +127,8 @@ static int parse_args(int argc, char **argv, options_t *o)
         {"protocol", required_argument, 0, 'P'},   {"node-id", required_argument, 0, 'N'},
         {"store", required_argument, 0, 'S'},      {"serial", required_argument, 0, 'X'},
         {"quiet", no_argument, 0, 'q'},            {"help", no_argument, 0, 'h'},
+        {"slots", required_argument, 0, 'D'},      {"board-id", required_argument, 0, 'B'},
+        {"no-confirm", no_argument, 0, 'C'},
         {0, 0, 0, 0},
     };
     int c;
@@ -130,6 +142,7 @@ static int parse_args(int argc, char **argv, options_t *o)
     o->wdg_ms = 1000u;
     o->verbose = 1;
     o->protocol = DRIVE_PROTOCOL_STORED;
+    o->board_id = 0x04050001u;
     while ((c = getopt_long(argc, argv, "vqh", longopts, NULL)) != -1) {
         switch (c) {
         case 'c': o->ifname = optarg; break;
@@ -220,6 +233,20 @@ static int parse_args(int argc, char **argv, options_t *o)
             }
             break;
         case 'S': o->store = optarg; break;
+        case 'D': o->slots = optarg; break;
+        case 'C': o->no_confirm = 1; break;
+        case 'B': {
+            char *end = NULL;
+            unsigned long v;
+            errno = 0;
+            v = strtoul(optarg, &end, 0);
+            if (errno != 0 || end == optarg || *end != '\0' || v > 0xFFFFFFFFul) {
+                fprintf(stderr, "haac-drive: --board-id: expected a 32-bit number, got '%s'\n", optarg);
+                return -1;
+            }
+            o->board_id = (uint32_t)v;
+            break;
+        }
         case 'X':
             if (parse_u32(optarg, 0u, 0xFFFFFFFFu, &o->serial) != 0) {
                 fprintf(stderr, "haac-drive: --serial: expected 0..4294967295, got '%s'\n", optarg);
@@ -282,9 +309,32 @@ static void handle_frame(drive_t *d, struct hal_accel *accel, const hal_can_fram
     drive_on_frame(d, f);
 }
 
+static char **saved_argv;
+
+/* Activate: the process starts again (the MCU's reset into its bootloader). */
+static void reexec(void *ctx)
+{
+    (void)ctx;
+    fflush(NULL);
+    execv("/proc/self/exe", saved_argv);
+    fprintf(stderr, "haac-drive: restart after the update: %s\n", strerror(errno));
+    exit(1);
+}
+
+static const char *const boot_reason_names[] = {"confirmed",
+                                                "on trial",
+                                                "reverted: the new image did not confirm",
+                                                "reverted: watchdog reset on trial",
+                                                "reverted: CPU fault on trial",
+                                                "reverted: the new image does not verify",
+                                                "refused: older than the confirmed image",
+                                                "no image"};
+
 int main(int argc, char **argv)
 {
     options_t o;
+    static struct hal_slots slots;
+    static update_t update;
     static drive_t drive; /* large; static storage instead of the stack */
     drive_config_t cfg;
     drive_hal_t hal;
@@ -309,6 +359,27 @@ int main(int argc, char **argv)
     }
     if (o.store != NULL && linux_nvm_open(&nvm, o.store) != HAAC_OK) {
         return 1;
+    }
+    saved_argv = argv;
+    if (o.slots != NULL) {
+        boot_result_t br;
+        if (linux_slots_open(&slots, o.slots) != HAAC_OK) {
+            return 1;
+        }
+        /* what the MCU's bootloader would start: the Linux drive verifies and reports it */
+        if (boot_decide(&slots, o.board_id, linux_slot_vectors, image_public_key, 0u, &br) != HAAC_OK) {
+            fprintf(stderr, "haac-drive: --slots %s: read error\n", o.slots);
+            return 1;
+        }
+        update_init(&update, &slots, o.board_id, linux_slot_vectors, image_public_key, br.slot, br.reason);
+        update.reset = reexec;
+        update.no_confirm = o.no_confirm;
+        if (o.verbose) {
+            fprintf(stderr, "haac-drive: firmware: slot %s, version %u.%u.%u, %s\n",
+                    update.running == 0u ? "A" : update.running == 1u ? "B" : "none",
+                    (unsigned)(update.version >> 24), (unsigned)((update.version >> 16) & 0xFFu),
+                    (unsigned)(update.version & 0xFFFFu), boot_reason_names[update.reason]);
+        }
     }
     if (linux_tick_open(&tick) != HAAC_OK) {
         fprintf(stderr, "haac-drive: timerfd: %s\n", strerror(errno));
@@ -353,7 +424,11 @@ int main(int argc, char **argv)
     hal.accel = &accel;
     hal.wdg = &wdg;
     hal.power = &power;
+    hal.update = o.slots != NULL ? update_ops(&update) : NULL;
     err = drive_init(&drive, &cfg, &hal);
+    if (o.slots != NULL && drive.protocol == DRIVE_PROTOCOL_DBC) {
+        update_send_info(&update, &drive); /* FirmwareInfo after BootInfo */
+    }
     if (drive.protocol == DRIVE_PROTOCOL_DBC) {
         drop_other_nodes(&can, drive.node_id);
     }
@@ -409,6 +484,9 @@ int main(int argc, char **argv)
                 drive_on_tick(&drive);
             }
         }
+        if (o.slots != NULL) {
+            update_poll(&update, &drive);
+        }
         if (o.verbose > 1 && drive.state != last_state) {
             fprintf(stderr, "haac-drive: state %s -> %s (fault %d)\n", state_names[last_state],
                     state_names[drive.state], (int)drive.fault);
@@ -436,6 +514,9 @@ int main(int argc, char **argv)
     linux_can_close(&can);
     if (o.store != NULL) {
         linux_nvm_close(&nvm);
+    }
+    if (o.slots != NULL) {
+        linux_slots_close(&slots);
     }
     return 0;
 }

@@ -57,6 +57,14 @@ static inline uint8_t pack_left_shift_u32(
     return (uint8_t)((uint8_t)(value << shift) & mask);
 }
 
+static inline uint8_t pack_left_shift_u64(
+    uint64_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint8_t)((uint8_t)(value << shift) & mask);
+}
+
 static inline uint8_t pack_right_shift_u16(
     uint16_t value,
     uint8_t shift,
@@ -67,6 +75,14 @@ static inline uint8_t pack_right_shift_u16(
 
 static inline uint8_t pack_right_shift_u32(
     uint32_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint8_t)((uint8_t)(value >> shift) & mask);
+}
+
+static inline uint8_t pack_right_shift_u64(
+    uint64_t value,
     uint8_t shift,
     uint8_t mask)
 {
@@ -87,6 +103,14 @@ static inline uint32_t unpack_left_shift_u32(
     uint8_t mask)
 {
     return (uint32_t)((uint32_t)(value & mask) << shift);
+}
+
+static inline uint64_t unpack_left_shift_u64(
+    uint8_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint64_t)((uint64_t)(value & mask) << shift);
 }
 
 static inline uint8_t unpack_right_shift_u8(
@@ -111,6 +135,14 @@ static inline uint32_t unpack_right_shift_u32(
     uint8_t mask)
 {
     return (uint32_t)((uint32_t)(value & mask) >> shift);
+}
+
+static inline uint64_t unpack_right_shift_u64(
+    uint8_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint64_t)((uint64_t)(value & mask) >> shift);
 }
 
 int haac_can_drive_fault_pack(
@@ -2186,6 +2218,516 @@ bool haac_can_boot_info_store_seq_is_in_range(uint32_t value)
 }
 
 bool haac_can_boot_info_store_seq_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+int haac_can_update_ack_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_ack_t *src_p,
+    size_t size)
+{
+    uint8_t result;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->op, 0u, 0xffu);
+    result = (uint8_t)src_p->result;
+    dst_p[1] |= pack_left_shift_u8(result, 0u, 0xffu);
+    dst_p[2] |= pack_left_shift_u8(src_p->reason, 0u, 0xffu);
+    dst_p[3] |= pack_left_shift_u8(src_p->slot, 0u, 0xffu);
+    dst_p[4] |= pack_left_shift_u32(src_p->offset, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u32(src_p->offset, 8u, 0xffu);
+    dst_p[6] |= pack_right_shift_u32(src_p->offset, 16u, 0xffu);
+    dst_p[7] |= pack_right_shift_u32(src_p->offset, 24u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_update_ack_unpack(
+    struct haac_can_update_ack_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint8_t result;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->op = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    result = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+    dst_p->result = (int8_t)result;
+    dst_p->reason = unpack_right_shift_u8(src_p[2], 0u, 0xffu);
+    dst_p->slot = unpack_right_shift_u8(src_p[3], 0u, 0xffu);
+    dst_p->offset = unpack_right_shift_u32(src_p[4], 0u, 0xffu);
+    dst_p->offset |= unpack_left_shift_u32(src_p[5], 8u, 0xffu);
+    dst_p->offset |= unpack_left_shift_u32(src_p[6], 16u, 0xffu);
+    dst_p->offset |= unpack_left_shift_u32(src_p[7], 24u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_update_ack_init(struct haac_can_update_ack_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_update_ack_t));
+
+    return 0;
+}
+
+bool haac_can_update_ack_op_is_in_range(uint8_t value)
+{
+    return (value <= 4u);
+}
+
+bool haac_can_update_ack_op_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4.0));
+}
+
+bool haac_can_update_ack_result_is_in_range(int8_t value)
+{
+    return (value <= 0);
+}
+
+bool haac_can_update_ack_result_is_in_phys_range(double value)
+{
+    return ((value >= -128.0) && (value <= 0.0));
+}
+
+bool haac_can_update_ack_reason_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_update_ack_reason_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_update_ack_slot_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_update_ack_slot_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_update_ack_offset_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_update_ack_offset_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+int haac_can_update_hash_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_hash_t *src_p,
+    size_t size)
+{
+    if (size < 7u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 7);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->index, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u64(src_p->bytes, 0u, 0xffu);
+    dst_p[2] |= pack_right_shift_u64(src_p->bytes, 8u, 0xffu);
+    dst_p[3] |= pack_right_shift_u64(src_p->bytes, 16u, 0xffu);
+    dst_p[4] |= pack_right_shift_u64(src_p->bytes, 24u, 0xffu);
+    dst_p[5] |= pack_right_shift_u64(src_p->bytes, 32u, 0xffu);
+    dst_p[6] |= pack_right_shift_u64(src_p->bytes, 40u, 0xffu);
+
+    return (7);
+}
+
+int haac_can_update_hash_unpack(
+    struct haac_can_update_hash_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 7u) {
+        return (-EINVAL);
+    }
+
+    dst_p->index = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->bytes = unpack_right_shift_u64(src_p[1], 0u, 0xffu);
+    dst_p->bytes |= unpack_left_shift_u64(src_p[2], 8u, 0xffu);
+    dst_p->bytes |= unpack_left_shift_u64(src_p[3], 16u, 0xffu);
+    dst_p->bytes |= unpack_left_shift_u64(src_p[4], 24u, 0xffu);
+    dst_p->bytes |= unpack_left_shift_u64(src_p[5], 32u, 0xffu);
+    dst_p->bytes |= unpack_left_shift_u64(src_p[6], 40u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_update_hash_init(struct haac_can_update_hash_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_update_hash_t));
+
+    return 0;
+}
+
+bool haac_can_update_hash_index_is_in_range(uint8_t value)
+{
+    return (value <= 5u);
+}
+
+bool haac_can_update_hash_index_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 5.0));
+}
+
+bool haac_can_update_hash_bytes_is_in_range(uint64_t value)
+{
+    return (value <= 281474976710655ull);
+}
+
+bool haac_can_update_hash_bytes_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 281474976710655.0));
+}
+
+int haac_can_update_begin_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_begin_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u32(src_p->size, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u32(src_p->size, 8u, 0xffu);
+    dst_p[2] |= pack_right_shift_u32(src_p->size, 16u, 0xffu);
+    dst_p[3] |= pack_right_shift_u32(src_p->size, 24u, 0xffu);
+    dst_p[4] |= pack_left_shift_u32(src_p->image_id, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u32(src_p->image_id, 8u, 0xffu);
+    dst_p[6] |= pack_right_shift_u32(src_p->image_id, 16u, 0xffu);
+    dst_p[7] |= pack_right_shift_u32(src_p->image_id, 24u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_update_begin_unpack(
+    struct haac_can_update_begin_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->size = unpack_right_shift_u32(src_p[0], 0u, 0xffu);
+    dst_p->size |= unpack_left_shift_u32(src_p[1], 8u, 0xffu);
+    dst_p->size |= unpack_left_shift_u32(src_p[2], 16u, 0xffu);
+    dst_p->size |= unpack_left_shift_u32(src_p[3], 24u, 0xffu);
+    dst_p->image_id = unpack_right_shift_u32(src_p[4], 0u, 0xffu);
+    dst_p->image_id |= unpack_left_shift_u32(src_p[5], 8u, 0xffu);
+    dst_p->image_id |= unpack_left_shift_u32(src_p[6], 16u, 0xffu);
+    dst_p->image_id |= unpack_left_shift_u32(src_p[7], 24u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_update_begin_init(struct haac_can_update_begin_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_update_begin_t));
+
+    return 0;
+}
+
+bool haac_can_update_begin_size_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_update_begin_size_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+bool haac_can_update_begin_image_id_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_update_begin_image_id_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 4294967295.0));
+}
+
+int haac_can_update_data_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_data_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->seq, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u64(src_p->data, 0u, 0xffu);
+    dst_p[2] |= pack_right_shift_u64(src_p->data, 8u, 0xffu);
+    dst_p[3] |= pack_right_shift_u64(src_p->data, 16u, 0xffu);
+    dst_p[4] |= pack_right_shift_u64(src_p->data, 24u, 0xffu);
+    dst_p[5] |= pack_right_shift_u64(src_p->data, 32u, 0xffu);
+    dst_p[6] |= pack_right_shift_u64(src_p->data, 40u, 0xffu);
+    dst_p[7] |= pack_right_shift_u64(src_p->data, 48u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_update_data_unpack(
+    struct haac_can_update_data_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->seq = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->data = unpack_right_shift_u64(src_p[1], 0u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[2], 8u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[3], 16u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[4], 24u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[5], 32u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[6], 40u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[7], 48u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_update_data_init(struct haac_can_update_data_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_update_data_t));
+
+    return 0;
+}
+
+bool haac_can_update_data_seq_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_update_data_seq_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_update_data_data_is_in_range(uint64_t value)
+{
+    return (value <= 72057594037927935ull);
+}
+
+bool haac_can_update_data_data_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 7.205759403792794e+16));
+}
+
+int haac_can_update_end_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_end_t *src_p,
+    size_t size)
+{
+    if (size < 2u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 2);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->op, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->flags, 0u, 0xffu);
+
+    return (2);
+}
+
+int haac_can_update_end_unpack(
+    struct haac_can_update_end_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 2u) {
+        return (-EINVAL);
+    }
+
+    dst_p->op = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->flags = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_update_end_init(struct haac_can_update_end_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_update_end_t));
+
+    return 0;
+}
+
+bool haac_can_update_end_op_is_in_range(uint8_t value)
+{
+    return (value <= 3u);
+}
+
+bool haac_can_update_end_op_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 3.0));
+}
+
+bool haac_can_update_end_flags_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_update_end_flags_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+int haac_can_firmware_info_pack(
+    uint8_t *dst_p,
+    const struct haac_can_firmware_info_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->slot, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->trial, 0u, 0xffu);
+    dst_p[2] |= pack_left_shift_u8(src_p->reason, 0u, 0xffu);
+    dst_p[3] |= pack_left_shift_u8(src_p->param_layout, 0u, 0xffu);
+    dst_p[4] |= pack_left_shift_u32(src_p->version, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u32(src_p->version, 8u, 0xffu);
+    dst_p[6] |= pack_right_shift_u32(src_p->version, 16u, 0xffu);
+    dst_p[7] |= pack_right_shift_u32(src_p->version, 24u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_firmware_info_unpack(
+    struct haac_can_firmware_info_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->slot = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->trial = unpack_right_shift_u8(src_p[1], 0u, 0xffu);
+    dst_p->reason = unpack_right_shift_u8(src_p[2], 0u, 0xffu);
+    dst_p->param_layout = unpack_right_shift_u8(src_p[3], 0u, 0xffu);
+    dst_p->version = unpack_right_shift_u32(src_p[4], 0u, 0xffu);
+    dst_p->version |= unpack_left_shift_u32(src_p[5], 8u, 0xffu);
+    dst_p->version |= unpack_left_shift_u32(src_p[6], 16u, 0xffu);
+    dst_p->version |= unpack_left_shift_u32(src_p[7], 24u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_firmware_info_init(struct haac_can_firmware_info_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_firmware_info_t));
+
+    return 0;
+}
+
+bool haac_can_firmware_info_slot_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_firmware_info_slot_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_firmware_info_trial_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool haac_can_firmware_info_trial_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 1.0));
+}
+
+bool haac_can_firmware_info_reason_is_in_range(uint8_t value)
+{
+    return (value <= 7u);
+}
+
+bool haac_can_firmware_info_reason_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 7.0));
+}
+
+bool haac_can_firmware_info_param_layout_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_firmware_info_param_layout_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_firmware_info_version_is_in_range(uint32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_firmware_info_version_is_in_phys_range(double value)
 {
     return ((value >= 0.0) && (value <= 4294967295.0));
 }

@@ -66,6 +66,12 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_FRAME_ID (0x701u)
 #define HAAC_CAN_DRIVE_HEALTH_FRAME_ID (0x702u)
 #define HAAC_CAN_BOOT_INFO_FRAME_ID (0x703u)
+#define HAAC_CAN_UPDATE_ACK_FRAME_ID (0x3f0u)
+#define HAAC_CAN_UPDATE_HASH_FRAME_ID (0x3f1u)
+#define HAAC_CAN_UPDATE_BEGIN_FRAME_ID (0x400u)
+#define HAAC_CAN_UPDATE_DATA_FRAME_ID (0x401u)
+#define HAAC_CAN_UPDATE_END_FRAME_ID (0x402u)
+#define HAAC_CAN_FIRMWARE_INFO_FRAME_ID (0x704u)
 
 /* Frame lengths in bytes. */
 #define HAAC_CAN_DRIVE_FAULT_LENGTH (8u)
@@ -89,6 +95,12 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_LENGTH (8u)
 #define HAAC_CAN_DRIVE_HEALTH_LENGTH (8u)
 #define HAAC_CAN_BOOT_INFO_LENGTH (8u)
+#define HAAC_CAN_UPDATE_ACK_LENGTH (8u)
+#define HAAC_CAN_UPDATE_HASH_LENGTH (7u)
+#define HAAC_CAN_UPDATE_BEGIN_LENGTH (8u)
+#define HAAC_CAN_UPDATE_DATA_LENGTH (8u)
+#define HAAC_CAN_UPDATE_END_LENGTH (2u)
+#define HAAC_CAN_FIRMWARE_INFO_LENGTH (8u)
 
 /* Extended or standard frame types. */
 #define HAAC_CAN_DRIVE_FAULT_IS_EXTENDED (0)
@@ -112,6 +124,12 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_IS_EXTENDED (0)
 #define HAAC_CAN_DRIVE_HEALTH_IS_EXTENDED (0)
 #define HAAC_CAN_BOOT_INFO_IS_EXTENDED (0)
+#define HAAC_CAN_UPDATE_ACK_IS_EXTENDED (0)
+#define HAAC_CAN_UPDATE_HASH_IS_EXTENDED (0)
+#define HAAC_CAN_UPDATE_BEGIN_IS_EXTENDED (0)
+#define HAAC_CAN_UPDATE_DATA_IS_EXTENDED (0)
+#define HAAC_CAN_UPDATE_END_IS_EXTENDED (0)
+#define HAAC_CAN_FIRMWARE_INFO_IS_EXTENDED (0)
 
 /* Frame cycle times in milliseconds. */
 
@@ -299,6 +317,47 @@ extern "C" {
 #define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_REFUSED_CHOICE (6u)
 #define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NO_STORE_CHOICE (7u)
 
+#define HAAC_CAN_UPDATE_ACK_OP_BEGIN_CHOICE (0u)
+#define HAAC_CAN_UPDATE_ACK_OP_DATA_CHOICE (1u)
+#define HAAC_CAN_UPDATE_ACK_OP_VERIFY_CHOICE (2u)
+#define HAAC_CAN_UPDATE_ACK_OP_ABORT_CHOICE (3u)
+#define HAAC_CAN_UPDATE_ACK_OP_ACTIVATE_CHOICE (4u)
+
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_UNSUPPORTED_CHOICE (-10)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_PROTO_CHOICE (-9)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_OVERFLOW_CHOICE (-8)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_AGAIN_CHOICE (-7)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_IO_CHOICE (-6)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_TIMEOUT_CHOICE (-5)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_STATE_CHOICE (-4)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_RANGE_CHOICE (-3)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_NONFINITE_CHOICE (-2)
+#define HAAC_CAN_UPDATE_ACK_RESULT_E_INVAL_CHOICE (-1)
+#define HAAC_CAN_UPDATE_ACK_RESULT_OK_CHOICE (0)
+
+#define HAAC_CAN_UPDATE_ACK_REASON_NONE_CHOICE (0u)
+#define HAAC_CAN_UPDATE_ACK_REASON_BAD_HEADER_CHOICE (1u)
+#define HAAC_CAN_UPDATE_ACK_REASON_OTHER_BOARD_CHOICE (2u)
+#define HAAC_CAN_UPDATE_ACK_REASON_OTHER_SLOT_CHOICE (3u)
+#define HAAC_CAN_UPDATE_ACK_REASON_TRUNCATED_CHOICE (4u)
+#define HAAC_CAN_UPDATE_ACK_REASON_BAD_HASH_CHOICE (5u)
+#define HAAC_CAN_UPDATE_ACK_REASON_BAD_SIGNATURE_CHOICE (6u)
+#define HAAC_CAN_UPDATE_ACK_REASON_DOWNGRADE_CHOICE (7u)
+
+#define HAAC_CAN_UPDATE_END_OP_VERIFY_CHOICE (0u)
+#define HAAC_CAN_UPDATE_END_OP_ABORT_CHOICE (1u)
+#define HAAC_CAN_UPDATE_END_OP_ACTIVATE_CHOICE (2u)
+#define HAAC_CAN_UPDATE_END_OP_INFO_CHOICE (3u)
+
+#define HAAC_CAN_FIRMWARE_INFO_REASON_CONFIRMED_CHOICE (0u)
+#define HAAC_CAN_FIRMWARE_INFO_REASON_TRIAL_CHOICE (1u)
+#define HAAC_CAN_FIRMWARE_INFO_REASON_REVERTED_UNCONFIRMED_CHOICE (2u)
+#define HAAC_CAN_FIRMWARE_INFO_REASON_REVERTED_WATCHDOG_CHOICE (3u)
+#define HAAC_CAN_FIRMWARE_INFO_REASON_REVERTED_FAULT_CHOICE (4u)
+#define HAAC_CAN_FIRMWARE_INFO_REASON_REVERTED_INVALID_CHOICE (5u)
+#define HAAC_CAN_FIRMWARE_INFO_REASON_REFUSED_DOWNGRADE_CHOICE (6u)
+#define HAAC_CAN_FIRMWARE_INFO_REASON_NO_IMAGE_CHOICE (7u)
+
 /* Frame Names. */
 #define HAAC_CAN_DRIVE_FAULT_NAME "DriveFault"
 #define HAAC_CAN_SENSOR_J1_NAME "SensorJ1"
@@ -321,6 +380,12 @@ extern "C" {
 #define HAAC_CAN_HEARTBEAT_NAME "Heartbeat"
 #define HAAC_CAN_DRIVE_HEALTH_NAME "DriveHealth"
 #define HAAC_CAN_BOOT_INFO_NAME "BootInfo"
+#define HAAC_CAN_UPDATE_ACK_NAME "UpdateAck"
+#define HAAC_CAN_UPDATE_HASH_NAME "UpdateHash"
+#define HAAC_CAN_UPDATE_BEGIN_NAME "UpdateBegin"
+#define HAAC_CAN_UPDATE_DATA_NAME "UpdateData"
+#define HAAC_CAN_UPDATE_END_NAME "UpdateEnd"
+#define HAAC_CAN_FIRMWARE_INFO_NAME "FirmwareInfo"
 
 /* Signal Names. */
 #define HAAC_CAN_DRIVE_FAULT_FAULT_CODE_NAME "FaultCode"
@@ -402,6 +467,24 @@ extern "C" {
 #define HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NAME "ParamSource"
 #define HAAC_CAN_BOOT_INFO_STORE_FORMAT_NAME "StoreFormat"
 #define HAAC_CAN_BOOT_INFO_STORE_SEQ_NAME "StoreSeq"
+#define HAAC_CAN_UPDATE_ACK_OP_NAME "Op"
+#define HAAC_CAN_UPDATE_ACK_RESULT_NAME "Result"
+#define HAAC_CAN_UPDATE_ACK_REASON_NAME "Reason"
+#define HAAC_CAN_UPDATE_ACK_SLOT_NAME "Slot"
+#define HAAC_CAN_UPDATE_ACK_OFFSET_NAME "Offset"
+#define HAAC_CAN_UPDATE_HASH_INDEX_NAME "Index"
+#define HAAC_CAN_UPDATE_HASH_BYTES_NAME "Bytes"
+#define HAAC_CAN_UPDATE_BEGIN_SIZE_NAME "Size"
+#define HAAC_CAN_UPDATE_BEGIN_IMAGE_ID_NAME "ImageId"
+#define HAAC_CAN_UPDATE_DATA_SEQ_NAME "Seq"
+#define HAAC_CAN_UPDATE_DATA_DATA_NAME "Data"
+#define HAAC_CAN_UPDATE_END_OP_NAME "Op"
+#define HAAC_CAN_UPDATE_END_FLAGS_NAME "Flags"
+#define HAAC_CAN_FIRMWARE_INFO_SLOT_NAME "Slot"
+#define HAAC_CAN_FIRMWARE_INFO_TRIAL_NAME "Trial"
+#define HAAC_CAN_FIRMWARE_INFO_REASON_NAME "Reason"
+#define HAAC_CAN_FIRMWARE_INFO_PARAM_LAYOUT_NAME "ParamLayout"
+#define HAAC_CAN_FIRMWARE_INFO_VERSION_NAME "Version"
 
 /**
  * Signals in message DriveFault.
@@ -1179,6 +1262,192 @@ struct haac_can_boot_info_t {
      * Offset: 0
      */
     uint32_t store_seq;
+};
+
+/**
+ * Signals in message UpdateAck.
+ *
+ * Reply of the drive to UpdateBegin (Op 0: ready, Offset = where the data goes on: 0, or where an interrupted transfer stopped), to UpdateData (Op 1: every 16 frames and at the last one, Offset = bytes received; Result EProto when a frame came out of sequence, the host resends from Offset), to UpdateEnd (Op 2 verify, 3 abort, 4 activate). Reason: the image check that failed (UpdateReason). docs/update.md.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_update_ack_t {
+    /**
+     * Range: 0..4 (0..4 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t op;
+
+    /**
+     * Range: -128..0 (-128..0 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    int8_t result;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t reason;
+
+    /**
+     * The slot written (0 = A, 1 = B); 255 none.
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t slot;
+
+    /**
+     * Range: 0..4294967295 (0..4294967295 B)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t offset;
+};
+
+/**
+ * Signals in message UpdateHash.
+ *
+ * The SHA-256 the drive computed over the received slot, after UpdateEnd(Verify): six frames, Index 0..5, six bytes each (the last two bytes of Index 5 are zero).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_update_hash_t {
+    /**
+     * Range: 0..5 (0..5 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t index;
+
+    /**
+     * Range: 0..281474976710655 (0..281474976710655 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint64_t bytes;
+};
+
+/**
+ * Signals in message UpdateBegin.
+ *
+ * Start (or resume) an update: Size = bytes of the signed image (header, code, trailer), ImageId = the first four bytes of its SHA-256, little-endian. Refused in Run, while the running image is on trial, or when Size does not fit the slot. The drive erases the slot ahead of the data, then acks.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_update_begin_t {
+    /**
+     * Range: 0..4294967295 (0..4294967295 B)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t size;
+
+    /**
+     * Range: 0..4294967295 (0..4294967295 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t image_id;
+};
+
+/**
+ * Signals in message UpdateData.
+ *
+ * Seven bytes of the image at offset 7 x frame number; Seq = frame number mod 256. At most 32 frames beyond the last acknowledged offset.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_update_data_t {
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t seq;
+
+    /**
+     * Range: 0..72057594037927935 (0..72057594037927935 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint64_t data;
+};
+
+/**
+ * Signals in message UpdateEnd.
+ *
+ * Op 0 Verify: check the received image (header, board, SHA-256, signature, version; Flags bit 0 allows an older version) and, if good, mark it installed; Op 1 Abort; Op 2 Activate: reset into the installed image (on trial until it confirms itself); Op 3 Info: send FirmwareInfo.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_update_end_t {
+    /**
+     * Range: 0..3 (0..3 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t op;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t flags;
+};
+
+/**
+ * Signals in message FirmwareInfo.
+ *
+ * The running image: sent at boot after BootInfo, when it confirms itself, and on UpdateEnd(Info).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_firmware_info_t {
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t slot;
+
+    /**
+     * 1 while the image runs on trial (not confirmed yet).
+     *
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t trial;
+
+    /**
+     * Why this boot: 0 confirmed image, 1 new image on trial, 2-5 reverted (the new image did not confirm, watchdog, CPU fault, no longer verifies), 6 refused an older image, 7 no image.
+     *
+     * Range: 0..7 (0..7 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t reason;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t param_layout;
+
+    /**
+     * Range: 0..4294967295 (0..4294967295 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint32_t version;
 };
 
 /**
@@ -3695,6 +3964,624 @@ bool haac_can_boot_info_store_seq_is_in_range(uint32_t value);
  * @return true if in range, false otherwise.
  */
 bool haac_can_boot_info_store_seq_is_in_phys_range(double value);
+
+/**
+ * Pack message UpdateAck.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_update_ack_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_ack_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message UpdateAck.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_update_ack_unpack(
+    struct haac_can_update_ack_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from UpdateAck.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_update_ack_init(struct haac_can_update_ack_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_op_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_op_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_result_is_in_range(int8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_result_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_reason_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_reason_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_slot_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_slot_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_offset_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_ack_offset_is_in_phys_range(double value);
+
+/**
+ * Pack message UpdateHash.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_update_hash_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_hash_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message UpdateHash.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_update_hash_unpack(
+    struct haac_can_update_hash_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from UpdateHash.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_update_hash_init(struct haac_can_update_hash_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_hash_index_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_hash_index_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_hash_bytes_is_in_range(uint64_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_hash_bytes_is_in_phys_range(double value);
+
+/**
+ * Pack message UpdateBegin.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_update_begin_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_begin_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message UpdateBegin.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_update_begin_unpack(
+    struct haac_can_update_begin_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from UpdateBegin.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_update_begin_init(struct haac_can_update_begin_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_begin_size_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_begin_size_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_begin_image_id_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_begin_image_id_is_in_phys_range(double value);
+
+/**
+ * Pack message UpdateData.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_update_data_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_data_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message UpdateData.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_update_data_unpack(
+    struct haac_can_update_data_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from UpdateData.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_update_data_init(struct haac_can_update_data_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_data_seq_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_data_seq_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_data_data_is_in_range(uint64_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_data_data_is_in_phys_range(double value);
+
+/**
+ * Pack message UpdateEnd.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_update_end_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_end_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message UpdateEnd.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_update_end_unpack(
+    struct haac_can_update_end_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from UpdateEnd.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_update_end_init(struct haac_can_update_end_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_end_op_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_end_op_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_end_flags_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_end_flags_is_in_phys_range(double value);
+
+/**
+ * Pack message FirmwareInfo.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_firmware_info_pack(
+    uint8_t *dst_p,
+    const struct haac_can_firmware_info_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message FirmwareInfo.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_firmware_info_unpack(
+    struct haac_can_firmware_info_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from FirmwareInfo.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_firmware_info_init(struct haac_can_firmware_info_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_slot_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_slot_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_trial_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_trial_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_reason_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_reason_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_param_layout_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_param_layout_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_version_is_in_range(uint32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_firmware_info_version_is_in_phys_range(double value);
 
 
 #ifdef __cplusplus

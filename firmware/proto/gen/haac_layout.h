@@ -33,13 +33,19 @@
 #define HAAC_CAN_PARAM_GET_BASE 0x1D7u
 #define HAAC_CAN_ACK_BASE 0x1E4u
 #define HAAC_CAN_SEGMENT_INFO_BASE 0x2D4u
+#define HAAC_CAN_UPDATE_ACK_BASE 0x3C4u
+#define HAAC_CAN_UPDATE_HASH_BASE 0x3C5u
+#define HAAC_CAN_UPDATE_BEGIN_BASE 0x3D4u
+#define HAAC_CAN_UPDATE_DATA_BASE 0x3D5u
+#define HAAC_CAN_UPDATE_END_BASE 0x3D6u
 #define HAAC_CAN_HEARTBEAT_BASE 0x6D5u
 #define HAAC_CAN_DRIVE_HEALTH_BASE 0x6D6u
 #define HAAC_CAN_BOOT_INFO_BASE 0x6D7u
+#define HAAC_CAN_FIRMWARE_INFO_BASE 0x6D8u
 
 /* node 1's identifiers of every message */
-#define HAAC_CAN_MESSAGE_COUNT 21u
-#define HAAC_CAN_MESSAGE_IDS {0x080u, 0x100u, 0x101u, 0x110u, 0x120u, 0x121u, 0x122u, 0x123u, 0x124u, 0x140u, 0x141u, 0x142u, 0x200u, 0x201u, 0x202u, 0x203u, 0x210u, 0x300u, 0x701u, 0x702u, 0x703u}
+#define HAAC_CAN_MESSAGE_COUNT 27u
+#define HAAC_CAN_MESSAGE_IDS {0x080u, 0x100u, 0x101u, 0x110u, 0x120u, 0x121u, 0x122u, 0x123u, 0x124u, 0x140u, 0x141u, 0x142u, 0x200u, 0x201u, 0x202u, 0x203u, 0x210u, 0x300u, 0x3F0u, 0x3F1u, 0x400u, 0x401u, 0x402u, 0x701u, 0x702u, 0x703u, 0x704u}
 
 /* The node (1..HAAC_CAN_NODE_MAX) whose message id is, or 0 for an id of no node. */
 static inline uint32_t haac_can_node_of(uint32_t id)
@@ -66,9 +72,15 @@ static inline uint32_t haac_can_node_of(uint32_t id)
         case 0x203u: /* ParamGet */
         case 0x210u: /* Ack */
         case 0x300u: /* SegmentInfo */
+        case 0x3F0u: /* UpdateAck */
+        case 0x3F1u: /* UpdateHash */
+        case 0x400u: /* UpdateBegin */
+        case 0x401u: /* UpdateData */
+        case 0x402u: /* UpdateEnd */
         case 0x701u: /* Heartbeat */
         case 0x702u: /* DriveHealth */
         case 0x703u: /* BootInfo */
+        case 0x704u: /* FirmwareInfo */
             return n;
         default: break;
         }

@@ -14,7 +14,7 @@ COMMANDS: dict[str, str] = {
     "vib": "vibration reports from accelerometer recordings (Table 2 / Fig. 11 of the paper)",
     "rig": "the section IV test rig: its parameters, and their calibration against Table 2",
     "image": "signed firmware images: keygen, sign, verify, info",
-    "flash": "update drives over CAN with a signed image (DBC protocol or CiA 302-3), several in parallel",
+    "flash": "update drives over CAN with a signed image (DBC protocol), several in parallel",
     "bench": "benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), "
              "vib (throughput)",
 }

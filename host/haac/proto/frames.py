@@ -35,13 +35,20 @@ SEGMENT_INFO_ID = 0x300
 HEARTBEAT_ID = 0x701
 DRIVE_HEALTH_ID = 0x702
 BOOT_INFO_ID = 0x703
+FIRMWARE_INFO_ID = 0x704
+UPDATE_ACK_ID = 0x3F0
+UPDATE_HASH_ID = 0x3F1
+UPDATE_BEGIN_ID = 0x400
+UPDATE_DATA_ID = 0x401
+UPDATE_END_ID = 0x402
 DRIVE_FAULT_ID = 0x080
 # every frame the drive sends / receives (the DBC's messages with sender Drive
 # / Host; tests/host/test_protocol.py checks both); the telemetry frames are
 # the table's (haac.proto.telemetry_table, from firmware/proto/haac_telemetry.toml)
-DRIVE_RX_IDS = (*SENSOR_IDS, ACCEL_IN_ID, COMMAND_ID, PARAM_SET_ID, TRAJ_SET_ID, PARAM_GET_ID, SEGMENT_INFO_ID)
+DRIVE_RX_IDS = (*SENSOR_IDS, ACCEL_IN_ID, COMMAND_ID, PARAM_SET_ID, TRAJ_SET_ID, PARAM_GET_ID, SEGMENT_INFO_ID,
+                UPDATE_BEGIN_ID, UPDATE_DATA_ID, UPDATE_END_ID)
 DRIVE_TX_IDS = (DRIVE_FAULT_ID, TORQUE_ID, *TELEMETRY_IDS, ACCEL_BATCH_ID, ACCEL_STATUS_ID, ACK_ID, HEARTBEAT_ID,
-                DRIVE_HEALTH_ID, BOOT_INFO_ID)
+                DRIVE_HEALTH_ID, BOOT_INFO_ID, FIRMWARE_INFO_ID, UPDATE_ACK_ID, UPDATE_HASH_ID)
 
 Q_SCALE = 65536.0          # SensorJx.Q raw per rad
 QDOT_SCALE = 16384.0       # SensorJx.Qdot raw per rad/s

@@ -1,0 +1,336 @@
+/*
+ * update.c - the drive's side of a firmware update (update.h).
+ */
+#include <stddef.h>
+#include <string.h>
+#include "update.h"
+#include "drive_int.h"
+#include "gen/haac_can.h"
+
+#define OP_BEGIN 0u
+#define OP_DATA 1u
+#define OP_VERIFY 2u
+#define OP_ABORT 3u
+#define OP_ACTIVATE 4u
+#define END_VERIFY 0u
+#define END_ABORT 1u
+#define END_ACTIVATE 2u
+#define END_INFO 3u
+#define ACTIVATE_DELAY_TICKS 8u /* the Ack goes out before the reset */
+#define HASH_FRAMES 6u
+#define HASH_BYTES_PER_FRAME 6u
+
+/* Slot offset of stream byte o: the header, then past the status words. */
+static uint32_t slot_off(uint32_t o) { return o < IMAGE_HEADER_BYTES ? o : o + (IMAGE_CODE_OFFSET - IMAGE_HEADER_BYTES); }
+
+static void send_frame(drive_t *d, uint32_t node1_id, uint8_t dlc, const uint8_t *data)
+{
+    hal_can_frame_t f;
+
+    memset(&f, 0, sizeof f);
+    f.id = drive_can_id(d, node1_id);
+    f.dlc = dlc;
+    memcpy(f.data, data, dlc);
+    (void)drive_send(d, &f);
+}
+
+static void ack(update_t *u, drive_t *d, uint8_t op, haac_err_t result, uint8_t reason)
+{
+    struct haac_can_update_ack_t m;
+    uint8_t buf[HAAC_CAN_UPDATE_ACK_LENGTH];
+
+    memset(&m, 0, sizeof m);
+    m.op = op;
+    m.result = (int8_t)result;
+    m.reason = reason;
+    m.slot = u->state == UPDATE_IDLE && op == OP_BEGIN && result != HAAC_OK ? BOOT_NONE : u->target;
+    m.offset = u->received;
+    (void)haac_can_update_ack_pack(buf, &m, sizeof buf);
+    send_frame(d, HAAC_CAN_UPDATE_ACK_FRAME_ID, sizeof buf, buf);
+}
+
+void update_send_info(update_t *u, drive_t *d)
+{
+    struct haac_can_firmware_info_t m;
+    uint8_t buf[HAAC_CAN_FIRMWARE_INFO_LENGTH];
+
+    memset(&m, 0, sizeof m);
+    m.slot = u->running;
+    m.trial = u->trial;
+    m.reason = (uint8_t)u->reason;
+    m.param_layout = u->param_layout;
+    m.version = u->version;
+    (void)haac_can_firmware_info_pack(buf, &m, sizeof buf);
+    send_frame(d, HAAC_CAN_FIRMWARE_INFO_FRAME_ID, sizeof buf, buf);
+}
+
+void update_init(update_t *u, hal_slots_t *slots, uint32_t board_id, const uint32_t *load_address,
+                 const uint8_t *key, uint8_t running, boot_reason_t reason)
+{
+    uint8_t raw[IMAGE_HEADER_BYTES];
+    image_header_t h;
+    int header = 0;
+
+    memset(u, 0, sizeof *u);
+    u->slots = slots;
+    u->board_id = board_id;
+    u->load_address = load_address;
+    u->key = key;
+    u->running = running;
+    u->reason = reason;
+    u->target = BOOT_NONE;
+    if (running < HAL_SLOTS && hal_slot_read(slots, running, 0u, raw, sizeof raw) == HAAC_OK) {
+        image_header_decode(raw, &h);
+        if (h.magic == IMAGE_MAGIC) {
+            header = 1;
+            u->version = h.version;
+            u->param_layout = (uint8_t)h.param_layout;
+        }
+    }
+    if (running < HAL_SLOTS && !header) {
+        u->running = BOOT_NONE; /* no header: not started by the bootloader (a bench, a debugger) */
+        u->reason = BOOT_REASON_NO_IMAGE;
+    }
+    u->trial = u->running < HAL_SLOTS && u->reason == BOOT_REASON_TRIAL;
+}
+
+static void begin(update_t *u, drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_update_begin_t m;
+    uint8_t target = (uint8_t)(u->running == 1u ? 0u : 1u);
+
+    if (haac_can_update_begin_unpack(&m, f->data, f->dlc) != 0) {
+        ack(u, d, OP_BEGIN, HAAC_EPROTO, IMAGE_OK);
+        return;
+    }
+    if ((u->state == UPDATE_RECEIVING || u->state == UPDATE_ERASING) && m.size == u->total &&
+        m.image_id == u->image_id) {
+        if (u->state == UPDATE_RECEIVING) { /* resume where it stopped */
+            u->seq = (uint8_t)(u->received / UPDATE_BYTES_PER_FRAME);
+            u->nak_sent = 0u;
+            u->frames_since_ack = 0u;
+            ack(u, d, OP_BEGIN, HAAC_OK, IMAGE_OK);
+        }
+        return; /* erasing: the ack comes when the slot is erased */
+    }
+    if (d->state == DRIVE_RUN || u->trial || u->state == UPDATE_VERIFYING || u->state == UPDATE_ACTIVATING) {
+        ack(u, d, OP_BEGIN, HAAC_ESTATE, IMAGE_OK); /* running, or this image not confirmed yet */
+        return;
+    }
+    if (m.size < IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES + 4u || (m.size & 3u) != 0u ||
+        slot_off(m.size) > hal_slot_size(u->slots, target)) {
+        ack(u, d, OP_BEGIN, HAAC_ERANGE, IMAGE_BAD_HEADER);
+        return;
+    }
+    u->target = target;
+    u->total = m.size;
+    u->image_id = m.image_id;
+    u->received = 0u;
+    u->erased_to = 0u;
+    u->need_to = slot_off(m.size);
+    u->seq = 0u;
+    u->nak_sent = 0u;
+    u->frames_since_ack = 0u;
+    u->word_fill = 0u;
+    u->error = HAAC_OK;
+    u->verdict = IMAGE_OK;
+    u->state = UPDATE_ERASING; /* the main loop erases, then acks */
+}
+
+static void data(update_t *u, drive_t *d, const hal_can_frame_t *f)
+{
+    uint32_t n;
+    uint32_t i;
+
+    if (u->state != UPDATE_RECEIVING || f->dlc < 2u) {
+        return;
+    }
+    if (f->data[0] != u->seq) {
+        if (!u->nak_sent) { /* one NAK per gap: the host resends from Offset */
+            u->nak_sent = 1u;
+            ack(u, d, OP_DATA, HAAC_EPROTO, IMAGE_OK);
+        }
+        return;
+    }
+    n = u->total - u->received;
+    n = n < UPDATE_BYTES_PER_FRAME ? n : UPDATE_BYTES_PER_FRAME;
+    if (n > (uint32_t)f->dlc - 1u) {
+        return; /* a short frame before the end: wait for it again */
+    }
+    for (i = 0u; i < n; i++) {
+        u->word[u->word_fill++] = f->data[1u + i];
+        if (u->word_fill == 4u) {
+            uint32_t w = (uint32_t)u->word[0] | ((uint32_t)u->word[1] << 8) | ((uint32_t)u->word[2] << 16) |
+                         ((uint32_t)u->word[3] << 24);
+            uint32_t at = slot_off(u->received + i - 3u);
+            haac_err_t err = hal_slot_program(u->slots, u->target, at, w);
+            u->word_fill = 0u;
+            if (err != HAAC_OK) {
+                u->error = err;
+                u->state = UPDATE_IDLE;
+                ack(u, d, OP_DATA, err, IMAGE_OK);
+                return;
+            }
+        }
+    }
+    u->received += n;
+    u->seq++;
+    u->nak_sent = 0u;
+    if (++u->frames_since_ack >= UPDATE_ACK_EVERY || u->received == u->total) {
+        u->frames_since_ack = 0u;
+        ack(u, d, OP_DATA, HAAC_OK, IMAGE_OK);
+    }
+}
+
+static void end(update_t *u, drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_update_end_t m;
+
+    if (haac_can_update_end_unpack(&m, f->data, f->dlc) != 0) {
+        return;
+    }
+    switch (m.op) {
+    case END_VERIFY:
+        if (u->state == UPDATE_INSTALLED) {
+            ack(u, d, OP_VERIFY, HAAC_OK, IMAGE_OK); /* verified before: the ack was lost */
+        } else if (u->state != UPDATE_RECEIVING) {
+            ack(u, d, OP_VERIFY, HAAC_ESTATE, IMAGE_OK);
+        } else if (u->received != u->total) {
+            ack(u, d, OP_VERIFY, HAAC_EPROTO, IMAGE_TRUNCATED);
+        } else {
+            u->flags = m.flags;
+            u->state = UPDATE_VERIFYING;
+        }
+        break;
+    case END_ABORT:
+        if (u->state != UPDATE_VERIFYING && u->state != UPDATE_ACTIVATING) {
+            u->state = UPDATE_IDLE;
+        }
+        ack(u, d, OP_ABORT, HAAC_OK, IMAGE_OK);
+        break;
+    case END_ACTIVATE:
+        if (u->state != UPDATE_INSTALLED || u->reset == NULL) {
+            ack(u, d, OP_ACTIVATE, u->reset == NULL ? HAAC_EUNSUPPORTED : HAAC_ESTATE, IMAGE_OK);
+            break;
+        }
+        ack(u, d, OP_ACTIVATE, HAAC_OK, IMAGE_OK);
+        u->activate_ticks = d->ticks;
+        u->state = UPDATE_ACTIVATING;
+        break;
+    case END_INFO: update_send_info(u, d); break;
+    default: break;
+    }
+}
+
+static int on_frame(void *ctx, drive_t *d, const hal_can_frame_t *f)
+{
+    update_t *u = ctx;
+
+    switch (f->id - drive_can_id(d, 0u)) {
+    case HAAC_CAN_UPDATE_BEGIN_FRAME_ID: begin(u, d, f); return 1;
+    case HAAC_CAN_UPDATE_DATA_FRAME_ID: data(u, d, f); return 1;
+    case HAAC_CAN_UPDATE_END_FRAME_ID: end(u, d, f); return 1;
+    default: return 0;
+    }
+}
+
+static int busy(void *ctx)
+{
+    const update_t *u = ctx;
+    return u->state != UPDATE_IDLE;
+}
+
+const drive_update_ops_t *update_ops(update_t *u)
+{
+    u->ops.on_frame = on_frame;
+    u->ops.busy = busy;
+    u->ops.ctx = u;
+    return &u->ops;
+}
+
+static void send_hash(update_t *u, drive_t *d)
+{
+    uint32_t k;
+
+    for (k = 0u; k < HASH_FRAMES; k++) {
+        struct haac_can_update_hash_t m;
+        uint8_t buf[HAAC_CAN_UPDATE_HASH_LENGTH];
+        uint32_t i;
+
+        m.index = (uint8_t)k;
+        m.bytes = 0u;
+        for (i = 0u; i < HASH_BYTES_PER_FRAME && k * HASH_BYTES_PER_FRAME + i < IMAGE_HASH_BYTES; i++) {
+            m.bytes |= (uint64_t)u->digest[k * HASH_BYTES_PER_FRAME + i] << (8u * i);
+        }
+        (void)haac_can_update_hash_pack(buf, &m, sizeof buf);
+        send_frame(d, HAAC_CAN_UPDATE_HASH_FRAME_ID, sizeof buf, buf);
+    }
+}
+
+static void verify(update_t *u, drive_t *d)
+{
+    image_header_t h;
+    image_result_t r;
+
+    memset(u->digest, 0, sizeof u->digest);
+    r = image_verify_slot(u->slots, u->target, u->board_id, u->load_address[u->target], u->key, &h, u->digest);
+    if (r == IMAGE_OK && u->running < HAL_SLOTS && h.version < u->version &&
+        (h.flags & IMAGE_FLAG_ALLOW_DOWNGRADE) == 0u && (u->flags & IMAGE_FLAG_ALLOW_DOWNGRADE) == 0u) {
+        r = IMAGE_DOWNGRADE;
+    }
+    send_hash(u, d);
+    u->verdict = r;
+    if (r != IMAGE_OK) {
+        u->state = UPDATE_IDLE; /* never installed: the next boot ignores the slot */
+        ack(u, d, OP_VERIFY, HAAC_EINVAL, (uint8_t)r);
+        return;
+    }
+    if (boot_install(u->slots, u->target, (u->flags & IMAGE_FLAG_ALLOW_DOWNGRADE) != 0u) != HAAC_OK) {
+        u->state = UPDATE_IDLE;
+        ack(u, d, OP_VERIFY, HAAC_EIO, IMAGE_OK);
+        return;
+    }
+    u->state = UPDATE_INSTALLED;
+    ack(u, d, OP_VERIFY, HAAC_OK, IMAGE_OK);
+}
+
+void update_poll(update_t *u, drive_t *d)
+{
+    switch (u->state) {
+    case UPDATE_ERASING:
+        if (u->erased_to < u->need_to) {
+            uint32_t end_off = 0u;
+            haac_err_t err = hal_slot_erase(u->slots, u->target, u->erased_to, &end_off);
+            if (err != HAAC_OK) {
+                u->state = UPDATE_IDLE;
+                ack(u, d, OP_BEGIN, err, IMAGE_OK);
+                return;
+            }
+            u->erased_to = end_off;
+        }
+        if (u->erased_to >= u->need_to) {
+            u->state = UPDATE_RECEIVING;
+            ack(u, d, OP_BEGIN, HAAC_OK, IMAGE_OK);
+        }
+        break;
+    case UPDATE_VERIFYING: verify(u, d); break;
+    case UPDATE_ACTIVATING:
+        if (d->ticks - u->activate_ticks >= ACTIVATE_DELAY_TICKS) {
+            u->state = UPDATE_IDLE;
+            u->reset(u->reset_ctx);
+        }
+        break;
+    default: break;
+    }
+    /* the running image confirms itself: its self-checks passed (it is IDLE,
+     * not FAULT) and it ran one heartbeat period */
+    if (u->trial && !u->no_confirm && u->running < HAL_SLOTS && d->state == DRIVE_IDLE && d->ticks >= d->hb_every &&
+        d->hb_every > 0u) {
+        if (boot_confirm(u->slots, u->running) == HAAC_OK) {
+            u->trial = 0u;
+            u->confirmed_now = 1u;
+            u->reason = BOOT_REASON_NONE;
+            update_send_info(u, d);
+        }
+    }
+}

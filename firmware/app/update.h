@@ -1,0 +1,92 @@
+/*
+ * update.h - the drive's side of a firmware update on the DBC protocol
+ * (UpdateBegin, UpdateData, UpdateEnd; UpdateAck, UpdateHash, FirmwareInfo
+ * of firmware/proto/haac.dbc; docs/update.md "On the bus"), and the running
+ * image's confirm.
+ *
+ * Two contexts, as on the MCU: update_on_frame runs where frames are
+ * handled (drive_on_frame: the tick interrupt) and only records requests
+ * and programs received words; update_poll runs in the main loop and does
+ * the long work there, outside the control interrupt: the erase of the
+ * slot ahead of the data, the image check, the install, the confirm, the
+ * reset into the new image.
+ *
+ * The stream is the signed image (image.h): header || code || trailer; its
+ * byte o goes to slot offset o below 256 (the header), o + 256 after it
+ * (past the status words). The target slot is the one not running. A
+ * transfer interrupted (the host gone, frames lost) resumes: UpdateBegin
+ * with the same size and ImageId answers with the offset reached.
+ */
+#ifndef HAAC_UPDATE_H
+#define HAAC_UPDATE_H
+
+#include <stdint.h>
+#include "haac_err.h"
+#include "hal_slot.h"
+#include "boot.h"
+#include "drive.h"
+
+#define UPDATE_WINDOW_FRAMES 32u /* the host's limit beyond the last ack */
+#define UPDATE_ACK_EVERY 16u     /* frames between acks                 */
+#define UPDATE_BYTES_PER_FRAME 7u
+
+typedef enum {
+    UPDATE_IDLE = 0,
+    UPDATE_ERASING = 1,   /* the main loop erases the slot ahead         */
+    UPDATE_RECEIVING = 2,
+    UPDATE_VERIFYING = 3, /* the main loop checks the image              */
+    UPDATE_INSTALLED = 4, /* verified and installed: Activate resets     */
+    UPDATE_ACTIVATING = 5
+} update_state_t;
+
+typedef struct update {
+    hal_slots_t *slots;
+    uint32_t board_id;
+    const uint32_t *load_address; /* each slot's vector table (the image's load address) */
+    const uint8_t *key;
+    void (*reset)(void *ctx);     /* the port's reset into the bootloader */
+    void *reset_ctx;
+    int no_confirm;               /* a test image that never confirms itself */
+    /* the running image */
+    uint8_t running;              /* BOOT_NONE: none (a Linux drive with empty slots) */
+    uint8_t trial;
+    uint8_t confirmed_now;        /* confirmed itself in this run */
+    boot_reason_t reason;
+    uint32_t version;
+    uint8_t param_layout;
+    /* the transfer (written by the frame context, read by the main loop) */
+    volatile update_state_t state;
+    uint8_t target;
+    uint8_t flags;
+    uint8_t seq;
+    uint8_t nak_sent;
+    uint32_t total;
+    uint32_t image_id;
+    uint32_t received;            /* bytes of the stream taken */
+    uint32_t erased_to;           /* slot offset erased up to    */
+    uint32_t need_to;             /* slot offset the image ends at */
+    uint32_t frames_since_ack;
+    uint8_t word[4];
+    uint8_t word_fill;
+    haac_err_t error;             /* a program that failed       */
+    image_result_t verdict;
+    uint8_t digest[IMAGE_HASH_BYTES];
+    uint32_t activate_ticks;      /* ticks left before the reset after Activate */
+    drive_update_ops_t ops;
+} update_t;
+
+/* Set up for a drive whose running image is slot running (BOOT_NONE:
+ * none), with reason the boot's (boot_report or boot_decide). */
+void update_init(update_t *u, hal_slots_t *slots, uint32_t board_id, const uint32_t *load_address,
+                 const uint8_t *key, uint8_t running, boot_reason_t reason);
+
+/* The hooks for drive_hal_t.update. */
+const drive_update_ops_t *update_ops(update_t *u);
+
+/* The main loop's part (erase, verify, install, confirm, activate). */
+void update_poll(update_t *u, drive_t *d);
+
+/* FirmwareInfo of the running image. */
+void update_send_info(update_t *u, drive_t *d);
+
+#endif /* HAAC_UPDATE_H */

@@ -1,0 +1,284 @@
+"""Firmware update over CAN, the host's side: the DBC protocol's transfer (docs/update.md).
+
+One :class:`DbcUpdate` per drive, all driven by :func:`flash_dbc` from one thread on one bus:
+query the running image (FirmwareInfo), send the image linked for the other slot (UpdateBegin,
+UpdateData in a window of acknowledgements, resuming where the drive stopped), verify (the drive's
+UpdateHash must be the image's SHA-256, its UpdateAck the check's result), activate (the drive
+resets into the new image) and wait until the new image reports its version, confirmed. Any refusal
+ends that drive's update with the drive's reason.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import struct
+import time
+from collections.abc import Callable, Sequence
+
+import can
+
+from haac import image as im
+from haac.errors import HaacError
+from haac.proto import codec, layout
+
+BYTES_PER_FRAME = 7
+WINDOW_FRAMES = 32
+ERASE_TIMEOUT_S = 10.0
+ACK_TIMEOUT_S = 0.5
+VERIFY_TIMEOUT_S = 5.0
+BOOT_TIMEOUT_S = 15.0
+RETRIES = 8
+NO_SLOT = 255
+
+_OP_BEGIN, _OP_DATA, _OP_VERIFY, _OP_ABORT, _OP_ACTIVATE = range(5)
+_END_VERIFY, _END_ABORT, _END_ACTIVATE, _END_INFO = range(4)
+
+
+class FlashError(HaacError):
+    """An update that did not complete: the message names the node and the drive's reason."""
+
+    exit_code = 1
+
+
+class Phase(enum.Enum):
+    """Where one drive's update is."""
+
+    QUERY = "query"
+    ERASE = "erase"
+    DATA = "data"
+    VERIFY = "verify"
+    ACTIVATE = "activate"
+    BOOT = "boot"
+    DONE = "done"
+    FAILED = "failed"
+
+
+@dataclasses.dataclass
+class FirmwareInfo:
+    """A drive's FirmwareInfo frame."""
+
+    slot: int
+    trial: bool
+    reason: int
+    param_layout: int
+    version: int
+
+    def text(self) -> str:
+        """``slot A, version 1.2.3, confirmed`` and the like."""
+        slot = "AB"[self.slot] if self.slot in (0, 1) else "none"
+        return (f"slot {slot}, version {im.version_text(self.version)}, "
+                f"{codec.choice_name('FirmwareInfo', 'Reason', self.reason)}")
+
+
+def data_frame(seq: int, chunk: bytes) -> bytes:
+    """UpdateData's payload: Seq, then up to seven bytes of the image (the DBC's layout)."""
+    return bytes([seq & 0xFF]) + chunk
+
+
+class DbcUpdate:
+    """One drive's update on the DBC protocol (a state machine fed with frames and time)."""
+
+    def __init__(self, node: int, images: Sequence[im.Image], *, allow_downgrade: bool = False) -> None:
+        self.node = node
+        self.images = list(images)
+        self.allow_downgrade = allow_downgrade
+        db = codec.load_db()
+        self.ids = {name: layout.frame_id(name, node, db) for name in
+                    ("UpdateBegin", "UpdateData", "UpdateEnd", "UpdateAck", "UpdateHash", "FirmwareInfo")}
+        self._msg = {name: db.get_message_by_name(name) for name in self.ids}
+        self.phase = Phase.QUERY
+        self.error: str | None = None
+        self.info: FirmwareInfo | None = None
+        self.before: FirmwareInfo | None = None
+        self.image: im.Image | None = None
+        self.payload = b""
+        self.acked = 0
+        self.next_frame = 0
+        self.hash = bytearray(36)
+        self.hash_seen = 0
+        self.deadline = 0.0
+        self.last_progress = 0.0
+        self.retries = 0
+        self.resumes = 0
+        self.t_start = 0.0
+        self.t_data = 0.0
+        self.t_end = 0.0
+
+    # ---- frames out ----
+    def _send(self, bus: can.BusABC, name: str, data: bytes) -> None:
+        bus.send(can.Message(arbitration_id=self.ids[name], data=data, is_extended_id=False), timeout=1.0)
+
+    def _end(self, bus: can.BusABC, op: int, flags: int = 0) -> None:
+        self._send(bus, "UpdateEnd", self._msg["UpdateEnd"].encode({"Op": op, "Flags": flags}))
+
+    def _begin(self, bus: can.BusABC) -> None:
+        self._send(bus, "UpdateBegin", self._msg["UpdateBegin"].encode(
+            {"Size": len(self.payload), "ImageId": struct.unpack_from("<I", self.image.digest)[0]}))
+
+    def _fail(self, why: str) -> None:
+        self.phase = Phase.FAILED
+        self.error = f"node {self.node}: {why}"
+
+    def start(self, bus: can.BusABC, now: float) -> None:
+        """Ask the drive for its running image."""
+        self.t_start = now
+        self._end(bus, _END_INFO)
+        self.deadline = now + 2.0
+
+    # ---- frames in ----
+    def on_frame(self, bus: can.BusABC, msg: can.Message, now: float) -> None:
+        """Take one frame addressed to this node's update (others are ignored)."""
+        fid = msg.arbitration_id
+        if fid == self.ids["FirmwareInfo"]:
+            d = self._msg["FirmwareInfo"].decode(bytes(msg.data), decode_choices=False)
+            self.info = FirmwareInfo(int(d["Slot"]), bool(d["Trial"]), int(d["Reason"]), int(d["ParamLayout"]),
+                                     int(d["Version"]))
+            self._on_info(bus, now)
+        elif fid == self.ids["UpdateAck"]:
+            d = self._msg["UpdateAck"].decode(bytes(msg.data), decode_choices=False)
+            self._on_ack(bus, int(d["Op"]), int(d["Result"]), int(d["Reason"]), int(d["Offset"]), now)
+        elif fid == self.ids["UpdateHash"] and self.phase == Phase.VERIFY:
+            d = self._msg["UpdateHash"].decode(bytes(msg.data), decode_choices=False)
+            k = int(d["Index"])
+            if 0 <= k < 6:
+                self.hash[6 * k:6 * k + 6] = int(d["Bytes"]).to_bytes(6, "little")
+                self.hash_seen |= 1 << k
+
+    def _on_info(self, bus: can.BusABC, now: float) -> None:
+        assert self.info is not None
+        if self.phase == Phase.QUERY:
+            self.before = self.info
+            if self.info.trial:
+                self._fail(f"the running image ({self.info.text()}) is on trial: it must confirm first")
+                return
+            target = 0 if self.info.slot == 1 else 1
+            found = [i for i in self.images if i.slot == target]
+            if not found:
+                self._fail(f"the drive runs slot {'AB'[1 - target]}: the file has no image linked for slot "
+                           f"{'AB'[target]}")
+                return
+            self.image = found[0]
+            self.payload = self.image.to_bytes()
+            self.phase = Phase.ERASE
+            self._begin(bus)
+            self.deadline = now + ERASE_TIMEOUT_S
+        elif self.phase == Phase.BOOT and self.image is not None:
+            if self.info.reason not in (0, 1):
+                self._fail(f"after the reset: {self.info.text()}")
+            elif self.info.version == self.image.version and self.info.slot == self.image.slot and not self.info.trial:
+                self.phase = Phase.DONE
+                self.t_end = now
+
+    def _reason(self, result: int, reason: int) -> str:
+        r = codec.choice_name("UpdateAck", "Result", result)
+        return r if reason == 0 else f"{r}, {codec.choice_name('UpdateAck', 'Reason', reason)}"
+
+    def _on_ack(self, bus: can.BusABC, op: int, result: int, reason: int, offset: int, now: float) -> None:
+        if op == _OP_BEGIN and self.phase in (Phase.ERASE, Phase.DATA):
+            if result != 0:
+                self._fail(f"UpdateBegin refused: {self._reason(result, reason)}")
+                return
+            if self.phase == Phase.ERASE:
+                self.t_data = now
+            self.phase = Phase.DATA
+            self.acked = offset
+            self.next_frame = offset // BYTES_PER_FRAME
+            self.last_progress = now
+        elif op == _OP_DATA and self.phase == Phase.DATA:
+            if result == 0:
+                if offset > self.acked:
+                    self.acked = offset
+                    self.last_progress = now
+                    self.retries = 0
+            elif result == -9:  # EProto: a frame out of sequence, resend from offset
+                self.acked = offset
+                self.next_frame = offset // BYTES_PER_FRAME
+            else:
+                self._fail(f"data refused: {self._reason(result, reason)}")
+                return
+            if self.acked >= len(self.payload):
+                self.phase = Phase.VERIFY
+                self.hash_seen = 0
+                self._end(bus, _END_VERIFY, im.FLAG_ALLOW_DOWNGRADE if self.allow_downgrade else 0)
+                self.deadline = now + VERIFY_TIMEOUT_S
+        elif op == _OP_VERIFY and self.phase == Phase.VERIFY:
+            if result != 0:
+                self._fail(f"the drive refused the image: {self._reason(result, reason)}")
+                return
+            if self.hash_seen != 0x3F or bytes(self.hash[:32]) != self.image.digest:
+                self._fail("the slot's SHA-256 read back is not the image's")
+                return
+            self.phase = Phase.ACTIVATE
+            self._end(bus, _END_ACTIVATE)
+            self.deadline = now + 2.0
+        elif op == _OP_ACTIVATE and self.phase == Phase.ACTIVATE:
+            if result != 0:
+                self._fail(f"activate refused: {self._reason(result, reason)}")
+                return
+            self.phase = Phase.BOOT
+            self.deadline = now + BOOT_TIMEOUT_S
+
+    # ---- time ----
+    def pump(self, bus: can.BusABC, now: float) -> int:
+        """Send what the window allows; handle time-outs. The number of data frames sent."""
+        sent = 0
+        if self.phase == Phase.DATA:
+            total = len(self.payload)
+            while (self.next_frame * BYTES_PER_FRAME < total and
+                   self.next_frame * BYTES_PER_FRAME - self.acked < WINDOW_FRAMES * BYTES_PER_FRAME):
+                o = self.next_frame * BYTES_PER_FRAME
+                try:
+                    self._send(bus, "UpdateData", data_frame(self.next_frame, self.payload[o:o + BYTES_PER_FRAME]))
+                except can.CanOperationError:
+                    break  # the interface's queue is full: later
+                self.next_frame += 1
+                sent += 1
+            if now - self.last_progress > ACK_TIMEOUT_S:
+                self.retries += 1
+                self.resumes += 1
+                if self.retries > RETRIES:
+                    self._fail(f"no progress at byte {self.acked} of {total} after {RETRIES} resumes")
+                    return sent
+                self.last_progress = now
+                self._begin(bus)  # resume: the drive answers with the offset it has
+        elif self.phase in (Phase.QUERY, Phase.ERASE, Phase.VERIFY, Phase.ACTIVATE, Phase.BOOT) and now > self.deadline:
+            what = {Phase.QUERY: "no FirmwareInfo (is the node there, on the DBC protocol, with updates?)",
+                    Phase.ERASE: "no answer to UpdateBegin", Phase.VERIFY: "no answer to UpdateEnd(Verify)",
+                    Phase.ACTIVATE: "no answer to UpdateEnd(Activate)",
+                    Phase.BOOT: "the new image did not report its version, confirmed"}[self.phase]
+            if self.phase == Phase.BOOT and self.info is not None:
+                what += f" (last: {self.info.text()})"
+            self._fail(what)
+        return sent
+
+    @property
+    def done(self) -> bool:
+        """Finished, either way."""
+        return self.phase in (Phase.DONE, Phase.FAILED)
+
+
+def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
+              progress: Callable[[int, int], None] | None = None) -> None:
+    """Run the updates in parallel on `bus` until each is done or failed (no exception)."""
+    by_id = {fid: u for u in updates for fid in u.ids.values()}
+    now = time.monotonic()
+    for u in updates:
+        u.start(bus, now)
+    total = sum(1 for _ in updates)
+    while not all(u.done for u in updates):
+        now = time.monotonic()
+        for u in updates:
+            if not u.done:
+                u.pump(bus, now)
+        msg = bus.recv(timeout=0.002)
+        while msg is not None:
+            u = by_id.get(msg.arbitration_id)
+            if u is not None and not u.done and not msg.is_error_frame:
+                u.on_frame(bus, msg, time.monotonic())
+            msg = bus.recv(timeout=0.0)
+        if progress is not None:
+            done_b = sum(u.acked if u.phase != Phase.DONE else len(u.payload) for u in updates)
+            all_b = sum(max(len(u.payload), 1) for u in updates)
+            progress(done_b, all_b)
+    del total

@@ -1,0 +1,490 @@
+/*
+ * test_update.c - the drive's side of an update on the DBC protocol
+ * (firmware/app/update.c) with the drive on the HAL in memory and two slots
+ * in memory: a whole update and the new image's trial and confirm, the
+ * refusals with their reasons, a resumed transfer, and a power cut at every
+ * flash operation of the transfer, the check, the install, the first boot and
+ * the confirm, after each of which the drive boots a valid image.
+ */
+#include <string.h>
+#include "test_support.h"
+#include "boot.h"
+#include "image.h"
+#include "sha256.h"
+#include "ed25519.h"
+#include "update.h"
+#include "hal_mem.h"
+#include "gen/haac_can.h"
+
+#define SLOT_BYTES 0x4000u
+#define SECTOR_BYTES 0x1000u
+#define BOARD 0x04050001u
+#define CODE_BYTES 1000u
+#define MAX_TX 4096
+
+/* ---- two slots in memory, NOR rules, a power cut after n operations ---- */
+struct hal_slots {
+    uint8_t mem[HAL_SLOTS][SLOT_BYTES];
+    long cut_at; /* the operation (program, erase) the power fails in, counted in ops; -1: never */
+    int off;     /* the power failed: every operation refused */
+    long ops;
+};
+
+static struct hal_slots slots;
+
+uint32_t hal_slot_size(hal_slots_t *s, uint8_t slot)
+{
+    (void)s;
+    return slot < HAL_SLOTS ? SLOT_BYTES : 0u;
+}
+
+haac_err_t hal_slot_read(hal_slots_t *s, uint8_t slot, uint32_t off, void *buf, uint32_t n)
+{
+    if (slot >= HAL_SLOTS || off > SLOT_BYTES || n > SLOT_BYTES - off) {
+        return HAAC_EINVAL;
+    }
+    memcpy(buf, &s->mem[slot][off], n);
+    return HAAC_OK;
+}
+
+/* 1 if this operation is the one the power fails in */
+static int cut_now(struct hal_slots *s)
+{
+    if (s->cut_at >= 0 && s->ops == s->cut_at) {
+        s->off = 1;
+        s->cut_at = -1;
+        return 1;
+    }
+    s->ops++;
+    return 0;
+}
+
+haac_err_t hal_slot_program(hal_slots_t *s, uint8_t slot, uint32_t off, uint32_t value)
+{
+    uint32_t w;
+
+    if (slot >= HAL_SLOTS || off > SLOT_BYTES - 4u || (off & 3u) != 0u) {
+        return HAAC_EINVAL;
+    }
+    if (s->off) {
+        return HAAC_EIO;
+    }
+    memcpy(&w, &s->mem[slot][off], 4u);
+    w &= cut_now(s) ? (value | 0xFFFF0000u) : value; /* a cut word: half of its bits */
+    memcpy(&s->mem[slot][off], &w, 4u);
+    return s->off ? HAAC_EIO : HAAC_OK;
+}
+
+haac_err_t hal_slot_erase(hal_slots_t *s, uint8_t slot, uint32_t off, uint32_t *end)
+{
+    uint32_t start = off / SECTOR_BYTES * SECTOR_BYTES;
+
+    if (slot >= HAL_SLOTS || off >= SLOT_BYTES) {
+        return HAAC_EINVAL;
+    }
+    if (s->off) {
+        return HAAC_EIO;
+    }
+    /* a cut erase: half of the sector */
+    memset(&s->mem[slot][start], 0xFF, cut_now(s) ? SECTOR_BYTES / 2u : SECTOR_BYTES);
+    *end = start + SECTOR_BYTES;
+    return s->off ? HAAC_EIO : HAAC_OK;
+}
+
+/* ---- the drive, its update, the host's frames ---- */
+static drive_t drv;
+static update_t upd;
+static hal_can_frame_t sent[MAX_TX];
+static struct hal_can can;
+static struct hal_tick tick;
+static struct hal_accel accel;
+static struct hal_power power;
+static uint8_t pub[32], priv[64], other_pub[32], other_priv[64];
+static const uint32_t load[HAL_SLOTS] = {0x08010200u, 0x08080200u};
+static int resets;
+
+static void on_reset(void *ctx)
+{
+    (void)ctx;
+    resets++;
+}
+
+static void ticks(int n)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        hal_mem_tick(&tick);
+        drive_on_tick(&drv);
+        update_poll(&upd, &drv);
+    }
+}
+
+/* Power on: the boot decision (as the bootloader), then the drive and its update. HAAC_OK or the
+ * decision's error (the power failed in it). */
+static haac_err_t boot_try(boot_result_t *out)
+{
+    boot_result_t br;
+    drive_config_t cfg;
+    drive_hal_t hal;
+    haac_err_t err;
+
+    slots.off = 0;
+    err = boot_decide(&slots, BOARD, load, pub, 0u, &br);
+    *out = br;
+    if (err != HAAC_OK) {
+        return err;
+    }
+    memset(&drv, 0, sizeof drv);
+    hal_mem_can_init(&can, sent, MAX_TX);
+    memset(&tick, 0, sizeof tick);
+    drive_config_default(&cfg, ctrl_backend_find("f32"));
+    cfg.protocol = DRIVE_PROTOCOL_DBC;
+    cfg.node_id = 1u;
+    update_init(&upd, &slots, BOARD, load, pub, br.slot, br.reason);
+    upd.reset = on_reset;
+    memset(&hal, 0, sizeof hal);
+    hal.can = &can;
+    hal.tick = &tick;
+    hal.accel = &accel;
+    hal.power = &power;
+    hal.update = update_ops(&upd);
+    assert_int_equal(drive_init(&drv, &cfg, &hal), HAAC_OK);
+    return HAAC_OK;
+}
+
+static boot_result_t boot(void)
+{
+    boot_result_t br;
+    assert_int_equal(boot_try(&br), HAAC_OK);
+    return br;
+}
+
+static void rx(uint32_t id, uint8_t dlc, const uint8_t *data)
+{
+    hal_can_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = id;
+    f.dlc = dlc;
+    memcpy(f.data, data, dlc);
+    drive_on_frame(&drv, &f);
+}
+
+/* The last UpdateAck of op since frame from: 1 and it, else 0. */
+static int last_ack(uint32_t from, uint8_t op, struct haac_can_update_ack_t *m)
+{
+    uint32_t i;
+    int found = 0;
+    for (i = from; i < can.head; i++) {
+        struct haac_can_update_ack_t a;
+        if (sent[i % MAX_TX].id == HAAC_CAN_UPDATE_ACK_FRAME_ID &&
+            haac_can_update_ack_unpack(&a, sent[i % MAX_TX].data, sent[i % MAX_TX].dlc) == 0 && a.op == op) {
+            *m = a;
+            found = 1;
+        }
+    }
+    return found;
+}
+
+static void put_u32(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 8);
+    p[2] = (uint8_t)(v >> 16);
+    p[3] = (uint8_t)(v >> 24);
+}
+
+/* The stream of a signed image (header || code || trailer) for slot; returns its bytes. */
+static uint32_t make_image(uint8_t *out, uint8_t slot, uint32_t version, uint32_t board, const uint8_t *pk,
+                           const uint8_t *sk)
+{
+    uint8_t hash[32];
+    uint8_t msg[40];
+    uint32_t i;
+
+    memset(out, 0, IMAGE_HEADER_BYTES);
+    put_u32(&out[0], IMAGE_MAGIC);
+    out[4] = IMAGE_FORMAT;
+    out[6] = (uint8_t)IMAGE_HEADER_BYTES;
+    out[7] = (uint8_t)(IMAGE_HEADER_BYTES >> 8);
+    put_u32(&out[8], CODE_BYTES);
+    put_u32(&out[12], board);
+    put_u32(&out[16], version);
+    put_u32(&out[28], load[slot]);
+    for (i = 0u; i < CODE_BYTES; i++) {
+        out[IMAGE_HEADER_BYTES + i] = (uint8_t)(i * 13u + version);
+    }
+    assert_int_equal(haac_sha256_begin(), HAAC_OK);
+    haac_sha256_update(out, IMAGE_HEADER_BYTES + CODE_BYTES);
+    haac_sha256_end(hash);
+    memcpy(&out[IMAGE_HEADER_BYTES + CODE_BYTES], hash, 32u);
+    memcpy(msg, IMAGE_SIG_TAG, 8u);
+    memcpy(&msg[8], hash, 32u);
+    ed25519_sign(&out[IMAGE_HEADER_BYTES + CODE_BYTES + 32u], msg, sizeof msg, pk, sk);
+    return IMAGE_HEADER_BYTES + CODE_BYTES + IMAGE_TRAILER_BYTES;
+}
+
+/* UpdateBegin, then the main loop until its ack: its Result. */
+static int begin(const uint8_t *img, uint32_t n, uint32_t *offset)
+{
+    const uint8_t *h = &img[IMAGE_HEADER_BYTES + CODE_BYTES];
+    struct haac_can_update_begin_t m = {n, (uint32_t)h[0] | ((uint32_t)h[1] << 8) | ((uint32_t)h[2] << 16) |
+                                               ((uint32_t)h[3] << 24)};
+    struct haac_can_update_ack_t a;
+    uint8_t buf[8];
+    uint32_t from = can.head;
+    int k;
+
+    (void)haac_can_update_begin_pack(buf, &m, sizeof buf);
+    rx(HAAC_CAN_UPDATE_BEGIN_FRAME_ID, 8u, buf);
+    for (k = 0; k < 50 && !last_ack(from, 0u, &a); k++) {
+        ticks(1);
+    }
+    assert_true(last_ack(from, 0u, &a));
+    *offset = a.offset;
+    return a.result;
+}
+
+/* Frames from byte offset to byte end (a multiple of 7, or n). */
+static void data(const uint8_t *img, uint32_t n, uint32_t offset, uint32_t end)
+{
+    uint32_t o;
+    for (o = offset; o < end && o < n; o += 7u) {
+        uint8_t f[8];
+        uint32_t k = n - o < 7u ? n - o : 7u;
+        f[0] = (uint8_t)(o / 7u);
+        memcpy(&f[1], &img[o], k);
+        rx(HAAC_CAN_UPDATE_DATA_FRAME_ID, (uint8_t)(1u + k), f);
+    }
+}
+
+/* UpdateEnd(op); for Verify the main loop until its ack. The ack's Result, *reason its Reason. */
+static int end(uint8_t op, uint8_t flags, uint8_t *reason)
+{
+    uint8_t m[2] = {op, flags};
+    struct haac_can_update_ack_t a;
+    uint32_t from = can.head;
+    uint8_t want = (uint8_t)(op + 2u);
+    int k;
+
+    rx(HAAC_CAN_UPDATE_END_FRAME_ID, 2u, m);
+    for (k = 0; k < 20 && !last_ack(from, want, &a); k++) {
+        ticks(1);
+    }
+    if (!last_ack(from, want, &a)) {
+        return 1; /* no ack */
+    }
+    if (reason != NULL) {
+        *reason = a.reason;
+    }
+    return a.result;
+}
+
+/* A whole transfer and check: the Verify's Result. */
+static int update(const uint8_t *img, uint32_t n, uint8_t *reason)
+{
+    uint32_t off = 0u;
+    int r = begin(img, n, &off);
+    if (r != 0) {
+        return r;
+    }
+    data(img, n, off, n);
+    return end(0u, 0u, reason);
+}
+
+/* Boot, and run long enough for a trial image to confirm itself. */
+static boot_result_t boot_and_run(void)
+{
+    boot_result_t br = boot();
+    ticks((int)drv.hb_every + 2);
+    return br;
+}
+
+static uint8_t img1[2048], img2[2048];
+
+/* Erased slots, no cut planned. */
+static void wipe(void)
+{
+    memset(slots.mem, 0xFF, sizeof slots.mem);
+    slots.cut_at = -1;
+    slots.off = 0;
+    slots.ops = 0;
+}
+
+static int setup(void **state)
+{
+    static const uint8_t seed[32] = {9, 8, 7};
+    static const uint8_t seed2[32] = {42};
+    (void)state;
+    ed25519_create_keypair(pub, priv, seed);
+    ed25519_create_keypair(other_pub, other_priv, seed2);
+    wipe();
+    resets = 0;
+    return 0;
+}
+
+/* Empty slots: 1.0 to B, activate, the trial boot confirms itself; 2.0 to A likewise. */
+static void test_update_trial_confirm(void **state)
+{
+    uint32_t n1, n2;
+    boot_result_t br;
+    uint8_t reason = 0xFF;
+    (void)state;
+    br = boot();
+    assert_int_equal(br.slot, BOOT_NONE);
+    n1 = make_image(img1, 1u, 0x01000000u, BOARD, pub, priv);
+    assert_int_equal(update(img1, n1, &reason), 0);
+    assert_int_equal(end(2u, 0u, NULL), 0); /* Activate */
+    ticks(10);
+    assert_int_equal(resets, 1);
+    br = boot();
+    assert_int_equal(br.slot, 1u);
+    assert_int_equal(br.reason, BOOT_REASON_TRIAL);
+    assert_true(upd.trial);
+    ticks((int)drv.hb_every + 2);
+    assert_false(upd.trial); /* confirmed itself in IDLE after a heartbeat period */
+    br = boot();
+    assert_int_equal(br.slot, 1u);
+    assert_int_equal(br.reason, BOOT_REASON_NONE);
+    n2 = make_image(img2, 0u, 0x02000000u, BOARD, pub, priv);
+    assert_int_equal(update(img2, n2, &reason), 0);
+    br = boot_and_run();
+    assert_int_equal(br.slot, 0u);
+    assert_int_equal(br.version, 0x02000000u);
+    br = boot();
+    assert_int_equal(br.reason, BOOT_REASON_NONE);
+}
+
+/* Another key, another board, a changed byte, an older version, a short transfer, the wrong slot:
+ * each refused with its reason; the confirmed image boots. */
+static void test_refusals(void **state)
+{
+    uint32_t n;
+    uint8_t reason = 0;
+    boot_result_t br;
+    (void)state;
+    boot();
+    n = make_image(img1, 1u, 0x02000000u, BOARD, pub, priv);
+    assert_int_equal(update(img1, n, &reason), 0);
+    boot_and_run();
+    n = make_image(img2, 0u, 0x03000000u, BOARD, other_pub, other_priv);
+    assert_int_equal(update(img2, n, &reason), HAAC_EINVAL);
+    assert_int_equal(reason, IMAGE_BAD_SIGNATURE);
+    n = make_image(img2, 0u, 0x03000000u, 0x02050001u, pub, priv);
+    assert_int_equal(update(img2, n, &reason), HAAC_EINVAL);
+    assert_int_equal(reason, IMAGE_BAD_BOARD);
+    n = make_image(img2, 1u, 0x03000000u, BOARD, pub, priv); /* linked for B, which runs */
+    assert_int_equal(update(img2, n, &reason), HAAC_EINVAL);
+    assert_int_equal(reason, IMAGE_BAD_SLOT);
+    n = make_image(img2, 0u, 0x03000000u, BOARD, pub, priv);
+    img2[IMAGE_HEADER_BYTES + 10u] ^= 0x40u;
+    assert_int_equal(update(img2, n, &reason), HAAC_EINVAL);
+    assert_int_equal(reason, IMAGE_BAD_HASH);
+    n = make_image(img2, 0u, 0x01000000u, BOARD, pub, priv);
+    assert_int_equal(update(img2, n, &reason), HAAC_EINVAL);
+    assert_int_equal(reason, IMAGE_DOWNGRADE);
+    n = make_image(img2, 0u, 0x03000000u, BOARD, pub, priv);
+    {
+        uint32_t off = 1u;
+        assert_int_equal(begin(img2, n, &off), 0);
+        data(img2, n, 0u, 7u * 40u);
+        assert_int_not_equal(end(0u, 0u, &reason), 0);
+        assert_int_equal(reason, IMAGE_TRUNCATED);
+    }
+    br = boot();
+    assert_int_equal(br.slot, 1u);
+    assert_int_equal(br.version, 0x02000000u);
+    assert_int_equal(br.reason, BOOT_REASON_NONE);
+    /* allowed downgrade: Flags bit 0 */
+    n = make_image(img2, 0u, 0x01000000u, BOARD, pub, priv);
+    {
+        uint32_t off = 1u;
+        assert_int_equal(begin(img2, n, &off), 0);
+        data(img2, n, 0u, n);
+        assert_int_equal(end(0u, IMAGE_FLAG_ALLOW_DOWNGRADE, &reason), 0);
+    }
+}
+
+/* A gap in the frames is NAKed with the offset reached; UpdateBegin again resumes there. */
+static void test_gap_and_resume(void **state)
+{
+    uint32_t n, off = 1u;
+    uint8_t reason = 0;
+    struct haac_can_update_ack_t a;
+    uint32_t from;
+    (void)state;
+    boot();
+    n = make_image(img1, 1u, 0x01000000u, BOARD, pub, priv);
+    assert_int_equal(begin(img1, n, &off), 0);
+    assert_int_equal(off, 0u);
+    data(img1, n, 0u, 7u * 50u);
+    from = can.head;
+    data(img1, n, 7u * 52u, 7u * 60u); /* frames 50, 51 lost */
+    assert_true(last_ack(from, 1u, &a));
+    assert_int_equal(a.result, HAAC_EPROTO);
+    assert_int_equal(a.offset, 7u * 50u);
+    assert_int_equal(begin(img1, n, &off), 0); /* resume */
+    assert_int_equal(off, 7u * 50u);
+    data(img1, n, off, n);
+    assert_int_equal(end(0u, 0u, &reason), 0);
+}
+
+/* A power cut at each flash operation of an update of 2.0 over a confirmed 1.0, from UpdateBegin to
+ * the confirm of the new image: after each, the drive boots a valid image (1.0 or 2.0), and an update
+ * after the cut succeeds. */
+static void test_power_cut_at_every_operation(void **state)
+{
+    uint32_t n1, n2;
+    long total_ops, cut;
+    uint8_t reason = 0;
+    uint32_t saw_new = 0u, saw_old = 0u;
+    (void)state;
+    n1 = make_image(img1, 1u, 0x01000000u, BOARD, pub, priv);
+    n2 = make_image(img2, 0u, 0x02000000u, BOARD, pub, priv);
+    for (cut = -1, total_ops = 0; cut < total_ops; cut++) {
+        boot_result_t br;
+        wipe();
+        boot();
+        assert_int_equal(update(img1, n1, &reason), 0);
+        boot_and_run();
+        boot();
+        slots.ops = 0;
+        slots.cut_at = cut; /* -1: the uncut run, which counts the operations */
+        (void)update(img2, n2, &reason);
+        if (!slots.off && boot_try(&br) == HAAC_OK && !slots.off) {
+            ticks((int)drv.hb_every + 2); /* the first boot and the confirm */
+        }
+        if (cut < 0) {
+            total_ops = slots.ops;
+            assert_int_equal(slots.off, 0);
+            assert_true(total_ops > 250); /* a program per word, the erases, the status words */
+            continue;
+        }
+        assert_int_equal(slots.off, 1); /* the power failed in operation cut */
+        br = boot_and_run();
+        if (br.slot == BOOT_NONE || (br.version != 0x01000000u && br.version != 0x02000000u)) {
+            fail_msg("cut at operation %ld of %ld: boots slot %u version 0x%08X", cut, total_ops, (unsigned)br.slot,
+                     (unsigned)br.version);
+        }
+        saw_new += br.version == 0x02000000u;
+        saw_old += br.version == 0x01000000u;
+        br = boot(); /* confirmed now */
+        assert_false(upd.trial);
+        if (br.version == 0x01000000u) {
+            assert_int_equal(update(img2, n2, &reason), 0); /* the update after the cut */
+        }
+    }
+    assert_true(saw_new > 0u && saw_old > 0u);
+    print_message("power cuts: %ld operations cut, all booted a valid image (%u the old, %u the new)\n", total_ops,
+                  (unsigned)saw_old, (unsigned)saw_new);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_update_trial_confirm, setup),
+        cmocka_unit_test_setup(test_refusals, setup),
+        cmocka_unit_test_setup(test_gap_and_resume, setup),
+        cmocka_unit_test_setup(test_power_cut_at_every_operation, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
