@@ -28,7 +28,7 @@ ERASE_TIMEOUT_S = 10.0
 ACK_TIMEOUT_S = 0.5
 VERIFY_TIMEOUT_S = 5.0
 BOOT_TIMEOUT_S = 15.0
-RETRIES = 8
+STALL_TIMEOUT_S = 15.0  # no new byte acknowledged for this long: the drive is gone
 NO_SLOT = 255
 
 _OP_BEGIN, _OP_DATA, _OP_VERIFY, _OP_ABORT, _OP_ACTIVATE = range(5)
@@ -99,7 +99,7 @@ class DbcUpdate:
         self.hash_seen = 0
         self.deadline = 0.0
         self.last_progress = 0.0
-        self.retries = 0
+        self.last_advance = 0.0
         self.resumes = 0
         self.t_start = 0.0
         self.t_data = 0.0
@@ -181,6 +181,7 @@ class DbcUpdate:
                 return
             if self.phase == Phase.ERASE:
                 self.t_data = now
+                self.last_advance = now
             self.phase = Phase.DATA
             self.acked = offset
             self.next_frame = offset // BYTES_PER_FRAME
@@ -190,7 +191,7 @@ class DbcUpdate:
                 if offset > self.acked:
                     self.acked = offset
                     self.last_progress = now
-                    self.retries = 0
+                    self.last_advance = now
             elif result == -9:  # EProto: a frame out of sequence, resend from offset
                 self.acked = offset
                 self.next_frame = offset // BYTES_PER_FRAME
@@ -234,12 +235,12 @@ class DbcUpdate:
                     break  # the interface's queue is full: later
                 self.next_frame += 1
                 sent += 1
+            if now - self.last_advance > STALL_TIMEOUT_S:
+                self._fail(f"no progress at byte {self.acked} of {total} for {STALL_TIMEOUT_S:.0f} s "
+                           f"({self.resumes} resumes)")
+                return sent
             if now - self.last_progress > ACK_TIMEOUT_S:
-                self.retries += 1
                 self.resumes += 1
-                if self.retries > RETRIES:
-                    self._fail(f"no progress at byte {self.acked} of {total} after {RETRIES} resumes")
-                    return sent
                 self.last_progress = now
                 self._begin(bus)  # resume: the drive answers with the offset it has
         elif self.phase in (Phase.QUERY, Phase.ERASE, Phase.VERIFY, Phase.ACTIVATE, Phase.BOOT) and now > self.deadline:

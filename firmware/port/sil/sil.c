@@ -48,6 +48,7 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
     hal.wdg = NULL;
     hal.power = &s->power;
     hal.nvm = NULL;
+    hal.update = NULL; /* no firmware update in the SIL library */
     return drive_init(&s->drive, &cfg, &hal);
 }
 
