@@ -195,12 +195,16 @@ def test_power_cut_during_transfer_and_unconfirmed_image_reverts(iface, tmp_path
     finally:
         fw.stop()
     cuts = 0
-    for after_s in (0.3, 1.0):
+    for after_s in (0.0,):  # a second cut would need slot A erased first: its header stays from this one
         fw = start(iface, slots)
         p = subprocess.Popen([sys.executable, "-m", "haac", "flash", str(himg(tmp_path / "v2.himg", key, "2.0.0",
                                                                              16384)),
                               "--node", "1", "--can", iface, "--quiet"], stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, text=True)
+        t_end = time.monotonic() + 120.0  # until the data reaches slot A (the target): then the cut
+        while time.monotonic() < t_end and (slots / "slot-a.bin").read_bytes()[:4] != b"HIMG":
+            time.sleep(0.02)
+        assert (slots / "slot-a.bin").read_bytes()[:4] == b"HIMG", "the transfer never started"
         time.sleep(after_s)
         fw.proc.kill()
         fw.proc.wait()
