@@ -506,6 +506,9 @@ haac_err_t drive_enable(drive_t *d)
     if (d->state != DRIVE_IDLE) {
         return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;
     }
+    if (d->hal.update != NULL && d->hal.update->busy(d->hal.update->ctx)) {
+        return HAAC_ESTATE; /* an image is being received: control and power stage stay off */
+    }
     err = d->cfg.backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
     if (err == HAAC_OK && d->cfg.params.period_us != d->tick_period_us) {
         err = hal_tick_start(d->hal.tick, d->cfg.params.period_us);
@@ -1066,6 +1069,9 @@ void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
     default:
         if (drive_trace_on_frame(d, f->id - d->id_offset, f)) {
             break; /* TraceChannel .. TraceRead */
+        }
+        if (d->hal.update != NULL && d->hal.update->on_frame(d->hal.update->ctx, d, f)) {
+            break;
         }
         if (haac_can_node_of(f->id) != 0u && haac_can_node_of(f->id) != d->node_id) {
             d->stats.rx_ignored++; /* another drive's frame on a shared bus */

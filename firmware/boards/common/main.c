@@ -66,9 +66,9 @@ __attribute__((section(".noinit"))) static trace_pm_t port_pm;
 #if HAAC_CANOPEN
 /* the stored parameters in flash sectors 10 and 11 (flash_nvm.c) */
 static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM,
-                                           &port_nvm};
+                                           &port_nvm, NULL};
 #else
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM};
+static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM, NULL};
 #endif
 
 void port_app_tick(void)

@@ -56,6 +56,7 @@ int sil_init(sil_t *s, const char *numeric, int kind, int preset, int model, int
     hal.power = &s->power;
     hal.pm = &s->pm;
     hal.nvm = NULL;
+    hal.update = NULL; /* no firmware update in the SIL library */
     return drive_init(&s->drive, &cfg, &hal);
 }
 
@@ -120,7 +121,9 @@ int sil_power_cycle(sil_t *s)
     hal.accel = &s->accel;
     hal.wdg = NULL;
     hal.power = &s->power;
+    hal.pm = &s->pm;
     hal.nvm = s->nvm_open ? &s->nvm : NULL;
+    hal.update = NULL;
     return drive_init(&s->drive, &s->cfg, &hal);
 }
 

@@ -17,6 +17,8 @@ COMMANDS: dict[str, str] = {
     "scope": "capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, "
              "Parquet and PNG",
     "ident": "identify the joint: dynamic parameters for HAAC's P-hat(0), the rig's frequency response",
+    "image": "signed firmware images: keygen, sign, verify, info",
+    "flash": "update drives over CAN with a signed image (DBC protocol), several in parallel",
     "bench": "benchmarks that print numbers: sim (real-time factor), sweep (runs/min), hil (CAN round trip), "
              "vib (throughput)",
 }
