@@ -233,10 +233,10 @@ def main():
     w("## Image size")
     w("")
     w("`make size`: flash = vectors + code + read-only data + initial values of .data; RAM = "
-      ".data + .bss + the reserved main stack. Budgets: flash < 64 KiB, RAM < 16 KiB; no heap "
+      ".data + .bss + the reserved main stack. Budgets: the target files' (flash < 128 KiB, RAM < 16 KiB); no heap "
       "(the image link fails if anything pulls in malloc or _sbrk).")
     w("")
-    w("| target | flash (B) | of 64 KiB | .data | .bss | stack | RAM (B) | of 16 KiB |")
+    w("| target | flash (B) | of budget | .data | .bss | stack | RAM (B) | of budget |")
     w("|---|---:|---:|---:|---:|---:|---:|---:|")
     for r in size:
         w("| %s | %d | %.1f %% | %d | %d | %d | %d | %.1f %% |" % (

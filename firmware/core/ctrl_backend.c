@@ -57,8 +57,6 @@ static haac_err_t backend_reset(ctrl_ctx_t *ctx)
 static haac_err_t backend_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
 {
     backend_ctx_t *c;
-    traj_cfg_t next;
-    haac_err_t err;
 
     if (ctx == NULL || t == NULL) {
         return HAAC_EINVAL;
@@ -67,11 +65,8 @@ static haac_err_t backend_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
     if (!c->configured) {
         return HAAC_ESTATE;
     }
-    err = traj_init(&next, t, c->cfg.n, c->cfg.period_us);
-    if (err == HAAC_OK) {
-        c->traj = next;
-    }
-    return err;
+    /* in place, no copy on the stack: traj_init checks t before it writes anything */
+    return traj_init(&c->traj, t, c->cfg.n, c->cfg.period_us);
 }
 
 /* Every field of out is written (no memset per step): joints >= n and

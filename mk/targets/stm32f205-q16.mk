@@ -1,7 +1,6 @@
 # STM32F205RG (Cortex-M3, no FPU, 1 MiB flash, 120 MHz) on the haac-servo
 # board, Q16.16 core; both protocols and the stored parameters in flash
-# sectors 10/11 (the F405's layout): the CANopen objects at -Os keep the
-# image within 64 KiB (at -O2 it is 56 B over: docs/canopen.md, "Sizes").
+# sectors 10/11 (the F405's layout); the CANopen objects at -Os (docs/canopen.md, "Sizes").
 ALIASES := cortex-m3-fixed
 LABEL := STM32F205 Cortex-M3, Q16.16
 CHIP := stm32f205
@@ -22,7 +21,8 @@ PORT_BENCH := f205
 IRQ_PRIO := TIMEBASE=0 CAN=1 ACCEL=2 TICK=3
 IRQ_HANDLERS := TIM5_IRQHandler=TIMEBASE CAN1_TX_IRQHandler=CAN CAN1_RX0_IRQHandler=CAN CAN1_SCE_IRQHandler=CAN EXTI4_IRQHandler=ACCEL TIM2_IRQHandler=TICK
 STEP_GOAL := 1500
-FLASH_BUDGET_KIB := 64
+# flash sectors 0-4 (docs/mcu.md, "Flash budget")
+FLASH_BUDGET_KIB := 128
 RAM_BUDGET_KIB := 16
-# no trace: with it the image is 71 KiB, over the 64 KiB budget (docs/trace.md, "Sizes")
+# no trace yet: the F205 image with it has not run on the port bench (docs/trace.md, "Sizes")
 TRACE := 0

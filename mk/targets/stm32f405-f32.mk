@@ -20,7 +20,8 @@ PORT_BENCH := f405
 IRQ_PRIO := TIMEBASE=0 CAN=1 ACCEL=2 TICK=3
 IRQ_HANDLERS := TIM5_IRQHandler=TIMEBASE CAN1_TX_IRQHandler=CAN CAN1_RX0_IRQHandler=CAN CAN1_SCE_IRQHandler=CAN EXTI4_IRQHandler=ACCEL TIM2_IRQHandler=TICK
 STEP_GOAL := 1000
-FLASH_BUDGET_KIB := 64
+# flash sectors 0-4 (docs/mcu.md, "Flash budget")
+FLASH_BUDGET_KIB := 128
 RAM_BUDGET_KIB := 16
 # the trace: 4 KiB (8 channels x 128 samples), the post-mortem record's last 32 periods
 # in no-init RAM (1.4 KiB): docs/trace.md, "Sizes"
