@@ -113,6 +113,7 @@ class DbcUpdate:
         self._send(bus, "UpdateEnd", self._msg["UpdateEnd"].encode({"Op": op, "Flags": flags}))
 
     def _begin(self, bus: can.BusABC) -> None:
+        assert self.image is not None  # chosen before the transfer begins
         self._send(bus, "UpdateBegin", self._msg["UpdateBegin"].encode(
             {"Size": len(self.payload), "ImageId": struct.unpack_from("<I", self.image.digest)[0]}))
 
@@ -131,15 +132,15 @@ class DbcUpdate:
         """Take one frame addressed to this node's update (others are ignored)."""
         fid = msg.arbitration_id
         if fid == self.ids["FirmwareInfo"]:
-            d = self._msg["FirmwareInfo"].decode(bytes(msg.data), decode_choices=False)
+            d = codec.decode(self._msg["FirmwareInfo"], bytes(msg.data), scaling=False)
             self.info = FirmwareInfo(int(d["Slot"]), bool(d["Trial"]), int(d["Reason"]), int(d["ParamLayout"]),
                                      int(d["Version"]))
             self._on_info(bus, now)
         elif fid == self.ids["UpdateAck"]:
-            d = self._msg["UpdateAck"].decode(bytes(msg.data), decode_choices=False)
+            d = codec.decode(self._msg["UpdateAck"], bytes(msg.data), scaling=False)
             self._on_ack(bus, int(d["Op"]), int(d["Result"]), int(d["Reason"]), int(d["Offset"]), now)
         elif fid == self.ids["UpdateHash"] and self.phase == Phase.VERIFY:
-            d = self._msg["UpdateHash"].decode(bytes(msg.data), decode_choices=False)
+            d = codec.decode(self._msg["UpdateHash"], bytes(msg.data), scaling=False)
             k = int(d["Index"])
             if 0 <= k < 6:
                 self.hash[6 * k:6 * k + 6] = int(d["Bytes"]).to_bytes(6, "little")
@@ -207,7 +208,7 @@ class DbcUpdate:
             if result != 0:
                 self._fail(f"the drive refused the image: {self._reason(result, reason)}")
                 return
-            if self.hash_seen != 0x3F or bytes(self.hash[:32]) != self.image.digest:
+            if self.image is None or self.hash_seen != 0x3F or bytes(self.hash[:32]) != self.image.digest:
                 self._fail("the slot's SHA-256 read back is not the image's")
                 return
             self.phase = Phase.ACTIVATE
@@ -274,9 +275,9 @@ def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
                 u.pump(bus, now)
         msg = bus.recv(timeout=0.002)
         while msg is not None:
-            u = by_id.get(msg.arbitration_id)
-            if u is not None and not u.done and not msg.is_error_frame:
-                u.on_frame(bus, msg, time.monotonic())
+            got = by_id.get(msg.arbitration_id)
+            if got is not None and not got.done and not msg.is_error_frame:
+                got.on_frame(bus, msg, time.monotonic())
             msg = bus.recv(timeout=0.0)
         if progress is not None:
             done_b = sum(u.acked if u.phase != Phase.DONE else len(u.payload) for u in updates)

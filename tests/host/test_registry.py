@@ -178,6 +178,8 @@ BASE = (REPO / "firmware/proto/haac_registry.toml").read_text()
     (("joints = 1\n", "joints = 3\n"), "joints must be 1..2"),
     (("p_nominal = [58.85, 20.0, 18.5]", "p_nominal = [58.85, 20.0]"), "a list of 3 numbers"),
     (("overrides = { q_limit_rad = 30000,", "overrides = { q_limit = 30000,"), "'q_limit' is not a parameter"),
+    (('plant = "haac.plant.rig:RIG1"', 'plant = "RIG1"'), "plant must be \"haac.plant.<module>:<ROW>\""),
+    (('plant = "haac.plant.rig:RIG1"\n', ""), "plant must be a string"),
 ])
 def test_bad_registry_is_refused(tmp_path, edit, message):
     old, new = edit

@@ -4,15 +4,30 @@ physics written separately.
 
 ``PLANTS`` has one row per firmware model (haac.proto.frames.MODELS, the drive's list): the
 plant the host simulates for it, the disturbances, the default reference, the true parameters
-(haac.plant.base.PlantModel). docs/plant-models.md says how to add one.
+(haac.plant.base.PlantModel), found where the model's registry row says (its ``plant``,
+firmware/proto/haac_registry.toml). docs/plant-models.md says how to add one.
 """
 
-from haac.plant.arm2 import ARM2, ARM2_PRINTED, DISTURBANCES, Arm2Plant
-from haac.plant.base import Plant, PlantModel, Reference
-from haac.plant.rig import RIG1
-from haac.proto.frames import MODELS
+import importlib
 
-PLANTS: dict[str, PlantModel] = {m.name: m for m in (ARM2, ARM2_PRINTED, RIG1)}
+from haac.plant.arm2 import DISTURBANCES, Arm2Plant
+from haac.plant.base import Plant, PlantModel, Reference
+from haac.proto.frames import MODELS
+from haac.proto.registry import plants
+
+
+def _load(name: str, ref: str) -> PlantModel:
+    module, attr = ref.split(":")
+    try:
+        row = getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as e:
+        raise ImportError(f"model {name!r}: its plant {ref} (haac_registry.toml) cannot be loaded: {e}") from e
+    if not isinstance(row, PlantModel) or row.name != name:
+        raise ImportError(f"model {name!r}: {ref} is not the PlantModel of {name!r}")
+    return row
+
+
+PLANTS: dict[str, PlantModel] = {name: _load(name, ref) for name, ref in plants().items()}
 
 
 def plant_model(name: str) -> PlantModel:

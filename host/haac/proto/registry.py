@@ -48,6 +48,7 @@ COMMON_PARAMS = ("period_us", "features", "q_limit_rad", "qdot_limit_rad_s", "qd
                  "p_hat0", "torque_max_nm")
 _NAME = re.compile(r"[a-z][a-z0-9]*")
 _MODEL_NAME = re.compile(r"[a-z][a-z0-9]*(?:-[a-z0-9]+)*")
+_PLANT_REF = re.compile(r"haac\.plant\.[a-z0-9_.]+:[A-Za-z_][A-Za-z0-9_]*")
 _NOMINAL = re.compile(r"^(?:(?P<k>[0-9.eE+-]+) x )?nominal$")
 
 
@@ -131,6 +132,7 @@ class Model:
     inertia_min_kgm2: tuple[float, ...]
     torque_rated_nm: tuple[float, ...]
     overrides: tuple[Value, ...]
+    plant: str  # the host's plant row, "module:ATTR" (haac.plant.PLANTS)
 
     @property
     def c(self) -> str:
@@ -302,7 +304,7 @@ def load(path: str | Path | None = None, params: params_table.Table | None = Non
     for row in rows_m:
         where = f"model {row.get('name')!r}"
         _keys(row, {"id", "name", "source", "functions", "joints", "params", "desc", "p_nominal",
-                    "inertia_min_kgm2", "torque_rated_nm", "overrides"}, where)
+                    "inertia_min_kgm2", "torque_rated_nm", "overrides", "plant"}, where)
         name = _text(row, "name", where)
         if not _MODEL_NAME.fullmatch(name):
             raise RegistryError(f"{where}: name must be lower case letters, digits and '-'")
@@ -316,13 +318,16 @@ def load(path: str | Path | None = None, params: params_table.Table | None = Non
         if not isinstance(m, int) or not 1 <= m <= pt.n_params:
             raise RegistryError(f"{where}: params must be 1..{pt.n_params} (HAAC_MAX_PARAMS)")
         overrides = _values(row.get("overrides", {}), f"{where} overrides", pt, None)
+        plant = _text(row, "plant", where)
+        if not _PLANT_REF.fullmatch(plant):
+            raise RegistryError(f"{where}: plant must be \"haac.plant.<module>:<ROW>\", got {plant!r}")
         models.append(Model(id=int(row["id"]), name=name, source=source,
                             functions=_text(row, "functions", where, c), joints=n, params=m,
                             desc=_text(row, "desc", where, ""),
                             p_nominal=_floats(row.get("p_nominal"), m, f"{where} p_nominal"),
                             inertia_min_kgm2=_floats(row.get("inertia_min_kgm2"), n, f"{where} inertia_min_kgm2"),
                             torque_rated_nm=_floats(row.get("torque_rated_nm"), n, f"{where} torque_rated_nm"),
-                            overrides=overrides))
+                            overrides=overrides, plant=plant))
     return Registry(presets=tuple(presets), laws=tuple(laws), models=tuple(models),
                     sha256=hashlib.sha256(text).hexdigest())
 
@@ -341,6 +346,11 @@ def controllers() -> dict[str, int]:
 def presets() -> dict[str, int]:
     """The presets by name: their protocol values (frames.PRESETS, --preset's choices)."""
     return {p.name: p.id for p in table().presets}
+
+
+def plants() -> dict[str, str]:
+    """The models by name: their host plant rows, "module:ATTR" (haac.plant.PLANTS)."""
+    return {m.name: m.plant for m in table().models}
 
 
 def models() -> dict[str, int]:
