@@ -348,6 +348,9 @@ static void deliver(uint32_t id, uint8_t dlc, const uint8_t *d, int sdo_request)
     hal_can_frame_t f;
     co_nmt_state_t before = g_node.nmt;
     int unconfigured = g_node.node_id == CO_NODE_ID_UNCONFIGURED;
+    /* inside a block download's sub-block (co_sdo.c SDO_BLK_DOWN, 3) any frame is a segment, answered
+     * only at the sub-block's end: no exact count of answers */
+    int in_sub_block = g_node.sdo.state == 3u;
 
     memset(&f, 0, sizeof f);
     f.id = id;
@@ -367,7 +370,7 @@ static void deliver(uint32_t id, uint8_t dlc, const uint8_t *d, int sdo_request)
         }
         fprintf(stderr, "\n");
     }
-    check(before, sdo_request);
+    check(before, in_sub_block && sdo_request > 0 ? -1 : sdo_request);
 }
 
 static const co_od_entry_t *entry_sel(uint16_t sel)
@@ -464,7 +467,9 @@ static void block_download(uint8_t node_id)
     a = sdo_answer();
     if (a != NULL && a->data[0] == 0xA1u) { /* the server took it */
         CHECK((flags & 5u) != 5u, "block download with a wrong CRC taken");
-        CHECK(e->type != CO_DOMAIN || (g_dom_len == len && memcmp(g_dom, payload, len) == 0),
+        /* a wrong unused count (flags 16) is undetectable without a size or CRC (flags 2, 1) */
+        CHECK(e->type != CO_DOMAIN || ((flags & 19u) == 16u) ||
+                  (g_dom_len == len && memcmp(g_dom, payload, len) == 0),
               "block download: the DOMAIN holds other bytes than were sent");
     }
 }

@@ -470,7 +470,7 @@ typedef struct {
     drive_state_t start;   /* state before the event */
 } out_summary_t;
 
-static void trace_state(out_summary_t *o, uint32_t st)
+static void record_state(out_summary_t *o, uint32_t st)
 {
     CHECK(st <= 3u, "state field %u out of range", (unsigned)st);
     if (o->n_trace < 64u && (o->n_trace == 0 || o->trace[o->n_trace - 1] != (drive_state_t)st)) {
@@ -576,7 +576,7 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
         struct haac_can_torque_t t;
         const ctrl_result_t *r;
         CHECK(haac_can_torque_unpack(&t, data, dlc) == 0, "Torque does not unpack");
-        trace_state(o, t.state);
+        record_state(o, t.state);
         if (t.state != ST_RUN) {
             /* zero torque in every state but RUN */
             CHECK(t.tau1 == 0 && t.tau2 == 0, "Torque (%d, %d) in state %u", (int)t.tau1, (int)t.tau2, t.state);
@@ -615,7 +615,7 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
               (unsigned)HAAC_TELEM_FRAME_COUNT);
         if (o->telem_pending != 0u) {
             /* the drive's fields of the step's telemetry, whichever frames carry them */
-            trace_state(o, o->telem.state);
+            record_state(o, o->telem.state);
             CHECK(o->telem.state == ST_RUN, "telemetry in state %u", o->telem.state);
             CHECK(o->telem.numeric == g_h.numeric, "telemetry numeric %u", o->telem.numeric);
             CHECK(r == NULL || o->telem.seq == t.seq, "telemetry seq %u, torque seq %u", o->telem.seq, t.seq);
@@ -626,7 +626,7 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
     case HAAC_CAN_DRIVE_FAULT_FRAME_ID: {
         struct haac_can_drive_fault_t m;
         CHECK(haac_can_drive_fault_unpack(&m, data, dlc) == 0, "DriveFault does not unpack");
-        trace_state(o, m.state);
+        record_state(o, m.state);
         CHECK(m.state == ST_FAULT, "DriveFault in state %u", m.state);
         CHECK(m.fault_code >= 1u && m.fault_code <= 8u, "DriveFault code %u", m.fault_code);
         break;
@@ -634,7 +634,7 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
     case HAAC_CAN_HEARTBEAT_FRAME_ID: {
         struct haac_can_heartbeat_t m;
         CHECK(haac_can_heartbeat_unpack(&m, data, dlc) == 0, "Heartbeat does not unpack");
-        trace_state(o, m.state);
+        record_state(o, m.state);
         CHECK(m.numeric == g_h.numeric && m.sync == g_h.sync, "Heartbeat numeric %u sync %u", m.numeric, m.sync);
         CHECK((m.state == ST_FAULT) == (m.fault_code != 0u), "Heartbeat state %u with fault code %u", m.state,
               m.fault_code);
@@ -644,7 +644,7 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
         struct haac_can_ack_t m;
         uint32_t i = o->acks;
         CHECK(haac_can_ack_unpack(&m, data, dlc) == 0, "Ack does not unpack");
-        trace_state(o, m.state);
+        record_state(o, m.state);
         if (g_trace) {
             fprintf(stderr, "fuzz_drive: op %u (%s): Ack cmd %u result %d state %u arg %u value %g\n",
                     (unsigned)g_op_index, g_op_name, m.cmd, m.result, m.state, m.arg, (double)m.value);
@@ -707,6 +707,18 @@ static void check_tx(out_summary_t *o, event_t *ev, uint32_t id, uint32_t dlc, c
         struct haac_can_boot_info_t m;
         CHECK(haac_can_boot_info_unpack(&m, data, dlc) == 0, "BootInfo does not unpack");
         CHECK(m.node_id == 1u && m.protocol == 0u, "BootInfo node %u protocol %u", m.node_id, m.protocol);
+        break;
+    }
+    case HAAC_CAN_TRACE_ACK_FRAME_ID: {
+        struct haac_can_trace_ack_t m;
+        CHECK(haac_can_trace_ack_unpack(&m, data, dlc) == 0, "TraceAck does not unpack");
+        CHECK(m.request >= 1u && m.request <= 8u && m.state <= 3u, "TraceAck request %u state %u", m.request,
+              m.state);
+        break;
+    }
+    case HAAC_CAN_TRACE_DATA_FRAME_ID: {
+        struct haac_can_trace_data_t m;
+        CHECK(haac_can_trace_data_unpack(&m, data, dlc) == 0, "TraceData does not unpack");
         break;
     }
     default: CHECK(check_telemetry(o, id, dlc, data), "the drive sent an unknown id %#x", (unsigned)id);
