@@ -254,7 +254,6 @@ haac_err_t drive_trace_set_source(struct drive *d, uint32_t slot, uint32_t sourc
     uint8_t type;
     float scale;
     const void *entry;
-    haac_err_t err;
 
     if (slot >= TRACE_MAX_CHANNELS) {
         return HAAC_EINVAL;
@@ -263,7 +262,7 @@ haac_err_t drive_trace_set_source(struct drive *d, uint32_t slot, uint32_t sourc
         return HAAC_ESTATE;
     }
     if (source != 0u) {
-        err = resolve(d, source, &type, &scale, &entry);
+        haac_err_t err = resolve(d, source, &type, &scale, &entry);
         if (err != HAAC_OK) {
             return err;
         }

@@ -128,11 +128,11 @@ static void commit(trace_t *t)
 {
     uint32_t *rec = &t->buf[t->head * t->rec_words];
     uint32_t n = t->setup.channels;
-    uint32_t i;
 
     if (t->setup.mode == TRACE_MINMAX) {
         memcpy(rec, t->acc, 2u * n * sizeof *rec);
     } else {
+        uint32_t i;
         for (i = 0u; i < n; i++) {
             rec[i] = t->acc[2u * i];
         }

@@ -49,7 +49,6 @@ static haac_err_t fourier_check(const traj_params_t *t, int i)
 
 haac_err_t traj_params_check(const traj_params_t *t)
 {
-    haac_err_t err;
     int i;
     if (t == 0) {
         return HAAC_EINVAL;
@@ -69,7 +68,7 @@ haac_err_t traj_params_check(const traj_params_t *t)
             !in_range(t->rate_rad_s[i], -1000.0f, 1000.0f)) {
             return HAAC_ERANGE;
         }
-        err = fourier_check(t, i);
+        haac_err_t err = fourier_check(t, i);
         if (err != HAAC_OK) {
             return err;
         }
