@@ -120,13 +120,40 @@ void drive_canopen_output(drive_t *d, const int32_t *torque_q16, const ctrl_resu
 
 /* ---- the 402 map ---- */
 
+/* 0x60C2's pair as microseconds; 0 if it is none a period can be. */
+static uint32_t ip_period_us(uint8_t value, int8_t index)
+{
+    uint64_t us = value;
+    int8_t i;
+
+    if (index < -6 || index > 0) {
+        return 0u;
+    }
+    for (i = -6; i < index; i++) {
+        us *= 10u;
+    }
+    return us <= 1000000u ? (uint32_t)us : 0u;
+}
+
+/* The master's 0x60C2 into the controller's period (0x2101) if it differs. */
+static haac_err_t ip_apply(drive_t *d)
+{
+    drive_canopen_t *c = co_of(d);
+    uint32_t us = ip_period_us(c->ip_value, c->ip_index);
+
+    if (!c->ip_set || us == d->cfg.params.period_us) {
+        return HAAC_OK;
+    }
+    return us == 0u ? HAAC_ERANGE : drive_set_param(d, PARAM_PERIOD_US, 0u, (float)us);
+}
+
 static void controlword(drive_t *d, uint16_t cw)
 {
     drive_canopen_t *c = co_of(d);
 
     switch (co402_controlword(&c->sm, cw)) {
     case CO402_DO_ENABLE:
-        if (drive_enable(d) != HAAC_OK) {
+        if (ip_apply(d) != HAAC_OK || drive_enable(d) != HAAC_OK) { /* a 0x60C2 not in force: no enable */
             co402_enable_failed(&c->sm);
         } else {
             c->fresh_q = 0u;
@@ -273,8 +300,12 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
                            : (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0 ? 1u : 0u);
         break;
     case HAAC_OD_INTERPOLATION_PERIOD: {
-        /* the control period as value x 10^index s */
+        /* the control period as value x 10^index s, or the master's pair */
         uint32_t p = d->cfg.params.period_us;
+        if (d->co.ip_set) {
+            v = e->sub == 1u ? d->co.ip_value : (uint32_t)(uint8_t)d->co.ip_index;
+            break;
+        }
         int8_t idx = -6;
         while (p > 255u && p % 10u == 0u && idx < 0) {
             p /= 10u;
@@ -332,6 +363,26 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         default: d->cfg.sensor_frozen_sets = v; break;
         }
         return CO_ABORT_NONE;
+    case HAAC_OD_INTERPOLATION_PERIOD: {
+        uint8_t len1 = 0u;
+        uint8_t cur[4];
+        uint8_t value;
+        int8_t index;
+        const co_od_entry_t *other = co_od_find(&haac_od, e->index, e->sub == 1u ? 2u : 1u, NULL);
+        if (other == NULL || app_read(d, other, cur, &len1) != CO_ABORT_NONE) {
+            return CO_ABORT_GENERAL;
+        }
+        value = e->sub == 1u ? buf[0] : cur[0];
+        index = (int8_t)(e->sub == 2u ? buf[0] : cur[0]);
+        if (d->state == DRIVE_RUN) {
+            return ip_period_us(value, index) == d->cfg.params.period_us ? CO_ABORT_NONE : CO_ABORT_STATE;
+        }
+        c->ip_set = 1u;
+        c->ip_value = value;
+        c->ip_index = index;
+        (void)ip_apply(d); /* a pair half written (not a period yet) waits for the other sub or the enable */
+        return CO_ABORT_NONE;
+    }
     case HAAC_OD_REFERENCE_SOURCE:
         return d->state == DRIVE_RUN ? CO_ABORT_STATE : CO_ABORT_NONE;
     case HAAC_OD_NODE_ID:
@@ -362,7 +413,11 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         return CO_ABORT_NONE;
     default:
         if (e->index > 0x2100u && e->index <= 0x2100u + PARAM_ID_MAX) {
-            return abort_of(drive_set_param(d, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, f));
+            uint32_t abort = abort_of(drive_set_param(d, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, f));
+            if (abort == CO_ABORT_NONE && e->index == HAAC_OD_PARAM_PERIOD_US) {
+                c->ip_set = 0u; /* 0x60C2 shows the new period */
+            }
+            return abort;
         }
         if (e->index > 0x2200u && e->index <= 0x2200u + PROTO_TRAJ_FIELD_MAX) {
             return abort_of(drive_set_traj(d, e->sub - 1u, e->index - 0x2200u, f));

@@ -27,6 +27,9 @@ typedef struct {
     uint8_t sat;            /* the last step saturated a torque               */
     uint8_t first;          /* the next SYNC is the first in OPERATION ENABLED */
     uint32_t cycles_without_set;
+    uint8_t ip_set;         /* the master wrote 0x60C2: ip_value x 10^ip_index s */
+    uint8_t ip_value;
+    int8_t ip_index;
 } drive_canopen_t;
 
 /* The node for d's node-ID with d's callbacks; the dictionary's defaults,

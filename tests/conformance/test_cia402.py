@@ -91,3 +91,17 @@ def test_stored_mode_shown_at_boot(target):
     target.power_cycle()
     target.new_node()
     assert target.node.sdo[0x6060].raw == CST and target.node.sdo[0x6061].raw == CST
+
+
+def test_interpolation_period_is_writable(target, case):
+    """0x60C2 as a CSP start-up writes it: 1 x 10^-3 s (sub 1, then sub 2) reads back and is the
+    control period 0x2101 = 1000 us; the drive then enables (issue 22 defect 15)."""
+    sdo = target.node.sdo
+    before = (sdo[0x60C2][1].raw, sdo[0x60C2][2].raw)
+    sdo[0x60C2][1].raw = 1
+    sdo[0x60C2][2].raw = -3
+    got = (sdo[0x60C2][1].raw, sdo[0x60C2][2].raw)
+    period = sdo[0x2101].raw
+    case.detail(f"0x60C2 {before} -> {got}, 0x2101 = {period}")
+    assert got == (1, -3) and period == 1000
+    enable(target)

@@ -387,6 +387,34 @@ static void test_mode_change_while_enabled(void **state)
     assert_int_equal(drv.co.node.ram.mode_display, 10);
 }
 
+/* 0x60C2 is writable: a master's 1 ms (1 x 10^-3 s, written sub 1 then
+ * sub 2) is the control period after the pair is whole; a period the
+ * drive cannot run is refused at the enable; unchanged in OPERATION
+ * ENABLED only (issue 22 defect 15). */
+static void test_interpolation_period_written_by_the_master(void **state)
+{
+    uint8_t m[8] = {0x2Fu, 0xC2u, 0x60u, 1u, 2u, 0, 0, 0}; /* 2 x 10^-5 s: 20 us */
+    (void)state;
+    rx(0x600u + NODE, 8u, m);
+    assert_int_equal(sent[n_sent() - 1].data[0], 0x80u); /* enabled: a change is refused */
+    assert_int_equal(co_get_u32(&sent[n_sent() - 1].data[4]), CO_ABORT_STATE);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x06u, 2u); /* READY TO SWITCH ON */
+    sdo_write(0x60C2u, 1u, 1u, 1u);
+    assert_int_equal(drv.cfg.params.period_us, 1250u);
+    sdo_write(0x60C2u, 2u, 0xFDu, 1u); /* -3 */
+    assert_int_equal(drv.cfg.params.period_us, 1000u);
+    sdo_write(0x60C2u, 1u, 5u, 1u); /* 5 ms: not a period of the drive */
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x07u, 2u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x0Fu, 2u);
+    assert_false(power.on);
+    assert_int_equal(drv.co.node.ram.statusword & 0x6Fu, 0x23u); /* SWITCHED ON */
+    sdo_write(0x60C2u, 1u, 1u, 1u);
+    sdo_write(HAAC_OD_CONTROLWORD, 0u, 0x0Fu, 2u);
+    assert_true(power.on);
+    assert_int_equal(drv.cfg.params.period_us, 1000u);
+    sdo_write(0x60C2u, 2u, 0xFDu, 1u); /* unchanged: accepted while enabled */
+}
+
 /* An NMT stop while enabled is a fault by 0x6007 too: its EMCY is the
  * drive's (the heartbeat consumer saw nothing), exactly one. */
 static void test_nmt_stop_raises_one_emcy(void **state)
@@ -548,6 +576,7 @@ int main(void)
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
         cmocka_unit_test_setup(test_mode_change_while_enabled, setup),
         cmocka_unit_test_setup(test_actual_values_current_when_disabled, setup),
+        cmocka_unit_test_setup(test_interpolation_period_written_by_the_master, setup),
         cmocka_unit_test_setup(test_warning_bit_follows_the_rpdo_length, setup),
         cmocka_unit_test_setup(test_watchdog_rearmed_at_enable_after_master_lost, setup),
         cmocka_unit_test_setup_teardown(test_stored_supervision_in_force_in_both_protocols, store_setup,

@@ -344,8 +344,8 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x6077u, 0x00u, 0x03u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, torque_actual[0])}, /* Torque actual value axis 1 */
     {0x607Au, 0x00u, 0x04u, CO_F_READ | CO_F_WRITE | CO_F_RPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, target_position[0])}, /* Target position axis 1 */
     {0x60C2u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
-    {0x60C2u, 0x01u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Interpolation time period value */
-    {0x60C2u, 0x02u, 0x02u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Interpolation time index */
+    {0x60C2u, 0x01u, 0x05u, CO_F_READ | CO_F_WRITE, CO_LOC_APP, 1u, 0u, 0u}, /* Interpolation time period value */
+    {0x60C2u, 0x02u, 0x02u, CO_F_READ | CO_F_WRITE, CO_LOC_APP, 1u, 0u, 0u}, /* Interpolation time index */
     {0x6502u, 0x00u, 0x07u, CO_F_READ, CO_LOC_ROM, 4u, 0u, (uint16_t)offsetof(haac_od_rom_t, supported_modes)}, /* Supported drive modes */
     {0x6864u, 0x00u, 0x04u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, position_actual[1])}, /* Position actual value axis 2 */
     {0x686Cu, 0x00u, 0x04u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, velocity_actual[1])}, /* Velocity actual value axis 2 */
