@@ -161,7 +161,8 @@ def test_data_types_access_and_pdo_mapping():
 def test_nodeid_defaults_are_the_predefined_connection_set():
     """$NODEID appears only in the defaults of the node-ID and the COB-IDs: EMCY 0x1014 =
     $NODEID+0x80, SDO server 0x1200 sub 1/2 = $NODEID+0x600/0x580, RPDO n and TPDO n (n = 1..4)
-    sub 1 = $NODEID + 0x200/0x180 + 0x100 (n-1), bit 31 (not valid) only on PDOs 3 and 4; for every
+    sub 1 = $NODEID + 0x200/0x180 + 0x100 (n-1), bit 31 (not valid) only on PDOs 3 and 4, bit 30
+    (no RTR) on every TPDO; for every
     node-ID 1..127 each is a valid 11-bit identifier."""
     cp = load()
     found = {}
@@ -174,7 +175,8 @@ def test_nodeid_defaults_are_the_predefined_connection_set():
     for n in range(1, 5):
         invalid = 0x80000000 if n > 2 else 0
         want[f"{0x1400 + n - 1:04x}sub1"] = invalid + 0x200 + 0x100 * (n - 1)
-        want[f"{0x1800 + n - 1:04x}sub1"] = invalid + 0x180 + 0x100 * (n - 1)
+        no_rtr = 0x40000000  # bit 30: TPDOs are not served by remote frames (issue 22 defect 13)
+        want[f"{0x1800 + n - 1:04x}sub1"] = invalid + no_rtr + 0x180 + 0x100 * (n - 1)
     assert found == want
     for s, base in found.items():
         for node in (1, 127):
