@@ -23,8 +23,10 @@ from haac.errors import HaacError
 MAGIC = 0x474D4948
 FORMAT = 1
 HEADER_BYTES = 256
-STATUS_OFFSET = 0x100
-CODE_OFFSET = 0x200
+STATUS_BYTES = 256
+# slot offsets (image.h): the header, then the status words, then the image
+STATUS_OFFSET = HEADER_BYTES
+CODE_OFFSET = STATUS_OFFSET + STATUS_BYTES
 HASH_BYTES = 32
 SIG_BYTES = 64
 TRAILER_BYTES = HASH_BYTES + SIG_BYTES

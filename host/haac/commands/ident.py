@@ -169,8 +169,7 @@ def _int(text, lo, hi, what):
 def world_from_args(args, model, duration_s, controller="haac", rate_hz=800.0, numeric="float"):
     """The simulated world of the options (--plant-error-pct, noise, seed, delay) as a Scenario."""
     from haac.ident import dynamics
-    from haac.plant.arm2 import P_TRUE
-    from haac.run.scenario import is_arm
+    from haac.plant.arm2 import P_TRUE, is_arm
 
     parts = args.plant_error_pct.split(",")
     if len(parts) != 3:
