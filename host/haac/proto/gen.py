@@ -31,6 +31,7 @@ from pathlib import Path
 
 from haac.proto import gen_c, layout, od, params, registry, telemetry, trace
 from haac.proto.codec import load_db
+from haac.proto.files import write_if_changed
 
 REPO = Path(__file__).resolve().parents[3]
 PROTO = REPO / "firmware" / "proto"
@@ -100,13 +101,7 @@ def stale(root: str | Path = REPO) -> list[str]:
 
 
 def _write(rel: str, text: str) -> bool:
-    p = REPO / rel
-    if p.is_file() and p.read_text() == text:
-        return False
-    tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(p)
-    return True
+    return write_if_changed(REPO / rel, text)
 
 
 def generate() -> list[str]:

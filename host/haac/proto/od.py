@@ -21,6 +21,7 @@ from typing import Any, Callable
 
 from haac.proto import params as params_table
 from haac.proto import registry
+from haac.proto.files import write_if_changed
 
 REPO = Path(__file__).resolve().parents[3]
 OD_SOURCE = REPO / "firmware" / "proto" / "haac_od.toml"
@@ -722,9 +723,7 @@ def generate(out_gen: str | Path = GEN_DIR, out_eds: str | Path = EDS_PATH, out_
     files = [(out_gen / "haac_od.h", hdr), (out_gen / "haac_od.c", src), (Path(out_eds), render_eds(od)),
              (Path(out_doc), render_doc(od))]
     for p, text in files:
-        tmp = p.with_suffix(p.suffix + ".tmp")
-        tmp.write_text(text)
-        tmp.replace(p)
+        write_if_changed(p, text)
     return [p for p, _ in files]
 
 

@@ -27,6 +27,8 @@ from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
+from haac.proto.files import write_if_changed
+
 PARAMS_RESOURCE = resources.files("haac.proto") / "haac_params.toml"
 PARAMS_PATH = Path(str(PARAMS_RESOURCE))
 REPO = Path(__file__).resolve().parents[3]
@@ -442,14 +444,8 @@ def generate(root: str | Path = REPO, source: str | Path | None = None) -> list[
     dbc = root / DBC_PATH.relative_to(REPO)
     written = []
     for rel, text in outputs(t, dbc.read_text()).items():
-        p = root / rel
-        p.parent.mkdir(parents=True, exist_ok=True)
-        if p.exists() and p.read_text() == text:
-            continue
-        tmp = p.with_name(p.name + ".tmp")
-        tmp.write_text(text)
-        tmp.replace(p)
-        written.append(p)
+        if write_if_changed(root / rel, text):
+            written.append(root / rel)
     return written
 
 

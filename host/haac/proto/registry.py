@@ -34,6 +34,7 @@ from importlib import resources
 from pathlib import Path
 
 from haac.proto import params as params_table
+from haac.proto.files import write_if_changed
 
 REGISTRY_RESOURCE = resources.files("haac.proto") / "haac_registry.toml"
 REPO = Path(__file__).resolve().parents[3]
@@ -642,14 +643,8 @@ def generate(root: str | Path = REPO, source: str | Path | None = None) -> list[
     dbc = root / DBC_PATH.relative_to(REPO)
     written = []
     for rel, text in outputs(r, dbc.read_text()).items():
-        p = root / rel
-        p.parent.mkdir(parents=True, exist_ok=True)
-        if p.exists() and p.read_text() == text:
-            continue
-        tmp = p.with_name(p.name + ".tmp")
-        tmp.write_text(text)
-        tmp.replace(p)
-        written.append(p)
+        if write_if_changed(root / rel, text):
+            written.append(root / rel)
     return written
 
 
