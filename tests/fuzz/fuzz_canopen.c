@@ -282,7 +282,8 @@ static void check(co_nmt_state_t nmt_before, int sdo_request)
                                    f->data[0] == 0x7Fu),
                   "heartbeat DLC %u state 0x%02X", f->dlc, f->data[0]);
         } else if (f->id == (n->ram.emcy_cob_id & CO_COB_ID_MASK)) {
-            CHECK(f->dlc == 8u, "EMCY with DLC %u", f->dlc);
+            /* 0x1014 may share a TPDO's COB-ID (CiA 301 leaves that to the master): either frame */
+            CHECK(f->dlc == 8u || (pdo_cob(n, f->id, &bytes) && f->dlc == bytes), "EMCY with DLC %u", f->dlc);
         } else if (pdo_cob(n, f->id, &bytes)) {
             CHECK(nmt_before == CO_NMT_OPERATIONAL || n->nmt == CO_NMT_OPERATIONAL, "TPDO 0x%X outside operational",
                   (unsigned)f->id);
@@ -467,8 +468,9 @@ static void block_download(uint8_t node_id)
     a = sdo_answer();
     if (a != NULL && a->data[0] == 0xA1u) { /* the server took it */
         CHECK((flags & 5u) != 5u, "block download with a wrong CRC taken");
-        /* a wrong unused count (flags 16) is undetectable without a size or CRC (flags 2, 1) */
-        CHECK(e->type != CO_DOMAIN || ((flags & 19u) == 16u) ||
+        /* a wrong unused count (flags 16) is undetectable without a size (flags 2): the CRC of
+         * zero bytes is zero whatever their number */
+        CHECK(e->type != CO_DOMAIN || ((flags & 18u) == 16u) ||
                   (g_dom_len == len && memcmp(g_dom, payload, len) == 0),
               "block download: the DOMAIN holds other bytes than were sent");
     }
