@@ -34,3 +34,26 @@ def test_every_make_name_runs_every_generator():
     makefiles = "".join(p.read_text() for p in [REPO / "Makefile", *(REPO / "mk").glob("*.mk")])
     runs = set(re.findall(r"-m (haac\.proto\.\w+)", makefiles))
     assert runs == {"haac.proto.gen"}, runs
+
+
+def test_a_generator_command_line_refuses_bad_arguments_and_input(tmp_path, capsys):
+    """Each generator's `python -m` line (one helper): a wrong argument count prints its usage, exit
+    2; an error of its input is one line naming the input, exit 1; the files written are listed."""
+    from haac.proto.files import generator_main
+
+    class InputError(Exception):
+        pass
+
+    def bad() -> list[Path]:
+        raise InputError("row 3: no name")
+
+    def good(name: str) -> list[Path]:
+        (tmp_path / name).write_text("x")
+        return [tmp_path / name]
+
+    assert generator_main(["x"], "gen NAME", good, nargs=(0,)) == 2
+    assert capsys.readouterr().err == "usage: gen NAME\n"
+    assert generator_main([], "gen", bad, errors=(InputError,), source="t.toml") == 1
+    assert capsys.readouterr().err == "t.toml: row 3: no name\n"
+    assert generator_main(["a"], "gen NAME", good, nargs=(1,)) == 0
+    assert capsys.readouterr().out.startswith("generated ") and (tmp_path / "a").is_file()

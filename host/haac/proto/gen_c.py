@@ -10,11 +10,12 @@ runs it after the steps that rewrite the DBC, haac.proto.gen).
 from __future__ import annotations
 
 import re
-import sys
 from pathlib import Path
 
 import cantools
 from cantools.database.can import c_source
+
+from haac.proto.files import generator_main
 
 DATABASE_NAME = "haac_can"
 
@@ -61,13 +62,7 @@ def generate(dbc: str | Path, out_dir: str | Path) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m haac.proto.gen_c DBC OUT_DIR``; returns the exit status."""
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 2:
-        print("usage: python -m haac.proto.gen_c DBC OUT_DIR", file=sys.stderr)
-        return 2
-    for p in generate(argv[0], argv[1]):
-        print(f"generated {p}")
-    return 0
+    return generator_main(argv, "python -m haac.proto.gen_c DBC OUT_DIR", generate, nargs=(2,))
 
 
 if __name__ == "__main__":

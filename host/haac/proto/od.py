@@ -13,7 +13,6 @@ directory and fails if a committed file differs.
 
 from __future__ import annotations
 
-import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +20,7 @@ from typing import Any, Callable
 
 from haac.proto import params as params_table
 from haac.proto import registry
-from haac.proto.files import write_if_changed
+from haac.proto.files import generator_main, write_if_changed
 
 REPO = Path(__file__).resolve().parents[3]
 OD_SOURCE = REPO / "firmware" / "proto" / "haac_od.toml"
@@ -728,20 +727,9 @@ def generate(out_gen: str | Path = GEN_DIR, out_eds: str | Path = EDS_PATH, out_
 
 
 def main(argv: list[str] | None = None) -> int:
-    """python -m haac.proto.od (make gen): write every generated file."""
-    argv = sys.argv[1:] if argv is None else argv
-    if argv:
-        print("usage: python -m haac.proto.od   (writes the tables, the EDS and docs/canopen-od.md)",
-              file=sys.stderr)
-        return 2
-    try:
-        paths = generate()
-    except OdError as e:
-        print(f"haac_od.toml: {e}", file=sys.stderr)
-        return 1
-    for p in paths:
-        print(f"generated {p.relative_to(REPO)}")
-    return 0
+    """python -m haac.proto.od (make gen): write every generated file; returns the exit status."""
+    return generator_main(argv, "python -m haac.proto.od   (writes the tables, the EDS and docs/canopen-od.md)",
+                          generate, errors=(OdError,), source="haac_od.toml")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 import re
-import sys
 import tomllib
 import zlib
 from dataclasses import dataclass
@@ -27,7 +26,7 @@ from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
-from haac.proto.files import write_if_changed
+from haac.proto.files import generator_main, write_if_changed
 
 PARAMS_RESOURCE = resources.files("haac.proto") / "haac_params.toml"
 PARAMS_PATH = Path(str(PARAMS_RESOURCE))
@@ -450,22 +449,10 @@ def generate(root: str | Path = REPO, source: str | Path | None = None) -> list[
 
 
 def main(argv: list[str] | None = None) -> int:
-    """python -m haac.proto.params (make gen): write every generated file."""
-    argv = sys.argv[1:] if argv is None else argv
-    if argv:
-        print("usage: python -m haac.proto.params   (writes ctrl_params_gen.h, ctrl_params_table.inc, "
-              "ctrl_cfg_fields.h, ctrl_cfg_convert.h and the DBC's ParamId part)", file=sys.stderr)
-        return 2
-    try:
-        paths = generate()
-    except ParamsError as e:
-        print(f"haac_params.toml: {e}", file=sys.stderr)
-        return 1
-    for p in paths:
-        print(f"generated {p.relative_to(REPO)}")
-    if not paths:
-        print("params: generated files are up to date")
-    return 0
+    """python -m haac.proto.params (make gen): write every generated file; returns the exit status."""
+    return generator_main(argv, "python -m haac.proto.params   (writes ctrl_params_gen.h, ctrl_params_table.inc, "
+                          "ctrl_cfg_fields.h, ctrl_cfg_convert.h and the DBC's ParamId part)", generate,
+                          errors=(ParamsError,), source="haac_params.toml")
 
 
 if __name__ == "__main__":

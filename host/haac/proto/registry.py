@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import hashlib
 import re
-import sys
 import tomllib
 from dataclasses import dataclass
 from functools import lru_cache
@@ -34,7 +33,7 @@ from importlib import resources
 from pathlib import Path
 
 from haac.proto import params as params_table
-from haac.proto.files import write_if_changed
+from haac.proto.files import generator_main, write_if_changed
 
 REGISTRY_RESOURCE = resources.files("haac.proto") / "haac_registry.toml"
 REPO = Path(__file__).resolve().parents[3]
@@ -649,22 +648,9 @@ def generate(root: str | Path = REPO, source: str | Path | None = None) -> list[
 
 
 def main(argv: list[str] | None = None) -> int:
-    """python -m haac.proto.registry: write every generated file; returns the exit status."""
-    argv = sys.argv[1:] if argv is None else argv
-    if argv:
-        print("usage: python -m haac.proto.registry   (writes firmware/proto/gen/registry* and the DBC's "
-              "Controller lines)", file=sys.stderr)
-        return 2
-    try:
-        paths = generate()
-    except RegistryError as e:
-        print(f"haac_registry.toml: {e}", file=sys.stderr)
-        return 1
-    for p in paths:
-        print(f"generated {p.relative_to(REPO)}")
-    if not paths:
-        print("registry: generated files are up to date")
-    return 0
+    """python -m haac.proto.registry (make gen): write every generated file; returns the exit status."""
+    return generator_main(argv, "python -m haac.proto.registry   (writes firmware/proto/gen/registry* and the DBC's "
+                          "Controller lines)", generate, errors=(RegistryError,), source="haac_registry.toml")
 
 
 if __name__ == "__main__":

@@ -16,11 +16,12 @@ TOML file at run time.
 from __future__ import annotations
 
 import re
-import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from haac.proto.files import generator_main
 
 REPO = Path(__file__).resolve().parents[3]
 SOURCE = REPO / "firmware" / "proto" / "haac_telemetry.toml"
@@ -297,18 +298,8 @@ def generate(out_gen: str | Path = GEN_DIR, out_py: str | Path = PY_PATH, source
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m haac.proto.telemetry [GEN_DIR PY_FILE]``; returns the exit status."""
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) not in (0, 2):
-        print("usage: python -m haac.proto.telemetry [GEN_DIR PY_FILE]", file=sys.stderr)
-        return 2
-    try:
-        paths = generate(*argv)
-    except TelemetryError as e:
-        print(str(e), file=sys.stderr)
-        return 1
-    for p in paths:
-        print(f"generated {p}")
-    return 0
+    return generator_main(argv, "python -m haac.proto.telemetry [GEN_DIR PY_FILE]", generate, nargs=(0, 2),
+                          errors=(TelemetryError,))
 
 
 if __name__ == "__main__":

@@ -19,13 +19,13 @@ tables, before it sends anything. tests/host/test_trace_gen.py fails when a gene
 from __future__ import annotations
 
 import re
-import sys
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 from haac.proto import od as od_table
 from haac.proto import telemetry
+from haac.proto.files import generator_main
 
 REPO = Path(__file__).resolve().parents[3]
 GEN_DIR = REPO / "firmware" / "proto" / "gen"
@@ -223,13 +223,7 @@ def generate(out_gen: str | Path = GEN_DIR) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m haac.proto.trace [GEN_DIR]``; returns the exit status."""
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) > 1:
-        print("usage: python -m haac.proto.trace [GEN_DIR]", file=sys.stderr)
-        return 2
-    for p in generate(*argv):
-        print(f"generated {p}")
-    return 0
+    return generator_main(argv, "python -m haac.proto.trace [GEN_DIR]", generate, nargs=(0, 1))
 
 
 if __name__ == "__main__":
