@@ -207,7 +207,10 @@ def test_ctrl_c_leaves_a_valid_table_and_the_rerun_completes_it(tmp_path):
                     "[base.sensor]\nq_noise_rad = 1e-5\n")
     table = tmp_path / "sw" / "runs.parquet"
     cmd = [sys.executable, "-m", "haac", "sweep", str(spec), "--out", str(tmp_path / "sw"), "--workers", "2"]
-    p = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # SIGINT at its default in the child: a suite started in the background (a shell's `&`) ignores it,
+    # and Python then never raises KeyboardInterrupt
+    p = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 300
     while not table.exists() and time.monotonic() < deadline and p.poll() is None:
         time.sleep(0.05)
