@@ -48,7 +48,9 @@ $(1)_PDEFS := $$(filter-out -DHAAC_CANOPEN=%,$$($$($(1)_PT)_DEFS)) -DHAAC_CANOPE
 $(1)_PINC := $$(call port_inc,$$($(1)_PT))
 $(1)_FW_OBJ := $$(patsubst %.c,$$($(1)_POUT)/fw/core/%.o,$(filter-out ctrl_backend_find.c,$(CORE_NEUTRAL))) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_PORT_BACKEND))) \
-    $$(patsubst %.c,$$($(1)_POUT)/fw/app/%.o,$(APP_SRC)) \
+    $$(patsubst %.c,$$($(1)_POUT)/fw/app/%.o,$(APP_SRC) $(UPDATE_SRC)) \
+    $$(patsubst %.c,$$($(1)_POUT)/fw/boot/%.o,$(BOOT_SRC) sha256_pkg.c image_key.c) \
+    $$(patsubst %.c,$$($(1)_POUT)/fw/ed25519/%.o,$(ED25519_SRC)) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/proto/%.o,$(PROTO_SRC)) \
     $$(patsubst %.c,$$($(1)_POUT)/fw/cortex-m/%.o,$(filter-out fault_entry.c,$(CORTEXM_SRC))) \
     $$(patsubst %,$$($(1)_POUT)/fw/drivers/%.o,$$($$($(1)_PT)_DRIVERS)) \
@@ -72,6 +74,7 @@ $$($(1)_POUT)/fw/app/%.o: firmware/app/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
+$(call PORT_UPDATE_RULES,$(1))
 $$($(1)_POUT)/fw/canopen/%.o: $(CANOPEN_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
@@ -151,9 +154,9 @@ $(PORT_QEMU_OUT)/qemu_overflow.o: $(PORT_DIR)/qemu_overflow.c
 	@$(if $(Q),echo "  CC $(PT_Q)  $@")
 	$(Q)$($(PT_Q)_CC) $(TGT_CFLAGS) -Wno-infinite-recursion $(FW_INC) $($(PT_Q)_PORT_INC) $($(PT_Q)_DEFS) \
 		-c $< -o $@
-$(PORT_QEMU_OUT)/haac-drive-overflow.elf: $(PORT_QEMU_IMG_OBJ) $(call board_ld,$(PT_Q))
+$(PORT_QEMU_OUT)/haac-drive-overflow.elf: $(PORT_QEMU_IMG_OBJ) $(BUILD)/$(PT_Q)/ld/bare.ld
 	@$(if $(Q),echo "  LD $(PT_Q)  $@")
-	$(Q)$($(PT_Q)_CC) $(TGT_LDFLAGS) --specs=nano.specs -T$(call board_ld,$(PT_Q)) $(PORT_QEMU_IMG_OBJ) \
+	$(Q)$($(PT_Q)_CC) $(TGT_LDFLAGS) --specs=nano.specs -T$(BUILD)/$(PT_Q)/ld/bare.ld $(PORT_QEMU_IMG_OBJ) \
 		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $@
 
 port-test: $(PORT_QEMU_OUT)/haac-drive-overflow.elf

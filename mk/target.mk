@@ -69,10 +69,20 @@ endif
 .PHONY: images target-image size stack target-test target-boot bench-target target-help \
         cmocka-cross $(TARGETS) $(TARGET_ALIASES)
 
-target-image: $(if $(TARGET),$(BUILD)/$(TARGET)/haac-drive.elf $(BUILD)/$(TARGET)/haac-drive.bin)
-images: $(foreach t,$(TARGETS),$(BUILD)/$(t)/haac-drive.elf $(BUILD)/$(t)/haac-drive.bin)
+# an image is the drive linked for each slot, the bootloader and the signed .himg of both slots
+# the image's main stack: the update's Ed25519 check takes 4.3 KiB of it (`make stack`, docs/mcu.md)
+IMAGE_STACK_BYTES := 6144
+target_files = $(addprefix $(BUILD)/$(1)/,haac-drive.elf haac-drive.bin haac-drive-b.elf haac-drive-b.bin \
+               haac-boot.elf haac-drive.himg)
+LD_DEFS_slot-a :=
+LD_DEFS_slot-b := -DIMAGE_SLOT_B
+LD_DEFS_boot := -DIMAGE_BOOTLOADER
+LD_DEFS_bare := -DIMAGE_BARE
+FIRMWARE_VERSION ?= $(shell sed -n 's/^__version__ = "\(.*\)"/\1/p' host/haac/__init__.py)
+target-image: $(if $(TARGET),$(call target_files,$(TARGET)))
+images: $(foreach t,$(TARGETS),$(call target_files,$(t)))
 # `make stm32f405-f32` (or an old name, `make stm32f4`): one image
-$(foreach t,$(TARGETS),$(eval $(t) $($(t)_ALIASES): $(BUILD)/$(t)/haac-drive.elf $(BUILD)/$(t)/haac-drive.bin))
+$(foreach t,$(TARGETS),$(eval $(t) $($(t)_ALIASES): $(call target_files,$(t))))
 
 $(CMOCKA_X)/.stamp: mk/cmocka-cross.sh
 	$(Q)bash mk/cmocka-cross.sh $(CMOCKA_X) $(TCROSS)
@@ -155,20 +165,68 @@ $$($(1)_OUT)/libhaac_app.a: $$($(1)_APP_OBJ)
 $(1)_IMG_OBJ := $$(patsubst %.c,$$($(1)_OUT)/core/%.o,$(TGT_CORE_NEUTRAL)) \
     $$(patsubst %.c,$$($(1)_OUT)/core/%_$$($(1)_BACKEND).o,$(CORE_BACKEND) $$(CORE_NUM_$$($(1)_BACKEND))) \
     $$($(1)_PORT_OBJ) \
-    $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC)) \
+    $$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(TGT_APP_SRC) $(UPDATE_SRC)) \
+    $$(patsubst %.c,$$($(1)_OUT)/bootloader/%.o,$(BOOT_SRC) sha256_pkg.c image_key.c) \
+    $$(patsubst %.c,$$($(1)_OUT)/bootloader/ed25519/%.o,$(ED25519_SRC)) \
     $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(TGT_PROTO_SRC)) \
     $$(if $$(filter 1,$$($(1)_CANOPEN)),$$(patsubst %.c,$$($(1)_OUT)/app/%.o,$(APP_CANOPEN_SRC)) \
         $$(patsubst %.c,$$($(1)_OUT)/canopen/%.o,$(CANOPEN_SRC)) \
         $$(patsubst %.c,$$($(1)_OUT)/proto/%.o,$(CANOPEN_GEN_SRC)))
-$$($(1)_OUT)/haac-drive.elf: $$($(1)_IMG_OBJ) $$(call board_ld,$(1))
+# the linker script through the preprocessor, once per place (flash_layout.h):
+# slot-a (haac-drive.elf), slot-b (haac-drive-b.elf), boot (haac-boot.elf), bare
+$$($(1)_OUT)/ld/%.ld: $$(call board_ld,$(1)) $(DRIVERS_DIR)/stm32/flash_layout.h
+	@mkdir -p $$(@D)
+	$$(Q)$(TCC) -E -P -x c -I$(DRIVERS_DIR)/stm32 $$(LD_DEFS_$$*) $$< -o $$@
+$$($(1)_OUT)/haac-drive.elf: $$($(1)_IMG_OBJ) $$($(1)_OUT)/ld/slot-a.ld
+$$($(1)_OUT)/haac-drive-b.elf: $$($(1)_IMG_OBJ) $$($(1)_OUT)/ld/slot-b.ld
+$$($(1)_OUT)/haac-drive.elf $$($(1)_OUT)/haac-drive-b.elf:
 	@$$(if $$(Q),echo "  LD $(1)  $$@")
-	$$(Q)$$($(1)_CC) $$(TGT_LDFLAGS) --specs=nano.specs -T$$(call board_ld,$(1)) \
-		-Wl,-Map=$$($(1)_OUT)/haac-drive.map -Wl,--cref $$($(1)_IMG_OBJ) \
+	$$(Q)$$($(1)_CC) $$(TGT_LDFLAGS) --specs=nano.specs -T$$(lastword $$^) -Wl,--defsym=STACK_BYTES=$(IMAGE_STACK_BYTES) \
+		-Wl,-Map=$$(@:.elf=.map) -Wl,--cref $$($(1)_IMG_OBJ) \
 		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $$@
 	$$(Q)if $(TCROSS)nm $$@ | grep -qE ' (malloc|_malloc_r|_sbrk|_sbrk_r)$$$$'; then \
 		echo "error: $$@ links a heap (malloc/_sbrk)" >&2; rm -f $$@; exit 1; fi
-$$($(1)_OUT)/haac-drive.bin: $$($(1)_OUT)/haac-drive.elf
+$$($(1)_OUT)/%.bin: $$($(1)_OUT)/%.elf
 	$$(Q)$(TOBJCOPY) -O binary $$< $$@
+
+# ---- the bootloader (firmware/boards/common/bootloader, docs/update.md) ----
+$(1)_BOOT_OBJ := $$($(1)_OUT)/bootloader/boot_main.o $$($(1)_OUT)/cortex-m/startup.o $$($(1)_OUT)/cortex-m/fault.o \
+    $$($(1)_OUT)/cortex-m/assert_fail.o $$($(1)_OUT)/core/haac_err.o \
+    $$(patsubst %,$$($(1)_OUT)/drivers/%.o,stm32/rcc stm32/usart stm32/flash_nvm stm32/flash_slot stm32/gpio_power) \
+    $$(patsubst %.c,$$($(1)_OUT)/bootloader/%.o,$(BOOT_SRC)) $$($(1)_OUT)/bootloader/sha256_pkg.o \
+    $$($(1)_OUT)/bootloader/image_key.o $$(patsubst %.c,$$($(1)_OUT)/bootloader/ed25519/%.o,$(ED25519_SRC))
+$$($(1)_OUT)/bootloader/boot_main.o: $(BOARD_COMMON_DIR)/bootloader/boot_main.c $(TP_STAMP)
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) -Os $$(FW_INC) $$($(1)_PORT_INC) $$(BOOT_INC) $$($(1)_DEFS) -c $$< -o $$@
+$$($(1)_OUT)/bootloader/%.o: $(BOOT_DIR)/%.c $(TP_STAMP)
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) -Os $$(FW_INC) $$(BOOT_INC) -c $$< -o $$@
+$$($(1)_OUT)/bootloader/sha256_pkg.o: $(BOOT_DIR)/sha256_pkg.c $(TP_STAMP)
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TP_CFLAGS) -Os -ffunction-sections -fdata-sections -c $$< -o $$@
+$$($(1)_OUT)/bootloader/image_key.o: $(KEY_C)
+	@mkdir -p $$(@D)
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) -Os $$(FW_INC) $$(BOOT_INC) -c $$< -o $$@
+$$($(1)_OUT)/bootloader/ed25519/%.o: $(THIRD_PARTY)/ed25519/%.c $(TP_STAMP)
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TP_CFLAGS) -Os -ffunction-sections -fdata-sections -c $$< -o $$@
+$$($(1)_OUT)/haac-boot.elf: $$($(1)_BOOT_OBJ) $$($(1)_OUT)/ld/boot.ld
+	@$$(if $$(Q),echo "  LD $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_LDFLAGS) --specs=nano.specs -T$$($(1)_OUT)/ld/boot.ld -Wl,--defsym=STACK_BYTES=12288 \
+		-Wl,-Map=$$($(1)_OUT)/haac-boot.map $$($(1)_BOOT_OBJ) -Wl,--start-group -lc -lgcc -Wl,--end-group -o $$@
+	$$(Q)if $(TCROSS)nm $$@ | grep -qE ' (malloc|_malloc_r|_sbrk|_sbrk_r)$$$$'; then \
+		echo "error: $$@ links a heap (malloc/_sbrk)" >&2; rm -f $$@; exit 1; fi
+
+# ---- the signed images of both slots: a development build's .himg (UPDATE_KEY's private half) ----
+$$($(1)_OUT)/haac-drive.himg: $$($(1)_OUT)/haac-drive.bin $$($(1)_OUT)/haac-drive-b.bin $(DEV_KEY).pub
+	$$(Q)$(VENV_PY) -m haac image sign --key $(DEV_KEY) --slot-a $$($(1)_OUT)/haac-drive.bin \
+		--slot-b $$($(1)_OUT)/haac-drive-b.bin --board-id $$($(1)_IMAGE_BOARD_ID) --version $(FIRMWARE_VERSION) \
+		--param-layout $$(shell sed -n 's/^\#define CTRL_PARAMS_LAYOUT_ID \(0x[0-9A-Fa-f]*\)u/\1/p' \
+		firmware/proto/gen/ctrl_params_gen.h) --out $$@ >/dev/null
 
 # ---- unit tests on the emulated core ----
 $(1)_TESTS := $$(foreach t,$(UNIT_BACKEND),$$($(1)_OUT)/tests/$$(t)_$$($(1)_BACKEND).elf) \
@@ -244,7 +302,7 @@ TGT_RUN_ARGS := $(foreach t,$(TARGETS),$(foreach e,$($(t)_TESTS),$($(t)_TEST_MAC
 # ---- reports ----
 size: images
 	$(Q)$(PYTHON3) mk/target_size.py --size $(TCROSS)size \
-		$(foreach t,$(TARGETS),$(t)=$(BUILD)/$(t)/haac-drive.elf)
+		$(foreach t,$(TARGETS),$(t)=$(BUILD)/$(t)/haac-drive.elf $(t)-boot=$(BUILD)/$(t)/haac-boot.elf)
 
 stack: images
 	$(Q)$(PYTHON3) mk/stack_usage.py --objdump $(TCROSS)objdump --nm $(TCROSS)nm \
@@ -256,8 +314,8 @@ target-test: $(TGT_ALL_TESTS)
 	$(Q)bash mk/run-target-tests.sh "$(QEMU_ARM)" $(TGT_RUN_ARGS)
 
 target-boot: images
-	$(Q)bash mk/target-boot.sh "$(QEMU_ARM)" \
-		$(foreach t,$(TARGETS),$(if $(filter-out none,$($(t)_BOOT_MACHINE)),$(t)=$($(t)_BOOT_MACHINE)=$(BUILD)/$(t)/haac-drive.elf))
+	$(Q)bash mk/target-boot.sh "$(QEMU_ARM)" .venv/bin/haac \
+		$(foreach t,$(TARGETS),$(if $(filter-out none,$($(t)_BOOT_MACHINE)),$(t)=$($(t)_BOOT_MACHINE)=$(BUILD)/$(t)))
 
 # Host build of the benchmark, run under callgrind (per-step dumps).
 BENCH_HOST_OUT := $(BUILD)/bench-host

@@ -5,21 +5,33 @@
 
 Flash = every allocated section stored in flash (.vectors, .text with
 .rodata, .ARM.exidx, and .data's initial values). RAM = .data + .bss +
-.stack + .fault_stack + .noinit (reserved sections: they count). Budgets: the
-target file's FLASH_BUDGET_KIB and RAM_BUDGET_KIB (mk/targets/<name>.mk; 64 and
-16 KiB when a name is no target); the exit status is 1 if an image exceeds one.
+.stack + .fault_stack + .noinit (reserved sections: they count). Budgets: flash,
+the slot's room for an image (FLASH_LAYOUT_IMAGE_BUDGET of
+firmware/drivers/stm32/flash_layout.h), or the bootloader's sectors for a name
+ending in -boot; RAM, the target file's RAM_BUDGET_KIB (16 KiB when a name is
+no target); the exit status is 1 if an image exceeds one.
 """
 import argparse
 import json
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import targets
 
-FLASH_BUDGET = 64 * 1024
+LAYOUT_H = Path(__file__).resolve().parent.parent / "firmware/drivers/stm32/flash_layout.h"
 RAM_BUDGET = 16 * 1024
 FLASH_SECTIONS = (".vectors", ".text", ".rodata", ".ARM.exidx", ".data")
 RAM_SECTIONS = (".data", ".bss", ".stack", ".fault_stack", ".noinit")
+
+
+def layout():
+    """The flash layout's numbers (flash_layout.h: #define NAME value or (expression of names))."""
+    vals = {}
+    for name, expr in re.findall(r"^#define (FLASH_LAYOUT_\w+) (.+?)(?:\s*/\*.*)?$", LAYOUT_H.read_text(), re.M):
+        vals[name] = eval(re.sub(r"FLASH_LAYOUT_\w+", lambda m: str(vals[m.group(0)]), expr), {})
+    return vals
 
 
 def sections(size_tool, elf):
@@ -42,15 +54,17 @@ def main():
     rows = []
     bad = False
     known = targets.load()
+    lay = layout()
     print("%-16s %10s %10s %8s %8s %8s %10s" % ("target", "flash B", "of budget", ".data",
                                                   ".bss", ".stack", "RAM B"))
     for spec in a.images:
         name, elf = spec.split("=", 1)
+        boot = name.endswith("-boot")
         try:
-            keys = known[targets.resolve(name, known)]
+            keys = known[targets.resolve(name[:-5] if boot else name, known)]
         except KeyError:
             keys = {}
-        flash_budget = int(keys.get("FLASH_BUDGET_KIB", FLASH_BUDGET // 1024)) * 1024
+        flash_budget = lay["FLASH_LAYOUT_BOOT_SIZE"] if boot else lay["FLASH_LAYOUT_IMAGE_BUDGET"]
         ram_budget = int(keys.get("RAM_BUDGET_KIB", RAM_BUDGET // 1024)) * 1024
         s = sections(a.size, elf)
         flash = sum(s.get(k, 0) for k in FLASH_SECTIONS)

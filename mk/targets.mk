@@ -12,7 +12,7 @@
 #   DRIVERS       firmware/drivers/<x>.c linked into the image
 #   CANOPEN       1: the image carries the CANopen stack
 #   CANOPEN_CFLAGS  extra flags of the CANopen objects (the stack, drive_canopen.c, store.c),
-#                 e.g. -Os where the flash budget is tight; the control core keeps -O2
+#                 e.g. -Os where the flash budget is tight (none is now); the control core keeps -O2
 #   CMOCKA        the cross-built cmocka library (mk/cmocka-cross.sh)
 #   TEST_MACHINE  QEMU machine of the unit tests and the benchmark
 #   BOOT_MACHINE  QEMU machine of the boot test, or none
@@ -25,13 +25,14 @@
 #   TRACE_WORDS, TRACE_PM_SLOTS  the trace buffer (32-bit words) and the post-mortem record's
 #                 periods (HAAC_TRACE_WORDS, HAAC_TRACE_PM_SLOTS): what the RAM budget leaves
 #   STEP_GOAL     instructions per HAAC control step (docs/performance.md)
-#   FLASH_BUDGET_KIB, RAM_BUDGET_KIB  the size report's budgets
+#   IMAGE_BOARD_ID  the board id of its signed images (chip << 16 | board, firmware/boot/image.h)
+#   RAM_BUDGET_KIB  the size report's RAM budget (the flash budget is the slot's: flash_layout.h)
 #
 # Defines TARGETS, <t>_<KEY> for every key, and per target <t>_FIXED,
 # <t>_ARCH, <t>_DEFS, <t>_IRQ_LEVELS; target_of = the name of an alias.
 
 TARGET_KEYS := ALIASES LABEL CHIP CHIP_DEFS BOARD CORE FPU BACKEND CLOCK_MHZ DRIVERS CANOPEN CANOPEN_CFLAGS CMOCKA \
-               TEST_MACHINE BOOT_MACHINE BOOT_MACHINE_EXACT PORT_BENCH IRQ_PRIO IRQ_HANDLERS STEP_GOAL FLASH_BUDGET_KIB \
+               TEST_MACHINE BOOT_MACHINE BOOT_MACHINE_EXACT PORT_BENCH IRQ_PRIO IRQ_HANDLERS STEP_GOAL IMAGE_BOARD_ID \
                RAM_BUDGET_KIB TRACE TRACE_WORDS TRACE_PM_SLOTS
 TARGETS := $(sort $(basename $(notdir $(wildcard mk/targets/*.mk))))
 
@@ -45,7 +46,8 @@ $(1)_FIXED := $$(if $$(filter q16,$$($(1)_BACKEND)),1,0)
 $(1)_ARCH := -mcpu=$$($(1)_CORE) -mthumb $$(if $$($(1)_FPU),-mfpu=$$($(1)_FPU) -mfloat-abi=hard,-mfloat-abi=soft)
 $(1)_TRACE_DEFS := $$(if $$(filter 1,$$($(1)_TRACE)),-DHAAC_TRACE=1 -DHAAC_TRACE_WORDS=$$($(1)_TRACE_WORDS) \
     -DHAAC_TRACE_PM_SLOTS=$$($(1)_TRACE_PM_SLOTS),-DHAAC_TRACE=0)
-$(1)_DEFS := $$($(1)_CHIP_DEFS) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) $$($(1)_TRACE_DEFS) \
+$(1)_DEFS := $$($(1)_CHIP_DEFS) -DIMAGE_BOARD_ID=$$($(1)_IMAGE_BOARD_ID)u -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) \
+    $$($(1)_TRACE_DEFS) \
     $$(foreach p,$$($(1)_IRQ_PRIO),-DPORT_PRIO_$$(word 1,$$(subst =, ,$$(p)))=$$(word 2,$$(subst =, ,$$(p)))u)
 $(1)_IRQ_LEVELS := $$(foreach h,$$($(1)_IRQ_HANDLERS),$$(word 1,$$(subst =, ,$$(h)))=$$(patsubst \
     $$(word 2,$$(subst =, ,$$(h)))=%,%,$$(filter $$(word 2,$$(subst =, ,$$(h)))=%,$$($(1)_IRQ_PRIO))))

@@ -123,6 +123,19 @@ def sign(code: bytes, key: Ed25519PrivateKey, *, board_id: int, version: int, pa
     return dataclasses.replace(unsigned, digest=d, signature=key.sign(SIG_TAG + d))
 
 
+def slot_bytes(img: Image, *, confirmed: bool = True, seq: int = 1) -> bytes:
+    """The slot as an SWD programmer (or QEMU's loader) writes it: header, status words, code, trailer.
+
+    The status words say installed (install sequence `seq`: the newer slot is tried first) and, unless `confirmed` is False, confirmed: a factory
+    image that the bootloader boots without a trial (firmware/boot/boot.h).
+    """
+    status = bytearray(b"\xff" * (CODE_OFFSET - STATUS_OFFSET))
+    struct.pack_into("<I", status, 0x00, seq & 0xFFFF | (~seq & 0xFFFF) << 16)
+    if confirmed:
+        struct.pack_into("<I", status, 0x30, 0x5945534B)
+    return img.header() + bytes(status) + img.code + img.digest + img.signature
+
+
 def parse(data: bytes) -> list[Image]:
     """The images of a .himg file (or of one image's bytes), in order."""
     out: list[Image] = []

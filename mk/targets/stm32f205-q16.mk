@@ -1,6 +1,7 @@
 # STM32F205RG (Cortex-M3, no FPU, 1 MiB flash, 120 MHz) on the haac-servo
-# board, Q16.16 core; both protocols and the stored parameters in flash
-# sectors 10/11 (the F405's layout); the CANopen objects at -Os (docs/canopen.md, "Sizes").
+# board, Q16.16 core; both protocols, the stored parameters and the slots in
+# the F405's flash layout (flash_layout.h); everything at -O2 (the slot's
+# budget, not 64 KiB: docs/mcu.md "Flash layout").
 ALIASES := cortex-m3-fixed
 LABEL := STM32F205 Cortex-M3, Q16.16
 CHIP := stm32f205
@@ -10,9 +11,8 @@ CORE := cortex-m3
 FPU :=
 BACKEND := q16
 CLOCK_MHZ := 120
-DRIVERS := stm32/rcc stm32/usart stm32/bxcan stm32/tim stm32/spi_adxl345 stm32/iwdg stm32/gpio_power stm32/flash_nvm
+DRIVERS := stm32/rcc stm32/usart stm32/bxcan stm32/tim stm32/spi_adxl345 stm32/iwdg stm32/gpio_power stm32/flash_nvm stm32/flash_slot
 CANOPEN := 1
-CANOPEN_CFLAGS := -Os
 CMOCKA := armv7-m
 TEST_MACHINE := mps2-an385
 BOOT_MACHINE := netduino2
@@ -21,8 +21,7 @@ PORT_BENCH := f205
 IRQ_PRIO := TIMEBASE=0 CAN=1 ACCEL=2 TICK=3
 IRQ_HANDLERS := TIM5_IRQHandler=TIMEBASE CAN1_TX_IRQHandler=CAN CAN1_RX0_IRQHandler=CAN CAN1_SCE_IRQHandler=CAN EXTI4_IRQHandler=ACCEL TIM2_IRQHandler=TICK
 STEP_GOAL := 1500
-# flash sectors 0-4 (docs/mcu.md, "Flash budget")
-FLASH_BUDGET_KIB := 128
+IMAGE_BOARD_ID := 0x02050001
 RAM_BUDGET_KIB := 16
 # no trace yet: the F205 image with it has not run on the port bench (docs/trace.md, "Sizes")
 TRACE := 0

@@ -26,6 +26,7 @@
 #include "hal_tick.h"
 #include "tim.h"
 #include "flash_nvm.h"
+#include "flash_layout.h"
 #include "store.h"
 
 #ifndef STM32_CHIP
@@ -857,7 +858,10 @@ static void test_flash_model(void **state)
 
     (void)state;
     world(0.0, NULL);
-    run_for(BENCH_MS(5));
+    /* the firmware reads flash while it boots (store, slot status): the test takes the controller after it */
+    for (t0 = bench_now(); strstr(bench_console(), "main loop") == NULL && bench_now() - t0 < BENCH_S(2);) {
+        run_for(BENCH_MS(5));
+    }
     /* locked after reset: a program attempt is a sequence error */
     ok &= (flash_rd(0x40023C10u) & 0x80000000u) != 0u;
     flash_wr(0x40023C04u, 0x45670123u);
@@ -965,7 +969,7 @@ static store_t cut_boot(void)
 static void test_flash_power_cut(void **state)
 {
     static uint8_t copy_a[FLASH_NVM_WORDS * 4u];
-    const uint8_t *a = flash_contents() + (0x080C0000u - FLASH_MODEL_BASE);
+    const uint8_t *a = flash_contents() + ((uint32_t)FLASH_LAYOUT_PARAM_A_BASE - FLASH_MODEL_BASE);
     store_t st;
     long k;
     long cuts = 0, previous = 0, other_whole = 0;
@@ -976,7 +980,7 @@ static void test_flash_power_cut(void **state)
     world(0.0, NULL); /* the image is not run: the test calls the driver, as the drive does at a store */
     flash_model_cut(-1, 1000u);
     ok &= hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK;
-    ok &= flash_erase_count(10) >= 1u && flash_erase_count(11) >= 1u;
+    ok &= flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) >= 1u && flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) >= 1u;
     cut_node_with(1u);
     ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK && st.copy == 0u;
     memcpy(copy_a, a, sizeof copy_a);
@@ -998,7 +1002,7 @@ static void test_flash_power_cut(void **state)
     }
     ok &= done && cuts > 0 && previous == cuts && other_whole == cuts;
     snprintf(observed, sizeof observed,
-             "flash_nvm.c on the flash model, a store cut at each of its %ld operations (the erase of sector 11, "
+             "flash_nvm.c on the flash model, a store cut at each of its %ld operations (the erase of copy B's sector, "
              "then every word, the cut one part done): copy A untouched in %ld, the previous set loaded whole "
              "in %ld; the completed store loads from copy B: %s",
              cuts, other_whole, previous, ok ? "yes" : "NO");
@@ -1033,22 +1037,22 @@ static void test_store_prepared(void **state)
     flash_model_cut(-1, 1u); /* erases at the data sheet's time from here */
     st = cut_boot();
     ok &= st.valid && st.copy == 0u && cut_has(3u);
-    erases_b = flash_erase_count(11);
+    erases_b = flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
     t0 = bench_now();
     ok &= store_prepare(&st, &port_nvm) == HAAC_OK;
     prep_ns = bench_now() - t0;
-    ok &= flash_erase_count(11) == erases_b + 1u;
+    ok &= flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) == erases_b + 1u;
     cut_node_with(4u);
     t0 = bench_now();
     ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK && st.copy == 1u;
     store_ns = bench_now() - t0;
-    ok &= flash_erase_count(11) == erases_b + 1u && store_ns < BENCH_MS(50);
+    ok &= flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) == erases_b + 1u && store_ns < BENCH_MS(50);
     st = cut_boot();
     ok &= st.valid && st.copy == 1u && cut_has(4u);
     snprintf(observed, sizeof observed,
              "boot with the newest record in copy A: store_prepare erased copy B in %.0f ms; the store that followed "
-             "took %.1f ms with %u erases of sector 11 and loads back from copy B: %s",
-             (double)prep_ns * 1e-6, (double)store_ns * 1e-6, (unsigned)(flash_erase_count(11) - erases_b - 1u),
+             "took %.1f ms with %u erases of copy B's sector and loads back from copy B: %s",
+             (double)prep_ns * 1e-6, (double)store_ns * 1e-6, (unsigned)(flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - erases_b - 1u),
              ok ? "yes" : "NO");
     finish("store-prepared-no-erase",
            "after boot's store_prepare, a store programs only: no erase (no ~1 s with interrupts masked), < 50 ms",
@@ -1262,7 +1266,7 @@ static int co_store_node_5(char *what, size_t size)
     bench_reset(BENCH_RESET_PIN);
     run_for(BENCH_MS(300));
     bootups = co_bootups(CO_NODE, t);
-    snprintf(what, size, "sectors 10/11 erased%s; node 1: 0x2000 := 5 answered 0x%02X, 0x1010.1 \"save\" 0x%02X; "
+    snprintf(what, size, "both parameter sectors erased%s; node 1: 0x2000 := 5 answered 0x%02X, 0x1010.1 \"save\" 0x%02X; "
              "after a pin reset with the board's configuration (node and protocol: the stored ones) %u boot-up on 0x%03X",
              erased ? "" : " (FAILED)", w_node, w_store, bootups, 0x700u + CO_NODE);
     return erased && w_node == 0x60 && w_store == 0x60 && bootups == 1u;
@@ -1420,18 +1424,18 @@ static void test_co_store_prepared(void **state)
     (void)state;
     stored = co_store_node_5(what, sizeof what); /* node 5's record in copy A, copy B erased */
     w2 = co_store_timed(CO_NODE, &lat2);          /* to copy B, which is blank */
-    e10 = flash_erase_count(10);
+    e10 = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR);
     t = bench_now();
     bench_reset(BENCH_RESET_PIN); /* newest in B: boot erases A */
     run_for(BENCH_MS(1500));
-    e10_boot = flash_erase_count(10) - e10;
+    e10_boot = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) - e10;
     bootups = co_bootups(CO_NODE, t);
     boot_line = strstr(bench_console(), "boot: node 5, CANopen, parameters: copy B");
-    e10 = flash_erase_count(10);
+    e10 = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR);
     w3 = co_store_timed(CO_NODE, &lat3); /* to copy A: prepared at boot */
-    e10_store = flash_erase_count(10) - e10;
+    e10_store = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) - e10;
     snprintf(observed, sizeof observed,
-             "%s; a store to the blank copy B answered 0x%02X in %.1f ms; reset: %u erase of sector 10 at boot, "
+             "%s; a store to the blank copy B answered 0x%02X in %.1f ms; reset: %u erase of copy A's sector at boot, "
              "%u boot-up, console %s; the store after it (to copy A) answered 0x%02X in %.1f ms with %u erases",
              what, w2, (double)lat2 * 1e-6, (unsigned)e10_boot, (unsigned)bootups,
              boot_line != NULL ? "\"boot: node 5, CANopen, parameters: copy B\"" : "without the boot line", w3,

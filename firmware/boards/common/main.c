@@ -33,6 +33,8 @@
 #include "config.h"
 #include "drive.h"
 #include "flash_nvm.h"
+#include "flash_slot.h"
+#include "update.h"
 #include "gen/haac_can.h"
 #include "gen/haac_layout.h"
 
@@ -47,10 +49,15 @@ HAAC_STATIC_ASSERT((HAAC_CAN_PARAM_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FR
                        (HAAC_CAN_TRAJ_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
                        (HAAC_CAN_PARAM_GET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID,
                    command_block);
+HAAC_STATIC_ASSERT((HAAC_CAN_UPDATE_DATA_FRAME_ID & 0x7FCu) == HAAC_CAN_UPDATE_BEGIN_FRAME_ID &&
+                       (HAAC_CAN_UPDATE_END_FRAME_ID & 0x7FCu) == HAAC_CAN_UPDATE_BEGIN_FRAME_ID,
+                   update_block);
 /* every node's blocks stay aligned for the masks */
 HAAC_STATIC_ASSERT(HAAC_CAN_NODE_STRIDE % 4u == 0u, stride_keeps_blocks);
 
 static drive_t port_drive;
+/* the firmware update and this image's confirm (firmware/app/update.c) */
+static update_t port_update;
 /* cycles of the tick ISR's work (CAN drain + drive_on_tick), SysTick */
 static volatile uint32_t tick_cyc_max;
 static volatile uint32_t tick_cyc_last;
@@ -63,13 +70,12 @@ __attribute__((section(".noinit"))) static trace_pm_t port_pm;
 #else
 #define PORT_PM NULL
 #endif
+static drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM,
 #if HAAC_CANOPEN
-/* the stored parameters in flash sectors 10 and 11 (flash_nvm.c) */
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM,
-                                           &port_nvm, NULL};
-#else
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM, NULL};
+                                     /* the stored parameters in flash sectors 2 and 3 (flash_nvm.c) */
+                                     &port_nvm,
 #endif
+                                     NULL};
 
 void port_app_tick(void)
 {
@@ -126,10 +132,11 @@ static uint32_t node_filters(uint32_t node_id, drive_protocol_t protocol, port_c
 #else
     (void)protocol;
 #endif
-    /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo */
+    /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo; UpdateBegin/Data/End */
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SENSOR_J1_FRAME_ID), 0x7FEu);
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_COMMAND_FRAME_ID), 0x7FCu);
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SEGMENT_INFO_FRAME_ID), 0x7FFu);
+    f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_UPDATE_BEGIN_FRAME_ID), 0x7FCu);
     return n;
 }
 
@@ -176,6 +183,49 @@ static void can_bit_rate(void)
         port_can_cfg.bitrate_bps = 1000u * co_get_u16(buf);
     }
 #endif
+}
+
+static void update_reset(void *ctx)
+{
+    (void)ctx;
+    port_reset(); /* into the bootloader, which starts the new image on trial */
+}
+
+/* The running image (its slot from VTOR, which the bootloader set) and why
+ * it runs (boot_report: on trial, or the other slot's revert). */
+static void update_start(void)
+{
+    uint8_t running = port_slot_running(reg_read(SCB_VTOR));
+
+    update_init(&port_update, port_slots, IMAGE_BOARD_ID, port_slot_vectors, image_public_key, running,
+                boot_report(port_slots, running));
+    port_update.reset = update_reset;
+    port_drive_hal.update = update_ops(&port_update);
+}
+
+static void report_firmware(void)
+{
+    static const char *const reason_name[] = {"confirmed",
+                                              "on trial",
+                                              "reverted: the new image did not confirm",
+                                              "reverted: watchdog reset on trial",
+                                              "reverted: CPU fault on trial",
+                                              "reverted: the new image does not verify",
+                                              "refused: older than the confirmed image",
+                                              "no image header (not started by the bootloader)"};
+    const update_t *u = &port_update;
+
+    console_puts("firmware: slot ");
+    console_puts(u->running == 0u ? "A" : u->running == 1u ? "B" : "none");
+    console_puts(", version ");
+    console_put_u32(u->version >> 24);
+    console_puts(".");
+    console_put_u32((u->version >> 16) & 0xFFu);
+    console_puts(".");
+    console_put_u32(u->version & 0xFFFFu);
+    console_puts(", ");
+    console_puts((unsigned)u->reason < sizeof reason_name / sizeof reason_name[0] ? reason_name[u->reason] : "?");
+    console_puts("\n");
 }
 
 static haac_err_t app_start(void)
@@ -451,6 +501,7 @@ int main(void)
     err = port_accel_probe(&port_accel);
     report("accel", err, "ADXL345 not answering; vibration sampling unavailable");
     (void)port_tick_init(&port_tick, &clk);
+    update_start();
     err = app_start();
     report("app", err, "control not running (outputs stay off)");
     app_ok = err != HAAC_EINVAL; /* the drive is usable (its configuration may be refused) */
@@ -460,7 +511,9 @@ int main(void)
     }
     follow_node();
     if (app_ok) {
+        update_send_info(&port_update, &port_drive); /* FirmwareInfo after BootInfo */
         report_boot_info(); /* after the filters: frames are received meanwhile */
+        report_firmware();
     }
 
     console_puts("main loop\n");
@@ -470,6 +523,9 @@ int main(void)
 
         release_boot_fault();
         follow_node();
+        if (app_ok) {
+            update_poll(&port_update, &port_drive); /* erase, verify, confirm: outside the tick */
+        }
         if (now_us - last_status_us >= 1000000u) {
             last_status_us = now_us;
             app_status();

@@ -1,8 +1,13 @@
 /*
- * stm32f4.ld - memory map of the drive image (RM0090 section 2.3).
+ * stm32f4.ld - memory map of the drive image and of the bootloader
+ * (RM0090 section 2.3), run through the C preprocessor with the flash
+ * layout (flash_layout.h, docs/mcu.md "Flash layout"): by default the image
+ * linked for slot A (its vector table at slot + 0x200), IMAGE_SLOT_B for
+ * slot B, IMAGE_BOOTLOADER the bootloader (sectors 0-1), IMAGE_BARE an
+ * image at 0x08000000 without a bootloader (the port bench's QEMU row).
  *
- *   0x08000000  flash   1 MiB (STM32F405RG / STM32F205RG); the image budget
- *                       is 64 KiB (checked by `make size`, not here)
+ *   flash   the image's part of the 1 MiB (STM32F405RG / STM32F205RG): the
+ *           slot less header, status and trailer (the budget `make size` checks)
  *   0x20000000  SRAM    128 KiB (SRAM1 112 KiB + SRAM2 16 KiB, contiguous);
  *                       budget 16 KiB including the stacks
  *   0x2001F800  the last 2 KiB: .noinit, the fault and reset records
@@ -18,11 +23,25 @@
  * fault handler runs on a stack of its own (.fault_stack), whatever became
  * of the main one.
  */
+#include "flash_layout.h"
+#if defined(IMAGE_SLOT_B)
+#define IMAGE_ORIGIN (FLASH_LAYOUT_SLOT_B_BASE + FLASH_LAYOUT_VECTORS_OFFSET)
+#define IMAGE_LENGTH FLASH_LAYOUT_IMAGE_BUDGET
+#elif defined(IMAGE_BOOTLOADER)
+#define IMAGE_ORIGIN FLASH_LAYOUT_BOOT_BASE
+#define IMAGE_LENGTH FLASH_LAYOUT_BOOT_SIZE
+#elif defined(IMAGE_BARE)
+#define IMAGE_ORIGIN FLASH_LAYOUT_BASE
+#define IMAGE_LENGTH FLASH_LAYOUT_IMAGE_BUDGET
+#else
+#define IMAGE_ORIGIN (FLASH_LAYOUT_SLOT_A_BASE + FLASH_LAYOUT_VECTORS_OFFSET)
+#define IMAGE_LENGTH FLASH_LAYOUT_IMAGE_BUDGET
+#endif
 ENTRY(Reset_Handler)
 
 MEMORY
 {
-    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
+    FLASH (rx)  : ORIGIN = IMAGE_ORIGIN, LENGTH = IMAGE_LENGTH
     RAM   (rw)  : ORIGIN = 0x20000000, LENGTH = 128K - 2K
     NOINIT (rw) : ORIGIN = 0x2001F800, LENGTH = 2K
 }

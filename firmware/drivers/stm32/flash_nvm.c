@@ -1,22 +1,26 @@
 /*
  * flash_nvm.c - the stored parameters' two copies in the flash of the
  * STM32F405 (RM0090 section 3.6) and of the STM32F205 (RM0033 section 2.3:
- * the same interface and, on the 1 MiB parts, the same sectors): sectors 10
- * and 11, 128 KiB each at 0x080C0000 and
- * 0x080E0000, the last two of the 1 MiB part, far above the image (< 64 KiB
- * from 0x08000000) and never erased by it; each is erased on its own, so a
- * store rewrites one copy while the other stays whole (store.h).
+ * the same interface and, on the 1 MiB parts, the same sectors): sectors 2
+ * and 3, 16 KiB each (flash_layout.h, the one place of the layout), between
+ * the bootloader and the slots and never erased by an update; each is
+ * erased on its own, so a store rewrites one copy while the other stays
+ * whole (store.h). The sector erase and word program are also the slots'
+ * (flash_slot.c): port_flash_erase, port_flash_program.
  * Every operation unlocks FLASH_CR (KEY1, KEY2), runs with PSIZE x32, waits
  * for BSY to clear, checks the error flags and locks it again.
  * A sector erase takes about 1 s (2 s at most): the core stalls on every
  * fetch from flash meanwhile, interrupts included, so the wait runs from RAM
  * (.ramfunc) with interrupts masked and reloads the independent watchdog, whose
  * period is 100 ms. A word program (16 us) is waited for from flash.
+ * After an erase the data cache is reset (RM0090 3.5.4: it may hold words of
+ * the erased sector): DCEN off, DCRST set and cleared, DCEN back.
  */
 #include <stddef.h>
 #include "cortex_m.h"
 #include "flash_nvm.h"
 #include "stm32f4_regs.h"
+#include "flash_layout.h"
 
 #define FLASH_KEYR (FLASH_R_BASE + 0x04u)
 #define FLASH_SR (FLASH_R_BASE + 0x0Cu)
@@ -29,6 +33,7 @@
 #define FLASH_CR_PSIZE_X32 (2u << 8)
 #define FLASH_CR_STRT (1u << 16)
 #define FLASH_CR_LOCK (1u << 31)
+#define FLASH_ACR_DCRST (1u << 12)
 #define FLASH_SR_EOP (1u << 0)
 #define FLASH_SR_ERRORS 0xF2u /* OPERR, WRPERR, PGAERR, PGPERR, PGSERR */
 #define FLASH_SR_BSY (1u << 16)
@@ -49,7 +54,9 @@
 #define FLASH_WR(a, v) (*(volatile uint32_t *)(uintptr_t)(a) = (v))
 #endif
 
-hal_nvm_t port_nvm = {{0x080C0000u, 0x080E0000u}, {10u, 11u}, 0u};
+hal_nvm_t port_nvm = {{(uint32_t)FLASH_LAYOUT_PARAM_A_BASE, (uint32_t)FLASH_LAYOUT_PARAM_B_BASE},
+                      {(uint8_t)FLASH_LAYOUT_PARAM_A_SECTOR, (uint8_t)FLASH_LAYOUT_PARAM_B_SECTOR},
+                      0u};
 
 /* Start the erase set up in FLASH_CR and wait for it, reloading the
  * watchdog; no flash access inside. SR at the end, or 0 on a timeout. */
@@ -77,12 +84,12 @@ static void flash_unlock(void)
 }
 
 /* The end of an operation: HAAC_OK, or HAAC_EIO on an error flag (cleared) or a timeout. */
-static haac_err_t flash_finish(hal_nvm_t *nvm, uint32_t sr)
+static haac_err_t flash_finish(uint32_t *errors, uint32_t sr)
 {
     reg_write(FLASH_CR, FLASH_CR_LOCK);
     if (sr == 0u || (sr & FLASH_SR_ERRORS) != 0u) {
         reg_write(FLASH_SR, FLASH_SR_ERRORS | FLASH_SR_EOP);
-        nvm->errors++;
+        (*errors)++;
         return HAAC_EIO;
     }
     return HAAC_OK;
@@ -90,37 +97,54 @@ static haac_err_t flash_finish(hal_nvm_t *nvm, uint32_t sr)
 
 uint32_t hal_nvm_words(hal_nvm_t *nvm) { return nvm != NULL ? FLASH_NVM_WORDS : 0u; }
 
-haac_err_t hal_nvm_erase(hal_nvm_t *nvm, uint8_t copy)
+/* The data cache may hold words of an erased sector: reset it (DCRST is
+ * written with the cache off, RM0090 3.5.4). */
+static void dcache_reset(void)
+{
+    uint32_t acr = reg_read(FLASH_ACR);
+
+    if ((acr & FLASH_ACR_DCEN) != 0u) {
+        reg_write(FLASH_ACR, acr & ~FLASH_ACR_DCEN);
+        reg_write(FLASH_ACR, (acr & ~FLASH_ACR_DCEN) | FLASH_ACR_DCRST);
+        reg_write(FLASH_ACR, acr & ~(FLASH_ACR_DCEN | FLASH_ACR_DCRST));
+        reg_write(FLASH_ACR, acr & ~FLASH_ACR_DCRST);
+    }
+}
+
+haac_err_t port_flash_erase(uint32_t sector, uint32_t *errors)
 {
     uint32_t cr;
     uint32_t sr;
     uint32_t primask;
+    haac_err_t err;
 
-    if (nvm == NULL || copy > 1u) {
+    if (sector > 11u) {
         return HAAC_EINVAL;
     }
     flash_unlock();
     reg_write(FLASH_SR, FLASH_SR_ERRORS | FLASH_SR_EOP);
-    cr = FLASH_CR_PSIZE_X32 | FLASH_CR_SER | ((uint32_t)nvm->sector[copy] << FLASH_CR_SNB_SHIFT);
+    cr = FLASH_CR_PSIZE_X32 | FLASH_CR_SER | (sector << FLASH_CR_SNB_SHIFT);
     reg_write(FLASH_CR, cr);
     primask = irq_save(); /* no vector fetch from flash while it is erased */
     sr = flash_erase_wait(cr);
     irq_restore(primask);
-    return flash_finish(nvm, sr);
+    err = flash_finish(errors, sr);
+    dcache_reset();
+    return err;
 }
 
-haac_err_t hal_nvm_program(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t value)
+haac_err_t port_flash_program(uint32_t addr, uint32_t value, uint32_t *errors)
 {
     uint32_t n;
     uint32_t sr = 0u;
 
-    if (nvm == NULL || copy > 1u || word >= FLASH_NVM_WORDS) {
+    if ((addr & 3u) != 0u) {
         return HAAC_EINVAL;
     }
     flash_unlock();
     reg_write(FLASH_SR, FLASH_SR_ERRORS | FLASH_SR_EOP);
     reg_write(FLASH_CR, FLASH_CR_PSIZE_X32 | FLASH_CR_PG);
-    reg_write(nvm->base[copy] + 4u * word, value);
+    reg_write(addr, value);
     for (n = 0u; n < FLASH_PROGRAM_POLLS; n++) {
         sr = reg_read(FLASH_SR);
         if ((sr & FLASH_SR_BSY) == 0u) {
@@ -131,7 +155,23 @@ haac_err_t hal_nvm_program(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t
     if (n == FLASH_PROGRAM_POLLS) {
         sr = 0u;
     }
-    return flash_finish(nvm, sr);
+    return flash_finish(errors, sr);
+}
+
+haac_err_t hal_nvm_erase(hal_nvm_t *nvm, uint8_t copy)
+{
+    if (nvm == NULL || copy > 1u) {
+        return HAAC_EINVAL;
+    }
+    return port_flash_erase(nvm->sector[copy], &nvm->errors);
+}
+
+haac_err_t hal_nvm_program(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t value)
+{
+    if (nvm == NULL || copy > 1u || word >= FLASH_NVM_WORDS) {
+        return HAAC_EINVAL;
+    }
+    return port_flash_program(nvm->base[copy] + 4u * word, value, &nvm->errors);
 }
 
 haac_err_t hal_nvm_read(hal_nvm_t *nvm, uint8_t copy, uint32_t word, uint32_t *value)

@@ -27,7 +27,7 @@ def _int(text: str) -> int:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``haac image`` on parser `p`."""
-    sub = p.add_subparsers(dest="image_what", metavar="{keygen,sign,verify,info}", parser_class=type(p))
+    sub = p.add_subparsers(dest="image_what", metavar="{keygen,sign,verify,slot,info}", parser_class=type(p))
     k = sub.add_parser("keygen", help="a new Ed25519 key pair as PEM files",
                        description="Write a new Ed25519 key pair: KEY (private, PKCS#8 PEM, mode 0600) and KEY.pub "
                        "(public). Existing files are not overwritten.")
@@ -50,6 +50,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                        "private PEM). Exit status 1 and the reason on the first bad one.")
     v.add_argument("file", type=Path, metavar="FILE")
     v.add_argument("--key", required=True, type=Path)
+    f = sub.add_parser("slot", help="the bytes of one slot, for an SWD programmer or QEMU",
+                       description="Write the slot's contents as they lie in flash (header, status words, code, "
+                       "trailer) for the image of FILE linked for SLOT: what a factory programmer writes at the slot's "
+                       "address (A 0x08010000, B 0x08080000) next to the bootloader; installed and confirmed unless "
+                       "--pending.")
+    f.add_argument("file", type=Path, metavar="FILE")
+    f.add_argument("--slot", required=True, choices=("A", "B"))
+    f.add_argument("--pending", action="store_true", help="installed but not confirmed: it boots on trial")
+    f.add_argument("--seq", type=int, default=1, help="install sequence: the higher one is tried first [1]")
+    f.add_argument("--corrupt", action="store_true", help="flip one bit of the code (tests: a slot that must not boot)")
+    f.add_argument("--out", required=True, type=Path)
     i = sub.add_parser("info", help="print the images' headers", description="Print the header of every image in FILE.")
     i.add_argument("file", type=Path, metavar="FILE")
     i.add_argument("--json", action="store_true", help="JSON instead of Markdown")
@@ -108,6 +119,16 @@ def run(args: argparse.Namespace) -> int:
             im.verify(img, public)
             print(f"image {n}: slot {img.describe()['slot']}, version {im.version_text(img.version)}: "
                   "hash and signature OK")
+        return 0
+    if what == "slot":
+        want = "AB".index(args.slot)
+        imgs = [i for i in im.parse(_read(args.file)) if i.slot == want]
+        if not imgs:
+            raise UsageError(f"{args.file}: no image linked for slot {args.slot}")
+        raw = bytearray(im.slot_bytes(imgs[0], confirmed=not args.pending, seq=args.seq))
+        if args.corrupt:
+            raw[im.CODE_OFFSET + len(imgs[0].code) // 2] ^= 1
+        args.out.write_bytes(bytes(raw))
         return 0
     if what == "info":
         rows = [img.describe() for img in im.parse(_read(args.file))]
