@@ -1447,6 +1447,139 @@ static void test_co_store_prepared(void **state)
                e10_store == 0u && lat3 < BENCH_MS(50));
 }
 
+/* The first frame of id at or after t, NULL without one. */
+static const rx_log_t *co_first_after(uint32_t id, bench_ns_t t)
+{
+    uint32_t i;
+
+    for (i = 0u; i < host.log_n; i++) {
+        if (host.log[i].t >= t && host.log[i].f.id == id) {
+            return &host.log[i];
+        }
+    }
+    return NULL;
+}
+
+/* Word 0 of the parameter copy at base programmed from the test, as a
+ * debugger would (the image idle in its main loop): the copy is no longer
+ * blank, so the next boot erases it. */
+static void co_dirty_copy(uint32_t base)
+{
+    flash_wr(0x40023C04u, 0x45670123u);
+    flash_wr(0x40023C04u, 0xCDEF89ABu);
+    flash_wr(0x40023C10u, (2u << 8) | 1u);
+    flash_wr(base, 0u);
+    run_for(BENCH_US(50));
+    flash_wr(0x40023C10u, 0x80000000u);
+}
+
+/* Issue 22 item 17: a master that configures on boot-up sends its first SDO
+ * right after it; the boot that erases a parameter copy must not leave the
+ * node deaf then (no filters, interrupts masked). */
+static void test_co_bootup_first_sdo(void **state)
+{
+    static const uint8_t up_1000[8] = {0x40u, 0x00u, 0x10u, 0u, 0u, 0u, 0u, 0u};
+    char what[400];
+    const rx_log_t *b = NULL;
+    const rx_log_t *r = NULL;
+    bench_ns_t t;
+    uint32_t e;
+    uint32_t e_boot;
+    int stored;
+    int code = 0;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what); /* node 5 in copy A, copy B blank */
+    co_dirty_copy(FLASH_LAYOUT_PARAM_B_BASE);
+    e = flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
+    t = bench_now();
+    bench_reset(BENCH_RESET_PIN);
+    while (b == NULL && bench_now() - t < BENCH_S(2)) {
+        run_for(BENCH_US(100));
+        b = co_first_after(0x700u + CO_NODE, t);
+    }
+    if (b != NULL) {
+        host_send(&host, 0x600u + CO_NODE, 8u, up_1000);
+        code = co_sdo_answer(CO_NODE, b->t, BENCH_S(1), &r);
+    }
+    e_boot = flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - e;
+    snprintf(observed, sizeof observed,
+             "%s; copy B made non-blank, pin reset: %u erase of copy B's sector at boot, boot-up %.1f ms after the "
+             "reset; an SDO upload of 0x1000 sent 0.1 ms after the boot-up: %s %.2f ms after the boot-up",
+             what, (unsigned)e_boot, b != NULL ? (double)(b->t - t) * 1e-6 : -1.0,
+             (code & 0xE0) == 0x40 ? "answered" : "NOT answered (1 s)",
+             r != NULL ? (double)(r->t - b->t) * 1e-6 : -1.0);
+    finish("canopen-bootup-to-first-sdo",
+           "a boot that erases a parameter copy sends its boot-up only when the node receives: an SDO sent right after "
+           "the boot-up is answered (boot-up to answer measured)",
+           stored && e_boot == 1u && b != NULL && (code & 0xE0) == 0x40);
+}
+
+/* Issue 22 item 18: two stores in one boot, a SYNC every 10 ms (TPDO2
+ * answers each in OPERATIONAL): the answers' latency, the SYNCs without a
+ * TPDO (frames lost while flash work masks interrupts), the heartbeat gap. */
+static void test_co_store_twice(void **state)
+{
+    static const uint8_t save[8] = {0x23u, 0x10u, 0x10u, 1u, 0x73u, 0x61u, 0x76u, 0x65u};
+    char what[400];
+    bench_ns_t t0;
+    bench_ns_t t_end;
+    bench_ns_t ts[2] = {0u, 0u};
+    bench_ns_t lat[2] = {BENCH_S(10), BENCH_S(10)};
+    bench_ns_t hb_gap = 0u;
+    bench_ns_t hb_last = 0u;
+    int code[2] = {0, 0};
+    uint32_t syncs = 0u;
+    uint32_t tpdos;
+    uint32_t hbs = 0u;
+    uint32_t i;
+    int stored;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what); /* node 5 in copy A; the first store goes to the blank B */
+    co_nmt(0x01u, CO_NODE);
+    t0 = bench_now();
+    for (i = 0u; i < 150u; i++) {
+        if (i == 10u || i == 70u) {
+            ts[i == 70u] = bench_now();
+            host_send(&host, 0x600u + CO_NODE, 8u, save);
+        }
+        host_send(&host, 0x080u, 0u, NULL);
+        syncs++;
+        run_for(BENCH_MS(10));
+    }
+    t_end = bench_now();
+    for (i = 0u; i < 2u; i++) {
+        const rx_log_t *r = co_first_after(0x580u + CO_NODE, ts[i]);
+        if (r != NULL && r->t < t_end) {
+            code[i] = r->f.data[0];
+            lat[i] = r->t - ts[i];
+        }
+    }
+    tpdos = host_count(&host, 0x280u + CO_NODE, t0, t_end);
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t >= t0 && r->t < t_end && r->f.id == 0x700u + CO_NODE) {
+            if (hbs > 0u && r->t - hb_last > hb_gap) {
+                hb_gap = r->t - hb_last;
+            }
+            hb_last = r->t;
+            hbs++;
+        }
+    }
+    snprintf(observed, sizeof observed,
+             "%s; OPERATIONAL, 150 SYNCs 10 ms apart, 0x1010.1 \"save\" at 100 ms and 700 ms: answered 0x%02X in "
+             "%.1f ms and 0x%02X in %.1f ms; TPDO2 %u of %u SYNCs (%u frames lost); %u heartbeats (100 ms), "
+             "longest gap %.0f ms",
+             what, code[0], (double)lat[0] * 1e-6, code[1], (double)lat[1] * 1e-6, (unsigned)tpdos,
+             (unsigned)syncs, (unsigned)(syncs - tpdos), (unsigned)hbs, (double)hb_gap * 1e-6);
+    finish("canopen-second-store-in-time",
+           "a second store in one boot does not erase in the tick: both answered well within canopen's 0.3 s SDO "
+           "timeout (< 100 ms); frames lost and the heartbeat gap measured",
+           stored && code[0] == 0x60 && code[1] == 0x60 && lat[0] < BENCH_MS(100) && lat[1] < BENCH_MS(100) &&
+               hbs > 0u);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -1479,6 +1612,8 @@ int main(void)
         cmocka_unit_test(test_co_filter_set),
         cmocka_unit_test(test_co_filters_follow_cob),
         cmocka_unit_test(test_co_store_prepared),
+        cmocka_unit_test(test_co_bootup_first_sdo),
+        cmocka_unit_test(test_co_store_twice),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");

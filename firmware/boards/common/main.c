@@ -8,7 +8,8 @@
  *                   the watchdog from it)
  *   EXTI4 ISR       port_app_accel_ready(): hand the data-ready event on
  *   main            boot, then WFI; on each wake-up set the CAN filters if
- *                   the drive's node or protocol changed, print a status line once
+ *                   the drive's node or protocol changed, run the update's flash
+ *                   work and the erase after a store, print a status line once
  *                   a second, with the SysTick cycles of the tick ISR's work
  *                   (last, max per second): on hardware, the measured cycles
  *                   per control period
@@ -42,7 +43,7 @@
 
 /* No acceptance filter until the drive chose its node and protocol
  * (follow_node): the bus is up for the boot report, nothing is received.
- * The bit rate: the stored 0x2005 (can_bit_rate), else 1 Mbit/s. */
+ * The bit rate: the stored 0x2005 (boot_store), else 1 Mbit/s. */
 static port_can_config_t port_can_cfg = {1000000u, 0u, {{0u, 0u}}};
 HAAC_STATIC_ASSERT(HAAC_CAN_SENSOR_J2_FRAME_ID == (HAAC_CAN_SENSOR_J1_FRAME_ID | 1u), sensor_pair);
 HAAC_STATIC_ASSERT((HAAC_CAN_PARAM_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
@@ -166,21 +167,70 @@ static void follow_node(void)
     console_puts("\n");
 }
 
-/* The bit rate stored in 0x2005 (set by SDO or LSS, in force from this
- * reset on) if it is one the drive takes, else 1 Mbit/s: the CAN controller
- * starts before the drive (its boot-up goes out at that rate). */
-static void can_bit_rate(void)
+static void report(const char *what, haac_err_t err, const char *if_failed);
+
+#if HAAC_CANOPEN
+/* the store's newest record (seq, copy) whose other copy is erased (prepare_next_store) */
+static uint32_t prepared_seq;
+static uint8_t prepared_copy = 0xFFu;
+#endif
+
+/* Before the CAN controller starts (nothing is received, no tick runs): the
+ * bit rate stored in 0x2005 (set by SDO or LSS, in force from this reset on)
+ * if it is one the drive takes, else 1 Mbit/s; and the copy the next store
+ * writes erased now, so that the boot-up goes out only once the node can
+ * receive and a store then programs only (docs/mcu.md, "A store and the bus"). */
+static void boot_store(void)
 {
 #if HAAC_CANOPEN
     store_t st;
     uint8_t buf[CO_OD_MAX_SIZE];
     uint8_t len = 0u;
+    haac_err_t err;
 
     memset(&st, 0, sizeof st);
-    if (store_scan(&st, &port_nvm) == HAAC_OK && st.valid &&
-        store_find(&st, &port_nvm, HAAC_OD_BIT_RATE_KBIT, 0u, buf, &len) && len == 2u &&
+    if (store_scan(&st, &port_nvm) != HAAC_OK || !st.valid) {
+        return;
+    }
+    if (store_find(&st, &port_nvm, HAAC_OD_BIT_RATE_KBIT, 0u, buf, &len) && len == 2u &&
         drive_canopen_bit_rate_ok(co_get_u16(buf))) {
         port_can_cfg.bitrate_bps = 1000u * co_get_u16(buf);
+    }
+    err = store_prepare(&st, &port_nvm);
+    if (err != HAAC_OK) {
+        report("store: erasing the next copy", err, "the next store erases it");
+        return;
+    }
+    prepared_seq = st.seq;
+    prepared_copy = st.copy;
+#endif
+}
+
+/* After a store (in the tick, programming only) the main loop erases the copy
+ * the next one writes, so that no store erases inside the tick. The erase
+ * masks every interrupt (flash_nvm.c): never in RUN, the power stage off. */
+static void prepare_next_store(void)
+{
+#if HAAC_CANOPEN
+    uint32_t primask;
+    haac_err_t err = HAAC_OK;
+    int done = 0;
+
+    if (port_drive.hal.nvm == NULL || !port_drive.store.valid ||
+        (port_drive.store.seq == prepared_seq && port_drive.store.copy == prepared_copy)) {
+        return;
+    }
+    primask = irq_save(); /* the store and the state stay as checked */
+    if (port_drive.store.valid && port_drive.state != DRIVE_RUN && !port_drive.import.active) {
+        (void)hal_power_set(&port_power, 0);
+        err = store_prepare(&port_drive.store, port_drive.hal.nvm);
+        prepared_seq = port_drive.store.seq;
+        prepared_copy = port_drive.store.copy;
+        done = 1;
+    }
+    irq_restore(primask);
+    if (done && err != HAAC_OK) {
+        report("store: erasing the next copy", err, "the next store erases it");
     }
 #endif
 }
@@ -320,25 +370,6 @@ static void report(const char *what, haac_err_t err, const char *if_failed)
         console_puts(if_failed);
     }
     console_puts("\n");
-}
-
-/* The copy the next store writes erased now, while no frame is received:
- * a store then programs only (~6 ms) instead of stopping every interrupt for
- * the ~1 s erase, in which the bus's frames are lost (docs/mcu.md, "A store
- * and the bus"). */
-static void prepare_store(void)
-{
-#if HAAC_CANOPEN
-    haac_err_t err;
-
-    if (port_drive.hal.nvm == NULL) {
-        return;
-    }
-    err = store_prepare(&port_drive.store, port_drive.hal.nvm);
-    if (err != HAAC_OK) {
-        report("store: erasing the next copy", err, "the next store erases it");
-    }
-#endif
 }
 
 /* ppm as a percentage with two decimals */
@@ -494,7 +525,7 @@ int main(void)
     report_boot(&clk, rst);
 
     (void)port_wdg_init(&port_wdg, &clk);
-    can_bit_rate();
+    boot_store();
     err = port_can_init(&port_can, &clk, &port_can_cfg);
     report_can(&clk, err);
     (void)port_accel_init(&port_accel, &clk);
@@ -502,14 +533,13 @@ int main(void)
     report("accel", err, "ADXL345 not answering; vibration sampling unavailable");
     (void)port_tick_init(&port_tick, &clk);
     update_start();
-    err = app_start();
+    err = app_start(); /* sends the boot-up: the filters follow at once */
+    follow_node();
     report("app", err, "control not running (outputs stay off)");
     app_ok = err != HAAC_EINVAL; /* the drive is usable (its configuration may be refused) */
     if (app_ok) {
         latch_boot_fault();
-        prepare_store(); /* before the filters: nothing is received yet */
     }
-    follow_node();
     if (app_ok) {
         update_send_info(&port_update, &port_drive); /* FirmwareInfo after BootInfo */
         report_boot_info(); /* after the filters: frames are received meanwhile */
@@ -525,6 +555,7 @@ int main(void)
         follow_node();
         if (app_ok) {
             update_poll(&port_update, &port_drive); /* erase, verify, confirm: outside the tick */
+            prepare_next_store();
         }
         if (now_us - last_status_us >= 1000000u) {
             last_status_us = now_us;
