@@ -160,6 +160,8 @@ $(PORT_QEMU_OUT)/haac-drive-overflow.elf: $(PORT_QEMU_IMG_OBJ) $(BUILD)/$(PT_Q)/
 		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $@
 
 port-test: $(PORT_QEMU_OUT)/haac-drive-overflow.elf
+# the update scenarios send the signed image of each benched target (tests/port/test_port.c)
+port-test: $(foreach t,$(PORT_TARGETS),$(BUILD)/$(t)/haac-drive.himg)
 
 # the results table of docs/port-bench.md from the last port-test
 .PHONY: port-doc

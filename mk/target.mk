@@ -71,7 +71,7 @@ endif
 
 # an image is the drive linked for each slot, the bootloader and the signed .himg of both slots
 # the image's main stack: the update's Ed25519 check takes 4.3 KiB of it (`make stack`, docs/mcu.md)
-IMAGE_STACK_BYTES := 6144
+IMAGE_STACK_BYTES := 6656
 target_files = $(addprefix $(BUILD)/$(1)/,haac-drive.elf haac-drive.bin haac-drive-b.elf haac-drive-b.bin \
                haac-boot.elf haac-drive.himg)
 LD_DEFS_slot-a :=

@@ -28,6 +28,10 @@
 #include "flash_nvm.h"
 #include "flash_layout.h"
 #include "store.h"
+#include "update.h"
+#include "image.h"
+#include "boot.h"
+#include "flash_slot.h"
 
 #ifndef STM32_CHIP
 #error "define STM32_CHIP"
@@ -1152,6 +1156,292 @@ static void test_boot_info_console(void **state)
            ok);
 }
 
+/* ------------------------------------------- firmware update (DBC protocol) */
+
+#if STM32_CHIP == 205
+#define UPD_HIMG_DEFAULT "build/stm32f205-q16/haac-drive.himg"
+#else
+#define UPD_HIMG_DEFAULT "build/stm32f405-f32/haac-drive.himg"
+#endif
+#define UPD_HIMG_MAX (1u << 20)
+#define UPD_WINDOW_FRAMES 32u
+
+static uint8_t upd_file[UPD_HIMG_MAX];
+static uint8_t upd_img[UPD_HIMG_MAX];
+
+static uint32_t le32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+/* The signed image linked at load_address from the build's .himg (PORT_HIMG
+ * overrides the path) into upd_img: its size, 0 without one. */
+static uint32_t upd_load(uint32_t load_address)
+{
+    const char *path = getenv("PORT_HIMG") != NULL ? getenv("PORT_HIMG") : UPD_HIMG_DEFAULT;
+    FILE *fp = fopen(path, "rb");
+    size_t n;
+    size_t p = 0u;
+
+    if (fp == NULL) {
+        return 0u;
+    }
+    n = fread(upd_file, 1u, sizeof upd_file, fp);
+    fclose(fp);
+    while (p + IMAGE_HEADER_BYTES <= n && le32(&upd_file[p]) == 0x474D4948u) {
+        uint32_t size = IMAGE_HEADER_BYTES + le32(&upd_file[p + 8u]) + IMAGE_TRAILER_BYTES;
+        if (p + size > n) {
+            return 0u;
+        }
+        if (le32(&upd_file[p + 28u]) == load_address) {
+            memcpy(upd_img, &upd_file[p], size);
+            return size;
+        }
+        p += size;
+    }
+    return 0u;
+}
+
+typedef struct {
+    uint32_t log_at;  /* the host log's entries read so far */
+    int op, result, reason;
+    uint32_t offset;
+} upd_ack_t;
+
+/* The next UpdateAck within `wait` (1), 0 without one. */
+static int upd_next_ack(upd_ack_t *a, bench_ns_t wait)
+{
+    bench_ns_t end = bench_now() + wait;
+
+    for (;;) {
+        for (; a->log_at < host.log_n; a->log_at++) {
+            const rx_log_t *r = &host.log[a->log_at];
+            if (r->f.id == HAAC_CAN_UPDATE_ACK_FRAME_ID) {
+                a->op = r->f.data[0];
+                a->result = (int8_t)r->f.data[1];
+                a->reason = r->f.data[2];
+                a->offset = le32(&r->f.data[4]);
+                a->log_at++;
+                return 1;
+            }
+        }
+        if (bench_now() >= end) {
+            return 0;
+        }
+        run_for(BENCH_US(200));
+    }
+}
+
+static void upd_end(uint8_t op, uint8_t flags)
+{
+    uint8_t d[2] = {op, flags};
+
+    host_send(&host, HAAC_CAN_UPDATE_END_FRAME_ID, 2u, d);
+}
+
+typedef struct {
+    int begin_ok;       /* the erase acknowledged */
+    uint32_t sent_to;   /* bytes acknowledged */
+    int verify_result, verify_reason;
+    bench_ns_t erase_ns, data_ns, verify_ns;
+} upd_run_t;
+
+/* Send `size` bytes of upd_img (of `total` announced) over the DBC update
+ * protocol, then UpdateEnd(Verify): what the drive answered. */
+static upd_run_t upd_transfer(uint32_t total, uint32_t size)
+{
+    upd_run_t u;
+    upd_ack_t a;
+    uint8_t d[8];
+    uint32_t frames = (size + UPDATE_BYTES_PER_FRAME - 1u) / UPDATE_BYTES_PER_FRAME;
+    uint32_t next = 0u;
+    uint32_t acked = 0u;
+    bench_ns_t t;
+
+    memset(&u, 0, sizeof u);
+    memset(&a, 0, sizeof a);
+    a.log_at = host.log_n;
+    u.verify_result = 1;
+    memcpy(d, &total, 4u);
+    memcpy(&d[4], &upd_img[IMAGE_HEADER_BYTES + le32(&upd_img[8]) ], 4u); /* ImageId: the SHA-256's first bytes */
+    t = bench_now();
+    host_send(&host, HAAC_CAN_UPDATE_BEGIN_FRAME_ID, 8u, d);
+    while (upd_next_ack(&a, BENCH_S(10))) {
+        if (a.op == 0) {
+            u.begin_ok = a.result == 0;
+            break;
+        }
+    }
+    u.erase_ns = bench_now() - t;
+    if (!u.begin_ok) {
+        return u;
+    }
+    t = bench_now();
+    while (acked < frames) {
+        while (next < frames && next < acked + UPD_WINDOW_FRAMES) {
+            uint32_t off = next * UPDATE_BYTES_PER_FRAME;
+            uint32_t n = size - off < UPDATE_BYTES_PER_FRAME ? size - off : UPDATE_BYTES_PER_FRAME;
+            memset(d, 0, sizeof d);
+            d[0] = (uint8_t)next;
+            memcpy(&d[1], &upd_img[off], n);
+            host_send(&host, HAAC_CAN_UPDATE_DATA_FRAME_ID, (uint8_t)(1u + n), d);
+            next++;
+        }
+        if (!upd_next_ack(&a, BENCH_S(2))) {
+            break; /* no progress: stop, as haac flash would after its stall limit */
+        }
+        if (a.op == 1) {
+            acked = a.offset / UPDATE_BYTES_PER_FRAME + (a.offset == size && size % UPDATE_BYTES_PER_FRAME ? 1u : 0u);
+            if (a.result != 0) {
+                next = acked; /* a gap: from the drive's offset again */
+            }
+        }
+    }
+    u.sent_to = acked * UPDATE_BYTES_PER_FRAME < size ? acked * UPDATE_BYTES_PER_FRAME : size;
+    u.data_ns = bench_now() - t;
+    t = bench_now();
+    upd_end(0u, 0u);
+    while (upd_next_ack(&a, BENCH_S(5))) {
+        if (a.op == 2) {
+            u.verify_result = a.result;
+            u.verify_reason = a.reason;
+            break;
+        }
+    }
+    u.verify_ns = bench_now() - t;
+    return u;
+}
+
+/* Heartbeats between t0 and t1: their count and the longest gap. */
+static uint32_t upd_heartbeats(bench_ns_t t0, bench_ns_t t1, bench_ns_t *gap)
+{
+    uint32_t i;
+    uint32_t n = 0u;
+    bench_ns_t last = t0;
+
+    *gap = 0u;
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t >= t0 && r->t < t1 && r->f.id == HAAC_CAN_HEARTBEAT_FRAME_ID) {
+            if (r->t - last > *gap) {
+                *gap = r->t - last;
+            }
+            last = r->t;
+            n++;
+        }
+    }
+    if (t1 - last > *gap) {
+        *gap = t1 - last;
+    }
+    return n;
+}
+
+/* A whole update of the build's signed image for slot B over the bit-timed
+ * bus: erase, windowed data, verify (SHA-256 and Ed25519 on the image),
+ * activate (the drive resets); slot B then holds the image byte for byte
+ * with its install word, and the parameter sectors were not erased. */
+static void test_update_full(void **state)
+{
+    const uint8_t *flash = flash_contents();
+    const uint8_t *slot_b = flash + ((uint32_t)FLASH_LAYOUT_SLOT_B_BASE - FLASH_MODEL_BASE);
+    uint32_t size;
+    uint32_t code;
+    uint32_t e_params;
+    uint32_t hbs;
+    uint32_t resets;
+    upd_run_t u;
+    upd_ack_t a;
+    bench_ns_t t0;
+    bench_ns_t t1;
+    bench_ns_t gap;
+    int same = 0;
+    int activated = 0;
+
+    (void)state;
+    memset(&u, 0, sizeof u);
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    size = upd_load((uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET);
+    code = size > IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES ? size - IMAGE_HEADER_BYTES - IMAGE_TRAILER_BYTES : 0u;
+    e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
+    t0 = bench_now();
+    if (size > 0u) {
+        u = upd_transfer(size, size);
+    }
+    t1 = bench_now();
+    hbs = upd_heartbeats(t0, t1, &gap);
+    if (u.begin_ok && u.verify_result == 0) {
+        same = memcmp(slot_b, upd_img, IMAGE_HEADER_BYTES) == 0 &&
+               memcmp(slot_b + IMAGE_CODE_OFFSET, upd_img + IMAGE_HEADER_BYTES, code + IMAGE_TRAILER_BYTES) == 0;
+        memset(&a, 0, sizeof a);
+        a.log_at = host.log_n;
+        resets = bench_reset_count(BENCH_RESET_SOFTWARE);
+        upd_end(2u, 0u);
+        activated = upd_next_ack(&a, BENCH_MS(100)) && a.op == 4 && a.result == 0;
+        run_for(BENCH_MS(300));
+        activated = activated && bench_reset_count(BENCH_RESET_SOFTWARE) == resets + 1u;
+    }
+    e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - e_params;
+    snprintf(observed, sizeof observed,
+             "%s: %lu B (code %lu B) for slot B; erase acknowledged after %.0f ms, data in %.0f ms (%.1f kB/s), "
+             "verify %.0f ms (result %d, reason %d), %.2f s in all; slot B byte-equal: %s; activate: %s; "
+             "parameter sectors erased %lu times; heartbeats %lu in the transfer, longest gap %.0f ms",
+             size > 0u ? "signed image" : "NO .himg (make images)", (unsigned long)size, (unsigned long)code,
+             (double)u.erase_ns * 1e-6, (double)u.data_ns * 1e-6,
+             u.data_ns > 0u ? (double)size / ((double)u.data_ns * 1e-9) / 1000.0 : 0.0, (double)u.verify_ns * 1e-6,
+             u.verify_result, u.verify_reason, (double)(t1 - t0) * 1e-9, same ? "yes" : "NO",
+             activated ? "acked, software reset" : "NO", (unsigned long)e_params, (unsigned long)hbs,
+             (double)gap * 1e-6);
+    finish("update-full",
+           "a signed image for slot B over the DBC update protocol on the bit-timed bus: erased, received, verified "
+           "(hash and signature), written byte for byte, activated with a reset; the parameters' sectors untouched "
+           "(times and the heartbeat's longest gap measured)",
+           size > 0u && u.begin_ok && u.sent_to == size && u.verify_result == 0 && same && activated && e_params == 0u);
+}
+
+/* The refusals: a flipped code byte (BadHash), another board's header
+ * (OtherBoard), the image linked for slot A (OtherSlot), a transfer cut
+ * short (Truncated). Each answered with its reason, nothing installed. */
+static void test_update_refusals(void **state)
+{
+    static const char *const what[4] = {"a changed code byte", "another board", "linked for slot A", "cut short"};
+    static const int want[4] = {IMAGE_BAD_HASH, IMAGE_BAD_BOARD, IMAGE_BAD_SLOT, IMAGE_TRUNCATED};
+    char line[160];
+    uint32_t size;
+    int k;
+    int ok = 1;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    observed[0] = '\0';
+    for (k = 0; k < 4; k++) {
+        upd_run_t u;
+        uint32_t load = (uint32_t)(k == 2 ? FLASH_LAYOUT_SLOT_A_BASE : FLASH_LAYOUT_SLOT_B_BASE) +
+                        (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET;
+        size = upd_load(load);
+        if (size == 0u) {
+            ok = 0;
+            snprintf(observed, sizeof observed, "NO .himg (make images)");
+            break;
+        }
+        if (k == 0) {
+            upd_img[IMAGE_HEADER_BYTES + 1000u] ^= 0x01u;
+        } else if (k == 1) {
+            upd_img[12] ^= 0x01u; /* the board id's low byte */
+        }
+        u = upd_transfer(size, k == 3 ? size / 2u / 112u * 112u : size); /* cut at an ack */
+        ok &= u.begin_ok && u.verify_result != 0 && u.verify_reason == want[k];
+        snprintf(line, sizeof line, "%s%s: result %d reason %d", k > 0 ? "; " : "", what[k], u.verify_result,
+                 u.verify_reason);
+        strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+    }
+    finish("update-refuses-bad-image",
+           "a changed byte, another board's image, the other slot's link and a truncated transfer are refused at "
+           "verify, each with its reason (UpdateAck Reason)",
+           ok);
+}
+
 /* ------------------- CANopen: the stored node, its filters (CANopen bench) */
 
 #define CO_NODE 5u
@@ -1580,6 +1870,77 @@ static void test_co_store_twice(void **state)
                hbs > 0u);
 }
 
+/* The slots as the bootloader leaves them after a revert: slot A confirmed
+ * (its image's header), slot B newer, installed and rejected as never
+ * confirmed. Written through flash_slot.c from the test, the image not run. */
+static int co_slots_reverted(void)
+{
+    static const uint32_t vectors[2] = {(uint32_t)FLASH_LAYOUT_SLOT_A_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET,
+                                        (uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET};
+    uint8_t slot;
+    uint32_t i;
+    uint32_t end = 0u;
+    int ok = 1;
+
+    world(0.0, NULL);
+    flash_model_cut(-1, 1000u); /* the test's own erases, fast */
+    for (slot = 0u; slot < 2u; slot++) {
+        ok &= upd_load(vectors[slot]) > 0u && hal_slot_erase(port_slots, slot, 0u, &end) == HAAC_OK;
+        for (i = 0u; i < IMAGE_HEADER_BYTES; i += 4u) {
+            ok &= hal_slot_program(port_slots, slot, i, le32(&upd_img[i])) == HAAC_OK;
+        }
+        ok &= boot_install(port_slots, slot, 0) == HAAC_OK;
+    }
+    ok &= boot_confirm(port_slots, 0u) == HAAC_OK;
+    ok &= hal_slot_program(port_slots, 1u, IMAGE_STATUS_OFFSET + BOOT_ST_REJECTED,
+                           BOOT_REJECT_TAG | (uint32_t)BOOT_REASON_UNCONFIRMED) == HAAC_OK;
+    flash_model_cut(-1, 1u);
+    return ok && boot_report(port_slots, 0u) == BOOT_REASON_UNCONFIRMED;
+}
+
+/* A boot after a revert says so on CANopen: EMCY 0x6000 with the reason,
+ * then EMCY 0x0000 (an event, no lasting error); no DBC FirmwareInfo, whose
+ * id 0x704 is node 4's heartbeat on CANopen. */
+static void test_co_revert_emcy(void **state)
+{
+    const rx_log_t *e = NULL;
+    const rx_log_t *e0 = NULL;
+    bench_ns_t t;
+    uint32_t info;
+    uint32_t reg = 0xFFu;
+    int slots;
+    int read;
+
+    (void)state;
+    slots = co_slots_reverted();
+    bench_config_edit(co_boot_node_1);
+    t = bench_now();
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    e = co_first_after(0x081u, t);
+    if (e != NULL) {
+        e0 = co_first_after(0x081u, e->t + 1u);
+    }
+    info = host_count(&host, 0x704u, t, bench_now());
+    read = co_sdo_read(1u, 0x1001u, 0u, &reg);
+    bench_config_edit(NULL);
+    snprintf(observed, sizeof observed,
+             "slots written as after a revert (A confirmed, B rejected: never confirmed): %s; after a pin reset on "
+             "CANopen node 1: EMCY %s (code 0x%04X, register 0x%02X, reason %u, slot %u), then %s (code 0x%04X); "
+             "frames on 0x704: %u; 0x1001 afterwards: %s 0x%02lX",
+             slots ? "yes" : "NO", e != NULL ? "sent" : "NOT sent",
+             e != NULL ? (unsigned)(e->f.data[0] | (e->f.data[1] << 8)) : 0u, e != NULL ? e->f.data[2] : 0u,
+             e != NULL ? e->f.data[3] : 0u, e != NULL ? e->f.data[4] : 0u, e0 != NULL ? "EMCY" : "nothing",
+             e0 != NULL ? (unsigned)(e0->f.data[0] | (e0->f.data[1] << 8)) : 0u, (unsigned)info,
+             read ? "read" : "NOT read", (unsigned long)reg);
+    finish("update-revert-emcy",
+           "after a revert (the new image never confirmed) the CANopen node sends EMCY 0x6000 with the reason and "
+           "the slot, then EMCY 0x0000; no DBC frame on 0x704",
+           slots && e != NULL && e->f.dlc == 8u && (e->f.data[0] | (e->f.data[1] << 8)) == 0x6000 &&
+               e->f.data[3] == BOOT_REASON_UNCONFIRMED && e->f.data[4] == 0u && e0 != NULL &&
+               (e0->f.data[0] | (e0->f.data[1] << 8)) == 0 && info == 0u && read && reg == 0u);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -1605,6 +1966,8 @@ int main(void)
         cmocka_unit_test(test_node_filters),
         cmocka_unit_test(test_boot_info_console),
         cmocka_unit_test(test_store_prepared),
+        cmocka_unit_test(test_update_full),
+        cmocka_unit_test(test_update_refusals),
     };
     /* the CANopen bench (HAAC_CANOPEN=1: the image with the stack and the store) */
     const struct CMUnitTest co_tests[] = {
@@ -1614,6 +1977,7 @@ int main(void)
         cmocka_unit_test(test_co_store_prepared),
         cmocka_unit_test(test_co_bootup_first_sdo),
         cmocka_unit_test(test_co_store_twice),
+        cmocka_unit_test(test_co_revert_emcy),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");
