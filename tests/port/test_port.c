@@ -1167,6 +1167,7 @@ static void test_boot_info_console(void **state)
 #define UPD_WINDOW_FRAMES 32u
 
 static uint8_t upd_file[UPD_HIMG_MAX];
+static uint32_t upd_off; /* the drive's node offset of the update's ids (HAAC_CAN_NODE_OFFSET) */
 static uint8_t upd_img[UPD_HIMG_MAX];
 
 static uint32_t le32(const uint8_t *p)
@@ -1216,7 +1217,7 @@ static int upd_next_ack(upd_ack_t *a, bench_ns_t wait)
     for (;;) {
         for (; a->log_at < host.log_n; a->log_at++) {
             const rx_log_t *r = &host.log[a->log_at];
-            if (r->f.id == HAAC_CAN_UPDATE_ACK_FRAME_ID) {
+            if (r->f.id == HAAC_CAN_UPDATE_ACK_FRAME_ID + upd_off) {
                 a->op = r->f.data[0];
                 a->result = (int8_t)r->f.data[1];
                 a->reason = r->f.data[2];
@@ -1236,7 +1237,7 @@ static void upd_end(uint8_t op, uint8_t flags)
 {
     uint8_t d[2] = {op, flags};
 
-    host_send(&host, HAAC_CAN_UPDATE_END_FRAME_ID, 2u, d);
+    host_send(&host, HAAC_CAN_UPDATE_END_FRAME_ID + upd_off, 2u, d);
 }
 
 typedef struct {
@@ -1265,7 +1266,7 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
     memcpy(d, &total, 4u);
     memcpy(&d[4], &upd_img[IMAGE_HEADER_BYTES + le32(&upd_img[8]) ], 4u); /* ImageId: the SHA-256's first bytes */
     t = bench_now();
-    host_send(&host, HAAC_CAN_UPDATE_BEGIN_FRAME_ID, 8u, d);
+    host_send(&host, HAAC_CAN_UPDATE_BEGIN_FRAME_ID + upd_off, 8u, d);
     while (upd_next_ack(&a, BENCH_S(10))) {
         if (a.op == 0) {
             u.begin_ok = a.result == 0;
@@ -1284,7 +1285,7 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
             memset(d, 0, sizeof d);
             d[0] = (uint8_t)next;
             memcpy(&d[1], &upd_img[off], n);
-            host_send(&host, HAAC_CAN_UPDATE_DATA_FRAME_ID, (uint8_t)(1u + n), d);
+            host_send(&host, HAAC_CAN_UPDATE_DATA_FRAME_ID + upd_off, (uint8_t)(1u + n), d);
             next++;
         }
         if (!upd_next_ack(&a, BENCH_S(2))) {
@@ -1941,6 +1942,81 @@ static void test_co_revert_emcy(void **state)
                (e0->f.data[0] | (e0->f.data[1] << 8)) == 0 && info == 0u && read && reg == 0u);
 }
 
+/* Parameters survive an update: node 3 and the DBC protocol stored over
+ * CANopen's SDO; the image then runs the DBC protocol as node 3, takes an
+ * update on node 3's ids and resets into it; node 3 on DBC again, and no
+ * parameter sector erased during the update. */
+static void test_co_update_keeps_parameters(void **state)
+{
+    const uint32_t off3 = HAAC_CAN_NODE_OFFSET(3u);
+    upd_run_t u;
+    upd_ack_t a;
+    bench_ns_t t;
+    uint32_t size;
+    uint32_t e_params;
+    uint32_t hb_before;
+    uint32_t hb_after;
+    int erased;
+    int w_node;
+    int w_proto;
+    int w_store;
+    int activated = 0;
+    uint32_t resets;
+    uint32_t infos;
+
+    (void)state;
+    memset(&u, 0, sizeof u);
+    world(0.0, NULL);
+    flash_model_cut(-1, 1000u);
+    erased = hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK;
+    flash_model_cut(-1, 1u);
+    bench_config_edit(co_boot_node_1);
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    w_node = co_sdo_write(1u, 0x2000u, 0u, 3u, 1u, BENCH_MS(20));
+    w_proto = co_sdo_write(1u, 0x2001u, 0u, 0u, 1u, BENCH_MS(20)); /* 0: the DBC protocol */
+    w_store = co_sdo_write(1u, 0x1010u, 1u, 0x65766173u, 4u, BENCH_S(3));
+    bench_config_edit(NULL);
+    run_for(BENCH_MS(500)); /* the main loop's erase after the store */
+    t = bench_now();
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(500));
+    hb_before = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID + off3, t, bench_now());
+    size = upd_load((uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET);
+    e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
+    upd_off = off3;
+    if (size > 0u) {
+        u = upd_transfer(size, size);
+    }
+    if (u.begin_ok && u.verify_result == 0) {
+        memset(&a, 0, sizeof a);
+        a.log_at = host.log_n;
+        upd_end(2u, 0u);
+        activated = upd_next_ack(&a, BENCH_MS(100)) && a.op == 4 && a.result == 0;
+    }
+    upd_off = 0u;
+    e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - e_params;
+    t = bench_now();
+    resets = bench_reset_count(BENCH_RESET_SOFTWARE);
+    run_for(BENCH_MS(500)); /* the reset into the update and a boot */
+    resets = bench_reset_count(BENCH_RESET_SOFTWARE) - resets;
+    hb_after = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID + off3, t, bench_now());
+    infos = host_count(&host, HAAC_CAN_BOOT_INFO_FRAME_ID + off3, t, bench_now());
+    snprintf(observed, sizeof observed,
+             "parameter sectors erased%s; node 1 on CANopen: 0x2000 := 3 0x%02X, 0x2001 := 0 (DBC) 0x%02X, save 0x%02X; "
+             "reset: %u heartbeats of DBC node 3 in 500 ms; update on node 3's ids: %lu B, erase %s, verify %d "
+             "(reason %d), activate %s; parameter sectors erased %lu times meanwhile; %u software reset, then %u "
+             "BootInfo and %u heartbeats of DBC node 3 in 500 ms",
+             erased ? "" : " (FAILED)", w_node, w_proto, w_store, (unsigned)hb_before, (unsigned long)size,
+             u.begin_ok ? "acked" : "NOT acked", u.verify_result, u.verify_reason, activated ? "acked" : "NO",
+             (unsigned long)e_params, (unsigned)resets, (unsigned)infos, (unsigned)hb_after);
+    finish("update-keeps-parameters",
+           "node-ID 3 and the DBC protocol, stored over CANopen, are in force before and after an update received on "
+           "node 3's ids; the update erases no parameter sector",
+           erased && w_node == 0x60 && w_proto == 0x60 && w_store == 0x60 && hb_before > 0u && u.begin_ok &&
+               u.verify_result == 0 && activated && e_params == 0u && resets == 1u && infos == 1u && hb_after > 0u);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -1978,6 +2054,7 @@ int main(void)
         cmocka_unit_test(test_co_bootup_first_sdo),
         cmocka_unit_test(test_co_store_twice),
         cmocka_unit_test(test_co_revert_emcy),
+        cmocka_unit_test(test_co_update_keeps_parameters),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");
