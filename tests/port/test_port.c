@@ -26,7 +26,12 @@
 #include "hal_tick.h"
 #include "tim.h"
 #include "flash_nvm.h"
+#include "flash_layout.h"
 #include "store.h"
+#include "update.h"
+#include "image.h"
+#include "boot.h"
+#include "flash_slot.h"
 
 #ifndef STM32_CHIP
 #error "define STM32_CHIP"
@@ -857,7 +862,10 @@ static void test_flash_model(void **state)
 
     (void)state;
     world(0.0, NULL);
-    run_for(BENCH_MS(5));
+    /* the firmware reads flash while it boots (store, slot status): the test takes the controller after it */
+    for (t0 = bench_now(); strstr(bench_console(), "main loop") == NULL && bench_now() - t0 < BENCH_S(2);) {
+        run_for(BENCH_MS(5));
+    }
     /* locked after reset: a program attempt is a sequence error */
     ok &= (flash_rd(0x40023C10u) & 0x80000000u) != 0u;
     flash_wr(0x40023C04u, 0x45670123u);
@@ -965,7 +973,7 @@ static store_t cut_boot(void)
 static void test_flash_power_cut(void **state)
 {
     static uint8_t copy_a[FLASH_NVM_WORDS * 4u];
-    const uint8_t *a = flash_contents() + (0x080C0000u - FLASH_MODEL_BASE);
+    const uint8_t *a = flash_contents() + ((uint32_t)FLASH_LAYOUT_PARAM_A_BASE - FLASH_MODEL_BASE);
     store_t st;
     long k;
     long cuts = 0, previous = 0, other_whole = 0;
@@ -976,7 +984,7 @@ static void test_flash_power_cut(void **state)
     world(0.0, NULL); /* the image is not run: the test calls the driver, as the drive does at a store */
     flash_model_cut(-1, 1000u);
     ok &= hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK;
-    ok &= flash_erase_count(10) >= 1u && flash_erase_count(11) >= 1u;
+    ok &= flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) >= 1u && flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) >= 1u;
     cut_node_with(1u);
     ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK && st.copy == 0u;
     memcpy(copy_a, a, sizeof copy_a);
@@ -998,7 +1006,7 @@ static void test_flash_power_cut(void **state)
     }
     ok &= done && cuts > 0 && previous == cuts && other_whole == cuts;
     snprintf(observed, sizeof observed,
-             "flash_nvm.c on the flash model, a store cut at each of its %ld operations (the erase of sector 11, "
+             "flash_nvm.c on the flash model, a store cut at each of its %ld operations (the erase of copy B's sector, "
              "then every word, the cut one part done): copy A untouched in %ld, the previous set loaded whole "
              "in %ld; the completed store loads from copy B: %s",
              cuts, other_whole, previous, ok ? "yes" : "NO");
@@ -1033,22 +1041,22 @@ static void test_store_prepared(void **state)
     flash_model_cut(-1, 1u); /* erases at the data sheet's time from here */
     st = cut_boot();
     ok &= st.valid && st.copy == 0u && cut_has(3u);
-    erases_b = flash_erase_count(11);
+    erases_b = flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
     t0 = bench_now();
     ok &= store_prepare(&st, &port_nvm) == HAAC_OK;
     prep_ns = bench_now() - t0;
-    ok &= flash_erase_count(11) == erases_b + 1u;
+    ok &= flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) == erases_b + 1u;
     cut_node_with(4u);
     t0 = bench_now();
     ok &= store_save(&st, &port_nvm, &cut_node, STORE_SET_ALL, 0) == HAAC_OK && st.copy == 1u;
     store_ns = bench_now() - t0;
-    ok &= flash_erase_count(11) == erases_b + 1u && store_ns < BENCH_MS(50);
+    ok &= flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) == erases_b + 1u && store_ns < BENCH_MS(50);
     st = cut_boot();
     ok &= st.valid && st.copy == 1u && cut_has(4u);
     snprintf(observed, sizeof observed,
              "boot with the newest record in copy A: store_prepare erased copy B in %.0f ms; the store that followed "
-             "took %.1f ms with %u erases of sector 11 and loads back from copy B: %s",
-             (double)prep_ns * 1e-6, (double)store_ns * 1e-6, (unsigned)(flash_erase_count(11) - erases_b - 1u),
+             "took %.1f ms with %u erases of copy B's sector and loads back from copy B: %s",
+             (double)prep_ns * 1e-6, (double)store_ns * 1e-6, (unsigned)(flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - erases_b - 1u),
              ok ? "yes" : "NO");
     finish("store-prepared-no-erase",
            "after boot's store_prepare, a store programs only: no erase (no ~1 s with interrupts masked), < 50 ms",
@@ -1145,6 +1153,293 @@ static void test_boot_info_console(void **state)
     snprintf(observed, sizeof observed, "console: \"%s\"", got);
     finish("boot-info-console",
            "the boot report prints BootInfo's facts: node 3, the DBC protocol, where the parameters came from",
+           ok);
+}
+
+/* ------------------------------------------- firmware update (DBC protocol) */
+
+#if STM32_CHIP == 205
+#define UPD_HIMG_DEFAULT "build/stm32f205-q16/haac-drive.himg"
+#else
+#define UPD_HIMG_DEFAULT "build/stm32f405-f32/haac-drive.himg"
+#endif
+#define UPD_HIMG_MAX (1u << 20)
+#define UPD_WINDOW_FRAMES 32u
+
+static uint8_t upd_file[UPD_HIMG_MAX];
+static uint32_t upd_off; /* the drive's node offset of the update's ids (HAAC_CAN_NODE_OFFSET) */
+static uint8_t upd_img[UPD_HIMG_MAX];
+
+static uint32_t le32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+/* The signed image linked at load_address from the build's .himg (PORT_HIMG
+ * overrides the path) into upd_img: its size, 0 without one. */
+static uint32_t upd_load(uint32_t load_address)
+{
+    const char *path = getenv("PORT_HIMG") != NULL ? getenv("PORT_HIMG") : UPD_HIMG_DEFAULT;
+    FILE *fp = fopen(path, "rb");
+    size_t n;
+    size_t p = 0u;
+
+    if (fp == NULL) {
+        return 0u;
+    }
+    n = fread(upd_file, 1u, sizeof upd_file, fp);
+    fclose(fp);
+    while (p + IMAGE_HEADER_BYTES <= n && le32(&upd_file[p]) == 0x474D4948u) {
+        uint32_t size = IMAGE_HEADER_BYTES + le32(&upd_file[p + 8u]) + IMAGE_TRAILER_BYTES;
+        if (p + size > n) {
+            return 0u;
+        }
+        if (le32(&upd_file[p + 28u]) == load_address) {
+            memcpy(upd_img, &upd_file[p], size);
+            return size;
+        }
+        p += size;
+    }
+    return 0u;
+}
+
+typedef struct {
+    uint32_t log_at;  /* the host log's entries read so far */
+    int op, result, reason;
+    uint32_t offset;
+} upd_ack_t;
+
+/* The next UpdateAck within `wait` (1), 0 without one. */
+static int upd_next_ack(upd_ack_t *a, bench_ns_t wait)
+{
+    bench_ns_t end = bench_now() + wait;
+
+    for (;;) {
+        for (; a->log_at < host.log_n; a->log_at++) {
+            const rx_log_t *r = &host.log[a->log_at];
+            if (r->f.id == HAAC_CAN_UPDATE_ACK_FRAME_ID + upd_off) {
+                a->op = r->f.data[0];
+                a->result = (int8_t)r->f.data[1];
+                a->reason = r->f.data[2];
+                a->offset = le32(&r->f.data[4]);
+                a->log_at++;
+                return 1;
+            }
+        }
+        if (bench_now() >= end) {
+            return 0;
+        }
+        run_for(BENCH_US(200));
+    }
+}
+
+static void upd_end(uint8_t op, uint8_t flags)
+{
+    uint8_t d[2] = {op, flags};
+
+    host_send(&host, HAAC_CAN_UPDATE_END_FRAME_ID + upd_off, 2u, d);
+}
+
+typedef struct {
+    int begin_ok;       /* the erase acknowledged */
+    uint32_t sent_to;   /* bytes acknowledged */
+    int verify_result, verify_reason;
+    bench_ns_t erase_ns, data_ns, verify_ns;
+} upd_run_t;
+
+/* Send `size` bytes of upd_img (of `total` announced) over the DBC update
+ * protocol, then UpdateEnd(Verify): what the drive answered. */
+static upd_run_t upd_transfer(uint32_t total, uint32_t size)
+{
+    upd_run_t u;
+    upd_ack_t a;
+    uint8_t d[8];
+    uint32_t frames = (size + UPDATE_BYTES_PER_FRAME - 1u) / UPDATE_BYTES_PER_FRAME;
+    uint32_t next = 0u;
+    uint32_t acked = 0u;
+    bench_ns_t t;
+
+    memset(&u, 0, sizeof u);
+    memset(&a, 0, sizeof a);
+    a.log_at = host.log_n;
+    u.verify_result = 1;
+    memcpy(d, &total, 4u);
+    memcpy(&d[4], &upd_img[IMAGE_HEADER_BYTES + le32(&upd_img[8]) ], 4u); /* ImageId: the SHA-256's first bytes */
+    t = bench_now();
+    host_send(&host, HAAC_CAN_UPDATE_BEGIN_FRAME_ID + upd_off, 8u, d);
+    while (upd_next_ack(&a, BENCH_S(10))) {
+        if (a.op == 0) {
+            u.begin_ok = a.result == 0;
+            break;
+        }
+    }
+    u.erase_ns = bench_now() - t;
+    if (!u.begin_ok) {
+        return u;
+    }
+    t = bench_now();
+    while (acked < frames) {
+        while (next < frames && next < acked + UPD_WINDOW_FRAMES) {
+            uint32_t off = next * UPDATE_BYTES_PER_FRAME;
+            uint32_t n = size - off < UPDATE_BYTES_PER_FRAME ? size - off : UPDATE_BYTES_PER_FRAME;
+            memset(d, 0, sizeof d);
+            d[0] = (uint8_t)next;
+            memcpy(&d[1], &upd_img[off], n);
+            host_send(&host, HAAC_CAN_UPDATE_DATA_FRAME_ID + upd_off, (uint8_t)(1u + n), d);
+            next++;
+        }
+        if (!upd_next_ack(&a, BENCH_S(2))) {
+            break; /* no progress: stop, as haac flash would after its stall limit */
+        }
+        if (a.op == 1) {
+            acked = a.offset / UPDATE_BYTES_PER_FRAME + (a.offset == size && size % UPDATE_BYTES_PER_FRAME ? 1u : 0u);
+            if (a.result != 0) {
+                next = acked; /* a gap: from the drive's offset again */
+            }
+        }
+    }
+    u.sent_to = acked * UPDATE_BYTES_PER_FRAME < size ? acked * UPDATE_BYTES_PER_FRAME : size;
+    u.data_ns = bench_now() - t;
+    t = bench_now();
+    upd_end(0u, 0u);
+    while (upd_next_ack(&a, BENCH_S(5))) {
+        if (a.op == 2) {
+            u.verify_result = a.result;
+            u.verify_reason = a.reason;
+            break;
+        }
+    }
+    u.verify_ns = bench_now() - t;
+    return u;
+}
+
+/* Heartbeats between t0 and t1: their count and the longest gap. */
+static uint32_t upd_heartbeats(bench_ns_t t0, bench_ns_t t1, bench_ns_t *gap)
+{
+    uint32_t i;
+    uint32_t n = 0u;
+    bench_ns_t last = t0;
+
+    *gap = 0u;
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t >= t0 && r->t < t1 && r->f.id == HAAC_CAN_HEARTBEAT_FRAME_ID) {
+            if (r->t - last > *gap) {
+                *gap = r->t - last;
+            }
+            last = r->t;
+            n++;
+        }
+    }
+    if (t1 - last > *gap) {
+        *gap = t1 - last;
+    }
+    return n;
+}
+
+/* A whole update of the build's signed image for slot B over the bit-timed
+ * bus: erase, windowed data, verify (SHA-256 and Ed25519 on the image),
+ * activate (the drive resets); slot B then holds the image byte for byte
+ * with its install word, and the parameter sectors were not erased. */
+static void test_update_full(void **state)
+{
+    const uint8_t *flash = flash_contents();
+    const uint8_t *slot_b = flash + ((uint32_t)FLASH_LAYOUT_SLOT_B_BASE - FLASH_MODEL_BASE);
+    uint32_t size;
+    uint32_t code;
+    uint32_t e_params;
+    uint32_t hbs;
+    uint32_t resets;
+    upd_run_t u;
+    upd_ack_t a;
+    bench_ns_t t0;
+    bench_ns_t t1;
+    bench_ns_t gap;
+    int same = 0;
+    int activated = 0;
+
+    (void)state;
+    memset(&u, 0, sizeof u);
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    size = upd_load((uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET);
+    code = size > IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES ? size - IMAGE_HEADER_BYTES - IMAGE_TRAILER_BYTES : 0u;
+    e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
+    t0 = bench_now();
+    if (size > 0u) {
+        u = upd_transfer(size, size);
+    }
+    t1 = bench_now();
+    hbs = upd_heartbeats(t0, t1, &gap);
+    if (u.begin_ok && u.verify_result == 0) {
+        same = memcmp(slot_b, upd_img, IMAGE_HEADER_BYTES) == 0 &&
+               memcmp(slot_b + IMAGE_CODE_OFFSET, upd_img + IMAGE_HEADER_BYTES, code + IMAGE_TRAILER_BYTES) == 0;
+        memset(&a, 0, sizeof a);
+        a.log_at = host.log_n;
+        resets = bench_reset_count(BENCH_RESET_SOFTWARE);
+        upd_end(2u, 0u);
+        activated = upd_next_ack(&a, BENCH_MS(100)) && a.op == 4 && a.result == 0;
+        run_for(BENCH_MS(300));
+        activated = activated && bench_reset_count(BENCH_RESET_SOFTWARE) == resets + 1u;
+    }
+    e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - e_params;
+    snprintf(observed, sizeof observed,
+             "%s: %lu B (code %lu B) for slot B; erase acknowledged after %.0f ms, data in %.0f ms (%.1f kB/s), "
+             "verify %.0f ms (result %d, reason %d), %.2f s in all; slot B byte-equal: %s; activate: %s; "
+             "parameter sectors erased %lu times; heartbeats %lu in the transfer, longest gap %.0f ms",
+             size > 0u ? "signed image" : "NO .himg (make images)", (unsigned long)size, (unsigned long)code,
+             (double)u.erase_ns * 1e-6, (double)u.data_ns * 1e-6,
+             u.data_ns > 0u ? (double)size / ((double)u.data_ns * 1e-9) / 1000.0 : 0.0, (double)u.verify_ns * 1e-6,
+             u.verify_result, u.verify_reason, (double)(t1 - t0) * 1e-9, same ? "yes" : "NO",
+             activated ? "acked, software reset" : "NO", (unsigned long)e_params, (unsigned long)hbs,
+             (double)gap * 1e-6);
+    finish("update-full",
+           "a signed image for slot B over the DBC update protocol on the bit-timed bus: erased, received, verified "
+           "(hash and signature), written byte for byte, activated with a reset; the parameters' sectors untouched "
+           "(times and the heartbeat's longest gap measured)",
+           size > 0u && u.begin_ok && u.sent_to == size && u.verify_result == 0 && same && activated && e_params == 0u);
+}
+
+/* The refusals: a flipped code byte (BadHash), another board's header
+ * (OtherBoard), the image linked for slot A (OtherSlot), a transfer cut
+ * short (Truncated). Each answered with its reason, nothing installed. */
+static void test_update_refusals(void **state)
+{
+    static const char *const what[4] = {"a changed code byte", "another board", "linked for slot A", "cut short"};
+    static const int want[4] = {IMAGE_BAD_HASH, IMAGE_BAD_BOARD, IMAGE_BAD_SLOT, IMAGE_TRUNCATED};
+    char line[160];
+    uint32_t size;
+    int k;
+    int ok = 1;
+
+    (void)state;
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    observed[0] = '\0';
+    for (k = 0; k < 4; k++) {
+        upd_run_t u;
+        uint32_t load = (uint32_t)(k == 2 ? FLASH_LAYOUT_SLOT_A_BASE : FLASH_LAYOUT_SLOT_B_BASE) +
+                        (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET;
+        size = upd_load(load);
+        if (size == 0u) {
+            ok = 0;
+            snprintf(observed, sizeof observed, "NO .himg (make images)");
+            break;
+        }
+        if (k == 0) {
+            upd_img[IMAGE_HEADER_BYTES + 1000u] ^= 0x01u;
+        } else if (k == 1) {
+            upd_img[12] ^= 0x01u; /* the board id's low byte */
+        }
+        u = upd_transfer(size, k == 3 ? size / 2u / 112u * 112u : size); /* cut at an ack */
+        ok &= u.begin_ok && u.verify_result != 0 && u.verify_reason == want[k];
+        snprintf(line, sizeof line, "%s%s: result %d reason %d", k > 0 ? "; " : "", what[k], u.verify_result,
+                 u.verify_reason);
+        strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+    }
+    finish("update-refuses-bad-image",
+           "a changed byte, another board's image, the other slot's link and a truncated transfer are refused at "
+           "verify, each with its reason (UpdateAck Reason)",
            ok);
 }
 
@@ -1262,7 +1557,7 @@ static int co_store_node_5(char *what, size_t size)
     bench_reset(BENCH_RESET_PIN);
     run_for(BENCH_MS(300));
     bootups = co_bootups(CO_NODE, t);
-    snprintf(what, size, "sectors 10/11 erased%s; node 1: 0x2000 := 5 answered 0x%02X, 0x1010.1 \"save\" 0x%02X; "
+    snprintf(what, size, "both parameter sectors erased%s; node 1: 0x2000 := 5 answered 0x%02X, 0x1010.1 \"save\" 0x%02X; "
              "after a pin reset with the board's configuration (node and protocol: the stored ones) %u boot-up on 0x%03X",
              erased ? "" : " (FAILED)", w_node, w_store, bootups, 0x700u + CO_NODE);
     return erased && w_node == 0x60 && w_store == 0x60 && bootups == 1u;
@@ -1420,18 +1715,18 @@ static void test_co_store_prepared(void **state)
     (void)state;
     stored = co_store_node_5(what, sizeof what); /* node 5's record in copy A, copy B erased */
     w2 = co_store_timed(CO_NODE, &lat2);          /* to copy B, which is blank */
-    e10 = flash_erase_count(10);
+    e10 = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR);
     t = bench_now();
     bench_reset(BENCH_RESET_PIN); /* newest in B: boot erases A */
     run_for(BENCH_MS(1500));
-    e10_boot = flash_erase_count(10) - e10;
+    e10_boot = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) - e10;
     bootups = co_bootups(CO_NODE, t);
     boot_line = strstr(bench_console(), "boot: node 5, CANopen, parameters: copy B");
-    e10 = flash_erase_count(10);
+    e10 = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR);
     w3 = co_store_timed(CO_NODE, &lat3); /* to copy A: prepared at boot */
-    e10_store = flash_erase_count(10) - e10;
+    e10_store = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) - e10;
     snprintf(observed, sizeof observed,
-             "%s; a store to the blank copy B answered 0x%02X in %.1f ms; reset: %u erase of sector 10 at boot, "
+             "%s; a store to the blank copy B answered 0x%02X in %.1f ms; reset: %u erase of copy A's sector at boot, "
              "%u boot-up, console %s; the store after it (to copy A) answered 0x%02X in %.1f ms with %u erases",
              what, w2, (double)lat2 * 1e-6, (unsigned)e10_boot, (unsigned)bootups,
              boot_line != NULL ? "\"boot: node 5, CANopen, parameters: copy B\"" : "without the boot line", w3,
@@ -1441,6 +1736,285 @@ static void test_co_store_prepared(void **state)
            "programs only and answers in < 50 ms (no ~1 s with interrupts masked)",
            stored && w2 == 0x60 && w3 == 0x60 && e10_boot == 1u && bootups == 1u && boot_line != NULL &&
                e10_store == 0u && lat3 < BENCH_MS(50));
+}
+
+/* The first frame of id at or after t, NULL without one. */
+static const rx_log_t *co_first_after(uint32_t id, bench_ns_t t)
+{
+    uint32_t i;
+
+    for (i = 0u; i < host.log_n; i++) {
+        if (host.log[i].t >= t && host.log[i].f.id == id) {
+            return &host.log[i];
+        }
+    }
+    return NULL;
+}
+
+/* Word 0 of the parameter copy at base programmed from the test, as a
+ * debugger would (the image idle in its main loop): the copy is no longer
+ * blank, so the next boot erases it. */
+static void co_dirty_copy(uint32_t base)
+{
+    flash_wr(0x40023C04u, 0x45670123u);
+    flash_wr(0x40023C04u, 0xCDEF89ABu);
+    flash_wr(0x40023C10u, (2u << 8) | 1u);
+    flash_wr(base, 0u);
+    run_for(BENCH_US(50));
+    flash_wr(0x40023C10u, 0x80000000u);
+}
+
+/* Issue 22 item 17: a master that configures on boot-up sends its first SDO
+ * right after it; the boot that erases a parameter copy must not leave the
+ * node deaf then (no filters, interrupts masked). */
+static void test_co_bootup_first_sdo(void **state)
+{
+    static const uint8_t up_1000[8] = {0x40u, 0x00u, 0x10u, 0u, 0u, 0u, 0u, 0u};
+    char what[400];
+    const rx_log_t *b = NULL;
+    const rx_log_t *r = NULL;
+    bench_ns_t t;
+    uint32_t e;
+    uint32_t e_boot;
+    int stored;
+    int code = 0;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what); /* node 5 in copy A, copy B blank */
+    co_dirty_copy(FLASH_LAYOUT_PARAM_B_BASE);
+    e = flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
+    t = bench_now();
+    bench_reset(BENCH_RESET_PIN);
+    while (b == NULL && bench_now() - t < BENCH_S(2)) {
+        run_for(BENCH_US(100));
+        b = co_first_after(0x700u + CO_NODE, t);
+    }
+    if (b != NULL) {
+        host_send(&host, 0x600u + CO_NODE, 8u, up_1000);
+        code = co_sdo_answer(CO_NODE, b->t, BENCH_S(1), &r);
+    }
+    e_boot = flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - e;
+    snprintf(observed, sizeof observed,
+             "%s; copy B made non-blank, pin reset: %u erase of copy B's sector at boot, boot-up %.1f ms after the "
+             "reset; an SDO upload of 0x1000 sent 0.1 ms after the boot-up: %s %.2f ms after the boot-up",
+             what, (unsigned)e_boot, b != NULL ? (double)(b->t - t) * 1e-6 : -1.0,
+             (code & 0xE0) == 0x40 ? "answered" : "NOT answered (1 s)",
+             r != NULL ? (double)(r->t - b->t) * 1e-6 : -1.0);
+    finish("canopen-bootup-to-first-sdo",
+           "a boot that erases a parameter copy sends its boot-up only when the node receives: an SDO sent right after "
+           "the boot-up is answered (boot-up to answer measured)",
+           stored && e_boot == 1u && b != NULL && (code & 0xE0) == 0x40);
+}
+
+/* Issue 22 item 18: two stores in one boot, a SYNC every 10 ms (TPDO2
+ * answers each in OPERATIONAL): the answers' latency, the SYNCs without a
+ * TPDO (frames lost while flash work masks interrupts), the heartbeat gap. */
+static void test_co_store_twice(void **state)
+{
+    static const uint8_t save[8] = {0x23u, 0x10u, 0x10u, 1u, 0x73u, 0x61u, 0x76u, 0x65u};
+    char what[400];
+    bench_ns_t t0;
+    bench_ns_t t_end;
+    bench_ns_t ts[2] = {0u, 0u};
+    bench_ns_t lat[2] = {BENCH_S(10), BENCH_S(10)};
+    bench_ns_t hb_gap = 0u;
+    bench_ns_t hb_last = 0u;
+    int code[2] = {0, 0};
+    uint32_t syncs = 0u;
+    uint32_t tpdos;
+    uint32_t hbs = 0u;
+    uint32_t i;
+    int stored;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what); /* node 5 in copy A; the first store goes to the blank B */
+    co_nmt(0x01u, CO_NODE);
+    t0 = bench_now();
+    for (i = 0u; i < 150u; i++) {
+        if (i == 10u || i == 70u) {
+            ts[i == 70u] = bench_now();
+            host_send(&host, 0x600u + CO_NODE, 8u, save);
+        }
+        host_send(&host, 0x080u, 0u, NULL);
+        syncs++;
+        run_for(BENCH_MS(10));
+    }
+    t_end = bench_now();
+    for (i = 0u; i < 2u; i++) {
+        const rx_log_t *r = co_first_after(0x580u + CO_NODE, ts[i]);
+        if (r != NULL && r->t < t_end) {
+            code[i] = r->f.data[0];
+            lat[i] = r->t - ts[i];
+        }
+    }
+    tpdos = host_count(&host, 0x280u + CO_NODE, t0, t_end);
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t >= t0 && r->t < t_end && r->f.id == 0x700u + CO_NODE) {
+            if (hbs > 0u && r->t - hb_last > hb_gap) {
+                hb_gap = r->t - hb_last;
+            }
+            hb_last = r->t;
+            hbs++;
+        }
+    }
+    snprintf(observed, sizeof observed,
+             "%s; OPERATIONAL, 150 SYNCs 10 ms apart, 0x1010.1 \"save\" at 100 ms and 700 ms: answered 0x%02X in "
+             "%.1f ms and 0x%02X in %.1f ms; TPDO2 %u of %u SYNCs (%u frames lost); %u heartbeats (100 ms), "
+             "longest gap %.0f ms",
+             what, code[0], (double)lat[0] * 1e-6, code[1], (double)lat[1] * 1e-6, (unsigned)tpdos,
+             (unsigned)syncs, (unsigned)(syncs - tpdos), (unsigned)hbs, (double)hb_gap * 1e-6);
+    finish("canopen-second-store-in-time",
+           "a second store in one boot does not erase in the tick: both answered well within canopen's 0.3 s SDO "
+           "timeout (< 100 ms); frames lost and the heartbeat gap measured",
+           stored && code[0] == 0x60 && code[1] == 0x60 && lat[0] < BENCH_MS(100) && lat[1] < BENCH_MS(100) &&
+               hbs > 0u);
+}
+
+/* The slots as the bootloader leaves them after a revert: slot A confirmed
+ * (its image's header), slot B newer, installed and rejected as never
+ * confirmed. Written through flash_slot.c from the test, the image not run. */
+static int co_slots_reverted(void)
+{
+    static const uint32_t vectors[2] = {(uint32_t)FLASH_LAYOUT_SLOT_A_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET,
+                                        (uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET};
+    uint8_t slot;
+    uint32_t i;
+    uint32_t end = 0u;
+    int ok = 1;
+
+    world(0.0, NULL);
+    flash_model_cut(-1, 1000u); /* the test's own erases, fast */
+    for (slot = 0u; slot < 2u; slot++) {
+        ok &= upd_load(vectors[slot]) > 0u && hal_slot_erase(port_slots, slot, 0u, &end) == HAAC_OK;
+        for (i = 0u; i < IMAGE_HEADER_BYTES; i += 4u) {
+            ok &= hal_slot_program(port_slots, slot, i, le32(&upd_img[i])) == HAAC_OK;
+        }
+        ok &= boot_install(port_slots, slot, 0) == HAAC_OK;
+    }
+    ok &= boot_confirm(port_slots, 0u) == HAAC_OK;
+    ok &= hal_slot_program(port_slots, 1u, IMAGE_STATUS_OFFSET + BOOT_ST_REJECTED,
+                           BOOT_REJECT_TAG | (uint32_t)BOOT_REASON_UNCONFIRMED) == HAAC_OK;
+    flash_model_cut(-1, 1u);
+    return ok && boot_report(port_slots, 0u) == BOOT_REASON_UNCONFIRMED;
+}
+
+/* A boot after a revert says so on CANopen: EMCY 0x6000 with the reason,
+ * then EMCY 0x0000 (an event, no lasting error); no DBC FirmwareInfo, whose
+ * id 0x704 is node 4's heartbeat on CANopen. */
+static void test_co_revert_emcy(void **state)
+{
+    const rx_log_t *e = NULL;
+    const rx_log_t *e0 = NULL;
+    bench_ns_t t;
+    uint32_t info;
+    uint32_t reg = 0xFFu;
+    int slots;
+    int read;
+
+    (void)state;
+    slots = co_slots_reverted();
+    bench_config_edit(co_boot_node_1);
+    t = bench_now();
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    e = co_first_after(0x081u, t);
+    if (e != NULL) {
+        e0 = co_first_after(0x081u, e->t + 1u);
+    }
+    info = host_count(&host, 0x704u, t, bench_now());
+    read = co_sdo_read(1u, 0x1001u, 0u, &reg);
+    bench_config_edit(NULL);
+    snprintf(observed, sizeof observed,
+             "slots written as after a revert (A confirmed, B rejected: never confirmed): %s; after a pin reset on "
+             "CANopen node 1: EMCY %s (code 0x%04X, register 0x%02X, reason %u, slot %u), then %s (code 0x%04X); "
+             "frames on 0x704: %u; 0x1001 afterwards: %s 0x%02lX",
+             slots ? "yes" : "NO", e != NULL ? "sent" : "NOT sent",
+             e != NULL ? (unsigned)(e->f.data[0] | (e->f.data[1] << 8)) : 0u, e != NULL ? e->f.data[2] : 0u,
+             e != NULL ? e->f.data[3] : 0u, e != NULL ? e->f.data[4] : 0u, e0 != NULL ? "EMCY" : "nothing",
+             e0 != NULL ? (unsigned)(e0->f.data[0] | (e0->f.data[1] << 8)) : 0u, (unsigned)info,
+             read ? "read" : "NOT read", (unsigned long)reg);
+    finish("update-revert-emcy",
+           "after a revert (the new image never confirmed) the CANopen node sends EMCY 0x6000 with the reason and "
+           "the slot, then EMCY 0x0000; no DBC frame on 0x704",
+           slots && e != NULL && e->f.dlc == 8u && (e->f.data[0] | (e->f.data[1] << 8)) == 0x6000 &&
+               e->f.data[3] == BOOT_REASON_UNCONFIRMED && e->f.data[4] == 0u && e0 != NULL &&
+               (e0->f.data[0] | (e0->f.data[1] << 8)) == 0 && info == 0u && read && reg == 0u);
+}
+
+/* Parameters survive an update: node 3 and the DBC protocol stored over
+ * CANopen's SDO; the image then runs the DBC protocol as node 3, takes an
+ * update on node 3's ids and resets into it; node 3 on DBC again, and no
+ * parameter sector erased during the update. */
+static void test_co_update_keeps_parameters(void **state)
+{
+    const uint32_t off3 = HAAC_CAN_NODE_OFFSET(3u);
+    upd_run_t u;
+    upd_ack_t a;
+    bench_ns_t t;
+    uint32_t size;
+    uint32_t e_params;
+    uint32_t hb_before;
+    uint32_t hb_after;
+    int erased;
+    int w_node;
+    int w_proto;
+    int w_store;
+    int activated = 0;
+    uint32_t resets;
+    uint32_t infos;
+
+    (void)state;
+    memset(&u, 0, sizeof u);
+    world(0.0, NULL);
+    flash_model_cut(-1, 1000u);
+    erased = hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK;
+    flash_model_cut(-1, 1u);
+    bench_config_edit(co_boot_node_1);
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    w_node = co_sdo_write(1u, 0x2000u, 0u, 3u, 1u, BENCH_MS(20));
+    w_proto = co_sdo_write(1u, 0x2001u, 0u, 0u, 1u, BENCH_MS(20)); /* 0: the DBC protocol */
+    w_store = co_sdo_write(1u, 0x1010u, 1u, 0x65766173u, 4u, BENCH_S(3));
+    bench_config_edit(NULL);
+    run_for(BENCH_MS(500)); /* the main loop's erase after the store */
+    t = bench_now();
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(500));
+    hb_before = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID + off3, t, bench_now());
+    size = upd_load((uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET);
+    e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
+    upd_off = off3;
+    if (size > 0u) {
+        u = upd_transfer(size, size);
+    }
+    if (u.begin_ok && u.verify_result == 0) {
+        memset(&a, 0, sizeof a);
+        a.log_at = host.log_n;
+        upd_end(2u, 0u);
+        activated = upd_next_ack(&a, BENCH_MS(100)) && a.op == 4 && a.result == 0;
+    }
+    upd_off = 0u;
+    e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - e_params;
+    t = bench_now();
+    resets = bench_reset_count(BENCH_RESET_SOFTWARE);
+    run_for(BENCH_MS(500)); /* the reset into the update and a boot */
+    resets = bench_reset_count(BENCH_RESET_SOFTWARE) - resets;
+    hb_after = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID + off3, t, bench_now());
+    infos = host_count(&host, HAAC_CAN_BOOT_INFO_FRAME_ID + off3, t, bench_now());
+    snprintf(observed, sizeof observed,
+             "parameter sectors erased%s; node 1 on CANopen: 0x2000 := 3 0x%02X, 0x2001 := 0 (DBC) 0x%02X, save 0x%02X; "
+             "reset: %u heartbeats of DBC node 3 in 500 ms; update on node 3's ids: %lu B, erase %s, verify %d "
+             "(reason %d), activate %s; parameter sectors erased %lu times meanwhile; %u software reset, then %u "
+             "BootInfo and %u heartbeats of DBC node 3 in 500 ms",
+             erased ? "" : " (FAILED)", w_node, w_proto, w_store, (unsigned)hb_before, (unsigned long)size,
+             u.begin_ok ? "acked" : "NOT acked", u.verify_result, u.verify_reason, activated ? "acked" : "NO",
+             (unsigned long)e_params, (unsigned)resets, (unsigned)infos, (unsigned)hb_after);
+    finish("update-keeps-parameters",
+           "node-ID 3 and the DBC protocol, stored over CANopen, are in force before and after an update received on "
+           "node 3's ids; the update erases no parameter sector",
+           erased && w_node == 0x60 && w_proto == 0x60 && w_store == 0x60 && hb_before > 0u && u.begin_ok &&
+               u.verify_result == 0 && activated && e_params == 0u && resets == 1u && infos == 1u && hb_after > 0u);
 }
 
 /* ------------------------------------------------------- the tests */
@@ -1468,6 +2042,8 @@ int main(void)
         cmocka_unit_test(test_node_filters),
         cmocka_unit_test(test_boot_info_console),
         cmocka_unit_test(test_store_prepared),
+        cmocka_unit_test(test_update_full),
+        cmocka_unit_test(test_update_refusals),
     };
     /* the CANopen bench (HAAC_CANOPEN=1: the image with the stack and the store) */
     const struct CMUnitTest co_tests[] = {
@@ -1475,6 +2051,10 @@ int main(void)
         cmocka_unit_test(test_co_filter_set),
         cmocka_unit_test(test_co_filters_follow_cob),
         cmocka_unit_test(test_co_store_prepared),
+        cmocka_unit_test(test_co_bootup_first_sdo),
+        cmocka_unit_test(test_co_store_twice),
+        cmocka_unit_test(test_co_revert_emcy),
+        cmocka_unit_test(test_co_update_keeps_parameters),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");

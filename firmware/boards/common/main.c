@@ -8,7 +8,8 @@
  *                   the watchdog from it)
  *   EXTI4 ISR       port_app_accel_ready(): hand the data-ready event on
  *   main            boot, then WFI; on each wake-up set the CAN filters if
- *                   the drive's node or protocol changed, print a status line once
+ *                   the drive's node or protocol changed, run the update's flash
+ *                   work and the erase after a store, print a status line once
  *                   a second, with the SysTick cycles of the tick ISR's work
  *                   (last, max per second): on hardware, the measured cycles
  *                   per control period
@@ -33,6 +34,8 @@
 #include "config.h"
 #include "drive.h"
 #include "flash_nvm.h"
+#include "flash_slot.h"
+#include "update.h"
 #include "gen/haac_can.h"
 #include "gen/haac_layout.h"
 
@@ -40,17 +43,22 @@
 
 /* No acceptance filter until the drive chose its node and protocol
  * (follow_node): the bus is up for the boot report, nothing is received.
- * The bit rate: the stored 0x2005 (can_bit_rate), else 1 Mbit/s. */
+ * The bit rate: the stored 0x2005 (boot_store), else 1 Mbit/s. */
 static port_can_config_t port_can_cfg = {1000000u, 0u, {{0u, 0u}}};
 HAAC_STATIC_ASSERT(HAAC_CAN_SENSOR_J2_FRAME_ID == (HAAC_CAN_SENSOR_J1_FRAME_ID | 1u), sensor_pair);
 HAAC_STATIC_ASSERT((HAAC_CAN_PARAM_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
                        (HAAC_CAN_TRAJ_SET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID &&
                        (HAAC_CAN_PARAM_GET_FRAME_ID & 0x7FCu) == HAAC_CAN_COMMAND_FRAME_ID,
                    command_block);
+HAAC_STATIC_ASSERT((HAAC_CAN_UPDATE_DATA_FRAME_ID & 0x7FCu) == HAAC_CAN_UPDATE_BEGIN_FRAME_ID &&
+                       (HAAC_CAN_UPDATE_END_FRAME_ID & 0x7FCu) == HAAC_CAN_UPDATE_BEGIN_FRAME_ID,
+                   update_block);
 /* every node's blocks stay aligned for the masks */
 HAAC_STATIC_ASSERT(HAAC_CAN_NODE_STRIDE % 4u == 0u, stride_keeps_blocks);
 
 static drive_t port_drive;
+/* the firmware update and this image's confirm (firmware/app/update.c) */
+static update_t port_update;
 /* cycles of the tick ISR's work (CAN drain + drive_on_tick), SysTick */
 static volatile uint32_t tick_cyc_max;
 static volatile uint32_t tick_cyc_last;
@@ -63,13 +71,12 @@ __attribute__((section(".noinit"))) static trace_pm_t port_pm;
 #else
 #define PORT_PM NULL
 #endif
+static drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM,
 #if HAAC_CANOPEN
-/* the stored parameters in flash sectors 10 and 11 (flash_nvm.c) */
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM,
-                                           &port_nvm, NULL};
-#else
-static const drive_hal_t port_drive_hal = {&port_can, &port_tick, &port_accel, &port_wdg, &port_power, PORT_PM, NULL};
+                                     /* the stored parameters in flash sectors 2 and 3 (flash_nvm.c) */
+                                     &port_nvm,
 #endif
+                                     NULL};
 
 void port_app_tick(void)
 {
@@ -126,10 +133,11 @@ static uint32_t node_filters(uint32_t node_id, drive_protocol_t protocol, port_c
 #else
     (void)protocol;
 #endif
-    /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo */
+    /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo; UpdateBegin/Data/End */
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SENSOR_J1_FRAME_ID), 0x7FEu);
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_COMMAND_FRAME_ID), 0x7FCu);
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SEGMENT_INFO_FRAME_ID), 0x7FFu);
+    f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_UPDATE_BEGIN_FRAME_ID), 0x7FCu);
     return n;
 }
 
@@ -159,23 +167,115 @@ static void follow_node(void)
     console_puts("\n");
 }
 
-/* The bit rate stored in 0x2005 (set by SDO or LSS, in force from this
- * reset on) if it is one the drive takes, else 1 Mbit/s: the CAN controller
- * starts before the drive (its boot-up goes out at that rate). */
-static void can_bit_rate(void)
+static void report(const char *what, haac_err_t err, const char *if_failed);
+
+#if HAAC_CANOPEN
+/* the store's newest record (seq, copy) whose other copy is erased (prepare_next_store) */
+static uint32_t prepared_seq;
+static uint8_t prepared_copy = 0xFFu;
+#endif
+
+/* Before the CAN controller starts (nothing is received, no tick runs): the
+ * bit rate stored in 0x2005 (set by SDO or LSS, in force from this reset on)
+ * if it is one the drive takes, else 1 Mbit/s; and the copy the next store
+ * writes erased now, so that the boot-up goes out only once the node can
+ * receive and a store then programs only (docs/mcu.md, "A store and the bus"). */
+static void boot_store(void)
 {
 #if HAAC_CANOPEN
     store_t st;
     uint8_t buf[CO_OD_MAX_SIZE];
     uint8_t len = 0u;
+    haac_err_t err;
 
     memset(&st, 0, sizeof st);
-    if (store_scan(&st, &port_nvm) == HAAC_OK && st.valid &&
-        store_find(&st, &port_nvm, HAAC_OD_BIT_RATE_KBIT, 0u, buf, &len) && len == 2u &&
+    if (store_scan(&st, &port_nvm) != HAAC_OK || !st.valid) {
+        return;
+    }
+    if (store_find(&st, &port_nvm, HAAC_OD_BIT_RATE_KBIT, 0u, buf, &len) && len == 2u &&
         drive_canopen_bit_rate_ok(co_get_u16(buf))) {
         port_can_cfg.bitrate_bps = 1000u * co_get_u16(buf);
     }
+    err = store_prepare(&st, &port_nvm);
+    if (err != HAAC_OK) {
+        report("store: erasing the next copy", err, "the next store erases it");
+        return;
+    }
+    prepared_seq = st.seq;
+    prepared_copy = st.copy;
 #endif
+}
+
+/* After a store (in the tick, programming only) the main loop erases the copy
+ * the next one writes, so that no store erases inside the tick. The erase
+ * masks every interrupt (flash_nvm.c): never in RUN, the power stage off. */
+static void prepare_next_store(void)
+{
+#if HAAC_CANOPEN
+    uint32_t primask;
+    haac_err_t err = HAAC_OK;
+    int done = 0;
+
+    if (port_drive.hal.nvm == NULL || !port_drive.store.valid ||
+        (port_drive.store.seq == prepared_seq && port_drive.store.copy == prepared_copy)) {
+        return;
+    }
+    primask = irq_save(); /* the store and the state stay as checked */
+    if (port_drive.store.valid && port_drive.state != DRIVE_RUN && !port_drive.import.active) {
+        (void)hal_power_set(&port_power, 0);
+        err = store_prepare(&port_drive.store, port_drive.hal.nvm);
+        prepared_seq = port_drive.store.seq;
+        prepared_copy = port_drive.store.copy;
+        done = 1;
+    }
+    irq_restore(primask);
+    if (done && err != HAAC_OK) {
+        report("store: erasing the next copy", err, "the next store erases it");
+    }
+#endif
+}
+
+static void update_reset(void *ctx)
+{
+    (void)ctx;
+    port_reset(); /* into the bootloader, which starts the new image on trial */
+}
+
+/* The running image (its slot from VTOR, which the bootloader set) and why
+ * it runs (boot_report: on trial, or the other slot's revert). */
+static void update_start(void)
+{
+    uint8_t running = port_slot_running(reg_read(SCB_VTOR));
+
+    update_init(&port_update, port_slots, IMAGE_BOARD_ID, port_slot_vectors, image_public_key, running,
+                boot_report(port_slots, running));
+    port_update.reset = update_reset;
+    port_drive_hal.update = update_ops(&port_update);
+}
+
+static void report_firmware(void)
+{
+    static const char *const reason_name[] = {"confirmed",
+                                              "on trial",
+                                              "reverted: the new image did not confirm",
+                                              "reverted: watchdog reset on trial",
+                                              "reverted: CPU fault on trial",
+                                              "reverted: the new image does not verify",
+                                              "refused: older than the confirmed image",
+                                              "no image header (not started by the bootloader)"};
+    const update_t *u = &port_update;
+
+    console_puts("firmware: slot ");
+    console_puts(u->running == 0u ? "A" : u->running == 1u ? "B" : "none");
+    console_puts(", version ");
+    console_put_u32(u->version >> 24);
+    console_puts(".");
+    console_put_u32((u->version >> 16) & 0xFFu);
+    console_puts(".");
+    console_put_u32(u->version & 0xFFFFu);
+    console_puts(", ");
+    console_puts((unsigned)u->reason < sizeof reason_name / sizeof reason_name[0] ? reason_name[u->reason] : "?");
+    console_puts("\n");
 }
 
 static haac_err_t app_start(void)
@@ -270,25 +370,6 @@ static void report(const char *what, haac_err_t err, const char *if_failed)
         console_puts(if_failed);
     }
     console_puts("\n");
-}
-
-/* The copy the next store writes erased now, while no frame is received:
- * a store then programs only (~6 ms) instead of stopping every interrupt for
- * the ~1 s erase, in which the bus's frames are lost (docs/mcu.md, "A store
- * and the bus"). */
-static void prepare_store(void)
-{
-#if HAAC_CANOPEN
-    haac_err_t err;
-
-    if (port_drive.hal.nvm == NULL) {
-        return;
-    }
-    err = store_prepare(&port_drive.store, port_drive.hal.nvm);
-    if (err != HAAC_OK) {
-        report("store: erasing the next copy", err, "the next store erases it");
-    }
-#endif
 }
 
 /* ppm as a percentage with two decimals */
@@ -444,23 +525,25 @@ int main(void)
     report_boot(&clk, rst);
 
     (void)port_wdg_init(&port_wdg, &clk);
-    can_bit_rate();
+    boot_store();
     err = port_can_init(&port_can, &clk, &port_can_cfg);
     report_can(&clk, err);
     (void)port_accel_init(&port_accel, &clk);
     err = port_accel_probe(&port_accel);
     report("accel", err, "ADXL345 not answering; vibration sampling unavailable");
     (void)port_tick_init(&port_tick, &clk);
-    err = app_start();
+    update_start();
+    err = app_start(); /* sends the boot-up: the filters follow at once */
+    follow_node();
     report("app", err, "control not running (outputs stay off)");
     app_ok = err != HAAC_EINVAL; /* the drive is usable (its configuration may be refused) */
     if (app_ok) {
         latch_boot_fault();
-        prepare_store(); /* before the filters: nothing is received yet */
     }
-    follow_node();
     if (app_ok) {
+        update_send_info(&port_update, &port_drive); /* FirmwareInfo after BootInfo */
         report_boot_info(); /* after the filters: frames are received meanwhile */
+        report_firmware();
     }
 
     console_puts("main loop\n");
@@ -470,6 +553,10 @@ int main(void)
 
         release_boot_fault();
         follow_node();
+        if (app_ok) {
+            update_poll(&port_update, &port_drive); /* erase, verify, confirm: outside the tick */
+            prepare_next_store();
+        }
         if (now_us - last_status_us >= 1000000u) {
             last_status_us = now_us;
             app_status();
