@@ -76,6 +76,22 @@ typedef enum {
 
 struct drive;
 
+/* 0x1F51 commands (CiA 302-3; confirm as Zephyr numbers it) */
+#define DRIVE_PROGRAM_STOP 0u
+#define DRIVE_PROGRAM_START 1u
+#define DRIVE_PROGRAM_CLEAR 3u
+#define DRIVE_PROGRAM_CONFIRM 0x80u
+
+/* What the update module reports over CANopen. */
+typedef struct drive_update_info {
+    uint32_t version;      /* the running image's (0: no header)                 */
+    uint32_t ident;        /* 0x1F56: SHA-256 prefix, little-endian               */
+    uint32_t flash_status; /* 0x1F57                                              */
+    uint8_t slot;          /* running slot (BOOT_NONE: none)                      */
+    uint8_t trial;
+    uint8_t reason;        /* boot_reason_t                                       */
+} drive_update_info_t;
+
 /* A port's firmware update (firmware/app/update.h), reached through these
  * so that a build without it links nothing of it. */
 typedef struct drive_update_ops {
@@ -83,6 +99,15 @@ typedef struct drive_update_ops {
     int (*on_frame)(void *ctx, struct drive *d, const hal_can_frame_t *f);
     /* 1 while an image is being received or checked: no Enable */
     int (*busy)(void *ctx);
+    /* CiA 302-3 (drive_canopen.c): 0x1F51 written (DRIVE_PROGRAM_*) */
+    haac_err_t (*control)(void *ctx, struct drive *d, uint8_t command);
+    /* 0x1F50 downloaded: begin (size or UINT32_MAX unknown), the bytes in
+     * order, end (complete 0: the transfer was aborted) */
+    haac_err_t (*program_begin)(void *ctx, struct drive *d, uint32_t size);
+    haac_err_t (*program_write)(void *ctx, uint32_t offset, const uint8_t *buf, uint32_t len);
+    haac_err_t (*program_end)(void *ctx, int complete);
+    /* 0x1F56, 0x1F57, 0x2008 */
+    void (*info)(void *ctx, struct drive_update_info *out);
     void *ctx;
 } drive_update_ops_t;
 

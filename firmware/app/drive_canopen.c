@@ -8,6 +8,9 @@
 #include "drive_int.h"
 #include "proto.h"
 #include "store.h"
+#include "boot.h"
+
+#define EMCY_BOOT_REVERTED 0x6200u /* user software: the image that runs is not the one installed last */
 
 #define MODE_CSP 8
 #define MODE_CST 10
@@ -291,6 +294,30 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
         *len = n;
         return CO_ABORT_NONE;
     }
+    case HAAC_OD_PROGRAM_CONTROL:
+    case HAAC_OD_PROGRAM_IDENT:
+    case HAAC_OD_FLASH_STATUS:
+    case HAAC_OD_FIRMWARE: {
+        drive_update_info_t info;
+        if (d->hal.update == NULL) {
+            if (e->index != HAAC_OD_FIRMWARE) {
+                return CO_ABORT_ACCESS; /* no update over the bus in this build */
+            }
+            memset(&info, 0, sizeof info);
+            info.slot = 0xFFu;
+        } else {
+            d->hal.update->info(d->hal.update->ctx, &info);
+        }
+        switch (e->index) {
+        case HAAC_OD_PROGRAM_CONTROL: v = 1u; break; /* the application runs */
+        case HAAC_OD_PROGRAM_IDENT: v = info.ident; break;
+        case HAAC_OD_FLASH_STATUS: v = info.flash_status; break;
+        default:
+            v = e->sub == 1u ? info.version : e->sub == 2u ? info.slot : e->sub == 3u ? info.trial : info.reason;
+            break;
+        }
+        break;
+    }
     case HAAC_OD_STORE_PARAMETERS: v = d->hal.nvm != NULL ? 1u : 0u; break; /* saves on command */
     case HAAC_OD_RESTORE_DEFAULTS: v = d->hal.nvm != NULL ? 1u : 0u; break;
     case HAAC_OD_IDENTITY: v = d->cfg.serial; break;
@@ -352,6 +379,14 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
                                     e->index == HAAC_OD_RESTORE_DEFAULTS));
     case HAAC_OD_CONTROLLER:
         return abort_of(e->sub == 1u ? drive_set_kind(d, v) : drive_select(d, d->cfg.params.kind, v));
+    case HAAC_OD_PROGRAM_CONTROL:
+        if (d->hal.update == NULL) {
+            return CO_ABORT_ACCESS;
+        }
+        if (c->node.nmt != CO_NMT_PRE_OPERATIONAL && v != DRIVE_PROGRAM_CONFIRM) {
+            return CO_ABORT_STATE; /* CiA 302-3: in pre-operational, the power stage off */
+        }
+        return abort_of(d->hal.update->control(d->hal.update->ctx, d, (uint8_t)v));
     case HAAC_OD_SUPERVISION:
         if (d->state == DRIVE_RUN) {
             return CO_ABORT_STATE;
@@ -575,6 +610,47 @@ static uint32_t record_end(void *user, uint32_t size, int complete)
 
 static const co_domain_ops_t record_ops = {record_size, record_read, record_begin, record_write, record_end};
 
+/* ---- 0x1F50:1: the program download of CiA 302-3 (update.h) ---- */
+
+static uint32_t program_abort(haac_err_t err)
+{
+    switch (err) {
+    case HAAC_OK: return CO_ABORT_NONE;
+    case HAAC_ERANGE:
+    case HAAC_EOVERFLOW: return CO_ABORT_LEN_HIGH; /* larger than the slot */
+    case HAAC_EPROTO: return CO_ABORT_VALUE;       /* not an image's length */
+    case HAAC_ESTATE: return CO_ABORT_STATE;       /* not cleared, running, or not pre-operational */
+    default: return CO_ABORT_HARDWARE;             /* the flash */
+    }
+}
+
+static uint32_t program_begin(void *user, uint32_t size)
+{
+    drive_t *d = user;
+
+    if (co_of(d)->node.nmt != CO_NMT_PRE_OPERATIONAL) {
+        return CO_ABORT_STATE;
+    }
+    return program_abort(d->hal.update->program_begin(d->hal.update->ctx, d, size));
+}
+
+static uint32_t program_write(void *user, uint32_t offset, const uint8_t *buf, uint32_t len)
+{
+    drive_t *d = user;
+
+    return program_abort(d->hal.update->program_write(d->hal.update->ctx, offset, buf, len));
+}
+
+static uint32_t program_end(void *user, uint32_t size, int complete)
+{
+    drive_t *d = user;
+
+    (void)size;
+    return program_abort(d->hal.update->program_end(d->hal.update->ctx, complete));
+}
+
+static const co_domain_ops_t program_ops = {NULL, NULL, program_begin, program_write, program_end};
+
 /* ---- life cycle ---- */
 
 haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
@@ -598,6 +674,9 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
     }
     co_node_lss(&c->node, &lss_ops, d);
     (void)co_node_domain(&c->node, HAAC_OD_PARAM_RECORD, 0u, &record_ops, d);
+    if (d->hal.update != NULL) {
+        (void)co_node_domain(&c->node, HAAC_OD_PROGRAM_DATA, 1u, &program_ops, d);
+    }
     co402_init(&c->sm);
     /* the drive's configuration is the dictionary's default (the store may
      * then replace it) */
@@ -613,12 +692,33 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
     return HAAC_OK;
 }
 
+/* A boot that went back to the other image, or refused one, says so once:
+ * EMCY 0x6200 with the boot reason and the running slot, then "no error". */
+static void report_revert(drive_t *d)
+{
+    drive_update_info_t info;
+    uint8_t mfr[5] = {0};
+
+    if (d->hal.update == NULL) {
+        return;
+    }
+    d->hal.update->info(d->hal.update->ctx, &info);
+    if (info.reason < BOOT_REASON_UNCONFIRMED || info.reason > BOOT_REASON_DOWNGRADE) {
+        return;
+    }
+    mfr[0] = info.reason;
+    mfr[1] = info.slot;
+    co_node_emcy(&co_of(d)->node, EMCY_BOOT_REVERTED, 0u, mfr);
+    co_node_emcy_clear(&co_of(d)->node, 0u);
+}
+
 void drive_canopen_start(drive_t *d)
 {
     drive_canopen_t *c = co_of(d);
 
     c->started = 1u;
     co_node_start(&c->node);
+    report_revert(d);
     if (d->state == DRIVE_FAULT) {
         (void)co402_fault(&c->sm);
         co402_period(&c->sm);

@@ -20,6 +20,11 @@
 #define HASH_FRAMES 6u
 #define HASH_BYTES_PER_FRAME 6u
 
+static uint32_t le32(const uint8_t *b)
+{
+    return (uint32_t)b[0] | ((uint32_t)b[1] << 8) | ((uint32_t)b[2] << 16) | ((uint32_t)b[3] << 24);
+}
+
 /* Slot offset of stream byte o: the header, then past the status words. */
 static uint32_t slot_off(uint32_t o) { return o < IMAGE_HEADER_BYTES ? o : o + (IMAGE_CODE_OFFSET - IMAGE_HEADER_BYTES); }
 
@@ -39,6 +44,9 @@ static void ack(update_t *u, drive_t *d, uint8_t op, haac_err_t result, uint8_t 
     struct haac_can_update_ack_t m;
     uint8_t buf[HAAC_CAN_UPDATE_ACK_LENGTH];
 
+    if (u->canopen) {
+        return; /* CiA 302-3: the master polls 0x1F57 */
+    }
     memset(&m, 0, sizeof m);
     m.op = op;
     m.result = (int8_t)result;
@@ -82,9 +90,13 @@ void update_init(update_t *u, hal_slots_t *slots, uint32_t board_id, const uint3
     if (running < HAL_SLOTS && hal_slot_read(slots, running, 0u, raw, sizeof raw) == HAAC_OK) {
         image_header_decode(raw, &h);
         if (h.magic == IMAGE_MAGIC) {
+            uint8_t hash[4];
             header = 1;
             u->version = h.version;
             u->param_layout = (uint8_t)h.param_layout;
+            if (hal_slot_read(slots, running, IMAGE_CODE_OFFSET + h.image_bytes, hash, sizeof hash) == HAAC_OK) {
+                u->running_ident = le32(hash);
+            }
         }
     }
     if (running < HAL_SLOTS && !header) {
@@ -94,16 +106,66 @@ void update_init(update_t *u, hal_slots_t *slots, uint32_t board_id, const uint3
     u->trial = u->running < HAL_SLOTS && u->reason == BOOT_REASON_TRIAL;
 }
 
+static int size_fits(const update_t *u, uint8_t target, uint32_t size)
+{
+    return size >= IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES + 4u && (size & 3u) == 0u &&
+           slot_off(size) <= hal_slot_size(u->slots, target);
+}
+
+/* A transfer to slot target: the main loop erases it up to need_to first. */
+static void start(update_t *u, uint8_t target, uint32_t size, uint32_t need_to, uint8_t canopen)
+{
+    u->target = target;
+    u->total = size;
+    u->image_id = 0u;
+    u->received = 0u;
+    u->erased_to = 0u;
+    u->need_to = need_to;
+    u->seq = 0u;
+    u->nak_sent = 0u;
+    u->frames_since_ack = 0u;
+    u->word_fill = 0u;
+    u->canopen = canopen;
+    u->flash_error = UPDATE_FLASH_OK;
+    u->error = HAAC_OK;
+    u->verdict = IMAGE_OK;
+    u->state = UPDATE_ERASING; /* the main loop erases, then acks (DBC) or clears (CANopen) */
+}
+
+/* n stream bytes into the slot, a word at a time. */
+static haac_err_t take(update_t *u, const uint8_t *b, uint32_t n)
+{
+    uint32_t i;
+
+    for (i = 0u; i < n; i++) {
+        u->word[u->word_fill++] = b[i];
+        if (u->word_fill == 4u) {
+            haac_err_t err = hal_slot_program(u->slots, u->target, slot_off(u->received + i - 3u), le32(u->word));
+            u->word_fill = 0u;
+            if (err != HAAC_OK) {
+                u->error = err;
+                u->flash_error = UPDATE_FLASH_WRITE_ERROR;
+                u->state = UPDATE_IDLE;
+                return err;
+            }
+        }
+    }
+    u->received += n;
+    return HAAC_OK;
+}
+
+static uint8_t other_slot(const update_t *u) { return (uint8_t)(u->running == 1u ? 0u : 1u); }
+
 static void begin(update_t *u, drive_t *d, const hal_can_frame_t *f)
 {
     struct haac_can_update_begin_t m;
-    uint8_t target = (uint8_t)(u->running == 1u ? 0u : 1u);
+    uint8_t target = other_slot(u);
 
     if (haac_can_update_begin_unpack(&m, f->data, f->dlc) != 0) {
         ack(u, d, OP_BEGIN, HAAC_EPROTO, IMAGE_OK);
         return;
     }
-    if ((u->state == UPDATE_RECEIVING || u->state == UPDATE_ERASING) && m.size == u->total &&
+    if ((u->state == UPDATE_RECEIVING || u->state == UPDATE_ERASING) && !u->canopen && m.size == u->total &&
         m.image_id == u->image_id) {
         if (u->state == UPDATE_RECEIVING) { /* resume where it stopped */
             u->seq = (uint8_t)(u->received / UPDATE_BYTES_PER_FRAME);
@@ -117,32 +179,20 @@ static void begin(update_t *u, drive_t *d, const hal_can_frame_t *f)
         ack(u, d, OP_BEGIN, HAAC_ESTATE, IMAGE_OK); /* running, or this image not confirmed yet */
         return;
     }
-    if (m.size < IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES + 4u || (m.size & 3u) != 0u ||
-        slot_off(m.size) > hal_slot_size(u->slots, target)) {
+    if (!size_fits(u, target, m.size)) {
         ack(u, d, OP_BEGIN, HAAC_ERANGE, IMAGE_BAD_HEADER);
         return;
     }
-    u->target = target;
-    u->total = m.size;
+    start(u, target, m.size, slot_off(m.size), 0u);
     u->image_id = m.image_id;
-    u->received = 0u;
-    u->erased_to = 0u;
-    u->need_to = slot_off(m.size);
-    u->seq = 0u;
-    u->nak_sent = 0u;
-    u->frames_since_ack = 0u;
-    u->word_fill = 0u;
-    u->error = HAAC_OK;
-    u->verdict = IMAGE_OK;
-    u->state = UPDATE_ERASING; /* the main loop erases, then acks */
 }
 
 static void data(update_t *u, drive_t *d, const hal_can_frame_t *f)
 {
     uint32_t n;
-    uint32_t i;
+    haac_err_t err;
 
-    if (u->state != UPDATE_RECEIVING || f->dlc < 2u) {
+    if (u->state != UPDATE_RECEIVING || u->canopen || f->dlc < 2u) {
         return;
     }
     if (f->data[0] != u->seq) {
@@ -157,23 +207,11 @@ static void data(update_t *u, drive_t *d, const hal_can_frame_t *f)
     if (n > (uint32_t)f->dlc - 1u) {
         return; /* a short frame before the end: wait for it again */
     }
-    for (i = 0u; i < n; i++) {
-        u->word[u->word_fill++] = f->data[1u + i];
-        if (u->word_fill == 4u) {
-            uint32_t w = (uint32_t)u->word[0] | ((uint32_t)u->word[1] << 8) | ((uint32_t)u->word[2] << 16) |
-                         ((uint32_t)u->word[3] << 24);
-            uint32_t at = slot_off(u->received + i - 3u);
-            haac_err_t err = hal_slot_program(u->slots, u->target, at, w);
-            u->word_fill = 0u;
-            if (err != HAAC_OK) {
-                u->error = err;
-                u->state = UPDATE_IDLE;
-                ack(u, d, OP_DATA, err, IMAGE_OK);
-                return;
-            }
-        }
+    err = take(u, &f->data[1], n);
+    if (err != HAAC_OK) {
+        ack(u, d, OP_DATA, err, IMAGE_OK);
+        return;
     }
-    u->received += n;
     u->seq++;
     u->nak_sent = 0u;
     if (++u->frames_since_ack >= UPDATE_ACK_EVERY || u->received == u->total) {
@@ -240,10 +278,142 @@ static int busy(void *ctx)
     return u->state != UPDATE_IDLE;
 }
 
+static haac_err_t confirm(update_t *u, drive_t *d)
+{
+    haac_err_t err;
+
+    if (!u->trial || u->running >= HAL_SLOTS) {
+        return HAAC_OK;
+    }
+    err = boot_confirm(u->slots, u->running);
+    if (err == HAAC_OK) {
+        u->trial = 0u;
+        u->confirmed_now = 1u;
+        u->reason = BOOT_REASON_NONE;
+        if (d->protocol == DRIVE_PROTOCOL_DBC) {
+            update_send_info(u, d);
+        }
+    }
+    return err;
+}
+
+/* ---- CiA 302-3 (0x1F50, 0x1F51, 0x1F56, 0x1F57) ---- */
+
+static haac_err_t control(void *ctx, drive_t *d, uint8_t command)
+{
+    update_t *u = ctx;
+
+    switch (command) {
+    case DRIVE_PROGRAM_CLEAR:
+        if (d->state == DRIVE_RUN || u->trial || u->state == UPDATE_ERASING || u->state == UPDATE_VERIFYING ||
+            u->state == UPDATE_ACTIVATING) {
+            return HAAC_ESTATE;
+        }
+        start(u, other_slot(u), UINT32_MAX, hal_slot_size(u->slots, other_slot(u)), 1u);
+        return HAAC_OK;
+    case DRIVE_PROGRAM_STOP:
+        if (u->state == UPDATE_VERIFYING || u->state == UPDATE_ACTIVATING) {
+            return HAAC_ESTATE;
+        }
+        u->state = u->state == UPDATE_INSTALLED ? UPDATE_INSTALLED : UPDATE_IDLE;
+        return HAAC_OK;
+    case DRIVE_PROGRAM_START:
+        if (u->reset == NULL) {
+            return HAAC_EUNSUPPORTED;
+        }
+        if (u->state != UPDATE_INSTALLED) {
+            return HAAC_ESTATE;
+        }
+        u->activate_ticks = d->ticks;
+        u->state = UPDATE_ACTIVATING;
+        return HAAC_OK;
+    case DRIVE_PROGRAM_CONFIRM: return confirm(u, d);
+    default: return HAAC_EINVAL;
+    }
+}
+
+static haac_err_t program_begin(void *ctx, drive_t *d, uint32_t size)
+{
+    update_t *u = ctx;
+
+    if (d->state == DRIVE_RUN || u->state != UPDATE_CLEARED) {
+        if (u->state == UPDATE_IDLE || u->state == UPDATE_INSTALLED) {
+            u->flash_error = UPDATE_FLASH_NOT_CLEARED;
+        }
+        return HAAC_ESTATE;
+    }
+    if (size != UINT32_MAX && !size_fits(u, u->target, size)) {
+        u->flash_error = UPDATE_FLASH_ADDRESS_ERROR;
+        return HAAC_ERANGE;
+    }
+    u->total = size;
+    u->received = 0u;
+    u->word_fill = 0u;
+    u->flash_error = UPDATE_FLASH_OK;
+    u->state = UPDATE_RECEIVING;
+    return HAAC_OK;
+}
+
+static haac_err_t program_write(void *ctx, uint32_t offset, const uint8_t *buf, uint32_t len)
+{
+    update_t *u = ctx;
+
+    if (u->state != UPDATE_RECEIVING || offset != u->received) {
+        return HAAC_ESTATE;
+    }
+    if (len > u->total - u->received || slot_off(u->received + len) > hal_slot_size(u->slots, u->target)) {
+        u->flash_error = UPDATE_FLASH_ADDRESS_ERROR;
+        u->state = UPDATE_IDLE;
+        return HAAC_EOVERFLOW;
+    }
+    return take(u, buf, len);
+}
+
+static haac_err_t program_end(void *ctx, int complete)
+{
+    update_t *u = ctx;
+
+    if (u->state != UPDATE_RECEIVING) {
+        return HAAC_ESTATE;
+    }
+    if (!complete) {
+        u->state = UPDATE_IDLE; /* the slot is written in part: clear it again */
+        return HAAC_OK;
+    }
+    if (!size_fits(u, u->target, u->received) || u->word_fill != 0u) {
+        u->flash_error = UPDATE_FLASH_FORMAT_ERROR;
+        u->state = UPDATE_IDLE;
+        return HAAC_EPROTO;
+    }
+    u->total = u->received;
+    u->flags = 0u;
+    u->state = UPDATE_VERIFYING; /* the main loop checks it: 0x1F57 */
+    return HAAC_OK;
+}
+
+static void info(void *ctx, drive_update_info_t *out)
+{
+    const update_t *u = ctx;
+    uint32_t busy_bit = u->state == UPDATE_ERASING || u->state == UPDATE_VERIFYING ? 1u : 0u;
+
+    out->version = u->version;
+    out->slot = u->running;
+    out->trial = u->trial;
+    out->reason = (uint8_t)u->reason;
+    out->ident = u->state == UPDATE_INSTALLED || u->state == UPDATE_ACTIVATING ? le32(u->digest) : u->running_ident;
+    out->flash_status = busy_bit | ((uint32_t)u->flash_error << 1) | ((uint32_t)u->verdict << 8) |
+                        ((uint32_t)u->state << 16);
+}
+
 const drive_update_ops_t *update_ops(update_t *u)
 {
     u->ops.on_frame = on_frame;
     u->ops.busy = busy;
+    u->ops.control = control;
+    u->ops.program_begin = program_begin;
+    u->ops.program_write = program_write;
+    u->ops.program_end = program_end;
+    u->ops.info = info;
     u->ops.ctx = u;
     return &u->ops;
 }
@@ -252,6 +422,9 @@ static void send_hash(update_t *u, drive_t *d)
 {
     uint32_t k;
 
+    if (u->canopen) {
+        return; /* CiA 302-3: 0x1F56 */
+    }
     for (k = 0u; k < HASH_FRAMES; k++) {
         struct haac_can_update_hash_t m;
         uint8_t buf[HAAC_CAN_UPDATE_HASH_LENGTH];
@@ -264,6 +437,20 @@ static void send_hash(update_t *u, drive_t *d)
         }
         (void)haac_can_update_hash_pack(buf, &m, sizeof buf);
         send_frame(d, HAAC_CAN_UPDATE_HASH_FRAME_ID, sizeof buf, buf);
+    }
+}
+
+static update_flash_error_t flash_error_of(image_result_t r)
+{
+    switch (r) {
+    case IMAGE_OK: return UPDATE_FLASH_OK;
+    case IMAGE_BAD_HEADER:
+    case IMAGE_BAD_BOARD: return UPDATE_FLASH_FORMAT_UNKNOWN;
+    case IMAGE_BAD_SLOT: return UPDATE_FLASH_ADDRESS_ERROR;
+    case IMAGE_TRUNCATED:
+    case IMAGE_BAD_HASH:
+    case IMAGE_BAD_SIGNATURE: return UPDATE_FLASH_FORMAT_ERROR;
+    default: return UPDATE_FLASH_UNSPECIFIED; /* a downgrade */
     }
 }
 
@@ -280,12 +467,14 @@ static void verify(update_t *u, drive_t *d)
     }
     send_hash(u, d);
     u->verdict = r;
+    u->flash_error = (uint8_t)flash_error_of(r);
     if (r != IMAGE_OK) {
         u->state = UPDATE_IDLE; /* never installed: the next boot ignores the slot */
         ack(u, d, OP_VERIFY, HAAC_EINVAL, (uint8_t)r);
         return;
     }
     if (boot_install(u->slots, u->target, (u->flags & IMAGE_FLAG_ALLOW_DOWNGRADE) != 0u) != HAAC_OK) {
+        u->flash_error = UPDATE_FLASH_WRITE_ERROR;
         u->state = UPDATE_IDLE;
         ack(u, d, OP_VERIFY, HAAC_EIO, IMAGE_OK);
         return;
@@ -302,6 +491,7 @@ void update_poll(update_t *u, drive_t *d)
             uint32_t end_off = 0u;
             haac_err_t err = hal_slot_erase(u->slots, u->target, u->erased_to, &end_off);
             if (err != HAAC_OK) {
+                u->flash_error = UPDATE_FLASH_WRITE_ERROR;
                 u->state = UPDATE_IDLE;
                 ack(u, d, OP_BEGIN, err, IMAGE_OK);
                 return;
@@ -309,7 +499,7 @@ void update_poll(update_t *u, drive_t *d)
             u->erased_to = end_off;
         }
         if (u->erased_to >= u->need_to) {
-            u->state = UPDATE_RECEIVING;
+            u->state = u->canopen ? UPDATE_CLEARED : UPDATE_RECEIVING;
             ack(u, d, OP_BEGIN, HAAC_OK, IMAGE_OK);
         }
         break;
@@ -324,13 +514,7 @@ void update_poll(update_t *u, drive_t *d)
     }
     /* the running image confirms itself: its self-checks passed (it is IDLE,
      * not FAULT) and it ran one heartbeat period */
-    if (u->trial && !u->no_confirm && u->running < HAL_SLOTS && d->state == DRIVE_IDLE && d->ticks >= d->hb_every &&
-        d->hb_every > 0u) {
-        if (boot_confirm(u->slots, u->running) == HAAC_OK) {
-            u->trial = 0u;
-            u->confirmed_now = 1u;
-            u->reason = BOOT_REASON_NONE;
-            update_send_info(u, d);
-        }
+    if (u->trial && !u->no_confirm && d->state == DRIVE_IDLE && d->ticks >= d->hb_every && d->hb_every > 0u) {
+        (void)confirm(u, d);
     }
 }

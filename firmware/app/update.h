@@ -16,6 +16,10 @@
  * (past the status words). The target slot is the one not running. A
  * transfer interrupted (the host gone, frames lost) resumes: UpdateBegin
  * with the same size and ImageId answers with the offset reached.
+ *
+ * CANopen (CiA 302-3, drive_canopen.c): 0x1F51 = 3 erases the slot (the
+ * main loop), 0x1F50 takes the stream by SDO, its end starts the check,
+ * 0x1F57 says busy and the error, 0x1F51 = 1 resets into the image.
  */
 #ifndef HAAC_UPDATE_H
 #define HAAC_UPDATE_H
@@ -36,8 +40,22 @@ typedef enum {
     UPDATE_RECEIVING = 2,
     UPDATE_VERIFYING = 3, /* the main loop checks the image              */
     UPDATE_INSTALLED = 4, /* verified and installed: Activate resets     */
-    UPDATE_ACTIVATING = 5
+    UPDATE_ACTIVATING = 5,
+    UPDATE_CLEARED = 6    /* CiA 302-3: the slot erased, 0x1F50 may come  */
 } update_state_t;
+
+/* 0x1F57 bits 1-7 (CiA 302-3) */
+typedef enum {
+    UPDATE_FLASH_OK = 0,
+    UPDATE_FLASH_NO_PROGRAM = 1,
+    UPDATE_FLASH_FORMAT_UNKNOWN = 2,
+    UPDATE_FLASH_FORMAT_ERROR = 3,
+    UPDATE_FLASH_NOT_CLEARED = 4,
+    UPDATE_FLASH_WRITE_ERROR = 5,
+    UPDATE_FLASH_ADDRESS_ERROR = 6,
+    UPDATE_FLASH_SECURED = 7,
+    UPDATE_FLASH_UNSPECIFIED = 8
+} update_flash_error_t;
 
 typedef struct update {
     hal_slots_t *slots;
@@ -60,6 +78,9 @@ typedef struct update {
     uint8_t flags;
     uint8_t seq;
     uint8_t nak_sent;
+    uint8_t canopen;              /* this transfer is CiA 302-3's: no DBC acks */
+    uint8_t flash_error;          /* update_flash_error_t of the last transfer */
+    uint32_t running_ident;       /* the running image's SHA-256 prefix */
     uint32_t total;
     uint32_t image_id;
     uint32_t received;            /* bytes of the stream taken */

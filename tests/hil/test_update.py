@@ -259,3 +259,111 @@ def test_two_drives_in_parallel(iface, tmp_path, key):
     finally:
         for fw in fws:
             fw.stop()
+
+
+# ---- CANopen: CiA 302-3 with the `canopen` package as the master ----
+
+def _canopen_node(iface, node):
+    import canopen
+
+    from haac.hil.canopen_master import EDS_PATH
+
+    net = canopen.Network()
+    net.connect(interface="socketcan", channel=iface)
+    return net, net.add_node(node, str(EDS_PATH))
+
+
+def _firmware_object(rn, timeout_s=20.0):
+    """0x2008 (version, slot, trial, reason), read until the drive answers."""
+    from canopen.sdo.exceptions import SdoCommunicationError
+
+    end = time.monotonic() + timeout_s
+    while True:
+        try:
+            return tuple(int(rn.sdo[0x2008][k].raw) for k in (1, 2, 3, 4))
+        except SdoCommunicationError:
+            if time.monotonic() > end:
+                raise
+            time.sleep(0.1)
+
+
+def _wait_not_busy(rn, timeout_s=10.0):
+    end = time.monotonic() + timeout_s
+    while True:
+        st = int(rn.sdo[0x1F57][1].raw)
+        if not st & 1 or time.monotonic() > end:
+            return st
+        time.sleep(0.05)
+
+
+def test_canopen_master_does_the_302_3_download(iface, tmp_path, key):
+    """The `canopen` package's own API as the master (NmtMaster, SdoClient block download): 0x1F51 = 3
+    clears the other slot, 0x1F50:1 takes the image, 0x1F57 says checked, 0x1F56 is its SHA-256 prefix,
+    0x1F51 = 1 restarts the drive on trial, 0x1F51 = 0x80 confirms it (--no-confirm: the drive does not
+    confirm itself, so the trial is seen and the master's confirm is what ends it). An image of another key is
+    refused with 0x1F57's reason and the drive keeps its image; a download without a clear and one in
+    NMT operational are aborted; `haac flash --protocol canopen` then updates the drive again."""
+    from canopen.sdo.exceptions import SdoAbortedError
+
+    node = 3
+    fw = FirmwareProcess(iface, sync="tick", protocol="canopen", node_id=node, log_path=tmp_path / "fw.log",
+                         extra=["--slots", str(tmp_path / "slots"), "--watchdog-ms", "5000", "--no-confirm"])
+    net, rn = _canopen_node(iface, node)
+    try:
+        assert _firmware_object(rn) == (0, 255, 0, 7)  # empty slots: no image
+        rn.nmt.state = "PRE-OPERATIONAL"
+        with pytest.raises(SdoAbortedError) as e:  # not cleared
+            with rn.sdo[0x1F50][1].open("wb", size=1024, block_transfer=True) as f:
+                f.write(b"\0" * 1024)
+        assert e.value.code == 0x08000022
+        assert (int(rn.sdo[0x1F57][1].raw) >> 1) & 0x7F == 4  # flash not cleared before write
+        bad_key = Ed25519PrivateKey.generate()
+        for k, why, size in ((bad_key, "BadSignature", 1024), (key, None, 4096)):
+            img = [i for i in im.parse(himg(tmp_path / "v1.himg", k, "1.0.0", size).read_bytes()) if i.slot == 1][0]
+            rn.sdo[0x1F51][1].raw = 3
+            st = _wait_not_busy(rn)
+            assert (st >> 16) & 0xFF == 6, hex(st)  # cleared
+            t0 = time.monotonic()
+            data = img.to_bytes()
+            with rn.sdo[0x1F50][1].open("wb", size=len(data), block_transfer=True) as f:
+                f.write(data)
+            t_data = time.monotonic() - t0
+            st = _wait_not_busy(rn)
+            if why is not None:
+                assert (st >> 1) & 0x7F == 3 and (st >> 8) & 0xFF == 6, hex(st)  # format error: BadSignature
+                with pytest.raises(SdoAbortedError):
+                    rn.sdo[0x1F51][1].raw = 1  # nothing to start
+                continue
+            print(f"302-3 block download of {len(data)} B: {t_data:.2f} s")
+            assert (st >> 16) & 0xFF == 4 and (st >> 1) & 0x7F == 0, hex(st)  # installed, no error
+            assert int(rn.sdo[0x1F56][1].raw) == int.from_bytes(img.digest[:4], "little")
+            rn.sdo[0x1F51][1].raw = 1
+        time.sleep(0.5)
+        version, slot, trial, reason = _firmware_object(rn)
+        assert (version, slot, trial, reason) == (v("1.0.0"), 1, 1, 1)  # on trial
+        assert int(rn.sdo[0x1F56][1].raw) == int.from_bytes(img.digest[:4], "little")
+        rn.sdo[0x1F51][1].raw = 0x80
+        assert _firmware_object(rn)[2] == 0
+        rn.nmt.state = "OPERATIONAL"
+        time.sleep(0.2)
+        with pytest.raises(SdoAbortedError) as e:
+            rn.sdo[0x1F51][1].raw = 3
+        assert e.value.code == 0x08000022
+        rn.nmt.state = "PRE-OPERATIONAL"
+        time.sleep(0.2)
+    finally:
+        net.disconnect()
+    try:
+        rc, out, res = flash(iface, himg(tmp_path / "v2.himg", key, "1.1.0", 2048), node,
+                             extra=["--protocol", "canopen"])
+        assert rc == 0, out
+        assert "-> slot A, version 1.1.0, Confirmed" in out
+        print(f"haac flash --protocol canopen, 2 KiB of code: {res['nodes'][0]['total_s']} s")
+        net, rn = _canopen_node(iface, node)
+        try:
+            assert _firmware_object(rn)[:3] == (v("1.1.0"), 0, 0)
+        finally:
+            net.disconnect()
+        assert fw.alive()
+    finally:
+        fw.stop()

@@ -4,7 +4,9 @@
  * in memory: a whole update and the new image's trial and confirm, the
  * refusals with their reasons, a resumed transfer, and a power cut at every
  * flash operation of the transfer, the check, the install, the first boot and
- * the confirm, after each of which the drive boots a valid image.
+ * the confirm, after each of which the drive boots a valid image; the same
+ * update by the operations CiA 302-3's objects call (drive_canopen.c), and
+ * their refusals with 0x1F57's error.
  */
 #include <string.h>
 #include "test_support.h"
@@ -13,6 +15,7 @@
 #include "sha256.h"
 #include "ed25519.h"
 #include "update.h"
+#include "drive_int.h"
 #include "hal_mem.h"
 #include "gen/haac_can.h"
 
@@ -102,6 +105,8 @@ static struct hal_power power;
 static uint8_t pub[32], priv[64], other_pub[32], other_priv[64];
 static const uint32_t load[HAL_SLOTS] = {0x08010200u, 0x08080200u};
 static int resets;
+static drive_protocol_t protocol = DRIVE_PROTOCOL_DBC;
+static int no_confirm;
 
 static void on_reset(void *ctx)
 {
@@ -138,10 +143,11 @@ static haac_err_t boot_try(boot_result_t *out)
     hal_mem_can_init(&can, sent, MAX_TX);
     memset(&tick, 0, sizeof tick);
     drive_config_default(&cfg, ctrl_backend_find("f32"));
-    cfg.protocol = DRIVE_PROTOCOL_DBC;
+    cfg.protocol = protocol;
     cfg.node_id = 1u;
     update_init(&upd, &slots, BOARD, load, pub, br.slot, br.reason);
     upd.reset = on_reset;
+    upd.no_confirm = no_confirm;
     memset(&hal, 0, sizeof hal);
     hal.can = &can;
     hal.tick = &tick;
@@ -319,6 +325,8 @@ static int setup(void **state)
     ed25519_create_keypair(other_pub, other_priv, seed2);
     wipe();
     resets = 0;
+    protocol = DRIVE_PROTOCOL_DBC;
+    no_confirm = 0;
     return 0;
 }
 
@@ -478,6 +486,177 @@ static void test_power_cut_at_every_operation(void **state)
                   (unsigned)saw_old, (unsigned)saw_new);
 }
 
+/* ---- CiA 302-3: the operations behind 0x1F50/0x1F51/0x1F56/0x1F57 ---- */
+
+static drive_update_info_t info(void)
+{
+    drive_update_info_t i;
+    drv.hal.update->info(drv.hal.update->ctx, &i);
+    return i;
+}
+
+static uint32_t status_state(void) { return (info().flash_status >> 16) & 0xFFu; }
+static uint32_t status_error(void) { return (info().flash_status >> 1) & 0x7Fu; }
+
+/* 0x1F51 = 3, then the main loop until 0x1F57 is no longer busy: the command's result. */
+static haac_err_t clear(void)
+{
+    const drive_update_ops_t *ops = drv.hal.update;
+    haac_err_t err = ops->control(ops->ctx, &drv, DRIVE_PROGRAM_CLEAR);
+    int k;
+    for (k = 0; k < 100 && (info().flash_status & 1u); k++) {
+        ticks(1);
+    }
+    assert_false(info().flash_status & 1u);
+    return err;
+}
+
+/* 0x1F50 downloaded in chunks of 100 bytes (the SDO server's calls), then the check: HAAC_OK or
+ * the first refusal. */
+static haac_err_t download(const uint8_t *img, uint32_t n, uint32_t size)
+{
+    const drive_update_ops_t *ops = drv.hal.update;
+    haac_err_t err = ops->program_begin(ops->ctx, &drv, size);
+    uint32_t o;
+    int k;
+    for (o = 0u; err == HAAC_OK && o < n; o += 100u) {
+        err = ops->program_write(ops->ctx, o, &img[o], n - o < 100u ? n - o : 100u);
+    }
+    if (err == HAAC_OK) {
+        err = ops->program_end(ops->ctx, 1);
+    }
+    for (k = 0; k < 20 && (info().flash_status & 1u); k++) {
+        ticks(1);
+    }
+    return err;
+}
+
+static uint32_t le32_at(const uint8_t *p) { return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24); }
+
+/* Clear, download, check, 0x1F56 the SHA-256 prefix, start, the trial boot confirmed by 0x80; no
+ * DBC frame is sent on the way. */
+static void test_cia302_3_download(void **state)
+{
+    const drive_update_ops_t *ops;
+    uint32_t n, from;
+    boot_result_t br;
+    (void)state;
+    boot();
+    ops = drv.hal.update;
+    n = make_image(img1, 1u, 0x01020003u, BOARD, pub, priv);
+    from = can.head;
+    assert_int_equal(clear(), HAAC_OK);
+    assert_int_equal(status_state(), UPDATE_CLEARED);
+    assert_int_equal(download(img1, n, n), HAAC_OK);
+    assert_int_equal(status_state(), UPDATE_INSTALLED);
+    assert_int_equal(status_error(), UPDATE_FLASH_OK);
+    assert_int_equal(info().ident, le32_at(&img1[IMAGE_HEADER_BYTES + CODE_BYTES]));
+    for (; from < can.head; from++) { /* no UpdateAck or UpdateHash: the master polls 0x1F57 */
+        assert_int_not_equal(sent[from % MAX_TX].id, HAAC_CAN_UPDATE_ACK_FRAME_ID);
+        assert_int_not_equal(sent[from % MAX_TX].id, HAAC_CAN_UPDATE_HASH_FRAME_ID);
+    }
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_START), HAAC_OK);
+    ticks(10);
+    assert_int_equal(resets, 1);
+    br = boot();
+    ops = drv.hal.update;
+    assert_int_equal(br.slot, 1u);
+    assert_true(info().trial);
+    assert_int_equal(info().version, 0x01020003u);
+    assert_int_equal(info().ident, le32_at(&img1[IMAGE_HEADER_BYTES + CODE_BYTES])); /* from the trailer */
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_CONFIRM), HAAC_OK);
+    assert_false(info().trial);
+    br = boot();
+    assert_int_equal(br.reason, BOOT_REASON_NONE);
+}
+
+/* Without a clear, a size that does not fit, a gap, a short image, another key, in Run, a second
+ * clear while erasing, start before a check: each refused, 0x1F57 says why, the image runs on. */
+static void test_cia302_3_refusals(void **state)
+{
+    const drive_update_ops_t *ops;
+    uint32_t n;
+    (void)state;
+    boot();
+    ops = drv.hal.update;
+    n = make_image(img1, 1u, 0x01000000u, BOARD, pub, priv);
+    assert_int_equal(ops->program_begin(ops->ctx, &drv, n), HAAC_ESTATE);
+    assert_int_equal(status_error(), UPDATE_FLASH_NOT_CLEARED);
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_START), HAAC_ESTATE);
+    assert_int_equal(ops->control(ops->ctx, &drv, 2u), HAAC_EINVAL);
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_CLEAR), HAAC_OK);
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_CLEAR), HAAC_ESTATE); /* erasing */
+    ticks(20);
+    assert_int_equal(ops->program_begin(ops->ctx, &drv, SLOT_BYTES), HAAC_ERANGE);
+    assert_int_equal(ops->program_begin(ops->ctx, &drv, n), HAAC_OK);
+    assert_int_equal(ops->program_write(ops->ctx, 0u, img1, 100u), HAAC_OK);
+    assert_int_equal(ops->program_write(ops->ctx, 200u, &img1[200], 100u), HAAC_ESTATE); /* a gap */
+    assert_int_equal(ops->program_end(ops->ctx, 0), HAAC_OK);                           /* aborted */
+    assert_int_equal(status_state(), UPDATE_IDLE);
+    assert_int_equal(clear(), HAAC_OK);
+    assert_int_equal(download(img1, n - 2u, UINT32_MAX), HAAC_EPROTO); /* unknown size, not whole words */
+    assert_int_equal(status_error(), UPDATE_FLASH_FORMAT_ERROR);
+    n = make_image(img2, 1u, 0x01000000u, BOARD, other_pub, other_priv);
+    assert_int_equal(clear(), HAAC_OK);
+    assert_int_equal(download(img2, n, n), HAAC_OK); /* taken; the check refuses it */
+    assert_int_equal(status_state(), UPDATE_IDLE);
+    assert_int_equal(status_error(), UPDATE_FLASH_FORMAT_ERROR);
+    assert_int_equal((info().flash_status >> 8) & 0xFFu, IMAGE_BAD_SIGNATURE);
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_START), HAAC_ESTATE);
+    assert_int_equal(drive_enable(&drv), HAAC_OK);
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_CLEAR), HAAC_ESTATE); /* in Run */
+    assert_int_equal(resets, 0);
+}
+
+/* On CANopen: a trial image that never confirms is reverted after its trials, and that boot sends
+ * EMCY 0x6200 with the reason and the slot, then 0x0000. */
+static void test_cia302_3_revert_sends_emcy(void **state)
+{
+    const drive_update_ops_t *ops;
+    uint32_t n, i;
+    boot_result_t br;
+    int boots, emcy = 0, reset_after = 0;
+    (void)state;
+    protocol = DRIVE_PROTOCOL_CANOPEN;
+    boot();
+    n = make_image(img1, 1u, 0x01000000u, BOARD, pub, priv);
+    assert_int_equal(clear(), HAAC_OK);
+    assert_int_equal(download(img1, n, n), HAAC_OK);
+    ops = drv.hal.update;
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_START), HAAC_OK);
+    br = boot_and_run(); /* 1.0 in B, confirmed */
+    assert_int_equal(br.slot, 1u);
+    assert_false(info().trial);
+    n = make_image(img2, 0u, 0x02000000u, BOARD, pub, priv);
+    assert_int_equal(clear(), HAAC_OK);
+    assert_int_equal(download(img2, n, n), HAAC_OK);
+    ops = drv.hal.update;
+    assert_int_equal(ops->control(ops->ctx, &drv, DRIVE_PROGRAM_START), HAAC_OK);
+    ticks(10);
+    no_confirm = 1; /* 2.0 in A never confirms itself */
+    for (boots = 0; boots < 10; boots++) {
+        br = boot_and_run(); /* each boot starts the bus log again */
+        if (br.reason != BOOT_REASON_TRIAL) {
+            break;
+        }
+    }
+    assert_int_equal(br.reason, BOOT_REASON_UNCONFIRMED);
+    assert_int_equal(br.slot, 1u); /* back to 1.0 */
+    assert_int_equal(info().reason, BOOT_REASON_UNCONFIRMED);
+    for (i = 0u; i < can.head; i++) {
+        const hal_can_frame_t *f = &sent[i % MAX_TX];
+        if (f->id == 0x81u && f->dlc == 8u && f->data[0] == 0x00u && f->data[1] == 0x62u) {
+            assert_int_equal(f->data[3], BOOT_REASON_UNCONFIRMED);
+            assert_int_equal(f->data[4], 1u);
+            emcy++;
+        } else if (f->id == 0x81u && emcy == 1 && f->data[0] == 0u && f->data[1] == 0u) {
+            reset_after = 1;
+        }
+    }
+    assert_int_equal(emcy, 1);
+    assert_true(reset_after);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -485,6 +664,9 @@ int main(void)
         cmocka_unit_test_setup(test_refusals, setup),
         cmocka_unit_test_setup(test_gap_and_resume, setup),
         cmocka_unit_test_setup(test_power_cut_at_every_operation, setup),
+        cmocka_unit_test_setup(test_cia302_3_download, setup),
+        cmocka_unit_test_setup(test_cia302_3_refusals, setup),
+        cmocka_unit_test_setup(test_cia302_3_revert_sends_emcy, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -177,6 +177,14 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1A03u, 0x06u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[3].value[5])}, /* Mapped object 6 */
     {0x1A03u, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[3].value[6])}, /* Mapped object 7 */
     {0x1A03u, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, tpdo_map[3].value[7])}, /* Mapped object 8 */
+    {0x1F50u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 1u}, /* Highest sub-index supported */
+    {0x1F50u, 0x01u, 0x0Fu, CO_F_WRITE, CO_LOC_APP, 0u, 0u, 0u}, /* Program data 1 */
+    {0x1F51u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 1u}, /* Highest sub-index supported */
+    {0x1F51u, 0x01u, 0x05u, CO_F_READ | CO_F_WRITE, CO_LOC_APP, 1u, 0u, 0u}, /* Program control 1 */
+    {0x1F56u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 1u}, /* Highest sub-index supported */
+    {0x1F56u, 0x01u, 0x07u, CO_F_READ, CO_LOC_APP, 4u, 0u, 0u}, /* Program software identification 1 */
+    {0x1F57u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 1u}, /* Highest sub-index supported */
+    {0x1F57u, 0x01u, 0x07u, CO_F_READ, CO_LOC_APP, 4u, 0u, 0u}, /* Flash status identification 1 */
     {0x2000u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 1u, 2u, (uint16_t)offsetof(haac_od_ram_t, node_id)}, /* Node-ID */
     {0x2001u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM, CO_LOC_RAM, 1u, 3u, (uint16_t)offsetof(haac_od_ram_t, protocol)}, /* Protocol */
     {0x2002u, 0x00u, 0x05u, CO_F_READ, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, param_source)}, /* Parameter source */
@@ -190,6 +198,11 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x2004u, 0x06u, 0x07u, CO_F_READ, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, drive_status.sync_lost)}, /* Lost SYNC cycles */
     {0x2005u, 0x00u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_STORE_COMM | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, bit_rate_kbit)}, /* CAN bit rate */
     {0x2006u, 0x00u, 0x0Fu, CO_F_READ | CO_F_WRITE, CO_LOC_APP, 0u, 0u, 0u}, /* Parameter record */
+    {0x2008u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 4u}, /* Highest sub-index supported */
+    {0x2008u, 0x01u, 0x07u, CO_F_READ, CO_LOC_APP, 4u, 0u, 0u}, /* Version */
+    {0x2008u, 0x02u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Running slot */
+    {0x2008u, 0x03u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Trial */
+    {0x2008u, 0x04u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Boot reason */
     {0x2010u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 4u}, /* Highest sub-index supported */
     {0x2010u, 0x01u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 1u, 0u, 0u}, /* Controller kind */
     {0x2010u, 0x02u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Model */

@@ -14,7 +14,7 @@
 #error "haac_od.toml is made for 2 joints and 4 parameters (device.joints, params)"
 #endif
 
-#define HAAC_OD_ENTRY_COUNT 322u
+#define HAAC_OD_ENTRY_COUNT 335u
 #define HAAC_OD_STORED_COUNT 201u
 #define HAAC_OD_STORE_FORMAT 1u
 #define HAAC_OD_VENDOR_ID 0x00000000u
@@ -59,6 +59,10 @@
 #define HAAC_OD_TPDO_MAP2 0x1A01u /* RECORD */
 #define HAAC_OD_TPDO_MAP3 0x1A02u /* RECORD */
 #define HAAC_OD_TPDO_MAP4 0x1A03u /* RECORD */
+#define HAAC_OD_PROGRAM_DATA 0x1F50u /* ARRAY */
+#define HAAC_OD_PROGRAM_CONTROL 0x1F51u /* ARRAY */
+#define HAAC_OD_PROGRAM_IDENT 0x1F56u /* ARRAY */
+#define HAAC_OD_FLASH_STATUS 0x1F57u /* ARRAY */
 #define HAAC_OD_NODE_ID 0x2000u /* VAR */
 #define HAAC_OD_PROTOCOL 0x2001u /* VAR */
 #define HAAC_OD_PARAM_SOURCE 0x2002u /* VAR */
@@ -66,6 +70,7 @@
 #define HAAC_OD_DRIVE_STATUS 0x2004u /* RECORD */
 #define HAAC_OD_BIT_RATE_KBIT 0x2005u /* VAR */
 #define HAAC_OD_PARAM_RECORD 0x2006u /* VAR */
+#define HAAC_OD_FIRMWARE 0x2008u /* RECORD */
 #define HAAC_OD_CONTROLLER 0x2010u /* RECORD */
 #define HAAC_OD_REFERENCE_SOURCE 0x2011u /* VAR */
 #define HAAC_OD_SUPERVISION 0x2020u /* RECORD */

@@ -5,13 +5,18 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from haac import image as im
 from haac.errors import UsageError
 
+if TYPE_CHECKING:
+    from haac import flash as fl
+
 NAME = "flash"
-HELP = "update drives over CAN with a signed image (DBC protocol), several in parallel"
+HELP = "update drives over CAN with a signed image (DBC protocol or CANopen CiA 302-3), several in parallel"
 DESCRIPTION = """Update the firmware of one or several drives on one CAN bus with IMAGE (a .himg file:
 `haac image sign`, or build/<target>/haac-drive.himg). For each drive: ask which image runs
 (FirmwareInfo), send the image linked for the other slot (the drive erases it first, then takes the
@@ -20,7 +25,10 @@ the drive verify it (its SHA-256 read back must be the image's, the signature th
 the board its own, the version not older unless --allow-downgrade), reset it into the new image and
 wait until that image reports its version, confirmed. The drive keeps its parameters, node-ID,
 protocol and bit rate. Exit status 1 with the drive's reason when any drive refused or failed.
-The power stage stays off meanwhile: a drive in Run refuses the update."""
+The power stage stays off meanwhile: a drive in Run refuses the update.
+With --protocol canopen the same steps go through CiA 302-3's objects with the `canopen` package's
+SDO block download (0x1F51 clear, 0x1F50 program data, 0x1F57 flash status, 0x1F56 the SHA-256
+prefix, 0x1F51 start and confirm; docs/update.md "CANopen"); node-IDs 1..127 there."""
 
 
 def _nodes(text: str) -> list[int]:
@@ -39,10 +47,10 @@ def _nodes(text: str) -> list[int]:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``haac flash`` on parser `p`."""
     p.add_argument("image", type=Path, metavar="IMAGE", help="the signed image (.himg)")
-    p.add_argument("--node", type=int, metavar="N", help="the drive's node-ID (1..5 on the DBC protocol)")
+    p.add_argument("--node", type=int, metavar="N", help="the drive's node-ID (1..5 on the DBC protocol, 1..127 CANopen)")
     p.add_argument("--nodes", type=_nodes, metavar="LIST", help="several drives at once: 1-5, or 1,3,4")
     p.add_argument("--protocol", choices=["dbc", "canopen"], default="dbc",
-                   help="dbc (default); canopen (CiA 302-3) is not implemented yet")
+                   help="dbc (default), or canopen: CiA 302-3 program download by SDO block transfer")
     p.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     p.add_argument("--allow-downgrade", action="store_true", help="accept an image older than the running one")
     p.add_argument("--json", metavar="FILE", type=Path, help="also write the result per node (times, resumes) as JSON")
@@ -61,9 +69,11 @@ def run(args: argparse.Namespace) -> int:
     if (args.node is None) == (args.nodes is None):
         raise UsageError("give --node N or --nodes LIST")
     nodes = [args.node] if args.node is not None else args.nodes
-    if args.protocol == "canopen":
-        raise UsageError("--protocol canopen: CiA 302-3 program download is not implemented yet (docs/update.md)")
     for n in nodes:
+        if args.protocol == "canopen":
+            if not 1 <= n <= 127:
+                raise UsageError(f"node {n}: a CANopen node-ID is 1..127")
+            continue
         try:
             layout.check_node(n)
         except ValueError as e:
@@ -75,6 +85,11 @@ def run(args: argparse.Namespace) -> int:
     except im.ImageError as e:
         raise UsageError(f"{args.image}: {e}") from None
     check_can_interface(args.can)
+    if args.protocol == "canopen":
+        if args.allow_downgrade and not all(i.flags & im.FLAG_ALLOW_DOWNGRADE for i in images):
+            raise UsageError("--allow-downgrade over CANopen: CiA 302-3 has no flag for it; sign the image with "
+                             "`haac image sign --allow-downgrade`")
+        return _run_canopen(args, nodes, images)
     updates = [fl.DbcUpdate(n, images, allow_downgrade=args.allow_downgrade) for n in nodes]
     bar = Progress(1, label=f"flash {args.image.name} -> node{'s' if len(nodes) > 1 else ''} "
                    + ",".join(map(str, nodes)), enabled=not args.quiet, delay_s=0.5)
@@ -87,23 +102,64 @@ def run(args: argparse.Namespace) -> int:
     with can.Bus(interface="socketcan", channel=args.can, receive_own_messages=False) as bus:
         fl.flash_dbc(bus, updates, progress)
     bar.close()
-    wall = time.monotonic() - t0
+    return _report(args, updates, time.monotonic() - t0)
+
+
+def _report(args: argparse.Namespace, updates: Sequence[fl.DbcUpdate | fl.CanopenUpdate], wall: float) -> int:
+    """One line per node, the JSON, and FlashError if any node failed."""
+    from haac import flash as fl
+
     rows = []
     for u in updates:
-        row = {"node": u.node, "ok": u.phase == fl.Phase.DONE, "error": u.error,
+        row = {"node": u.node, "ok": u.ok, "error": u.error,
                "before": u.before.text() if u.before else None, "after": u.info.text() if u.info else None,
                "bytes": len(u.payload), "resumes": u.resumes,
                "erase_s": round(u.t_data - u.t_start, 3) if u.t_data else None,
-               "transfer_s": None, "total_s": round(u.t_end - u.t_start, 3) if u.t_end else None}
+               "total_s": round(u.t_end - u.t_start, 3) if u.t_end else None}
         rows.append(row)
-        if row["ok"]:
+        if u.ok:
             print(f"node {u.node}: {row['before']} -> {row['after']} ({row['bytes']} B in {row['total_s']:.2f} s, "
                   f"{u.resumes} resumes)")
         else:
             print(f"node {u.node}: FAILED: {u.error}")
     if args.json is not None:
-        args.json.write_text(json.dumps({"image": str(args.image), "wall_s": round(wall, 3), "nodes": rows}, indent=1))
-    failed = [u for u in updates if u.phase != fl.Phase.DONE]
+        args.json.write_text(json.dumps({"image": str(args.image), "protocol": args.protocol, "wall_s": round(wall, 3),
+                                         "nodes": rows}, indent=1))
+    failed = [u for u in updates if not u.ok]
     if failed:
         raise fl.FlashError("; ".join(u.error or f"node {u.node}: failed" for u in failed))
     return 0
+
+def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Image]) -> int:
+    """``haac flash --protocol canopen``: one thread a node, the `canopen` package as the master."""
+    import threading
+
+    import canopen
+
+    from haac import flash as fl
+    from haac.progress import Progress
+
+    updates = [fl.CanopenUpdate(n, images) for n in nodes]
+    bar = Progress(1, label=f"flash {args.image.name} -> node{'s' if len(nodes) > 1 else ''} "
+                   + ",".join(map(str, nodes)) + " (CiA 302-3)", enabled=not args.quiet, delay_s=0.5)
+    lock = threading.Lock()
+
+    def progress(_: int) -> None:
+        with lock:
+            bar.total = max(sum(len(u.payload) for u in updates), 1)
+            bar.update(sum(u.sent for u in updates))
+
+    t0 = time.monotonic()
+    network = canopen.Network()
+    network.connect(interface="socketcan", channel=args.can)
+    try:
+        threads = [threading.Thread(target=fl.flash_canopen_node, args=(network, u, progress), daemon=True)
+                   for u in updates]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    finally:
+        network.disconnect()
+    bar.close()
+    return _report(args, updates, time.monotonic() - t0)
