@@ -84,11 +84,12 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"{args.image}: {e.strerror}") from None
     except im.ImageError as e:
         raise UsageError(f"{args.image}: {e}") from None
+    if args.protocol == "canopen" and args.allow_downgrade and not all(i.flags & im.FLAG_ALLOW_DOWNGRADE
+                                                                       for i in images):
+        raise UsageError("--allow-downgrade over CANopen: CiA 302-3 has no flag for it; sign the image with "
+                         "`haac image sign --allow-downgrade`")
     check_can_interface(args.can)
     if args.protocol == "canopen":
-        if args.allow_downgrade and not all(i.flags & im.FLAG_ALLOW_DOWNGRADE for i in images):
-            raise UsageError("--allow-downgrade over CANopen: CiA 302-3 has no flag for it; sign the image with "
-                             "`haac image sign --allow-downgrade`")
         return _run_canopen(args, nodes, images)
     updates = [fl.DbcUpdate(n, images, allow_downgrade=args.allow_downgrade) for n in nodes]
     bar = Progress(1, label=f"flash {args.image.name} -> node{'s' if len(nodes) > 1 else ''} "
