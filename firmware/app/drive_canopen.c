@@ -693,7 +693,8 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
 }
 
 /* A boot that went back to the other image, or refused one, says so once:
- * EMCY 0x6200 with the boot reason and the running slot, then "no error". */
+ * EMCY 0x6200 with the boot reason, the running slot and its version
+ * (major, minor, patch's low byte), then "no error". */
 static void report_revert(drive_t *d)
 {
     drive_update_info_t info;
@@ -708,6 +709,9 @@ static void report_revert(drive_t *d)
     }
     mfr[0] = info.reason;
     mfr[1] = info.slot;
+    mfr[2] = (uint8_t)(info.version >> 24);
+    mfr[3] = (uint8_t)(info.version >> 16);
+    mfr[4] = (uint8_t)info.version;
     co_node_emcy(&co_of(d)->node, EMCY_BOOT_REVERTED, 0u, mfr);
     co_node_emcy_clear(&co_of(d)->node, 0u);
 }

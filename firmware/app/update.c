@@ -64,14 +64,7 @@ void update_send_info(update_t *u, drive_t *d)
 
 #if HAAC_CANOPEN
     if (DRIVE_IS_CANOPEN(d)) {
-        /* no FirmwareInfo: its id is node 4's heartbeat there; a revert is an EMCY event */
-        if (u->reason >= BOOT_REASON_UNCONFIRMED && u->reason <= BOOT_REASON_INVALID) {
-            uint8_t mfr[5] = {(uint8_t)u->reason, u->running, (uint8_t)(u->version >> 24),
-                              (uint8_t)(u->version >> 16), (uint8_t)u->version};
-            co_node_emcy(&d->co.node, UPDATE_EMCY_REVERTED, 0u, mfr);
-            co_node_emcy_clear(&d->co.node, 0u); /* an event, not a lasting error: EMCY 0x0000 after it */
-        }
-        return;
+        return; /* no FirmwareInfo: its id is node 4's heartbeat there; 0x2008 and the revert EMCY (drive_canopen.c) */
     }
 #endif
     memset(&m, 0, sizeof m);

@@ -107,12 +107,8 @@ const drive_update_ops_t *update_ops(update_t *u);
 /* The main loop's part (erase, verify, install, confirm, activate). */
 void update_poll(update_t *u, drive_t *d);
 
-/* EMCY code of a revert (CiA 301: software, generic); manufacturer bytes:
- * the reason (boot_reason_t), the running slot, its version major, minor, patch's low byte. */
-#define UPDATE_EMCY_REVERTED 0x6000u
-
-/* FirmwareInfo of the running image (DBC protocol); on CANopen, an EMCY
- * UPDATE_EMCY_REVERTED when this boot reverted, then EMCY 0x0000. */
+/* FirmwareInfo of the running image (DBC protocol); nothing on CANopen
+ * (0x2008, and drive_canopen.c's EMCY after a revert). */
 void update_send_info(update_t *u, drive_t *d);
 
 #endif /* HAAC_UPDATE_H */

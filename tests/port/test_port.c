@@ -1899,7 +1899,7 @@ static int co_slots_reverted(void)
     return ok && boot_report(port_slots, 0u) == BOOT_REASON_UNCONFIRMED;
 }
 
-/* A boot after a revert says so on CANopen: EMCY 0x6000 with the reason,
+/* A boot after a revert says so on CANopen: EMCY 0x6200 with the reason,
  * then EMCY 0x0000 (an event, no lasting error); no DBC FirmwareInfo, whose
  * id 0x704 is node 4's heartbeat on CANopen. */
 static void test_co_revert_emcy(void **state)
@@ -1935,9 +1935,9 @@ static void test_co_revert_emcy(void **state)
              e0 != NULL ? (unsigned)(e0->f.data[0] | (e0->f.data[1] << 8)) : 0u, (unsigned)info,
              read ? "read" : "NOT read", (unsigned long)reg);
     finish("update-revert-emcy",
-           "after a revert (the new image never confirmed) the CANopen node sends EMCY 0x6000 with the reason and "
+           "after a revert (the new image never confirmed) the CANopen node sends EMCY 0x6200 with the reason and "
            "the slot, then EMCY 0x0000; no DBC frame on 0x704",
-           slots && e != NULL && e->f.dlc == 8u && (e->f.data[0] | (e->f.data[1] << 8)) == 0x6000 &&
+           slots && e != NULL && e->f.dlc == 8u && (e->f.data[0] | (e->f.data[1] << 8)) == 0x6200 &&
                e->f.data[3] == BOOT_REASON_UNCONFIRMED && e->f.data[4] == 0u && e0 != NULL &&
                (e0->f.data[0] | (e0->f.data[1] << 8)) == 0 && info == 0u && read && reg == 0u);
 }
