@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-import math
 import re
 from pathlib import Path
 
@@ -71,7 +69,7 @@ def add_arguments(p) -> None:
     p : argparse.ArgumentParser
         The subcommand's parser.
     """
-    sub = p.add_subparsers(dest="ident_what", metavar="dynamics|apply|frf", parser_class=type(p))
+    sub = p.add_subparsers(dest="ident_what", metavar="dynamics|apply|seeded|frf", parser_class=type(p))
     d = sub.add_parser("dynamics", aliases=["dyn"], help="the dynamic parameters P from an optimised excitation",
                        description="Plan an excitation (a Fourier series per joint, its coefficients optimised for "
                        "the condition number of the stacked regressor, within the joint's limits), check it, let "
@@ -118,6 +116,21 @@ def add_arguments(p) -> None:
     a.add_argument("--margin-pct", default="20", metavar="PCT", help="half-width of the box in %% of |P-hat| "
                    "(default 20)")
     a.add_argument("--no-store", action="store_true", help="write the parameters but do not store them")
+
+    c = sub.add_parser("seeded", help="case 3 with HAAC and PD-AC seeded from ident.json against P-hat(0) = 0",
+                       description="Run the paper's case 3 (disturbance (26), paper preset) in SIL with HAAC and PD-AC "
+                       "from P-hat(0) = 0 and seeded from ident.json (PHat0 and the box PMin/PMax of haac ident "
+                       "apply), both readings of eq. (9), and SM-AC once: settle time, peak torque and tracking "
+                       "error side by side, claims C1-C3 for both starts. Writes DIR/seeded.json, seeded.csv and "
+                       "seeded.md.")
+    c.add_argument("ident_json", metavar="IDENT.JSON")
+    c.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    c.add_argument("--duration", default="10", metavar="S", help="seconds per run (default 10, the paper's)")
+    c.add_argument("--margin-pct", default="20", metavar="PCT", help="the box's half-width as haac ident apply's "
+                   "(default 20)")
+    c.add_argument("--docs", metavar="FILE", help="also replace the generated block of FILE (e.g. "
+                   "docs/identification.md) with the table")
+    c.add_argument("--quiet", action="store_true", help="no progress output")
 
     f = sub.add_parser("frf", help="the section IV rig's frequency response, its torsional mode and a two-mass fit",
                        description="While the drive holds the rig on its ramp, a periodic multisine torque is added "
@@ -246,74 +259,72 @@ def run_dynamics(args) -> int:
     return 0
 
 
-def read_ident(path: str) -> dict:
-    """ident.json, checked; UsageError naming what is wrong."""
-    from haac.ident import model as modelmod
-    try:
-        res = json.loads(Path(path).read_text())
-    except OSError as e:
-        raise UsageError(f"{path}: {e.strerror}") from None
-    except ValueError as e:
-        raise UsageError(f"{path}: not JSON ({e})") from None
-    if not isinstance(res, dict) or res.get("model") not in modelmod.INFO:
-        raise UsageError(f"{path}: not an ident.json (no known model)")
-    m = modelmod.INFO[res["model"]].m
-    for key in ("p_hat", "ci95_halfwidth"):
-        v = res.get(key)
-        if not (isinstance(v, list) and len(v) == m and all(isinstance(x, (int, float)) and math.isfinite(x)
-                                                            for x in v)):
-            raise UsageError(f"{path}: {key} must be {m} finite numbers")
-    return res
-
-
-def box(p_hat, half, margin_pct):
-    """(p_min, p_max): P-hat -/+ max(margin % |P-hat|, 3 x the 95 % half-width)."""
-    w = [max(margin_pct / 100.0 * abs(p), 3.0 * h) for p, h in zip(p_hat, half)]
-    return [p - x for p, x in zip(p_hat, w)], [p + x for p, x in zip(p_hat, w)]
-
-
 def run_apply(args) -> int:
     """``haac ident apply``."""
+    from haac.ident import apply as applymod
+
+    res = applymod.read_ident(args.ident_json)
+    margin = positive_float(0.0, 1000.0, "--margin-pct")(args.margin_pct)
+    s = applymod.seed(res, margin, args.ident_json)
+    from haac.proto import layout
+    try:
+        layout.check_node(args.node)
+    except ValueError as e:
+        raise UsageError(f"--node: {e}") from None
     import can
 
     from haac.drive import Drive
-    from haac.drive.device import DriveError
     from haac.link.can import check_can_interface
-    from haac.proto.params import check
 
-    res = read_ident(args.ident_json)
-    margin = positive_float(0.0, 1000.0, "--margin-pct")(args.margin_pct)
-    p = res["p_hat"]
-    lo, hi = box(p, res["ci95_halfwidth"], margin)
-    for name, values in (("p_hat0", p), ("p_min", lo), ("p_max", hi)):
-        for i, v in enumerate(values):
-            try:
-                check(name, i, v)
-            except ValueError as e:
-                raise UsageError(f"{args.ident_json}: {e}") from None
     check_can_interface(args.can)
     bus = can.Bus(interface="socketcan", channel=args.can)
     try:
+        drive = Drive(bus, node=args.node)
+        seq = applymod.write(drive, s, store=not args.no_store)
+        from haac.drive.device import DriveError
         try:
-            drive = Drive(bus, node=args.node)
-        except ValueError as e:
-            raise UsageError(f"--node: {e}") from None
-        try:
-            for i in range(len(p)):
-                cur_max = drive.get("PMax", i)
-                drive.set("PMax", max(hi[i], cur_max), i)
-                drive.set("PMin", lo[i], i)
-                drive.set("PMax", hi[i], i)
-                drive.set("PHat0", p[i], i)
-            back = [drive.get("PHat0", i) for i in range(len(p))]
-            seq = None if args.no_store else drive.store()
+            back = applymod.read(drive, len(s.p_hat0))
         except DriveError as e:
             raise HaacError(f"node {args.node}: {e}") from None
     finally:
         bus.shutdown()
-    print(f"node {args.node}: PHat0 = {', '.join(f'{x:.5g}' for x in back)}, PMin = "
-          f"{', '.join(f'{x:.5g}' for x in lo)}, PMax = {', '.join(f'{x:.5g}' for x in hi)}"
+    print(f"node {args.node}: " + "; ".join(f"{name} = {', '.join(f'{x:.5g}' for x in back[name])}"
+                                             for name in applymod.NAMES)
           + ("" if seq is None else f"; stored (record {seq})"))
+    return 0
+
+
+def run_seeded(args) -> int:
+    """``haac ident seeded``."""
+    from haac.ident import apply as applymod, seeded
+    from haac.outdir import OutputDir, check_writable_parent
+    from haac.sim.output import write_json
+
+    s = applymod.seed(applymod.read_ident(args.ident_json),
+                      positive_float(0.0, 1000.0, "--margin-pct")(args.margin_pct), args.ident_json)
+    duration = positive_float(1.0, 600.0, "--duration")(args.duration)
+    if args.docs and not Path(args.docs).is_file():
+        raise UsageError(f"--docs {args.docs}: no such file")
+    check_writable_parent(args.out)
+    log = (lambda m: None) if args.quiet else print
+    runs = seeded.run_all(s, duration, log=log)
+    verdicts = seeded.judge(runs)
+    cmd = f"haac ident seeded {args.ident_json} --out DIR" + ("" if duration == 10.0 else f" --duration {duration:g}")
+    if args.margin_pct != "20":
+        cmd += f" --margin-pct {args.margin_pct}"
+    md = seeded.markdown(s, runs, verdicts, cmd + (f" --docs {args.docs}" if args.docs else ""))
+    table = seeded.rows(runs)
+    with OutputDir(args.out) as out:
+        write_json(out.file("seeded.json"), {"seed": s.as_dict(), "ident_json": str(args.ident_json),
+                                             "runs": runs, "claims": verdicts, "rows": table})
+        Path(out.file("seeded.csv")).write_text(seeded.to_csv(table))
+        Path(out.file("seeded.md")).write_text(md)
+    if args.docs:
+        doc = Path(args.docs)
+        doc.write_text(seeded.replace_block(doc.read_text(), md))
+    for k, v in verdicts.items():
+        log(f"  {k}: " + ", ".join(f"{c} {'holds' if v[c]['holds'] else 'does not hold'}" for c in seeded.CLAIMS))
+    log(f"report: {Path(args.out) / 'seeded.md'}")
     return 0
 
 
@@ -384,6 +395,8 @@ def run(args) -> int:
         return run_dynamics(args)
     if what == "apply":
         return run_apply(args)
+    if what == "seeded":
+        return run_seeded(args)
     if what == "frf":
         return run_frf(args)
-    raise UsageError("expected a subcommand: dynamics, apply or frf (haac ident --help)")
+    raise UsageError("expected a subcommand: dynamics, apply, seeded or frf (haac ident --help)")
