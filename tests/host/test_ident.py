@@ -43,7 +43,7 @@ def test_regressor_equals_the_firmwares(model, numeric, tol):
 @pytest.fixture(scope="module")
 def planned():
     lim = exmod.default_limits("arm2")
-    return exmod.optimize("arm2", lim, 0.2, 5, periods=4), lim
+    return exmod.optimize("arm2", lim, 0.2, 5, periods=4, starts=1), lim  # the CLI's default: 4 starts
 
 
 def test_optimised_excitation_within_limits_and_well_conditioned(planned):
@@ -143,7 +143,7 @@ def test_consistency_flags_an_impossible_estimate():
 def test_cli_writes_ident_json(cli, tmp_path, planned):
     exc, _ = planned
     f = tmp_path / "exc.json"
-    exc.periods = 3
+    exc.periods = 2
     f.write_text(json.dumps(exc.as_dict()))
     out = tmp_path / "id"
     rc, so, se = cli("ident", "dynamics", "--model", "arm2", "--link", "sil", "--out", out, "--excitation", f,
@@ -192,7 +192,8 @@ def _one_line_exit_2(rc, se):
     (["--model", "rig1"], "this command identifies arm2, arm2-printed"),
     (["--harmonics", "1"], "too little data for the regressor's rank: with 1 harmonic(s) that start at rest"),
     (["--fundamental-hz", "0.5", "--periods", "1", "--harmonics", "2"], "too little data for the regressor's rank"),
-    (["--q-range=-0.01:0.01", "--harmonics", "2"], "the limits leave no excitation that determines P"),
+    (["--q-range=-0.01:0.01", "--harmonics", "2", "--starts", "1"], "the limits leave no excitation that determines P"),
+    (["--starts", "0"], "--starts: 0 is outside 1..100"),
 ])
 def test_bad_input_is_one_line_exit_2_before_anything_moves(cli, tmp_path, args, reason):
     out = tmp_path / "never"

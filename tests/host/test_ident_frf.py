@@ -27,7 +27,7 @@ def _run(p, periods=3):
 
 @pytest.fixture(scope="module")
 def nominal():
-    return _run(RigParams(), periods=6)
+    return _run(RigParams(), periods=4)  # 4 averaged: G's median error below 2 Hz 0.10, H1's 0.33
 
 
 def test_torsional_mode_where_the_rig_model_puts_it(nominal):

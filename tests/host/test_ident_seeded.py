@@ -4,6 +4,7 @@ import csv
 import json
 
 import numpy as np
+import pytest
 
 from haac.ident import apply as applymod, seeded
 from haac.link import SilLink
@@ -66,3 +67,65 @@ def test_seeded_bad_input_is_one_line(cli, tmp_path):
     rc, _, se = cli("ident", "seeded", f, "--out", tmp_path / "never")
     assert rc == 2 and se.count("\n") == 1 and "apply seeds the arm's P-hat" in se, se
     assert not (tmp_path / "never").exists()
+
+
+SPEC = """
+title = "small"
+[base]
+duration_s = 1.5
+rate_hz = 800
+numeric = "float"
+preset = "paper"
+[[grid]]
+controller = ["haac", "pdac"]
+disturbance = [1]
+adapt = ["gamma"]
+[[grid]]
+controller = ["smac"]
+disturbance = [1]
+[random]
+runs = 50
+seed = 5
+plant.p_error_pct = 20
+delay = { choice = [false, true] }
+"""
+
+
+def test_start_params_of_the_robustness_starts():
+    from haac.plant.arm2 import plant_p
+    s = applymod.seed({"model": "arm2", "p_hat": P, "ci95_halfwidth": [0.0, 0.0, 0.0]})
+    assert seeded.start_params(s, "zero") == []
+    assert seeded.start_params(s, "seeded") == s.params()
+    assert seeded.start_params(s, "projected") == [("features", 0, 4.0)] + s.params()
+    own = dict(((n, i), v) for n, i, v in seeded.start_params(s, "own", (10.0, -20.0, 5.0)))
+    want = plant_p((10.0, -20.0, 5.0))
+    for i in range(3):
+        assert own[("p_hat0", i)] == pytest.approx(want[i])
+        assert own[("p_min", i)] == pytest.approx(0.8 * want[i]) and own[("p_max", i)] == pytest.approx(1.2 * want[i])
+    assert own[("features", 0)] == 4.0
+
+
+def test_robustness_with_seeding_runs_every_start(tmp_path):
+    spec = tmp_path / "small.toml"
+    spec.write_text(SPEC)
+    s = applymod.seed({"model": "arm2", "p_hat": P, "ci95_halfwidth": [0.0, 0.0, 0.0]})
+    rows = seeded.robustness(s, samples=2, spec_path=str(spec), log=lambda m: None)
+    assert set(rows) == set(seeded.ROB_STARTS)
+    for st, r in rows.items():
+        assert len(r) == 2 * 3  # per sample: HAAC, PD-AC, and the SM-AC run every start shares
+        assert sum(x["controller"] == "smac" for x in r) == 2
+    key = lambda x: (x["sample"], x["controller"])
+    zero = {key(x): x for x in rows["zero"]}
+    for st in ("seeded", "projected", "own"):
+        for x in rows[st]:
+            z = zero[key(x)]
+            if x["controller"] == "smac":
+                assert x is z or x == z
+            else:  # the start changed the run
+                assert x["rms_error_rad_1"] != z["rms_error_rad_1"], (st, key(x))
+    summary = seeded.robustness_summary(rows)
+    md = seeded.robustness_markdown(summary, 2, "cmd")
+    assert md.startswith(seeded.ROB_BEGIN) and md.rstrip().endswith(seeded.ROB_END)
+    line = next(x for x in md.splitlines() if x.startswith("| HAAC under (26) | gamma |"))
+    assert line.count(" of 2 (") == len(seeded.ROB_STARTS)
+    assert sum(f["runs"] for f in summary["own"]["failures"]) == 6

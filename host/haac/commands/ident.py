@@ -92,6 +92,7 @@ def add_arguments(p) -> None:
     e.add_argument("--fundamental-hz", default="0.2", metavar="F", help="fundamental of the series (default 0.2)")
     e.add_argument("--harmonics", default="5", metavar="L", help="harmonics per joint, 1..5 (default 5)")
     e.add_argument("--periods", default="4", metavar="N", help="periods the drive runs (default 4)")
+    e.add_argument("--starts", default="4", metavar="N", help="random starts of the optimisation (default 4)")
     e.add_argument("--q-range", default="-1.2:1.2", metavar="LO:HI[,LO:HI]", help="position limits, rad "
                    "(default -1.2:1.2 per joint)")
     e.add_argument("--qdot-max", default=None, metavar="V[,V]", help="velocity limit, rad/s (default 2 pi)")
@@ -121,7 +122,7 @@ def add_arguments(p) -> None:
                        description="Run the paper's case 3 (disturbance (26), paper preset) in SIL with HAAC and PD-AC "
                        "from P-hat(0) = 0 and seeded from ident.json (PHat0 and the box PMin/PMax of haac ident "
                        "apply), both readings of eq. (9), and SM-AC once: settle time, peak torque and tracking "
-                       "error side by side, claims C1-C3 for both starts. Writes DIR/seeded.json, seeded.csv and "
+                       "error side by side, claims C1-C3 for every start. Writes DIR/seeded.json, seeded.csv and "
                        "seeded.md.")
     c.add_argument("ident_json", metavar="IDENT.JSON")
     c.add_argument("--out", required=True, metavar="DIR", help="output directory")
@@ -130,6 +131,13 @@ def add_arguments(p) -> None:
                    "(default 20)")
     c.add_argument("--docs", metavar="FILE", help="also replace the generated block of FILE (e.g. "
                    "docs/identification.md) with the table")
+    r = c.add_argument_group("robustness beyond the paper")
+    r.add_argument("--robustness", action="store_true", help="instead, the robustness sweep of haac paper "
+                   "--robustness (sweeps/robustness.toml) from P-hat(0) = 0, ident.json, ident.json with projection "
+                   "and each sample's own plant with projection: faulted runs and the claims' fractions "
+                   "(DIR/robustness-seeded.json, .csv, .md)")
+    r.add_argument("--samples", default="100", metavar="N", help="its first N samples (default 100)")
+    r.add_argument("--workers", default="1", metavar="N", help="processes (default 1)")
     c.add_argument("--quiet", action="store_true", help="no progress output")
 
     f = sub.add_parser("frf", help="the section IV rig's frequency response, its torsional mode and a two-mass fit",
@@ -219,8 +227,10 @@ def run_dynamics(args) -> int:
         f = positive_float(0.001, 100.0, "--fundamental-hz")(args.fundamental_hz)
         L = _int(args.harmonics, 1, exmod.HARMONICS_MAX, "--harmonics")
         periods = _int(args.periods, 1, 1000, "--periods")
+        starts = _int(args.starts, 1, 100, "--starts")
+        dynamics.check_length(periods / f, info.name, settings, 1.0 / rate)  # before the optimisation's seconds
         log(f"ident: optimising the excitation ({L} harmonics of {f:g} Hz within the limits)")
-        exc = exmod.optimize(info.name, limits, f, L, periods)
+        exc = exmod.optimize(info.name, limits, f, L, periods, starts=starts)
     rec = None
     if args.recording:
         from haac.ident import record
@@ -307,6 +317,8 @@ def run_seeded(args) -> int:
         raise UsageError(f"--docs {args.docs}: no such file")
     check_writable_parent(args.out)
     log = (lambda m: None) if args.quiet else print
+    if args.robustness:
+        return _run_seeded_robustness(args, s, log)
     runs = seeded.run_all(s, duration, log=log)
     verdicts = seeded.judge(runs)
     cmd = f"haac ident seeded {args.ident_json} --out DIR" + ("" if duration == 10.0 else f" --duration {duration:g}")
@@ -325,6 +337,46 @@ def run_seeded(args) -> int:
     for k, v in verdicts.items():
         log(f"  {k}: " + ", ".join(f"{c} {'holds' if v[c]['holds'] else 'does not hold'}" for c in seeded.CLAIMS))
     log(f"report: {Path(args.out) / 'seeded.md'}")
+    return 0
+
+
+def _run_seeded_robustness(args, s, log) -> int:
+    import csv
+    import time
+
+    from haac.ident import seeded
+    from haac.outdir import OutputDir
+    from haac.sim.output import write_json
+
+    samples = _int(args.samples, 1, 300, "--samples")
+    workers = _int(args.workers, 1, 64, "--workers")
+    t0 = time.perf_counter()
+    rows = seeded.robustness(s, samples, workers, log=log)
+    wall = time.perf_counter() - t0
+    summary = seeded.robustness_summary(rows)
+    cmd = f"haac ident seeded {args.ident_json} --robustness --samples {samples} --out DIR" + \
+        (f" --docs {args.docs}" if args.docs else "")
+    md = seeded.robustness_markdown(summary, samples, cmd)
+    with OutputDir(args.out) as out:
+        write_json(out.file("robustness-seeded.json"), {"seed": s.as_dict(), "samples": samples,
+                                                        "wall_time_s": wall, "starts": summary})
+        flat = [r for st in rows for r in rows[st] if r["start"] in (st, "*")]
+        keys = sorted({k for r in flat for k in r})
+        with open(out.file("robustness-seeded.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
+            w.writeheader()
+            seen = set()
+            for r in flat:
+                key = (r["start"], r["sample"], r["controller"], r["disturbance"], r.get("adapt"))
+                if key not in seen:
+                    seen.add(key)
+                    w.writerow(r)
+        Path(out.file("robustness-seeded.md")).write_text(md)
+    if args.docs:
+        doc = Path(args.docs)
+        doc.write_text(seeded.replace_between(doc.read_text(), seeded.ROB_BEGIN, seeded.ROB_END, md))
+    log(md)
+    log(f"{sum(len(v) for v in rows.values())} rows in {wall:.0f} s -> {Path(args.out) / 'robustness-seeded.md'}")
     return 0
 
 

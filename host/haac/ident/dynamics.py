@@ -35,6 +35,31 @@ def planned_rows(exc: exmod.Excitation, model: str, s: estmod.Settings, h: float
     return modelmod.regressor(model, q, qd, qd, qdd)
 
 
+def check_length(duration_s: float, model: str, s: estmod.Settings, h: float) -> None:
+    """UsageError if `duration_s` of data leave no more regressor rows than parameters after the
+    filter's edges and decimation, whatever the excitation (checked before one is optimised).
+
+    Parameters
+    ----------
+    duration_s : float
+        The excitation's length.
+    model : str
+        The drive's model.
+    s : haac.ident.estimate.Settings
+        The estimator's settings.
+    h : float
+        The control period, s.
+    """
+    info = modelmod.INFO[model]
+    n_steps = int(round(duration_s / h))
+    trim = int(round(s.trim_s / h))
+    rows = len(range(trim, n_steps - 1 - trim, s.step(h))) * info.n
+    if rows <= info.m:
+        raise UsageError(f"too little data for the regressor's rank: {duration_s:g} s of excitation give "
+                         f"{rows} regressor rows after the filter's edges ({s.trim_s:g} s each end) and decimation, "
+                         f"{info.m} parameters need more than {info.m}")
+
+
 def check(exc: exmod.Excitation, limits: exmod.Limits, model: str, s: estmod.Settings, h: float) -> None:
     """UsageError (one line, the reasons) if the drive must not run `exc`: outside the limits, not
     starting at rest, or a regressor of less than full rank over the data the estimator keeps."""

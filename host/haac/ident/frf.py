@@ -256,6 +256,10 @@ def bode(path: str, est: dict, ft: dict, h: float, current_bw_hz: float) -> None
         ax[0, col].loglog(f, np.abs(h1), lw=0.8, alpha=0.7, label="H1 = S_uy / S_uu")
         ax[0, col].loglog(f, np.abs(model), "k--", lw=0.8, label="two-mass fit")
         ax[0, col].set_ylabel(f"|H| ({unit})")
+        span = np.abs(np.concatenate([g, model]))
+        span = span[np.isfinite(span) & (span > 0)]
+        if len(span):  # the range of G and the fit: a near-zero H1 line would add decades of ticks
+            ax[0, col].set_ylim(span.min() / 3, span.max() * 3)
         ax[1, col].semilogx(f, np.degrees(np.unwrap(np.angle(g))), lw=1.2)
         ax[1, col].semilogx(f, np.degrees(np.unwrap(np.angle(model))), "k--", lw=0.8)
         ax[1, col].set_ylabel("phase (deg)")
@@ -271,7 +275,7 @@ def bode(path: str, est: dict, ft: dict, h: float, current_bw_hz: float) -> None
     ax[0, 0].legend(fontsize=8)
     fig.suptitle(f"rig FRF: mode {ft['mode_hz']:.2f} Hz, antimode {ft['antimode_hz']:.2f} Hz, "
                  f"damping {ft['damping_ratio']:.3f} (fit)")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.07, top=0.91, hspace=0.12, wspace=0.22)
     fig.savefig(path, dpi=100)
 
 
