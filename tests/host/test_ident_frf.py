@@ -86,3 +86,24 @@ def test_frf_bad_input_is_one_line(cli, tmp_path, args, reason):
     rc, _, se = cli("ident", "frf", "--out", out, "--link", "can", "--can", "nosuchcan0", *args)
     assert rc == 2 and se.count("\n") == 1 and reason in se, se
     assert not out.exists()
+
+
+def test_hil_rig_takes_rig_param(tmp_path):
+    # haac hil rig --rig-param: the same change of the rig as ident frf's (the stiffness halved)
+    from haac.cli import main
+    base = ["hil", "rig", "--link", "sil", "--controller", "pdac", "--speeds", "300", "--dwell", "0.5", "--quiet"]
+    assert main(base + ["--out", str(tmp_path / "a")]) == 0
+    assert main(base + ["--out", str(tmp_path / "b"), "--rig-param", "k_nm_per_rad=84224.8"]) == 0
+    a = np.loadtxt(tmp_path / "a" / "pdac.csv", delimiter=",", skiprows=1)
+    b = np.loadtxt(tmp_path / "b" / "pdac.csv", delimiter=",", skiprows=1)
+    assert a.shape == b.shape and not np.allclose(a[:, 1], b[:, 1])  # the accelerometer sees another rig
+    info = json.loads((tmp_path / "b" / "pdac.json").read_text())
+    assert info["rig_params"]["k_nm_per_rad"] == 84224.8 and "rig_params" not in json.loads(
+        (tmp_path / "a" / "pdac.json").read_text())
+
+
+def test_hil_rig_bad_rig_param_is_one_line(cli, tmp_path):
+    rc, _, se = cli("hil", "rig", "--link", "sil", "--controller", "pdac", "--out", tmp_path / "never",
+                    "--rig-param", "stiffness=2")
+    assert rc == 2 and se.count("\n") == 1 and "expected NAME=VALUE with NAME one of" in se, se
+    assert not (tmp_path / "never").exists()

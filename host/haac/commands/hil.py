@@ -59,6 +59,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     r.add_argument("--link", choices=["can", "sil"], default="can",
                    help="can: the firmware process on --can (default); sil: the drive in-process")
     r.add_argument("--seed", type=int, default=1, help="noise seed of the plant (default 1)")
+    r.add_argument("--rig-param", action="append", metavar="NAME=VALUE",
+                   help="change a rig parameter (haac rig params lists them; e.g. k_nm_per_rad=84224.8); repeatable")
     r.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     r.add_argument("--out", required=True, metavar="DIR", help="output directory")
     r.add_argument("--format", choices=["csv", "mf4", "parquet"], default="csv",
@@ -118,6 +120,12 @@ def run_rig_cmd(args: argparse.Namespace) -> int:
         raise UsageError(f"--{e}") from None
     if not 0.5 <= args.dwell <= 3600:
         raise UsageError("--dwell: expected 0.5..3600 s")
+    from haac.ident.frf import rig_params
+    from haac.plant.rig import RigPlant
+    params = rig_params(args.rig_param)
+
+    def plant():
+        return RigPlant(params, substeps=4, seed=args.seed, period_s=Scenario().h) if args.rig_param else None
     if args.link == "can":
         check_can_interface(args.can)
     check_writable_parent(args.out)
@@ -125,15 +133,17 @@ def run_rig_cmd(args: argparse.Namespace) -> int:
         if args.link == "sil":
             link = SilLink(Scenario(controller=args.controller, model="rig1", numeric=args.numeric))
             rec, info = rig.run_rig(args.controller, speeds, args.dwell, link, numeric=args.numeric, seed=args.seed,
-                                    progress=not args.quiet)
+                                    progress=not args.quiet, plant=plant())
         else:
             (rec, info), _ = on_firmware(
                 args.can, out, lambda link: rig.run_rig(args.controller, speeds, args.dwell, link,
                                                         numeric=args.numeric, seed=args.seed,
-                                                        progress=not args.quiet),
+                                                        progress=not args.quiet, plant=plant()),
                 controller=args.controller, numeric=args.numeric, model="rig1", comm_timeout=10,
                 comm_timeout_wall=100000)
         info["link"] = args.link
+        if args.rig_param:
+            info["rig_params"] = params.as_dict()
         name = f"{args.controller}.{args.format}"
         if args.format == "csv":
             rig.write_recording(out.file(name), rec)
