@@ -78,6 +78,7 @@ def test_cli_writes_frf_json_csv_and_bode(cli, tmp_path):
 @pytest.mark.parametrize("args,reason", [
     (["--rig-param", "k=1"], "--rig-param k=1: expected NAME=VALUE with NAME one of"),
     (["--rig-param", "k_nm_per_rad=-1"], "k_nm_per_rad must be > 0"),
+    (["--rig-param", "k_nm_per_rad=1e9"], "the torsional mode 2210 Hz is beyond what the rig model integrates"),
     (["--model", "arm2"], "this command identifies rig1"),
     (["--band", "1:0.5"], "--band: LO must be below HI"),
 ])

@@ -103,9 +103,18 @@ def rig_params(items) -> RigParams:
             raise UsageError(f"--rig-param {it}: {value!r} is not a number") from None
         kw[name] = int(v) if names[name].type in (int, "int") else v
     try:
-        return RigParams().with_(**kw)
+        p = RigParams().with_(**kw)
     except ValueError as e:
         raise UsageError(f"--rig-param: {e}") from None
+    top = SUBSTEP_RATE_HZ * RK4_OMEGA_H / (2 * math.pi)
+    if not p.torsional_hz < top:
+        raise UsageError(f"--rig-param: the torsional mode {p.torsional_hz:.4g} Hz is beyond what the rig model "
+                         f"integrates stably (RK4 at {SUBSTEP_RATE_HZ:g} Hz: below {top:.0f} Hz)")
+    return p
+
+
+SUBSTEP_RATE_HZ = 800.0 * 4  # the rig model's integration rate: 800 Hz, 4 RK4 substeps
+RK4_OMEGA_H = 2.0  # omega h of the fastest mode, inside RK4's stability limit on the imaginary axis (2.83)
 
 
 def run(plant: RigPlant, r: np.ndarray, periods: int, link, controller: str = "pdac", rpm: float = 300.0,
