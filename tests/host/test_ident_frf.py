@@ -27,7 +27,7 @@ def _run(p, periods=3):
 
 @pytest.fixture(scope="module")
 def nominal():
-    return _run(RigParams(), periods=6)
+    return _run(RigParams(), periods=4)  # 4 averaged: G's median error below 2 Hz 0.10, H1's 0.33
 
 
 def test_torsional_mode_where_the_rig_model_puts_it(nominal):
@@ -78,6 +78,7 @@ def test_cli_writes_frf_json_csv_and_bode(cli, tmp_path):
 @pytest.mark.parametrize("args,reason", [
     (["--rig-param", "k=1"], "--rig-param k=1: expected NAME=VALUE with NAME one of"),
     (["--rig-param", "k_nm_per_rad=-1"], "k_nm_per_rad must be > 0"),
+    (["--rig-param", "k_nm_per_rad=1e9"], "the torsional mode 2210 Hz is beyond what the rig model integrates"),
     (["--model", "arm2"], "this command identifies rig1"),
     (["--band", "1:0.5"], "--band: LO must be below HI"),
 ])
@@ -86,3 +87,24 @@ def test_frf_bad_input_is_one_line(cli, tmp_path, args, reason):
     rc, _, se = cli("ident", "frf", "--out", out, "--link", "can", "--can", "nosuchcan0", *args)
     assert rc == 2 and se.count("\n") == 1 and reason in se, se
     assert not out.exists()
+
+
+def test_hil_rig_takes_rig_param(tmp_path):
+    # haac hil rig --rig-param: the same change of the rig as ident frf's (the stiffness halved)
+    from haac.cli import main
+    base = ["hil", "rig", "--link", "sil", "--controller", "pdac", "--speeds", "300", "--dwell", "0.5", "--quiet"]
+    assert main(base + ["--out", str(tmp_path / "a")]) == 0
+    assert main(base + ["--out", str(tmp_path / "b"), "--rig-param", "k_nm_per_rad=84224.8"]) == 0
+    a = np.loadtxt(tmp_path / "a" / "pdac.csv", delimiter=",", skiprows=1)
+    b = np.loadtxt(tmp_path / "b" / "pdac.csv", delimiter=",", skiprows=1)
+    assert a.shape == b.shape and not np.allclose(a[:, 1], b[:, 1])  # the accelerometer sees another rig
+    info = json.loads((tmp_path / "b" / "pdac.json").read_text())
+    assert info["rig_params"]["k_nm_per_rad"] == 84224.8 and "rig_params" not in json.loads(
+        (tmp_path / "a" / "pdac.json").read_text())
+
+
+def test_hil_rig_bad_rig_param_is_one_line(cli, tmp_path):
+    rc, _, se = cli("hil", "rig", "--link", "sil", "--controller", "pdac", "--out", tmp_path / "never",
+                    "--rig-param", "stiffness=2")
+    assert rc == 2 and se.count("\n") == 1 and "expected NAME=VALUE with NAME one of" in se, se
+    assert not (tmp_path / "never").exists()

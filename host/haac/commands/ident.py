@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-import math
 import re
 from pathlib import Path
 
@@ -71,7 +69,7 @@ def add_arguments(p) -> None:
     p : argparse.ArgumentParser
         The subcommand's parser.
     """
-    sub = p.add_subparsers(dest="ident_what", metavar="dynamics|apply|frf", parser_class=type(p))
+    sub = p.add_subparsers(dest="ident_what", metavar="dynamics|apply|seeded|frf", parser_class=type(p))
     d = sub.add_parser("dynamics", aliases=["dyn"], help="the dynamic parameters P from an optimised excitation",
                        description="Plan an excitation (a Fourier series per joint, its coefficients optimised for "
                        "the condition number of the stacked regressor, within the joint's limits), check it, let "
@@ -94,6 +92,7 @@ def add_arguments(p) -> None:
     e.add_argument("--fundamental-hz", default="0.2", metavar="F", help="fundamental of the series (default 0.2)")
     e.add_argument("--harmonics", default="5", metavar="L", help="harmonics per joint, 1..5 (default 5)")
     e.add_argument("--periods", default="4", metavar="N", help="periods the drive runs (default 4)")
+    e.add_argument("--starts", default="4", metavar="N", help="random starts of the optimisation (default 4)")
     e.add_argument("--q-range", default="-1.2:1.2", metavar="LO:HI[,LO:HI]", help="position limits, rad "
                    "(default -1.2:1.2 per joint)")
     e.add_argument("--qdot-max", default=None, metavar="V[,V]", help="velocity limit, rad/s (default 2 pi)")
@@ -118,6 +117,28 @@ def add_arguments(p) -> None:
     a.add_argument("--margin-pct", default="20", metavar="PCT", help="half-width of the box in %% of |P-hat| "
                    "(default 20)")
     a.add_argument("--no-store", action="store_true", help="write the parameters but do not store them")
+
+    c = sub.add_parser("seeded", help="case 3 with HAAC and PD-AC seeded from ident.json against P-hat(0) = 0",
+                       description="Run the paper's case 3 (disturbance (26), paper preset) in SIL with HAAC and PD-AC "
+                       "from P-hat(0) = 0 and seeded from ident.json (PHat0 and the box PMin/PMax of haac ident "
+                       "apply), both readings of eq. (9), and SM-AC once: settle time, peak torque and tracking "
+                       "error side by side, claims C1-C3 for every start. Writes DIR/seeded.json, seeded.csv and "
+                       "seeded.md.")
+    c.add_argument("ident_json", metavar="IDENT.JSON")
+    c.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    c.add_argument("--duration", default="10", metavar="S", help="seconds per run (default 10, the paper's)")
+    c.add_argument("--margin-pct", default="20", metavar="PCT", help="the box's half-width as haac ident apply's "
+                   "(default 20)")
+    c.add_argument("--docs", metavar="FILE", help="also replace the generated block of FILE (e.g. "
+                   "docs/identification.md) with the table")
+    r = c.add_argument_group("robustness beyond the paper")
+    r.add_argument("--robustness", action="store_true", help="instead, the robustness sweep of haac paper "
+                   "--robustness (sweeps/robustness.toml) from P-hat(0) = 0, ident.json, ident.json with projection "
+                   "and each sample's own plant with projection: faulted runs and the claims' fractions "
+                   "(DIR/robustness-seeded.json, .csv, .md)")
+    r.add_argument("--samples", default="100", metavar="N", help="its first N samples (default 100)")
+    r.add_argument("--workers", default="1", metavar="N", help="processes (default 1)")
+    c.add_argument("--quiet", action="store_true", help="no progress output")
 
     f = sub.add_parser("frf", help="the section IV rig's frequency response, its torsional mode and a two-mass fit",
                        description="While the drive holds the rig on its ramp, a periodic multisine torque is added "
@@ -206,8 +227,10 @@ def run_dynamics(args) -> int:
         f = positive_float(0.001, 100.0, "--fundamental-hz")(args.fundamental_hz)
         L = _int(args.harmonics, 1, exmod.HARMONICS_MAX, "--harmonics")
         periods = _int(args.periods, 1, 1000, "--periods")
+        starts = _int(args.starts, 1, 100, "--starts")
+        dynamics.check_length(periods / f, info.name, settings, 1.0 / rate)  # before the optimisation's seconds
         log(f"ident: optimising the excitation ({L} harmonics of {f:g} Hz within the limits)")
-        exc = exmod.optimize(info.name, limits, f, L, periods)
+        exc = exmod.optimize(info.name, limits, f, L, periods, starts=starts)
     rec = None
     if args.recording:
         from haac.ident import record
@@ -246,74 +269,114 @@ def run_dynamics(args) -> int:
     return 0
 
 
-def read_ident(path: str) -> dict:
-    """ident.json, checked; UsageError naming what is wrong."""
-    from haac.ident import model as modelmod
-    try:
-        res = json.loads(Path(path).read_text())
-    except OSError as e:
-        raise UsageError(f"{path}: {e.strerror}") from None
-    except ValueError as e:
-        raise UsageError(f"{path}: not JSON ({e})") from None
-    if not isinstance(res, dict) or res.get("model") not in modelmod.INFO:
-        raise UsageError(f"{path}: not an ident.json (no known model)")
-    m = modelmod.INFO[res["model"]].m
-    for key in ("p_hat", "ci95_halfwidth"):
-        v = res.get(key)
-        if not (isinstance(v, list) and len(v) == m and all(isinstance(x, (int, float)) and math.isfinite(x)
-                                                            for x in v)):
-            raise UsageError(f"{path}: {key} must be {m} finite numbers")
-    return res
-
-
-def box(p_hat, half, margin_pct):
-    """(p_min, p_max): P-hat -/+ max(margin % |P-hat|, 3 x the 95 % half-width)."""
-    w = [max(margin_pct / 100.0 * abs(p), 3.0 * h) for p, h in zip(p_hat, half)]
-    return [p - x for p, x in zip(p_hat, w)], [p + x for p, x in zip(p_hat, w)]
-
-
 def run_apply(args) -> int:
     """``haac ident apply``."""
+    from haac.ident import apply as applymod
+
+    res = applymod.read_ident(args.ident_json)
+    margin = positive_float(0.0, 1000.0, "--margin-pct")(args.margin_pct)
+    s = applymod.seed(res, margin, args.ident_json)
+    from haac.proto import layout
+    try:
+        layout.check_node(args.node)
+    except ValueError as e:
+        raise UsageError(f"--node: {e}") from None
     import can
 
     from haac.drive import Drive
-    from haac.drive.device import DriveError
     from haac.link.can import check_can_interface
-    from haac.proto.params import check
 
-    res = read_ident(args.ident_json)
-    margin = positive_float(0.0, 1000.0, "--margin-pct")(args.margin_pct)
-    p = res["p_hat"]
-    lo, hi = box(p, res["ci95_halfwidth"], margin)
-    for name, values in (("p_hat0", p), ("p_min", lo), ("p_max", hi)):
-        for i, v in enumerate(values):
-            try:
-                check(name, i, v)
-            except ValueError as e:
-                raise UsageError(f"{args.ident_json}: {e}") from None
     check_can_interface(args.can)
     bus = can.Bus(interface="socketcan", channel=args.can)
     try:
+        drive = Drive(bus, node=args.node)
+        seq = applymod.write(drive, s, store=not args.no_store)
+        from haac.drive.device import DriveError
         try:
-            drive = Drive(bus, node=args.node)
-        except ValueError as e:
-            raise UsageError(f"--node: {e}") from None
-        try:
-            for i in range(len(p)):
-                cur_max = drive.get("PMax", i)
-                drive.set("PMax", max(hi[i], cur_max), i)
-                drive.set("PMin", lo[i], i)
-                drive.set("PMax", hi[i], i)
-                drive.set("PHat0", p[i], i)
-            back = [drive.get("PHat0", i) for i in range(len(p))]
-            seq = None if args.no_store else drive.store()
+            back = applymod.read(drive, len(s.p_hat0))
         except DriveError as e:
             raise HaacError(f"node {args.node}: {e}") from None
     finally:
         bus.shutdown()
-    print(f"node {args.node}: PHat0 = {', '.join(f'{x:.5g}' for x in back)}, PMin = "
-          f"{', '.join(f'{x:.5g}' for x in lo)}, PMax = {', '.join(f'{x:.5g}' for x in hi)}"
+    print(f"node {args.node}: " + "; ".join(f"{name} = {', '.join(f'{x:.5g}' for x in back[name])}"
+                                             for name in applymod.NAMES)
           + ("" if seq is None else f"; stored (record {seq})"))
+    return 0
+
+
+def run_seeded(args) -> int:
+    """``haac ident seeded``."""
+    from haac.ident import apply as applymod, seeded
+    from haac.outdir import OutputDir, check_writable_parent
+    from haac.sim.output import write_json
+
+    s = applymod.seed(applymod.read_ident(args.ident_json),
+                      positive_float(0.0, 1000.0, "--margin-pct")(args.margin_pct), args.ident_json)
+    duration = positive_float(1.0, 600.0, "--duration")(args.duration)
+    if args.docs and not Path(args.docs).is_file():
+        raise UsageError(f"--docs {args.docs}: no such file")
+    check_writable_parent(args.out)
+    log = (lambda m: None) if args.quiet else print
+    if args.robustness:
+        return _run_seeded_robustness(args, s, log)
+    runs = seeded.run_all(s, duration, log=log)
+    verdicts = seeded.judge(runs)
+    cmd = f"haac ident seeded {args.ident_json} --out DIR" + ("" if duration == 10.0 else f" --duration {duration:g}")
+    if args.margin_pct != "20":
+        cmd += f" --margin-pct {args.margin_pct}"
+    md = seeded.markdown(s, runs, verdicts, cmd + (f" --docs {args.docs}" if args.docs else ""))
+    table = seeded.rows(runs)
+    with OutputDir(args.out) as out:
+        write_json(out.file("seeded.json"), {"seed": s.as_dict(), "ident_json": str(args.ident_json),
+                                             "runs": runs, "claims": verdicts, "rows": table})
+        Path(out.file("seeded.csv")).write_text(seeded.to_csv(table))
+        Path(out.file("seeded.md")).write_text(md)
+    if args.docs:
+        doc = Path(args.docs)
+        doc.write_text(seeded.replace_block(doc.read_text(), md))
+    for k, v in verdicts.items():
+        log(f"  {k}: " + ", ".join(f"{c} {'holds' if v[c]['holds'] else 'does not hold'}" for c in seeded.CLAIMS))
+    log(f"report: {Path(args.out) / 'seeded.md'}")
+    return 0
+
+
+def _run_seeded_robustness(args, s, log) -> int:
+    import csv
+    import time
+
+    from haac.ident import seeded
+    from haac.outdir import OutputDir
+    from haac.sim.output import write_json
+
+    samples = _int(args.samples, 1, 300, "--samples")
+    workers = _int(args.workers, 1, 64, "--workers")
+    t0 = time.perf_counter()
+    rows = seeded.robustness(s, samples, workers, log=log)
+    wall = time.perf_counter() - t0
+    summary = seeded.robustness_summary(rows)
+    cmd = f"haac ident seeded {args.ident_json} --robustness --samples {samples} --out DIR" + \
+        (f" --docs {args.docs}" if args.docs else "")
+    md = seeded.robustness_markdown(summary, samples, cmd)
+    with OutputDir(args.out) as out:
+        write_json(out.file("robustness-seeded.json"), {"seed": s.as_dict(), "samples": samples,
+                                                        "wall_time_s": wall, "starts": summary})
+        flat = [r for st in rows for r in rows[st] if r["start"] in (st, "*")]
+        keys = sorted({k for r in flat for k in r})
+        with open(out.file("robustness-seeded.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
+            w.writeheader()
+            seen = set()
+            for r in flat:
+                key = (r["start"], r["sample"], r["controller"], r["disturbance"], r.get("adapt"))
+                if key not in seen:
+                    seen.add(key)
+                    w.writerow(r)
+        Path(out.file("robustness-seeded.md")).write_text(md)
+    if args.docs:
+        doc = Path(args.docs)
+        doc.write_text(seeded.replace_between(doc.read_text(), seeded.ROB_BEGIN, seeded.ROB_END, md))
+    log(md)
+    log(f"{sum(len(v) for v in rows.values())} rows in {wall:.0f} s -> {Path(args.out) / 'robustness-seeded.md'}")
     return 0
 
 
@@ -384,6 +447,8 @@ def run(args) -> int:
         return run_dynamics(args)
     if what == "apply":
         return run_apply(args)
+    if what == "seeded":
+        return run_seeded(args)
     if what == "frf":
         return run_frf(args)
-    raise UsageError("expected a subcommand: dynamics, apply or frf (haac ident --help)")
+    raise UsageError("expected a subcommand: dynamics, apply, seeded or frf (haac ident --help)")

@@ -103,9 +103,18 @@ def rig_params(items) -> RigParams:
             raise UsageError(f"--rig-param {it}: {value!r} is not a number") from None
         kw[name] = int(v) if names[name].type in (int, "int") else v
     try:
-        return RigParams().with_(**kw)
+        p = RigParams().with_(**kw)
     except ValueError as e:
         raise UsageError(f"--rig-param: {e}") from None
+    top = SUBSTEP_RATE_HZ * RK4_OMEGA_H / (2 * math.pi)
+    if not p.torsional_hz < top:
+        raise UsageError(f"--rig-param: the torsional mode {p.torsional_hz:.4g} Hz is beyond what the rig model "
+                         f"integrates stably (RK4 at {SUBSTEP_RATE_HZ:g} Hz: below {top:.0f} Hz)")
+    return p
+
+
+SUBSTEP_RATE_HZ = 800.0 * 4  # the rig model's integration rate: 800 Hz, 4 RK4 substeps
+RK4_OMEGA_H = 2.0  # omega h of the fastest mode, inside RK4's stability limit on the imaginary axis (2.83)
 
 
 def run(plant: RigPlant, r: np.ndarray, periods: int, link, controller: str = "pdac", rpm: float = 300.0,
@@ -256,6 +265,10 @@ def bode(path: str, est: dict, ft: dict, h: float, current_bw_hz: float) -> None
         ax[0, col].loglog(f, np.abs(h1), lw=0.8, alpha=0.7, label="H1 = S_uy / S_uu")
         ax[0, col].loglog(f, np.abs(model), "k--", lw=0.8, label="two-mass fit")
         ax[0, col].set_ylabel(f"|H| ({unit})")
+        span = np.abs(np.concatenate([g, model]))
+        span = span[np.isfinite(span) & (span > 0)]
+        if len(span):  # the range of G and the fit: a near-zero H1 line would add decades of ticks
+            ax[0, col].set_ylim(span.min() / 3, span.max() * 3)
         ax[1, col].semilogx(f, np.degrees(np.unwrap(np.angle(g))), lw=1.2)
         ax[1, col].semilogx(f, np.degrees(np.unwrap(np.angle(model))), "k--", lw=0.8)
         ax[1, col].set_ylabel("phase (deg)")
@@ -271,7 +284,7 @@ def bode(path: str, est: dict, ft: dict, h: float, current_bw_hz: float) -> None
     ax[0, 0].legend(fontsize=8)
     fig.suptitle(f"rig FRF: mode {ft['mode_hz']:.2f} Hz, antimode {ft['antimode_hz']:.2f} Hz, "
                  f"damping {ft['damping_ratio']:.3f} (fit)")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.07, top=0.91, hspace=0.12, wspace=0.22)
     fig.savefig(path, dpi=100)
 
 
