@@ -114,8 +114,10 @@ unit: $(UNIT_BINS)
 # ---- host package tests (pytest) and the paper reproduction ----
 PYTEST := .venv/bin/python -m pytest -q -p no:cacheprovider
 .PHONY: host-test paper results
+# the host tests in parallel, a file per worker (pytest-xdist): HOST_TEST_WORKERS=0 runs them in one process
+HOST_TEST_WORKERS ?= $(shell nproc)
 host-test: $(SIL_LIB) mypy
-	$(Q)$(PYTEST) tests/host
+	$(Q)$(PYTEST) $(if $(filter 0,$(HOST_TEST_WORKERS)),,-n $(HOST_TEST_WORKERS) --dist loadfile) tests/host
 	$(Q)$(PYTEST) tests/conformance
 
 # the CANopen conformance suite (tests/conformance) on its targets (CONF_TARGETS): sil the in-process
