@@ -66,38 +66,38 @@ $$($(1)_POUT)/fw/core/%_$$($(1)_PORT_BACKEND).o: $(CORE_DIR)/%.c
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
-$$($(1)_POUT)/fw/core/%.o: $(CORE_DIR)/%.c
+$$($(1)_POUT)/fw/core/%.o: $(CORE_DIR)/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
-$$($(1)_POUT)/fw/app/%.o: firmware/app/%.c
+$$($(1)_POUT)/fw/app/%.o: firmware/app/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
 $(call PORT_UPDATE_RULES,$(1))
-$$($(1)_POUT)/fw/canopen/%.o: $(CANOPEN_DIR)/%.c
+$$($(1)_POUT)/fw/canopen/%.o: $(CANOPEN_DIR)/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
-$$($(1)_POUT)/fw/proto/%.o: firmware/proto/%.c
+$$($(1)_POUT)/fw/proto/%.o: firmware/proto/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PDEFS) -c $$< -o $$@
-$$($(1)_POUT)/fw/cortex-m/%.o: $(CORTEXM_DIR)/%.c
+$$($(1)_POUT)/fw/cortex-m/%.o: $(CORTEXM_DIR)/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PINC) $$($(1)_PDEFS) -c $$< -o $$@
-$$($(1)_POUT)/fw/drivers/%.o: $(DRIVERS_DIR)/%.c
+$$($(1)_POUT)/fw/drivers/%.o: $(DRIVERS_DIR)/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PINC) $$($(1)_PDEFS) -c $$< -o $$@
-$$($(1)_POUT)/fw/board/%.o: $$(call board_dir,$$($(1)_PT))/%.c
+$$($(1)_POUT)/fw/board/%.o: $$(call board_dir,$$($(1)_PT))/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PINC) $$($(1)_PDEFS) \
 		$$(if $$(filter main.c,$$(<F)),-Wno-missing-prototypes) \
 		$$(if $$(filter config.c,$$(<F)),-Dport_config_load=board_config_load) -c $$< -o $$@
-$$($(1)_POUT)/fw/board/%.o: $(BOARD_COMMON_DIR)/%.c
+$$($(1)_POUT)/fw/board/%.o: $(BOARD_COMMON_DIR)/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_FW_CFLAGS) $$(FW_INC) $$($(1)_PINC) $$($(1)_PDEFS) \
@@ -108,7 +108,7 @@ $$($(1)_POUT)/fw.o: $$($(1)_FW_OBJ) $(PORT_DIR)/fw.ld
 	$$(Q)ld -r -T $(PORT_DIR)/fw.ld -o $$@.r $$($(1)_FW_OBJ)
 	$$(Q)objcopy $$(foreach s,data_start data_end bss_start bss_end data_load,--redefine-sym __$$(s)=fw_$$(s)) $$@.r $$@
 	$$(Q)rm -f $$@.r
-$$($(1)_POUT)/bench/%.o: $(PORT_DIR)/%.c
+$$($(1)_POUT)/bench/%.o: $(PORT_DIR)/%.c $$($$($(1)_PT)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC bench $$@")
 	$$(Q)$$(CC) $$(PORT_BENCH_CFLAGS) $$($(1)_PINC) $$($(1)_PDEFS) -c $$< -o $$@

@@ -94,7 +94,7 @@ define TARGET_RULES
 $(1)_OUT := $(BUILD)/$(1)
 $(1)_CC := $(TCC) $$($(1)_ARCH)
 
-$$($(1)_OUT)/core/%.o: $(CORE_DIR)/%.c
+$$($(1)_OUT)/core/%.o: $(CORE_DIR)/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -c $$< -o $$@
@@ -110,36 +110,36 @@ $(1)_PORT_INC := $$(call port_inc,$(1))
 $(1)_PORT_OBJ := $$(patsubst %.c,$$($(1)_OUT)/cortex-m/%.o,$(CORTEXM_SRC)) \
     $$(patsubst %,$$($(1)_OUT)/drivers/%.o,$$($(1)_DRIVERS)) \
     $$(patsubst %.c,$$($(1)_OUT)/board/%.o,$$(call board_src,$(1)))
-$$($(1)_OUT)/cortex-m/%.o: $(CORTEXM_DIR)/%.c
+$$($(1)_OUT)/cortex-m/%.o: $(CORTEXM_DIR)/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
-$$($(1)_OUT)/drivers/%.o: $(DRIVERS_DIR)/%.c
+$$($(1)_OUT)/drivers/%.o: $(DRIVERS_DIR)/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
-$$($(1)_OUT)/board/%.o: $$(call board_dir,$(1))/%.c
+$$($(1)_OUT)/board/%.o: $$(call board_dir,$(1))/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
-$$($(1)_OUT)/board/%.o: $(BOARD_COMMON_DIR)/%.c
+$$($(1)_OUT)/board/%.o: $(BOARD_COMMON_DIR)/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) -c $$< -o $$@
-$$($(1)_OUT)/app/%.o: firmware/app/%.c
+$$($(1)_OUT)/app/%.o: firmware/app/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) \
 		$$($(1)_TRACE_DEFS) $$(if $$(filter $$(<F),$(APP_CANOPEN_SRC)),$$($(1)_CANOPEN_CFLAGS)) -c $$< -o $$@
-$$($(1)_OUT)/canopen/%.o: $(CANOPEN_DIR)/%.c
+$$($(1)_OUT)/canopen/%.o: $(CANOPEN_DIR)/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$($(1)_CANOPEN_CFLAGS) $$(FW_INC) -c $$< -o $$@
-$$($(1)_OUT)/proto/%.o: firmware/proto/%.c
+$$($(1)_OUT)/proto/%.o: firmware/proto/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -DHAAC_NUM_FIXED=$$($(1)_FIXED) -c $$< -o $$@
-$$($(1)_OUT)/mps2/%.o: $(MPS2_DIR)/%.c
+$$($(1)_OUT)/mps2/%.o: $(MPS2_DIR)/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) -I$(MPS2_DIR) -c $$< -o $$@
@@ -199,7 +199,7 @@ $$($(1)_OUT)/bootloader/boot_main.o: $(BOARD_COMMON_DIR)/bootloader/boot_main.c 
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) -Os $$(FW_INC) $$($(1)_PORT_INC) $$(BOOT_INC) $$($(1)_DEFS) -c $$< -o $$@
-$$($(1)_OUT)/bootloader/%.o: $(BOOT_DIR)/%.c $(TP_STAMP)
+$$($(1)_OUT)/bootloader/%.o: $(BOOT_DIR)/%.c $(TP_STAMP) $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) -Os $$(FW_INC) $$(BOOT_INC) -c $$< -o $$@
@@ -210,7 +210,7 @@ $$($(1)_OUT)/bootloader/sha256_pkg.o: $(BOOT_DIR)/sha256_pkg.c $(TP_STAMP)
 $$($(1)_OUT)/bootloader/image_key.o: $(KEY_C)
 	@mkdir -p $$(@D)
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) -Os $$(FW_INC) $$(BOOT_INC) -c $$< -o $$@
-$$($(1)_OUT)/bootloader/ed25519/%.o: $(THIRD_PARTY)/ed25519/%.c $(TP_STAMP)
+$$($(1)_OUT)/bootloader/ed25519/%.o: $(THIRD_PARTY)/ed25519/%.c $(TP_STAMP) $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TP_CFLAGS) -Os -ffunction-sections -fdata-sections -c $$< -o $$@
@@ -276,7 +276,7 @@ $$($(1)_OUT)/bench/bench_prof.elf: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock
 		--specs=rdimon.specs -lm -o $$@
 # the SYNC cycle of the drive on CANopen (targets with CANOPEN := 1): the
 # image's application and stack objects, the HAL in memory (the SIL port's)
-$$($(1)_OUT)/sil/%.o: $(SIL_DIR)/%.c
+$$($(1)_OUT)/sil/%.o: $(SIL_DIR)/%.c $$($(1)_MKFILE)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  CC $(1)  $$@")
 	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) -c $$< -o $$@

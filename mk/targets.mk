@@ -42,6 +42,7 @@ $(foreach k,$(TARGET_KEYS),$(k) :=
 include mk/targets/$(1).mk
 $(foreach k,$(TARGET_KEYS),$(1)_$(k) := $$($(k))
 )
+$(1)_MKFILE := mk/targets/$(1).mk
 $(1)_FIXED := $$(if $$(filter q16,$$($(1)_BACKEND)),1,0)
 $(1)_ARCH := -mcpu=$$($(1)_CORE) -mthumb $$(if $$($(1)_FPU),-mfpu=$$($(1)_FPU) -mfloat-abi=hard,-mfloat-abi=soft)
 $(1)_TRACE_DEFS := $$(if $$(filter 1,$$($(1)_TRACE)),-DHAAC_TRACE=1 -DHAAC_TRACE_WORDS=$$($(1)_TRACE_WORDS) \

@@ -624,7 +624,7 @@ static uint32_t program_abort(haac_err_t err)
     }
 }
 
-static uint32_t program_begin(void *user, uint32_t size)
+static uint32_t program_data_begin(void *user, uint32_t size)
 {
     drive_t *d = user;
 
@@ -634,14 +634,14 @@ static uint32_t program_begin(void *user, uint32_t size)
     return program_abort(d->hal.update->program_begin(d->hal.update->ctx, d, size));
 }
 
-static uint32_t program_write(void *user, uint32_t offset, const uint8_t *buf, uint32_t len)
+static uint32_t program_data_write(void *user, uint32_t offset, const uint8_t *buf, uint32_t len)
 {
     drive_t *d = user;
 
     return program_abort(d->hal.update->program_write(d->hal.update->ctx, offset, buf, len));
 }
 
-static uint32_t program_end(void *user, uint32_t size, int complete)
+static uint32_t program_data_end(void *user, uint32_t size, int complete)
 {
     drive_t *d = user;
 
@@ -649,7 +649,7 @@ static uint32_t program_end(void *user, uint32_t size, int complete)
     return program_abort(d->hal.update->program_end(d->hal.update->ctx, complete));
 }
 
-static const co_domain_ops_t program_ops = {NULL, NULL, program_begin, program_write, program_end};
+static const co_domain_ops_t program_ops = {NULL, NULL, program_data_begin, program_data_write, program_data_end};
 
 /* ---- life cycle ---- */
 

@@ -265,7 +265,7 @@ static void end(update_t *u, drive_t *d, const hal_can_frame_t *f)
     }
 }
 
-static int on_frame(void *ctx, drive_t *d, const hal_can_frame_t *f)
+static int op_on_frame(void *ctx, drive_t *d, const hal_can_frame_t *f)
 {
     update_t *u = ctx;
 
@@ -277,7 +277,7 @@ static int on_frame(void *ctx, drive_t *d, const hal_can_frame_t *f)
     }
 }
 
-static int busy(void *ctx)
+static int op_busy(void *ctx)
 {
     const update_t *u = ctx;
     return u->state != UPDATE_IDLE;
@@ -304,7 +304,7 @@ static haac_err_t confirm(update_t *u, drive_t *d)
 
 /* ---- CiA 302-3 (0x1F50, 0x1F51, 0x1F56, 0x1F57) ---- */
 
-static haac_err_t control(void *ctx, drive_t *d, uint8_t command)
+static haac_err_t op_control(void *ctx, drive_t *d, uint8_t command)
 {
     update_t *u = ctx;
 
@@ -337,7 +337,7 @@ static haac_err_t control(void *ctx, drive_t *d, uint8_t command)
     }
 }
 
-static haac_err_t program_begin(void *ctx, drive_t *d, uint32_t size)
+static haac_err_t op_program_begin(void *ctx, drive_t *d, uint32_t size)
 {
     update_t *u = ctx;
 
@@ -359,7 +359,7 @@ static haac_err_t program_begin(void *ctx, drive_t *d, uint32_t size)
     return HAAC_OK;
 }
 
-static haac_err_t program_write(void *ctx, uint32_t offset, const uint8_t *buf, uint32_t len)
+static haac_err_t op_program_write(void *ctx, uint32_t offset, const uint8_t *buf, uint32_t len)
 {
     update_t *u = ctx;
 
@@ -374,7 +374,7 @@ static haac_err_t program_write(void *ctx, uint32_t offset, const uint8_t *buf, 
     return take(u, buf, len);
 }
 
-static haac_err_t program_end(void *ctx, int complete)
+static haac_err_t op_program_end(void *ctx, int complete)
 {
     update_t *u = ctx;
 
@@ -396,7 +396,7 @@ static haac_err_t program_end(void *ctx, int complete)
     return HAAC_OK;
 }
 
-static void info(void *ctx, drive_update_info_t *out)
+static void op_info(void *ctx, drive_update_info_t *out)
 {
     const update_t *u = ctx;
     uint32_t busy_bit = u->state == UPDATE_ERASING || u->state == UPDATE_VERIFYING ? 1u : 0u;
@@ -412,13 +412,13 @@ static void info(void *ctx, drive_update_info_t *out)
 
 const drive_update_ops_t *update_ops(update_t *u)
 {
-    u->ops.on_frame = on_frame;
-    u->ops.busy = busy;
-    u->ops.control = control;
-    u->ops.program_begin = program_begin;
-    u->ops.program_write = program_write;
-    u->ops.program_end = program_end;
-    u->ops.info = info;
+    u->ops.on_frame = op_on_frame;
+    u->ops.busy = op_busy;
+    u->ops.control = op_control;
+    u->ops.program_begin = op_program_begin;
+    u->ops.program_write = op_program_write;
+    u->ops.program_end = op_program_end;
+    u->ops.info = op_info;
     u->ops.ctx = u;
     return &u->ops;
 }

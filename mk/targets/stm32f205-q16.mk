@@ -23,5 +23,8 @@ IRQ_HANDLERS := TIM5_IRQHandler=TIMEBASE CAN1_TX_IRQHandler=CAN CAN1_RX0_IRQHand
 STEP_GOAL := 1500
 IMAGE_BOARD_ID := 0x02050001
 RAM_BUDGET_KIB := 16
-# no trace yet: the F205 image with it has not run on the port bench (docs/trace.md, "Sizes")
-TRACE := 0
+# the trace: 2 KiB (8 channels x 64 samples, or 1 x 512), the post-mortem record's last 16
+# periods in no-init RAM: what the 16 KiB budget leaves (docs/trace.md, "Sizes")
+TRACE := 1
+TRACE_WORDS := 512
+TRACE_PM_SLOTS := 16
