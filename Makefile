@@ -62,14 +62,18 @@ deps:
 	$(Q)bash mk/bootstrap.sh
 
 # The whole suite: unit tests with gcc and clang, then the later stages.
+# Each stage says its time (mk/stage.sh); the list is printed at the end.
+STAGE = STAGES_FILE=$(BUILD)/test-stages.txt bash mk/stage.sh
 test: deps
-	$(Q)$(MAKE) --no-print-directory CC=gcc unit
-	$(Q)$(MAKE) --no-print-directory CC=clang unit
-	$(Q)$(MAKE) --no-print-directory sanitize fuzz-smoke cppcheck
-	$(Q)$(MAKE) --no-print-directory CC=gcc host-test
-	$(Q)$(MAKE) --no-print-directory CC=gcc hil
-	$(Q)$(MAKE) --no-print-directory images size stack target-test target-boot
-	$(Q)$(MAKE) --no-print-directory CC=gcc port-test
+	@rm -f $(BUILD)/test-stages.txt
+	$(Q)$(STAGE) "unit (gcc)" $(MAKE) --no-print-directory CC=gcc unit
+	$(Q)$(STAGE) "unit (clang)" $(MAKE) --no-print-directory CC=clang unit
+	$(Q)$(STAGE) "sanitize, fuzz-smoke, cppcheck" $(MAKE) --no-print-directory sanitize fuzz-smoke cppcheck
+	$(Q)$(STAGE) "host tests" $(MAKE) --no-print-directory CC=gcc host-test
+	$(Q)$(STAGE) "hil (vcan)" $(MAKE) --no-print-directory CC=gcc hil
+	$(Q)$(STAGE) "images, size, stack, QEMU" $(MAKE) --no-print-directory images size stack target-test target-boot
+	$(Q)$(STAGE) "port bench" $(MAKE) --no-print-directory CC=gcc port-test
+	@cat $(BUILD)/test-stages.txt
 	@echo "make test: all stages passed"
 
 # The main job end to end into out/ (mk/demo.sh says what each step makes).
