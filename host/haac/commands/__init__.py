@@ -16,6 +16,8 @@ COMMANDS: dict[str, str] = {
     "rig": "the section IV test rig: its parameters, and their calibration against Table 2",
     "scope": "capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, "
              "Parquet and PNG",
+    "monitor": "a live view of the drives on a bus in the browser: state, faults, health, plots, parameters, "
+               "recording",
     "ident": "identify the joint: dynamic parameters for HAAC's P-hat(0), the rig's frequency response",
     "image": "signed firmware images: keygen, sign, verify, info",
     "flash": "update drives over CAN with a signed image (DBC protocol), several in parallel",
