@@ -38,11 +38,13 @@ class SilDemo:
         self.decimation = decimation
         self.amp_rad, self.freq_hz = amp_rad, freq_hz
         self.node = SilNode(can.Bus(interface="virtual", channel=channel), protocol="dbc", node_id=1,
-                            rate_hz=rate_hz, comm_timeout_periods=max(10, int(rate_hz / 4)))
+                            rate_hz=rate_hz, comm_timeout_periods=int(rate_hz))
         self._bus = can.Bus(interface="virtual", channel=channel)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="haac-monitor-demo", daemon=True)
         self.sets = 0
+        self.restarts = 0
+        self._fault_id = 0
 
     def start(self) -> SilDemo:
         """Boot the drive, enable it, start its telemetry and its sensors; returns self."""
@@ -50,11 +52,15 @@ class SilDemo:
 
         self.node.start()
         self.drive = Drive(self._bus, node=1, timeout_s=2.0)
+        self._fault_id = self.drive._ids["DriveFault"]
+        self._enable()
+        self._thread.start()
+        return self
+
+    def _enable(self) -> None:
         self.drive.send_sensors([0.0, 0.0], [0.0, 0.0], seq=0)
         self.drive.enable()
         self.drive.start_telemetry(self.decimation)
-        self._thread.start()
-        return self
 
     def _run(self) -> None:
         period = 1.0 / self.rate_hz
@@ -67,8 +73,18 @@ class SilDemo:
             qd = self.amp_rad * w * math.cos(w * t)
             self.drive.send_sensors([q, 0.0], [qd, 0.0])
             self.sets += 1
-            while self._bus.recv(timeout=0) is not None:
-                pass  # the demo's own copy of what the drive sends
+            faulted = False
+            while (msg := self._bus.recv(timeout=0)) is not None:  # the demo's own copy of what the drive sends
+                faulted = faulted or msg.arbitration_id == self._fault_id
+            if faulted:  # starved of sensors by a busy host (CommTimeout): start again
+                self.restarts += 1
+                try:
+                    self.drive.clear_fault()
+                    self._enable()
+                except Exception:  # noqa: BLE001 - tried again at the next fault frame
+                    pass
+                t0, nxt = time.monotonic(), time.monotonic()
+                continue
             nxt += period
             delay = nxt - time.monotonic()
             if delay > 0:

@@ -57,14 +57,14 @@ class MonitorServer:
         The port (0: one the system picks; `start` returns it).
     out : str or pathlib.Path, default "."
         Where the record button writes.
-    period_s : float, default 0.05
-        The update period of the page (20 Hz).
+    period_s : float, default 0.04
+        The update period of the page (25 Hz).
     mdf : bool, optional
         Record MDF4 too; by default when asammdf is installed.
     """
 
     def __init__(self, monitor: Monitor, host: str = "127.0.0.1", port: int = 0, out: str | Path = ".",
-                 period_s: float = 0.05, mdf: bool | None = None) -> None:
+                 period_s: float = 0.04, mdf: bool | None = None) -> None:
         self.monitor = monitor
         self.host = host
         self.port = port
@@ -154,12 +154,15 @@ class MonitorServer:
         from websockets.exceptions import ConnectionClosed
 
         async def push() -> None:
+            loop = asyncio.get_running_loop()
+            due = loop.time()
             try:
                 while True:
                     state["seq"], msg = self.update(state["seq"], state["wanted"])
                     self.updates += 1
                     await ws.send(json.dumps(msg))
-                    await asyncio.sleep(self.period_s)
+                    due = max(due + self.period_s, loop.time())  # a fixed cadence; late ones are not made up
+                    await asyncio.sleep(due - loop.time())
             except ConnectionClosed:
                 pass
 

@@ -59,7 +59,7 @@
       c.id = "plot-" + name;
       area.appendChild(c);
       const unit = (S.hello.signals.find(s => s.name === name) || {}).unit;
-      S.plots[name] = new HaacPlot(c, {title: name + (unit ? ", " + unit : ""), xlabel: "t, s"});
+      S.plots[name] = new HaacPlot(c, {title: name + (unit ? ", " + unit : ""), xlabel: "t, s", gap: 0.5});
     }
     send({type: "plot", signals: S.chosen});
   }

@@ -19,7 +19,7 @@
   class Plot {
     constructor(canvas, opts) {
       this.canvas = canvas;
-      this.opts = Object.assign({xlabel: "t, s", title: ""}, opts || {});
+      this.opts = Object.assign({xlabel: "t, s", title: "", gap: Infinity}, opts || {});
       this.series = [];  // {name, color, t: [], v: []}
       this.marks = [];   // vertical lines: {x, color}
       this.xrange = null;
@@ -97,7 +97,8 @@
       g.save(); g.beginPath(); g.rect(L, T, pw, ph); g.clip();
       for (const s of this.series) {
         g.strokeStyle = s.color; g.lineWidth = 1.4; g.beginPath();
-        let col = -1, lo = 0, hi = 0, started = false;
+        // a gap in time longer than opts.gap breaks the line
+        let col = -1, lo = 0, hi = 0, started = false, prev = -Infinity;
         const flush = () => {
           if (col < 0) return;
           if (!started) { g.moveTo(col, Y(lo)); started = true; } else g.lineTo(col, Y(lo));
@@ -107,6 +108,8 @@
           const t = s.t[i];
           if (t < x0 || t > x1) continue;
           const px = Math.round(X(t)), v = s.v[i];
+          if (t - prev > this.opts.gap) { flush(); col = -1; started = false; }
+          prev = t;
           if (px !== col) { flush(); col = px; lo = hi = v; } else { lo = Math.min(lo, v); hi = Math.max(hi, v); }
         }
         flush();
