@@ -15,7 +15,7 @@ COMMANDS: dict[str, str] = {
     "vib": "vibration reports from accelerometer recordings (Table 2 / Fig. 11 of the paper)",
     "rig": "the section IV test rig: its parameters, and their calibration against Table 2",
     "scope": "capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, "
-             "Parquet and PNG",
+             "Parquet, PNG and a self-contained HTML page",
     "monitor": "a live view of the drives on a bus in the browser: state, faults, health, plots, parameters, "
                "recording",
     "ident": "identify the joint: dynamic parameters for HAAC's P-hat(0), the rig's frequency response",

@@ -1,12 +1,14 @@
 """haac scope: a capture of the drive's trace buffer, or its post-mortem record, into files."""
 
 NAME = "scope"
-HELP = "capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, Parquet and PNG"
+HELP = ("capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, Parquet, "
+        "PNG and a self-contained HTML page")
 DESCRIPTION = """Set up the drive's trace (channels by name: telemetry signals such as S1, dictionary
 objects such as 0x6064.1, k), arm it, wait until the capture is done and read it out over the
 DBC protocol (docs/trace.md). With --sil the in-process drive runs, enabled and stepped by this
 command (sensors at rest); with --can IFACE the drive on that bus steps on its own sensors.
-Writes DIR/trace.csv, trace.json, trace.parquet and trace.png. Names are checked against the DBC
+Writes DIR/trace.csv, trace.json, trace.parquet, trace.png and trace.html (one page, the data
+and its plotter inside, opens offline). Names are checked against the DBC
 and the dictionary before anything is sent; a refusal is one line and exit status 2."""
 
 
@@ -31,7 +33,7 @@ def add_arguments(p):
     p.add_argument("--post-mortem", action="store_true", help="read the post-mortem record instead of a capture")
     p.add_argument("--timeout", type=float, default=1.0, metavar="S", help="answer timeout (default 1 s)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    p.add_argument("--no-plot", action="store_true", help="skip trace.png")
+    p.add_argument("--no-plot", action="store_true", help="skip trace.png (trace.html is always written)")
 
 
 def run(args):

@@ -137,7 +137,7 @@ class Trace:
     header: dict[str, Any] = field(default_factory=dict)
 
     def write(self, out: str | Path, plot: bool = True) -> list[Path]:
-        """Write trace.csv, trace.json, trace.parquet and (with `plot`) trace.png into `out`.
+        """Write trace.csv, trace.json, trace.parquet, trace.html and (with `plot`) trace.png into `out`.
 
         Parameters
         ----------
@@ -171,6 +171,10 @@ class Trace:
                "raw": {c: self.raw[:, i].tolist() for i, c in enumerate(self.columns)}}
         paths[1].write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
         pq.write_table(pa.table(cols), paths[2])
+        from haac.monitor import html
+
+        paths.append(out / "trace.html")
+        paths[-1].write_text(html.render(self), encoding="utf-8")
         if plot:
             paths.append(self.plot(out / "trace.png"))
         return paths

@@ -15,33 +15,17 @@ import asyncio
 import http
 import json
 import threading
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from haac.monitor import record
+from haac.monitor.assets import static
 from haac.monitor.core import Monitor
 
 _TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
           ".css": "text/css; charset=utf-8"}
 # the page may only talk to where it came from
 _CSP = "default-src 'self'; connect-src 'self'; img-src 'self' data:; object-src 'none'; base-uri 'none'"
-
-
-def static(name: str) -> bytes:
-    """A file of the page (package data haac/monitor/static/NAME).
-
-    Parameters
-    ----------
-    name : str
-        The file's name.
-
-    Returns
-    -------
-    bytes
-        Its content.
-    """
-    return resources.files("haac.monitor").joinpath("static", name).read_bytes()
 
 
 class MonitorServer:
