@@ -7,6 +7,7 @@ virtual channel, as a drive would. The WebSocket protocol is tested with the web
 
 import itertools
 import json
+import threading
 import time
 import urllib.error
 import urllib.request
@@ -36,8 +37,8 @@ def wait(cond, timeout_s=5.0):
 class FakeDrive:
     """Frames of drive `node`, encoded with the DBC, sent on a bus."""
 
-    def __init__(self, bus, node):
-        self.bus, self.node, self.db = bus, node, load_db()
+    def __init__(self, bus, node, channel=None):
+        self.bus, self.node, self.db, self.channel = bus, node, load_db(), channel
 
     def send(self, name, **signals):
         m = self.db.get_message_by_name(name)
@@ -52,7 +53,7 @@ def bench():
     mbus = can.Bus(interface="virtual", channel=channel)
     fbus = can.Bus(interface="virtual", channel=channel)
     monitor = Monitor(mbus).start()
-    yield monitor, FakeDrive(fbus, 2), node
+    yield monitor, FakeDrive(fbus, 2, channel), node
     monitor.close()
     node.close()
     mbus.shutdown()
@@ -112,7 +113,8 @@ def test_samples_come_once_in_order_and_by_signal(bench):
     assert monitor.samples_since(seq, ["S1"])[1] == {}
     fake.send("TelemS", S1=9.0, S2=0.0)
     assert wait(lambda: monitor.samples_since(seq, ["S1"])[1] != {})
-    assert monitor.samples_since(seq, ["S1"])[1]["2"]["S1"][1] == [9.0]
+    new = monitor.samples_since(seq, ["S1", "Tau1"])[1]  # the last Torque was sent already
+    assert list(new["2"]) == ["S1"] and new["2"]["S1"][1] == [9.0]
 
 
 def test_parameters_by_name_with_the_drives_ack_and_refusal(bench):
@@ -130,6 +132,33 @@ def test_parameters_by_name_with_the_drives_ack_and_refusal(bench):
     assert monitor.param(1, "Kf", 0, 1e9).result == "Invalid"  # outside ParamSet.Value's range: not sent
     monitor.timeout_s = 0.3
     assert monitor.param(4, "Kf", 0).result == "Timeout"  # nobody is node 4
+
+
+def test_a_write_takes_its_own_ack_not_another_requests(bench):
+    monitor, fake, _ = bench
+    db = load_db()
+    set_id = layout.frame_id("ParamSet", 2, db)
+    pids = {str(v): k for k, v in db.get_message_by_name("ParamSet").get_signal_by_name("ParamId").choices.items()}
+    listen = can.Bus(interface="virtual", channel=fake.channel)
+    done = threading.Event()
+
+    def answer():  # node 2 answers a late Ack of another parameter first, then this one's
+        while not done.is_set():
+            msg = listen.recv(0.05)
+            if msg is not None and msg.arbitration_id == set_id:
+                req = db.get_message_by_name("ParamSet").decode(msg.data, decode_choices=False)
+                fake.send("Ack", Cmd=241, Result=0, State=1, Arg=pids["Lambda"], Value=999.0)
+                fake.send("Ack", Cmd=241, Result=0, State=1, Arg=req["ParamId"], Value=req["Value"])
+
+    th = threading.Thread(target=answer, daemon=True)
+    th.start()
+    try:
+        r = monitor.param(2, "Kf", 0, 150.0)
+    finally:
+        done.set()
+        th.join()
+        listen.shutdown()
+    assert (r.ok, r.name, r.value) == (True, "Kf", 150.0)
 
 
 def test_recording_writes_parquet_and_mdf4(bench, tmp_path):
@@ -229,3 +258,32 @@ def test_cli_refuses_a_node_outside_the_layout(capsys):
     assert main(["monitor", "--interface", "virtual", "--can", "test-monitor-cli", "--node", "99",
                  "--duration", "0"]) == 2
     assert "99" in capsys.readouterr().err
+
+
+def test_cost_of_800_hz_telemetry_from_two_drives():
+    """The monitor's CPU per second of two drives streaming every step at 800 Hz (printed; it must keep up)."""
+    db = load_db()
+    mon = Monitor(can.Bus(interface="virtual", channel=f"test-monitor-{next(_channels)}"))
+    names = ("TelemS", "TelemPhatA", "TelemPhatB", "TelemKappa2", "TelemStatus", "Torque")
+    frames = {}
+    for node in (1, 2):
+        for name in names:
+            m = db.get_message_by_name(name)
+            frames[(node, name)] = (layout.frame_id(name, node, db),
+                                    m.encode({s.name: 0 for s in m.signals}, strict=False))
+    steps = 1600  # 2 s at 800 Hz
+    c0 = time.process_time()
+    seq = 0
+    for k in range(steps):
+        for node in (1, 2):
+            for name in names:
+                fid, data = frames[(node, name)]
+                assert mon.file(fid, data, k / 800.0)
+        if k % 32 == 0:  # the page's update every 40 ms, three signals plotted
+            seq, series = mon.samples_since(seq, ["S1", "S2", "Tau1"])
+    cpu = time.process_time() - c0
+    mon.bus.shutdown()
+    assert mon.frames == steps * 12 and len(mon.status()) == 2
+    print(f"\n{mon.frames} frames (2 drives, 800 Hz, 6 frames a step) decoded and served in {cpu:.2f} s of CPU "
+          f"for 2 s of bus: {50 * cpu:.0f} % of one core")
+    assert cpu < 2.0  # less than one core: it keeps up with the bus
