@@ -84,7 +84,8 @@ def run(args):
             pass
         server.stop()
         monitor.close()
-        print(f"haac monitor: {monitor.frames} frames from {len(monitor.nodes)} drive(s)")
+        again = "" if demo is None else f"; the in-process drive was enabled again {demo.restarts} time(s)"
+        print(f"haac monitor: {monitor.frames} frames from {len(monitor.nodes)} drive(s){again}")
     finally:
         bus.shutdown()
         if demo is not None:
