@@ -8,12 +8,14 @@
  * exits 0.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <getopt.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 #include "drive.h"
@@ -44,8 +46,34 @@ typedef struct {
     const char *slots;   /* firmware slot files' folder, or NULL        */
     uint32_t board_id;   /* the board whose images it accepts          */
     int no_confirm;      /* the image never confirms itself (tests)    */
+    const char *pm_file; /* the post-mortem record's file, or NULL     */
     int verbose;
 } options_t;
+
+#if HAAC_TRACE
+/* The post-mortem record in a shared mapping of path: what the process wrote
+ * survives its end, a kill included (the MCU's no-init RAM). */
+static trace_pm_t *pm_map(const char *path)
+{
+    void *p;
+    int fd = open(path, O_RDWR | O_CREAT, 0644);
+
+    if (fd < 0 || ftruncate(fd, (off_t)sizeof(trace_pm_t)) != 0) {
+        fprintf(stderr, "haac-drive: --post-mortem %s: %s\n", path, strerror(errno));
+        if (fd >= 0) {
+            close(fd);
+        }
+        return NULL;
+    }
+    p = mmap(NULL, sizeof(trace_pm_t), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    close(fd);
+    if (p == MAP_FAILED) {
+        fprintf(stderr, "haac-drive: --post-mortem %s: mmap: %s\n", path, strerror(errno));
+        return NULL;
+    }
+    return (trace_pm_t *)p;
+}
+#endif
 
 static const char *const state_names[] = {"BOOT", "IDLE", "RUN", "FAULT"};
 /* the registry's names (firmware/proto/haac_registry.toml), by identifier */
@@ -81,6 +109,7 @@ static void usage(FILE *f)
             "  --node-id N          node-ID: 1..127 (CANopen), 1..5 (DBC); lss: none, the CANopen\n"
             "                       node waits for LSS (CiA 305) to give it one [the stored one, else 1]\n"
             "  --store FILE         stored parameters (created if missing)       [none]\n"
+            "  --post-mortem FILE   the post-mortem record, mapped (docs/trace.md) [none]\n"
             "  --serial N           serial number, object 0x1018 sub 4           [0]\n"
             "  --slots DIR          firmware slots in DIR/slot-a.bin, slot-b.bin (created\n"
             "                       erased): updates over the bus (docs/update.md); the\n"
@@ -129,6 +158,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         {"sensor-frozen", required_argument, 0, 'F'},
         {"protocol", required_argument, 0, 'P'},   {"node-id", required_argument, 0, 'N'},
         {"store", required_argument, 0, 'S'},      {"serial", required_argument, 0, 'X'},
+        {"post-mortem", required_argument, 0, 'M'},
         {"quiet", no_argument, 0, 'q'},            {"help", no_argument, 0, 'h'},
         {"slots", required_argument, 0, 'D'},      {"board-id", required_argument, 0, 'B'},
         {"no-confirm", no_argument, 0, 'C'},
@@ -252,6 +282,7 @@ static int parse_args(int argc, char **argv, options_t *o)
             o->board_id = (uint32_t)v;
             break;
         }
+        case 'M': o->pm_file = optarg; break;
         case 'X':
             if (parse_u32(optarg, 0u, 0xFFFFFFFFu, &o->serial) != 0) {
                 fprintf(stderr, "haac-drive: --serial: expected 0..4294967295, got '%s'\n", optarg);
@@ -425,6 +456,11 @@ int main(int argc, char **argv)
     cfg.serial = o.serial;
     hal.nvm = o.store != NULL ? &nvm : NULL;
     hal.pm = NULL;
+#if HAAC_TRACE
+    if (o.pm_file != NULL && (hal.pm = pm_map(o.pm_file)) == NULL) {
+        return 1;
+    }
+#endif
     hal.can = &can;
     hal.tick = &tick;
     hal.accel = &accel;
@@ -450,6 +486,10 @@ int main(int argc, char **argv)
                 (const char *[]){"defaults (nothing stored)", "copy A", "copy B", "defaults (bad CRC)",
                                  "defaults (unknown format version)", "defaults (restored)",
                                  "defaults (a stored value was refused; communication set loaded)"}[drive.store.source]);
+    }
+    if (o.verbose && drive_trace_pm_reason(&drive, &i) != 0u) {
+        fprintf(stderr, "haac-drive: post-mortem record of fault %u, %u periods\n",
+                (unsigned)drive_trace_pm_reason(&drive, NULL), (unsigned)i);
     }
     if (err == HAAC_EINVAL) {
         return 1;
