@@ -16,23 +16,29 @@ import sys
 from pathlib import Path
 
 # the order of the areas in the document (others after them, by name)
-AREAS = ["EDS/OD", "SDO", "PDO", "NMT", "SYNC", "EMCY", "Error control", "Store/restore", "CiA 402", "LSS"]
+AREAS = ["EDS/OD", "SDO", "PDO", "NMT", "SYNC", "EMCY", "Error control", "Store/restore", "CiA 402", "LSS",
+         "Timing"]
 
 # what CiA's conformance test tool checks in each area and this suite does not (fixed text)
 NOT_CHECKED = {
-    "EDS/OD": "every object's upload and download against the EDS with each data type's boundaries, "
-              "and the EDS file's syntax by CiA's EDS checker",
-    "SDO": "every SDO command specifier and its abort on each object, and a second SDO server channel",
+    "EDS/OD": "the EDS file's syntax by CiA's EDS checker; where the owner of an object checks its writes "
+              "(COB-IDs, mapping entries, parameters), the values between the type's limits and the owner's "
+              "domain (the suite writes the type's limits and takes a CiA value abort as right)",
+    "SDO": "a second SDO server channel, the SDO client role, and every abort on every object (the suite "
+           "checks each abort code on representative objects)",
     "PDO": "the combinations of every transmission type with every mapping of every mappable object, "
-           "and RTR-triggered PDOs",
+           "the SYNC start value of each TPDO, and RTR-triggered PDOs (the drive serves none: bit 30 set)",
     "NMT": "the NMT state diagram with every service from every state at the bus level, and node guarding",
     "SYNC": "the SYNC producer role and the window length 0x1007",
     "EMCY": "the EMCY consumer role (0x1028), and the error behaviour object 0x1029",
     "Error control": "node guarding and life guarding (the drive offers the heartbeat only)",
     "Store/restore": "store and restore of each sub-index separately on every object",
     "CiA 402": "the profile's modes this drive does not implement (profile position, velocity, homing, "
-               "interpolated position), and the profile's objects beyond those in the EDS",
+               "interpolated position), the commands inside QUICK STOP ACTIVE and FAULT REACTION ACTIVE "
+               "(one control period long here: quick stop option code 0), quick stop option codes 1-8, and "
+               "the profile's objects beyond those in the EDS",
     "LSS": "LSS services on a bus with devices of other vendors",
+    "Timing": "nothing: CiA's tool checks no timing; these figures are the suite's own",
 }
 
 
@@ -69,7 +75,10 @@ def document(cases: list[dict]) -> str:
              "BaseNode402), never the project's harness. Targets: `sil` the in-process drive on",
              "python-can's virtual bus (the host tests), `vcan` the Linux drive over SocketCAN (the HIL",
              "stage, hil/run-with-vcan). Timing figures are measured on the wall clock of the machine",
-             "that ran the suite and are not asserted tight.", "", "## Summary", "",
+             "that ran the suite and are not asserted tight. The `sil` target's timing is that of the simulation",
+             "(a drive stepped on the host's wall clock, its frames through python-can's virtual bus in one",
+             "process), the `vcan` target's that of a Linux process in the QEMU guest; neither is the MCU's.",
+             "", "## Summary", "",
              "| area | " + " | ".join(targets) + " |", "|---|" + "---|" * len(targets)]
     areas = []
     for c in cases:
@@ -106,7 +115,26 @@ def document(cases: list[dict]) -> str:
                          f" | {cell('; '.join(details))} |")
         if a in NOT_CHECKED:
             lines += ["", f"Not checked here, checked by CiA's tool: {NOT_CHECKED[a]}."]
+    lines += timing_table(cases, targets)
     return "\n".join(lines) + "\n"
+
+
+def timing_table(cases: list[dict], targets: list[str]) -> list[str]:
+    """The section of every measured time (a figure named ..._ms or ..._s) of every case."""
+    rows: dict[tuple[str, str], dict[str, object]] = {}
+    for c in cases:
+        for k, v in (c.get("figures") or {}).items():
+            if k.endswith("_ms") or k.endswith("_s"):
+                rows.setdefault((k, c["name"]), {})[c["target"]] = v
+    if not rows:
+        return []
+    lines = ["", "## Timing figures", "",
+             "Every time a case measured (ms or s as the name says), per target: wall-clock figures of the",
+             "machine that ran the suite, reported, not asserted tight.", "",
+             "| figure | case | " + " | ".join(targets) + " |", "|---|---|" + "---|" * len(targets)]
+    for (k, name), per in rows.items():
+        lines.append(f"| {k} | `{cell(name)}` | " + " | ".join(str(per.get(t, "-")) for t in targets) + " |")
+    return lines
 
 
 def main() -> int:
