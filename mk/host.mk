@@ -120,18 +120,19 @@ host-test: $(SIL_LIB) mypy
 
 # the CANopen conformance suite (tests/conformance) on its targets (CONF_TARGETS): sil the in-process
 # drive on python-can's virtual bus, vcan the Linux drive over vcan (hil/run-with-vcan: a QEMU guest
-# where the kernel has no vcan, ~1 min a case under TCG); merged into build/conformance/results.json,
+# where the kernel has no vcan, 5-15 s a drive boot under TCG: all cases, an hour); the results of the
+# targets not run (make hil's vcan cases) are kept; merged into build/conformance/results.json,
 # docs/conformance.md generated from it; fails if a case failed. make conformance CONF_TARGETS=sil
 CONF_DIR := $(BUILD)/conformance
 CONF_TARGETS ?= sil vcan
 .PHONY: conformance
 conformance: $(SIL_LIB) $(DRIVE_BIN)
-	$(Q)mkdir -p $(CONF_DIR) && rm -f $(CONF_DIR)/results-*.json
+	$(Q)mkdir -p $(CONF_DIR) && for t in $(CONF_TARGETS); do rm -f $(CONF_DIR)/results-$$t.json; done
 	$(Q)st=0; \
 	if echo " $(CONF_TARGETS) " | grep -q " sil "; then \
 	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-sil.json $(PYTEST) tests/conformance || st=1; fi; \
 	if echo " $(CONF_TARGETS) " | grep -q " vcan "; then \
-	    hil/run-with-vcan --timeout 3600 -- env HAAC_CONFORMANCE_TARGET=vcan \
+	    hil/run-with-vcan --timeout 3600 -- env HAAC_CONFORMANCE_TARGET=vcan HAAC_CONFORMANCE_FULL=1 \
 	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/conformance || st=1; fi; \
 	$(VENV_PY) mk/conformance_report.py --dir $(CONF_DIR) --json $(CONF_DIR)/results.json \
 	    --docs docs/conformance.md || st=1; \
@@ -146,8 +147,12 @@ mypy:
 # HIL suite where vcan exists: natively in a network namespace of our own, or
 # in a QEMU guest with Debian's kernel (hil/run-with-vcan, docs/hil-vm.md)
 .PHONY: hil
+# with the conformance suite's cases marked guest on the vcan target in the same session (its
+# results in build/conformance/results-vcan.json, which make conformance CONF_TARGETS=sil merges)
 hil: $(SIL_LIB) $(DRIVE_BIN)
-	$(Q)hil/run-with-vcan --timeout 2400 -- $(PYTEST) tests/hil
+	$(Q)mkdir -p $(CONF_DIR)
+	$(Q)hil/run-with-vcan --timeout 2400 -- env HAAC_CONFORMANCE_TARGET=vcan \
+	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/hil tests/conformance
 
 paper: $(SIL_LIB)
 	$(Q).venv/bin/haac paper --out out/paper

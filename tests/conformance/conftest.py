@@ -21,7 +21,14 @@ Fixtures for every test file of the suite:
     case           what the test reports beyond pass/fail: ``case.detail(text)``,
                    ``case.figures(name=value, ...)`` (timing, counts)
 Every test module sets ``pytestmark = pytest.mark.area("SDO")`` (the area of CiA's
-conformance test it belongs to). At the end the session writes every case as
+conformance test it belongs to).
+
+On vcan there is one bus: a drive with NODE_ID is started only after any other one is
+stopped (a `target` stops the module's shared drive, the next `shared_target` boots it again).
+In the QEMU guest (HAAC_VCAN=vm, `make hil`) a drive boots in 5-15 s under TCG, so only the
+cases marked ``pytest.mark.guest`` run there (one or a few per area, those that use
+shared_target, the timing and LSS); the others are skipped with that reason, unless
+HAAC_CONFORMANCE_FULL=1 (`make conformance CONF_TARGETS=vcan`). At the end the session writes every case as
 {"area", "name", "doc", "target", "pass", "detail", "figures"} into
 $HAAC_CONFORMANCE_OUT (default build/conformance/results-<target>.json); `make conformance`
 merges the targets' files into build/conformance/results.json.
@@ -46,8 +53,13 @@ NODE_ID = 5
 TARGET = os.environ.get("HAAC_CONFORMANCE_TARGET", "sil")
 IFACE = os.environ.get("HAAC_CAN_IFACE", "vcan0")
 IN_VM = os.environ.get("HAAC_VCAN") == "vm"
+FULL = os.environ.get("HAAC_CONFORMANCE_FULL") == "1"
 OUT = Path(os.environ.get("HAAC_CONFORMANCE_OUT", REPO / "build" / "conformance" / f"results-{TARGET}.json"))
 BOOT_TIMEOUT_S = 20.0 if IN_VM else 5.0
+# the master's SDO timeout: canopen's 0.3 s is a bus figure; a drive stepped on a loaded host's wall
+# clock (or in the guest) sometimes answers later, which is no conformance finding (test_sdo.py
+# reports the response times)
+SDO_TIMEOUT_S = 1.0
 
 
 class FrameRecorder(can.Listener):
@@ -100,6 +112,7 @@ class Target:
         self.recorder = FrameRecorder()
         self.network: canopen.Network = canopen.Network()
         self.node: canopen.BaseNode402 = None  # type: ignore[assignment]
+        self.closed = False
 
     @property
     def frames(self) -> FrameRecorder:
@@ -117,6 +130,7 @@ class Target:
         if self.node is not None and self.node.id in self.network:
             del self.network[self.node.id]
         self.node = canopen.BaseNode402(self.node_id, str(EDS))
+        self.node.sdo.RESPONSE_TIMEOUT = SDO_TIMEOUT_S
         self.network.add_node(self.node)
         return self.node
 
@@ -135,7 +149,25 @@ class Target:
         raise NotImplementedError
 
     def close(self) -> None:
+        """Stop the drive and the master (once)."""
+        if self.closed:
+            return
+        self.closed = True
+        if self in _LIVE:
+            _LIVE.remove(self)
+        self._close()
+
+    def _close(self) -> None:
         raise NotImplementedError
+
+
+_LIVE: list[Target] = []  # the targets whose drive runs
+
+
+def stop_live_targets() -> None:
+    """Stop every running target's drive (vcan: before another drive joins the one bus)."""
+    for t in list(_LIVE):
+        t.close()
 
 
 class SilTarget(Target):
@@ -159,7 +191,7 @@ class SilTarget(Target):
         self.drive.power_cycle(off_s=0.05)
         self.wait_bootup(mark)
 
-    def close(self) -> None:
+    def _close(self) -> None:
         self.network.disconnect()
         self.drive.close()
 
@@ -188,7 +220,7 @@ class VcanTarget(Target):
         self.fw = self._process()
         self.wait_bootup(mark)
 
-    def close(self) -> None:
+    def _close(self) -> None:
         self.network.disconnect()
         status = self.fw.stop()
         assert status in (0, None), f"the drive process exited with status {status}"
@@ -200,9 +232,11 @@ def _make_target(tmp_path: Path) -> Target:
     elif TARGET == "vcan":
         if not Path(f"/sys/class/net/{IFACE}").exists():
             pytest.skip(f"no CAN interface {IFACE}: run through hil/run-with-vcan (make hil)")
+        stop_live_targets()  # one drive with NODE_ID on the one bus
         t = VcanTarget(tmp_path)
     else:
         raise pytest.UsageError(f"HAAC_CONFORMANCE_TARGET: expected sil or vcan, got {TARGET!r}")
+    _LIVE.append(t)
     t.start()
     return t
 
@@ -216,13 +250,29 @@ def target(tmp_path):
         t.close()
 
 
+class _Shared:
+    """The module's shared drive: booted at first use, again after a `target` stopped it."""
+
+    def __init__(self, directory: Path) -> None:
+        self.directory = directory
+        self.target: Target | None = None
+
+
 @pytest.fixture(scope="module")
-def shared_target(tmp_path_factory):
-    t = _make_target(tmp_path_factory.mktemp("shared"))
+def _shared_slot(tmp_path_factory):
+    slot = _Shared(tmp_path_factory.mktemp("shared"))
     try:
-        yield t
+        yield slot
     finally:
-        t.close()
+        if slot.target is not None:
+            slot.target.close()
+
+
+@pytest.fixture
+def shared_target(_shared_slot):
+    if _shared_slot.target is None or _shared_slot.target.closed:
+        _shared_slot.target = _make_target(_shared_slot.directory)
+    return _shared_slot.target
 
 
 # ---- the results file ----
@@ -248,6 +298,20 @@ _CASES: dict[str, dict] = {}
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "area(name): the conformance area of the test (EDS/OD, SDO, PDO, ...)")
+    config.addinivalue_line("markers", "guest: the conformance case also runs in the QEMU guest (make hil)")
+
+
+HERE = Path(__file__).resolve().parent
+
+
+def pytest_collection_modifyitems(config, items):
+    if not (TARGET == "vcan" and IN_VM and not FULL):
+        return
+    skip = pytest.mark.skip(reason="not in the QEMU guest: a drive boots in 5-15 s under TCG, the guest runs the "
+                                   "cases marked guest (the full suite: make conformance CONF_TARGETS=vcan)")
+    for item in items:
+        if HERE in Path(str(item.fspath)).resolve().parents and item.get_closest_marker("guest") is None:
+            item.add_marker(skip)
 
 
 @pytest.fixture

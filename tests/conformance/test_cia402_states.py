@@ -100,6 +100,7 @@ def test_boot_transitions(target):
     assert got is not None and sw_state(got.data[0] | (got.data[1] << 8)) == SOD
 
 
+@pytest.mark.guest
 def test_fault_reaction(target, case):
     """A fault while OPERATION ENABLED (the sensor stream stops: the communication timeout): the
     TPDO1 statusword shows FAULT REACTION ACTIVE then FAULT (transitions 13, 14), the torque demand
@@ -130,6 +131,7 @@ def test_fault_reaction(target, case):
     assert target.node.sdo[0x1001].raw == 0
 
 
+@pytest.mark.guest
 def test_quick_stop(target, case):
     """Quick stop (controlword 0x02) while OPERATION ENABLED and running: the TPDO2 after it carries
     zero torque and a statusword not enabled, TPDO1 shows QUICK STOP ACTIVE (11) then SWITCH ON

@@ -13,6 +13,7 @@ in-process drives (SilNode) on one python-can virtual bus, or three Linux drive 
 from __future__ import annotations
 
 import os
+import queue
 import time
 import uuid
 from pathlib import Path
@@ -31,6 +32,30 @@ SERIALS = (0x00A1B2C3, 0x00000042, 0x1234ABCD)  # fastscan finds the lowest LSS 
 NEWCOMER = 0x00000007
 LSS_ONLY = 255
 RESPONSE_TIMEOUT_S = 0.3 if IN_VM else 0.2  # a late answer reads as none: fastscan then goes wrong, so slack for a loaded host
+# how long the master takes the other drives' answers to one request before it sends the next
+# (canopen's fast_scan returns at the first answer and waits 10 ms): longer than the spread of the
+# answers, 54 ms measured between three Linux drives in the TCG guest, 9 ms in-process on a loaded host
+SETTLE_S = float(os.environ.get("HAAC_LSS_SETTLE_S", "0.12" if IN_VM else "0.03"))
+
+
+class SettlingQueue(queue.Queue):
+    """LssMaster's answer queue that, once a request's first answer is taken, also takes the
+    other nodes' answers to that request for settle_s (and drops them), so that a late one is
+    not read as the answer to the next request."""
+
+    def __init__(self, settle_s: float) -> None:
+        super().__init__()
+        self.settle_s = settle_s
+
+    def get(self, block=True, timeout=None):
+        first = super().get(block, timeout)
+        end = time.monotonic() + self.settle_s
+        while (left := end - time.monotonic()) > 0:
+            try:
+                super().get(True, left)
+            except queue.Empty:
+                break
+        return first
 
 
 def suite_conftest(config: pytest.Config):
@@ -58,12 +83,41 @@ class Bus:
         if self.target == "sil":
             self.net.connect(interface="virtual", channel=self.channel)
         elif self.target == "vcan":
+            conf.stop_live_targets()  # the suite's own drive off the one bus
             if not Path(f"/sys/class/net/{self.iface}").exists():
                 pytest.skip(f"no CAN interface {self.iface}: run through hil/run-with-vcan (make hil)")
             self.net.connect(interface="socketcan", channel=self.iface)
         else:
             raise pytest.UsageError(f"HAAC_CONFORMANCE_TARGET: expected sil or vcan, got {self.target!r}")
         self.net.lss.RESPONSE_TIMEOUT = RESPONSE_TIMEOUT_S
+        if SETTLE_S > 0:
+            self.net.lss.responses = SettlingQueue(SETTLE_S)  # stays: canopen replaces it only when not empty
+        self.sent: list[tuple[float, int]] = []
+        send = self.net.send_message
+
+        def recorded(can_id, data, remote=False):
+            self.sent.append((time.time(), can_id))
+            return send(can_id, data, remote)
+
+        self.net.send_message = recorded
+
+    def lss_timing(self) -> dict[str, float | int]:
+        """Of the LSS requests (0x7E5) sent and the answers (0x7E4) received: how many answers
+        came, the largest spread of the answers between one request and the next, and how many
+        requests had an answer in the 10 ms before the next request (canopen's fastscan waits 10 ms)."""
+        reqs = [t for t, i in self.sent if i == 0x7E5]
+        answers = [m.timestamp for m in self.recorder.frames if m.arbitration_id == 0x7E4]
+        spread, late = 0.0, 0
+        for a, b in zip(reqs, reqs[1:] + [float("inf")]):
+            mine = [t - a for t in answers if a <= t < b]
+            if mine:
+                spread = max(spread, mine[-1] - mine[0])
+                late += 1 if b - (a + mine[-1]) < 0.010 and b != float("inf") else 0
+        first = [min((t - a for t in answers if a <= t < b), default=0.0)
+                 for a, b in zip(reqs, reqs[1:] + [float("inf")])]
+        return {"lss_requests": len(reqs), "lss_answers": len(answers),
+                "lss_answer_spread_ms": round(spread * 1e3, 2),
+                "lss_first_answer_max_ms": round(max(first, default=0.0) * 1e3, 2), "lss_late_answers": late}
 
     def start(self, serial: int, lss_only: bool) -> None:
         """A drive with this serial number and its own store file: LSS-only, or on its stored node-ID."""
@@ -145,8 +199,7 @@ def configure_by_fastscan(bus: Bus, node_id: int) -> list[int]:
     return address
 
 
-@pytest.mark.xfail(IN_VM, strict=False, reason="three Linux drives in the TCG guest: fastscan finds no node at "
-                   "the first scan (with a 0.3 s and a 1 s answer timeout; two drives pass); cause not found yet")
+@pytest.mark.guest
 def test_three_unconfigured_drives_get_node_ids_by_fastscan(bus, case):
     """Three LSS-only drives on one bus send no boot-up; fastscan finds them lowest serial
     first, each boots up on the node-ID configured (1, 2, 3) and answers SDO with its serial;
@@ -159,7 +212,10 @@ def test_three_unconfigured_drives_get_node_ids_by_fastscan(bus, case):
     assert bus.bootups(mark) == set(), "an LSS-only drive sent a boot-up"
     assert bus.recorder.since(mark) == [], "an LSS-only drive sent something"
     t0 = time.monotonic()
-    found = [configure_by_fastscan(bus, k) for k in (1, 2, 3)]
+    try:
+        found = [configure_by_fastscan(bus, k) for k in (1, 2, 3)]
+    finally:
+        case.figures(**bus.lss_timing())
     scan_s = (time.monotonic() - t0) / 3
     ok, _ = bus.net.lss.fast_scan()
     assert not ok, "a drive is still unconfigured"

@@ -19,6 +19,7 @@ def _heartbeat_state(target, mark, timeout_s=1.0):
     return None if got is None else got.data[0]
 
 
+@pytest.mark.guest
 def test_bootup_then_pre_operational(target):
     """The first frame after power-on is the boot-up (0x700 + node-ID, one byte 0x00); the node is
     then pre-operational: its heartbeat says 0x7F, SDO is answered, no PDO goes out."""

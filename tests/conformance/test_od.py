@@ -67,6 +67,7 @@ def _id(o) -> str:
     return f"0x{o.index:04X} {o.name}"
 
 
+@pytest.mark.guest
 @pytest.mark.parametrize("obj", OBJECTS, ids=_id)
 def test_object_read(shared_target, obj, case):
     """Every sub-index of the object read by SDO upload: a constant gives the dictionary's value,

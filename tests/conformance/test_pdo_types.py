@@ -79,7 +79,7 @@ def test_type_0_acyclic_synchronous(target, case):
     assert got == [1, 0, 0, 1, 0, 0, 1, 0, 0]
 
 
-@pytest.mark.parametrize("n", [1, 2, 5, 240])
+@pytest.mark.parametrize("n", [1, pytest.param(2, marks=pytest.mark.guest), 5, 240])
 def test_type_n_every_nth_sync(target, n, case):
     """Type n (1..240): sent at the first SYNC in operational and then at every n-th one, whatever
     the value does (2n + 1 SYNCs; n = 240 is 481)."""
@@ -114,7 +114,7 @@ def test_event_type_and_inhibit_time(target, trans_type, case):
     assert gap_ms >= 90.0
 
 
-@pytest.mark.parametrize("trans_type", [254, 255])
+@pytest.mark.parametrize("trans_type", [254, pytest.param(255, marks=pytest.mark.guest)])
 def test_event_timer(target, trans_type, case):
     """Types 254 and 255 with an event timer of 50 ms (0x1802 sub 5) and no change: a frame every
     period (the periods measured and reported, not asserted tight), no SYNC needed."""

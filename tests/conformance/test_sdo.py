@@ -14,7 +14,7 @@ import pytest
 
 from cohelp import ABORT_COMMAND, ABORT_TIMEOUT, ABORT_TOGGLE, abort_of, sdo_exchange
 
-pytestmark = pytest.mark.area("SDO")
+pytestmark = [pytest.mark.area("SDO"), pytest.mark.guest]
 
 ABORT_SEQUENCE = 0x05040003
 LABEL = 0x2003
@@ -25,61 +25,61 @@ def _initiate_segmented_download(target, index: int, size: int) -> None:
     assert ans is not None and ans[0] == 0x60, ans
 
 
-def test_download_toggle_error(target, case):
+def test_download_toggle_error(shared_target, case):
     """A segmented download whose first segment has the toggle bit set is aborted with 0x05030000;
     the object keeps its value and the next transfer is served."""
-    before = target.node.sdo.upload(LABEL, 0)
-    _initiate_segmented_download(target, LABEL, 10)
-    ans = sdo_exchange(target, bytes([0x10]) + b"abcdefg")
+    before = shared_target.node.sdo.upload(LABEL, 0)
+    _initiate_segmented_download(shared_target, LABEL, 10)
+    ans = sdo_exchange(shared_target, bytes([0x10]) + b"abcdefg")
     case.detail(f"answer {ans.hex() if ans else None}")
     assert abort_of(ans) == ABORT_TOGGLE
-    assert target.node.sdo.upload(LABEL, 0) == before
+    assert shared_target.node.sdo.upload(LABEL, 0) == before
 
 
-def test_upload_toggle_error(target):
+def test_upload_toggle_error(shared_target):
     """A segmented upload (0x1008, 16 bytes) whose second segment request repeats the first's
     toggle bit is aborted with 0x05030000."""
-    ans = sdo_exchange(target, bytes([0x40, 0x08, 0x10, 0x00]))
+    ans = sdo_exchange(shared_target, bytes([0x40, 0x08, 0x10, 0x00]))
     assert ans is not None and ans[0] == 0x41, ans
-    ans = sdo_exchange(target, bytes([0x60]))
+    ans = sdo_exchange(shared_target, bytes([0x60]))
     assert ans is not None and ans[0] & 0xF0 == 0x00, ans
-    ans = sdo_exchange(target, bytes([0x60]))
+    ans = sdo_exchange(shared_target, bytes([0x60]))
     assert abort_of(ans) == ABORT_TOGGLE
 
 
-def test_server_timeout(target, case):
+def test_server_timeout(shared_target, case):
     """A segmented download left silent after its initiate: the server aborts it with
     0x05040000 of its own (its timeout between frames, 1 s in co_sdo.c), the partial transfer is
     not written, and the next request is served. The time to the abort is measured."""
-    before = target.node.sdo.upload(LABEL, 0)
-    _initiate_segmented_download(target, LABEL, 10)
+    before = shared_target.node.sdo.upload(LABEL, 0)
+    _initiate_segmented_download(shared_target, LABEL, 10)
     t0 = time.monotonic()
-    ans = sdo_exchange(target, bytes([0x00]) + b"abcdefg")
+    ans = sdo_exchange(shared_target, bytes([0x00]) + b"abcdefg")
     assert ans is not None and ans[0] == 0x20, ans
-    mark = target.frames.mark()
-    got = target.frames.wait(lambda m: m.arbitration_id == 0x580 + target.node_id, 5.0, mark)
+    mark = shared_target.frames.mark()
+    got = shared_target.frames.wait(lambda m: m.arbitration_id == 0x580 + shared_target.node_id, 5.0, mark)
     dt_s = time.monotonic() - t0
     case.figures(server_timeout_s=round(dt_s, 3))
     assert got is not None, "no abort within 5 s"
     assert abort_of(bytes(got.data)) == ABORT_TIMEOUT
     assert dt_s >= 0.5
-    assert target.node.sdo.upload(LABEL, 0) == before
+    assert shared_target.node.sdo.upload(LABEL, 0) == before
 
 
-def test_interleaved_initiate(target, case):
+def test_interleaved_initiate(shared_target, case):
     """A new initiate (an expedited upload of 0x1000) in the middle of a segmented download: the
     server serves the new request, the download is dropped (nothing written) and a segment of it
     sent after that is refused with 0x05040001."""
-    before = target.node.sdo.upload(LABEL, 0)
-    _initiate_segmented_download(target, LABEL, 10)
-    ans = sdo_exchange(target, bytes([0x00]) + b"abcdefg")
+    before = shared_target.node.sdo.upload(LABEL, 0)
+    _initiate_segmented_download(shared_target, LABEL, 10)
+    ans = sdo_exchange(shared_target, bytes([0x00]) + b"abcdefg")
     assert ans is not None and ans[0] == 0x20, ans
-    ans = sdo_exchange(target, bytes([0x40, 0x00, 0x10, 0x00]))
+    ans = sdo_exchange(shared_target, bytes([0x40, 0x00, 0x10, 0x00]))
     case.detail(f"answer to the new initiate {ans.hex() if ans else None}")
     assert ans is not None and ans[0] == 0x43 and struct.unpack_from("<I", ans, 4)[0] == 0x00020192, ans
-    ans = sdo_exchange(target, bytes([0x11]) + b"hij\0\0\0\0")
+    ans = sdo_exchange(shared_target, bytes([0x11]) + b"hij\0\0\0\0")
     assert abort_of(ans) == ABORT_COMMAND
-    assert target.node.sdo.upload(LABEL, 0) == before
+    assert shared_target.node.sdo.upload(LABEL, 0) == before
 
 
 def test_unknown_command_specifier(shared_target):
@@ -101,34 +101,34 @@ def _block_initiate(target, size: int) -> None:
     assert ans is not None and ans[0] & 0xE3 == 0xA0, ans
 
 
-def test_block_download_sequence_zero(target):
+def test_block_download_sequence_zero(shared_target):
     """A block download segment numbered 0 (CiA 301: 1..blksize) is aborted with 0x05040003."""
-    _block_initiate(target, 10)
-    ans = sdo_exchange(target, bytes([0x00]) + b"abcdefg")
+    _block_initiate(shared_target, 10)
+    ans = sdo_exchange(shared_target, bytes([0x00]) + b"abcdefg")
     assert abort_of(ans) == ABORT_SEQUENCE
 
 
-def test_block_download_out_of_sequence_repeated(target, case):
+def test_block_download_out_of_sequence_repeated(shared_target, case):
     """Segments 1 and 3 of a block (2 lost): the acknowledgement names 1 as the last good one;
     the client repeats 2 and 3, ends with the CRC of the 17 bytes, and the object holds them."""
     data = b"0123456789abcdefg"
-    _block_initiate(target, len(data))
-    node = target.node_id
-    mark = target.frames.mark()
-    target.network.send_message(0x600 + node, bytes([0x01]) + data[0:7])
-    target.network.send_message(0x600 + node, bytes([0x83]) + data[14:17].ljust(7, b"\0"))
-    ack = target.frames.wait(lambda m: m.arbitration_id == 0x580 + node, 1.0, mark)
+    _block_initiate(shared_target, len(data))
+    node = shared_target.node_id
+    mark = shared_target.frames.mark()
+    shared_target.network.send_message(0x600 + node, bytes([0x01]) + data[0:7])
+    shared_target.network.send_message(0x600 + node, bytes([0x83]) + data[14:17].ljust(7, b"\0"))
+    ack = shared_target.frames.wait(lambda m: m.arbitration_id == 0x580 + node, 1.0, mark)
     assert ack is not None and ack.data[0] == 0xA2, ack
     case.detail(f"acknowledgement after 1, 3: {bytes(ack.data).hex()}")
     assert ack.data[1] == 1
-    mark = target.frames.mark()
-    target.network.send_message(0x600 + node, bytes([0x01]) + data[7:14])
-    target.network.send_message(0x600 + node, bytes([0x82]) + data[14:17].ljust(7, b"\0"))
-    ack = target.frames.wait(lambda m: m.arbitration_id == 0x580 + node, 1.0, mark)
+    mark = shared_target.frames.mark()
+    shared_target.network.send_message(0x600 + node, bytes([0x01]) + data[7:14])
+    shared_target.network.send_message(0x600 + node, bytes([0x82]) + data[14:17].ljust(7, b"\0"))
+    ack = shared_target.frames.wait(lambda m: m.arbitration_id == 0x580 + node, 1.0, mark)
     assert ack is not None and ack.data[0] == 0xA2 and ack.data[1] == 2, ack
-    ans = sdo_exchange(target, bytes([0xC1 | (4 << 2)]) + struct.pack("<H", binascii.crc_hqx(data, 0)))
+    ans = sdo_exchange(shared_target, bytes([0xC1 | (4 << 2)]) + struct.pack("<H", binascii.crc_hqx(data, 0)))
     assert ans is not None and ans[0] == 0xA1, ans
-    assert target.node.sdo.upload(LABEL, 0) == data
+    assert shared_target.node.sdo.upload(LABEL, 0) == data
 
 
 def test_response_time(shared_target, case):

@@ -14,7 +14,7 @@ import pytest
 
 from cohelp import Encoder, no_watchdog_trip, operational, sync
 
-pytestmark = pytest.mark.area("Timing")
+pytestmark = [pytest.mark.area("Timing"), pytest.mark.guest]
 
 
 def _stats(values_ms: list[float]) -> dict[str, float]:
@@ -25,9 +25,10 @@ def _stats(values_ms: list[float]) -> dict[str, float]:
 
 
 @pytest.mark.parametrize("period_ms", [20, 100])
-def test_heartbeat_period_and_jitter(target, period_ms, case):
+def test_heartbeat_period_and_jitter(shared_target, period_ms, case):
     """0x1017 = period: the drive's heartbeats over 40 periods, the intervals between them (their
     timestamps on the master's bus) and their spread."""
+    target = shared_target
     target.node.sdo[0x1017].raw = period_ms
     hb = 0x700 + target.node_id
     time.sleep(2 * period_ms / 1e3)
@@ -44,10 +45,11 @@ def test_heartbeat_period_and_jitter(target, period_ms, case):
     assert 0.5 * period_ms <= s["median"] <= 2.0 * period_ms
 
 
-def test_sync_to_tpdo_latency(target, case):
+def test_sync_to_tpdo_latency(shared_target, case):
     """100 SYNCs 10 ms apart in operational (the encoder's PDOs before each, as in cyclic
     operation; TPDO2 of type 1, the torque demand): from the SYNC's send on the master to the
     TPDO2's timestamp on the master's bus."""
+    target = shared_target
     enc = Encoder(target)
     no_watchdog_trip(target)
     operational(target)
