@@ -92,6 +92,13 @@ def document(cases: list[dict]) -> str:
             failed = sum(1 for c in mine if c["pass"] is False)
             row.append(f"{passed}/{len(mine)}" + (f" ({failed} failed)" if failed else "") if mine else "-")
         lines.append(f"| {a} | " + " | ".join(row) + " |")
+    reasons: dict[tuple[str, str], int] = {}
+    for c in cases:
+        if c["pass"] is None:
+            why = (c.get("detail") or "").removeprefix("skipped: ").removeprefix("Skipped: ").strip()
+            reasons[(c["target"], why)] = reasons.get((c["target"], why), 0) + 1
+    if reasons:
+        lines += ["", "Skipped cases:"] + [f"- {t}: {n} cases, {why}" for (t, why), n in reasons.items()]
     for a in areas:
         lines += ["", f"## {a}", "", "| case | what it checks | " + " | ".join(targets) + " | detail |",
                   "|---|---|" + "---|" * len(targets) + "---|"]
@@ -104,7 +111,7 @@ def document(cases: list[dict]) -> str:
             first = next(iter(mine.values()))
             details = []
             for t, c in mine.items():
-                d = c.get("detail") or ""
+                d = "" if c["pass"] is None else (c.get("detail") or "")  # a skip's reason: under the summary
                 figs = c.get("figures") or {}
                 if figs:
                     d = (d + "; " if d else "") + ", ".join(f"{k} = {v}" for k, v in figs.items())
