@@ -1,4 +1,4 @@
-"""PDO transmission types (CiA 301 7.2.2.2, 0x1800 sub 2): 0 (acyclic synchronous: at the SYNC
+"""PDO transmission types (CiA 301 7.2.2.2, 0x1800 sub 2; sub 6 the SYNC start value): 0 (acyclic synchronous: at the SYNC
 after a change), 1-240 (every n-th SYNC), 254/255 (event driven: at a change, never closer than the
 inhibit time, and every event timer period); and RPDO types 255 (at once) and 0-240 (at the SYNC).
 
@@ -90,6 +90,30 @@ def test_type_n_every_nth_sync(target, n, case):
     sent_at = [k for k, c in enumerate(got) if c]
     case.detail(f"{count} SYNCs: TPDO3 at SYNCs {sent_at}")
     assert sent_at == [0, n, 2 * n] and max(got) == 1
+
+
+def test_sync_start_value(target, case):
+    """Type 2 with SYNC start value 3 (0x1802 sub 6) while the SYNC carries a counter (0x1019 = 10):
+    the first TPDO3 goes out at the SYNC whose counter is 3, then at every second SYNC (5, 7, 9,
+    1, ...), not from the first SYNC on."""
+    target.node.sdo[0x1019].raw = 10
+    t3 = _map(target, 3, [(0x6061,)], 2)
+    t3.enabled = False
+    t3.save()
+    t3.sync_start_value = 3
+    t3.enabled = True
+    t3.save()
+    cob3, cob4 = t3.cob_id & 0x7FF, _map(target, 4, [(0x6041,)], 1).cob_id & 0x7FF
+    operational(target)
+    sent_at = []
+    for counter in list(range(1, 11)) + [1, 2, 3]:
+        mark = target.frames.mark()
+        target.network.sync.transmit(counter)
+        assert target.frames.wait(lambda m: m.arbitration_id == cob4, 1.0, mark) is not None
+        if target.frames.since(mark, cob3):
+            sent_at.append(counter)
+    case.detail(f"TPDO3 at the SYNC counters {sent_at}")
+    assert sent_at == [3, 5, 7, 9, 1, 3]
 
 
 @pytest.mark.parametrize("trans_type", [254, 255])
