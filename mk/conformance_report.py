@@ -27,7 +27,8 @@ NOT_CHECKED = {
     "SDO": "a second SDO server channel, the SDO client role, and every abort on every object (the suite "
            "checks each abort code on representative objects)",
     "PDO": "the combinations of every transmission type with every mapping of every mappable object, "
-           "the SYNC start value on every TPDO (the suite checks TPDO3), and RTR-triggered PDOs (the drive serves none: bit 30 set)",
+           "the SYNC start value on every TPDO (the suite checks TPDO3), and RTR-triggered PDOs (the drive "
+           "serves none: bit 30 set)",
     "NMT": "the NMT state diagram with every service from every state at the bus level, and node guarding",
     "SYNC": "the SYNC producer role and the window length 0x1007",
     "EMCY": "the EMCY consumer role (0x1028), and the error behaviour object 0x1029",

@@ -116,7 +116,8 @@ def test_fault_reaction(target, case):
     seen = [sw_state(m.data[0] | (m.data[1] << 8)) for m in target.frames.since(mark, 0x180 + target.node_id)]
     torques = [bytes(m.data[0:6]) for m in target.frames.since(mark, 0x280 + target.node_id)]
     emcy = [bytes(m.data) for m in target.frames.since(mark, 0x80 + target.node_id)]
-    case.detail(f"TPDO1 {seen}; last TPDO2 torques {torques[-1].hex() if torques else None}; EMCY {[e.hex() for e in emcy]}")
+    case.detail(f"TPDO1 {seen}; last TPDO2 torques {torques[-1].hex() if torques else None}; "
+                f"EMCY {[e.hex() for e in emcy]}")
     assert FAULT in seen and seen.index(FAULT) >= (seen.index(FRA) if FRA in seen else 0)
     assert torques and torques[-1] == bytes(6)
     assert emcy and emcy[0][0:2] == bytes([0x00, 0x73]) and emcy[0][2] != 0

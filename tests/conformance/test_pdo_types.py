@@ -1,6 +1,7 @@
-"""PDO transmission types (CiA 301 7.2.2.2, 0x1800 sub 2; sub 6 the SYNC start value): 0 (acyclic synchronous: at the SYNC
-after a change), 1-240 (every n-th SYNC), 254/255 (event driven: at a change, never closer than the
-inhibit time, and every event timer period); and RPDO types 255 (at once) and 0-240 (at the SYNC).
+"""PDO transmission types (CiA 301 7.2.2.2, 0x1800 sub 2; sub 6 the SYNC start value): 0 (acyclic
+synchronous: at the SYNC after a change), 1-240 (every n-th SYNC), 254/255 (event driven: at a
+change, never closer than the inhibit time, and every event timer period); and RPDO types 255 (at
+once) and 0-240 (at the SYNC).
 
 The TPDO under test is TPDO3, mapped by canopen's PdoMap to the modes of operation display 0x6061,
 which the master changes through 0x6060 (SWITCH ON DISABLED: the display follows at once). TPDO4,
