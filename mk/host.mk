@@ -147,12 +147,14 @@ mypy:
 # HIL suite where vcan exists: natively in a network namespace of our own, or
 # in a QEMU guest with Debian's kernel (hil/run-with-vcan, docs/hil-vm.md)
 .PHONY: hil
-# with the conformance suite's cases marked guest on the vcan target in the same session (its
+# then, in the same guest, the conformance suite's cases marked guest on the vcan target (a pytest
+# session of their own: both directories have a conftest module the tests import by name; the
 # results in build/conformance/results-vcan.json, which make conformance CONF_TARGETS=sil merges)
 hil: $(SIL_LIB) $(DRIVE_BIN)
 	$(Q)mkdir -p $(CONF_DIR)
-	$(Q)hil/run-with-vcan --timeout 2400 -- env HAAC_CONFORMANCE_TARGET=vcan \
-	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/hil tests/conformance
+	$(Q)hil/run-with-vcan --timeout 3000 -- sh -c '$(PYTEST) tests/hil; st=$$?; \
+	    HAAC_CONFORMANCE_TARGET=vcan HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json \
+	    $(PYTEST) tests/conformance || st=1; exit $$st'
 
 paper: $(SIL_LIB)
 	$(Q).venv/bin/haac paper --out out/paper
