@@ -6,6 +6,10 @@ a fourth drive joining the configured bus gets its node-ID the same way. Switch 
 selective, inquire identity and node-ID, a bit rate the drive does not take, and a request out
 of state (no answer, as CiA 305 says).
 
+The master takes every answer to a request before it sends the next (SettlingQueue): canopen's
+fast_scan reads the first and waits 10 ms, and a late answer of another drive would then be read
+as the answer to the next bit check (three Linux drives in the TCG guest answer over up to 59 ms).
+
 The drives are the suite's target kind (HAAC_CONFORMANCE_TARGET, see conftest.py): three
 in-process drives (SilNode) on one python-can virtual bus, or three Linux drive processes
 (``--node-id lss --serial N``) on vcan (run through hil/run-with-vcan)."""
