@@ -539,8 +539,6 @@ int main(void)
     app_ok = err != HAAC_EINVAL; /* the drive is usable (its configuration may be refused) */
     if (app_ok) {
         latch_boot_fault();
-    }
-    if (app_ok) {
         update_send_info(&port_update, &port_drive); /* FirmwareInfo after BootInfo */
         report_boot_info(); /* after the filters: frames are received meanwhile */
         report_firmware();
