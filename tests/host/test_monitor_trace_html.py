@@ -16,7 +16,7 @@ import pytest
 
 from haac.cli import main
 from haac.drive.trace import Trace
-from haac.monitor import html
+from haac.drive import trace_html as html
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",

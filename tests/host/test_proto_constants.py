@@ -11,7 +11,8 @@ from haac.proto import load_db
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
 # modules that write another protocol's numbers, which no DBC message is
-OTHER_PROTOCOL = {"hil/canopen_master.py": "CANopen COB-ID bases (CiA 301: EMCY 0x80 + node)"}
+OTHER_PROTOCOL = {"hil/canopen_master.py": "CANopen COB-ID bases (CiA 301: EMCY 0x80 + node)",
+                  "flash_canopen.py": "CiA 302-3's program control values (0x80: confirm)"}
 
 
 def _norm(name):

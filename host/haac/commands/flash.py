@@ -14,6 +14,7 @@ from haac.errors import UsageError
 
 if TYPE_CHECKING:
     from haac import flash as fl
+    from haac import flash_canopen as flc
 
 NAME = "flash"
 HELP = "update drives over CAN with a signed image (DBC protocol or CANopen CiA 302-3), several in parallel"
@@ -106,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     return _report(args, updates, time.monotonic() - t0)
 
 
-def _report(args: argparse.Namespace, updates: Sequence[fl.DbcUpdate | fl.CanopenUpdate], wall: float) -> int:
+def _report(args: argparse.Namespace, updates: Sequence[fl.DbcUpdate | flc.CanopenUpdate], wall: float) -> int:
     """One line per node, the JSON, and FlashError if any node failed."""
     from haac import flash as fl
 
@@ -137,10 +138,10 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
 
     import canopen
 
-    from haac import flash as fl
+    from haac import flash_canopen as flc
     from haac.progress import Progress
 
-    updates = [fl.CanopenUpdate(n, images) for n in nodes]
+    updates = [flc.CanopenUpdate(n, images) for n in nodes]
     bar = Progress(1, label=f"flash {args.image.name} -> node{'s' if len(nodes) > 1 else ''} "
                    + ",".join(map(str, nodes)) + " (CiA 302-3)", enabled=not args.quiet, delay_s=0.5)
     lock = threading.Lock()
@@ -154,7 +155,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
     network = canopen.Network()
     network.connect(interface="socketcan", channel=args.can)
     try:
-        threads = [threading.Thread(target=fl.flash_canopen_node, args=(network, u, progress), daemon=True)
+        threads = [threading.Thread(target=flc.flash_canopen_node, args=(network, u, progress), daemon=True)
                    for u in updates]
         for t in threads:
             t.start()

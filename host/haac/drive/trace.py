@@ -171,10 +171,10 @@ class Trace:
                "raw": {c: self.raw[:, i].tolist() for i, c in enumerate(self.columns)}}
         paths[1].write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
         pq.write_table(pa.table(cols), paths[2])
-        from haac.monitor import html
+        from haac.drive import trace_html
 
         paths.append(out / "trace.html")
-        paths[-1].write_text(html.render(self), encoding="utf-8")
+        paths[-1].write_text(trace_html.render(self), encoding="utf-8")
         if plot:
             paths.append(self.plot(out / "trace.png"))
         return paths

@@ -2,7 +2,8 @@
 
 `Monitor` (haac.monitor.core) decodes what the drives send; `MonitorServer` (haac.monitor.server)
 serves the page and its WebSocket; haac.monitor.record writes the record button's files;
-haac.monitor.html makes trace.html with the same plotter. docs/monitor.md has the whole.
+haac.drive.trace_html makes trace.html with the same plotter (haac.web). docs/monitor.md has the
+whole.
 """
 
 from haac.monitor.core import Monitor, NodeView, ParamResult

@@ -1,6 +1,6 @@
 """``trace.html``: a trace (or the post-mortem record) as one self-contained page.
 
-The data, the style and the plotter (the live view's, haac/monitor/static/plot.js, read
+The data, the style and the plotter (the live view's, haac/web/static/plot.js, read
 through importlib.resources) are inside the file; its Content-Security-Policy lets it load
 nothing, so it opens offline and can be mailed as it is. One chart per channel (min and max of
 a bin together), the trigger marked by a dashed line.
@@ -13,7 +13,7 @@ import math
 from html import escape
 from typing import TYPE_CHECKING, Any
 
-from haac.monitor.assets import static
+from haac.web import static
 
 if TYPE_CHECKING:
     from haac.drive.trace import Trace
