@@ -34,7 +34,7 @@ for spec in "${specs[@]}"; do
     fi
 done
 python3 mk/bench_callgrind.py --json "$out/host.json" \
-    "$build/bench-host/bench_f32" "$build/bench-host/bench_q16" >"$out/host.txt"
+    "$build/bench-host/bench_f32" "$build/bench-host/bench_q16" "$build/bench-host/bench_sync_f32" >"$out/host.txt"
 rc=0
 for p in "${pids[@]}"; do wait "$p" || rc=1; done
 for n in "${names[@]}"; do cat "$out/$n.txt"; done | grep -E '^BENCH' || true

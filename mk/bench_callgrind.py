@@ -81,6 +81,29 @@ def parse(path):
     return parts
 
 
+# the parts of the firmware a function's self cost is counted to (by its name; static
+# functions the compiler inlined are part of their caller)
+GROUPS = (
+    ("the control step (law, model, trajectory, numeric backend)",
+     re.compile(r"^(ctrl_|haac_|pdac_|smac_|arm2_|rig1_|num_|traj_|backend_|model_)")),
+    ("the object dictionary (co_od.c: the mapped entries' checks, reads, writes)",
+     re.compile(r"^(co_od_|value_of)")),
+    ("PDOs and SYNC (co_pdo.c: apply, sample, send)",
+     re.compile(r"^(co_pdo|co_sync|co_node_rpdo|apply|sample|co_send|co_node_on_frame)")),
+    ("the drive (the sensor set, outputs, statusword, the application's hooks)",
+     re.compile(r"^(drive_|sensor_|update_status|app_|on_sync|co402|store_|trace_)")),
+)
+
+
+def group_of(function):
+    """The part of the firmware `function` belongs to (GROUPS), or 'other'."""
+    name = function.split("'")[0].split(".")[0]
+    for label, pattern in GROUPS:
+        if pattern.match(name):
+            return label
+    return "other (libc, the EMCY tick, ...)"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--valgrind", default="valgrind")
@@ -120,13 +143,19 @@ def main():
             print("BENCH target=host backend=%s ctrl=%s region=%s steps=%d min=%d median=%d "
                   "max=%d mean=%d" % (backend, ctrl, region, len(v), v[0], v[len(v) // 2],
                                       v[-1], row["mean"]))
-        lbl = "ctrl_step haac"
-        if lbl in prof:
+        for lbl in ("ctrl_step haac", "sync_cycle haac"):
+            if lbl not in prof:
+                continue
             n = len(by[lbl])
             tot = sum(prof[lbl].values())
             rows = [{"function": f, "instructions": round(c / n, 1), "share": round(c / tot, 4)}
                     for f, c in prof[lbl].most_common(12)]
-            profiles.append({"backend": backend, "region": lbl, "functions": rows})
+            groups = collections.Counter()
+            for f, c in prof[lbl].items():
+                groups[group_of(f)] += c
+            profiles.append({"backend": backend, "region": lbl, "functions": rows,
+                             "groups": [{"group": g, "instructions": round(c / n, 1), "share": round(c / tot, 4)}
+                                        for g, c in groups.most_common()]})
             print("PROFILE host backend=%s %s (self instructions per step)" % (backend, lbl))
             for r_ in rows:
                 print("  %-36s %8.1f  %5.1f %%" % (r_["function"], r_["instructions"],

@@ -200,6 +200,20 @@ def main():
     else:
         w("(no target with CANOPEN := 1 was measured)")
         w("")
+    for p in host.get("profiles", []):
+        if p.get("region") != "sync_cycle haac" or not p.get("groups"):
+            continue
+        n = sum(g["instructions"] for g in p["groups"])
+        w("Where the SYNC cycle's instructions go: the same benchmark built for the host "
+          "(`build/bench-host/bench_sync_f32`, x86-64, gcc -O2) under callgrind, each function's "
+          "self cost counted to its part of the firmware by its name (mk/bench_callgrind.py, "
+          "GROUPS), %.0f instructions per cycle:" % n)
+        w("")
+        w("| part | instructions | share |")
+        w("|---|---:|---:|")
+        for g in p["groups"]:
+            w("| %s | %.0f | %.1f %% |" % (g["group"], g["instructions"], 100 * g["share"]))
+        w("")
     w("## Where the instructions go (HAAC `ctrl_step`)")
     w("")
     w("Per function, callees counted separately, averaged over the steps of a short profiling "
@@ -223,7 +237,8 @@ def main():
             w("| `%s` | %.0f | %.1f %% |" % (f["function"], f["instructions"], 100 * f["share"]))
         w("")
     for p in host.get("profiles", []):
-        w("**host x86-64, %s** (callgrind self cost per measured step):" % p["backend"])
+        w("**host x86-64, %s, %s** (callgrind self cost per measured step):" % (
+            p["backend"], p.get("region", "ctrl_step haac").split()[0]))
         w("")
         w("| function | instructions | share |")
         w("|---|---:|---:|")

@@ -326,9 +326,18 @@ $(BENCH_HOST_OUT)/bench_%: $(BENCH_DIR)/bench.c $(BENCH_DIR)/bench_clock.h $(UNI
 		-DHAAC_NUM_FIXED=$(if $(filter q16,$*),1,0) -DBENCH_HOST=1 -DBENCH_TARGET_NAME='"host"' \
 		$< $(CORE_LIB) $(HOST_LDLIBS) -o $@
 
+# the SYNC cycle's benchmark on the host: the host's application and stack objects, float
+$(BENCH_HOST_OUT)/bench_sync_f32: $(BENCH_DIR)/bench_sync.c $(BENCH_DIR)/bench_clock.h $(UNIT_DIR)/arm2_plant.h \
+		$(APP_OBJ) $(PROTO_OBJ) $(HAL_MEM_OBJ) $(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  BENCH host $@")
+	$(Q)$(CC) $(filter-out -Wdouble-promotion,$(HOST_CFLAGS)) $(FW_INC) -I$(UNIT_DIR) -I$(SIL_DIR) \
+		-DHAAC_NUM_FIXED=0 -DHAAC_CANOPEN=1 -DBENCH_HOST=1 -DBENCH_TARGET_NAME='"host"' $< $(APP_OBJ) \
+		$(PROTO_OBJ) $(HAL_MEM_OBJ) $(OUT)/port/linux/nvm_file.o $(CANOPEN_LIB) $(CORE_LIB) $(HOST_LDLIBS) -o $@
+
 bench-target: $(foreach t,$(TARGETS),$(BUILD)/$(t)/bench/bench.elf $(BUILD)/$(t)/bench/bench_prof.elf \
 		$(if $(filter 1,$($(t)_CANOPEN)),$(BUILD)/$(t)/bench/bench_sync.elf)) \
-		$(BENCH_HOST_OUT)/bench_f32 $(BENCH_HOST_OUT)/bench_q16 images
+		$(BENCH_HOST_OUT)/bench_f32 $(BENCH_HOST_OUT)/bench_q16 $(BENCH_HOST_OUT)/bench_sync_f32 images
 	$(Q)bash mk/bench-target.sh "$(QEMU_ARM)" "$(BUILD)" "$(TCROSS)"
 
 target-help:

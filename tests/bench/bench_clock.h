@@ -35,6 +35,10 @@ static inline uint32_t bench_host_end(bench_mark_t m, const char *label)
 #define BENCH_BEGIN(m) do { (m) = 0u; CALLGRIND_ZERO_STATS; } while (0)
 #define BENCH_END(m, label) bench_host_end((m), (label))
 
+/* the counts are callgrind's dumps here (mk/bench_callgrind.py) */
+static inline void bench_clock_init(void) {}
+static inline uint32_t bench_counts_to_insn(uint32_t counts) { return counts; }
+
 #else /* emulated Cortex-M */
 
 #ifndef BENCH_ICOUNT_SHIFT

@@ -14,6 +14,7 @@
  * into bxCAN's mailboxes, and the receive path (the bxCAN ISR, the ring) is
  * outside. Output:
  *   BENCH target=T backend=B ctrl=haac region=sync_cycle steps=N min=.. median=.. max=.. mean=..
+ *   (built for the host with BENCH_HOST: callgrind counts, mk/bench_callgrind.py prints them)
  *   BENCH-SYNC target=T cycles=N steps=S tpdo2=P errors=E final_e=[..] rad
  */
 #include <stdio.h>
@@ -177,7 +178,7 @@ int main(void)
         s.dlc = 0u;
         BENCH_BEGIN(m);
         drive_on_frame(&drive, &s);
-        c = BENCH_END(m, "sync_cycle");
+        c = BENCH_END(m, "sync_cycle haac");
         counts[k] = bench_counts_to_insn(c > empty_counts ? c - empty_counts : 0u);
         for (i = 0u; i < can.head; i++) {
             if (txq[i].id == 0x280u + NODE && txq[i].dlc == 8u) {
@@ -201,10 +202,12 @@ int main(void)
            (unsigned long)tpdo2, (unsigned long)errors,
            plant.q[0] - sin(6.283185307179586 * BENCH_STEPS / 800.0),
            plant.q[1] - cos(6.283185307179586 * BENCH_STEPS / 800.0));
+#if !defined(BENCH_HOST) /* on the host mk/bench_callgrind.py prints the counts */
     printf("BENCH target=%s backend=%s ctrl=haac region=sync_cycle steps=%lu min=%lu median=%lu max=%lu "
            "mean=%lu\n",
            BENCH_TARGET_NAME, BENCH_BACKEND.name, (unsigned long)BENCH_STEPS, (unsigned long)counts[0],
            (unsigned long)counts[BENCH_STEPS / 2u], (unsigned long)counts[BENCH_STEPS - 1u],
            (unsigned long)((sum + BENCH_STEPS / 2u) / BENCH_STEPS));
+#endif
     return (errors != 0u || drive.stats.steps != BENCH_STEPS) ? 1 : 0;
 }
