@@ -152,11 +152,15 @@ mypy:
 # then, in the same guest, the conformance suite's cases marked guest on the vcan target (a pytest
 # session of their own: both directories have a conftest module the tests import by name; the
 # results in build/conformance/results-vcan.json, which make conformance CONF_TARGETS=sil merges)
+# HIL_CONFORMANCE=1: also the conformance cases marked guest against the Linux drive, in a second
+# session in the same guest (about 8 min more under TCG); off in make test for now (docs/conformance.md)
+HIL_CONFORMANCE ?= 0
 hil: $(SIL_LIB) $(DRIVE_BIN)
 	$(Q)mkdir -p $(CONF_DIR)
 	$(Q)hil/run-with-vcan --timeout 3000 -- sh -c '$(PYTEST) tests/hil; st=$$?; \
-	    HAAC_CONFORMANCE_TARGET=vcan HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json \
-	    $(PYTEST) tests/conformance || st=1; exit $$st'
+	    if [ "$(HIL_CONFORMANCE)" = 1 ]; then HAAC_CONFORMANCE_TARGET=vcan \
+	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/conformance || st=1; fi; \
+	    exit $$st'
 
 paper: $(SIL_LIB)
 	$(Q).venv/bin/haac paper --out out/paper

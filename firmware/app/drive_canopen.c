@@ -300,10 +300,7 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
     case HAAC_OD_FIRMWARE: {
         drive_update_info_t info;
         if (d->hal.update == NULL) {
-            if (e->index != HAAC_OD_FIRMWARE) {
-                return CO_ABORT_ACCESS; /* no update over the bus in this build */
-            }
-            memset(&info, 0, sizeof info);
+            memset(&info, 0, sizeof info); /* no update over the bus here: idle, no image, slot none */
             info.slot = 0xFFu;
         } else {
             d->hal.update->info(d->hal.update->ctx, &info);

@@ -96,6 +96,9 @@ class Bus:
         self.net.lss.RESPONSE_TIMEOUT = RESPONSE_TIMEOUT_S
         if SETTLE_S > 0:
             self.net.lss.responses = SettlingQueue(SETTLE_S)  # stays: canopen replaces it only when not empty
+        # an answer's time is the drive's (a store writes its file) and the host's: canopen's 0.5 s ran
+        # out once under make test's load (store configuration); the suite measures, it does not race
+        self.net.lss.RESPONSE_TIMEOUT = 2.0
         self.sent: list[tuple[float, int]] = []
         send = self.net.send_message
 

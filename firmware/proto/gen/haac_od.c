@@ -180,7 +180,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x1F50u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 1u}, /* Highest sub-index supported */
     {0x1F50u, 0x01u, 0x0Fu, CO_F_WRITE, CO_LOC_APP, 0u, 0u, 0u}, /* Program data 1 */
     {0x1F51u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 1u}, /* Highest sub-index supported */
-    {0x1F51u, 0x01u, 0x05u, CO_F_READ | CO_F_WRITE, CO_LOC_APP, 1u, 0u, 0u}, /* Program control 1 */
+    {0x1F51u, 0x01u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 0u, 0u}, /* Program control 1 */
     {0x1F56u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 1u}, /* Highest sub-index supported */
     {0x1F56u, 0x01u, 0x07u, CO_F_READ, CO_LOC_APP, 4u, 0u, 0u}, /* Program software identification 1 */
     {0x1F57u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 1u}, /* Highest sub-index supported */
