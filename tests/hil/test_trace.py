@@ -19,6 +19,9 @@ REST = [0.0, 0.0]
 EIGHT = ["k", "S1", "S2", "Phat1", "Phat2", "Seq", "State", "CtrlFlags"]
 
 
+# an Ack within this long: 2 s ran out once in the TCG guest on a loaded CI machine (ClearPostMortem)
+ACK_TIMEOUT_S = 10.0
+
 def _start(iface, tmp_path, tag, pm):
     fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=8000,
                          extra=("--post-mortem", str(pm)), log_path=tmp_path / f"firmware-{tag}.log")
@@ -35,7 +38,7 @@ def test_capture_and_post_mortem_over_vcan(iface, tmp_path):
     fw = _start(iface, tmp_path, "1", pm)
     try:
         with can.Bus(interface="socketcan", channel=iface) as bus:
-            d = Drive(bus, timeout_s=2.0)
+            d = Drive(bus, timeout_s=ACK_TIMEOUT_S)
             client = tr.TraceClient(d)
             assert client.status() == ("Idle", 0, 0)  # a new record file holds nothing
             d.enable()
@@ -73,13 +76,13 @@ def test_capture_and_post_mortem_over_vcan(iface, tmp_path):
     fw = _start(iface, tmp_path, "2", pm)
     try:
         with can.Bus(interface="socketcan", channel=iface) as bus:
-            client = tr.TraceClient(Drive(bus, timeout_s=2.0))
+            client = tr.TraceClient(Drive(bus, timeout_s=ACK_TIMEOUT_S))
             assert client.status()[2] == 1  # held across the restart
             again = client.read("post-mortem")
             assert again == first and int(tr.decode(again).values[-1, 0]) == last_k
             # the command over vcan: the same record into files, trace.html among them
             out = tmp_path / "scope-pm"
-            assert main(["scope", "--can", iface, "--post-mortem", "--timeout", "2", "--no-plot", "--out", str(out)]) == 0
+            assert main(["scope", "--can", iface, "--post-mortem", "--timeout", str(ACK_TIMEOUT_S), "--no-plot", "--out", str(out)]) == 0
             k = pq.read_table(out / "trace.parquet")["k"].to_pylist()
             assert len(k) == 256 and int(k[-1]) == last_k and (out / "trace.html").stat().st_size > 5000
             client.clear_post_mortem()
