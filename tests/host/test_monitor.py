@@ -215,14 +215,15 @@ def test_server_serves_the_page_its_files_and_a_websocket(bench, tmp_path):
             assert {"S1", "Tau1", "Phat1"} <= {s["name"] for s in hello["signals"]}
             ws.send(json.dumps({"type": "plot", "signals": ["S1"]}))
             fake.send("TelemS", S1=4.25, S2=0.0)
-            got = []
+            got, nodes = [], {}
             end = time.monotonic() + 5
-            while time.monotonic() < end and not got:
+            while time.monotonic() < end and not (got and "1" in nodes):  # node 1's heartbeat may come later
                 m = json.loads(ws.recv(5))
-                if m["type"] == "update" and "2" in m["series"]:
-                    got = m["series"]["2"]["S1"][1]
+                if m["type"] == "update":
+                    nodes = m["nodes"]
+                    got = got or m["series"].get("2", {}).get("S1", [[], []])[1]
             assert 4.25 in got
-            assert "1" in m["nodes"] and m["nodes"]["1"]["state"] == "Idle"
+            assert "1" in nodes and nodes["1"]["state"] == "Idle"
             ws.send(json.dumps({"type": "param", "id": 7, "op": "set", "node": 1, "name": "Lambda", "index": 0,
                                 "value": -1}))
             ws.send(json.dumps({"type": "param", "id": 8, "op": "set", "node": 1, "name": "Kf", "index": 1,
