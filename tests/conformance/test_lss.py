@@ -35,7 +35,9 @@ IN_VM = os.environ.get("HAAC_VCAN") == "vm"  # as conftest.py
 SERIALS = (0x00A1B2C3, 0x00000042, 0x1234ABCD)  # fastscan finds the lowest LSS address first
 NEWCOMER = 0x00000007
 LSS_ONLY = 255
+# fastscan's timeout: a bit check that no drive answers waits it out, about half of them
 RESPONSE_TIMEOUT_S = 0.3 if IN_VM else 0.2  # a late answer reads as none: fastscan then goes wrong, so slack for a loaded host
+ANSWER_TIMEOUT_S = 2.0  # every other request's: each has an answer, or none is the expected outcome of a test
 # how long the master takes the other drives' answers to one request before it sends the next
 # (canopen's fast_scan returns at the first answer and waits 10 ms): longer than the spread of the
 # answers, 54 ms measured between three Linux drives in the TCG guest, 9 ms in-process on a loaded host
@@ -93,12 +95,11 @@ class Bus:
             self.net.connect(interface="socketcan", channel=self.iface)
         else:
             raise pytest.UsageError(f"HAAC_CONFORMANCE_TARGET: expected sil or vcan, got {self.target!r}")
-        self.net.lss.RESPONSE_TIMEOUT = RESPONSE_TIMEOUT_S
         if SETTLE_S > 0:
             self.net.lss.responses = SettlingQueue(SETTLE_S)  # stays: canopen replaces it only when not empty
         # an answer's time is the drive's (a store writes its file) and the host's: canopen's 0.5 s ran
         # out once under make test's load (store configuration); the suite measures, it does not race
-        self.net.lss.RESPONSE_TIMEOUT = 2.0
+        self.net.lss.RESPONSE_TIMEOUT = ANSWER_TIMEOUT_S
         self.sent: list[tuple[float, int]] = []
         send = self.net.send_message
 
@@ -107,6 +108,15 @@ class Bus:
             return send(can_id, data, remote)
 
         self.net.send_message = recorded
+
+    def fast_scan(self) -> tuple[bool, list[int] | None]:
+        """canopen's fast_scan with RESPONSE_TIMEOUT_S: a bit check that no drive answers waits it out."""
+        lss = self.net.lss
+        lss.RESPONSE_TIMEOUT = RESPONSE_TIMEOUT_S
+        try:
+            return lss.fast_scan()
+        finally:
+            lss.RESPONSE_TIMEOUT = ANSWER_TIMEOUT_S
 
     def lss_timing(self) -> dict[str, float | int]:
         """Of the LSS requests (0x7E5) sent and the answers (0x7E4) received: how many answers
@@ -197,7 +207,7 @@ def configure_by_fastscan(bus: Bus, node_id: int) -> list[int]:
     """Fastscan for an unconfigured drive, give it node_id, store, back to waiting: it boots up
     on node_id; returns its LSS address."""
     mark = bus.recorder.mark()
-    ok, address = bus.net.lss.fast_scan()
+    ok, address = bus.fast_scan()
     assert ok, f"fastscan found no unconfigured drive for node-ID {node_id}"
     bus.net.lss.configure_node_id(node_id)
     bus.net.lss.store_configuration()
@@ -224,7 +234,7 @@ def test_three_unconfigured_drives_get_node_ids_by_fastscan(bus, case):
     finally:
         case.figures(**bus.lss_timing())
     scan_s = (time.monotonic() - t0) / 3
-    ok, _ = bus.net.lss.fast_scan()
+    ok, _ = bus.fast_scan()
     assert not ok, "a drive is still unconfigured"
     case.figures(fastscan_s=round(scan_s, 2), lss_timeout_s=RESPONSE_TIMEOUT_S)
     case.detail("LSS addresses " + ", ".join(f"0x{a[3]:08X} -> {k + 1}" for k, a in enumerate(found)))
