@@ -118,7 +118,7 @@ PYTEST := .venv/bin/python -m pytest -q -p no:cacheprovider
 HOST_TEST_WORKERS ?= $(shell nproc)
 host-test: $(SIL_LIB) mypy
 	$(Q)$(PYTEST) $(if $(filter 0,$(HOST_TEST_WORKERS)),,-n $(HOST_TEST_WORKERS) --dist loadfile) tests/host
-	$(Q)$(PYTEST) tests/conformance
+	$(Q)$(PYTEST) $(if $(filter 0,$(HOST_TEST_WORKERS)),,-n $(HOST_TEST_WORKERS) --dist loadfile) tests/conformance
 
 # the CANopen conformance suite (tests/conformance) on its targets (CONF_TARGETS): sil the in-process
 # drive on python-can's virtual bus, vcan the Linux drive over vcan (hil/run-with-vcan: a QEMU guest

@@ -351,10 +351,21 @@ def pytest_runtest_makereport(item, call):
     elif rep.when == "teardown" and rep.failed and e["pass"]:
         e["pass"] = False
         e["detail"] = (e["detail"] + "; " if e["detail"] else "") + "teardown: " + str(rep.longrepr).splitlines()[-1]
+    rep.user_properties = [*rep.user_properties, ("conformance_case", dict(e))]  # to the xdist controller
+
+
+_RESULTS: dict[str, dict] = {}
+
+
+def pytest_runtest_logreport(report):
+    for key, value in report.user_properties:
+        if key == "conformance_case":
+            _RESULTS[report.nodeid] = value
 
 
 def pytest_sessionfinish(session, exitstatus):
-    if not _CASES:
+    if not _RESULTS or hasattr(session.config, "workerinput"):  # an xdist worker: the controller writes
         return
     OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps({"target": TARGET, "cases": list(_CASES.values())}, indent=1) + "\n")
+    by_file = sorted(_RESULTS.items(), key=lambda kv: kv[0].split("::")[0])  # a file's cases in order (loadfile)
+    OUT.write_text(json.dumps({"target": TARGET, "cases": [c for _, c in by_file]}, indent=1) + "\n")
