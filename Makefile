@@ -15,7 +15,8 @@
 #                   ASan/UBSan unit tests, fuzzing (short / FUZZ_SECONDS), static analysis
 #   make help       this list and the variables
 #
-# Variables: CC (default gcc), CROSS_COMPILE, BUILD (default build), V=1 for
+# Variables: CC (default gcc), CROSS_COMPILE, BUILD (default build), JOBS (make
+# test's parallel jobs, default the cores), V=1 for
 # full command lines. Out-of-tree: everything goes to $(BUILD)/<target>/.
 
 .DEFAULT_GOAL := all
@@ -63,16 +64,21 @@ deps:
 
 # The whole suite: unit tests with gcc and clang, then the later stages.
 # Each stage says its time (mk/stage.sh); the list is printed at the end.
+# A stage builds and runs its targets on JOBS cores; SYNCED keeps a recipe's output together
+# (not for the pytest stages, whose progress would wait for their end).
 STAGE = STAGES_FILE=$(BUILD)/test-stages.txt bash mk/stage.sh
+JOBS ?= $(shell nproc)
+SUBMAKE = $(MAKE) --no-print-directory -j$(JOBS)
+SYNCED = --output-sync=target
 test: deps
 	@rm -f $(BUILD)/test-stages.txt
-	$(Q)$(STAGE) "unit (gcc)" $(MAKE) --no-print-directory CC=gcc unit
-	$(Q)$(STAGE) "unit (clang)" $(MAKE) --no-print-directory CC=clang unit
-	$(Q)$(STAGE) "sanitize, fuzz-smoke, cppcheck" $(MAKE) --no-print-directory sanitize fuzz-smoke cppcheck
-	$(Q)$(STAGE) "host tests" $(MAKE) --no-print-directory CC=gcc host-test
-	$(Q)$(STAGE) "hil (vcan)" $(MAKE) --no-print-directory CC=gcc hil
-	$(Q)$(STAGE) "images, size, stack, QEMU" $(MAKE) --no-print-directory images size stack target-test target-boot
-	$(Q)$(STAGE) "port bench" $(MAKE) --no-print-directory CC=gcc port-test
+	$(Q)$(STAGE) "unit (gcc)" $(SUBMAKE) $(SYNCED) CC=gcc unit
+	$(Q)$(STAGE) "unit (clang)" $(SUBMAKE) $(SYNCED) CC=clang unit
+	$(Q)$(STAGE) "sanitize, fuzz-smoke, cppcheck" $(SUBMAKE) $(SYNCED) sanitize fuzz-smoke cppcheck
+	$(Q)$(STAGE) "host tests" $(SUBMAKE) CC=gcc host-test
+	$(Q)$(STAGE) "hil (vcan)" $(SUBMAKE) CC=gcc hil
+	$(Q)$(STAGE) "images, size, stack, QEMU" $(SUBMAKE) $(SYNCED) images size stack target-test target-boot
+	$(Q)$(STAGE) "port bench" $(SUBMAKE) $(SYNCED) CC=gcc port-test
 	@cat $(BUILD)/test-stages.txt
 	@echo "make test: all stages passed"
 
