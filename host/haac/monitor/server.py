@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from haac.monitor import record
-from haac.monitor.assets import static
+from haac.web import static
 from haac.monitor.core import Monitor
 
 _TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
@@ -74,13 +74,13 @@ class MonitorServer:
                 return self._respond(connection, http.HTTPStatus.FORBIDDEN, b"another origin\n", ".txt")
             return None
         if path in ("/", "/index.html"):
-            return self._respond(connection, http.HTTPStatus.OK, static("index.html"), ".html")
+            return self._respond(connection, http.HTTPStatus.OK, static("index.html", "haac.monitor"), ".html")
         if path.startswith("/static/"):
             name = path[len("/static/"):]
             if "/" in name or name.startswith("."):
                 return self._respond(connection, http.HTTPStatus.NOT_FOUND, b"not found\n", ".txt")
             try:
-                body = static(name)
+                body = static(name, "haac.monitor")
             except (FileNotFoundError, IsADirectoryError):
                 return self._respond(connection, http.HTTPStatus.NOT_FOUND, b"not found\n", ".txt")
             return self._respond(connection, http.HTTPStatus.OK, body, Path(name).suffix)

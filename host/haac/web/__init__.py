@@ -7,13 +7,15 @@ from __future__ import annotations
 from importlib import resources
 
 
-def static(name: str) -> bytes:
-    """A shared file of the pages (package data haac/web/static/NAME).
+def static(name: str, page: str | None = None) -> bytes:
+    """A file of a page: package data PAGE/static/NAME if there is one, else haac/web/static/NAME.
 
     Parameters
     ----------
     name : str
         The file's name.
+    page : str, optional
+        The page's own package (``"haac.monitor"``), searched first.
 
     Returns
     -------
@@ -25,4 +27,8 @@ def static(name: str) -> bytes:
     FileNotFoundError
         No such file.
     """
+    if page is not None:
+        own = resources.files(page).joinpath("static", name)
+        if own.is_file():
+            return own.read_bytes()
     return resources.files("haac.web").joinpath("static", name).read_bytes()
