@@ -6,7 +6,6 @@ on the same record file, by Drive.trace's client and by `haac scope --can --post
 import time
 
 import can
-import pytest
 import numpy as np
 import pyarrow.parquet as pq
 
@@ -20,7 +19,8 @@ REST = [0.0, 0.0]
 EIGHT = ["k", "S1", "S2", "Phat1", "Phat2", "Seq", "State", "CtrlFlags"]
 
 
-# an Ack within this long: 2 s ran out once in the TCG guest on a loaded CI machine (ClearPostMortem)
+# an Ack within this long: generous for the TCG guest on a loaded machine (a lost Ack was the
+# full receive queue, docs/trace.md, not the wait)
 ACK_TIMEOUT_S = 10.0
 
 def _start(iface, tmp_path, tag, pm):
@@ -34,9 +34,6 @@ def _start(iface, tmp_path, tag, pm):
     return fw
 
 
-@pytest.mark.xfail(strict=False, reason="known defect, not found yet: in fresh-clone CI runs the Linux drive "
-                   "answers no ClearPostMortem (no TraceAck in 2 s, nor in 10 s); it passed once in a "
-                   "developer's tree (docs/trace.md)")
 def test_capture_and_post_mortem_over_vcan(iface, tmp_path):
     pm = tmp_path / "drive.pm"
     fw = _start(iface, tmp_path, "1", pm)
@@ -69,7 +66,9 @@ def test_capture_and_post_mortem_over_vcan(iface, tmp_path):
             assert d.last_fault is not None and d.last_fault.code == "CommTimeout"
             state, _, fault = client.status()
             assert fault == 1  # CommTimeout
+            t0 = time.monotonic()
             first = client.read("post-mortem")
+            print(f"readout of the post-mortem record ({len(first)} B) over {iface}: {time.monotonic() - t0:.2f} s")
             rec = tr.decode(first)
             assert rec.header["post_mortem"] and rec.header["fault"] == 1
             k = rec.values[:, 0]
@@ -86,6 +85,7 @@ def test_capture_and_post_mortem_over_vcan(iface, tmp_path):
             assert again == first and int(tr.decode(again).values[-1, 0]) == last_k
             # the command over vcan: the same record into files, trace.html among them
             out = tmp_path / "scope-pm"
+            # this bus's socket is not read meanwhile: it fills up, the next request must still be answered
             assert main(["scope", "--can", iface, "--post-mortem", "--timeout", str(ACK_TIMEOUT_S), "--no-plot", "--out", str(out)]) == 0
             k = pq.read_table(out / "trace.parquet")["k"].to_pylist()
             assert len(k) == 256 and int(k[-1]) == last_k and (out / "trace.html").stat().st_size > 5000

@@ -259,6 +259,17 @@ class Drive:
             if self._file(msg.arbitration_id, bytes(msg.data)):
                 return True
 
+    def _catch_up(self) -> None:
+        """File every frame already queued on the bus, without waiting: a request's answer then finds
+        room in a receive queue that was not read for a while (a SocketCAN socket keeps about 278
+        frames and drops what comes while it is full; docs/trace.md, "A full receive queue")."""
+        for _ in range(_LATE_FRAMES_MAX):
+            msg = self.bus.recv(0.0)
+            if msg is None:
+                return
+            if not (msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame):
+                self._file(msg.arbitration_id, bytes(msg.data))
+
     def _until(self, done: Callable[[], bool], timeout_s: float) -> bool:
         """Read frames until ``done()``; False if it still does not hold when the bus has nothing more
         queued and `timeout_s` has passed (what is already queued is always read: timeout 0 drains)."""
@@ -330,6 +341,7 @@ class Drive:
     # ---- requests ------------------------------------------------------------------------
 
     def _request(self, name: str, data: bytes, ack_cmd: int, what: str, arg: int | None = None) -> float:
+        self._catch_up()
         self._ack = None
         self._send(name, data)
 

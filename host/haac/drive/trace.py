@@ -274,6 +274,7 @@ class TraceClient:
 
     def _ack(self, request: str, send: Callable[[], None], what: str) -> dict[str, Any]:
         d = self.drive
+        d._catch_up()  # the answer must find room in the bus's receive queue
         d._trace_in.clear()
         send()
         got: list[dict[str, Any]] = []
