@@ -89,7 +89,18 @@ def test_capture_and_post_mortem_over_vcan(iface, tmp_path):
             assert main(["scope", "--can", iface, "--post-mortem", "--timeout", str(ACK_TIMEOUT_S), "--no-plot", "--out", str(out)]) == 0
             k = pq.read_table(out / "trace.parquet")["k"].to_pylist()
             assert len(k) == 256 and int(k[-1]) == last_k and (out / "trace.html").stat().st_size > 5000
-            client.clear_post_mortem()
+            # this bus's queue is full; another reader's window keeps it full while the request goes out
+            d = client.drive
+            with can.Bus(interface="socketcan", channel=iface) as other:
+                other.send(can.Message(arbitration_id=d._ids["TraceRead"], is_extended_id=False, data=d._encode(
+                    "TraceRead", Buffer=tr.BUFFERS["post-mortem"], Frames=255, Offset=0)))
+                streaming = 0
+                deadline = time.monotonic() + ACK_TIMEOUT_S
+                while streaming < 16 and time.monotonic() < deadline:
+                    msg = other.recv(0.5)
+                    streaming += msg is not None and msg.arbitration_id == d._ids["TraceData"]
+                assert streaming == 16  # the window is on its way
+                client.clear_post_mortem()  # its answer comes amid the window (ClearPostMortem ends it)
             assert client.status()[2] == 0
     finally:
         assert fw.stop() == 0
