@@ -671,6 +671,7 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
     }
     co_node_lss(&c->node, &lss_ops, d);
     (void)co_node_domain(&c->node, HAAC_OD_PARAM_RECORD, 0u, &record_ops, d);
+    drive_trace_canopen(d); /* 0x2009: the trace's readout */
     if (d->hal.update != NULL) {
         (void)co_node_domain(&c->node, HAAC_OD_PROGRAM_DATA, 1u, &program_ops, d);
     }

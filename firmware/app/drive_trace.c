@@ -7,6 +7,9 @@
 #include "proto.h"
 #include "gen/haac_can.h"
 #include "gen/haac_trace.h"
+#if HAAC_CANOPEN
+#include "gen/haac_od.h"
+#endif
 
 #if HAAC_TRACE
 
@@ -507,6 +510,46 @@ uint32_t drive_trace_bytes(const struct drive *d, uint32_t buffer, uint32_t offs
     }
     return n;
 }
+
+#if HAAC_CANOPEN
+/* ---- the CANopen readout: 0x2009 sub 1 (capture), sub 2 (post-mortem) by SDO upload ---- */
+
+static uint32_t domain_size(struct drive *d, uint32_t buffer, uint32_t *size)
+{
+    haac_err_t err;
+
+    *size = drive_trace_size(d, buffer, &err);
+    return err == HAAC_OK ? CO_ABORT_NONE : err == HAAC_ESTATE ? CO_ABORT_STATE : CO_ABORT_NO_DATA;
+}
+
+static uint32_t domain_read(struct drive *d, uint32_t buffer, uint32_t offset, uint8_t *buf, uint32_t len)
+{
+    return drive_trace_bytes(d, buffer, offset, buf, len) == len ? CO_ABORT_NONE : CO_ABORT_STATE;
+}
+
+static uint32_t capture_size(void *user, uint32_t *size) { return domain_size(user, DRIVE_TRACE_CAPTURE, size); }
+
+static uint32_t capture_read(void *user, uint32_t offset, uint8_t *buf, uint32_t len)
+{
+    return domain_read(user, DRIVE_TRACE_CAPTURE, offset, buf, len);
+}
+
+static uint32_t pm_size(void *user, uint32_t *size) { return domain_size(user, DRIVE_TRACE_POST_MORTEM, size); }
+
+static uint32_t pm_read(void *user, uint32_t offset, uint8_t *buf, uint32_t len)
+{
+    return domain_read(user, DRIVE_TRACE_POST_MORTEM, offset, buf, len);
+}
+
+static const co_domain_ops_t capture_ops = {capture_size, capture_read, NULL, NULL, NULL};
+static const co_domain_ops_t pm_ops = {pm_size, pm_read, NULL, NULL, NULL};
+
+void drive_trace_canopen(struct drive *d)
+{
+    (void)co_node_domain(&d->co.node, HAAC_OD_TRACE, 1u, &capture_ops, d);
+    (void)co_node_domain(&d->co.node, HAAC_OD_TRACE, 2u, &pm_ops, d);
+}
+#endif
 
 /* ---- the DBC protocol's requests ---- */
 

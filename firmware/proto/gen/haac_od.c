@@ -203,6 +203,9 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x2008u, 0x02u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Running slot */
     {0x2008u, 0x03u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Trial */
     {0x2008u, 0x04u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Boot reason */
+    {0x2009u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2009u, 0x01u, 0x0Fu, CO_F_READ, CO_LOC_APP, 0u, 0u, 0u}, /* Capture */
+    {0x2009u, 0x02u, 0x0Fu, CO_F_READ, CO_LOC_APP, 0u, 0u, 0u}, /* Post-mortem record */
     {0x2010u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 4u}, /* Highest sub-index supported */
     {0x2010u, 0x01u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 1u, 0u, 0u}, /* Controller kind */
     {0x2010u, 0x02u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Model */

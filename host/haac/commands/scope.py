@@ -23,6 +23,10 @@ def add_arguments(p):
     where = p.add_mutually_exclusive_group()
     where.add_argument("--sil", action="store_true", help="the in-process drive (the default)")
     where.add_argument("--can", metavar="IFACE", help="a SocketCAN interface (vcan0)")
+    p.add_argument("--interface", default="socketcan", metavar="NAME",
+                   help="python-can interface of --can (default socketcan; virtual for tests)")
+    p.add_argument("--protocol", choices=("dbc", "canopen"), default="dbc",
+                   help="dbc (default) or canopen: the readout by SDO block upload of 0x2009 (--post-mortem only)")
     p.add_argument("--node", type=int, default=1, help="the drive's node-ID (default 1)")
     p.add_argument("--channels", default="k,S1,S2", help="comma-separated names, 1..8 (default k,S1,S2)")
     p.add_argument("--trigger", default="immediate",
@@ -53,15 +57,23 @@ def run(args):
 
     from haac.drive import Drive
     from haac.drive import trace as tr
+    from haac.errors import UsageError
     from haac.outdir import OutputDir, check_writable_parent
 
     channels = [c.strip() for c in args.channels.split(",") if c.strip()]
     trigger = tr.parse_trigger(args.trigger)
     check_writable_parent(args.out)
+    if args.protocol == "canopen":
+        if not args.can or not args.post_mortem:
+            raise UsageError("--protocol canopen reads the post-mortem record of a drive on --can IFACE "
+                             "(--post-mortem); a capture's setup over CANopen is not there yet (docs/trace.md)")
+        if not 1 <= args.node <= 127:
+            raise UsageError(f"--node {args.node}: a CANopen node-ID is 1..127")
+        return _canopen_post_mortem(args)
     if args.can:
         import can
 
-        bus = can.Bus(interface="socketcan", channel=args.can)
+        bus = can.Bus(interface=args.interface, channel=args.can)
     else:
         from haac.drive.silbus import SilBus
 
@@ -92,5 +104,35 @@ def run(args):
         trace.write(out.file("trace.csv").parent, plot=not args.no_plot)
     print(f"{'post-mortem record' if args.post_mortem else 'trace'}: {len(trace.t_s)} records x "
           f"{len(trace.columns)} columns, trigger at {trace.trigger_index}; {len(buf)} bytes read in {read_s:.2f} s "
+          f"-> {args.out}")
+    return 0
+
+
+def _canopen_post_mortem(args):
+    """The post-mortem record of CANopen node ``args.node`` on ``args.can``, by the canopen package's SDO
+    client (block upload of 0x2009 sub 2), into ``args.out``."""
+    import time
+
+    import canopen
+
+    from haac.drive import trace as tr
+    from haac.outdir import OutputDir
+    from haac.proto.od import EDS_PATH
+
+    network = canopen.Network()
+    network.connect(interface=args.interface, channel=args.can)
+    try:
+        node = network.add_node(canopen.RemoteNode(args.node, str(EDS_PATH)))
+        node.sdo.RESPONSE_TIMEOUT = args.timeout
+        t0 = time.monotonic()
+        buf = tr.read_canopen(node.sdo, "post-mortem")
+        read_s = time.monotonic() - t0
+    finally:
+        network.disconnect()
+    trace = tr.decode(buf)
+    with OutputDir(args.out) as out:
+        trace.write(out.file("trace.csv").parent, plot=not args.no_plot)
+    print(f"post-mortem record (CANopen node {args.node}, SDO block upload of 0x{tr.OD_INDEX:04X} sub 2): "
+          f"{len(trace.t_s)} records x {len(trace.columns)} columns; {len(buf)} bytes read in {read_s:.2f} s "
           f"-> {args.out}")
     return 0

@@ -260,6 +260,46 @@ def decode(buf: bytes) -> Trace:
     return Trace(columns, values, raw, trigger_index, t_s, header)
 
 
+# the readout's DOMAIN objects in the CANopen dictionary (firmware/proto/haac_od.toml)
+OD_INDEX = 0x2009
+OD_SUBS = {"capture": 1, "post-mortem": 2}
+_ABORTS = {0x08000022: "EState (a capture is running)", 0x08000024: "EInval (nothing to read)"}
+
+
+def read_canopen(sdo: Any, buffer: str = "capture", block: bool = True) -> bytes:
+    """The readout of `buffer` from a CANopen drive: an SDO upload of its DOMAIN object.
+
+    Parameters
+    ----------
+    sdo : canopen.sdo.SdoClient
+        The drive's SDO client (``canopen.RemoteNode(...).sdo``): the canopen package reads it.
+    buffer : {"capture", "post-mortem"}, default "capture"
+        What to read: object 0x2009 sub 1 or sub 2.
+    block : bool, default True
+        SDO block upload (else segmented).
+
+    Returns
+    -------
+    bytes
+        The readout, the same bytes as `TraceClient.read`'s (`decode` reads it).
+
+    Raises
+    ------
+    TraceError
+        The drive aborted the upload (a capture still running, nothing to read) or did not answer.
+    """
+    import canopen
+
+    try:
+        with sdo.open(OD_INDEX, OD_SUBS[buffer], "rb", block_transfer=block) as f:
+            return bytes(f.read())
+    except canopen.SdoAbortedError as e:
+        why = _ABORTS.get(e.code, f"SDO abort 0x{e.code:08X}")
+        raise TraceError(f"drive refused the {buffer} readout (0x{OD_INDEX:04X} sub {OD_SUBS[buffer]}): {why}") from None
+    except canopen.SdoCommunicationError as e:
+        raise TraceError(f"no answer to the {buffer} readout (0x{OD_INDEX:04X} sub {OD_SUBS[buffer]}): {e}") from None
+
+
 class TraceClient:
     """The trace of one drive, over a `Drive`'s bus.
 

@@ -107,7 +107,8 @@ class CanopenMaster:
     """Master of one drive node on ``iface``: call ``listen`` before the drive
     process starts (its boot-up message is the first thing it sends)."""
 
-    def __init__(self, iface, node_id=1, encoder_id=ENCODER_NODE, master_id=MASTER_NODE, log_path=None):
+    def __init__(self, iface, node_id=1, encoder_id=ENCODER_NODE, master_id=MASTER_NODE, log_path=None,
+                 interface="socketcan"):
         if not 1 <= node_id <= 127 or not 1 <= encoder_id <= 127 or len({node_id, encoder_id, master_id}) != 3:
             raise HaacError("node, encoder and master need distinct node-IDs 1..127")
         self.node_id = node_id
@@ -115,7 +116,7 @@ class CanopenMaster:
         self.master_id = master_id
         self.net = _LoggedNetwork(log_path)
         try:
-            self.net.connect(interface="socketcan", channel=iface, receive_own_messages=False)
+            self.net.connect(interface=interface, channel=iface, receive_own_messages=False)
         except (OSError, can.CanError) as e:
             raise HaacError(f"cannot open CAN interface {iface}: {e}") from None
         self.node = canopen.BaseNode402(node_id, str(EDS_PATH))
