@@ -888,10 +888,11 @@ static int load_stored(drive_t *d, uint8_t sets)
 /* The store, the node-ID and the protocol, the node, the stored parameters:
  * a refused value means the defaults of the application's objects, with the
  * communication set as stored (else every default), so that the drive stays
- * on its bus as configured. */
-static void boot_node(drive_t *d)
+ * on its bus as configured. An error: the node could not be set up. */
+static haac_err_t boot_node(drive_t *d)
 {
     uint8_t node_id = d->cfg.node_id;
+    haac_err_t err;
 
     if (d->hal.nvm != NULL) {
         (void)store_scan(&d->store, d->hal.nvm);
@@ -905,19 +906,20 @@ static void boot_node(drive_t *d)
     } else {
         d->protocol = d->cfg.protocol;
     }
-    (void)drive_canopen_init(d, node_id);
-    if (d->hal.nvm != NULL && d->store.valid && !load_stored(d, STORE_SET_ALL)) {
+    err = drive_canopen_init(d, node_id);
+    if (err == HAAC_OK && d->hal.nvm != NULL && d->store.valid && !load_stored(d, STORE_SET_ALL)) {
         d->cfg = d->boot_cfg;
-        (void)drive_canopen_init(d, node_id);
-        if (!load_stored(d, STORE_SET_COMM)) {
+        err = drive_canopen_init(d, node_id);
+        if (err == HAAC_OK && !load_stored(d, STORE_SET_COMM)) {
             d->cfg = d->boot_cfg;
-            (void)drive_canopen_init(d, node_id);
+            err = drive_canopen_init(d, node_id);
         }
         d->store.source = STORE_SRC_REFUSED;
     }
     d->co.node.ram.node_id = node_id;
     d->co.node.ram.protocol = (uint8_t)d->protocol;
     d->co.node.ram.param_source = (uint8_t)d->store.source;
+    return err;
 }
 #endif
 
@@ -992,7 +994,10 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
     sampler_init(&d->sampler);
     d->protocol = DRIVE_PROTOCOL_DBC;
 #if HAAC_CANOPEN
-    boot_node(d);
+    err = boot_node(d);
+    if (err != HAAC_OK) {
+        return err;
+    }
     d->node_id = d->co.node.ram.node_id;
 #else
     d->node_id = d->cfg.node_id != 0u ? d->cfg.node_id : 1u;

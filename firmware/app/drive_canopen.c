@@ -670,10 +670,16 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
         return err;
     }
     co_node_lss(&c->node, &lss_ops, d);
-    (void)co_node_domain(&c->node, HAAC_OD_PARAM_RECORD, 0u, &record_ops, d);
-    drive_trace_canopen(d); /* 0x2009: the trace's readout */
-    if (d->hal.update != NULL) {
-        (void)co_node_domain(&c->node, HAAC_OD_PROGRAM_DATA, 1u, &program_ops, d);
+    /* a provider that does not fit (CO_DOMAINS_MAX) is an error at init, not a silent abort later */
+    err = co_node_domain(&c->node, HAAC_OD_PARAM_RECORD, 0u, &record_ops, d);
+    if (err == HAAC_OK) {
+        err = drive_trace_canopen(d); /* 0x2009: the trace's readout */
+    }
+    if (err == HAAC_OK && d->hal.update != NULL) {
+        err = co_node_domain(&c->node, HAAC_OD_PROGRAM_DATA, 1u, &program_ops, d);
+    }
+    if (err != HAAC_OK) {
+        return err;
     }
     co402_init(&c->sm);
     /* the drive's configuration is the dictionary's default (the store may

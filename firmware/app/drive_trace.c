@@ -544,10 +544,10 @@ static uint32_t pm_read(void *user, uint32_t offset, uint8_t *buf, uint32_t len)
 static const co_domain_ops_t capture_ops = {capture_size, capture_read, NULL, NULL, NULL};
 static const co_domain_ops_t pm_ops = {pm_size, pm_read, NULL, NULL, NULL};
 
-void drive_trace_canopen(struct drive *d)
+haac_err_t drive_trace_canopen(struct drive *d)
 {
-    (void)co_node_domain(&d->co.node, HAAC_OD_TRACE, 1u, &capture_ops, d);
-    (void)co_node_domain(&d->co.node, HAAC_OD_TRACE, 2u, &pm_ops, d);
+    haac_err_t err = co_node_domain(&d->co.node, HAAC_OD_TRACE, 1u, &capture_ops, d);
+    return err != HAAC_OK ? err : co_node_domain(&d->co.node, HAAC_OD_TRACE, 2u, &pm_ops, d);
 }
 #endif
 

@@ -134,8 +134,9 @@ uint32_t drive_trace_size(const struct drive *d, uint32_t buffer, haac_err_t *er
  * returns the bytes that lie within it. */
 uint32_t drive_trace_bytes(const struct drive *d, uint32_t buffer, uint32_t offset, uint8_t *out, uint32_t n);
 
-/* CANopen images: the readout's DOMAIN objects (0x2009 sub 1, 2), after co_node_init. */
-void drive_trace_canopen(struct drive *d);
+/* CANopen images: the readout's DOMAIN objects (0x2009 sub 1, 2), after co_node_init;
+ * HAAC_EOVERFLOW: no room for them (CO_DOMAINS_MAX). */
+haac_err_t drive_trace_canopen(struct drive *d);
 
 #else /* !HAAC_TRACE: hooks that do nothing */
 
@@ -148,7 +149,7 @@ static inline void drive_trace_step(struct drive *d, const ctrl_result_t *r) { (
 static inline void drive_trace_fault(struct drive *d) { (void)d; }
 static inline void drive_trace_sent(struct drive *d, const hal_can_frame_t *f) { (void)d; (void)f; }
 static inline void drive_trace_tick(struct drive *d) { (void)d; }
-static inline void drive_trace_canopen(struct drive *d) { (void)d; }
+static inline haac_err_t drive_trace_canopen(struct drive *d) { (void)d; return HAAC_OK; }
 static inline int drive_trace_on_frame(struct drive *d, uint32_t id1, const hal_can_frame_t *f)
 {
     (void)d;
