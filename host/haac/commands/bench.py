@@ -91,10 +91,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 class _Report:
     """print(), and the same lines kept for --docs."""
 
-    def __init__(self):
-        self.lines = []
+    def __init__(self) -> None:
+        self.lines: list[str] = []
 
-    def __call__(self, line=""):
+    def __call__(self, line: str = "") -> None:
         print(line)
         self.lines.append(line)
 
@@ -117,9 +117,19 @@ def _vib_bench() -> ModuleType | None:
     return bench
 
 
-def write_doc_section(path, name, lines):
+def write_doc_section(path: str | Path, name: str, lines: list[str]) -> None:
     """Put the report between `<!-- begin: haac bench NAME -->` and its end marker in path
-    (appended, under a heading, when the file has none; mk/perf_report.py keeps these sections)."""
+    (appended, under a heading, when the file has none; mk/perf_report.py keeps these sections).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The Markdown file (created when missing).
+    name : str
+        The benchmark (a key of DOC_INTRO): ``sim`` or ``sweep``.
+    lines : list of str
+        The report's lines, as printed.
+    """
     begin, end = f"<!-- begin: haac bench {name} -->", f"<!-- end: haac bench {name} -->"
     block = "\n".join([begin, "", DOC_INTRO[name], "", "```", f"$ haac bench {name}", *lines, "```", "", end])
     p = Path(path)
@@ -133,7 +143,7 @@ def write_doc_section(path, name, lines):
     p.write_text(text if text.endswith("\n") else text + "\n")
 
 
-def _load_note():
+def _load_note() -> tuple[float | None, str]:
     """The load average against the cores, and a warning when others use the machine."""
     try:
         load = os.getloadavg()[0]

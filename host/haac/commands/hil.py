@@ -2,6 +2,9 @@
 
 import argparse
 import json
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from haac.commands.common import add_scenario_arguments, scenario_from_args
 from haac.errors import HaacError, UsageError
@@ -12,6 +15,10 @@ from haac.proto.frames import CONTROLLERS
 from haac.sim import metrics as metricsmod
 from haac.run import runner
 from haac.sim import output
+
+if TYPE_CHECKING:
+    from haac.plant.rig import RigPlant
+    from haac.run.scenario import Scenario
 
 DESCRIPTION = """Start the drive firmware (build/host-gcc/haac-drive) on a SocketCAN interface, run the
 plant against it with python-can and stop both. Writes the same run.csv / metrics.json / figures
@@ -69,18 +76,47 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     r.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def lockstep_step_timeout_s(wall_periods, rate_hz):
+def lockstep_step_timeout_s(wall_periods: int | None, rate_hz: float) -> float:
     """How long the plant waits for one torque: twice the drive's wall-clock
     watchdog (the drive faults first, and its fault is what the run reports),
-    at least 2 s. A TCG guest on a loaded host stalls for seconds."""
+    at least 2 s. A TCG guest on a loaded host stalls for seconds.
+
+    Parameters
+    ----------
+    wall_periods : int or None
+        The drive's wall-clock communication timeout in periods; None: it has none (2 s).
+    rate_hz : float
+        The control rate.
+    """
     if wall_periods is None:
         return 2.0
     return max(2.0, 2.0 * wall_periods / rate_hz)
 
 
-def run_hil(sc, iface, out, mode="lockstep", comm_timeout=None, progress=True, telem_decimation=None, node=1):
-    """One HIL run writing bus.log / firmware.log into out; returns (data, metrics). node: the
-    drive's node-ID (the DBC protocol's layout; 1 leaves the drive's default)."""
+def run_hil(sc: "Scenario", iface: str, out: OutputDir, mode: str = "lockstep", comm_timeout: int | None = None,
+            progress: bool = True, telem_decimation: int | None = None,
+            node: int = 1) -> tuple[np.ndarray, dict[str, Any]]:
+    """One HIL run writing bus.log / firmware.log into out; returns (data, metrics).
+
+    Parameters
+    ----------
+    sc : haac.run.scenario.Scenario
+        The run.
+    iface : str
+        The SocketCAN interface the drive process and the plant share.
+    out : haac.outdir.OutputDir
+        Where the logs go.
+    mode : str
+        ``lockstep`` (the plant waits for each torque) or ``realtime``.
+    comm_timeout : int, optional
+        The drive's communication timeout in missing periods (default 10).
+    progress : bool
+        Show a progress bar.
+    telem_decimation : int, optional
+        Telemetry every n-th step (default: as runner.run chooses).
+    node : int
+        The drive's node-ID (the DBC protocol's layout; 1 leaves the drive's default).
+    """
     if comm_timeout is None:
         comm_timeout = 10
     # lockstep: the plant may run slower than real time (a TCG guest); the
@@ -124,7 +160,7 @@ def run_rig_cmd(args: argparse.Namespace) -> int:
     from haac.plant.rig import RigPlant
     params = rig_params(args.rig_param)
 
-    def plant():
+    def plant() -> "RigPlant | None":
         return RigPlant(params, substeps=4, seed=args.seed, period_s=Scenario().h) if args.rig_param else None
     if args.link == "can":
         check_can_interface(args.can)
@@ -210,7 +246,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def dumps(m):
+def dumps(m: dict[str, Any]) -> str:
     """The metrics as indented JSON text.
 
     Parameters

@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
+import argparse
 import re
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from haac.commands.common import positive_float
 from haac.errors import HaacError, UsageError
+
+if TYPE_CHECKING:
+    from haac.ident.excitation import Limits
+    from haac.ident.apply import Seed
+    from haac.link.base import Link
+    from haac.run.scenario import Scenario
 
 NAME = "ident"
 HELP = "identify the joint: dynamic parameters for HAAC's P-hat(0), the rig's frequency response"
@@ -49,7 +58,7 @@ def _ranges(text: str, n: int) -> tuple[tuple, tuple]:
     return tuple(lo), tuple(hi)
 
 
-def _world_arguments(p) -> None:
+def _world_arguments(p: argparse.ArgumentParser) -> None:
     w = p.add_argument_group("the simulated world (SIL and the HIL plant)")
     w.add_argument("--plant-error-pct", default="0,0,0", metavar="P1,P2,P3",
                    help="errors of the plant's p1, p2, p3 in %% (the simulated arm has P (1 + P/100)), as the "
@@ -61,7 +70,7 @@ def _world_arguments(p) -> None:
     w.add_argument("--delay", action="store_true", help="one period of measurement delay")
 
 
-def add_arguments(p) -> None:
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``haac ident``.
 
     Parameters
@@ -167,7 +176,7 @@ def add_arguments(p) -> None:
 
 
 
-def _limits(args, model):
+def _limits(args: argparse.Namespace, model: str) -> Limits:
     from haac.ident import excitation as exmod
     n = 2 if model.startswith("arm2") else 1
     base = exmod.default_limits(model)
@@ -177,7 +186,7 @@ def _limits(args, model):
     return exmod.Limits(lo, hi, v, acc)
 
 
-def _int(text, lo, hi, what):
+def _int(text: str, lo: int, hi: int, what: str) -> int:
     try:
         v = int(text)
     except ValueError:
@@ -187,8 +196,25 @@ def _int(text, lo, hi, what):
     return v
 
 
-def world_from_args(args, model, duration_s, controller="haac", rate_hz=800.0, numeric="float"):
-    """The simulated world of the options (--plant-error-pct, noise, seed, delay) as a Scenario."""
+def world_from_args(args: argparse.Namespace, model: str, duration_s: float, controller: str = "haac",
+                    rate_hz: float = 800.0, numeric: str = "float") -> Scenario:
+    """The simulated world of the options (--plant-error-pct, noise, seed, delay) as a Scenario.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (the world's options).
+    model : str
+        The drive's model (a key of haac.plant.PLANTS).
+    duration_s : float
+        Length of the run.
+    controller : str
+        The controller the drive runs.
+    rate_hz : float
+        The control rate.
+    numeric : str
+        The numeric backend (``float`` or ``fixed``).
+    """
     from haac.ident import dynamics
     from haac.plant.arm2 import P_TRUE, is_arm
 
@@ -204,7 +230,7 @@ def world_from_args(args, model, duration_s, controller="haac", rate_hz=800.0, n
     return dynamics.world(model, controller, rate_hz, numeric, duration_s, pe, qn, vn, seed, args.delay)
 
 
-def run_dynamics(args) -> int:
+def run_dynamics(args: argparse.Namespace) -> int:
     """``haac ident dynamics``."""
     from haac.ident import dynamics, estimate, excitation as exmod, model as modelmod
     from haac.outdir import OutputDir, check_writable_parent
@@ -269,7 +295,7 @@ def run_dynamics(args) -> int:
     return 0
 
 
-def run_apply(args) -> int:
+def run_apply(args: argparse.Namespace) -> int:
     """``haac ident apply``."""
     from haac.ident import apply as applymod
 
@@ -304,7 +330,7 @@ def run_apply(args) -> int:
     return 0
 
 
-def run_seeded(args) -> int:
+def run_seeded(args: argparse.Namespace) -> int:
     """``haac ident seeded``."""
     from haac.ident import apply as applymod, seeded
     from haac.outdir import OutputDir, check_writable_parent
@@ -340,7 +366,7 @@ def run_seeded(args) -> int:
     return 0
 
 
-def _run_seeded_robustness(args, s, log) -> int:
+def _run_seeded_robustness(args: argparse.Namespace, s: Seed, log: Callable[[str], None]) -> int:
     import csv
     import time
 
@@ -380,7 +406,7 @@ def _run_seeded_robustness(args, s, log) -> int:
     return 0
 
 
-def run_frf(args) -> int:
+def run_frf(args: argparse.Namespace) -> int:
     """``haac ident frf``."""
     from haac.ident.frf import identify, rig_params, write
     from haac.outdir import OutputDir, check_writable_parent
@@ -412,7 +438,7 @@ def run_frf(args) -> int:
         else:
             from haac.hil.firmware import on_firmware
 
-            def go(link):
+            def go(link: Link) -> tuple[dict[str, Any], dict[str, Any]]:
                 return identify(p, lambda sc: link, args.controller, rpm, period, periods, (lo, hi), peak,
                                 progress=not args.quiet)
             (res, est), _ = on_firmware(args.can, out, go, controller=args.controller, numeric="float",
@@ -429,7 +455,7 @@ def run_frf(args) -> int:
     return 0
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """``haac ident``.
 
     Parameters

@@ -1,5 +1,7 @@
 """haac monitor: the drives on a bus, live in the browser (served on localhost)."""
 
+import argparse
+
 NAME = "monitor"
 HELP = "a live view of the drives on a bus in the browser: state, faults, health, plots, parameters, recording"
 DESCRIPTION = """Serve a page on http://127.0.0.1:PORT/ that shows every drive on the bus (state, fault,
@@ -10,7 +12,7 @@ data: nothing is fetched from elsewhere. --sil runs the in-process drive on a vi
 RUN, to look at without hardware. Stop with Ctrl-C. docs/monitor.md."""
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``haac monitor``.
 
     Parameters
@@ -31,7 +33,7 @@ def add_arguments(p):
     p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds (default: at Ctrl-C)")
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """``haac monitor``: serve until Ctrl-C (or --duration).
 
     Parameters

@@ -139,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _keep_c7_block(path, text):
+def _keep_c7_block(path: Path, text: str) -> str:
     """text with the C7 part that `haac rig calibrate --docs` generated in path kept."""
     from haac.calibration import docs_block_of, replace_docs_block
     block = docs_block_of(path.read_text()) if path.is_file() else None

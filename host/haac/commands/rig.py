@@ -81,11 +81,11 @@ def _calibrate(args: argparse.Namespace) -> int:
     bar = Progress(total, "rig calibrate (runs)", enabled=not args.quiet, delay_s=0.0)
     done = [0]
 
-    def step():
+    def step() -> None:
         done[0] += 1
         bar.update(done[0])
 
-    def plan(n):
+    def plan(n: int) -> None:
         bar.total = n
 
     try:
@@ -129,10 +129,10 @@ def _calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _json(doc):
+def _json(doc: object) -> str:
     import math
 
-    def clean(o):
+    def clean(o: object) -> object:
         if isinstance(o, dict):
             return {k: clean(v) for k, v in o.items()}
         if isinstance(o, (list, tuple)):

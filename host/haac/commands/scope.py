@@ -1,5 +1,7 @@
 """haac scope: a capture of the drive's trace buffer, or its post-mortem record, into files."""
 
+import argparse
+
 NAME = "scope"
 HELP = ("capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, Parquet, "
         "PNG and a self-contained HTML page")
@@ -12,7 +14,7 @@ and its plotter inside, opens offline). Names are checked against the DBC
 and the dictionary before anything is sent; a refusal is one line and exit status 2."""
 
 
-def add_arguments(p):
+def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``haac scope``.
 
     Parameters
@@ -36,7 +38,7 @@ def add_arguments(p):
     p.add_argument("--no-plot", action="store_true", help="skip trace.png (trace.html is always written)")
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """``haac scope``: capture (or the post-mortem record) into DIR.
 
     Parameters
@@ -78,7 +80,7 @@ def run(args):
                 drive.enable()
                 q, qd = [0.0, 0.0], [0.0, 0.0]
 
-                def step():
+                def step() -> None:
                     drive.step(q, qd)
             client.setup(channels, trigger, args.pre, args.decimation, args.minmax)
             client.wait_done(step)

@@ -28,7 +28,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress line")
 
 
-def workers_arg(text):
+def workers_arg(text: str | None) -> int | None:
     """--workers as an int (None when not given); UsageError outside 1..1024."""
     if text is None:
         return None

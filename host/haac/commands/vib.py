@@ -5,9 +5,12 @@ import math
 import os
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from haac.errors import UsageError, one_line
+
+if TYPE_CHECKING:
+    from haac.vib.chain import ChainConfig
 
 DESCRIPTION = ("Vibration processing of the RV reducer's torsional acceleration. Sub-commands: "
                "'report' turns recordings into Table 2 / Fig. 11 style tables and a plot.")
@@ -101,7 +104,7 @@ not stop the others; the exit status is 0 when the fleet was written.
 """
 
 
-def _speed_range(text):
+def _speed_range(text: str) -> tuple[float, float]:
     try:
         lo, hi = (float(v) for v in text.split(":"))
     except ValueError:
@@ -111,7 +114,7 @@ def _speed_range(text):
     return (lo, hi)
 
 
-def _edge(text):
+def _edge(text: str) -> float | None:
     if text == "auto":
         return None
     try:
@@ -121,7 +124,7 @@ def _edge(text):
     return v
 
 
-def _limits(text):
+def _limits(text: str) -> tuple[float, ...]:
     try:
         vals = tuple(float(v) for v in text.split(","))
     except ValueError:
@@ -131,14 +134,14 @@ def _limits(text):
     return vals
 
 
-def _label(text):
+def _label(text: str) -> tuple[str, str]:
     name, sep, path = text.partition("=")
     if not sep or not name.strip() or not path:
         raise argparse.ArgumentTypeError(f"expected NAME=FILE, got {text!r}")
     return (name.strip(), path)
 
 
-def _input_options(p):
+def _input_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=["auto", "csv", "candump", "npy", "canlog", "mf4", "parquet"], default="auto",
                    help="input format of all files (default: from the extension / content)")
     p.add_argument("--fs", type=float, default=None, metavar="HZ",
@@ -148,7 +151,7 @@ def _input_options(p):
                    "(default: firmware/proto/haac.dbc of this source tree)")
 
 
-def _chain_options(p):
+def _chain_options(p: argparse.ArgumentParser) -> argparse._ArgumentGroup:
     g = p.add_argument_group("signal chain")
     g.add_argument("--highpass-hz", type=float, default=2.0, metavar="HZ",
                    help="Butterworth high-pass cutoff per pass (default 2 Hz; 300 rpm = 5 Hz)")
@@ -268,10 +271,10 @@ def run(args: argparse.Namespace) -> int:
     return fn(args)
 
 
-def _files_and_labels(args):
+def _files_and_labels(args: argparse.Namespace) -> list[tuple[str, str]]:
     """[(label, path)] in command-line order; explicit labels may pool files."""
-    order = []
-    seen = {}
+    order: list[list[str | None]] = []
+    seen: dict[str, int] = {}
     for f in args.files:
         key = os.path.realpath(f)
         if key in seen:
@@ -291,9 +294,10 @@ def _files_and_labels(args):
     if not order:
         raise UsageError("no input files")
     explicit = {name for name, _ in args.label}
-    out = []
-    stems = {}
+    out: list[tuple[str, str]] = []
+    stems: dict[str, str] = {}
     for name, f in order:
+        assert f is not None
         if name is None:
             name = Path(f).stem
             if name in explicit:
@@ -305,7 +309,7 @@ def _files_and_labels(args):
     return out
 
 
-def _template(args):
+def _template(args: argparse.Namespace) -> "ChainConfig":
     from haac.vib.chain import ChainConfig
 
     if not (math.isfinite(args.speed_step) and 1e-6 <= args.speed_step <= 1000):
@@ -357,7 +361,7 @@ def run_report(args: argparse.Namespace) -> int:
         for label, r in readers:
             base = done_before
             fr = analyse(r, template, speed_range=args.speed_range, short=args.short_segments,
-                         progress=lambda b, base=base: prog.update(base + b))
+                         progress=lambda b, base=base: prog.update(base + b))  # type: ignore[misc]
             done_before += r.size_bytes
             labelled.setdefault(label, []).append(fr)
     finally:
@@ -464,7 +468,7 @@ def run_validate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _summary(doc, out):
+def _summary(doc: dict[str, Any], out: str | Path) -> None:
     for lab, v in doc["labels"].items():
         s = v["summary"]
         if not s["n_speeds"]:

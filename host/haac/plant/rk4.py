@@ -6,11 +6,15 @@ disturbance's time terms of the arm, the current loop's torque of the rig). It i
 numba compiles the same source into the compiled loops (haac.run.fast, the rig's kernel).
 """
 
+from collections.abc import Callable
+from typing import Any
+
 from haac.jitable import jitable
 
 
 @jitable
-def rk4_step(accel, args, u0, um, ue, q1, q2, v1, v2, dt):
+def rk4_step(accel: Callable[..., tuple[float, float]], args: tuple[Any, ...], u0: Any, um: Any, ue: Any,
+             q1: float, q2: float, v1: float, v2: float, dt: float) -> tuple[float, float, float, float]:
     """One RK4 step of dt seconds; returns (q1, q2, v1, v2) at its end.
 
     Parameters

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from haac import jitable
@@ -61,6 +62,10 @@ TEL_FID = np.array([fid for fid, cols in telemetry_words().items() for _ in cols
 TEL_COL = np.array([c for cols in telemetry_words().values() for c, _ in cols], dtype=np.int64)
 TEL_WORD = np.array([w for cols in telemetry_words().values() for _, w in cols], dtype=np.int64)
 
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+U32 = npt.NDArray[np.uint32]
+
 
 def _sources_hash(*fns: Callable[..., Any]) -> str:
     h = hashlib.sha256()
@@ -74,8 +79,10 @@ def _make_steps(nj: int, advance: Callable[..., None], reference: Callable[..., 
     ncol = len(host_columns(nj))
 
     @njit(cache=True, nogil=True)
-    def steps(fn, drive, k0, k1, h, delay, pargs, rargs, x, mx, tau, d, tele, tel_fid, tel_col, tel_word,
-              noise, queue, qs, inbuf, rows, status, bad):
+    def steps(fn: Any, drive: int, k0: int, k1: int, h: float, delay: bool, pargs: tuple[Any, ...],
+              rargs: tuple[Any, ...], x: F64, mx: F64, tau: F64, d: F64, tele: F64, tel_fid: I64, tel_col: I64,
+              tel_word: I64, noise: F64, queue: U32, qs: I64, inbuf: U32, rows: F64, status: I64,
+              bad: F64) -> None:
         """Steps k0..k1-1. In/out state: x = the plant's state (PlantKernel.x: t, q, qdot, ...),
         mx = the delayed measurement (q, qdot), tau = the torques held, tele = the telemetry
         columns' last values (the frame id, column and float32 word of each entry of tel_fid,
@@ -137,8 +144,9 @@ def _make_steps(nj: int, advance: Callable[..., None], reference: Callable[..., 
                     foreign += 1  # not the drive's frame
                     continue
                 if fid == TORQUE_ID:
-                    t1, t2, tseq, state, _s1, _s2, cfault = frames.torque_fields(np.int64(queue[r + 2]),
-                                                                                np.int64(queue[r + 3]))
+                    # numba wants int64 here; in Python, np.int64 works as the int the codec takes
+                    t1, t2, tseq, state, _s1, _s2, cfault = frames.torque_fields(np.int64(queue[r + 2]),  # type: ignore[arg-type]
+                                                                                np.int64(queue[r + 3]))  # type: ignore[arg-type]
                     if state != 2 or cfault:
                         status[0], status[1], status[2], status[3] = E_LEFT_RUN, k, state, cfault
                         return

@@ -3,16 +3,21 @@ behaviour, and a lockstep run judged against it. tests/host/test_faults_sil.py r
 the in-process drive, tests/hil/test_faults.py over CAN (and writes the table of the note)."""
 
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from haac.errors import HaacError
 from haac.link.faults import FaultLink
+from haac.link.base import Link
 from haac.run import runner
+from haac.run.scenario import Scenario
 from haac.run.base import columns, joints
 
 # name: (FaultLink kwargs, expected behaviour, checker name)
-SCENARIOS = {
+SCENARIOS: dict[str, tuple[dict[str, Any], str, str]] = {
     "loss 1 %": (dict(loss=0.01), "tracks (RMS e within 1.5x + 1e-3 of the clean run), no fault", "degrades"),
     "loss 5 %": (dict(loss=0.05), "tracks (RMS e within 1.5x + 1e-3), no fault", "degrades"),
     "loss 10 %": (dict(loss=0.10), "tracks (RMS e within 1.5x + 1e-3), no fault", "degrades"),
@@ -29,7 +34,8 @@ SCENARIOS = {
 }
 
 
-def run_scenario(name, make_link, sc, clean):
+def run_scenario(name: str, make_link: Callable[[], Link], sc: Scenario,
+                 clean: npt.NDArray[np.float64]) -> tuple[bool, str, dict[str, Any]]:
     """Run one scenario; returns (passed, observed text, details).
 
     Parameters
@@ -68,7 +74,7 @@ def run_scenario(name, make_link, sc, clean):
     tau = [i for c, i in col.items() if c.startswith("tau")]
     q = [i for c, i in col.items() if c.startswith("q") and c.endswith("_rad") and not c.startswith("qd")]
 
-    def rms(d):
+    def rms(d: npt.NDArray[np.float64]) -> float:
         return float(np.max(np.sqrt(np.mean(d[half:, err] ** 2, axis=0))))
 
     if check.startswith("fault:"):

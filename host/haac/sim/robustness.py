@@ -16,12 +16,16 @@ import json
 import math
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from haac.errors import UsageError
+from haac.outdir import OutputDir
 from haac.plant.arm2 import P_TRUE
 from haac.sim.paper import CLAIMS, READINGS, THRESHOLDS, judge_metrics
 from haac.sim.metrics import unflatten_metrics
+
+if TYPE_CHECKING:
+    from haac.sweep.spec import Spec
 
 SPEC = Path(str(resources.files("haac.sim") / "robustness.toml")).resolve()  # sweeps/robustness.toml in a checkout
 Z95 = 1.959963984540054
@@ -86,7 +90,7 @@ def failures(rows: list[dict]) -> list[dict]:
     return [{"controller": c, "disturbance": d, "adapt": a, **v} for (c, d, a), v in sorted(out.items())]
 
 
-def _count(samples: dict, rd: str, split, value) -> dict:
+def _count(samples: dict, rd: str, split: str | None, value: object) -> dict:
     counts: dict[str, dict[str, Any]] = {c: {"holds": 0, "n": 0, "failed": 0, "incomplete": 0} for c in CLAIMS}
     for runs in samples.values():
         pick = {}
@@ -96,7 +100,7 @@ def _count(samples: dict, rd: str, split, value) -> dict:
             continue
         m = {role: (_metrics(r) if r is not None else None) for role, r in pick.items()}
         # a run a claim does not need may be missing or failed: stand in H's metrics for it
-        ok_m = {role: (v if v is not None else m["H"]) for role, v in m.items()}
+        ok_m: dict[str, Any] = {role: (v if v is not None else m["H"]) for role, v in m.items()}
         verdict = judge_metrics(ok_m["H"], ok_m["P"], ok_m["S"], ok_m["H2"], ok_m["H3"]) if m["H"] else None
         for c in CLAIMS:
             if any(pick[x] is None for x in NEEDS[c]):
@@ -164,7 +168,7 @@ def markdown(res: dict, spec_doc: str, n_samples: int, table_path: str, cmd: str
     return "\n".join(L) + "\n"
 
 
-def spec_description(spec) -> str:
+def spec_description(spec: Spec) -> str:
     """One paragraph saying what the spec draws per sample and what it fixes."""
     draws = "; ".join(f"`{k}` {d.kind} {json.dumps(list(d.args))}" for k, d in sorted(spec.random.items()))
     fixed = ", ".join(f"{k} = {json.dumps(v)}" for k, v in spec.base.items())
@@ -177,7 +181,7 @@ def spec_description(spec) -> str:
             f"the sensor noise's own seed. Fixed: {fixed}.")
 
 
-def write(out, res: dict, md: str) -> None:
+def write(out: OutputDir, res: dict, md: str) -> None:
     """robustness.md and robustness.json into the OutputDir out."""
     with open(out.file("robustness.md"), "w") as f:
         f.write(md)

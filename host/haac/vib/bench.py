@@ -35,6 +35,8 @@ Usage: ``haac bench vib [--hours H] [--cases memory,npy,csv] [--out DIR]``,
 (``haac.commands.bench`` delegates here; ``python -m haac.vib.bench`` is the same).
 """
 
+from __future__ import annotations
+
 import argparse
 import json
 import os
@@ -44,8 +46,15 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator, Sequence
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from haac.errors import InputError
+    from haac.vib.readers import Samples
+    from haac.vib.synth import Recording
 
 SPEEDS = tuple(range(300, 1700, 100))
 CASES = ("memory", "npy", "csv")
@@ -55,7 +64,7 @@ TARGET_PEAK_MB = 500.0
 GOAL_FLEET_SCALING = 1.8
 
 
-def add_arguments(parser):
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``haac bench vib``.
 
     Parameters
@@ -83,7 +92,7 @@ def add_arguments(parser):
     parser.add_argument("--path", default=None, help=argparse.SUPPRESS)
 
 
-def recording(hours, fs_hz):
+def recording(hours: float, fs_hz: float) -> Recording:
     """A synthetic recording of `hours` over the benchmark's speeds.
 
     Parameters
@@ -106,7 +115,7 @@ class _SynthReader:
 
     FORMAT = "memory"
 
-    def __init__(self, rec, block_n=1 << 18):
+    def __init__(self, rec: Recording, block_n: int = 1 << 18) -> None:
         from haac.vib.readers import SegmentMeta
 
         self.rec = rec
@@ -118,15 +127,15 @@ class _SynthReader:
         self.segments = {i: SegmentMeta(i, int(round(s.speed_rpm * 10)), float(s.speed_rpm), 0)
                          for i, s in enumerate(rec.segments)}
 
-    def error(self, message, line=None):
+    def error(self, message: str, line: int | None = None) -> InputError:
         from haac.errors import InputError
 
         return InputError(self.path, message, line)
 
-    def info(self):
+    def info(self) -> dict[str, Any]:
         return {"format": self.FORMAT, "fs_hz": self.fs_hz, "n_samples": self.n_samples}
 
-    def blocks(self):
+    def blocks(self) -> Iterator[Samples]:
         from haac.vib.readers import Samples
 
         for i, seg in enumerate(self.rec.segments):
@@ -140,15 +149,15 @@ class _SynthReader:
 class _Timed:
     """Wraps a reader; accumulates the time spent inside its block generator."""
 
-    def __init__(self, reader):
+    def __init__(self, reader: Any) -> None:
         self._r = reader
         self.read_s = 0.0
         self.read_cpu_s = 0.0
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> Any:
         return getattr(self._r, name)
 
-    def blocks(self):
+    def blocks(self) -> Iterator[Samples]:
         it = self._r.blocks()
         while True:
             t0 = time.perf_counter()
@@ -164,7 +173,7 @@ class _Timed:
             yield b
 
 
-def _rss_mb():
+def _rss_mb() -> float:
     """Peak resident set of this process in MB.
 
     /proc/self/status VmHWM (Linux) belongs to this process's own address
@@ -181,7 +190,7 @@ def _rss_mb():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def _child(case, path, hours, fs_hz):
+def _child(case: str, path: str | None, hours: float, fs_hz: float) -> int:
     """Run one case in this (child) process; print one JSON line."""
     from haac.vib import report
     from haac.vib.chain import ChainConfig, tune_allocator
@@ -198,11 +207,12 @@ def _child(case, path, hours, fs_hz):
     k0 = time.perf_counter()
     kernels.warm()  # numba's compiled chain loaded (compiled on a first run) before the clock: like the imports
     kernels_s = time.perf_counter() - k0
+    reader: Any
     if case == "memory":
         reader = _SynthReader(recording(hours, fs_hz))
     else:
-        reader = open_reader(path, case)
-    timed = _Timed(reader)
+        reader = open_reader(cast(str, path), case)
+    timed: Any = _Timed(reader)
     t0 = time.perf_counter()
     c0 = time.process_time()
     fr = analyse(timed, ChainConfig(fs_hz=fs_hz))
@@ -228,7 +238,7 @@ def _child(case, path, hours, fs_hz):
     return 0
 
 
-def _run_child(case, path, args):
+def _run_child(case: str, path: str | None, args: argparse.Namespace) -> dict[str, Any]:
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "haac.vib.bench", "--child", case, "--hours", repr(args.hours),
            "--fs", repr(args.fs)]
@@ -240,7 +250,7 @@ def _run_child(case, path, args):
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     """Run the benchmark cases and print their throughput.
 
     Parameters
@@ -289,12 +299,13 @@ def run(args):
                 else:
                     synth.write_csv(path, rec, fixed=True)
                 say(f"bench vib: wrote {os.path.getsize(path) / 1e9:.2f} GB in {time.perf_counter() - t0:.1f} s")
-            best = None
+            best: dict[str, Any] | None = None
             for _ in range(max(args.repeat, 1)):
                 say(f"bench vib: case {case} ...")
                 r = _run_child(case, path, args)
                 if best is None or r["total_s"] < best["total_s"]:
                     best = r
+            assert best is not None  # at least one repeat
             if path:
                 best["file_bytes"] = os.path.getsize(path)
                 os.remove(path)
@@ -312,7 +323,7 @@ def run(args):
     return 0
 
 
-def run_fleet(args):
+def run_fleet(args: argparse.Namespace) -> int:
     """``--fleet``: the same recordings with 1 and 2 workers of the fleet engine."""
     from dataclasses import replace
 
@@ -377,7 +388,7 @@ def run_fleet(args):
     return 0
 
 
-def _verdict(res):
+def _verdict(res: dict[str, Any]) -> dict[str, Any]:
     # CPU time of the child: "one core" throughput, robust to other load on the machine
     proc = [c["samples_per_s_process_cpu"] for c in res["cases"].values()]
     peak = [c["peak_rss_mb"] for c in res["cases"].values()]
@@ -390,7 +401,7 @@ def _verdict(res):
     }
 
 
-def _cpu_name():
+def _cpu_name() -> str | None:
     try:
         with open("/proc/cpuinfo", encoding="ascii", errors="replace") as f:
             for line in f:
@@ -401,7 +412,7 @@ def _cpu_name():
     return None
 
 
-def _print(res):
+def _print(res: dict[str, Any]) -> None:
     print(f"haac bench vib: {res['hours']:g} h at {res['fs_hz']:g} Hz = {res['n_samples'] / 1e6:.2f} M samples, "
           f"{len(res['speeds_rpm'])} speeds, one core ({res['cpu'] or 'cpu?'})")
     print("wall-clock seconds; MS/s = million samples per second (cpu: per CPU second of the child)")
@@ -426,7 +437,7 @@ def _print(res):
         print("  (memory: 'read s' is the synthetic generation time, excluded from processing)")
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     """``haac bench vib`` as a program of its own.
 
     Parameters

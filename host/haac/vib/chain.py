@@ -59,14 +59,18 @@ filter or integrator with the chain.
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.fft
 import scipy.signal
 from scipy.integrate import cumulative_trapezoid
 
 from haac.errors import UsageError
 from haac.vib import G0_M_S2
+
+F64 = npt.NDArray[np.float64]
 
 MM_PER_M = 1000.0
 MAX_WINDOW_N = 1 << 23   # block + 2 edges: 64 MB per array, the chain holds about seven (memory bound)
@@ -95,7 +99,7 @@ class ChainConfig:
     check_spectrum: bool = False   # also compute the Parseval cross-check
     psd_resolution_hz: float = 0.5  # Welch segments: the shortest power of two with fs / n below this
 
-    def validate(self):
+    def validate(self) -> None:
         """Raise UsageError on a setting no chain can use (one line naming it)."""
         if not (math.isfinite(self.fs_hz) and self.fs_hz > 0):
             raise UsageError(f"sample rate must be positive, got {self.fs_hz:g} Hz")
@@ -137,44 +141,44 @@ class ChainConfig:
                              "--edge-s or a higher --highpass-hz")
 
     @property
-    def edge_auto_s(self):
+    def edge_auto_s(self) -> float:
         """The filter's settling edge when not set: 1.5 order / high-pass frequency, seconds."""
         return 1.5 * self.order / self.highpass_hz
 
     @property
-    def edge_n(self):
+    def edge_n(self) -> int:
         """Samples dropped at each edge of a segment."""
         s = self.edge_auto_s if self.edge_s is None else self.edge_s
         return int(math.ceil(s * self.fs_hz - 1e-6))
 
     @property
-    def settle_n(self):
+    def settle_n(self) -> int:
         """Samples skipped after a speed change."""
         return int(math.ceil(self.settle_s * self.fs_hz - 1e-6))
 
     @property
-    def min_rms_n(self):
+    def min_rms_n(self) -> int:
         """The fewest samples an RMS is computed over."""
         return max(int(math.ceil(self.min_rms_s * self.fs_hz - 1e-6)), 1)
 
     @property
-    def block_n(self):
+    def block_n(self) -> int:
         """Samples per processing block."""
         if self.block_s is None:
             return 1 << 19
         return int(round(self.block_s * self.fs_hz))
 
     @property
-    def psd_nperseg(self):
+    def psd_nperseg(self) -> int:
         """Samples per Welch segment: the smallest power of two with fs / n <= psd_resolution_hz."""
         return 1 << max(4, math.ceil(math.log2(self.fs_hz / self.psd_resolution_hz) - 1e-9))
 
     @property
-    def min_segment_n(self):
+    def min_segment_n(self) -> int:
         """Samples a segment needs: settling + both edges + the minimum RMS window."""
         return self.settle_n + 2 * self.edge_n + self.min_rms_n
 
-    def band(self):
+    def band(self) -> dict[str, Any]:
         """The band actually used, for the report."""
         f3 = self.highpass_hz * (math.sqrt(2.0) - 1.0) ** (-1.0 / (2 * self.order))
         return {
@@ -187,7 +191,7 @@ class ChainConfig:
                     f"displacement: |H|^6 and two integrations; upper edge fs/2 = {self.fs_hz / 2:g} Hz",
         }
 
-    def as_dict(self):
+    def as_dict(self) -> dict[str, Any]:
         """The settings as JSON-ready values."""
         return {
             "fs_hz": self.fs_hz,
@@ -207,7 +211,7 @@ class ChainConfig:
 class Chain:
     """One configured chain; ``process`` is called once per window."""
 
-    def __init__(self, cfg: ChainConfig):
+    def __init__(self, cfg: ChainConfig) -> None:
         cfg.validate()
         self.cfg = cfg
         try:
@@ -219,7 +223,7 @@ class Chain:
 
         self._forward, self._backward, self._integrate = kernels.cascade(self.hp.shape[0])
 
-    def _design(self, cfg):
+    def _design(self, cfg: ChainConfig) -> None:
         fs = cfg.fs_hz
         self.hp = _double_zero_first(
             scipy.signal.butter(cfg.order, cfg.highpass_hz, btype="highpass", fs=fs, output="sos"))
@@ -230,13 +234,13 @@ class Chain:
         # would accumulate any DC before the filter. The g -> mm/s^2 gain is applied to its input.
         self.ihp = np.vstack([_merge_integrator(self.hp, fs, 1.0)[:1], self.hp[1:]])
         self.zi_vel = scipy.signal.sosfilt_zi(np.vstack([self.hp] * 3))  # the backward cascade of v: HP^2, then HP
-        self._work = {}
-        self._ramp = {}
-        self._spec = {}
-        self._hann = {}
+        self._work: dict[int, tuple[F64, F64, F64]] = {}
+        self._ramp: dict[int, F64] = {}
+        self._spec: dict[int, tuple[npt.NDArray[np.complex128], F64]] = {}
+        self._hann: dict[int, tuple[F64, F64, F64, F64]] = {}
 
     # -- helpers cached by window length -----------------------------------
-    def _centered_ramp(self, n):
+    def _centered_ramp(self, n: int) -> F64:
         r = self._ramp.get(n)
         if r is None:
             r = np.arange(n, dtype=np.float64) - (n - 1) / 2.0
@@ -245,7 +249,7 @@ class Chain:
             self._ramp[n] = r
         return r
 
-    def _buffers(self, n):
+    def _buffers(self, n: int) -> tuple[F64, F64, F64]:
         w = self._work.get(n)
         if w is None:
             if len(self._work) > 2:
@@ -253,7 +257,7 @@ class Chain:
             w = self._work[n] = (np.empty(n), np.empty(n), np.empty(n))
         return w
 
-    def detrend(self, x):
+    def detrend(self, x: F64) -> F64:
         """x minus its least-squares line (new array)."""
         mean, slope = self._line(x)
         y = np.multiply(self._centered_ramp(len(x)), -slope)
@@ -261,7 +265,7 @@ class Chain:
         y -= mean
         return y
 
-    def _spectral_gains(self, nfft):
+    def _spectral_gains(self, nfft: int) -> tuple[npt.NDArray[np.complex128], F64]:
         """(velocity, displacement) gains on the rfft grid: |H|^2 g0/(j w), |H|^4 g0/-(w^2)."""
         g = self._spec.get(nfft)
         if g is None:
@@ -278,7 +282,7 @@ class Chain:
             g = self._spec[nfft] = (gv, gd)
         return g
 
-    def _hann_window(self, n):
+    def _hann_window(self, n: int) -> tuple[F64, F64, F64, F64]:
         w = self._hann.get(n)
         if w is None:
             w = scipy.signal.get_window("hann", n, fftbins=True)
@@ -300,7 +304,7 @@ class Chain:
         return w
 
     # -- the chain ---------------------------------------------------------
-    def _line(self, x):
+    def _line(self, x: F64) -> tuple[float, float]:
         """(mean, slope) of the least-squares line through x: line[k] = mean + slope * (k - (n - 1) / 2)."""
         n = len(x)
         mean = np.add.reduce(x) / n
@@ -309,7 +313,7 @@ class Chain:
         rr = n * (n * n - 1.0) / 12.0  # sum of the centred ramp squared
         return mean, np.einsum("i,i->", self._centered_ramp(n), x) / rr
 
-    def _run(self, x, lo, hi, fold=True):
+    def _run(self, x: npt.ArrayLike, lo: int, hi: int, fold: bool = True) -> tuple[F64, F64, F64, F64]:
         """The chain on one window: (acc, vel, disp) arrays over the whole window (edges not trimmed;
         work buffers, overwritten by the next call) and their sums of squares over [lo, hi).
 
@@ -335,7 +339,8 @@ class Chain:
             ss[2] = np.einsum("i,i->", d[lo:hi], d[lo:hi])
         return u, v, d, ss
 
-    def filter_window(self, x, fold=True, velocity=False):
+    def filter_window(self, x: npt.ArrayLike, fold: bool = True,
+                      velocity: bool = False) -> tuple[F64, ...]:
         """(detrended, acc_g, disp_mm) of a whole window, edges not trimmed; with ``velocity``
         (detrended, acc_g, vel_mm_s, disp_mm).
 
@@ -347,7 +352,7 @@ class Chain:
         out = (self.detrend(x), acc.copy(), vel.copy(), disp.copy())
         return out if velocity else (out[0], out[1], out[3])
 
-    def process(self, x, left_n, right_n):
+    def process(self, x: F64, left_n: int, right_n: int) -> F64:
         """Sums over samples [left_n, len(x) - right_n) of one window.
 
         Returns a float64 array indexed by N, SS_ACC, SS_VEL, SS_DISP, SS_ACC_SPEC, SS_VEL_SPEC,
@@ -371,7 +376,7 @@ class Chain:
         return out
 
 
-def _double_zero_first(sos):
+def _double_zero_first(sos: F64) -> F64:
     """The same cascade with a section that has a double zero at z = 1 first (if any).
 
     Sections of a cascade commute; odd orders put the first-order section
@@ -387,7 +392,7 @@ def _double_zero_first(sos):
     return sos
 
 
-def _merge_integrator(hp, fs_hz, gain):
+def _merge_integrator(hp: F64, fs_hz: float, gain: float) -> F64:
     """SOS of I(z) * HP(z): divide one section's zero at z = 1 out, multiply by the trapezoid.
 
     I(z) = (gain / (2 fs)) (1 + z^-1) / (1 - z^-1). A section numerator with a
@@ -404,7 +409,8 @@ def _merge_integrator(hp, fs_hz, gain):
     return sos
 
 
-def reference_chain(x, fs_hz, highpass_hz=2.0, order=4, padlen=None):
+def reference_chain(x: npt.ArrayLike, fs_hz: float, highpass_hz: float = 2.0, order: int = 4,
+                    padlen: int | None = None) -> tuple[F64, F64, F64]:
     """The literal chain, step by step with scipy (slow; for tests and docs).
 
     detrend (linear) -> sosfiltfilt -> cumulative_trapezoid -> sosfiltfilt ->
@@ -425,13 +431,13 @@ def reference_chain(x, fs_hz, highpass_hz=2.0, order=4, padlen=None):
     return acc, vel, disp
 
 
-def trapezoid_gain(f_hz, fs_hz):
+def trapezoid_gain(f_hz: npt.ArrayLike, fs_hz: float) -> F64:
     """Amplitude ratio trapezoid / exact integrator at f: x / tan(x), x = pi f / fs."""
     x = np.pi * np.asarray(f_hz, dtype=np.float64) / fs_hz
     return np.where(x == 0, 1.0, x / np.tan(np.where(x == 0, 1.0, x)))
 
 
-def butter_gain(f_hz, fs_hz, highpass_hz=2.0, order=4):
+def butter_gain(f_hz: npt.ArrayLike, fs_hz: float, highpass_hz: float = 2.0, order: int = 4) -> F64:
     """|H(f)| of one pass of the digital Butterworth high-pass."""
     hp = scipy.signal.butter(order, highpass_hz, btype="highpass", fs=fs_hz, output="sos")
     _, h = scipy.signal.sosfreqz(hp, worN=np.atleast_1d(np.asarray(f_hz, dtype=np.float64)), fs=fs_hz)
@@ -441,7 +447,7 @@ def butter_gain(f_hz, fs_hz, highpass_hz=2.0, order=4):
 _ALLOCATOR_TUNED = False
 
 
-def tune_allocator():
+def tune_allocator() -> bool:
     """Keep freed window-sized arrays in the process heap (glibc only; else a no-op).
 
     Each window allocates a few arrays of about 1 MB. By default glibc hands

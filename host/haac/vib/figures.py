@@ -8,31 +8,38 @@
 Deterministic: the PNG carries no software tag or date.
 """
 
+from __future__ import annotations
+
 import io
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 ZONE_COLORS = {"A": "#2e7d32", "B": "#9ccc65", "C": "#ffa726", "D": "#e53935"}
 MARKERS = "osD^v<>ph*"
 
 
-def _figure(w, h):
+def _figure(w: float, h: float) -> Figure:
     from matplotlib.figure import Figure
 
     return Figure(figsize=(w, h), dpi=100)
 
 
-def _png(fig):
+def _png(fig: Figure) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
     return buf.getvalue()
 
 
-def _labels_with_rows(doc):
+def _labels_with_rows(doc: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
     return [(lab, v) for lab, v in doc["labels"].items() if v["rows"]]
 
 
-def fig11(doc):
+def fig11(doc: dict[str, Any]) -> bytes:
     """Fig. 11 style: RMS acceleration and displacement vs motor speed, one line per label."""
     fig = _figure(7.0, 6.0)
     ax_a, ax_d = fig.subplots(2, 1, sharex=True)
@@ -62,7 +69,7 @@ def fig11(doc):
     return _png(fig)
 
 
-def severity(doc):
+def severity(doc: dict[str, Any]) -> bytes:
     """Velocity RMS per speed over the coloured zone bands of the selected class."""
     sev = doc["settings"]["severity"]
     lim = sev["limits_mm_s"]
@@ -91,14 +98,14 @@ def severity(doc):
     return _png(fig)
 
 
-def _cmap(n):
+def _cmap(n: int) -> list[tuple[float, float, float, float]]:
     from matplotlib import colormaps
 
     cm = colormaps["viridis"]
     return [cm(x) for x in np.linspace(0.0, 0.9, max(n, 1))]
 
 
-def psd(doc):
+def psd(doc: dict[str, Any]) -> bytes:
     """The pooled Welch PSD of every speed (colour = speed), one panel per label."""
     labs = _labels_with_rows(doc)
     fig = _figure(8.0, 3.2 * max(len(labs), 1))
@@ -124,7 +131,7 @@ def psd(doc):
     return _png(fig)
 
 
-def _edges(values):
+def _edges(values: npt.ArrayLike) -> npt.NDArray[np.float64]:
     v = np.asarray(values, dtype=float)
     if len(v) == 1:
         return np.array([v[0] - 50.0, v[0] + 50.0])
@@ -132,7 +139,7 @@ def _edges(values):
     return np.concatenate(([v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]))
 
 
-def campbell(doc):
+def campbell(doc: dict[str, Any]) -> bytes:
     """Speed (y) - frequency (x) map of the PSD in dB, with order lines f = k rpm / 60 and fixed lines."""
     labs = _labels_with_rows(doc)
     fig = _figure(8.0, 3.6 * max(len(labs), 1))
@@ -186,7 +193,7 @@ def campbell(doc):
     return _png(fig)
 
 
-def render_all(doc):
+def render_all(doc: dict[str, Any]) -> dict[str, bytes]:
     """{file name: PNG bytes} of every figure."""
     return {"fig11.png": fig11(doc), "fig-severity.png": severity(doc), "fig-psd.png": psd(doc),
             "fig-campbell.png": campbell(doc)}

@@ -28,14 +28,22 @@ Outputs in ``--out DIR`` (all or nothing):
   over the zone bands.
 """
 
+from __future__ import annotations
+
 import csv
 import json
 import os
 import re
 from dataclasses import dataclass, replace
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from haac.errors import HaacError, UsageError, one_line
+
+if TYPE_CHECKING:
+    from haac.outdir import OutputDir
+    from haac.vib.chain import ChainConfig
 
 DEFAULT_PATTERN = r"(?P<joint>[^_/]+)_(?P<date>[^/]+?)(\.[^./]*)?$"
 EXTENSIONS = (".csv", ".npy", ".log", ".candump", ".asc", ".blf", ".trc", ".mf4", ".parquet")
@@ -53,20 +61,20 @@ class Task:
     fs_hz: float | None
     speed_step_rpm: float
     dbc: str | None
-    cfg: object            # chain.ChainConfig template
+    cfg: ChainConfig       # the chain's template
     speed_range: tuple | None
     short: str
     machine_class: str
     zone_limits: tuple | None
 
 
-def analyse_one(task):
+def analyse_one(task: Task) -> dict[str, Any]:
     """Worker: one recording -> a small, picklable result dict (never raises for bad input)."""
     from haac.vib import kernels, report
     from haac.vib.recording import open_reader
     from haac.vib.segments import analyse
 
-    res = {"path": task.path, "joint": task.joint, "date": task.date, "error": None}
+    res: dict[str, Any] = {"path": task.path, "joint": task.joint, "date": task.date, "error": None}
     try:
         kernels.warm(task.cfg.order)
         reader = open_reader(task.path, task.fmt, task.fs_hz, task.speed_step_rpm, task.dbc)
@@ -93,7 +101,7 @@ def analyse_one(task):
 
 # -- inputs -----------------------------------------------------------------------------------------------
 
-def expand(paths):
+def expand(paths: Iterable[str]) -> list[str]:
     """Files as given; a directory gives its recordings (by extension), sorted, not recursive."""
     out = []
     for p in paths:
@@ -108,7 +116,7 @@ def expand(paths):
     return out
 
 
-def read_manifest(path):
+def read_manifest(path: str) -> list[tuple[str, str, str]]:
     """[(path, joint, date)] from a manifest CSV (paths relative to its directory)."""
     base = Path(path).parent
     try:
@@ -127,7 +135,7 @@ def read_manifest(path):
     return out
 
 
-def label(path, pattern):
+def label(path: str, pattern: re.Pattern[str]) -> tuple[str, str]:
     """(joint, date) of a file name by the pattern; (stem, '') when it does not match."""
     m = pattern.search(Path(path).name)
     if m and m.groupdict().get("joint"):
@@ -137,11 +145,12 @@ def label(path, pattern):
 
 # -- the run ----------------------------------------------------------------------------------------------
 
-def run(tasks, *, workers=None, scheduler=None, progress=None):
+def run(tasks: Sequence[Task], *, workers: int | None = None, scheduler: str | None = None,
+        progress: Callable[[int, int | None], None] | None = None) -> list[dict[str, Any]]:
     """Results in the order of ``tasks`` (errors of the engine itself become the recording's error)."""
     from haac.engine import run_tasks
 
-    results = [None] * len(tasks)
+    results: list[Any] = [None] * len(tasks)
     for i, res in run_tasks(analyse_one, tasks, workers=workers, scheduler=scheduler, progress=progress):
         if isinstance(res, BaseException):
             res = {"path": tasks[i].path, "joint": tasks[i].joint, "date": tasks[i].date,
@@ -150,15 +159,15 @@ def run(tasks, *, workers=None, scheduler=None, progress=None):
     return results
 
 
-def ordered(results):
+def ordered(results: Iterable[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
     """Results grouped by joint (sorted), each joint's recordings by date then path."""
-    joints = {}
+    joints: dict[str, list[dict[str, Any]]] = {}
     for r in results:
         joints.setdefault(r["joint"], []).append(r)
     return {j: sorted(rs, key=lambda r: (r["date"], r["path"])) for j, rs in sorted(joints.items())}
 
 
-def changes(recs):
+def changes(recs: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per recording after the first (that did not fail): the largest relative change of a speed's velocity
     RMS against the joint's previous good recording, and the zone changes."""
     out = []
@@ -186,11 +195,11 @@ def changes(recs):
     return out
 
 
-def _fmt(x, d=4):
+def _fmt(x: float | None, d: int = 4) -> str:
     return "n/a" if x is None else f"{x:.{d}g}"
 
 
-def render_summary(results, settings):
+def render_summary(results: Sequence[dict[str, Any]], settings: dict[str, Any]) -> str:
     """The fleet summary as Markdown.
 
     Parameters
@@ -269,11 +278,11 @@ COLUMNS = ("joint", "date", "path", "format", "fs_hz", "speed_rpm", "rms_accel_g
            "worst_zone", "error")
 
 
-def table(results):
+def table(results: Sequence[dict[str, Any]]) -> Any:
     """fleet.parquet's table (pyarrow), one row per recording and speed; a failed recording is one row."""
     import pyarrow as pa
 
-    cols = {c: [] for c in COLUMNS}
+    cols: dict[str, list[Any]] = {c: [] for c in COLUMNS}
     for r in sorted(results, key=lambda r: (r["joint"], r["date"], r["path"])):
         rows = r.get("rows") or [None]
         for x in rows:
@@ -296,7 +305,7 @@ def table(results):
     return pa.table({c: pa.array(cols[c], type=types[c]) for c in COLUMNS})
 
 
-def trend_figure(results, settings):
+def trend_figure(results: Sequence[dict[str, Any]], settings: dict[str, Any]) -> bytes:
     """The trend of each joint's worst velocity RMS as a PNG (bytes).
 
     Parameters
@@ -337,7 +346,7 @@ def trend_figure(results, settings):
     return _png(fig)
 
 
-def settings_of(cfg, machine_class, zone_limits):
+def settings_of(cfg: ChainConfig, machine_class: str, zone_limits: tuple[float, ...] | None) -> dict[str, Any]:
     """The settings that go into the fleet's outputs.
 
     Parameters
@@ -356,7 +365,7 @@ def settings_of(cfg, machine_class, zone_limits):
             "band": f"{cfg.highpass_hz:g} Hz to fs/2"}
 
 
-def write(out, results, settings):
+def write(out: OutputDir, results: Sequence[dict[str, Any]], settings: dict[str, Any]) -> None:
     """Write the fleet's table (Parquet, CSV), summary and plots into `out`.
 
     Parameters
@@ -379,7 +388,7 @@ def write(out, results, settings):
     out.file("fig-trend.png").write_bytes(trend_figure(results, settings))
 
 
-def compile_pattern(text):
+def compile_pattern(text: str) -> re.Pattern[str]:
     """The regular expression of `text`; a bad one is a UsageError.
 
     Parameters

@@ -21,9 +21,13 @@ formats name a line.
   pyarrow, checked as the CSV is.
 """
 
+import os
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from haac.errors import InputError
 from haac.proto.codec import load_db
@@ -42,19 +46,20 @@ class CanLogReader(Reader):
 
     FORMAT = "canlog"
 
-    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, dbc_path=None):
+    def __init__(self, path: str | os.PathLike[str], fs_hz: float | None = None, speed_step_rpm: float = 0.1,
+                 dbc_path: str | Path | None = None) -> None:
         super().__init__(Path(path), fs_hz if fs_hz is not None else ACCEL_RATE_HZ, speed_step_rpm)
         self.fs_source = "--fs" if fs_hz is not None else "DBC AccelBatch rate"
         self.db = load_db(dbc_path)
         self.kind = self.path.suffix.lower().lstrip(".")
 
-    def info(self):
+    def info(self) -> dict[str, Any]:
         """What the reader knows of the file, with its container."""
         d = super().info()
         d["container"] = self.kind
         return d
 
-    def _messages(self):
+    def _messages(self) -> Any:
         import can
 
         if self.path.suffix.lower() not in CANLOG_EXTENSIONS:
@@ -67,7 +72,7 @@ class CanLogReader(Reader):
             raise self.error(f"not a readable {self.kind.upper()} log: {type(e).__name__}: {e}") from None
         return reader
 
-    def _blocks(self):
+    def _blocks(self) -> Iterator[Samples]:
         fd = FrameDecoder(self, self.db)
         accel_id, seg_id = fd.accel_id, fd.segment_id
         reader = self._messages()
@@ -105,7 +110,7 @@ class CanLogReader(Reader):
         fd.finish(n)
 
 
-def _open_mdf(reader):
+def _open_mdf(reader: Reader) -> Any:
     from asammdf import MDF
 
     open_regular(reader.path).close()
@@ -124,21 +129,22 @@ class MdfReader(Reader):
 
     FORMAT = "mf4"
 
-    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, dbc_path=None, chunk=MDF_CHUNK):
+    def __init__(self, path: str | os.PathLike[str], fs_hz: float | None = None, speed_step_rpm: float = 0.1,
+                 dbc_path: str | Path | None = None, chunk: int = MDF_CHUNK) -> None:
         super().__init__(Path(path), fs_hz, speed_step_rpm)
         self.fs_given = fs_hz is not None
         self.fs_source = "--fs" if self.fs_given else "master time"
         self.dbc_path = dbc_path
         self.chunk = chunk
-        self.layout = None
+        self.layout: str | None = None
 
-    def info(self):
+    def info(self) -> dict[str, Any]:
         """What the reader knows of the file, with its channel layout."""
         d = super().info()
         d["layout"] = self.layout
         return d
 
-    def _blocks(self):
+    def _blocks(self) -> Iterator[Samples]:
         mdf = _open_mdf(self)
         try:
             where = {name: mdf.whereis(name) for name in MDF_DECODED}
@@ -159,7 +165,7 @@ class MdfReader(Reader):
         finally:
             mdf.close()
 
-    def _decoded(self, mdf, where):
+    def _decoded(self, mdf: Any, where: dict[str, Any]) -> Iterator[Samples]:
         groups = {n: {g for g, _ in w} for n, w in where.items()}
         for n, gs in groups.items():
             if len(gs) > 1:
@@ -199,7 +205,7 @@ class MdfReader(Reader):
             raise self.error("too few samples to infer the sample rate from the master time (give --fs)", 1)
         self.range_warnings()
 
-    def _raw(self, mdf, groups):
+    def _raw(self, mdf: Any, groups: Any) -> Iterator[Samples]:
         nonempty = [g for g in groups if int(mdf.groups[g].channel_group.cycles_nr) > 0]
         if len(nonempty) > 1:
             raise self.error(f"{len(nonempty)} {MDF_RAW} channel groups (several buses?): record the drive's bus "
@@ -225,7 +231,7 @@ class MdfReader(Reader):
         while start < total:
             k = min(self.chunk, total - start)
 
-            def get(name):
+            def get(name: str) -> Any:
                 if idx[name] is None:
                     return None
                 return mdf.get(f"{MDF_RAW}.{name}", g, idx[name], record_offset=start, record_count=k, raw=True)
@@ -260,7 +266,7 @@ class MdfReader(Reader):
         fd.finish(total)
 
 
-def _numbers(reader, arr, name, start):
+def _numbers(reader: Reader, arr: npt.ArrayLike, name: str, start: int) -> npt.NDArray[np.float64]:
     arr = np.asarray(arr)
     if arr.dtype.kind not in "iuf" or arr.ndim != 1:
         raise reader.error(f"channel {name} has dtype {arr.dtype} (shape {arr.shape}): expected real numbers", start + 1)
@@ -272,13 +278,14 @@ class ParquetReader(Reader):
 
     FORMAT = "parquet"
 
-    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, batch_rows=NPY_BLOCK_ROWS):
+    def __init__(self, path: str | os.PathLike[str], fs_hz: float | None = None, speed_step_rpm: float = 0.1,
+                 batch_rows: int = NPY_BLOCK_ROWS) -> None:
         super().__init__(Path(path), fs_hz, speed_step_rpm)
         self.fs_given = fs_hz is not None
         self.fs_source = "--fs" if self.fs_given else "t_s"
         self.batch_rows = batch_rows
 
-    def _blocks(self):
+    def _blocks(self) -> Iterator[Samples]:
         import pyarrow as pa
         import pyarrow.parquet as pq
 

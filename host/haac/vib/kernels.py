@@ -32,15 +32,19 @@ import importlib.util
 import os
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from types import ModuleType
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 
-_LOADED: dict[int, object] = {}
+_LOADED: dict[int, ModuleType] = {}
 
 
-def _section(coef, state, indent):
+def _section(coef: str, state: str, indent: int) -> list[str]:
     """One direct-form II transposed biquad: y -> o, states ``state0``/``state1``."""
     p = " " * indent
     return [f"{p}o = {coef}b0 * y + {state}0",
@@ -49,12 +53,12 @@ def _section(coef, state, indent):
             f"{p}y = o"]
 
 
-def _coefs(name, arr, s):
+def _coefs(name: str, arr: str, s: int) -> str:
     return (f"    {name}b0 = {arr}[{s}, 0]; {name}b1 = {arr}[{s}, 1]; {name}b2 = {arr}[{s}, 2]; "
             f"{name}a1 = {arr}[{s}, 4]; {name}a2 = {arr}[{s}, 5]")
 
 
-def source(n_sections):
+def source(n_sections: int) -> str:
     """Python source of ``forward``, ``backward`` and ``integrate`` for a high-pass of ``n_sections`` biquads."""
     S = n_sections
     jit = '@njit(cache=True, nogil=True, fastmath={"contract"})'
@@ -102,7 +106,7 @@ def source(n_sections):
     return "\n".join(out)
 
 
-def cache_dir():
+def cache_dir() -> Path:
     """Where generated kernels (and numba's compiled copies of them) live.
 
     ``HAAC_CACHE_DIR``, else ``$XDG_CACHE_HOME/haac`` or ``~/.cache/haac``;
@@ -120,7 +124,7 @@ def cache_dir():
     raise OSError("no writable cache directory for the compiled vibration kernels (set HAAC_CACHE_DIR)")
 
 
-def cascade(n_sections):
+def cascade(n_sections: int) -> tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]:
     """(forward, backward, integrate) compiled for a high-pass of ``n_sections`` biquad sections."""
     mod = _LOADED.get(n_sections)
     if mod is None:
@@ -134,6 +138,7 @@ def cascade(n_sections):
             os.replace(tmp, path)
         name = f"haac_vib_cascade_{n_sections}_{tag}"
         spec = importlib.util.spec_from_file_location(name, path)
+        assert spec is not None and spec.loader is not None  # a .py path always has both
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod  # numba's cache locates functions through their module
         spec.loader.exec_module(mod)
@@ -142,7 +147,8 @@ def cascade(n_sections):
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def frames(x, start, hop, count, window, out):
+def frames(x: npt.NDArray[np.float64], start: int, hop: int, count: int, window: npt.NDArray[np.float32],
+           out: npt.NDArray[np.float32]) -> None:
     """Welch segments of x: out[i] = window * (x[s:s+m] - mean), s = start + i * hop (float32).
 
     Row views, not 2-D indexing: numba vectorises the inner loops only then (7x faster).
@@ -157,7 +163,7 @@ def frames(x, start, hop, count, window, out):
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def power(spec, out):
+def power(spec: npt.NDArray[np.complex64], out: npt.NDArray[np.float64]) -> None:
     """out[j] += sum over rows of |spec[i, j]|^2 (complex64 rows, float64 sums)."""
     for i in range(spec.shape[0]):
         row = spec[i]
@@ -166,7 +172,7 @@ def power(spec, out):
             out[j] += c.real * c.real + c.imag * c.imag
 
 
-def warm(order=4):
+def warm(order: int = 4) -> None:
     """Compile (or load) the kernels of a chain of this high-pass order, before a run's clock starts."""
     cascade((order + 1) // 2)
     frames(np.zeros(8), 0, 4, 1, np.ones(4, dtype=np.float32), np.zeros((1, 4), dtype=np.float32))

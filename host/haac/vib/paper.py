@@ -30,6 +30,8 @@ containing "haac" is HAAC. Two candidates for one role is an error.
 """
 
 import math
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from haac.errors import UsageError
 
@@ -44,7 +46,7 @@ ROLE_NAMES = {"pdac": "PD-AC", "haac": "HAAC"}
 _CONTROLLER_ROLE = {"PDAC": "pdac", "HAAC": "haac"}
 
 
-def role_of_label(label):
+def role_of_label(label: str) -> str | None:
     """The controller a recording's label names ("haac", "pdac", ...), or None.
 
     Parameters
@@ -60,7 +62,8 @@ def role_of_label(label):
     return None
 
 
-def assign_roles(labels, controllers, pdac=None, haac=None):
+def assign_roles(labels: Sequence[str], controllers: Mapping[str, str | None], pdac: str | None = None,
+                 haac: str | None = None) -> dict[str, str | None]:
     """{'pdac': label | None, 'haac': label | None}.
 
     ``labels``: label names in order; ``controllers``: label -> controller
@@ -85,19 +88,19 @@ def assign_roles(labels, controllers, pdac=None, haac=None):
     return roles
 
 
-def _lt(a, b):
+def _lt(a: float | None, b: float | None) -> bool | None:
     if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
         return None
     return a < b
 
 
-def c7_verdict(pd, ha):
+def c7_verdict(pd: dict[str, Any] | None, ha: dict[str, Any] | None) -> dict[str, Any]:
     """Verdict of C7 from two summaries (dicts with var_accel_g2, var_disp_mm2)."""
     if pd is None or ha is None:
         return {"status": "undecided", "reason": "needs both a PD-AC and a HAAC label"}
     acc = _lt(ha.get("var_accel_g2"), pd.get("var_accel_g2"))
     disp = _lt(ha.get("var_disp_mm2"), pd.get("var_disp_mm2"))
-    out = {
+    out: dict[str, Any] = {
         "var_accel_g2": {"haac": ha.get("var_accel_g2"), "pdac": pd.get("var_accel_g2"), "haac_smaller": acc},
         "var_disp_mm2": {"haac": ha.get("var_disp_mm2"), "pdac": pd.get("var_disp_mm2"), "haac_smaller": disp},
     }
@@ -109,7 +112,7 @@ def c7_verdict(pd, ha):
     return out
 
 
-def c7_per_speed(rows_pdac, rows_haac):
+def c7_per_speed(rows_pdac: Sequence[dict[str, Any]], rows_haac: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Verdict of C7 speed by speed over the speeds both row lists have.
 
     ``rows_*``: per-speed rows (dicts with speed_rpm, rms_accel_g,
@@ -146,14 +149,16 @@ def c7_per_speed(rows_pdac, rows_haac):
             "largest_relative_difference": largest, "rows": rows}
 
 
-def c7_three_ways(c7):
+def c7_three_ways(c7: dict[str, Any]) -> dict[str, str | None]:
     """{'paper_ranges', 'common_speeds', 'per_speed'} -> status (None when absent)."""
     return {"paper_ranges": (c7.get("computed") or {}).get("status"),
             "common_speeds": (c7.get("computed_common_speeds") or {}).get("status"),
             "per_speed": (c7.get("computed_per_speed") or {}).get("status")}
 
 
-def compare(summaries, roles, common=None, per_speed=None):
+def compare(summaries: Mapping[Any, dict[str, Any]], roles: dict[str, str | None],
+            common: tuple[dict[str, Any], dict[str, Any], list[float]] | None = None,
+            per_speed: tuple[Sequence[dict[str, Any]], Sequence[dict[str, Any]]] | None = None) -> dict[str, Any]:
     """The comparison block of table.json.
 
     ``summaries``: label -> summary dict; ``common``: optional (summary_pdac,
@@ -178,7 +183,7 @@ def compare(summaries, roles, common=None, per_speed=None):
         rows.append(row)
     pd = summaries.get(roles.get("pdac")) if roles.get("pdac") else None
     ha = summaries.get(roles.get("haac")) if roles.get("haac") else None
-    out = {
+    out: dict[str, Any] = {
         "reading": "RMS per speed, then mean and variance of the per-speed RMS values across speeds; "
                    "variances in g^2 and mm^2",
         "roles": roles,
@@ -201,15 +206,15 @@ def compare(summaries, roles, common=None, per_speed=None):
     return out
 
 
-def _g(x, digits=5):
+def _g(x: float | None, digits: int = 5) -> str:
     return "n/a" if x is None else f"{x:.{digits}g}"
 
 
-def _pct(x, sign=False):
+def _pct(x: float | None, sign: bool = False) -> str:
     return "n/a" if x is None else f"{x * 100:{'+' if sign else ''}.1f} %"
 
 
-def render_c7_md(c7):
+def render_c7_md(c7: dict[str, Any]) -> str:
     """The C7 lines of table.md: the paper's own numbers, then the three ways."""
     lines = [f"Claim C7 ({c7['claim']}):", ""]
     titles = (("paper", "paper's numbers"), ("computed", "computed, over each label's speeds (the paper's ranges)"),
@@ -226,7 +231,7 @@ def render_c7_md(c7):
         if "var_accel_g2" in v:
             va, vd = v["var_accel_g2"], v["var_disp_mm2"]
 
-            def word(b):
+            def word(b: bool | None) -> str:
                 return "smaller" if b else "not smaller" if b is not None else "n/a"
             line += (f": var accel HAAC {_g(va['haac'])} vs PD-AC {_g(va['pdac'])} g^2 ({word(va['haac_smaller'])}),"
                      f" var disp HAAC {_g(vd['haac'])} vs PD-AC {_g(vd['pdac'])} mm^2 ({word(vd['haac_smaller'])})")

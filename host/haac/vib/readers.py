@@ -63,12 +63,13 @@ import math
 import os
 import stat
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, BinaryIO, ClassVar
 
 import numpy as np
+import numpy.typing as npt
 
 from haac.proto.frames import ACCEL_NO_SAMPLE  # an AccelBatch slot without a sample
 from haac.errors import InputError, UsageError
@@ -78,6 +79,7 @@ ACCEL_RATE_HZ = 800.0  # AccelBatch sample rate (DBC comment of message 0x140)
 ACCEL_MSG = "AccelBatch"
 SEGMENT_MSG = "SegmentInfo"
 REQUIRED_COLUMNS = ("t_s", "accel_g", "speed_rpm")
+F64 = npt.NDArray[np.float64]
 CHUNK_BYTES = 8 << 20
 NPY_BLOCK_ROWS = 1 << 18
 TIME_TOL = 0.1        # each step within 10 % of 1/fs
@@ -242,18 +244,19 @@ class Reader:
 class StreamValidator:
     """Checks shared by the CSV and npy readers (time base, NaN, speed), chunk by chunk."""
 
-    def __init__(self, reader, fs_given, has_time):
+    def __init__(self, reader: Reader, fs_given: bool, has_time: bool) -> None:
         self.r = reader
         self.fs_given = fs_given
         self.has_time = has_time
-        self.t_prev = None
-        self.t0 = None
+        self.t_prev: float | None = None
+        self.t0: float | None = None
         self.n = 0
-        self.key_prev = None
+        self.key_prev: Any = None
         self.seg = -1
         self.rate_checked = False
 
-    def check(self, t, a, s, first_line, names):
+    def check(self, t: F64 | None, a: F64, s: F64, first_line: int,
+              names: Mapping[str, str]) -> npt.NDArray[np.int64]:
         """Validate one block; return the int64 segment id array."""
         r = self.r
         n = len(a)
@@ -281,6 +284,7 @@ class StreamValidator:
             bad.append((i, f"{names['speed_rpm']} = {float(s[i])!r}: implausible motor speed (> "
                            f"{SPEED_LIMIT_RPM:g} rpm): not in rpm?"))
         if self.has_time:
+            assert t is not None  # the readers pass t_s when the file has it
             tf = np.isfinite(t)
             if not tf.all():
                 i = int(np.argmin(tf))
@@ -306,7 +310,7 @@ class StreamValidator:
         self.n += n
         return seg
 
-    def _check_time(self, t, bad, first_line):
+    def _check_time(self, t: F64, bad: list[tuple[int, str]], first_line: int) -> None:
         r = self.r
         if self.t_prev is not None:
             tt = np.concatenate(([self.t_prev], t))
@@ -342,6 +346,7 @@ class StreamValidator:
                 return
             self.rate_checked = True
         fs = r.fs_hz
+        assert fs is not None and self.t0 is not None  # both set by the first block
         dev = np.abs(d * fs - 1.0) > TIME_TOL
         if dev.any():
             j = int(np.argmax(dev))
@@ -371,13 +376,14 @@ class CsvReader(Reader):
     """
     FORMAT = "csv"
 
-    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, chunk_bytes=CHUNK_BYTES):
+    def __init__(self, path: str | os.PathLike[str], fs_hz: float | None = None, speed_step_rpm: float = 0.1,
+                 chunk_bytes: int = CHUNK_BYTES) -> None:
         super().__init__(Path(path), fs_hz, speed_step_rpm)
         self.chunk_bytes = chunk_bytes
         self.fs_given = fs_hz is not None
         self.fs_source = "--fs" if self.fs_given else "t_s"
 
-    def _header(self, f):
+    def _header(self, f: BinaryIO) -> tuple[list[str], int]:
         head = f.read(4096)
         f.seek(0)
         what = sniff_binary(head)
@@ -407,11 +413,11 @@ class CsvReader(Reader):
             return cols, line_no
 
     @staticmethod
-    def _show(cols, limit=120):
+    def _show(cols: Sequence[str], limit: int = 120) -> str:
         h = ",".join(cols)
         return h if len(h) <= limit else h[:limit] + "..."
 
-    def _blocks(self):
+    def _blocks(self) -> Iterator[Samples]:
         with open_regular(self.path) as f:
             cols, header_line = self._header(f)
             index = {}
@@ -486,7 +492,7 @@ class CsvReader(Reader):
                 raise self.error("too few samples to infer the sample rate from t_s (give --fs)", header_line + 1)
             self.range_warnings()
 
-    def _parse(self, chunk, usecols, use, cols, line):
+    def _parse(self, chunk: bytes, usecols: Sequence[int], use: Any, cols: Sequence[str], line: int) -> F64:
         if b"\r" in chunk:
             chunk = chunk.replace(b"\r", b"")
         expected = chunk.count(b"\n")
@@ -505,7 +511,8 @@ class CsvReader(Reader):
             raise self.error("cannot parse this chunk (no single bad line found)", line)
         return arr
 
-    def _find_bad_line(self, chunk, usecols, use, cols, line):
+    def _find_bad_line(self, chunk: bytes, usecols: Sequence[int], use: Any, cols: Sequence[str],
+                       line: int) -> None:
         """Slow path after a parse failure: name the first bad line and why."""
         need = max(usecols) + 1
         header = [c.encode("utf-8") for c in cols]
@@ -546,13 +553,14 @@ class NpyReader(Reader):
     """
     FORMAT = "npy"
 
-    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, block_rows=NPY_BLOCK_ROWS):
+    def __init__(self, path: str | os.PathLike[str], fs_hz: float | None = None, speed_step_rpm: float = 0.1,
+                 block_rows: int = NPY_BLOCK_ROWS) -> None:
         super().__init__(Path(path), fs_hz, speed_step_rpm)
         self.block_rows = block_rows
         self.fs_given = fs_hz is not None
         self.fs_source = "--fs" if self.fs_given else "t_s"
 
-    def _open(self):
+    def _open(self) -> tuple[BinaryIO, Any, int]:
         """(file positioned at the data, dtype, record count) from the .npy header (no memory map:
         mapped pages would count as resident memory for the whole file)."""
         f = open_regular(self.path)
@@ -584,7 +592,7 @@ class NpyReader(Reader):
             raise
         return f, dtype, shape[0]
 
-    def _blocks(self):
+    def _blocks(self) -> Iterator[Samples]:
         f, dtype, total = self._open()
         with f:
             names = dtype.names
@@ -628,7 +636,7 @@ class BatchDecoder:
     the layout (start bit, length, sign, scale, offset) comes from the DBC.
     """
 
-    def __init__(self, db):
+    def __init__(self, db: Any) -> None:
         self.msg = db.get_message_by_name(ACCEL_MSG)
         self.frame_id = self.msg.frame_id
         self.length = self.msg.length
@@ -644,7 +652,7 @@ class BatchDecoder:
         self.seq_modulo = 1 << self.fields["Seq"][1]
         self.samples_per_frame = 3
 
-    def raw(self, payload, name):
+    def raw(self, payload: npt.NDArray[np.uint64], name: str) -> npt.NDArray[Any]:
         """The raw values of signal `name` in 64-bit payloads.
 
         Parameters
@@ -661,7 +669,7 @@ class BatchDecoder:
             v = np.where(v >= (1 << (length - 1)), v - (1 << length), v)
         return v
 
-    def value(self, payload, name):
+    def value(self, payload: npt.NDArray[np.uint64], name: str) -> npt.NDArray[Any]:
         """The physical values of signal `name` (raw * scale + offset).
 
         Parameters
@@ -674,11 +682,11 @@ class BatchDecoder:
         _, _, _, scale, offset = self.fields[name]
         return self.raw(payload, name) * scale + offset
 
-    def decode(self, hexdata):
+    def decode(self, hexdata: str) -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
         """hexdata: one ASCII string of concatenated 8-byte payloads -> (seq, samples[n, 3])."""
         return self.decode_bytes(bytes.fromhex(hexdata))
 
-    def decode_bytes(self, b, raw=False):
+    def decode_bytes(self, b: bytes, raw: bool = False) -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
         """b: concatenated payloads of the message's length -> (seq, samples[n, 3]), the samples
         in g (raw=False) or raw (int64)."""
         pad = np.zeros(len(b) // self.length * 8, dtype=np.uint8).reshape(-1, 8)
@@ -701,7 +709,7 @@ class FrameDecoder:
     name the position, as the candump reader always did.
     """
 
-    def __init__(self, reader, db, hex_payloads=False):
+    def __init__(self, reader: Reader, db: Any, hex_payloads: bool = False) -> None:
         self.r = reader
         self.dec = BatchDecoder(db)
         self.seg_msg = db.get_message_by_name(SEGMENT_MSG)
@@ -709,21 +717,23 @@ class FrameDecoder:
         self.accel_id = self.dec.frame_id
         self.segment_id = self.seg_msg.frame_id
         self.hex = hex_payloads  # candump: payloads as ASCII hex, decoded in one go
-        self.cur = None          # (speed_key, segment_no)
+        self.cur: tuple[int, int] | None = None  # (speed_key, segment_no)
         self.seg = -1
-        self.controller = None
-        self.last_seq = None
-        self.partial_line = None  # the line of a batch with empty slots: the stream must end there
-        self.last_ts = None
-        self.first_ts = None
+        self.controller: str | None = None
+        self.last_seq: int | None = None
+        self.partial_line: int | None = None  # the line of a batch with empty slots: the stream must end there
+        self.last_ts: float | None = None
+        self.first_ts: float | None = None
         self.n_frames = 0
-        self.last_line = None
-        self._data, self._lines, self._segs = [], [], []
+        self.last_line: int | None = None
+        self._data: list[Any] = []
+        self._lines: list[int] = []
+        self._segs: list[int] = []
 
-    def _err(self, msg, line):
+    def _err(self, msg: str, line: int | None) -> InputError:
         return self.r.error(msg, line)
 
-    def accel(self, line, ts, data, fd=False, ts_text=None):
+    def accel(self, line: int, ts: float, data: bytes | str, fd: bool = False, ts_text: str | None = None) -> None:
         """One AccelBatch frame: ``data`` its payload (bytes, or ASCII hex with ``hex_payloads``)."""
         if fd:
             raise self._err(f"{ACCEL_MSG} as a CAN FD frame", line)
@@ -743,7 +753,7 @@ class FrameDecoder:
         self._lines.append(line)
         self._segs.append(self.seg)
 
-    def segment_info(self, line, payload):
+    def segment_info(self, line: int, payload: bytes) -> None:
         """One SegmentInfo frame (payload bytes): a new segment when its speed or number changes."""
         msg = self.seg_msg
         if len(payload) != msg.length:
@@ -770,10 +780,13 @@ class FrameDecoder:
             self.r.segments[self.seg] = SegmentMeta(self.seg, key[0], key[0] * step, line + 1, controller=ctrl,
                                                     segment_no=key[1])
 
-    def flush(self):
+    def flush(self) -> Samples | None:
         """The collected AccelBatch frames as Samples (None if there are none)."""
         if not self._data:
             return None
+        fl: Any
+        fseg: Any
+        j: Any
         data, fl, fseg = self._data, self._lines, self._segs
         self._data, self._lines, self._segs = [], [], []
         if self.hex:
@@ -830,7 +843,7 @@ class FrameDecoder:
         self.r.n_samples += len(acc)
         return Samples(acc, np.repeat(fseg, 3)[keep], int(fl[0]), lines=np.repeat(fl, 3)[keep])
 
-    def finish(self, last_line=None):
+    def finish(self, last_line: int | None = None) -> None:
         """End of the log: the last block; no accelerometer frame at all is an error.
 
         Parameters
@@ -841,8 +854,9 @@ class FrameDecoder:
         r = self.r
         if r.n_samples == 0:
             raise r.error(f"no {ACCEL_MSG} frames in the log", last_line if last_line else None)
-        if self.n_frames > 1 and self.last_ts > self.first_ts:
-            r.info_extra["timestamps_rate_hz"] = (self.n_frames - 1) * 3 / (self.last_ts - self.first_ts)
+        first, last = self.first_ts, self.last_ts
+        if self.n_frames > 1 and first is not None and last is not None and last > first:
+            r.info_extra["timestamps_rate_hz"] = (self.n_frames - 1) * 3 / (last - first)
         if r.controllers:
             r.info_extra["controller"] = r.controllers[0]
 
@@ -865,13 +879,14 @@ class CandumpReader(Reader):
     """
     FORMAT = "candump"
 
-    def __init__(self, path, fs_hz=None, speed_step_rpm=0.1, dbc_path=None, chunk_lines=1 << 17):
+    def __init__(self, path: str | os.PathLike[str], fs_hz: float | None = None, speed_step_rpm: float = 0.1,
+                 dbc_path: str | Path | None = None, chunk_lines: int = 1 << 17) -> None:
         super().__init__(Path(path), fs_hz if fs_hz is not None else ACCEL_RATE_HZ, speed_step_rpm)
         self.fs_source = "--fs" if fs_hz is not None else "DBC AccelBatch rate"
         self.db = load_db(dbc_path)
         self.chunk_lines = chunk_lines
 
-    def _blocks(self):
+    def _blocks(self) -> Iterator[Samples]:
         fd = FrameDecoder(self, self.db, hex_payloads=True)
         accel_id, seg_id = fd.accel_id, fd.segment_id
         lineno = 0

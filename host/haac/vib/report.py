@@ -164,14 +164,14 @@ def _tag_lines(rows: Iterable[Mapping[str, Any]], lines: Sequence[Mapping[str, A
 
 def build(labelled: Mapping[str, Sequence[Any]], template_cfg: Any, *, ddof: int = 1, speed_step_rpm: float = 0.1,
           speed_range: tuple[float, float] | None = None, compare_paper: bool = False,
-          paper_pdac: Sequence[float] | None = None, paper_haac: Sequence[float] | None = None,
+          paper_pdac: str | None = None, paper_haac: str | None = None,
           machine_class: str = severity.DEFAULT_CLASS, zone_limits: Sequence[float] | None = None) -> dict[str, Any]:
     """The report document (what table.json holds; ``_spectra`` holds the PSDs, not written to it).
 
     ``labelled``: dict label -> list of FileResult, in command-line order.
     """
     sev = severity.limits_for(machine_class, zone_limits)
-    labels = {}
+    labels: dict[str, dict[str, Any]] = {}
     spectra = {}
     controllers = {}
     for label, frs in labelled.items():

@@ -27,10 +27,12 @@ spectrum's sums (nperseg / 2 + 1 bins), independent of the segment's length.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from haac.errors import UsageError
 from haac.vib import spectrum
@@ -38,7 +40,7 @@ from haac.vib.chain import (N, N_SUMS, SS_ACC, SS_ACC_SPEC, SS_DISP, SS_DISP_SPE
                             ChainConfig)
 
 if TYPE_CHECKING:
-    from haac.vib.readers import SegmentMeta
+    from haac.vib.readers import Reader, SegmentMeta
 
 
 @dataclass
@@ -53,11 +55,11 @@ class SegmentResult:
     corr_disp: float = 1.0
 
     @property
-    def n_rms(self):
+    def n_rms(self) -> int:
         """The samples the RMS values are over."""
         return int(self.sums[N])
 
-    def rms(self, slot):
+    def rms(self, slot: int) -> float:
         """The RMS of chain output `slot` (nan without samples).
 
         Parameters
@@ -71,7 +73,7 @@ class SegmentResult:
 class SegmentProcessor:
     """Feeds one segment's samples through the chain, window by window."""
 
-    def __init__(self, chain: Chain, meta):
+    def __init__(self, chain: Chain, meta: SegmentMeta) -> None:
         cfg = chain.cfg
         self.chain = chain
         self.meta = meta
@@ -83,7 +85,7 @@ class SegmentProcessor:
         self.sums = np.zeros(N_SUMS)
         self.welch = spectrum.Welch(cfg.fs_hz, cfg.psd_nperseg)
 
-    def feed(self, x):
+    def feed(self, x: npt.NDArray[np.float64]) -> None:
         """Process the next samples of the segment.
 
         Parameters
@@ -110,7 +112,7 @@ class SegmentProcessor:
                 self.buf[:keep] = self.buf[cap - keep:cap]
                 self.fill = keep
 
-    def finish(self):
+    def finish(self) -> SegmentResult:
         """Process what is buffered; returns the segment's result."""
         if self.fill > 2 * self.edge:
             self.sums += self.chain.process(self.buf[: self.fill], self.edge, self.edge)
@@ -125,15 +127,15 @@ class SegmentProcessor:
 class _Skipper:
     """An excluded segment: only counted."""
 
-    def __init__(self, meta, reason):
+    def __init__(self, meta: SegmentMeta, reason: str) -> None:
         self.meta = meta
         self.reason = reason
         self.n = 0
 
-    def feed(self, x):
+    def feed(self, x: npt.NDArray[np.float64]) -> None:
         self.n += len(x)
 
-    def finish(self):
+    def finish(self) -> SegmentResult:
         return SegmentResult(self.meta, self.n, np.zeros(N_SUMS), excluded=self.reason)
 
 
@@ -147,12 +149,13 @@ class FileResult:
     warnings: list = field(default_factory=list)   # one line each, "file[:line]: ..."
 
     @property
-    def controller(self):
+    def controller(self) -> Any:
         """The controller the recording names, or None."""
         return self.reader_info.get("controller")
 
 
-def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", progress=None):
+def analyse(reader: Reader, cfg_template: ChainConfig, speed_range: tuple[float, float] | None = None,
+            short: str = "error", progress: Callable[[int], None] | None = None) -> FileResult:
     """Run a reader's samples through segmentation and the chain.
 
     ``cfg_template`` holds everything but the sample rate, which comes from
@@ -166,7 +169,7 @@ def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", 
     cur_seg = None
     proc: _Skipper | SegmentProcessor | None = None
 
-    def close():
+    def close() -> None:
         if proc is None:
             return
         assert cfg is not None  # set with the first block, before any segment
@@ -190,7 +193,7 @@ def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", 
 
     for block in reader.blocks():
         if chain is None:
-            cfg = _with_fs(cfg_template, reader.fs_hz)
+            cfg = _with_fs(cfg_template, cast(float, reader.fs_hz))  # the reader knows its rate by its first block
             try:
                 chain = Chain(cfg)
             except UsageError as e:
@@ -224,13 +227,13 @@ def analyse(reader, cfg_template: ChainConfig, speed_range=None, short="error", 
     return fr
 
 
-def _with_fs(cfg, fs_hz):
+def _with_fs(cfg: ChainConfig, fs_hz: float) -> ChainConfig:
     from dataclasses import replace
 
     return replace(cfg, fs_hz=float(fs_hz))
 
 
-def _exclusion(speed_rpm, speed_range):
+def _exclusion(speed_rpm: float, speed_range: tuple[float, float] | None) -> str | None:
     if speed_rpm == 0:
         return "standstill (0 rpm)"
     if speed_range is not None:

@@ -37,13 +37,18 @@ the ratio of the segment's PSD weighted with |H|^4 / (2 pi f)^2 (|H|^6 /
 
 import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.fft
 import scipy.signal
 
 from haac.vib import G0_M_S2
+
+F64 = npt.NDArray[np.float64]
 
 LOBE = 3            # bins either side of a peak that hold a Hann-windowed tone's power
 LINE_FLOOR = 4.0    # a fixed-frequency line stands at least 6 dB over the floor (median over speeds)
@@ -65,17 +70,17 @@ class Psd:
     fs_hz: float
 
     @property
-    def resolution_hz(self):
+    def resolution_hz(self) -> float:
         """Bin spacing fs / nperseg."""
         return self.fs_hz / self.nperseg
 
     @property
-    def window_resolution_hz(self):
+    def window_resolution_hz(self) -> float:
         """Resolution of the window itself, fs / window_n (coarser for a short segment)."""
         return self.fs_hz / self.window_n
 
     @property
-    def enbw_hz(self):
+    def enbw_hz(self) -> float:
         """Equivalent noise bandwidth of the Hann window: 1.5 bins of its own length."""
         return 1.5 * self.fs_hz / self.window_n
 
@@ -83,7 +88,7 @@ class Psd:
 class Welch:
     """Streaming Welch PSD of one segment: feed samples in any blocks, then ``finish``."""
 
-    def __init__(self, fs_hz, nperseg):
+    def __init__(self, fs_hz: float, nperseg: int) -> None:
         from haac.vib import kernels
 
         self._frames = kernels.frames
@@ -95,9 +100,9 @@ class Welch:
         self.tail = np.empty(0)
         self.power = np.zeros(self.nperseg // 2 + 1)
         self.count = 0
-        self._buf = None
+        self._buf: npt.NDArray[np.float32] | None = None
 
-    def feed(self, x):
+    def feed(self, x: npt.ArrayLike) -> None:
         """Add samples; every complete segment is transformed, the rest (under one segment) is kept."""
         m, hop = self.nperseg, self.hop
         x = np.asarray(x, dtype=np.float64)
@@ -106,7 +111,7 @@ class Welch:
             self.tail = np.concatenate((self.tail, x))
             return
         # segments that start in the tail: from a short joined buffer; the others straight from x
-        head = np.concatenate((self.tail, x[:m])) if t else None
+        head: Any = np.concatenate((self.tail, x[:m])) if t else None
         n_head = (t + hop - 1) // hop if t else 0
         n_head = min(n_head, (len(head) - m) // hop + 1) if t else 0
         if n_head:
@@ -118,7 +123,7 @@ class Welch:
         nxt = start + max(count, 0) * hop
         self.tail = np.concatenate((self.tail[t + nxt:] if nxt < 0 else self.tail[:0], x[max(nxt, 0):]))
 
-    def _transform(self, x, start, count):
+    def _transform(self, x: F64, start: int, count: int) -> None:
         m = self.nperseg
         done = 0
         while done < count:
@@ -131,7 +136,7 @@ class Welch:
             done += k
         self.count += count
 
-    def finish(self):
+    def finish(self) -> Psd | None:
         """The density (g^2/Hz), or None for fewer than 16 samples."""
         m = self.nperseg
         window_n = m
@@ -155,18 +160,18 @@ class Welch:
         return Psd(scipy.fft.rfftfreq(m, 1.0 / self.fs_hz), dens, count, m, window_n, self.fs_hz)
 
 
-def pooled(psds):
+def pooled(psds: Sequence[Psd]) -> Psd | None:
     """Frame-weighted mean of PSDs on the same grid (segments at one speed)."""
     psds = [p for p in psds if p is not None]
     if not psds:
         return None
     total = sum(p.frames for p in psds)
-    dens = sum(p.density * p.frames for p in psds) / total
+    dens: F64 = sum(p.density * p.frames for p in psds) / total  # type: ignore[assignment]  # an array: p.density is one
     p0 = psds[0]
     return Psd(p0.f_hz, dens, total, p0.nperseg, min(p.window_n for p in psds), p0.fs_hz)
 
 
-def trapezoid_gain(f_hz, fs_hz):
+def trapezoid_gain(f_hz: npt.ArrayLike, fs_hz: float) -> F64:
     """Amplitude ratio trapezoid / exact integrator at f: x / tan(x), x = pi f / fs (0 at fs/2)."""
     x = np.pi * np.asarray(f_hz, dtype=np.float64) / fs_hz
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -174,7 +179,7 @@ def trapezoid_gain(f_hz, fs_hz):
     return np.where(x >= np.pi / 2 - 1e-12, 0.0, g)
 
 
-def correction(psd, hp_sos, fs_hz):
+def correction(psd: Psd | None, hp_sos: F64, fs_hz: float) -> tuple[float, float]:
     """(velocity, displacement) ratios exact / trapezoid of the chain's mean squares over this PSD.
 
     Weights: |H|^4 / (2 pi f)^2 and |H|^6 / (2 pi f)^4 (the chain's filters), with the trapezoid's
@@ -193,7 +198,7 @@ def correction(psd, hp_sos, fs_hz):
 
 
 @functools.lru_cache(maxsize=8)
-def _correction_weights(nperseg, fs_hz, hp_bytes):
+def _correction_weights(nperseg: int, fs_hz: float, hp_bytes: bytes) -> tuple[F64, F64, F64]:
     """|H|^4 / (2 pi f)^2, |H|^6 / (2 pi f)^4 and the trapezoid's gain squared on the PSD grid (without DC)."""
     f = scipy.fft.rfftfreq(nperseg, 1.0 / fs_hz)[1:]
     _, h = scipy.signal.sosfreqz(np.frombuffer(hp_bytes).reshape(-1, 6), worN=f, fs=fs_hz)
@@ -202,7 +207,8 @@ def _correction_weights(nperseg, fs_hz, hp_bytes):
     return h2 ** 2 / w, h2 ** 3 / w ** 2, trapezoid_gain(f, fs_hz) ** 2
 
 
-def peaks(psd, speed_rpm, lo_hz, n=N_PEAKS, order_tolerance=None):
+def peaks(psd: Psd | None, speed_rpm: float, lo_hz: float, n: int = N_PEAKS,
+          order_tolerance: float | None = None) -> list[dict[str, Any]]:
     """The ``n`` strongest peaks of ``psd`` at or above ``lo_hz``, strongest first (list of dicts)."""
     if psd is None:
         return []
@@ -217,7 +223,7 @@ def peaks(psd, speed_rpm, lo_hz, n=N_PEAKS, order_tolerance=None):
     local_max = np.zeros(len(p), dtype=bool)
     local_max[LOBE:len(p) - LOBE] = p[LOBE:len(p) - LOBE] >= win.max(axis=1)
     cand = [k for k in np.flatnonzero(local_max) if k0 <= k < k1 and p[k] > PEAK_FLOOR * floor]
-    out = []
+    out: list[dict[str, Any]] = []
     f_rot = speed_rpm / 60.0
     tol = order_tolerance if order_tolerance is not None else order_tol(psd, f_rot)
     for k in cand:
@@ -226,7 +232,7 @@ def peaks(psd, speed_rpm, lo_hz, n=N_PEAKS, order_tolerance=None):
         fc = float(np.sum(lobe * f[k - LOBE:k + LOBE + 1]) / np.sum(lobe))
         rms = math.sqrt(ms)
         order = fc / f_rot if f_rot > 0 else None
-        near = round(order) if order is not None else None
+        near: Any = round(order) if order is not None else None
         is_order = bool(order is not None and near >= 1 and abs(order - near) <= tol)
         out.append({"f_hz": fc, "rms_g": rms, "amp_g": math.sqrt(2.0) * rms, "order": order,
                     "integer_order": int(near) if is_order else None,
@@ -236,14 +242,15 @@ def peaks(psd, speed_rpm, lo_hz, n=N_PEAKS, order_tolerance=None):
     return out[:n]
 
 
-def order_tol(psd, f_rot_hz):
+def order_tol(psd: Psd, f_rot_hz: float) -> float:
     """Tolerance on the order of a peak: one bin of the window's resolution, as an order."""
     if f_rot_hz <= 0:
         return 0.0
     return psd.window_resolution_hz / f_rot_hz
 
 
-def speed_locked_orders(rows, min_speeds=3):
+def speed_locked_orders(rows: Sequence[tuple[float, Psd | None, list[dict[str, Any]]]],
+                        min_speeds: int = 3) -> list[dict[str, Any]]:
     """Non-integer orders that recur: [{'order', 'n_speeds'}] from peaks at >= ``min_speeds`` speeds.
 
     ``rows``: [(speed_rpm, Psd, peaks)]. A reducer's crank or pin orders are fractions of the motor
@@ -272,7 +279,8 @@ def speed_locked_orders(rows, min_speeds=3):
     return out
 
 
-def fixed_lines(psds, lo_hz, min_speeds=3, orders=()):
+def fixed_lines(psds: Sequence[tuple[float, Psd]], lo_hz: float, min_speeds: int = 3,
+                orders: Sequence[float] = ()) -> list[dict[str, Any]]:
     """Fixed-frequency lines across speeds (the Campbell diagram's vertical lines).
 
     ``psds``: [(speed_rpm, Psd)] on one grid. Each speed's PSD is divided by
@@ -345,7 +353,7 @@ def fixed_lines(psds, lo_hz, min_speeds=3, orders=()):
     return lines
 
 
-def _edge(bg, i, k, step):
+def _edge(bg: F64, i: int, k: int, step: int) -> float:
     """The background at the neighbourhood's end i, or the nearest defined value towards k."""
     while np.isnan(bg[i]) and i != k:
         i -= step

@@ -24,12 +24,18 @@ Samples are generated block by block (``blocks``), never all at once, so a
 """
 
 import math
+import os
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from haac.vib import G0_M_S2
+
+F64 = npt.NDArray[np.float64]
 
 
 @dataclass
@@ -55,11 +61,11 @@ class Recording:
     resonances: list = field(default_factory=list)  # [(f_hz, damping_ratio, rms_g)]
 
     @property
-    def n_samples(self):
+    def n_samples(self) -> int:
         """Samples of the whole recording."""
         return sum(self.seg_n(s) for s in self.segments)
 
-    def seg_n(self, seg):
+    def seg_n(self, seg: Segment) -> int:
         """Samples of segment `seg`.
 
         Parameters
@@ -69,7 +75,7 @@ class Recording:
         """
         return int(round(seg.duration_s * self.fs_hz))
 
-    def analytic(self):
+    def analytic(self) -> list[tuple[float, float, float]]:
         """Per segment: (speed_rpm, rms_accel_g, rms_disp_mm) of the signal without drift."""
         out = []
         for s in self.segments:
@@ -78,12 +84,12 @@ class Recording:
             out.append((s.speed_rpm, math.sqrt(pa), math.sqrt(pd)))
         return out
 
-    def analytic_velocity(self):
+    def analytic_velocity(self) -> list[tuple[float, float]]:
         """Per segment: (speed_rpm, rms_velocity_mm_s) of the tones."""
         return [(s.speed_rpm, math.sqrt(sum((a * G0_M_S2 * 1000.0 / (2 * math.pi * f)) ** 2 for f, a, _ in s.tones) / 2))
                 for s in self.segments]
 
-    def _resonators(self):
+    def _resonators(self) -> list[tuple[F64, F64, float]]:
         """[(b, a, input noise std)] of each resonance: 2nd-order peak filter at f (Q = 1 / (2 zeta))."""
         out = []
         for f, zeta, rms in self.resonances:
@@ -92,7 +98,7 @@ class Recording:
             out.append((b, a, rms / math.sqrt(float(np.sum(h * h)))))
         return out
 
-    def blocks(self, block_n=1 << 18):
+    def blocks(self, block_n: int = 1 << 18) -> Iterator[tuple[F64, F64, F64]]:
         """Yield (t_s, accel_g, speed_rpm) arrays of at most block_n samples."""
         rng = np.random.default_rng(self.seed)
         res_rng = np.random.default_rng(self.seed + 7919)
@@ -124,7 +130,8 @@ class Recording:
             i0 += n
 
 
-def sweep(speeds_rpm, duration_s, amp_g=0.02, harmonics=((1, 1.0),), fs_hz=800.0, **kw):
+def sweep(speeds_rpm: Sequence[float], duration_s: float, amp_g: float | Callable[[float], float] = 0.02,
+          harmonics: Sequence[tuple[float, float]] = ((1, 1.0),), fs_hz: float = 800.0, **kw: Any) -> Recording:
     """A speed sweep; harmonics: [(multiple of speed/60, relative amplitude)]; amp_g a number or f(speed)."""
     segs = []
     for i, sp in enumerate(speeds_rpm):
@@ -137,7 +144,7 @@ def sweep(speeds_rpm, duration_s, amp_g=0.02, harmonics=((1, 1.0),), fs_hz=800.0
 
 # -- writers -------------------------------------------------------------------
 
-def _digits(out, col, val, n):
+def _digits(out: npt.NDArray[np.uint8], col: int, val: npt.NDArray[np.int64], n: int) -> None:
     """Write the n-digit decimal of non-negative integers ``val`` into out[:, col:col+n]."""
     v = val.astype(np.int32 if n <= 9 else np.int64)
     for p in range(n - 1, -1, -1):
@@ -146,7 +153,7 @@ def _digits(out, col, val, n):
     out[:, col:col + n] += 48
 
 
-def format_csv_fixed(t, a, s):
+def format_csv_fixed(t: F64, a: F64, s: F64) -> bytes:
     """Fixed-width CSV rows ``TTTTT.TTTTTT,+A.AAAAAAA,SSSS.S\\n`` (31 bytes) as bytes, vectorised.
 
     t in [0, 1e5) s with 1 us resolution, |a| < 10 g with 1e-7 g, speed in
@@ -176,7 +183,8 @@ def format_csv_fixed(t, a, s):
     return out.tobytes()
 
 
-def write_csv(path, rec, fixed=True, block_n=1 << 18, extra_column=False):
+def write_csv(path: str | os.PathLike[str], rec: Recording, fixed: bool = True, block_n: int = 1 << 18,
+              extra_column: bool = False) -> None:
     """Write a recording as CSV; ``fixed=False`` uses ordinary ``%.6f,%.9g,%g`` formatting (slow)."""
     with open(path, "wb") as f:
         f.write(b"t_s,accel_g,speed_rpm" + (b",note" if extra_column else b"") + b"\n")
@@ -191,7 +199,7 @@ def write_csv(path, rec, fixed=True, block_n=1 << 18, extra_column=False):
 NPY_DTYPE = np.dtype([("t_s", "<f8"), ("accel_g", "<f8"), ("speed_rpm", "<f8")])
 
 
-def write_npy(path, rec, block_n=1 << 18):
+def write_npy(path: str | os.PathLike[str], rec: Recording, block_n: int = 1 << 18) -> None:
     """Write a recording as a structured .npy, block by block (bounded memory, no memory map)."""
     with open(path, "wb") as f:
         np.lib.format.write_array_header_1_0(
@@ -205,7 +213,8 @@ def write_npy(path, rec, block_n=1 << 18):
             part.tofile(f)
 
 
-def can_frames(rec, db, controller=1, segment_info_period_s=1.0, seq0=0, lead_in_frames=0):
+def can_frames(rec: Recording, db: Any, controller: int = 1, segment_info_period_s: float = 1.0, seq0: int = 0,
+               lead_in_frames: int = 0) -> Iterator[tuple[float, int, bytes]]:
     """The recording as the drive's bus carries it: (timestamp_s, frame_id, payload bytes), in order.
 
     SegmentInfo at each segment start (and every period), AccelBatch frames of three samples
@@ -242,8 +251,8 @@ def can_frames(rec, db, controller=1, segment_info_period_s=1.0, seq0=0, lead_in
         seq = (seq + 3 * len(q)) % 65536
 
 
-def write_candump(path, rec, db, controller=1, iface="vcan0", segment_info_period_s=1.0, seq0=0,
-                  lead_in_frames=0):
+def write_candump(path: str | os.PathLike[str], rec: Recording, db: Any, controller: int = 1, iface: str = "vcan0",
+                  segment_info_period_s: float = 1.0, seq0: int = 0, lead_in_frames: int = 0) -> None:
     """Write a recording as a candump log (``can_frames``, one line per frame)."""
     with open(path, "w", encoding="ascii") as f:
         lines = []
@@ -255,7 +264,7 @@ def write_candump(path, rec, db, controller=1, iface="vcan0", segment_info_perio
         f.writelines(lines)
 
 
-def write_canlog(path, rec, db, controller=1, **kw):
+def write_canlog(path: str | os.PathLike[str], rec: Recording, db: Any, controller: int = 1, **kw: Any) -> None:
     """Write a recording with python-can's own writer for the file's extension (.asc, .blf, .trc, .mf4)."""
     import can
 
@@ -265,7 +274,7 @@ def write_canlog(path, rec, db, controller=1, **kw):
                                                 channel=0))
 
 
-def _segment_blocks(rec):
+def _segment_blocks(rec: Recording) -> Iterator[tuple[Segment, tuple[F64, F64, F64]]]:
     """One (segment, (t, a, s)) per segment (whole segment at once: for short test logs)."""
     for i, seg in enumerate(rec.segments):
         one = Recording(rec.fs_hz, [seg], rec.drift_offset_g, rec.drift_slope_g_s, rec.drift_step_g,

@@ -16,6 +16,13 @@ integrator. Below 6 Hz the high-pass's own roll-off (|H|^4, |H|^6 at 5 Hz:
 import json
 import os
 import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from haac.outdir import OutputDir
 
 from haac.vib import synth
 from haac.vib.chain import ChainConfig
@@ -29,7 +36,7 @@ BEGIN = "<!-- haac vib validate: begin (generated; do not edit) -->"
 END = "<!-- haac vib validate: end -->"
 
 
-def amp_of(speed):
+def amp_of(speed: float) -> float:
     """The validation's tone amplitude at a speed, g.
 
     Parameters
@@ -40,7 +47,7 @@ def amp_of(speed):
     return 0.01 + 8e-6 * speed
 
 
-def recording(order):
+def recording(order: float) -> synth.Recording:
     """The validation recording of one order (sines and drift, no noise).
 
     Parameters
@@ -52,9 +59,9 @@ def recording(order):
                        drift_offset_g=0.02, drift_slope_g_s=2e-4, drift_step_g=0.01, drift_tau_s=30.0, seed=3)
 
 
-def run_all(tmpdir=None):
+def run_all(tmpdir: str | None = None) -> dict[str, Any]:
     """{'orders': {order: [per-speed dicts]}}: analytic and computed values, errors in percent."""
-    result = {"speeds_rpm": list(SPEEDS), "fs_hz": FS_HZ, "orders": {}}
+    result: dict[str, Any] = {"speeds_rpm": list(SPEEDS), "fs_hz": FS_HZ, "orders": {}}
     with tempfile.TemporaryDirectory(dir=tmpdir, prefix="haac-vib-validate-") as tmp:
         for order in (1, 2):
             rec = recording(order)
@@ -81,7 +88,7 @@ def run_all(tmpdir=None):
     return result
 
 
-def render_md(res):
+def render_md(res: dict[str, Any]) -> str:
     """The validation table as Markdown.
 
     Parameters
@@ -113,7 +120,7 @@ def render_md(res):
     return "\n".join(lines) + "\n"
 
 
-def replace_block(path, block):
+def replace_block(path: str | Path, block: str) -> None:
     """Replace the generated block of ``path`` (between BEGIN and END) with ``block``."""
     text = open(path, encoding="utf-8").read()
     i, j = text.find(BEGIN), text.find(END)
@@ -128,7 +135,7 @@ def replace_block(path, block):
     os.replace(tmp, path)
 
 
-def write(out, res):
+def write(out: OutputDir, res: dict[str, Any]) -> None:
     """Write validation.md and validation.json into `out`.
 
     Parameters

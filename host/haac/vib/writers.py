@@ -14,18 +14,25 @@ segment]`` in the format of ``haac hil rig --format``. Files are written
 where they are asked for: callers write into an ``OutputDir``.
 """
 
+import os
+from collections.abc import Iterable, Sequence
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
+
+F64 = npt.NDArray[np.float64]
 
 FORMATS = {"parquet": ".parquet", "mf4": ".mf4"}
 
 
-def _arrays(block):
+def _arrays(block: Sequence[Any]) -> tuple[F64, F64, F64, npt.NDArray[np.int32] | None]:
     t, a, s = (np.ascontiguousarray(x, dtype=np.float64) for x in block[:3])
     seg = np.ascontiguousarray(block[3], dtype=np.int32) if len(block) > 3 and block[3] is not None else None
     return t, a, s, seg
 
 
-def write_parquet(path, blocks):
+def write_parquet(path: str | os.PathLike[str], blocks: Iterable[Sequence[Any]]) -> None:
     """Blocks of (t_s, accel_g, speed_rpm[, segment]) to a Parquet file."""
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -34,7 +41,7 @@ def write_parquet(path, blocks):
     try:
         for block in blocks:
             t, a, s, seg = _arrays(block)
-            cols = {"t_s": t, "accel_g": a, "speed_rpm": s}
+            cols: dict[str, npt.NDArray[Any]] = {"t_s": t, "accel_g": a, "speed_rpm": s}
             if seg is not None:
                 cols["segment"] = seg
             table = pa.table(cols)
@@ -48,7 +55,7 @@ def write_parquet(path, blocks):
         raise ValueError("no samples to write")
 
 
-def write_mf4(path, blocks):
+def write_mf4(path: str | os.PathLike[str], blocks: Iterable[Sequence[Any]]) -> None:
     """Blocks of (t_s, accel_g, speed_rpm[, segment]) to an MDF4 file (decoded channels)."""
     from asammdf import MDF, Signal
 
@@ -74,7 +81,7 @@ def write_mf4(path, blocks):
         mdf.close()
 
 
-def write_recording(path, rec, fmt):
+def write_recording(path: str | os.PathLike[str], rec: npt.ArrayLike, fmt: str) -> None:
     """A rig run's array [t_s, accel_g, speed_rpm, segment] as ``fmt`` ('parquet' or 'mf4')."""
     rec = np.asarray(rec)
     block = (rec[:, 0], rec[:, 1], rec[:, 2], rec[:, 3].astype(np.int32))
