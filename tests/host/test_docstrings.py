@@ -1,6 +1,6 @@
 """Docstrings on the public API: every public module, class and function of the
 package has one; in the modules users script against (haac.drive, haac.proto)
-and in the subcommands (haac.commands) they are numpydoc-style: a function of two or more parameters has a Parameters
+and in the subcommands and runs (haac.commands, haac.run) they are numpydoc-style: a function of two or more parameters has a Parameters
 section, and a Parameters section names exactly the function's parameters."""
 
 import ast
@@ -8,7 +8,7 @@ import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
-NUMPYDOC = ("drive", "proto", "commands")
+NUMPYDOC = ("drive", "proto", "commands", "run")
 
 
 def public_definitions(tree):

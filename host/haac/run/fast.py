@@ -190,7 +190,15 @@ _STEPS: dict[tuple[int, Callable[..., None], Callable[..., None]], Any] = {}
 
 def load(plant: CompiledPlant, reference: CompiledReference) -> Any:
     """The compiled loop of this plant's and reference's kernels: made on the first call for
-    them, compiled or loaded from the cache (the first call's cost) with a call of no steps."""
+    them, compiled or loaded from the cache (the first call's cost) with a call of no steps.
+
+    Parameters
+    ----------
+    plant : haac.plant.base.CompiledPlant
+        The mechanism (its kernel is inlined).
+    reference : haac.plant.base.CompiledReference
+        What the drive tracks (its kernel is inlined).
+    """
     kernel = plant.kernel()
     ref_fn, ref_args = reference.kernel()
     key = (plant.n, kernel.advance, ref_fn)
@@ -223,7 +231,27 @@ def _from_records(queue: np.ndarray, head: int, tail: int) -> list[tuple[int, by
 def run_loop(steps: Any, sc: Scenario, link: SilLink, plant: CompiledPlant, reference: CompiledReference,
              noise: SensorNoise | None, bar: Progress, step_timeout_s: float = 2.0) -> tuple[np.ndarray, dict[str, Any]]:
     """The loop of runner.run for a configured SilLink (compiled by `load`); returns (data, info)
-    and leaves the link and the plant as the Python loop would (queued frames, a pending tick)."""
+    and leaves the link and the plant as the Python loop would (queued frames, a pending tick).
+
+    Parameters
+    ----------
+    steps : object
+        The compiled loop `load` gave for this plant and reference.
+    sc : haac.run.scenario.Scenario
+        The run.
+    link : haac.link.SilLink
+        The in-process drive, configured (in RUN).
+    plant : haac.plant.base.CompiledPlant
+        The mechanism; left in its state after the last step.
+    reference : haac.plant.base.CompiledReference
+        What the drive tracks.
+    noise : haac.run.base.SensorNoise or None
+        Noise on the measurements, or none.
+    bar : haac.progress.Progress
+        The progress bar, updated per chunk of steps.
+    step_timeout_s : float
+        As runner.run's (the drive of a SilLink answers at once).
+    """
     if link.pending or link.tick_pending:
         raise HaacError("compiled loop: the link has unsent frames")
     n = sc.steps

@@ -107,7 +107,13 @@ def compiled_applies(link: Link, on_step: Callable[[int], None] | None = None, r
                      plant: Plant | None = None, reference: Reference | None = None,
                      schedule: Sequence[Scheduled] = (), on_frame: Callable[[int, bytes], None] | None = None) -> bool:
     """Whether the compiled loop can run this: a plain SilLink in lockstep, no callback, no
-    scheduled frames, a plant and a reference with compiled kernels (haac.plant.base)."""
+    scheduled frames, a plant and a reference with compiled kernels (haac.plant.base).
+
+    Parameters
+    ----------
+    link, on_step, realtime, plant, reference, schedule, on_frame
+        As `run`'s.
+    """
     return (type(link) is linkmod.SilLink and on_step is None and not realtime and not schedule
             and on_frame is None and (plant is None or isinstance(plant, CompiledPlant))
             and (reference is None or isinstance(reference, CompiledReference)))
@@ -117,7 +123,19 @@ def configure(link: Link, sc: Scenario, telem_decimation: int = 1, traj: Sequenc
     """Bring the drive from IDLE to RUN with the scenario's settings. Every
     setting is sent explicitly (controller preset, parameters, the whole
     trajectory: `traj`, by default the model's reference's), so the run does not
-    depend on what the drive held before."""
+    depend on what the drive held before.
+
+    Parameters
+    ----------
+    link : haac.link.base.Link
+        The drive, in IDLE.
+    sc : haac.run.scenario.Scenario
+        The run's settings.
+    telem_decimation : int
+        Telemetry every n-th step.
+    traj : sequence of (joint, field id, value), optional
+        The trajectory's fields (default: those of the model's reference).
+    """
     linkmod.command(link, CMD_SELECT, arg=CONTROLLERS[sc.controller], value=PRESETS[sc.preset])
     for pid, index, value in sc.param_frames():
         linkmod.param_set(link, pid, index, value)
@@ -131,7 +149,15 @@ def configure_with_drive(link: Link, sc: Scenario, telem_decimation: int = 1, tr
                          timeout_s: float = 2.0) -> None:
     """`configure` through the public API (haac.drive.Drive over the link as a python-can bus):
     the same frames, by the DBC's names (``haac hil`` configures so; python-can and cantools load
-    on the first call)."""
+    on the first call).
+
+    Parameters
+    ----------
+    link, sc, telem_decimation, traj
+        As `configure`'s.
+    timeout_s : float
+        How long each request waits for the drive's answer.
+    """
     from haac.drive import Drive
     from haac.link.bus import LinkBus
     from haac.proto import load_db
@@ -204,6 +230,37 @@ def run(sc: Scenario, link: Link, progress: bool = True, step_timeout_s: float =
     Telemetry (s, P-hat, kappa2) comes every step in lockstep and every 8th
     step (100 Hz) in realtime, which keeps a real 1 Mbit/s bus under 50 %
     (docs/protocol.md); run.csv holds the last received values.
+
+    Parameters
+    ----------
+    sc : haac.run.scenario.Scenario
+        The run.
+    link : haac.link.base.Link
+        The drive, in IDLE.
+    progress : bool
+        Show a progress bar.
+    step_timeout_s : float
+        How long a lockstep step waits for its torque.
+    on_step : callable, optional
+        ``on_step(k)`` after each step k.
+    realtime : bool
+        Steps on the wall clock (above) instead of lockstep.
+    telem_decimation : int, optional
+        Telemetry every n-th step (default: 1 in lockstep, 8 in realtime).
+    maybe_timeout_s : float
+        How long a step waits for a torque the link cannot promise (the set may have been dropped).
+    loop : str
+        ``python``, ``compiled`` or ``auto`` (above).
+    configure_fn : callable, optional
+        What brings the drive to RUN (above).
+    plant, reference : optional
+        The mechanism and what the drive tracks on it (above).
+    schedule : sequence of (step, frame id, payload)
+        Frames sent at given steps (above).
+    on_frame : callable, optional
+        ``on_frame(frame id, payload)`` for the frames the loop does not read itself.
+    finish : callable, optional
+        ``finish(link)`` after the last step, before the drive is disabled.
     """
     if loop not in LOOPS:
         raise UsageError(f"loop: {loop!r} is not one of {', '.join(LOOPS)}")
