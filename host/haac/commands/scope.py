@@ -110,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _canopen_post_mortem(args):
+def _canopen_post_mortem(args: argparse.Namespace) -> int:
     """The post-mortem record of CANopen node ``args.node`` on ``args.can``, by the canopen package's SDO
     client (block upload of 0x2009 sub 2), into ``args.out``."""
     import time
