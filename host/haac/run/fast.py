@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from haac import jitable
@@ -61,6 +62,10 @@ TEL_FID = np.array([fid for fid, cols in telemetry_words().items() for _ in cols
 TEL_COL = np.array([c for cols in telemetry_words().values() for c, _ in cols], dtype=np.int64)
 TEL_WORD = np.array([w for cols in telemetry_words().values() for _, w in cols], dtype=np.int64)
 
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+U32 = npt.NDArray[np.uint32]
+
 
 def _sources_hash(*fns: Callable[..., Any]) -> str:
     h = hashlib.sha256()
@@ -74,8 +79,10 @@ def _make_steps(nj: int, advance: Callable[..., None], reference: Callable[..., 
     ncol = len(host_columns(nj))
 
     @njit(cache=True, nogil=True)
-    def steps(fn, drive, k0, k1, h, delay, pargs, rargs, x, mx, tau, d, tele, tel_fid, tel_col, tel_word,
-              noise, queue, qs, inbuf, rows, status, bad):
+    def steps(fn: Any, drive: int, k0: int, k1: int, h: float, delay: bool, pargs: tuple[Any, ...],
+              rargs: tuple[Any, ...], x: F64, mx: F64, tau: F64, d: F64, tele: F64, tel_fid: I64, tel_col: I64,
+              tel_word: I64, noise: F64, queue: U32, qs: I64, inbuf: U32, rows: F64, status: I64,
+              bad: F64) -> None:
         """Steps k0..k1-1. In/out state: x = the plant's state (PlantKernel.x: t, q, qdot, ...),
         mx = the delayed measurement (q, qdot), tau = the torques held, tele = the telemetry
         columns' last values (the frame id, column and float32 word of each entry of tel_fid,
@@ -137,8 +144,9 @@ def _make_steps(nj: int, advance: Callable[..., None], reference: Callable[..., 
                     foreign += 1  # not the drive's frame
                     continue
                 if fid == TORQUE_ID:
-                    t1, t2, tseq, state, _s1, _s2, cfault = frames.torque_fields(np.int64(queue[r + 2]),
-                                                                                np.int64(queue[r + 3]))
+                    # numba wants int64 here; in Python, np.int64 works as the int the codec takes
+                    t1, t2, tseq, state, _s1, _s2, cfault = frames.torque_fields(np.int64(queue[r + 2]),  # type: ignore[arg-type]
+                                                                                np.int64(queue[r + 3]))  # type: ignore[arg-type]
                     if state != 2 or cfault:
                         status[0], status[1], status[2], status[3] = E_LEFT_RUN, k, state, cfault
                         return
@@ -182,7 +190,15 @@ _STEPS: dict[tuple[int, Callable[..., None], Callable[..., None]], Any] = {}
 
 def load(plant: CompiledPlant, reference: CompiledReference) -> Any:
     """The compiled loop of this plant's and reference's kernels: made on the first call for
-    them, compiled or loaded from the cache (the first call's cost) with a call of no steps."""
+    them, compiled or loaded from the cache (the first call's cost) with a call of no steps.
+
+    Parameters
+    ----------
+    plant : haac.plant.base.CompiledPlant
+        The mechanism (its kernel is inlined).
+    reference : haac.plant.base.CompiledReference
+        What the drive tracks (its kernel is inlined).
+    """
     kernel = plant.kernel()
     ref_fn, ref_args = reference.kernel()
     key = (plant.n, kernel.advance, ref_fn)
@@ -215,7 +231,27 @@ def _from_records(queue: np.ndarray, head: int, tail: int) -> list[tuple[int, by
 def run_loop(steps: Any, sc: Scenario, link: SilLink, plant: CompiledPlant, reference: CompiledReference,
              noise: SensorNoise | None, bar: Progress, step_timeout_s: float = 2.0) -> tuple[np.ndarray, dict[str, Any]]:
     """The loop of runner.run for a configured SilLink (compiled by `load`); returns (data, info)
-    and leaves the link and the plant as the Python loop would (queued frames, a pending tick)."""
+    and leaves the link and the plant as the Python loop would (queued frames, a pending tick).
+
+    Parameters
+    ----------
+    steps : object
+        The compiled loop `load` gave for this plant and reference.
+    sc : haac.run.scenario.Scenario
+        The run.
+    link : haac.link.SilLink
+        The in-process drive, configured (in RUN).
+    plant : haac.plant.base.CompiledPlant
+        The mechanism; left in its state after the last step.
+    reference : haac.plant.base.CompiledReference
+        What the drive tracks.
+    noise : haac.run.base.SensorNoise or None
+        Noise on the measurements, or none.
+    bar : haac.progress.Progress
+        The progress bar, updated per chunk of steps.
+    step_timeout_s : float
+        As runner.run's (the drive of a SilLink answers at once).
+    """
     if link.pending or link.tick_pending:
         raise HaacError("compiled loop: the link has unsent frames")
     n = sc.steps
