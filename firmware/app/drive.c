@@ -226,19 +226,34 @@ static void send_boot_info(drive_t *d)
     send(d, HAAC_CAN_BOOT_INFO_FRAME_ID, sizeof buf, buf);
 }
 
-static void send_heartbeat(drive_t *d)
+uint32_t drive_heartbeat_frame(const drive_t *d, hal_can_frame_t *f)
 {
     struct haac_can_heartbeat_t m;
-    uint8_t buf[HAAC_CAN_HEARTBEAT_LENGTH];
 
+#if HAAC_CANOPEN
+    if (DRIVE_IS_CANOPEN(d)) {
+        return drive_canopen_heartbeat_frame(d, f);
+    }
+#endif
     m.state = (uint8_t)d->state;
     m.fault_code = (uint8_t)d->fault;
     m.controller = (uint8_t)d->cfg.params.kind;
     m.numeric = numeric_id(d);
     m.sync = (uint8_t)d->cfg.sync;
     m.uptime_ms = (uint32_t)(hal_tick_now_us(d->hal.tick) / 1000u);
-    (void)haac_can_heartbeat_pack(buf, &m, sizeof buf);
-    send(d, HAAC_CAN_HEARTBEAT_FRAME_ID, sizeof buf, buf);
+    memset(f, 0, sizeof *f);
+    f->id = HAAC_CAN_HEARTBEAT_FRAME_ID + d->id_offset;
+    f->dlc = HAAC_CAN_HEARTBEAT_LENGTH;
+    (void)haac_can_heartbeat_pack(f->data, &m, HAAC_CAN_HEARTBEAT_LENGTH);
+    return d->cfg.heartbeat_period_ms;
+}
+
+static void send_heartbeat(drive_t *d)
+{
+    hal_can_frame_t f;
+
+    (void)drive_heartbeat_frame(d, &f);
+    (void)drive_send(d, &f);
     if (d->state == DRIVE_FAULT) {
         send_fault_frame(d);
         send_torque(d, NULL, CTRL_OUT_FAULT); /* repeated: a lost one must not leave the last torque */

@@ -270,6 +270,10 @@ void drive_shutdown(drive_t *d);
  * d's node: base + node * NodeIdStride (docs/protocol.md). */
 uint32_t drive_can_id(const drive_t *d, uint32_t node1_id);
 
+/* The heartbeat as d would send it now, in either protocol (an erase sends
+ * it from RAM, docs/update.md); its producer period in ms, 0 for none. */
+uint32_t drive_heartbeat_frame(const drive_t *d, hal_can_frame_t *f);
+
 /* The protocol and the node-ID in force (drive_init chose them: the
  * configuration's, else the stored ones), for the port's receive filters. */
 drive_protocol_t drive_protocol(const drive_t *d);

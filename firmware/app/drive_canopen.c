@@ -502,6 +502,17 @@ static void app_event(void *user, co_event_t ev, uint32_t arg)
 
 /* ---- LSS (CiA 305): the pending node-ID and bit rate are 0x2000 and 0x2005 ---- */
 
+uint32_t drive_canopen_heartbeat_frame(const drive_t *d, hal_can_frame_t *f)
+{
+    const co_node_t *n = &d->co.node;
+
+    memset(f, 0, sizeof *f);
+    f->id = 0x700u + n->node_id;
+    f->dlc = 1u;
+    f->data[0] = (uint8_t)n->nmt;
+    return n->ram.hb_producer_ms;
+}
+
 int drive_canopen_bit_rate_ok(uint16_t kbit)
 {
     static const uint16_t rates[HAAC_OD_BIT_RATE_COUNT] = HAAC_OD_BIT_RATES_KBIT;

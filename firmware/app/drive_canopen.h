@@ -55,6 +55,9 @@ void drive_canopen_on_fault_cleared(struct drive *d);
  * acceptance filters in the CANopen protocol. */
 uint32_t drive_canopen_rx_ids(const struct drive *d, uint16_t *id, uint32_t max);
 
+/* The node's heartbeat frame now (drive_heartbeat_frame); 0x1017 in ms. */
+uint32_t drive_canopen_heartbeat_frame(const struct drive *d, hal_can_frame_t *f);
+
 /* 1 if kbit is one of the bit rates the drive takes (the EDS's BaudRate_*). */
 int drive_canopen_bit_rate_ok(uint16_t kbit);
 

@@ -128,7 +128,6 @@ static void start(update_t *u, uint8_t target, uint32_t size, uint32_t need_to, 
     u->need_to = need_to;
     u->seq = 0u;
     u->nak_sent = 0u;
-    u->frames_since_ack = 0u;
     u->word_fill = 0u;
     u->canopen = canopen;
     u->flash_error = UPDATE_FLASH_OK;
@@ -175,7 +174,6 @@ static void begin(update_t *u, drive_t *d, const hal_can_frame_t *f)
         if (u->state == UPDATE_RECEIVING) { /* resume where it stopped */
             u->seq = (uint8_t)(u->received / UPDATE_BYTES_PER_FRAME);
             u->nak_sent = 0u;
-            u->frames_since_ack = 0u;
             ack(u, d, OP_BEGIN, HAAC_OK, IMAGE_OK);
         }
         return; /* erasing: the ack comes when the slot is erased */
@@ -219,9 +217,8 @@ static void data(update_t *u, drive_t *d, const hal_can_frame_t *f)
     }
     u->seq++;
     u->nak_sent = 0u;
-    if (++u->frames_since_ack >= UPDATE_ACK_EVERY || u->received == u->total) {
-        u->frames_since_ack = 0u;
-        ack(u, d, OP_DATA, HAAC_OK, IMAGE_OK);
+    if (u->received % (UPDATE_ACK_EVERY * UPDATE_BYTES_PER_FRAME) == 0u || u->received == u->total) {
+        ack(u, d, OP_DATA, HAAC_OK, IMAGE_OK); /* at whole multiples: a host's pause ends on one */
     }
 }
 

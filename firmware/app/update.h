@@ -31,7 +31,7 @@
 #include "drive.h"
 
 #define UPDATE_WINDOW_FRAMES 32u /* the host's limit beyond the last ack */
-#define UPDATE_ACK_EVERY 16u     /* frames between acks                 */
+#define UPDATE_ACK_EVERY 16u     /* an ack at every stream offset k x 16 x 7 */
 #define UPDATE_BYTES_PER_FRAME 7u
 
 typedef enum {
@@ -86,7 +86,6 @@ typedef struct update {
     uint32_t received;            /* bytes of the stream taken */
     uint32_t erased_to;           /* slot offset erased up to    */
     uint32_t need_to;             /* slot offset the image ends at */
-    uint32_t frames_since_ack;
     uint8_t word[4];
     uint8_t word_fill;
     haac_err_t error;             /* a program that failed       */

@@ -2,7 +2,10 @@
 
 One :class:`DbcUpdate` per drive, all driven by :func:`flash_dbc` from one thread on one bus:
 query the running image (FirmwareInfo), send the image linked for the other slot (UpdateBegin,
-UpdateData in a window of acknowledgements, resuming where the drive stopped), verify (the drive's
+UpdateData in a window of acknowledgements, resuming where the drive stopped; at least every
+:data:`PAUSE_EVERY_S` the host stops at an acknowledged offset until the drive has acknowledged all it sent,
+so the bus goes idle and the drives' heartbeats, whose identifiers lose arbitration to UpdateData,
+go out), verify (the drive's
 UpdateHash must be the image's SHA-256, its UpdateAck the check's result), activate (the drive
 resets into the new image) and wait until the new image reports its version, confirmed. Any refusal
 ends that drive's update with the drive's reason.
@@ -24,6 +27,8 @@ from haac.proto import codec, layout
 
 BYTES_PER_FRAME = 7
 WINDOW_FRAMES = 32
+ACK_EVERY_FRAMES = 16  # the drive acknowledges at every multiple of this many frames (firmware/app/update.h)
+PAUSE_EVERY_S = 0.05  # the longest stretch of data before a pause (the heartbeat's period is 0.1 s)
 ERASE_TIMEOUT_S = 10.0
 ACK_TIMEOUT_S = 0.5
 VERIFY_TIMEOUT_S = 5.0
@@ -95,8 +100,10 @@ class DbcUpdate:
         self.payload = b""
         self.acked = 0
         self.next_frame = 0
+        self.stop_frame: int | None = None  # a pause: no frame from this one on until all are acknowledged
         self.hash = bytearray(36)
         self.hash_seen = 0
+        self.verified = False  # the drive's UpdateAck(Verify) said OK
         self.deadline = 0.0
         self.last_progress = 0.0
         self.last_advance = 0.0
@@ -145,6 +152,7 @@ class DbcUpdate:
             if 0 <= k < 6:
                 self.hash[6 * k:6 * k + 6] = int(d["Bytes"]).to_bytes(6, "little")
                 self.hash_seen |= 1 << k
+                self._after_verify(bus, now)
 
     def _on_info(self, bus: can.BusABC, now: float) -> None:
         assert self.info is not None
@@ -202,18 +210,15 @@ class DbcUpdate:
             if self.acked >= len(self.payload):
                 self.phase = Phase.VERIFY
                 self.hash_seen = 0
+                self.verified = False
                 self._end(bus, _END_VERIFY, im.FLAG_ALLOW_DOWNGRADE if self.allow_downgrade else 0)
                 self.deadline = now + VERIFY_TIMEOUT_S
         elif op == _OP_VERIFY and self.phase == Phase.VERIFY:
             if result != 0:
                 self._fail(f"the drive refused the image: {self._reason(result, reason)}")
                 return
-            if self.image is None or self.hash_seen != 0x3F or bytes(self.hash[:32]) != self.image.digest:
-                self._fail("the slot's SHA-256 read back is not the image's")
-                return
-            self.phase = Phase.ACTIVATE
-            self._end(bus, _END_ACTIVATE)
-            self.deadline = now + 2.0
+            self.verified = True
+            self._after_verify(bus, now)
         elif op == _OP_ACTIVATE and self.phase == Phase.ACTIVATE:
             if result != 0:
                 self._fail(f"activate refused: {self._reason(result, reason)}")
@@ -221,13 +226,54 @@ class DbcUpdate:
             self.phase = Phase.BOOT
             self.deadline = now + BOOT_TIMEOUT_S
 
+    def _after_verify(self, bus: can.BusABC, now: float) -> None:
+        # the hash's last frames may follow the ack: a controller that sends by identifier sends 0x3F0 first
+        if self.phase != Phase.VERIFY or not self.verified or self.hash_seen != 0x3F:
+            return
+        if self.image is None or bytes(self.hash[:32]) != self.image.digest:
+            self._fail("the slot's SHA-256 read back is not the image's")
+            return
+        self.phase = Phase.ACTIVATE
+        self._end(bus, _END_ACTIVATE)
+        self.deadline = now + 2.0
+
     # ---- time ----
-    def pump(self, bus: can.BusABC, now: float) -> int:
-        """Send what the window allows; handle time-outs. The number of data frames sent."""
+    @property
+    def paused(self) -> bool:
+        """Whether this drive lets the bus go idle: not sending data, or all it sent acknowledged at a pause."""
+        if self.phase != Phase.DATA:
+            return True
+        return self.stop_frame is not None and self.acked >= min(self.stop_frame * BYTES_PER_FRAME, len(self.payload))
+
+    def resume(self) -> None:
+        """End a pause."""
+        self.stop_frame = None
+
+    def pump(self, bus: can.BusABC, now: float, pause: bool = False) -> int:
+        """Send what the window allows; handle time-outs. The number of data frames sent.
+
+        Parameters
+        ----------
+        bus : can.BusABC
+            The bus.
+        now : float
+            The time (``time.monotonic``).
+        pause : bool
+            Stop at the next offset the drive acknowledges until :meth:`resume`.
+
+        Returns
+        -------
+        int
+            The number of data frames sent.
+        """
         sent = 0
         if self.phase == Phase.DATA:
             total = len(self.payload)
-            while (self.next_frame * BYTES_PER_FRAME < total and
+            frames = -(-total // BYTES_PER_FRAME)
+            if pause and self.stop_frame is None:
+                self.stop_frame = min(-(-self.next_frame // ACK_EVERY_FRAMES) * ACK_EVERY_FRAMES, frames)
+            limit = frames if self.stop_frame is None else self.stop_frame
+            while (self.next_frame < limit and
                    self.next_frame * BYTES_PER_FRAME - self.acked < WINDOW_FRAMES * BYTES_PER_FRAME):
                 o = self.next_frame * BYTES_PER_FRAME
                 try:
@@ -240,13 +286,14 @@ class DbcUpdate:
                 self._fail(f"no progress at byte {self.acked} of {total} for {STALL_TIMEOUT_S:.0f} s "
                            f"({self.resumes} resumes)")
                 return sent
-            if now - self.last_progress > ACK_TIMEOUT_S:
+            if now - self.last_progress > ACK_TIMEOUT_S and not self.paused:
                 self.resumes += 1
                 self.last_progress = now
                 self._begin(bus)  # resume: the drive answers with the offset it has
         elif self.phase in (Phase.QUERY, Phase.ERASE, Phase.VERIFY, Phase.ACTIVATE, Phase.BOOT) and now > self.deadline:
             what = {Phase.QUERY: "no FirmwareInfo (is the node there, on the DBC protocol, with updates?)",
-                    Phase.ERASE: "no answer to UpdateBegin", Phase.VERIFY: "no answer to UpdateEnd(Verify)",
+                    Phase.ERASE: "no answer to UpdateBegin", Phase.VERIFY: ("the slot's SHA-256 read back is incomplete" if self.verified
+                                   else "no answer to UpdateEnd(Verify)"),
                     Phase.ACTIVATE: "no answer to UpdateEnd(Activate)",
                     Phase.BOOT: "the new image did not report its version, confirmed"}[self.phase]
             if self.phase == Phase.BOOT and self.info is not None:
@@ -267,17 +314,28 @@ class DbcUpdate:
 
 def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
               progress: Callable[[int, int], None] | None = None) -> None:
-    """Run the updates in parallel on `bus` until each is done or failed (no exception)."""
+    """Run the updates in parallel on `bus` until each is done or failed (no exception).
+
+    At least every :data:`PAUSE_EVERY_S` all of them pause together until every frame sent is
+    acknowledged: the bus goes idle and the heartbeats go out.
+    """
     by_id = {fid: u for u in updates for fid in u.ids.values()}
     now = time.monotonic()
     for u in updates:
         u.start(bus, now)
     total = sum(1 for _ in updates)
+    last_pause = now
     while not all(u.done for u in updates):
         now = time.monotonic()
+        pause = now - last_pause >= PAUSE_EVERY_S
+        if pause and all(u.paused for u in updates if not u.done):
+            for u in updates:
+                u.resume()
+            last_pause = now
+            pause = False
         for u in updates:
             if not u.done:
-                u.pump(bus, now)
+                u.pump(bus, now, pause)
         msg = bus.recv(timeout=0.002)
         while msg is not None:
             got = by_id.get(msg.arbitration_id)

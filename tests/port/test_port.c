@@ -1165,6 +1165,9 @@ static void test_boot_info_console(void **state)
 #endif
 #define UPD_HIMG_MAX (1u << 20)
 #define UPD_WINDOW_FRAMES 32u
+/* the host pauses at least this often until all it sent is acked: the bus goes
+ * idle and the drive's heartbeat (0x701, behind UpdateData 0x401) goes out */
+#define UPD_PAUSE_EVERY_NS BENCH_MS(50)
 
 static uint8_t upd_file[UPD_HIMG_MAX];
 static uint32_t upd_off; /* the drive's node offset of the update's ids (HAAC_CAN_NODE_OFFSET) */
@@ -1215,6 +1218,9 @@ static int upd_next_ack(upd_ack_t *a, bench_ns_t wait)
     bench_ns_t end = bench_now() + wait;
 
     for (;;) {
+        if (flash_model_cut_done()) {
+            return 0; /* the power is gone (update-power-cut-every-operation) */
+        }
         for (; a->log_at < host.log_n; a->log_at++) {
             const rx_log_t *r = &host.log[a->log_at];
             if (r->f.id == HAAC_CAN_UPDATE_ACK_FRAME_ID + upd_off) {
@@ -1245,7 +1251,10 @@ typedef struct {
     uint32_t sent_to;   /* bytes acknowledged */
     int verify_result, verify_reason;
     bench_ns_t erase_ns, data_ns, verify_ns;
+    bench_ns_t first_64k_ns; /* UpdateBegin to the ack of 64 KiB of code with header and trailer */
 } upd_run_t;
+
+#define UPD_64K_BYTES (65536u + IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES)
 
 /* Send `size` bytes of upd_img (of `total` announced) over the DBC update
  * protocol, then UpdateEnd(Verify): what the drive answered. */
@@ -1257,12 +1266,16 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
     uint32_t frames = (size + UPDATE_BYTES_PER_FRAME - 1u) / UPDATE_BYTES_PER_FRAME;
     uint32_t next = 0u;
     uint32_t acked = 0u;
+    uint32_t stop = frames; /* the frame the host pauses at, frames: none */
     bench_ns_t t;
+    bench_ns_t t0;
+    bench_ns_t paused;
 
     memset(&u, 0, sizeof u);
     memset(&a, 0, sizeof a);
     a.log_at = host.log_n;
     u.verify_result = 1;
+    t0 = bench_now();
     memcpy(d, &total, 4u);
     memcpy(&d[4], &upd_img[IMAGE_HEADER_BYTES + le32(&upd_img[8]) ], 4u); /* ImageId: the SHA-256's first bytes */
     t = bench_now();
@@ -1278,8 +1291,13 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
         return u;
     }
     t = bench_now();
+    paused = bench_now();
     while (acked < frames) {
-        while (next < frames && next < acked + UPD_WINDOW_FRAMES) {
+        if (stop == frames && bench_now() - paused >= UPD_PAUSE_EVERY_NS) {
+            stop = (next + UPDATE_ACK_EVERY - 1u) / UPDATE_ACK_EVERY * UPDATE_ACK_EVERY; /* the drive acks there */
+            stop = stop < frames ? stop : frames;
+        }
+        while (next < stop && next < acked + UPD_WINDOW_FRAMES) {
             uint32_t off = next * UPDATE_BYTES_PER_FRAME;
             uint32_t n = size - off < UPDATE_BYTES_PER_FRAME ? size - off : UPDATE_BYTES_PER_FRAME;
             memset(d, 0, sizeof d);
@@ -1296,10 +1314,20 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
             if (a.result != 0) {
                 next = acked; /* a gap: from the drive's offset again */
             }
+            if (u.first_64k_ns == 0u && a.offset >= UPD_64K_BYTES) {
+                u.first_64k_ns = bench_now() - t0;
+            }
+            if (stop < frames && acked >= stop) {
+                stop = frames; /* paused: go on */
+                paused = bench_now();
+            }
         }
     }
     u.sent_to = acked * UPDATE_BYTES_PER_FRAME < size ? acked * UPDATE_BYTES_PER_FRAME : size;
     u.data_ns = bench_now() - t;
+    if (flash_model_cut_done()) {
+        return u;
+    }
     t = bench_now();
     upd_end(0u, 0u);
     while (upd_next_ack(&a, BENCH_S(5))) {
@@ -1398,6 +1426,69 @@ static void test_update_full(void **state)
            "(hash and signature), written byte for byte, activated with a reset; the parameters' sectors untouched "
            "(times and the heartbeat's longest gap measured)",
            size > 0u && u.begin_ok && u.sent_to == size && u.verify_result == 0 && same && activated && e_params == 0u);
+}
+
+/* The heartbeat during a whole update (UpdateBegin to the verify's ack): its
+ * longest gap against the consumer's window, 3 producer periods (the period
+ * measured before the update); each one says IDLE, the uptime never goes back. */
+static void test_update_heartbeat_kept(void **state)
+{
+    uint32_t size;
+    uint32_t i;
+    uint32_t n0 = 0u;
+    uint32_t hbs;
+    uint32_t bad = 0u;
+    uint32_t last_up = 0u;
+    upd_run_t u;
+    bench_ns_t first = 0u;
+    bench_ns_t prev = 0u;
+    bench_ns_t period;
+    bench_ns_t t0;
+    bench_ns_t t1;
+    bench_ns_t gap;
+
+    (void)state;
+    memset(&u, 0, sizeof u);
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    t0 = bench_now();
+    run_for(BENCH_MS(1000));
+    for (i = 0u; i < host.log_n; i++) { /* the producer period, idle */
+        const rx_log_t *r = &host.log[i];
+        if (r->t >= t0 && r->f.id == HAAC_CAN_HEARTBEAT_FRAME_ID) {
+            first = n0 == 0u ? r->t : first;
+            prev = r->t;
+            n0++;
+        }
+    }
+    period = n0 > 1u ? (prev - first) / (n0 - 1u) : BENCH_MS(100);
+    size = upd_load((uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET);
+    t0 = bench_now();
+    if (size > 0u) {
+        u = upd_transfer(size, size);
+    }
+    t1 = bench_now();
+    hbs = upd_heartbeats(t0, t1, &gap);
+    for (i = 0u; i < host.log_n; i++) { /* from the last one before the update on */
+        const rx_log_t *r = &host.log[i];
+        if (r->t < t1 && r->f.id == HAAC_CAN_HEARTBEAT_FRAME_ID) {
+            uint32_t up = le32(&r->f.data[4]);
+            bad += frame_state(&r->f) != STATE_IDLE || up < last_up;
+            last_up = up;
+        }
+    }
+    snprintf(observed, sizeof observed,
+             "%s: %lu B; producer period %.1f ms, window %.0f ms; %lu heartbeats in %.2f s (erase %.0f ms, data %.0f "
+             "ms, verify %.0f ms, result %d; the first 64 KiB acked after %.2f s), longest gap %.1f ms; %lu not "
+             "IDLE or uptime back",
+             size > 0u ? "signed image" : "NO .himg (make images)", (unsigned long)size, (double)period * 1e-6,
+             3.0 * (double)period * 1e-6, (unsigned long)hbs, (double)(t1 - t0) * 1e-9, (double)u.erase_ns * 1e-6,
+             (double)u.data_ns * 1e-6, (double)u.verify_ns * 1e-6, u.verify_result, (double)u.first_64k_ns * 1e-9,
+             (double)gap * 1e-6, (unsigned long)bad);
+    finish("update-heartbeat-kept",
+           "during a whole update (erase, data, verify) the drive's heartbeat never pauses longer than a consumer's "
+           "window of 3 producer periods, and each says IDLE with its uptime going on (gap measured)",
+           size > 0u && n0 > 1u && u.begin_ok && u.verify_result == 0 && gap <= 3u * period && bad == 0u);
 }
 
 /* The refusals: a flipped code byte (BadHash), another board's header
@@ -2044,6 +2135,7 @@ int main(void)
         cmocka_unit_test(test_store_prepared),
         cmocka_unit_test(test_update_full),
         cmocka_unit_test(test_update_refusals),
+        cmocka_unit_test(test_update_heartbeat_kept),
     };
     /* the CANopen bench (HAAC_CANOPEN=1: the image with the stack and the store) */
     const struct CMUnitTest co_tests[] = {

@@ -412,7 +412,8 @@ static void test_refusals(void **state)
     }
 }
 
-/* A gap in the frames is NAKed with the offset reached; UpdateBegin again resumes there. */
+/* A gap in the frames is NAKed with the offset reached; UpdateBegin again resumes there, and the
+ * acks come at whole multiples of 16 frames again. */
 static void test_gap_and_resume(void **state)
 {
     uint32_t n, off = 1u;
@@ -432,7 +433,12 @@ static void test_gap_and_resume(void **state)
     assert_int_equal(a.offset, 7u * 50u);
     assert_int_equal(begin(img1, n, &off), 0); /* resume */
     assert_int_equal(off, 7u * 50u);
-    data(img1, n, off, n);
+    from = can.head;
+    data(img1, n, off, 7u * 64u); /* the acks stay at multiples of 16 frames: a host's pause ends on one */
+    assert_true(last_ack(from, 1u, &a));
+    assert_int_equal(a.result, HAAC_OK);
+    assert_int_equal(a.offset, 7u * 64u);
+    data(img1, n, 7u * 64u, n);
     assert_int_equal(end(0u, 0u, &reason), 0);
 }
 

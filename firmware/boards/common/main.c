@@ -235,6 +235,34 @@ static void prepare_next_store(void)
 #endif
 }
 
+/* The heartbeat an erase of the update keeps sending from RAM while it masks
+ * interrupts (flash_nvm.h): the frame as of now, in bxCAN mailbox words. */
+static port_flash_keep_t port_keep;
+
+static void keep_heartbeat(void)
+{
+    hal_can_frame_t f;
+    uint32_t now_us = (uint32_t)hal_tick_now_us(&port_tick); /* TIM5's count */
+    uint32_t period_ms = drive_heartbeat_frame(&port_drive, &f);
+    uint32_t i;
+
+    memset(&port_keep, 0, sizeof port_keep);
+    port_keep.tir = f.id << CAN_TIR_STID_SHIFT;
+    port_keep.tdtr = f.dlc;
+    for (i = 0u; i < 8u; i++) {
+        if (i < 4u) {
+            port_keep.tdlr |= (uint32_t)f.data[i] << (8u * i);
+        } else {
+            port_keep.tdhr |= (uint32_t)f.data[i] << (8u * (i - 4u));
+        }
+    }
+    port_keep.period_us = period_ms * 1000u;
+    port_keep.last_us = now_us;
+    port_keep.base_us = now_us;
+    port_keep.uptime_base_ms = port_keep.tdhr;
+    port_keep.tdhr_uptime = drive_protocol(&port_drive) == DRIVE_PROTOCOL_DBC; /* the DBC's UptimeMs, bytes 4-7 */
+}
+
 static void update_reset(void *ctx)
 {
     (void)ctx;
@@ -552,7 +580,12 @@ int main(void)
         release_boot_fault();
         follow_node();
         if (app_ok) {
+            if (port_update.state == UPDATE_ERASING) {
+                keep_heartbeat(); /* the erase masks interrupts for up to 1 s a sector */
+                port_flash_keep(&port_keep);
+            }
             update_poll(&port_update, &port_drive); /* erase, verify, confirm: outside the tick */
+            port_flash_keep(NULL);
             prepare_next_store();
         }
         if (now_us - last_status_us >= 1000000u) {

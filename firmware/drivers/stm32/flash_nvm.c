@@ -13,6 +13,8 @@
  * fetch from flash meanwhile, interrupts included, so the wait runs from RAM
  * (.ramfunc) with interrupts masked and reloads the independent watchdog, whose
  * period is 100 ms. A word program (16 us) is waited for from flash.
+ * A keep frame (port_flash_keep: the heartbeat) goes out from that RAM loop
+ * every period, written into a free bxCAN mailbox (APB1 is not stalled).
  * After an erase the data cache is reset (RM0090 3.5.4: it may hold words of
  * the erased sector): DCEN off, DCRST set and cleared, DCEN back.
  */
@@ -58,9 +60,14 @@ hal_nvm_t port_nvm = {{(uint32_t)FLASH_LAYOUT_PARAM_A_BASE, (uint32_t)FLASH_LAYO
                       {(uint8_t)FLASH_LAYOUT_PARAM_A_SECTOR, (uint8_t)FLASH_LAYOUT_PARAM_B_SECTOR},
                       0u};
 
+static port_flash_keep_t *flash_keep;
+
+void port_flash_keep(port_flash_keep_t *keep) { flash_keep = keep; }
+
 /* Start the erase set up in FLASH_CR and wait for it, reloading the
- * watchdog; no flash access inside. SR at the end, or 0 on a timeout. */
-FLASH_RAMFUNC static uint32_t flash_erase_wait(uint32_t cr)
+ * watchdog and sending the keep frame when due; no flash access inside.
+ * SR at the end, or 0 on a timeout. */
+FLASH_RAMFUNC static uint32_t flash_erase_wait(uint32_t cr, port_flash_keep_t *k)
 {
     uint32_t n;
 
@@ -71,6 +78,31 @@ FLASH_RAMFUNC static uint32_t flash_erase_wait(uint32_t cr)
             return sr | FLASH_SR_EOP; /* EOP is set only with EOPIE; a cleared BSY is the end */
         }
         FLASH_WR(IWDG_KR, IWDG_KEY_RELOAD);
+        if (k != NULL && k->period_us > 0u) {
+            uint32_t now = FLASH_RD(TIM_CNT(TIM5_BASE));
+            if (now - k->last_us >= k->period_us) {
+                uint32_t tsr = FLASH_RD(CAN_TSR);
+                uint32_t free_mb = 3u;
+                uint32_t mb;
+                for (mb = 0u; mb < 3u; mb++) {
+                    if ((tsr & CAN_TSR_TME(mb)) != 0u) {
+                        free_mb = free_mb == 3u ? mb : free_mb;
+                    } else if ((FLASH_RD(CAN_TIR(mb)) & ~0x1FFFFFu) == (k->tir & ~0x1FFFFFu)) {
+                        free_mb = 4u; /* its identifier is pending: the order stays */
+                        break;
+                    }
+                }
+                if (free_mb < 3u) {
+                    uint32_t hi = k->tdhr_uptime ? k->uptime_base_ms + (now - k->base_us) / 1000u : k->tdhr;
+                    FLASH_WR(CAN_TDTR(free_mb), k->tdtr);
+                    FLASH_WR(CAN_TDLR(free_mb), k->tdlr);
+                    FLASH_WR(CAN_TDHR(free_mb), hi);
+                    FLASH_WR(CAN_TIR(free_mb), k->tir | CAN_TIR_TXRQ);
+                    k->sent++;
+                }
+                k->last_us = now; /* all mailboxes busy: the next period */
+            }
+        }
     }
     return 0u;
 }
@@ -126,7 +158,7 @@ haac_err_t port_flash_erase(uint32_t sector, uint32_t *errors)
     cr = FLASH_CR_PSIZE_X32 | FLASH_CR_SER | (sector << FLASH_CR_SNB_SHIFT);
     reg_write(FLASH_CR, cr);
     primask = irq_save(); /* no vector fetch from flash while it is erased */
-    sr = flash_erase_wait(cr);
+    sr = flash_erase_wait(cr, flash_keep);
     irq_restore(primask);
     err = flash_finish(errors, sr);
     dcache_reset();

@@ -22,6 +22,24 @@ struct hal_nvm {
 
 extern hal_nvm_t port_nvm;
 
+/* A frame the erase keeps sending while it masks interrupts (the drive's
+ * heartbeat, docs/update.md "The heartbeat during an update"): the bxCAN
+ * mailbox words of the frame, sent every period_us of the time base (TIM5)
+ * into an empty mailbox, unless one already holds its identifier. */
+typedef struct {
+    uint32_t tir;              /* CAN_TIxR with TXRQ clear                      */
+    uint32_t tdtr, tdlr, tdhr;
+    uint32_t period_us;        /* 0: no frame                                   */
+    uint32_t last_us;          /* TIM5 count of the last one (the caller's send) */
+    uint32_t uptime_base_ms;   /* tdhr_uptime: TDHR = this + ms since base_us   */
+    uint32_t base_us;
+    uint8_t tdhr_uptime;       /* TDHR carries an uptime in ms (the DBC's)      */
+    uint32_t sent;             /* frames sent by erases                         */
+} port_flash_keep_t;
+
+/* The frame the next erases keep sending (NULL: none); it lives in RAM. */
+void port_flash_keep(port_flash_keep_t *keep);
+
 /* Erase flash sector 0..11 (interrupts masked meanwhile, the watchdog
  * reloaded, the data cache reset after it); *errors counts failures.
  * HAAC_OK, HAAC_EIO, HAAC_EINVAL. */
