@@ -511,10 +511,15 @@ static uint32_t reset_counts[4];
 static bench_ns_t last_reset_ns;
 static void (*idle_hook)(void *);
 static void *idle_ctx;
+static void (*boot_hook)(void *);
+static void *boot_ctx;
 static uint32_t noise_state = 0x9E3779B9u;
 
 static void fw_entry(void)
 {
+    if (boot_hook != NULL) {
+        boot_hook(boot_ctx);
+    }
     Reset_Handler();
     bench_violation("Reset_Handler returned");
     for (;;) {
@@ -555,6 +560,12 @@ void bench_run_until(bench_ns_t t)
     in_fw = 1;
     swapcontext(&test_ctx, &fw_ctx[fw_cur]);
     in_fw = 0;
+}
+
+void bench_set_boot_hook(void (*hook)(void *ctx), void *ctx)
+{
+    boot_hook = hook;
+    boot_ctx = ctx;
 }
 
 void bench_set_idle_hook(void (*hook)(void *ctx), void *ctx)

@@ -118,6 +118,11 @@ void bench_run_until(bench_ns_t t);
 uint32_t bench_reset_count(bench_reset_t cause);
 bench_ns_t bench_last_reset_ns(void);
 
+/* A bootloader played by the test: run in the firmware's context after
+ * every reset, before Reset_Handler (it decides the slot and writes VTOR,
+ * as firmware/boards/common/bootloader does); NULL to remove. */
+void bench_set_boot_hook(void (*hook)(void *ctx), void *ctx);
+
 /* A hook run in the firmware's main context (thread mode) at each WFI, for
  * tests that call the port's functions as main would; NULL to remove. */
 void bench_set_idle_hook(void (*hook)(void *ctx), void *ctx);

@@ -58,6 +58,7 @@ static int cut_off;
 static uint32_t cut_rng = 0x2545F491u;
 static unsigned time_div = 1u;
 static uint32_t erases[12];
+static uint32_t ops_started;
 static int mem_init;
 
 int flash_sector_of(uint32_t addr, uint32_t *start, uint32_t *size)
@@ -173,6 +174,7 @@ static void start_erase(void)
         return;
     }
     fl.sr |= SR_BSY;
+    ops_started++;
     bench_schedule(&fl.ev_done, bench_now() + t / time_div);
 }
 
@@ -268,6 +270,7 @@ static void mem_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
     fl.prog_value = bytes == 4u ? v : (v >> (8u * (off & 3u)));
     fl.prog_bytes = bytes;
     fl.sr |= SR_BSY;
+    ops_started++;
     bench_schedule(&fl.ev_done, bench_now() + BENCH_US(16)); /* word program, x32: 16 us typical */
 }
 
@@ -279,6 +282,9 @@ void flash_model_cut(long ops, unsigned erase_time_div)
 }
 
 int flash_model_cut_done(void) { return cut_off; }
+uint32_t flash_model_ops(void) { return ops_started; }
+void flash_model_save(uint8_t *buf) { memcpy(buf, mem, sizeof mem); }
+void flash_model_load(const uint8_t *buf) { memcpy(mem, buf, sizeof mem); }
 
 void flash_model_reset(void);
 void flash_model_reset(void)

@@ -58,6 +58,12 @@ uint32_t flash_erase_count(int sector);
  * time). A power cycle is flash_model_reset's, which keeps the contents. */
 void flash_model_cut(long ops, unsigned erase_time_div);
 int flash_model_cut_done(void);
+/* Flash operations (erases and programs) started since the bench began. */
+uint32_t flash_model_ops(void);
+/* The whole flash's contents into / from buf (FLASH_MODEL_SIZE bytes): a
+ * scenario that starts each round from the same flash. */
+void flash_model_save(uint8_t *buf);
+void flash_model_load(const uint8_t *buf);
 
 /* ---- GPIO (model_gpio.c) ---- */
 typedef enum { GPIO_A = 0, GPIO_B = 1, GPIO_C = 2 } gpio_port_t;

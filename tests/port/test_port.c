@@ -32,6 +32,7 @@
 #include "image.h"
 #include "boot.h"
 #include "flash_slot.h"
+#include "cortex_m.h"
 
 #ifndef STM32_CHIP
 #error "define STM32_CHIP"
@@ -2108,6 +2109,193 @@ static void test_co_update_keeps_parameters(void **state)
                u.verify_result == 0 && activated && e_params == 0u && resets == 1u && infos == 1u && hb_after > 0u);
 }
 
+/* ------------- power cut at each step of an update (CANopen bench, DBC node 3) */
+
+static uint8_t pc_flash[FLASH_MODEL_SIZE]; /* the flash each round starts from */
+static const uint32_t pc_vectors[2] = {(uint32_t)FLASH_LAYOUT_SLOT_A_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET,
+                                       (uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET};
+
+typedef struct {
+    uint32_t board_id;
+    uint32_t boots;
+    haac_err_t err;
+    boot_result_t r;
+} pc_boot_t;
+
+static pc_boot_t pc_boot;
+
+void bench_mmio_write(uint32_t addr, uint32_t value); /* the firmware's reg_write on the bench (mmio.h) */
+
+/* The bootloader after every reset (boot_main.c's decision, with its trial
+ * and reject words): VTOR to the chosen slot's vectors. */
+static void pc_bootloader(void *ctx)
+{
+    pc_boot_t *b = ctx;
+
+    memset(&b->r, 0, sizeof b->r);
+    b->err = boot_decide(port_slots, b->board_id, pc_vectors, image_public_key, 0u, &b->r);
+    b->boots++;
+    if (b->err == HAAC_OK && b->r.slot < 2u) {
+        bench_mmio_write(SCB_VTOR, pc_vectors[b->r.slot]);
+    }
+}
+
+/* The whole signed image for slot into it, installed and confirmed. */
+static int pc_write_slot(uint8_t slot)
+{
+    uint32_t size = upd_load(pc_vectors[slot]);
+    uint32_t off = 0u;
+    uint32_t i;
+    int ok = size > 0u;
+
+    while (ok && off < size + IMAGE_CODE_OFFSET) {
+        ok = hal_slot_erase(port_slots, slot, off, &off) == HAAC_OK;
+    }
+    for (i = 0u; ok && i < size; i += 4u) {
+        uint32_t to = i < IMAGE_HEADER_BYTES ? i : i + (IMAGE_CODE_OFFSET - IMAGE_HEADER_BYTES);
+        ok = hal_slot_program(port_slots, slot, to, le32(&upd_img[i])) == HAAC_OK;
+    }
+    return ok && boot_install(port_slots, slot, 0) == HAAC_OK && boot_confirm(port_slots, slot) == HAAC_OK;
+}
+
+typedef struct {
+    uint32_t ops;         /* flash operations from UpdateBegin to the end of the round */
+    uint32_t ops_data;    /* ... up to the verify's ack (erase and words) */
+    int cut;              /* the power went */
+    int booted;           /* the bootloader found a valid image after the power came back */
+    uint8_t slot;         /* ... in this slot */
+    uint8_t trial;
+    uint32_t hbs;         /* heartbeats of DBC node 3 after it */
+    int info_slot;        /* its FirmwareInfo's slot, -1: none */
+} pc_round_t;
+
+/* One round from the saved flash: boot slot A, update to slot B on DBC
+ * node 3's ids, activate, run until the new image confirmed itself; the
+ * power cut at operation cut_at (-1: none) of that; then power on again. */
+static pc_round_t pc_round(long cut_at, uint32_t size)
+{
+    const uint32_t off3 = HAAC_CAN_NODE_OFFSET(3u);
+    pc_round_t p;
+    upd_run_t u;
+    upd_ack_t a;
+    const rx_log_t *info = NULL;
+    uint32_t ops0;
+    bench_ns_t t;
+    uint32_t i;
+
+    memset(&p, 0, sizeof p);
+    flash_model_cut(-1, 1u);
+    flash_model_load(pc_flash);
+    bench_power_on();
+    run_for(BENCH_MS(500));
+    ops0 = flash_model_ops();
+    flash_model_cut(cut_at, 1u);
+    upd_off = off3;
+    u = upd_transfer(size, size);
+    p.ops_data = flash_model_ops() - ops0;
+    if (!flash_model_cut_done() && u.verify_result == 0) {
+        memset(&a, 0, sizeof a);
+        a.log_at = host.log_n;
+        upd_end(2u, 0u);
+        (void)upd_next_ack(&a, BENCH_MS(100));
+    }
+    upd_off = 0u;
+    for (t = bench_now(); bench_now() - t < BENCH_MS(1500) && !flash_model_cut_done();) {
+        run_for(BENCH_US(500)); /* the reset, the boot, the confirm */
+    }
+    p.ops = flash_model_ops() - ops0;
+    p.cut = flash_model_cut_done();
+    flash_model_cut(-1, 1u); /* the power comes back */
+    bench_power_on();
+    t = bench_now();
+    run_for(BENCH_MS(700));
+    p.booted = pc_boot.err == HAAC_OK && pc_boot.r.slot < 2u && pc_boot.r.verdict[pc_boot.r.slot] == IMAGE_OK;
+    p.slot = pc_boot.r.slot;
+    p.trial = pc_boot.r.trial;
+    p.hbs = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID + off3, t, bench_now());
+    p.info_slot = -1;
+    for (i = 0u; i < host.log_n; i++) {
+        if (host.log[i].t >= t && host.log[i].f.id == HAAC_CAN_FIRMWARE_INFO_FRAME_ID + off3) {
+            info = &host.log[i];
+        }
+    }
+    if (info != NULL) {
+        p.info_slot = info->f.data[0];
+    }
+    return p;
+}
+
+/* A power cut at each step of an update: during the erase, at the first,
+ * middle and last data word, at the install word, at the bootloader's trial
+ * word and at the new image's confirm, and after it. Each time the
+ * bootloader then finds a valid image (SHA-256 and signature), the drive
+ * runs it as DBC node 3 (the stored node-ID and protocol kept), and its
+ * FirmwareInfo names the slot the bootloader chose. */
+static void test_co_update_power_cut(void **state)
+{
+    pc_round_t ref;
+    pc_round_t p;
+    long cuts[16];
+    uint32_t n = 0u;
+    uint32_t k;
+    uint32_t size;
+    uint32_t survived = 0u;
+    int setup;
+    int w_store;
+    char line[96];
+
+    (void)state;
+    world(0.0, NULL);
+    flash_model_cut(-1, 1000u); /* the test's own erases, fast */
+    setup = hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK && pc_write_slot(0u);
+    flash_model_cut(-1, 1u);
+    size = upd_load(pc_vectors[1]);
+    pc_boot.board_id = le32(&upd_img[12]);
+    pc_boot.boots = 0u;
+    bench_set_boot_hook(pc_bootloader, &pc_boot);
+    bench_config_edit(co_boot_node_1);
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    setup &= co_sdo_write(1u, 0x2000u, 0u, 3u, 1u, BENCH_MS(20)) == 0x60;
+    setup &= co_sdo_write(1u, 0x2001u, 0u, 0u, 1u, BENCH_MS(20)) == 0x60; /* 0: the DBC protocol */
+    w_store = co_sdo_write(1u, 0x1010u, 1u, 0x65766173u, 4u, BENCH_S(3));
+    bench_config_edit(NULL);
+    run_for(BENCH_MS(500)); /* the main loop's erase after the store */
+    flash_model_save(pc_flash);
+
+    ref = pc_round(-1, size);
+    if (ref.ops_data > 2u) {
+        cuts[n++] = 0;                                /* the erase */
+        cuts[n++] = 1;                                /* the first word */
+        cuts[n++] = (long)ref.ops_data / 2;           /* mid-write */
+        cuts[n++] = (long)ref.ops_data - 2;           /* the last data word */
+        for (k = ref.ops_data - 1u; k < ref.ops && n < 15u; k++) {
+            cuts[n++] = (long)k;                      /* install, trial, confirm, ... */
+        }
+    }
+    snprintf(observed, sizeof observed,
+             "setup %s, store 0x%02X; uncut: %lu operations (%lu to the verify), boots %c%s as node 3 (%lu heartbeats), "
+             "info slot %d; cut at",
+             setup ? "ok" : "FAILED", w_store, (unsigned long)ref.ops, (unsigned long)ref.ops_data, "AB?"[ref.slot < 2u ? ref.slot : 2u],
+             ref.trial ? " on trial" : "", (unsigned long)ref.hbs, ref.info_slot);
+    for (k = 0u; k < n; k++) {
+        p = pc_round(cuts[k], size);
+        survived += p.cut && p.booted && p.hbs > 0u && p.info_slot == p.slot;
+        snprintf(line, sizeof line, " %ld:%s%c%s%s", cuts[k], p.cut ? "" : "(no cut)", "AB?"[p.slot < 2u ? p.slot : 2u],
+                 p.trial ? "t" : "", p.booted && p.hbs > 0u && p.info_slot == p.slot ? "" : "!");
+        strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+    }
+    snprintf(line, sizeof line, "; %lu of %lu cuts survived", (unsigned long)survived, (unsigned long)n);
+    strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+    bench_set_boot_hook(NULL, NULL);
+    finish("update-power-cut-every-operation",
+           "the power cut during the erase, at the first, middle and last data word, at the install word, at the "
+           "bootloader's trial word, at the confirm and after it: each time the bootloader finds a valid image and "
+           "the drive runs it as the stored DBC node 3, reporting that slot (slot letter per cut, t: on trial)",
+           setup && w_store == 0x60 && size > 0u && ref.booted && ref.slot == 1u && !ref.trial && ref.hbs > 0u &&
+               ref.info_slot == 1 && n > 4u && survived == n);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -2147,6 +2335,7 @@ int main(void)
         cmocka_unit_test(test_co_store_twice),
         cmocka_unit_test(test_co_revert_emcy),
         cmocka_unit_test(test_co_update_keeps_parameters),
+        cmocka_unit_test(test_co_update_power_cut),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");
