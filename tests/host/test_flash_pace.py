@@ -16,6 +16,7 @@ from haac.proto import codec, layout
 FRAME_S = 130e-6  # one 8-byte frame at 1 Mbit/s with its stuff bits and the gap after it
 DRIVE_S = 250e-6  # the drive takes a received frame in its next tick: its answer is queued that much later
 NODE = 1
+HEARTBEAT_PERIOD_S = 0.1  # the drive's default producer period
 
 
 class Clock:
@@ -157,8 +158,9 @@ def test_the_bus_goes_idle_at_least_every_pause_period(images, monkeypatch):
     longest = max(bus.stretches)
     print(f"64 KiB: {len(bus.stretches)} idle moments in the data, longest stretch {longest * 1e3:.1f} ms, "
           f"data in {(up.t_end - up.t_data):.3f} s (simulated clock)")
-    # up to 16 frames to reach an acknowledged offset, and that ack, after the pause is due
-    assert longest <= flash.PAUSE_EVERY_S + 18 * FRAME_S + 0.002
+    # within one heartbeat period, a heartbeat waiting in the drive's mailbox gets out: the gap stays
+    # under two periods, inside a consumer's window of three (docs/update.md)
+    assert longest <= HEARTBEAT_PERIOD_S
 
 
 def test_without_pauses_the_bus_is_never_idle(images, monkeypatch):
