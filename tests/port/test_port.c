@@ -2109,6 +2109,65 @@ static void test_co_update_keeps_parameters(void **state)
                u.verify_result == 0 && activated && e_params == 0u && resets == 1u && infos == 1u && hb_after > 0u);
 }
 
+/* The heartbeat during CiA 302-3's clear (0x1F51 = 3: the main loop erases
+ * all four sectors of slot B, 1 s each): node 1 on CANopen, 0x1017 = 100 ms;
+ * the longest gap of 0x701 against 3 producer periods, each saying
+ * PRE-OPERATIONAL; then 0x1F57 says cleared. */
+static void test_co_update_heartbeat_kept(void **state)
+{
+    const uint32_t period_ms = 100u;
+    uint32_t i;
+    uint32_t hbs = 0u;
+    uint32_t not_preop = 0u;
+    uint32_t status = 0xFFFFFFFFu;
+    uint32_t erases;
+    int w_hb;
+    int w_clear;
+    int read;
+    bench_ns_t t0;
+    bench_ns_t t1;
+    bench_ns_t last;
+    bench_ns_t gap = 0u;
+
+    (void)state;
+    world(0.0, NULL);
+    bench_config_edit(co_boot_node_1);
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    w_hb = co_sdo_write(1u, 0x1017u, 0u, period_ms, 2u, BENCH_MS(20));
+    run_for(BENCH_MS(300));
+    erases = flash_erase_count(8) + flash_erase_count(9) + flash_erase_count(10) + flash_erase_count(11);
+    t0 = bench_now();
+    w_clear = co_sdo_write(1u, 0x1F51u, 1u, 3u, 1u, BENCH_MS(20));
+    run_for(BENCH_MS(4500));
+    t1 = bench_now();
+    read = co_sdo_read(1u, 0x1F57u, 1u, &status);
+    erases = flash_erase_count(8) + flash_erase_count(9) + flash_erase_count(10) + flash_erase_count(11) - erases;
+    bench_config_edit(NULL);
+    last = t0;
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t >= t0 && r->t < t1 && r->f.id == 0x701u) {
+            gap = r->t - last > gap ? r->t - last : gap;
+            last = r->t;
+            hbs++;
+            not_preop += r->f.dlc != 1u || r->f.data[0] != 0x7Fu;
+        }
+    }
+    gap = t1 - last > gap ? t1 - last : gap;
+    snprintf(observed, sizeof observed,
+             "node 1: 0x1017 := %lu 0x%02X, 0x1F51 := 3 0x%02X; %lu sector erases of slot B; %lu heartbeats in %.1f s, "
+             "longest gap %.1f ms (window %lu ms), %lu not PRE-OPERATIONAL; then 0x1F57 %s 0x%08lX",
+             (unsigned long)period_ms, w_hb, w_clear, (unsigned long)erases, (unsigned long)hbs,
+             (double)(t1 - t0) * 1e-9, (double)gap * 1e-6, (unsigned long)(3u * period_ms), (unsigned long)not_preop,
+             read ? "read" : "NOT read", (unsigned long)status);
+    finish("update-heartbeat-kept",
+           "during CiA 302-3's clear of slot B (four sector erases, 1 s each) the CANopen heartbeat never pauses "
+           "longer than a consumer's window of 3 producer periods and says PRE-OPERATIONAL; 0x1F57 then says cleared",
+           w_hb == 0x60 && w_clear == 0x60 && erases == 4u && hbs > 0u && gap <= BENCH_MS(3u * period_ms) &&
+               not_preop == 0u && read && (status & 1u) == 0u && ((status >> 16) & 0xFFu) == UPDATE_CLEARED);
+}
+
 /* ------------- power cut at each step of an update (CANopen bench, DBC node 3) */
 
 static uint8_t pc_flash[FLASH_MODEL_SIZE]; /* the flash each round starts from */
@@ -2335,6 +2394,7 @@ int main(void)
         cmocka_unit_test(test_co_store_twice),
         cmocka_unit_test(test_co_revert_emcy),
         cmocka_unit_test(test_co_update_keeps_parameters),
+        cmocka_unit_test(test_co_update_heartbeat_kept),
         cmocka_unit_test(test_co_update_power_cut),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
