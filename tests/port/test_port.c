@@ -32,6 +32,7 @@
 #include "image.h"
 #include "boot.h"
 #include "flash_slot.h"
+#include "cortex_m.h"
 
 #ifndef STM32_CHIP
 #error "define STM32_CHIP"
@@ -1165,6 +1166,9 @@ static void test_boot_info_console(void **state)
 #endif
 #define UPD_HIMG_MAX (1u << 20)
 #define UPD_WINDOW_FRAMES 32u
+/* the host pauses at least this often until all it sent is acked: the bus goes
+ * idle and the drive's heartbeat (0x701, behind UpdateData 0x401) goes out */
+#define UPD_PAUSE_EVERY_NS BENCH_MS(50)
 
 static uint8_t upd_file[UPD_HIMG_MAX];
 static uint32_t upd_off; /* the drive's node offset of the update's ids (HAAC_CAN_NODE_OFFSET) */
@@ -1215,6 +1219,9 @@ static int upd_next_ack(upd_ack_t *a, bench_ns_t wait)
     bench_ns_t end = bench_now() + wait;
 
     for (;;) {
+        if (flash_model_cut_done()) {
+            return 0; /* the power is gone (update-power-cut-every-operation) */
+        }
         for (; a->log_at < host.log_n; a->log_at++) {
             const rx_log_t *r = &host.log[a->log_at];
             if (r->f.id == HAAC_CAN_UPDATE_ACK_FRAME_ID + upd_off) {
@@ -1245,7 +1252,10 @@ typedef struct {
     uint32_t sent_to;   /* bytes acknowledged */
     int verify_result, verify_reason;
     bench_ns_t erase_ns, data_ns, verify_ns;
+    bench_ns_t first_64k_ns; /* UpdateBegin to the ack of 64 KiB of code with header and trailer */
 } upd_run_t;
+
+#define UPD_64K_BYTES (65536u + IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES)
 
 /* Send `size` bytes of upd_img (of `total` announced) over the DBC update
  * protocol, then UpdateEnd(Verify): what the drive answered. */
@@ -1257,12 +1267,16 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
     uint32_t frames = (size + UPDATE_BYTES_PER_FRAME - 1u) / UPDATE_BYTES_PER_FRAME;
     uint32_t next = 0u;
     uint32_t acked = 0u;
+    uint32_t stop = frames; /* the frame the host pauses at, frames: none */
     bench_ns_t t;
+    bench_ns_t t0;
+    bench_ns_t paused;
 
     memset(&u, 0, sizeof u);
     memset(&a, 0, sizeof a);
     a.log_at = host.log_n;
     u.verify_result = 1;
+    t0 = bench_now();
     memcpy(d, &total, 4u);
     memcpy(&d[4], &upd_img[IMAGE_HEADER_BYTES + le32(&upd_img[8]) ], 4u); /* ImageId: the SHA-256's first bytes */
     t = bench_now();
@@ -1278,8 +1292,13 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
         return u;
     }
     t = bench_now();
+    paused = bench_now();
     while (acked < frames) {
-        while (next < frames && next < acked + UPD_WINDOW_FRAMES) {
+        if (stop == frames && bench_now() - paused >= UPD_PAUSE_EVERY_NS) {
+            stop = (next + UPDATE_ACK_EVERY - 1u) / UPDATE_ACK_EVERY * UPDATE_ACK_EVERY; /* the drive acks there */
+            stop = stop < frames ? stop : frames;
+        }
+        while (next < stop && next < acked + UPD_WINDOW_FRAMES) {
             uint32_t off = next * UPDATE_BYTES_PER_FRAME;
             uint32_t n = size - off < UPDATE_BYTES_PER_FRAME ? size - off : UPDATE_BYTES_PER_FRAME;
             memset(d, 0, sizeof d);
@@ -1296,10 +1315,20 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
             if (a.result != 0) {
                 next = acked; /* a gap: from the drive's offset again */
             }
+            if (u.first_64k_ns == 0u && a.offset >= UPD_64K_BYTES) {
+                u.first_64k_ns = bench_now() - t0;
+            }
+            if (stop < frames && acked >= stop) {
+                stop = frames; /* paused: go on */
+                paused = bench_now();
+            }
         }
     }
     u.sent_to = acked * UPDATE_BYTES_PER_FRAME < size ? acked * UPDATE_BYTES_PER_FRAME : size;
     u.data_ns = bench_now() - t;
+    if (flash_model_cut_done()) {
+        return u;
+    }
     t = bench_now();
     upd_end(0u, 0u);
     while (upd_next_ack(&a, BENCH_S(5))) {
@@ -1398,6 +1427,69 @@ static void test_update_full(void **state)
            "(hash and signature), written byte for byte, activated with a reset; the parameters' sectors untouched "
            "(times and the heartbeat's longest gap measured)",
            size > 0u && u.begin_ok && u.sent_to == size && u.verify_result == 0 && same && activated && e_params == 0u);
+}
+
+/* The heartbeat during a whole update (UpdateBegin to the verify's ack): its
+ * longest gap against the consumer's window, 3 producer periods (the period
+ * measured before the update); each one says IDLE, the uptime never goes back. */
+static void test_update_heartbeat_kept(void **state)
+{
+    uint32_t size;
+    uint32_t i;
+    uint32_t n0 = 0u;
+    uint32_t hbs;
+    uint32_t bad = 0u;
+    uint32_t last_up = 0u;
+    upd_run_t u;
+    bench_ns_t first = 0u;
+    bench_ns_t prev = 0u;
+    bench_ns_t period;
+    bench_ns_t t0;
+    bench_ns_t t1;
+    bench_ns_t gap;
+
+    (void)state;
+    memset(&u, 0, sizeof u);
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    t0 = bench_now();
+    run_for(BENCH_MS(1000));
+    for (i = 0u; i < host.log_n; i++) { /* the producer period, idle */
+        const rx_log_t *r = &host.log[i];
+        if (r->t >= t0 && r->f.id == HAAC_CAN_HEARTBEAT_FRAME_ID) {
+            first = n0 == 0u ? r->t : first;
+            prev = r->t;
+            n0++;
+        }
+    }
+    period = n0 > 1u ? (prev - first) / (n0 - 1u) : BENCH_MS(100);
+    size = upd_load((uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET);
+    t0 = bench_now();
+    if (size > 0u) {
+        u = upd_transfer(size, size);
+    }
+    t1 = bench_now();
+    hbs = upd_heartbeats(t0, t1, &gap);
+    for (i = 0u; i < host.log_n; i++) { /* from the last one before the update on */
+        const rx_log_t *r = &host.log[i];
+        if (r->t < t1 && r->f.id == HAAC_CAN_HEARTBEAT_FRAME_ID) {
+            uint32_t up = le32(&r->f.data[4]);
+            bad += frame_state(&r->f) != STATE_IDLE || up < last_up;
+            last_up = up;
+        }
+    }
+    snprintf(observed, sizeof observed,
+             "%s: %lu B; producer period %.1f ms, window %.0f ms; %lu heartbeats in %.2f s (erase %.0f ms, data %.0f "
+             "ms, verify %.0f ms, result %d; the first 64 KiB acked after %.2f s), longest gap %.1f ms; %lu not "
+             "IDLE or uptime back",
+             size > 0u ? "signed image" : "NO .himg (make images)", (unsigned long)size, (double)period * 1e-6,
+             3.0 * (double)period * 1e-6, (unsigned long)hbs, (double)(t1 - t0) * 1e-9, (double)u.erase_ns * 1e-6,
+             (double)u.data_ns * 1e-6, (double)u.verify_ns * 1e-6, u.verify_result, (double)u.first_64k_ns * 1e-9,
+             (double)gap * 1e-6, (unsigned long)bad);
+    finish("update-heartbeat-kept",
+           "during a whole update (erase, data, verify) the drive's heartbeat never pauses longer than a consumer's "
+           "window of 3 producer periods, and each says IDLE with its uptime going on (gap measured)",
+           size > 0u && n0 > 1u && u.begin_ok && u.verify_result == 0 && gap <= 3u * period && bad == 0u);
 }
 
 /* The refusals: a flipped code byte (BadHash), another board's header
@@ -2017,6 +2109,252 @@ static void test_co_update_keeps_parameters(void **state)
                u.verify_result == 0 && activated && e_params == 0u && resets == 1u && infos == 1u && hb_after > 0u);
 }
 
+/* The heartbeat during CiA 302-3's clear (0x1F51 = 3: the main loop erases
+ * all four sectors of slot B, 1 s each): node 1 on CANopen, 0x1017 = 100 ms;
+ * the longest gap of 0x701 against 3 producer periods, each saying
+ * PRE-OPERATIONAL; then 0x1F57 says cleared. */
+static void test_co_update_heartbeat_kept(void **state)
+{
+    const uint32_t period_ms = 100u;
+    uint32_t i;
+    uint32_t hbs = 0u;
+    uint32_t not_preop = 0u;
+    uint32_t status = 0xFFFFFFFFu;
+    uint32_t erases;
+    int w_hb;
+    int w_clear;
+    int read;
+    bench_ns_t t0;
+    bench_ns_t t1;
+    bench_ns_t last;
+    bench_ns_t gap = 0u;
+
+    (void)state;
+    world(0.0, NULL);
+    bench_config_edit(co_boot_node_1);
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    w_hb = co_sdo_write(1u, 0x1017u, 0u, period_ms, 2u, BENCH_MS(20));
+    run_for(BENCH_MS(300));
+    erases = flash_erase_count(8) + flash_erase_count(9) + flash_erase_count(10) + flash_erase_count(11);
+    t0 = bench_now();
+    w_clear = co_sdo_write(1u, 0x1F51u, 1u, 3u, 1u, BENCH_MS(20));
+    run_for(BENCH_MS(4500));
+    t1 = bench_now();
+    read = co_sdo_read(1u, 0x1F57u, 1u, &status);
+    erases = flash_erase_count(8) + flash_erase_count(9) + flash_erase_count(10) + flash_erase_count(11) - erases;
+    bench_config_edit(NULL);
+    last = t0;
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t >= t0 && r->t < t1 && r->f.id == 0x701u) {
+            gap = r->t - last > gap ? r->t - last : gap;
+            last = r->t;
+            hbs++;
+            not_preop += r->f.dlc != 1u || r->f.data[0] != 0x7Fu;
+        }
+    }
+    gap = t1 - last > gap ? t1 - last : gap;
+    snprintf(observed, sizeof observed,
+             "node 1: 0x1017 := %lu 0x%02X, 0x1F51 := 3 0x%02X; %lu sector erases of slot B; %lu heartbeats in %.1f s, "
+             "longest gap %.1f ms (window %lu ms), %lu not PRE-OPERATIONAL; then 0x1F57 %s 0x%08lX",
+             (unsigned long)period_ms, w_hb, w_clear, (unsigned long)erases, (unsigned long)hbs,
+             (double)(t1 - t0) * 1e-9, (double)gap * 1e-6, (unsigned long)(3u * period_ms), (unsigned long)not_preop,
+             read ? "read" : "NOT read", (unsigned long)status);
+    finish("update-heartbeat-kept",
+           "during CiA 302-3's clear of slot B (four sector erases, 1 s each) the CANopen heartbeat never pauses "
+           "longer than a consumer's window of 3 producer periods and says PRE-OPERATIONAL; 0x1F57 then says cleared",
+           w_hb == 0x60 && w_clear == 0x60 && erases == 4u && hbs > 0u && gap <= BENCH_MS(3u * period_ms) &&
+               not_preop == 0u && read && (status & 1u) == 0u && ((status >> 16) & 0xFFu) == UPDATE_CLEARED);
+}
+
+/* ------------- power cut at each step of an update (CANopen bench, DBC node 3) */
+
+static uint8_t pc_flash[FLASH_MODEL_SIZE]; /* the flash each round starts from */
+static const uint32_t pc_vectors[2] = {(uint32_t)FLASH_LAYOUT_SLOT_A_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET,
+                                       (uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET};
+
+typedef struct {
+    uint32_t board_id;
+    uint32_t boots;
+    haac_err_t err;
+    boot_result_t r;
+} pc_boot_t;
+
+static pc_boot_t pc_boot;
+
+void bench_mmio_write(uint32_t addr, uint32_t value); /* the firmware's reg_write on the bench (mmio.h) */
+
+/* The bootloader after every reset (boot_main.c's decision, with its trial
+ * and reject words): VTOR to the chosen slot's vectors. */
+static void pc_bootloader(void *ctx)
+{
+    pc_boot_t *b = ctx;
+
+    memset(&b->r, 0, sizeof b->r);
+    b->err = boot_decide(port_slots, b->board_id, pc_vectors, image_public_key, 0u, &b->r);
+    b->boots++;
+    if (b->err == HAAC_OK && b->r.slot < 2u) {
+        bench_mmio_write(SCB_VTOR, pc_vectors[b->r.slot]);
+    }
+}
+
+/* The whole signed image for slot into it, installed and confirmed. */
+static int pc_write_slot(uint8_t slot)
+{
+    uint32_t size = upd_load(pc_vectors[slot]);
+    uint32_t off = 0u;
+    uint32_t i;
+    int ok = size > 0u;
+
+    while (ok && off < size + IMAGE_CODE_OFFSET) {
+        ok = hal_slot_erase(port_slots, slot, off, &off) == HAAC_OK;
+    }
+    for (i = 0u; ok && i < size; i += 4u) {
+        uint32_t to = i < IMAGE_HEADER_BYTES ? i : i + (IMAGE_CODE_OFFSET - IMAGE_HEADER_BYTES);
+        ok = hal_slot_program(port_slots, slot, to, le32(&upd_img[i])) == HAAC_OK;
+    }
+    return ok && boot_install(port_slots, slot, 0) == HAAC_OK && boot_confirm(port_slots, slot) == HAAC_OK;
+}
+
+typedef struct {
+    uint32_t ops;         /* flash operations from UpdateBegin to the end of the round */
+    uint32_t ops_data;    /* ... up to the verify's ack (erase and words) */
+    int cut;              /* the power went */
+    int booted;           /* the bootloader found a valid image after the power came back */
+    uint8_t slot;         /* ... in this slot */
+    uint8_t trial;
+    uint32_t hbs;         /* heartbeats of DBC node 3 after it */
+    int info_slot;        /* its FirmwareInfo's slot, -1: none */
+} pc_round_t;
+
+/* One round from the saved flash: boot slot A, update to slot B on DBC
+ * node 3's ids, activate, run until the new image confirmed itself; the
+ * power cut at operation cut_at (-1: none) of that; then power on again. */
+static pc_round_t pc_round(long cut_at, uint32_t size)
+{
+    const uint32_t off3 = HAAC_CAN_NODE_OFFSET(3u);
+    pc_round_t p;
+    upd_run_t u;
+    upd_ack_t a;
+    const rx_log_t *info = NULL;
+    uint32_t ops0;
+    bench_ns_t t;
+    uint32_t i;
+
+    memset(&p, 0, sizeof p);
+    flash_model_cut(-1, 1u);
+    flash_model_load(pc_flash);
+    bench_power_on();
+    run_for(BENCH_MS(500));
+    ops0 = flash_model_ops();
+    flash_model_cut(cut_at, 1u);
+    upd_off = off3;
+    u = upd_transfer(size, size);
+    p.ops_data = flash_model_ops() - ops0;
+    if (!flash_model_cut_done() && u.verify_result == 0) {
+        memset(&a, 0, sizeof a);
+        a.log_at = host.log_n;
+        upd_end(2u, 0u);
+        (void)upd_next_ack(&a, BENCH_MS(100));
+    }
+    upd_off = 0u;
+    for (t = bench_now(); bench_now() - t < BENCH_MS(1500) && !flash_model_cut_done();) {
+        run_for(BENCH_US(500)); /* the reset, the boot, the confirm */
+    }
+    p.ops = flash_model_ops() - ops0;
+    p.cut = flash_model_cut_done();
+    flash_model_cut(-1, 1u); /* the power comes back */
+    bench_power_on();
+    t = bench_now();
+    run_for(BENCH_MS(700));
+    p.booted = pc_boot.err == HAAC_OK && pc_boot.r.slot < 2u && pc_boot.r.verdict[pc_boot.r.slot] == IMAGE_OK;
+    p.slot = pc_boot.r.slot;
+    p.trial = pc_boot.r.trial;
+    p.hbs = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID + off3, t, bench_now());
+    p.info_slot = -1;
+    for (i = 0u; i < host.log_n; i++) {
+        if (host.log[i].t >= t && host.log[i].f.id == HAAC_CAN_FIRMWARE_INFO_FRAME_ID + off3) {
+            info = &host.log[i];
+        }
+    }
+    if (info != NULL) {
+        p.info_slot = info->f.data[0];
+    }
+    return p;
+}
+
+/* A power cut at each step of an update: during the erase, at the first,
+ * middle and last data word, at the install word, at the bootloader's trial
+ * word and at the new image's confirm, and after it. Each time the
+ * bootloader then finds a valid image (SHA-256 and signature), the drive
+ * runs it as DBC node 3 (the stored node-ID and protocol kept), and its
+ * FirmwareInfo names the slot the bootloader chose. */
+static void test_co_update_power_cut(void **state)
+{
+    pc_round_t ref;
+    pc_round_t p;
+    long cuts[16];
+    uint32_t n = 0u;
+    uint32_t k;
+    uint32_t size;
+    uint32_t survived = 0u;
+    int setup;
+    int w_store;
+    char line[96];
+
+    (void)state;
+    world(0.0, NULL);
+    flash_model_cut(-1, 1000u); /* the test's own erases, fast */
+    setup = hal_nvm_erase(&port_nvm, 0u) == HAAC_OK && hal_nvm_erase(&port_nvm, 1u) == HAAC_OK && pc_write_slot(0u);
+    flash_model_cut(-1, 1u);
+    size = upd_load(pc_vectors[1]);
+    pc_boot.board_id = le32(&upd_img[12]);
+    pc_boot.boots = 0u;
+    bench_set_boot_hook(pc_bootloader, &pc_boot);
+    bench_config_edit(co_boot_node_1);
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    setup &= co_sdo_write(1u, 0x2000u, 0u, 3u, 1u, BENCH_MS(20)) == 0x60;
+    setup &= co_sdo_write(1u, 0x2001u, 0u, 0u, 1u, BENCH_MS(20)) == 0x60; /* 0: the DBC protocol */
+    w_store = co_sdo_write(1u, 0x1010u, 1u, 0x65766173u, 4u, BENCH_S(3));
+    bench_config_edit(NULL);
+    run_for(BENCH_MS(500)); /* the main loop's erase after the store */
+    flash_model_save(pc_flash);
+
+    ref = pc_round(-1, size);
+    if (ref.ops_data > 2u) {
+        cuts[n++] = 0;                                /* the erase */
+        cuts[n++] = 1;                                /* the first word */
+        cuts[n++] = (long)ref.ops_data / 2;           /* mid-write */
+        cuts[n++] = (long)ref.ops_data - 2;           /* the last data word */
+        for (k = ref.ops_data - 1u; k < ref.ops && n < 15u; k++) {
+            cuts[n++] = (long)k;                      /* install, trial, confirm, ... */
+        }
+    }
+    snprintf(observed, sizeof observed,
+             "setup %s, store 0x%02X; uncut: %lu operations (%lu to the verify), boots %c%s as node 3 (%lu heartbeats), "
+             "info slot %d; cut at",
+             setup ? "ok" : "FAILED", w_store, (unsigned long)ref.ops, (unsigned long)ref.ops_data, "AB?"[ref.slot < 2u ? ref.slot : 2u],
+             ref.trial ? " on trial" : "", (unsigned long)ref.hbs, ref.info_slot);
+    for (k = 0u; k < n; k++) {
+        p = pc_round(cuts[k], size);
+        survived += p.cut && p.booted && p.hbs > 0u && p.info_slot == p.slot;
+        snprintf(line, sizeof line, " %ld:%s%c%s%s", cuts[k], p.cut ? "" : "(no cut)", "AB?"[p.slot < 2u ? p.slot : 2u],
+                 p.trial ? "t" : "", p.booted && p.hbs > 0u && p.info_slot == p.slot ? "" : "!");
+        strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+    }
+    snprintf(line, sizeof line, "; %lu of %lu cuts survived", (unsigned long)survived, (unsigned long)n);
+    strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+    bench_set_boot_hook(NULL, NULL);
+    finish("update-power-cut-every-operation",
+           "the power cut during the erase, at the first, middle and last data word, at the install word, at the "
+           "bootloader's trial word, at the confirm and after it: each time the bootloader finds a valid image and "
+           "the drive runs it as the stored DBC node 3, reporting that slot (slot letter per cut, t: on trial)",
+           setup && w_store == 0x60 && size > 0u && ref.booted && ref.slot == 1u && !ref.trial && ref.hbs > 0u &&
+               ref.info_slot == 1 && n > 4u && survived == n);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -2044,6 +2382,7 @@ int main(void)
         cmocka_unit_test(test_store_prepared),
         cmocka_unit_test(test_update_full),
         cmocka_unit_test(test_update_refusals),
+        cmocka_unit_test(test_update_heartbeat_kept),
     };
     /* the CANopen bench (HAAC_CANOPEN=1: the image with the stack and the store) */
     const struct CMUnitTest co_tests[] = {
@@ -2055,6 +2394,8 @@ int main(void)
         cmocka_unit_test(test_co_store_twice),
         cmocka_unit_test(test_co_revert_emcy),
         cmocka_unit_test(test_co_update_keeps_parameters),
+        cmocka_unit_test(test_co_update_heartbeat_kept),
+        cmocka_unit_test(test_co_update_power_cut),
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");
