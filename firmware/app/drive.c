@@ -1171,6 +1171,62 @@ void drive_status(const drive_t *d, drive_status_t *out)
     out->stats = d->stats;
 }
 
+drive_state_t drive_state(const drive_t *d) { return d->state; }
+
+uint16_t drive_bit_rate_kbit(const drive_t *d)
+{
+#if HAAC_CANOPEN
+    return d->co.node.ram.bit_rate_kbit;
+#else
+    (void)d;
+    return 0u;
+#endif
+}
+
+uint32_t drive_accel_overruns(const drive_t *d) { return d->sampler.overruns; }
+
+void drive_count_rx_bad_range(drive_t *d) { d->stats.rx_bad_range++; }
+
+void drive_store_info(const drive_t *d, drive_store_info_t *out)
+{
+    memset(out, 0, sizeof *out);
+#if HAAC_CANOPEN
+    out->has_nvm = d->hal.nvm != NULL ? 1u : 0u;
+    out->valid = d->store.valid;
+    out->copy = d->store.copy;
+    out->source = (uint8_t)d->store.source;
+    out->seq = store_seq(d);
+#else
+    (void)d;
+#endif
+}
+
+int drive_store_preparable(const drive_t *d)
+{
+#if HAAC_CANOPEN
+    return d->hal.nvm != NULL && d->store.valid && d->state != DRIVE_RUN && !d->import.active;
+#else
+    (void)d;
+    return 0;
+#endif
+}
+
+haac_err_t drive_store_prepare(drive_t *d)
+{
+#if HAAC_CANOPEN
+    if (d->hal.nvm == NULL) {
+        return HAAC_EUNSUPPORTED;
+    }
+    if (!drive_store_preparable(d)) {
+        return HAAC_ESTATE;
+    }
+    return store_prepare(&d->store, d->hal.nvm);
+#else
+    (void)d;
+    return HAAC_EUNSUPPORTED;
+#endif
+}
+
 void drive_on_accel_ready(drive_t *d)
 {
     hal_accel_sample_t s;

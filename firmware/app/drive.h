@@ -278,6 +278,39 @@ uint8_t drive_node_id(const drive_t *d);
 /* Fill *out from d (both non-NULL). */
 void drive_status(const drive_t *d, drive_status_t *out);
 
+/* The state alone (drive_status's state). */
+drive_state_t drive_state(const drive_t *d);
+
+/* The stored bit rate in force (object 0x2005, kbit/s); 0 in a build
+ * without CANopen. */
+uint16_t drive_bit_rate_kbit(const drive_t *d);
+
+/* Accelerometer samples lost because the sampler was full. */
+uint32_t drive_accel_overruns(const drive_t *d);
+
+/* A port's decoder refused a frame's value (counted as rx_bad_range). */
+void drive_count_rx_bad_range(drive_t *d);
+
+/* What a port reports about the parameter store. */
+typedef struct {
+    uint8_t has_nvm; /* the HAL has non-volatile memory                    */
+    uint8_t valid;   /* a valid record was found                           */
+    uint8_t copy;    /* its copy                                           */
+    uint8_t source;  /* where the parameters came from (store_source_t)    */
+    uint32_t seq;    /* its sequence number, 0 without a valid record      */
+} drive_store_info_t;
+
+/* Fill *out (all zero in a build without CANopen). */
+void drive_store_info(const drive_t *d, drive_store_info_t *out);
+
+/* 1 if the copy the next store writes may be erased now: a valid record,
+ * not in RUN, no record coming in over 0x2006. */
+int drive_store_preparable(const drive_t *d);
+
+/* Erase that copy (store_prepare); HAAC_ESTATE unless drive_store_preparable,
+ * HAAC_EUNSUPPORTED without non-volatile memory. */
+haac_err_t drive_store_prepare(drive_t *d);
+
 /* Put the outputs in the safe state: zero torque sent, FAULT latched with
  * code and detail (used by the application and by port fault handlers). */
 void drive_fault(drive_t *d, drive_fault_t code, int32_t detail);

@@ -215,17 +215,19 @@ static void prepare_next_store(void)
     uint32_t primask;
     haac_err_t err = HAAC_OK;
     int done = 0;
+    drive_store_info_t si;
 
-    if (port_drive.hal.nvm == NULL || !port_drive.store.valid ||
-        (port_drive.store.seq == prepared_seq && port_drive.store.copy == prepared_copy)) {
+    drive_store_info(&port_drive, &si);
+    if (!si.has_nvm || !si.valid || (si.seq == prepared_seq && si.copy == prepared_copy)) {
         return;
     }
     primask = irq_save(); /* the store and the state stay as checked */
-    if (port_drive.store.valid && port_drive.state != DRIVE_RUN && !port_drive.import.active) {
+    if (drive_store_preparable(&port_drive)) {
         (void)hal_power_set(&port_power, 0);
-        err = store_prepare(&port_drive.store, port_drive.hal.nvm);
-        prepared_seq = port_drive.store.seq;
-        prepared_copy = port_drive.store.copy;
+        err = drive_store_prepare(&port_drive);
+        drive_store_info(&port_drive, &si);
+        prepared_seq = si.seq;
+        prepared_copy = si.copy;
         done = 1;
     }
     irq_restore(primask);
@@ -299,7 +301,7 @@ static void report_boot_info(void)
     /* BootInfo's ParamSource (store_source_t) */
     static const char *const src_name[] = {"defaults",          "copy A",   "copy B", "defaults (bad CRC)",
                                            "defaults (version)", "restored", "defaults (refused)"};
-    const store_t *st = &port_drive.store;
+    drive_store_info_t st;
 #endif
 
     console_puts("boot: node ");
@@ -307,13 +309,14 @@ static void report_boot_info(void)
     console_puts(drive_protocol(&port_drive) == DRIVE_PROTOCOL_CANOPEN ? ", CANopen" : ", DBC");
     console_puts(", parameters: ");
 #if HAAC_CANOPEN
-    if (port_drive.hal.nvm == NULL) {
+    drive_store_info(&port_drive, &st);
+    if (!st.has_nvm) {
         console_puts("defaults (no store)");
     } else {
-        console_puts((unsigned)st->source < sizeof src_name / sizeof src_name[0] ? src_name[st->source] : "?");
-        if (st->valid) {
+        console_puts((unsigned)st.source < sizeof src_name / sizeof src_name[0] ? src_name[st.source] : "?");
+        if (st.valid) {
             console_puts(", record ");
-            console_put_u32(st->seq);
+            console_put_u32(st.seq);
         }
     }
 #else

@@ -332,7 +332,7 @@ static void handle_frame(drive_t *d, struct hal_accel *accel, const hal_can_fram
     if (f->id == drive_can_id(d, HAAC_CAN_ACCEL_IN_FRAME_ID)) {
         hal_accel_sample_t s;
         if (proto_accel_in_decode(f, &s) != HAAC_OK) {
-            d->stats.rx_bad_range++;
+            drive_count_rx_bad_range(d);
             return;
         }
         if (accel->running) {
@@ -385,6 +385,8 @@ int main(int argc, char **argv)
     int sfd;
     haac_err_t err;
     drive_state_t last_state;
+    drive_status_t status;
+    drive_store_info_t store;
     uint32_t i;
 
     if (parse_args(argc, argv, &o) != 0) {
@@ -468,24 +470,25 @@ int main(int argc, char **argv)
     hal.power = &power;
     hal.update = o.slots != NULL ? update_ops(&update) : NULL;
     err = drive_init(&drive, &cfg, &hal);
-    if (o.slots != NULL && drive.protocol == DRIVE_PROTOCOL_DBC) {
+    if (o.slots != NULL && drive_protocol(&drive) == DRIVE_PROTOCOL_DBC) {
         update_send_info(&update, &drive); /* FirmwareInfo after BootInfo */
     }
-    if (drive.protocol == DRIVE_PROTOCOL_DBC) {
-        drop_other_nodes(&can, drive.node_id);
+    if (drive_protocol(&drive) == DRIVE_PROTOCOL_DBC) {
+        drop_other_nodes(&can, drive_node_id(&drive));
     }
     if (o.verbose) {
+        drive_store_info(&drive, &store);
         fprintf(stderr, "haac-drive: %s, %s %s, %s, %u Hz, sync %s, state %s%s%s\n", o.ifname,
                 kinds[o.kind], presets[o.preset],
-                o.numeric, (unsigned)o.rate_hz, o.sync ? "sensor" : "tick", state_names[drive.state],
+                o.numeric, (unsigned)o.rate_hz, o.sync ? "sensor" : "tick", state_names[drive_state(&drive)],
                 err != HAAC_OK ? ": configuration rejected, " : "", err != HAAC_OK ? haac_err_name(err) : "");
         fprintf(stderr, "haac-drive: protocol %s, node-ID %u%s, bit rate %u kbit/s (stored; vcan has none), parameters: %s\n",
-                drive.protocol == DRIVE_PROTOCOL_CANOPEN ? "canopen" : "dbc", (unsigned)drive.co.node.node_id,
-                drive.co.node.node_id == CO_NODE_ID_UNCONFIGURED ? " (none: LSS only)" : "",
-                (unsigned)drive.co.node.ram.bit_rate_kbit,
+                drive_protocol(&drive) == DRIVE_PROTOCOL_CANOPEN ? "canopen" : "dbc", (unsigned)drive_node_id(&drive),
+                drive_node_id(&drive) == CO_NODE_ID_UNCONFIGURED ? " (none: LSS only)" : "",
+                (unsigned)drive_bit_rate_kbit(&drive),
                 (const char *[]){"defaults (nothing stored)", "copy A", "copy B", "defaults (bad CRC)",
                                  "defaults (unknown format version)", "defaults (restored)",
-                                 "defaults (a stored value was refused; communication set loaded)"}[drive.store.source]);
+                                 "defaults (a stored value was refused; communication set loaded)"}[store.source]);
     }
     if (o.verbose && drive_trace_pm_reason(&drive, &i) != 0u) {
         fprintf(stderr, "haac-drive: post-mortem record of fault %u, %u periods\n",
@@ -494,7 +497,7 @@ int main(int argc, char **argv)
     if (err == HAAC_EINVAL) {
         return 1;
     }
-    last_state = drive.state;
+    last_state = drive_state(&drive);
 
     pfd[0].fd = can.fd;
     pfd[0].events = POLLIN;
@@ -535,15 +538,16 @@ int main(int argc, char **argv)
         if (o.slots != NULL) {
             update_poll(&update, &drive);
         }
-        if (o.verbose > 1 && drive.state != last_state) {
+        if (o.verbose > 1 && drive_state(&drive) != last_state) {
+            drive_status(&drive, &status);
             fprintf(stderr, "haac-drive: state %s -> %s (fault %d)\n", state_names[last_state],
-                    state_names[drive.state], (int)drive.fault);
+                    state_names[status.state], (int)status.fault);
         }
-        last_state = drive.state;
+        last_state = drive_state(&drive);
     }
-    if (drive.state == DRIVE_RUN && drive.protocol == DRIVE_PROTOCOL_CANOPEN) {
+    if (drive_state(&drive) == DRIVE_RUN && drive_protocol(&drive) == DRIVE_PROTOCOL_CANOPEN) {
         drive_shutdown(&drive);
-    } else if (drive.state == DRIVE_RUN) {
+    } else if (drive_state(&drive) == DRIVE_RUN) {
         hal_can_frame_t f;
         memset(&f, 0, sizeof f);
         f.id = drive_can_id(&drive, HAAC_CAN_COMMAND_FRAME_ID);
@@ -552,10 +556,11 @@ int main(int argc, char **argv)
         drive_on_frame(&drive, &f); /* zero torque on the bus before leaving */
     }
     if (o.verbose) {
+        drive_status(&drive, &status);
         fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %u, longest stall %u ticks\n",
-                state_names[drive.state], (int)drive.fault, (unsigned)hal_tick_overruns(&tick), (unsigned)tick.longest);
+                state_names[status.state], (int)status.fault, (unsigned)hal_tick_overruns(&tick), (unsigned)tick.longest);
         for (i = 0; i < DRIVE_STAT_COUNT; i++) {
-            fprintf(stderr, "  %-14s %u\n", drive_stat_names[i], (unsigned)drive_stat(&drive.stats, i));
+            fprintf(stderr, "  %-14s %u\n", drive_stat_names[i], (unsigned)drive_stat(&status.stats, i));
         }
     }
     linux_tick_close(&tick);

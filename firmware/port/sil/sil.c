@@ -215,7 +215,7 @@ int sil_exchange(sil_t *s, int tick, const uint8_t *in, int n_in, uint8_t *out, 
     return n;
 }
 
-int sil_state(const sil_t *s) { return (int)s->drive.state; }
+int sil_state(const sil_t *s) { return (int)drive_state(&s->drive); }
 
 int sil_stat_count(void) { return (int)DRIVE_STAT_COUNT; }
 
@@ -224,12 +224,20 @@ const char *sil_stat_name(int index)
     return index >= 0 && index < sil_stat_count() ? drive_stat_names[index] : NULL;
 }
 
-uint32_t sil_stat(const sil_t *s, int index)
+static uint32_t sil_drive_stat(const sil_t *s, uint32_t index)
 {
-    return index < 0 ? 0u : drive_stat(&s->drive.stats, (uint32_t)index);
+    drive_status_t st;
+
+    drive_status(&s->drive, &st);
+    return drive_stat(&st.stats, index);
 }
 
-uint32_t sil_accel_overruns(const sil_t *s) { return s->drive.sampler.overruns; }
+uint32_t sil_stat(const sil_t *s, int index)
+{
+    return index < 0 ? 0u : sil_drive_stat(s, (uint32_t)index);
+}
+
+uint32_t sil_accel_overruns(const sil_t *s) { return drive_accel_overruns(&s->drive); }
 
 /* 1 for "q16", 0 for "f32", -1 otherwise. */
 static int is_fixed(const char *numeric)
