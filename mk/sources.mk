@@ -20,7 +20,7 @@ CORE_NUM_f32 := num_f32.c
 CORE_NUM_q16 := num_q16.c
 #   APP_SRC       the drive application (firmware/app), backend-neutral
 #   PROTO_SRC     protocol helpers and the code generated from haac.dbc
-APP_SRC := drive.c sampler.c trace.c drive_trace.c
+APP_SRC := drive.c drive_dbc.c sampler.c trace.c drive_trace.c
 #   APP_CANOPEN_SRC  the drive on CANopen and the parameter store (HAAC_CANOPEN=1)
 #   CANOPEN_SRC   the CiA 301 / 402 stack (firmware/canopen); CANOPEN_GEN_SRC its
 #                 dictionary, generated from firmware/proto/haac_od.toml (make gen)

@@ -1,5 +1,9 @@
 /*
- * drive.c - the joint-drive application (see drive.h for the contract).
+ * drive.c - the joint-drive application's protocol-neutral core (see drive.h
+ * for the ports' contract, drive_int.h for the protocols'): the state
+ * machine, the sensor sets' checks, the control step, the parameters and the
+ * store. The protocol on the bus (drive_dbc.c, drive_canopen.c) is reached
+ * through d->ops.
  */
 #include <stddef.h>
 #include <string.h>
@@ -9,8 +13,6 @@
 #include "gen/haac_telem.h"
 
 #define ALL_JOINTS(n) ((uint8_t)((1u << (n)) - 1u))
-
-#define IS_CANOPEN(d) DRIVE_IS_CANOPEN(d)
 
 /* The command handlers are kept out of drive_on_frame so that their large
  * locals (a ctrl_params_t copy) are not on the stack of the sensor path,
@@ -22,9 +24,11 @@
 #define DRIVE_NOINLINE
 #endif
 
-static uint8_t numeric_id(const drive_t *d)
+uint8_t drive_numeric(const drive_t *d)
 {
-    return (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0) ? 1u : 0u;
+    return (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0)
+               ? (uint8_t)HAAC_CAN_HEARTBEAT_NUMERIC_Q16_CHOICE
+               : (uint8_t)HAAC_CAN_HEARTBEAT_NUMERIC_F32_CHOICE;
 }
 
 uint8_t drive_joints(const drive_t *d)
@@ -49,17 +53,6 @@ haac_err_t drive_send(drive_t *d, const hal_can_frame_t *f)
     return err;
 }
 
-static haac_err_t send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
-{
-    hal_can_frame_t f;
-
-    f.id = id + d->id_offset;
-    f.dlc = dlc;
-    memset(f.data, 0, sizeof f.data);
-    memcpy(f.data, data, dlc);
-    return drive_send(d, &f);
-}
-
 /* The state, and with it the power stage: on exactly in RUN. */
 static void set_state(drive_t *d, drive_state_t st)
 {
@@ -78,43 +71,18 @@ static int32_t q16_of(float x)
     return (int32_t)v;
 }
 
-/* ---- outgoing frames ---- */
-
-static void send_torque(drive_t *d, const int32_t *tau_q16, uint32_t flags)
-{
-    struct haac_can_torque_t m;
-    uint8_t buf[HAAC_CAN_TORQUE_LENGTH];
-
-    memset(&m, 0, sizeof m);
-    m.tau1 = proto_torque_raw(tau_q16 != NULL ? tau_q16[0] : 0);
-#if HAAC_MAX_JOINTS > 1
-    m.tau2 = proto_torque_raw(tau_q16 != NULL ? tau_q16[1] : 0);
-#endif
-    m.seq = d->last_seq;
-    m.state = (uint8_t)d->state;
-    m.sat1 = (flags & CTRL_OUT_SAT(0)) != 0u ? 1u : 0u;
-    m.sat2 = (flags & CTRL_OUT_SAT(1)) != 0u ? 1u : 0u;
-    m.ctrl_fault = (flags & CTRL_OUT_FAULT) != 0u ? 1u : 0u;
-    (void)haac_can_torque_pack(buf, &m, sizeof buf);
-    if (send(d, HAAC_CAN_TORQUE_FRAME_ID, sizeof buf, buf) != HAAC_OK) {
-        d->stats.tx_torque_dropped++; /* reported in DriveHealth.TorqueDrops */
-    }
-}
-
-/* The torque out through the protocol: the DBC's Torque frame now, or
- * CANopen's torque demand (TPDO2 at the SYNC). r: the step's result or NULL.
+/* The torque out through the protocol (d->ops->output: the DBC's Torque
+ * frame now; CANopen's TPDO2 goes at the SYNC). r: the step's result or NULL.
  * The dictionary's process objects follow in both protocols (the trace
  * samples them, docs/trace.md). */
 static void put_torque(drive_t *d, const int32_t *tau_q16, const ctrl_result_t *r, uint32_t flags)
 {
 #if HAAC_CANOPEN
     drive_canopen_output(d, tau_q16, r, flags);
-    if (IS_CANOPEN(d)) {
-        return;
-    }
 #endif
-    (void)r;
-    send_torque(d, tau_q16, flags);
+    if (d->ops->output != NULL) {
+        d->ops->output(d, tau_q16, r, flags);
+    }
 }
 
 void drive_output(drive_t *d, const int32_t *torque_q16, uint32_t flags)
@@ -122,76 +90,15 @@ void drive_output(drive_t *d, const int32_t *torque_q16, uint32_t flags)
     put_torque(d, torque_q16, NULL, flags);
 }
 
-static void send_fault_frame(drive_t *d)
-{
-    struct haac_can_drive_fault_t m;
-    uint8_t buf[HAAC_CAN_DRIVE_FAULT_LENGTH];
-
-    m.fault_code = (uint8_t)d->fault;
-    m.state = (uint8_t)d->state;
-    m.fault_count = (uint16_t)d->stats.faults;
-    m.detail = d->fault_detail;
-    (void)haac_can_drive_fault_pack(buf, &m, sizeof buf);
-    send(d, HAAC_CAN_DRIVE_FAULT_FRAME_ID, sizeof buf, buf);
-}
-
-static void send_ack(drive_t *d, uint8_t cmd, haac_err_t result, uint8_t arg, float value)
-{
-    struct haac_can_ack_t m;
-    uint8_t buf[HAAC_CAN_ACK_LENGTH];
-
-    m.cmd = cmd;
-    m.result = (int8_t)result;
-    m.state = (uint8_t)d->state;
-    m.arg = arg;
-    m.value = value;
-    (void)haac_can_ack_pack(buf, &m, sizeof buf);
-    send(d, HAAC_CAN_ACK_FRAME_ID, sizeof buf, buf);
-}
-
-/* The telemetry of one step: the frames of the generated send list
- * (firmware/proto/haac_telemetry.toml), in its order, queued before the
- * step's torque. */
 void drive_telem_fields(const drive_t *d, haac_telem_drive_t *drv)
 {
     drv->seq = d->last_seq;
     drv->state = (uint8_t)d->state;
     drv->fault_code = (uint8_t)d->fault;
     drv->controller = (uint8_t)d->cfg.params.kind;
-    drv->numeric = numeric_id(d);
+    drv->numeric = drive_numeric(d);
     drv->rx_bad_count = (uint16_t)(d->stats.rx_unknown_id + d->stats.rx_bad_dlc + d->stats.rx_bad_range +
                                    d->stats.rx_stale_seq + d->stats.rx_rejected);
-}
-
-static void send_telemetry(drive_t *d, const ctrl_result_t *r)
-{
-    haac_telem_drive_t drv;
-    uint8_t buf[HAAC_TELEM_MAX_LENGTH];
-    uint32_t i;
-
-    drive_telem_fields(d, &drv);
-    for (i = 0; i < HAAC_TELEM_FRAME_COUNT; i++) {
-        (void)send(d, haac_telem_frames[i].frame_id, haac_telem_pack(i, r, &drv, buf), buf);
-    }
-}
-
-static void send_health(drive_t *d)
-{
-    struct haac_can_drive_health_t m;
-    uint8_t buf[HAAC_CAN_DRIVE_HEALTH_LENGTH];
-    hal_can_health_t h;
-
-    hal_can_health(d->hal.can, &h);
-    m.tec = h.tec;
-    m.rec = h.rec;
-    m.can_state = (uint8_t)h.state;
-    m.err_passive_count = (uint8_t)(h.error_passive_events & 0x3Fu);
-    m.bus_off_count = (uint8_t)h.bus_off_events;
-    m.tx_drops = (uint16_t)(h.tx_dropped + d->stats.tx_dropped); /* dropped by the port + refused */
-    m.torque_drops = (uint8_t)d->stats.tx_torque_dropped;
-    m.ctrl_overruns = (uint8_t)hal_tick_overruns(d->hal.tick);
-    (void)haac_can_drive_health_pack(buf, &m, sizeof buf);
-    send(d, HAAC_CAN_DRIVE_HEALTH_FRAME_ID, sizeof buf, buf);
 }
 
 /* The sequence number of the newest stored record, 0 without one. */
@@ -203,73 +110,6 @@ static uint32_t store_seq(const drive_t *d)
     (void)d;
     return 0u;
 #endif
-}
-
-/* BootInfo (DBC protocol, once at boot): node, protocol, where the
- * parameters came from (BootInfo.ParamSource = store_source_t, 7: no NVM). */
-static void send_boot_info(drive_t *d)
-{
-    struct haac_can_boot_info_t m;
-    uint8_t buf[HAAC_CAN_BOOT_INFO_LENGTH];
-
-    m.node_id = d->node_id;
-    m.protocol = (uint8_t)d->protocol;
-#if HAAC_CANOPEN
-    m.param_source = d->hal.nvm != NULL ? (uint8_t)d->store.source : 7u;
-    m.store_format = (uint8_t)HAAC_OD_STORE_FORMAT;
-#else
-    m.param_source = 7u;
-    m.store_format = 0u;
-#endif
-    m.store_seq = store_seq(d);
-    (void)haac_can_boot_info_pack(buf, &m, sizeof buf);
-    send(d, HAAC_CAN_BOOT_INFO_FRAME_ID, sizeof buf, buf);
-}
-
-static void send_heartbeat(drive_t *d)
-{
-    struct haac_can_heartbeat_t m;
-    uint8_t buf[HAAC_CAN_HEARTBEAT_LENGTH];
-
-    m.state = (uint8_t)d->state;
-    m.fault_code = (uint8_t)d->fault;
-    m.controller = (uint8_t)d->cfg.params.kind;
-    m.numeric = numeric_id(d);
-    m.sync = (uint8_t)d->cfg.sync;
-    m.uptime_ms = (uint32_t)(hal_tick_now_us(d->hal.tick) / 1000u);
-    (void)haac_can_heartbeat_pack(buf, &m, sizeof buf);
-    send(d, HAAC_CAN_HEARTBEAT_FRAME_ID, sizeof buf, buf);
-    if (d->state == DRIVE_FAULT) {
-        send_fault_frame(d);
-        send_torque(d, NULL, CTRL_OUT_FAULT); /* repeated: a lost one must not leave the last torque */
-    }
-    if (d->accel_on) {
-        struct haac_can_accel_status_t a;
-        uint8_t abuf[HAAC_CAN_ACCEL_STATUS_LENGTH];
-        a.produced = d->sampler.seen;
-        a.overruns = (uint16_t)d->sampler.overruns;
-        a.pending = (uint16_t)sampler_pending(&d->sampler);
-        (void)haac_can_accel_status_pack(abuf, &a, sizeof abuf);
-        send(d, HAAC_CAN_ACCEL_STATUS_FRAME_ID, sizeof abuf, abuf);
-    }
-    send_health(d);
-}
-
-static void send_accel_batches(drive_t *d, int flush)
-{
-    uint32_t first;
-    int16_t raw[SAMPLER_BATCH];
-
-    while (sampler_next_batch(&d->sampler, flush, &first, raw)) {
-        struct haac_can_accel_batch_t m;
-        uint8_t buf[HAAC_CAN_ACCEL_BATCH_LENGTH];
-        m.seq = (uint16_t)first;
-        m.s0 = raw[0];
-        m.s1 = raw[1];
-        m.s2 = raw[2];
-        (void)haac_can_accel_batch_pack(buf, &m, sizeof buf);
-        send(d, HAAC_CAN_ACCEL_BATCH_FRAME_ID, sizeof buf, buf);
-    }
 }
 
 /* ---- state machine ---- */
@@ -285,14 +125,9 @@ void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)
     d->stats.faults++;
     d->fresh = 0;
     drive_trace_fault(d);
-#if HAAC_CANOPEN
-    if (IS_CANOPEN(d)) {
-        drive_canopen_on_fault(d); /* fault reaction, zero torque, EMCY */
-        return;
+    if (d->ops != NULL) {
+        d->ops->on_fault(d); /* zero torque, the fault reported */
     }
-#endif
-    send_fault_frame(d); /* the emergency first (highest priority id) */
-    send_torque(d, NULL, CTRL_OUT_FAULT);
 }
 
 static uint32_t heartbeat_ticks(const drive_t *d);
@@ -319,9 +154,6 @@ DRIVE_NOINLINE int drive_step(drive_t *d)
         return 0;
     }
     d->stats.steps++;
-    if (d->streaming && d->telem_count++ % d->telem_decimation == 0u) {
-        send_telemetry(d, &r);
-    }
     put_torque(d, r.torque_q16, &r, r.flags);
     drive_trace_step(d, &r);
     return 1;
@@ -384,7 +216,7 @@ static int sensor_plausible(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
  * communication timeout, the plausibility rules, then the newest set.
  * Returns 0 if it must not be used (a fault may have latched).
  */
-static int accept_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
+int drive_accept_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
 {
     if (d->have_last && gap > d->cfg.comm_timeout_periods) {
         /* the sequence numbers say that more than the allowed number of
@@ -403,69 +235,11 @@ static int accept_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
     return 1;
 }
 
-static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
+int drive_sensor_in_range(const drive_t *d, int32_t q_q16, int32_t qdot_q16)
 {
-    struct haac_can_sensor_j1_t m; /* SensorJ1 and SensorJ2 share the layout */
-    int32_t qdot_q16;
-    ctrl_sample_t s;
-    uint32_t gap;
-
-    if (joint >= drive_joints(d)) {
-        d->stats.rx_unknown_id++;
-        return;
-    }
-    if (f->dlc != HAAC_CAN_SENSOR_J1_LENGTH || haac_can_sensor_j1_unpack(&m, f->data, f->dlc) != 0) {
-        d->stats.rx_bad_dlc++;
-        return;
-    }
-    qdot_q16 = m.qdot * 4;
-    if (!haac_can_sensor_j1_q_is_in_range(m.q) || !haac_can_sensor_j1_qdot_is_in_range(m.qdot) ||
-        m.q > d->q_limit_q16 || m.q < -d->q_limit_q16 || qdot_q16 > d->qdot_limit_q16 ||
-        qdot_q16 < -d->qdot_limit_q16) {
-        d->stats.rx_bad_range++;
-        return;
-    }
-    if (d->state != DRIVE_RUN) {
-        d->stats.rx_ignored++;
-        return;
-    }
-    if (d->have_last && !proto_seq_newer(m.seq, d->last_seq)) {
-        d->stats.rx_stale_seq++;
-        return;
-    }
-    if (d->incoming_mask != 0u && m.seq != d->incoming_seq) {
-        /* another set started (newer), or the set being assembled carries a
-         * sequence number from the future (a corrupted frame): either way the
-         * incomplete set is dropped and assembly restarts with this frame */
-        d->stats.rx_stale_seq++;
-        d->incoming_mask = 0;
-    }
-    if ((d->incoming_mask & (1u << joint)) != 0u) {
-        d->stats.rx_duplicate++;
-    }
-    d->incoming_seq = m.seq;
-    d->incoming_q[joint] = m.q;
-    d->incoming_qdot[joint] = qdot_q16;
-    d->incoming_mask = (uint8_t)(d->incoming_mask | (1u << joint));
-    if (d->incoming_mask != d->joint_mask) {
-        return;
-    }
-    /* complete set */
-    memset(&s, 0, sizeof s);
-    memcpy(s.q_q16, d->incoming_q, sizeof s.q_q16);
-    memcpy(s.qdot_q16, d->incoming_qdot, sizeof s.qdot_q16);
-    d->incoming_mask = 0;
-    gap = d->have_last ? (uint8_t)(m.seq - d->last_seq) : 1u;
-    if (!accept_set(d, &s, gap)) {
-        return;
-    }
-    if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
-        d->k += gap - 1u; /* lost sets: the trajectory keeps the host's time */
-    }
-    d->last_seq = m.seq;
-    if (d->cfg.sync == DRIVE_SYNC_SENSOR && drive_step(d)) {
-        d->k++; /* the host's time: the next set's step */
-    }
+    return haac_can_sensor_j1_q_is_in_range(q_q16) && haac_can_sensor_j1_qdot_is_in_range(qdot_q16 / 4) &&
+           q_q16 <= d->q_limit_q16 && q_q16 >= -d->q_limit_q16 && qdot_q16 <= d->qdot_limit_q16 &&
+           qdot_q16 >= -d->qdot_limit_q16;
 }
 
 int drive_take_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
@@ -473,15 +247,12 @@ int drive_take_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap)
     uint8_t i;
 
     for (i = 0; i < drive_joints(d); i++) {
-        int32_t q = s->q_q16[i];
-        int32_t qdot = s->qdot_q16[i];
-        if (!haac_can_sensor_j1_q_is_in_range(q) || !haac_can_sensor_j1_qdot_is_in_range(qdot / 4) ||
-            q > d->q_limit_q16 || q < -d->q_limit_q16 || qdot > d->qdot_limit_q16 || qdot < -d->qdot_limit_q16) {
+        if (!drive_sensor_in_range(d, s->q_q16[i], s->qdot_q16[i])) {
             d->stats.rx_bad_range++;
             return 0;
         }
     }
-    return accept_set(d, s, gap);
+    return drive_accept_set(d, s, gap);
 }
 
 /* Input limits and joint set of the configured controller and model. */
@@ -553,11 +324,9 @@ haac_err_t drive_clear_fault(drive_t *d)
         set_state(d, DRIVE_IDLE);
         d->fault = DRIVE_FAULT_NONE;
         d->fault_detail = 0;
-#if HAAC_CANOPEN
-        if (IS_CANOPEN(d)) {
-            drive_canopen_on_fault_cleared(d);
+        if (d->ops->on_fault_cleared != NULL) {
+            d->ops->on_fault_cleared(d);
         }
-#endif
         return HAAC_OK;
     }
     return d->state == DRIVE_IDLE ? HAAC_OK : HAAC_ESTATE;
@@ -606,106 +375,6 @@ DRIVE_NOINLINE haac_err_t drive_set_param(drive_t *d, uint32_t id, uint32_t inde
     return err;
 }
 
-DRIVE_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
-{
-    struct haac_can_command_t m;
-    haac_err_t err = HAAC_OK;
-
-    if (f->dlc != HAAC_CAN_COMMAND_LENGTH || haac_can_command_unpack(&m, f->data, f->dlc) != 0) {
-        d->stats.rx_bad_dlc++;
-        return;
-    }
-    switch (m.cmd) {
-    case PROTO_CMD_ENABLE:
-        err = drive_enable(d);
-        break;
-    case PROTO_CMD_DISABLE:
-        if (d->state == DRIVE_RUN) {
-            drive_disable(d);
-        } else if (d->state != DRIVE_IDLE) {
-            err = HAAC_ESTATE;
-        }
-        break;
-    case PROTO_CMD_CLEAR_FAULT:
-        err = drive_clear_fault(d);
-        break;
-    case PROTO_CMD_SELECT_CONTROLLER:
-        err = drive_select(d, m.arg, m.value);
-        break;
-    case PROTO_CMD_START_STREAM:
-        d->streaming = 1;
-        d->telem_decimation = m.value == 0u ? 1u : m.value;
-        d->telem_count = 0;
-        break;
-    case PROTO_CMD_STOP_STREAM:
-        d->streaming = 0;
-        break;
-    case PROTO_CMD_START_ACCEL:
-        if (d->hal.accel == NULL) {
-            err = HAAC_EUNSUPPORTED;
-        } else {
-            err = hal_accel_start(d->hal.accel, d->cfg.accel_odr_hz);
-            d->accel_on = err == HAAC_OK ? 1u : 0u;
-        }
-        break;
-    case PROTO_CMD_STORE:
-    case PROTO_CMD_RESTORE_DEFAULTS:
-        err = drive_store(d, 3u /* STORE_SET_ALL */, m.cmd == PROTO_CMD_RESTORE_DEFAULTS);
-        m.value = store_seq(d);
-        break;
-    case PROTO_CMD_STOP_ACCEL:
-        if (d->hal.accel != NULL) {
-            hal_accel_stop(d->hal.accel);
-        }
-        d->accel_on = 0;
-        send_accel_batches(d, 1);
-        break;
-    default:
-        err = HAAC_EINVAL;
-        break;
-    }
-    if (err != HAAC_OK) {
-        d->stats.rx_rejected++;
-    }
-    send_ack(d, m.cmd, err, m.arg, (float)m.value);
-}
-
-DRIVE_NOINLINE static void on_param_set(drive_t *d, const hal_can_frame_t *f)
-{
-    struct haac_can_param_set_t m;
-    haac_err_t err;
-    float readback = 0.0f;
-
-    if (f->dlc != HAAC_CAN_PARAM_SET_LENGTH || haac_can_param_set_unpack(&m, f->data, f->dlc) != 0) {
-        d->stats.rx_bad_dlc++;
-        return;
-    }
-    err = drive_set_param(d, m.param_id, m.index, m.value);
-    (void)ctrl_params_get(&d->cfg.params, m.param_id, m.index, &readback);
-    if (err != HAAC_OK) {
-        d->stats.rx_rejected++;
-    }
-    send_ack(d, PROTO_ACK_PARAM_SET, err, m.param_id, readback);
-}
-
-/* Read-back in any state; an unknown id or index is refused (EINVAL). */
-DRIVE_NOINLINE static void on_param_get(drive_t *d, const hal_can_frame_t *f)
-{
-    struct haac_can_param_get_t m;
-    haac_err_t err;
-    float value = 0.0f;
-
-    if (f->dlc != HAAC_CAN_PARAM_GET_LENGTH || haac_can_param_get_unpack(&m, f->data, f->dlc) != 0) {
-        d->stats.rx_bad_dlc++;
-        return;
-    }
-    err = ctrl_params_get(&d->cfg.params, m.param_id, m.index, &value);
-    if (err != HAAC_OK) {
-        d->stats.rx_rejected++;
-    }
-    send_ack(d, PROTO_ACK_PARAM_GET, err, m.param_id, value);
-}
-
 /* The field of t that TrajSet.Field field_id of joint (< HAAC_MAX_JOINTS)
  * names, or NULL. */
 HAAC_STATIC_ASSERT(PROTO_TRAJ_FOURIER_B1 == PROTO_TRAJ_FOURIER_A1 + TRAJ_HARMONICS &&
@@ -734,7 +403,7 @@ static const float *traj_field(const traj_params_t *t, uint32_t joint, uint32_t 
 
 /* TrajSet's field of joint to value (the DBC's field numbers, 0x2201-0x2210
  * less 0x2200); *shown: the value the Ack reports. */
-DRIVE_NOINLINE static haac_err_t set_traj(drive_t *d, uint32_t joint, uint32_t field_id, float value, float *shown)
+DRIVE_NOINLINE haac_err_t drive_set_traj(drive_t *d, uint32_t joint, uint32_t field_id, float value, float *shown)
 {
     traj_params_t t;
     haac_err_t err = HAAC_OK;
@@ -773,14 +442,10 @@ DRIVE_NOINLINE static haac_err_t set_traj(drive_t *d, uint32_t joint, uint32_t f
     if (err == HAAC_OK) {
         d->cfg.traj = t;
     }
-    *shown = field != NULL ? *field : 0.0f;
+    if (shown != NULL) {
+        *shown = field != NULL ? *field : 0.0f;
+    }
     return err;
-}
-
-haac_err_t drive_set_traj(drive_t *d, uint32_t joint, uint32_t field, float value)
-{
-    float shown;
-    return set_traj(d, joint, field, value, &shown);
 }
 
 float drive_get_traj(const drive_t *d, uint32_t joint, uint32_t field)
@@ -788,23 +453,6 @@ float drive_get_traj(const drive_t *d, uint32_t joint, uint32_t field)
     const float *f = joint < HAAC_MAX_JOINTS ? traj_field(&d->cfg.traj, joint, field) : NULL;
 
     return f != NULL ? *f : 0.0f;
-}
-
-DRIVE_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
-{
-    struct haac_can_traj_set_t m;
-    haac_err_t err;
-    float shown;
-
-    if (f->dlc != HAAC_CAN_TRAJ_SET_LENGTH || haac_can_traj_set_unpack(&m, f->data, f->dlc) != 0) {
-        d->stats.rx_bad_dlc++;
-        return;
-    }
-    err = set_traj(d, m.joint, m.field, m.value, &shown);
-    if (err != HAAC_OK) {
-        d->stats.rx_rejected++;
-    }
-    send_ack(d, PROTO_ACK_TRAJ_SET, err, m.field, shown);
 }
 
 /* ---- entry points ---- */
@@ -820,6 +468,13 @@ static uint32_t wall_timeout(const drive_t *d)
         n = d->cfg.comm_timeout_wall_periods;
     }
     return n;
+}
+
+void drive_comm_watch(drive_t *d)
+{
+    if (d->state == DRIVE_RUN && ++d->ticks_without_sensor >= wall_timeout(d)) {
+        drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)d->ticks_without_sensor);
+    }
 }
 
 const char *const drive_stat_names[DRIVE_STAT_COUNT] = {
@@ -951,21 +606,23 @@ void drive_reset(drive_t *d)
 #endif
 }
 
-/* The protocol's start: CANopen's boot-up, or the DBC's first heartbeat. */
-static void start_protocol(drive_t *d)
+/* The protocol in force. */
+static const drive_protocol_ops_t *protocol_ops(drive_protocol_t protocol)
 {
 #if HAAC_CANOPEN
-    if (IS_CANOPEN(d)) {
-        drive_canopen_start(d);
-        return;
+    if (protocol == DRIVE_PROTOCOL_CANOPEN) {
+        return &drive_canopen_ops;
     }
+#else
+    (void)protocol;
 #endif
-    send_heartbeat(d);
+    return &drive_dbc_ops;
 }
 
 haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *hal)
 {
     haac_err_t err;
+    haac_err_t node_err = HAAC_OK;
     drive_hal_t hal_copy;
 
     if (d == NULL || cfg == NULL || hal == NULL || cfg->backend == NULL || hal->can == NULL ||
@@ -997,17 +654,18 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
 #else
     d->node_id = d->cfg.node_id != 0u ? d->cfg.node_id : 1u;
 #endif
+    d->ops = protocol_ops(d->protocol);
     /* the DBC protocol's node: one of the layout's, else node 1's ids and FAULT(Config) */
     d->id_offset = d->node_id <= HAAC_CAN_NODE_MAX ? HAAC_CAN_NODE_OFFSET(d->node_id) : 0u;
-    if (!IS_CANOPEN(d)) {
-        send_boot_info(d);
+    if (d->ops->boot != NULL) {
+        node_err = d->ops->boot(d);
     }
     drive_trace_init(d); /* after BootInfo: a post-mortem record is announced next */
     /* the configuration first, then the tick, then the watchdog: whatever
      * is rejected, the tick runs and kicks it */
     err = d->cfg.backend->configure(&d->ctx, &d->cfg.params, &d->cfg.traj);
-    if (err == HAAC_OK && !IS_CANOPEN(d) && d->node_id > HAAC_CAN_NODE_MAX) {
-        err = HAAC_ERANGE;
+    if (err == HAAC_OK) {
+        err = node_err;
     }
     if (err == HAAC_OK) {
         err = hal_tick_start(d->hal.tick, d->cfg.params.period_us);
@@ -1027,16 +685,12 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
     }
     if (err != HAAC_OK) {
         drive_fault(d, DRIVE_FAULT_CONFIG, (int32_t)err);
-#if HAAC_CANOPEN
-        if (IS_CANOPEN(d)) {
-            drive_canopen_start(d); /* the node answers in FAULT(Config) */
-        }
-#endif
+        d->ops->start(d); /* the protocol answers in FAULT(Config) */
         return err;
     }
     apply_limits(d);
     set_state(d, DRIVE_IDLE);
-    start_protocol(d);
+    d->ops->start(d);
     return HAAC_OK;
 }
 
@@ -1050,35 +704,8 @@ void drive_on_frame(drive_t *d, const hal_can_frame_t *f)
         d->stats.rx_bad_dlc++;
         return;
     }
-#if HAAC_CANOPEN
-    if (IS_CANOPEN(d)) {
-        if (!drive_canopen_on_frame(d, f)) {
-            d->stats.rx_ignored++; /* another node's, or not CANopen */
-        }
-        return;
-    }
-#endif
-    switch (f->id - d->id_offset) { /* node 1's identifier; another node's frames fall to default */
-    case HAAC_CAN_SENSOR_J1_FRAME_ID: on_sensor(d, 0u, f); break;
-    case HAAC_CAN_SENSOR_J2_FRAME_ID: on_sensor(d, 1u, f); break;
-    case HAAC_CAN_COMMAND_FRAME_ID: on_command(d, f); break;
-    case HAAC_CAN_PARAM_SET_FRAME_ID: on_param_set(d, f); break;
-    case HAAC_CAN_TRAJ_SET_FRAME_ID: on_traj_set(d, f); break;
-    case HAAC_CAN_PARAM_GET_FRAME_ID: on_param_get(d, f); break;
-    case HAAC_CAN_SEGMENT_INFO_FRAME_ID: d->stats.rx_ignored++; break;
-    default:
-        if (drive_trace_on_frame(d, f->id - d->id_offset, f)) {
-            break; /* TraceChannel .. TraceRead */
-        }
-        if (d->hal.update != NULL && d->hal.update->on_frame(d->hal.update->ctx, d, f)) {
-            break;
-        }
-        if (haac_can_node_of(f->id) != 0u && haac_can_node_of(f->id) != d->node_id) {
-            d->stats.rx_ignored++; /* another drive's frame on a shared bus */
-        } else {
-            d->stats.rx_unknown_id++;
-        }
-        break;
+    if (d->ops != NULL) {
+        d->ops->on_frame(d, f);
     }
 }
 
@@ -1114,36 +741,8 @@ void drive_on_tick(drive_t *d)
             }
         }
     }
-#if HAAC_CANOPEN
-    if (IS_CANOPEN(d)) {
-        /* the step runs on SYNC; the timer watches the sensor PDOs */
-        if (d->state == DRIVE_RUN && ++d->ticks_without_sensor >= wall_timeout(d)) {
-            drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)d->ticks_without_sensor);
-        }
-        drive_canopen_on_tick(d, d->tick_period_us);
-        drive_trace_tick(d);
-        return;
-    }
-#endif
-    if (d->state == DRIVE_RUN) {
-        if (d->cfg.sync == DRIVE_SYNC_TICK) {
-            if (d->fresh) {
-                (void)drive_step(d);
-            } else {
-                d->stats.sensor_late++;
-            }
-            d->k++;
-        }
-        if (d->state == DRIVE_RUN && ++d->ticks_without_sensor >= wall_timeout(d)) {
-            drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)d->ticks_without_sensor);
-        }
-    }
-    if (d->accel_on) {
-        send_accel_batches(d, 0);
-    }
-    if (++d->hb_ticks >= d->hb_every) {
-        d->hb_ticks = 0;
-        send_heartbeat(d);
+    if (d->ops != NULL) {
+        d->ops->on_tick(d);
     }
     drive_trace_tick(d); /* after the step's torque: the readout's frames queue behind it */
 }
@@ -1154,12 +753,7 @@ drive_protocol_t drive_protocol(const drive_t *d) { return d->protocol; }
 
 uint8_t drive_node_id(const drive_t *d)
 {
-#if HAAC_CANOPEN
-    if (IS_CANOPEN(d)) {
-        return d->co.node.node_id; /* LSS may have given it another */
-    }
-#endif
-    return d->node_id;
+    return d->ops != NULL && d->ops->node_id != NULL ? d->ops->node_id(d) : d->node_id;
 }
 
 void drive_status(const drive_t *d, drive_status_t *out)
@@ -1187,6 +781,19 @@ uint32_t drive_accel_overruns(const drive_t *d) { return d->sampler.overruns; }
 
 void drive_count_rx_bad_range(drive_t *d) { d->stats.rx_bad_range++; }
 
+#if HAAC_CANOPEN
+HAAC_STATIC_ASSERT(DRIVE_STORE_ALL == STORE_SET_ALL, drive_store_all_is_store_set_all);
+/* BootInfo.ParamSource carries store_source_t as it is */
+HAAC_STATIC_ASSERT(STORE_SRC_DEFAULTS == HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NOTHING_STORED_CHOICE &&
+                       STORE_SRC_COPY_A == HAAC_CAN_BOOT_INFO_PARAM_SOURCE_COPY_A_CHOICE &&
+                       STORE_SRC_COPY_B == HAAC_CAN_BOOT_INFO_PARAM_SOURCE_COPY_B_CHOICE &&
+                       STORE_SRC_BAD_CRC == HAAC_CAN_BOOT_INFO_PARAM_SOURCE_BAD_CRC_CHOICE &&
+                       STORE_SRC_BAD_VERSION == HAAC_CAN_BOOT_INFO_PARAM_SOURCE_UNKNOWN_VERSION_CHOICE &&
+                       STORE_SRC_RESTORED == HAAC_CAN_BOOT_INFO_PARAM_SOURCE_RESTORED_CHOICE &&
+                       STORE_SRC_REFUSED == HAAC_CAN_BOOT_INFO_PARAM_SOURCE_REFUSED_CHOICE,
+                   store_source_is_param_source);
+#endif
+
 void drive_store_info(const drive_t *d, drive_store_info_t *out)
 {
     memset(out, 0, sizeof *out);
@@ -1196,6 +803,7 @@ void drive_store_info(const drive_t *d, drive_store_info_t *out)
     out->copy = d->store.copy;
     out->source = (uint8_t)d->store.source;
     out->seq = store_seq(d);
+    out->format = (uint8_t)HAAC_OD_STORE_FORMAT;
 #else
     (void)d;
 #endif

@@ -214,6 +214,7 @@ typedef struct drive {
     uint8_t node_id;           /* in force, 1..127                        */
     uint32_t id_offset;        /* DBC ids: node 1's + this (drive_can_id) */
     drive_trace_t trace;       /* the oscilloscope and the post-mortem record */
+    const struct drive_protocol_ops *ops; /* the protocol in force (drive_int.h) */
 #if HAAC_CANOPEN
     uint8_t reset_pending;     /* NMT reset node: drive_init at the next tick */
     drive_config_t boot_cfg;   /* the port's configuration (drive_init keeps it) */
@@ -298,6 +299,7 @@ typedef struct {
     uint8_t copy;    /* its copy                                           */
     uint8_t source;  /* where the parameters came from (store_source_t)    */
     uint32_t seq;    /* its sequence number, 0 without a valid record      */
+    uint8_t format;  /* the store's format version (HAAC_OD_STORE_FORMAT)  */
 } drive_store_info_t;
 
 /* Fill *out (all zero in a build without CANopen). */

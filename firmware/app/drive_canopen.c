@@ -452,7 +452,7 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
             return abort;
         }
         if (e->index > 0x2200u && e->index <= 0x2200u + PROTO_TRAJ_FIELD_MAX) {
-            return abort_of(drive_set_traj(d, e->sub - 1u, e->index - 0x2200u, f));
+            return abort_of(drive_set_traj(d, e->sub - 1u, e->index - 0x2200u, f, NULL));
         }
         return CO_ABORT_NONE; /* a RAM object without further rules */
     }
@@ -791,3 +791,27 @@ uint32_t drive_canopen_rx_ids(const drive_t *d, uint16_t *id, uint32_t max)
 {
     return co_node_rx_ids(&d->co.node, id, max);
 }
+
+/* ---- the protocol's operations (drive_int.h) ---- */
+
+static void co_on_frame(drive_t *d, const hal_can_frame_t *f)
+{
+    if (!drive_canopen_on_frame(d, f)) {
+        d->stats.rx_ignored++; /* another node's, or not CANopen */
+    }
+}
+
+/* The step runs on SYNC; the timer watches the sensor PDOs. */
+static void co_on_tick(drive_t *d)
+{
+    drive_comm_watch(d);
+    drive_canopen_on_tick(d, d->tick_period_us);
+}
+
+/* LSS may have given the node another node-ID. */
+static uint8_t co_node_id(const drive_t *d) { return d->co.node.node_id; }
+
+const drive_protocol_ops_t drive_canopen_ops = {
+    NULL, drive_canopen_start, co_on_frame, co_on_tick, NULL, drive_canopen_on_fault, drive_canopen_on_fault_cleared,
+    co_node_id,
+};

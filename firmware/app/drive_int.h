@@ -1,8 +1,9 @@
 /*
- * drive_int.h - the drive's core as its protocols use it (drive.c for the
- * DBC protocol, drive_canopen.c for CANopen). Not for the ports: they use
- * drive.h. Every function takes a valid drive and runs in the context of
- * drive_on_frame / drive_on_tick.
+ * drive_int.h - the contract between the drive's core (drive.c) and its
+ * protocols (drive_dbc.c, drive_canopen.c): what the core offers them, and
+ * the operations each protocol gives the core (drive_protocol_ops_t). Not
+ * for the ports: they use drive.h. Every function takes a valid drive and
+ * runs in the context of drive_on_frame / drive_on_tick.
  */
 #ifndef HAAC_DRIVE_INT_H
 #define HAAC_DRIVE_INT_H
@@ -16,6 +17,38 @@
 #else
 #define DRIVE_IS_CANOPEN(d) 0
 #endif
+
+/* A protocol as the core calls it; drive_init chooses one by the protocol
+ * in force. NULL members are optional ones left out. */
+typedef struct drive_protocol_ops {
+    /* At boot, before the configuration is checked: announce the node
+     * (optional); HAAC_ERANGE if the protocol cannot run on this node. */
+    haac_err_t (*boot)(drive_t *d);
+    /* drive_init is done: IDLE, or FAULT(Config). */
+    void (*start)(drive_t *d);
+    /* A received frame (its DLC checked). */
+    void (*on_frame)(drive_t *d, const hal_can_frame_t *f);
+    /* One tick, after the core's checks (watchdog kick, CAN health), before
+     * the trace's. */
+    void (*on_tick)(drive_t *d);
+    /* Torque out (NULL: zero); r: a control step's result, else NULL
+     * (optional: CANopen's goes at the SYNC from the dictionary). */
+    void (*output)(drive_t *d, const int32_t *torque_q16, const ctrl_result_t *r, uint32_t flags);
+    /* FAULT entered (state, code and detail set): zero torque, the report. */
+    void (*on_fault)(drive_t *d);
+    /* FAULT -> IDLE by drive_clear_fault (optional). */
+    void (*on_fault_cleared)(drive_t *d);
+    /* The node-ID in force (optional: else the one drive_init chose). */
+    uint8_t (*node_id)(const drive_t *d);
+} drive_protocol_ops_t;
+
+extern const drive_protocol_ops_t drive_dbc_ops;
+#if HAAC_CANOPEN
+extern const drive_protocol_ops_t drive_canopen_ops;
+#endif
+
+/* drive_store's sets: store.h's STORE_SET_* (checked in drive.c). */
+#define DRIVE_STORE_ALL 3u
 
 /* Send a frame, counted (tx_frames / tx_dropped; an I/O error faults the
  * drive at the next tick). */
@@ -40,6 +73,17 @@ haac_err_t drive_clear_fault(drive_t *d);
  */
 int drive_take_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap);
 
+/* 1 if a joint's position and velocity are within the DBC's range and the
+ * configured limits. */
+int drive_sensor_in_range(const drive_t *d, int32_t q_q16, int32_t qdot_q16);
+
+/* drive_take_set without the range check (the caller did it per joint). */
+int drive_accept_set(drive_t *d, const ctrl_sample_t *s, uint32_t gap);
+
+/* The tick's communication watchdog in RUN: a tick without a sensor set
+ * counted; the limit reached latches FAULT(CommTimeout). */
+void drive_comm_watch(drive_t *d);
+
 /* The control step at d->k on the newest set; the torque goes out through
  * the protocol. 1 if it ran, 0 if it failed (the drive is then in FAULT).
  * k is not advanced (the protocol's time does that). */
@@ -49,9 +93,10 @@ int drive_step(drive_t *d);
 void drive_output(drive_t *d, const int32_t *torque_q16, uint32_t flags);
 
 /* Parameters as the DBC's ParamSet, TrajSet and SelectController do them
- * (the same states and checks). */
+ * (the same states and checks). drive_set_traj's *shown (may be NULL): the
+ * value TrajSet's Ack reports. */
 haac_err_t drive_set_param(drive_t *d, uint32_t id, uint32_t index, float value);
-haac_err_t drive_set_traj(drive_t *d, uint32_t joint, uint32_t field, float value);
+haac_err_t drive_set_traj(drive_t *d, uint32_t joint, uint32_t field, float value, float *shown);
 float drive_get_traj(const drive_t *d, uint32_t joint, uint32_t field);
 haac_err_t drive_select(drive_t *d, uint32_t kind, uint32_t preset);
 haac_err_t drive_set_kind(drive_t *d, uint32_t kind);
@@ -71,5 +116,8 @@ void drive_telem_fields(const drive_t *d, haac_telem_drive_t *drv);
 
 /* Joints of the configured model. */
 uint8_t drive_joints(const drive_t *d);
+
+/* The numeric backend (Heartbeat.Numeric, 0x2010 sub 3): 1 q16, 0 otherwise. */
+uint8_t drive_numeric(const drive_t *d);
 
 #endif /* HAAC_DRIVE_INT_H */

@@ -1,0 +1,477 @@
+/*
+ * drive_dbc.c - the drive on the DBC protocol (firmware/proto/haac.dbc,
+ * docs/protocol.md): its frames in and out, the sensor sets assembled from
+ * SensorJ1/J2, the heartbeat, the telemetry and the accelerometer batches.
+ * It uses the core through drive_int.h; drive_dbc_ops is its entry.
+ */
+#include <stddef.h>
+#include <string.h>
+#include "drive_int.h"
+#include "proto.h"
+#include "gen/haac_layout.h"
+#include "gen/haac_telem.h"
+
+/* The command handlers are kept out of dbc_on_frame so that their large
+ * locals are not on the stack of the sensor path, which continues into the
+ * control step (worst-case stack of the control interrupt, docs/mcu.md). */
+#if defined(__GNUC__)
+#define DBC_NOINLINE __attribute__((noinline))
+#else
+#define DBC_NOINLINE
+#endif
+
+/* The drive's enumerations are the DBC's value tables. */
+HAAC_STATIC_ASSERT(DRIVE_PROTOCOL_DBC == HAAC_CAN_BOOT_INFO_PROTOCOL_DBC_CHOICE &&
+                       DRIVE_PROTOCOL_CANOPEN == HAAC_CAN_BOOT_INFO_PROTOCOL_CA_NOPEN_CHOICE,
+                   protocol_is_boot_info_protocol);
+HAAC_STATIC_ASSERT(DRIVE_BOOT == HAAC_CAN_TORQUE_STATE_BOOT_CHOICE && DRIVE_IDLE == HAAC_CAN_TORQUE_STATE_IDLE_CHOICE &&
+                       DRIVE_RUN == HAAC_CAN_TORQUE_STATE_RUN_CHOICE &&
+                       DRIVE_FAULT == HAAC_CAN_TORQUE_STATE_FAULT_CHOICE,
+                   state_is_torque_state);
+HAAC_STATIC_ASSERT(DRIVE_FAULT_NONE == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_NONE_CHOICE &&
+                       DRIVE_FAULT_COMM_TIMEOUT == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_COMM_TIMEOUT_CHOICE &&
+                       DRIVE_FAULT_CONTROL == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_CONTROL_ERROR_CHOICE &&
+                       DRIVE_FAULT_SENSOR_JUMP == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_SENSOR_JUMP_CHOICE &&
+                       DRIVE_FAULT_SENSOR_FROZEN == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_SENSOR_FROZEN_CHOICE &&
+                       DRIVE_FAULT_CAN_TX == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_CAN_TX_CHOICE &&
+                       DRIVE_FAULT_CONFIG == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_CONFIG_CHOICE &&
+                       DRIVE_FAULT_HARD == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_HARD_FAULT_CHOICE &&
+                       DRIVE_FAULT_WATCHDOG == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_WATCHDOG_CHOICE &&
+                       DRIVE_FAULT_MASTER_LOST == HAAC_CAN_DRIVE_FAULT_FAULT_CODE_MASTER_LOST_CHOICE,
+                   fault_is_fault_code);
+HAAC_STATIC_ASSERT(DRIVE_SYNC_TICK == HAAC_CAN_HEARTBEAT_SYNC_TICK_CHOICE &&
+                       DRIVE_SYNC_SENSOR == HAAC_CAN_HEARTBEAT_SYNC_SENSOR_CHOICE,
+                   sync_is_heartbeat_sync);
+
+static haac_err_t send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
+{
+    hal_can_frame_t f;
+
+    f.id = id + d->id_offset;
+    f.dlc = dlc;
+    memset(f.data, 0, sizeof f.data);
+    memcpy(f.data, data, dlc);
+    return drive_send(d, &f);
+}
+
+
+static void send_torque(drive_t *d, const int32_t *tau_q16, uint32_t flags)
+{
+    struct haac_can_torque_t m;
+    uint8_t buf[HAAC_CAN_TORQUE_LENGTH];
+
+    memset(&m, 0, sizeof m);
+    m.tau1 = proto_torque_raw(tau_q16 != NULL ? tau_q16[0] : 0);
+#if HAAC_MAX_JOINTS > 1
+    m.tau2 = proto_torque_raw(tau_q16 != NULL ? tau_q16[1] : 0);
+#endif
+    m.seq = d->last_seq;
+    m.state = (uint8_t)d->state;
+    m.sat1 = (flags & CTRL_OUT_SAT(0)) != 0u ? 1u : 0u;
+    m.sat2 = (flags & CTRL_OUT_SAT(1)) != 0u ? 1u : 0u;
+    m.ctrl_fault = (flags & CTRL_OUT_FAULT) != 0u ? 1u : 0u;
+    (void)haac_can_torque_pack(buf, &m, sizeof buf);
+    if (send(d, HAAC_CAN_TORQUE_FRAME_ID, sizeof buf, buf) != HAAC_OK) {
+        d->stats.tx_torque_dropped++; /* reported in DriveHealth.TorqueDrops */
+    }
+}
+
+
+static void send_fault_frame(drive_t *d)
+{
+    struct haac_can_drive_fault_t m;
+    uint8_t buf[HAAC_CAN_DRIVE_FAULT_LENGTH];
+
+    m.fault_code = (uint8_t)d->fault;
+    m.state = (uint8_t)d->state;
+    m.fault_count = (uint16_t)d->stats.faults;
+    m.detail = d->fault_detail;
+    (void)haac_can_drive_fault_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_DRIVE_FAULT_FRAME_ID, sizeof buf, buf);
+}
+
+static void send_ack(drive_t *d, uint8_t cmd, haac_err_t result, uint8_t arg, float value)
+{
+    struct haac_can_ack_t m;
+    uint8_t buf[HAAC_CAN_ACK_LENGTH];
+
+    m.cmd = cmd;
+    m.result = (int8_t)result;
+    m.state = (uint8_t)d->state;
+    m.arg = arg;
+    m.value = value;
+    (void)haac_can_ack_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_ACK_FRAME_ID, sizeof buf, buf);
+}
+
+
+/* The telemetry of one step: the frames of the generated send list
+ * (firmware/proto/haac_telemetry.toml), in its order, queued before the
+ * step's torque. */
+static void send_telemetry(drive_t *d, const ctrl_result_t *r)
+{
+    haac_telem_drive_t drv;
+    uint8_t buf[HAAC_TELEM_MAX_LENGTH];
+    uint32_t i;
+
+    drive_telem_fields(d, &drv);
+    for (i = 0; i < HAAC_TELEM_FRAME_COUNT; i++) {
+        (void)send(d, haac_telem_frames[i].frame_id, haac_telem_pack(i, r, &drv, buf), buf);
+    }
+}
+
+static void send_health(drive_t *d)
+{
+    struct haac_can_drive_health_t m;
+    uint8_t buf[HAAC_CAN_DRIVE_HEALTH_LENGTH];
+    hal_can_health_t h;
+
+    hal_can_health(d->hal.can, &h);
+    m.tec = h.tec;
+    m.rec = h.rec;
+    m.can_state = (uint8_t)h.state;
+    m.err_passive_count = (uint8_t)(h.error_passive_events & 0x3Fu);
+    m.bus_off_count = (uint8_t)h.bus_off_events;
+    m.tx_drops = (uint16_t)(h.tx_dropped + d->stats.tx_dropped); /* dropped by the port + refused */
+    m.torque_drops = (uint8_t)d->stats.tx_torque_dropped;
+    m.ctrl_overruns = (uint8_t)hal_tick_overruns(d->hal.tick);
+    (void)haac_can_drive_health_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_DRIVE_HEALTH_FRAME_ID, sizeof buf, buf);
+}
+
+
+/* BootInfo (once at boot): node, protocol, where the parameters came from
+ * (BootInfo.ParamSource = store_source_t, or NoStore without NVM). */
+static void send_boot_info(drive_t *d)
+{
+    struct haac_can_boot_info_t m;
+    uint8_t buf[HAAC_CAN_BOOT_INFO_LENGTH];
+    drive_store_info_t st;
+
+    drive_store_info(d, &st);
+    m.node_id = d->node_id;
+    m.protocol = (uint8_t)d->protocol;
+    m.param_source = st.has_nvm ? st.source : (uint8_t)HAAC_CAN_BOOT_INFO_PARAM_SOURCE_NO_STORE_CHOICE;
+    m.store_format = st.format;
+    m.store_seq = st.seq;
+    (void)haac_can_boot_info_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_BOOT_INFO_FRAME_ID, sizeof buf, buf);
+}
+
+static void send_heartbeat(drive_t *d)
+{
+    struct haac_can_heartbeat_t m;
+    uint8_t buf[HAAC_CAN_HEARTBEAT_LENGTH];
+
+    m.state = (uint8_t)d->state;
+    m.fault_code = (uint8_t)d->fault;
+    m.controller = (uint8_t)d->cfg.params.kind;
+    m.numeric = drive_numeric(d);
+    m.sync = (uint8_t)d->cfg.sync;
+    m.uptime_ms = (uint32_t)(hal_tick_now_us(d->hal.tick) / 1000u);
+    (void)haac_can_heartbeat_pack(buf, &m, sizeof buf);
+    send(d, HAAC_CAN_HEARTBEAT_FRAME_ID, sizeof buf, buf);
+    if (d->state == DRIVE_FAULT) {
+        send_fault_frame(d);
+        send_torque(d, NULL, CTRL_OUT_FAULT); /* repeated: a lost one must not leave the last torque */
+    }
+    if (d->accel_on) {
+        struct haac_can_accel_status_t a;
+        uint8_t abuf[HAAC_CAN_ACCEL_STATUS_LENGTH];
+        a.produced = d->sampler.seen;
+        a.overruns = (uint16_t)d->sampler.overruns;
+        a.pending = (uint16_t)sampler_pending(&d->sampler);
+        (void)haac_can_accel_status_pack(abuf, &a, sizeof abuf);
+        send(d, HAAC_CAN_ACCEL_STATUS_FRAME_ID, sizeof abuf, abuf);
+    }
+    send_health(d);
+}
+
+static void send_accel_batches(drive_t *d, int flush)
+{
+    uint32_t first;
+    int16_t raw[SAMPLER_BATCH];
+
+    while (sampler_next_batch(&d->sampler, flush, &first, raw)) {
+        struct haac_can_accel_batch_t m;
+        uint8_t buf[HAAC_CAN_ACCEL_BATCH_LENGTH];
+        m.seq = (uint16_t)first;
+        m.s0 = raw[0];
+        m.s1 = raw[1];
+        m.s2 = raw[2];
+        (void)haac_can_accel_batch_pack(buf, &m, sizeof buf);
+        send(d, HAAC_CAN_ACCEL_BATCH_FRAME_ID, sizeof buf, buf);
+    }
+}
+
+
+static void on_sensor(drive_t *d, uint8_t joint, const hal_can_frame_t *f)
+{
+    struct haac_can_sensor_j1_t m; /* SensorJ1 and SensorJ2 share the layout */
+    int32_t qdot_q16;
+    ctrl_sample_t s;
+    uint32_t gap;
+
+    if (joint >= drive_joints(d)) {
+        d->stats.rx_unknown_id++;
+        return;
+    }
+    if (f->dlc != HAAC_CAN_SENSOR_J1_LENGTH || haac_can_sensor_j1_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    qdot_q16 = m.qdot * 4;
+    if (!drive_sensor_in_range(d, m.q, qdot_q16)) {
+        d->stats.rx_bad_range++;
+        return;
+    }
+    if (d->state != DRIVE_RUN) {
+        d->stats.rx_ignored++;
+        return;
+    }
+    if (d->have_last && !proto_seq_newer(m.seq, d->last_seq)) {
+        d->stats.rx_stale_seq++;
+        return;
+    }
+    if (d->incoming_mask != 0u && m.seq != d->incoming_seq) {
+        /* another set started (newer), or the set being assembled carries a
+         * sequence number from the future (a corrupted frame): either way the
+         * incomplete set is dropped and assembly restarts with this frame */
+        d->stats.rx_stale_seq++;
+        d->incoming_mask = 0;
+    }
+    if ((d->incoming_mask & (1u << joint)) != 0u) {
+        d->stats.rx_duplicate++;
+    }
+    d->incoming_seq = m.seq;
+    d->incoming_q[joint] = m.q;
+    d->incoming_qdot[joint] = qdot_q16;
+    d->incoming_mask = (uint8_t)(d->incoming_mask | (1u << joint));
+    if (d->incoming_mask != d->joint_mask) {
+        return;
+    }
+    /* complete set */
+    memset(&s, 0, sizeof s);
+    memcpy(s.q_q16, d->incoming_q, sizeof s.q_q16);
+    memcpy(s.qdot_q16, d->incoming_qdot, sizeof s.qdot_q16);
+    d->incoming_mask = 0;
+    gap = d->have_last ? (uint8_t)(m.seq - d->last_seq) : 1u;
+    if (!drive_accept_set(d, &s, gap)) {
+        return;
+    }
+    if (d->cfg.sync == DRIVE_SYNC_SENSOR) {
+        d->k += gap - 1u; /* lost sets: the trajectory keeps the host's time */
+    }
+    d->last_seq = m.seq;
+    if (d->cfg.sync == DRIVE_SYNC_SENSOR && drive_step(d)) {
+        d->k++; /* the host's time: the next set's step */
+    }
+}
+
+
+DBC_NOINLINE static void on_command(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_command_t m;
+    haac_err_t err = HAAC_OK;
+    drive_store_info_t st;
+
+    if (f->dlc != HAAC_CAN_COMMAND_LENGTH || haac_can_command_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    switch (m.cmd) {
+    case PROTO_CMD_ENABLE:
+        err = drive_enable(d);
+        break;
+    case PROTO_CMD_DISABLE:
+        if (d->state == DRIVE_RUN) {
+            drive_disable(d);
+        } else if (d->state != DRIVE_IDLE) {
+            err = HAAC_ESTATE;
+        }
+        break;
+    case PROTO_CMD_CLEAR_FAULT:
+        err = drive_clear_fault(d);
+        break;
+    case PROTO_CMD_SELECT_CONTROLLER:
+        err = drive_select(d, m.arg, m.value);
+        break;
+    case PROTO_CMD_START_STREAM:
+        d->streaming = 1;
+        d->telem_decimation = m.value == 0u ? 1u : m.value;
+        d->telem_count = 0;
+        break;
+    case PROTO_CMD_STOP_STREAM:
+        d->streaming = 0;
+        break;
+    case PROTO_CMD_START_ACCEL:
+        if (d->hal.accel == NULL) {
+            err = HAAC_EUNSUPPORTED;
+        } else {
+            err = hal_accel_start(d->hal.accel, d->cfg.accel_odr_hz);
+            d->accel_on = err == HAAC_OK ? 1u : 0u;
+        }
+        break;
+    case PROTO_CMD_STORE:
+    case PROTO_CMD_RESTORE_DEFAULTS:
+        err = drive_store(d, DRIVE_STORE_ALL, m.cmd == PROTO_CMD_RESTORE_DEFAULTS);
+        drive_store_info(d, &st);
+        m.value = st.seq;
+        break;
+    case PROTO_CMD_STOP_ACCEL:
+        if (d->hal.accel != NULL) {
+            hal_accel_stop(d->hal.accel);
+        }
+        d->accel_on = 0;
+        send_accel_batches(d, 1);
+        break;
+    default:
+        err = HAAC_EINVAL;
+        break;
+    }
+    if (err != HAAC_OK) {
+        d->stats.rx_rejected++;
+    }
+    send_ack(d, m.cmd, err, m.arg, (float)m.value);
+}
+
+DBC_NOINLINE static void on_param_set(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_param_set_t m;
+    haac_err_t err;
+    float readback = 0.0f;
+
+    if (f->dlc != HAAC_CAN_PARAM_SET_LENGTH || haac_can_param_set_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    err = drive_set_param(d, m.param_id, m.index, m.value);
+    (void)ctrl_params_get(&d->cfg.params, m.param_id, m.index, &readback);
+    if (err != HAAC_OK) {
+        d->stats.rx_rejected++;
+    }
+    send_ack(d, PROTO_ACK_PARAM_SET, err, m.param_id, readback);
+}
+
+/* Read-back in any state; an unknown id or index is refused (EINVAL). */
+DBC_NOINLINE static void on_param_get(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_param_get_t m;
+    haac_err_t err;
+    float value = 0.0f;
+
+    if (f->dlc != HAAC_CAN_PARAM_GET_LENGTH || haac_can_param_get_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    err = ctrl_params_get(&d->cfg.params, m.param_id, m.index, &value);
+    if (err != HAAC_OK) {
+        d->stats.rx_rejected++;
+    }
+    send_ack(d, PROTO_ACK_PARAM_GET, err, m.param_id, value);
+}
+
+
+DBC_NOINLINE static void on_traj_set(drive_t *d, const hal_can_frame_t *f)
+{
+    struct haac_can_traj_set_t m;
+    haac_err_t err;
+    float shown;
+
+    if (f->dlc != HAAC_CAN_TRAJ_SET_LENGTH || haac_can_traj_set_unpack(&m, f->data, f->dlc) != 0) {
+        d->stats.rx_bad_dlc++;
+        return;
+    }
+    err = drive_set_traj(d, m.joint, m.field, m.value, &shown);
+    if (err != HAAC_OK) {
+        d->stats.rx_rejected++;
+    }
+    send_ack(d, PROTO_ACK_TRAJ_SET, err, m.field, shown);
+}
+
+/* ---- the protocol's operations ---- */
+
+/* BootInfo; the node must be one of the layout's (HAAC_CAN_NODE_MAX). */
+static haac_err_t dbc_boot(drive_t *d)
+{
+    send_boot_info(d);
+    return d->node_id > HAAC_CAN_NODE_MAX ? HAAC_ERANGE : HAAC_OK;
+}
+
+/* The first heartbeat in IDLE (in FAULT(Config) DriveFault went out already). */
+static void dbc_start(drive_t *d)
+{
+    if (d->state == DRIVE_IDLE) {
+        send_heartbeat(d);
+    }
+}
+
+static void dbc_on_frame(drive_t *d, const hal_can_frame_t *f)
+{
+    switch (f->id - d->id_offset) { /* node 1's identifier; another node's frames fall to default */
+    case HAAC_CAN_SENSOR_J1_FRAME_ID: on_sensor(d, 0u, f); break;
+    case HAAC_CAN_SENSOR_J2_FRAME_ID: on_sensor(d, 1u, f); break;
+    case HAAC_CAN_COMMAND_FRAME_ID: on_command(d, f); break;
+    case HAAC_CAN_PARAM_SET_FRAME_ID: on_param_set(d, f); break;
+    case HAAC_CAN_TRAJ_SET_FRAME_ID: on_traj_set(d, f); break;
+    case HAAC_CAN_PARAM_GET_FRAME_ID: on_param_get(d, f); break;
+    case HAAC_CAN_SEGMENT_INFO_FRAME_ID: d->stats.rx_ignored++; break;
+    default:
+        if (drive_trace_on_frame(d, f->id - d->id_offset, f)) {
+            break; /* TraceChannel .. TraceRead */
+        }
+        if (d->hal.update != NULL && d->hal.update->on_frame(d->hal.update->ctx, d, f)) {
+            break;
+        }
+        if (haac_can_node_of(f->id) != 0u && haac_can_node_of(f->id) != d->node_id) {
+            d->stats.rx_ignored++; /* another drive's frame on a shared bus */
+        } else {
+            d->stats.rx_unknown_id++;
+        }
+        break;
+    }
+}
+
+/* Realtime sync steps here on the newest set; then the watchdog, the
+ * accelerometer's batches and the heartbeat. */
+static void dbc_on_tick(drive_t *d)
+{
+    if (d->state == DRIVE_RUN) {
+        if (d->cfg.sync == DRIVE_SYNC_TICK) {
+            if (d->fresh) {
+                (void)drive_step(d);
+            } else {
+                d->stats.sensor_late++;
+            }
+            d->k++;
+        }
+        drive_comm_watch(d);
+    }
+    if (d->accel_on) {
+        send_accel_batches(d, 0);
+    }
+    if (++d->hb_ticks >= d->hb_every) {
+        d->hb_ticks = 0;
+        send_heartbeat(d);
+    }
+}
+
+/* A step's telemetry (while streaming, decimated), then the Torque frame. */
+static void dbc_output(drive_t *d, const int32_t *torque_q16, const ctrl_result_t *r, uint32_t flags)
+{
+    if (r != NULL && d->streaming && d->telem_count++ % d->telem_decimation == 0u) {
+        send_telemetry(d, r);
+    }
+    send_torque(d, torque_q16, flags);
+}
+
+/* DriveFault, then a zero Torque. */
+static void dbc_on_fault(drive_t *d)
+{
+    send_fault_frame(d); /* the emergency first (highest priority id) */
+    send_torque(d, NULL, CTRL_OUT_FAULT);
+}
+
+const drive_protocol_ops_t drive_dbc_ops = {
+    dbc_boot, dbc_start, dbc_on_frame, dbc_on_tick, dbc_output, dbc_on_fault, NULL, NULL,
+};
