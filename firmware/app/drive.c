@@ -576,6 +576,57 @@ static void boot_node(drive_t *d)
 }
 #endif
 
+haac_err_t drive_set_supervision(drive_t *d, uint8_t sub, uint32_t value)
+{
+    if (d->state == DRIVE_RUN) {
+        return HAAC_ESTATE;
+    }
+    switch (sub) {
+    case 1u: d->cfg.comm_timeout_periods = value; break;
+    case 2u: d->cfg.comm_timeout_wall_periods = value; break;
+    case 3u: d->cfg.sensor_jump_rad_q16 = value; break;
+    default: d->cfg.sensor_frozen_sets = value; break;
+    }
+    return HAAC_OK;
+}
+
+#if HAAC_CANOPEN
+void drive_store_reload(drive_t *d, uint8_t sets)
+{
+    if (d->hal.nvm != NULL && d->store.valid) {
+        (void)store_load_sets(&d->store, d->hal.nvm, &d->co.node, sets);
+    }
+}
+
+uint32_t drive_record_size(const drive_t *d) { return store_record_size(&d->store); }
+
+haac_err_t drive_record_read(drive_t *d, uint32_t offset, uint8_t *buf, uint32_t len)
+{
+    return store_record_read(&d->store, d->hal.nvm, offset, buf, len);
+}
+
+haac_err_t drive_record_begin(drive_t *d, uint32_t size)
+{
+    if (d->hal.nvm == NULL) {
+        return HAAC_EUNSUPPORTED;
+    }
+    if (d->state == DRIVE_RUN) {
+        return HAAC_ESTATE; /* as a store: flash work, not while the power stage is on */
+    }
+    return store_import_begin(&d->import, &d->store, d->hal.nvm, size);
+}
+
+haac_err_t drive_record_write(drive_t *d, uint32_t offset, const uint8_t *buf, uint32_t len)
+{
+    return store_import_write(&d->import, d->hal.nvm, offset, buf, len);
+}
+
+haac_err_t drive_record_end(drive_t *d, int complete)
+{
+    return store_import_end(&d->import, &d->store, d->hal.nvm, complete);
+}
+#endif
+
 haac_err_t drive_store(drive_t *d, uint8_t sets, int restore)
 {
 #if HAAC_CANOPEN

@@ -18,6 +18,7 @@
 #define SIG_LOAD 0x64616F6Cu /* "load" */
 
 static drive_canopen_t *co_of(drive_t *d) { return &d->co; }
+static const drive_canopen_t *co_of_const(const drive_t *d) { return &d->co; }
 
 /* ---- the drive's errors as SDO abort codes ---- */
 
@@ -71,10 +72,10 @@ static void update_status(drive_t *d)
         sw = (uint16_t)(sw | CO402_SW_OMS_12); /* CST follows 0x6071; CSP does not use 0x607A */
     }
     ram->statusword = sw;
-    ram->drive_status.state = (uint8_t)d->state;
-    ram->drive_status.fault = (uint8_t)d->fault;
-    ram->drive_status.fault_detail = d->fault_detail;
-    ram->drive_status.steps = d->stats.steps;
+    ram->drive_status.state = (uint8_t)drive_state(d);
+    ram->drive_status.fault = (uint8_t)drive_fault_code(d);
+    ram->drive_status.fault_detail = drive_fault_detail(d);
+    ram->drive_status.steps = drive_steps(d);
 }
 
 /* ---- outputs ---- */
@@ -105,8 +106,8 @@ void drive_canopen_output(drive_t *d, const int32_t *torque_q16, const ctrl_resu
         if (r != NULL) {
             ram->telem_s.value[i] = r->s[i];
             ram->telem_kappa2.value[i] = r->kappa2[i];
-            ram->position_actual[i] = d->sample.q_q16[i]; /* the step's set (both protocols) */
-            ram->velocity_actual[i] = d->sample.qdot_q16[i];
+            ram->position_actual[i] = drive_sample(d)->q_q16[i]; /* the step's set (both protocols) */
+            ram->velocity_actual[i] = drive_sample(d)->qdot_q16[i];
         }
     }
     if (r != NULL) {
@@ -144,7 +145,7 @@ static haac_err_t ip_apply(drive_t *d)
     drive_canopen_t *c = co_of(d);
     uint32_t us = ip_period_us(c->ip_value, c->ip_index);
 
-    if (!c->ip_set || us == d->cfg.params.period_us) {
+    if (!c->ip_set || us == drive_cfg(d)->params.period_us) {
         return HAAC_OK;
     }
     return us == 0u ? HAAC_ERANGE : drive_set_param(d, PARAM_PERIOD_US, 0u, (float)us);
@@ -217,7 +218,7 @@ static void on_sync(void *user, uint32_t cycles, uint8_t counter)
         c->first = 0u;
         cycles = 1u;
     }
-    if (d->state != DRIVE_RUN) {
+    if (drive_state(d) != DRIVE_RUN) {
         /* the actual values follow the sensors in every state: the encoder's latest */
         memcpy(ram->position_actual, ram->joint_q.value, sizeof ram->position_actual);
         memcpy(ram->velocity_actual, ram->joint_qdot.value, sizeof ram->velocity_actual);
@@ -231,11 +232,11 @@ static void on_sync(void *user, uint32_t cycles, uint8_t counter)
     }
     if ((c->fresh_q & all) != all || (c->fresh_qdot & all) != all) {
         /* no complete set this cycle: no step, the time goes on */
-        d->stats.sensor_late++;
+        drive_count_sensor_late(d);
         ram->drive_status.sensor_late++;
-        d->k += cycles;
+        drive_advance(d, cycles);
         c->cycles_without_set += cycles;
-        if (c->cycles_without_set >= d->cfg.comm_timeout_periods) {
+        if (c->cycles_without_set >= drive_cfg(d)->comm_timeout_periods) {
             drive_fault(d, DRIVE_FAULT_COMM_TIMEOUT, (int32_t)c->cycles_without_set);
         }
         return;
@@ -248,11 +249,11 @@ static void on_sync(void *user, uint32_t cycles, uint8_t counter)
     c->fresh_q = 0u;
     c->fresh_qdot = 0u;
     if (!drive_take_set(d, &s, c->cycles_without_set + cycles)) {
-        d->k += cycles;
+        drive_advance(d, cycles);
         return;
     }
     c->cycles_without_set = 0u;
-    d->k += cycles - 1u; /* lost SYNCs: the trajectory keeps the master's time */
+    drive_advance(d, cycles - 1u); /* lost SYNCs: the trajectory keeps the master's time */
     for (i = 0u; i < HAAC_MAX_JOINTS; i++) {
         ram->position_actual[i] = s.q_q16[i];
         ram->velocity_actual[i] = s.qdot_q16[i];
@@ -262,16 +263,16 @@ static void on_sync(void *user, uint32_t cycles, uint8_t counter)
         for (i = 0u; i < HAAC_MAX_JOINTS; i++) {
             /* per mille of the rated torque (mN m) -> 2^-16 N m, within TorqueMaxNm */
             int64_t t = (int64_t)ram->target_torque[i] * (int64_t)ram->rated_torque[i] * 65536 / 1000000;
-            float lim = d->cfg.params.torque_max_nm[i] * 65536.0f;
+            float lim = drive_cfg(d)->params.torque_max_nm[i] * 65536.0f;
             int64_t l = lim >= 2147483520.0f ? INT32_MAX : (int64_t)lim;
             tau[i] = (int32_t)(t > l ? l : (t < -l ? -l : t));
         }
         drive_output(d, tau, 0u);
-        d->stats.steps++;
+        drive_count_step(d);
     } else {
         (void)drive_step(d);
     }
-    d->k++;
+    drive_advance(d, 1u);
     update_status(d);
 }
 
@@ -285,7 +286,7 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
     *len = e->size;
     switch (e->index) {
     case HAAC_OD_HARDWARE_VERSION: {
-        const char *hw = d->cfg.hardware != NULL ? d->cfg.hardware : "";
+        const char *hw = drive_cfg(d)->hardware != NULL ? drive_cfg(d)->hardware : "";
         uint8_t n = 0u;
         while (n < e->size && hw[n] != '\0') {
             buf[n] = (uint8_t)hw[n];
@@ -315,19 +316,19 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
         }
         break;
     }
-    case HAAC_OD_STORE_PARAMETERS: v = d->hal.nvm != NULL ? 1u : 0u; break; /* saves on command */
-    case HAAC_OD_RESTORE_DEFAULTS: v = d->hal.nvm != NULL ? 1u : 0u; break;
-    case HAAC_OD_IDENTITY: v = d->cfg.serial; break;
+    case HAAC_OD_STORE_PARAMETERS: v = drive_has_nvm(d) ? 1u : 0u; break; /* saves on command */
+    case HAAC_OD_RESTORE_DEFAULTS: v = drive_has_nvm(d) ? 1u : 0u; break;
+    case HAAC_OD_IDENTITY: v = drive_cfg(d)->serial; break;
     case HAAC_OD_CONTROLLER:
-        v = e->sub == 1u   ? (uint32_t)d->cfg.params.kind
-            : e->sub == 2u ? (uint32_t)d->cfg.params.model
-                           : (d->cfg.backend != NULL && strcmp(d->cfg.backend->name, "q16") == 0 ? 1u : 0u);
+        v = e->sub == 1u   ? (uint32_t)drive_cfg(d)->params.kind
+            : e->sub == 2u ? (uint32_t)drive_cfg(d)->params.model
+                           : (uint32_t)drive_numeric(d);
         break;
     case HAAC_OD_INTERPOLATION_PERIOD: {
         /* the control period as value x 10^index s, or the master's pair */
-        uint32_t p = d->cfg.params.period_us;
-        if (d->co.ip_set) {
-            v = e->sub == 1u ? d->co.ip_value : (uint32_t)(uint8_t)d->co.ip_index;
+        uint32_t p = drive_cfg(d)->params.period_us;
+        if (co_of(d)->ip_set) {
+            v = e->sub == 1u ? co_of(d)->ip_value : (uint32_t)(uint8_t)co_of(d)->ip_index;
             break;
         }
         int8_t idx = -6;
@@ -341,7 +342,7 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
     default:
         if (e->index > 0x2100u && e->index <= 0x2100u + PARAM_ID_MAX) {
             float f = 0.0f;
-            if (ctrl_params_get(&d->cfg.params, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, &f) !=
+            if (ctrl_params_get(&drive_cfg(d)->params, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, &f) !=
                 HAAC_OK) {
                 return CO_ABORT_NO_SUB;
             }
@@ -375,7 +376,7 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         return abort_of(drive_store(d, e->sub == 1u ? STORE_SET_ALL : (e->sub == 2u ? STORE_SET_COMM : STORE_SET_APP),
                                     e->index == HAAC_OD_RESTORE_DEFAULTS));
     case HAAC_OD_CONTROLLER:
-        return abort_of(e->sub == 1u ? drive_set_kind(d, v) : drive_select(d, d->cfg.params.kind, v));
+        return abort_of(e->sub == 1u ? drive_set_kind(d, v) : drive_select(d, drive_cfg(d)->params.kind, v));
     case HAAC_OD_PROGRAM_CONTROL:
         if (d->hal.update == NULL) {
             return CO_ABORT_ACCESS;
@@ -385,16 +386,7 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         }
         return abort_of(d->hal.update->control(d->hal.update->ctx, d, (uint8_t)v));
     case HAAC_OD_SUPERVISION:
-        if (d->state == DRIVE_RUN) {
-            return CO_ABORT_STATE;
-        }
-        switch (e->sub) {
-        case 1u: d->cfg.comm_timeout_periods = v; break;
-        case 2u: d->cfg.comm_timeout_wall_periods = v; break;
-        case 3u: d->cfg.sensor_jump_rad_q16 = v; break;
-        default: d->cfg.sensor_frozen_sets = v; break;
-        }
-        return CO_ABORT_NONE;
+        return abort_of(drive_set_supervision(d, e->sub, v));
     case HAAC_OD_INTERPOLATION_PERIOD: {
         uint8_t len1 = 0u;
         uint8_t cur[4];
@@ -406,8 +398,8 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         }
         value = e->sub == 1u ? buf[0] : cur[0];
         index = (int8_t)(e->sub == 2u ? buf[0] : cur[0]);
-        if (d->state == DRIVE_RUN) {
-            return ip_period_us(value, index) == d->cfg.params.period_us ? CO_ABORT_NONE : CO_ABORT_STATE;
+        if (drive_state(d) == DRIVE_RUN) {
+            return ip_period_us(value, index) == drive_cfg(d)->params.period_us ? CO_ABORT_NONE : CO_ABORT_STATE;
         }
         c->ip_set = 1u;
         c->ip_value = value;
@@ -416,7 +408,7 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         return CO_ABORT_NONE;
     }
     case HAAC_OD_REFERENCE_SOURCE:
-        return d->state == DRIVE_RUN ? CO_ABORT_STATE : CO_ABORT_NONE;
+        return drive_state(d) == DRIVE_RUN ? CO_ABORT_STATE : CO_ABORT_NONE;
     case HAAC_OD_NODE_ID:
         return v <= 127u || v == CO_NODE_ID_UNCONFIGURED ? CO_ABORT_NONE : CO_ABORT_VALUE;
     case HAAC_OD_BIT_RATE_KBIT:
@@ -480,9 +472,7 @@ static void app_event(void *user, co_event_t ev, uint32_t arg)
     case CO_EV_RESET_COMM:
         connection_lost(d, -0x82);
         haac_od_defaults(&c->node.ram, c->node.node_id, HAAC_OD_AREA_COMM);
-        if (d->hal.nvm != NULL && d->store.valid) {
-            (void)store_load_sets(&d->store, d->hal.nvm, &c->node, STORE_SET_COMM);
-        }
+        drive_store_reload(d, STORE_SET_COMM);
         break;
     case CO_EV_RESET_NODE:
         if (co402_enabled(&c->sm) || c->sm.state == CO402_QUICK_STOP_ACTIVE) {
@@ -525,9 +515,9 @@ static void lss_pending(void *user, uint8_t node_id, uint16_t kbit)
 {
     drive_t *d = user;
 
-    d->co.node.ram.node_id = node_id;
+    co_of(d)->node.ram.node_id = node_id;
     if (kbit != 0u) {
-        d->co.node.ram.bit_rate_kbit = kbit;
+        co_of(d)->node.ram.bit_rate_kbit = kbit;
     }
 }
 
@@ -536,11 +526,11 @@ static uint8_t lss_store(void *user, uint8_t node_id, uint16_t kbit)
     drive_t *d = user;
     haac_err_t err;
 
-    if (d->hal.nvm == NULL) {
+    if (!drive_has_nvm(d)) {
         return 1u; /* storing not supported */
     }
     lss_pending(d, node_id, kbit);
-    d->co.node.ram.protocol = (uint8_t)DRIVE_PROTOCOL_CANOPEN; /* LSS is heard in CANopen only */
+    co_of(d)->node.ram.protocol = (uint8_t)DRIVE_PROTOCOL_CANOPEN; /* LSS is heard in CANopen only */
     err = drive_store(d, STORE_SET_LSS, 0);
     return err == HAAC_OK ? 0u : (err == HAAC_EUNSUPPORTED ? 1u : 2u);
 }
@@ -553,16 +543,15 @@ static uint32_t record_size(void *user, uint32_t *size)
 {
     drive_t *d = user;
 
-    *size = store_record_size(&d->store);
-    return d->hal.nvm == NULL || *size == 0u ? CO_ABORT_NO_DATA : CO_ABORT_NONE;
+    *size = drive_record_size(d);
+    return !drive_has_nvm(d) || *size == 0u ? CO_ABORT_NO_DATA : CO_ABORT_NONE;
 }
 
 static uint32_t record_read(void *user, uint32_t offset, uint8_t *buf, uint32_t len)
 {
     drive_t *d = user;
 
-    return store_record_read(&d->store, d->hal.nvm, offset, buf, len) == HAAC_OK ? CO_ABORT_NONE
-                                                                                : CO_ABORT_HARDWARE;
+    return drive_record_read(d, offset, buf, len) == HAAC_OK ? CO_ABORT_NONE : CO_ABORT_HARDWARE;
 }
 
 static uint32_t record_abort(haac_err_t err)
@@ -581,20 +570,17 @@ static uint32_t record_begin(void *user, uint32_t size)
 {
     drive_t *d = user;
 
-    if (d->hal.nvm == NULL) {
+    if (!drive_has_nvm(d)) {
         return CO_ABORT_NO_DATA;
     }
-    if (d->state == DRIVE_RUN) {
-        return CO_ABORT_STATE; /* as a store: flash work, not while the power stage is on */
-    }
-    return record_abort(store_import_begin(&d->import, &d->store, d->hal.nvm, size));
+    return record_abort(drive_record_begin(d, size)); /* HAAC_ESTATE in RUN */
 }
 
 static uint32_t record_write(void *user, uint32_t offset, const uint8_t *buf, uint32_t len)
 {
     drive_t *d = user;
 
-    return record_abort(store_import_write(&d->import, d->hal.nvm, offset, buf, len));
+    return record_abort(drive_record_write(d, offset, buf, len));
 }
 
 static uint32_t record_end(void *user, uint32_t size, int complete)
@@ -602,7 +588,7 @@ static uint32_t record_end(void *user, uint32_t size, int complete)
     drive_t *d = user;
 
     (void)size;
-    return record_abort(store_import_end(&d->import, &d->store, d->hal.nvm, complete));
+    return record_abort(drive_record_end(d, complete));
 }
 
 static const co_domain_ops_t record_ops = {record_size, record_read, record_begin, record_write, record_end};
@@ -654,7 +640,8 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
 {
     drive_canopen_t *c = co_of(d);
     co_app_t app;
-    const model_info_t *info = model_info(d->cfg.params.model);
+    const drive_config_t *cfg = drive_cfg(d);
+    const model_info_t *info = model_info(cfg->params.model);
     haac_err_t err;
     uint8_t i;
 
@@ -677,10 +664,10 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
     co402_init(&c->sm);
     /* the drive's configuration is the dictionary's default (the store may
      * then replace it) */
-    c->node.ram.supervision.comm_timeout_periods = d->cfg.comm_timeout_periods;
-    c->node.ram.supervision.comm_timeout_wall_periods = d->cfg.comm_timeout_wall_periods;
-    c->node.ram.supervision.sensor_jump_q16 = d->cfg.sensor_jump_rad_q16;
-    c->node.ram.supervision.sensor_frozen_sets = d->cfg.sensor_frozen_sets;
+    c->node.ram.supervision.comm_timeout_periods = cfg->comm_timeout_periods;
+    c->node.ram.supervision.comm_timeout_wall_periods = cfg->comm_timeout_wall_periods;
+    c->node.ram.supervision.sensor_jump_q16 = cfg->sensor_jump_rad_q16;
+    c->node.ram.supervision.sensor_frozen_sets = cfg->sensor_frozen_sets;
     for (i = 0u; i < HAAC_MAX_JOINTS && info != NULL; i++) {
         if (info->torque_rated_nm[i] > 0.0f) {
             c->node.ram.rated_torque[i] = (uint32_t)(info->torque_rated_nm[i] * 1000.0f + 0.5f);
@@ -720,7 +707,7 @@ void drive_canopen_start(drive_t *d)
     c->started = 1u;
     co_node_start(&c->node);
     report_revert(d);
-    if (d->state == DRIVE_FAULT) {
+    if (drive_state(d) == DRIVE_FAULT) {
         (void)co402_fault(&c->sm);
         co402_period(&c->sm);
         drive_canopen_on_fault(d);
@@ -759,7 +746,9 @@ void drive_canopen_on_fault(drive_t *d)
 {
     drive_canopen_t *c = co_of(d);
     uint8_t reg = 0u;
-    uint16_t code = emcy_code(d->fault, &reg);
+    drive_fault_t fault = drive_fault_code(d);
+    int32_t detail = drive_fault_detail(d);
+    uint16_t code = emcy_code(fault, &reg);
     uint8_t mfr[5];
 
     (void)co402_fault(&c->sm);
@@ -768,11 +757,11 @@ void drive_canopen_on_fault(drive_t *d)
     if (!c->started) {
         return;
     }
-    if (d->fault == DRIVE_FAULT_MASTER_LOST && d->fault_detail <= -1 && d->fault_detail >= -127) {
+    if (fault == DRIVE_FAULT_MASTER_LOST && detail <= -1 && detail >= -127) {
         return; /* the heartbeat consumer raised this EMCY (0x8130, that node) already */
     }
-    mfr[0] = (uint8_t)d->fault;
-    co_put_u32(&mfr[1], (uint32_t)d->fault_detail);
+    mfr[0] = (uint8_t)fault;
+    co_put_u32(&mfr[1], (uint32_t)detail);
     co_node_emcy(&c->node, code, reg, mfr);
 }
 
@@ -789,7 +778,7 @@ void drive_canopen_on_fault_cleared(drive_t *d)
 
 uint32_t drive_canopen_rx_ids(const drive_t *d, uint16_t *id, uint32_t max)
 {
-    return co_node_rx_ids(&d->co.node, id, max);
+    return co_node_rx_ids(&co_of_const(d)->node, id, max);
 }
 
 /* ---- the protocol's operations (drive_int.h) ---- */
@@ -797,7 +786,7 @@ uint32_t drive_canopen_rx_ids(const drive_t *d, uint16_t *id, uint32_t max)
 static void co_on_frame(drive_t *d, const hal_can_frame_t *f)
 {
     if (!drive_canopen_on_frame(d, f)) {
-        d->stats.rx_ignored++; /* another node's, or not CANopen */
+        drive_count_rx_ignored(d); /* another node's, or not CANopen */
     }
 }
 
@@ -805,11 +794,11 @@ static void co_on_frame(drive_t *d, const hal_can_frame_t *f)
 static void co_on_tick(drive_t *d)
 {
     drive_comm_watch(d);
-    drive_canopen_on_tick(d, d->tick_period_us);
+    drive_canopen_on_tick(d, drive_tick_period_us(d));
 }
 
 /* LSS may have given the node another node-ID. */
-static uint8_t co_node_id(const drive_t *d) { return d->co.node.node_id; }
+static uint8_t co_node_id(const drive_t *d) { return co_of_const(d)->node.node_id; }
 
 const drive_protocol_ops_t drive_canopen_ops = {
     NULL, drive_canopen_start, co_on_frame, co_on_tick, NULL, drive_canopen_on_fault, drive_canopen_on_fault_cleared,

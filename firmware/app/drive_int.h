@@ -120,4 +120,54 @@ uint8_t drive_joints(const drive_t *d);
 /* The numeric backend (Heartbeat.Numeric, 0x2010 sub 3): 1 q16, 0 otherwise. */
 uint8_t drive_numeric(const drive_t *d);
 
+/* ---- what a protocol reads of the core, and counts in it ---- */
+
+/* The configuration in force (read only: the setters above change it). */
+static inline const drive_config_t *drive_cfg(const drive_t *d) { return &d->cfg; }
+static inline drive_fault_t drive_fault_code(const drive_t *d) { return d->fault; }
+static inline int32_t drive_fault_detail(const drive_t *d) { return d->fault_detail; }
+static inline uint32_t drive_steps(const drive_t *d) { return d->stats.steps; }
+/* The newest complete sensor set (the one the last step used). */
+static inline const ctrl_sample_t *drive_sample(const drive_t *d) { return &d->sample; }
+/* The period the tick runs at. */
+static inline uint32_t drive_tick_period_us(const drive_t *d) { return d->tick_period_us; }
+/* The trajectory's time: periods passed without a step at d->k. */
+static inline void drive_advance(drive_t *d, uint32_t periods) { d->k += periods; }
+/* A step without the controller (CST's torque): counted as a step. */
+static inline void drive_count_step(drive_t *d) { d->stats.steps++; }
+/* A period in RUN without a new complete sensor set. */
+static inline void drive_count_sensor_late(drive_t *d) { d->stats.sensor_late++; }
+/* A frame that was not the drive's (another node's). */
+static inline void drive_count_rx_ignored(drive_t *d) { d->stats.rx_ignored++; }
+/* 1 if the HAL has non-volatile memory (the store). */
+static inline int drive_has_nvm(const drive_t *d)
+{
+#if HAAC_CANOPEN
+    return d->hal.nvm != NULL;
+#else
+    (void)d;
+    return 0;
+#endif
+}
+
+/* The supervision (0x2007): sub 1 comm_timeout_periods, 2
+ * comm_timeout_wall_periods, 3 sensor_jump_rad_q16, else sensor_frozen_sets.
+ * HAAC_ESTATE in RUN. */
+haac_err_t drive_set_supervision(drive_t *d, uint8_t sub, uint32_t value);
+
+#if HAAC_CANOPEN
+/* The stored objects of sets from the newest record again (nothing without
+ * one): NMT reset communication. */
+void drive_store_reload(drive_t *d, uint8_t sets);
+
+/* The stored record as a whole (0x2006): its size (0: none), a read, and a
+ * record coming in (begin: HAAC_EUNSUPPORTED without NVM, HAAC_ESTATE in
+ * RUN; then store_import_*'s results). */
+uint32_t drive_record_size(const drive_t *d);
+haac_err_t drive_record_read(drive_t *d, uint32_t offset, uint8_t *buf, uint32_t len);
+haac_err_t drive_record_begin(drive_t *d, uint32_t size);
+haac_err_t drive_record_write(drive_t *d, uint32_t offset, const uint8_t *buf, uint32_t len);
+haac_err_t drive_record_end(drive_t *d, int complete);
+#endif
+
 #endif /* HAAC_DRIVE_INT_H */
