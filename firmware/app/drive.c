@@ -556,7 +556,7 @@ static void boot_node(drive_t *d)
         node_id = (v >= 1 && v <= 127) || v == CO_NODE_ID_UNCONFIGURED ? (uint8_t)v : 1u;
     }
     if (d->cfg.protocol == DRIVE_PROTOCOL_STORED) {
-        d->protocol = stored_u8(d, HAAC_OD_PROTOCOL) == 1 ? DRIVE_PROTOCOL_CANOPEN : DRIVE_PROTOCOL_DBC;
+        d->protocol = stored_u8(d, HAAC_OD_PROTOCOL) == (int)DRIVE_PROTOCOL_CANOPEN ? DRIVE_PROTOCOL_CANOPEN : DRIVE_PROTOCOL_DBC;
     } else {
         d->protocol = d->cfg.protocol;
     }

@@ -17,6 +17,27 @@
 #define SIG_SAVE 0x65766173u /* "save" */
 #define SIG_LOAD 0x64616F6Cu /* "load" */
 
+/* 0x6007's options (CiA 402) */
+#define ABORT_CONN_FAULT 1u
+#define ABORT_CONN_DISABLE_VOLTAGE 2u
+#define ABORT_CONN_QUICK_STOP 3u
+
+/* The CiA 305 store configuration's error codes (lss_store) */
+#define LSS_STORE_OK 0u
+#define LSS_STORE_UNSUPPORTED 1u
+#define LSS_STORE_FAILED 2u
+
+/* ParamSet's parameter ids and TrajSet's fields are objects base + id
+ * (haac_od.toml): 0x2101.., 0x2201.. */
+#define OD_PARAM_BASE ((uint32_t)HAAC_OD_PARAM_PERIOD_US - (uint32_t)PARAM_PERIOD_US)
+#define OD_TRAJ_BASE ((uint32_t)HAAC_OD_TRAJ_AMP_RAD - (uint32_t)PROTO_TRAJ_AMP_RAD)
+HAAC_STATIC_ASSERT(HAAC_OD_PARAM_FEATURES == OD_PARAM_BASE + PARAM_FEATURES &&
+                       HAAC_OD_PARAM_LAMBDA == OD_PARAM_BASE + PARAM_LAMBDA,
+                   param_objects_follow_param_ids);
+HAAC_STATIC_ASSERT(HAAC_OD_TRAJ_FREQ_HZ == OD_TRAJ_BASE + PROTO_TRAJ_FREQ_HZ &&
+                       HAAC_OD_TRAJ_FOURIER_B5 == OD_TRAJ_BASE + PROTO_TRAJ_FIELD_MAX,
+                   traj_objects_follow_traj_fields);
+
 static drive_canopen_t *co_of(drive_t *d) { return &d->co; }
 static const drive_canopen_t *co_of_const(const drive_t *d) { return &d->co; }
 
@@ -193,9 +214,9 @@ static void connection_lost(drive_t *d, int32_t why)
         return;
     }
     switch (c->node.ram.abort_connection) {
-    case 1: drive_fault(d, DRIVE_FAULT_MASTER_LOST, why); break;
-    case 2: co402_disable_voltage(&c->sm); drive_disable(d); break;
-    case 3: co402_quick_stop(&c->sm); drive_disable(d); break;
+    case ABORT_CONN_FAULT: drive_fault(d, DRIVE_FAULT_MASTER_LOST, why); break;
+    case ABORT_CONN_DISABLE_VOLTAGE: co402_disable_voltage(&c->sm); drive_disable(d); break;
+    case ABORT_CONN_QUICK_STOP: co402_quick_stop(&c->sm); drive_disable(d); break;
     default: break;
     }
     update_status(d);
@@ -340,15 +361,15 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
         break;
     }
     default:
-        if (e->index > 0x2100u && e->index <= 0x2100u + PARAM_ID_MAX) {
+        if (e->index > OD_PARAM_BASE && e->index <= OD_PARAM_BASE + PARAM_ID_MAX) {
             float f = 0.0f;
-            if (ctrl_params_get(&drive_cfg(d)->params, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, &f) !=
+            if (ctrl_params_get(&drive_cfg(d)->params, e->index - OD_PARAM_BASE, e->sub == 0u ? 0u : e->sub - 1u, &f) !=
                 HAAC_OK) {
                 return CO_ABORT_NO_SUB;
             }
             memcpy(&v, &f, sizeof v);
-        } else if (e->index > 0x2200u && e->index <= 0x2200u + PROTO_TRAJ_FIELD_MAX) {
-            float f = drive_get_traj(d, e->sub - 1u, e->index - 0x2200u);
+        } else if (e->index > OD_TRAJ_BASE && e->index <= OD_TRAJ_BASE + PROTO_TRAJ_FIELD_MAX) {
+            float f = drive_get_traj(d, e->sub - 1u, e->index - OD_TRAJ_BASE);
             memcpy(&v, &f, sizeof v);
         } else {
             return CO_ABORT_NO_OBJECT;
@@ -436,15 +457,15 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         update_status(d);
         return CO_ABORT_NONE;
     default:
-        if (e->index > 0x2100u && e->index <= 0x2100u + PARAM_ID_MAX) {
-            uint32_t abort = abort_of(drive_set_param(d, e->index - 0x2100u, e->sub == 0u ? 0u : e->sub - 1u, f));
+        if (e->index > OD_PARAM_BASE && e->index <= OD_PARAM_BASE + PARAM_ID_MAX) {
+            uint32_t abort = abort_of(drive_set_param(d, e->index - OD_PARAM_BASE, e->sub == 0u ? 0u : e->sub - 1u, f));
             if (abort == CO_ABORT_NONE && e->index == HAAC_OD_PARAM_PERIOD_US) {
                 c->ip_set = 0u; /* 0x60C2 shows the new period */
             }
             return abort;
         }
-        if (e->index > 0x2200u && e->index <= 0x2200u + PROTO_TRAJ_FIELD_MAX) {
-            return abort_of(drive_set_traj(d, e->sub - 1u, e->index - 0x2200u, f, NULL));
+        if (e->index > OD_TRAJ_BASE && e->index <= OD_TRAJ_BASE + PROTO_TRAJ_FIELD_MAX) {
+            return abort_of(drive_set_traj(d, e->sub - 1u, e->index - OD_TRAJ_BASE, f, NULL));
         }
         return CO_ABORT_NONE; /* a RAM object without further rules */
     }
@@ -527,12 +548,12 @@ static uint8_t lss_store(void *user, uint8_t node_id, uint16_t kbit)
     haac_err_t err;
 
     if (!drive_has_nvm(d)) {
-        return 1u; /* storing not supported */
+        return LSS_STORE_UNSUPPORTED;
     }
     lss_pending(d, node_id, kbit);
     co_of(d)->node.ram.protocol = (uint8_t)DRIVE_PROTOCOL_CANOPEN; /* LSS is heard in CANopen only */
     err = drive_store(d, STORE_SET_LSS, 0);
-    return err == HAAC_OK ? 0u : (err == HAAC_EUNSUPPORTED ? 1u : 2u);
+    return err == HAAC_OK ? LSS_STORE_OK : (err == HAAC_EUNSUPPORTED ? LSS_STORE_UNSUPPORTED : LSS_STORE_FAILED);
 }
 
 static const co_lss_ops_t lss_ops = {lss_rate_ok, lss_pending, lss_store};

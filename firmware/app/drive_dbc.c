@@ -43,6 +43,12 @@ HAAC_STATIC_ASSERT(DRIVE_SYNC_TICK == HAAC_CAN_HEARTBEAT_SYNC_TICK_CHOICE &&
                        DRIVE_SYNC_SENSOR == HAAC_CAN_HEARTBEAT_SYNC_SENSOR_CHOICE,
                    sync_is_heartbeat_sync);
 
+/* ParamSet's ids are the controller's (ctrl_param_id_t, both from haac_registry.toml) */
+HAAC_STATIC_ASSERT(HAAC_CAN_PARAM_SET_PARAM_ID_PERIOD_US_CHOICE == PARAM_PERIOD_US &&
+                       HAAC_CAN_PARAM_SET_PARAM_ID_FEATURES_CHOICE == PARAM_FEATURES &&
+                       HAAC_CAN_PARAM_SET_PARAM_ID_LAMBDA_CHOICE == PARAM_LAMBDA,
+                   param_set_ids_are_param_ids);
+
 static haac_err_t send(drive_t *d, uint32_t id, uint8_t dlc, const uint8_t *data)
 {
     hal_can_frame_t f;
