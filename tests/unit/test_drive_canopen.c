@@ -565,6 +565,43 @@ static void test_consistent_set_loads_whole(void **state)
     assert_true(drv.cfg.params.p_min[0] == lo && drv.cfg.params.p_max[0] == hi);
 }
 
+/* What a port reads through drive.h's accessors (the boards' store erase,
+ * the Linux drive's status line): the store, the bit rate in force, and
+ * whether the copy the next store writes may be erased now (not in RUN). */
+static void test_port_accessors_report_the_store(void **state)
+{
+    drive_store_info_t si;
+    (void)state;
+    boot(DRIVE_PROTOCOL_CANOPEN, (uint8_t)NODE);
+    drive_store_info(&drv, &si);
+    assert_int_equal(si.has_nvm, 1u);
+    assert_int_equal(si.valid, 0u);
+    assert_int_equal(si.seq, 0u);
+    assert_int_equal(si.source, STORE_SRC_DEFAULTS);
+    assert_int_equal(drive_bit_rate_kbit(&drv), 1000u);
+    assert_int_equal(drive_store_preparable(&drv), 0); /* nothing stored */
+    assert_int_equal(drive_store_prepare(&drv), HAAC_ESTATE);
+    sdo_write(HAAC_OD_BIT_RATE_KBIT, 0u, 500u, 2u);
+    sdo_write(HAAC_OD_STORE_PARAMETERS, 1u, 0x65766173u, 4u);
+    boot(DRIVE_PROTOCOL_CANOPEN, (uint8_t)NODE);
+    drive_store_info(&drv, &si);
+    assert_int_equal(si.valid, 1u);
+    assert_int_equal(si.source, STORE_SRC_COPY_A);
+    assert_int_equal(si.seq, drv.store.seq);
+    assert_int_equal(si.copy, drv.store.copy);
+    assert_true(si.seq != 0u);
+    assert_int_equal(si.format, HAAC_OD_STORE_FORMAT);
+    assert_int_equal(drive_bit_rate_kbit(&drv), 500u);
+    assert_int_equal(drive_state(&drv), DRIVE_IDLE);
+    assert_int_equal(drive_store_preparable(&drv), 1);
+    assert_int_equal(drive_enable(&drv), HAAC_OK);
+    assert_int_equal(drive_state(&drv), DRIVE_RUN);
+    assert_int_equal(drive_store_preparable(&drv), 0); /* the erase masks interrupts: never in RUN */
+    assert_int_equal(drive_store_prepare(&drv), HAAC_ESTATE);
+    drive_disable(&drv);
+    assert_int_equal(drive_store_prepare(&drv), HAAC_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -584,6 +621,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_refused_value_keeps_the_stored_communication_set, store_setup,
                                         store_teardown),
         cmocka_unit_test_setup_teardown(test_consistent_set_loads_whole, store_setup, store_teardown),
+        cmocka_unit_test_setup_teardown(test_port_accessors_report_the_store, store_setup, store_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
