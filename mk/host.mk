@@ -116,9 +116,10 @@ PYTEST := .venv/bin/python -m pytest -q -p no:cacheprovider
 .PHONY: host-test paper results
 # the host tests in parallel, a file per worker (pytest-xdist): HOST_TEST_WORKERS=0 runs them in one process
 HOST_TEST_WORKERS ?= $(shell nproc)
+XDIST = $(if $(filter 0,$(HOST_TEST_WORKERS)),,-n $(HOST_TEST_WORKERS) --dist loadfile)
 host-test: $(SIL_LIB) mypy
-	$(Q)$(PYTEST) $(if $(filter 0,$(HOST_TEST_WORKERS)),,-n $(HOST_TEST_WORKERS) --dist loadfile) tests/host
-	$(Q)$(PYTEST) $(if $(filter 0,$(HOST_TEST_WORKERS)),,-n $(HOST_TEST_WORKERS) --dist loadfile) tests/conformance
+	$(Q)$(PYTEST) $(XDIST) tests/host
+	$(Q)$(PYTEST) $(XDIST) tests/conformance
 
 # the CANopen conformance suite (tests/conformance) on its targets (CONF_TARGETS): sil the in-process
 # drive on python-can's virtual bus, vcan the Linux drive over vcan (hil/run-with-vcan: a QEMU guest
@@ -132,7 +133,7 @@ conformance: $(SIL_LIB) $(DRIVE_BIN)
 	$(Q)mkdir -p $(CONF_DIR) && for t in $(CONF_TARGETS); do rm -f $(CONF_DIR)/results-$$t.json; done
 	$(Q)st=0; \
 	if echo " $(CONF_TARGETS) " | grep -q " sil "; then \
-	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-sil.json $(PYTEST) tests/conformance || st=1; fi; \
+	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-sil.json $(PYTEST) $(XDIST) tests/conformance || st=1; fi; \
 	if echo " $(CONF_TARGETS) " | grep -q " vcan "; then \
 	    hil/run-with-vcan --timeout 3600 -- env HAAC_CONFORMANCE_TARGET=vcan HAAC_CONFORMANCE_FULL=1 \
 	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/conformance || st=1; fi; \
@@ -152,9 +153,9 @@ mypy:
 # then, in the same guest, the conformance suite's cases marked guest on the vcan target (a pytest
 # session of their own: both directories have a conftest module the tests import by name; the
 # results in build/conformance/results-vcan.json, which make conformance CONF_TARGETS=sil merges)
-# HIL_CONFORMANCE=1: also the conformance cases marked guest against the Linux drive, in a second
-# session in the same guest (about 8 min more under TCG); off in make test for now (docs/conformance.md)
-HIL_CONFORMANCE ?= 0
+# HIL_CONFORMANCE=1 (the default): also the conformance cases marked guest against the Linux drive, in
+# a second session in the same guest (136 cases, about 4 min under TCG); 0 leaves them out
+HIL_CONFORMANCE ?= 1
 hil: $(SIL_LIB) $(DRIVE_BIN)
 	$(Q)mkdir -p $(CONF_DIR)
 	$(Q)hil/run-with-vcan --timeout 3000 -- sh -c '$(PYTEST) tests/hil; st=$$?; \
