@@ -1,6 +1,12 @@
 """haac scope: a capture of the drive's trace buffer, or its post-mortem record, into files."""
 
+from __future__ import annotations
+
 import argparse
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from haac.drive.trace import Trace
 
 NAME = "scope"
 HELP = ("capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, Parquet, "
@@ -60,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     from haac.drive import Drive
     from haac.drive import trace as tr
     from haac.errors import UsageError
-    from haac.outdir import OutputDir, check_writable_parent
+    from haac.outdir import check_writable_parent
 
     channels = [c.strip() for c in args.channels.split(",") if c.strip()]
     trigger = tr.parse_trigger(args.trigger)
@@ -102,11 +108,18 @@ def run(args: argparse.Namespace) -> int:
         trace = tr.decode(buf)
     finally:
         bus.shutdown()
+    return _write(args, trace, f"{'post-mortem record' if args.post_mortem else 'trace'}",
+                  f", trigger at {trace.trigger_index}", len(buf), read_s)
+
+
+def _write(args: argparse.Namespace, trace: Trace, what: str, extra: str, n_bytes: int, read_s: float) -> int:
+    """The trace's files into ``args.out`` and its one-line summary; exit status 0."""
+    from haac.outdir import OutputDir
+
     with OutputDir(args.out) as out:
         trace.write(out.file("trace.csv").parent, plot=not args.no_plot)
-    print(f"{'post-mortem record' if args.post_mortem else 'trace'}: {len(trace.t_s)} records x "
-          f"{len(trace.columns)} columns, trigger at {trace.trigger_index}; {len(buf)} bytes read in {read_s:.2f} s "
-          f"-> {args.out}")
+    print(f"{what}: {len(trace.t_s)} records x {len(trace.columns)} columns{extra}; {n_bytes} bytes read in "
+          f"{read_s:.2f} s -> {args.out}")
     return 0
 
 
@@ -118,7 +131,6 @@ def _canopen_post_mortem(args: argparse.Namespace) -> int:
     import canopen
 
     from haac.drive import trace as tr
-    from haac.outdir import OutputDir
     from haac.proto.od import EDS_PATH
 
     network = canopen.Network()
@@ -131,10 +143,5 @@ def _canopen_post_mortem(args: argparse.Namespace) -> int:
         read_s = time.monotonic() - t0
     finally:
         network.disconnect()
-    trace = tr.decode(buf)
-    with OutputDir(args.out) as out:
-        trace.write(out.file("trace.csv").parent, plot=not args.no_plot)
-    print(f"post-mortem record (CANopen node {args.node}, SDO block upload of 0x{tr.OD_INDEX:04X} sub 2): "
-          f"{len(trace.t_s)} records x {len(trace.columns)} columns; {len(buf)} bytes read in {read_s:.2f} s "
-          f"-> {args.out}")
-    return 0
+    return _write(args, tr.decode(buf), f"post-mortem record (CANopen node {args.node}, SDO block upload of "
+                  f"0x{tr.OD_INDEX:04X} sub 2)", "", len(buf), read_s)
