@@ -101,17 +101,6 @@ void drive_telem_fields(const drive_t *d, haac_telem_drive_t *drv)
                                    d->stats.rx_stale_seq + d->stats.rx_rejected);
 }
 
-/* The sequence number of the newest stored record, 0 without one. */
-static uint32_t store_seq(const drive_t *d)
-{
-#if HAAC_CANOPEN
-    return d->store.valid ? d->store.seq : 0u;
-#else
-    (void)d;
-    return 0u;
-#endif
-}
-
 /* The protocol's heartbeat, for the flash erase's keeper (drive.h). */
 uint32_t drive_heartbeat_frame(const drive_t *d, hal_can_frame_t *f) { return d->ops->heartbeat_frame(d, f); }
 
@@ -861,7 +850,7 @@ void drive_store_info(const drive_t *d, drive_store_info_t *out)
     out->valid = d->store.valid;
     out->copy = d->store.copy;
     out->source = (uint8_t)d->store.source;
-    out->seq = store_seq(d);
+    out->seq = d->store.valid ? d->store.seq : 0u; /* the newest stored record's, 0 without one */
     out->format = (uint8_t)HAAC_OD_STORE_FORMAT;
 #else
     (void)d;
