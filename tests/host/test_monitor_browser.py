@@ -29,7 +29,8 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync", "--hide-scrollbars",
          "--disable-extensions", "--disable-default-apps", "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
-         "--window-size=1280,1400"]
+         "--window-size=1280,1400", "--disable-renderer-backgrounding", "--disable-background-timer-throttling",
+         "--disable-backgrounding-occluded-windows"]
 
 
 class Page:
@@ -187,7 +188,9 @@ def test_live_view_in_chromium(live, tmp_path):
     lat = sorted(st["latencies"])
     print(f"page refresh {rate:.1f} Hz ({st['updates'] - u0} updates in {time.monotonic() - w0:.2f} s); latency from "
           f"frame receipt to drawn: median {1e3 * lat[len(lat) // 2]:.1f} ms, max {1e3 * lat[-1]:.1f} ms "
-          f"({len(lat)} draws)")
+          f"({len(lat)} draws); drawing: median {sorted(st['renderMs'])[len(st['renderMs']) // 2]:.1f} ms, "
+          f"max {max(st['renderMs']):.1f} ms")
+    assert lat[len(lat) // 2] < 1.0  # a page that draws every message falls behind the stream for seconds
     assert rate >= 10  # 25 Hz nominal (>= 20 wanted); a floor only: a shared machine's load slows it (docs/monitor.md)
 
     # a parameter write shows the Ack

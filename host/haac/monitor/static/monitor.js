@@ -4,7 +4,7 @@
   const $ = id => document.getElementById(id);
   const S = {
     ws: null, connected: false, hello: null, window_s: 10, chosen: ["S1", "S2"], plots: {}, nodes: {},
-    offset: null, latencies: [], draws: 0, updates: 0, lastParam: null, reqId: 0, t_s: 0, recording: false, files: []
+    offset: null, latencies: [], draws: 0, updates: 0, last: null, newest: -Infinity, drawPending: false, renderMs: [], lastParam: null, reqId: 0, t_s: 0, recording: false, files: []
   };
 
   function text(el, s) { el.textContent = s; }
@@ -64,15 +64,14 @@
     send({type: "plot", signals: S.chosen});
   }
 
+  // a message only files its samples; the page is drawn once per animation frame (no backlog)
   function onUpdate(m) {
     S.updates++;
     S.t_s = m.t_s;
     const now = performance.now() / 1000;
     if (S.offset === null || now - m.t_s < S.offset) S.offset = now - m.t_s;
     S.nodes = m.nodes;
-    drives(m.nodes, m.t_s);
-    text($("frames"), m.frames + " frames");
-    let newest = -Infinity;
+    S.last = m;
     for (const node in m.series) {
       for (const name in m.series[node]) {
         const p = S.plots[name];
@@ -81,9 +80,17 @@
         const s = p.get(label) || p.add(label);
         const [t, v] = m.series[node][name];
         for (let i = 0; i < t.length; i++) { s.t.push(t[i]); s.v.push(v[i]); }
-        if (t.length) newest = Math.max(newest, t[t.length - 1]);
+        if (t.length) S.newest = Math.max(S.newest, t[t.length - 1]);
       }
     }
+    if (!S.drawPending) { S.drawPending = true; requestAnimationFrame(render); }
+  }
+
+  function render() {
+    S.drawPending = false;
+    const m = S.last, t0 = performance.now();
+    drives(m.nodes, m.t_s);
+    text($("frames"), m.frames + " frames");
     for (const name in S.plots) {
       const p = S.plots[name];
       p.trim(m.t_s - S.window_s);
@@ -91,37 +98,35 @@
       p.draw();
     }
     S.draws++;
-    if (isFinite(newest)) {
-      S.latencies.push(performance.now() / 1000 - S.offset - newest);
+    if (isFinite(S.newest)) {
+      S.latencies.push(performance.now() / 1000 - S.offset - S.newest);
       if (S.latencies.length > 500) S.latencies.shift();
+      S.newest = -Infinity;
     }
     setRecord(m.recording, m.files, m.recorded);
+    S.renderMs.push(performance.now() - t0);
+    if (S.renderMs.length > 500) S.renderMs.shift();
   }
 
-  function cell(tr, v, cls) {
-    const td = document.createElement("td");
-    td.textContent = v === null || v === undefined ? "" : String(v);
-    if (cls) td.className = cls;
-    tr.appendChild(td);
+  // a row per drive, kept; a cell is written only when its text or class changes (no relayout per frame)
+  function cell(tr, i, v, cls) {
+    const td = tr.cells[i] || tr.insertCell(i);
+    const s = v === null || v === undefined ? "" : String(v);
+    if (td.textContent !== s) td.textContent = s;
+    if (td.className !== (cls || "")) td.className = cls || "";
   }
 
   function drives(nodes, now) {
     const body = $("drives").tBodies[0];
-    body.innerHTML = "";
+    for (const tr of Array.from(body.rows)) if (!(tr.id.slice(6) in nodes)) tr.remove();
     for (const n in nodes) {
       const d = nodes[n], h = d.health || {};
-      const tr = document.createElement("tr");
-      tr.id = "drive-" + n;
-      cell(tr, n);
-      cell(tr, d.state, "state-" + d.state);
-      cell(tr, d.fault, d.fault && d.fault !== "None" ? "fault-bad" : "");
-      cell(tr, d.controller);
-      cell(tr, d.uptime_ms === null ? "" : (d.uptime_ms / 1000).toFixed(1) + " s");
-      for (const k of ["CanState", "Tec", "Rec", "BusOffCount", "ErrPassiveCount", "TxDrops", "TorqueDrops", "CtrlOverruns"]) cell(tr, h[k]);
-      cell(tr, d.rx_bad);
-      cell(tr, d.frames);
-      cell(tr, (now - d.last_seen_s).toFixed(1) + " s ago");
-      body.appendChild(tr);
+      let tr = $("drive-" + n);
+      if (!tr) { tr = body.insertRow(); tr.id = "drive-" + n; }
+      const v = [n, d.state, d.fault, d.controller, d.uptime_ms === null ? "" : (d.uptime_ms / 1000).toFixed(1) + " s"];
+      for (const k of ["CanState", "Tec", "Rec", "BusOffCount", "ErrPassiveCount", "TxDrops", "TorqueDrops", "CtrlOverruns"]) v.push(h[k]);
+      v.push(d.rx_bad, d.frames, (now - d.last_seen_s).toFixed(1) + " s ago");
+      v.forEach((x, i) => cell(tr, i, x, i === 1 ? "state-" + d.state : i === 2 && d.fault && d.fault !== "None" ? "fault-bad" : ""));
     }
     const sel = $("p-node"), have = Array.from(sel.options).map(o => o.value);
     for (const n in nodes) {
@@ -178,7 +183,7 @@
       }
       return {connected: S.connected, updates: S.updates, draws: S.draws, t_s: S.t_s, nodes: S.nodes, plots: plots,
         chosen: S.chosen, lastParam: S.lastParam, paramText: $("param-result").textContent,
-        recording: S.recording, files: S.files, latencies: S.latencies.slice()};
+        recording: S.recording, files: S.files, latencies: S.latencies.slice(), renderMs: S.renderMs.slice()};
     },
     choose: names => {
       for (const c of document.querySelectorAll("#signals input")) c.checked = names.includes(c.value);
