@@ -340,6 +340,11 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
     case HAAC_OD_STORE_PARAMETERS: v = drive_has_nvm(d) ? 1u : 0u; break; /* saves on command */
     case HAAC_OD_RESTORE_DEFAULTS: v = drive_has_nvm(d) ? 1u : 0u; break;
     case HAAC_OD_IDENTITY: v = drive_cfg(d)->serial; break;
+    case HAAC_OD_TRACE_SETUP:
+        if (drive_trace_setup_get(d, e->sub, &v) != HAAC_OK) {
+            return CO_ABORT_NO_DATA; /* an image without the trace */
+        }
+        break;
     case HAAC_OD_CONTROLLER:
         v = e->sub == 1u   ? (uint32_t)drive_cfg(d)->params.kind
             : e->sub == 2u ? (uint32_t)drive_cfg(d)->params.model
@@ -408,6 +413,8 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
         return abort_of(d->hal.update->control(d->hal.update->ctx, d, (uint8_t)v));
     case HAAC_OD_SUPERVISION:
         return abort_of(drive_set_supervision(d, e->sub, v));
+    case HAAC_OD_TRACE_SETUP:
+        return abort_of(drive_trace_setup_set(d, e->sub, v));
     case HAAC_OD_INTERPOLATION_PERIOD: {
         uint8_t len1 = 0u;
         uint8_t cur[4];

@@ -117,6 +117,7 @@ void drive_trace_init(struct drive *d)
     trace_init(&t->cap);
     memset(&t->next, 0, sizeof t->next);
     t->next.decimation = 1u;
+    t->next.channels = 1u;
     memset(t->source, 0, sizeof t->source);
     t->win_active = 0u;
     t->pm = d->hal.pm;
@@ -543,6 +544,83 @@ static uint32_t pm_read(void *user, uint32_t offset, uint8_t *buf, uint32_t len)
 
 static const co_domain_ops_t capture_ops = {capture_size, capture_read, NULL, NULL, NULL};
 static const co_domain_ops_t pm_ops = {pm_size, pm_read, NULL, NULL, NULL};
+
+/* ---- the CANopen setup: 0x200A, a sub-index each of the DBC requests' fields ---- */
+
+haac_err_t drive_trace_setup_get(struct drive *d, uint32_t sub, uint32_t *v)
+{
+    drive_trace_t *t = tr_of(d);
+    const trace_setup_t *n = &t->next;
+
+    if (sub >= DRIVE_TRACE_SUB_SOURCE && sub < DRIVE_TRACE_SUB_SOURCE + TRACE_MAX_CHANNELS) {
+        *v = t->source[sub - DRIVE_TRACE_SUB_SOURCE];
+        return HAAC_OK;
+    }
+    switch (sub) {
+    case DRIVE_TRACE_SUB_TRIGGER: *v = n->trigger; break;
+    case DRIVE_TRACE_SUB_TRIGGER_CHANNEL: *v = n->trigger_channel; break;
+    case DRIVE_TRACE_SUB_DIRECTION: *v = n->direction; break;
+    case DRIVE_TRACE_SUB_LEVEL: *v = n->level; break;
+    case DRIVE_TRACE_SUB_CHANNELS: *v = n->channels; break;
+    case DRIVE_TRACE_SUB_MODE: *v = n->mode; break;
+    case DRIVE_TRACE_SUB_PRE_PCT: *v = n->pre_pct; break;
+    case DRIVE_TRACE_SUB_DECIMATION: *v = n->decimation; break;
+    case DRIVE_TRACE_SUB_STATE: *v = trace_state(&t->cap); break;
+    case DRIVE_TRACE_SUB_RECORDS: *v = trace_records(&t->cap); break;
+    default: return HAAC_EINVAL;
+    }
+    return HAAC_OK;
+}
+
+haac_err_t drive_trace_setup_set(struct drive *d, uint32_t sub, uint32_t v)
+{
+    drive_trace_t *t = tr_of(d);
+    trace_setup_t *n = &t->next;
+
+    if (sub >= DRIVE_TRACE_SUB_SOURCE && sub < DRIVE_TRACE_SUB_SOURCE + TRACE_MAX_CHANNELS) {
+        return drive_trace_set_source(d, sub - DRIVE_TRACE_SUB_SOURCE, v);
+    }
+    switch (sub) {
+    case DRIVE_TRACE_SUB_TRIGGER: return drive_trace_set_trigger(d, v, n->trigger_channel, n->direction, n->level);
+    case DRIVE_TRACE_SUB_TRIGGER_CHANNEL: return drive_trace_set_trigger(d, n->trigger, v, n->direction, n->level);
+    case DRIVE_TRACE_SUB_DIRECTION: return drive_trace_set_trigger(d, n->trigger, n->trigger_channel, v, n->level);
+    case DRIVE_TRACE_SUB_LEVEL: return drive_trace_set_trigger(d, n->trigger, n->trigger_channel, n->direction, v);
+    case DRIVE_TRACE_SUB_COMMAND:
+        return v == DRIVE_TRACE_CMD_ARM ? drive_trace_arm(d, n->channels, n->mode, n->pre_pct, n->decimation)
+                                        : drive_trace_command(d, v);
+    default: break;
+    }
+    if (capturing(t)) {
+        return HAAC_ESTATE;
+    }
+    switch (sub) {
+    case DRIVE_TRACE_SUB_CHANNELS:
+        if (v == 0u || v > TRACE_MAX_CHANNELS) {
+            return HAAC_EINVAL;
+        }
+        n->channels = (uint8_t)v;
+        return HAAC_OK;
+    case DRIVE_TRACE_SUB_MODE:
+        if (v > TRACE_MINMAX) {
+            return HAAC_EINVAL;
+        }
+        n->mode = (uint8_t)v;
+        return HAAC_OK;
+    case DRIVE_TRACE_SUB_PRE_PCT:
+        if (v > 100u) {
+            return HAAC_EINVAL;
+        }
+        n->pre_pct = (uint8_t)v;
+        return HAAC_OK;
+    case DRIVE_TRACE_SUB_DECIMATION:
+        if (v == 0u || v > TRACE_DECIMATION_MAX) {
+            return HAAC_EINVAL;
+        }
+        n->decimation = v;
+        return HAAC_OK;
+    default: return HAAC_EINVAL; /* read-only or none */
+    }
+}
 
 haac_err_t drive_trace_canopen(struct drive *d)
 {

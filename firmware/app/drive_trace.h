@@ -4,7 +4,7 @@
  * objects, k), the step's values into the capture and the record, the
  * triggers of faults and emergency frames, the setup and the readout over
  * the DBC protocol (TraceChannel .. TraceData, paced by the control
- * period; the CANopen readout is not there yet: docs/trace.md).
+ * period) and over CANopen (0x200A the setup, 0x2009 the readout by SDO).
  *
  * drive.c calls the hooks below; all run in the context of drive_on_frame /
  * drive_on_tick. With HAAC_TRACE 0 (an image without room for it) the hooks
@@ -134,6 +134,25 @@ uint32_t drive_trace_size(const struct drive *d, uint32_t buffer, haac_err_t *er
  * returns the bytes that lie within it. */
 uint32_t drive_trace_bytes(const struct drive *d, uint32_t buffer, uint32_t offset, uint8_t *out, uint32_t n);
 
+/* CANopen images: the setup object 0x200A by sub-index (firmware/proto/haac_od.toml):
+ * the channels' sources, the trigger, the next arm's channels, mode, pre-trigger
+ * and decimation, the command (TraceArm.Cmd; arm takes the subs above), the
+ * state and records (read only). The errors are those of the DBC requests. */
+#define DRIVE_TRACE_SUB_SOURCE 1u /* 1..8 */
+#define DRIVE_TRACE_SUB_TRIGGER 9u
+#define DRIVE_TRACE_SUB_TRIGGER_CHANNEL 10u
+#define DRIVE_TRACE_SUB_DIRECTION 11u
+#define DRIVE_TRACE_SUB_LEVEL 12u
+#define DRIVE_TRACE_SUB_CHANNELS 13u
+#define DRIVE_TRACE_SUB_MODE 14u
+#define DRIVE_TRACE_SUB_PRE_PCT 15u
+#define DRIVE_TRACE_SUB_DECIMATION 16u
+#define DRIVE_TRACE_SUB_COMMAND 17u
+#define DRIVE_TRACE_SUB_STATE 18u
+#define DRIVE_TRACE_SUB_RECORDS 19u
+haac_err_t drive_trace_setup_get(struct drive *d, uint32_t sub, uint32_t *v);
+haac_err_t drive_trace_setup_set(struct drive *d, uint32_t sub, uint32_t v);
+
 /* CANopen images: the readout's DOMAIN objects (0x2009 sub 1, 2), after co_node_init;
  * HAAC_EOVERFLOW: no room for them (CO_DOMAINS_MAX). */
 haac_err_t drive_trace_canopen(struct drive *d);
@@ -150,6 +169,20 @@ static inline void drive_trace_fault(struct drive *d) { (void)d; }
 static inline void drive_trace_sent(struct drive *d, const hal_can_frame_t *f) { (void)d; (void)f; }
 static inline void drive_trace_tick(struct drive *d) { (void)d; }
 static inline haac_err_t drive_trace_canopen(struct drive *d) { (void)d; return HAAC_OK; }
+static inline haac_err_t drive_trace_setup_get(struct drive *d, uint32_t sub, uint32_t *v)
+{
+    (void)d;
+    (void)sub;
+    *v = 0u;
+    return HAAC_EUNSUPPORTED;
+}
+static inline haac_err_t drive_trace_setup_set(struct drive *d, uint32_t sub, uint32_t v)
+{
+    (void)d;
+    (void)sub;
+    (void)v;
+    return HAAC_EUNSUPPORTED;
+}
 static inline int drive_trace_on_frame(struct drive *d, uint32_t id1, const hal_can_frame_t *f)
 {
     (void)d;

@@ -23,6 +23,13 @@ static const co_od_limit_t limits[] = {
     {0LL, 8LL},
     {1LL, 255LL},
     {0LL, 1LL},
+    {0LL, 5LL},
+    {0LL, 7LL},
+    {0LL, 2LL},
+    {1LL, 8LL},
+    {0LL, 100LL},
+    {1LL, 65535LL},
+    {1LL, 4LL},
     {0LL, 0LL},
     {1LL, 1000000LL},
     {0LL, 1000000LL},
@@ -206,17 +213,37 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x2009u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
     {0x2009u, 0x01u, 0x0Fu, CO_F_READ, CO_LOC_APP, 0u, 0u, 0u}, /* Capture */
     {0x2009u, 0x02u, 0x0Fu, CO_F_READ, CO_LOC_APP, 0u, 0u, 0u}, /* Post-mortem record */
+    {0x200Au, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 19u}, /* Highest sub-index supported */
+    {0x200Au, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Channel 1 source */
+    {0x200Au, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Channel 2 source */
+    {0x200Au, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Channel 3 source */
+    {0x200Au, 0x04u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Channel 4 source */
+    {0x200Au, 0x05u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Channel 5 source */
+    {0x200Au, 0x06u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Channel 6 source */
+    {0x200Au, 0x07u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Channel 7 source */
+    {0x200Au, 0x08u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Channel 8 source */
+    {0x200Au, 0x09u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 4u, 0u}, /* Trigger */
+    {0x200Au, 0x0Au, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 5u, 0u}, /* Trigger channel */
+    {0x200Au, 0x0Bu, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 6u, 0u}, /* Trigger direction */
+    {0x200Au, 0x0Cu, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trigger level */
+    {0x200Au, 0x0Du, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 7u, 0u}, /* Channels */
+    {0x200Au, 0x0Eu, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 3u, 0u}, /* Mode */
+    {0x200Au, 0x0Fu, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 8u, 0u}, /* Pre-trigger */
+    {0x200Au, 0x10u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 2u, 9u, 0u}, /* Decimation */
+    {0x200Au, 0x11u, 0x05u, CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 10u, 0u}, /* Command */
+    {0x200Au, 0x12u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* State */
+    {0x200Au, 0x13u, 0x07u, CO_F_READ, CO_LOC_APP, 4u, 0u, 0u}, /* Records */
     {0x2010u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 4u}, /* Highest sub-index supported */
     {0x2010u, 0x01u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 1u, 0u, 0u}, /* Controller kind */
     {0x2010u, 0x02u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Model */
     {0x2010u, 0x03u, 0x05u, CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 1u, 0u, 0u}, /* Load preset */
     {0x2010u, 0x04u, 0x05u, CO_F_READ, CO_LOC_APP, 1u, 0u, 0u}, /* Numeric backend */
-    {0x2011u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_RAM, 1u, 4u, (uint16_t)offsetof(haac_od_ram_t, reference_source)}, /* Reference source */
+    {0x2011u, 0x00u, 0x05u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_RAM, 1u, 11u, (uint16_t)offsetof(haac_od_ram_t, reference_source)}, /* Reference source */
     {0x2020u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 4u}, /* Highest sub-index supported */
-    {0x2020u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_RAM, 4u, 5u, (uint16_t)offsetof(haac_od_ram_t, supervision.comm_timeout_periods)}, /* Communication timeout */
-    {0x2020u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_RAM, 4u, 6u, (uint16_t)offsetof(haac_od_ram_t, supervision.comm_timeout_wall_periods)}, /* Communication timeout, wall clock */
+    {0x2020u, 0x01u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_RAM, 4u, 12u, (uint16_t)offsetof(haac_od_ram_t, supervision.comm_timeout_periods)}, /* Communication timeout */
+    {0x2020u, 0x02u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_RAM, 4u, 13u, (uint16_t)offsetof(haac_od_ram_t, supervision.comm_timeout_wall_periods)}, /* Communication timeout, wall clock */
     {0x2020u, 0x03u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, supervision.sensor_jump_q16)}, /* Sensor jump limit */
-    {0x2020u, 0x04u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_RAM, 4u, 6u, (uint16_t)offsetof(haac_od_ram_t, supervision.sensor_frozen_sets)}, /* Frozen sensor sets */
+    {0x2020u, 0x04u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_RAM, 4u, 13u, (uint16_t)offsetof(haac_od_ram_t, supervision.sensor_frozen_sets)}, /* Frozen sensor sets */
     {0x2101u, 0x00u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* PeriodUs */
     {0x2102u, 0x00u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Features */
     {0x2103u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
@@ -345,18 +372,18 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x2322u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
     {0x2322u, 0x01u, 0x08u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, telem_kappa2.value[0])}, /* Kappa2 1 */
     {0x2322u, 0x02u, 0x08u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, telem_kappa2.value[1])}, /* Kappa2 2 */
-    {0x6007u, 0x00u, 0x03u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP, CO_LOC_RAM, 2u, 7u, (uint16_t)offsetof(haac_od_ram_t, abort_connection)}, /* Abort connection option code */
+    {0x6007u, 0x00u, 0x03u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP, CO_LOC_RAM, 2u, 14u, (uint16_t)offsetof(haac_od_ram_t, abort_connection)}, /* Abort connection option code */
     {0x603Fu, 0x00u, 0x06u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, error_code)}, /* Error code */
     {0x6040u, 0x00u, 0x06u, CO_F_READ | CO_F_WRITE | CO_F_RPDO | CO_F_HOOK, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, controlword)}, /* Controlword */
     {0x6041u, 0x00u, 0x06u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, statusword)}, /* Statusword */
-    {0x605Au, 0x00u, 0x03u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP, CO_LOC_RAM, 2u, 4u, (uint16_t)offsetof(haac_od_ram_t, quick_stop_option)}, /* Quick stop option code */
+    {0x605Au, 0x00u, 0x03u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP, CO_LOC_RAM, 2u, 11u, (uint16_t)offsetof(haac_od_ram_t, quick_stop_option)}, /* Quick stop option code */
     {0x605Eu, 0x00u, 0x03u, CO_F_READ, CO_LOC_ROM, 2u, 0u, (uint16_t)offsetof(haac_od_rom_t, fault_reaction_option)}, /* Fault reaction option code */
     {0x6060u, 0x00u, 0x02u, CO_F_READ | CO_F_WRITE | CO_F_RPDO | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, mode)}, /* Modes of operation */
     {0x6061u, 0x00u, 0x02u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 1u, 0u, (uint16_t)offsetof(haac_od_ram_t, mode_display)}, /* Modes of operation display */
     {0x6064u, 0x00u, 0x04u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, position_actual[0])}, /* Position actual value axis 1 */
     {0x606Cu, 0x00u, 0x04u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, velocity_actual[0])}, /* Velocity actual value axis 1 */
     {0x6071u, 0x00u, 0x03u, CO_F_READ | CO_F_WRITE | CO_F_RPDO, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, target_torque[0])}, /* Target torque axis 1 */
-    {0x6076u, 0x00u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP, CO_LOC_RAM, 4u, 8u, (uint16_t)offsetof(haac_od_ram_t, rated_torque[0])}, /* Motor rated torque axis 1 */
+    {0x6076u, 0x00u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP, CO_LOC_RAM, 4u, 15u, (uint16_t)offsetof(haac_od_ram_t, rated_torque[0])}, /* Motor rated torque axis 1 */
     {0x6077u, 0x00u, 0x03u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, torque_actual[0])}, /* Torque actual value axis 1 */
     {0x607Au, 0x00u, 0x04u, CO_F_READ | CO_F_WRITE | CO_F_RPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, target_position[0])}, /* Target position axis 1 */
     {0x60C2u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
@@ -366,7 +393,7 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x6864u, 0x00u, 0x04u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, position_actual[1])}, /* Position actual value axis 2 */
     {0x686Cu, 0x00u, 0x04u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, velocity_actual[1])}, /* Velocity actual value axis 2 */
     {0x6871u, 0x00u, 0x03u, CO_F_READ | CO_F_WRITE | CO_F_RPDO, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, target_torque[1])}, /* Target torque axis 2 */
-    {0x6876u, 0x00u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP, CO_LOC_RAM, 4u, 8u, (uint16_t)offsetof(haac_od_ram_t, rated_torque[1])}, /* Motor rated torque axis 2 */
+    {0x6876u, 0x00u, 0x07u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP, CO_LOC_RAM, 4u, 15u, (uint16_t)offsetof(haac_od_ram_t, rated_torque[1])}, /* Motor rated torque axis 2 */
     {0x6877u, 0x00u, 0x03u, CO_F_READ | CO_F_TPDO, CO_LOC_RAM, 2u, 0u, (uint16_t)offsetof(haac_od_ram_t, torque_actual[1])}, /* Torque actual value axis 2 */
     {0x687Au, 0x00u, 0x04u, CO_F_READ | CO_F_WRITE | CO_F_RPDO, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, target_position[1])}, /* Target position axis 2 */
 };

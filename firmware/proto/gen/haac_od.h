@@ -14,7 +14,7 @@
 #error "haac_od.toml is made for 2 joints and 4 parameters (device.joints, params)"
 #endif
 
-#define HAAC_OD_ENTRY_COUNT 338u
+#define HAAC_OD_ENTRY_COUNT 358u
 #define HAAC_OD_STORED_COUNT 201u
 #define HAAC_OD_STORE_FORMAT 1u
 #define HAAC_OD_VENDOR_ID 0x00000000u
@@ -72,6 +72,7 @@
 #define HAAC_OD_PARAM_RECORD 0x2006u /* VAR */
 #define HAAC_OD_FIRMWARE 0x2008u /* RECORD */
 #define HAAC_OD_TRACE 0x2009u /* RECORD */
+#define HAAC_OD_TRACE_SETUP 0x200Au /* RECORD */
 #define HAAC_OD_CONTROLLER 0x2010u /* RECORD */
 #define HAAC_OD_REFERENCE_SOURCE 0x2011u /* VAR */
 #define HAAC_OD_SUPERVISION 0x2020u /* RECORD */

@@ -6,14 +6,15 @@ import argparse
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from haac.drive.trace import Trace
+    from haac.drive.trace import Trace, Trigger
 
 NAME = "scope"
 HELP = ("capture signals in the drive at the control rate (or its post-mortem record) into CSV, JSON, Parquet, "
         "PNG and a self-contained HTML page")
 DESCRIPTION = """Set up the drive's trace (channels by name: telemetry signals such as S1, dictionary
-objects such as 0x6064.1, k), arm it, wait until the capture is done and read it out over the
-DBC protocol (docs/trace.md). With --sil the in-process drive runs, enabled and stepped by this
+objects such as 0x6064.0, k), arm it, wait until the capture is done and read it out over the
+DBC protocol, or with --protocol canopen by the canopen package's SDO client (0x200A, 0x2009;
+docs/trace.md). With --sil the in-process drive runs, enabled and stepped by this
 command (sensors at rest); with --can IFACE the drive on that bus steps on its own sensors.
 Writes DIR/trace.csv, trace.json, trace.parquet, trace.png and trace.html (one page, the data
 and its plotter inside, opens offline). Names are checked against the DBC
@@ -34,7 +35,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--interface", default="socketcan", metavar="NAME",
                    help="python-can interface of --can (default socketcan; virtual for tests)")
     p.add_argument("--protocol", choices=("dbc", "canopen"), default="dbc",
-                   help="dbc (default) or canopen: the readout by SDO block upload of 0x2009 (--post-mortem only)")
+                   help="dbc (default) or canopen: the setup written to 0x200A and the readout by SDO block "
+                   "upload of 0x2009 (the canopen package's SDO client; --can only, the drive stepped by its master)")
     p.add_argument("--node", type=int, default=1, help="the drive's node-ID (default 1)")
     p.add_argument("--channels", default="k,S1,S2", help="comma-separated names, 1..8 (default k,S1,S2)")
     p.add_argument("--trigger", default="immediate",
@@ -44,6 +46,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--minmax", action="store_true", help="min and max of each bin instead of one sample")
     p.add_argument("--post-mortem", action="store_true", help="read the post-mortem record instead of a capture")
     p.add_argument("--timeout", type=float, default=1.0, metavar="S", help="answer timeout (default 1 s)")
+    p.add_argument("--wait", type=float, default=60.0, metavar="S",
+                   help="--protocol canopen: how long the capture may take to be done (default 60 s)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--no-plot", action="store_true", help="skip trace.png (trace.html is always written)")
 
@@ -72,12 +76,13 @@ def run(args: argparse.Namespace) -> int:
     trigger = tr.parse_trigger(args.trigger)
     check_writable_parent(args.out)
     if args.protocol == "canopen":
-        if not args.can or not args.post_mortem:
-            raise UsageError("--protocol canopen reads the post-mortem record of a drive on --can IFACE "
-                             "(--post-mortem); a capture's setup over CANopen is not there yet (docs/trace.md)")
+        if not args.can:
+            raise UsageError("--protocol canopen: a drive on --can IFACE (the in-process drive of --sil is DBC)")
         if not 1 <= args.node <= 127:
             raise UsageError(f"--node {args.node}: a CANopen node-ID is 1..127")
-        return _canopen_post_mortem(args)
+        if not args.post_mortem:
+            tr.plan(channels, trigger, args.pre, args.decimation)  # the names checked before the bus is opened
+        return _canopen(args, channels, trigger)
     if args.can:
         import can
 
@@ -123,9 +128,10 @@ def _write(args: argparse.Namespace, trace: Trace, what: str, extra: str, n_byte
     return 0
 
 
-def _canopen_post_mortem(args: argparse.Namespace) -> int:
-    """The post-mortem record of CANopen node ``args.node`` on ``args.can``, by the canopen package's SDO
-    client (block upload of 0x2009 sub 2), into ``args.out``."""
+def _canopen(args: argparse.Namespace, channels: list[str], trigger: Trigger) -> int:
+    """A capture (or the post-mortem record) of CANopen node ``args.node`` on ``args.can`` by the canopen
+    package's SDO client: the setup written to 0x200A, armed, polled until done while the drive's master
+    steps it, then the block upload of 0x2009 sub 1 (sub 2: the post-mortem record), into ``args.out``."""
     import time
 
     import canopen
@@ -138,10 +144,17 @@ def _canopen_post_mortem(args: argparse.Namespace) -> int:
     try:
         node = network.add_node(canopen.RemoteNode(args.node, str(EDS_PATH)))
         node.sdo.RESPONSE_TIMEOUT = args.timeout
+        buffer = "post-mortem" if args.post_mortem else "capture"
+        if not args.post_mortem:
+            tr.setup_canopen(node.sdo, channels, trigger, args.pre, args.decimation, args.minmax)
+            tr.wait_canopen(node.sdo, args.wait)
         t0 = time.monotonic()
-        buf = tr.read_canopen(node.sdo, "post-mortem")
+        buf = tr.read_canopen(node.sdo, buffer)
         read_s = time.monotonic() - t0
     finally:
         network.disconnect()
-    return _write(args, tr.decode(buf), f"post-mortem record (CANopen node {args.node}, SDO block upload of "
-                  f"0x{tr.OD_INDEX:04X} sub 2)", "", len(buf), read_s)
+    trace = tr.decode(buf)
+    sub = tr.OD_SUBS[buffer]
+    return _write(args, trace, f"{'post-mortem record' if args.post_mortem else 'trace'} (CANopen node {args.node}, "
+                  f"SDO block upload of 0x{tr.OD_INDEX:04X} sub {sub})",
+                  "" if args.post_mortem else f", trigger at {trace.trigger_index}", len(buf), read_s)

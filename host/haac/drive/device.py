@@ -587,7 +587,7 @@ class Drive:
         Parameters
         ----------
         channels : sequence of str
-            1..8 names: telemetry signals (``S1``), dictionary objects (``0x6064.1``), ``k``.
+            1..8 names: telemetry signals (``S1``), dictionary objects (``0x6064.0``), ``k``.
         trigger : str, default "immediate"
             haac.drive.trace.parse_trigger's form (``edge:S1:rising:0.01``, ``fault``, ``sync:40``).
         pre_pct : int, default 0

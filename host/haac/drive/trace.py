@@ -260,6 +260,56 @@ def decode(buf: bytes) -> Trace:
     return Trace(columns, values, raw, trigger_index, t_s, header)
 
 
+def plan(channels: Sequence[str], trigger: Trigger, pre_pct: int, decimation: int) -> tuple[list[sources.Source], int, int]:
+    """The checks of a setup before anything is sent (both protocols).
+
+    Parameters
+    ----------
+    channels : sequence of str
+        1..8 names (haac.proto.trace.resolve).
+    trigger : Trigger
+        Its channel, for a level or edge trigger, must be among `channels`.
+    pre_pct : int
+        Pre-trigger part, 0..100 %.
+    decimation : int
+        Control steps per record, 1..65535.
+
+    Returns
+    -------
+    tuple of (list of haac.proto.trace.Source, int, int)
+        The channels' sources, the trigger's slot and its raw level word.
+
+    Raises
+    ------
+    UsageError
+        An unknown name, too many channels, a trigger on a channel not captured, a bad range.
+    """
+    if not 1 <= len(channels) <= MAX_CHANNELS:
+        raise UsageError(f"{len(channels)} channels: the trace takes 1..{MAX_CHANNELS}")
+    try:
+        srcs = [sources.resolve(c) for c in channels]
+    except sources.UnknownSource as e:
+        raise UsageError(str(e)) from None
+    names = [s.name for s in srcs]
+    slot = 0
+    if trigger.kind in ("level", "edge"):
+        try:
+            tsrc = sources.resolve(trigger.channel or "")
+        except sources.UnknownSource as e:
+            raise UsageError(f"trigger: {e}") from None
+        if tsrc.name not in names:
+            raise UsageError(f"trigger on {trigger.channel!r}, which is not among the channels ({', '.join(names)})")
+        slot = names.index(tsrc.name)
+        level = _raw(trigger.level, tsrc)
+    else:
+        level = int(trigger.level) & 0xFFFFFFFF
+    if not 0 <= pre_pct <= 100:
+        raise UsageError(f"pre-trigger {pre_pct} %: expected 0..100")
+    if not 1 <= decimation <= 65535:
+        raise UsageError(f"decimation {decimation}: expected 1..65535")
+    return srcs, slot, level
+
+
 # the readout's DOMAIN objects in the CANopen dictionary (firmware/proto/haac_od.toml)
 OD_INDEX = 0x2009
 OD_SUBS = {"capture": 1, "post-mortem": 2}
@@ -298,6 +348,124 @@ def read_canopen(sdo: Any, buffer: str = "capture", block: bool = True) -> bytes
         raise TraceError(f"drive refused the {buffer} readout (0x{OD_INDEX:04X} sub {OD_SUBS[buffer]}): {why}") from None
     except canopen.SdoCommunicationError as e:
         raise TraceError(f"no answer to the {buffer} readout (0x{OD_INDEX:04X} sub {OD_SUBS[buffer]}): {e}") from None
+
+
+# the setup object (0x200A) by sub-index, as firmware/proto/haac_od.toml numbers them
+SETUP_INDEX = 0x200A
+SETUP_SUB = {"source": 1, "trigger": 9, "trigger_channel": 10, "direction": 11, "level": 12, "channels": 13,
+             "mode": 14, "pre_pct": 15, "decimation": 16, "command": 17, "state": 18, "records": 19}
+_SETUP_ABORTS = {0x08000022: "EState (a capture is running)", 0x06090030: "EInval (a value the drive does not take)",
+                 0x06060000: "EUnsupported (not a number in RAM, or no SYNC counter)"}
+
+
+def _sdo(sdo: Any, sub: int, what: str, value: int | None = None) -> int:
+    """Write `value` to 0x200A `sub` (None: read it), with the drive's refusal as a TraceError."""
+    import canopen
+
+    try:
+        if value is None:
+            return int(sdo[SETUP_INDEX][sub].raw)
+        sdo[SETUP_INDEX][sub].raw = value
+        return value
+    except canopen.SdoAbortedError as e:
+        why = _SETUP_ABORTS.get(e.code, f"SDO abort 0x{e.code:08X}")
+        raise TraceError(f"drive refused {what} (0x{SETUP_INDEX:04X} sub {sub}): {why}") from None
+    except canopen.SdoCommunicationError as e:
+        raise TraceError(f"no answer to {what} (0x{SETUP_INDEX:04X} sub {sub}): {e}") from None
+
+
+def setup_canopen(sdo: Any, channels: Sequence[str], trigger: Trigger = Trigger(), pre_pct: int = 0,
+                  decimation: int = 1, minmax: bool = False) -> list[sources.Source]:
+    """Check the names, then write the setup to a CANopen drive's 0x200A and arm it.
+
+    Parameters
+    ----------
+    sdo : canopen.sdo.SdoClient
+        The drive's SDO client (the canopen package writes every sub-index).
+    channels : sequence of str
+        1..8 names (haac.proto.trace.resolve: telemetry signals, dictionary objects, ``k``).
+    trigger : Trigger
+        The capture's trigger.
+    pre_pct : int, default 0
+        Pre-trigger part, 0..100 %.
+    decimation : int, default 1
+        One record per `decimation` control steps (1..65535).
+    minmax : bool, default False
+        Each record the min and max of the bin.
+
+    Returns
+    -------
+    list of haac.proto.trace.Source
+        The channels' sources.
+
+    Raises
+    ------
+    UsageError
+        As `plan` (nothing is sent then).
+    TraceError
+        The drive aborted a write (the abort named) or did not answer.
+    """
+    srcs, slot, level = plan(channels, trigger, pre_pct, decimation)
+    for i, src in enumerate(srcs):
+        _sdo(sdo, SETUP_SUB["source"] + i, f"channel {i} = {src.name}", src.id)
+    _sdo(sdo, SETUP_SUB["trigger"], f"trigger {trigger.kind}", KINDS[trigger.kind])
+    _sdo(sdo, SETUP_SUB["trigger_channel"], "the trigger's channel", slot)
+    _sdo(sdo, SETUP_SUB["direction"], "the trigger's direction", DIRECTIONS[trigger.direction])
+    _sdo(sdo, SETUP_SUB["level"], "the trigger's level", level)
+    _sdo(sdo, SETUP_SUB["channels"], "the channels", len(srcs))
+    _sdo(sdo, SETUP_SUB["mode"], "the mode", int(minmax))
+    _sdo(sdo, SETUP_SUB["pre_pct"], "the pre-trigger", pre_pct)
+    _sdo(sdo, SETUP_SUB["decimation"], "the decimation", decimation)
+    _sdo(sdo, SETUP_SUB["command"], "arm", CMD["Arm"])
+    return srcs
+
+
+def status_canopen(sdo: Any) -> tuple[str, int]:
+    """A CANopen drive's capture: its state (Idle, Armed, Triggered, Done) and records (0x200A subs 18, 19).
+
+    Parameters
+    ----------
+    sdo : canopen.sdo.SdoClient
+        The drive's SDO client.
+
+    Returns
+    -------
+    tuple of (str, int)
+        The state's name and the records held.
+    """
+    state = _sdo(sdo, SETUP_SUB["state"], "the capture's state")
+    return STATES[state] if state < len(STATES) else str(state), _sdo(sdo, SETUP_SUB["records"], "the records")
+
+
+def wait_canopen(sdo: Any, timeout_s: float, poll_s: float = 0.05) -> None:
+    """Until a CANopen drive's capture is Done (its master steps it meanwhile).
+
+    Parameters
+    ----------
+    sdo : canopen.sdo.SdoClient
+        The drive's SDO client.
+    timeout_s : float
+        Give up after this long, s.
+    poll_s : float, default 0.05
+        Between two reads of the state, s.
+
+    Raises
+    ------
+    TraceError
+        Not done within `timeout_s`, or the capture went Idle (it took nothing).
+    """
+    import time
+
+    end = time.monotonic() + timeout_s
+    while True:
+        state, _ = status_canopen(sdo)
+        if state == "Done":
+            return
+        if state == "Idle":
+            raise TraceError("the capture ended with nothing taken (the drive left RUN)")
+        if time.monotonic() > end:
+            raise TraceError(f"the capture is {state}, not done, after {timeout_s:g} s (is the drive stepped?)")
+        time.sleep(poll_s)
 
 
 class TraceClient:
@@ -365,29 +533,7 @@ class TraceClient:
         TraceError
             The drive refused a request.
         """
-        if not 1 <= len(channels) <= MAX_CHANNELS:
-            raise UsageError(f"{len(channels)} channels: the trace takes 1..{MAX_CHANNELS}")
-        try:
-            srcs = [sources.resolve(c) for c in channels]
-        except sources.UnknownSource as e:
-            raise UsageError(str(e)) from None
-        names = [s.name for s in srcs]
-        slot = 0
-        if trigger.kind in ("level", "edge"):
-            try:
-                tsrc = sources.resolve(trigger.channel or "")
-            except sources.UnknownSource as e:
-                raise UsageError(f"trigger: {e}") from None
-            if tsrc.name not in names:
-                raise UsageError(f"trigger on {trigger.channel!r}, which is not among the channels ({', '.join(names)})")
-            slot = names.index(tsrc.name)
-            level = _raw(trigger.level, tsrc)
-        else:
-            level = int(trigger.level) & 0xFFFFFFFF
-        if not 0 <= pre_pct <= 100:
-            raise UsageError(f"pre-trigger {pre_pct} %: expected 0..100")
-        if not 1 <= decimation <= 65535:
-            raise UsageError(f"decimation {decimation}: expected 1..65535")
+        srcs, slot, level = plan(channels, trigger, pre_pct, decimation)
         d = self.drive
         for i, s in enumerate(srcs):
             frame = d._encode("TraceChannel", Slot=i, Source=s.id)

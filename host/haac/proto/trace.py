@@ -12,7 +12,7 @@ A channel's source is one 32-bit number (docs/trace.md):
 The generated C gives the drive the raw word of telemetry signal k from the step's result and
 the drive's fields, every source's type (how a trigger compares it) and its scale (physical =
 raw x scale: the DBC's, or 2^-n for a dictionary unit of "2^-n ..."). The host resolves names with
-``resolve`` (``S1``, ``TelemS.S1``, ``0x6064.1``, ``position_actual.1``, ``k``) against the same
+``resolve`` (``S1``, ``TelemS.S1``, ``0x6064.0``, ``position_actual1``, ``k``) against the same
 tables, before it sends anything. tests/host/test_trace_gen.py fails when a generated file is stale.
 """
 
@@ -132,8 +132,8 @@ def resolve(name: str) -> Source:
     Parameters
     ----------
     name : str
-        A telemetry signal (``S1``, ``TelemS.S1``), a dictionary object (``0x6064.1``, ``0x6041``,
-        ``position_actual.1``, ``statusword``), or ``k``.
+        A telemetry signal (``S1``, ``TelemS.S1``), a dictionary object (``0x6064.0``, ``0x6041``,
+        ``position_actual1``, ``statusword``), or ``k``.
 
     Raises
     ------
@@ -145,7 +145,7 @@ def resolve(name: str) -> Source:
     if src is None:
         telem = ", ".join(n for n, s in by_name.items() if s.id < 0x100)
         raise UnknownSource(f"unknown channel {name!r}: not a telemetry signal ({telem}), a dictionary object "
-                            "in RAM (0xIIII.S or its name, e.g. position_actual.1, docs/canopen-od.md) or k")
+                            "in RAM (0xIIII.S or its name, e.g. position_actual1, docs/canopen-od.md) or k")
     return src
 
 
