@@ -1,14 +1,16 @@
 """Docstrings on the public API: every public module, class and function of the
-package has one; in the modules users script against (haac.drive, haac.proto)
-and in the subcommands and runs (haac.commands, haac.run) they are numpydoc-style: a function of two or more parameters has a Parameters
-section, and a Parameters section names exactly the function's parameters."""
+package has one; in the modules users script against (haac.drive, haac.proto), the
+subcommands and runs (haac.commands, haac.run), and the plants
+(haac.plant) they are numpydoc-style: a function
+of two or more parameters has a Parameters section, and a Parameters section names
+exactly the function's parameters (a public class's, its __init__'s)."""
 
 import ast
 import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
-NUMPYDOC = ("drive", "proto", "commands", "run")
+NUMPYDOC = ("drive", "proto", "commands", "run", "plant")
 
 
 def public_definitions(tree):

@@ -45,7 +45,15 @@ DISTURBANCES: dict[int, str] = {
 
 @jitable
 def time_terms(kind: int, t: float) -> tuple[float, float]:
-    """(sin t, cos t) as far as disturbance ``kind`` needs them (else 0)."""
+    """(sin t, cos t) as far as disturbance ``kind`` needs them (else 0).
+
+    Parameters
+    ----------
+    kind : int
+        The disturbance, a key of DISTURBANCES.
+    t : float
+        Simulated time, s.
+    """
     if kind == 1:
         return math.sin(t), math.cos(t)
     if kind == 2:
@@ -56,7 +64,24 @@ def time_terms(kind: int, t: float) -> tuple[float, float]:
 @jitable
 def disturbance(kind: int, st: float, ct: float, q1: float, q2: float, v1: float,
                 v2: float) -> tuple[float, float]:
-    """tau_d of disturbance ``kind`` (a key of DISTURBANCES), N m; st, ct = time_terms(kind, t)."""
+    """tau_d of disturbance ``kind`` (a key of DISTURBANCES), N m; st, ct = time_terms(kind, t).
+
+    Parameters
+    ----------
+    kind : int
+        The disturbance, a key of DISTURBANCES (0 gives zero torque).
+    st, ct : float
+        sin t and cos t as `time_terms` gives them.
+    q1, q2 : float
+        Joint positions, rad.
+    v1, v2 : float
+        Joint velocities, rad/s.
+
+    Returns
+    -------
+    tuple of float
+        (tau_d1, tau_d2), N m.
+    """
     if kind == 1:  # eq. (26) = (25)
         return 3.0 * v1 * st, 3.0 * v2 * ct
     if kind == 2:  # eq. (27)
@@ -70,9 +95,25 @@ def disturbance(kind: int, st: float, ct: float, q1: float, q2: float, v1: float
 @jitable
 def accel(args: tuple[float, float, float, bool, int, float, float], tt: tuple[float, float], q1: float, q2: float,
           v1: float, v2: float) -> tuple[float, float]:
-    """qdd from eq. (1); args = (p1, p2, p3, printed, kind, tau1, tau2): parameters P, G as
-    printed or not, the disturbance, the torque; tt = (st, ct) = time_terms(kind, t). The
-    signature is rk4_step's."""
+    """qdd from eq. (1). The signature is rk4_step's.
+
+    Parameters
+    ----------
+    args : tuple
+        (p1, p2, p3, printed, kind, tau1, tau2): the parameters P (kg m^2), whether G is as
+        eq. (22) prints it, the disturbance (a key of DISTURBANCES), the joint torques (N m).
+    tt : tuple of float
+        (st, ct) = time_terms(kind, t).
+    q1, q2 : float
+        Joint positions, rad.
+    v1, v2 : float
+        Joint velocities, rad/s.
+
+    Returns
+    -------
+    tuple of float
+        (qdd1, qdd2), rad/s^2.
+    """
     p1, p2, p3, printed, kind, tau1, tau2 = args
     st, ct = tt
     c1 = math.cos(q1)
@@ -98,9 +139,36 @@ def accel(args: tuple[float, float, float, bool, int, float, float], tt: tuple[f
 @jitable
 def rk4(p1: float, p2: float, p3: float, printed: bool, kind: int, substeps: int, t: float, q1: float, q2: float,
         v1: float, v2: float, tau1: float, tau2: float, h: float) -> tuple[float, float, float, float, float]:
-    """``substeps`` RK4 steps (haac.plant.rk4) over h seconds with the torque held; returns
-    (t, q1, q2, v1, v2). The disturbance's sin t, cos t are computed once per distinct t (the end
-    of one substep is the start of the next)."""
+    """``substeps`` RK4 steps (haac.plant.rk4) over h seconds with the torque held. The
+    disturbance's sin t, cos t are computed once per distinct t (the end of one substep is the
+    start of the next).
+
+    Parameters
+    ----------
+    p1, p2, p3 : float
+        The parameters P, kg m^2.
+    printed : bool
+        G(q) as eq. (22) prints it (cos q2 in the first row) instead of cos q1.
+    kind : int
+        The disturbance, a key of DISTURBANCES.
+    substeps : int
+        RK4 steps over the period, >= 1.
+    t : float
+        Simulated time at the start, s.
+    q1, q2 : float
+        Joint positions at the start, rad.
+    v1, v2 : float
+        Joint velocities at the start, rad/s.
+    tau1, tau2 : float
+        Joint torques held over the period, N m.
+    h : float
+        The period, s.
+
+    Returns
+    -------
+    tuple of float
+        (t, q1, q2, v1, v2) at the end of the period.
+    """
     dt = h / substeps
     half = 0.5 * dt
     args = (p1, p2, p3, printed, kind, tau1, tau2)
@@ -118,8 +186,19 @@ def rk4(p1: float, p2: float, p3: float, printed: bool, kind: int, substeps: int
 
 @jitable
 def advance(x: np.ndarray, args: tuple[float, float, float, bool, int, int], tau: np.ndarray, h: float) -> None:
-    """The compiled loop's step (haac.plant.base.PlantKernel): x = [t, q1, q2, v1, v2] advanced
-    by `rk4` in place; args = (p1, p2, p3, printed, kind, substeps)."""
+    """The compiled loop's step (haac.plant.base.PlantKernel): `x` advanced by `rk4` in place.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        The state [t, q1, q2, v1, v2] (s, rad, rad/s), float64, updated in place.
+    args : tuple
+        (p1, p2, p3, printed, kind, substeps), as `rk4` takes them.
+    tau : numpy.ndarray
+        The joint torques held over the period, N m, float64[2].
+    h : float
+        The period, s.
+    """
     p1, p2, p3, printed, kind, substeps = args
     x[0], x[1], x[2], x[3], x[4] = rk4(p1, p2, p3, printed, kind, substeps, x[0], x[1], x[2], x[3], x[4], tau[0],
                                        tau[1], h)
@@ -167,7 +246,24 @@ class Arm2Plant:
     # -- dynamics -----------------------------------------------------------
     def accel(self, t: float, q1: float, q2: float, v1: float, v2: float, tau1: float,
               tau2: float) -> tuple[float, float]:
-        """qdd from eq. (1)."""
+        """qdd from eq. (1) with this arm's parameters and disturbance.
+
+        Parameters
+        ----------
+        t : float
+            Simulated time, s (the disturbance's).
+        q1, q2 : float
+            Joint positions, rad.
+        v1, v2 : float
+            Joint velocities, rad/s.
+        tau1, tau2 : float
+            Joint torques, N m.
+
+        Returns
+        -------
+        tuple of float
+            (qdd1, qdd2), rad/s^2.
+        """
         return accel((self.p1, self.p2, self.p3, self.printed, self.kind, tau1, tau2), time_terms(self.kind, t),
                      q1, q2, v1, v2)
 
@@ -198,7 +294,15 @@ class Arm2Plant:
         return self.q, self.qd
 
     def step(self, tau: Sequence[float], h: float) -> None:
-        """Advance by h seconds with constant torque tau (zero-order hold)."""
+        """Advance by h seconds with constant torque tau (zero-order hold).
+
+        Parameters
+        ----------
+        tau : sequence of float
+            The joint torques (tau1, tau2), N m.
+        h : float
+            The control period, s.
+        """
         self.t, q1, q2, v1, v2 = rk4(self.p1, self.p2, self.p3, self.printed, self.kind, self.substeps, self.t,
                                      self.q[0], self.q[1], self.qd[0], self.qd[1], float(tau[0]), float(tau[1]), h)
         self.q = [q1, q2]
@@ -216,7 +320,22 @@ class Arm2Plant:
         self.t, self.q, self.qd = float(x[0]), [float(x[1]), float(x[2])], [float(x[3]), float(x[4])]
 
     def rhs(self, t: float, y: Sequence[float], tau: Sequence[float]) -> list[float]:
-        """State derivative for scipy.integrate (tests)."""
+        """State derivative for scipy.integrate (tests).
+
+        Parameters
+        ----------
+        t : float
+            Simulated time, s.
+        y : sequence of float
+            The state (q1, q2, v1, v2), rad and rad/s.
+        tau : sequence of float
+            The joint torques (tau1, tau2), N m.
+
+        Returns
+        -------
+        list of float
+            (v1, v2, qdd1, qdd2).
+        """
         a1, a2 = self.accel(t, y[0], y[1], y[2], y[3], tau[0], tau[1])
         return [y[2], y[3], a1, a2]
 
@@ -238,7 +357,19 @@ def desired(t: float) -> tuple[float, float]:
 
 @jitable
 def desired_into(args: tuple[float], k: int, h: float, out: np.ndarray) -> None:
-    """`desired` at step k of period h into out (haac.plant.base.CompiledReference)."""
+    """`desired` at step k of period h into out (haac.plant.base.CompiledReference).
+
+    Parameters
+    ----------
+    args : tuple of float
+        Unused (the reference has no parameters).
+    k : int
+        The step.
+    h : float
+        The control period, s.
+    out : numpy.ndarray
+        Receives (q_d1, q_d2), rad, float64[2].
+    """
     out[0], out[1] = desired(k * h)
 
 
@@ -249,7 +380,20 @@ class Eq23:
     traj: Sequence[TrajField] = PAPER_TRAJ
 
     def at(self, k: int, h: float) -> tuple[float, float]:
-        """q_d at step k."""
+        """q_d at step k.
+
+        Parameters
+        ----------
+        k : int
+            The step.
+        h : float
+            The control period, s.
+
+        Returns
+        -------
+        tuple of float
+            (q_d1, q_d2), rad.
+        """
         return desired(k * h)
 
     def frames(self) -> Sequence[Scheduled]:

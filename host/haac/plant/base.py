@@ -57,7 +57,15 @@ class Plant(Protocol):
         otherwise. Called once per step, before the sensor frames are sent."""
 
     def step(self, tau: Sequence[float], h: float) -> None:
-        """Advance by `h` seconds with the joint torques `tau` (N m, `n` of them) held."""
+        """Advance by `h` seconds with the joint torques `tau` (N m, `n` of them) held.
+
+        Parameters
+        ----------
+        tau : sequence of float
+            The drive's joint torques, N m, `n` of them.
+        h : float
+            The control period, s.
+        """
 
 
 def lacks(obj: object, protocol: type) -> list[str]:
@@ -134,7 +142,15 @@ class Reference(Protocol):
     traj: Sequence[TrajField]
 
     def at(self, k: int, h: float) -> tuple[float, ...]:
-        """The desired joint positions (rad) at step `k` of period `h` s."""
+        """The desired joint positions (rad) at step `k` of period `h` s.
+
+        Parameters
+        ----------
+        k : int
+            The step (0 at the start of the run).
+        h : float
+            The control period, s.
+        """
 
     def frames(self) -> Sequence[Scheduled]:
         """Frames that change the drive's trajectory during the run: (step, frame id, payload)."""

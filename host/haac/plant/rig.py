@@ -308,8 +308,16 @@ class RigPlant:
     haac.plant.base.Plant of one joint, the motor angle over N, with the accelerometer on
     the arm: haac.plant.base.Accelerometer).
 
-    ``period_s`` is the control period (the encoder's velocity difference
-    divides by it); ``substeps`` RK4 steps per period.
+    Parameters
+    ----------
+    params : RigParams or None
+        The rig's parameters; None for the defaults (docs/rig.md).
+    substeps : int
+        RK4 steps per control period, >= 1.
+    seed : int
+        Seed of the encoder's and the accelerometer's noise.
+    period_s : float
+        The control period, s, > 0 (the encoder's velocity difference divides by it).
     """
 
     n = 1
@@ -369,7 +377,16 @@ class RigPlant:
         return float(self.state[4])
 
     def step(self, tau: Sequence[float], h: float) -> None:
-        """Apply the drive's torque command ``tau[0]`` (N m) for ``h`` seconds."""
+        """Apply the drive's torque command ``tau[0]`` (N m) for ``h`` seconds.
+
+        Parameters
+        ----------
+        tau : sequence of float
+            The torque command of the one joint, N m, output side (quantised to
+            ``torque_lsb_nm`` before the current loop).
+        h : float
+            The control period, s.
+        """
         lsb = self.p.torque_lsb_nm
         tau_q = round(float(tau[0]) / lsb) * lsb if lsb > 0 else float(tau[0])
         self.last_acc2 = float(self._step(self.state, self._prm, self._te, self._rip, tau_q, float(h),
@@ -411,7 +428,15 @@ class RigPlant:
 # ---- what the drive tracks on the rig -------------------------------------------------------
 
 def joint_rate(rpm: float, ratio: float) -> float:
-    """The joint's rate (rad/s) at motor speed `rpm` through a reducer of `ratio`."""
+    """The joint's rate (rad/s) at motor speed `rpm` through a reducer of `ratio`.
+
+    Parameters
+    ----------
+    rpm : float
+        The motor's speed, rpm.
+    ratio : float
+        The reducer's ratio N (motor turns per joint turn).
+    """
     return rpm * 2.0 * math.pi / 60.0 / ratio
 
 
@@ -444,7 +469,20 @@ class Ramp:
         self._q0: list[float] = []
 
     def at(self, k: int, h: float) -> tuple[float]:
-        """q_d at step k of period h."""
+        """q_d at step k of period h.
+
+        Parameters
+        ----------
+        k : int
+            The step (0 at the start of the run).
+        h : float
+            The control period, s.
+
+        Returns
+        -------
+        tuple of float
+            (q_d,), rad.
+        """
         if h != self._h:
             self._h = h
             self._q0 = [0.0]
