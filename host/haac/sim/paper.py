@@ -41,7 +41,21 @@ THRESHOLDS = {
 
 
 def scenarios(duration_s: float = 10.0, rate_hz: float = 800.0) -> list[tuple[int, str, Scenario]]:
-    """(case, key, Scenario) of every run."""
+    """(case, key, Scenario) of every run.
+
+    Parameters
+    ----------
+    duration_s : float
+        Length of each run, s.
+    rate_hz : float
+        The control rate, Hz.
+
+    Returns
+    -------
+    list of (int, str, Scenario)
+        The paper's case (1-4), the run's key (``"haac-d1-float-literal"``, ...) and its
+        scenario, for both numerics and both readings of eq. (9).
+    """
     out = []
     for num in NUMERICS:
         for rd in READINGS:
@@ -60,7 +74,17 @@ def scenarios(duration_s: float = 10.0, rate_hz: float = 800.0) -> list[tuple[in
 
 
 def judge(runs: dict[str, dict[str, Any]], num: str, rd: str) -> dict[str, tuple[bool, str]]:
-    """Claims C1-C6 for one backend and one reading: {claim: (ok, evidence)}."""
+    """Claims C1-C6 for one backend and one reading: {claim: (ok, evidence)}.
+
+    Parameters
+    ----------
+    runs : dict
+        The runs by key, as `run_all` returns them (each with its ``"metrics"``).
+    num : str
+        The numeric backend, one of NUMERICS.
+    rd : str
+        The reading of eq. (9), one of READINGS.
+    """
     m = {k: v["metrics"] for k, v in runs.items()}
     hk = f"haac-d1-{num}-{rd}"
     return judge_metrics(m[hk], m[f"pdac-d1-{num}-{rd}"], m[f"smac-d1-{num}"], m[f"haac-d2-{num}-{rd}"],
@@ -70,7 +94,15 @@ def judge(runs: dict[str, dict[str, Any]], num: str, rd: str) -> dict[str, tuple
 def judge_metrics(H: dict[str, Any], P: dict[str, Any], S: dict[str, Any], H2: dict[str, Any],
                   H3: dict[str, Any]) -> dict[str, tuple[bool, str]]:
     """Claims C1-C6 from the metrics (haac.sim.metrics) of HAAC, PD-AC and SM-AC under (26)
-    and of HAAC under (27) and (28): {claim: (ok, evidence)}."""
+    and of HAAC under (27) and (28): {claim: (ok, evidence)}.
+
+    Parameters
+    ----------
+    H, P, S : dict
+        The metrics of HAAC, PD-AC and SM-AC under disturbance (26).
+    H2, H3 : dict
+        The metrics of HAAC under disturbances (27) and (28).
+    """
     res = {}
     rh, rp, rs = H["rms_error_rad"], P["rms_error_rad"], S["rms_error_rad"]
     ok = all(rh[j] < rp[j] and rh[j] < rs[j] for j in range(2))
@@ -131,7 +163,22 @@ def _fmt_pair(v: Any, f: str = "{:.2e}") -> str:
 
 def report(runs: dict[str, dict[str, Any]], out: OutputDir,
            images: bool = True) -> tuple[str, dict[str, Any]]:
-    """Write report.md, summary.json, per-run outputs and the figures into out."""
+    """Write report.md, summary.json, per-run outputs and the figures into out.
+
+    Parameters
+    ----------
+    runs : dict
+        Every run, as `run_all` returns them.
+    out : OutputDir
+        Where the files go.
+    images : bool
+        Also draw the figures in the style of Figs. 4-9.
+
+    Returns
+    -------
+    tuple of (str, dict)
+        The text of report.md and the summary of summary.json.
+    """
     verdicts = {f"{num}-{rd}": judge(runs, num, rd) for num in NUMERICS for rd in READINGS}
     for key, r in runs.items():
         output.write_csv(out.file(f"runs/{key}/run.csv"), r["data"])

@@ -117,7 +117,21 @@ def _measure(work: Callable[[Any], object], repeat: int,
 
 def time_parts(sc: Scenario, repeat: int = 5) -> dict[str, Any]:
     """{part: (wall s, CPU s)} for the whole run, best of repeat: plant, drive, frames, the
-    compiled loop in total (loop_total) and the Python setup."""
+    compiled loop in total (loop_total) and the Python setup.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run to time (an arm2 run: the plant's replay is the arm's).
+    repeat : int
+        Tries per part, >= 1; the best is kept.
+
+    Returns
+    -------
+    dict
+        (wall s, CPU s) under "plant", "drive", "frames", "loop_total" and "setup", and
+        "frames_out_per_step", the drive's frames per step.
+    """
     data, _ = runner.run(sc, SilLink(sc), progress=False, loop="compiled")
     n = len(data)
     plant = cast(Arm2Plant, runner.make_plant(sc))

@@ -31,7 +31,17 @@ def _save(fig: Figure, path: str | Path) -> None:
 
 
 def tracking(data: np.ndarray, path: str | Path, title: str = "") -> None:
-    """Figs. 2-3: position and velocity tracking of every joint."""
+    """Figs. 2-3: position and velocity tracking of every joint.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        One run (run.csv's columns).
+    path : str or Path
+        The image to write.
+    title : str
+        The figure's title.
+    """
     n, i = _index(data)
     t = data[:, i["t_s"]]
     fig, ax = _subplots(2, n, (5 * n, 6))
@@ -50,7 +60,17 @@ def tracking(data: np.ndarray, path: str | Path, title: str = "") -> None:
 
 
 def errors(runs: Mapping[str, np.ndarray], path: str | Path, title: str = "Position tracking errors") -> None:
-    """Fig. 4 / Fig. 9: the joints' errors of one or several runs ({label: data}, the same plant)."""
+    """Fig. 4 / Fig. 9: the joints' errors of one or several runs ({label: data}, the same plant).
+
+    Parameters
+    ----------
+    runs : mapping of str to numpy.ndarray
+        The runs by their label in the legend, all of the same number of joints.
+    path : str or Path
+        The image to write.
+    title : str
+        The figure's title.
+    """
     n = joints(next(iter(runs.values())).shape[1])
     fig, ax = _subplots(n, 1, (9, 3 * n))
     for label, data in runs.items():
@@ -70,7 +90,19 @@ def errors(runs: Mapping[str, np.ndarray], path: str | Path, title: str = "Posit
 
 def params(runs: Mapping[str, np.ndarray], path: str | Path, title: str = "Parameter estimates",
            p_true: Sequence[float] | None = None) -> None:
-    """Fig. 5: P-hat of one or several runs against the true P (default the arm's P_TRUE)."""
+    """Fig. 5: P-hat of one or several runs against the true P (default the arm's P_TRUE).
+
+    Parameters
+    ----------
+    runs : mapping of str to numpy.ndarray
+        The runs by their label in the legend.
+    path : str or Path
+        The image to write.
+    title : str
+        The figure's title.
+    p_true : sequence of float or None
+        The true parameters, one panel each; None for the arm's P_TRUE (kg m^2).
+    """
     truth = list(P_TRUE if p_true is None else p_true)
     m = len(truth)
     fig, ax = _subplots(m, 1, (9, 7 * m / 3))
@@ -89,7 +121,17 @@ def params(runs: Mapping[str, np.ndarray], path: str | Path, title: str = "Param
 
 
 def torques(data: np.ndarray, path: str | Path, title: str = "Control torques") -> None:
-    """Figs. 6-8: the torque of every joint."""
+    """Figs. 6-8: the torque of every joint.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        One run (run.csv's columns).
+    path : str or Path
+        The image to write.
+    title : str
+        The figure's title.
+    """
     n, i = _index(data)
     t = data[:, i["t_s"]]
     fig, ax = _subplots(n, 1, (9, 3 * n))

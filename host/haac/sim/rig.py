@@ -91,8 +91,39 @@ def run_rig(controller: str, speeds: Sequence[float], dwell_s: float, link: Link
     The run loop of haac.run.runner with the rig's plant, a `Ramp` reference of one segment
     per speed, a SegmentInfo frame at each segment's start and the AccelBatch frames
     collected; after the last step the sampler is stopped and its open batch read.
-    ``plant``: a RigPlant (default: the shipped parameters); ``ctrl_params``:
-    (name, index, value) controller parameters sent after the preset.
+
+    Parameters
+    ----------
+    controller : str
+        The control law, a name of haac.proto.frames.CONTROLLERS.
+    speeds : sequence of float
+        The motor speed of each segment, rpm.
+    dwell_s : float
+        Length of each segment, s (rounded to whole control periods).
+    link : Link
+        The drive (SIL, a CAN bus, ...).
+    numeric : str
+        The drive's numeric backend, "float" or "fixed".
+    rate_hz : float
+        The control rate, Hz.
+    substeps : int
+        RK4 steps of the default plant per control period.
+    seed : int
+        Seed of the default plant's sensor noise.
+    progress : bool
+        Show a progress bar.
+    plant : RigPlant or None
+        The plant; None for a RigPlant with the shipped parameters. Its period must be the
+        drive's.
+    ctrl_params : sequence of (str, int, float)
+        (name, index, value) controller parameters sent after the preset.
+
+    Returns
+    -------
+    tuple of (numpy.ndarray, dict)
+        The recording, one row per accelerometer sample received: t_s, accel_g, speed_rpm,
+        segment; and the run's info (samples received and lost, tracking error and peak
+        torque per segment, the plant's parameters, ...).
     """
     if controller not in CONTROLLERS:
         raise HaacError(f"unknown controller {controller}")
@@ -168,6 +199,14 @@ def _stop_sampler(col: _Collector) -> Any:
 
 
 def write_recording(path: Any, rec: np.ndarray) -> None:
-    """The recording as CSV (t_s, accel_g, speed_rpm, segment), the input of `haac vib report`."""
+    """The recording as CSV (t_s, accel_g, speed_rpm, segment), the input of `haac vib report`.
+
+    Parameters
+    ----------
+    path : str or Path or file
+        Where to write (anything numpy.savetxt takes).
+    rec : numpy.ndarray
+        The recording of `run_rig`, columns t_s, accel_g, speed_rpm, segment.
+    """
     np.savetxt(path, rec, delimiter=",", header="t_s,accel_g,speed_rpm,segment", comments="",
                fmt=["%.6f", "%.7g", "%.1f", "%d"])
