@@ -1,7 +1,7 @@
 """Docstrings on the public API: every public module, class and function of the
 package has one; in the modules users script against (haac.drive, haac.proto), the
-subcommands and runs (haac.commands, haac.run), the plants and the
-simulations (haac.plant, haac.sim) they are numpydoc-style: a function
+subcommands and runs (haac.commands, haac.run), the plants, the simulations and the
+vibration analysis (haac.plant, haac.sim, haac.vib) they are numpydoc-style: a function
 of two or more parameters has a Parameters section, and a Parameters section names
 exactly the function's parameters (a public class's, its __init__'s)."""
 
@@ -10,7 +10,7 @@ import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
-NUMPYDOC = ("drive", "proto", "commands", "run", "plant", "sim")
+NUMPYDOC = ("drive", "proto", "commands", "run", "plant", "sim", "vib")
 
 
 def public_definitions(tree):

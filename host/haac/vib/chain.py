@@ -344,8 +344,15 @@ class Chain:
         """(detrended, acc_g, disp_mm) of a whole window, edges not trimmed; with ``velocity``
         (detrended, acc_g, vel_mm_s, disp_mm).
 
-        ``fold=False`` detrends before the passes instead of inside the first one (for tests); the
-        detrended signal is returned either way.
+        Parameters
+        ----------
+        x : array_like
+            The window's acceleration, g.
+        fold : bool
+            Detrend inside the first pass; False detrends before the passes (for tests). The
+            detrended signal is returned either way.
+        velocity : bool
+            Also return the velocity.
         """
         x = np.asarray(x, dtype=np.float64)
         acc, vel, disp, _ = self._run(x, 0, 0, fold)
@@ -355,8 +362,20 @@ class Chain:
     def process(self, x: F64, left_n: int, right_n: int) -> F64:
         """Sums over samples [left_n, len(x) - right_n) of one window.
 
-        Returns a float64 array indexed by N, SS_ACC, SS_VEL, SS_DISP, SS_ACC_SPEC, SS_VEL_SPEC,
-        SS_DISP_SPEC (sums of squares; divide by N for the mean square).
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The window's acceleration, g, with its margins.
+        left_n, right_n : int
+            Samples at the start and at the end that are filtered but left out of the sums
+            (edges, settling).
+
+        Returns
+        -------
+        numpy.ndarray
+            float64, indexed by N, SS_ACC, SS_VEL, SS_DISP, SS_ACC_SPEC, SS_VEL_SPEC,
+            SS_DISP_SPEC (sums of squares of g, mm/s, mm; divide by N for the mean square);
+            zeros if no sample is left; the _SPEC slots only with ``check_spectrum``.
         """
         out = np.zeros(N_SUMS)
         n = len(x)
@@ -414,9 +433,27 @@ def reference_chain(x: npt.ArrayLike, fs_hz: float, highpass_hz: float = 2.0, or
     """The literal chain, step by step with scipy (slow; for tests and docs).
 
     detrend (linear) -> sosfiltfilt -> cumulative_trapezoid -> sosfiltfilt ->
-    cumulative_trapezoid -> sosfiltfilt. Returns (acc_g, vel_mm_s, disp_mm).
-    ``padlen`` defaults to the chain's edge length; ends are still wrong within
-    about that distance and must be trimmed.
+    cumulative_trapezoid -> sosfiltfilt.
+
+    Parameters
+    ----------
+    x : array_like
+        Acceleration, g.
+    fs_hz : float
+        Sample rate, Hz.
+    highpass_hz : float
+        Cutoff of one pass of the Butterworth high-pass, Hz.
+    order : int
+        Order of one pass.
+    padlen : int or None
+        sosfiltfilt's padding, samples (at most len(x) - 1); None for the chain's edge length
+        1.5 order / highpass_hz. Ends are still wrong within about that distance and must be
+        trimmed.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (acc_g, vel_mm_s, disp_mm).
     """
     x = np.asarray(x, dtype=np.float64)
     hp = scipy.signal.butter(order, highpass_hz, btype="highpass", fs=fs_hz, output="sos")
@@ -432,13 +469,33 @@ def reference_chain(x: npt.ArrayLike, fs_hz: float, highpass_hz: float = 2.0, or
 
 
 def trapezoid_gain(f_hz: npt.ArrayLike, fs_hz: float) -> F64:
-    """Amplitude ratio trapezoid / exact integrator at f: x / tan(x), x = pi f / fs."""
+    """Amplitude ratio trapezoid / exact integrator at f: x / tan(x), x = pi f / fs.
+
+    Parameters
+    ----------
+    f_hz : array_like
+        Frequencies, Hz.
+    fs_hz : float
+        Sample rate, Hz.
+    """
     x = np.pi * np.asarray(f_hz, dtype=np.float64) / fs_hz
     return np.where(x == 0, 1.0, x / np.tan(np.where(x == 0, 1.0, x)))
 
 
 def butter_gain(f_hz: npt.ArrayLike, fs_hz: float, highpass_hz: float = 2.0, order: int = 4) -> F64:
-    """|H(f)| of one pass of the digital Butterworth high-pass."""
+    """|H(f)| of one pass of the digital Butterworth high-pass.
+
+    Parameters
+    ----------
+    f_hz : array_like
+        Frequencies, Hz.
+    fs_hz : float
+        Sample rate, Hz.
+    highpass_hz : float
+        Cutoff (-3 dB), Hz.
+    order : int
+        Order of the pass.
+    """
     hp = scipy.signal.butter(order, highpass_hz, btype="highpass", fs=fs_hz, output="sos")
     _, h = scipy.signal.sosfreqz(hp, worN=np.atleast_1d(np.asarray(f_hz, dtype=np.float64)), fs=fs_hz)
     return np.abs(h)

@@ -136,7 +136,15 @@ def read_manifest(path: str) -> list[tuple[str, str, str]]:
 
 
 def label(path: str, pattern: re.Pattern[str]) -> tuple[str, str]:
-    """(joint, date) of a file name by the pattern; (stem, '') when it does not match."""
+    """(joint, date) of a file name by the pattern; (stem, '') when it does not match.
+
+    Parameters
+    ----------
+    path : str
+        The recording; only its file name is searched.
+    pattern : re.Pattern
+        A regular expression with the named groups ``joint`` and ``date`` (`DEFAULT_PATTERN`).
+    """
     m = pattern.search(Path(path).name)
     if m and m.groupdict().get("joint"):
         return m.group("joint"), (m.groupdict().get("date") or "")
@@ -147,7 +155,25 @@ def label(path: str, pattern: re.Pattern[str]) -> tuple[str, str]:
 
 def run(tasks: Sequence[Task], *, workers: int | None = None, scheduler: str | None = None,
         progress: Callable[[int, int | None], None] | None = None) -> list[dict[str, Any]]:
-    """Results in the order of ``tasks`` (errors of the engine itself become the recording's error)."""
+    """Results in the order of ``tasks`` (errors of the engine itself become the recording's error).
+
+    Parameters
+    ----------
+    tasks : sequence of Task
+        The recordings to analyse.
+    workers : int, optional
+        Worker processes (default: the machine's cores; haac.engine.run_tasks).
+    scheduler : str, optional
+        None for the local process pool, ``"local"`` for a Dask LocalCluster, else a Dask
+        scheduler's address.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each finished recording.
+
+    Returns
+    -------
+    list of dict
+        One result of `analyse_one` per task.
+    """
     from haac.engine import run_tasks
 
     results: list[Any] = [None] * len(tasks)

@@ -42,7 +42,20 @@ MDF_RAW = "CAN_DataFrame"
 
 
 class CanLogReader(Reader):
-    """A python-can log (``can.LogReader``: .asc, .blf, .trc) of the drive's bus."""
+    """A python-can log (``can.LogReader``: .asc, .blf, .trc) of the drive's bus.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The log; python-can picks its format by the extension.
+    fs_hz : float, optional
+        The sample rate, Hz (default the DBC's AccelBatch rate).
+    speed_step_rpm : float
+        Resolution of the speed, rpm: SegmentInfo speeds that round to the same multiple of it
+        are one speed.
+    dbc_path : str or pathlib.Path, optional
+        Another DBC (default the package's).
+    """
 
     FORMAT = "canlog"
 
@@ -125,7 +138,21 @@ def _open_mdf(reader: Reader) -> Any:
 
 
 class MdfReader(Reader):
-    """An MDF4 measurement (asammdf): decoded channels accel_g / speed_rpm, or raw CAN bus logging."""
+    """An MDF4 measurement (asammdf): decoded channels accel_g / speed_rpm, or raw CAN bus logging.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The measurement (.mf4).
+    fs_hz : float, optional
+        The sample rate, Hz (default from the master time, or the DBC's for bus logging).
+    speed_step_rpm : float
+        Resolution of the speed, rpm.
+    dbc_path : str or pathlib.Path, optional
+        Another DBC for raw bus logging (default the package's).
+    chunk : int
+        Records read at once.
+    """
 
     FORMAT = "mf4"
 
@@ -274,7 +301,19 @@ def _numbers(reader: Reader, arr: npt.ArrayLike, name: str, start: int) -> npt.N
 
 
 class ParquetReader(Reader):
-    """A Parquet table with t_s, accel_g, speed_rpm (pyarrow, record batches)."""
+    """A Parquet table with t_s, accel_g, speed_rpm (pyarrow, record batches).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The table.
+    fs_hz : float, optional
+        The sample rate, Hz, when the table has no t_s column (checked against t_s if it has).
+    speed_step_rpm : float
+        Resolution of the speed, rpm.
+    batch_rows : int
+        Rows per record batch read.
+    """
 
     FORMAT = "parquet"
 

@@ -62,7 +62,16 @@ def _img(figs: Mapping[str, bytes], name: str, alt: str) -> str:
 
 
 def render(doc: Mapping[str, Any], figs: Mapping[str, bytes]) -> str:
-    """The page as a string; ``figs``: {file name: PNG bytes} (may be empty: no figures)."""
+    """The page as a string.
+
+    Parameters
+    ----------
+    doc : mapping
+        The report's document (haac.vib.report.build).
+    figs : mapping of str to bytes
+        {file name: PNG bytes} of the figures (haac.vib.figures.render_all); may be empty:
+        no figures.
+    """
     g = report.fmt_g
     s = doc["settings"]
     sev = s["severity"]

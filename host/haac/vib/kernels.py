@@ -152,6 +152,21 @@ def frames(x: npt.NDArray[np.float64], start: int, hop: int, count: int, window:
     """Welch segments of x: out[i] = window * (x[s:s+m] - mean), s = start + i * hop (float32).
 
     Row views, not 2-D indexing: numba vectorises the inner loops only then (7x faster).
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        The signal, float64.
+    start : int
+        The first segment's first sample.
+    hop : int
+        Samples from one segment's start to the next's.
+    count : int
+        Segments to cut (rows of out written).
+    window : numpy.ndarray
+        The window, float32[m]; m is the segment's length.
+    out : numpy.ndarray
+        Receives the segments, float32[count or more, m].
     """
     m = window.shape[0]
     for i in range(count):
@@ -164,7 +179,15 @@ def frames(x: npt.NDArray[np.float64], start: int, hop: int, count: int, window:
 
 @njit(cache=True, nogil=True, fastmath=True)
 def power(spec: npt.NDArray[np.complex64], out: npt.NDArray[np.float64]) -> None:
-    """out[j] += sum over rows of |spec[i, j]|^2 (complex64 rows, float64 sums)."""
+    """out[j] += sum over rows of |spec[i, j]|^2 (complex64 rows, float64 sums).
+
+    Parameters
+    ----------
+    spec : numpy.ndarray
+        The segments' spectra, complex64[rows, bins].
+    out : numpy.ndarray
+        The sums per bin, float64[bins], added to in place.
+    """
     for i in range(spec.shape[0]):
         row = spec[i]
         for j in range(row.shape[0]):

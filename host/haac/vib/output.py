@@ -11,7 +11,17 @@ from haac.vib import html, report
 
 
 def write(out: OutputDir, doc: dict[str, Any], with_plot: bool = True) -> None:
-    """Write every report file into an ``OutputDir`` (the figures with matplotlib, imported here)."""
+    """Write every report file into an ``OutputDir`` (the figures with matplotlib, imported here).
+
+    Parameters
+    ----------
+    out : OutputDir
+        Where the files go.
+    doc : dict
+        The report's document (haac.vib.report.build).
+    with_plot : bool
+        Also draw the figures (as files and inside report.html).
+    """
     from haac.vib import figures
 
     out.file("table.md").write_text(report.render_md(doc), encoding="utf-8")

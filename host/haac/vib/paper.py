@@ -66,8 +66,21 @@ def assign_roles(labels: Sequence[str], controllers: Mapping[str, str | None], p
                  haac: str | None = None) -> dict[str, str | None]:
     """{'pdac': label | None, 'haac': label | None}.
 
-    ``labels``: label names in order; ``controllers``: label -> controller
-    named by the recording (or None); ``pdac``/``haac``: explicit choices.
+    Parameters
+    ----------
+    labels : sequence of str
+        The label names, in order.
+    controllers : mapping of str to str or None
+        Label -> the controller its recording names (SegmentInfo: "PDAC", "HAAC"), or None.
+    pdac, haac : str, optional
+        Explicit choices (--paper-pdac, --paper-haac); the other role is then picked among
+        the other labels.
+
+    Raises
+    ------
+    UsageError
+        An explicit choice names no label, both name the same one, or several labels look
+        like one role.
     """
     roles = {"pdac": pdac, "haac": haac}
     for role, lab in roles.items():
@@ -95,7 +108,21 @@ def _lt(a: float | None, b: float | None) -> bool | None:
 
 
 def c7_verdict(pd: dict[str, Any] | None, ha: dict[str, Any] | None) -> dict[str, Any]:
-    """Verdict of C7 from two summaries (dicts with var_accel_g2, var_disp_mm2)."""
+    """Verdict of C7 from two summaries (dicts with var_accel_g2, var_disp_mm2).
+
+    Parameters
+    ----------
+    pd : dict or None
+        PD-AC's summary (None: no PD-AC label, undecided).
+    ha : dict or None
+        HAAC's summary (None: no HAAC label, undecided).
+
+    Returns
+    -------
+    dict
+        ``status`` ("reproduced", "not reproduced", "undecided"), the two variances of each
+        controller and whether HAAC's is smaller, or a ``reason``.
+    """
     if pd is None or ha is None:
         return {"status": "undecided", "reason": "needs both a PD-AC and a HAAC label"}
     acc = _lt(ha.get("var_accel_g2"), pd.get("var_accel_g2"))
@@ -115,11 +142,15 @@ def c7_verdict(pd: dict[str, Any] | None, ha: dict[str, Any] | None) -> dict[str
 def c7_per_speed(rows_pdac: Sequence[dict[str, Any]], rows_haac: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Verdict of C7 speed by speed over the speeds both row lists have.
 
-    ``rows_*``: per-speed rows (dicts with speed_rpm, rms_accel_g,
-    rms_disp_mm). Per speed: the differences HAAC - PD-AC and which
-    controller has the smaller RMS; overall: the counts, reproduced when
-    HAAC is smaller at more than half of the common speeds in both
-    quantities.
+    Per speed: the differences HAAC - PD-AC and which controller has the smaller RMS;
+    overall: the counts, reproduced when HAAC is smaller at more than half of the common
+    speeds in both quantities.
+
+    Parameters
+    ----------
+    rows_pdac, rows_haac : sequence of dict
+        The per-speed rows of the PD-AC and the HAAC label (dicts with speed_rpm,
+        rms_accel_g, rms_disp_mm).
     """
     rp = {r["speed_rpm"]: r for r in rows_pdac or []}
     rh = {r["speed_rpm"]: r for r in rows_haac or []}
@@ -161,10 +192,16 @@ def compare(summaries: Mapping[Any, dict[str, Any]], roles: dict[str, str | None
             per_speed: tuple[Sequence[dict[str, Any]], Sequence[dict[str, Any]]] | None = None) -> dict[str, Any]:
     """The comparison block of table.json.
 
-    ``summaries``: label -> summary dict; ``common``: optional (summary_pdac,
-    summary_haac, speeds) restricted to the speeds both labels have;
-    ``per_speed``: optional (rows_pdac, rows_haac), the per-speed rows of
-    the two labels.
+    Parameters
+    ----------
+    summaries : mapping of str to dict
+        Label -> summary dict (speed range, means and variances of the per-speed RMS).
+    roles : dict
+        {'pdac': label | None, 'haac': label | None}, as `assign_roles` gives them.
+    common : tuple, optional
+        (summary_pdac, summary_haac, speeds) restricted to the speeds (rpm) both labels have.
+    per_speed : tuple, optional
+        (rows_pdac, rows_haac), the per-speed rows of the two labels (`c7_per_speed`).
     """
     rows = []
     for role in ("pdac", "haac"):

@@ -242,7 +242,18 @@ class Reader:
 
 
 class StreamValidator:
-    """Checks shared by the CSV and npy readers (time base, NaN, speed), chunk by chunk."""
+    """Checks shared by the CSV and npy readers (time base, NaN, speed), chunk by chunk.
+
+    Parameters
+    ----------
+    reader : Reader
+        The file's reader: its errors, sample rate, segments and peak are the validator's.
+    fs_given : bool
+        The sample rate was given (--fs): t_s, if any, is checked against it instead of
+        setting it.
+    has_time : bool
+        The file has a t_s column.
+    """
 
     def __init__(self, reader: Reader, fs_given: bool, has_time: bool) -> None:
         self.r = reader
@@ -257,7 +268,26 @@ class StreamValidator:
 
     def check(self, t: F64 | None, a: F64, s: F64, first_line: int,
               names: Mapping[str, str]) -> npt.NDArray[np.int64]:
-        """Validate one block; return the int64 segment id array."""
+        """Validate one block; return the int64 segment id array.
+
+        Parameters
+        ----------
+        t : numpy.ndarray or None
+            The block's t_s, s (None when the file has none).
+        a : numpy.ndarray
+            Its accel_g, g.
+        s : numpy.ndarray
+            Its speed_rpm, rpm.
+        first_line : int
+            The file's line (record) of the block's first sample, for the errors.
+        names : mapping of str to str
+            The file's names of t_s, accel_g and speed_rpm, for the errors.
+
+        Raises
+        ------
+        InputError
+            The first bad sample of the block: NaN, an implausible value, time not uniform.
+        """
         r = self.r
         n = len(a)
         bad = []  # (index, message)
@@ -687,8 +717,15 @@ class BatchDecoder:
         return self.decode_bytes(bytes.fromhex(hexdata))
 
     def decode_bytes(self, b: bytes, raw: bool = False) -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
-        """b: concatenated payloads of the message's length -> (seq, samples[n, 3]), the samples
-        in g (raw=False) or raw (int64)."""
+        """Concatenated payloads -> (seq, samples[n, 3]).
+
+        Parameters
+        ----------
+        b : bytes
+            Payloads of the message's length, one after the other.
+        raw : bool
+            The samples raw (int64) instead of in g.
+        """
         pad = np.zeros(len(b) // self.length * 8, dtype=np.uint8).reshape(-1, 8)
         pad[:, : self.length] = np.frombuffer(b, dtype=np.uint8).reshape(-1, self.length)
         payload = pad.view("<u8").ravel()
@@ -707,6 +744,15 @@ class FrameDecoder:
     and timestamp; ``flush`` decodes what was collected in one vectorised step
     and checks the sequence numbers; ``finish`` after the last frame. Errors
     name the position, as the candump reader always did.
+
+    Parameters
+    ----------
+    reader : Reader
+        The log's reader: its errors, speed step and segments are the decoder's.
+    db : cantools.database.can.Database
+        The CAN database of AccelBatch and SegmentInfo.
+    hex_payloads : bool
+        `accel` gets payloads as ASCII hex (candump), decoded in one go in `flush`.
     """
 
     def __init__(self, reader: Reader, db: Any, hex_payloads: bool = False) -> None:
@@ -734,7 +780,21 @@ class FrameDecoder:
         return self.r.error(msg, line)
 
     def accel(self, line: int, ts: float, data: bytes | str, fd: bool = False, ts_text: str | None = None) -> None:
-        """One AccelBatch frame: ``data`` its payload (bytes, or ASCII hex with ``hex_payloads``)."""
+        """One AccelBatch frame.
+
+        Parameters
+        ----------
+        line : int
+            Its position in the log (line or record number), for the errors.
+        ts : float
+            Its timestamp, s.
+        data : bytes or str
+            Its payload (bytes, or ASCII hex with ``hex_payloads``).
+        fd : bool
+            It is a CAN FD frame (refused).
+        ts_text : str, optional
+            The timestamp as the log writes it, for the errors.
+        """
         if fd:
             raise self._err(f"{ACCEL_MSG} as a CAN FD frame", line)
         n = len(data) // 2 if self.hex else len(data)
@@ -754,7 +814,15 @@ class FrameDecoder:
         self._segs.append(self.seg)
 
     def segment_info(self, line: int, payload: bytes) -> None:
-        """One SegmentInfo frame (payload bytes): a new segment when its speed or number changes."""
+        """One SegmentInfo frame: a new segment when its speed or number changes.
+
+        Parameters
+        ----------
+        line : int
+            Its position in the log (line or record number); the segment starts after it.
+        payload : bytes
+            Its payload.
+        """
         msg = self.seg_msg
         if len(payload) != msg.length:
             raise self._err(f"{SEGMENT_MSG} with {len(payload)} data bytes, the DBC says {msg.length}", line)

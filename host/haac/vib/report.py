@@ -50,8 +50,22 @@ def _f(x: SupportsFloat | None) -> float | None:
 
 def speed_rows(file_results: Iterable[Any], check_spectrum: bool = False, limits: Sequence[float] | None = None,
                n_peaks: int = spectrum.N_PEAKS, psds: list[Any] | None = None) -> list[dict[str, Any]]:
-    """Per-speed rows of one label (sorted by speed), plain JSON-able dicts; with a list ``psds``, each
-    row's pooled PSD (``spectrum.Psd`` or None) is appended to it, in the rows' order."""
+    """Per-speed rows of one label (sorted by speed), plain JSON-able dicts.
+
+    Parameters
+    ----------
+    file_results : iterable of FileResult
+        The label's recordings (haac.vib.segments.analyse); excluded segments do not count.
+    check_spectrum : bool
+        Add the Parseval cross-check's RMS values (``*_spectrum``) to each row.
+    limits : sequence of float, optional
+        The zone boundaries A/B, B/C, C/D, mm/s (default those of the default class).
+    n_peaks : int
+        Spectral peaks per speed.
+    psds : list, optional
+        If given, each row's pooled PSD (``spectrum.Psd`` or None) is appended to it, in the
+        rows' order.
+    """
     limits = limits or severity.limits_for()["limits_mm_s"]
     groups: dict[Any, dict[str, Any]] = {}
     for fr in file_results:
@@ -168,7 +182,26 @@ def build(labelled: Mapping[str, Sequence[Any]], template_cfg: Any, *, ddof: int
           machine_class: str = severity.DEFAULT_CLASS, zone_limits: Sequence[float] | None = None) -> dict[str, Any]:
     """The report document (what table.json holds; ``_spectra`` holds the PSDs, not written to it).
 
-    ``labelled``: dict label -> list of FileResult, in command-line order.
+    Parameters
+    ----------
+    labelled : mapping of str to sequence of FileResult
+        Label -> its recordings' results, in command-line order.
+    template_cfg : ChainConfig
+        The chain's settings (the sample rate is each file's).
+    ddof : int
+        Delta degrees of freedom of the variances (1: n - 1, MATLAB's ``var``).
+    speed_step_rpm : float
+        The speed resolution the readers used, rpm (recorded in the settings).
+    speed_range : tuple of float, optional
+        The (lo, hi) rpm range the segments were selected by (recorded in the settings).
+    compare_paper : bool
+        Add the comparison with the paper's Table 2 and claim C7 (``paper``).
+    paper_pdac, paper_haac : str, optional
+        The labels that are PD-AC and HAAC (default: haac.vib.paper.assign_roles decides).
+    machine_class : str
+        The machine class of the severity zones (a key of haac.vib.severity.CLASSES).
+    zone_limits : sequence of float, optional
+        Explicit zone boundaries A/B, B/C, C/D, mm/s, instead of the class's.
     """
     sev = severity.limits_for(machine_class, zone_limits)
     labels: dict[str, dict[str, Any]] = {}
@@ -259,7 +292,15 @@ def build(labelled: Mapping[str, Sequence[Any]], template_cfg: Any, *, ddof: int
 # -- rendering ---------------------------------------------------------------
 
 def fmt_g(x: float | None, digits: int = 4) -> str:
-    """`x` to `digits` significant digits for the tables; "n/a" for None."""
+    """`x` to `digits` significant digits for the tables; "n/a" for None.
+
+    Parameters
+    ----------
+    x : float or None
+        The number.
+    digits : int
+        Significant digits.
+    """
     if x is None:
         return "n/a"
     if x == 0:
@@ -268,7 +309,15 @@ def fmt_g(x: float | None, digits: int = 4) -> str:
 
 
 def fmt_pct(a: float | None, b: float | None) -> str:
-    """a relative to b as a signed percentage ("+1.23 %"); "n/a" without both."""
+    """a relative to b as a signed percentage ("+1.23 %"); "n/a" without both.
+
+    Parameters
+    ----------
+    a : float or None
+        The value.
+    b : float or None
+        The reference ("n/a" also when it is 0).
+    """
     if a is None or b is None or b == 0:
         return "n/a"
     return f"{(a / b - 1) * 100:+.2f} %"

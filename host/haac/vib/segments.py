@@ -71,7 +71,15 @@ class SegmentResult:
 
 
 class SegmentProcessor:
-    """Feeds one segment's samples through the chain, window by window."""
+    """Feeds one segment's samples through the chain, window by window.
+
+    Parameters
+    ----------
+    chain : Chain
+        The configured chain (its settings give the settling, edges, block and Welch sizes).
+    meta : SegmentMeta
+        The segment (its speed and first line).
+    """
 
     def __init__(self, chain: Chain, meta: SegmentMeta) -> None:
         cfg = chain.cfg
@@ -158,10 +166,25 @@ def analyse(reader: Reader, cfg_template: ChainConfig, speed_range: tuple[float,
             short: str = "error", progress: Callable[[int], None] | None = None) -> FileResult:
     """Run a reader's samples through segmentation and the chain.
 
-    ``cfg_template`` holds everything but the sample rate, which comes from
-    the reader (given, inferred from t_s, or the DBC rate). ``speed_range``
-    (lo, hi) in rpm, inclusive, selects the segments that count; segments at
-    0 rpm are always excluded (standstill). Raises InputError for bad input.
+    Parameters
+    ----------
+    reader : Reader
+        The recording (haac.vib.recording.open_reader).
+    cfg_template : ChainConfig
+        Everything but the sample rate, which comes from the reader (given, inferred from
+        t_s, or the DBC rate).
+    speed_range : tuple of float, optional
+        (lo, hi) in rpm, inclusive: the segments that count; segments at 0 rpm are always
+        excluded (standstill).
+    short : {"error", "skip"}
+        A segment too short for the filter is an error, or is listed as excluded.
+    progress : callable, optional
+        Called with the bytes read so far after each block.
+
+    Raises
+    ------
+    InputError
+        Bad input, naming the file and line.
     """
     chain = None
     cfg: ChainConfig | None = None

@@ -53,7 +53,25 @@ DEFAULT_CLASS = "I"  # the joint's servo motor is about 1 kW
 
 
 def limits_for(machine_class: str = DEFAULT_CLASS, zone_limits: Sequence[float] | None = None) -> dict[str, Any]:
-    """(limits (A/B, B/C, C/D) in mm/s, description) for a class, or for explicit limits."""
+    """(limits (A/B, B/C, C/D) in mm/s, description) for a class, or for explicit limits.
+
+    Parameters
+    ----------
+    machine_class : str
+        A key of CLASSES ("I".."IV").
+    zone_limits : sequence of float, optional
+        Three increasing positive boundaries A/B, B/C, C/D in mm/s; they replace the class's.
+
+    Returns
+    -------
+    dict
+        ``class``, ``limits_mm_s``, ``source`` and ``description``.
+
+    Raises
+    ------
+    UsageError
+        An unknown class, or limits that are not three increasing positive numbers.
+    """
     if zone_limits is not None:
         lim = tuple(float(v) for v in zone_limits)
         if len(lim) != 3 or not all(v > 0 for v in lim) or not (lim[0] < lim[1] < lim[2]):
@@ -68,7 +86,15 @@ def limits_for(machine_class: str = DEFAULT_CLASS, zone_limits: Sequence[float] 
 
 
 def zone(v_mm_s: float | None, limits: Sequence[float]) -> str | None:
-    """Zone letter of a velocity RMS: A below the first boundary, D at or above the last; None for None."""
+    """Zone letter of a velocity RMS: A below the first boundary, D at or above the last; None for None.
+
+    Parameters
+    ----------
+    v_mm_s : float or None
+        The velocity RMS, mm/s (None or NaN gives None).
+    limits : sequence of float
+        The boundaries A/B, B/C, C/D, mm/s.
+    """
     if v_mm_s is None or v_mm_s != v_mm_s:
         return None
     for letter, bound in zip(ZONES, limits):

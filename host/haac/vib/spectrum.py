@@ -86,7 +86,15 @@ class Psd:
 
 
 class Welch:
-    """Streaming Welch PSD of one segment: feed samples in any blocks, then ``finish``."""
+    """Streaming Welch PSD of one segment: feed samples in any blocks, then ``finish``.
+
+    Parameters
+    ----------
+    fs_hz : float
+        Sample rate, Hz.
+    nperseg : int
+        Samples per Hann segment (the FFT length); segments overlap by half.
+    """
 
     def __init__(self, fs_hz: float, nperseg: int) -> None:
         from haac.vib import kernels
@@ -172,7 +180,15 @@ def pooled(psds: Sequence[Psd]) -> Psd | None:
 
 
 def trapezoid_gain(f_hz: npt.ArrayLike, fs_hz: float) -> F64:
-    """Amplitude ratio trapezoid / exact integrator at f: x / tan(x), x = pi f / fs (0 at fs/2)."""
+    """Amplitude ratio trapezoid / exact integrator at f: x / tan(x), x = pi f / fs (0 at fs/2).
+
+    Parameters
+    ----------
+    f_hz : array_like
+        Frequencies, Hz.
+    fs_hz : float
+        Sample rate, Hz.
+    """
     x = np.pi * np.asarray(f_hz, dtype=np.float64) / fs_hz
     with np.errstate(divide="ignore", invalid="ignore"):
         g = np.where(x == 0, 1.0, x / np.tan(np.where(x == 0, 1.0, x)))
@@ -184,6 +200,15 @@ def correction(psd: Psd | None, hp_sos: F64, fs_hz: float) -> tuple[float, float
 
     Weights: |H|^4 / (2 pi f)^2 and |H|^6 / (2 pi f)^4 (the chain's filters), with the trapezoid's
     gain squared (one integration) or to the fourth (two). 1.0 when the PSD is missing or empty.
+
+    Parameters
+    ----------
+    psd : Psd or None
+        The segment's acceleration PSD.
+    hp_sos : numpy.ndarray
+        The chain's high-pass (one pass) as second-order sections.
+    fs_hz : float
+        Sample rate, Hz.
     """
     if psd is None:
         return 1.0, 1.0
@@ -209,7 +234,27 @@ def _correction_weights(nperseg: int, fs_hz: float, hp_bytes: bytes) -> tuple[F6
 
 def peaks(psd: Psd | None, speed_rpm: float, lo_hz: float, n: int = N_PEAKS,
           order_tolerance: float | None = None) -> list[dict[str, Any]]:
-    """The ``n`` strongest peaks of ``psd`` at or above ``lo_hz``, strongest first (list of dicts)."""
+    """The ``n`` strongest peaks of ``psd`` at or above ``lo_hz``, strongest first (list of dicts).
+
+    Parameters
+    ----------
+    psd : Psd or None
+        The spectrum (None gives no peaks).
+    speed_rpm : float
+        The motor speed, rpm: a peak's order is f / (speed_rpm / 60).
+    lo_hz : float
+        The lowest frequency searched, Hz (the high-pass cutoff).
+    n : int
+        Peaks to return at most.
+    order_tolerance : float, optional
+        How far from an integer order a peak still counts as it (default `order_tol`).
+
+    Returns
+    -------
+    list of dict
+        Per peak: f_hz, rms_g, amp_g, order, integer_order (or None), rms_vel_mm_s,
+        density_g2_hz.
+    """
     if psd is None:
         return []
     f, p = psd.f_hz, psd.density
@@ -243,7 +288,15 @@ def peaks(psd: Psd | None, speed_rpm: float, lo_hz: float, n: int = N_PEAKS,
 
 
 def order_tol(psd: Psd, f_rot_hz: float) -> float:
-    """Tolerance on the order of a peak: one bin of the window's resolution, as an order."""
+    """Tolerance on the order of a peak: one bin of the window's resolution, as an order.
+
+    Parameters
+    ----------
+    psd : Psd
+        The spectrum.
+    f_rot_hz : float
+        The rotation frequency, Hz (0 or less gives 0).
+    """
     if f_rot_hz <= 0:
         return 0.0
     return psd.window_resolution_hz / f_rot_hz
@@ -253,10 +306,17 @@ def speed_locked_orders(rows: Sequence[tuple[float, Psd | None, list[dict[str, A
                         min_speeds: int = 3) -> list[dict[str, Any]]:
     """Non-integer orders that recur: [{'order', 'n_speeds'}] from peaks at >= ``min_speeds`` speeds.
 
-    ``rows``: [(speed_rpm, Psd, peaks)]. A reducer's crank or pin orders are fractions of the motor
-    speed (an RV reducer's crank turns Z/N times per motor turn): still orders, lines through the
-    origin of the Campbell diagram. Peaks whose order agrees within the tolerance of both speeds
-    (one bin each) are one order.
+    A reducer's crank or pin orders are fractions of the motor speed (an RV reducer's crank
+    turns Z/N times per motor turn): still orders, lines through the origin of the Campbell
+    diagram. Peaks whose order agrees within the tolerance of both speeds (one bin each) are
+    one order.
+
+    Parameters
+    ----------
+    rows : sequence of (float, Psd or None, list of dict)
+        Per speed: speed_rpm, its PSD and its peaks (`peaks`).
+    min_speeds : int
+        The fewest distinct speeds an order must have peaks at.
     """
     items = []
     for sp, psd, pks in rows:
@@ -283,9 +343,8 @@ def fixed_lines(psds: Sequence[tuple[float, Psd]], lo_hz: float, min_speeds: int
                 orders: Sequence[float] = ()) -> list[dict[str, Any]]:
     """Fixed-frequency lines across speeds (the Campbell diagram's vertical lines).
 
-    ``psds``: [(speed_rpm, Psd)] on one grid. Each speed's PSD is divided by
-    its median over [lo_hz, fs/2) (its floor), the bins within +-``LOBE`` of
-    every integer order (and of the fractional ``orders``) are masked out, the rest is smoothed over +-``LOBE``
+    Each speed's PSD is divided by its median over [lo_hz, fs/2) (its floor), the bins
+    within +-``LOBE`` of every integer order (and of the fractional ``orders``) are masked out, the rest is smoothed over +-``LOBE``
     bins; the background is the mean over the speeds, per bin, where at
     least ``min_speeds`` speeds are unmasked. A line is a local maximum of the
     background over +-10 % of its frequency (at least 2 x ``LOBE`` bins), at
@@ -295,6 +354,17 @@ def fixed_lines(psds: Sequence[tuple[float, Psd]], lo_hz: float, min_speeds: int
     broad hump. Each line: its frequency (power-weighted centroid over the
     lobe), its height over the floor in dB, and the speeds at which it
     stands at least 3 dB over the floor (at least ``min_speeds`` of them).
+
+    Parameters
+    ----------
+    psds : sequence of (float, Psd)
+        Per speed: speed_rpm and its PSD, all on one grid (None PSDs are left out).
+    lo_hz : float
+        The lowest frequency searched, Hz (the high-pass cutoff).
+    min_speeds : int
+        The fewest speeds a line must stand out at (and the background needs unmasked).
+    orders : sequence of float
+        Fractional orders to mask out too (`speed_locked_orders`).
     """
     psds = [(sp, p) for sp, p in psds if p is not None]
     if len(psds) < min_speeds:

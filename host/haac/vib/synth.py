@@ -132,7 +132,23 @@ class Recording:
 
 def sweep(speeds_rpm: Sequence[float], duration_s: float, amp_g: float | Callable[[float], float] = 0.02,
           harmonics: Sequence[tuple[float, float]] = ((1, 1.0),), fs_hz: float = 800.0, **kw: Any) -> Recording:
-    """A speed sweep; harmonics: [(multiple of speed/60, relative amplitude)]; amp_g a number or f(speed)."""
+    """A speed sweep: one segment per speed, tones at harmonics of the rotation frequency.
+
+    Parameters
+    ----------
+    speeds_rpm : sequence of float
+        The motor speed of each segment, rpm.
+    duration_s : float
+        Length of each segment, s.
+    amp_g : float or callable
+        The fundamental's amplitude, g, or a function of the speed (rpm) giving it.
+    harmonics : sequence of (float, float)
+        (multiple of speed/60, amplitude relative to amp_g) of each tone.
+    fs_hz : float
+        Sample rate, Hz.
+    **kw
+        Further fields of `Recording` (drift, noise, seed, resonances, ...).
+    """
     segs = []
     for i, sp in enumerate(speeds_rpm):
         a = amp_g(sp) if callable(amp_g) else amp_g
@@ -156,10 +172,17 @@ def _digits(out: npt.NDArray[np.uint8], col: int, val: npt.NDArray[np.int64], n:
 def format_csv_fixed(t: F64, a: F64, s: F64) -> bytes:
     """Fixed-width CSV rows ``TTTTT.TTTTTT,+A.AAAAAAA,SSSS.S\\n`` (31 bytes) as bytes, vectorised.
 
-    t in [0, 1e5) s with 1 us resolution, |a| < 10 g with 1e-7 g, speed in
-    [0, 1e4) rpm with 0.1 rpm. Leading zeros are valid numbers for any CSV
-    reader; this exists because formatting 69 M rows with Python's ``%`` takes
-    minutes.
+    Leading zeros are valid numbers for any CSV reader; this exists because formatting 69 M
+    rows with Python's ``%`` takes minutes.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Time, s, in [0, 1e5), written with 1 us resolution.
+    a : numpy.ndarray
+        Acceleration, g, |a| < 10, written with 1e-7 g.
+    s : numpy.ndarray
+        Motor speed, rpm, in [0, 1e4), written with 0.1 rpm.
     """
     n = len(t)
     out = np.empty((n, 31), dtype=np.uint8)
@@ -185,7 +208,22 @@ def format_csv_fixed(t: F64, a: F64, s: F64) -> bytes:
 
 def write_csv(path: str | os.PathLike[str], rec: Recording, fixed: bool = True, block_n: int = 1 << 18,
               extra_column: bool = False) -> None:
-    """Write a recording as CSV; ``fixed=False`` uses ordinary ``%.6f,%.9g,%g`` formatting (slow)."""
+    """Write a recording as CSV (t_s, accel_g, speed_rpm).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    rec : Recording
+        The recording.
+    fixed : bool
+        Fixed-width rows (`format_csv_fixed`); False uses ordinary ``%.6f,%.9g,%g``
+        formatting (slow).
+    block_n : int
+        Samples generated and written at once.
+    extra_column : bool
+        Add a fourth column ``note`` (always "x"; ordinary formatting), for the readers' tests.
+    """
     with open(path, "wb") as f:
         f.write(b"t_s,accel_g,speed_rpm" + (b",note" if extra_column else b"") + b"\n")
         for t, a, s in rec.blocks(block_n):
@@ -200,7 +238,17 @@ NPY_DTYPE = np.dtype([("t_s", "<f8"), ("accel_g", "<f8"), ("speed_rpm", "<f8")])
 
 
 def write_npy(path: str | os.PathLike[str], rec: Recording, block_n: int = 1 << 18) -> None:
-    """Write a recording as a structured .npy, block by block (bounded memory, no memory map)."""
+    """Write a recording as a structured .npy, block by block (bounded memory, no memory map).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    rec : Recording
+        The recording.
+    block_n : int
+        Samples generated and written at once.
+    """
     with open(path, "wb") as f:
         np.lib.format.write_array_header_1_0(
             f, {"descr": np.lib.format.dtype_to_descr(NPY_DTYPE), "fortran_order": False,
@@ -218,8 +266,23 @@ def can_frames(rec: Recording, db: Any, controller: int = 1, segment_info_period
     """The recording as the drive's bus carries it: (timestamp_s, frame_id, payload bytes), in order.
 
     SegmentInfo at each segment start (and every period), AccelBatch frames of three samples
-    quantised by the DBC's scale (6.25e-5 g). ``lead_in_frames`` AccelBatch frames come before the
-    first SegmentInfo (an unknown-speed error case).
+    quantised by the DBC's scale (6.25e-5 g); a segment's last samples that do not fill a
+    frame are dropped.
+
+    Parameters
+    ----------
+    rec : Recording
+        The recording.
+    db : cantools.database.can.Database
+        The CAN database (AccelBatch, SegmentInfo).
+    controller : int
+        SegmentInfo.Controller (the DBC's value table: 0 HAAC, 1 PDAC, 2 SMAC).
+    segment_info_period_s : float
+        Seconds between repeated SegmentInfo frames within a segment.
+    seq0 : int
+        The first AccelBatch sequence number.
+    lead_in_frames : int
+        AccelBatch frames of zeros before the first SegmentInfo (an unknown-speed error case).
     """
     acc = db.get_message_by_name("AccelBatch")
     seg_msg = db.get_message_by_name("SegmentInfo")
@@ -253,7 +316,23 @@ def can_frames(rec: Recording, db: Any, controller: int = 1, segment_info_period
 
 def write_candump(path: str | os.PathLike[str], rec: Recording, db: Any, controller: int = 1, iface: str = "vcan0",
                   segment_info_period_s: float = 1.0, seq0: int = 0, lead_in_frames: int = 0) -> None:
-    """Write a recording as a candump log (``can_frames``, one line per frame)."""
+    """Write a recording as a candump log (``can_frames``, one line per frame).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The log.
+    rec : Recording
+        The recording.
+    db : cantools.database.can.Database
+        The CAN database.
+    controller : int
+        SegmentInfo.Controller.
+    iface : str
+        The interface name on each line.
+    segment_info_period_s, seq0, lead_in_frames
+        As for `can_frames`.
+    """
     with open(path, "w", encoding="ascii") as f:
         lines = []
         for ts, fid, data in can_frames(rec, db, controller, segment_info_period_s, seq0, lead_in_frames):
@@ -265,7 +344,21 @@ def write_candump(path: str | os.PathLike[str], rec: Recording, db: Any, control
 
 
 def write_canlog(path: str | os.PathLike[str], rec: Recording, db: Any, controller: int = 1, **kw: Any) -> None:
-    """Write a recording with python-can's own writer for the file's extension (.asc, .blf, .trc, .mf4)."""
+    """Write a recording with python-can's own writer for the file's extension (.asc, .blf, .trc, .mf4).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The log; its extension picks the format.
+    rec : Recording
+        The recording.
+    db : cantools.database.can.Database
+        The CAN database.
+    controller : int
+        SegmentInfo.Controller.
+    **kw
+        Further arguments of `can_frames`.
+    """
     import can
 
     with can.Logger(str(path)) as log:

@@ -121,7 +121,21 @@ def render_md(res: dict[str, Any]) -> str:
 
 
 def replace_block(path: str | Path, block: str) -> None:
-    """Replace the generated block of ``path`` (between BEGIN and END) with ``block``."""
+    """Replace the generated block of ``path`` (between BEGIN and END) with ``block``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The document (docs/vibration.md); rewritten through a temporary file.
+    block : str
+        The new block, BEGIN and END included (`render_md`'s text); it replaces the old one
+        with its markers.
+
+    Raises
+    ------
+    UsageError
+        The document has no BEGIN ... END block.
+    """
     text = open(path, encoding="utf-8").read()
     i, j = text.find(BEGIN), text.find(END)
     if i < 0 or j < i:

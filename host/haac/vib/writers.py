@@ -33,7 +33,20 @@ def _arrays(block: Sequence[Any]) -> tuple[F64, F64, F64, npt.NDArray[np.int32] 
 
 
 def write_parquet(path: str | os.PathLike[str], blocks: Iterable[Sequence[Any]]) -> None:
-    """Blocks of (t_s, accel_g, speed_rpm[, segment]) to a Parquet file."""
+    """Blocks of (t_s, accel_g, speed_rpm[, segment]) to a Parquet file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    blocks : iterable of sequence
+        (t_s, accel_g, speed_rpm[, segment]) arrays (s, g, rpm), one row group each.
+
+    Raises
+    ------
+    ValueError
+        No blocks.
+    """
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -56,7 +69,20 @@ def write_parquet(path: str | os.PathLike[str], blocks: Iterable[Sequence[Any]])
 
 
 def write_mf4(path: str | os.PathLike[str], blocks: Iterable[Sequence[Any]]) -> None:
-    """Blocks of (t_s, accel_g, speed_rpm[, segment]) to an MDF4 file (decoded channels)."""
+    """Blocks of (t_s, accel_g, speed_rpm[, segment]) to an MDF4 file (decoded channels).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    blocks : iterable of sequence
+        (t_s, accel_g, speed_rpm[, segment]) arrays (s, g, rpm); t_s is the master time.
+
+    Raises
+    ------
+    ValueError
+        No blocks.
+    """
     from asammdf import MDF, Signal
 
     mdf = MDF(version="4.10")
@@ -82,7 +108,18 @@ def write_mf4(path: str | os.PathLike[str], blocks: Iterable[Sequence[Any]]) -> 
 
 
 def write_recording(path: str | os.PathLike[str], rec: npt.ArrayLike, fmt: str) -> None:
-    """A rig run's array [t_s, accel_g, speed_rpm, segment] as ``fmt`` ('parquet' or 'mf4')."""
+    """A rig run's array [t_s, accel_g, speed_rpm, segment] as ``fmt`` ('parquet' or 'mf4').
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    rec : array_like
+        The recording, one row per sample: t_s, accel_g, speed_rpm, segment
+        (haac.sim.rig.run_rig).
+    fmt : {"parquet", "mf4"}
+        The format.
+    """
     rec = np.asarray(rec)
     block = (rec[:, 0], rec[:, 1], rec[:, 2], rec[:, 3].astype(np.int32))
     if fmt == "parquet":
