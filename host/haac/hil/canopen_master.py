@@ -65,7 +65,15 @@ def _round(x):
 def encode_joint(q_rad, qdot_rad_s):
     """Encoder PDO of one joint: position (2^-16 rad), velocity (2^-16 rad/s)
     with the DBC's 2^-14 rad/s resolution, so both protocols carry the same
-    numbers. ValueError outside the DBC's ranges."""
+    numbers. ValueError outside the DBC's ranges.
+
+    Parameters
+    ----------
+    q_rad : float
+        The joint's position, rad.
+    qdot_rad_s : float
+        Its velocity, rad/s.
+    """
     q = _round(q_rad * frames.Q_SCALE)
     v = _round(qdot_rad_s * frames.QDOT_SCALE)
     if not -frames.Q_RAW_MAX <= q <= frames.Q_RAW_MAX or not -frames.QDOT_RAW_MAX <= v <= frames.QDOT_RAW_MAX:
@@ -105,7 +113,23 @@ class _LoggedNetwork(canopen.Network):
 
 class CanopenMaster:
     """Master of one drive node on ``iface``: call ``listen`` before the drive
-    process starts (its boot-up message is the first thing it sends)."""
+    process starts (its boot-up message is the first thing it sends).
+
+    Parameters
+    ----------
+    iface : str
+        The CAN interface (e.g. vcan0).
+    node_id : int
+        The drive's node-ID, 1..127.
+    encoder_id : int
+        The node-ID the plant's encoder PDOs come from, 1..127.
+    master_id : int
+        The master's own node-ID (its heartbeat); the three must differ.
+    log_path : str or Path, optional
+        A candump log of every frame sent and received.
+    interface : str
+        The python-can interface of the bus.
+    """
 
     def __init__(self, iface, node_id=1, encoder_id=ENCODER_NODE, master_id=MASTER_NODE, log_path=None,
                  interface="socketcan"):
@@ -134,7 +158,15 @@ class CanopenMaster:
     # ---- set-up ----
 
     def wait_bootup(self, alive=lambda: True, timeout_s=15.0):
-        """Wait for the drive's boot-up message (heartbeat state 0)."""
+        """Wait for the drive's boot-up message (heartbeat state 0).
+
+        Parameters
+        ----------
+        alive : callable
+            ``alive()`` is False once the drive process has exited (HaacError then).
+        timeout_s : float
+            How long to wait, s.
+        """
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             if not alive():
@@ -157,7 +189,17 @@ class CanopenMaster:
 
     def set_param(self, param_id, index, value):
         """A controller parameter by SDO: object 0x2100 + ParamId (sub 0, or
-        index + 1 of an array), as the DBC's ParamSet."""
+        index + 1 of an array), as the DBC's ParamSet.
+
+        Parameters
+        ----------
+        param_id : int
+            ParamSet.ParamId (the DBC's value table).
+        index : int
+            Element of a vector parameter (0 for a scalar).
+        value : float
+            The value in SI units.
+        """
         obj = self.od[0x2100 + param_id]
         var = self.node.sdo[0x2100 + param_id]
         if isinstance(obj, canopen.objectdictionary.ODArray):
@@ -169,7 +211,20 @@ class CanopenMaster:
     def configure(self, sc, comm_timeout=10, comm_timeout_wall=4000, traj=None):
         """Controller preset, parameters, trajectory (default the model's reference's),
         supervision by SDO (every setting explicit, as haac.run.runner.configure does over the
-        DBC)."""
+        DBC).
+
+        Parameters
+        ----------
+        sc : Scenario
+            The run: controller, preset, parameters, model.
+        comm_timeout : int
+            Periods without sensor data before the drive faults (0x2020 sub 1).
+        comm_timeout_wall : int
+            Timer ticks allowed without data in lockstep (0x2020 sub 2), when more than
+            comm_timeout (0: comm_timeout applies).
+        traj : sequence of (int, int, float), optional
+            (joint, field, value) of the trajectory; None for the model's reference's.
+        """
         sdo = self.node.sdo
         sdo[0x2010][1].raw = CONTROLLERS[sc.controller]
         sdo[0x2010][3].raw = PRESETS[sc.preset]
@@ -223,7 +278,15 @@ class CanopenMaster:
 
     def start_heartbeat(self, period_s=0.1, consumer_ms=500):
         """The master's heartbeat (kernel-cyclic, python-can's send_periodic)
-        and the drive's consumer of it (0x1016 sub 1)."""
+        and the drive's consumer of it (0x1016 sub 1).
+
+        Parameters
+        ----------
+        period_s : float
+            The heartbeat's period, s.
+        consumer_ms : int
+            The drive's consumer time, ms: no heartbeat for that long is a fault.
+        """
         self.node.sdo[0x1016][1].raw = (self.master_id << 16) | int(consumer_ms)
         self._hb_task = self.net.bus.send_periodic(
             can.Message(arbitration_id=0x700 + self.master_id, data=[0x05], is_extended_id=False), period_s)
@@ -255,7 +318,19 @@ class CanopenMaster:
 
     def step(self, q, qdot, qd=None, timeout_s=2.0):
         """One period: encoder PDOs, target positions, SYNC; the drive's TPDO2
-        as (raw1, raw2, statusword). HaacError if none comes."""
+        as (raw1, raw2, statusword). HaacError if none comes.
+
+        Parameters
+        ----------
+        q : sequence of float
+            The two joints' positions, rad.
+        qdot : sequence of float
+            Their velocities, rad/s.
+        qd : sequence of float, optional
+            The target positions, rad (sent only when RPDO2 is on).
+        timeout_s : float
+            How long to wait for TPDO2, s.
+        """
         while not self._tpdo2.empty():
             self._tpdo2.get_nowait()
         send = self.net.send_message
@@ -305,7 +380,19 @@ class CanopenMaster:
 
 def run_canopen(sc, master, progress=True, step_timeout_s=2.0):
     """Scenario sc in lockstep over an operational master (``operational``
-    done); returns (data array [steps x columns(2)], info) as runner.run."""
+    done); returns (data array [steps x columns(2)], info) as runner.run.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run (an arm model: two joints).
+    master : CanopenMaster
+        Configured and operational.
+    progress : bool
+        Show a progress bar.
+    step_timeout_s : float
+        How long each step waits for the drive's TPDO2, s.
+    """
     plant = make_plant(sc)
     if plant.n != 2:
         raise HaacError(f"CANopen runs drive the two joints of an arm model, not {sc.model} ({plant.n} joint)")
@@ -343,7 +430,27 @@ def run_canopen_hil(sc, iface, out, node_id=1, comm_timeout=10, progress=True, t
                     heartbeat=True):
     """One CANopen HIL run of sc (lockstep): the drive process with
     ``--protocol canopen``, the master, the encoder; writes bus.log and
-    firmware.log into out; returns (data, metrics, identity)."""
+    firmware.log into out; returns (data, metrics, identity).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run.
+    iface : str
+        The CAN interface.
+    out : OutputDir
+        Where bus.log and firmware.log go.
+    node_id : int
+        The drive's node-ID.
+    comm_timeout : int
+        Periods without sensor data before the drive faults.
+    progress : bool
+        Show a progress bar.
+    target_position : bool
+        Send the target positions (RPDO2) each step.
+    heartbeat : bool
+        Produce the master's heartbeat (and make the drive consume it).
+    """
     from haac.hil.firmware import FirmwareProcess
     from haac.sim import metrics as metricsmod
 

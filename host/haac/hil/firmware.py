@@ -26,7 +26,20 @@ def lockstep_watchdog_ms(comm_timeout_wall: float, rate_hz: float) -> int:
     """The process watchdog for a drive whose wall-clock communication limit is comm_timeout_wall
     periods (lockstep): the same time, at least the drive's default 1 s, at most 10 s. With the
     default 1 s, a stall of the process that the lockstep limit allows (a TCG guest on a loaded
-    host stops a process for a second or more) ends the drive at once: no torque, no fault frame."""
+    host stops a process for a second or more) ends the drive at once: no torque, no fault frame.
+
+    Parameters
+    ----------
+    comm_timeout_wall : float
+        The drive's wall-clock communication limit, control periods.
+    rate_hz : float
+        The control rate, Hz.
+
+    Returns
+    -------
+    int
+        ``--watchdog-ms``, 1000..10000 ms.
+    """
     return int(min(WATCHDOG_MS_MAX, max(1000, round(1000.0 * comm_timeout_wall / rate_hz))))
 
 
@@ -35,7 +48,40 @@ class FirmwareProcess:
 
     HAAC_DRIVE_BIN selects another build of the drive (e.g. the sanitizer
     build; haac.drive.native says where it is found otherwise),
-    HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...)."""
+    HAAC_DRIVE_WRAPPER a command prefix (e.g. valgrind ...).
+
+    Parameters
+    ----------
+    iface : str
+        The CAN interface (``--can``).
+    controller : str
+        The control law (``--controller``).
+    numeric : str
+        "float" or "fixed" (``--numeric``).
+    preset : str
+        The controller preset (``--preset``).
+    rate_hz : float
+        The control rate, Hz (``--rate``, whole Hz).
+    sync : str
+        "tick" (real time) or "sensor" (lockstep) (``--sync``).
+    comm_timeout : int
+        Periods without sensor data before a fault (``--comm-timeout``).
+    comm_timeout_wall : int, optional
+        Lockstep: timer ticks allowed without data (``--comm-timeout-wall``; also sets
+        ``--watchdog-ms`` by `lockstep_watchdog_ms`).
+    model : str
+        The firmware model (``--model``).
+    extra : sequence of str
+        Further command-line arguments.
+    log_path : str or Path, optional
+        Where the process's output goes (default nowhere).
+    protocol : str, optional
+        "dbc" or "canopen" (``--protocol``; default the stored one).
+    node_id : int, optional
+        The node-ID (``--node-id``; default the stored one).
+    store : str or Path, optional
+        The parameter file (``--store``).
+    """
 
     def __init__(self, iface: str, controller: str = "haac", numeric: str = "float", preset: str = "paper",
                  rate_hz: float = 800, sync: str = "sensor", comm_timeout: int = 10,
@@ -64,7 +110,20 @@ class FirmwareProcess:
         return self.proc.poll() is None
 
     def wait_idle(self, link: Link, timeout_s: float = 10.0) -> None:
-        """Wait for a heartbeat with state Idle (decoded with the DBC)."""
+        """Wait for a heartbeat with state Idle (decoded with the DBC).
+
+        Parameters
+        ----------
+        link : Link
+            The drive's bus.
+        timeout_s : float
+            How long to wait, s.
+
+        Raises
+        ------
+        HaacError
+            The process exited, or no such heartbeat came in time.
+        """
         from haac.proto.codec import decode, load_db
         heartbeat = load_db().get_message_by_name("Heartbeat")
         states: Mapping[int, object] = heartbeat.get_signal_by_name("State").choices or {}
@@ -121,7 +180,19 @@ class FirmwareProcess:
 def on_firmware(iface, out, job, **fw_options):
     """Start the drive process on iface (logs into out), wait for it to be
     IDLE, run job(link), stop the process; returns (job's result, link).
-    A non-zero exit status of the drive is an error."""
+    A non-zero exit status of the drive is an error.
+
+    Parameters
+    ----------
+    iface : str
+        The CAN interface.
+    out : OutputDir
+        Where bus.log and firmware.log go.
+    job : callable
+        ``job(link)`` with a CanLink to the drive.
+    **fw_options
+        Arguments of `FirmwareProcess` (controller, numeric, node_id, ...).
+    """
     from haac.link.can import CanLink
     link = CanLink(iface, out.file("bus.log"), node=fw_options.get("node_id") or 1)
     fw = FirmwareProcess(iface, sync="sensor", log_path=out.file("firmware.log"), **fw_options)

@@ -29,7 +29,15 @@ class Link(abc.ABC):
 
     @abc.abstractmethod
     def send(self, frame_id: int, data: bytes) -> None:
-        """Send one frame to the drive."""
+        """Send one frame to the drive.
+
+        Parameters
+        ----------
+        frame_id : int
+            The CAN identifier (haac.proto.frames ``*_ID``).
+        data : bytes
+            The payload.
+        """
 
     @abc.abstractmethod
     def recv(self, timeout_s: float) -> Frame | None:
@@ -49,19 +57,64 @@ class Link(abc.ABC):
 
 
 def command(link: Link, cmd: int, arg: int = 0, value: int = 0, timeout_s: float = 2.0) -> float:
-    """Send Command and wait for its Ack; raise HaacError unless Result is 0."""
+    """Send Command and wait for its Ack; raise HaacError unless Result is 0.
+
+    Parameters
+    ----------
+    link : Link
+        The drive.
+    cmd : int
+        Command.Cmd (haac.proto.frames ``CMD_*``).
+    arg, value : int
+        Command.Arg and Command.Value (see the DBC's comments).
+    timeout_s : float
+        How long to wait for the Ack, s.
+
+    Returns
+    -------
+    float
+        The Ack's Value.
+    """
     link.send(frames.COMMAND_ID, frames.encode_command(cmd, arg, value))
     return _wait_ack(link, cmd, timeout_s, None)
 
 
 def param_set(link: Link, param_id: int, index: int, value: float, timeout_s: float = 2.0) -> float:
-    """Send ParamSet and wait for its Ack; returns the value the drive took."""
+    """Send ParamSet and wait for its Ack; returns the value the drive took.
+
+    Parameters
+    ----------
+    link : Link
+        The drive.
+    param_id : int
+        ParamSet.ParamId (the DBC's value table).
+    index : int
+        Element of a vector parameter.
+    value : float
+        The value in SI units.
+    timeout_s : float
+        How long to wait for the Ack, s.
+    """
     link.send(frames.PARAM_SET_ID, frames.encode_param_set(param_id, index, value))
     return _wait_ack(link, frames.ACK_PARAM_SET, timeout_s, f"parameter {param_label(param_id, index)} = {value:g}")
 
 
 def traj_set(link: Link, joint: int, field_id: int, value: float, timeout_s: float = 2.0) -> float:
-    """Send TrajSet and wait for its Ack; returns the value the drive took."""
+    """Send TrajSet and wait for its Ack; returns the value the drive took.
+
+    Parameters
+    ----------
+    link : Link
+        The drive.
+    joint : int
+        TrajSet.Joint.
+    field_id : int
+        TrajSet.Field (haac.proto.frames ``TRAJ_*``).
+    value : float
+        The value in SI units.
+    timeout_s : float
+        How long to wait for the Ack, s.
+    """
     link.send(frames.TRAJ_SET_ID, frames.encode_traj_set(joint, field_id, value))
     return _wait_ack(link, frames.ACK_TRAJ_SET, timeout_s, f"trajectory field {field_id}[{joint}] = {value}")
 
@@ -69,9 +122,24 @@ def traj_set(link: Link, joint: int, field_id: int, value: float, timeout_s: flo
 def ack_text(cmd: int, result: int | None = None, state: int | None = None, what: str | None = None) -> str:
     """A request and the drive's answer in the names of the DBC's value tables.
 
-    `what` names the request (default: Ack.Cmd's name of `cmd`, "command Enable"); with `result`
-    and `state` the refusal follows ("...: EState (-4) in state Run"). The DBC is loaded here, on
-    the first refusal or timeout only: cantools takes over a second to import.
+    The DBC is loaded here, on the first refusal or timeout only: cantools takes over a
+    second to import.
+
+    Parameters
+    ----------
+    cmd : int
+        Ack.Cmd of the request.
+    result : int, optional
+        Ack.Result of the refusal; None for the request alone (a timeout).
+    state : int, optional
+        Ack.State with the refusal ("... in state Run").
+    what : str, optional
+        Names the request (default: Ack.Cmd's name of `cmd`, "command Enable").
+
+    Returns
+    -------
+    str
+        "what", or "what: EState (-4) in state Run".
     """
     from haac.proto import choice_name
     what = what or f"command {choice_name('Ack', 'Cmd', cmd)}"

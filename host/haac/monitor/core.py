@@ -134,7 +134,19 @@ class Recorder:
             self.started_s = t_s
 
     def add(self, t_s: float, node: int, message: str, values: dict[str, float]) -> None:
-        """Keep one frame (when recording)."""
+        """Keep one frame (when recording).
+
+        Parameters
+        ----------
+        t_s : float
+            When it was received, monitor time, s.
+        node : int
+            The drive's node-ID.
+        message : str
+            The DBC message's name.
+        values : dict of str to float
+            Its decoded signals.
+        """
         if self.started_s is not None:
             with self.lock:
                 self.rows.append((t_s, node, message, values))

@@ -107,7 +107,15 @@ class MonitorServer:
                 "window_s": m.window_s, "period_s": self.period_s, "mdf": self.mdf, "t_s": m.now()}
 
     def update(self, seq: int, wanted: list[str] | None) -> tuple[int, dict[str, Any]]:
-        """The next update after sample `seq`: its new sequence number and the message."""
+        """The next update after sample `seq`: its new sequence number and the message.
+
+        Parameters
+        ----------
+        seq : int
+            The last sample's sequence number the page has (0: everything kept).
+        wanted : list of str or None
+            Only these signals; None for all.
+        """
         m = self.monitor
         now = m.now()
         last, series = m.samples_since(seq, wanted, since_s=now - m.window_s)

@@ -47,7 +47,17 @@ def schema(spec: Spec) -> pa.Schema:
 
 class SweepProgress:
     """One line on stderr: runs done, runs/s, ETA, failures (every 0.5 s on a terminal,
-    every 10 % otherwise)."""
+    every 10 % otherwise).
+
+    Parameters
+    ----------
+    total : int
+        The runs to do.
+    enabled : bool
+        Show the line at all (never for no runs).
+    stream : file, optional
+        Where the line goes (default stderr).
+    """
 
     def __init__(self, total: int, enabled: bool = True, stream=None):
         self.total = total
@@ -59,7 +69,15 @@ class SweepProgress:
         self.decile = -1
 
     def update(self, done: int, failed: int) -> None:
-        """Show ``done`` of the runs finished, ``failed`` of them failed."""
+        """Show ``done`` of the runs finished, ``failed`` of them failed.
+
+        Parameters
+        ----------
+        done : int
+            Runs finished so far.
+        failed : int
+            Of them, runs that failed.
+        """
         if not self.enabled:
             return
         now = time.monotonic()
@@ -96,6 +114,28 @@ def sweep(spec: Spec, out: str | Path, *, workers: int | None = None, scheduler:
     """Run the sweep into ``out`` (created; resumed if it holds runs.parquet); returns the summary.
     The table on disk is rewritten at most every ``checkpoint_s`` seconds while runs finish;
     ``on_row(row)`` is called with every row once it is in the table.
+
+    Parameters
+    ----------
+    spec : Spec
+        The sweep (haac.sweep.spec.load).
+    out : str or Path
+        The output directory: runs.parquet, summary.md, summary.json, figures.
+    workers : int, optional
+        Worker processes (default: the machine's cores; haac.engine.run_tasks).
+    scheduler : str, optional
+        None for the local process pool, ``"local"`` for a Dask LocalCluster, else a Dask
+        scheduler's address.
+    yes : bool
+        Allow more than 10^6 runs.
+    progress : bool
+        Show the progress line on stderr.
+    log : callable
+        Where the one-line messages go.
+    checkpoint_s : float
+        The least time between two rewrites of the table on disk, s.
+    on_row : callable, optional
+        Called with every row once it is in the table.
 
     Raises
     ------

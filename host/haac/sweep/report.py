@@ -42,7 +42,15 @@ def _stat(x: np.ndarray, random: bool) -> tuple[float, float, float]:
 
 
 def groups(df, keys: list[str]):
-    """[(point dict, sub-frame)] in the order of first appearance."""
+    """[(point dict, sub-frame)] in the order of first appearance.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The runs' table.
+    keys : list of str
+        The columns that make a grid point; none gives one group of every run.
+    """
     if not keys:
         return [({}, df)]
     out = []
@@ -53,7 +61,25 @@ def groups(df, keys: list[str]):
 
 
 def write(out, spec: Spec, table, stats: dict) -> dict:
-    """Write summary.md, summary.json and figures into an haac.outdir.OutputDir."""
+    """Write summary.md, summary.json and figures into an haac.outdir.OutputDir.
+
+    Parameters
+    ----------
+    out : OutputDir
+        Where the files go.
+    spec : Spec
+        The sweep.
+    table : pyarrow.Table
+        Its runs (runs.parquet).
+    stats : dict
+        The engine's figures of this call (wall time, runs, failures, ...), copied into the
+        summary.
+
+    Returns
+    -------
+    dict
+        The summary (summary.json's content).
+    """
     df = table.to_pandas()
     random = spec.random_runs > 0
     keys = [k for k in spec.grid_keys if df[k].nunique(dropna=False) > 1] if len(df) else []

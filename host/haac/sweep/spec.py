@@ -69,7 +69,15 @@ _DISTRIBUTIONS = ("uniform", "choice")
 
 
 def option(key: str, where: str) -> Option:
-    """The Option of an input key; UsageError naming ``where`` and the key if it is unknown."""
+    """The Option of an input key; UsageError naming ``where`` and the key if it is unknown.
+
+    Parameters
+    ----------
+    key : str
+        An input key: a name of OPTIONS, or ``param.NAME`` / ``param.NAME[I]``.
+    where : str
+        Where the key is, for the message ("SPEC: [base]").
+    """
     if key in OPTIONS:
         return OPTIONS[key]
     m = _PARAM_KEY.match(key)
@@ -84,7 +92,19 @@ def option(key: str, where: str) -> Option:
 
 
 def check_value(key: str, opt: Option, v: Any, where: str) -> Any:
-    """v as the option's type, checked; UsageError naming the key."""
+    """v as the option's type, checked; UsageError naming the key.
+
+    Parameters
+    ----------
+    key : str
+        The input key, for the message.
+    opt : Option
+        Its type, choices and range (`option`).
+    v : object
+        The value as TOML gave it.
+    where : str
+        Where the value is, for the message.
+    """
     if opt.kind is bool:
         if not isinstance(v, bool):
             raise UsageError(f"{where} {key}: expected true or false, got {v!r}")
@@ -260,8 +280,15 @@ def load(path: str | Path) -> Spec:
 
 
 def parse(doc: dict, name: str = "SPEC") -> Spec:
-    """Check a spec's TOML document (``name`` for the messages); UsageError (one line, naming
-    the key) if anything is wrong."""
+    """Check a spec's TOML document; UsageError (one line, naming the key) if anything is wrong.
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed TOML: [base], [grid] or [[grid]], [random], title.
+    name : str
+        The spec's name (its path) for the messages.
+    """
     spec = Spec(path=name)
     for table in doc:
         if table not in ("base", "grid", "random", "title"):

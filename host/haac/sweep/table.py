@@ -35,7 +35,20 @@ def made_by(path: Path) -> str | None:
 
 
 class RunTable:
-    """The table at ``path`` with the given schema; ``done`` holds the run_ids it has."""
+    """The table at ``path`` with the given schema; ``done`` holds the run_ids it has.
+
+    Parameters
+    ----------
+    path : Path
+        runs.parquet; the runs it holds are read (UsageError if it is another sweep's).
+    schema : pyarrow.Schema
+        The table's columns.
+    min_interval_s : float
+        The least time between two rewrites of the file, s (more when a write is slow).
+    fingerprint : str
+        The code that makes rows (haac.sweep.run.fingerprint), kept in the file's metadata;
+        a file made by other code is refused.
+    """
 
     def __init__(self, path: Path, schema: pa.Schema, min_interval_s: float = 2.0, fingerprint: str = ""):
         self.path = Path(path)
