@@ -162,5 +162,13 @@ def write(drive: Any, s: Seed, store: bool = True) -> int | None:
 
 
 def read(drive: Any, m: int = 3) -> dict[str, list[float]]:
-    """PHat0, PMin and PMax of the drive's first `m` parameters: {name: values}."""
+    """PHat0, PMin and PMax of the drive's first `m` parameters: {name: values}.
+
+    Parameters
+    ----------
+    drive : Drive
+        The drive (haac.drive.Drive or anything with its ``get(name, index)``).
+    m : int
+        The model's number of parameters.
+    """
     return {name: [float(drive.get(name, i)) for i in range(m)] for name in NAMES}

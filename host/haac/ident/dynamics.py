@@ -26,7 +26,19 @@ MODELS = ("arm2", "arm2-printed")  # what ident dynamics identifies (the rig: id
 
 
 def planned_rows(exc: exmod.Excitation, model: str, s: estmod.Settings, h: float) -> np.ndarray:
-    """The regressor rows the estimator will keep, of the desired motion: (K, n, m)."""
+    """The regressor rows the estimator will keep, of the desired motion: (K, n, m).
+
+    Parameters
+    ----------
+    exc : Excitation
+        The planned excitation.
+    model : str
+        The drive's model.
+    s : haac.ident.estimate.Settings
+        The estimator's settings (trim, decimation).
+    h : float
+        The control period, s.
+    """
     n_steps = int(round(exc.duration_s / h))
     trim = int(round(s.trim_s / h))
     keep = np.arange(trim, n_steps - 1 - trim, s.step(h))
@@ -62,7 +74,21 @@ def check_length(duration_s: float, model: str, s: estmod.Settings, h: float) ->
 
 def check(exc: exmod.Excitation, limits: exmod.Limits, model: str, s: estmod.Settings, h: float) -> None:
     """UsageError (one line, the reasons) if the drive must not run `exc`: outside the limits, not
-    starting at rest, or a regressor of less than full rank over the data the estimator keeps."""
+    starting at rest, or a regressor of less than full rank over the data the estimator keeps.
+
+    Parameters
+    ----------
+    exc : Excitation
+        The excitation.
+    limits : Limits
+        The joints' limits.
+    model : str
+        The drive's model.
+    s : haac.ident.estimate.Settings
+        The estimator's settings.
+    h : float
+        The control period, s.
+    """
     info = modelmod.INFO[model]
     if exc.n != info.n:
         raise UsageError(f"the excitation has {exc.n} joints, model {model} {info.n}")
@@ -97,7 +123,35 @@ def world(model: str, controller: str, rate_hz: float, numeric: str, duration_s:
           q_noise_rad: float = 0.0, qdot_noise_rad_s: float = 0.0, seed: int = 0, delay: bool = False,
           adapt: str = "literal", params=()) -> Scenario:
     """The Scenario of an identification run: no external disturbance, the simulated world's
-    departures as given."""
+    departures as given.
+
+    Parameters
+    ----------
+    model : str
+        The drive's model (one of MODELS).
+    controller : str
+        The control law that tracks the excitation.
+    rate_hz : float
+        The control rate, Hz.
+    numeric : str
+        "float" or "fixed".
+    duration_s : float
+        Length of the run, s.
+    plant_error_pct : sequence of float
+        Errors of the simulated plant's parameters, %.
+    q_noise_rad : float
+        Position sensor noise (RMS), rad.
+    qdot_noise_rad_s : float
+        Velocity sensor noise (RMS), rad/s.
+    seed : int
+        Seed of the noise.
+    delay : bool
+        One period of measurement delay.
+    adapt : str
+        The reading of eq. (9), "literal" or "gamma".
+    params : sequence of (str, int, float)
+        Controller parameters (name, index, value).
+    """
     return Scenario(controller=controller, disturbance=0, duration_s=duration_s, rate_hz=rate_hz, numeric=numeric,
                     preset="paper", model=model, adapt=adapt, delay=delay, params=list(params),
                     plant_error_pct=tuple(plant_error_pct), q_noise_rad=q_noise_rad,
@@ -106,14 +160,41 @@ def world(model: str, controller: str, rate_hz: float, numeric: str, duration_s:
 
 def drive_params(sc: Scenario, limits: exmod.Limits) -> list:
     """The scenario's parameters, and input limits that stop the drive (zero torque) if the joint
-    leaves its range by more than 0.5 rad or runs at twice its speed limit."""
+    leaves its range by more than 0.5 rad or runs at twice its speed limit.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run.
+    limits : Limits
+        The joints' limits.
+
+    Returns
+    -------
+    list of (int, int, float)
+        (ParamId, index, value) for ParamSet.
+    """
     q_lim = max(max(abs(x) for x in limits.q_min_rad), max(abs(x) for x in limits.q_max_rad)) + 0.5
     return sc.param_frames() + [(frames.PARAM["q_limit_rad"], 0, float(q_lim)),
                                 (frames.PARAM["qdot_limit_rad_s"], 0, 2.0 * max(limits.qdot_max_rad_s))]
 
 
 def run(exc: exmod.Excitation, sc: Scenario, limits: exmod.Limits, link, progress: bool = True):
-    """Let the drive on `link` run `exc` in the world of `sc`; returns the Recording."""
+    """Let the drive on `link` run `exc` in the world of `sc`; returns the Recording.
+
+    Parameters
+    ----------
+    exc : Excitation
+        The excitation (sent as float32 trajectory fields).
+    sc : Scenario
+        The world and the drive's settings.
+    limits : Limits
+        The joints' limits (`drive_params`).
+    link : Link
+        The drive.
+    progress : bool
+        Show a progress bar.
+    """
     from haac import link as linkmod
 
     e = exc.as_float32()
@@ -126,7 +207,13 @@ def run(exc: exmod.Excitation, sc: Scenario, limits: exmod.Limits, link, progres
 
 
 def run_sil(exc, sc, limits, progress=True):
-    """`run` on the in-process drive."""
+    """`run` on the in-process drive.
+
+    Parameters
+    ----------
+    exc, sc, limits, progress
+        As for `run`.
+    """
     from haac.link import SilLink
     rec = run(exc, sc, limits, SilLink(sc), progress)
     rec.info["link"] = "sil"
@@ -135,7 +222,17 @@ def run_sil(exc, sc, limits, progress=True):
 
 def run_can(exc, sc, limits, iface, out, progress=True):
     """`run` on the drive process (build/host-gcc/haac-drive) over the CAN interface `iface`;
-    DIR/bus.log and DIR/firmware.log."""
+    DIR/bus.log and DIR/firmware.log.
+
+    Parameters
+    ----------
+    exc, sc, limits, progress
+        As for `run`.
+    iface : str
+        The CAN interface.
+    out : OutputDir
+        Where bus.log and firmware.log go.
+    """
     from haac.hil.firmware import on_firmware
     rec, link = on_firmware(iface, out, lambda link: run(exc, sc, limits, link, progress),
                             controller=sc.controller, numeric=sc.numeric, preset=sc.preset, rate_hz=sc.rate_hz,
@@ -145,7 +242,25 @@ def run_can(exc, sc, limits, iface, out, progress=True):
 
 
 def result(model: str, exc, limits, sc, rec, est, s: estmod.Settings) -> dict:
-    """ident.json: the estimate, its intervals and quality, the excitation and the world."""
+    """ident.json: the estimate, its intervals and quality, the excitation and the world.
+
+    Parameters
+    ----------
+    model : str
+        The drive's model.
+    exc : Excitation
+        The excitation that ran.
+    limits : Limits
+        The joints' limits.
+    sc : Scenario
+        The run's world.
+    rec : Recording
+        What the drive measured and applied.
+    est : Estimate
+        The estimate from `rec`.
+    s : haac.ident.estimate.Settings
+        The estimator's settings.
+    """
     info = modelmod.INFO[model]
     cons = estmod.consistency(model, est.p_hat, limits)
     half = (est.ci95[:, 1] - est.ci95[:, 0]) / 2
@@ -201,7 +316,21 @@ def markdown(res: dict) -> str:
 
 
 def figures(out, exc, rec, est, res) -> None:
-    """excitation.png (planned and measured motion) and fit.png (torque and residual)."""
+    """excitation.png (planned and measured motion) and fit.png (torque and residual).
+
+    Parameters
+    ----------
+    out : OutputDir
+        Where the images go.
+    exc : Excitation
+        The excitation.
+    rec : Recording
+        The run.
+    est : Estimate
+        The estimate (its rows and P-hat).
+    res : dict
+        ident.json's content (`result`).
+    """
     from matplotlib.figure import Figure
 
     e = exc.as_float32()
@@ -243,7 +372,23 @@ def figures(out, exc, rec, est, res) -> None:
 
 
 def write(out, res: dict, rec, est, exc, plots: bool = True) -> None:
-    """ident.json, ident.md, excitation.json, recording.csv and the figures into OutputDir out."""
+    """ident.json, ident.md, excitation.json, recording.csv and the figures into OutputDir out.
+
+    Parameters
+    ----------
+    out : OutputDir
+        Where the files go.
+    res : dict
+        ident.json's content (`result`).
+    rec : Recording
+        The run (recording.csv).
+    est : Estimate
+        The estimate.
+    exc : Excitation
+        The excitation (excitation.json).
+    plots : bool
+        Also draw the figures.
+    """
     with open(out.file("ident.json"), "w") as f:
         json.dump(res, f, indent=2)
         f.write("\n")

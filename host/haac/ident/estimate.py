@@ -59,7 +59,17 @@ class Settings:
 
 
 def filtered(x: np.ndarray, h: float, s: Settings) -> np.ndarray:
-    """x (N, n) through the zero-phase Butterworth low-pass, padded by three time constants."""
+    """x (N, n) through the zero-phase Butterworth low-pass, padded by three time constants.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Samples, (N, n), one row per control step.
+    h : float
+        The control period, s.
+    s : Settings
+        The low-pass's cut-off and order.
+    """
     from scipy.signal import butter, sosfiltfilt
 
     sos = butter(s.order, s.cutoff_hz, fs=1.0 / h, output="sos")
@@ -68,7 +78,17 @@ def filtered(x: np.ndarray, h: float, s: Settings) -> np.ndarray:
 
 
 def rows(rec, model: str, s: Settings) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(Phi (K, n, m), tau (K, n), t (K,)) of the decimated mid-period rows (steps 1-3)."""
+    """(Phi (K, n, m), tau (K, n), t (K,)) of the decimated mid-period rows (steps 1-3).
+
+    Parameters
+    ----------
+    rec : Recording
+        The run (haac.ident.record).
+    model : str
+        The drive's model.
+    s : Settings
+        The estimator's settings.
+    """
     h = rec.h
     q = filtered(rec.q_rad, h, s)
     v = np.gradient(q, h, axis=0) if s.velocity == "position" else filtered(rec.qdot_rad_s, h, s)
@@ -99,7 +119,17 @@ class Estimate:
 
 
 def least_squares(phi: np.ndarray, tau: np.ndarray, weighted: bool = True) -> Estimate:
-    """Step 4 on the rows phi (K, n, m), tau (K, n); HaacError if the rows cannot determine P."""
+    """Step 4 on the rows phi (K, n, m), tau (K, n); HaacError if the rows cannot determine P.
+
+    Parameters
+    ----------
+    phi : numpy.ndarray
+        The regressor rows, (K, n, m).
+    tau : numpy.ndarray
+        The torques, (K, n), N m.
+    weighted : bool
+        Weighted least squares (each joint's rows over its residual's sigma); else ordinary.
+    """
     from scipy.stats import t as student
 
     k, n, m = phi.shape
@@ -129,7 +159,17 @@ def least_squares(phi: np.ndarray, tau: np.ndarray, weighted: bool = True) -> Es
 
 
 def identify(rec, model: str, s: Settings | None = None) -> Estimate:
-    """Steps 1-4 on a Recording (haac.ident.record)."""
+    """Steps 1-4 on a Recording (haac.ident.record).
+
+    Parameters
+    ----------
+    rec : Recording
+        The run.
+    model : str
+        The drive's model.
+    s : Settings, optional
+        The estimator's settings (default Settings()).
+    """
     s = s or Settings()
     phi, tau, t = rows(rec, model, s)
     if len(t) == 0:
@@ -142,7 +182,19 @@ def identify(rec, model: str, s: Settings | None = None) -> Estimate:
 
 def consistency(model: str, p, limits, points: int = 41) -> dict:
     """Step 5: the smallest eigenvalue of D(q; p) over a grid of the workspace, where it is, and
-    (arm) whether D is positive definite for every q."""
+    (arm) whether D is positive definite for every q.
+
+    Parameters
+    ----------
+    model : str
+        The drive's model.
+    p : sequence of float
+        The parameters P.
+    limits : Limits
+        The joints' position limits: the workspace.
+    points : int
+        Grid points per joint.
+    """
     info = modelmod.INFO[model]
     axes = [np.linspace(lo, hi, points) for lo, hi in zip(limits.q_min_rad, limits.q_max_rad)]
     q = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
@@ -156,10 +208,26 @@ def consistency(model: str, p, limits, points: int = 41) -> dict:
 
 
 def within(est: Estimate, truth) -> list[bool]:
-    """Whether each true parameter lies in its 95 % interval."""
+    """Whether each true parameter lies in its 95 % interval.
+
+    Parameters
+    ----------
+    est : Estimate
+        The estimate.
+    truth : sequence of float
+        The true parameters.
+    """
     return [bool(lo <= x <= hi) for (lo, hi), x in zip(est.ci95, truth)]
 
 
 def relative_error_pct(p_hat, truth) -> list[float]:
-    """100 (p-hat - p) / p per parameter."""
+    """100 (p-hat - p) / p per parameter (NaN where p is 0).
+
+    Parameters
+    ----------
+    p_hat : sequence of float
+        The estimate.
+    truth : sequence of float
+        The true parameters.
+    """
     return [float(100.0 * (a - b) / b) if b != 0 else math.nan for a, b in zip(p_hat, truth)]

@@ -163,7 +163,15 @@ class Excitation:
 
 
 def grid(exc_or_hz, points: int) -> np.ndarray:
-    """`points` times over one period (end excluded)."""
+    """`points` times over one period (end excluded), s.
+
+    Parameters
+    ----------
+    exc_or_hz : Excitation or float
+        The excitation, or its fundamental frequency, Hz.
+    points : int
+        Samples over the period.
+    """
     hz = exc_or_hz.fundamental_hz if isinstance(exc_or_hz, Excitation) else float(exc_or_hz)
     return np.arange(points) / (points * hz)
 
@@ -171,7 +179,19 @@ def grid(exc_or_hz, points: int) -> np.ndarray:
 def violations(exc: Excitation, limits: Limits, model: str, points: int = 4000) -> list[str]:
     """What of the excitation (as the drive holds it) leaves the limits, one text per violation:
     positions, velocities, accelerations on a fine grid over one period, the start at rest,
-    and the torque the catalogue model needs against the drive's rated torque."""
+    and the torque the catalogue model needs against the drive's rated torque.
+
+    Parameters
+    ----------
+    exc : Excitation
+        The excitation (checked as float32, as the drive holds it).
+    limits : Limits
+        The joints' limits.
+    model : str
+        The drive's model (its catalogue parameters give the torque).
+    points : int
+        Samples of the grid over one period.
+    """
     e = exc.as_float32()
     t = grid(e, points)
     q, qd, qdd = e.evaluate(t)
@@ -204,14 +224,34 @@ def violations(exc: Excitation, limits: Limits, model: str, points: int = 4000) 
 
 def stacked_regressor(exc: Excitation, model: str, points: int) -> np.ndarray:
     """The regressor (I4) of the desired motion, stacked over `points` samples of one period:
-    shape (points * n, m)."""
+    shape (points * n, m).
+
+    Parameters
+    ----------
+    exc : Excitation
+        The excitation.
+    model : str
+        The drive's model.
+    points : int
+        Samples over one period.
+    """
     q, qd, qdd = exc.evaluate(grid(exc, points))
     phi = modelmod.regressor(model, q, qd, qd, qdd)
     return phi.reshape(-1, phi.shape[-1])
 
 
 def condition(exc: Excitation, model: str, points: int = 200) -> float:
-    """cond(Phi stacked over one period), the 2-norm condition number (I5)."""
+    """cond(Phi stacked over one period), the 2-norm condition number (I5); inf if singular.
+
+    Parameters
+    ----------
+    exc : Excitation
+        The excitation.
+    model : str
+        The drive's model.
+    points : int
+        Samples over one period.
+    """
     s = np.linalg.svd(stacked_regressor(exc, model, points), compute_uv=False)
     return float(s[0] / s[-1]) if s[-1] > 0 else math.inf
 

@@ -95,7 +95,15 @@ class ArmSource:
         return (q1, q2), (v1, v2)
 
     def step(self, tau, h: float) -> None:
-        """Apply the drive's torque for h seconds."""
+        """Apply the drive's torque for h seconds.
+
+        Parameters
+        ----------
+        tau : sequence of float
+            The two joints' torques, N m.
+        h : float
+            The control period, s.
+        """
         self.plant.step(tau, h)
 
     def extra_frames(self, k: int) -> list:
@@ -103,13 +111,34 @@ class ArmSource:
         return []
 
     def on_frame(self, fid: int, data: bytes) -> None:
-        """A frame of the drive other than its torque (ignored)."""
+        """A frame of the drive other than its torque (ignored).
+
+        Parameters
+        ----------
+        fid : int
+            Its identifier.
+        data : bytes
+            Its payload.
+        """
 
 
 def configure(link, controller: str, preset: str, params, traj) -> None:
-    """Bring the drive from IDLE to RUN: controller and preset, then `params` ((ParamId, index,
-    value)), then the trajectory fields `traj` ((joint, field, value)), then Enable; each
-    acknowledged (a refusal is a HaacError naming it)."""
+    """Bring the drive from IDLE to RUN: controller and preset, then the parameters, then the
+    trajectory fields, then Enable; each acknowledged (a refusal is a HaacError naming it).
+
+    Parameters
+    ----------
+    link : Link
+        The drive.
+    controller : str
+        The control law (a name of haac.proto.frames.CONTROLLERS).
+    preset : str
+        Its preset (a name of haac.proto.frames.PRESETS).
+    params : iterable of (int, int, float)
+        (ParamId, index, value) for ParamSet.
+    traj : iterable of (int, int, float)
+        (joint, field, value) for TrajSet.
+    """
     linkmod.command(link, frames.CMD_SELECT_CONTROLLER, arg=frames.CONTROLLERS[controller],
                     value=frames.PRESETS[preset])
     for pid, index, value in params:
@@ -123,7 +152,25 @@ def lockstep(link, source, steps: int, h: float, progress: bool = True, label: s
              step_timeout_s: float = 2.0) -> Recording:
     """Run `steps` control steps of the configured, enabled drive against `source` and disable it;
     returns the Recording. A fault of the drive, a control fault or a missing torque is a
-    HaacError (the drive has then already stopped at zero torque)."""
+    HaacError (the drive has then already stopped at zero torque).
+
+    Parameters
+    ----------
+    link : Link
+        The drive, configured and enabled (`configure`).
+    source : ArmSource or haac.ident.frf.RigSource
+        The plant as the drive's sensors see it.
+    steps : int
+        Control steps to run.
+    h : float
+        The control period, s.
+    progress : bool
+        Show a progress bar.
+    label : str
+        The progress bar's label.
+    step_timeout_s : float
+        How long each step waits for the drive's torque, s.
+    """
     n = source.n
     qm = np.zeros((steps, n))
     vm = np.zeros((steps, n))
