@@ -1,7 +1,7 @@
 """Docstrings on the public API: every public module, class and function of the
 package has one; in its subpackages (NUMPYDOC: the drive and protocol modules users
 script against, the subcommands and runs, the plants, simulations, vibration analysis,
-links, sweeps, monitor, web page and HIL runs) they are numpydoc-style:
+identification, links, sweeps, monitor, web page and HIL runs) they are numpydoc-style:
 a function of two or more parameters has a Parameters section, and a Parameters section
 names exactly the function's parameters (a public class's, its __init__'s)."""
 
@@ -10,7 +10,7 @@ import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
-NUMPYDOC = ("drive", "proto", "commands", "run", "plant", "sim", "vib", "link", "sweep", "monitor",
+NUMPYDOC = ("drive", "proto", "commands", "run", "plant", "sim", "vib", "ident", "link", "sweep", "monitor",
             "web", "hil")
 
 

@@ -38,7 +38,21 @@ FIT_NAMES = ("j1_kgm2", "j2_kgm2", "k_nm_per_rad", "c_nms", "b1_nms", "b2_nms")
 def multisine(period_steps: int, h: float, f_lo_hz: float, f_hi_hz: float, peak_nm: float, seed: int = 1):
     """One period of a multisine of equal-amplitude lines on the grid 1 / (period_steps h) from
     f_lo to f_hi, Schroeder phases, scaled to the peak `peak_nm`; returns (r (period_steps,), lines
-    (the DFT bins excited))."""
+    (the DFT bins excited)).
+
+    Parameters
+    ----------
+    period_steps : int
+        The period, control steps.
+    h : float
+        The control period, s.
+    f_lo_hz, f_hi_hz : float
+        The band of the lines, Hz.
+    peak_nm : float
+        The peak of r, N m.
+    seed : int
+        Unused: the Schroeder phases are deterministic.
+    """
     df = 1.0 / (period_steps * h)
     lines = np.arange(max(1, int(math.ceil(f_lo_hz / df))), int(math.floor(f_hi_hz / df)) + 1)
     if len(lines) < 2 or lines[-1] >= period_steps // 2:
@@ -53,7 +67,17 @@ def multisine(period_steps: int, h: float, f_lo_hz: float, f_hi_hz: float, peak_
 
 class RigSource:
     """The rig as the drive sees it, with the multisine `r` (one period, repeated) added to the
-    drive's torque; records u and the load acceleration (from the accelerometer, g -> rad/s^2)."""
+    drive's torque; records u and the load acceleration (from the accelerometer, g -> rad/s^2).
+
+    Parameters
+    ----------
+    plant : RigPlant
+        The rig.
+    r : numpy.ndarray
+        One period of the injected torque, N m, one value per step.
+    steps : int
+        The run's steps (the length of the records).
+    """
     n = 1
 
     def __init__(self, plant: RigPlant, r: np.ndarray, steps: int) -> None:
@@ -75,7 +99,15 @@ class RigSource:
         return (x[0],), (x[2],)
 
     def step(self, tau, h: float) -> None:
-        """The drive's torque plus this step's injection, for h seconds."""
+        """The drive's torque plus this step's injection, for h seconds.
+
+        Parameters
+        ----------
+        tau : float
+            The drive's torque, N m.
+        h : float
+            The control period, s.
+        """
         u = float(tau) + float(self.r[self.k % len(self.r)])
         self.u[self.k] = u
         self.plant.step((u,), h)
@@ -86,7 +118,15 @@ class RigSource:
         return []
 
     def on_frame(self, fid: int, data: bytes) -> None:
-        """Frames besides the torque (ignored)."""
+        """Frames besides the torque (ignored).
+
+        Parameters
+        ----------
+        fid : int
+            Its identifier.
+        data : bytes
+            Its payload.
+        """
 
 
 def rig_params(items) -> RigParams:
@@ -120,7 +160,25 @@ RK4_OMEGA_H = 2.0  # omega h of the fastest mode, inside RK4's stability limit o
 def run(plant: RigPlant, r: np.ndarray, periods: int, link, controller: str = "pdac", rpm: float = 300.0,
         progress: bool = True) -> dict:
     """Let the drive on `link` hold the rig on its ramp at `rpm` (motor) while r is injected for
-    `periods` periods; returns the arrays r, u, v1 (encoder velocity), a2 (load acceleration)."""
+    `periods` periods; returns the arrays r, u, v1 (encoder velocity), a2 (load acceleration).
+
+    Parameters
+    ----------
+    plant : RigPlant
+        The rig (its period is the control period).
+    r : numpy.ndarray
+        One period of the injected torque, N m.
+    periods : int
+        Periods of r to run.
+    link : Link
+        The drive.
+    controller : str
+        The control law that holds the ramp.
+    rpm : float
+        The ramp's motor speed, rpm.
+    progress : bool
+        Show a progress bar.
+    """
     from haac import link as linkmod
     from haac.sim.rig import joint_rate
 
@@ -141,7 +199,19 @@ def run(plant: RigPlant, r: np.ndarray, periods: int, link, controller: str = "p
 
 def estimate(data: dict, period_steps: int, lines: np.ndarray, skip_periods: int = 1) -> dict:
     """H1 and the reference-based G of u -> v1 and u -> a2 on the excited lines, and the
-    coherences, over whole periods after `skip_periods` (the transient)."""
+    coherences, over whole periods after `skip_periods` (the transient).
+
+    Parameters
+    ----------
+    data : dict
+        The run's arrays (`run`): r, u, v1, a2, h.
+    period_steps : int
+        The multisine's period, steps (the Welch segment).
+    lines : numpy.ndarray
+        The excited DFT bins (`multisine`).
+    skip_periods : int
+        Periods left out at the start.
+    """
     from scipy.signal import csd, welch
 
     fs = 1.0 / data["h"]
@@ -170,7 +240,19 @@ def estimate(data: dict, period_steps: int, lines: np.ndarray, skip_periods: int
 
 def two_mass(theta, w, h: float, current_bw_hz: float):
     """(u -> v1, u -> a2) of the two-mass model theta = (J1, J2, k, c, b1, b2) at w (rad/s), with
-    the zero-order hold, the encoder's backward difference (v1 only) and the current loop."""
+    the zero-order hold, the encoder's backward difference (v1 only) and the current loop.
+
+    Parameters
+    ----------
+    theta : sequence of float
+        (J1, J2 kg m^2, k N m/rad, c N m s/rad, b1, b2 N m s/rad).
+    w : numpy.ndarray
+        Angular frequencies, rad/s.
+    h : float
+        The control period, s.
+    current_bw_hz : float
+        The current loop's bandwidth (first-order lag), Hz.
+    """
     j1, j2, k, c, b1, b2 = theta
     s = 1j * w
     z = c + k / s
@@ -194,7 +276,15 @@ def _peak(f, mag, i):
 
 def modes(est: dict, kind: str = "g") -> dict:
     """The torsional mode (largest |G| of u -> a2) and the antiresonance (smallest |G| of u -> v1
-    below the mode), interpolated; kind "h1" picks them from H1 instead."""
+    below the mode), interpolated.
+
+    Parameters
+    ----------
+    est : dict
+        The estimate (`estimate`).
+    kind : {"g", "h1"}
+        Pick them from G, or from H1.
+    """
     f = est["f_hz"]
     ma = np.abs(est[f"{kind}_a2"])
     i = int(np.argmax(ma))
@@ -208,7 +298,21 @@ def modes(est: dict, kind: str = "g") -> dict:
 def fit(est: dict, h: float, current_bw_hz: float, f_max_hz: float, coh_min: float = 0.5) -> dict:
     """The two-mass model fitted to G (both responses) on the lines below f_max with coherence
     above coh_min: relative complex residuals, log parameters, started from the picked modes and
-    the low-frequency mass line."""
+    the low-frequency mass line.
+
+    Parameters
+    ----------
+    est : dict
+        The estimate (`estimate`).
+    h : float
+        The control period, s.
+    current_bw_hz : float
+        The current loop's bandwidth, Hz.
+    f_max_hz : float
+        The highest line fitted, Hz.
+    coh_min : float
+        The least coherence r-y (of both responses) of a line fitted.
+    """
     from scipy.optimize import least_squares
 
     f = est["f_hz"]
@@ -252,7 +356,21 @@ def rig_truth(p: RigParams) -> dict:
 
 
 def bode(path: str, est: dict, ft: dict, h: float, current_bw_hz: float) -> None:
-    """bode.png: |G|, phase and coherence of both responses, H1 and the fit beside G."""
+    """bode.png: |G|, phase and coherence of both responses, H1 and the fit beside G.
+
+    Parameters
+    ----------
+    path : str
+        The image.
+    est : dict
+        The estimate (`estimate`).
+    ft : dict
+        The fit (`fit`).
+    h : float
+        The control period, s.
+    current_bw_hz : float
+        The current loop's bandwidth, Hz.
+    """
     from matplotlib.figure import Figure
 
     f = est["f_hz"]
@@ -290,7 +408,31 @@ def bode(path: str, est: dict, ft: dict, h: float, current_bw_hz: float) -> None
 
 def identify(p: RigParams, link_factory, controller="pdac", rpm=300.0, period_s=4.0, periods=6, band=(1.0, 120.0),
              peak_nm=60.0, seed=1, progress=True) -> tuple[dict, dict]:
-    """The whole run: (frf.json's dict, the estimate's arrays)."""
+    """The whole run: (frf.json's dict, the estimate's arrays).
+
+    Parameters
+    ----------
+    p : RigParams
+        The rig.
+    link_factory : callable
+        ``link_factory(scenario) -> Link``: the drive to run on.
+    controller : str
+        The control law that holds the ramp.
+    rpm : float
+        The ramp's motor speed, rpm.
+    period_s : float
+        The multisine's period, s (the lines' spacing is 1 / period_s).
+    periods : int
+        Periods estimated over (one more runs first, the transient).
+    band : tuple of float
+        (lo, hi) of the excited lines, Hz.
+    peak_nm : float
+        The multisine's peak, N m.
+    seed : int
+        Seed of the rig's sensor noise.
+    progress : bool
+        Show a progress bar.
+    """
     h = 1.0 / 800.0
     n = int(round(period_s / h))
     r, lines = multisine(n, h, band[0], band[1], peak_nm, seed)
@@ -324,7 +466,19 @@ def identify(p: RigParams, link_factory, controller="pdac", rpm=300.0, period_s=
 
 
 def write(out, res: dict, est: dict, plots: bool = True) -> None:
-    """frf.json, frf.csv and bode.png into OutputDir out."""
+    """frf.json, frf.csv and bode.png into OutputDir out.
+
+    Parameters
+    ----------
+    out : OutputDir
+        Where the files go.
+    res : dict
+        frf.json's content (`identify`).
+    est : dict
+        The estimate's arrays (frf.csv).
+    plots : bool
+        Also draw bode.png.
+    """
     with open(out.file("frf.json"), "w") as f:
         json.dump(res, f, indent=2)
         f.write("\n")
