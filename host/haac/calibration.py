@@ -90,7 +90,30 @@ def zeroed(params):
 # -- runs and their analysis --------------------------------------------------
 
 def record(controller, params, speeds, dwell_s=DWELL_S, seed=SEED, numeric="float", ctrl_params=()):
-    """One SIL rig run with the given plant parameters: the recording array."""
+    """One SIL rig run with the given plant parameters: the recording array.
+
+    Parameters
+    ----------
+    controller : str
+        The control law.
+    params : RigParams
+        The rig's parameters.
+    speeds : sequence of float
+        The motor speed of each segment, rpm.
+    dwell_s : float
+        Length of each segment, s.
+    seed : int
+        Seed of the rig's sensor noise.
+    numeric : str
+        "float" or "fixed".
+    ctrl_params : sequence of (str, int, float)
+        Controller parameters (name, index, value) sent after the preset.
+
+    Returns
+    -------
+    numpy.ndarray
+        haac.sim.rig.run_rig's recording: t_s, accel_g, speed_rpm, segment.
+    """
     from haac.sim import rig
     from haac.link import SilLink
     from haac.run.scenario import Scenario
@@ -111,7 +134,20 @@ def _chain():
 def processed(rec, speeds):
     """Per speed, the chain's acceleration (g) and displacement (mm) over the
     samples that count (settling dropped, edges trimmed), as in `haac vib
-    report` for segments shorter than one processing window."""
+    report` for segments shorter than one processing window.
+
+    Parameters
+    ----------
+    rec : numpy.ndarray
+        A recording of `record`.
+    speeds : sequence of float
+        Its segments' speeds, rpm.
+
+    Returns
+    -------
+    list of (numpy.ndarray, numpy.ndarray)
+        Per speed, (acc_g, disp_mm).
+    """
     chain, cfg = _chain()
     out = []
     for sp in speeds:
@@ -145,26 +181,60 @@ def report_doc(recordings):
 
 
 def row_of(doc, label):
-    """The four Table 2 quantities of `label` in a vibration report `doc`."""
+    """The four Table 2 quantities of `label` in a vibration report `doc`.
+
+    Parameters
+    ----------
+    doc : dict
+        The report (haac.vib.report.build).
+    label : str
+        One of its labels.
+    """
     s = doc["labels"][label]["summary"]
     return {k: s[k] for k in QUANTITIES}
 
 
 def ratios(row, role="pdac"):
-    """Each quantity of `row` divided by the paper's value for `role` (None where `row` has none)."""
+    """Each quantity of `row` divided by the paper's value for `role` (None where `row` has none).
+
+    Parameters
+    ----------
+    row : dict
+        The four Table 2 quantities.
+    role : {"pdac", "haac"}
+        Whose row of the paper's Table 2.
+    """
     paper = vpaper.PAPER_TABLE2[role]
     return {k: (row[k] / paper[k] if row.get(k) is not None else None) for k in QUANTITIES}
 
 
 def within(row, role="pdac", tol=TOLERANCE):
-    """Whether every quantity of `row` is within `tol` (relative) of the paper's row for `role`."""
+    """Whether every quantity of `row` is within `tol` (relative) of the paper's row for `role`.
+
+    Parameters
+    ----------
+    row : dict
+        The four Table 2 quantities.
+    role : {"pdac", "haac"}
+        Whose row of the paper's Table 2.
+    tol : float
+        The allowed |computed / paper - 1|.
+    """
     r = ratios(row, role)
     return all(v is not None and abs(v - 1.0) <= tol for v in r.values())
 
 
 def evaluate(params, progress=None):
     """PD-AC 300-1600 and HAAC 600-1600 rpm on the rig ``params``, through the
-    report: {'doc', 'pdac', 'haac', 'verdicts'}."""
+    report: {'doc', 'pdac', 'haac', 'verdicts'}.
+
+    Parameters
+    ----------
+    params : RigParams
+        The rig.
+    progress : callable, optional
+        Called after each of the two runs.
+    """
     rp = record("pdac", params, SPEEDS_PDAC)
     if progress:
         progress()
@@ -183,9 +253,18 @@ class Basis:
     """Gram matrices of the processed PD-AC responses, per speed.
 
     ``Basis.simulate(params)`` makes the runs; ``Basis(names, speeds, sig0,
-    resp)`` takes the processed signals: sig0[s] = (acc, disp) of the run
-    with every candidate off, resp[i][s] = (acc, disp) per unit amplitude of
-    candidate names[i].
+    resp)`` takes the processed signals.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The candidates (RigParams fields), in the order of `resp`.
+    speeds : sequence of float
+        The speeds, rpm.
+    sig0 : sequence of (numpy.ndarray, numpy.ndarray)
+        sig0[s] = (acc, disp) of the run with every candidate off, at speed s.
+    resp : sequence of sequence of (numpy.ndarray, numpy.ndarray)
+        resp[i][s] = (acc, disp) per unit amplitude of candidate names[i].
     """
 
     def __init__(self, names, speeds, sig0, resp):
@@ -203,7 +282,15 @@ class Basis:
     @classmethod
     def simulate(cls, base_params, progress=None):
         """PD-AC at the calibration speeds: every candidate off, then each
-        alone at its reference amplitude (1 + len(CANDIDATES) runs)."""
+        alone at its reference amplitude (1 + len(CANDIDATES) runs).
+
+        Parameters
+        ----------
+        base_params : RigParams
+            The rig; its candidate amplitudes are replaced.
+        progress : callable, optional
+            Called after each run.
+        """
         base = zeroed(base_params)
         speeds = list(SPEEDS_PDAC)
         sig0 = processed(record("pdac", base, speeds), speeds)
@@ -233,7 +320,15 @@ class Basis:
         return np.sqrt(np.maximum(ms_a, 0.0)), np.sqrt(np.maximum(ms_d, 0.0))
 
     def row(self, theta, ddof=1):
-        """The Table 2 row (means and variances over the speeds) for the amplitudes `theta`."""
+        """The Table 2 row (means and variances over the speeds) for the amplitudes `theta`.
+
+        Parameters
+        ----------
+        theta : dict of str to float
+            The candidates' amplitudes (others 0).
+        ddof : int
+            Delta degrees of freedom of the variances.
+        """
         a, d = self.rms(theta)
         return {"mean_accel_g": float(a.mean()), "var_accel_g2": float(a.var(ddof=ddof)),
                 "mean_disp_mm": float(d.mean()), "var_disp_mm2": float(d.var(ddof=ddof))}
@@ -242,7 +337,17 @@ class Basis:
 def fit(basis, subset, target=None):
     """Amplitudes of ``subset`` (names) that bring the predicted PD-AC row to
     ``target`` (the paper's): least squares on log(computed / target), each
-    amplitude in [0, bound]; several starts, the best kept. Returns a dict."""
+    amplitude in [0, bound]; several starts, the best kept. Returns a dict.
+
+    Parameters
+    ----------
+    basis : Basis
+        The superposition basis.
+    subset : sequence of str
+        The candidates fitted.
+    target : dict, optional
+        The row to fit (default the paper's PD-AC row).
+    """
     from scipy.optimize import least_squares
 
     paper = target or vpaper.PAPER_TABLE2["pdac"]
@@ -271,7 +376,15 @@ def fit(basis, subset, target=None):
 
 def fit_all(basis, size=SIZE):
     """Every ``size``-subset of the candidates fitted; fits that reduce to the
-    same active amplitudes (one at its lower bound) are one calibration."""
+    same active amplitudes (one at its lower bound) are one calibration.
+
+    Parameters
+    ----------
+    basis : Basis
+        The superposition basis.
+    size : int
+        The candidates fitted at once.
+    """
     seen = {}
     for sub in itertools.combinations(basis.names, size):
         f = fit(basis, sub)
@@ -290,7 +403,17 @@ def choose(fits):
 
 def params_for(base_params, theta, digits=3):
     """base_params with the candidates set to theta (others off), rounded to
-    ``digits`` significant digits as shipped."""
+    ``digits`` significant digits as shipped.
+
+    Parameters
+    ----------
+    base_params : RigParams
+        The rig.
+    theta : dict of str to float
+        The candidates' amplitudes.
+    digits : int
+        Significant digits kept.
+    """
     vals = {c.name: 0.0 for c in CANDIDATES}
     for k, v in theta.items():
         vals[k] = float(f"{v:.{digits}g}") if v else 0.0
@@ -299,7 +422,17 @@ def params_for(base_params, theta, digits=3):
 
 def shipped_agrees(theta, shipped=None, rtol=SHIPPED_RTOL):
     """Whether RigParams' defaults are this calibration (each amplitude within
-    rtol, or both below 1e-3 of its bound): (bool, {name: (fit, shipped)})."""
+    rtol, or both below 1e-3 of its bound): (bool, {name: (fit, shipped)}).
+
+    Parameters
+    ----------
+    theta : dict of str to float
+        The fitted amplitudes.
+    shipped : RigParams, optional
+        The parameters to compare (default RigParams()).
+    rtol : float
+        Relative tolerance per amplitude.
+    """
     shipped = shipped or RigParams()
     diff = {}
     ok = True
@@ -319,7 +452,19 @@ STRUCTURAL = ("j_motor_kgm2", "k_nm_per_rad", "damping_ratio", "current_bw_hz", 
 
 def sensitivity(params, names, factors=SENSITIVITY_FACTORS, progress=None):
     """The three verdicts and both rows with each parameter in ``names``
-    scaled by each factor (the others as in params)."""
+    scaled by each factor (the others as in params).
+
+    Parameters
+    ----------
+    params : RigParams
+        The rig.
+    names : sequence of str
+        RigParams fields to scale.
+    factors : sequence of float
+        The scale factors.
+    progress : callable, optional
+        Called after each run.
+    """
     out = []
     for name in names:
         for f in factors:
@@ -332,7 +477,17 @@ def sensitivity(params, names, factors=SENSITIVITY_FACTORS, progress=None):
 
 
 def ensemble(base_params, fits, progress=None):
-    """Every feasible calibration, evaluated by full runs."""
+    """Every feasible calibration, evaluated by full runs.
+
+    Parameters
+    ----------
+    base_params : RigParams
+        The rig.
+    fits : sequence of dict
+        The fits (`fit_all`); the infeasible are skipped.
+    progress : callable, optional
+        Called after each run.
+    """
     out = []
     for f in fits:
         if not f["feasible"]:
@@ -373,7 +528,21 @@ def calibrate(base_params=None, with_ensemble=False, with_sensitivity=False, pro
     the ensemble of all sensible calibrations and the sensitivity sweep.
     ``progress()`` is called after each simulation run, ``plan(n)`` with the
     total number of runs once the fit has told it. Returns the document that
-    ``render_md`` and calibration.json show."""
+    ``render_md`` and calibration.json show.
+
+    Parameters
+    ----------
+    base_params : RigParams, optional
+        The rig (default RigParams(): the shipped calibration).
+    with_ensemble : bool
+        Also evaluate every sensible calibration.
+    with_sensitivity : bool
+        Also run the sensitivity sweep.
+    progress : callable, optional
+        Called after each simulation run.
+    plan : callable, optional
+        Called once with the number of runs.
+    """
     shipped = base_params or RigParams()
     basis = Basis.simulate(shipped, progress)
     fits = fit_all(basis)
@@ -416,7 +585,17 @@ def calibrate(base_params=None, with_ensemble=False, with_sensitivity=False, pro
 
 def runs_needed(with_ensemble, with_sensitivity, base_params=None, n_feasible=None):
     """Simulation runs ``calibrate`` makes (for a progress bar); before the fit
-    the ensemble's size is not known and its worst case is counted."""
+    the ensemble's size is not known and its worst case is counted.
+
+    Parameters
+    ----------
+    with_ensemble, with_sensitivity : bool
+        As for `calibrate`.
+    base_params : RigParams, optional
+        The rig (default RigParams()).
+    n_feasible : int, optional
+        The feasible fits, once known.
+    """
     p = base_params or RigParams()
     n = 1 + len(CANDIDATES) + 2
     if with_ensemble:
@@ -427,7 +606,15 @@ def runs_needed(with_ensemble, with_sensitivity, base_params=None, n_feasible=No
 
 
 def deciding(sens, nominal):
-    """Parameters whose change within the sweep changes a verdict: {way: [names]}."""
+    """Parameters whose change within the sweep changes a verdict: {way: [names]}.
+
+    Parameters
+    ----------
+    sens : dict
+        The sweep: {"calibrated": rows, "structural": rows} of `sensitivity`.
+    nominal : dict
+        The shipped calibration's three verdicts.
+    """
     out = {}
     for way in ("paper_ranges", "common_speeds", "per_speed"):
         names = []
@@ -509,7 +696,15 @@ def verdict_lines(ev):
 
 
 def sensitivity_table(sens, nominal):
-    """The Markdown table of the parameter sweep `sens` next to the `nominal` calibration."""
+    """The Markdown table of the parameter sweep `sens` next to the `nominal` calibration.
+
+    Parameters
+    ----------
+    sens : dict
+        The sweep: {"calibrated": rows, "structural": rows}.
+    nominal : dict
+        The calibration's verdicts and per-speed numbers.
+    """
     out = ["| parameter | factor | value | PD-AC within 25 % | C7 paper ranges | C7 common speeds | C7 per speed | "
            + NUMBER_HEADS + " |", "|---|---:|---:|---|---|---|---|---|---|---|---|",
            f"| (calibration) | 1 | | yes | {_verdict_cells(nominal['verdicts'])} | {_numbers(nominal['per_speed'])} |"]
@@ -652,7 +847,15 @@ def render_docs_block(doc):
 
 
 def replace_docs_block(text, block):
-    """``text`` with its generated C7 block replaced by ``block`` (appended when absent)."""
+    """``text`` with its generated C7 block replaced by ``block`` (appended when absent).
+
+    Parameters
+    ----------
+    text : str
+        The document (docs/results.md).
+    block : str
+        The new block, markers included (`render_docs_block`).
+    """
     i, j = text.find(DOCS_BEGIN), text.find(DOCS_END)
     if i >= 0 and j > i:
         return text[:i] + block + text[j + len(DOCS_END):].lstrip("\n")

@@ -40,7 +40,17 @@ class UsageError(HaacError):
 
 
 class InputError(UsageError):
-    """An input file that cannot be used; the message names file and line."""
+    """An input file that cannot be used; the message names file and line.
+
+    Parameters
+    ----------
+    path : object
+        The file.
+    message : str
+        What is wrong.
+    line : int, optional
+        The line (record) it is on.
+    """
 
     def __init__(self, path: object, message: str, line: int | None = None) -> None:
         where = f"{path}:{line}" if line is not None else f"{path}"

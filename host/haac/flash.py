@@ -77,12 +77,30 @@ class FirmwareInfo:
 
 
 def data_frame(seq: int, chunk: bytes) -> bytes:
-    """UpdateData's payload: Seq, then up to seven bytes of the image (the DBC's layout)."""
+    """UpdateData's payload: Seq, then up to seven bytes of the image (the DBC's layout).
+
+    Parameters
+    ----------
+    seq : int
+        The frame's sequence number (its low byte is sent).
+    chunk : bytes
+        Up to seven bytes of the image.
+    """
     return bytes([seq & 0xFF]) + chunk
 
 
 class DbcUpdate:
-    """One drive's update on the DBC protocol (a state machine fed with frames and time)."""
+    """One drive's update on the DBC protocol (a state machine fed with frames and time).
+
+    Parameters
+    ----------
+    node : int
+        The drive's node-ID.
+    images : sequence of Image
+        The images of the .himg file; the one linked for the slot the drive does not run is sent.
+    allow_downgrade : bool
+        Ask the drive to take an older version (FLAG_ALLOW_DOWNGRADE at UpdateEnd).
+    """
 
     def __init__(self, node: int, images: Sequence[im.Image], *, allow_downgrade: bool = False) -> None:
         self.node = node
@@ -129,14 +147,32 @@ class DbcUpdate:
         self.error = f"node {self.node}: {why}"
 
     def start(self, bus: can.BusABC, now: float) -> None:
-        """Ask the drive for its running image."""
+        """Ask the drive for its running image.
+
+        Parameters
+        ----------
+        bus : can.BusABC
+            The bus.
+        now : float
+            time.monotonic() now, s.
+        """
         self.t_start = now
         self._end(bus, _END_INFO)
         self.deadline = now + 2.0
 
     # ---- frames in ----
     def on_frame(self, bus: can.BusABC, msg: can.Message, now: float) -> None:
-        """Take one frame addressed to this node's update (others are ignored)."""
+        """Take one frame addressed to this node's update (others are ignored).
+
+        Parameters
+        ----------
+        bus : can.BusABC
+            The bus (for the frames the answer sends).
+        msg : can.Message
+            The frame.
+        now : float
+            time.monotonic() now, s.
+        """
         fid = msg.arbitration_id
         if fid == self.ids["FirmwareInfo"]:
             d = codec.decode(self._msg["FirmwareInfo"], bytes(msg.data), scaling=False)
@@ -318,6 +354,15 @@ def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
 
     At least every :data:`PAUSE_EVERY_S` all of them pause together until every frame sent is
     acknowledged: the bus goes idle and the heartbeats go out.
+
+    Parameters
+    ----------
+    bus : can.BusABC
+        The drives' bus.
+    updates : sequence of DbcUpdate
+        One per drive; each holds its outcome.
+    progress : callable, optional
+        Called as ``progress(bytes acknowledged, bytes in all)`` as the updates go.
     """
     by_id = {fid: u for u in updates for fid in u.ids.values()}
     now = time.monotonic()

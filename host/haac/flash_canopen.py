@@ -100,6 +100,15 @@ def flash_canopen_node(network, update: CanopenUpdate,  # type: ignore[no-untype
     image linked for that slot into 0x1F50:1 by SDO block download; 0x1F57 until checked; 0x1F56
     must be the image's SHA-256 prefix; 0x1F51 = 1 (start), the boot-up, 0x2008 the new version and
     slot, 0x1F51 = 0x80 (confirm) when it is on trial, 0x2008 confirmed.
+
+    Parameters
+    ----------
+    network : canopen.Network
+        The connected network the drive is on.
+    update : CanopenUpdate
+        The drive, its images, and the outcome filled in.
+    progress : callable, optional
+        Called with the bytes sent so far during the download.
     """
     import canopen
     from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError

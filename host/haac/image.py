@@ -108,13 +108,41 @@ def parse_version(text: str) -> int:
 
 
 def digest_of(header: bytes, code: bytes) -> bytes:
-    """SHA-256 of header || code."""
+    """SHA-256 of header || code.
+
+    Parameters
+    ----------
+    header : bytes
+        The image's header (`Image.header`).
+    code : bytes
+        Its code.
+    """
     return hashlib.sha256(header + code).digest()
 
 
 def sign(code: bytes, key: Ed25519PrivateKey, *, board_id: int, version: int, param_layout: int,
          load_address: int, build_id: bytes = bytes(BUILD_ID_BYTES), flags: int = 0) -> Image:
-    """Sign `code` (the slot's binary from its vector table on) into an Image."""
+    """Sign `code` (the slot's binary from its vector table on) into an Image.
+
+    Parameters
+    ----------
+    code : bytes
+        The code, padded with 0xFF to a multiple of 4 bytes.
+    key : Ed25519PrivateKey
+        The signing key.
+    board_id : int
+        The board it is for (chip << 16 | board, a key of BOARDS).
+    version : int
+        The version word (`parse_version`).
+    param_layout : int
+        The parameter-layout id: the layout of the stored parameters the firmware expects.
+    load_address : int
+        The address the code is linked for (SLOT_LOAD_ADDRESS).
+    build_id : bytes
+        The build's id, cut or zero-padded to BUILD_ID_BYTES.
+    flags : int
+        FLAG_* bits (FLAG_ALLOW_DOWNGRADE).
+    """
     if len(code) == 0 or len(code) % 4:
         code = code + b"\xff" * (-len(code) % 4)
     unsigned = Image(board_id, version, param_layout, flags, load_address,
@@ -126,8 +154,16 @@ def sign(code: bytes, key: Ed25519PrivateKey, *, board_id: int, version: int, pa
 def slot_bytes(img: Image, *, confirmed: bool = True, seq: int = 1) -> bytes:
     """The slot as an SWD programmer (or QEMU's loader) writes it: header, status words, code, trailer.
 
-    The status words say installed (install sequence `seq`: the newer slot is tried first) and, unless `confirmed` is False, confirmed: a factory
-    image that the bootloader boots without a trial (firmware/boot/boot.h).
+    Parameters
+    ----------
+    img : Image
+        The signed image.
+    confirmed : bool
+        The status words say confirmed: a factory image that the bootloader boots without a
+        trial (firmware/boot/boot.h); False leaves it to be tried.
+    seq : int
+        The install sequence the status words say installed with: the newer slot is tried
+        first.
     """
     status = bytearray(b"\xff" * (CODE_OFFSET - STATUS_OFFSET))
     struct.pack_into("<I", status, 0x00, seq & 0xFFFF | (~seq & 0xFFFF) << 16)
@@ -164,7 +200,15 @@ def parse(data: bytes) -> list[Image]:
 
 
 def verify(img: Image, public: Ed25519PublicKey) -> None:
-    """Raise ImageError unless the hash and the signature hold."""
+    """Raise ImageError unless the hash and the signature hold.
+
+    Parameters
+    ----------
+    img : Image
+        The image.
+    public : Ed25519PublicKey
+        The key it must be signed with.
+    """
     if digest_of(img.header(), img.code) != img.digest:
         raise ImageError("the SHA-256 in the trailer is not the image's")
     try:
@@ -204,7 +248,15 @@ def public_bytes(key: Ed25519PublicKey) -> bytes:
 
 
 def keygen(private_path: Path, public_path: Path) -> None:
-    """A new key pair into two PEM files (the private one mode 0600); refuses to overwrite."""
+    """A new key pair into two PEM files (the private one mode 0600); refuses to overwrite.
+
+    Parameters
+    ----------
+    private_path : Path
+        The private key's file.
+    public_path : Path
+        The public key's file.
+    """
     for p in (private_path, public_path):
         if Path(p).exists():
             raise ImageError(f"{p} exists: not overwritten")
@@ -218,7 +270,15 @@ def keygen(private_path: Path, public_path: Path) -> None:
 
 
 def key_c_source(public: Ed25519PublicKey, origin: str) -> str:
-    """The bootloader's key as C (image.h's image_public_key)."""
+    """The bootloader's key as C (image.h's image_public_key).
+
+    Parameters
+    ----------
+    public : Ed25519PublicKey
+        The key.
+    origin : str
+        Where it came from, named in the file's comment.
+    """
     b = public_bytes(public)
     rows = ",\n".join("    " + ", ".join(f"0x{x:02X}u" for x in b[i:i + 8]) for i in range(0, 32, 8))
     return ("/* The public key images are verified with; generated from " + origin + " (mk/update.mk). */\n"

@@ -9,7 +9,21 @@ import time
 
 
 class Progress:
-    """A progress bar for `total` units of work, labelled `label`, on `stream` (stderr)."""
+    """A progress bar for `total` units of work, labelled `label`, on `stream` (stderr).
+
+    Parameters
+    ----------
+    total : int
+        The units of work (at least 1 is counted).
+    label : str
+        The bar's label.
+    enabled : bool
+        Show anything at all.
+    delay_s : float
+        Nothing is shown before this much time has passed, s (short work stays silent).
+    stream : file, optional
+        Where the bar goes (default stderr): a bar on a terminal, a line per 10 % otherwise.
+    """
     def __init__(self, total, label="", enabled=True, delay_s=1.5, stream=None):
         self.total = max(int(total), 1)
         self.label = label

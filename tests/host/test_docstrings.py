@@ -1,9 +1,11 @@
 """Docstrings on the public API: every public module, class and function of the
-package has one; in its subpackages (NUMPYDOC: the drive and protocol modules users
-script against, the subcommands and runs, the plants, simulations, vibration analysis,
-identification, links, sweeps, monitor, web page and HIL runs) they are numpydoc-style:
-a function of two or more parameters has a Parameters section, and a Parameters section
-names exactly the function's parameters (a public class's, its __init__'s)."""
+package has one; in the subpackages and modules NUMPYDOC names (all of them: the drive and
+protocol modules users script against, the subcommands and runs, the plants, simulations,
+vibration analysis, identification, links, sweeps, monitor, web page, HIL runs, the rig
+calibration, firmware images and updates, the engine and the package's small modules) they
+are numpydoc-style: a function of two or more parameters has a Parameters section, and a
+Parameters section names exactly the function's parameters (a public class's, its
+__init__'s)."""
 
 import ast
 import re
@@ -11,7 +13,8 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
 NUMPYDOC = ("drive", "proto", "commands", "run", "plant", "sim", "vib", "ident", "link", "sweep", "monitor",
-            "web", "hil")
+            "web", "hil", "__init__.py", "__main__.py", "calibration.py", "cli.py", "engine.py", "errors.py",
+            "flash.py", "flash_canopen.py", "image.py", "jitable.py", "outdir.py", "progress.py")
 
 
 def public_definitions(tree):
