@@ -62,6 +62,13 @@ def documented(doc):
     return names
 
 
+def test_numpydoc_names_every_subpackage_and_module():
+    """A subpackage or module added later is checked too: NUMPYDOC must name it."""
+    entries = {p.name for p in PACKAGE.iterdir()
+               if p.suffix == ".py" or (p.is_dir() and (p / "__init__.py").is_file())}
+    assert sorted(entries - set(NUMPYDOC)) == []
+
+
 def test_numpydoc_parameters_in_the_drive_and_protocol_modules():
     problems = []
     for rel, tree in modules():
