@@ -1,14 +1,20 @@
 """Docstrings on the public API: every public module, class and function of the
-package has one; in the modules users script against (haac.drive, haac.proto)
-and in the subcommands and runs (haac.commands, haac.run) they are numpydoc-style: a function of two or more parameters has a Parameters
-section, and a Parameters section names exactly the function's parameters."""
+package has one; in the subpackages and modules NUMPYDOC names (all of them: the drive and
+protocol modules users script against, the subcommands and runs, the plants, simulations,
+vibration analysis, identification, links, sweeps, monitor, web page, HIL runs, the rig
+calibration, firmware images and updates, the engine and the package's small modules) they
+are numpydoc-style: a function of two or more parameters has a Parameters section, and a
+Parameters section names exactly the function's parameters (a public class's, its
+__init__'s)."""
 
 import ast
 import re
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "host" / "haac"
-NUMPYDOC = ("drive", "proto", "commands", "run")
+NUMPYDOC = ("drive", "proto", "commands", "run", "plant", "sim", "vib", "ident", "link", "sweep", "monitor",
+            "web", "hil", "__init__.py", "__main__.py", "calibration.py", "cli.py", "engine.py", "errors.py",
+            "flash.py", "flash_canopen.py", "image.py", "jitable.py", "outdir.py", "progress.py")
 
 
 def public_definitions(tree):
@@ -54,6 +60,13 @@ def documented(doc):
         if line and not line.startswith(" "):
             names += [n.strip() for n in line.split(":")[0].split(",")]
     return names
+
+
+def test_numpydoc_names_every_subpackage_and_module():
+    """A subpackage or module added later is checked too: NUMPYDOC must name it."""
+    entries = {p.name for p in PACKAGE.iterdir()
+               if p.suffix == ".py" or (p.is_dir() and (p / "__init__.py").is_file())}
+    assert sorted(entries - set(NUMPYDOC)) == []
 
 
 def test_numpydoc_parameters_in_the_drive_and_protocol_modules():
