@@ -1963,6 +1963,113 @@ static void test_co_store_twice(void **state)
                hbs > 0u);
 }
 
+/* Issue 22 item 18, issue 24: the heartbeat while the main loop erases the
+ * copy the next store writes (prepare_next_store, interrupts masked). Node 5
+ * OPERATIONAL, 0x1017 = 100 ms, a SYNC every 10 ms (TPDO2 answers each); the
+ * producer period measured for 1 s; then a master's two stores back to back
+ * (the second sent as the first is answered, so it waits for that erase):
+ * each answer's time, the longest gap of 0x705 from the first store until
+ * 3 periods after the second erase, against 3 producer periods, each saying
+ * OPERATIONAL, and the SYNCs without a TPDO2 (frames lost). */
+static void test_co_store_heartbeat_kept(void **state)
+{
+    static const uint8_t save[8] = {0x23u, 0x10u, 0x10u, 1u, 0x73u, 0x61u, 0x76u, 0x65u};
+    const uint32_t period_ms = 100u;
+    char what[400];
+    bench_ns_t ts[2] = {0u, 0u};
+    bench_ns_t lat[2] = {BENCH_S(10), BENCH_S(10)};
+    bench_ns_t t0;
+    bench_ns_t t1;
+    bench_ns_t first = 0u;
+    bench_ns_t last = 0u;
+    bench_ns_t period;
+    bench_ns_t gap = 0u;
+    bench_ns_t next_sync;
+    const rx_log_t *r = NULL;
+    int code[2] = {0, 0};
+    int stored;
+    int w_hb;
+    uint32_t n0 = 0u;
+    uint32_t hbs = 0u;
+    uint32_t not_op = 0u;
+    uint32_t syncs = 0u;
+    uint32_t tpdos;
+    uint32_t erases;
+    uint32_t k = 0u;
+    uint32_t i;
+
+    (void)state;
+    stored = co_store_node_5(what, sizeof what); /* node 5 in copy A; the first store goes to the blank B */
+    w_hb = co_sdo_write(CO_NODE, 0x1017u, 0u, period_ms, 2u, BENCH_MS(20));
+    co_nmt(0x01u, CO_NODE);
+    t0 = bench_now();
+    run_for(BENCH_MS(1000));
+    for (i = 0u; i < host.log_n; i++) { /* the producer period, no flash work */
+        const rx_log_t *h = &host.log[i];
+        if (h->t >= t0 && h->f.id == 0x700u + CO_NODE) {
+            first = n0 == 0u ? h->t : first;
+            last = h->t;
+            n0++;
+        }
+    }
+    period = n0 > 1u ? (last - first) / (n0 - 1u) : BENCH_MS(period_ms);
+    erases = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
+    t0 = bench_now();
+    next_sync = t0;
+    ts[0] = t0;
+    host_send(&host, 0x600u + CO_NODE, 8u, save);
+    while (bench_now() - t0 < BENCH_MS(1500)) {
+        if (bench_now() >= next_sync) {
+            host_send(&host, 0x080u, 0u, NULL);
+            syncs++;
+            next_sync += BENCH_MS(10);
+        }
+        run_for(BENCH_US(200));
+        if (k < 2u) {
+            r = co_first_after(0x580u + CO_NODE, ts[k]);
+            if (r != NULL) {
+                code[k] = r->f.data[0];
+                lat[k] = r->t - ts[k];
+                k++;
+                if (k == 1u) { /* the master's next request as soon as the answer is in */
+                    ts[1] = bench_now();
+                    host_send(&host, 0x600u + CO_NODE, 8u, save);
+                }
+            }
+        }
+    }
+    t1 = bench_now();
+    erases = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR) - erases;
+    tpdos = host_count(&host, 0x280u + CO_NODE, t0, t1);
+    last = t0;
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *h = &host.log[i];
+        if (h->t >= t0 && h->t < t1 && h->f.id == 0x700u + CO_NODE) {
+            gap = h->t - last > gap ? h->t - last : gap;
+            last = h->t;
+            hbs++;
+            not_op += h->f.dlc != 1u || h->f.data[0] != 0x05u;
+        }
+    }
+    gap = t1 - last > gap ? t1 - last : gap;
+    snprintf(observed, sizeof observed,
+             "%s; 0x1017 := %lu 0x%02X, OPERATIONAL, producer period %.1f ms, window %.0f ms; two stores back to back "
+             "(0x1010.1 \"save\", the second sent as the first was answered), a SYNC every 10 ms: answered 0x%02X in "
+             "%.1f ms and 0x%02X in %.1f ms (canopen's SDO timeout 300 ms); %lu erases of the parameter sectors; "
+             "%lu heartbeats in %.1f s, longest gap %.1f ms, %lu not OPERATIONAL; TPDO2 %lu of %lu SYNCs (%lu frames "
+             "lost)",
+             what, (unsigned long)period_ms, w_hb, (double)period * 1e-6, 3.0 * (double)period * 1e-6, code[0],
+             (double)lat[0] * 1e-6, code[1], (double)lat[1] * 1e-6, (unsigned long)erases, (unsigned long)hbs,
+             (double)(t1 - t0) * 1e-9, (double)gap * 1e-6, (unsigned long)not_op, (unsigned long)tpdos,
+             (unsigned long)syncs, (unsigned long)(syncs > tpdos ? syncs - tpdos : 0u));
+    finish("store-heartbeat-kept",
+           "two stores in one boot: each answered within canopen's 0.3 s SDO timeout, each followed by the erase "
+           "of the next copy (2 erases), during which the heartbeat never pauses longer than a consumer's window of "
+           "3 producer periods and says OPERATIONAL (answer times, gap and frames lost measured)",
+           stored && w_hb == 0x60 && n0 > 1u && code[0] == 0x60 && code[1] == 0x60 && lat[0] < BENCH_MS(300) &&
+               lat[1] < BENCH_MS(300) && erases == 2u && hbs > 0u && gap <= 3u * period && not_op == 0u);
+}
+
 /* The slots as the bootloader leaves them after a revert: slot A confirmed
  * (its image's header), slot B newer, installed and rejected as never
  * confirmed. Written through flash_slot.c from the test, the image not run. */
@@ -2392,6 +2499,7 @@ int main(void)
         cmocka_unit_test(test_co_store_prepared),
         cmocka_unit_test(test_co_bootup_first_sdo),
         cmocka_unit_test(test_co_store_twice),
+        cmocka_unit_test(test_co_store_heartbeat_kept),
         cmocka_unit_test(test_co_revert_emcy),
         cmocka_unit_test(test_co_update_keeps_parameters),
         cmocka_unit_test(test_co_update_heartbeat_kept),

@@ -206,39 +206,8 @@ static void boot_store(void)
 #endif
 }
 
-/* After a store (in the tick, programming only) the main loop erases the copy
- * the next one writes, so that no store erases inside the tick. The erase
- * masks every interrupt (flash_nvm.c): never in RUN, the power stage off. */
-static void prepare_next_store(void)
-{
-#if HAAC_CANOPEN
-    uint32_t primask;
-    haac_err_t err = HAAC_OK;
-    int done = 0;
-    drive_store_info_t si;
-
-    drive_store_info(&port_drive, &si);
-    if (!si.has_nvm || !si.valid || (si.seq == prepared_seq && si.copy == prepared_copy)) {
-        return;
-    }
-    primask = irq_save(); /* the store and the state stay as checked */
-    if (drive_store_preparable(&port_drive)) {
-        (void)hal_power_set(&port_power, 0);
-        err = drive_store_prepare(&port_drive);
-        drive_store_info(&port_drive, &si);
-        prepared_seq = si.seq;
-        prepared_copy = si.copy;
-        done = 1;
-    }
-    irq_restore(primask);
-    if (done && err != HAAC_OK) {
-        report("store: erasing the next copy", err, "the next store erases it");
-    }
-#endif
-}
-
-/* The heartbeat an erase of the update keeps sending from RAM while it masks
- * interrupts (flash_nvm.h): the frame as of now, in bxCAN mailbox words. */
+/* The heartbeat an erase keeps sending from RAM while it masks interrupts
+ * (flash_nvm.h): the frame as of now, in bxCAN mailbox words. */
 static port_flash_keep_t port_keep;
 
 static void keep_heartbeat(void)
@@ -263,6 +232,41 @@ static void keep_heartbeat(void)
     port_keep.base_us = now_us;
     port_keep.uptime_base_ms = port_keep.tdhr;
     port_keep.tdhr_uptime = drive_protocol(&port_drive) == DRIVE_PROTOCOL_DBC; /* the DBC's UptimeMs, bytes 4-7 */
+}
+
+/* After a store (in the tick, programming only) the main loop erases the copy
+ * the next one writes, so that no store erases inside the tick. The erase
+ * masks every interrupt (flash_nvm.c) and keeps the heartbeat going: never
+ * in RUN, the power stage off (docs/mcu.md, "A store and the bus"). */
+static void prepare_next_store(void)
+{
+#if HAAC_CANOPEN
+    uint32_t primask;
+    haac_err_t err = HAAC_OK;
+    int done = 0;
+    drive_store_info_t si;
+
+    drive_store_info(&port_drive, &si);
+    if (!si.has_nvm || !si.valid || (si.seq == prepared_seq && si.copy == prepared_copy)) {
+        return;
+    }
+    primask = irq_save(); /* the store and the state stay as checked */
+    if (drive_store_preparable(&port_drive)) {
+        (void)hal_power_set(&port_power, 0);
+        keep_heartbeat();
+        port_flash_keep(&port_keep);
+        err = drive_store_prepare(&port_drive);
+        port_flash_keep(NULL);
+        drive_store_info(&port_drive, &si);
+        prepared_seq = si.seq;
+        prepared_copy = si.copy;
+        done = 1;
+    }
+    irq_restore(primask);
+    if (done && err != HAAC_OK) {
+        report("store: erasing the next copy", err, "the next store erases it");
+    }
+#endif
 }
 
 static void update_reset(void *ctx)
