@@ -10,6 +10,11 @@
 #                    in the images' machine code;
 #                    writes $(BUILD)/port/scenarios.json
 #   make port-doc    the results table of docs/port-bench.md from it
+#   PORT_CUT_STRIDE  update-power-cut-every-operation cuts the power at every
+#                    operation of the erase, install and first boot and at
+#                    every n-th data word (8; 1: every one of the ~26,000 of
+#                    the update, several minutes a bench); PORT_CUT_JOBS
+#                    forked cuts at once (2)
 #
 # The firmware objects are linked into one relocatable object (tests/port/fw.ld)
 # whose .data/.bss the modelled resets re-initialise (startup.c's __data_start
@@ -132,8 +137,11 @@ PORT_ENTRY_OBJ := $(foreach t,$(TARGETS),$(BUILD)/$(t)/cortex-m/fault_entry.o)
 # that models its very chip (BOOT_MACHINE_EXACT)
 PORT_QEMU_TARGET := $(firstword $(foreach t,$(PORT_TARGETS),$(if $(filter 1,$($(t)_BOOT_MACHINE_EXACT)),$(t))))
 
+PORT_CUT_STRIDE ?= 8
+PORT_CUT_JOBS ?= 2
+
 port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
-	$(Q)bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
+	$(Q)PORT_CUT_STRIDE=$(PORT_CUT_STRIDE) PORT_CUT_JOBS=$(PORT_CUT_JOBS) bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
 		"$(PORT_QEMU_TARGET)-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_TARGET) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
 		"images=$(PYTHON3) $(PORT_DIR)/check_barriers.py --objdump $(TCROSS)objdump \
 		$(foreach t,$(PORT_BXCAN_TARGETS),$(t)=$(BUILD)/$(t)/drivers/stm32/bxcan.o)" \

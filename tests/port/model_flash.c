@@ -59,6 +59,8 @@ static uint32_t cut_rng = 0x2545F491u;
 static unsigned time_div = 1u;
 static uint32_t erases[12];
 static uint32_t ops_started;
+static int (*cut_hook)(void *ctx, int erase);
+static void *cut_hook_ctx;
 static int mem_init;
 
 int flash_sector_of(uint32_t addr, uint32_t *start, uint32_t *size)
@@ -102,6 +104,10 @@ static void op_done(void *ctx)
     uint32_t size;
 
     (void)ctx;
+    if (cut_hook != NULL && cut_ops < 0 && !cut_off && cut_hook(cut_hook_ctx, fl.op_sector >= 0)) {
+        cut_ops = 0;
+        cut_rng ^= ops_started * 2654435761u; /* each cut its own part done */
+    }
     if (cut_ops == 0) { /* the power goes during this operation: part of it is done */
         uint32_t i, keep;
         cut_rng = cut_rng * 1664525u + 1013904223u;
@@ -282,6 +288,11 @@ void flash_model_cut(long ops, unsigned erase_time_div)
 }
 
 int flash_model_cut_done(void) { return cut_off; }
+void flash_model_cut_hook(int (*hook)(void *ctx, int erase), void *ctx)
+{
+    cut_hook = hook;
+    cut_hook_ctx = ctx;
+}
 uint32_t flash_model_ops(void) { return ops_started; }
 void flash_model_save(uint8_t *buf) { memcpy(buf, mem, sizeof mem); }
 void flash_model_load(const uint8_t *buf) { memcpy(mem, buf, sizeof mem); }

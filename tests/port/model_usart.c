@@ -24,12 +24,18 @@ typedef struct {
 } usart_t;
 
 static usart_t u;
+static bench_ns_t char_ns_fixed; /* usart_model_char_ns, 0: the baud rate's */
+
+void usart_model_char_ns(bench_ns_t ns) { char_ns_fixed = ns; }
 
 static bench_ns_t char_ns(void)
 {
     rcc_clocks_t c;
     double baud;
 
+    if (char_ns_fixed != 0u) {
+        return char_ns_fixed;
+    }
     rcc_clocks(&c);
     baud = u.brr != 0u ? c.pclk2_hz / (double)u.brr : 1.0;
     return (bench_ns_t)(10.0 / baud * 1e9);

@@ -58,6 +58,11 @@ uint32_t flash_erase_count(int sector);
  * time). A power cycle is flash_model_reset's, which keeps the contents. */
 void flash_model_cut(long ops, unsigned erase_time_div);
 int flash_model_cut_done(void);
+/* A hook asked at the end of every operation while no cut is pending and
+ * the power is on (erase: the operation is a sector erase): nonzero cuts the
+ * power during that operation, as flash_model_cut would, its part done drawn
+ * from the operation's number (NULL: none). */
+void flash_model_cut_hook(int (*hook)(void *ctx, int erase), void *ctx);
 /* Flash operations (erases and programs) started since the bench began. */
 uint32_t flash_model_ops(void);
 /* The whole flash's contents into / from buf (FLASH_MODEL_SIZE bytes): a
@@ -94,6 +99,10 @@ void tim_set_counter(tim_id_t t, uint32_t cnt);
 uint32_t tim_updates(tim_id_t t);
 
 /* ---- USART1 (model_usart.c): output goes to bench_console() ---- */
+/* A character's time on the line: ns (> 0), or 0 for the baud rate's (the
+ * default); a run that checks only what the drive does after a boot can
+ * skip the console's polled wait. */
+void usart_model_char_ns(bench_ns_t ns);
 
 /* ---- SPI1 and the ADXL345 behind it (model_spi_adxl.c) ---- */
 /* ADXL345 register file (address 0x00..0x39). */

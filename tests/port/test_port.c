@@ -14,6 +14,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <sys/resource.h>
 #include <cmocka.h>
 #include "bench.h"
 #include "bench_config.h"
@@ -39,6 +44,8 @@
 #endif
 
 #define PERIOD_NS BENCH_US(1250)
+/* update-power-cut-every-operation: every n-th data word cut, as mk/port.mk's default (PORT_CUT_STRIDE overrides; 1: all) */
+#define PORT_CUT_STRIDE_DEFAULT 8u
 #define CMD_ENABLE 1u
 #define CMD_DISABLE 2u
 #define CMD_CLEAR_FAULT 3u
@@ -2335,10 +2342,110 @@ typedef struct {
     int info_slot;        /* its FirmwareInfo's slot, -1: none */
 } pc_round_t;
 
+/* The round that cuts at every chosen operation (pc_fork_hook): at each,
+ * the process forks; the child takes the power cut there and checks the
+ * boot after it, the parent goes on uncut. Kinds: 0 erase, 1 data word,
+ * 2 install word, 3 first boot (trial, confirm). */
+#define PC_KINDS 4u
+#define PC_JOBS_MAX 8u
+typedef struct {
+    uint32_t ops0;                 /* flash_model_ops() at UpdateBegin */
+    uint32_t install;              /* the install word's operation (the reference round's ops_data - 1) */
+    uint32_t stride;               /* every stride-th data word, the first and last always (1: all) */
+    uint32_t jobs;                 /* children at once */
+    uint32_t data_seen;            /* data words so far */
+    uint32_t running;
+    pid_t pid[PC_JOBS_MAX];
+    uint32_t op[PC_JOBS_MAX];
+    uint8_t kind[PC_JOBS_MAX];
+    uint32_t tried[PC_KINDS], survived[PC_KINDS];
+    uint32_t on_a, on_b, on_trial; /* the slot a surviving cut booted */
+    uint32_t forks_failed;
+    long bad[8];                   /* the first operations whose cut did not survive */
+    uint32_t n_bad;
+} pc_fork_t;
+
+static pc_fork_t pc_fork;
+static int pc_child;               /* this process is a child that took the cut */
+
+/* The child's exit code from its round: bit 0 survived, bit 1 slot B, bit 2 on trial. */
+static int pc_child_code(const pc_round_t *p, uint32_t violations0)
+{
+    int ok = p->cut && p->booted && p->hbs > 0u && p->info_slot == p->slot && bench_violations() == violations0;
+
+    return (ok ? 1 : 0) | (p->slot == 1u ? 2 : 0) | (p->trial ? 4 : 0);
+}
+
+static void pc_reap(pc_fork_t *f)
+{
+    int status = 0;
+    pid_t pid = wait(&status);
+    uint32_t i;
+
+    for (i = 0u; i < f->running; i++) {
+        if (f->pid[i] == pid) {
+            int code = WIFEXITED(status) ? WEXITSTATUS(status) : 0;
+            f->survived[f->kind[i]] += (uint32_t)(code & 1);
+            if ((code & 1) == 0 && f->n_bad < 8u) {
+                f->bad[f->n_bad++] = (long)f->op[i];
+            }
+            f->on_b += (code & 3) == 3;
+            f->on_a += (code & 3) == 1;
+            f->on_trial += (code & 5) == 5;
+            f->running--;
+            f->pid[i] = f->pid[f->running];
+            f->op[i] = f->op[f->running];
+            f->kind[i] = f->kind[f->running];
+            return;
+        }
+    }
+}
+
+/* At the end of each flash operation of the round: fork at a chosen one;
+ * the child returns 1 (the cut), the parent 0. */
+static int pc_fork_hook(void *ctx, int erase)
+{
+    pc_fork_t *f = ctx;
+    uint32_t k = flash_model_ops() - f->ops0 - 1u;
+    uint8_t kind = erase ? 0u : k < f->install ? 1u : k == f->install ? 2u : 3u;
+    pid_t pid;
+
+    if (kind == 1u) {
+        uint32_t d = f->data_seen++;
+        if (d % f->stride != 0u && k + 1u != f->install) {
+            return 0;
+        }
+    }
+    while (f->running >= f->jobs) {
+        pc_reap(f);
+    }
+    fflush(NULL);
+    pid = fork();
+    if (pid == 0) {
+        pc_child = 1;
+        flash_model_cut_hook(NULL, NULL);
+        usart_model_char_ns(1u); /* the boot's console lines without their 50 ms of polling */
+        return 1;
+    }
+    f->tried[kind]++;
+    if (pid < 0) {
+        f->forks_failed++;
+        return 0;
+    }
+    f->pid[f->running] = pid;
+    f->op[f->running] = k;
+    f->kind[f->running] = kind;
+    f->running++;
+    return 0;
+}
+
 /* One round from the saved flash: boot slot A, update to slot B on DBC
  * node 3's ids, activate, run until the new image confirmed itself; the
- * power cut at operation cut_at (-1: none) of that; then power on again. */
-static pc_round_t pc_round(long cut_at, uint32_t size)
+ * power cut at operation cut_at (-1: none) of that, or (fork) at every
+ * operation pc_fork chooses, each in a child; then power on again, until
+ * the drive's FirmwareInfo and a heartbeat of node 3 (700 ms at most). A
+ * child ends here with its verdict (pc_child_code). */
+static pc_round_t pc_round(long cut_at, uint32_t size, pc_fork_t *fork_at)
 {
     const uint32_t off3 = HAAC_CAN_NODE_OFFSET(3u);
     pc_round_t p;
@@ -2346,8 +2453,9 @@ static pc_round_t pc_round(long cut_at, uint32_t size)
     upd_ack_t a;
     const rx_log_t *info = NULL;
     uint32_t ops0;
+    uint32_t violations0 = bench_violations();
+    uint32_t seen = 0u;
     bench_ns_t t;
-    uint32_t i;
 
     memset(&p, 0, sizeof p);
     flash_model_cut(-1, 1u);
@@ -2356,6 +2464,11 @@ static pc_round_t pc_round(long cut_at, uint32_t size)
     run_for(BENCH_MS(500));
     ops0 = flash_model_ops();
     flash_model_cut(cut_at, 1u);
+    if (fork_at != NULL) {
+        fork_at->ops0 = ops0;
+        fork_at->data_seen = 0u;
+        flash_model_cut_hook(pc_fork_hook, fork_at);
+    }
     upd_off = off3;
     u = upd_transfer(size, size);
     p.ops_data = flash_model_ops() - ops0;
@@ -2369,46 +2482,58 @@ static pc_round_t pc_round(long cut_at, uint32_t size)
     for (t = bench_now(); bench_now() - t < BENCH_MS(1500) && !flash_model_cut_done();) {
         run_for(BENCH_US(500)); /* the reset, the boot, the confirm */
     }
+    flash_model_cut_hook(NULL, NULL);
     p.ops = flash_model_ops() - ops0;
     p.cut = flash_model_cut_done();
     flash_model_cut(-1, 1u); /* the power comes back */
     bench_power_on();
     t = bench_now();
-    run_for(BENCH_MS(700));
+    p.info_slot = -1;
+    while (bench_now() - t < BENCH_MS(700) && (info == NULL || p.hbs == 0u)) {
+        run_for(BENCH_MS(2));
+        for (; seen < host.log_n; seen++) {
+            if (host.log[seen].t >= t && host.log[seen].f.id == HAAC_CAN_FIRMWARE_INFO_FRAME_ID + off3) {
+                info = &host.log[seen];
+            }
+            p.hbs += host.log[seen].t >= t && host.log[seen].f.id == HAAC_CAN_HEARTBEAT_FRAME_ID + off3;
+        }
+    }
     p.booted = pc_boot.err == HAAC_OK && pc_boot.r.slot < 2u && pc_boot.r.verdict[pc_boot.r.slot] == IMAGE_OK;
     p.slot = pc_boot.r.slot;
     p.trial = pc_boot.r.trial;
-    p.hbs = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID + off3, t, bench_now());
-    p.info_slot = -1;
-    for (i = 0u; i < host.log_n; i++) {
-        if (host.log[i].t >= t && host.log[i].f.id == HAAC_CAN_FIRMWARE_INFO_FRAME_ID + off3) {
-            info = &host.log[i];
-        }
-    }
     if (info != NULL) {
         p.info_slot = info->f.data[0];
+    }
+    if (pc_child) {
+        _exit(pc_child_code(&p, violations0));
     }
     return p;
 }
 
-/* A power cut at each step of an update: during the erase, at the first,
- * middle and last data word, at the install word, at the bootloader's trial
- * word and at the new image's confirm, and after it. Each time the
- * bootloader then finds a valid image (SHA-256 and signature), the drive
+/* A power cut at every flash operation of an update and of the new image's
+ * first boot: the erase, every data word (PORT_CUT_STRIDE > 1: every
+ * stride-th, the first and the last), the install word, the bootloader's
+ * trial word and the image's confirm; and a power cycle after it. The round
+ * forks at each (PORT_CUT_JOBS children at once, 2 by default): after each
+ * cut the bootloader finds a valid image (SHA-256 and signature), the drive
  * runs it as DBC node 3 (the stored node-ID and protocol kept), and its
  * FirmwareInfo names the slot the bootloader chose. */
 static void test_co_update_power_cut(void **state)
 {
+    static const char *const kind_name[PC_KINDS] = {"erase", "data words", "install", "first boot"};
     pc_round_t ref;
     pc_round_t p;
-    long cuts[16];
-    uint32_t n = 0u;
     uint32_t k;
     uint32_t size;
+    uint32_t tried = 0u;
     uint32_t survived = 0u;
     int setup;
     int w_store;
-    char line[96];
+    char line[160];
+    const char *env;
+    struct timespec w0;
+    struct timespec w1;
+    struct rusage ru;
 
     (void)state;
     world(0.0, NULL);
@@ -2429,37 +2554,61 @@ static void test_co_update_power_cut(void **state)
     run_for(BENCH_MS(500)); /* the main loop's erase after the store */
     flash_model_save(pc_flash);
 
-    ref = pc_round(-1, size);
-    if (ref.ops_data > 2u) {
-        cuts[n++] = 0;                                /* the erase */
-        cuts[n++] = 1;                                /* the first word */
-        cuts[n++] = (long)ref.ops_data / 2;           /* mid-write */
-        cuts[n++] = (long)ref.ops_data - 2;           /* the last data word */
-        for (k = ref.ops_data - 1u; k < ref.ops && n < 15u; k++) {
-            cuts[n++] = (long)k;                      /* install, trial, confirm, ... */
-        }
+    ref = pc_round(-1, size, NULL);
+    memset(&pc_fork, 0, sizeof pc_fork);
+    env = getenv("PORT_CUT_STRIDE");
+    pc_fork.stride = env != NULL && atoi(env) > 0 ? (uint32_t)atoi(env) : PORT_CUT_STRIDE_DEFAULT;
+    env = getenv("PORT_CUT_JOBS");
+    pc_fork.jobs = env != NULL && atoi(env) > 0 ? (uint32_t)atoi(env) : 2u;
+    pc_fork.jobs = pc_fork.jobs < PC_JOBS_MAX ? pc_fork.jobs : PC_JOBS_MAX;
+    pc_fork.install = ref.ops_data - 1u;
+    clock_gettime(CLOCK_MONOTONIC, &w0);
+    p = ref.ops_data > 2u ? pc_round(-1, size, &pc_fork) : ref; /* the parent's round, uncut */
+    while (pc_fork.running > 0u) {
+        pc_reap(&pc_fork);
     }
+    clock_gettime(CLOCK_MONOTONIC, &w1);
+    for (k = 0u; k < PC_KINDS; k++) {
+        tried += pc_fork.tried[k];
+        survived += pc_fork.survived[k];
+    }
+    getrusage(RUSAGE_CHILDREN, &ru);
+    printf("power cuts: %lu of %lu operations cut (stride %lu), %lu survived, in %.1f s wall (%lu jobs), "
+           "children's CPU %.1f s\n",
+           (unsigned long)tried, (unsigned long)p.ops, (unsigned long)pc_fork.stride, (unsigned long)survived,
+           (double)(w1.tv_sec - w0.tv_sec) + 1e-9 * (double)(w1.tv_nsec - w0.tv_nsec), (unsigned long)pc_fork.jobs,
+           (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec));
     snprintf(observed, sizeof observed,
-             "setup %s, store 0x%02X; uncut: %lu operations (%lu to the verify), boots %c%s as node 3 (%lu heartbeats), "
-             "info slot %d; cut at",
-             setup ? "ok" : "FAILED", w_store, (unsigned long)ref.ops, (unsigned long)ref.ops_data, "AB?"[ref.slot < 2u ? ref.slot : 2u],
-             ref.trial ? " on trial" : "", (unsigned long)ref.hbs, ref.info_slot);
-    for (k = 0u; k < n; k++) {
-        p = pc_round(cuts[k], size);
-        survived += p.cut && p.booted && p.hbs > 0u && p.info_slot == p.slot;
-        snprintf(line, sizeof line, " %ld:%s%c%s%s", cuts[k], p.cut ? "" : "(no cut)", "AB?"[p.slot < 2u ? p.slot : 2u],
-                 p.trial ? "t" : "", p.booted && p.hbs > 0u && p.info_slot == p.slot ? "" : "!");
+             "setup %s, store 0x%02X; uncut: %lu operations (%lu to the verify), boots %c%s as node 3, info slot %d; "
+             "the power cut at %lu of them (data words: every %lu%s), each in a forked run:",
+             setup ? "ok" : "FAILED", w_store, (unsigned long)ref.ops, (unsigned long)ref.ops_data,
+             "AB?"[ref.slot < 2u ? ref.slot : 2u], ref.trial ? " on trial" : "", ref.info_slot, (unsigned long)tried,
+             (unsigned long)pc_fork.stride, pc_fork.stride == 1u ? " (all)" : "th, the first and the last");
+    for (k = 0u; k < PC_KINDS; k++) {
+        snprintf(line, sizeof line, "%s %s %lu/%lu", k == 0u ? "" : ",", kind_name[k],
+                 (unsigned long)pc_fork.survived[k], (unsigned long)pc_fork.tried[k]);
         strncat(observed, line, sizeof observed - strlen(observed) - 1u);
     }
-    snprintf(line, sizeof line, "; %lu of %lu cuts survived", (unsigned long)survived, (unsigned long)n);
+    snprintf(line, sizeof line, "; then booted A %lu, B %lu (%lu on trial); the parent's round boots %c%s; %lu of %lu "
+             "cuts survived",
+             (unsigned long)pc_fork.on_a, (unsigned long)pc_fork.on_b, (unsigned long)pc_fork.on_trial,
+             "AB?"[p.slot < 2u ? p.slot : 2u], p.trial ? " on trial" : "", (unsigned long)survived,
+             (unsigned long)tried);
     strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+    for (k = 0u; k < pc_fork.n_bad; k++) {
+        snprintf(line, sizeof line, "%s%ld", k == 0u ? "; not survived at " : " ", pc_fork.bad[k]);
+        strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+    }
     bench_set_boot_hook(NULL, NULL);
     finish("update-power-cut-every-operation",
-           "the power cut during the erase, at the first, middle and last data word, at the install word, at the "
-           "bootloader's trial word, at the confirm and after it: each time the bootloader finds a valid image and "
-           "the drive runs it as the stored DBC node 3, reporting that slot (slot letter per cut, t: on trial)",
+           "the power cut at every flash operation of an update and of the first boot (the erase, the data words, "
+           "the install word, the bootloader's trial word, the confirm) and a power cycle after it: each time the "
+           "bootloader finds a valid image and the drive runs it as the stored DBC node 3, reporting that slot "
+           "(counts per kind: survived/cut)",
            setup && w_store == 0x60 && size > 0u && ref.booted && ref.slot == 1u && !ref.trial && ref.hbs > 0u &&
-               ref.info_slot == 1 && n > 4u && survived == n);
+               ref.info_slot == 1 && p.booted && p.slot == 1u && !p.trial && p.hbs > 0u && p.info_slot == 1 &&
+               pc_fork.forks_failed == 0u && pc_fork.tried[0] > 0u && pc_fork.tried[1] > 1u &&
+               pc_fork.tried[2] == 1u && pc_fork.tried[3] >= 2u && survived == tried);
 }
 
 /* ------------------------------------------------------- the tests */
