@@ -2611,6 +2611,73 @@ static void test_co_update_power_cut(void **state)
                pc_fork.tried[2] == 1u && pc_fork.tried[3] >= 2u && survived == tried);
 }
 
+/* ------------------------------------- the update's time into each slot */
+
+/* Issue 24's 64 KiB time into slot A and into slot B (DBC benches): the
+ * image runs from the other slot (the test plays the bootloader, that slot
+ * confirmed) and takes the image linked for the target. Slot A's first
+ * sector is 64 KiB (550 ms), B's 128 KiB (1 s): the erase before the
+ * first word differs. Measured: the erase's ack, the ack of the first 64 KiB
+ * of code with header and trailer, the whole image. */
+static void test_update_time_per_slot(void **state)
+{
+    static const uint8_t order[2] = {1u, 0u}; /* B, then A */
+    upd_run_t u[2];
+    uint32_t size[2] = {0u, 0u};
+    uint32_t erases[2] = {0u, 0u};
+    uint8_t ran[2] = {0xFFu, 0xFFu};
+    int written[2] = {0, 0};
+    bench_ns_t total[2] = {0u, 0u};
+    uint32_t k;
+    uint32_t s;
+
+    (void)state;
+    memset(u, 0, sizeof u);
+    for (k = 0u; k < 2u; k++) {
+        uint8_t target = order[k];
+        uint32_t e0 = 0u;
+        bench_ns_t t0;
+        world(0.0, NULL);
+        flash_model_cut(-1, 1000u); /* the test's own erases, fast */
+        written[k] = pc_write_slot((uint8_t)(1u - target));
+        flash_model_cut(-1, 1u);
+        pc_boot.board_id = le32(&upd_img[12]);
+        bench_set_boot_hook(pc_bootloader, &pc_boot);
+        bench_reset(BENCH_RESET_PIN);
+        (void)wait_state(STATE_IDLE, BENCH_MS(500));
+        ran[k] = pc_boot.r.slot;
+        size[k] = upd_load(pc_vectors[target]);
+        for (s = 0u; s < 12u; s++) {
+            e0 += flash_erase_count((int)s);
+        }
+        t0 = bench_now();
+        if (size[k] > 0u) {
+            u[k] = upd_transfer(size[k], size[k]);
+        }
+        total[k] = bench_now() - t0;
+        for (s = 0u; s < 12u; s++) {
+            erases[k] += flash_erase_count((int)s);
+        }
+        erases[k] -= e0;
+        bench_set_boot_hook(NULL, NULL);
+    }
+    snprintf(observed, sizeof observed,
+             "slot B (first sector 128 KiB), running %c: %lu B, %lu sector erases acked after %.0f ms, the first 64 KiB "
+             "(%lu B) acked %.2f s after UpdateBegin, verified (result %d) %.2f s after it; slot A (first sector 64 "
+             "KiB), running %c: %lu B, %lu sector erases acked after %.0f ms, the first 64 KiB acked after %.2f s, "
+             "verified (result %d) after %.2f s",
+             "AB?"[ran[0] < 2u ? ran[0] : 2u], (unsigned long)size[0], (unsigned long)erases[0],
+             (double)u[0].erase_ns * 1e-6, (unsigned long)UPD_64K_BYTES, (double)u[0].first_64k_ns * 1e-9,
+             u[0].verify_result, (double)total[0] * 1e-9, "AB?"[ran[1] < 2u ? ran[1] : 2u], (unsigned long)size[1],
+             (unsigned long)erases[1], (double)u[1].erase_ns * 1e-6, (double)u[1].first_64k_ns * 1e-9,
+             u[1].verify_result, (double)total[1] * 1e-9);
+    finish("update-time-per-slot",
+           "a whole update into slot B (running A) and into slot A (running B), each verified; the erase, the first "
+           "64 KiB and the whole image timed per slot (reported, not asserted)",
+           written[0] && written[1] && ran[0] == 0u && ran[1] == 1u && size[0] > 0u && size[1] > 0u &&
+               u[0].verify_result == 0 && u[1].verify_result == 0);
+}
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -2639,6 +2706,7 @@ int main(void)
         cmocka_unit_test(test_update_full),
         cmocka_unit_test(test_update_refusals),
         cmocka_unit_test(test_update_heartbeat_kept),
+        cmocka_unit_test(test_update_time_per_slot),
     };
     /* the CANopen bench (HAAC_CANOPEN=1: the image with the stack and the store) */
     const struct CMUnitTest co_tests[] = {
