@@ -83,7 +83,7 @@ $(DRIVE_BIN): $(LINUX_OBJ) $(APP_OBJ) $(OUT)/app/update.o $(PROTO_OBJ) $(CANOPEN
 # Per-backend tests are built twice (test_x_f32, test_x_q16); neutral tests once.
 UNIT_DIR := tests/unit
 UNIT_BACKEND := test_num test_model test_ctrl test_traj
-UNIT_NEUTRAL := test_params test_fixed_vs_float test_sampler test_trace
+UNIT_NEUTRAL := test_params test_fixed_vs_float test_excite test_sampler test_trace
 UNIT_BINS := $(foreach t,$(UNIT_BACKEND),$(OUT)/tests/$(t)_f32 $(OUT)/tests/$(t)_q16) \
              $(foreach t,$(UNIT_NEUTRAL),$(OUT)/tests/$(t))
 UNIT_CFLAGS := $(HOST_CFLAGS) -Wno-double-promotion -I$(UNIT_DIR)

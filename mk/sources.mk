@@ -15,7 +15,7 @@ ifneq ($(shell sh mk/check_registry.sh $(CORE_DIR) firmware/proto/haac_registry.
 $(error the registry (firmware/proto/haac_registry.toml) and firmware/core disagree: see the errors above)
 endif
 endif
-CORE_BACKEND := models.c $(REGISTRY_MODEL_SRC) model_eval.c ctrl_common.c $(REGISTRY_LAW_SRC) traj.c ctrl_backend.c
+CORE_BACKEND := models.c $(REGISTRY_MODEL_SRC) model_eval.c ctrl_common.c $(REGISTRY_LAW_SRC) traj.c excite.c ctrl_backend.c
 CORE_NUM_f32 := num_f32.c
 CORE_NUM_q16 := num_q16.c
 #   APP_SRC       the drive application (firmware/app), backend-neutral

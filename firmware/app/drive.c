@@ -56,6 +56,10 @@ haac_err_t drive_send(drive_t *d, const hal_can_frame_t *f)
 /* The state, and with it the power stage: on exactly in RUN. */
 static void set_state(drive_t *d, drive_state_t st)
 {
+    if (d->state == DRIVE_RUN && st != DRIVE_RUN) {
+        /* leaving RUN (a fault, Disable) disarms the excitation: a new run sets it again */
+        memset(d->cfg.traj.exc_amp_nm, 0, sizeof d->cfg.traj.exc_amp_nm);
+    }
     d->state = st;
     if (d->hal.power != NULL) {
         (void)hal_power_set(d->hal.power, st == DRIVE_RUN);
@@ -370,7 +374,8 @@ DRIVE_NOINLINE haac_err_t drive_set_param(drive_t *d, uint32_t id, uint32_t inde
 /* The field of t that TrajSet.Field field_id of joint (< HAAC_MAX_JOINTS)
  * names, or NULL. */
 HAAC_STATIC_ASSERT(PROTO_TRAJ_FOURIER_B1 == PROTO_TRAJ_FOURIER_A1 + TRAJ_HARMONICS &&
-                       PROTO_TRAJ_FIELD_MAX == PROTO_TRAJ_FOURIER_B1 + TRAJ_HARMONICS - 1,
+                       PROTO_TRAJ_EXC_AMP_NM == PROTO_TRAJ_FOURIER_B1 + TRAJ_HARMONICS &&
+                       PROTO_TRAJ_FIELD_MAX == PROTO_TRAJ_EXC_LINE_HI,
                    traj_fields_match_harmonics);
 
 static const float *traj_field(const traj_params_t *t, uint32_t joint, uint32_t field_id)
@@ -382,6 +387,10 @@ static const float *traj_field(const traj_params_t *t, uint32_t joint, uint32_t 
     case PROTO_TRAJ_OFFSET_RAD: return &t->offset_rad[joint];
     case PROTO_TRAJ_RATE_RAD_S: return &t->rate_rad_s[joint];
     case PROTO_TRAJ_FOURIER_HZ: return &t->fourier_hz[joint];
+    case PROTO_TRAJ_EXC_AMP_NM: return &t->exc_amp_nm[joint];
+    case PROTO_TRAJ_EXC_PERIOD_STEPS: return &t->exc_period_steps[joint];
+    case PROTO_TRAJ_EXC_LINE_LO: return &t->exc_line_lo[joint];
+    case PROTO_TRAJ_EXC_LINE_HI: return &t->exc_line_hi[joint];
     default: break;
     }
     if (field_id >= PROTO_TRAJ_FOURIER_A1 && field_id < PROTO_TRAJ_FOURIER_A1 + TRAJ_HARMONICS) {
@@ -393,7 +402,7 @@ static const float *traj_field(const traj_params_t *t, uint32_t joint, uint32_t 
     return NULL;
 }
 
-/* TrajSet's field of joint to value (the DBC's field numbers, 0x2201-0x2210
+/* TrajSet's field of joint to value (the DBC's field numbers, 0x2201-0x2214
  * less 0x2200); *shown: the value the Ack reports. */
 DRIVE_NOINLINE haac_err_t drive_set_traj(drive_t *d, uint32_t joint, uint32_t field_id, float value, float *shown)
 {

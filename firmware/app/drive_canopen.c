@@ -35,7 +35,7 @@ HAAC_STATIC_ASSERT(HAAC_OD_PARAM_FEATURES == OD_PARAM_BASE + PARAM_FEATURES &&
                        HAAC_OD_PARAM_LAMBDA == OD_PARAM_BASE + PARAM_LAMBDA,
                    param_objects_follow_param_ids);
 HAAC_STATIC_ASSERT(HAAC_OD_TRAJ_FREQ_HZ == OD_TRAJ_BASE + PROTO_TRAJ_FREQ_HZ &&
-                       HAAC_OD_TRAJ_FOURIER_B5 == OD_TRAJ_BASE + PROTO_TRAJ_FIELD_MAX,
+                       HAAC_OD_TRAJ_EXC_LINE_HI == OD_TRAJ_BASE + PROTO_TRAJ_FIELD_MAX,
                    traj_objects_follow_traj_fields);
 
 static drive_canopen_t *co_of(drive_t *d) { return &d->co; }

@@ -6,12 +6,14 @@
 #include <string.h>
 #include "ctrl.h"
 #include "traj.h"
+#include "excite.h"
 #include "ctrl_backend.h"
 
 typedef struct {
     ctrl_cfg_t cfg;
     ctrl_state_t st;
     traj_cfg_t traj;
+    excite_cfg_t exc;
     uint8_t configured;
 } backend_ctx_t;
 
@@ -34,6 +36,7 @@ static haac_err_t backend_configure(ctrl_ctx_t *ctx, const ctrl_params_t *p, con
         err = traj_init(&c->traj, t, c->cfg.n, c->cfg.period_us);
     }
     if (err == HAAC_OK) {
+        excite_init(&c->exc, t, c->cfg.n, c->cfg.torque_max);
         err = ctrl_state_init(&c->cfg, &c->st);
     }
     c->configured = err == HAAC_OK ? 1u : 0u;
@@ -57,6 +60,7 @@ static haac_err_t backend_reset(ctrl_ctx_t *ctx)
 static haac_err_t backend_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
 {
     backend_ctx_t *c;
+    haac_err_t err;
 
     if (ctx == NULL || t == NULL) {
         return HAAC_EINVAL;
@@ -66,7 +70,11 @@ static haac_err_t backend_set_traj(ctrl_ctx_t *ctx, const traj_params_t *t)
         return HAAC_ESTATE;
     }
     /* in place, no copy on the stack: traj_init checks t before it writes anything */
-    return traj_init(&c->traj, t, c->cfg.n, c->cfg.period_us);
+    err = traj_init(&c->traj, t, c->cfg.n, c->cfg.period_us);
+    if (err == HAAC_OK) {
+        excite_init(&c->exc, t, c->cfg.n, c->cfg.torque_max);
+    }
+    return err;
 }
 
 /* Every field of out is written (no memset per step): joints >= n and
@@ -104,6 +112,12 @@ static haac_err_t backend_step(ctrl_ctx_t *ctx, uint32_t k, const ctrl_sample_t 
     }
     traj_eval(&c->traj, k, &ci);
     err = ctrl_step(&c->cfg, &c->st, &ci, &co);
+    if (c->exc.on && err == HAAC_OK && (co.flags & CTRL_OUT_FAULT) == 0u) {
+        /* the excitation after the law, within the torque limit; none on a fault */
+        int8_t sat_dir[N_MAX];
+        excite_add(&c->exc, c->cfg.n, k, co.torque_nm);
+        ctrl_saturate(&c->cfg, &co, sat_dir);
+    }
     for (i = 0; i < N_MAX; i++) {
         /* co holds zeros for joints >= n (and everywhere on error) */
         out->torque_q16[i] = num_to_q16(co.torque_nm[i]);

@@ -40,6 +40,8 @@
 /* trajectory */
 #define traj_init NUM_SUFFIX(traj_init)
 #define traj_eval NUM_SUFFIX(traj_eval)
+#define excite_init NUM_SUFFIX(excite_init)
+#define excite_add NUM_SUFFIX(excite_add)
 
 /* controllers */
 #define ctrl_cfg_init NUM_SUFFIX(ctrl_cfg_init)

@@ -1,4 +1,5 @@
 #include <string.h>
+#include <stdint.h>
 #include "traj_params.h"
 
 void traj_params_paper(traj_params_t *t)
@@ -47,6 +48,33 @@ static haac_err_t fourier_check(const traj_params_t *t, int i)
     return HAAC_OK;
 }
 
+/* The excitation of joint i (traj_params.h). */
+static haac_err_t excite_check(const traj_params_t *t, int i)
+{
+    const float v[3] = {t->exc_period_steps[i], t->exc_line_lo[i], t->exc_line_hi[i]};
+    int j;
+
+    if (!finite(t->exc_amp_nm[i])) {
+        return HAAC_ENONFINITE;
+    }
+    if (!in_range(t->exc_amp_nm[i], 0.0f, TRAJ_EXC_AMP_MAX_NM)) {
+        return HAAC_ERANGE;
+    }
+    for (j = 0; j < 3; j++) {
+        if (!finite(v[j])) {
+            return HAAC_ENONFINITE;
+        }
+        if (!in_range(v[j], 0.0f, (float)TRAJ_EXC_PERIOD_MAX) || v[j] != (float)(uint32_t)v[j]) {
+            return HAAC_ERANGE;
+        }
+    }
+    if (t->exc_amp_nm[i] > 0.0f &&
+        !(v[0] >= 2.0f && v[1] >= 1.0f && v[1] <= v[2] && 2.0f * v[2] < v[0])) {
+        return HAAC_ERANGE;
+    }
+    return HAAC_OK;
+}
+
 haac_err_t traj_params_check(const traj_params_t *t)
 {
     int i;
@@ -69,6 +97,9 @@ haac_err_t traj_params_check(const traj_params_t *t)
             return HAAC_ERANGE;
         }
         haac_err_t err = fourier_check(t, i);
+        if (err == HAAC_OK) {
+            err = excite_check(t, i);
+        }
         if (err != HAAC_OK) {
             return err;
         }

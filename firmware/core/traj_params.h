@@ -18,6 +18,10 @@
 
 #define TRAJ_HARMONICS 5
 
+/* The excitation (excite.h): the largest amplitude and period accepted. */
+#define TRAJ_EXC_AMP_MAX_NM 1000.0f
+#define TRAJ_EXC_PERIOD_MAX 32768u
+
 typedef struct {
     float amp_rad[HAAC_MAX_JOINTS];
     float freq_hz[HAAC_MAX_JOINTS];
@@ -27,6 +31,10 @@ typedef struct {
     float fourier_hz[HAAC_MAX_JOINTS];                 /* fundamental; 0: no series */
     float fourier_a[HAAC_MAX_JOINTS][TRAJ_HARMONICS];  /* rad/s, cosine part of q_d' */
     float fourier_b[HAAC_MAX_JOINTS][TRAJ_HARMONICS];  /* rad/s, sine part of q_d'   */
+    float exc_amp_nm[HAAC_MAX_JOINTS];       /* the excitation's amplitude; 0: off */
+    float exc_period_steps[HAAC_MAX_JOINTS]; /* its period N, control steps        */
+    float exc_line_lo[HAAC_MAX_JOINTS];      /* first and last line, cycles per N  */
+    float exc_line_hi[HAAC_MAX_JOINTS];
 } traj_params_t;
 
 /* Eq. (23): q_d = [sin 2 pi t, cos 2 pi t]. */
@@ -35,7 +43,9 @@ void traj_params_paper(traj_params_t *t);
 /* HAAC_OK, HAAC_ENONFINITE or HAAC_ERANGE (|amp|, |offset| <= 1000 rad,
  * 0 <= freq, fourier_hz <= 100 Hz, |rate|, |a_l|, |b_l| <= 1000 rad/s, each
  * harmonic's position amplitude |a_l|/(w l), |b_l|/(w l) <= 1000 rad: no
- * coefficient without a fundamental). */
+ * coefficient without a fundamental); the excitation's fields integral in
+ * [0, TRAJ_EXC_PERIOD_MAX], its amplitude in [0, TRAJ_EXC_AMP_MAX_NM] and,
+ * with an amplitude, 2 <= period, 1 <= line_lo <= line_hi < period / 2. */
 haac_err_t traj_params_check(const traj_params_t *t);
 
 #endif /* HAAC_TRAJ_PARAMS_H */

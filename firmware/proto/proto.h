@@ -39,7 +39,8 @@ typedef enum {
 
 /* TrajSet.Field values (value table of TrajSet.Field, from the DBC): the sine
  * and ramp (1-5), the Fourier series' fundamental (6) and its coefficients
- * a_l (7..) and b_l (after them), l = 1..TRAJ_HARMONICS (traj_params.h). */
+ * a_l (7..) and b_l (after them), l = 1..TRAJ_HARMONICS (traj_params.h), then
+ * the torque excitation (17-20, excite.h). */
 typedef enum {
     PROTO_TRAJ_AMP_RAD = HAAC_CAN_TRAJ_SET_FIELD_AMP_RAD_CHOICE,
     PROTO_TRAJ_FREQ_HZ = HAAC_CAN_TRAJ_SET_FIELD_FREQ_HZ_CHOICE,
@@ -56,9 +57,13 @@ typedef enum {
     PROTO_TRAJ_FOURIER_B2 = HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B2_CHOICE,
     PROTO_TRAJ_FOURIER_B3 = HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B3_CHOICE,
     PROTO_TRAJ_FOURIER_B4 = HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B4_CHOICE,
-    PROTO_TRAJ_FOURIER_B5 = HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B5_CHOICE
+    PROTO_TRAJ_FOURIER_B5 = HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B5_CHOICE,
+    PROTO_TRAJ_EXC_AMP_NM = HAAC_CAN_TRAJ_SET_FIELD_EXC_AMP_NM_CHOICE,
+    PROTO_TRAJ_EXC_PERIOD_STEPS = HAAC_CAN_TRAJ_SET_FIELD_EXC_PERIOD_STEPS_CHOICE,
+    PROTO_TRAJ_EXC_LINE_LO = HAAC_CAN_TRAJ_SET_FIELD_EXC_LINE_LO_CHOICE,
+    PROTO_TRAJ_EXC_LINE_HI = HAAC_CAN_TRAJ_SET_FIELD_EXC_LINE_HI_CHOICE
 } proto_traj_field_t;
-#define PROTO_TRAJ_FIELD_MAX 16u
+#define PROTO_TRAJ_FIELD_MAX 20u
 
 /* 1 if seq is newer than last (modulo 256, within half the range). */
 static inline int proto_seq_newer(uint8_t seq, uint8_t last)

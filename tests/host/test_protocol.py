@@ -159,6 +159,8 @@ def test_python_constants_match_value_tables():
     field = {v: k for k, v in value_table("TrajSet", "Field").items()}
     assert (frames.TRAJ_AMP, frames.TRAJ_FREQ, frames.TRAJ_PHASE, frames.TRAJ_OFFSET, frames.TRAJ_RATE) == \
         tuple(field[n] for n in ("AmpRad", "FreqHz", "PhaseRad", "OffsetRad", "RateRadS"))
+    assert (frames.TRAJ_EXC_AMP, frames.TRAJ_EXC_PERIOD, frames.TRAJ_EXC_LO, frames.TRAJ_EXC_HI) == \
+        tuple(field[n] for n in ("ExcAmpNm", "ExcPeriodSteps", "ExcLineLo", "ExcLineHi"))
     assert value_table("Ack", "State")[frames.STATE_RUN] == "Run"
     # the controllers' numbers (Heartbeat.Controller; SegmentInfo.Controller and SelectController's Arg
     # use the same) as the simulator and the vib readers name them

@@ -1574,12 +1574,12 @@ bool haac_can_traj_set_joint_is_in_phys_range(double value)
 
 bool haac_can_traj_set_field_is_in_range(uint8_t value)
 {
-    return ((value >= 1u) && (value <= 16u));
+    return ((value >= 1u) && (value <= 20u));
 }
 
 bool haac_can_traj_set_field_is_in_phys_range(double value)
 {
-    return ((value >= 1.0) && (value <= 16.0));
+    return ((value >= 1.0) && (value <= 20.0));
 }
 
 bool haac_can_traj_set_value_is_in_range(float value)

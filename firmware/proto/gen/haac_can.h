@@ -240,6 +240,10 @@ extern "C" {
 #define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B3_CHOICE (14u)
 #define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B4_CHOICE (15u)
 #define HAAC_CAN_TRAJ_SET_FIELD_FOURIER_B5_CHOICE (16u)
+#define HAAC_CAN_TRAJ_SET_FIELD_EXC_AMP_NM_CHOICE (17u)
+#define HAAC_CAN_TRAJ_SET_FIELD_EXC_PERIOD_STEPS_CHOICE (18u)
+#define HAAC_CAN_TRAJ_SET_FIELD_EXC_LINE_LO_CHOICE (19u)
+#define HAAC_CAN_TRAJ_SET_FIELD_EXC_LINE_HI_CHOICE (20u)
 
 #define HAAC_CAN_PARAM_GET_PARAM_ID_PERIOD_US_CHOICE (1u)
 #define HAAC_CAN_PARAM_GET_PARAM_ID_FEATURES_CHOICE (2u)
@@ -1086,9 +1090,9 @@ struct haac_can_traj_set_t {
     uint8_t joint;
 
     /**
-     * 1-5: q_d = offset + amp sin(2 pi freq t + phase) + rate t; 6-16: the Fourier series of the identification excitation, fundamental FourierHz, coefficients FourierAl, FourierBl (rad/s) of harmonic l (docs/identification.md).
+     * 1-5: q_d = offset + amp sin(2 pi freq t + phase) + rate t; 6-16: the Fourier series of the identification excitation, fundamental FourierHz, coefficients FourierAl, FourierBl (rad/s) of harmonic l (docs/identification.md); 17-20: the torque excitation added to the law's torque, a periodic chirp of amplitude ExcAmpNm (N m, 0 off) over ExcPeriodSteps control steps from line ExcLineLo to ExcLineHi (docs/identification.md).
      *
-     * Range: 1..16 (1..16 -)
+     * Range: 1..20 (1..20 -)
      * Scale: 1
      * Offset: 0
      */

@@ -325,6 +325,18 @@ static const co_od_entry_t entries[HAAC_OD_ENTRY_COUNT] = {
     {0x2210u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
     {0x2210u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB5 1 */
     {0x2210u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_STORE_APP | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory FourierB5 2 */
+    {0x2211u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2211u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory ExcAmpNm 1 */
+    {0x2211u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory ExcAmpNm 2 */
+    {0x2212u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2212u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory ExcPeriodSteps 1 */
+    {0x2212u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory ExcPeriodSteps 2 */
+    {0x2213u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2213u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory ExcLineLo 1 */
+    {0x2213u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory ExcLineLo 2 */
+    {0x2214u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
+    {0x2214u, 0x01u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory ExcLineHi 1 */
+    {0x2214u, 0x02u, 0x08u, CO_F_READ | CO_F_WRITE | CO_F_HOOK, CO_LOC_APP, 4u, 0u, 0u}, /* Trajectory ExcLineHi 2 */
     {0x2300u, 0x00u, 0x05u, CO_F_READ, CO_LOC_INLINE, 1u, 0u, 2u}, /* Highest sub-index supported */
     {0x2300u, 0x01u, 0x04u, CO_F_READ | CO_F_WRITE | CO_F_RPDO | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, joint_q.value[0])}, /* Joint position input 1 */
     {0x2300u, 0x02u, 0x04u, CO_F_READ | CO_F_WRITE | CO_F_RPDO | CO_F_HOOK, CO_LOC_RAM, 4u, 0u, (uint16_t)offsetof(haac_od_ram_t, joint_q.value[1])}, /* Joint position input 2 */

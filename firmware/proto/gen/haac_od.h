@@ -14,7 +14,7 @@
 #error "haac_od.toml is made for 2 joints and 4 parameters (device.joints, params)"
 #endif
 
-#define HAAC_OD_ENTRY_COUNT 338u
+#define HAAC_OD_ENTRY_COUNT 350u
 #define HAAC_OD_STORED_COUNT 201u
 #define HAAC_OD_STORE_FORMAT 1u
 #define HAAC_OD_VENDOR_ID 0x00000000u
@@ -117,6 +117,10 @@
 #define HAAC_OD_TRAJ_FOURIER_B3 0x220Eu /* ARRAY */
 #define HAAC_OD_TRAJ_FOURIER_B4 0x220Fu /* ARRAY */
 #define HAAC_OD_TRAJ_FOURIER_B5 0x2210u /* ARRAY */
+#define HAAC_OD_TRAJ_EXC_AMP_NM 0x2211u /* ARRAY */
+#define HAAC_OD_TRAJ_EXC_PERIOD_STEPS 0x2212u /* ARRAY */
+#define HAAC_OD_TRAJ_EXC_LINE_LO 0x2213u /* ARRAY */
+#define HAAC_OD_TRAJ_EXC_LINE_HI 0x2214u /* ARRAY */
 #define HAAC_OD_JOINT_Q 0x2300u /* ARRAY */
 #define HAAC_OD_JOINT_QDOT 0x2301u /* ARRAY */
 #define HAAC_OD_TORQUE_DEMAND 0x2310u /* ARRAY */

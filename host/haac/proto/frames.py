@@ -167,6 +167,7 @@ CMD_ENABLE, CMD_DISABLE, CMD_CLEAR_FAULT, CMD_SELECT_CONTROLLER = 1, 2, 3, 4
 CMD_START_STREAM, CMD_STOP_STREAM, CMD_START_ACCEL, CMD_STOP_ACCEL = 5, 6, 7, 8
 ACK_PARAM_SET, ACK_TRAJ_SET, ACK_PARAM_GET = 241, 242, 243
 TRAJ_AMP, TRAJ_FREQ, TRAJ_PHASE, TRAJ_OFFSET, TRAJ_RATE = 1, 2, 3, 4, 5  # TrajSet.Field
+TRAJ_EXC_AMP, TRAJ_EXC_PERIOD, TRAJ_EXC_LO, TRAJ_EXC_HI = 17, 18, 19, 20  # the drive's excitation (excite.h)
 STATE_RUN = 2  # Torque.State / Ack.State / Heartbeat.State
 # Command SelectController: Arg (Heartbeat.Controller, SegmentInfo.Controller) and Value, the
 # models (0x2010 sub 2, the in-process drive's and haac-drive's --model): name -> number, from the

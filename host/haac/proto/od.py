@@ -273,7 +273,8 @@ def load(path: str | Path = OD_SOURCE) -> Dictionary:
         specs.append(spec)
     for t in src.get("traj", []):
         specs.append({"index": 0x2200 + t["field"], "name": "Trajectory " + t["name"], "c": t["c"], "kind": "array",
-                      "length": joints, "type": "REAL32", "access": "rw", "loc": "app", "store": "app",
+                      "length": joints, "type": "REAL32", "access": "rw", "loc": "app",
+                      "store": "app" if t.get("store", True) else None,
                       "hook": True, "unit": t.get("unit"), "desc": f"TrajSet.Field {t['field']} per joint"})
 
     def c_literal(e: Entry, v: Any) -> str:
