@@ -11,14 +11,84 @@ from haac.link import SilLink
 from haac.plant.rig import RigParams
 
 
-def test_multisine_excites_exactly_its_lines():
-    r, lines = frf.multisine(800, 1.0 / 800, 2.0, 50.0, 10.0)
-    spec = np.abs(np.fft.rfft(r))
-    assert np.isclose(np.abs(r).max(), 10.0)
-    assert lines[0] == 2 and lines[-1] == 50
-    off = np.delete(spec, lines)
-    assert off.max() < 1e-9 * spec[lines].min()
-    assert spec[lines].max() / spec[lines].min() < 1 + 1e-9
+def test_chirp_sweeps_its_lines_and_repeats():
+    r = frf.chirp(800, 4, 100, 10.0)
+    assert np.isclose(np.abs(r).max(), 10.0, rtol=1e-3)
+    spec = np.abs(np.fft.rfft(np.tile(r, 3))) ** 2
+    assert spec[3 * 4:3 * 100 + 1].sum() > 0.95 * spec.sum()  # the power on the band's lines
+    assert spec[np.arange(len(spec)) % 3 != 0].max() < 1e-12 * spec.max()  # and only on whole-period lines
+    lines = frf.excited_lines(r, 4, 100)
+    assert lines[0] >= 4 and lines[-1] <= 100 and len(lines) > 0.9 * 97
+    # the phase is the firmware's integer one: floor(2^32 frac(lo n / N + (hi - lo) n^2 / (2 N^2)))
+    n = np.array([0, 1, 399, 799])
+    want = [int((2 * 4 * int(k) * 800 + 96 * int(k) ** 2) % (2 * 800 ** 2) * 2 ** 32 // (2 * 800 ** 2)) for k in n]
+    assert frf.chirp_phase_q32(n, 800, 4, 100).tolist() == want
+
+
+class _Still:
+    """The rig at rest, for the drive's torque alone."""
+    n = 1
+
+    def read(self, k):
+        return (0.0,), (0.0,)
+
+    def truth(self):
+        return (0.0,), (0.0,)
+
+    def step(self, tau, h):
+        pass
+
+    def extra_frames(self, k):
+        return []
+
+    def on_frame(self, fid, data):
+        pass
+
+
+def _torque(link, seq, q=0.0):
+    from haac.proto import frames
+    link.send(frames.SENSOR_IDS[0], frames.encode_sensor(q, 0.0, seq))
+    got = None
+    while (f := link.recv(0.2)) is not None:
+        if f[0] == frames.TORQUE_ID:
+            got = frames.decode_torque(f[1])
+    link.advance()
+    return got
+
+
+def test_the_drive_adds_the_chirp_the_host_computes_and_leaving_run_disarms_it():
+    # PD-AC with every gain and P-hat zero: the drive's torque is its excitation alone
+    from haac import link as linkmod
+    from haac.errors import HaacError
+    from haac.ident import record
+    from haac.proto import frames
+    from haac.run.scenario import Scenario
+    zero = [("kp", 0, 0.0), ("kd", 0, 0.0)] + [(n, j, 0.0) for n in ("adapt_gain", "p_hat0") for j in range(4)]
+    sc = Scenario(controller="pdac", model="rig1", rate_hz=800, duration_s=1, params=zero)
+    link = SilLink(sc)
+    exc = (400, 3, 60, 50.0)
+    with pytest.raises(HaacError, match="ERange"):  # the amplitude limit (TRAJ_EXC_AMP_MAX_NM)
+        record.configure(link, "pdac", sc.preset, sc.param_frames(), frf.exc_fields(400, 3, 60, 1001.0))
+    record.configure(link, "pdac", sc.preset, sc.param_frames(), frf.exc_fields(*exc))
+    rec = record.lockstep(link, _Still(), 600, 1 / 800, progress=False)
+    r = np.tile(frf.chirp(*exc), 2)[:600]
+    assert np.abs(rec.tau_nm[:, 0] - r).max() <= 2.0 ** -9 + 1e-6  # the Torque frame's rounding
+    with pytest.raises(HaacError, match="EState"):  # not while running
+        linkmod.traj_set(link, 0, frames.TRAJ_EXC_AMP, 10.0)
+    t = _torque(link, 600 & 0xFF, q=5.0)  # a position jump: FAULT(SensorJump)
+    assert t[3] == 3 and t[0] == 0.0
+    assert _torque(link, 601 & 0xFF) is None  # no torque in FAULT
+    linkmod.command(link, frames.CMD_CLEAR_FAULT)
+    linkmod.command(link, frames.CMD_ENABLE)
+    assert [_torque(link, k)[0] for k in range(3)] == [0.0] * 3  # the fault disarmed it
+    linkmod.command(link, frames.CMD_DISABLE)
+    linkmod.traj_set(link, 0, frames.TRAJ_EXC_AMP, exc[3])
+    linkmod.command(link, frames.CMD_ENABLE)
+    again = [_torque(link, k)[0] for k in range(3)]  # armed again: from k = 0
+    assert np.abs(np.array(again) - r[:3]).max() <= 2.0 ** -9 + 1e-6 and again[1] != 0.0
+    linkmod.command(link, frames.CMD_DISABLE)
+    linkmod.command(link, frames.CMD_ENABLE)
+    assert [_torque(link, k)[0] for k in range(3)] == [0.0] * 3  # Disable disarmed it
 
 
 def _run(p, periods=3):

@@ -24,8 +24,8 @@ DESCRIPTION = """Identify the joint with the drive (docs/identification.md).
 dynamics: the drive runs an optimised Fourier-series excitation; P is estimated by weighted least
 squares over the regressor rows (DIR/ident.json: p_hat, ci95, cond, residual_rms_nm; figures).
 apply:    write P-hat to a drive as PHat0 with the projection box PMin/PMax around it, and store them.
-frf:      a multisine torque is added to the drive's torque at the section IV rig's input while
-          the drive holds the rig on its ramp; the frequency response from the torque to the motor
+frf:      the drive adds its chirp excitation to its torque while it holds the section IV rig on
+          its ramp; the frequency response from the torque to the motor
           velocity and to the load acceleration (H1 and the reference-based estimator, coherence),
           the torsional mode and antiresonance and a two-mass fit (DIR/frf.json, frf.csv, bode.png)."""
 
@@ -150,8 +150,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     c.add_argument("--quiet", action="store_true", help="no progress output")
 
     f = sub.add_parser("frf", help="the section IV rig's frequency response, its torsional mode and a two-mass fit",
-                       description="While the drive holds the rig on its ramp, a periodic multisine torque is added "
-                       "to the drive's torque at the plant's input. From the torque to the motor velocity (encoder) "
+                       description="While the drive holds the rig on its ramp, it adds its own excitation to its "
+                       "torque at every control step: a periodic linear chirp (TrajSet ExcAmpNm, ExcPeriodSteps, "
+                       "ExcLineLo, ExcLineHi), limited in amplitude and stopped on any fault. From the torque to the motor velocity (encoder) "
                        "and to the load acceleration (accelerometer): H1 = S_uy/S_uu and the reference-based "
                        "G = S_ry/S_ru (unbiased in closed loop), coherence; the mode and antiresonance picked from "
                        "G and a two-mass fit. Writes DIR/frf.json (modes_hz, antimodes_hz, damping, fit), frf.csv "
@@ -165,10 +166,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the law that holds the rig (default pdac)")
     f.add_argument("--rig-param", action="append", metavar="NAME=VALUE",
                    help="change a rig parameter (haac rig params lists them); repeatable")
-    f.add_argument("--band", default="1:120", metavar="LO:HI", help="the multisine's band, Hz (default 1:120)")
-    f.add_argument("--peak-nm", default="60", metavar="NM", help="the multisine's peak torque (default 60 N m)")
+    f.add_argument("--band", default="1:120", metavar="LO:HI", help="the chirp's band, Hz (default 1:120)")
+    f.add_argument("--peak-nm", default="60", metavar="NM", help="the chirp's amplitude (default 60 N m)")
     f.add_argument("--period-s", default="4", metavar="S",
-                   help="the multisine's period, the frequency resolution's inverse (default 4 s)")
+                   help="the chirp's period, the frequency resolution's inverse (default 4 s)")
     f.add_argument("--periods", default="6", metavar="N", help="periods averaged, after one of transient (default 6)")
     f.add_argument("--rpm", default="300", metavar="RPM", help="the motor speed the drive holds (default 300)")
     f.add_argument("--no-plots", action="store_true", help="skip the figure")

@@ -8,6 +8,6 @@
 - ``estimate``: zero-phase filtering, the (weighted) least squares over the regressor rows, the
   95 % intervals and the physical-consistency check;
 - ``dynamics``: ``haac ident dynamics`` end to end, ident.json and its figures;
-- ``frf``: a multisine torque at the section IV rig's input, the closed-loop frequency response
+- ``frf``: the drive's chirp torque excitation on the section IV rig, the closed-loop frequency response
   (H1 and the reference-based estimator) and its two-mass fit (``haac ident frf``).
 """

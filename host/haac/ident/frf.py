@@ -1,9 +1,12 @@
 """``haac ident frf``: the frequency response of the section IV rig (docs/identification.md, part 2).
 
-The drive holds the rig on its ramp (PD-AC by default) and a periodic multisine torque r is added
-to the drive's torque at the plant's input, u = tau_drive + r. The host records u, the motor
-velocity the encoder gives the drive and the accelerometer's load acceleration, and estimates per
-spectral line, with scipy.signal.csd/welch over whole periods (boxcar window, no leakage):
+The drive holds the rig on its ramp (PD-AC by default) and adds its own excitation to its torque at
+every control step: a periodic linear chirp r (firmware/core/excite.h, set by the TrajSet fields
+ExcAmpNm, ExcPeriodSteps, ExcLineLo and ExcLineHi), whose amplitude the drive limits and which it
+stops on any fault. The host computes r exactly as the drive does (the phase is an integer), records
+the drive's torque u, the motor velocity the encoder gives the drive and the accelerometer's load
+acceleration, and estimates per spectral line, with scipy.signal.csd/welch over whole periods
+(boxcar window, no leakage):
 
 - H1 = S_uy / S_uu (the open-loop estimator, biased in closed loop: the feedback correlates u
   with the measurement noise);
@@ -35,30 +38,56 @@ from haac.run.scenario import Scenario
 FIT_NAMES = ("j1_kgm2", "j2_kgm2", "k_nm_per_rad", "c_nms", "b1_nms", "b2_nms")
 
 
-def multisine(period_steps: int, h: float, f_lo_hz: float, f_hi_hz: float, peak_nm: float, seed: int = 1):
-    """One period of a multisine of equal-amplitude lines on the grid 1 / (period_steps h) from
-    f_lo to f_hi, Schroeder phases, scaled to the peak `peak_nm`; returns (r (period_steps,), lines
-    (the DFT bins excited))."""
-    df = 1.0 / (period_steps * h)
-    lines = np.arange(max(1, int(math.ceil(f_lo_hz / df))), int(math.floor(f_hi_hz / df)) + 1)
-    if len(lines) < 2 or lines[-1] >= period_steps // 2:
+def chirp_phase_q32(n: np.ndarray, period_steps: int, line_lo: int, line_hi: int) -> np.ndarray:
+    """The phase of the drive's chirp at steps n (< period_steps) in turns times 2^32, as
+    firmware/core/excite.h computes it: floor(2^32 frac(P / D)), D = 2 N^2,
+    P = 2 lo n N + (hi - lo) n^2 (exact integers)."""
+    nn = np.asarray(n, dtype=np.int64)
+    big_n = int(period_steps)
+    d = 2 * big_n * big_n
+    p = (2 * int(line_lo) * nn * big_n + (int(line_hi) - int(line_lo)) * nn * nn) % d
+    return ((p.astype(np.uint64) << np.uint64(32)) // np.uint64(d)).astype(np.uint64)
+
+
+def chirp(period_steps: int, line_lo: int, line_hi: int, amp_nm: float) -> np.ndarray:
+    """One period of the drive's excitation r (firmware/core/excite.h): amp sin(2 pi phi(n)), the
+    frequency sweeping from line_lo to line_hi cycles per period; the reference of the estimator."""
+    ph = chirp_phase_q32(np.arange(period_steps), period_steps, line_lo, line_hi)
+    return amp_nm * np.sin(2.0 * np.pi * (ph.astype(np.float64) / 4294967296.0))
+
+
+def chirp_lines(period_s: float, h: float, f_lo_hz: float, f_hi_hz: float) -> tuple[int, int, int]:
+    """(period_steps, line_lo, line_hi) of a chirp over [f_lo, f_hi] with period period_s at h;
+    UsageError if the band holds fewer than two lines below Nyquist or the period is too long."""
+    n = int(round(period_s / h))
+    if not 2 <= n <= EXC_PERIOD_MAX:
+        raise UsageError(f"--period-s {period_s:g}: {n} control steps, the drive's excitation takes 2.."
+                         f"{EXC_PERIOD_MAX}")
+    df = 1.0 / (n * h)
+    lo, hi = max(1, int(math.ceil(f_lo_hz / df - 1e-9))), int(math.floor(f_hi_hz / df + 1e-9))
+    if hi - lo < 1 or 2 * hi >= n:
         raise UsageError(f"--band {f_lo_hz:g}:{f_hi_hz:g}: fewer than two lines of {df:g} Hz below Nyquist")
-    nl = len(lines)
-    phase = -np.pi * np.arange(nl) * (np.arange(nl) + 1) / nl
-    spec = np.zeros(period_steps // 2 + 1, dtype=complex)
-    spec[lines] = np.exp(1j * phase)
-    r = np.fft.irfft(spec, n=period_steps)
-    return r * (peak_nm / np.abs(r).max()), lines
+    return n, lo, hi
+
+
+def excited_lines(r: np.ndarray, line_lo: int, line_hi: int, rel: float = 0.25) -> np.ndarray:
+    """The DFT bins of one period r within [line_lo, line_hi] whose magnitude is at least `rel` of the
+    band's median (the chirp's spectrum ripples at the band's edges)."""
+    mag = np.abs(np.fft.rfft(r))
+    band = np.arange(line_lo, line_hi + 1)
+    return band[mag[band] >= rel * np.median(mag[band])]
+
+
+EXC_PERIOD_MAX = 32768  # TRAJ_EXC_PERIOD_MAX (firmware/core/traj_params.h)
 
 
 class RigSource:
-    """The rig as the drive sees it, with the multisine `r` (one period, repeated) added to the
-    drive's torque; records u and the load acceleration (from the accelerometer, g -> rad/s^2)."""
+    """The rig as the drive sees it: the drive's torque (its law plus its excitation) is the
+    plant's input u; records u and the load acceleration (from the accelerometer, g -> rad/s^2)."""
     n = 1
 
-    def __init__(self, plant: RigPlant, r: np.ndarray, steps: int) -> None:
+    def __init__(self, plant: RigPlant, steps: int) -> None:
         self.plant = plant
-        self.r = r
         self.k = 0
         self.u = np.zeros(steps)
         self.a2 = np.zeros(steps)
@@ -75,8 +104,8 @@ class RigSource:
         return (x[0],), (x[2],)
 
     def step(self, tau, h: float) -> None:
-        """The drive's torque plus this step's injection, for h seconds."""
-        u = float(tau) + float(self.r[self.k % len(self.r)])
+        """The drive's torque, for h seconds."""
+        u = float(tau)
         self.u[self.k] = u
         self.plant.step((u,), h)
         self.k += 1
@@ -117,24 +146,36 @@ SUBSTEP_RATE_HZ = 800.0 * 4  # the rig model's integration rate: 800 Hz, 4 RK4 s
 RK4_OMEGA_H = 2.0  # omega h of the fastest mode, inside RK4's stability limit on the imaginary axis (2.83)
 
 
-def run(plant: RigPlant, r: np.ndarray, periods: int, link, controller: str = "pdac", rpm: float = 300.0,
-        progress: bool = True) -> dict:
-    """Let the drive on `link` hold the rig on its ramp at `rpm` (motor) while r is injected for
-    `periods` periods; returns the arrays r, u, v1 (encoder velocity), a2 (load acceleration)."""
+def exc_fields(period_steps: int, line_lo: int, line_hi: int, amp_nm: float) -> list:
+    """TrajSet (joint, field, value) of joint 1's excitation; the amplitude last (the drive refuses
+    an amplitude without a valid period and lines)."""
+    return [(0, frames.TRAJ_EXC_PERIOD, float(period_steps)), (0, frames.TRAJ_EXC_LO, float(line_lo)),
+            (0, frames.TRAJ_EXC_HI, float(line_hi)), (0, frames.TRAJ_EXC_AMP, float(amp_nm))]
+
+
+def run(plant: RigPlant, exc: tuple[int, int, int, float], periods: int, link, controller: str = "pdac",
+        rpm: float = 300.0, progress: bool = True) -> dict:
+    """Let the drive on `link` hold the rig on its ramp at `rpm` (motor) and add its excitation
+    exc = (period_steps, line_lo, line_hi, amp_nm) for `periods` periods; returns the arrays r (the
+    drive's excitation, computed as it does), u (the drive's torque), v1 (encoder velocity), a2
+    (load acceleration). The drive disarms the excitation when it leaves RUN."""
     from haac import link as linkmod
     from haac.sim.rig import joint_rate
 
+    n = exc[0]
     sc = Scenario(controller=controller, model="rig1", rate_hz=1.0 / plant.period_s,
-                  duration_s=periods * len(r) * plant.period_s)
+                  duration_s=periods * n * plant.period_s)
     w = joint_rate(rpm, plant.p.ratio)
     traj = [(j, fid, 0.0) for j in (0, 1) for fid in (frames.TRAJ_AMP, frames.TRAJ_FREQ, frames.TRAJ_PHASE,
-                                                     frames.TRAJ_OFFSET, frames.TRAJ_RATE)]
+                                                     frames.TRAJ_OFFSET, frames.TRAJ_RATE, frames.TRAJ_EXC_AMP)]
     traj.append((0, frames.TRAJ_RATE, w))
-    steps = periods * len(r)
-    src = RigSource(plant, r, steps)
+    traj += exc_fields(*exc)
+    steps = periods * n
+    src = RigSource(plant, steps)
     record.configure(link, controller, sc.preset, sc.param_frames(), traj)
     rec = record.lockstep(link, src, steps, plant.period_s, progress=progress, label="ident frf")
-    linkmod.command(link, frames.CMD_DISABLE)
+    linkmod.command(link, frames.CMD_DISABLE)  # leaving RUN disarms the excitation (as a fault does)
+    r = chirp(*exc)
     return {"r": np.tile(r, periods), "u": src.u, "v1": rec.qdot_rad_s[:, 0], "a2": src.a2,
             "tau": rec.tau_nm[:, 0], "wall_time_s": rec.info["wall_time_s"], "h": plant.period_s}
 
@@ -292,11 +333,12 @@ def identify(p: RigParams, link_factory, controller="pdac", rpm=300.0, period_s=
              peak_nm=60.0, seed=1, progress=True) -> tuple[dict, dict]:
     """The whole run: (frf.json's dict, the estimate's arrays)."""
     h = 1.0 / 800.0
-    n = int(round(period_s / h))
-    r, lines = multisine(n, h, band[0], band[1], peak_nm, seed)
+    n, lo, hi = chirp_lines(period_s, h, band[0], band[1])
+    r = chirp(n, lo, hi, peak_nm)
+    lines = excited_lines(r, lo, hi)
     plant = RigPlant(p, seed=seed, period_s=h)
     link = link_factory(Scenario(controller=controller, model="rig1", rate_hz=1.0 / h, duration_s=periods * period_s))
-    data = run(plant, r, periods + 1, link, controller, rpm, progress)
+    data = run(plant, (n, lo, hi, peak_nm), periods + 1, link, controller, rpm, progress)
     est = estimate(data, n, lines, skip_periods=1)
     ft = fit(est, h, p.current_bw_hz, f_max_hz=min(band[1], 100.0))
     truth = rig_truth(p)
@@ -311,9 +353,11 @@ def identify(p: RigParams, link_factory, controller="pdac", rpm=300.0, period_s=
         "picked_h1": modes(est, "h1"),
         "rig": truth,
         "error_pct": {k: 100.0 * (ft[k] - truth[k]) / truth[k] for k in truth if truth[k] != 0},
-        "excitation": {"kind": "multisine (Schroeder phases), added to the drive's torque at the plant's input",
-                       "period_s": period_s, "periods": periods, "transient_periods": 1, "band_hz": list(band),
-                       "lines": int(len(lines)), "df_hz": 1.0 / period_s, "peak_nm": peak_nm,
+        "excitation": {"kind": "periodic linear chirp, the drive's (TrajSet ExcAmpNm, ExcPeriodSteps, ExcLineLo, "
+                               "ExcLineHi), added to its torque at the control step",
+                       "period_s": n * h, "period_steps": n, "line_lo": lo, "line_hi": hi, "periods": periods,
+                       "transient_periods": 1, "band_hz": [lo / (n * h), hi / (n * h)],
+                       "lines": int(len(lines)), "df_hz": 1.0 / (n * h), "peak_nm": peak_nm,
                        "u_rms_nm": float(np.std(data["u"])), "r_rms_nm": float(np.std(r))},
         "run": {"controller": controller, "rpm": rpm, "rate_hz": 1.0 / h, "wall_time_s": data["wall_time_s"],
                 "steps": int(len(data["u"]))},
