@@ -12,7 +12,6 @@
 #include "gen/haac_layout.h"
 #include "gen/haac_telem.h"
 
-#define ALL_JOINTS(n) ((uint8_t)((1u << (n)) - 1u))
 
 /* The command handlers are kept out of drive_on_frame so that their large
  * locals (a ctrl_params_t copy) are not on the stack of the sensor path,
@@ -126,7 +125,6 @@ static uint32_t heartbeat_ticks(const drive_t *d);
 
 static void reset_sensor_assembly(drive_t *d)
 {
-    d->incoming_mask = 0;
     d->have_last = 0;
     d->fresh = 0;
     d->frozen_sets = 0;
@@ -253,7 +251,6 @@ static void apply_limits(drive_t *d)
     d->q_limit_q16 = q16_of(d->cfg.params.q_limit_rad);
     d->qdot_limit_q16 = q16_of(d->cfg.params.qdot_limit_rad_s);
     d->qddot_limit_q16 = q16_of(d->cfg.params.qddot_limit_rad_s2);
-    d->joint_mask = ALL_JOINTS(drive_joints(d));
 }
 
 /* Parameters change in IDLE only (and while drive_init loads the store). */
@@ -290,7 +287,9 @@ haac_err_t drive_enable(drive_t *d)
     apply_limits(d);
     reset_sensor_assembly(d);
     d->k = 0;
-    d->telem_count = 0;
+    if (d->ops->on_enable != NULL) {
+        d->ops->on_enable(d);
+    }
     set_state(d, DRIVE_RUN);
     return HAAC_OK;
 }
@@ -690,7 +689,6 @@ haac_err_t drive_init(drive_t *d, const drive_config_t *cfg, const drive_hal_t *
 #endif
     d->hal = hal_copy;
     set_state(d, DRIVE_BOOT);
-    d->telem_decimation = 1u;
     sampler_init(&d->sampler);
     d->protocol = DRIVE_PROTOCOL_DBC;
 #if HAAC_CANOPEN

@@ -35,6 +35,7 @@
 #include "ctrl_backend.h"
 #include "sampler.h"
 #include "drive_trace.h"
+#include "drive_dbc.h"
 #include "haac_config.h"
 #if HAAC_CANOPEN
 #include "hal_nvm.h"
@@ -182,14 +183,9 @@ typedef struct drive {
     ctrl_ctx_t ctx;
     sampler_t sampler;
     drive_stats_t stats;
-    /* sensor set assembly */
-    int32_t incoming_q[HAAC_MAX_JOINTS];
-    int32_t incoming_qdot[HAAC_MAX_JOINTS];
-    uint8_t incoming_seq;
-    uint8_t incoming_mask;
-    uint8_t last_seq;
+    /* sensor sets */
+    uint8_t last_seq;        /* the newest set's sequence number (DBC's) */
     uint8_t have_last;
-    uint8_t joint_mask;
     uint8_t fresh;           /* a complete set not yet used by a step */
     uint8_t tx_io_error;     /* the HAL reported EIO on a send          */
     uint32_t can_bus_offs;   /* bus-off entries already seen (hal_can_health) */
@@ -199,14 +195,8 @@ typedef struct drive {
     uint32_t k;              /* trajectory step of the next control step */
     uint32_t ticks;
     uint32_t ticks_without_sensor;
-    uint32_t hb_ticks;
-    uint32_t hb_every;
+    uint32_t hb_every;       /* ticks per heartbeat period             */
     uint32_t tick_period_us; /* period the tick runs at                */
-    /* telemetry */
-    uint8_t streaming;
-    uint8_t accel_on;
-    uint32_t telem_decimation;
-    uint32_t telem_count;
     int32_t q_limit_q16;
     int32_t qdot_limit_q16;
     int32_t qddot_limit_q16;
@@ -215,6 +205,7 @@ typedef struct drive {
     uint32_t id_offset;        /* DBC ids: node 1's + this (drive_can_id) */
     drive_trace_t trace;       /* the oscilloscope and the post-mortem record */
     const struct drive_protocol_ops *ops; /* the protocol in force (drive_int.h) */
+    drive_dbc_t dbc;           /* the DBC protocol's state (drive_dbc.c)   */
 #if HAAC_CANOPEN
     uint8_t reset_pending;     /* NMT reset node: drive_init at the next tick */
     drive_config_t boot_cfg;   /* the port's configuration (drive_init keeps it) */

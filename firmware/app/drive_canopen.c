@@ -321,11 +321,11 @@ static uint32_t app_read(void *user, const co_od_entry_t *e, uint8_t *buf, uint8
     case HAAC_OD_FLASH_STATUS:
     case HAAC_OD_FIRMWARE: {
         drive_update_info_t info;
-        if (d->hal.update == NULL) {
+        if (drive_update_ops(d) == NULL) {
             memset(&info, 0, sizeof info); /* no update over the bus here: idle, no image, slot none */
             info.slot = 0xFFu;
         } else {
-            d->hal.update->info(d->hal.update->ctx, &info);
+            drive_update_ops(d)->info(drive_update_ops(d)->ctx, &info);
         }
         switch (e->index) {
         case HAAC_OD_PROGRAM_CONTROL: v = 1u; break; /* the application runs */
@@ -399,13 +399,13 @@ static uint32_t app_write(void *user, const co_od_entry_t *e, const uint8_t *buf
     case HAAC_OD_CONTROLLER:
         return abort_of(e->sub == 1u ? drive_set_kind(d, v) : drive_select(d, drive_cfg(d)->params.kind, v));
     case HAAC_OD_PROGRAM_CONTROL:
-        if (d->hal.update == NULL) {
+        if (drive_update_ops(d) == NULL) {
             return CO_ABORT_ACCESS;
         }
         if (c->node.nmt != CO_NMT_PRE_OPERATIONAL && v != DRIVE_PROGRAM_CONFIRM) {
             return CO_ABORT_STATE; /* CiA 302-3: in pre-operational, the power stage off */
         }
-        return abort_of(d->hal.update->control(d->hal.update->ctx, d, (uint8_t)v));
+        return abort_of(drive_update_ops(d)->control(drive_update_ops(d)->ctx, d, (uint8_t)v));
     case HAAC_OD_SUPERVISION:
         return abort_of(drive_set_supervision(d, e->sub, v));
     case HAAC_OD_INTERPOLATION_PERIOD: {
@@ -646,14 +646,14 @@ static uint32_t program_data_begin(void *user, uint32_t size)
     if (co_of(d)->node.nmt != CO_NMT_PRE_OPERATIONAL) {
         return CO_ABORT_STATE;
     }
-    return program_abort(d->hal.update->program_begin(d->hal.update->ctx, d, size));
+    return program_abort(drive_update_ops(d)->program_begin(drive_update_ops(d)->ctx, d, size));
 }
 
 static uint32_t program_data_write(void *user, uint32_t offset, const uint8_t *buf, uint32_t len)
 {
     drive_t *d = user;
 
-    return program_abort(d->hal.update->program_write(d->hal.update->ctx, offset, buf, len));
+    return program_abort(drive_update_ops(d)->program_write(drive_update_ops(d)->ctx, offset, buf, len));
 }
 
 static uint32_t program_data_end(void *user, uint32_t size, int complete)
@@ -661,7 +661,7 @@ static uint32_t program_data_end(void *user, uint32_t size, int complete)
     drive_t *d = user;
 
     (void)size;
-    return program_abort(d->hal.update->program_end(d->hal.update->ctx, complete));
+    return program_abort(drive_update_ops(d)->program_end(drive_update_ops(d)->ctx, complete));
 }
 
 static const co_domain_ops_t program_ops = {NULL, NULL, program_data_begin, program_data_write, program_data_end};
@@ -694,7 +694,7 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
     if (err == HAAC_OK) {
         err = drive_trace_canopen(d); /* 0x2009: the trace's readout */
     }
-    if (err == HAAC_OK && d->hal.update != NULL) {
+    if (err == HAAC_OK && drive_update_ops(d) != NULL) {
         err = co_node_domain(&c->node, HAAC_OD_PROGRAM_DATA, 1u, &program_ops, d);
     }
     if (err != HAAC_OK) {
@@ -723,10 +723,10 @@ static void report_revert(drive_t *d)
     drive_update_info_t info;
     uint8_t mfr[5] = {0};
 
-    if (d->hal.update == NULL) {
+    if (drive_update_ops(d) == NULL) {
         return;
     }
-    d->hal.update->info(d->hal.update->ctx, &info);
+    drive_update_ops(d)->info(drive_update_ops(d)->ctx, &info);
     if (info.reason < BOOT_REASON_UNCONFIRMED || info.reason > BOOT_REASON_DOWNGRADE) {
         return;
     }
@@ -841,5 +841,5 @@ static uint8_t co_node_id(const drive_t *d) { return co_of_const(d)->node.node_i
 
 const drive_protocol_ops_t drive_canopen_ops = {
     NULL, drive_canopen_start, co_on_frame, co_on_tick, NULL, drive_canopen_on_fault, drive_canopen_on_fault_cleared,
-    co_node_id, drive_canopen_heartbeat_frame,
+    co_node_id, drive_canopen_heartbeat_frame, NULL,
 };

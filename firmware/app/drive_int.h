@@ -11,12 +11,16 @@
 #include "drive.h"
 #include "gen/haac_telem.h"
 
-/* The protocol in force: CANopen's paths exist only with the stack. */
+/* 1 if the protocol in force is CANopen (0 in a build without the stack). */
+static inline int drive_is_canopen(const drive_t *d)
+{
 #if HAAC_CANOPEN
-#define DRIVE_IS_CANOPEN(d) ((d)->protocol == DRIVE_PROTOCOL_CANOPEN)
+    return d->protocol == DRIVE_PROTOCOL_CANOPEN;
 #else
-#define DRIVE_IS_CANOPEN(d) 0
+    (void)d;
+    return 0;
 #endif
+}
 
 /* A protocol as the core calls it; drive_init chooses one by the protocol
  * in force. NULL members are optional ones left out. */
@@ -42,6 +46,9 @@ typedef struct drive_protocol_ops {
     uint8_t (*node_id)(const drive_t *d);
     /* The heartbeat frame now into f; returns its period in ms. */
     uint32_t (*heartbeat_frame)(const drive_t *d, hal_can_frame_t *f);
+    /* IDLE -> RUN by drive_enable, the limits and the sensor sets reset,
+     * before the state changes (optional). */
+    void (*on_enable)(drive_t *d);
 } drive_protocol_ops_t;
 
 extern const drive_protocol_ops_t drive_dbc_ops;
@@ -133,6 +140,8 @@ static inline uint32_t drive_steps(const drive_t *d) { return d->stats.steps; }
 static inline const ctrl_sample_t *drive_sample(const drive_t *d) { return &d->sample; }
 /* The period the tick runs at. */
 static inline uint32_t drive_tick_period_us(const drive_t *d) { return d->tick_period_us; }
+/* The trajectory step of the next control step. */
+static inline uint32_t drive_k(const drive_t *d) { return d->k; }
 /* The trajectory's time: periods passed without a step at d->k. */
 static inline void drive_advance(drive_t *d, uint32_t periods) { d->k += periods; }
 /* A step without the controller (CST's torque): counted as a step. */
@@ -141,6 +150,35 @@ static inline void drive_count_step(drive_t *d) { d->stats.steps++; }
 static inline void drive_count_sensor_late(drive_t *d) { d->stats.sensor_late++; }
 /* A frame that was not the drive's (another node's). */
 static inline void drive_count_rx_ignored(drive_t *d) { d->stats.rx_ignored++; }
+/* The counters (read only: the counting functions count). */
+static inline const drive_stats_t *drive_counters(const drive_t *d) { return &d->stats; }
+/* Frames refused: an identifier the drive does not take, a bad length or
+ * payload, a stale or duplicate sequence number, a command refused. */
+static inline void drive_count_rx_unknown_id(drive_t *d) { d->stats.rx_unknown_id++; }
+static inline void drive_count_rx_bad_dlc(drive_t *d) { d->stats.rx_bad_dlc++; }
+static inline void drive_count_rx_stale_seq(drive_t *d) { d->stats.rx_stale_seq++; }
+static inline void drive_count_rx_duplicate(drive_t *d) { d->stats.rx_duplicate++; }
+static inline void drive_count_rx_rejected(drive_t *d) { d->stats.rx_rejected++; }
+/* A Torque frame the HAL did not take. */
+static inline void drive_count_tx_torque_dropped(drive_t *d) { d->stats.tx_torque_dropped++; }
+/* The HAL (read only: the devices' pointers are the port's). */
+static inline const drive_hal_t *drive_hal(const drive_t *d) { return &d->hal; }
+/* The port's firmware update (NULL: none). */
+static inline const drive_update_ops_t *drive_update_ops(const drive_t *d) { return d->hal.update; }
+/* The accelerometer's sampler (the consumer side: batches, counters). */
+static inline sampler_t *drive_sampler(drive_t *d) { return &d->sampler; }
+/* Ticks since drive_init, and per heartbeat period (0: none). */
+static inline uint32_t drive_ticks(const drive_t *d) { return d->ticks; }
+static inline uint32_t drive_heartbeat_ticks(const drive_t *d) { return d->hb_every; }
+/* A complete set came that no step used yet. */
+static inline int drive_set_fresh(const drive_t *d) { return d->fresh; }
+/* The newest set's sequence number (the telemetry's and the trace's tag),
+ * and whether there is one since the drive was enabled. */
+static inline uint8_t drive_last_seq(const drive_t *d) { return d->last_seq; }
+static inline void drive_set_last_seq(drive_t *d, uint8_t seq) { d->last_seq = seq; }
+static inline int drive_has_last(const drive_t *d) { return d->have_last; }
+/* DBC identifiers on d's node: node 1's + this (drive_can_id). */
+static inline uint32_t drive_id_offset(const drive_t *d) { return d->id_offset; }
 /* 1 if the HAL has non-volatile memory (the store). */
 static inline int drive_has_nvm(const drive_t *d)
 {

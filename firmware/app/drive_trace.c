@@ -95,7 +95,7 @@ static void send_ack(struct drive *d, uint32_t request, haac_err_t result, uint3
     struct haac_can_trace_ack_t m;
     hal_can_frame_t f;
 
-    if (DRIVE_IS_CANOPEN(d)) {
+    if (drive_is_canopen(d)) {
         return;
     }
     m.request = (uint8_t)request;
@@ -119,7 +119,7 @@ void drive_trace_init(struct drive *d)
     t->next.decimation = 1u;
     memset(t->source, 0, sizeof t->source);
     t->win_active = 0u;
-    t->pm = d->hal.pm;
+    t->pm = drive_hal(d)->pm;
     t->pm_recording = 0u;
     if (t->pm != NULL) {
         trace_pm_scan(t->pm, &t->pm_view);
@@ -135,7 +135,7 @@ void drive_trace_step(struct drive *d, const ctrl_result_t *r)
 {
     drive_trace_t *t = tr_of(d);
     uint32_t v[TRACE_MAX_CHANNELS > TRACE_PM_CHANNELS ? TRACE_MAX_CHANNELS : TRACE_PM_CHANNELS];
-    uint32_t tag = d->last_seq;
+    uint32_t tag = drive_last_seq(d);
     uint32_t i;
     uint32_t j;
 
@@ -150,14 +150,14 @@ void drive_trace_step(struct drive *d, const ctrl_result_t *r)
                 continue;
             }
 #endif
-            v[i] = s == HAAC_TRACE_SOURCE_K ? d->k : haac_trace_telem(s, r, &drv);
+            v[i] = s == HAAC_TRACE_SOURCE_K ? drive_k(d) : haac_trace_telem(s, r, &drv);
         }
 #if HAAC_CANOPEN
-        if (DRIVE_IS_CANOPEN(d)) {
+        if (drive_is_canopen(d)) {
             tag = d->co.node.sync_last;
         }
 #endif
-        trace_step(&t->cap, v, d->k, tag);
+        trace_step(&t->cap, v, drive_k(d), tag);
     }
     if (t->pm == NULL) {
         return;
@@ -166,16 +166,16 @@ void drive_trace_step(struct drive *d, const ctrl_result_t *r)
         if (t->pm_view.state == TRACE_PM_PRESENT) {
             return; /* held until the host clears it */
         }
-        trace_pm_start(t->pm, &t->pm_view, d->cfg.params.period_us); /* an unclaimed one is gone */
+        trace_pm_start(t->pm, &t->pm_view, drive_cfg(d)->params.period_us); /* an unclaimed one is gone */
         t->pm_recording = 1u;
     }
     if (t->pm_view.state == TRACE_PM_PRESENT) {
         return;
     }
-    v[0] = d->k;
+    v[0] = drive_k(d);
     for (j = 0u; j < HAAC_MAX_JOINTS; j++) {
-        v[1u + j] = (uint32_t)d->sample.q_q16[j];
-        v[1u + HAAC_MAX_JOINTS + j] = (uint32_t)d->sample.qdot_q16[j];
+        v[1u + j] = (uint32_t)drive_sample(d)->q_q16[j];
+        v[1u + HAAC_MAX_JOINTS + j] = (uint32_t)drive_sample(d)->qdot_q16[j];
         v[1u + 2u * HAAC_MAX_JOINTS + j] = (uint32_t)proto_torque_raw(r->torque_q16[j]);
         v[1u + 3u * HAAC_MAX_JOINTS + j] = bits_of(r->s[j]);
     }
@@ -191,10 +191,10 @@ void drive_trace_fault(struct drive *d)
         return;
     }
     if (t->pm_recording || (t->pm_view.state == TRACE_PM_UNCLAIMED &&
-                            (d->fault == DRIVE_FAULT_HARD || d->fault == DRIVE_FAULT_WATCHDOG))) {
+                            (drive_fault_code(d) == DRIVE_FAULT_HARD || drive_fault_code(d) == DRIVE_FAULT_WATCHDOG))) {
         /* this run's periods, or those a watchdog reset or HardFault cut short */
         int at_boot = !t->pm_recording;
-        trace_pm_freeze(t->pm, &t->pm_view, (uint32_t)d->fault);
+        trace_pm_freeze(t->pm, &t->pm_view, (uint32_t)drive_fault_code(d));
         t->pm_recording = 0u;
         if (at_boot) {
             send_ack(d, REQ_BOOT, HAAC_OK, t->pm_view.count); /* the port's boot fault claimed it */
@@ -207,7 +207,7 @@ void drive_trace_sent(struct drive *d, const hal_can_frame_t *f)
     uint32_t emergency = drive_can_id(d, HAAC_CAN_DRIVE_FAULT_FRAME_ID);
 
 #if HAAC_CANOPEN
-    if (DRIVE_IS_CANOPEN(d)) {
+    if (drive_is_canopen(d)) {
         emergency = d->co.node.ram.emcy_cob_id & 0x7FFu;
     }
 #endif
@@ -219,9 +219,9 @@ void drive_trace_sent(struct drive *d, const hal_can_frame_t *f)
 void drive_trace_tick(struct drive *d)
 {
     drive_trace_t *t = tr_of(d);
-    uint32_t budget = d->state == DRIVE_RUN ? DRIVE_TRACE_FRAMES_RUN : DRIVE_TRACE_FRAMES_IDLE;
+    uint32_t budget = drive_state(d) == DRIVE_RUN ? DRIVE_TRACE_FRAMES_RUN : DRIVE_TRACE_FRAMES_IDLE;
 
-    if (t->cap.state == TRACE_TRIGGERED && d->state != DRIVE_RUN) {
+    if (t->cap.state == TRACE_TRIGGERED && drive_state(d) != DRIVE_RUN) {
         trace_stop(&t->cap); /* no step follows: the capture ends with what it has */
     }
     while (t->win_active && budget-- > 0u) {
@@ -317,7 +317,7 @@ haac_err_t drive_trace_arm(struct drive *d, uint32_t channels, uint32_t mode, ui
         }
     }
 #if HAAC_CANOPEN
-    if (t->next.trigger == TRACE_TRIG_SYNC && DRIVE_IS_CANOPEN(d) && d->co.node.ram.sync_overflow < 2u) {
+    if (t->next.trigger == TRACE_TRIG_SYNC && drive_is_canopen(d) && d->co.node.ram.sync_overflow < 2u) {
         return HAAC_EUNSUPPORTED; /* SYNC carries no counter */
     }
 #endif
@@ -336,7 +336,7 @@ haac_err_t drive_trace_arm(struct drive *d, uint32_t channels, uint32_t mode, ui
         t->entry[i] = entry[i];
 #endif
     }
-    t->period_us = d->cfg.params.period_us;
+    t->period_us = drive_cfg(d)->params.period_us;
     t->win_active = 0u;
     return HAAC_OK;
 }
@@ -353,7 +353,7 @@ haac_err_t drive_trace_command(struct drive *d, uint32_t cmd)
         return HAAC_OK;
     case DRIVE_TRACE_CMD_CLEAR_PM:
         if (t->pm != NULL) {
-            trace_pm_start(t->pm, &t->pm_view, d->cfg.params.period_us);
+            trace_pm_start(t->pm, &t->pm_view, drive_cfg(d)->params.period_us);
             t->pm_recording = 1u;
         }
         return HAAC_OK;
@@ -562,7 +562,7 @@ int drive_trace_on_frame(struct drive *d, uint32_t id1, const hal_can_frame_t *f
     case HAAC_CAN_TRACE_CHANNEL_FRAME_ID: {
         struct haac_can_trace_channel_t m;
         if (f->dlc != HAAC_CAN_TRACE_CHANNEL_LENGTH || haac_can_trace_channel_unpack(&m, f->data, f->dlc) != 0) {
-            d->stats.rx_bad_dlc++;
+            drive_count_rx_bad_dlc(d);
             return 1;
         }
         err = drive_trace_set_source(d, m.slot, m.source);
@@ -572,7 +572,7 @@ int drive_trace_on_frame(struct drive *d, uint32_t id1, const hal_can_frame_t *f
     case HAAC_CAN_TRACE_TRIGGER_FRAME_ID: {
         struct haac_can_trace_trigger_t m;
         if (f->dlc != HAAC_CAN_TRACE_TRIGGER_LENGTH || haac_can_trace_trigger_unpack(&m, f->data, f->dlc) != 0) {
-            d->stats.rx_bad_dlc++;
+            drive_count_rx_bad_dlc(d);
             return 1;
         }
         err = drive_trace_set_trigger(d, m.kind, m.channel, m.direction, m.level);
@@ -582,7 +582,7 @@ int drive_trace_on_frame(struct drive *d, uint32_t id1, const hal_can_frame_t *f
     case HAAC_CAN_TRACE_ARM_FRAME_ID: {
         struct haac_can_trace_arm_t m;
         if (f->dlc != HAAC_CAN_TRACE_ARM_LENGTH || haac_can_trace_arm_unpack(&m, f->data, f->dlc) != 0) {
-            d->stats.rx_bad_dlc++;
+            drive_count_rx_bad_dlc(d);
             return 1;
         }
         err = m.cmd == DRIVE_TRACE_CMD_ARM ? drive_trace_arm(d, m.channels, m.mode, m.pre_pct, m.decimation)
@@ -594,7 +594,7 @@ int drive_trace_on_frame(struct drive *d, uint32_t id1, const hal_can_frame_t *f
         struct haac_can_trace_read_t m;
         uint32_t size;
         if (f->dlc != HAAC_CAN_TRACE_READ_LENGTH || haac_can_trace_read_unpack(&m, f->data, f->dlc) != 0) {
-            d->stats.rx_bad_dlc++;
+            drive_count_rx_bad_dlc(d);
             return 1;
         }
         t->win_active = 0u;
@@ -616,7 +616,7 @@ int drive_trace_on_frame(struct drive *d, uint32_t id1, const hal_can_frame_t *f
         return 0;
     }
     if (err != HAAC_OK) {
-        d->stats.rx_rejected++;
+        drive_count_rx_rejected(d);
     }
     return 1;
 }

@@ -63,7 +63,7 @@ void update_send_info(update_t *u, drive_t *d)
     uint8_t buf[HAAC_CAN_FIRMWARE_INFO_LENGTH];
 
 #if HAAC_CANOPEN
-    if (DRIVE_IS_CANOPEN(d)) {
+    if (drive_is_canopen(d)) {
         return; /* no FirmwareInfo: its id is node 4's heartbeat there; 0x2008 and the revert EMCY (drive_canopen.c) */
     }
 #endif
@@ -178,7 +178,7 @@ static void begin(update_t *u, drive_t *d, const hal_can_frame_t *f)
         }
         return; /* erasing: the ack comes when the slot is erased */
     }
-    if (d->state == DRIVE_RUN || u->trial || u->state == UPDATE_VERIFYING || u->state == UPDATE_ACTIVATING) {
+    if (drive_state(d) == DRIVE_RUN || u->trial || u->state == UPDATE_VERIFYING || u->state == UPDATE_ACTIVATING) {
         ack(u, d, OP_BEGIN, HAAC_ESTATE, IMAGE_OK); /* running, or this image not confirmed yet */
         return;
     }
@@ -254,7 +254,7 @@ static void end(update_t *u, drive_t *d, const hal_can_frame_t *f)
             break;
         }
         ack(u, d, OP_ACTIVATE, HAAC_OK, IMAGE_OK);
-        u->activate_ticks = d->ticks;
+        u->activate_ticks = drive_ticks(d);
         u->state = UPDATE_ACTIVATING;
         break;
     case END_INFO: update_send_info(u, d); break;
@@ -292,7 +292,7 @@ static haac_err_t confirm(update_t *u, drive_t *d)
         u->trial = 0u;
         u->confirmed_now = 1u;
         u->reason = BOOT_REASON_NONE;
-        if (d->protocol == DRIVE_PROTOCOL_DBC) {
+        if (drive_protocol(d) == DRIVE_PROTOCOL_DBC) {
             update_send_info(u, d);
         }
     }
@@ -307,7 +307,7 @@ static haac_err_t op_control(void *ctx, drive_t *d, uint8_t command)
 
     switch (command) {
     case DRIVE_PROGRAM_CLEAR:
-        if (d->state == DRIVE_RUN || u->trial || u->state == UPDATE_ERASING || u->state == UPDATE_VERIFYING ||
+        if (drive_state(d) == DRIVE_RUN || u->trial || u->state == UPDATE_ERASING || u->state == UPDATE_VERIFYING ||
             u->state == UPDATE_ACTIVATING) {
             return HAAC_ESTATE;
         }
@@ -326,7 +326,7 @@ static haac_err_t op_control(void *ctx, drive_t *d, uint8_t command)
         if (u->state != UPDATE_INSTALLED) {
             return HAAC_ESTATE;
         }
-        u->activate_ticks = d->ticks;
+        u->activate_ticks = drive_ticks(d);
         u->state = UPDATE_ACTIVATING;
         return HAAC_OK;
     case DRIVE_PROGRAM_CONFIRM: return confirm(u, d);
@@ -338,7 +338,7 @@ static haac_err_t op_program_begin(void *ctx, drive_t *d, uint32_t size)
 {
     update_t *u = ctx;
 
-    if (d->state == DRIVE_RUN || u->state != UPDATE_CLEARED) {
+    if (drive_state(d) == DRIVE_RUN || u->state != UPDATE_CLEARED) {
         if (u->state == UPDATE_IDLE || u->state == UPDATE_INSTALLED) {
             u->flash_error = UPDATE_FLASH_NOT_CLEARED;
         }
@@ -507,7 +507,7 @@ void update_poll(update_t *u, drive_t *d)
         break;
     case UPDATE_VERIFYING: verify(u, d); break;
     case UPDATE_ACTIVATING:
-        if (d->ticks - u->activate_ticks >= ACTIVATE_DELAY_TICKS) {
+        if (drive_ticks(d) - u->activate_ticks >= ACTIVATE_DELAY_TICKS) {
             u->state = UPDATE_IDLE;
             u->reset(u->reset_ctx);
         }
@@ -516,7 +516,7 @@ void update_poll(update_t *u, drive_t *d)
     }
     /* the running image confirms itself: its self-checks passed (it is IDLE,
      * not FAULT) and it ran one heartbeat period */
-    if (u->trial && !u->no_confirm && d->state == DRIVE_IDLE && d->ticks >= d->hb_every && d->hb_every > 0u) {
+    if (u->trial && !u->no_confirm && drive_state(d) == DRIVE_IDLE && drive_ticks(d) >= drive_heartbeat_ticks(d) && drive_heartbeat_ticks(d) > 0u) {
         (void)confirm(u, d);
     }
 }

@@ -911,8 +911,8 @@ static void shadow_after(const shadow_undo_t *u)
         return;
     }
     completed = completes(u);
-    pending = (d->incoming_mask & (1u << u->joint)) != 0u && d->incoming_seq == u->seq && d->incoming_q[u->joint] == u->new_q &&
-              d->incoming_qdot[u->joint] == u->new_qdot;
+    pending = (d->dbc.incoming_mask & (1u << u->joint)) != 0u && d->dbc.incoming_seq == u->seq && d->dbc.incoming_q[u->joint] == u->new_q &&
+              d->dbc.incoming_qdot[u->joint] == u->new_qdot;
     if (g_trace) {
         fprintf(stderr, "fuzz_drive: op %u (%s): sensor J%u seq %u -> %s (last_seq %u)\n", (unsigned)g_op_index,
                 g_op_name, u->joint + 1u, u->seq, completed ? "set complete" : pending ? "pending" : "dropped",

@@ -26,8 +26,8 @@ DBC = "drive_dbc.c"
 # name: (file in firmware/app, text in it, replacement)
 MUTANTS = {
     "double-step": (CORE, "    d->fresh = 0;\n    if (err != HAAC_OK) {", "    if (err != HAAC_OK) {"),
-    "stale-accepted": (DBC, "    if (d->have_last && !proto_seq_newer(m.seq, d->last_seq)) {",
-                       "    if (0 && d->have_last && !proto_seq_newer(m.seq, d->last_seq)) {"),
+    "stale-accepted": (DBC, "    if (drive_has_last(d) && !proto_seq_newer(m.seq, drive_last_seq(d))) {",
+                       "    if (0 && drive_has_last(d) && !proto_seq_newer(m.seq, drive_last_seq(d))) {"),
     "enable-from-fault": (CORE, "    if (d->state != DRIVE_IDLE) {\n        return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;",
                           "    if (d->state == DRIVE_RUN) {\n        return d->state == DRIVE_RUN ? HAAC_OK : HAAC_ESTATE;"),
     "no-q-limit": (CORE, "q_q16 <= d->q_limit_q16 && q_q16 >= -d->q_limit_q16 &&", ""),
@@ -36,8 +36,8 @@ MUTANTS = {
     "config-fault-clearable": (CORE, "d->state == DRIVE_FAULT && d->fault != DRIVE_FAULT_CONFIG", "d->state == DRIVE_FAULT"),
     "torque-in-fault": (DBC, "    send_fault_frame(d); /* the emergency first (highest priority id) */\n    send_torque(d, NULL, ",
                         "    send_fault_frame(d); /* the emergency first (highest priority id) */\n"
-                        "    send_torque(d, d->sample.q_q16, "),
-    "sets-mixed": (DBC, "        d->stats.rx_stale_seq++;\n        d->incoming_mask = 0;", "        d->stats.rx_stale_seq++;"),
+                        "    send_torque(d, drive_sample(d)->q_q16, "),
+    "sets-mixed": (DBC, "        drive_count_rx_stale_seq(d);\n        b->incoming_mask = 0;", "        drive_count_rx_stale_seq(d);"),
     "no-seq-gap-rule": (CORE, "gap > d->cfg.comm_timeout_periods", "gap > 255u"),
     "tx-error-ignored": (CORE, "        d->tx_io_error = 0;\n        if (d->state == DRIVE_RUN) {\n            drive_fault(",
                          "        d->tx_io_error = 0;\n        if (0) {\n            drive_fault("),
