@@ -55,6 +55,17 @@ def test_failed_run_leaves_nothing_partial(cli, tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["o"]
 
 
+@pytest.mark.parametrize("model, joints", [("rig1", 1), ("arm2", 2)])
+def test_sim_summary_has_one_value_per_joint(cli, tmp_path, model, joints):
+    """The summary line of a one-joint model as of the arm: one rms error and peak torque each."""
+    code, stdout, err = cli("sim", "--out", tmp_path / "run", "--duration", "0.1", "--no-plots",
+                            "--model", model)
+    assert code == 0, err
+    rms = stdout.split("rms error ")[1].split(" rad;")[0].split(", ")
+    peak = stdout.split("peak torque ")[1].split(" N m;")[0].split(", ")
+    assert (len(rms), len(peak)) == (joints, joints), stdout
+
+
 def test_sim_writes_outputs(cli, tmp_path):
     out = tmp_path / "run"
     code, stdout, err = cli("sim", "--out", out, "--duration", "1", "--quiet", "--controller", "smac")

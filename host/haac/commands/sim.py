@@ -58,7 +58,8 @@ def run(args: argparse.Namespace) -> int:
         m["loop"] = info["loop"]
         output.write_run(out, data, m, plot=not args.no_plots, title=sc.label())
     if not args.quiet:
-        print(f"{sc.label()}: rms error {m['rms_error_rad'][0]:.3g}, {m['rms_error_rad'][1]:.3g} rad; "
-              f"peak torque {m['peak_torque_nm'][0]:.0f}, {m['peak_torque_nm'][1]:.0f} N m; "
+        rms = ", ".join(f"{x:.3g}" for x in m["rms_error_rad"])
+        peak = ", ".join(f"{x:.0f}" for x in m["peak_torque_nm"])
+        print(f"{sc.label()}: rms error {rms} rad; peak torque {peak} N m; "
               f"{m['real_time_factor']:.1f}x real time ({info['loop']} loop) -> {args.out}")
     return 0
