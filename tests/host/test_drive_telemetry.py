@@ -44,11 +44,13 @@ def test_records_carry_every_signal_of_the_table_s_frames():
     assert any(r.s != (0.0, 0.0) for r in tel) and tel[-1].state == "Run"
 
 
-NEW = ("TelemQd", 0x125, 8)
-NEW_DBC = """
-BO_ 293 TelemQd: 8 Drive
- SG_ Qd1 : 0|32@1- (1,0) [-1E+06|1E+06] "rad" Host
- SG_ Qd2 : 32|32@1- (1,0) [-1E+06|1E+06] "rad" Host
+# a message no table has: its name and the first identifier after the telemetry's that is free
+NEW_ID = min(i for i in range(0x125, 0x140) if i not in {m.frame_id for m in DB.messages})
+NEW = ("TelemProbe", NEW_ID, 8)
+NEW_DBC = f"""
+BO_ {NEW_ID} TelemProbe: 8 Drive
+ SG_ Probe1 : 0|32@1- (1,0) [-1E+06|1E+06] "rad" Host
+ SG_ Probe2 : 32|32@1- (1,0) [-1E+06|1E+06] "rad" Host
 """
 
 
@@ -58,7 +60,8 @@ def table_with_a_new_frame(tmp_path, monkeypatch):
     would generate from a [[frame]] added at the end)."""
     text = DBC_PATH.read_text()
     at = text.index("\nCM_ ")
-    text = text[:at] + NEW_DBC + text[at:] + "SIG_VALTYPE_ 293 Qd1 : 1;\nSIG_VALTYPE_ 293 Qd2 : 1;\n"
+    text = (text[:at] + NEW_DBC + text[at:]
+            + f"SIG_VALTYPE_ {NEW_ID} Probe1 : 1;\nSIG_VALTYPE_ {NEW_ID} Probe2 : 1;\n")
     path = tmp_path / "haac-more.dbc"
     path.write_text(text)
     monkeypatch.setattr(telemetry_table, "FRAMES", telemetry_table.FRAMES + (NEW,))
@@ -88,7 +91,7 @@ def test_a_frame_added_to_the_table_reaches_the_records(table_with_a_new_frame):
         r = got[0]
         assert dict(r.signals) == pytest.approx(want)
         assert list(r.signals) == table_signals(db)
-        assert (r.signals["Qd1"], r.signals["Qd2"]) == (want["Qd1"], want["Qd2"])
+        assert (r.signals["Probe1"], r.signals["Probe2"]) == (want["Probe1"], want["Probe2"])
         assert r.s == (want["S1"], want["S2"]) and r.seq == want["Seq"]
     finally:
         drive_side.shutdown()

@@ -105,7 +105,7 @@ def test_rig_runs_through_the_same_loop_with_its_own_columns():
 def test_plant_row_that_cannot_be_loaded_names_the_model():
     """A registry row whose plant is not there (a module or row missing) fails at import, naming it."""
     import haac.plant as plant_pkg
-    with pytest.raises(ImportError, match=r"model 'pend': its plant haac.plant.pend:PEND \(haac_registry.toml\)"):
-        plant_pkg._load("pend", "haac.plant.pend:PEND")
+    with pytest.raises(ImportError, match=r"model 'no-such': its plant haac.plant.no_such:NO_SUCH \(haac_registry.toml\)"):
+        plant_pkg._load("no-such", "haac.plant.no_such:NO_SUCH")
     with pytest.raises(ImportError, match=r"model 'rig1': haac.plant.arm2:ARM2 is not the PlantModel of 'rig1'"):
         plant_pkg._load("rig1", "haac.plant.arm2:ARM2")
