@@ -782,6 +782,7 @@ void drive_on_tick(drive_t *d)
          * could neither hear the sensors nor send its torque */
         hal_can_health_t h;
         hal_can_health(d->hal.can, &h);
+        d->tx_backlog = h.tx_queued;
         if (h.bus_off_events != d->can_bus_offs) {
             d->can_bus_offs = h.bus_off_events;
             if (d->state == DRIVE_RUN) {

@@ -193,6 +193,7 @@ typedef struct drive {
     uint8_t fresh;           /* a complete set not yet used by a step */
     uint8_t tx_io_error;     /* the HAL reported EIO on a send          */
     uint32_t can_bus_offs;   /* bus-off entries already seen (hal_can_health) */
+    uint32_t tx_backlog;     /* frames not sent yet when this tick began (hal_can_health) */
     ctrl_sample_t sample;    /* newest complete set                    */
     uint32_t frozen_sets;
     /* timing */

@@ -221,6 +221,9 @@ void drive_trace_tick(struct drive *d)
     drive_trace_t *t = tr_of(d);
     uint32_t budget = d->state == DRIVE_RUN ? DRIVE_TRACE_FRAMES_RUN : DRIVE_TRACE_FRAMES_IDLE;
 
+    if (d->tx_backlog != 0u) {
+        budget = 0u; /* the last period's frames are not all out: the readout waits (docs/trace.md, "Readout") */
+    }
     if (t->cap.state == TRACE_TRIGGERED && d->state != DRIVE_RUN) {
         trace_stop(&t->cap); /* no step follows: the capture ends with what it has */
     }

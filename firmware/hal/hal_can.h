@@ -74,6 +74,8 @@ typedef struct {
                                       full queue, aborted at bus-off (refused sends are the
                                       caller's to count) */
     uint32_t rx_dropped;           /* frames received, lost before recv       */
+    uint32_t tx_queued;            /* frames accepted (HAAC_OK) not on the bus yet: queued or in a
+                                      mailbox (0 where the port cannot tell: SocketCAN, SIL) */
 } hal_can_health_t;
 
 /* Fill *out (can, out non-NULL). Callable from the application's context. */

@@ -33,6 +33,9 @@
 #include "boot.h"
 #include "flash_slot.h"
 #include "cortex_m.h"
+#include "trace.h"
+#include "drive_trace.h"
+#include "gen/haac_trace.h"
 
 #ifndef STM32_CHIP
 #error "define STM32_CHIP"
@@ -2355,6 +2358,427 @@ static void test_co_update_power_cut(void **state)
                ref.info_slot == 1 && n > 4u && survived == n);
 }
 
+/* ------------------------------------------- the trace (issue 25) */
+
+#if HAAC_TRACE
+/* TraceAck.Request: TraceChannel, TraceTrigger, TraceArm's Cmd + 2, TraceRead, Boot */
+#define TR_REQ_CHANNEL 1u
+#define TR_REQ_TRIGGER 2u
+#define TR_REQ_ARM (2u + DRIVE_TRACE_CMD_ARM)
+#define TR_REQ_STATUS (2u + DRIVE_TRACE_CMD_STATUS)
+#define TR_REQ_READ 7u
+#define TR_REQ_BOOT 8u
+#define TR_SIG_S1 1u
+#define TR_SIG_SEQ 9u
+#define TR_SIG_STATE 10u
+
+static uint8_t tr_buf[16384];
+
+typedef struct {
+    uint32_t size;     /* bytes of the readout */
+    uint32_t frames;   /* TraceData frames taken */
+    uint32_t windows;
+    uint32_t retries;  /* windows asked for again */
+    bench_ns_t t0, t1; /* the first request, the last TraceData frame */
+} tr_readout_t;
+
+static uint32_t tr_word(uint32_t w)
+{
+    const uint8_t *p = &tr_buf[4u * w];
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+/* The first TraceAck for request in the host's log from entry *from on (waiting up to wait). */
+static int tr_ack(uint8_t request, uint32_t *from, bench_ns_t wait, struct haac_can_trace_ack_t *a)
+{
+    bench_ns_t end = bench_now() + wait;
+
+    for (;;) {
+        for (; *from < host.log_n; (*from)++) {
+            const can_frame_t *f = &host.log[*from].f;
+            if (f->id == HAAC_CAN_TRACE_ACK_FRAME_ID && f->data[0] == request &&
+                haac_can_trace_ack_unpack(a, f->data, f->dlc) == 0) {
+                (*from)++;
+                return 1;
+            }
+        }
+        if (bench_now() >= end) {
+            return 0;
+        }
+        run_for(BENCH_US(250));
+    }
+}
+
+/* A request and its TraceAck's result (-128: no answer), *value its value. */
+static int tr_request(uint32_t id, uint8_t dlc, const uint8_t *buf, uint8_t request, uint32_t *value)
+{
+    struct haac_can_trace_ack_t a;
+    uint32_t from = host.log_n;
+
+    host_send(&host, id, dlc, buf);
+    if (!tr_ack(request, &from, BENCH_MS(50), &a)) {
+        return -128;
+    }
+
+    if (value != NULL) {
+        *value = a.value;
+    }
+    return a.result;
+}
+
+static int tr_channel(uint8_t slot, uint32_t source)
+{
+    struct haac_can_trace_channel_t m = {slot, source};
+    uint8_t buf[HAAC_CAN_TRACE_CHANNEL_LENGTH];
+
+    (void)haac_can_trace_channel_pack(buf, &m, sizeof buf);
+    return tr_request(HAAC_CAN_TRACE_CHANNEL_FRAME_ID, sizeof buf, buf, TR_REQ_CHANNEL, NULL);
+}
+
+static int tr_trigger(uint8_t kind, uint8_t channel, uint8_t direction, uint32_t level)
+{
+    struct haac_can_trace_trigger_t m = {kind, channel, direction, level};
+    uint8_t buf[HAAC_CAN_TRACE_TRIGGER_LENGTH];
+
+    (void)haac_can_trace_trigger_pack(buf, &m, sizeof buf);
+    return tr_request(HAAC_CAN_TRACE_TRIGGER_FRAME_ID, sizeof buf, buf, TR_REQ_TRIGGER, NULL);
+}
+
+/* TraceArm with cmd; *value the records (may be NULL). */
+static int tr_arm(uint8_t cmd, uint8_t channels, uint8_t pre_pct, uint16_t decimation, uint32_t *value)
+{
+    struct haac_can_trace_arm_t m = {cmd, channels, TRACE_SAMPLE, pre_pct, decimation};
+    uint8_t buf[HAAC_CAN_TRACE_ARM_LENGTH];
+
+    (void)haac_can_trace_arm_pack(buf, &m, sizeof buf);
+    return tr_request(HAAC_CAN_TRACE_ARM_FRAME_ID, sizeof buf, buf, (uint8_t)(2u + cmd), value);
+}
+
+/* Channels sources[0..n) in slots 0.., the trigger, the arm: 1 if all acked HAAC_OK. */
+static int tr_setup(const uint32_t *sources, uint8_t n, uint8_t kind, uint8_t pre_pct)
+{
+    uint8_t i;
+
+    for (i = 0; i < n; i++) {
+        if (tr_channel(i, sources[i]) != 0) {
+            return 0;
+        }
+    }
+    return tr_trigger(kind, 0u, TRACE_RISING, 0u) == 0 && tr_arm(DRIVE_TRACE_CMD_ARM, n, pre_pct, 1u, NULL) == 0;
+}
+
+/* The whole readout of buffer into tr_buf, in windows of 255 TraceData frames: 1 if read. */
+static int tr_read(uint8_t buffer, tr_readout_t *ro)
+{
+    uint32_t off = 0;
+    uint32_t size = 0;
+
+    memset(ro, 0, sizeof *ro);
+    ro->t0 = bench_now();
+    do {
+        struct haac_can_trace_read_t m;
+        struct haac_can_trace_ack_t a;
+        uint8_t buf[HAAC_CAN_TRACE_READ_LENGTH];
+        uint8_t got[255];
+        uint32_t want = 255u;
+        uint32_t n_got = 0;
+        uint32_t from = host.log_n;
+        bench_ns_t end;
+
+        if (size != 0u && (size - off + 6u) / 7u < want) {
+            want = (size - off + 6u) / 7u;
+        }
+        m.buffer = buffer;
+        m.frames = (uint8_t)want;
+        m.offset = off;
+        (void)haac_can_trace_read_pack(buf, &m, sizeof buf);
+        host_send(&host, HAAC_CAN_TRACE_READ_FRAME_ID, sizeof buf, buf);
+        if (!tr_ack(TR_REQ_READ, &from, BENCH_MS(50), &a) || a.result != 0 || a.value > sizeof tr_buf) {
+            return 0;
+        }
+        size = a.value;
+        if ((size - off + 6u) / 7u < want) {
+            want = (size - off + 6u) / 7u;
+        }
+        memset(got, 0, sizeof got);
+        end = bench_now() + BENCH_S(2);
+        while (n_got < want && bench_now() < end) {
+            run_for(BENCH_US(250));
+            for (; from < host.log_n && n_got < want; from++) {
+                const rx_log_t *r = &host.log[from];
+                uint32_t idx = r->f.data[0];
+                uint32_t at = off + 7u * idx;
+                if (r->f.id != HAAC_CAN_TRACE_DATA_FRAME_ID || idx >= want || got[idx]) {
+                    continue;
+                }
+                memcpy(&tr_buf[at], &r->f.data[1], size - at < 7u ? size - at : 7u);
+                got[idx] = 1u;
+                n_got++;
+                ro->t1 = r->t;
+            }
+        }
+        if (n_got < want) {
+            if (++ro->retries > 3u) {
+                return 0;
+            }
+            continue;
+        }
+        off += 7u * want;
+        ro->frames += want;
+        ro->windows++;
+    } while (off < size);
+    ro->size = size;
+    return 1;
+}
+
+/* CRC-32 (IEEE 802.3, as zlib's) of n words, bit by bit: the bench's own, to check the drive's. */
+static uint32_t tr_crc32(const uint32_t *w, uint32_t n)
+{
+    uint32_t crc = 0xFFFFFFFFu;
+    uint32_t i;
+    int b;
+
+    for (i = 0; i < 4u * n; i++) {
+        crc ^= (w[i / 4u] >> (8u * (i % 4u))) & 0xFFu;
+        for (b = 0; b < 8; b++) {
+            crc = (crc & 1u) ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
+        }
+    }
+    return ~crc;
+}
+
+static int32_t tr_sext24(uint32_t v) { return (int32_t)((v & 0xFFFFFFu) ^ 0x800000u) - 0x800000; }
+
+static void test_trace_fault_trigger(void **state)
+{
+    static const uint32_t src[4] = {HAAC_TRACE_SOURCE_K, TR_SIG_SEQ, TR_SIG_S1, TR_SIG_STATE};
+    const uint32_t capacity = HAAC_TRACE_WORDS / 4u;
+    const uint32_t pre = capacity * 25u / 100u;
+    const rx_log_t *last_run = NULL;
+    tr_readout_t ro;
+    uint32_t inject_seq;
+    uint32_t hw = DRIVE_TRACE_HEADER_WORDS + 3u * 4u;
+    uint32_t recs = 0, trig = 0, flags = 0, k_steps = 1, run_recs = 0;
+    uint32_t trig_seq = 0, trig_k = 0;
+    uint32_t i;
+    int ok;
+
+    (void)state;
+    memset(&ro, 0, sizeof ro);
+    world(0.0, NULL);
+    ok = wait_state(STATE_IDLE, BENCH_MS(500)) && start_run(0u);
+    ok = ok && tr_setup(src, 4u, TRACE_TRIG_FAULT, 25u);
+    run_for(BENCH_MS(400)); /* more periods than the buffer holds */
+    inject_seq = host.k & 0xFFu;
+    host.q_rad[0] += 0.5; /* the next set jumps 0.5 rad: FAULT(SensorJump) */
+    (void)wait_state(STATE_FAULT, BENCH_MS(300));
+    for (i = 0; i < host.log_n; i++) {
+        if (host.log[i].f.id == HAAC_CAN_TORQUE_FRAME_ID && frame_state(&host.log[i].f) == STATE_RUN) {
+            last_run = &host.log[i];
+        }
+    }
+    ok = ok && tr_read(DRIVE_TRACE_CAPTURE, &ro);
+    if (ok) {
+        recs = tr_word(3);
+        trig = tr_word(4);
+        flags = tr_word(1) >> 24;
+        for (i = 0; i < recs && hw + 4u * i + 3u < ro.size / 4u; i++) {
+            uint32_t w = hw + 4u * i;
+            if (i > 0u && tr_word(w) != tr_word(w - 4u) + 1u) {
+                k_steps = 0;
+            }
+            run_recs += tr_word(w + 3u) == (uint32_t)STATE_RUN;
+        }
+        if (trig < recs) {
+            trig_k = tr_word(hw + 4u * trig);
+            trig_seq = tr_word(hw + 4u * trig + 1u);
+        }
+    }
+    snprintf(observed, sizeof observed,
+             "fault %d after a 0.5 rad jump in set %u; capture of %u records (buffer %u, pre-trigger %u), flags 0x%02x, "
+             "trigger record %u (k %u = header's trigger step %u, Seq %u; the last RUN Torque frame's Seq %d), "
+             "k steps by 1: %s, %u records in RUN; readout %u B",
+             last_heartbeat_fault(), inject_seq, recs, capacity, pre, flags, trig, trig_k, ok ? tr_word(7) : 0u,
+             trig_seq, last_run != NULL ? last_run->f.data[6] : -1, k_steps ? "yes" : "no", run_recs, ro.size);
+    finish("trace-fault-trigger",
+           "a capture armed with the fault trigger and 25 % pre-trigger; a sensor jump faults the drive: the capture "
+           "is done with the pre-trigger periods, the trigger record marked at the fault's period (the last step, "
+           "the set before the jump; no step follows a fault, so no post-trigger records: ended early)",
+           ok && last_heartbeat_fault() == 3 && recs == capacity && trig == recs - 1u && trig >= pre &&
+               flags == (DRIVE_TRACE_FLAG_TRIGGERED | DRIVE_TRACE_FLAG_ENDED_EARLY) && k_steps &&
+               run_recs == recs && trig_k == tr_word(7) && trig_seq == ((inject_seq + 255u) & 0xFFu) &&
+               last_run != NULL && last_run->f.data[6] == trig_seq);
+}
+
+/* The post-mortem record in the firmware's no-init RAM (NULL: none with its magic). */
+extern uint8_t __noinit_start;
+extern uint8_t __noinit_end;
+
+static const trace_pm_t *tr_pm_in_ram(void)
+{
+    const uint8_t *p;
+
+    for (p = &__noinit_start; p + sizeof(trace_pm_t) <= &__noinit_end; p += 4) {
+        const trace_pm_t *pm = (const trace_pm_t *)(const void *)p;
+        if (pm->magic == TRACE_PM_MAGIC) {
+            return pm;
+        }
+    }
+    return NULL;
+}
+
+static void test_trace_post_mortem_after_watchdog(void **state)
+{
+    const uint32_t nch = TRACE_PM_CHANNELS;
+    const uint32_t hw = DRIVE_TRACE_HEADER_WORDS + 3u * TRACE_PM_CHANNELS;
+    const rx_log_t *torque[HAAC_TRACE_PM_SLOTS];
+    const trace_pm_t *pm;
+    struct haac_can_trace_ack_t boot;
+    tr_readout_t ro;
+    bench_ns_t t_stop;
+    uint32_t from;
+    uint32_t n_torque = 0;
+    uint32_t recs = 0, flags = 0, reason = 0;
+    uint32_t crc_ok = 0, header_ok = 0;
+    uint32_t torque_same = 0, k_steps = 1;
+    uint32_t i;
+    int booted;
+    int ok;
+    char line[80];
+
+    (void)state;
+    memset(&boot, 0, sizeof boot);
+    memset(&ro, 0, sizeof ro);
+    world(0.0, NULL);
+    ok = wait_state(STATE_IDLE, BENCH_MS(500)) && start_run(0u);
+    run_for(BENCH_MS(300));
+    t_stop = bench_now();
+    from = host.log_n;
+    tim_freeze(TIM_2, 1); /* the control tick stops: nothing kicks the watchdog */
+    run_for(BENCH_MS(400));
+    booted = tr_ack(TR_REQ_BOOT, &from, BENCH_MS(1), &boot);
+    /* the last torque frames in RUN before the reset, newest first */
+    for (i = host.log_n; i-- > 0u && n_torque < HAAC_TRACE_PM_SLOTS;) {
+        const rx_log_t *r = &host.log[i];
+        if (r->t <= bench_last_reset_ns() && r->f.id == HAAC_CAN_TORQUE_FRAME_ID && frame_state(&r->f) == STATE_RUN) {
+            torque[n_torque++] = r;
+        }
+    }
+    pm = tr_pm_in_ram();
+    if (pm != NULL) {
+        header_ok = pm->header_check == tr_crc32(&pm->magic, 3u) && pm->reason == 8u &&
+                    pm->reason_check == ~(pm->reason ^ pm->magic);
+        for (i = 0; i < HAAC_TRACE_PM_SLOTS; i++) {
+            crc_ok += pm->slot[i].check == tr_crc32(&pm->slot[i].seq, 1u + TRACE_PM_CHANNELS);
+        }
+    }
+    ok = ok && tr_read(DRIVE_TRACE_POST_MORTEM, &ro);
+    if (ok) {
+        flags = tr_word(1) >> 24;
+        recs = tr_word(3);
+        reason = tr_word(5) >> 24;
+        for (i = 0; i < recs && hw + nch * (i + 1u) <= ro.size / 4u; i++) {
+            uint32_t w = hw + nch * i;
+            uint32_t back = recs - 1u - i; /* torque[back] is this record's frame */
+            if (i > 0u && tr_word(w) != tr_word(w - nch) + 1u) {
+                k_steps = 0;
+            }
+            if (back < n_torque) {
+                const uint8_t *b = torque[back]->f.data;
+                int32_t t1 = tr_sext24((uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16);
+                int32_t t2 = tr_sext24((uint32_t)b[3] | (uint32_t)b[4] << 8 | (uint32_t)b[5] << 16);
+                torque_same += (int32_t)tr_word(w + 1u + 2u * HAAC_MAX_JOINTS) == t1 &&
+                               (int32_t)tr_word(w + 2u + 2u * HAAC_MAX_JOINTS) == t2;
+            }
+        }
+    }
+    snprintf(line, sizeof line, "boot: post-mortem record of fault 8, %u periods", (unsigned)HAAC_TRACE_PM_SLOTS);
+    snprintf(observed, sizeof observed,
+             "watchdog resets %u, %.1f ms after the tick stopped; TraceAck(Boot) %s (post-mortem %u, %u periods); "
+             "console \"%s\": %s; in no-init RAM: header CRC and reason %s, %u of %u slot CRCs right; readout %u B: "
+             "%u records, flags 0x%02x, fault %u, k steps by 1: %s, torque of %u of them equal to the last %u Torque "
+             "frames in RUN",
+             bench_reset_count(BENCH_RESET_WATCHDOG), (double)(bench_last_reset_ns() - t_stop) / 1e6,
+             booted ? "received" : "missing", boot.post_mortem, boot.value, line,
+             strstr(bench_console(), line) != NULL ? "printed" : "not printed", header_ok ? "right" : "wrong", crc_ok,
+             (unsigned)HAAC_TRACE_PM_SLOTS, ro.size, recs, flags, reason, k_steps ? "yes" : "no", torque_same,
+             n_torque);
+    finish("trace-post-mortem-after-watchdog",
+           "the drive runs, the IWDG resets it (the tick stopped); at boot it says a post-mortem record of "
+           "fault Watchdog is held (TraceAck Boot, console); the record's CRCs in no-init RAM are right and its "
+           "readout's last periods carry the torque of the last Torque frames sent",
+           ok && bench_reset_count(BENCH_RESET_WATCHDOG) == 1u && booted && boot.post_mortem == 8u &&
+               boot.value == HAAC_TRACE_PM_SLOTS && strstr(bench_console(), line) != NULL && header_ok &&
+               crc_ok == HAAC_TRACE_PM_SLOTS && recs == HAAC_TRACE_PM_SLOTS && flags & DRIVE_TRACE_FLAG_POST_MORTEM &&
+               reason == 8u && k_steps && n_torque == HAAC_TRACE_PM_SLOTS && torque_same == recs);
+}
+
+static void test_trace_readout_during_run(void **state)
+{
+    static const uint32_t src[8] = {HAAC_TRACE_SOURCE_K, 1u, 2u, 3u, 4u, 5u, 6u, TR_SIG_SEQ};
+    const uint32_t capacity = HAAC_TRACE_WORDS / 8u;
+    const uint32_t hw = DRIVE_TRACE_HEADER_WORDS + 3u * 8u;
+    tr_readout_t ro;
+    uint32_t done_recs = 0;
+    uint32_t torque_in = 0, k_steps = 1, recs = 0, hb_in = 0, health_in = 0;
+    uint32_t i;
+    long steps, dropped;
+    double periods = 0.0, busload = 0.0;
+    int st;
+    int ok;
+
+    (void)state;
+    memset(&ro, 0, sizeof ro);
+    world(0.30, NULL);
+    ok = wait_state(STATE_IDLE, BENCH_MS(500)) && start_run(1u);
+    ok = ok && tr_setup(src, 8u, TRACE_TRIG_IMMEDIATE, 0u);
+    run_for(BENCH_MS(300));
+    st = tr_arm(DRIVE_TRACE_CMD_STATUS, 0u, 0u, 0u, &done_recs);
+    ok = ok && st == 0 && tr_read(DRIVE_TRACE_CAPTURE, &ro);
+    if (ok) {
+        periods = (double)(ro.t1 - ro.t0) / (double)PERIOD_NS;
+        busload = canbus_load(ro.t0, ro.t1);
+        torque_in = 0;
+        for (i = 0; i < host.log_n; i++) {
+            const rx_log_t *r = &host.log[i];
+            torque_in += r->t >= ro.t0 && r->t <= ro.t1 && r->f.id == HAAC_CAN_TORQUE_FRAME_ID &&
+                         frame_state(&r->f) == STATE_RUN;
+        }
+        hb_in = host_count(&host, HAAC_CAN_HEARTBEAT_FRAME_ID, ro.t0, ro.t1);
+        health_in = host_count(&host, HAAC_CAN_DRIVE_HEALTH_FRAME_ID, ro.t0, ro.t1);
+        recs = tr_word(3);
+        for (i = 1; i < recs && hw + 8u * (i + 1u) <= ro.size / 4u; i++) {
+            if (tr_word(hw + 8u * i) != tr_word(hw + 8u * (i - 1u)) + 1u) {
+                k_steps = 0;
+            }
+        }
+    }
+    run_for(BENCH_MS(50));
+    st = last_heartbeat_state();
+    host_stop(&host);
+    host_command(&host, CMD_DISABLE, 0u, 0u);
+    run_for(BENCH_MS(1200)); /* one status line after the run */
+    steps = status_value("steps");
+    dropped = status_value("dropped");
+    snprintf(observed, sizeof observed,
+             "readout of %u B (%u records of 8 channels, k steps by 1: %s) in %u TraceData frames, %u windows, %u "
+             "asked again, in %.1f ms on the 1 Mbit/s bus (%.1f periods, %.2f frames per period; bus load %.0f %% "
+             "with telemetry at 800 Hz and the 30 %% load node); %u torque frames in RUN in those periods; "
+             "%u heartbeats and %u DriveHealth frames in them (one heartbeat per 100 ms); "
+             "%ld torque frames lost of %ld steps; frames dropped by the drive %ld; state after it %d",
+             ro.size, recs, k_steps ? "yes" : "no", ro.frames, ro.windows, ro.retries, (double)(ro.t1 - ro.t0) / 1e6,
+             periods, periods > 0.0 ? ro.frames / periods : 0.0, busload * 100.0, torque_in, hb_in, health_in,
+             steps - (long)host.torque_run, steps, dropped, st);
+    finish("trace-readout-during-run",
+           "a full capture (8 channels) read out over DBC while the drive is in RUN with telemetry at 800 Hz and "
+           "30 % of the bus taken by another node: no torque frame lost, no frame dropped, the heartbeat kept; the "
+           "readout's time measured",
+           ok && recs == capacity && k_steps && ro.retries == 0u && st == STATE_RUN && steps > 0 &&
+               steps == (long)host.torque_run && dropped == 0 && periods > 0.0 &&
+               (double)torque_in >= periods - 1.0 && (double)hb_in >= (double)(ro.t1 - ro.t0) / 1e8 - 1.0);
+}
+#endif /* HAAC_TRACE */
+
 /* ------------------------------------------------------- the tests */
 
 int main(void)
@@ -2383,6 +2807,11 @@ int main(void)
         cmocka_unit_test(test_update_full),
         cmocka_unit_test(test_update_refusals),
         cmocka_unit_test(test_update_heartbeat_kept),
+#if HAAC_TRACE
+        cmocka_unit_test(test_trace_fault_trigger),
+        cmocka_unit_test(test_trace_post_mortem_after_watchdog),
+        cmocka_unit_test(test_trace_readout_during_run),
+#endif
     };
     /* the CANopen bench (HAAC_CANOPEN=1: the image with the stack and the store) */
     const struct CMUnitTest co_tests[] = {

@@ -406,9 +406,15 @@ static void error_states_seen(hal_can_t *can, uint32_t esr)
 void hal_can_health(hal_can_t *can, hal_can_health_t *out)
 {
     uint32_t esr = can->ready ? reg_read(CAN_ESR) : 0u;
+    uint32_t tsr = can->ready ? reg_read(CAN_TSR) : 0xFFFFFFFFu;
+    uint32_t mb;
 
     error_states_seen(can, esr);
     memset(out, 0, sizeof *out);
+    out->tx_queued = can->txq_n;
+    for (mb = 0; mb < CAN_MAILBOXES; mb++) {
+        out->tx_queued += (tsr & CAN_TSR_TME(mb)) == 0u; /* a mailbox not empty: pending */
+    }
     if (!can->ready) {
         out->state = HAL_CAN_OFF;
     } else if ((esr & CAN_ESR_BOFF) != 0u) {
