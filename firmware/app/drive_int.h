@@ -170,6 +170,8 @@ static inline sampler_t *drive_sampler(drive_t *d) { return &d->sampler; }
 /* Ticks since drive_init, and per heartbeat period (0: none). */
 static inline uint32_t drive_ticks(const drive_t *d) { return d->ticks; }
 static inline uint32_t drive_heartbeat_ticks(const drive_t *d) { return d->hb_every; }
+/* Frames the CAN port had not sent yet when this tick began. */
+static inline uint32_t drive_tx_backlog(const drive_t *d) { return d->tx_backlog; }
 /* A complete set came that no step used yet. */
 static inline int drive_set_fresh(const drive_t *d) { return d->fresh; }
 /* The newest set's sequence number (the telemetry's and the trace's tag),
