@@ -139,6 +139,8 @@ typedef struct {
     uint32_t heartbeat_period_ms;
     uint32_t accel_odr_hz;
     uint32_t wdg_timeout_ms;
+    uint32_t sdo_timeout_ms;       /* CANopen: the SDO server's limit between
+                                      frames; 0 = CO_SDO_TIMEOUT_US (1 s)       */
     uint32_t sensor_jump_rad_q16;  /* position off its own velocity's prediction
                                       by more than this (Q16.16 rad) -> fault; 0 off */
     uint32_t sensor_frozen_sets;   /* this many identical sets in a row with a

@@ -696,6 +696,9 @@ haac_err_t drive_canopen_init(drive_t *d, uint8_t node_id)
         return err;
     }
     co_node_lss(&c->node, &lss_ops, d);
+    if (cfg->sdo_timeout_ms != 0u) {
+        c->node.sdo_timeout_us = cfg->sdo_timeout_ms * 1000u;
+    }
     /* a provider that does not fit (CO_DOMAINS_MAX) is an error at init, not a silent abort later */
     err = co_node_domain(&c->node, HAAC_OD_PARAM_RECORD, 0u, &record_ops, d);
     if (err == HAAC_OK) {

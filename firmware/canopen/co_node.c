@@ -74,6 +74,7 @@ haac_err_t co_node_init(co_node_t *n, uint8_t node_id, const co_app_t *app)
     n->od.ram = &n->ram;
     haac_od_defaults(&n->ram, node_id, HAAC_OD_AREA_COMM | HAAC_OD_AREA_APP);
     n->nmt = CO_NMT_INITIALISING;
+    n->sdo_timeout_us = CO_SDO_TIMEOUT_US;
     co_lss_init(n);
     return HAAC_OK;
 }

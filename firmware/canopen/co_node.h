@@ -35,7 +35,7 @@
 #define CO_TPDO_COUNT HAAC_OD_TPDO_COUNT
 #define CO_HB_CONSUMERS 2u
 #define CO_PDO_MAX_MAPPED 8u
-#define CO_SDO_TIMEOUT_US 1000000u
+#define CO_SDO_TIMEOUT_US 1000000u /* co_node_t.sdo_timeout_us after co_node_init */
 #define CO_SDO_BLOCK_SIZE 127u    /* segments per block the server asks for (download) */
 #define CO_SDO_BLOCK_BURST 4u     /* block upload: segments sent per tick (the bus stays shared) */
 #define CO_DOMAINS_MAX 4u         /* DOMAIN objects with a provider (co_node_domain) */
@@ -250,6 +250,7 @@ typedef struct co_node {
     uint32_t emcy_since_us;
     uint8_t err_app;         /* error register bits the application raised  */
     uint8_t started;
+    uint32_t sdo_timeout_us; /* SDO server: the longest gap between its frames and the client's */
     co_stats_t stats;
 } co_node_t;
 

@@ -1,7 +1,8 @@
 /*
  * co_sdo.c - SDO server (CiA 301 section 7.2.4): expedited, segmented and
  * block download and upload (block with the CRC of CiA 301), aborts both
- * ways, a 1 s timeout between frames.
+ * ways, a timeout between frames (sdo_timeout_us, 1 s unless the application
+ * sets another; a block upload's segments restart it as they go out).
  *
  * Requests arrive on 0x600 + node-ID with 8 data bytes (others are
  * counted and ignored), answers go out on 0x580 + node-ID. Objects are
@@ -577,6 +578,7 @@ static void block_upload_send(co_node_t *n, uint32_t max)
             s->crc_upto = offset + count;
         }
         s->last_len = last;
+        s->idle_us = 0u;
         if (last || s->seq == s->blksize) {
             s->state = SDO_BLK_UP_ACK;
         }
@@ -716,7 +718,7 @@ void co_sdo_tick(co_node_t *n, uint32_t elapsed_us)
         return;
     }
     s->idle_us += elapsed_us;
-    if (s->idle_us >= CO_SDO_TIMEOUT_US) {
+    if (s->idle_us >= n->sdo_timeout_us) {
         abort_here(n, CO_ABORT_TIMEOUT);
         return;
     }

@@ -20,9 +20,12 @@ SDO_TIMEOUT_S = 5.0  # the TCG guest on a loaded machine; canopen's 0.3 s is for
 
 def _start(iface, tmp_path, tag, pm):
     master = CanopenMaster(iface, node_id=NODE, log_path=tmp_path / f"bus-{tag}.log")
-    # the wall-clock limit and the process watchdog both 8 s: a stall of the TCG guest is not a fault
+    # the wall-clock limit and the process watchdog both 8 s: a stall of the TCG guest is not a fault;
+    # the SDO server's 1 s is for a real bus: canopen's client takes 0.3-1 s for a block of 127 in
+    # the guest (an abort 0x05040000 in the CI run of 2026-12-24)
     fw = FirmwareProcess(iface, sync="sensor", comm_timeout=10, comm_timeout_wall=8000, protocol="canopen", node_id=NODE,
-                         extra=("--post-mortem", str(pm)), log_path=tmp_path / f"firmware-{tag}.log")
+                         extra=("--post-mortem", str(pm)), log_path=tmp_path / f"firmware-{tag}.log",
+                         sdo_timeout_ms=int(SDO_TIMEOUT_S * 1000))
     master.wait_bootup(fw.alive)
     master.node.sdo.RESPONSE_TIMEOUT = SDO_TIMEOUT_S
     n = master.node  # BaseNode402's state changes: its 0.4-0.8 s ran out in the loaded guest

@@ -733,6 +733,61 @@ static void test_block_timeouts_and_client_aborts(void **state)
     assert_int_equal(dom.ends_dropped, 3);
 }
 
+static void test_sdo_timeout_counts_from_the_last_frame(void **state)
+{
+    uint8_t d[8] = {0xA4, 0, 0, 0, 127, 0, 0, 0};
+    hal_can_frame_t seg[160];
+    hal_can_frame_t r;
+    int got = 0;
+    int i;
+    (void)state;
+    /* 127 segments paced CO_SDO_BLOCK_BURST a tick take 1.28 s at 40 ms a tick (a late loop's
+     * catch-up): the block goes out whole, then the ack has the full second */
+    dom.size = 2000;
+    co_put_u16(&d[1], DOM_RO);
+    r = request(d);
+    assert_int_equal(r.data[0], 0xC6);
+    memset(d, 0, sizeof d);
+    d[0] = 0xA3;
+    rx8(d);
+    got = answers(seg, 160);
+    for (i = 0; i < 40 && got < 127; i++) {
+        co_node_tick(&node, 40000);
+        got += answers(&seg[got], 160 - got);
+    }
+    assert_int_equal(got, 127);
+    assert_int_equal(seg[126].data[0], 127);
+    for (i = 0; i < 24; i++) {
+        co_node_tick(&node, 40000);
+    }
+    assert_int_equal(answers(&r, 1), 0);
+    co_node_tick(&node, 40000);
+    assert_int_equal(answers(&r, 1), 1);
+    assert_int_equal(abort_code(&r), CO_ABORT_TIMEOUT);
+    /* the application's limit: 3 s */
+    node.sdo_timeout_us = 3000000u;
+    d[0] = 0xA4;
+    co_put_u16(&d[1], DOM_RO);
+    d[4] = 127;
+    r = request(d);
+    memset(d, 0, sizeof d);
+    d[0] = 0xA3;
+    rx8(d);
+    got = answers(seg, 160);
+    for (i = 0; i < 40 && got < 127; i++) {
+        co_node_tick(&node, 40000);
+        got += answers(&seg[got], 160 - got);
+    }
+    assert_int_equal(got, 127);
+    for (i = 0; i < 74; i++) {
+        co_node_tick(&node, 40000);
+    }
+    assert_int_equal(answers(&r, 1), 0);
+    co_node_tick(&node, 40000);
+    assert_int_equal(answers(&r, 1), 1);
+    assert_int_equal(abort_code(&r), CO_ABORT_TIMEOUT);
+}
+
 static void test_protocol_switch_and_ordinary_upload(void **state)
 {
     uint8_t d[8] = {0xA4, 0, 0, 0, 20, 16, 0, 0};
@@ -823,6 +878,7 @@ int main(void)
         cmocka_unit_test_setup(test_block_upload_paced_per_tick, setup),
         cmocka_unit_test_setup(test_block_upload_aborts, setup),
         cmocka_unit_test_setup(test_block_timeouts_and_client_aborts, setup),
+        cmocka_unit_test_setup(test_sdo_timeout_counts_from_the_last_frame, setup),
         cmocka_unit_test_setup(test_protocol_switch_and_ordinary_upload, setup),
         cmocka_unit_test_setup(test_domain_by_expedited_and_segmented_sdo, setup),
     };

@@ -39,6 +39,7 @@ typedef struct {
     uint32_t jump_mrad;
     uint32_t frozen_sets;
     uint32_t wdg_ms;
+    uint32_t sdo_timeout_ms; /* 0: the CANopen stack's 1 s                 */
     int protocol;        /* DRIVE_PROTOCOL_*: STORED unless --protocol */
     uint32_t node_id;    /* 0: the stored one                          */
     uint32_t serial;
@@ -105,6 +106,8 @@ static void usage(FILE *f)
             "  --sensor-jump-mrad M position off its velocity's prediction -> fault, 0 off [100]\n"
             "  --sensor-frozen N    identical moving sets in a row -> fault, 0 off [20]\n"
             "  --watchdog-ms MS     process watchdog                             [1000]\n"
+            "  --sdo-timeout-ms MS  CANopen: the SDO server's limit between frames, for\n"
+            "                       clients slower than a real bus's (1..60000)   [1000]\n"
             "  --protocol NAME      dbc | canopen                     [the stored one, else dbc]\n"
             "  --node-id N          node-ID: 1..127 (CANopen), 1..5 (DBC); lss: none, the CANopen\n"
             "                       node waits for LSS (CiA 305) to give it one [the stored one, else 1]\n"
@@ -158,7 +161,7 @@ static int parse_args(int argc, char **argv, options_t *o)
         {"sensor-frozen", required_argument, 0, 'F'},
         {"protocol", required_argument, 0, 'P'},   {"node-id", required_argument, 0, 'N'},
         {"store", required_argument, 0, 'S'},      {"serial", required_argument, 0, 'X'},
-        {"post-mortem", required_argument, 0, 'M'},
+        {"post-mortem", required_argument, 0, 'M'}, {"sdo-timeout-ms", required_argument, 0, 'T'},
         {"quiet", no_argument, 0, 'q'},            {"help", no_argument, 0, 'h'},
         {"slots", required_argument, 0, 'D'},      {"board-id", required_argument, 0, 'B'},
         {"no-confirm", no_argument, 0, 'C'},
@@ -240,6 +243,12 @@ static int parse_args(int argc, char **argv, options_t *o)
         case 'F':
             if (parse_u32(optarg, 0u, 1000000u, &o->frozen_sets) != 0) {
                 fprintf(stderr, "haac-drive: --sensor-frozen: expected 0..1000000, got '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 'T':
+            if (parse_u32(optarg, 1u, 60000u, &o->sdo_timeout_ms) != 0) {
+                fprintf(stderr, "haac-drive: --sdo-timeout-ms: expected 1..60000, got '%s'\n", optarg);
                 return -1;
             }
             break;
@@ -452,6 +461,7 @@ int main(int argc, char **argv)
     cfg.sensor_jump_rad_q16 = (uint32_t)(((uint64_t)o.jump_mrad * 65536u + 500u) / 1000u);
     cfg.sensor_frozen_sets = o.frozen_sets;
     cfg.wdg_timeout_ms = o.wdg_ms;
+    cfg.sdo_timeout_ms = o.sdo_timeout_ms;
     cfg.protocol = (drive_protocol_t)o.protocol;
     cfg.node_id = (uint8_t)o.node_id;
     cfg.hardware = "linux-socketcan";

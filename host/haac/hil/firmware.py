@@ -81,19 +81,23 @@ class FirmwareProcess:
         The node-ID (``--node-id``; default the stored one).
     store : str or Path, optional
         The parameter file (``--store``).
+    sdo_timeout_ms : int, optional
+        CANopen: the SDO server's limit between frames (``--sdo-timeout-ms``; default the
+        drive's 1 s), for a client slower than a real bus's (Python in the TCG guest).
     """
 
     def __init__(self, iface: str, controller: str = "haac", numeric: str = "float", preset: str = "paper",
                  rate_hz: float = 800, sync: str = "sensor", comm_timeout: int = 10,
                  comm_timeout_wall: int | None = None, model: str = "arm2", extra: Sequence[str] = (),
                  log_path: str | Path | None = None, protocol: str | None = None, node_id: int | None = None,
-                 store: str | Path | None = None) -> None:
+                 store: str | Path | None = None, sdo_timeout_ms: int | None = None) -> None:
         exe = native.ensure(native.DRIVE_BIN)
         wrapper = shlex.split(os.environ.get("HAAC_DRIVE_WRAPPER", ""))
         # protocol (dbc | canopen), node_id and store (the parameter file) only when given: without them
         # the drive takes what its store holds, else its defaults
         chosen = [*(["--protocol", protocol] if protocol else []), *(["--node-id", str(node_id)] if node_id else []),
-                  *(["--store", str(store)] if store else [])]
+                  *(["--store", str(store)] if store else []),
+                  *(["--sdo-timeout-ms", str(int(sdo_timeout_ms))] if sdo_timeout_ms else [])]
         self.cmd = [*wrapper, str(exe), "--can", iface, "--controller", controller, "--numeric", numeric,
                     "--preset", preset, "--rate", str(int(rate_hz)), "--sync", sync, "--comm-timeout",
                     str(comm_timeout), "--model", model, *chosen, "-v", *extra]
