@@ -9,6 +9,7 @@
 #include "proto.h"
 #include "store.h"
 #include "boot.h"
+#include "gen/haac_od_telem.h"
 
 #define EMCY_BOOT_REVERTED 0x6200u /* user software: the image that runs is not the one installed last */
 
@@ -125,16 +126,12 @@ void drive_canopen_output(drive_t *d, const int32_t *torque_q16, const ctrl_resu
         ram->torque_demand.value[i] = proto_torque_raw(t);
         ram->torque_actual[i] = permille(t, ram->rated_torque[i]);
         if (r != NULL) {
-            ram->telem_s.value[i] = r->s[i];
-            ram->telem_kappa2.value[i] = r->kappa2[i];
             ram->position_actual[i] = drive_sample(d)->q_q16[i]; /* the step's set (both protocols) */
             ram->velocity_actual[i] = drive_sample(d)->qdot_q16[i];
         }
     }
     if (r != NULL) {
-        for (i = 0u; i < HAAC_MAX_PARAMS; i++) {
-            ram->telem_p_hat.value[i] = r->p_hat[i];
-        }
+        haac_od_telem_write(ram, r); /* the objects with a source in haac_od.toml */
     }
     c->sat = (uint8_t)((flags & (CTRL_OUT_SAT(0) | CTRL_OUT_SAT(1))) != 0u ? 1u : 0u);
     update_status(d);

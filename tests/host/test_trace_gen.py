@@ -2,6 +2,9 @@
 the generated C is fresh, every telemetry signal and RAM number of the dictionary resolves by its
 names, the scales are the DBC's and the dictionary units', and unknown names are refused."""
 
+import dataclasses
+import re
+
 import pytest
 
 from haac.proto import od, telemetry, trace
@@ -40,3 +43,58 @@ def test_unknown_names_are_refused(name):
     """Strings (0x1008), application objects (the parameters) and missing ones are no sources."""
     with pytest.raises(trace.UnknownSource, match="unknown channel"):
         trace.resolve(name)
+
+
+# ---- the dictionary objects that take the step's result (gen/haac_od_telem.h) ----
+
+def _without_source(d, index):
+    objs = [dataclasses.replace(o, source=None) if o.index == index else o for o in d.objects]
+    return dataclasses.replace(d, objects=objs)
+
+
+def test_every_result_signal_of_a_frame_has_its_object():
+    """The telemetry's result fields each have the object that carries them on CANopen."""
+    t, d = telemetry.load(), od.load()
+    taken = {fld for _, fld, _ in trace.od_sources(t, d)}
+    used = {s.field for fr in t.frames if fr.canopen for s in fr.signals if s.source == "result"}
+    assert used and used <= taken
+    assert "drive_canopen.c" in trace.render_od_telem(t, d)
+
+
+def test_a_result_signal_without_its_object_is_refused():
+    """An object that forgets its source (the drive would never write it) is a `make gen` error
+    naming the signal, the field and both tables' way out."""
+    t = telemetry.load()
+    with pytest.raises(telemetry.TelemetryError) as e:
+        trace.od_sources(t, _without_source(od.load(), 0x2322))
+    msg = str(e.value)
+    assert "TelemKappa2.Kappa2_1 takes result.kappa2" in msg and 'source = "result.kappa2"' in msg, msg
+    assert "canopen = false" in msg
+
+
+def test_a_frame_without_canopen_needs_no_object():
+    t = telemetry.load()
+    frames = tuple(dataclasses.replace(fr, canopen=False) if fr.message == "TelemKappa2" else fr for fr in t.frames)
+    srcs = trace.od_sources(dataclasses.replace(t, frames=frames), _without_source(od.load(), 0x2322))
+    assert "kappa2" not in {fld for _, fld, _ in srcs}
+
+
+@pytest.mark.parametrize("source, message", [
+    ("result.torque_nm", "not a field of haac_telemetry.toml's [result]"),
+    ("result.p_hat", "result.p_hat has 4 elements (HAAC_MAX_PARAMS), the object 2"),
+])
+def test_a_bad_source_is_refused(source, message):
+    d = od.load()
+    objs = [dataclasses.replace(o, source=source) if o.index == 0x2320 else o for o in d.objects]
+    with pytest.raises(telemetry.TelemetryError, match=re.escape(message)):
+        trace.od_sources(telemetry.load(), dataclasses.replace(d, objects=objs))
+
+
+def test_a_source_on_a_writable_object_is_refused(tmp_path):
+    old = 'source = "result.s"\nlength = "joints"\ntype = "REAL32"\naccess = "ro"'
+    text = od.OD_SOURCE.read_text()
+    assert old in text
+    p = tmp_path / "od.toml"
+    p.write_text(text.replace(old, old[:-4] + '"rw"', 1))
+    with pytest.raises(od.OdError, match="an object with a source is one read-only var or array in RAM"):
+        od.load(p)

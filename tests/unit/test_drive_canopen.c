@@ -16,6 +16,7 @@
 #include "hal_mem.h"
 #include "nvm_file.h"
 #include "proto.h"
+#include "gen/haac_od_telem.h"
 
 #define NODE 5u
 #define MASTER 0x7Fu
@@ -367,6 +368,37 @@ static void test_actual_values_current_when_disabled(void **state)
     assert_int_equal(drv.co.node.ram.velocity_actual[1], 0x888);
 }
 
+/* Every object with a source in haac_od.toml (the telemetry's dictionary
+ * side) takes its element of the step's result: a result of distinct words
+ * through the output, then each sub-index's RAM word is its element's. */
+static void test_output_writes_every_sourced_object(void **state)
+{
+    ctrl_result_t r;
+    uint32_t words[(sizeof r + 3u) / 4u];
+    int32_t torque[HAAC_MAX_JOINTS] = {0};
+    const haac_od_telem_t *list = haac_od_telem_list();
+    uint32_t i;
+    (void)state;
+    assert_true(HAAC_OD_TELEM_COUNT > 0u);
+    for (i = 0u; i < (uint32_t)(sizeof words / sizeof words[0]); i++) {
+        words[i] = 0x40000000u + (i + 1u) * 0x00010001u; /* a distinct normal float per word */
+    }
+    memcpy(&r, words, sizeof r);
+    drive_canopen_output(&drv, torque, &r, 0u);
+    for (i = 0u; i < HAAC_OD_TELEM_COUNT; i++) {
+        const co_od_entry_t *e = co_od_find(&haac_od, list[i].index, list[i].sub, NULL);
+        uint32_t got, want;
+        assert_non_null(e);
+        assert_int_equal(e->loc, CO_LOC_RAM);
+        memcpy(&got, (const uint8_t *)&drv.co.node.ram + e->offset, 4u);
+        memcpy(&want, (const uint8_t *)&r + list[i].result_offset, 4u);
+        if (got != want) {
+            fail_msg("object 0x%04X.%u is 0x%08X, its result element 0x%08X: the output does not write it",
+                     list[i].index, list[i].sub, got, want);
+        }
+    }
+}
+
 /* 0x6060 in OPERATION ENABLED: the same mode accepted, CSP to CST (by
  * RPDO1 with the controlword) in force at the next SYNC, CST to CSP refused
  * (issue 22 defect 10). */
@@ -613,6 +645,7 @@ int main(void)
         cmocka_unit_test_setup(test_nmt_stop_raises_one_emcy, setup),
         cmocka_unit_test_setup(test_mode_change_while_enabled, setup),
         cmocka_unit_test_setup(test_actual_values_current_when_disabled, setup),
+        cmocka_unit_test_setup(test_output_writes_every_sourced_object, setup),
         cmocka_unit_test_setup(test_interpolation_period_written_by_the_master, setup),
         cmocka_unit_test_setup(test_warning_bit_follows_the_rpdo_length, setup),
         cmocka_unit_test_setup(test_watchdog_rearmed_at_enable_after_master_lost, setup),

@@ -15,7 +15,8 @@ CANopen dictionary (haac_od.toml). The order:
 4. layout     the per-node identifiers (haac.proto.layout)
 5. od         the CANopen dictionary's C, the EDS and docs/canopen-od.md (haac.proto.od)
 6. telemetry  the drive's send list and the host's telemetry table (haac.proto.telemetry)
-7. trace      what the drive's trace samples: its sources and scales (haac.proto.trace)
+7. trace      what the drive's trace samples: its sources and scales; the writes of the step's
+              result into the dictionary objects with a `source` (haac.proto.trace)
 8. doc        docs/protocol.md (haac.proto.doc), which counts the telemetry frames
 
 The DBC is both a source and (its ParamId and Controller lines) an output of steps 1-2; the
@@ -81,6 +82,7 @@ def expected(doc: bool = True) -> dict[str, str]:
     th, tc = trace.render_c()
     out[_rel(trace.GEN_DIR / f"{trace.C_NAME}.h")] = th
     out[_rel(trace.GEN_DIR / f"{trace.C_NAME}.c")] = tc
+    out[_rel(trace.GEN_DIR / trace.OD_TELEM_H)] = trace.render_od_telem(t, d)
     if doc:
         from haac.proto import doc as protocol_doc  # imports the telemetry table it counts
         out[PROTOCOL_DOC] = protocol_doc.render(db)

@@ -13,6 +13,7 @@ directory and fails if a committed file differs.
 
 from __future__ import annotations
 
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -101,6 +102,7 @@ class Object:
     c: str
     entries: list[Entry] = field(default_factory=list)
     desc: str | None = None
+    source: str | None = None     # "result.FIELD": the drive writes the step's result into it
 
 
 @dataclass
@@ -245,6 +247,19 @@ def _entry(index: int, sub: int, spec: dict[str, Any], defaults: dict[str, Any],
     return e
 
 
+def _source(spec: dict[str, Any], kind: str, count: int, where: str) -> str | None:
+    """The object's `source` ("result.FIELD"), checked for its form; haac.proto.trace checks the field."""
+    v = spec.get("source")
+    if v is None:
+        return None
+    if not isinstance(v, str) or re.fullmatch(r"result\.[a-z_][a-z0-9_]*", v) is None:
+        raise OdError(f"{where}: source must be \"result.FIELD\" (a field of [result] in haac_telemetry.toml), "
+                      f"not {v!r}")
+    if kind not in ("var", "array") or count != 1 or spec.get("access") != "ro" or spec.get("loc", "ram") != "ram":
+        raise OdError(f"{where}: an object with a source is one read-only var or array in RAM (the drive writes it)")
+    return v
+
+
 def load(path: str | Path = OD_SOURCE) -> Dictionary:
     """Parse and check the OD source; entries sorted by (index, sub)."""
     with open(path, "rb") as f:
@@ -303,7 +318,8 @@ def load(path: str | Path = OD_SOURCE) -> Dictionary:
             if count > 1 and "{n}" not in spec["name"]:
                 name = f"{name} axis {i + 1}"
             desc = spec.get("desc", "").replace("{n}", str(i + 1)) or None
-            obj = Object(index=index, name=name, kind=kind, c=c if count == 1 else f"{c}{i + 1}", desc=desc)
+            obj = Object(index=index, name=name, kind=kind, c=c if count == 1 else f"{c}{i + 1}", desc=desc,
+                         source=_source(spec, kind, count, where))
             at = f"{c}[{i}]" if count > 1 else c
             if kind == "var":
                 e = _entry(index, 0, {"name": name, **common}, {}, where, device)

@@ -65,6 +65,7 @@ class Frame:
     length: int
     c_name: str        # the message's name in haac_can.h (telem_s, ...)
     signals: tuple[Signal, ...]
+    canopen: bool = True  # its result signals each have a dictionary object (haac.proto.trace checks)
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,7 @@ class Table:
     frames: tuple[Frame, ...]
     columns: tuple[Column, ...]
     drive_fields: tuple[tuple[str, str], ...]   # (name, C type) of haac_telem_drive_t, first use order
+    result: tuple[tuple[str, str], ...] = ()    # [result]: (field, its length as a C constant, "" a scalar)
 
 
 def _c_type(sig: Any) -> str:
@@ -163,7 +165,10 @@ def load(path: str | Path = SOURCE, dbc: str | Path = DBC) -> Table:
                                None if idx is None else int(idx), bound))
         if given:
             raise TelemetryError(f"{where}: {name} has no signal {', '.join(sorted(given))} in the DBC")
-        frames.append(Frame(name, msg.frame_id, msg.length, camel_to_snake_case(name), tuple(sigs)))
+        canopen = spec.get("canopen", True)
+        if not isinstance(canopen, bool):
+            raise TelemetryError(f"{where}: {name}: canopen must be true or false")
+        frames.append(Frame(name, msg.frame_id, msg.length, camel_to_snake_case(name), tuple(sigs), canopen))
     if not frames:
         raise TelemetryError(f"{where}: no [[frame]]")
     by_name = {fr.message: fr for fr in frames}
@@ -178,7 +183,7 @@ def load(path: str | Path = SOURCE, dbc: str | Path = DBC) -> Table:
             raise TelemetryError(f"{where}: run_csv.{col}: {ref} is not a float32 on bit 0 or 32 "
                                  "(the run loops read telemetry columns as float32 words)")
         columns.append(Column(col, msg_name, sig_name, fr.frame_id, sig.start // 32))
-    return Table(decimation, tuple(frames), tuple(columns), tuple(drive.items()))
+    return Table(decimation, tuple(frames), tuple(columns), tuple(drive.items()), tuple(result.items()))
 
 
 PACK = "uint8_t haac_telem_pack(uint32_t i, const ctrl_result_t *r, const haac_telem_drive_t *drv, uint8_t *data)"

@@ -2,6 +2,7 @@
 
     python -m haac.proto.trace      (make trace; part of make proto) writes
         firmware/proto/gen/haac_trace.h, firmware/proto/gen/haac_trace.c
+        firmware/proto/gen/haac_od_telem.h   the writes of the step's result into the dictionary
 
 A channel's source is one 32-bit number (docs/trace.md):
 
@@ -30,6 +31,8 @@ from haac.proto.files import generator_main
 REPO = Path(__file__).resolve().parents[3]
 GEN_DIR = REPO / "firmware" / "proto" / "gen"
 C_NAME = "haac_trace"
+OD_TELEM_H = "haac_od_telem.h"
+_BOUNDS = {"HAAC_MAX_JOINTS": "joints", "HAAC_MAX_PARAMS": "params"}
 
 STEP_K = 0xFFFF0001
 TYPES = ("f32", "i32", "u32")  # trace_type_t: TRACE_T_F32, _I32, _U32
@@ -210,13 +213,96 @@ def render_c() -> tuple[str, str]:
     return "\n".join(h), "\n".join(c)
 
 
+def od_sources(table: telemetry.Table, d: od_table.Dictionary) -> list[tuple[od_table.Object, str, str]]:
+    """The dictionary objects that take the step's result: (object, its result field, the field's length).
+
+    Parameters
+    ----------
+    table : haac.proto.telemetry.Table
+        The telemetry table (its [result] fields and its frames).
+    d : haac.proto.od.Dictionary
+        The dictionary (its objects' `source`).
+
+    Raises
+    ------
+    haac.proto.telemetry.TelemetryError
+        A frame's result signal whose field no object takes (unless the frame says canopen = false), an
+        object's field that is not in [result], or an object whose length is not the field's.
+    """
+    result = dict(table.result)
+    out: list[tuple[od_table.Object, str, str]] = []
+    for o in d.objects:
+        if o.source is None:
+            continue
+        fld = o.source.partition(".")[2]
+        where = f"haac_od.toml: object 0x{o.index:04X} ({o.name})"
+        if fld not in result:
+            raise telemetry.TelemetryError(f"{where}: source {o.source} is not a field of haac_telemetry.toml's "
+                                           f"[result] ({', '.join(result)})")
+        bound = result[fld]
+        n = len([e for e in o.entries if e.sub > 0]) if o.kind == "array" else 0
+        want = getattr(d, _BOUNDS[bound]) if bound else 0
+        if n != want:
+            raise telemetry.TelemetryError(f"{where}: result.{fld} has {want or 'no'} elements "
+                                           f"({bound or 'a scalar'}), the object {n or 'none (a var)'}")
+        out.append((o, fld, bound))
+    taken = {fld for _, fld, _ in out}
+    for fr in table.frames:
+        for s in fr.signals:
+            if fr.canopen and s.source == "result" and s.field not in taken:
+                raise telemetry.TelemetryError(
+                    f"haac_telemetry.toml: {fr.message}.{s.name} takes result.{s.field}, which no CANopen object "
+                    f"takes: give its object in haac_od.toml source = \"result.{s.field}\" (the drive then writes "
+                    f"it), or the frame canopen = false")
+    return out
+
+
+def render_od_telem(table: telemetry.Table | None = None, d: od_table.Dictionary | None = None) -> str:
+    """haac_od_telem.h: the write of the step's result into the objects that take it, and their list.
+
+    Parameters
+    ----------
+    table : haac.proto.telemetry.Table, optional
+        The telemetry table (default: the committed one).
+    d : haac.proto.od.Dictionary, optional
+        The dictionary (default: the committed one).
+    """
+    srcs = od_sources(table or telemetry.load(), d or od_table.load())
+    writes: list[str] = []
+    rows: list[str] = []
+    for o, fld, _ in srcs:
+        for e in o.entries:
+            if o.kind == "array" and e.sub == 0:
+                continue
+            elem = f"{fld}[{e.sub - 1}]" if o.kind == "array" else fld
+            writes.append(f"    ram->{e.ram_path} = r->{elem};")
+            rows.append(f"        {{0x{e.index:04X}u, {e.sub}u, (uint16_t)offsetof(ctrl_result_t, {elem})}},")
+    return "\n".join([
+        "/*", f" * {OD_TELEM_H} - the dictionary objects that take the step's result (haac_od.toml's",
+        " * `source`): drive_canopen.c's output writes them; tests/unit/test_drive_canopen.c reads the list.", " *",
+        " * Generated from firmware/proto/haac_od.toml and firmware/proto/haac_telemetry.toml by `make gen`",
+        " * (host/haac/proto/trace.py); do not edit.", " */",
+        "#ifndef HAAC_OD_TELEM_H", "#define HAAC_OD_TELEM_H", "", "#include <stddef.h>", "#include <stdint.h>",
+        '#include "ctrl_backend.h"', '#include "gen/haac_od.h"', "",
+        f"#define HAAC_OD_TELEM_COUNT {len(rows)}u", "",
+        "typedef struct {", "    uint16_t index;", "    uint8_t sub;",
+        "    uint16_t result_offset; /* its value's byte offset in ctrl_result_t */", "} haac_od_telem_t;", "",
+        "/* Writes the step's result r into the objects that take it. */",
+        "static inline void haac_od_telem_write(haac_od_ram_t *ram, const ctrl_result_t *r)", "{",
+        *writes, "}", "",
+        "/* The HAAC_OD_TELEM_COUNT sub-indices haac_od_telem_write fills. */",
+        "static inline const haac_od_telem_t *haac_od_telem_list(void)", "{",
+        "    static const haac_od_telem_t list[HAAC_OD_TELEM_COUNT] = {", *rows, "    };", "    return list;", "}",
+        "", "#endif /* HAAC_OD_TELEM_H */", ""])
+
+
 def generate(out_gen: str | Path = GEN_DIR) -> list[Path]:
-    """Write haac_trace.{h,c} into out_gen; returns their paths."""
+    """Write haac_trace.{h,c} and haac_od_telem.h into out_gen; returns their paths."""
     out_gen = Path(out_gen)
     out_gen.mkdir(parents=True, exist_ok=True)
     h, c = render_c()
-    paths = [out_gen / f"{C_NAME}.h", out_gen / f"{C_NAME}.c"]
-    for p, text in zip(paths, (h, c)):
+    paths = [out_gen / f"{C_NAME}.h", out_gen / f"{C_NAME}.c", out_gen / OD_TELEM_H]
+    for p, text in zip(paths, (h, c, render_od_telem())):
         p.write_text(text)
     return paths
 
