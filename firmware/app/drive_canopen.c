@@ -519,7 +519,7 @@ static void app_event(void *user, co_event_t ev, uint32_t arg)
 
 uint32_t drive_canopen_heartbeat_frame(const drive_t *d, hal_can_frame_t *f)
 {
-    const co_node_t *n = &d->co.node;
+    const co_node_t *n = &co_of_const(d)->node;
 
     memset(f, 0, sizeof *f);
     f->id = 0x700u + n->node_id;
@@ -847,3 +847,26 @@ const drive_protocol_ops_t drive_canopen_ops = {
     NULL, drive_canopen_start, co_on_frame, co_on_tick, NULL, drive_canopen_on_fault, drive_canopen_on_fault_cleared,
     co_node_id, drive_canopen_heartbeat_frame, NULL,
 };
+
+/* ---- the node as the trace reads it ---- */
+
+const co_od_entry_t *drive_canopen_entry(const drive_t *d, uint16_t index, uint8_t sub)
+{
+    return co_od_find(co_of_const(d)->node.od.def, index, sub, NULL);
+}
+
+uint8_t drive_canopen_get(const drive_t *d, const co_od_entry_t *e, uint8_t *buf)
+{
+    return co_od_get(&co_of_const(d)->node.od, e, buf);
+}
+
+uint8_t drive_canopen_sync_counter(const drive_t *d) { return co_of_const(d)->node.sync_last; }
+
+int drive_canopen_sync_counts(const drive_t *d) { return co_of_const(d)->node.ram.sync_overflow >= 2u; }
+
+uint32_t drive_canopen_emcy_id(const drive_t *d) { return co_of_const(d)->node.ram.emcy_cob_id & 0x7FFu; }
+
+haac_err_t drive_canopen_domain(drive_t *d, uint16_t index, uint8_t sub, const co_domain_ops_t *ops, void *user)
+{
+    return co_node_domain(&co_of(d)->node, index, sub, ops, user);
+}

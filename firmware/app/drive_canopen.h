@@ -65,4 +65,24 @@ int drive_canopen_bit_rate_ok(uint16_t kbit);
  * without a step), into the dictionary's output objects. */
 void drive_canopen_output(struct drive *d, const int32_t *torque_q16, const ctrl_result_t *result, uint32_t flags);
 
+/* ---- the node as the trace reads it (drive_trace.c) ---- */
+
+/* The dictionary's entry index.sub, or NULL. */
+const co_od_entry_t *drive_canopen_entry(const struct drive *d, uint16_t index, uint8_t sub);
+
+/* Entry e's value as bus bytes into buf (CO_OD_MAX_SIZE); its length. */
+uint8_t drive_canopen_get(const struct drive *d, const co_od_entry_t *e, uint8_t *buf);
+
+/* The counter of the last SYNC (0: none yet). */
+uint8_t drive_canopen_sync_counter(const struct drive *d);
+
+/* 1 if the SYNC carries a counter (0x1019 >= 2). */
+int drive_canopen_sync_counts(const struct drive *d);
+
+/* The identifier of the node's EMCY (0x1014's 11 bits). */
+uint32_t drive_canopen_emcy_id(const struct drive *d);
+
+/* ops (with user) provides DOMAIN index.sub (co_node_domain). */
+haac_err_t drive_canopen_domain(struct drive *d, uint16_t index, uint8_t sub, const co_domain_ops_t *ops, void *user);
+
 #endif /* HAAC_DRIVE_CANOPEN_H */

@@ -19,6 +19,7 @@
 #define REQ_BOOT 8u
 
 static drive_trace_t *tr_of(struct drive *d) { return &d->trace; }
+static const drive_trace_t *tr_of_const(const struct drive *d) { return &d->trace; }
 
 /* ---- sources ---- */
 
@@ -38,7 +39,7 @@ static haac_err_t resolve(struct drive *d, uint32_t source, uint8_t *type, float
     }
 #if HAAC_CANOPEN
     if (source >= 0x100000u && source <= 0xFFFFFFu) {
-        const co_od_entry_t *e = co_od_find(d->co.node.od.def, (uint16_t)(source >> 8), (uint8_t)source, NULL);
+        const co_od_entry_t *e = drive_canopen_entry(d, (uint16_t)(source >> 8), (uint8_t)source);
         if (e == NULL) {
             return HAAC_EINVAL;
         }
@@ -66,7 +67,7 @@ static uint32_t od_word(struct drive *d, const co_od_entry_t *e)
 {
     uint8_t b[CO_OD_MAX_SIZE];
     uint32_t w = 0u;
-    uint8_t n = co_od_get(&d->co.node.od, e, b);
+    uint8_t n = drive_canopen_get(d, e, b);
     uint8_t i;
 
     for (i = 0u; i < n && i < 4u; i++) {
@@ -155,7 +156,7 @@ void drive_trace_step(struct drive *d, const ctrl_result_t *r)
         }
 #if HAAC_CANOPEN
         if (drive_is_canopen(d)) {
-            tag = d->co.node.sync_last;
+            tag = drive_canopen_sync_counter(d);
         }
 #endif
         trace_step(&t->cap, v, drive_k(d), tag);
@@ -209,7 +210,7 @@ void drive_trace_sent(struct drive *d, const hal_can_frame_t *f)
 
 #if HAAC_CANOPEN
     if (drive_is_canopen(d)) {
-        emergency = d->co.node.ram.emcy_cob_id & 0x7FFu;
+        emergency = drive_canopen_emcy_id(d);
     }
 #endif
     if (f->id == emergency) {
@@ -321,7 +322,7 @@ haac_err_t drive_trace_arm(struct drive *d, uint32_t channels, uint32_t mode, ui
         }
     }
 #if HAAC_CANOPEN
-    if (t->next.trigger == TRACE_TRIG_SYNC && drive_is_canopen(d) && d->co.node.ram.sync_overflow < 2u) {
+    if (t->next.trigger == TRACE_TRIG_SYNC && drive_is_canopen(d) && !drive_canopen_sync_counts(d)) {
         return HAAC_EUNSUPPORTED; /* SYNC carries no counter */
     }
 #endif
@@ -366,13 +367,13 @@ haac_err_t drive_trace_command(struct drive *d, uint32_t cmd)
     }
 }
 
-trace_state_t drive_trace_state(const struct drive *d) { return trace_state(&d->trace.cap); }
+trace_state_t drive_trace_state(const struct drive *d) { return trace_state(&tr_of_const(d)->cap); }
 
-uint32_t drive_trace_records(const struct drive *d) { return trace_records(&d->trace.cap); }
+uint32_t drive_trace_records(const struct drive *d) { return trace_records(&tr_of_const(d)->cap); }
 
 uint32_t drive_trace_pm_reason(const struct drive *d, uint32_t *periods)
 {
-    const drive_trace_t *t = &d->trace;
+    const drive_trace_t *t = tr_of_const(d);
     int held = t->pm != NULL && t->pm_view.state == TRACE_PM_PRESENT;
 
     if (periods != NULL) {
@@ -396,7 +397,7 @@ static uint32_t header_words(const drive_trace_t *t, uint32_t buffer)
 
 uint32_t drive_trace_size(const struct drive *d, uint32_t buffer, haac_err_t *err)
 {
-    const drive_trace_t *t = &d->trace;
+    const drive_trace_t *t = tr_of_const(d);
 
     *err = HAAC_OK;
     if (buffer == DRIVE_TRACE_CAPTURE) {
@@ -496,7 +497,7 @@ static uint32_t word_at(const drive_trace_t *t, uint32_t buffer, uint32_t w)
 
 uint32_t drive_trace_bytes(const struct drive *d, uint32_t buffer, uint32_t offset, uint8_t *out, uint32_t n)
 {
-    const drive_trace_t *t = &d->trace;
+    const drive_trace_t *t = tr_of_const(d);
     haac_err_t err;
     uint32_t size = drive_trace_size(d, buffer, &err);
     uint32_t i;
@@ -627,8 +628,8 @@ haac_err_t drive_trace_setup_set(struct drive *d, uint32_t sub, uint32_t v)
 
 haac_err_t drive_trace_canopen(struct drive *d)
 {
-    haac_err_t err = co_node_domain(&d->co.node, HAAC_OD_TRACE, 1u, &capture_ops, d);
-    return err != HAAC_OK ? err : co_node_domain(&d->co.node, HAAC_OD_TRACE, 2u, &pm_ops, d);
+    haac_err_t err = drive_canopen_domain(d, HAAC_OD_TRACE, 1u, &capture_ops, d);
+    return err != HAAC_OK ? err : drive_canopen_domain(d, HAAC_OD_TRACE, 2u, &pm_ops, d);
 }
 #endif
 
