@@ -188,14 +188,34 @@ def test_bad_registry_is_refused(tmp_path, edit, message):
         _load(tmp_path, BASE.replace(old, new, 1))
 
 
-def test_a_law_without_presets_has_none_in_the_firmware(tmp_path):
-    """A law row without presets gets an empty preset mask: ctrl_params_preset refuses it
-    (HAAC_EINVAL, test_params.c checks every law has every preset)."""
-    r = _load(tmp_path, BASE.replace("presets.paper = { p_hat0 = \"0.95 x nominal\" }\n", "")
+def test_a_law_without_presets_is_refused(tmp_path):
+    """A law row without presets (the drive would refuse it at every configuration) is a `make gen`
+    error naming the law and the table to edit."""
+    with pytest.raises(registry.RegistryError) as e:
+        _load(tmp_path, BASE.replace("presets.paper = { p_hat0 = \"0.95 x nominal\" }\n", "")
               .replace('presets.production = { p_hat0 = "0.95 x nominal", features = 0x05 }\n', ""))
-    text = registry.render_presets(r)
-    assert "    0x00u, /* smac: none */" in text
-    assert "CTRL_SMAC, PRESET_ANY" not in text
+    msg = str(e.value)
+    assert "\n" not in msg
+    assert msg.startswith("law 'smac' has no presets") and "firmware/proto/haac_registry.toml" in msg, msg
+
+
+def test_a_preset_the_law_lacks_is_refused_at_configuration(tmp_path, monkeypatch, capsys):
+    """A run asking a law for a preset its row does not give stops before the drive boots, with one
+    line naming the law, the preset and the table, in Scenario and in `haac sim`."""
+    from haac import cli
+    from haac.run.scenario import Scenario
+
+    r = _load(tmp_path, BASE.replace('presets.production = { p_hat0 = "0.95 x nominal", features = 0x05 }\n', ""))
+    monkeypatch.setattr(registry, "table", lambda: r)
+    with pytest.raises(ValueError, match=r"law 'smac' has no preset 'production' \(it has: paper\)"
+                                         r".*firmware/proto/haac_registry.toml presets\.production"):
+        Scenario(controller="smac", preset="production")
+    Scenario(controller="smac", preset="paper")
+    rc = cli.main(["sim", "--controller", "smac", "--preset", "production", "--duration", "0.01",
+                   "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert rc != 0
+    assert err.count("\n") == 0 and "law 'smac' has no preset 'production'" in err, err
 
 
 def test_a_missing_source_is_named(tmp_path):

@@ -436,7 +436,8 @@ int main(int argc, char **argv)
     drive_config_default(&cfg, ctrl_backend_find(o.numeric));
     if (ctrl_params_preset(&cfg.params, (ctrl_kind_t)o.kind, (model_id_t)o.model, (ctrl_preset_t)o.preset) !=
         HAAC_OK) {
-        fprintf(stderr, "haac-drive: no preset for this controller and model\n");
+        fprintf(stderr, "haac-drive: law %s has no preset '%s': give its [[law]] row in firmware/proto/haac_registry.toml "
+                        "presets.%s, then make gen\n", kinds[o.kind], presets[o.preset], presets[o.preset]);
         return 2;
     }
     if (o.model == MODEL_RIG1) {

@@ -292,6 +292,10 @@ def load(path: str | Path | None = None, params: params_table.Table | None = Non
         for pn in spec:
             if pn not in preset_names:
                 raise RegistryError(f"{where}: presets.{pn}: no such preset (presets: {', '.join(preset_names)})")
+        if not spec:
+            raise RegistryError(f"{where} has no presets, so the drive refuses it at every configuration: give its "
+                                f"[[law]] row in firmware/proto/haac_registry.toml presets.<preset> = {{...}} "
+                                f"({', '.join(preset_names)})")
         allowed = set(lp) | set(COMMON_PARAMS)
         lpresets = tuple((pn, _values(spec[pn], f"{where} presets.{pn}", pt, allowed))
                          for pn in preset_names if pn in spec)
@@ -346,6 +350,11 @@ def controllers() -> dict[str, int]:
 def presets() -> dict[str, int]:
     """The presets by name: their protocol values (frames.PRESETS, --preset's choices)."""
     return {p.name: p.id for p in table().presets}
+
+
+def law_presets() -> dict[str, tuple[str, ...]]:
+    """The presets each law has, by law name (the drive refuses any other at configuration)."""
+    return {law.name: tuple(n for n, _ in law.presets) for law in table().laws}
 
 
 def plants() -> dict[str, str]:

@@ -11,6 +11,7 @@ from typing import Any
 from haac.drive.sil import NUMERIC_ID
 from haac.plant import plant_model
 from haac.proto.frames import CONTROLLERS, MODELS, PARAM, PRESETS
+from haac.proto.registry import law_presets
 
 NUMERICS = tuple(NUMERIC_ID)
 
@@ -81,6 +82,11 @@ class Scenario:
             raise ValueError(f"unknown numeric backend {self.numeric!r}")
         if self.preset not in PRESETS:
             raise ValueError(f"unknown preset {self.preset!r}")
+        have = law_presets()[self.controller]
+        if self.preset not in have:
+            raise ValueError(f"law {self.controller!r} has no preset {self.preset!r} (it has: {', '.join(have) or 'none'})"
+                             f": give its [[law]] row in firmware/proto/haac_registry.toml presets.{self.preset} = "
+                             "{...}, then make gen")
         if self.adapt not in ADAPT_READINGS:
             raise ValueError(f"unknown reading of eq. (9) {self.adapt!r}")
         pm = plant_model(self.model)
