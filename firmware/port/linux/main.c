@@ -392,6 +392,14 @@ int main(int argc, char **argv)
     if (parse_args(argc, argv, &o) != 0) {
         return 2;
     }
+    /* the configuration first: a law without the preset is refused before anything is opened */
+    drive_config_default(&cfg, ctrl_backend_find(o.numeric));
+    if (ctrl_params_preset(&cfg.params, (ctrl_kind_t)o.kind, (model_id_t)o.model, (ctrl_preset_t)o.preset) !=
+        HAAC_OK) {
+        fprintf(stderr, "haac-drive: law %s has no preset '%s': give its [[law]] row in firmware/proto/haac_registry.toml "
+                        "presets.%s, then make gen\n", kinds[o.kind], presets[o.preset], presets[o.preset]);
+        return 2;
+    }
     if (linux_can_open(&can, o.ifname) != HAAC_OK) {
         return 1;
     }
@@ -433,13 +441,6 @@ int main(int argc, char **argv)
     memset(&power, 0, sizeof power);
     power.verbose = o.verbose > 1;
 
-    drive_config_default(&cfg, ctrl_backend_find(o.numeric));
-    if (ctrl_params_preset(&cfg.params, (ctrl_kind_t)o.kind, (model_id_t)o.model, (ctrl_preset_t)o.preset) !=
-        HAAC_OK) {
-        fprintf(stderr, "haac-drive: law %s has no preset '%s': give its [[law]] row in firmware/proto/haac_registry.toml "
-                        "presets.%s, then make gen\n", kinds[o.kind], presets[o.preset], presets[o.preset]);
-        return 2;
-    }
     if (o.model == MODEL_RIG1) {
         cfg.traj.amp_rad[0] = 0.0f; /* the rig runs constant-speed ramps (TrajSet) */
 #if HAAC_MAX_JOINTS > 1
