@@ -2,10 +2,11 @@
 # (port/cortex-m, its drivers, its board), the drive application and the
 # control core compiled for the PC against register-level models of the MCU's
 # peripherals, one build per target whose file names a PORT_BENCH (f405:
-# stm32f405-f32, f205: stm32f205-q16), plus the fault scenario on the emulated
+# stm32f405-f32, f205: stm32f205-q16), plus the fault scenarios on the emulated
 # MCU (QEMU).
 #
-#   make port-test   both benches, the stack-overflow scenario under QEMU and
+#   make port-test   both benches, the stack-overflow and the post-mortem
+#                    after a HardFault scenarios under QEMU and
 #                    the receive ring's barriers and the fault entry's order
 #                    in the images' machine code;
 #                    writes $(BUILD)/port/scenarios.json
@@ -143,6 +144,8 @@ PORT_CUT_JOBS ?= 2
 port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
 	$(Q)PORT_CUT_STRIDE=$(PORT_CUT_STRIDE) PORT_CUT_JOBS=$(PORT_CUT_JOBS) bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
 		"$(PORT_QEMU_TARGET)-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_TARGET) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
+		"$(PORT_QEMU_TARGET)-qemu-pm=$(PYTHON3) $(PORT_DIR)/run_qemu_hardfault.py --qemu $(QEMU_ARM) --nm $(TCROSS)nm \
+		$(PORT_QEMU_TARGET) $(PORT_HF_OUT)/haac-drive-hardfault.elf" \
 		"images=$(PYTHON3) $(PORT_DIR)/check_barriers.py --objdump $(TCROSS)objdump \
 		$(foreach t,$(PORT_BXCAN_TARGETS),$(t)=$(BUILD)/$(t)/drivers/stm32/bxcan.o)" \
 		"fault-entry=$(PYTHON3) $(PORT_DIR)/check_fault_entry.py --objdump $(TCROSS)objdump \
@@ -168,6 +171,27 @@ $(PORT_QEMU_OUT)/haac-drive-overflow.elf: $(PORT_QEMU_IMG_OBJ) $(BUILD)/$(PT_Q)/
 		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $@
 
 port-test: $(PORT_QEMU_OUT)/haac-drive-overflow.elf
+
+# ---- the post-mortem record after a HardFault on the emulated MCU ----
+# The image of PORT_QEMU_TARGET with tests/port/qemu_hardfault.c (an in-image
+# host) for bxcan.c: control steps in RUN, then a HardFault in the send of the
+# PORT_HF_PERIOD-th Torque frame (mk/port-qemu-hardfault.sh). Test-only: no
+# product image links it.
+PORT_HF_OUT := $(PORT_OUT)/qemu-hardfault
+PORT_HF_PERIOD ?= 48
+PORT_HF_IMG_OBJ := $(filter-out %/drivers/stm32/bxcan.o,$($(PT_Q)_IMG_OBJ)) $(PORT_HF_OUT)/qemu_hardfault.o
+
+$(PORT_HF_OUT)/qemu_hardfault.o: $(PORT_DIR)/qemu_hardfault.c $($(PT_Q)_MKFILE) mk/port.mk
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC $(PT_Q)  $@")
+	$(Q)$($(PT_Q)_CC) $(TGT_CFLAGS) $(FW_INC) $($(PT_Q)_PORT_INC) $($(PT_Q)_DEFS) \
+		-DQEMU_PM_FAULT_PERIOD=$(PORT_HF_PERIOD)u -c $< -o $@
+$(PORT_HF_OUT)/haac-drive-hardfault.elf: $(PORT_HF_IMG_OBJ) $(BUILD)/$(PT_Q)/ld/bare.ld
+	@$(if $(Q),echo "  LD $(PT_Q)  $@")
+	$(Q)$($(PT_Q)_CC) $(TGT_LDFLAGS) --specs=nano.specs -T$(BUILD)/$(PT_Q)/ld/bare.ld $(PORT_HF_IMG_OBJ) \
+		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $@
+
+port-test: $(PORT_HF_OUT)/haac-drive-hardfault.elf
 # the update scenarios send the signed image of each benched target (tests/port/test_port.c)
 port-test: $(foreach t,$(PORT_TARGETS),$(BUILD)/$(t)/haac-drive.himg)
 
