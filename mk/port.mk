@@ -144,8 +144,8 @@ PORT_CUT_JOBS ?= 2
 port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)
 	$(Q)PORT_CUT_STRIDE=$(PORT_CUT_STRIDE) PORT_CUT_JOBS=$(PORT_CUT_JOBS) bash mk/run-port-test.sh $(PORT_OUT) $(foreach c,$(PORT_CHIPS),$(c)=$(PORT_OUT)/$(c)/test_port) \
 		"$(PORT_QEMU_TARGET)-qemu=bash mk/port-qemu-overflow.sh $(QEMU_ARM) $(PORT_QEMU_TARGET) $(PORT_QEMU_OUT)/haac-drive-overflow.elf" \
-		"$(PORT_QEMU_TARGET)-qemu-pm=$(PYTHON3) $(PORT_DIR)/run_qemu_hardfault.py --qemu $(QEMU_ARM) --nm $(TCROSS)nm \
-		$(PORT_QEMU_TARGET) $(PORT_HF_OUT)/haac-drive-hardfault.elf" \
+		$(foreach t,$(PORT_HF_TARGETS),"$(t)-qemu-pm=$(PYTHON3) $(PORT_DIR)/run_qemu_hardfault.py --qemu $(QEMU_ARM) \
+		--nm $(TCROSS)nm $(t) $(PORT_HF_OUT)/$(t)/haac-drive-hardfault.elf") \
 		"images=$(PYTHON3) $(PORT_DIR)/check_barriers.py --objdump $(TCROSS)objdump \
 		$(foreach t,$(PORT_BXCAN_TARGETS),$(t)=$(BUILD)/$(t)/drivers/stm32/bxcan.o)" \
 		"fault-entry=$(PYTHON3) $(PORT_DIR)/check_fault_entry.py --objdump $(TCROSS)objdump \
@@ -173,25 +173,28 @@ $(PORT_QEMU_OUT)/haac-drive-overflow.elf: $(PORT_QEMU_IMG_OBJ) $(BUILD)/$(PT_Q)/
 port-test: $(PORT_QEMU_OUT)/haac-drive-overflow.elf
 
 # ---- the post-mortem record after a HardFault on the emulated MCU ----
-# The image of PORT_QEMU_TARGET with tests/port/qemu_hardfault.c (an in-image
-# host) for bxcan.c: control steps in RUN, then a HardFault in the send of the
-# PORT_HF_PERIOD-th Torque frame (mk/port-qemu-hardfault.sh). Test-only: no
-# product image links it.
+# The image of each benched target whose boot machine models its chip, with
+# tests/port/qemu_hardfault.c (an in-image host) for bxcan.c: control steps in
+# RUN, then a HardFault in the send of the PORT_HF_PERIOD-th Torque frame
+# (tests/port/run_qemu_hardfault.py). Test-only: no product image links it.
 PORT_HF_OUT := $(PORT_OUT)/qemu-hardfault
 PORT_HF_PERIOD ?= 48
-PORT_HF_IMG_OBJ := $(filter-out %/drivers/stm32/bxcan.o,$($(PT_Q)_IMG_OBJ)) $(PORT_HF_OUT)/qemu_hardfault.o
+PORT_HF_TARGETS := $(foreach t,$(PORT_TARGETS),$(if $(filter 1,$($(t)_BOOT_MACHINE_EXACT)),$(t)))
 
-$(PORT_HF_OUT)/qemu_hardfault.o: $(PORT_DIR)/qemu_hardfault.c $($(PT_Q)_MKFILE) mk/port.mk
-	@mkdir -p $(@D)
-	@$(if $(Q),echo "  CC $(PT_Q)  $@")
-	$(Q)$($(PT_Q)_CC) $(TGT_CFLAGS) $(FW_INC) $($(PT_Q)_PORT_INC) $($(PT_Q)_DEFS) \
-		-DQEMU_PM_FAULT_PERIOD=$(PORT_HF_PERIOD)u -c $< -o $@
-$(PORT_HF_OUT)/haac-drive-hardfault.elf: $(PORT_HF_IMG_OBJ) $(BUILD)/$(PT_Q)/ld/bare.ld
-	@$(if $(Q),echo "  LD $(PT_Q)  $@")
-	$(Q)$($(PT_Q)_CC) $(TGT_LDFLAGS) --specs=nano.specs -T$(BUILD)/$(PT_Q)/ld/bare.ld $(PORT_HF_IMG_OBJ) \
-		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $@
-
-port-test: $(PORT_HF_OUT)/haac-drive-hardfault.elf
+define PORT_HF_RULES
+$(1)_HF_OBJ := $$(filter-out %/drivers/stm32/bxcan.o,$$($(1)_IMG_OBJ)) $(PORT_HF_OUT)/$(1)/qemu_hardfault.o
+$(PORT_HF_OUT)/$(1)/qemu_hardfault.o: $(PORT_DIR)/qemu_hardfault.c $$($(1)_MKFILE) mk/port.mk
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  CC $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_CFLAGS) $$(FW_INC) $$($(1)_PORT_INC) $$($(1)_DEFS) \
+		-DQEMU_PM_FAULT_PERIOD=$$(PORT_HF_PERIOD)u -c $$< -o $$@
+$(PORT_HF_OUT)/$(1)/haac-drive-hardfault.elf: $$($(1)_HF_OBJ) $(BUILD)/$(1)/ld/bare.ld
+	@$$(if $$(Q),echo "  LD $(1)  $$@")
+	$$(Q)$$($(1)_CC) $$(TGT_LDFLAGS) --specs=nano.specs -T$(BUILD)/$(1)/ld/bare.ld $$($(1)_HF_OBJ) \
+		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $$@
+port-test: $(PORT_HF_OUT)/$(1)/haac-drive-hardfault.elf
+endef
+$(foreach t,$(PORT_HF_TARGETS),$(eval $(call PORT_HF_RULES,$(t))))
 # the update scenarios send the signed image of each benched target (tests/port/test_port.c)
 port-test: $(foreach t,$(PORT_TARGETS),$(BUILD)/$(t)/haac-drive.himg)
 

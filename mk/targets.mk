@@ -17,7 +17,8 @@
 #   TEST_MACHINE  QEMU machine of the unit tests and the benchmark
 #   BOOT_MACHINE  QEMU machine of the boot test, or none
 #   BOOT_MACHINE_EXACT  1: that machine models this very chip (the port bench's
-#                 stack-overflow scenario runs there), 0: a relative of it
+#                 stack-overflow and post-mortem-after-HardFault scenarios run
+#                 there), 0: a relative of it
 #   PORT_BENCH    name of the port bench build (tests/port), or none
 #   IRQ_PRIO      preemption levels: NAME=n, as -DPORT_PRIO_NAME=nu
 #   IRQ_HANDLERS  handler=level name, for the stack report

@@ -1,15 +1,16 @@
 /*
  * qemu_hardfault.c - the CAN side of the post-mortem image (make port-test,
- * QEMU's STM32F405 board, which has no bxCAN): linked in place of bxcan.c, it
- * plays the host inside the image. Once the drive has set its filters it
- * sends Enable and then one sensor set per tick (both joints moving at a
- * constant 0.5 rad/s), so that the drive runs control steps in RUN. On a
- * boot without a fault record, the send of the QEMU_PM_FAULT_PERIOD-th
- * Torque frame in RUN reads an unmapped address with interrupts masked: a
- * precise BusFault that cannot be taken, so the core escalates it to a
- * HardFault inside the control step. Before that read it prints the Torque
+ * QEMU's STM32F405 and STM32F205 boards, which have no bxCAN): linked in
+ * place of bxcan.c, it plays the host inside the image. Once the drive has
+ * set its filters it sends Enable and then one sensor set per tick (both
+ * joints moving at a constant 0.5 rad/s), so that the drive runs control
+ * steps in RUN. On a boot without a fault record, the send of the
+ * QEMU_PM_FAULT_PERIOD-th Torque frame in RUN executes an undefined
+ * instruction with interrupts masked: a UsageFault that cannot be taken, so
+ * the core escalates it to a HardFault inside the control step. Before that it prints the Torque
  * frames of the run, and on every boot the TraceAck frames the drive sends,
- * for mk/port-qemu-hardfault.sh to compare with the record in no-init RAM.
+ * for tests/port/run_qemu_hardfault.py to compare with the record in no-init
+ * RAM.
  * The rest of the image is the drive's (mk/port.mk).
  */
 #include <stddef.h>
@@ -24,7 +25,6 @@
 #ifndef QEMU_PM_FAULT_PERIOD
 #define QEMU_PM_FAULT_PERIOD 48u
 #endif
-#define QEMU_WILD_ADDR 0x30000000u      /* no memory or device there on the F405 */
 #define QEMU_QDOT_Q16 32768             /* 0.5 rad/s                            */
 #define QEMU_DQ_Q16 41                  /* q's step per 1,250 us period at it  */
 
@@ -116,13 +116,12 @@ static void print_torque_log(void)
     }
 }
 
-/* The bug under test: a wild pointer read inside a critical section. */
-static void wild_read(void)
+/* The fault under test: an undefined instruction inside a critical section. */
+static void undefined_instruction(void)
 {
     uint32_t primask = irq_save();
-    volatile uint32_t v = *(volatile uint32_t *)QEMU_WILD_ADDR;
 
-    (void)v;
+    __asm volatile("udf #0" ::: "memory");
     irq_restore(primask);
 }
 
@@ -143,10 +142,8 @@ static void on_torque(const hal_can_frame_t *f)
         print_torque_log();
         console_puts("qemu-host: Torque frame ");
         console_put_u32(torque_n - 1u);
-        console_puts(" in RUN: the control step reads ");
-        console_put_hex32(QEMU_WILD_ADDR);
-        console_puts(" with interrupts masked\n");
-        wild_read();
+        console_puts(" in RUN: the control step executes an undefined instruction with interrupts masked\n");
+        undefined_instruction();
     }
 }
 

@@ -4,9 +4,9 @@ emulated MCU (scenario trace-post-mortem-after-hardfault, docs/port-bench.md).
 
 The image (mk/port.mk: the drive's image with tests/port/qemu_hardfault.c, an
 in-image host, in place of bxcan.c) runs control steps in RUN on the target's
-BOOT_MACHINE, then a control step takes a HardFault (a wild read with
-interrupts masked). The script checks QEMU's exception log (exception 3 taken
-from the tick's interrupt), the console of both boots, and, through QEMU's
+BOOT_MACHINE, then a control step takes a HardFault (an undefined instruction
+with interrupts masked, escalated). The script checks QEMU's exception log
+(exception 3 taken from the tick's interrupt), the console of both boots, and, through QEMU's
 monitor, the record's bytes in no-init RAM: the header's, the reason's and
 every slot's check (its own CRC-32), k stepping by 1 up to the period before
 the fault, and each period's torque equal to the Torque frame the host got.
@@ -34,6 +34,7 @@ PM_CHANNELS = 9  # k, then q, qdot, torque, s of 2 joints (trace.h TRACE_PM_CHAN
 FAULT_HARD = 7  # drive.h DRIVE_FAULT_HARD
 REQ_BOOT = 8  # drive_trace.c REQ_BOOT
 HFSR_FORCED = 1 << 30
+CFSR_UNDEFINSTR = 1 << 16
 WALL_LIMIT_S = 120.0
 
 
@@ -152,7 +153,8 @@ def main():
     second = boots[2] if len(boots) > 2 else ""
     torque = {int(i): (int(s), int(t1), int(t2)) for i, s, t1, t2 in
               re.findall(r"^qemu-host: torque (\d+) seq (\d+) tau1 (-?\d+) tau2 (-?\d+)$", first, re.M)}
-    fault_at = re.search(r"^qemu-host: Torque frame (\d+) in RUN: the control step reads (0x[0-9a-f]+)", first, re.M)
+    fault_at = re.search(r"^qemu-host: Torque frame (\d+) in RUN: the control step executes an undefined instruction",
+                         first, re.M)
     fault_line = re.search(r"^FAULT: (\S+) pc (0x[0-9a-f]+) cfsr (0x[0-9a-f]+) hfsr (0x[0-9a-f]+).*$", first, re.M)
     prev = re.search(r"^previous fault: exception (\d+) .*$", second, re.M)
     latched = re.search(r"^app: latched FAULT from the previous run \(HardFault\)", second, re.M)
@@ -160,9 +162,8 @@ def main():
     ack = re.search(r"^qemu-host: TraceAck request %d result 0 post-mortem (\d+) value (\d+)$" % REQ_BOOT,
                     second, re.M)
     lockup = "Lockup" in qout or "Lockup" in trace
-    # QEMU's log: the bus fault at the wild address, then exception 3 taken, from the tick's interrupt
-    m = re.search(r"\.\.\.at fault address (0x[0-9a-f]+)\n(?:.*\n){0,3}?\.\.\.taking pending \S+ exception (\d+)",
-                  trace)
+    # QEMU's log: the undefined instruction, then exception 3 taken, from the tick's interrupt
+    m = re.search(r"Taking exception 1 \[(Undefined Instruction)\].*\n\.\.\.taking pending \S+ exception (\d+)", trace)
     before = trace[:m.start()] if m else ""
     active = re.findall(r"\.\.\.taking pending \S+ exception (\d+)", before)
     exc_ok = bool(m and m.group(2) == "3" and active and int(active[-1]) == tick_exc)
@@ -181,8 +182,8 @@ def main():
                                                          wall, machine),
         "boot 1: %d Torque frames in RUN" % len(torque),
         fault_at.group(0).replace("qemu-host: ", "host: ") if fault_at else "no fault injected",
-        "QEMU: read of %s, exception %s taken from exception %s (the tick: %d)" % (
-            m.group(1), m.group(2), active[-1] if active else "-", tick_exc) if m else "QEMU: no faulting read logged",
+        "QEMU: %s, exception %s taken from exception %s (the tick: %d)" % (
+            m.group(1), m.group(2), active[-1] if active else "-", tick_exc) if m else "QEMU: no undefined instruction",
         (fault_line.group(0) + " (pc in %s)" % fault_fn) if fault_line else "no FAULT line",
         prev.group(0) if prev else "no fault record after the reset",
         "latched FAULT(HardFault)" if latched else "no latched fault",
@@ -197,6 +198,7 @@ def main():
     ok = (not lockup and exc_ok and fault_at is not None and n_fault > slots and len(torque) == n_fault + 1
           and fault_line is not None
           and fault_line.group(1) == "HardFault" and int(fault_line.group(4), 16) & HFSR_FORCED != 0
+          and int(fault_line.group(3), 16) & CFSR_UNDEFINSTR != 0
           and prev is not None and prev.group(1) == "3" and latched is not None
           and pm_line is not None and int(pm_line.group(1)) == FAULT_HARD and m_periods > 0 and m_periods == slots
           and ack is not None and int(ack.group(1)) == FAULT_HARD and int(ack.group(2)) == m_periods
