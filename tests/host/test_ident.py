@@ -1,6 +1,7 @@
 """haac ident dynamics: the regressor, the excitation, the estimate in SIL (docs/identification.md)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,6 +11,7 @@ from haac.plant.arm2 import P_TRUE, Arm2Plant, plant_p
 
 # the robustness sweep's sensor noise at the top of its ranges (sweeps/robustness.toml)
 Q_NOISE, QDOT_NOISE = 1e-4, 2e-2
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _states(n, seed=3):
@@ -182,6 +184,22 @@ def test_cli_estimates_from_a_recording(cli, tmp_path, nominal, planned):
     assert "expected the columns" in se
 
 
+def test_one_second_excitation_with_a_short_trim(cli, tmp_path):
+    # the HIL test's excitation (tests/hil/test_ident.py) in SIL: 1 s, refused with the default 1 s trim
+    exc = REPO / "tests" / "hil" / "data" / "ident-excitation-1s.json"
+    out = tmp_path / "short"
+    args = ("ident", "dynamics", "--excitation", exc, "--cutoff-hz", "10", "--q-noise", Q_NOISE, "--qdot-noise",
+            QDOT_NOISE, "--seed", "3", "--no-plots", "--quiet", "--out", out)
+    rc, _, se = cli(*args)
+    _one_line_exit_2(rc, se)
+    assert "too little data" in se
+    rc, _, se = cli(*args, "--trim-s", "0.25")
+    assert rc == 0, se
+    res = json.loads((out / "ident.json").read_text())
+    assert res["estimator"]["trim_s"] == 0.25 and res["run"]["steps"] == 800
+    assert max(abs(x) for x in res["error_vs_plant_pct"]) < 2.0
+
+
 def _one_line_exit_2(rc, se):
     assert rc == 2
     assert se.count("\n") == 1 and se.startswith("haac ident: error: ")
@@ -194,6 +212,8 @@ def _one_line_exit_2(rc, se):
     (["--fundamental-hz", "0.5", "--periods", "1", "--harmonics", "2"], "too little data for the regressor's rank"),
     (["--q-range=-0.01:0.01", "--harmonics", "2", "--starts", "1"], "the limits leave no excitation that determines P"),
     (["--starts", "0"], "--starts: 0 is outside 1..100"),
+    (["--fundamental-hz", "1", "--periods", "1"], "after the filter's edges (1 s each end)"),
+    (["--trim-s=-0.5"], "--trim-s: -0.5 is outside 0..60"),
 ])
 def test_bad_input_is_one_line_exit_2_before_anything_moves(cli, tmp_path, args, reason):
     out = tmp_path / "never"

@@ -108,6 +108,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     e.add_argument("--qddot-max", default=None, metavar="A[,A]", help="acceleration limit, rad/s^2 (default 4 pi^2)")
     s = d.add_argument_group("estimator")
     s.add_argument("--cutoff-hz", default="5", metavar="HZ", help="zero-phase low-pass cut-off (default 5)")
+    s.add_argument("--trim-s", default="1", metavar="S", help="seconds of data dropped at each end, the filter's "
+                   "edges (default 1; a few / cut-off suffice, e.g. 0.25 at 10 Hz for a 1 s excitation)")
     s.add_argument("--velocity", default="position", choices=["position", "drive"],
                    help="q' from the filtered q differentiated (default) or the drive's q' filtered")
     s.add_argument("--ols", action="store_true", help="ordinary instead of weighted least squares")
@@ -240,6 +242,7 @@ def run_dynamics(args: argparse.Namespace) -> int:
     rate = positive_float(800.0, 10000.0, "--rate")(args.rate)
     limits = _limits(args, info.name)
     settings = estimate.Settings(cutoff_hz=positive_float(0.1, 100.0, "--cutoff-hz")(args.cutoff_hz),
+                                 trim_s=positive_float(0.0, 60.0, "--trim-s")(args.trim_s),
                                  weighted=not args.ols, velocity=args.velocity)
     if settings.cutoff_hz >= rate / 2:
         raise UsageError(f"--cutoff-hz {settings.cutoff_hz:g}: below the Nyquist frequency {rate / 2:g} Hz")
