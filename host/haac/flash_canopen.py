@@ -48,6 +48,7 @@ class CanopenUpdate:
     t_data: float = 0.0
     t_end: float = 0.0
     resumes: int = 0
+    sdo_timeout_s: float = 0.3  # canopen's own; a slow host or a crowded bus needs more
 
     @property
     def ok(self) -> bool:
@@ -120,6 +121,7 @@ def flash_canopen_node(network, update: CanopenUpdate,  # type: ignore[no-untype
     node = canopen.RemoteNode(u.node, str(EDS_PATH))
     network.add_node(node)
     sdo = node.sdo
+    sdo.RESPONSE_TIMEOUT = u.sdo_timeout_s
     try:
         node.nmt.state = "PRE-OPERATIONAL"
         u.before = u.info = _firmware(sdo)

@@ -37,6 +37,7 @@ def haac(*args):
                                                                      "--allow-downgrade`"),
     (["--node", "3", "--protocol", "canopen", "--can", "nosuch0"], "--can nosuch0: no such interface"),
     (["--protocol", "canopen"], "give --node N or --nodes LIST"),
+    (["--node", "3", "--protocol", "canopen", "--timeout", "0"], "--timeout 0.0: expected a time > 0 s"),
 ])
 def test_bad_input_is_one_line_exit_2(himg, args, says):
     rc, err = haac(himg, *args)

@@ -733,16 +733,15 @@ static void test_block_timeouts_and_client_aborts(void **state)
     assert_int_equal(dom.ends_dropped, 3);
 }
 
-static void test_sdo_timeout_counts_from_the_last_frame(void **state)
+/* a block upload of 127 segments of a 2,000-byte domain, ticked every tick_us until the block is out;
+ * then idle for idle_ticks ticks (no answer), and one more: the timeout's abort */
+static void block_out_then_timeout(uint32_t tick_us, int idle_ticks)
 {
     uint8_t d[8] = {0xA4, 0, 0, 0, 127, 0, 0, 0};
     hal_can_frame_t seg[160];
     hal_can_frame_t r;
-    int got = 0;
+    int got;
     int i;
-    (void)state;
-    /* 127 segments paced CO_SDO_BLOCK_BURST a tick take 1.28 s at 40 ms a tick (a late loop's
-     * catch-up): the block goes out whole, then the ack has the full second */
     dom.size = 2000;
     co_put_u16(&d[1], DOM_RO);
     r = request(d);
@@ -752,40 +751,29 @@ static void test_sdo_timeout_counts_from_the_last_frame(void **state)
     rx8(d);
     got = answers(seg, 160);
     for (i = 0; i < 40 && got < 127; i++) {
-        co_node_tick(&node, 40000);
+        co_node_tick(&node, tick_us);
         got += answers(&seg[got], 160 - got);
     }
     assert_int_equal(got, 127);
     assert_int_equal(seg[126].data[0], 127);
-    for (i = 0; i < 24; i++) {
-        co_node_tick(&node, 40000);
+    for (i = 0; i < idle_ticks; i++) {
+        co_node_tick(&node, tick_us);
     }
     assert_int_equal(answers(&r, 1), 0);
-    co_node_tick(&node, 40000);
+    co_node_tick(&node, tick_us);
     assert_int_equal(answers(&r, 1), 1);
     assert_int_equal(abort_code(&r), CO_ABORT_TIMEOUT);
+}
+
+static void test_sdo_timeout_counts_from_the_last_frame(void **state)
+{
+    (void)state;
+    /* 127 segments paced CO_SDO_BLOCK_BURST a tick take 1.24 s at 40 ms a tick (a late loop's
+     * catch-up): the block goes out whole, then the ack has the full second */
+    block_out_then_timeout(40000u, 24);
     /* the application's limit: 3 s */
     node.sdo_timeout_us = 3000000u;
-    d[0] = 0xA4;
-    co_put_u16(&d[1], DOM_RO);
-    d[4] = 127;
-    r = request(d);
-    memset(d, 0, sizeof d);
-    d[0] = 0xA3;
-    rx8(d);
-    got = answers(seg, 160);
-    for (i = 0; i < 40 && got < 127; i++) {
-        co_node_tick(&node, 40000);
-        got += answers(&seg[got], 160 - got);
-    }
-    assert_int_equal(got, 127);
-    for (i = 0; i < 74; i++) {
-        co_node_tick(&node, 40000);
-    }
-    assert_int_equal(answers(&r, 1), 0);
-    co_node_tick(&node, 40000);
-    assert_int_equal(answers(&r, 1), 1);
-    assert_int_equal(abort_code(&r), CO_ABORT_TIMEOUT);
+    block_out_then_timeout(40000u, 74);
 }
 
 static void test_protocol_switch_and_ordinary_upload(void **state)

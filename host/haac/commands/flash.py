@@ -53,6 +53,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--protocol", choices=["dbc", "canopen"], default="dbc",
                    help="dbc (default), or canopen: CiA 302-3 program download by SDO block transfer")
     p.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
+    p.add_argument("--timeout", type=float, default=0.3, metavar="S",
+                   help="CANopen: the SDO answer timeout, s (default 0.3, the canopen package's)")
     p.add_argument("--allow-downgrade", action="store_true", help="accept an image older than the running one")
     p.add_argument("--json", metavar="FILE", type=Path, help="also write the result per node (times, resumes) as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -89,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
                                                                        for i in images):
         raise UsageError("--allow-downgrade over CANopen: CiA 302-3 has no flag for it; sign the image with "
                          "`haac image sign --allow-downgrade`")
+    if not args.timeout > 0:
+        raise UsageError(f"--timeout {args.timeout}: expected a time > 0 s")
     check_can_interface(args.can)
     if args.protocol == "canopen":
         return _run_canopen(args, nodes, images)
@@ -141,7 +145,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
     from haac import flash_canopen as flc
     from haac.progress import Progress
 
-    updates = [flc.CanopenUpdate(n, images) for n in nodes]
+    updates = [flc.CanopenUpdate(n, images, sdo_timeout_s=args.timeout) for n in nodes]
     bar = Progress(1, label=f"flash {args.image.name} -> node{'s' if len(nodes) > 1 else ''} "
                    + ",".join(map(str, nodes)) + " (CiA 302-3)", enabled=not args.quiet, delay_s=0.5)
     lock = threading.Lock()
