@@ -8,6 +8,7 @@
  * the CAN bus with the host node (the plant, the protocol's commands) and,
  * where a scenario says so, a node that loads the bus.
  */
+#include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -41,6 +42,7 @@
 #include "trace.h"
 #include "drive_trace.h"
 #include "gen/haac_trace.h"
+#include "arm2_plant.h"
 
 #ifndef STM32_CHIP
 #error "define STM32_CHIP"
@@ -3100,6 +3102,416 @@ static void test_trace_readout_during_run(void **state)
                steps == (long)host.torque_run && dropped == 0 && periods > 0.0 &&
                (double)torque_in >= periods - 1.0 && (double)hb_in >= (double)(ro.t1 - ro.t0) / 1e8 - 1.0);
 }
+
+/* ---- the trace read over CANopen: 0x200A by SDO, 0x2009.1 by SDO block upload, in RUN ---- */
+
+#define CT_NODE 1u
+#define CT_SYNC_MAX 16384u
+#define CT_PDO_LEAD_NS BENCH_US(800) /* the encoder's PDOs go out this long before the SYNC (docs/trace.md) */
+#define CT_SW_ENABLED(sw) (((sw) & 0x6Fu) == 0x27u) /* CiA 402 statusword: operation enabled */
+
+/* The bench as the master and the encoder node: every period the plant
+ * advances with the last TPDO2's torque, its state goes out in RPDO3 and
+ * RPDO4 (0x2300.n, 0x2301.n, Q16.16), then the SYNC. */
+typedef struct {
+    bench_event_t ev;
+    arm2_plant_t plant;
+    int sync_next; /* the next event sends the SYNC */
+    bench_ns_t period_at;
+    uint32_t syncs;
+    bench_ns_t sync_t[CT_SYNC_MAX];
+} ct_master_t;
+
+static ct_master_t ct;
+
+static int32_t ct_sext24(const uint8_t *b)
+{
+    return tr_sext24((uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16);
+}
+
+static void ct_period(void *ctx)
+{
+    ct_master_t *m = ctx;
+    uint32_t j;
+
+    if (m->sync_next) {
+        host_send(&host, 0x080u, 0u, NULL);
+        if (m->syncs < CT_SYNC_MAX) {
+            m->sync_t[m->syncs] = bench_now();
+        }
+        m->syncs++;
+        m->sync_next = 0;
+        m->period_at += PERIOD_NS;
+        bench_schedule(&m->ev, m->period_at - CT_PDO_LEAD_NS);
+        return;
+    }
+    if (m->syncs > 0u) {
+        const rx_log_t *t = host_last(&host, 0x280u + CT_NODE);
+        double tau[2] = {0.0, 0.0};
+        if (t != NULL && t->f.dlc == 8u) { /* torque demand joint 1, joint 2: INTEGER24, 1/256 N m */
+            tau[0] = (double)ct_sext24(&t->f.data[0]) / 256.0;
+            tau[1] = (double)ct_sext24(&t->f.data[3]) / 256.0;
+        }
+        arm2_plant_step(&m->plant, tau, (double)PERIOD_NS * 1e-9, 2);
+    }
+    for (j = 0u; j < 2u; j++) {
+        int32_t q = (int32_t)lround(m->plant.q[j] * 65536.0);
+        int32_t qd = (int32_t)lround(m->plant.qd[j] * 65536.0);
+        uint8_t d[8] = {(uint8_t)q, (uint8_t)(q >> 8), (uint8_t)(q >> 16), (uint8_t)((uint32_t)q >> 24),
+                        (uint8_t)qd, (uint8_t)(qd >> 8), (uint8_t)(qd >> 16), (uint8_t)((uint32_t)qd >> 24)};
+        host_send(&host, (j == 0u ? 0x400u : 0x500u) + CT_NODE, 8u, d);
+    }
+    m->sync_next = 1;
+    bench_schedule(&m->ev, m->period_at);
+}
+
+static void ct_master_start(void)
+{
+    memset(&ct, 0, sizeof ct);
+    arm2_plant_init(&ct.plant);
+    bench_event_init(&ct.ev, ct_period, &ct);
+    ct.period_at = bench_now() + PERIOD_NS;
+    bench_schedule(&ct.ev, ct.period_at - CT_PDO_LEAD_NS);
+}
+
+/* RPDO1 (async): controlword, mode 8 (CSP). */
+static void ct_controlword(uint16_t cw)
+{
+    uint8_t d[3] = {(uint8_t)cw, (uint8_t)(cw >> 8), 8u};
+
+    host_send(&host, 0x200u + CT_NODE, 3u, d);
+    run_for(BENCH_MS(10));
+}
+
+/* CRC-16 of CiA 301's block transfer (x^16 + x^12 + x^5 + 1, initial 0), bit by bit: the bench's own. */
+static uint16_t ct_crc16(const uint8_t *p, uint32_t n)
+{
+    uint16_t crc = 0u;
+    uint32_t i;
+    int b;
+
+    for (i = 0u; i < n; i++) {
+        crc = (uint16_t)(crc ^ ((uint16_t)p[i] << 8));
+        for (b = 0; b < 8; b++) {
+            crc = (uint16_t)((crc & 0x8000u) != 0u ? ((uint32_t)crc << 1) ^ 0x1021u : (uint32_t)crc << 1);
+        }
+    }
+    return crc;
+}
+
+/* The next SDO answer of CT_NODE in the log from *from on, waiting up to wait (NULL: none). */
+static const rx_log_t *ct_next_answer(uint32_t *from, bench_ns_t wait)
+{
+    bench_ns_t end = bench_now() + wait;
+
+    for (;;) {
+        for (; *from < host.log_n; (*from)++) {
+            if (host.log[*from].f.id == 0x580u + CT_NODE) {
+                return &host.log[(*from)++];
+            }
+        }
+        if (bench_now() >= end) {
+            return NULL;
+        }
+        run_for(BENCH_US(50));
+    }
+}
+
+typedef struct {
+    uint32_t size;      /* bytes, as the initiate response says */
+    uint32_t segments;  /* taken in sequence */
+    uint32_t received;  /* segment frames received, repeats included */
+    uint32_t blocks;
+    uint32_t acked_short; /* blocks acknowledged short of their last segment */
+    uint16_t crc_drive;
+    uint16_t crc_bench;
+    bench_ns_t t0, t1;  /* the initiate request, the end response */
+    const char *why;    /* the first thing that went wrong, NULL */
+} ct_upload_t;
+
+static void ct_sdo(uint8_t c0, uint8_t b1, uint8_t b2, uint8_t b3, uint8_t b4)
+{
+    uint8_t d[8] = {c0, b1, b2, b3, b4, 0u, 0u, 0u};
+
+    host_send(&host, 0x600u + CT_NODE, 8u, d);
+}
+
+/* An SDO block upload of index.sub into buf (CiA 301 7.2.4.3.12-16, blocks of 127, with CRC): 1 if done. */
+static int ct_block_upload(uint16_t index, uint8_t sub, uint8_t *buf, uint32_t max, ct_upload_t *u)
+{
+    uint32_t from = host.log_n;
+    uint32_t base = 0u; /* the first byte of the block in progress */
+    const rx_log_t *r;
+    int last = 0;
+
+    memset(u, 0, sizeof *u);
+    u->t0 = bench_now();
+    ct_sdo(0xA4u, (uint8_t)index, (uint8_t)(index >> 8), sub, 127u); /* ccs 5, CRC supported, initiate */
+    r = ct_next_answer(&from, BENCH_MS(50));
+    if (r == NULL || (r->f.data[0] & 0xE3u) != 0xC2u || le32(&r->f.data[0]) >> 8 != ((uint32_t)sub << 16 | index)) {
+        u->why = r == NULL ? "no initiate response" : "not a block initiate response";
+        return 0;
+    }
+    u->size = le32(&r->f.data[4]);
+    if (u->size > max || (r->f.data[0] & 0x04u) == 0u) {
+        u->why = u->size > max ? "larger than the bench's buffer" : "the server offers no CRC";
+        ct_sdo(0x80u, (uint8_t)index, (uint8_t)(index >> 8), sub, 0u);
+        return 0;
+    }
+    ct_sdo(0xA3u, 0u, 0u, 0u, 0u); /* start */
+    while (!last) {
+        uint32_t in_seq = 0u; /* the last segment taken in sequence */
+        uint32_t seen = 0u;   /* the last one seen */
+        int end_of_block = 0;
+        while (!end_of_block) {
+            uint8_t c0;
+            uint32_t seq;
+            r = ct_next_answer(&from, BENCH_MS(100));
+            if (r == NULL) {
+                u->why = "a segment did not come (100 ms)";
+                return 0;
+            }
+            c0 = r->f.data[0];
+            seq = c0 & 0x7Fu;
+            if (c0 == 0x80u) {
+                u->why = "aborted by the drive";
+                return 0;
+            }
+            u->received++;
+            if (seq == in_seq + 1u && !last) {
+                uint32_t at = base + 7u * (seq - 1u);
+                if (at < u->size) {
+                    memcpy(&buf[at], &r->f.data[1], u->size - at < 7u ? u->size - at : 7u);
+                }
+                in_seq = seq;
+                last = (c0 & 0x80u) != 0u;
+            }
+            seen = seq;
+            end_of_block = (c0 & 0x80u) != 0u || seq == 127u;
+        }
+        u->blocks++;
+        u->acked_short += in_seq < seen;
+        u->segments += in_seq;
+        base += 7u * in_seq;
+        ct_sdo(0xA2u, (uint8_t)in_seq, 127u, 0u, 0u); /* block ack */
+        if (u->blocks > 4u * (u->size / (7u * 127u) + 1u)) {
+            u->why = "too many blocks (a segment repeated every time)";
+            return 0;
+        }
+    }
+    r = ct_next_answer(&from, BENCH_MS(100));
+    if (r == NULL || (r->f.data[0] & 0xE3u) != 0xC1u) {
+        u->why = r == NULL ? "no end request" : "not a block end request";
+        return 0;
+    }
+    u->t1 = r->t;
+    u->crc_drive = (uint16_t)(r->f.data[1] | r->f.data[2] << 8);
+    u->crc_bench = ct_crc16(buf, u->size);
+    ct_sdo(0xA1u, 0u, 0u, 0u, 0u); /* end response */
+    if (base - ((r->f.data[0] >> 2) & 7u) != u->size) {
+        u->why = "the segments' bytes are not the size";
+        return 0;
+    }
+    run_for(BENCH_MS(2));
+    return 1;
+}
+
+/* Heartbeats of CT_NODE in [t0, t1] and the longest gap between two in a row around it
+ * (from the last one before t0 to the first after t1). */
+static uint32_t ct_heartbeats(bench_ns_t t0, bench_ns_t t1, bench_ns_t *gap)
+{
+    bench_ns_t prev = 0u;
+    uint32_t n = 0u;
+    uint32_t i;
+
+    *gap = 0u;
+    for (i = 0u; i < host.log_n; i++) {
+        const rx_log_t *r = &host.log[i];
+        if (r->f.id != 0x700u + CT_NODE) {
+            continue;
+        }
+        if (prev != 0u && r->t >= t0 && r->t - prev > *gap) {
+            *gap = r->t - prev;
+        }
+        n += r->t >= t0 && r->t <= t1;
+        prev = r->t;
+        if (r->t > t1) {
+            break;
+        }
+    }
+    return n;
+}
+
+/* One readout in RUN (ct_run): the world with a load node offering share of the bus (0: none). */
+typedef struct {
+    ct_upload_t u;
+    int setup_ok;       /* node, PDOs, NMT, enable, 0x200A writes, the capture done */
+    int up;             /* the block upload done */
+    int got;            /* the status reads (0x2004) answered */
+    uint32_t recs, k_steps, run_recs;
+    uint32_t syncs_in, answered, tpdo_run; /* SYNCs of the readout, TPDO2 for them, in operation enabled */
+    uint32_t steps, syncs;                 /* 0x2004.4 and SYNCs between its two reads */
+    uint32_t late;                         /* 0x2004.5 over the readout */
+    uint32_t drv_state;
+    uint32_t hbs;
+    bench_ns_t gap;
+    long dropped;
+    double ms, rate, busload;
+} ct_run_t;
+
+static int ct_run(double share, ct_run_t *o, char *what, size_t size)
+{
+    static const uint32_t src[8] = {HAAC_TRACE_SOURCE_K, 0x606400u, 0x606C00u, 0x686400u, 0x686C00u,
+                                    1u /* S1 */, 2u /* S2 */, 0x604100u};
+    static const struct {
+        uint8_t sub;
+        uint8_t len;
+        uint32_t v;
+    } setup[] = {{9u, 1u, TRACE_TRIG_IMMEDIATE}, {13u, 1u, 8u}, {14u, 1u, TRACE_SAMPLE},
+                 {15u, 1u, 0u},                  {16u, 2u, 1u}, {17u, 1u, DRIVE_TRACE_CMD_ARM}};
+    const uint32_t capacity = HAAC_TRACE_WORDS / 8u;
+    const uint32_t hw = DRIVE_TRACE_HEADER_WORDS + 3u * 8u;
+    uint32_t w_ok = 0u, w_n = 0u;
+    uint32_t cap_state = 0u, cap_recs = 0u;
+    uint32_t steps0 = 0u, steps1 = 0u, late0 = 0u, late1 = 0u;
+    uint32_t s0, s1;
+    uint32_t i;
+    int w_hb, w_r3, w_r4, enabled;
+
+    memset(o, 0, sizeof *o);
+    o->k_steps = 1u;
+    world(share, NULL);
+    bench_config_edit(co_boot_node_1);
+    bench_reset(BENCH_RESET_PIN);
+    run_for(BENCH_MS(300));
+    w_hb = co_sdo_write(CT_NODE, 0x1017u, 0u, 100u, 2u, BENCH_MS(20));
+    w_r3 = co_sdo_write(CT_NODE, 0x1402u, 1u, 0x400u + CT_NODE, 4u, BENCH_MS(20));
+    w_r4 = co_sdo_write(CT_NODE, 0x1403u, 1u, 0x500u + CT_NODE, 4u, BENCH_MS(20));
+    co_nmt(0x01u, CT_NODE);
+    ct_master_start();
+    run_for(BENCH_MS(50));
+    ct_controlword(0x06u);
+    ct_controlword(0x07u);
+    ct_controlword(0x0Fu);
+    run_for(BENCH_MS(100));
+    enabled = host_last(&host, 0x280u + CT_NODE) != NULL &&
+              CT_SW_ENABLED(host_last(&host, 0x280u + CT_NODE)->f.data[6] |
+                            (uint32_t)host_last(&host, 0x280u + CT_NODE)->f.data[7] << 8);
+    for (i = 0u; i < 8u; i++) {
+        w_ok += co_sdo_write(CT_NODE, 0x200Au, (uint8_t)(1u + i), src[i], 4u, BENCH_MS(20)) == 0x60;
+        w_n++;
+    }
+    for (i = 0u; i < sizeof setup / sizeof setup[0]; i++) {
+        w_ok += co_sdo_write(CT_NODE, 0x200Au, setup[i].sub, setup[i].v, setup[i].len, BENCH_MS(20)) == 0x60;
+        w_n++;
+    }
+    for (i = 0u; i < 100u && cap_state != (uint32_t)TRACE_DONE; i++) {
+        run_for(BENCH_MS(20));
+        if (!co_sdo_read(CT_NODE, 0x200Au, 18u, &cap_state)) {
+            break;
+        }
+    }
+    o->got = co_sdo_read(CT_NODE, 0x200Au, 19u, &cap_recs) && co_sdo_read(CT_NODE, 0x2004u, 5u, &late0);
+    s0 = ct.syncs; /* the SYNCs before the steps' read (it is answered before the next SYNC) */
+    o->got = o->got && co_sdo_read(CT_NODE, 0x2004u, 4u, &steps0);
+    o->setup_ok = w_hb == 0x60 && w_r3 == 0x60 && w_r4 == 0x60 && enabled && w_ok == w_n &&
+                  cap_state == (uint32_t)TRACE_DONE && cap_recs == capacity;
+    if (o->got && cap_state == (uint32_t)TRACE_DONE) {
+        o->up = ct_block_upload(0x2009u, 1u, tr_buf, sizeof tr_buf, &o->u);
+    }
+    s1 = ct.syncs;
+    o->got = o->got && co_sdo_read(CT_NODE, 0x2004u, 4u, &steps1) && co_sdo_read(CT_NODE, 0x2004u, 5u, &late1) &&
+             co_sdo_read(CT_NODE, 0x2004u, 1u, &o->drv_state);
+    o->syncs = s1 - s0;
+    o->steps = o->got ? steps1 - steps0 : 0u;
+    o->late = o->got ? late1 - late0 : 0u;
+    if (o->up) {
+        o->ms = (double)(o->u.t1 - o->u.t0) * 1e-6;
+        o->rate = o->ms > 0.0 ? (double)o->u.size / o->ms : 0.0;
+        o->busload = canbus_load(o->u.t0, o->u.t1);
+        o->recs = tr_word(3);
+        for (i = 0u; i < o->recs && hw + 8u * (i + 1u) <= o->u.size / 4u; i++) {
+            uint32_t w = hw + 8u * i;
+            if (i > 0u && tr_word(w) != tr_word(w - 8u) + 1u) {
+                o->k_steps = 0u;
+            }
+            o->run_recs += CT_SW_ENABLED(tr_word(w + 7u));
+        }
+        /* each SYNC of the readout and its TPDO2 before the next SYNC */
+        for (i = s0; i < ct.syncs && i + 1u < CT_SYNC_MAX; i++) {
+            const rx_log_t *t;
+            bench_ns_t next = i + 1u < ct.syncs ? ct.sync_t[i + 1u] : bench_now();
+            if (ct.sync_t[i] < o->u.t0 || ct.sync_t[i] > o->u.t1) {
+                continue;
+            }
+            o->syncs_in++;
+            t = co_first_after(0x280u + CT_NODE, ct.sync_t[i]);
+            if (t != NULL && t->t < next) {
+                o->answered++;
+                o->tpdo_run += CT_SW_ENABLED(t->f.data[6] | (uint32_t)t->f.data[7] << 8);
+            }
+        }
+        o->hbs = ct_heartbeats(o->u.t0, o->u.t1, &o->gap);
+    }
+    ct_controlword(0x06u); /* shutdown: out of RUN before the master stops */
+    bench_cancel(&ct.ev);
+    bench_config_edit(NULL);
+    run_for(BENCH_MS(1200)); /* a status line after the readout */
+    o->dropped = status_value("dropped");
+    snprintf(what, size,
+             "%s%s%s: %u B, %u segments, %u blocks (%u acked short), CRC 0x%04X (bench 0x%04X), %u records (k by 1: "
+             "%s, %u operation enabled), %.1f ms (%.1f B/ms, bus load %.0f %%); %u SYNCs, %u TPDO2 (%u lost, %u "
+             "enabled), %u steps for %u SYNCs, %u without a set; %u heartbeats, longest gap %.1f ms; dropped %ld, "
+             "state %u",
+             o->setup_ok ? "" : "SETUP FAILED ", o->u.why != NULL ? "FAILED: " : "",
+             o->u.why != NULL ? o->u.why : "upload", (unsigned)o->u.size, (unsigned)o->u.segments,
+             (unsigned)o->u.blocks, (unsigned)o->u.acked_short, o->u.crc_drive, o->u.crc_bench, (unsigned)o->recs,
+             o->k_steps ? "yes" : "no", (unsigned)o->run_recs, o->ms, o->rate, o->busload * 100.0,
+             (unsigned)o->syncs_in, (unsigned)o->answered, (unsigned)(o->syncs_in - o->answered),
+             (unsigned)o->tpdo_run, (unsigned)o->steps, (unsigned)o->syncs, (unsigned)o->late, (unsigned)o->hbs,
+             (double)o->gap * 1e-6, o->dropped, (unsigned)o->drv_state);
+    return o->setup_ok && o->up && o->got && o->recs == capacity && o->u.size == 4u * (hw + 8u * capacity) &&
+           o->u.crc_drive == o->u.crc_bench && o->k_steps && o->run_recs == o->recs && o->syncs_in > 0u &&
+           o->answered == o->syncs_in && o->tpdo_run == o->syncs_in && o->steps + 1u >= o->syncs &&
+           o->steps <= o->syncs + 1u && o->late == 0u && o->drv_state == 2u && o->gap <= BENCH_MS(300) &&
+           o->hbs > 0u && o->dropped == 0;
+}
+
+/* Issue 25, "Measured": the readout time over CANopen at 1 Mbit/s. Node 1
+ * on CANopen, 0x1017 := 100 ms, RPDO3/RPDO4 valid on 0x401/0x501, NMT
+ * start; the bench plays the master and the encoder (ct_period), the drive
+ * enabled by RPDO1 (CSP); a capture of 8 channels set up and armed through
+ * 0x200A by expedited SDO, then 0x2009.1 read by SDO block upload while
+ * the drive stays in RUN: every SYNC of the readout answered by TPDO2
+ * (frames lost), every step taken (0x2004.4, .5), the heartbeat kept. Once
+ * on a bus with only the drive and the master, once with the load node
+ * offering 30 % (as trace-readout-during-run). */
+static void test_trace_readout_canopen(void **state)
+{
+    const uint32_t full_bytes = 4u * (DRIVE_TRACE_HEADER_WORDS + 3u * 8u + 8u * 1024u); /* 8 x 1,024 samples */
+    ct_run_t quiet;
+    ct_run_t loaded;
+    char what_q[384];
+    char what_l[384];
+    int ok_q;
+    int ok_l;
+
+    (void)state;
+    ok_q = ct_run(0.0, &quiet, what_q, sizeof what_q);
+    ok_l = ct_run(0.30, &loaded, what_l, sizeof what_l);
+    snprintf(observed, sizeof observed,
+             "node 1, CSP on SYNC every 1.25 ms (RPDO3/4, TPDO2), 0x200A by SDO, 0x2009.1 by SDO block upload on the "
+             "1 Mbit/s bus; quiet bus: %s; with the 30 %% load node: %s; scaled, not measured: 8 x 1,024 samples "
+             "(%u B) %.2f s quiet, %.2f s loaded",
+             what_q, what_l, (unsigned)full_bytes, quiet.rate > 0.0 ? (double)full_bytes / quiet.rate * 1e-3 : 0.0,
+             loaded.rate > 0.0 ? (double)full_bytes / loaded.rate * 1e-3 : 0.0);
+    finish("trace-readout-canopen",
+           "a full capture of 8 channels set up through 0x200A and read from 0x2009.1 by SDO block upload while the "
+           "drive is in RUN on SYNC, on a quiet bus and with 30 % of it taken by another node: the CRC and the size "
+           "right, k steps by 1, every SYNC of the readout answered by TPDO2 (0 lost) and stepped, no frame dropped, "
+           "the heartbeat within 3 producer periods; the readout's time measured",
+           ok_q && ok_l);
+}
 #endif /* HAAC_TRACE */
 
 /* ------------------------------------------------------- the tests */
@@ -3150,6 +3562,9 @@ int main(void)
         cmocka_unit_test(test_co_update_keeps_parameters),
         cmocka_unit_test(test_co_update_heartbeat_kept),
         cmocka_unit_test(test_co_update_power_cut),
+#if HAAC_TRACE
+        cmocka_unit_test(test_trace_readout_canopen),
+#endif
     };
     const char *out = getenv("PORT_SCENARIOS_JSON");
     const char *only = getenv("PORT_TEST_FILTER");
