@@ -73,3 +73,52 @@ def test_frf_over_can_halved_stiffness_moves_the_mode_by_one_over_root_two(iface
     assert res["rig_params"]["k_nm_per_rad"] == p.k_nm_per_rad / 2
     assert abs(res["modes_hz"][0] / frf_nominal["modes_hz"][0] * math.sqrt(2) - 1) < 0.02
     assert abs(res["modes_hz"][0] / (p.torsional_hz / math.sqrt(2)) - 1) < 0.02
+
+
+def _seed_read(iface, node, timeout_s=20.0):
+    """PHat0, PMin, PMax of the drive over vcan, asked until it answers (a process boots slowly in the guest)."""
+    import can
+
+    from haac.drive import Drive
+    from haac.drive.device import DriveError
+
+    end = time.monotonic() + timeout_s
+    with can.Bus(interface="socketcan", channel=iface) as bus:
+        d = Drive(bus, node=node, timeout_s=2.0)
+        while True:
+            try:
+                return {name: [d.get(name, i) for i in range(3)] for name in ("PHat0", "PMin", "PMax")}
+            except DriveError:
+                if time.monotonic() > end:
+                    raise
+
+
+def test_apply_over_can_is_stored_and_there_after_a_restart(iface, tmp_path):
+    """`haac ident apply` against the Linux drive with a store file: PHat0 and the box written by
+    ParamSet and stored; the drive process stopped and started again on the same file has them."""
+    from haac.hil.firmware import FirmwareProcess
+
+    p_hat, half = [11.71, 3.912, 5.2013], [0.0017, 0.30, 0.001]
+    ident = tmp_path / "ident.json"
+    ident.write_text(json.dumps({"model": "arm2", "p_hat": p_hat, "ci95_halfwidth": half}))
+    store = tmp_path / "drive.store"
+
+    def start():
+        return FirmwareProcess(iface, sync="tick", protocol="dbc", node_id=2, store=store,
+                               log_path=tmp_path / "fw.log", extra=("--watchdog-ms", "5000"))
+
+    fw = start()
+    try:
+        assert _seed_read(iface, 2)["PHat0"] == [0.0, 0.0, 0.0]
+        assert main(["ident", "apply", str(ident), "--node", "2", "--can", iface]) == 0
+    finally:
+        fw.stop()
+    fw = start()
+    try:
+        back = _seed_read(iface, 2)
+    finally:
+        fw.stop()
+    w = np.maximum(0.2 * np.abs(p_hat), 3 * np.array(half))
+    np.testing.assert_allclose(back["PHat0"], p_hat, rtol=1e-6)
+    np.testing.assert_allclose(back["PMin"], np.array(p_hat) - w, rtol=1e-6)
+    np.testing.assert_allclose(back["PMax"], np.array(p_hat) + w, rtol=1e-6)

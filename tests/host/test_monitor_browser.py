@@ -101,6 +101,24 @@ class Page:
                 out.append(p["url"])
         return out
 
+    def cpu_s(self):
+        """CPU time (user + system, s) of the browser and every process under it, from /proc."""
+        parent, ticks = {}, {}
+        for d in os.listdir("/proc"):
+            if d.isdigit():
+                try:
+                    with open(f"/proc/{d}/stat") as f:
+                        fields = f.read().rsplit(")", 1)[1].split()
+                except OSError:
+                    continue
+                parent[int(d)], ticks[int(d)] = int(fields[1]), int(fields[11]) + int(fields[12])
+        mine, todo = set(), [self.proc.pid]
+        while todo:
+            pid = todo.pop()
+            mine.add(pid)
+            todo += [c for c, pp in parent.items() if pp == pid and c not in mine]
+        return sum(ticks.get(pid, 0) for pid in mine) / os.sysconf("SC_CLK_TCK")
+
     def close(self):
         try:
             self.ws.close()
@@ -181,15 +199,17 @@ def test_live_view_in_chromium(live, tmp_path):
     assert page.js("document.querySelector('#drive-2 td.state-Run') !== null")
 
     # refresh rate and frame-to-plot latency, measured in the page (printed, not asserted tight)
-    u0, d0, w0 = st["updates"], st["draws"], time.monotonic()
+    u0, d0, w0, c0 = st["updates"], st["draws"], time.monotonic(), page.cpu_s()
     fake.run(0.5, 2.0)
     st = page.state()
     rate = (st["draws"] - d0) / (time.monotonic() - w0)
+    browser_cpu = (page.cpu_s() - c0) / (time.monotonic() - w0)
     lat = sorted(st["latencies"])
     print(f"page refresh {rate:.1f} Hz ({st['updates'] - u0} updates in {time.monotonic() - w0:.2f} s); latency from "
           f"frame receipt to drawn: median {1e3 * lat[len(lat) // 2]:.1f} ms, max {1e3 * lat[-1]:.1f} ms "
           f"({len(lat)} draws); drawing: median {sorted(st['renderMs'])[len(st['renderMs']) // 2]:.1f} ms, "
-          f"max {max(st['renderMs']):.1f} ms")
+          f"max {max(st['renderMs']):.1f} ms; the browser's CPU {100 * browser_cpu:.0f} % of one core "
+          f"(all its processes; drive 2's TelemS and Torque at 200 Hz, drive 1 idle)")
     assert lat[len(lat) // 2] < 1.0  # a page that draws every message falls behind the stream for seconds
     assert rate >= 5  # 25 Hz sent (>= 20 wanted); a floor only: at load 15 headless frames slow to 8 Hz (docs/monitor.md)
 
