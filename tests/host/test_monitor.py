@@ -248,6 +248,10 @@ def test_server_serves_the_page_its_files_and_a_websocket(bench, tmp_path):
             assert m["files"] and m["files"][0].endswith(".parquet") and m["frames"] > 0
             df = pq.read_table(m["files"][0]).to_pandas()
             assert ((df.node == 2) & (df.signal == "S1") & (df.value == 1.0)).any()
+        end = time.monotonic() + 5  # the server sees the close (an update on its way may still count)
+        while server.clients and time.monotonic() < end:
+            time.sleep(0.01)
+        assert server.clients == 0
         n = server.updates
         time.sleep(0.3)
         assert server.updates == n  # the page gone: no more updates

@@ -58,6 +58,7 @@ class MonitorServer:
         self.files: list[str] = []
         self.error: str | None = None
         self.updates = 0
+        self.clients = 0  # pages connected, until their update task has ended
         self._loop: asyncio.AbstractEventLoop | None = None
         self._ready = threading.Event()
         self._thread: threading.Thread | None = None
@@ -159,12 +160,15 @@ class MonitorServer:
                 pass
 
         pusher = asyncio.create_task(push())
+        self.clients += 1
         try:
             await self._serve_requests(ws, state)
         except ConnectionClosed:
             pass
         finally:
             pusher.cancel()
+            await asyncio.gather(pusher, return_exceptions=True)
+            self.clients -= 1
 
     async def _serve_requests(self, ws: Any, state: dict[str, Any]) -> None:
         async for text in ws:
