@@ -22,6 +22,30 @@ CHUNK_BYTES = 7 * 146  # whole 7-byte segments: canopen's block stream takes no 
 POLL_S = 0.05
 
 
+SO_MEMINFO, SK_MEMINFO_DROPS = 55, 8  # <linux/sock_diag.h>: the socket's counters, the drops the 9th
+
+
+def socket_drops(bus: object) -> int | None:
+    """Frames the kernel dropped from `bus`'s full receive queue (a SocketCAN bus), else None."""
+    import socket
+    import struct
+
+    sock = getattr(bus, "socket", None)
+    if not isinstance(sock, socket.socket):
+        return None
+    try:
+        info = sock.getsockopt(socket.SOL_SOCKET, SO_MEMINFO, 4 * (SK_MEMINFO_DROPS + 1))
+    except OSError:
+        return None
+    return int(struct.unpack_from("<I", info, 4 * SK_MEMINFO_DROPS)[0])
+
+
+def host_filters(nodes: Sequence[int]) -> list[dict[str, int]]:
+    """The kernel filters of the host's socket: what the master takes from these nodes (their SDO
+    answers, EMCYs, boot-ups and heartbeats), not the rest of a busy bus."""
+    return [{"can_id": base + n, "can_mask": 0x7FF} for n in nodes for base in (0x580, 0x080, 0x700)]
+
+
 def flash_status_text(status: int) -> str:
     """0x1F57 in words: the CiA 302-3 error and the drive's own check result."""
     err = (status >> 1) & 0x7F

@@ -5,12 +5,13 @@ The runs are short (the suite also runs in a TCG guest); lockstep throughout:
 the master sends SYNC once per step, the drive's timer runs on the wall clock.
 """
 
+import subprocess
 import time
 
 import numpy as np
 import pytest
 
-from conftest import IN_VM
+from conftest import IN_VM, have
 from haac.errors import HaacError
 from haac.hil.canopen_master import CanopenMaster, run_canopen, run_canopen_hil, torque_raw
 from haac.hil.firmware import FirmwareProcess
@@ -206,6 +207,29 @@ def test_two_nodes_on_one_bus_do_not_disturb_each_other(iface, tmp_path):
         m5.close()
         m6.close()
         assert f5.stop() == 0 and f6.stop() == 0
+
+
+@pytest.mark.skipif(not have("cangen"), reason="can-utils not installed")
+def test_other_nodes_frames_are_filtered_out_by_the_kernel(iface, tmp_path):
+    """The Linux drive takes only the identifiers its node receives, as the MCU's acceptance filters
+    do: 20,000 frames of other nodes (SDO requests, PDOs, heartbeats) as fast as cangen sends them
+    fill none of its receive queue (its exit line counts the kernel's drops), and it answers after."""
+    master, fw = start(iface, tmp_path, "flood")
+    try:
+        for ident in ("604", "184", "204", "703"):  # node 4's SDO request, TPDO1, RPDO1; node 3's heartbeat
+            r = subprocess.run(["cangen", iface, "-g", "0", "-I", ident, "-L", "8", "-D", "r", "-n", "5000"],
+                               capture_output=True, text=True, timeout=120)
+            assert r.returncode == 0, r.stderr
+        master.node.sdo.RESPONSE_TIMEOUT = 30.0  # the master's own socket and log take the flood too
+        assert master.node.sdo[0x1000].raw == 0x00020192
+        master.node.sdo[0x2003].raw = "after"
+        assert master.node.sdo[0x2003].raw == "after"
+    finally:
+        master.close()
+        status = fw.stop()
+    assert status == 0
+    exit_line = [ln for ln in (tmp_path / "flood-fw.log").read_text().splitlines() if "haac-drive: exit" in ln]
+    assert exit_line and exit_line[-1].endswith("frames dropped from the full receive queue 0"), exit_line
 
 
 def test_master_errors_are_one_line(iface, tmp_path):

@@ -369,3 +369,37 @@ def test_canopen_master_does_the_302_3_download(iface, tmp_path, key):
         assert fw.alive()
     finally:
         fw.stop()
+
+
+def test_six_canopen_drives_in_parallel(iface, tmp_path, key):
+    """`haac flash --protocol canopen --nodes 1-6`: six drives on one vcan, a CiA 302-3 download each
+    by the canopen package's SDO block client, a thread a node (1 KiB of code each: the guest is slow)."""
+    nodes = (1, 2, 3, 4, 5, 6)
+    fws = [FirmwareProcess(iface, sync="tick", rate_hz=100, protocol="canopen", node_id=n,  # 100 Hz: six loops share the guest
+                           log_path=tmp_path / f"fw{n}.log",
+                           extra=["--slots", str(tmp_path / f"slots{n}"), "--watchdog-ms", "5000"],
+                           sdo_timeout_ms=5000) for n in nodes]
+    try:
+        for n in nodes:  # six processes boot slowly in the guest
+            net, rn = _canopen_node(iface, n)
+            try:
+                assert _firmware_object(rn, timeout_s=60.0)[0] == 0  # no image yet
+            finally:
+                net.disconnect()
+        rc, out, res = flash(iface, himg(tmp_path / "v1.himg", key, "1.0.0", 1024), *nodes,
+                             extra=["--protocol", "canopen", "--timeout", "5"])
+        assert rc == 0, out
+        print(f"six CANopen drives, 1 KiB each: {res['wall_s']} s")
+        assert out.count("version 1.0.0, Confirmed") == len(nodes), out
+        for n in nodes:
+            net, rn = _canopen_node(iface, n)
+            try:
+                assert _firmware_object(rn)[:3] == (v("1.0.0"), 1, 0)
+            finally:
+                net.disconnect()
+        assert all(fw.alive() for fw in fws)
+    finally:
+        for fw in fws:
+            fw.stop()
+        for n in nodes:  # the drive's exit line counts what its receive queue lost
+            print(f"node {n}:", *(tmp_path / f"fw{n}.log").read_text().splitlines()[-3:], sep="\n  ")

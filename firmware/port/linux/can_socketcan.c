@@ -6,6 +6,7 @@
 #include <string.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -16,6 +17,7 @@ haac_err_t linux_can_open(hal_can_t *can, const char *ifname)
     struct ifreq ifr;
     struct sockaddr_can addr;
     int fd;
+    int one = 1;
 
     memset(can, 0, sizeof *can);
     can->fd = -1;
@@ -47,6 +49,10 @@ haac_err_t linux_can_open(hal_can_t *can, const char *ifname)
     if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK) < 0) {
         close(fd);
         return HAAC_EIO;
+    }
+    /* the kernel's count of frames dropped from a full receive queue comes with each frame */
+    if (setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0) {
+        fprintf(stderr, "haac-drive: SO_RXQ_OVFL: %s (lost frames are not counted)\n", strerror(errno));
     }
     can->fd = fd;
     return HAAC_OK;
@@ -84,6 +90,27 @@ haac_err_t linux_can_drop_ids(hal_can_t *can, const uint32_t *ids, uint32_t n)
     return HAAC_OK;
 }
 
+haac_err_t linux_can_accept_ids(hal_can_t *can, const uint32_t *ids, uint32_t n)
+{
+    struct can_filter flt[LINUX_CAN_ACCEPT_MAX];
+    int join = 0;
+    uint32_t i;
+
+    if (can == NULL || (ids == NULL && n != 0u) || n > LINUX_CAN_ACCEPT_MAX) {
+        return HAAC_EINVAL;
+    }
+    /* any one matches: "a standard data frame with this id" (none: nothing passes) */
+    for (i = 0; i < n; i++) {
+        flt[i].can_id = ids[i] & CAN_SFF_MASK;
+        flt[i].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
+    }
+    if (setsockopt(can->fd, SOL_CAN_RAW, CAN_RAW_JOIN_FILTERS, &join, sizeof join) != 0 ||
+        setsockopt(can->fd, SOL_CAN_RAW, CAN_RAW_FILTER, n != 0u ? flt : NULL, (socklen_t)(n * sizeof flt[0])) != 0) {
+        return HAAC_EIO;
+    }
+    return HAAC_OK;
+}
+
 haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)
 {
     struct can_frame cf;
@@ -115,18 +142,46 @@ void hal_can_health(hal_can_t *can, hal_can_health_t *out)
 {
     memset(out, 0, sizeof *out);
     out->state = can->fd >= 0 ? HAL_CAN_ERROR_ACTIVE : HAL_CAN_OFF;
-    out->rx_dropped = can->rx_errors;
+    out->rx_dropped = can->rx_errors + can->rx_overflows;
+}
+
+/* The kernel's drop count of the socket, if msg carries it. */
+static void note_overflows(hal_can_t *can, struct msghdr *msg)
+{
+    struct cmsghdr *c;
+
+    for (c = CMSG_FIRSTHDR(msg); c != NULL; c = CMSG_NXTHDR(msg, c)) {
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+            uint32_t dropped;
+            memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+            can->rx_overflows = dropped;
+        }
+    }
 }
 
 haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
 {
     struct can_frame cf;
+    union {
+        struct cmsghdr align;
+        unsigned char buf[CMSG_SPACE(sizeof(uint32_t))];
+    } control;
+    struct iovec iov;
+    struct msghdr msg;
 
     if (can == NULL || f == NULL) {
         return HAAC_EINVAL;
     }
     for (;;) {
-        ssize_t n = read(can->fd, &cf, sizeof cf);
+        ssize_t n;
+        iov.iov_base = &cf;
+        iov.iov_len = sizeof cf;
+        memset(&msg, 0, sizeof msg);
+        msg.msg_iov = &iov;
+        msg.msg_iovlen = 1;
+        msg.msg_control = control.buf;
+        msg.msg_controllen = sizeof control.buf;
+        n = recvmsg(can->fd, &msg, 0);
         if (n < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK) {
                 return HAAC_EAGAIN;
@@ -137,6 +192,7 @@ haac_err_t hal_can_recv(hal_can_t *can, hal_can_frame_t *f)
             can->rx_errors++;
             return HAAC_EIO;
         }
+        note_overflows(can, &msg);
         if (n != (ssize_t)sizeof cf) {
             can->rx_errors++;
             continue;

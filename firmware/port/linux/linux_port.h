@@ -17,6 +17,7 @@ struct hal_can {
     uint32_t tx_full;    /* sends refused with ENOBUFS/EAGAIN        */
     uint32_t tx_errors;  /* other send errors                        */
     uint32_t rx_errors;
+    uint32_t rx_overflows; /* dropped by the kernel from the full receive queue (SO_RXQ_OVFL) */
 };
 
 struct hal_tick {
@@ -55,6 +56,11 @@ void linux_can_close(hal_can_t *can);
  * HAAC_EIO (the socket refused the filters). */
 #define LINUX_CAN_DROP_MAX 256u
 haac_err_t linux_can_drop_ids(hal_can_t *can, const uint32_t *ids, uint32_t n);
+/* Have the kernel pass only the standard data frames of these n identifiers
+ * (a CANopen node's, as an MCU's acceptance filters do). HAAC_OK, HAAC_EINVAL
+ * (n > LINUX_CAN_ACCEPT_MAX), HAAC_EIO (the socket refused the filters). */
+#define LINUX_CAN_ACCEPT_MAX 32u
+haac_err_t linux_can_accept_ids(hal_can_t *can, const uint32_t *ids, uint32_t n);
 
 haac_err_t linux_tick_open(hal_tick_t *t);
 /* Expirations since the last call (0 if none), for the event loop. */

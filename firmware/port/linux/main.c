@@ -19,6 +19,7 @@
 #include <sys/signalfd.h>
 #include <unistd.h>
 #include "drive.h"
+#include "drive_canopen.h"
 #include "proto.h"
 #include "linux_port.h"
 #include "nvm_file.h"
@@ -336,6 +337,42 @@ static void drop_other_nodes(hal_can_t *can, uint32_t node)
     }
 }
 
+/* The identifiers a CANopen drive's kernel filters pass now. */
+typedef struct {
+    uint32_t id[LINUX_CAN_ACCEPT_MAX];
+    uint32_t n;
+    int loaded;
+} accept_list_t;
+
+/* A CANopen drive takes only what its node receives now (co_node_rx_ids:
+ * NMT, SYNC, its SDO, its valid RPDOs, the consumed heartbeats, LSS) and the
+ * plant's AccelIn, as the MCU's acceptance filters do (boards/common/main.c);
+ * they follow the node's COB-IDs and node-ID as they change. */
+static void follow_node(hal_can_t *can, const drive_t *d, accept_list_t *loaded)
+{
+    uint16_t rx[CO_RX_IDS_MAX];
+    accept_list_t want;
+    uint32_t i;
+
+    want.n = drive_canopen_rx_ids(d, rx, CO_RX_IDS_MAX);
+    for (i = 0u; i < want.n; i++) {
+        want.id[i] = rx[i];
+    }
+    want.id[want.n++] = drive_can_id(d, HAAC_CAN_ACCEL_IN_FRAME_ID);
+    if (loaded->loaded && want.n == loaded->n && memcmp(want.id, loaded->id, want.n * sizeof want.id[0]) == 0) {
+        return;
+    }
+    if (linux_can_accept_ids(can, want.id, want.n) != HAAC_OK) {
+        if (loaded->loaded != -1) {
+            fprintf(stderr, "haac-drive: the kernel refused the CAN filters; other nodes' frames reach the drive\n");
+        }
+        loaded->loaded = -1;
+        return;
+    }
+    *loaded = want;
+    loaded->loaded = 1;
+}
+
 static void handle_frame(drive_t *d, struct hal_accel *accel, const hal_can_frame_t *f)
 {
     if (f->id == drive_can_id(d, HAAC_CAN_ACCEL_IN_FRAME_ID)) {
@@ -394,6 +431,10 @@ int main(int argc, char **argv)
     int sfd;
     haac_err_t err;
     drive_state_t last_state;
+    uint32_t ticks_run = 1000u;       /* periods run, for the drop report's rate */
+    uint32_t overflows_said = 0u;     /* the drop count last reported */
+    uint32_t overflows_said_tick = 0u;
+    accept_list_t accepted = {{0u}, 0u, 0};
     drive_status_t status;
     drive_store_info_t store;
     uint32_t i;
@@ -487,6 +528,8 @@ int main(int argc, char **argv)
     }
     if (drive_protocol(&drive) == DRIVE_PROTOCOL_DBC) {
         drop_other_nodes(&can, drive_node_id(&drive));
+    } else {
+        follow_node(&can, &drive, &accepted);
     }
     if (o.verbose) {
         drive_store_info(&drive, &store);
@@ -539,16 +582,25 @@ int main(int argc, char **argv)
             while (hal_can_recv(&can, &f) == HAAC_OK) {
                 handle_frame(&drive, &accel, &f);
             }
+            if (o.verbose && can.rx_overflows != overflows_said && ticks_run - overflows_said_tick >= 1000u) {
+                fprintf(stderr, "haac-drive: %u frames dropped from the full receive queue so far\n", (unsigned)can.rx_overflows);
+                overflows_said = can.rx_overflows;
+                overflows_said_tick = ticks_run;
+            }
         }
         if (pfd[1].revents & POLLIN) {
             uint64_t k = linux_tick_expirations(&tick);
             /* a late loop runs the missed ticks now: the watchdog counts time */
             while (k-- > 0u) {
                 drive_on_tick(&drive);
+                ticks_run++;
             }
         }
         if (o.slots != NULL) {
             update_poll(&update, &drive);
+        }
+        if (drive_protocol(&drive) == DRIVE_PROTOCOL_CANOPEN) {
+            follow_node(&can, &drive, &accepted);
         }
         if (o.verbose > 1 && drive_state(&drive) != last_state) {
             drive_status(&drive, &status);
@@ -569,8 +621,10 @@ int main(int argc, char **argv)
     }
     if (o.verbose) {
         drive_status(&drive, &status);
-        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %u, longest stall %u ticks\n",
-                state_names[status.state], (int)status.fault, (unsigned)hal_tick_overruns(&tick), (unsigned)tick.longest);
+        fprintf(stderr, "haac-drive: exit, state %s, fault %d, missed ticks %u, longest stall %u ticks, "
+                "frames dropped from the full receive queue %u\n",
+                state_names[status.state], (int)status.fault, (unsigned)hal_tick_overruns(&tick), (unsigned)tick.longest,
+                (unsigned)can.rx_overflows);
         for (i = 0; i < DRIVE_STAT_COUNT; i++) {
             fprintf(stderr, "  %-14s %u\n", drive_stat_names[i], (unsigned)drive_stat(&status.stats, i));
         }

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -157,7 +158,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
 
     t0 = time.monotonic()
     network = canopen.Network()
-    network.connect(interface="socketcan", channel=args.can)
+    network.connect(interface="socketcan", channel=args.can, can_filters=flc.host_filters(nodes))
     try:
         threads = [threading.Thread(target=flc.flash_canopen_node, args=(network, u, progress), daemon=True)
                    for u in updates]
@@ -165,6 +166,10 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
             t.start()
         for t in threads:
             t.join()
+        dropped = flc.socket_drops(network.bus)
+        if dropped:
+            print(f"haac flash: the host's CAN socket dropped {dropped} frames (its receive queue was full)",
+                  file=sys.stderr)
     finally:
         network.disconnect()
     bar.close()
