@@ -5,6 +5,8 @@ The runs are short (the suite also runs in a TCG guest); lockstep throughout:
 the master sends SYNC once per step, the drive's timer runs on the wall clock.
 """
 
+import os
+import signal
 import subprocess
 import time
 
@@ -212,14 +214,19 @@ def test_two_nodes_on_one_bus_do_not_disturb_each_other(iface, tmp_path):
 @pytest.mark.skipif(not have("cangen"), reason="can-utils not installed")
 def test_other_nodes_frames_are_filtered_out_by_the_kernel(iface, tmp_path):
     """The Linux drive takes only the identifiers its node receives, as the MCU's acceptance filters
-    do: 20,000 frames of other nodes (SDO requests, PDOs, heartbeats) as fast as cangen sends them
-    fill none of its receive queue (its exit line counts the kernel's drops), and it answers after."""
-    master, fw = start(iface, tmp_path, "flood")
+    do: 2,000 frames of other nodes (SDO requests, PDOs, a heartbeat) sent while the drive does not
+    run (stopped, as a loaded machine deschedules it) fill none of its receive queue (278 frames in
+    the guest; its exit line counts the kernel's drops), and it answers after."""
+    master, fw = start(iface, tmp_path, "flood", extra=["--watchdog-ms", "10000"])
     try:
-        for ident in ("604", "184", "204", "703"):  # node 4's SDO request, TPDO1, RPDO1; node 3's heartbeat
-            r = subprocess.run(["cangen", iface, "-g", "0", "-I", ident, "-L", "8", "-D", "r", "-n", "5000"],
-                               capture_output=True, text=True, timeout=120)
-            assert r.returncode == 0, r.stderr
+        os.kill(fw.proc.pid, signal.SIGSTOP)
+        try:
+            for ident in ("604", "184", "204", "703"):  # node 4's SDO request, TPDO1, RPDO1; node 3's heartbeat
+                r = subprocess.run(["cangen", iface, "-g", "0", "-I", ident, "-L", "8", "-D", "r", "-n", "500"],
+                                   capture_output=True, text=True, timeout=120)
+                assert r.returncode == 0, r.stderr
+        finally:
+            os.kill(fw.proc.pid, signal.SIGCONT)
         master.node.sdo.RESPONSE_TIMEOUT = 30.0  # the master's own socket and log take the flood too
         assert master.node.sdo[0x1000].raw == 0x00020192
         master.node.sdo[0x2003].raw = "after"

@@ -375,8 +375,7 @@ def test_six_canopen_drives_in_parallel(iface, tmp_path, key):
     """`haac flash --protocol canopen --nodes 1-6`: six drives on one vcan, a CiA 302-3 download each
     by the canopen package's SDO block client, a thread a node (1 KiB of code each: the guest is slow)."""
     nodes = (1, 2, 3, 4, 5, 6)
-    fws = [FirmwareProcess(iface, sync="tick", rate_hz=100, protocol="canopen", node_id=n,  # 100 Hz: six loops share the guest
-                           log_path=tmp_path / f"fw{n}.log",
+    fws = [FirmwareProcess(iface, sync="tick", protocol="canopen", node_id=n, log_path=tmp_path / f"fw{n}.log",
                            extra=["--slots", str(tmp_path / f"slots{n}"), "--watchdog-ms", "5000"],
                            sdo_timeout_ms=5000) for n in nodes]
     try:
@@ -402,4 +401,4 @@ def test_six_canopen_drives_in_parallel(iface, tmp_path, key):
         for fw in fws:
             fw.stop()
         for n in nodes:  # the drive's exit line counts what its receive queue lost
-            print(f"node {n}:", *(tmp_path / f"fw{n}.log").read_text().splitlines()[-3:], sep="\n  ")
+            print(f"node {n}:", *[ln for ln in (tmp_path / f"fw{n}.log").read_text().splitlines() if "dropped" in ln])

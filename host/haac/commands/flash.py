@@ -159,6 +159,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
     t0 = time.monotonic()
     network = canopen.Network()
     network.connect(interface="socketcan", channel=args.can, can_filters=flc.host_filters(nodes))
+    flc.enlarge_receive_queue(network.bus)
     try:
         threads = [threading.Thread(target=flc.flash_canopen_node, args=(network, u, progress), daemon=True)
                    for u in updates]
