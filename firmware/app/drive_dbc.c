@@ -444,8 +444,9 @@ static void dbc_on_frame(drive_t *d, const hal_can_frame_t *f)
         if (drive_update_ops(d) != NULL && drive_update_ops(d)->on_frame(drive_update_ops(d)->ctx, d, f)) {
             break;
         }
-        if (haac_can_node_of(f->id) != 0u && haac_can_node_of(f->id) != drive_node_id(d)) {
-            drive_count_rx_ignored(d); /* another drive's frame on a shared bus */
+        if ((haac_can_node_of(f->id) != 0u && haac_can_node_of(f->id) != drive_node_id(d)) ||
+            f->id == HAAC_CAN_UPDATE_GROUP_DATA_FRAME_ID) {
+            drive_count_rx_ignored(d); /* another drive's frame on a shared bus, or the group update's */
         } else {
             drive_count_rx_unknown_id(d);
         }

@@ -128,6 +128,7 @@ static void start(update_t *u, uint8_t target, uint32_t size, uint32_t need_to, 
     u->need_to = need_to;
     u->seq = 0u;
     u->nak_sent = 0u;
+    u->group = 0u;
     u->word_fill = 0u;
     u->canopen = canopen;
     u->flash_error = UPDATE_FLASH_OK;
@@ -169,8 +170,13 @@ static void begin(update_t *u, drive_t *d, const hal_can_frame_t *f)
         ack(u, d, OP_BEGIN, HAAC_EPROTO, IMAGE_OK);
         return;
     }
+    if ((m.flags & (uint8_t)~UPDATE_FLAG_GROUP) != 0u) {
+        ack(u, d, OP_BEGIN, HAAC_EINVAL, IMAGE_OK); /* a flag this drive does not know */
+        return;
+    }
     if ((u->state == UPDATE_RECEIVING || u->state == UPDATE_ERASING) && !u->canopen && m.size == u->total &&
         m.image_id == u->image_id) {
+        u->group = (uint8_t)(m.flags & UPDATE_FLAG_GROUP);
         if (u->state == UPDATE_RECEIVING) { /* resume where it stopped */
             u->seq = (uint8_t)(u->received / UPDATE_BYTES_PER_FRAME);
             u->nak_sent = 0u;
@@ -188,15 +194,24 @@ static void begin(update_t *u, drive_t *d, const hal_can_frame_t *f)
     }
     start(u, target, m.size, slot_off(m.size), 0u);
     u->image_id = m.image_id;
+    u->group = (uint8_t)(m.flags & UPDATE_FLAG_GROUP);
 }
 
-static void data(update_t *u, drive_t *d, const hal_can_frame_t *f)
+static void data(update_t *u, drive_t *d, const hal_can_frame_t *f, int from_group)
 {
     uint32_t n;
     haac_err_t err;
 
+    if (from_group && (u->state != UPDATE_RECEIVING || !u->group)) {
+        drive_count_rx_ignored(d); /* the group stream of other drives */
+        return;
+    }
     if (u->state != UPDATE_RECEIVING || u->canopen || f->dlc < 2u) {
         return;
+    }
+    if (u->group && (uint8_t)(u->seq - f->data[0]) != 0u &&
+        (uint8_t)(u->seq - f->data[0]) <= UPDATE_GROUP_BEHIND_FRAMES) {
+        return; /* a frame it has: the host rewound the shared stream for a slower drive */
     }
     if (f->data[0] != u->seq) {
         if (!u->nak_sent) { /* one NAK per gap: the host resends from Offset */
@@ -266,9 +281,13 @@ static int op_on_frame(void *ctx, drive_t *d, const hal_can_frame_t *f)
 {
     update_t *u = ctx;
 
+    if (f->id == HAAC_CAN_UPDATE_GROUP_DATA_FRAME_ID) { /* node-independent: never offset */
+        data(u, d, f, 1);
+        return 1;
+    }
     switch (f->id - drive_can_id(d, 0u)) {
     case HAAC_CAN_UPDATE_BEGIN_FRAME_ID: begin(u, d, f); return 1;
-    case HAAC_CAN_UPDATE_DATA_FRAME_ID: data(u, d, f); return 1;
+    case HAAC_CAN_UPDATE_DATA_FRAME_ID: data(u, d, f, 0); return 1;
     case HAAC_CAN_UPDATE_END_FRAME_ID: end(u, d, f); return 1;
     default: return 0;
     }

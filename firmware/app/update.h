@@ -16,6 +16,9 @@
  * (past the status words). The target slot is the one not running. A
  * transfer interrupted (the host gone, frames lost) resumes: UpdateBegin
  * with the same size and ImageId answers with the offset reached.
+ * Group mode (UpdateBegin Flags bit 0): the drive also takes the one stream
+ * of UpdateGroupData that several drives share (docs/update.md "The group
+ * transfer"); a frame behind its offset is a duplicate and ignored.
  *
  * CANopen (CiA 302-3, drive_canopen.c): 0x1F51 = 3 erases the slot (the
  * main loop), 0x1F50 takes the stream by SDO, its end starts the check,
@@ -33,6 +36,8 @@
 #define UPDATE_WINDOW_FRAMES 32u /* the host's limit beyond the last ack */
 #define UPDATE_ACK_EVERY 16u     /* an ack at every stream offset k x 16 x 7 */
 #define UPDATE_BYTES_PER_FRAME 7u
+#define UPDATE_FLAG_GROUP 0x01u        /* UpdateBegin Flags: also take UpdateGroupData */
+#define UPDATE_GROUP_BEHIND_FRAMES 128u /* group mode: a frame up to this far behind is a duplicate */
 
 typedef enum {
     UPDATE_IDLE = 0,
@@ -78,6 +83,7 @@ typedef struct update {
     uint8_t flags;
     uint8_t seq;
     uint8_t nak_sent;
+    uint8_t group;                /* this transfer takes UpdateGroupData too */
     uint8_t canopen;              /* this transfer is CiA 302-3's: no DBC acks */
     uint8_t flash_error;          /* update_flash_error_t of the last transfer */
     uint32_t running_ident;       /* the running image's SHA-256 prefix */

@@ -9,6 +9,9 @@ go out), verify (the drive's
 UpdateHash must be the image's SHA-256, its UpdateAck the check's result), activate (the drive
 resets into the new image) and wait until the new image reports its version, confirmed. Any refusal
 ends that drive's update with the drive's reason.
+
+With ``broadcast`` several drives that take the same image (the same target slot) form a
+:class:`DbcGroup`: one stream of UpdateGroupData for all of them (docs/update.md "The group transfer").
 """
 
 from __future__ import annotations
@@ -35,6 +38,8 @@ VERIFY_TIMEOUT_S = 5.0
 BOOT_TIMEOUT_S = 15.0
 STALL_TIMEOUT_S = 15.0  # no new byte acknowledged for this long: the drive is gone
 NO_SLOT = 255
+FLAG_GROUP = 0x01  # UpdateBegin Flags bit 0: the drive also takes UpdateGroupData (firmware/app/update.h)
+GROUP_BEHIND_FRAMES = 128  # a drive in group mode ignores a frame up to this far behind its own (update.h)
 
 _OP_BEGIN, _OP_DATA, _OP_VERIFY, _OP_ABORT, _OP_ACTIVATE = range(5)
 _END_VERIFY, _END_ABORT, _END_ACTIVATE, _END_INFO = range(4)
@@ -50,6 +55,7 @@ class Phase(enum.Enum):
     """Where one drive's update is."""
 
     QUERY = "query"
+    READY = "ready"  # the image chosen; UpdateBegin waits until the groups are formed
     ERASE = "erase"
     DATA = "data"
     VERIFY = "verify"
@@ -110,7 +116,11 @@ class DbcUpdate:
         self.ids = {name: layout.frame_id(name, node, db) for name in
                     ("UpdateBegin", "UpdateData", "UpdateEnd", "UpdateAck", "UpdateHash", "FirmwareInfo")}
         self._msg = {name: db.get_message_by_name(name) for name in self.ids}
+        self.group_id = layout.frame_id("UpdateGroupData", node, db)
         self.phase = Phase.QUERY
+        self.hold = False  # stop in READY after the query (flash_dbc forms the groups)
+        self.group: DbcGroup | None = None
+        self.frames_sent = 0  # data frames sent on this node's own UpdateData
         self.error: str | None = None
         self.info: FirmwareInfo | None = None
         self.before: FirmwareInfo | None = None
@@ -129,6 +139,8 @@ class DbcUpdate:
         self.t_start = 0.0
         self.t_data = 0.0
         self.t_end = 0.0
+        self.group_frames: int | None = None  # the frames of the group stream it took (set by the group)
+        self.group_size = 0
 
     # ---- frames out ----
     def _send(self, bus: can.BusABC, name: str, data: bytes) -> None:
@@ -140,7 +152,41 @@ class DbcUpdate:
     def _begin(self, bus: can.BusABC) -> None:
         assert self.image is not None  # chosen before the transfer begins
         self._send(bus, "UpdateBegin", self._msg["UpdateBegin"].encode(
-            {"Size": len(self.payload), "ImageId": struct.unpack_from("<I", self.image.digest)[0]}))
+            {"Size": len(self.payload), "ImageId": struct.unpack_from("<I", self.image.digest)[0],
+             "Flags": FLAG_GROUP if self.group is not None else 0}))
+
+    def begin_transfer(self, bus: can.BusABC, now: float) -> None:
+        """Send UpdateBegin (with the Group flag when in a group): the drive erases, then acks.
+
+        Parameters
+        ----------
+        bus : can.BusABC
+            The bus.
+        now : float
+            time.monotonic() now, s.
+        """
+        self.phase = Phase.ERASE
+        self._begin(bus)
+        self.deadline = now + ERASE_TIMEOUT_S
+
+    def leave_group(self, bus: can.BusABC) -> None:
+        """Go on with this node's own UpdateData: UpdateBegin again without the Group flag (a resume).
+
+        Parameters
+        ----------
+        bus : can.BusABC
+            The bus.
+        """
+        if self.group is not None:
+            self.group.members.remove(self)
+            self.group = None
+            self.group_frames = None
+            self._begin(bus)
+
+    @property
+    def stream_frames(self) -> int:
+        """Data frames sent on the stream this drive took: its group's, or its own."""
+        return self.group_frames if self.group_frames is not None else self.frames_sent
 
     def _fail(self, why: str) -> None:
         self.phase = Phase.FAILED
@@ -205,9 +251,10 @@ class DbcUpdate:
                 return
             self.image = found[0]
             self.payload = self.image.to_bytes()
-            self.phase = Phase.ERASE
-            self._begin(bus)
-            self.deadline = now + ERASE_TIMEOUT_S
+            if self.hold:
+                self.phase = Phase.READY
+            else:
+                self.begin_transfer(bus, now)
         elif self.phase == Phase.BOOT and self.image is not None:
             if self.info.reason not in (0, 1):
                 self._fail(f"after the reset: {self.info.text()}")
@@ -221,6 +268,9 @@ class DbcUpdate:
 
     def _on_ack(self, bus: can.BusABC, op: int, result: int, reason: int, offset: int, now: float) -> None:
         if op == _OP_BEGIN and self.phase in (Phase.ERASE, Phase.DATA):
+            if result != 0 and self.group is not None and self.phase == Phase.ERASE:
+                self.leave_group(bus)  # a drive without the group transfer reads Flags as Size: per node then
+                return
             if result != 0:
                 self._fail(f"UpdateBegin refused: {self._reason(result, reason)}")
                 return
@@ -279,6 +329,8 @@ class DbcUpdate:
         """Whether this drive lets the bus go idle: not sending data, or all it sent acknowledged at a pause."""
         if self.phase != Phase.DATA:
             return True
+        if self.group is not None:
+            return self.group.paused
         return self.stop_frame is not None and self.acked >= min(self.stop_frame * BYTES_PER_FRAME, len(self.payload))
 
     def resume(self) -> None:
@@ -303,7 +355,19 @@ class DbcUpdate:
             The number of data frames sent.
         """
         sent = 0
-        if self.phase == Phase.DATA:
+        if self.phase == Phase.DATA and self.group is not None:
+            total = len(self.payload)
+            if now - self.last_advance > STALL_TIMEOUT_S:
+                self._fail(f"no progress at byte {self.acked} of {total} for {STALL_TIMEOUT_S:.0f} s "
+                           f"({self.resumes} resumes; left the group)")
+                return 0
+            sent_to = min(self.next_frame * BYTES_PER_FRAME, total)
+            due = total if sent_to >= total else self.next_frame // ACK_EVERY_FRAMES * ACK_EVERY_FRAMES * BYTES_PER_FRAME
+            if now - self.last_progress > ACK_TIMEOUT_S and self.acked < due:
+                self.resumes += 1  # an ack it owes for the group's frames did not come
+                self.last_progress = now
+                self._begin(bus)
+        elif self.phase == Phase.DATA:
             total = len(self.payload)
             frames = -(-total // BYTES_PER_FRAME)
             if pause and self.stop_frame is None:
@@ -317,6 +381,7 @@ class DbcUpdate:
                 except can.CanOperationError:
                     break  # the interface's queue is full: later
                 self.next_frame += 1
+                self.frames_sent += 1
                 sent += 1
             if now - self.last_advance > STALL_TIMEOUT_S:
                 self._fail(f"no progress at byte {self.acked} of {total} for {STALL_TIMEOUT_S:.0f} s "
@@ -348,8 +413,105 @@ class DbcUpdate:
         return self.phase == Phase.DONE
 
 
+class DbcGroup:
+    """Several drives that take one stream of UpdateGroupData (the same image, the same slot).
+
+    The stream's window advances when every drive of the group has acknowledged; a drive's EProto
+    or resumed offset rewinds it to that drive (the others ignore what they have); a drive that
+    fails (no progress) leaves it and the others go on. Each drive keeps its own UpdateBegin,
+    acknowledgements, verify and activate (:class:`DbcUpdate`).
+
+    Parameters
+    ----------
+    members : sequence of DbcUpdate
+        The drives, each with the same image chosen (phase READY).
+    """
+
+    def __init__(self, members: Sequence[DbcUpdate]) -> None:
+        self.members = list(members)
+        for m in self.members:
+            m.group = self
+            m.group_size = len(self.members)
+        self.payload = self.members[0].payload
+        self.id = self.members[0].group_id
+        self.next_frame: int | None = None
+        self.stop_frame: int | None = None
+        self.frames_sent = 0
+
+    @property
+    def active(self) -> list[DbcUpdate]:
+        """The members taking data now."""
+        return [m for m in self.members if m.phase == Phase.DATA]
+
+    @property
+    def waiting(self) -> bool:
+        """Whether a member still erases (the stream starts when all are ready)."""
+        return any(m.phase in (Phase.READY, Phase.ERASE) for m in self.members)
+
+    @property
+    def paused(self) -> bool:
+        """Not sending, or every member acknowledged all up to the pause."""
+        act = self.active
+        if not act or self.waiting:
+            return True
+        end = min((self.stop_frame or 0) * BYTES_PER_FRAME, len(self.payload))
+        return self.stop_frame is not None and all(m.acked >= end for m in act)
+
+    def resume(self) -> None:
+        """End a pause."""
+        self.stop_frame = None
+
+    def pump(self, bus: can.BusABC, now: float, pause: bool = False) -> int:
+        """Send what the group's window allows. The number of frames sent.
+
+        Parameters
+        ----------
+        bus : can.BusABC
+            The bus.
+        now : float
+            The time (``time.monotonic``).
+        pause : bool
+            Stop at the next acknowledged offset until :meth:`resume`.
+        """
+        if self.waiting or not self.active:
+            return 0
+        if self.next_frame is None:  # the start: drives that resumed far ahead go on alone (Seq is mod 256)
+            start = min(m.next_frame for m in self.active)
+            for m in self.active:
+                if m.next_frame - start > GROUP_BEHIND_FRAMES // 2:
+                    m.leave_group(bus)
+            self.next_frame = start
+        act = self.active
+        if not act:
+            return 0
+        self.next_frame = min([self.next_frame] + [m.next_frame for m in act])  # a drive's EProto or resume
+        total = len(self.payload)
+        frames = -(-total // BYTES_PER_FRAME)
+        if pause and self.stop_frame is None:
+            self.stop_frame = min(-(-self.next_frame // ACK_EVERY_FRAMES) * ACK_EVERY_FRAMES, frames)
+        limit = frames if self.stop_frame is None else self.stop_frame
+        acked = min(m.acked for m in act)
+        sent = 0
+        while self.next_frame < limit and self.next_frame * BYTES_PER_FRAME - acked < WINDOW_FRAMES * BYTES_PER_FRAME:
+            o = self.next_frame * BYTES_PER_FRAME
+            try:
+                bus.send(can.Message(arbitration_id=self.id, data=data_frame(self.next_frame,
+                                                                            self.payload[o:o + BYTES_PER_FRAME]),
+                                     is_extended_id=False), timeout=1.0)
+            except can.CanOperationError:
+                break  # the interface's queue is full: later
+            self.next_frame += 1
+            self.frames_sent += 1
+            sent += 1
+        for m in self.members:
+            m.group_frames = self.frames_sent
+            if m.phase == Phase.DATA:
+                m.next_frame = self.next_frame
+        return sent
+
+
 def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
-              progress: Callable[[int, int], None] | None = None) -> None:
+              progress: Callable[[int, int], None] | None = None, *, broadcast: bool = False) -> list[DbcGroup]:
     """Run the updates in parallel on `bus` until each is done or failed (no exception).
 
     At least every :data:`PAUSE_EVERY_S` all of them pause together until every frame sent is
@@ -363,24 +525,50 @@ def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
         One per drive; each holds its outcome.
     progress : callable, optional
         Called as ``progress(bytes acknowledged, bytes in all)`` as the updates go.
+    broadcast : bool
+        Once every drive has answered the query, the largest set of drives (two or more) that take
+        the same image forms a :class:`DbcGroup` with one UpdateGroupData stream; the others (another
+        slot) get their own streams as without it. Only one group: its identifier is every node's.
+
+    Returns
+    -------
+    list of DbcGroup
+        The group formed (empty without `broadcast` or with fewer than two drives of one image).
     """
     by_id = {fid: u for u in updates for fid in u.ids.values()}
     now = time.monotonic()
     for u in updates:
+        u.hold = broadcast
         u.start(bus, now)
-    total = sum(1 for _ in updates)
+    groups: list[DbcGroup] = []
+    formed = not broadcast
     last_pause = now
     while not all(u.done for u in updates):
         now = time.monotonic()
+        if not formed and not any(u.phase == Phase.QUERY for u in updates):
+            formed = True
+            ready = [u for u in updates if u.phase == Phase.READY]
+            by_image: dict[bytes, list[DbcUpdate]] = {}
+            for u in ready:
+                by_image.setdefault(u.payload, []).append(u)
+            biggest = max(by_image.values(), key=len, default=[])
+            if len(biggest) >= 2:
+                groups.append(DbcGroup(biggest))
+            for u in ready:
+                u.begin_transfer(bus, now)
         pause = now - last_pause >= PAUSE_EVERY_S
-        if pause and all(u.paused for u in updates if not u.done):
+        if pause and all(u.paused for u in updates if not u.done) and all(g.paused for g in groups):
             for u in updates:
                 u.resume()
+            for g in groups:
+                g.resume()
             last_pause = now
             pause = False
         for u in updates:
             if not u.done:
                 u.pump(bus, now, pause)
+        for g in groups:
+            g.pump(bus, now, pause)
         msg = bus.recv(timeout=0.002)
         while msg is not None:
             got = by_id.get(msg.arbitration_id)
@@ -391,5 +579,5 @@ def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
             done_b = sum(u.acked if u.phase != Phase.DONE else len(u.payload) for u in updates)
             all_b = sum(max(len(u.payload), 1) for u in updates)
             progress(done_b, all_b)
-    del total
+    return groups
 

@@ -168,7 +168,7 @@ def test_refusals_leave_the_running_image(iface, tmp_path, key):
                 return None
 
             send("UpdateBegin", db.get_message_by_name("UpdateBegin").encode(
-                {"Size": len(payload), "ImageId": int.from_bytes(img.digest[:4], "little")}))
+                {"Size": len(payload), "ImageId": int.from_bytes(img.digest[:4], "little"), "Flags": 0}))
             assert ack(0)["Result"] == 0
             for k in range(len(payload) // 2 // 7):
                 send("UpdateData", bytes([k & 0xFF]) + payload[7 * k:7 * k + 7])
@@ -247,20 +247,50 @@ def test_power_cut_during_transfer_and_unconfirmed_image_reverts(iface, tmp_path
         fw.stop()
 
 
-def test_five_drives_in_parallel(iface, tmp_path, key):
-    """`haac flash --nodes 1-5` updates five drives (the DBC protocol's node-IDs) on one vcan at once
-    (4 KiB each: the guest is slow)."""
+def _five_drives(iface, tmp_path, key, extra):
+    """`haac flash --nodes 1-5` (with `extra`) to five drives on one vcan, 4 KiB each (the guest is
+    slow), twice (into empty slots, then 2.0.0 over the confirmed 1.0.0); returns the JSON results."""
     nodes = (1, 2, 3, 4, 5)
     fws = [start(iface, tmp_path / f"slots{n}", node=n) for n in nodes]
+    results = []
     try:
-        rc, out, res = flash(iface, himg(tmp_path / "v1.himg", key, "1.0.0", 4096), *nodes)
-        assert rc == 0, out
-        print(f"five drives, 4 KiB each: {res['wall_s']} s")
-        for n in nodes:
-            assert firmware_info(iface, n) == (1, 0, 0, v("1.0.0"))
+        for ver in ("1.0.0", "2.0.0"):
+            rc, out, res = flash(iface, himg(tmp_path / f"v{ver}.himg", key, ver, 4096), *nodes, extra=extra)
+            assert rc == 0, out
+            for n in nodes:
+                assert firmware_info(iface, n)[1:] == (0, 0, v(ver))
+            results.append(res)
     finally:
         for fw in fws:
             fw.stop()
+    return results
+
+
+def _frames_line(what, res):
+    per = ", ".join(f"{r['node']}: {r['data_frames']}" for r in res["nodes"])
+    return (f"{what}: {res['wall_s']} s wall, {res['data_frames_on_wire']} data frames on the wire "
+            f"(per node's stream {per})")
+
+
+def test_five_drives_in_parallel(iface, tmp_path, key):
+    """`haac flash --nodes 1-5 --no-broadcast` updates five drives (the DBC protocol's node-IDs) on one
+    vcan at once, each on its own stream: five times the frames of one image."""
+    for res in _five_drives(iface, tmp_path, key, ["--no-broadcast"]):
+        frames = -(-res["nodes"][0]["bytes"] // 7)
+        print(_frames_line("five drives, a stream each, 4 KiB each", res))
+        assert all(r["stream"] == "node" and r["data_frames"] >= frames for r in res["nodes"])
+        assert res["data_frames_on_wire"] >= 5 * frames
+
+
+def test_five_drives_in_parallel_one_stream(iface, tmp_path, key):
+    """`haac flash --nodes 1-5` (the group transfer, the default for several nodes): the five drives take
+    one UpdateGroupData stream; about the frames of one image on the wire (a rewind for a lost frame
+    adds at most a window), about a fifth of the per-node streams'."""
+    for res in _five_drives(iface, tmp_path, key, []):
+        frames = -(-res["nodes"][0]["bytes"] // 7)
+        print(_frames_line("five drives, one stream, 4 KiB each", res))
+        assert all(r["stream"] == "group" and r["group_size"] == 5 for r in res["nodes"]), res["nodes"]
+        assert frames <= res["data_frames_on_wire"] < 2 * frames
 
 
 # ---- CANopen: CiA 302-3 with the `canopen` package as the master ----

@@ -40,7 +40,8 @@ def test_haac_dbc_layout():
     assert layout.node_stride(db) == 0x2C and layout.node_max(db) == 5
     b = layout.bases(db)  # raises on any collision or an id past 0x7FF
     assert b["Torque"] == 0x110 - 0x2C
-    ids = [layout.frame_id(m.name, n, db) for m in db.messages for n in range(1, 6)]
+    ids = [layout.frame_id(m.name, n, db) for m in db.messages for n in range(1, 6)
+           if not layout.node_independent(m)] + list(layout.independent_ids(db).values())
     assert len(set(ids)) == len(ids) and max(ids) <= 0x7FF
 
 
@@ -98,3 +99,45 @@ def test_a_layout_with_colliding_identifiers_is_refused(tmp_path):
                  .replace("BA_DEF_ \"NodeIdStride\" INT 1 2047;\n", ""))
     with pytest.raises(layout.LayoutError, match="NodeIdStride"):
         layout.node_stride(cantools.database.load_file(str(p)))
+
+
+def test_the_group_data_has_one_identifier_for_every_node():
+    """UpdateGroupData (NodeIndependent = 1 in haac.dbc) is 0x7F0 on every node: not offset by the
+    stride anywhere the identifiers are computed (frame_id, node_maps, the node DBC, the C header)."""
+    db = load_db()
+    m = db.get_message_by_name("UpdateGroupData")
+    assert layout.node_independent(m) and not layout.node_independent(db.get_message_by_name("UpdateData"))
+    assert {layout.frame_id("UpdateGroupData", n, db) for n in range(1, 6)} == {0x7F0}
+    assert layout.independent_ids(db) == {"UpdateGroupData": 0x7F0} and "UpdateGroupData" not in layout.bases(db)
+    for n in range(1, 6):
+        own, others = layout.node_maps(n, db)
+        assert own[0x7F0] == 0x7F0 and 0x7F0 not in others  # no drive drops it as another node's
+    db3 = cantools.database.load_string(layout.dbc_for_node(3, DBC_PATH))
+    assert db3.get_message_by_name("UpdateGroupData").frame_id == 0x7F0
+    h = layout.render_header(db)
+    assert "#define HAAC_CAN_INDEPENDENT_IDS {0x7F0u}" in h
+    ids = h.split("#define HAAC_CAN_MESSAGE_IDS {")[1].split("}")[0]
+    assert "0x7F0u" not in ids and "case 0x7F0u" not in h  # the drop list and haac_can_node_of skip it
+    assert frames.UPDATE_GROUP_DATA_ID == 0x7F0
+
+
+def test_a_node_independent_identifier_that_collides_is_refused(tmp_path):
+    """A node-independent identifier on one of any node's is refused, and a node-offset applied to
+    it (the attribute dropped) would move it: node 2's differs from node 1's."""
+    group = ('BO_ 324 Group: 8 Host\n SG_ Seq : 0|8@1+ (1,0) [0|0] "" Drive\n\n')
+    attrs = 'BA_DEF_ BO_ "NodeIndependent" INT 0 1;\nBA_DEF_DEF_ "NodeIndependent" 0;\n'
+    text = DBC.replace("BO_ 1793", group + "BO_ 1793").replace('BA_ "NodeIdMax" 4;\n', 'BA_ "NodeIdMax" 4;\n' + attrs)
+    p = tmp_path / "g.dbc"
+    # 0x144 is node 3's Torque (0x110 + 2 * 0x1A) with stride 0x1A
+    p.write_text(text.replace('BA_ "NodeIdStride" 8;', 'BA_ "NodeIdStride" 26;') + 'BA_ "NodeIndependent" BO_ 324 1;\n')
+    with pytest.raises(layout.LayoutError, match=r"Group \(every node's\) and Torque of node 3 share 0x144"):
+        layout.bases(cantools.database.load_file(str(p)))
+    p.write_text(text.replace('BA_ "NodeIdStride" 8;', 'BA_ "NodeIdStride" 26;').replace("BO_ 324", "BO_ 2032")
+                 + 'BA_ "NodeIndependent" BO_ 2032 1;\n')
+    db = cantools.database.load_file(str(p))
+    assert layout.bases(db) and layout.frame_id("Group", 4, db) == 0x7F0
+    p.write_text(text.replace('BA_ "NodeIdStride" 8;', 'BA_ "NodeIdStride" 26;').replace("BO_ 324", "BO_ 2032"))
+    db = cantools.database.load_file(str(p))  # without the attribute it is offset like any other
+    assert layout.frame_id("Group", 2, db) == 0x7F0 + 26
+    with pytest.raises(layout.LayoutError, match="not an 11-bit identifier"):
+        layout.bases(db)

@@ -282,3 +282,20 @@ def test_bus_load_under_half():
     for title, rates in RATES.items():
         _, load, _ = load_table(codec.db, rates)
         assert load <= 0.5, (title, load)
+
+
+def test_the_node_independent_group_data_is_never_offset():
+    """UpdateGroupData (BO_ attribute NodeIndependent = 1) keeps 0x7F0 on every node: in the per-node
+    table of docs/protocol.md, in the host's Drive and in the generated C (no node offset applied)."""
+    import can
+
+    from haac.drive.device import Drive
+
+    row = "| UpdateGroupData | " + " | ".join(["0x7F0"] * 5) + " |"
+    assert row in (REPO / "docs" / "protocol.md").read_text()
+    assert int(codec.db.get_message_by_name("UpdateGroupData").dbc.attributes["NodeIndependent"].value) == 1
+    with can.Bus(interface="virtual", channel="bcast-test") as bus:
+        assert Drive(bus, node=3)._ids["UpdateGroupData"] == 0x7F0
+        assert Drive(bus, node=3)._ids["UpdateData"] == 0x401 + 2 * 0x2C
+    h = (REPO / "firmware" / "proto" / "gen" / "haac_can.h").read_text()
+    assert "#define HAAC_CAN_UPDATE_GROUP_DATA_FRAME_ID (0x7f0u)" in h

@@ -18,6 +18,7 @@
 #include "drive_int.h"
 #include "hal_mem.h"
 #include "gen/haac_can.h"
+#include "gen/haac_layout.h"
 
 #define SLOT_BYTES 0x4000u
 #define SECTOR_BYTES 0x1000u
@@ -107,6 +108,9 @@ static const uint32_t load[HAL_SLOTS] = {0x08010200u, 0x08080200u};
 static int resets;
 static drive_protocol_t protocol = DRIVE_PROTOCOL_DBC;
 static int no_confirm;
+static uint8_t node = 1u;       /* the drive's node-ID: its ids are node 1's + HAAC_CAN_NODE_OFFSET */
+static uint8_t begin_flags;     /* UpdateBegin's Flags (UPDATE_FLAG_GROUP: group mode) */
+static int via_group;           /* data() sends UpdateGroupData, not this node's UpdateData */
 
 static void on_reset(void *ctx)
 {
@@ -144,7 +148,7 @@ static haac_err_t boot_try(boot_result_t *out)
     memset(&tick, 0, sizeof tick);
     drive_config_default(&cfg, ctrl_backend_find("f32"));
     cfg.protocol = protocol;
-    cfg.node_id = 1u;
+    cfg.node_id = node;
     update_init(&upd, &slots, BOARD, load, pub, br.slot, br.reason);
     upd.reset = on_reset;
     upd.no_confirm = no_confirm;
@@ -182,7 +186,7 @@ static int last_ack(uint32_t from, uint8_t op, struct haac_can_update_ack_t *m)
     int found = 0;
     for (i = from; i < can.head; i++) {
         struct haac_can_update_ack_t a;
-        if (sent[i % MAX_TX].id == HAAC_CAN_UPDATE_ACK_FRAME_ID &&
+        if (sent[i % MAX_TX].id == HAAC_CAN_UPDATE_ACK_FRAME_ID + HAAC_CAN_NODE_OFFSET(node) &&
             haac_can_update_ack_unpack(&a, sent[i % MAX_TX].data, sent[i % MAX_TX].dlc) == 0 && a.op == op) {
             *m = a;
             found = 1;
@@ -233,15 +237,16 @@ static uint32_t make_image(uint8_t *out, uint8_t slot, uint32_t version, uint32_
 static int begin(const uint8_t *img, uint32_t n, uint32_t *offset)
 {
     const uint8_t *h = &img[IMAGE_HEADER_BYTES + CODE_BYTES];
-    struct haac_can_update_begin_t m = {n, (uint32_t)h[0] | ((uint32_t)h[1] << 8) | ((uint32_t)h[2] << 16) |
-                                               ((uint32_t)h[3] << 24)};
+    struct haac_can_update_begin_t m = {.size = n, .flags = begin_flags,
+                                        .image_id = (uint32_t)h[0] | ((uint32_t)h[1] << 8) | ((uint32_t)h[2] << 16) |
+                                                    ((uint32_t)h[3] << 24)};
     struct haac_can_update_ack_t a;
     uint8_t buf[8];
     uint32_t from = can.head;
     int k;
 
     (void)haac_can_update_begin_pack(buf, &m, sizeof buf);
-    rx(HAAC_CAN_UPDATE_BEGIN_FRAME_ID, 8u, buf);
+    rx(HAAC_CAN_UPDATE_BEGIN_FRAME_ID + HAAC_CAN_NODE_OFFSET(node), 8u, buf);
     for (k = 0; k < 50 && !last_ack(from, 0u, &a); k++) {
         ticks(1);
     }
@@ -259,7 +264,8 @@ static void data(const uint8_t *img, uint32_t n, uint32_t offset, uint32_t end)
         uint32_t k = n - o < 7u ? n - o : 7u;
         f[0] = (uint8_t)(o / 7u);
         memcpy(&f[1], &img[o], k);
-        rx(HAAC_CAN_UPDATE_DATA_FRAME_ID, (uint8_t)(1u + k), f);
+        rx(via_group ? HAAC_CAN_UPDATE_GROUP_DATA_FRAME_ID : HAAC_CAN_UPDATE_DATA_FRAME_ID + HAAC_CAN_NODE_OFFSET(node),
+           (uint8_t)(1u + k), f);
     }
 }
 
@@ -272,7 +278,7 @@ static int end(uint8_t op, uint8_t flags, uint8_t *reason)
     uint8_t want = (uint8_t)(op + 2u);
     int k;
 
-    rx(HAAC_CAN_UPDATE_END_FRAME_ID, 2u, m);
+    rx(HAAC_CAN_UPDATE_END_FRAME_ID + HAAC_CAN_NODE_OFFSET(node), 2u, m);
     for (k = 0; k < 20 && !last_ack(from, want, &a); k++) {
         ticks(1);
     }
@@ -327,6 +333,9 @@ static int setup(void **state)
     resets = 0;
     protocol = DRIVE_PROTOCOL_DBC;
     no_confirm = 0;
+    node = 1u;
+    begin_flags = 0u;
+    via_group = 0;
     return 0;
 }
 
@@ -440,6 +449,77 @@ static void test_gap_and_resume(void **state)
     assert_int_equal(a.offset, 7u * 64u);
     data(img1, n, 7u * 64u, n);
     assert_int_equal(end(0u, 0u, &reason), 0);
+}
+
+/* UpdateAcks of op with result since frame from. */
+static int count_acks(uint32_t from, uint8_t op, int result)
+{
+    uint32_t i;
+    int k = 0;
+    for (i = from; i < can.head; i++) {
+        struct haac_can_update_ack_t a;
+        if (sent[i % MAX_TX].id == HAAC_CAN_UPDATE_ACK_FRAME_ID + HAAC_CAN_NODE_OFFSET(node) &&
+            haac_can_update_ack_unpack(&a, sent[i % MAX_TX].data, sent[i % MAX_TX].dlc) == 0 && a.op == op &&
+            a.result == result) {
+            k++;
+        }
+    }
+    return k;
+}
+
+/* The group transfer on node 3: UpdateGroupData (one identifier for every node, not offset) is
+ * ignored without the Group flag and taken with it; the acks go out on the node's own UpdateAck; a
+ * frame behind the offset (the host rewound the stream for a slower drive) is ignored silently; a
+ * gap is NAKed once with the offset; UpdateBegin again resumes; the image verifies. */
+static void test_group_stream(void **state)
+{
+    uint32_t n, off = 1u, from, ignored;
+    uint8_t reason = 0;
+    struct haac_can_update_ack_t a;
+    (void)state;
+    node = 3u;
+    boot();
+    n = make_image(img1, 1u, 0x01000000u, BOARD, pub, priv);
+    /* not in group mode: the group's frames are someone else's */
+    assert_int_equal(begin(img1, n, &off), 0);
+    assert_int_equal(off, 0u);
+    via_group = 1;
+    from = can.head;
+    ignored = drv.stats.rx_ignored;
+    data(img1, n, 0u, 7u * 40u);
+    assert_int_equal(upd.received, 0u);
+    assert_int_equal(can.head, from); /* no ack, no NAK */
+    assert_int_equal(drv.stats.rx_ignored, ignored + 40u);
+    assert_int_equal(end(1u, 0u, NULL), 0); /* abort */
+    /* group mode */
+    begin_flags = UPDATE_FLAG_GROUP;
+    assert_int_equal(begin(img1, n, &off), 0);
+    assert_int_equal(off, 0u);
+    from = can.head;
+    data(img1, n, 0u, 7u * 50u);
+    assert_int_equal(upd.received, 7u * 50u);
+    assert_int_equal(count_acks(from, 1u, HAAC_OK), 3); /* at 16, 32, 48 frames, on node 3's UpdateAck */
+    assert_true(last_ack(from, 1u, &a));
+    assert_int_equal(a.offset, 7u * 48u);
+    from = can.head;
+    data(img1, n, 7u * 20u, 7u * 50u); /* duplicates: the stream rewound for another drive */
+    assert_int_equal(can.head, from);
+    assert_int_equal(upd.received, 7u * 50u);
+    data(img1, n, 7u * 52u, 7u * 60u); /* a gap: frames 50, 51 lost */
+    assert_int_equal(count_acks(from, 1u, HAAC_EPROTO), 1);
+    assert_true(last_ack(from, 1u, &a));
+    assert_int_equal(a.offset, 7u * 50u);
+    data(img1, n, 7u * 50u, 7u * 70u); /* the host rewinds to it */
+    assert_int_equal(upd.received, 7u * 70u);
+    assert_int_equal(begin(img1, n, &off), 0); /* interrupted: UpdateBegin again resumes */
+    assert_int_equal(off, 7u * 70u);
+    from = can.head;
+    data(img1, n, off, n);
+    assert_int_equal(upd.received, n);
+    assert_true(last_ack(from, 1u, &a));
+    assert_int_equal(a.offset, n);
+    assert_int_equal(end(0u, 0u, &reason), 0);
+    assert_int_equal(reason, 0);
 }
 
 /* A power cut at each flash operation of an update of 2.0 over a confirmed 1.0, from UpdateBegin to
@@ -669,6 +749,7 @@ int main(void)
         cmocka_unit_test_setup(test_update_trial_confirm, setup),
         cmocka_unit_test_setup(test_refusals, setup),
         cmocka_unit_test_setup(test_gap_and_resume, setup),
+        cmocka_unit_test_setup(test_group_stream, setup),
         cmocka_unit_test_setup(test_power_cut_at_every_operation, setup),
         cmocka_unit_test_setup(test_cia302_3_download, setup),
         cmocka_unit_test_setup(test_cia302_3_refusals, setup),

@@ -133,11 +133,12 @@ static uint32_t node_filters(uint32_t node_id, drive_protocol_t protocol, port_c
 #else
     (void)protocol;
 #endif
-    /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo; UpdateBegin/Data/End; the trace's requests */
+    /* SensorJ1/J2; Command/ParamSet/TrajSet/ParamGet; SegmentInfo; UpdateBegin/Data/End, UpdateGroupData; the trace's requests */
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SENSOR_J1_FRAME_ID), 0x7FEu);
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_COMMAND_FRAME_ID), 0x7FCu);
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_SEGMENT_INFO_FRAME_ID), 0x7FFu);
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_UPDATE_BEGIN_FRAME_ID), 0x7FCu);
+    f[n++] = filter_of(HAAC_CAN_UPDATE_GROUP_DATA_FRAME_ID, 0x7FFu); /* node-independent: every drive's */
 #if HAAC_TRACE
     f[n++] = filter_of(drive_can_id(&port_drive, HAAC_CAN_TRACE_CHANNEL_FRAME_ID), 0x7FCu); /* TraceChannel/Trigger/Arm/Read */
 #endif

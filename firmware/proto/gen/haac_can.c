@@ -2952,7 +2952,7 @@ int haac_can_update_begin_pack(
     dst_p[0] |= pack_left_shift_u32(src_p->size, 0u, 0xffu);
     dst_p[1] |= pack_right_shift_u32(src_p->size, 8u, 0xffu);
     dst_p[2] |= pack_right_shift_u32(src_p->size, 16u, 0xffu);
-    dst_p[3] |= pack_right_shift_u32(src_p->size, 24u, 0xffu);
+    dst_p[3] |= pack_left_shift_u8(src_p->flags, 0u, 0xffu);
     dst_p[4] |= pack_left_shift_u32(src_p->image_id, 0u, 0xffu);
     dst_p[5] |= pack_right_shift_u32(src_p->image_id, 8u, 0xffu);
     dst_p[6] |= pack_right_shift_u32(src_p->image_id, 16u, 0xffu);
@@ -2973,7 +2973,7 @@ int haac_can_update_begin_unpack(
     dst_p->size = unpack_right_shift_u32(src_p[0], 0u, 0xffu);
     dst_p->size |= unpack_left_shift_u32(src_p[1], 8u, 0xffu);
     dst_p->size |= unpack_left_shift_u32(src_p[2], 16u, 0xffu);
-    dst_p->size |= unpack_left_shift_u32(src_p[3], 24u, 0xffu);
+    dst_p->flags = unpack_right_shift_u8(src_p[3], 0u, 0xffu);
     dst_p->image_id = unpack_right_shift_u32(src_p[4], 0u, 0xffu);
     dst_p->image_id |= unpack_left_shift_u32(src_p[5], 8u, 0xffu);
     dst_p->image_id |= unpack_left_shift_u32(src_p[6], 16u, 0xffu);
@@ -2993,14 +2993,24 @@ int haac_can_update_begin_init(struct haac_can_update_begin_t *msg_p)
 
 bool haac_can_update_begin_size_is_in_range(uint32_t value)
 {
+    return (value <= 16777215u);
+}
+
+bool haac_can_update_begin_size_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 16777215.0));
+}
+
+bool haac_can_update_begin_flags_is_in_range(uint8_t value)
+{
     (void)value;
 
     return (true);
 }
 
-bool haac_can_update_begin_size_is_in_phys_range(double value)
+bool haac_can_update_begin_flags_is_in_phys_range(double value)
 {
-    return ((value >= 0.0) && (value <= 4294967295.0));
+    return ((value >= 0.0) && (value <= 255.0));
 }
 
 bool haac_can_update_begin_image_id_is_in_range(uint32_t value)
@@ -3086,6 +3096,81 @@ bool haac_can_update_data_data_is_in_range(uint64_t value)
 }
 
 bool haac_can_update_data_data_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 7.205759403792794e+16));
+}
+
+int haac_can_update_group_data_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_group_data_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->seq, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u64(src_p->data, 0u, 0xffu);
+    dst_p[2] |= pack_right_shift_u64(src_p->data, 8u, 0xffu);
+    dst_p[3] |= pack_right_shift_u64(src_p->data, 16u, 0xffu);
+    dst_p[4] |= pack_right_shift_u64(src_p->data, 24u, 0xffu);
+    dst_p[5] |= pack_right_shift_u64(src_p->data, 32u, 0xffu);
+    dst_p[6] |= pack_right_shift_u64(src_p->data, 40u, 0xffu);
+    dst_p[7] |= pack_right_shift_u64(src_p->data, 48u, 0xffu);
+
+    return (8);
+}
+
+int haac_can_update_group_data_unpack(
+    struct haac_can_update_group_data_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->seq = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->data = unpack_right_shift_u64(src_p[1], 0u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[2], 8u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[3], 16u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[4], 24u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[5], 32u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[6], 40u, 0xffu);
+    dst_p->data |= unpack_left_shift_u64(src_p[7], 48u, 0xffu);
+
+    return (0);
+}
+
+int haac_can_update_group_data_init(struct haac_can_update_group_data_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct haac_can_update_group_data_t));
+
+    return 0;
+}
+
+bool haac_can_update_group_data_seq_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool haac_can_update_group_data_seq_is_in_phys_range(double value)
+{
+    return ((value >= 0.0) && (value <= 255.0));
+}
+
+bool haac_can_update_group_data_data_is_in_range(uint64_t value)
+{
+    return (value <= 72057594037927935ull);
+}
+
+bool haac_can_update_group_data_data_is_in_phys_range(double value)
 {
     return ((value >= 0.0) && (value <= 7.205759403792794e+16));
 }

@@ -76,6 +76,7 @@ extern "C" {
 #define HAAC_CAN_UPDATE_HASH_FRAME_ID (0x3f1u)
 #define HAAC_CAN_UPDATE_BEGIN_FRAME_ID (0x400u)
 #define HAAC_CAN_UPDATE_DATA_FRAME_ID (0x401u)
+#define HAAC_CAN_UPDATE_GROUP_DATA_FRAME_ID (0x7f0u)
 #define HAAC_CAN_UPDATE_END_FRAME_ID (0x402u)
 #define HAAC_CAN_FIRMWARE_INFO_FRAME_ID (0x704u)
 
@@ -111,6 +112,7 @@ extern "C" {
 #define HAAC_CAN_UPDATE_HASH_LENGTH (7u)
 #define HAAC_CAN_UPDATE_BEGIN_LENGTH (8u)
 #define HAAC_CAN_UPDATE_DATA_LENGTH (8u)
+#define HAAC_CAN_UPDATE_GROUP_DATA_LENGTH (8u)
 #define HAAC_CAN_UPDATE_END_LENGTH (2u)
 #define HAAC_CAN_FIRMWARE_INFO_LENGTH (8u)
 
@@ -146,6 +148,7 @@ extern "C" {
 #define HAAC_CAN_UPDATE_HASH_IS_EXTENDED (0)
 #define HAAC_CAN_UPDATE_BEGIN_IS_EXTENDED (0)
 #define HAAC_CAN_UPDATE_DATA_IS_EXTENDED (0)
+#define HAAC_CAN_UPDATE_GROUP_DATA_IS_EXTENDED (0)
 #define HAAC_CAN_UPDATE_END_IS_EXTENDED (0)
 #define HAAC_CAN_FIRMWARE_INFO_IS_EXTENDED (0)
 
@@ -482,6 +485,7 @@ extern "C" {
 #define HAAC_CAN_UPDATE_HASH_NAME "UpdateHash"
 #define HAAC_CAN_UPDATE_BEGIN_NAME "UpdateBegin"
 #define HAAC_CAN_UPDATE_DATA_NAME "UpdateData"
+#define HAAC_CAN_UPDATE_GROUP_DATA_NAME "UpdateGroupData"
 #define HAAC_CAN_UPDATE_END_NAME "UpdateEnd"
 #define HAAC_CAN_FIRMWARE_INFO_NAME "FirmwareInfo"
 
@@ -594,9 +598,12 @@ extern "C" {
 #define HAAC_CAN_UPDATE_HASH_INDEX_NAME "Index"
 #define HAAC_CAN_UPDATE_HASH_BYTES_NAME "Bytes"
 #define HAAC_CAN_UPDATE_BEGIN_SIZE_NAME "Size"
+#define HAAC_CAN_UPDATE_BEGIN_FLAGS_NAME "Flags"
 #define HAAC_CAN_UPDATE_BEGIN_IMAGE_ID_NAME "ImageId"
 #define HAAC_CAN_UPDATE_DATA_SEQ_NAME "Seq"
 #define HAAC_CAN_UPDATE_DATA_DATA_NAME "Data"
+#define HAAC_CAN_UPDATE_GROUP_DATA_SEQ_NAME "Seq"
+#define HAAC_CAN_UPDATE_GROUP_DATA_DATA_NAME "Data"
 #define HAAC_CAN_UPDATE_END_OP_NAME "Op"
 #define HAAC_CAN_UPDATE_END_FLAGS_NAME "Flags"
 #define HAAC_CAN_FIRMWARE_INFO_SLOT_NAME "Slot"
@@ -1658,17 +1665,24 @@ struct haac_can_update_hash_t {
 /**
  * Signals in message UpdateBegin.
  *
- * Start (or resume) an update: Size = bytes of the signed image (header, code, trailer), ImageId = the first four bytes of its SHA-256, little-endian. Refused in Run, while the running image is on trial, or when Size does not fit the slot. The drive erases the slot ahead of the data, then acks.
+ * Start (or resume) an update: Size = bytes of the signed image (header, code, trailer), ImageId = the first four bytes of its SHA-256, little-endian. Refused in Run, while the running image is on trial, or when Size does not fit the slot. The drive erases the slot ahead of the data, then acks. Flags bit 0 (Group): take the data from UpdateGroupData (one stream for several drives) as well as from this node's UpdateData; other bits 0. A drive without the group transfer reads Flags as part of a 32-bit Size and refuses it (ERange).
  *
  * All signal values are as on the CAN bus.
  */
 struct haac_can_update_begin_t {
     /**
-     * Range: 0..4294967295 (0..4294967295 B)
+     * Range: 0..16777215 (0..16777215 B)
      * Scale: 1
      * Offset: 0
      */
     uint32_t size;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t flags;
 
     /**
      * Range: 0..4294967295 (0..4294967295 -)
@@ -1686,6 +1700,29 @@ struct haac_can_update_begin_t {
  * All signal values are as on the CAN bus.
  */
 struct haac_can_update_data_t {
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t seq;
+
+    /**
+     * Range: 0..72057594037927935 (0..72057594037927935 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint64_t data;
+};
+
+/**
+ * Signals in message UpdateGroupData.
+ *
+ * The group transfer: UpdateData's layout on one identifier for every node (NodeIndependent), taken by each drive whose UpdateBegin had Flags bit 0 and ignored by the others. A frame behind the drive's offset (the host rewinds the stream to its slowest drive) is ignored silently; a gap is answered once with UpdateAck EProto and the offset, as for UpdateData. Each drive acks on its own UpdateAck. docs/update.md.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct haac_can_update_group_data_t {
     /**
      * Range: 0..255 (0..255 -)
      * Scale: 1
@@ -5265,6 +5302,28 @@ bool haac_can_update_begin_size_is_in_phys_range(double value);
  *
  * @return true if in range, false otherwise.
  */
+bool haac_can_update_begin_flags_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_begin_flags_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
 bool haac_can_update_begin_image_id_is_in_range(uint32_t value);
 
 /**
@@ -5360,6 +5419,87 @@ bool haac_can_update_data_data_is_in_range(uint64_t value);
  * @return true if in range, false otherwise.
  */
 bool haac_can_update_data_data_is_in_phys_range(double value);
+
+/**
+ * Pack message UpdateGroupData.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int haac_can_update_group_data_pack(
+    uint8_t *dst_p,
+    const struct haac_can_update_group_data_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message UpdateGroupData.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int haac_can_update_group_data_unpack(
+    struct haac_can_update_group_data_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from UpdateGroupData.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int haac_can_update_group_data_init(struct haac_can_update_group_data_t *msg_p);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_group_data_seq_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_group_data_seq_is_in_phys_range(double value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_group_data_data_is_in_range(uint64_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool haac_can_update_group_data_data_is_in_phys_range(double value);
 
 /**
  * Pack message UpdateEnd.

@@ -49,9 +49,13 @@
 #define HAAC_CAN_BOOT_INFO_BASE 0x6D7u
 #define HAAC_CAN_FIRMWARE_INFO_BASE 0x6D8u
 
-/* node 1's identifiers of every message */
+/* node 1's identifiers of every per-node message */
 #define HAAC_CAN_MESSAGE_COUNT 33u
 #define HAAC_CAN_MESSAGE_IDS {0x080u, 0x100u, 0x101u, 0x110u, 0x120u, 0x121u, 0x122u, 0x123u, 0x124u, 0x140u, 0x141u, 0x142u, 0x200u, 0x201u, 0x202u, 0x203u, 0x210u, 0x218u, 0x219u, 0x21Au, 0x21Bu, 0x300u, 0x3F0u, 0x3F1u, 0x400u, 0x401u, 0x402u, 0x6C0u, 0x6C1u, 0x701u, 0x702u, 0x703u, 0x704u}
+
+/* the node-independent identifiers (NodeIndependent = 1): the same on every node, never offset */
+#define HAAC_CAN_INDEPENDENT_COUNT 1u
+#define HAAC_CAN_INDEPENDENT_IDS {0x7F0u}
 
 /* The node (1..HAAC_CAN_NODE_MAX) whose message id is, or 0 for an id of no node. */
 static inline uint32_t haac_can_node_of(uint32_t id)

@@ -55,6 +55,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--can", default="vcan0", metavar="IFACE", help="CAN interface (default vcan0)")
     p.add_argument("--timeout", type=float, default=0.3, metavar="S",
                    help="CANopen: the SDO answer timeout, s (default 0.3, the canopen package's)")
+    p.add_argument("--no-broadcast", action="store_true",
+                   help="DBC, several nodes: one data stream per node instead of one UpdateGroupData stream for all "
+                        "drives that take the same image (the default; docs/update.md \"The group transfer\")")
     p.add_argument("--allow-downgrade", action="store_true", help="accept an image older than the running one")
     p.add_argument("--json", metavar="FILE", type=Path, help="also write the result per node (times, resumes) as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -106,13 +109,15 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.monotonic()
     with can.Bus(interface="socketcan", channel=args.can, receive_own_messages=False) as bus:
-        fl.flash_dbc(bus, updates, progress)
+        groups = fl.flash_dbc(bus, updates, progress, broadcast=len(nodes) > 1 and not args.no_broadcast)
     bar.close()
-    return _report(args, updates, time.monotonic() - t0)
+    wire = sum(u.frames_sent for u in updates) + sum(g.frames_sent for g in groups)
+    return _report(args, updates, time.monotonic() - t0, wire)
 
 
-def _report(args: argparse.Namespace, updates: Sequence[fl.DbcUpdate | flc.CanopenUpdate], wall: float) -> int:
-    """One line per node, the JSON, and FlashError if any node failed."""
+def _report(args: argparse.Namespace, updates: Sequence[fl.DbcUpdate | flc.CanopenUpdate], wall: float,
+            wire_frames: int | None = None) -> int:
+    """One line per node, the JSON, and FlashError if any node failed (DBC: `wire_frames` data frames sent)."""
     from haac import flash as fl
 
     rows = []
@@ -122,15 +127,19 @@ def _report(args: argparse.Namespace, updates: Sequence[fl.DbcUpdate | flc.Canop
                "bytes": len(u.payload), "resumes": u.resumes,
                "erase_s": round(u.t_data - u.t_start, 3) if u.t_data else None,
                "total_s": round(u.t_end - u.t_start, 3) if u.t_end else None}
+        if isinstance(u, fl.DbcUpdate):  # the frames of the stream it took (a group's are shared)
+            row.update({"stream": "group" if u.group_frames is not None else "node", "data_frames": u.stream_frames,
+                        "group_size": u.group_size if u.group_frames is not None else 1})
         rows.append(row)
         if u.ok:
             print(f"node {u.node}: {row['before']} -> {row['after']} ({row['bytes']} B in {row['total_s']:.2f} s, "
-                  f"{u.resumes} resumes)")
+                  f"{u.resumes} resumes" + (f", {row['data_frames']} data frames on the {row['stream']} stream"
+                                            if "stream" in row else "") + ")")
         else:
             print(f"node {u.node}: FAILED: {u.error}")
     if args.json is not None:
         args.json.write_text(json.dumps({"image": str(args.image), "protocol": args.protocol, "wall_s": round(wall, 3),
-                                         "nodes": rows}, indent=1))
+                                         "data_frames_on_wire": wire_frames, "nodes": rows}, indent=1))
     failed = [u for u in updates if not u.ok]
     if failed:
         raise fl.FlashError("; ".join(u.error or f"node {u.node}: failed" for u in failed))

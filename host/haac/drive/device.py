@@ -185,7 +185,7 @@ class Drive:
         self.node = node
         self.timeout_s = timeout_s
         self._msgs: dict[str, Message] = {m.name: m for m in self.db.messages}
-        self._ids: dict[str, int] = {m.name: layout.to_node(m.frame_id, node, stride) for m in self.db.messages}
+        self._ids: dict[str, int] = {m.name: layout.message_id(m, node, stride) for m in self.db.messages}
         self._by_id: dict[int, Message] = {self._ids[m.name]: m for m in self.db.messages}
         self._params = self._table("ParamSet", "ParamId")
         self._fields = self._table("TrajSet", "Field")

@@ -192,10 +192,10 @@ class Monitor:
         self._rx: dict[int, tuple[int, Message]] = {}
         self._tx: dict[int, dict[str, int]] = {}
         for n in wanted:
-            self._tx[n] = {m.name: layout.to_node(m.frame_id, n, stride) for m in self.db.messages}
+            self._tx[n] = {m.name: layout.message_id(m, n, stride) for m in self.db.messages}
             for m in self.db.messages:
                 if "Drive" in m.senders:
-                    self._rx[layout.to_node(m.frame_id, n, stride)] = (n, m)
+                    self._rx[layout.message_id(m, n, stride)] = (n, m)
         self._params = self._table("ParamSet", "ParamId")
         self.signals: list[dict[str, str]] = [
             {"name": s.name, "message": name, "unit": s.unit or ""}

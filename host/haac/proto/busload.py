@@ -191,10 +191,12 @@ def layout_section(db: Database) -> list[str]:
          "firmware/proto/gen/haac_layout.h and a DBC of node N (`python -m haac.proto.layout --node N`, to "
          "decode that node's bus log) from the two attributes; the host tools take `--node` "
          "(`haac hil --node N`, `haac.drive.Drive(bus, node=N)`). A drive ignores the other nodes' frames "
-         "(counted as rx_ignored, not as bad frames).", "",
+         "(counted as rx_ignored, not as bad frames). A message with the BO_ attribute NodeIndependent = 1 "
+         "(UpdateGroupData) has one identifier on every node: it is not offset, and no node's identifier "
+         "may be it (docs/update.md, \"The group transfer\").", "",
          "| message | " + " | ".join(f"node {n}" for n in range(1, top + 1)) + " |",
          "|---|" + "---:|" * top]
     for m in sorted(db.messages, key=lambda m: m.frame_id):
-        L.append(f"| {m.name} | " + " | ".join(f"0x{layout.to_node(m.frame_id, n, stride):03X}"
+        L.append(f"| {m.name} | " + " | ".join(f"0x{layout.message_id(m, n, stride):03X}"
                                                for n in range(1, top + 1)) + " |")
     return L + [""]

@@ -7,7 +7,9 @@ identifier
 
     base + N * NodeIdStride,   base = node 1's identifier - NodeIdStride,
 
-for N = 1..NodeIdMax. The stride is the smallest multiple of 4 that keeps
+for N = 1..NodeIdMax. A message with the attribute NodeIndependent = 1
+(UpdateGroupData, the data several drives take at once) keeps its one
+identifier for every node; it must collide with no node's. The stride is the smallest multiple of 4 that keeps
 every identifier of every node distinct and inside 11 bits for the most
 nodes (5 at 0x2C); a multiple of 4 keeps the receive blocks aligned (the
 sensor pair on 2, Command..ParamGet on 4), so an MCU filters each block of
@@ -25,7 +27,7 @@ import sys
 from pathlib import Path
 
 import cantools
-from cantools.database.can import Database
+from cantools.database.can import Database, Message
 
 from haac.proto.codec import DBC_PATH, load_db
 
@@ -55,6 +57,33 @@ def node_max(db: Database | None = None) -> int:
     return _attr(db or load_db(), "NodeIdMax")
 
 
+def node_independent(m: Message) -> bool:
+    """Whether message `m` has one identifier for every node (its BO_ attribute NodeIndependent = 1).
+
+    Parameters
+    ----------
+    m : Message
+        A message of the DBC.
+    """
+    attrs = getattr(m.dbc, "attributes", {}) if m.dbc is not None else {}
+    return "NodeIndependent" in attrs and int(attrs["NodeIndependent"].value) == 1
+
+
+def message_id(m: Message, node: int, stride: int) -> int:
+    """Message `m`'s identifier on node N: node 1's moved by the stride, unless it is node-independent.
+
+    Parameters
+    ----------
+    m : Message
+        A message of the DBC.
+    node : int
+        Node-ID.
+    stride : int
+        NodeIdStride.
+    """
+    return m.frame_id if node_independent(m) else to_node(m.frame_id, node, stride)
+
+
 def check_node(node: int, db: Database | None = None) -> int:
     """node if it is a node of the layout, else LayoutError.
 
@@ -72,21 +101,36 @@ def check_node(node: int, db: Database | None = None) -> int:
 
 
 def bases(db: Database | None = None) -> dict[str, int]:
-    """{message name: base identifier}; checks the layout: every identifier of
-    every node 1..NodeIdMax distinct and at most 0x7FF."""
+    """{message name: base identifier} of the per-node messages; checks the layout: every
+    identifier of every node 1..NodeIdMax (and each node-independent one, once) distinct and at
+    most 0x7FF."""
     db = db or load_db()
     stride, top = node_stride(db), node_max(db)
     seen: dict[int, tuple[str, int]] = {}
     for m in db.messages:
-        for n in range(1, top + 1):
-            fid = m.frame_id + (n - 1) * stride
+        for n in range(1, top + 1) if not node_independent(m) else (0,):
+            fid = message_id(m, max(n, 1), stride)
+            who = f"{m.name} of node {n}" if n else f"{m.name} (every node's)"
             if fid > ID_MAX:
-                raise LayoutError(f"{m.name} of node {n} (0x{fid:X}) is not an 11-bit identifier")
+                raise LayoutError(f"{who} (0x{fid:X}) is not an 11-bit identifier")
             if fid in seen:
                 other = seen[fid]
-                raise LayoutError(f"{m.name} of node {n} and {other[0]} of node {other[1]} share 0x{fid:03X}")
+                theirs = f"{other[0]} of node {other[1]}" if other[1] else f"{other[0]} (every node's)"
+                raise LayoutError(f"{who} and {theirs} share 0x{fid:03X}")
             seen[fid] = (m.name, n)
-    return {m.name: m.frame_id - stride for m in db.messages}
+    return {m.name: m.frame_id - stride for m in db.messages if not node_independent(m)}
+
+
+def independent_ids(db: Database | None = None) -> dict[str, int]:
+    """{message name: identifier} of the node-independent messages (the same on every node).
+
+    Parameters
+    ----------
+    db : Database, optional
+        The DBC (default haac.dbc).
+    """
+    db = db or load_db()
+    return {m.name: m.frame_id for m in db.messages if node_independent(m)}
 
 
 def frame_id(name_or_id: str | int, node: int, db: Database | None = None) -> int:
@@ -103,12 +147,13 @@ def frame_id(name_or_id: str | int, node: int, db: Database | None = None) -> in
     """
     db = db or load_db()
     check_node(node, db)
-    fid = db.get_message_by_name(name_or_id).frame_id if isinstance(name_or_id, str) else int(name_or_id)
-    return to_node(fid, node, node_stride(db))
+    m = db.get_message_by_name(name_or_id) if isinstance(name_or_id, str) else db.get_message_by_frame_id(int(name_or_id))
+    return message_id(m, node, node_stride(db))
 
 
 def to_node(fid: int, node: int, stride: int) -> int:
-    """A node-1 identifier moved to node N (the wire's).
+    """A node-1 identifier moved to node N (the wire's); for a message that may be
+    node-independent use :func:`message_id`.
 
     Parameters
     ----------
@@ -136,9 +181,9 @@ def node_maps(node: int, db: Database | None = None) -> tuple[dict[int, int], fr
     db = db or load_db()
     check_node(node, db)
     stride, top = node_stride(db), node_max(db)
-    ids = [m.frame_id for m in db.messages]
-    own = {to_node(i, node, stride): i for i in ids}
-    others = frozenset(to_node(i, n, stride) for i in ids for n in range(1, top + 1) if n != node)
+    own = {message_id(m, node, stride): m.frame_id for m in db.messages}
+    others = frozenset(to_node(m.frame_id, n, stride) for m in db.messages if not node_independent(m)
+                       for n in range(1, top + 1) if n != node)
     return own, others
 
 
@@ -158,7 +203,7 @@ def dbc_for_node(node: int, path: str | Path = DBC_PATH) -> str:
     check_node(node, db)
     stride = node_stride(db)
     for m in db.messages:
-        m.frame_id = to_node(m.frame_id, node, stride)
+        m.frame_id = message_id(m, node, stride)
     return db.as_dbc_string()
 
 
@@ -178,13 +223,18 @@ def render_header(db: Database | None = None) -> str:
          "/* bases */"]
     for name, base in sorted(b.items(), key=lambda kv: kv[1]):
         L.append(f"#define HAAC_CAN_{_c(name)}_BASE 0x{base:03X}u")
-    ids = sorted(m.frame_id for m in db.messages)
-    L += ["", "/* node 1's identifiers of every message */", f"#define HAAC_CAN_MESSAGE_COUNT {len(ids)}u",
+    per_node = sorted((m for m in db.messages if not node_independent(m)), key=lambda m: m.frame_id)
+    ids = [m.frame_id for m in per_node]
+    ind = sorted(independent_ids(db).values())
+    L += ["", "/* node 1's identifiers of every per-node message */", f"#define HAAC_CAN_MESSAGE_COUNT {len(ids)}u",
           "#define HAAC_CAN_MESSAGE_IDS {" + ", ".join(f"0x{i:03X}u" for i in ids) + "}"]
+    L += ["", "/* the node-independent identifiers (NodeIndependent = 1): the same on every node, never offset */",
+          f"#define HAAC_CAN_INDEPENDENT_COUNT {len(ind)}u",
+          "#define HAAC_CAN_INDEPENDENT_IDS {" + ", ".join(f"0x{i:03X}u" for i in ind) + "}"]
     L += ["", "/* The node (1..HAAC_CAN_NODE_MAX) whose message id is, or 0 for an id of no node. */",
           "static inline uint32_t haac_can_node_of(uint32_t id)", "{", "    uint32_t n;", "",
           "    for (n = 1u; n <= HAAC_CAN_NODE_MAX; n++) {", "        switch (id - HAAC_CAN_NODE_OFFSET(n)) {"]
-    L += [f"        case 0x{m.frame_id:03X}u: /* {m.name} */" for m in sorted(db.messages, key=lambda m: m.frame_id)]
+    L += [f"        case 0x{m.frame_id:03X}u: /* {m.name} */" for m in per_node]
     L += ["            return n;", "        default: break;", "        }", "    }", "    return 0u;", "}", "",
           "#endif /* HAAC_LAYOUT_H */", ""]
     return "\n".join(L)
