@@ -47,6 +47,7 @@ class SimDrive:
         self.duplicates = 0
 
     def _send(self, name: str, signals: dict[str, int]) -> None:
+        self.bus.drive_frames += 1
         self.bus.inbox.append((self.ids[name], self.bus.db.get_message_by_name(name).encode(signals)))
 
     def _ack(self, op: int, result: int = 0) -> None:
@@ -121,6 +122,7 @@ class SimBus:
         self.inbox: list[tuple[int, bytes]] = []
         self.sent: dict[int, int] = {}  # identifier -> frames the host sent
         self.group_frame = 0
+        self.drive_frames = 0  # the drives' answers (acks, hashes, FirmwareInfo)
         self.first_sent: dict[int, float] = {}  # group frame number -> when the host first sent it
 
     def send(self, msg, timeout=None) -> None:  # noqa: ANN001 - python-can's signature
@@ -183,7 +185,10 @@ def test_one_stream_for_five_drives(images, monkeypatch):
     assert all(u.stream_frames == n and u.group_size == 5 for u in ups)
     per, _, pbus = run(images, monkeypatch, broadcast=False)
     assert all(u.ok for u in per) and sum(u.frames_sent for u in per) == 5 * n and GROUP_ID not in pbus.sent
-    print(f"{n} frames an image: one stream {groups[0].frames_sent}, per node {sum(u.frames_sent for u in per)}")
+    one, each = sum(bus.sent.values()) + bus.drive_frames, sum(pbus.sent.values()) + pbus.drive_frames
+    print(f"five drives, {n} data frames an image: one stream {groups[0].frames_sent} data frames, "
+          f"{one} frames in all both ways ({one * FRAME_S:.3f} s of a 1 Mbit/s bus); a stream each "
+          f"{sum(u.frames_sent for u in per)} data frames, {each} in all ({each * FRAME_S:.3f} s)")
 
 
 def test_a_lost_frame_rewinds_the_stream_for_that_drive_only(images, monkeypatch):
