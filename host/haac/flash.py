@@ -361,10 +361,8 @@ class DbcUpdate:
                 self._fail(f"no progress at byte {self.acked} of {total} for {STALL_TIMEOUT_S:.0f} s "
                            f"({self.resumes} resumes; left the group)")
                 return 0
-            sent_to = min(self.next_frame * BYTES_PER_FRAME, total)
-            due = total if sent_to >= total else self.next_frame // ACK_EVERY_FRAMES * ACK_EVERY_FRAMES * BYTES_PER_FRAME
-            if now - self.last_progress > ACK_TIMEOUT_S and self.acked < due:
-                self.resumes += 1  # an ack it owes for the group's frames did not come
+            if now - self.last_progress > ACK_TIMEOUT_S and self.acked < min(self.next_frame * BYTES_PER_FRAME, total):
+                self.resumes += 1  # frames of the group it has not acknowledged for 0.5 s: where is it?
                 self.last_progress = now
                 self._begin(bus)
         elif self.phase == Phase.DATA:
