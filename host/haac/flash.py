@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import socket
 import struct
 import time
 from collections.abc import Callable, Sequence
@@ -43,6 +44,37 @@ GROUP_BEHIND_FRAMES = 128  # a drive in group mode ignores a frame up to this fa
 
 _OP_BEGIN, _OP_DATA, _OP_VERIFY, _OP_ABORT, _OP_ACTIVATE = range(5)
 _END_VERIFY, _END_ABORT, _END_ACTIVATE, _END_INFO = range(4)
+SO_MEMINFO, SK_MEMINFO_DROPS = 55, 8  # <linux/sock_diag.h>: the socket's counters, the drops the 9th
+
+
+def socket_drops(bus: object) -> int | None:
+    """Frames the kernel dropped from `bus`'s full receive queue (a SocketCAN bus), else None."""
+    sock = getattr(bus, "socket", None)
+    if not isinstance(sock, socket.socket):
+        return None
+    try:
+        info = sock.getsockopt(socket.SOL_SOCKET, SO_MEMINFO, 4 * (SK_MEMINFO_DROPS + 1))
+    except OSError:
+        return None
+    return int(struct.unpack_from("<I", info, 4 * SK_MEMINFO_DROPS)[0])
+
+
+SO_RCVBUFFORCE = 33  # <asm-generic/socket.h>; beyond rmem_max, with CAP_NET_ADMIN
+RECEIVE_QUEUE_BYTES = 1 << 22  # 4 MiB: about 5,000 frames, seconds of a busy bus
+
+
+def enlarge_receive_queue(bus: object, size_bytes: int = RECEIVE_QUEUE_BYTES) -> int | None:
+    """Give `bus`'s SocketCAN socket a receive queue of `size_bytes` (rmem_max's bound without
+    CAP_NET_ADMIN), so that answers wait while the master's threads are busy instead of being
+    dropped; the size the kernel granted, or None for another bus."""
+    sock = getattr(bus, "socket", None)
+    if not isinstance(sock, socket.socket):
+        return None
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, size_bytes)
+    except OSError:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, size_bytes)
+    return int(sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF))
 
 
 class FlashError(HaacError):

@@ -22,44 +22,6 @@ CHUNK_BYTES = 7 * 146  # whole 7-byte segments: canopen's block stream takes no 
 POLL_S = 0.05
 
 
-SO_MEMINFO, SK_MEMINFO_DROPS = 55, 8  # <linux/sock_diag.h>: the socket's counters, the drops the 9th
-
-
-def socket_drops(bus: object) -> int | None:
-    """Frames the kernel dropped from `bus`'s full receive queue (a SocketCAN bus), else None."""
-    import socket
-    import struct
-
-    sock = getattr(bus, "socket", None)
-    if not isinstance(sock, socket.socket):
-        return None
-    try:
-        info = sock.getsockopt(socket.SOL_SOCKET, SO_MEMINFO, 4 * (SK_MEMINFO_DROPS + 1))
-    except OSError:
-        return None
-    return int(struct.unpack_from("<I", info, 4 * SK_MEMINFO_DROPS)[0])
-
-
-SO_RCVBUFFORCE = 33  # <asm-generic/socket.h>; beyond rmem_max, with CAP_NET_ADMIN
-RECEIVE_QUEUE_BYTES = 1 << 22
-
-
-def enlarge_receive_queue(bus: object, size_bytes: int = RECEIVE_QUEUE_BYTES) -> int | None:
-    """Give `bus`'s SocketCAN socket a receive queue of `size_bytes` (rmem_max's bound without
-    CAP_NET_ADMIN), so that answers wait while the master's threads are busy instead of being
-    dropped; the size the kernel granted, or None for another bus."""
-    import socket
-
-    sock = getattr(bus, "socket", None)
-    if not isinstance(sock, socket.socket):
-        return None
-    try:
-        sock.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, size_bytes)
-    except OSError:
-        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, size_bytes)
-    return int(sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF))
-
-
 def host_filters(nodes: Sequence[int]) -> list[dict[str, int]]:
     """The kernel filters of the host's socket: what the master takes from these nodes (their SDO
     answers, EMCYs, boot-ups and heartbeats), not the rest of a busy bus."""

@@ -66,42 +66,16 @@ void linux_can_close(hal_can_t *can)
     }
 }
 
-haac_err_t linux_can_drop_ids(hal_can_t *can, const uint32_t *ids, uint32_t n)
+/* Load n kernel filters on standard data frames: drop != 0 passes all but
+ * these identifiers (joined, each inverted), else only these (any one). */
+static haac_err_t set_filters(hal_can_t *can, const uint32_t *ids, uint32_t n, int drop)
 {
     struct can_filter flt[LINUX_CAN_DROP_MAX];
-    int join = 1;
+    int join = drop != 0;
     uint32_t i;
 
-    if (can == NULL || (ids == NULL && n != 0u) || n > LINUX_CAN_DROP_MAX) {
-        return HAAC_EINVAL;
-    }
-    if (n == 0u) {
-        return HAAC_OK;
-    }
-    /* joined (all must match), each inverted: "not a standard data frame with this id" */
     for (i = 0; i < n; i++) {
-        flt[i].can_id = (ids[i] & CAN_SFF_MASK) | CAN_INV_FILTER;
-        flt[i].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-    }
-    if (setsockopt(can->fd, SOL_CAN_RAW, CAN_RAW_JOIN_FILTERS, &join, sizeof join) != 0 ||
-        setsockopt(can->fd, SOL_CAN_RAW, CAN_RAW_FILTER, flt, (socklen_t)(n * sizeof flt[0])) != 0) {
-        return HAAC_EIO;
-    }
-    return HAAC_OK;
-}
-
-haac_err_t linux_can_accept_ids(hal_can_t *can, const uint32_t *ids, uint32_t n)
-{
-    struct can_filter flt[LINUX_CAN_ACCEPT_MAX];
-    int join = 0;
-    uint32_t i;
-
-    if (can == NULL || (ids == NULL && n != 0u) || n > LINUX_CAN_ACCEPT_MAX) {
-        return HAAC_EINVAL;
-    }
-    /* any one matches: "a standard data frame with this id" (none: nothing passes) */
-    for (i = 0; i < n; i++) {
-        flt[i].can_id = ids[i] & CAN_SFF_MASK;
+        flt[i].can_id = (ids[i] & CAN_SFF_MASK) | (drop != 0 ? CAN_INV_FILTER : 0u);
         flt[i].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
     }
     if (setsockopt(can->fd, SOL_CAN_RAW, CAN_RAW_JOIN_FILTERS, &join, sizeof join) != 0 ||
@@ -109,6 +83,22 @@ haac_err_t linux_can_accept_ids(hal_can_t *can, const uint32_t *ids, uint32_t n)
         return HAAC_EIO;
     }
     return HAAC_OK;
+}
+
+haac_err_t linux_can_drop_ids(hal_can_t *can, const uint32_t *ids, uint32_t n)
+{
+    if (can == NULL || (ids == NULL && n != 0u) || n > LINUX_CAN_DROP_MAX) {
+        return HAAC_EINVAL;
+    }
+    return n == 0u ? HAAC_OK : set_filters(can, ids, n, 1);
+}
+
+haac_err_t linux_can_accept_ids(hal_can_t *can, const uint32_t *ids, uint32_t n)
+{
+    if (can == NULL || (ids == NULL && n != 0u) || n > LINUX_CAN_ACCEPT_MAX) {
+        return HAAC_EINVAL;
+    }
+    return set_filters(can, ids, n, 0);
 }
 
 haac_err_t hal_can_send(hal_can_t *can, const hal_can_frame_t *f)

@@ -110,10 +110,18 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.monotonic()
     with can.Bus(interface="socketcan", channel=args.can, receive_own_messages=False) as bus:
+        fl.enlarge_receive_queue(bus)
         groups = fl.flash_dbc(bus, updates, progress, broadcast=len(nodes) > 1 and not args.no_broadcast)
+        _say_drops(fl.socket_drops(bus))
     bar.close()
     wire = sum(u.frames_sent for u in updates) + sum(g.frames_sent for g in groups)
     return _report(args, updates, time.monotonic() - t0, wire)
+
+
+def _say_drops(dropped: int | None) -> None:
+    """A line on stderr when the host's socket lost frames (a lost answer explains a resume or a time-out)."""
+    if dropped:
+        print(f"haac flash: the host's CAN socket dropped {dropped} frames (its receive queue was full)", file=sys.stderr)
 
 
 def _report(args: argparse.Namespace, updates: Sequence[fl.DbcUpdate | flc.CanopenUpdate], wall: float,
@@ -152,6 +160,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
 
     import canopen
 
+    from haac import flash as fl
     from haac import flash_canopen as flc
     from haac.progress import Progress
 
@@ -168,7 +177,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
     t0 = time.monotonic()
     network = canopen.Network()
     network.connect(interface="socketcan", channel=args.can, can_filters=flc.host_filters(nodes))
-    flc.enlarge_receive_queue(network.bus)
+    fl.enlarge_receive_queue(network.bus)
     try:
         threads = [threading.Thread(target=flc.flash_canopen_node, args=(network, u, progress), daemon=True)
                    for u in updates]
@@ -176,10 +185,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
             t.start()
         for t in threads:
             t.join()
-        dropped = flc.socket_drops(network.bus)
-        if dropped:
-            print(f"haac flash: the host's CAN socket dropped {dropped} frames (its receive queue was full)",
-                  file=sys.stderr)
+        _say_drops(fl.socket_drops(network.bus))
     finally:
         network.disconnect()
     bar.close()

@@ -1,0 +1,55 @@
+"""haac.flash's socket helpers: the kernel's drop count of a full receive queue, and a larger queue
+(on loopback UDP: the same SOL_SOCKET options as a SocketCAN socket; the host has no CAN)."""
+
+import socket
+
+import pytest
+
+from haac import flash as fl
+
+
+class _Bus:
+    def __init__(self, sock):
+        self.socket = sock
+
+
+def _flood(rx: socket.socket, n: int) -> None:
+    tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        for _ in range(n):
+            tx.sendto(b"x" * 16, rx.getsockname())
+    finally:
+        tx.close()
+
+
+@pytest.fixture
+def small_queue():
+    """A loopback UDP socket with a 4 KiB receive queue that nobody reads."""
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    yield rx
+    rx.close()
+
+
+def test_drops_of_a_full_queue_are_counted(small_queue):
+    small_queue.bind(("127.0.0.1", 0))
+    assert fl.socket_drops(_Bus(small_queue)) == 0
+    _flood(small_queue, 500)  # the queue fills, the rest is dropped
+    assert fl.socket_drops(_Bus(small_queue)) > 400
+
+
+def test_a_larger_queue_keeps_what_a_small_one_drops(small_queue):
+    granted = fl.enlarge_receive_queue(_Bus(small_queue), 1 << 20)
+    assert granted is not None and granted >= min(1 << 20, _rmem_max())
+    small_queue.bind(("127.0.0.1", 0))
+    _flood(small_queue, 500)
+    assert fl.socket_drops(_Bus(small_queue)) == 0
+
+
+def test_not_a_socket_bus():
+    assert fl.socket_drops(object()) is None and fl.enlarge_receive_queue(object()) is None
+
+
+def _rmem_max() -> int:
+    with open("/proc/sys/net/core/rmem_max") as f:
+        return int(f.read())
