@@ -48,7 +48,18 @@ SO_MEMINFO, SK_MEMINFO_DROPS = 55, 8  # <linux/sock_diag.h>: the socket's counte
 
 
 def socket_drops(bus: object) -> int | None:
-    """Frames the kernel dropped from `bus`'s full receive queue (a SocketCAN bus), else None."""
+    """Frames the kernel dropped from a bus's full receive queue since the socket was opened.
+
+    Parameters
+    ----------
+    bus : object
+        A python-can bus; one without a ``socket`` (not SocketCAN) gives None.
+
+    Returns
+    -------
+    int or None
+        The socket's drop count (SO_MEMINFO), or None.
+    """
     sock = getattr(bus, "socket", None)
     if not isinstance(sock, socket.socket):
         return None
@@ -64,9 +75,21 @@ RECEIVE_QUEUE_BYTES = 1 << 22  # 4 MiB: about 5,000 frames, seconds of a busy bu
 
 
 def enlarge_receive_queue(bus: object, size_bytes: int = RECEIVE_QUEUE_BYTES) -> int | None:
-    """Give `bus`'s SocketCAN socket a receive queue of `size_bytes` (rmem_max's bound without
-    CAP_NET_ADMIN), so that answers wait while the master's threads are busy instead of being
-    dropped; the size the kernel granted, or None for another bus."""
+    """Give a SocketCAN bus's socket a larger receive queue, so that answers wait while the
+    master's threads are busy instead of being dropped.
+
+    Parameters
+    ----------
+    bus : object
+        A python-can bus; one without a ``socket`` (not SocketCAN) is left alone.
+    size_bytes : int
+        The queue wanted (bounded by rmem_max without CAP_NET_ADMIN).
+
+    Returns
+    -------
+    int or None
+        The size the kernel granted (it doubles the request for its bookkeeping), or None.
+    """
     sock = getattr(bus, "socket", None)
     if not isinstance(sock, socket.socket):
         return None

@@ -23,8 +23,19 @@ POLL_S = 0.05
 
 
 def host_filters(nodes: Sequence[int]) -> list[dict[str, int]]:
-    """The kernel filters of the host's socket: what the master takes from these nodes (their SDO
-    answers, EMCYs, boot-ups and heartbeats), not the rest of a busy bus."""
+    """The kernel filters of the master's socket: what it takes from these nodes, not the rest of a
+    busy bus.
+
+    Parameters
+    ----------
+    nodes : sequence of int
+        The node-IDs updated.
+
+    Returns
+    -------
+    list of dict
+        python-can's ``can_filters``: each node's SDO answers, EMCYs, boot-up and heartbeats.
+    """
     return [{"can_id": base + n, "can_mask": 0x7FF} for n in nodes for base in (0x580, 0x080, 0x700)]
 
 
