@@ -134,7 +134,7 @@ conformance: $(SIL_LIB) $(DRIVE_BIN)
 	$(Q)st=0; \
 	if echo " $(CONF_TARGETS) " | grep -q " sil "; then \
 	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-sil.json $(PYTEST) $(XDIST) tests/conformance || st=1; fi; \
-	if echo " $(CONF_TARGETS) " | grep -q " vcan "; then \
+	if echo " $(CONF_TARGETS) " | grep -q " vcan "; then $(call GUEST_PYC,tests/conformance); \
 	    hil/run-with-vcan --timeout 3600 -- env HAAC_CONFORMANCE_TARGET=vcan HAAC_CONFORMANCE_FULL=1 \
 	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/conformance || st=1; fi; \
 	$(VENV_PY) mk/conformance_report.py --dir $(CONF_DIR) --json $(CONF_DIR)/results.json \
@@ -147,6 +147,9 @@ conformance: $(SIL_LIB) $(DRIVE_BIN)
 mypy:
 	$(Q)cd host && ../.venv/bin/python -m mypy --cache-dir ../$(BUILD)/mypy-cache
 
+# bytecode made on the host before a guest boots, where the checkout is read-only (docs/testing.md "Time")
+GUEST_PYC = $(VENV_PY) -m compileall -q host/haac && env -u PYTHONDONTWRITEBYTECODE $(PYTEST) --collect-only $(1) >/dev/null 2>&1 || true
+
 # HIL suite where vcan exists: natively in a network namespace of our own, or
 # in a QEMU guest with Debian's kernel (hil/run-with-vcan, docs/hil-vm.md)
 .PHONY: hil
@@ -156,8 +159,9 @@ mypy:
 # HIL_CONFORMANCE=1 (the default): also the conformance cases marked guest against the Linux drive, in
 # a second session in the same guest (136 cases, about 4 min under TCG); 0 leaves them out
 HIL_CONFORMANCE ?= 1
-hil: $(SIL_LIB) $(DRIVE_BIN)
+hil: $(SIL_LIB) $(DRIVE_BIN) sanitize-drive
 	$(Q)mkdir -p $(CONF_DIR)
+	$(Q)$(call GUEST_PYC,tests/hil tests/conformance)
 	$(Q)hil/run-with-vcan --timeout 3000 -- sh -c '$(PYTEST) tests/hil; st=$$?; \
 	    if [ "$(HIL_CONFORMANCE)" = 1 ]; then HAAC_CONFORMANCE_TARGET=vcan \
 	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/conformance || st=1; fi; \
@@ -179,6 +183,7 @@ rig-results: $(SIL_LIB)
 # the fault-injection table of docs/fault-injection.md, from a HIL run
 .PHONY: fault-table
 fault-table: $(SIL_LIB) $(DRIVE_BIN)
+	$(Q)$(call GUEST_PYC,tests/hil/test_faults.py)
 	$(Q)HAAC_FAULT_TABLE=$(abspath $(BUILD))/hil-faults.md hil/run-with-vcan --timeout 2400 -- \
 	    $(PYTEST) tests/hil/test_faults.py
 	$(Q){ echo "# HIL fault injection"; echo; \

@@ -34,6 +34,11 @@ sanitize-build:
 	    $(foreach t,$(UNIT_BACKEND),$(SAN_OUT)/tests/$(t)_f32 $(SAN_OUT)/tests/$(t)_q16) \
 	    $(foreach t,$(UNIT_NEUTRAL),$(SAN_OUT)/tests/$(t))
 
+# the sanitized Linux drive alone, made on the host before make hil boots its guest
+.PHONY: sanitize-drive
+sanitize-drive:
+	+$(Q)$(SAN_MAKE) $(SAN_OUT)/haac-drive
+
 sanitize: sanitize-build
 	+$(Q)$(SAN_MAKE) unit
 	$(Q)LD_PRELOAD=$(SAN_RT) ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

@@ -4,6 +4,9 @@ Durations are short (the suite also runs inside a TCG guest, ~20x slower than
 the host for Python); `haac hil` and `haac bench hil` run the long versions.
 """
 
+import contextlib
+import io
+import runpy
 import struct
 import subprocess
 import sys
@@ -27,6 +30,21 @@ DURATION_S = 0.3
 TELEM = 8  # telemetry every 8th step: fewer frames per step in the slow guest
 
 
+def cantools_cli(argv, stdin, monkeypatch):
+    """`python -m cantools ARGV` run in this process (a new interpreter costs about a minute in the TCG
+    guest): its standard output; a failing command fails the test with its message."""
+    monkeypatch.setattr(sys, "argv", ["cantools", *argv])
+    monkeypatch.setattr(sys, "stdin", io.StringIO(stdin))
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        try:
+            runpy.run_module("cantools", run_name="__main__", alter_sys=True)
+        except SystemExit as e:
+            if e.code not in (None, 0):
+                pytest.fail(f"cantools {' '.join(argv)}: {e.code}")
+    return out.getvalue()
+
+
 def sil(sc):
     data, _ = runner.run(sc, SilLink(sc), progress=False, telem_decimation=TELEM)
     return data
@@ -34,7 +52,7 @@ def sil(sc):
 
 @pytest.mark.parametrize("numeric", ["float", "fixed"])
 @pytest.mark.parametrize("controller", ["haac", "pdac", "smac"])
-def test_lockstep_equals_sil(iface, tmp_path, controller, numeric):
+def test_lockstep_equals_sil(iface, tmp_path, monkeypatch, controller, numeric):
     """The CAN path adds nothing: every sample within 1e-9 rad of the SIL run."""
     sc = Scenario(controller=controller, numeric=numeric, duration_s=DURATION_S)
     with OutputDir(tmp_path / "hil") as out:
@@ -48,11 +66,9 @@ def test_lockstep_equals_sil(iface, tmp_path, controller, numeric):
     # and the bus log decodes with cantools through the project's DBC
     if controller == "haac" and numeric == "float":
         log = (tmp_path / "hil" / "bus.log").read_text()
-        r = subprocess.run([sys.executable, "-m", "cantools", "decode", str(REPO / "firmware/proto/haac.dbc")],
-                           input=log, capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
-        assert r.stdout.count("Torque(") == len(data) + 1  # + the zero torque of Disable
-        assert "SensorJ1(" in r.stdout and "Heartbeat(" in r.stdout
+        decoded = cantools_cli(["decode", str(REPO / "firmware/proto/haac.dbc")], log, monkeypatch)
+        assert decoded.count("Torque(") == len(data) + 1  # + the zero torque of Disable
+        assert "SensorJ1(" in decoded and "Heartbeat(" in decoded
         if have("canplayer"):  # and can-utils replays it onto the bus
             r = subprocess.run(["canplayer", "-t", "-I", str(tmp_path / "hil" / "bus.log")],
                                capture_output=True, text=True, timeout=120)
