@@ -354,6 +354,7 @@ static void follow_node(hal_can_t *can, const drive_t *d, accept_list_t *loaded)
     accept_list_t want;
     uint32_t i;
 
+    want.loaded = 1;
     want.n = drive_canopen_rx_ids(d, rx, CO_RX_IDS_MAX);
     for (i = 0u; i < want.n; i++) {
         want.id[i] = rx[i];
@@ -370,7 +371,6 @@ static void follow_node(hal_can_t *can, const drive_t *d, accept_list_t *loaded)
         return;
     }
     *loaded = want;
-    loaded->loaded = 1;
 }
 
 static void handle_frame(drive_t *d, struct hal_accel *accel, const hal_can_frame_t *f)
