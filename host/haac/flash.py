@@ -196,6 +196,10 @@ class DbcUpdate:
         self.t_end = 0.0
         self.group_frames: int | None = None  # the frames of the group stream it took (set by the group)
         self.group_size = 0
+        self.last_rx = 0.0  # when a frame of this node's update came in
+        self.last_ack = ""  # the last UpdateAck, for the stall message
+        self.longest_turn_s = 0.0  # the host loop's longest turn (set by flash_dbc), for the stall message
+        self.lag_s = 0.0  # the longest time a frame waited in the host's socket (set by flash_dbc), likewise
 
     # ---- frames out ----
     def _send(self, bus: can.BusABC, name: str, data: bytes) -> None:
@@ -243,6 +247,13 @@ class DbcUpdate:
         """Data frames sent on the stream this drive took: its group's, or its own."""
         return self.group_frames if self.group_frames is not None else self.frames_sent
 
+    def _stall(self, now: float, more: str = "") -> str:
+        heard = f"{now - self.last_rx:.1f} s ago ({self.last_ack or 'no UpdateAck'})" if self.last_rx else "never"
+        return (f"no progress at byte {self.acked} of {len(self.payload)} for {STALL_TIMEOUT_S:.0f} s "
+                f"({self.resumes} resumes{more}; sent up to byte {self.next_frame * BYTES_PER_FRAME}; "
+                f"last heard {heard}; the host's longest turn {self.longest_turn_s:.2f} s, "
+                f"a frame waited up to {self.lag_s:.2f} s in its socket)")
+
     def _fail(self, why: str) -> None:
         self.phase = Phase.FAILED
         self.error = f"node {self.node}: {why}"
@@ -275,6 +286,7 @@ class DbcUpdate:
             time.monotonic() now, s.
         """
         fid = msg.arbitration_id
+        self.last_rx = now
         if fid == self.ids["FirmwareInfo"]:
             d = codec.decode(self._msg["FirmwareInfo"], bytes(msg.data), scaling=False)
             self.info = FirmwareInfo(int(d["Slot"]), bool(d["Trial"]), int(d["Reason"]), int(d["ParamLayout"]),
@@ -322,6 +334,7 @@ class DbcUpdate:
         return r if reason == 0 else f"{r}, {codec.choice_name('UpdateAck', 'Reason', reason)}"
 
     def _on_ack(self, bus: can.BusABC, op: int, result: int, reason: int, offset: int, now: float) -> None:
+        self.last_ack = f"op {op} result {result} offset {offset}"
         if op == _OP_BEGIN and self.phase in (Phase.ERASE, Phase.DATA):
             if result != 0 and self.group is not None and self.phase == Phase.ERASE:
                 self.leave_group(bus)  # a drive without the group transfer reads Flags as Size: per node then
@@ -413,8 +426,7 @@ class DbcUpdate:
         if self.phase == Phase.DATA and self.group is not None:
             total = len(self.payload)
             if now - self.last_advance > STALL_TIMEOUT_S:
-                self._fail(f"no progress at byte {self.acked} of {total} for {STALL_TIMEOUT_S:.0f} s "
-                           f"({self.resumes} resumes; left the group)")
+                self._fail(self._stall(now, "; left the group"))
                 return 0
             if now - self.last_progress > ACK_TIMEOUT_S and self.acked < min(self.next_frame * BYTES_PER_FRAME, total):
                 self.resumes += 1  # frames of the group it has not acknowledged for 0.5 s: where is it?
@@ -437,8 +449,7 @@ class DbcUpdate:
                 self.frames_sent += 1
                 sent += 1
             if now - self.last_advance > STALL_TIMEOUT_S:
-                self._fail(f"no progress at byte {self.acked} of {total} for {STALL_TIMEOUT_S:.0f} s "
-                           f"({self.resumes} resumes)")
+                self._fail(self._stall(now))
                 return sent
             if now - self.last_progress > ACK_TIMEOUT_S and not self.paused:
                 self.resumes += 1
@@ -597,7 +608,10 @@ def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
     formed = not broadcast
     last_pause = now
     while not all(u.done for u in updates):
+        turn_s = time.monotonic() - now
         now = time.monotonic()
+        for u in updates:
+            u.longest_turn_s = max(u.longest_turn_s, turn_s)
         if not formed and not any(u.phase == Phase.QUERY for u in updates):
             formed = True
             ready = [u for u in updates if u.phase == Phase.READY]
@@ -624,6 +638,10 @@ def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
             g.pump(bus, now, pause)
         msg = bus.recv(timeout=0.002)
         while msg is not None:
+            if msg.timestamp:
+                lag_s = time.time() - msg.timestamp
+                for u in updates:
+                    u.lag_s = max(u.lag_s, lag_s)
             got = by_id.get(msg.arbitration_id)
             if got is not None and not got.done and not msg.is_error_frame:
                 got.on_frame(bus, msg, time.monotonic())

@@ -8,6 +8,8 @@ import dataclasses
 import time
 from collections.abc import Callable, Sequence
 
+import can
+
 from haac import image as im
 from haac.flash import BOOT_TIMEOUT_S, ERASE_TIMEOUT_S, VERIFY_TIMEOUT_S, FirmwareInfo, FlashError
 from haac.proto import codec
@@ -37,6 +39,29 @@ def host_filters(nodes: Sequence[int]) -> list[dict[str, int]]:
         python-can's ``can_filters``: each node's SDO answers, EMCYs, boot-up and heartbeats.
     """
     return [{"can_id": base + n, "can_mask": 0x7FF} for n in nodes for base in (0x580, 0x080, 0x700)]
+
+
+class Heard:
+    """What the master's socket took from each node, and how far its receive thread ran behind.
+
+    A python-can listener (called by the notifier with each frame) for the time-out messages: a node
+    that answers on the bus while its master hears nothing, or hears it seconds late, points at the host.
+    """
+
+    def __init__(self) -> None:
+        self.frames: dict[int, int] = {}
+        self.lag_s = 0.0  # the longest time from a frame's reception by the kernel to its turn here
+
+    def __call__(self, msg: can.Message) -> None:
+        n = msg.arbitration_id & 0x7F
+        self.frames[n] = self.frames.get(n, 0) + 1
+        if msg.timestamp:
+            self.lag_s = max(self.lag_s, time.time() - msg.timestamp)
+
+    def text(self, node: int) -> str:
+        """The frames of `node` the master took, and the receive thread's longest lag."""
+        return (f"the master took {self.frames.get(node, 0)} frames of this node; its receive thread ran "
+                f"up to {self.lag_s:.1f} s behind the bus")
 
 
 def flash_status_text(status: int) -> str:
@@ -109,8 +134,21 @@ def _new_image(sdo, image: im.Image) -> FirmwareInfo:  # type: ignore[no-untyped
     raise FlashError("the new image did not report its version" + (f" (last: {info.text()})" if info else ""))
 
 
+def load_eds():  # type: ignore[no-untyped-def]
+    """The drive's object dictionary from its EDS, without a node-ID: one for all the nodes updated.
+
+    Parsing it takes 0.1 s here and seconds on a slow host; once, before the master's socket opens, so
+    that no thread parses while answers wait in the socket.
+    """
+    import canopen
+
+    from haac.hil.canopen_master import EDS_PATH
+
+    return canopen.import_od(str(EDS_PATH))
+
+
 def flash_canopen_node(network, update: CanopenUpdate,  # type: ignore[no-untyped-def]
-                       progress: Callable[[int], None] | None = None) -> None:
+                       progress: Callable[[int], None] | None = None, od=None) -> None:
     """Update one drive on `network` (a connected ``canopen.Network``); the outcome in `update`.
 
     The steps of CiA 302-3 with the drive's objects: NMT pre-operational; 0x2008 the running image
@@ -127,15 +165,15 @@ def flash_canopen_node(network, update: CanopenUpdate,  # type: ignore[no-untype
         The drive, its images, and the outcome filled in.
     progress : callable, optional
         Called with the bytes sent so far during the download.
+    od : canopen.ObjectDictionary, optional
+        The drive's object dictionary (:func:`load_eds`); loaded here when not given.
     """
     import canopen
     from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
 
-    from haac.hil.canopen_master import EDS_PATH
-
     u = update
     u.t_start = time.monotonic()
-    node = canopen.RemoteNode(u.node, str(EDS_PATH))
+    node = canopen.RemoteNode(u.node, od if od is not None else load_eds())
     network.add_node(node)
     sdo = node.sdo
     sdo.RESPONSE_TIMEOUT = u.sdo_timeout_s

@@ -5,6 +5,7 @@ and `make hil` / `make test` always run them through the runner."""
 import os
 import shutil
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -33,6 +34,38 @@ def firmware_built():
     if not exe.exists():
         subprocess.run(["make", "-s", "-C", str(REPO), "build/host-gcc/haac-drive"], check=True)
     return exe
+
+
+def _children():
+    """This process's live child processes (pid, command name), from /proc."""
+    me, found = os.getpid(), []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            name, rest = stat[stat.index("(") + 1:stat.rindex(")")], stat[stat.rindex(")") + 2:].split()
+            if int(rest[1]) == me and rest[0] != "Z":
+                found.append((int(d.name), name))
+    return found
+
+
+@pytest.fixture(autouse=True)
+def nothing_left_running():
+    """Each test ends its threads and processes: a bus reader left running (a network never
+    disconnected) or a drive never stopped takes the guest's CPU and the bus from every later test
+    of this process (docs/testing.md "Nothing left running")."""
+    threads, children = set(threading.enumerate()), set(_children())
+    yield
+    end = time.monotonic() + 5.0
+    while True:
+        left_t = [t.name for t in threading.enumerate() if t not in threads and t.is_alive()]
+        left_p = [c for c in _children() if c not in children]
+        if not (left_t or left_p) or time.monotonic() > end:
+            break
+        time.sleep(0.05)
+    assert not left_t and not left_p, f"left running: threads {left_t}, processes {left_p}"
 
 
 def have(cmd):

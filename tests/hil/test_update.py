@@ -11,7 +11,7 @@ import io
 import json
 import os
 import subprocess
-import sys
+import threading
 import time
 from pathlib import Path
 
@@ -197,21 +197,26 @@ def test_power_cut_during_transfer_and_unconfirmed_image_reverts(iface, tmp_path
     cuts = 0
     for after_s in (0.0,):  # a second cut would need slot A erased first: its header stays from this one
         fw = start(iface, slots)
-        p = subprocess.Popen([sys.executable, "-m", "haac", "flash", str(himg(tmp_path / "v2.himg", key, "2.0.0",
-                                                                             16384)),
-                              "--node", "1", "--can", iface, "--quiet"], stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
-        t_end = time.monotonic() + 120.0  # until the data reaches slot A (the target): then the cut
-        while time.monotonic() < t_end and (slots / "slot-a.bin").read_bytes()[:4] != b"HIMG":
-            time.sleep(0.02)
-        assert (slots / "slot-a.bin").read_bytes()[:4] == b"HIMG", "the transfer never started"
-        time.sleep(after_s)
-        fw.proc.kill()
+        started = threading.Event()
+
+        def cut_when_the_data_arrives():
+            t_end = time.monotonic() + 120.0  # until the data reaches slot A (the target): then the cut
+            while time.monotonic() < t_end and (slots / "slot-a.bin").read_bytes()[:4] != b"HIMG":
+                time.sleep(0.02)
+            if (slots / "slot-a.bin").read_bytes()[:4] == b"HIMG":
+                started.set()
+            time.sleep(after_s)
+            fw.proc.kill()
+
+        cutter = threading.Thread(target=cut_when_the_data_arrives, daemon=True)
+        cutter.start()
+        rc, out, _ = flash(iface, himg(tmp_path / "v2.himg", key, "2.0.0", 16384), 1)
+        cutter.join()
         fw.proc.wait()
         fw.stop()
-        out = p.communicate(timeout=120)[0]
         print(f"cut after {after_s} s:", out)
-        assert p.returncode == 1 and "FAILED" in out, out
+        assert started.is_set(), "the transfer never started"
+        assert rc == 1 and "FAILED" in out, out
         cuts += 1
         fw = start(iface, slots)
         try:
@@ -303,6 +308,22 @@ def _canopen_node(iface, node):
     net = canopen.Network()
     net.connect(interface="socketcan", channel=iface)
     return net, net.add_node(node, str(EDS_PATH))
+
+
+@contextlib.contextmanager
+def _canopen_nodes(iface, nodes):
+    """One network with the nodes, on one parse of the EDS (a parse takes seconds in the guest)."""
+    import canopen
+
+    from haac.flash_canopen import load_eds
+
+    od = load_eds()
+    net = canopen.Network()
+    net.connect(interface="socketcan", channel=iface)
+    try:
+        yield [net.add_node(canopen.RemoteNode(n, od)) for n in nodes]
+    finally:
+        net.disconnect()
 
 
 def _firmware_object(rn, timeout_s=20.0):
@@ -409,23 +430,15 @@ def test_six_canopen_drives_in_parallel(iface, tmp_path, key):
                            extra=["--slots", str(tmp_path / f"slots{n}"), "--watchdog-ms", "5000"],
                            sdo_timeout_ms=5000) for n in nodes]
     try:
-        for n in nodes:  # six processes boot slowly in the guest
-            net, rn = _canopen_node(iface, n)
-            try:
-                assert _firmware_object(rn, timeout_s=60.0)[0] == 0  # no image yet
-            finally:
-                net.disconnect()
+        with _canopen_nodes(iface, nodes) as rns:  # six processes boot slowly in the guest
+            assert [_firmware_object(rn, timeout_s=60.0)[0] for rn in rns] == [0] * len(nodes)  # no image yet
         rc, out, res = flash(iface, himg(tmp_path / "v1.himg", key, "1.0.0", 1024), *nodes,
                              extra=["--protocol", "canopen", "--timeout", "5"])
         assert rc == 0, out
         print(f"six CANopen drives, 1 KiB each: {res['wall_s']} s")
         assert out.count("version 1.0.0, Confirmed") == len(nodes), out
-        for n in nodes:
-            net, rn = _canopen_node(iface, n)
-            try:
-                assert _firmware_object(rn)[:3] == (v("1.0.0"), 1, 0)
-            finally:
-                net.disconnect()
+        with _canopen_nodes(iface, nodes) as rns:
+            assert [_firmware_object(rn)[:3] for rn in rns] == [(v("1.0.0"), 1, 0)] * len(nodes)
         assert all(fw.alive() for fw in fws)
     finally:
         for fw in fws:

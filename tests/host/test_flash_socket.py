@@ -53,3 +53,22 @@ def test_not_a_socket_bus():
 def _rmem_max() -> int:
     with open("/proc/sys/net/core/rmem_max") as f:
         return int(f.read())
+
+
+def test_heard_counts_a_nodes_frames_and_the_receive_lag():
+    """The master's listener behind the time-out message: frames per node and how late the receive
+    thread took them (a master seconds behind the bus misses answers that were on time)."""
+    import time
+
+    import can
+
+    from haac import flash_canopen as flc
+
+    heard = flc.Heard()
+    now = time.time()
+    for ident, age_s in ((0x704, 0.1), (0x584, 3.0), (0x701, 0.2)):
+        heard(can.Message(arbitration_id=ident, data=b"\x05", is_extended_id=False, timestamp=now - age_s))
+    assert heard.frames == {4: 2, 1: 1}
+    assert 3.0 <= heard.lag_s < 4.0
+    assert heard.text(4).startswith("the master took 2 frames of this node; its receive thread ran up to 3.")
+    assert heard.text(9).startswith("the master took 0 frames of this node")

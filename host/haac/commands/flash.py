@@ -175,17 +175,25 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
             bar.update(sum(u.sent for u in updates))
 
     t0 = time.monotonic()
+    od = flc.load_eds()
     network = canopen.Network()
     network.connect(interface="socketcan", channel=args.can, can_filters=flc.host_filters(nodes))
     fl.enlarge_receive_queue(network.bus)
+    notifier = network.notifier
+    assert notifier is not None  # connected
+    heard = flc.Heard()
+    notifier.add_listener(heard)
     try:
-        threads = [threading.Thread(target=flc.flash_canopen_node, args=(network, u, progress), daemon=True)
+        threads = [threading.Thread(target=flc.flash_canopen_node, args=(network, u, progress, od), daemon=True)
                    for u in updates]
         for t in threads:
             t.start()
         for t in threads:
             t.join()
         _say_drops(fl.socket_drops(network.bus))
+        for u in updates:
+            if u.error is not None and "no answer" in u.error:
+                u.error += f" ({heard.text(u.node)})"
     finally:
         network.disconnect()
     bar.close()
