@@ -38,6 +38,7 @@ ACK_TIMEOUT_S = 0.5
 VERIFY_TIMEOUT_S = 5.0
 BOOT_TIMEOUT_S = 15.0
 STALL_TIMEOUT_S = 15.0  # no new byte acknowledged for this long: the drive is gone
+HOST_GAP_S = 0.5  # a turn of the host's loop longer than this: the host did not run, the time is not the drives'
 NO_SLOT = 255
 FLAG_GROUP = 0x01  # UpdateBegin Flags bit 0: the drive also takes UpdateGroupData (firmware/app/update.h)
 GROUP_BEHIND_FRAMES = 128  # a drive in group mode ignores a frame up to this far behind its own (update.h)
@@ -253,6 +254,18 @@ class DbcUpdate:
                 f"({self.resumes} resumes{more}; sent up to byte {self.next_frame * BYTES_PER_FRAME}; "
                 f"last heard {heard}; the host's longest turn {self.longest_turn_s:.2f} s, "
                 f"a frame waited up to {self.lag_s:.2f} s in its socket)")
+
+    def credit(self, gap_s: float) -> None:
+        """Move this drive's time-outs on by `gap_s`: the host did not run (nor read the bus) that long.
+
+        Parameters
+        ----------
+        gap_s : float
+            How long the host's loop was away, s.
+        """
+        self.deadline += gap_s
+        self.last_progress += gap_s
+        self.last_advance += gap_s
 
     def _fail(self, why: str) -> None:
         self.phase = Phase.FAILED
@@ -612,6 +625,8 @@ def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
         now = time.monotonic()
         for u in updates:
             u.longest_turn_s = max(u.longest_turn_s, turn_s)
+            if turn_s > HOST_GAP_S:  # a stopped host (a loaded machine, a suspended laptop) fails no drive
+                u.credit(turn_s)
         if not formed and not any(u.phase == Phase.QUERY for u in updates):
             formed = True
             ready = [u for u in updates if u.phase == Phase.READY]

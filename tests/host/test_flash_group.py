@@ -233,3 +233,26 @@ def test_drives_of_the_other_slot_get_their_own_stream(images, monkeypatch):
     assert [u.node for u in groups[0].members] == [1, 2, 3]
     assert ups[3].frames_sent == ups[4].frames_sent == -(-len(images[0].to_bytes()) // 7)
     assert bus.sent[GROUP_ID] == frames_of(images)
+
+
+@pytest.mark.parametrize("broadcast", [True, False])
+def test_a_host_that_stops_for_a_minute_fails_no_drive(images, monkeypatch, broadcast):
+    """The host's process does not run for 60 s in the middle of the data (a loaded machine: seen in
+    the TCG guest, a 58 s turn of the loop): the drives' answers wait in its socket, and the time
+    counts against no drive's time-out (15 s without progress would fail them all at once)."""
+    def stop_host(bus):
+        real = bus.recv
+
+        def recv(timeout=None):
+            if bus.sent.get(GROUP_ID, 0) + bus.sent.get(0x401, 0) >= 200 and not bus.stopped and not bus.inbox:
+                bus.stopped = True
+                bus.clock.t += 60.0
+            return real(timeout)
+
+        bus.stopped = False
+        bus.recv = recv
+
+    ups, _, bus = run(images, monkeypatch, broadcast=broadcast, setup=stop_host)
+    assert bus.stopped
+    assert all(u.ok for u in ups), [u.error for u in ups]
+    assert all(u.longest_turn_s >= 60.0 for u in ups)
