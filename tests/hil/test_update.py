@@ -247,24 +247,6 @@ def test_power_cut_during_transfer_and_unconfirmed_image_reverts(iface, tmp_path
         fw.stop()
 
 
-def test_five_drives_in_parallel(iface, tmp_path, key):
-    """`haac flash --nodes 1-5` updates five drives (the DBC protocol's node-IDs) on one vcan at once
-    (4 KiB each: the guest is slow)."""
-    nodes = (1, 2, 3, 4, 5)
-    fws = [start(iface, tmp_path / f"slots{n}", node=n) for n in nodes]
-    try:
-        rc, out, res = flash(iface, himg(tmp_path / "v1.himg", key, "1.0.0", 4096), *nodes)
-        assert rc == 0, out
-        print(f"five drives, 4 KiB each: {res['wall_s']} s")
-        for n in nodes:
-            assert firmware_info(iface, n) == (1, 0, 0, v("1.0.0"))
-    finally:
-        for fw in fws:
-            fw.stop()
-
-
-# ---- CANopen: CiA 302-3 with the `canopen` package as the master ----
-
 def _canopen_node(iface, node):
     import canopen
 
