@@ -247,6 +247,8 @@ def test_power_cut_during_transfer_and_unconfirmed_image_reverts(iface, tmp_path
         fw.stop()
 
 
+# ---- CANopen: CiA 302-3 with the `canopen` package as the master ----
+
 def _canopen_node(iface, node):
     import canopen
 
