@@ -431,7 +431,7 @@ def test_six_canopen_drives_in_parallel(iface, tmp_path, key):
                            sdo_timeout_ms=5000) for n in nodes]
     try:
         with _canopen_nodes(iface, nodes) as rns:  # six processes boot slowly in the guest
-            assert [_firmware_object(rn, timeout_s=60.0)[0] for rn in rns] == [0] * len(nodes)  # no image yet
+            assert [_firmware_object(rn, timeout_s=120.0)[0] for rn in rns] == [0] * len(nodes)  # no image yet
         rc, out, res = flash(iface, himg(tmp_path / "v1.himg", key, "1.0.0", 1024), *nodes,
                              extra=["--protocol", "canopen", "--timeout", "5"])
         assert rc == 0, out
