@@ -151,6 +151,40 @@ def data_frame(seq: int, chunk: bytes) -> bytes:
     return bytes([seq & 0xFF]) + chunk
 
 
+def send_window(bus: can.BusABC, ident: int, payload: bytes, next_frame: int, limit: int, acked: int) -> int:
+    """Send data frames of `payload` on `ident` from `next_frame` while the window allows.
+
+    Parameters
+    ----------
+    bus : can.BusABC
+        The bus.
+    ident : int
+        The identifier: a node's UpdateData or the group's UpdateGroupData.
+    payload : bytes
+        The image's bytes.
+    next_frame : int
+        The first frame to send.
+    limit : int
+        No frame from this one on (a pause, or the end).
+    acked : int
+        The bytes acknowledged: at most :data:`WINDOW_FRAMES` frames beyond them are sent.
+
+    Returns
+    -------
+    int
+        The frame to send next (the interface's full queue stops the sending early).
+    """
+    while next_frame < limit and next_frame * BYTES_PER_FRAME - acked < WINDOW_FRAMES * BYTES_PER_FRAME:
+        o = next_frame * BYTES_PER_FRAME
+        try:
+            bus.send(can.Message(arbitration_id=ident, data=data_frame(next_frame, payload[o:o + BYTES_PER_FRAME]),
+                                 is_extended_id=False), timeout=1.0)
+        except can.CanOperationError:
+            break  # the interface's queue is full: later
+        next_frame += 1
+    return next_frame
+
+
 class DbcUpdate:
     """One drive's update on the DBC protocol (a state machine fed with frames and time).
 
@@ -451,16 +485,10 @@ class DbcUpdate:
             if pause and self.stop_frame is None:
                 self.stop_frame = min(-(-self.next_frame // ACK_EVERY_FRAMES) * ACK_EVERY_FRAMES, frames)
             limit = frames if self.stop_frame is None else self.stop_frame
-            while (self.next_frame < limit and
-                   self.next_frame * BYTES_PER_FRAME - self.acked < WINDOW_FRAMES * BYTES_PER_FRAME):
-                o = self.next_frame * BYTES_PER_FRAME
-                try:
-                    self._send(bus, "UpdateData", data_frame(self.next_frame, self.payload[o:o + BYTES_PER_FRAME]))
-                except can.CanOperationError:
-                    break  # the interface's queue is full: later
-                self.next_frame += 1
-                self.frames_sent += 1
-                sent += 1
+            before = self.next_frame
+            self.next_frame = send_window(bus, self.ids["UpdateData"], self.payload, self.next_frame, limit, self.acked)
+            sent = self.next_frame - before
+            self.frames_sent += sent
             if now - self.last_advance > STALL_TIMEOUT_S:
                 self._fail(self._stall(now))
                 return sent
@@ -567,19 +595,10 @@ class DbcGroup:
         if pause and self.stop_frame is None:
             self.stop_frame = min(-(-self.next_frame // ACK_EVERY_FRAMES) * ACK_EVERY_FRAMES, frames)
         limit = frames if self.stop_frame is None else self.stop_frame
-        acked = min(m.acked for m in act)
-        sent = 0
-        while self.next_frame < limit and self.next_frame * BYTES_PER_FRAME - acked < WINDOW_FRAMES * BYTES_PER_FRAME:
-            o = self.next_frame * BYTES_PER_FRAME
-            try:
-                bus.send(can.Message(arbitration_id=self.id, data=data_frame(self.next_frame,
-                                                                            self.payload[o:o + BYTES_PER_FRAME]),
-                                     is_extended_id=False), timeout=1.0)
-            except can.CanOperationError:
-                break  # the interface's queue is full: later
-            self.next_frame += 1
-            self.frames_sent += 1
-            sent += 1
+        before = self.next_frame
+        self.next_frame = send_window(bus, self.id, self.payload, self.next_frame, limit, min(m.acked for m in act))
+        sent = self.next_frame - before
+        self.frames_sent += sent
         for m in self.members:
             m.group_frames = self.frames_sent
             if m.phase == Phase.DATA:
