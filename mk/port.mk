@@ -13,9 +13,9 @@
 #   make port-doc    the results table of docs/port-bench.md from it
 #   PORT_CUT_STRIDE  update-power-cut-every-operation cuts the power at every
 #                    operation of the erase, install and first boot and at
-#                    every n-th data word (8; 1: every one of the ~26,000 of
-#                    the update, several minutes a bench); PORT_CUT_JOBS
-#                    forked cuts at once (2)
+#                    every n-th data word (1: every one of the ~27,000 of the
+#                    update, about a minute a bench); PORT_CUT_JOBS forked
+#                    cuts at once (2)
 #
 # The firmware objects are linked into one relocatable object (tests/port/fw.ld)
 # whose .data/.bss the modelled resets re-initialise (startup.c's __data_start
@@ -138,7 +138,7 @@ PORT_ENTRY_OBJ := $(foreach t,$(TARGETS),$(BUILD)/$(t)/cortex-m/fault_entry.o)
 # that models its very chip (BOOT_MACHINE_EXACT)
 PORT_QEMU_TARGET := $(firstword $(foreach t,$(PORT_TARGETS),$(if $(filter 1,$($(t)_BOOT_MACHINE_EXACT)),$(t))))
 
-PORT_CUT_STRIDE ?= 8
+PORT_CUT_STRIDE ?= 1
 PORT_CUT_JOBS ?= 2
 
 port-test: port-bench $(PORT_BARRIER_OBJ) $(PORT_ENTRY_OBJ)

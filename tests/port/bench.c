@@ -170,6 +170,10 @@ typedef struct {
 } irq_state_t;
 
 static irq_state_t irqs[N_IRQ];
+/* pending and enabled as bit sets beside irqs[]: the core checks them at every access */
+#define IRQ_WORDS ((N_IRQ + 31u) / 32u)
+static uint32_t pending_bits[IRQ_WORDS];
+static uint32_t enabled_bits[IRQ_WORDS];
 static unsigned stall_irq_no;
 static bench_ns_t stall_irq_ns;
 static uint32_t stall_irq_times;
@@ -206,7 +210,31 @@ static void set_pending(unsigned irq)
     if (!irqs[irq].pending) {
         irqs[irq].pending = 1;
         irqs[irq].pend_ns = now_ns;
+        pending_bits[irq / 32u] |= 1u << (irq % 32u);
     }
+}
+
+static void clear_pending(unsigned irq)
+{
+    irqs[irq].pending = 0;
+    pending_bits[irq / 32u] &= ~(1u << (irq % 32u));
+}
+
+static void set_enabled(unsigned irq, int on)
+{
+    irqs[irq].enabled = on ? 1u : 0u;
+    enabled_bits[irq / 32u] = on ? enabled_bits[irq / 32u] | 1u << (irq % 32u) : enabled_bits[irq / 32u] & ~(1u << (irq % 32u));
+}
+
+static int any_pending_enabled(void)
+{
+    uint32_t any = 0u;
+    unsigned w;
+
+    for (w = 0; w < IRQ_WORDS; w++) {
+        any |= pending_bits[w] & enabled_bits[w];
+    }
+    return any != 0u;
 }
 
 void bench_irq_line(unsigned irq, int asserted)
@@ -241,7 +269,7 @@ static void take_interrupts(void)
         int best = -1;
         unsigned i;
 
-        if (primask) {
+        if (primask || !any_pending_enabled()) {
             return;
         }
         for (i = 0; i < N_IRQ; i++) {
@@ -257,7 +285,7 @@ static void take_interrupts(void)
         if (best < 0) {
             return;
         }
-        irqs[best].pending = 0;
+        clear_pending((unsigned)best);
         irqs[best].active = 1;
         active_exc[n_active] = 16u + (uint32_t)best;
         active_prio[n_active] = irqs[best].prio & 0xF0u;
@@ -284,6 +312,9 @@ static bench_ns_t wake_time(void)
     uint32_t cur = exec_prio();
     unsigned i;
 
+    if (!any_pending_enabled()) {
+        return 0;
+    }
     for (i = 0; i < N_IRQ; i++) {
         const irq_state_t *s = &irqs[i];
         if (s->pending && s->enabled && !s->active && (s->prio & 0xF0u) < cur) {
@@ -394,14 +425,14 @@ static void scs_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
     if (addr >= 0xE000E100u && addr < 0xE000E10Cu) {
         unsigned n = (addr - 0xE000E100u) / 4u;
         for (i = 0; i < 32u && 32u * n + i < N_IRQ; i++) {
-            if (v & (1u << i)) irqs[32u * n + i].enabled = 1;
+            if (v & (1u << i)) set_enabled(32u * n + i, 1);
         }
         return;
     }
     if (addr >= 0xE000E180u && addr < 0xE000E18Cu) {
         unsigned n = (addr - 0xE000E180u) / 4u;
         for (i = 0; i < 32u && 32u * n + i < N_IRQ; i++) {
-            if (v & (1u << i)) irqs[32u * n + i].enabled = 0;
+            if (v & (1u << i)) set_enabled(32u * n + i, 0);
         }
         return;
     }
@@ -416,7 +447,7 @@ static void scs_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
         unsigned n = (addr - 0xE000E280u) / 4u;
         for (i = 0; i < 32u && 32u * n + i < N_IRQ; i++) {
             if (v & (1u << i)) {
-                irqs[32u * n + i].pending = 0;
+                clear_pending(32u * n + i);
                 if (irqs[32u * n + i].line) set_pending(32u * n + i); /* a level still asserted */
             }
         }
@@ -461,6 +492,8 @@ static void scs_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
 static void core_reset(void)
 {
     memset(irqs, 0, sizeof irqs);
+    memset(pending_bits, 0, sizeof pending_bits);
+    memset(enabled_bits, 0, sizeof enabled_bits);
     primask = 0;
     n_active = 0;
     scb_vtor = 0;

@@ -50,7 +50,7 @@
 
 #define PERIOD_NS BENCH_US(1250)
 /* update-power-cut-every-operation: every n-th data word cut, as mk/port.mk's default (PORT_CUT_STRIDE overrides; 1: all) */
-#define PORT_CUT_STRIDE_DEFAULT 8u
+#define PORT_CUT_STRIDE_DEFAULT 1u
 #define CMD_ENABLE 1u
 #define CMD_DISABLE 2u
 #define CMD_CLEAR_FAULT 3u
@@ -2585,10 +2585,11 @@ static void test_co_update_power_cut(void **state)
            (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec));
     snprintf(observed, sizeof observed,
              "setup %s, store 0x%02X; uncut: %lu operations (%lu to the verify), boots %c%s as node 3, info slot %d; "
-             "the power cut at %lu of them (data words: every %lu%s), each in a forked run:",
+             "the power cut at %lu of them (data words: %s%lu%s), each in a forked run:",
              setup ? "ok" : "FAILED", w_store, (unsigned long)ref.ops, (unsigned long)ref.ops_data,
              "AB?"[ref.slot < 2u ? ref.slot : 2u], ref.trial ? " on trial" : "", ref.info_slot, (unsigned long)tried,
-             (unsigned long)pc_fork.stride, pc_fork.stride == 1u ? " (all)" : "th, the first and the last");
+             pc_fork.stride == 1u ? "all " : "every ", (unsigned long)(pc_fork.stride == 1u ? pc_fork.tried[1] : pc_fork.stride),
+             pc_fork.stride == 1u ? "" : "th, the first and the last");
     for (k = 0u; k < PC_KINDS; k++) {
         snprintf(line, sizeof line, "%s %s %lu/%lu", k == 0u ? "" : ",", kind_name[k],
                  (unsigned long)pc_fork.survived[k], (unsigned long)pc_fork.tried[k]);
