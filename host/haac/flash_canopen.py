@@ -91,6 +91,7 @@ class CanopenUpdate:
     t_end: float = 0.0
     resumes: int = 0
     sdo_timeout_s: float = 0.3  # canopen's own; a slow host or a crowded bus needs more
+    silent: bool = False  # the drive stopped answering (an SDO time-out), as opposed to refusing
 
     @property
     def ok(self) -> bool:
@@ -221,5 +222,6 @@ def flash_canopen_node(network, update: CanopenUpdate,  # type: ignore[no-untype
             pass
     except SdoCommunicationError as e:
         u.error = f"node {u.node}: no answer: {e}"
+        u.silent = True
     except FlashError as e:
         u.error = f"node {u.node}: {e}"

@@ -72,3 +72,21 @@ def test_heard_counts_a_nodes_frames_and_the_receive_lag():
     assert 3.0 <= heard.lag_s < 4.0
     assert heard.text(4).startswith("the master took 2 frames of this node; its receive thread ran up to 3.")
     assert heard.text(9).startswith("the master took 0 frames of this node")
+
+
+def test_a_node_that_never_answers_is_silent_not_refused():
+    """The canopen package's own SDO time-out marks the update silent (haac flash then appends what the
+    master heard); a refusal would not."""
+    import canopen
+
+    from haac import flash_canopen as flc
+
+    network = canopen.Network()
+    network.connect(interface="virtual", channel="flash-silent")
+    try:
+        u = flc.CanopenUpdate(node=7, images=[], sdo_timeout_s=0.05)
+        flc.flash_canopen_node(network, u, od=flc.load_eds())
+    finally:
+        network.disconnect()
+    assert u.silent and not u.ok, u
+    assert u.error is not None and u.error.startswith("node 7: no answer"), u.error

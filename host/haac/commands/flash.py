@@ -192,7 +192,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
             t.join()
         _say_drops(fl.socket_drops(network.bus))
         for u in updates:
-            if u.error is not None and "no answer" in u.error:
+            if u.silent and u.error is not None:
                 u.error += f" ({heard.text(u.node)})"
     finally:
         network.disconnect()
