@@ -212,8 +212,10 @@ def test_power_cut_during_transfer_and_unconfirmed_image_reverts(iface, tmp_path
         cutter.start()
         rc, out, _ = flash(iface, himg(tmp_path / "v2.himg", key, "2.0.0", 16384), 1)
         cutter.join()
-        fw.proc.wait()
-        fw.stop()
+        try:
+            fw.proc.wait(timeout=30)  # the cut: a drive still running means it never came
+        finally:
+            fw.stop()
         print(f"cut after {after_s} s:", out)
         assert started.is_set(), "the transfer never started"
         assert rc == 1 and "FAILED" in out, out
