@@ -645,7 +645,7 @@ def flash_dbc(bus: can.BusABC, updates: Sequence[DbcUpdate],
         for u in updates:
             u.longest_turn_s = max(u.longest_turn_s, turn_s)
             if turn_s > HOST_GAP_S:  # a stopped host (a loaded machine, a suspended laptop) fails no drive
-                u.credit(turn_s)
+                u.credit(turn_s - HOST_GAP_S)  # a turn still counts up to HOST_GAP_S: a slow host gives up too
         if not formed and not any(u.phase == Phase.QUERY for u in updates):
             formed = True
             ready = [u for u in updates if u.phase == Phase.READY]

@@ -256,3 +256,27 @@ def test_a_host_that_stops_for_a_minute_fails_no_drive(images, monkeypatch, broa
     assert bus.stopped
     assert all(u.ok for u in ups), [u.error for u in ups]
     assert all(u.longest_turn_s >= 60.0 for u in ups)
+
+
+@pytest.mark.parametrize("broadcast", [True, False])
+def test_a_host_slow_at_every_turn_still_gives_up_a_silent_drive(images, monkeypatch, broadcast):
+    """Every turn of the host's loop takes 1 s (a crawling guest) and node 2 stops answering after
+    1,120 B: each turn still counts up to HOST_GAP_S against its time-out, so it fails and the
+    others finish (with the whole turn credited it would never be given up)."""
+    def slow_host_dead_drive(bus):
+        bus.drives[1].dead_after = 7 * 16 * 10
+        real = bus.recv
+
+        def recv(timeout=None):
+            if timeout:
+                bus.clock.t += 1.0
+            if bus.clock.t > 3600.0:
+                raise AssertionError("a silent drive not given up within an hour of the simulated clock")
+            return real(timeout)
+
+        bus.recv = recv
+
+    ups, _, bus = run(images, monkeypatch, broadcast=broadcast, setup=slow_host_dead_drive)
+    assert not ups[1].ok and "no progress at byte 1120" in (ups[1].error or "")
+    assert all(u.ok for i, u in enumerate(ups) if i != 1), [u.error for u in ups]
+    assert all(u.longest_turn_s >= 1.0 for u in ups)
