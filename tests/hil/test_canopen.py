@@ -17,6 +17,7 @@ from conftest import IN_VM, have
 from haac.errors import HaacError
 from haac.hil.canopen_master import CanopenMaster, run_canopen, run_canopen_hil, torque_raw
 from haac.hil.firmware import FirmwareProcess
+from haac.link import socket_queue
 from haac.commands.hil import run_hil
 from haac.outdir import OutputDir
 from haac.proto import od as odmod
@@ -216,7 +217,9 @@ def test_other_nodes_frames_are_filtered_out_by_the_kernel(iface, tmp_path):
     """The Linux drive takes only the identifiers its node receives, as the MCU's acceptance filters
     do: 2,000 frames of other nodes (SDO requests, PDOs, a heartbeat) sent while the drive does not
     run (stopped, as a loaded machine deschedules it) fill none of its receive queue (278 frames in
-    the guest; its exit line counts the kernel's drops), and it answers after."""
+    the guest; its exit line counts the kernel's drops), and it answers after. The master's own queue
+    is enlarged (CanopenMaster): at the default size it overflowed and dropped the drive's answer
+    (1 run in 2 in the guest, "No SDO response received")."""
     master, fw = start(iface, tmp_path, "flood", extra=["--watchdog-ms", "10000"])
     try:
         os.kill(fw.proc.pid, signal.SIGSTOP)
@@ -229,6 +232,8 @@ def test_other_nodes_frames_are_filtered_out_by_the_kernel(iface, tmp_path):
             os.kill(fw.proc.pid, signal.SIGCONT)
         master.node.sdo.RESPONSE_TIMEOUT = 30.0  # the master's own socket and log take the flood too
         assert master.node.sdo[0x1000].raw == 0x00020192
+        if (master.receive_queue_bytes or 0) >= socket_queue.RECEIVE_QUEUE_BYTES:  # root: not bounded by rmem_max
+            assert socket_queue.socket_drops(master.net.bus) == 0  # the master lost none: its queue took the flood
         master.node.sdo[0x2003].raw = "after"
         assert master.node.sdo[0x2003].raw == "after"
     finally:

@@ -1,11 +1,11 @@
-"""haac.flash's socket helpers: the kernel's drop count of a full receive queue, and a larger queue
+"""haac.link.socket_queue: the kernel's drop count of a full receive queue, and a larger queue
 (on loopback UDP: the same SOL_SOCKET options as a SocketCAN socket; the host has no CAN)."""
 
 import socket
 
 import pytest
 
-from haac import flash as fl
+from haac.link import socket_queue
 
 
 class _Bus:
@@ -33,21 +33,21 @@ def small_queue():
 
 def test_drops_of_a_full_queue_are_counted(small_queue):
     small_queue.bind(("127.0.0.1", 0))
-    assert fl.socket_drops(_Bus(small_queue)) == 0
+    assert socket_queue.socket_drops(_Bus(small_queue)) == 0
     _flood(small_queue, 500)  # the queue fills, the rest is dropped
-    assert fl.socket_drops(_Bus(small_queue)) > 400
+    assert socket_queue.socket_drops(_Bus(small_queue)) > 400
 
 
 def test_a_larger_queue_keeps_what_a_small_one_drops(small_queue):
-    granted = fl.enlarge_receive_queue(_Bus(small_queue), 1 << 20)
+    granted = socket_queue.enlarge_receive_queue(_Bus(small_queue), 1 << 20)
     assert granted is not None and granted >= min(1 << 20, _rmem_max())
     small_queue.bind(("127.0.0.1", 0))
     _flood(small_queue, 500)
-    assert fl.socket_drops(_Bus(small_queue)) == 0
+    assert socket_queue.socket_drops(_Bus(small_queue)) == 0
 
 
 def test_not_a_socket_bus():
-    assert fl.socket_drops(object()) is None and fl.enlarge_receive_queue(object()) is None
+    assert socket_queue.socket_drops(object()) is None and socket_queue.enlarge_receive_queue(object()) is None
 
 
 def _rmem_max() -> int:

@@ -69,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     import can
 
     from haac import flash as fl
+    from haac.link import socket_queue
     from haac.link.can import check_can_interface
     from haac.progress import Progress
     from haac.proto import layout
@@ -110,9 +111,9 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.monotonic()
     with can.Bus(interface="socketcan", channel=args.can, receive_own_messages=False) as bus:
-        fl.enlarge_receive_queue(bus)
+        socket_queue.enlarge_receive_queue(bus)
         groups = fl.flash_dbc(bus, updates, progress, broadcast=len(nodes) > 1 and not args.no_broadcast)
-        _say_drops(fl.socket_drops(bus))
+        _say_drops(socket_queue.socket_drops(bus))
     bar.close()
     wire = sum(u.frames_sent for u in updates) + sum(g.frames_sent for g in groups)
     return _report(args, updates, time.monotonic() - t0, wire)
@@ -160,8 +161,8 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
 
     import canopen
 
-    from haac import flash as fl
     from haac import flash_canopen as flc
+    from haac.link import socket_queue
     from haac.progress import Progress
 
     updates = [flc.CanopenUpdate(n, images, sdo_timeout_s=args.timeout) for n in nodes]
@@ -178,7 +179,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
     od = flc.load_eds()
     network = canopen.Network()
     network.connect(interface="socketcan", channel=args.can, can_filters=flc.host_filters(nodes))
-    fl.enlarge_receive_queue(network.bus)
+    socket_queue.enlarge_receive_queue(network.bus)
     notifier = network.notifier
     assert notifier is not None  # connected
     heard = flc.Heard()
@@ -190,7 +191,7 @@ def _run_canopen(args: argparse.Namespace, nodes: list[int], images: list[im.Ima
             t.start()
         for t in threads:
             t.join()
-        _say_drops(fl.socket_drops(network.bus))
+        _say_drops(socket_queue.socket_drops(network.bus))
         for u in updates:
             if u.silent and u.error is not None:
                 u.error += f" ({heard.text(u.node)})"

@@ -41,6 +41,7 @@ import numpy as np
 
 from haac.proto import frames
 from haac.errors import HaacError
+from haac.link import socket_queue
 from haac.progress import Progress
 from haac.run.base import TELEMETRY_COLUMNS, Measurement, columns, joints
 from haac.run.runner import make_plant, make_reference
@@ -143,6 +144,7 @@ class CanopenMaster:
             self.net.connect(interface=interface, channel=iface, receive_own_messages=False)
         except (OSError, can.CanError) as e:
             raise HaacError(f"cannot open CAN interface {iface}: {e}") from None
+        self.receive_queue_bytes = socket_queue.enlarge_receive_queue(self.net.bus)  # answers wait behind a burst
         self.node = canopen.BaseNode402(node_id, str(EDS_PATH))
         self.net.add_node(self.node)
         self.od = self.node.object_dictionary
