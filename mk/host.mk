@@ -152,20 +152,26 @@ GUEST_PYC = $(VENV_PY) -m compileall -q host/haac && env -u PYTHONDONTWRITEBYTEC
 
 # HIL suite where vcan exists: natively in a network namespace of our own, or
 # in a QEMU guest with Debian's kernel (hil/run-with-vcan, docs/hil-vm.md)
-.PHONY: hil
-# then, in the same guest, the conformance suite's cases marked guest on the vcan target (a pytest
-# session of their own: both directories have a conftest module the tests import by name; the
+# then, in a guest boot of its own, the conformance suite's cases marked guest on the vcan target (a
+# pytest session of their own: both directories have a conftest module the tests import by name; the
 # results in build/conformance/results-vcan.json, which make conformance CONF_TARGETS=sil merges)
-# HIL_CONFORMANCE=1 (the default): also the conformance cases marked guest against the Linux drive, in
-# a second session in the same guest (136 cases, about 4 min under TCG); 0 leaves them out
+# HIL_CONFORMANCE=1 (the default): also those conformance cases (136, 2-4 min under TCG); 0 leaves them out
+# Each session: a time limit per test (HIL_TEST_TIMEOUT_S, pytest-timeout: a hung test fails alone, with
+# its stack) and one for the guest (HIL_TIMEOUT_S, CONF_GUEST_TIMEOUT_S); the slowest tests are listed.
 HIL_CONFORMANCE ?= 1
+HIL_TEST_TIMEOUT_S ?= 600
+HIL_TIMEOUT_S ?= 2700
+CONF_GUEST_TIMEOUT_S ?= 1500
+GUEST_PYTEST = $(PYTEST) --timeout $(HIL_TEST_TIMEOUT_S) --durations 12
+.PHONY: hil
 hil: $(SIL_LIB) $(DRIVE_BIN) sanitize-drive
 	$(Q)mkdir -p $(CONF_DIR)
 	$(Q)$(call GUEST_PYC,tests/hil tests/conformance)
-	$(Q)hil/run-with-vcan --timeout 3000 -- sh -c '$(PYTEST) tests/hil; st=$$?; \
-	    if [ "$(HIL_CONFORMANCE)" = 1 ]; then HAAC_CONFORMANCE_TARGET=vcan \
-	    HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json $(PYTEST) tests/conformance || st=1; fi; \
-	    exit $$st'
+	$(Q)st=0; hil/run-with-vcan --timeout $(HIL_TIMEOUT_S) -- $(GUEST_PYTEST) tests/hil || st=1; \
+	if [ "$(HIL_CONFORMANCE)" = 1 ]; then hil/run-with-vcan --timeout $(CONF_GUEST_TIMEOUT_S) -- \
+	    env HAAC_CONFORMANCE_TARGET=vcan HAAC_CONFORMANCE_OUT=$(abspath $(CONF_DIR))/results-vcan.json \
+	    $(GUEST_PYTEST) tests/conformance || st=1; fi; \
+	exit $$st
 
 paper: $(SIL_LIB)
 	$(Q).venv/bin/haac paper --out out/paper
