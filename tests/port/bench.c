@@ -161,8 +161,6 @@ static const bench_region_t *region_of(uint32_t addr)
 #define ACCESS_CYCLES 8u   /* one register access and the loop code around it */
 
 typedef struct {
-    uint8_t enabled;
-    uint8_t pending;
     uint8_t active;
     uint8_t line;
     uint8_t prio;
@@ -170,10 +168,16 @@ typedef struct {
 } irq_state_t;
 
 static irq_state_t irqs[N_IRQ];
-/* pending and enabled as bit sets beside irqs[]: the core checks them at every access */
+/* pending and enabled as bit sets, the NVIC's own registers: the core checks them at every access */
 #define IRQ_WORDS ((N_IRQ + 31u) / 32u)
 static uint32_t pending_bits[IRQ_WORDS];
 static uint32_t enabled_bits[IRQ_WORDS];
+#define IRQ_BIT(irq) (1u << ((irq) % 32u))
+#define IS_PENDING(irq) ((pending_bits[(irq) / 32u] & IRQ_BIT(irq)) != 0u)
+#define IS_ENABLED(irq) ((enabled_bits[(irq) / 32u] & IRQ_BIT(irq)) != 0u)
+
+/* the bits of word n that are interrupts (N_IRQ is not a multiple of 32) */
+static uint32_t valid_bits(unsigned n) { return 32u * (n + 1u) <= N_IRQ ? 0xFFFFFFFFu : (1u << (N_IRQ - 32u * n)) - 1u; }
 static unsigned stall_irq_no;
 static bench_ns_t stall_irq_ns;
 static uint32_t stall_irq_times;
@@ -207,24 +211,13 @@ static bench_ns_t cycles_ns(uint32_t cycles)
 
 static void set_pending(unsigned irq)
 {
-    if (!irqs[irq].pending) {
-        irqs[irq].pending = 1;
+    if (!IS_PENDING(irq)) {
         irqs[irq].pend_ns = now_ns;
-        pending_bits[irq / 32u] |= 1u << (irq % 32u);
+        pending_bits[irq / 32u] |= IRQ_BIT(irq);
     }
 }
 
-static void clear_pending(unsigned irq)
-{
-    irqs[irq].pending = 0;
-    pending_bits[irq / 32u] &= ~(1u << (irq % 32u));
-}
-
-static void set_enabled(unsigned irq, int on)
-{
-    irqs[irq].enabled = on ? 1u : 0u;
-    enabled_bits[irq / 32u] = on ? enabled_bits[irq / 32u] | 1u << (irq % 32u) : enabled_bits[irq / 32u] & ~(1u << (irq % 32u));
-}
+static void clear_pending(unsigned irq) { pending_bits[irq / 32u] &= ~IRQ_BIT(irq); }
 
 static int any_pending_enabled(void)
 {
@@ -248,7 +241,7 @@ void bench_irq_line(unsigned irq, int asserted)
     }
 }
 
-int bench_irq_enabled(unsigned irq) { return irq < N_IRQ && irqs[irq].enabled; }
+int bench_irq_enabled(unsigned irq) { return irq < N_IRQ && IS_ENABLED(irq); }
 
 uint32_t bench_active_exception(void) { return n_active > 0u ? active_exc[n_active - 1u] : 0u; }
 
@@ -275,7 +268,7 @@ static void take_interrupts(void)
         for (i = 0; i < N_IRQ; i++) {
             const irq_state_t *s = &irqs[i];
             uint32_t p = s->prio & 0xF0u;
-            if (!s->pending || !s->enabled || s->active || p >= cur || now_ns < s->pend_ns + latency) {
+            if (!IS_PENDING(i) || !IS_ENABLED(i) || s->active || p >= cur || now_ns < s->pend_ns + latency) {
                 continue;
             }
             if (best < 0 || p < (irqs[best].prio & 0xF0u)) {
@@ -317,7 +310,7 @@ static bench_ns_t wake_time(void)
     }
     for (i = 0; i < N_IRQ; i++) {
         const irq_state_t *s = &irqs[i];
-        if (s->pending && s->enabled && !s->active && (s->prio & 0xF0u) < cur) {
+        if (IS_PENDING(i) && IS_ENABLED(i) && !s->active && (s->prio & 0xF0u) < cur) {
             bench_ns_t t = s->pend_ns + latency;
             if (best == 0 || t < best) {
                 best = t;
@@ -360,19 +353,14 @@ static uint32_t scs_read(void *m, uint32_t off)
 
     (void)m;
     if (addr >= 0xE000E100u && addr < 0xE000E100u + 12u) { /* ISER */
-        unsigned n = (addr - 0xE000E100u) / 4u;
-        for (i = 0; i < 32u && 32u * n + i < N_IRQ; i++) v |= (uint32_t)irqs[32u * n + i].enabled << i;
-        return v;
+        return enabled_bits[(addr - 0xE000E100u) / 4u];
     }
     if (addr >= 0xE000E180u && addr < 0xE000E180u + 12u) { /* ICER */
-        unsigned n = (addr - 0xE000E180u) / 4u;
-        for (i = 0; i < 32u && 32u * n + i < N_IRQ; i++) v |= (uint32_t)irqs[32u * n + i].enabled << i;
-        return v;
+        return enabled_bits[(addr - 0xE000E180u) / 4u];
     }
     if (addr >= 0xE000E200u && addr < 0xE000E300u) { /* ISPR, ICPR */
         unsigned n = ((addr - 0xE000E200u) & 0x7Fu) / 4u;
-        for (i = 0; i < 32u && 32u * n + i < N_IRQ; i++) v |= (uint32_t)irqs[32u * n + i].pending << i;
-        return v;
+        return n < IRQ_WORDS ? pending_bits[n] : 0u;
     }
     if (addr >= 0xE000E300u && addr < 0xE000E30Cu) { /* IABR */
         unsigned n = (addr - 0xE000E300u) / 4u;
@@ -424,16 +412,12 @@ static void scs_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
     }
     if (addr >= 0xE000E100u && addr < 0xE000E10Cu) {
         unsigned n = (addr - 0xE000E100u) / 4u;
-        for (i = 0; i < 32u && 32u * n + i < N_IRQ; i++) {
-            if (v & (1u << i)) set_enabled(32u * n + i, 1);
-        }
+        enabled_bits[n] |= v & valid_bits(n);
         return;
     }
     if (addr >= 0xE000E180u && addr < 0xE000E18Cu) {
         unsigned n = (addr - 0xE000E180u) / 4u;
-        for (i = 0; i < 32u && 32u * n + i < N_IRQ; i++) {
-            if (v & (1u << i)) set_enabled(32u * n + i, 0);
-        }
+        enabled_bits[n] &= ~v;
         return;
     }
     if (addr >= 0xE000E200u && addr < 0xE000E20Cu) {
