@@ -148,7 +148,7 @@ mypy:
 	$(Q)cd host && ../.venv/bin/python -m mypy --cache-dir ../$(BUILD)/mypy-cache
 
 # bytecode made on the host before a guest boots, where the checkout is read-only (docs/testing.md "Time")
-GUEST_PYC = $(VENV_PY) -m compileall -q host/haac && env -u PYTHONDONTWRITEBYTECODE $(PYTEST) --collect-only $(1) >/dev/null 2>&1 || true
+GUEST_PYC = $(VENV_PY) -m compileall -q host/haac tests/guest_stalls.py && env -u PYTHONDONTWRITEBYTECODE $(PYTEST) --collect-only $(1) >/dev/null 2>&1 || true
 
 # HIL suite where vcan exists: natively in a network namespace of our own, or
 # in a QEMU guest with Debian's kernel (hil/run-with-vcan, docs/hil-vm.md)
@@ -157,12 +157,13 @@ GUEST_PYC = $(VENV_PY) -m compileall -q host/haac && env -u PYTHONDONTWRITEBYTEC
 # results in build/conformance/results-vcan.json, which make conformance CONF_TARGETS=sil merges)
 # HIL_CONFORMANCE=1 (the default): also those conformance cases (136, 2-4 min under TCG); 0 leaves them out
 # Each session: a time limit per test (HIL_TEST_TIMEOUT_S, pytest-timeout: a hung test fails alone, with
-# its stack) and one for the guest (HIL_TIMEOUT_S, CONF_GUEST_TIMEOUT_S); the slowest tests are listed.
+# its stack) and one for the guest (HIL_TIMEOUT_S, CONF_GUEST_TIMEOUT_S); the slowest tests are listed, and
+# how late the pytest process ran at worst (tests/guest_stalls.py).
 HIL_CONFORMANCE ?= 1
 HIL_TEST_TIMEOUT_S ?= 600
 HIL_TIMEOUT_S ?= 2700
 CONF_GUEST_TIMEOUT_S ?= 1500
-GUEST_PYTEST = $(PYTEST) --timeout $(HIL_TEST_TIMEOUT_S) --durations 12
+GUEST_PYTEST = env PYTHONPATH=tests $(PYTEST) -p guest_stalls --timeout $(HIL_TEST_TIMEOUT_S) --durations 12
 .PHONY: hil
 hil: $(SIL_LIB) $(DRIVE_BIN) sanitize-drive
 	$(Q)mkdir -p $(CONF_DIR)
