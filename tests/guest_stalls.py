@@ -9,9 +9,7 @@ from pathlib import Path
 
 
 class StallMonitor:
-    """A thread of this process that wakes every 0.1 s and keeps its longest lateness, with the test
-    that was running: a lateness of seconds is the whole process (or the guest) not running, not a
-    slow test. Reported at the session's end (a slow CI guest's log says which it was)."""
+    """A thread that wakes every PERIOD_S and keeps its longest lateness, with the test then running."""
 
     PERIOD_S = 0.1
 
@@ -21,7 +19,7 @@ class StallMonitor:
         self.over_1s = 0
         self.cpu_start = _cpu_jiffies()
         self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="hil-stall-monitor", daemon=True)
+        self._thread = threading.Thread(target=self._run, name="guest-stall-monitor", daemon=True)
         self._thread.start()
 
     def _run(self):

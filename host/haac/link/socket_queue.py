@@ -35,8 +35,6 @@ def socket_drops(bus: object) -> int | None:
     return int(struct.unpack_from("<I", info, 4 * SK_MEMINFO_DROPS)[0])
 
 
-
-
 def enlarge_receive_queue(bus: object, size_bytes: int = RECEIVE_QUEUE_BYTES) -> int | None:
     """Give a SocketCAN bus's socket a larger receive queue, so that answers wait while the
     master's threads are busy instead of being dropped.
