@@ -248,15 +248,17 @@ def main():
     w("## Image size")
     w("")
     w("`make size`: flash = vectors + code + read-only data + initial values of .data; RAM = "
-      ".data + .bss + the reserved main stack. Budgets: the target files' (flash < 128 KiB, RAM < 16 KiB); no heap "
-      "(the image link fails if anything pulls in malloc or _sbrk).")
+      ".data + .bss + the reserved stacks + .noinit. Budgets: the target files' (flash: the slot's room, "
+      "RAM_BUDGET_KIB); no heap (the image link fails if anything pulls in malloc or _sbrk). Hold: the "
+      "update's data during an erase (.update_hold, docs/update.md), apart from the RAM budget: the F405's CCM, "
+      "SRAM beside the budget on the F205.")
     w("")
-    w("| target | flash (B) | of budget | .data | .bss | stack | RAM (B) | of budget |")
-    w("|---|---:|---:|---:|---:|---:|---:|---:|")
+    w("| target | flash (B) | of budget | .data | .bss | stack | RAM (B) | of budget | hold (B) |")
+    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in size:
-        w("| %s | %d | %.1f %% | %d | %d | %d | %d | %.1f %% |" % (
+        w("| %s | %d | %.1f %% | %d | %d | %d | %d | %.1f %% | %d |" % (
             r["target"], r["flash"], 100.0 * r["flash"] / r["flash_budget"], r["data"], r["bss"],
-            r["stack"], r["ram"], 100.0 * r["ram"] / r["ram_budget"]))
+            r["stack"], r["ram"], 100.0 * r["ram"] / r["ram_budget"], r.get("update_hold", 0)))
     w("")
     w("## Stack")
     w("")

@@ -176,7 +176,7 @@ $(1)_IMG_OBJ := $$(patsubst %.c,$$($(1)_OUT)/core/%.o,$(TGT_CORE_NEUTRAL)) \
 # slot-a (haac-drive.elf), slot-b (haac-drive-b.elf), boot (haac-boot.elf), bare
 $$($(1)_OUT)/ld/%.ld: $$(call board_ld,$(1)) $(DRIVERS_DIR)/stm32/flash_layout.h
 	@mkdir -p $$(@D)
-	$$(Q)$(TCC) -E -P -x c -I$(DRIVERS_DIR)/stm32 $$(LD_DEFS_$$*) $$< -o $$@
+	$$(Q)$(TCC) -E -P -x c -I$(DRIVERS_DIR)/stm32 $$($(1)_CHIP_DEFS) $$(LD_DEFS_$$*) $$< -o $$@
 $$($(1)_OUT)/haac-drive.elf: $$($(1)_IMG_OBJ) $$($(1)_OUT)/ld/slot-a.ld
 $$($(1)_OUT)/haac-drive-b.elf: $$($(1)_IMG_OBJ) $$($(1)_OUT)/ld/slot-b.ld
 $$($(1)_OUT)/haac-drive.elf $$($(1)_OUT)/haac-drive-b.elf:
@@ -186,6 +186,7 @@ $$($(1)_OUT)/haac-drive.elf $$($(1)_OUT)/haac-drive-b.elf:
 		-Wl,--start-group -lc -lgcc -Wl,--end-group -o $$@
 	$$(Q)if $(TCROSS)nm $$@ | grep -qE ' (malloc|_malloc_r|_sbrk|_sbrk_r)$$$$'; then \
 		echo "error: $$@ links a heap (malloc/_sbrk)" >&2; rm -f $$@; exit 1; fi
+	$$(Q)$(PYTHON3) mk/ramfunc_check.py --expect flash_erase_wait $(TCROSS)objdump $(TCROSS)nm $$@ >/dev/null || { rm -f $$@; exit 1; }
 $$($(1)_OUT)/%.bin: $$($(1)_OUT)/%.elf
 	$$(Q)$(TOBJCOPY) -O binary $$< $$@
 
@@ -220,6 +221,7 @@ $$($(1)_OUT)/haac-boot.elf: $$($(1)_BOOT_OBJ) $$($(1)_OUT)/ld/boot.ld
 		-Wl,-Map=$$($(1)_OUT)/haac-boot.map $$($(1)_BOOT_OBJ) -Wl,--start-group -lc -lgcc -Wl,--end-group -o $$@
 	$$(Q)if $(TCROSS)nm $$@ | grep -qE ' (malloc|_malloc_r|_sbrk|_sbrk_r)$$$$'; then \
 		echo "error: $$@ links a heap (malloc/_sbrk)" >&2; rm -f $$@; exit 1; fi
+	$$(Q)$(PYTHON3) mk/ramfunc_check.py $(TCROSS)objdump $(TCROSS)nm $$@ >/dev/null || { rm -f $$@; exit 1; }
 
 # ---- the signed images of both slots: a development build's .himg (UPDATE_KEY's private half) ----
 $$($(1)_OUT)/haac-drive.himg: $$($(1)_OUT)/haac-drive.bin $$($(1)_OUT)/haac-drive-b.bin $(DEV_KEY).pub

@@ -5,7 +5,9 @@
 
 Flash = every allocated section stored in flash (.vectors, .text with
 .rodata, .ARM.exidx, and .data's initial values). RAM = .data + .bss +
-.stack + .fault_stack + .noinit (reserved sections: they count). Budgets: flash,
+.stack + .fault_stack + .noinit (reserved sections: they count); apart from
+it, .update_hold (the update's data during an erase, docs/update.md: the
+F405's CCM, or SRAM beside the budget on the F205), as "hold B". Budgets: flash,
 the slot's room for an image (FLASH_LAYOUT_IMAGE_BUDGET of
 firmware/drivers/stm32/flash_layout.h), or the bootloader's sectors for a name
 ending in -boot; RAM, the target file's RAM_BUDGET_KIB (16 KiB when a name is
@@ -55,8 +57,8 @@ def main():
     bad = False
     known = targets.load()
     lay = layout()
-    print("%-16s %10s %10s %8s %8s %8s %10s" % ("target", "flash B", "of budget", ".data",
-                                                  ".bss", ".stack", "RAM B"))
+    print("%-16s %10s %10s %8s %8s %8s %10s %8s" % ("target", "flash B", "of budget", ".data",
+                                                       ".bss", ".stack", "RAM B", "hold B"))
     for spec in a.images:
         name, elf = spec.split("=", 1)
         boot = name.endswith("-boot")
@@ -74,10 +76,10 @@ def main():
         rows.append({"target": name, "flash": flash, "ram": ram, "data": s.get(".data", 0),
                      "bss": s.get(".bss", 0), "stack": s.get(".stack", 0),
                      "text": s.get(".text", 0), "flash_budget": flash_budget,
-                     "ram_budget": ram_budget, "ok": ok})
-        print("%-16s %10d %9.1f%% %8d %8d %8d %10d  (%.1f%% of %d KiB)%s"
+                     "ram_budget": ram_budget, "update_hold": s.get(".update_hold", 0), "ok": ok})
+        print("%-16s %10d %9.1f%% %8d %8d %8d %10d %8d  (RAM %.1f%% of %d KiB)%s"
               % (name, flash, 100.0 * flash / flash_budget, s.get(".data", 0), s.get(".bss", 0),
-                 s.get(".stack", 0), ram, 100.0 * ram / ram_budget, ram_budget // 1024,
+                 s.get(".stack", 0), ram, s.get(".update_hold", 0), 100.0 * ram / ram_budget, ram_budget // 1024,
                  "" if ok else "  OVER BUDGET"))
     if a.json:
         with open(a.json, "w") as f:

@@ -28,13 +28,15 @@
 #   STEP_GOAL     instructions per HAAC control step (docs/performance.md)
 #   IMAGE_BOARD_ID  the board id of its signed images (chip << 16 | board, firmware/boot/image.h)
 #   RAM_BUDGET_KIB  the size report's RAM budget (the flash budget is the slot's: flash_layout.h)
+#   UPDATE_HOLD_KIB the update's data held in RAM while a slot is erased (HAAC_UPDATE_HOLD_BYTES,
+#                 section .update_hold: CCM on the F405; reported apart from the budget); empty: none
 #
 # Defines TARGETS, <t>_<KEY> for every key, and per target <t>_FIXED,
 # <t>_ARCH, <t>_DEFS, <t>_IRQ_LEVELS; target_of = the name of an alias.
 
 TARGET_KEYS := ALIASES LABEL CHIP CHIP_DEFS BOARD CORE FPU BACKEND CLOCK_MHZ DRIVERS CANOPEN CANOPEN_CFLAGS CMOCKA \
                TEST_MACHINE BOOT_MACHINE BOOT_MACHINE_EXACT PORT_BENCH IRQ_PRIO IRQ_HANDLERS STEP_GOAL IMAGE_BOARD_ID \
-               RAM_BUDGET_KIB TRACE TRACE_WORDS TRACE_PM_SLOTS
+               RAM_BUDGET_KIB TRACE TRACE_WORDS TRACE_PM_SLOTS UPDATE_HOLD_KIB
 TARGETS := $(sort $(basename $(notdir $(wildcard mk/targets/*.mk))))
 
 define LOAD_TARGET
@@ -49,7 +51,7 @@ $(1)_ARCH := -mcpu=$$($(1)_CORE) -mthumb $$(if $$($(1)_FPU),-mfpu=$$($(1)_FPU) -
 $(1)_TRACE_DEFS := $$(if $$(filter 1,$$($(1)_TRACE)),-DHAAC_TRACE=1 -DHAAC_TRACE_WORDS=$$($(1)_TRACE_WORDS) \
     -DHAAC_TRACE_PM_SLOTS=$$($(1)_TRACE_PM_SLOTS),-DHAAC_TRACE=0)
 $(1)_DEFS := $$($(1)_CHIP_DEFS) -DIMAGE_BOARD_ID=$$($(1)_IMAGE_BOARD_ID)u -DHAAC_NUM_FIXED=$$($(1)_FIXED) -DHAAC_CANOPEN=$$($(1)_CANOPEN) \
-    $$($(1)_TRACE_DEFS) \
+    $$($(1)_TRACE_DEFS) $$(if $$($(1)_UPDATE_HOLD_KIB),-DHAAC_UPDATE_HOLD_BYTES=$$($(1)_UPDATE_HOLD_KIB)*1024u) \
     $$(foreach p,$$($(1)_IRQ_PRIO),-DPORT_PRIO_$$(word 1,$$(subst =, ,$$(p)))=$$(word 2,$$(subst =, ,$$(p)))u)
 $(1)_IRQ_LEVELS := $$(foreach h,$$($(1)_IRQ_HANDLERS),$$(word 1,$$(subst =, ,$$(h)))=$$(patsubst \
     $$(word 2,$$(subst =, ,$$(h)))=%,%,$$(filter $$(word 2,$$(subst =, ,$$(h)))=%,$$($(1)_IRQ_PRIO))))

@@ -39,22 +39,32 @@ static void send_frame(drive_t *d, uint32_t node1_id, uint8_t dlc, const uint8_t
     (void)drive_send(d, &f);
 }
 
-static void ack(update_t *u, drive_t *d, uint8_t op, haac_err_t result, uint8_t reason)
+static void ack_frame(const update_t *u, drive_t *d, uint8_t op, haac_err_t result, uint8_t reason, uint32_t offset,
+                      hal_can_frame_t *f)
 {
     struct haac_can_update_ack_t m;
-    uint8_t buf[HAAC_CAN_UPDATE_ACK_LENGTH];
 
-    if (u->canopen) {
-        return; /* CiA 302-3: the master polls 0x1F57 */
-    }
     memset(&m, 0, sizeof m);
     m.op = op;
     m.result = (int8_t)result;
     m.reason = reason;
     m.slot = u->state == UPDATE_IDLE && op == OP_BEGIN && result != HAAC_OK ? BOOT_NONE : u->target;
-    m.offset = u->received;
-    (void)haac_can_update_ack_pack(buf, &m, sizeof buf);
-    send_frame(d, HAAC_CAN_UPDATE_ACK_FRAME_ID, sizeof buf, buf);
+    m.offset = offset;
+    memset(f, 0, sizeof *f);
+    f->id = drive_can_id(d, HAAC_CAN_UPDATE_ACK_FRAME_ID);
+    f->dlc = HAAC_CAN_UPDATE_ACK_LENGTH;
+    (void)haac_can_update_ack_pack(f->data, &m, sizeof f->data);
+}
+
+static void ack(update_t *u, drive_t *d, uint8_t op, haac_err_t result, uint8_t reason)
+{
+    hal_can_frame_t f;
+
+    if (u->canopen) {
+        return; /* CiA 302-3: the master polls 0x1F57 */
+    }
+    ack_frame(u, d, op, result, reason, u->received, &f);
+    (void)drive_send(d, &f);
 }
 
 void update_send_info(update_t *u, drive_t *d)
@@ -131,6 +141,7 @@ static void start(update_t *u, uint8_t target, uint32_t size, uint32_t need_to, 
     u->group = 0u;
     u->word_fill = 0u;
     u->canopen = canopen;
+    u->begin_acked = 0u;
     u->flash_error = UPDATE_FLASH_OK;
     u->error = HAAC_OK;
     u->verdict = IMAGE_OK;
@@ -521,7 +532,9 @@ void update_poll(update_t *u, drive_t *d)
         }
         if (u->erased_to >= u->need_to) {
             u->state = u->canopen ? UPDATE_CLEARED : UPDATE_RECEIVING;
-            ack(u, d, OP_BEGIN, HAAC_OK, IMAGE_OK);
+            if (!u->begin_acked) {
+                ack(u, d, OP_BEGIN, HAAC_OK, IMAGE_OK);
+            }
         }
         break;
     case UPDATE_VERIFYING: verify(u, d); break;
@@ -538,4 +551,43 @@ void update_poll(update_t *u, drive_t *d)
     if (u->trial && !u->no_confirm && drive_state(d) == DRIVE_IDLE && drive_ticks(d) >= drive_heartbeat_ticks(d) && drive_heartbeat_ticks(d) > 0u) {
         (void)confirm(u, d);
     }
+}
+
+int update_hold_plan(update_t *u, drive_t *d, update_hold_plan_t *plan)
+{
+    if (u->state != UPDATE_ERASING || u->canopen || u->begin_acked) {
+        return 0;
+    }
+    u->begin_acked = 1u;
+    plan->base = u->received;
+    plan->total = u->total;
+    plan->data_id = drive_can_id(d, HAAC_CAN_UPDATE_DATA_FRAME_ID);
+    plan->group_id = u->group ? HAAC_CAN_UPDATE_GROUP_DATA_FRAME_ID : 0u;
+    plan->control_id[0] = drive_can_id(d, HAAC_CAN_UPDATE_BEGIN_FRAME_ID);
+    plan->control_id[1] = drive_can_id(d, HAAC_CAN_UPDATE_END_FRAME_ID);
+    plan->seq = u->seq;
+    ack_frame(u, d, OP_BEGIN, HAAC_OK, IMAGE_OK, 0u, &plan->begin);
+    ack_frame(u, d, OP_DATA, HAAC_OK, IMAGE_OK, 0u, &plan->ack);
+    ack_frame(u, d, OP_DATA, HAAC_EPROTO, IMAGE_OK, 0u, &plan->nak);
+    return 1;
+}
+
+haac_err_t update_hold_take(update_t *u, drive_t *d, const uint8_t *b, uint32_t n)
+{
+    haac_err_t err;
+
+    if (u->state != UPDATE_RECEIVING || n > u->total - u->received) {
+        return HAAC_ESTATE;
+    }
+    err = take(u, b, n);
+    if (err != HAAC_OK) {
+        ack(u, d, OP_DATA, err, IMAGE_OK);
+    }
+    return err;
+}
+
+void update_hold_done(update_t *u, uint8_t seq, uint8_t nak_sent)
+{
+    u->seq = seq;
+    u->nak_sent = nak_sent;
 }

@@ -85,6 +85,7 @@ typedef struct update {
     uint8_t nak_sent;
     uint8_t group;                /* this transfer takes UpdateGroupData too */
     uint8_t canopen;              /* this transfer is CiA 302-3's: no DBC acks */
+    uint8_t begin_acked;          /* the port's hold sent the begin ack (update_hold_plan) */
     uint8_t flash_error;          /* update_flash_error_t of the last transfer */
     uint32_t running_ident;       /* the running image's SHA-256 prefix */
     uint32_t total;
@@ -111,6 +112,34 @@ const drive_update_ops_t *update_ops(update_t *u);
 
 /* The main loop's part (erase, verify, install, confirm, activate). */
 void update_poll(update_t *u, drive_t *d);
+
+/* A DBC transfer that takes its data while the slot is erased (the MCU's
+ * hold, flash_nvm.h; docs/update.md "Data during the erase"): where the
+ * stream stands, its identifiers, and the answers in UpdateAck's layout
+ * (Op 0, Op 1, Op 1 EProto; Offset 0, the holder fills it in). */
+typedef struct {
+    uint32_t base;     /* stream bytes taken */
+    uint32_t total;    /* stream bytes of the image */
+    uint32_t data_id;  /* this node's UpdateData */
+    uint32_t group_id; /* UpdateGroupData in group mode, else 0 */
+    uint32_t control_id[2]; /* this node's UpdateBegin, UpdateEnd */
+    uint8_t seq;
+    hal_can_frame_t begin, ack, nak;
+} update_hold_plan_t;
+
+/* 1 when a DBC transfer is erasing and has not answered its UpdateBegin yet:
+ * *plan filled; the caller sends the begin ack (plan->begin) and takes the
+ * data from now on; update_poll's erase then no longer acks. 0: nothing to do. */
+int update_hold_plan(update_t *u, drive_t *d, update_hold_plan_t *plan);
+
+/* The next n bytes of the stream, held while the slot was erased, into the
+ * slot as UpdateData would (no ack: the holder acked them). HAAC_OK, or the
+ * program's error (acknowledged, the transfer dropped). */
+haac_err_t update_hold_take(update_t *u, drive_t *d, const uint8_t *b, uint32_t n);
+
+/* Every held byte is taken: UpdateData goes on from Seq seq (nak_sent: the
+ * gap it is in was answered). */
+void update_hold_done(update_t *u, uint8_t seq, uint8_t nak_sent);
 
 /* FirmwareInfo of the running image (DBC protocol); nothing on CANopen
  * (0x2008, and drive_canopen.c's EMCY after a revert). */

@@ -23,8 +23,11 @@ IRQ_HANDLERS := TIM5_IRQHandler=TIMEBASE CAN1_TX_IRQHandler=CAN CAN1_RX0_IRQHand
 STEP_GOAL := 1500
 IMAGE_BOARD_ID := 0x02050001
 RAM_BUDGET_KIB := 16
-# the trace: 2 KiB (8 channels x 64 samples, or 1 x 512), the post-mortem record's last 16
-# periods in no-init RAM: what the 16 KiB budget leaves (docs/trace.md, "Sizes")
+# the trace: 1,280 B (8 channels x 40 samples, or 1 x 320), the post-mortem record's last 16
+# periods in no-init RAM: what the 16 KiB budget leaves beside the update's RAM code
+# (docs/trace.md, "Sizes"; docs/update.md "Data during the erase")
 TRACE := 1
-TRACE_WORDS := 512
+TRACE_WORDS := 320
 TRACE_PM_SLOTS := 16
+# the update's data during a slot's erase, in SRAM (no CCM): 64 KiB beside the 16 KiB budget (docs/update.md "Data during the erase")
+UPDATE_HOLD_KIB := 64

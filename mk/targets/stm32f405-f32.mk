@@ -28,3 +28,5 @@ RAM_BUDGET_KIB := 20
 TRACE := 1
 TRACE_WORDS := 1024
 TRACE_PM_SLOTS := 32
+# the update's data during a slot's erase: the whole CCM RAM (docs/update.md "Data during the erase")
+UPDATE_HOLD_KIB := 64

@@ -59,6 +59,7 @@ static uint32_t cut_rng = 0x2545F491u;
 static unsigned time_div = 1u;
 static uint32_t erases[12];
 static uint32_t ops_started;
+static uint32_t programs_started;
 static int (*cut_hook)(void *ctx, int erase);
 static void *cut_hook_ctx;
 static int mem_init;
@@ -277,6 +278,7 @@ static void mem_write(void *m, uint32_t off, uint32_t v, uint32_t bytes)
     fl.prog_bytes = bytes;
     fl.sr |= SR_BSY;
     ops_started++;
+    programs_started++;
     bench_schedule(&fl.ev_done, bench_now() + BENCH_US(16)); /* word program, x32: 16 us typical */
 }
 
@@ -294,6 +296,7 @@ void flash_model_cut_hook(int (*hook)(void *ctx, int erase), void *ctx)
     cut_hook_ctx = ctx;
 }
 uint32_t flash_model_ops(void) { return ops_started; }
+uint32_t flash_model_programs(void) { return programs_started; }
 void flash_model_save(uint8_t *buf) { memcpy(buf, mem, sizeof mem); }
 void flash_model_load(const uint8_t *buf) { memcpy(mem, buf, sizeof mem); }
 

@@ -65,6 +65,8 @@ int flash_model_cut_done(void);
 void flash_model_cut_hook(int (*hook)(void *ctx, int erase), void *ctx);
 /* Flash operations (erases and programs) started since the bench began. */
 uint32_t flash_model_ops(void);
+/* Word (or byte, half-word) programs started since the bench started. */
+uint32_t flash_model_programs(void);
 /* The whole flash's contents into / from buf (FLASH_MODEL_SIZE bytes): a
  * scenario that starts each round from the same flash. */
 void flash_model_save(uint8_t *buf);

@@ -1265,7 +1265,12 @@ typedef struct {
     int verify_result, verify_reason;
     bench_ns_t erase_ns, data_ns, verify_ns;
     bench_ns_t first_64k_ns; /* UpdateBegin to the ack of 64 KiB of code with header and trailer */
+    uint32_t held_to;   /* the offset acknowledged before the flash programmed a word: taken during the erase */
+    uint32_t naks;      /* acks of data with EProto (a gap) */
 } upd_run_t;
+
+/* upd_transfer leaves out this frame once, as a lost frame (UINT32_MAX: none) */
+static uint32_t upd_lose_frame = UINT32_MAX;
 
 #define UPD_64K_BYTES (65536u + IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES)
 
@@ -1283,6 +1288,8 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
     bench_ns_t t;
     bench_ns_t t0;
     bench_ns_t paused;
+    uint32_t ops0;
+    uint32_t lose = upd_lose_frame;
 
     memset(&u, 0, sizeof u);
     memset(&a, 0, sizeof a);
@@ -1292,6 +1299,7 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
     memcpy(d, &total, 4u);
     memcpy(&d[4], &upd_img[IMAGE_HEADER_BYTES + le32(&upd_img[8]) ], 4u); /* ImageId: the SHA-256's first bytes */
     t = bench_now();
+    ops0 = flash_model_programs();
     host_send(&host, HAAC_CAN_UPDATE_BEGIN_FRAME_ID + upd_off, 8u, d);
     while (upd_next_ack(&a, BENCH_S(10))) {
         if (a.op == 0) {
@@ -1303,15 +1311,26 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
     if (!u.begin_ok) {
         return u;
     }
+
     t = bench_now();
     paused = bench_now();
     while (acked < frames) {
         if (stop == frames && bench_now() - paused >= UPD_PAUSE_EVERY_NS) {
             stop = (next + UPDATE_ACK_EVERY - 1u) / UPDATE_ACK_EVERY * UPDATE_ACK_EVERY; /* the drive acks there */
             stop = stop < frames ? stop : frames;
+            if (stop <= acked) {
+                stop = frames; /* all it sent is acked: the bus is idle already */
+                paused = bench_now();
+            }
         }
         while (next < stop && next < acked + UPD_WINDOW_FRAMES) {
-            uint32_t off = next * UPDATE_BYTES_PER_FRAME;
+            uint32_t off;
+            if (next == lose) {
+                lose = UINT32_MAX; /* lost on the way: the drive sees the gap */
+                next++;
+                continue;
+            }
+            off = next * UPDATE_BYTES_PER_FRAME;
             uint32_t n = size - off < UPDATE_BYTES_PER_FRAME ? size - off : UPDATE_BYTES_PER_FRAME;
             memset(d, 0, sizeof d);
             d[0] = (uint8_t)next;
@@ -1326,6 +1345,9 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
             acked = a.offset / UPDATE_BYTES_PER_FRAME + (a.offset == size && size % UPDATE_BYTES_PER_FRAME ? 1u : 0u);
             if (a.result != 0) {
                 next = acked; /* a gap: from the drive's offset again */
+                u.naks++;
+            } else if (flash_model_programs() == ops0 && a.offset > u.held_to) {
+                u.held_to = a.offset;
             }
             if (u.first_64k_ns == 0u && a.offset >= UPD_64K_BYTES) {
                 u.first_64k_ns = bench_now() - t0;
@@ -1378,14 +1400,34 @@ static uint32_t upd_heartbeats(bench_ns_t t0, bench_ns_t t1, bench_ns_t *gap)
     return n;
 }
 
+/* A fresh world with the drive IDLE and the build's image for slot B in upd_img:
+ * its size (0 without one), *code its code bytes. */
+static uint32_t upd_world_slot_b(uint32_t *code)
+{
+    uint32_t size;
+
+    world(0.0, NULL);
+    (void)wait_state(STATE_IDLE, BENCH_MS(500));
+    size = upd_load((uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET);
+    *code = size > IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES ? size - IMAGE_HEADER_BYTES - IMAGE_TRAILER_BYTES : 0u;
+    return size;
+}
+
+/* Slot B holds upd_img byte for byte (header, then code and trailer past the status words). */
+static int upd_slot_b_same(uint32_t code)
+{
+    const uint8_t *slot_b = flash_contents() + ((uint32_t)FLASH_LAYOUT_SLOT_B_BASE - FLASH_MODEL_BASE);
+
+    return memcmp(slot_b, upd_img, IMAGE_HEADER_BYTES) == 0 &&
+           memcmp(slot_b + IMAGE_CODE_OFFSET, upd_img + IMAGE_HEADER_BYTES, code + IMAGE_TRAILER_BYTES) == 0;
+}
+
 /* A whole update of the build's signed image for slot B over the bit-timed
  * bus: erase, windowed data, verify (SHA-256 and Ed25519 on the image),
  * activate (the drive resets); slot B then holds the image byte for byte
  * with its install word, and the parameter sectors were not erased. */
 static void test_update_full(void **state)
 {
-    const uint8_t *flash = flash_contents();
-    const uint8_t *slot_b = flash + ((uint32_t)FLASH_LAYOUT_SLOT_B_BASE - FLASH_MODEL_BASE);
     uint32_t size;
     uint32_t code;
     uint32_t e_params;
@@ -1401,10 +1443,7 @@ static void test_update_full(void **state)
 
     (void)state;
     memset(&u, 0, sizeof u);
-    world(0.0, NULL);
-    (void)wait_state(STATE_IDLE, BENCH_MS(500));
-    size = upd_load((uint32_t)FLASH_LAYOUT_SLOT_B_BASE + (uint32_t)FLASH_LAYOUT_VECTORS_OFFSET);
-    code = size > IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES ? size - IMAGE_HEADER_BYTES - IMAGE_TRAILER_BYTES : 0u;
+    size = upd_world_slot_b(&code);
     e_params = flash_erase_count(FLASH_LAYOUT_PARAM_A_SECTOR) + flash_erase_count(FLASH_LAYOUT_PARAM_B_SECTOR);
     t0 = bench_now();
     if (size > 0u) {
@@ -1413,8 +1452,7 @@ static void test_update_full(void **state)
     t1 = bench_now();
     hbs = upd_heartbeats(t0, t1, &gap);
     if (u.begin_ok && u.verify_result == 0) {
-        same = memcmp(slot_b, upd_img, IMAGE_HEADER_BYTES) == 0 &&
-               memcmp(slot_b + IMAGE_CODE_OFFSET, upd_img + IMAGE_HEADER_BYTES, code + IMAGE_TRAILER_BYTES) == 0;
+        same = upd_slot_b_same(code);
         memset(&a, 0, sizeof a);
         a.log_at = host.log_n;
         resets = bench_reset_count(BENCH_RESET_SOFTWARE);
@@ -2684,6 +2722,47 @@ static void test_update_time_per_slot(void **state)
                u[0].verify_result == 0 && u[1].verify_result == 0);
 }
 
+/* The update's data during the erase (flash_nvm.h, docs/update.md "Data
+ * during the erase"): a whole update into slot B, a frame lost on the way
+ * while the sector is still erased. The drive acknowledges data before it
+ * has programmed a word (it holds it in RAM), answers the gap once with
+ * EProto, takes the resent frames, and the slot verifies byte for byte. */
+static void test_update_data_during_erase(void **state)
+{
+    const uint32_t lost = 2000u; /* about 0.25 s into the 1 s erase */
+    upd_run_t u;
+    uint32_t size;
+    uint32_t code;
+    bench_ns_t t0;
+    bench_ns_t total = 0u;
+    int same = 0;
+
+    (void)state;
+    memset(&u, 0, sizeof u);
+    size = upd_world_slot_b(&code);
+    if (size > 0u) {
+        upd_lose_frame = lost;
+        t0 = bench_now();
+        u = upd_transfer(size, size);
+        total = bench_now() - t0;
+        upd_lose_frame = UINT32_MAX;
+    }
+    if (u.verify_result == 0) {
+        same = upd_slot_b_same(code);
+    }
+    snprintf(observed, sizeof observed,
+             "%lu B into slot B, frame %lu lost: begin acked after %.0f ms; %lu B acknowledged before the first word "
+             "was programmed; %lu EProto answer(s); the first 64 KiB acked %.2f s after UpdateBegin; verified "
+             "(result %d) %.2f s after it; slot B byte-equal: %s",
+             (unsigned long)size, (unsigned long)lost, (double)u.erase_ns * 1e-6, (unsigned long)u.held_to,
+             (unsigned long)u.naks, (double)u.first_64k_ns * 1e-9, u.verify_result, (double)total * 1e-9,
+             same ? "yes" : "NO");
+    finish("update-data-during-erase",
+           "data acknowledged while the slot's sector is erased, beyond a frame lost meanwhile (answered once with "
+           "EProto, resent); the image verified and written byte for byte",
+           size > 0u && u.begin_ok && u.naks == 1u && u.held_to > lost * UPDATE_BYTES_PER_FRAME && same);
+}
+
 /* ------------------------------------------- the trace (issue 25) */
 
 #if HAAC_TRACE
@@ -3318,14 +3397,16 @@ static int ct_block_upload(uint16_t index, uint8_t sub, uint8_t *buf, uint32_t m
 }
 
 /* Heartbeats of CT_NODE in [t0, t1] and the longest gap between two in a row around it
- * (from the last one before t0 to the first after t1). */
-static uint32_t ct_heartbeats(bench_ns_t t0, bench_ns_t t1, bench_ns_t *gap)
+ * (from the last one before t0 to the first after t1; *closed: both were there). */
+static uint32_t ct_heartbeats(bench_ns_t t0, bench_ns_t t1, bench_ns_t *gap, int *closed)
 {
     bench_ns_t prev = 0u;
     uint32_t n = 0u;
     uint32_t i;
+    int before = 0;
 
     *gap = 0u;
+    *closed = 0;
     for (i = 0u; i < host.log_n; i++) {
         const rx_log_t *r = &host.log[i];
         if (r->f.id != 0x700u + CT_NODE) {
@@ -3335,10 +3416,12 @@ static uint32_t ct_heartbeats(bench_ns_t t0, bench_ns_t t1, bench_ns_t *gap)
             *gap = r->t - prev;
         }
         n += r->t >= t0 && r->t <= t1;
-        prev = r->t;
         if (r->t > t1) {
+            *closed = before;
             break;
         }
+        before |= r->t < t0;
+        prev = r->t;
     }
     return n;
 }
@@ -3356,6 +3439,7 @@ typedef struct {
     uint32_t drv_state;
     uint32_t hbs;
     bench_ns_t gap;
+    int gap_closed;     /* a heartbeat before the readout and one after it: the gap is whole */
     long dropped;
     double ms, rate, busload;
 } ct_run_t;
@@ -3452,12 +3536,14 @@ static int ct_run(double share, ct_run_t *o, char *what, size_t size)
                 o->tpdo_run += CT_SW_ENABLED(t->f.data[6] | (uint32_t)t->f.data[7] << 8);
             }
         }
-        o->hbs = ct_heartbeats(o->u.t0, o->u.t1, &o->gap);
     }
     ct_controlword(0x06u); /* shutdown: out of RUN before the master stops */
     bench_cancel(&ct.ev);
     bench_config_edit(NULL);
     run_for(BENCH_MS(1200)); /* a status line after the readout */
+    if (o->up) {
+        o->hbs = ct_heartbeats(o->u.t0, o->u.t1, &o->gap, &o->gap_closed); /* the first after it came meanwhile */
+    }
     o->dropped = status_value("dropped");
     snprintf(what, size,
              "%s%s%s: %u B, %u segments, %u blocks (%u acked short), CRC 0x%04X (bench 0x%04X), %u records (k by 1: "
@@ -3475,7 +3561,7 @@ static int ct_run(double share, ct_run_t *o, char *what, size_t size)
            o->u.crc_drive == o->u.crc_bench && o->k_steps && o->run_recs == o->recs && o->syncs_in > 0u &&
            o->answered == o->syncs_in && o->tpdo_run == o->syncs_in && o->steps + 1u >= o->syncs &&
            o->steps <= o->syncs + 1u && o->late == 0u && o->drv_state == 2u && o->gap <= BENCH_MS(300) &&
-           o->hbs > 0u && o->dropped == 0;
+           o->gap_closed && o->dropped == 0;
 }
 
 /* Issue 25, "Measured": the readout time over CANopen at 1 Mbit/s. Node 1
@@ -3543,6 +3629,7 @@ int main(void)
         cmocka_unit_test(test_update_full),
         cmocka_unit_test(test_update_refusals),
         cmocka_unit_test(test_update_heartbeat_kept),
+        cmocka_unit_test(test_update_data_during_erase),
         cmocka_unit_test(test_update_time_per_slot),
 #if HAAC_TRACE
         cmocka_unit_test(test_trace_fault_trigger),

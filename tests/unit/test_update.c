@@ -452,6 +452,70 @@ static void test_gap_and_resume(void **state)
 }
 
 /* UpdateAcks of op with result since frame from. */
+/* The MCU's hold (update_hold_plan, _take, _done; docs/update.md "Data during the erase"): the
+ * plan's answers and identifiers; the begin ack left to the holder (the erase's end sends none);
+ * held bytes taken as UpdateData would, the rest by frames from the Seq the hold reached. */
+static void test_hold_plan(void **state)
+{
+    update_hold_plan_t plan;
+    struct haac_can_update_ack_t a;
+    uint8_t buf[8];
+    uint8_t reason = 0xFF;
+    uint32_t n;
+    uint32_t half;
+    uint32_t from;
+    const uint8_t *h;
+    struct haac_can_update_begin_t m;
+    int k;
+    (void)state;
+    (void)boot();
+    n = make_image(img1, 1u, 0x01000000u, BOARD, pub, priv);
+    h = &img1[IMAGE_HEADER_BYTES + CODE_BYTES];
+    m.size = n;
+    m.flags = 0u;
+    m.image_id = (uint32_t)h[0] | ((uint32_t)h[1] << 8) | ((uint32_t)h[2] << 16) | ((uint32_t)h[3] << 24);
+    (void)haac_can_update_begin_pack(buf, &m, sizeof buf);
+    assert_int_equal(update_hold_plan(&upd, &drv, &plan), 0); /* nothing erasing */
+    from = can.head;
+    rx(HAAC_CAN_UPDATE_BEGIN_FRAME_ID + HAAC_CAN_NODE_OFFSET(node), 8u, buf);
+    assert_int_equal(update_hold_plan(&upd, &drv, &plan), 1);
+    assert_int_equal(update_hold_plan(&upd, &drv, &plan), 0); /* once */
+    assert_int_equal(plan.base, 0u);
+    assert_int_equal(plan.total, n);
+    assert_int_equal(plan.data_id, HAAC_CAN_UPDATE_DATA_FRAME_ID + HAAC_CAN_NODE_OFFSET(node));
+    assert_int_equal(plan.group_id, 0u);
+    assert_int_equal(plan.control_id[0], HAAC_CAN_UPDATE_BEGIN_FRAME_ID + HAAC_CAN_NODE_OFFSET(node));
+    assert_int_equal(plan.control_id[1], HAAC_CAN_UPDATE_END_FRAME_ID + HAAC_CAN_NODE_OFFSET(node));
+    assert_int_equal(plan.begin.id, HAAC_CAN_UPDATE_ACK_FRAME_ID + HAAC_CAN_NODE_OFFSET(node));
+    assert_int_equal(haac_can_update_ack_unpack(&a, plan.begin.data, plan.begin.dlc), 0);
+    assert_int_equal(a.op, 0u);
+    assert_int_equal(a.result, 0);
+    assert_int_equal(a.slot, 1u);
+    assert_int_equal(haac_can_update_ack_unpack(&a, plan.ack.data, plan.ack.dlc), 0);
+    assert_int_equal(a.op, 1u);
+    assert_int_equal(a.result, 0);
+    assert_int_equal(haac_can_update_ack_unpack(&a, plan.nak.data, plan.nak.dlc), 0);
+    assert_int_equal(a.op, 1u);
+    assert_int_equal(a.result, HAAC_EPROTO);
+    assert_int_equal(update_hold_take(&upd, &drv, img1, 7u), HAAC_ESTATE); /* the slot not erased yet */
+    for (k = 0; k < 50 && upd.state == UPDATE_ERASING; k++) {
+        ticks(1);
+    }
+    assert_int_equal(upd.state, UPDATE_RECEIVING);
+    assert_false(last_ack(from, 0u, &a)); /* the holder sent it */
+    half = n / 2u / 7u * 7u;
+    assert_int_equal(update_hold_take(&upd, &drv, img1, half - 7u), HAAC_OK);
+    assert_int_equal(update_hold_take(&upd, &drv, &img1[half - 7u], 7u), HAAC_OK);
+    assert_int_equal(update_hold_take(&upd, &drv, img1, n), HAAC_ESTATE); /* past the image */
+    update_hold_done(&upd, (uint8_t)(half / 7u), 0u);
+    data(img1, n, half, n);
+    assert_int_equal(end(0u, 0u, &reason), 0);
+    assert_int_equal(reason, 0u);
+    assert_int_equal(end(2u, 0u, NULL), 0);
+    ticks(10);
+    assert_int_equal(boot_and_run().slot, 1u);
+}
+
 static int count_acks(uint32_t from, uint8_t op, int result)
 {
     uint32_t i;
@@ -750,6 +814,7 @@ int main(void)
         cmocka_unit_test_setup(test_refusals, setup),
         cmocka_unit_test_setup(test_gap_and_resume, setup),
         cmocka_unit_test_setup(test_group_stream, setup),
+        cmocka_unit_test_setup(test_hold_plan, setup),
         cmocka_unit_test_setup(test_power_cut_at_every_operation, setup),
         cmocka_unit_test_setup(test_cia302_3_download, setup),
         cmocka_unit_test_setup(test_cia302_3_refusals, setup),

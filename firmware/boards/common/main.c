@@ -214,29 +214,126 @@ static void boot_store(void)
  * (flash_nvm.h): the frame as of now, in bxCAN mailbox words. */
 static port_flash_keep_t port_keep;
 
+/* A frame's bxCAN mailbox words: TIR (TXRQ clear), TDTR, TDLR, TDHR. */
+static void mailbox_words(const hal_can_frame_t *f, uint32_t w[4])
+{
+    uint32_t i;
+
+    w[0] = f->id << CAN_TIR_STID_SHIFT;
+    w[1] = f->dlc;
+    w[2] = 0u;
+    w[3] = 0u;
+    for (i = 0u; i < 8u; i++) {
+        w[2u + i / 4u] |= (uint32_t)f->data[i] << (8u * (i % 4u));
+    }
+}
+
 static void keep_heartbeat(void)
 {
     hal_can_frame_t f;
     uint32_t now_us = (uint32_t)hal_tick_now_us(&port_tick); /* TIM5's count */
     uint32_t period_ms = drive_heartbeat_frame(&port_drive, &f);
-    uint32_t i;
+    uint32_t w[4];
 
     memset(&port_keep, 0, sizeof port_keep);
-    port_keep.tir = f.id << CAN_TIR_STID_SHIFT;
-    port_keep.tdtr = f.dlc;
-    for (i = 0u; i < 8u; i++) {
-        if (i < 4u) {
-            port_keep.tdlr |= (uint32_t)f.data[i] << (8u * i);
-        } else {
-            port_keep.tdhr |= (uint32_t)f.data[i] << (8u * (i - 4u));
-        }
-    }
+    mailbox_words(&f, w);
+    port_keep.tir = w[0];
+    port_keep.tdtr = w[1];
+    port_keep.tdlr = w[2];
+    port_keep.tdhr = w[3];
     port_keep.period_us = period_ms * 1000u;
     port_keep.last_us = now_us;
     port_keep.base_us = now_us;
     port_keep.uptime_base_ms = port_keep.tdhr;
     port_keep.tdhr_uptime = drive_protocol(&port_drive) == DRIVE_PROTOCOL_DBC; /* the DBC's UptimeMs, bytes 4-7 */
 }
+
+#if defined(HAAC_UPDATE_HOLD_BYTES) && HAAC_UPDATE_HOLD_BYTES > 0
+/* The update's data during the erase (flash_nvm.h, docs/update.md "Data
+ * during the erase"): the F405's CCM RAM, the F205's SRAM (stm32f4.ld). */
+#if defined(HAAC_PORT_BENCH) && HAAC_PORT_BENCH
+static uint8_t hold_buf[HAAC_UPDATE_HOLD_BYTES];
+#else
+static uint8_t hold_buf[HAAC_UPDATE_HOLD_BYTES] __attribute__((section(".update_hold")));
+#endif
+static port_flash_hold_t port_hold;
+#define HOLD_CHUNK_BYTES 28u             /* 7 words between two looks at the bus */
+#define HOLD_DRAIN_LIMIT_US 2000000u     /* the last answers wait at most this for a mailbox */
+
+static void hold_init(const update_hold_plan_t *p)
+{
+    uint32_t w[4];
+
+    memset(&port_hold, 0, sizeof port_hold);
+    port_hold.data_stid = p->data_id;
+    port_hold.group_stid = p->group_id;
+    port_hold.stop_stid[0] = p->control_id[0];
+    port_hold.stop_stid[1] = p->control_id[1];
+    port_hold.buf = hold_buf;
+    port_hold.cap = sizeof hold_buf;
+    port_hold.base = p->base;
+    port_hold.total = p->total;
+    port_hold.seq = p->seq;
+    mailbox_words(&p->begin, w);
+    port_hold.ack_tir = w[0];
+    port_hold.ack_tdtr = w[1];
+    port_hold.begin_tdlr = w[2];
+    mailbox_words(&p->ack, w);
+    port_hold.ack_tdlr = w[2];
+    mailbox_words(&p->nak, w);
+    port_hold.nak_tdlr = w[2];
+    port_hold.begin_due = 1u;
+}
+
+/* A DBC transfer erasing: its begin ack goes out now, and the data the host
+ * sends meanwhile waits in RAM. One section with interrupts masked: the
+ * erase (sector by sector, the keep and the hold served from RAM), then
+ * the held bytes programmed while the hold takes what still comes (it acks
+ * only while the host's window fits), until all is programmed; the last
+ * ack out, UpdateData goes on in the tick. */
+static void update_erase_holding(void)
+{
+    update_hold_plan_t plan;
+    uint32_t primask = irq_save();
+    uint32_t done = 0u;
+    uint32_t t0;
+
+    if (!update_hold_plan(&port_update, &port_drive, &plan)) {
+        irq_restore(primask);
+        return;
+    }
+    hold_init(&plan);
+    keep_heartbeat();
+    port_keep.hold = &port_hold;
+    port_flash_keep(&port_keep);
+    port_flash_service(); /* the begin ack */
+    while (port_update.state == UPDATE_ERASING) {
+        update_poll(&port_update, &port_drive);
+    }
+    t0 = reg_read(TIM_CNT(TIM5_BASE));
+    while (port_update.state == UPDATE_RECEIVING && done < port_hold.len) {
+        uint32_t n = port_hold.len - done < HOLD_CHUNK_BYTES ? port_hold.len - done : HOLD_CHUNK_BYTES;
+        if (update_hold_take(&port_update, &port_drive, &hold_buf[done], n) != HAAC_OK) {
+            break;
+        }
+        done += n;
+        port_flash_service(); /* more may come: the host's window past the last ack */
+    }
+    /* all held bytes programmed: acknowledged, and the bus left to the driver again */
+    port_hold.closed = 1u;
+    if (port_update.state == UPDATE_RECEIVING) {
+        port_hold.ack_to = port_hold.base + port_hold.len;
+    }
+    while ((port_hold.acked_to != port_hold.ack_to || port_hold.nak_due || port_hold.begin_due) &&
+           reg_read(TIM_CNT(TIM5_BASE)) - t0 < HOLD_DRAIN_LIMIT_US) {
+        port_flash_service();
+    }
+    update_hold_done(&port_update, port_hold.seq, port_hold.nak_sent);
+    port_keep.hold = NULL;
+    port_flash_keep(NULL);
+    irq_restore(primask);
+}
+#endif
 
 /* After a store (in the tick, programming only) the main loop erases the copy
  * the next one writes, so that no store erases inside the tick. The erase
@@ -591,6 +688,9 @@ int main(void)
         release_boot_fault();
         follow_node();
         if (app_ok) {
+#if defined(HAAC_UPDATE_HOLD_BYTES) && HAAC_UPDATE_HOLD_BYTES > 0
+            update_erase_holding();
+#endif
             if (port_update.state == UPDATE_ERASING) {
                 keep_heartbeat(); /* the erase masks interrupts for up to 1 s a sector */
                 port_flash_keep(&port_keep);

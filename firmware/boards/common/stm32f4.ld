@@ -15,8 +15,10 @@
  *                       docs/trace.md), at a fixed address outside every loaded
  *                       or zeroed section, so that neither start-up code nor a
  *                       loader clears them and a new image finds them
- * The F405's 64 KiB CCM RAM at 0x10000000 is left unused: the F205 has none
- * and the image fits SRAM.
+ * .update_hold (NOLOAD, HAAC_UPDATE_HOLD_BYTES of the target file's
+ * UPDATE_HOLD_KIB): the update's data during an erase (docs/update.md), in
+ * the F405's 64 KiB CCM RAM at 0x10000000 (data only, as the hold is), in
+ * SRAM on the F205, which has no CCM.
  * .data is stored in flash after the code and copied by Reset_Handler.
  * The main stack is a NOLOAD section at the bottom of SRAM; its size is
  * checked against the worst case of the stack report (`make stack`). The
@@ -44,6 +46,9 @@ MEMORY
     FLASH (rx)  : ORIGIN = IMAGE_ORIGIN, LENGTH = IMAGE_LENGTH
     RAM   (rw)  : ORIGIN = 0x20000000, LENGTH = 128K - 2K
     NOINIT (rw) : ORIGIN = 0x2001F800, LENGTH = 2K
+#if defined(STM32_CHIP) && STM32_CHIP == 405
+    CCM   (rw)  : ORIGIN = 0x10000000, LENGTH = 64K
+#endif
 }
 
 STACK_BYTES = DEFINED(STACK_BYTES) ? STACK_BYTES : 3K;
@@ -91,6 +96,14 @@ SECTIONS
         . += FAULT_STACK_BYTES;
         __fault_stack_top = .;
     } > RAM
+
+    .update_hold (NOLOAD) : ALIGN(4) {
+        *(.update_hold .update_hold.*)
+#if defined(STM32_CHIP) && STM32_CHIP == 405
+    } > CCM
+#else
+    } > RAM
+#endif
 
     .noinit (NOLOAD) : {
         *(.noinit .noinit.*)

@@ -14,7 +14,9 @@
  * (.ramfunc) with interrupts masked and reloads the independent watchdog, whose
  * period is 100 ms. A word program (16 us) is waited for from flash.
  * A keep frame (port_flash_keep: the heartbeat) goes out from that RAM loop
- * every period, written into a free bxCAN mailbox (APB1 is not stalled).
+ * every period, written into a free bxCAN mailbox (APB1 is not stalled);
+ * with a hold, the loop also takes the update's data from FIFO 0 into RAM
+ * and acknowledges it (flash_nvm.h).
  * After an erase the data cache is reset (RM0090 3.5.4: it may hold words of
  * the erased sector): DCEN off, DCRST set and cleared, DCEN back.
  */
@@ -64,9 +66,139 @@ static port_flash_keep_t *flash_keep;
 
 void port_flash_keep(port_flash_keep_t *keep) { flash_keep = keep; }
 
-/* Start the erase set up in FLASH_CR and wait for it, reloading the
- * watchdog and sending the keep frame when due; no flash access inside.
- * SR at the end, or 0 on a timeout. */
+/* Put a frame into a free mailbox, unless one already holds its identifier
+ * (the order of an identifier's frames stays); 1 when queued. */
+FLASH_RAMFUNC static int mailbox_put(uint32_t tir, uint32_t tdtr, uint32_t tdlr, uint32_t tdhr)
+{
+    uint32_t tsr = FLASH_RD(CAN_TSR);
+    uint32_t free_mb = 3u;
+    uint32_t mb;
+
+    for (mb = 0u; mb < 3u; mb++) {
+        if ((tsr & CAN_TSR_TME(mb)) != 0u) {
+            free_mb = free_mb == 3u ? mb : free_mb;
+        } else if ((FLASH_RD(CAN_TIR(mb)) & ~0x1FFFFFu) == (tir & ~0x1FFFFFu)) {
+            return 0;
+        }
+    }
+    if (free_mb == 3u) {
+        return 0;
+    }
+    FLASH_WR(CAN_TDTR(free_mb), tdtr);
+    FLASH_WR(CAN_TDLR(free_mb), tdlr);
+    FLASH_WR(CAN_TDHR(free_mb), tdhr);
+    FLASH_WR(CAN_TIR(free_mb), tir | CAN_TIR_TXRQ);
+    return 1;
+}
+
+/* The keep frame, when its period is due (and a mailbox takes it). */
+FLASH_RAMFUNC static void keep_beat(port_flash_keep_t *k)
+{
+    uint32_t now = FLASH_RD(TIM_CNT(TIM5_BASE));
+
+    if (now - k->last_us >= k->period_us) {
+        uint32_t hi = k->tdhr_uptime ? k->uptime_base_ms + (now - k->base_us) / 1000u : k->tdhr;
+        if (mailbox_put(k->tir, k->tdtr, k->tdlr, hi)) {
+            k->sent++;
+            k->last_us = now; /* else again at the next turn: the mailboxes are busy */
+        }
+    }
+}
+
+/* One received frame into the hold (port_flash_hold_t). */
+FLASH_RAMFUNC static void hold_frame(port_flash_hold_t *h, uint32_t rir, uint32_t rdtr, uint32_t lo, uint32_t hi)
+{
+    uint32_t stid = rir >> CAN_RIR_STID_SHIFT;
+    uint32_t dlc = rdtr & 0xFu;
+    uint8_t behind = (uint8_t)(h->seq - (uint8_t)lo);
+    uint32_t left;
+    uint32_t n;
+    uint32_t i;
+
+    if ((rir & (CAN_RIR_IDE | CAN_RIR_RTR)) != 0u || dlc < 2u ||
+        (stid != h->data_stid && (h->group_stid == 0u || stid != h->group_stid))) {
+        h->frames_dropped++;
+        return;
+    }
+    if (behind != 0u) {
+        if (h->group_stid != 0u && behind <= FLASH_HOLD_BEHIND_FRAMES) {
+            return; /* a frame it has: the host rewound the shared stream */
+        }
+        if (!h->nak_sent) { /* once per gap: the host resends from the offset */
+            h->nak_sent = 1u;
+            h->nak_due = 1u;
+        }
+        return;
+    }
+    left = h->total - (h->base + h->len);
+    n = left < FLASH_HOLD_FRAME_BYTES ? left : FLASH_HOLD_FRAME_BYTES;
+    if (n + 1u > dlc || n > h->cap - h->len) {
+        h->frames_dropped++; /* short before the end, or no room: never acknowledged */
+        return;
+    }
+    for (i = 0u; i < n; i++) {
+        h->buf[h->len + i] = (uint8_t)(i < 3u ? lo >> (8u * (i + 1u)) : hi >> (8u * (i - 3u)));
+    }
+    h->len += n;
+    h->seq++;
+    h->nak_sent = 0u;
+    h->frames_taken++;
+    if (((h->base + h->len) % (FLASH_HOLD_ACK_EVERY * FLASH_HOLD_FRAME_BYTES) == 0u &&
+         h->len + FLASH_HOLD_WINDOW_FRAMES * FLASH_HOLD_FRAME_BYTES <= h->cap) || h->base + h->len == h->total) {
+        h->ack_to = h->base + h->len; /* the host's next window still fits */
+    }
+}
+
+/* The hold: FIFO 0 emptied into it, then its answers (the begin ack, a NAK,
+ * the latest ack), one identifier's frames in order. */
+FLASH_RAMFUNC static void hold_service(port_flash_hold_t *h)
+{
+    uint32_t guard;
+
+    if ((FLASH_RD(CAN_RF0R) & CAN_RF0R_FOVR0) != 0u) {
+        h->fifo_overruns++;
+        FLASH_WR(CAN_RF0R, CAN_RF0R_FOVR0);
+    }
+    for (guard = 0u; guard < 3u && !h->closed && (FLASH_RD(CAN_RF0R) & CAN_RF0R_FMP0_MASK) != 0u; guard++) {
+        uint32_t rir = FLASH_RD(CAN_RI0R);
+        uint32_t stid = rir >> CAN_RIR_STID_SHIFT;
+        if ((rir & (CAN_RIR_IDE | CAN_RIR_RTR)) == 0u && (stid == h->stop_stid[0] || stid == h->stop_stid[1])) {
+            h->closed = 1u; /* the host's next step: the drive's, after the hold */
+            break;
+        }
+        hold_frame(h, rir, FLASH_RD(CAN_RDT0R), FLASH_RD(CAN_RDL0R), FLASH_RD(CAN_RDH0R));
+        FLASH_WR(CAN_RF0R, CAN_RF0R_RFOM0);
+    }
+    if (h->begin_due) {
+        h->begin_due = (uint8_t)!mailbox_put(h->ack_tir, h->ack_tdtr, h->begin_tdlr, h->base);
+        return;
+    }
+    if (h->nak_due) {
+        h->nak_due = (uint8_t)!mailbox_put(h->ack_tir, h->ack_tdtr, h->nak_tdlr, h->base + h->len);
+        return;
+    }
+    if (h->ack_to != h->acked_to && mailbox_put(h->ack_tir, h->ack_tdtr, h->ack_tdlr, h->ack_to)) {
+        h->acked_to = h->ack_to;
+    }
+}
+
+/* The watchdog, the keep frame and the hold: no flash access inside. */
+FLASH_RAMFUNC static void flash_service(port_flash_keep_t *k)
+{
+    FLASH_WR(IWDG_KR, IWDG_KEY_RELOAD);
+    if (k != NULL && k->period_us > 0u) {
+        keep_beat(k);
+    }
+    if (k != NULL && k->hold != NULL) {
+        hold_service(k->hold);
+    }
+}
+
+void port_flash_service(void) { flash_service(flash_keep); }
+
+/* Start the erase set up in FLASH_CR and wait for it, serving the watchdog,
+ * the keep frame and the hold; no flash access inside. SR at the end, or 0
+ * on a timeout. */
 FLASH_RAMFUNC static uint32_t flash_erase_wait(uint32_t cr, port_flash_keep_t *k)
 {
     uint32_t n;
@@ -77,32 +209,7 @@ FLASH_RAMFUNC static uint32_t flash_erase_wait(uint32_t cr, port_flash_keep_t *k
         if ((sr & FLASH_SR_BSY) == 0u) {
             return sr | FLASH_SR_EOP; /* EOP is set only with EOPIE; a cleared BSY is the end */
         }
-        FLASH_WR(IWDG_KR, IWDG_KEY_RELOAD);
-        if (k != NULL && k->period_us > 0u) {
-            uint32_t now = FLASH_RD(TIM_CNT(TIM5_BASE));
-            if (now - k->last_us >= k->period_us) {
-                uint32_t tsr = FLASH_RD(CAN_TSR);
-                uint32_t free_mb = 3u;
-                uint32_t mb;
-                for (mb = 0u; mb < 3u; mb++) {
-                    if ((tsr & CAN_TSR_TME(mb)) != 0u) {
-                        free_mb = free_mb == 3u ? mb : free_mb;
-                    } else if ((FLASH_RD(CAN_TIR(mb)) & ~0x1FFFFFu) == (k->tir & ~0x1FFFFFu)) {
-                        free_mb = 4u; /* its identifier is pending: the order stays */
-                        break;
-                    }
-                }
-                if (free_mb < 3u) {
-                    uint32_t hi = k->tdhr_uptime ? k->uptime_base_ms + (now - k->base_us) / 1000u : k->tdhr;
-                    FLASH_WR(CAN_TDTR(free_mb), k->tdtr);
-                    FLASH_WR(CAN_TDLR(free_mb), k->tdlr);
-                    FLASH_WR(CAN_TDHR(free_mb), hi);
-                    FLASH_WR(CAN_TIR(free_mb), k->tir | CAN_TIR_TXRQ);
-                    k->sent++;
-                }
-                k->last_us = now; /* all mailboxes busy: the next period */
-            }
-        }
+        flash_service(k);
     }
     return 0u;
 }
