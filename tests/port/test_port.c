@@ -1271,6 +1271,11 @@ typedef struct {
 
 /* upd_transfer leaves out this frame once, as a lost frame (UINT32_MAX: none) */
 static uint32_t upd_lose_frame = UINT32_MAX;
+/* upd_transfer as a group stream (UpdateBegin Flags bit 0, the data on UpdateGroupData), rewound
+ * by UPD_REWIND_FRAMES once after this frame, as haac flash rewinds for a slower member */
+static int upd_group;
+static uint32_t upd_rewind_after = UINT32_MAX;
+#define UPD_REWIND_FRAMES 20u
 
 #define UPD_64K_BYTES (65536u + IMAGE_HEADER_BYTES + IMAGE_TRAILER_BYTES)
 
@@ -1290,6 +1295,8 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
     bench_ns_t paused;
     uint32_t ops0;
     uint32_t lose = upd_lose_frame;
+    uint32_t rewind = upd_rewind_after;
+    uint32_t data_id = upd_group ? HAAC_CAN_UPDATE_GROUP_DATA_FRAME_ID : HAAC_CAN_UPDATE_DATA_FRAME_ID + upd_off;
 
     memset(&u, 0, sizeof u);
     memset(&a, 0, sizeof a);
@@ -1297,6 +1304,7 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
     u.verify_result = 1;
     t0 = bench_now();
     memcpy(d, &total, 4u);
+    d[3] = upd_group ? UPDATE_FLAG_GROUP : 0u;
     memcpy(&d[4], &upd_img[IMAGE_HEADER_BYTES + le32(&upd_img[8]) ], 4u); /* ImageId: the SHA-256's first bytes */
     t = bench_now();
     ops0 = flash_model_programs();
@@ -1335,8 +1343,12 @@ static upd_run_t upd_transfer(uint32_t total, uint32_t size)
             memset(d, 0, sizeof d);
             d[0] = (uint8_t)next;
             memcpy(&d[1], &upd_img[off], n);
-            host_send(&host, HAAC_CAN_UPDATE_DATA_FRAME_ID + upd_off, (uint8_t)(1u + n), d);
+            host_send(&host, data_id, (uint8_t)(1u + n), d);
             next++;
+            if (next == rewind + 1u) {
+                rewind = UINT32_MAX;
+                next -= UPD_REWIND_FRAMES; /* frames the drive has: ignored in group mode */
+            }
         }
         if (!upd_next_ack(&a, BENCH_S(2))) {
             break; /* no progress: stop, as haac flash would after its stall limit */
@@ -2723,44 +2735,59 @@ static void test_update_time_per_slot(void **state)
 }
 
 /* The update's data during the erase (flash_nvm.h, docs/update.md "Data
- * during the erase"): a whole update into slot B, a frame lost on the way
- * while the sector is still erased. The drive acknowledges data before it
- * has programmed a word (it holds it in RAM), answers the gap once with
- * EProto, takes the resent frames, and the slot verifies byte for byte. */
+ * during the erase"), two whole updates into slot B while the sector is
+ * still erased: on the node's UpdateData with a frame lost (the gap answered
+ * once with EProto, the frames resent), then as a group stream rewound by 20
+ * frames (the frames it has ignored, no EProto). Each time the drive
+ * acknowledges data before it has programmed a word (it holds it in RAM)
+ * and the slot verifies byte for byte. */
 static void test_update_data_during_erase(void **state)
 {
-    const uint32_t lost = 2000u; /* about 0.25 s into the 1 s erase */
-    upd_run_t u;
-    uint32_t size;
+    static const char *const what[2] = {"UpdateData, frame 2000 lost", "group stream, rewound after frame 3000"};
+    upd_run_t u[2];
+    uint32_t size = 0u;
     uint32_t code;
-    bench_ns_t t0;
-    bench_ns_t total = 0u;
-    int same = 0;
+    bench_ns_t total[2] = {0u, 0u};
+    int same[2] = {0, 0};
+    int ok = 1;
+    char line[400];
+    uint32_t k;
 
     (void)state;
-    memset(&u, 0, sizeof u);
-    size = upd_world_slot_b(&code);
-    if (size > 0u) {
-        upd_lose_frame = lost;
+    memset(u, 0, sizeof u);
+    observed[0] = '\0';
+    for (k = 0u; k < 2u; k++) {
+        bench_ns_t t0;
+        size = upd_world_slot_b(&code);
+        if (size == 0u) {
+            break;
+        }
+        upd_lose_frame = k == 0u ? 2000u : UINT32_MAX; /* about 0.25 s into the 1 s erase */
+        upd_group = k == 1u;
+        upd_rewind_after = k == 1u ? 3000u : UINT32_MAX;
         t0 = bench_now();
-        u = upd_transfer(size, size);
-        total = bench_now() - t0;
+        u[k] = upd_transfer(size, size);
+        total[k] = bench_now() - t0;
         upd_lose_frame = UINT32_MAX;
+        upd_group = 0;
+        upd_rewind_after = UINT32_MAX;
+        same[k] = u[k].verify_result == 0 && upd_slot_b_same(code);
+        snprintf(line, sizeof line,
+                 "%s%s: begin acked after %.0f ms; %lu B acknowledged before the first word was programmed; %lu "
+                 "EProto answer(s); the first 64 KiB acked %.2f s after UpdateBegin; verified (result %d) %.2f s after "
+                 "it; slot B byte-equal: %s",
+                 k > 0u ? "; " : "", what[k], (double)u[k].erase_ns * 1e-6, (unsigned long)u[k].held_to,
+                 (unsigned long)u[k].naks, (double)u[k].first_64k_ns * 1e-9, u[k].verify_result,
+                 (double)total[k] * 1e-9, same[k] ? "yes" : "NO");
+        strncat(observed, line, sizeof observed - strlen(observed) - 1u);
+        ok &= u[k].begin_ok && u[k].naks == (k == 0u ? 1u : 0u) &&
+              u[k].held_to > (k == 0u ? 2000u : 3000u) * UPDATE_BYTES_PER_FRAME && same[k];
     }
-    if (u.verify_result == 0) {
-        same = upd_slot_b_same(code);
-    }
-    snprintf(observed, sizeof observed,
-             "%lu B into slot B, frame %lu lost: begin acked after %.0f ms; %lu B acknowledged before the first word "
-             "was programmed; %lu EProto answer(s); the first 64 KiB acked %.2f s after UpdateBegin; verified "
-             "(result %d) %.2f s after it; slot B byte-equal: %s",
-             (unsigned long)size, (unsigned long)lost, (double)u.erase_ns * 1e-6, (unsigned long)u.held_to,
-             (unsigned long)u.naks, (double)u.first_64k_ns * 1e-9, u.verify_result, (double)total * 1e-9,
-             same ? "yes" : "NO");
     finish("update-data-during-erase",
-           "data acknowledged while the slot's sector is erased, beyond a frame lost meanwhile (answered once with "
-           "EProto, resent); the image verified and written byte for byte",
-           size > 0u && u.begin_ok && u.naks == 1u && u.held_to > lost * UPDATE_BYTES_PER_FRAME && same);
+           "data acknowledged while the slot's sector is erased: beyond a frame lost meanwhile (answered once with "
+           "EProto, resent), and as a group stream rewound meanwhile (its repeated frames ignored); each image "
+           "verified and written byte for byte",
+           size > 0u && ok);
 }
 
 /* ------------------------------------------- the trace (issue 25) */

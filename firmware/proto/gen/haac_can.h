@@ -1665,7 +1665,7 @@ struct haac_can_update_hash_t {
 /**
  * Signals in message UpdateBegin.
  *
- * Start (or resume) an update: Size = bytes of the signed image (header, code, trailer), ImageId = the first four bytes of its SHA-256, little-endian. Refused in Run, while the running image is on trial, or when Size does not fit the slot. The drive erases the slot ahead of the data, then acks. Flags bit 0 (Group): take the data from UpdateGroupData (one stream for several drives) as well as from this node's UpdateData; other bits 0. A drive without the group transfer reads Flags as part of a 32-bit Size and refuses it (ERange).
+ * Start (or resume) an update: Size = bytes of the signed image (header, code, trailer), ImageId = the first four bytes of its SHA-256, little-endian. Refused in Run, while the running image is on trial, or when Size does not fit the slot. The drive erases the slot ahead of the data and acks: after the erase, or before it when it takes the data during the erase (an MCU image with a hold, docs/update.md). Flags bit 0 (Group): take the data from UpdateGroupData (one stream for several drives) as well as from this node's UpdateData; other bits 0. A drive without the group transfer reads Flags as part of a 32-bit Size and refuses it (ERange).
  *
  * All signal values are as on the CAN bus.
  */
