@@ -350,7 +350,8 @@ static void deliver(uint32_t id, uint8_t dlc, const uint8_t *d, int sdo_request)
     co_nmt_state_t before = g_node.nmt;
     int unconfigured = g_node.node_id == CO_NODE_ID_UNCONFIGURED;
     /* inside a block download's sub-block (co_sdo.c SDO_BLK_DOWN, 3) any frame is a segment, answered
-     * only at the sub-block's end: no exact count of answers */
+     * only at the sub-block's end: no exact count of answers, whatever the frame looks like outside it
+     * (0x84, an abort's command specifier, is there segment 4, the last: answered with the block ack) */
     int in_sub_block = g_node.sdo.state == 3u;
 
     memset(&f, 0, sizeof f);
@@ -371,7 +372,7 @@ static void deliver(uint32_t id, uint8_t dlc, const uint8_t *d, int sdo_request)
         }
         fprintf(stderr, "\n");
     }
-    check(before, in_sub_block && sdo_request > 0 ? -1 : sdo_request);
+    check(before, in_sub_block && sdo_request >= 0 ? -1 : sdo_request);
 }
 
 static const co_od_entry_t *entry_sel(uint16_t sel)
