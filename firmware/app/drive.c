@@ -107,6 +107,8 @@ void drive_telem_fields(const drive_t *d, haac_telem_drive_t *drv)
 /* The protocol's heartbeat, for the flash erase's keeper (drive.h). */
 uint32_t drive_heartbeat_frame(const drive_t *d, hal_can_frame_t *f) { return d->ops->heartbeat_frame(d, f); }
 
+void drive_heartbeat_sent(drive_t *d, uint32_t ago_us) { d->ops->heartbeat_sent(d, ago_us); }
+
 /* ---- state machine ---- */
 
 void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)

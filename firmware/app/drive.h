@@ -269,6 +269,11 @@ uint32_t drive_can_id(const drive_t *d, uint32_t node1_id);
  * it from RAM, docs/update.md); its producer period in ms, 0 for none. */
 uint32_t drive_heartbeat_frame(const drive_t *d, hal_can_frame_t *f);
 
+/* A heartbeat as drive_heartbeat_frame gave it went out ago_us ago (from
+ * an erase's loop, which the tick did not run during): the next one comes
+ * a producer period after it. With the tick's context excluded. */
+void drive_heartbeat_sent(drive_t *d, uint32_t ago_us);
+
 /* The protocol and the node-ID in force (drive_init chose them: the
  * configuration's, else the stored ones), for the port's receive filters. */
 drive_protocol_t drive_protocol(const drive_t *d);

@@ -528,6 +528,15 @@ uint32_t drive_canopen_heartbeat_frame(const drive_t *d, hal_can_frame_t *f)
     return n->ram.hb_producer_ms;
 }
 
+/* The producer's phase (co_hb_tick): from the heartbeat sent ago_us ago. */
+static void drive_canopen_heartbeat_sent(drive_t *d, uint32_t ago_us)
+{
+    co_node_t *n = &co_of(d)->node;
+    uint32_t period_us = (uint32_t)n->ram.hb_producer_ms * 1000u;
+
+    n->hb_elapsed_us = ago_us < period_us ? ago_us : period_us;
+}
+
 int drive_canopen_bit_rate_ok(uint16_t kbit)
 {
     static const uint16_t rates[HAAC_OD_BIT_RATE_COUNT] = HAAC_OD_BIT_RATES_KBIT;
@@ -848,7 +857,7 @@ static uint8_t co_node_id(const drive_t *d) { return co_of_const(d)->node.node_i
 
 const drive_protocol_ops_t drive_canopen_ops = {
     NULL, drive_canopen_start, co_on_frame, co_on_tick, NULL, drive_canopen_on_fault, drive_canopen_on_fault_cleared,
-    co_node_id, drive_canopen_heartbeat_frame, NULL,
+    co_node_id, drive_canopen_heartbeat_frame, NULL, drive_canopen_heartbeat_sent,
 };
 
 /* ---- the node as the trace reads it ---- */

@@ -509,7 +509,15 @@ static void dbc_on_fault(drive_t *d)
     send_torque(d, NULL, CTRL_OUT_FAULT);
 }
 
+/* The tick counts the period: from the heartbeat sent ago_us ago. */
+static void dbc_heartbeat_sent(drive_t *d, uint32_t ago_us)
+{
+    uint32_t ticks = drive_tick_period_us(d) > 0u ? ago_us / drive_tick_period_us(d) : 0u;
+
+    dbc_of(d)->hb_ticks = ticks < drive_heartbeat_ticks(d) ? ticks : drive_heartbeat_ticks(d);
+}
+
 const drive_protocol_ops_t drive_dbc_ops = {
     dbc_boot, dbc_start, dbc_on_frame, dbc_on_tick, dbc_output, dbc_on_fault, NULL, NULL, dbc_heartbeat_frame,
-    dbc_on_enable,
+    dbc_on_enable, dbc_heartbeat_sent,
 };

@@ -49,6 +49,9 @@ typedef struct drive_protocol_ops {
     /* IDLE -> RUN by drive_enable, the limits and the sensor sets reset,
      * before the state changes (optional). */
     void (*on_enable)(drive_t *d);
+    /* The heartbeat went out ago_us ago from elsewhere (an erase's loop):
+     * the producer's period counts from it. */
+    void (*heartbeat_sent)(drive_t *d, uint32_t ago_us);
 } drive_protocol_ops_t;
 
 extern const drive_protocol_ops_t drive_dbc_ops;

@@ -248,6 +248,20 @@ static void keep_heartbeat(void)
     port_keep.tdhr_uptime = drive_protocol(&port_drive) == DRIVE_PROTOCOL_DBC; /* the DBC's UptimeMs, bytes 4-7 */
 }
 
+/* The erase is over: no keep frame any more, and the drive's heartbeat period
+ * counts from the keep's last one (the tick did not run meanwhile). */
+static void keep_end(void)
+{
+    uint32_t primask = irq_save();
+
+    if (port_keep.sent > 0u) {
+        drive_heartbeat_sent(&port_drive, reg_read(TIM_CNT(TIM5_BASE)) - port_keep.last_us);
+        port_keep.sent = 0u;
+    }
+    port_flash_keep(NULL);
+    irq_restore(primask);
+}
+
 #if defined(HAAC_UPDATE_HOLD_BYTES) && HAAC_UPDATE_HOLD_BYTES > 0
 /* The update's data during the erase (flash_nvm.h, docs/update.md "Data
  * during the erase"): the F405's CCM RAM, the F205's SRAM (stm32f4.ld). */
@@ -330,7 +344,7 @@ static void update_erase_holding(void)
     }
     update_hold_done(&port_update, port_hold.seq, port_hold.nak_sent);
     port_keep.hold = NULL;
-    port_flash_keep(NULL);
+    keep_end();
     irq_restore(primask);
 }
 #endif
@@ -357,7 +371,7 @@ static void prepare_next_store(void)
         keep_heartbeat();
         port_flash_keep(&port_keep);
         err = drive_store_prepare(&port_drive);
-        port_flash_keep(NULL);
+        keep_end();
         drive_store_info(&port_drive, &si);
         prepared_seq = si.seq;
         prepared_copy = si.copy;
@@ -696,7 +710,7 @@ int main(void)
                 port_flash_keep(&port_keep);
             }
             update_poll(&port_update, &port_drive); /* erase, verify, confirm: outside the tick */
-            port_flash_keep(NULL);
+            keep_end();
             prepare_next_store();
         }
         if (now_us - last_status_us >= 1000000u) {
