@@ -109,6 +109,8 @@ uint32_t drive_heartbeat_frame(const drive_t *d, hal_can_frame_t *f) { return d-
 
 void drive_heartbeat_sent(drive_t *d, uint32_t ago_us) { d->ops->heartbeat_sent(d, ago_us); }
 
+uint32_t drive_heartbeat_age_us(const drive_t *d) { return d->ops->heartbeat_age_us(d); }
+
 /* ---- state machine ---- */
 
 void drive_fault(drive_t *d, drive_fault_t code, int32_t detail)

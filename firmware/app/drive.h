@@ -269,6 +269,10 @@ uint32_t drive_can_id(const drive_t *d, uint32_t node1_id);
  * it from RAM, docs/update.md); its producer period in ms, 0 for none. */
 uint32_t drive_heartbeat_frame(const drive_t *d, hal_can_frame_t *f);
 
+/* How long ago the drive's last heartbeat went out (an erase's keeper
+ * sends the next one a period after it). */
+uint32_t drive_heartbeat_age_us(const drive_t *d);
+
 /* A heartbeat as drive_heartbeat_frame gave it went out ago_us ago (from
  * an erase's loop, which the tick did not run during): the next one comes
  * a producer period after it. With the tick's context excluded. */

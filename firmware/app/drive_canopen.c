@@ -537,6 +537,9 @@ static void drive_canopen_heartbeat_sent(drive_t *d, uint32_t ago_us)
     n->hb_elapsed_us = ago_us < period_us ? ago_us : period_us;
 }
 
+/* The producer's phase: the time since its last heartbeat. */
+static uint32_t drive_canopen_heartbeat_age_us(const drive_t *d) { return co_of_const(d)->node.hb_elapsed_us; }
+
 int drive_canopen_bit_rate_ok(uint16_t kbit)
 {
     static const uint16_t rates[HAAC_OD_BIT_RATE_COUNT] = HAAC_OD_BIT_RATES_KBIT;
@@ -857,7 +860,7 @@ static uint8_t co_node_id(const drive_t *d) { return co_of_const(d)->node.node_i
 
 const drive_protocol_ops_t drive_canopen_ops = {
     NULL, drive_canopen_start, co_on_frame, co_on_tick, NULL, drive_canopen_on_fault, drive_canopen_on_fault_cleared,
-    co_node_id, drive_canopen_heartbeat_frame, NULL, drive_canopen_heartbeat_sent,
+    co_node_id, drive_canopen_heartbeat_frame, NULL, drive_canopen_heartbeat_sent, drive_canopen_heartbeat_age_us,
 };
 
 /* ---- the node as the trace reads it ---- */

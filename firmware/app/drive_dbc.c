@@ -517,7 +517,13 @@ static void dbc_heartbeat_sent(drive_t *d, uint32_t ago_us)
     dbc_of(d)->hb_ticks = ticks < drive_heartbeat_ticks(d) ? ticks : drive_heartbeat_ticks(d);
 }
 
+/* The ticks since the last heartbeat, in us. */
+static uint32_t dbc_heartbeat_age_us(const drive_t *d)
+{
+    return d->dbc.hb_ticks * drive_tick_period_us(d);
+}
+
 const drive_protocol_ops_t drive_dbc_ops = {
     dbc_boot, dbc_start, dbc_on_frame, dbc_on_tick, dbc_output, dbc_on_fault, NULL, NULL, dbc_heartbeat_frame,
-    dbc_on_enable, dbc_heartbeat_sent,
+    dbc_on_enable, dbc_heartbeat_sent, dbc_heartbeat_age_us,
 };

@@ -52,6 +52,8 @@ typedef struct drive_protocol_ops {
     /* The heartbeat went out ago_us ago from elsewhere (an erase's loop):
      * the producer's period counts from it. */
     void (*heartbeat_sent)(drive_t *d, uint32_t ago_us);
+    /* How long ago the producer's last heartbeat went out, in us. */
+    uint32_t (*heartbeat_age_us)(const drive_t *d);
 } drive_protocol_ops_t;
 
 extern const drive_protocol_ops_t drive_dbc_ops;

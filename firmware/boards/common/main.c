@@ -242,7 +242,7 @@ static void keep_heartbeat(void)
     port_keep.tdlr = w[2];
     port_keep.tdhr = w[3];
     port_keep.period_us = period_ms * 1000u;
-    port_keep.last_us = now_us;
+    port_keep.last_us = now_us - drive_heartbeat_age_us(&port_drive); /* the next one a period after the drive's */
     port_keep.base_us = now_us;
     port_keep.uptime_base_ms = port_keep.tdhr;
     port_keep.tdhr_uptime = drive_protocol(&port_drive) == DRIVE_PROTOCOL_DBC; /* the DBC's UptimeMs, bytes 4-7 */
