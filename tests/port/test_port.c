@@ -1550,8 +1550,10 @@ static void test_update_heartbeat_kept(void **state)
              (double)gap * 1e-6, (unsigned long)bad);
     finish("update-heartbeat-kept",
            "during a whole update (erase, data, verify) the drive's heartbeat never pauses longer than a consumer's "
-           "window of 3 producer periods, and each says IDLE with its uptime going on (gap measured)",
-           size > 0u && n0 > 1u && u.begin_ok && u.verify_result == 0 && gap <= 3u * period && bad == 0u);
+           "window of 3 producer periods, nor longer than 1.5 periods (the drive's own heartbeat follows the erase "
+           "loop's, drive_heartbeat_sent), and each says IDLE with its uptime going on (gap measured)",
+           size > 0u && n0 > 1u && u.begin_ok && u.verify_result == 0 && gap <= 3u * period &&
+               2u * gap <= 3u * period && bad == 0u);
 }
 
 /* The refusals: a flipped code byte (BadHash), another board's header
@@ -2127,9 +2129,11 @@ static void test_co_store_heartbeat_kept(void **state)
     finish("store-heartbeat-kept",
            "two stores in one boot: each answered within canopen's 0.3 s SDO timeout, each followed by the erase "
            "of the next copy (2 erases), during which the heartbeat never pauses longer than a consumer's window of "
-           "3 producer periods and says OPERATIONAL (answer times, gap and frames lost measured)",
+           "3 producer periods, nor longer than 1.5 periods (the erase's keeper follows the drive's phase, "
+           "drive_heartbeat_age_us), and says OPERATIONAL (answer times, gap and frames lost measured)",
            stored && w_hb == 0x60 && n0 > 1u && code[0] == 0x60 && code[1] == 0x60 && lat[0] < BENCH_MS(300) &&
-               lat[1] < BENCH_MS(300) && erases == 2u && hbs > 0u && gap <= 3u * period && not_op == 0u);
+               lat[1] < BENCH_MS(300) && erases == 2u && hbs > 0u && gap <= 3u * period && 2u * gap <= 3u * period &&
+               not_op == 0u);
 }
 
 /* The slots as the bootloader leaves them after a revert: slot A confirmed
